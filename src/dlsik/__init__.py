@@ -1,0 +1,30 @@
+"""dlsik: singularity-robust inverse kinematics by damped least squares.
+
+See the README for a tour; ``dlsik --help`` for the command line.
+"""
+
+from dlsik.errors import (
+    DlsikError,
+    InputError,
+    ModelError,
+    NonFiniteError,
+    ShapeError,
+    UnknownNameError,
+    UrdfError,
+)
+from dlsik.model import Joint, Robot
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "DlsikError",
+    "InputError",
+    "ModelError",
+    "NonFiniteError",
+    "ShapeError",
+    "UnknownNameError",
+    "UrdfError",
+    "Joint",
+    "Robot",
+    "__version__",
+]

@@ -1,0 +1,3 @@
+from dlsik.cli import main
+
+main()

@@ -1,0 +1,6 @@
+"""Robot models: the immutable :class:`Robot`, DH and URDF builders, compiled kinematics."""
+
+from dlsik.model.joint import Joint
+from dlsik.model.robot import Robot
+
+__all__ = ["Joint", "Robot"]

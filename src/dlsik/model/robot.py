@@ -1,0 +1,377 @@
+"""The immutable serial-chain robot model: limits, names, FK and geometric Jacobians.
+
+A :class:`Robot` never changes after construction (its arrays are read-only); everything
+that evolves over time lives in explicit objects elsewhere (STYLE.md rule 1).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from types import MappingProxyType
+from typing import Any, Literal
+
+import numpy as np
+
+from dlsik._typing import ArrayLike, FloatArray, IntArray
+from dlsik.errors import InputError, ModelError
+from dlsik.model import _kernels as K
+from dlsik.model.joint import Joint
+from dlsik.spatial import _nb_exp_so3
+from dlsik.validation import check_array, check_finite, check_int, check_pose
+
+__all__ = ["Robot"]
+
+_F64 = np.dtype(np.float64)
+Point = ArrayLike | Literal["tip", "wrist"]
+
+
+def _frozen(a: FloatArray) -> FloatArray:
+    a = np.array(a, dtype=np.float64)
+    a.setflags(write=False)
+    return a
+
+
+def _z_to_axis(axis: FloatArray) -> FloatArray:
+    """A rotation (3, 3) whose z column is the unit vector ``axis``."""
+    z = np.array([0.0, 0.0, 1.0])
+    c = float(axis @ z)
+    if c > 1.0 - 1e-15:
+        return np.eye(3)
+    if c < -1.0 + 1e-15:
+        return np.diag([1.0, -1.0, -1.0])
+    w = np.cross(z, axis)
+    w *= math.atan2(float(np.linalg.norm(w)), c) / float(np.linalg.norm(w))
+    R = np.empty((3, 3))
+    _nb_exp_so3(w, R)
+    return R
+
+
+def _motion(joint: Joint, value: float) -> FloatArray:
+    """Transform (4, 4) of ``joint`` moved by ``value`` about/along its axis."""
+    T = np.eye(4)
+    if joint.type == "prismatic":
+        T[:3, 3] = joint.axis * value
+    else:
+        _nb_exp_so3(joint.axis * value, T[:3, :3])
+    return T
+
+
+class Robot:
+    """An immutable serial chain of revolute, continuous and prismatic joints.
+
+    ``T_base_tip(q) = base @ J_0(q_0) @ ... @ J_{n-1}(q_{n-1}) @ tool`` with
+    ``J_i(q) = origin_i @ motion(axis_i, q + offset_i)``.
+
+    Args:
+        joints: the actuated joints, base to tip.
+        base: fixed transform (4, 4) from the base (world) frame to the chain's root.
+        tool: fixed transform (4, 4) from the last joint's moving frame to the tip.
+        name: a short name (``"irb2000"``).
+        configurations: named joint configurations (``"home"``, ``"wrist_singular"``, ...).
+        wrist_offset: the wrist centre (3,) [m] in the tip frame, for spherical-wrist arms.
+        source: where the parameters come from.
+    """
+
+    __slots__ = (
+        "_joints", "_base", "_tool", "_name", "_configurations", "_wrist_offset", "_source",
+        "_F", "_jtype", "_frame_fix", "_lower", "_upper", "_vel", "_names", "_dof", "_zero3",
+        "_continuous",
+    )
+
+    def __init__(
+        self,
+        joints: Sequence[Joint],
+        *,
+        base: ArrayLike | None = None,
+        tool: ArrayLike | None = None,
+        name: str = "robot",
+        configurations: Mapping[str, ArrayLike] | None = None,
+        wrist_offset: ArrayLike | None = None,
+        source: str = "",
+    ) -> None:
+        joints = tuple(joints)
+        if not joints:
+            raise ModelError("a robot needs at least one actuated joint, got none")
+        if not all(isinstance(j, Joint) for j in joints):
+            raise InputError("joints: expected a sequence of dlsik.Joint")
+        names = tuple(j.name for j in joints)
+        if len(set(names)) != len(names):
+            raise ModelError(f"joint names must be unique, got {list(names)}")
+        self._joints = joints
+        self._dof = len(joints)
+        self._names = names
+        self._base = _frozen(np.eye(4) if base is None else check_pose(base, "base"))
+        self._tool = _frozen(np.eye(4) if tool is None else check_pose(tool, "tool"))
+        self._name = str(name)
+        self._source = str(source)
+        self._lower = _frozen([j.lower for j in joints])
+        self._upper = _frozen([j.upper for j in joints])
+        self._vel = _frozen([j.velocity_limit for j in joints])
+        self._continuous = np.array([j.type == "continuous" for j in joints])
+        self._continuous.setflags(write=False)
+        self._zero3 = _frozen(np.zeros(3))
+        self._wrist_offset = None if wrist_offset is None else _frozen(check_array(wrist_offset, "wrist_offset", [(3,)]))
+        self._F, self._jtype, self._frame_fix = self._normalise(joints)
+        configs: dict[str, FloatArray] = {}
+        for key, value in (configurations or {}).items():
+            configs[str(key)] = _frozen(check_array(value, f"configurations[{key!r}]", [(self._dof,)]))
+        self._configurations = MappingProxyType(configs)
+
+    def _normalise(self, joints: tuple[Joint, ...]) -> tuple[FloatArray, IntArray, FloatArray]:
+        """Kernel form (see :mod:`dlsik.model._kernels`): every joint axis turned onto z."""
+        n = len(joints)
+        F = np.empty((n + 1, 4, 4))
+        fix = np.empty((n, 4, 4))
+        prev_back = self._base
+        for i, j in enumerate(joints):
+            Ra = np.eye(4)
+            Ra[:3, :3] = _z_to_axis(j.axis)
+            F[i] = prev_back @ j.origin @ _motion(j, j.offset) @ Ra
+            fix[i] = Ra.T
+            prev_back = Ra.T
+        F[n] = prev_back @ self._tool
+        jtype = np.array([1 if j.type == "prismatic" else 0 for j in joints], dtype=np.int64)
+        for a in (F, jtype, fix):
+            a.setflags(write=False)
+        return F, jtype, fix
+
+    # ------------------------------------------------------------------ constructors
+
+    @classmethod
+    def from_dh(
+        cls,
+        rows: Sequence[Sequence[float]] | ArrayLike,
+        convention: Literal["standard", "modified"] = "standard",
+        *,
+        joint_types: Sequence[str] | None = None,
+        lower: ArrayLike | None = None,
+        upper: ArrayLike | None = None,
+        velocity_limits: ArrayLike | None = None,
+        joint_names: Sequence[str] | None = None,
+        **kwargs: Any,
+    ) -> Robot:
+        """Build a robot from Denavit-Hartenberg rows ``(a, alpha, d, offset)`` [m, rad].
+
+        ``"standard"``: T_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i); ``"modified"`` (Craig):
+        T_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i), the row holding a_{i-1} and
+        alpha_{i-1}. For a revolute joint theta_i = q_i + offset_i; for a prismatic one
+        d_i = q_i + d and theta_i = offset_i (fixed). Other keywords go to
+        :class:`Robot` (``base``, ``tool``, ``name``, ...).
+        """
+        from dlsik.model.dh import joints_from_dh
+
+        joints, tool = joints_from_dh(
+            rows, convention, joint_types=joint_types, lower=lower, upper=upper,
+            velocity_limits=velocity_limits, joint_names=joint_names,
+        )
+        user_tool = kwargs.pop("tool", None)
+        if user_tool is not None:
+            tool = tool @ check_pose(user_tool, "tool")
+        return cls(joints, tool=tool, **kwargs)
+
+    @classmethod
+    def from_urdf(cls, path: str | Path, tip: str, base: str | None = None, **kwargs: Any) -> Robot:
+        """Build the chain from link ``base`` (default: the URDF root) to link ``tip``.
+
+        Fixed joints are folded into the transforms; branches off the chain (grippers,
+        fingers, mimic joints) are ignored. Raises :class:`dlsik.UrdfError` for a missing or
+        malformed file, an unknown link (listing the links), a tip not below the base, or a
+        floating or planar joint inside the chain.
+        """
+        from dlsik.model.urdf import chain_from_urdf
+
+        chain = chain_from_urdf(path, tip=tip, base=base)
+        kwargs.setdefault("name", chain.name)
+        kwargs.setdefault("source", str(path))
+        tool = chain.tool
+        user_tool = kwargs.pop("tool", None)
+        if user_tool is not None:
+            tool = tool @ check_pose(user_tool, "tool")
+        return cls(chain.joints, base=chain.base, tool=tool, **kwargs)
+
+    def with_tool(self, tool: ArrayLike) -> Robot:
+        """A copy with the tool transform (4, 4) appended after the current tip."""
+        return Robot(
+            self._joints, base=self._base, tool=self._tool @ check_pose(tool, "tool"), name=self._name,
+            configurations=self._configurations, wrist_offset=None, source=self._source,
+        )
+
+    # ------------------------------------------------------------------ properties
+
+    @property
+    def name(self) -> str:
+        return self._name
+
+    @property
+    def source(self) -> str:
+        """Where the model's parameters come from."""
+        return self._source
+
+    @property
+    def dof(self) -> int:
+        """Number of actuated joints n."""
+        return self._dof
+
+    @property
+    def joints(self) -> tuple[Joint, ...]:
+        return self._joints
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """Joint names, base to tip."""
+        return self._names
+
+    @property
+    def joint_types(self) -> tuple[str, ...]:
+        return tuple(j.type for j in self._joints)
+
+    @property
+    def lower(self) -> FloatArray:
+        """Lower position limits (n,) [rad or m]; ``-inf`` for continuous joints."""
+        return self._lower
+
+    @property
+    def upper(self) -> FloatArray:
+        """Upper position limits (n,) [rad or m]; ``inf`` for continuous joints."""
+        return self._upper
+
+    @property
+    def velocity_limits(self) -> FloatArray:
+        """Joint speed limits (n,) [rad/s or m/s]; ``inf`` where unknown."""
+        return self._vel
+
+    @property
+    def continuous(self) -> FloatArray:
+        """Boolean mask (n,) of continuous (unbounded, wrapping) joints."""
+        return self._continuous
+
+    @property
+    def base(self) -> FloatArray:
+        return self._base
+
+    @property
+    def tool(self) -> FloatArray:
+        return self._tool
+
+    @property
+    def configurations(self) -> Mapping[str, FloatArray]:
+        """Named joint configurations (read-only)."""
+        return self._configurations
+
+    @property
+    def wrist_offset(self) -> FloatArray | None:
+        """The wrist centre (3,) [m] in the tip frame, or None when the arm has none."""
+        return self._wrist_offset
+
+    @property
+    def chain(self) -> tuple[FloatArray, IntArray]:
+        """Kernel form ``(F (n+1, 4, 4), jtype (n,))`` for compiled code (see ``_kernels``)."""
+        return self._F, self._jtype
+
+    def configuration(self, name: str) -> FloatArray:
+        """The named configuration ``name``; the message lists the names there are."""
+        try:
+            return self._configurations[name]
+        except KeyError:
+            from dlsik.errors import UnknownNameError
+
+            names = ", ".join(self._configurations) or "(none)"
+            raise UnknownNameError(f"unknown configuration {name!r} of {self._name}; configurations: {names}") from None
+
+    def mid_configuration(self) -> FloatArray:
+        """The middle of the joint range (n,); 0 for unbounded joints."""
+        finite = np.isfinite(self._lower) & np.isfinite(self._upper)
+        return np.where(finite, 0.5 * (np.where(finite, self._lower, 0) + np.where(finite, self._upper, 0)), 0.0)
+
+    def random_configurations(self, count: int, *, seed: int | None = 0) -> FloatArray:
+        """``count`` configurations (count, n) uniform within the limits ([-pi, pi] if unbounded)."""
+        count = check_int(count, "count", low=0)
+        rng = np.random.default_rng(seed)
+        lo = np.where(np.isfinite(self._lower), self._lower, -math.pi)
+        hi = np.where(np.isfinite(self._upper), self._upper, math.pi)
+        return rng.uniform(lo, hi, size=(count, self._dof))
+
+    def within_limits(self, q: ArrayLike, *, tol: float = 0.0) -> bool | np.ndarray:
+        """Whether q (n,) or (B, n) lies within the position limits (to ``tol``)."""
+        qa = self._check_q(q)
+        ok = np.all((qa >= self._lower - tol) & (qa <= self._upper + tol), axis=-1)
+        return bool(ok) if qa.ndim == 1 else ok
+
+    # ------------------------------------------------------------------ kinematics
+
+    def _check_q(self, q: Any) -> FloatArray:
+        if type(q) is np.ndarray and q.dtype == _F64 and q.ndim == 1 and q.shape[0] == self._dof and q.flags.c_contiguous:
+            return q
+        return check_array(q, "q", [(self._dof,), (None, self._dof)], finite=False)
+
+    def _offset(self, point: Point | None) -> FloatArray:
+        if point is None or (isinstance(point, str) and point == "tip"):
+            return self._zero3
+        if isinstance(point, str):
+            if point != "wrist":
+                raise InputError(f"point: expected 'tip', 'wrist' or a (3,) offset in the tip frame, got {point!r}")
+            if self._wrist_offset is None:
+                raise InputError(f"point: {self._name} has no wrist centre (wrist_offset is None)")
+            return self._wrist_offset
+        return check_array(point, "point", [(3,)])
+
+    def fk_jacobian(self, q: ArrayLike, *, point: Point | None = None) -> tuple[FloatArray, FloatArray]:
+        """Tip pose (4, 4) and geometric Jacobian (6, n), in one pass; batched for q (B, n).
+
+        Args:
+            q: joint positions (n,) or (B, n) [rad or m].
+            point: where the Jacobian's linear part is taken: ``"tip"`` (default),
+                ``"wrist"`` (the wrist centre) or an offset (3,) [m] in the tip frame.
+        Returns:
+            ``(T_base_tip, J)``: (4, 4) and (6, n), or (B, 4, 4) and (B, 6, n).
+        """
+        qa = self._check_q(q)
+        offset = self._offset(point)
+        if qa.ndim == 1:
+            T = np.empty((4, 4))
+            J = np.empty((6, self._dof))
+            if not K.fk_jac(self._F, self._jtype, qa, offset, T, J):
+                check_finite(qa, "q")
+            return T, J
+        check_finite(qa, "q")
+        B = qa.shape[0]
+        T = np.empty((B, 4, 4))
+        J = np.empty((B, 6, self._dof))
+        K.fk_jac_batch(self._F, self._jtype, qa, offset, T, J)
+        return T, J
+
+    def fk(self, q: ArrayLike) -> FloatArray:
+        """Tip pose T_base_tip (4, 4) for q (n,), or (B, 4, 4) for q (B, n)."""
+        qa = self._check_q(q)
+        if qa.ndim == 1:
+            T = np.empty((4, 4))
+            if not K.fk_only(self._F, self._jtype, qa, T):
+                check_finite(qa, "q")
+            return T
+        check_finite(qa, "q")
+        T = np.empty((qa.shape[0], 4, 4))
+        K.fk_batch(self._F, self._jtype, qa, T)
+        return T
+
+    def jacobian(self, q: ArrayLike, *, point: Point | None = None) -> FloatArray:
+        """Geometric Jacobian (6, n) [linear; angular] in the base frame; (B, 6, n) for a batch.
+
+        ``point`` as in :meth:`fk_jacobian` (``"wrist"`` gives the wrist-centre Jacobian).
+        """
+        return self.fk_jacobian(q, point=point)[1]
+
+    def frames(self, q: ArrayLike) -> FloatArray:
+        """Poses (n + 1, 4, 4) in the base frame: each joint's child frame, then the tip."""
+        qa = self._check_q(q)
+        if qa.ndim != 1:
+            raise InputError(f"q: frames takes one configuration of shape ({self._dof},), got {qa.shape}")
+        check_finite(qa, "q")
+        out = np.empty((self._dof + 1, 4, 4))
+        K.fk_frames(self._F, self._jtype, qa, out)
+        out[:-1] = out[:-1] @ self._frame_fix
+        return out
+
+    def __repr__(self) -> str:
+        return f"Robot(name={self._name!r}, dof={self._dof}, joints={list(self._names)})"

@@ -1,0 +1,338 @@
+"""Rotations, homogeneous transforms, unit quaternions and the pose error.
+
+Conventions: quaternions are scalar first, ``(w, x, y, z)``; a twist or pose error is
+``[linear; angular]`` (6,) with the linear part in [m] and the angular part in [rad];
+conversions read target-from-source (``quat_from_matrix``).
+
+The compiled kernels (``_nb_*``) are the one implementation of each formula; the public
+functions validate their input and call them. Clik and IK call the kernels directly.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numba as nb
+import numpy as np
+
+from dlsik._typing import ArrayLike, FloatArray
+from dlsik.validation import check_array, check_choice, check_pose, check_scalar
+
+__all__ = [
+    "skew",
+    "rot_x",
+    "rot_y",
+    "rot_z",
+    "rot_axis_angle",
+    "transform",
+    "quat_from_matrix",
+    "matrix_from_quat",
+    "log_so3",
+    "exp_so3",
+    "slerp",
+    "pose_error",
+    "rotation_angle",
+    "OrientationError",
+]
+
+OrientationError = Literal["quaternion", "angle-axis"]
+ORIENTATION_ERRORS: tuple[str, ...] = ("quaternion", "angle-axis")
+
+# Below this angle [rad] the small-angle series is used for log/exp (STYLE.md rule 8).
+SMALL_ANGLE = 1e-6
+# Within this distance of pi [rad] the axis is read off the symmetric part of R.
+NEAR_PI = 1e-6
+
+
+# ---------------------------------------------------------------------------- kernels
+
+
+@nb.njit(cache=True, fastmath=False)
+def _nb_quat_from_rot(R: FloatArray, out: FloatArray) -> None:
+    """Unit quaternion (w, x, y, z) with w >= 0 from a rotation matrix (Shepperd's method)."""
+    tr = R[0, 0] + R[1, 1] + R[2, 2]
+    if tr > 0.0:
+        s = math.sqrt(tr + 1.0) * 2.0
+        w = 0.25 * s
+        x = (R[2, 1] - R[1, 2]) / s
+        y = (R[0, 2] - R[2, 0]) / s
+        z = (R[1, 0] - R[0, 1]) / s
+    elif R[0, 0] > R[1, 1] and R[0, 0] > R[2, 2]:
+        s = math.sqrt(1.0 + R[0, 0] - R[1, 1] - R[2, 2]) * 2.0
+        w = (R[2, 1] - R[1, 2]) / s
+        x = 0.25 * s
+        y = (R[0, 1] + R[1, 0]) / s
+        z = (R[0, 2] + R[2, 0]) / s
+    elif R[1, 1] > R[2, 2]:
+        s = math.sqrt(1.0 + R[1, 1] - R[0, 0] - R[2, 2]) * 2.0
+        w = (R[0, 2] - R[2, 0]) / s
+        x = (R[0, 1] + R[1, 0]) / s
+        y = 0.25 * s
+        z = (R[1, 2] + R[2, 1]) / s
+    else:
+        s = math.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1]) * 2.0
+        w = (R[1, 0] - R[0, 1]) / s
+        x = (R[0, 2] + R[2, 0]) / s
+        y = (R[1, 2] + R[2, 1]) / s
+        z = 0.25 * s
+    n = math.sqrt(w * w + x * x + y * y + z * z)
+    if w < 0.0:
+        n = -n
+    out[0] = w / n
+    out[1] = x / n
+    out[2] = y / n
+    out[3] = z / n
+
+
+@nb.njit(cache=True)
+def _nb_rot_from_quat(q: FloatArray, R: FloatArray) -> None:
+    """Rotation matrix from a quaternion (w, x, y, z); the quaternion is normalised first."""
+    n = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+    w, x, y, z = q[0] / n, q[1] / n, q[2] / n, q[3] / n
+    R[0, 0] = 1 - 2 * (y * y + z * z)
+    R[0, 1] = 2 * (x * y - w * z)
+    R[0, 2] = 2 * (x * z + w * y)
+    R[1, 0] = 2 * (x * y + w * z)
+    R[1, 1] = 1 - 2 * (x * x + z * z)
+    R[1, 2] = 2 * (y * z - w * x)
+    R[2, 0] = 2 * (x * z - w * y)
+    R[2, 1] = 2 * (y * z + w * x)
+    R[2, 2] = 1 - 2 * (x * x + y * y)
+
+
+@nb.njit(cache=True)
+def _nb_log_so3(R: FloatArray, out: FloatArray) -> None:
+    """Rotation vector theta * r (3,) with R = exp(S(theta r)), theta in [0, pi].
+
+    Uses the quaternion route (robust at small angles and near pi): theta = 2 atan2(|v|, w).
+    """
+    q = np.empty(4)
+    _nb_quat_from_rot(R, q)
+    vn = math.sqrt(q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+    if vn < 1e-300:
+        out[0] = 0.0
+        out[1] = 0.0
+        out[2] = 0.0
+        return
+    theta = 2.0 * math.atan2(vn, q[0])
+    if theta < SMALL_ANGLE:
+        # theta / vn -> 2 / w as vn -> 0
+        k = 2.0 / q[0]
+    else:
+        k = theta / vn
+    out[0] = k * q[1]
+    out[1] = k * q[2]
+    out[2] = k * q[3]
+
+
+@nb.njit(cache=True)
+def _nb_exp_so3(w: FloatArray, R: FloatArray) -> None:
+    """Rotation matrix exp(S(w)) for a rotation vector w (3,) (Rodrigues)."""
+    th2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2]
+    th = math.sqrt(th2)
+    if th < SMALL_ANGLE:
+        a = 1.0 - th2 / 6.0
+        b = 0.5 - th2 / 24.0
+    else:
+        a = math.sin(th) / th
+        b = (1.0 - math.cos(th)) / th2
+    x, y, z = w[0], w[1], w[2]
+    R[0, 0] = 1.0 - b * (y * y + z * z)
+    R[0, 1] = -a * z + b * x * y
+    R[0, 2] = a * y + b * x * z
+    R[1, 0] = a * z + b * x * y
+    R[1, 1] = 1.0 - b * (x * x + z * z)
+    R[1, 2] = -a * x + b * y * z
+    R[2, 0] = -a * y + b * x * z
+    R[2, 1] = a * x + b * y * z
+    R[2, 2] = 1.0 - b * (x * x + y * y)
+
+
+@nb.njit(cache=True)
+def _nb_pose_error(T: FloatArray, T_des: FloatArray, mode: int, out: FloatArray) -> None:
+    """Pose error e = [e_p; e_o] (6,) of T against the desired T_des, both in the base frame.
+
+    e_p = p_d - p [m]. ``mode`` 0 (quaternion, methods.md section 5): e_o = eta eps_d -
+    eta_d eps - S(eps_d) eps, the vector part of Q_d * Q^-1 taken the short way; |e_o| =
+    sin(theta/2). ``mode`` 1 (angle-axis): e_o = r sin(theta) from R_d R^T. ``mode`` 2
+    (log): e_o = theta r, the rotation vector of R_d R^T (used by position-level IK).
+    """
+    for i in range(3):
+        out[i] = T_des[i, 3] - T[i, 3]
+    if mode == 2:
+        Re = np.empty((3, 3))
+        for i in range(3):
+            for j in range(3):
+                Re[i, j] = T_des[i, 0] * T[j, 0] + T_des[i, 1] * T[j, 1] + T_des[i, 2] * T[j, 2]
+        _nb_log_so3(Re, out[3:])
+        return
+    if mode == 1:
+        # r sin(theta) = vee of the skew part of R_d R^T
+        a = np.empty((3, 3))
+        for i in range(3):
+            for j in range(3):
+                a[i, j] = T_des[i, 0] * T[j, 0] + T_des[i, 1] * T[j, 1] + T_des[i, 2] * T[j, 2]
+        out[3] = 0.5 * (a[2, 1] - a[1, 2])
+        out[4] = 0.5 * (a[0, 2] - a[2, 0])
+        out[5] = 0.5 * (a[1, 0] - a[0, 1])
+        return
+    q = np.empty(4)
+    qd = np.empty(4)
+    _nb_quat_from_rot(T[:3, :3], q)
+    _nb_quat_from_rot(T_des[:3, :3], qd)
+    if q[0] * qd[0] + q[1] * qd[1] + q[2] * qd[2] + q[3] * qd[3] < 0.0:
+        for i in range(4):
+            qd[i] = -qd[i]
+    eta, ex, ey, ez = q[0], q[1], q[2], q[3]
+    etad, dx, dy, dz = qd[0], qd[1], qd[2], qd[3]
+    # S(eps_d) eps = eps_d x eps
+    cx = dy * ez - dz * ey
+    cy = dz * ex - dx * ez
+    cz = dx * ey - dy * ex
+    out[3] = eta * dx - etad * ex - cx
+    out[4] = eta * dy - etad * ey - cy
+    out[5] = eta * dz - etad * ez - cz
+
+
+@nb.njit(cache=True)
+def _nb_rotation_angle(R: FloatArray, R_des: FloatArray) -> float:
+    """Angle [rad] in [0, pi] of the rotation R_des R^T."""
+    # trace(R_d R^T) = sum_ij R_d[i,j] R[i,j]; use atan2 of |skew| and trace for accuracy.
+    tr = 0.0
+    for i in range(3):
+        for j in range(3):
+            tr += R_des[i, j] * R[i, j]
+    sx = 0.0
+    sy = 0.0
+    sz = 0.0
+    for k in range(3):
+        sx += R_des[2, k] * R[1, k] - R_des[1, k] * R[2, k]
+        sy += R_des[0, k] * R[2, k] - R_des[2, k] * R[0, k]
+        sz += R_des[1, k] * R[0, k] - R_des[0, k] * R[1, k]
+    s = 0.5 * math.sqrt(sx * sx + sy * sy + sz * sz)
+    c = 0.5 * (tr - 1.0)
+    return math.atan2(s, c)
+
+
+# ---------------------------------------------------------------------------- public
+
+
+def skew(w: ArrayLike) -> FloatArray:
+    """Skew-symmetric matrix S(w) (3, 3) with S(w) x = w x x."""
+    v = check_array(w, "w", [(3,)])
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+def rot_axis_angle(axis: ArrayLike, angle: float) -> FloatArray:
+    """Rotation matrix (3, 3) of ``angle`` [rad] about the unit vector ``axis``."""
+    a = check_array(axis, "axis", [(3,)])
+    n = float(np.linalg.norm(a))
+    if n < 1e-12:
+        from dlsik.errors import InputError
+
+        raise InputError(f"axis: expected a non-zero vector, got {a.tolist()}")
+    theta = check_scalar(angle, "angle")
+    R = np.empty((3, 3))
+    _nb_exp_so3(a / n * theta, R)
+    return R
+
+
+def rot_x(angle: float) -> FloatArray:
+    """Rotation (3, 3) about x by ``angle`` [rad]."""
+    return rot_axis_angle((1.0, 0.0, 0.0), angle)
+
+
+def rot_y(angle: float) -> FloatArray:
+    """Rotation (3, 3) about y by ``angle`` [rad]."""
+    return rot_axis_angle((0.0, 1.0, 0.0), angle)
+
+
+def rot_z(angle: float) -> FloatArray:
+    """Rotation (3, 3) about z by ``angle`` [rad]."""
+    return rot_axis_angle((0.0, 0.0, 1.0), angle)
+
+
+def transform(R: ArrayLike | None = None, p: ArrayLike | None = None) -> FloatArray:
+    """Homogeneous transform (4, 4) from a rotation (3, 3) and a translation (3,) [m]."""
+    T = np.eye(4)
+    if R is not None:
+        T[:3, :3] = check_array(R, "R", [(3, 3)])
+    if p is not None:
+        T[:3, 3] = check_array(p, "p", [(3,)])
+    return T
+
+
+def quat_from_matrix(R: ArrayLike) -> FloatArray:
+    """Unit quaternion (w, x, y, z) (4,), w >= 0, of a rotation matrix (3, 3) or a pose (4, 4)."""
+    M = check_array(R, "R", [(3, 3), (4, 4)])
+    out = np.empty(4)
+    _nb_quat_from_rot(np.ascontiguousarray(M[:3, :3]), out)
+    return out
+
+
+def matrix_from_quat(quat: ArrayLike) -> FloatArray:
+    """Rotation matrix (3, 3) of a quaternion (w, x, y, z); it is normalised first."""
+    q = check_array(quat, "quat", [(4,)])
+    if float(np.linalg.norm(q)) < 1e-12:
+        from dlsik.errors import InputError
+
+        raise InputError(f"quat: expected a non-zero quaternion (w, x, y, z), got {q.tolist()}")
+    R = np.empty((3, 3))
+    _nb_rot_from_quat(q, R)
+    return R
+
+
+def log_so3(R: ArrayLike) -> FloatArray:
+    """Rotation vector theta * r (3,) [rad] of a rotation matrix (3, 3), theta in [0, pi]."""
+    M = check_array(R, "R", [(3, 3)])
+    out = np.empty(3)
+    _nb_log_so3(M, out)
+    return out
+
+
+def exp_so3(w: ArrayLike) -> FloatArray:
+    """Rotation matrix (3, 3) of a rotation vector w (3,) [rad]."""
+    v = check_array(w, "w", [(3,)])
+    R = np.empty((3, 3))
+    _nb_exp_so3(v, R)
+    return R
+
+
+def slerp(R0: ArrayLike, R1: ArrayLike, s: float) -> FloatArray:
+    """Rotation (3, 3) a fraction ``s`` in [0, 1] of the way from R0 to R1 on the geodesic."""
+    A = check_array(R0, "R0", [(3, 3)])
+    B = check_array(R1, "R1", [(3, 3)])
+    frac = check_scalar(s, "s")
+    w = np.empty(3)
+    _nb_log_so3(np.ascontiguousarray(B @ A.T), w)
+    R = np.empty((3, 3))
+    _nb_exp_so3(w * frac, R)
+    return R @ A
+
+
+_MODE = {"quaternion": 0, "angle-axis": 1, "log": 2}
+
+
+def pose_error(
+    T: ArrayLike, T_des: ArrayLike, *, orientation_error: OrientationError = "quaternion"
+) -> FloatArray:
+    """Pose error [e_p; e_o] (6,) of the pose T (4, 4) against T_des (4, 4), base frame.
+
+    e_p = p_d - p [m]. ``"quaternion"``: e_o is the vector part of Q_d * Q^-1 taken the short
+    way (methods.md section 5; |e_o| = sin(theta/2)). ``"angle-axis"``: e_o = r sin(theta) from
+    R_d R^T = R(theta, r).
+    """
+    check_choice(orientation_error, "orientation_error", ORIENTATION_ERRORS)
+    A = check_pose(T, "T")
+    B = check_pose(T_des, "T_des")
+    out = np.empty(6)
+    _nb_pose_error(A, B, _MODE[orientation_error], out)
+    return out
+
+
+def rotation_angle(R: ArrayLike, R_des: ArrayLike) -> float:
+    """Angle [rad] in [0, pi] between two rotations (3, 3) or poses (4, 4)."""
+    A = check_array(R, "R", [(3, 3), (4, 4)])
+    B = check_array(R_des, "R_des", [(3, 3), (4, 4)])
+    return float(_nb_rotation_angle(np.ascontiguousarray(A[:3, :3]), np.ascontiguousarray(B[:3, :3])))
