@@ -13,6 +13,7 @@ from dlsik.errors import (
     UrdfError,
 )
 from dlsik.model import Joint, Robot
+from dlsik.model.registry import list_robots, load_robot
 
 __version__ = "0.1.0"
 
@@ -26,5 +27,7 @@ __all__ = [
     "UrdfError",
     "Joint",
     "Robot",
+    "list_robots",
+    "load_robot",
     "__version__",
 ]
