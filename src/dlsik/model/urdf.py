@@ -31,6 +31,7 @@ __all__ = ["UrdfChain", "chain_from_urdf", "chain_from_urdf_string", "transform_
 
 _ACTUATED = ("revolute", "continuous", "prismatic")
 _MAX_LISTED = 40  # links listed in an "unknown link" message
+_IGNORED_TAGS = frozenset({"transmission", "gazebo"})
 
 
 @dataclass(frozen=True)
@@ -89,14 +90,21 @@ def _quiet_parser() -> Iterator[None]:
 
 
 def _parse(text: bytes, source: str) -> Any:
+    """The urdf_parser_py model of ``text``, without the elements kinematics never reads."""
     from lxml import etree
     from urdf_parser_py.urdf import URDF
 
     try:
-        with _quiet_parser():
-            return URDF.from_xml_string(text)
+        root = etree.fromstring(text)
     except etree.XMLSyntaxError as exc:
         raise UrdfError(f"urdf: malformed XML in {source}: {exc}") from exc
+    # old-style PR2 <transmission type=...> and <gazebo> blocks make the parser raise or warn
+    for child in list(root):
+        if isinstance(child.tag, str) and child.tag in _IGNORED_TAGS:
+            root.remove(child)
+    try:
+        with _quiet_parser():
+            return URDF.from_xml_string(etree.tostring(root))
     except Exception as exc:  # the parser raises assorted types (ParseError, AssertionError, ...)
         raise UrdfError(f"urdf: cannot parse {source} as a URDF robot: {type(exc).__name__}: {exc}") from exc
 
