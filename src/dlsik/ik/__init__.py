@@ -1,0 +1,6 @@
+"""Position-level inverse kinematics: :func:`solve_ik`, :func:`solve_ik_batch` (methods.md section 6)."""
+
+from dlsik.ik.result import BatchIKResult, IKResult
+from dlsik.ik.solve import DEFAULTS, solve_ik, solve_ik_batch
+
+__all__ = ["solve_ik", "solve_ik_batch", "IKResult", "BatchIKResult", "DEFAULTS"]

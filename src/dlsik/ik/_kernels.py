@@ -1,0 +1,290 @@
+"""Compiled Levenberg-Marquardt position IK with random restarts (methods.md section 6).
+
+One attempt iterates, from a start configuration q,
+
+    e  = [p_d - p(q); log(R_d R(q)^T)]                (6,)   [m; rad]
+    E  = 1/2 e^T We e                                         (Chan & Lawrence 1988)
+    dq = (J^T We J + (E + w_bar) I)^-1 J^T We e       (n,)   (Sugihara 2011, Wn = E I + w_bar I)
+    q <- clamp(q + dq) into [lower, upper]; continuous joints wrapped to (-pi, pi]
+
+with J the (6, n) geometric Jacobian of the tip in the base frame, solved by a Cholesky
+factorisation (the matrix is symmetric positive definite because w_bar > 0). An attempt ends
+when the masked errors meet the tolerances (checked on the FK of the very q returned), when
+its cost stops falling (``stall_window`` iterations without a ``stall_ratio`` decrease), or
+after ``attempt_iterations``. Attempt 0 starts from q0; attempt k >= 1 from a configuration
+drawn uniformly within the limits by a counter-based generator keyed by (seed, k), so a
+solve is a pure function of its inputs and can be split into bursts of attempts (the
+wall-clock timeout is checked in Python between bursts) without changing its answer.
+
+The masked errors are the norms of the components of e whose weight is non-zero:
+position [m] over the first three, rotation [rad] over the last three (with every rotation
+weight non-zero it is the rotation angle of R_d R^T).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from dlsik._typing import FloatArray, IntArray
+from dlsik.model._kernels import fk_jac
+from dlsik.spatial import _nb_pose_error
+
+__all__ = ["solve_attempts", "solve_batch", "start_configuration", "new_state", "UNREACHABLE"]
+
+# slots of the per-solve state vector carried between bursts of attempts
+ST_BEST, ST_POS, ST_ROT, ST_ITER, ST_ATTEMPTS = range(5)
+N_STATE = 5
+# params vector layout (float64): see solve_attempts
+(P_POS_TOL, P_ROT_TOL, P_WBAR, P_ATTEMPT_ITERS, P_MAX_ITERS, P_STALL_WINDOW, P_STALL_RATIO,
+ P_E_GAIN, P_MU_DOWN, P_MU_UP, P_REACH, P_ORIGIN) = range(12)
+N_PARAMS = 15
+UNREACHABLE = -2  # solve_attempts' answer for a target beyond the reach ball
+
+# bounds of the adaptive part of the damping, mu [units of E]
+MU_MIN = 1e-12
+MU_MAX = 1e6
+
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+_M1 = np.uint64(0xBF58476D1CE4E5B9)
+_M2 = np.uint64(0x94D049BB133111EB)
+
+
+@nb.njit(cache=True, inline="always")
+def _mix64(x: np.uint64) -> np.uint64:
+    """splitmix64 finaliser: a bijective 64-bit hash."""
+    x = (x ^ (x >> np.uint64(30))) * _M1
+    x = (x ^ (x >> np.uint64(27))) * _M2
+    return x ^ (x >> np.uint64(31))
+
+
+@nb.njit(cache=True)
+def start_configuration(seed: int, attempt: int, lo: FloatArray, hi: FloatArray, q: FloatArray) -> None:
+    """q (n,) uniform in [lo, hi], a pure function of (seed, attempt)."""
+    key = _mix64(np.uint64(seed) * _GOLDEN + np.uint64(attempt))
+    for i in range(q.shape[0]):
+        h = _mix64(key + np.uint64(i + 1) * _GOLDEN)
+        u = float(h >> np.uint64(11)) * (1.0 / 9007199254740992.0)  # 53 bits -> [0, 1)
+        q[i] = lo[i] + u * (hi[i] - lo[i])
+
+
+@nb.njit(cache=True, inline="always")
+def _project(q: FloatArray, lower: FloatArray, upper: FloatArray, wrap: IntArray) -> None:
+    """Clamp bounded joints into [lower, upper]; wrap continuous ones to (-pi, pi]."""
+    for i in range(q.shape[0]):
+        if wrap[i]:
+            x = q[i]
+            if x > math.pi or x <= -math.pi:
+                x -= 2.0 * math.pi * math.floor((x + math.pi) / (2.0 * math.pi))
+                if x <= -math.pi:  # rounding at the boundary
+                    x += 2.0 * math.pi
+            q[i] = x
+        elif q[i] < lower[i]:
+            q[i] = lower[i]
+        elif q[i] > upper[i]:
+            q[i] = upper[i]
+
+
+@nb.njit(cache=True, inline="always")
+def _masked_errors(e: FloatArray, we: FloatArray) -> tuple[float, float, float]:
+    """(position error [m], rotation error [rad], cost E = 1/2 e^T We e) over non-zero weights."""
+    pe = 0.0
+    re = 0.0
+    cost = 0.0
+    for i in range(6):
+        if we[i] > 0.0:
+            s = e[i] * e[i]
+            cost += we[i] * s
+            if i < 3:
+                pe += s
+            else:
+                re += s
+    return math.sqrt(pe), math.sqrt(re), 0.5 * cost
+
+
+@nb.njit(cache=True, inline="always")
+def _lm_step(J: FloatArray, e: FloatArray, we: FloatArray, lam: float, A: FloatArray, g: FloatArray) -> None:
+    """g <- (J^T We J + lam I)^-1 J^T We e, by Cholesky of A (n, n) in place."""
+    n = J.shape[1]
+    for i in range(n):
+        s = 0.0
+        for k in range(6):
+            s += J[k, i] * we[k] * e[k]
+        g[i] = s
+        for j in range(i + 1):
+            s = 0.0
+            for k in range(6):
+                s += J[k, i] * we[k] * J[k, j]
+            A[i, j] = s
+        A[i, i] += lam
+    for j in range(n):  # A = L L^T, L in the lower triangle
+        s = A[j, j]
+        for k in range(j):
+            s -= A[j, k] * A[j, k]
+        d = math.sqrt(s)
+        A[j, j] = d
+        for i in range(j + 1, n):
+            s = A[i, j]
+            for k in range(j):
+                s -= A[i, k] * A[j, k]
+            A[i, j] = s / d
+    for i in range(n):  # L y = g
+        s = g[i]
+        for k in range(i):
+            s -= A[i, k] * g[k]
+        g[i] = s / A[i, i]
+    for i in range(n - 1, -1, -1):  # L^T x = y
+        s = g[i]
+        for k in range(i + 1, n):
+            s -= A[k, i] * g[k]
+        g[i] = s / A[i, i]
+
+
+@nb.njit(cache=True)
+def new_state(state: FloatArray) -> None:
+    """Reset a state vector (N_STATE,): no best yet, nothing run."""
+    state[ST_BEST] = np.inf
+    state[ST_POS] = np.inf
+    state[ST_ROT] = np.inf
+    state[ST_ITER] = 0.0
+    state[ST_ATTEMPTS] = 0.0
+
+
+@nb.njit(cache=True)
+def _beyond_reach(T_des: FloatArray, we: FloatArray, params: FloatArray) -> bool:
+    """Target position outside the ball (origin, reach) holding every tip position."""
+    if we[0] <= 0.0 or we[1] <= 0.0 or we[2] <= 0.0:
+        return False
+    d2 = 0.0
+    for i in range(3):
+        d = T_des[i, 3] - params[P_ORIGIN + i]
+        d2 += d * d
+    return math.sqrt(d2) > params[P_REACH] * (1.0 + 1e-9) + params[P_POS_TOL]
+
+
+@nb.njit(cache=True)
+def solve_attempts(
+    F: FloatArray, jtype: IntArray, limits: FloatArray, wrap: IntArray, T_des: FloatArray,
+    q0: FloatArray, we: FloatArray, params: FloatArray, seed: int, first: int, last: int,
+    q_best: FloatArray, state: FloatArray,
+) -> int:
+    """Run attempts ``first .. last - 1`` of one solve; return the attempt that converged or -1.
+
+    A target provably out of reach (see ``_beyond_reach``) returns UNREACHABLE at once with
+    the errors of q0 and no iteration counted.
+
+    Args:
+        F, jtype: the chain (``robot.chain``).
+        limits: (4, n) rows lower, upper (clamping; +-inf for continuous joints) and the
+            sampling box lo, hi of the restarts.
+        wrap: (n,) 1 for continuous joints.
+        T_des: target pose (4, 4) in the base frame.
+        q0: the start of attempt 0 (n,), already within limits.
+        we: task weights (6,) >= 0.
+        params: (N_PARAMS,) pos_tol [m], rot_tol [rad], w_bar, iterations per attempt, total
+            iteration budget, stall window, stall ratio, reach [m], reach-ball origin (3,) [m].
+        q_best, state: in/out; the best answer so far (lowest cost E) and ``state`` =
+            (E_best, position error, rotation error, iterations used, attempts started).
+    """
+    n = jtype.shape[0]
+    lower = limits[0]
+    upper = limits[1]
+    T = np.empty((4, 4))
+    J = np.empty((6, n))
+    A = np.empty((n, n))
+    e = np.empty(6)
+    g = np.empty(n)
+    q = np.empty(n)
+    q_acc = np.empty(n)
+    J_acc = np.empty((6, n))
+    e_acc = np.empty(6)
+    zero = np.zeros(3)
+    pos_tol = params[P_POS_TOL]
+    rot_tol = params[P_ROT_TOL]
+    wbar = params[P_WBAR]
+    per_attempt = int(params[P_ATTEMPT_ITERS])
+    budget = int(params[P_MAX_ITERS])
+    window = int(params[P_STALL_WINDOW])
+    ratio = params[P_STALL_RATIO]
+    e_gain = params[P_E_GAIN]
+    mu_down = params[P_MU_DOWN]
+    mu_up = params[P_MU_UP]
+    if first == 0 and _beyond_reach(T_des, we, params):
+        fk_jac(F, jtype, q0, zero, T, J)
+        _nb_pose_error(T, T_des, 2, e)
+        pe, re, cost = _masked_errors(e, we)
+        state[ST_BEST] = cost
+        state[ST_POS] = pe
+        state[ST_ROT] = re
+        q_best[:] = q0
+        return UNREACHABLE
+    for attempt in range(first, last):
+        if state[ST_ITER] >= budget:
+            return -1
+        state[ST_ATTEMPTS] += 1.0
+        if attempt == 0:
+            q[:] = q0
+        else:
+            start_configuration(seed, attempt, limits[2], limits[3], q)
+        mu = wbar
+        cost_acc = np.inf  # cost at the last accepted configuration q_acc
+        cost_ref = np.inf
+        for it in range(per_attempt):
+            if state[ST_ITER] >= budget:
+                break
+            fk_jac(F, jtype, q, zero, T, J)
+            _nb_pose_error(T, T_des, 2, e)
+            pe, re, cost = _masked_errors(e, we)
+            state[ST_ITER] += 1.0
+            if cost < state[ST_BEST]:
+                state[ST_BEST] = cost
+                state[ST_POS] = pe
+                state[ST_ROT] = re
+                q_best[:] = q
+            if pe <= pos_tol and re <= rot_tol:
+                state[ST_BEST] = cost
+                state[ST_POS] = pe
+                state[ST_ROT] = re
+                q_best[:] = q
+                return attempt
+            if cost < cost_acc:  # accept: relax the damping towards Gauss-Newton
+                cost_acc = cost
+                q_acc[:] = q
+                J_acc[:, :] = J
+                e_acc[:] = e
+                mu = max(mu * mu_down, MU_MIN)
+            else:  # reject: back to q_acc with more damping
+                mu *= mu_up
+                if mu > MU_MAX:
+                    break
+            if it >= window and it % window == 0:
+                if cost_acc > ratio * cost_ref:
+                    break  # stuck in a local minimum: restart
+                cost_ref = cost_acc
+            elif it == 0:
+                cost_ref = cost_acc
+            _lm_step(J_acc, e_acc, we, e_gain * cost_acc + mu, A, g)
+            for i in range(n):
+                q[i] = q_acc[i] + g[i]
+            _project(q, lower, upper, wrap)
+    return -1
+
+
+@nb.njit(cache=True, parallel=True)
+def solve_batch(
+    F: FloatArray, jtype: IntArray, limits: FloatArray, wrap: IntArray, T_des: FloatArray,
+    Q0: FloatArray, we: FloatArray, params: FloatArray, seed: int, attempts: int,
+    Q_best: FloatArray, states: FloatArray, found: IntArray,
+) -> None:
+    """:func:`solve_attempts` over a batch (B, 4, 4) of targets on all cores.
+
+    Element b runs attempts 0 .. attempts - 1 from Q0[b] with the same seed, so it equals a
+    single solve of T_des[b]; ``found[b]`` is the converged attempt, -1 or UNREACHABLE.
+    """
+    for b in nb.prange(T_des.shape[0]):
+        new_state(states[b])
+        found[b] = solve_attempts(
+            F, jtype, limits, wrap, T_des[b], Q0[b], we, params, seed, 0, attempts, Q_best[b], states[b]
+        )

@@ -1,0 +1,148 @@
+"""Boundary checks and per-robot kernel arrays of position IK (validated once, here)."""
+
+from __future__ import annotations
+
+import math
+from collections import OrderedDict
+from dataclasses import dataclass
+from typing import Any
+
+import numba as nb
+import numpy as np
+
+from dlsik._typing import FloatArray, IntArray
+from dlsik.errors import InputError
+from dlsik.model import Robot
+from dlsik.validation import check_array, check_int, check_pose, check_scalar
+
+__all__ = ["Chain", "chain_of", "check_target", "check_targets", "check_weights", "check_q0", "check_budgets"]
+
+_F64 = np.dtype(np.float64)
+POSE_TOL = 1e-6  # as dlsik.validation.check_pose: orthonormality and det within this
+
+
+@dataclass(frozen=True)
+class Chain:
+    """What the kernels need of a robot (see :func:`dlsik.ik._kernels.solve_attempts`).
+
+    ``limits`` (4, n): clamping bounds lower, upper, then the sampling box of the restarts
+    (the limits, or [-pi, pi] for unbounded joints). ``wrap`` (n,): 1 for revolute joints
+    without limits (continuous), wrapped to (-pi, pi]. ``origin`` (3,) and ``reach`` [m]:
+    a ball centred at the first joint frame's origin that contains every reachable tip
+    position (sum of the link translations plus the prismatic strokes).
+    """
+
+    robot: Robot
+    F: FloatArray
+    jtype: IntArray
+    limits: FloatArray
+    wrap: IntArray
+    q_mid: FloatArray
+    origin: FloatArray
+    reach: float
+
+
+_CACHE: OrderedDict[int, Chain] = OrderedDict()
+_CACHE_SIZE = 32
+
+
+def chain_of(robot: Any) -> Chain:
+    """The kernel arrays of ``robot``, cached per robot object (robots are immutable)."""
+    hit = _CACHE.get(id(robot))
+    if hit is not None and hit.robot is robot:
+        return hit
+    if not isinstance(robot, Robot):
+        raise InputError(f"robot: expected a dlsik.Robot, got {type(robot).__name__}")
+    F, jtype = robot.chain
+    lower, upper = robot.lower, robot.upper
+    wrap = (jtype == 0) & ~np.isfinite(lower) & ~np.isfinite(upper)
+    lo = np.where(np.isfinite(lower), lower, -math.pi)
+    hi = np.where(np.isfinite(upper), upper, math.pi)
+    limits = np.ascontiguousarray(np.stack([lower, upper, lo, hi]))
+    stroke = np.where(jtype == 1, np.maximum(np.abs(lo), np.abs(hi)), 0.0)
+    if np.any((jtype == 1) & ~(np.isfinite(lower) & np.isfinite(upper))):
+        reach = math.inf  # an unbounded prismatic joint reaches anywhere along its axis
+    else:
+        reach = float(np.linalg.norm(F[1:, :3, 3], axis=1).sum() + stroke.sum())
+    chain = Chain(robot, F, jtype, limits, wrap.astype(np.int64), robot.mid_configuration().copy(),
+                  np.array(F[0, :3, 3]), reach)
+    _CACHE[id(robot)] = chain
+    while len(_CACHE) > _CACHE_SIZE:
+        _CACHE.popitem(last=False)
+    return chain
+
+
+@nb.njit(cache=True)
+def _is_pose(T: FloatArray, tol: float) -> bool:
+    """Fast accept of a finite (4, 4) transform with orthonormal rotation, det +1, last row 0001."""
+    for i in range(4):
+        for j in range(4):
+            if not math.isfinite(T[i, j]):
+                return False
+    if abs(T[3, 0]) > tol or abs(T[3, 1]) > tol or abs(T[3, 2]) > tol or abs(T[3, 3] - 1.0) > tol:
+        return False
+    for i in range(3):
+        for j in range(3):
+            s = T[0, i] * T[0, j] + T[1, i] * T[1, j] + T[2, i] * T[2, j]
+            if abs(s - (1.0 if i == j else 0.0)) > tol:
+                return False
+    det = (T[0, 0] * (T[1, 1] * T[2, 2] - T[1, 2] * T[2, 1])
+           - T[0, 1] * (T[1, 0] * T[2, 2] - T[1, 2] * T[2, 0])
+           + T[0, 2] * (T[1, 0] * T[2, 1] - T[1, 1] * T[2, 0]))
+    return abs(det - 1.0) <= tol
+
+
+def check_target(target: Any) -> FloatArray:
+    """The target pose (4, 4); a fast path for C-contiguous float64 input, else check_pose."""
+    if (type(target) is np.ndarray and target.dtype == _F64 and target.shape == (4, 4)
+            and target.flags.c_contiguous and _is_pose(target, POSE_TOL)):
+        return target
+    return check_pose(target, "target")
+
+
+def check_targets(targets: Any) -> FloatArray:
+    """A batch of target poses (B, 4, 4)."""
+    return check_pose(targets, "targets", batch=True)
+
+
+def check_weights(weights: Any) -> FloatArray:
+    """Task weights (6,) [position x y z; rotation x y z], each finite and >= 0, not all 0."""
+    if weights is None:
+        return np.ones(6)
+    w = check_array(weights, "weights", [(6,)])
+    if np.any(w < 0.0):
+        raise InputError(f"weights: expected 6 values >= 0, got {w.tolist()}")
+    if not np.any(w > 0.0):
+        raise InputError("weights: expected at least one positive weight, got all zero")
+    return w
+
+
+def check_q0(q0: Any, chain: Chain, batch: int | None = None) -> FloatArray:
+    """Start configuration (n,) (or (B, n) for a batch), projected into the limits."""
+    n = chain.F.shape[0] - 1
+    if q0 is None:
+        q = chain.q_mid
+        return q if batch is None else np.ascontiguousarray(np.broadcast_to(q, (batch, n)))
+    shapes: list[tuple[int | None, ...]] = [(n,)] if batch is None else [(n,), (batch, n)]
+    q = check_array(q0, "q0", shapes).copy()
+    q = np.clip(q, chain.limits[0], chain.limits[1])
+    w = chain.wrap.astype(bool)
+    q[..., w] = np.mod(q[..., w] + math.pi, 2.0 * math.pi) - math.pi
+    q[..., w] = np.where(q[..., w] <= -math.pi, q[..., w] + 2.0 * math.pi, q[..., w])
+    if batch is not None and q.ndim == 1:
+        q = np.broadcast_to(q, (batch, n))
+    return np.ascontiguousarray(q)
+
+
+def check_budgets(
+    pos_tol: Any, rot_tol: Any, max_iterations: Any, restarts: Any, seed: Any, attempt_iterations: Any
+) -> tuple[float, float, int, int, int, int]:
+    """Tolerances > 0 and integer budgets; seed an integer in [0, 2**63)."""
+    return (
+        check_scalar(pos_tol, "pos_tol", low=0.0, low_open=True),
+        check_scalar(rot_tol, "rot_tol", low=0.0, low_open=True),
+        check_int(max_iterations, "max_iterations", low=1),
+        check_int(restarts, "restarts", low=0),
+        check_int(seed, "seed", low=0, high=2**63 - 1),
+        check_int(attempt_iterations, "attempt_iterations", low=1),
+    )

@@ -1,0 +1,193 @@
+"""Position-level IK: :func:`solve_ik` and :func:`solve_ik_batch` (methods.md section 6).
+
+Levenberg-Marquardt on the pose error e = [p_d - p; log(R_d R^T)] with the error-based
+damping of Sugihara (2011), Wn = (E + mu) I with E = 1/2 e^T We e and mu adapted on
+accepted/rejected steps, joint limits by clamping, and random restarts inside the limits
+when an attempt stalls. The iterations run in :mod:`dlsik.ik._kernels`; this module
+validates the input once and checks the wall-clock timeout between bursts of attempts.
+
+Determinism: attempt k starts from q0 (k = 0) or from a configuration that is a pure function
+of (seed, k), so with the same budgets the answer is the same whatever the timing; a solve
+stopped by ``timeout`` may have run fewer attempts. :func:`solve_ik_batch` runs every
+element with the same seed and budgets as :func:`solve_ik` with ``timeout=None``, so its
+answers equal those single solves.
+"""
+
+from __future__ import annotations
+
+import time
+import numpy as np
+
+from dlsik._typing import ArrayLike, FloatArray
+from dlsik.ik import _kernels as K
+from dlsik.ik._setup import Chain, chain_of, check_budgets, check_q0, check_target, check_targets, check_weights
+from dlsik.ik.result import BatchIKResult, IKResult, Reason
+from dlsik.model import Robot
+from dlsik.validation import check_scalar
+
+__all__ = ["solve_ik", "solve_ik_batch", "DEFAULTS"]
+
+# Defaults, chosen on the TRAC-IK protocol (benchmarks/ik.py) for UR5, Panda, IRB 140 and
+# the IRb2000: short attempts that restart early beat long ones.
+DEFAULTS = {
+    "max_iterations": 10_000,   # LM iterations over all attempts
+    "restarts": 300,            # attempts after the first
+    "attempt_iterations": 30,   # LM iterations per attempt
+    "w_bar": 0.1,               # initial value of the adaptive damping mu [units of E]
+    "stall_window": 2,          # restart when E falls by less than stall_ratio ...
+    "stall_ratio": 0.5,         # ... over stall_window iterations
+    "e_gain": 0.1,              # Wn = (e_gain E + mu) I
+    "mu_down": 0.25,            # mu *= mu_down on an accepted step
+    "mu_up": 8.0,               # mu *= mu_up on a rejected step (back to the last accepted q)
+}
+_BURST = 4  # attempts per compiled call between two checks of the clock
+
+
+def _params(chain: Chain, pos_tol: float, rot_tol: float, max_iterations: int, attempt_iterations: int) -> FloatArray:
+    p = np.empty(K.N_PARAMS)
+    p[K.P_POS_TOL] = pos_tol
+    p[K.P_ROT_TOL] = rot_tol
+    p[K.P_WBAR] = DEFAULTS["w_bar"]
+    p[K.P_ATTEMPT_ITERS] = attempt_iterations
+    p[K.P_MAX_ITERS] = max_iterations
+    p[K.P_STALL_WINDOW] = DEFAULTS["stall_window"]
+    p[K.P_STALL_RATIO] = DEFAULTS["stall_ratio"]
+    p[K.P_E_GAIN] = DEFAULTS["e_gain"]
+    p[K.P_MU_DOWN] = DEFAULTS["mu_down"]
+    p[K.P_MU_UP] = DEFAULTS["mu_up"]
+    p[K.P_REACH] = chain.reach
+    p[K.P_ORIGIN:K.P_ORIGIN + 3] = chain.origin
+    return p
+
+
+def _reason(found: int, iterations: int, max_iterations: int, attempts: int, restarts: int) -> Reason:
+    if found >= 0:
+        return "converged"
+    if found == K.UNREACHABLE:
+        return "unreachable"
+    if iterations >= max_iterations:
+        return "max_iterations"
+    if attempts >= restarts + 1:
+        return "max_restarts"
+    return "timeout"
+
+
+def _restarts(found: int, attempts: int) -> int:
+    """Attempts after the first: the converged attempt's index, else those started minus one."""
+    return found if found >= 0 else max(attempts - 1, 0)
+
+
+def solve_ik(
+    robot: Robot,
+    target: ArrayLike,
+    q0: ArrayLike | None = None,
+    *,
+    pos_tol: float = 1e-5,
+    rot_tol: float = 1e-4,
+    timeout: float | None = 5e-3,
+    max_iterations: int = DEFAULTS["max_iterations"],
+    restarts: int = DEFAULTS["restarts"],
+    seed: int = 0,
+    weights: ArrayLike | None = None,
+    attempt_iterations: int = DEFAULTS["attempt_iterations"],
+) -> IKResult:
+    """Joint positions that put the tip of ``robot`` at the pose ``target``.
+
+    Args:
+        robot: the arm.
+        target: desired tip pose T_base_tip (4, 4) in the base frame.
+        q0: start configuration (n,); ``None``: ``robot.mid_configuration()``. It is
+            clamped into the limits (continuous joints wrapped) before use.
+        pos_tol: success bound on the position error [m].
+        rot_tol: success bound on the rotation angle [rad].
+        timeout: wall-clock budget [s], checked between bursts of 4 attempts (so it may be
+            exceeded by one burst); ``None``: no clock, budgets only (deterministic).
+        max_iterations: LM iterations over all attempts.
+        restarts: attempts after the first, each from a random configuration in the limits.
+        seed: integer >= 0 keying the restart configurations.
+        weights: task weights We (6,) >= 0, [x y z | rx ry rz]; a zero weight drops that
+            error component from the cost and from success (``(1, 1, 1, 0, 0, 0)``: position
+            only, e.g. for arms with fewer than 6 joints). Default all ones.
+        attempt_iterations: LM iterations per attempt before a restart.
+
+    Returns:
+        An :class:`IKResult`; failure to converge is reported there, never raised.
+
+    Raises:
+        InputError (ShapeError, NonFiniteError): a malformed robot, target, q0, weight,
+        tolerance or budget.
+    """
+    t0 = time.perf_counter()
+    chain = chain_of(robot)
+    T_des = check_target(target)
+    q_start = check_q0(q0, chain)
+    we = check_weights(weights)
+    pos_tol, rot_tol, max_iterations, restarts, seed, attempt_iterations = check_budgets(
+        pos_tol, rot_tol, max_iterations, restarts, seed, attempt_iterations)
+    if timeout is not None:
+        timeout = check_scalar(timeout, "timeout", low=0.0, low_open=True)
+    params = _params(chain, pos_tol, rot_tol, max_iterations, attempt_iterations)
+    q_best = q_start.copy()
+    state = np.empty(K.N_STATE)
+    K.new_state(state)
+    attempts = restarts + 1
+    first = 0
+    found = -1
+    while first < attempts:
+        last = min(first + _BURST, attempts)
+        found = K.solve_attempts(chain.F, chain.jtype, chain.limits, chain.wrap, T_des, q_start, we,
+                                 params, seed, first, last, q_best, state)
+        first = last
+        if found != -1 or state[K.ST_ITER] >= max_iterations:
+            break
+        if timeout is not None and time.perf_counter() - t0 > timeout:
+            break
+    iterations = int(state[K.ST_ITER])
+    started = int(state[K.ST_ATTEMPTS])
+    return IKResult(q_best, found >= 0, float(state[K.ST_POS]), float(state[K.ST_ROT]), iterations,
+                    _restarts(found, started), _reason(found, iterations, max_iterations, started, restarts),
+                    time.perf_counter() - t0)
+
+
+def solve_ik_batch(
+    robot: Robot,
+    targets: ArrayLike,
+    q0: ArrayLike | None = None,
+    *,
+    pos_tol: float = 1e-5,
+    rot_tol: float = 1e-4,
+    max_iterations: int = DEFAULTS["max_iterations"],
+    restarts: int = DEFAULTS["restarts"],
+    seed: int = 0,
+    weights: ArrayLike | None = None,
+    attempt_iterations: int = DEFAULTS["attempt_iterations"],
+) -> BatchIKResult:
+    """:func:`solve_ik` for each of the poses ``targets`` (B, 4, 4), on all cores.
+
+    ``q0``: ``None`` (the mid configuration), one (n,) start for all, or one per target
+    (B, n). Every element uses the same ``seed`` and budgets, so ``result[b]`` equals
+    ``solve_ik(robot, targets[b], q0[b], timeout=None, ...)``. There is no wall-clock
+    timeout: the budgets bound the work (about ``max_iterations`` LM iterations per target).
+    """
+    t0 = time.perf_counter()
+    chain = chain_of(robot)
+    T_des = check_targets(targets)
+    B = T_des.shape[0]
+    Q0 = check_q0(q0, chain, batch=B)
+    we = check_weights(weights)
+    pos_tol, rot_tol, max_iterations, restarts, seed, attempt_iterations = check_budgets(
+        pos_tol, rot_tol, max_iterations, restarts, seed, attempt_iterations)
+    params = _params(chain, pos_tol, rot_tol, max_iterations, attempt_iterations)
+    Q = Q0.copy()
+    states = np.empty((B, K.N_STATE))
+    found = np.empty(B, dtype=np.int64)
+    if B:
+        K.solve_batch(chain.F, chain.jtype, chain.limits, chain.wrap, T_des, Q0, we, params, seed,
+                      restarts + 1, Q, states, found)
+    iterations = states[:, K.ST_ITER].astype(np.int64)
+    started = states[:, K.ST_ATTEMPTS].astype(np.int64)
+    reasons = tuple(_reason(int(found[b]), int(iterations[b]), max_iterations, int(started[b]), restarts)
+                    for b in range(B))
+    used = np.array([_restarts(int(found[b]), int(started[b])) for b in range(B)], dtype=np.int64)
+    return BatchIKResult(Q, found >= 0, states[:, K.ST_POS].copy(), states[:, K.ST_ROT].copy(), iterations,
+                         used, reasons, time.perf_counter() - t0)
