@@ -14,6 +14,7 @@ from dlsik.errors import (
 )
 from dlsik.model import Joint, Robot
 from dlsik.model.registry import list_robots, load_robot
+from dlsik.ik import BatchIKResult, IKResult, solve_ik, solve_ik_batch
 
 __version__ = "0.1.0"
 
@@ -29,5 +30,9 @@ __all__ = [
     "Robot",
     "list_robots",
     "load_robot",
+    "solve_ik",
+    "solve_ik_batch",
+    "IKResult",
+    "BatchIKResult",
     "__version__",
 ]
