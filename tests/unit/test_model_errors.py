@@ -1,0 +1,124 @@
+"""Every error message of the model's public boundary (robots, kinematics, registry)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import dlsik
+from dlsik.errors import InputError, ModelError, NonFiniteError, ShapeError, UnknownNameError
+
+METHODS = ["fk", "jacobian", "fk_jacobian"]
+
+
+@pytest.fixture(scope="module")
+def ur5() -> dlsik.Robot:
+    return dlsik.load_robot("ur5")
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("q", [np.zeros(5), np.zeros((2, 7)), np.zeros((2, 3, 6)), 0.0, []])
+def test_wrong_shape(ur5: dlsik.Robot, method: str, q) -> None:
+    with pytest.raises(ShapeError, match=r"q: expected shape \(6,\) or \(\*, 6\), got \("):
+        getattr(ur5, method)(q)
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_non_finite_single(ur5: dlsik.Robot, method: str, bad: float) -> None:
+    q = np.zeros(6)
+    q[3] = bad
+    with pytest.raises(NonFiniteError, match=rf"q: expected finite values, got {bad} at index 3"):
+        getattr(ur5, method)(q)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_non_finite_batch(ur5: dlsik.Robot, method: str) -> None:
+    Q = np.zeros((4, 6))
+    Q[2, 1] = np.nan
+    with pytest.raises(NonFiniteError, match=r"q: expected finite values, got nan at index \(2, 1\)"):
+        getattr(ur5, method)(Q)
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("q, kind", [("abcdef", "str"), (None, "NoneType"), ([1j] * 6, "dtype complex128"), ({"a": 1}, "dtype object")])
+def test_wrong_type(ur5: dlsik.Robot, method: str, q, kind: str) -> None:
+    with pytest.raises(InputError, match=rf"q: expected an array of real numbers, got {kind}"):
+        getattr(ur5, method)(q)
+
+
+def test_inputs_are_coerced(ur5: dlsik.Robot) -> None:
+    q = [0.1, -1.0, 1.0, 0.2, 0.3, 0.4]
+    np.testing.assert_array_equal(ur5.fk(q), ur5.fk(np.array(q)))
+    np.testing.assert_array_equal(ur5.fk(np.array(q, dtype=np.float32)), ur5.fk(np.array(q, dtype=np.float32).astype(float)))
+    Q = np.asfortranarray(np.tile(q, (3, 1)))
+    np.testing.assert_array_equal(ur5.jacobian(Q)[1], ur5.jacobian(np.array(q)))
+    np.testing.assert_array_equal(ur5.fk(np.repeat(q, 2)[::2]), ur5.fk(np.array(q)))  # strided
+    np.testing.assert_array_equal(ur5.fk(np.zeros(6, dtype=int)), ur5.fk(np.zeros(6)))
+
+
+def test_bad_point(ur5: dlsik.Robot) -> None:
+    with pytest.raises(InputError, match=r"point: expected 'tip', 'wrist' or a \(3,\) offset in the tip frame, got 'elbow'"):
+        ur5.jacobian(np.zeros(6), point="elbow")
+    with pytest.raises(ShapeError, match=r"point: expected shape \(3,\), got \(2,\)"):
+        ur5.jacobian(np.zeros(6), point=[0.0, 1.0])
+    with pytest.raises(NonFiniteError, match=r"point: expected finite values, got nan"):
+        ur5.jacobian(np.zeros(6), point=[0.0, np.nan, 0.0])
+
+
+def test_no_wrist_centre() -> None:
+    with pytest.raises(InputError, match=r"point: panda has no wrist centre \(wrist_offset is None\)"):
+        dlsik.load_robot("panda").jacobian(np.zeros(7), point="wrist")
+
+
+def test_unknown_robot_lists_the_names() -> None:
+    with pytest.raises(UnknownNameError, match=r"unknown robot 'ur10'; robots: irb2000, puma560, irb140, ur5, panda"):
+        dlsik.load_robot("ur10")
+
+
+def test_robot_name_of_wrong_type() -> None:
+    with pytest.raises(InputError, match=r"name: expected a robot name \(str\), got int 5"):
+        dlsik.load_robot(5)  # type: ignore[arg-type]
+
+
+def test_unknown_configuration_lists_the_names(ur5: dlsik.Robot) -> None:
+    with pytest.raises(UnknownNameError, match=r"unknown configuration 'ready' of ur5; configurations: home, zero, upright"):
+        ur5.configuration("ready")
+
+
+def test_frames_takes_one_configuration(ur5: dlsik.Robot) -> None:
+    with pytest.raises(InputError, match=r"q: frames takes one configuration of shape \(6,\), got \(2, 6\)"):
+        ur5.frames(np.zeros((2, 6)))
+
+
+def test_registry_and_model_invariants() -> None:
+    assert dlsik.list_robots() == ["irb2000", "puma560", "irb140", "ur5", "panda"]
+    robot = dlsik.load_robot("irb2000")
+    assert dlsik.load_robot("irb2000") is robot  # immutable, so shared
+    for arr in (robot.lower, robot.upper, robot.velocity_limits, robot.chain[0], robot.configuration("home")):
+        assert not arr.flags.writeable
+    with pytest.raises(AttributeError):
+        robot.name = "x"  # type: ignore[misc]
+
+
+def test_model_errors() -> None:
+    with pytest.raises(ModelError, match=r"a robot needs at least one actuated joint, got none"):
+        dlsik.Robot([])
+    with pytest.raises(ModelError, match=r"joint names must be unique, got \['a', 'a'\]"):
+        dlsik.Robot([dlsik.Joint("a", "revolute"), dlsik.Joint("a", "revolute")])
+    with pytest.raises(ModelError, match=r"joint 'a': unsupported type 'ball'; expected one of: revolute, continuous, prismatic"):
+        dlsik.Joint("a", "ball")  # type: ignore[arg-type]
+    with pytest.raises(ModelError, match=r"joint 'a': axis must be a non-zero finite 3-vector, got \[0.0, 0.0, 0.0\]"):
+        dlsik.Joint("a", "revolute", axis=np.zeros(3))
+    with pytest.raises(ModelError, match=r"joint 'a': limits must satisfy lower <= upper, got \[1.0, -1.0\]"):
+        dlsik.Joint("a", "revolute", lower=1.0, upper=-1.0)
+    with pytest.raises(ModelError, match=r"joint 'a': velocity limit must be > 0, got 0"):
+        dlsik.Joint("a", "revolute", velocity_limit=0)
+    with pytest.raises(ModelError, match=r"rows: a DH table needs at least one row, got none"):
+        dlsik.Robot.from_dh(np.zeros((0, 4)))
+    with pytest.raises(ShapeError, match=r"rows: expected shape \(\*, 4\), got \(2, 3\)"):
+        dlsik.Robot.from_dh(np.zeros((2, 3)))
+    with pytest.raises(UnknownNameError, match=r"unknown convention 'craig'; expected one of: standard, modified"):
+        dlsik.Robot.from_dh(np.zeros((1, 4)), "craig")  # type: ignore[arg-type]
+    with pytest.raises(InputError, match=r"base: expected a homogeneous transform"):
+        dlsik.Robot([dlsik.Joint("a", "revolute")], base=2 * np.eye(4))

@@ -1,0 +1,94 @@
+"""FK and Jacobian against Pinocchio on real URDFs (example-robot-data, rtb-data), to 1e-10.
+
+Pinocchio's frame Jacobian in LOCAL_WORLD_ALIGNED is [linear; angular] at the frame origin in
+world axes, the same as dlsik's geometric Jacobian. (computeFrameJacobian with the default
+LOCAL frame does not update data.oMf, so placements come from updateFramePlacements.)
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import dlsik
+from kinematics_paths import erd_robots, rtb_irb140
+
+pin = pytest.importorskip("pinocchio", reason="pin (Pinocchio) is not installed")
+
+TOL = 1e-10
+ERD = erd_robots()
+CASES = [
+    ("erd", "panda_description/urdf/panda.urdf", "panda_link8"),
+    ("erd", "panda_description/urdf/panda.urdf", "panda_hand_tcp"),
+    ("erd", "ur_description/urdf/ur5_robot.urdf", "tool0"),
+    ("erd", "ur_description/urdf/ur5_robot.urdf", "ee_link"),
+    ("erd", "kinova_description/robots/kinova.urdf", "j2s6s200_end_effector"),
+    ("erd", "z1_description/urdf/z1.urdf", "link06"),
+    ("rtb", "irb140", "tool0"),
+]
+
+
+def _path(where: str, rel: str) -> Path:
+    if where == "rtb":
+        p = rtb_irb140()
+        if p is None:
+            pytest.skip("rtb-data is not installed")
+        return p
+    if ERD is None:
+        pytest.skip("example-robot-data is not installed (site-packages/cmeel.prefix/share/example-robot-data)")
+    p = ERD / rel
+    if not p.is_file():
+        pytest.skip(f"{rel} is not in this example-robot-data")
+    return p
+
+
+def _pin_model(path: Path, robot: dlsik.Robot):
+    model = pin.buildModelFromUrdf(str(path))
+    keep = set(robot.joint_names)
+    lock = [i for i in range(1, model.njoints) if model.names[i] not in keep]
+    if lock:  # fingers and other branches: lock them at the neutral position
+        model = pin.buildReducedModel(model, lock, pin.neutral(model))
+    assert tuple(model.names[1:]) == robot.joint_names
+    return model
+
+
+def _pin_q(model, q: np.ndarray) -> np.ndarray:
+    """Pinocchio's configuration: continuous joints as (cos q, sin q)."""
+    out = []
+    for joint, qi in zip(list(model.joints)[1:], q, strict=True):
+        out += [np.cos(qi), np.sin(qi)] if joint.nq == 2 else [qi]
+    return np.array(out)
+
+
+@pytest.mark.parametrize("where, rel, tip", CASES, ids=[f"{c[1].split('/')[0]}-{c[2]}" for c in CASES])
+def test_fk_and_jacobian_match_pinocchio(where: str, rel: str, tip: str) -> None:
+    path = _path(where, rel)
+    if not pin.buildModelFromUrdf(str(path)).existFrame(tip):
+        pytest.skip(f"{tip} not in {rel}")
+    robot = dlsik.Robot.from_urdf(path, tip=tip)
+    model = _pin_model(path, robot)
+    data = model.createData()
+    fid = model.getFrameId(tip)
+    Q = robot.random_configurations(20, seed=13)
+    T_batch, J_batch = robot.fk_jacobian(Q)
+    for b, q in enumerate(Q):
+        pin.computeJointJacobians(model, data, _pin_q(model, q))
+        pin.updateFramePlacements(model, data)
+        J_pin = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+        T_pin = data.oMf[fid].homogeneous
+        T, J = robot.fk_jacobian(q)
+        assert np.abs(T - T_pin).max() < TOL
+        assert np.abs(J - J_pin).max() < TOL
+        assert np.abs(T_batch[b] - T_pin).max() < TOL
+        assert np.abs(J_batch[b] - J_pin).max() < TOL
+
+
+def test_limits_match_pinocchio() -> None:
+    path = _path("erd", "panda_description/urdf/panda.urdf")
+    robot = dlsik.Robot.from_urdf(path, tip="panda_hand")
+    model = _pin_model(path, robot)
+    np.testing.assert_array_equal(robot.lower, model.lowerPositionLimit)
+    np.testing.assert_array_equal(robot.upper, model.upperPositionLimit)
+    np.testing.assert_array_equal(robot.velocity_limits, model.velocityLimit)
