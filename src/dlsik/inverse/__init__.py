@@ -1,0 +1,13 @@
+"""The singularity-robust inverse: matrices in, joint velocity out (methods.md sections 1-3).
+
+- :class:`DampedInverse` / :class:`DlsStep`: (weighted, filtered) damped least squares with
+  the damping scheduled on an on-line estimate of the smallest singular values;
+- :func:`pinv`: the truncated pseudoinverse;
+- :func:`sdls_step`: selectively damped least squares (Buss & Kim 2005);
+- :class:`DecoupledInverse`: the arm/wrist split of a spherical-wrist arm.
+"""
+
+from dlsik.inverse.dls import DampedInverse, DlsStep
+from dlsik.inverse.pinv import pinv
+
+__all__ = ["DampedInverse", "DlsStep", "pinv"]

@@ -1,0 +1,269 @@
+"""The compiled damped least-squares solve: weights, estimate, schedule, factor, solve in one call.
+
+methods.md sections 1-4. With Jt = W J Wq^+ (W = diag(task weights), Wq^+ the pseudoinverse of
+diag(joint weights): 1/w_j, or 0 for a frozen joint) and vt = W v:
+
+    isotropic:  dq = Wq^+ Jt^T (Jt Jt^T + lam^2 I)^-1 vt
+    filtered:   dq = Wq^+ Jt^T (Jt Jt^T + beta^2 I + sum_i lam_i^2 u_i u_i^T)^-1 vt
+
+computed in the Gram space of Jt (K = Jt or Jt^T, p = min(m, n); see singular._linalg) by one
+Cholesky factorisation and two triangular solves. For inverse iteration the estimator runs on
+the factor of A + lam_prev^2 I; when the schedule then gives the same lam^2 (outside the band,
+or at saturation) that factor is reused, otherwise A + lam^2 I is factored again. When the
+damped matrix is numerically singular (lam = 0 at rank loss) the truncated-SVD path is used:
+per direction gain s_i / (s_i^2 + lam_i^2), and 0 for s_i <= rcond s_1 without damping.
+
+State array ``ws`` (float64): header (W_* indices), task weights (m), Wq^+ diagonal (n), then
+scratch Jt (m, n), K (p, r), A (p, p), L (p, p), L2 (p, p), b (p,), vt (m,), lam2_dir (p,).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from dlsik._typing import FloatArray
+from dlsik.damping import MANIPULABILITY, OPTIMAL, optimal_lam2, schedule_lam2
+from dlsik.singular._kernels import H_M, H_N, H_OUT, est_views, estimate
+from dlsik.singular._linalg import FAST, all_finite, chol_solve, cholesky, gram
+
+__all__ = ["dls_solve", "ws_size", "svd_step", "pinv_kernel"]
+
+W_M, W_N, W_KIND, W_P0, W_P1, W_FILTERED, W_BETA2, W_RCOND = 0, 1, 2, 3, 4, 5, 6, 7
+W_WEIGHTED, W_LAM2, W_FALLBACKS, W_PATH, W_SHARED = 8, 9, 10, 11, 12
+W_H = 16
+
+PATH_SHARED, PATH_FACTOR, PATH_SVD = 0, 1, 2
+
+# With lam = 0, the Cholesky path is used only when s_min > CHOL_RCOND |J|_F (else the SVD).
+CHOL_RCOND = 1e-6
+
+
+def ws_size(m: int, n: int) -> int:
+    """Length of the state array of a damped inverse for an m x n matrix."""
+    p, r = min(m, n), max(m, n)
+    return W_H + m + n + m * n + p * r + 3 * p * p + 2 * p + m
+
+
+@nb.njit(cache=True, inline="always")
+def _views(ws: FloatArray, m: int, n: int):  # noqa: ANN202 - a tuple of views
+    p = min(m, n)
+    r = max(m, n)
+    o = W_H
+    tw = ws[o : o + m]
+    o += m
+    jwi = ws[o : o + n]
+    o += n
+    Jt = ws[o : o + m * n].reshape((m, n))
+    o += m * n
+    K = ws[o : o + p * r].reshape((p, r))
+    o += p * r
+    A = ws[o : o + p * p].reshape((p, p))
+    o += p * p
+    L = ws[o : o + p * p].reshape((p, p))
+    o += p * p
+    L2 = ws[o : o + p * p].reshape((p, p))
+    o += p * p
+    b = ws[o : o + p]
+    o += p
+    vt = ws[o : o + m]
+    o += m
+    return tw, jwi, Jt, K, A, L, L2, b, vt, ws[o : o + p]
+
+
+@nb.njit(cache=True)
+def svd_step(K: FloatArray, tall: bool, vt: FloatArray, lam2_iso: float, lam2_dir: FloatArray,
+             rcond: float, kind: int, qd_max: float) -> tuple[FloatArray, float]:
+    """The SVD path: dq_t = sum_i s_i / (s_i^2 + lam2_iso + lam2_dir[i]) (u_i^T vt) v_i.
+
+    lam2_dir[j] damps the (j+1)-th smallest value (filtered mode); for kind == OPTIMAL lam2_iso
+    is replaced by the least damping meeting |dq_t| <= qd_max. Undamped directions with
+    s_i <= rcond s_1 are dropped (truncated pseudoinverse). Returns (dq_t (n,), lam2_iso).
+    """
+    p, r = K.shape
+    U, s, Vt = np.linalg.svd(K, full_matrices=False)
+    g = np.empty(p)  # g = (left singular vectors of Jt)^T vt
+    for i in range(p):
+        acc = 0.0
+        if tall:  # Jt = Vt^T S U^T: left vectors are the rows of Vt
+            for k in range(r):
+                acc += Vt[i, k] * vt[k]
+        else:
+            for k in range(p):
+                acc += U[k, i] * vt[k]
+        g[i] = acc
+    if kind == OPTIMAL:
+        lam2_iso = optimal_lam2(s, g, qd_max, rcond)
+    cut = rcond * s[0] if p > 0 else 0.0
+    nq = p if tall else r
+    dq = np.zeros(nq)
+    for i in range(p):
+        extra = lam2_dir[p - 1 - i] if p - 1 - i < lam2_dir.shape[0] else 0.0
+        den = s[i] * s[i] + lam2_iso + extra
+        if den <= 0.0 or (lam2_iso + extra == 0.0 and s[i] <= cut):
+            continue
+        gain = s[i] / den * g[i]
+        if tall:
+            for k in range(p):
+                dq[k] += gain * U[k, i]
+        else:
+            for k in range(r):
+                dq[k] += gain * Vt[i, k]
+    return dq, lam2_iso
+
+
+@nb.njit(cache=True)
+def pinv_kernel(J: FloatArray, rcond: float) -> FloatArray:
+    """Truncated pseudoinverse J^+ (n, m): singular values <= rcond s_1 are dropped."""
+    m, n = J.shape
+    U, s, Vt = np.linalg.svd(J, full_matrices=False)
+    k = s.shape[0]
+    out = np.zeros((n, m))
+    cut = rcond * s[0] if k > 0 else 0.0
+    for i in range(k):
+        if s[i] <= cut or s[i] == 0.0:
+            continue
+        inv = 1.0 / s[i]
+        for a in range(n):
+            va = Vt[i, a] * inv
+            for b in range(m):
+                out[a, b] += va * U[b, i]
+    return out
+
+
+@nb.njit(cache=True)
+def _manipulability(A: FloatArray, L2: FloatArray) -> float:
+    """w = sqrt(det A) from a Cholesky factor (0 when A is numerically singular)."""
+    if not cholesky(A, 0.0, L2):
+        return 0.0
+    w = 1.0
+    for i in range(A.shape[0]):
+        w *= L2[i, i]
+    return w
+
+
+_SOLVE_SIG = nb.float64(
+    nb.float64[:, ::1], nb.float64[::1], nb.float64[::1], nb.float64[::1], nb.float64[::1],
+    nb.float64[::1],
+)
+
+ERR_NONFINITE = -1.0
+ERR_SHAPE = -2.0
+
+
+@nb.njit(_SOLVE_SIG, cache=True, fastmath=FAST)
+def dls_solve(J: FloatArray, v: FloatArray, ws: FloatArray, est: FloatArray, dq: FloatArray,
+              sig: FloatArray) -> float:
+    """One damped solve: dq (n,) and sig (c,) are written; returns lam2.
+
+    Returns ERR_SHAPE when the shapes differ from the ones ``ws``/``est`` were built for and
+    ERR_NONFINITE when J or v holds NaN or infinity (nothing is written then).
+    """
+    m, n = J.shape
+    if (m != int(ws[W_M]) or n != int(ws[W_N]) or v.shape[0] != m or dq.shape[0] != n
+            or m != int(est[H_M]) or n != int(est[H_N]) or sig.shape[0] != int(est[H_OUT])):
+        return ERR_SHAPE
+    if not (all_finite(J) and all_finite(v)):
+        return ERR_NONFINITE
+    p = min(m, n)
+    tall = m > n
+    tw, jwi, Jw, Kb, A, L, L2, b, vw, lam2_dir = _views(ws, m, n)
+    weighted = ws[W_WEIGHTED] != 0.0
+    Jt = J
+    vt = v
+    if weighted:
+        for i in range(m):
+            wi = tw[i]
+            vw[i] = wi * v[i]
+            for j in range(n):
+                Jw[i, j] = wi * J[i, j] * jwi[j]
+        Jt = Jw
+        vt = vw
+    K = Jt
+    if tall:
+        for i in range(m):
+            for j in range(n):
+                Kb[j, i] = Jt[i, j]
+        K = Kb
+    tr = gram(K, A)
+    filtered = ws[W_FILTERED] != 0.0
+    beta2 = ws[W_BETA2]
+    shift = beta2 if filtered else ws[W_LAM2]
+    c, used = estimate(Jt, K, A, tr, L, shift, est)
+    Q, _, sigma = est_views(est, p, n)
+    kind = int(ws[W_KIND])
+    p0 = ws[W_P0]
+    p1 = ws[W_P1]
+    v_norm = 0.0
+    for i in range(m):
+        v_norm += vt[i] * vt[i]
+    v_norm = math.sqrt(v_norm)
+    if tall:  # b = Jt^T vt
+        for i in range(p):
+            acc = 0.0
+            for k in range(m):
+                acc += K[i, k] * vt[k]
+            b[i] = acc
+    else:
+        for i in range(p):
+            b[i] = vt[i]
+    for j in range(p):
+        lam2_dir[j] = 0.0
+    use_svd = False
+    path = PATH_FACTOR
+    lam2 = 0.0
+    if kind == OPTIMAL:
+        use_svd = True
+    elif filtered:
+        for j in range(c):
+            lam2_dir[j] = schedule_lam2(kind, p0, p1, sigma[j], v_norm, 0.0)
+            lam2 = max(lam2, lam2_dir[j])
+        for i in range(p):
+            for k in range(p):
+                acc = A[i, k]
+                for j in range(c):
+                    acc += lam2_dir[j] * Q[i, j] * Q[k, j]
+                L2[i, k] = acc  # the filtered matrix, factored into L below
+        if not cholesky(L2, beta2, L):
+            use_svd = True
+    else:
+        w = _manipulability(A, L2) if kind == MANIPULABILITY else 0.0
+        lam2 = schedule_lam2(kind, p0, p1, sigma[0], v_norm, w)
+        if lam2 == 0.0 and sigma[0] <= CHOL_RCOND * math.sqrt(tr):
+            use_svd = True
+        elif used >= 0.0 and used == lam2:
+            path = PATH_SHARED
+        elif not cholesky(A, lam2, L):
+            use_svd = True
+    if use_svd:
+        lam2_iso = beta2 if filtered else lam2
+        dqt, lam2_iso = svd_step(K, tall, vt, lam2_iso, lam2_dir[:c], ws[W_RCOND], kind, p0)
+        if kind == OPTIMAL:
+            lam2 = lam2_iso
+        else:
+            ws[W_FALLBACKS] += 1.0
+        path = PATH_SVD
+        for j in range(n):
+            dq[j] = dqt[j]
+    else:
+        chol_solve(L, b, b)
+        if tall:
+            for j in range(n):
+                dq[j] = b[j]
+        else:
+            for j in range(n):
+                dq[j] = 0.0
+            for k in range(p):
+                bk = b[k]
+                for j in range(n):
+                    dq[j] += K[k, j] * bk
+    if weighted:
+        for j in range(n):
+            dq[j] *= jwi[j]
+    for j in range(c):
+        sig[j] = sigma[j]
+    ws[W_LAM2] = lam2
+    ws[W_PATH] = path
+    return lam2

@@ -1,0 +1,241 @@
+"""Damped least squares with scheduled damping: :class:`DampedInverse` and its :class:`DlsStep`.
+
+methods.md sections 1-4 (Wampler 1986; Nakamura & Hanafusa 1986; Chiaverini, Siciliano &
+Egeland 1994; Chiaverini, Egeland & Kanestrom 1991; Maciejewski & Klein 1988). Matrices in,
+joint velocity out: J is any m x n matrix (m task rows, n joints, m, n >= 1).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from dlsik._typing import ArrayLike, FloatArray
+from dlsik.damping import Schedule, SigmaBand
+from dlsik.errors import InputError, ShapeError
+from dlsik.inverse._kernels import (
+    PATH_SHARED,
+    PATH_SVD,
+    W_BETA2,
+    W_FALLBACKS,
+    W_FILTERED,
+    W_KIND,
+    W_LAM2,
+    W_M,
+    W_N,
+    W_P0,
+    W_P1,
+    W_PATH,
+    W_RCOND,
+    W_WEIGHTED,
+    W_H,
+    ERR_SHAPE,
+    dls_solve,
+    ws_size,
+)
+from dlsik.singular import Estimator, ExactSVD, InverseIteration
+from dlsik.singular._pool import RowPool
+from dlsik.validation import check_array, check_choice, check_scalar
+
+__all__ = ["DampedInverse", "DlsStep", "Mode"]
+
+Mode = Literal["isotropic", "filtered"]
+MODES: tuple[str, ...] = ("isotropic", "filtered")
+_new = object.__new__
+
+
+@dataclass(frozen=True)
+class DlsStep:
+    """The result of one damped solve.
+
+    Attributes:
+        dq: joint velocity (n,) [rad/s or m/s per joint].
+        lam2: the damping factor lam^2 used (filtered mode: the largest per-direction lam_i^2).
+        sigma_est: the estimated smallest singular values of the (weighted) matrix, smallest
+            first (c,) (all p = min(m, n) of them for ExactSVD and IncrementalSVD).
+        sigma_min_exact: the exact s_min when the estimator is :class:`ExactSVD`, else None.
+    """
+
+    dq: FloatArray
+    lam2: float
+    sigma_est: FloatArray
+    sigma_min_exact: float | None = None
+
+    @property
+    def sigma_min_est(self) -> float:
+        """The estimated smallest singular value sigma_min_est = sigma_est[0]."""
+        return float(self.sigma_est[0])
+
+    @property
+    def lam(self) -> float:
+        """The damping factor lam = sqrt(lam2)."""
+        return float(np.sqrt(self.lam2))
+
+
+def _weights(value: ArrayLike | None, name: str) -> FloatArray | None:
+    if value is None:
+        return None
+    w = check_array(value, name, [(None,)])
+    if w.size == 0 or np.any(w < 0.0):
+        raise InputError(f"{name}: expected a non-empty 1-D array of weights >= 0, got {w.tolist()}")
+    return w
+
+
+class DampedInverse:
+    """The singularity-robust inverse dq = J#(lam) v with lam^2 scheduled on sigma estimates.
+
+    Minimises |W (v - J dq)|^2 + lam^2 |Wq dq|^2 with Jt = W J Wq^+ (methods.md section 3):
+    dq = Wq^+ Jt^T (Jt Jt^T + lam^2 I)^-1 W v; the schedule runs on the estimated singular
+    values of Jt. One compiled call per ``solve`` (estimate + schedule + Cholesky + two
+    triangular solves); with :class:`~dlsik.singular.InverseIteration` the estimate reuses the
+    solve's factorisation. |dq_t| <= |W v| / (2 lam) whenever lam > 0.
+
+    Args:
+        schedule: the damping law (default ``SigmaBand(eps=0.04, lam_max=0.04)``).
+        estimator: the sigma estimator (default ``InverseIteration(count=2)``); it holds the
+            estimator's state, so give each inverse its own.
+        task_weights: diag(W) (m,), >= 0; a zero weight ignores that task coordinate.
+        joint_weights: diag(Wq) (n,), >= 0; Wq^+ is used (1/w_j), and w_j = 0 freezes joint j.
+        mode: ``"isotropic"`` (lam^2 I) or ``"filtered"`` (only the estimated directions with s
+            inside the band are damped, each by its own s, plus the floor beta^2 I).
+        beta: isotropic floor of the filtered mode (beta^2 << lam_max^2).
+        rcond: truncation, relative to s_1, of the pseudoinverse used when the damped matrix is
+            singular (lam = 0 at rank loss).
+    """
+
+    def __init__(
+        self,
+        schedule: Schedule | None = None,
+        estimator: Estimator | None = None,
+        task_weights: ArrayLike | None = None,
+        joint_weights: ArrayLike | None = None,
+        mode: Mode = "isotropic",
+        *,
+        beta: float = 1e-3,
+        rcond: float = 1e-10,
+    ) -> None:
+        self.schedule: Schedule = SigmaBand(eps=0.04, lam_max=0.04) if schedule is None else schedule
+        self.estimator: Estimator = InverseIteration(count=2) if estimator is None else estimator
+        if not isinstance(self.schedule, Schedule):
+            raise InputError(f"schedule: expected a dlsik.damping schedule, got {type(schedule).__name__}")
+        if not isinstance(self.estimator, Estimator):
+            raise InputError(f"estimator: expected a dlsik.singular estimator, got {type(estimator).__name__}")
+        self.mode: Mode = check_choice(mode, "mode", MODES)
+        if self.mode == "filtered" and not self.schedule.per_direction:
+            raise InputError(
+                f"mode='filtered' needs a schedule with a per-direction law (SigmaBand, Constant); "
+                f"got {type(self.schedule).__name__}"
+            )
+        self.beta = check_scalar(beta, "beta", low=0.0)
+        self.rcond = check_scalar(rcond, "rcond", low=0.0, high=1.0)
+        self._tw = _weights(task_weights, "task_weights")
+        jw = _weights(joint_weights, "joint_weights")
+        self._jwi = None if jw is None else np.where(jw > 0.0, 1.0 / np.where(jw > 0.0, jw, 1.0), 0.0)
+        self._exact = isinstance(self.estimator, ExactSVD)
+        self._shape: tuple[int, int] = (-1, -1)
+        self._vshape: tuple[int] = (-1,)
+        self._ws: FloatArray = np.full(W_H, -1.0)
+        self._est: FloatArray = self.estimator._est
+        self._fallbacks = 0.0
+        self._dq_pool = RowPool(1)
+        self._sig_pool = RowPool(1)
+
+    # -- state -------------------------------------------------------------------------------
+    def _allocate(self, m: int, n: int) -> None:
+        if self._tw is not None and self._tw.shape[0] != m:
+            raise ShapeError(f"J: expected {self._tw.shape[0]} rows to match task_weights, got {m}")
+        if self._jwi is not None and self._jwi.shape[0] != n:
+            raise ShapeError(f"J: expected {self._jwi.shape[0]} columns to match joint_weights, got {n}")
+        if self._shape[0] > 0:
+            self._fallbacks += self._ws[W_FALLBACKS]
+        ws = np.zeros(ws_size(m, n))
+        ws[W_M], ws[W_N] = m, n
+        ws[W_KIND] = self.schedule._kind
+        ws[W_P0], ws[W_P1] = self.schedule._params()
+        ws[W_FILTERED] = 1.0 if self.mode == "filtered" else 0.0
+        ws[W_BETA2] = self.beta**2
+        ws[W_RCOND] = self.rcond
+        weighted = self._tw is not None or self._jwi is not None
+        ws[W_WEIGHTED] = 1.0 if weighted else 0.0
+        ws[W_H : W_H + m] = 1.0 if self._tw is None else self._tw
+        ws[W_H + m : W_H + m + n] = 1.0 if self._jwi is None else self._jwi
+        self._ws = ws
+        self._shape = (m, n)
+        self._vshape = (m,)
+        self._est = self.estimator._state_for(m, n)
+        self.estimator._mark_fresh()
+        self._dq_pool = RowPool(n)
+        self._sig_pool = RowPool(self.estimator._values(min(m, n)))
+
+    def reset(self) -> None:
+        """Forget the estimator's memory and the last damping; the next solve re-seeds (full SVD)."""
+        self.estimator._mark_fresh()
+        if self._shape[0] > 0:
+            self._ws[W_LAM2] = 0.0
+
+    # -- solve -------------------------------------------------------------------------------
+    def solve(self, J: ArrayLike, v: ArrayLike) -> DlsStep:
+        """dq for the Jacobian-like matrix J (m, n) and the commanded twist v (m,).
+
+        Raises:
+            ShapeError: J is not a non-empty 2-D array, v does not have m entries, or the
+                weights do not fit J.
+            NonFiniteError: J or v holds NaN or infinity.
+        """
+        dq = self._dq_pool.take()
+        sig = self._sig_pool.take()
+        try:
+            lam2 = dls_solve(J, v, self._ws, self._est, dq, sig)
+        except TypeError:  # not C-contiguous float64 arrays: coerce and retry
+            lam2 = ERR_SHAPE
+        if lam2 < 0.0:
+            return self._solve_slow(J, v)
+        step = _new(DlsStep)
+        d = step.__dict__
+        d["dq"] = dq
+        d["lam2"] = lam2
+        d["sigma_est"] = sig
+        d["sigma_min_exact"] = sig[0] if self._exact else None
+        return step
+
+    def _solve_slow(self, J: ArrayLike, v: ArrayLike) -> DlsStep:
+        Jc = check_array(J, "J", [(None, None)])
+        if Jc.shape[0] < 1 or Jc.shape[1] < 1:
+            raise ShapeError(f"J: expected at least one row and one column, got shape {Jc.shape}")
+        vc = check_array(v, "v", [(Jc.shape[0],)])
+        if Jc.shape != self._shape or self.estimator._est is not self._est:
+            self._allocate(*Jc.shape)
+        dq = self._dq_pool.take()
+        sig = self._sig_pool.take()
+        lam2 = dls_solve(Jc, vc, self._ws, self._est, dq, sig)
+        if lam2 < 0.0:  # cannot happen after validation and allocation
+            raise AssertionError(f"dls_solve failed with code {lam2}")
+        return DlsStep(dq=dq, lam2=lam2, sigma_est=sig,
+                       sigma_min_exact=float(sig[0]) if self._exact else None)
+
+    # -- diagnostics -------------------------------------------------------------------------
+    @property
+    def reseeds(self) -> int:
+        """Re-seeds of the estimator (self-check failures) so far."""
+        return self.estimator.reseeds
+
+    @property
+    def fallbacks(self) -> int:
+        """Solves that took the truncated-SVD path (damped matrix numerically singular)."""
+        cur = self._ws[W_FALLBACKS] if self._shape[0] > 0 else 0.0
+        return int(self._fallbacks + cur)
+
+    @property
+    def last_path(self) -> str:
+        """How the last solve factored: 'shared' (the estimator's factor), 'factor' or 'svd'."""
+        if self._shape[0] < 0:
+            return "none"
+        path = int(self._ws[W_PATH])
+        return "shared" if path == PATH_SHARED else "svd" if path == PATH_SVD else "factor"
+
+    def __repr__(self) -> str:
+        return (f"DampedInverse(schedule={self.schedule!r}, estimator={self.estimator!r}, "
+                f"mode={self.mode!r})")
+

@@ -1,0 +1,25 @@
+"""The truncated pseudoinverse (methods.md section 1: lam = 0 at rank loss)."""
+
+from __future__ import annotations
+
+from dlsik._typing import ArrayLike, FloatArray
+from dlsik.errors import ShapeError
+from dlsik.inverse._kernels import pinv_kernel
+from dlsik.validation import check_array, check_scalar
+
+__all__ = ["pinv"]
+
+
+def pinv(J: ArrayLike, rcond: float = 1e-10) -> FloatArray:
+    """Truncated pseudoinverse J^+ (n, m) of J (m, n): J^+ = sum_{s_i > rcond s_1} v_i u_i^T / s_i.
+
+    Args:
+        J: any finite m x n matrix (m, n >= 1).
+        rcond: singular values at or below ``rcond * s_1`` are dropped, so
+            |J^+| <= 1 / (rcond s_1); J = 0 gives the zero matrix.
+    """
+    Jc = check_array(J, "J", [(None, None)])
+    if Jc.shape[0] < 1 or Jc.shape[1] < 1:
+        raise ShapeError(f"J: expected at least one row and one column, got shape {Jc.shape}")
+    rc = check_scalar(rcond, "rcond", low=0.0, high=1.0)
+    return pinv_kernel(Jc, rc)

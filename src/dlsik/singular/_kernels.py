@@ -1,0 +1,151 @@
+"""Compiled estimator updates: one kernel serves the standalone estimators and the damped solve.
+
+An estimator's whole state lives in one float64 array ``est`` (so that the damped solve can
+update it inside the same compiled call):
+
+    est[0:H]          header (see the H_* indices)
+    est[H : H+p*p]    Q (p, p): estimated Gram-space singular directions, smallest first
+    next n*n          V (n, n): right rotations of the incremental SVD
+    next p            sigma (p,): the estimated singular values, smallest first
+    then scratch      y (p,), AQ (p, 2), and for standalone updates A, L (p, p), K (p, r)
+
+Gram space: K = J (m <= n) or J^T (m > n), p = min(m, n), A = K K^T (see _linalg).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from dlsik._typing import FloatArray
+from dlsik.singular._linalg import block_inverse_iteration, cholesky, jacobi_sweep, seed_from_svd
+
+__all__ = ["estimate", "est_views", "est_scratch", "est_size", "EXACT", "INCREMENTAL", "INVERSE_ITERATION"]
+
+EXACT = 0
+INCREMENTAL = 1
+INVERSE_ITERATION = 2
+
+H_KIND, H_COUNT, H_ITERS, H_CHECK_TOL, H_SWEEPS = 0, 1, 2, 3, 4
+H_RESEEDS, H_READY, H_CHECK, H_M, H_N, H_OUT = 5, 6, 7, 8, 9, 10
+H = 12
+
+# Shift of the estimator's factorisation, relative to trace(A) / p, when J J^T itself is singular.
+DELTA_REL = 1e-12
+
+
+def est_size(m: int, n: int) -> int:
+    """Length of the state array of an estimator for an m x n matrix."""
+    p, r = min(m, n), max(m, n)
+    return H + p * p + n * n + p + 3 * p + 2 * p * p + p * r
+
+
+@nb.njit(cache=True, inline="always")
+def est_views(est: FloatArray, p: int, n: int) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """(Q (p, p), V (n, n), sigma (p,)) views into the state array."""
+    o = H
+    Q = est[o : o + p * p].reshape((p, p))
+    o += p * p
+    V = est[o : o + n * n].reshape((n, n))
+    o += n * n
+    return Q, V, est[o : o + p]
+
+
+@nb.njit(cache=True, inline="always")
+def est_scratch(est: FloatArray, p: int, n: int, r: int):  # noqa: ANN201 - views
+    """(y (p,), AQ (p, 2), A (p, p), L (p, p), K (p, r)) scratch views into the state array."""
+    o = H + p * p + n * n + p
+    y = est[o : o + p]
+    o += p
+    AQ = est[o : o + 2 * p].reshape((p, 2))
+    o += 2 * p
+    A = est[o : o + p * p].reshape((p, p))
+    o += p * p
+    L = est[o : o + p * p].reshape((p, p))
+    o += p * p
+    return y, AQ, A, L, est[o : o + p * r].reshape((p, r))
+
+
+@nb.njit(cache=True)
+def _incremental(Jt: FloatArray, K: FloatArray, est: FloatArray, Q: FloatArray, V: FloatArray,
+                 sigma: FloatArray, reseed: bool) -> None:
+    """Warm-started one-sided Jacobi (Maciejewski & Klein 1989) on B = Jt V; sigma ascending."""
+    m, n = Jt.shape
+    p = min(m, n)
+    tol = est[H_CHECK_TOL]
+    for attempt in range(2):
+        if reseed or attempt == 1:
+            _, _, Vt = np.linalg.svd(Jt, full_matrices=True)
+            for i in range(n):
+                for j in range(n):
+                    V[i, j] = Vt[j, i]
+        B = Jt @ V
+        worst = jacobi_sweep(B, V, 1e-3 * tol)
+        sweeps = 1
+        while worst > tol and sweeps < int(est[H_SWEEPS]):
+            worst = jacobi_sweep(B, V, 1e-3 * tol)
+            sweeps += 1
+        if worst <= tol or reseed or attempt == 1:
+            break
+        est[H_RESEEDS] += 1.0
+    est[H_CHECK] = worst
+    norms = np.empty(n)
+    for j in range(n):
+        acc = 0.0
+        for i in range(m):
+            acc += B[i, j] * B[i, j]
+        norms[j] = math.sqrt(acc)
+    order = np.argsort(-norms)[:p][::-1]  # the p largest column norms, smallest first
+    for a in range(p):
+        j = order[a]
+        sigma[a] = norms[j]
+        if m > n:  # Gram space is the joint space: the direction is v_j
+            for i in range(p):
+                Q[i, a] = V[i, j]
+        elif norms[j] > 0.0:
+            for i in range(p):
+                Q[i, a] = B[i, j] / norms[j]
+
+
+@nb.njit(cache=True)
+def estimate(Jt: FloatArray, K: FloatArray, A: FloatArray, trace: float, L: FloatArray,
+             shift: float, est: FloatArray) -> tuple[int, float]:
+    """Update the estimator state ``est`` for the matrix Jt (Gram factor K, Gram matrix A).
+
+    Returns (c, shift_used): c estimated values are in sigma[:c] (smallest first); for inverse
+    iteration L holds the Cholesky factor of A + shift_used I (shift_used = ``shift`` when that
+    factorisation succeeded, a small relative shift otherwise); shift_used = -1 when L was not
+    formed (exact and incremental estimators).
+    """
+    m, n = Jt.shape
+    p = K.shape[0]
+    kind = int(est[H_KIND])
+    Q, V, sigma = est_views(est, p, n)
+    fresh = est[H_READY] == 0.0
+    est[H_READY] = 1.0
+    if kind == EXACT:
+        seed_from_svd(K, Q, p, sigma)
+        est[H_CHECK] = 0.0
+        return p, -1.0
+    if kind == INCREMENTAL:
+        _incremental(Jt, K, est, Q, V, sigma, fresh)
+        return p, -1.0
+    c = min(int(est[H_COUNT]), p)
+    used = shift
+    if not cholesky(A, shift, L):
+        used = max(shift, DELTA_REL * trace / p + 1e-300)
+        if not cholesky(A, used, L):
+            used = -1.0
+    if fresh or used < 0.0:
+        seed_from_svd(K, Q, c, sigma)
+        est[H_CHECK] = 0.0
+        return c, used
+    y, AQ, _, _, _ = est_scratch(est, p, n, max(m, n))
+    res = block_inverse_iteration(A, L, Q, c, int(est[H_ITERS]), sigma, y, AQ)
+    est[H_CHECK] = res
+    if res < 0.0 or res > est[H_CHECK_TOL] * (trace + 1e-300):
+        est[H_RESEEDS] += 1.0
+        seed_from_svd(K, Q, c, sigma)
+    return c, used

@@ -1,0 +1,261 @@
+"""On-line estimators of the smallest singular values of a matrix (methods.md section 4).
+
+Each estimator is a small stateful object (STYLE.md rule 1):
+
+- ``reset(J)`` seeds it from one full SVD and returns the estimate;
+- ``update(J)`` advances it to a new J and returns the estimated smallest singular values,
+  smallest first, as a 1-D array;
+- a self-check after every update re-seeds from a full SVD when it fails; ``reseeds`` counts
+  those re-seeds (the first seed is not counted).
+
+J is any m x n matrix (m, n >= 1); there are p = min(m, n) singular values. The estimators
+never see a robot. When an estimator is given to :class:`dlsik.DampedInverse`, the inverse
+updates it inside its own compiled call (for inverse iteration the Cholesky factor of the
+damped matrix J J^T + lam^2 I is shared with the solve); use one estimator per inverse.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+from dlsik._typing import ArrayLike, FloatArray
+from dlsik.errors import InputError
+from dlsik.singular._kernels import (
+    EXACT,
+    H_CHECK,
+    H_CHECK_TOL,
+    H_COUNT,
+    H_ITERS,
+    H_KIND,
+    H_M,
+    H_N,
+    H_OUT,
+    H_READY,
+    H_RESEEDS,
+    H_SWEEPS,
+    INCREMENTAL,
+    INVERSE_ITERATION,
+    H,
+    est_scratch,
+    est_size,
+    est_views,
+    estimate,
+)
+from dlsik.singular._linalg import all_finite, gram
+from dlsik.singular._pool import RowPool
+from dlsik.validation import check_array, check_int, check_scalar
+
+__all__ = ["Estimator", "ExactSVD", "IncrementalSVD", "InverseIteration"]
+
+
+def _unallocated() -> FloatArray:
+    """A header-only state that matches no shape (so the compiled update reports -2)."""
+    est = np.zeros(H)
+    est[H_M] = est[H_N] = -1.0
+    return est
+
+
+_UPDATE_SIG = nb.float64(nb.float64[:, ::1], nb.float64[::1], nb.float64[::1])
+
+
+@nb.njit(_UPDATE_SIG, cache=True)
+def _nb_update(J: FloatArray, est: FloatArray, out: FloatArray) -> float:
+    """Standalone update; out[:c] <- the estimate. Returns c, or -1 (non-finite J), -2 (shape)."""
+    m, n = J.shape
+    if m != int(est[H_M]) or n != int(est[H_N]) or out.shape[0] != int(est[H_OUT]):
+        return -2.0
+    if not all_finite(J):
+        return -1.0
+    p = min(m, n)
+    _, _, A, L, Kb = est_scratch(est, p, n, max(m, n))
+    K = J
+    if m > n:
+        for i in range(m):
+            for j in range(n):
+                Kb[j, i] = J[i, j]
+        K = Kb
+    tr = gram(K, A)
+    c, _ = estimate(J, K, A, tr, L, 0.0, est)
+    _, _, sigma = est_views(est, p, n)
+    for i in range(c):
+        out[i] = sigma[i]
+    return float(c)
+
+
+class Estimator:
+    """Common machinery: the state array, shape handling, reset/update, the re-seed count."""
+
+    _kind: int = EXACT
+
+    def __init__(self, *, count: int = 0, iterations: int = 1, check_tol: float = 1e-3,
+                 max_sweeps: int = 1) -> None:
+        self._count = count
+        self._iterations = iterations
+        self._check_tol = check_tol
+        self._max_sweeps = max_sweeps
+        self._est: FloatArray = _unallocated()
+        self._shape: tuple[int, int] = (0, 0)
+        self._reseeds = 0.0
+        self._pool = RowPool(1)
+
+    # -- state -------------------------------------------------------------------------------
+    def _state_for(self, m: int, n: int) -> FloatArray:
+        """The state array for an m x n matrix (allocated, unseeded, on a shape change)."""
+        if self._shape != (m, n):
+            self._reseeds = self._est[H_RESEEDS]
+            est = np.zeros(est_size(m, n))
+            est[H_KIND] = self._kind
+            est[H_COUNT] = self._count
+            est[H_ITERS] = self._iterations
+            est[H_CHECK_TOL] = self._check_tol
+            est[H_SWEEPS] = self._max_sweeps
+            est[H_RESEEDS] = self._reseeds
+            est[H_M], est[H_N] = m, n
+            p = min(m, n)
+            est[H_OUT] = self._values(p)
+            self._pool = RowPool(self._values(p))
+            Q, V, _ = est_views(est, p, n)
+            Q[:] = np.eye(p)[:, ::-1]
+            V[:] = np.eye(n)
+            self._est = est
+            self._shape = (m, n)
+        return self._est
+
+    def _values(self, p: int) -> int:
+        """How many values an update returns for p = min(m, n)."""
+        return p if self._kind != INVERSE_ITERATION else min(self._count, p)
+
+    def _mark_fresh(self) -> None:
+        self._est[H_READY] = 0.0
+
+    # -- public ------------------------------------------------------------------------------
+    def reset(self, J: ArrayLike) -> FloatArray:
+        """Seed from one full SVD of J (m, n); returns the smallest singular values, ascending."""
+        Jc = self._coerce(J)
+        self._mark_fresh()
+        return self._run(Jc)
+
+    def update(self, J: ArrayLike) -> FloatArray:
+        """Advance to J (m, n); returns the estimated smallest singular values, ascending.
+
+        A change of shape re-seeds from a full SVD (not counted as a re-seed).
+
+        Raises:
+            ShapeError: J is not a non-empty 2-D array.
+            NonFiniteError: J holds NaN or infinity.
+        """
+        out = self._pool.take()
+        try:
+            code = _nb_update(J, self._est, out)
+        except TypeError:
+            code = -2.0
+        if code > 0.0:
+            return out
+        return self._run(self._coerce(J))
+
+    def _coerce(self, J: ArrayLike) -> FloatArray:
+        Jc = check_array(J, "J", [(None, None)])
+        self._check_nonempty(Jc)
+        self._state_for(*Jc.shape)
+        return Jc
+
+    def _run(self, Jc: FloatArray) -> FloatArray:
+        out = self._pool.take()
+        _nb_update(Jc, self._est, out)
+        return out
+
+    @staticmethod
+    def _check_nonempty(J: FloatArray) -> None:
+        if J.shape[0] < 1 or J.shape[1] < 1:
+            raise InputError(f"J: expected at least one row and one column, got shape {J.shape}")
+
+    @property
+    def reseeds(self) -> int:
+        """How many times the self-check failed and a full SVD re-seeded the estimate."""
+        return int(self._est[H_RESEEDS])
+
+    @property
+    def last_check(self) -> float:
+        """The self-check quantity of the last update (residual or column cosine; 0 after a seed)."""
+        return float(self._est[H_CHECK])
+
+    @property
+    def sigma_est(self) -> FloatArray:
+        """The current estimate (ascending), empty before the first update."""
+        if self._shape[0] == 0 or self._est[H_READY] == 0.0:
+            return np.zeros(0)
+        m, n = self._shape
+        p = min(m, n)
+        return est_views(self._est, p, n)[2][: self._values(p)].copy()
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}()"
+
+
+class ExactSVD(Estimator):
+    """The exact singular values from a full SVD every update (the reference; never re-seeds)."""
+
+    _kind = EXACT
+
+    def __init__(self) -> None:
+        super().__init__(count=0)
+
+
+class IncrementalSVD(Estimator):
+    """Warm-started one-sided Jacobi SVD (Maciejewski & Klein 1989; methods.md section 4).
+
+    Keeps V (n, n) from the last update; B = J V; Jacobi rotations orthogonalise the columns of
+    B (and rotate V); then s_i = |b_i|. Returns all p = min(m, n) values, smallest first.
+
+    Args:
+        check_tol: self-check: the largest normalised inner product |b_i . b_j| / (|b_i| |b_j|)
+            seen in the last sweep must not exceed it, else another sweep (up to
+            ``max_sweeps``), then a re-seed from a full SVD.
+        max_sweeps: sweeps allowed per update before the re-seed.
+    """
+
+    _kind = INCREMENTAL
+
+    def __init__(self, *, check_tol: float = 1e-2, max_sweeps: int = 2) -> None:
+        tol = check_scalar(check_tol, "check_tol", low=0.0, low_open=True, high=1.0)
+        sweeps = check_int(max_sweeps, "max_sweeps", low=1)
+        super().__init__(check_tol=tol, max_sweeps=sweeps)
+
+    def __repr__(self) -> str:
+        return f"IncrementalSVD(check_tol={self._check_tol}, max_sweeps={self._max_sweeps})"
+
+
+class InverseIteration(Estimator):
+    """Inverse iteration on the damped matrix M = J J^T + lam^2 I (methods.md section 4).
+
+    With M = L L^T: W = M^-1 Q (two triangular solves per tracked value), orthonormalise, and
+    the Rayleigh-Ritz problem Q^T J J^T Q gives the estimates. ``count=2`` tracks the two
+    smallest values as a block (2x2 Rayleigh-Ritz), which survives a crossing of s_{m-1}
+    and s_m where the one-value estimate locks onto the wrong direction.
+
+    Args:
+        count: how many of the smallest values to track (1 or 2; at most min(m, n)).
+        iterations: inverse-iteration steps per update.
+        check_tol: self-check: the residual |J J^T q - s^2 q| of each Ritz pair must not exceed
+            check_tol * |J|_F^2, else the estimate is re-seeded from a full SVD. A residual test
+            cannot see a vector that has locked onto the wrong eigenvector (``count=1`` at a
+            crossing): that is what ``count=2`` is for.
+    """
+
+    _kind = INVERSE_ITERATION
+
+    def __init__(self, count: int = 1, *, iterations: int = 1, check_tol: float = 1e-3) -> None:
+        cnt = check_int(count, "count", low=1, high=2)
+        its = check_int(iterations, "iterations", low=1)
+        tol = check_scalar(check_tol, "check_tol", low=0.0, low_open=True)
+        super().__init__(count=cnt, iterations=its, check_tol=tol)
+
+    @property
+    def count(self) -> int:
+        """How many of the smallest singular values are tracked."""
+        return self._count
+
+    def __repr__(self) -> str:
+        return (f"InverseIteration(count={self._count}, iterations={self._iterations}, "
+                f"check_tol={self._check_tol})")
