@@ -15,6 +15,8 @@ from dlsik.errors import (
 from dlsik.model import Joint, Robot
 from dlsik.model.registry import list_robots, load_robot
 from dlsik.ik import BatchIKResult, IKResult, solve_ik, solve_ik_batch
+from dlsik import damping, singular
+from dlsik.inverse import DampedInverse, DlsStep, pinv
 
 __version__ = "0.1.0"
 
@@ -34,5 +36,10 @@ __all__ = [
     "solve_ik_batch",
     "IKResult",
     "BatchIKResult",
+    "DampedInverse",
+    "DlsStep",
+    "pinv",
+    "damping",
+    "singular",
     "__version__",
 ]
