@@ -7,7 +7,9 @@
 - :class:`DecoupledInverse`: the arm/wrist split of a spherical-wrist arm.
 """
 
+from dlsik.inverse.decoupled import DecoupledInverse, DecoupledStep
 from dlsik.inverse.dls import DampedInverse, DlsStep
 from dlsik.inverse.pinv import pinv
+from dlsik.inverse.sdls import sdls_step
 
-__all__ = ["DampedInverse", "DlsStep", "pinv"]
+__all__ = ["DampedInverse", "DlsStep", "DecoupledInverse", "DecoupledStep", "pinv", "sdls_step"]
