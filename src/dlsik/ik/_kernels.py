@@ -10,8 +10,8 @@ One attempt iterates, from a start configuration q,
 with J the (6, n) geometric Jacobian of the tip in the base frame, solved by a Cholesky
 factorisation (the matrix is symmetric positive definite because w_bar > 0). An attempt ends
 when the masked errors meet the tolerances (checked on the FK of the very q returned), when
-its cost stops falling (``stall_window`` iterations without a ``stall_ratio`` decrease), or
-after ``attempt_iterations``. Attempt 0 starts from q0; attempt k >= 1 from a configuration
+its cost stops falling (``stall_window`` iterations without a ``stall_ratio`` decrease while
+E is above ``polish``), or after ``attempt_iterations``. Attempt 0 starts from q0; attempt k >= 1 from a configuration
 drawn uniformly within the limits by a counter-based generator keyed by (seed, k), so a
 solve is a pure function of its inputs and can be split into bursts of attempts (the
 wall-clock timeout is checked in Python between bursts) without changing its answer.
@@ -32,15 +32,15 @@ from dlsik._typing import FloatArray, IntArray
 from dlsik.model._kernels import fk_jac
 from dlsik.spatial import _nb_pose_error
 
-__all__ = ["solve_attempts", "solve_batch", "start_configuration", "new_state", "UNREACHABLE"]
+__all__ = ["solve_attempts", "solve_batch", "start_configuration", "new_state", "project_rows", "UNREACHABLE"]
 
 # slots of the per-solve state vector carried between bursts of attempts
 ST_BEST, ST_POS, ST_ROT, ST_ITER, ST_ATTEMPTS = range(5)
 N_STATE = 5
 # params vector layout (float64): see solve_attempts
 (P_POS_TOL, P_ROT_TOL, P_WBAR, P_ATTEMPT_ITERS, P_MAX_ITERS, P_STALL_WINDOW, P_STALL_RATIO,
- P_E_GAIN, P_MU_DOWN, P_MU_UP, P_REACH, P_ORIGIN) = range(12)
-N_PARAMS = 15
+ P_E_GAIN, P_MU_DOWN, P_MU_UP, P_POLISH, P_REACH, P_ORIGIN) = range(13)
+N_PARAMS = 16
 UNREACHABLE = -2  # solve_attempts' answer for a target beyond the reach ball
 
 # bounds of the adaptive part of the damping, mu [units of E]
@@ -85,6 +85,17 @@ def _project(q: FloatArray, lower: FloatArray, upper: FloatArray, wrap: IntArray
             q[i] = lower[i]
         elif q[i] > upper[i]:
             q[i] = upper[i]
+
+
+@nb.njit(cache=True)
+def project_rows(Q: FloatArray, lower: FloatArray, upper: FloatArray, wrap: IntArray) -> bool:
+    """Project each row of Q (B, n) into the limits in place; False (untouched) if Q is not finite."""
+    for v in Q.ravel():
+        if not math.isfinite(v):
+            return False
+    for b in range(Q.shape[0]):
+        _project(Q[b], lower, upper, wrap)
+    return True
 
 
 @nb.njit(cache=True, inline="always")
@@ -184,9 +195,12 @@ def solve_attempts(
         q0: the start of attempt 0 (n,), already within limits.
         we: task weights (6,) >= 0.
         params: (N_PARAMS,) pos_tol [m], rot_tol [rad], w_bar, iterations per attempt, total
-            iteration budget, stall window, stall ratio, reach [m], reach-ball origin (3,) [m].
+            iteration budget, stall window, stall ratio, e_gain, mu_down, mu_up, polish (the
+            cost E below which an attempt is never declared stuck, so that slow convergence
+            near a singular solution can finish), reach [m], reach-ball origin (3,) [m].
         q_best, state: in/out; the best answer so far (lowest cost E) and ``state`` =
-            (E_best, position error, rotation error, iterations used, attempts started).
+            (E_best, position error, rotation error, iterations used, attempts started),
+            reset when ``first`` is 0.
     """
     n = jtype.shape[0]
     lower = limits[0]
@@ -211,6 +225,9 @@ def solve_attempts(
     e_gain = params[P_E_GAIN]
     mu_down = params[P_MU_DOWN]
     mu_up = params[P_MU_UP]
+    polish = params[P_POLISH]
+    if first == 0:
+        new_state(state)
     if first == 0 and _beyond_reach(T_des, we, params):
         fk_jac(F, jtype, q0, zero, T, J)
         _nb_pose_error(T, T_des, 2, e)
@@ -260,7 +277,7 @@ def solve_attempts(
                 if mu > MU_MAX:
                     break
             if it >= window and it % window == 0:
-                if cost_acc > ratio * cost_ref:
+                if cost_acc > ratio * cost_ref and cost_acc > polish:
                     break  # stuck in a local minimum: restart
                 cost_ref = cost_acc
             elif it == 0:
@@ -284,7 +301,6 @@ def solve_batch(
     single solve of T_des[b]; ``found[b]`` is the converged attempt, -1 or UNREACHABLE.
     """
     for b in nb.prange(T_des.shape[0]):
-        new_state(states[b])
         found[b] = solve_attempts(
             F, jtype, limits, wrap, T_des[b], Q0[b], we, params, seed, 0, attempts, Q_best[b], states[b]
         )

@@ -12,6 +12,7 @@ import numpy as np
 
 from dlsik._typing import FloatArray, IntArray
 from dlsik.errors import InputError
+from dlsik.ik._kernels import project_rows
 from dlsik.model import Robot
 from dlsik.validation import check_array, check_int, check_pose, check_scalar
 
@@ -105,10 +106,26 @@ def check_targets(targets: Any) -> FloatArray:
     return check_pose(targets, "targets", batch=True)
 
 
+_ONES6 = np.ones(6)
+
+
+@nb.njit(cache=True)
+def _weights_ok(w: FloatArray) -> bool:
+    positive = False
+    for v in w:
+        if not (math.isfinite(v) and v >= 0.0):
+            return False
+        positive = positive or v > 0.0
+    return positive
+
+
 def check_weights(weights: Any) -> FloatArray:
     """Task weights (6,) [position x y z; rotation x y z], each finite and >= 0, not all 0."""
     if weights is None:
-        return np.ones(6)
+        return _ONES6
+    if (type(weights) is np.ndarray and weights.dtype == _F64 and weights.shape == (6,)
+            and weights.flags.c_contiguous and _weights_ok(weights)):
+        return weights
     w = check_array(weights, "weights", [(6,)])
     if np.any(w < 0.0):
         raise InputError(f"weights: expected 6 values >= 0, got {w.tolist()}")
@@ -118,20 +135,36 @@ def check_weights(weights: Any) -> FloatArray:
 
 
 def check_q0(q0: Any, chain: Chain, batch: int | None = None) -> FloatArray:
-    """Start configuration (n,) (or (B, n) for a batch), projected into the limits."""
+    """Start configuration (n,) (or (B, n) for a batch), projected into the limits.
+
+    Bounded joints are clamped into [lower, upper], continuous ones wrapped to (-pi, pi]
+    (the kernels' projection). Returns a new array (or the robot's cached mid configuration).
+    """
     n = chain.F.shape[0] - 1
     if q0 is None:
         q = chain.q_mid
         return q if batch is None else np.ascontiguousarray(np.broadcast_to(q, (batch, n)))
-    shapes: list[tuple[int | None, ...]] = [(n,)] if batch is None else [(n,), (batch, n)]
-    q = check_array(q0, "q0", shapes).copy()
-    q = np.clip(q, chain.limits[0], chain.limits[1])
-    w = chain.wrap.astype(bool)
-    q[..., w] = np.mod(q[..., w] + math.pi, 2.0 * math.pi) - math.pi
-    q[..., w] = np.where(q[..., w] <= -math.pi, q[..., w] + 2.0 * math.pi, q[..., w])
-    if batch is not None and q.ndim == 1:
-        q = np.broadcast_to(q, (batch, n))
-    return np.ascontiguousarray(q)
+    if type(q0) is np.ndarray and q0.dtype == _F64 and q0.shape == (n,) and batch is None:
+        q = q0.copy()
+    else:
+        shapes: list[tuple[int | None, ...]] = [(n,)] if batch is None else [(n,), (batch, n)]
+        q = check_array(q0, "q0", shapes)
+        q = np.array(np.broadcast_to(q, (batch, n)) if batch is not None else q)
+    if not project_rows(q.reshape(-1, n), chain.limits[0], chain.limits[1], chain.wrap):
+        check_array(q, "q0")  # raises NonFiniteError naming the entry
+    return q
+
+
+def _check_pos(value: Any, name: str) -> float:
+    if type(value) is float and 0.0 < value < math.inf:
+        return value
+    return check_scalar(value, name, low=0.0, low_open=True)
+
+
+def _check_count(value: Any, name: str, low: int, high: int | None = None) -> int:
+    if type(value) is int and value >= low and (high is None or value <= high):
+        return value
+    return check_int(value, name, low=low, high=high)
 
 
 def check_budgets(
@@ -139,10 +172,10 @@ def check_budgets(
 ) -> tuple[float, float, int, int, int, int]:
     """Tolerances > 0 and integer budgets; seed an integer in [0, 2**63)."""
     return (
-        check_scalar(pos_tol, "pos_tol", low=0.0, low_open=True),
-        check_scalar(rot_tol, "rot_tol", low=0.0, low_open=True),
-        check_int(max_iterations, "max_iterations", low=1),
-        check_int(restarts, "restarts", low=0),
-        check_int(seed, "seed", low=0, high=2**63 - 1),
-        check_int(attempt_iterations, "attempt_iterations", low=1),
+        _check_pos(pos_tol, "pos_tol"),
+        _check_pos(rot_tol, "rot_tol"),
+        _check_count(max_iterations, "max_iterations", 1),
+        _check_count(restarts, "restarts", 0),
+        _check_count(seed, "seed", 0, 2**63 - 1),
+        _check_count(attempt_iterations, "attempt_iterations", 1),
     )

@@ -15,7 +15,9 @@ answers equal those single solves.
 
 from __future__ import annotations
 
+import math
 import time
+from types import MappingProxyType
 import numpy as np
 
 from dlsik._typing import ArrayLike, FloatArray
@@ -29,7 +31,7 @@ __all__ = ["solve_ik", "solve_ik_batch", "DEFAULTS"]
 
 # Defaults, chosen on the TRAC-IK protocol (benchmarks/ik.py) for UR5, Panda, IRB 140 and
 # the IRb2000: short attempts that restart early beat long ones.
-DEFAULTS = {
+DEFAULTS = MappingProxyType({
     "max_iterations": 10_000,   # LM iterations over all attempts
     "restarts": 300,            # attempts after the first
     "attempt_iterations": 30,   # LM iterations per attempt
@@ -39,11 +41,22 @@ DEFAULTS = {
     "e_gain": 0.1,              # Wn = (e_gain E + mu) I
     "mu_down": 0.25,            # mu *= mu_down on an accepted step
     "mu_up": 8.0,               # mu *= mu_up on a rejected step (back to the last accepted q)
-}
+    "polish": 1e-8,             # below this E an attempt is never restarted for slow progress
+})
 _BURST = 4  # attempts per compiled call between two checks of the clock
 
 
+_PARAMS: dict[tuple[Any, ...], FloatArray] = {}
+
+
 def _params(chain: Chain, pos_tol: float, rot_tol: float, max_iterations: int, attempt_iterations: int) -> FloatArray:
+    """The kernels' parameter vector (K.N_PARAMS,), cached (never written by the kernels)."""
+    key = (id(chain), pos_tol, rot_tol, max_iterations, attempt_iterations)
+    hit = _PARAMS.get(key)
+    if hit is not None:
+        return hit
+    if len(_PARAMS) > 256:
+        _PARAMS.clear()
     p = np.empty(K.N_PARAMS)
     p[K.P_POS_TOL] = pos_tol
     p[K.P_ROT_TOL] = rot_tol
@@ -55,8 +68,10 @@ def _params(chain: Chain, pos_tol: float, rot_tol: float, max_iterations: int, a
     p[K.P_E_GAIN] = DEFAULTS["e_gain"]
     p[K.P_MU_DOWN] = DEFAULTS["mu_down"]
     p[K.P_MU_UP] = DEFAULTS["mu_up"]
+    p[K.P_POLISH] = DEFAULTS["polish"]
     p[K.P_REACH] = chain.reach
     p[K.P_ORIGIN:K.P_ORIGIN + 3] = chain.origin
+    _PARAMS[key] = p
     return p
 
 
@@ -124,12 +139,11 @@ def solve_ik(
     we = check_weights(weights)
     pos_tol, rot_tol, max_iterations, restarts, seed, attempt_iterations = check_budgets(
         pos_tol, rot_tol, max_iterations, restarts, seed, attempt_iterations)
-    if timeout is not None:
+    if timeout is not None and not (type(timeout) is float and 0.0 < timeout < math.inf):
         timeout = check_scalar(timeout, "timeout", low=0.0, low_open=True)
     params = _params(chain, pos_tol, rot_tol, max_iterations, attempt_iterations)
     q_best = q_start.copy()
     state = np.empty(K.N_STATE)
-    K.new_state(state)
     attempts = restarts + 1
     first = 0
     found = -1

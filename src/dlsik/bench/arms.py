@@ -1,0 +1,111 @@
+"""The arms of the IK benchmark and the one URDF file every solver reads for each.
+
+Panda and UR5 come from ``example-robot-data``, the IRB 140 from ``rtb-data`` (the URDF there
+is about 4x the real arm's size), and the 5-joint SO-100 (``so_arm_description``) from
+``example-robot-data`` stands for arms with fewer than 6 joints: its reachable poses form a
+5-dimensional set, so it is run twice, with full-pose targets (FK of a configuration, hence
+reachable) and with position-only goals (weights 1, 1, 1, 0, 0, 0).
+
+Every solver gets the same cleaned copy of each URDF: ``<visual>``, ``<collision>``,
+``<inertial>``, ``<transmission>``, ``<gazebo>`` (mesh paths that some parsers try to resolve)
+and ``<safety_controller>`` (which pytracik misreads as joint limits) removed, and only the
+links and joints of the base -> tip chain kept; the chain's kinematics are untouched.
+"""
+
+from __future__ import annotations
+
+import site
+import sysconfig
+import tempfile
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+__all__ = ["Arm", "ARMS", "find_urdf", "clean_urdf"]
+
+_DROPPED = ("visual", "collision", "inertial", "transmission", "gazebo", "safety_controller")
+
+
+@dataclass(frozen=True)
+class Arm:
+    """One benchmark case: a chain ``base`` -> ``tip`` of a URDF and the goal's weights."""
+
+    label: str
+    package: str  # "example-robot-data" or "rtb-data"
+    relative: str  # path of the URDF inside the package's data
+    base: str
+    tip: str
+    position_only: bool = False
+
+    @property
+    def weights(self) -> tuple[float, ...]:
+        return (1.0, 1.0, 1.0, 0.0, 0.0, 0.0) if self.position_only else (1.0,) * 6
+
+
+ARMS: tuple[Arm, ...] = (
+    Arm("panda", "example-robot-data", "panda_description/urdf/panda.urdf", "panda_link0", "panda_link8"),
+    Arm("ur5", "example-robot-data", "ur_description/urdf/ur5_robot.urdf", "base_link", "tool0"),
+    Arm("irb140", "rtb-data", "abb_irb140_description/urdf/irb140.urdf", "base_link", "tool0"),
+    Arm("so100 pose", "example-robot-data", "so_arm_description/urdf/so100.urdf", "base", "gripper"),
+    Arm("so100 position", "example-robot-data", "so_arm_description/urdf/so100.urdf", "base", "gripper",
+        position_only=True),
+)
+
+
+def _site_dirs() -> list[Path]:
+    dirs = [Path(p) for p in site.getsitepackages()] + [Path(sysconfig.get_paths()["purelib"])]
+    return list(dict.fromkeys(dirs))
+
+
+def find_urdf(arm: Arm) -> Path | None:
+    """The installed URDF of ``arm``, or None when its data package is not installed."""
+    for root in _site_dirs():
+        if arm.package == "example-robot-data":
+            path = root / "cmeel.prefix" / "share" / "example-robot-data" / "robots" / arm.relative
+        else:
+            path = root / "rtbdata" / "xacro" / arm.relative
+        if path.is_file():
+            return path
+    return None
+
+
+def clean_urdf(source: Path, folder: Path | None = None, *, base: str | None = None, tip: str | None = None) -> Path:
+    """A kinematics-only copy of ``source``: the chain ``base`` -> ``tip`` and nothing else.
+
+    Drops visual/collision/inertial/transmission/gazebo/safety_controller elements and, when
+    ``base`` and ``tip`` are given, every link and joint off the chain between them (grippers,
+    fingers): the same chain for every solver, without name clashes or extra joints.
+    """
+    tree = ET.parse(source)
+    root = tree.getroot()
+    for parent in root.iter():
+        for child in list(parent):
+            if child.tag in _DROPPED:
+                parent.remove(child)
+    if base is not None and tip is not None:
+        _keep_chain(root, base, tip)
+    folder = Path(tempfile.mkdtemp(prefix="dlsik-bench-")) if folder is None else folder
+    folder.mkdir(parents=True, exist_ok=True)
+    out = folder / source.name
+    tree.write(out, encoding="unicode")
+    return out
+
+
+def _keep_chain(root: ET.Element, base: str, tip: str) -> None:
+    parent_joint = {}
+    for j in root.findall("joint"):
+        child = j.find("child")
+        if child is not None:
+            parent_joint[child.get("link")] = j
+    links = [tip]
+    joints = []
+    while links[-1] != base:
+        j = parent_joint.get(links[-1])
+        if j is None:
+            raise ValueError(f"{tip!r} is not below {base!r}")
+        joints.append(j)
+        links.append(j.find("parent").get("link"))  # type: ignore[union-attr]
+    keep_links, keep_joints = set(links), {id(j) for j in joints}
+    for el in list(root):
+        if (el.tag == "link" and el.get("name") not in keep_links) or (el.tag == "joint" and id(el) not in keep_joints):
+            root.remove(el)
