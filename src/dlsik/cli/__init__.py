@@ -18,6 +18,8 @@ def main() -> None:
 def _register() -> None:
     # each sub-command lives in its own module; importing it adds it to ``main``
     from dlsik.cli import robots  # noqa: F401
+    from dlsik.cli import ik  # noqa: F401
+    from dlsik.cli import bench  # noqa: F401
 
 
 _register()
