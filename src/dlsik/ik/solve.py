@@ -32,8 +32,8 @@ __all__ = ["solve_ik", "solve_ik_batch", "DEFAULTS"]
 # Defaults, chosen on the TRAC-IK protocol (benchmarks/ik.py) for UR5, Panda, IRB 140 and
 # the IRb2000: short attempts that restart early beat long ones.
 DEFAULTS = MappingProxyType({
-    "max_iterations": 10_000,   # LM iterations over all attempts
-    "restarts": 300,            # attempts after the first
+    "max_iterations": 20_000,   # LM iterations over all attempts (~30 ms for 6 joints)
+    "restarts": 1_000,          # attempts after the first
     "attempt_iterations": 30,   # LM iterations per attempt
     "w_bar": 0.1,               # initial value of the adaptive damping mu [units of E]
     "stall_window": 2,          # restart when E falls by less than stall_ratio ...
