@@ -38,7 +38,7 @@ W_H = 16
 PATH_SHARED, PATH_FACTOR, PATH_SVD = 0, 1, 2
 
 # With lam = 0, the Cholesky path is used only when s_min > CHOL_RCOND |J|_F (else the SVD).
-CHOL_RCOND = 1e-6
+CHOL_RCOND = 1e-4
 
 
 def ws_size(m: int, n: int) -> int:
