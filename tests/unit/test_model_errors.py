@@ -122,3 +122,15 @@ def test_model_errors() -> None:
         dlsik.Robot.from_dh(np.zeros((1, 4)), "craig")  # type: ignore[arg-type]
     with pytest.raises(InputError, match=r"base: expected a homogeneous transform"):
         dlsik.Robot([dlsik.Joint("a", "revolute")], base=2 * np.eye(4))
+
+
+def test_fast_path_takes_read_only_and_strided_q(ur5: dlsik.Robot) -> None:
+    q = ur5.configuration("home")  # read-only
+    assert not q.flags.writeable
+    T, J = ur5.fk_jacobian(q)
+    np.testing.assert_array_equal(T, ur5.fk(q.copy()))
+    np.testing.assert_array_equal(J, ur5.jacobian(q.copy(), point="tip"))
+    big = np.repeat(q, 3)[1::3]  # strided view of the same values
+    np.testing.assert_array_equal(ur5.fk_jacobian(big)[1], J)
+    np.testing.assert_array_equal(ur5.fk(big), T)
+    assert T.flags.writeable and T.flags.c_contiguous and J.flags.c_contiguous

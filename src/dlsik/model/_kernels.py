@@ -16,15 +16,33 @@ The geometric Jacobian (6, n) is [linear; angular] in the base frame at the poin
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import Any
 
 import numba as nb
 import numpy as np
 
 from dlsik._typing import FloatArray, IntArray
 
-__all__ = ["fk_jac", "fk_only", "fk_jac_batch", "fk_batch", "fk_frames", "all_finite"]
+__all__ = [
+    "fk_jac", "fk_only", "fk_jac_batch", "fk_batch", "fk_frames", "all_finite", "entry_point",
+    "pack_chain", "fk_jac_packed", "fk_only_packed",
+]
 
 PRISMATIC = 1
+
+
+def entry_point(dispatcher: Any, *args: Any) -> Callable[..., Any]:
+    """The compiled overload of ``dispatcher`` for the numba types of ``args``.
+
+    Calling it skips numba's type dispatch (about 0.1 us per array argument plus a fixed
+    cost). The caller must then pass arguments of exactly these types (dtype, ndim, C layout);
+    nothing checks them. Falls back to the dispatcher when the overload cannot be found.
+    """
+    dispatcher(*args)
+    signature = tuple(nb.typeof(a) for a in args)
+    overload = dispatcher.overloads.get(signature)
+    return dispatcher if overload is None else overload.entry_point
 
 
 @nb.njit(cache=True, inline="always")
@@ -71,43 +89,72 @@ def all_finite(q: FloatArray) -> bool:
     return True
 
 
-@nb.njit(cache=True)
-def fk_jac(
-    F: FloatArray, jtype: IntArray, q: FloatArray, offset: FloatArray, T: FloatArray, J: FloatArray
+@nb.njit(cache=True, inline="always")
+def _fk_jac_core(
+    F: FloatArray, jtype: IntArray, q: FloatArray, offset: FloatArray, T: FloatArray, J: FloatArray, jac: bool
 ) -> bool:
-    """Tip pose T (4, 4) and geometric Jacobian J (6, n) at tip + R_tip offset, in place.
-
-    Returns False (and leaves T, J unspecified) when q holds NaN or infinity.
-    """
+    """The one FK (+ Jacobian when ``jac``) formula; the pose is kept in scalars (no allocation)."""
     n = jtype.shape[0]
     for i in range(n):
         if not math.isfinite(q[i]):
             return False
-    R = np.empty((3, 3))
-    p = np.zeros(3)
-    for r in range(3):
-        for c in range(3):
-            R[r, c] = F[0, r, c]
-        p[r] = F[0, r, 3]
-    # axes z_i and origins o_i of the joint frames; J is filled once the point is known
+    if jac:  # cos, sin first, parked in J: the libm calls then overlap instead of stalling the chain
+        for i in range(n):
+            J[0, i] = math.cos(q[i])
+            J[1, i] = math.sin(q[i])
+    r00, r01, r02, px = F[0, 0, 0], F[0, 0, 1], F[0, 0, 2], F[0, 0, 3]
+    r10, r11, r12, py = F[0, 1, 0], F[0, 1, 1], F[0, 1, 2], F[0, 1, 3]
+    r20, r21, r22, pz = F[0, 2, 0], F[0, 2, 1], F[0, 2, 2], F[0, 2, 3]
     for i in range(n):
-        J[3, i] = R[0, 2]
-        J[4, i] = R[1, 2]
-        J[5, i] = R[2, 2]
-        J[0, i] = p[0]
-        J[1, i] = p[1]
-        J[2, i] = p[2]
-        _apply_joint(R, p, jtype[i], q[i])
-        _compose_fixed(R, p, F[i + 1])
-    for r in range(3):
-        for c in range(3):
-            T[r, c] = R[r, c]
-        T[r, 3] = p[r]
-        T[3, r] = 0.0
-    T[3, 3] = 1.0
-    px = p[0] + R[0, 0] * offset[0] + R[0, 1] * offset[1] + R[0, 2] * offset[2]
-    py = p[1] + R[1, 0] * offset[0] + R[1, 1] * offset[1] + R[1, 2] * offset[2]
-    pz = p[2] + R[2, 0] * offset[0] + R[2, 1] * offset[1] + R[2, 2] * offset[2]
+        if jac:
+            c = J[0, i]
+            s = J[1, i]
+        else:
+            c = math.cos(q[i])
+            s = math.sin(q[i])
+        if jac:  # axis z_i and origin o_i of joint frame i; J is finished once the point is known
+            J[0, i] = px
+            J[1, i] = py
+            J[2, i] = pz
+            J[3, i] = r02
+            J[4, i] = r12
+            J[5, i] = r22
+        qi = q[i]
+        if jtype[i] == PRISMATIC:  # (R, p) <- (R, p) Tz(qi)
+            px += r02 * qi
+            py += r12 * qi
+            pz += r22 * qi
+        else:  # (R, p) <- (R, p) Rz(qi): two column rotations
+            r00, r01 = c * r00 + s * r01, c * r01 - s * r00
+            r10, r11 = c * r10 + s * r11, c * r11 - s * r10
+            r20, r21 = c * r20 + s * r21, c * r21 - s * r20
+        k = i + 1  # (R, p) <- (R, p) F[k]
+        px += r00 * F[k, 0, 3] + r01 * F[k, 1, 3] + r02 * F[k, 2, 3]
+        py += r10 * F[k, 0, 3] + r11 * F[k, 1, 3] + r12 * F[k, 2, 3]
+        pz += r20 * F[k, 0, 3] + r21 * F[k, 1, 3] + r22 * F[k, 2, 3]
+        a0 = r00 * F[k, 0, 0] + r01 * F[k, 1, 0] + r02 * F[k, 2, 0]
+        a1 = r00 * F[k, 0, 1] + r01 * F[k, 1, 1] + r02 * F[k, 2, 1]
+        a2 = r00 * F[k, 0, 2] + r01 * F[k, 1, 2] + r02 * F[k, 2, 2]
+        b0 = r10 * F[k, 0, 0] + r11 * F[k, 1, 0] + r12 * F[k, 2, 0]
+        b1 = r10 * F[k, 0, 1] + r11 * F[k, 1, 1] + r12 * F[k, 2, 1]
+        b2 = r10 * F[k, 0, 2] + r11 * F[k, 1, 2] + r12 * F[k, 2, 2]
+        c0 = r20 * F[k, 0, 0] + r21 * F[k, 1, 0] + r22 * F[k, 2, 0]
+        c1 = r20 * F[k, 0, 1] + r21 * F[k, 1, 1] + r22 * F[k, 2, 1]
+        c2 = r20 * F[k, 0, 2] + r21 * F[k, 1, 2] + r22 * F[k, 2, 2]
+        r00, r01, r02 = a0, a1, a2
+        r10, r11, r12 = b0, b1, b2
+        r20, r21, r22 = c0, c1, c2
+    T[0, 0], T[0, 1], T[0, 2], T[0, 3] = r00, r01, r02, px
+    T[1, 0], T[1, 1], T[1, 2], T[1, 3] = r10, r11, r12, py
+    T[2, 0], T[2, 1], T[2, 2], T[2, 3] = r20, r21, r22, pz
+    T[3, 0], T[3, 1], T[3, 2], T[3, 3] = 0.0, 0.0, 0.0, 1.0
+    if not jac:
+        return True
+    # the point p_tip + R_tip offset; revolute column: z_i x (point - o_i), prismatic: (z_i; 0)
+    ox, oy, oz = offset[0], offset[1], offset[2]
+    qx = px + r00 * ox + r01 * oy + r02 * oz
+    qy = py + r10 * ox + r11 * oy + r12 * oz
+    qz = pz + r20 * ox + r21 * oy + r22 * oz
     for i in range(n):
         zx, zy, zz = J[3, i], J[4, i], J[5, i]
         if jtype[i] == PRISMATIC:
@@ -118,9 +165,9 @@ def fk_jac(
             J[4, i] = 0.0
             J[5, i] = 0.0
         else:
-            dx = px - J[0, i]
-            dy = py - J[1, i]
-            dz = pz - J[2, i]
+            dx = qx - J[0, i]
+            dy = qy - J[1, i]
+            dz = qz - J[2, i]
             J[0, i] = zy * dz - zz * dy
             J[1, i] = zz * dx - zx * dz
             J[2, i] = zx * dy - zy * dx
@@ -128,28 +175,46 @@ def fk_jac(
 
 
 @nb.njit(cache=True)
+def fk_jac(
+    F: FloatArray, jtype: IntArray, q: FloatArray, offset: FloatArray, T: FloatArray, J: FloatArray
+) -> bool:
+    """Tip pose T (4, 4) and geometric Jacobian J (6, n) at tip + R_tip offset, in place.
+
+    Returns False (and leaves T, J unspecified) when q holds NaN or infinity.
+    """
+    return _fk_jac_core(F, jtype, q, offset, T, J, True)
+
+
+@nb.njit(cache=True)
 def fk_only(F: FloatArray, jtype: IntArray, q: FloatArray, T: FloatArray) -> bool:
     """Tip pose T (4, 4), in place; False when q holds NaN or infinity."""
-    n = jtype.shape[0]
-    for i in range(n):
-        if not math.isfinite(q[i]):
-            return False
-    R = np.empty((3, 3))
-    p = np.zeros(3)
-    for r in range(3):
-        for c in range(3):
-            R[r, c] = F[0, r, c]
-        p[r] = F[0, r, 3]
-    for i in range(n):
-        _apply_joint(R, p, jtype[i], q[i])
-        _compose_fixed(R, p, F[i + 1])
-    for r in range(3):
-        for c in range(3):
-            T[r, c] = R[r, c]
-        T[r, 3] = p[r]
-        T[3, r] = 0.0
-    T[3, 3] = 1.0
-    return True
+    return _fk_jac_core(F, jtype, q, F[0, 0, :3], T, T, False)
+
+
+def pack_chain(F: FloatArray, jtype: IntArray) -> FloatArray:
+    """The chain as one read-only float64 array ``[F.ravel(), jtype]`` for the ``*_packed`` kernels."""
+    P = np.concatenate([np.ascontiguousarray(F, dtype=np.float64).ravel(), np.asarray(jtype, dtype=np.float64)])
+    P.setflags(write=False)
+    return P
+
+
+@nb.njit(cache=True)
+def fk_jac_packed(P: FloatArray, q: FloatArray, T: FloatArray, J: FloatArray) -> bool:
+    """:func:`fk_jac` at the tip for a packed chain (:func:`pack_chain`), n = len(q).
+
+    Fewer array arguments than ``fk_jac``: each costs about 0.05 us to pass from Python.
+    """
+    n = q.shape[0]
+    m = 16 * (n + 1)
+    return _fk_jac_core(P[:m].reshape((n + 1, 4, 4)), P[m:], q, (0.0, 0.0, 0.0), T, J, True)
+
+
+@nb.njit(cache=True)
+def fk_only_packed(P: FloatArray, q: FloatArray, T: FloatArray) -> bool:
+    """:func:`fk_only` for a packed chain (:func:`pack_chain`), n = len(q)."""
+    n = q.shape[0]
+    m = 16 * (n + 1)
+    return _fk_jac_core(P[:m].reshape((n + 1, 4, 4)), P[m:], q, (0.0, 0.0, 0.0), T, T, False)
 
 
 @nb.njit(cache=True, parallel=True)

@@ -16,6 +16,7 @@ import numpy as np
 
 from dlsik._typing import ArrayLike, FloatArray, IntArray
 from dlsik.errors import InputError, ModelError
+from dlsik.model import _fastpath as fast
 from dlsik.model import _kernels as K
 from dlsik.model.joint import Joint
 from dlsik.spatial import _nb_exp_so3
@@ -24,6 +25,8 @@ from dlsik.validation import check_array, check_finite, check_int, check_pose
 __all__ = ["Robot"]
 
 _F64 = np.dtype(np.float64)
+
+
 Point = ArrayLike | Literal["tip", "wrist"]
 
 
@@ -77,7 +80,7 @@ class Robot:
     __slots__ = (
         "_joints", "_base", "_tool", "_name", "_configurations", "_wrist_offset", "_source",
         "_F", "_jtype", "_frame_fix", "_lower", "_upper", "_vel", "_names", "_dof", "_zero3",
-        "_continuous",
+        "_continuous", "_qshape", "_jshape", "_P",
     )
 
     def __init__(
@@ -112,8 +115,11 @@ class Robot:
         self._continuous = np.array([j.type == "continuous" for j in joints])
         self._continuous.setflags(write=False)
         self._zero3 = _frozen(np.zeros(3))
+        self._qshape = (self._dof,)
+        self._jshape = (6, self._dof)
         self._wrist_offset = None if wrist_offset is None else _frozen(check_array(wrist_offset, "wrist_offset", [(3,)]))
         self._F, self._jtype, self._frame_fix = self._normalise(joints)
+        self._P = K.pack_chain(self._F, self._jtype)
         configs: dict[str, FloatArray] = {}
         for key, value in (configurations or {}).items():
             configs[str(key)] = _frozen(check_array(value, f"configurations[{key!r}]", [(self._dof,)]))
@@ -325,13 +331,22 @@ class Robot:
             point: where the Jacobian's linear part is taken: ``"tip"`` (default),
                 ``"wrist"`` (the wrist centre) or an offset (3,) [m] in the tip frame.
         Returns:
-            ``(T_base_tip, J)``: (4, 4) and (6, n), or (B, 4, 4) and (B, 6, n).
+            ``(T_base_tip, J)``: (4, 4) and (6, n), or (B, 4, 4) and (B, 6, n); fresh arrays
+            every call.
         """
+        # fast path (see _fastpath): one float64 configuration (n,) at the tip, straight into
+        # the compiled overload; everything else is validated
+        if point is None and type(q) is np.ndarray and q.dtype is _F64 and q.shape == self._qshape:
+            T = np.empty((4, 4))
+            J = np.empty(self._jshape)
+            if fast.FK_JAC(self._P, q, T, J):
+                return T, J
+            check_finite(q, "q")
         qa = self._check_q(q)
         offset = self._offset(point)
         if qa.ndim == 1:
             T = np.empty((4, 4))
-            J = np.empty((6, self._dof))
+            J = np.empty(self._jshape)
             if not K.fk_jac(self._F, self._jtype, qa, offset, T, J):
                 check_finite(qa, "q")
             return T, J
@@ -344,6 +359,11 @@ class Robot:
 
     def fk(self, q: ArrayLike) -> FloatArray:
         """Tip pose T_base_tip (4, 4) for q (n,), or (B, 4, 4) for q (B, n)."""
+        if type(q) is np.ndarray and q.dtype is _F64 and q.shape == self._qshape:
+            T = np.empty((4, 4))
+            if fast.FK_ONLY(self._P, q, T):
+                return T
+            check_finite(q, "q")
         qa = self._check_q(q)
         if qa.ndim == 1:
             T = np.empty((4, 4))

@@ -1,0 +1,132 @@
+"""FK + geometric Jacobian: one Python call of dlsik against Pinocchio, and batched throughput.
+
+Usage: ``python benchmarks/kinematics.py [--quick]``
+
+Per call: ``robot.fk_jacobian(q)`` (returns fresh T (4, 4) and J (6, n)) against Pinocchio's
+``computeJointJacobians`` + ``updateFramePlacement`` + ``getFrameJacobian(LOCAL_WORLD_ALIGNED)``
+(which writes into its Data and returns J), both on the same URDF (example-robot-data Panda
+``panda_link8``, UR5 ``tool0``) in this process. Each figure is the minimum over repeats of
+the mean over a loop of calls (the minimum filters out the other processes on shared vCPUs).
+Batched: ``robot.fk_jacobian(Q)`` for Q (B, n), all cores, configurations per second.
+Targets (issue 2): per-call ratio dlsik / Pinocchio <= 1.0 (aim 0.5); batch >= 2e6 /s on 2 cores.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "unit"))
+
+import dlsik  # noqa: E402
+from dlsik.model import _kernels as K  # noqa: E402
+from kinematics_paths import erd_robots  # noqa: E402
+
+CASES = [("panda", "panda_description/urdf/panda.urdf", "panda_link8"), ("ur5", "ur_description/urdf/ur5_robot.urdf", "tool0")]
+
+
+def _best(fns: dict, qs: list, repeats: int) -> dict:
+    """Minimum over repeats of the mean time per call [s] over qs, for each function.
+
+    The functions take turns within each repeat, so a burst of load from other processes
+    hits all of them alike.
+    """
+    best = {k: float("inf") for k in fns}
+    for _ in range(repeats):
+        for key, fn in fns.items():
+            t0 = time.perf_counter()
+            for q in qs:
+                fn(q)
+            best[key] = min(best[key], (time.perf_counter() - t0) / len(qs))
+    return best
+
+
+def _pin_call(pin, model, data, fid):
+    def call(q: np.ndarray):
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacement(model, data, fid)
+        return pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+
+    return call
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="fewer repeats")
+    args = parser.parse_args()
+    repeats, loop, batch = (5, 2000, 20_000) if args.quick else (15, 5000, 200_000)
+
+    import numba
+
+    print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
+          f"{os.cpu_count()} CPUs, numba threads {numba.get_num_threads()}")
+    versions = f"python {platform.python_version()}, numpy {np.__version__}, numba {numba.__version__}, dlsik {dlsik.__version__}"
+    try:
+        import pinocchio as pin
+
+        versions += f", pinocchio {pin.__version__}"
+    except ImportError:
+        pin = None
+    print("versions:", versions)
+    erd = erd_robots()
+    print()
+    print("per call, min over repeats of the mean over a loop; 'raw kernel' = fk_jac through numba's dispatcher")
+    print("into preallocated arrays; 'first version' = validate + np.empty + dispatcher (the method before tuning)")
+    print(f"{'robot':8s} {'dlsik fk_jacobian [us]':>24s} {'pinocchio [us]':>16s} {'ratio':>7s} {'raw kernel [us]':>16s} "
+          f"{'first version [us]':>18s} {'ratio':>7s}")
+    for name, rel, tip in CASES:
+        if erd is not None and (erd / rel).is_file():
+            robot = dlsik.Robot.from_urdf(erd / rel, tip=tip)
+        else:
+            robot = dlsik.load_robot(name)
+        qs = robot.random_configurations(loop, seed=0)
+        qs = [np.ascontiguousarray(q) for q in qs]
+        F, jtype = robot.chain
+
+        T, J, off = np.empty((4, 4)), np.empty((6, robot.dof)), np.zeros(3)
+        def before(q: np.ndarray, robot=robot, F=F, jtype=jtype, off=off):
+            """The method as first written: validate, np.empty, numba's dispatcher (6 arrays)."""
+            qa = robot._check_q(q)
+            T1, J1 = np.empty((4, 4)), np.empty((6, robot.dof))
+            K.fk_jac(F, jtype, qa, off, T1, J1)
+            return T1, J1
+
+        fns = {"raw": lambda q: K.fk_jac(F, jtype, q, off, T, J), "dlsik": robot.fk_jacobian, "before": before}
+        if pin is not None and erd is not None and (erd / rel).is_file():
+            model = pin.buildModelFromUrdf(str(erd / rel))
+            lock = [i for i in range(1, model.njoints) if model.names[i] not in robot.joint_names]
+            if lock:
+                model = pin.buildReducedModel(model, lock, pin.neutral(model))
+            data = model.createData()
+            fid = model.getFrameId(tip)
+            call = _pin_call(pin, model, data, fid)
+            assert np.abs(call(qs[1]) - robot.fk_jacobian(qs[1])[1]).max() < 1e-10
+            fns["pin"] = call
+        for fn in fns.values():
+            fn(qs[0])
+        t = _best(fns, qs, repeats)
+        t_raw, t_dl, t_pin = t["raw"], t["dlsik"], t.get("pin", float("nan"))
+        print(f"{name:8s} {t_dl * 1e6:24.3f} {t_pin * 1e6:16.3f} {t_dl / t_pin:7.3f} {t_raw * 1e6:16.3f} "
+              f"{t['before'] * 1e6:18.3f} {t['before'] / t_pin:7.3f}")
+    print()
+    for name in ("ur5", "panda"):
+        robot = dlsik.load_robot(name)
+        Q = robot.random_configurations(batch, seed=1)
+        robot.fk_jacobian(Q[:10])
+        best = float("inf")
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            robot.fk_jacobian(Q)
+            best = min(best, time.perf_counter() - t0)
+        print(f"batched fk_jacobian {name:6s} B={batch}: {batch / best / 1e6:.2f} million configurations/s "
+              f"({best * 1e3:.2f} ms per batch)")
+
+
+if __name__ == "__main__":
+    main()
