@@ -1,7 +1,9 @@
 """The compiled damped least-squares solve: weights, estimate, schedule, factor, solve in one call.
 
 methods.md sections 1-4. With Jt = W J Wq^+ (W = diag(task weights), Wq^+ the pseudoinverse of
-diag(joint weights): 1/w_j, or 0 for a frozen joint) and vt = W v:
+diag(joint weights): 1/w_j, or 0 for a frozen joint) and vt = W v, restricted to the active
+rows (task weight > 0) and columns (joint weight > 0), so that an ignored coordinate or a
+frozen joint is not mistaken for a singularity:
 
     isotropic:  dq = Wq^+ Jt^T (Jt Jt^T + lam^2 I)^-1 vt
     filtered:   dq = Wq^+ Jt^T (Jt Jt^T + beta^2 I + sum_i lam_i^2 u_i u_i^T)^-1 vt
@@ -13,8 +15,9 @@ or at saturation) that factor is reused, otherwise A + lam^2 I is factored again
 damped matrix is numerically singular (lam = 0 at rank loss) the truncated-SVD path is used:
 per direction gain s_i / (s_i^2 + lam_i^2), and 0 for s_i <= rcond s_1 without damping.
 
-State array ``ws`` (float64): header (W_* indices), task weights (m), Wq^+ diagonal (n), then
-scratch Jt (m, n), K (p, r), A (p, p), L (p, p), L2 (p, p), b (p,), vt (m,), lam2_dir (p,).
+State array ``ws`` (float64): header (W_* indices), for the active m x n problem the task
+weights (m), Wq^+ diagonal (n), row and column indices (m), (n), then scratch Jt (m, n),
+K (p, r), A (p, p), L (p, p), L2 (p, p), b (p,), vt (m,), lam2_dir (p,), dq_t (n,).
 """
 
 from __future__ import annotations
@@ -32,7 +35,7 @@ from dlsik.singular._linalg import FAST, all_finite, chol_solve, cholesky, gram
 __all__ = ["dls_solve", "ws_size", "svd_step", "pinv_kernel"]
 
 W_M, W_N, W_KIND, W_P0, W_P1, W_FILTERED, W_BETA2, W_RCOND = 0, 1, 2, 3, 4, 5, 6, 7
-W_WEIGHTED, W_LAM2, W_FALLBACKS, W_PATH, W_SHARED = 8, 9, 10, 11, 12
+W_WEIGHTED, W_LAM2, W_FALLBACKS, W_PATH, W_MA, W_NA = 8, 9, 10, 11, 12, 13
 W_H = 16
 
 PATH_SHARED, PATH_FACTOR, PATH_SVD = 0, 1, 2
@@ -42,19 +45,24 @@ CHOL_RCOND = 1e-4
 
 
 def ws_size(m: int, n: int) -> int:
-    """Length of the state array of a damped inverse for an m x n matrix."""
+    """Length of the state array of a damped inverse whose active matrix is m x n."""
     p, r = min(m, n), max(m, n)
-    return W_H + m + n + m * n + p * r + 3 * p * p + 2 * p + m
+    return W_H + 3 * m + 3 * n + m * n + p * r + 3 * p * p + 2 * p
 
 
 @nb.njit(cache=True, inline="always")
 def _views(ws: FloatArray, m: int, n: int):  # noqa: ANN202 - a tuple of views
+    """Views for the active m x n problem: weights, row/column indices, scratch."""
     p = min(m, n)
     r = max(m, n)
     o = W_H
     tw = ws[o : o + m]
     o += m
     jwi = ws[o : o + n]
+    o += n
+    rows = ws[o : o + m]
+    o += m
+    cols = ws[o : o + n]
     o += n
     Jt = ws[o : o + m * n].reshape((m, n))
     o += m * n
@@ -70,7 +78,9 @@ def _views(ws: FloatArray, m: int, n: int):  # noqa: ANN202 - a tuple of views
     o += p
     vt = ws[o : o + m]
     o += m
-    return tw, jwi, Jt, K, A, L, L2, b, vt, ws[o : o + p]
+    lam2_dir = ws[o : o + p]
+    o += p
+    return tw, jwi, rows, cols, Jt, K, A, L, L2, b, vt, lam2_dir, ws[o : o + n]
 
 
 @nb.njit(cache=True)
@@ -161,26 +171,31 @@ def dls_solve(J: FloatArray, v: FloatArray, ws: FloatArray, est: FloatArray, dq:
     Returns ERR_SHAPE when the shapes differ from the ones ``ws``/``est`` were built for and
     ERR_NONFINITE when J or v holds NaN or infinity (nothing is written then).
     """
-    m, n = J.shape
-    if (m != int(ws[W_M]) or n != int(ws[W_N]) or v.shape[0] != m or dq.shape[0] != n
+    M, N = J.shape
+    m = int(ws[W_MA])
+    n = int(ws[W_NA])
+    if (M != int(ws[W_M]) or N != int(ws[W_N]) or v.shape[0] != M or dq.shape[0] != N
             or m != int(est[H_M]) or n != int(est[H_N]) or sig.shape[0] != int(est[H_OUT])):
         return ERR_SHAPE
     if not (all_finite(J) and all_finite(v)):
         return ERR_NONFINITE
     p = min(m, n)
     tall = m > n
-    tw, jwi, Jw, Kb, A, L, L2, b, vw, lam2_dir = _views(ws, m, n)
+    tw, jwi, rows, cols, Jw, Kb, A, L, L2, b, vw, lam2_dir, dqa = _views(ws, m, n)
     weighted = ws[W_WEIGHTED] != 0.0
     Jt = J
     vt = v
-    if weighted:
+    out = dq
+    if weighted:  # Jt = W J Wq^+ on the active rows and columns only
         for i in range(m):
+            ri = int(rows[i])
             wi = tw[i]
-            vw[i] = wi * v[i]
+            vw[i] = wi * v[ri]
             for j in range(n):
-                Jw[i, j] = wi * J[i, j] * jwi[j]
+                Jw[i, j] = wi * J[ri, int(cols[j])] * jwi[j]
         Jt = Jw
         vt = vw
+        out = dqa
     K = Jt
     if tall:
         for i in range(m):
@@ -246,22 +261,24 @@ def dls_solve(J: FloatArray, v: FloatArray, ws: FloatArray, est: FloatArray, dq:
             ws[W_FALLBACKS] += 1.0
         path = PATH_SVD
         for j in range(n):
-            dq[j] = dqt[j]
+            out[j] = dqt[j]
     else:
         chol_solve(L, b, b)
         if tall:
             for j in range(n):
-                dq[j] = b[j]
+                out[j] = b[j]
         else:
             for j in range(n):
-                dq[j] = 0.0
+                out[j] = 0.0
             for k in range(p):
                 bk = b[k]
                 for j in range(n):
-                    dq[j] += K[k, j] * bk
-    if weighted:
+                    out[j] += K[k, j] * bk
+    if weighted:  # dq = Wq^+ dq_t, scattered to the active joints; frozen joints stay 0
+        for j in range(N):
+            dq[j] = 0.0
         for j in range(n):
-            dq[j] *= jwi[j]
+            dq[int(cols[j])] = jwi[j] * dqa[j]
     for j in range(c):
         sig[j] = sigma[j]
     ws[W_LAM2] = lam2

@@ -24,7 +24,9 @@ from dlsik.inverse._kernels import (
     W_KIND,
     W_LAM2,
     W_M,
+    W_MA,
     W_N,
+    W_NA,
     W_P0,
     W_P1,
     W_PATH,
@@ -80,6 +82,8 @@ def _weights(value: ArrayLike | None, name: str) -> FloatArray | None:
     w = check_array(value, name, [(None,)])
     if w.size == 0 or np.any(w < 0.0):
         raise InputError(f"{name}: expected a non-empty 1-D array of weights >= 0, got {w.tolist()}")
+    if not np.any(w > 0.0):
+        raise InputError(f"{name}: expected at least one positive weight, got {w.tolist()}")
     return w
 
 
@@ -96,8 +100,11 @@ class DampedInverse:
         schedule: the damping law (default ``SigmaBand(eps=0.04, lam_max=0.04)``).
         estimator: the sigma estimator (default ``InverseIteration(count=2)``); it holds the
             estimator's state, so give each inverse its own.
-        task_weights: diag(W) (m,), >= 0; a zero weight ignores that task coordinate.
-        joint_weights: diag(Wq) (n,), >= 0; Wq^+ is used (1/w_j), and w_j = 0 freezes joint j.
+        task_weights: diag(W) (m,), >= 0; a zero weight ignores that task coordinate (its row
+            is left out, so it is not mistaken for a singularity).
+        joint_weights: diag(Wq) (n,), >= 0; Wq^+ is used (1/w_j: a larger weight moves the
+            joint less), and w_j = 0 freezes joint j (its column is left out, dq_j = 0).
+            Singular values, and the VelocityBound schedules, refer to Jt and Wq dq.
         mode: ``"isotropic"`` (lam^2 I) or ``"filtered"`` (only the estimated directions with s
             inside the band are damped, each by its own s, plus the floor beta^2 I).
         beta: isotropic floor of the filtered mode (beta^2 << lam_max^2).
@@ -150,24 +157,29 @@ class DampedInverse:
             raise ShapeError(f"J: expected {self._jwi.shape[0]} columns to match joint_weights, got {n}")
         if self._shape[0] > 0:
             self._fallbacks += self._ws[W_FALLBACKS]
-        ws = np.zeros(ws_size(m, n))
-        ws[W_M], ws[W_N] = m, n
+        tw = np.ones(m) if self._tw is None else self._tw
+        jwi = np.ones(n) if self._jwi is None else self._jwi
+        rows = np.flatnonzero(tw > 0.0)
+        cols = np.flatnonzero(jwi > 0.0)
+        ma, na = rows.size, cols.size
+        ws = np.zeros(ws_size(ma, na))
+        ws[W_M], ws[W_N], ws[W_MA], ws[W_NA] = m, n, ma, na
         ws[W_KIND] = self.schedule._kind
         ws[W_P0], ws[W_P1] = self.schedule._params()
         ws[W_FILTERED] = 1.0 if self.mode == "filtered" else 0.0
         ws[W_BETA2] = self.beta**2
         ws[W_RCOND] = self.rcond
-        weighted = self._tw is not None or self._jwi is not None
-        ws[W_WEIGHTED] = 1.0 if weighted else 0.0
-        ws[W_H : W_H + m] = 1.0 if self._tw is None else self._tw
-        ws[W_H + m : W_H + m + n] = 1.0 if self._jwi is None else self._jwi
+        ws[W_WEIGHTED] = 0.0 if self._tw is None and self._jwi is None else 1.0
+        o = W_H
+        for block in (tw[rows], jwi[cols], rows, cols):
+            ws[o : o + block.size] = block
+            o += block.size
         self._ws = ws
         self._shape = (m, n)
-        self._vshape = (m,)
-        self._est = self.estimator._state_for(m, n)
+        self._est = self.estimator._state_for(ma, na)
         self.estimator._mark_fresh()
         self._dq_pool = RowPool(n)
-        self._sig_pool = RowPool(self.estimator._values(min(m, n)))
+        self._sig_pool = RowPool(self.estimator._values(min(ma, na)))
 
     def reset(self) -> None:
         """Forget the estimator's memory and the last damping; the next solve re-seeds (full SVD)."""
