@@ -55,9 +55,9 @@ def _row(arm: str, solver: str, success: float, ratio: float | None) -> Row:
 
 def test_verdict_reports_pass_and_fail() -> None:
     good = Report(rows=[_row("ur5", "dlsik", 100.0, 0.3), _row("ur5", "rtb ik_LM", 100.0, 1.0)],
-                  batch=[BatchRow("ur5", 6, 1000, 0.01, 100_000.0, 100.0, 2)])
+                  batch=[BatchRow("ur5", 6, 1000, 0.01, 100_000.0, 50_000.0, 100.0, 2)])
     assert [line.split(":")[1].split()[0] for line in verdict(good)] == ["PASS", "PASS", "PASS"]
-    bad = Report(rows=[_row("ur5", "dlsik", 99.0, 0.8)], batch=[BatchRow("ur5", 6, 1000, 0.1, 10_000.0, 100.0, 2)])
+    bad = Report(rows=[_row("ur5", "dlsik", 99.0, 0.8)], batch=[BatchRow("ur5", 6, 1000, 0.1, 10_000.0, 5_000.0, 100.0, 2)])
     assert [line.split(":")[1].split()[0] for line in verdict(bad)] == ["FAIL", "FAIL", "FAIL"]
     text = format_report(good, 500)
     assert "| ur5 | 6 | dlsik | 100.0 | 100.0 | 0.1000 | 0.2000 | 0.30 |" in text and "machine: " in text

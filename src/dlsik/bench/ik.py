@@ -15,6 +15,7 @@ numba uses, answers checked with Pinocchio too.
 from __future__ import annotations
 
 import gc
+import math
 import os
 import platform
 import sys
@@ -62,6 +63,7 @@ class BatchRow:
     count: int
     seconds: float
     solves_per_second: float
+    solves_per_cpu_second: float
     success: float
     threads: int
 
@@ -152,17 +154,21 @@ def _arm_rows(arm: Arm, robot: Robot, urdf: Path, configs: int, seed: int, echo:
     return rows
 
 
-def _batch_row(arm: Arm, robot: Robot, urdf: Path, count: int, seed: int) -> BatchRow:
+def _batch_row(arm: Arm, robot: Robot, urdf: Path, count: int, seed: int, repeats: int = 3) -> BatchRow:
+    """Best of ``repeats`` wall-clock runs (a shared machine only ever slows a run down)."""
     check = _Checker(urdf, arm, robot.joint_names)
     Q = robot.random_configurations(count, seed=seed + 1)
     targets = np.array([check.fk(q) for q in Q])
-    weights = np.array(arm.weights)
+    weights = None if not arm.position_only else np.array(arm.weights)
     solve_ik_batch(robot, targets[:8], weights=weights)  # compile outside the clock
-    t = time.perf_counter()
-    res = solve_ik_batch(robot, targets, weights=weights)
-    seconds = time.perf_counter() - t
+    best = (math.inf, math.inf)
+    for _ in range(repeats):
+        t, c = time.perf_counter(), time.process_time()
+        res = solve_ik_batch(robot, targets, weights=weights)
+        best = min(best, (time.perf_counter() - t, time.process_time() - c))
+    seconds, cpu = best
     verified = np.array([bool(s) and check.ok(q, T) for s, q, T in zip(res.success, res.q, targets, strict=True)])
-    return BatchRow(arm.label, robot.dof, count, seconds, count / seconds, 100.0 * float(np.mean(verified)),
+    return BatchRow(arm.label, robot.dof, count, seconds, count / seconds, count / cpu, 100.0 * float(np.mean(verified)),
                     numba.get_num_threads())
 
 
@@ -216,11 +222,11 @@ def format_report(report: Report, configs: int) -> str:
         lines.append(f"| {r.arm} | {r.dof} | {r.solver} | {r.success_in_time:.1f} | {r.success_any_time:.1f} | "
                      f"{r.median_ms:.4f} | {r.p95_ms:.4f} | {ratio} |")
     if report.batch:
-        lines += ["", "| batch (solve_ik_batch) | dof | targets | seconds | solves/s | success % | threads |",
-                  "|---|---|---|---|---|---|---|"]
+        lines += ["", "| batch (solve_ik_batch, best of 3) | dof | targets | seconds | solves/s | solves per CPU-s "
+                  "| success % | threads |", "|---|---|---|---|---|---|---|---|"]
         for b in report.batch:
             lines.append(f"| {b.arm} | {b.dof} | {b.count} | {b.seconds:.3f} | {b.solves_per_second:,.0f} | "
-                         f"{b.success:.2f} | {b.threads} |")
+                         f"{b.solves_per_cpu_second:,.0f} | {b.success:.2f} | {b.threads} |")
     lines += ["", *verdict(report), "", *report.notes, f"machine: {machine()}"]
     return "\n".join(lines)
 

@@ -1,6 +1,7 @@
 """The solvers compared by the IK benchmark, behind one call: ``solve(T, q0) -> q or None``.
 
-- ``dlsik``: :func:`dlsik.solve_ik` with its defaults (timeout 5 ms).
+- ``dlsik``: :func:`dlsik.solve_ik` with its defaults (timeout 5 ms; weights (1, 1, 1, 0, 0, 0)
+  for position-only goals).
 - ``rtb ik_LM``: roboticstoolbox's C++ Levenberg-Marquardt with its default restarts
   (ilimit 30, slimit 100) and joint limits on; ``tol=1e-12`` because its ``tol`` bounds
   1/2 e^T e (benchmarks.md, quirks); a mask for position-only goals.
@@ -60,7 +61,7 @@ def version_of(dist: str) -> str:
 
 
 def _dlsik(robot: Robot, arm: Arm) -> Solver:
-    weights = np.array(arm.weights)
+    weights = np.array(arm.weights) if arm.position_only else None  # None: dlsik's default weights
 
     def solve(T: np.ndarray, q0: np.ndarray) -> np.ndarray | None:
         res = solve_ik(robot, T, q0, timeout=TIMEOUT, weights=weights)

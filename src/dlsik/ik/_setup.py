@@ -16,7 +16,7 @@ from dlsik.ik._kernels import project_rows
 from dlsik.model import Robot
 from dlsik.validation import check_array, check_int, check_pose, check_scalar
 
-__all__ = ["Chain", "chain_of", "check_target", "check_targets", "check_weights", "check_q0", "check_budgets"]
+__all__ = ["DEFAULT_WEIGHTS", "Chain", "chain_of", "check_target", "check_targets", "check_weights", "check_q0", "check_budgets"]
 
 _F64 = np.dtype(np.float64)
 POSE_TOL = 1e-6  # as dlsik.validation.check_pose: orthonormality and det within this
@@ -106,7 +106,10 @@ def check_targets(targets: Any) -> FloatArray:
     return check_pose(targets, "targets", batch=True)
 
 
-_ONES6 = np.ones(6)
+# Default task weights: 1 rad of rotation error costs as much as sqrt(0.1) = 0.32 m of position
+# error. They shape the path only (success is judged by pos_tol and rot_tol); on the TRAC-IK
+# protocol this cuts the mean iterations by about 20 % against all-ones (benchmarks/ik.py).
+DEFAULT_WEIGHTS = np.array([1.0, 1.0, 1.0, 0.1, 0.1, 0.1])
 
 
 @nb.njit(cache=True)
@@ -122,7 +125,7 @@ def _weights_ok(w: FloatArray) -> bool:
 def check_weights(weights: Any) -> FloatArray:
     """Task weights (6,) [position x y z; rotation x y z], each finite and >= 0, not all 0."""
     if weights is None:
-        return _ONES6
+        return DEFAULT_WEIGHTS
     if (type(weights) is np.ndarray and weights.dtype == _F64 and weights.shape == (6,)
             and weights.flags.c_contiguous and _weights_ok(weights)):
         return weights

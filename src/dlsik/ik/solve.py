@@ -120,9 +120,10 @@ def solve_ik(
         max_iterations: LM iterations over all attempts.
         restarts: attempts after the first, each from a random configuration in the limits.
         seed: integer >= 0 keying the restart configurations.
-        weights: task weights We (6,) >= 0, [x y z | rx ry rz]; a zero weight drops that
-            error component from the cost and from success (``(1, 1, 1, 0, 0, 0)``: position
-            only, e.g. for arms with fewer than 6 joints). Default all ones.
+        weights: task weights We (6,) >= 0, [x y z | rx ry rz] in the cost E = 1/2 e^T We e;
+            a zero weight drops that error component from the cost and from success
+            (``(1, 1, 1, 0, 0, 0)``: position only, e.g. for arms with fewer than 6 joints).
+            Non-zero values shape the path only. Default ``(1, 1, 1, 0.1, 0.1, 0.1)``.
         attempt_iterations: LM iterations per attempt before a restart.
 
     Returns:
