@@ -92,3 +92,35 @@ def test_limits_match_pinocchio() -> None:
     np.testing.assert_array_equal(robot.lower, model.lowerPositionLimit)
     np.testing.assert_array_equal(robot.upper, model.upperPositionLimit)
     np.testing.assert_array_equal(robot.velocity_limits, model.velocityLimit)
+
+
+TOY = """<?xml version="1.0"?>
+<robot name="toy">
+  <link name="base"/><link name="a"/><link name="b"/><link name="c"/><link name="d"/><link name="e"/><link name="tip"/>
+  <joint name="fix" type="fixed"><parent link="base"/><child link="a"/><origin xyz="0.1 0 0.2" rpy="0.3 -0.2 0.1"/></joint>
+  <joint name="j1" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 0.1 0.3" rpy="0 0 0.5"/>
+    <axis xyz="0 0 -1"/><limit lower="-2" upper="2" velocity="1" effort="1"/></joint>
+  <joint name="j2" type="prismatic"><parent link="b"/><child link="c"/><origin xyz="0.2 0 0" rpy="1.0 0 0"/>
+    <axis xyz="0.6 0.8 0"/><limit lower="-0.3" upper="0.3" velocity="1" effort="1"/></joint>
+  <joint name="j3" type="continuous"><parent link="c"/><child link="d"/><origin xyz="0 0 0.25" rpy="0 0.7 0"/>
+    <axis xyz="1 2 3"/></joint>
+  <joint name="j4" type="revolute"><parent link="d"/><child link="e"/><origin xyz="0.05 -0.1 0.1" rpy="-0.4 0.2 2.0"/>
+    <axis xyz="0 -1 0"/><limit lower="-2" upper="2" velocity="1" effort="1"/></joint>
+  <joint name="tool" type="fixed"><parent link="e"/><child link="tip"/><origin xyz="0 0 0.12" rpy="0 1.5707963267948966 0"/></joint>
+</robot>
+"""
+
+
+def test_unaligned_negative_prismatic_and_continuous_axes_match_pinocchio(tmp_path: Path) -> None:
+    path = tmp_path / "toy.urdf"
+    path.write_text(TOY)
+    robot = dlsik.Robot.from_urdf(path, tip="tip")
+    model = _pin_model(path, robot)
+    data = model.createData()
+    fid = model.getFrameId("tip")
+    for q in robot.random_configurations(20, seed=4):
+        pin.computeJointJacobians(model, data, _pin_q(model, q))
+        pin.updateFramePlacements(model, data)
+        T, J = robot.fk_jacobian(q)
+        assert np.abs(T - data.oMf[fid].homogeneous).max() < TOL
+        assert np.abs(J - pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)).max() < TOL
