@@ -1,0 +1,7 @@
+"""Closed-loop inverse kinematics: :class:`Clik` (one servo cycle), :func:`track` (a whole run)."""
+
+from dlsik.clik.recording import LimitReport, Recording
+from dlsik.clik.step import Clik, ClikStep, Inverse, check_gain, default_inverse
+from dlsik.clik.track import track
+
+__all__ = ["Clik", "ClikStep", "Inverse", "LimitReport", "Recording", "default_inverse", "track"]

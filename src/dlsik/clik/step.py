@@ -1,0 +1,221 @@
+"""One cycle of closed-loop inverse kinematics (CLIK), for a servo loop or for :func:`track`.
+
+Law (methods.md section 5; Chiaverini, Siciliano & Egeland 1994)::
+
+    dq = J#(q) (v_d + K e),   e = [e_p; e_o],   K = diag(k_p I3, k_o I3),
+    q_{k+1} = q_k + T dq_k
+
+with ``J#`` the inverse given (damped least squares by default) and ``e_o`` the quaternion
+(or angle-axis) orientation error. ``gain=None`` is the open loop (K = 0).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import numpy as np
+
+from dlsik._typing import ArrayLike, FloatArray
+from dlsik.clik import _kernel as K
+from dlsik.errors import InputError, NonFiniteError
+from dlsik.spatial import ORIENTATION_ERRORS, OrientationError
+from dlsik.validation import check_array, check_choice, check_scalar
+
+__all__ = ["Clik", "ClikStep", "Inverse", "check_gain", "default_inverse"]
+
+_F64 = np.dtype(np.float64)
+_MODE = {"quaternion": 0, "angle-axis": 1}
+# discrete stability of each direction needs T k s^2/(s^2 + lam^2) < 2 (methods.md section 5)
+_STABLE_TK = 2.0
+
+
+class Inverse(Protocol):
+    """What CLIK needs of an inverse: ``solve(J, v)`` -> a step with ``dq``, ``lam2``, ``sigma_min_est``."""
+
+    def solve(self, J: FloatArray, v: FloatArray) -> Any: ...
+
+    def reset(self) -> None: ...
+
+
+def default_inverse() -> Inverse:
+    """The paper's scheme: band damping (eps = lam_max = 0.04) on a two-value on-line estimate."""
+    import dlsik.damping as damping
+    import dlsik.singular as singular
+    from dlsik.inverse import DampedInverse
+
+    return DampedInverse(schedule=damping.SigmaBand(eps=0.04, lam_max=0.04),
+                         estimator=singular.InverseIteration(count=2))
+
+
+def check_gain(gain: Any, dt: float) -> tuple[float, float]:
+    """``(k_p, k_o)`` [1/s] from a pair, one number for both, or None (open loop: 0, 0)."""
+    if gain is None:
+        return 0.0, 0.0
+    if isinstance(gain, (int, float, np.integer, np.floating)) and not isinstance(gain, bool):
+        pair = (gain, gain)
+    else:
+        try:
+            pair = tuple(gain)
+        except TypeError:
+            raise InputError(f"gain: expected (k_p, k_o), one number or None, got {type(gain).__name__}") from None
+        if len(pair) != 2:
+            raise InputError(f"gain: expected (k_p, k_o), one number or None, got {len(pair)} values")
+    k_p = check_scalar(pair[0], "gain k_p", low=0.0)
+    k_o = check_scalar(pair[1], "gain k_o", low=0.0)
+    if max(k_p, k_o) * dt >= _STABLE_TK:
+        raise InputError(
+            f"gain: dt * k must be < {_STABLE_TK:g} for a stable discrete loop, got dt = {dt:g} s "
+            f"and k = {max(k_p, k_o):g} 1/s (dt * k = {max(k_p, k_o) * dt:g})"
+        )
+    return k_p, k_o
+
+
+_new = object.__new__
+_ND = np.ndarray
+_S44 = (4, 4)
+_S6 = (6,)
+
+
+@dataclass(frozen=True)
+class ClikStep:
+    """The result of one CLIK cycle at the measured q (the next q is ``q + dt * dq``).
+
+    Attributes:
+        dq: joint speed command (n,) [rad/s] (or m/s for prismatic joints).
+        error: pose error e = [e_p; e_o] (6,) at q, before the step.
+        solve: the inverse's own result (a ``DlsStep`` for ``DampedInverse``).
+    """
+
+    dq: FloatArray
+    error: FloatArray
+    solve: Any
+
+    @property
+    def position_error(self) -> FloatArray:
+        """e_p = p_d - p(q) (3,) [m]."""
+        return self.error[:3]
+
+    @property
+    def orientation_error(self) -> FloatArray:
+        """e_o (3,) as fed back (quaternion: |e_o| = sin(theta/2), theta the rotation error)."""
+        return self.error[3:]
+
+    @property
+    def lam2(self) -> float:
+        """Damping factor lambda^2 used by the inverse."""
+        return float(self.solve.lam2)
+
+    @property
+    def sigma_min_est(self) -> float:
+        """The inverse's estimate of the smallest singular value of J(q)."""
+        return float(self.solve.sigma_min_est)
+
+
+class Clik:
+    """Closed-loop IK controller; holds the inverse's state (estimator memory) between cycles.
+
+    Args:
+        robot: the :class:`dlsik.Robot`.
+        inverse: an object with ``solve(J, v)`` and ``reset()``; default band damping on the
+            two-value on-line estimate (:func:`default_inverse`).
+        gain: ``(k_p, k_o)`` [1/s], one number for both, or None for the open loop.
+        dt: the sample time T [s].
+        orientation_error: ``"quaternion"`` or ``"angle-axis"`` (methods.md section 5).
+    """
+
+    __slots__ = ("_robot", "_inverse", "_kp", "_ko", "_dt", "_F", "_jtype", "_ws", "_J", "_v", "_qshape",
+                 "_solve", "_orientation_error")
+
+    def __init__(
+        self, robot: Any, inverse: Inverse | None = None, gain: Any = (100.0, 100.0), dt: float = 1e-3,
+        *, orientation_error: OrientationError = "quaternion",
+    ) -> None:
+        from dlsik.model import Robot
+
+        if not isinstance(robot, Robot):
+            raise InputError(f"robot: expected a dlsik.Robot, got {type(robot).__name__}")
+        self._dt = check_scalar(dt, "dt", low=0.0, low_open=True)
+        self._kp, self._ko = check_gain(gain, self._dt)
+        check_choice(orientation_error, "orientation_error", ORIENTATION_ERRORS)
+        self._orientation_error = orientation_error
+        self._inverse = default_inverse() if inverse is None else inverse
+        if not callable(getattr(self._inverse, "solve", None)):
+            raise InputError(f"inverse: expected an object with solve(J, v), got {type(self._inverse).__name__}")
+        self._solve = self._inverse.solve
+        self._robot = robot
+        self._F, self._jtype = robot.chain
+        n = robot.dof
+        self._qshape = (n,)
+        ws = np.zeros(K.ws_size(n))
+        ws[K.WS_KP], ws[K.WS_KO], ws[K.WS_MODE] = self._kp, self._ko, _MODE[orientation_error]
+        self._ws = ws
+        # views into ws that the kernel fills: the Jacobian (6, n) and the commanded twist (6,)
+        self._J = ws[K.WS_J : K.WS_J + 6 * n].reshape(6, n)
+        self._v = ws[K.WS_J + 6 * n :]
+
+    @property
+    def robot(self) -> Any:
+        return self._robot
+
+    @property
+    def inverse(self) -> Inverse:
+        return self._inverse
+
+    @property
+    def gain(self) -> tuple[float, float]:
+        """``(k_p, k_o)`` [1/s]; (0, 0) for the open loop."""
+        return self._kp, self._ko
+
+    @property
+    def dt(self) -> float:
+        return self._dt
+
+    @property
+    def orientation_error(self) -> str:
+        return self._orientation_error
+
+    def reset(self) -> None:
+        """Forget the inverse's memory (the estimator re-seeds from a full SVD next cycle)."""
+        reset = getattr(self._inverse, "reset", None)
+        if reset is not None:
+            reset()
+
+    def step(self, q: ArrayLike, pose_des: ArrayLike, twist_des: ArrayLike) -> ClikStep:
+        """One cycle: measured ``q`` (n,), desired pose (4, 4) and twist (6,) [m/s; rad/s].
+
+        dq = J#(q)(v_d + K e); the caller applies it (q_{k+1} = q_k + dt dq, or sends it to the
+        drives). Raises ShapeError / NonFiniteError / InputError for bad inputs.
+        """
+        if not (q.__class__ is _ND and pose_des.__class__ is _ND and twist_des.__class__ is _ND
+                and q.shape == self._qshape and pose_des.shape == _S44 and twist_des.shape == _S6
+                and q.dtype is _F64 and pose_des.dtype is _F64 and twist_des.dtype is _F64):
+            q, pose_des, twist_des = self._coerce(q, pose_des, twist_des)
+        e = np.empty(6)
+        status = K.clik_prepare(self._F, self._jtype, q, pose_des, twist_des, self._ws, e)
+        if status:
+            self._raise(status, q, pose_des, twist_des)
+        res = self._solve(self._J, self._v)
+        step = _new(ClikStep)
+        d = step.__dict__
+        d["dq"] = res.dq
+        d["error"] = e
+        d["solve"] = res
+        return step
+
+    def _coerce(self, q: Any, pose_des: Any, twist_des: Any) -> tuple[FloatArray, FloatArray, FloatArray]:
+        return (check_array(q, "q", [self._qshape], finite=False),
+                check_array(pose_des, "pose_des", [_S44], finite=False),
+                check_array(twist_des, "twist_des", [_S6], finite=False))
+
+    def _raise(self, status: int, q: FloatArray, T: FloatArray, v: FloatArray) -> None:
+        if status == K.BAD_Q:
+            raise NonFiniteError(f"q: expected finite joint positions, got {q.tolist()}")
+        if status == K.BAD_POSE:
+            raise NonFiniteError("pose_des: expected a finite (4, 4) transform, got NaN or infinity")
+        if status == K.NOT_RIGID:
+            raise InputError(
+                "pose_des: expected a homogeneous transform with an orthonormal rotation (det +1) "
+                f"and last row (0, 0, 0, 1), got {np.round(T, 6).tolist()}"
+            )
+        raise NonFiniteError(f"twist_des: expected finite values, got {v.tolist()}")

@@ -1,0 +1,117 @@
+"""Closed-loop tracking of a trajectory: the only place in dlsik that integrates q."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from dlsik._typing import ArrayLike, FloatArray
+from dlsik.clik.recording import Recording, limit_report, rotation_angles
+from dlsik.clik.step import Clik, Inverse
+from dlsik.errors import InputError
+from dlsik.spatial import OrientationError
+from dlsik.validation import check_array
+
+__all__ = ["track"]
+
+
+def _scale_to_limits(dq: FloatArray, q: FloatArray, dt: float, vmax: FloatArray,
+                     lower: FloatArray, upper: FloatArray) -> tuple[FloatArray, float]:
+    """dq scaled uniformly to |dq_i| <= vmax_i, then joints that would pass a position limit stopped on it."""
+    ratio = float(np.max(np.abs(dq) / vmax))
+    scale = 1.0 if ratio <= 1.0 else 1.0 / ratio
+    # the clip only removes the rounding of the uniform scaling
+    out = np.clip(dq * scale, -vmax, vmax)
+    q_next = q + dt * out
+    over = q_next > upper
+    under = q_next < lower
+    if over.any() or under.any():
+        out = out.copy()
+        # a joint inside its range stops on the limit; one already beyond it may not move further out
+        out[over] = np.where(q[over] <= upper[over], (upper[over] - q[over]) / dt, 0.0)
+        out[under] = np.where(q[under] >= lower[under], (lower[under] - q[under]) / dt, 0.0)
+    return out, scale
+
+
+def track(
+    robot: Any,
+    trajectory: Any,
+    q0: ArrayLike,
+    *,
+    inverse: Inverse | None = None,
+    gain: Any = (100.0, 100.0),
+    dt: float = 1e-3,
+    orientation_error: OrientationError = "quaternion",
+    enforce_limits: bool = False,
+    progress: Callable[[int], None] | None = None,
+) -> Recording:
+    """Track ``trajectory`` from ``q0`` with CLIK, dq = J#(q)(v_d + K e), q_{k+1} = q_k + dt dq_k.
+
+    Args:
+        robot: the :class:`dlsik.Robot`.
+        trajectory: a :class:`dlsik.Trajectory` (anything with ``times(dt)`` and ``sample(t)``).
+        q0: initial joint positions (n,).
+        inverse: the inverse J# (``solve(J, v)``); default band damping on the two-value
+            on-line estimate. It is reset before the run.
+        gain: ``(k_p, k_o)`` [1/s] or None for the open loop (dt * k < 2 is required).
+        dt: sample time [s].
+        orientation_error: ``"quaternion"`` or ``"angle-axis"``.
+        enforce_limits: scale dq uniformly so every |dq_i| stays within the speed limit, then
+            stop joints on their position limits. Either way the run reports how often and how
+            far the limits were passed (``Recording.position_limits``, ``speed_limits``).
+        progress: called with the number of samples done every 256 samples (for a progress bar).
+    Returns:
+        A :class:`Recording` of the N samples of ``trajectory.times(dt)``.
+    """
+    clik = Clik(robot, inverse=inverse, gain=gain, dt=dt, orientation_error=orientation_error)
+    if not isinstance(enforce_limits, bool):
+        raise InputError(f"enforce_limits: expected True or False, got {enforce_limits!r}")
+    if not (callable(getattr(trajectory, "times", None)) and callable(getattr(trajectory, "sample", None))):
+        raise InputError(f"trajectory: expected a dlsik.Trajectory, got {type(trajectory).__name__}")
+    n = robot.dof
+    q = check_array(q0, "q0", [(n,)]).copy()
+    times = trajectory.times(clik.dt)
+    poses, twists = trajectory.sample(times)
+    N = times.shape[0]
+    Q = np.empty((N, n))
+    DQ = np.empty((N, n))
+    E = np.empty((N, 6))
+    est = np.empty(N)
+    lam2 = np.empty(N)
+    scale = np.ones(N)
+    est_vals: list[Any] = []
+    vmax, lower, upper = robot.velocity_limits, robot.lower, robot.upper
+    clik.reset()
+    step = clik.step
+    dt = clik.dt
+    for k in range(N):
+        s = step(q, poses[k], twists[k])
+        dq = s.dq
+        res = s.solve
+        if enforce_limits:
+            dq, scale[k] = _scale_to_limits(dq, q, dt, vmax, lower, upper)
+        Q[k] = q
+        DQ[k] = dq
+        E[k] = s.error
+        lam2[k] = res.lam2
+        est_vals.append(getattr(res, "sigma_est", None))
+        est[k] = res.sigma_min_est
+        q = q + dt * dq
+        if progress is not None and (k + 1) % 256 == 0:
+            progress(k + 1)
+    if progress is not None:
+        progress(N)
+    T, J = robot.fk_jacobian(Q)
+    sv = np.linalg.svd(J, compute_uv=False)
+    sigma_est = est[:, None] if est_vals[0] is None else np.asarray(est_vals, dtype=np.float64).reshape(N, -1)
+    pos_excess = np.maximum(lower - Q, Q - upper)
+    return Recording(
+        t=times, q=Q, dq=DQ, position_error=E[:, :3].copy(), orientation_error=E[:, 3:].copy(),
+        rotation_error=rotation_angles(T, poses), singular_values=sv, sigma_min_est=est,
+        sigma_est=sigma_est, lam2=lam2, speed_scale=scale,
+        position_limits=limit_report(pos_excess), speed_limits=limit_report(np.abs(DQ) - vmax),
+        dt=clik.dt, gain=clik.gain, velocity_limits=np.asarray(vmax, dtype=np.float64),
+        orientation_mode=orientation_error,
+    )

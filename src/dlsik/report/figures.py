@@ -1,0 +1,234 @@
+"""Figures of the reproduction, in the style of the paper: stacked time plots per scenario.
+
+matplotlib is imported here only, inside the functions (STYLE.md rule 10); every function takes
+recordings or sweep results and a path, writes one PNG and returns the path.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["scenario_figure", "estimator_figure", "joints_figure", "strip_figure", "tradeoff_figure",
+           "sample_time_figure", "miss_figure", "COLORS"]
+
+COLORS = {
+    "pinv-open": "#bbbbbb", "pinv": "#222222", "dls-constant-small": "#d62728", "dls-constant-large": "#ff7f0e",
+    "dls-band-exact": "#9467bd", "dls-band-online": "#1f77b4", "dls-band-online-1": "#17becf",
+    "dls-band-online-open": "#8c564b", "filtered": "#bcbd22", "weighted": "#2ca02c", "velocity-bound": "#e377c2",
+}
+OVERVIEW = ("pinv", "dls-constant-small", "dls-constant-large", "dls-band-online", "dls-band-online-open",
+            "weighted", "velocity-bound")
+_FLOOR = 1e-9  # log axes: values below are drawn at the floor
+
+
+def _plt() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig: Any, path: Path, dpi: int) -> Path:
+    fig.savefig(path, dpi=dpi, bbox_inches="tight")
+    _plt().close(fig)
+    return path
+
+
+def _band_shade(ax: Any, rec: Any, eps: float) -> None:
+    inside = rec.sigma_min < eps
+    if inside.any():
+        ax.fill_between(rec.t, 0, 1, where=inside, transform=ax.get_xaxis_transform(), color="#eeeeee", lw=0)
+
+
+def scenario_figure(result: Any, eps: float, path: Path, *, dpi: int = 110) -> Path:
+    """s_min, lam, peak joint speed ratio, |e_p| [mm], orientation error [deg] against time."""
+    plt = _plt()
+    fig, axes = plt.subplots(5, 1, figsize=(9, 12), sharex=True)
+    ref = result.recordings["dls-band-online"]
+    for name in OVERVIEW:
+        rec = result.recordings[name]
+        c = COLORS[name]
+        axes[0].semilogy(rec.t, np.maximum(rec.sigma_min, _FLOOR), color=c, lw=1.2, label=name)
+        axes[1].plot(rec.t, rec.lam, color=c, lw=1.2)
+        axes[2].semilogy(rec.t, np.maximum(rec.joint_speed_ratio.max(axis=1), _FLOOR), color=c, lw=1.2)
+        axes[3].semilogy(rec.t, np.maximum(1e3 * rec.position_error_norm, _FLOOR), color=c, lw=1.2)
+        axes[4].semilogy(rec.t, np.maximum(np.degrees(rec.rotation_error), _FLOOR), color=c, lw=1.2)
+    axes[0].axhline(eps, color="k", ls="--", lw=0.8)
+    axes[0].text(ref.t[0], eps * 1.15, f"band eps = {eps:g}", fontsize=8)
+    axes[2].axhline(1.0, color="r", ls="--", lw=0.8)
+    axes[2].text(ref.t[0], 1.15, "speed limit", fontsize=8, color="r")
+    labels = ["s_min of J (exact)", "lambda", "max_i |dq_i| / limit_i", "|e_p| [mm]", "orientation error [deg]"]
+    for ax, label in zip(axes, labels, strict=True):
+        ax.set_ylabel(label)
+        ax.grid(True, which="major", alpha=0.3)
+        _band_shade(ax, ref, eps)
+    axes[3].set_ylim(bottom=1e-7)
+    axes[4].set_ylim(bottom=1e-6)
+    axes[-1].set_xlabel("t [s]  (grey: dls-band-online inside the band)")
+    axes[0].legend(loc="lower left", fontsize=7, ncol=2)
+    fig.suptitle(f"{result.scenario.name}: {result.scenario.description}", fontsize=9)
+    return _save(fig, path, dpi)
+
+
+def estimator_figure(result: Any, eps: float, path: Path, *, dpi: int = 110) -> Path:
+    """The two smallest singular values, the one- and two-value estimates, and their errors."""
+    plt = _plt()
+    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    for name, style in (("dls-band-online", "-"), ("dls-band-online-1", "--")):
+        rec = result.recordings[name]
+        c = COLORS[name]
+        if name == "dls-band-online":
+            axes[0].semilogy(rec.t, rec.singular_values[:, -1], color="k", lw=2.5, alpha=0.35, label="s_6 exact")
+            axes[0].semilogy(rec.t, rec.singular_values[:, -2], color="k", lw=1.0, ls=":", label="s_5 exact")
+        axes[0].semilogy(rec.t, np.maximum(rec.sigma_min_est, _FLOOR), color=c, ls=style, lw=1.2,
+                         label=f"{name} estimate")
+        axes[1].semilogy(rec.t, np.maximum(np.abs(rec.sigma_min_est - rec.sigma_min), 1e-16), color=c, ls=style,
+                         lw=1.2, label=name)
+        axes[2].plot(rec.t, rec.lam, color=c, ls=style, lw=1.2, label=name)
+    exact = result.recordings["dls-band-exact"]
+    axes[2].plot(exact.t, exact.lam, color=COLORS["dls-band-exact"], lw=0.8, label="dls-band-exact")
+    axes[0].axhline(eps, color="k", ls="--", lw=0.8)
+    axes[0].set_ylabel("singular values")
+    axes[1].set_ylabel("|s_min estimate - s_min|")
+    axes[2].set_ylabel("lambda")
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7, loc="best")
+    axes[-1].set_xlabel("t [s]")
+    fig.suptitle(f"{result.scenario.name}: on-line estimate of the smallest singular values", fontsize=9)
+    return _save(fig, path, dpi)
+
+
+def joints_figure(result: Any, path: Path, *, dpi: int = 110) -> Path:
+    """Each joint's speed against its limit, for the pseudoinverse and band damping."""
+    plt = _plt()
+    names = ("pinv", "dls-constant-small", "dls-band-online", "velocity-bound")
+    fig, axes = plt.subplots(len(names), 1, figsize=(9, 2.3 * len(names)), sharex=True)
+    for ax, name in zip(axes, names, strict=True):
+        rec = result.recordings[name]
+        for i in range(rec.dq.shape[1]):
+            ax.plot(rec.t, rec.dq[:, i] / rec.velocity_limits[i], lw=1.0, label=f"q{i + 1}")
+        ax.axhline(1.0, color="r", ls="--", lw=0.8)
+        ax.axhline(-1.0, color="r", ls="--", lw=0.8)
+        peak = rec.joint_speed_ratio.max()
+        ax.set_ylim(-max(1.5, min(peak, 30) * 1.1), max(1.5, min(peak, 30) * 1.1))
+        ax.set_ylabel("dq_i / limit_i")
+        ax.set_title(f"{name}: peak {peak:.2f} x limit", fontsize=8)
+        ax.grid(True, alpha=0.3)
+    axes[0].legend(fontsize=7, ncol=6, loc="upper left")
+    axes[-1].set_xlabel("t [s]")
+    fig.suptitle(f"{result.scenario.name}: joint speeds against their limits (dashed)", fontsize=9)
+    return _save(fig, path, dpi)
+
+
+def strip_figure(result: Any, eps: float, path: Path, *, frames: int = 6, dpi: int = 100) -> Path:
+    """Stick figures of the arm at times around the closest approach, pseudoinverse and band DLS."""
+    plt = _plt()
+    names = ("pinv", "dls-band-online")
+    ref = result.recordings["dls-band-online"]
+    k_min = int(np.argmin(ref.sigma_min))
+    inside = np.flatnonzero(ref.sigma_min < eps)
+    lo, hi = (inside[0], inside[-1]) if inside.size else (max(k_min - 200, 0), k_min + 200)
+    span = max(hi - lo, 20)
+    ks = np.linspace(max(lo - span // 2, 0), min(hi + span // 2, len(ref) - 1), frames).astype(int)
+    fig = plt.figure(figsize=(2.2 * frames, 5.2))
+    robot = result.scenario.robot
+    for row, name in enumerate(names):
+        rec = result.recordings[name]
+        for col, k in enumerate(ks):
+            ax = fig.add_subplot(len(names), frames, row * frames + col + 1, projection="3d")
+            pts = np.vstack([np.zeros(3), robot.frames(rec.q[k])[:, :3, 3]])
+            ax.plot(pts[:, 0], pts[:, 1], pts[:, 2], "-o", color=COLORS[name], ms=2, lw=2)
+            ax.plot([0, 0], [0, 0], [0, 2.4], color="k", lw=0.5, ls=":")
+            ax.set_xlim(-0.6, 1.2)
+            ax.set_ylim(-0.9, 0.9)
+            ax.set_zlim(0, 2.4)
+            ax.set_xticks([])
+            ax.set_yticks([])
+            ax.set_zticks([])
+            ax.view_init(elev=25, azim=-60)
+            ax.set_title(f"{name}\nt = {rec.t[k]:.2f} s, q1 {math.degrees(rec.q[k, 0]):.0f} q4 "
+                         f"{math.degrees(rec.q[k, 3]):.0f} q5 {math.degrees(rec.q[k, 4]):.0f} deg", fontsize=6)
+    fig.suptitle(f"{result.scenario.name}: the arm passing the singularity (dotted: axis 1)", fontsize=9)
+    return _save(fig, path, dpi)
+
+
+def tradeoff_figure(sweeps: dict[str, Any], path: Path, *, dpi: int = 110) -> Path:
+    """Peak error against peak joint speed for every (eps, lam_max), and the velocity-bound front."""
+    plt = _plt()
+    names = [k for k in sweeps if k not in ("grid", "miss")]
+    fig, axes = plt.subplots(2, len(names), figsize=(6 * len(names), 9), squeeze=False)
+    for col, name in enumerate(names):
+        band, vb = sweeps[name]["band"], sweeps[name]["velocity_bound"]
+        for row, (key, scale, unit) in enumerate((("peak_position_error", 1e3, "mm"),
+                                                   ("peak_orientation_error", 180 / math.pi, "deg"))):
+            ax = axes[row][col]
+            lams = sorted({p["lam_max"] for p in band})
+            cmap = plt.get_cmap("viridis")
+            for i, lam in enumerate(lams):
+                pts = [p for p in band if p["lam_max"] == lam]
+                ax.plot([p[key] * scale for p in pts], [p["peak_joint_speed_ratio"] for p in pts], "o-", ms=4, lw=0.6,
+                        color=cmap(i / max(len(lams) - 1, 1)), label=f"band, lam_max {lam:g} (eps increasing)")
+            ax.plot([p[key] * scale for p in vb], [p["peak_joint_speed_ratio"] for p in vb], "s-", color="#e377c2",
+                    ms=5, lw=1.5, label="velocity bound, qd_max swept")
+            ax.axhline(1.0, color="r", ls="--", lw=0.8)
+            ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.set_xlabel(f"{key.replace('_', ' ')} [{unit}]")
+            ax.set_ylabel("peak joint speed / limit")
+            ax.set_title(name, fontsize=9)
+            ax.grid(True, which="both", alpha=0.3)
+            if row == 0 and col == 0:
+                ax.legend(fontsize=6)
+    fig.suptitle("accuracy / joint-speed trade-off: each point one run (band on the two-value estimate)", fontsize=9)
+    return _save(fig, path, dpi)
+
+
+def sample_time_figure(sweeps: dict[str, Any], path: Path, *, dpi: int = 110) -> Path:
+    """Peak joint speed, peak error and error outside the band against the sample time."""
+    plt = _plt()
+    names = [k for k in sweeps if k not in ("grid", "miss")]
+    fig, axes = plt.subplots(3, 1, figsize=(7, 9), sharex=True)
+    for name in names:
+        pts = sweeps[name]["dt"]
+        dts = [1e3 * p["dt"] for p in pts]
+        axes[0].plot(dts, [p["peak_joint_speed_ratio"] for p in pts], "o-", label=name)
+        axes[1].plot(dts, [1e3 * p["peak_position_error"] for p in pts], "o-", label=name)
+        axes[2].plot(dts, [max(1e3 * p["rms_position_error_outside_band"], 1e-9) for p in pts], "o-", label=name)
+    for ax, label in zip(axes, ("peak joint speed / limit", "peak |e_p| [mm]", "RMS |e_p| outside band [mm]"),
+                         strict=True):
+        ax.set_ylabel(label)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7)
+    axes[-1].set_xlabel("sample time T [ms] (gains fixed)")
+    fig.suptitle("dls-band-online against the sample time", fontsize=9)
+    return _save(fig, path, dpi)
+
+
+def miss_figure(sweeps: dict[str, Any], path: Path, *, dpi: int = 110) -> Path:
+    """Band damping's peak joint speed and peak errors against the scaled miss distance."""
+    plt = _plt()
+    fig, axes = plt.subplots(3, 1, figsize=(7, 9), sharex=True)
+    for name, pts in sweeps["miss"].items():
+        f = [p["miss_scale"] for p in pts]
+        axes[0].plot(f, [p["peak_joint_speed_ratio"] for p in pts], "o-", label=name)
+        axes[1].plot(f, [1e3 * p["peak_position_error"] for p in pts], "o-", label=name)
+        axes[2].plot(f, [math.degrees(p["peak_orientation_error"]) for p in pts], "o-", label=name)
+    axes[0].axhline(1.0, color="r", ls="--", lw=0.8)
+    for ax, label in zip(axes, ("peak joint speed / limit", "peak |e_p| [mm]", "peak orientation error [deg]"),
+                         strict=True):
+        ax.set_ylabel(label)
+        ax.set_xscale("log")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7)
+    axes[-1].set_xlabel("miss distance / the scenario's default")
+    fig.suptitle("dls-band-online against how close the path passes the singular configuration", fontsize=9)
+    return _save(fig, path, dpi)

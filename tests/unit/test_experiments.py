@@ -1,0 +1,94 @@
+"""Scenarios, the methods table and the metrics (fast checks; the full quick run is in test_reproduce)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import dlsik
+from dlsik import UnknownNameError
+from dlsik.experiments.methods import METHOD_NAMES, Parameters, get_method
+from dlsik.experiments.metrics import METRIC_KEYS, band_masks, run_metrics
+from dlsik.experiments.runner import run_method
+from dlsik.experiments.scenarios import SCENARIOS, build_scenario, shoulder_radius
+
+
+@pytest.fixture(scope="module")
+def scenarios() -> dict:
+    robot = dlsik.load_robot("irb2000")
+    return {name: build_scenario(name, robot) for name in SCENARIOS}
+
+
+def test_names() -> None:
+    assert SCENARIOS == ("wrist", "shoulder", "wrist-shoulder")
+    assert METHOD_NAMES == ("pinv-open", "pinv", "dls-constant-small", "dls-constant-large", "dls-band-exact",
+                            "dls-band-online", "dls-band-online-1", "dls-band-online-open", "filtered", "weighted",
+                            "velocity-bound")
+
+
+@pytest.mark.parametrize("name", SCENARIOS)
+def test_start_configuration_solves_the_start_pose(scenarios: dict, name: str) -> None:
+    sc = scenarios[name]
+    T = sc.robot.fk(sc.q0)
+    np.testing.assert_allclose(T, sc.trajectory.pose(0.0), atol=1e-12)
+    assert sc.robot.within_limits(sc.q0)
+
+
+def test_crossing_configurations_are_singular(scenarios: dict) -> None:
+    def sv(name: str) -> np.ndarray:
+        sc = scenarios[name]
+        return np.linalg.svd(sc.robot.jacobian(sc.q_crossing), compute_uv=False)
+
+    assert scenarios["wrist"].q_crossing[4] == 0.0 and sv("wrist")[-1] < 1e-12
+    assert abs(shoulder_radius(scenarios["shoulder"].q_crossing)) < 1e-12 and sv("shoulder")[-1] < 1e-12
+    s = sv("wrist-shoulder")
+    assert s[-1] < 1e-12 and s[-2] < 1e-12 and s[-3] > 0.1  # rank 4: both losses at once
+
+
+def test_the_path_passes_the_singular_pose_at_the_miss(scenarios: dict) -> None:
+    sc = scenarios["shoulder"]
+    mid = sc.trajectory.pose(0.5 * sc.parameters["duration"])
+    T_c = sc.robot.fk(sc.q_crossing)
+    lateral = np.linalg.norm(mid[:3, 3] - T_c[:3, 3])
+    assert abs(lateral - sc.parameters["miss"]) < 1e-12
+
+
+def test_unknown_names_are_rejected() -> None:
+    with pytest.raises(UnknownNameError, match=r"unknown scenario 'elbow'; expected one of: wrist, shoulder, wrist-shoulder"):
+        build_scenario("elbow")
+    with pytest.raises(UnknownNameError, match=r"unknown method 'ik'; expected one of: pinv-open, pinv,"):
+        get_method("ik")
+    with pytest.raises(UnknownNameError, match=r"unknown wrist parameter 'travel'; expected one of: sweep, miss"):
+        build_scenario("wrist", travel=0.1)
+
+
+def test_metrics_and_band_masks(scenarios: dict) -> None:
+    p = Parameters()
+    rec = run_method(scenarios["wrist"], "dls-band-online", p)
+    m = run_metrics(rec, p.eps_band, p.settle_time)
+    assert tuple(m) == METRIC_KEYS
+    inside, outside = band_masks(rec, p.eps_band, p.settle_time)
+    assert not np.any(inside & outside)
+    assert m["time_in_band"] == pytest.approx(inside.sum() * p.dt)
+    assert m["min_sigma"] == pytest.approx(rec.sigma_min.min())
+    assert m["peak_joint_speed"] == pytest.approx(np.abs(rec.dq).max())
+    settling = ~inside & ~outside
+    assert settling.sum() == int(round(p.settle_time / p.dt)) * np.count_nonzero(inside[:-1] & ~inside[1:])
+    exact = run_metrics(rec, p.eps_band, p.settle_time, exact_estimator=True)
+    assert exact["max_estimator_error"] is None
+    # the damped path passes through the singularity itself: q5 changes sign
+    assert rec.q[:, 4].min() < 0.0 < rec.q[:, 4].max()
+
+
+def test_pinv_flips_the_wrist_instead(scenarios: dict) -> None:
+    rec = run_method(scenarios["wrist"], "pinv", Parameters())
+    assert rec.q[:, 4].min() > 0.0  # q5 never reaches 0 ...
+    assert np.ptp(rec.q[:, 3]) > 2.5  # ... because q4 turns by about pi
+
+
+def test_shoulder_band_damping_goes_over_the_top(scenarios: dict) -> None:
+    rec = run_method(scenarios["shoulder"], "dls-band-online", Parameters())
+    r = shoulder_radius(rec.q)
+    assert r.min() < 0.0 < r.max()
+    pinv = run_method(scenarios["shoulder"], "pinv", Parameters())
+    assert shoulder_radius(pinv.q).min() > 0.0 and np.ptp(pinv.q[:, 0]) > 2.5  # q1 flips instead
