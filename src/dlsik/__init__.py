@@ -17,6 +17,8 @@ from dlsik.model.registry import list_robots, load_robot
 from dlsik.ik import BatchIKResult, IKResult, solve_ik, solve_ik_batch
 from dlsik import damping, singular
 from dlsik.inverse import DampedInverse, DlsStep, pinv
+from dlsik.clik import Clik, ClikStep, Recording, track
+from dlsik.trajectory import Trajectory
 
 __version__ = "0.1.0"
 
@@ -41,5 +43,10 @@ __all__ = [
     "pinv",
     "damping",
     "singular",
+    "Clik",
+    "ClikStep",
+    "Recording",
+    "track",
+    "Trajectory",
     "__version__",
 ]
