@@ -60,7 +60,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer repeats")
     args = parser.parse_args()
-    repeats, loop, batch = (5, 2000, 20_000) if args.quick else (15, 5000, 200_000)
+    repeats, loop, batch = (10, 500, 20_000) if args.quick else (60, 1000, 200_000)
 
     import numba
 

@@ -26,7 +26,7 @@ from dlsik._typing import FloatArray, IntArray
 
 __all__ = [
     "fk_jac", "fk_only", "fk_jac_batch", "fk_batch", "fk_frames", "all_finite", "entry_point",
-    "pack_chain", "fk_jac_packed", "fk_only_packed",
+    "fk_jac_tip",
 ]
 
 PRISMATIC = 1
@@ -191,30 +191,10 @@ def fk_only(F: FloatArray, jtype: IntArray, q: FloatArray, T: FloatArray) -> boo
     return _fk_jac_core(F, jtype, q, F[0, 0, :3], T, T, False)
 
 
-def pack_chain(F: FloatArray, jtype: IntArray) -> FloatArray:
-    """The chain as one read-only float64 array ``[F.ravel(), jtype]`` for the ``*_packed`` kernels."""
-    P = np.concatenate([np.ascontiguousarray(F, dtype=np.float64).ravel(), np.asarray(jtype, dtype=np.float64)])
-    P.setflags(write=False)
-    return P
-
-
 @nb.njit(cache=True)
-def fk_jac_packed(P: FloatArray, q: FloatArray, T: FloatArray, J: FloatArray) -> bool:
-    """:func:`fk_jac` at the tip for a packed chain (:func:`pack_chain`), n = len(q).
-
-    Fewer array arguments than ``fk_jac``: each costs about 0.05 us to pass from Python.
-    """
-    n = q.shape[0]
-    m = 16 * (n + 1)
-    return _fk_jac_core(P[:m].reshape((n + 1, 4, 4)), P[m:], q, (0.0, 0.0, 0.0), T, J, True)
-
-
-@nb.njit(cache=True)
-def fk_only_packed(P: FloatArray, q: FloatArray, T: FloatArray) -> bool:
-    """:func:`fk_only` for a packed chain (:func:`pack_chain`), n = len(q)."""
-    n = q.shape[0]
-    m = 16 * (n + 1)
-    return _fk_jac_core(P[:m].reshape((n + 1, 4, 4)), P[m:], q, (0.0, 0.0, 0.0), T, T, False)
+def fk_jac_tip(F: FloatArray, jtype: IntArray, q: FloatArray, T: FloatArray, J: FloatArray) -> bool:
+    """:func:`fk_jac` at the tip (offset zero): one array argument fewer to pass from Python."""
+    return _fk_jac_core(F, jtype, q, (0.0, 0.0, 0.0), T, J, True)
 
 
 @nb.njit(cache=True, parallel=True)

@@ -80,7 +80,7 @@ class Robot:
     __slots__ = (
         "_joints", "_base", "_tool", "_name", "_configurations", "_wrist_offset", "_source",
         "_F", "_jtype", "_frame_fix", "_lower", "_upper", "_vel", "_names", "_dof", "_zero3",
-        "_continuous", "_qshape", "_jshape", "_P",
+        "_continuous", "_qshape", "_jshape",
     )
 
     def __init__(
@@ -119,7 +119,6 @@ class Robot:
         self._jshape = (6, self._dof)
         self._wrist_offset = None if wrist_offset is None else _frozen(check_array(wrist_offset, "wrist_offset", [(3,)]))
         self._F, self._jtype, self._frame_fix = self._normalise(joints)
-        self._P = K.pack_chain(self._F, self._jtype)
         configs: dict[str, FloatArray] = {}
         for key, value in (configurations or {}).items():
             configs[str(key)] = _frozen(check_array(value, f"configurations[{key!r}]", [(self._dof,)]))
@@ -339,7 +338,7 @@ class Robot:
         if point is None and type(q) is np.ndarray and q.dtype is _F64 and q.shape == self._qshape:
             T = np.empty((4, 4))
             J = np.empty(self._jshape)
-            if fast.FK_JAC(self._P, q, T, J):
+            if fast.FK_JAC(self._F, self._jtype, q, T, J):
                 return T, J
             check_finite(q, "q")
         qa = self._check_q(q)
@@ -361,7 +360,7 @@ class Robot:
         """Tip pose T_base_tip (4, 4) for q (n,), or (B, 4, 4) for q (B, n)."""
         if type(q) is np.ndarray and q.dtype is _F64 and q.shape == self._qshape:
             T = np.empty((4, 4))
-            if fast.FK_ONLY(self._P, q, T):
+            if fast.FK_ONLY(self._F, self._jtype, q, T):
                 return T
             check_finite(q, "q")
         qa = self._check_q(q)
