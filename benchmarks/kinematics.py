@@ -120,7 +120,7 @@ def main() -> None:
         Q = robot.random_configurations(batch, seed=1)
         robot.fk_jacobian(Q[:10])
         best = float("inf")
-        for _ in range(repeats):
+        for _ in range(min(repeats, 10)):
             t0 = time.perf_counter()
             robot.fk_jacobian(Q)
             best = min(best, time.perf_counter() - t0)

@@ -18,8 +18,8 @@ from dlsik._typing import ArrayLike, FloatArray, IntArray
 from dlsik.errors import InputError, ModelError
 from dlsik.model import _fastpath as fast
 from dlsik.model import _kernels as K
+from dlsik.model._chain import normalise
 from dlsik.model.joint import Joint
-from dlsik.spatial import _nb_exp_so3
 from dlsik.validation import check_array, check_finite, check_int, check_pose
 
 __all__ = ["Robot"]
@@ -34,31 +34,6 @@ def _frozen(a: FloatArray) -> FloatArray:
     a = np.array(a, dtype=np.float64)
     a.setflags(write=False)
     return a
-
-
-def _z_to_axis(axis: FloatArray) -> FloatArray:
-    """A rotation (3, 3) whose z column is the unit vector ``axis``."""
-    z = np.array([0.0, 0.0, 1.0])
-    c = float(axis @ z)
-    if c > 1.0 - 1e-15:
-        return np.eye(3)
-    if c < -1.0 + 1e-15:
-        return np.diag([1.0, -1.0, -1.0])
-    w = np.cross(z, axis)
-    w *= math.atan2(float(np.linalg.norm(w)), c) / float(np.linalg.norm(w))
-    R = np.empty((3, 3))
-    _nb_exp_so3(w, R)
-    return R
-
-
-def _motion(joint: Joint, value: float) -> FloatArray:
-    """Transform (4, 4) of ``joint`` moved by ``value`` about/along its axis."""
-    T = np.eye(4)
-    if joint.type == "prismatic":
-        T[:3, 3] = joint.axis * value
-    else:
-        _nb_exp_so3(joint.axis * value, T[:3, :3])
-    return T
 
 
 class Robot:
@@ -118,29 +93,11 @@ class Robot:
         self._qshape = (self._dof,)
         self._jshape = (6, self._dof)
         self._wrist_offset = None if wrist_offset is None else _frozen(check_array(wrist_offset, "wrist_offset", [(3,)]))
-        self._F, self._jtype, self._frame_fix = self._normalise(joints)
+        self._F, self._jtype, self._frame_fix = normalise(joints, self._base, self._tool)
         configs: dict[str, FloatArray] = {}
         for key, value in (configurations or {}).items():
             configs[str(key)] = _frozen(check_array(value, f"configurations[{key!r}]", [(self._dof,)]))
         self._configurations = MappingProxyType(configs)
-
-    def _normalise(self, joints: tuple[Joint, ...]) -> tuple[FloatArray, IntArray, FloatArray]:
-        """Kernel form (see :mod:`dlsik.model._kernels`): every joint axis turned onto z."""
-        n = len(joints)
-        F = np.empty((n + 1, 4, 4))
-        fix = np.empty((n, 4, 4))
-        prev_back = self._base
-        for i, j in enumerate(joints):
-            Ra = np.eye(4)
-            Ra[:3, :3] = _z_to_axis(j.axis)
-            F[i] = prev_back @ j.origin @ _motion(j, j.offset) @ Ra
-            fix[i] = Ra.T
-            prev_back = Ra.T
-        F[n] = prev_back @ self._tool
-        jtype = np.array([1 if j.type == "prismatic" else 0 for j in joints], dtype=np.int64)
-        for a in (F, jtype, fix):
-            a.setflags(write=False)
-        return F, jtype, fix
 
     # ------------------------------------------------------------------ constructors
 
