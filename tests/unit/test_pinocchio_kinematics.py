@@ -83,6 +83,9 @@ def test_fk_and_jacobian_match_pinocchio(where: str, rel: str, tip: str) -> None
         assert np.abs(J - J_pin).max() < TOL
         assert np.abs(T_batch[b] - T_pin).max() < TOL
         assert np.abs(J_batch[b] - J_pin).max() < TOL
+        frames = robot.frames(q)  # each joint's child link frame = Pinocchio's joint frame
+        for i in range(robot.dof):
+            assert np.abs(frames[i] - data.oMi[i + 1].homogeneous).max() < TOL
 
 
 def test_limits_match_pinocchio() -> None:

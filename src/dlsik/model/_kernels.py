@@ -188,7 +188,7 @@ def fk_jac(
 @nb.njit(cache=True)
 def fk_only(F: FloatArray, jtype: IntArray, q: FloatArray, T: FloatArray) -> bool:
     """Tip pose T (4, 4), in place; False when q holds NaN or infinity."""
-    return _fk_jac_core(F, jtype, q, F[0, 0, :3], T, T, False)
+    return _fk_jac_core(F, jtype, q, (0.0, 0.0, 0.0), T, T, False)
 
 
 @nb.njit(cache=True)
