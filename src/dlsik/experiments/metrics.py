@@ -100,6 +100,8 @@ def run_details(rec: Recording, eps_band: float, settle_time: float) -> dict[str
         "position_limit_samples": rec.position_limits.samples.tolist(),
         "position_limit_max_excess": rec.position_limits.max_excess.tolist(),
         "max_lam": float(rec.lam.max()),
+        "damped_fraction": float(np.mean(rec.lam2 > 0.0)),
+        "min_gap_two_smallest": float(np.min(rec.singular_values[:, -2] - rec.singular_values[:, -1])),
         "q_range": [rec.q.min(axis=0).tolist(), rec.q.max(axis=0).tolist()],
         "samples": len(rec),
     }

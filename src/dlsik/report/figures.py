@@ -40,6 +40,16 @@ def _save(fig: Any, path: Path, dpi: int) -> Path:
     return path
 
 
+def _env(t: np.ndarray, y: np.ndarray, *, low: bool = False, points: int = 1500) -> tuple[np.ndarray, np.ndarray]:
+    """At most ``points`` samples for drawing, keeping each block's max (or min): no peak is lost."""
+    k = max(len(t) // points, 1)
+    if k == 1:
+        return t, y
+    m = (len(t) // k) * k
+    blocks = y[:m].reshape(-1, k)
+    return t[:m:k], (blocks.min(axis=1) if low else blocks.max(axis=1))
+
+
 def _band_shade(ax: Any, rec: Any, eps: float) -> None:
     inside = rec.sigma_min < eps
     if inside.any():
@@ -54,11 +64,11 @@ def scenario_figure(result: Any, eps: float, path: Path, *, dpi: int = 110) -> P
     for name in OVERVIEW:
         rec = result.recordings[name]
         c = COLORS[name]
-        axes[0].semilogy(rec.t, np.maximum(rec.sigma_min, _FLOOR), color=c, lw=1.2, label=name)
-        axes[1].plot(rec.t, rec.lam, color=c, lw=1.2)
-        axes[2].semilogy(rec.t, np.maximum(rec.joint_speed_ratio.max(axis=1), _FLOOR), color=c, lw=1.2)
-        axes[3].semilogy(rec.t, np.maximum(1e3 * rec.position_error_norm, _FLOOR), color=c, lw=1.2)
-        axes[4].semilogy(rec.t, np.maximum(np.degrees(rec.rotation_error), _FLOOR), color=c, lw=1.2)
+        axes[0].semilogy(*_env(rec.t, np.maximum(rec.sigma_min, _FLOOR), low=True), color=c, lw=1.2, label=name)
+        axes[1].plot(*_env(rec.t, rec.lam), color=c, lw=1.2)
+        axes[2].semilogy(*_env(rec.t, np.maximum(rec.joint_speed_ratio.max(axis=1), _FLOOR)), color=c, lw=1.2)
+        axes[3].semilogy(*_env(rec.t, np.maximum(1e3 * rec.position_error_norm, _FLOOR)), color=c, lw=1.2)
+        axes[4].semilogy(*_env(rec.t, np.maximum(np.degrees(rec.rotation_error), _FLOOR)), color=c, lw=1.2)
     axes[0].axhline(eps, color="k", ls="--", lw=0.8)
     axes[0].text(ref.t[0], eps * 1.15, f"band eps = {eps:g}", fontsize=8)
     axes[2].axhline(1.0, color="r", ls="--", lw=0.8)

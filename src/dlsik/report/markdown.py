@@ -121,6 +121,11 @@ def render_report(res: Any, metrics: dict[str, Any], figures: dict[str, list[str
                   f" mm, peak angle {math.degrees(d['peak_orientation_error_inside_band']):.3g} deg "
                   f"(unweighted band: {1e3 * r.details['dls-band-online']['peak_position_error_inside_band']:.3g} mm, "
                   f"{math.degrees(r.details['dls-band-online']['peak_orientation_error_inside_band']):.3g} deg).", ""]
+        on = r.details["dls-band-online"]
+        lines += [f"Damped (lam > 0) for {100 * on['damped_fraction']:.0f} % of the samples with dls-band-online and "
+                  f"{100 * d['damped_fraction']:.0f} % with weighted (whose schedule runs on the weighted Jacobian, "
+                  "whose singular values the small weights shrink). Smallest gap between the two smallest singular "
+                  f"values along dls-band-online: {on['min_gap_two_smallest']:.2e} (a true crossing would be 0).", ""]
         lines += [f"![{name} {i}]({f})" for i, f in enumerate(figures.get(name, []))] + [""]
     if res.sweeps:
         lines += ["## Trade-off: (eps, lam_max), the velocity bound, the sample time", ""]
