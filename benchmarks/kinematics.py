@@ -31,7 +31,7 @@ from kinematics_paths import erd_robots  # noqa: E402
 CASES = [("panda", "panda_description/urdf/panda.urdf", "panda_link8"), ("ur5", "ur_description/urdf/ur5_robot.urdf", "tool0")]
 
 
-def _best(fns: dict, qs: list, repeats: int) -> dict:
+def _best(fns: dict, qs: list, repeats: int, clock=time.perf_counter) -> dict:
     """Minimum over repeats of the mean time per call [s] over qs, for each function.
 
     The functions take turns within each repeat, so a burst of load from other processes
@@ -40,10 +40,10 @@ def _best(fns: dict, qs: list, repeats: int) -> dict:
     best = {k: float("inf") for k in fns}
     for _ in range(repeats):
         for key, fn in fns.items():
-            t0 = time.perf_counter()
+            t0 = clock()
             for q in qs:
                 fn(q)
-            best[key] = min(best[key], (time.perf_counter() - t0) / len(qs))
+            best[key] = min(best[key], (clock() - t0) / len(qs))
     return best
 
 
@@ -78,7 +78,8 @@ def main() -> None:
     print()
     print("per call, min over repeats of the mean over a loop; 'raw kernel' = fk_jac through numba's dispatcher")
     print("into preallocated arrays; 'first version' = validate + np.empty + dispatcher (the method before tuning)")
-    print(f"{'robot':8s} {'dlsik fk_jacobian [us]':>24s} {'pinocchio [us]':>16s} {'ratio':>7s} {'raw kernel [us]':>16s} "
+    print("(wall: perf_counter; cpu: this thread's CPU time, less sensitive to other processes)")
+    print(f"{'robot':12s} {'dlsik fk_jacobian [us]':>20s} {'pinocchio [us]':>16s} {'ratio':>7s} {'raw kernel [us]':>16s} "
           f"{'first version [us]':>18s} {'ratio':>7s}")
     for name, rel, tip in CASES:
         if erd is not None and (erd / rel).is_file():
@@ -110,23 +111,27 @@ def main() -> None:
             fns["pin"] = call
         for fn in fns.values():
             fn(qs[0])
-        t = _best(fns, qs, repeats)
-        t_raw, t_dl, t_pin = t["raw"], t["dlsik"], t.get("pin", float("nan"))
-        print(f"{name:8s} {t_dl * 1e6:24.3f} {t_pin * 1e6:16.3f} {t_dl / t_pin:7.3f} {t_raw * 1e6:16.3f} "
-              f"{t['before'] * 1e6:18.3f} {t['before'] / t_pin:7.3f}")
+        for label, clock in (("wall", time.perf_counter), ("cpu", time.thread_time)):
+            t = _best(fns, qs, repeats, clock)
+            t_raw, t_dl, t_pin = t["raw"], t["dlsik"], t.get("pin", float("nan"))
+            print(f"{name + ' ' + label:12s} {t_dl * 1e6:20.3f} {t_pin * 1e6:16.3f} {t_dl / t_pin:7.3f} "
+                  f"{t_raw * 1e6:16.3f} {t['before'] * 1e6:18.3f} {t['before'] / t_pin:7.3f}")
     print()
+    print("batched: wall = min wall time per batch; cpu = min process CPU time (all threads), whose")
+    print("2 x B / cpu is what two otherwise idle cores would give at perfect scaling")
     for name in ("ur5", "panda"):
         robot = dlsik.load_robot(name)
         Q = robot.random_configurations(batch, seed=1)
         robot.fk_jacobian(Q[:10])
-        best = float("inf")
+        wall = cpu = float("inf")
         for _ in range(min(repeats, 10)):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             robot.fk_jacobian(Q)
-            best = min(best, time.perf_counter() - t0)
-        print(f"batched fk_jacobian {name:6s} B={batch}: {batch / best / 1e6:.2f} million configurations/s "
-              f"({best * 1e3:.2f} ms per batch)")
-
+            wall = min(wall, time.perf_counter() - t0)
+            cpu = min(cpu, time.process_time() - c0)
+        print(f"batched fk_jacobian {name:6s} B={batch}: wall {batch / wall / 1e6:.2f} million configurations/s "
+              f"({wall * 1e3:.1f} ms); cpu {batch / cpu / 1e6:.2f} million/s per core, "
+              f"x2 cores = {2 * batch / cpu / 1e6:.2f} million/s")
 
 if __name__ == "__main__":
     main()
