@@ -134,3 +134,10 @@ def test_fast_path_takes_read_only_and_strided_q(ur5: dlsik.Robot) -> None:
     np.testing.assert_array_equal(ur5.fk_jacobian(big)[1], J)
     np.testing.assert_array_equal(ur5.fk(big), T)
     assert T.flags.writeable and T.flags.c_contiguous and J.flags.c_contiguous
+
+
+def test_fast_path_takes_zero_stride_and_byte_swapped_q(ur5: dlsik.Robot) -> None:
+    q = np.full(6, 0.3)
+    np.testing.assert_array_equal(ur5.fk(np.broadcast_to(np.float64(0.3), (6,))), ur5.fk(q))
+    np.testing.assert_array_equal(ur5.jacobian(np.broadcast_to(np.float64(0.3), (6,))), ur5.jacobian(q))
+    np.testing.assert_array_equal(ur5.fk_jacobian(q.astype(">f8"))[1], ur5.jacobian(q))
