@@ -30,7 +30,7 @@ import numpy as np
 from dlsik._typing import FloatArray
 from dlsik.damping import MANIPULABILITY, OPTIMAL, optimal_lam2, schedule_lam2
 from dlsik.singular._kernels import H_M, H_N, H_OUT, est_views, estimate
-from dlsik.singular._linalg import FAST, all_finite, chol_solve, cholesky, gram
+from dlsik.singular._linalg import FAST, all_finite, chol_solve, cholesky, gram, view1, view2
 
 __all__ = ["dls_solve", "ws_size", "svd_step", "pinv_kernel"]
 
@@ -56,31 +56,31 @@ def _views(ws: FloatArray, m: int, n: int):  # noqa: ANN202 - a tuple of views
     p = min(m, n)
     r = max(m, n)
     o = W_H
-    tw = ws[o : o + m]
+    tw = view1(ws, o, m)
     o += m
-    jwi = ws[o : o + n]
+    jwi = view1(ws, o, n)
     o += n
-    rows = ws[o : o + m]
+    rows = view1(ws, o, m)
     o += m
-    cols = ws[o : o + n]
+    cols = view1(ws, o, n)
     o += n
-    Jt = ws[o : o + m * n].reshape((m, n))
+    Jt = view2(ws, o, m, n)
     o += m * n
-    K = ws[o : o + p * r].reshape((p, r))
+    K = view2(ws, o, p, r)
     o += p * r
-    A = ws[o : o + p * p].reshape((p, p))
+    A = view2(ws, o, p, p)
     o += p * p
-    L = ws[o : o + p * p].reshape((p, p))
+    L = view2(ws, o, p, p)
     o += p * p
-    L2 = ws[o : o + p * p].reshape((p, p))
+    L2 = view2(ws, o, p, p)
     o += p * p
-    b = ws[o : o + p]
+    b = view1(ws, o, p)
     o += p
-    vt = ws[o : o + m]
+    vt = view1(ws, o, m)
     o += m
-    lam2_dir = ws[o : o + p]
+    lam2_dir = view1(ws, o, p)
     o += p
-    return tw, jwi, rows, cols, Jt, K, A, L, L2, b, vt, lam2_dir, ws[o : o + n]
+    return tw, jwi, rows, cols, Jt, K, A, L, L2, b, vt, lam2_dir, view1(ws, o, n)
 
 
 @nb.njit(cache=True)
@@ -150,7 +150,7 @@ def _manipulability(A: FloatArray, L2: FloatArray) -> float:
         return 0.0
     w = 1.0
     for i in range(A.shape[0]):
-        w *= L2[i, i]
+        w /= L2[i, i]  # the factor's diagonal holds reciprocals
     return w
 
 
@@ -254,7 +254,7 @@ def dls_solve(J: FloatArray, v: FloatArray, ws: FloatArray, est: FloatArray, dq:
             use_svd = True
     if use_svd:
         lam2_iso = beta2 if filtered else lam2
-        dqt, lam2_iso = svd_step(K, tall, vt, lam2_iso, lam2_dir[:c], ws[W_RCOND], kind, p0)
+        dqt, lam2_iso = svd_step(K, tall, vt, lam2_iso, view1(lam2_dir, 0, c), ws[W_RCOND], kind, p0)
         if kind == OPTIMAL:
             lam2 = lam2_iso
         else:

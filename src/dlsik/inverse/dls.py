@@ -196,8 +196,10 @@ class DampedInverse:
                 weights do not fit J.
             NonFiniteError: J or v holds NaN or infinity.
         """
-        dq = self._dq_pool.take()
-        sig = self._sig_pool.take()
+        rows = self._dq_pool.rows
+        dq = rows.pop() if rows else self._dq_pool.take()
+        rows = self._sig_pool.rows
+        sig = rows.pop() if rows else self._sig_pool.take()
         try:
             lam2 = dls_solve(J, v, self._ws, self._est, dq, sig)
         except TypeError:  # not C-contiguous float64 arrays: coerce and retry
@@ -209,7 +211,8 @@ class DampedInverse:
         d["dq"] = dq
         d["lam2"] = lam2
         d["sigma_est"] = sig
-        d["sigma_min_exact"] = sig[0] if self._exact else None
+        if self._exact:  # else the class default None
+            d["sigma_min_exact"] = sig[0]
         return step
 
     def _solve_slow(self, J: ArrayLike, v: ArrayLike) -> DlsStep:

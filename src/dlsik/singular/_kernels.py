@@ -7,7 +7,9 @@ update it inside the same compiled call):
     est[H : H+p*p]    Q (p, p): estimated Gram-space singular directions, smallest first
     next n*n          V (n, n): right rotations of the incremental SVD
     next p            sigma (p,): the estimated singular values, smallest first
-    then scratch      y (p,), AQ (p, 2), and for standalone updates A, L (p, p), K (p, r)
+    then scratch      y (p,), AQ (p, 2), A, L (p, p), K (p, r), B (m, n)
+
+Blocks are taken as reference-count-free views (``view1``/``view2``).
 
 Gram space: K = J (m <= n) or J^T (m > n), p = min(m, n), A = K K^T (see _linalg).
 """
@@ -20,7 +22,14 @@ import numba as nb
 import numpy as np
 
 from dlsik._typing import FloatArray
-from dlsik.singular._linalg import block_inverse_iteration, cholesky, jacobi_sweep, seed_from_svd
+from dlsik.singular._linalg import (
+    block_inverse_iteration,
+    cholesky,
+    jacobi_sweep,
+    seed_from_svd,
+    view1,
+    view2,
+)
 
 __all__ = ["estimate", "est_views", "est_scratch", "est_size", "EXACT", "INCREMENTAL", "INVERSE_ITERATION"]
 
@@ -39,33 +48,31 @@ DELTA_REL = 1e-12
 def est_size(m: int, n: int) -> int:
     """Length of the state array of an estimator for an m x n matrix."""
     p, r = min(m, n), max(m, n)
-    return H + p * p + n * n + p + 3 * p + 2 * p * p + p * r
+    return H + p * p + n * n + p + 3 * p + 2 * p * p + p * r + m * n
 
 
 @nb.njit(cache=True, inline="always")
 def est_views(est: FloatArray, p: int, n: int) -> tuple[FloatArray, FloatArray, FloatArray]:
     """(Q (p, p), V (n, n), sigma (p,)) views into the state array."""
-    o = H
-    Q = est[o : o + p * p].reshape((p, p))
-    o += p * p
-    V = est[o : o + n * n].reshape((n, n))
-    o += n * n
-    return Q, V, est[o : o + p]
+    return view2(est, H, p, p), view2(est, H + p * p, n, n), view1(est, H + p * p + n * n, p)
 
 
 @nb.njit(cache=True, inline="always")
-def est_scratch(est: FloatArray, p: int, n: int, r: int):  # noqa: ANN201 - views
-    """(y (p,), AQ (p, 2), A (p, p), L (p, p), K (p, r)) scratch views into the state array."""
+def est_scratch(est: FloatArray, p: int, n: int, m: int):  # noqa: ANN201 - views
+    """(y (p,), AQ (p, 2), A (p, p), L (p, p), K (p, r), B (m, n)) scratch views."""
+    r = max(m, n)
     o = H + p * p + n * n + p
-    y = est[o : o + p]
+    y = view1(est, o, p)
     o += p
-    AQ = est[o : o + 2 * p].reshape((p, 2))
+    AQ = view2(est, o, p, 2)
     o += 2 * p
-    A = est[o : o + p * p].reshape((p, p))
+    A = view2(est, o, p, p)
     o += p * p
-    L = est[o : o + p * p].reshape((p, p))
+    L = view2(est, o, p, p)
     o += p * p
-    return y, AQ, A, L, est[o : o + p * r].reshape((p, r))
+    K = view2(est, o, p, r)
+    o += p * r
+    return y, AQ, A, L, K, view2(est, o, m, n)
 
 
 @nb.njit(cache=True)
@@ -75,13 +82,19 @@ def _incremental(Jt: FloatArray, K: FloatArray, est: FloatArray, Q: FloatArray, 
     m, n = Jt.shape
     p = min(m, n)
     tol = est[H_CHECK_TOL]
+    B = est_scratch(est, p, n, m)[5]
     for attempt in range(2):
         if reseed or attempt == 1:
             _, _, Vt = np.linalg.svd(Jt, full_matrices=True)
             for i in range(n):
                 for j in range(n):
                     V[i, j] = Vt[j, i]
-        B = Jt @ V
+        for i in range(m):
+            for j in range(n):
+                acc = 0.0
+                for k in range(n):
+                    acc += Jt[i, k] * V[k, j]
+                B[i, j] = acc
         worst = jacobi_sweep(B, V, 1e-3 * tol)
         sweeps = 1
         while worst > tol and sweeps < int(est[H_SWEEPS]):
@@ -142,7 +155,7 @@ def estimate(Jt: FloatArray, K: FloatArray, A: FloatArray, trace: float, L: Floa
         seed_from_svd(K, Q, c, sigma)
         est[H_CHECK] = 0.0
         return c, used
-    y, AQ, _, _, _ = est_scratch(est, p, n, max(m, n))
+    y, AQ, _, _, _, _ = est_scratch(est, p, n, m)
     res = block_inverse_iteration(A, L, Q, c, int(est[H_ITERS]), sigma, y, AQ)
     est[H_CHECK] = res
     if res < 0.0 or res > est[H_CHECK_TOL] * (trace + 1e-300):

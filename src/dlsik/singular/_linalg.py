@@ -15,13 +15,18 @@ import math
 
 import numba as nb
 import numpy as np
+from numba.core import types
+from numba.extending import intrinsic
 
 from dlsik._typing import FloatArray
 
 __all__ = [
+    "view1",
+    "view2",
     "gram",
     "cholesky",
     "chol_solve",
+    "chol_solve_columns",
     "sym2_eig",
     "block_inverse_iteration",
     "seed_from_svd",
@@ -36,13 +41,43 @@ FAST = {"reassoc", "contract", "nsz"}
 CHOL_PIVOT_TOL = 1e-14
 
 
+@intrinsic
+def _as_pointer(typingctx, address):  # type: ignore[no-untyped-def]  # noqa: ANN001, ANN202
+    """An integer address as a float64 pointer (for views that carry no reference count)."""
+    sig = types.CPointer(types.float64)(types.uintp)
+
+    def codegen(context, builder, signature, args):  # noqa: ANN001, ANN202
+        return builder.inttoptr(args[0], context.get_value_type(types.CPointer(types.float64)))
+
+    return sig, codegen
+
+
+@nb.njit(cache=True, inline="always")
+def view1(a: FloatArray, offset: int, k: int) -> FloatArray:
+    """a[offset : offset + k] as a C-contiguous view without a reference count.
+
+    State arrays are carved into blocks this way: slicing and reshaping create reference-
+    counted views (atomic operations, a helper call per reshape, non-contiguous layouts),
+    which cost more than the 6x6 arithmetic itself. The view is valid while ``a`` is alive
+    (always the case inside the kernel that received ``a`` as an argument).
+    """
+    return nb.carray(_as_pointer(a.ctypes.data + 8 * offset), (k,))
+
+
+@nb.njit(cache=True, inline="always")
+def view2(a: FloatArray, offset: int, rows: int, cols: int) -> FloatArray:
+    """a[offset : offset + rows*cols] as a C-contiguous (rows, cols) view (see view1)."""
+    return nb.carray(_as_pointer(a.ctypes.data + 8 * offset), (rows, cols))
+
+
 @nb.njit(cache=True)
 def all_finite(x: FloatArray) -> bool:
-    """True when every entry of x is finite."""
-    for val in x.ravel():
-        if not math.isfinite(val):
-            return False
-    return True
+    """True when every entry of x (1-D or 2-D, C-contiguous) is finite."""
+    flat = view1(x, 0, x.size)
+    acc = 0.0
+    for i in range(flat.shape[0]):
+        acc += flat[i] * 0.0  # NaN as soon as one entry is NaN or infinite
+    return acc == 0.0
 
 
 @nb.njit(cache=True, fastmath=FAST)
@@ -64,33 +99,33 @@ def gram(K: FloatArray, A: FloatArray) -> float:
 
 @nb.njit(cache=True, fastmath=FAST)
 def cholesky(A: FloatArray, shift: float, L: FloatArray) -> bool:
-    """Lower Cholesky factor L of A + shift I (p, p) in place (upper triangle zeroed).
+    """Cholesky factor of A + shift I (p, p) into L, in the solve-ready form used here.
 
-    Returns False when a pivot is not positive or falls below CHOL_PIVOT_TOL times the
-    largest diagonal entry (numerically singular); L is then unspecified.
+    L holds the strictly lower part of the factor and, on its diagonal, the *reciprocals* of
+    the factor's diagonal (so the triangular solves multiply instead of divide); the upper
+    triangle is not touched. Returns False when a pivot is not positive or falls below
+    CHOL_PIVOT_TOL times the largest diagonal entry (numerically singular).
     """
     p = A.shape[0]
     dmax = 0.0
     for i in range(p):
         dmax = max(dmax, A[i, i] + shift)
-    tiny = CHOL_PIVOT_TOL * dmax
-    if dmax <= 0.0:
+    if not dmax > 0.0:
         return False
+    tiny = CHOL_PIVOT_TOL * dmax
     for j in range(p):
         acc = A[j, j] + shift
         for k in range(j):
             acc -= L[j, k] * L[j, k]
         if not acc > tiny:
             return False
-        d = math.sqrt(acc)
-        L[j, j] = d
+        inv = 1.0 / math.sqrt(acc)
+        L[j, j] = inv
         for i in range(j + 1, p):
             s = A[i, j]
             for k in range(j):
                 s -= L[i, k] * L[j, k]
-            L[i, j] = s / d
-        for i in range(j):
-            L[i, j] = 0.0
+            L[i, j] = s * inv
     return True
 
 
@@ -102,12 +137,50 @@ def chol_solve(L: FloatArray, b: FloatArray, x: FloatArray) -> None:
         s = b[i]
         for k in range(i):
             s -= L[i, k] * x[k]
-        x[i] = s / L[i, i]
+        x[i] = s * L[i, i]
     for i in range(p - 1, -1, -1):
         s = x[i]
         for k in range(i + 1, p):
             s -= L[k, i] * x[k]
-        x[i] = s / L[i, i]
+        x[i] = s * L[i, i]
+
+
+@nb.njit(cache=True, fastmath=FAST)
+def chol_solve_columns(L: FloatArray, Q: FloatArray, c: int) -> None:
+    """Q[:, :c] <- (L L^T)^-1 Q[:, :c] in place, c <= 2 columns solved together (more ILP)."""
+    p = L.shape[0]
+    if c == 1:
+        for i in range(p):
+            s = Q[i, 0]
+            for k in range(i):
+                s -= L[i, k] * Q[k, 0]
+            Q[i, 0] = s * L[i, i]
+        for i in range(p - 1, -1, -1):
+            s = Q[i, 0]
+            for k in range(i + 1, p):
+                s -= L[k, i] * Q[k, 0]
+            Q[i, 0] = s * L[i, i]
+        return
+    for i in range(p):
+        s0 = Q[i, 0]
+        s1 = Q[i, 1]
+        for k in range(i):
+            lik = L[i, k]
+            s0 -= lik * Q[k, 0]
+            s1 -= lik * Q[k, 1]
+        d = L[i, i]
+        Q[i, 0] = s0 * d
+        Q[i, 1] = s1 * d
+    for i in range(p - 1, -1, -1):
+        s0 = Q[i, 0]
+        s1 = Q[i, 1]
+        for k in range(i + 1, p):
+            lki = L[k, i]
+            s0 -= lki * Q[k, 0]
+            s1 -= lki * Q[k, 1]
+        d = L[i, i]
+        Q[i, 0] = s0 * d
+        Q[i, 1] = s1 * d
 
 
 @nb.njit(cache=True)
@@ -117,7 +190,7 @@ def sym2_eig(a: float, b: float, d: float) -> tuple[float, float, float, float]:
     The eigenvector of theta_small is (c, s), that of theta_large is (-s, c).
     """
     half = 0.5 * (a - d)
-    rad = math.hypot(half, b)
+    rad = math.sqrt(half * half + b * b)  # entries are s^2-sized: no overflow concern
     mid = 0.5 * (a + d)
     lo = mid - rad
     hi = mid + rad
@@ -131,9 +204,9 @@ def sym2_eig(a: float, b: float, d: float) -> tuple[float, float, float, float]:
     y0 = lo - d
     y1 = b
     if x0 * x0 + x1 * x1 >= y0 * y0 + y1 * y1:
-        nrm = math.hypot(x0, x1)
+        nrm = math.sqrt(x0 * x0 + x1 * x1)
         return lo, hi, x0 / nrm, x1 / nrm
-    nrm = math.hypot(y0, y1)
+    nrm = math.sqrt(y0 * y0 + y1 * y1)
     return lo, hi, y0 / nrm, y1 / nrm
 
 
@@ -147,13 +220,15 @@ def _normalise(W: FloatArray, j: int) -> float:
         amax = max(amax, abs(W[i, j]))
     if not (amax > 0.0 and math.isfinite(amax)):
         return 0.0
+    inv = 1.0 / amax
     nrm = 0.0
     for i in range(p):
-        W[i, j] /= amax
+        W[i, j] *= inv
         nrm += W[i, j] * W[i, j]
     nrm = math.sqrt(nrm)
+    inv = 1.0 / nrm
     for i in range(p):
-        W[i, j] /= nrm
+        W[i, j] *= inv
     return nrm * amax
 
 
@@ -174,12 +249,7 @@ def block_inverse_iteration(
     """
     p = A.shape[0]
     for _ in range(iterations):
-        for j in range(c):
-            for i in range(p):
-                y[i] = Q[i, j]
-            chol_solve(L, y, y)
-            for i in range(p):
-                Q[i, j] = y[i]
+        chol_solve_columns(L, Q, c)
         if not _normalise(Q, 0) > 0.0:
             return -1.0
         if c == 2:

@@ -19,15 +19,15 @@ BLOCK = 256
 class RowPool:
     """Hands out distinct, uninitialised float64 rows of a fixed width."""
 
-    __slots__ = ("width", "_rows")
+    __slots__ = ("width", "rows")
 
     def __init__(self, width: int) -> None:
         self.width = width
-        self._rows: list[FloatArray] = []
+        self.rows: list[FloatArray] = []  # hot loops may pop from it directly when not empty
 
     def take(self) -> FloatArray:
         """A fresh row (width,), C-contiguous, never handed out before."""
-        rows = self._rows
+        rows = self.rows
         if not rows:
             rows.extend(np.empty((BLOCK, self.width)))
         return rows.pop()

@@ -68,7 +68,7 @@ def _nb_update(J: FloatArray, est: FloatArray, out: FloatArray) -> float:
     if not all_finite(J):
         return -1.0
     p = min(m, n)
-    _, _, A, L, Kb = est_scratch(est, p, n, max(m, n))
+    _, _, A, L, Kb, _ = est_scratch(est, p, n, m)
     K = J
     if m > n:
         for i in range(m):

@@ -1,0 +1,136 @@
+"""The damped solve and the sigma estimators against NumPy, side by side as ratios.
+
+Usage: ``python benchmarks/inverse.py [--quick]``
+
+- one ``DampedInverse.solve(J, v)`` on a 6x6 (estimator update + schedule + Cholesky + two
+  triangular solves, one compiled call) against ``np.linalg.solve(J, v)`` on the same matrix
+  called from Python; target (issue 3): ratio <= 0.5;
+- one estimator ``update(J)`` against ``np.linalg.svd(J, compute_uv=False)``; target <= 1/3;
+- the estimators' largest error against the exact SVD and their re-seed counts along IRb2000
+  paths through the wrist and the shoulder singularities and through a crossing of s_5, s_6.
+
+Each figure is the minimum over repeats of the mean over a loop of calls, the calls cycling
+through the matrices of a smooth path (so the estimators do real work); the minimum filters
+out other processes on shared vCPUs. The measurements are interleaved (A, B, A, B, ...).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import time
+from collections.abc import Callable
+
+import numba
+import numpy as np
+
+import dlsik
+from dlsik.damping import Constant, SigmaBand
+from dlsik.singular import ExactSVD, IncrementalSVD, InverseIteration
+
+
+def _mean_call(fn: Callable[[np.ndarray, np.ndarray], object], mats: list[np.ndarray], v: np.ndarray,
+               loops: int) -> float:
+    t0 = time.thread_time()
+    for _ in range(loops):
+        for J in mats:
+            fn(J, v)
+    return (time.thread_time() - t0) / (loops * len(mats))
+
+
+def _interleaved(cases: dict[str, Callable], mats: list[np.ndarray], v: np.ndarray, loops: int,
+                 repeats: int) -> dict[str, float]:
+    best = {name: np.inf for name in cases}
+    for fn in cases.values():  # warm-up (compilation, caches)
+        _mean_call(fn, mats[:5], v, 1)
+    for _ in range(repeats):
+        for name, fn in cases.items():
+            best[name] = min(best[name], _mean_call(fn, mats, v, loops))
+    return best
+
+
+def _path(q_of_t: Callable[[float], list[float]], steps: int) -> list[np.ndarray]:
+    robot = dlsik.load_robot("irb2000")
+    return [np.ascontiguousarray(robot.jacobian(np.array(q_of_t(t)))) for t in np.linspace(1, -1, steps)]
+
+
+def _speed(quick: bool) -> None:
+    loops, repeats = (20, 5) if quick else (100, 9)
+    v = np.array([0.1, -0.2, 0.05, 0.3, 0.1, -0.1])
+    paths = {
+        "outside the band": _path(lambda t: [0.2, 0.3, 0.1, 0.4, 0.8 + 0.1 * t, 0.1], 50),
+        "inside the band": _path(lambda t: [0.2, 0.3, 0.1, 0.4, 0.02 * t, 0.1], 50),
+    }
+    print("\n## One damped solve on a 6x6 against np.linalg.solve on the same matrix [us per call]\n")
+    print(f"{'path':<18} {'variant':<34} {'dlsik':>8} {'numpy':>8} {'ratio':>7}")
+    for label, mats in paths.items():
+        cases: dict[str, Callable] = {"np.linalg.solve": np.linalg.solve}
+        variants = {
+            "DampedInverse() [InverseIteration(2)]": dlsik.DampedInverse(),
+            "InverseIteration(1)": dlsik.DampedInverse(estimator=InverseIteration(1)),
+            "IncrementalSVD": dlsik.DampedInverse(estimator=IncrementalSVD()),
+            "ExactSVD": dlsik.DampedInverse(estimator=ExactSVD()),
+            "filtered, InverseIteration(2)": dlsik.DampedInverse(mode="filtered"),
+            "Constant(0.01), InverseIteration(2)": dlsik.DampedInverse(Constant(0.01)),
+        }
+        cases.update({name: inv.solve for name, inv in variants.items()})
+        best = _interleaved(cases, mats, v, loops, repeats)
+        ref = best.pop("np.linalg.solve")
+        for name, t in best.items():
+            print(f"{label:<18} {name:<34} {t * 1e6:8.2f} {ref * 1e6:8.2f} {t / ref:7.2f}")
+        paths_used = {name: inv.last_path for name, inv in variants.items()}
+        print(f"{'':<18} (last factorisation path: {paths_used['DampedInverse() [InverseIteration(2)]']})")
+    print("\n## One estimator update against np.linalg.svd(J, compute_uv=False) [us per call]\n")
+    print(f"{'path':<18} {'estimator':<34} {'dlsik':>8} {'numpy':>8} {'ratio':>7}")
+    for label, mats in paths.items():
+        ests = {"InverseIteration(1)": InverseIteration(1), "InverseIteration(2)": InverseIteration(2),
+                "IncrementalSVD": IncrementalSVD()}
+        cases = {"svd": lambda J, v: np.linalg.svd(J, compute_uv=False)}
+        for name, est in ests.items():
+            est.reset(mats[0])
+            cases[name] = lambda J, v, est=est: est.update(J)
+        best = _interleaved(cases, mats, v, loops, repeats)
+        ref = best.pop("svd")
+        for name, t in best.items():
+            print(f"{label:<18} {name:<34} {t * 1e6:8.2f} {ref * 1e6:8.2f} {t / ref:7.2f}")
+
+
+def _accuracy(quick: bool) -> None:
+    steps = 601 if quick else 2001
+    paths = {
+        "wrist (q5 through 0)": lambda t: [0.2, 0.3, 0.1, 0.4, 0.3 * t, 0.1],
+        "shoulder (r through 0)": lambda t: [0.1, -0.6, -0.3393 + 0.15 * t, 0.3, 0.5, 0.2],
+        "wrist + shoulder": lambda t: [0.1, -0.6, -0.3393 + 0.1 * t, 0.3, 0.05 * t, 0.2],
+    }
+    print(f"\n## Estimator error against the exact SVD along IRb2000 paths ({steps} steps)\n")
+    print(f"{'path':<24} {'estimator':<22} {'max |err|':>10} {'max |err|/s_1':>14} {'re-seeds':>9}")
+    for label, q_of_t in paths.items():
+        mats = _path(q_of_t, steps)
+        exact = [np.sort(np.linalg.svd(J, compute_uv=False)) for J in mats]
+        s1 = max(e[-1] for e in exact)
+        for name, est in (("IncrementalSVD", IncrementalSVD()), ("InverseIteration(1)", InverseIteration(1)),
+                          ("InverseIteration(2)", InverseIteration(2))):
+            est.reset(mats[0])
+            err = max(float(np.max(np.abs(est.update(J) - e[: (1 if name.endswith("(1)") else 2)])))
+                      if name.startswith("Inverse") else float(np.max(np.abs(est.update(J) - e)))
+                      for J, e in zip(mats[1:], exact[1:], strict=True))
+            print(f"{label:<24} {name:<22} {err:10.2e} {err / s1:14.2e} {est.reseeds:9d}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="fewer loops and repeats")
+    args = parser.parse_args()
+    print("# dlsik inverse-layer benchmark\n")
+    print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
+          f"{os.cpu_count()} CPUs; python {platform.python_version()}, numpy {np.__version__}, "
+          f"numba {numba.__version__}, dlsik {dlsik.__version__}")
+    _speed(args.quick)
+    _accuracy(args.quick)
+    band = SigmaBand(0.04, 0.04)
+    print(f"\nschedule: {band} (worst-case gain {band.max_gain:.2f})")
+
+
+if __name__ == "__main__":
+    main()
