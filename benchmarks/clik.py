@@ -25,13 +25,17 @@ import os
 import platform
 import time
 
-import numpy as np
+# one BLAS thread: faster for the 6x6 NumPy calls of the peer (the default threads only add overhead)
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
 
-import dlsik
-from dlsik import damping
-from dlsik.clik import Clik
-from dlsik.inverse import DampedInverse
-from dlsik.singular import ExactSVD, InverseIteration
+import numpy as np  # noqa: E402
+
+import dlsik  # noqa: E402
+from dlsik import damping  # noqa: E402
+from dlsik.clik import Clik  # noqa: E402
+from dlsik.inverse import DampedInverse  # noqa: E402
+from dlsik.singular import ExactSVD, InverseIteration  # noqa: E402
 
 
 def _pin_model(robot: dlsik.Robot):  # type: ignore[no-untyped-def]
@@ -130,7 +134,9 @@ def main() -> None:
     fns = {"pinocchio+numpy": pin_step, "pinocchio+numpy, no estimate": pin_floor, "dlsik online": online.step,
            "dlsik exact": exact.step}
     best = _best(fns, cases, 5 if args.quick else 25)
-    print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs")
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, "
+          f"load average {load:.1f}")
     print(f"versions: python {platform.python_version()}, dlsik {dlsik.__version__}, numpy {np.__version__}, "
           f"pinocchio {pin.__version__}")
     print(f"check: FK agreement {agree:.1e} m, dq agreement (exact SVD) {diff:.1e} rad/s")

@@ -77,6 +77,37 @@ def sweep_findings(sweeps: dict[str, Any], qd_max: float) -> list[str]:
     return out
 
 
+def _robustness(sweeps: dict[str, Any], metrics: dict[str, Any]) -> list[str]:
+    """How far the verdicts on band damping's speed carry: the miss sweep, read off the numbers."""
+    pts = sweeps.get("miss", {})
+    if not pts:
+        return []
+    lines = ["### How far this carries (from the miss sweep)", ""]
+    for name, rows in pts.items():
+        ok = [p["miss_scale"] for p in rows if p["peak_joint_speed_ratio"] <= 1.0]
+        bad = [p for p in rows if p["peak_joint_speed_ratio"] > 1.0]
+        per_miss = [p["peak_joint_speed_ratio"] / p["miss_scale"] for p in rows if p["miss_scale"] <= 1.0]
+        text = (f"- {name}: band damping stays within the speed limits for miss scales "
+                f"{', '.join(format(f, 'g') for f in ok) or 'none'} of those run")
+        if bad:
+            text += (f", not at {', '.join(format(p['miss_scale'], 'g') for p in bad)} (up to "
+                     f"{max(p['peak_joint_speed_ratio'] for p in bad):.2f} x limit)")
+        if len(per_miss) >= 2:
+            how = "in proportion to" if max(per_miss) <= 1.3 * min(per_miss) else "with"
+            text += (f"; up to scale 1 the peak speed grows {how} the miss (peak ratio / scale "
+                     f"{min(per_miss):.2f}..{max(per_miss):.2f})")
+        if name in metrics:
+            m = metrics[name]["methods"]
+            text += (f"; the same path without feedback (dls-band-online-open) peaks at "
+                     f"{m['dls-band-online-open']['peak_joint_speed_ratio']:.2f} x limit against "
+                     f"{m['dls-band-online']['peak_joint_speed_ratio']:.2f} with it")
+        lines.append(text + ".")
+    lines += ["", "The error a damped solution accumulates in the band is of the size of the miss, and the "
+              "feedback turns it into a commanded twist K e: the damped bound |dq| <= |v_d + K e| / (2 lam) "
+              "grows with it. The claims above hold for the default scenarios, not for every path.", ""]
+    return lines
+
+
 def render_report(res: Any, metrics: dict[str, Any], figures: dict[str, list[str]], command: str) -> str:
     """The whole report.md text."""
     p = res.parameters
@@ -114,6 +145,7 @@ def render_report(res: Any, metrics: dict[str, Any], figures: dict[str, list[str
         lines += [f"### {c.key}: {c.verdict}", "", f"> {c.text}", ""]
         lines += [f"- {ch.scenario}: **{ch.verdict}** -- {ch.evidence}" for ch in c.checks]
         lines.append("")
+    lines += _robustness(res.sweeps, metrics["scenarios"])
     for name, r in res.scenarios.items():
         lines += [f"## Scenario `{name}`", ""] + _table(metrics["scenarios"][name]["methods"]) + [""]
         d = r.details["weighted"]
@@ -130,8 +162,8 @@ def render_report(res: Any, metrics: dict[str, Any], figures: dict[str, list[str
     if res.sweeps:
         lines += ["## Trade-off: (eps, lam_max), the velocity bound, the sample time", ""]
         g = res.sweeps["grid"]
-        lines += [f"Grid: eps {g['eps_band']}, lam_max {g['lam_max']}, qd_max {g['qd_max']} rad/s, dt {g['dt']} s "
-                  "(dls-band-online; velocity-bound for qd_max).", ""]
+        lines += [f"Grid: eps {g['eps_band']}, lam_max {g['lam_max']}, qd_max {g['qd_max']} (|W_q dq| bound), "
+                  f"dt {g['dt']} s, miss scale {g['miss_scale']} (dls-band-online; velocity-bound for qd_max).", ""]
         lines += sweep_findings(res.sweeps, p.qd_max) + [""]
         lines += [f"![sweep]({f})" for f in figures.get("sweeps", [])] + [""]
         lines += ["The band law leaves the trade-off to two numbers; the velocity bound fixes it by an objective: "
