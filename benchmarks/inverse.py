@@ -9,9 +9,10 @@ Usage: ``python benchmarks/inverse.py [--quick]``
 - the estimators' largest error against the exact SVD and their re-seed counts along IRb2000
   paths through the wrist and the shoulder singularities and through a crossing of s_5, s_6.
 
-Each figure is the minimum over repeats of the mean over a loop of calls, the calls cycling
-through the matrices of a smooth path (so the estimators do real work); the minimum filters
-out other processes on shared vCPUs. The measurements are interleaved (A, B, A, B, ...).
+Each figure is the minimum over repeats of the mean over a loop of calls, the calls going
+back and forth along a smooth path of 50 IRb2000 Jacobians (so the estimators do real work);
+times are the thread's CPU time (``time.thread_time``) and the minimum over repeats, which
+filters out other processes on shared vCPUs; the measurements are interleaved (A, B, A, ...).
 """
 
 from __future__ import annotations
@@ -50,17 +51,19 @@ def _interleaved(cases: dict[str, Callable], mats: list[np.ndarray], v: np.ndarr
     return best
 
 
-def _path(q_of_t: Callable[[float], list[float]], steps: int) -> list[np.ndarray]:
+def _path(q_of_t: Callable[[float], list[float]], steps: int, *, back: bool = False) -> list[np.ndarray]:
+    """Jacobians along q(t), t from 1 to -1 (and back again when ``back``: no jump on repeat)."""
     robot = dlsik.load_robot("irb2000")
-    return [np.ascontiguousarray(robot.jacobian(np.array(q_of_t(t)))) for t in np.linspace(1, -1, steps)]
+    mats = [np.ascontiguousarray(robot.jacobian(np.array(q_of_t(t)))) for t in np.linspace(1, -1, steps)]
+    return mats + mats[::-1] if back else mats
 
 
 def _speed(quick: bool) -> None:
     loops, repeats = (20, 5) if quick else (100, 9)
     v = np.array([0.1, -0.2, 0.05, 0.3, 0.1, -0.1])
     paths = {
-        "outside the band": _path(lambda t: [0.2, 0.3, 0.1, 0.4, 0.8 + 0.1 * t, 0.1], 50),
-        "inside the band": _path(lambda t: [0.2, 0.3, 0.1, 0.4, 0.02 * t, 0.1], 50),
+        "outside the band": _path(lambda t: [0.2, 0.3, 0.1, 0.4, 0.8 + 0.1 * t, 0.1], 50, back=True),
+        "inside the band": _path(lambda t: [0.2, 0.3, 0.1, 0.4, 0.02 * t, 0.1], 50, back=True),
     }
     print("\n## One damped solve on a 6x6 against np.linalg.solve on the same matrix [us per call]\n")
     print(f"{'path':<18} {'variant':<34} {'dlsik':>8} {'numpy':>8} {'ratio':>7}")

@@ -148,6 +148,8 @@ class DampedInverse:
         self._fallbacks = 0.0
         self._dq_pool = RowPool(1)
         self._sig_pool = RowPool(1)
+        self._dq_rows = self._dq_pool.rows
+        self._sig_rows = self._sig_pool.rows
 
     # -- state -------------------------------------------------------------------------------
     def _allocate(self, m: int, n: int) -> None:
@@ -180,6 +182,8 @@ class DampedInverse:
         self.estimator._mark_fresh()
         self._dq_pool = RowPool(n)
         self._sig_pool = RowPool(self.estimator._values(min(ma, na)))
+        self._dq_rows = self._dq_pool.rows
+        self._sig_rows = self._sig_pool.rows
 
     def reset(self) -> None:
         """Forget the estimator's memory and the last damping; the next solve re-seeds (full SVD)."""
@@ -196,9 +200,9 @@ class DampedInverse:
                 weights do not fit J.
             NonFiniteError: J or v holds NaN or infinity.
         """
-        rows = self._dq_pool.rows
+        rows = self._dq_rows
         dq = rows.pop() if rows else self._dq_pool.take()
-        rows = self._sig_pool.rows
+        rows = self._sig_rows
         sig = rows.pop() if rows else self._sig_pool.take()
         try:
             lam2 = dls_solve(J, v, self._ws, self._est, dq, sig)
