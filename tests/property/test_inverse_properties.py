@@ -104,3 +104,33 @@ def test_optimal_bound_uses_the_least_damping(case: tuple[np.ndarray, np.ndarray
     assert abs(step.lam2 - hi) <= 1e-7 * hi + 1e-15
     fixed = dlsik.DampedInverse(VelocityBound(qd_max), ExactSVD()).solve(J, v)
     assert step.lam2 <= fixed.lam2 * (1 + 1e-9) + 1e-15
+
+
+@SETTINGS
+@given(near_singular(), st.integers(0, 2**31 - 1), st.sampled_from([0.01, 0.04]))
+def test_weighted_bound_and_residual(case: tuple[np.ndarray, np.ndarray], seed: int, lam: float) -> None:
+    J, v = case
+    m, n = J.shape
+    rng = np.random.default_rng(seed)
+    w = rng.uniform(0.1, 2.0, m)
+    wq = rng.uniform(0.5, 2.0, n)
+    step = dlsik.DampedInverse(Constant(lam), InverseIteration(2), task_weights=w, joint_weights=wq).solve(J, v)
+    assert np.linalg.norm(wq * step.dq) <= np.linalg.norm(w * v) / (2 * lam) * (1 + 1e-9) + 1e-300
+    # W (v - J dq) = sum_i lam^2 / (s_i^2 + lam^2) (u_i^T W v) u_i over the SVD of Jt = W J Wq^-1
+    Jt = (w[:, None] * J) / wq[None, :]
+    U, s, _ = np.linalg.svd(Jt)
+    s_full = np.zeros(m)
+    s_full[: s.shape[0]] = s
+    ref = U @ (lam**2 / (s_full**2 + lam**2) * (U.T @ (w * v)))
+    np.testing.assert_allclose(w * (v - J @ step.dq), ref, rtol=1e-7, atol=1e-9 * max(1.0, np.linalg.norm(v)))
+
+
+@SETTINGS
+@given(near_singular())
+def test_filtered_mode_is_exact_outside_the_band(case: tuple[np.ndarray, np.ndarray]) -> None:
+    J, v = case
+    step = dlsik.DampedInverse(SigmaBand(0.04, 0.04), ExactSVD(), mode="filtered", beta=0.0).solve(J, v)
+    U, s, _ = np.linalg.svd(J, full_matrices=False)
+    g = U.T @ (v - J @ step.dq)
+    outside = s >= 0.04
+    assert np.all(np.abs(g[outside]) <= 1e-8 * max(1.0, np.linalg.norm(v)))
