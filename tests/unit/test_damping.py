@@ -37,7 +37,9 @@ def test_band_is_continuous_at_eps_and_monotone() -> None:
 def test_band_worst_case_gain_matches_closed_form(eps: float, lam_max: float, expected: float) -> None:
     sched = SigmaBand(eps=eps, lam_max=lam_max)
     assert sched.max_gain == pytest.approx(expected, rel=1e-5)
-    s = np.append(np.linspace(1e-6, 0.2, 200001), eps)
+    # the maximiser: s = eps (wide damping) or s* = lam_max / sqrt(1 - lam_max^2/eps^2)
+    s_star = lam_max / np.sqrt(1 - (lam_max / eps) ** 2) if lam_max < eps / np.sqrt(2) else eps
+    s = np.concatenate([np.linspace(1e-6, 0.2, 4001), [eps, s_star]])
     gain = s / (s**2 + _band(s, sched))
     assert gain.max() == pytest.approx(sched.max_gain, rel=1e-6)
 
