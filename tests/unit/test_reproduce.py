@@ -62,7 +62,7 @@ def test_report_and_figures_are_written(out: Path) -> None:
     for name in SCENARIOS:
         assert f"## Scenario `{name}`" in text
     figures = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", text)
-    assert len(figures) >= 3 * 3 + 3
+    assert len(figures) >= 3 + 3  # quick: one overview per scenario and the sweeps
     for f in figures:
         assert (out / f).stat().st_size > 10_000, f
     assert (out / "details.json").exists()

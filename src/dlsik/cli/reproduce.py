@@ -24,7 +24,7 @@ def _out_dir(ctx: click.Context, param: click.Parameter, value: str) -> Path:
 @main.command("reproduce")
 @click.option("--out", "out", required=True, callback=_out_dir, metavar="DIR",
               help="folder for report.md, metrics.json, details.json and the figures (created if missing)")
-@click.option("--quick", is_flag=True, help="coarse sweeps, smaller figures, no image strip (a test run, < 30 s)")
+@click.option("--quick", is_flag=True, help="coarse sweeps, only the overview figures (a test run, < 30 s)")
 @click.option("--scenario", "scenarios", multiple=True, type=click.Choice(SCENARIO_NAMES),
               help="run only these scenarios (repeatable; default all three)")
 @click.option("--no-figures", is_flag=True, help="skip the PNG figures")
@@ -55,9 +55,10 @@ def reproduce_command(out: Path, quick: bool, scenarios: tuple[str, ...], no_fig
     (out / "details.json").write_text(json.dumps(details, indent=2) + "\n", encoding="utf-8")
     figures: dict[str, list[str]] = {}
     if not no_figures:
-        count = (3 if quick else 4) * len(names) + 3
+        count = (1 if quick else 4) * len(names) + 3
         fig_bar = tqdm(total=count, unit="fig", desc="figures", disable=no_progress, file=sys.stderr)
-        figures = figures_for(res, out, strip=not quick, dpi=80 if quick else 110, progress=lambda: fig_bar.update(1))
+        figures = figures_for(res, out, strip=not quick, detail=not quick, dpi=80 if quick else 110,
+                              progress=lambda: fig_bar.update(1))
         fig_bar.close()
     command = "dlsik reproduce --out " + str(out) + (" --quick" if quick else "") + "".join(
         f" --scenario {s}" for s in scenarios)

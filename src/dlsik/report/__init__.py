@@ -6,9 +6,11 @@ from dlsik.report.markdown import render_report, sweep_findings
 __all__ = ["CLAIMS", "Claim", "evaluate_claims", "render_report", "sweep_findings", "figures_for"]
 
 
-def figures_for(res, out, *, strip: bool = True, dpi: int = 110, progress=None):  # type: ignore[no-untyped-def]
+def figures_for(res, out, *, strip: bool = True, detail: bool = True, dpi: int = 110,  # type: ignore[no-untyped-def]
+                progress=None):
     """Write every figure of ``res`` (a Results) into the folder ``out``; {scenario: [file names]}.
 
+    ``detail``: also the estimator and joint-speed figures; ``strip``: the image strip of the arm.
     ``progress`` is called once per figure written.
     """
     from pathlib import Path
@@ -20,9 +22,10 @@ def figures_for(res, out, *, strip: bool = True, dpi: int = 110, progress=None):
     names: dict[str, list[str]] = {}
     tick = progress or (lambda: None)
     for name, r in res.scenarios.items():
-        files = [F.scenario_figure(r, eps, out / f"{name}.png", dpi=dpi),
-                 F.estimator_figure(r, eps, out / f"{name}_estimator.png", dpi=dpi),
-                 F.joints_figure(r, out / f"{name}_joints.png", dpi=dpi)]
+        files = [F.scenario_figure(r, eps, out / f"{name}.png", dpi=dpi)]
+        if detail:
+            files += [F.estimator_figure(r, eps, out / f"{name}_estimator.png", dpi=dpi),
+                      F.joints_figure(r, out / f"{name}_joints.png", dpi=dpi)]
         if strip:
             files.append(F.strip_figure(r, eps, out / f"{name}_strip.png", dpi=dpi))
         names[name] = [f.name for f in files]

@@ -51,6 +51,12 @@ def sweep_findings(sweeps: dict[str, Any], qd_max: float) -> list[str]:
                 f"{1e3 * best['peak_position_error']:.3g} mm -> the velocity bound is "
                 f"{'as accurate or better' if better else 'LESS accurate in peak error'} among the feasible settings."
             )
+            heaviest = (best["eps_band"] == max(p["eps_band"] for p in band)
+                        and best["lam_max"] >= sorted({p["lam_max"] for p in band})[-2])
+            if heaviest:
+                out.append(f"- **{name}**: the most accurate feasible band setting is among the most heavily damped: "
+                           "on this path the peak error is set by how far the path passes from the singular "
+                           "configuration, not by the damping, so more damping costs little accuracy here.")
         else:
             out.append(f"- **{name}**: no band setting of the grid stays within the speed limits.")
         ordered = sorted(vb, key=lambda p: p["qd_max"])
