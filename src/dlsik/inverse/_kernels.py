@@ -30,7 +30,8 @@ import numpy as np
 from dlsik._typing import FloatArray
 from dlsik.damping import MANIPULABILITY, OPTIMAL, optimal_lam2, schedule_lam2
 from dlsik.singular._kernels import H_M, H_N, H_OUT, est_views, estimate
-from dlsik.singular._linalg import FAST, all_finite, chol_solve, cholesky, gram, view1, view2
+from dlsik.singular._linalg import FAST, chol_solve, cholesky, gram
+from dlsik.singular._views import all_finite, view1, view2
 
 __all__ = ["dls_solve", "ws_size", "svd_step", "pinv_kernel"]
 

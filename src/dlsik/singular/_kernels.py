@@ -22,14 +22,9 @@ import numba as nb
 import numpy as np
 
 from dlsik._typing import FloatArray
-from dlsik.singular._linalg import (
-    block_inverse_iteration,
-    cholesky,
-    jacobi_sweep,
-    seed_from_svd,
-    view1,
-    view2,
-)
+from dlsik.singular._jacobi import jacobi_sweep
+from dlsik.singular._linalg import block_inverse_iteration, cholesky, seed_from_svd
+from dlsik.singular._views import view1, view2
 
 __all__ = ["estimate", "est_views", "est_scratch", "est_size", "EXACT", "INCREMENTAL", "INVERSE_ITERATION"]
 

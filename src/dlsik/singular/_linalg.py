@@ -6,7 +6,7 @@ eigenvalues s_i^2 of the p singular values of J. Every kernel trusts its input (
 finiteness are checked at the public boundary).
 
 Reference: methods.md section 1 (Cholesky of J J^T + lam^2 I, two triangular solves) and
-section 4 (inverse iteration with a 2x2 Rayleigh-Ritz step; one-sided Jacobi).
+section 4 (inverse iteration with a 2x2 Rayleigh-Ritz step). One-sided Jacobi: _jacobi.
 """
 
 from __future__ import annotations
@@ -15,14 +15,10 @@ import math
 
 import numba as nb
 import numpy as np
-from numba.core import types
-from numba.extending import intrinsic
-
 from dlsik._typing import FloatArray
+from dlsik.singular._views import view1
 
 __all__ = [
-    "view1",
-    "view2",
     "gram",
     "cholesky",
     "chol_solve",
@@ -30,8 +26,6 @@ __all__ = [
     "sym2_eig",
     "block_inverse_iteration",
     "seed_from_svd",
-    "jacobi_sweep",
-    "all_finite",
 ]
 
 # Reassociation and contraction only: NaN/inf semantics are kept (the kernels test finiteness).
@@ -39,45 +33,6 @@ FAST = {"reassoc", "contract", "nsz"}
 
 # Relative pivot below which a Cholesky factorisation is declared failed (numerically singular).
 CHOL_PIVOT_TOL = 1e-14
-
-
-@intrinsic
-def _as_pointer(typingctx, address):  # type: ignore[no-untyped-def]  # noqa: ANN001, ANN202
-    """An integer address as a float64 pointer (for views that carry no reference count)."""
-    sig = types.CPointer(types.float64)(types.uintp)
-
-    def codegen(context, builder, signature, args):  # noqa: ANN001, ANN202
-        return builder.inttoptr(args[0], context.get_value_type(types.CPointer(types.float64)))
-
-    return sig, codegen
-
-
-@nb.njit(cache=True, inline="always")
-def view1(a: FloatArray, offset: int, k: int) -> FloatArray:
-    """a[offset : offset + k] as a C-contiguous view without a reference count.
-
-    State arrays are carved into blocks this way: slicing and reshaping create reference-
-    counted views (atomic operations, a helper call per reshape, non-contiguous layouts),
-    which cost more than the 6x6 arithmetic itself. The view is valid while ``a`` is alive
-    (always the case inside the kernel that received ``a`` as an argument).
-    """
-    return nb.carray(_as_pointer(a.ctypes.data + 8 * offset), (k,))
-
-
-@nb.njit(cache=True, inline="always")
-def view2(a: FloatArray, offset: int, rows: int, cols: int) -> FloatArray:
-    """a[offset : offset + rows*cols] as a C-contiguous (rows, cols) view (see view1)."""
-    return nb.carray(_as_pointer(a.ctypes.data + 8 * offset), (rows, cols))
-
-
-@nb.njit(cache=True)
-def all_finite(x: FloatArray) -> bool:
-    """True when every entry of x (1-D or 2-D, C-contiguous) is finite."""
-    flat = view1(x, 0, x.size)
-    acc = 0.0
-    for i in range(flat.shape[0]):
-        acc += flat[i] * 0.0  # NaN as soon as one entry is NaN or infinite
-    return acc == 0.0
 
 
 @nb.njit(cache=True, fastmath=FAST)
@@ -316,51 +271,3 @@ def seed_from_svd(K: FloatArray, Q: FloatArray, c: int, sigma: FloatArray) -> No
         sigma[j] = s[col]
         for i in range(p):
             Q[i, j] = U[i, col]
-
-
-@nb.njit(cache=True)
-def jacobi_sweep(B: FloatArray, V: FloatArray, skip_tol: float) -> float:
-    """One sweep of one-sided Jacobi rotations on the columns of B (m, n), applied to V (n, n).
-
-    Maciejewski & Klein 1989: a pair (i, j) is rotated so that b_i and b_j become orthogonal,
-    unless their normalised inner product is below skip_tol or one column is (numerically)
-    zero. Returns the largest normalised inner product seen before rotating (the self-check:
-    close to zero once B V is orthogonal).
-    """
-    m, n = B.shape
-    scale = 0.0
-    for j in range(n):
-        for i in range(m):
-            scale += B[i, j] * B[i, j]
-    zero = 1e-30 * scale + 1e-300
-    worst = 0.0
-    for i in range(n - 1):
-        for j in range(i + 1, n):
-            alpha = 0.0
-            beta = 0.0
-            gamma = 0.0
-            for k in range(m):
-                alpha += B[k, i] * B[k, i]
-                beta += B[k, j] * B[k, j]
-                gamma += B[k, i] * B[k, j]
-            if alpha <= zero or beta <= zero:
-                continue
-            cosine = abs(gamma) / math.sqrt(alpha * beta)
-            worst = max(worst, cosine)
-            if cosine <= skip_tol:
-                continue
-            zeta = (beta - alpha) / (2.0 * gamma)
-            t = math.copysign(1.0, zeta) / (abs(zeta) + math.sqrt(1.0 + zeta * zeta))
-            cs = 1.0 / math.sqrt(1.0 + t * t)
-            sn = cs * t
-            for k in range(m):
-                bi = B[k, i]
-                bj = B[k, j]
-                B[k, i] = cs * bi - sn * bj
-                B[k, j] = sn * bi + cs * bj
-            for k in range(n):
-                vi = V[k, i]
-                vj = V[k, j]
-                V[k, i] = cs * vi - sn * vj
-                V[k, j] = sn * vi + cs * vj
-    return worst

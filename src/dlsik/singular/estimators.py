@@ -42,7 +42,8 @@ from dlsik.singular._kernels import (
     est_views,
     estimate,
 )
-from dlsik.singular._linalg import all_finite, gram
+from dlsik.singular._linalg import gram
+from dlsik.singular._views import all_finite
 from dlsik.singular._pool import RowPool
 from dlsik.validation import check_array, check_int, check_scalar
 
