@@ -226,6 +226,22 @@ def test_error_messages() -> None:
         dlsik.inverse.sdls_step(np.eye(6), np.ones(6), gamma_max=0.0)
     with pytest.raises(ShapeError, match=r"J21: expected shape \(3, 3\), got \(3, 2\)"):
         dlsik.inverse.DecoupledInverse().solve(np.eye(3), np.ones((3, 2)), np.eye(3), np.ones(6))
+    with pytest.raises(InputError, match=r"rcond: expected a number >= 0.0, got -1.0"):
+        dlsik.DampedInverse(rcond=-1.0)
+    with pytest.raises(ShapeError, match=r"task_weights: expected shape \(\*,\), got \(2, 3\)"):
+        dlsik.DampedInverse(task_weights=np.ones((2, 3)))
+    with pytest.raises(ShapeError, match=r"J: expected at least one row and one column, got shape \(2, 0\)"):
+        dlsik.pinv(np.zeros((2, 0)))
+    with pytest.raises(ShapeError, match=r"J: expected at least one row and one column, got shape \(0, 0\)"):
+        dlsik.inverse.sdls_step(np.zeros((0, 0)), np.zeros(0))
+    with pytest.raises(ShapeError, match=r"e: expected shape \(6,\), got \(5,\)"):
+        dlsik.inverse.sdls_step(np.eye(6), np.ones(5))
+    with pytest.raises(ShapeError, match=r"J11, J22: expected at least one column each, got \(3, 0\) and \(3, 3\)"):
+        dlsik.inverse.DecoupledInverse().solve(np.zeros((3, 0)), np.zeros((3, 0)), np.eye(3), np.ones(6))
+    with pytest.raises(ShapeError, match=r"v: expected shape \(6,\), got \(3,\)"):
+        dlsik.inverse.DecoupledInverse().solve(np.eye(3), np.eye(3), np.eye(3), np.ones(3))
+    with pytest.raises(InputError, match=r"arm: expected a DampedInverse, got int"):
+        dlsik.inverse.DecoupledInverse(arm=3)  # type: ignore[arg-type]
     with pytest.raises(InputError, match=r"wrist: expected its own estimator, got the arm's"):
         est = InverseIteration(2)
         dlsik.inverse.DecoupledInverse(dlsik.DampedInverse(estimator=est), dlsik.DampedInverse(estimator=est))

@@ -162,6 +162,10 @@ def test_estimator_errors() -> None:
         InverseIteration(1, iterations=0)
     with pytest.raises(InputError, match=r"check_tol: expected a number > 0.0, got 0.0"):
         InverseIteration(1, check_tol=0.0)
+    with pytest.raises(InputError, match=r"check_tol: expected a number <= 1.0, got 2.0"):
+        IncrementalSVD(check_tol=2.0)
+    with pytest.raises(InputError, match=r"count: expected an integer, got float 2.0"):
+        InverseIteration(2.0)  # type: ignore[arg-type]
     with pytest.raises(InputError, match=r"max_sweeps: expected an integer >= 1, got 0"):
         IncrementalSVD(max_sweeps=0)
     with pytest.raises(NonFiniteError, match=r"J: expected finite values, got nan at index \(0, 1\)"):
