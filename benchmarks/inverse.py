@@ -99,6 +99,26 @@ def _speed(quick: bool) -> None:
             print(f"{label:<18} {name:<34} {t * 1e6:8.2f} {ref * 1e6:8.2f} {t / ref:7.2f}")
 
 
+def _crossing(steps: int) -> list[np.ndarray]:
+    """U(t) diag(2, 1.5, 1, 0.7, 0.05 + 0.03 t, 0.05 - 0.03 t) V(t)^T, U and V turning slowly."""
+    rng = np.random.default_rng(1)
+    U0, _ = np.linalg.qr(rng.standard_normal((6, 6)))
+    V0, _ = np.linalg.qr(rng.standard_normal((6, 6)))
+    Su = rng.standard_normal((6, 6))
+    Sv = rng.standard_normal((6, 6))
+    Su, Sv = Su - Su.T, Sv - Sv.T
+
+    def turn(S: np.ndarray, angle: float) -> np.ndarray:
+        w, X = np.linalg.eig(S)
+        return np.real(X @ np.diag(np.exp(angle * w)) @ np.linalg.inv(X))
+
+    mats = []
+    for t in np.linspace(-1.0, 1.0, steps):
+        s = np.array([2.0, 1.5, 1.0, 0.7, 0.05 + 0.03 * t, 0.05 - 0.03 * t])
+        mats.append(np.ascontiguousarray((U0 @ turn(Su, 0.05 * t) * s) @ (V0 @ turn(Sv, 0.05 * t)).T))
+    return mats
+
+
 def _accuracy(quick: bool) -> None:
     steps = 601 if quick else 2001
     paths = {
@@ -106,10 +126,12 @@ def _accuracy(quick: bool) -> None:
         "shoulder (r through 0)": lambda t: [0.1, -0.6, -0.3393 + 0.15 * t, 0.3, 0.5, 0.2],
         "wrist + shoulder": lambda t: [0.1, -0.6, -0.3393 + 0.1 * t, 0.3, 0.05 * t, 0.2],
     }
-    print(f"\n## Estimator error against the exact SVD along IRb2000 paths ({steps} steps)\n")
+    print(f"\n## Estimator error against the exact SVD along IRb2000 paths ({steps} steps)")
+    print("## and along U(t) diag(s(t)) V(t)^T with s_5, s_6 crossing at 0.05 (turning slowly)\n")
     print(f"{'path':<24} {'estimator':<22} {'max |err|':>10} {'max |err|/s_1':>14} {'re-seeds':>9}")
-    for label, q_of_t in paths.items():
-        mats = _path(q_of_t, steps)
+    named = {label: _path(q_of_t, steps) for label, q_of_t in paths.items()}
+    named["s_5, s_6 crossing"] = _crossing(steps)
+    for label, mats in named.items():
         exact = [np.sort(np.linalg.svd(J, compute_uv=False)) for J in mats]
         s1 = max(e[-1] for e in exact)
         for name, est in (("IncrementalSVD", IncrementalSVD()), ("InverseIteration(1)", InverseIteration(1)),
