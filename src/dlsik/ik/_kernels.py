@@ -29,7 +29,7 @@ import numba as nb
 import numpy as np
 
 from dlsik._typing import FloatArray, IntArray
-from dlsik.model._kernels import fk_jac
+from dlsik.model._kernels import fk_jac_tip
 from dlsik.spatial import _nb_pose_error
 
 __all__ = ["solve_attempts", "solve_batch", "start_configuration", "new_state", "project_rows", "UNREACHABLE"]
@@ -214,7 +214,6 @@ def solve_attempts(
     q_acc = np.empty(n)
     J_acc = np.empty((6, n))
     e_acc = np.empty(6)
-    zero = np.zeros(3)
     pos_tol = params[P_POS_TOL]
     rot_tol = params[P_ROT_TOL]
     wbar = params[P_WBAR]
@@ -229,7 +228,7 @@ def solve_attempts(
     if first == 0:
         new_state(state)
     if first == 0 and _beyond_reach(T_des, we, params):
-        fk_jac(F, jtype, q0, zero, T, J)
+        fk_jac_tip(F, jtype, q0, T, J)
         _nb_pose_error(T, T_des, 2, e)
         pe, re, cost = _masked_errors(e, we)
         state[ST_BEST] = cost
@@ -251,7 +250,7 @@ def solve_attempts(
         for it in range(per_attempt):
             if state[ST_ITER] >= budget:
                 break
-            fk_jac(F, jtype, q, zero, T, J)
+            fk_jac_tip(F, jtype, q, T, J)
             _nb_pose_error(T, T_des, 2, e)
             pe, re, cost = _masked_errors(e, we)
             state[ST_ITER] += 1.0
