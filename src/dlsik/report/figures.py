@@ -57,9 +57,10 @@ def _band_shade(ax: Any, rec: Any, eps: float) -> None:
 
 
 def scenario_figure(result: Any, eps: float, path: Path, *, dpi: int = 110) -> Path:
-    """s_min, lam, peak joint speed ratio, |e_p| [mm], orientation error [deg] against time."""
+    """s_min (exact, and the on-line estimate), lam, joint speeds against the limits, |dq|, |e_p| [mm],
+    orientation error [deg] against time."""
     plt = _plt()
-    fig, axes = plt.subplots(5, 1, figsize=(9, 12), sharex=True)
+    fig, axes = plt.subplots(6, 1, figsize=(9, 13.5), sharex=True)
     ref = result.recordings["dls-band-online"]
     for name in OVERVIEW:
         rec = result.recordings[name]
@@ -67,22 +68,26 @@ def scenario_figure(result: Any, eps: float, path: Path, *, dpi: int = 110) -> P
         axes[0].semilogy(*_env(rec.t, np.maximum(rec.sigma_min, _FLOOR), low=True), color=c, lw=1.2, label=name)
         axes[1].plot(*_env(rec.t, rec.lam), color=c, lw=1.2)
         axes[2].semilogy(*_env(rec.t, np.maximum(rec.joint_speed_ratio.max(axis=1), _FLOOR)), color=c, lw=1.2)
-        axes[3].semilogy(*_env(rec.t, np.maximum(1e3 * rec.position_error_norm, _FLOOR)), color=c, lw=1.2)
-        axes[4].semilogy(*_env(rec.t, np.maximum(np.degrees(rec.rotation_error), _FLOOR)), color=c, lw=1.2)
+        axes[3].semilogy(*_env(rec.t, np.maximum(np.linalg.norm(rec.dq, axis=1), _FLOOR)), color=c, lw=1.2)
+        axes[4].semilogy(*_env(rec.t, np.maximum(1e3 * rec.position_error_norm, _FLOOR)), color=c, lw=1.2)
+        axes[5].semilogy(*_env(rec.t, np.maximum(np.degrees(rec.rotation_error), _FLOOR)), color=c, lw=1.2)
+    axes[0].semilogy(*_env(ref.t, np.maximum(ref.sigma_min_est, _FLOOR), low=True), color="k", ls=":", lw=1.4,
+                     label="dls-band-online: on-line estimate")
     axes[0].axhline(eps, color="k", ls="--", lw=0.8)
     axes[0].text(ref.t[0], eps * 1.15, f"band eps = {eps:g}", fontsize=8)
     axes[2].axhline(1.0, color="r", ls="--", lw=0.8)
     axes[2].text(ref.t[0], 1.15, "speed limit", fontsize=8, color="r")
-    labels = ["s_min of J (exact)", "lambda", "max_i |dq_i| / limit_i", "|e_p| [mm]", "orientation error [deg]"]
+    labels = ["s_min of J", "lambda", "max_i |dq_i| / limit_i", "|dq| [rad/s]", "|e_p| [mm]",
+              "orientation error [deg]"]
     for ax, label in zip(axes, labels, strict=True):
         ax.set_ylabel(label)
         ax.grid(True, which="major", alpha=0.3)
         _band_shade(ax, ref, eps)
-    axes[3].set_ylim(bottom=1e-7)
-    axes[4].set_ylim(bottom=1e-6)
+    axes[4].set_ylim(bottom=1e-7)
+    axes[5].set_ylim(bottom=1e-6)
     axes[-1].set_xlabel("t [s]  (grey: dls-band-online inside the band)")
-    axes[0].legend(loc="lower left", fontsize=7, ncol=2)
-    fig.suptitle(f"{result.scenario.name}: {result.scenario.description}", fontsize=9)
+    axes[0].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7)
+    fig.suptitle(f"{result.scenario.name}: {result.scenario.description}", fontsize=9, wrap=True)
     return _save(fig, path, dpi)
 
 
