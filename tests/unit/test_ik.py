@@ -199,3 +199,17 @@ def test_result_is_frozen() -> None:
     with pytest.raises(dataclasses.FrozenInstanceError):
         res.success = False  # type: ignore[misc]
     assert isinstance(res.elapsed, float) and res.elapsed > 0.0
+
+
+def test_read_only_inputs_are_accepted() -> None:
+    robot = dlsik.load_robot("ur5")
+    target = robot.fk(robot.random_configurations(1, seed=10)[0])
+    weights = np.array([1.0, 1.0, 1.0, 0.5, 0.5, 0.5])
+    q0 = robot.mid_configuration()
+    expected = solve_ik(robot, target, q0, weights=weights, timeout=None)
+    for a in (target, weights, q0):
+        a.setflags(write=False)
+    res = solve_ik(robot, target, q0, weights=weights, timeout=None)
+    np.testing.assert_array_equal(res.q, expected.q)
+    batch = dlsik.solve_ik_batch(robot, target[None].copy(), weights=weights)
+    np.testing.assert_array_equal(batch.q[0], expected.q)

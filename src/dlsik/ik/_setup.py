@@ -96,14 +96,19 @@ def _is_pose(T: FloatArray, tol: float) -> bool:
 def check_target(target: Any) -> FloatArray:
     """The target pose (4, 4); a fast path for C-contiguous float64 input, else check_pose."""
     if (type(target) is np.ndarray and target.dtype == _F64 and target.shape == (4, 4)
-            and target.flags.c_contiguous and _is_pose(target, POSE_TOL)):
+            and target.flags.c_contiguous and target.flags.writeable and _is_pose(target, POSE_TOL)):
         return target
-    return check_pose(target, "target")
+    return _writable(check_pose(target, "target"))
 
 
 def check_targets(targets: Any) -> FloatArray:
     """A batch of target poses (B, 4, 4)."""
-    return check_pose(targets, "targets", batch=True)
+    return _writable(check_pose(targets, "targets", batch=True))
+
+
+def _writable(a: FloatArray) -> FloatArray:
+    """The kernels are compiled for writable arrays: a read-only input is copied (not retyped)."""
+    return a if a.flags.writeable else a.copy()
 
 
 # Default task weights: 1 rad of rotation error costs as much as sqrt(0.1) = 0.32 m of position
@@ -127,9 +132,9 @@ def check_weights(weights: Any) -> FloatArray:
     if weights is None:
         return DEFAULT_WEIGHTS
     if (type(weights) is np.ndarray and weights.dtype == _F64 and weights.shape == (6,)
-            and weights.flags.c_contiguous and _weights_ok(weights)):
+            and weights.flags.c_contiguous and weights.flags.writeable and _weights_ok(weights)):
         return weights
-    w = check_array(weights, "weights", [(6,)])
+    w = _writable(check_array(weights, "weights", [(6,)]))
     if np.any(w < 0.0):
         raise InputError(f"weights: expected 6 values >= 0, got {w.tolist()}")
     if not np.any(w > 0.0):
@@ -146,7 +151,7 @@ def check_q0(q0: Any, chain: Chain, batch: int | None = None) -> FloatArray:
     n = chain.F.shape[0] - 1
     if q0 is None:
         q = chain.q_mid
-        return q if batch is None else np.ascontiguousarray(np.broadcast_to(q, (batch, n)))
+        return q if batch is None else np.repeat(q[None], batch, axis=0)
     if type(q0) is np.ndarray and q0.dtype == _F64 and q0.shape == (n,) and batch is None:
         q = q0.copy()
     else:
