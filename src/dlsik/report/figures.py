@@ -92,9 +92,13 @@ def scenario_figure(result: Any, eps: float, path: Path, *, dpi: int = 110) -> P
 
 
 def estimator_figure(result: Any, eps: float, path: Path, *, dpi: int = 110) -> Path:
-    """The two smallest singular values, the one- and two-value estimates, and their errors."""
+    """The two smallest singular values, the one- and two-value estimates, their errors, lam and cond(J)."""
     plt = _plt()
-    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    fig, axes = plt.subplots(4, 1, figsize=(9, 10), sharex=True)
+    for name in ("pinv", "dls-band-online"):
+        rec = result.recordings[name]
+        cond = rec.singular_values[:, 0] / np.maximum(rec.sigma_min, 1e-300)
+        axes[3].semilogy(*_env(rec.t, np.minimum(cond, 1e12)), color=COLORS[name], lw=1.2, label=name)
     for name, style in (("dls-band-online", "-"), ("dls-band-online-1", "--")):
         rec = result.recordings[name]
         c = COLORS[name]
@@ -112,6 +116,7 @@ def estimator_figure(result: Any, eps: float, path: Path, *, dpi: int = 110) -> 
     axes[0].set_ylabel("singular values")
     axes[1].set_ylabel("|s_min estimate - s_min|")
     axes[2].set_ylabel("lambda")
+    axes[3].set_ylabel("condition number of J")
     for ax in axes:
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=7, loc="best")
