@@ -45,7 +45,7 @@ NEWTON_RTOL = 1e-13
 NEWTON_MAX_ITER = 200
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def schedule_lam2(kind: int, p0: float, p1: float, sigma_min: float, v_norm: float, w: float) -> float:
     """lam^2 of the closed-form schedules (all but OPTIMAL) from s_min, |v| and w."""
     if kind == CONSTANT:
@@ -70,21 +70,31 @@ def schedule_lam2(kind: int, p0: float, p1: float, sigma_min: float, v_norm: flo
     return 0.0
 
 
-@nb.njit(cache=True)
-def _dq_norm2(s: FloatArray, g: FloatArray, mu: float, cut: float) -> tuple[float, float]:
-    """(|dq(mu)|^2, sum c_i^2 / (s_i^2 + mu)^3) with c_i = s_i g_i, over s_i > cut."""
+@nb.njit(cache=True, error_model="numpy")
+def _secular(s: FloatArray, g: FloatArray, mu: float, cut: float) -> tuple[float, float]:
+    """(|dq(mu)|, |dq|^2 / sum c_i^2/(s_i^2 + mu)^3) with c_i = s_i g_i, over s_i > cut.
+
+    Both are computed from the terms q_i = (|c_i| / (s_i^2 + mu)) / max_j(...), so nothing
+    under- or overflows even when mu is many orders of magnitude above the s_i^2.
+    """
+    kmax = 0.0
+    for i in range(s.shape[0]):
+        if s[i] > cut:
+            kmax = max(kmax, abs(s[i] * g[i]) / (s[i] * s[i] + mu))
+    if not kmax > 0.0:
+        return 0.0, 0.0
     n2 = 0.0
     s3 = 0.0
     for i in range(s.shape[0]):
         if s[i] > cut:
-            c = s[i] * g[i]
             d = s[i] * s[i] + mu
-            n2 += c * c / (d * d)
-            s3 += c * c / (d * d * d)
-    return n2, s3
+            q = abs(s[i] * g[i]) / d / kmax
+            n2 += q * q
+            s3 += q * q / d
+    return kmax * math.sqrt(n2), n2 / s3
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def optimal_lam2(s: FloatArray, g: FloatArray, qd_max: float, rcond: float) -> float:
     """The least lam^2 = mu >= 0 with |dq(mu)| <= qd_max (Deo & Walker 1995).
 
@@ -96,18 +106,23 @@ def optimal_lam2(s: FloatArray, g: FloatArray, qd_max: float, rcond: float) -> f
     smax = 0.0
     for i in range(s.shape[0]):
         smax = max(smax, s[i])
-    cut = rcond * smax
+    if not smax > 0.0:
+        return 0.0
+    # scale-free form: s = a sh, mu = a^2 muh, |dq(mu)| = |dqh(muh)| / a (no over/underflow)
+    sh = s / smax
+    target = qd_max * smax
+    cut = rcond
     mu = 0.0
     for _ in range(NEWTON_MAX_ITER):
-        n2, s3 = _dq_norm2(s, g, mu, cut)
-        nrm = math.sqrt(n2)
-        if nrm <= qd_max * (1.0 + NEWTON_RTOL) or s3 <= 0.0:
-            return mu
-        step = (nrm / qd_max - 1.0) * n2 / s3
-        if step <= mu * 1e-16:
-            return mu * (1.0 + 1e-12)
+        nrm, ratio = _secular(sh, g, mu, cut)
+        if nrm <= target * (1.0 + NEWTON_RTOL):
+            break
+        step = (nrm / target - 1.0) * ratio
+        if not step > mu * 1e-16:
+            mu *= 1.0 + 1e-12
+            break
         mu += step
-    return mu
+    return smax * (smax * mu)
 
 
 class Schedule:

@@ -245,3 +245,24 @@ def test_error_messages() -> None:
     with pytest.raises(InputError, match=r"wrist: expected its own estimator, got the arm's"):
         est = InverseIteration(2)
         dlsik.inverse.DecoupledInverse(dlsik.DampedInverse(estimator=est), dlsik.DampedInverse(estimator=est))
+
+
+@pytest.mark.parametrize("scale", [1e-150, 1e-45, 1e45, 1e150])
+def test_extreme_scales_stay_finite(scale: float) -> None:
+    rng = np.random.default_rng(12)
+    J = scale * rng.standard_normal((6, 6))
+    v = rng.standard_normal(6)
+    exact = np.sort(np.linalg.svd(J, compute_uv=False))
+    for make in ESTIMATORS:
+        for sched in (SigmaBand(), Constant(0.0), VelocityBound(1.0), OptimalVelocityBound(1.0)):
+            inv = dlsik.DampedInverse(sched, make())
+            for _ in range(2):
+                step = inv.solve(J, v)
+                assert np.all(np.isfinite(step.dq)) and np.isfinite(step.lam2)
+                np.testing.assert_allclose(step.sigma_est, exact[: step.sigma_est.shape[0]], rtol=1e-8)
+            if isinstance(sched, (VelocityBound, OptimalVelocityBound)):
+                assert np.linalg.norm(step.dq) <= 1.0 + 1e-9
+        est = make()
+        est.reset(J)
+        values = est.update(J * 1.001)
+        np.testing.assert_allclose(values, 1.001 * exact[: values.shape[0]], rtol=1e-6)

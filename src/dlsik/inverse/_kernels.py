@@ -29,7 +29,8 @@ import numpy as np
 
 from dlsik._typing import FloatArray
 from dlsik.damping import MANIPULABILITY, OPTIMAL, optimal_lam2, schedule_lam2
-from dlsik.singular._kernels import H_M, H_N, H_OUT, est_views, estimate
+from dlsik.singular._kernels import H_M, H_N, H_OUT, H_READY, est_views, estimate
+from dlsik.singular.estimators import SCALE_HIGH, SCALE_LOW
 from dlsik.singular._linalg import FAST, chol_solve, cholesky, gram
 from dlsik.singular._views import all_finite, view1, view2
 
@@ -43,6 +44,8 @@ PATH_SHARED, PATH_FACTOR, PATH_SVD = 0, 1, 2
 
 # With lam = 0, the Cholesky path is used only when s_min > CHOL_RCOND |J|_F (else the SVD).
 CHOL_RCOND = 1e-4
+# Outside [SCALE_LOW, SCALE_HIGH] of max |J_ij| the squares in J J^T could over/underflow:
+# the solve then takes the exact-SVD path (_extreme_solve).
 
 
 def ws_size(m: int, n: int) -> int:
@@ -51,7 +54,7 @@ def ws_size(m: int, n: int) -> int:
     return W_H + 3 * m + 3 * n + m * n + p * r + 3 * p * p + 2 * p
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _views(ws: FloatArray, m: int, n: int):  # noqa: ANN202 - a tuple of views
     """Views for the active m x n problem: weights, row/column indices, scratch."""
     p = min(m, n)
@@ -84,7 +87,7 @@ def _views(ws: FloatArray, m: int, n: int):  # noqa: ANN202 - a tuple of views
     return tw, jwi, rows, cols, Jt, K, A, L, L2, b, vt, lam2_dir, view1(ws, o, n)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def svd_step(K: FloatArray, tall: bool, vt: FloatArray, lam2_iso: float, lam2_dir: FloatArray,
              rcond: float, kind: int, qd_max: float) -> tuple[FloatArray, float]:
     """The SVD path: dq_t = sum_i s_i / (s_i^2 + lam2_iso + lam2_dir[i]) (u_i^T vt) v_i.
@@ -111,11 +114,10 @@ def svd_step(K: FloatArray, tall: bool, vt: FloatArray, lam2_iso: float, lam2_di
     nq = p if tall else r
     dq = np.zeros(nq)
     for i in range(p):
-        extra = lam2_dir[p - 1 - i] if p - 1 - i < lam2_dir.shape[0] else 0.0
-        den = s[i] * s[i] + lam2_iso + extra
-        if den <= 0.0 or (lam2_iso + extra == 0.0 and s[i] <= cut):
+        extra = lam2_iso + (lam2_dir[p - 1 - i] if p - 1 - i < lam2_dir.shape[0] else 0.0)
+        if not s[i] > 0.0 or (extra == 0.0 and s[i] <= cut):
             continue
-        gain = s[i] / den * g[i]
+        gain = g[i] / (s[i] + extra / s[i])  # = s / (s^2 + lam^2), without squaring s
         if tall:
             for k in range(p):
                 dq[k] += gain * U[k, i]
@@ -125,7 +127,7 @@ def svd_step(K: FloatArray, tall: bool, vt: FloatArray, lam2_iso: float, lam2_di
     return dq, lam2_iso
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def pinv_kernel(J: FloatArray, rcond: float) -> FloatArray:
     """Truncated pseudoinverse J^+ (n, m): singular values <= rcond s_1 are dropped."""
     m, n = J.shape
@@ -144,7 +146,7 @@ def pinv_kernel(J: FloatArray, rcond: float) -> FloatArray:
     return out
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _manipulability(A: FloatArray, L2: FloatArray) -> float:
     """w = sqrt(det A) from a Cholesky factor (0 when A is numerically singular)."""
     if not cholesky(A, 0.0, L2):
@@ -164,7 +166,81 @@ ERR_NONFINITE = -1.0
 ERR_SHAPE = -2.0
 
 
-@nb.njit(_SOLVE_SIG, cache=True, fastmath=FAST)
+@nb.njit(cache=True, error_model="numpy")
+def _max_abs(X: FloatArray) -> float:
+    big = 0.0
+    for i in range(X.shape[0]):
+        for j in range(X.shape[1]):
+            big = max(big, abs(X[i, j]))
+    return big
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _norm(x: FloatArray) -> float:
+    """|x| without overflow or underflow of the squares."""
+    big = 0.0
+    for i in range(x.shape[0]):
+        big = max(big, abs(x[i]))
+    if not big > 0.0:
+        return 0.0
+    acc = 0.0
+    for i in range(x.shape[0]):
+        acc += (x[i] / big) ** 2
+    return big * math.sqrt(acc)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _extreme_solve(K: FloatArray, tall: bool, vt: FloatArray, ws: FloatArray, est: FloatArray,
+                   dq: FloatArray, sig: FloatArray, jwi: FloatArray, cols: FloatArray,
+                   weighted: bool) -> float:
+    """Entries of J beyond [SCALE_LOW, SCALE_HIGH]: exact SVD, scale-safe gains (rare path).
+
+    The estimator is told to re-seed on the next call; the result is the same damped least
+    squares (same schedule, same mode) computed without squaring J.
+    """
+    p = K.shape[0]
+    s = np.linalg.svd(K, full_matrices=False)[1]
+    c = sig.shape[0]
+    for j in range(c):
+        sig[j] = s[p - 1 - j]
+    kind = int(ws[W_KIND])
+    p0 = ws[W_P0]
+    p1 = ws[W_P1]
+    v_norm = _norm(vt)
+    lam2_dir = np.zeros(c)
+    lam2 = 0.0
+    lam2_iso = 0.0
+    if ws[W_FILTERED] != 0.0:
+        lam2_iso = ws[W_BETA2]
+        for j in range(c):
+            lam2_dir[j] = schedule_lam2(kind, p0, p1, sig[j], v_norm, 0.0)
+            lam2 = max(lam2, lam2_dir[j])
+    elif kind != OPTIMAL:
+        w = 1.0
+        for i in range(p):
+            w *= s[i]
+        lam2 = schedule_lam2(kind, p0, p1, sig[0], v_norm, w)
+        lam2_iso = lam2
+    dqt, lam2_iso = svd_step(K, tall, vt, lam2_iso, lam2_dir, ws[W_RCOND], kind, p0)
+    if kind == OPTIMAL:
+        lam2 = lam2_iso
+    N = dq.shape[0]
+    if weighted:
+        for j in range(N):
+            dq[j] = 0.0
+        for j in range(dqt.shape[0]):
+            dq[int(cols[j])] = jwi[j] * dqt[j]
+    else:
+        for j in range(N):
+            dq[j] = dqt[j]
+    est[H_READY] = 0.0
+    ws[W_LAM2] = lam2
+    ws[W_PATH] = PATH_SVD
+    ws[W_FALLBACKS] += 1.0
+    return lam2
+
+
+@nb.njit(_SOLVE_SIG, cache=True, error_model="numpy", fastmath=FAST)
 def dls_solve(J: FloatArray, v: FloatArray, ws: FloatArray, est: FloatArray, dq: FloatArray,
               sig: FloatArray) -> float:
     """One damped solve: dq (n,) and sig (c,) are written; returns lam2.
@@ -203,6 +279,9 @@ def dls_solve(J: FloatArray, v: FloatArray, ws: FloatArray, est: FloatArray, dq:
             for j in range(n):
                 Kb[j, i] = Jt[i, j]
         K = Kb
+    amax = _max_abs(Jt)
+    if amax > 0.0 and not (SCALE_LOW < amax < SCALE_HIGH):
+        return _extreme_solve(K, tall, vt, ws, est, dq, sig, jwi, cols, weighted)
     tr = gram(K, A)
     filtered = ws[W_FILTERED] != 0.0
     beta2 = ws[W_BETA2]
@@ -212,10 +291,7 @@ def dls_solve(J: FloatArray, v: FloatArray, ws: FloatArray, est: FloatArray, dq:
     kind = int(ws[W_KIND])
     p0 = ws[W_P0]
     p1 = ws[W_P1]
-    v_norm = 0.0
-    for i in range(m):
-        v_norm += vt[i] * vt[i]
-    v_norm = math.sqrt(v_norm)
+    v_norm = _norm(vt)
     if tall:  # b = Jt^T vt
         for i in range(p):
             acc = 0.0

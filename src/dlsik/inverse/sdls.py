@@ -18,7 +18,7 @@ from dlsik.validation import check_array, check_int, check_scalar
 __all__ = ["sdls_step"]
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def _clamp_max_abs(w: FloatArray, d: float) -> None:
     """w <- w * d / max|w_j| when max|w_j| > d (in place)."""
     big = 0.0
@@ -30,7 +30,7 @@ def _clamp_max_abs(w: FloatArray, d: float) -> None:
             w[j] *= scale
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _nb_sdls(J: FloatArray, e: FloatArray, gamma_max: float, block: int, rcond: float) -> FloatArray:
     m, n = J.shape
     U, s, Vt = np.linalg.svd(J, full_matrices=False)

@@ -11,7 +11,7 @@ from dlsik._typing import FloatArray
 __all__ = ["jacobi_sweep"]
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def jacobi_sweep(B: FloatArray, V: FloatArray, skip_tol: float) -> float:
     """One sweep of one-sided Jacobi rotations on the columns of B (m, n), applied to V (n, n).
 
@@ -36,12 +36,14 @@ def jacobi_sweep(B: FloatArray, V: FloatArray, skip_tol: float) -> float:
                 alpha += B[k, i] * B[k, i]
                 beta += B[k, j] * B[k, j]
                 gamma += B[k, i] * B[k, j]
-            if alpha <= zero or beta <= zero:
+            prod = alpha * beta
+            if alpha <= zero or beta <= zero or not prod > 0.0:  # zero column, or underflow
                 continue
-            cosine = abs(gamma) / math.sqrt(alpha * beta)
+            cosine = abs(gamma) / math.sqrt(prod)
+            if not cosine > skip_tol:  # also skips NaN from overflow
+                worst = max(worst, cosine) if cosine == cosine else worst
+                continue
             worst = max(worst, cosine)
-            if cosine <= skip_tol:
-                continue
             zeta = (beta - alpha) / (2.0 * gamma)
             t = math.copysign(1.0, zeta) / (abs(zeta) + math.sqrt(1.0 + zeta * zeta))
             cs = 1.0 / math.sqrt(1.0 + t * t)

@@ -46,13 +46,13 @@ def est_size(m: int, n: int) -> int:
     return H + p * p + n * n + p + 3 * p + 2 * p * p + p * r + m * n
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def est_views(est: FloatArray, p: int, n: int) -> tuple[FloatArray, FloatArray, FloatArray]:
     """(Q (p, p), V (n, n), sigma (p,)) views into the state array."""
     return view2(est, H, p, p), view2(est, H + p * p, n, n), view1(est, H + p * p + n * n, p)
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def est_scratch(est: FloatArray, p: int, n: int, m: int):  # noqa: ANN201 - views
     """(y (p,), AQ (p, 2), A (p, p), L (p, p), K (p, r), B (m, n)) scratch views."""
     r = max(m, n)
@@ -70,7 +70,7 @@ def est_scratch(est: FloatArray, p: int, n: int, m: int):  # noqa: ANN201 - view
     return y, AQ, A, L, K, view2(est, o, m, n)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _incremental(Jt: FloatArray, K: FloatArray, est: FloatArray, Q: FloatArray, V: FloatArray,
                  sigma: FloatArray, reseed: bool) -> None:
     """Warm-started one-sided Jacobi (Maciejewski & Klein 1989) on B = Jt V; sigma ascending."""
@@ -117,7 +117,7 @@ def _incremental(Jt: FloatArray, K: FloatArray, est: FloatArray, Q: FloatArray, 
                 Q[i, a] = B[i, j] / norms[j]
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def estimate(Jt: FloatArray, K: FloatArray, A: FloatArray, trace: float, L: FloatArray,
              shift: float, est: FloatArray) -> tuple[int, float]:
     """Update the estimator state ``est`` for the matrix Jt (Gram factor K, Gram matrix A).

@@ -35,7 +35,7 @@ FAST = {"reassoc", "contract", "nsz"}
 CHOL_PIVOT_TOL = 1e-14
 
 
-@nb.njit(cache=True, fastmath=FAST)
+@nb.njit(cache=True, error_model="numpy", fastmath=FAST)
 def gram(K: FloatArray, A: FloatArray) -> float:
     """A <- K K^T for K (p, r); returns trace(A) = |K|_F^2."""
     p, r = K.shape
@@ -52,7 +52,7 @@ def gram(K: FloatArray, A: FloatArray) -> float:
     return tr
 
 
-@nb.njit(cache=True, fastmath=FAST)
+@nb.njit(cache=True, error_model="numpy", fastmath=FAST)
 def cholesky(A: FloatArray, shift: float, L: FloatArray) -> bool:
     """Cholesky factor of A + shift I (p, p) into L, in the solve-ready form used here.
 
@@ -84,7 +84,7 @@ def cholesky(A: FloatArray, shift: float, L: FloatArray) -> bool:
     return True
 
 
-@nb.njit(cache=True, fastmath=FAST)
+@nb.njit(cache=True, error_model="numpy", fastmath=FAST)
 def chol_solve(L: FloatArray, b: FloatArray, x: FloatArray) -> None:
     """x <- (L L^T)^-1 b by a forward and a backward triangular solve (x may alias b)."""
     p = L.shape[0]
@@ -100,7 +100,7 @@ def chol_solve(L: FloatArray, b: FloatArray, x: FloatArray) -> None:
         x[i] = s * L[i, i]
 
 
-@nb.njit(cache=True, fastmath=FAST)
+@nb.njit(cache=True, error_model="numpy", fastmath=FAST)
 def chol_solve_columns(L: FloatArray, Q: FloatArray, c: int) -> None:
     """Q[:, :c] <- (L L^T)^-1 Q[:, :c] in place, c <= 2 columns solved together (more ILP)."""
     p = L.shape[0]
@@ -138,14 +138,14 @@ def chol_solve_columns(L: FloatArray, Q: FloatArray, c: int) -> None:
         Q[i, 1] = s1 * d
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def sym2_eig(a: float, b: float, d: float) -> tuple[float, float, float, float]:
     """Eigen-decomposition of [[a, b], [b, d]]: (theta_small, theta_large, c, s).
 
     The eigenvector of theta_small is (c, s), that of theta_large is (-s, c).
     """
     half = 0.5 * (a - d)
-    rad = math.sqrt(half * half + b * b)  # entries are s^2-sized: no overflow concern
+    rad = math.hypot(half, b)
     mid = 0.5 * (a + d)
     lo = mid - rad
     hi = mid + rad
@@ -159,13 +159,13 @@ def sym2_eig(a: float, b: float, d: float) -> tuple[float, float, float, float]:
     y0 = lo - d
     y1 = b
     if x0 * x0 + x1 * x1 >= y0 * y0 + y1 * y1:
-        nrm = math.sqrt(x0 * x0 + x1 * x1)
+        nrm = math.hypot(x0, x1)
         return lo, hi, x0 / nrm, x1 / nrm
-    nrm = math.sqrt(y0 * y0 + y1 * y1)
+    nrm = math.hypot(y0, y1)
     return lo, hi, y0 / nrm, y1 / nrm
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def _normalise(W: FloatArray, j: int) -> float:
     """Scale column j of W to unit length (overflow-safe); returns its norm before scaling
     in units of its largest entry (0 for a zero or non-finite column, left unscaled)."""
@@ -187,7 +187,7 @@ def _normalise(W: FloatArray, j: int) -> float:
     return nrm * amax
 
 
-@nb.njit(cache=True, fastmath=FAST)
+@nb.njit(cache=True, error_model="numpy", fastmath=FAST)
 def block_inverse_iteration(
     A: FloatArray, L: FloatArray, Q: FloatArray, c: int, iterations: int, sigma: FloatArray,
     y: FloatArray, AQ: FloatArray,
@@ -261,7 +261,7 @@ def block_inverse_iteration(
     return math.sqrt(res)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def seed_from_svd(K: FloatArray, Q: FloatArray, c: int, sigma: FloatArray) -> None:
     """Q[:, j] <- the left singular vector of K (p, r) of the (j+1)-th smallest value; sigma too."""
     p = K.shape[0]

@@ -22,7 +22,7 @@ def _as_pointer(typingctx, address):  # type: ignore[no-untyped-def]  # noqa: AN
     return sig, codegen
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def view1(a: FloatArray, offset: int, k: int) -> FloatArray:
     """a[offset : offset + k] as a C-contiguous view without a reference count.
 
@@ -34,13 +34,13 @@ def view1(a: FloatArray, offset: int, k: int) -> FloatArray:
     return nb.carray(_as_pointer(a.ctypes.data + 8 * offset), (k,))
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True, error_model="numpy", inline="always")
 def view2(a: FloatArray, offset: int, rows: int, cols: int) -> FloatArray:
     """a[offset : offset + rows*cols] as a C-contiguous (rows, cols) view (see view1)."""
     return nb.carray(_as_pointer(a.ctypes.data + 8 * offset), (rows, cols))
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, error_model="numpy")
 def all_finite(x: FloatArray) -> bool:
     """True when every entry of x (1-D or 2-D, C-contiguous) is finite."""
     flat = view1(x, 0, x.size)

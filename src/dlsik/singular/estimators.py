@@ -45,6 +45,10 @@ from dlsik.singular._kernels import (
 from dlsik.singular._linalg import gram
 from dlsik.singular._views import all_finite
 from dlsik.singular._pool import RowPool
+
+# Outside this range of max |J_ij| an update falls back to the exact SVD (squares would
+# over/underflow); the damped solve uses the same range.
+SCALE_LOW, SCALE_HIGH = 1e-50, 1e50
 from dlsik.validation import check_array, check_int, check_scalar
 
 __all__ = ["Estimator", "ExactSVD", "IncrementalSVD", "InverseIteration"]
@@ -60,7 +64,7 @@ def _unallocated() -> FloatArray:
 _UPDATE_SIG = nb.float64(nb.float64[:, ::1], nb.float64[::1], nb.float64[::1])
 
 
-@nb.njit(_UPDATE_SIG, cache=True)
+@nb.njit(_UPDATE_SIG, cache=True, error_model="numpy")
 def _nb_update(J: FloatArray, est: FloatArray, out: FloatArray) -> float:
     """Standalone update; out[:c] <- the estimate. Returns c, or -1 (non-finite J), -2 (shape)."""
     m, n = J.shape
@@ -76,9 +80,20 @@ def _nb_update(J: FloatArray, est: FloatArray, out: FloatArray) -> float:
             for j in range(n):
                 Kb[j, i] = J[i, j]
         K = Kb
+    _, _, sigma = est_views(est, p, n)
+    amax = 0.0
+    for i in range(m):
+        for j in range(n):
+            amax = max(amax, abs(J[i, j]))
+    if amax > 0.0 and not (SCALE_LOW < amax < SCALE_HIGH):  # J J^T could over/underflow
+        s = np.linalg.svd(K, full_matrices=False)[1]
+        c = int(est[H_OUT])
+        for i in range(c):
+            out[i] = s[p - 1 - i]
+        est[H_READY] = 0.0  # re-seed on the next update
+        return float(c)
     tr = gram(K, A)
     c, _ = estimate(J, K, A, tr, L, 0.0, est)
-    _, _, sigma = est_views(est, p, n)
     for i in range(c):
         out[i] = sigma[i]
     return float(c)
