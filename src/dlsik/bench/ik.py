@@ -3,7 +3,7 @@
 Per arm: ``configs`` joint configurations drawn uniformly within the limits (fixed seed);
 targets = their FK by Pinocchio; every solve starts from the middle of the joint range;
 success = position error <= 1e-5 m, rotation angle <= 1e-4 rad (position only for
-position-only goals) and the answer within the limits (to 1e-9), all checked with
+position-only goals) and the answer within the limits (to 1e-6), all checked with
 Pinocchio, and the call returning within 5 ms. Every solver runs in this one process, so the
 ratios to roboticstoolbox ``ik_LM`` are measured side by side; the absolute times vary up to
 ~1.7x between processes on a shared machine.
@@ -38,7 +38,8 @@ __all__ = ["run", "Row", "BatchRow", "Report", "POS_TOL", "ROT_TOL"]
 
 POS_TOL = 1e-5  # [m]
 ROT_TOL = 1e-4  # [rad]
-LIMIT_TOL = 1e-9  # [rad or m] slack on the joint limits in the independent check
+LIMIT_TOL = 1e-6  # [rad or m] slack on the joint limits in the independent check (TRAC-IK's answers
+# can sit 5e-9 rad outside a limit through float rounding of the URDF's values)
 REFERENCE = "rtb ik_LM"
 
 

@@ -5,7 +5,7 @@
 - ``rtb ik_LM``: roboticstoolbox's C++ Levenberg-Marquardt with its default restarts
   (ilimit 30, slimit 100) and joint limits on; ``tol=1e-12`` because its ``tol`` bounds
   1/2 e^T e (benchmarks.md, quirks); a mask for position-only goals.
-- ``TRAC-IK``: pytracik, Speed mode, timeout 5 ms, epsilon 1e-5; the target quaternion is
+- ``TRAC-IK``: pytracik, Speed mode, timeout 5 ms, epsilon 1e-5 (see TRACIK_EPSILON); the target quaternion is
   computed before the clock starts (pytracik's own conversion uses an eigen-decomposition
   in Python). No position-only goals.
 - ``pin Newton-DLS``: damped Newton on Pinocchio + NumPy, dq = J^T (J J^T + lam^2 I)^-1 e with
@@ -35,6 +35,10 @@ from dlsik.spatial import quat_from_matrix
 __all__ = ["Solver", "make_solvers", "TIMEOUT", "version_of"]
 
 TIMEOUT = 5e-3  # [s] per solve, the TRAC-IK protocol
+# TRAC-IK's epsilon (the protocol's 1e-5) bounds each twist component, so |dp| can reach
+# 1.7e-5 m and a few of its answers fail the independent 1e-5 m check; 5e-6 avoids that but
+# makes it slower and, on this machine, less successful within 5 ms.
+TRACIK_EPSILON = 1e-5
 
 
 def _same(T: np.ndarray) -> Any:
@@ -95,7 +99,8 @@ def _tracik(robot: Robot, urdf: Path, arm: Arm) -> Solver | None:
     try:
         import pytracik
 
-        handle = pytracik.TRAC_IK(arm.base, arm.tip, urdf.read_text(), TIMEOUT, 1e-5, pytracik.SolveType.Speed)
+        handle = pytracik.TRAC_IK(arm.base, arm.tip, urdf.read_text(), TIMEOUT, TRACIK_EPSILON,
+                                  pytracik.SolveType.Speed)
     except Exception:  # noqa: BLE001
         return None
 
