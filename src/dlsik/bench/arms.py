@@ -107,5 +107,7 @@ def _keep_chain(root: ET.Element, base: str, tip: str) -> None:
         links.append(j.find("parent").get("link"))  # type: ignore[union-attr]
     keep_links, keep_joints = set(links), {id(j) for j in joints}
     for el in list(root):
-        if (el.tag == "link" and el.get("name") not in keep_links) or (el.tag == "joint" and id(el) not in keep_joints):
+        off_link = el.tag == "link" and el.get("name") not in keep_links
+        off_joint = el.tag == "joint" and id(el) not in keep_joints
+        if off_link or off_joint:
             root.remove(el)

@@ -105,7 +105,9 @@ class _Checker:
         return self.position_only or np.linalg.norm(self.pin.log3(T[:3, :3] @ M[:3, :3].T)) <= ROT_TOL
 
 
-def _time_solver(solver: Solver, targets: np.ndarray, q0: np.ndarray, check: _Checker) -> tuple[np.ndarray, np.ndarray]:
+def _time_solver(
+    solver: Solver, targets: np.ndarray, q0: np.ndarray, check: _Checker
+) -> tuple[np.ndarray, np.ndarray]:
     """(seconds (N,), verified (N,)) of one solver over the targets, from q0 each time."""
     for T in targets[:5]:  # warm-up: compilation, caches
         solver.solve(solver.prepare(T), q0.copy())
@@ -168,9 +170,10 @@ def _batch_row(arm: Arm, robot: Robot, urdf: Path, count: int, seed: int, repeat
         res = solve_ik_batch(robot, targets, weights=weights)
         best = min(best, (time.perf_counter() - t, time.process_time() - c))
     seconds, cpu = best
-    verified = np.array([bool(s) and check.ok(q, T) for s, q, T in zip(res.success, res.q, targets, strict=True)])
-    return BatchRow(arm.label, robot.dof, count, seconds, count / seconds, count / cpu, 100.0 * float(np.mean(verified)),
-                    numba.get_num_threads())
+    verified = np.array([bool(s) and check.ok(q, T)
+                         for s, q, T in zip(res.success, res.q, targets, strict=True)])
+    return BatchRow(arm.label, robot.dof, count, seconds, count / seconds, count / cpu,
+                    100.0 * float(np.mean(verified)), numba.get_num_threads())
 
 
 def machine() -> str:

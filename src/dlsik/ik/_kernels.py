@@ -4,17 +4,23 @@ One attempt iterates, from a start configuration q,
 
     e  = [p_d - p(q); log(R_d R(q)^T)]                (6,)   [m; rad]
     E  = 1/2 e^T We e                                         (Chan & Lawrence 1988)
-    dq = (J^T We J + (E + w_bar) I)^-1 J^T We e       (n,)   (Sugihara 2011, Wn = E I + w_bar I)
+    dq = (J^T We J + Wn)^-1 J^T We e,  Wn = (e_gain E + mu) I  (n,)   (Sugihara 2011)
     q <- clamp(q + dq) into [lower, upper]; continuous joints wrapped to (-pi, pi]
 
 with J the (6, n) geometric Jacobian of the tip in the base frame, solved by a Cholesky
-factorisation (the matrix is symmetric positive definite because w_bar > 0). An attempt ends
-when the masked errors meet the tolerances (checked on the FK of the very q returned), when
-its cost stops falling (``stall_window`` iterations without a ``stall_ratio`` decrease while
-E is above ``polish``), or after ``attempt_iterations``. Attempt 0 starts from q0; attempt k >= 1 from a configuration
-drawn uniformly within the limits by a counter-based generator keyed by (seed, k), so a
-solve is a pure function of its inputs and can be split into bursts of attempts (the
-wall-clock timeout is checked in Python between bursts) without changing its answer.
+factorisation (symmetric positive definite since mu > 0). Sugihara's constant w_bar is made
+adaptive as in classic Levenberg-Marquardt: mu starts at w_bar, is multiplied by mu_down
+after a step that lowers E and by mu_up after one that does not (the step is then retried
+from the last accepted q), so near a solution the iteration becomes Gauss-Newton and
+converges fast even where J is nearly singular.
+
+An attempt ends when the masked errors meet the tolerances (checked on the FK of the very q
+returned), when its cost stops falling (``stall_window`` iterations without a
+``stall_ratio`` decrease while E is above ``polish``), or after ``attempt_iterations``.
+Attempt 0 starts from q0; attempt k >= 1 from a configuration drawn uniformly within the
+limits by a counter-based generator keyed by (seed, k), so a solve is a pure function of its
+inputs and can be split into bursts of attempts (the wall-clock timeout is checked in Python
+between bursts) without changing its answer.
 
 The masked errors are the norms of the components of e whose weight is non-zero:
 position [m] over the first three, rotation [rad] over the last three (with every rotation

@@ -16,7 +16,10 @@ from dlsik.ik._kernels import project_rows
 from dlsik.model import Robot
 from dlsik.validation import check_array, check_int, check_pose, check_scalar
 
-__all__ = ["DEFAULT_WEIGHTS", "Chain", "chain_of", "check_target", "check_targets", "check_weights", "check_q0", "check_budgets"]
+__all__ = [
+    "DEFAULT_WEIGHTS", "Chain", "chain_of", "check_target", "check_targets", "check_weights", "check_q0",
+    "check_budgets",
+]
 
 _F64 = np.dtype(np.float64)
 POSE_TOL = 1e-6  # as dlsik.validation.check_pose: orthonormality and det within this
