@@ -167,17 +167,26 @@ ERR_SHAPE = -2.0
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _max_abs(X: FloatArray) -> float:
+def _finite_max_abs(X: FloatArray) -> float:
+    """max |X_ij| of a 2-D array, or -1 when an entry is NaN or infinite (one pass)."""
     big = 0.0
     for i in range(X.shape[0]):
         for j in range(X.shape[1]):
-            big = max(big, abs(X[i, j]))
+            a = abs(X[i, j])
+            if not a <= 1.8e308:
+                return -1.0
+            big = max(big, a)
     return big
 
 
 @nb.njit(cache=True, error_model="numpy")
 def _norm(x: FloatArray) -> float:
     """|x| without overflow or underflow of the squares."""
+    acc = 0.0
+    for i in range(x.shape[0]):
+        acc += x[i] * x[i]
+    if 1e-290 < acc < 1e290:
+        return math.sqrt(acc)
     big = 0.0
     for i in range(x.shape[0]):
         big = max(big, abs(x[i]))
@@ -254,7 +263,8 @@ def dls_solve(J: FloatArray, v: FloatArray, ws: FloatArray, est: FloatArray, dq:
     if (M != int(ws[W_M]) or N != int(ws[W_N]) or v.shape[0] != M or dq.shape[0] != N
             or m != int(est[H_M]) or n != int(est[H_N]) or sig.shape[0] != int(est[H_OUT])):
         return ERR_SHAPE
-    if not (all_finite(J) and all_finite(v)):
+    amax = _finite_max_abs(J)
+    if amax < 0.0 or not all_finite(v):
         return ERR_NONFINITE
     p = min(m, n)
     tall = m > n
@@ -279,7 +289,8 @@ def dls_solve(J: FloatArray, v: FloatArray, ws: FloatArray, est: FloatArray, dq:
             for j in range(n):
                 Kb[j, i] = Jt[i, j]
         K = Kb
-    amax = _max_abs(Jt)
+    if weighted:
+        amax = _finite_max_abs(Jt)
     if amax > 0.0 and not (SCALE_LOW < amax < SCALE_HIGH):
         return _extreme_solve(K, tall, vt, ws, est, dq, sig, jwi, cols, weighted)
     tr = gram(K, A)

@@ -93,8 +93,14 @@ class DampedInverse:
     Minimises |W (v - J dq)|^2 + lam^2 |Wq dq|^2 with Jt = W J Wq^+ (methods.md section 3):
     dq = Wq^+ Jt^T (Jt Jt^T + lam^2 I)^-1 W v; the schedule runs on the estimated singular
     values of Jt. One compiled call per ``solve`` (estimate + schedule + Cholesky + two
-    triangular solves); with :class:`~dlsik.singular.InverseIteration` the estimate reuses the
-    solve's factorisation. |dq_t| <= |W v| / (2 lam) whenever lam > 0.
+    triangular solves). With :class:`~dlsik.singular.InverseIteration` the estimate of the
+    current J is computed on the Cholesky factor of J J^T + lam_prev^2 I (two extra triangular
+    solves per tracked value); when the schedule then gives the same lam^2 (outside the band,
+    or at saturation) the solve reuses that factor (``last_path == "shared"``), otherwise it
+    factors J J^T + lam^2 I once more (``"factor"``), so lam^2 is always the schedule of the
+    current estimate. |Wq dq| <= |W v| / (2 lam) whenever lam > 0. When the damped matrix is
+    numerically singular (lam = 0 at rank loss) or J is badly scaled (max |J_ij| outside
+    [1e-50, 1e50]) the exact-SVD path is taken (``"svd"``, counted in ``fallbacks``).
 
     Args:
         schedule: the damping law (default ``SigmaBand(eps=0.04, lam_max=0.04)``).
