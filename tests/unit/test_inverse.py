@@ -247,7 +247,7 @@ def test_error_messages() -> None:
         dlsik.inverse.DecoupledInverse(dlsik.DampedInverse(estimator=est), dlsik.DampedInverse(estimator=est))
 
 
-@pytest.mark.parametrize("scale", [1e-150, 1e-45, 1e45, 1e150])
+@pytest.mark.parametrize("scale", [1e-300, 1e-150, 1e-45, 1e45, 1e150, 1e300])
 def test_extreme_scales_stay_finite(scale: float) -> None:
     rng = np.random.default_rng(12)
     J = scale * rng.standard_normal((6, 6))
