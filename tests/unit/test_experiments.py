@@ -2,15 +2,17 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 import dlsik
-from dlsik import UnknownNameError
+from dlsik import DlsikError, ModelError, UnknownNameError
 from dlsik.experiments.methods import METHOD_NAMES, Parameters, get_method
 from dlsik.experiments.metrics import METRIC_KEYS, band_masks, run_metrics
 from dlsik.experiments.runner import run_method
-from dlsik.experiments.scenarios import SCENARIOS, build_scenario, shoulder_radius
+from dlsik.experiments.scenarios import SCENARIOS, build_scenario, shoulder_radius, solve_pose
 
 
 @pytest.fixture(scope="module")
@@ -92,3 +94,13 @@ def test_shoulder_band_damping_goes_over_the_top(scenarios: dict) -> None:
     assert r.min() < 0.0 < r.max()
     pinv = run_method(scenarios["shoulder"], "pinv", Parameters())
     assert shoulder_radius(pinv.q).min() > 0.0 and np.ptp(pinv.q[:, 0]) > 2.5  # q1 flips instead
+
+
+def test_unsolved_start_pose_and_diverged_runs_raise(scenarios: dict) -> None:
+    sc = scenarios["wrist"]
+    with pytest.raises(ModelError, match=r"scenario start pose not solved from \[.*\]: residual"):
+        solve_pose(sc.robot, sc.trajectory.pose(0.0), sc.q0 + 0.3, iterations=1)
+    rec = run_method(sc, "dls-band-online", Parameters())
+    bad = dataclasses.replace(rec, dq=np.full_like(rec.dq, np.nan))
+    with pytest.raises(DlsikError, match=r"metric peak_joint_speed is not finite \(nan\): the run diverged"):
+        run_metrics(bad, 0.04, 0.15)

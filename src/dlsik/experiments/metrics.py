@@ -14,6 +14,7 @@ import numpy as np
 
 from dlsik._typing import FloatArray
 from dlsik.clik import Recording
+from dlsik.errors import DlsikError
 
 __all__ = ["METRIC_KEYS", "band_masks", "run_metrics", "run_details"]
 
@@ -76,7 +77,7 @@ def run_metrics(rec: Recording, eps_band: float, settle_time: float, *,
     }
     for key, value in out.items():
         if value is not None and not math.isfinite(value):
-            raise ValueError(f"metric {key} is not finite ({value}): the run diverged")
+            raise DlsikError(f"metric {key} is not finite ({value}): the run diverged")
     return out
 
 
