@@ -188,8 +188,12 @@ def machine() -> str:
         pass
     versions = ", ".join(f"{d} {version_of(d)}" for d in (
         "dlsik", "numpy", "numba", "pin", "roboticstoolbox-python", "pytracik", "example-robot-data", "rtb-data"))
+    try:
+        load = "load average %.2f %.2f %.2f" % os.getloadavg()  # other processes share the cores
+    except OSError:
+        load = "load average unknown"
     return (f"{platform.platform()}; {cpu}; {os.cpu_count()} CPUs (numba threads {numba.get_num_threads()}); "
-            f"Python {sys.version.split()[0]}; {versions}")
+            f"{load}; Python {sys.version.split()[0]}; {versions}")
 
 
 def run(*, configs: int = 500, batch: int = 20_000, seed: int = 0, echo: Callable[[str], Any] = print) -> Report:
