@@ -189,7 +189,7 @@ def machine() -> str:
     versions = ", ".join(f"{d} {version_of(d)}" for d in (
         "dlsik", "numpy", "numba", "pin", "roboticstoolbox-python", "pytracik", "example-robot-data", "rtb-data"))
     try:
-        load = "load average %.2f %.2f %.2f" % os.getloadavg()  # other processes share the cores
+        load = "load average at the end %.2f %.2f %.2f" % os.getloadavg()  # other processes share the cores
     except OSError:
         load = "load average unknown"
     return (f"{platform.platform()}; {cpu}; {os.cpu_count()} CPUs (numba threads {numba.get_num_threads()}); "
@@ -199,6 +199,8 @@ def machine() -> str:
 def run(*, configs: int = 500, batch: int = 20_000, seed: int = 0, echo: Callable[[str], Any] = print) -> Report:
     """Run the benchmark on every installed arm; print and return the :class:`Report`."""
     report = Report()
+    if hasattr(os, "getloadavg"):
+        report.notes.append("load average at the start: %.2f %.2f %.2f (2 busy cores read 2.0)" % os.getloadavg())
     folder = Path(tempfile.mkdtemp(prefix="dlsik-bench-"))
     for arm in ARMS:
         source = find_urdf(arm)
