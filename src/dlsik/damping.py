@@ -122,7 +122,9 @@ def optimal_lam2(s: FloatArray, g: FloatArray, qd_max: float, rcond: float) -> f
             mu *= 1.0 + 1e-12
             break
         mu += step
-    return smax * (smax * mu)
+    if mu == 0.0:
+        return 0.0
+    return (mu * smax) * smax
 
 
 class Schedule:

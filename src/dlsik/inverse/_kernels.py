@@ -31,7 +31,7 @@ from dlsik._typing import FloatArray
 from dlsik.damping import MANIPULABILITY, OPTIMAL, optimal_lam2, schedule_lam2
 from dlsik.singular._kernels import H_M, H_N, H_OUT, H_READY, est_views, estimate
 from dlsik.singular.estimators import SCALE_HIGH, SCALE_LOW
-from dlsik.singular._linalg import FAST, chol_solve, cholesky, gram
+from dlsik.singular._linalg import chol_solve, cholesky, gram
 from dlsik.singular._views import all_finite, view1, view2
 
 __all__ = ["dls_solve", "ws_size", "svd_step", "pinv_kernel"]
@@ -249,7 +249,7 @@ def _extreme_solve(K: FloatArray, tall: bool, vt: FloatArray, ws: FloatArray, es
     return lam2
 
 
-@nb.njit(_SOLVE_SIG, cache=True, error_model="numpy", fastmath=FAST)
+@nb.njit(_SOLVE_SIG, cache=True, error_model="numpy")
 def dls_solve(J: FloatArray, v: FloatArray, ws: FloatArray, est: FloatArray, dq: FloatArray,
               sig: FloatArray) -> float:
     """One damped solve: dq (n,) and sig (c,) are written; returns lam2.
