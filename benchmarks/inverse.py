@@ -11,8 +11,9 @@ Usage: ``python benchmarks/inverse.py [--quick]``
 
 Each figure is the minimum over repeats of the mean over a loop of calls, the calls going
 back and forth along a smooth path of 50 IRb2000 Jacobians (so the estimators do real work);
-times are the thread's CPU time (``time.thread_time``) and the minimum over repeats, which
-filters out other processes on shared vCPUs; the measurements are interleaved (A, B, A, ...).
+times are the thread's CPU time (``time.thread_time``), the minimum over repeats; each ratio is
+the median over repeats of (case / reference) timed back to back, so both sides of a ratio
+see the same load from other processes on the shared vCPUs.
 """
 
 from __future__ import annotations
@@ -41,14 +42,26 @@ def _mean_call(fn: Callable[[np.ndarray, np.ndarray], object], mats: list[np.nda
 
 
 def _interleaved(cases: dict[str, Callable], mats: list[np.ndarray], v: np.ndarray, loops: int,
-                 repeats: int) -> dict[str, float]:
+                 repeats: int, ref: str) -> dict[str, tuple[float, float]]:
+    """{name: (best time, median of the per-repeat ratios to ``ref``)}.
+
+    In every repeat each case is timed right after the reference, so each ratio compares
+    two measurements taken under the same load; the median of those ratios is reported.
+    """
     best = {name: np.inf for name in cases}
+    ratios: dict[str, list[float]] = {name: [] for name in cases}
     for fn in cases.values():  # warm-up (compilation, caches)
         _mean_call(fn, mats[:5], v, 1)
     for _ in range(repeats):
         for name, fn in cases.items():
-            best[name] = min(best[name], _mean_call(fn, mats, v, loops))
-    return best
+            if name == ref:
+                continue
+            t_ref = _mean_call(cases[ref], mats, v, loops)
+            t = _mean_call(fn, mats, v, loops)
+            best[ref] = min(best[ref], t_ref)
+            best[name] = min(best[name], t)
+            ratios[name].append(t / t_ref)
+    return {name: (best[name], float(np.median(ratios[name])) if ratios[name] else 1.0) for name in cases}
 
 
 def _path(q_of_t: Callable[[float], list[float]], steps: int, *, back: bool = False) -> list[np.ndarray]:
@@ -66,7 +79,7 @@ def _speed(quick: bool) -> None:
         "inside the band": _path(lambda t: [0.2, 0.3, 0.1, 0.4, 0.02 * t, 0.1], 50, back=True),
     }
     print("\n## One damped solve on a 6x6 against np.linalg.solve on the same matrix [us per call]\n")
-    print(f"{'path':<18} {'variant':<34} {'dlsik':>8} {'numpy':>8} {'ratio':>7}")
+    print(f"{'path':<18} {'variant':<34} {'dlsik':>8} {'numpy':>8} {'ratio':>7}  (ratio: median)")
     for label, mats in paths.items():
         cases: dict[str, Callable] = {"np.linalg.solve": np.linalg.solve}
         variants = {
@@ -78,10 +91,10 @@ def _speed(quick: bool) -> None:
             "Constant(0.01), InverseIteration(2)": dlsik.DampedInverse(Constant(0.01)),
         }
         cases.update({name: inv.solve for name, inv in variants.items()})
-        best = _interleaved(cases, mats, v, loops, repeats)
-        ref = best.pop("np.linalg.solve")
-        for name, t in best.items():
-            print(f"{label:<18} {name:<34} {t * 1e6:8.2f} {ref * 1e6:8.2f} {t / ref:7.2f}")
+        res = _interleaved(cases, mats, v, loops, repeats, "np.linalg.solve")
+        ref = res.pop("np.linalg.solve")[0]
+        for name, (t, ratio) in res.items():
+            print(f"{label:<18} {name:<34} {t * 1e6:8.2f} {ref * 1e6:8.2f} {ratio:7.2f}")
         paths_used = {name: inv.last_path for name, inv in variants.items()}
         print(f"{'':<18} (last factorisation path: {paths_used['DampedInverse() [InverseIteration(2)]']})")
     print("\n## One estimator update against np.linalg.svd(J, compute_uv=False) [us per call]\n")
@@ -93,10 +106,10 @@ def _speed(quick: bool) -> None:
         for name, est in ests.items():
             est.reset(mats[0])
             cases[name] = lambda J, v, est=est: est.update(J)
-        best = _interleaved(cases, mats, v, loops, repeats)
-        ref = best.pop("svd")
-        for name, t in best.items():
-            print(f"{label:<18} {name:<34} {t * 1e6:8.2f} {ref * 1e6:8.2f} {t / ref:7.2f}")
+        res = _interleaved(cases, mats, v, loops, repeats, "svd")
+        ref = res.pop("svd")[0]
+        for name, (t, ratio) in res.items():
+            print(f"{label:<18} {name:<34} {t * 1e6:8.2f} {ref * 1e6:8.2f} {ratio:7.2f}")
 
 
 def _crossing(steps: int) -> list[np.ndarray]:
