@@ -95,7 +95,11 @@ def _human(robot: Robot, res: IKResult) -> str:
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON.")
 def ik_command(robot_name: str, xyz: tuple[float, float, float], quat: tuple[float, float, float, float],
                q0_text: str | None, position_only: bool, seed: int, timeout: float, as_json: bool) -> None:
-    """Joint positions that put the tip of ROBOT at a pose (exit 1 if none is found)."""
+    """Joint positions that put the tip of ROBOT at a pose.
+
+    Exit status: 0 solved; 1 no solution found (the failure, its reason and the best q are
+    printed); 2 bad arguments.
+    """
     robot = _robot(robot_name)
     q0 = _q0(q0_text, robot)
     T = _target(xyz, quat)
