@@ -29,7 +29,7 @@ import numpy as np
 
 from dlsik._typing import FloatArray
 from dlsik.damping import MANIPULABILITY, OPTIMAL, optimal_lam2, schedule_lam2
-from dlsik.singular._kernels import H_M, H_N, H_OUT, H_READY, est_views, estimate
+from dlsik.singular._kernels import H, H_M, H_N, H_OUT, H_READY, est_views, estimate
 from dlsik.singular.estimators import SCALE_HIGH, SCALE_LOW
 from dlsik.singular._linalg import chol_solve, cholesky, gram
 from dlsik.singular._views import all_finite, view1, view2
@@ -48,6 +48,7 @@ CHOL_RCOND = 1e-4
 # the solve then takes the exact-SVD path (_extreme_solve).
 
 
+@nb.njit(cache=True, error_model="numpy")
 def ws_size(m: int, n: int) -> int:
     """Length of the state array of a damped inverse whose active matrix is m x n."""
     p, r = min(m, n), max(m, n)
@@ -157,10 +158,8 @@ def _manipulability(A: FloatArray, L2: FloatArray) -> float:
     return w
 
 
-_SOLVE_SIG = nb.float64(
-    nb.float64[:, ::1], nb.float64[::1], nb.float64[::1], nb.float64[::1], nb.float64[::1],
-    nb.float64[::1],
-)
+_SOLVE_SIG = nb.float64(nb.float64[:, ::1], nb.float64[::1], nb.float64[::1], nb.float64[::1],
+                        nb.float64[::1])
 
 ERR_NONFINITE = -1.0
 ERR_SHAPE = -2.0
@@ -250,16 +249,22 @@ def _extreme_solve(K: FloatArray, tall: bool, vt: FloatArray, ws: FloatArray, es
 
 
 @nb.njit(_SOLVE_SIG, cache=True, error_model="numpy")
-def dls_solve(J: FloatArray, v: FloatArray, ws: FloatArray, est: FloatArray, dq: FloatArray,
-              sig: FloatArray) -> float:
+def dls_solve(J: FloatArray, v: FloatArray, buf: FloatArray, dq: FloatArray, sig: FloatArray) -> float:
     """One damped solve: dq (n,) and sig (c,) are written; returns lam2.
 
-    Returns ERR_SHAPE when the shapes differ from the ones ``ws``/``est`` were built for and
-    ERR_NONFINITE when J or v holds NaN or infinity (nothing is written then).
+    ``buf`` holds the inverse's state ``ws`` followed by the estimator's state ``est`` (one
+    array: one argument less to convert per call). Returns ERR_SHAPE when the shapes differ
+    from the ones the state was built for and ERR_NONFINITE when J or v holds NaN or infinity
+    (nothing is written then).
     """
     M, N = J.shape
+    ws = buf
     m = int(ws[W_MA])
     n = int(ws[W_NA])
+    o_est = ws_size(m, n) if m > 0 and n > 0 else buf.shape[0]
+    if o_est + H > buf.shape[0]:
+        return ERR_SHAPE
+    est = view1(buf, o_est, buf.shape[0] - o_est)
     if (M != int(ws[W_M]) or N != int(ws[W_N]) or v.shape[0] != M or dq.shape[0] != N
             or m != int(est[H_M]) or n != int(est[H_N]) or sig.shape[0] != int(est[H_OUT])):
         return ERR_SHAPE

@@ -105,7 +105,8 @@ class DampedInverse:
     Args:
         schedule: the damping law (default ``SigmaBand(eps=0.04, lam_max=0.04)``).
         estimator: the sigma estimator (default ``InverseIteration(count=2)``); it holds the
-            estimator's state, so give each inverse its own.
+            estimator's state, so give each inverse its own (and do not update it elsewhere
+            while the inverse uses it).
         task_weights: diag(W) (m,), >= 0; a zero weight ignores that task coordinate (its row
             is left out, so it is not mistaken for a singularity).
         joint_weights: diag(Wq) (n,), >= 0; Wq^+ is used (1/w_j: a larger weight moves the
@@ -150,6 +151,7 @@ class DampedInverse:
         self._shape: tuple[int, int] = (-1, -1)
         self._vshape: tuple[int] = (-1,)
         self._ws: FloatArray = np.full(W_H, -1.0)
+        self._buf: FloatArray = self._ws
         self._est: FloatArray = self.estimator._est
         self._fallbacks = 0.0
         self._dq_pool = RowPool(1)
@@ -170,7 +172,11 @@ class DampedInverse:
         rows = np.flatnonzero(tw > 0.0)
         cols = np.flatnonzero(jwi > 0.0)
         ma, na = rows.size, cols.size
-        ws = np.zeros(ws_size(ma, na))
+        size = ws_size(ma, na)
+        self.estimator._state_for(ma, na, prefix=size)
+        buf = self.estimator._buf
+        ws = buf[:size]
+        ws[:] = 0.0
         ws[W_M], ws[W_N], ws[W_MA], ws[W_NA] = m, n, ma, na
         ws[W_KIND] = self.schedule._kind
         ws[W_P0], ws[W_P1] = self.schedule._params()
@@ -183,8 +189,9 @@ class DampedInverse:
             ws[o : o + block.size] = block
             o += block.size
         self._ws = ws
+        self._buf = buf
         self._shape = (m, n)
-        self._est = self.estimator._state_for(ma, na)
+        self._est = self.estimator._est
         self.estimator._mark_fresh()
         self._dq_pool = RowPool(n)
         self._sig_pool = RowPool(self.estimator._values(min(ma, na)))
@@ -211,7 +218,7 @@ class DampedInverse:
         rows = self._sig_rows
         sig = rows.pop() if rows else self._sig_pool.take()
         try:
-            lam2 = dls_solve(J, v, self._ws, self._est, dq, sig)
+            lam2 = dls_solve(J, v, self._buf, dq, sig)
         except TypeError:  # not C-contiguous float64 arrays: coerce and retry
             lam2 = ERR_SHAPE
         if lam2 < 0.0:
@@ -234,7 +241,7 @@ class DampedInverse:
             self._allocate(*Jc.shape)
         dq = self._dq_pool.take()
         sig = self._sig_pool.take()
-        lam2 = dls_solve(Jc, vc, self._ws, self._est, dq, sig)
+        lam2 = dls_solve(Jc, vc, self._buf, dq, sig)
         if lam2 < 0.0:  # cannot happen after validation and allocation
             raise AssertionError(f"dls_solve failed with code {lam2}")
         return DlsStep(dq=dq, lam2=lam2, sigma_est=sig,

@@ -114,13 +114,23 @@ class Estimator:
         self._shape: tuple[int, int] = (0, 0)
         self._reseeds = 0.0
         self._pool = RowPool(1)
+        self._buf: FloatArray = self._est
+        self._prefix = 0
 
     # -- state -------------------------------------------------------------------------------
-    def _state_for(self, m: int, n: int) -> FloatArray:
-        """The state array for an m x n matrix (allocated, unseeded, on a shape change)."""
-        if self._shape != (m, n):
+    def _state_for(self, m: int, n: int, *, prefix: int = 0) -> FloatArray:
+        """The state array for an m x n matrix (allocated, unseeded, on a shape change).
+
+        With ``prefix`` > 0 the state is (re)allocated as the tail of one buffer whose first
+        ``prefix`` entries belong to the caller (the damped inverse keeps its workspace there,
+        so its compiled solve takes one array for both); the buffer is ``self._buf``.
+        """
+        if self._shape != (m, n) or prefix != self._prefix:
             self._reseeds = self._est[H_RESEEDS]
-            est = np.zeros(est_size(m, n))
+            buf = np.zeros(prefix + est_size(m, n))
+            est = buf[prefix:]
+            self._buf = buf
+            self._prefix = prefix
             est[H_KIND] = self._kind
             est[H_COUNT] = self._count
             est[H_ITERS] = self._iterations
