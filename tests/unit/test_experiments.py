@@ -43,8 +43,39 @@ def test_crossing_configurations_are_singular(scenarios: dict) -> None:
 
     assert scenarios["wrist"].q_crossing[4] == 0.0 and sv("wrist")[-1] < 1e-12
     assert abs(shoulder_radius(scenarios["shoulder"].q_crossing)) < 1e-12 and sv("shoulder")[-1] < 1e-12
-    s = sv("wrist-shoulder")
+    ws = scenarios["wrist-shoulder"]
+    s = sv("wrist-shoulder")  # shifted off the rank-4 point (q4 != 90 deg, q5 != 0): only r = 0
+    assert abs(shoulder_radius(ws.q_crossing)) < 1e-12 and s[-1] < 1e-12 and 0.01 < s[-2] < 0.1
+    unshifted = build_scenario("wrist-shoulder", ws.robot, q5_mid=0.0, q4_shift=0.0)
+    s = np.linalg.svd(ws.robot.jacobian(unshifted.q_crossing), compute_uv=False)
     assert s[-1] < 1e-12 and s[-2] < 1e-12 and s[-3] > 0.1  # rank 4: both losses at once
+
+
+def _crossing(rec: dlsik.Recording, eps: float) -> tuple[float, float]:
+    """Smallest gap s5 - s6 along a run among the samples with both values below eps, and s6 there."""
+    s5, s6 = rec.singular_values[:, -2], rec.singular_values[:, -1]
+    both = np.flatnonzero(s5 < eps)
+    k = both[np.argmin((s5 - s6)[both])]
+    return float(s5[k] - s6[k]), float(s6[k])
+
+
+def test_wrist_shoulder_values_cross_and_the_one_value_estimate_locks_on_the_wrong_one(scenarios: dict) -> None:
+    sc, p = scenarios["wrist-shoulder"], Parameters()
+    two = run_method(sc, "dls-band-online", p)
+    gap, s = _crossing(two, p.eps_band)
+    assert gap < 1e-2 * s and s < 0.5 * p.eps_band  # a genuine crossing (gap < 1 % of s) while both are small
+    inverse = get_method("dls-band-online-1").build(p, sc)
+    one = dlsik.track(sc.robot, sc.trajectory, sc.q0, inverse=inverse, gain=(p.k_p, p.k_o), dt=p.dt)
+    e1 = np.abs(one.sigma_min_est - one.sigma_min)
+    e2 = np.abs(two.sigma_min_est - two.sigma_min)
+    k = int(np.argmax(e1))
+    assert e1[k] > 0.5 * one.sigma_min[k] and e1[k] > 1e4 * e2.max()  # stuck on the larger value
+    assert one.sigma_min_est[k] == pytest.approx(one.singular_values[k, -2], rel=0.2)
+    assert inverse.reseeds == 0  # a converged wrong eigenvector passes the residual self-check
+    # the same line through the rank-4 configuration only meets an avoided crossing
+    plain = build_scenario("wrist-shoulder", sc.robot, q5_mid=0.0, q4_shift=0.0)
+    gap, s = _crossing(run_method(plain, "dls-band-online", p), p.eps_band)
+    assert gap > 0.3 * s
 
 
 def test_the_path_passes_the_singular_pose_at_the_miss(scenarios: dict) -> None:

@@ -41,6 +41,9 @@ def _verdicts(metrics: dict) -> dict:
 
 def test_paper_like_numbers_support_every_claim() -> None:
     assert _verdicts(_paper_like()) == dict.fromkeys(("C1", "C2", "C3", "C4"), "supported")
+    c3 = next(c for c in evaluate_claims(_paper_like(), 0.04, DEWEIGHTED) if c.key == "C3")
+    check = next(c for c in c3.checks if c.scenario == "wrist-shoulder")
+    assert "lost the smallest value" in check.evidence and "1.0e+07 x the two-value one, 25% of eps" in check.evidence
 
 
 def test_contrary_numbers_contradict() -> None:

@@ -119,7 +119,7 @@ def test_online_estimate_is_accurate(metrics: dict, scenario: str) -> None:
 def test_one_value_estimate_is_worse_where_two_values_are_small(metrics: dict) -> None:
     one = _m(metrics, "wrist-shoulder", "dls-band-online-1")["max_estimator_error"]
     two = _m(metrics, "wrist-shoulder", "dls-band-online")["max_estimator_error"]
-    assert one > 10.0 * two
+    assert one > 1e3 * two and one > 2e-3  # a clear error where s5 and s6 cross (eps = 0.04)
 
 
 def test_cli_rejects_bad_arguments(tmp_path: Path) -> None:

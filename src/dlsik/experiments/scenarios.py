@@ -147,12 +147,25 @@ def _wrist(robot: Any, p: dict[str, float]) -> tuple[FloatArray, FloatArray, Flo
 def _shoulder(robot: Any, p: dict[str, float], both: bool) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """The wrist centre moves ``travel`` along the arm's plane over axis 1, ``miss`` [m] to its side.
 
-    ``both``: q4 = 90 deg and q5 = 0 at the crossing, the wrist turning by 2 ``sweep`` about
-    axis 5 at the same time, ``wrist_miss`` [rad] about m = z4 x z5 (then horizontal, so the
-    wrist and shoulder losses are independent and two singular values vanish at q_c).
+    ``both``: the wrist turns by 2 ``sweep`` about axis 5 at the same time, ``wrist_miss`` [rad]
+    about m = z4 x z5, and the line's midpoint is the pose of q_c with r = 0, q4 = 90 deg +
+    ``q4_shift``, q5 = ``q5_mid`` (both shifts 0: the rank-4 configuration, two singular values
+    0 at once). Why shift them: near that configuration the two small singular values are those
+    of a 2 x 2 block that is, to first order (left/right singular bases of the rank-4 J),
+
+        M = [[1.029 dq2 + 0.581 dq3, 0], [-0.258 dq4 + 0.176 dq5, 0.399 dq5]]
+
+    (shoulder-type: r, wrist-type: q5). Its two singular values are equal only where the
+    coupling -0.258 dq4 + 0.176 dq5 vanishes *and* the diagonal entries have equal size: two
+    conditions, so a generic path (the unshifted one) meets only an avoided crossing (gap about
+    the coupling, 1.2e-2 there). The default shifts were chosen numerically (exact SVD along the
+    damped run) so that the damped path meets both conditions at once at s5 = s6 = 0.009 < eps.
     """
-    q4, q5, q6 = (math.pi / 2, 0.0, -math.pi / 2) if both else (0.0, 0.5, 0.0)
-    q_c = np.array([0.0, -0.6, _shoulder_q3(-0.6), q4, q5, q6])
+    if both:
+        q4, q5 = math.pi / 2 + p["q4_shift"], p["q5_mid"]
+        q_c = np.array([0.0, -0.6, _shoulder_q3(-0.6), q4, q5, -q4])
+    else:
+        q_c = np.array([0.0, -0.6, _shoulder_q3(-0.6), 0.0, 0.5, 0.0])
     y, z4, z5, wc = _axes(robot, q_c)
     T_c = robot.fk(q_c)
     along = _unit(np.cross(y, np.array([0.0, 0.0, 1.0])))  # horizontal, in the arm's plane
@@ -168,16 +181,17 @@ def _shoulder(robot: Any, p: dict[str, float], both: bool) -> tuple[FloatArray, 
 _DEFAULTS: dict[str, dict[str, float]] = {
     "wrist": {"sweep": 0.35, "miss": 0.01, "duration": 4.0, "hold": 1.0},
     "shoulder": {"travel": 0.3, "miss": 0.005, "duration": 4.0, "hold": 1.0},
-    "wrist-shoulder": {"travel": 0.3, "miss": 0.005, "sweep": 0.35, "wrist_miss": 0.01, "duration": 4.0,
-                       "hold": 1.0},
+    "wrist-shoulder": {"travel": 0.3, "miss": 0.005, "sweep": 0.35, "wrist_miss": 0.01, "q5_mid": 0.1,
+                       "q4_shift": -0.08, "duration": 4.0, "hold": 1.0},
 }
 _TEXT = {
     "wrist": "q5 passes through 0: the tool turns by 2 x {sweep} rad about axis 5, the tool point "
              "held, {miss} rad off the singular orientation",
     "shoulder": "the tool moves {travel} m along a straight line that takes the wrist centre across "
                 "axis 1, {miss_mm:.0f} mm to the side of it, at constant orientation",
-    "wrist-shoulder": "the shoulder line with the wrist turning through q5 = 0 at the same time "
-                      "(q4 = 90 deg, where both losses are independent: s5 and s6 small together)",
+    "wrist-shoulder": "the shoulder line with the wrist turning through q5 = 0 close to it, the line's midpoint "
+                      "at r = 0, q4 = 90 deg {q4_shift:+g} rad, q5 = {q5_mid:g} rad: s5 and s6 small together, "
+                      "timed so that the wrist-type and the shoulder-type value become equal while both are small",
 }
 
 

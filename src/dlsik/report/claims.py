@@ -90,7 +90,9 @@ def _c3(name: str, m: dict[str, Any], eps: float) -> Check:
             f"{'matches' if same else 'differs from'} the exact-SVD run (within {MATCH_REL:.0%})")
     if name == "wrist-shoulder":
         wrong = e1 is not None and e2 is not None and e1 > 10 * e2 and e1 > EST_REL * eps
-        text += ("; the one-value estimate lost the smallest value where s5 and s6 are both small" if wrong else
+        ratio = e1 / max(e2, 1e-300) if e1 is not None and e2 is not None else float("nan")
+        text += (f"; the one-value estimate lost the smallest value where s5 and s6 are both small "
+                 f"(its error {ratio:.1e} x the two-value one, {e1 / eps:.0%} of eps)" if wrong else
                  "; the one-value estimate did NOT lock onto the wrong value here")
         return Check(name, _v(small and same and wrong, small and same), text)
     return Check(name, _v(small and same, small or same), text)
