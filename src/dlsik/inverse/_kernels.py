@@ -258,7 +258,11 @@ def dls_solve(J: FloatArray, v: FloatArray, buf: FloatArray, dq: FloatArray, sig
     (nothing is written then).
     """
     M, N = J.shape
-    ws = buf
+    ws = view1(buf, 0, buf.shape[0])  # reference-count-free aliases of the arguments
+    J = view2(J, 0, M, N)
+    v = view1(v, 0, v.shape[0])
+    dq = view1(dq, 0, dq.shape[0])
+    sig = view1(sig, 0, sig.shape[0])
     m = int(ws[W_MA])
     n = int(ws[W_NA])
     o_est = ws_size(m, n) if m > 0 and n > 0 else buf.shape[0]
