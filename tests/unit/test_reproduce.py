@@ -65,7 +65,12 @@ def test_report_and_figures_are_written(out: Path) -> None:
     assert len(figures) >= 3 + 3  # quick: one overview per scenario and the sweeps
     for f in figures:
         assert (out / f).stat().st_size > 10_000, f
-    assert (out / "details.json").exists()
+    details = json.loads((out / "details.json").read_text())
+    for name in SCENARIOS:
+        runs = details[name]["methods"]
+        assert runs["dls-band-exact"]["estimator_reseeds"] is None
+        assert isinstance(runs["dls-band-online"]["estimator_reseeds"], int)
+    assert "re-seeds forced by the estimators' self-check" in text
 
 
 @pytest.mark.parametrize("scenario", SCENARIOS)

@@ -65,10 +65,19 @@ def _sigma_seen(sc: Scenario, method: Method, params: Parameters, rec: Recording
 
 def run_method(sc: Scenario, method: Method | str, params: Parameters, progress: Progress | None = None) -> Recording:
     """One run of ``method`` on scenario ``sc`` with ``params``."""
+    return _run(sc, method, params, progress)[0]
+
+
+def _run(sc: Scenario, method: Method | str, params: Parameters,
+         progress: Progress | None = None) -> tuple[Recording, int | None]:
+    """The recording and the estimator's re-seed count (None where the exact SVD is used)."""
     m = get_method(method) if isinstance(method, str) else method
     gain = (params.k_p, params.k_o) if m.feedback else None
-    return track(sc.robot, sc.trajectory, sc.q0, inverse=m.build(params, sc), gain=gain, dt=params.dt,
-                 orientation_error=params.orientation_error, progress=progress)  # type: ignore[arg-type]
+    inverse = m.build(params, sc)
+    rec = track(sc.robot, sc.trajectory, sc.q0, inverse=inverse, gain=gain, dt=params.dt,
+                orientation_error=params.orientation_error, progress=progress)  # type: ignore[arg-type]
+    reseeds = None if m.exact_estimator else getattr(inverse, "reseeds", None)
+    return rec, reseeds
 
 
 def run_scenario(sc: Scenario, params: Parameters, methods: Sequence[str] = METHOD_NAMES,
@@ -85,12 +94,13 @@ def run_scenario(sc: Scenario, params: Parameters, methods: Sequence[str] = METH
             done[0] = k
 
         t0 = time.perf_counter()
-        rec = run_method(sc, m, params, tick)
+        rec, reseeds = _run(sc, m, params, tick)
         secs[name] = time.perf_counter() - t0
         recs[name] = rec
         mets[name] = run_metrics(rec, params.eps_band, params.settle_time, sigma_true=_sigma_seen(sc, m, params, rec),
                                  exact_estimator=m.exact_estimator)
         dets[name] = run_details(rec, params.eps_band, params.settle_time)
+        dets[name]["estimator_reseeds"] = reseeds
     return ScenarioResult(sc, recs, mets, dets, secs)
 
 

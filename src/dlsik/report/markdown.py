@@ -164,6 +164,10 @@ def render_report(res: Any, metrics: dict[str, Any], figures: dict[str, list[str
                   f"{100 * d['damped_fraction']:.0f} % with weighted (whose schedule runs on the weighted Jacobian, "
                   "whose singular values the small weights shrink). Smallest gap between the two smallest singular "
                   f"values along dls-band-online: {on['min_gap_two_smallest']:.2e} (a true crossing would be 0).", ""]
+        reseeds = {k: v.get("estimator_reseeds") for k, v in r.details.items() if v.get("estimator_reseeds") is not None}
+        if reseeds:
+            lines += ["Full-SVD re-seeds forced by the estimators' self-check: "
+                      + ", ".join(f"{k} {v}" for k, v in reseeds.items()) + ".", ""]
         lines += [f"![{name} {i}]({f})" for i, f in enumerate(figures.get(name, []))] + [""]
     if res.sweeps:
         lines += ["## Trade-off: (eps, lam_max), the velocity bound, the sample time", ""]
