@@ -213,3 +213,16 @@ def test_read_only_inputs_are_accepted() -> None:
     np.testing.assert_array_equal(res.q, expected.q)
     batch = dlsik.solve_ik_batch(robot, target[None].copy(), weights=weights)
     np.testing.assert_array_equal(batch.q[0], expected.q)
+
+
+def test_many_short_lived_robots_do_not_share_cached_parameters() -> None:
+    # robots dropped after use free their ids for reuse; a stale cache entry keyed by id
+    # would carry another robot's reach and report a reachable target "unreachable"
+    for k in range(80):
+        scale = 1.0 + 0.5 * (k % 7)
+        rows = [(0.0, -math.pi / 2, 0.5 * scale, 0.0), (0.6 * scale, 0.0, 0.0, 0.0), (0.5 * scale, 0.0, 0.0, 0.0)]
+        robot = dlsik.Robot.from_dh(rows, lower=[-3, -3, -3], upper=[3, 3, 3])
+        target = robot.fk(np.array([0.3, -0.4, 0.8]))
+        res = dlsik.solve_ik(robot, target, weights=(1, 1, 1, 0, 0, 0), timeout=None, seed=k)
+        assert res.success, (k, res.reason)
+        del robot, res

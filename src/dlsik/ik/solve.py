@@ -18,6 +18,8 @@ from __future__ import annotations
 import math
 import time
 from types import MappingProxyType
+from typing import Any
+
 import numpy as np
 
 from dlsik._typing import ArrayLike, FloatArray
@@ -46,15 +48,16 @@ DEFAULTS = MappingProxyType({
 _BURST = 4  # attempts per compiled call between two checks of the clock
 
 
-_PARAMS: dict[tuple[Any, ...], FloatArray] = {}
+_PARAMS: dict[tuple[Any, ...], tuple[Chain, FloatArray]] = {}
 
 
 def _params(chain: Chain, pos_tol: float, rot_tol: float, max_iterations: int, attempt_iterations: int) -> FloatArray:
     """The kernels' parameter vector (K.N_PARAMS,), cached (never written by the kernels)."""
     key = (id(chain), pos_tol, rot_tol, max_iterations, attempt_iterations)
     hit = _PARAMS.get(key)
-    if hit is not None:
-        return hit
+    # the id of a chain evicted from chain_of's cache may be reused: check identity
+    if hit is not None and hit[0] is chain:
+        return hit[1]
     if len(_PARAMS) > 256:
         _PARAMS.clear()
     p = np.empty(K.N_PARAMS)
@@ -71,7 +74,7 @@ def _params(chain: Chain, pos_tol: float, rot_tol: float, max_iterations: int, a
     p[K.P_POLISH] = DEFAULTS["polish"]
     p[K.P_REACH] = chain.reach
     p[K.P_ORIGIN:K.P_ORIGIN + 3] = chain.origin
-    _PARAMS[key] = p
+    _PARAMS[key] = (chain, p)
     return p
 
 
