@@ -48,9 +48,9 @@ NEAR_PI = 1e-6
 # ---------------------------------------------------------------------------- kernels
 
 
-@nb.njit(cache=True, fastmath=False)
-def _nb_quat_from_rot(R: FloatArray, out: FloatArray) -> None:
-    """Unit quaternion (w, x, y, z) with w >= 0 from a rotation matrix (Shepperd's method)."""
+@nb.njit(cache=True, inline="always")
+def _quat_of(R: FloatArray) -> tuple[float, float, float, float]:
+    """Unit quaternion (w, x, y, z) with w >= 0 of a rotation matrix (Shepperd's method)."""
     tr = R[0, 0] + R[1, 1] + R[2, 2]
     if tr > 0.0:
         s = math.sqrt(tr + 1.0) * 2.0
@@ -79,10 +79,32 @@ def _nb_quat_from_rot(R: FloatArray, out: FloatArray) -> None:
     n = math.sqrt(w * w + x * x + y * y + z * z)
     if w < 0.0:
         n = -n
-    out[0] = w / n
-    out[1] = x / n
-    out[2] = y / n
-    out[3] = z / n
+    return w / n, x / n, y / n, z / n
+
+
+@nb.njit(cache=True, inline="always")
+def _log_of_quat(w: float, x: float, y: float, z: float, out: FloatArray) -> None:
+    """Rotation vector theta * r (3,) of a unit quaternion, theta = 2 atan2(|v|, |w|) in [0, pi]."""
+    if w < 0.0:
+        w, x, y, z = -w, -x, -y, -z
+    vn = math.sqrt(x * x + y * y + z * z)
+    if vn < 1e-300:
+        out[0] = 0.0
+        out[1] = 0.0
+        out[2] = 0.0
+        return
+    theta = 2.0 * math.atan2(vn, w)
+    # theta / vn -> 2 / w as vn -> 0
+    k = 2.0 / w if theta < SMALL_ANGLE else theta / vn
+    out[0] = k * x
+    out[1] = k * y
+    out[2] = k * z
+
+
+@nb.njit(cache=True)
+def _nb_quat_from_rot(R: FloatArray, out: FloatArray) -> None:
+    """Unit quaternion (w, x, y, z) with w >= 0 from a rotation matrix, into out (4,)."""
+    out[0], out[1], out[2], out[3] = _quat_of(R)
 
 
 @nb.njit(cache=True)
@@ -107,23 +129,8 @@ def _nb_log_so3(R: FloatArray, out: FloatArray) -> None:
 
     Uses the quaternion route (robust at small angles and near pi): theta = 2 atan2(|v|, w).
     """
-    q = np.empty(4)
-    _nb_quat_from_rot(R, q)
-    vn = math.sqrt(q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
-    if vn < 1e-300:
-        out[0] = 0.0
-        out[1] = 0.0
-        out[2] = 0.0
-        return
-    theta = 2.0 * math.atan2(vn, q[0])
-    if theta < SMALL_ANGLE:
-        # theta / vn -> 2 / w as vn -> 0
-        k = 2.0 / q[0]
-    else:
-        k = theta / vn
-    out[0] = k * q[1]
-    out[1] = k * q[2]
-    out[2] = k * q[3]
+    w, x, y, z = _quat_of(R)
+    _log_of_quat(w, x, y, z, out)
 
 
 @nb.njit(cache=True)
@@ -157,42 +164,39 @@ def _nb_pose_error(T: FloatArray, T_des: FloatArray, mode: int, out: FloatArray)
     eta_d eps - S(eps_d) eps, the vector part of Q_d * Q^-1 taken the short way; |e_o| =
     sin(theta/2). ``mode`` 1 (angle-axis): e_o = r sin(theta) from R_d R^T. ``mode`` 2
     (log): e_o = theta r, the rotation vector of R_d R^T (used by position-level IK).
+    Allocation-free: it runs in every CLIK step and IK iteration.
     """
     for i in range(3):
         out[i] = T_des[i, 3] - T[i, 3]
-    if mode == 2:
-        Re = np.empty((3, 3))
-        for i in range(3):
-            for j in range(3):
-                Re[i, j] = T_des[i, 0] * T[j, 0] + T_des[i, 1] * T[j, 1] + T_des[i, 2] * T[j, 2]
-        _nb_log_so3(Re, out[3:])
-        return
     if mode == 1:
-        # r sin(theta) = vee of the skew part of R_d R^T
-        a = np.empty((3, 3))
-        for i in range(3):
-            for j in range(3):
-                a[i, j] = T_des[i, 0] * T[j, 0] + T_des[i, 1] * T[j, 1] + T_des[i, 2] * T[j, 2]
-        out[3] = 0.5 * (a[2, 1] - a[1, 2])
-        out[4] = 0.5 * (a[0, 2] - a[2, 0])
-        out[5] = 0.5 * (a[1, 0] - a[0, 1])
+        # r sin(theta) = vee of the skew part of A = R_d R^T, A[i, j] = sum_k Rd[i, k] R[j, k]
+        a21 = T_des[2, 0] * T[1, 0] + T_des[2, 1] * T[1, 1] + T_des[2, 2] * T[1, 2]
+        a12 = T_des[1, 0] * T[2, 0] + T_des[1, 1] * T[2, 1] + T_des[1, 2] * T[2, 2]
+        a02 = T_des[0, 0] * T[2, 0] + T_des[0, 1] * T[2, 1] + T_des[0, 2] * T[2, 2]
+        a20 = T_des[2, 0] * T[0, 0] + T_des[2, 1] * T[0, 1] + T_des[2, 2] * T[0, 2]
+        a10 = T_des[1, 0] * T[0, 0] + T_des[1, 1] * T[0, 1] + T_des[1, 2] * T[0, 2]
+        a01 = T_des[0, 0] * T[1, 0] + T_des[0, 1] * T[1, 1] + T_des[0, 2] * T[1, 2]
+        out[3] = 0.5 * (a21 - a12)
+        out[4] = 0.5 * (a02 - a20)
+        out[5] = 0.5 * (a10 - a01)
         return
-    q = np.empty(4)
-    qd = np.empty(4)
-    _nb_quat_from_rot(T[:3, :3], q)
-    _nb_quat_from_rot(T_des[:3, :3], qd)
-    if q[0] * qd[0] + q[1] * qd[1] + q[2] * qd[2] + q[3] * qd[3] < 0.0:
-        for i in range(4):
-            qd[i] = -qd[i]
-    eta, ex, ey, ez = q[0], q[1], q[2], q[3]
-    etad, dx, dy, dz = qd[0], qd[1], qd[2], qd[3]
-    # S(eps_d) eps = eps_d x eps
+    eta, ex, ey, ez = _quat_of(T)
+    etad, dx, dy, dz = _quat_of(T_des)
+    if eta * etad + ex * dx + ey * dy + ez * dz < 0.0:
+        etad, dx, dy, dz = -etad, -dx, -dy, -dz
+    # Q_d * Q^-1: scalar eta_d eta + eps_d . eps, vector eta eps_d - eta_d eps - eps_d x eps
     cx = dy * ez - dz * ey
     cy = dz * ex - dx * ez
     cz = dx * ey - dy * ex
-    out[3] = eta * dx - etad * ex - cx
-    out[4] = eta * dy - etad * ey - cy
-    out[5] = eta * dz - etad * ez - cz
+    vx = eta * dx - etad * ex - cx
+    vy = eta * dy - etad * ey - cy
+    vz = eta * dz - etad * ez - cz
+    if mode == 2:
+        _log_of_quat(etad * eta + dx * ex + dy * ey + dz * ez, vx, vy, vz, out[3:])
+        return
+    out[3] = vx
+    out[4] = vy
+    out[5] = vz
 
 
 @nb.njit(cache=True)
