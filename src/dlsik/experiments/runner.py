@@ -5,7 +5,7 @@ from __future__ import annotations
 import platform
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -133,8 +133,3 @@ def metrics_json(res: Results) -> dict[str, Any]:
         "parameters": params,
         "versions": res.versions,
     }
-
-
-def with_params(p: Parameters, **changes: Any) -> Parameters:
-    """A copy of ``p`` with some fields changed."""
-    return replace(p, **changes)

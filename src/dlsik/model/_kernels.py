@@ -25,7 +25,7 @@ import numpy as np
 from dlsik._typing import FloatArray, IntArray
 
 __all__ = [
-    "fk_jac", "fk_only", "fk_jac_batch", "fk_batch", "fk_frames", "all_finite", "entry_point",
+    "fk_jac", "fk_only", "fk_jac_batch", "fk_batch", "fk_frames", "entry_point",
     "fk_jac_tip",
 ]
 
@@ -78,15 +78,6 @@ def _apply_joint(R: FloatArray, p: FloatArray, jtype: int, qi: float) -> None:
             y = R[r, 1]
             R[r, 0] = c * x + s * y
             R[r, 1] = -s * x + c * y
-
-
-@nb.njit(cache=True)
-def all_finite(q: FloatArray) -> bool:
-    """True when every entry of q is finite."""
-    for v in q.ravel():
-        if not math.isfinite(v):
-            return False
-    return True
 
 
 @nb.njit(cache=True, inline="always")
