@@ -160,6 +160,11 @@ class Robot:
             configurations=self._configurations, wrist_offset=None, source=self._source,
         )
 
+    def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
+        """Pickle by the constructor's arguments (for multiprocessing and Dask workers)."""
+        return _rebuild, (self._joints, self._base, self._tool, self._name, dict(self._configurations),
+                          self._wrist_offset, self._source)
+
     # ------------------------------------------------------------------ properties
 
     @property
@@ -351,3 +356,10 @@ class Robot:
 
     def __repr__(self) -> str:
         return f"Robot(name={self._name!r}, dof={self._dof}, joints={list(self._names)})"
+
+
+def _rebuild(joints: tuple[Joint, ...], base: FloatArray, tool: FloatArray, name: str,
+             configurations: dict[str, FloatArray], wrist_offset: FloatArray | None, source: str) -> Robot:
+    """The :class:`Robot` that ``Robot.__reduce__`` describes."""
+    return Robot(joints, base=base, tool=tool, name=name, configurations=configurations,
+                 wrist_offset=wrist_offset, source=source)
