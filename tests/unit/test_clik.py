@@ -177,3 +177,37 @@ def test_track_errors(robot: dlsik.Robot) -> None:
         track(robot, np.eye(4), Q0)
     with pytest.raises(ShapeError, match=r"q0: expected shape \(6,\), got \(5,\)"):
         track(robot, traj, Q0[:5])
+
+
+def test_recording_save_load_round_trip(tmp_path) -> None:
+    import dataclasses
+
+    robot = dlsik.load_robot("irb2000")
+    q0 = robot.configuration("home") if "home" in robot.configurations else robot.mid_configuration()
+    T0 = robot.fk(q0)
+    T1 = T0.copy()
+    T1[:3, 3] += [0.0, 0.02, 0.0]
+    rec = dlsik.track(robot, dlsik.Trajectory.line(T0, T1, duration=0.05), q0)
+    path = rec.save(tmp_path / "run")
+    assert path.name == "run.npz"
+    back = dlsik.Recording.load(path)
+    assert back.robot_name == "irb2000" and back.joint_names == robot.joint_names
+    for f in dataclasses.fields(rec):
+        a, b = getattr(rec, f.name), getattr(back, f.name)
+        if isinstance(a, np.ndarray):
+            np.testing.assert_array_equal(a, b, err_msg=f.name)
+        elif isinstance(a, dlsik.clik.LimitReport):
+            np.testing.assert_array_equal(a.samples, b.samples)
+            np.testing.assert_array_equal(a.max_excess, b.max_excess)
+            assert a.total == b.total
+        else:
+            assert a == b, f.name
+
+
+def test_recording_load_refuses_other_files(tmp_path) -> None:
+    bad = tmp_path / "x.npz"
+    np.savez(bad, a=np.zeros(3))
+    with pytest.raises(dlsik.InputError, match="not a dlsik recording"):
+        dlsik.Recording.load(bad)
+    with pytest.raises(dlsik.InputError, match="cannot read a recording"):
+        dlsik.Recording.load(tmp_path / "missing.npz")

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import json
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any
 
 import numba as nb
 import numpy as np
@@ -77,6 +80,11 @@ class Recording:
         speed_scale: factor (N,) applied to dq to respect the speed limits (1 when not enforced).
         position_limits, speed_limits: how often and how far q and dq passed the joint limits.
         dt: sample time [s]; gain: (k_p, k_o) [1/s]; velocity_limits: (n,) [rad/s].
+        orientation_mode: the orientation error fed back (``"quaternion"`` or ``"angle-axis"``).
+        robot_name, joint_names: the robot the run was made on (for a viewer or a reader to check).
+        pose_des: the desired poses (N, 4, 4) of the tip at t_k, or None when not recorded.
+
+    ``save(path)`` writes every field to one ``.npz`` file; ``Recording.load(path)`` reads it back.
     """
 
     t: FloatArray
@@ -96,6 +104,9 @@ class Recording:
     gain: tuple[float, float]
     velocity_limits: FloatArray
     orientation_mode: str = "quaternion"
+    robot_name: str = ""
+    joint_names: tuple[str, ...] = ()
+    pose_des: FloatArray | None = None
 
     @property
     def sigma_min(self) -> FloatArray:
@@ -119,3 +130,66 @@ class Recording:
 
     def __len__(self) -> int:
         return int(self.t.shape[0])
+
+    def save(self, path: str | Path) -> Path:
+        """Write the recording to ``path`` (``.npz``, compressed; the suffix is added if missing).
+
+        Arrays are stored as they are; the scalars, names and gains go into a JSON header
+        (``__meta__``) with the format version.
+        """
+        path = Path(path)
+        if path.suffix != ".npz":
+            path = path.with_name(path.name + ".npz")
+        arrays: dict[str, np.ndarray] = {}
+        meta: dict[str, Any] = {"format": _FORMAT}
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, LimitReport):
+                arrays[f"{f.name}.samples"] = value.samples
+                arrays[f"{f.name}.max_excess"] = value.max_excess
+                meta[f.name] = {"total": value.total}
+            elif isinstance(value, np.ndarray):
+                arrays[f.name] = value
+            else:
+                meta[f.name] = list(value) if isinstance(value, tuple) else value
+        np.savez_compressed(path, __meta__=np.array(json.dumps(meta, allow_nan=False)), **arrays)
+        return path
+
+    @classmethod
+    def load(cls, path: str | Path) -> Recording:
+        """Read a recording written by :meth:`save`.
+
+        Raises:
+            InputError: the file is not a recording (or one of an unknown format version).
+        """
+        from dlsik.errors import InputError
+
+        path = Path(path)
+        try:
+            with np.load(path, allow_pickle=False) as data:
+                arrays = {key: data[key] for key in data.files}
+        except (OSError, ValueError) as exc:
+            raise InputError(f"path: cannot read a recording from {str(path)!r}: {exc}") from None
+        try:
+            meta = json.loads(str(arrays.pop("__meta__")))
+        except (KeyError, ValueError):
+            raise InputError(f"path: {str(path)!r} is not a dlsik recording (no __meta__ header)") from None
+        if meta.get("format") != _FORMAT:
+            raise InputError(f"path: {str(path)!r} has recording format {meta.get('format')!r}, expected {_FORMAT}")
+        values: dict[str, Any] = {}
+        for f in fields(cls):
+            if f.name in arrays:
+                values[f.name] = arrays[f.name]
+            elif f"{f.name}.samples" in arrays:
+                values[f.name] = LimitReport(arrays[f"{f.name}.samples"], arrays[f"{f.name}.max_excess"],
+                                             int(meta[f.name]["total"]))
+            elif f.name in meta:
+                value = meta[f.name]
+                values[f.name] = tuple(value) if isinstance(value, list) else value
+        try:
+            return cls(**values)
+        except TypeError as exc:
+            raise InputError(f"path: {str(path)!r} lacks fields of a recording: {exc}") from None
+
+
+_FORMAT = 1

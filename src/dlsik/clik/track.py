@@ -113,5 +113,6 @@ def track(
         sigma_est=sigma_est, lam2=lam2, speed_scale=scale,
         position_limits=limit_report(pos_excess), speed_limits=limit_report(np.abs(DQ) - vmax),
         dt=clik.dt, gain=clik.gain, velocity_limits=np.asarray(vmax, dtype=np.float64),
-        orientation_mode=orientation_error,
+        orientation_mode=orientation_error, robot_name=robot.name, joint_names=tuple(robot.joint_names),
+        pose_des=poses,
     )
