@@ -16,17 +16,13 @@ from __future__ import annotations
 import argparse
 import os
 import platform
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "unit"))
-
-import dlsik  # noqa: E402
-from dlsik.model import _kernels as K  # noqa: E402
-from kinematics_paths import erd_robots  # noqa: E402
+import dlsik
+from dlsik.bench.data import erd_robots
+from dlsik.model import _kernels as K
 
 CASES = [("panda", "panda_description/urdf/panda.urdf", "panda_link8"), ("ur5", "ur_description/urdf/ur5_robot.urdf", "tool0")]
 

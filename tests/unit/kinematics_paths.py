@@ -1,44 +1,13 @@
-"""Where the test URDFs live (example-robot-data, rtb-data) and a finite-difference Jacobian."""
+"""Where the test URDFs live (example-robot-data, rtb-data; see dlsik.bench.data) and a finite-difference Jacobian."""
 
 from __future__ import annotations
 
-import importlib.util
-import site
-import sysconfig
-from pathlib import Path
-
 import numpy as np
 
+from dlsik.bench.data import erd_robots, rtb_irb140
 from dlsik.spatial import log_so3
 
 __all__ = ["erd_robots", "rtb_irb140", "fd_jacobian"]
-
-
-def _site_dirs() -> list[Path]:
-    dirs = [sysconfig.get_paths()["purelib"], sysconfig.get_paths()["platlib"]]
-    try:
-        dirs += site.getsitepackages()
-    except AttributeError:  # virtualenvs without getsitepackages
-        pass
-    return [Path(d) for d in dict.fromkeys(dirs)]
-
-
-def erd_robots() -> Path | None:
-    """``.../cmeel.prefix/share/example-robot-data/robots`` or None when not installed."""
-    for d in _site_dirs():
-        p = d / "cmeel.prefix" / "share" / "example-robot-data" / "robots"
-        if p.is_dir():
-            return p
-    return None
-
-
-def rtb_irb140() -> Path | None:
-    """rtb-data's IRB 140 URDF, located through the installed ``rtbdata`` package."""
-    spec = importlib.util.find_spec("rtbdata")
-    if spec is None or not spec.submodule_search_locations:
-        return None
-    p = Path(list(spec.submodule_search_locations)[0]) / "xacro" / "abb_irb140_description" / "urdf" / "irb140.urdf"
-    return p if p.is_file() else None
 
 
 def fd_jacobian(robot, q: np.ndarray, offset: np.ndarray, h: float = 1e-6) -> np.ndarray:

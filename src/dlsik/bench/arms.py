@@ -14,12 +14,12 @@ links and joints of the base -> tip chain kept; the chain's kinematics are untou
 
 from __future__ import annotations
 
-import site
-import sysconfig
 import tempfile
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
+
+from dlsik.bench.data import erd_robots, rtbdata_xacro
 
 __all__ = ["Arm", "ARMS", "find_urdf", "clean_urdf"]
 
@@ -52,21 +52,13 @@ ARMS: tuple[Arm, ...] = (
 )
 
 
-def _site_dirs() -> list[Path]:
-    dirs = [Path(p) for p in site.getsitepackages()] + [Path(sysconfig.get_paths()["purelib"])]
-    return list(dict.fromkeys(dirs))
-
-
 def find_urdf(arm: Arm) -> Path | None:
     """The installed URDF of ``arm``, or None when its data package is not installed."""
-    for root in _site_dirs():
-        if arm.package == "example-robot-data":
-            path = root / "cmeel.prefix" / "share" / "example-robot-data" / "robots" / arm.relative
-        else:
-            path = root / "rtbdata" / "xacro" / arm.relative
-        if path.is_file():
-            return path
-    return None
+    root = erd_robots() if arm.package == "example-robot-data" else rtbdata_xacro()
+    if root is None:
+        return None
+    path = root / arm.relative
+    return path if path.is_file() else None
 
 
 def clean_urdf(source: Path, folder: Path | None = None, *, base: str | None = None, tip: str | None = None) -> Path:
