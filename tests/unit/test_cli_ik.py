@@ -90,3 +90,31 @@ def test_bad_arguments_are_usage_errors(args: list[str], message: str) -> None:
     code, out = _invoke(*args)
     assert code == 2
     assert message in out
+
+
+def test_huge_coordinates_are_rejected_not_printed_as_infinity() -> None:
+    code, out = _invoke("ur5", "--xyz", "1e308", "1e308", "0", "--json")
+    assert code == 2
+    assert "Invalid value for --xyz: expected coordinates within +-1000 m, got 1e+308 1e+308 0" in out
+    assert "Infinity" not in out
+
+
+def test_huge_quaternion_is_normalised_without_overflow() -> None:
+    code, out = _invoke("irb2000", "--xyz", "1.0", "0", "1.615", "--quat", "1e155", "1e155", "0", "0",
+                        "--position-only", "--json")
+    assert code == 0, out
+    quat = json.loads(out)["target"]["quat"]
+    np.testing.assert_allclose(quat, [2**-0.5, 2**-0.5, 0.0, 0.0], rtol=0, atol=1e-15)  # 90 deg about x
+
+
+def test_deg_reads_q0_and_prints_q_in_degrees() -> None:
+    robot = dlsik.load_robot("irb2000")
+    q = np.array([0.2, 0.3, 0.1, 0.4, 0.5, 0.1])
+    args = _pose_args(robot, q)
+    code, out = _invoke("irb2000", *args, "--q0", " ".join(str(v) for v in np.degrees(q)), "--deg")
+    assert code == 0, out
+    line = next(s for s in out.splitlines() if s.startswith("q [deg/m]:"))
+    np.testing.assert_allclose([float(v) for v in line.split(":")[1].split()], np.degrees(q), atol=1e-5)
+    code, out = _invoke("irb2000", *args, "--q0", " ".join(str(v) for v in np.degrees(q)), "--deg", "--json")
+    assert code == 0 and json.loads(out)["iterations"] == 1  # the start was read in degrees: already there
+    np.testing.assert_allclose(json.loads(out)["q"], q, atol=1e-7)  # JSON stays in radians

@@ -11,7 +11,7 @@ from dlsik.cli import main
 
 
 def test_lists_every_robot_with_limits_and_sigma_min() -> None:
-    result = CliRunner().invoke(main, ["robots"])
+    result = CliRunner().invoke(main, ["robots", "--deg"])
     assert result.exit_code == 0, result.output
     for name in dlsik.list_robots():
         assert f"\n{name}: " in result.output

@@ -1,18 +1,108 @@
-"""The ``dlsik`` command line: the only place that wires experiments to files and plots."""
+"""The ``dlsik`` command line: the only place that wires experiments to files and plots.
+
+No traceback reaches a user: :class:`DlsikGroup` turns every failure of a command into one
+line on stderr and one of the exit codes below (they are listed in ``dlsik --help`` too).
+"""
 
 from __future__ import annotations
+
+import errno
+from typing import Any
 
 import click
 
 from dlsik import __version__
+from dlsik.errors import DlsikError
 
-__all__ = ["main"]
+__all__ = ["main", "DlsikGroup", "EXIT_OK", "EXIT_FAILED", "EXIT_USAGE", "EXIT_OS", "EXIT_INTERNAL"]
+
+EXIT_OK = 0  # the command did what was asked
+EXIT_FAILED = 1  # it ran but did not succeed (``dlsik ik``: no solution found); also click's "Aborted!"
+EXIT_USAGE = 2  # bad arguments or bad input: click's usage errors and every dlsik.DlsikError
+EXIT_OS = 3  # the operating system refused: a file or folder that cannot be read or written
+EXIT_INTERNAL = 4  # anything else is a bug in dlsik: one line, "internal error: ...; please report"
+
+EXIT_CODES_HELP = f"""Exit status: {EXIT_OK} success; {EXIT_FAILED} the command ran but did not succeed
+(dlsik ik: no solution); {EXIT_USAGE} bad arguments or bad input (including a malformed URDF);
+{EXIT_OS} a file or folder that cannot be read or written; {EXIT_INTERNAL} an internal error (a bug:
+please report it). Every failure is one line on stderr."""
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+class CommandFailure(click.ClickException):
+    """A failure of a command, shown as ``Error: <one line>`` on stderr with ``exit_code``."""
+
+    def __init__(self, message: str, exit_code: int) -> None:
+        super().__init__(_one_line(message))
+        self.exit_code = exit_code
+
+
+def _os_message(exc: OSError) -> str:
+    what = exc.strerror or type(exc).__name__
+    where = f": {exc.filename!r}" if exc.filename is not None else ""
+    return f"{what}{where}"
+
+
+def _usage_line(exc: click.UsageError) -> str:
+    hint = f"; try '{exc.ctx.command_path} --help'" if exc.ctx is not None else ""
+    return exc.format_message().rstrip(".") + hint
+
+
+def _as_failure(exc: Exception) -> Exception:
+    """The one-line failure that stands for ``exc``, or ``exc`` itself when click shows it well."""
+    if isinstance(exc, getattr(click.exceptions, "NoArgsIsHelpError", ())):
+        return exc  # ``dlsik ik`` alone prints its help
+    if isinstance(exc, click.UsageError):
+        return CommandFailure(_usage_line(exc), exc.exit_code)
+    if isinstance(exc, (click.exceptions.ClickException, click.exceptions.Exit, click.exceptions.Abort)):
+        return exc
+    if isinstance(exc, DlsikError):
+        return CommandFailure(str(exc), EXIT_USAGE)
+    if isinstance(exc, OSError):
+        return exc if exc.errno == errno.EPIPE else CommandFailure(_os_message(exc), EXIT_OS)
+    return CommandFailure(f"internal error: {type(exc).__name__}: {exc}; please report", EXIT_INTERNAL)
+
+
+class DlsikGroup(click.Group):
+    """A click group whose commands never end in a traceback, and fail in one line.
+
+    A usage error keeps click's exit code (2) but is one line with a ``--help`` hint; a
+    :class:`~dlsik.errors.DlsikError` exits with ``EXIT_USAGE``, an :class:`OSError` with
+    ``EXIT_OS``, any other exception with ``EXIT_INTERNAL``; ``sys.exit`` keeps its code. A
+    closed pipe (``dlsik robots | head``) is left to click, which exits quietly.
+    """
+
+    def make_context(self, info_name: str | None, args: list[str], parent: click.Context | None = None,
+                     **extra: Any) -> click.Context:
+        try:
+            return super().make_context(info_name, args, parent, **extra)
+        except Exception as exc:  # noqa: BLE001 - see _as_failure
+            failure = _as_failure(exc)
+            if failure is exc:
+                raise
+            raise failure from exc
+
+    def invoke(self, ctx: click.Context) -> Any:
+        try:
+            return super().invoke(ctx)
+        except Exception as exc:  # noqa: BLE001 - the one place that turns any failure into one line
+            failure = _as_failure(exc)
+            if failure is exc:
+                raise
+            raise failure from exc
+
+
+@click.group(cls=DlsikGroup, context_settings={"help_option_names": ["-h", "--help"]}, epilog=EXIT_CODES_HELP)
 @click.version_option(__version__, prog_name="dlsik")
 def main() -> None:
-    """Singularity-robust inverse kinematics by damped least squares."""
+    """Singularity-robust inverse kinematics by damped least squares.
+
+    Angles are in radians and lengths in metres everywhere; commands that print or read
+    joint values take --deg for degrees.
+    """
 
 
 def _register() -> None:

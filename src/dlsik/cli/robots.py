@@ -1,4 +1,9 @@
-"""``dlsik robots``: the built-in robot models, their limits and how singular their named poses are."""
+"""``dlsik robots [NAMES] | --urdf PATH --tip LINK [--deg] [--json]``: robot models, their limits
+and how singular their named poses are.
+
+Radians and metres by default (as everywhere in dlsik); ``--deg`` prints revolute limits,
+speed limits and configurations in degrees. ``--json`` is always in radians and metres.
+"""
 
 from __future__ import annotations
 
@@ -10,8 +15,11 @@ import click
 import numpy as np
 
 from dlsik.cli import main
+from dlsik.cli._robot import resolve_robot
+from dlsik.cli._units import deg_option, joint_unit, scalar
+from dlsik.model import Robot
 
-__all__ = ["robots_command", "describe"]
+__all__ = ["robots_command", "describe", "describe_robot"]
 
 
 def _sigma(J: np.ndarray) -> float:
@@ -24,11 +32,16 @@ def _finite_or_none(x: float) -> float | None:
 
 
 def describe(name: str) -> dict[str, Any]:
-    """A JSON-able summary of built-in robot ``name``: joints, limits (None where unbounded or
-    unknown), named configurations with the tip position and sigma_min."""
+    """:func:`describe_robot` of the built-in robot ``name``."""
     import dlsik
 
-    robot = dlsik.load_robot(name)
+    return describe_robot(dlsik.load_robot(name))
+
+
+def describe_robot(robot: Robot) -> dict[str, Any]:
+    """A JSON-able summary of ``robot`` in radians and metres: joints, limits (None where
+    unbounded or unknown), named configurations with the tip position and sigma_min (for a
+    model without named configurations: its mid-range configuration, ``"mid"``)."""
     joints = []
     for j in robot.joints:
         angular = j.type != "prismatic"
@@ -37,7 +50,8 @@ def describe(name: str) -> dict[str, Any]:
             "velocity_limit": _finite_or_none(j.velocity_limit), "unit": "rad" if angular else "m",
         })
     configurations = {}
-    for key, q in robot.configurations.items():
+    named = dict(robot.configurations) or {"mid": robot.mid_configuration()}
+    for key, q in named.items():
         T, J = robot.fk_jacobian(q)
         tip = (T[:3, 3] + 0.0).tolist()  # + 0.0 turns -0.0 into 0.0
         entry: dict[str, Any] = {"q": q.tolist(), "tip_position": tip, "sigma_min": _sigma(J)}
@@ -51,55 +65,67 @@ def describe(name: str) -> dict[str, Any]:
     }
 
 
-def _deg(x: float | None, angular: bool) -> str:
-    if x is None:
-        return "-"
-    return f"{math.degrees(x):.1f}" if angular else f"{x:.3f}"
-
-
-def _text(info: dict[str, Any]) -> list[str]:
+def _text(info: dict[str, Any], deg: bool) -> list[str]:
+    angle = joint_unit(True, deg)
     lines = [f"{info['name']}: {info['dof']} joints; source: {info['source']}"]
-    lines.append(f"  {'joint':22s} {'type':10s} {'lower':>8s} {'upper':>8s} {'speed':>8s}   (deg, deg/s; m, m/s; - none)")
+    lines.append(f"  {'joint':22s} {'type':10s} {'lower':>8s} {'upper':>8s} {'speed':>8s}   "
+                 f"({angle}, {angle}/s; m, m/s; - none)")
     for j in info["joints"]:
         angular = j["unit"] == "rad"
         lines.append(
-            f"  {j['name']:22s} {j['type']:10s} {_deg(j['lower'], angular):>8s} {_deg(j['upper'], angular):>8s} "
-            f"{_deg(j['velocity_limit'], angular):>8s}"
+            f"  {j['name']:22s} {j['type']:10s} {scalar(j['lower'], angular, deg):>8s} "
+            f"{scalar(j['upper'], angular, deg):>8s} {scalar(j['velocity_limit'], angular, deg):>8s}"
         )
     wrist = info["wrist_offset"]
     lines.append("  wrist centre: " + ("none" if wrist is None else "(" + ", ".join(f"{v:g}" for v in wrist) + ") m in the tip frame"))
-    lines.append(f"  {'configuration':24s} {'sigma_min':>10s} {'(wrist)':>10s}  {'tip position [m]':26s} q [deg]")
+    lines.append(f"  {'configuration':24s} {'sigma_min':>10s} {'(wrist)':>10s}  {'tip position [m]':26s} q [{angle}]")
+    angular_joints = [j["unit"] == "rad" for j in info["joints"]]
     for key, c in info["configurations"].items():
         wrist_sigma = f"{c['sigma_min_wrist']:10.3g}" if "sigma_min_wrist" in c else f"{'-':>10s}"
         tip = "(" + ", ".join(f"{v + 0.0:7.4f}" for v in c["tip_position"]) + ")"
-        qdeg = " ".join(f"{math.degrees(v):7.2f}" for v in c["q"])
-        lines.append(f"  {key:24s} {c['sigma_min']:10.3g} {wrist_sigma}  {tip:26s} {qdeg}")
+        q = " ".join(f"{math.degrees(v):7.2f}" if (deg and a) else f"{v:7.4f}" for v, a in zip(c["q"], angular_joints))
+        lines.append(f"  {key:24s} {c['sigma_min']:10.3g} {wrist_sigma}  {tip:26s} {q}")
     return lines
 
 
 @main.command("robots")
 @click.argument("names", nargs=-1)
-@click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
-def robots_command(names: tuple[str, ...], as_json: bool) -> None:
-    """List the built-in robots: joints, limits, speed limits and, at each named
-    configuration, the smallest singular value of the Jacobian (tip and wrist centre).
+@click.option("--urdf", type=click.Path(dir_okay=False), default=None, metavar="PATH",
+              help="Describe the chain of a URDF file instead of built-in robots (needs --tip).")
+@click.option("--base", default=None, metavar="LINK", help="With --urdf: the base link (default: the URDF's root).")
+@click.option("--tip", default=None, metavar="LINK", help="With --urdf: the tip link of the chain.")
+@deg_option("Print revolute limits, speed limits and configurations in degrees (default radians).")
+@click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON (radians and metres).")
+def robots_command(names: tuple[str, ...], urdf: str | None, base: str | None, tip: str | None, deg: bool,
+                   as_json: bool) -> None:
+    """List robots: joints, limits, speed limits and, at each named configuration, the
+    smallest singular value of the Jacobian (tip and wrist centre).
 
-    NAMES restricts the list (default: all of them).
+    NAMES restricts the built-in list (default: all of them); --urdf PATH --tip LINK describes
+    a URDF chain instead. Radians unless --deg.
     """
     import dlsik
     from dlsik.errors import UnknownNameError
 
-    selected = list(names) or dlsik.list_robots()
-    try:
-        infos = [describe(n) for n in selected]
-    except UnknownNameError as exc:
-        raise click.BadParameter(str(exc), param_hint="NAMES") from exc
+    if urdf is not None:
+        if names:
+            raise click.UsageError(f"give either NAMES ({' '.join(names)}) or --urdf PATH, not both")
+        infos = [describe_robot(resolve_robot(None, urdf, base, tip))]
+    else:
+        if base is not None or tip is not None:
+            raise click.UsageError("--base and --tip go with --urdf PATH")
+        selected = list(names) or dlsik.list_robots()
+        try:
+            infos = [describe(n) for n in selected]
+        except UnknownNameError as exc:
+            raise click.BadParameter(str(exc), param_hint="NAMES") from exc
     if as_json:
         click.echo(json.dumps(infos, indent=2, allow_nan=False))
         return
-    click.echo(f"built-in robots: {', '.join(dlsik.list_robots())}")
+    if urdf is None:
+        click.echo(f"built-in robots: {', '.join(dlsik.list_robots())}")
     click.echo("sigma_min: smallest singular value of the 6 x n geometric Jacobian [linear; angular] (m and rad mixed)")
     for info in infos:
         click.echo("")
-        for line in _text(info):
+        for line in _text(info, deg):
             click.echo(line)
