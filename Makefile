@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.dlsik-installed
 RESULTS ?= results
 
-.PHONY: test demo bench install clean
+.PHONY: test demo bench docs install clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -29,5 +29,10 @@ bench: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e ".[peers]"
 	$(BIN)/dlsik bench
 
+docs: $(STAMP)
+	$(BIN)/python -m pip install --quiet -e ".[docs]"
+	$(BIN)/mkdocs build --strict
+	@echo "documentation: site/index.html"
+
 clean:
-	rm -rf $(VENV) $(RESULTS) .pytest_cache
+	rm -rf $(VENV) $(RESULTS) .pytest_cache site

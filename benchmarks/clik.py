@@ -2,7 +2,7 @@
 
 Usage: ``python benchmarks/clik.py [--quick]``
 
-The step (methods.md section 5) on the IRb2000, built in both libraries from the same DH table:
+The step (docs/theory.md section 5) on the IRb2000, built in both libraries from the same DH table:
 FK + Jacobian at the tool point, the quaternion pose error, v = v_d + K e, the smallest singular
 value, the band damping lam^2 and the damped solve dq = J^T (J J^T + lam^2 I)^-1 v.
 

@@ -1,4 +1,4 @@
-"""Side-by-side position-IK benchmark on the TRAC-IK protocol (benchmarks.md).
+"""Side-by-side position-IK benchmark on the TRAC-IK protocol (docs/benchmarks.md).
 
 Per arm: ``configs`` joint configurations drawn uniformly within the limits (fixed seed);
 targets = their FK by Pinocchio; every solve starts from the middle of the joint range;

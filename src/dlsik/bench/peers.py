@@ -4,7 +4,7 @@
   for position-only goals).
 - ``rtb ik_LM``: roboticstoolbox's C++ Levenberg-Marquardt with its default restarts
   (ilimit 30, slimit 100) and joint limits on; ``tol=1e-12`` because its ``tol`` bounds
-  1/2 e^T e (benchmarks.md, quirks); a mask for position-only goals.
+  1/2 e^T e (docs/benchmarks.md, quirks); a mask for position-only goals.
 - ``TRAC-IK``: pytracik, Speed mode, timeout 5 ms, epsilon 1e-5 (see TRACIK_EPSILON); the target quaternion is
   computed before the clock starts (pytracik's own conversion uses an eigen-decomposition
   in Python). No position-only goals.
