@@ -1,6 +1,6 @@
 """Damping schedules: the damping factor lam^2 as a function of the singular values.
 
-methods.md section 2. Every schedule is a small immutable object with one method,
+docs/theory.md section 2. Every schedule is a small immutable object with one method,
 ``lam2(sigma_est, ...)`` [same units as sigma^2], and flags telling the damped solve what it
 needs (|v|, the full SVD). The compiled law (``schedule_lam2``, ``optimal_lam2``) is the one
 implementation; :class:`dlsik.DampedInverse` calls it inside its own compiled solve.
@@ -204,7 +204,7 @@ class SigmaBand(Schedule):
 
     @property
     def max_gain(self) -> float:
-        """Worst-case gain max_s s/(s^2 + lam^2(s)) (methods.md section 2).
+        """Worst-case gain max_s s/(s^2 + lam^2(s)) (docs/theory.md section 2).
 
         1/eps if lam_max >= eps/sqrt(2), else 1/(2 lam_max sqrt(1 - lam_max^2/eps^2)).
         """

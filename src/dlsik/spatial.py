@@ -39,7 +39,7 @@ __all__ = [
 OrientationError = Literal["quaternion", "angle-axis"]
 ORIENTATION_ERRORS: tuple[str, ...] = ("quaternion", "angle-axis")
 
-# Below this angle [rad] the small-angle series is used for log/exp (STYLE.md rule 8).
+# Below this angle [rad] the small-angle series is used for log/exp (docs/architecture.md rule 8).
 SMALL_ANGLE = 1e-6
 # Within this distance of pi [rad] the axis is read off the symmetric part of R.
 NEAR_PI = 1e-6
@@ -160,7 +160,7 @@ def _nb_exp_so3(w: FloatArray, R: FloatArray) -> None:
 def _nb_pose_error(T: FloatArray, T_des: FloatArray, mode: int, out: FloatArray) -> None:
     """Pose error e = [e_p; e_o] (6,) of T against the desired T_des, both in the base frame.
 
-    e_p = p_d - p [m]. ``mode`` 0 (quaternion, methods.md section 5): e_o = eta eps_d -
+    e_p = p_d - p [m]. ``mode`` 0 (quaternion, docs/theory.md section 5): e_o = eta eps_d -
     eta_d eps - S(eps_d) eps, the vector part of Q_d * Q^-1 taken the short way; |e_o| =
     sin(theta/2). ``mode`` 1 (angle-axis): e_o = r sin(theta) from R_d R^T. ``mode`` 2
     (log): e_o = theta r, the rotation vector of R_d R^T (used by position-level IK).
@@ -324,7 +324,7 @@ def pose_error(
     """Pose error [e_p; e_o] (6,) of the pose T (4, 4) against T_des (4, 4), base frame.
 
     e_p = p_d - p [m]. ``"quaternion"``: e_o is the vector part of Q_d * Q^-1 taken the short
-    way (methods.md section 5; |e_o| = sin(theta/2)). ``"angle-axis"``: e_o = r sin(theta) from
+    way (docs/theory.md section 5; |e_o| = sin(theta/2)). ``"angle-axis"``: e_o = r sin(theta) from
     R_d R^T = R(theta, r).
     """
     check_choice(orientation_error, "orientation_error", ORIENTATION_ERRORS)

@@ -1,4 +1,4 @@
-"""Validation at the public boundary (STYLE.md rule 5: validate once, coerce to float64).
+"""Validation at the public boundary (docs/architecture.md rule 5: validate once, coerce to float64).
 
 Each ``check_*`` function raises from the :mod:`dlsik.errors` tree with a message that names
 the argument, what was expected and what came. Inner kernels trust their input.

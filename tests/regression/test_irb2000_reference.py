@@ -1,6 +1,6 @@
-"""The IRb2000 model against the reference values of shared/reference/irb2000.md.
+"""The IRb2000 model against the reference values of docs/theory.md section 8.
 
-Provenance: irb2000.md's table (tool point 0.15 m past the wrist centre; singular values of the
+Provenance: docs/theory.md section 8's table (tool point 0.15 m past the wrist centre; singular values of the
 6x6 geometric Jacobian, m and rad mixed, rounded to 4 digits there) and its dimensions.
 """
 

@@ -1,4 +1,4 @@
-"""Damping schedules (methods.md section 2): laws, closed forms, parameter errors."""
+"""Damping schedules (docs/theory.md section 2): laws, closed forms, parameter errors."""
 
 from __future__ import annotations
 

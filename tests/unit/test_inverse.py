@@ -1,4 +1,4 @@
-"""The damped inverse (methods.md sections 1 and 3): exactness, weights, filtering, errors."""
+"""The damped inverse (docs/theory.md sections 1 and 3): exactness, weights, filtering, errors."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The layers of DESIGN.md import one way only: a module never imports a higher layer.
+"""The layers of docs/architecture.md import one way only: a module never imports a higher layer.
 
 Imports guarded by ``if TYPE_CHECKING:`` are for annotations only and are not counted.
 """
@@ -12,7 +12,7 @@ import pytest
 
 SRC = Path(__file__).resolve().parents[2] / "src" / "dlsik"
 
-# rank of each top-level module or package of dlsik (DESIGN.md, "Layers")
+# rank of each top-level module or package of dlsik (docs/architecture.md, "Layers")
 RANKS = {
     "errors": 0, "validation": 0, "_typing": 0,
     "spatial": 1,

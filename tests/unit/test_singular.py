@@ -1,4 +1,4 @@
-"""Estimators of the smallest singular values (methods.md section 4): tracking, crossings, errors.
+"""Estimators of the smallest singular values (docs/theory.md section 4): tracking, crossings, errors.
 
 The tracking tests print the largest error against the exact SVD (absolute, and relative to
 s_1) and the re-seed count of every estimator (``pytest -s`` shows them).

@@ -1,6 +1,6 @@
 """Compiled part of one CLIK step: FK + Jacobian, pose error and the commanded twist.
 
-One call does what a servo cycle needs before the damped solve (methods.md section 5)::
+One call does what a servo cycle needs before the damped solve (docs/theory.md section 5)::
 
     T, J = fk_jac(q);  e = [p_d - p; e_o(R_d, R)];  v = v_d + K e,  K = diag(k_p I3, k_o I3)
 

@@ -1,6 +1,6 @@
 """One cycle of closed-loop inverse kinematics (CLIK), for a servo loop or for :func:`track`.
 
-Law (methods.md section 5; Chiaverini, Siciliano & Egeland 1994)::
+Law (docs/theory.md section 5; Chiaverini, Siciliano & Egeland 1994)::
 
     dq = J#(q) (v_d + K e),   e = [e_p; e_o],   K = diag(k_p I3, k_o I3),
     q_{k+1} = q_k + T dq_k
@@ -26,7 +26,7 @@ __all__ = ["Clik", "ClikStep", "Inverse", "check_gain", "default_inverse"]
 
 _F64 = np.dtype(np.float64)
 _MODE = {"quaternion": 0, "angle-axis": 1}
-# discrete stability of each direction needs T k s^2/(s^2 + lam^2) < 2 (methods.md section 5)
+# discrete stability of each direction needs T k s^2/(s^2 + lam^2) < 2 (docs/theory.md section 5)
 _STABLE_TK = 2.0
 
 
@@ -121,7 +121,7 @@ class Clik:
             two-value on-line estimate (:func:`default_inverse`).
         gain: ``(k_p, k_o)`` [1/s], one number for both, or None for the open loop.
         dt: the sample time T [s].
-        orientation_error: ``"quaternion"`` or ``"angle-axis"`` (methods.md section 5).
+        orientation_error: ``"quaternion"`` or ``"angle-axis"`` (docs/theory.md section 5).
     """
 
     __slots__ = ("_robot", "_inverse", "_kp", "_ko", "_dt", "_F", "_jtype", "_ws", "_J", "_v", "_qshape",

@@ -1,4 +1,4 @@
-"""The methods compared on every scenario, and the parameters they share (methods.md section 7)."""
+"""The methods compared on every scenario, and the parameters they share (docs/theory.md section 7)."""
 
 from __future__ import annotations
 
@@ -45,7 +45,7 @@ REASONS: dict[str, str] = {
     "eps_band": "the band s_min < 0.04 is entered within about 2 deg of q5 = 0 or 4 cm of axis 1: "
                 "narrow enough to leave most of the path undamped, wide enough to be entered "
                 "several hundred samples before the closest approach",
-    "lam_max": "lam_max = eps gives the worst-case gain 1/eps = 25 (methods.md section 2), so a "
+    "lam_max": "lam_max = eps gives the worst-case gain 1/eps = 25 (docs/theory.md section 2), so a "
                "commanded twist of 0.1 needs at most 2.5 rad/s, just inside the slowest joint limit",
     "lam_small": "gain up to 1/(2 lam) = 50: accurate but, near the singularity, faster than the limits",
     "lam_large": "gain at most 3.3: safe everywhere, but it damps every direction all the time",
@@ -59,7 +59,7 @@ REASONS: dict[str, str] = {
     "weight_low": "the de-weighted coordinates count 10x less in the damped fit",
     "settle_time": "after leaving the band the feedback removes the recovered error as exp(-k t): "
                    "after 0.15 s it is below 1e-6 of its size, and only then is a sample 'outside'",
-    "orientation_error": "the quaternion error of methods.md section 5",
+    "orientation_error": "the quaternion error of docs/theory.md section 5",
 }
 
 

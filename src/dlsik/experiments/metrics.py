@@ -1,4 +1,4 @@
-"""Numbers of a run for metrics.json (methods.md section 7, "Report per run").
+"""Numbers of a run for metrics.json (docs/theory.md section 7, "Report per run").
 
 "Inside the band" means the exact s_min of the run's own J(q_k) is below eps_band. The error
 recovered by feedback after the band is not an error *outside* it: samples within

@@ -1,4 +1,4 @@
-"""The named scenarios of the IRb2000 reproduction (methods.md section 7).
+"""The named scenarios of the IRb2000 reproduction (docs/theory.md section 7).
 
 Every scenario is a straight-line tip motion (quintic timing, then a hold at the goal) that
 passes *near* a singular configuration q_c, built in three steps:
@@ -37,7 +37,7 @@ from dlsik.validation import check_choice
 __all__ = ["Scenario", "SCENARIOS", "build_scenario", "solve_pose", "shoulder_radius"]
 
 SCENARIOS: tuple[str, ...] = ("wrist", "shoulder", "wrist-shoulder")
-A2, A3, D4 = 0.71, 0.125, 0.85  # irb2000.md
+A2, A3, D4 = 0.71, 0.125, 0.85  # docs/theory.md section 8
 
 
 @dataclass(frozen=True)
@@ -67,7 +67,7 @@ class Scenario:
 
 
 def shoulder_radius(q: FloatArray) -> FloatArray:
-    """r = a2 sin q2 + a3 sin(q2+q3) + d4 cos(q2+q3) [m] (irb2000.md): 0 on the shoulder singularity."""
+    """r = a2 sin q2 + a3 sin(q2+q3) + d4 cos(q2+q3) [m] (docs/theory.md section 8): 0 on the shoulder singularity."""
     q = np.asarray(q)
     return A2 * np.sin(q[..., 1]) + A3 * np.sin(q[..., 1] + q[..., 2]) + D4 * np.cos(q[..., 1] + q[..., 2])
 

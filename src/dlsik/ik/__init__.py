@@ -1,4 +1,4 @@
-"""Position-level inverse kinematics: :func:`solve_ik`, :func:`solve_ik_batch` (methods.md section 6)."""
+"""Position-level inverse kinematics: :func:`solve_ik`, :func:`solve_ik_batch` (docs/theory.md section 6)."""
 
 from dlsik.ik.result import BatchIKResult, IKResult
 from dlsik.ik.solve import DEFAULTS, solve_ik, solve_ik_batch

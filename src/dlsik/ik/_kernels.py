@@ -1,4 +1,4 @@
-"""Compiled Levenberg-Marquardt position IK with random restarts (methods.md section 6).
+"""Compiled Levenberg-Marquardt position IK with random restarts (docs/theory.md section 6).
 
 One attempt iterates, from a start configuration q,
 

@@ -1,4 +1,4 @@
-"""Named results of position-level IK (STYLE.md rule 3)."""
+"""Named results of position-level IK (docs/architecture.md rule 3)."""
 
 from __future__ import annotations
 

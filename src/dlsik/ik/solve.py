@@ -1,4 +1,4 @@
-"""Position-level IK: :func:`solve_ik` and :func:`solve_ik_batch` (methods.md section 6).
+"""Position-level IK: :func:`solve_ik` and :func:`solve_ik_batch` (docs/theory.md section 6).
 
 Levenberg-Marquardt on the pose error e = [p_d - p; log(R_d R^T)] with the error-based
 damping of Sugihara (2011), Wn = (E + mu) I with E = 1/2 e^T We e and mu adapted on
@@ -134,7 +134,7 @@ def solve_ik(
 
     Raises:
         InputError (ShapeError, NonFiniteError): a malformed robot, target, q0, weight,
-        tolerance or budget.
+            tolerance or budget.
     """
     t0 = time.perf_counter()
     chain = chain_of(robot)

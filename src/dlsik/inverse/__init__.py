@@ -1,4 +1,4 @@
-"""The singularity-robust inverse: matrices in, joint velocity out (methods.md sections 1-3).
+"""The singularity-robust inverse: matrices in, joint velocity out (docs/theory.md sections 1-3).
 
 - :class:`DampedInverse` / :class:`DlsStep`: (weighted, filtered) damped least squares with
   the damping scheduled on an on-line estimate of the smallest singular values;

@@ -1,6 +1,6 @@
 """The compiled damped least-squares solve: weights, estimate, schedule, factor, solve in one call.
 
-methods.md sections 1-4. With Jt = W J Wq^+ (W = diag(task weights), Wq^+ the pseudoinverse of
+docs/theory.md sections 1-4. With Jt = W J Wq^+ (W = diag(task weights), Wq^+ the pseudoinverse of
 diag(joint weights): 1/w_j, or 0 for a frozen joint) and vt = W v, restricted to the active
 rows (task weight > 0) and columns (joint weight > 0), so that an ignored coordinate or a
 frozen joint is not mistaken for a singularity:

@@ -1,6 +1,6 @@
 """Decoupled arm/wrist inverse for spherical-wrist arms (Chiaverini & Egeland 1990).
 
-methods.md section 3. With the wrist-centre twist v_w = [dp_e - w x (p_e - p_w); w] the
+docs/theory.md section 3. With the wrist-centre twist v_w = [dp_e - w x (p_e - p_w); w] the
 Jacobian is block lower-triangular [[J11, 0], [J21, J22]] (J11: wrist-centre velocity from
 the arm joints, J21/J22: angular velocity from the arm/wrist joints), det J = det J11 det J22:
 

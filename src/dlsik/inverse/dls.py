@@ -1,6 +1,6 @@
 """Damped least squares with scheduled damping: :class:`DampedInverse` and its :class:`DlsStep`.
 
-methods.md sections 1-4 (Wampler 1986; Nakamura & Hanafusa 1986; Chiaverini, Siciliano &
+docs/theory.md sections 1-4 (Wampler 1986; Nakamura & Hanafusa 1986; Chiaverini, Siciliano &
 Egeland 1994; Chiaverini, Egeland & Kanestrom 1991; Maciejewski & Klein 1988). Matrices in,
 joint velocity out: J is any m x n matrix (m task rows, n joints, m, n >= 1).
 """
@@ -90,7 +90,7 @@ def _weights(value: ArrayLike | None, name: str) -> FloatArray | None:
 class DampedInverse:
     """The singularity-robust inverse dq = J#(lam) v with lam^2 scheduled on sigma estimates.
 
-    Minimises |W (v - J dq)|^2 + lam^2 |Wq dq|^2 with Jt = W J Wq^+ (methods.md section 3):
+    Minimises |W (v - J dq)|^2 + lam^2 |Wq dq|^2 with Jt = W J Wq^+ (docs/theory.md section 3):
     dq = Wq^+ Jt^T (Jt Jt^T + lam^2 I)^-1 W v; the schedule runs on the estimated singular
     values of Jt. One compiled call per ``solve`` (estimate + schedule + Cholesky + two
     triangular solves). With :class:`~dlsik.singular.InverseIteration` the estimate of the

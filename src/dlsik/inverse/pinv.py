@@ -1,4 +1,4 @@
-"""The truncated pseudoinverse (methods.md section 1: lam = 0 at rank loss)."""
+"""The truncated pseudoinverse (docs/theory.md section 1: lam = 0 at rank loss)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Selectively damped least squares (Buss & Kim 2005; methods.md section 3).
+"""Selectively damped least squares (Buss & Kim 2005; docs/theory.md section 3).
 
 An iteration method for position targets, not a tracking law: each singular triple's joint
 step is clamped according to how much joint motion it costs per unit of task motion.

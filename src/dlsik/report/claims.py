@@ -1,7 +1,7 @@
 """The paper's four claims, checked against the numbers of a run (no verdict is hard-coded).
 
 The 1994 paper's text is not available to us; the claims are the ones its abstract, its
-successors (Chiaverini 1997) and methods.md section 7 attribute to it. Every check below reads
+successors (Chiaverini 1997) and docs/theory.md section 7 attribute to it. Every check below reads
 metrics.json-style numbers and returns "supports", "contradicts" or "partly" with the evidence.
 """
 

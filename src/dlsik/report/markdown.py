@@ -120,7 +120,7 @@ def render_report(res: Any, metrics: dict[str, Any], figures: dict[str, list[str
     lines = ["# dlsik reproduction of the IRb2000 experiments (Chiaverini, Siciliano & Egeland 1994)", ""]
     lines += [f"Command: `{command}` ({'quick, coarse sweeps' if res.quick else 'full'} run, {res.seconds:.1f} s). "
               f"Versions: " + ", ".join(f"{k} {v}" for k, v in res.versions.items()) + ".", ""]
-    lines += ["Simulation with exact kinematics of the IRb2000 model (`irb2000.md`: a model of the geometry, "
+    lines += ["Simulation with exact kinematics of the IRb2000 model (`docs/theory.md section 8`: a model of the geometry, "
               "not the maker's calibration); the tool point is 0.15 m beyond the wrist centre. Every method "
               "runs the same trajectory at the same sample time, integrating q_{k+1} = q_k + T dq_k with "
               "dq = J#(q)(v_d + K e) (K = 0 for the open-loop methods). The paper's own band width, damping, "

@@ -1,4 +1,4 @@
-"""On-line estimates of the smallest singular values of a matrix (methods.md section 4).
+"""On-line estimates of the smallest singular values of a matrix (docs/theory.md section 4).
 
 Matrices in, numbers out: this layer never sees a robot.
 

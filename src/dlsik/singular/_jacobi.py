@@ -1,4 +1,4 @@
-"""One-sided Jacobi sweep of the incremental SVD (Maciejewski & Klein 1989; methods.md section 4)."""
+"""One-sided Jacobi sweep of the incremental SVD (Maciejewski & Klein 1989; docs/theory.md section 4)."""
 
 from __future__ import annotations
 

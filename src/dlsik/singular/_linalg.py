@@ -5,7 +5,7 @@ K = J (m <= n) or K = J^T (m > n), so K is p x r with p <= r and A = K K^T (p, p
 eigenvalues s_i^2 of the p singular values of J. Every kernel trusts its input (shapes and
 finiteness are checked at the public boundary).
 
-Reference: methods.md section 1 (Cholesky of J J^T + lam^2 I, two triangular solves) and
+Reference: docs/theory.md section 1 (Cholesky of J J^T + lam^2 I, two triangular solves) and
 section 4 (inverse iteration with a 2x2 Rayleigh-Ritz step). One-sided Jacobi: _jacobi.
 """
 

@@ -1,6 +1,6 @@
-"""On-line estimators of the smallest singular values of a matrix (methods.md section 4).
+"""On-line estimators of the smallest singular values of a matrix (docs/theory.md section 4).
 
-Each estimator is a small stateful object (STYLE.md rule 1):
+Each estimator is a small stateful object (docs/architecture.md rule 1):
 
 - ``reset(J)`` seeds it from one full SVD and returns the estimate;
 - ``update(J)`` advances it to a new J and returns the estimated smallest singular values,
@@ -229,7 +229,7 @@ class ExactSVD(Estimator):
 
 
 class IncrementalSVD(Estimator):
-    """Warm-started one-sided Jacobi SVD (Maciejewski & Klein 1989; methods.md section 4).
+    """Warm-started one-sided Jacobi SVD (Maciejewski & Klein 1989; docs/theory.md section 4).
 
     Keeps V (n, n) from the last update; B = J V; Jacobi rotations orthogonalise the columns of
     B (and rotate V); then s_i = |b_i|. Returns all p = min(m, n) values, smallest first.
@@ -253,7 +253,7 @@ class IncrementalSVD(Estimator):
 
 
 class InverseIteration(Estimator):
-    """Inverse iteration on the damped matrix M = J J^T + lam^2 I (methods.md section 4).
+    """Inverse iteration on the damped matrix M = J J^T + lam^2 I (docs/theory.md section 4).
 
     With M = L L^T: W = M^-1 Q (two triangular solves per tracked value), orthonormalise, and
     the Rayleigh-Ritz problem Q^T J J^T Q gives the estimates. ``count=2`` tracks the two
