@@ -53,3 +53,17 @@ def test_urdf_with_an_unknown_tip_is_one_line_naming_the_link() -> None:
     result = _run("ik", "--urdf", _ur5_urdf(), "--tip", "tool9", "--xyz", "0.4", "0", "0.3")
     assert result.exit_code == 2
     assert len(result.stderr.splitlines()) == 1 and "tool9" in result.stderr
+
+
+def test_bench_with_urdf_runs_the_protocol_on_that_chain() -> None:
+    result = _run("bench", "--urdf", _ur5_urdf(), "--tip", "tool0", "--configs", "10", "--batch", "0")
+    assert result.exit_code == 0, result.output
+    assert "... ur5_robot (6 joints, 10 targets)" in result.stdout
+    assert "| ur5_robot | 6 | dlsik | " in result.stdout  # a measured row for the URDF's chain
+    assert "| panda |" not in result.stdout  # and not the standard arms
+
+
+def test_bench_tip_without_urdf_is_a_usage_error() -> None:
+    result = _run("bench", "--tip", "tool0")
+    assert result.exit_code == 2
+    assert result.stderr.strip() == "Error: --base, --tip and --position-only go with --urdf PATH; try 'dlsik bench --help'"

@@ -21,7 +21,7 @@ from pathlib import Path
 
 from dlsik.bench.data import erd_robots, rtbdata_xacro
 
-__all__ = ["Arm", "ARMS", "find_urdf", "clean_urdf"]
+__all__ = ["Arm", "ARMS", "find_urdf", "clean_urdf", "user_arm", "urdf_root"]
 
 _DROPPED = ("visual", "collision", "inertial", "transmission", "gazebo", "safety_controller")
 
@@ -31,8 +31,8 @@ class Arm:
     """One benchmark case: a chain ``base`` -> ``tip`` of a URDF and the goal's weights."""
 
     label: str
-    package: str  # "example-robot-data" or "rtb-data"
-    relative: str  # path of the URDF inside the package's data
+    package: str  # "example-robot-data", "rtb-data", or "file" (a URDF the user gives)
+    relative: str  # path of the URDF inside the package's data (for "file": the path itself)
     base: str
     tip: str
     position_only: bool = False
@@ -52,8 +52,27 @@ ARMS: tuple[Arm, ...] = (
 )
 
 
+def urdf_root(path: Path) -> str:
+    """The root link of the URDF file ``path``: the one link that is no joint's child."""
+    root = ET.parse(path).getroot()
+    children = {c.get("link") for c in root.iter("child")}
+    roots = [el.get("name") for el in root.findall("link") if el.get("name") not in children]
+    if len(roots) != 1:
+        raise ValueError(f"{path}: expected exactly one root link, got {roots}")
+    return str(roots[0])
+
+
+def user_arm(path: str | Path, tip: str, base: str | None = None, *, position_only: bool = False) -> Arm:
+    """An :class:`Arm` for a URDF file the user gives (``dlsik bench --urdf``); ``base``
+    defaults to the URDF's root link."""
+    path = Path(path)
+    return Arm(path.stem, "file", str(path), urdf_root(path) if base is None else base, tip, position_only)
+
+
 def find_urdf(arm: Arm) -> Path | None:
     """The installed URDF of ``arm``, or None when its data package is not installed."""
+    if arm.package == "file":
+        return Path(arm.relative) if Path(arm.relative).is_file() else None
     root = erd_robots() if arm.package == "example-robot-data" else rtbdata_xacro()
     if root is None:
         return None

@@ -21,7 +21,7 @@ import platform
 import sys
 import tempfile
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -196,13 +196,15 @@ def machine() -> str:
             f"{load}; Python {sys.version.split()[0]}; {versions}")
 
 
-def run(*, configs: int = 500, batch: int = 20_000, seed: int = 0, echo: Callable[[str], Any] = print) -> Report:
-    """Run the benchmark on every installed arm; print and return the :class:`Report`."""
+def run(*, configs: int = 500, batch: int = 20_000, seed: int = 0, echo: Callable[[str], Any] = print,
+        arms: Sequence[Arm] = ARMS) -> Report:
+    """Run the benchmark on ``arms`` (default: every installed standard arm); print and return
+    the :class:`Report`."""
     report = Report()
     if hasattr(os, "getloadavg"):
         report.notes.append("load average at the start: %.2f %.2f %.2f (2 busy cores read 2.0)" % os.getloadavg())
     folder = Path(tempfile.mkdtemp(prefix="dlsik-bench-"))
-    for arm in ARMS:
+    for arm in arms:
         source = find_urdf(arm)
         if source is None:
             report.notes.append(f"{arm.label}: {arm.package} not installed, skipped")

@@ -1,10 +1,12 @@
-"""``dlsik bench [--quick]``: position IK side by side with the installed peers (dlsik.bench.ik)."""
+"""``dlsik bench [--quick] [--urdf PATH --base LINK --tip LINK]``: position IK side by side with
+the installed peers (dlsik.bench.ik), on the standard arms or on the chain of a URDF file."""
 
 from __future__ import annotations
 
 import click
 
 from dlsik.cli import main
+from dlsik.cli._robot import resolve_robot
 
 __all__ = ["bench_command"]
 
@@ -16,9 +18,22 @@ __all__ = ["bench_command"]
 @click.option("--batch", type=click.IntRange(min=0), default=None,
               help="Targets in the batch-throughput run (default 20,000; 5,000 with --quick; 0 skips it).")
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Seed of the configurations.")
-def bench_command(quick: bool, configs: int | None, batch: int | None, seed: int) -> None:
+@click.option("--urdf", type=click.Path(exists=True, dir_okay=False), default=None, metavar="PATH",
+              help="Benchmark the chain of this URDF file instead of the standard arms (needs --tip).")
+@click.option("--base", default=None, metavar="LINK", help="With --urdf: the base link (default: the URDF's root).")
+@click.option("--tip", default=None, metavar="LINK", help="With --urdf: the tip link of the chain.")
+@click.option("--position-only", is_flag=True, help="With --urdf: position-only goals (for arms with < 6 joints).")
+def bench_command(quick: bool, configs: int | None, batch: int | None, seed: int, urdf: str | None,
+                  base: str | None, tip: str | None, position_only: bool) -> None:
     """Success and time against roboticstoolbox ik_LM, TRAC-IK and a Pinocchio loop, as ratios."""
+    from dlsik.bench.arms import ARMS, user_arm
     from dlsik.bench.ik import run  # heavy peers are imported only when benchmarking
 
+    arms = ARMS
+    if urdf is not None:
+        resolve_robot(None, urdf, base, tip)  # the shared checks and messages (tip, links, file)
+        arms = (user_arm(urdf, tip, base, position_only=position_only),)  # type: ignore[arg-type]
+    elif base is not None or tip is not None or position_only:
+        raise click.UsageError("--base, --tip and --position-only go with --urdf PATH")
     run(configs=configs or (100 if quick else 500),
-        batch=batch if batch is not None else (5_000 if quick else 20_000), seed=seed, echo=click.echo)
+        batch=batch if batch is not None else (5_000 if quick else 20_000), seed=seed, echo=click.echo, arms=arms)
