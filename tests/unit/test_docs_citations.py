@@ -91,3 +91,18 @@ def test_no_old_note_is_cited(path: Path) -> None:
              if OLD_PATTERN.search(line)]
     assert not lines, f"{path.relative_to(ROOT)} cites notes outside the repository (docs/theory.md etc.):\n" + \
         "\n".join(lines)
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "benchmarks").glob("*.py")), ids=lambda p: p.name)
+def test_benchmarks_import_only_installed_packages(path: Path) -> None:
+    """A benchmark runs from the installed package: no sys.path change, no import from tests/."""
+    import ast
+
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Attribute) and node.attr == "path" and isinstance(node.value, ast.Name):
+            assert node.value.id != "sys", f"{path.name}:{node.lineno} changes sys.path"
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else [node.module or ""]
+            local = [n for n in names if n.split(".")[0] in {"tests", "kinematics_paths", "conftest"}]
+            assert not local, f"{path.name}:{node.lineno} imports {local} from the test suite"
