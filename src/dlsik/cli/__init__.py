@@ -23,7 +23,7 @@ EXIT_OS = 3  # the operating system refused: a file or folder that cannot be rea
 EXIT_INTERNAL = 4  # anything else is a bug in dlsik: one line, "internal error: ...; please report"
 
 EXIT_CODES_HELP = f"""Exit status: {EXIT_OK} success; {EXIT_FAILED} the command ran but did not succeed
-(dlsik ik: no solution); {EXIT_USAGE} bad arguments or bad input (including a malformed URDF);
+(dlsik ik: no solution) or was interrupted; {EXIT_USAGE} bad arguments or bad input (including a malformed URDF);
 {EXIT_OS} a file or folder that cannot be read or written; {EXIT_INTERNAL} an internal error (a bug:
 please report it). Every failure is one line on stderr."""
 
