@@ -99,12 +99,24 @@ def test_huge_coordinates_are_rejected_not_printed_as_infinity() -> None:
     assert "Infinity" not in out
 
 
-def test_huge_quaternion_is_normalised_without_overflow() -> None:
-    code, out = _invoke("irb2000", "--xyz", "1.0", "0", "1.615", "--quat", "1e155", "1e155", "0", "0",
+@pytest.mark.parametrize("scale", ["1e155", "1e-200"])
+def test_extreme_quaternion_is_normalised_without_overflow_or_underflow(scale: str) -> None:
+    code, out = _invoke("irb2000", "--xyz", "1.0", "0", "1.615", "--quat", scale, scale, "0", "0",
                         "--position-only", "--json")
     assert code == 0, out
     quat = json.loads(out)["target"]["quat"]
     np.testing.assert_allclose(quat, [2**-0.5, 2**-0.5, 0.0, 0.0], rtol=0, atol=1e-15)  # 90 deg about x
+
+
+def _reject_constant(name: str) -> None:
+    raise AssertionError(f"not JSON: {name}")
+
+
+def test_json_of_a_failure_is_strict() -> None:
+    code, out = _invoke("ur5", "--xyz", "5", "0", "0", "--json")
+    assert code == 1
+    data = json.loads(out, parse_constant=_reject_constant)  # no NaN, Infinity or -Infinity
+    assert data["success"] is False and np.isfinite(data["position_error"])
 
 
 def test_deg_reads_q0_and_prints_q_in_degrees() -> None:

@@ -108,7 +108,8 @@ def _human(robot: Robot, res: IKResult, deg: bool) -> str:
 
 @main.command("ik")
 @robot_options
-@click.option("--xyz", nargs=3, type=float, required=True, help="Target position X Y Z [m] in the base frame.")
+@click.option("--xyz", nargs=3, type=float, required=True,
+              help=f"Target position X Y Z [m] in the base frame, each within +-{MAX_COORDINATE:g} m.")
 @click.option("--quat", nargs=4, type=float, default=(1.0, 0.0, 0.0, 0.0), show_default=True,
               help="Target orientation, quaternion W X Y Z (normalised; any non-zero scale).")
 @click.option("--q0", "q0_text", default=None, help="Start configuration, one value per joint (commas or spaces) "
