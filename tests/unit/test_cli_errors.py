@@ -84,5 +84,5 @@ def test_help_documents_the_exit_codes() -> None:
     assert result.exit_code == 0
     text = " ".join(result.output.split())
     for line in ["0 success", "1 the command ran but did not succeed", "2 bad arguments or bad input",
-                 "3 a file or folder that cannot be read or written", "4 an internal error"]:
+                 "3 the system refused to read or write a file or folder", "4 an internal error"]:
         assert line in text

@@ -19,13 +19,14 @@ __all__ = ["main", "DlsikGroup", "EXIT_OK", "EXIT_FAILED", "EXIT_USAGE", "EXIT_O
 EXIT_OK = 0  # the command did what was asked
 EXIT_FAILED = 1  # it ran but did not succeed (``dlsik ik``: no solution found); also click's "Aborted!"
 EXIT_USAGE = 2  # bad arguments or bad input: click's usage errors and every dlsik.DlsikError
-EXIT_OS = 3  # the operating system refused: a file or folder that cannot be read or written
+EXIT_OS = 3  # the operating system refused to read or write a file or folder (an input file that
+# is missing or malformed is bad input, EXIT_USAGE)
 EXIT_INTERNAL = 4  # anything else is a bug in dlsik: one line, "internal error: ...; please report"
 
 EXIT_CODES_HELP = f"""Exit status: {EXIT_OK} success; {EXIT_FAILED} the command ran but did not succeed
-(dlsik ik: no solution) or was interrupted; {EXIT_USAGE} bad arguments or bad input (including a malformed URDF);
-{EXIT_OS} a file or folder that cannot be read or written; {EXIT_INTERNAL} an internal error (a bug:
-please report it). Every failure is one line on stderr."""
+(dlsik ik: no solution) or was interrupted; {EXIT_USAGE} bad arguments or bad input (including
+a missing or malformed URDF); {EXIT_OS} the system refused to read or write a file or folder;
+{EXIT_INTERNAL} an internal error (a bug: please report it). Every failure is one line on stderr."""
 
 
 def _one_line(text: str) -> str:
