@@ -67,3 +67,9 @@ def test_bench_tip_without_urdf_is_a_usage_error() -> None:
     result = _run("bench", "--tip", "tool0")
     assert result.exit_code == 2
     assert result.stderr.strip() == "Error: --base, --tip and --position-only go with --urdf PATH; try 'dlsik bench --help'"
+
+
+def test_robots_takes_names_or_a_urdf_not_both() -> None:
+    result = _run("robots", "ur5", "--urdf", _ur5_urdf(), "--tip", "tool0")
+    assert result.exit_code == 2
+    assert result.stderr.strip() == "Error: give either NAMES (ur5) or --urdf PATH, not both; try 'dlsik robots --help'"
