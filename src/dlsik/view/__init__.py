@@ -1,0 +1,105 @@
+"""The 3D web viewer: a robot, its IK answers and its recorded runs, in a browser.
+
+Optional: ``pip install 'dlsik[viewer]'`` (MeshCat's three.js viewer bundle). Nothing here is
+imported by ``import dlsik``; :func:`dlsik.view` imports this package when called.
+
+- :func:`view` serves the page on ``http://127.0.0.1:PORT/`` and returns a
+  :class:`ViewerHandle` (``.url``, ``.close()``);
+- :func:`export_html` writes the same page as one self-contained file (no server needed);
+- :func:`view_folder` / :func:`export_folder` show a folder of recordings with a run selector
+  (``dlsik reproduce --view`` opens DIR/recordings this way).
+
+See docs/viewer.md for what the page shows.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from dlsik.clik import Recording
+from dlsik.model import Robot
+from dlsik.view._check import check_eps_band
+from dlsik.view._content import folder_runs, robot_part, single_run
+from dlsik.view._page import page_html
+from dlsik.view._scene import DEFAULT_EPS_BAND
+from dlsik.view._server import ViewerHandle, serve
+
+__all__ = ["view", "export_html", "view_folder", "export_folder", "ViewerHandle", "DEFAULT_EPS_BAND"]
+
+_HOST = "127.0.0.1"
+
+
+def _no_run(index: int) -> dict[str, Any]:
+    raise IndexError(index)  # every run of a single view is in the page
+
+
+def _single_page(robot: Robot, recording: Recording | str | Path | None, ik: Any, targets: Any, q: Any,
+                 eps_band: float, urdf: str | Path | None, base: str | None) -> str:
+    eps = check_eps_band(eps_band)
+    part = robot_part(robot, urdf, base)
+    runs = single_run(robot, recording=recording, ik=ik, targets=targets, q=q, eps_band=eps)
+    return page_html(part, runs)
+
+
+def view(robot: Robot, recording: Recording | str | Path | None = None, *, ik: Any = None, targets: Any = None,
+         q: Any = None, eps_band: float = DEFAULT_EPS_BAND, host: str = _HOST, port: int = 0,
+         urdf: str | Path | None = None, base: str | None = None) -> ViewerHandle:
+    """Serve the viewer of ``robot`` and return its handle (``handle.url``; ``handle.close()``).
+
+    Args:
+        robot: the arm; drawn from its URDF meshes when ``urdf`` (default: ``robot.source``, if
+            it is a URDF file) has them, else as cylinders between its joint frames.
+        recording: a :class:`dlsik.Recording` or the path of a saved one, played with a time
+            slider; it must have been made on this robot (same joint count and names).
+        ik: a :class:`dlsik.IKResult` or :class:`dlsik.BatchIKResult`; ``targets`` (4, 4) or
+            (B, 4, 4) are its target poses, coloured by success; the slider steps through the answers.
+        q: configurations (n,) or (K, n) to show when there is neither (default: "home" or the
+            middle of the joint ranges).
+        eps_band: the damping band eps of the inverse's schedule [same unit as sigma_min]; the
+            arm's colour and the gauge show sigma_min against it.
+        host, port: where to listen; loopback by default; port 0 picks a free one.
+        base: with a URDF: the chain's base link, as given to :meth:`dlsik.Robot.from_urdf`.
+
+    Raises:
+        InputError: the recording is of another robot, the port is in use, bad arguments.
+    """
+    page = _single_page(robot, recording, ik, targets, q, eps_band, urdf, base)
+    return serve(page, _no_run, host, port)
+
+
+def export_html(robot: Robot, path: str | Path, recording: Recording | str | Path | None = None, *, ik: Any = None,
+                targets: Any = None, q: Any = None, eps_band: float = DEFAULT_EPS_BAND,
+                urdf: str | Path | None = None, base: str | None = None) -> Path:
+    """Write the viewer page of :func:`view` to ``path`` as one self-contained HTML file.
+
+    The file opens from disk (``file://``) without a server or a network. Returns the path.
+    """
+    page = _single_page(robot, recording, ik, targets, q, eps_band, urdf, base)
+    return _write(path, page)
+
+
+def view_folder(robot: Robot, folder: str | Path, *, eps_band: float = DEFAULT_EPS_BAND, host: str = _HOST,
+                port: int = 0, urdf: str | Path | None = None, base: str | None = None) -> ViewerHandle:
+    """Serve the recordings (``*.npz``) of ``folder`` with a run selector; each must be of ``robot``."""
+    eps = check_eps_band(eps_band)
+    part = robot_part(robot, urdf, base)
+    runs, run = folder_runs(robot, folder, eps_band=eps, inline=False)
+    runs[0]["scene"] = run(0)  # the first run opens with the page
+    return serve(page_html(part, runs), run, host, port)
+
+
+def export_folder(robot: Robot, folder: str | Path, path: str | Path, *, eps_band: float = DEFAULT_EPS_BAND,
+                  urdf: str | Path | None = None, base: str | None = None) -> Path:
+    """Write the recordings of ``folder`` with a run selector to one self-contained HTML file."""
+    eps = check_eps_band(eps_band)
+    part = robot_part(robot, urdf, base)
+    runs, _ = folder_runs(robot, folder, eps_band=eps, inline=True)
+    return _write(path, page_html(part, runs))
+
+
+def _write(path: str | Path, page: str) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(page, encoding="utf-8")
+    return path

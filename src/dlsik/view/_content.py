@@ -1,0 +1,99 @@
+"""What one viewer shows: the robot (with its URDF meshes when it has them) and its runs."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from dlsik.clik import Recording
+from dlsik.errors import InputError
+from dlsik.model import Robot
+from dlsik.validation import check_array
+from dlsik.view._check import check_recording, load_recording
+from dlsik.view._meshes import urdf_visuals
+from dlsik.view._scene import ik_scene, pose_scene, recording_scene, robot_scene
+
+__all__ = ["robot_part", "single_run", "folder_runs", "default_robot"]
+
+def robot_part(robot: Robot, urdf: str | Path | None, base: str | None) -> dict[str, Any]:
+    """The robot's page data; meshes from ``urdf`` (default: ``robot.source`` when it is a URDF file)."""
+    if not isinstance(robot, Robot):
+        raise InputError(f"robot: expected a dlsik.Robot, got {type(robot).__name__}")
+    if urdf is None and robot.source.lower().endswith(".urdf") and Path(robot.source).is_file():
+        urdf = robot.source
+    visuals: list[dict[str, Any]] = []
+    missing: list[str] = []
+    if urdf is not None:
+        if not Path(urdf).is_file():
+            raise InputError(f"urdf: URDF file not found: {str(urdf)!r}")
+        visuals, missing = urdf_visuals(urdf, robot.joint_names, base)
+    part = robot_scene(robot, visuals)
+    part["missing"] = missing
+    return part
+
+
+def single_run(robot: Robot, *, recording: Recording | str | Path | None, ik: Any, targets: Any, q: Any,
+               eps_band: float) -> list[dict[str, Any]]:
+    """The one run shown: a recording, an IK result (with its targets), or configurations q."""
+    given = [name for name, value in (("recording", recording), ("ik", ik)) if value is not None]
+    if len(given) > 1:
+        raise InputError(f"give one of recording or ik, got both ({', '.join(given)})")
+    if targets is not None:
+        targets = check_array(targets, "targets", [(4, 4), (None, 4, 4)]).reshape(-1, 4, 4)
+    if recording is not None:
+        rec = load_recording(recording)
+        check_recording(robot, rec)
+        label = str(recording) if not isinstance(recording, Recording) else (rec.robot_name or "recording")
+        return [{"name": Path(label).stem, "scene": recording_scene(robot, rec, name=label, eps_band=eps_band)}]
+    if ik is not None:
+        if not hasattr(ik, "q") or not hasattr(ik, "success"):
+            raise InputError(f"ik: expected a dlsik.IKResult or BatchIKResult, got {type(ik).__name__}")
+        count = np.atleast_2d(ik.q).shape[0]
+        if targets is not None and targets.shape[0] != count:
+            raise InputError(f"targets: expected {count} poses (one per IK answer), got {targets.shape[0]}")
+        return [{"name": "ik", "scene": ik_scene(robot, ik, targets, name="ik", eps_band=eps_band)}]
+    if q is None:
+        q = robot.configurations.get("home", robot.mid_configuration())
+    qa = check_array(q, "q", [(robot.dof,), (None, robot.dof)]).reshape(-1, robot.dof)
+    return [{"name": "pose", "scene": pose_scene(robot, qa, name="pose", eps_band=eps_band, targets=targets)}]
+
+
+def folder_runs(robot: Robot, folder: str | Path, *, eps_band: float,
+                inline: bool) -> tuple[list[dict[str, Any]], Callable[[int], dict[str, Any]]]:
+    """The runs of a folder of recordings (``*.npz``, sorted by name), each checked against ``robot``.
+
+    With ``inline`` every scene is in the page (for an export); otherwise the page fetches
+    ``/run/<i>.json`` and ``run(i)`` computes it then.
+    """
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise InputError(f"folder: expected a folder of recordings (*.npz), got {str(folder)!r}")
+    paths = sorted(folder.glob("*.npz"))
+    if not paths:
+        raise InputError(f"folder: no recordings (*.npz) in {str(folder)!r}")
+    recordings: list[Recording] = []
+    for path in paths:
+        rec = Recording.load(path)
+        check_recording(robot, rec, name=f"recording {path.name}")
+        recordings.append(rec)
+
+    def run(index: int) -> dict[str, Any]:
+        if not 0 <= index < len(paths):
+            raise IndexError(index)
+        return recording_scene(robot, recordings[index], name=paths[index].stem, eps_band=eps_band)
+
+    runs = [{"name": p.stem, **({"scene": run(i)} if inline else {"url": f"run/{i}.json"})}
+            for i, p in enumerate(paths)]
+    return runs, run
+
+
+def default_robot(folder: str | Path, names: Sequence[str]) -> str | None:
+    """The robot name the first recording of ``folder`` was made on, when it is a built-in one."""
+    paths = sorted(Path(folder).glob("*.npz"))
+    if not paths:
+        return None
+    name = Recording.load(paths[0]).robot_name
+    return name if name in names else None

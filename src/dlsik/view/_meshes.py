@@ -1,0 +1,149 @@
+"""The visual geometry of a URDF chain's links, placed on the viewer's joint frames.
+
+Each link of the chain (and each link hung below it by fixed joints) is rigidly attached to
+one of the frames the scene records: the base (index 0) or the child frame of actuated joint i
+(index i + 1), at a fixed offset made of the fixed joints' origins in between. A link's
+``<visual>`` elements (mesh, box, cylinder, sphere; ``<origin>`` in the link frame) become
+entries ``{"frame", "offset" (column-major 16), "shape", ...}`` for the page.
+
+Mesh files: ``package://PKG/REST`` is looked up by walking up from the URDF's folder to a
+folder named PKG (or one holding PKG/REST); plain and ``file://`` paths are taken relative to
+the URDF. STL (binary, sent base64), COLLADA (.dae) and Wavefront (.obj) text are drawn by the
+page's loaders. A link whose mesh cannot be found is listed in ``missing``; the page then keeps
+the simple link geometry for the whole arm.
+"""
+
+from __future__ import annotations
+
+import base64
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from dlsik._typing import FloatArray
+from dlsik.model.urdf import _parse, transform_from_xyz_rpy
+
+__all__ = ["urdf_visuals", "resolve_mesh", "chain_links"]
+
+_FORMATS = {".stl": "stl", ".dae": "dae", ".obj": "obj"}
+MAX_MESH_BYTES = 64 * 2**20
+"""Meshes are embedded in the page; all of a robot's together may not exceed this [bytes]."""
+
+
+def resolve_mesh(filename: str, urdf_dir: Path) -> Path | None:
+    """The file a URDF mesh ``filename`` names, or None when it cannot be found."""
+    if filename.startswith("package://"):
+        pkg, _, rest = filename[len("package://"):].partition("/")
+        for folder in (urdf_dir, *urdf_dir.parents):
+            for candidate in ((folder / rest) if folder.name == pkg else None, folder / pkg / rest):
+                if candidate is not None and candidate.is_file():
+                    return candidate
+        return None
+    path = Path(filename[len("file://"):] if filename.startswith("file://") else filename)
+    path = path if path.is_absolute() else urdf_dir / path
+    return path if path.is_file() else None
+
+
+def _origin(element: Any) -> FloatArray:
+    o = getattr(element, "origin", None)
+    return transform_from_xyz_rpy(None if o is None else o.xyz, None if o is None else o.rpy)
+
+
+def _anchors(model: Any, links: tuple[str, ...], actuated: tuple[str, ...]) -> dict[str, tuple[int, FloatArray]]:
+    """Each drawn link -> (frame index, offset (4, 4) from that frame to the link frame)."""
+    anchors: dict[str, tuple[int, FloatArray]] = {links[0]: (0, np.eye(4))}
+    frame, offset = 0, np.eye(4)
+    for link in links[1:]:
+        joint = model.joint_map[model.parent_map[link][0]]
+        if joint.type == "fixed":
+            offset = offset @ _origin(joint)
+        else:
+            frame, offset = actuated.index(joint.name) + 1, np.eye(4)
+        anchors[link] = (frame, offset)
+    pending = list(links)
+    while pending:  # links hung below the chain by fixed joints (flanges, tools, covers)
+        parent = pending.pop()
+        for joint_name, child in model.child_map.get(parent, []):
+            joint = model.joint_map[joint_name]
+            if joint.type == "fixed" and child not in anchors:
+                frame, offset = anchors[parent]
+                anchors[child] = (frame, offset @ _origin(joint))
+                pending.append(child)
+    return anchors
+
+
+def _shape(geometry: Any, urdf_dir: Path, budget: list[int]) -> dict[str, Any] | None:
+    """The page's description of one URDF geometry; None for a mesh that is not found."""
+    kind = type(geometry).__name__.lower()
+    if kind == "box":
+        return {"shape": "box", "size": [float(v) for v in geometry.size]}
+    if kind == "cylinder":
+        return {"shape": "cylinder", "radius": float(geometry.radius), "length": float(geometry.length)}
+    if kind == "sphere":
+        return {"shape": "sphere", "radius": float(geometry.radius)}
+    path = resolve_mesh(str(geometry.filename), urdf_dir)
+    if path is None or path.suffix.lower() not in _FORMATS:
+        return None
+    raw = path.read_bytes()
+    budget[0] += len(raw)
+    if budget[0] > MAX_MESH_BYTES:
+        return None
+    fmt = _FORMATS[path.suffix.lower()]
+    data = base64.b64encode(raw).decode("ascii") if fmt == "stl" else raw.decode("utf-8", errors="replace")
+    scale = [1.0, 1.0, 1.0] if geometry.scale is None else [float(v) for v in geometry.scale]
+    return {"shape": "mesh", "format": fmt, "data": data, "scale": scale}
+
+
+def chain_links(model: Any, joint_names: tuple[str, ...], base: str | None) -> tuple[str, ...] | None:
+    """Links from ``base`` (default: the root) to the child of the last of ``joint_names``.
+
+    None when the URDF's chain there does not have exactly these actuated joints (the robot
+    was not built from this file, or from another part of it).
+    """
+    if not joint_names or joint_names[-1] not in model.joint_map:
+        return None
+    roots = [name for name in model.link_map if name not in model.parent_map]
+    base = base if base is not None else (roots[0] if len(roots) == 1 else None)
+    link = model.joint_map[joint_names[-1]].child
+    links = [link]
+    while link != base:
+        if link not in model.parent_map:
+            return None
+        link = model.parent_map[link][1]
+        links.append(link)
+    links.reverse()
+    actuated = tuple(model.parent_map[k][0] for k in links[1:]
+                     if model.joint_map[model.parent_map[k][0]].type != "fixed")
+    return tuple(links) if actuated == tuple(joint_names) else None
+
+
+def urdf_visuals(path: str | Path, joint_names: tuple[str, ...],
+                 base: str | None = None) -> tuple[list[dict[str, Any]], list[str]]:
+    """``(visuals, missing)`` of the chain of ``joint_names`` from link ``base`` in the URDF at ``path``.
+
+    ``joint_names`` are the chain's actuated joints (:attr:`dlsik.Robot.joint_names`) and
+    ``base`` its base link (default: the URDF's root), as given to :meth:`dlsik.Robot.from_urdf`.
+    ``missing`` names the links whose mesh could not be found or read (all of them, ``["*"]``,
+    when the file's chain does not have these joints).
+    """
+    path = Path(path)
+    model = _parse(path.read_bytes(), str(path))
+    links = chain_links(model, tuple(joint_names), base)
+    if links is None:
+        return [], ["*"]
+    visuals: list[dict[str, Any]] = []
+    missing: list[str] = []
+    budget = [0]
+    for link, (frame, offset) in _anchors(model, links, tuple(joint_names)).items():
+        for visual in model.link_map[link].visuals or []:
+            if visual.geometry is None:
+                continue
+            shape = _shape(visual.geometry, path.parent, budget)
+            if shape is None:
+                missing.append(link)
+                continue
+            T = offset @ _origin(visual)
+            shape.update(frame=frame, link=link, offset=np.round(T.T.reshape(16), 9).tolist())
+            visuals.append(shape)
+    return visuals, sorted(set(missing))

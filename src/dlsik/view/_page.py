@@ -1,0 +1,62 @@
+"""The viewer page: one self-contained HTML file, the same whether served or exported.
+
+Everything the page needs is inlined: MeshCat's viewer bundle (three.js with its loaders and
+controls, from the installed ``meshcat`` package), the page's own scripts and styles (from
+``dlsik/view/assets``) and the scene data as JSON. It loads nothing from the network, so it
+opens from a ``file://`` URL as it does from the local server. A folder of runs served live may
+leave runs out of the page (``{"name", "url"}``) to be fetched when selected.
+"""
+
+from __future__ import annotations
+
+import html
+import json
+from functools import lru_cache
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from dlsik.errors import DlsikError
+
+__all__ = ["page_html", "meshcat_bundle", "to_json"]
+
+
+@lru_cache(maxsize=1)
+def meshcat_bundle() -> str:
+    """The text of MeshCat's browser bundle ``viewer/dist/main.min.js`` (exports ``Viewer``, ``THREE``)."""
+    try:
+        import meshcat
+    except ImportError:
+        raise DlsikError("the viewer needs the optional dependencies: pip install 'dlsik[viewer]'") from None
+    path = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
+    if not path.is_file():
+        raise DlsikError(f"meshcat is installed without its browser bundle ({path}); reinstall meshcat")
+    return path.read_text(encoding="utf-8")
+
+
+def _asset(name: str) -> str:
+    return resources.files("dlsik.view").joinpath("assets", name).read_text(encoding="utf-8")
+
+
+def to_json(value: Any) -> str:
+    """``value`` as JSON safe to inline in a ``<script>`` (no NaN, no ``</``)."""
+    return json.dumps(value, allow_nan=False, separators=(",", ":")).replace("</", "<\\/")
+
+
+def page_html(robot: dict[str, Any], runs: list[dict[str, Any]]) -> str:
+    """The page for ``robot`` (``_scene.robot_scene``) and ``runs`` (``[{"name", "scene" | "url"}]``)."""
+    if not runs:
+        raise DlsikError("the viewer page needs at least one run to show")
+    parts = {
+        "{title}": html.escape(robot["name"]),
+        "{css}": _asset("viewer.css"),
+        "{data}": to_json({"robot": robot, "runs": runs}),
+        "{panels_js}": _asset("panels.js"),
+        "{viewer_js}": _asset("viewer.js"),
+        "{meshcat_js}": meshcat_bundle(),
+    }
+    text = _asset("page.html")
+    for key in ("{title}", "{css}", "{data}", "{panels_js}", "{viewer_js}"):
+        text = text.replace(key, parts[key])
+    # last: the bundle is large and must not be searched for the other markers
+    return text.replace("{meshcat_js}", parts["{meshcat_js}"])

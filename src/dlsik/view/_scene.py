@@ -1,0 +1,166 @@
+"""What the viewer page draws, as plain JSON-able data computed once in Python.
+
+A *scene* is one run: the robot's joint frames at every shown sample, the desired and actual
+tip paths, the signals of the linked panels and the tip ellipsoid. The page computes nothing
+kinematic: what it shows is what dlsik computed.
+
+Per sample k (the shown samples are the recording's, thinned to at most ``max_frames``):
+
+- ``frames[k]``: the joint frames ``robot.frames(q_k)`` (n + 1, 4, 4), flattened column-major
+  (three.js ``Matrix4.fromArray`` order), preceded by the base pose;
+- ``ellipsoid[k]``: the translational velocity ellipsoid ``{J_v dq : |dq| <= 1}`` with
+  J_v = U S V^T the linear rows (3, n) of the geometric Jacobian: axes U[:, i] * s_i [m/s per
+  rad/s], as a column-major (3, 3) matrix that maps the unit sphere onto the ellipsoid;
+- ``sigma_min``, ``sigma_min_est``, ``lam2``: the exact and estimated smallest singular value
+  of the full (6, n) Jacobian and the damping lambda^2 of the inverse;
+- ``speed_ratio[k]``: |dq_i| / qd_max_i (n,), above 1 where a speed limit was exceeded;
+- ``position_error`` |e_p| [m] and ``rotation_error`` theta [rad].
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from dlsik._typing import FloatArray
+from dlsik.model import Robot
+
+__all__ = ["robot_scene", "recording_scene", "pose_scene", "ik_scene", "DEFAULT_EPS_BAND", "MAX_FRAMES"]
+
+DEFAULT_EPS_BAND = 0.04
+"""The band eps of the default :class:`dlsik.damping.SigmaBand` schedule."""
+
+MAX_FRAMES = 1500
+"""At most this many samples of a recording are shown (evenly thinned, last sample kept)."""
+
+
+def _finite_list(a: FloatArray, digits: int = 6) -> list[Any]:
+    """``a`` as nested lists with ``digits`` significant digits; non-finite values become None."""
+    a = np.asarray(a, dtype=np.float64)
+    flat = [float(f"{v:.{digits}g}") if math.isfinite(v) else None for v in a.ravel().tolist()]
+    return np.array(flat, dtype=object).reshape(a.shape).tolist()
+
+
+def _rounded_list(a: FloatArray, decimals: int = 6) -> list[Any]:
+    """Finite ``a`` (poses [m], rotation entries) as nested lists rounded to ``decimals``."""
+    return np.round(np.asarray(a, dtype=np.float64), decimals).tolist()
+
+
+def _column_major(T: FloatArray) -> FloatArray:
+    """(..., 4, 4) transforms flattened column-major to (..., 16)."""
+    return np.swapaxes(T, -1, -2).reshape(*T.shape[:-2], 16)
+
+
+def _frames(robot: Robot, q: FloatArray) -> FloatArray:
+    """Base pose and joint frames (K, n + 2, 16) for configurations q (K, n)."""
+    out = np.empty((q.shape[0], robot.dof + 2, 16))
+    base = _column_major(robot.base)
+    for k in range(q.shape[0]):
+        out[k, 0] = base
+        out[k, 1:] = _column_major(robot.frames(q[k]))
+    return out
+
+
+def _ellipsoids(robot: Robot, q: FloatArray) -> FloatArray:
+    """Translational velocity ellipsoids (K, 9): column-major U diag(s) of J_v(q_k) (3, n)."""
+    J = robot.jacobian(q)[:, :3, :]
+    U, s, _ = np.linalg.svd(J, full_matrices=True)
+    k = min(3, s.shape[1])
+    axes = np.zeros((q.shape[0], 3, 3))
+    axes[:, :, :k] = U[:, :, :k] * s[:, None, :k]
+    return np.swapaxes(axes, 1, 2).reshape(q.shape[0], 9)
+
+
+def _reach(robot: Robot) -> float:
+    """A length [m] for the size of drawn things: the sum of the joint frames' spacings at home."""
+    q = robot.configurations.get("home", robot.mid_configuration())
+    F = robot.frames(np.asarray(q, dtype=np.float64))
+    p = np.vstack([robot.base[:3, 3], F[:, :3, 3]])
+    return max(float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()), 0.1)
+
+
+def robot_scene(robot: Robot, visuals: list[dict[str, Any]] | None = None) -> dict[str, Any]:
+    """The robot part of a scene: names, size, and the link visuals (meshes) if it has any."""
+    return {
+        "name": robot.name,
+        "dof": robot.dof,
+        "joint_names": list(robot.joint_names),
+        "reach": _reach(robot),
+        "visuals": visuals or [],
+    }
+
+
+def _signals(rec: Any, idx: np.ndarray, tip: FloatArray) -> dict[str, Any]:
+    target = None if rec.pose_des is None else _finite_list(rec.pose_des[idx, :3, 3])
+    return {
+        "t": _finite_list(rec.t[idx], 7),
+        "tip": _rounded_list(tip),
+        "target": target,
+        "sigma_min": _finite_list(rec.sigma_min[idx]),
+        "sigma_min_est": _finite_list(rec.sigma_min_est[idx]),
+        "lam2": _finite_list(rec.lam2[idx]),
+        "speed_ratio": _finite_list(rec.joint_speed_ratio[idx], 4),
+        "position_error": _finite_list(rec.position_error_norm[idx]),
+        "rotation_error": _finite_list(rec.rotation_error[idx]),
+    }
+
+
+def thinned(count: int, max_frames: int = MAX_FRAMES) -> np.ndarray:
+    """Indices of at most ``max_frames`` evenly spaced samples of ``count``, first and last kept."""
+    if count <= max_frames:
+        return np.arange(count)
+    return np.unique(np.linspace(0, count - 1, max_frames).round().astype(np.int64))
+
+
+def recording_scene(robot: Robot, rec: Any, *, name: str, eps_band: float,
+                    max_frames: int = MAX_FRAMES) -> dict[str, Any]:
+    """A run: the recording ``rec`` (already checked against ``robot``) as scene data."""
+    idx = thinned(len(rec), max_frames)
+    q = np.ascontiguousarray(rec.q[idx], dtype=np.float64)
+    frames = _frames(robot, q)
+    tip = frames[:, -1, 12:15]
+    return {
+        "name": name,
+        "kind": "recording",
+        "eps_band": float(eps_band),
+        "frames": _rounded_list(frames),
+        "ellipsoid": _finite_list(_ellipsoids(robot, q), 5),
+        "signals": _signals(rec, idx, tip),
+        "targets": [],
+    }
+
+
+def pose_scene(robot: Robot, q: FloatArray, *, name: str, eps_band: float,
+               targets: FloatArray | None = None, success: np.ndarray | None = None) -> dict[str, Any]:
+    """One or more configurations q (K, n), stepped through with the slider, and target poses.
+
+    ``targets`` (B, 4, 4) are drawn as frames, green where ``success`` (B,) is True and red
+    where it is False (grey when it is None).
+    """
+    q = np.ascontiguousarray(q, dtype=np.float64)
+    sv = np.linalg.svd(robot.jacobian(q), compute_uv=False)
+    frames = _frames(robot, q)
+    drawn = []
+    if targets is not None:
+        for b in range(targets.shape[0]):
+            ok = None if success is None else bool(success[b])
+            drawn.append({"pose": _rounded_list(_column_major(targets[b])), "success": ok})
+    return {
+        "name": name,
+        "kind": "poses",
+        "eps_band": float(eps_band),
+        "frames": _rounded_list(frames),
+        "ellipsoid": _finite_list(_ellipsoids(robot, q), 5),
+        "signals": {"t": list(range(q.shape[0])), "tip": _rounded_list(frames[:, -1, 12:15]), "target": None,
+                    "sigma_min": _finite_list(sv[:, -1])},
+        "targets": drawn,
+    }
+
+
+def ik_scene(robot: Robot, ik: Any, targets: FloatArray | None, *, name: str, eps_band: float) -> dict[str, Any]:
+    """An :class:`dlsik.IKResult` or :class:`dlsik.BatchIKResult` with its target pose(s)."""
+    q = np.atleast_2d(np.asarray(ik.q, dtype=np.float64))
+    success = np.atleast_1d(np.asarray(ik.success, dtype=bool))
+    return pose_scene(robot, q, name=name, eps_band=eps_band, targets=targets, success=success)

@@ -1,0 +1,216 @@
+// dlsik viewer: the 3D scene (MeshCat's three.js viewer) and the playback controls.
+// Reads window.DLSIK = {robot, runs: [{name, scene} | {name, url}]}; defines window.dlsikViewer.
+(function () {
+  "use strict";
+  const THREE = MeshCat.THREE;
+  const DATA = window.DLSIK;
+  const robot = DATA.robot;
+  const R = robot.reach;
+  const viewer = new MeshCat.Viewer(document.getElementById("dlsik-scene"));
+  const state = { scene: null, k: 0, playing: false, time: 0, last: null, panels: null, ellipsoidScale: 1 };
+  const $ = function (id) { return document.getElementById(id); };
+
+  viewer.set_property(["Cameras", "default", "rotated", "<object>"], "position", [1.2 * R, 0.7 * R, -0.8 * R]);
+
+  function lambert(rgb, opacity) {
+    const m = new THREE.MeshLambertMaterial({ color: new THREE.Color(rgb[0], rgb[1], rgb[2]) });
+    if (opacity !== undefined) { m.transparent = true; m.opacity = opacity; m.depthWrite = false; }
+    return m;
+  }
+
+  // simple link geometry: a cylinder between consecutive frame origins, a sphere at each joint
+  const armMaterial = lambert([0.27, 0.51, 0.71]);
+  const jointMaterial = lambert([0.2, 0.2, 0.2]);
+  const arm = new THREE.Group();
+  const links = [], joints = [];
+  const nFrames = robot.dof + 2;
+  for (let i = 0; i < nFrames - 1; i++) {
+    const link = new THREE.Mesh(new THREE.CylinderGeometry(0.035 * R, 0.035 * R, 1, 24), armMaterial);
+    links.push(link);
+    arm.add(link);
+    const joint = new THREE.Mesh(new THREE.SphereGeometry(0.05 * R, 20, 12), jointMaterial);
+    joints.push(joint);
+    arm.add(joint);
+  }
+  const tipAxes = new THREE.AxesHelper(0.15 * R);
+  arm.add(tipAxes);
+
+  // the robot's own meshes (URDF visuals), each hung on its frame
+  const visualPaths = [];
+  function decode64(text) {
+    const raw = atob(text), out = new Uint8Array(raw.length);
+    for (let i = 0; i < raw.length; i++) out[i] = raw.charCodeAt(i);
+    return out;
+  }
+  function addVisual(v, i) {
+    const path = ["dlsik", "robot", "visual_" + i];
+    const m = new THREE.Matrix4().fromArray(v.offset);
+    let geometry;
+    if (v.shape === "mesh") {
+      geometry = { uuid: "g" + i, type: "_meshfile_geometry", format: v.format,
+                   data: v.format === "stl" ? decode64(v.data) : v.data };
+      m.multiply(new THREE.Matrix4().makeScale(v.scale[0], v.scale[1], v.scale[2]));
+    } else if (v.shape === "box") {
+      geometry = { uuid: "g" + i, type: "BoxGeometry", width: v.size[0], height: v.size[1], depth: v.size[2] };
+    } else if (v.shape === "sphere") {
+      geometry = { uuid: "g" + i, type: "SphereGeometry", radius: v.radius, widthSegments: 20, heightSegments: 12 };
+    } else {  // URDF cylinders lie along z, three.js ones along y
+      geometry = { uuid: "g" + i, type: "CylinderGeometry", radiusTop: v.radius, radiusBottom: v.radius,
+                   height: v.length, radialSegments: 24 };
+      m.multiply(new THREE.Matrix4().makeRotationX(Math.PI / 2));
+    }
+    viewer.set_object_from_json(path, {
+      metadata: { version: 4.5, type: "Object" }, geometries: [geometry],
+      materials: [{ uuid: "m" + i, type: "MeshLambertMaterial", color: 0xb0b0b0 }],
+      object: { uuid: "o" + i, type: "Mesh", geometry: "g" + i, material: "m" + i, matrix: m.toArray() },
+    });
+    visualPaths.push({ path: path, frame: v.frame });
+  }
+  robot.visuals.forEach(addVisual);
+  const useMeshes = robot.visuals.length > 0 && robot.missing.length === 0;
+  links.concat(joints).forEach(function (o) { o.visible = !useMeshes; });
+  viewer.set_object(["dlsik", "arm"], arm);
+
+  // the tip ellipsoid, shown on demand
+  const ellipsoid = new THREE.Mesh(new THREE.SphereGeometry(1, 32, 16), lambert([0.58, 0.4, 0.74], 0.35));
+  ellipsoid.matrixAutoUpdate = false;
+  viewer.set_object(["dlsik", "ellipsoid"], ellipsoid);
+
+  function line(points, color, dashed) {
+    const pts = points.filter(function (p) { return p !== null && p[0] !== null; })
+      .map(function (p) { return new THREE.Vector3(p[0], p[1], p[2]); });
+    const g = new THREE.BufferGeometry().setFromPoints(pts);
+    const l = new THREE.Line(g, dashed ? new THREE.LineDashedMaterial({ color: color, dashSize: 0.02 * R, gapSize: 0.015 * R })
+                                       : new THREE.LineBasicMaterial({ color: color }));
+    if (dashed) l.computeLineDistances();
+    return l;
+  }
+
+  function targetFrames(targets) {
+    const group = new THREE.Group();
+    targets.forEach(function (tg) {
+      const color = tg.success === null ? [0.5, 0.5, 0.5] : tg.success ? [0.1, 0.7, 0.2] : [0.85, 0.1, 0.1];
+      const ball = new THREE.Mesh(new THREE.SphereGeometry(0.025 * R, 12, 8), lambert(color));
+      const axes = new THREE.AxesHelper(0.08 * R);
+      const m = new THREE.Matrix4().fromArray(tg.pose);
+      [ball, axes].forEach(function (o) { o.applyMatrix4(m); group.add(o); });
+    });
+    return group;
+  }
+
+  function frameAt(k, i) { return state.scene.frames[k][i]; }
+
+  function placeLink(mesh, a, b) {
+    const pa = new THREE.Vector3(a[12], a[13], a[14]), pb = new THREE.Vector3(b[12], b[13], b[14]);
+    const d = new THREE.Vector3().subVectors(pb, pa), len = d.length();
+    mesh.visible = !useMeshes && len > 1e-6;
+    if (len <= 1e-6) return;
+    mesh.position.copy(pa).addScaledVector(d, 0.5);
+    mesh.quaternion.setFromUnitVectors(new THREE.Vector3(0, 1, 0), d.divideScalar(len));
+    mesh.scale.set(1, len, 1);
+  }
+
+  function show(k) {
+    const sc = state.scene;
+    k = Math.max(0, Math.min(sc.frames.length - 1, k | 0));
+    state.k = k;
+    for (let i = 0; i < nFrames - 1; i++) {
+      placeLink(links[i], frameAt(k, i), frameAt(k, i + 1));
+      const f = frameAt(k, i + 1);
+      joints[i].position.set(f[12], f[13], f[14]);
+    }
+    tipAxes.matrix.fromArray(frameAt(k, nFrames - 1));
+    tipAxes.matrix.decompose(tipAxes.position, tipAxes.quaternion, tipAxes.scale);
+    visualPaths.forEach(function (v) { viewer.set_transform(v.path, frameAt(k, v.frame)); });
+    const s = sc.signals, sigma = s.sigma_min[k];
+    const rgb = DlsikPanels.bandColor(sigma, sc.eps_band);
+    armMaterial.color.setRGB(rgb[0], rgb[1], rgb[2]);
+    if (useMeshes) viewer.set_property(["dlsik", "robot"], "color", [rgb[0], rgb[1], rgb[2], 1.0]);
+    const e = sc.ellipsoid[k], tip = frameAt(k, nFrames - 1), c = state.ellipsoidScale;
+    ellipsoid.matrix.set(c * e[0], c * e[3], c * e[6], tip[12], c * e[1], c * e[4], c * e[7], tip[13],
+                         c * e[2], c * e[5], c * e[8], tip[14], 0, 0, 0, 1);
+    ellipsoid.visible = $("dlsik-ellipsoid").checked;
+    DlsikPanels.gauge($("dlsik-gauge"), sigma, sc.eps_band, s.lam2 ? s.lam2[k] : undefined);
+    if (state.panels) state.panels.draw(k);
+    $("dlsik-time").value = String(k);
+    $("dlsik-clock").textContent = sc.kind === "recording" ? "t = " + s.t[k].toFixed(3) + " s"
+                                                         : "solution " + (k + 1) + " / " + sc.frames.length;
+    viewer.set_dirty();
+  }
+
+  function useScene(sc) {
+    state.scene = sc;
+    const paths = new THREE.Group();
+    paths.add(line(sc.signals.tip, 0x1f77b4, false));
+    if (sc.signals.target) paths.add(line(sc.signals.target, 0xff7f0e, true));
+    paths.add(targetFrames(sc.targets));
+    viewer.set_object(["dlsik", "paths"], paths);
+    let big = 1e-9;
+    sc.ellipsoid.forEach(function (e) {
+      for (let j = 0; j < 3; j++) big = Math.max(big, Math.hypot(e[3 * j], e[3 * j + 1], e[3 * j + 2]));
+    });
+    state.ellipsoidScale = 0.3 * R / big;  // the largest axis of the run drawn 0.3 reach long
+    state.panels = DlsikPanels.build($("dlsik-panels"), sc, robot.joint_names);
+    $("dlsik-time").max = String(sc.frames.length - 1);
+    state.time = sc.signals.t[0];
+    show(0);
+  }
+
+  function loadRun(i) {
+    const run = DATA.runs[i];
+    if (run.scene) return Promise.resolve(run.scene);
+    return fetch(run.url).then(function (r) {
+      if (!r.ok) throw new Error("cannot load run " + run.name + ": HTTP " + r.status);
+      return r.json();
+    }).then(function (sc) { run.scene = sc; return sc; });
+  }
+
+  function selectRun(i) {
+    return loadRun(i).then(useScene).catch(function (err) { console.error(String(err)); });
+  }
+
+  // playback: run time advances at the chosen speed; the sample shown is the last at or before it
+  function tick(now) {
+    const sc = state.scene;
+    if (state.playing && sc && state.last !== null) {
+      const t = sc.signals.t, speed = parseFloat($("dlsik-speed").value);
+      const step = sc.kind === "recording" ? (now - state.last) / 1000 * speed : (now - state.last) / 1000 * speed * 2;
+      state.time += step;
+      if (state.time > t[t.length - 1]) state.time = t[0];
+      let k = state.k;
+      if (t[k] > state.time) k = 0;
+      while (k + 1 < t.length && t[k + 1] <= state.time) k++;
+      if (k !== state.k) show(k);
+    }
+    state.last = now;
+    requestAnimationFrame(tick);
+  }
+
+  function setPlaying(on) {
+    state.playing = on;
+    $("dlsik-play").textContent = on ? "pause" : "play";
+  }
+
+  const select = $("dlsik-run");
+  DATA.runs.forEach(function (run, i) {
+    const o = document.createElement("option");
+    o.value = String(i);
+    o.textContent = run.name;
+    select.appendChild(o);
+  });
+  select.addEventListener("change", function () { setPlaying(false); selectRun(parseInt(select.value, 10)); });
+  $("dlsik-play").addEventListener("click", function () { setPlaying(!state.playing); });
+  $("dlsik-time").addEventListener("input", function () {
+    const k = parseInt($("dlsik-time").value, 10);
+    state.time = state.scene.signals.t[k];
+    show(k);
+  });
+  $("dlsik-ellipsoid").addEventListener("change", function () { show(state.k); });
+  $("dlsik-title").textContent = "dlsik: " + robot.name + " (" + robot.dof + " joints)" +
+    (useMeshes || robot.visuals.length === 0 ? "" : "; meshes missing for " + robot.missing.join(", ") + ", simple links drawn");
+
+  window.dlsikViewer = {
+    viewer: viewer, state: state, show: show, selectRun: selectRun, setPlaying: setPlaying,
+    ready: selectRun(0).then(function () { requestAnimationFrame(tick); return true; }),
+  };
+})();
