@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.dlsik-installed
 RESULTS ?= results
 
-.PHONY: test demo bench install clean
+.PHONY: test demo bench install clean browser
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -18,7 +18,19 @@ $(STAMP): pyproject.toml | $(BIN)/python
 
 install: $(STAMP)
 
-test: $(STAMP)
+# Chromium for the viewer's browser tests (tests/viewer): Debian's package when it is missing;
+# where it cannot be installed those tests skip and say why
+CHROMIUM ?= /usr/bin/chromium
+browser:
+	@if [ -x $(CHROMIUM) ]; then :; \
+	elif command -v apt-get >/dev/null 2>&1 && [ "$$(id -u)" = 0 ]; then \
+	  echo "installing chromium (Debian) for the viewer's browser tests"; \
+	  { DEBIAN_FRONTEND=noninteractive apt-get install -y -q chromium || { apt-get update -q && DEBIAN_FRONTEND=noninteractive apt-get install -y -q chromium; }; } \
+	    > /tmp/dlsik-apt-chromium.log 2>&1 \
+	  || echo "chromium could not be installed (see /tmp/dlsik-apt-chromium.log): the browser tests will skip"; \
+	else echo "no $(CHROMIUM) and no apt-get as root: the viewer's browser tests will skip"; fi
+
+test: $(STAMP) browser
 	$(BIN)/python -m pytest
 
 demo: $(STAMP)

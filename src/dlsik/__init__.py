@@ -22,6 +22,17 @@ from dlsik.trajectory import Trajectory
 
 __version__ = "0.1.0"
 
+
+def __getattr__(name: str) -> object:
+    # dlsik.view, the 3D web viewer, is imported on first use: `import dlsik` stays light.
+    # The package is callable: dlsik.view(robot, recording=...) is dlsik.view.view(...).
+    if name == "view":
+        import dlsik.view as view_package
+
+        return view_package
+    raise AttributeError(f"module 'dlsik' has no attribute {name!r}")
+
+
 __all__ = [
     "DlsikError",
     "InputError",
@@ -48,5 +59,6 @@ __all__ = [
     "Recording",
     "track",
     "Trajectory",
+    "view",
     "__version__",
 ]

@@ -14,13 +14,17 @@ See docs/viewer.md for what the page shows.
 
 from __future__ import annotations
 
+import sys
+import types
 from pathlib import Path
 from typing import Any
 
 from dlsik.clik import Recording
+from dlsik.errors import InputError
 from dlsik.model import Robot
+from dlsik.model.registry import list_robots, load_robot
 from dlsik.view._check import check_eps_band
-from dlsik.view._content import folder_runs, robot_part, single_run
+from dlsik.view._content import default_robot, folder_runs, robot_part, single_run
 from dlsik.view._page import page_html
 from dlsik.view._scene import DEFAULT_EPS_BAND
 from dlsik.view._server import ViewerHandle, serve
@@ -79,20 +83,39 @@ def export_html(robot: Robot, path: str | Path, recording: Recording | str | Pat
     return _write(path, page)
 
 
-def view_folder(robot: Robot, folder: str | Path, *, eps_band: float = DEFAULT_EPS_BAND, host: str = _HOST,
-                port: int = 0, urdf: str | Path | None = None, base: str | None = None) -> ViewerHandle:
-    """Serve the recordings (``*.npz``) of ``folder`` with a run selector; each must be of ``robot``."""
+def _folder_robot(robot: Robot | None, folder: str | Path) -> Robot:
+    """``robot``, or the built-in robot the folder's first recording names."""
+    if robot is not None:
+        return robot
+    name = default_robot(folder, list_robots())
+    if name is None:
+        raise InputError(f"robot: the recordings in {str(folder)!r} do not name a built-in robot; "
+                         f"pass the robot they were made on")
+    return load_robot(name)
+
+
+def view_folder(robot: Robot | None, folder: str | Path, *, eps_band: float = DEFAULT_EPS_BAND,
+                host: str = _HOST, port: int = 0, urdf: str | Path | None = None,
+                base: str | None = None) -> ViewerHandle:
+    """Serve the recordings (``*.npz``) of ``folder`` with a run selector; each must be of ``robot``.
+
+    ``robot=None``: the built-in robot named by the first recording. This is what
+    ``dlsik reproduce --view`` opens (DIR/recordings/<scenario>__<method>.npz).
+    """
     eps = check_eps_band(eps_band)
+    robot = _folder_robot(robot, folder)
     part = robot_part(robot, urdf, base)
     runs, run = folder_runs(robot, folder, eps_band=eps, inline=False)
     runs[0]["scene"] = run(0)  # the first run opens with the page
     return serve(page_html(part, runs), run, host, port)
 
 
-def export_folder(robot: Robot, folder: str | Path, path: str | Path, *, eps_band: float = DEFAULT_EPS_BAND,
-                  urdf: str | Path | None = None, base: str | None = None) -> Path:
+def export_folder(robot: Robot | None, folder: str | Path, path: str | Path, *,
+                  eps_band: float = DEFAULT_EPS_BAND, urdf: str | Path | None = None,
+                  base: str | None = None) -> Path:
     """Write the recordings of ``folder`` with a run selector to one self-contained HTML file."""
     eps = check_eps_band(eps_band)
+    robot = _folder_robot(robot, folder)
     part = robot_part(robot, urdf, base)
     runs, _ = folder_runs(robot, folder, eps_band=eps, inline=True)
     return _write(path, page_html(part, runs))
@@ -103,3 +126,13 @@ def _write(path: str | Path, page: str) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(page, encoding="utf-8")
     return path
+
+
+class _CallableModule(types.ModuleType):
+    """This package, callable as :func:`view`: ``dlsik.view(robot, recording=...)``."""
+
+    def __call__(self, robot: Robot, recording: Recording | str | Path | None = None, **options: Any) -> ViewerHandle:
+        return view(robot, recording, **options)
+
+
+sys.modules[__name__].__class__ = _CallableModule

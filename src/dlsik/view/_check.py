@@ -29,9 +29,9 @@ def load_recording(recording: Recording | str | Path, name: str = "recording") -
 def check_recording(robot: Robot, rec: Recording, name: str = "recording") -> None:
     """Raise :class:`InputError` unless ``rec`` was made on a chain like ``robot``'s.
 
-    The joint count must match; so must the joint names when the recording has them (a
-    recording saved before names were recorded is checked by count only). Joint positions must
-    be finite (a diverged run cannot be drawn).
+    The joint count must match; so must the robot's name and the joint names when the
+    recording has them (a recording saved before they were recorded is checked by count only).
+    Joint positions must be finite (a diverged run cannot be drawn).
     """
     if rec.q.ndim != 2 or rec.q.shape[0] == 0:
         raise InputError(f"{name}: expected joint positions q of shape (N, {robot.dof}) with N >= 1, got {rec.q.shape}")
@@ -39,6 +39,9 @@ def check_recording(robot: Robot, rec: Recording, name: str = "recording") -> No
     if rec.q.shape[1] != robot.dof:
         raise InputError(f"{name}: the recording{who} has {rec.q.shape[1]} joints, but robot {robot.name!r} "
                          f"has {robot.dof} ({', '.join(robot.joint_names)})")
+    if rec.robot_name and rec.robot_name != robot.name:
+        raise InputError(f"{name}: the recording was made on robot {rec.robot_name!r}, not on {robot.name!r}; "
+                         f"view it with the robot it was made on")
     if rec.joint_names and tuple(rec.joint_names) != tuple(robot.joint_names):
         raise InputError(f"{name}: the recording{who} has joints {', '.join(rec.joint_names)}, but robot "
                          f"{robot.name!r} has {', '.join(robot.joint_names)}")

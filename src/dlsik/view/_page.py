@@ -10,6 +10,7 @@ leave runs out of the page (``{"name", "url"}``) to be fetched when selected.
 from __future__ import annotations
 
 import html
+import importlib.util
 import json
 from functools import lru_cache
 from importlib import resources
@@ -23,12 +24,15 @@ __all__ = ["page_html", "meshcat_bundle", "to_json"]
 
 @lru_cache(maxsize=1)
 def meshcat_bundle() -> str:
-    """The text of MeshCat's browser bundle ``viewer/dist/main.min.js`` (exports ``Viewer``, ``THREE``)."""
-    try:
-        import meshcat
-    except ImportError:
-        raise DlsikError("the viewer needs the optional dependencies: pip install 'dlsik[viewer]'") from None
-    path = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
+    """The text of MeshCat's browser bundle ``viewer/dist/main.min.js`` (exports ``Viewer``, ``THREE``).
+
+    Found without importing ``meshcat`` (whose Python side pulls in zmq, tornado and IPython,
+    none of which the page needs).
+    """
+    spec = importlib.util.find_spec("meshcat")
+    if spec is None or not spec.submodule_search_locations:
+        raise DlsikError("the viewer needs its optional dependency meshcat: pip install 'dlsik[viewer]'")
+    path = Path(list(spec.submodule_search_locations)[0]) / "viewer" / "dist" / "main.min.js"
     if not path.is_file():
         raise DlsikError(f"meshcat is installed without its browser bundle ({path}); reinstall meshcat")
     return path.read_text(encoding="utf-8")

@@ -143,7 +143,8 @@
     const paths = new THREE.Group();
     paths.add(line(sc.signals.tip, 0x1f77b4, false));
     if (sc.signals.target) paths.add(line(sc.signals.target, 0xff7f0e, true));
-    paths.add(targetFrames(sc.targets));
+    state.targets = targetFrames(sc.targets);
+    paths.add(state.targets);
     viewer.set_object(["dlsik", "paths"], paths);
     let big = 1e-9;
     sc.ellipsoid.forEach(function (e) {

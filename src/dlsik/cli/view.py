@@ -1,0 +1,83 @@
+"""``dlsik view``: the 3D web viewer of a robot and its recorded runs, on localhost or as one HTML file."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from dlsik.cli import main
+from dlsik.cli._robot import resolve_robot, robot_options
+from dlsik.errors import DlsikError
+from dlsik.model import Robot
+
+__all__ = ["view_command"]
+
+_DEFAULT_PORT = 8765
+
+
+def _robot(robot_name: str | None, urdf: str | None, base: str | None, tip: str | None,
+           recording: str | None) -> Robot:
+    """The robot named on the command line; with only --recording, the built-in one it was made on."""
+    if robot_name is None and urdf is None and recording is not None:
+        robot_name = _recorded_robot(Path(recording))
+    return resolve_robot(robot_name, urdf, base, tip)
+
+
+def _recorded_robot(path: Path) -> str | None:
+    """The built-in robot a recording (or a folder's first one) names, or None."""
+    from dlsik.clik import Recording
+    from dlsik.model.registry import list_robots
+
+    first = path if path.is_file() else next(iter(sorted(path.glob("*.npz"))), None)
+    if first is None:
+        return None
+    try:
+        name = Recording.load(first).robot_name
+    except DlsikError as exc:
+        raise click.BadParameter(str(exc), param_hint="--recording") from exc
+    return name if name in list_robots() else None
+
+
+@main.command("view")
+@robot_options
+@click.option("--recording", type=click.Path(exists=True), default=None, metavar="FILE.npz|DIR",
+              help="A saved Recording to play, or a folder of them (a run selector).")
+@click.option("--export", "export", type=click.Path(dir_okay=False), default=None, metavar="FILE.html",
+              help="Write a self-contained page (opens without a server) and exit.")
+@click.option("--port", type=click.IntRange(0, 65535), default=_DEFAULT_PORT, show_default=True,
+              help="Port to listen on (0: any free one).")
+@click.option("--host", default="127.0.0.1", show_default=True,
+              help="Address to listen on (loopback by default; the viewer has no authentication).")
+@click.option("--eps-band", type=float, default=0.04, show_default=True,
+              help="The damping band eps: the arm's colour and the gauge show sigma_min against it.")
+def view_command(robot_name: str | None, urdf: str | None, base: str | None, tip: str | None,
+                 recording: str | None, export: str | None, port: int, host: str, eps_band: float) -> None:
+    """Show ROBOT (or --urdf PATH --tip LINK) and a recorded run in a 3D web viewer.
+
+    Starts a server on http://HOST:PORT/ and prints the URL; no display is needed: open the
+    URL in a browser on this machine (or forward the port, e.g. ssh -L PORT:127.0.0.1:PORT).
+    Ctrl-C stops it. With --export FILE.html, writes the page as one file and exits.
+    Exit status: 0 ok, 1 a recording or port that cannot be used, 2 bad arguments.
+    """
+    from dlsik import view as viewer
+
+    robot = _robot(robot_name, urdf, base, tip, recording)
+    folder = recording is not None and Path(recording).is_dir()
+    try:
+        if export is not None:
+            if folder:
+                path = viewer.export_folder(robot, recording, export, eps_band=eps_band, urdf=urdf, base=base)
+            else:
+                path = viewer.export_html(robot, export, recording, eps_band=eps_band, urdf=urdf, base=base)
+            click.echo(f"wrote {path} ({path.stat().st_size / 2**20:.1f} MiB); open it in a browser, no server needed")
+            return
+        if folder:
+            handle = viewer.view_folder(robot, recording, eps_band=eps_band, host=host, port=port, urdf=urdf, base=base)
+        else:
+            handle = viewer.view(robot, recording, eps_band=eps_band, host=host, port=port, urdf=urdf, base=base)
+    except DlsikError as exc:
+        raise click.ClickException(str(exc)) from exc
+    click.echo(f"dlsik viewer of {robot.name}: {handle.url}")
+    click.echo("open it in a browser on this machine (or forward the port); Ctrl-C stops the server", err=True)
+    handle.wait()
