@@ -105,3 +105,44 @@ def open_page(browser_context: Any) -> Iterator[OpenPage]:
 def changed_fraction(a: np.ndarray, b: np.ndarray, threshold: int = 24) -> float:
     """Share of the pixels whose colour differs by more than ``threshold`` in some channel."""
     return float(np.mean(np.abs(a - b).max(axis=2) > threshold))
+
+
+def _binary_stl(path: Path, size: float) -> None:
+    """A cube of edge ``size`` [m] centred at the origin, as a binary STL file (12 triangles)."""
+    h = size / 2
+    corners = np.array([[x, y, z] for x in (-h, h) for y in (-h, h) for z in (-h, h)], dtype=np.float32)
+    faces = [(0, 1, 3), (0, 3, 2), (4, 6, 7), (4, 7, 5), (0, 4, 5), (0, 5, 1),
+             (2, 3, 7), (2, 7, 6), (0, 2, 6), (0, 6, 4), (1, 5, 7), (1, 7, 3)]
+    record = np.dtype([("normal", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")])
+    data = np.zeros(len(faces), dtype=record)
+    for i, f in enumerate(faces):
+        data["v"][i] = corners[list(f)]
+    path.write_bytes(b"dlsik test cube".ljust(80, b" ") + np.uint32(len(faces)).tobytes() + data.tobytes())
+
+
+@pytest.fixture()
+def mesh_urdf(tmp_path: Path) -> Path:
+    """A 2-joint arm whose links carry STL meshes through package:// URIs, one of them missing.
+
+    Layout: tmp/demo_pkg/urdf/arm.urdf and tmp/demo_pkg/meshes/cube.stl; link_2 names
+    ``missing.stl``; the tool (a fixed child of link_2) is a box.
+    """
+    pkg = tmp_path / "demo_pkg"
+    (pkg / "urdf").mkdir(parents=True)
+    (pkg / "meshes").mkdir()
+    _binary_stl(pkg / "meshes" / "cube.stl", 0.2)
+    mesh = '<visual><geometry><mesh filename="package://demo_pkg/meshes/{0}"/></geometry></visual>'
+    text = f"""<robot name="demo_arm">
+  <link name="base">{mesh.format("cube.stl")}</link>
+  <link name="link_1">{mesh.format("cube.stl")}</link>
+  <link name="link_2">{mesh.format("missing.stl")}</link>
+  <link name="tool"><visual><origin xyz="0 0 0.05"/><geometry><box size="0.05 0.05 0.1"/></geometry></visual></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="link_1"/><origin xyz="0 0 0.3"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="2" effort="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="link_1"/><child link="link_2"/><origin xyz="0.5 0 0"/>
+    <axis xyz="0 1 0"/><limit lower="-3" upper="3" velocity="2" effort="1"/></joint>
+  <joint name="fix" type="fixed"><parent link="link_2"/><child link="tool"/><origin xyz="0.4 0 0"/></joint>
+</robot>"""
+    path = pkg / "urdf" / "arm.urdf"
+    path.write_text(text, encoding="utf-8")
+    return path

@@ -109,3 +109,15 @@ def test_run_selector_fetches_another_run_from_the_server(open_page: OpenPage, i
         assert open_page.errors == []
     export = export_folder(None, tmp_path, tmp_path / "runs.html")
     assert export.read_text(encoding="utf-8").count('"kind":"recording"') == 2
+
+
+def test_urdf_meshes_are_drawn_and_move(open_page: OpenPage, mesh_urdf: Path, tmp_path: Path) -> None:
+    meshes = mesh_urdf.parents[1] / "meshes"
+    (meshes / "missing.stl").write_bytes((meshes / "cube.stl").read_bytes())
+    robot = dlsik.Robot.from_urdf(mesh_urdf, tip="tool")
+    q = np.array([[0.0, 0.0], [1.2, -0.8]])
+    path = export_html(robot, tmp_path / "urdf.html", q=q)
+    open_page.open(path.resolve().as_uri())
+    drawn = open_page.page.evaluate("dlsikViewer.viewer.scene_tree.find(['dlsik', 'robot']).object.children.length")
+    assert drawn == 4  # three cubes and the tool's box
+    _check_draws_and_moves(open_page, 1)

@@ -1,0 +1,80 @@
+"""``dlsik view``: the export writes a page and exits; bad input exits with one clear line."""
+
+from __future__ import annotations
+
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import urllib.request
+from pathlib import Path
+
+from click.testing import CliRunner
+
+import dlsik
+from dlsik.cli import main
+
+
+def _run(*args: str) -> tuple[int, str]:
+    result = CliRunner().invoke(main, ["view", *args])
+    return result.exit_code, result.output
+
+
+def test_export_writes_the_page_and_exits(wrist_run: dlsik.Recording, tmp_path: Path) -> None:
+    wrist_run.save(tmp_path / "run.npz")
+    code, out = _run("--recording", str(tmp_path / "run.npz"), "--export", str(tmp_path / "run.html"))
+    assert code == 0, out
+    assert f"wrote {tmp_path / 'run.html'}" in out
+    assert "window.DLSIK" in (tmp_path / "run.html").read_text(encoding="utf-8")
+
+
+def test_a_recording_of_another_robot_exits_1(wrist_run: dlsik.Recording, tmp_path: Path) -> None:
+    wrist_run.save(tmp_path / "run.npz")
+    code, out = _run("ur5", "--recording", str(tmp_path / "run.npz"), "--export", str(tmp_path / "x.html"))
+    assert code == 1
+    assert "Error: recording: the recording was made on robot 'irb2000', not on 'ur5'" in out
+    assert not (tmp_path / "x.html").exists()
+
+
+def test_a_port_in_use_exits_1() -> None:
+    busy = socket.socket()
+    try:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        port = busy.getsockname()[1]
+        code, out = _run("irb2000", "--port", str(port))
+    finally:
+        busy.close()
+    assert code == 1
+    assert f"Error: port: {port} on 127.0.0.1 is in use" in out
+
+
+def test_no_robot_is_a_usage_error() -> None:
+    code, out = _run()
+    assert code == 2
+    assert "expected a ROBOT or --urdf PATH --tip LINK" in out
+
+
+def test_the_server_prints_its_url_and_stops_on_interrupt(tmp_path: Path) -> None:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    proc = subprocess.Popen([sys.executable, "-m", "dlsik.cli", "view", "puma560", "--port", str(port)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    watchdog = threading.Timer(120.0, proc.kill)  # bounds the blocking read below
+    watchdog.start()
+    try:
+        line = proc.stdout.readline()  # type: ignore[union-attr]
+        assert line.strip() == f"dlsik viewer of puma560: http://127.0.0.1:{port}/"
+        with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=30) as response:
+            assert b"window.DLSIK" in response.read()
+    finally:
+        watchdog.cancel()
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(timeout=10)
+    assert proc.returncode == 0
