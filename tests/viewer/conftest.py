@@ -82,11 +82,11 @@ class OpenPage:
         self.page.evaluate("new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))")
 
     def scene_pixels(self) -> np.ndarray:
-        """The 3D canvas as an RGB array (H, W, 3)."""
+        """The 3D view, as shown (the canvas clipped to its pane), as an RGB array (H, W, 3)."""
         from PIL import Image
 
         self.settle()
-        png = self.page.locator("#dlsik-scene canvas").screenshot()
+        png = self.page.locator("#dlsik-scene-wrap").screenshot()
         return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=np.int16)
 
     def move_slider(self, value: int) -> None:
@@ -100,6 +100,19 @@ def open_page(browser_context: Any) -> Iterator[OpenPage]:
         yield OpenPage(page)
     finally:
         page.close()
+
+
+def dilate(mask: np.ndarray, radius: int) -> np.ndarray:
+    """``mask`` (H, W) grown by ``radius`` pixels (a square neighbourhood)."""
+    out = mask.copy()
+    for _ in range(radius):
+        grown = out.copy()
+        grown[1:] |= out[:-1]
+        grown[:-1] |= out[1:]
+        grown[:, 1:] |= out[:, :-1]
+        grown[:, :-1] |= out[:, 1:]
+        out = grown
+    return out
 
 
 def changed_fraction(a: np.ndarray, b: np.ndarray, threshold: int = 24) -> float:

@@ -15,29 +15,44 @@ import pytest
 import dlsik
 from dlsik.view import export_folder, export_html, view, view_folder
 
-from conftest import OpenPage, changed_fraction
+from conftest import OpenPage, changed_fraction, dilate
 
 ARM_SHARE = 0.005  # the arm covers at least this share of the canvas
 MOVED_SHARE = 0.002  # moving the slider changes at least this share of it
 
 
-def _arm_share(page: OpenPage) -> float:
-    """Share of the canvas that the drawn robot, paths and targets cover."""
-    shown = page.scene_pixels()
+def _without_robot(page: OpenPage) -> np.ndarray:
+    """The canvas with everything dlsik drew hidden (background, grid and axes only)."""
     page.page.evaluate("dlsikViewer.viewer.set_property(['dlsik'], 'visible', false); dlsikViewer.viewer.set_dirty()")
     hidden = page.scene_pixels()
     page.page.evaluate("dlsikViewer.viewer.set_property(['dlsik'], 'visible', true); dlsikViewer.viewer.set_dirty()")
-    return changed_fraction(shown, hidden)
+    return hidden
 
 
-def _check_draws_and_moves(page: OpenPage, last: int) -> None:
+def _outline(pixels: np.ndarray, hidden: np.ndarray) -> np.ndarray:
+    """Mask (H, W) of the pixels covered by what dlsik drew."""
+    return np.abs(pixels - hidden).max(axis=2) > 24
+
+
+def _check_draws_and_moves(page: OpenPage, to: int) -> None:
+    """The canvas shows the arm at sample 0, and moving the slider to sample ``to`` moves it.
+
+    Moving is judged on the outline of what is drawn, not only on changed pixels, so that a
+    change of the arm's colour alone (sigma_min changes along the run) does not count: some
+    pixels must be covered now that were more than a few pixels away from the old outline.
+    """
     start = page.scene_pixels()
     assert start.std() > 5.0, "the canvas is blank (one colour)"
-    assert _arm_share(page) > ARM_SHARE, "the arm is not drawn"
-    page.move_slider(last // 2)
+    hidden = _without_robot(page)
+    before = _outline(start, hidden)
+    assert before.mean() > ARM_SHARE, "the arm is not drawn"
+    page.move_slider(to)
     middle = page.scene_pixels()
-    assert page.page.locator("#dlsik-time").input_value() == str(last // 2)
+    assert page.page.evaluate("dlsikViewer.state.k") == to
     assert changed_fraction(start, middle) > MOVED_SHARE, "moving the slider did not change the picture"
+    after = _outline(middle, hidden)
+    moved = (after & ~dilate(before, 4)) | (before & ~dilate(after, 4))
+    assert moved.mean() > MOVED_SHARE, "moving the slider did not move the arm"
     assert page.errors == []
 
 
@@ -48,7 +63,7 @@ def test_served_page_draws_the_run_and_the_slider_moves_it(open_page: OpenPage, 
         open_page.open(handle.url)
         last = int(open_page.page.locator("#dlsik-time").get_attribute("max"))
         assert last == len(wrist_run) - 1
-        _check_draws_and_moves(open_page, last)
+        _check_draws_and_moves(open_page, last // 2)
     assert handle.closed
 
 
@@ -56,7 +71,7 @@ def test_exported_page_opens_from_a_file_url(open_page: OpenPage, irb2000: dlsik
                                              wrist_run: dlsik.Recording, tmp_path: Path) -> None:
     path = export_html(irb2000, tmp_path / "run.html", wrist_run)
     open_page.open(path.resolve().as_uri())
-    _check_draws_and_moves(open_page, len(wrist_run) - 1)
+    _check_draws_and_moves(open_page, len(wrist_run) // 2)
 
 
 def test_the_arm_turns_red_at_the_singularity(open_page: OpenPage, irb2000: dlsik.Robot,
