@@ -10,10 +10,13 @@ import threading
 import urllib.request
 from pathlib import Path
 
+import click
+import pytest
 from click.testing import CliRunner
 
 import dlsik
 from dlsik.cli import main
+from dlsik.cli.view import serve_runs
 
 
 def _run(*args: str) -> tuple[int, str]:
@@ -78,3 +81,10 @@ def test_the_server_prints_its_url_and_stops_on_interrupt(tmp_path: Path) -> Non
             proc.kill()
             proc.wait(timeout=10)
     assert proc.returncode == 0
+
+
+def test_serve_runs_of_an_empty_folder_is_a_click_error(tmp_path: Path) -> None:
+    with pytest.raises(click.ClickException, match=r"robot: the recordings in .* do not name a built-in robot"):
+        serve_runs(None, tmp_path, port=0)
+    with pytest.raises(click.ClickException, match=r"folder: no recordings \(\*\.npz\) in"):
+        serve_runs(dlsik.load_robot("irb2000"), tmp_path, port=0)

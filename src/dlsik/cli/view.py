@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
@@ -11,7 +12,10 @@ from dlsik.cli._robot import resolve_robot, robot_options
 from dlsik.errors import DlsikError
 from dlsik.model import Robot
 
-__all__ = ["view_command"]
+if TYPE_CHECKING:
+    from dlsik.view import ViewerHandle
+
+__all__ = ["view_command", "serve_runs"]
 
 _DEFAULT_PORT = 8765
 
@@ -78,6 +82,26 @@ def view_command(robot_name: str | None, urdf: str | None, base: str | None, tip
             handle = viewer.view(robot, recording, eps_band=eps_band, host=host, port=port, urdf=urdf, base=base)
     except DlsikError as exc:
         raise click.ClickException(str(exc)) from exc
-    click.echo(f"dlsik viewer of {robot.name}: {handle.url}")
+    _serve_until_interrupted(handle, robot.name)
+
+
+def _serve_until_interrupted(handle: ViewerHandle, what: str) -> None:
+    click.echo(f"dlsik viewer of {what}: {handle.url}")
     click.echo("open it in a browser on this machine (or forward the port); Ctrl-C stops the server", err=True)
     handle.wait()
+
+
+def serve_runs(robot: Robot | None, folder: str | Path, *, port: int = _DEFAULT_PORT, host: str = "127.0.0.1",
+               eps_band: float = 0.04, base: str | None = None) -> None:
+    """Serve a folder of recordings with a run selector until Ctrl-C (for ``dlsik reproduce --view``).
+
+    ``robot=None``: the built-in robot the recordings name. Errors (no recordings, a recording
+    of another robot, a port in use) become click errors with one line (exit status 1).
+    """
+    from dlsik.view import view_folder
+
+    try:
+        handle = view_folder(robot, folder, eps_band=eps_band, host=host, port=port, base=base)
+    except DlsikError as exc:
+        raise click.ClickException(str(exc)) from exc
+    _serve_until_interrupted(handle, f"the runs in {folder}")
