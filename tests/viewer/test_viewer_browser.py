@@ -10,12 +10,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-import pytest
+from conftest import OpenPage, changed_fraction, dilate
 
 import dlsik
 from dlsik.view import export_folder, export_html, view, view_folder
-
-from conftest import OpenPage, changed_fraction, dilate
 
 ARM_SHARE = 0.005  # the arm covers at least this share of the canvas
 MOVED_SHARE = 0.002  # moving the slider changes at least this share of it

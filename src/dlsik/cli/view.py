@@ -15,7 +15,7 @@ from dlsik.model import Robot
 if TYPE_CHECKING:
     from dlsik.view import ViewerHandle
 
-__all__ = ["view_command", "serve_runs"]
+__all__ = ["serve_runs", "view_command"]
 
 _DEFAULT_PORT = 8765
 

@@ -29,7 +29,7 @@ from dlsik.view._page import page_html
 from dlsik.view._scene import DEFAULT_EPS_BAND
 from dlsik.view._server import ViewerHandle, serve
 
-__all__ = ["view", "export_html", "view_folder", "export_folder", "ViewerHandle", "DEFAULT_EPS_BAND"]
+__all__ = ["DEFAULT_EPS_BAND", "ViewerHandle", "export_folder", "export_html", "view", "view_folder"]
 
 _HOST = "127.0.0.1"
 

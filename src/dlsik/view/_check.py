@@ -13,7 +13,7 @@ from dlsik.clik import Recording
 from dlsik.errors import InputError
 from dlsik.model import Robot
 
-__all__ = ["check_recording", "load_recording", "check_port", "check_eps_band"]
+__all__ = ["check_eps_band", "check_port", "check_recording", "load_recording"]
 
 
 def load_recording(recording: Recording | str | Path, name: str = "recording") -> Recording:

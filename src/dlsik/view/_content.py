@@ -16,7 +16,7 @@ from dlsik.view._check import check_recording, load_recording
 from dlsik.view._meshes import urdf_visuals
 from dlsik.view._scene import ik_scene, pose_scene, recording_scene, robot_scene
 
-__all__ = ["robot_part", "single_run", "folder_runs", "default_robot"]
+__all__ = ["default_robot", "folder_runs", "robot_part", "single_run"]
 
 def robot_part(robot: Robot, urdf: str | Path | None, base: str | None) -> dict[str, Any]:
     """The robot's page data; meshes from ``urdf`` (default: ``robot.source`` when it is a URDF file)."""

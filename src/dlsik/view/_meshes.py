@@ -24,7 +24,7 @@ import numpy as np
 from dlsik._typing import FloatArray
 from dlsik.model.urdf import _parse, transform_from_xyz_rpy
 
-__all__ = ["urdf_visuals", "resolve_mesh", "chain_links"]
+__all__ = ["chain_links", "resolve_mesh", "urdf_visuals"]
 
 _FORMATS = {".stl": "stl", ".dae": "dae", ".obj": "obj"}
 MAX_MESH_BYTES = 64 * 2**20
@@ -40,7 +40,7 @@ def resolve_mesh(filename: str, urdf_dir: Path) -> Path | None:
                 if candidate is not None and candidate.is_file():
                     return candidate
         return None
-    path = Path(filename[len("file://"):] if filename.startswith("file://") else filename)
+    path = Path(filename.removeprefix("file://"))
     path = path if path.is_absolute() else urdf_dir / path
     return path if path.is_file() else None
 

@@ -19,7 +19,7 @@ from typing import Any
 
 from dlsik.errors import DlsikError
 
-__all__ = ["page_html", "meshcat_bundle", "to_json"]
+__all__ = ["meshcat_bundle", "page_html", "to_json"]
 
 
 @lru_cache(maxsize=1)
@@ -32,7 +32,7 @@ def meshcat_bundle() -> str:
     spec = importlib.util.find_spec("meshcat")
     if spec is None or not spec.submodule_search_locations:
         raise DlsikError("the viewer needs its optional dependency meshcat: pip install 'dlsik[viewer]'")
-    path = Path(list(spec.submodule_search_locations)[0]) / "viewer" / "dist" / "main.min.js"
+    path = Path(next(iter(spec.submodule_search_locations))) / "viewer" / "dist" / "main.min.js"
     if not path.is_file():
         raise DlsikError(f"meshcat is installed without its browser bundle ({path}); reinstall meshcat")
     return path.read_text(encoding="utf-8")

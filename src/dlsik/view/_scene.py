@@ -27,7 +27,7 @@ import numpy as np
 from dlsik._typing import FloatArray
 from dlsik.model import Robot
 
-__all__ = ["robot_scene", "recording_scene", "pose_scene", "ik_scene", "DEFAULT_EPS_BAND", "MAX_FRAMES"]
+__all__ = ["DEFAULT_EPS_BAND", "MAX_FRAMES", "ik_scene", "pose_scene", "recording_scene", "robot_scene"]
 
 DEFAULT_EPS_BAND = 0.04
 """The band eps of the default :class:`dlsik.damping.SigmaBand` schedule."""

@@ -207,8 +207,10 @@
     show(k);
   });
   $("dlsik-ellipsoid").addEventListener("change", function () { show(state.k); });
-  $("dlsik-title").textContent = "dlsik: " + robot.name + " (" + robot.dof + " joints)" +
-    (useMeshes || robot.visuals.length === 0 ? "" : "; meshes missing for " + robot.missing.join(", ") + ", simple links drawn");
+  let note = "";
+  if (robot.missing.indexOf("*") >= 0) note = "; the URDF's chain has other joints, simple links drawn";
+  else if (robot.missing.length > 0) note = "; meshes missing for " + robot.missing.join(", ") + ", simple links drawn";
+  $("dlsik-title").textContent = "dlsik: " + robot.name + " (" + robot.dof + " joints)" + note;
 
   window.dlsikViewer = {
     viewer: viewer, state: state, show: show, selectRun: selectRun, setPlaying: setPlaying,
