@@ -134,3 +134,30 @@ def test_urdf_meshes_are_drawn_and_move(open_page: OpenPage, mesh_urdf: Path, tm
     drawn = open_page.page.evaluate("dlsikViewer.viewer.scene_tree.find(['dlsik', 'robot']).object.children.length")
     assert drawn == 4  # three cubes and the tool's box
     _check_draws_and_moves(open_page, 1)
+
+
+def test_play_advances_and_pause_holds(open_page: OpenPage, irb2000: dlsik.Robot, wrist_run: dlsik.Recording,
+                                       tmp_path: Path) -> None:
+    path = export_html(irb2000, tmp_path / "run.html", wrist_run)
+    open_page.open(path.resolve().as_uri())
+    open_page.page.locator("#dlsik-speed").select_option("0.25")
+    open_page.page.locator("#dlsik-play").click()
+    open_page.page.wait_for_function("dlsikViewer.state.k > 10", timeout=15_000)
+    open_page.page.locator("#dlsik-play").click()
+    assert open_page.page.locator("#dlsik-play").inner_text() == "play"
+    held = open_page.page.evaluate("dlsikViewer.state.k")
+    open_page.page.wait_for_timeout(300)
+    assert open_page.page.evaluate("dlsikViewer.state.k") == held
+    assert open_page.errors == []
+
+
+def test_the_tip_ellipsoid_is_drawn_on_demand(open_page: OpenPage, irb2000: dlsik.Robot, tmp_path: Path) -> None:
+    path = export_html(irb2000, tmp_path / "pose.html")
+    open_page.open(path.resolve().as_uri())
+    without = open_page.scene_pixels()
+    open_page.page.locator("#dlsik-ellipsoid").check()
+    with_ellipsoid = open_page.scene_pixels()
+    assert changed_fraction(without, with_ellipsoid) > 10 * MOVED_SHARE
+    open_page.page.locator("#dlsik-ellipsoid").uncheck()
+    assert changed_fraction(without, open_page.scene_pixels()) < MOVED_SHARE / 10
+    assert open_page.errors == []

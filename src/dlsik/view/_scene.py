@@ -13,7 +13,8 @@ Per sample k (the shown samples are the recording's, thinned to at most ``max_fr
   rad/s], as a column-major (3, 3) matrix that maps the unit sphere onto the ellipsoid;
 - ``sigma_min``, ``sigma_min_est``, ``lam2``: the exact and estimated smallest singular value
   of the full (6, n) Jacobian and the damping lambda^2 of the inverse;
-- ``speed_ratio[k]``: |dq_i| / qd_max_i (n,), above 1 where a speed limit was exceeded;
+- ``speed_ratio[k]``: |dq_i| / qd_max_i (n,), above 1 where a speed limit was exceeded, and
+  ``speed_scale[k]`` the factor applied to dq to respect the limits (1 when not enforced);
 - ``position_error`` |e_p| [m] and ``rotation_error`` theta [rad].
 """
 
@@ -102,6 +103,7 @@ def _signals(rec: Any, idx: np.ndarray, tip: FloatArray) -> dict[str, Any]:
         "sigma_min_est": _finite_list(rec.sigma_min_est[idx]),
         "lam2": _finite_list(rec.lam2[idx]),
         "speed_ratio": _finite_list(rec.joint_speed_ratio[idx], 4),
+        "speed_scale": _finite_list(rec.speed_scale[idx], 4),
         "position_error": _finite_list(rec.position_error_norm[idx]),
         "rotation_error": _finite_list(rec.rotation_error[idx]),
     }

@@ -144,9 +144,14 @@
     }
     if (s.speed_ratio) {
       const speed = new Plot(container, "joint speed |dq_i| / limit", { zero: true });
-      speed.setData(s.t, jointNames.map(function (name, i) {
+      const joints = jointNames.map(function (name, i) {
         return { label: name, values: column(s.speed_ratio, i), color: COLORS[i % COLORS.length] };
-      }), [{ label: "limit", y: 1, color: "#000000", dash: true }]);
+      });
+      // the factor that held the speeds within their limits, where it acted
+      if (s.speed_scale && finite(s.speed_scale).some(function (v) { return v < 1; })) {
+        joints.push({ label: "speed scale", values: s.speed_scale, color: "#000000" });
+      }
+      speed.setData(s.t, joints, [{ label: "limit", y: 1, color: "#000000", dash: true }]);
       plots.push(speed);
     }
     if (s.position_error) {
