@@ -11,6 +11,7 @@ import urllib.request
 from pathlib import Path
 
 import click
+import numpy as np
 import pytest
 from click.testing import CliRunner
 
@@ -88,3 +89,20 @@ def test_serve_runs_of_an_empty_folder_is_a_click_error(tmp_path: Path) -> None:
         serve_runs(None, tmp_path, port=0)
     with pytest.raises(click.ClickException, match=r"folder: no recordings \(\*\.npz\) in"):
         serve_runs(dlsik.load_robot("irb2000"), tmp_path, port=0)
+
+
+def test_targets_are_solved_and_shown_by_success(irb2000: dlsik.Robot, tmp_path: Path) -> None:
+    poses = irb2000.fk(irb2000.random_configurations(2, seed=5))
+    poses[1, :3, 3] = (0.0, 0.0, 8.0)  # beyond the arm's reach
+    np.save(tmp_path / "targets.npy", poses)
+    code, out = _run("irb2000", "--targets", str(tmp_path / "targets.npy"), "--export", str(tmp_path / "ik.html"))
+    assert code == 0, out
+    page = (tmp_path / "ik.html").read_text(encoding="utf-8")
+    assert '"success":true' in page and '"success":false' in page
+
+
+def test_targets_of_a_bad_shape_are_refused(tmp_path: Path) -> None:
+    np.save(tmp_path / "targets.npy", np.zeros((2, 3, 3)))
+    code, out = _run("irb2000", "--targets", str(tmp_path / "targets.npy"), "--export", str(tmp_path / "ik.html"))
+    assert code == 2
+    assert "targets: expected shape" in out

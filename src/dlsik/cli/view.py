@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import click
 
@@ -47,6 +47,8 @@ def _recorded_robot(path: Path) -> str | None:
 @robot_options
 @click.option("--recording", type=click.Path(exists=True), default=None, metavar="FILE.npz|DIR",
               help="A saved Recording to play, or a folder of them (a run selector).")
+@click.option("--targets", type=click.Path(exists=True, dir_okay=False), default=None, metavar="FILE.npy",
+              help="Target poses (4, 4) or (B, 4, 4) in a .npy file: solve IK for them and show the answers.")
 @click.option("--export", "export", type=click.Path(dir_okay=False), default=None, metavar="FILE.html",
               help="Write a self-contained page (opens without a server) and exit.")
 @click.option("--port", type=click.IntRange(0, 65535), default=_DEFAULT_PORT, show_default=True,
@@ -56,8 +58,9 @@ def _recorded_robot(path: Path) -> str | None:
 @click.option("--eps-band", type=float, default=0.04, show_default=True,
               help="The damping band eps: the arm's colour and the gauge show sigma_min against it.")
 def view_command(robot_name: str | None, urdf: str | None, base: str | None, tip: str | None,
-                 recording: str | None, export: str | None, port: int, host: str, eps_band: float) -> None:
-    """Show ROBOT (or --urdf PATH --tip LINK) and a recorded run in a 3D web viewer.
+                 recording: str | None, targets: str | None, export: str | None, port: int, host: str,
+                 eps_band: float) -> None:
+    """Show ROBOT (or --urdf PATH --tip LINK) and a recorded run or IK answers in a 3D web viewer.
 
     Starts a server on http://HOST:PORT/ and prints the URL; no display is needed: open the
     URL in a browser on this machine (or forward the port, e.g. ssh -L PORT:127.0.0.1:PORT).
@@ -67,22 +70,44 @@ def view_command(robot_name: str | None, urdf: str | None, base: str | None, tip
     from dlsik import view as viewer
 
     robot = _robot(robot_name, urdf, base, tip, recording)
+    if targets is not None and recording is not None:
+        raise click.UsageError("give --recording or --targets, not both")
     folder = recording is not None and Path(recording).is_dir()
     try:
+        ik, poses = _solve(robot, targets) if targets is not None else (None, None)
+        shown = {"eps_band": eps_band, "urdf": urdf, "base": base, "ik": ik, "targets": poses}
         if export is not None:
             if folder:
                 path = viewer.export_folder(robot, recording, export, eps_band=eps_band, urdf=urdf, base=base)
             else:
-                path = viewer.export_html(robot, export, recording, eps_band=eps_band, urdf=urdf, base=base)
+                path = viewer.export_html(robot, export, recording, **shown)
             click.echo(f"wrote {path} ({path.stat().st_size / 2**20:.1f} MiB); open it in a browser, no server needed")
             return
         if folder:
             handle = viewer.view_folder(robot, recording, eps_band=eps_band, host=host, port=port, urdf=urdf, base=base)
         else:
-            handle = viewer.view(robot, recording, eps_band=eps_band, host=host, port=port, urdf=urdf, base=base)
+            handle = viewer.view(robot, recording, host=host, port=port, **shown)
     except DlsikError as exc:
         raise click.ClickException(str(exc)) from exc
     _serve_until_interrupted(handle, robot.name)
+
+
+def _solve(robot: Robot, targets: str) -> tuple[Any, Any]:
+    """The IK answers for the target poses saved at ``targets`` (.npy), and the poses."""
+    import numpy as np
+
+    from dlsik.ik import solve_ik_batch
+    from dlsik.validation import check_array
+
+    try:
+        poses = np.load(targets, allow_pickle=False)
+    except (OSError, ValueError) as exc:
+        raise click.BadParameter(f"cannot read an array from {targets!r}: {exc}", param_hint="--targets") from exc
+    try:
+        poses = check_array(poses, "targets", [(4, 4), (None, 4, 4)]).reshape(-1, 4, 4)
+    except DlsikError as exc:
+        raise click.BadParameter(str(exc), param_hint="--targets") from exc
+    return solve_ik_batch(robot, poses), poses
 
 
 def _serve_until_interrupted(handle: ViewerHandle, what: str) -> None:
