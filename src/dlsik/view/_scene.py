@@ -33,7 +33,7 @@ __all__ = ["DEFAULT_EPS_BAND", "MAX_FRAMES", "ik_scene", "pose_scene", "recordin
 DEFAULT_EPS_BAND = 0.04
 """The band eps of the default :class:`dlsik.damping.SigmaBand` schedule."""
 
-MAX_FRAMES = 1500
+MAX_FRAMES = 1000
 """At most this many samples of a recording are shown (evenly thinned, last sample kept)."""
 
 
@@ -94,7 +94,7 @@ def robot_scene(robot: Robot, visuals: list[dict[str, Any]] | None = None) -> di
 
 
 def _signals(rec: Any, idx: np.ndarray, tip: FloatArray) -> dict[str, Any]:
-    target = None if rec.pose_des is None else _finite_list(rec.pose_des[idx, :3, 3])
+    target = None if rec.pose_des is None else _rounded_list(rec.pose_des[idx, :3, 3])
     return {
         "t": _finite_list(rec.t[idx], 7),
         "tip": _rounded_list(tip),
@@ -127,7 +127,7 @@ def recording_scene(robot: Robot, rec: Any, *, name: str, eps_band: float,
         "name": name,
         "kind": "recording",
         "eps_band": float(eps_band),
-        "frames": _rounded_list(frames),
+        "frames": _rounded_list(frames, 5),
         "ellipsoid": _finite_list(_ellipsoids(robot, q), 5),
         "signals": _signals(rec, idx, tip),
         "targets": [],
@@ -153,7 +153,7 @@ def pose_scene(robot: Robot, q: FloatArray, *, name: str, eps_band: float,
         "name": name,
         "kind": "poses",
         "eps_band": float(eps_band),
-        "frames": _rounded_list(frames),
+        "frames": _rounded_list(frames, 5),
         "ellipsoid": _finite_list(_ellipsoids(robot, q), 5),
         "signals": {"t": list(range(q.shape[0])), "tip": _rounded_list(frames[:, -1, 12:15]), "target": None,
                     "sigma_min": _finite_list(sv[:, -1])},
