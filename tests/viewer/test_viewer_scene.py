@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 import dlsik
-from dlsik.view._scene import recording_scene, thinned
+from dlsik.view._content import single_run
+from dlsik.view._scene import DEFAULT_EPS_BAND, recording_scene, thinned
 
 
 def _matrices(flat: list[list[float]]) -> np.ndarray:
@@ -43,3 +46,17 @@ def test_long_runs_are_thinned_evenly_keeping_both_ends() -> None:
     assert len(idx) == 1000 and idx[0] == 0 and idx[-1] == 10_000
     assert np.ptp(np.diff(idx)) <= 1
     np.testing.assert_array_equal(thinned(7, 1000), np.arange(7))
+
+
+def test_the_band_is_the_given_one_else_the_run_s_own_else_the_default(irb2000: dlsik.Robot,
+                                                                      wrist_run: dlsik.Recording) -> None:
+    @dataclasses.dataclass(frozen=True)
+    class Banded(dlsik.Recording):  # a recording that records its band (a later format may)
+        eps_band: float = 0.01
+
+    banded = Banded(**{f.name: getattr(wrist_run, f.name) for f in dataclasses.fields(dlsik.Recording)})
+    shown = lambda rec, eps: single_run(irb2000, recording=rec, ik=None, targets=None, q=None,
+                                        eps_band=eps)[0]["scene"]["eps_band"]
+    assert shown(banded, None) == 0.01
+    assert shown(banded, 0.05) == 0.05
+    assert shown(wrist_run, None) == DEFAULT_EPS_BAND == 0.04

@@ -55,11 +55,12 @@ def _recorded_robot(path: Path) -> str | None:
               help="Port to listen on (0: any free one).")
 @click.option("--host", default="127.0.0.1", show_default=True,
               help="Address to listen on (loopback by default; the viewer has no authentication).")
-@click.option("--eps-band", type=float, default=0.04, show_default=True,
-              help="The damping band eps: the arm's colour and the gauge show sigma_min against it.")
+@click.option("--eps-band", type=float, default=None,
+              help="The damping band eps: the arm's colour and the gauge show sigma_min against it "
+                   "(default: the recording's own, else 0.04).")
 def view_command(robot_name: str | None, urdf: str | None, base: str | None, tip: str | None,
                  recording: str | None, targets: str | None, export: str | None, port: int, host: str,
-                 eps_band: float) -> None:
+                 eps_band: float | None) -> None:
     """Show ROBOT (or --urdf PATH --tip LINK) and a recorded run or IK answers in a 3D web viewer.
 
     Starts a server on http://HOST:PORT/ and prints the URL; no display is needed: open the
@@ -117,7 +118,7 @@ def _serve_until_interrupted(handle: ViewerHandle, what: str) -> None:
 
 
 def serve_runs(robot: Robot | None, folder: str | Path, *, port: int = _DEFAULT_PORT, host: str = "127.0.0.1",
-               eps_band: float = 0.04, base: str | None = None) -> None:
+               eps_band: float | None = None, base: str | None = None) -> None:
     """Serve a folder of recordings with a run selector until Ctrl-C (for ``dlsik reproduce --view``).
 
     ``robot=None``: the built-in robot the recordings name. Errors (no recordings, a recording

@@ -39,7 +39,7 @@ def _no_run(index: int) -> dict[str, Any]:
 
 
 def _single_page(robot: Robot, recording: Recording | str | Path | None, ik: Any, targets: Any, q: Any,
-                 eps_band: float, urdf: str | Path | None, base: str | None) -> str:
+                 eps_band: float | None, urdf: str | Path | None, base: str | None) -> str:
     eps = check_eps_band(eps_band)
     part = robot_part(robot, urdf, base)
     runs = single_run(robot, recording=recording, ik=ik, targets=targets, q=q, eps_band=eps)
@@ -47,7 +47,7 @@ def _single_page(robot: Robot, recording: Recording | str | Path | None, ik: Any
 
 
 def view(robot: Robot, recording: Recording | str | Path | None = None, *, ik: Any = None, targets: Any = None,
-         q: Any = None, eps_band: float = DEFAULT_EPS_BAND, host: str = _HOST, port: int = 0,
+         q: Any = None, eps_band: float | None = None, host: str = _HOST, port: int = 0,
          urdf: str | Path | None = None, base: str | None = None) -> ViewerHandle:
     """Serve the viewer of ``robot`` and return its handle (``handle.url``; ``handle.close()``).
 
@@ -61,7 +61,8 @@ def view(robot: Robot, recording: Recording | str | Path | None = None, *, ik: A
         q: configurations (n,) or (K, n) to show when there is neither (default: "home" or the
             middle of the joint ranges).
         eps_band: the damping band eps of the inverse's schedule [same unit as sigma_min]; the
-            arm's colour and the gauge show sigma_min against it.
+            arm's colour and the gauge show sigma_min against it. None: the recording's own
+            ``eps_band`` when it records one, else ``DEFAULT_EPS_BAND`` (0.04, SigmaBand's default).
         host, port: where to listen; loopback by default; port 0 picks a free one.
         base: with a URDF: the chain's base link, as given to :meth:`dlsik.Robot.from_urdf`.
 
@@ -73,7 +74,7 @@ def view(robot: Robot, recording: Recording | str | Path | None = None, *, ik: A
 
 
 def export_html(robot: Robot, path: str | Path, recording: Recording | str | Path | None = None, *, ik: Any = None,
-                targets: Any = None, q: Any = None, eps_band: float = DEFAULT_EPS_BAND,
+                targets: Any = None, q: Any = None, eps_band: float | None = None,
                 urdf: str | Path | None = None, base: str | None = None) -> Path:
     """Write the viewer page of :func:`view` to ``path`` as one self-contained HTML file.
 
@@ -94,7 +95,7 @@ def _folder_robot(robot: Robot | None, folder: str | Path) -> Robot:
     return load_robot(name)
 
 
-def view_folder(robot: Robot | None, folder: str | Path, *, eps_band: float = DEFAULT_EPS_BAND,
+def view_folder(robot: Robot | None, folder: str | Path, *, eps_band: float | None = None,
                 host: str = _HOST, port: int = 0, urdf: str | Path | None = None,
                 base: str | None = None) -> ViewerHandle:
     """Serve the recordings (``*.npz``) of ``folder`` with a run selector; each must be of ``robot``.
@@ -111,7 +112,7 @@ def view_folder(robot: Robot | None, folder: str | Path, *, eps_band: float = DE
 
 
 def export_folder(robot: Robot | None, folder: str | Path, path: str | Path, *,
-                  eps_band: float = DEFAULT_EPS_BAND, urdf: str | Path | None = None,
+                  eps_band: float | None = None, urdf: str | Path | None = None,
                   base: str | None = None) -> Path:
     """Write the recordings of ``folder`` with a run selector to one self-contained HTML file."""
     eps = check_eps_band(eps_band)

@@ -51,8 +51,10 @@ def check_recording(robot: Robot, rec: Recording, name: str = "recording") -> No
                          f"(t = {float(rec.t[bad]):.6g} s)")
 
 
-def check_eps_band(eps_band: Any) -> float:
-    """The damping band eps (> 0, finite) as a float."""
+def check_eps_band(eps_band: Any) -> float | None:
+    """The damping band eps (> 0, finite) as a float; None stays None (the run's own, or the default)."""
+    if eps_band is None:
+        return None
     try:
         eps = float(eps_band)
     except (TypeError, ValueError):

@@ -12,9 +12,9 @@ from dlsik.clik import Recording
 from dlsik.errors import InputError
 from dlsik.model import Robot
 from dlsik.validation import check_array
-from dlsik.view._check import check_recording, load_recording
+from dlsik.view._check import check_eps_band, check_recording, load_recording
 from dlsik.view._meshes import urdf_visuals
-from dlsik.view._scene import ik_scene, pose_scene, recording_scene, robot_scene
+from dlsik.view._scene import DEFAULT_EPS_BAND, ik_scene, pose_scene, recording_scene, robot_scene
 
 __all__ = ["default_robot", "folder_runs", "robot_part", "single_run"]
 
@@ -35,8 +35,16 @@ def robot_part(robot: Robot, urdf: str | Path | None, base: str | None) -> dict[
     return part
 
 
+def band(eps_band: float | None, rec: Recording | None = None) -> float:
+    """The band eps to show: the one given, else the recording's own (if it has one), else the default."""
+    if eps_band is not None:
+        return eps_band
+    own = check_eps_band(getattr(rec, "eps_band", None))
+    return DEFAULT_EPS_BAND if own is None else own
+
+
 def single_run(robot: Robot, *, recording: Recording | str | Path | None, ik: Any, targets: Any, q: Any,
-               eps_band: float) -> list[dict[str, Any]]:
+               eps_band: float | None) -> list[dict[str, Any]]:
     """The one run shown: a recording, an IK result (with its targets), or configurations q."""
     given = [name for name, value in (("recording", recording), ("ik", ik)) if value is not None]
     if len(given) > 1:
@@ -47,21 +55,22 @@ def single_run(robot: Robot, *, recording: Recording | str | Path | None, ik: An
         rec = load_recording(recording)
         check_recording(robot, rec)
         label = str(recording) if not isinstance(recording, Recording) else (rec.robot_name or "recording")
-        return [{"name": Path(label).stem, "scene": recording_scene(robot, rec, name=label, eps_band=eps_band)}]
+        return [{"name": Path(label).stem, "scene": recording_scene(robot, rec, name=label,
+                                                                     eps_band=band(eps_band, rec))}]
     if ik is not None:
         if not hasattr(ik, "q") or not hasattr(ik, "success"):
             raise InputError(f"ik: expected a dlsik.IKResult or BatchIKResult, got {type(ik).__name__}")
         count = np.atleast_2d(ik.q).shape[0]
         if targets is not None and targets.shape[0] != count:
             raise InputError(f"targets: expected {count} poses (one per IK answer), got {targets.shape[0]}")
-        return [{"name": "ik", "scene": ik_scene(robot, ik, targets, name="ik", eps_band=eps_band)}]
+        return [{"name": "ik", "scene": ik_scene(robot, ik, targets, name="ik", eps_band=band(eps_band))}]
     if q is None:
         q = robot.configurations.get("home", robot.mid_configuration())
     qa = check_array(q, "q", [(robot.dof,), (None, robot.dof)]).reshape(-1, robot.dof)
-    return [{"name": "pose", "scene": pose_scene(robot, qa, name="pose", eps_band=eps_band, targets=targets)}]
+    return [{"name": "pose", "scene": pose_scene(robot, qa, name="pose", eps_band=band(eps_band), targets=targets)}]
 
 
-def folder_runs(robot: Robot, folder: str | Path, *, eps_band: float,
+def folder_runs(robot: Robot, folder: str | Path, *, eps_band: float | None,
                 inline: bool) -> tuple[list[dict[str, Any]], Callable[[int], dict[str, Any]]]:
     """The runs of a folder of recordings (``*.npz``, sorted by name), each checked against ``robot``.
 
@@ -83,7 +92,8 @@ def folder_runs(robot: Robot, folder: str | Path, *, eps_band: float,
     def run(index: int) -> dict[str, Any]:
         if not 0 <= index < len(paths):
             raise IndexError(index)
-        return recording_scene(robot, recordings[index], name=paths[index].stem, eps_band=eps_band)
+        rec = recordings[index]
+        return recording_scene(robot, rec, name=paths[index].stem, eps_band=band(eps_band, rec))
 
     runs = [{"name": p.stem, **({"scene": run(i)} if inline else {"url": f"run/{i}.json"})}
             for i, p in enumerate(paths)]
