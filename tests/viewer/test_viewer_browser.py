@@ -161,3 +161,17 @@ def test_the_tip_ellipsoid_is_drawn_on_demand(open_page: OpenPage, irb2000: dlsi
     open_page.page.locator("#dlsik-ellipsoid").uncheck()
     assert changed_fraction(without, open_page.scene_pixels()) < MOVED_SHARE / 10
     assert open_page.errors == []
+
+
+def test_a_click_on_a_panel_seeks_to_its_time(open_page: OpenPage, irb2000: dlsik.Robot,
+                                              wrist_run: dlsik.Recording, tmp_path: Path) -> None:
+    path = export_html(irb2000, tmp_path / "run.html", wrist_run)
+    open_page.open(path.resolve().as_uri())
+    plot = open_page.page.locator("#dlsik-panels canvas").first
+    box = plot.bounding_box()
+    # the time axis spans x = 40 .. width - 8 of the 360-wide canvas: its middle is at 196
+    plot.click(position={"x": 196 * box["width"] / 360, "y": box["height"] / 2})
+    k = open_page.page.evaluate("dlsikViewer.state.k")
+    assert abs(k - (len(wrist_run) - 1) / 2) <= 3
+    assert open_page.page.locator("#dlsik-time").input_value() == str(k)
+    assert open_page.errors == []

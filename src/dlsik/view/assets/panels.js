@@ -43,6 +43,20 @@
     container.appendChild(box);
   }
 
+  // a click on the plot asks for the sample nearest to the time under the pointer
+  Plot.prototype.onSeek = function (seek) {
+    const self = this;
+    this.canvas.addEventListener("click", function (event) {
+      if (!self.t || self.t.length === 0) return;
+      const box = self.canvas.getBoundingClientRect();
+      const u = ((event.clientX - box.left) * self.canvas.width / box.width - 40) / (self.canvas.width - 48);
+      const t = self.t[0] + Math.max(0, Math.min(1, u)) * (self.t[self.t.length - 1] - self.t[0]);
+      let k = 0;
+      while (k + 1 < self.t.length && Math.abs(self.t[k + 1] - t) <= Math.abs(self.t[k] - t)) k++;
+      seek(k);
+    });
+  };
+
   Plot.prototype.setData = function (t, series, lines) {
     this.t = t;
     this.series = series.filter(function (s) { return s.values && finite(s.values).length > 0; });
@@ -127,8 +141,8 @@
     return values.map(function (v) { return v === null ? null : v * factor; });
   }
 
-  // the panels of one run; returns {draw(k)}
-  function build(container, scene, jointNames) {
+  // the panels of one run; a click on one calls seek(k); returns {draw(k)}
+  function build(container, scene, jointNames, seek) {
     container.innerHTML = "";
     const s = scene.signals, eps = scene.eps_band, plots = [];
     const sigma = new Plot(container, "sigma_min of J (exact, estimated) against the band eps", { log: true });
@@ -162,6 +176,7 @@
       ]);
       plots.push(err);
     }
+    plots.forEach(function (p) { p.onSeek(seek); });
     return { draw: function (k) { plots.forEach(function (p) { p.draw(k); }); } };
   }
 

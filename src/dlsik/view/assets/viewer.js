@@ -151,7 +151,10 @@
       for (let j = 0; j < 3; j++) big = Math.max(big, Math.hypot(e[3 * j], e[3 * j + 1], e[3 * j + 2]));
     });
     state.ellipsoidScale = 0.3 * R / big;  // the largest axis of the run drawn 0.3 reach long
-    state.panels = DlsikPanels.build($("dlsik-panels"), sc, robot.joint_names);
+    state.panels = DlsikPanels.build($("dlsik-panels"), sc, robot.joint_names, function (k) {
+      state.time = sc.signals.t[k];
+      show(k);
+    });
     $("dlsik-time").max = String(sc.frames.length - 1);
     state.time = sc.signals.t[0];
     show(0);
