@@ -117,8 +117,8 @@ def test_malformed_xml(tmp_path: Path) -> None:
         chain_from_urdf(_write(tmp_path, "<robot name='x'><link name='a'></robot>"), tip="a")
 
 
-def test_not_a_robot(tmp_path: Path) -> None:
-    with pytest.raises(UrdfError, match=r"urdf: cannot parse .* as a URDF robot"):
+def test_unknown_joint_type(tmp_path: Path) -> None:
+    with pytest.raises(UrdfError, match=r"urdf: joint 'j' \(line 1\) in .*robot\.urdf: unknown type 'banana'; expected one of: revolute"):
         chain_from_urdf(_write(tmp_path, _urdf(_joint("j", "banana", "base_link", "l1"))), tip="l1")
 
 
@@ -162,7 +162,7 @@ def test_two_roots(tmp_path: Path) -> None:
 
 def test_bad_joint_limits(tmp_path: Path) -> None:
     text = _urdf(_joint("j", "revolute", "base_link", "l1", '<limit lower="1" upper="-1" velocity="1" effort="1"/>'))
-    with pytest.raises(UrdfError, match=r"urdf: joint 'j' in .*: .*lower <= upper"):
+    with pytest.raises(UrdfError, match=r"urdf: joint 'j' \(line 1\) in .*: limit expected lower <= upper, got lower=1, upper=-1"):
         chain_from_urdf(_write(tmp_path, text), tip="l1", base="base_link")
 
 
@@ -188,14 +188,14 @@ def test_real_urdfs_load(relpath: str, tip: str | None, dof: int | None, capfd: 
     if not path.is_file():
         pytest.skip(f"{relpath} not in this example-robot-data")
     if tip is None:  # the deepest link
-        from dlsik.model.urdf import _parse
+        from dlsik.model._urdf_xml import read_tree
 
-        model = _parse(path.read_bytes(), str(path))
+        tree = read_tree(path, str(path))
         depth = {}
-        for link in model.link_map:
+        for link in tree.links:
             d, cur = 0, link
-            while cur in model.parent_map:
-                cur = model.parent_map[cur][1]
+            while cur in tree.parent_of:
+                cur = tree.joints[tree.parent_of[cur]].parent
                 d += 1
             depth[link] = d
         tip = max(depth, key=depth.get)

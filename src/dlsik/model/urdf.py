@@ -1,22 +1,29 @@
-"""The serial chain between two links of a URDF file, in :class:`dlsik.Joint` form.
+"""The serial chain between two links of a URDF, in :class:`dlsik.Joint` form.
 
-Parsing uses the ROS parser ``urdf_parser_py`` (PyPI ``urdfdom-py``); everything it does not
-need (meshes, materials, ``<gazebo>``, ``<transmission>``, ``<safety_controller>``, branches
-off the chain such as grippers and their mimic joints) is ignored. Fixed joints are folded
-into the origin of the next actuated joint, or into the tool transform after the last one.
+The file is read by :mod:`dlsik.model._urdf_xml` (streaming, checked as a tree); only the
+joints on the chain from ``base`` to ``tip`` are converted to numbers and checked here.
+Everything kinematics does not need (meshes, inertias, ``<gazebo>``, ``<transmission>``,
+branches off the chain such as grippers and their mimic joints) is skipped. Fixed joints are
+folded into the origin of the next actuated joint, or into the tool transform after the last.
 
 URDF conventions (ROS wiki, ``urdf/XML/joint``): a joint's ``<origin xyz rpy>`` is the fixed
 transform from the parent link frame to the joint frame, with the fixed-axis roll-pitch-yaw
 rotation ``R = Rz(yaw) Ry(pitch) Rx(roll)``; the joint then moves about (revolute, continuous)
 or along (prismatic) ``<axis xyz>`` (default ``1 0 0``) in the joint frame, which is the child
 link frame.
+
+Values on the chain: every number finite with ``|value| <= MAX_ABS`` (1e6, in m or rad: far
+beyond any robot, far below overflow); limits ``lower <= upper``; a velocity limit > 0, except
+``velocity="0"`` (or none), which real files use for "not given": it loads as unknown (inf)
+with a :class:`UrdfWarning` naming the joint. A revolute or prismatic joint without position
+limits (no ``<limit>``, or no ``lower``/``upper``) loads as unbounded, with a warning: a
+revolute one then behaves as ``continuous`` (unbounded, wrapped to (-pi, pi] by the IK).
 """
 
 from __future__ import annotations
 
-import contextlib
 import math
-from collections.abc import Iterator
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -25,13 +32,21 @@ import numpy as np
 
 from dlsik._typing import FloatArray
 from dlsik.errors import UrdfError
+from dlsik.model._urdf_xml import RawJoint, UrdfTree, read_tree
 from dlsik.model.joint import Joint
 
-__all__ = ["UrdfChain", "chain_from_urdf", "chain_from_urdf_string", "transform_from_xyz_rpy"]
+__all__ = [
+    "MAX_ABS", "UrdfChain", "UrdfWarning", "chain_from_tree", "chain_from_urdf", "chain_from_urdf_string",
+    "transform_from_xyz_rpy",
+]
 
+MAX_ABS = 1e6  # largest |number| accepted in an origin or a limit [m or rad]
 _ACTUATED = ("revolute", "continuous", "prismatic")
 _MAX_LISTED = 40  # links listed in an "unknown link" message
-_IGNORED_TAGS = frozenset({"transmission", "gazebo"})
+
+
+class UrdfWarning(UserWarning):
+    """A URDF value dlsik reads in a documented but possibly unintended way."""
 
 
 @dataclass(frozen=True)
@@ -45,6 +60,9 @@ class UrdfChain:
             joints before the first actuated joint are folded into its origin).
         tool: (4, 4) transform from the last actuated joint's child link to the ``tip`` link.
         links: the link names along the chain, base to tip.
+        frames: for each link of ``links``: ``(k, T)``, the number k of actuated joints
+            before it and the fixed transform T (4, 4) from joint k-1's child frame (the base
+            link for k = 0) to the link.
     """
 
     name: str
@@ -52,6 +70,7 @@ class UrdfChain:
     base: FloatArray = field(default_factory=lambda: np.eye(4))
     tool: FloatArray = field(default_factory=lambda: np.eye(4))
     links: tuple[str, ...] = ()
+    frames: dict[str, tuple[int, FloatArray]] = field(default_factory=dict)
 
 
 def transform_from_xyz_rpy(xyz: Any, rpy: Any) -> FloatArray:
@@ -71,150 +90,186 @@ def transform_from_xyz_rpy(xyz: Any, rpy: Any) -> FloatArray:
     )
 
 
-@contextlib.contextmanager
-def _quiet_parser() -> Iterator[None]:
-    """Silence urdf_parser_py's stderr warnings about tags it does not know (gazebo, ...)."""
-    import urdf_parser_py.xml_reflection as xmlr
-    import urdf_parser_py.xml_reflection.core as core
+def _what(j: RawJoint, source: str) -> str:
+    return f"urdf: joint {j.name!r} (line {j.line}) in {source}"
 
-    saved = (core.on_error, getattr(xmlr, "on_error", None))
-    quiet = lambda message: None  # noqa: E731
-    core.on_error = quiet
-    xmlr.on_error = quiet
+
+def _numbers(text: str | None, count: int, attr: str, j: RawJoint, source: str) -> list[float] | None:
+    """``count`` finite numbers with |x| <= MAX_ABS from an attribute, or None when absent."""
+    if text is None:
+        return None
+    parts = text.split()
     try:
-        yield
-    finally:
-        core.on_error = saved[0]
-        if saved[1] is not None:
-            xmlr.on_error = saved[1]
+        values = [float(v) for v in parts]
+    except ValueError:
+        values = []
+    if len(parts) != count or len(values) != count:
+        raise UrdfError(f"{_what(j, source)}: {attr} expected {count} number(s), got {text!r}")
+    for v in values:
+        if not math.isfinite(v) or abs(v) > MAX_ABS:
+            raise UrdfError(f"{_what(j, source)}: {attr} expected finite values within +-{MAX_ABS:g}, got {text!r}")
+    return values
 
 
-def _parse(text: bytes, source: str) -> Any:
-    """The urdf_parser_py model of ``text``, without the elements kinematics never reads."""
-    from lxml import etree
-    from urdf_parser_py.urdf import URDF
-
-    try:
-        root = etree.fromstring(text)
-    except etree.XMLSyntaxError as exc:
-        raise UrdfError(f"urdf: malformed XML in {source}: {exc}") from exc
-    # old-style PR2 <transmission type=...> and <gazebo> blocks make the parser raise or warn
-    for child in list(root):
-        if isinstance(child.tag, str) and child.tag in _IGNORED_TAGS:
-            root.remove(child)
-    try:
-        with _quiet_parser():
-            return URDF.from_xml_string(etree.tostring(root))
-    except Exception as exc:  # the parser raises assorted types (ParseError, AssertionError, ...)
-        raise UrdfError(f"urdf: cannot parse {source} as a URDF robot: {type(exc).__name__}: {exc}") from exc
+def _origin(j: RawJoint, source: str) -> FloatArray:
+    return transform_from_xyz_rpy(_numbers(j.xyz, 3, "origin xyz", j, source), _numbers(j.rpy, 3, "origin rpy", j, source))
 
 
-def _check_link(model: Any, link: str, what: str, source: str) -> None:
+def _axis(j: RawJoint, source: str) -> FloatArray:
+    axis = _numbers(j.axis, 3, "axis xyz", j, source)
+    if axis is None:
+        return np.array([1.0, 0.0, 0.0])  # URDF's default
+    a = np.array(axis)
+    scale = float(np.abs(a).max())
+    if scale == 0.0 or not float(np.linalg.norm(a / scale)) > 1e-12:
+        raise UrdfError(f"{_what(j, source)}: axis xyz expected a non-zero vector, got {j.axis!r}")
+    return a / scale
+
+
+def _limits(j: RawJoint, source: str) -> tuple[float, float, float]:
+    """(lower, upper, velocity) with the rules of the module docstring."""
+    velocity = math.inf
+    if j.has_limit:
+        v = _velocity(j, source)
+        velocity = math.inf if v == 0.0 else v
+    if j.type == "continuous":
+        return -math.inf, math.inf, velocity
+    lower = _numbers(j.lower, 1, "limit lower", j, source)
+    upper = _numbers(j.upper, 1, "limit upper", j, source)
+    if lower is None and upper is None:
+        note = "continuous (unbounded, wrapped to (-pi, pi])" if j.type == "revolute" else "unbounded"
+        warnings.warn(f"{_what(j, source)}: {j.type} joint without position limits (<limit lower upper>); "
+                      f"treated as {note}", UrdfWarning, stacklevel=5)
+    lo = -math.inf if lower is None else lower[0]
+    hi = math.inf if upper is None else upper[0]
+    if lo > hi:
+        raise UrdfError(f"{_what(j, source)}: limit expected lower <= upper, got lower={lo:g}, upper={hi:g}")
+    return lo, hi, velocity
+
+
+def _velocity(j: RawJoint, source: str) -> float:
+    if j.velocity is None:
+        v = 0.0
+    else:
+        try:
+            v = float(j.velocity)
+        except ValueError:
+            raise UrdfError(f"{_what(j, source)}: limit velocity expected a number, got {j.velocity!r}") from None
+        if not (math.isfinite(v) and v >= 0.0):
+            raise UrdfError(f"{_what(j, source)}: limit velocity expected a finite number >= 0 "
+                            f"(0: unknown), got {j.velocity!r}")
+    if v == 0.0:
+        warnings.warn(f"{_what(j, source)}: velocity limit not given (0 or missing); treated as unknown (inf)",
+                      UrdfWarning, stacklevel=6)
+    return v
+
+
+def _check_link(tree: UrdfTree, link: Any, what: str) -> None:
     if not isinstance(link, str):
         raise UrdfError(f"{what}: expected a link name (str), got {type(link).__name__}")
-    if link not in model.link_map:
-        names = list(model.link_map)
+    if link not in tree.links:
+        names = list(tree.links)
         listed = ", ".join(names[:_MAX_LISTED]) + (f", ... ({len(names)} in all)" if len(names) > _MAX_LISTED else "")
-        raise UrdfError(f"{what}: unknown link {link!r} in {source}; links: {listed}")
+        raise UrdfError(f"{what}: unknown link {link!r} in {tree.source}; links: {listed}")
 
 
-def _root(model: Any, source: str) -> str:
-    roots = [name for name in model.link_map if name not in model.parent_map]
+def _root(tree: UrdfTree) -> str:
+    roots = tree.roots()
     if len(roots) != 1:
-        raise UrdfError(f"urdf: expected exactly one root link in {source}, got {roots or 'none'}")
+        shown = roots[:_MAX_LISTED] + (["..."] if len(roots) > _MAX_LISTED else [])
+        raise UrdfError(f"urdf: expected exactly one root link in {tree.source}, got {shown or 'none'} "
+                        f"(a link without a parent joint: is a joint missing?)")
     return roots[0]
 
 
-def _path(model: Any, base: str, tip: str, source: str) -> list[Any]:
-    """URDF joints from base to tip (parents first)."""
-    joints: list[Any] = []
+def _path(tree: UrdfTree, base: str, tip: str) -> list[RawJoint]:
+    """URDF joints from base to tip (parents first); the tree is acyclic, so this ends."""
+    joints: list[RawJoint] = []
     link = tip
     while link != base:
-        if link not in model.parent_map:
-            raise UrdfError(f"tip: link {tip!r} is not below base {base!r} in {source}")
-        joint_name, link = model.parent_map[link]
-        joints.append(model.joint_map[joint_name])
+        if link not in tree.parent_of:
+            raise UrdfError(f"tip: link {tip!r} is not below base {base!r} in {tree.source}")
+        joint = tree.joints[tree.parent_of[link]]
+        joints.append(joint)
+        link = joint.parent
     joints.reverse()
     return joints
 
 
-def _limits(j: Any) -> tuple[float, float, float]:
-    lim = j.limit
-    if j.type == "continuous" or lim is None:
-        lower, upper = -math.inf, math.inf
-    else:
-        lower = -math.inf if lim.lower is None else float(lim.lower)
-        upper = math.inf if lim.upper is None else float(lim.upper)
-    velocity = math.inf
-    if lim is not None and lim.velocity is not None and float(lim.velocity) > 0:
-        velocity = float(lim.velocity)
-    return lower, upper, velocity
+def _actuated(j: RawJoint, origin: FloatArray, base: str, tip: str, source: str) -> Joint:
+    if j.type not in _ACTUATED:
+        raise UrdfError(f"urdf: joint {j.name!r} between {base!r} and {tip!r} in {source} is {j.type}; "
+                        f"a chain takes only fixed, {', '.join(_ACTUATED)} joints")
+    if j.mimic is not None:
+        raise UrdfError(f"urdf: joint {j.name!r} between {base!r} and {tip!r} in {source} mimics "
+                        f"{j.mimic!r}; mimic joints inside the chain are not supported")
+    axis = _axis(j, source)
+    lower, upper, velocity = _limits(j, source)
+    try:
+        return Joint(name=j.name, type=j.type, origin=origin, axis=axis,  # type: ignore[arg-type]
+                     lower=lower, upper=upper, velocity_limit=velocity)
+    except ValueError as exc:  # a joint the model layer refuses: say which file and line
+        raise UrdfError(f"{_what(j, source)}: {exc}") from exc
 
 
-def _build(model: Any, tip: str, base: str | None, source: str) -> UrdfChain:
-    _check_link(model, tip, "tip", source)
+def chain_from_tree(tree: UrdfTree, tip: str, base: str | None = None) -> UrdfChain:
+    """The chain from ``base`` (default: the root link) to ``tip`` of a checked tree."""
+    _check_link(tree, tip, "tip")
     if base is None:
-        base = _root(model, source)
+        base = _root(tree)
     else:
-        _check_link(model, base, "base", source)
-    urdf_joints = _path(model, base, tip, source)
+        _check_link(tree, base, "base")
+    urdf_joints = _path(tree, base, tip)
     joints: list[Joint] = []
     pending = np.eye(4)
+    frames: dict[str, tuple[int, FloatArray]] = {base: (0, np.eye(4))}
     for j in urdf_joints:
-        origin = j.origin
-        T = transform_from_xyz_rpy(None if origin is None else origin.xyz, None if origin is None else origin.rpy)
+        T = pending @ _origin(j, tree.source)
         if j.type == "fixed":
-            pending = pending @ T
-            continue
-        if j.type not in _ACTUATED:
-            raise UrdfError(
-                f"urdf: joint {j.name!r} between {base!r} and {tip!r} in {source} is {j.type}; "
-                f"a chain takes only fixed, {', '.join(_ACTUATED)} joints"
-            )
-        if j.mimic is not None:
-            raise UrdfError(
-                f"urdf: joint {j.name!r} between {base!r} and {tip!r} in {source} mimics "
-                f"{j.mimic.joint!r}; mimic joints inside the chain are not supported"
-            )
-        lower, upper, velocity = _limits(j)
-        try:
-            joints.append(
-                Joint(
-                    name=j.name, type=j.type, origin=pending @ T,
-                    axis=np.array([1.0, 0.0, 0.0]) if j.axis is None else np.array(j.axis, dtype=float),
-                    lower=lower, upper=upper, velocity_limit=velocity,
-                )
-            )
-        except Exception as exc:
-            raise UrdfError(f"urdf: joint {j.name!r} in {source}: {exc}") from exc
-        pending = np.eye(4)
+            pending = T
+        else:
+            joints.append(_actuated(j, T, base, tip, tree.source))
+            pending = np.eye(4)
+        frames[j.child] = (len(joints), pending)
     if not joints:
-        raise UrdfError(f"urdf: no actuated joint between base {base!r} and tip {tip!r} in {source}")
-    links = [base] + [j.child for j in urdf_joints]
-    return UrdfChain(name=str(model.name), joints=tuple(joints), base=np.eye(4), tool=pending, links=tuple(links))
+        raise UrdfError(f"urdf: no actuated joint between base {base!r} and tip {tip!r} in {tree.source}")
+    links = (base, *(j.child for j in urdf_joints))
+    return UrdfChain(name=tree.name, joints=tuple(joints), base=np.eye(4), tool=pending, links=links, frames=frames)
 
 
 def chain_from_urdf_string(text: str | bytes, tip: str, base: str | None = None, *, source: str = "<string>") -> UrdfChain:
-    """:func:`chain_from_urdf` for URDF text instead of a file."""
+    """:func:`chain_from_urdf` for URDF text (e.g. the ROS ``robot_description`` parameter)."""
+    if not isinstance(text, (str, bytes, bytearray)):
+        raise UrdfError(f"xml: expected URDF text (str or bytes), got {type(text).__name__}")
     data = text.encode() if isinstance(text, str) else bytes(text)
-    return _build(_parse(data, source), tip, base, source)
+    return chain_from_tree(read_tree(data, source), tip, base)
+
+
+def check_urdf_path(path: Any) -> Path:
+    """``path`` as an existing file; URDF text passed by mistake gets its own message."""
+    if not isinstance(path, (str, Path)):
+        raise UrdfError(f"path: expected a file path (str or Path), got {type(path).__name__}")
+    if isinstance(path, str) and path.lstrip().startswith("<"):
+        raise UrdfError(f"path: expected a file path, got URDF text ({path.lstrip()[:30]!r}...); "
+                        "use Robot.from_urdf_string(xml, tip=...) for text")
+    p = Path(path)
+    try:
+        found = p.is_file()
+    except OSError as exc:  # e.g. a name too long for the file system
+        raise UrdfError(f"path: not a usable file path: {str(p)[:80]!r}: {exc.strerror}") from None
+    if not found:
+        raise UrdfError(f"path: URDF file not found: {str(p)!r}")
+    return p
 
 
 def chain_from_urdf(path: str | Path, tip: str, base: str | None = None) -> UrdfChain:
     """The chain from link ``base`` (default: the URDF's root link) to link ``tip``.
 
     Raises:
-        UrdfError: the file is missing or unreadable, the XML is malformed, ``tip`` or
-            ``base`` is not a link (the message lists the links), ``tip`` is not below
-            ``base``, or a floating, planar or mimic joint lies inside the chain.
+        UrdfError: the file is missing or unreadable, the XML is malformed or not a tree (see
+            :func:`dlsik.model._urdf_xml.read_tree`), ``tip`` or ``base`` is not a link (the
+            message lists the links), ``tip`` is not below ``base``, a value on the chain is
+            out of range, or a floating, planar or mimic joint lies inside the chain.
     """
-    if not isinstance(path, (str, Path)):
-        raise UrdfError(f"path: expected a file path (str or Path), got {type(path).__name__}")
-    p = Path(path)
-    if not p.is_file():
-        raise UrdfError(f"path: URDF file not found: {str(p)!r}")
-    try:
-        data = p.read_bytes()
-    except OSError as exc:
-        raise UrdfError(f"path: cannot read URDF file {str(p)!r}: {exc}") from exc
-    return _build(_parse(data, str(p)), tip, base, str(p))
+    p = check_urdf_path(path)
+    return chain_from_tree(read_tree(p, str(p)), tip, base)
