@@ -15,6 +15,7 @@ __all__ = [
     "NonFiniteError",
     "UnknownNameError",
     "ModelError",
+    "ModelInputError",
     "UrdfError",
 ]
 
@@ -41,6 +42,10 @@ class UnknownNameError(InputError):
 
 class ModelError(DlsikError):
     """A robot model cannot be built (bad chain, unsupported joint, ...)."""
+
+
+class ModelInputError(ModelError, InputError):
+    """A robot model's parameters are invalid (a DH table, a joint, limits, names)."""
 
 
 class UrdfError(ModelError, InputError):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import dlsik
-from dlsik.errors import InputError, ModelError, NonFiniteError, ShapeError, UnknownNameError
+from dlsik.errors import InputError, ModelError, ModelInputError, NonFiniteError, ShapeError, UnknownNameError
 
 METHODS = ["fk", "jacobian", "fk_jacobian"]
 
@@ -102,19 +102,21 @@ def test_registry_and_model_invariants() -> None:
 
 
 def test_model_errors() -> None:
-    with pytest.raises(ModelError, match=r"a robot needs at least one actuated joint, got none"):
+    """Bad model parameters raise ModelInputError: a ModelError and a ValueError (an input error)."""
+    assert issubclass(ModelInputError, ModelError) and issubclass(ModelInputError, ValueError)
+    with pytest.raises(ModelInputError, match=r"a robot needs at least one actuated joint, got none"):
         dlsik.Robot([])
-    with pytest.raises(ModelError, match=r"joint names must be unique, got \['a', 'a'\]"):
+    with pytest.raises(ModelInputError, match=r"joint names must be unique, got \['a', 'a'\]"):
         dlsik.Robot([dlsik.Joint("a", "revolute"), dlsik.Joint("a", "revolute")])
-    with pytest.raises(ModelError, match=r"joint 'a': unsupported type 'ball'; expected one of: revolute, continuous, prismatic"):
+    with pytest.raises(ModelInputError, match=r"joint 'a': unsupported type 'ball'; expected one of: revolute, continuous, prismatic"):
         dlsik.Joint("a", "ball")  # type: ignore[arg-type]
-    with pytest.raises(ModelError, match=r"joint 'a': axis must be a non-zero finite 3-vector, got \[0.0, 0.0, 0.0\]"):
+    with pytest.raises(ModelInputError, match=r"joint 'a': axis must be a non-zero finite 3-vector, got \[0.0, 0.0, 0.0\]"):
         dlsik.Joint("a", "revolute", axis=np.zeros(3))
-    with pytest.raises(ModelError, match=r"joint 'a': limits must satisfy lower <= upper, got \[1.0, -1.0\]"):
+    with pytest.raises(ModelInputError, match=r"joint 'a': limits must satisfy lower <= upper, got \[1.0, -1.0\]"):
         dlsik.Joint("a", "revolute", lower=1.0, upper=-1.0)
-    with pytest.raises(ModelError, match=r"joint 'a': velocity limit must be > 0, got 0"):
+    with pytest.raises(ModelInputError, match=r"joint 'a': velocity limit must be > 0, got 0"):
         dlsik.Joint("a", "revolute", velocity_limit=0)
-    with pytest.raises(ModelError, match=r"rows: a DH table needs at least one row, got none"):
+    with pytest.raises(ModelInputError, match=r"rows: a DH table needs at least one row, got none"):
         dlsik.Robot.from_dh(np.zeros((0, 4)))
     with pytest.raises(ShapeError, match=r"rows: expected shape \(\*, 4\), got \(2, 3\)"):
         dlsik.Robot.from_dh(np.zeros((2, 3)))
@@ -122,6 +124,18 @@ def test_model_errors() -> None:
         dlsik.Robot.from_dh(np.zeros((1, 4)), "craig")  # type: ignore[arg-type]
     with pytest.raises(InputError, match=r"base: expected a homogeneous transform"):
         dlsik.Robot([dlsik.Joint("a", "revolute")], base=2 * np.eye(4))
+    with pytest.raises(ModelInputError, match=r"joint 'a': origin must be a finite \(4, 4\) transform, got non-finite values"):
+        dlsik.Joint("a", "revolute", origin=np.full((4, 4), np.nan))
+    with pytest.raises(InputError, match=r"joints: expected a sequence of dlsik.Joint, got an item of type str"):
+        dlsik.Robot(["a"])  # type: ignore[list-item]
+
+
+def test_random_configurations_seed_is_checked(ur5: dlsik.Robot) -> None:
+    with pytest.raises(InputError, match=r"seed: expected an integer >= 0, got -1"):
+        ur5.random_configurations(3, seed=-1)
+    with pytest.raises(InputError, match=r"seed: expected an integer, got float 1.5"):
+        ur5.random_configurations(3, seed=1.5)  # type: ignore[arg-type]
+    np.testing.assert_array_equal(ur5.random_configurations(3, seed=7), ur5.random_configurations(3, seed=7))
 
 
 def test_fast_path_takes_read_only_and_strided_q(ur5: dlsik.Robot) -> None:

@@ -127,3 +127,28 @@ def test_unaligned_negative_prismatic_and_continuous_axes_match_pinocchio(tmp_pa
         T, J = robot.fk_jacobian(q)
         assert np.abs(T - data.oMf[fid].homogeneous).max() < TOL
         assert np.abs(J - pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)).max() < TOL
+
+
+@pytest.mark.parametrize("rel, tip", [("panda_description/urdf/panda.urdf", "panda_hand_tcp"),
+                                      ("ur_description/urdf/ur5_robot.urdf", "tool0")], ids=["panda", "ur5"])
+def test_every_link_frame_matches_pinocchio(rel: str, tip: str) -> None:
+    """fk(q, frame=link) and jacobian(q, frame=link) for each link of the chain, base to tip."""
+    path = _path("erd", rel)
+    robot = dlsik.Robot.from_urdf(path, tip=tip)
+    model = _pin_model(path, robot)
+    data = model.createData()
+    assert robot.frame_names[-1] == tip and len(robot.frame_names) > robot.dof
+    rng = np.random.default_rng(3)
+    for q in rng.uniform(-2, 2, size=(5, robot.dof)):
+        pq = _pin_q(model, q)
+        pin.computeJointJacobians(model, data, pq)
+        pin.updateFramePlacements(model, data)
+        Q = np.stack([q, q])
+        for link in robot.frame_names:
+            fid = model.getFrameId(link)
+            assert np.abs(robot.fk(q, frame=link) - data.oMf[fid].homogeneous).max() < TOL
+            J_pin = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+            assert np.abs(robot.jacobian(q, frame=link) - J_pin).max() < TOL
+            T_b, J_b = robot.fk_jacobian(Q, frame=link)  # the batch path gives the same
+            assert np.abs(T_b[1] - data.oMf[fid].homogeneous).max() < TOL and np.abs(J_b[0] - J_pin).max() < TOL
+            assert np.abs(robot.fk(Q, frame=link)[0] - data.oMf[fid].homogeneous).max() < TOL

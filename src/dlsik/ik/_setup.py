@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-from collections import OrderedDict
 from dataclasses import dataclass
 from typing import Any
 
@@ -46,17 +45,13 @@ class Chain:
     reach: float
 
 
-_CACHE: OrderedDict[int, Chain] = OrderedDict()
-_CACHE_SIZE = 32
-
-
 def chain_of(robot: Any) -> Chain:
-    """The kernel arrays of ``robot``, cached per robot object (robots are immutable)."""
-    hit = _CACHE.get(id(robot))
-    if hit is not None and hit.robot is robot:
-        return hit
+    """The kernel arrays of ``robot``, kept on the robot (robots are immutable; not pickled)."""
     if not isinstance(robot, Robot):
         raise InputError(f"robot: expected a dlsik.Robot, got {type(robot).__name__}")
+    hit = robot._cache.get("ik.chain")
+    if hit is not None:
+        return hit
     F, jtype = robot.chain
     lower, upper = robot.lower, robot.upper
     wrap = (jtype == 0) & ~np.isfinite(lower) & ~np.isfinite(upper)
@@ -70,9 +65,7 @@ def chain_of(robot: Any) -> Chain:
         reach = float(np.linalg.norm(F[1:, :3, 3], axis=1).sum() + stroke.sum())
     chain = Chain(robot, F, jtype, limits, wrap.astype(np.int64), robot.mid_configuration().copy(),
                   np.array(F[0, :3, 3]), reach)
-    _CACHE[id(robot)] = chain
-    while len(_CACHE) > _CACHE_SIZE:
-        _CACHE.popitem(last=False)
+    robot._cache["ik.chain"] = chain
     return chain
 
 

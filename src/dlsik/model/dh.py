@@ -62,9 +62,9 @@ def joints_from_dh(
     table = check_array(rows, "rows", [(None, 4)])
     n = table.shape[0]
     if n == 0:
-        from dlsik.errors import ModelError
+        from dlsik.errors import ModelInputError
 
-        raise ModelError("rows: a DH table needs at least one row, got none")
+        raise ModelInputError("rows: a DH table needs at least one row, got none")
     types = list(joint_types) if joint_types is not None else ["revolute"] * n
     if len(types) != n:
         from dlsik.errors import InputError

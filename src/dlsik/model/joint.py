@@ -9,7 +9,7 @@ from typing import Literal
 import numpy as np
 
 from dlsik._typing import FloatArray
-from dlsik.errors import ModelError
+from dlsik.errors import ModelInputError
 
 __all__ = ["Joint", "JointType", "JOINT_TYPES"]
 
@@ -44,25 +44,28 @@ class Joint:
 
     def __post_init__(self) -> None:
         if self.type not in JOINT_TYPES:
-            raise ModelError(
+            raise ModelInputError(
                 f"joint {self.name!r}: unsupported type {self.type!r}; expected one of: "
                 + ", ".join(JOINT_TYPES)
             )
         origin = np.array(self.origin, dtype=np.float64)
         axis = np.array(self.axis, dtype=np.float64).reshape(-1)
-        if origin.shape != (4, 4) or not np.isfinite(origin).all():
-            raise ModelError(f"joint {self.name!r}: origin must be a finite (4, 4) transform, got {origin.shape}")
+        if origin.shape != (4, 4):
+            raise ModelInputError(f"joint {self.name!r}: origin must be a finite (4, 4) transform, got shape {origin.shape}")
+        if not np.isfinite(origin).all():
+            raise ModelInputError(f"joint {self.name!r}: origin must be a finite (4, 4) transform, got non-finite "
+                                  f"values {origin[:3].tolist()}")
         norm = float(np.linalg.norm(axis)) if axis.shape == (3,) else 0.0
         if axis.shape != (3,) or not math.isfinite(norm) or norm < 1e-12:
-            raise ModelError(f"joint {self.name!r}: axis must be a non-zero finite 3-vector, got {axis.tolist()}")
+            raise ModelInputError(f"joint {self.name!r}: axis must be a non-zero finite 3-vector, got {axis.tolist()}")
         if self.type == "continuous" and (math.isfinite(self.lower) or math.isfinite(self.upper)):
             lower, upper = -math.inf, math.inf
         else:
             lower, upper = float(self.lower), float(self.upper)
         if math.isnan(lower) or math.isnan(upper) or lower > upper:
-            raise ModelError(f"joint {self.name!r}: limits must satisfy lower <= upper, got [{lower}, {upper}]")
+            raise ModelInputError(f"joint {self.name!r}: limits must satisfy lower <= upper, got [{lower}, {upper}]")
         if not self.velocity_limit > 0:
-            raise ModelError(f"joint {self.name!r}: velocity limit must be > 0, got {self.velocity_limit}")
+            raise ModelInputError(f"joint {self.name!r}: velocity limit must be > 0, got {self.velocity_limit}")
         origin.setflags(write=False)
         axis = axis / norm
         axis.setflags(write=False)

@@ -15,10 +15,12 @@ from typing import Any, Literal
 import numpy as np
 
 from dlsik._typing import ArrayLike, FloatArray, IntArray
-from dlsik.errors import InputError, ModelError
+from dlsik.errors import InputError, ModelInputError
 from dlsik.model import _fastpath as fast
 from dlsik.model import _kernels as K
 from dlsik.model._chain import normalise
+from dlsik.model._constructors import RobotConstructors
+from dlsik.model._frames import check_frames, default_frames, sub_chain, unknown_frame
 from dlsik.model.joint import Joint
 from dlsik.validation import check_array, check_finite, check_int, check_pose
 
@@ -36,7 +38,7 @@ def _frozen(a: FloatArray) -> FloatArray:
     return a
 
 
-class Robot:
+class Robot(RobotConstructors):
     """An immutable serial chain of revolute, continuous and prismatic joints.
 
     ``T_base_tip(q) = base @ J_0(q_0) @ ... @ J_{n-1}(q_{n-1}) @ tool`` with
@@ -50,12 +52,15 @@ class Robot:
         configurations: named joint configurations (``"home"``, ``"wrist_singular"``, ...).
         wrist_offset: the wrist centre (3,) [m] in the tip frame, for spherical-wrist arms.
         source: where the parameters come from.
+        frames: named frames of the chain, name -> ``(k, T)``: the frame moves with the first
+            k joints and sits at T (4, 4) in joint k-1's child frame (in the base link for
+            k = 0). Default: ``"base"`` and one frame per joint, named after it.
     """
 
     __slots__ = (
         "_joints", "_base", "_tool", "_name", "_configurations", "_wrist_offset", "_source",
         "_F", "_jtype", "_frame_fix", "_lower", "_upper", "_vel", "_names", "_dof", "_zero3",
-        "_continuous", "_qshape", "_jshape",
+        "_continuous", "_qshape", "_jshape", "_frames", "_cache",
     )
 
     def __init__(
@@ -68,15 +73,17 @@ class Robot:
         configurations: Mapping[str, ArrayLike] | None = None,
         wrist_offset: ArrayLike | None = None,
         source: str = "",
+        frames: Mapping[str, tuple[int, ArrayLike]] | None = None,
     ) -> None:
         joints = tuple(joints)
         if not joints:
-            raise ModelError("a robot needs at least one actuated joint, got none")
+            raise ModelInputError("a robot needs at least one actuated joint, got none")
         if not all(isinstance(j, Joint) for j in joints):
-            raise InputError("joints: expected a sequence of dlsik.Joint")
+            bad = next(j for j in joints if not isinstance(j, Joint))
+            raise InputError(f"joints: expected a sequence of dlsik.Joint, got an item of type {type(bad).__name__}")
         names = tuple(j.name for j in joints)
         if len(set(names)) != len(names):
-            raise ModelError(f"joint names must be unique, got {list(names)}")
+            raise ModelInputError(f"joint names must be unique, got {list(names)}")
         self._joints = joints
         self._dof = len(joints)
         self._names = names
@@ -94,76 +101,24 @@ class Robot:
         self._jshape = (6, self._dof)
         self._wrist_offset = None if wrist_offset is None else _frozen(check_array(wrist_offset, "wrist_offset", [(3,)]))
         self._F, self._jtype, self._frame_fix = normalise(joints, self._base, self._tool)
+        self._frames = MappingProxyType(default_frames(names) if frames is None else check_frames(frames, self._dof))
+        self._cache: dict[Any, Any] = {}  # per-robot kernel arrays of other layers; never pickled
         configs: dict[str, FloatArray] = {}
         for key, value in (configurations or {}).items():
             configs[str(key)] = _frozen(check_array(value, f"configurations[{key!r}]", [(self._dof,)]))
         self._configurations = MappingProxyType(configs)
 
-    # ------------------------------------------------------------------ constructors
-
-    @classmethod
-    def from_dh(
-        cls,
-        rows: Sequence[Sequence[float]] | ArrayLike,
-        convention: Literal["standard", "modified"] = "standard",
-        *,
-        joint_types: Sequence[str] | None = None,
-        lower: ArrayLike | None = None,
-        upper: ArrayLike | None = None,
-        velocity_limits: ArrayLike | None = None,
-        joint_names: Sequence[str] | None = None,
-        **kwargs: Any,
-    ) -> Robot:
-        """Build a robot from Denavit-Hartenberg rows ``(a, alpha, d, offset)`` [m, rad].
-
-        ``"standard"``: T_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i); ``"modified"`` (Craig):
-        T_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i), the row holding a_{i-1} and
-        alpha_{i-1}. For a revolute joint theta_i = q_i + offset_i; for a prismatic one
-        d_i = q_i + d and theta_i = offset_i (fixed). Other keywords go to
-        :class:`Robot` (``base``, ``tool``, ``name``, ...).
-        """
-        from dlsik.model.dh import joints_from_dh
-
-        joints, tool = joints_from_dh(
-            rows, convention, joint_types=joint_types, lower=lower, upper=upper,
-            velocity_limits=velocity_limits, joint_names=joint_names,
-        )
-        user_tool = kwargs.pop("tool", None)
-        if user_tool is not None:
-            tool = tool @ check_pose(user_tool, "tool")
-        return cls(joints, tool=tool, **kwargs)
-
-    @classmethod
-    def from_urdf(cls, path: str | Path, tip: str, base: str | None = None, **kwargs: Any) -> Robot:
-        """Build the chain from link ``base`` (default: the URDF root) to link ``tip``.
-
-        Fixed joints are folded into the transforms; branches off the chain (grippers,
-        fingers, mimic joints) are ignored. Raises :class:`dlsik.UrdfError` for a missing or
-        malformed file, an unknown link (listing the links), a tip not below the base, or a
-        floating or planar joint inside the chain.
-        """
-        from dlsik.model.urdf import chain_from_urdf
-
-        chain = chain_from_urdf(path, tip=tip, base=base)
-        kwargs.setdefault("name", chain.name)
-        kwargs.setdefault("source", str(path))
-        tool = chain.tool
-        user_tool = kwargs.pop("tool", None)
-        if user_tool is not None:
-            tool = tool @ check_pose(user_tool, "tool")
-        return cls(chain.joints, base=chain.base, tool=tool, **kwargs)
-
     def with_tool(self, tool: ArrayLike) -> Robot:
         """A copy with the tool transform (4, 4) appended after the current tip."""
         return Robot(
             self._joints, base=self._base, tool=self._tool @ check_pose(tool, "tool"), name=self._name,
-            configurations=self._configurations, wrist_offset=None, source=self._source,
+            configurations=self._configurations, wrist_offset=None, source=self._source, frames=self._frames,
         )
 
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
         """Pickle by the constructor's arguments (for multiprocessing and Dask workers)."""
         return _rebuild, (self._joints, self._base, self._tool, self._name, dict(self._configurations),
-                          self._wrist_offset, self._source)
+                          self._wrist_offset, self._source, dict(self._frames))
 
     # ------------------------------------------------------------------ properties
 
@@ -255,6 +210,8 @@ class Robot:
     def random_configurations(self, count: int, *, seed: int | None = 0) -> FloatArray:
         """``count`` configurations (count, n) uniform within the limits ([-pi, pi] if unbounded)."""
         count = check_int(count, "count", low=0)
+        if seed is not None:
+            seed = check_int(seed, "seed", low=0)
         rng = np.random.default_rng(seed)
         lo = np.where(np.isfinite(self._lower), self._lower, -math.pi)
         hi = np.where(np.isfinite(self._upper), self._upper, math.pi)
@@ -284,64 +241,110 @@ class Robot:
             return self._wrist_offset
         return check_array(point, "point", [(3,)])
 
-    def fk_jacobian(self, q: ArrayLike, *, point: Point | None = None) -> tuple[FloatArray, FloatArray]:
-        """Tip pose (4, 4) and geometric Jacobian (6, n), in one pass; batched for q (B, n).
+    def fk_jacobian(self, q: ArrayLike, *, point: Point | None = None, frame: str | None = None,
+                    out: tuple[FloatArray, FloatArray] | None = None) -> tuple[FloatArray, FloatArray]:
+        """Pose (4, 4) and geometric Jacobian (6, n) of the tip, in one pass; batched for q (B, n).
 
         Args:
             q: joint positions (n,) or (B, n) [rad or m].
             point: where the Jacobian's linear part is taken: ``"tip"`` (default),
                 ``"wrist"`` (the wrist centre) or an offset (3,) [m] in the tip frame.
+            frame: a name of :attr:`frame_names` instead of the tip (``None`` or ``"tip"``: the
+                tip); the Jacobian's columns of the joints after that frame are zero.
+            out: ``(T, J)`` float64 C-contiguous writable arrays of the result's shapes, written
+                in place and returned (for loops that reuse their arrays).
         Returns:
-            ``(T_base_tip, J)``: (4, 4) and (6, n), or (B, 4, 4) and (B, 6, n); fresh arrays
-            every call.
+            ``(T_base_frame, J)``: (4, 4) and (6, n), or (B, 4, 4) and (B, 6, n); fresh arrays
+            unless ``out`` is given.
         """
         # fast path (see _fastpath): one float64 configuration (n,) at the tip, straight into
         # the compiled overload; everything else is validated
-        if point is None and type(q) is np.ndarray and q.dtype is _F64 and q.shape == self._qshape:
-            T = np.empty((4, 4))
-            J = np.empty(self._jshape)
+        if point is None and frame is None and type(q) is np.ndarray and q.dtype is _F64 and q.shape == self._qshape:
+            if out is None:
+                T = np.empty((4, 4))
+                J = np.empty(self._jshape)
+            else:
+                T, J = _check_out(out, (4, 4), self._jshape)
             if fast.FK_JAC(self._F, self._jtype, q, T, J):
                 return T, J
             check_finite(q, "q")
         qa = self._check_q(q)
         offset = self._offset(point)
+        batch = () if qa.ndim == 1 else (qa.shape[0],)
+        T, J = (np.empty((*batch, 4, 4)), np.empty((*batch, *self._jshape))) if out is None else \
+            _check_out(out, (*batch, 4, 4), (*batch, *self._jshape))
+        if frame is not None and frame != "tip":
+            return self._frame_fk_jacobian(qa, frame, offset, T, J)
         if qa.ndim == 1:
-            T = np.empty((4, 4))
-            J = np.empty(self._jshape)
             if not K.fk_jac(self._F, self._jtype, qa, offset, T, J):
                 check_finite(qa, "q")
             return T, J
         check_finite(qa, "q")
-        B = qa.shape[0]
-        T = np.empty((B, 4, 4))
-        J = np.empty((B, 6, self._dof))
         K.fk_jac_batch(self._F, self._jtype, qa, offset, T, J)
         return T, J
 
-    def fk(self, q: ArrayLike) -> FloatArray:
-        """Tip pose T_base_tip (4, 4) for q (n,), or (B, 4, 4) for q (B, n)."""
-        if type(q) is np.ndarray and q.dtype is _F64 and q.shape == self._qshape:
+    def fk(self, q: ArrayLike, *, frame: str | None = None) -> FloatArray:
+        """Pose T_base_tip (4, 4) for q (n,), or (B, 4, 4) for q (B, n).
+
+        ``frame``: a name of :attr:`frame_names` instead of the tip (``None``/``"tip"``: the tip).
+        """
+        if frame is None and type(q) is np.ndarray and q.dtype is _F64 and q.shape == self._qshape:
             T = np.empty((4, 4))
             if fast.FK_ONLY(self._F, self._jtype, q, T):
                 return T
             check_finite(q, "q")
         qa = self._check_q(q)
+        F, jtype, k = self._F, self._jtype, self._dof
+        if frame is not None and frame != "tip":
+            F, jtype, k = self._frame_chain(frame)
+            check_finite(qa, "q")  # the joints after the frame too: bad input is refused, not ignored
         if qa.ndim == 1:
             T = np.empty((4, 4))
-            if not K.fk_only(self._F, self._jtype, qa, T):
+            if not K.fk_only(F, jtype, qa[:k], T):
                 check_finite(qa, "q")
             return T
         check_finite(qa, "q")
         T = np.empty((qa.shape[0], 4, 4))
-        K.fk_batch(self._F, self._jtype, qa, T)
+        K.fk_batch(F, jtype, qa if k == self._dof else np.ascontiguousarray(qa[:, :k]), T)
         return T
 
-    def jacobian(self, q: ArrayLike, *, point: Point | None = None) -> FloatArray:
+    def jacobian(self, q: ArrayLike, *, point: Point | None = None, frame: str | None = None) -> FloatArray:
         """Geometric Jacobian (6, n) [linear; angular] in the base frame; (B, 6, n) for a batch.
 
-        ``point`` as in :meth:`fk_jacobian` (``"wrist"`` gives the wrist-centre Jacobian).
+        ``point`` and ``frame`` as in :meth:`fk_jacobian` (``point="wrist"`` gives the
+        wrist-centre Jacobian; with a ``frame``, a point is an offset in that frame).
         """
-        return self.fk_jacobian(q, point=point)[1]
+        return self.fk_jacobian(q, point=point, frame=frame)[1]
+
+    @property
+    def frame_names(self) -> tuple[str, ...]:
+        """Names ``fk``/``jacobian`` take as ``frame``, base to tip (a URDF's chain links);
+        ``"tip"`` always means the tip."""
+        return tuple(self._frames)
+
+    def _frame_chain(self, frame: Any) -> tuple[FloatArray, IntArray, int]:
+        """Kernel arrays of the chain truncated at ``frame`` (built once per frame, kept here)."""
+        key = ("frame", frame)
+        hit = self._cache.get(key) if isinstance(frame, str) else None
+        if hit is None:
+            if not isinstance(frame, str) or frame not in self._frames:
+                raise unknown_frame(frame, self._name, tuple(self._frames))
+            hit = self._cache[key] = sub_chain(self._F, self._jtype, self._frame_fix, self._base, self._frames[frame])
+        return hit
+
+    def _frame_fk_jacobian(self, qa: FloatArray, frame: str, offset: FloatArray, T: FloatArray,
+                           J: FloatArray) -> tuple[FloatArray, FloatArray]:
+        F, jtype, k = self._frame_chain(frame)
+        check_finite(qa, "q")
+        J[..., k:] = 0.0
+        if qa.ndim == 1:
+            Jk = np.empty((6, k))
+            K.fk_jac(F, jtype, np.ascontiguousarray(qa[:k]), offset, T, Jk)
+        else:
+            Jk = np.empty((qa.shape[0], 6, k))
+            K.fk_jac_batch(F, jtype, np.ascontiguousarray(qa[:, :k]), offset, T, Jk)
+        J[..., :k] = Jk
+        return T, J
 
     def frames(self, q: ArrayLike) -> FloatArray:
         """Poses (n + 1, 4, 4) in the base frame: each joint's child frame, then the tip."""
@@ -358,8 +361,22 @@ class Robot:
         return f"Robot(name={self._name!r}, dof={self._dof}, joints={list(self._names)})"
 
 
+def _check_out(out: Any, t_shape: tuple[int, ...], j_shape: tuple[int, ...]) -> tuple[FloatArray, FloatArray]:
+    """``out = (T, J)``: float64, C-contiguous, writable, of shapes t_shape and j_shape."""
+    if type(out) is tuple and len(out) == 2:
+        T, J = out
+        if (type(T) is np.ndarray and type(J) is np.ndarray and T.dtype is _F64 and J.dtype is _F64
+                and T.shape == t_shape and J.shape == j_shape and T.flags.carray and J.flags.carray):
+            return T, J
+    got = [(type(a).__name__, getattr(a, "dtype", None), getattr(a, "shape", None)) for a in
+           (out if isinstance(out, (tuple, list)) else (out,))]
+    raise InputError(f"out: expected a tuple (T, J) of writable C-contiguous float64 arrays of shapes "
+                     f"{t_shape} and {j_shape}, got {got}")
+
+
 def _rebuild(joints: tuple[Joint, ...], base: FloatArray, tool: FloatArray, name: str,
-             configurations: dict[str, FloatArray], wrist_offset: FloatArray | None, source: str) -> Robot:
+             configurations: dict[str, FloatArray], wrist_offset: FloatArray | None, source: str,
+             frames: dict[str, tuple[int, FloatArray]] | None = None) -> Robot:
     """The :class:`Robot` that ``Robot.__reduce__`` describes."""
     return Robot(joints, base=base, tool=tool, name=name, configurations=configurations,
-                 wrist_offset=wrist_offset, source=source)
+                 wrist_offset=wrist_offset, source=source, frames=frames)

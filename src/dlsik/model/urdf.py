@@ -94,8 +94,9 @@ def _what(j: RawJoint, source: str) -> str:
     return f"urdf: joint {j.name!r} (line {j.line}) in {source}"
 
 
-def _numbers(text: str | None, count: int, attr: str, j: RawJoint, source: str) -> list[float] | None:
-    """``count`` finite numbers with |x| <= MAX_ABS from an attribute, or None when absent."""
+def _numbers(text: str | None, count: int, attr: str, j: RawJoint, source: str,
+             bound: float = MAX_ABS) -> list[float] | None:
+    """``count`` finite numbers with |x| <= bound from an attribute, or None when absent."""
     if text is None:
         return None
     parts = text.split()
@@ -106,8 +107,9 @@ def _numbers(text: str | None, count: int, attr: str, j: RawJoint, source: str) 
     if len(parts) != count or len(values) != count:
         raise UrdfError(f"{_what(j, source)}: {attr} expected {count} number(s), got {text!r}")
     for v in values:
-        if not math.isfinite(v) or abs(v) > MAX_ABS:
-            raise UrdfError(f"{_what(j, source)}: {attr} expected finite values within +-{MAX_ABS:g}, got {text!r}")
+        if not math.isfinite(v) or abs(v) > bound:
+            within = "" if bound == math.inf else f" within +-{bound:g}"
+            raise UrdfError(f"{_what(j, source)}: {attr} expected finite values{within}, got {text!r}")
     return values
 
 
@@ -116,7 +118,7 @@ def _origin(j: RawJoint, source: str) -> FloatArray:
 
 
 def _axis(j: RawJoint, source: str) -> FloatArray:
-    axis = _numbers(j.axis, 3, "axis xyz", j, source)
+    axis = _numbers(j.axis, 3, "axis xyz", j, source, bound=math.inf)  # scaled to unit length
     if axis is None:
         return np.array([1.0, 0.0, 0.0])  # URDF's default
     a = np.array(axis)

@@ -1,0 +1,134 @@
+"""Named frames, out= arrays, URDF text and pickling of the model (Pinocchio checks: test_pinocchio_kinematics)."""
+
+from __future__ import annotations
+
+import pickle
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import dlsik
+from dlsik.errors import InputError, UnknownNameError, UrdfError
+
+LIMIT = '<limit lower="-2" upper="2" velocity="1" effort="1"/>'
+XML = (
+    '<robot name="arm"><link name="base"/><link name="a"/><link name="b"/><link name="c"/><link name="tool"/>'
+    '<joint name="j1" type="revolute"><parent link="base"/><child link="a"/><origin xyz="0 0 0.3"/>'
+    '<axis xyz="0 0 1"/>' + LIMIT + '</joint>'
+    '<joint name="f" type="fixed"><parent link="a"/><child link="b"/><origin xyz="0.1 0 0" rpy="0.3 0 0"/></joint>'
+    '<joint name="j2" type="revolute"><parent link="b"/><child link="c"/><origin xyz="0.4 0 0"/>'
+    '<axis xyz="0 1 0"/>' + LIMIT + '</joint>'
+    '<joint name="t" type="fixed"><parent link="c"/><child link="tool"/><origin xyz="0 0 0.2"/></joint></robot>'
+)
+
+
+@pytest.fixture(scope="module")
+def arm() -> dlsik.Robot:
+    return dlsik.Robot.from_urdf_string(XML, tip="tool")
+
+
+def test_frame_names_are_the_chain_links(arm: dlsik.Robot) -> None:
+    assert arm.frame_names == ("base", "a", "b", "c", "tool")
+    q = np.array([0.4, -0.7])
+    np.testing.assert_allclose(arm.fk(q, frame="tool"), arm.fk(q), atol=1e-15)
+    np.testing.assert_array_equal(arm.fk(q, frame="base"), np.eye(4))
+    np.testing.assert_array_equal(arm.jacobian(q, frame="base"), np.zeros((6, 2)))
+
+
+def test_frame_jacobian_matches_finite_differences(arm: dlsik.Robot) -> None:
+    from dlsik.spatial import log_so3
+
+    q = np.array([0.4, -0.7])
+    for frame in arm.frame_names:
+        T, J = arm.fk_jacobian(q, frame=frame)
+        for i in range(arm.dof):
+            dq = np.zeros(2)
+            dq[i] = 1e-6
+            Tp, Tm = arm.fk(q + dq, frame=frame), arm.fk(q - dq, frame=frame)
+            np.testing.assert_allclose(J[:3, i], (Tp[:3, 3] - Tm[:3, 3]) / 2e-6, atol=1e-8)
+            np.testing.assert_allclose(J[3:, i], log_so3(Tp[:3, :3] @ Tm[:3, :3].T) / 2e-6, atol=1e-8)
+    assert np.all(arm.jacobian(q, frame="a")[:, 1] == 0.0)  # j2 comes after link a
+
+
+def test_default_frames_of_a_dh_robot_are_its_joints() -> None:
+    robot = dlsik.load_robot("irb2000")
+    assert robot.frame_names == ("base", *robot.joint_names)
+    q = robot.configuration("home")
+    frames = robot.frames(q)
+    for i, name in enumerate(robot.joint_names):
+        np.testing.assert_allclose(robot.fk(q, frame=name), frames[i], atol=1e-14)
+
+
+def test_unknown_frame_lists_the_frames(arm: dlsik.Robot) -> None:
+    with pytest.raises(UnknownNameError, match=r"frame: unknown frame 'elbow' of arm; frames: tip, base, a, b, c, tool"):
+        arm.fk(np.zeros(2), frame="elbow")
+    with pytest.raises(InputError, match=r"frame: expected a frame name \(str\), got int 3"):
+        arm.jacobian(np.zeros(2), frame=3)  # type: ignore[arg-type]
+
+
+def test_a_bad_joint_after_the_frame_is_still_refused(arm: dlsik.Robot) -> None:
+    with pytest.raises(InputError, match=r"q: expected finite values, got nan at index 1"):
+        arm.fk(np.array([0.0, np.nan]), frame="a")
+
+
+def test_out_arrays_are_written_in_place(arm: dlsik.Robot) -> None:
+    q = np.array([0.4, -0.7])
+    T, J = np.empty((4, 4)), np.empty((6, 2))
+    T2, J2 = arm.fk_jacobian(q, out=(T, J))
+    assert T2 is T and J2 is J
+    ref = arm.fk_jacobian(q)
+    np.testing.assert_array_equal(T, ref[0])
+    np.testing.assert_array_equal(J, ref[1])
+    Q = np.stack([q, 2 * q])
+    TB, JB = np.empty((2, 4, 4)), np.empty((2, 6, 2))
+    assert arm.fk_jacobian(Q, out=(TB, JB))[1] is JB
+    np.testing.assert_array_equal(JB, arm.jacobian(Q))
+
+
+@pytest.mark.parametrize("out", [(np.empty((4, 4)),), (np.empty((4, 4)), np.empty((6, 3))),
+                                 (np.empty((4, 4), dtype=np.float32), np.empty((6, 2))),
+                                 (np.empty((4, 8))[:, ::2], np.empty((6, 2))), [np.empty((4, 4)), np.empty((6, 2))]])
+def test_bad_out_is_refused(arm: dlsik.Robot, out: object) -> None:
+    with pytest.raises(InputError, match=r"out: expected a tuple \(T, J\) of writable C-contiguous float64 arrays "
+                                         r"of shapes \(4, 4\) and \(6, 2\), got"):
+        arm.fk_jacobian(np.zeros(2), out=out)  # type: ignore[arg-type]
+
+
+def test_read_only_out_is_refused(arm: dlsik.Robot) -> None:
+    T, J = np.empty((4, 4)), np.empty((6, 2))
+    J.setflags(write=False)
+    with pytest.raises(InputError, match=r"out: expected a tuple \(T, J\) of writable"):
+        arm.fk_jacobian(np.zeros(2), out=(T, J))
+
+
+def test_pickle_keeps_frames_and_drops_caches(arm: dlsik.Robot) -> None:
+    q = np.array([0.1, 0.2])
+    arm.fk(q, frame="b")  # fills the per-robot cache
+    dlsik.solve_ik(arm, arm.fk(q), seed=0)
+    copy = pickle.loads(pickle.dumps(arm))
+    assert copy.frame_names == arm.frame_names and copy._cache == {}
+    np.testing.assert_array_equal(copy.fk(q, frame="b"), arm.fk(q, frame="b"))
+
+
+def test_urdf_file_and_string_give_the_same_model(arm: dlsik.Robot, tmp_path: Path) -> None:
+    path = tmp_path / "arm.urdf"
+    path.write_text(XML)
+    from_file = dlsik.Robot.from_urdf(path, tip="tool")
+    for name in ("lower", "upper", "velocity_limits", "tool", "base"):
+        np.testing.assert_array_equal(getattr(from_file, name), getattr(arm, name))
+    np.testing.assert_array_equal(from_file.chain[0], arm.chain[0])
+    assert from_file.frame_names == arm.frame_names and arm.source == "<string>" and from_file.source == str(path)
+
+
+def test_urdf_text_given_as_a_path_says_so() -> None:
+    with pytest.raises(UrdfError, match=r"path: expected a file path, got URDF text \('<robot name=\"arm\">.*use "
+                                        r"Robot.from_urdf_string\(xml, tip=...\)"):
+        dlsik.Robot.from_urdf(XML, tip="tool")
+    with pytest.raises(UrdfError, match=r"path: not a usable file path: 'xxxx.*File name too long"):
+        dlsik.Robot.from_urdf("x" * 300, tip="tool")
+
+
+def test_urdf_text_of_wrong_type() -> None:
+    with pytest.raises(UrdfError, match=r"xml: expected URDF text \(str or bytes\), got int"):
+        dlsik.Robot.from_urdf_string(5, tip="tool")  # type: ignore[arg-type]
