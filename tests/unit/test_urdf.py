@@ -195,7 +195,7 @@ def test_real_urdfs_load(relpath: str, tip: str | None, dof: int | None, capfd: 
         for link in tree.links:
             d, cur = 0, link
             while cur in tree.parent_of:
-                cur = tree.joints[tree.parent_of[cur]].parent
+                cur = tree.parent_link(cur)
                 d += 1
             depth[link] = d
         tip = max(depth, key=depth.get)

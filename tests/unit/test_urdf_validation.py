@@ -154,3 +154,17 @@ def test_entity_expansion_bomb_is_refused() -> None:
             + _j("j", "b", "l1") + "</robot>")
     with pytest.raises(UrdfError, match=r"malformed XML in <string>: .*amplification"):
         chain_from_urdf_string(bomb, tip="l1")
+
+
+def test_a_large_file_loads_the_same_chain(tmp_path: Path) -> None:
+    """20,000 links outside the chain (benchmarks/urdf_load.py times 250,000): same model as without them."""
+    chain = _j("j1", "b", "l1") + _j("j2", "l1", "l2", extra='<origin xyz="0.3 0 0.1" rpy="0 0.5 0"/>' + LIMIT)
+    extra = "".join(f'<link name="x{i}"/>' + _j(f"jx{i}", "b" if i % 2 else "l1", f"x{i}", "fixed") for i in range(20_000))
+    big = tmp_path / "big.urdf"
+    big.write_text(_urdf(("b", "l1", "l2"), chain + extra))
+    robot = dlsik.Robot.from_urdf(big, tip="l2")
+    small = dlsik.Robot.from_urdf_string(_urdf(("b", "l1", "l2"), chain), tip="l2")
+    np.testing.assert_array_equal(robot.chain[0], small.chain[0])
+    assert robot.frame_names == ("b", "l1", "l2")
+    with pytest.raises(UrdfError, match=r"tip: unknown link 'nope' in .*big\.urdf; links: b, l1, l2, x0, .*\(20003 in all\)"):
+        dlsik.Robot.from_urdf(big, tip="nope")

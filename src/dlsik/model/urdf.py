@@ -191,7 +191,7 @@ def _path(tree: UrdfTree, base: str, tip: str) -> list[RawJoint]:
     while link != base:
         if link not in tree.parent_of:
             raise UrdfError(f"tip: link {tip!r} is not below base {base!r} in {tree.source}")
-        joint = tree.joints[tree.parent_of[link]]
+        joint = tree.joint(tree.parent_of[link])
         joints.append(joint)
         link = joint.parent
     joints.reverse()
