@@ -2,13 +2,15 @@
 
 Usage: ``python benchmarks/kinematics.py [--quick]``
 
-Per call: ``robot.fk_jacobian(q)`` (returns fresh T (4, 4) and J (6, n)) against Pinocchio's
-``computeJointJacobians`` + ``updateFramePlacement`` + ``getFrameJacobian(LOCAL_WORLD_ALIGNED)``
-(which writes into its Data and returns J), both on the same URDF (example-robot-data Panda
-``panda_link8``, UR5 ``tool0``) in this process. Each figure is the minimum over repeats of
-the mean over a loop of calls (the minimum filters out the other processes on shared vCPUs).
-Batched: ``robot.fk_jacobian(Q)`` for Q (B, n), all cores, configurations per second.
-Targets (issue 2): per-call ratio dlsik / Pinocchio <= 1.0 (aim 0.5); batch >= 2e6 /s on 2 cores.
+Per call: ``robot.fk_jacobian(q)`` (fresh T (4, 4) and J (6, n)) and
+``robot.fk_jacobian(q, out=(T, J))`` (written into the caller's arrays, as a loop that reuses
+them does) against Pinocchio's ``computeJointJacobians`` + ``updateFramePlacement`` +
+``getFrameJacobian(LOCAL_WORLD_ALIGNED)`` (which writes into its Data and returns J), both on the
+same URDF (example-robot-data Panda ``panda_link8``, UR5 ``tool0``) in this process. Each figure
+is the minimum over repeats of the mean over a loop of calls (the minimum filters out the other
+processes on shared vCPUs). Batched: ``robot.fk_jacobian(Q)`` for Q (B, n), all cores,
+configurations per second. Targets: per-call ratio dlsik / Pinocchio <= 0.6; batch >= 2e6 /s
+on 2 cores.
 """
 
 from __future__ import annotations
@@ -16,19 +18,25 @@ from __future__ import annotations
 import argparse
 import os
 import platform
-import sys
+import sysconfig
 import time
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "unit"))
-
-import dlsik  # noqa: E402
-from dlsik.model import _kernels as K  # noqa: E402
-from kinematics_paths import erd_robots  # noqa: E402
+import dlsik
+from dlsik.model import _kernels as K
 
 CASES = [("panda", "panda_description/urdf/panda.urdf", "panda_link8"), ("ur5", "ur_description/urdf/ur5_robot.urdf", "tool0")]
+
+
+def erd_robots() -> Path | None:
+    """example-robot-data's ``robots`` folder (site-packages/cmeel.prefix/...), or None."""
+    for key in ("purelib", "platlib"):
+        p = Path(sysconfig.get_paths()[key]) / "cmeel.prefix" / "share" / "example-robot-data" / "robots"
+        if p.is_dir():
+            return p
+    return None
 
 
 def _best(fns: dict, qs: list, repeats: int, clock=time.perf_counter) -> dict:
@@ -79,8 +87,8 @@ def main() -> None:
     print("per call, min over repeats of the mean over a loop; 'raw kernel' = fk_jac through numba's dispatcher")
     print("into preallocated arrays; 'first version' = validate + np.empty + dispatcher (the method before tuning)")
     print("(wall: perf_counter; cpu: this thread's CPU time, less sensitive to other processes)")
-    print(f"{'robot':12s} {'dlsik fk_jacobian [us]':>20s} {'pinocchio [us]':>16s} {'ratio':>7s} {'raw kernel [us]':>16s} "
-          f"{'first version [us]':>18s} {'ratio':>7s}")
+    print(f"{'robot':12s} {'dlsik fk_jacobian [us]':>20s} {'out= [us]':>10s} {'pinocchio [us]':>16s} {'ratio':>7s} "
+          f"{'out= ratio':>10s} {'raw kernel [us]':>16s} {'first version [us]':>18s} {'ratio':>7s}")
     for name, rel, tip in CASES:
         if erd is not None and (erd / rel).is_file():
             robot = dlsik.Robot.from_urdf(erd / rel, tip=tip)
@@ -98,7 +106,9 @@ def main() -> None:
             K.fk_jac(F, jtype, qa, off, T1, J1)
             return T1, J1
 
-        fns = {"raw": lambda q: K.fk_jac(F, jtype, q, off, T, J), "dlsik": robot.fk_jacobian, "before": before}
+        out = (np.empty((4, 4)), np.empty((6, robot.dof)))
+        fns = {"raw": lambda q: K.fk_jac(F, jtype, q, off, T, J), "dlsik": robot.fk_jacobian, "before": before,
+               "out": lambda q, fkj=robot.fk_jacobian, out=out: fkj(q, out=out)}
         if pin is not None and erd is not None and (erd / rel).is_file():
             model = pin.buildModelFromUrdf(str(erd / rel))
             lock = [i for i in range(1, model.njoints) if model.names[i] not in robot.joint_names]
@@ -108,14 +118,16 @@ def main() -> None:
             fid = model.getFrameId(tip)
             call = _pin_call(pin, model, data, fid)
             assert np.abs(call(qs[1]) - robot.fk_jacobian(qs[1])[1]).max() < 1e-10
+            assert np.abs(call(qs[2]) - robot.fk_jacobian(qs[2], out=out)[1]).max() < 1e-10
             fns["pin"] = call
         for fn in fns.values():
             fn(qs[0])
         for label, clock in (("wall", time.perf_counter), ("cpu", time.thread_time)):
             t = _best(fns, qs, repeats, clock)
             t_raw, t_dl, t_pin = t["raw"], t["dlsik"], t.get("pin", float("nan"))
-            print(f"{name + ' ' + label:12s} {t_dl * 1e6:20.3f} {t_pin * 1e6:16.3f} {t_dl / t_pin:7.3f} "
-                  f"{t_raw * 1e6:16.3f} {t['before'] * 1e6:18.3f} {t['before'] / t_pin:7.3f}")
+            print(f"{name + ' ' + label:12s} {t_dl * 1e6:20.3f} {t['out'] * 1e6:10.3f} {t_pin * 1e6:16.3f} "
+                  f"{t_dl / t_pin:7.3f} {t['out'] / t_pin:10.3f} {t_raw * 1e6:16.3f} {t['before'] * 1e6:18.3f} "
+                  f"{t['before'] / t_pin:7.3f}")
     print()
     print("batched: wall = min wall time per batch; cpu = min process CPU time (all threads), whose")
     print("2 x B / cpu is what two otherwise idle cores would give at perfect scaling")

@@ -132,3 +132,32 @@ def test_urdf_text_given_as_a_path_says_so() -> None:
 def test_urdf_text_of_wrong_type() -> None:
     with pytest.raises(UrdfError, match=r"xml: expected URDF text \(str or bytes\), got int"):
         dlsik.Robot.from_urdf_string(5, tip="tool")  # type: ignore[arg-type]
+
+
+def test_out_reshaped_in_place_after_first_use_is_refused(arm: dlsik.Robot) -> None:
+    """The fast path remembers an accepted tuple; an array reshaped since is caught, not written wrongly."""
+    T, J = np.empty((4, 4)), np.empty((6, 2))
+    out = (T, J)
+    arm.fk_jacobian(np.zeros(2), out=out)
+    T.shape = (16,)
+    with pytest.raises(InputError, match=r"out: expected a tuple \(T, J\)"):
+        arm.fk_jacobian(np.zeros(2), out=out)
+    T.shape = (2, 8)
+    with pytest.raises(InputError, match=r"out: expected a tuple \(T, J\)"):
+        arm.fk_jacobian(np.zeros(2), out=out)
+
+
+def test_square_batch_is_not_taken_for_one_configuration() -> None:
+    """q of shape (n, n) is a batch of n configurations, also on the fast path's dtype."""
+    robot = dlsik.load_robot("ur5")
+    Q = robot.random_configurations(6, seed=2)
+    T, J = robot.fk_jacobian(Q)
+    assert T.shape == (6, 4, 4) and J.shape == (6, 6, 6)
+    np.testing.assert_array_equal(J[3], robot.jacobian(Q[3].copy()))
+
+
+def test_wrong_length_on_the_fast_path_is_a_shape_error(arm: dlsik.Robot) -> None:
+    with pytest.raises(InputError, match=r"q: expected shape \(2,\) or \(\*, 2\), got \(3,\)"):
+        arm.fk_jacobian(np.zeros(3))
+    with pytest.raises(InputError, match=r"q: expected shape \(2,\) or \(\*, 2\), got \(3,\)"):
+        arm.fk_jacobian(np.zeros(3), out=(np.empty((4, 4)), np.empty((6, 2))))

@@ -26,7 +26,7 @@ from dlsik._typing import FloatArray, IntArray
 
 __all__ = [
     "fk_jac", "fk_only", "fk_jac_batch", "fk_batch", "fk_frames", "entry_point",
-    "fk_jac_tip",
+    "fk_jac_tip", "fk_jac_packed", "pack_chain",
 ]
 
 PRISMATIC = 1
@@ -186,6 +186,28 @@ def fk_only(F: FloatArray, jtype: IntArray, q: FloatArray, T: FloatArray) -> boo
 def fk_jac_tip(F: FloatArray, jtype: IntArray, q: FloatArray, T: FloatArray, J: FloatArray) -> bool:
     """:func:`fk_jac` at the tip (offset zero): one array argument fewer to pass from Python."""
     return _fk_jac_core(F, jtype, q, (0.0, 0.0, 0.0), T, J, True)
+
+
+def pack_chain(F: FloatArray, jtype: IntArray) -> FloatArray:
+    """F (n+1, 4, 4) with jtype[k] stored in F[k, 3, 0] (a row the kernels never read: it is
+    always 0 0 0 1), so that a call passes one chain array instead of two (read-only copy)."""
+    Fp = np.array(F, dtype=np.float64)
+    Fp[:-1, 3, 0] = jtype
+    Fp.setflags(write=False)
+    return Fp
+
+
+@nb.njit(cache=True)
+def fk_jac_packed(Fp: FloatArray, q: FloatArray, T: FloatArray, J: FloatArray) -> int:
+    """:func:`fk_jac_tip` on a :func:`pack_chain` array, checking the shapes itself.
+
+    Returns 0 (done), 1 (q not finite) or 2 (q, T or J of the wrong shape: nothing written).
+    Compiled for arrays of any layout (see ``_fastpath``), so strides are honoured.
+    """
+    n = Fp.shape[0] - 1
+    if q.shape[0] != n or T.shape[0] != 4 or T.shape[1] != 4 or J.shape[0] != 6 or J.shape[1] != n:
+        return 2
+    return 0 if _fk_jac_core(Fp, Fp[:n, 3, 0], q, (0.0, 0.0, 0.0), T, J, True) else 1
 
 
 @nb.njit(cache=True, parallel=True)

@@ -60,7 +60,7 @@ class Robot(RobotConstructors):
     __slots__ = (
         "_joints", "_base", "_tool", "_name", "_configurations", "_wrist_offset", "_source",
         "_F", "_jtype", "_frame_fix", "_lower", "_upper", "_vel", "_names", "_dof", "_zero3",
-        "_continuous", "_qshape", "_jshape", "_frames", "_cache",
+        "_continuous", "_qshape", "_jshape", "_frames", "_cache", "_Fp", "_last_out",
     )
 
     def __init__(
@@ -101,6 +101,8 @@ class Robot(RobotConstructors):
         self._jshape = (6, self._dof)
         self._wrist_offset = None if wrist_offset is None else _frozen(check_array(wrist_offset, "wrist_offset", [(3,)]))
         self._F, self._jtype, self._frame_fix = normalise(joints, self._base, self._tool)
+        self._Fp = K.pack_chain(self._F, self._jtype)  # the per-call fast path's one chain argument
+        self._last_out: Any = None  # the last out=(T, J) of fk_jacobian that passed every check
         self._frames = MappingProxyType(default_frames(names) if frames is None else check_frames(frames, self._dof))
         self._cache: dict[Any, Any] = {}  # per-robot kernel arrays of other layers; never pickled
         configs: dict[str, FloatArray] = {}
@@ -252,22 +254,25 @@ class Robot(RobotConstructors):
             frame: a name of :attr:`frame_names` instead of the tip (``None`` or ``"tip"``: the
                 tip); the Jacobian's columns of the joints after that frame are zero.
             out: ``(T, J)`` float64 C-contiguous writable arrays of the result's shapes, written
-                in place and returned (for loops that reuse their arrays).
+                in place and returned (for loops that reuse their arrays: the fastest call, see
+                ``benchmarks/kinematics.py``; a tuple is checked in full on its first use).
         Returns:
             ``(T_base_frame, J)``: (4, 4) and (6, n), or (B, 4, 4) and (B, 6, n); fresh arrays
             unless ``out`` is given.
         """
         # fast path (see _fastpath): one float64 configuration (n,) at the tip, straight into
-        # the compiled overload; everything else is validated
-        if point is None and frame is None and type(q) is np.ndarray and q.dtype is _F64 and q.shape == self._qshape:
+        # the compiled overload, which checks the shapes; everything else is validated below
+        if point is None and frame is None and type(q) is np.ndarray and q.dtype is _F64 and q.ndim == 1:
             if out is None:
                 T = np.empty((4, 4))
                 J = np.empty(self._jshape)
-            else:
-                T, J = _check_out(out, (4, 4), self._jshape)
-            if fast.FK_JAC(self._F, self._jtype, q, T, J):
-                return T, J
-            check_finite(q, "q")
+                if fast.FK_JAC_PACKED(self._Fp, q, T, J) == 0:
+                    return T, J
+            elif out is self._last_out or self._accept_out(out):
+                T, J = out
+                # ndim again: an array's shape can be reassigned in place since it was accepted
+                if T.ndim == 2 and J.ndim == 2 and fast.FK_JAC_PACKED(self._Fp, q, T, J) == 0:
+                    return out
         qa = self._check_q(q)
         offset = self._offset(point)
         batch = () if qa.ndim == 1 else (qa.shape[0],)
@@ -282,6 +287,13 @@ class Robot(RobotConstructors):
         check_finite(qa, "q")
         K.fk_jac_batch(self._F, self._jtype, qa, offset, T, J)
         return T, J
+
+    def _accept_out(self, out: Any) -> bool:
+        """Check ``out`` = (T (4, 4), J (6, n)) once, then remember it (the usual loop passes
+        the same tuple every call)."""
+        _check_out(out, (4, 4), self._jshape)
+        self._last_out = out
+        return True
 
     def fk(self, q: ArrayLike, *, frame: str | None = None) -> FloatArray:
         """Pose T_base_tip (4, 4) for q (n,), or (B, 4, 4) for q (B, n).
