@@ -23,9 +23,10 @@ from typing import Any
 import numpy as np
 
 from dlsik._typing import FloatArray, IntArray
+from dlsik.errors import InputError
 from dlsik.model import _kernels as K
 
-__all__ = ["FK_JAC", "FK_ONLY", "FK_JAC_PACKED"]
+__all__ = ["FK_JAC", "FK_ONLY", "FK_JAC_PACKED", "check_out"]
 
 
 def _strided(q: FloatArray) -> FloatArray:
@@ -63,3 +64,16 @@ FK_JAC_PACKED: Any = _bootstrap_fk_jac_packed
 # (F, jtype, q, T, J) -> bool and (F, jtype, q, T) -> bool; False when q is not finite
 FK_JAC: Any = _bootstrap_fk_jac
 FK_ONLY: Any = _bootstrap_fk_only
+
+
+def check_out(out: Any, t_shape: tuple[int, ...], j_shape: tuple[int, ...]) -> tuple[FloatArray, FloatArray]:
+    """``out = (T, J)``: float64, C-contiguous, writable, of shapes t_shape and j_shape."""
+    if type(out) is tuple and len(out) == 2:
+        T, J = out
+        if (type(T) is np.ndarray and type(J) is np.ndarray and T.dtype == np.float64 and J.dtype == np.float64
+                and T.shape == t_shape and J.shape == j_shape and T.flags.carray and J.flags.carray):
+            return T, J
+    got = [(type(a).__name__, getattr(a, "dtype", None), getattr(a, "shape", None)) for a in
+           (out if isinstance(out, (tuple, list)) else (out,))]
+    raise InputError(f"out: expected a tuple (T, J) of writable C-contiguous float64 arrays of shapes "
+                     f"{t_shape} and {j_shape}, got {got}")

@@ -19,7 +19,7 @@ from dlsik._typing import FloatArray, IntArray
 from dlsik.errors import InputError, UnknownNameError
 from dlsik.validation import check_pose
 
-__all__ = ["default_frames", "check_frames", "sub_chain", "unknown_frame"]
+__all__ = ["default_frames", "check_frames", "frame_fk_jacobian", "sub_chain", "unknown_frame"]
 
 Frame = tuple[int, FloatArray]
 
@@ -69,3 +69,19 @@ def unknown_frame(name: Any, robot_name: str, names: Sequence[str]) -> InputErro
     if not isinstance(name, str):
         return InputError(f"frame: expected a frame name (str), got {type(name).__name__} {name!r}")
     return UnknownNameError(f"frame: unknown frame {name!r} of {robot_name}; frames: tip, {', '.join(names)}")
+
+
+def frame_fk_jacobian(F: FloatArray, jtype: IntArray, k: int, qa: FloatArray, offset: FloatArray, T: FloatArray,
+                      J: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Pose and Jacobian (columns k.. zero) of the chain truncated at a frame, q finite (n,) or (B, n)."""
+    from dlsik.model import _kernels as K
+
+    J[..., k:] = 0.0
+    if qa.ndim == 1:
+        Jk = np.empty((6, k))
+        K.fk_jac(F, jtype, np.ascontiguousarray(qa[:k]), offset, T, Jk)
+    else:
+        Jk = np.empty((qa.shape[0], 6, k))
+        K.fk_jac_batch(F, jtype, np.ascontiguousarray(qa[:, :k]), offset, T, Jk)
+    J[..., :k] = Jk
+    return T, J

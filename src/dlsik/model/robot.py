@@ -20,7 +20,7 @@ from dlsik.model import _fastpath as fast
 from dlsik.model import _kernels as K
 from dlsik.model._chain import normalise
 from dlsik.model._constructors import RobotConstructors
-from dlsik.model._frames import check_frames, default_frames, sub_chain, unknown_frame
+from dlsik.model._frames import check_frames, default_frames, frame_fk_jacobian, sub_chain, unknown_frame
 from dlsik.model.joint import Joint
 from dlsik.validation import check_array, check_finite, check_int, check_pose
 
@@ -277,7 +277,7 @@ class Robot(RobotConstructors):
         offset = self._offset(point)
         batch = () if qa.ndim == 1 else (qa.shape[0],)
         T, J = (np.empty((*batch, 4, 4)), np.empty((*batch, *self._jshape))) if out is None else \
-            _check_out(out, (*batch, 4, 4), (*batch, *self._jshape))
+            fast.check_out(out, (*batch, 4, 4), (*batch, *self._jshape))
         if frame is not None and frame != "tip":
             return self._frame_fk_jacobian(qa, frame, offset, T, J)
         if qa.ndim == 1:
@@ -291,7 +291,7 @@ class Robot(RobotConstructors):
     def _accept_out(self, out: Any) -> bool:
         """Check ``out`` = (T (4, 4), J (6, n)) once, then remember it (the usual loop passes
         the same tuple every call)."""
-        _check_out(out, (4, 4), self._jshape)
+        fast.check_out(out, (4, 4), self._jshape)
         self._last_out = out
         return True
 
@@ -346,17 +346,8 @@ class Robot(RobotConstructors):
 
     def _frame_fk_jacobian(self, qa: FloatArray, frame: str, offset: FloatArray, T: FloatArray,
                            J: FloatArray) -> tuple[FloatArray, FloatArray]:
-        F, jtype, k = self._frame_chain(frame)
         check_finite(qa, "q")
-        J[..., k:] = 0.0
-        if qa.ndim == 1:
-            Jk = np.empty((6, k))
-            K.fk_jac(F, jtype, np.ascontiguousarray(qa[:k]), offset, T, Jk)
-        else:
-            Jk = np.empty((qa.shape[0], 6, k))
-            K.fk_jac_batch(F, jtype, np.ascontiguousarray(qa[:, :k]), offset, T, Jk)
-        J[..., :k] = Jk
-        return T, J
+        return frame_fk_jacobian(*self._frame_chain(frame), qa, offset, T, J)
 
     def frames(self, q: ArrayLike) -> FloatArray:
         """Poses (n + 1, 4, 4) in the base frame: each joint's child frame, then the tip."""
@@ -371,19 +362,6 @@ class Robot(RobotConstructors):
 
     def __repr__(self) -> str:
         return f"Robot(name={self._name!r}, dof={self._dof}, joints={list(self._names)})"
-
-
-def _check_out(out: Any, t_shape: tuple[int, ...], j_shape: tuple[int, ...]) -> tuple[FloatArray, FloatArray]:
-    """``out = (T, J)``: float64, C-contiguous, writable, of shapes t_shape and j_shape."""
-    if type(out) is tuple and len(out) == 2:
-        T, J = out
-        if (type(T) is np.ndarray and type(J) is np.ndarray and T.dtype is _F64 and J.dtype is _F64
-                and T.shape == t_shape and J.shape == j_shape and T.flags.carray and J.flags.carray):
-            return T, J
-    got = [(type(a).__name__, getattr(a, "dtype", None), getattr(a, "shape", None)) for a in
-           (out if isinstance(out, (tuple, list)) else (out,))]
-    raise InputError(f"out: expected a tuple (T, J) of writable C-contiguous float64 arrays of shapes "
-                     f"{t_shape} and {j_shape}, got {got}")
 
 
 def _rebuild(joints: tuple[Joint, ...], base: FloatArray, tool: FloatArray, name: str,
