@@ -2,5 +2,6 @@
 
 from dlsik.model.joint import Joint
 from dlsik.model.robot import Robot
+from dlsik.model.urdf import UrdfWarning
 
-__all__ = ["Joint", "Robot"]
+__all__ = ["Joint", "Robot", "UrdfWarning"]
