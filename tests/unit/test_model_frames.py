@@ -161,3 +161,25 @@ def test_wrong_length_on_the_fast_path_is_a_shape_error(arm: dlsik.Robot) -> Non
         arm.fk_jacobian(np.zeros(3))
     with pytest.raises(InputError, match=r"q: expected shape \(2,\) or \(\*, 2\), got \(3,\)"):
         arm.fk_jacobian(np.zeros(3), out=(np.empty((4, 4)), np.empty((6, 2))))
+
+
+def test_a_shared_robot_is_safe_across_threads(arm: dlsik.Robot) -> None:
+    """Threads share one robot (its caches fill concurrently), each with its own out arrays."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    Q = np.random.default_rng(4).uniform(-1.5, 1.5, size=(200, 2))
+    expected = [(arm.fk(q, frame="b"), arm.fk_jacobian(q)) for q in Q]
+    fresh = dlsik.Robot.from_urdf_string(XML, tip="tool")
+
+    def work(offset: int) -> bool:
+        out = (np.empty((4, 4)), np.empty((6, 2)))
+        ok = True
+        for k in range(len(Q)):
+            i = (k + offset) % len(Q)
+            T, J = fresh.fk_jacobian(Q[i], out=out)
+            ok &= np.array_equal(T, expected[i][1][0]) and np.array_equal(J, expected[i][1][1])
+            ok &= np.array_equal(fresh.fk(Q[i], frame="b"), expected[i][0])
+        return ok
+
+    with ThreadPoolExecutor(4) as pool:
+        assert all(pool.map(work, range(0, 200, 50)))
