@@ -134,17 +134,17 @@ def test_urdf_text_of_wrong_type() -> None:
         dlsik.Robot.from_urdf_string(5, tip="tool")  # type: ignore[arg-type]
 
 
-def test_out_reshaped_in_place_after_first_use_is_refused(arm: dlsik.Robot) -> None:
-    """The fast path remembers an accepted tuple; an array reshaped since is caught, not written wrongly."""
+def test_out_reshaped_in_place_after_first_use_still_gets_the_values(arm: dlsik.Robot) -> None:
+    """The fast path writes through views of an accepted tuple's arrays, taken when they were
+    checked: reshaping T in place later changes how the caller sees the values, not where they go."""
     T, J = np.empty((4, 4)), np.empty((6, 2))
     out = (T, J)
+    q = np.array([0.3, -0.2])
     arm.fk_jacobian(np.zeros(2), out=out)
     T.shape = (16,)
-    with pytest.raises(InputError, match=r"out: expected a tuple \(T, J\)"):
-        arm.fk_jacobian(np.zeros(2), out=out)
-    T.shape = (2, 8)
-    with pytest.raises(InputError, match=r"out: expected a tuple \(T, J\)"):
-        arm.fk_jacobian(np.zeros(2), out=out)
+    arm.fk_jacobian(q, out=out)
+    np.testing.assert_array_equal(T, arm.fk(q).ravel())
+    np.testing.assert_array_equal(J, arm.jacobian(q))
 
 
 def test_square_batch_is_not_taken_for_one_configuration() -> None:

@@ -102,7 +102,7 @@ class Robot(RobotConstructors):
         self._wrist_offset = None if wrist_offset is None else _frozen(check_array(wrist_offset, "wrist_offset", [(3,)]))
         self._F, self._jtype, self._frame_fix = normalise(joints, self._base, self._tool)
         self._Fp = K.pack_chain(self._F, self._jtype)  # the per-call fast path's one chain argument
-        self._last_out: Any = None  # the last out=(T, J) of fk_jacobian that passed every check
+        self._last_out: Any = (None, None, None)  # the last out=(T, J) of fk_jacobian that passed every check
         self._frames = MappingProxyType(default_frames(names) if frames is None else check_frames(frames, self._dof))
         self._cache: dict[Any, Any] = {}  # per-robot kernel arrays of other layers; never pickled
         configs: dict[str, FloatArray] = {}
@@ -261,18 +261,19 @@ class Robot(RobotConstructors):
             unless ``out`` is given.
         """
         # fast path (see _fastpath): one float64 configuration (n,) at the tip, straight into
-        # the compiled overload, which checks the shapes; everything else is validated below
+        # the compiled overload, which checks the sizes; everything else is validated below
         if point is None and frame is None and type(q) is np.ndarray and q.dtype is _F64 and q.ndim == 1:
             if out is None:
                 T = np.empty((4, 4))
                 J = np.empty(self._jshape)
                 if fast.FK_JAC_PACKED(self._Fp, q, T, J) == 0:
                     return T, J
-            elif out is self._last_out or self._accept_out(out):
-                T, J = out
-                # ndim again: an array's shape can be reassigned in place since it was accepted
-                if T.ndim == 2 and J.ndim == 2 and fast.FK_JAC_PACKED(self._Fp, q, T, J) == 0:
-                    return out
+            else:
+                last = self._last_out  # (out, T view, J view): one slot, so threads never mix them
+                if out is last[0] or self._accept_out(out):
+                    last = self._last_out
+                    if fast.FK_JAC_PACKED(self._Fp, q, last[1], last[2]) == 0:
+                        return out
         qa = self._check_q(q)
         offset = self._offset(point)
         batch = () if qa.ndim == 1 else (qa.shape[0],)
@@ -289,10 +290,11 @@ class Robot(RobotConstructors):
         return T, J
 
     def _accept_out(self, out: Any) -> bool:
-        """Check ``out`` = (T (4, 4), J (6, n)) once, then remember it (the usual loop passes
-        the same tuple every call)."""
-        fast.check_out(out, (4, 4), self._jshape)
-        self._last_out = out
+        """Check ``out`` = (T (4, 4), J (6, n)) in full once and remember it with views of its
+        arrays: the usual loop passes the same tuple every call, and the views keep the shape,
+        dtype and strides that were checked even if the caller reshapes T or J in place."""
+        T, J = fast.check_out(out, (4, 4), self._jshape)
+        self._last_out = (out, T.view(), J.view())
         return True
 
     def fk(self, q: ArrayLike, *, frame: str | None = None) -> FloatArray:
