@@ -5,7 +5,8 @@ Usage: ``python benchmarks/urdf_load.py [--links 250000] [--quick]``
 Writes a valid URDF (the UR5 chain of the built-in model, then N links each hung off the base
 by a fixed joint, about 28 MB for N = 250,000) and loads it in a fresh process with
 ``Robot.from_urdf(path, tip="tool0")``, reporting the wall time of the call and the process's
-peak resident memory (``ru_maxrss``) before and after. Targets: < 5 s and < 300 MB.
+peak resident memory (``ru_maxrss``) before and after (the CPU time is less sensitive to
+other processes on shared cores). Targets: < 5 s and < 300 MB.
 """
 
 from __future__ import annotations
@@ -22,11 +23,11 @@ CHILD = r"""
 import resource, sys, time
 import dlsik
 before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-t0 = time.perf_counter()
+t0, c0 = time.perf_counter(), time.process_time()
 robot = dlsik.Robot.from_urdf(sys.argv[1], tip="tool0")
-wall = time.perf_counter() - t0
+wall, cpu = time.perf_counter() - t0, time.process_time() - c0
 after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-print(f"{wall:.3f} {before:.1f} {after:.1f} {robot.dof}")
+print(f"{wall:.3f} {cpu:.3f} {before:.1f} {after:.1f} {robot.dof}")
 """
 
 
@@ -71,8 +72,8 @@ def main() -> None:
         print(f"file: {args.links} links outside the chain, {path.stat().st_size / 1e6:.1f} MB")
         for _ in range(args.repeats):
             out = subprocess.run([sys.executable, "-c", CHILD, str(path)], capture_output=True, text=True, check=True)
-            wall, before, after, dof = out.stdout.split()
-            print(f"from_urdf: {float(wall):.2f} s; peak RSS {float(before):.0f} MB after import dlsik, "
+            wall, cpu, before, after, dof = out.stdout.split()
+            print(f"from_urdf: {float(wall):.2f} s wall, {float(cpu):.2f} s CPU; peak RSS {float(before):.0f} MB after import dlsik, "
                   f"{float(after):.0f} MB after loading (dof {dof}); targets < 5 s, < 300 MB")
 
 

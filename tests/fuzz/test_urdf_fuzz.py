@@ -146,7 +146,6 @@ def _reference_fk(root: Any, tip: str, q: dict[str, float]) -> np.ndarray:
         if j.get("type") != "fixed":
             axis_el = j.find("axis")
             axis = np.array([float(v) for v in (axis_el.get("xyz") if axis_el is not None else "1 0 0").split()])
-            axis = axis / np.abs(axis).max()
             axis = axis / np.linalg.norm(axis)
             if j.get("type") == "prismatic":
                 M[:3, 3] = axis * q[j.get("name")]

@@ -92,7 +92,7 @@ def test_not_a_robot_root() -> None:
         ('<limit lower="0" upper="1" velocity="nan"/>', r"limit velocity expected a finite number >= 0 \(0: unknown\), got 'nan'"),
         ('<limit lower="0" upper="1" velocity="-1"/>', r"limit velocity expected a finite number >= 0 .* got '-1'"),
         ('<limit lower="0" upper="1" velocity="fast"/>', r"limit velocity expected a number, got 'fast'"),
-        ('<axis xyz="0 0 0"/>' + LIMIT, r"axis xyz expected a non-zero vector, got '0 0 0'"),
+        ('<axis xyz="0 0 0"/>' + LIMIT, r"axis xyz expected a vector of length >= 1e-06, got '0 0 0'"),
     ],
 )
 def test_values_out_of_range_name_file_and_joint(extra: str, message: str) -> None:
@@ -106,9 +106,17 @@ def test_nan_on_the_last_fixed_joint_names_file_and_joint(tmp_path: Path) -> Non
         dlsik.Robot.from_urdf(_write(tmp_path, text), tip="tool")
 
 
-def test_huge_axis_is_normalised_without_overflow() -> None:
-    chain = chain_from_urdf_string(_urdf(("b", "l1"), _j("j", "b", "l1", extra='<axis xyz="1e300 1e300 0"/>' + LIMIT)), tip="l1")
-    np.testing.assert_allclose(chain.joints[0].axis, [math.sqrt(0.5), math.sqrt(0.5), 0.0], atol=1e-15)
+@pytest.mark.parametrize("axis", ["1e300 1e300 0", "1e-320 0 0", "1e-7 0 0"])
+def test_axis_too_long_or_too_short_is_refused(axis: str) -> None:
+    """Outside [1e-6, 1e6] normalising loses the direction (Pinocchio's overflows to zero there)."""
+    text = _urdf(("b", "l1"), _j("j", "b", "l1", extra=f'<axis xyz="{axis}"/>' + LIMIT))
+    with pytest.raises(UrdfError, match=r"joint 'j' \(line 1\) in <string>: axis xyz expected "):
+        chain_from_urdf_string(text, tip="l1")
+
+
+def test_a_long_axis_is_normalised() -> None:
+    chain = chain_from_urdf_string(_urdf(("b", "l1"), _j("j", "b", "l1", extra='<axis xyz="3e5 4e5 0"/>' + LIMIT)), tip="l1")
+    np.testing.assert_allclose(chain.joints[0].axis, [0.6, 0.8, 0.0], atol=1e-15)
 
 
 def test_velocity_zero_loads_as_unknown_with_a_warning() -> None:

@@ -13,7 +13,8 @@ or along (prismatic) ``<axis xyz>`` (default ``1 0 0``) in the joint frame, whic
 link frame.
 
 Values on the chain: every number finite with ``|value| <= MAX_ABS`` (1e6, in m or rad: far
-beyond any robot, far below overflow); limits ``lower <= upper``; a velocity limit > 0, except
+beyond any robot, far below overflow); an axis at least ``MIN_AXIS`` (1e-6) long before it is
+normalised (shorter ones are zero up to rounding); limits ``lower <= upper``; a velocity limit > 0, except
 ``velocity="0"`` (or none), which real files use for "not given": it loads as unknown (inf)
 with a :class:`UrdfWarning` naming the joint. A revolute or prismatic joint without position
 limits (no ``<limit>``, or no ``lower``/``upper``) loads as unbounded, with a warning: a
@@ -36,11 +37,12 @@ from dlsik.model._urdf_xml import RawJoint, UrdfTree, read_tree
 from dlsik.model.joint import Joint
 
 __all__ = [
-    "MAX_ABS", "UrdfChain", "UrdfWarning", "chain_from_tree", "chain_from_urdf", "chain_from_urdf_string",
+    "MAX_ABS", "MIN_AXIS", "UrdfChain", "UrdfWarning", "chain_from_tree", "chain_from_urdf", "chain_from_urdf_string",
     "transform_from_xyz_rpy",
 ]
 
-MAX_ABS = 1e6  # largest |number| accepted in an origin or a limit [m or rad]
+MAX_ABS = 1e6  # largest |number| accepted in an origin, an axis or a limit [m or rad]
+MIN_AXIS = 1e-6  # shortest axis vector accepted (it is then normalised)
 _ACTUATED = ("revolute", "continuous", "prismatic")
 _MAX_LISTED = 40  # links listed in an "unknown link" message
 
@@ -118,14 +120,15 @@ def _origin(j: RawJoint, source: str) -> FloatArray:
 
 
 def _axis(j: RawJoint, source: str) -> FloatArray:
-    axis = _numbers(j.axis, 3, "axis xyz", j, source, bound=math.inf)  # scaled to unit length
+    """The unit axis; its length before normalising must lie in [MIN_AXIS, sqrt(3) MAX_ABS]."""
+    axis = _numbers(j.axis, 3, "axis xyz", j, source)
     if axis is None:
         return np.array([1.0, 0.0, 0.0])  # URDF's default
     a = np.array(axis)
-    scale = float(np.abs(a).max())
-    if scale == 0.0 or not float(np.linalg.norm(a / scale)) > 1e-12:
-        raise UrdfError(f"{_what(j, source)}: axis xyz expected a non-zero vector, got {j.axis!r}")
-    return a / scale
+    norm = float(np.linalg.norm(a))
+    if not norm >= MIN_AXIS:
+        raise UrdfError(f"{_what(j, source)}: axis xyz expected a vector of length >= {MIN_AXIS:g}, got {j.axis!r}")
+    return a / norm
 
 
 def _limits(j: RawJoint, source: str) -> tuple[float, float, float]:
