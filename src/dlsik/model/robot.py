@@ -27,6 +27,7 @@ from dlsik.validation import check_array, check_finite, check_int, check_pose
 __all__ = ["Robot"]
 
 _F64 = np.dtype(np.float64)
+_NDARRAY = np.ndarray
 
 
 Point = ArrayLike | Literal["tip", "wrist"]
@@ -260,20 +261,26 @@ class Robot(RobotConstructors):
             ``(T_base_frame, J)``: (4, 4) and (6, n), or (B, 4, 4) and (B, 6, n); fresh arrays
             unless ``out`` is given.
         """
-        # fast path (see _fastpath): one float64 configuration (n,) at the tip, straight into
+        # fast paths (see _fastpath): one float64 configuration (n,) at the tip, straight into
         # the compiled overload, which checks the sizes; everything else is validated below
-        if point is None and frame is None and type(q) is np.ndarray and q.dtype is _F64 and q.ndim == 1:
-            if out is None:
-                T = np.empty((4, 4))
-                J = np.empty(self._jshape)
-                if fast.FK_JAC_PACKED(self._Fp, q, T, J) == 0:
-                    return T, J
-            else:
-                last = self._last_out  # (out, T view, J view): one slot, so threads never mix them
-                if out is last[0] or self._accept_out(out):
-                    last = self._last_out
-                    if fast.FK_JAC_PACKED(self._Fp, q, last[1], last[2]) == 0:
-                        return out
+        if out is not None:  # first: the loop that reuses its arrays is the one that counts
+            last = self._last_out  # (out, T view, J view): one slot, so threads never mix them
+            try:  # a float64 non-array with ndim 1 (a pandas Series) fails to unbox: TypeError
+                if (out is last[0] and point is None and frame is None and q.dtype is _F64 and q.ndim == 1
+                        and fast.FK_JAC_PACKED(self._Fp, q, last[1], last[2]) == 0):
+                    return out
+            except (AttributeError, TypeError):  # q is a list, a tuple, ...: validated below
+                pass
+            if point is None and frame is None and type(q) is _NDARRAY and q.dtype is _F64 and q.ndim == 1:
+                self._accept_out(out)
+                last = self._last_out
+                if fast.FK_JAC_PACKED(self._Fp, q, last[1], last[2]) == 0:
+                    return out
+        elif point is None and frame is None and type(q) is _NDARRAY and q.dtype is _F64 and q.ndim == 1:
+            T = np.empty((4, 4))
+            J = np.empty(self._jshape)
+            if fast.FK_JAC_PACKED(self._Fp, q, T, J) == 0:
+                return T, J
         qa = self._check_q(q)
         offset = self._offset(point)
         batch = () if qa.ndim == 1 else (qa.shape[0],)
