@@ -153,9 +153,21 @@ def _add_joint(elem: Any, js: Joints, source: str, tostring: Any) -> None:
     if kind is None:
         raise UrdfError(f"urdf: joint {name!r} (line {line}) in {source}: unknown type {elem.get('type')!r}; "
                         f"expected one of: {', '.join(JOINT_TYPES)}")
-    parent, child = elem.find("parent"), elem.find("child")
-    parent = None if parent is None else parent.get("link")
-    child = None if child is None else child.get("link")
+    parent = child = None
+    more = False  # anything besides <parent> and <child>: keep the XML for a closer look
+    for sub in elem:  # one pass over the children is cheaper than two find() calls
+        tag = sub.tag
+        if tag == "parent" or tag == "child":
+            if (parent if tag == "parent" else child) is not None:
+                raise UrdfError(f"urdf: joint {name!r} (line {line}) in {source} has more than one <{tag}>; "
+                                "expected at most one")
+            link = sub.get("link") or ""
+            if tag == "parent":
+                parent = link
+            else:
+                child = link
+        else:
+            more = True
     if not parent or not child:
         tag = "parent" if not parent else "child"
         raise UrdfError(f"urdf: joint {name!r} (line {line}) in {source} has no <{tag} link=\"...\"/>")
@@ -167,7 +179,7 @@ def _add_joint(elem: Any, js: Joints, source: str, tostring: Any) -> None:
     js.parents.append(intern(parent))
     js.children.append(intern(child))
     js.lines.append(line)
-    js.xml.append(tostring(elem) if len(elem) > 2 else b"")  # only <parent>, <child>: nothing more to read
+    js.xml.append(tostring(elem) if more else b"")
 
 
 def _iterparse(data: bytes | Path) -> Any:
