@@ -240,8 +240,9 @@ def _add_link(elem: Any, links: Links, source: str) -> None:
 def _parents(links: Links, js: Joints, source: str) -> dict[str, int]:
     """child link -> joint index, after checking both ends of every joint."""
     parent_of: dict[str, int] = {}
+    seen = links.seen
     for i, (parent, child) in enumerate(zip(js.parents, js.children)):
-        if parent not in links or child not in links or parent == child or child in parent_of:
+        if parent not in seen or child not in seen or parent is child or child in parent_of:
             _bad_ends(i, links, js, parent_of, source)
         parent_of[child] = i
     return parent_of
