@@ -18,25 +18,19 @@ from __future__ import annotations
 import argparse
 import os
 import platform
-import sysconfig
+import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-import dlsik
-from dlsik.model import _kernels as K
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "unit"))
+
+import dlsik  # noqa: E402
+from dlsik.model import _kernels as K  # noqa: E402
+from kinematics_paths import erd_robots  # noqa: E402
 
 CASES = [("panda", "panda_description/urdf/panda.urdf", "panda_link8"), ("ur5", "ur_description/urdf/ur5_robot.urdf", "tool0")]
-
-
-def erd_robots() -> Path | None:
-    """example-robot-data's ``robots`` folder (site-packages/cmeel.prefix/...), or None."""
-    for key in ("purelib", "platlib"):
-        p = Path(sysconfig.get_paths()[key]) / "cmeel.prefix" / "share" / "example-robot-data" / "robots"
-        if p.is_dir():
-            return p
-    return None
 
 
 def _best(fns: dict, qs: list, repeats: int, clock=time.perf_counter) -> dict:

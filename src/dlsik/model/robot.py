@@ -1,7 +1,7 @@
 """The immutable serial-chain robot model: limits, names, FK and geometric Jacobians.
 
 A :class:`Robot` never changes after construction (its arrays are read-only); everything
-that evolves over time lives in explicit objects elsewhere (estimators, controllers).
+that evolves over time lives in explicit objects elsewhere (docs/architecture.md rule 1).
 """
 
 from __future__ import annotations

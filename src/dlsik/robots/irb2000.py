@@ -1,6 +1,6 @@
 """ABB (ASEA) IRb2000: the 6-joint arm of the reference experiments (Chiaverini et al. 1994).
 
-Source: ``docs/theory.md`` (section 8, the IRb2000 model) -- dimensions from a public simulator model whose
+Source: ``docs/theory.md section 8`` -- dimensions from a public simulator model whose
 comments cite the maker's data sheet (shoulder axis 0.78 m above the base, upper arm 0.71 m,
 elbow offset 0.125 m, forearm 0.85 m, wrist centre to tool point 0.15 m); the DH table is
 derived from them. A faithful model of the geometry, not the maker's calibration.
@@ -62,7 +62,7 @@ def shoulder_singular_q3(q2: float) -> float:
 def build() -> Robot:
     """The IRb2000 model with its limits and named configurations (see the module docstring)."""
     deg = math.pi / 180.0
-    q3s = shoulder_singular_q3(-0.6)  # -0.33932... (docs/theory.md, section 8: -0.3393)
+    q3s = shoulder_singular_q3(-0.6)  # -0.33932... (docs/theory.md section 8: -0.3393)
     configurations = {
         "home": np.array([0.0, 0.0, 0.0, 0.0, 0.5, 0.0]),
         "zero": np.zeros(6),
@@ -80,5 +80,5 @@ def build() -> Robot:
         name="irb2000",
         configurations=configurations,
         wrist_offset=(0.0, 0.0, -0.15),
-        source="docs/theory.md, section 8 (dimensions from a simulator model citing the ABB data sheet)",
+        source="docs/theory.md section 8 (dimensions from a simulator model citing the ABB data sheet)",
     )
