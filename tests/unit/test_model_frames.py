@@ -183,3 +183,27 @@ def test_a_shared_robot_is_safe_across_threads(arm: dlsik.Robot) -> None:
 
     with ThreadPoolExecutor(4) as pool:
         assert all(pool.map(work, range(0, 200, 50)))
+
+
+def test_read_only_and_strided_inputs_compile_nothing_new() -> None:
+    """Every kernel of the model keeps one compiled signature whatever the layout of q or point."""
+    from dlsik.model import _kernels as K
+
+    robot = dlsik.load_robot("ur5")
+    Q = robot.random_configurations(4, seed=6)
+
+    def calls(Q: np.ndarray, q: np.ndarray, point: np.ndarray) -> None:
+        robot.fk(Q), robot.fk_jacobian(Q), robot.jacobian(Q, point=point), robot.frames(q)
+        robot.fk(q, frame="base"), robot.jacobian(q, frame="wrist_1_joint"), robot.jacobian(q, point=point)
+        robot.fk(Q, frame="elbow_joint"), robot.fk_jacobian(Q, frame="elbow_joint")
+
+    calls(Q, Q[0], np.zeros(3))
+    kernels = ("fk_batch", "fk_jac_batch", "fk_only", "fk_jac", "fk_frames")
+    before = {k: len(getattr(K, k).signatures) for k in kernels}
+    ro = Q.copy()
+    ro.setflags(write=False)
+    point = np.array([0.0, 0.0, 0.1])
+    point.setflags(write=False)
+    calls(ro, ro[1], point)
+    calls(np.asfortranarray(Q), np.repeat(Q[2], 2)[::2], np.repeat(point, 2)[::2])
+    assert {k: len(getattr(K, k).signatures) for k in kernels} == before

@@ -229,9 +229,13 @@ class Robot(RobotConstructors):
     # ------------------------------------------------------------------ kinematics
 
     def _check_q(self, q: Any) -> FloatArray:
-        if type(q) is np.ndarray and q.dtype == _F64 and q.ndim == 1 and q.shape[0] == self._dof and q.flags.c_contiguous:
+        """q (n,) or (B, n) as a writable C-contiguous float64 array: the one type the kernels
+        are compiled for (a read-only or strided input is copied, never compiled for anew)."""
+        if (type(q) is np.ndarray and q.dtype == _F64 and q.ndim == 1 and q.shape[0] == self._dof
+                and q.flags.c_contiguous and q.flags.writeable):
             return q
-        return check_array(q, "q", [(self._dof,), (None, self._dof)], finite=False)
+        qa = check_array(q, "q", [(self._dof,), (None, self._dof)], finite=False)
+        return qa if qa.flags.writeable else qa.copy()
 
     def _offset(self, point: Point | None) -> FloatArray:
         if point is None or (isinstance(point, str) and point == "tip"):
@@ -242,7 +246,9 @@ class Robot(RobotConstructors):
             if self._wrist_offset is None:
                 raise InputError(f"point: {self._name} has no wrist centre (wrist_offset is None)")
             return self._wrist_offset
-        return check_array(point, "point", [(3,)])
+        offset = np.array(check_array(point, "point", [(3,)]))
+        offset.setflags(write=False)  # read-only like the tip's and the wrist's: one compiled signature
+        return offset
 
     def fk_jacobian(self, q: ArrayLike, *, point: Point | None = None, frame: str | None = None,
                     out: tuple[FloatArray, FloatArray] | None = None) -> tuple[FloatArray, FloatArray]:
