@@ -60,8 +60,9 @@ def main() -> None:
     parser.add_argument("--links", type=int, default=250_000)
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
-    import dlsik
     import lxml.etree
+
+    import dlsik
 
     print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs")
     print(f"versions: python {platform.python_version()}, lxml {lxml.etree.__version__}, dlsik {dlsik.__version__}")

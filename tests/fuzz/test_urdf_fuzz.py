@@ -36,7 +36,7 @@ import dlsik
 from dlsik.errors import UrdfError
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "unit"))
-from kinematics_paths import erd_robots  # noqa: E402
+from kinematics_paths import erd_robots
 
 LONG = os.environ.get("DLSIK_FUZZ", "") == "long"
 FUZZ = settings(max_examples=2000 if LONG else 40, derandomize=not LONG, deadline=None, database=None,
@@ -191,7 +191,7 @@ def _warm() -> None:
 @FUZZ
 @given(mutations=st.lists(MUTATION, min_size=1, max_size=3))
 def test_mutated_urdf_loads_correctly_or_raises_urdf_error(seed: tuple[str, str, str], mutations: list) -> None:
-    name, text, tip = seed
+    _, text, tip = seed
     root = etree.fromstring(text.encode())
     for mutation in mutations:
         _mutate(root, *mutation)

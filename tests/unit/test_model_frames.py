@@ -41,7 +41,7 @@ def test_frame_jacobian_matches_finite_differences(arm: dlsik.Robot) -> None:
 
     q = np.array([0.4, -0.7])
     for frame in arm.frame_names:
-        T, J = arm.fk_jacobian(q, frame=frame)
+        _, J = arm.fk_jacobian(q, frame=frame)
         for i in range(arm.dof):
             dq = np.zeros(2)
             dq[i] = 1e-6

@@ -6,13 +6,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from kinematics_paths import rtb_irb140
 
 import dlsik
 from dlsik.errors import UrdfError
-from kinematics_paths import rtb_irb140
 
 pytest.importorskip("xacro", reason="the xacro package is not installed")
-from dlsik.model.xacro import expand_xacro  # noqa: E402
+from dlsik.model.xacro import expand_xacro
 
 MACRO = """<?xml version="1.0"?>
 <robot xmlns:xacro="http://www.ros.org/wiki/xacro" name="toy">

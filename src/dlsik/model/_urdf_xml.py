@@ -119,7 +119,7 @@ class UrdfTree:
         name, line = js.names[i], js.lines[i]
         sub = _sub_elements(etree.fromstring(js.xml[i]), f"joint {name!r} (line {line})", self.source) if js.xml[i] else {}
         origin, axis, limit, mimic = (sub.get(t) for t in ("origin", "axis", "limit", "mimic"))
-        get = lambda x, key: None if x is None else x.get(key)  # noqa: E731
+        get = lambda x, key: None if x is None else x.get(key)
         return RawJoint(
             name=name, type=js.types[i], parent=js.parents[i], child=js.children[i], line=line,
             xyz=get(origin, "xyz"), rpy=get(origin, "rpy"), axis=get(axis, "xyz"),
