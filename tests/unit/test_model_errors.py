@@ -155,3 +155,17 @@ def test_fast_path_takes_zero_stride_and_byte_swapped_q(ur5: dlsik.Robot) -> Non
     np.testing.assert_array_equal(ur5.fk(np.broadcast_to(np.float64(0.3), (6,))), ur5.fk(q))
     np.testing.assert_array_equal(ur5.jacobian(np.broadcast_to(np.float64(0.3), (6,))), ur5.jacobian(q))
     np.testing.assert_array_equal(ur5.fk_jacobian(q.astype(">f8"))[1], ur5.jacobian(q))
+
+
+def test_values_beyond_the_representable_range_are_refused() -> None:
+    """1e308 translations would overflow the kinematics to inf: refused where the model is built."""
+    with pytest.raises(ModelInputError, match=r"joint 'joint2': origin translation expected within \+-1e\+06 m, got"):
+        dlsik.Robot.from_dh([[1e308, 0, 0, 0], [0.1, 0, 0, 0]])  # standard DH: row 1 is joint 2's origin
+    with pytest.raises(ModelInputError, match=r"joint 'a': lower expected a finite value within \+-1e\+06, got -1e\+300"):
+        dlsik.Joint("a", "revolute", lower=-1e300, upper=1.0)
+    with pytest.raises(ModelInputError, match=r"joint 'a': offset expected a finite value within \+-1e\+06, got nan"):
+        dlsik.Joint("a", "revolute", offset=float("nan"))
+    with pytest.raises(ModelInputError, match=r"joint 'a': origin: expected a homogeneous transform"):
+        dlsik.Joint("a", "revolute", origin=2 * np.eye(4))
+    with pytest.raises(ModelInputError, match=r"tool: translation expected within \+-1e\+06 m, got \[1e\+300, 0.0, 0.0\]"):
+        dlsik.Robot([dlsik.Joint("a", "revolute")], tool=[[1, 0, 0, 1e300], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])

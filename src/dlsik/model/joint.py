@@ -11,7 +11,9 @@ import numpy as np
 from dlsik._typing import FloatArray
 from dlsik.errors import ModelInputError
 
-__all__ = ["Joint", "JointType", "JOINT_TYPES"]
+__all__ = ["Joint", "JointType", "JOINT_TYPES", "MAX_ABS"]
+
+MAX_ABS = 1e6  # largest |value| of a translation, limit or offset [m or rad]: far below overflow
 
 JointType = Literal["revolute", "continuous", "prismatic"]
 JOINT_TYPES: tuple[str, ...] = ("revolute", "continuous", "prismatic")
@@ -55,6 +57,7 @@ class Joint:
         if not np.isfinite(origin).all():
             raise ModelInputError(f"joint {self.name!r}: origin must be a finite (4, 4) transform, got non-finite "
                                   f"values {origin[:3].tolist()}")
+        self._check_ranges(origin)
         norm = float(np.linalg.norm(axis)) if axis.shape == (3,) else 0.0
         if axis.shape != (3,) or not math.isfinite(norm) or norm < 1e-12:
             raise ModelInputError(f"joint {self.name!r}: axis must be a non-zero finite 3-vector, got {axis.tolist()}")
@@ -75,3 +78,19 @@ class Joint:
         object.__setattr__(self, "upper", upper)
         object.__setattr__(self, "velocity_limit", float(self.velocity_limit))
         object.__setattr__(self, "offset", float(self.offset))
+
+    def _check_ranges(self, origin: FloatArray) -> None:
+        """A rigid origin, and translations, finite limits and offset within +-MAX_ABS."""
+        from dlsik.validation import check_pose
+
+        try:
+            check_pose(origin, "origin")
+        except ValueError as exc:
+            raise ModelInputError(f"joint {self.name!r}: {exc}") from None
+        if np.abs(origin[:3, 3]).max() > MAX_ABS:
+            raise ModelInputError(f"joint {self.name!r}: origin translation expected within +-{MAX_ABS:g} m, "
+                                  f"got {origin[:3, 3].tolist()}")
+        for what, value in (("lower", self.lower), ("upper", self.upper), ("offset", self.offset)):
+            v = float(value)
+            if math.isfinite(v) and abs(v) > MAX_ABS or (what == "offset" and not math.isfinite(v)):
+                raise ModelInputError(f"joint {self.name!r}: {what} expected a finite value within +-{MAX_ABS:g}, got {v}")

@@ -20,7 +20,7 @@ from dlsik.model._attributes import RobotAttributes
 from dlsik.model._chain import normalise
 from dlsik.model._constructors import RobotConstructors
 from dlsik.model._frames import check_frames, default_frames, frame_fk_jacobian, sub_chain, unknown_frame
-from dlsik.model.joint import Joint
+from dlsik.model.joint import MAX_ABS, Joint
 from dlsik.validation import check_array, check_finite, check_pose
 
 __all__ = ["Robot"]
@@ -89,6 +89,9 @@ class Robot(RobotConstructors, RobotAttributes):
         self._names = names
         self._base = _frozen(np.eye(4) if base is None else check_pose(base, "base"))
         self._tool = _frozen(np.eye(4) if tool is None else check_pose(tool, "tool"))
+        for what, pose in (("base", self._base), ("tool", self._tool)):
+            if np.abs(pose[:3, 3]).max() > MAX_ABS:
+                raise ModelInputError(f"{what}: translation expected within +-{MAX_ABS:g} m, got {pose[:3, 3].tolist()}")
         self._name = str(name)
         self._source = str(source)
         self._lower = _frozen([j.lower for j in joints])

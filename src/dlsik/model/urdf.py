@@ -34,14 +34,13 @@ import numpy as np
 from dlsik._typing import FloatArray
 from dlsik.errors import UrdfError
 from dlsik.model._urdf_xml import RawJoint, UrdfTree, read_tree
-from dlsik.model.joint import Joint
+from dlsik.model.joint import MAX_ABS, Joint  # MAX_ABS: largest |number| of an origin, axis or limit
 
 __all__ = [
     "MAX_ABS", "MIN_AXIS", "UrdfChain", "UrdfWarning", "chain_from_tree", "chain_from_urdf", "chain_from_urdf_string",
     "transform_from_xyz_rpy",
 ]
 
-MAX_ABS = 1e6  # largest |number| accepted in an origin, an axis or a limit [m or rad]
 MIN_AXIS = 1e-6  # shortest axis vector accepted (it is then normalised)
 _ACTUATED = ("revolute", "continuous", "prismatic")
 _MAX_LISTED = 40  # links listed in an "unknown link" message
