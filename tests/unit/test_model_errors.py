@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import dlsik
-from dlsik.errors import InputError, ModelError, NonFiniteError, ShapeError, UnknownNameError
+from dlsik.errors import InputError, ModelError, ModelInputError, NonFiniteError, ShapeError, UnknownNameError
 
 METHODS = ["fk", "jacobian", "fk_jacobian"]
 
@@ -102,19 +102,21 @@ def test_registry_and_model_invariants() -> None:
 
 
 def test_model_errors() -> None:
-    with pytest.raises(ModelError, match=r"a robot needs at least one actuated joint, got none"):
+    """Bad model parameters raise ModelInputError: a ModelError and a ValueError (an input error)."""
+    assert issubclass(ModelInputError, ModelError) and issubclass(ModelInputError, ValueError)
+    with pytest.raises(ModelInputError, match=r"a robot needs at least one actuated joint, got none"):
         dlsik.Robot([])
-    with pytest.raises(ModelError, match=r"joint names must be unique, got \['a', 'a'\]"):
+    with pytest.raises(ModelInputError, match=r"joint names must be unique, got \['a', 'a'\]"):
         dlsik.Robot([dlsik.Joint("a", "revolute"), dlsik.Joint("a", "revolute")])
-    with pytest.raises(ModelError, match=r"joint 'a': unsupported type 'ball'; expected one of: revolute, continuous, prismatic"):
+    with pytest.raises(ModelInputError, match=r"joint 'a': unsupported type 'ball'; expected one of: revolute, continuous, prismatic"):
         dlsik.Joint("a", "ball")  # type: ignore[arg-type]
-    with pytest.raises(ModelError, match=r"joint 'a': axis must be a non-zero finite 3-vector, got \[0.0, 0.0, 0.0\]"):
+    with pytest.raises(ModelInputError, match=r"joint 'a': axis must be a non-zero finite 3-vector, got \[0.0, 0.0, 0.0\]"):
         dlsik.Joint("a", "revolute", axis=np.zeros(3))
-    with pytest.raises(ModelError, match=r"joint 'a': limits must satisfy lower <= upper, got \[1.0, -1.0\]"):
+    with pytest.raises(ModelInputError, match=r"joint 'a': limits must satisfy lower <= upper, got \[1.0, -1.0\]"):
         dlsik.Joint("a", "revolute", lower=1.0, upper=-1.0)
-    with pytest.raises(ModelError, match=r"joint 'a': velocity limit must be > 0, got 0"):
+    with pytest.raises(ModelInputError, match=r"joint 'a': velocity limit must be > 0, got 0"):
         dlsik.Joint("a", "revolute", velocity_limit=0)
-    with pytest.raises(ModelError, match=r"rows: a DH table needs at least one row, got none"):
+    with pytest.raises(ModelInputError, match=r"rows: a DH table needs at least one row, got none"):
         dlsik.Robot.from_dh(np.zeros((0, 4)))
     with pytest.raises(ShapeError, match=r"rows: expected shape \(\*, 4\), got \(2, 3\)"):
         dlsik.Robot.from_dh(np.zeros((2, 3)))
@@ -122,6 +124,18 @@ def test_model_errors() -> None:
         dlsik.Robot.from_dh(np.zeros((1, 4)), "craig")  # type: ignore[arg-type]
     with pytest.raises(InputError, match=r"base: expected a homogeneous transform"):
         dlsik.Robot([dlsik.Joint("a", "revolute")], base=2 * np.eye(4))
+    with pytest.raises(ModelInputError, match=r"joint 'a': origin must be a finite \(4, 4\) transform, got non-finite values"):
+        dlsik.Joint("a", "revolute", origin=np.full((4, 4), np.nan))
+    with pytest.raises(InputError, match=r"joints: expected a sequence of dlsik.Joint, got an item of type str"):
+        dlsik.Robot(["a"])  # type: ignore[list-item]
+
+
+def test_random_configurations_seed_is_checked(ur5: dlsik.Robot) -> None:
+    with pytest.raises(InputError, match=r"seed: expected an integer >= 0, got -1"):
+        ur5.random_configurations(3, seed=-1)
+    with pytest.raises(InputError, match=r"seed: expected an integer, got float 1.5"):
+        ur5.random_configurations(3, seed=1.5)  # type: ignore[arg-type]
+    np.testing.assert_array_equal(ur5.random_configurations(3, seed=7), ur5.random_configurations(3, seed=7))
 
 
 def test_fast_path_takes_read_only_and_strided_q(ur5: dlsik.Robot) -> None:
@@ -141,3 +155,17 @@ def test_fast_path_takes_zero_stride_and_byte_swapped_q(ur5: dlsik.Robot) -> Non
     np.testing.assert_array_equal(ur5.fk(np.broadcast_to(np.float64(0.3), (6,))), ur5.fk(q))
     np.testing.assert_array_equal(ur5.jacobian(np.broadcast_to(np.float64(0.3), (6,))), ur5.jacobian(q))
     np.testing.assert_array_equal(ur5.fk_jacobian(q.astype(">f8"))[1], ur5.jacobian(q))
+
+
+def test_values_beyond_the_representable_range_are_refused() -> None:
+    """1e308 translations would overflow the kinematics to inf: refused where the model is built."""
+    with pytest.raises(ModelInputError, match=r"joint 'joint2': origin translation expected within \+-1e\+06 m, got"):
+        dlsik.Robot.from_dh([[1e308, 0, 0, 0], [0.1, 0, 0, 0]])  # standard DH: row 1 is joint 2's origin
+    with pytest.raises(ModelInputError, match=r"joint 'a': lower expected a finite value within \+-1e\+06, got -1e\+300"):
+        dlsik.Joint("a", "revolute", lower=-1e300, upper=1.0)
+    with pytest.raises(ModelInputError, match=r"joint 'a': offset expected a finite value within \+-1e\+06, got nan"):
+        dlsik.Joint("a", "revolute", offset=float("nan"))
+    with pytest.raises(ModelInputError, match=r"joint 'a': origin: expected a homogeneous transform"):
+        dlsik.Joint("a", "revolute", origin=2 * np.eye(4))
+    with pytest.raises(ModelInputError, match=r"tool: translation expected within \+-1e\+06 m, got \[1e\+300, 0.0, 0.0\]"):
+        dlsik.Robot([dlsik.Joint("a", "revolute")], tool=[[1, 0, 0, 1e300], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]])
