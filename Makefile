@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.dlsik-installed
 RESULTS ?= results
 
-.PHONY: test demo bench docs install clean browser
+.PHONY: test demo bench docs install clean browser fuzz
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -48,3 +48,7 @@ docs: $(STAMP)
 
 clean:
 	rm -rf $(VENV) $(RESULTS) .pytest_cache site
+
+# the long fuzz runs (fresh seeds, thousands of cases per target); CI runs the short fixed-seed ones
+fuzz: $(STAMP)
+	DLSIK_FUZZ=long $(BIN)/python -m pytest tests/fuzz -q
