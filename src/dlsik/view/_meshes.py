@@ -22,7 +22,8 @@ from typing import Any
 import numpy as np
 
 from dlsik._typing import FloatArray
-from dlsik.model.urdf import _parse, transform_from_xyz_rpy
+from dlsik.errors import UrdfError
+from dlsik.model.urdf import transform_from_xyz_rpy
 
 __all__ = ["chain_links", "resolve_mesh", "urdf_visuals"]
 
@@ -45,9 +46,52 @@ def resolve_mesh(filename: str, urdf_dir: Path) -> Path | None:
     return path if path.is_file() else None
 
 
+class _Joint:
+    """The parts of a URDF ``<joint>`` the viewer reads."""
+
+    __slots__ = ("name", "type", "parent", "child", "origin")
+
+    def __init__(self, elem: Any) -> None:
+        self.name = elem.get("name")
+        self.type = elem.get("type")
+        self.parent = elem.find("parent").get("link")
+        self.child = elem.find("child").get("link")
+        self.origin = elem.find("origin")
+
+
+class _Model:
+    """The link tree and the visuals of a URDF, read with lxml (no entities, no network).
+
+    The robot was already built from the same file by :meth:`dlsik.Robot.from_urdf`, which
+    validates the tree; here only what drawing needs is kept.
+    """
+
+    def __init__(self, text: bytes, source: str) -> None:
+        from lxml import etree
+
+        parser = etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False)
+        try:
+            root = etree.fromstring(text, parser)
+            joints = [_Joint(e) for e in root.iterfind("joint")]
+        except (etree.XMLSyntaxError, AttributeError) as exc:
+            raise UrdfError(f"urdf: cannot read the visuals of {source}: {exc}") from exc
+        self.link_map = {e.get("name"): e.findall("visual") for e in root.iterfind("link")}
+        self.joint_map = {j.name: j for j in joints}
+        self.parent_map = {j.child: (j.name, j.parent) for j in joints}
+        self.child_map: dict[str, list[tuple[str, str]]] = {}
+        for j in joints:
+            self.child_map.setdefault(j.parent, []).append((j.name, j.child))
+
+
+def _floats(text: str | None, default: list[float] | None = None) -> list[float] | None:
+    return default if text is None else [float(v) for v in text.split()]
+
+
 def _origin(element: Any) -> FloatArray:
-    o = getattr(element, "origin", None)
-    return transform_from_xyz_rpy(None if o is None else o.xyz, None if o is None else o.rpy)
+    o = element.origin if isinstance(element, _Joint) else element.find("origin")
+    if o is None:
+        return transform_from_xyz_rpy(None, None)
+    return transform_from_xyz_rpy(_floats(o.get("xyz")), _floats(o.get("rpy")))
 
 
 def _anchors(model: Any, links: tuple[str, ...], actuated: tuple[str, ...]) -> dict[str, tuple[int, FloatArray]]:
@@ -75,14 +119,17 @@ def _anchors(model: Any, links: tuple[str, ...], actuated: tuple[str, ...]) -> d
 
 def _shape(geometry: Any, urdf_dir: Path, budget: list[int]) -> dict[str, Any] | None:
     """The page's description of one URDF geometry; None for a mesh that is not found."""
-    kind = type(geometry).__name__.lower()
+    kind = geometry.tag
     if kind == "box":
-        return {"shape": "box", "size": [float(v) for v in geometry.size]}
+        return {"shape": "box", "size": _floats(geometry.get("size"), [0.0, 0.0, 0.0])}
     if kind == "cylinder":
-        return {"shape": "cylinder", "radius": float(geometry.radius), "length": float(geometry.length)}
+        return {"shape": "cylinder", "radius": float(geometry.get("radius", 0.0)),
+                "length": float(geometry.get("length", 0.0))}
     if kind == "sphere":
-        return {"shape": "sphere", "radius": float(geometry.radius)}
-    path = resolve_mesh(str(geometry.filename), urdf_dir)
+        return {"shape": "sphere", "radius": float(geometry.get("radius", 0.0))}
+    if kind != "mesh" or not geometry.get("filename"):
+        return None
+    path = resolve_mesh(str(geometry.get("filename")), urdf_dir)
     if path is None or path.suffix.lower() not in _FORMATS:
         return None
     raw = path.read_bytes()
@@ -91,7 +138,7 @@ def _shape(geometry: Any, urdf_dir: Path, budget: list[int]) -> dict[str, Any] |
         return None
     fmt = _FORMATS[path.suffix.lower()]
     data = base64.b64encode(raw).decode("ascii") if fmt == "stl" else raw.decode("utf-8", errors="replace")
-    scale = [1.0, 1.0, 1.0] if geometry.scale is None else [float(v) for v in geometry.scale]
+    scale = _floats(geometry.get("scale"), [1.0, 1.0, 1.0])
     return {"shape": "mesh", "format": fmt, "data": data, "scale": scale}
 
 
@@ -128,7 +175,7 @@ def urdf_visuals(path: str | Path, joint_names: tuple[str, ...],
     when the file's chain does not have these joints).
     """
     path = Path(path)
-    model = _parse(path.read_bytes(), str(path))
+    model = _Model(path.read_bytes(), str(path))
     links = chain_links(model, tuple(joint_names), base)
     if links is None:
         return [], ["*"]
@@ -136,10 +183,12 @@ def urdf_visuals(path: str | Path, joint_names: tuple[str, ...],
     missing: list[str] = []
     budget = [0]
     for link, (frame, offset) in _anchors(model, links, tuple(joint_names)).items():
-        for visual in model.link_map[link].visuals or []:
-            if visual.geometry is None:
+        for visual in model.link_map[link]:
+            geometry = visual.find("geometry")
+            shapes = [] if geometry is None else [c for c in geometry if isinstance(c.tag, str)]
+            if not shapes:
                 continue
-            shape = _shape(visual.geometry, path.parent, budget)
+            shape = _shape(shapes[0], path.parent, budget)
             if shape is None:
                 missing.append(link)
                 continue
