@@ -9,26 +9,32 @@ import pytest
 
 import dlsik
 from dlsik import DlsikError, ModelError, UnknownNameError
-from dlsik.experiments.methods import METHOD_NAMES, Parameters, get_method
+from dlsik.experiments.methods import BASE_NAMES, METHOD_NAMES, Parameters, get_method, get_run
 from dlsik.experiments.metrics import METRIC_KEYS, band_masks, run_metrics
 from dlsik.experiments.runner import run_method
-from dlsik.experiments.scenarios import SCENARIOS, build_scenario, shoulder_radius, solve_pose
+from dlsik.experiments.scenarios import ALL_SCENARIOS, SCENARIOS, build_scenario, shoulder_radius, solve_pose
+
+IRB2000_SCENARIOS = ("wrist", "shoulder", "wrist-shoulder", "wrist-end", "wrist-stay")
 
 
 @pytest.fixture(scope="module")
 def scenarios() -> dict:
     robot = dlsik.load_robot("irb2000")
-    return {name: build_scenario(name, robot) for name in SCENARIOS}
+    return {name: build_scenario(name, robot) for name in IRB2000_SCENARIOS}
 
 
 def test_names() -> None:
-    assert SCENARIOS == ("wrist", "shoulder", "wrist-shoulder")
-    assert METHOD_NAMES == ("pinv-open", "pinv", "dls-constant-small", "dls-constant-large", "dls-band-exact",
-                            "dls-band-online", "dls-band-online-1", "dls-band-online-open", "filtered", "weighted",
-                            "velocity-bound")
+    assert SCENARIOS == ("wrist", "shoulder", "wrist-shoulder", "elbow")
+    assert ALL_SCENARIOS == SCENARIOS + ("wrist-end", "wrist-stay")
+    assert BASE_NAMES == ("pinv", "dls-constant-small", "dls-constant-large", "dls-band-exact", "dls-band-online",
+                          "dls-band-online-1", "dls-band-isvd", "filtered", "filtered-1", "weighted", "velocity-bound")
+    assert len(METHOD_NAMES) == 4 * len(BASE_NAMES)
+    run = get_run("pinv-open-limited")
+    assert (run.method.name, run.feedback, run.limited, run.name) == ("pinv", False, True, "pinv-open-limited")
+    assert get_run("dls-band-online-1").feedback and not get_run("dls-band-online-1").limited
 
 
-@pytest.mark.parametrize("name", SCENARIOS)
+@pytest.mark.parametrize("name", IRB2000_SCENARIOS)
 def test_start_configuration_solves_the_start_pose(scenarios: dict, name: str) -> None:
     sc = scenarios[name]
     T = sc.robot.fk(sc.q0)
@@ -64,7 +70,7 @@ def test_wrist_shoulder_values_cross_and_the_one_value_estimate_locks_on_the_wro
     two = run_method(sc, "dls-band-online", p)
     gap, s = _crossing(two, p.eps_band)
     assert gap < 1e-2 * s and s < 0.5 * p.eps_band  # a genuine crossing (gap < 1 % of s) while both are small
-    inverse = get_method("dls-band-online-1").build(p, sc)
+    inverse = get_method("dls-band-online-1").build(p, sc)  # the estimator's state is read after the run
     one = dlsik.track(sc.robot, sc.trajectory, sc.q0, inverse=inverse, gain=(p.k_p, p.k_o), dt=p.dt)
     e1 = np.abs(one.sigma_min_est - one.sigma_min)
     e2 = np.abs(two.sigma_min_est - two.sigma_min)
@@ -87,10 +93,15 @@ def test_the_path_passes_the_singular_pose_at_the_miss(scenarios: dict) -> None:
 
 
 def test_unknown_names_are_rejected() -> None:
-    with pytest.raises(UnknownNameError, match=r"unknown scenario 'elbow'; expected one of: wrist, shoulder, wrist-shoulder"):
-        build_scenario("elbow")
-    with pytest.raises(UnknownNameError, match=r"unknown method 'ik'; expected one of: pinv-open, pinv,"):
+    with pytest.raises(UnknownNameError, match=r"unknown scenario 'knee'; expected one of: wrist, shoulder, "
+                                               r"wrist-shoulder, elbow, wrist-end, wrist-stay"):
+        build_scenario("knee")
+    with pytest.raises(UnknownNameError, match=r"unknown method 'ik'; expected one of: pinv, dls-constant-small,"):
         get_method("ik")
+    with pytest.raises(UnknownNameError, match=r"unknown method 'pinv-closed'; expected one of: pinv, "):
+        get_run("pinv-closed")
+    with pytest.raises(ModelError, match=r"elbow singularity .* lies outside q3's range \[-60, 60\] deg"):
+        build_scenario("elbow")
     with pytest.raises(UnknownNameError, match=r"unknown wrist parameter 'travel'; expected one of: sweep, miss"):
         build_scenario("wrist", travel=0.1)
 

@@ -1,4 +1,8 @@
-"""``dlsik reproduce``: the IRb2000 experiments -> DIR/report.md, DIR/metrics.json, DIR/*.png."""
+"""``dlsik reproduce``: the reference experiments on any 6R arm -> DIR/report.md, DIR/metrics.json, figures.
+
+Exit status: 0 done; 2 bad arguments, including an ``--out`` that cannot be written (checked
+before anything runs, one line on stderr); 1 the arm has none of the scenarios.
+"""
 
 from __future__ import annotations
 
@@ -6,62 +10,169 @@ import json
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import click
 
 from dlsik.cli import main
 
-SCENARIO_NAMES = ("wrist", "shoulder", "wrist-shoulder")
+SCENARIO_NAMES = ("wrist", "shoulder", "wrist-shoulder", "elbow", "wrist-end", "wrist-stay")
+EXIT_BAD_OUT = 2
+EXIT_NO_SCENARIO = 1
+_PROBE = ".dlsik-write-probe"
 
 
-def _out_dir(ctx: click.Context, param: click.Parameter, value: str) -> Path:
+def _fail(message: str, status: int) -> None:
+    click.echo(f"Error: {message}", err=True)
+    sys.exit(status)
+
+
+def check_out_dir(value: str) -> Path:
+    """The --out folder, created and proven writable; else one line on stderr and exit status 2.
+
+    Checked before the run: a name that is not valid UTF-8, a file in the path, a name too long,
+    a read-only place (/proc) or a permission error.
+    """
+    try:
+        value.encode("utf-8")
+    except UnicodeEncodeError:
+        _fail(f"--out {value.encode('utf-8', 'surrogateescape')!r}: the name is not valid UTF-8; give a "
+              "folder name in UTF-8", EXIT_BAD_OUT)
     path = Path(value)
     if path.exists() and not path.is_dir():
-        raise click.BadParameter(f"{value!r} exists and is not a folder; give a folder for the results", ctx, param)
+        _fail(f"--out {value!r} exists and is not a folder; give a folder for the results", EXIT_BAD_OUT)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        probe = path / _PROBE
+        probe.write_text("", encoding="utf-8")
+        probe.unlink()
+    except OSError as exc:
+        reason = exc.strerror or type(exc).__name__
+        _fail(f"--out {value!r} cannot be written: {reason}; give a folder you can write", EXIT_BAD_OUT)
     return path
 
 
+def _robot(robot_name: str | None, urdf: str | None, base: str | None, tip: str | None,
+           qd_max: tuple[float, ...]) -> Any:
+    import numpy as np
+
+    from dlsik.cli._robot import resolve_robot
+    from dlsik.experiments.geometry import with_speed_limits
+
+    robot = resolve_robot(robot_name if robot_name or urdf else "irb2000", urdf, base, tip)
+    if qd_max:
+        if len(qd_max) not in (1, robot.dof):
+            raise click.BadParameter(f"expected 1 or {robot.dof} values [rad/s], got {len(qd_max)}",
+                                     param_hint="--qd-max")
+        robot = with_speed_limits(robot, np.array(qd_max))
+    elif not np.all(np.isfinite(robot.velocity_limits)):
+        missing = [n for n, v in zip(robot.joint_names, robot.velocity_limits, strict=True) if not np.isfinite(v)]
+        raise click.UsageError(f"robot {robot.name!r} has no speed limit for joints {', '.join(missing)}: give "
+                               "them with --qd-max RAD_PER_S (one value for every joint, or one per joint)")
+    if robot.dof != 6:
+        raise click.UsageError(f"the scenarios need a 6-joint arm; {robot.name!r} has {robot.dof} joints")
+    return robot
+
+
+def _warm_up(robot: Any, scenarios: dict[str, Any], params: Any) -> float:
+    """Run every method for a few samples so that the kernels compile (or load from the cache)."""
+    from dataclasses import replace
+
+    from dlsik.experiments.methods import METHODS, Run
+    from dlsik.experiments.runner import run_track
+    from dlsik.trajectory import Trajectory
+
+    t0 = time.perf_counter()
+    sc = next(iter(scenarios.values()))
+    T = sc.trajectory.pose(0.0)
+    short = replace(sc, trajectory=Trajectory.waypoints([T, T], [5 * params.dt], "quintic"))
+    for m in METHODS:
+        for limited in (False, True):
+            run = Run(m, True, limited)
+            run_track(short, m.build(params, short), params, feedback=run.feedback, limited=limited)
+    return time.perf_counter() - t0
+
+
 @main.command("reproduce")
-@click.option("--out", "out", required=True, callback=_out_dir, metavar="DIR",
-              help="folder for report.md, metrics.json, details.json and the figures (created if missing)")
-@click.option("--quick", is_flag=True, help="coarse sweeps, only the overview figures (a test run, < 30 s)")
+@click.option("--out", "out", required=True, metavar="DIR",
+              help="folder for report.md, metrics.json, details.json, recordings/ and the figures (created if missing)")
+@click.option("--robot", "robot_name", default=None, metavar="NAME",
+              help="a built-in arm (default irb2000; see `dlsik robots`)")
+@click.option("--urdf", type=click.Path(dir_okay=False), default=None, metavar="PATH", help="a URDF instead of --robot")
+@click.option("--base", default=None, metavar="LINK", help="with --urdf: the chain's base link (default the root)")
+@click.option("--tip", default=None, metavar="LINK", help="with --urdf: the chain's tip link")
+@click.option("--qd-max", "qd_max", type=float, multiple=True, metavar="RAD_PER_S",
+              help="joint speed limits [rad/s] for an arm without them (repeat once per joint, or give one for all)")
+@click.option("--quick", is_flag=True, help="4x shorter, faster paths and coarse sweeps: a test of the pipeline")
 @click.option("--scenario", "scenarios", multiple=True, type=click.Choice(SCENARIO_NAMES),
-              help="run only these scenarios (repeatable; default all three)")
+              help="run only these scenarios (repeatable; default all the arm has)")
 @click.option("--no-figures", is_flag=True, help="skip the PNG figures")
 @click.option("--no-progress", is_flag=True, help="no progress bar")
-def reproduce_command(out: Path, quick: bool, scenarios: tuple[str, ...], no_figures: bool, no_progress: bool) -> None:
-    """Reproduce the IRb2000 experiments of Chiaverini, Siciliano & Egeland (1994) in simulation."""
+def reproduce_command(out: str, robot_name: str | None, urdf: str | None, base: str | None, tip: str | None,
+                      qd_max: tuple[float, ...], quick: bool, scenarios: tuple[str, ...], no_figures: bool,
+                      no_progress: bool) -> None:
+    """Reproduce the experiments of Chiaverini, Siciliano & Egeland (1994) in simulation.
+
+    Exit status: 0 done; 1 the arm has none of the scenarios; 2 bad arguments, an arm without
+    speed limits (give --qd-max), or an --out that cannot be written (checked before the run).
+    """
+    t_start = time.perf_counter()
+    robot = _robot(robot_name, urdf, base, tip, qd_max)
+    folder = check_out_dir(out)
+    _run(robot, folder, quick, scenarios or SCENARIO_NAMES, no_figures, no_progress, t_start,
+         " ".join(["dlsik reproduce", *sys.argv[2:]]) if len(sys.argv) > 1 else "dlsik reproduce")
+
+
+def _run(robot: Any, out: Path, quick: bool, names: tuple[str, ...], no_figures: bool, no_progress: bool,
+         t_start: float, command: str) -> None:
     from tqdm import tqdm
 
     from dlsik.experiments.methods import Parameters
-    from dlsik.experiments.runner import metrics_json, reproduce, samples_per_run
-    from dlsik.experiments.sweeps import sweep_samples
-    from dlsik.report import figures_for, render_report
+    from dlsik.experiments.reproduction import plan, reproduce
+    from dlsik.report import figure_count, figures_for, metrics_json, render_report
 
-    t0 = time.perf_counter()
-    names = scenarios or SCENARIO_NAMES
     params = Parameters()
-    out.mkdir(parents=True, exist_ok=True)
-    total = samples_per_run(params, names) + sweep_samples(quick, params)
+    built, missing, total = plan(robot, quick=quick, params=params, names=names)
+    if not built:
+        _fail(f"robot {robot.name!r} has none of the scenarios: " + "; ".join(missing.values()), EXIT_NO_SCENARIO)
+    if not no_progress:
+        click.echo("compiling (first run only; later runs load the cached kernels) ...", err=True)
+    t_compile = _warm_up(robot, built, params)
     bar = tqdm(total=total, unit="step", unit_scale=True, desc="simulating", disable=no_progress, file=sys.stderr,
                dynamic_ncols=True)
-    res = reproduce(quick=quick, params=params, scenarios=names, progress=bar.update)
+    res = reproduce(robot, quick=quick, params=params, names=tuple(built), progress=bar.update)
     bar.close()
-    metrics = metrics_json(res)
-    (out / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n", encoding="utf-8")
+    t_fig = time.perf_counter()
+    doc = metrics_json(res)
+    figures: dict[str, list[str]] = {}
+    if not no_figures:
+        fig_bar = tqdm(total=figure_count(res, detail=not quick), unit="fig", desc="figures", disable=no_progress,
+                       file=sys.stderr)
+        figures = figures_for(res, doc, out, strip=not quick, detail=not quick, dpi=80 if quick else 110,
+                              progress=lambda: fig_bar.update(1))
+        fig_bar.close()
+    _write_recordings(res, out)
+    seconds = {"compile_or_load": t_compile, "figures_and_files": time.perf_counter() - t_fig,
+               "command": time.perf_counter() - t_start}
+    doc["seconds"].update(seconds)
+    (out / "metrics.json").write_text(json.dumps(doc, indent=2, allow_nan=False) + "\n", encoding="utf-8")
     details = {name: {"description": r.scenario.description, "methods": r.details, "seconds": r.seconds}
                for name, r in res.scenarios.items()}
     details["sweeps"] = res.sweeps
     (out / "details.json").write_text(json.dumps(details, indent=2) + "\n", encoding="utf-8")
-    figures: dict[str, list[str]] = {}
-    if not no_figures:
-        count = (1 if quick else 4) * len(names) + 3
-        fig_bar = tqdm(total=count, unit="fig", desc="figures", disable=no_progress, file=sys.stderr)
-        figures = figures_for(res, out, strip=not quick, detail=not quick, dpi=80 if quick else 110,
-                              progress=lambda: fig_bar.update(1))
-        fig_bar.close()
-    command = "dlsik reproduce --out " + str(out) + (" --quick" if quick else "") + "".join(
-        f" --scenario {s}" for s in scenarios)
-    (out / "report.md").write_text(render_report(res, metrics, figures, command), encoding="utf-8")
-    click.echo(f"wrote {out / 'report.md'}, {out / 'metrics.json'} and {sum(map(len, figures.values()))} figures "
-               f"in {time.perf_counter() - t0:.1f} s")
+    (out / "report.md").write_text(render_report(res, doc, figures, command), encoding="utf-8")
+    n_fig = len({f for files in figures.values() for f in files})
+    click.echo(f"wrote {out / 'report.md'}, {out / 'metrics.json'}, {n_fig} figures and "
+               f"{sum(len(r.recordings) for r in res.scenarios.values())} recordings in "
+               f"{time.perf_counter() - t_start:.1f} s")
+
+
+def _write_recordings(res: Any, out: Path) -> None:
+    folder = out / "recordings"
+    folder.mkdir(exist_ok=True)
+    for name, r in res.scenarios.items():
+        for method, rec in r.recordings.items():
+            rec.save(folder / f"{name}__{method}.npz")
+
+
+__all__ = ["reproduce_command", "check_out_dir", "EXIT_BAD_OUT", "EXIT_NO_SCENARIO", "SCENARIO_NAMES"]

@@ -1,4 +1,4 @@
-"""Numbers of a run for metrics.json (methods.md section 7, "Report per run").
+"""Numbers of a run for metrics.json (docs/reproduction.md, "What is measured").
 
 "Inside the band" means the exact s_min of the run's own J(q_k) is below eps_band. The error
 recovered by feedback after the band is not an error *outside* it: samples within
@@ -30,6 +30,11 @@ METRIC_KEYS: tuple[str, ...] = (
     "max_estimator_error",
     "min_sigma",
     "time_in_band",
+    "damped_fraction",
+    "position_limit_samples",
+    "position_limit_max_excess",
+    "peak_position_error_outside_band",
+    "peak_orientation_error_outside_band",
 )
 
 
@@ -54,7 +59,9 @@ def run_metrics(rec: Recording, eps_band: float, settle_time: float, *,
 
     ``sigma_true``: the exact s_min (N,) of the matrix the estimator sees (the weighted J for
     weighted runs); default the run's s_min of J. ``max_estimator_error`` is None (null) when
-    the exact SVD is used.
+    the exact SVD is used. ``position_limit_samples``: the most samples any one joint spent
+    beyond its position limit; ``position_limit_max_excess`` [rad] how far; ``damped_fraction``
+    the share of samples with lam > 0.
     """
     ep = rec.position_error_norm
     eo = rec.rotation_error
@@ -74,6 +81,11 @@ def run_metrics(rec: Recording, eps_band: float, settle_time: float, *,
         "max_estimator_error": est_err,
         "min_sigma": float(rec.sigma_min.min()),
         "time_in_band": float(inside.sum() * rec.dt),
+        "damped_fraction": float(np.mean(rec.lam2 > 0.0)),
+        "position_limit_samples": float(rec.position_limits.samples.max()),
+        "position_limit_max_excess": float(rec.position_limits.max_excess.max()),
+        "peak_position_error_outside_band": float(ep[outside].max()) if outside.any() else 0.0,
+        "peak_orientation_error_outside_band": float(eo[outside].max()) if outside.any() else 0.0,
     }
     for key, value in out.items():
         if value is not None and not math.isfinite(value):

@@ -1,28 +1,28 @@
-"""The named scenarios of the IRb2000 reproduction (methods.md section 7).
+"""The named scenarios of the reproduction, built from the robot's geometry (any 6R arm).
 
 Every scenario is a straight-line tip motion (quintic timing, then a hold at the goal) that
-passes *near* a singular configuration q_c, built in three steps:
+passes *near* a singular configuration q_c, built in three steps (docs/reproduction.md):
 
-1. a path that crosses the singularity smoothly: with q_c singular, the exact motion through it
-   exists when the path goes along a direction the arm can still produce there (for the wrist:
-   a rotation about axis 5 with q5 passing through 0; for the shoulder: the wrist centre moving
-   in the arm's plane over the top of axis 1);
-2. a small *miss*: the path is shifted off the singular set by ``miss`` (a rotation about the
-   lost wrist direction m = z4 x z5 [rad], a lateral offset of the wrist centre from axis 1
-   [m]);
-3. the consequence, which the methods are compared on: following the shifted path exactly
-   needs a flip (q4 and q6 by about pi at the wrist, q1 by about pi at the shoulder) in the
-   short time the path spends near the singularity, at a joint speed of about
-   (path speed) / miss -- far above the speed limits -- while a damped solution keeps its
-   joints and passes through the singularity itself (q5 = 0, or r = 0 at the shoulder) with an
-   error of about ``miss``, which feedback removes afterwards.
+1. q_c is found on the arm's own geometry (:mod:`dlsik.experiments.geometry`): q5 where axes 4
+   and 6 align (wrist), q3 where the wrist centre reaches the plane of axis 1 (shoulder), q3
+   where the forearm is in line with the upper arm (elbow);
+2. a path that crosses the singularity smoothly: the exact motion through q_c exists along a
+   direction the arm can still produce there (a rotation about axis 5; the wrist centre moving
+   in the arm's plane over axis 1);
+3. a small *miss*: the path is shifted off the singular set by ``miss`` (a rotation about the
+   lost wrist direction m = z5 x z6 [rad], a lateral offset of the wrist centre [m]), so that
+   following it exactly needs a flip (q4/q6 or q1 by about pi) at about path speed / miss.
 
-q0 solves the start pose exactly (to 1e-13), on the branch of q_c's neighbourhood.
+Variants: ``wrist-end`` ends on the singular pose and holds there; ``wrist-stay`` ends at the
+singular pose turned by the miss about the lost direction (a goal only the flip reaches) and
+holds. A new scenario (the 7-joint one, once null-space tasks exist) is one more entry of
+:data:`BUILDERS`.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -30,14 +30,16 @@ import numpy as np
 
 from dlsik._typing import FloatArray
 from dlsik.errors import ModelError
-from dlsik.spatial import _nb_exp_so3, _nb_log_so3, _nb_pose_error
-from dlsik.trajectory import Trajectory
+from dlsik.experiments import geometry as G
+from dlsik.experiments.paths import crossing_line, line, solve_pose, unit
 from dlsik.validation import check_choice
 
-__all__ = ["Scenario", "SCENARIOS", "build_scenario", "solve_pose", "shoulder_radius"]
+__all__ = ["Scenario", "SCENARIOS", "VARIANTS", "ALL_SCENARIOS", "BUILDERS", "build_scenario", "solve_pose",
+           "shoulder_radius", "available_scenarios"]
 
-SCENARIOS: tuple[str, ...] = ("wrist", "shoulder", "wrist-shoulder")
-A2, A3, D4 = 0.71, 0.125, 0.85  # irb2000.md
+SCENARIOS: tuple[str, ...] = ("wrist", "shoulder", "wrist-shoulder", "elbow")
+VARIANTS: tuple[str, ...] = ("wrist-end", "wrist-stay")
+ALL_SCENARIOS: tuple[str, ...] = SCENARIOS + VARIANTS
 
 
 @dataclass(frozen=True)
@@ -45,9 +47,9 @@ class Scenario:
     """A named experiment: robot, trajectory and start configuration.
 
     Attributes:
-        name: ``"wrist"``, ``"shoulder"`` or ``"wrist-shoulder"``.
+        name: one of :data:`ALL_SCENARIOS`.
         description: one sentence for the report.
-        robot: the IRb2000 model.
+        robot: the arm.
         trajectory: the desired tip motion.
         q0: start joint positions (n,), exact for ``trajectory.pose(0)``.
         q_crossing: the singular configuration the path passes near (n,).
@@ -59,88 +61,89 @@ class Scenario:
     name: str
     description: str
     robot: Any
-    trajectory: Trajectory
+    trajectory: Any
     q0: FloatArray
     q_crossing: FloatArray
     deweighted: str
     parameters: dict[str, float] = field(default_factory=dict)
 
 
-def shoulder_radius(q: FloatArray) -> FloatArray:
-    """r = a2 sin q2 + a3 sin(q2+q3) + d4 cos(q2+q3) [m] (irb2000.md): 0 on the shoulder singularity."""
-    q = np.asarray(q)
-    return A2 * np.sin(q[..., 1]) + A3 * np.sin(q[..., 1] + q[..., 2]) + D4 * np.cos(q[..., 1] + q[..., 2])
+def shoulder_radius(q: FloatArray, robot: Any = None) -> FloatArray:
+    """The signed shoulder measure r [m] (0 on the shoulder singularity) of q (n,) or (N, n)."""
+    if robot is None:
+        from dlsik.model.registry import load_robot
+
+        robot = load_robot("irb2000")
+    q = np.asarray(q, dtype=np.float64)
+    if q.ndim == 1:
+        return np.asarray(G.shoulder_measure(robot, q))
+    return np.array([G.shoulder_measure(robot, qk) for qk in q])
 
 
-def _shoulder_q3(q2: float) -> float:
-    rho, beta = math.hypot(A3, D4), math.atan2(D4, A3)
-    return math.asin(-A2 * math.sin(q2) / rho) - beta - q2
+def _limits(robot: Any, i: int, margin: float = 0.05) -> tuple[float, float]:
+    lo, hi = robot.lower[i], robot.upper[i]
+    lo = -math.pi if not math.isfinite(lo) else lo + margin
+    hi = math.pi if not math.isfinite(hi) else hi - margin
+    return float(lo), float(hi)
 
 
-def solve_pose(robot: Any, T: FloatArray, q_guess: FloatArray, *, tol: float = 1e-13,
-               iterations: int = 100) -> FloatArray:
-    """Newton iteration (lightly damped, log pose error) from ``q_guess`` to the pose T (4, 4)."""
-    q = np.array(q_guess, dtype=np.float64)
-    e = np.empty(6)
-    for _ in range(iterations):
-        Tq, J = robot.fk_jacobian(q)
-        _nb_pose_error(Tq, T, 2, e)
-        if np.abs(e).max() < tol:
+def _arm_sigma(robot: Any, q: FloatArray) -> float:
+    """Smallest singular value [m] of the wrist centre's velocity from joints 1-3 (the arm part)."""
+    z, o, pw = G.axes(robot, q), G.axis_points(robot, q), G.wrist_centre(robot, q)
+    return float(np.linalg.svd(np.cross(z[:3], pw - o[:3]).T, compute_uv=False)[-1])
+
+
+def _root(robot: Any, q: FloatArray, joint: int, measure: Callable[[Any, FloatArray], float],
+          near: float) -> float | None:
+    def f(x: float) -> float:
+        qq = q.copy()
+        qq[joint] = x
+        return measure(robot, qq)
+
+    return G.find_root(f, *_limits(robot, joint), near=near)
+
+
+def _wrist_q5(robot: Any, q: FloatArray) -> float:
+    q5 = _root(robot, q, 4, G.wrist_measure, near=0.0)
+    if q5 is None:
+        raise ModelError(f"robot {robot.name!r}: axes 4 and 6 never align within q5's range (no wrist singularity)")
+    return q5
+
+
+def _arm_pose(robot: Any) -> FloatArray:
+    """q2, q3 with a well-conditioned arm: (0.3, 0.1) if good enough, else the best of a grid."""
+    q = np.clip(np.array([0.2, 0.3, 0.1, 0.4, 0.0, 0.1]), robot.lower + 0.05, robot.upper - 0.05)
+    grid = [(a, b) for a in np.linspace(*_limits(robot, 1, 0.3), 9) for b in np.linspace(*_limits(robot, 2, 0.3), 9)]
+    best = max(grid, key=lambda ab: _arm_sigma(robot, np.r_[q[0], ab, q[3:]]))
+    if _arm_sigma(robot, q) < 0.5 * _arm_sigma(robot, np.r_[q[0], best, q[3:]]):
+        q[1:3] = best
+    q[4] = _wrist_q5(robot, q)
+    return q
+
+
+def _shoulder_pose(robot: Any, q5_offset: float) -> FloatArray:
+    """q_c with the wrist centre on the shoulder singularity, q2 = -0.6 if possible, the arm otherwise fine."""
+    lo, hi = _limits(robot, 1, 0.2)
+    for q2 in (-0.6, *np.linspace(lo, hi, 13)):
+        q = np.clip(np.array([0.0, q2, 0.0, 0.0, 0.0, 0.0]), robot.lower, robot.upper)
+        q3 = _root(robot, q, 2, G.shoulder_measure, near=0.0)
+        if q3 is None:
+            continue
+        q[2] = q3
+        q[4] = _wrist_q5(robot, q) + q5_offset
+        s = np.linalg.svd(robot.jacobian(q), compute_uv=False)
+        if robot.within_limits(q) and s[-2] > 0.05 * s[0]:
             return q
-        q = q + J.T @ np.linalg.solve(J @ J.T + 1e-12 * np.eye(6), e)
-    raise ModelError(f"scenario start pose not solved from {q_guess.tolist()}: residual {np.abs(e).max():.3g}")
-
-
-def _axes(robot: Any, q: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """Axis 2 (normal to the arm's plane), axes 4 and 5, and the wrist centre at q (base frame)."""
-    F = robot.frames(q)
-    return F[1][:3, 2], F[3][:3, 2], F[4][:3, 2], F[4][:3, 3]
-
-
-def _line(T0: FloatArray, T1: FloatArray, duration: float, hold: float) -> Trajectory:
-    return Trajectory.waypoints(np.stack([T0, T1, T1]), [duration, hold], "quintic")
-
-
-def _unit(x: FloatArray) -> FloatArray:
-    return x / np.linalg.norm(x)
-
-
-def _crossing_line(
-    robot: Any, q_c: FloatArray, xi: FloatArray, miss_p: FloatArray, miss_w: FloatArray
-) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Start pose, goal pose and q0 of a line through the pose of q_c displaced by the miss.
-
-    ``xi`` (6,) is the whole displacement [m; rad] as a twist at q_c; it must lie in the range of
-    J(q_c) (a motion the singular arm can make), so that with zero miss the line crosses the
-    singularity smoothly. The end points are fk(q_c -+ dq), dq = J(q_c)^+ xi / 2 (their chord is
-    J dq to third order), then moved rigidly so that the line's midpoint is exactly
-    (p_c + miss_p, exp(S(miss_w)) R_c).
-    """
-    T_c, J = robot.fk_jacobian(q_c)
-    dq = np.linalg.pinv(J, rcond=1e-9) @ (0.5 * xi)
-    qa, qb = q_c - dq, q_c + dq
-    Ta, Tb = robot.fk(qa), robot.fk(qb)
-    w = np.empty(3)
-    _nb_log_so3(np.ascontiguousarray(Tb[:3, :3] @ Ta[:3, :3].T), w)
-    R_half = np.empty((3, 3))
-    _nb_exp_so3(0.5 * w, R_half)
-    R_mid = R_half @ Ta[:3, :3]
-    R_miss = np.empty((3, 3))
-    _nb_exp_so3(np.asarray(miss_w, dtype=np.float64), R_miss)
-    C = R_miss @ T_c[:3, :3] @ R_mid.T
-    shift = T_c[:3, 3] + miss_p - 0.5 * (Ta[:3, 3] + Tb[:3, 3])
-    for T in (Ta, Tb):
-        T[:3, :3] = C @ T[:3, :3]
-        T[:3, 3] += shift
-    return Ta, Tb, solve_pose(robot, Ta, qa)
+    raise ModelError(f"robot {robot.name!r}: no shoulder singularity (wrist centre on the plane of axis 1) "
+                     "with only one singular value lost, within the joint limits")
 
 
 def _wrist(robot: Any, p: dict[str, float]) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """The tool turns by 2 ``sweep`` about axis 5 (q5 through 0), tool point fixed; miss about m = z4 x z5."""
-    q_c = np.array([0.2, 0.3, 0.1, 0.4, 0.0, 0.1])
-    _, z4, z5, _ = _axes(robot, q_c)
-    xi = np.concatenate([np.zeros(3), -2.0 * p["sweep"] * z5])
-    T0, T1, q0 = _crossing_line(robot, q_c, xi, np.zeros(3), p["miss"] * _unit(np.cross(z4, z5)))
+    """The tool turns by 2 ``sweep`` about axis 5 (q5 through q5*), tool point fixed; miss about m = z5 x z6."""
+    q_c = _arm_pose(robot)
+    z = G.axes(robot, q_c)
+    xi = np.concatenate([np.zeros(3), -2.0 * p["sweep"] * z[4]])
+    T0, T1, q0 = crossing_line(robot, q_c, xi, np.zeros(3), p["miss"] * unit(np.cross(z[3], z[4])))
     return q_c, q0, T0, T1
 
 
@@ -148,33 +151,55 @@ def _shoulder(robot: Any, p: dict[str, float], both: bool) -> tuple[FloatArray, 
     """The wrist centre moves ``travel`` along the arm's plane over axis 1, ``miss`` [m] to its side.
 
     ``both``: the wrist turns by 2 ``sweep`` about axis 5 at the same time, ``wrist_miss`` [rad]
-    about m = z4 x z5, and the line's midpoint is the pose of q_c with r = 0, q4 = 90 deg +
-    ``q4_shift``, q5 = ``q5_mid`` (both shifts 0: the rank-4 configuration, two singular values
-    0 at once). Why shift them: near that configuration the two small singular values are those
-    of a 2 x 2 block that is, to first order (left/right singular bases of the rank-4 J),
-
-        M = [[1.029 dq2 + 0.581 dq3, 0], [-0.258 dq4 + 0.176 dq5, 0.399 dq5]]
-
-    (shoulder-type: r, wrist-type: q5). Its two singular values are equal only where the
-    coupling -0.258 dq4 + 0.176 dq5 vanishes *and* the diagonal entries have equal size: two
-    conditions, so a generic path (the unshifted one) meets only an avoided crossing (gap about
-    the coupling, 1.2e-2 there). The default shifts were chosen numerically (exact SVD along the
-    damped run) so that the damped path meets both conditions at once at s5 = s6 = 0.009 < eps.
+    about m, the midpoint at q4 = 90 deg + ``q4_shift``, q5 = q5* + ``q5_mid`` (both shifts 0: a
+    rank-4 configuration, two singular values 0 at once). The shifts make the damped path meet
+    a genuine crossing of s5 and s6 while both are small (on the IRb2000: s5 = s6 = 0.009 < eps);
+    a generic path meets only an avoided crossing (two conditions must hold at once).
     """
+    q_c = _shoulder_pose(robot, p["q5_mid"] if both else 0.5)
     if both:
-        q4, q5 = math.pi / 2 + p["q4_shift"], p["q5_mid"]
-        q_c = np.array([0.0, -0.6, _shoulder_q3(-0.6), q4, q5, -q4])
-    else:
-        q_c = np.array([0.0, -0.6, _shoulder_q3(-0.6), 0.0, 0.5, 0.0])
-    y, z4, z5, wc = _axes(robot, q_c)
+        q_c[3], q_c[5] = math.pi / 2 + p["q4_shift"], -(math.pi / 2 + p["q4_shift"])
+    z, o, wc = G.axes(robot, q_c), G.axis_points(robot, q_c), G.wrist_centre(robot, q_c)
     T_c = robot.fk(q_c)
-    along = _unit(np.cross(y, np.array([0.0, 0.0, 1.0])))  # horizontal, in the arm's plane
-    v_w = -p["travel"] * along
-    omega = -2.0 * p.get("sweep", 0.0) * z5 if both else np.zeros(3)
-    # tool-point displacement of a wrist-centre displacement v_w with the wrist turning by omega
-    xi = np.concatenate([v_w + np.cross(omega, T_c[:3, 3] - wc), omega])
-    miss_w = p["wrist_miss"] * _unit(np.cross(z4, z5)) if both else np.zeros(3)
-    T0, T1, q0 = _crossing_line(robot, q_c, xi, p["miss"] * _unit(y), miss_w)
+    along = unit(np.cross(z[1], z[0]))
+    # away from axis 1 on offset arms (on one without offset, (wc - o_1) . z2 is rounding: keep +z2)
+    side = unit(z[1]) * (-1.0 if (wc - o[0]) @ z[1] < -1e-9 else 1.0)
+    omega = -2.0 * p.get("sweep", 0.0) * z[4] if both else np.zeros(3)
+    xi = np.concatenate([-p["travel"] * along + np.cross(omega, T_c[:3, 3] - wc), omega])
+    miss_w = p["wrist_miss"] * unit(np.cross(z[3], z[4])) if both else np.zeros(3)
+    T0, T1, q0 = crossing_line(robot, q_c, xi, p["miss"] * side, miss_w)
+    return q_c, q0, T0, T1
+
+
+def _elbow(robot: Any, p: dict[str, float]) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """The tool translates across the stretched arm's reach, ``miss`` [m] inside it (q3 near q3*).
+
+    A straight line passing ``miss`` inside the sphere of reach R (about axis 2) stays reachable
+    over a chord of half-length sqrt(2 R miss - miss^2); the path runs ``chord_fraction`` of it.
+    """
+    q = _arm_pose(robot)
+    q[4] += 0.5
+    q3 = _root(robot, q, 2, G.elbow_measure, near=float(robot.mid_configuration()[2]))
+    if q3 is None:
+        raise ModelError(f"robot {robot.name!r}: the elbow singularity (forearm in line with the upper arm) "
+                         f"lies outside q3's range [{math.degrees(robot.lower[2]):.0f}, "
+                         f"{math.degrees(robot.upper[2]):.0f}] deg")
+    q_c = q.copy()
+    q_c[2] = q3
+    z, o, wc = G.axes(robot, q_c), G.axis_points(robot, q_c), G.wrist_centre(robot, q_c)
+    o2 = o[1] + ((wc - o[1]) @ z[1]) * z[1]
+    radial = unit(wc - o2)
+    reach = float(np.linalg.norm(wc - o2))
+    half = p["chord_fraction"] * math.sqrt(2 * reach * p["miss"] - p["miss"] ** 2)
+    T_mid = robot.fk(q_c)
+    T_mid[:3, 3] -= p["miss"] * radial
+    across = unit(np.cross(z[1], radial))
+    T0, T1 = T_mid.copy(), T_mid.copy()
+    T0[:3, 3] -= half * across
+    T1[:3, 3] += half * across
+    bent = q_c.copy()
+    bent[2] += 0.2 if q3 + 0.2 <= robot.upper[2] else -0.2
+    q0 = solve_pose(robot, T0, bent)
     return q_c, q0, T0, T1
 
 
@@ -183,38 +208,93 @@ _DEFAULTS: dict[str, dict[str, float]] = {
     "shoulder": {"travel": 0.3, "miss": 0.005, "duration": 4.0, "hold": 1.0},
     "wrist-shoulder": {"travel": 0.3, "miss": 0.005, "sweep": 0.35, "wrist_miss": 0.01, "q5_mid": 0.1,
                        "q4_shift": -0.08, "duration": 4.0, "hold": 1.0},
+    "elbow": {"miss": 0.02, "chord_fraction": 0.8, "duration": 4.0, "hold": 1.0},
+    "wrist-end": {"sweep": 0.35, "miss": 0.0, "duration": 2.0, "hold": 2.0},
+    "wrist-stay": {"sweep": 0.35, "miss": 0.01, "duration": 2.0, "hold": 2.0},
 }
 _TEXT = {
-    "wrist": "q5 passes through 0: the tool turns by 2 x {sweep} rad about axis 5, the tool point "
-             "held, {miss} rad off the singular orientation",
-    "shoulder": "the tool moves {travel} m along a straight line that takes the wrist centre across "
-                "axis 1, {miss_mm:.0f} mm to the side of it, at constant orientation",
-    "wrist-shoulder": "the shoulder line with the wrist turning through q5 = 0 close to it, the line's midpoint "
-                      "at r = 0, q4 = 90 deg {q4_shift:+g} rad, q5 = {q5_mid:g} rad: s5 and s6 small together, "
-                      "timed so that the wrist-type and the shoulder-type value become equal while both are small",
+    "wrist": "q5 passes through its singular value: the tool turns by 2 x {sweep} rad about axis 5, the tool "
+             "point held, {miss} rad off the singular orientation",
+    "shoulder": "the tool moves {travel} m along a straight line that takes the wrist centre across the plane "
+                "of axis 1, {miss_mm:.0f} mm to the side of it, at constant orientation",
+    "wrist-shoulder": "the shoulder line with the wrist turning through q5* close to it, the midpoint at r = 0, "
+                      "q4 = 90 deg {q4_shift:+g} rad, q5 = q5* {q5_mid:+g} rad: s5 and s6 small together",
+    "elbow": "the tool translates across the stretched arm's reach, {miss_mm:.0f} mm inside it (q3 near its "
+             "singular value), at constant orientation",
+    "wrist-end": "the first half of the wrist path, ending exactly on the wrist-singular pose; hold {hold:g} s",
+    "wrist-stay": "the first half of the wrist path, ending at the singular pose turned by {miss} rad about the "
+                  "lost direction (a goal only a flip reaches); hold {hold:g} s",
 }
+DEWEIGHTED = {"wrist": "orientation", "shoulder": "position", "wrist-shoulder": "orientation",
+              "elbow": "position", "wrist-end": "orientation", "wrist-stay": "orientation"}
+
+
+def _build_wrist_end(robot: Any, p: dict[str, float]) -> tuple[FloatArray, FloatArray, Any]:
+    q_c, q0, T0, _ = _wrist(robot, p)
+    z = G.axes(robot, q_c)
+    T_goal = robot.fk(q_c)
+    from dlsik.spatial import _nb_exp_so3
+
+    R = np.empty((3, 3))
+    _nb_exp_so3(p["miss"] * unit(np.cross(z[3], z[4])), R)
+    T_goal[:3, :3] = R @ T_goal[:3, :3]
+    return q_c, q0, line(T0, T_goal, p["duration"], p["hold"])
+
+
+BUILDERS: dict[str, Callable[[Any, dict[str, float]], tuple[FloatArray, FloatArray, Any]]] = {
+    "wrist": lambda r, p: _with_line(_wrist(r, p), p),
+    "shoulder": lambda r, p: _with_line(_shoulder(r, p, False), p),
+    "wrist-shoulder": lambda r, p: _with_line(_shoulder(r, p, True), p),
+    "elbow": lambda r, p: _with_line(_elbow(r, p), p),
+    "wrist-end": _build_wrist_end,
+    "wrist-stay": _build_wrist_end,
+}
+
+
+def _with_line(parts: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
+               p: dict[str, float]) -> tuple[FloatArray, FloatArray, Any]:
+    q_c, q0, T0, T1 = parts
+    return q_c, q0, line(T0, T1, p["duration"], p["hold"])
 
 
 def build_scenario(name: str, robot: Any = None, **overrides: float) -> Scenario:
-    """The scenario ``name`` (one of :data:`SCENARIOS`), its path numbers overridable by keyword."""
-    check_choice(name, "scenario", SCENARIOS)
+    """The scenario ``name`` (one of :data:`ALL_SCENARIOS`) on ``robot`` (default the IRb2000).
+
+    Path numbers are overridable by keyword. Raises :class:`dlsik.ModelError` when the arm has
+    no such singular configuration within its limits (the message says why).
+    """
+    check_choice(name, "scenario", ALL_SCENARIOS)
     if robot is None:
         from dlsik.model.registry import load_robot
 
         robot = load_robot("irb2000")
+    G.check_six_joint_arm(robot)
     p = dict(_DEFAULTS[name])
     for key, value in overrides.items():
         check_choice(key, f"{name} parameter", tuple(p))
         p[key] = float(value)
-    if name == "wrist":
-        q_c, q0, T0, T1 = _wrist(robot, p)
-        dew = "orientation"
-    elif name == "shoulder":
-        q_c, q0, T0, T1 = _shoulder(robot, p, False)
-        dew = "position"
-    else:
-        q_c, q0, T0, T1 = _shoulder(robot, p, True)
-        dew = "orientation"
-    text = _TEXT[name].format(**p, travel_mm=1000 * p.get("travel", 0.0), miss_mm=1000 * p.get("miss", 0.0))
-    traj = _line(T0, T1, p["duration"], p["hold"])
-    return Scenario(name, text, robot, traj, q0, q_c, dew, p)
+    q_c, q0, traj = BUILDERS[name](robot, p)
+    if not robot.within_limits(q0):
+        out = [f"{j} = {math.degrees(v):.0f} deg" for j, v, lo, hi in
+               zip(robot.joint_names, q0, robot.lower, robot.upper, strict=True) if not lo <= v <= hi]
+        raise ModelError(f"scenario {name!r} on {robot.name!r}: its start configuration is outside the joint "
+                         f"limits ({', '.join(out)})")
+    text = _TEXT[name].format(**p, miss_mm=1000 * p.get("miss", 0.0))
+    return Scenario(name, text, robot, traj, q0, q_c, DEWEIGHTED[name], p)
+
+
+def available_scenarios(robot: Any, names: tuple[str, ...] = ALL_SCENARIOS, *,
+                        time_scale: float = 1.0) -> tuple[dict[str, Scenario], dict[str, str]]:
+    """The scenarios of ``names`` that the arm has ({name: Scenario}) and why the others are missing.
+
+    ``time_scale`` multiplies every duration and hold (the quick run's shorter, faster paths).
+    """
+    built, missing = {}, {}
+    for name in names:
+        d = _DEFAULTS[name]
+        try:
+            built[name] = build_scenario(name, robot, duration=d["duration"] * time_scale,
+                                         hold=d["hold"] * time_scale)
+        except ModelError as exc:
+            missing[name] = str(exc)
+    return built, missing

@@ -1,21 +1,34 @@
-"""Figures and report.md of the reproduction; matplotlib is imported lazily, only here."""
+"""Figures, metrics.json and report.md of the reproduction; matplotlib is imported lazily, only here."""
 
-from dlsik.report.claims import CLAIMS, Claim, evaluate_claims
-from dlsik.report.markdown import render_report, sweep_findings
+from __future__ import annotations
 
-__all__ = ["CLAIMS", "Claim", "evaluate_claims", "render_report", "sweep_findings", "figures_for"]
+from pathlib import Path
+from typing import Any
+
+from dlsik.report.claims import CLAIMS, PREMISE, Claim, evaluate_claims, evaluate_premise
+from dlsik.report.document import metrics_json
+from dlsik.report.markdown import render_report
+
+__all__ = ["CLAIMS", "PREMISE", "Claim", "evaluate_claims", "evaluate_premise", "metrics_json", "render_report",
+           "figures_for", "figure_count"]
 
 
-def figures_for(res, out, *, strip: bool = True, detail: bool = True, dpi: int = 110,  # type: ignore[no-untyped-def]
-                progress=None):
-    """Write every figure of ``res`` (a Results) into the folder ``out``; {scenario: [file names]}.
+def figure_count(res: Any, *, detail: bool) -> int:
+    """How many figures :func:`figures_for` writes."""
+    per = 4 if detail else 1
+    return per * len(res.scenarios) + (5 if res.sweeps else 0)
 
-    ``detail``: also the estimator and joint-speed figures; ``strip``: the image strip of the arm.
-    ``progress`` is called once per figure written.
+
+def figures_for(res: Any, doc: dict[str, Any], out: str | Path, *, strip: bool = True, detail: bool = True,
+                dpi: int = 110, progress: Any = None) -> dict[str, list[str]]:
+    """Write every figure of ``res`` into the folder ``out``; {group: [file names]}.
+
+    Groups: each scenario's name, ``"sweeps"`` and the claims' figures ``"constant"``,
+    ``"estimator"``, ``"overview"``, ``"joints"``, ``"gain"``. ``detail``: also the estimator and
+    joint-speed figures; ``strip``: the image strip of the arm; ``progress`` is called per figure.
     """
-    from pathlib import Path
-
     from dlsik.report import figures as F
+    from dlsik.report import sweep_figures as S
 
     out = Path(out)
     eps = res.parameters.eps_band
@@ -31,11 +44,18 @@ def figures_for(res, out, *, strip: bool = True, detail: bool = True, dpi: int =
         names[name] = [f.name for f in files]
         for _ in files:
             tick()
+    crossing = [n for n in res.scenarios if doc["scenarios"][n]["kind"] == "crossing"]
+    names["overview"] = [f"{n}.png" for n in crossing]
+    names["estimator"] = [f"{n}_estimator.png" for n in crossing if detail]
+    names["joints"] = [f"{n}_joints.png" for n in crossing if detail]
     if res.sweeps:
-        files = [F.tradeoff_figure(res.sweeps, out / "tradeoff.png", dpi=dpi),
-                 F.sample_time_figure(res.sweeps, out / "sample_time.png", dpi=dpi),
-                 F.miss_figure(res.sweeps, out / "miss.png", dpi=dpi)]
+        band = {n: doc["scenarios"][n]["methods"]["dls-band-online"] for n in res.sweeps["scenarios"]}
+        names["constant"] = [S.constant_figure(res.sweeps, band, out / "constant_damping.png", dpi=dpi).name]
+        names["gain"] = [S.gain_figure(res.sweeps, out / "gain.png", dpi=dpi).name]
+        files = [S.tradeoff_figure(res.sweeps, out / "tradeoff.png", dpi=dpi),
+                 S.sample_time_figure(res.sweeps, out / "sample_time.png", dpi=dpi),
+                 S.miss_figure(res.sweeps, out / "miss.png", dpi=dpi)]
         names["sweeps"] = [f.name for f in files]
-        for _ in files:
+        for _ in range(5):
             tick()
     return names

@@ -12,13 +12,13 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["scenario_figure", "estimator_figure", "joints_figure", "strip_figure", "tradeoff_figure",
-           "sample_time_figure", "miss_figure", "COLORS"]
+__all__ = ["scenario_figure", "estimator_figure", "joints_figure", "strip_figure", "COLORS"]
 
 COLORS = {
     "pinv-open": "#bbbbbb", "pinv": "#222222", "dls-constant-small": "#d62728", "dls-constant-large": "#ff7f0e",
     "dls-band-exact": "#9467bd", "dls-band-online": "#1f77b4", "dls-band-online-1": "#17becf",
     "dls-band-online-open": "#8c564b", "filtered": "#bcbd22", "weighted": "#2ca02c", "velocity-bound": "#e377c2",
+    "dls-band-isvd": "#7f7f7f", "filtered-1": "#dbdb8d",
 }
 OVERVIEW = ("pinv", "dls-constant-small", "dls-constant-large", "dls-band-online", "dls-band-online-open",
             "weighted", "velocity-bound")
@@ -159,16 +159,17 @@ def strip_figure(result: Any, eps: float, path: Path, *, frames: int = 6, dpi: i
     ks = np.linspace(max(lo - span // 2, 0), min(hi + span // 2, len(ref) - 1), frames).astype(int)
     fig = plt.figure(figsize=(2.2 * frames, 5.2))
     robot = result.scenario.robot
+    reach = 1.1 * float(np.linalg.norm(robot.frames(ref.q[0])[:, :3, 3], axis=1).max())
     for row, name in enumerate(names):
         rec = result.recordings[name]
         for col, k in enumerate(ks):
             ax = fig.add_subplot(len(names), frames, row * frames + col + 1, projection="3d")
             pts = np.vstack([np.zeros(3), robot.frames(rec.q[k])[:, :3, 3]])
             ax.plot(pts[:, 0], pts[:, 1], pts[:, 2], "-o", color=COLORS[name], ms=2, lw=2)
-            ax.plot([0, 0], [0, 0], [0, 2.4], color="k", lw=0.5, ls=":")
-            ax.set_xlim(-0.6, 1.2)
-            ax.set_ylim(-0.9, 0.9)
-            ax.set_zlim(0, 2.4)
+            ax.plot([0, 0], [0, 0], [0, 2 * reach], color="k", lw=0.5, ls=":")
+            ax.set_xlim(-reach, reach)
+            ax.set_ylim(-reach, reach)
+            ax.set_zlim(0, 2 * reach)
             ax.set_xticks([])
             ax.set_yticks([])
             ax.set_zticks([])
@@ -176,79 +177,4 @@ def strip_figure(result: Any, eps: float, path: Path, *, frames: int = 6, dpi: i
             ax.set_title(f"{name}\nt = {rec.t[k]:.2f} s, q1 {math.degrees(rec.q[k, 0]):.0f} q4 "
                          f"{math.degrees(rec.q[k, 3]):.0f} q5 {math.degrees(rec.q[k, 4]):.0f} deg", fontsize=6)
     fig.suptitle(f"{result.scenario.name}: the arm passing the singularity (dotted: axis 1)", fontsize=9)
-    return _save(fig, path, dpi)
-
-
-def tradeoff_figure(sweeps: dict[str, Any], path: Path, *, dpi: int = 110) -> Path:
-    """Peak error against peak joint speed for every (eps, lam_max), and the velocity-bound front."""
-    plt = _plt()
-    names = [k for k in sweeps if k not in ("grid", "miss")]
-    fig, axes = plt.subplots(2, len(names), figsize=(6 * len(names), 9), squeeze=False)
-    for col, name in enumerate(names):
-        band, vb = sweeps[name]["band"], sweeps[name]["velocity_bound"]
-        for row, (key, scale, unit) in enumerate((("peak_position_error", 1e3, "mm"),
-                                                   ("peak_orientation_error", 180 / math.pi, "deg"))):
-            ax = axes[row][col]
-            lams = sorted({p["lam_max"] for p in band})
-            cmap = plt.get_cmap("viridis")
-            for i, lam in enumerate(lams):
-                pts = [p for p in band if p["lam_max"] == lam]
-                ax.plot([p[key] * scale for p in pts], [p["peak_joint_speed_ratio"] for p in pts], "o-", ms=4, lw=0.6,
-                        color=cmap(i / max(len(lams) - 1, 1)), label=f"band, lam_max {lam:g} (eps increasing)")
-            ax.plot([p[key] * scale for p in vb], [p["peak_joint_speed_ratio"] for p in vb], "s-", color="#e377c2",
-                    ms=5, lw=1.5, label="velocity bound, qd_max swept")
-            ax.axhline(1.0, color="r", ls="--", lw=0.8)
-            ax.set_xscale("log")
-            ax.set_yscale("log")
-            ax.set_xlabel(f"{key.replace('_', ' ')} [{unit}]")
-            ax.set_ylabel("peak joint speed / limit")
-            ax.set_title(name, fontsize=9)
-            ax.grid(True, which="both", alpha=0.3)
-            if row == 0 and col == 0:
-                ax.legend(fontsize=6)
-    fig.suptitle("accuracy / joint-speed trade-off: each point one run (band on the two-value estimate)", fontsize=9)
-    return _save(fig, path, dpi)
-
-
-def sample_time_figure(sweeps: dict[str, Any], path: Path, *, dpi: int = 110) -> Path:
-    """Peak joint speed, peak error and error outside the band against the sample time."""
-    plt = _plt()
-    names = [k for k in sweeps if k not in ("grid", "miss")]
-    fig, axes = plt.subplots(3, 1, figsize=(7, 9), sharex=True)
-    for name in names:
-        pts = sweeps[name]["dt"]
-        dts = [1e3 * p["dt"] for p in pts]
-        axes[0].plot(dts, [p["peak_joint_speed_ratio"] for p in pts], "o-", label=name)
-        axes[1].plot(dts, [1e3 * p["peak_position_error"] for p in pts], "o-", label=name)
-        axes[2].plot(dts, [max(1e3 * p["rms_position_error_outside_band"], 1e-9) for p in pts], "o-", label=name)
-    for ax, label in zip(axes, ("peak joint speed / limit", "peak |e_p| [mm]", "RMS |e_p| outside band [mm]"),
-                         strict=True):
-        ax.set_ylabel(label)
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7)
-    axes[-1].set_xlabel("sample time T [ms] (gains fixed)")
-    fig.suptitle("dls-band-online against the sample time", fontsize=9)
-    return _save(fig, path, dpi)
-
-
-def miss_figure(sweeps: dict[str, Any], path: Path, *, dpi: int = 110) -> Path:
-    """Band damping's peak joint speed and peak errors against the scaled miss distance."""
-    plt = _plt()
-    fig, axes = plt.subplots(3, 1, figsize=(7, 9), sharex=True)
-    for name, pts in sweeps["miss"].items():
-        f = [p["miss_scale"] for p in pts]
-        axes[0].plot(f, [p["peak_joint_speed_ratio"] for p in pts], "o-", label=name)
-        axes[1].plot(f, [1e3 * p["peak_position_error"] for p in pts], "o-", label=name)
-        axes[2].plot(f, [math.degrees(p["peak_orientation_error"]) for p in pts], "o-", label=name)
-    axes[0].axhline(1.0, color="r", ls="--", lw=0.8)
-    for ax, label in zip(axes, ("peak joint speed / limit", "peak |e_p| [mm]", "peak orientation error [deg]"),
-                         strict=True):
-        ax.set_ylabel(label)
-        ax.set_xscale("log")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7)
-    axes[-1].set_xlabel("miss distance / the scenario's default")
-    fig.suptitle("dls-band-online against how close the path passes the singular configuration", fontsize=9)
     return _save(fig, path, dpi)

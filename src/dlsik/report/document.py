@@ -1,0 +1,71 @@
+"""metrics.json: the robot, the premise and the claims with their evidence, every run's metrics,
+the constant-damping sweep per scenario, the parameters, rates, versions and timings."""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+import numpy as np
+
+from dlsik.experiments.scenarios import SCENARIOS
+from dlsik.report.claims import evaluate_claims, evaluate_premise
+
+__all__ = ["robot_json", "metrics_json"]
+
+
+def robot_json(robot: Any) -> dict[str, Any]:
+    """{"name", "source", "joints": [...], "dh" or "urdf"}: enough to rebuild or identify the arm."""
+    out: dict[str, Any] = {"name": robot.name, "source": robot.source, "dof": robot.dof,
+                           "joints": list(robot.joint_names),
+                           "lower": robot.lower.tolist(), "upper": robot.upper.tolist(),
+                           "velocity_limits": robot.velocity_limits.tolist()}
+    from dlsik.model.registry import list_robots
+
+    if robot.name in list_robots() and not str(robot.source).endswith(".urdf"):
+        module = importlib.import_module(f"dlsik.robots.{robot.name}")
+        if hasattr(module, "DH"):
+            out["dh"] = [[float(x) for x in row] for row in module.DH]
+    if "dh" not in out:
+        out["urdf"] = str(robot.source)
+    return out
+
+
+def _finite(x: Any) -> Any:
+    if isinstance(x, float) and not np.isfinite(x):
+        return None
+    return x
+
+
+def metrics_json(res: Any, seconds: dict[str, float] | None = None) -> dict[str, Any]:
+    """The metrics.json document of a :class:`dlsik.experiments.runner.Results`, claims judged on it."""
+    params = res.parameters.to_dict()
+    params["quick"] = res.quick
+    params["scenarios"] = {name: dict(r.scenario.parameters) for name, r in res.scenarios.items()}
+    scenarios: dict[str, Any] = {}
+    sweeps = res.sweeps.get("scenarios", {}) if res.sweeps else {}
+    for name, r in res.scenarios.items():
+        entry: dict[str, Any] = {"kind": "crossing" if name in SCENARIOS else "variant",
+                                 "deweighted": r.scenario.deweighted, "methods": r.metrics}
+        if name in sweeps:
+            entry["constant_sweep"] = [{"lam": p["lam"], "peak_joint_speed_ratio": p["peak_joint_speed_ratio"],
+                                        "rms_position_error_outside_band": p["rms_position_error_outside_band"]}
+                                       for p in sweeps[name]["constant_sweep"]]
+        scenarios[name] = entry
+    gain = {k: {kk: _finite(vv) for kk, vv in v.items()} for k, v in res.extra.get("gain_advice", {}).items()}
+    doc: dict[str, Any] = {
+        "robot": robot_json(res.robot),
+        "premise": {},
+        "claims": {},
+        "scenarios": scenarios,
+        "missing_scenarios": res.missing,
+        "rates": res.extra.get("rates", {}),
+        "band_width": res.extra.get("band_width", {}),
+        "gain_advice": gain,
+        "parameters": params,
+        "versions": res.versions,
+        "seconds": {"simulation": res.seconds, **(seconds or {})},
+    }
+    doc["premise"] = {"P0": evaluate_premise(doc).to_json()}
+    doc["claims"] = {c.key: c.to_json() for c in evaluate_claims(doc)}
+    return doc

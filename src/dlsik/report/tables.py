@@ -1,0 +1,115 @@
+"""The report's tables and computed sentences: the paper-style table, sweeps and recommendations."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from dlsik.experiments.methods import BASE_NAMES, VARIANT_SUFFIXES
+
+__all__ = ["paper_table", "sweep_findings", "recommendations", "band_width_lines"]
+
+_DEG = 180 / math.pi
+_COLS = (("peak_joint_speed_ratio", "peak dq / limit", 1.0, ".2f"),
+         ("peak_position_error", "peak e_p [mm]", 1e3, ".3g"),
+         ("rms_position_error_outside_band", "off-band RMS e_p [mm]", 1e3, ".2e"),
+         ("peak_orientation_error", "peak e_o [deg]", _DEG, ".3g"),
+         ("rms_orientation_error_outside_band", "off-band RMS e_o [deg]", _DEG, ".2e"),
+         ("final_position_error", "final e_p [mm]", 1e3, ".1e"),
+         ("final_orientation_error", "final e_o [deg]", _DEG, ".1e"),
+         ("damped_fraction", "damped [%]", 100.0, ".1f"),
+         ("max_estimator_error", "max est. error", 1.0, ".1e"),
+         ("position_limit_samples", "samples beyond a position limit", 1.0, ".0f"))
+
+
+def _fmt(value: Any, scale: float, spec: str) -> str:
+    return "exact SVD" if value is None else format(value * scale, spec)
+
+
+def paper_table(methods: dict[str, dict[str, Any]]) -> list[str]:
+    """Methods as rows (each in its four variants), the paper's quantities as columns."""
+    head = "| method | loop | limits | " + " | ".join(c[1] for c in _COLS) + " |"
+    lines = [head, "|" + "---|" * (len(_COLS) + 3)]
+    for base in BASE_NAMES:
+        for suffix in VARIANT_SUFFIXES:
+            m = methods.get(base + suffix)
+            if m is None:
+                continue
+            loop = "open" if "-open" in suffix else "closed"
+            limits = "on" if "-limited" in suffix else "off"
+            lines.append(f"| {base} | {loop} | {limits} | " + " | ".join(_fmt(m[k], s, f) for k, _, s, f in _COLS) + " |")
+    return lines
+
+
+def band_width_lines(widths: dict[str, dict[str, Any]], eps: float) -> list[str]:
+    """Where the band s_min < eps is entered and left, measured along the band runs."""
+    out = []
+    for name, w in widths.items():
+        vals = w["values"]
+        if vals:
+            out.append(f"- {name}: the band s_min < {eps:g} is entered/left at {min(vals):.3g}..{max(vals):.3g} "
+                       f"{w['unit']} ({len(vals)} crossings of its edge)")
+        else:
+            out.append(f"- {name}: the band s_min < {eps:g} is never entered")
+    return out
+
+
+def sweep_findings(sweeps: dict[str, Any]) -> list[str]:
+    """Sentences computed from the sweeps (constant damping, gain, sample time, band grid)."""
+    out = []
+    for name, s in sweeps.get("scenarios", {}).items():
+        cs = s["constant_sweep"]
+        out.append(f"- **{name}**, constant lam = " + ", ".join(f"{p['lam']:.3g}" for p in cs) + ": peak speed "
+                   + ", ".join(f"{p['peak_joint_speed_ratio']:.2f}" for p in cs) + " x limit; off-band RMS |e_p| "
+                   + ", ".join(f"{p['rms_position_error_outside_band']:.1e}" for p in cs) + " m.")
+        g = s["gain"]
+        out.append(f"- **{name}**, gain K = " + ", ".join(f"{p['gain']:g}" for p in g) + " 1/s: peak speed "
+                   + ", ".join(f"{p['peak_joint_speed_ratio']:.2f}" for p in g) + " x limit; final |e_p| "
+                   + ", ".join(f"{p['final_position_error']:.1e}" for p in g) + " m.")
+        for key, label in (("dt_fixed_gain", "K fixed"), ("dt_fixed_kt", "K T fixed")):
+            if key in s:
+                pts = s[key]
+                over = [p for p in pts if p["kt"] > 1.0]
+                out.append(f"- **{name}**, sample time with {label}: T = " + ", ".join(f"{1e3 * p['dt']:g}" for p in pts)
+                           + " ms (K T = " + ", ".join(f"{p['kt']:.2g}" for p in pts) + "): peak speed "
+                           + ", ".join(f"{p['peak_joint_speed_ratio']:.2f}" for p in pts) + " x limit; off-band RMS "
+                           + ", ".join(f"{p['rms_position_error_outside_band']:.1e}" for p in pts) + " m"
+                           + (f" ({len(over)} points past the no-overshoot bound K T <= 1)." if over else "."))
+        if "band" in s:
+            feasible = [p for p in s["band"] if p["peak_joint_speed_ratio"] <= 1.0]
+            if feasible:
+                best = min(feasible, key=lambda p: p["peak_position_error"])
+                out.append(f"- **{name}**, band grid: {len(feasible)} of {len(s['band'])} (eps, lam_max) settings stay "
+                           f"within the limits; the most accurate of them (eps = {best['eps_band']:g}, lam_max = "
+                           f"{best['lam_max']:g}) peaks at {1e3 * best['peak_position_error']:.3g} mm.")
+            else:
+                out.append(f"- **{name}**, band grid: no (eps, lam_max) setting stays within the limits.")
+    return out
+
+
+def recommendations(doc: dict[str, Any], sweeps: dict[str, Any]) -> list[str]:
+    """(eps, lam_max, K) recommendations from the worst-case gain bound and the gain sweep."""
+    p = doc["parameters"]
+    out = []
+    for name, a in doc.get("gain_advice", {}).items():
+        if doc["scenarios"][name]["kind"] != "crossing":
+            continue
+        k_max = a["k_max"]
+        k_text = (f"K <= {k_max:.3g} 1/s keeps the bound within it" if k_max is not None and k_max > 0 else
+                  "no K does (the desired twist alone exceeds it)")
+        line = (f"- **{name}**: along the band run max |v_d + K e| = {a['max_command']:.3g} (|v_d| <= "
+                f"{a['max_twist']:.3g}, |e| <= {a['max_error']:.2g}); with the worst-case gain g = {a['worst_gain']:.3g} "
+                f"of (eps, lam_max) = ({p['eps_band']:g}, {p['lam_max']:g}) the bound |dq| <= g |v_d + K e| stays "
+                f"below the slowest joint's limit {a['qd_limit']:.3g} rad/s if eps = lam_max >= {a['eps_needed']:.3g}; "
+                f"at the current band {k_text}")
+        g = sweeps.get("scenarios", {}).get(name, {}).get("gain", [])
+        ok = [q["gain"] for q in g if q["peak_joint_speed_ratio"] <= 1.0]
+        if g:
+            line += (f"; measured, the band law stays within the limits for K in {{{', '.join(format(k, 'g') for k in ok)}}}"
+                     f" of {{{', '.join(format(q['gain'], 'g') for q in g)}}}" if ok else
+                     "; measured, no K of the sweep keeps the band law within the limits")
+        out.append(line + ".")
+    out.append("- The bound is sufficient, not necessary: it uses the 2-norm of all joint speeds against the slowest "
+               "joint's limit and the largest error along the whole run, so the measured sweep is feasible well "
+               "beyond it.")
+    return out
