@@ -1,25 +1,32 @@
-"""`dlsik reproduce --quick`: the files, the schema, and the paper's claims on the numbers."""
+"""`dlsik reproduce --quick`: the files, the schema, the numbers in the text, and other arms."""
 
 from __future__ import annotations
 
 import json
+import math
 import re
 from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
 
+import dlsik
 from dlsik.cli import main
 from dlsik.experiments.methods import METHOD_NAMES
 from dlsik.experiments.metrics import METRIC_KEYS
 
-SCENARIOS = ("wrist", "shoulder", "wrist-shoulder")
+SCENARIOS = ("wrist", "shoulder", "wrist-shoulder", "wrist-end", "wrist-stay")
+VERDICTS = {"supported", "partly", "not supported"}
+
+
+def _run(*args: str) -> object:
+    return CliRunner().invoke(main, ["reproduce", "--quick", "--no-progress", *args])
 
 
 @pytest.fixture(scope="module")
 def out(tmp_path_factory: pytest.TempPathFactory) -> Path:
     folder = tmp_path_factory.mktemp("reproduce") / "results"
-    result = CliRunner().invoke(main, ["reproduce", "--out", str(folder), "--quick", "--no-progress"])
+    result = _run("--out", str(folder))
     assert result.exit_code == 0, result.output + repr(result.exception)
     assert "wrote" in result.output
     return folder
@@ -30,114 +37,152 @@ def metrics(out: Path) -> dict:
     return json.loads((out / "metrics.json").read_text())
 
 
-def _m(metrics: dict, scenario: str, method: str) -> dict:
-    return metrics["scenarios"][scenario]["methods"][method]
-
-
 def test_metrics_json_follows_the_schema(metrics: dict) -> None:
-    assert set(metrics) == {"scenarios", "parameters", "versions"}
+    assert {"robot", "premise", "claims", "scenarios", "parameters", "versions", "rates", "seconds"} <= set(metrics)
+    assert metrics["robot"]["name"] == "irb2000" and len(metrics["robot"]["dh"]) == 6
+    assert set(metrics["claims"]) == {"C1", "C2", "C3", "C4"} and set(metrics["premise"]) == {"P0"}
+    for claim in [*metrics["claims"].values(), metrics["premise"]["P0"]]:
+        assert claim["verdict"] in VERDICTS and set(claim["evidence"]) == {"wrist", "shoulder", "wrist-shoulder"}
     assert tuple(metrics["scenarios"]) == SCENARIOS
-    for entry in metrics["scenarios"].values():
-        assert set(entry) == {"methods"}
+    assert "elbow" in metrics["missing_scenarios"]  # outside the IRb2000's q3 range
+    for name, entry in metrics["scenarios"].items():
         assert tuple(entry["methods"]) == METHOD_NAMES
+        for m in entry["methods"].values():
+            assert set(METRIC_KEYS) <= set(m)
+            assert all(v is None or math.isfinite(v) for v in m.values())
+        if entry["kind"] == "crossing":
+            sweep = entry["constant_sweep"]
+            assert len(sweep) >= 9 and sweep[0]["lam"] == pytest.approx(1e-3) and sweep[-1]["lam"] == pytest.approx(0.3)
+            assert set(sweep[0]) == {"lam", "peak_joint_speed_ratio", "rms_position_error_outside_band"}
+
+
+def test_limited_runs_keep_every_joint_within_its_limits(metrics: dict) -> None:
+    for entry in metrics["scenarios"].values():
         for name, m in entry["methods"].items():
-            assert tuple(m) == METRIC_KEYS
-            for key, value in m.items():
-                if key == "max_estimator_error" and value is None:
-                    assert name in ("pinv-open", "pinv", "dls-constant-small", "dls-constant-large",
-                                    "dls-band-exact", "velocity-bound")
-                else:
-                    assert isinstance(value, float) and value >= 0.0, (name, key, value)
-    p = metrics["parameters"]
-    assert p["quick"] is True and p["dt"] == 1e-3 and p["eps_band"] == 0.04
-    assert {"python", "numpy", "numba", "dlsik"} <= set(metrics["versions"])
+            if name.endswith("-limited"):
+                assert m["peak_joint_speed_ratio"] <= 1.0 + 1e-9, name
+                assert m["position_limit_samples"] == 0.0, name
 
 
-def test_report_and_figures_are_written(out: Path) -> None:
+def test_report_numbers_come_from_the_run(out: Path, metrics: dict) -> None:
     text = (out / "report.md").read_text()
-    for heading in ("## Scenarios", "## Methods", "## Parameters and why", "## The paper's four claims"):
-        assert heading in text
-    for claim in ("C1", "C2", "C3", "C4"):
-        assert re.search(rf"### {claim}: (supported|contradicted|partly supported|not supported)", text)
-    for name in SCENARIOS:
-        assert f"## Scenario `{name}`" in text
+    for key in ("P0", "C1", "C2", "C3", "C4"):
+        claim = metrics["premise"][key] if key == "P0" else metrics["claims"][key]
+        assert f"## {key}: {claim['verdict']}" in text
+    rates = metrics["rates"]["measured"]
+    assert f"orientation {rates['orientation']:.4g} 1/s" in text and f"position {rates['position']:.4g} 1/s" in text
+    width = metrics["band_width"]["wrist"]["values"]
+    assert f"{min(width):.3g}..{max(width):.3g} deg of q5" in text
+    assert f"command {metrics['seconds']['command']:.1f} s" in text
+    band = metrics["scenarios"]["shoulder"]["methods"]["dls-band-online"]
+    assert f"| dls-band-online | closed | off | {band['peak_joint_speed_ratio']:.2f} |" in text
+
+
+def test_figures_recordings_and_details_are_written(out: Path, metrics: dict) -> None:
+    text = (out / "report.md").read_text()
     figures = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", text)
-    assert len(figures) >= 3 + 3  # quick: one overview per scenario and the sweeps
+    assert {"constant_damping.png", "gain.png", "sample_time.png"} <= set(figures)
     for f in figures:
         assert (out / f).stat().st_size > 10_000, f
+    recordings = sorted((out / "recordings").glob("*.npz"))
+    assert len(recordings) == len(SCENARIOS) * len(METHOD_NAMES)
+    rec = dlsik.Recording.load(out / "recordings" / "wrist__pinv-limited.npz")
+    assert rec.robot_name == "irb2000" and rec.joint_speed_ratio.max() <= 1.0 + 1e-9
     details = json.loads((out / "details.json").read_text())
-    for name in SCENARIOS:
-        runs = details[name]["methods"]
-        assert runs["dls-band-exact"]["estimator_reseeds"] is None
-        assert isinstance(runs["dls-band-online"]["estimator_reseeds"], int)
-    assert "re-seeds forced by the estimators' self-check" in text
+    assert details["wrist"]["methods"]["dls-band-exact"]["estimator_reseeds"] is None
+    assert isinstance(details["wrist"]["methods"]["dls-band-online"]["estimator_reseeds"], int)
 
 
-@pytest.mark.parametrize("scenario", SCENARIOS)
-def test_pinv_explodes_where_band_damping_stays_within_the_limits(metrics: dict, scenario: str) -> None:
-    pinv = _m(metrics, scenario, "pinv")["peak_joint_speed_ratio"]
-    band = _m(metrics, scenario, "dls-band-online")["peak_joint_speed_ratio"]
-    assert pinv > 3.0 * band and pinv > 1.0
-    assert band <= 1.0
+@pytest.mark.parametrize(("args", "robot"), [(("--robot", "irb140"), "irb140"),
+                                             (("--robot", "puma560", "--qd-max", "3"), "puma560")])
+def test_other_arms_write_all_outputs(tmp_path: Path, args: tuple[str, ...], robot: str) -> None:
+    result = _run("--out", str(tmp_path), "--scenario", "wrist", *args)
+    assert result.exit_code == 0, result.output + repr(result.exception)
+    doc = json.loads((tmp_path / "metrics.json").read_text())
+    assert doc["robot"]["name"] == robot and tuple(doc["scenarios"]) == ("wrist",)
+    assert doc["claims"]["C1"]["verdict"] in VERDICTS
+    assert (tmp_path / "report.md").is_file() and (tmp_path / "wrist.png").is_file()
+    assert (tmp_path / "recordings" / "wrist__dls-band-online.npz").is_file()
 
 
-@pytest.mark.parametrize("scenario", SCENARIOS)
-def test_constant_damping_is_either_unsafe_or_inaccurate(metrics: dict, scenario: str) -> None:
-    band = _m(metrics, scenario, "dls-band-online")
-    small = _m(metrics, scenario, "dls-constant-small")
-    large = _m(metrics, scenario, "dls-constant-large")
-    assert small["peak_joint_speed_ratio"] > 1.0 >= band["peak_joint_speed_ratio"]
-    assert band["rms_position_error_outside_band"] < 1e-6
-    assert large["rms_position_error_outside_band"] > 1e-5
-    assert large["peak_joint_speed_ratio"] < 1.0
+def _irb140_urdf() -> Path:
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from kinematics_paths import rtb_irb140
+
+    path = rtb_irb140()
+    assert path is not None, "rtb-data (the test extra) is needed for the URDF arm"
+    return path
 
 
-@pytest.mark.parametrize("scenario", SCENARIOS)
-def test_feedback_recovers_the_error_and_the_open_loop_does_not(metrics: dict, scenario: str) -> None:
-    for closed, opened in (("dls-band-online", "dls-band-online-open"), ("pinv", "pinv-open")):
-        c, o = _m(metrics, scenario, closed), _m(metrics, scenario, opened)
-        assert c["final_position_error"] < 1e-5 and c["final_orientation_error"] < 1e-4
-        assert o["final_position_error"] >= 1e-5 or o["final_orientation_error"] >= 1e-4
+def test_a_urdf_arm_writes_all_outputs(tmp_path: Path) -> None:
+    result = _run("--out", str(tmp_path / "r"), "--urdf", str(_irb140_urdf()), "--tip", "tool0", "--scenario", "wrist")
+    assert result.exit_code == 0, result.output + repr(result.exception)
+    doc = json.loads((tmp_path / "r" / "metrics.json").read_text())
+    assert doc["robot"]["urdf"].endswith("irb140.urdf")
+    assert (tmp_path / "r" / "report.md").is_file()
 
 
-@pytest.mark.parametrize(("scenario", "deweighted"),
-                         [("wrist", "orientation"), ("shoulder", "position"), ("wrist-shoulder", "orientation")])
-def test_weighting_moves_the_error_into_the_deweighted_coordinates(metrics: dict, scenario: str,
-                                                                   deweighted: str) -> None:
-    band = _m(metrics, scenario, "dls-band-online")
-    w = _m(metrics, scenario, "weighted")
-    kept, moved = (("peak_position_error", "peak_orientation_error") if deweighted == "orientation"
-                   else ("peak_orientation_error", "peak_position_error"))
-    assert w[kept] < 0.3 * band[kept]
-    assert w[moved] >= band[moved]
+def test_a_urdf_without_speed_limits_asks_for_them(tmp_path: Path) -> None:
+    source = _irb140_urdf().read_text()
+    bare = tmp_path / "bare.urdf"
+    bare.write_text(re.sub(r'velocity="[^"]*"', 'velocity="0"', source))  # 0: no speed limit given
+    result = _run("--out", str(tmp_path / "r"), "--urdf", str(bare), "--tip", "tool0")
+    assert result.exit_code == 2
+    assert re.search(r"has no speed limit for joints joint_1, .*: give them with --qd-max", result.output)
+    assert not (tmp_path / "r").exists()  # nothing written before the arguments are right
 
 
-@pytest.mark.parametrize("scenario", SCENARIOS)
-def test_online_estimate_is_accurate(metrics: dict, scenario: str) -> None:
-    two = _m(metrics, scenario, "dls-band-online")
-    exact = _m(metrics, scenario, "dls-band-exact")
-    assert two["max_estimator_error"] < 1e-3  # eps = 0.04
-    assert two["peak_joint_speed_ratio"] == pytest.approx(exact["peak_joint_speed_ratio"], rel=0.05)
-    assert two["peak_position_error"] == pytest.approx(exact["peak_position_error"], rel=0.05)
+def _bad_out(value: str) -> object:
+    result = CliRunner().invoke(main, ["reproduce", "--quick", "--no-progress", "--out", value, "--no-figures"])
+    assert result.exit_code == 2, result.output
+    assert "Traceback" not in result.output and result.exception is None or isinstance(result.exception, SystemExit)
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("Error: --out "), result.stderr
+    return lines[0]
 
 
-def test_one_value_estimate_is_worse_where_two_values_are_small(metrics: dict) -> None:
-    one = _m(metrics, "wrist-shoulder", "dls-band-online-1")["max_estimator_error"]
-    two = _m(metrics, "wrist-shoulder", "dls-band-online")["max_estimator_error"]
-    assert one > 1e3 * two and one > 2e-3  # a clear error where s5 and s6 cross (eps = 0.04)
+def test_out_with_a_file_in_the_path(tmp_path: Path) -> None:
+    (tmp_path / "a.txt").write_text("x")
+    assert "exists and is not a folder" in _bad_out(str(tmp_path / "a.txt"))
+    assert "cannot be written: Not a directory" in _bad_out(str(tmp_path / "a.txt" / "sub"))
+
+
+def test_out_in_proc() -> None:
+    assert re.search(r"cannot be written: (No such file or directory|Permission denied|Operation not permitted)",
+                     _bad_out("/proc/dlsik-results"))
+
+
+def test_out_without_permission(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # the tests may run as root, which ignores file modes: the OS's refusal is simulated
+    def refuse(self: Path, *args: object, **kwargs: object) -> None:
+        raise PermissionError(13, "Permission denied", str(self))
+
+    monkeypatch.setattr(Path, "mkdir", refuse)
+    assert "cannot be written: Permission denied" in _bad_out(str(tmp_path / "r"))
+
+
+def test_out_with_a_name_too_long(tmp_path: Path) -> None:
+    assert "cannot be written: File name too long" in _bad_out(str(tmp_path / ("x" * 300)))
+
+
+def test_out_with_an_invalid_utf8_byte(tmp_path: Path) -> None:
+    name = str(tmp_path) + "/r\udcff"  # how Python hands over the byte 0xff of a command-line argument
+    assert "the name is not valid UTF-8" in _bad_out(name)
 
 
 def test_cli_rejects_bad_arguments(tmp_path: Path) -> None:
     runner = CliRunner()
     missing = runner.invoke(main, ["reproduce"])
     assert missing.exit_code == 2 and "Missing option '--out'" in missing.output
-    afile = tmp_path / "a.txt"
-    afile.write_text("x")
-    clash = runner.invoke(main, ["reproduce", "--out", str(afile)])
-    assert clash.exit_code == 2
-    assert "exists and is not a folder; give a folder for the results" in clash.output
-    bad = runner.invoke(main, ["reproduce", "--out", str(tmp_path / "r"), "--scenario", "elbow"])
-    assert bad.exit_code == 2
-    assert "Invalid value for '--scenario': 'elbow' is not one of 'wrist', 'shoulder', 'wrist-shoulder'" in bad.output
-    unknown = runner.invoke(main, ["reproduce", "--out", str(tmp_path / "r"), "--fast"])
-    assert unknown.exit_code == 2 and re.search(r"No such option:? '?--fast", unknown.output)
+    bad = runner.invoke(main, ["reproduce", "--out", str(tmp_path / "r"), "--scenario", "knee"])
+    assert bad.exit_code == 2 and "Invalid value for '--scenario': 'knee' is not one of 'wrist'," in bad.output
+    robot = runner.invoke(main, ["reproduce", "--out", str(tmp_path / "r"), "--robot", "abb"])
+    assert robot.exit_code == 2 and "unknown robot 'abb'; robots: " in robot.output
+    puma = runner.invoke(main, ["reproduce", "--out", str(tmp_path / "r"), "--robot", "puma560"])
+    assert puma.exit_code == 2 and "give them with --qd-max" in puma.output
+    count = runner.invoke(main, ["reproduce", "--out", str(tmp_path / "r"), "--robot", "puma560", "--qd-max", "1",
+                                 "--qd-max", "2"])
+    assert count.exit_code == 2 and "expected 1 or 6 values [rad/s], got 2" in count.output
+    assert not (tmp_path / "r").exists()

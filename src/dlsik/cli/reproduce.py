@@ -39,9 +39,9 @@ def check_out_dir(value: str) -> Path:
         _fail(f"--out {value.encode('utf-8', 'surrogateescape')!r}: the name is not valid UTF-8; give a "
               "folder name in UTF-8", EXIT_BAD_OUT)
     path = Path(value)
-    if path.exists() and not path.is_dir():
-        _fail(f"--out {value!r} exists and is not a folder; give a folder for the results", EXIT_BAD_OUT)
     try:
+        if path.exists() and not path.is_dir():
+            _fail(f"--out {value!r} exists and is not a folder; give a folder for the results", EXIT_BAD_OUT)
         path.mkdir(parents=True, exist_ok=True)
         probe = path / _PROBE
         probe.write_text("", encoding="utf-8")
@@ -125,6 +125,8 @@ def reproduce_command(out: str, robot_name: str | None, urdf: str | None, base: 
 
 def _run(robot: Any, out: Path, quick: bool, names: tuple[str, ...], no_figures: bool, no_progress: bool,
          t_start: float, command: str) -> None:
+    from dataclasses import replace
+
     from tqdm import tqdm
 
     from dlsik.experiments.methods import Parameters
@@ -140,7 +142,8 @@ def _run(robot: Any, out: Path, quick: bool, names: tuple[str, ...], no_figures:
     t_compile = _warm_up(robot, built, params)
     bar = tqdm(total=total, unit="step", unit_scale=True, desc="simulating", disable=no_progress, file=sys.stderr,
                dynamic_ncols=True)
-    res = reproduce(robot, quick=quick, params=params, names=tuple(built), progress=bar.update)
+    res = replace(reproduce(robot, quick=quick, params=params, names=tuple(built), progress=bar.update),
+                  missing=missing)
     bar.close()
     t_fig = time.perf_counter()
     doc = metrics_json(res)
