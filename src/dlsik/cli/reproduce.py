@@ -74,6 +74,20 @@ def _robot(robot_name: str | None, urdf: str | None, base: str | None, tip: str 
     return robot
 
 
+def _command(params: dict[str, Any]) -> str:
+    """The command line that reproduces this run (the options given, in a fixed order)."""
+    words = ["dlsik reproduce"]
+    for key, value in params.items():
+        flag = "--" + key.replace("_", "-").replace("robot-name", "robot")
+        if value is True:
+            words.append(flag)
+        elif isinstance(value, tuple):
+            words += [f"{'--scenario' if key == 'scenarios' else flag} {v}" for v in value]
+        elif value not in (None, False):
+            words.append(f"{flag} {value}")
+    return " ".join(words)
+
+
 def _warm_up(robot: Any, scenarios: dict[str, Any], params: Any) -> float:
     """Run every method for a few samples so that the kernels compile (or load from the cache)."""
     from dataclasses import replace
@@ -107,10 +121,11 @@ def _warm_up(robot: Any, scenarios: dict[str, Any], params: Any) -> float:
 @click.option("--scenario", "scenarios", multiple=True, type=click.Choice(SCENARIO_NAMES),
               help="run only these scenarios (repeatable; default all the arm has)")
 @click.option("--no-figures", is_flag=True, help="skip the PNG figures")
+@click.option("--no-recordings", is_flag=True, help="skip DIR/recordings/*.npz (one file per run)")
 @click.option("--no-progress", is_flag=True, help="no progress bar")
 def reproduce_command(out: str, robot_name: str | None, urdf: str | None, base: str | None, tip: str | None,
                       qd_max: tuple[float, ...], quick: bool, scenarios: tuple[str, ...], no_figures: bool,
-                      no_progress: bool) -> None:
+                      no_recordings: bool, no_progress: bool) -> None:
     """Reproduce the experiments of Chiaverini, Siciliano & Egeland (1994) in simulation.
 
     Exit status: 0 done; 1 the arm has none of the scenarios; 2 bad arguments, an arm without
@@ -119,11 +134,11 @@ def reproduce_command(out: str, robot_name: str | None, urdf: str | None, base: 
     t_start = time.perf_counter()
     robot = _robot(robot_name, urdf, base, tip, qd_max)
     folder = check_out_dir(out)
-    _run(robot, folder, quick, scenarios or SCENARIO_NAMES, no_figures, no_progress, t_start,
-         " ".join(["dlsik reproduce", *sys.argv[2:]]) if len(sys.argv) > 1 else "dlsik reproduce")
+    _run(robot, folder, quick, scenarios or SCENARIO_NAMES, (no_figures, no_recordings), no_progress, t_start,
+         _command(click.get_current_context().params))
 
 
-def _run(robot: Any, out: Path, quick: bool, names: tuple[str, ...], no_figures: bool, no_progress: bool,
+def _run(robot: Any, out: Path, quick: bool, names: tuple[str, ...], skip: tuple[bool, bool], no_progress: bool,
          t_start: float, command: str) -> None:
     from dataclasses import replace
 
@@ -148,13 +163,15 @@ def _run(robot: Any, out: Path, quick: bool, names: tuple[str, ...], no_figures:
     t_fig = time.perf_counter()
     doc = metrics_json(res)
     figures: dict[str, list[str]] = {}
+    no_figures, no_recordings = skip
     if not no_figures:
         fig_bar = tqdm(total=figure_count(res, detail=not quick), unit="fig", desc="figures", disable=no_progress,
                        file=sys.stderr)
         figures = figures_for(res, doc, out, strip=not quick, detail=not quick, dpi=80 if quick else 110,
                               progress=lambda: fig_bar.update(1))
         fig_bar.close()
-    _write_recordings(res, out)
+    if not no_recordings:
+        _write_recordings(res, out)
     seconds = {"compile_or_load": t_compile, "figures_and_files": time.perf_counter() - t_fig,
                "command": time.perf_counter() - t_start}
     doc["seconds"].update(seconds)
@@ -166,7 +183,7 @@ def _run(robot: Any, out: Path, quick: bool, names: tuple[str, ...], no_figures:
     (out / "report.md").write_text(render_report(res, doc, figures, command), encoding="utf-8")
     n_fig = len({f for files in figures.values() for f in files})
     click.echo(f"wrote {out / 'report.md'}, {out / 'metrics.json'}, {n_fig} figures and "
-               f"{sum(len(r.recordings) for r in res.scenarios.values())} recordings in "
+               f"{0 if no_recordings else sum(len(r.recordings) for r in res.scenarios.values())} recordings in "
                f"{time.perf_counter() - t_start:.1f} s")
 
 
