@@ -7,8 +7,9 @@
   e_{k+1} = (1 - T k_p) e_k for position, so at the rate -ln(1 - T k_p) / T [1/s]; the vector
   part of the error quaternion obeys d eps/dt = -(k_o / 2) eta eps, so for small errors at
   -ln(1 - T k_o / 2) / T (docs/reproduction.md, "Convergence rates").
-- Gain bound: band damping bounds |dq| <= g |v_d + K e| with the worst-case gain
-  g = 1/eps if lam_max >= eps / sqrt(2), else 1 / (2 lam_max sqrt(1 - lam_max^2 / eps^2)).
+- Gain bound: band damping amplifies the command's component along the lost direction by at
+  most the worst-case gain g = 1/eps if lam_max >= eps / sqrt(2), else
+  1 / (2 lam_max sqrt(1 - lam_max^2 / eps^2)) (:func:`gain_advice`).
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ import numpy as np
 from dlsik._typing import FloatArray
 from dlsik.experiments import geometry as G
 
-__all__ = ["band_width", "convergence_rates", "theory_rates", "worst_gain", "gain_advice", "command_norm"]
+__all__ = ["band_width", "convergence_rates", "theory_rates", "worst_gain", "gain_advice"]
 
 
 def _measure(sc: Any, q: FloatArray) -> tuple[float, str]:
@@ -85,28 +86,47 @@ def worst_gain(eps: float, lam_max: float) -> float:
     return 1.0 / (2.0 * lam_max * math.sqrt(1.0 - (lam_max / eps) ** 2))
 
 
-def command_norm(rec: Any, traj: Any, k_p: float, k_o: float) -> FloatArray:
-    """|v_d + K e| (N,) along a recording (m and rad mixed, as J maps them)."""
-    _, twists = traj.sample(rec.t)
-    u = twists.copy()
-    u[:, :3] += k_p * rec.position_error
-    u[:, 3:] += k_o * rec.orientation_error
-    return np.linalg.norm(u, axis=1)
+def _split(robot: Any, rec: Any, traj: Any, k: float, eps: float) -> tuple[FloatArray, FloatArray]:
+    """Per sample and joint (N, n): the bound on |dq_i| from the directions outside the band, and
+    the factor that multiplies the worst-case gain g for those inside it.
 
-
-def gain_advice(rec: Any, traj: Any, params: Any, qd_limit: float) -> dict[str, float]:
-    """The (eps = lam_max, K) the gain bound guarantees feasible for this path (a sufficient condition).
-
-    With u = v_d + K e measured along the band run, |dq|_2 <= g |u| <= qd_limit (the slowest
-    joint's limit) holds if g <= qd_limit / max|u|. For lam_max = eps: eps >= max|u| / qd_limit.
-    The largest K for the current band: K <= (qd_limit / g - max|v_d|) / max|e|.
+    With J = U S V^T and the command u = v_d + k e, c = U^T u. A direction with s_j >= eps has
+    gain s_j / (s_j^2 + lam^2) <= 1 / s_j; one with s_j < eps at most g. By the triangle
+    inequality |dq_i| <= sum_{s_j >= eps} |c_j| |V_ij| / s_j + g sum_{s_j < eps} |c_j| |V_ij|.
     """
     _, twists = traj.sample(rec.t)
-    u = command_norm(rec, traj, params.k_p, params.k_o)
-    e = np.linalg.norm(np.hstack([rec.position_error, rec.orientation_error]), axis=1)
-    g = worst_gain(params.eps_band, params.lam_max)
-    v = float(np.linalg.norm(twists, axis=1).max())
-    e_max = float(e.max())
-    k_max = (qd_limit / g - v) / e_max if e_max > 0 else math.inf
-    return {"max_command": float(u.max()), "max_twist": v, "max_error": e_max, "worst_gain": g,
-            "eps_needed": float(u.max()) / qd_limit, "k_max": float(k_max), "qd_limit": qd_limit}
+    u = twists + k * np.hstack([rec.position_error, rec.orientation_error])
+    U, S, Vt = np.linalg.svd(robot.jacobian(rec.q))
+    c = np.abs(np.einsum("kij,ki->kj", U, u))
+    outside = S >= eps
+    a = np.einsum("kj,kjn->kn", np.where(outside, c / np.where(outside, S, 1.0), 0.0), np.abs(Vt))
+    b = np.einsum("kj,kjn->kn", np.where(outside, 0.0, c), np.abs(Vt))
+    return a, b
+
+
+def gain_advice(robot: Any, rec: Any, traj: Any, params: Any) -> dict[str, float]:
+    """The band (eps = lam_max) and the gain K that the worst-case gain bound keeps within the limits.
+
+    Per sample and joint, |dq_i| <= a_i + g b_i (see :func:`_split`, directions split at the
+    current eps); every joint stays within its limit l_i if g <= (l_i - a_i) / b_i at every
+    sample, so eps = lam_max >= 1 / g_max (0 and inf when the directions outside the band alone
+    exceed a limit). ``k_max``: the largest K (on a grid, 1 to 1000 1/s) whose command
+    v_d + K e keeps that bound at the current band, with the errors e of this run (K = k_p).
+    A sufficient condition, not a necessary one.
+    """
+    lim = robot.velocity_limits
+
+    def g_max(k: float) -> float:
+        a, need = _split(robot, rec, traj, k, params.eps_band)
+        room = lim[None, :] - a
+        if np.any(room <= 0):
+            return 0.0
+        with np.errstate(divide="ignore"):
+            return float(np.min(np.where(need > 0, room / need, np.inf)))
+
+    g_now = worst_gain(params.eps_band, params.lam_max)
+    gm = g_max(params.k_p)
+    ks = np.geomspace(1.0, 1000.0, 61)
+    ok = [float(k) for k in ks if g_max(float(k)) >= g_now]
+    return {"worst_gain": g_now, "max_gain": gm, "eps_needed": (1.0 / gm) if gm > 0 else math.inf,
+            "k_max": max(ok) if ok else 0.0}

@@ -48,9 +48,8 @@ def reproduce(robot: Any, *, quick: bool = False, params: Parameters | None = No
     extra: dict[str, Any] = {"rates": {"measured": convergence_rates(robot, _rate_pose(robot), p),
                                        "theory": theory_rates(p.k_p, p.k_o, p.dt)},
                              "band_width": {}, "gain_advice": {}}
-    qd_limit = float(np.min(robot.velocity_limits))
     for name, r in results.items():
         rec = r.recordings["dls-band-online"]
         extra["band_width"][name] = band_width(r.scenario, rec, p.eps_band)
-        extra["gain_advice"][name] = gain_advice(rec, r.scenario.trajectory, p, qd_limit)
+        extra["gain_advice"][name] = gain_advice(robot, rec, r.scenario.trajectory, p)
     return Results(robot, results, p, sw, quick, versions(), time.perf_counter() - t0, missing, extra)

@@ -180,6 +180,21 @@ def _c4(name: str, s: dict[str, Any], rates: dict[str, Any]) -> Check:
     return Check(name, _v([rec, stays, rate_ok]), text, nums)
 
 
+def _c1_notes(checks: tuple[Check, ...]) -> list[str]:
+    """What the best feasible constant means for C1: it rests on what counts as accurate."""
+    notes = []
+    for c in checks:
+        n = c.numbers
+        if n["best_feasible_constant"] is None:
+            continue
+        ratio = n["best_feasible_constant_rms_outside"] / max(n["band_rms_position_error_outside_band"], 1e-300)
+        notes.append(f"{c.scenario}: with feedback the constant lam = {n['best_feasible_constant']:.3g} is feasible with "
+                     f"{n['best_feasible_constant_rms_outside']:.1e} m RMS off the band ({ratio:.2g} x the band law's): "
+                     "the constant fails only in the sense that its small steady error counts as inaccurate "
+                     f"(threshold {THRESHOLDS['accurate_outside']:g} m); on this path it is a usable alternative")
+    return notes
+
+
 def _crossing(doc: dict[str, Any]) -> dict[str, dict[str, Any]]:
     return {k: v for k, v in doc["scenarios"].items() if v.get("kind", "crossing") == "crossing"}
 
@@ -196,6 +211,7 @@ def evaluate_claims(doc: dict[str, Any]) -> list[Claim]:
     fns: dict[str, Callable[[str, dict[str, Any]], Check]] = {
         "C1": _c1, "C2": lambda n, s: _c2(n, s, eps), "C3": _c3, "C4": lambda n, s: _c4(n, s, doc["rates"])}
     out = [Claim(k, CLAIMS[k], tuple(fn(n, s) for n, s in sc.items())) for k, fn in fns.items()]
+    out[0] = Claim("C1", CLAIMS["C1"], out[0].checks, tuple(_c1_notes(out[0].checks)))
     stay = doc["scenarios"].get("wrist-stay")
     if stay is not None:
         on = stay["methods"]["dls-band-online"]

@@ -88,28 +88,25 @@ def sweep_findings(sweeps: dict[str, Any]) -> list[str]:
 
 
 def recommendations(doc: dict[str, Any], sweeps: dict[str, Any]) -> list[str]:
-    """(eps, lam_max, K) recommendations from the worst-case gain bound and the gain sweep."""
+    """(eps, lam_max, K) recommendations from the worst-case gain bound, beside the gain and band sweeps."""
     p = doc["parameters"]
     out = []
     for name, a in doc.get("gain_advice", {}).items():
         if doc["scenarios"][name]["kind"] != "crossing":
             continue
-        k_max = a["k_max"]
-        k_text = (f"K <= {k_max:.3g} 1/s keeps the bound within it" if k_max is not None and k_max > 0 else
-                  "no K does (the desired twist alone exceeds it)")
-        line = (f"- **{name}**: along the band run max |v_d + K e| = {a['max_command']:.3g} (|v_d| <= "
-                f"{a['max_twist']:.3g}, |e| <= {a['max_error']:.2g}); with the worst-case gain g = {a['worst_gain']:.3g} "
-                f"of (eps, lam_max) = ({p['eps_band']:g}, {p['lam_max']:g}) the bound |dq| <= g |v_d + K e| stays "
-                f"below the slowest joint's limit {a['qd_limit']:.3g} rad/s if eps = lam_max >= {a['eps_needed']:.3g}; "
-                f"at the current band {k_text}")
+        eps = a["eps_needed"]
+        line = (f"- **{name}**: the bound keeps every joint within its limit for eps = lam_max >= "
+                + (f"{eps:.3g}" if eps is not None else "(none: the undamped part alone exceeds a limit)")
+                + f" at K = {p['k_p']:g} 1/s (now {p['eps_band']:g}, worst-case gain {a['worst_gain']:.3g}, "
+                + (f"largest gain allowed {a['max_gain']:.3g}" if a["max_gain"] else "no gain allowed")
+                + "); at the current band for K <= " + (f"{a['k_max']:.3g} 1/s" if a["k_max"] else "(none)"))
         g = sweeps.get("scenarios", {}).get(name, {}).get("gain", [])
         ok = [q["gain"] for q in g if q["peak_joint_speed_ratio"] <= 1.0]
         if g:
-            line += (f"; measured, the band law stays within the limits for K in {{{', '.join(format(k, 'g') for k in ok)}}}"
-                     f" of {{{', '.join(format(q['gain'], 'g') for q in g)}}}" if ok else
-                     "; measured, no K of the sweep keeps the band law within the limits")
+            line += ("; measured, the band law stays within the limits for K in {" + ", ".join(format(k, "g") for k in ok)
+                     + "} of {" + ", ".join(format(q["gain"], "g") for q in g) + "}")
         out.append(line + ".")
-    out.append("- The bound is sufficient, not necessary: it uses the 2-norm of all joint speeds against the slowest "
-               "joint's limit and the largest error along the whole run, so the measured sweep is feasible well "
-               "beyond it.")
+    out.append("- The bound is sufficient, not necessary: it lets the lost direction take the worst-case gain at every "
+               "sample and uses this run's errors for every K, so the measured sweeps are feasible beyond it. A "
+               "recommendation: keep (eps, lam_max, K) inside both the bound and the measured feasible set.")
     return out
