@@ -170,9 +170,10 @@ def _run(robot: Any, out: Path, quick: bool, names: tuple[str, ...], skip: tuple
         figures = figures_for(res, doc, out, strip=not quick, detail=not quick, dpi=80 if quick else 110,
                               progress=lambda: fig_bar.update(1))
         fig_bar.close()
+    t_rec = time.perf_counter()
     if not no_recordings:
         _write_recordings(res, out)
-    seconds = {"compile_or_load": t_compile, "figures_and_files": time.perf_counter() - t_fig,
+    seconds = {"compile_or_load": t_compile, "figures": t_rec - t_fig, "recordings": time.perf_counter() - t_rec,
                "command": time.perf_counter() - t_start}
     doc["seconds"].update(seconds)
     (out / "metrics.json").write_text(json.dumps(doc, indent=2, allow_nan=False) + "\n", encoding="utf-8")

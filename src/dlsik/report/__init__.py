@@ -15,8 +15,10 @@ __all__ = ["CLAIMS", "PREMISE", "Claim", "evaluate_claims", "evaluate_premise", 
 
 def figure_count(res: Any, *, detail: bool) -> int:
     """How many figures :func:`figures_for` writes."""
-    per = 4 if detail else 1
-    return per * len(res.scenarios) + (5 if res.sweeps else 0)
+    from dlsik.experiments.scenarios import SCENARIOS
+
+    crossing = sum(1 for n in res.scenarios if n in SCENARIOS)
+    return (4 if detail else 1) * crossing + (len(res.scenarios) - crossing) + (5 if res.sweeps else 0)
 
 
 def figures_for(res: Any, doc: dict[str, Any], out: str | Path, *, strip: bool = True, detail: bool = True,
@@ -25,7 +27,8 @@ def figures_for(res: Any, doc: dict[str, Any], out: str | Path, *, strip: bool =
 
     Groups: each scenario's name, ``"sweeps"`` and the claims' figures ``"constant"``,
     ``"estimator"``, ``"overview"``, ``"joints"``, ``"gain"``. ``detail``: also the estimator and
-    joint-speed figures; ``strip``: the image strip of the arm; ``progress`` is called per figure.
+    joint-speed figures; ``strip``: the image strip of the arm (both for the crossing scenarios
+    only); ``progress`` is called per figure.
     """
     from dlsik.report import figures as F
     from dlsik.report import sweep_figures as S
@@ -36,6 +39,10 @@ def figures_for(res: Any, doc: dict[str, Any], out: str | Path, *, strip: bool =
     tick = progress or (lambda: None)
     for name, r in res.scenarios.items():
         files = [F.scenario_figure(r, eps, out / f"{name}.png", dpi=dpi)]
+        if doc["scenarios"][name]["kind"] != "crossing":  # the variants: the overview only
+            names[name] = [files[0].name]
+            tick()
+            continue
         if detail:
             files += [F.estimator_figure(r, eps, out / f"{name}_estimator.png", dpi=dpi),
                       F.joints_figure(r, out / f"{name}_joints.png", dpi=dpi)]
