@@ -41,9 +41,13 @@ def test_irb140_has_every_scenario_and_its_elbow_is_the_documented_one() -> None
     assert abs(G.shoulder_measure(built["shoulder"].robot, built["shoulder"].q_crossing)) < 1e-12
 
 
-def test_missing_scenarios_say_why() -> None:
-    _, missing = available_scenarios(_arm("puma560"), ("shoulder",))
-    assert "outside the joint limits" in missing["shoulder"]
+def test_offset_shoulder_of_the_puma_is_found_and_missing_scenarios_say_why() -> None:
+    puma = _arm("puma560")
+    built, _ = available_scenarios(puma, ("shoulder",))
+    q_c = built["shoulder"].q_crossing  # the PUMA's shoulder offset: on the plane of axis 1, not on it
+    assert abs(G.shoulder_measure(puma, q_c)) < 1e-12 and _s(puma, q_c)[-1] < 1e-10
+    _, missing = available_scenarios(dlsik.load_robot("irb2000"), ("elbow",))
+    assert "lies outside q3's range [-60, 60] deg" in missing["elbow"]
     with pytest.raises(ModelError, match=r"has no speed limit for joints .*: give them with --qd-max"):
         build_scenario("wrist", dlsik.load_robot("puma560"))
     with pytest.raises(ModelError, match=r"need a 6-joint arm, got 'panda' with 7 joints"):

@@ -1,6 +1,7 @@
-"""The IRb2000 reproduction: named scenarios, the methods table, the runner, metrics and sweeps.
+"""The reproduction: named scenarios built from any 6R arm's geometry, the methods table, the
+runner, metrics, sweeps and derived numbers (docs/reproduction.md).
 
 Light on import: ``from dlsik.experiments import runner`` etc. loads the parts.
 """
 
-__all__ = ["scenarios", "methods", "metrics", "runner", "sweeps"]
+__all__ = ["geometry", "paths", "scenarios", "methods", "metrics", "runner", "sweeps", "analysis", "reproduction"]

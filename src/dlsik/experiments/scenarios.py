@@ -22,7 +22,7 @@ holds. A new scenario (the 7-joint one, once null-space tasks exist) is one more
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -32,6 +32,7 @@ from dlsik._typing import FloatArray
 from dlsik.errors import ModelError
 from dlsik.experiments import geometry as G
 from dlsik.experiments.paths import crossing_line, line, solve_pose, unit
+from dlsik.spatial import _nb_exp_so3
 from dlsik.validation import check_choice
 
 __all__ = ["Scenario", "SCENARIOS", "VARIANTS", "ALL_SCENARIOS", "BUILDERS", "build_scenario", "solve_pose",
@@ -121,8 +122,8 @@ def _arm_pose(robot: Any) -> FloatArray:
     return q
 
 
-def _shoulder_pose(robot: Any, q5_offset: float) -> FloatArray:
-    """q_c with the wrist centre on the shoulder singularity, q2 = -0.6 if possible, the arm otherwise fine."""
+def _shoulder_poses(robot: Any, q5_offset: float) -> Iterator[FloatArray]:
+    """Candidates q_c with the wrist centre on the shoulder singularity: q2 = -0.6 first, then a grid."""
     lo, hi = _limits(robot, 1, 0.2)
     for q2 in (-0.6, *np.linspace(lo, hi, 13)):
         q = np.clip(np.array([0.0, q2, 0.0, 0.0, 0.0, 0.0]), robot.lower, robot.upper)
@@ -133,9 +134,7 @@ def _shoulder_pose(robot: Any, q5_offset: float) -> FloatArray:
         q[4] = _wrist_q5(robot, q) + q5_offset
         s = np.linalg.svd(robot.jacobian(q), compute_uv=False)
         if robot.within_limits(q) and s[-2] > 0.05 * s[0]:
-            return q
-    raise ModelError(f"robot {robot.name!r}: no shoulder singularity (wrist centre on the plane of axis 1) "
-                     "with only one singular value lost, within the joint limits")
+            yield q
 
 
 def _wrist(robot: Any, p: dict[str, float]) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
@@ -156,9 +155,24 @@ def _shoulder(robot: Any, p: dict[str, float], both: bool) -> tuple[FloatArray, 
     a genuine crossing of s5 and s6 while both are small (on the IRb2000: s5 = s6 = 0.009 < eps);
     a generic path meets only an avoided crossing (two conditions must hold at once).
     """
-    q_c = _shoulder_pose(robot, p["q5_mid"] if both else 0.5)
-    if both:
-        q_c[3], q_c[5] = math.pi / 2 + p["q4_shift"], -(math.pi / 2 + p["q4_shift"])
+    why = "no shoulder singularity (wrist centre on the plane of axis 1) with one singular value lost"
+    for q_c in _shoulder_poses(robot, p["q5_mid"] if both else 0.5):
+        if both:
+            q_c[3], q_c[5] = math.pi / 2 + p["q4_shift"], -(math.pi / 2 + p["q4_shift"])
+        try:
+            parts = _shoulder_line(robot, q_c, p, both)
+        except ModelError as exc:
+            why = str(exc)
+            continue
+        if robot.within_limits(parts[1]):
+            return parts
+        why = "the start configuration of every candidate is outside the joint limits"
+    raise ModelError(f"robot {robot.name!r}: {why}")
+
+
+def _shoulder_line(robot: Any, q_c: FloatArray, p: dict[str, float],
+                   both: bool) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """(q_c, q0, T0, T1) of the shoulder line through the candidate q_c."""
     z, o, wc = G.axes(robot, q_c), G.axis_points(robot, q_c), G.wrist_centre(robot, q_c)
     T_c = robot.fk(q_c)
     along = unit(np.cross(z[1], z[0]))
@@ -233,8 +247,6 @@ def _build_wrist_end(robot: Any, p: dict[str, float]) -> tuple[FloatArray, Float
     q_c, q0, T0, _ = _wrist(robot, p)
     z = G.axes(robot, q_c)
     T_goal = robot.fk(q_c)
-    from dlsik.spatial import _nb_exp_so3
-
     R = np.empty((3, 3))
     _nb_exp_so3(p["miss"] * unit(np.cross(z[3], z[4])), R)
     T_goal[:3, :3] = R @ T_goal[:3, :3]
