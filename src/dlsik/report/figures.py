@@ -1,6 +1,6 @@
 """Figures of the reproduction, in the style of the paper: stacked time plots per scenario.
 
-matplotlib is imported here only, inside the functions (STYLE.md rule 10); every function takes
+matplotlib is imported here only, inside the functions (plotting stays out of the math); every function takes
 recordings or sweep results and a path, writes one PNG and returns the path.
 """
 
