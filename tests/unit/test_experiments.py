@@ -26,11 +26,27 @@ def scenarios() -> dict:
 def test_names() -> None:
     assert SCENARIOS == ("wrist", "shoulder", "wrist-shoulder", "elbow")
     assert ALL_SCENARIOS == SCENARIOS + ("wrist-end", "wrist-stay")
-    assert BASE_NAMES == ("pinv", "dls-constant-small", "dls-constant-large", "dls-band-exact", "dls-band-online",
-                          "dls-band-online-1", "dls-band-isvd", "filtered", "filtered-1", "weighted", "velocity-bound")
+    assert BASE_NAMES == (
+        "pinv",
+        "dls-constant-small",
+        "dls-constant-large",
+        "dls-band-exact",
+        "dls-band-online",
+        "dls-band-online-1",
+        "dls-band-isvd",
+        "filtered",
+        "filtered-1",
+        "weighted",
+        "velocity-bound",
+    )
     assert len(METHOD_NAMES) == 4 * len(BASE_NAMES)
     run = get_run("pinv-open-limited")
-    assert (run.method.name, run.feedback, run.limited, run.name) == ("pinv", False, True, "pinv-open-limited")
+    assert (run.method.name, run.feedback, run.limited, run.name) == (
+        "pinv",
+        False,
+        True,
+        "pinv-open-limited",
+    )
     assert get_run("dls-band-online-1").feedback and not get_run("dls-band-online-1").limited
 
 
@@ -65,7 +81,9 @@ def _crossing(rec: dlsik.Recording, eps: float) -> tuple[float, float]:
     return float(s5[k] - s6[k]), float(s6[k])
 
 
-def test_wrist_shoulder_values_cross_and_the_one_value_estimate_locks_on_the_wrong_one(scenarios: dict) -> None:
+def test_wrist_shoulder_values_cross_and_the_one_value_estimate_locks_on_the_wrong_one(
+    scenarios: dict,
+) -> None:
     sc, p = scenarios["wrist-shoulder"], Parameters()
     two = run_method(sc, "dls-band-online", p)
     gap, s = _crossing(two, p.eps_band)
@@ -93,16 +111,23 @@ def test_the_path_passes_the_singular_pose_at_the_miss(scenarios: dict) -> None:
 
 
 def test_unknown_names_are_rejected() -> None:
-    with pytest.raises(UnknownNameError, match=r"unknown scenario 'knee'; expected one of: wrist, shoulder, "
-                                               r"wrist-shoulder, elbow, wrist-end, wrist-stay"):
+    with pytest.raises(
+        UnknownNameError,
+        match=r"unknown scenario 'knee'; expected one of: wrist, shoulder, "
+        r"wrist-shoulder, elbow, wrist-end, wrist-stay",
+    ):
         build_scenario("knee")
-    with pytest.raises(UnknownNameError, match=r"unknown method 'ik'; expected one of: pinv, dls-constant-small,"):
+    with pytest.raises(
+        UnknownNameError, match=r"unknown method 'ik'; expected one of: pinv, dls-constant-small,"
+    ):
         get_method("ik")
     with pytest.raises(UnknownNameError, match=r"unknown method 'pinv-closed'; expected one of: pinv, "):
         get_run("pinv-closed")
     with pytest.raises(ModelError, match=r"elbow singularity .* lies outside q3's range \[-60, 60\] deg"):
         build_scenario("elbow")
-    with pytest.raises(UnknownNameError, match=r"unknown wrist parameter 'travel'; expected one of: sweep, miss"):
+    with pytest.raises(
+        UnknownNameError, match=r"unknown wrist parameter 'travel'; expected one of: sweep, miss"
+    ):
         build_scenario("wrist", travel=0.1)
 
 

@@ -68,8 +68,9 @@ def test_measured_convergence_rates_match_the_discrete_theory() -> None:
     assert rates["damped"] == 0.0  # outside the band
     assert rates["position"] == pytest.approx(theory["position"], rel=1e-3)  # -ln(1 - T k_p) / T = 105.4
     assert rates["orientation"] == pytest.approx(theory["orientation"], rel=1e-3)  # about k_o / 2 = 51.3
-    both = convergence_rates(dlsik.load_robot("irb2000"), np.array([0.2, 0.3, 0.1, 0.4, 0.8, 0.1]),
-                             Parameters(k_o=2 * p.k_o))
+    both = convergence_rates(
+        dlsik.load_robot("irb2000"), np.array([0.2, 0.3, 0.1, 0.4, 0.8, 0.1]), Parameters(k_o=2 * p.k_o)
+    )
     assert both["orientation"] == pytest.approx(theory_rates(p.k_p, 2 * p.k_o, p.dt)["orientation"], rel=1e-3)
     assert both["orientation"] == pytest.approx(both["position"], rel=0.05)  # k_o = 2 k_p: the same rate
 

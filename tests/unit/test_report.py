@@ -24,15 +24,24 @@ def _method(**values: float) -> dict:
 
 def _paper_like() -> dict:
     """A metrics document shaped as the paper expects it."""
-    base = {name: _method(peak_joint_speed_ratio=0.5, peak_position_error=5e-3, peak_orientation_error=1e-2,
-                          rms_position_error_outside_band=1e-9, max_estimator_error=1e-9)
-            for name in METHOD_NAMES}
+    base = {
+        name: _method(
+            peak_joint_speed_ratio=0.5,
+            peak_position_error=5e-3,
+            peak_orientation_error=1e-2,
+            rms_position_error_outside_band=1e-9,
+            max_estimator_error=1e-9,
+        )
+        for name in METHOD_NAMES
+    }
     base["pinv"]["peak_joint_speed_ratio"] = 10.0
     base["dls-band-online-open"].update(final_position_error=1e-2, final_orientation_error=1e-2)
     base["dls-band-online-1"]["max_estimator_error"] = 1e-2
     # constants: the small ones too fast, the large ones inaccurate off the band
-    sweep = [{"lam": lam, "peak_joint_speed_ratio": 0.02 / lam, "rms_position_error_outside_band": lam * 1e-3}
-             for lam in LAMS]
+    sweep = [
+        {"lam": lam, "peak_joint_speed_ratio": 0.02 / lam, "rms_position_error_outside_band": lam * 1e-3}
+        for lam in LAMS
+    ]
     scenarios = {}
     for name, dew in DEWEIGHTED.items():
         m = copy.deepcopy(base)
@@ -40,10 +49,20 @@ def _paper_like() -> dict:
             m["weighted"].update(peak_position_error=1e-4, peak_orientation_error=2e-2)
         else:
             m["weighted"].update(peak_position_error=6e-3, peak_orientation_error=1e-4)
-        scenarios[name] = {"kind": "crossing", "deweighted": dew, "methods": m, "constant_sweep": copy.deepcopy(sweep)}
-    return {"parameters": {"eps_band": 0.04}, "scenarios": scenarios,
-            "rates": {"measured": {"position": 105.36, "orientation": 51.29},
-                      "theory": {"position": 105.36, "orientation": 51.29}}}
+        scenarios[name] = {
+            "kind": "crossing",
+            "deweighted": dew,
+            "methods": m,
+            "constant_sweep": copy.deepcopy(sweep),
+        }
+    return {
+        "parameters": {"eps_band": 0.04},
+        "scenarios": scenarios,
+        "rates": {
+            "measured": {"position": 105.36, "orientation": 51.29},
+            "theory": {"position": 105.36, "orientation": 51.29},
+        },
+    }
 
 
 def _verdicts(doc: dict) -> dict:
@@ -102,7 +121,13 @@ def test_c3_partly_when_the_moved_error_does_not_grow_and_not_when_nothing_is_ke
     doc = _paper_like()
     doc["scenarios"]["wrist"]["methods"]["weighted"]["peak_orientation_error"] = 1e-3  # below unweighted 1e-2
     assert _verdicts(doc)["C3"] == "partly"
-    _all(doc, "weighted", peak_position_error=1.0, peak_orientation_error=1.0, rms_position_error_outside_band=1e-3)
+    _all(
+        doc,
+        "weighted",
+        peak_position_error=1.0,
+        peak_orientation_error=1.0,
+        rms_position_error_outside_band=1e-3,
+    )
     _all(doc, "dls-band-online", peak_position_error=2.0, peak_orientation_error=2.0)
     assert _verdicts(doc)["C3"] == "not supported"
 

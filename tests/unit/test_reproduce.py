@@ -38,11 +38,17 @@ def metrics(out: Path) -> dict:
 
 
 def test_metrics_json_follows_the_schema(metrics: dict) -> None:
-    assert {"robot", "premise", "claims", "scenarios", "parameters", "versions", "rates", "seconds"} <= set(metrics)
+    assert {"robot", "premise", "claims", "scenarios", "parameters", "versions", "rates", "seconds"} <= set(
+        metrics
+    )
     assert metrics["robot"]["name"] == "irb2000" and len(metrics["robot"]["dh"]) == 6
     assert set(metrics["claims"]) == {"C1", "C2", "C3", "C4"} and set(metrics["premise"]) == {"P0"}
     for claim in [*metrics["claims"].values(), metrics["premise"]["P0"]]:
-        assert claim["verdict"] in VERDICTS and set(claim["evidence"]) == {"wrist", "shoulder", "wrist-shoulder"}
+        assert claim["verdict"] in VERDICTS and set(claim["evidence"]) == {
+            "wrist",
+            "shoulder",
+            "wrist-shoulder",
+        }
     assert tuple(metrics["scenarios"]) == SCENARIOS
     assert "elbow" in metrics["missing_scenarios"]  # outside the IRb2000's q3 range
     for name, entry in metrics["scenarios"].items():
@@ -52,7 +58,11 @@ def test_metrics_json_follows_the_schema(metrics: dict) -> None:
             assert all(v is None or math.isfinite(v) for v in m.values())
         if entry["kind"] == "crossing":
             sweep = entry["constant_sweep"]
-            assert len(sweep) >= 9 and sweep[0]["lam"] == pytest.approx(1e-3) and sweep[-1]["lam"] == pytest.approx(0.3)
+            assert (
+                len(sweep) >= 9
+                and sweep[0]["lam"] == pytest.approx(1e-3)
+                and sweep[-1]["lam"] == pytest.approx(0.3)
+            )
             assert set(sweep[0]) == {"lam", "peak_joint_speed_ratio", "rms_position_error_outside_band"}
 
 
@@ -70,7 +80,10 @@ def test_report_numbers_come_from_the_run(out: Path, metrics: dict) -> None:
         claim = metrics["premise"][key] if key == "P0" else metrics["claims"][key]
         assert f"## {key}: {claim['verdict']}" in text
     rates = metrics["rates"]["measured"]
-    assert f"orientation {rates['orientation']:.4g} 1/s" in text and f"position {rates['position']:.4g} 1/s" in text
+    assert (
+        f"orientation {rates['orientation']:.4g} 1/s" in text
+        and f"position {rates['position']:.4g} 1/s" in text
+    )
     width = metrics["band_width"]["wrist"]["values"]
     assert f"{min(width):.3g}..{max(width):.3g} deg of q5" in text
     assert f"command {metrics['seconds']['command']:.1f} s" in text
@@ -93,8 +106,10 @@ def test_figures_recordings_and_details_are_written(out: Path, metrics: dict) ->
     assert isinstance(details["wrist"]["methods"]["dls-band-online"]["estimator_reseeds"], int)
 
 
-@pytest.mark.parametrize(("args", "robot"), [(("--robot", "irb140"), "irb140"),
-                                             (("--robot", "puma560", "--qd-max", "3"), "puma560")])
+@pytest.mark.parametrize(
+    ("args", "robot"),
+    [(("--robot", "irb140"), "irb140"), (("--robot", "puma560", "--qd-max", "3"), "puma560")],
+)
 def test_other_arms_write_all_outputs(tmp_path: Path, args: tuple[str, ...], robot: str) -> None:
     result = _run("--out", str(tmp_path), "--scenario", "wrist", *args)
     assert result.exit_code == 0, result.output + repr(result.exception)
@@ -117,7 +132,9 @@ def _irb140_urdf() -> Path:
 
 
 def test_a_urdf_arm_writes_all_outputs(tmp_path: Path) -> None:
-    result = _run("--out", str(tmp_path / "r"), "--urdf", str(_irb140_urdf()), "--tip", "tool0", "--scenario", "wrist")
+    result = _run(
+        "--out", str(tmp_path / "r"), "--urdf", str(_irb140_urdf()), "--tip", "tool0", "--scenario", "wrist"
+    )
     assert result.exit_code == 0, result.output + repr(result.exception)
     doc = json.loads((tmp_path / "r" / "metrics.json").read_text())
     assert doc["robot"]["urdf"].endswith("irb140.urdf")
@@ -135,9 +152,15 @@ def test_a_urdf_without_speed_limits_asks_for_them(tmp_path: Path) -> None:
 
 
 def _bad_out(value: str) -> object:
-    result = CliRunner().invoke(main, ["reproduce", "--quick", "--no-progress", "--out", value, "--no-figures"])
+    result = CliRunner().invoke(
+        main, ["reproduce", "--quick", "--no-progress", "--out", value, "--no-figures"]
+    )
     assert result.exit_code == 2, result.output
-    assert "Traceback" not in result.output and result.exception is None or isinstance(result.exception, SystemExit)
+    assert (
+        "Traceback" not in result.output
+        and result.exception is None
+        or isinstance(result.exception, SystemExit)
+    )
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("Error: --out "), result.stderr
     return lines[0]
@@ -150,8 +173,10 @@ def test_out_with_a_file_in_the_path(tmp_path: Path) -> None:
 
 
 def test_out_in_proc() -> None:
-    assert re.search(r"cannot be written: (No such file or directory|Permission denied|Operation not permitted)",
-                     _bad_out("/proc/dlsik-results"))
+    assert re.search(
+        r"cannot be written: (No such file or directory|Permission denied|Operation not permitted)",
+        _bad_out("/proc/dlsik-results"),
+    )
 
 
 def test_out_without_permission(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
@@ -177,12 +202,16 @@ def test_cli_rejects_bad_arguments(tmp_path: Path) -> None:
     missing = runner.invoke(main, ["reproduce"])
     assert missing.exit_code == 2 and "Missing option '--out'" in missing.output
     bad = runner.invoke(main, ["reproduce", "--out", str(tmp_path / "r"), "--scenario", "knee"])
-    assert bad.exit_code == 2 and "Invalid value for '--scenario': 'knee' is not one of 'wrist'," in bad.output
+    assert (
+        bad.exit_code == 2 and "Invalid value for '--scenario': 'knee' is not one of 'wrist'," in bad.output
+    )
     robot = runner.invoke(main, ["reproduce", "--out", str(tmp_path / "r"), "--robot", "abb"])
     assert robot.exit_code == 2 and "unknown robot 'abb'; robots: " in robot.output
     puma = runner.invoke(main, ["reproduce", "--out", str(tmp_path / "r"), "--robot", "puma560"])
     assert puma.exit_code == 2 and "give them with --qd-max" in puma.output
-    count = runner.invoke(main, ["reproduce", "--out", str(tmp_path / "r"), "--robot", "puma560", "--qd-max", "1",
-                                 "--qd-max", "2"])
+    count = runner.invoke(
+        main,
+        ["reproduce", "--out", str(tmp_path / "r"), "--robot", "puma560", "--qd-max", "1", "--qd-max", "2"],
+    )
     assert count.exit_code == 2 and "expected 1 or 6 values [rad/s], got 2" in count.output
     assert not (tmp_path / "r").exists()

@@ -36,8 +36,11 @@ def check_out_dir(value: str) -> Path:
     try:
         value.encode("utf-8")
     except UnicodeEncodeError:
-        _fail(f"--out {value.encode('utf-8', 'surrogateescape')!r}: the name is not valid UTF-8; give a "
-              "folder name in UTF-8", EXIT_BAD_OUT)
+        _fail(
+            f"--out {value.encode('utf-8', 'surrogateescape')!r}: the name is not valid UTF-8; give a "
+            "folder name in UTF-8",
+            EXIT_BAD_OUT,
+        )
     path = Path(value)
     try:
         if path.exists() and not path.is_dir():
@@ -52,8 +55,9 @@ def check_out_dir(value: str) -> Path:
     return path
 
 
-def _robot(robot_name: str | None, urdf: str | None, base: str | None, tip: str | None,
-           qd_max: tuple[float, ...]) -> Any:
+def _robot(
+    robot_name: str | None, urdf: str | None, base: str | None, tip: str | None, qd_max: tuple[float, ...]
+) -> Any:
     import numpy as np
 
     from dlsik.cli._robot import resolve_robot
@@ -62,13 +66,18 @@ def _robot(robot_name: str | None, urdf: str | None, base: str | None, tip: str 
     robot = resolve_robot(robot_name if robot_name or urdf else "irb2000", urdf, base, tip)
     if qd_max:
         if len(qd_max) not in (1, robot.dof):
-            raise click.BadParameter(f"expected 1 or {robot.dof} values [rad/s], got {len(qd_max)}",
-                                     param_hint="--qd-max")
+            raise click.BadParameter(
+                f"expected 1 or {robot.dof} values [rad/s], got {len(qd_max)}", param_hint="--qd-max"
+            )
         robot = with_speed_limits(robot, np.array(qd_max))
     elif not np.all(np.isfinite(robot.velocity_limits)):
-        missing = [n for n, v in zip(robot.joint_names, robot.velocity_limits, strict=True) if not np.isfinite(v)]
-        raise click.UsageError(f"robot {robot.name!r} has no speed limit for joints {', '.join(missing)}: give "
-                               "them with --qd-max RAD_PER_S (one value for every joint, or one per joint)")
+        missing = [
+            n for n, v in zip(robot.joint_names, robot.velocity_limits, strict=True) if not np.isfinite(v)
+        ]
+        raise click.UsageError(
+            f"robot {robot.name!r} has no speed limit for joints {', '.join(missing)}: give "
+            "them with --qd-max RAD_PER_S (one value for every joint, or one per joint)"
+        )
     if robot.dof != 6:
         raise click.UsageError(f"the scenarios need a 6-joint arm; {robot.name!r} has {robot.dof} joints")
     return robot
@@ -108,24 +117,61 @@ def _warm_up(robot: Any, scenarios: dict[str, Any], params: Any) -> float:
 
 
 @main.command("reproduce")
-@click.option("--out", "out", required=True, metavar="DIR",
-              help="folder for report.md, metrics.json, details.json, recordings/ and the figures (created if missing)")
-@click.option("--robot", "robot_name", default=None, metavar="NAME",
-              help="a built-in arm (default irb2000; see `dlsik robots`)")
-@click.option("--urdf", type=click.Path(dir_okay=False), default=None, metavar="PATH", help="a URDF instead of --robot")
-@click.option("--base", default=None, metavar="LINK", help="with --urdf: the chain's base link (default the root)")
+@click.option(
+    "--out",
+    "out",
+    required=True,
+    metavar="DIR",
+    help="folder for report.md, metrics.json, details.json, recordings/ and the figures (created if missing)",
+)
+@click.option(
+    "--robot",
+    "robot_name",
+    default=None,
+    metavar="NAME",
+    help="a built-in arm (default irb2000; see `dlsik robots`)",
+)
+@click.option(
+    "--urdf", type=click.Path(dir_okay=False), default=None, metavar="PATH", help="a URDF instead of --robot"
+)
+@click.option(
+    "--base", default=None, metavar="LINK", help="with --urdf: the chain's base link (default the root)"
+)
 @click.option("--tip", default=None, metavar="LINK", help="with --urdf: the chain's tip link")
-@click.option("--qd-max", "qd_max", type=float, multiple=True, metavar="RAD_PER_S",
-              help="joint speed limits [rad/s] for an arm without them (repeat once per joint, or give one for all)")
-@click.option("--quick", is_flag=True, help="4x shorter, faster paths and coarse sweeps: a test of the pipeline")
-@click.option("--scenario", "scenarios", multiple=True, type=click.Choice(SCENARIO_NAMES),
-              help="run only these scenarios (repeatable; default all the arm has)")
+@click.option(
+    "--qd-max",
+    "qd_max",
+    type=float,
+    multiple=True,
+    metavar="RAD_PER_S",
+    help="joint speed limits [rad/s] for an arm without them (repeat once per joint, or give one for all)",
+)
+@click.option(
+    "--quick", is_flag=True, help="4x shorter, faster paths and coarse sweeps: a test of the pipeline"
+)
+@click.option(
+    "--scenario",
+    "scenarios",
+    multiple=True,
+    type=click.Choice(SCENARIO_NAMES),
+    help="run only these scenarios (repeatable; default all the arm has)",
+)
 @click.option("--no-figures", is_flag=True, help="skip the PNG figures")
 @click.option("--no-recordings", is_flag=True, help="skip DIR/recordings/*.npz (one file per run)")
 @click.option("--no-progress", is_flag=True, help="no progress bar")
-def reproduce_command(out: str, robot_name: str | None, urdf: str | None, base: str | None, tip: str | None,
-                      qd_max: tuple[float, ...], quick: bool, scenarios: tuple[str, ...], no_figures: bool,
-                      no_recordings: bool, no_progress: bool) -> None:
+def reproduce_command(
+    out: str,
+    robot_name: str | None,
+    urdf: str | None,
+    base: str | None,
+    tip: str | None,
+    qd_max: tuple[float, ...],
+    quick: bool,
+    scenarios: tuple[str, ...],
+    no_figures: bool,
+    no_recordings: bool,
+    no_progress: bool,
+) -> None:
     """Reproduce the experiments of Chiaverini, Siciliano & Egeland (1994) in simulation.
 
     Exit status: 0 done; 1 the arm has none of the scenarios; 2 bad arguments, an arm without
@@ -134,12 +180,28 @@ def reproduce_command(out: str, robot_name: str | None, urdf: str | None, base: 
     t_start = time.perf_counter()
     robot = _robot(robot_name, urdf, base, tip, qd_max)
     folder = check_out_dir(out)
-    _run(robot, folder, quick, scenarios or SCENARIO_NAMES, (no_figures, no_recordings), no_progress, t_start,
-         _command(click.get_current_context().params))
+    _run(
+        robot,
+        folder,
+        quick,
+        scenarios or SCENARIO_NAMES,
+        (no_figures, no_recordings),
+        no_progress,
+        t_start,
+        _command(click.get_current_context().params),
+    )
 
 
-def _run(robot: Any, out: Path, quick: bool, names: tuple[str, ...], skip: tuple[bool, bool], no_progress: bool,
-         t_start: float, command: str) -> None:
+def _run(
+    robot: Any,
+    out: Path,
+    quick: bool,
+    names: tuple[str, ...],
+    skip: tuple[bool, bool],
+    no_progress: bool,
+    t_start: float,
+    command: str,
+) -> None:
     from dataclasses import replace
 
     from tqdm import tqdm
@@ -151,41 +213,72 @@ def _run(robot: Any, out: Path, quick: bool, names: tuple[str, ...], skip: tuple
     params = Parameters()
     built, missing, total = plan(robot, quick=quick, params=params, names=names)
     if not built:
-        _fail(f"robot {robot.name!r} has none of the scenarios: " + "; ".join(missing.values()), EXIT_NO_SCENARIO)
+        _fail(
+            f"robot {robot.name!r} has none of the scenarios: " + "; ".join(missing.values()),
+            EXIT_NO_SCENARIO,
+        )
     if not no_progress:
         click.echo("compiling (first run only; later runs load the cached kernels) ...", err=True)
     t_compile = _warm_up(robot, built, params)
-    bar = tqdm(total=total, unit="step", unit_scale=True, desc="simulating", disable=no_progress, file=sys.stderr,
-               dynamic_ncols=True)
-    res = replace(reproduce(robot, quick=quick, params=params, names=tuple(built), progress=bar.update),
-                  missing=missing)
+    bar = tqdm(
+        total=total,
+        unit="step",
+        unit_scale=True,
+        desc="simulating",
+        disable=no_progress,
+        file=sys.stderr,
+        dynamic_ncols=True,
+    )
+    res = replace(
+        reproduce(robot, quick=quick, params=params, names=tuple(built), progress=bar.update), missing=missing
+    )
     bar.close()
     t_fig = time.perf_counter()
     doc = metrics_json(res)
     figures: dict[str, list[str]] = {}
     no_figures, no_recordings = skip
     if not no_figures:
-        fig_bar = tqdm(total=figure_count(res, detail=not quick), unit="fig", desc="figures", disable=no_progress,
-                       file=sys.stderr)
-        figures = figures_for(res, doc, out, strip=not quick, detail=not quick, dpi=80 if quick else 110,
-                              progress=lambda: fig_bar.update(1))
+        fig_bar = tqdm(
+            total=figure_count(res, detail=not quick),
+            unit="fig",
+            desc="figures",
+            disable=no_progress,
+            file=sys.stderr,
+        )
+        figures = figures_for(
+            res,
+            doc,
+            out,
+            strip=not quick,
+            detail=not quick,
+            dpi=80 if quick else 110,
+            progress=lambda: fig_bar.update(1),
+        )
         fig_bar.close()
     t_rec = time.perf_counter()
     if not no_recordings:
         _write_recordings(res, out)
-    seconds = {"compile_or_load": t_compile, "figures": t_rec - t_fig, "recordings": time.perf_counter() - t_rec,
-               "command": time.perf_counter() - t_start}
+    seconds = {
+        "compile_or_load": t_compile,
+        "figures": t_rec - t_fig,
+        "recordings": time.perf_counter() - t_rec,
+        "command": time.perf_counter() - t_start,
+    }
     doc["seconds"].update(seconds)
     (out / "metrics.json").write_text(json.dumps(doc, indent=2, allow_nan=False) + "\n", encoding="utf-8")
-    details = {name: {"description": r.scenario.description, "methods": r.details, "seconds": r.seconds}
-               for name, r in res.scenarios.items()}
+    details = {
+        name: {"description": r.scenario.description, "methods": r.details, "seconds": r.seconds}
+        for name, r in res.scenarios.items()
+    }
     details["sweeps"] = res.sweeps
     (out / "details.json").write_text(json.dumps(details, indent=2) + "\n", encoding="utf-8")
     (out / "report.md").write_text(render_report(res, doc, figures, command), encoding="utf-8")
     n_fig = len({f for files in figures.values() for f in files})
-    click.echo(f"wrote {out / 'report.md'}, {out / 'metrics.json'}, {n_fig} figures and "
-               f"{0 if no_recordings else sum(len(r.recordings) for r in res.scenarios.values())} recordings in "
-               f"{time.perf_counter() - t_start:.1f} s")
+    click.echo(
+        f"wrote {out / 'report.md'}, {out / 'metrics.json'}, {n_fig} figures and "
+        f"{0 if no_recordings else sum(len(r.recordings) for r in res.scenarios.values())} recordings in "
+        f"{time.perf_counter() - t_start:.1f} s"
+    )
 
 
 def _write_recordings(res: Any, out: Path) -> None:

@@ -4,4 +4,14 @@ runner, metrics, sweeps and derived numbers (docs/reproduction.md).
 Light on import: ``from dlsik.experiments import runner`` etc. loads the parts.
 """
 
-__all__ = ["geometry", "paths", "scenarios", "methods", "metrics", "runner", "sweeps", "analysis", "reproduction"]
+__all__ = [
+    "geometry",
+    "paths",
+    "scenarios",
+    "methods",
+    "metrics",
+    "runner",
+    "sweeps",
+    "analysis",
+    "reproduction",
+]

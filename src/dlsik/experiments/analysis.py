@@ -47,8 +47,15 @@ def theory_rates(k_p: float, k_o: float, dt: float) -> dict[str, float]:
     return {"position": -math.log(1.0 - dt * k_p) / dt, "orientation": -math.log(1.0 - 0.5 * dt * k_o) / dt}
 
 
-def convergence_rates(robot: Any, q: FloatArray, params: Any, *, error_p: float = 1e-3,
-                      error_o: float = 1e-3, window: tuple[float, float] = (0.005, 0.05)) -> dict[str, float]:
+def convergence_rates(
+    robot: Any,
+    q: FloatArray,
+    params: Any,
+    *,
+    error_p: float = 1e-3,
+    error_o: float = 1e-3,
+    window: tuple[float, float] = (0.005, 0.05),
+) -> dict[str, float]:
     """Measured decay rates [1/s] of |e_p| and |e_o| holding the pose of q displaced by a small error.
 
     The arm starts at q (well conditioned, so undamped) with the goal ``error_p`` [m] and
@@ -67,12 +74,17 @@ def convergence_rates(robot: Any, q: FloatArray, params: Any, *, error_p: float 
     T[:3, :3] = R @ T[:3, :3]
     T[:3, 3] += np.array([0.0, error_p, 0.0])
     traj = Trajectory.waypoints(np.stack([T, T]), [window[1] + 0.01], "quintic")
-    inv = DampedInverse(schedule=damping.SigmaBand(eps=params.eps_band, lam_max=params.lam_max),
-                        estimator=InverseIteration(count=2))
+    inv = DampedInverse(
+        schedule=damping.SigmaBand(eps=params.eps_band, lam_max=params.lam_max),
+        estimator=InverseIteration(count=2),
+    )
     rec = track(robot, traj, q, inverse=inv, gain=(params.k_p, params.k_o), dt=params.dt)
     sel = (rec.t >= window[0]) & (rec.t <= window[1])
     out = {}
-    for key, e in (("position", rec.position_error_norm), ("orientation", np.linalg.norm(rec.orientation_error, axis=1))):
+    for key, e in (
+        ("position", rec.position_error_norm),
+        ("orientation", np.linalg.norm(rec.orientation_error, axis=1)),
+    ):
         slope = np.polyfit(rec.t[sel], np.log(e[sel]), 1)[0]
         out[key] = float(-slope)
     out["damped"] = float(np.max(rec.lam2))
@@ -128,5 +140,9 @@ def gain_advice(robot: Any, rec: Any, traj: Any, params: Any) -> dict[str, float
     gm = g_max(params.k_p)
     ks = np.geomspace(1.0, 1000.0, 61)
     ok = [float(k) for k in ks if g_max(float(k)) >= g_now]
-    return {"worst_gain": g_now, "max_gain": gm, "eps_needed": (1.0 / gm) if gm > 0 else math.inf,
-            "k_max": max(ok) if ok else 0.0}
+    return {
+        "worst_gain": g_now,
+        "max_gain": gm,
+        "eps_needed": (1.0 / gm) if gm > 0 else math.inf,
+        "k_max": max(ok) if ok else 0.0,
+    }

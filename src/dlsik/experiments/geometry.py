@@ -25,8 +25,17 @@ import numpy as np
 from dlsik._typing import FloatArray
 from dlsik.errors import InputError, ModelError
 
-__all__ = ["axes", "axis_points", "wrist_centre", "wrist_measure", "shoulder_measure", "elbow_measure",
-           "find_root", "with_speed_limits", "check_six_joint_arm"]
+__all__ = [
+    "axes",
+    "axis_points",
+    "wrist_centre",
+    "wrist_measure",
+    "shoulder_measure",
+    "elbow_measure",
+    "find_root",
+    "with_speed_limits",
+    "check_six_joint_arm",
+]
 
 
 def axes(robot: Any, q: FloatArray) -> FloatArray:
@@ -41,7 +50,7 @@ def axis_points(robot: Any, q: FloatArray) -> FloatArray:
 
 
 def wrist_centre(robot: Any, q: FloatArray) -> FloatArray:
-    """The wrist centre (3,) [m]: the robot's declared one, else the least-squares meeting point of axes 4-6."""
+    """The wrist centre (3,) [m]: the robot's declared one, else the meeting point of axes 4-6."""
     if robot.wrist_offset is not None:
         T = robot.fk(q)
         return T[:3, :3] @ robot.wrist_offset + T[:3, 3]
@@ -73,8 +82,9 @@ def elbow_measure(robot: Any, q: FloatArray) -> float:
     return float(np.cross(o3 - o2, pw - o3) @ z[1])
 
 
-def find_root(f: Callable[[float], float], lo: float, hi: float, *, near: float, samples: int = 181,
-              tol: float = 1e-14) -> float | None:
+def find_root(
+    f: Callable[[float], float], lo: float, hi: float, *, near: float, samples: int = 181, tol: float = 1e-14
+) -> float | None:
     """The root of the scalar f on [lo, hi] nearest to ``near`` (a scan for sign changes, then bisection)."""
     xs = np.linspace(lo, hi, samples)
     fs = np.array([f(float(x)) for x in xs])
@@ -106,18 +116,33 @@ def with_speed_limits(robot: Any, qd_max: float | FloatArray) -> Any:
 
     limits = np.broadcast_to(np.asarray(qd_max, dtype=np.float64), (robot.dof,))
     if not np.all(np.isfinite(limits) & (limits > 0)):
-        raise InputError(f"qd_max: expected positive finite joint speed limits [rad/s], got {np.asarray(qd_max)}")
+        raise InputError(
+            f"qd_max: expected positive finite joint speed limits [rad/s], got {np.asarray(qd_max)}"
+        )
     joints = [replace(j, velocity_limit=float(v)) for j, v in zip(robot.joints, limits, strict=True)]
-    return Robot(joints, base=robot.base, tool=robot.tool, name=robot.name, configurations=robot.configurations,
-                 wrist_offset=robot.wrist_offset, source=robot.source)
+    return Robot(
+        joints,
+        base=robot.base,
+        tool=robot.tool,
+        name=robot.name,
+        configurations=robot.configurations,
+        wrist_offset=robot.wrist_offset,
+        source=robot.source,
+    )
 
 
 def check_six_joint_arm(robot: Any) -> None:
     """Raise unless the scenarios can be built: 6 revolute joints with finite speed limits."""
     if robot.dof != 6:
-        raise ModelError(f"robot: the reproduction's scenarios need a 6-joint arm, got {robot.name!r} with "
-                         f"{robot.dof} joints (the 7-joint scenario needs null-space tasks, not yet available)")
+        raise ModelError(
+            f"robot: the reproduction's scenarios need a 6-joint arm, got {robot.name!r} with "
+            f"{robot.dof} joints (the 7-joint scenario needs null-space tasks, not yet available)"
+        )
     if not np.all(np.isfinite(robot.velocity_limits)):
-        missing = [n for n, v in zip(robot.joint_names, robot.velocity_limits, strict=True) if not math.isfinite(v)]
-        raise ModelError(f"robot {robot.name!r} has no speed limit for joints {', '.join(missing)}: "
-                         "give them with --qd-max RAD_PER_S (one value for every joint, or one per joint)")
+        missing = [
+            n for n, v in zip(robot.joint_names, robot.velocity_limits, strict=True) if not math.isfinite(v)
+        ]
+        raise ModelError(
+            f"robot {robot.name!r} has no speed limit for joints {', '.join(missing)}: "
+            "give them with --qd-max RAD_PER_S (one value for every joint, or one per joint)"
+        )

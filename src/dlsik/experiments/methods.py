@@ -18,8 +18,19 @@ from dlsik.inverse import DampedInverse
 from dlsik.singular import ExactSVD, IncrementalSVD, InverseIteration
 from dlsik.validation import check_choice
 
-__all__ = ["Parameters", "Method", "Run", "METHODS", "BASE_NAMES", "METHOD_NAMES", "VARIANT_SUFFIXES",
-           "get_method", "get_run", "weights", "REASONS"]
+__all__ = [
+    "Parameters",
+    "Method",
+    "Run",
+    "METHODS",
+    "BASE_NAMES",
+    "METHOD_NAMES",
+    "VARIANT_SUFFIXES",
+    "get_method",
+    "get_run",
+    "weights",
+    "REASONS",
+]
 
 
 @dataclass(frozen=True)
@@ -49,23 +60,23 @@ class Parameters:
 
 REASONS: dict[str, str] = {
     "eps_band": "narrow enough to leave most of the path undamped, wide enough to be entered several hundred "
-                "samples before the closest approach (the measured band widths are in the report)",
+    "samples before the closest approach (the measured band widths are in the report)",
     "lam_max": "lam_max = eps gives the worst-case gain 1/eps (docs/theory.md), 25 for eps = 0.04",
     "lam_small": "gain up to 1/(2 lam) = 50: accurate but, near the singularity, faster than the limits",
     "lam_large": "gain at most 3.3: safe everywhere, but it damps every direction all the time",
     "k_p": "1/k = 10 ms error time constant; dt k = 0.1, inside the discrete stability limit 2 and "
-           "without overshoot (dt k <= 1)",
+    "without overshoot (dt k <= 1)",
     "k_o": "the same gain for orientation; the quaternion error's vector part converges at about k_o / 2 "
-           "for small errors (the measured rates are in the report)",
+    "for small errors (the measured rates are in the report)",
     "dt": "1 kHz, a usual servo rate for CLIK",
     "qd_max": "bound on the 2-norm of the joint speeds divided by their limits, |W_q dq| <= qd_max: 1 is "
-              "the largest value that guarantees every joint within its own limit",
+    "the largest value that guarantees every joint within its own limit",
     "beta": "isotropic floor of the filtered inverse, beta^2 = 1e-6 << lam_max^2",
     "weight_low": "the de-weighted coordinates count 10x less in the damped fit; the weighted method's band "
-                  "and lam_max are scaled by the same factor, since the weights shrink the singular values",
+    "and lam_max are scaled by the same factor, since the weights shrink the singular values",
     "settle_time": "after leaving the band the feedback removes the recovered error; samples within this "
-                   "time of an exit count as neither inside nor outside (the residual ratio it leaves is "
-                   "measured in the report)",
+    "time of an exit count as neither inside nor outside (the residual ratio it leaves is "
+    "measured in the report)",
     "orientation_error": "the quaternion error (vector part of Q_d Q^-1)",
 }
 
@@ -119,31 +130,77 @@ def weights(p: Parameters, sc: Any) -> np.ndarray:
 
 METHODS: tuple[Method, ...] = (
     Method("pinv", "truncated pseudoinverse", True, _pinv),
-    Method("dls-constant-small", "DLS, constant lam = lam_small", True,
-           lambda p, sc: DampedInverse(schedule=damping.Constant(p.lam_small), estimator=ExactSVD())),
-    Method("dls-constant-large", "DLS, constant lam = lam_large", True,
-           lambda p, sc: DampedInverse(schedule=damping.Constant(p.lam_large), estimator=ExactSVD())),
-    Method("dls-band-exact", "band damping on the exact s_min (full SVD each cycle)", True,
-           lambda p, sc: DampedInverse(schedule=_band(p), estimator=ExactSVD())),
-    Method("dls-band-online", "band damping on the on-line two-value estimate (inverse iteration, our "
-           "reconstruction of the paper's estimator)", False,
-           lambda p, sc: DampedInverse(schedule=_band(p), estimator=InverseIteration(count=2))),
-    Method("dls-band-online-1", "band damping on the on-line one-value estimate", False,
-           lambda p, sc: DampedInverse(schedule=_band(p), estimator=InverseIteration(count=1))),
-    Method("dls-band-isvd", "band damping on the incremental SVD (Maciejewski & Klein)", False,
-           lambda p, sc: DampedInverse(schedule=_band(p), estimator=IncrementalSVD())),
-    Method("filtered", "numerical filtering: the two estimated directions with s < eps damped, floor beta", False,
-           lambda p, sc: DampedInverse(schedule=_band(p), estimator=InverseIteration(count=2), mode="filtered",
-                                       beta=p.beta)),
-    Method("filtered-1", "numerical filtering on the one-value estimate (only u_m damped), floor beta", False,
-           lambda p, sc: DampedInverse(schedule=_band(p), estimator=InverseIteration(count=1), mode="filtered",
-                                       beta=p.beta)),
-    Method("weighted", "weighted DLS, band (eps and lam_max x weight_low) on the two-value estimate of W J", False,
-           lambda p, sc: DampedInverse(schedule=_band(p, p.weight_low), estimator=InverseIteration(count=2),
-                                       task_weights=weights(p, sc))),
-    Method("velocity-bound", "least damping with |W_q dq| <= qd_max, W_q = diag(1/limit) (Deo & Walker), exact SVD",
-           True, lambda p, sc: DampedInverse(schedule=damping.OptimalVelocityBound(p.qd_max), estimator=ExactSVD(),
-                                             joint_weights=1.0 / sc.robot.velocity_limits)),
+    Method(
+        "dls-constant-small",
+        "DLS, constant lam = lam_small",
+        True,
+        lambda p, sc: DampedInverse(schedule=damping.Constant(p.lam_small), estimator=ExactSVD()),
+    ),
+    Method(
+        "dls-constant-large",
+        "DLS, constant lam = lam_large",
+        True,
+        lambda p, sc: DampedInverse(schedule=damping.Constant(p.lam_large), estimator=ExactSVD()),
+    ),
+    Method(
+        "dls-band-exact",
+        "band damping on the exact s_min (full SVD each cycle)",
+        True,
+        lambda p, sc: DampedInverse(schedule=_band(p), estimator=ExactSVD()),
+    ),
+    Method(
+        "dls-band-online",
+        "band damping on the on-line two-value estimate (inverse iteration, our "
+        "reconstruction of the paper's estimator)",
+        False,
+        lambda p, sc: DampedInverse(schedule=_band(p), estimator=InverseIteration(count=2)),
+    ),
+    Method(
+        "dls-band-online-1",
+        "band damping on the on-line one-value estimate",
+        False,
+        lambda p, sc: DampedInverse(schedule=_band(p), estimator=InverseIteration(count=1)),
+    ),
+    Method(
+        "dls-band-isvd",
+        "band damping on the incremental SVD (Maciejewski & Klein)",
+        False,
+        lambda p, sc: DampedInverse(schedule=_band(p), estimator=IncrementalSVD()),
+    ),
+    Method(
+        "filtered",
+        "numerical filtering: the two estimated directions with s < eps damped, floor beta",
+        False,
+        lambda p, sc: DampedInverse(
+            schedule=_band(p), estimator=InverseIteration(count=2), mode="filtered", beta=p.beta
+        ),
+    ),
+    Method(
+        "filtered-1",
+        "numerical filtering on the one-value estimate (only u_m damped), floor beta",
+        False,
+        lambda p, sc: DampedInverse(
+            schedule=_band(p), estimator=InverseIteration(count=1), mode="filtered", beta=p.beta
+        ),
+    ),
+    Method(
+        "weighted",
+        "weighted DLS, band (eps and lam_max x weight_low) on the two-value estimate of W J",
+        False,
+        lambda p, sc: DampedInverse(
+            schedule=_band(p, p.weight_low), estimator=InverseIteration(count=2), task_weights=weights(p, sc)
+        ),
+    ),
+    Method(
+        "velocity-bound",
+        "least damping with |W_q dq| <= qd_max, W_q = diag(1/limit) (Deo & Walker), exact SVD",
+        True,
+        lambda p, sc: DampedInverse(
+            schedule=damping.OptimalVelocityBound(p.qd_max),
+            estimator=ExactSVD(),
+            joint_weights=1.0 / sc.robot.velocity_limits,
+        ),
+    ),
 )
 BASE_NAMES: tuple[str, ...] = tuple(m.name for m in METHODS)
 VARIANT_SUFFIXES: tuple[str, ...] = ("", "-open", "-limited", "-open-limited")

@@ -53,8 +53,14 @@ def _rms(x: FloatArray, mask: FloatArray) -> float:
     return float(np.sqrt(np.mean(x[mask] ** 2))) if mask.any() else 0.0
 
 
-def run_metrics(rec: Recording, eps_band: float, settle_time: float, *,
-                sigma_true: FloatArray | None = None, exact_estimator: bool = False) -> dict[str, Any]:
+def run_metrics(
+    rec: Recording,
+    eps_band: float,
+    settle_time: float,
+    *,
+    sigma_true: FloatArray | None = None,
+    exact_estimator: bool = False,
+) -> dict[str, Any]:
     """The metrics.json entry of one run (keys :data:`METRIC_KEYS`; SI units, rad).
 
     ``sigma_true``: the exact s_min (N,) of the matrix the estimator sees (the weighted J for

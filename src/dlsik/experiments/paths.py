@@ -14,9 +14,16 @@ from dlsik.trajectory import Trajectory
 __all__ = ["solve_pose", "line", "unit", "crossing_line"]
 
 
-def solve_pose(robot: Any, T: FloatArray, q_guess: FloatArray, *, tol: float = 1e-13,
-               iterations: int = 100, max_step: float = 0.05) -> FloatArray:
-    """Newton iteration (lightly damped, log pose error, steps <= ``max_step`` [rad]) from ``q_guess`` to T (4, 4)."""
+def solve_pose(
+    robot: Any,
+    T: FloatArray,
+    q_guess: FloatArray,
+    *,
+    tol: float = 1e-13,
+    iterations: int = 100,
+    max_step: float = 0.05,
+) -> FloatArray:
+    """Newton iteration (lightly damped, log pose error, steps <= ``max_step`` [rad]) to T (4, 4)."""
     q = np.array(q_guess, dtype=np.float64)
     e = np.empty(6)
     for _ in range(iterations):
@@ -27,7 +34,9 @@ def solve_pose(robot: Any, T: FloatArray, q_guess: FloatArray, *, tol: float = 1
         step = J.T @ np.linalg.solve(J @ J.T + 1e-12 * np.eye(6), e)
         # short steps keep Newton on the branch of q_guess (a long one can land on another)
         q = q + step * min(1.0, max_step / max(float(np.abs(step).max()), 1e-300))
-    raise ModelError(f"scenario start pose not solved from {q_guess.tolist()}: residual {np.abs(e).max():.3g}")
+    raise ModelError(
+        f"scenario start pose not solved from {q_guess.tolist()}: residual {np.abs(e).max():.3g}"
+    )
 
 
 def line(T0: FloatArray, T1: FloatArray, duration: float, hold: float) -> Trajectory:

@@ -20,8 +20,9 @@ __all__ = ["QUICK_TIME_SCALE", "plan", "reproduce"]
 QUICK_TIME_SCALE = 0.25  # --quick: every path 4x shorter and faster (a test of the pipeline, not the report)
 
 
-def plan(robot: Any, *, quick: bool, params: Parameters, names: Sequence[str] = ALL_SCENARIOS,
-         sweeps: bool = True) -> tuple[dict[str, Any], dict[str, str], int]:
+def plan(
+    robot: Any, *, quick: bool, params: Parameters, names: Sequence[str] = ALL_SCENARIOS, sweeps: bool = True
+) -> tuple[dict[str, Any], dict[str, str], int]:
     """The scenarios the arm has, why the others are missing, and the samples to simulate."""
     built, missing = available_scenarios(robot, tuple(names), time_scale=QUICK_TIME_SCALE if quick else 1.0)
     total = samples_per_run(params, list(built.values()), METHOD_NAMES)
@@ -36,18 +37,29 @@ def _rate_pose(robot: Any) -> np.ndarray:
     return q
 
 
-def reproduce(robot: Any, *, quick: bool = False, params: Parameters | None = None,
-              names: Sequence[str] = ALL_SCENARIOS, progress: Progress | None = None,
-              sweeps: bool = True) -> Results:
+def reproduce(
+    robot: Any,
+    *,
+    quick: bool = False,
+    params: Parameters | None = None,
+    names: Sequence[str] = ALL_SCENARIOS,
+    progress: Progress | None = None,
+    sweeps: bool = True,
+) -> Results:
     """All methods on all the arm's scenarios in ``names``, then the sweeps (coarser with ``quick``)."""
     p = params or Parameters()
     built, missing, _ = plan(robot, quick=quick, params=p, names=names, sweeps=False)
     t0 = time.perf_counter()
     results = {name: run_scenario(sc, p, progress=progress) for name, sc in built.items()}
     sw = run_sweeps(built, p, quick=quick, progress=progress) if sweeps else {}
-    extra: dict[str, Any] = {"rates": {"measured": convergence_rates(robot, _rate_pose(robot), p),
-                                       "theory": theory_rates(p.k_p, p.k_o, p.dt)},
-                             "band_width": {}, "gain_advice": {}}
+    extra: dict[str, Any] = {
+        "rates": {
+            "measured": convergence_rates(robot, _rate_pose(robot), p),
+            "theory": theory_rates(p.k_p, p.k_o, p.dt),
+        },
+        "band_width": {},
+        "gain_advice": {},
+    }
     for name, r in results.items():
         rec = r.recordings["dls-band-online"]
         extra["band_width"][name] = band_width(r.scenario, rec, p.eps_band)

@@ -21,8 +21,16 @@ from dlsik.experiments.methods import METHOD_NAMES, Parameters, Run, get_run, we
 from dlsik.experiments.metrics import run_details, run_metrics
 from dlsik.experiments.scenarios import Scenario
 
-__all__ = ["ScenarioResult", "Results", "run_track", "run_method", "run_scenario", "versions", "Progress",
-           "samples_per_run"]
+__all__ = [
+    "ScenarioResult",
+    "Results",
+    "run_track",
+    "run_method",
+    "run_scenario",
+    "versions",
+    "Progress",
+    "samples_per_run",
+]
 
 Progress = Callable[[int], None]
 
@@ -59,21 +67,42 @@ def versions() -> dict[str, str]:
 
     import dlsik
 
-    return {"python": platform.python_version(), "dlsik": dlsik.__version__, "numpy": np.__version__,
-            "numba": numba.__version__, "platform": platform.platform(), "machine": platform.machine()}
+    return {
+        "python": platform.python_version(),
+        "dlsik": dlsik.__version__,
+        "numpy": np.__version__,
+        "numba": numba.__version__,
+        "platform": platform.platform(),
+        "machine": platform.machine(),
+    }
 
 
-def run_track(sc: Scenario, inverse: Any, params: Parameters, *, feedback: bool, limited: bool,
-              progress: Progress | None = None) -> Recording:
+def run_track(
+    sc: Scenario,
+    inverse: Any,
+    params: Parameters,
+    *,
+    feedback: bool,
+    limited: bool,
+    progress: Progress | None = None,
+) -> Recording:
     """One CLIK simulation of ``sc`` with ``inverse``; the only call of :func:`dlsik.track` here.
 
     ``limited``: the saturation model of the hardware (speeds scaled to the limits, positions
     stopped at the limits); otherwise no limits at all.
     """
     gain = (params.k_p, params.k_o) if feedback else None
-    return track(sc.robot, sc.trajectory, sc.q0, inverse=inverse, gain=gain, dt=params.dt,
-                 orientation_error=params.orientation_error, enforce_limits=limited,  # type: ignore[arg-type]
-                 progress=progress)
+    return track(
+        sc.robot,
+        sc.trajectory,
+        sc.q0,
+        inverse=inverse,
+        gain=gain,
+        dt=params.dt,
+        orientation_error=params.orientation_error,
+        enforce_limits=limited,  # type: ignore[arg-type]
+        progress=progress,
+    )
 
 
 def _sigma_seen(sc: Scenario, run: Run, params: Parameters, rec: Recording) -> np.ndarray:
@@ -84,13 +113,16 @@ def _sigma_seen(sc: Scenario, run: Run, params: Parameters, rec: Recording) -> n
     return np.linalg.svd(J, compute_uv=False)[:, -1]
 
 
-def run_method(sc: Scenario, method: Run | str, params: Parameters, progress: Progress | None = None) -> Recording:
+def run_method(
+    sc: Scenario, method: Run | str, params: Parameters, progress: Progress | None = None
+) -> Recording:
     """One run of ``method`` (a name of :data:`METHOD_NAMES` or a :class:`Run`) on ``sc``."""
     return _run(sc, method, params, progress)[0]
 
 
-def _run(sc: Scenario, method: Run | str, params: Parameters,
-         progress: Progress | None = None) -> tuple[Recording, int | None]:
+def _run(
+    sc: Scenario, method: Run | str, params: Parameters, progress: Progress | None = None
+) -> tuple[Recording, int | None]:
     """The recording and the estimator's re-seed count (None where the exact SVD is used)."""
     run = get_run(method) if isinstance(method, str) else method
     inverse = run.method.build(params, sc)
@@ -110,8 +142,9 @@ def _ticker(progress: Progress | None) -> Progress:
     return tick
 
 
-def run_scenario(sc: Scenario, params: Parameters, methods: Sequence[str] = METHOD_NAMES,
-                 progress: Progress | None = None) -> ScenarioResult:
+def run_scenario(
+    sc: Scenario, params: Parameters, methods: Sequence[str] = METHOD_NAMES, progress: Progress | None = None
+) -> ScenarioResult:
     """Every method in ``methods`` on ``sc``; ``progress`` gets the samples done since its last call."""
     recs, mets, dets, secs = {}, {}, {}, {}
     for name in methods:
@@ -121,14 +154,21 @@ def run_scenario(sc: Scenario, params: Parameters, methods: Sequence[str] = METH
         secs[name] = time.perf_counter() - t0
         recs[name] = rec
         eps = params.eps_band
-        mets[name] = run_metrics(rec, eps, params.settle_time, sigma_true=_sigma_seen(sc, run, params, rec),
-                                 exact_estimator=run.exact_estimator)
+        mets[name] = run_metrics(
+            rec,
+            eps,
+            params.settle_time,
+            sigma_true=_sigma_seen(sc, run, params, rec),
+            exact_estimator=run.exact_estimator,
+        )
         dets[name] = run_details(rec, eps, params.settle_time)
         dets[name]["estimator_reseeds"] = reseeds
         mets[name]["estimator_reseed_fraction"] = None if reseeds is None else reseeds / len(rec)
     return ScenarioResult(sc, recs, mets, dets, secs)
 
 
-def samples_per_run(params: Parameters, scenarios: Sequence[Scenario], methods: Sequence[str] = METHOD_NAMES) -> int:
+def samples_per_run(
+    params: Parameters, scenarios: Sequence[Scenario], methods: Sequence[str] = METHOD_NAMES
+) -> int:
     """Samples of all runs of all methods on ``scenarios`` (for a progress bar's total)."""
     return sum(len(sc.trajectory.times(params.dt)) for sc in scenarios) * len(methods)

@@ -35,8 +35,17 @@ from dlsik.experiments.paths import crossing_line, line, solve_pose, unit
 from dlsik.spatial import _nb_exp_so3
 from dlsik.validation import check_choice
 
-__all__ = ["Scenario", "SCENARIOS", "VARIANTS", "ALL_SCENARIOS", "BUILDERS", "build_scenario", "solve_pose",
-           "shoulder_radius", "available_scenarios"]
+__all__ = [
+    "Scenario",
+    "SCENARIOS",
+    "VARIANTS",
+    "ALL_SCENARIOS",
+    "BUILDERS",
+    "build_scenario",
+    "solve_pose",
+    "shoulder_radius",
+    "available_scenarios",
+]
 
 SCENARIOS: tuple[str, ...] = ("wrist", "shoulder", "wrist-shoulder", "elbow")
 VARIANTS: tuple[str, ...] = ("wrist-end", "wrist-stay")
@@ -94,8 +103,9 @@ def _arm_sigma(robot: Any, q: FloatArray) -> float:
     return float(np.linalg.svd(np.cross(z[:3], pw - o[:3]).T, compute_uv=False)[-1])
 
 
-def _root(robot: Any, q: FloatArray, joint: int, measure: Callable[[Any, FloatArray], float],
-          near: float) -> float | None:
+def _root(
+    robot: Any, q: FloatArray, joint: int, measure: Callable[[Any, FloatArray], float], near: float
+) -> float | None:
     def f(x: float) -> float:
         qq = q.copy()
         qq[joint] = x
@@ -107,14 +117,20 @@ def _root(robot: Any, q: FloatArray, joint: int, measure: Callable[[Any, FloatAr
 def _wrist_q5(robot: Any, q: FloatArray) -> float:
     q5 = _root(robot, q, 4, G.wrist_measure, near=0.0)
     if q5 is None:
-        raise ModelError(f"robot {robot.name!r}: axes 4 and 6 never align within q5's range (no wrist singularity)")
+        raise ModelError(
+            f"robot {robot.name!r}: axes 4 and 6 never align within q5's range (no wrist singularity)"
+        )
     return q5
 
 
 def _arm_pose(robot: Any) -> FloatArray:
     """q2, q3 with a well-conditioned arm: (0.3, 0.1) if good enough, else the best of a grid."""
     q = np.clip(np.array([0.2, 0.3, 0.1, 0.4, 0.0, 0.1]), robot.lower + 0.05, robot.upper - 0.05)
-    grid = [(a, b) for a in np.linspace(*_limits(robot, 1, 0.3), 9) for b in np.linspace(*_limits(robot, 2, 0.3), 9)]
+    grid = [
+        (a, b)
+        for a in np.linspace(*_limits(robot, 1, 0.3), 9)
+        for b in np.linspace(*_limits(robot, 2, 0.3), 9)
+    ]
     best = max(grid, key=lambda ab: _arm_sigma(robot, np.r_[q[0], ab, q[3:]]))
     if _arm_sigma(robot, q) < 0.5 * _arm_sigma(robot, np.r_[q[0], best, q[3:]]):
         q[1:3] = best
@@ -138,7 +154,7 @@ def _shoulder_poses(robot: Any, q5_offset: float) -> Iterator[FloatArray]:
 
 
 def _wrist(robot: Any, p: dict[str, float]) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """The tool turns by 2 ``sweep`` about axis 5 (q5 through q5*), tool point fixed; miss about m = z5 x z6."""
+    """The tool turns by 2 ``sweep`` about axis 5 (q5 through q5*), tool point fixed; miss about m."""
     q_c = _arm_pose(robot)
     z = G.axes(robot, q_c)
     xi = np.concatenate([np.zeros(3), -2.0 * p["sweep"] * z[4]])
@@ -146,7 +162,9 @@ def _wrist(robot: Any, p: dict[str, float]) -> tuple[FloatArray, FloatArray, Flo
     return q_c, q0, T0, T1
 
 
-def _shoulder(robot: Any, p: dict[str, float], both: bool) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+def _shoulder(
+    robot: Any, p: dict[str, float], both: bool
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """The wrist centre moves ``travel`` along the arm's plane over axis 1, ``miss`` [m] to its side.
 
     ``both``: the wrist turns by 2 ``sweep`` about axis 5 at the same time, ``wrist_miss`` [rad]
@@ -170,8 +188,9 @@ def _shoulder(robot: Any, p: dict[str, float], both: bool) -> tuple[FloatArray, 
     raise ModelError(f"robot {robot.name!r}: {why}")
 
 
-def _shoulder_line(robot: Any, q_c: FloatArray, p: dict[str, float],
-                   both: bool) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+def _shoulder_line(
+    robot: Any, q_c: FloatArray, p: dict[str, float], both: bool
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """(q_c, q0, T0, T1) of the shoulder line through the candidate q_c."""
     z, o, wc = G.axes(robot, q_c), G.axis_points(robot, q_c), G.wrist_centre(robot, q_c)
     T_c = robot.fk(q_c)
@@ -195,9 +214,11 @@ def _elbow(robot: Any, p: dict[str, float]) -> tuple[FloatArray, FloatArray, Flo
     q[4] += 0.5
     q3 = _root(robot, q, 2, G.elbow_measure, near=float(robot.mid_configuration()[2]))
     if q3 is None:
-        raise ModelError(f"robot {robot.name!r}: the elbow singularity (forearm in line with the upper arm) "
-                         f"lies outside q3's range [{math.degrees(robot.lower[2]):.0f}, "
-                         f"{math.degrees(robot.upper[2]):.0f}] deg")
+        raise ModelError(
+            f"robot {robot.name!r}: the elbow singularity (forearm in line with the upper arm) "
+            f"lies outside q3's range [{math.degrees(robot.lower[2]):.0f}, "
+            f"{math.degrees(robot.upper[2]):.0f}] deg"
+        )
     q_c = q.copy()
     q_c[2] = q3
     z, o, wc = G.axes(robot, q_c), G.axis_points(robot, q_c), G.wrist_centre(robot, q_c)
@@ -220,27 +241,45 @@ def _elbow(robot: Any, p: dict[str, float]) -> tuple[FloatArray, FloatArray, Flo
 _DEFAULTS: dict[str, dict[str, float]] = {
     "wrist": {"sweep": 0.35, "miss": 0.01, "duration": 4.0, "hold": 1.0},
     "shoulder": {"travel": 0.3, "miss": 0.005, "duration": 4.0, "hold": 1.0},
-    "wrist-shoulder": {"travel": 0.3, "miss": 0.005, "sweep": 0.35, "wrist_miss": 0.01, "q5_mid": 0.1,
-                       "q4_shift": -0.08, "duration": 4.0, "hold": 1.0},
+    "wrist-shoulder": {
+        "travel": 0.3,
+        "miss": 0.005,
+        "sweep": 0.35,
+        "wrist_miss": 0.01,
+        "q5_mid": 0.1,
+        "q4_shift": -0.08,
+        "duration": 4.0,
+        "hold": 1.0,
+    },
     "elbow": {"miss": 0.02, "chord_fraction": 0.8, "duration": 4.0, "hold": 1.0},
     "wrist-end": {"sweep": 0.35, "miss": 0.0, "duration": 2.0, "hold": 2.0},
     "wrist-stay": {"sweep": 0.35, "miss": 0.01, "duration": 2.0, "hold": 2.0},
 }
 _TEXT = {
     "wrist": "q5 passes through its singular value: the tool turns by 2 x {sweep} rad about axis 5, the tool "
-             "point held, {miss} rad off the singular orientation",
-    "shoulder": "the tool moves {travel} m along a straight line that takes the wrist centre across the plane "
-                "of axis 1, {miss_mm:.0f} mm to the side of it, at constant orientation",
-    "wrist-shoulder": "the shoulder line with the wrist turning through q5* close to it, the midpoint at r = 0, "
-                      "q4 = 90 deg {q4_shift:+g} rad, q5 = q5* {q5_mid:+g} rad: s5 and s6 small together",
+    "point held, {miss} rad off the singular orientation",
+    "shoulder": "the tool moves {travel} m along a straight line that takes the wrist centre across the "
+    "plane "
+    "of axis 1, {miss_mm:.0f} mm to the side of it, at constant orientation",
+    "wrist-shoulder": "the shoulder line with the wrist turning through q5* close to it, the midpoint at "
+    "r = 0, "
+    "q4 = 90 deg {q4_shift:+g} rad, q5 = q5* {q5_mid:+g} rad: s5 and s6 small together",
     "elbow": "the tool translates across the stretched arm's reach, {miss_mm:.0f} mm inside it (q3 near its "
-             "singular value), at constant orientation",
-    "wrist-end": "the first half of the wrist path, ending exactly on the wrist-singular pose; hold {hold:g} s",
-    "wrist-stay": "the first half of the wrist path, ending at the singular pose turned by {miss} rad about the "
-                  "lost direction (a goal only a flip reaches); hold {hold:g} s",
+    "singular value), at constant orientation",
+    "wrist-end": "the first half of the wrist path, ending exactly on the wrist-singular pose; hold "
+    "{hold:g} s",
+    "wrist-stay": "the first half of the wrist path, ending at the singular pose turned by {miss} rad "
+    "about the "
+    "lost direction (a goal only a flip reaches); hold {hold:g} s",
 }
-DEWEIGHTED = {"wrist": "orientation", "shoulder": "position", "wrist-shoulder": "orientation",
-              "elbow": "position", "wrist-end": "orientation", "wrist-stay": "orientation"}
+DEWEIGHTED = {
+    "wrist": "orientation",
+    "shoulder": "position",
+    "wrist-shoulder": "orientation",
+    "elbow": "position",
+    "wrist-end": "orientation",
+    "wrist-stay": "orientation",
+}
 
 
 def _build_wrist_end(robot: Any, p: dict[str, float]) -> tuple[FloatArray, FloatArray, Any]:
@@ -263,8 +302,9 @@ BUILDERS: dict[str, Callable[[Any, dict[str, float]], tuple[FloatArray, FloatArr
 }
 
 
-def _with_line(parts: tuple[FloatArray, FloatArray, FloatArray, FloatArray],
-               p: dict[str, float]) -> tuple[FloatArray, FloatArray, Any]:
+def _with_line(
+    parts: tuple[FloatArray, FloatArray, FloatArray, FloatArray], p: dict[str, float]
+) -> tuple[FloatArray, FloatArray, Any]:
     q_c, q0, T0, T1 = parts
     return q_c, q0, line(T0, T1, p["duration"], p["hold"])
 
@@ -287,16 +327,22 @@ def build_scenario(name: str, robot: Any = None, **overrides: float) -> Scenario
         p[key] = float(value)
     q_c, q0, traj = BUILDERS[name](robot, p)
     if not robot.within_limits(q0):
-        out = [f"{j} = {math.degrees(v):.0f} deg" for j, v, lo, hi in
-               zip(robot.joint_names, q0, robot.lower, robot.upper, strict=True) if not lo <= v <= hi]
-        raise ModelError(f"scenario {name!r} on {robot.name!r}: its start configuration is outside the joint "
-                         f"limits ({', '.join(out)})")
+        out = [
+            f"{j} = {math.degrees(v):.0f} deg"
+            for j, v, lo, hi in zip(robot.joint_names, q0, robot.lower, robot.upper, strict=True)
+            if not lo <= v <= hi
+        ]
+        raise ModelError(
+            f"scenario {name!r} on {robot.name!r}: its start configuration is outside the joint "
+            f"limits ({', '.join(out)})"
+        )
     text = _TEXT[name].format(**p, miss_mm=1000 * p.get("miss", 0.0))
     return Scenario(name, text, robot, traj, q0, q_c, DEWEIGHTED[name], p)
 
 
-def available_scenarios(robot: Any, names: tuple[str, ...] = ALL_SCENARIOS, *,
-                        time_scale: float = 1.0) -> tuple[dict[str, Scenario], dict[str, str]]:
+def available_scenarios(
+    robot: Any, names: tuple[str, ...] = ALL_SCENARIOS, *, time_scale: float = 1.0
+) -> tuple[dict[str, Scenario], dict[str, str]]:
     """The scenarios of ``names`` that the arm has ({name: Scenario}) and why the others are missing.
 
     ``time_scale`` multiplies every duration and hold (the quick run's shorter, faster paths).
@@ -305,8 +351,9 @@ def available_scenarios(robot: Any, names: tuple[str, ...] = ALL_SCENARIOS, *,
     for name in names:
         d = _DEFAULTS[name]
         try:
-            built[name] = build_scenario(name, robot, duration=d["duration"] * time_scale,
-                                         hold=d["hold"] * time_scale)
+            built[name] = build_scenario(
+                name, robot, duration=d["duration"] * time_scale, hold=d["hold"] * time_scale
+            )
         except ModelError as exc:
             missing[name] = str(exc)
     return built, missing

@@ -9,8 +9,17 @@ from dlsik.report.claims import CLAIMS, PREMISE, Claim, evaluate_claims, evaluat
 from dlsik.report.document import metrics_json
 from dlsik.report.markdown import render_report
 
-__all__ = ["CLAIMS", "PREMISE", "Claim", "evaluate_claims", "evaluate_premise", "metrics_json", "render_report",
-           "figures_for", "figure_count"]
+__all__ = [
+    "CLAIMS",
+    "PREMISE",
+    "Claim",
+    "evaluate_claims",
+    "evaluate_premise",
+    "metrics_json",
+    "render_report",
+    "figures_for",
+    "figure_count",
+]
 
 
 def figure_count(res: Any, *, detail: bool) -> int:
@@ -21,8 +30,16 @@ def figure_count(res: Any, *, detail: bool) -> int:
     return (4 if detail else 1) * crossing + (len(res.scenarios) - crossing) + (5 if res.sweeps else 0)
 
 
-def figures_for(res: Any, doc: dict[str, Any], out: str | Path, *, strip: bool = True, detail: bool = True,
-                dpi: int = 110, progress: Any = None) -> dict[str, list[str]]:
+def figures_for(
+    res: Any,
+    doc: dict[str, Any],
+    out: str | Path,
+    *,
+    strip: bool = True,
+    detail: bool = True,
+    dpi: int = 110,
+    progress: Any = None,
+) -> dict[str, list[str]]:
     """Write every figure of ``res`` into the folder ``out``; {group: [file names]}.
 
     Groups: each scenario's name, ``"sweeps"`` and the claims' figures ``"constant"``,
@@ -44,8 +61,10 @@ def figures_for(res: Any, doc: dict[str, Any], out: str | Path, *, strip: bool =
             tick()
             continue
         if detail:
-            files += [F.estimator_figure(r, eps, out / f"{name}_estimator.png", dpi=dpi),
-                      F.joints_figure(r, out / f"{name}_joints.png", dpi=dpi)]
+            files += [
+                F.estimator_figure(r, eps, out / f"{name}_estimator.png", dpi=dpi),
+                F.joints_figure(r, out / f"{name}_joints.png", dpi=dpi),
+            ]
         if strip:
             files.append(F.strip_figure(r, eps, out / f"{name}_strip.png", dpi=dpi))
         names[name] = [f.name for f in files]
@@ -59,9 +78,11 @@ def figures_for(res: Any, doc: dict[str, Any], out: str | Path, *, strip: bool =
         band = {n: doc["scenarios"][n]["methods"]["dls-band-online"] for n in res.sweeps["scenarios"]}
         names["constant"] = [S.constant_figure(res.sweeps, band, out / "constant_damping.png", dpi=dpi).name]
         names["gain"] = [S.gain_figure(res.sweeps, out / "gain.png", dpi=dpi).name]
-        files = [S.tradeoff_figure(res.sweeps, out / "tradeoff.png", dpi=dpi),
-                 S.sample_time_figure(res.sweeps, out / "sample_time.png", dpi=dpi),
-                 S.miss_figure(res.sweeps, out / "miss.png", dpi=dpi)]
+        files = [
+            S.tradeoff_figure(res.sweeps, out / "tradeoff.png", dpi=dpi),
+            S.sample_time_figure(res.sweeps, out / "sample_time.png", dpi=dpi),
+            S.miss_figure(res.sweeps, out / "miss.png", dpi=dpi),
+        ]
         names["sweeps"] = [f.name for f in files]
         for _ in range(5):
             tick()

@@ -16,10 +16,15 @@ __all__ = ["robot_json", "metrics_json"]
 
 def robot_json(robot: Any) -> dict[str, Any]:
     """{"name", "source", "joints": [...], "dh" or "urdf"}: enough to rebuild or identify the arm."""
-    out: dict[str, Any] = {"name": robot.name, "source": robot.source, "dof": robot.dof,
-                           "joints": list(robot.joint_names),
-                           "lower": robot.lower.tolist(), "upper": robot.upper.tolist(),
-                           "velocity_limits": robot.velocity_limits.tolist()}
+    out: dict[str, Any] = {
+        "name": robot.name,
+        "source": robot.source,
+        "dof": robot.dof,
+        "joints": list(robot.joint_names),
+        "lower": robot.lower.tolist(),
+        "upper": robot.upper.tolist(),
+        "velocity_limits": robot.velocity_limits.tolist(),
+    }
     from dlsik.model.registry import list_robots
 
     if robot.name in list_robots() and not str(robot.source).endswith(".urdf"):
@@ -45,12 +50,20 @@ def metrics_json(res: Any, seconds: dict[str, float] | None = None) -> dict[str,
     scenarios: dict[str, Any] = {}
     sweeps = res.sweeps.get("scenarios", {}) if res.sweeps else {}
     for name, r in res.scenarios.items():
-        entry: dict[str, Any] = {"kind": "crossing" if name in SCENARIOS else "variant",
-                                 "deweighted": r.scenario.deweighted, "methods": r.metrics}
+        entry: dict[str, Any] = {
+            "kind": "crossing" if name in SCENARIOS else "variant",
+            "deweighted": r.scenario.deweighted,
+            "methods": r.metrics,
+        }
         if name in sweeps:
-            entry["constant_sweep"] = [{"lam": p["lam"], "peak_joint_speed_ratio": p["peak_joint_speed_ratio"],
-                                        "rms_position_error_outside_band": p["rms_position_error_outside_band"]}
-                                       for p in sweeps[name]["constant_sweep"]]
+            entry["constant_sweep"] = [
+                {
+                    "lam": p["lam"],
+                    "peak_joint_speed_ratio": p["peak_joint_speed_ratio"],
+                    "rms_position_error_outside_band": p["rms_position_error_outside_band"],
+                }
+                for p in sweeps[name]["constant_sweep"]
+            ]
         scenarios[name] = entry
     gain = {k: {kk: _finite(vv) for kk, vv in v.items()} for k, v in res.extra.get("gain_advice", {}).items()}
     doc: dict[str, Any] = {

@@ -1,7 +1,7 @@
 """Figures of the reproduction, in the style of the paper: stacked time plots per scenario.
 
-matplotlib is imported here only, inside the functions (plotting stays out of the math); every function takes
-recordings or sweep results and a path, writes one PNG and returns the path.
+matplotlib is imported here only, inside the functions (plotting stays out of the math); every
+function takes recordings and a path, writes one PNG and returns the path.
 """
 
 from __future__ import annotations
@@ -15,13 +15,29 @@ import numpy as np
 __all__ = ["scenario_figure", "estimator_figure", "joints_figure", "strip_figure", "COLORS"]
 
 COLORS = {
-    "pinv-open": "#bbbbbb", "pinv": "#222222", "dls-constant-small": "#d62728", "dls-constant-large": "#ff7f0e",
-    "dls-band-exact": "#9467bd", "dls-band-online": "#1f77b4", "dls-band-online-1": "#17becf",
-    "dls-band-online-open": "#8c564b", "filtered": "#bcbd22", "weighted": "#2ca02c", "velocity-bound": "#e377c2",
-    "dls-band-isvd": "#7f7f7f", "filtered-1": "#dbdb8d",
+    "pinv-open": "#bbbbbb",
+    "pinv": "#222222",
+    "dls-constant-small": "#d62728",
+    "dls-constant-large": "#ff7f0e",
+    "dls-band-exact": "#9467bd",
+    "dls-band-online": "#1f77b4",
+    "dls-band-online-1": "#17becf",
+    "dls-band-online-open": "#8c564b",
+    "filtered": "#bcbd22",
+    "weighted": "#2ca02c",
+    "velocity-bound": "#e377c2",
+    "dls-band-isvd": "#7f7f7f",
+    "filtered-1": "#dbdb8d",
 }
-OVERVIEW = ("pinv", "dls-constant-small", "dls-constant-large", "dls-band-online", "dls-band-online-open",
-            "weighted", "velocity-bound")
+OVERVIEW = (
+    "pinv",
+    "dls-constant-small",
+    "dls-constant-large",
+    "dls-band-online",
+    "dls-band-online-open",
+    "weighted",
+    "velocity-bound",
+)
 _FLOOR = 1e-9  # log axes: values below are drawn at the floor
 
 
@@ -40,7 +56,9 @@ def _save(fig: Any, path: Path, dpi: int) -> Path:
     return path
 
 
-def _env(t: np.ndarray, y: np.ndarray, *, low: bool = False, points: int = 1500) -> tuple[np.ndarray, np.ndarray]:
+def _env(
+    t: np.ndarray, y: np.ndarray, *, low: bool = False, points: int = 1500
+) -> tuple[np.ndarray, np.ndarray]:
     """At most ``points`` samples for drawing, keeping each block's max (or min): no peak is lost."""
     k = max(len(t) // points, 1)
     if k == 1:
@@ -65,20 +83,33 @@ def scenario_figure(result: Any, eps: float, path: Path, *, dpi: int = 110) -> P
     for name in OVERVIEW:
         rec = result.recordings[name]
         c = COLORS[name]
-        axes[0].semilogy(*_env(rec.t, np.maximum(rec.sigma_min, _FLOOR), low=True), color=c, lw=1.2, label=name)
+        axes[0].semilogy(
+            *_env(rec.t, np.maximum(rec.sigma_min, _FLOOR), low=True), color=c, lw=1.2, label=name
+        )
         axes[1].plot(*_env(rec.t, rec.lam), color=c, lw=1.2)
         axes[2].semilogy(*_env(rec.t, np.maximum(rec.joint_speed_ratio.max(axis=1), _FLOOR)), color=c, lw=1.2)
         axes[3].semilogy(*_env(rec.t, np.maximum(np.linalg.norm(rec.dq, axis=1), _FLOOR)), color=c, lw=1.2)
         axes[4].semilogy(*_env(rec.t, np.maximum(1e3 * rec.position_error_norm, _FLOOR)), color=c, lw=1.2)
         axes[5].semilogy(*_env(rec.t, np.maximum(np.degrees(rec.rotation_error), _FLOOR)), color=c, lw=1.2)
-    axes[0].semilogy(*_env(ref.t, np.maximum(ref.sigma_min_est, _FLOOR), low=True), color="k", ls=":", lw=1.4,
-                     label="dls-band-online: on-line estimate")
+    axes[0].semilogy(
+        *_env(ref.t, np.maximum(ref.sigma_min_est, _FLOOR), low=True),
+        color="k",
+        ls=":",
+        lw=1.4,
+        label="dls-band-online: on-line estimate",
+    )
     axes[0].axhline(eps, color="k", ls="--", lw=0.8)
     axes[0].text(ref.t[0], eps * 1.15, f"band eps = {eps:g}", fontsize=8)
     axes[2].axhline(1.0, color="r", ls="--", lw=0.8)
     axes[2].text(ref.t[0], 1.15, "speed limit", fontsize=8, color="r")
-    labels = ["s_min of J", "lambda", "max_i |dq_i| / limit_i", "|dq| [rad/s]", "|e_p| [mm]",
-              "orientation error [deg]"]
+    labels = [
+        "s_min of J",
+        "lambda",
+        "max_i |dq_i| / limit_i",
+        "|dq| [rad/s]",
+        "|e_p| [mm]",
+        "orientation error [deg]",
+    ]
     for ax, label in zip(axes, labels, strict=True):
         ax.set_ylabel(label)
         ax.grid(True, which="major", alpha=0.3)
@@ -103,12 +134,21 @@ def estimator_figure(result: Any, eps: float, path: Path, *, dpi: int = 110) -> 
         rec = result.recordings[name]
         c = COLORS[name]
         if name == "dls-band-online":
-            axes[0].semilogy(rec.t, rec.singular_values[:, -1], color="k", lw=2.5, alpha=0.35, label="s_6 exact")
+            axes[0].semilogy(
+                rec.t, rec.singular_values[:, -1], color="k", lw=2.5, alpha=0.35, label="s_6 exact"
+            )
             axes[0].semilogy(rec.t, rec.singular_values[:, -2], color="k", lw=1.0, ls=":", label="s_5 exact")
-        axes[0].semilogy(rec.t, np.maximum(rec.sigma_min_est, _FLOOR), color=c, ls=style, lw=1.2,
-                         label=f"{name} estimate")
-        axes[1].semilogy(rec.t, np.maximum(np.abs(rec.sigma_min_est - rec.sigma_min), 1e-16), color=c, ls=style,
-                         lw=1.2, label=name)
+        axes[0].semilogy(
+            rec.t, np.maximum(rec.sigma_min_est, _FLOOR), color=c, ls=style, lw=1.2, label=f"{name} estimate"
+        )
+        axes[1].semilogy(
+            rec.t,
+            np.maximum(np.abs(rec.sigma_min_est - rec.sigma_min), 1e-16),
+            color=c,
+            ls=style,
+            lw=1.2,
+            label=name,
+        )
         axes[2].plot(rec.t, rec.lam, color=c, ls=style, lw=1.2, label=name)
     exact = result.recordings["dls-band-exact"]
     axes[2].plot(exact.t, exact.lam, color=COLORS["dls-band-exact"], lw=0.8, label="dls-band-exact")
@@ -174,7 +214,10 @@ def strip_figure(result: Any, eps: float, path: Path, *, frames: int = 6, dpi: i
             ax.set_yticks([])
             ax.set_zticks([])
             ax.view_init(elev=25, azim=-60)
-            ax.set_title(f"{name}\nt = {rec.t[k]:.2f} s, q1 {math.degrees(rec.q[k, 0]):.0f} q4 "
-                         f"{math.degrees(rec.q[k, 3]):.0f} q5 {math.degrees(rec.q[k, 4]):.0f} deg", fontsize=6)
+            ax.set_title(
+                f"{name}\nt = {rec.t[k]:.2f} s, q1 {math.degrees(rec.q[k, 0]):.0f} q4 "
+                f"{math.degrees(rec.q[k, 3]):.0f} q5 {math.degrees(rec.q[k, 4]):.0f} deg",
+                fontsize=6,
+            )
     fig.suptitle(f"{result.scenario.name}: the arm passing the singularity (dotted: axis 1)", fontsize=9)
     return _save(fig, path, dpi)

@@ -26,17 +26,32 @@ def tradeoff_figure(sweeps: dict[str, Any], path: Path, *, dpi: int = 110) -> Pa
     fig, axes = plt.subplots(2, max(len(names), 1), figsize=(6 * max(len(names), 1), 9), squeeze=False)
     for col, name in enumerate(names):
         band, vb = sweeps["scenarios"][name]["band"], sweeps["scenarios"][name]["velocity_bound"]
-        for row, (key, scale, unit) in enumerate((("peak_position_error", 1e3, "mm"),
-                                                   ("peak_orientation_error", 180 / math.pi, "deg"))):
+        for row, (key, scale, unit) in enumerate(
+            (("peak_position_error", 1e3, "mm"), ("peak_orientation_error", 180 / math.pi, "deg"))
+        ):
             ax = axes[row][col]
             lams = sorted({p["lam_max"] for p in band})
             cmap = plt.get_cmap("viridis")
             for i, lam in enumerate(lams):
                 pts = [p for p in band if p["lam_max"] == lam]
-                ax.plot([p[key] * scale for p in pts], [p["peak_joint_speed_ratio"] for p in pts], "o-", ms=4, lw=0.6,
-                        color=cmap(i / max(len(lams) - 1, 1)), label=f"band, lam_max {lam:g} (eps increasing)")
-            ax.plot([p[key] * scale for p in vb], [p["peak_joint_speed_ratio"] for p in vb], "s-", color="#e377c2",
-                    ms=5, lw=1.5, label="velocity bound, qd_max swept")
+                ax.plot(
+                    [p[key] * scale for p in pts],
+                    [p["peak_joint_speed_ratio"] for p in pts],
+                    "o-",
+                    ms=4,
+                    lw=0.6,
+                    color=cmap(i / max(len(lams) - 1, 1)),
+                    label=f"band, lam_max {lam:g} (eps increasing)",
+                )
+            ax.plot(
+                [p[key] * scale for p in vb],
+                [p["peak_joint_speed_ratio"] for p in vb],
+                "s-",
+                color="#e377c2",
+                ms=5,
+                lw=1.5,
+                label="velocity bound, qd_max swept",
+            )
             ax.axhline(1.0, color="r", ls="--", lw=0.8)
             ax.set_xscale("log")
             ax.set_yscale("log")
@@ -50,8 +65,10 @@ def tradeoff_figure(sweeps: dict[str, Any], path: Path, *, dpi: int = 110) -> Pa
     return _save(fig, path, dpi)
 
 
-def constant_figure(sweeps: dict[str, Any], band: dict[str, dict[str, Any]], path: Path, *, dpi: int = 110) -> Path:
-    """C1: peak joint speed / limit against the RMS error outside the band, every constant lam and the band law."""
+def constant_figure(
+    sweeps: dict[str, Any], band: dict[str, dict[str, Any]], path: Path, *, dpi: int = 110
+) -> Path:
+    """C1: peak joint speed / limit against the off-band RMS error, every constant lam and the band law."""
     plt = _plt()
     names = _sweep_names(sweeps, "constant_sweep")
     fig, axes = plt.subplots(1, max(len(names), 1), figsize=(5 * max(len(names), 1), 4.5), squeeze=False)
@@ -63,8 +80,14 @@ def constant_figure(sweeps: dict[str, Any], band: dict[str, dict[str, Any]], pat
         for xi, yi, p in zip(x, y, pts, strict=True):
             ax.annotate(f"{p['lam']:.3g}", (xi, yi), fontsize=6, xytext=(3, 3), textcoords="offset points")
         b = band[name]
-        ax.plot([max(1e3 * b["rms_position_error_outside_band"], 1e-9)], [b["peak_joint_speed_ratio"]], "*",
-                ms=14, color=COLORS["dls-band-online"], label="band law (on-line estimate)")
+        ax.plot(
+            [max(1e3 * b["rms_position_error_outside_band"], 1e-9)],
+            [b["peak_joint_speed_ratio"]],
+            "*",
+            ms=14,
+            color=COLORS["dls-band-online"],
+            label="band law (on-line estimate)",
+        )
         ax.axhline(1.0, color="r", ls="--", lw=0.8)
         ax.set_xscale("log")
         ax.set_yscale("log")
@@ -73,7 +96,9 @@ def constant_figure(sweeps: dict[str, Any], band: dict[str, dict[str, Any]], pat
         ax.set_title(name, fontsize=9)
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7)
-    fig.suptitle("C1: constant damping (lam labelled) against the band law, closed loop, no limits", fontsize=9)
+    fig.suptitle(
+        "C1: constant damping (lam labelled) against the band law, closed loop, no limits", fontsize=9
+    )
     return _save(fig, path, dpi)
 
 
@@ -107,8 +132,12 @@ def sample_time_figure(sweeps: dict[str, Any], path: Path, *, dpi: int = 110) ->
             pts = sweeps["scenarios"][name][key]
             dts = [1e3 * p["dt"] for p in pts]
             axes[0].plot(dts, [p["peak_joint_speed_ratio"] for p in pts], style, label=f"{name}, {label}")
-            axes[1].plot(dts, [max(1e3 * p["rms_position_error_outside_band"], 1e-9) for p in pts], style,
-                         label=f"{name}, {label}")
+            axes[1].plot(
+                dts,
+                [max(1e3 * p["rms_position_error_outside_band"], 1e-9) for p in pts],
+                style,
+                label=f"{name}, {label}",
+            )
     for ax, label in zip(axes, ("peak joint speed / limit", "RMS |e_p| outside band [mm]"), strict=True):
         ax.set_ylabel(label)
         ax.set_xscale("log")
@@ -131,8 +160,9 @@ def miss_figure(sweeps: dict[str, Any], path: Path, *, dpi: int = 110) -> Path:
         axes[1].plot(f, [1e3 * p["peak_position_error"] for p in pts], "o-", label=name)
         axes[2].plot(f, [math.degrees(p["peak_orientation_error"]) for p in pts], "o-", label=name)
     axes[0].axhline(1.0, color="r", ls="--", lw=0.8)
-    for ax, label in zip(axes, ("peak joint speed / limit", "peak |e_p| [mm]", "peak orientation error [deg]"),
-                         strict=True):
+    for ax, label in zip(
+        axes, ("peak joint speed / limit", "peak |e_p| [mm]", "peak orientation error [deg]"), strict=True
+    ):
         ax.set_ylabel(label)
         ax.set_xscale("log")
         ax.grid(True, which="both", alpha=0.3)

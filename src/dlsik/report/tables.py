@@ -10,16 +10,18 @@ from dlsik.experiments.methods import BASE_NAMES, VARIANT_SUFFIXES
 __all__ = ["paper_table", "sweep_findings", "recommendations", "band_width_lines"]
 
 _DEG = 180 / math.pi
-_COLS = (("peak_joint_speed_ratio", "peak dq / limit", 1.0, ".2f"),
-         ("peak_position_error", "peak e_p [mm]", 1e3, ".3g"),
-         ("rms_position_error_outside_band", "off-band RMS e_p [mm]", 1e3, ".2e"),
-         ("peak_orientation_error", "peak e_o [deg]", _DEG, ".3g"),
-         ("rms_orientation_error_outside_band", "off-band RMS e_o [deg]", _DEG, ".2e"),
-         ("final_position_error", "final e_p [mm]", 1e3, ".1e"),
-         ("final_orientation_error", "final e_o [deg]", _DEG, ".1e"),
-         ("damped_fraction", "damped [%]", 100.0, ".1f"),
-         ("max_estimator_error", "max est. error", 1.0, ".1e"),
-         ("position_limit_samples", "samples beyond a position limit", 1.0, ".0f"))
+_COLS = (
+    ("peak_joint_speed_ratio", "peak dq / limit", 1.0, ".2f"),
+    ("peak_position_error", "peak e_p [mm]", 1e3, ".3g"),
+    ("rms_position_error_outside_band", "off-band RMS e_p [mm]", 1e3, ".2e"),
+    ("peak_orientation_error", "peak e_o [deg]", _DEG, ".3g"),
+    ("rms_orientation_error_outside_band", "off-band RMS e_o [deg]", _DEG, ".2e"),
+    ("final_position_error", "final e_p [mm]", 1e3, ".1e"),
+    ("final_orientation_error", "final e_o [deg]", _DEG, ".1e"),
+    ("damped_fraction", "damped [%]", 100.0, ".1f"),
+    ("max_estimator_error", "max est. error", 1.0, ".1e"),
+    ("position_limit_samples", "samples beyond a position limit", 1.0, ".0f"),
+)
 
 
 def _fmt(value: Any, scale: float, spec: str) -> str:
@@ -37,7 +39,11 @@ def paper_table(methods: dict[str, dict[str, Any]]) -> list[str]:
                 continue
             loop = "open" if "-open" in suffix else "closed"
             limits = "on" if "-limited" in suffix else "off"
-            lines.append(f"| {base} | {loop} | {limits} | " + " | ".join(_fmt(m[k], s, f) for k, _, s, f in _COLS) + " |")
+            lines.append(
+                f"| {base} | {loop} | {limits} | "
+                + " | ".join(_fmt(m[k], s, f) for k, _, s, f in _COLS)
+                + " |"
+            )
     return lines
 
 
@@ -47,8 +53,10 @@ def band_width_lines(widths: dict[str, dict[str, Any]], eps: float) -> list[str]
     for name, w in widths.items():
         vals = w["values"]
         if vals:
-            out.append(f"- {name}: the band s_min < {eps:g} is entered/left at {min(vals):.3g}..{max(vals):.3g} "
-                       f"{w['unit']} ({len(vals)} crossings of its edge)")
+            out.append(
+                f"- {name}: the band s_min < {eps:g} is entered/left at {min(vals):.3g}..{max(vals):.3g} "
+                f"{w['unit']} ({len(vals)} crossings of its edge)"
+            )
         else:
             out.append(f"- {name}: the band s_min < {eps:g} is never entered")
     return out
@@ -59,29 +67,51 @@ def sweep_findings(sweeps: dict[str, Any]) -> list[str]:
     out = []
     for name, s in sweeps.get("scenarios", {}).items():
         cs = s["constant_sweep"]
-        out.append(f"- **{name}**, constant lam = " + ", ".join(f"{p['lam']:.3g}" for p in cs) + ": peak speed "
-                   + ", ".join(f"{p['peak_joint_speed_ratio']:.2f}" for p in cs) + " x limit; off-band RMS |e_p| "
-                   + ", ".join(f"{p['rms_position_error_outside_band']:.1e}" for p in cs) + " m.")
+        out.append(
+            f"- **{name}**, constant lam = "
+            + ", ".join(f"{p['lam']:.3g}" for p in cs)
+            + ": peak speed "
+            + ", ".join(f"{p['peak_joint_speed_ratio']:.2f}" for p in cs)
+            + " x limit; off-band RMS |e_p| "
+            + ", ".join(f"{p['rms_position_error_outside_band']:.1e}" for p in cs)
+            + " m."
+        )
         g = s["gain"]
-        out.append(f"- **{name}**, gain K = " + ", ".join(f"{p['gain']:g}" for p in g) + " 1/s: peak speed "
-                   + ", ".join(f"{p['peak_joint_speed_ratio']:.2f}" for p in g) + " x limit; final |e_p| "
-                   + ", ".join(f"{p['final_position_error']:.1e}" for p in g) + " m.")
+        out.append(
+            f"- **{name}**, gain K = "
+            + ", ".join(f"{p['gain']:g}" for p in g)
+            + " 1/s: peak speed "
+            + ", ".join(f"{p['peak_joint_speed_ratio']:.2f}" for p in g)
+            + " x limit; final |e_p| "
+            + ", ".join(f"{p['final_position_error']:.1e}" for p in g)
+            + " m."
+        )
         for key, label in (("dt_fixed_gain", "K fixed"), ("dt_fixed_kt", "K T fixed")):
             if key in s:
                 pts = s[key]
                 over = [p for p in pts if p["kt"] > 1.0]
-                out.append(f"- **{name}**, sample time with {label}: T = " + ", ".join(f"{1e3 * p['dt']:g}" for p in pts)
-                           + " ms (K T = " + ", ".join(f"{p['kt']:.2g}" for p in pts) + "): peak speed "
-                           + ", ".join(f"{p['peak_joint_speed_ratio']:.2f}" for p in pts) + " x limit; off-band RMS "
-                           + ", ".join(f"{p['rms_position_error_outside_band']:.1e}" for p in pts) + " m"
-                           + (f" ({len(over)} points past the no-overshoot bound K T <= 1)." if over else "."))
+                out.append(
+                    f"- **{name}**, sample time with {label}: T = "
+                    + ", ".join(f"{1e3 * p['dt']:g}" for p in pts)
+                    + " ms (K T = "
+                    + ", ".join(f"{p['kt']:.2g}" for p in pts)
+                    + "): peak speed "
+                    + ", ".join(f"{p['peak_joint_speed_ratio']:.2f}" for p in pts)
+                    + " x limit; off-band RMS "
+                    + ", ".join(f"{p['rms_position_error_outside_band']:.1e}" for p in pts)
+                    + " m"
+                    + (f" ({len(over)} points past the no-overshoot bound K T <= 1)." if over else ".")
+                )
         if "band" in s:
             feasible = [p for p in s["band"] if p["peak_joint_speed_ratio"] <= 1.0]
             if feasible:
                 best = min(feasible, key=lambda p: p["peak_position_error"])
-                out.append(f"- **{name}**, band grid: {len(feasible)} of {len(s['band'])} (eps, lam_max) settings stay "
-                           f"within the limits; the most accurate of them (eps = {best['eps_band']:g}, lam_max = "
-                           f"{best['lam_max']:g}) peaks at {1e3 * best['peak_position_error']:.3g} mm.")
+                out.append(
+                    f"- **{name}**, band grid: {len(feasible)} of {len(s['band'])} (eps, lam_max) "
+                    f"settings stay "
+                    f"within the limits; the most accurate of them (eps = {best['eps_band']:g}, lam_max = "
+                    f"{best['lam_max']:g}) peaks at {1e3 * best['peak_position_error']:.3g} mm."
+                )
             else:
                 out.append(f"- **{name}**, band grid: no (eps, lam_max) setting stays within the limits.")
     return out
@@ -95,18 +125,29 @@ def recommendations(doc: dict[str, Any], sweeps: dict[str, Any]) -> list[str]:
         if doc["scenarios"][name]["kind"] != "crossing":
             continue
         eps = a["eps_needed"]
-        line = (f"- **{name}**: the bound keeps every joint within its limit for eps = lam_max >= "
-                + (f"{eps:.3g}" if eps is not None else "(none: the undamped part alone exceeds a limit)")
-                + f" at K = {p['k_p']:g} 1/s (now {p['eps_band']:g}, worst-case gain {a['worst_gain']:.3g}, "
-                + (f"largest gain allowed {a['max_gain']:.3g}" if a["max_gain"] else "no gain allowed")
-                + "); at the current band for K <= " + (f"{a['k_max']:.3g} 1/s" if a["k_max"] else "(none)"))
+        line = (
+            f"- **{name}**: the bound keeps every joint within its limit for eps = lam_max >= "
+            + (f"{eps:.3g}" if eps is not None else "(none: the undamped part alone exceeds a limit)")
+            + f" at K = {p['k_p']:g} 1/s (now {p['eps_band']:g}, worst-case gain {a['worst_gain']:.3g}, "
+            + (f"largest gain allowed {a['max_gain']:.3g}" if a["max_gain"] else "no gain allowed")
+            + "); at the current band for K <= "
+            + (f"{a['k_max']:.3g} 1/s" if a["k_max"] else "(none)")
+        )
         g = sweeps.get("scenarios", {}).get(name, {}).get("gain", [])
         ok = [q["gain"] for q in g if q["peak_joint_speed_ratio"] <= 1.0]
         if g:
-            line += ("; measured, the band law stays within the limits for K in {" + ", ".join(format(k, "g") for k in ok)
-                     + "} of {" + ", ".join(format(q["gain"], "g") for q in g) + "}")
+            line += (
+                "; measured, the band law stays within the limits for K in {"
+                + ", ".join(format(k, "g") for k in ok)
+                + "} of {"
+                + ", ".join(format(q["gain"], "g") for q in g)
+                + "}"
+            )
         out.append(line + ".")
-    out.append("- The bound is sufficient, not necessary: it lets the lost direction take the worst-case gain at every "
-               "sample and uses this run's errors for every K, so the measured sweeps are feasible beyond it. A "
-               "recommendation: keep (eps, lam_max, K) inside both the bound and the measured feasible set.")
+    out.append(
+        "- The bound is sufficient, not necessary: it lets the lost direction take the worst-case gain "
+        "at every "
+        "sample and uses this run's errors for every K, so the measured sweeps are feasible beyond it. A "
+        "recommendation: keep (eps, lam_max, K) inside both the bound and the measured feasible set."
+    )
     return out
