@@ -100,6 +100,7 @@ def test_c1_partly_when_a_constant_is_both_feasible_and_accurate() -> None:
     v = evaluate_claims(doc)[0]
     assert v.verdict == "partly"
     assert v.checks[0].numbers["constants_accurate_and_feasible"] == [3e-2]
+    assert v.checks[0].numbers["failed"] == ["no constant both feasible and accurate"]  # the report says why
 
 
 def test_c1_not_supported_when_the_band_also_fails() -> None:

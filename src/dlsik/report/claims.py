@@ -94,8 +94,11 @@ def combine(verdicts: list[str]) -> str:
     return "partly"
 
 
-def _v(conds: list[bool]) -> str:
-    return "supported" if all(conds) else ("partly" if any(conds) else "not supported")
+def _check(name: str, conds: dict[str, bool], text: str, nums: dict[str, Any]) -> Check:
+    """A check whose verdict follows its named conditions; the failed ones are listed in its numbers."""
+    met = list(conds.values())
+    verdict = "supported" if all(met) else ("partly" if any(met) else "not supported")
+    return Check(name, verdict, text, {**nums, "failed": [k for k, ok in conds.items() if not ok]})
 
 
 def _p0(name: str, s: dict[str, Any]) -> Check:
@@ -113,7 +116,10 @@ def _p0(name: str, s: dict[str, Any]) -> Check:
         f"{1e3 * lim['peak_position_error']:.3g} mm / {lim['peak_orientation_error'] * 57.29578:.3g} deg; "
         f"unlimited, some joint is outside its range on {p['position_limit_samples']:.0f} samples"
     )
-    return Check(name, _v([ratio > THRESHOLDS["far_above"], ratio > 1.0]), text, nums)
+    far = THRESHOLDS["far_above"]
+    return _check(
+        name, {f"peak speed > {far:g} x limit": ratio > far, "peak speed > limit": ratio > 1.0}, text, nums
+    )
 
 
 def _c1(name: str, s: dict[str, Any]) -> Check:
@@ -150,7 +156,11 @@ def _c1(name: str, s: dict[str, Any]) -> Check:
         + f"; constants both feasible and accurate (< {acc:g} m): "
         + (", ".join(format(x, ".3g") for x in both) or "none")
     )
-    return Check(name, _v([band_ok, not both]), text, nums)
+    conds = {
+        "band law feasible and accurate off the band": band_ok,
+        "no constant both feasible and accurate": not both,
+    }
+    return _check(name, conds, text, nums)
 
 
 def _c2(name: str, s: dict[str, Any], eps: float) -> Check:
@@ -168,11 +178,13 @@ def _c2(name: str, s: dict[str, Any], eps: float) -> Check:
         for k in ("peak_joint_speed_ratio", "peak_position_error", "peak_orientation_error")
     )
     reseed = two.get("estimator_reseed_fraction", 0.0) or 0.0
-    conds = [
-        e2 is not None and e2 < THRESHOLDS["estimate_rel"] * eps,
-        same,
-        reseed <= THRESHOLDS["reseed_fraction"],
-    ]
+    conds = {
+        f"two-value error < {THRESHOLDS['estimate_rel']:.0%} of eps": e2 is not None
+        and e2 < THRESHOLDS["estimate_rel"] * eps,
+        "on-line run matches the exact-SVD run": same,
+        f"re-seeds on <= {THRESHOLDS['reseed_fraction']:.0%} of the samples": reseed
+        <= THRESHOLDS["reseed_fraction"],
+    }
     nums = {
         "two_value_error": e2,
         "one_value_error": one["max_estimator_error"],
@@ -192,7 +204,7 @@ def _c2(name: str, s: dict[str, Any], eps: float) -> Check:
         f"peak speed {m['filtered']['peak_joint_speed_ratio']:.2f} (two values) vs "
         f"{m['filtered-1']['peak_joint_speed_ratio']:.2f} (one value) x limit"
     )
-    return Check(name, _v(conds), text, nums)
+    return _check(name, conds, text, nums)
 
 
 def _c3(name: str, s: dict[str, Any]) -> Check:
@@ -203,11 +215,13 @@ def _c3(name: str, s: dict[str, Any]) -> Check:
     )
     k_w, k_u = w[f"peak_{kept}_error"], on[f"peak_{kept}_error"]
     acc = w["rms_position_error_outside_band"] < THRESHOLDS["accurate_outside"]
-    conds = [
-        k_w < THRESHOLDS["keep_rel"] * max(k_u, 1e-300),
-        w[f"peak_{moved}_error"] >= on[f"peak_{moved}_error"],
-        acc,
-    ]
+    conds = {
+        f"{kept} error below {THRESHOLDS['keep_rel']:g} x the unweighted one": k_w
+        < THRESHOLDS["keep_rel"] * max(k_u, 1e-300),
+        f"{moved} error grows": w[f"peak_{moved}_error"] >= on[f"peak_{moved}_error"],
+        f"off-band RMS < {THRESHOLDS['accurate_outside']:g} m": acc,
+    }
+    grows = conds[f"{moved} error grows"]
     nums = {
         "deweighted": s["deweighted"],
         f"weighted_peak_{kept}_error": k_w,
@@ -222,12 +236,12 @@ def _c3(name: str, s: dict[str, Any]) -> Check:
     text = (
         f"{s['deweighted']} de-weighted: peak {kept} error {unit[0] * k_w:.3g} {unit[1]} weighted vs "
         f"{unit[0] * k_u:.3g} {unit[1]} unweighted; the {moved} error grows "
-        f"{'yes' if conds[1] else 'NO'}; off-band RMS {w['rms_position_error_outside_band']:.1e} m; "
+        f"{'yes' if grows else 'NO'}; off-band RMS {w['rms_position_error_outside_band']:.1e} m; "
         f"damped on "
         f"{100 * w['damped_fraction']:.1f} % of the samples; peak speed "
         f"{w['peak_joint_speed_ratio']:.2f} x limit"
     )
-    return Check(name, _v(conds), text, nums)
+    return _check(name, conds, text, nums)
 
 
 def _c4(name: str, s: dict[str, Any], rates: dict[str, Any]) -> Check:
@@ -256,7 +270,12 @@ def _c4(name: str, s: dict[str, Any], rates: dict[str, Any]) -> Check:
         f"closed loop "
         f"with limits {lim['final_position_error']:.1e} m"
     )
-    return Check(name, _v([rec, stays, rate_ok]), text, nums)
+    conds = {
+        "closed loop converges": rec,
+        "open loop does not": stays,
+        "measured rates match the theory": rate_ok,
+    }
+    return _check(name, conds, text, nums)
 
 
 def _c1_notes(checks: tuple[Check, ...]) -> list[str]:

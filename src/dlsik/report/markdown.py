@@ -17,17 +17,6 @@ from dlsik.report.tables import band_width_lines, paper_table, recommendations, 
 __all__ = ["render_report"]
 
 _FIGURE_OF = {"P0": "joints", "C1": "constant", "C2": "estimator", "C3": "overview", "C4": "gain"}
-_WHY_NOT = {
-    "P0": "the pseudoinverse's peak speed stays within (or close to) the limits on the paths that fail",
-    "C1": "either the band law exceeds the limits (or is inaccurate off the band), or some constant damping "
-    "is both feasible and accurate on that path",
-    "C2": "the two-value estimate errs, re-seeds often, or its run differs from the exact-SVD run",
-    "C3": "the weighted run does not keep the chosen coordinates more accurate, or loses accuracy off "
-    "the band",
-    "C4": "the closed loop does not converge by the end of the hold, the open loop does, or the measured "
-    "rates "
-    "differ from the theory",
-}
 
 
 def _header(res: Any, doc: dict[str, Any], command: str) -> list[str]:
@@ -141,9 +130,9 @@ def _claim_section(key: str, c: dict[str, Any], figures: dict[str, list[str]], c
     for check in claims_obj.checks:
         lines.append(f"- {check.scenario}: **{check.verdict}** -- {check.text}")
     lines += [f"- {note}" for note in claims_obj.notes]
-    bad = [ch.scenario for ch in claims_obj.checks if ch.verdict != "supported"]
-    if bad:
-        lines.append(f"- Where it does not hold ({', '.join(bad)}): {_WHY_NOT[key]}.")
+    for ch in claims_obj.checks:
+        if ch.verdict != "supported":
+            lines.append(f"- Why not on {ch.scenario}: failed " + "; ".join(ch.numbers["failed"]) + ".")
     figs = figures.get(_FIGURE_OF[key], [])
     lines += [""] + [f"![{key}]({f})" for f in figs] + [""]
     return lines
