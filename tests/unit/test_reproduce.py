@@ -215,3 +215,20 @@ def test_cli_rejects_bad_arguments(tmp_path: Path) -> None:
     )
     assert count.exit_code == 2 and "expected 1 or 6 values [rad/s], got 2" in count.output
     assert not (tmp_path / "r").exists()
+
+
+def test_progress_says_compiling_before_the_bar_starts(tmp_path: Path) -> None:
+    args = [
+        "reproduce",
+        "--quick",
+        "--out",
+        str(tmp_path),
+        "--scenario",
+        "wrist-end",
+        "--no-figures",
+        "--no-recordings",
+    ]
+    result = CliRunner().invoke(main, args)
+    assert result.exit_code == 0, result.output
+    err = result.stderr
+    assert "compiling (first run only" in err and err.index("compiling") < err.index("simulating")
