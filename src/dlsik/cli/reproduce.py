@@ -87,7 +87,9 @@ def _command(params: dict[str, Any]) -> str:
     """The command line that reproduces this run (the options given, in a fixed order)."""
     words = ["dlsik reproduce"]
     for key, value in params.items():
-        flag = "--" + key.replace("_", "-").replace("robot-name", "robot")
+        if key == "port" and not params.get("view_runs"):
+            continue
+        flag = "--" + key.replace("_", "-").replace("robot-name", "robot").replace("view-runs", "view")
         if value is True:
             words.append(flag)
         elif isinstance(value, tuple):
@@ -159,6 +161,10 @@ def _warm_up(robot: Any, scenarios: dict[str, Any], params: Any) -> float:
 @click.option("--no-figures", is_flag=True, help="skip the PNG figures")
 @click.option("--no-recordings", is_flag=True, help="skip DIR/recordings/*.npz (one file per run)")
 @click.option("--no-progress", is_flag=True, help="no progress bar")
+@click.option("--view", "view_runs", is_flag=True,
+              help="then serve DIR/recordings in the 3D web viewer on 127.0.0.1 until Ctrl-C (dlsik[viewer])")
+@click.option("--port", type=click.IntRange(0, 65535), default=8765, show_default=True,
+              help="with --view: the viewer's port (0: any free port)")
 def reproduce_command(
     out: str,
     robot_name: str | None,
@@ -171,6 +177,8 @@ def reproduce_command(
     no_figures: bool,
     no_recordings: bool,
     no_progress: bool,
+    view_runs: bool,
+    port: int,
 ) -> None:
     """Reproduce the experiments of Chiaverini, Siciliano & Egeland (1994) in simulation.
 
@@ -178,6 +186,8 @@ def reproduce_command(
     speed limits (give --qd-max), or an --out that cannot be written (checked before the run).
     """
     t_start = time.perf_counter()
+    if view_runs and no_recordings:
+        raise click.UsageError("--view shows DIR/recordings: it cannot go with --no-recordings")
     robot = _robot(robot_name, urdf, base, tip, qd_max)
     folder = check_out_dir(out)
     _run(
@@ -190,6 +200,10 @@ def reproduce_command(
         t_start,
         _command(click.get_current_context().params),
     )
+    if view_runs:
+        from dlsik.cli.view import serve_runs
+
+        serve_runs(robot, folder / "recordings", port=port, base=base)
 
 
 def _run(
