@@ -126,8 +126,8 @@ def main() -> None:
     pin_step = _pin_step_factory(model, 0.04, 0.04, k)
     pin_floor = _pin_step_factory(model, 0.04, 0.04, k, estimate=False)
     band = damping.SigmaBand(eps=0.04, lam_max=0.04)
-    online = Clik(robot, DampedInverse(band, InverseIteration(count=2)), gain=(k, k), dt=1e-3)
-    exact = Clik(robot, DampedInverse(band, ExactSVD()), gain=(k, k), dt=1e-3)
+    online = Clik(robot, DampedInverse(band, InverseIteration(count=2)), gain=(k, k), dt=1e-3, limits=None)
+    exact = Clik(robot, DampedInverse(band, ExactSVD()), gain=(k, k), dt=1e-3, limits=None)
     # both compute the same dq (same law, same exact s_min for ExactSVD)
     q, T, v = cases[100]
     diff = np.abs(exact.step(q, T, v).dq - pin_step(q, T, v)).max()

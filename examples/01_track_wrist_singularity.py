@@ -30,7 +30,7 @@ def main() -> None:
     }
     print(f"{'method':26s} {'peak |dq_i|/limit':>18s} {'peak |e_p| mm':>14s} {'final |e_p| m':>14s} {'q5 range deg':>16s}")
     for label, inverse in methods.items():
-        rec = dlsik.track(robot, sc.trajectory, sc.q0, inverse=inverse, gain=(100.0, 100.0), dt=1e-3)
+        rec = dlsik.track(robot, sc.trajectory, sc.q0, inverse=inverse, gain=(100.0, 100.0), dt=1e-3, limits=None)
         q5 = np.degrees(rec.q[:, 4])
         print(f"{label:26s} {rec.joint_speed_ratio.max():18.2f} {1e3 * rec.position_error_norm.max():14.3f} "
               f"{rec.position_error_norm[-1]:14.1e} {q5.min():7.1f} {q5.max():7.1f}")

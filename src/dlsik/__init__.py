@@ -18,6 +18,8 @@ from dlsik.ik import BatchIKResult, IKResult, solve_ik, solve_ik_batch
 from dlsik import damping, singular
 from dlsik.inverse import DampedInverse, DlsStep, pinv
 from dlsik.clik import Clik, ClikStep, Recording, track
+from dlsik.clik import JointLimits
+from dlsik import tasks
 from dlsik.trajectory import Trajectory
 
 __version__ = "0.1.0"
@@ -47,6 +49,8 @@ __all__ = [
     "ClikStep",
     "Recording",
     "track",
+    "JointLimits",
+    "tasks",
     "Trajectory",
     "__version__",
 ]

@@ -47,7 +47,7 @@ def test_step_is_the_clik_law(robot: dlsik.Robot) -> None:
     v_d = np.array([0.01, -0.02, 0.03, 0.1, 0.0, -0.1])
     k_p, k_o = 30.0, 50.0
     inv = DampedInverse(Constant(0.0), ExactSVD())
-    s = Clik(robot, inv, gain=(k_p, k_o), dt=1e-3).step(Q0, T, v_d)
+    s = Clik(robot, inv, gain=(k_p, k_o), dt=1e-3, limits=None).step(Q0, T, v_d)
     assert isinstance(s, ClikStep)
     e = pose_error(robot.fk(Q0), T)
     np.testing.assert_allclose(s.error, e, atol=1e-14)
@@ -62,12 +62,12 @@ def test_step_is_the_clik_law(robot: dlsik.Robot) -> None:
 def test_open_loop_ignores_the_error(robot: dlsik.Robot) -> None:
     T = _target(robot)
     v_d = np.array([0.01, -0.02, 0.03, 0.1, 0.0, -0.1])
-    s = Clik(robot, DampedInverse(Constant(0.0), ExactSVD()), gain=None).step(Q0, T, v_d)
+    s = Clik(robot, DampedInverse(Constant(0.0), ExactSVD()), gain=None, limits=None).step(Q0, T, v_d)
     np.testing.assert_allclose(robot.jacobian(Q0) @ s.dq, v_d, atol=1e-12)
 
 
 def test_coerces_lists_and_reset(robot: dlsik.Robot) -> None:
-    clik = Clik(robot, gain=10.0)
+    clik = Clik(robot, gain=10.0, limits=None)
     assert clik.gain == (10.0, 10.0)
     s1 = clik.step(Q0.tolist(), _target(robot).tolist(), [0.0] * 6)
     clik.reset()
@@ -76,7 +76,7 @@ def test_coerces_lists_and_reset(robot: dlsik.Robot) -> None:
 
 
 def test_step_errors(robot: dlsik.Robot) -> None:
-    clik = Clik(robot)
+    clik = Clik(robot, limits=None)
     T = _target(robot)
     z = np.zeros(6)
     with pytest.raises(NonFiniteError, match=r"q: expected finite joint positions, got \[nan"):
@@ -113,7 +113,7 @@ def test_constructor_errors(robot: dlsik.Robot) -> None:
     with pytest.raises(UnknownNameError, match=r"unknown orientation_error 'euler'; expected one of: quaternion"):
         Clik(robot, orientation_error="euler")  # type: ignore[arg-type]
     with pytest.raises(InputError, match=r"inverse: expected an object with solve\(J, v\), got int"):
-        Clik(robot, inverse=3)  # type: ignore[arg-type]
+        Clik(robot, inverse=3, limits=None)  # type: ignore[arg-type]
 
 
 def _line(robot: dlsik.Robot, duration: float = 1.0) -> Trajectory:
@@ -126,7 +126,7 @@ def _line(robot: dlsik.Robot, duration: float = 1.0) -> Trajectory:
 
 def test_track_follows_a_line_and_records(robot: dlsik.Robot) -> None:
     traj = _line(robot)
-    rec = track(robot, traj, Q0, dt=1e-3)
+    rec = track(robot, traj, Q0, dt=1e-3, limits=None)
     assert isinstance(rec, Recording) and len(rec) == 1001
     assert rec.q.shape == rec.dq.shape == (1001, 6)
     assert rec.position_error.shape == rec.orientation_error.shape == (1001, 3)
@@ -142,14 +142,14 @@ def test_track_follows_a_line_and_records(robot: dlsik.Robot) -> None:
 
 def test_track_reports_and_enforces_speed_limits(robot: dlsik.Robot) -> None:
     traj = _line(robot, duration=0.05)  # fast: about 2 m/s
-    free = track(robot, traj, Q0, inverse=DampedInverse(Constant(0.0), ExactSVD()), dt=1e-3)
+    free = track(robot, traj, Q0, inverse=DampedInverse(Constant(0.0), ExactSVD()), dt=1e-3, limits=None)
     assert free.speed_limits.exceeded
     assert free.joint_speed_ratio.max() > 1.0
     worst = int(np.argmax(free.speed_limits.max_excess))
     assert free.speed_limits.max_excess[worst] == pytest.approx(
         (np.abs(free.dq[:, worst]) - robot.velocity_limits[worst]).max())
     assert free.speed_limits.fraction[worst] == free.speed_limits.samples[worst] / len(free)
-    held = track(robot, traj, Q0, inverse=DampedInverse(Constant(0.0), ExactSVD()), dt=1e-3, enforce_limits=True)
+    held = track(robot, traj, Q0, inverse=DampedInverse(Constant(0.0), ExactSVD()), dt=1e-3, enforce_limits=True, limits=None)
     assert held.joint_speed_ratio.max() <= 1.0 + 1e-12
     assert held.speed_scale.min() < 1.0
     assert not held.speed_limits.exceeded
@@ -163,9 +163,9 @@ def test_track_enforces_position_limits(robot: dlsik.Robot) -> None:
     T1 = T0.copy()
     T1[:3, 3] += 0.05 * J[:3, 2] / np.linalg.norm(J[:3, 2])  # pushes q3 up
     traj = Trajectory.line(T0, T1, 0.5)
-    free = track(robot, traj, q0, dt=1e-3)
+    free = track(robot, traj, q0, dt=1e-3, limits=None)
     assert free.position_limits.exceeded
-    held = track(robot, traj, q0, dt=1e-3, enforce_limits=True)
+    held = track(robot, traj, q0, dt=1e-3, enforce_limits=True, limits=None)
     assert held.q[:, 2].max() <= robot.upper[2] + 1e-12
 
 

@@ -65,7 +65,7 @@ def test_wrist_shoulder_values_cross_and_the_one_value_estimate_locks_on_the_wro
     gap, s = _crossing(two, p.eps_band)
     assert gap < 1e-2 * s and s < 0.5 * p.eps_band  # a genuine crossing (gap < 1 % of s) while both are small
     inverse = get_method("dls-band-online-1").build(p, sc)
-    one = dlsik.track(sc.robot, sc.trajectory, sc.q0, inverse=inverse, gain=(p.k_p, p.k_o), dt=p.dt)
+    one = dlsik.track(sc.robot, sc.trajectory, sc.q0, inverse=inverse, gain=(p.k_p, p.k_o), dt=p.dt, limits=None)
     e1 = np.abs(one.sigma_min_est - one.sigma_min)
     e2 = np.abs(two.sigma_min_est - two.sigma_min)
     k = int(np.argmax(e1))

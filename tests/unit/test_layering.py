@@ -20,7 +20,7 @@ RANKS = {
     "singular": 3,
     "damping": 4,
     "inverse": 5,
-    "clik": 6,
+    "clik": 6, "tasks": 6,
     "ik": 7,
     "trajectory": 8, "experiments": 8,
     "bench": 9, "report": 9, "plotting": 9,

@@ -1,7 +1,8 @@
 """Closed-loop inverse kinematics: :class:`Clik` (one servo cycle), :func:`track` (a whole run)."""
 
+from dlsik.clik.limits import JointLimits
 from dlsik.clik.recording import LimitReport, Recording
 from dlsik.clik.step import Clik, ClikStep, Inverse, check_gain, default_inverse
 from dlsik.clik.track import track
 
-__all__ = ["Clik", "ClikStep", "Inverse", "LimitReport", "Recording", "default_inverse", "track"]
+__all__ = ["Clik", "ClikStep", "Inverse", "JointLimits", "LimitReport", "Recording", "default_inverse", "track"]

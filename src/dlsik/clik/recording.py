@@ -83,6 +83,12 @@ class Recording:
         orientation_mode: the orientation error fed back (``"quaternion"`` or ``"angle-axis"``).
         robot_name, joint_names: the robot the run was made on (for a viewer or a reader to check).
         pose_des: the desired poses (N, 4, 4) of the tip at t_k, or None when not recorded.
+        task_scale: the share (N,) of the main task met within the bounds (1.0: met; docs/servo.md).
+        saturated: (N, n) bool, joints held at a speed bound by the servo step.
+        lam2_levels: (N, L) damping lambda^2 of each priority level, main task first.
+        level_scale: (N, L) the scale applied to each level (1.0: met in full).
+        limit_conflict: (N, n) bool, joints whose bounds conflicted (start outside the limits,
+            driven back at the speed limit; or a brake beyond the acceleration limit).
 
     ``save(path)`` writes every field to one ``.npz`` file; ``Recording.load(path)`` reads it back.
     """
@@ -107,6 +113,11 @@ class Recording:
     robot_name: str = ""
     joint_names: tuple[str, ...] = ()
     pose_des: FloatArray | None = None
+    task_scale: FloatArray | None = None
+    saturated: Any = None
+    lam2_levels: FloatArray | None = None
+    level_scale: FloatArray | None = None
+    limit_conflict: Any = None
 
     @property
     def sigma_min(self) -> FloatArray:

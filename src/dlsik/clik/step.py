@@ -11,6 +11,7 @@ with ``J#`` the inverse given (damped least squares by default) and ``e_o`` the 
 
 from __future__ import annotations
 
+import _thread
 from dataclasses import dataclass
 from typing import Any, Protocol
 
@@ -18,7 +19,8 @@ import numpy as np
 
 from dlsik._typing import ArrayLike, FloatArray
 from dlsik.clik import _kernel as K
-from dlsik.errors import InputError, NonFiniteError
+from dlsik.clik.limits import resolve_limits
+from dlsik.errors import DlsikError, InputError, NonFiniteError
 from dlsik.spatial import ORIENTATION_ERRORS, OrientationError
 from dlsik.validation import check_array, check_choice, check_scalar
 
@@ -84,12 +86,26 @@ class ClikStep:
     Attributes:
         dq: joint speed command (n,) [rad/s] (or m/s for prismatic joints).
         error: pose error e = [e_p; e_o] (6,) at q, before the step.
-        solve: the inverse's own result (a ``DlsStep`` for ``DampedInverse``).
+        solve: the inverse's own result (a ``DlsStep`` for ``DampedInverse``; in the servo step
+            a ``DlsStep`` of the main level: its dq, lam2 and sigma_min).
+        task_scale: s in [0, 1]: the share of the main task's commanded twist that was met
+            within the bounds (1.0: met; docs/servo.md). Always 1.0 without limits.
+        saturated: (n,) bool, joints held at a speed bound this cycle (None without limits
+            and tasks).
+        lam2_levels: (L,) damping lambda^2 of each level, main task first (None: plain step).
+        level_scale: (L,) the scale applied to each level (1.0: met in full).
+        limit_conflict: (n,) bool, joints whose bounds conflicted (a start outside the position
+            range, driven back at the speed limit; or a brake beyond the acceleration limit).
     """
 
     dq: FloatArray
     error: FloatArray
     solve: Any
+    task_scale: float = 1.0
+    saturated: Any = None
+    lam2_levels: Any = None
+    level_scale: Any = None
+    limit_conflict: Any = None
 
     @property
     def position_error(self) -> FloatArray:
@@ -122,14 +138,22 @@ class Clik:
         gain: ``(k_p, k_o)`` [1/s], one number for both, or None for the open loop.
         dt: the sample time T [s].
         orientation_error: ``"quaternion"`` or ``"angle-axis"`` (methods.md section 5).
+        limits: ``"robot"`` (default: the robot's position and velocity limits, enforced by SNS
+            in every step), a :class:`dlsik.JointLimits`, or None (no enforcement: the plain
+            step of the paper).
+        tasks: lower-priority tasks (:mod:`dlsik.tasks`), highest first, in the null space of
+            the main frame task (docs/servo.md).
+
+    A Clik holds per-run state (estimator memory, previous dq): use one per thread. Stepping
+    the same Clik from two threads at once raises :class:`dlsik.DlsikError`.
     """
 
     __slots__ = ("_robot", "_inverse", "_kp", "_ko", "_dt", "_F", "_jtype", "_ws", "_J", "_v", "_qshape",
-                 "_solve", "_orientation_error")
+                 "_solve", "_orientation_error", "_servo", "_lock", "_limits", "_tasks")
 
     def __init__(
         self, robot: Any, inverse: Inverse | None = None, gain: Any = (100.0, 100.0), dt: float = 1e-3,
-        *, orientation_error: OrientationError = "quaternion",
+        *, orientation_error: OrientationError = "quaternion", limits: Any = "robot", tasks: Any = (),
     ) -> None:
         from dlsik.model import Robot
 
@@ -153,6 +177,14 @@ class Clik:
         # views into ws that the kernel fills: the Jacobian (6, n) and the commanded twist (6,)
         self._J = ws[K.WS_J : K.WS_J + 6 * n].reshape(6, n)
         self._v = ws[K.WS_J + 6 * n :]
+        from dlsik.clik.servo import Servo, check_tasks
+
+        self._limits = resolve_limits(limits, robot)
+        self._tasks = check_tasks(tasks, robot)
+        self._servo = None
+        if self._limits is not None or self._tasks:
+            self._servo = Servo(robot, self._inverse, self._limits, self._tasks, self._dt)
+        self._lock = _thread.allocate_lock()
 
     @property
     def robot(self) -> Any:
@@ -175,11 +207,24 @@ class Clik:
     def orientation_error(self) -> str:
         return self._orientation_error
 
+    @property
+    def limits(self) -> Any:
+        """The :class:`dlsik.JointLimits` enforced, or None."""
+        return self._limits
+
+    @property
+    def tasks(self) -> tuple[Any, ...]:
+        """The lower-priority tasks, highest first."""
+        return self._tasks
+
     def reset(self) -> None:
-        """Forget the inverse's memory (the estimator re-seeds from a full SVD next cycle)."""
+        """Forget the inverse's memory (the estimator re-seeds from a full SVD next cycle) and,
+        in the servo step, the warm start, the previous dq (taken as 0) and captured postures."""
         reset = getattr(self._inverse, "reset", None)
         if reset is not None:
             reset()
+        if self._servo is not None:
+            self._servo.reset()
 
     def step(self, q: ArrayLike, pose_des: ArrayLike, twist_des: ArrayLike) -> ClikStep:
         """One cycle: measured ``q`` (n,), desired pose (4, 4) and twist (6,) [m/s; rad/s].
@@ -191,16 +236,56 @@ class Clik:
                 and q.shape == self._qshape and pose_des.shape == _S44 and twist_des.shape == _S6
                 and q.dtype is _F64 and pose_des.dtype is _F64 and twist_des.dtype is _F64):
             q, pose_des, twist_des = self._coerce(q, pose_des, twist_des)
-        e = np.empty(6)
-        status = K.clik_prepare(self._F, self._jtype, q, pose_des, twist_des, self._ws, e)
-        if status:
-            self._raise(status, q, pose_des, twist_des)
-        res = self._solve(self._J, self._v)
+        lock = self._lock
+        if not lock.acquire(False):
+            raise DlsikError("Clik.step: called from two threads at once; a Clik holds one run's state, "
+                             "use one Clik per thread")
+        try:
+            if self._servo is not None:
+                return self._servo_step(q, pose_des, twist_des)
+            e = np.empty(6)
+            status = K.clik_prepare(self._F, self._jtype, q, pose_des, twist_des, self._ws, e)
+            if status:
+                self._raise(status, q, pose_des, twist_des)
+            res = self._solve(self._J, self._v)
+        finally:
+            lock.release()
         step = _new(ClikStep)
         d = step.__dict__
         d["dq"] = res.dq
         d["error"] = e
         d["solve"] = res
+        return step
+
+    def _servo_step(self, q: FloatArray, pose_des: FloatArray, twist_des: FloatArray) -> ClikStep:
+        from dlsik.clik._servo import servo_step
+        from dlsik.inverse import DlsStep
+
+        sv = self._servo
+        if sv.customs:
+            sv.write_customs(q)
+        status = servo_step(self._F, self._jtype, q, pose_des, twist_des, self._ws, sv.cfg, sv.st, sv.out)
+        if status:
+            self._raise(status, q, pose_des, twist_des)
+        out = sv.out.copy()
+        n, L = sv.n, sv.L
+        o = n + 6 + 4
+        dq = out[:n]
+        res = _new(DlsStep)
+        rd = res.__dict__
+        rd["dq"] = dq
+        rd["lam2"] = float(out[o])
+        rd["sigma_est"] = out[n + 7 : n + 8]
+        step = _new(ClikStep)
+        d = step.__dict__
+        d["dq"] = dq
+        d["error"] = out[n : n + 6]
+        d["solve"] = res
+        d["task_scale"] = float(out[n + 6])
+        d["lam2_levels"] = out[o : o + L]
+        d["level_scale"] = out[o + L : o + 2 * L]
+        d["saturated"] = out[o + 3 * L : o + 3 * L + n] != 0.0
+        d["limit_conflict"] = out[o + 3 * L + n : o + 3 * L + 2 * n] != 0.0
         return step
 
     def _coerce(self, q: Any, pose_des: Any, twist_des: Any) -> tuple[FloatArray, FloatArray, FloatArray]:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+import os
 from collections.abc import Callable
 from typing import Any
 
@@ -14,7 +16,7 @@ from dlsik.errors import InputError
 from dlsik.spatial import OrientationError
 from dlsik.validation import check_array
 
-__all__ = ["track"]
+__all__ = ["track", "check_run_size"]
 
 
 def _scale_to_limits(dq: FloatArray, q: FloatArray, dt: float, vmax: FloatArray,
@@ -35,6 +37,34 @@ def _scale_to_limits(dq: FloatArray, q: FloatArray, dt: float, vmax: FloatArray,
     return out, scale
 
 
+# bytes per sample and joint, and per sample, of the arrays a run allocates (q, dq, J, masks, poses, ...)
+_BYTES_PER_JOINT = 8 * 10 + 2
+_BYTES_PER_SAMPLE = 8 * 64
+
+
+def _memory_bytes() -> float:
+    try:
+        return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):
+        return 2.0**36
+
+
+def check_run_size(duration: Any, dt: float, n: int) -> None:
+    """Raise InputError when duration / dt samples cannot be counted or would not fit in memory."""
+    if duration is None:
+        return
+    samples = float(duration) / dt
+    if not math.isfinite(samples) or samples > 2.0**62:
+        raise InputError(f"dt: expected a sample time giving a countable number of samples, got dt = {dt:g} s "
+                         f"for a {float(duration):g} s trajectory ({samples:g} samples)")
+    need = (samples + 1.0) * (_BYTES_PER_JOINT * n + _BYTES_PER_SAMPLE)
+    have = _memory_bytes()
+    if need > have:
+        raise InputError(f"trajectory: a run of {samples + 1:.4g} samples (duration {float(duration):g} s, "
+                         f"dt {dt:g} s) needs about {need / 2**30:.4g} GiB for its arrays; this machine has "
+                         f"{have / 2**30:.4g} GiB. Use a larger dt or a shorter trajectory")
+
+
 def track(
     robot: Any,
     trajectory: Any,
@@ -46,6 +76,8 @@ def track(
     orientation_error: OrientationError = "quaternion",
     enforce_limits: bool = False,
     progress: Callable[[int], None] | None = None,
+    limits: Any = "robot",
+    tasks: Any = (),
 ) -> Recording:
     """Track ``trajectory`` from ``q0`` with CLIK, dq = J#(q)(v_d + K e), q_{k+1} = q_k + dt dq_k.
 
@@ -58,20 +90,29 @@ def track(
         gain: ``(k_p, k_o)`` [1/s] or None for the open loop (dt * k < 2 is required).
         dt: sample time [s].
         orientation_error: ``"quaternion"`` or ``"angle-axis"``.
-        enforce_limits: scale dq uniformly so every |dq_i| stays within the speed limit, then
-            stop joints on their position limits. Either way the run reports how often and how
-            far the limits were passed (``Recording.position_limits``, ``speed_limits``).
+        enforce_limits: (for ``limits=None``) scale dq uniformly so every |dq_i| stays within the
+            speed limit, then stop joints on their position limits. Either way the run reports
+            how often and how far the limits were passed (``Recording.position_limits``,
+            ``speed_limits``).
         progress: called with the number of samples done every 256 samples (for a progress bar).
+        limits: ``"robot"`` (default: the robot's position and velocity limits, enforced in every
+            step by SNS), a :class:`dlsik.JointLimits`, or None (the plain step of the paper).
+        tasks: lower-priority tasks (:mod:`dlsik.tasks`), highest first (docs/servo.md).
     Returns:
         A :class:`Recording` of the N samples of ``trajectory.times(dt)``.
     """
-    clik = Clik(robot, inverse=inverse, gain=gain, dt=dt, orientation_error=orientation_error)
+    clik = Clik(robot, inverse=inverse, gain=gain, dt=dt, orientation_error=orientation_error, limits=limits,
+                tasks=tasks)
     if not isinstance(enforce_limits, bool):
         raise InputError(f"enforce_limits: expected True or False, got {enforce_limits!r}")
+    if progress is not None and not callable(progress):
+        raise InputError(f"progress: expected a callable taking the number of samples done, or None, "
+                         f"got {type(progress).__name__}")
     if not (callable(getattr(trajectory, "times", None)) and callable(getattr(trajectory, "sample", None))):
         raise InputError(f"trajectory: expected a dlsik.Trajectory, got {type(trajectory).__name__}")
     n = robot.dof
     q = check_array(q0, "q0", [(n,)]).copy()
+    check_run_size(getattr(trajectory, "duration", None), clik.dt, n)
     times = trajectory.times(clik.dt)
     poses, twists = trajectory.sample(times)
     N = times.shape[0]
@@ -81,6 +122,13 @@ def track(
     est = np.empty(N)
     lam2 = np.empty(N)
     scale = np.ones(N)
+    servo = clik._servo is not None
+    L = 1 + len(clik.tasks)
+    task_scale = np.ones(N)
+    saturated = np.zeros((N, n), dtype=bool)
+    conflict = np.zeros((N, n), dtype=bool)
+    lam2_levels = np.zeros((N, L))
+    level_scale = np.ones((N, L))
     est_vals: list[Any] = []
     vmax, lower, upper = robot.velocity_limits, robot.lower, robot.upper
     clik.reset()
@@ -90,6 +138,12 @@ def track(
         s = step(q, poses[k], twists[k])
         dq = s.dq
         res = s.solve
+        if servo:
+            task_scale[k] = s.task_scale
+            saturated[k] = s.saturated
+            conflict[k] = s.limit_conflict
+            lam2_levels[k] = s.lam2_levels
+            level_scale[k] = s.level_scale
         if enforce_limits:
             dq, scale[k] = _scale_to_limits(dq, q, dt, vmax, lower, upper)
         Q[k] = q
@@ -103,9 +157,14 @@ def track(
             progress(k + 1)
     if progress is not None:
         progress(N)
+    if not servo:
+        lam2_levels[:, 0] = lam2
     T, J = robot.fk_jacobian(Q)
     sv = np.linalg.svd(J, compute_uv=False)
     sigma_est = est[:, None] if est_vals[0] is None else np.asarray(est_vals, dtype=np.float64).reshape(N, -1)
+    lim = clik.limits
+    if lim is not None:  # the limits enforced are the ones reported
+        vmax, lower, upper = lim.velocity, lim.lower, lim.upper
     pos_excess = np.maximum(lower - Q, Q - upper)
     return Recording(
         t=times, q=Q, dq=DQ, position_error=E[:, :3].copy(), orientation_error=E[:, 3:].copy(),
@@ -114,5 +173,6 @@ def track(
         position_limits=limit_report(pos_excess), speed_limits=limit_report(np.abs(DQ) - vmax),
         dt=clik.dt, gain=clik.gain, velocity_limits=np.asarray(vmax, dtype=np.float64),
         orientation_mode=orientation_error, robot_name=robot.name, joint_names=tuple(robot.joint_names),
-        pose_des=poses,
+        pose_des=poses, task_scale=task_scale, saturated=saturated, lam2_levels=lam2_levels,
+        level_scale=level_scale, limit_conflict=conflict,
     )

@@ -75,7 +75,7 @@ def _run(sc: Scenario, method: Method | str, params: Parameters,
     gain = (params.k_p, params.k_o) if m.feedback else None
     inverse = m.build(params, sc)
     rec = track(sc.robot, sc.trajectory, sc.q0, inverse=inverse, gain=gain, dt=params.dt,
-                orientation_error=params.orientation_error, progress=progress)  # type: ignore[arg-type]
+                orientation_error=params.orientation_error, progress=progress, limits=None)  # type: ignore[arg-type]
     reseeds = None if m.exact_estimator else getattr(inverse, "reseeds", None)
     return rec, reseeds
 

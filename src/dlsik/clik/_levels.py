@@ -1,0 +1,124 @@
+"""Compiled task rows of the lower priority levels: Jacobian and desired velocity (docs/servo.md).
+
+Kinds: POSTURE (rows of diag(w), v = k w (q_rest - q)), JOINT_LIMITS (rows of I on the bounded
+joints, v = -k dH/dq with H = 1/2 sum ((q - mid) / half)^2), SINGULARITY (one row g^T, the
+gradient of sigma_min or of the manipulability, v = k |g|^2: the rate gradient ascent would
+give) and CUSTOM (J and v written by Python before the call).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+
+from dlsik._typing import FloatArray
+from dlsik.clik._gradient import singular_value_gradient
+
+__all__ = ["build_level", "main_sigma_grad", "POSTURE", "JOINT_LIMITS", "SINGULARITY", "CUSTOM",
+           "SIGMA_MIN", "MANIPULABILITY"]
+
+POSTURE, JOINT_LIMITS, SINGULARITY, CUSTOM = 1, 2, 3, 4
+SIGMA_MIN, MANIPULABILITY = 0, 1
+# cfg indices shared with _servo (header length and row width)
+_H, _ROW = 16, 8
+# a singular value below this is treated as zero when its gradient is formed (v = J^T u / s)
+S_FLOOR = 1e-12
+
+
+@nb.njit(cache=True, error_model="numpy")
+def build_level(cfg: FloatArray, row: int, q: FloatArray, J0: FloatArray, grad: FloatArray, n: int,
+                Jl: FloatArray, vl: FloatArray) -> None:
+    """Fill the level's Jacobian Jl (m, n) and desired velocity vl (m,) for the measured q."""
+    kind = int(cfg[row])
+    m = int(cfg[row + 1])
+    k = cfg[row + 2]
+    d = int(cfg[row + 6])
+    if kind == CUSTOM:
+        for i in range(m):
+            for j in range(n):
+                Jl[i, j] = cfg[d + i * n + j]
+            vl[i] = cfg[d + m * n + i]
+        return
+    if kind == SINGULARITY:
+        nrm = 0.0
+        for j in range(n):
+            Jl[0, j] = grad[j]
+            nrm += grad[j] * grad[j]
+        vl[0] = k * nrm
+        return
+    for i in range(m):
+        for j in range(n):
+            Jl[i, j] = 0.0
+    if kind == POSTURE:  # data: set flag, q_rest (n), joint indices (m), weights (m)
+        if cfg[d] == 0.0:  # q_rest=None: hold the posture of the first cycle
+            for j in range(n):
+                cfg[d + 1 + j] = q[j]
+            cfg[d] = 1.0
+        for i in range(m):
+            j = int(cfg[d + 1 + n + i])
+            wi = cfg[d + 1 + n + m + i]
+            Jl[i, j] = wi
+            vl[i] = k * wi * (cfg[d + 1 + j] - q[j])
+        return
+    # JOINT_LIMITS; data: joint indices (m), mid (m), half range (m)
+    for i in range(m):
+        j = int(cfg[d + i])
+        half = cfg[d + 2 * m + i]
+        Jl[i, j] = 1.0
+        vl[i] = -k * (q[j] - cfg[d + m + i]) / (half * half)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _kth_index(ev: FloatArray, m: int, k: int, srt: FloatArray) -> int:
+    """Index in ev of its k-th largest entry (srt holds ev sorted descending, from kth_largest)."""
+    target = srt[k - 1]
+    for i in range(m):
+        if ev[i] == target:
+            return i
+    return 0
+
+
+@nb.njit(cache=True, error_model="numpy")
+def main_sigma_grad(J: FloatArray, Q: FloatArray, ev: FloatArray, tr: float, cfg: FloatArray, L: int, M: int,
+                    n: int, srt: FloatArray, u: FloatArray, vmin: FloatArray, grad: FloatArray) -> None:
+    """grad (n,) = d sigma_min / dq (or d w / dq) of the main Jacobian J (6, n), from its
+    eigen-decomposition J J^T = Q diag(ev) Q^T (srt sorted descending by kth_largest).
+
+    sigma_min: u = the eigenvector of the p-th largest eigenvalue (p = min(6, n)),
+    v = J^T u / sigma_min. Manipulability w = prod_i s_i: dw/dq = w sum_i (ds_i/dq) / s_i.
+    """
+    measure = -1
+    for lev in range(1, L):
+        row = _H + 5 * n + (lev - 1) * _ROW
+        if int(cfg[row]) == SINGULARITY:
+            measure = int(cfg[row + 7])
+    if measure < 0:
+        return
+    p = min(6, n)
+    if measure == SIGMA_MIN:
+        _add_grad(J, Q, _kth_index(ev, 6, p, srt), ev, n, u, vmin, 1.0, grad)
+        return
+    w = 1.0
+    for a in range(p):
+        w *= math.sqrt(max(srt[a], 0.0))
+    for a in range(p):
+        i = _kth_index(ev, 6, a + 1, srt)
+        s = math.sqrt(max(ev[i], 0.0))
+        _add_grad(J, Q, i, ev, n, u, vmin, w / max(s, S_FLOOR), grad)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _add_grad(J: FloatArray, Q: FloatArray, i: int, ev: FloatArray, n: int, u: FloatArray, vmin: FloatArray,
+              weight: float, grad: FloatArray) -> None:
+    s = math.sqrt(max(ev[i], 0.0))
+    if s < S_FLOOR:
+        return
+    for a in range(6):
+        u[a] = Q[a, i]
+    for j in range(n):
+        acc = 0.0
+        for a in range(6):
+            acc += J[a, j] * u[a]
+        vmin[j] = acc / s
+    singular_value_gradient(J, u, vmin, weight, grad)

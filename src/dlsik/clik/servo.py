@@ -1,0 +1,112 @@
+"""Python side of the servo step: packs limits, the main inverse's schedule and the task stack
+into the arrays of the compiled :func:`dlsik.clik._servo.servo_step`, and unpacks its output."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from dlsik._typing import FloatArray
+from dlsik.clik import _servo as S
+from dlsik.clik.limits import JointLimits
+from dlsik.damping import OPTIMAL
+from dlsik.errors import InputError
+
+__all__ = ["Servo", "check_tasks"]
+
+
+def check_tasks(tasks: Any, robot: Any) -> tuple[Any, ...]:
+    """The task stack as a tuple of :class:`dlsik.tasks.Task`, each checked against ``robot``."""
+    from dlsik.tasks import SingularityAvoidance, Task
+
+    if tasks is None:
+        return ()
+    try:
+        stack = tuple(tasks)
+    except TypeError:
+        raise InputError(f"tasks: expected a list of dlsik.tasks objects, got {type(tasks).__name__}") from None
+    for i, t in enumerate(stack):
+        if not isinstance(t, Task):
+            raise InputError(f"tasks[{i}]: expected a dlsik.tasks object (Posture, JointLimitDistance, "
+                             f"SingularityAvoidance, Custom), got {type(t).__name__}")
+    if sum(isinstance(t, SingularityAvoidance) for t in stack) > 1:
+        raise InputError("tasks: expected at most one SingularityAvoidance, got several")
+    return stack
+
+
+def _main_schedule(inverse: Any) -> tuple[float, float, float, float, float]:
+    """(kind, p0, p1, filtered, beta2) of a DampedInverse, the main level's damping."""
+    from dlsik.inverse import DampedInverse
+
+    if not isinstance(inverse, DampedInverse) or inverse._tw is not None or inverse._jwi is not None:
+        raise InputError(
+            "inverse: the servo step (limits or tasks on) needs an unweighted dlsik.DampedInverse, got "
+            f"{inverse!r}; pass limits=None and no tasks to use this inverse in the plain step")
+    kind = inverse.schedule._kind
+    if kind == OPTIMAL:
+        raise InputError("inverse: OptimalVelocityBound is not available in the servo step (use VelocityBound, "
+                         "or limits=None)")
+    p0, p1 = inverse.schedule._params()
+    return float(kind), p0, p1, 1.0 if inverse.mode == "filtered" else 0.0, inverse.beta ** 2
+
+
+class Servo:
+    """The arrays of one servo controller (one per :class:`dlsik.Clik`)."""
+
+    __slots__ = ("n", "L", "cfg", "st", "out", "customs", "_acc", "_posture_rows")
+
+    def __init__(self, robot: Any, inverse: Any, limits: JointLimits | None, tasks: tuple[Any, ...],
+                 dt: float) -> None:
+        n = robot.dof
+        kind, p0, p1, filt, beta2 = _main_schedule(inverse)
+        encoded = [t._encode(robot) for t in tasks]
+        L = 1 + len(tasks)
+        M = max([6] + [m for _, m, _, _ in encoded])
+        rows_at = S.C_H + 5 * n
+        data_at = rows_at + S.C_ROW * len(tasks)
+        cfg = np.zeros(data_at + sum(d.size for _, _, d, _ in encoded))
+        cfg[: S.C_H] = 0.0
+        cfg[[0, 1, 2, 3, 4, 5, 6, 7, 8]] = [dt, 0.0, L, M, kind, p0, p1, filt, beta2]
+        if limits is not None:
+            cfg[S.C_H : S.C_H + 4 * n] = limits.packed().ravel()
+            cfg[1] = limits.margin
+            cfg[9] = 1.0
+            cfg[10] = 0.0 if limits.acceleration is None else 1.0
+        self.customs: list[tuple[Any, int, int]] = []
+        self._posture_rows: list[tuple[int, bool]] = []
+        o = data_at
+        for i, (task, (k, m, data, option)) in enumerate(zip(tasks, encoded, strict=True)):
+            row = rows_at + S.C_ROW * i
+            sch = task.damping
+            sp0, sp1 = sch._params()
+            cfg[row : row + S.C_ROW] = [k, m, task.gain, sch._kind, sp0, sp1, o, option]
+            cfg[o : o + data.size] = data
+            if hasattr(task, "rows"):
+                self.customs.append((task, o, m))
+            if hasattr(task, "q_rest"):
+                self._posture_rows.append((o, task.q_rest is None))
+            o += data.size
+        self.n, self.L = n, L
+        self.cfg = cfg
+        self.st = np.zeros(S.st_size(n, L, M))
+        self.out = np.zeros(n + 6 + S.O_INFO + 3 * L + 2 * n)
+
+    def reset(self) -> None:
+        """Cold start: eigenvectors from I, previous dq = 0, postures with q_rest=None re-captured."""
+        self.cfg[S.C_WARM] = 0.0
+        n = self.n
+        self.cfg[S.C_H + 4 * n : S.C_H + 5 * n] = 0.0
+        for o, capture in self._posture_rows:
+            if capture:
+                self.cfg[o] = 0.0
+
+    def write_customs(self, q: FloatArray) -> None:
+        """Evaluate the Custom tasks at q into their data slots."""
+        n = self.n
+        for task, o, m in self.customs:
+            J, v = task.rows(q, n)
+            if J.shape[0] != m:
+                raise InputError(f"jacobian: expected {m} rows as at the start, got {J.shape[0]}")
+            self.cfg[o : o + m * n] = J.ravel()
+            self.cfg[o + m * n : o + m * n + m] = v

@@ -1,0 +1,200 @@
+"""Lower-priority tasks of a servo step, solved in the null space of the tasks above them.
+
+Pass a list to ``dlsik.Clik(..., tasks=[...])`` or ``dlsik.track(..., tasks=[...])``, highest
+priority first, all below the main frame task (docs/servo.md). Each level i is solved by damped
+least squares on its projected Jacobian J_i P_i, with its own damping schedule (``damping``)
+on that matrix's smallest relevant singular value, so that a conflict with the levels above
+(an algorithmic singularity) cannot make the speeds race:
+
+- :class:`Posture`: J = diag(w), v = k w (q_rest - q) (a rest configuration);
+- :class:`JointLimitDistance`: J = I on the bounded joints, v = -k dH/dq,
+  H = 1/2 sum_j ((q_j - mid_j) / half_j)^2 (the distance to the joint limits);
+- :class:`SingularityAvoidance`: one row g^T with g = d sigma_min / dq of the main Jacobian
+  (or d w / dq, w the manipulability), v = k |g|^2 (the rate of a gradient ascent);
+- :class:`Custom`: any Jacobian with a desired velocity (a second frame, an elbow point, ...).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+
+from dlsik._typing import ArrayLike, FloatArray
+from dlsik.damping import Constant, Schedule, SigmaBand, VelocityBound
+from dlsik.errors import InputError, ShapeError
+from dlsik.validation import check_array, check_choice, check_scalar
+
+__all__ = ["Task", "Posture", "JointLimitDistance", "SingularityAvoidance", "Custom", "sigma_min_gradient"]
+
+_LEVEL_SCHEDULES = (Constant, SigmaBand, VelocityBound)
+
+
+def _default_damping() -> Schedule:
+    return SigmaBand(eps=0.04, lam_max=0.04)
+
+
+def _check_common(task: Any) -> None:
+    check_scalar(task.gain, "gain", low=0.0)
+    if not isinstance(task.damping, _LEVEL_SCHEDULES):
+        raise InputError(f"damping: expected a Constant, SigmaBand or VelocityBound schedule, got "
+                         f"{type(task.damping).__name__}")
+
+
+class Task:
+    """A lower-priority task: its kind, row count and data for the compiled step (internal)."""
+
+    gain: float
+    damping: Schedule
+
+    def _encode(self, robot: Any) -> tuple[int, int, FloatArray, int]:
+        """(kind, m, data, option) for ``robot``; raises for a task that does not fit it."""
+        raise NotImplementedError
+
+
+@dataclass(frozen=True)
+class Posture(Task):
+    """Pull towards a rest configuration: J = diag(w), v = gain * w * (q_rest - q).
+
+    Args:
+        q_rest: the rest configuration (n,) [rad]; None: the configuration at the first cycle
+            after ``reset()`` (hold the start posture).
+        gain: k [1/s], >= 0.
+        weights: w (n,), >= 0 (0 leaves a joint out); None: all ones.
+        damping: the level's damping schedule (default SigmaBand(eps=0.04, lam_max=0.04)).
+    """
+
+    q_rest: ArrayLike | None = None
+    gain: float = 1.0
+    weights: ArrayLike | None = None
+    damping: Schedule = field(default_factory=_default_damping)
+
+    def __post_init__(self) -> None:
+        _check_common(self)
+        if self.weights is not None:
+            w = check_array(self.weights, "weights", [(None,)])
+            if np.any(w < 0.0) or not np.any(w > 0.0):
+                raise InputError(f"weights: expected weights >= 0, at least one > 0, got {w.tolist()}")
+
+    def _encode(self, robot: Any) -> tuple[int, int, FloatArray, int]:
+        from dlsik.clik._levels import POSTURE
+
+        n = robot.dof
+        w = np.ones(n) if self.weights is None else check_array(self.weights, "weights", [(n,)])
+        rest = np.zeros(n) if self.q_rest is None else check_array(self.q_rest, "q_rest", [(n,)])
+        idx = np.flatnonzero(w > 0.0)
+        flag = 0.0 if self.q_rest is None else 1.0
+        return POSTURE, idx.size, np.concatenate(([flag], rest, idx, w[idx])), 0
+
+
+@dataclass(frozen=True)
+class JointLimitDistance(Task):
+    """Stay away from the position limits: descent of H = 1/2 sum ((q_j - mid_j) / half_j)^2 over
+    the joints with finite limits (robot.lower, robot.upper); J = I on those joints.
+
+    Args:
+        gain: k [rad^2/s], >= 0.
+        damping: the level's damping schedule.
+    """
+
+    gain: float = 1.0
+    damping: Schedule = field(default_factory=_default_damping)
+
+    def __post_init__(self) -> None:
+        _check_common(self)
+
+    def _encode(self, robot: Any) -> tuple[int, int, FloatArray, int]:
+        from dlsik.clik._levels import JOINT_LIMITS
+
+        lower, upper = robot.lower, robot.upper
+        idx = np.flatnonzero(np.isfinite(lower) & np.isfinite(upper) & (upper > lower))
+        if idx.size == 0:
+            raise InputError(f"tasks: JointLimitDistance needs joints with finite limits; robot {robot.name!r} has none")
+        mid = 0.5 * (lower[idx] + upper[idx])
+        half = 0.5 * (upper[idx] - lower[idx])
+        return JOINT_LIMITS, idx.size, np.concatenate((idx, mid, half)), 0
+
+
+@dataclass(frozen=True)
+class SingularityAvoidance(Task):
+    """Raise the main Jacobian's smallest singular value (or its manipulability).
+
+    One row g^T, g = d sigma_min / dq = u_min^T (dJ/dq_k) v_min (closed form, see
+    docs/servo.md), with desired rate v = gain * |g|^2. The singular vectors come from the
+    step's own eigen-decomposition of J J^T (exact to rounding, warm-started each cycle).
+
+    Args:
+        gain: k [1/s], >= 0.
+        measure: ``"sigma_min"`` or ``"manipulability"`` (w = sqrt(det J J^T)).
+        damping: the level's damping schedule.
+    """
+
+    gain: float = 10.0
+    measure: Literal["sigma_min", "manipulability"] = "sigma_min"
+    damping: Schedule = field(default_factory=_default_damping)
+
+    def __post_init__(self) -> None:
+        _check_common(self)
+        check_choice(self.measure, "measure", ("sigma_min", "manipulability"))
+
+    def _encode(self, robot: Any) -> tuple[int, int, FloatArray, int]:
+        from dlsik.clik._levels import MANIPULABILITY, SIGMA_MIN, SINGULARITY
+
+        return SINGULARITY, 1, np.zeros(0), SIGMA_MIN if self.measure == "sigma_min" else MANIPULABILITY
+
+
+def _value_at(fn: Any, q: FloatArray) -> Any:
+    return fn(q) if callable(fn) else fn
+
+
+@dataclass(frozen=True)
+class Custom(Task):
+    """Any task: a Jacobian (m, n) and a desired velocity (m,), constants or functions of q.
+
+    Both are evaluated in Python each cycle (the only part of the step outside the compiled
+    call), e.g. ``Custom(lambda q: robot.jacobian(q, frame="panda_link4")[:3], np.zeros(3))``
+    to hold an elbow point still.
+
+    Args:
+        jacobian: an array (m, n) or a function q -> (m, n).
+        velocity: an array (m,) or a function q -> (m,) [task units / s].
+        damping: the level's damping schedule.
+    """
+
+    jacobian: Callable[[FloatArray], ArrayLike] | ArrayLike
+    velocity: Callable[[FloatArray], ArrayLike] | ArrayLike
+    damping: Schedule = field(default_factory=_default_damping)
+    gain: float = 1.0
+
+    def __post_init__(self) -> None:
+        _check_common(self)
+
+    def rows(self, q: FloatArray, n: int) -> tuple[FloatArray, FloatArray]:
+        """J (m, n) and v (m,) at q, checked (ShapeError / NonFiniteError naming the argument)."""
+        J = check_array(_value_at(self.jacobian, q), "jacobian", [(None, n)])
+        v = check_array(_value_at(self.velocity, q), "velocity", [(J.shape[0],)])
+        if J.shape[0] < 1:
+            raise ShapeError(f"jacobian: expected at least one row, got shape {J.shape}")
+        return J, v
+
+    def _encode(self, robot: Any) -> tuple[int, int, FloatArray, int]:
+        from dlsik.clik._levels import CUSTOM
+
+        q = np.clip(np.zeros(robot.dof), robot.lower, robot.upper)
+        J, v = self.rows(q, robot.dof)
+        return CUSTOM, J.shape[0], np.concatenate((J.ravel(), v)), 0
+
+
+def sigma_min_gradient(robot: Any, q: ArrayLike) -> FloatArray:
+    """d sigma_min / dq (n,) of the tip Jacobian at q, in closed form (docs/servo.md)."""
+    from dlsik.clik._gradient import singular_value_gradient
+
+    qc = check_array(q, "q", [(robot.dof,)])
+    J = np.ascontiguousarray(robot.jacobian(qc))
+    U, S, Vt = np.linalg.svd(J)
+    p = min(J.shape)
+    g = np.zeros(robot.dof)
+    singular_value_gradient(J, np.ascontiguousarray(U[:, p - 1]), np.ascontiguousarray(Vt[p - 1]), 1.0, g)
+    return g
