@@ -237,9 +237,13 @@ def _projector(lev: int, free: FloatArray, cfg: FloatArray, st: FloatArray, L: i
                 for k in range(n):
                     acc += Jh[i, k] * P[k, j]
                 A[i, j] = acc
-        tr = gram_rows(A, m, n, G)
+        gram_rows(A, m, n, G)
+        ref = 0.0  # rank is judged against the unprojected rows: a row the levels above used up is null
+        for i in range(m):
+            for j in range(n):
+                ref += Jh[i, j] * Jh[i, j]
         jacobi_eig(G, Qs, evs, B, m, False)
-        project_out(P, A, Qs, evs, tr, m, n, w)
+        project_out(P, A, Qs, evs, ref, m, n, w)
     tr = 0.0
     for i in range(n):
         tr += P[i, i]

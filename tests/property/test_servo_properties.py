@@ -1,0 +1,87 @@
+"""Properties of the servo step over random arms, targets and limits (hypothesis, seeded)."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import dlsik
+from dlsik import tasks
+from dlsik.damping import SigmaBand
+from dlsik.inverse import DampedInverse
+from dlsik.singular import ExactSVD
+
+TOL = 1e-9
+SETTINGS = settings(max_examples=25, deadline=None, derandomize=True)
+
+
+def _arm(rng: np.random.Generator, n: int) -> dlsik.Robot:
+    rows = [(rng.uniform(0.0, 0.4), rng.choice([-np.pi / 2, 0.0, np.pi / 2]), rng.uniform(0.0, 0.4), 0.0)
+            for _ in range(n)]
+    return dlsik.Robot.from_dh(rows)
+
+
+def _case(seed: int, n: int) -> tuple[dlsik.Robot, np.ndarray, dlsik.JointLimits, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    robot = _arm(rng, n)
+    q0 = rng.uniform(-1.5, 1.5, n)
+    width = rng.uniform(0.05, 1.0, n)
+    lower = q0 - width * rng.uniform(0.0, 1.0, n)
+    upper = q0 + width * rng.uniform(0.0, 1.0, n)
+    lim = dlsik.JointLimits(lower, upper, rng.uniform(0.2, 3.0, n))
+    return robot, q0, lim, rng.normal(size=3) * rng.uniform(0.0, 0.5)
+
+
+def _stack(n: int) -> list[tasks.Task]:
+    return [tasks.SingularityAvoidance(), tasks.Posture(q_rest=np.zeros(n), gain=3.0)]
+
+
+@SETTINGS
+@given(seed=st.integers(0, 2**31), n=st.sampled_from([6, 7]), with_tasks=st.booleans())
+def test_no_limit_is_ever_exceeded(seed: int, n: int, with_tasks: bool) -> None:
+    robot, q0, lim, dp = _case(seed, n)
+    T = robot.fk(q0)
+    T[:3, 3] += dp
+    clik = dlsik.Clik(robot, limits=lim, tasks=_stack(n) if with_tasks else ())
+    q = q0.copy()
+    twist = np.r_[np.random.default_rng(seed).normal(size=6)]
+    for _ in range(40):
+        s = clik.step(q, T, twist)
+        assert np.all(np.abs(s.dq) <= lim.velocity + TOL)
+        q = q + clik.dt * s.dq
+        assert np.all(q >= lim.lower - TOL) and np.all(q <= lim.upper + TOL)
+
+
+@SETTINGS
+@given(seed=st.integers(0, 2**31), n=st.sampled_from([6, 7]))
+def test_inactive_limits_outside_the_band_give_the_plain_task_velocity(seed: int, n: int) -> None:
+    robot, q0, _, dp = _case(seed, n)
+    T = robot.fk(q0)
+    T[:3, 3] += 1e-3 * dp
+    wide = dlsik.JointLimits(q0 - 10.0, q0 + 10.0, np.full(n, 1e3))
+    servo = dlsik.Clik(robot, limits=wide, tasks=_stack(n)).step(q0, T, np.zeros(6))
+    plain = dlsik.Clik(robot, limits=None).step(q0, T, np.zeros(6))
+    sigma = np.linalg.svd(robot.jacobian(q0), compute_uv=False)[-1]
+    if servo.saturated.any() or servo.task_scale < 1.0 or sigma < 0.05:
+        return  # a limit is active or sigma_min is in (or near) the band: not this property's case
+    J = robot.jacobian(q0)
+    np.testing.assert_allclose(J @ servo.dq, J @ plain.dq, atol=1e-9)
+
+
+@SETTINGS
+@given(seed=st.integers(0, 2**31), n=st.sampled_from([6, 7]), eps=st.floats(0.01, 0.5))
+def test_lower_levels_never_change_the_main_task_beyond_its_damping(seed: int, n: int, eps: float) -> None:
+    robot, q0, _, dp = _case(seed, n)
+    T = robot.fk(q0)
+    T[:3, 3] += 0.01 * dp
+
+    def inv() -> DampedInverse:
+        return DampedInverse(SigmaBand(eps=eps, lam_max=0.05), ExactSVD())
+
+    stack = _stack(n) + [tasks.Custom(np.random.default_rng(seed).normal(size=(2, n)), np.ones(2))]
+    servo = dlsik.Clik(robot, inverse=inv(), limits=None, tasks=stack).step(q0, T, np.zeros(6))
+    plain = dlsik.Clik(robot, inverse=inv(), limits=None).step(q0, T, np.zeros(6))
+    J = robot.jacobian(q0)
+    scale = max(1.0, float(np.abs(J @ plain.dq).max()))
+    np.testing.assert_allclose(J @ servo.dq, J @ plain.dq, atol=1e-9 * scale)
