@@ -8,13 +8,15 @@ results. Layouts: see :mod:`dlsik.clik.servo` (offsets ``C_*``, ``O_*`` below).
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numba as nb
 
 from dlsik._typing import FloatArray, IntArray
 from dlsik.clik._kernel import OK, WS_J, clik_prepare
 from dlsik.clik._levels import build_level, main_sigma_grad
-from dlsik.clik._sns import apply_inverse, gram_rows, jacobi_eig, kth_largest, level_gains, project_out, scale_factor
+from dlsik.clik._null import complement, reduce_basis
+from dlsik.clik._sns import apply_inverse, gram_rows, jacobi_eig, kth_largest, level_gains, scale_factor
 from dlsik.singular._views import view1, view2
 
 __all__ = ["servo_step", "C_H", "C_ROW", "O_INFO", "st_size", "BOUND_TOL"]
@@ -29,9 +31,14 @@ O_INFO = 4
 BOUND_TOL = 1e-12
 
 
+_EXTRA = 5  # n x n blocks of the lower levels: Z, Z2, C, V, scratch
+
+
+@nb.njit(cache=True)
 def st_size(n: int, L: int, M: int) -> int:
     """Length of the scratch array for n joints, L levels of at most M rows."""
-    return L * (M * M + M * n + 2 * M) + 3 * M * M + M * n + n * n + 5 * M + 14 * n + 12
+    base = L * (M * M + M * n + 2 * M) + 3 * M * M + M * n + n * n + 5 * M + 15 * n + 12
+    return base + 6 * n + M * n + _EXTRA * n * n + 8 * n
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -91,8 +98,9 @@ def _masked(J: FloatArray, free: FloatArray, m: int, n: int, A: FloatArray) -> i
 
 @nb.njit(cache=True, error_model="numpy")
 def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray, twist_des: FloatArray,
-               ws: FloatArray, cfg: FloatArray, st: FloatArray, out: FloatArray) -> int:
-    """One servo cycle: writes dq, e, the info block, per-level lam2, scale, sigma and the masks."""
+               ws: FloatArray, cfg: FloatArray, st: FloatArray, out: FloatArray, flags: Any) -> int:
+    """One servo cycle: writes dq, e, the info block, per-level lam2, scale and sigma into ``out``,
+    and into the bool array ``flags`` (2 n,) the saturated joints and the bound conflicts."""
     n = jtype.shape[0]
     e = view1(out, n, 6)
     status = clik_prepare(F, jtype, q, T_des, twist_des, ws, e)
@@ -137,8 +145,7 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
     lam2s = view1(out, n + 6 + O_INFO, L)
     scales = view1(out, n + 6 + O_INFO + L, L)
     sigmas = view1(out, n + 6 + O_INFO + 2 * L, L)
-    sat = view1(out, n + 6 + O_INFO + 3 * L, n)
-    conflict = view1(out, n + 6 + O_INFO + 3 * L + n, n)
+    conflict = view1(st, o + 14 * n + 6, n)
     warm = cfg[C_WARM] != 0.0
     cfg[C_WARM] = 1.0
     Q0 = view2(st, 0, M, M)
@@ -167,6 +174,8 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
         freeb[j] = 1.0
         grad[j] = 0.0
     best = -1.0
+    best_it = -1
+    tr = 0.0
     lam2b = 0.0
     iters = 0
     for it in range(n + 1):
@@ -181,17 +190,22 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
                 main_sigma_grad(J, Q0, ev0, tr, cfg, L, M, n, srt, u, vmin, grad)
         lam2 = level_gains(ev0, 6, tr, sigma, kind, p0, p1, vn, filt, beta2, gains)
         apply_inverse(A, Q0, gains, v, 6, n, y, a)
-        for i in range(6):
-            acc = 0.0
+        if it == 0:
             for j in range(n):
-                acc += J[i, j] * dqn[j]
-            r[i] = acc
-        apply_inverse(A, Q0, gains, r, 6, n, y, c)
-        for j in range(n):
-            b[j] = dqn[j] - c[j]
+                b[j] = 0.0
+        else:  # b = dq_N - (J W)# J dq_N: the saturated joints' share, compensated by the free ones
+            for i in range(6):
+                acc = 0.0
+                for j in range(n):
+                    acc += J[i, j] * dqn[j]
+                r[i] = acc
+            apply_inverse(A, Q0, gains, r, 6, n, y, c)
+            for j in range(n):
+                b[j] = dqn[j] - c[j]
         s, crit = scale_factor(a, b, lo, hi, n, BOUND_TOL)
         if s > best:
             best = s
+            best_it = it
             lam2b = lam2
             for j in range(n):
                 dq[j] = s * a[j] + b[j]
@@ -210,102 +224,153 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
     for j in range(n):  # only rounding is removed here, unless no scale was feasible
         dq[j] = min(max(dq[j], lo[j]), hi[j])
     # ---- lower levels, each in the null space of those above (Chiaverini 1997, damped)
-    for lev in range(1, L):
-        _lower_level(lev, q, J, dq, freeb, lo, hi, cfg, st, L, M, n, G, B, Qs, A, P, gains, y, srt, r, evs,
-                     dz, dzb, w, grad, lam2s, scales, sigmas)
+    if L > 1:
+        # A, Q0, ev0 still hold the main level's decomposition when the best solve was the last one
+        cur = tr if best_it == iters - 1 else -1.0
+        _lower_levels(q, J, dq, freeb, lo, hi, cfg, st, L, M, n, A, G, B, Q0, ev0, grad, dz, dzb, lam2s, scales,
+                      sigmas, cur)
     for j in range(n):
         dqo[j] = dq[j]
-        sat[j] = 1.0 if (dq[j] >= hi[j] or dq[j] <= lo[j]) and math.isfinite(hi[j] - lo[j]) else 0.0
+        flags[j] = (dq[j] >= hi[j] or dq[j] <= lo[j]) and math.isfinite(hi[j] - lo[j])
+        flags[n + j] = conflict[j] != 0.0
         cfg[C_H + 4 * n + j] = dq[j]
     return OK
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _projector(lev: int, free: FloatArray, cfg: FloatArray, st: FloatArray, L: int, M: int, n: int, J0: FloatArray,
-               G: FloatArray, B: FloatArray, Qs: FloatArray, A: FloatArray, P: FloatArray, evs: FloatArray,
-               w: FloatArray) -> int:
-    """P = null-space projector of the levels above ``lev`` on the free joints; returns its rank."""
-    for i in range(n):
+def _level_eig(Jl: FloatArray, m: int, Z: FloatArray, r: int, n: int, Bz: FloatArray, C: FloatArray,
+               V: FloatArray, evc: FloatArray, Bs: FloatArray) -> float:
+    """B = Jl Z (m, r) into Bz, and the eigen-decomposition of B^T B (r, r); returns |Jl|_F^2."""
+    ref = 0.0
+    for i in range(m):
+        for a in range(r):
+            acc = 0.0
+            for j in range(n):
+                acc += Jl[i, j] * Z[j, a]
+            Bz[i, a] = acc
         for j in range(n):
-            P[i, j] = free[i] if i == j else 0.0
-    for h in range(lev):
-        m = 6 if h == 0 else int(cfg[C_H + 5 * n + (h - 1) * C_ROW + 1])
-        Jh = J0 if h == 0 else view2(st, h * (M * M + M * n + 2 * M) + M * M, M, n)
-        for i in range(m):  # A = Jh P
-            for j in range(n):
-                acc = 0.0
-                for k in range(n):
-                    acc += Jh[i, k] * P[k, j]
-                A[i, j] = acc
-        gram_rows(A, m, n, G)
-        ref = 0.0  # rank is judged against the unprojected rows: a row the levels above used up is null
-        for i in range(m):
-            for j in range(n):
-                ref += Jh[i, j] * Jh[i, j]
-        jacobi_eig(G, Qs, evs, B, m, False)
-        project_out(P, A, Qs, evs, ref, m, n, w)
-    tr = 0.0
-    for i in range(n):
-        tr += P[i, i]
-    return int(tr + 0.5)
+            ref += Jl[i, j] * Jl[i, j]
+    for a in range(r):
+        for b in range(a, r):
+            acc = 0.0
+            for i in range(m):
+                acc += Bz[i, a] * Bz[i, b]
+            C[a, b] = acc
+            C[b, a] = acc
+    jacobi_eig(C, V, evc, Bs, r, False)
+    return ref
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _lower_level(lev: int, q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray, lo: FloatArray,
-                 hi: FloatArray, cfg: FloatArray, st: FloatArray, L: int, M: int, n: int, G: FloatArray,
-                 B: FloatArray, Qs: FloatArray, A: FloatArray, P: FloatArray, gains: FloatArray, y: FloatArray,
-                 srt: FloatArray, r: FloatArray, evs: FloatArray, dz: FloatArray, dzb: FloatArray, w: FloatArray,
-                 grad: FloatArray, lam2s: FloatArray, scales: FloatArray, sigmas: FloatArray) -> None:
-    """Level ``lev``: damped solve in the null space above; joints it would push past a bound are
-    held (removed from its free set) and the level's contribution is scaled to stay feasible."""
-    row = C_H + 5 * n + (lev - 1) * C_ROW
-    m = int(cfg[row + 1])
-    blk = lev * (M * M + M * n + 2 * M)
-    Q = view2(st, blk, M, M)
-    Jl = view2(st, blk + M * M, M, n)
-    vl = view1(st, blk + M * M + M * n, M)
-    ev = view1(st, blk + M * M + M * n + M, M)
-    build_level(cfg, row, q, J0, grad, n, Jl, vl)
-    kind = int(cfg[row + 3])
-    best = 0.0
-    lam2b = 0.0
-    sigb = 0.0
-    for j in range(n):
-        dzb[j] = 0.0
-    for _ in range(n + 1):
-        rank = _projector(lev, free, cfg, st, L, M, n, J0, G, B, Qs, A, P, evs, w)
-        if rank == 0:
+def _chain(lev: int, free: FloatArray, J0: FloatArray, cfg: FloatArray, st: FloatArray, M: int, n: int,
+           A: FloatArray, G: FloatArray, B: FloatArray, Q0: FloatArray, ev0: FloatArray, W: FloatArray,
+           Z: FloatArray, Z2: FloatArray, t: FloatArray, Bz: FloatArray, C: FloatArray, V: FloatArray,
+           evc: FloatArray, Bs: FloatArray) -> int:
+    """Basis Z of the null space of the main task and of levels 1..lev-1 on the free joints."""
+    _masked(J0, free, 6, n, A)
+    tr = gram_rows(A, 6, n, G)
+    jacobi_eig(G, Q0, ev0, B, 6, True)
+    r = complement(A, Q0, ev0, tr, 6, n, free, W, Z, t)
+    for h in range(1, lev):
+        if r == 0:
             break
-        for i in range(m):  # A = Jl P, r = vl - Jl dq
-            acc = 0.0
-            for j in range(n):
-                acc += Jl[i, j] * dq[j]
-            r[i] = vl[i] - acc
-            for j in range(n):
+        m = int(cfg[C_H + 5 * n + (h - 1) * C_ROW + 1])
+        Jh = view2(st, h * (M * M + M * n + 2 * M) + M * M, M, n)
+        ref = _level_eig(Jh, m, Z, r, n, Bz, C, V, evc, Bs)
+        r = reduce_basis(Z, r, V, evc, ref, n, Z2)
+    return r
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray, lo: FloatArray, hi: FloatArray,
+                  cfg: FloatArray, st: FloatArray, L: int, M: int, n: int, A: FloatArray, G: FloatArray,
+                  B: FloatArray, Q0: FloatArray, ev0: FloatArray, grad: FloatArray, dz: FloatArray,
+                  dzb: FloatArray, lam2s: FloatArray, scales: FloatArray, sigmas: FloatArray, cur: float) -> None:
+    """Levels 1..L-1, each in the null space of those above (Chiaverini 1997, damped). A joint a
+    level would push past a bound is held (left out of that level's and the lower levels' free
+    set) and the level's contribution is scaled to stay within the bounds."""
+    o = st_size(n, L, M) - (6 * n + M * n + _EXTRA * n * n + 8 * n)
+    Z = view2(st, o, n, n)
+    Z2 = view2(st, o + n * n, n, n)
+    C = view2(st, o + 2 * n * n, n, n)
+    V = view2(st, o + 3 * n * n, n, n)
+    Bs = view2(st, o + 4 * n * n, n, n)
+    W = view2(st, o + 5 * n * n, n, 6)
+    Bz = view2(st, o + 5 * n * n + 6 * n, M, n)
+    o2 = o + _EXTRA * n * n + 6 * n + M * n
+    evc = view1(st, o2, n)
+    t = view1(st, o2 + n, n)
+    g = view1(st, o2 + 2 * n, n)
+    y = view1(st, o2 + 3 * n, n)
+    gains = view1(st, o2 + 4 * n, n)
+    srt = view1(st, o2 + 5 * n, n)
+    res = view1(st, o2 + 6 * n, n)
+    if cur >= 0.0:
+        r = complement(A, Q0, ev0, cur, 6, n, free, W, Z, t)
+    else:
+        r = _chain(1, free, J0, cfg, st, M, n, A, G, B, Q0, ev0, W, Z, Z2, t, Bz, C, V, evc, Bs)
+    for lev in range(1, L):
+        row = C_H + 5 * n + (lev - 1) * C_ROW
+        m = int(cfg[row + 1])
+        blk = lev * (M * M + M * n + 2 * M)
+        Jl = view2(st, blk + M * M, M, n)
+        vl = view1(st, blk + M * M + M * n, M)
+        build_level(cfg, row, q, J0, grad, n, Jl, vl)
+        best = 0.0
+        lam2b = 0.0
+        sigb = 0.0
+        for j in range(n):
+            dzb[j] = 0.0
+        for _ in range(n + 1):
+            if r == 0:
+                break
+            ref = _level_eig(Jl, m, Z, r, n, Bz, C, V, evc, Bs)
+            sigma = kth_largest(evc, r, min(m, r), srt)
+            rn = 0.0
+            for i in range(m):
                 acc = 0.0
-                for k in range(n):
-                    acc += Jl[i, k] * P[k, j]
-                A[i, j] = acc
-        tr = gram_rows(A, m, n, G)
-        jacobi_eig(G, Q, ev, B, m, True)
-        sigma = kth_largest(ev, m, min(m, rank), srt)
-        rn = 0.0
-        for i in range(m):
-            rn += r[i] * r[i]
-        lam2 = level_gains(ev, m, tr, sigma, kind, cfg[row + 4], cfg[row + 5], math.sqrt(rn), False, 0.0, gains)
-        apply_inverse(A, Q, gains, r, m, n, y, dz)
-        s, crit = scale_factor(dz, dq, lo, hi, n, BOUND_TOL)
-        if s > best or (s >= 1.0 and best >= 1.0):
-            best = min(s, 1.0)
-            lam2b = lam2
-            sigb = sigma
-            for j in range(n):
-                dzb[j] = dz[j]
-        if s >= 1.0 or crit < 0:
-            break
-        free[crit] = 0.0
-    for j in range(n):
-        dq[j] = min(max(dq[j] + best * dzb[j], lo[j]), hi[j])
-    lam2s[lev] = lam2b
-    scales[lev] = best
-    sigmas[lev] = sigb
+                for j in range(n):
+                    acc += Jl[i, j] * dq[j]
+                res[i] = vl[i] - acc
+                rn += res[i] * res[i]
+            for a in range(r):  # g = B^T res
+                acc = 0.0
+                for i in range(m):
+                    acc += Bz[i, a] * res[i]
+                g[a] = acc
+            lam2 = level_gains(evc, r, ref, sigma, int(cfg[row + 3]), cfg[row + 4], cfg[row + 5], math.sqrt(rn),
+                               False, 0.0, gains)
+            for a in range(r):  # y = V diag(gains) V^T g
+                acc = 0.0
+                for b in range(r):
+                    acc += V[b, a] * g[b]
+                t[a] = acc * gains[a]
+            for a in range(r):
+                acc = 0.0
+                for b in range(r):
+                    acc += V[a, b] * t[b]
+                y[a] = acc
+            for j in range(n):  # dz = Z y
+                acc = 0.0
+                for a in range(r):
+                    acc += Z[j, a] * y[a]
+                dz[j] = acc
+            s, crit = scale_factor(dz, dq, lo, hi, n, BOUND_TOL)
+            if s > best or (s >= 1.0 and best >= 1.0):
+                best = min(s, 1.0)
+                lam2b = lam2
+                sigb = sigma
+                for j in range(n):
+                    dzb[j] = dz[j]
+            if s >= 1.0 or crit < 0:
+                break
+            free[crit] = 0.0
+            r = _chain(lev, free, J0, cfg, st, M, n, A, G, B, Q0, ev0, W, Z, Z2, t, Bz, C, V, evc, Bs)
+        for j in range(n):
+            dq[j] = min(max(dq[j] + best * dzb[j], lo[j]), hi[j])
+        lam2s[lev] = lam2b
+        scales[lev] = best
+        sigmas[lev] = sigb
+        if r > 0 and lev + 1 < L:  # the directions this level used are no longer free below it
+            ref = _level_eig(Jl, m, Z, r, n, Bz, C, V, evc, Bs)
+            r = reduce_basis(Z, r, V, evc, ref, n, Z2)

@@ -18,7 +18,7 @@ __all__ = ["jacobi_eig", "gram_rows", "kth_largest", "level_gains", "apply_inver
            "scale_factor"]
 
 # off-diagonal mass, relative to the Frobenius norm, at which the Jacobi sweeps stop
-EIG_RTOL = 1e-16
+EIG_RTOL = 1e-13
 EIG_MAX_SWEEPS = 30
 # eigenvalues of A A^T below RANK_RTOL * trace count as zero (null directions of the level)
 RANK_RTOL = 1e-12

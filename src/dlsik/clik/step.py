@@ -19,8 +19,10 @@ import numpy as np
 
 from dlsik._typing import ArrayLike, FloatArray
 from dlsik.clik import _kernel as K
+from dlsik.clik._servo import servo_step
 from dlsik.clik.limits import resolve_limits
 from dlsik.errors import DlsikError, InputError, NonFiniteError
+from dlsik.inverse import DlsStep
 from dlsik.spatial import ORIENTATION_ERRORS, OrientationError
 from dlsik.validation import check_array, check_choice, check_scalar
 
@@ -258,16 +260,14 @@ class Clik:
         return step
 
     def _servo_step(self, q: FloatArray, pose_des: FloatArray, twist_des: FloatArray) -> ClikStep:
-        from dlsik.clik._servo import servo_step
-        from dlsik.inverse import DlsStep
-
         sv = self._servo
         if sv.customs:
             sv.write_customs(q)
-        status = servo_step(self._F, self._jtype, q, pose_des, twist_des, self._ws, sv.cfg, sv.st, sv.out)
+        status = servo_step(self._F, self._jtype, q, pose_des, twist_des, self._ws, sv.cfg, sv.st, sv.out, sv.flags)
         if status:
             self._raise(status, q, pose_des, twist_des)
         out = sv.out.copy()
+        flags = sv.flags.copy()
         n, L = sv.n, sv.L
         o = n + 6 + 4
         dq = out[:n]
@@ -284,8 +284,8 @@ class Clik:
         d["task_scale"] = float(out[n + 6])
         d["lam2_levels"] = out[o : o + L]
         d["level_scale"] = out[o + L : o + 2 * L]
-        d["saturated"] = out[o + 3 * L : o + 3 * L + n] != 0.0
-        d["limit_conflict"] = out[o + 3 * L + n : o + 3 * L + 2 * n] != 0.0
+        d["saturated"] = flags[:n]
+        d["limit_conflict"] = flags[n:]
         return step
 
     def _coerce(self, q: Any, pose_des: Any, twist_des: Any) -> tuple[FloatArray, FloatArray, FloatArray]:

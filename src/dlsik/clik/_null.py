@@ -1,0 +1,127 @@
+"""Compiled null-space bases of the priority levels (docs/servo.md, "Priority").
+
+The null space left to the levels below is kept as an orthonormal basis Z (n, r) rather than a
+projector P = Z Z^T: a level with Jacobian J_i is then solved in r coordinates,
+
+    B = J_i Z,   y = (B^T B + lam^2 I)^-1 B^T r_i,   dz = Z y
+
+which equals Chiaverini's damped form P J_i^T (J_i P J_i^T + lam^2 I)^-1 r_i, at the cost of an
+r x r eigenproblem (r = n - 6 for a single redundant frame task: 1 on a 7-joint arm).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+
+from dlsik._typing import FloatArray
+from dlsik.clik._sns import RANK_RTOL
+
+__all__ = ["complement", "reduce_basis"]
+
+# a candidate direction is kept when its residual after orthogonalisation exceeds this norm
+PICK_MIN = 1e-6
+
+
+@nb.njit(cache=True, error_model="numpy")
+def complement(A: FloatArray, Q: FloatArray, ev: FloatArray, tr: float, m: int, n: int, free: FloatArray,
+               W: FloatArray, Z: FloatArray, t: FloatArray) -> int:
+    """Orthonormal basis Z (n, r) of {x : A x = 0, x_j = 0 for joints not free}; returns r.
+
+    A (m, n) has its non-free columns zeroed and A A^T = Q diag(ev) Q^T. The row space is
+    w_i = A^T q_i / s_i (s_i^2 > RANK_RTOL tr), stored in W (n, m); the free unit vectors are
+    then orthogonalised against W and the chosen columns, the largest residual first.
+    """
+    tiny = RANK_RTOL * tr + 1e-300
+    k = 0
+    for i in range(m):
+        if ev[i] <= tiny:
+            continue
+        inv = 1.0 / math.sqrt(ev[i])
+        for j in range(n):
+            acc = 0.0
+            for a in range(m):
+                acc += A[a, j] * Q[a, i]
+            W[j, k] = acc * inv
+        k += 1
+    nfree = 0
+    for j in range(n):
+        nfree += int(free[j] != 0.0)
+    want = nfree - k
+    r = 0
+    while r < want:
+        best = -1
+        best_norm = PICK_MIN
+        for c in range(n):
+            if free[c] == 0.0:
+                continue
+            nrm = _residual(c, W, k, Z, r, n, t)
+            if nrm > best_norm:
+                best_norm = nrm
+                best = c
+        if best < 0:
+            break
+        _residual(best, W, k, Z, r, n, t)
+        _residual_vec(t, W, k, Z, r, n)  # a second pass: orthogonal to rounding
+        nrm = 0.0
+        for j in range(n):
+            nrm += t[j] * t[j]
+        nrm = math.sqrt(nrm)
+        for j in range(n):
+            Z[j, r] = t[j] / nrm
+        r += 1
+    return r
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _residual(c: int, W: FloatArray, k: int, Z: FloatArray, r: int, n: int, t: FloatArray) -> float:
+    """t = e_c minus its components along W[:, :k] and Z[:, :r]; returns |t|."""
+    for j in range(n):
+        t[j] = 1.0 if j == c else 0.0
+    _residual_vec(t, W, k, Z, r, n)
+    nrm = 0.0
+    for j in range(n):
+        nrm += t[j] * t[j]
+    return math.sqrt(nrm)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _residual_vec(t: FloatArray, W: FloatArray, k: int, Z: FloatArray, r: int, n: int) -> None:
+    for i in range(k):
+        d = 0.0
+        for j in range(n):
+            d += W[j, i] * t[j]
+        for j in range(n):
+            t[j] -= d * W[j, i]
+    for i in range(r):
+        d = 0.0
+        for j in range(n):
+            d += Z[j, i] * t[j]
+        for j in range(n):
+            t[j] -= d * Z[j, i]
+
+
+@nb.njit(cache=True, error_model="numpy")
+def reduce_basis(Z: FloatArray, r: int, V: FloatArray, ev: FloatArray, ref: float, n: int, Z2: FloatArray) -> int:
+    """Z <- Z V_null: keep the directions of the r-dim basis that the level did not use.
+
+    V (r, r), ev (r,) is the eigen-decomposition of B^T B (B = J_i Z); a direction is unused
+    when its eigenvalue is at most RANK_RTOL * ref (ref = |J_i|_F^2, the unprojected rows).
+    Returns the new dimension.
+    """
+    tiny = RANK_RTOL * ref + 1e-300
+    k = 0
+    for i in range(r):
+        if ev[i] > tiny:
+            continue
+        for j in range(n):
+            acc = 0.0
+            for a in range(r):
+                acc += Z[j, a] * V[a, i]
+            Z2[j, k] = acc
+        k += 1
+    for j in range(n):
+        for i in range(k):
+            Z[j, i] = Z2[j, i]
+    return k
