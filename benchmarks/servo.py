@@ -1,0 +1,196 @@
+"""The servo step with limits and a posture task: dlsik against mink (MuJoCo) and pink (Pinocchio).
+
+Usage: ``python benchmarks/servo.py [--quick]``
+
+Same robot (one kinematics-only URDF read by all three: the iiwa14 of rtb-data and the Panda of
+example-robot-data), same tasks (the tip frame, position and orientation, plus a posture task
+towards the start configuration), same position and velocity limits (the URDF's), same lines,
+dt = 1 ms:
+
+- dlsik: ``Clik(robot, gain=1/dt, limits="robot", tasks=[Posture()])`` (SNS on the damped
+  inverse, the posture in the null space), then q += dt dq; gain 1/dt is the peers' one-step
+  gain (FrameTask gain 1);
+- pink: ``FrameTask(cost 1, 1)`` + ``PostureTask(cost 1e-3)``, ``ConfigurationLimit`` +
+  ``VelocityLimit``, ``solve_ik(..., solver="daqp")``, ``integrate_inplace``;
+- mink: the same names on ``mink.Configuration`` of the MuJoCo model compiled from the URDF.
+
+Per step is the minimum over repeats of the mean wall time of a whole run (target update,
+solve, integration). Errors and limit violations are computed for all three the same way,
+with dlsik's FK of the q each produced, against the desired pose at the same sample time.
+Target (issue 8): dlsik / peer <= 0.1 with limits + posture; no worse tracking on the feasible
+line; 0 violations for dlsik.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import time
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+
+import dlsik  # noqa: E402
+from dlsik.bench.arms import clean_urdf  # noqa: E402
+from dlsik.bench.peers import version_of  # noqa: E402
+
+DT = 1e-3
+# the task gain of all three: the peers' FrameTask gain 1 reaches the next target in one step,
+# which for CLIK (e_{k+1} = (1 - k dt) e_k) is k = 1 / dt
+GAIN = 1.0 / DT
+ARMS = {  # URDF inside its package, base, tip, a well-conditioned start inside the limits
+    "iiwa14": ("rtbdata/xacro/kuka_description/kuka_lbr_iiwa/urdf/lbr_iiwa_14_r820.urdf", "base_link", "tool0",
+               [0.0, 0.6, 0.0, -1.2, 0.0, 0.8, 0.0]),
+    "panda": ("cmeel.prefix/share/example-robot-data/robots/panda_description/urdf/panda.urdf", "panda_link0",
+              "panda_link8", [0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8]),
+}
+LINES = {"feasible": (np.array([0.06, 0.05, -0.05]), 1.0), "fast": (np.array([0.25, -0.2, -0.15]), 0.25)}
+
+
+def _urdf(rel: str, base: str, tip: str) -> Path | None:
+    import site
+
+    for d in site.getsitepackages():
+        p = Path(d) / rel
+        if p.is_file():
+            return clean_urdf(p, base=base, tip=tip)
+    return None
+
+
+def _dlsik_run(robot: dlsik.Robot, q0: np.ndarray, poses: np.ndarray, twists: np.ndarray) -> np.ndarray:
+    clik = dlsik.Clik(robot, gain=GAIN, tasks=[dlsik.tasks.Posture()])
+    q = q0.copy()
+    Q = np.empty((poses.shape[0], q0.size))
+    step = clik.step
+    for k in range(poses.shape[0]):
+        Q[k] = q
+        q = q + DT * step(q, poses[k], twists[k]).dq
+    return Q
+
+
+def _pink_runner(urdf: Path, tip: str):  # type: ignore[no-untyped-def]
+    import pinocchio as pin
+    import pink
+    from pink.limits import ConfigurationLimit, VelocityLimit
+
+    model = pin.buildModelFromUrdf(str(urdf))
+    data = model.createData()
+    limits = [ConfigurationLimit(model), VelocityLimit(model)]
+
+    def run(q0: np.ndarray, poses: np.ndarray) -> np.ndarray:
+        conf = pink.Configuration(model, data, q0.copy())
+        frame = pink.FrameTask(tip, position_cost=1.0, orientation_cost=1.0)
+        posture = pink.PostureTask(cost=1e-3)
+        posture.set_target(q0.copy())
+        Q = np.empty((poses.shape[0], q0.size))
+        for k in range(poses.shape[0]):
+            Q[k] = conf.q
+            nxt = poses[min(k + 1, poses.shape[0] - 1)]
+            frame.set_target(pin.SE3(nxt[:3, :3], nxt[:3, 3]))
+            v = pink.solve_ik(conf, [frame, posture], DT, solver="daqp", limits=limits, safety_break=False)
+            conf.integrate_inplace(v, DT)
+        return Q
+
+    return run
+
+
+def _mujoco_model(urdf: Path):  # type: ignore[no-untyped-def]
+    import mujoco
+
+    tree = ET.parse(urdf)
+    root = tree.getroot()
+    ext = ET.SubElement(root, "mujoco")
+    ET.SubElement(ext, "compiler", boundmass="0.01", boundinertia="0.0001", fusestatic="false",
+                  discardvisual="true", autolimits="true")
+    return mujoco.MjModel.from_xml_string(ET.tostring(root, encoding="unicode"))
+
+
+def _mink_runner(urdf: Path, tip: str, robot: dlsik.Robot):  # type: ignore[no-untyped-def]
+    import mink
+
+    model = _mujoco_model(urdf)
+    names = robot.joint_names
+    limits = [mink.ConfigurationLimit(model),
+              mink.VelocityLimit(model, {nm: v for nm, v in zip(names, robot.velocity_limits, strict=True)})]
+
+    def run(q0: np.ndarray, poses: np.ndarray) -> np.ndarray:
+        conf = mink.Configuration(model, q0.copy())
+        frame = mink.FrameTask(tip, "body", position_cost=1.0, orientation_cost=1.0)
+        posture = mink.PostureTask(model, cost=1e-3)
+        posture.set_target(q0.copy())
+        Q = np.empty((poses.shape[0], q0.size))
+        for k in range(poses.shape[0]):
+            Q[k] = conf.q
+            frame.set_target(mink.SE3.from_matrix(poses[min(k + 1, poses.shape[0] - 1)]))
+            v = mink.solve_ik(conf, [frame, posture], DT, solver="daqp", limits=limits)
+            conf.integrate_inplace(v, DT)
+        return Q
+
+    return run
+
+
+def _timed(fn, repeats: int):  # type: ignore[no-untyped-def]
+    best, out = np.inf, None
+    for _ in range(repeats):
+        t = time.perf_counter()
+        out = fn()
+        best = min(best, time.perf_counter() - t)
+    return best, out
+
+
+def _report(robot: dlsik.Robot, Q: np.ndarray, poses: np.ndarray) -> tuple[float, float, int, int]:
+    T = robot.fk(Q)
+    pos = float(np.linalg.norm(T[:, :3, 3] - poses[:, :3, 3], axis=1).max())
+    rot = float(dlsik.clik.recording.rotation_angles(T, poses).max())
+    qv = int(np.sum((Q < robot.lower - 1e-9) | (Q > robot.upper + 1e-9)))
+    dq = np.diff(Q, axis=0) / DT
+    vv = int(np.sum(np.abs(dq) > robot.velocity_limits * (1 + 1e-9) + 1e-9))
+    return pos, rot, qv, vv
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="one repeat, one arm")
+    args = ap.parse_args()
+    repeats = 1 if args.quick else 5
+    print(f"machine: {platform.machine()} {platform.processor() or ''} {os.cpu_count()} cpus, "
+          f"python {platform.python_version()}, load {os.getloadavg()}")
+    print("versions: " + ", ".join(f"{d} {version_of(d)}" for d in
+                                   ("dlsik", "numba", "numpy", "pin", "pin-pink", "mink", "mujoco", "daqp")))
+    for name, (rel, base, tip, q0) in list(ARMS.items())[: 1 if args.quick else None]:
+        urdf = _urdf(rel, base, tip)
+        if urdf is None:
+            print(f"{name}: URDF not installed, skipped")
+            continue
+        robot = dlsik.Robot.from_urdf(urdf, tip=tip, base=base)
+        q0 = np.asarray(q0, dtype=np.float64)
+        runners = {"dlsik": None, "pink": _pink_runner(urdf, tip), "mink": _mink_runner(urdf, tip, robot)}
+        for line, (dp, duration) in LINES.items():
+            T0 = robot.fk(q0)
+            T1 = T0.copy()
+            T1[:3, 3] += dp
+            traj = dlsik.Trajectory.line(T0, T1, duration=duration)
+            poses, twists = traj.sample(traj.times(DT))
+            N = poses.shape[0]
+            print(f"\n{name}, {line} line ({np.linalg.norm(dp) * 100:.0f} cm in {duration:g} s, {N} steps)")
+            times = {}
+            for peer, run in runners.items():
+                fn = (lambda: _dlsik_run(robot, q0, poses, twists)) if run is None else (lambda r=run: r(q0, poses))
+                fn()  # warm-up (compilation, caches)
+                t, Q = _timed(fn, repeats)
+                times[peer] = t / N * 1e6
+                pos, rot, qv, vv = _report(robot, Q, poses)
+                print(f"  {peer:6s} {times[peer]:8.2f} us/step  max error {pos * 1e3:8.4f} mm {rot:9.2e} rad  "
+                      f"violations: position {qv}, speed {vv}")
+            print(f"  ratio dlsik/pink {times['dlsik'] / times['pink']:.3f}  dlsik/mink "
+                  f"{times['dlsik'] / times['mink']:.3f}")
+    print(f"\nload after: {os.getloadavg()}")
+
+
+if __name__ == "__main__":
+    main()
