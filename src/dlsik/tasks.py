@@ -193,7 +193,7 @@ def sigma_min_gradient(robot: Any, q: ArrayLike) -> FloatArray:
 
     qc = check_array(q, "q", [(robot.dof,)])
     J = np.ascontiguousarray(robot.jacobian(qc))
-    U, S, Vt = np.linalg.svd(J)
+    U, _, Vt = np.linalg.svd(J)
     p = min(J.shape)
     g = np.zeros(robot.dof)
     singular_value_gradient(J, np.ascontiguousarray(U[:, p - 1]), np.ascontiguousarray(Vt[p - 1]), 1.0, g)

@@ -14,14 +14,14 @@ import numba as nb
 
 from dlsik._typing import FloatArray
 from dlsik.clik._gradient import singular_value_gradient
+from dlsik.clik._layout import C_H as _H
+from dlsik.clik._layout import C_ROW as _ROW
 
 __all__ = ["build_level", "main_sigma_grad", "POSTURE", "JOINT_LIMITS", "SINGULARITY", "CUSTOM",
            "SIGMA_MIN", "MANIPULABILITY"]
 
 POSTURE, JOINT_LIMITS, SINGULARITY, CUSTOM = 1, 2, 3, 4
 SIGMA_MIN, MANIPULABILITY = 0, 1
-# cfg indices shared with _servo (header length and row width)
-_H, _ROW = 16, 8
 # a singular value below this is treated as zero when its gradient is formed (v = J^T u / s)
 S_FLOOR = 1e-12
 

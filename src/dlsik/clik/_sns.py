@@ -1,5 +1,5 @@
 """Compiled building blocks of the servo step: a small symmetric eigensolver, the damped solve of
-one priority level, the null-space projector update and the SNS task scale (docs/servo.md).
+one priority level and the SNS task scale (docs/servo.md).
 
 All functions work in place on caller-provided buffers (no allocation), on the leading
 ``m x n`` block of their arguments.
@@ -14,8 +14,7 @@ import numba as nb
 from dlsik._typing import FloatArray
 from dlsik.damping import MANIPULABILITY, schedule_lam2
 
-__all__ = ["jacobi_eig", "gram_rows", "kth_largest", "level_gains", "apply_inverse", "project_out",
-           "scale_factor"]
+__all__ = ["jacobi_eig", "gram_rows", "kth_largest", "level_gains", "apply_inverse", "scale_factor"]
 
 # off-diagonal mass, relative to the Frobenius norm, at which the Jacobi sweeps stop
 EIG_RTOL = 1e-13
@@ -208,33 +207,6 @@ def apply_inverse(A: FloatArray, Q: FloatArray, gains: FloatArray, r: FloatArray
             acc += Q[i, k] * y[k]
         for j in range(n):
             out[j] += A[i, j] * acc
-
-
-@nb.njit(cache=True, error_model="numpy")
-def project_out(P: FloatArray, A: FloatArray, Q: FloatArray, ev: FloatArray, tr: float, m: int, n: int,
-                w: FloatArray) -> int:
-    """P <- P - A^+ A: remove the row space of A (m x n) from the projector P (n x n).
-
-    The row space is spanned by w_i = A^T q_i / s_i for the eigenpairs (s_i^2, q_i) of A A^T
-    with s_i^2 > RANK_RTOL * trace. Returns the rank used.
-    """
-    tiny = RANK_RTOL * tr + 1e-300
-    rank = 0
-    for i in range(m):
-        if ev[i] <= tiny:
-            continue
-        rank += 1
-        inv = 1.0 / math.sqrt(ev[i])
-        for j in range(n):
-            acc = 0.0
-            for k in range(m):
-                acc += A[k, j] * Q[k, i]
-            w[j] = acc * inv
-        for a in range(n):
-            wa = w[a]
-            for b in range(n):
-                P[a, b] -= wa * w[b]
-    return rank
 
 
 @nb.njit(cache=True, error_model="numpy")

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from dlsik._typing import FloatArray
-from dlsik.clik import _servo as S
+from dlsik.clik import _layout as S
 from dlsik.clik.limits import JointLimits
 from dlsik.damping import OPTIMAL
 from dlsik.errors import InputError
