@@ -14,8 +14,8 @@ dt = 1 ms:
   ``VelocityLimit``, ``solve_ik(..., solver="daqp")``, ``integrate_inplace``;
 - mink: the same names on ``mink.Configuration`` of the MuJoCo model compiled from the URDF.
 
-Per step is the minimum over repeats of the mean wall time of a whole run (target update,
-solve, integration). Errors and limit violations are computed for all three the same way,
+Each step is timed (target update, solve, integration); printed are the median over all steps
+of all repeats and the least mean of a run. Errors and limit violations are computed for all three the same way,
 with dlsik's FK of the q each produced, against the desired pose at the same sample time.
 Target (issue 8): dlsik / peer <= 0.1 with limits + posture; no worse tracking on the feasible
 line; 0 violations for dlsik.
@@ -66,11 +66,15 @@ def _dlsik_run(robot: dlsik.Robot, q0: np.ndarray, poses: np.ndarray, twists: np
     clik = dlsik.Clik(robot, gain=GAIN, tasks=[dlsik.tasks.Posture()])
     q = q0.copy()
     Q = np.empty((poses.shape[0], q0.size))
+    dt = np.empty(poses.shape[0])
     step = clik.step
+    clock = time.perf_counter
     for k in range(poses.shape[0]):
         Q[k] = q
+        t = clock()
         q = q + DT * step(q, poses[k], twists[k]).dq
-    return Q
+        dt[k] = clock() - t
+    return Q, dt
 
 
 def _pink_runner(urdf: Path, tip: str):  # type: ignore[no-untyped-def]
@@ -88,13 +92,17 @@ def _pink_runner(urdf: Path, tip: str):  # type: ignore[no-untyped-def]
         posture = pink.PostureTask(cost=1e-3)
         posture.set_target(q0.copy())
         Q = np.empty((poses.shape[0], q0.size))
+        dt = np.empty(poses.shape[0])
+        clock = time.perf_counter
         for k in range(poses.shape[0]):
             Q[k] = conf.q
+            t = clock()
             nxt = poses[min(k + 1, poses.shape[0] - 1)]
             frame.set_target(pin.SE3(nxt[:3, :3], nxt[:3, 3]))
             v = pink.solve_ik(conf, [frame, posture], DT, solver="daqp", limits=limits, safety_break=False)
             conf.integrate_inplace(v, DT)
-        return Q
+            dt[k] = clock() - t
+        return Q, dt
 
     return run
 
@@ -124,23 +132,31 @@ def _mink_runner(urdf: Path, tip: str, robot: dlsik.Robot):  # type: ignore[no-u
         posture = mink.PostureTask(model, cost=1e-3)
         posture.set_target(q0.copy())
         Q = np.empty((poses.shape[0], q0.size))
+        dt = np.empty(poses.shape[0])
+        clock = time.perf_counter
         for k in range(poses.shape[0]):
             Q[k] = conf.q
+            t = clock()
             frame.set_target(mink.SE3.from_matrix(poses[min(k + 1, poses.shape[0] - 1)]))
             v = mink.solve_ik(conf, [frame, posture], DT, solver="daqp", limits=limits)
             conf.integrate_inplace(v, DT)
-        return Q
+            dt[k] = clock() - t
+        return Q, dt
 
     return run
 
 
 def _timed(fn, repeats: int):  # type: ignore[no-untyped-def]
-    best, out = np.inf, None
+    """(median step, mean step) [us] over ``repeats`` runs, and the q of the last run.
+
+    The median over all timed steps is robust to the scheduler pausing the process (shared
+    vCPUs); the mean (the least over the runs) includes the slow, saturated steps."""
+    steps, means, Q = [], [], None
     for _ in range(repeats):
-        t = time.perf_counter()
-        out = fn()
-        best = min(best, time.perf_counter() - t)
-    return best, out
+        Q, dt = fn()
+        steps.append(dt)
+        means.append(dt.mean())
+    return float(np.median(np.concatenate(steps))) * 1e6, float(min(means)) * 1e6, Q
 
 
 def _report(robot: dlsik.Robot, Q: np.ndarray, poses: np.ndarray) -> tuple[float, float, int, int]:
@@ -178,17 +194,16 @@ def main() -> None:
             poses, twists = traj.sample(traj.times(DT))
             N = poses.shape[0]
             print(f"\n{name}, {line} line ({np.linalg.norm(dp) * 100:.0f} cm in {duration:g} s, {N} steps)")
-            times = {}
+            med, mean = {}, {}
             for peer, run in runners.items():
                 fn = (lambda: _dlsik_run(robot, q0, poses, twists)) if run is None else (lambda r=run: r(q0, poses))
                 fn()  # warm-up (compilation, caches)
-                t, Q = _timed(fn, repeats)
-                times[peer] = t / N * 1e6
+                med[peer], mean[peer], Q = _timed(fn, repeats)
                 pos, rot, qv, vv = _report(robot, Q, poses)
-                print(f"  {peer:6s} {times[peer]:8.2f} us/step  max error {pos * 1e3:8.4f} mm {rot:9.2e} rad  "
-                      f"violations: position {qv}, speed {vv}")
-            print(f"  ratio dlsik/pink {times['dlsik'] / times['pink']:.3f}  dlsik/mink "
-                  f"{times['dlsik'] / times['mink']:.3f}")
+                print(f"  {peer:6s} median {med[peer]:7.2f} us/step, mean {mean[peer]:7.2f}  max error "
+                      f"{pos * 1e3:8.4f} mm {rot:9.2e} rad  violations: position {qv}, speed {vv}")
+            for peer in ("pink", "mink"):
+                print(f"  ratio dlsik/{peer}: median {med['dlsik'] / med[peer]:.3f}, mean {mean['dlsik'] / mean[peer]:.3f}")
     print(f"\nload after: {os.getloadavg()}")
 
 

@@ -13,7 +13,7 @@ import numba as nb
 
 from dlsik._typing import FloatArray
 
-__all__ = ["C_H", "C_ROW", "O_INFO", "BOUND_TOL", "st_size", "masked"]  # and the C_* header indices
+__all__ = ["C_H", "C_ROW", "O_INFO", "BOUND_TOL", "st_size", "iter_q_offset", "masked"]  # and the C_* header indices
 
 # cfg header
 C_DT, C_MARGIN, C_L, C_M, C_KIND, C_P0, C_P1, C_FILT, C_BETA2, C_LIMITS, C_ACC, C_WARM = range(12)
@@ -31,6 +31,13 @@ _EXTRA = 5  # n x n blocks of the lower levels: Z, Z2, C, V, scratch
 @nb.njit(cache=True)
 def st_size(n: int, L: int, M: int) -> int:
     """Length of the scratch array for n joints, L levels of at most M rows."""
+    return iter_q_offset(n, L, M) + 37 * (n + 2)
+
+
+@nb.njit(cache=True)
+def iter_q_offset(n: int, L: int, M: int) -> int:
+    """Offset in ``st`` of the SNS iterations' own 6 x 6 eigenvectors (warm starts), n + 2 of
+    them, followed by their n + 2 warm flags: iteration i meets a similar matrix each cycle."""
     base = L * (M * M + M * n + 2 * M) + 2 * M * M + M * n + 4 * M + 14 * n + 6
     return base + 6 * n + M * n + _EXTRA * n * n + 8 * n
 

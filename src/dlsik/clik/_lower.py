@@ -12,9 +12,9 @@ import math
 import numba as nb
 
 from dlsik._typing import FloatArray
-from dlsik.clik._layout import _EXTRA, BOUND_TOL, C_H, C_ROW, masked, st_size
+from dlsik.clik._layout import _EXTRA, BOUND_TOL, C_H, C_ROW, iter_q_offset, masked
 from dlsik.clik._levels import build_level
-from dlsik.clik._null import complement, reduce_basis
+from dlsik.clik._null import complement, drop_joint, reduce_basis
 from dlsik.clik._sns import gram_rows, jacobi_eig, kth_largest, level_gains, scale_factor
 from dlsik.singular._views import view1, view2
 
@@ -73,7 +73,7 @@ def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray
     """Levels 1..L-1, each in the null space of those above (Chiaverini 1997, damped). A joint a
     level would push past a bound is held (left out of that level's and the lower levels' free
     set) and the level's contribution is scaled to stay within the bounds."""
-    o = st_size(n, L, M) - (6 * n + M * n + _EXTRA * n * n + 8 * n)
+    o = iter_q_offset(n, L, M) - (6 * n + M * n + _EXTRA * n * n + 8 * n)
     Z = view2(st, o, n, n)
     Z2 = view2(st, o + n * n, n, n)
     C = view2(st, o + 2 * n * n, n, n)
@@ -149,7 +149,7 @@ def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray
             if s >= 1.0 or crit < 0:
                 break
             free[crit] = 0.0
-            r = _chain(lev, free, J0, cfg, st, M, n, A, G, B, Q0, ev0, W, Z, Z2, t, Bz, C, V, evc, Bs)
+            r = drop_joint(Z, r, n, crit, t)
         for j in range(n):
             dq[j] = min(max(dq[j] + best * dzb[j], lo[j]), hi[j])
         lam2s[lev] = lam2b

@@ -18,7 +18,7 @@ import numba as nb
 from dlsik._typing import FloatArray
 from dlsik.clik._sns import RANK_RTOL
 
-__all__ = ["complement", "reduce_basis"]
+__all__ = ["complement", "reduce_basis", "drop_joint"]
 
 # a candidate direction is kept when its residual after orthogonalisation exceeds this norm
 PICK_MIN = 1e-6
@@ -125,3 +125,38 @@ def reduce_basis(Z: FloatArray, r: int, V: FloatArray, ev: FloatArray, ref: floa
         for i in range(k):
             Z[j, i] = Z2[j, i]
     return k
+
+
+@nb.njit(cache=True, error_model="numpy")
+def drop_joint(Z: FloatArray, r: int, n: int, j: int, w: FloatArray) -> int:
+    """Z <- a basis of {x in span Z : x_j = 0} (a joint held by a lower level); returns r - 1.
+
+    The null spaces are intersections of linear subspaces, so holding joint j only adds the
+    constraint x_j = 0: with z = Z[j, :] / |Z[j, :]|, the Householder reflection H mapping z to
+    e_1 gives Z H, whose first column is the only one with a j component; it is dropped.
+    w (r,) is scratch.
+    """
+    nrm = 0.0
+    for a in range(r):
+        nrm += Z[j, a] * Z[j, a]
+    nrm = math.sqrt(nrm)
+    if nrm <= PICK_MIN:  # x_j is already (numerically) 0 on the whole basis
+        return r
+    for a in range(r):
+        w[a] = Z[j, a] / nrm
+    w[0] -= 1.0
+    wn = 0.0
+    for a in range(r):
+        wn += w[a] * w[a]
+    if wn > 0.0:  # Z <- Z (I - 2 w w^T / |w|^2)
+        for i in range(n):
+            acc = 0.0
+            for a in range(r):
+                acc += Z[i, a] * w[a]
+            f = 2.0 * acc / wn
+            for a in range(r):
+                Z[i, a] -= f * w[a]
+    for i in range(n):  # drop the first column
+        for a in range(1, r):
+            Z[i, a - 1] = Z[i, a]
+    return r - 1

@@ -15,7 +15,7 @@ import numba as nb
 from dlsik._typing import FloatArray, IntArray
 from dlsik.clik._kernel import OK, WS_J, clik_prepare
 from dlsik.clik._layout import (BOUND_TOL, C_ACC, C_BETA2, C_DT, C_FILT, C_H, C_KIND, C_L, C_LIMITS, C_M,
-                                C_MARGIN, C_P0, C_P1, C_WARM, O_INFO, masked)
+                                C_MARGIN, C_P0, C_P1, C_WARM, O_INFO, iter_q_offset, masked)
 from dlsik.clik._levels import main_sigma_grad
 from dlsik.clik._lower import lower_levels
 from dlsik.clik._sns import apply_inverse, gram_rows, jacobi_eig, kth_largest, level_gains, scale_factor
@@ -115,8 +115,12 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
     sigmas = view1(out, n + 6 + O_INFO + 2 * L, L)
     warm = cfg[C_WARM] != 0.0
     cfg[C_WARM] = 1.0
-    Q0 = view2(st, 0, M, M)
     ev0 = view1(st, M * M + M * n + M, M)
+    qo = iter_q_offset(n, L, M)
+    flags_o = qo + 36 * (n + 2)
+    if not warm:
+        for i in range(n + 2):
+            st[flags_o + i] = 0.0
     if cfg[C_LIMITS] != 0.0:
         _bounds(q, cfg, n, lo, hi, conflict)
     else:
@@ -140,6 +144,7 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
         dq[j] = 0.0
         freeb[j] = 1.0
         grad[j] = 0.0
+    Q0 = view2(st, qo, 6, 6)
     best = -1.0
     best_it = -1
     tr = 0.0
@@ -149,7 +154,9 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
         iters = it + 1
         nf = masked(J, free, 6, n, A)
         tr = gram_rows(A, 6, n, G)
-        jacobi_eig(G, Q0, ev0, B, 6, warm or it > 0)
+        Q0 = view2(st, qo + 36 * it, 6, 6)
+        jacobi_eig(G, Q0, ev0, B, 6, st[flags_o + it] != 0.0)
+        st[flags_o + it] = 1.0
         sigma = kth_largest(ev0, 6, min(6, nf), srt)
         if it == 0:
             info[1] = sigma
@@ -192,10 +199,12 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
         dq[j] = min(max(dq[j], lo[j]), hi[j])
     # ---- lower levels, each in the null space of those above (Chiaverini 1997, damped)
     if L > 1:
-        # A, Q0, ev0 still hold the main level's decomposition when the best solve was the last one
+        # A, Q0, ev0 still hold the main level's decomposition when the best solve was the last one;
+        # else the best iteration's own vectors are exact for its matrix (a warm start that is done)
         cur = tr if best_it == iters - 1 else -1.0
-        lower_levels(q, J, dq, freeb, lo, hi, cfg, st, L, M, n, A, G, B, Q0, ev0, grad, dz, dzb, lam2s, scales,
-                      sigmas, cur)
+        Qb = view2(st, qo + 36 * max(best_it, 0), 6, 6)
+        lower_levels(q, J, dq, freeb, lo, hi, cfg, st, L, M, n, A, G, B, Qb, ev0, grad, dz, dzb, lam2s, scales,
+                     sigmas, cur)
     for j in range(n):
         dqo[j] = dq[j]
         flags[j] = (dq[j] >= hi[j] or dq[j] <= lo[j]) and math.isfinite(hi[j] - lo[j])
