@@ -105,3 +105,15 @@ def test_irb2000_long_circle_through_the_wrist_stays_within_limits() -> None:
     assert free.speed_limits.exceeded  # the wrist singularity makes the plain step race
     _within(rec, robot)
     assert np.abs(rec.q[:, [3, 5]]).max() <= np.radians(200.0) + TOL  # no winding of q4, q6
+
+
+def test_unbounded_joints_are_simply_unbounded() -> None:
+    rows = [(0.0, np.pi / 2, 0.4, 0.0), (0.4, 0.0, 0.0, 0.0), (0.05, np.pi / 2, 0.0, 0.0),
+            (0.0, -np.pi / 2, 0.4, 0.0), (0.0, np.pi / 2, 0.0, 0.0), (0.0, 0.0, 0.1, 0.0)]
+    robot = dlsik.Robot.from_dh(rows)  # no limits given: -inf..inf, infinite speed
+    q = np.array([0.1, 0.5, -0.4, 0.3, 0.6, -0.2])
+    T = shifted(robot.fk(q), np.array([0.01, -0.01, 0.02]))
+    servo = dlsik.Clik(robot).step(q, T, np.zeros(6))
+    plain = dlsik.Clik(robot, limits=None).step(q, T, np.zeros(6))
+    assert np.all(np.isfinite(servo.dq)) and servo.task_scale == 1.0 and not servo.saturated.any()
+    np.testing.assert_allclose(servo.dq, plain.dq, atol=1e-9)

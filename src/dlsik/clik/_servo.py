@@ -37,10 +37,13 @@ def _bounds(q: FloatArray, cfg: FloatArray, n: int, lo: FloatArray, hi: FloatArr
         acc = cfg[base + 3 * n + j]
         prev = cfg[base + 4 * n + j]
         qj = q[j]
-        # a few ulps inside, so that q + dt dq never rounds past the limit
-        pad = 4e-16 * (abs(qj) + abs(up) + abs(low) + 1.0) / dt
-        h = min(vel, (up - mg - qj) / dt - pad)
-        lw = max(-vel, (low + mg - qj) / dt + pad)
+        h = vel
+        lw = -vel
+        # a few ulps inside, so that q + dt dq never rounds past the limit; infinite limits bound nothing
+        if math.isfinite(up):
+            h = min(h, (up - mg - qj) / dt - 4e-16 * (abs(qj) + abs(up) + 1.0) / dt)
+        if math.isfinite(low):
+            lw = max(lw, (low + mg - qj) / dt + 4e-16 * (abs(qj) + abs(low) + 1.0) / dt)
         flag = 1.0 if (qj > up or qj < low) else 0.0
         if lw > h:  # far outside: back at the speed limit
             if qj + mg > up:
