@@ -27,7 +27,8 @@ from dlsik.damping import Constant, Schedule, SigmaBand, VelocityBound
 from dlsik.errors import InputError, ShapeError
 from dlsik.validation import check_array, check_choice, check_scalar
 
-__all__ = ["Task", "Posture", "JointLimitDistance", "SingularityAvoidance", "Custom", "sigma_min_gradient"]
+__all__ = ["Task", "Posture", "JointLimitDistance", "SingularityAvoidance", "Custom", "sigma_min_gradient",
+           "measure_gradient"]
 
 _LEVEL_SCHEDULES = (Constant, SigmaBand, VelocityBound)
 
@@ -197,4 +198,16 @@ def sigma_min_gradient(robot: Any, q: ArrayLike) -> FloatArray:
     p = min(J.shape)
     g = np.zeros(robot.dof)
     singular_value_gradient(J, np.ascontiguousarray(U[:, p - 1]), np.ascontiguousarray(Vt[p - 1]), 1.0, g)
+    return g
+
+
+def measure_gradient(robot: Any, q: ArrayLike, measure: Literal["sigma_min", "manipulability"] = "sigma_min") -> FloatArray:
+    """The gradient (n,) that :class:`SingularityAvoidance` follows at q, computed by the servo
+    step's own compiled code: d sigma_min / dq, or d w / dq with w = sqrt(det J J^T)."""
+    from dlsik.clik._levels import MANIPULABILITY, SIGMA_MIN, measure_gradient as _grad
+
+    check_choice(measure, "measure", ("sigma_min", "manipulability"))
+    qc = check_array(q, "q", [(robot.dof,)])
+    g = np.empty(robot.dof)
+    _grad(np.ascontiguousarray(robot.jacobian(qc)), SIGMA_MIN if measure == "sigma_min" else MANIPULABILITY, g)
     return g

@@ -118,3 +118,20 @@ def test_recording_carries_scale_saturation_and_damping(panda: dlsik.Robot, tmp_
     back = dlsik.Recording.load(rec.save(tmp_path / "servo"))
     np.testing.assert_array_equal(back.saturated, rec.saturated)
     np.testing.assert_array_equal(back.lam2_levels, rec.lam2_levels)
+
+
+def _fd(f, q: np.ndarray, h: float = 1e-6) -> np.ndarray:  # noqa: ANN001
+    return np.array([(f(q + h * e) - f(q - h * e)) / (2 * h) for e in np.eye(q.size)])
+
+
+@pytest.mark.parametrize("name", ["panda", "irb2000", "prismatic"])
+def test_the_servo_steps_own_gradients_match_finite_differences(name: str) -> None:
+    robot = _prismatic_arm() if name == "prismatic" else dlsik.load_robot(name)
+    p = min(6, robot.dof)
+    smin = lambda x: float(np.linalg.svd(robot.jacobian(x), compute_uv=False)[p - 1])  # noqa: E731
+    w = lambda x: float(np.prod(np.linalg.svd(robot.jacobian(x), compute_uv=False)[:p]))  # noqa: E731
+    rng = np.random.default_rng(5)
+    for _ in range(3):
+        q = rng.uniform(-1.2, 1.2, robot.dof)
+        np.testing.assert_allclose(tasks.measure_gradient(robot, q), _fd(smin, q), atol=1e-7)
+        np.testing.assert_allclose(tasks.measure_gradient(robot, q, "manipulability"), _fd(w, q), atol=1e-7)

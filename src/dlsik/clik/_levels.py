@@ -11,13 +11,15 @@ from __future__ import annotations
 import math
 
 import numba as nb
+import numpy as np
 
 from dlsik._typing import FloatArray
 from dlsik.clik._gradient import singular_value_gradient
 from dlsik.clik._layout import C_H as _H
 from dlsik.clik._layout import C_ROW as _ROW
+from dlsik.clik._sns import jacobi_eig, kth_largest
 
-__all__ = ["build_level", "main_sigma_grad", "POSTURE", "JOINT_LIMITS", "SINGULARITY", "CUSTOM",
+__all__ = ["build_level", "main_sigma_grad", "measure_grad", "measure_gradient", "POSTURE", "JOINT_LIMITS", "SINGULARITY", "CUSTOM",
            "SIGMA_MIN", "MANIPULABILITY"]
 
 POSTURE, JOINT_LIMITS, SINGULARITY, CUSTOM = 1, 2, 3, 4
@@ -82,19 +84,26 @@ def _kth_index(ev: FloatArray, m: int, k: int, srt: FloatArray) -> int:
 @nb.njit(cache=True, error_model="numpy")
 def main_sigma_grad(J: FloatArray, Q: FloatArray, ev: FloatArray, tr: float, cfg: FloatArray, L: int, M: int,
                     n: int, srt: FloatArray, u: FloatArray, vmin: FloatArray, grad: FloatArray) -> None:
-    """grad (n,) = d sigma_min / dq (or d w / dq) of the main Jacobian J (6, n), from its
-    eigen-decomposition J J^T = Q diag(ev) Q^T (srt sorted descending by kth_largest).
-
-    sigma_min: u = the eigenvector of the p-th largest eigenvalue (p = min(6, n)),
-    v = J^T u / sigma_min. Manipulability w = prod_i s_i: dw/dq = w sum_i (ds_i/dq) / s_i.
-    """
+    """grad (n,) for the measure of the stack's SingularityAvoidance level (if any)."""
     measure = -1
     for lev in range(1, L):
         row = _H + 5 * n + (lev - 1) * _ROW
         if int(cfg[row]) == SINGULARITY:
             measure = int(cfg[row + 7])
-    if measure < 0:
-        return
+    if measure >= 0:
+        measure_grad(J, Q, ev, measure, n, srt, u, vmin, grad)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def measure_grad(J: FloatArray, Q: FloatArray, ev: FloatArray, measure: int, n: int, srt: FloatArray,
+                 u: FloatArray, vmin: FloatArray, grad: FloatArray) -> None:
+    """grad (n,) += d sigma_min / dq (or d w / dq) of J (6, n), from its eigen-decomposition
+    J J^T = Q diag(ev) Q^T (srt: ev sorted descending, as kth_largest leaves it).
+
+    sigma_min: u = the eigenvector of the p-th largest eigenvalue (p = min(6, n)),
+    v = J^T u / sigma_min. Manipulability w = prod of the p largest s_i:
+    dw/dq = w sum_i (ds_i/dq) / s_i over those p directions.
+    """
     p = min(6, n)
     if measure == SIGMA_MIN:
         _add_grad(J, Q, _kth_index(ev, 6, p, srt), ev, n, u, vmin, 1.0, grad)
@@ -102,10 +111,28 @@ def main_sigma_grad(J: FloatArray, Q: FloatArray, ev: FloatArray, tr: float, cfg
     w = 1.0
     for a in range(p):
         w *= math.sqrt(max(srt[a], 0.0))
-    for a in range(p):
-        i = _kth_index(ev, 6, a + 1, srt)
-        s = math.sqrt(max(ev[i], 0.0))
-        _add_grad(J, Q, i, ev, n, u, vmin, w / max(s, S_FLOOR), grad)
+    cut = srt[p - 1]
+    for i in range(6):
+        if ev[i] >= cut:
+            s = math.sqrt(max(ev[i], 0.0))
+            _add_grad(J, Q, i, ev, n, u, vmin, w / max(s, S_FLOOR), grad)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def measure_gradient(J: FloatArray, measure: int, grad: FloatArray) -> None:
+    """grad (n,) = the measure's gradient at J (6, n), by the same code as the servo step (cold
+    eigen-decomposition; allocates: for checks and callers outside the loop)."""
+    n = J.shape[1]
+    G = J @ J.T
+    Q = np.eye(6)
+    ev = np.zeros(6)
+    B = np.zeros((6, 6))
+    srt = np.zeros(6)
+    jacobi_eig(G, Q, ev, B, 6, False)
+    kth_largest(ev, 6, 1, srt)
+    for j in range(n):
+        grad[j] = 0.0
+    measure_grad(J, Q, ev, measure, n, srt, np.zeros(6), np.zeros(n), grad)
 
 
 @nb.njit(cache=True, error_model="numpy")
