@@ -103,7 +103,7 @@ def test_algorithmic_singularity_is_damped(panda: dlsik.Robot) -> None:
     conflict = tasks.Custom(J[:1] + 1e-6, np.array([1.0]), damping=SigmaBand(eps=0.04, lam_max=0.04))
     clik = dlsik.Clik(panda, limits=None, tasks=[conflict])
     s = clik.step(PANDA_Q0, panda.fk(PANDA_Q0), np.zeros(6))
-    assert s.lam2_levels[1] == pytest.approx(0.04**2, rel=1e-6)
+    assert s.lam2_levels[1] == pytest.approx(0.04**2, rel=1e-6) and s.sigma_levels[1] < 1e-4
     assert np.linalg.norm(s.dq) <= 1.0 / (2 * 0.04) + 1e-9
 
 

@@ -96,6 +96,9 @@ class ClikStep:
             and tasks).
         lam2_levels: (L,) damping lambda^2 of each level, main task first (None: plain step).
         level_scale: (L,) the scale applied to each level (1.0: met in full).
+        sigma_levels: (L,) the smallest relevant singular value of each level's Jacobian in the
+            null space above it (the main task's sigma_min first; near 0: an algorithmic
+            singularity, damped by that level's schedule).
         limit_conflict: (n,) bool, joints whose bounds conflicted (a start outside the position
             range, driven back at the speed limit; or a brake beyond the acceleration limit).
     """
@@ -108,6 +111,7 @@ class ClikStep:
     lam2_levels: Any = None
     level_scale: Any = None
     limit_conflict: Any = None
+    sigma_levels: Any = None
 
     @property
     def position_error(self) -> FloatArray:
@@ -274,16 +278,17 @@ class Clik:
         res = _new(DlsStep)
         rd = res.__dict__
         rd["dq"] = dq
-        rd["lam2"] = float(out[o])
+        rd["lam2"] = out[o]
         rd["sigma_est"] = out[n + 7 : n + 8]
         step = _new(ClikStep)
         d = step.__dict__
         d["dq"] = dq
         d["error"] = out[n : n + 6]
         d["solve"] = res
-        d["task_scale"] = float(out[n + 6])
+        d["task_scale"] = out[n + 6]
         d["lam2_levels"] = out[o : o + L]
         d["level_scale"] = out[o + L : o + 2 * L]
+        d["sigma_levels"] = out[o + 2 * L : o + 3 * L]
         d["saturated"] = flags[:n]
         d["limit_conflict"] = flags[n:]
         return step
