@@ -85,3 +85,50 @@ def test_lower_levels_never_change_the_main_task_beyond_its_damping(seed: int, n
     J = robot.jacobian(q0)
     scale = max(1.0, float(np.abs(J @ plain.dq).max()))
     np.testing.assert_allclose(J @ servo.dq, J @ plain.dq, atol=1e-9 * scale)
+
+
+@SETTINGS
+@given(seed=st.integers(0, 2**31), n=st.sampled_from([6, 7]))
+def test_acceleration_limits_and_margin_hold_whatever_the_target(seed: int, n: int) -> None:
+    robot, q0, lim, dp = _case(seed, n)
+    rng = np.random.default_rng(seed + 1)
+    margin = 0.2 * float(np.min(lim.upper - lim.lower))
+    q0 = np.clip(q0, lim.lower + margin, lim.upper - margin)
+    acc = rng.uniform(5.0, 50.0, n)
+    lim = dlsik.JointLimits(lim.lower, lim.upper, lim.velocity, acceleration=acc, margin=margin)
+    T = robot.fk(q0)
+    T[:3, 3] += dp
+    clik = dlsik.Clik(robot, limits=lim, tasks=[tasks.Posture(q_rest=np.zeros(n), gain=3.0)])
+    q, prev = q0.copy(), np.zeros(n)
+    for _ in range(40):
+        s = clik.step(q, T, np.zeros(6))
+        assert np.all(np.abs(s.dq) <= lim.velocity + TOL)
+        if not s.limit_conflict.any():
+            assert np.all(np.abs(s.dq - prev) <= acc * clik.dt + TOL)
+        prev = s.dq
+        q = q + clik.dt * s.dq
+        assert np.all(q >= lim.lower + margin - TOL) and np.all(q <= lim.upper - margin + TOL)
+
+
+@SETTINGS
+@given(seed=st.integers(0, 2**31), n=st.sampled_from([6, 7]))
+def test_a_start_outside_comes_back_at_the_speed_limit(seed: int, n: int) -> None:
+    robot, q0, lim, dp = _case(seed, n)
+    rng = np.random.default_rng(seed + 2)
+    j = int(rng.integers(n))
+    q = q0.copy()
+    q[j] = lim.upper[j] + rng.uniform(0.01, 0.3)
+    clik = dlsik.Clik(robot, limits=lim)
+    T = robot.fk(q0)
+    for _ in range(int((q[j] - lim.upper[j]) / (lim.velocity[j] * clik.dt)) + 3):
+        s = clik.step(q, T, np.zeros(6))
+        assert np.all(np.abs(s.dq) <= lim.velocity + TOL)
+        outside = q[j] > lim.upper[j] + lim.velocity[j] * clik.dt
+        if outside:  # more than one sample's travel out: exactly back at the speed limit
+            assert s.limit_conflict[j] and s.dq[j] == -lim.velocity[j]
+        q_next = q + clik.dt * s.dq
+        assert q_next[j] <= max(q[j], lim.upper[j]) + TOL  # never further out
+        q = q_next
+        if q[j] <= lim.upper[j]:
+            break
+    assert q[j] <= lim.upper[j] + TOL
