@@ -140,7 +140,7 @@ def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray
                     acc += Z[j, a] * y[a]
                 dz[j] = acc
             s, crit = scale_factor(dz, dq, lo, hi, n, BOUND_TOL)
-            if s > best or (s >= 1.0 and best >= 1.0):
+            if s > best:
                 best = min(s, 1.0)
                 lam2b = lam2
                 sigb = sigma
