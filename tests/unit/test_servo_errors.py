@@ -103,11 +103,23 @@ def test_level_damping_must_be_a_level_schedule() -> None:
         tasks.Posture(damping=Manipulability(w0=0.01, lam0=0.1))
 
 
-def test_weighted_inverse_needs_limits_off(panda: dlsik.Robot) -> None:
-    inv = dlsik.DampedInverse(task_weights=np.ones(6))
-    with pytest.raises(InputError, match="inverse: the servo step .* needs an unweighted dlsik.DampedInverse"):
-        dlsik.Clik(panda, inverse=inv)
-    dlsik.Clik(panda, inverse=inv, limits=None)  # the plain step takes it
+def test_servo_step_needs_a_damped_inverse(panda: dlsik.Robot) -> None:
+    from dlsik.damping import OptimalVelocityBound
+
+    class Mine:
+        def solve(self, J, v):  # noqa: ANN001, ANN202
+            return np.linalg.pinv(J) @ v
+
+    with pytest.raises(InputError, match="inverse: the servo step .* needs a dlsik.DampedInverse"):
+        dlsik.Clik(panda, inverse=Mine())
+    dlsik.Clik(panda, inverse=Mine(), limits=None)  # the plain step takes it
+    with pytest.raises(InputError, match="inverse: OptimalVelocityBound is not available in the servo step"):
+        dlsik.Clik(panda, inverse=dlsik.DampedInverse(OptimalVelocityBound(qd_max=2.0)))
+
+
+def test_weights_of_the_wrong_size(panda: dlsik.Robot) -> None:
+    with pytest.raises(ShapeError, match="inverse: expected 7 joint weights, got 6"):
+        dlsik.Clik(panda, inverse=dlsik.DampedInverse(joint_weights=np.ones(6)))
 
 
 def test_track_tiny_dt(panda: dlsik.Robot) -> None:

@@ -135,3 +135,30 @@ def test_the_servo_steps_own_gradients_match_finite_differences(name: str) -> No
         q = rng.uniform(-1.2, 1.2, robot.dof)
         np.testing.assert_allclose(tasks.measure_gradient(robot, q), _fd(smin, q), atol=1e-7)
         np.testing.assert_allclose(tasks.measure_gradient(robot, q, "manipulability"), _fd(w, q), atol=1e-7)
+
+
+def test_weighted_inverse_in_the_servo_step(panda: dlsik.Robot) -> None:
+    """Task and joint weights work as in the plain step where no limit is active; a frozen joint stays."""
+    def inv() -> DampedInverse:
+        return DampedInverse(SigmaBand(0.04, 0.04), ExactSVD(), task_weights=[1, 1, 1, 0.5, 0.5, 0.5],
+                             joint_weights=[1, 2, 1, 1, 0, 1, 1])
+
+    T = shifted(panda.fk(PANDA_Q0), np.array([1e-4, -2e-4, 1e-4]))
+    plain = dlsik.Clik(panda, inverse=inv(), limits=None).step(PANDA_Q0, T, np.zeros(6))
+    servo = dlsik.Clik(panda, inverse=inv()).step(PANDA_Q0, T, np.zeros(6))
+    assert servo.task_scale == 1.0 and servo.dq[4] == 0.0
+    np.testing.assert_allclose(servo.dq, plain.dq, atol=1e-9)
+
+
+def test_position_only_weights_leave_the_orientation_to_lower_levels(panda: dlsik.Robot) -> None:
+    T = panda.fk(PANDA_Q0)
+    rest = PANDA_Q0 + 0.2
+    traj = dlsik.Trajectory.line(T, T, duration=0.5)
+    pull = [tasks.Posture(q_rest=rest, gain=5.0)]
+    pose = dlsik.track(panda, traj, PANDA_Q0, tasks=pull)
+    position = dlsik.track(panda, traj, PANDA_Q0, inverse=DampedInverse(task_weights=[1, 1, 1, 0, 0, 0]), tasks=pull)
+    assert position.position_error_norm.max() < 1e-5  # the position holds
+    assert position.rotation_error.max() > 1e-3  # the orientation is free ...
+    # ... and the posture uses the 4-dimensional null space instead of the 1-dimensional one
+    assert np.linalg.norm(position.q[-1] - rest) < np.linalg.norm(pose.q[-1] - rest) - 0.05
+    assert not position.speed_limits.exceeded and not position.position_limits.exceeded

@@ -2,7 +2,8 @@
 
 ``cfg``: header (C_*), then lower, upper, velocity, acceleration, dq_prev (5 n), one row of
 C_ROW numbers per lower level (kind, m, gain, schedule kind, p0, p1, data offset, option),
-then the levels' data. ``st``: per-level blocks (Q, J, v, ev), scratch, then the lower levels'
+then the levels' data, then (for a weighted inverse, at offset cfg[C_WOFF] > 0) the task
+weights (6) and the inverse joint weights Wq^+ (n). ``st``: per-level blocks (Q, J, v, ev), scratch, then the lower levels'
 n x n blocks. ``out``: dq (n), e (6), info (O_INFO: task scale, sigma_min_est, infeasible,
 iterations), then lam2, scale and sigma of each level (L each).
 """
@@ -13,10 +14,10 @@ import numba as nb
 
 from dlsik._typing import FloatArray
 
-__all__ = ["C_H", "C_ROW", "O_INFO", "BOUND_TOL", "st_size", "iter_q_offset", "masked"]  # and the C_* header indices
+__all__ = ["C_H", "C_ROW", "O_INFO", "BOUND_TOL", "st_size", "iter_q_offset", "masked", "masked_weighted"]  # and the C_* header indices
 
 # cfg header
-C_DT, C_MARGIN, C_L, C_M, C_KIND, C_P0, C_P1, C_FILT, C_BETA2, C_LIMITS, C_ACC, C_WARM = range(12)
+C_DT, C_MARGIN, C_L, C_M, C_KIND, C_P0, C_P1, C_FILT, C_BETA2, C_LIMITS, C_ACC, C_WARM, C_WOFF = range(13)
 C_H = 16
 C_ROW = 8  # per lower level: kind, m, gain, schedule kind, p0, p1, data offset, option
 # out info block after dq (n) and e (6): task scale, sigma_min_est, infeasible, iterations
@@ -50,4 +51,19 @@ def masked(J: FloatArray, free: FloatArray, m: int, n: int, A: FloatArray) -> in
         nf += int(free[j])
         for i in range(m):
             A[i, j] = J[i, j] * free[j]
+    return nf
+
+
+@nb.njit(cache=True, error_model="numpy")
+def masked_weighted(J: FloatArray, free: FloatArray, cfg: FloatArray, woff: int, n: int, values: bool,
+                    A: FloatArray) -> int:
+    """A = W J diag(free) Wq^+ (``values``) or its pattern (rows with W_i > 0, unweighted) for the
+    null space; returns the number of free joints."""
+    nf = 0
+    for j in range(n):
+        nf += int(free[j])
+        wq = cfg[woff + 6 + j] if values else 1.0
+        for i in range(6):
+            wt = cfg[woff + i]
+            A[i, j] = J[i, j] * free[j] * wq * (wt if values else (1.0 if wt > 0.0 else 0.0))
     return nf

@@ -12,7 +12,7 @@ import math
 import numba as nb
 
 from dlsik._typing import FloatArray
-from dlsik.clik._layout import _EXTRA, BOUND_TOL, C_H, C_ROW, iter_q_offset, masked
+from dlsik.clik._layout import _EXTRA, BOUND_TOL, C_H, C_ROW, C_WOFF, iter_q_offset, masked, masked_weighted
 from dlsik.clik._levels import build_level
 from dlsik.clik._null import complement, drop_joint, reduce_basis
 from dlsik.clik._sns import gram_rows, jacobi_eig, kth_largest, level_gains, scale_factor
@@ -51,7 +51,11 @@ def _chain(lev: int, free: FloatArray, J0: FloatArray, cfg: FloatArray, st: Floa
            Z: FloatArray, Z2: FloatArray, t: FloatArray, Bz: FloatArray, C: FloatArray, V: FloatArray,
            evc: FloatArray, Bs: FloatArray) -> int:
     """Basis Z of the null space of the main task and of levels 1..lev-1 on the free joints."""
-    masked(J0, free, 6, n, A)
+    woff = int(cfg[C_WOFF])
+    if woff > 0:  # the null space of the task rows that count (weights > 0), unweighted
+        masked_weighted(J0, free, cfg, woff, n, False, A)
+    else:
+        masked(J0, free, 6, n, A)
     tr = gram_rows(A, 6, n, G)
     jacobi_eig(G, Q0, ev0, B, 6, True)
     r = complement(A, Q0, ev0, tr, 6, n, free, W, Z, t)

@@ -15,7 +15,8 @@ import numba as nb
 from dlsik._typing import FloatArray, IntArray
 from dlsik.clik._kernel import OK, WS_J, clik_prepare
 from dlsik.clik._layout import (BOUND_TOL, C_ACC, C_BETA2, C_DT, C_FILT, C_H, C_KIND, C_L, C_LIMITS, C_M,
-                                C_MARGIN, C_P0, C_P1, C_WARM, O_INFO, iter_q_offset, masked)
+                                C_MARGIN, C_P0, C_P1, C_WARM, C_WOFF, O_INFO, iter_q_offset, masked,
+                                masked_weighted)
 from dlsik.clik._levels import main_sigma_grad
 from dlsik.clik._lower import lower_levels
 from dlsik.clik._sns import apply_inverse, gram_rows, jacobi_eig, kth_largest, level_gains, scale_factor
@@ -69,6 +70,23 @@ def _bounds(q: FloatArray, cfg: FloatArray, n: int, lo: FloatArray, hi: FloatArr
         lo[j] = lw
         hi[j] = h
         conflict[j] = flag
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _gradient(J: FloatArray, Q0: FloatArray, ev0: FloatArray, weighted: bool, cfg: FloatArray, st: FloatArray,
+              L: int, M: int, n: int, qo: int, flags_o: int, G: FloatArray, B: FloatArray, ev: FloatArray,
+              srt: FloatArray, u: FloatArray, vmin: FloatArray, grad: FloatArray) -> None:
+    """The SingularityAvoidance gradient of the unweighted J: from the main decomposition, or
+    (weighted inverse) from J J^T's own, warm-started in the spare iteration slot n + 1."""
+    if not weighted:
+        main_sigma_grad(J, Q0, ev0, 0.0, cfg, L, M, n, srt, u, vmin, grad)
+        return
+    gram_rows(J, 6, n, G)
+    Q = view2(st, qo + 36 * (n + 1), 6, 6)
+    jacobi_eig(G, Q, ev, B, 6, st[flags_o + n + 1] != 0.0)
+    st[flags_o + n + 1] = 1.0
+    kth_largest(ev, 6, 1, srt)
+    main_sigma_grad(J, Q, ev, 0.0, cfg, L, M, n, srt, u, vmin, grad)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -137,15 +155,20 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
     p1 = cfg[C_P1]
     filt = cfg[C_FILT] != 0.0
     beta2 = cfg[C_BETA2]
+    woff = int(cfg[C_WOFF])
+    weighted = woff > 0
+    m_act = 6  # task rows that count (a zero task weight ignores its coordinate)
     vn = 0.0
     for i in range(6):
-        vn += v[i] * v[i]
+        wt = cfg[woff + i] if weighted else 1.0
+        m_act -= 1 if wt == 0.0 else 0
+        vn += (wt * v[i]) ** 2
     vn = math.sqrt(vn)
-    for j in range(n):
-        free[j] = 1.0
+    for j in range(n):  # a joint with weight 0 is frozen: held at 0 like a saturated joint
+        free[j] = 0.0 if weighted and cfg[woff + 6 + j] == 0.0 else 1.0
         dqn[j] = 0.0
         dq[j] = 0.0
-        freeb[j] = 1.0
+        freeb[j] = free[j]
         grad[j] = 0.0
     Q0 = view2(st, qo, 6, 6)
     best = -1.0
@@ -155,18 +178,20 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
     iters = 0
     for it in range(n + 1):
         iters = it + 1
-        nf = masked(J, free, 6, n, A)
+        nf = masked_weighted(J, free, cfg, woff, n, True, A) if weighted else masked(J, free, 6, n, A)
         tr = gram_rows(A, 6, n, G)
         Q0 = view2(st, qo + 36 * it, 6, 6)
         jacobi_eig(G, Q0, ev0, B, 6, st[flags_o + it] != 0.0)
         st[flags_o + it] = 1.0
-        sigma = kth_largest(ev0, 6, min(6, nf), srt)
+        sigma = kth_largest(ev0, 6, min(m_act, nf), srt)
         if it == 0:
             info[1] = sigma
             if L > 1:
-                main_sigma_grad(J, Q0, ev0, tr, cfg, L, M, n, srt, u, vmin, grad)
+                _gradient(J, Q0, ev0, weighted, cfg, st, L, M, n, qo, flags_o, G, B, gains, srt, u, vmin, grad)
         lam2 = level_gains(ev0, 6, tr, sigma, kind, p0, p1, vn, filt, beta2, gains)
-        apply_inverse(A, Q0, gains, v, 6, n, y, a)
+        for i in range(6):  # the (weighted) twist W v
+            r[i] = v[i] * cfg[woff + i] if weighted else v[i]
+        apply_inverse(A, Q0, gains, r, 6, n, y, a)
         if it == 0:
             for j in range(n):
                 b[j] = 0.0
@@ -175,8 +200,13 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
                 acc = 0.0
                 for j in range(n):
                     acc += J[i, j] * dqn[j]
-                r[i] = acc
+                r[i] = acc * cfg[woff + i] if weighted else acc
             apply_inverse(A, Q0, gains, r, 6, n, y, c)
+        if weighted:  # dq = Wq^+ dq_t
+            for j in range(n):
+                a[j] *= cfg[woff + 6 + j]
+                c[j] *= cfg[woff + 6 + j]
+        if it > 0:
             for j in range(n):
                 b[j] = dqn[j] - c[j]
         s, crit = scale_factor(a, b, lo, hi, n, BOUND_TOL)
@@ -187,7 +217,7 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
             for j in range(n):
                 dq[j] = s * a[j] + b[j]
                 freeb[j] = free[j]
-        if s >= 1.0 or crit < 0 or nf - 1 < 6:
+        if s >= 1.0 or crit < 0 or nf - 1 < m_act:
             break
         # saturate the most critical joint at the bound its unscaled speed passes
         free[crit] = 0.0
@@ -204,7 +234,7 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
     if L > 1:
         # A, Q0, ev0 still hold the main level's decomposition when the best solve was the last one;
         # else the best iteration's own vectors are exact for its matrix (a warm start that is done)
-        cur = tr if best_it == iters - 1 else -1.0
+        cur = tr if best_it == iters - 1 and not weighted else -1.0
         Qb = view2(st, qo + 36 * max(best_it, 0), 6, 6)
         lower_levels(q, J, dq, freeb, lo, hi, cfg, st, L, M, n, A, G, B, Qb, ev0, grad, dz, dzb, lam2s, scales,
                      sigmas, cur)

@@ -11,7 +11,7 @@ from dlsik._typing import FloatArray
 from dlsik.clik import _layout as S
 from dlsik.clik.limits import JointLimits
 from dlsik.damping import OPTIMAL
-from dlsik.errors import InputError
+from dlsik.errors import InputError, ShapeError
 
 __all__ = ["Servo", "check_tasks"]
 
@@ -35,20 +35,27 @@ def check_tasks(tasks: Any, robot: Any) -> tuple[Any, ...]:
     return stack
 
 
-def _main_schedule(inverse: Any) -> tuple[float, float, float, float, float]:
-    """(kind, p0, p1, filtered, beta2) of a DampedInverse, the main level's damping."""
+def _main_schedule(inverse: Any) -> tuple[float, float, float, float, float, FloatArray | None]:
+    """(kind, p0, p1, filtered, beta2, weights) of a DampedInverse, the main level's damping;
+    weights = [task weights (6), inverse joint weights Wq^+ (n)] or None when unweighted."""
     from dlsik.inverse import DampedInverse
 
-    if not isinstance(inverse, DampedInverse) or inverse._tw is not None or inverse._jwi is not None:
+    if not isinstance(inverse, DampedInverse):
         raise InputError(
-            "inverse: the servo step (limits or tasks on) needs an unweighted dlsik.DampedInverse, got "
-            f"{inverse!r}; pass limits=None and no tasks to use this inverse in the plain step")
+            f"inverse: the servo step (limits or tasks on) needs a dlsik.DampedInverse, got {inverse!r}; "
+            "pass limits=None and no tasks to use this inverse in the plain step")
     kind = inverse.schedule._kind
     if kind == OPTIMAL:
         raise InputError("inverse: OptimalVelocityBound is not available in the servo step (use VelocityBound, "
                          "or limits=None)")
     p0, p1 = inverse.schedule._params()
-    return float(kind), p0, p1, 1.0 if inverse.mode == "filtered" else 0.0, inverse.beta ** 2
+    weights = None
+    if inverse._tw is not None or inverse._jwi is not None:
+        tw = np.ones(6) if inverse._tw is None else inverse._tw
+        if tw.shape[0] != 6:
+            raise ShapeError(f"inverse: expected 6 task weights for the frame task, got {tw.shape[0]}")
+        weights = np.concatenate((tw, np.ones(0) if inverse._jwi is None else inverse._jwi))
+    return float(kind), p0, p1, 1.0 if inverse.mode == "filtered" else 0.0, inverse.beta ** 2, weights
 
 
 class Servo:
@@ -59,15 +66,22 @@ class Servo:
     def __init__(self, robot: Any, inverse: Any, limits: JointLimits | None, tasks: tuple[Any, ...],
                  dt: float) -> None:
         n = robot.dof
-        kind, p0, p1, filt, beta2 = _main_schedule(inverse)
+        kind, p0, p1, filt, beta2, weights = _main_schedule(inverse)
+        if weights is not None and weights.shape[0] == 6:
+            weights = np.concatenate((weights, np.ones(n)))
+        if weights is not None and weights.shape[0] != 6 + n:
+            raise ShapeError(f"inverse: expected {n} joint weights, got {weights.shape[0] - 6}")
         encoded = [t._encode(robot) for t in tasks]
         L = 1 + len(tasks)
         M = max([6] + [m for _, m, _, _ in encoded])
         rows_at = S.C_H + 5 * n
         data_at = rows_at + S.C_ROW * len(tasks)
-        cfg = np.zeros(data_at + sum(d.size for _, _, d, _ in encoded))
-        cfg[: S.C_H] = 0.0
+        w_at = data_at + sum(d.size for _, _, d, _ in encoded)
+        cfg = np.zeros(w_at + (0 if weights is None else weights.size))
         cfg[[0, 1, 2, 3, 4, 5, 6, 7, 8]] = [dt, 0.0, L, M, kind, p0, p1, filt, beta2]
+        if weights is not None:
+            cfg[w_at:] = weights
+            cfg[S.C_WOFF] = w_at
         if limits is not None:
             cfg[S.C_H : S.C_H + 4 * n] = limits.packed().ravel()
             cfg[1] = limits.margin
