@@ -189,3 +189,20 @@ def test_one_clik_per_thread_works(panda: dlsik.Robot) -> None:
         w.join()
     assert len(results) == 2
     np.testing.assert_array_equal(results[0], results[1])
+
+
+def test_joint_limit_distance_needs_finite_limits() -> None:
+    rows = [(0.0, np.pi / 2, 0.4, 0.0), (0.4, 0.0, 0.0, 0.0), (0.05, np.pi / 2, 0.0, 0.0),
+            (0.0, -np.pi / 2, 0.4, 0.0), (0.0, np.pi / 2, 0.0, 0.0), (0.0, 0.0, 0.1, 0.0)]
+    robot = dlsik.Robot.from_dh(rows)
+    with pytest.raises(InputError, match="tasks: JointLimitDistance needs joints with finite limits"):
+        dlsik.Clik(robot, tasks=[tasks.JointLimitDistance()])
+
+
+def test_custom_task_changing_its_row_count(panda: dlsik.Robot) -> None:
+    task = tasks.Custom(lambda q: np.ones((1 if q[0] <= 0.0 else 2, 7)), lambda q: np.zeros(1 if q[0] <= 0.0 else 2))
+    clik = dlsik.Clik(panda, tasks=[task])
+    q = PANDA_Q0.copy()
+    q[0] = 0.1
+    with pytest.raises(InputError, match="jacobian: expected 1 rows as at the start, got 2"):
+        clik.step(q, panda.fk(PANDA_Q0), np.zeros(6))
