@@ -8,7 +8,6 @@ results. Layouts: :mod:`dlsik.clik._layout`.
 from __future__ import annotations
 
 import math
-from typing import Any
 
 import numba as nb
 
@@ -91,9 +90,9 @@ def _gradient(J: FloatArray, Q0: FloatArray, ev0: FloatArray, weighted: bool, cf
 
 @nb.njit(cache=True, error_model="numpy")
 def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray, twist_des: FloatArray,
-               ws: FloatArray, cfg: FloatArray, st: FloatArray, out: FloatArray, flags: Any) -> int:
-    """One servo cycle: writes dq, e, the info block, per-level lam2, scale and sigma into ``out``,
-    and into the bool array ``flags`` (2 n,) the saturated joints and the bound conflicts."""
+               ws: FloatArray, cfg: FloatArray, st: FloatArray, out: FloatArray) -> int:
+    """One servo cycle: writes into ``out`` dq, e, the info block, per-level lam2, scale and
+    sigma, and (1.0 / 0.0) the saturated joints and the bound conflicts."""
     n = jtype.shape[0]
     e = view1(out, n, 6)
     status = clik_prepare(F, jtype, q, T_des, twist_des, ws, e)
@@ -240,7 +239,8 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
                      sigmas, cur)
     for j in range(n):
         dqo[j] = dq[j]
-        flags[j] = (dq[j] >= hi[j] or dq[j] <= lo[j]) and math.isfinite(hi[j] - lo[j])
-        flags[n + j] = conflict[j] != 0.0
+        at_bound = (dq[j] >= hi[j] or dq[j] <= lo[j]) and math.isfinite(hi[j] - lo[j])
+        out[n + 6 + O_INFO + 3 * L + j] = 1.0 if at_bound else 0.0
+        out[n + 6 + O_INFO + 3 * L + n + j] = conflict[j]
         cfg[C_H + 4 * n + j] = dq[j]
     return OK

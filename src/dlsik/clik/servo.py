@@ -61,7 +61,7 @@ def _main_schedule(inverse: Any) -> tuple[float, float, float, float, float, Flo
 class Servo:
     """The arrays of one servo controller (one per :class:`dlsik.Clik`)."""
 
-    __slots__ = ("n", "L", "cfg", "st", "out", "flags", "customs", "_posture_rows")
+    __slots__ = ("n", "L", "cfg", "st", "out", "customs", "_posture_rows")
 
     def __init__(self, robot: Any, inverse: Any, limits: JointLimits | None, tasks: tuple[Any, ...],
                  dt: float) -> None:
@@ -104,8 +104,7 @@ class Servo:
         self.n, self.L = n, L
         self.cfg = cfg
         self.st = np.zeros(S.st_size(n, L, M))
-        self.out = np.zeros(n + 6 + S.O_INFO + 3 * L)
-        self.flags = np.zeros(2 * n, dtype=np.bool_)
+        self.out = np.zeros(n + 6 + S.O_INFO + 3 * L + 2 * n)
 
     def reset(self) -> None:
         """Cold start: eigenvectors from I, previous dq = 0, postures with q_rest=None re-captured."""

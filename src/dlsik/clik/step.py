@@ -12,7 +12,6 @@ with ``J#`` the inverse given (damped least squares by default) and ``e_o`` the 
 from __future__ import annotations
 
 import _thread
-from dataclasses import dataclass
 from typing import Any, Protocol
 
 import numpy as np
@@ -21,6 +20,7 @@ from dlsik._typing import ArrayLike, FloatArray
 from dlsik.clik import _kernel as K
 from dlsik.clik._servo import servo_step
 from dlsik.clik.limits import resolve_limits
+from dlsik.clik.result import ClikStep
 from dlsik.errors import DlsikError, InputError, NonFiniteError
 from dlsik.inverse import DlsStep
 from dlsik.spatial import ORIENTATION_ERRORS, OrientationError
@@ -79,59 +79,6 @@ _new = object.__new__
 _ND = np.ndarray
 _S44 = (4, 4)
 _S6 = (6,)
-
-
-@dataclass(frozen=True)
-class ClikStep:
-    """The result of one CLIK cycle at the measured q (the next q is ``q + dt * dq``).
-
-    Attributes:
-        dq: joint speed command (n,) [rad/s] (or m/s for prismatic joints).
-        error: pose error e = [e_p; e_o] (6,) at q, before the step.
-        solve: the inverse's own result (a ``DlsStep`` for ``DampedInverse``; in the servo step
-            a ``DlsStep`` of the main level: its dq, lam2 and sigma_min).
-        task_scale: s in [0, 1]: the share of the main task's commanded twist that was met
-            within the bounds (1.0: met; docs/servo.md). Always 1.0 without limits.
-        saturated: (n,) bool, joints held at a speed bound this cycle (None without limits
-            and tasks).
-        lam2_levels: (L,) damping lambda^2 of each level, main task first (None: plain step).
-        level_scale: (L,) the scale applied to each level (1.0: met in full).
-        sigma_levels: (L,) the smallest relevant singular value of each level's Jacobian in the
-            null space above it (the main task's sigma_min first; near 0: an algorithmic
-            singularity, damped by that level's schedule).
-        limit_conflict: (n,) bool, joints whose bounds conflicted (a start outside the position
-            range, driven back at the speed limit; or a brake beyond the acceleration limit).
-    """
-
-    dq: FloatArray
-    error: FloatArray
-    solve: Any
-    task_scale: float = 1.0
-    saturated: Any = None
-    lam2_levels: Any = None
-    level_scale: Any = None
-    limit_conflict: Any = None
-    sigma_levels: Any = None
-
-    @property
-    def position_error(self) -> FloatArray:
-        """e_p = p_d - p(q) (3,) [m]."""
-        return self.error[:3]
-
-    @property
-    def orientation_error(self) -> FloatArray:
-        """e_o (3,) as fed back (quaternion: |e_o| = sin(theta/2), theta the rotation error)."""
-        return self.error[3:]
-
-    @property
-    def lam2(self) -> float:
-        """Damping factor lambda^2 used by the inverse."""
-        return float(self.solve.lam2)
-
-    @property
-    def sigma_min_est(self) -> float:
-        """The inverse's estimate of the smallest singular value of J(q)."""
-        return float(self.solve.sigma_min_est)
 
 
 class Clik:
@@ -267,30 +214,23 @@ class Clik:
         sv = self._servo
         if sv.customs:
             sv.write_customs(q)
-        status = servo_step(self._F, self._jtype, q, pose_des, twist_des, self._ws, sv.cfg, sv.st, sv.out, sv.flags)
+        status = servo_step(self._F, self._jtype, q, pose_des, twist_des, self._ws, sv.cfg, sv.st, sv.out)
         if status:
             self._raise(status, q, pose_des, twist_des)
-        out = sv.out.copy()
-        flags = sv.flags.copy()
-        n, L = sv.n, sv.L
-        o = n + 6 + 4
-        dq = out[:n]
+        raw = sv.out.copy()
+        n = sv.n
+        dq = raw[:n]
         res = _new(DlsStep)
         rd = res.__dict__
         rd["dq"] = dq
-        rd["lam2"] = out[o]
-        rd["sigma_est"] = out[n + 7 : n + 8]
+        rd["lam2"] = raw[n + 10]
+        rd["sigma_est"] = raw[n + 7 : n + 8]
         step = _new(ClikStep)
         d = step.__dict__
         d["dq"] = dq
-        d["error"] = out[n : n + 6]
+        d["error"] = raw[n : n + 6]
         d["solve"] = res
-        d["task_scale"] = out[n + 6]
-        d["lam2_levels"] = out[o : o + L]
-        d["level_scale"] = out[o + L : o + 2 * L]
-        d["sigma_levels"] = out[o + 2 * L : o + 3 * L]
-        d["saturated"] = flags[:n]
-        d["limit_conflict"] = flags[n:]
+        d["raw"] = raw
         return step
 
     def _coerce(self, q: Any, pose_des: Any, twist_des: Any) -> tuple[FloatArray, FloatArray, FloatArray]:

@@ -11,6 +11,7 @@ import numpy as np
 
 from dlsik._typing import ArrayLike, FloatArray
 from dlsik.clik.recording import Recording, limit_report, rotation_angles
+from dlsik.clik.result import decode_raw
 from dlsik.clik.step import Clik, Inverse
 from dlsik.errors import InputError
 from dlsik.spatial import OrientationError
@@ -123,12 +124,7 @@ def track(
     lam2 = np.empty(N)
     scale = np.ones(N)
     servo = clik._servo is not None
-    L = 1 + len(clik.tasks)
-    task_scale = np.ones(N)
-    saturated = np.zeros((N, n), dtype=bool)
-    conflict = np.zeros((N, n), dtype=bool)
-    lam2_levels = np.zeros((N, L))
-    level_scale = np.ones((N, L))
+    raw = np.zeros((N, clik._servo.out.shape[0])) if servo else None
     est_vals: list[Any] = []
     vmax, lower, upper = robot.velocity_limits, robot.lower, robot.upper
     clik.reset()
@@ -139,11 +135,7 @@ def track(
         dq = s.dq
         res = s.solve
         if servo:
-            task_scale[k] = s.task_scale
-            saturated[k] = s.saturated
-            conflict[k] = s.limit_conflict
-            lam2_levels[k] = s.lam2_levels
-            level_scale[k] = s.level_scale
+            raw[k] = s.raw
         if enforce_limits:
             dq, scale[k] = _scale_to_limits(dq, q, dt, vmax, lower, upper)
         Q[k] = q
@@ -157,8 +149,14 @@ def track(
             progress(k + 1)
     if progress is not None:
         progress(N)
-    if not servo:
-        lam2_levels[:, 0] = lam2
+    if servo:
+        per = decode_raw(raw, n)
+        task_scale, saturated, conflict = per["task_scale"].copy(), per["saturated"], per["limit_conflict"]
+        lam2_levels, level_scale = per["lam2_levels"].copy(), per["level_scale"].copy()
+    else:
+        task_scale, level_scale = np.ones(N), np.ones((N, 1))
+        saturated, conflict = np.zeros((N, n), dtype=bool), np.zeros((N, n), dtype=bool)
+        lam2_levels = lam2[:, None].copy()
     T, J = robot.fk_jacobian(Q)
     sv = np.linalg.svd(J, compute_uv=False)
     sigma_est = est[:, None] if est_vals[0] is None else np.asarray(est_vals, dtype=np.float64).reshape(N, -1)

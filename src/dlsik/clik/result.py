@@ -1,0 +1,103 @@
+"""The result of one CLIK cycle: :class:`ClikStep`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from dlsik._typing import FloatArray
+
+__all__ = ["ClikStep", "decode_raw"]
+
+
+def decode_raw(raw: FloatArray, n: int) -> dict[str, Any]:
+    """The servo step's per-cycle outputs from its raw rows (..., n + 10 + 3 L + 2 n).
+
+    Layout (see dlsik.clik._layout): dq (n), e (6), task scale, sigma_min_est, infeasible,
+    iterations, lam2 (L), level scale (L), level sigma (L), saturated (n), conflict (n).
+    """
+    L = (raw.shape[-1] - 3 * n - 10) // 3
+    o = n + 10
+    m = o + 3 * L
+    return {"task_scale": raw[..., n + 6], "lam2_levels": raw[..., o : o + L],
+            "level_scale": raw[..., o + L : o + 2 * L], "sigma_levels": raw[..., o + 2 * L : m],
+            "saturated": raw[..., m : m + n] != 0.0, "limit_conflict": raw[..., m + n : m + 2 * n] != 0.0}
+
+
+@dataclass(frozen=True)
+class ClikStep:
+    """The result of one CLIK cycle at the measured q (the next q is ``q + dt * dq``).
+
+    Attributes:
+        dq: joint speed command (n,) [rad/s] (or m/s for prismatic joints).
+        error: pose error e = [e_p; e_o] (6,) at q, before the step.
+        solve: the inverse's own result (a ``DlsStep`` for ``DampedInverse``; in the servo step
+            a ``DlsStep`` of the main level: its dq, lam2 and sigma_min).
+        raw: the servo step's output row (None for the plain step), read by the properties
+            ``task_scale``, ``saturated``, ``lam2_levels``, ``level_scale``, ``sigma_levels``
+            and ``limit_conflict``.
+    """
+
+    dq: FloatArray
+    error: FloatArray
+    solve: Any
+    raw: FloatArray | None = None
+
+    def _field(self, name: str) -> Any:
+        return None if self.raw is None else decode_raw(self.raw, self.dq.shape[0])[name]
+
+    @property
+    def task_scale(self) -> float:
+        """s in [0, 1]: the share of the main task's commanded twist met within the bounds (1.0:
+        met; docs/servo.md). Always 1.0 in the plain step."""
+        return 1.0 if self.raw is None else float(self.raw[self.dq.shape[0] + 6])
+
+    @property
+    def saturated(self) -> np.ndarray | None:
+        """(n,) bool, joints held at a speed bound this cycle (None in the plain step)."""
+        return self._field("saturated")
+
+    @property
+    def lam2_levels(self) -> FloatArray | None:
+        """(L,) damping lambda^2 of each level, main task first (None in the plain step)."""
+        return self._field("lam2_levels")
+
+    @property
+    def level_scale(self) -> FloatArray | None:
+        """(L,) the scale applied to each level (1.0: met in full)."""
+        return self._field("level_scale")
+
+    @property
+    def sigma_levels(self) -> FloatArray | None:
+        """(L,) the smallest relevant singular value of each level's Jacobian in the null space
+        above it (the main task's sigma_min first; near 0: an algorithmic singularity, damped by
+        that level's schedule)."""
+        return self._field("sigma_levels")
+
+    @property
+    def limit_conflict(self) -> np.ndarray | None:
+        """(n,) bool, joints whose bounds conflicted (a start outside the position range, driven
+        back at the speed limit; or a brake beyond the acceleration limit)."""
+        return self._field("limit_conflict")
+
+    @property
+    def position_error(self) -> FloatArray:
+        """e_p = p_d - p(q) (3,) [m]."""
+        return self.error[:3]
+
+    @property
+    def orientation_error(self) -> FloatArray:
+        """e_o (3,) as fed back (quaternion: |e_o| = sin(theta/2), theta the rotation error)."""
+        return self.error[3:]
+
+    @property
+    def lam2(self) -> float:
+        """Damping factor lambda^2 used by the inverse."""
+        return float(self.solve.lam2)
+
+    @property
+    def sigma_min_est(self) -> float:
+        """The inverse's estimate of the smallest singular value of J(q)."""
+        return float(self.solve.sigma_min_est)
