@@ -169,13 +169,23 @@ def _report(robot: dlsik.Robot, Q: np.ndarray, poses: np.ndarray) -> tuple[float
     return pos, rot, qv, vv
 
 
+def _cpu() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown cpu"
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="one repeat, one arm")
     args = ap.parse_args()
     repeats = 1 if args.quick else 5
-    print(f"machine: {platform.machine()} {platform.processor() or ''} {os.cpu_count()} cpus, "
-          f"python {platform.python_version()}, load {os.getloadavg()}")
+    print(f"machine: {_cpu()}, {platform.machine()}, {os.cpu_count()} cpus, python {platform.python_version()}, "
+          f"load {tuple(round(x, 2) for x in os.getloadavg())}")
     print("versions: " + ", ".join(f"{d} {version_of(d)}" for d in
                                    ("dlsik", "numba", "numpy", "pin", "pin-pink", "mink", "mujoco", "daqp")))
     for name, (rel, base, tip, q0) in list(ARMS.items())[: 1 if args.quick else None]:
@@ -204,7 +214,7 @@ def main() -> None:
                       f"{pos * 1e3:8.4f} mm {rot:9.2e} rad  violations: position {qv}, speed {vv}")
             for peer in ("pink", "mink"):
                 print(f"  ratio dlsik/{peer}: median {med['dlsik'] / med[peer]:.3f}, mean {mean['dlsik'] / mean[peer]:.3f}")
-    print(f"\nload after: {os.getloadavg()}")
+    print(f"\nload after: {tuple(round(x, 2) for x in os.getloadavg())}")
 
 
 if __name__ == "__main__":
