@@ -50,8 +50,9 @@ class Task:
     gain: float
     damping: Schedule
 
-    def _encode(self, robot: Any) -> tuple[int, int, FloatArray, int]:
-        """(kind, m, data, option) for ``robot``; raises for a task that does not fit it."""
+    def _encode(self, robot: Any, limits: Any = None) -> tuple[int, int, FloatArray, int]:
+        """(kind, m, data, option) for ``robot`` (and the JointLimits enforced, or None); raises
+        for a task that does not fit them."""
         raise NotImplementedError
 
 
@@ -79,7 +80,7 @@ class Posture(Task):
             if np.any(w < 0.0) or not np.any(w > 0.0):
                 raise InputError(f"weights: expected weights >= 0, at least one > 0, got {w.tolist()}")
 
-    def _encode(self, robot: Any) -> tuple[int, int, FloatArray, int]:
+    def _encode(self, robot: Any, limits: Any = None) -> tuple[int, int, FloatArray, int]:
         from dlsik.clik._levels import POSTURE
 
         n = robot.dof
@@ -93,7 +94,8 @@ class Posture(Task):
 @dataclass(frozen=True)
 class JointLimitDistance(Task):
     """Stay away from the position limits: descent of H = 1/2 sum ((q_j - mid_j) / half_j)^2 over
-    the joints with finite limits (robot.lower, robot.upper); J = I on those joints.
+    the joints with finite limits (those enforced by the step, else robot.lower, robot.upper);
+    J = I on those joints.
 
     Args:
         gain: k [rad^2/s], >= 0.
@@ -106,10 +108,10 @@ class JointLimitDistance(Task):
     def __post_init__(self) -> None:
         _check_common(self)
 
-    def _encode(self, robot: Any) -> tuple[int, int, FloatArray, int]:
+    def _encode(self, robot: Any, limits: Any = None) -> tuple[int, int, FloatArray, int]:
         from dlsik.clik._levels import JOINT_LIMITS
 
-        lower, upper = robot.lower, robot.upper
+        lower, upper = (robot.lower, robot.upper) if limits is None else (limits.lower, limits.upper)
         idx = np.flatnonzero(np.isfinite(lower) & np.isfinite(upper) & (upper > lower))
         if idx.size == 0:
             raise InputError(f"tasks: JointLimitDistance needs joints with finite limits; robot {robot.name!r} has none")
@@ -140,7 +142,7 @@ class SingularityAvoidance(Task):
         _check_common(self)
         check_choice(self.measure, "measure", ("sigma_min", "manipulability"))
 
-    def _encode(self, robot: Any) -> tuple[int, int, FloatArray, int]:
+    def _encode(self, robot: Any, limits: Any = None) -> tuple[int, int, FloatArray, int]:
         from dlsik.clik._levels import MANIPULABILITY, SIGMA_MIN, SINGULARITY
 
         return SINGULARITY, 1, np.zeros(0), SIGMA_MIN if self.measure == "sigma_min" else MANIPULABILITY
@@ -180,7 +182,7 @@ class Custom(Task):
             raise ShapeError(f"jacobian: expected at least one row, got shape {J.shape}")
         return J, v
 
-    def _encode(self, robot: Any) -> tuple[int, int, FloatArray, int]:
+    def _encode(self, robot: Any, limits: Any = None) -> tuple[int, int, FloatArray, int]:
         from dlsik.clik._levels import CUSTOM
 
         q = np.clip(np.zeros(robot.dof), robot.lower, robot.upper)

@@ -132,3 +132,31 @@ def test_a_start_outside_comes_back_at_the_speed_limit(seed: int, n: int) -> Non
         if q[j] <= lim.upper[j]:
             break
     assert q[j] <= lim.upper[j] + TOL
+
+
+@SETTINGS
+@given(seed=st.integers(0, 2**31), n=st.sampled_from([5, 6, 7, 8]), picks=st.lists(st.integers(0, 3), max_size=3))
+def test_any_task_stack_stays_finite_and_within_limits(seed: int, n: int, picks: list[int]) -> None:
+    robot, q0, lim, dp = _case(seed, n)
+    rng = np.random.default_rng(seed + 3)
+    menu = [lambda: tasks.Posture(q_rest=rng.uniform(-1, 1, n), gain=rng.uniform(0, 10)),
+            lambda: tasks.JointLimitDistance(gain=rng.uniform(0, 10)),
+            lambda: tasks.Custom(rng.normal(size=(int(rng.integers(1, 4)), n)), rng.normal(size=1).repeat(1)),
+            lambda: tasks.Posture(weights=rng.uniform(0, 1, n) + 0.1)]
+    stack = []
+    for p in picks:
+        t = menu[p]()
+        if isinstance(t, tasks.Custom):  # a matching velocity for the drawn rows
+            t = tasks.Custom(t.jacobian, rng.normal(size=np.shape(t.jacobian)[0]))
+        stack.append(t)
+    stack.insert(int(rng.integers(len(stack) + 1)), tasks.SingularityAvoidance(gain=rng.uniform(0, 50)))
+    T = robot.fk(q0)
+    T[:3, 3] += dp
+    clik = dlsik.Clik(robot, limits=lim, tasks=stack)
+    q = q0.copy()
+    for _ in range(30):
+        s = clik.step(q, T, np.zeros(6))
+        assert np.all(np.isfinite(s.dq)) and np.all(np.isfinite(s.lam2_levels))
+        assert np.all(np.abs(s.dq) <= lim.velocity + TOL)
+        q = q + clik.dt * s.dq
+        assert np.all(q >= lim.lower - TOL) and np.all(q <= lim.upper + TOL)

@@ -71,7 +71,7 @@ class Servo:
             weights = np.concatenate((weights, np.ones(n)))
         if weights is not None and weights.shape[0] != 6 + n:
             raise ShapeError(f"inverse: expected {n} joint weights, got {weights.shape[0] - 6}")
-        encoded = [t._encode(robot) for t in tasks]
+        encoded = [t._encode(robot, limits) for t in tasks]
         L = 1 + len(tasks)
         M = max([6] + [m for _, m, _, _ in encoded])
         rows_at = S.C_H + 5 * n
