@@ -164,6 +164,7 @@ class Custom(Task):
         jacobian: an array (m, n) or a function q -> (m, n).
         velocity: an array (m,) or a function q -> (m,) [task units / s].
         damping: the level's damping schedule.
+        gain: a factor >= 0 on the desired velocity (1: as given).
     """
 
     jacobian: Callable[[FloatArray], ArrayLike] | ArrayLike

@@ -162,3 +162,14 @@ def test_position_only_weights_leave_the_orientation_to_lower_levels(panda: dlsi
     # ... and the posture uses the 4-dimensional null space instead of the 1-dimensional one
     assert np.linalg.norm(position.q[-1] - rest) < np.linalg.norm(pose.q[-1] - rest) - 0.05
     assert not position.speed_limits.exceeded and not position.position_limits.exceeded
+
+
+def test_custom_task_gain_scales_its_velocity(panda: dlsik.Robot) -> None:
+    J = np.zeros((1, 7))
+    J[0, 6] = 1.0  # the last joint alone, free of the frame task only through the null space
+    T = panda.fk(PANDA_Q0)
+    one = dlsik.Clik(panda, limits=None, tasks=[tasks.Custom(J, np.array([0.1]))]).step(PANDA_Q0, T, np.zeros(6))
+    two = dlsik.Clik(panda, limits=None, tasks=[tasks.Custom(J, np.array([0.1]), gain=2.0)]).step(PANDA_Q0, T,
+                                                                                                np.zeros(6))
+    assert np.linalg.norm(one.dq) > 1e-3
+    np.testing.assert_allclose(two.dq, 2.0 * one.dq, atol=1e-12)

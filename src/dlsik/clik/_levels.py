@@ -3,7 +3,7 @@
 Kinds: POSTURE (rows of diag(w), v = k w (q_rest - q)), JOINT_LIMITS (rows of I on the bounded
 joints, v = -k dH/dq with H = 1/2 sum ((q - mid) / half)^2), SINGULARITY (one row g^T, the
 gradient of sigma_min or of the manipulability, v = k |g|^2: the rate gradient ascent would
-give) and CUSTOM (J and v written by Python before the call).
+give) and CUSTOM (J and v written by Python before the call; v scaled by k).
 """
 
 from __future__ import annotations
@@ -40,7 +40,7 @@ def build_level(cfg: FloatArray, row: int, q: FloatArray, J0: FloatArray, grad: 
         for i in range(m):
             for j in range(n):
                 Jl[i, j] = cfg[d + i * n + j]
-            vl[i] = cfg[d + m * n + i]
+            vl[i] = k * cfg[d + m * n + i]
         return
     if kind == SINGULARITY:
         nrm = 0.0
