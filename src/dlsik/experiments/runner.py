@@ -89,7 +89,9 @@ def run_track(
     """One CLIK simulation of ``sc`` with ``inverse``; the only call of :func:`dlsik.track` here.
 
     ``limited``: the saturation model of the hardware (speeds scaled to the limits, positions
-    stopped at the limits); otherwise no limits at all.
+    stopped at the limits) applied to the method's own dq; otherwise no limits at all. The
+    servo step's SNS enforcement (``limits=``) is off in both: it would replace the method
+    under test (and takes only damped inverses).
     """
     gain = (params.k_p, params.k_o) if feedback else None
     return track(
@@ -100,7 +102,8 @@ def run_track(
         gain=gain,
         dt=params.dt,
         orientation_error=params.orientation_error,
-        enforce_limits=limited,  # type: ignore[arg-type]
+        limits=None,
+        enforce_limits=limited,
         progress=progress,
     )
 
