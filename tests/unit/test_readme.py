@@ -53,3 +53,10 @@ def test_servo_step_on_the_path_respects_the_speed_limits(tour: dict[str, Any]) 
 
 def test_position_ik(tour: dict[str, Any]) -> None:
     assert tour["res"].success and tour["batch"].success.all()
+
+
+def test_servo_tour_holds_a_redundant_arm_within_its_limits(tour: dict[str, Any]) -> None:
+    cmd, panda = tour["servo_cmd"], tour["panda"]
+    assert cmd.task_scale == pytest.approx(1.0)  # holding the pose is feasible: the task is met
+    assert np.all(np.abs(cmd.dq) <= panda.velocity_limits + 1e-9)
+    assert len(cmd.lam2_levels) == 3  # the frame task and the two null-space tasks, each with its damping
