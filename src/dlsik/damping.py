@@ -24,7 +24,7 @@ import numba as nb
 import numpy as np
 
 from dlsik._typing import ArrayLike, FloatArray
-from dlsik.errors import InputError
+from dlsik.errors import InputError, RangeError
 from dlsik.validation import check_array, check_scalar
 
 __all__ = [
@@ -39,6 +39,10 @@ __all__ = [
 ]
 
 CONSTANT, SIGMA_BAND, MANIPULABILITY, VELOCITY_BOUND, OPTIMAL = 0, 1, 2, 3, 4
+
+# Parameters (lengths in the units of sigma, speeds) are accepted in [PARAM_MIN, PARAM_MAX]
+# (and lam, lam_max, lam0 may be 0): beyond, lam^2 or |v| / qd_max leave float64's range.
+PARAM_MIN, PARAM_MAX = 1e-100, 1e100
 
 # Newton on the secular equation stops when |dq| <= qd_max (1 + NEWTON_RTOL).
 NEWTON_RTOL = 1e-13
@@ -154,17 +158,39 @@ class Schedule:
             w: the manipulability sqrt(det J J^T) (``Manipulability``).
             g: U^T v, aligned with ``sigma_est`` (``OptimalVelocityBound``).
         """
-        s = check_array(sigma_est, "sigma_est", [(None,)])
-        if s.size == 0:
-            raise InputError("sigma_est: expected at least one singular value, got none")
+        s = _check_sigma(sigma_est)
         vn = check_scalar(v_norm, "v_norm", low=0.0)
         ww = check_scalar(w, "w", low=0.0)
         p0, p1 = self._params()
-        return float(schedule_lam2(self._kind, p0, p1, float(s[0]), vn, ww))
+        return _finite(float(schedule_lam2(self._kind, p0, p1, float(s[0]), vn, ww)))
+
+
+def _check_sigma(sigma_est: ArrayLike) -> FloatArray:
+    """Singular values: a non-empty 1-D array of finite numbers >= 0."""
+    s = check_array(sigma_est, "sigma_est", [(None,)])
+    if s.size == 0:
+        raise InputError("sigma_est: expected at least one singular value, got none")
+    if np.any(s < 0.0):
+        raise InputError(f"sigma_est: expected singular values >= 0, got min {float(s.min())}")
+    return s
+
+
+def _finite(lam2: float) -> float:
+    """lam2 when finite, else RangeError (the inputs' scale leaves float64's range)."""
+    if not 0.0 <= lam2 <= 1.8e308:
+        raise RangeError(f"lam2: expected a finite damping, got {lam2} (sigma_est, v_norm or w out of the "
+                         f"representable range for this schedule)")
+    return lam2
 
 
 def _positive(value: float, name: str, *, allow_zero: bool = False) -> float:
-    return check_scalar(value, name, low=0.0, low_open=not allow_zero)
+    """A parameter in [PARAM_MIN, PARAM_MAX] (or 0 with ``allow_zero``)."""
+    x = check_scalar(value, name, low=0.0, low_open=not allow_zero, high=PARAM_MAX)
+    if x < PARAM_MIN and not (allow_zero and x == 0.0):
+        zero = "0 or " if allow_zero else ""
+        raise InputError(f"{name}: expected {zero}a number in [{PARAM_MIN:g}, {PARAM_MAX:g}] (beyond, the "
+                         f"damping is not representable in float64), got {x}")
+    return x
 
 
 @dataclass(frozen=True)
@@ -274,11 +300,9 @@ class OptimalVelocityBound(Schedule):
     def lam2(self, sigma_est: ArrayLike, *, v_norm: float = 0.0, w: float = 0.0,
              g: ArrayLike | None = None) -> float:
         """The least lam^2 for all singular values ``sigma_est`` and g = U^T v (same order)."""
-        s = check_array(sigma_est, "sigma_est", [(None,)])
+        s = _check_sigma(sigma_est)
         if g is None:
             raise InputError("g: OptimalVelocityBound needs g = U^T v (one entry per singular value)")
         gg = check_array(g, "g", [(s.shape[0],)])
-        if np.any(s < 0.0):
-            raise InputError(f"sigma_est: expected singular values >= 0, got min {float(s.min())}")
-        return float(optimal_lam2(s, gg, self.qd_max, self.rcond))
+        return _finite(float(optimal_lam2(s, gg, self.qd_max, self.rcond)))
 

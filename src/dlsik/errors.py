@@ -16,6 +16,8 @@ __all__ = [
     "UnknownNameError",
     "ModelError",
     "UrdfError",
+    "RangeError",
+    "ConcurrentUseError",
 ]
 
 
@@ -45,3 +47,18 @@ class ModelError(DlsikError):
 
 class UrdfError(ModelError, InputError):
     """A URDF file is missing, malformed, or describes a chain dlsik cannot use."""
+
+
+class RangeError(InputError):
+    """Finite input whose result is not representable in float64 (it would overflow or underflow).
+
+    Raised instead of returning NaN, infinity, or a result outside its documented bound.
+    """
+
+
+class ConcurrentUseError(DlsikError, RuntimeError):
+    """A stateful object (a damped inverse, an estimator) was used by two threads at once.
+
+    Such objects carry memory from one call to the next (the estimate, the last damping);
+    give each thread its own. Immutable objects (``Robot``, schedules) may be shared.
+    """

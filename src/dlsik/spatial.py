@@ -17,6 +17,7 @@ import numba as nb
 import numpy as np
 
 from dlsik._typing import ArrayLike, FloatArray
+from dlsik.errors import InputError
 from dlsik.validation import check_array, check_choice, check_pose, check_scalar
 
 __all__ = [
@@ -43,6 +44,10 @@ ORIENTATION_ERRORS: tuple[str, ...] = ("quaternion", "angle-axis")
 SMALL_ANGLE = 1e-6
 # Within this distance of pi [rad] the axis is read off the symmetric part of R.
 NEAR_PI = 1e-6
+# Orthonormality and det tolerance of the rotations given to quat_from_matrix, log_so3, slerp.
+ROTATION_TOL = 1e-6
+# Beyond this rotation angle [rad] exp_so3 reduces the angle modulo 2 pi (theta^2 overflows).
+HUGE_ANGLE = 1e150
 
 
 # ---------------------------------------------------------------------------- kernels
@@ -109,9 +114,15 @@ def _nb_quat_from_rot(R: FloatArray, out: FloatArray) -> None:
 
 @nb.njit(cache=True)
 def _nb_rot_from_quat(q: FloatArray, R: FloatArray) -> None:
-    """Rotation matrix from a quaternion (w, x, y, z); the quaternion is normalised first."""
-    n = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
-    w, x, y, z = q[0] / n, q[1] / n, q[2] / n, q[3] / n
+    """Rotation matrix from a quaternion (w, x, y, z); the quaternion is normalised first.
+
+    Overflow-safe: the components are divided by the largest |q_i| before the norm is taken,
+    so (1e155, 1e155, 0, 0) is 90 deg about x, not the identity.
+    """
+    big = max(max(abs(q[0]), abs(q[1])), max(abs(q[2]), abs(q[3])))
+    w, x, y, z = q[0] / big, q[1] / big, q[2] / big, q[3] / big
+    n = math.sqrt(w * w + x * x + y * y + z * z)
+    w, x, y, z = w / n, x / n, y / n, z / n
     R[0, 0] = 1 - 2 * (y * y + z * z)
     R[0, 1] = 2 * (x * y - w * z)
     R[0, 2] = 2 * (x * z + w * y)
@@ -135,8 +146,22 @@ def _nb_log_so3(R: FloatArray, out: FloatArray) -> None:
 
 @nb.njit(cache=True)
 def _nb_exp_so3(w: FloatArray, R: FloatArray) -> None:
-    """Rotation matrix exp(S(w)) for a rotation vector w (3,) (Rodrigues)."""
-    th2 = w[0] * w[0] + w[1] * w[1] + w[2] * w[2]
+    """Rotation matrix exp(S(w)) for a rotation vector w (3,) (Rodrigues).
+
+    Beyond HUGE_ANGLE [rad], where theta^2 would overflow, the axis form
+    R = I + sin(theta) S(u) + (1 - cos(theta)) S(u)^2 is used with u = w / |w| taken
+    overflow-safely (at that magnitude one ulp of theta exceeds 2 pi, so any angle about u is
+    within rounding of the input; the result is a rotation, never NaN).
+    """
+    x, y, z = w[0], w[1], w[2]
+    big = max(abs(x), max(abs(y), abs(z)))
+    if big > HUGE_ANGLE:
+        ux, uy, uz = x / big, y / big, z / big
+        un = math.sqrt(ux * ux + uy * uy + uz * uz)
+        th = min(big * un, 1.7e308)
+        _rodrigues(ux / un, uy / un, uz / un, math.sin(th), 1.0 - math.cos(th), R)
+        return
+    th2 = x * x + y * y + z * z
     th = math.sqrt(th2)
     if th < SMALL_ANGLE:
         a = 1.0 - th2 / 6.0
@@ -144,7 +169,12 @@ def _nb_exp_so3(w: FloatArray, R: FloatArray) -> None:
     else:
         a = math.sin(th) / th
         b = (1.0 - math.cos(th)) / th2
-    x, y, z = w[0], w[1], w[2]
+    _rodrigues(x, y, z, a, b, R)
+
+
+@nb.njit(cache=True, inline="always")
+def _rodrigues(x: float, y: float, z: float, a: float, b: float, R: FloatArray) -> None:
+    """R = I + a S(w) + b S(w)^2 for w = (x, y, z)."""
     R[0, 0] = 1.0 - b * (y * y + z * z)
     R[0, 1] = -a * z + b * x * y
     R[0, 2] = a * y + b * x * z
@@ -231,14 +261,14 @@ def skew(w: ArrayLike) -> FloatArray:
 def rot_axis_angle(axis: ArrayLike, angle: float) -> FloatArray:
     """Rotation matrix (3, 3) of ``angle`` [rad] about the unit vector ``axis``."""
     a = check_array(axis, "axis", [(3,)])
-    n = float(np.linalg.norm(a))
-    if n < 1e-12:
-        from dlsik.errors import InputError
-
+    big = float(np.abs(a).max())
+    if big == 0.0:
         raise InputError(f"axis: expected a non-zero vector, got {a.tolist()}")
-    theta = check_scalar(angle, "angle")
+    u = a / big  # overflow-safe normalisation
+    u /= float(np.sqrt(u @ u))
+    theta = math.fmod(check_scalar(angle, "angle"), 2.0 * math.pi)
     R = np.empty((3, 3))
-    _nb_exp_so3(a / n * theta, R)
+    _nb_exp_so3(u * theta, R)
     return R
 
 
@@ -267,20 +297,33 @@ def transform(R: ArrayLike | None = None, p: ArrayLike | None = None) -> FloatAr
     return T
 
 
+def _check_rotation(M: FloatArray, name: str) -> FloatArray:
+    """The rotation block (3, 3) of M, checked orthonormal with det +1 (within ROTATION_TOL)."""
+    R = np.ascontiguousarray(M[:3, :3])
+    err = float(np.abs(R.T @ R - np.eye(3)).max())
+    det = float(np.linalg.det(R))
+    if not (err <= ROTATION_TOL and abs(det - 1.0) <= ROTATION_TOL):
+        raise InputError(f"{name}: expected a rotation (orthonormal, det +1, within {ROTATION_TOL:g}), "
+                         f"got orthonormality error {err:.3g}, det {det:.6g}")
+    return R
+
+
 def quat_from_matrix(R: ArrayLike) -> FloatArray:
     """Unit quaternion (w, x, y, z) (4,), w >= 0, of a rotation matrix (3, 3) or a pose (4, 4)."""
-    M = check_array(R, "R", [(3, 3), (4, 4)])
+    M = _check_rotation(check_array(R, "R", [(3, 3), (4, 4)]), "R")
     out = np.empty(4)
     _nb_quat_from_rot(np.ascontiguousarray(M[:3, :3]), out)
     return out
 
 
 def matrix_from_quat(quat: ArrayLike) -> FloatArray:
-    """Rotation matrix (3, 3) of a quaternion (w, x, y, z); it is normalised first."""
-    q = check_array(quat, "quat", [(4,)])
-    if float(np.linalg.norm(q)) < 1e-12:
-        from dlsik.errors import InputError
+    """Rotation matrix (3, 3) of a quaternion (w, x, y, z); it is normalised first.
 
+    Any finite non-zero 4-vector is accepted: the normalisation is overflow- and
+    underflow-safe (scaled by the largest component first).
+    """
+    q = check_array(quat, "quat", [(4,)])
+    if not np.any(q != 0.0):
         raise InputError(f"quat: expected a non-zero quaternion (w, x, y, z), got {q.tolist()}")
     R = np.empty((3, 3))
     _nb_rot_from_quat(q, R)
@@ -289,7 +332,7 @@ def matrix_from_quat(quat: ArrayLike) -> FloatArray:
 
 def log_so3(R: ArrayLike) -> FloatArray:
     """Rotation vector theta * r (3,) [rad] of a rotation matrix (3, 3), theta in [0, pi]."""
-    M = check_array(R, "R", [(3, 3)])
+    M = _check_rotation(check_array(R, "R", [(3, 3)]), "R")
     out = np.empty(3)
     _nb_log_so3(M, out)
     return out
@@ -305,9 +348,9 @@ def exp_so3(w: ArrayLike) -> FloatArray:
 
 def slerp(R0: ArrayLike, R1: ArrayLike, s: float) -> FloatArray:
     """Rotation (3, 3) a fraction ``s`` in [0, 1] of the way from R0 to R1 on the geodesic."""
-    A = check_array(R0, "R0", [(3, 3)])
-    B = check_array(R1, "R1", [(3, 3)])
-    frac = check_scalar(s, "s")
+    A = _check_rotation(check_array(R0, "R0", [(3, 3)]), "R0")
+    B = _check_rotation(check_array(R1, "R1", [(3, 3)]), "R1")
+    frac = check_scalar(s, "s", low=0.0, high=1.0)
     w = np.empty(3)
     _nb_log_so3(np.ascontiguousarray(B @ A.T), w)
     R = np.empty((3, 3))

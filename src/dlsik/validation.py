@@ -47,7 +47,10 @@ def check_array(
     *,
     finite: bool = True,
 ) -> FloatArray:
-    """Coerce ``value`` to a C-contiguous float64 array and check its shape and values.
+    """Coerce ``value`` to a C-contiguous, writable float64 array and check its shape and values.
+
+    Every layout (read-only, strided, Fortran order, other dtypes, lists) comes out as the one
+    the compiled kernels are built for, so each kernel keeps a single compiled signature.
 
     Args:
         value: anything :func:`numpy.asarray` accepts as a real number array.
@@ -72,6 +75,8 @@ def check_array(
             f"{name}: expected an array of real numbers, got dtype {arr.dtype} ({type(value).__name__})"
         )
     arr = np.ascontiguousarray(arr, dtype=np.float64)
+    if not arr.flags.writeable:  # the kernels are compiled for writable arrays only
+        arr = arr.copy()
     if shapes is not None and not any(_shape_matches(arr.shape, s) for s in shapes):
         expected = " or ".join(format_shape(s) for s in shapes)
         raise ShapeError(f"{name}: expected shape {expected}, got {arr.shape}")
@@ -152,10 +157,12 @@ def check_pose(value: Any, name: str, *, batch: bool = False, rot_tol: float = 1
     bottom_err = np.abs(T[..., 3, :] - np.array([0.0, 0.0, 0.0, 1.0])).max(axis=-1)
     bad = (orth_err > rot_tol) | (np.abs(det - 1.0) > rot_tol) | (bottom_err > rot_tol)
     if np.any(bad):
-        where = f" (first bad pose at index {int(np.argmax(np.atleast_1d(bad)))})" if batch else ""
+        k = int(np.argmax(np.atleast_1d(bad)))  # the first bad pose: report its own numbers
+        where = f" (first bad pose at index {k})" if batch else ""
         raise InputError(
             f"{name}: expected a homogeneous transform with an orthonormal rotation (det +1) "
             f"and last row (0, 0, 0, 1){where}; rotation error "
-            f"{float(np.max(orth_err)):.3g}, det {float(np.atleast_1d(det)[0]):.6g}"
+            f"{float(np.atleast_1d(orth_err)[k]):.3g}, det {float(np.atleast_1d(det)[k]):.6g}, "
+            f"last row {np.atleast_2d(T[..., 3, :].reshape(-1, 4))[k].tolist()}"
         )
     return T

@@ -28,7 +28,7 @@ def test_robot_must_be_a_robot(ur5: dlsik.Robot) -> None:
 @pytest.mark.parametrize(
     ("target", "error", "message"),
     [
-        (np.eye(3), ShapeError, r"target: expected shape \(4, 4\), got \(3, 3\)"),
+        (np.eye(3), ShapeError, r"target: expected shape \(3,\) or \(7,\) or \(4, 4\), got \(3, 3\)"),
         ("pose", InputError, r"target: expected an array of real numbers, got str"),
         (np.full((4, 4), np.nan), NonFiniteError, r"target: expected finite values, got nan"),
         (np.diag([2.0, 1.0, 1.0, 1.0]), InputError, r"target: expected a homogeneous transform with an orthonormal"),
@@ -92,14 +92,14 @@ def test_bad_options(ur5: dlsik.Robot, kwargs: dict[str, Any], message: str) -> 
 
 
 def test_bad_batch_input(ur5: dlsik.Robot) -> None:
-    with pytest.raises(ShapeError, match=r"targets: expected shape \(\*, 4, 4\), got \(4, 4\)"):
+    with pytest.raises(ShapeError, match=r"targets: expected shape \(\*, 3\) or \(\*, 7\) or \(\*, 4, 4\), got \(4, 4\)"):
         solve_ik_batch(ur5, _target(ur5))
     targets = np.repeat(_target(ur5)[None], 3, axis=0)
     with pytest.raises(ShapeError, match=r"q0: expected shape \(6,\) or \(3, 6\), got \(2, 6\)"):
         solve_ik_batch(ur5, targets, np.zeros((2, 6)))
     bad = targets.copy()
-    bad[1, 0, 0] = 3.0
-    with pytest.raises(InputError, match=r"targets: .*first bad pose at index 1"):
+    bad[1, :3, 0] *= 3.0  # det 3 at index 1 (pose 0 is fine: its det 1 must not be reported)
+    with pytest.raises(InputError, match=r"targets: .*first bad pose at index 1\); rotation error 8, det 3,"):
         solve_ik_batch(ur5, bad)
     with pytest.raises(InputError, match=r"restarts: expected an integer >= 0, got -2"):
         solve_ik_batch(ur5, targets, restarts=-2)

@@ -309,3 +309,4 @@ def solve_batch(
         found[b] = solve_attempts(
             F, jtype, limits, wrap, T_des[b], Q0[b], we, params, seed, 0, attempts, Q_best[b], states[b]
         )
+

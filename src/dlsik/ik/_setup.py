@@ -13,6 +13,7 @@ import numpy as np
 from dlsik._typing import FloatArray, IntArray
 from dlsik.errors import InputError
 from dlsik.ik._kernels import project_rows
+from dlsik.ik._targets import POSITION_ONLY, as_poses
 from dlsik.model import Robot
 from dlsik.validation import check_array, check_int, check_pose, check_scalar
 
@@ -96,17 +97,26 @@ def _is_pose(T: FloatArray, tol: float) -> bool:
     return abs(det - 1.0) <= tol
 
 
-def check_target(target: Any) -> FloatArray:
-    """The target pose (4, 4); a fast path for C-contiguous float64 input, else check_pose."""
+def check_target(target: Any, *, xyzw: bool = False) -> tuple[FloatArray, bool]:
+    """The target pose (4, 4) and whether it is a position only (see :mod:`dlsik.ik._targets`).
+
+    A fast path for a C-contiguous float64 (4, 4); (3,) and (7,) targets become poses.
+    """
     if (type(target) is np.ndarray and target.dtype == _F64 and target.shape == (4, 4)
             and target.flags.c_contiguous and target.flags.writeable and _is_pose(target, POSE_TOL)):
-        return target
-    return _writable(check_pose(target, "target"))
+        return target, False
+    built = as_poses(target, "target", batch=False, xyzw=xyzw)
+    if built is not None:
+        return built[0][0], built[1]
+    return _writable(check_pose(target, "target")), False
 
 
-def check_targets(targets: Any) -> FloatArray:
-    """A batch of target poses (B, 4, 4)."""
-    return _writable(check_pose(targets, "targets", batch=True))
+def check_targets(targets: Any, *, xyzw: bool = False) -> tuple[FloatArray, bool]:
+    """A batch of target poses (B, 4, 4) from (B, 4, 4), (B, 3) or (B, 7); position-only flag."""
+    built = as_poses(targets, "targets", batch=True, xyzw=xyzw)
+    if built is not None:
+        return built
+    return _writable(check_pose(targets, "targets", batch=True)), False
 
 
 def _writable(a: FloatArray) -> FloatArray:
@@ -121,28 +131,38 @@ DEFAULT_WEIGHTS = np.array([1.0, 1.0, 1.0, 0.1, 0.1, 0.1])
 
 
 @nb.njit(cache=True)
-def _weights_ok(w: FloatArray) -> bool:
-    positive = False
+def _weights_max(w: FloatArray) -> float:
+    """max w_i of valid weights (finite, >= 0, one > 0), else -1."""
+    big = 0.0
     for v in w:
         if not (math.isfinite(v) and v >= 0.0):
-            return False
-        positive = positive or v > 0.0
-    return positive
+            return -1.0
+        big = max(big, v)
+    return big if big > 0.0 else -1.0
 
 
-def check_weights(weights: Any) -> FloatArray:
-    """Task weights (6,) [position x y z; rotation x y z], each finite and >= 0, not all 0."""
+def check_weights(weights: Any, *, position_only: bool = False) -> FloatArray:
+    """Task weights (6,) [position x y z; rotation x y z], each finite and >= 0, not all 0.
+
+    Returned divided by their largest entry, so the solve does not depend on their overall
+    scale (the damping mu and the stall thresholds are absolute numbers in units of E).
+    ``None`` gives the defaults, or position-only weights for a position target.
+    """
     if weights is None:
-        return DEFAULT_WEIGHTS
+        return POSITION_ONLY if position_only else DEFAULT_WEIGHTS
     if (type(weights) is np.ndarray and weights.dtype == _F64 and weights.shape == (6,)
-            and weights.flags.c_contiguous and weights.flags.writeable and _weights_ok(weights)):
-        return weights
-    w = _writable(check_array(weights, "weights", [(6,)]))
+            and weights.flags.c_contiguous):
+        big = _weights_max(weights)
+        if big == 1.0:
+            return weights if weights.flags.writeable else weights.copy()
+        if big > 0.0:
+            return weights / big
+    w = check_array(weights, "weights", [(6,)])
     if np.any(w < 0.0):
         raise InputError(f"weights: expected 6 values >= 0, got {w.tolist()}")
     if not np.any(w > 0.0):
         raise InputError("weights: expected at least one positive weight, got all zero")
-    return w
+    return w / w.max()
 
 
 def check_q0(q0: Any, chain: Chain, batch: int | None = None) -> FloatArray:

@@ -2,14 +2,21 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Literal
+import math
+from dataclasses import dataclass, field
+from typing import Any, Literal
 
 import numpy as np
 
 from dlsik._typing import FloatArray
 
 __all__ = ["IKResult", "BatchIKResult", "Reason", "REASONS"]
+
+
+def _num(x: float) -> float | None:
+    """A float for JSON: finite values as they are, NaN and infinity as None (null)."""
+    x = float(x)
+    return x if math.isfinite(x) else None
 
 Reason = Literal["converged", "unreachable", "timeout", "max_iterations", "max_restarts"]
 REASONS: tuple[str, ...] = ("converged", "unreachable", "timeout", "max_iterations", "max_restarts")
@@ -32,7 +39,8 @@ class IKResult:
         reason: ``"converged"``; ``"unreachable"`` (the target lies beyond the arm's reach,
             no iteration run); or the budget that ran out: ``"timeout"``,
             ``"max_iterations"``, ``"max_restarts"``.
-        elapsed: wall-clock time of the solve [s].
+        elapsed: wall-clock time of the solve [s], not counting the one-off compilation (or
+            loading from numba's cache) of the kernels on first use in a process.
     """
 
     q: FloatArray
@@ -44,6 +52,19 @@ class IKResult:
     reason: Reason
     elapsed: float
 
+    def to_dict(self) -> dict[str, Any]:
+        """Plain Python types for JSON (``json.dumps(r.to_dict(), allow_nan=False)`` works).
+
+        A value that is not finite (none is expected: inputs are checked finite) would
+        become None rather than the non-JSON ``Infinity``.
+        """
+        return {
+            "q": [float(v) for v in self.q], "success": bool(self.success),
+            "position_error": _num(self.position_error), "rotation_error": _num(self.rotation_error),
+            "iterations": int(self.iterations), "restarts": int(self.restarts), "reason": str(self.reason),
+            "elapsed": float(self.elapsed),
+        }
+
 
 @dataclass(frozen=True)
 class BatchIKResult:
@@ -54,8 +75,13 @@ class BatchIKResult:
         success: (B,) bool.
         position_error: (B,) [m]; rotation_error: (B,) [rad] (masked as in IKResult).
         iterations: (B,) int; restarts: (B,) int.
-        reason: (B,) reason per target, as in :class:`IKResult` (never ``"timeout"``).
-        elapsed: wall-clock time of the whole batch [s].
+        reason: (B,) reason per target, as in :class:`IKResult`; ``"timeout"`` when the
+            batch's ``timeout`` or the target's ``target_timeout`` stopped it.
+        elapsed: wall-clock time of the whole batch [s] (compilation on first use excluded).
+        target_elapsed: (B,) time spent on each target [s]: its share of the wall-clock time
+            of the bursts it took part in (all of a burst when no more targets than cores
+            were active, else cores / active of it); None when no time budget was given
+            (the batch then runs in one compiled call).
     """
 
     q: FloatArray
@@ -66,6 +92,19 @@ class BatchIKResult:
     restarts: np.ndarray
     reason: tuple[Reason, ...]
     elapsed: float
+    target_elapsed: FloatArray | None = field(default=None)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain Python types for JSON (lists per field; non-finite errors become None)."""
+        return {
+            "q": self.q.tolist(), "success": [bool(v) for v in self.success],
+            "position_error": [_num(v) for v in self.position_error],
+            "rotation_error": [_num(v) for v in self.rotation_error],
+            "iterations": [int(v) for v in self.iterations], "restarts": [int(v) for v in self.restarts],
+            "reason": list(self.reason), "elapsed": float(self.elapsed),
+            "target_elapsed": None if self.target_elapsed is None else [float(v) for v in self.target_elapsed],
+            "success_rate": self.success_rate,
+        }
 
     def __len__(self) -> int:
         return int(self.q.shape[0])

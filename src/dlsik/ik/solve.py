@@ -11,6 +11,9 @@ of (seed, k), so with the same budgets the answer is the same whatever the timin
 stopped by ``timeout`` may have run fewer attempts. :func:`solve_ik_batch` runs every
 element with the same seed and budgets as :func:`solve_ik` with ``timeout=None``, so its
 answers equal those single solves.
+
+Clocks: the kernels compile (or load from numba's cache) on first use in a process; that
+time never counts against a ``timeout`` nor in ``elapsed`` (see :mod:`dlsik._compile`).
 """
 
 from __future__ import annotations
@@ -22,8 +25,12 @@ from typing import Any
 
 import numpy as np
 
+import numba as nb
+
+from dlsik._compile import compile_seconds, ensure
 from dlsik._typing import ArrayLike, FloatArray
 from dlsik.ik import _kernels as K
+from dlsik.ik._burst import solve_batch_burst
 from dlsik.ik._setup import Chain, chain_of, check_budgets, check_q0, check_target, check_targets, check_weights
 from dlsik.ik.result import BatchIKResult, IKResult, Reason
 from dlsik.model import Robot
@@ -95,6 +102,16 @@ def _restarts(found: int, attempts: int) -> int:
     return found if found >= 0 else max(attempts - 1, 0)
 
 
+def _clock() -> float:
+    """Wall-clock seconds without the time spent compiling kernels (monotonic)."""
+    return time.perf_counter() - compile_seconds()
+
+
+def _ready(dispatcher: Any, args: tuple[Any, ...]) -> None:
+    """Compile or load ``dispatcher`` for these (validated) arguments before a clock runs."""
+    ensure(dispatcher, tuple(nb.typeof(a) for a in args), exclusive=False)
+
+
 def solve_ik(
     robot: Robot,
     target: ArrayLike,
@@ -108,26 +125,35 @@ def solve_ik(
     seed: int = 0,
     weights: ArrayLike | None = None,
     attempt_iterations: int = DEFAULTS["attempt_iterations"],
+    xyzw: bool = False,
 ) -> IKResult:
     """Joint positions that put the tip of ``robot`` at the pose ``target``.
 
     Args:
         robot: the arm.
-        target: desired tip pose T_base_tip (4, 4) in the base frame.
+        target: the desired tip pose in the base frame, as a transform T_base_tip (4, 4); a
+            position (3,) [m] (orientation free: position-only weights unless ``weights``
+            are given); or a position and a quaternion (7,) ``[px, py, pz, qw, qx, qy, qz]``
+            (scalar first; normalised).
         q0: start configuration (n,); ``None``: ``robot.mid_configuration()``. It is
             clamped into the limits (continuous joints wrapped) before use.
         pos_tol: success bound on the position error [m].
         rot_tol: success bound on the rotation angle [rad].
         timeout: wall-clock budget [s], checked between bursts of 4 attempts (so it may be
-            exceeded by one burst); ``None``: no clock, budgets only (deterministic).
+            exceeded by one burst); ``None``: no clock, budgets only (deterministic). The
+            compilation of the kernels on first use does not count.
         max_iterations: LM iterations over all attempts.
         restarts: attempts after the first, each from a random configuration in the limits.
         seed: integer >= 0 keying the restart configurations.
         weights: task weights We (6,) >= 0, [x y z | rx ry rz] in the cost E = 1/2 e^T We e;
             a zero weight drops that error component from the cost and from success
             (``(1, 1, 1, 0, 0, 0)``: position only, e.g. for arms with fewer than 6 joints).
-            Non-zero values shape the path only. Default ``(1, 1, 1, 0.1, 0.1, 0.1)``.
+            Non-zero values shape the path only; their overall scale does not matter (they
+            are divided by the largest). Default ``(1, 1, 1, 0.1, 0.1, 0.1)``, or
+            ``(1, 1, 1, 0, 0, 0)`` for a (3,) position target.
         attempt_iterations: LM iterations per attempt before a restart.
+        xyzw: keyword-only; read a (7,) target's quaternion scalar last,
+            ``[px, py, pz, qx, qy, qz, qw]`` (ROS ``geometry_msgs/Pose`` order).
 
     Returns:
         An :class:`IKResult`; failure to converge is reported there, never raised.
@@ -136,11 +162,11 @@ def solve_ik(
         InputError (ShapeError, NonFiniteError): a malformed robot, target, q0, weight,
         tolerance or budget.
     """
-    t0 = time.perf_counter()
+    t0 = _clock()
     chain = chain_of(robot)
-    T_des = check_target(target)
+    T_des, position_only = check_target(target, xyzw=xyzw is True)
     q_start = check_q0(q0, chain)
-    we = check_weights(weights)
+    we = check_weights(weights, position_only=position_only)
     pos_tol, rot_tol, max_iterations, restarts, seed, attempt_iterations = check_budgets(
         pos_tol, rot_tol, max_iterations, restarts, seed, attempt_iterations)
     if timeout is not None and not (type(timeout) is float and 0.0 < timeout < math.inf):
@@ -151,6 +177,8 @@ def solve_ik(
     attempts = restarts + 1
     first = 0
     found = -1
+    _ready(K.solve_attempts, (chain.F, chain.jtype, chain.limits, chain.wrap, T_des, q_start, we,
+                              params, seed, first, first, q_best, state))
     while first < attempts:
         last = min(first + _BURST, attempts)
         found = K.solve_attempts(chain.F, chain.jtype, chain.limits, chain.wrap, T_des, q_start, we,
@@ -158,13 +186,13 @@ def solve_ik(
         first = last
         if found != -1 or state[K.ST_ITER] >= max_iterations:
             break
-        if timeout is not None and time.perf_counter() - t0 > timeout:
+        if timeout is not None and _clock() - t0 > timeout:
             break
     iterations = int(state[K.ST_ITER])
     started = int(state[K.ST_ATTEMPTS])
     return IKResult(q_best, found >= 0, float(state[K.ST_POS]), float(state[K.ST_ROT]), iterations,
                     _restarts(found, started), _reason(found, iterations, max_iterations, started, restarts),
-                    time.perf_counter() - t0)
+                    _clock() - t0)
 
 
 def solve_ik_batch(
@@ -179,33 +207,77 @@ def solve_ik_batch(
     seed: int = 0,
     weights: ArrayLike | None = None,
     attempt_iterations: int = DEFAULTS["attempt_iterations"],
+    timeout: float | None = None,
+    target_timeout: float | None = None,
+    xyzw: bool = False,
 ) -> BatchIKResult:
-    """:func:`solve_ik` for each of the poses ``targets`` (B, 4, 4), on all cores.
+    """:func:`solve_ik` for each of the targets, on all cores.
 
-    ``q0``: ``None`` (the mid configuration), one (n,) start for all, or one per target
-    (B, n). Every element uses the same ``seed`` and budgets, so ``result[b]`` equals
-    ``solve_ik(robot, targets[b], q0[b], timeout=None, ...)``. There is no wall-clock
-    timeout: the budgets bound the work (about ``max_iterations`` LM iterations per target).
+    ``targets``: poses (B, 4, 4), positions (B, 3) (position-only weights unless ``weights``
+    are given) or positions + quaternions (B, 7) ``[p, qw, qx, qy, qz]`` (``xyzw=True``:
+    scalar last). ``q0``: ``None`` (the mid configuration), one (n,) start for all, or one
+    per target (B, n). Every element uses the same ``seed`` and budgets, so ``result[b]``
+    equals ``solve_ik(robot, targets[b], q0[b], timeout=None, ...)``.
+
+    Time budgets (seconds of wall clock, compilation excluded; ``None``: none): ``timeout``
+    bounds the whole batch, ``target_timeout`` the time spent on one target (its share of
+    the bursts it ran in, see ``BatchIKResult.target_elapsed``). With a budget the attempts
+    run in bursts of 4 with the clock checked in between (so a budget may be exceeded by one
+    burst); targets stopped by a budget report ``"timeout"``. Without one the batch is a
+    single compiled call and the iteration budgets bound the work.
     """
-    t0 = time.perf_counter()
+    t0 = _clock()
     chain = chain_of(robot)
-    T_des = check_targets(targets)
+    T_des, position_only = check_targets(targets, xyzw=xyzw is True)
     B = T_des.shape[0]
     Q0 = check_q0(q0, chain, batch=B)
-    we = check_weights(weights)
+    we = check_weights(weights, position_only=position_only)
     pos_tol, rot_tol, max_iterations, restarts, seed, attempt_iterations = check_budgets(
         pos_tol, rot_tol, max_iterations, restarts, seed, attempt_iterations)
+    timeout = None if timeout is None else check_scalar(timeout, "timeout", low=0.0, low_open=True)
+    if target_timeout is not None:
+        target_timeout = check_scalar(target_timeout, "target_timeout", low=0.0, low_open=True)
     params = _params(chain, pos_tol, rot_tol, max_iterations, attempt_iterations)
     Q = Q0.copy()
     states = np.empty((B, K.N_STATE))
-    found = np.empty(B, dtype=np.int64)
-    if B:
-        K.solve_batch(chain.F, chain.jtype, chain.limits, chain.wrap, T_des, Q0, we, params, seed,
-                      restarts + 1, Q, states, found)
+    found = np.full(B, -1, dtype=np.int64)
+    spent = None
+    args = (chain.F, chain.jtype, chain.limits, chain.wrap, T_des, Q0, we, params, seed)
+    if B and timeout is None and target_timeout is None:
+        _ready(K.solve_batch, (*args, restarts + 1, Q, states, found))
+        t0 = _clock()
+        K.solve_batch(*args, restarts + 1, Q, states, found)
+    elif B:
+        spent = _bursts(args, restarts + 1, max_iterations, Q, states, found, timeout, target_timeout, t0)
     iterations = states[:, K.ST_ITER].astype(np.int64)
     started = states[:, K.ST_ATTEMPTS].astype(np.int64)
     reasons = tuple(_reason(int(found[b]), int(iterations[b]), max_iterations, int(started[b]), restarts)
                     for b in range(B))
     used = np.array([_restarts(int(found[b]), int(started[b])) for b in range(B)], dtype=np.int64)
     return BatchIKResult(Q, found >= 0, states[:, K.ST_POS].copy(), states[:, K.ST_ROT].copy(), iterations,
-                         used, reasons, time.perf_counter() - t0)
+                         used, reasons, _clock() - t0, spent)
+
+
+def _bursts(args: tuple[Any, ...], attempts: int, max_iterations: int, Q: FloatArray, states: FloatArray,
+            found: np.ndarray, timeout: float | None, target_timeout: float | None, t0: float) -> FloatArray:
+    """Run the batch in bursts of attempts under the time budgets; returns the time per target [s]."""
+    B = Q.shape[0]
+    spent = np.zeros(B)
+    active = np.arange(B, dtype=np.int64)
+    cores = max(nb.get_num_threads(), 1)
+    _ready(solve_batch_burst, (*args, 0, 0, active, Q, states, found))
+    first = 0
+    while first < attempts and active.size:
+        last = min(first + _BURST, attempts)
+        t_burst = _clock()
+        solve_batch_burst(*args, first, last, active, Q, states, found)
+        now = _clock()
+        spent[active] += (now - t_burst) * min(1.0, cores / active.size)
+        first = last
+        keep = (found[active] == -1) & (states[active, K.ST_ITER] < max_iterations)
+        if target_timeout is not None:
+            keep &= spent[active] <= target_timeout
+        active = active[keep]
+        if timeout is not None and now - t0 > timeout:
+            break
+    return spent

@@ -28,13 +28,13 @@ import numba as nb
 import numpy as np
 
 from dlsik._typing import FloatArray
-from dlsik.damping import MANIPULABILITY, OPTIMAL, optimal_lam2, schedule_lam2
+from dlsik.damping import MANIPULABILITY, OPTIMAL, VELOCITY_BOUND, optimal_lam2, schedule_lam2
 from dlsik.singular._kernels import H, H_M, H_N, H_OUT, H_READY, est_views, estimate
 from dlsik.singular.estimators import SCALE_HIGH, SCALE_LOW
 from dlsik.singular._linalg import chol_solve, cholesky, gram
 from dlsik.singular._views import all_finite, view1, view2
 
-__all__ = ["dls_solve", "ws_size", "svd_step", "pinv_kernel"]
+__all__ = ["dls_solve", "ws_size", "svd_step", "pinv_kernel", "ERR_RANGE"]
 
 W_M, W_N, W_KIND, W_P0, W_P1, W_FILTERED, W_BETA2, W_RCOND = 0, 1, 2, 3, 4, 5, 6, 7
 W_WEIGHTED, W_LAM2, W_FALLBACKS, W_PATH, W_MA, W_NA = 8, 9, 10, 11, 12, 13
@@ -163,6 +163,23 @@ _SOLVE_SIG = nb.float64(nb.float64[:, ::1], nb.float64[::1], nb.float64[::1], nb
 
 ERR_NONFINITE = -1.0
 ERR_SHAPE = -2.0
+ERR_RANGE = -3.0  # finite input whose result is not representable (overflow / underflow)
+# Bound of the velocity-bound schedules checked on the exact-SVD path: |dq_t| <= qd_max (1 + this).
+BOUND_RTOL = 1e-9
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _result_ok(dq: FloatArray, sig: FloatArray, lam2: float) -> bool:
+    """dq, the estimates and lam2 are all finite (so the solve returns them, else ERR_RANGE)."""
+    if not (0.0 <= lam2 <= 1.8e308):
+        return False
+    for j in range(dq.shape[0]):
+        if not abs(dq[j]) <= 1.8e308:
+            return False
+    for j in range(sig.shape[0]):
+        if not (0.0 <= sig[j] <= 1.8e308):
+            return False
+    return True
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -226,6 +243,9 @@ def _extreme_solve(K: FloatArray, tall: bool, vt: FloatArray, ws: FloatArray, es
     elif kind != OPTIMAL:
         w = 1.0
         for i in range(p):
+            if s[i] == 0.0:  # rank-deficient: w = 0 (not inf * 0 = NaN when the others are huge)
+                w = 0.0
+                break
             w *= s[i]
         lam2 = schedule_lam2(kind, p0, p1, sig[0], v_norm, w)
         lam2_iso = lam2
@@ -242,20 +262,26 @@ def _extreme_solve(K: FloatArray, tall: bool, vt: FloatArray, ws: FloatArray, es
         for j in range(N):
             dq[j] = dqt[j]
     est[H_READY] = 0.0
+    if not _result_ok(dq, sig, lam2):
+        return ERR_RANGE
+    if kind == VELOCITY_BOUND or kind == OPTIMAL:  # exact s here: the bound must hold
+        if _norm(dqt) > p0 * (1.0 + BOUND_RTOL):
+            return ERR_RANGE  # lam^2 under- or overflowed: the bound is not representable
     ws[W_LAM2] = lam2
     ws[W_PATH] = PATH_SVD
     ws[W_FALLBACKS] += 1.0
     return lam2
 
 
-@nb.njit(_SOLVE_SIG, cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy")  # compiled on first use for _SOLVE_SIG only
 def dls_solve(J: FloatArray, v: FloatArray, buf: FloatArray, dq: FloatArray, sig: FloatArray) -> float:
     """One damped solve: dq (n,) and sig (c,) are written; returns lam2.
 
     ``buf`` holds the inverse's state ``ws`` followed by the estimator's state ``est`` (one
     array: one argument less to convert per call). Returns ERR_SHAPE when the shapes differ
     from the ones the state was built for and ERR_NONFINITE when J or v holds NaN or infinity
-    (nothing is written then).
+    (nothing is written then); ERR_RANGE when the input is finite but the result is not
+    representable (dq, lam2 or an estimate overflowed, or a velocity bound underflowed).
     """
     M, N = J.shape
     ws = view1(buf, 0, buf.shape[0])  # reference-count-free aliases of the arguments
@@ -378,6 +404,9 @@ def dls_solve(J: FloatArray, v: FloatArray, buf: FloatArray, dq: FloatArray, sig
             dq[int(cols[j])] = jwi[j] * dqa[j]
     for j in range(c):
         sig[j] = sigma[j]
+    if not _result_ok(dq, sig, lam2):
+        est[H_READY] = 0.0  # the estimator state may hold overflowed values: re-seed next time
+        return ERR_RANGE
     ws[W_LAM2] = lam2
     ws[W_PATH] = path
     return lam2

@@ -14,7 +14,8 @@ import numpy as np
 
 from dlsik._typing import ArrayLike, FloatArray
 from dlsik.damping import Schedule, SigmaBand
-from dlsik.errors import InputError, ShapeError
+from dlsik._compile import ensure
+from dlsik.errors import InputError, RangeError, ShapeError
 from dlsik.inverse._kernels import (
     PATH_SHARED,
     PATH_SVD,
@@ -33,11 +34,14 @@ from dlsik.inverse._kernels import (
     W_RCOND,
     W_WEIGHTED,
     W_H,
+    ERR_RANGE,
     ERR_SHAPE,
+    _SOLVE_SIG,
     dls_solve,
     ws_size,
 )
 from dlsik.singular import Estimator, ExactSVD, InverseIteration
+from dlsik.singular.estimators import _busy
 from dlsik.singular._pool import RowPool
 from dlsik.validation import check_array, check_choice, check_scalar
 
@@ -87,6 +91,13 @@ def _weights(value: ArrayLike | None, name: str) -> FloatArray | None:
     return w
 
 
+def _range_error() -> RangeError:
+    return RangeError(
+        "J, v: expected input whose damped solve is representable in float64, got a result that "
+        "overflows (dq, lam^2 or the estimate would be infinite) or a velocity bound that underflows; "
+        "rescale J or v")
+
+
 class DampedInverse:
     """The singularity-robust inverse dq = J#(lam) v with lam^2 scheduled on sigma estimates.
 
@@ -117,6 +128,12 @@ class DampedInverse:
         beta: isotropic floor of the filtered mode (beta^2 << lam_max^2).
         rcond: truncation, relative to s_1, of the pseudoinverse used when the damped matrix is
             singular (lam = 0 at rank loss).
+
+    Range: every result is finite (and within the velocity bound on the exact-SVD path), or
+    ``solve`` raises :class:`~dlsik.errors.RangeError` (finite input whose result would
+    overflow, e.g. |v| near 1e308). Threads: an inverse and its estimator carry state, so
+    each belongs to one thread at a time; concurrent use raises
+    :class:`~dlsik.errors.ConcurrentUseError` (one inverse per thread; a Robot may be shared).
     """
 
     def __init__(
@@ -142,7 +159,7 @@ class DampedInverse:
                 f"mode='filtered' needs a schedule with a per-direction law (SigmaBand, Constant); "
                 f"got {type(self.schedule).__name__}"
             )
-        self.beta = check_scalar(beta, "beta", low=0.0)
+        self.beta = check_scalar(beta, "beta", low=0.0, high=1e100)
         self.rcond = check_scalar(rcond, "rcond", low=0.0, high=1.0)
         self._tw = _weights(task_weights, "task_weights")
         jw = _weights(joint_weights, "joint_weights")
@@ -158,6 +175,8 @@ class DampedInverse:
         self._sig_pool = RowPool(1)
         self._dq_rows = self._dq_pool.rows
         self._sig_rows = self._sig_pool.rows
+        self._lock = self.estimator._lock  # one lock for the inverse and its estimator
+        ensure(dls_solve, _SOLVE_SIG)
 
     # -- state -------------------------------------------------------------------------------
     def _allocate(self, m: int, n: int) -> None:
@@ -200,9 +219,14 @@ class DampedInverse:
 
     def reset(self) -> None:
         """Forget the estimator's memory and the last damping; the next solve re-seeds (full SVD)."""
-        self.estimator._mark_fresh()
-        if self._shape[0] > 0:
-            self._ws[W_LAM2] = 0.0
+        if not self._lock.acquire(False):
+            raise _busy(self)
+        try:
+            self.estimator._mark_fresh()
+            if self._shape[0] > 0:
+                self._ws[W_LAM2] = 0.0
+        finally:
+            self._lock.release()
 
     # -- solve -------------------------------------------------------------------------------
     def solve(self, J: ArrayLike, v: ArrayLike) -> DlsStep:
@@ -212,7 +236,18 @@ class DampedInverse:
             ShapeError: J is not a non-empty 2-D array, v does not have m entries, or the
                 weights do not fit J.
             NonFiniteError: J or v holds NaN or infinity.
+            RangeError: finite input whose result is not representable in float64.
+            ConcurrentUseError: another thread is inside this inverse (or its estimator).
         """
+        lock = self._lock
+        if not lock.acquire(False):
+            raise _busy(self)
+        try:
+            return self._solve(J, v)
+        finally:
+            lock.release()
+
+    def _solve(self, J: ArrayLike, v: ArrayLike) -> DlsStep:
         rows = self._dq_rows
         dq = rows.pop() if rows else self._dq_pool.take()
         rows = self._sig_rows
@@ -222,6 +257,8 @@ class DampedInverse:
         except TypeError:  # not C-contiguous float64 arrays: coerce and retry
             lam2 = ERR_SHAPE
         if lam2 < 0.0:
+            if lam2 == ERR_RANGE:
+                raise _range_error()
             return self._solve_slow(J, v)
         step = _new(DlsStep)
         d = step.__dict__
@@ -242,6 +279,8 @@ class DampedInverse:
         dq = self._dq_pool.take()
         sig = self._sig_pool.take()
         lam2 = dls_solve(Jc, vc, self._buf, dq, sig)
+        if lam2 == ERR_RANGE:
+            raise _range_error()
         if lam2 < 0.0:  # cannot happen after validation and allocation
             raise AssertionError(f"dls_solve failed with code {lam2}")
         return DlsStep(dq=dq, lam2=lam2, sigma_est=sig,

@@ -12,15 +12,23 @@ J is any m x n matrix (m, n >= 1); there are p = min(m, n) singular values. The 
 never see a robot. When an estimator is given to :class:`dlsik.DampedInverse`, the inverse
 updates it inside its own compiled call (for inverse iteration the Cholesky factor of the
 damped matrix J J^T + lam^2 I is shared with the solve); use one estimator per inverse.
+
+Threads: an estimator carries memory from one update to the next, so it belongs to one
+thread at a time. Two threads inside ``update``/``reset`` of the same estimator (or of the
+inverse that owns it) at once raise :class:`~dlsik.errors.ConcurrentUseError`; give each
+thread its own estimator and inverse.
 """
 
 from __future__ import annotations
 
+import threading
+
 import numba as nb
 import numpy as np
 
+from dlsik._compile import ensure
 from dlsik._typing import ArrayLike, FloatArray
-from dlsik.errors import InputError
+from dlsik.errors import ConcurrentUseError, InputError, RangeError
 from dlsik.singular._kernels import (
     EXACT,
     H_CHECK,
@@ -64,9 +72,13 @@ def _unallocated() -> FloatArray:
 _UPDATE_SIG = nb.float64(nb.float64[:, ::1], nb.float64[::1], nb.float64[::1])
 
 
-@nb.njit(_UPDATE_SIG, cache=True, error_model="numpy")
+@nb.njit(cache=True, error_model="numpy")
 def _nb_update(J: FloatArray, est: FloatArray, out: FloatArray) -> float:
-    """Standalone update; out[:c] <- the estimate. Returns c, or -1 (non-finite J), -2 (shape)."""
+    """Standalone update; out[:c] <- the estimate.
+
+    Returns c, or -1 (non-finite J), -2 (shape), -3 (an estimate not representable: J's
+    entries so large that even the SVD overflows).
+    """
     m, n = J.shape
     if m != int(est[H_M]) or n != int(est[H_N]) or out.shape[0] != int(est[H_OUT]):
         return -2.0
@@ -91,12 +103,35 @@ def _nb_update(J: FloatArray, est: FloatArray, out: FloatArray) -> float:
         for i in range(c):
             out[i] = s[p - 1 - i]
         est[H_READY] = 0.0  # re-seed on the next update
-        return float(c)
+        return _checked(out, c)
     tr = gram(K, A)
     c, _ = estimate(J, K, A, tr, L, 0.0, est)
     for i in range(c):
         out[i] = sigma[i]
+    return _checked(out, c)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _checked(out: FloatArray, c: int) -> float:
+    """c, or -3 when an estimate is not a finite number >= 0."""
+    for i in range(c):
+        if not (0.0 <= out[i] <= 1.8e308):
+            return -3.0
     return float(c)
+
+
+_ERR_RANGE = -3.0
+
+
+def _range_error() -> RangeError:
+    return RangeError("J: expected entries whose singular values are representable in float64 "
+                      "(|J_ij| up to about 1e300), got a matrix whose estimate overflows")
+
+
+def _busy(obj: object) -> ConcurrentUseError:
+    return ConcurrentUseError(
+        f"{type(obj).__name__}: used by two threads at once; it carries state from one call to the "
+        f"next, so give each thread its own (Robot and schedules may be shared)")
 
 
 class Estimator:
@@ -116,6 +151,8 @@ class Estimator:
         self._pool = RowPool(1)
         self._buf: FloatArray = self._est
         self._prefix = 0
+        self._lock = threading.Lock()  # detects use by two threads at once (never waits)
+        ensure(_nb_update, _UPDATE_SIG)
 
     # -- state -------------------------------------------------------------------------------
     def _state_for(self, m: int, n: int, *, prefix: int = 0) -> FloatArray:
@@ -157,10 +194,21 @@ class Estimator:
 
     # -- public ------------------------------------------------------------------------------
     def reset(self, J: ArrayLike) -> FloatArray:
-        """Seed from one full SVD of J (m, n); returns the smallest singular values, ascending."""
-        Jc = self._coerce(J)
-        self._mark_fresh()
-        return self._run(Jc)
+        """Seed from one full SVD of J (m, n); returns the smallest singular values, ascending.
+
+        Raises:
+            ShapeError, NonFiniteError: as :meth:`update`.
+            RangeError: J's singular values are not representable (entries near 1e308).
+            ConcurrentUseError: another thread is inside this estimator.
+        """
+        if not self._lock.acquire(False):
+            raise _busy(self)
+        try:
+            Jc = self._coerce(J)
+            self._mark_fresh()
+            return self._run(Jc)
+        finally:
+            self._lock.release()
 
     def update(self, J: ArrayLike) -> FloatArray:
         """Advance to J (m, n); returns the estimated smallest singular values, ascending.
@@ -170,15 +218,24 @@ class Estimator:
         Raises:
             ShapeError: J is not a non-empty 2-D array.
             NonFiniteError: J holds NaN or infinity.
+            RangeError: J's singular values are not representable (entries near 1e308).
+            ConcurrentUseError: another thread is inside this estimator.
         """
-        out = self._pool.take()
+        if not self._lock.acquire(False):
+            raise _busy(self)
         try:
-            code = _nb_update(J, self._est, out)
-        except TypeError:
-            code = -2.0
-        if code > 0.0:
-            return out
-        return self._run(self._coerce(J))
+            out = self._pool.take()
+            try:
+                code = _nb_update(J, self._est, out)
+            except TypeError:  # another layout or dtype: coerce at the boundary (one signature)
+                code = -2.0
+            if code > 0.0:
+                return out
+            if code == _ERR_RANGE:
+                raise _range_error()
+            return self._run(self._coerce(J))
+        finally:
+            self._lock.release()
 
     def _coerce(self, J: ArrayLike) -> FloatArray:
         Jc = check_array(J, "J", [(None, None)])
@@ -188,7 +245,8 @@ class Estimator:
 
     def _run(self, Jc: FloatArray) -> FloatArray:
         out = self._pool.take()
-        _nb_update(Jc, self._est, out)
+        if _nb_update(Jc, self._est, out) == _ERR_RANGE:
+            raise _range_error()
         return out
 
     @staticmethod

@@ -1,0 +1,126 @@
+"""First use of the compiled kernels: compile lazily, say so once, and keep clocks honest.
+
+Nothing is compiled when ``dlsik`` is imported: every kernel is a lazy numba dispatcher,
+compiled (or loaded from numba's on-disk cache) the first time a call needs it. This module
+
+- listens to numba's compile events for dlsik's own kernels: the first real compilation in a
+  process prints one line on stderr ("compiling the IK kernels, first use only") followed by
+  one dot per compiled kernel as progress, then the time it took;
+- accumulates the seconds spent compiling (and loading from the cache, see :func:`ensure`),
+  so that wall-clock budgets (``solve_ik``'s ``timeout``) can leave them out
+  (:func:`compile_seconds`);
+- :func:`ensure` compiles a dispatcher for exactly one signature and then forbids further
+  specialisations: the Python boundary normalises its input (C-contiguous, writable float64)
+  so the kernel never needs another, and any other layout raises ``TypeError`` at once
+  (caught by the caller, which coerces) instead of compiling in the middle of a loop.
+
+``dlsik warmup`` (:mod:`dlsik.warmup`) runs every kernel once so that they are all cached.
+"""
+
+from __future__ import annotations
+
+import sys
+import threading
+import time
+from typing import Any
+
+__all__ = ["compile_seconds", "ensure", "install_listener", "quiet"]
+
+_LOCK = threading.Lock()
+_state = {"seconds": 0.0, "announced": False, "depth": 0, "t0": 0.0, "quiet": False, "count": 0}
+
+
+def compile_seconds() -> float:
+    """Seconds this process has spent compiling or loading dlsik kernels so far."""
+    return float(_state["seconds"])
+
+
+def quiet(value: bool = True) -> None:
+    """Silence (or restore) the stderr notice; ``dlsik warmup`` shows its own progress bar."""
+    _state["quiet"] = value
+
+
+def _is_ours(data: Any) -> bool:
+    disp = data.get("dispatcher") if isinstance(data, dict) else None
+    module = getattr(getattr(disp, "py_func", None), "__module__", "") or ""
+    return module.startswith("dlsik")
+
+
+def _notify(event: Any) -> None:
+    """The stderr notice, progress dots and the compile-time account, per numba compile event."""
+    if not _is_ours(event.data):
+        return
+    with _LOCK:
+        if event.is_start:
+            if _state["depth"] == 0:
+                _state["t0"] = time.perf_counter()
+                if not _state["quiet"]:
+                    what = "more kernels" if _state["announced"] else "the IK kernels"
+                    _state["announced"] = True
+                    sys.stderr.write(f"dlsik: compiling {what}, first use only "
+                                     "(`dlsik warmup` caches them all) ")
+                    sys.stderr.flush()
+            _state["depth"] += 1
+            return
+        _state["depth"] -= 1
+        _state["count"] += 1
+        loud = not _state["quiet"]
+        if loud:
+            sys.stderr.write(".")
+            sys.stderr.flush()
+        if _state["depth"] == 0:
+            dt = time.perf_counter() - _state["t0"]
+            _state["seconds"] += dt
+            if loud:
+                sys.stderr.write(f" {dt:.1f} s\n")
+                sys.stderr.flush()
+
+
+_installed: list[Any] = []
+
+
+def install_listener() -> None:
+    """Install the compile listener once (cheap: imports numba's event module, compiles nothing)."""
+    if _installed:
+        return
+    from numba.core import event
+
+    class _Listener(event.Listener):
+        def on_start(self, ev: Any) -> None:
+            _notify(ev)
+
+        def on_end(self, ev: Any) -> None:
+            _notify(ev)
+
+    listener = _Listener()
+    event.register("numba:compile", listener)
+    _installed.append(listener)
+
+
+_ENSURED: set[int] = set()
+
+
+def ensure(dispatcher: Any, signature: Any, *, exclusive: bool = True) -> None:
+    """Compile (or load from the cache) ``dispatcher`` for ``signature``, once per process.
+
+    With ``exclusive`` the dispatcher then accepts exactly that signature (numba's
+    ``disable_compile``): a call with another layout raises ``TypeError`` instead of
+    compiling a new specialisation. The time taken counts in :func:`compile_seconds`
+    (loading from the cache included), so clocks started before can leave it out.
+    """
+    if id(dispatcher) in _ENSURED:
+        return
+    install_listener()
+    t0 = time.perf_counter()
+    before = _state["seconds"]
+    dispatcher.compile(signature)
+    if exclusive:
+        dispatcher.disable_compile()
+    dt = time.perf_counter() - t0
+    with _LOCK:
+        _ENSURED.add(id(dispatcher))
+        counted = _state["seconds"] - before  # a real compilation, already counted by the listener
+        _state["seconds"] += max(dt - counted, 0.0)
+
+
+install_listener()
