@@ -4,7 +4,9 @@ See the README for a tour; ``dlsik --help`` for the command line.
 """
 
 from dlsik.errors import (
+    ConcurrentUseError,
     DlsikError,
+    RangeError,
     InputError,
     ModelError,
     NonFiniteError,
@@ -30,6 +32,8 @@ __all__ = [
     "ShapeError",
     "UnknownNameError",
     "UrdfError",
+    "RangeError",
+    "ConcurrentUseError",
     "Joint",
     "Robot",
     "list_robots",

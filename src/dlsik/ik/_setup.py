@@ -13,7 +13,7 @@ import numpy as np
 from dlsik._typing import FloatArray, IntArray
 from dlsik.errors import InputError
 from dlsik.ik._kernels import project_rows
-from dlsik.ik._targets import POSITION_ONLY, as_poses
+from dlsik.ik._targets import POSITION_MAX, POSITION_ONLY, as_poses, check_position_range
 from dlsik.model import Robot
 from dlsik.validation import check_array, check_int, check_pose, check_scalar
 
@@ -84,6 +84,8 @@ def _is_pose(T: FloatArray, tol: float) -> bool:
         for j in range(4):
             if not math.isfinite(T[i, j]):
                 return False
+    if abs(T[0, 3]) > POSITION_MAX or abs(T[1, 3]) > POSITION_MAX or abs(T[2, 3]) > POSITION_MAX:
+        return False  # the slow path raises RangeError
     if abs(T[3, 0]) > tol or abs(T[3, 1]) > tol or abs(T[3, 2]) > tol or abs(T[3, 3] - 1.0) > tol:
         return False
     for i in range(3):
@@ -108,7 +110,9 @@ def check_target(target: Any, *, xyzw: bool = False) -> tuple[FloatArray, bool]:
     built = as_poses(target, "target", batch=False, xyzw=xyzw)
     if built is not None:
         return built[0][0], built[1]
-    return _writable(check_pose(target, "target")), False
+    T = _writable(check_pose(target, "target"))
+    check_position_range(T[None, :3, 3], "target")
+    return T, False
 
 
 def check_targets(targets: Any, *, xyzw: bool = False) -> tuple[FloatArray, bool]:
@@ -116,7 +120,9 @@ def check_targets(targets: Any, *, xyzw: bool = False) -> tuple[FloatArray, bool
     built = as_poses(targets, "targets", batch=True, xyzw=xyzw)
     if built is not None:
         return built
-    return _writable(check_pose(targets, "targets", batch=True)), False
+    T = _writable(check_pose(targets, "targets", batch=True))
+    check_position_range(T[:, :3, 3], "targets")
+    return T, False
 
 
 def _writable(a: FloatArray) -> FloatArray:

@@ -18,12 +18,22 @@ from typing import Any
 import numpy as np
 
 from dlsik._typing import FloatArray
-from dlsik.errors import InputError
+from dlsik.errors import InputError, RangeError
 from dlsik.validation import check_array
 
-__all__ = ["POSITION_ONLY", "as_poses", "is_pose_shape"]
+__all__ = ["POSITION_ONLY", "POSITION_MAX", "as_poses", "is_pose_shape", "check_position_range"]
 
 POSITION_ONLY = np.array([1.0, 1.0, 1.0, 0.0, 0.0, 0.0])
+POSITION_MAX = 1e100  # [m]
+
+
+def check_position_range(p: FloatArray, name: str) -> None:
+    """Positions (B, 3) [m] within +-POSITION_MAX (beyond, squared errors would overflow)."""
+    big = float(np.abs(p).max()) if p.size else 0.0
+    if big > POSITION_MAX:
+        k = int(np.argmax(np.abs(p).max(axis=1)))
+        raise RangeError(f"{name}: expected target positions within +-{POSITION_MAX:g} m (the representable "
+                         f"range of the pose error), got {p[k].tolist()} at index {k}")
 
 
 def is_pose_shape(shape: tuple[int, ...], batch: bool) -> bool:
@@ -64,6 +74,8 @@ def as_poses(value: Any, name: str, *, batch: bool, xyzw: bool) -> tuple[FloatAr
         return None
     shapes = [(None, 3), (None, 7), (None, 4, 4)] if batch else [(3,), (7,), (4, 4)]
     arr = check_array(value, name, shapes)
+    check_position_range(arr.reshape(-1, arr.shape[-1])[:, :3] if arr.shape[-2:] != (4, 4)
+                         else arr[..., :3, 3].reshape(-1, 3), name)
     rows = arr.reshape(-1, arr.shape[-1])
     T = np.zeros((rows.shape[0], 4, 4))
     T[:, 3, 3] = 1.0

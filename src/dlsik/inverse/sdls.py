@@ -12,7 +12,7 @@ import numba as nb
 import numpy as np
 
 from dlsik._typing import ArrayLike, FloatArray
-from dlsik.errors import InputError, ShapeError
+from dlsik.errors import InputError, RangeError, ShapeError
 from dlsik.validation import check_array, check_int, check_scalar
 
 __all__ = ["sdls_step"]
@@ -96,4 +96,8 @@ def sdls_step(J: ArrayLike, e: ArrayLike, *, gamma_max: float = math.pi / 4, blo
     if m % b:
         raise InputError(f"block: expected a divisor of the {m} rows of J, got {b}")
     rc = check_scalar(rcond, "rcond", low=0.0, high=1.0)
-    return _nb_sdls(Jc, ec, g, b, rc)
+    dq = _nb_sdls(Jc, ec, g, b, rc)
+    if not np.isfinite(dq).all():
+        raise RangeError("J, e: expected input whose SDLS step is representable in float64, got a step that "
+                         "overflows; rescale J or e")
+    return dq
