@@ -177,7 +177,7 @@ def _check_sigma(sigma_est: ArrayLike) -> FloatArray:
 
 def _finite(lam2: float) -> float:
     """lam2 when finite, else RangeError (the inputs' scale leaves float64's range)."""
-    if not 0.0 <= lam2 <= 1.8e308:
+    if not 0.0 <= lam2 <= 1.7976931348623157e308:
         raise RangeError(f"lam2: expected a finite damping, got {lam2} (sigma_est, v_norm or w out of the "
                          f"representable range for this schedule)")
     return lam2

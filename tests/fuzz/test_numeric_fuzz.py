@@ -40,7 +40,7 @@ ANY = st.one_of(
     st.floats(-10.0, 10.0),
 )
 SCALE = st.sampled_from([1e-320, 1e-300, 1e-200, 1e-60, 1e-8, 1.0, 1e8, 1e60, 1e200, 1e300, 1e308])
-FINITE_MAX = 1.8e308
+FINITE_MAX = 1.7976931348623157e308
 
 
 @st.composite

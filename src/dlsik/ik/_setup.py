@@ -186,7 +186,7 @@ def check_q0(q0: Any, chain: Chain, batch: int | None = None) -> FloatArray:
     else:
         shapes: list[tuple[int | None, ...]] = [(n,)] if batch is None else [(n,), (batch, n)]
         q = check_array(q0, "q0", shapes)
-        q = np.array(np.broadcast_to(q, (batch, n)) if batch is not None else q)
+        q = np.array(np.broadcast_to(q, (batch, n)) if batch is not None else q, order="C")  # one kernel layout
     if not project_rows(q.reshape(-1, n), chain.limits[0], chain.limits[1], chain.wrap):
         check_array(q, "q0")  # raises NonFiniteError naming the entry
     return q

@@ -171,13 +171,13 @@ BOUND_RTOL = 1e-9
 @nb.njit(cache=True, error_model="numpy")
 def _result_ok(dq: FloatArray, sig: FloatArray, lam2: float) -> bool:
     """dq, the estimates and lam2 are all finite (so the solve returns them, else ERR_RANGE)."""
-    if not (0.0 <= lam2 <= 1.8e308):
+    if not (0.0 <= lam2 <= 1.7976931348623157e308):
         return False
     for j in range(dq.shape[0]):
-        if not abs(dq[j]) <= 1.8e308:
+        if not abs(dq[j]) <= 1.7976931348623157e308:
             return False
     for j in range(sig.shape[0]):
-        if not (0.0 <= sig[j] <= 1.8e308):
+        if not (0.0 <= sig[j] <= 1.7976931348623157e308):
             return False
     return True
 
@@ -189,7 +189,7 @@ def _finite_max_abs(X: FloatArray) -> float:
     for i in range(X.shape[0]):
         for j in range(X.shape[1]):
             a = abs(X[i, j])
-            if not a <= 1.8e308:
+            if not a <= 1.7976931348623157e308:
                 return -1.0
             big = max(big, a)
     return big

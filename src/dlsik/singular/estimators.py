@@ -115,7 +115,7 @@ def _nb_update(J: FloatArray, est: FloatArray, out: FloatArray) -> float:
 def _checked(out: FloatArray, c: int) -> float:
     """c, or -3 when an estimate is not a finite number >= 0."""
     for i in range(c):
-        if not (0.0 <= out[i] <= 1.8e308):
+        if not (0.0 <= out[i] <= 1.7976931348623157e308):
             return -3.0
     return float(c)
 
