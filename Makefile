@@ -19,9 +19,11 @@ $(STAMP): pyproject.toml | $(BIN)/python
 install: $(STAMP)
 
 test: $(STAMP)
+	$(BIN)/dlsik warmup --quiet
 	$(BIN)/python -m pytest
 
 demo: $(STAMP)
+	$(BIN)/dlsik warmup
 	$(BIN)/dlsik reproduce --out $(RESULTS)
 	@echo "report: $(RESULTS)/report.md"
 

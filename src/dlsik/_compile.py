@@ -24,7 +24,7 @@ import threading
 import time
 from typing import Any
 
-__all__ = ["compile_seconds", "ensure", "install_listener", "quiet"]
+__all__ = ["compile_seconds", "compiled_count", "ensure", "install_listener", "quiet"]
 
 _LOCK = threading.Lock()
 _state = {"seconds": 0.0, "announced": False, "depth": 0, "t0": 0.0, "quiet": False, "count": 0}
@@ -33,6 +33,11 @@ _state = {"seconds": 0.0, "announced": False, "depth": 0, "t0": 0.0, "quiet": Fa
 def compile_seconds() -> float:
     """Seconds this process has spent compiling or loading dlsik kernels so far."""
     return float(_state["seconds"])
+
+
+def compiled_count() -> int:
+    """How many dlsik kernels this process has compiled (not counting loads from the cache)."""
+    return int(_state["count"])
 
 
 def quiet(value: bool = True) -> None:

@@ -14,7 +14,7 @@ SRC = Path(__file__).resolve().parents[2] / "src" / "dlsik"
 
 # rank of each top-level module or package of dlsik (DESIGN.md, "Layers")
 RANKS = {
-    "errors": 0, "validation": 0, "_typing": 0,
+    "errors": 0, "validation": 0, "_typing": 0, "_compile": 0,
     "spatial": 1,
     "model": 2, "robots": 2,
     "singular": 3,
@@ -23,7 +23,7 @@ RANKS = {
     "clik": 6,
     "ik": 7,
     "trajectory": 8, "experiments": 8,
-    "bench": 9, "report": 9, "plotting": 9,
+    "bench": 9, "report": 9, "plotting": 9, "warmup": 9,
     "cli": 10,
 }
 

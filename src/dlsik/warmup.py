@@ -1,0 +1,143 @@
+"""Compile every kernel once, into numba's on-disk cache: :func:`warmup` (``dlsik warmup``).
+
+The kernels are compiled lazily on first use (``import dlsik`` compiles nothing). A fresh
+environment therefore pays the compilation on the first call of each layer; ``warmup``
+pays it up front by running each public entry point once on small inputs, so that later
+processes load the compiled code from the cache (``NUMBA_CACHE_DIR``, default: the
+``__pycache__`` folders of the package) and no timing or timeout includes compile time.
+``make test`` and ``make demo`` run it first.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from dlsik import _compile
+
+__all__ = ["warmup", "WarmupReport", "STEPS"]
+
+
+@dataclass(frozen=True)
+class WarmupReport:
+    """What :func:`warmup` did: seconds per step, kernels compiled (0 when all were cached)."""
+
+    steps: tuple[tuple[str, float], ...]
+    compiled: int
+    seconds: float
+
+
+def _spatial() -> None:
+    from dlsik import spatial as S
+
+    R = S.matrix_from_quat([0.9, 0.1, 0.2, 0.3])
+    T = S.transform(R, [0.1, 0.2, 0.3])
+    S.quat_from_matrix(R)
+    S.log_so3(S.exp_so3([0.1, 0.2, 0.3]))
+    S.slerp(np.eye(3), R, 0.5)
+    S.rotation_angle(R, np.eye(3))
+    for mode in ("quaternion", "angle-axis"):
+        S.pose_error(T, np.eye(4), orientation_error=mode)
+
+
+def _models() -> None:
+    import dlsik
+
+    for name in dlsik.list_robots():
+        robot = dlsik.load_robot(name)
+        q = robot.mid_configuration()
+        robot.fk(q)
+        robot.jacobian(q)
+        robot.fk(np.stack([q, q]))
+
+
+def _estimators() -> None:
+    from dlsik.singular import ExactSVD, IncrementalSVD, InverseIteration
+
+    J = np.random.default_rng(0).standard_normal((6, 7))
+    for est in (ExactSVD(), IncrementalSVD(), InverseIteration(1), InverseIteration(2)):
+        est.reset(J)
+        est.update(J)
+
+
+def _inverses() -> None:
+    from dlsik import damping as D
+    from dlsik.inverse import DampedInverse, DecoupledInverse, pinv, sdls_step
+    from dlsik.singular import ExactSVD, IncrementalSVD, InverseIteration
+
+    rng = np.random.default_rng(1)
+    J, v = rng.standard_normal((6, 6)), rng.standard_normal(6)
+    schedules = [D.Constant(0.01), D.SigmaBand(), D.Manipulability(0.1, 0.1), D.VelocityBound(2.0),
+                 D.OptimalVelocityBound(2.0)]
+    for schedule in schedules:
+        for est in (ExactSVD(), IncrementalSVD(), InverseIteration(2)):
+            inv = DampedInverse(schedule, est)
+            inv.solve(J, v)
+            inv.solve(J * 1e-60, v)  # the exact-SVD path of badly scaled matrices
+    DampedInverse(mode="filtered").solve(J, v)
+    DampedInverse(task_weights=np.ones(6), joint_weights=np.ones(6)).solve(J, v)
+    D.OptimalVelocityBound(1.0).lam2([0.1, 1.0], g=[1.0, 1.0])
+    D.SigmaBand().lam2([0.01])
+    pinv(J)
+    sdls_step(J, v)
+    DecoupledInverse().solve(J[:3, :3], J[3:, :3], J[3:, 3:], v)
+
+
+def _ik() -> None:
+    import dlsik
+
+    robot = dlsik.load_robot("ur5")
+    T = robot.fk(np.full(robot.dof, 0.3))
+    dlsik.solve_ik(robot, T, timeout=None)
+    dlsik.solve_ik(robot, T[:3, 3], timeout=None)
+    targets = np.stack([T, T])
+    dlsik.solve_ik_batch(robot, targets)
+    dlsik.solve_ik_batch(robot, targets, timeout=10.0)
+
+
+def _clik() -> None:
+    import dlsik
+
+    robot = dlsik.load_robot("irb2000")
+    q0 = robot.mid_configuration()
+    T0 = robot.fk(q0)
+    T1 = T0.copy()
+    T1[:3, 3] += 0.01
+    traj = dlsik.Trajectory.line(T0, T1, duration=0.01)
+    dlsik.track(robot, traj, q0, dt=1e-3)
+
+
+STEPS: tuple[tuple[str, Callable[[], None]], ...] = (
+    ("spatial", _spatial),
+    ("models", _models),
+    ("estimators", _estimators),
+    ("damped inverses", _inverses),
+    ("position IK", _ik),
+    ("tracking (CLIK)", _clik),
+)
+
+
+def warmup(*, progress: bool = True) -> WarmupReport:
+    """Compile (or load) every kernel by running each layer once; a tqdm bar when ``progress``.
+
+    Returns a :class:`WarmupReport`. Idempotent: a second run finds everything cached.
+    """
+    from tqdm import tqdm
+
+    _compile.quiet(True)
+    before = _compile.compiled_count()
+    t0 = time.perf_counter()
+    times: list[tuple[str, float]] = []
+    try:
+        bar = tqdm(STEPS, desc="dlsik warmup", unit="step", disable=not progress, leave=True)
+        for name, step in bar:
+            bar.set_postfix_str(name)
+            t = time.perf_counter()
+            step()
+            times.append((name, time.perf_counter() - t))
+    finally:
+        _compile.quiet(False)
+    return WarmupReport(tuple(times), _compile.compiled_count() - before, time.perf_counter() - t0)
