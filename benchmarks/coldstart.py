@@ -1,0 +1,104 @@
+"""First use in seconds: each step in a fresh process, with an empty numba cache and a warm one.
+
+Usage: ``python benchmarks/coldstart.py``
+
+Every figure is the wall-clock time of a fresh Python process (``subprocess``), started with
+``NUMBA_CACHE_DIR`` pointing at a temporary folder: an empty one ("cold": every kernel the
+step uses is compiled) or one filled by ``dlsik warmup`` ("warm": kernels load from the
+cache). Inside each process numba's compile events are recorded, so the table also says how
+many kernels the step compiled (a command compiles only what it uses). Targets (issue 11):
+``import dlsik`` <= 1 s cold and compiles nothing; the first ``solve_ik`` of a cold process
+<= 10 s; a warm process's whole ``dlsik ik`` <= 1.5 s.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+
+import numba
+import numpy as np
+
+RUN = """
+import json, sys, time
+t0 = time.perf_counter()
+from numba.core import event
+with event.install_recorder("numba:compile") as rec:
+    t_import = time.perf_counter()
+    import dlsik
+    t_import = time.perf_counter() - t_import
+    t_step = time.perf_counter()
+{step}
+    t_step = time.perf_counter() - t_step
+compiled = len([1 for _, ev in rec.buffer if ev.is_start])
+print(json.dumps({{"import": t_import, "step": t_step, "compiled": compiled}}), file=sys.__stdout__)
+"""
+
+STEPS = {
+    "import dlsik": "    pass",
+    "first solve_ik (UR5)": (
+        "    robot = dlsik.load_robot('ur5')\n"
+        "    import numpy as np\n"
+        "    res = dlsik.solve_ik(robot, robot.fk(np.full(6, 0.3)))\n"
+        "    assert res.success, res"),
+    "dlsik ik ur5 (whole command)": (
+        "    from dlsik.cli import main\n"
+        "    import io, contextlib\n"
+        "    with contextlib.redirect_stdout(io.StringIO()):\n"
+        "        main(['ik', 'ur5', '--xyz', '0.4', '0.1', '0.4', '--position-only'], standalone_mode=False)"),
+    "dlsik robots (whole command)": (
+        "    from dlsik.cli import main\n"
+        "    import io, contextlib\n"
+        "    with contextlib.redirect_stdout(io.StringIO()):\n"
+        "        main(['robots'], standalone_mode=False)"),
+}
+
+
+def _run(step: str, cache: str) -> dict[str, float]:
+    env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+    t0 = time.perf_counter()
+    out = subprocess.run([sys.executable, "-c", RUN.format(step=step)], env=env, capture_output=True,
+                         text=True, check=True, timeout=1200)
+    wall = time.perf_counter() - t0
+    res = json.loads(out.stdout.strip().splitlines()[-1])
+    res["process"] = wall
+    return res
+
+
+def _machine() -> str:
+    try:
+        load = os.getloadavg()
+    except OSError:
+        load = (float("nan"),) * 3
+    return (f"{platform.platform()}, {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, "
+            f"load {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}; Python {platform.python_version()}, "
+            f"numba {numba.__version__}, numpy {np.__version__}")
+
+
+def main() -> None:
+    print(f"machine: {_machine()}")
+    rows = []
+    for name, step in STEPS.items():
+        with tempfile.TemporaryDirectory(prefix="dlsik-cold-") as cold:
+            rows.append((name, "cold", _run(step, cold)))
+    with tempfile.TemporaryDirectory(prefix="dlsik-warm-") as warm:
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-m", "dlsik.cli", "warmup", "--quiet"], check=True, timeout=3600,
+                       env=dict(os.environ, NUMBA_CACHE_DIR=warm), capture_output=True)
+        print(f"dlsik warmup into an empty cache: {time.perf_counter() - t0:.1f} s")
+        for name, step in STEPS.items():
+            rows.append((name, "warm", _run(step, warm)))
+    print(f"{'step':32s} {'cache':5s} {'process [s]':>11s} {'import [s]':>10s} {'step [s]':>9s} {'compiled':>8s}")
+    for name, cache, r in rows:
+        print(f"{name:32s} {cache:5s} {r['process']:11.2f} {r['import']:10.2f} {r['step']:9.2f} "
+              f"{r['compiled']:8d}")
+    print(f"machine at the end: {_machine()}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,59 @@
+"""First use: ``import dlsik`` compiles nothing; compiling is announced once; clocks leave it out."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numba as nb
+import numpy as np
+import pytest
+
+from dlsik import _compile
+
+COUNT_COMPILES = """
+from numba.core import event
+with event.install_recorder("numba:compile") as rec:
+    import dlsik, dlsik.cli, dlsik.warmup
+    {extra}
+names = sorted({{getattr(ev.data.get("dispatcher"), "py_func", None).__qualname__
+                for _, ev in rec.buffer if ev.is_start}})
+print(len(names), names)
+"""
+
+
+def _fresh(code: str, cache: Path) -> subprocess.CompletedProcess[str]:
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache))
+    return subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300,
+                          check=True)
+
+
+def test_import_compiles_nothing_with_an_empty_cache(tmp_path: Path) -> None:
+    out = _fresh(COUNT_COMPILES.format(extra=""), tmp_path).stdout
+    assert out.strip() == "0 []"
+    assert not any(tmp_path.rglob("*.nbi"))  # nothing written to the fresh cache either
+
+
+def test_first_compilation_is_announced_once_on_stderr(tmp_path: Path) -> None:
+    extra = "dlsik.spatial.matrix_from_quat([1.0, 0, 0, 0]); dlsik.spatial.matrix_from_quat([0, 1.0, 0, 0])"
+    res = _fresh(COUNT_COMPILES.format(extra=extra), tmp_path)
+    assert res.stdout.startswith("1 ['_nb_rot_from_quat']")
+    assert res.stderr.count("compiling the IK kernels, first use only") == 1
+
+
+def test_ensure_counts_its_time_and_allows_one_signature_only() -> None:
+    f = nb.njit(lambda x: x[0] + 1.0)
+    before = _compile.compile_seconds()
+    t0 = time.perf_counter()
+    _compile.ensure(f, (nb.float64[::1],))
+    took = time.perf_counter() - t0
+    assert 0.0 < _compile.compile_seconds() - before <= took
+    assert f(np.zeros(3)) == 1.0
+    ro = np.zeros(3)
+    ro.setflags(write=False)
+    with pytest.raises(TypeError):
+        f(ro)  # another layout: refused, not compiled mid-loop
+    assert len(f.signatures) == 1
