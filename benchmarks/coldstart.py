@@ -16,6 +16,7 @@ from __future__ import annotations
 import json
 import os
 import platform
+import resource
 import subprocess
 import sys
 import tempfile
@@ -62,11 +63,14 @@ STEPS = {
 def _run(step: str, cache: str) -> dict[str, float]:
     env = dict(os.environ, NUMBA_CACHE_DIR=cache)
     t0 = time.perf_counter()
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     out = subprocess.run([sys.executable, "-c", RUN.format(step=step)], env=env, capture_output=True,
                          text=True, check=True, timeout=1200)
     wall = time.perf_counter() - t0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     res = json.loads(out.stdout.strip().splitlines()[-1])
     res["process"] = wall
+    res["cpu"] = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
     return res
 
 
@@ -93,9 +97,13 @@ def main() -> None:
         print(f"dlsik warmup into an empty cache: {time.perf_counter() - t0:.1f} s")
         for name, step in STEPS.items():
             rows.append((name, "warm", _run(step, warm)))
-    print(f"{'step':32s} {'cache':5s} {'process [s]':>11s} {'import [s]':>10s} {'step [s]':>9s} {'compiled':>8s}")
+    print("(process: wall clock of the whole process; cpu: its user + system CPU time, which the load of")
+    print(" other processes on the machine inflates less; import, step: wall clock inside the process;")
+    print(" compiled: numba compile events, numba's own helper specialisations included)")
+    print(f"{'step':32s} {'cache':5s} {'process [s]':>11s} {'cpu [s]':>8s} {'import [s]':>10s} {'step [s]':>9s} "
+          f"{'compiled':>8s}")
     for name, cache, r in rows:
-        print(f"{name:32s} {cache:5s} {r['process']:11.2f} {r['import']:10.2f} {r['step']:9.2f} "
+        print(f"{name:32s} {cache:5s} {r['process']:11.2f} {r['cpu']:8.2f} {r['import']:10.2f} {r['step']:9.2f} "
               f"{r['compiled']:8d}")
     print(f"machine at the end: {_machine()}")
 

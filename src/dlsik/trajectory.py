@@ -38,6 +38,8 @@ Timing = Literal["quintic", "trapezoidal"]
 TIMINGS: tuple[str, ...] = ("quintic", "trapezoidal")
 # central-difference step [s] for the joint speed of a joint path given only as q(t)
 _FD_STEP = 1e-6
+# Most samples ``times(dt)`` hands out (1e9 float64 times are 8 GB): beyond, dt is a mistake.
+MAX_SAMPLES = 1e9
 
 
 def timing_law(
@@ -243,9 +245,17 @@ class Trajectory:
         return self.sample([check_scalar(t, "t")])[1][0]
 
     def times(self, dt: float) -> FloatArray:
-        """The sample times ``0, dt, 2 dt, ...`` (N,) up to and including ``duration``."""
+        """The sample times ``0, dt, 2 dt, ...`` (N,) up to and including ``duration``.
+
+        Raises:
+            InputError: ``dt`` <= 0, or more than MAX_SAMPLES samples would be asked for.
+        """
         step = check_scalar(dt, "dt", low=0.0, low_open=True)
-        count = int(math.floor(self._duration / step + 1e-9)) + 1
+        ratio = self._duration / step
+        if not ratio < MAX_SAMPLES:  # also catches an overflow to inf
+            raise InputError(f"dt: expected at most {MAX_SAMPLES:.0e} samples over the {self._duration:g} s "
+                             f"trajectory, got dt = {step:g} s ({ratio:.3g} samples)")
+        count = int(math.floor(ratio + 1e-9)) + 1
         return np.arange(count) * step
 
     def __repr__(self) -> str:

@@ -52,6 +52,9 @@ def _models() -> None:
         robot.fk(q)
         robot.jacobian(q)
         robot.fk(np.stack([q, q]))
+        for named in robot.configurations.values():  # read-only arrays: their own specialisation
+            robot.fk(named)
+            robot.jacobian(named)
 
 
 def _estimators() -> None:

@@ -19,9 +19,9 @@ from numba.core import event
 with event.install_recorder("numba:compile") as rec:
     import dlsik, dlsik.cli, dlsik.warmup
     {extra}
-names = sorted({{getattr(ev.data.get("dispatcher"), "py_func", None).__qualname__
-                for _, ev in rec.buffer if ev.is_start}})
-print(len(names), names)
+funcs = [getattr(ev.data.get("dispatcher"), "py_func", None) for _, ev in rec.buffer if ev.is_start]
+ours = sorted({{f.__qualname__ for f in funcs if f is not None and f.__module__.startswith("dlsik")}})
+print(len(funcs), ours)
 """
 
 
@@ -40,7 +40,7 @@ def test_import_compiles_nothing_with_an_empty_cache(tmp_path: Path) -> None:
 def test_first_compilation_is_announced_once_on_stderr(tmp_path: Path) -> None:
     extra = "dlsik.spatial.matrix_from_quat([1.0, 0, 0, 0]); dlsik.spatial.matrix_from_quat([0, 1.0, 0, 0])"
     res = _fresh(COUNT_COMPILES.format(extra=extra), tmp_path)
-    assert res.stdout.startswith("1 ['_nb_rot_from_quat']")
+    assert res.stdout.rstrip().endswith("['_nb_rot_from_quat']")  # (numba may add its own helpers)
     assert res.stderr.count("compiling the IK kernels, first use only") == 1
 
 

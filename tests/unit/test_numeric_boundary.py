@@ -130,3 +130,11 @@ def test_estimator_on_near_overflow_matrix_raises_or_is_finite() -> None:
             assert "representable" in str(exc)
         else:
             assert np.all(np.isfinite(s))
+
+
+def test_trajectory_refuses_an_absurd_number_of_samples() -> None:
+    traj = dlsik.Trajectory.line(np.eye(4), np.eye(4), duration=1e12)
+    with pytest.raises(InputError, match=r"dt: expected at most 1e\+09 samples over the 1e\+12 s trajectory"):
+        traj.times(1e-3)
+    with pytest.raises(InputError, match=r"dt: expected at most 1e\+09 samples"):
+        dlsik.Trajectory.line(np.eye(4), np.eye(4), duration=1.0).times(1e-320)

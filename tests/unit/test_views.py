@@ -1,0 +1,43 @@
+"""The reference-count-free views of the kernels' state (a numba intrinsic), on the installed numba.
+
+They are tied to numba's extension API (``numba.extending.intrinsic``, ``numba.carray``), so
+this checks what the kernels rely on: a view aliases the array's memory at the right offset,
+with the right shape, in C order; ``all_finite`` sees every entry.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+from dlsik.singular._views import all_finite, view1, view2
+
+
+@nb.njit(cache=False)
+def _write_through_views(buf: np.ndarray) -> float:
+    a = view1(buf, 3, 4)
+    for i in range(4):
+        a[i] = 10.0 + i
+    B = view2(buf, 7, 2, 3)
+    for i in range(2):
+        for j in range(3):
+            B[i, j] = 100.0 + 10 * i + j
+    return a[3] + B[1, 2]
+
+
+def test_views_alias_the_buffer_at_their_offsets() -> None:
+    buf = np.zeros(16)
+    assert _write_through_views(buf) == 13.0 + 112.0
+    expected = np.zeros(16)
+    expected[3:7] = [10.0, 11.0, 12.0, 13.0]
+    expected[7:13] = [100.0, 101.0, 102.0, 110.0, 111.0, 112.0]
+    np.testing.assert_array_equal(buf, expected)
+
+
+def test_all_finite_sees_every_entry() -> None:
+    x = np.ones((3, 5))
+    assert all_finite(x)
+    for idx, bad in (((0, 0), np.nan), ((2, 4), np.inf), ((1, 2), -np.inf)):
+        y = x.copy()
+        y[idx] = bad
+        assert not all_finite(y)
