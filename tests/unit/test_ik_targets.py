@@ -94,7 +94,10 @@ def test_a_time_budget_stops_the_batch_and_reports_timeout(ur5: dlsik.Robot, bud
     T = _targets(ur5, 4, seed=10)
     # a tolerance no float64 solve can meet: only a budget ends these solves
     res = solve_ik_batch(ur5, T, pos_tol=1e-300, restarts=10**6, max_iterations=10**9, **{budget: 0.02})
-    assert res.reason == ("timeout",) * 4
+    # (an iterate may land bit-exactly on a target made by FK: error 0 meets even 1e-300)
+    assert all(r == "timeout" or (r == "converged" and e <= 1e-300)
+               for r, e in zip(res.reason, res.position_error, strict=True))
+    assert res.reason.count("timeout") >= 2
     assert res.elapsed < 5.0
     assert res.target_elapsed is not None and np.all(res.target_elapsed > 0.0)
     if budget == "target_timeout":

@@ -159,6 +159,22 @@ def _lm_step(J: FloatArray, e: FloatArray, we: FloatArray, lam: float, A: FloatA
         g[i] = s / A[i, i]
 
 
+@nb.njit(cache=True, inline="always")
+def _copy(src: FloatArray, dst: FloatArray) -> None:
+    """dst[:] = src for equal 1-D shapes, as a loop: a slice assignment would compile numba's
+    shape-mismatch error path (string formatting), several seconds of first-use compilation."""
+    for i in range(src.shape[0]):
+        dst[i] = src[i]
+
+
+@nb.njit(cache=True, inline="always")
+def _copy2(src: FloatArray, dst: FloatArray) -> None:
+    """dst[:, :] = src for equal 2-D shapes, as a loop (see _copy)."""
+    for i in range(src.shape[0]):
+        for j in range(src.shape[1]):
+            dst[i, j] = src[i, j]
+
+
 @nb.njit(cache=True)
 def new_state(state: FloatArray) -> None:
     """Reset a state vector (N_STATE,): no best yet, nothing run."""
@@ -240,14 +256,14 @@ def solve_attempts(
         state[ST_BEST] = cost
         state[ST_POS] = pe
         state[ST_ROT] = re
-        q_best[:] = q0
+        _copy(q0, q_best)
         return UNREACHABLE
     for attempt in range(first, last):
         if state[ST_ITER] >= budget:
             return -1
         state[ST_ATTEMPTS] += 1.0
         if attempt == 0:
-            q[:] = q0
+            _copy(q0, q)
         else:
             start_configuration(seed, attempt, limits[2], limits[3], q)
         mu = wbar
@@ -264,18 +280,18 @@ def solve_attempts(
                 state[ST_BEST] = cost
                 state[ST_POS] = pe
                 state[ST_ROT] = re
-                q_best[:] = q
+                _copy(q, q_best)
             if pe <= pos_tol and re <= rot_tol:
                 state[ST_BEST] = cost
                 state[ST_POS] = pe
                 state[ST_ROT] = re
-                q_best[:] = q
+                _copy(q, q_best)
                 return attempt
             if cost < cost_acc:  # accept: relax the damping towards Gauss-Newton
                 cost_acc = cost
-                q_acc[:] = q
-                J_acc[:, :] = J
-                e_acc[:] = e
+                _copy(q, q_acc)
+                _copy2(J, J_acc)
+                _copy(e, e_acc)
                 mu = max(mu * mu_down, MU_MIN)
             else:  # reject: back to q_acc with more damping
                 mu *= mu_up

@@ -71,6 +71,27 @@ def est_scratch(est: FloatArray, p: int, n: int, m: int):  # noqa: ANN201 - view
 
 
 @nb.njit(cache=True, error_model="numpy")
+def _largest_ascending(x: FloatArray, p: int) -> np.ndarray:
+    """Indices of the p largest entries of x, smallest of them first (ties: the later index first).
+
+    Equal to ``np.argsort(-x, kind="stable")[:p][::-1]``, by insertion sort: n is a joint count,
+    and numba's quicksort would cost seconds of first-use compilation.
+    """
+    n = x.shape[0]
+    idx = np.empty(n, dtype=np.int64)
+    for i in range(n):  # sort indices by decreasing x, stable
+        j = i
+        while j > 0 and x[idx[j - 1]] < x[i]:
+            idx[j] = idx[j - 1]
+            j -= 1
+        idx[j] = i
+    out = np.empty(p, dtype=np.int64)
+    for a in range(p):
+        out[a] = idx[p - 1 - a]
+    return out
+
+
+@nb.njit(cache=True, error_model="numpy")
 def _incremental(Jt: FloatArray, K: FloatArray, est: FloatArray, Q: FloatArray, V: FloatArray,
                  sigma: FloatArray, reseed: bool) -> None:
     """Warm-started one-sided Jacobi (Maciejewski & Klein 1989) on B = Jt V; sigma ascending."""
@@ -105,7 +126,7 @@ def _incremental(Jt: FloatArray, K: FloatArray, est: FloatArray, Q: FloatArray, 
         for i in range(m):
             acc += B[i, j] * B[i, j]
         norms[j] = math.sqrt(acc)
-    order = np.argsort(-norms)[:p][::-1]  # the p largest column norms, smallest first
+    order = _largest_ascending(norms, p)  # the p largest column norms, smallest first
     for a in range(p):
         j = order[a]
         sigma[a] = norms[j]

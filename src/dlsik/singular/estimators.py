@@ -121,6 +121,12 @@ def _checked(out: FloatArray, c: int) -> float:
 
 
 _ERR_RANGE = -3.0
+_READY: list[bool] = []  # non-empty once _nb_update is compiled (lazily: a DampedInverse never needs it)
+
+
+def _ready() -> None:
+    ensure(_nb_update, _UPDATE_SIG)
+    _READY.append(True)
 
 
 def _range_error() -> RangeError:
@@ -152,7 +158,6 @@ class Estimator:
         self._buf: FloatArray = self._est
         self._prefix = 0
         self._lock = threading.Lock()  # detects use by two threads at once (never waits)
-        ensure(_nb_update, _UPDATE_SIG)
 
     # -- state -------------------------------------------------------------------------------
     def _state_for(self, m: int, n: int, *, prefix: int = 0) -> FloatArray:
@@ -224,6 +229,8 @@ class Estimator:
         if not self._lock.acquire(False):
             raise _busy(self)
         try:
+            if not _READY:  # first standalone update in this process: compile for one signature
+                _ready()
             out = self._pool.take()
             try:
                 code = _nb_update(J, self._est, out)
@@ -244,6 +251,8 @@ class Estimator:
         return Jc
 
     def _run(self, Jc: FloatArray) -> FloatArray:
+        if not _READY:
+            _ready()
         out = self._pool.take()
         if _nb_update(Jc, self._est, out) == _ERR_RANGE:
             raise _range_error()
