@@ -57,3 +57,18 @@ def test_ensure_counts_its_time_and_allows_one_signature_only() -> None:
     with pytest.raises(TypeError):
         f(ro)  # another layout: refused, not compiled mid-loop
     assert len(f.signatures) == 1
+
+
+def test_solve_ik_timeout_and_elapsed_leave_compile_time_out(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Time spent compiling does not run the clock: here all time is declared compile time."""
+    import dlsik
+    from dlsik.ik import solve as S
+
+    robot = dlsik.load_robot("ur5")
+    T = robot.fk(np.full(6, 0.3))
+    dlsik.solve_ik(robot, T)  # compile outside the patched clock
+    base = time.perf_counter()
+    monkeypatch.setattr(S, "compile_seconds", lambda: time.perf_counter() - base)
+    res = dlsik.solve_ik(robot, T, pos_tol=1e-300, restarts=20, timeout=1e-9)
+    assert res.reason in ("max_restarts", "converged")  # never "timeout": the clock did not move
+    assert res.elapsed == pytest.approx(0.0, abs=1e-6)

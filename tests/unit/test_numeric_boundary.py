@@ -33,6 +33,7 @@ def test_every_layout_gives_the_same_answer_and_no_new_compiled_signature() -> N
     J = rng.standard_normal((6, 6))
     v = rng.standard_normal(6)
     ref = DampedInverse(estimator=ExactSVD()).solve(J, v).dq
+    ExactSVD().update(J)  # the standalone estimator kernel compiles on its first use
     counts = (len(IK.dls_solve.signatures), len(E._nb_update.signatures))
     assert counts == (1, 1)
     for Jx in _layouts(J):
@@ -138,3 +139,27 @@ def test_trajectory_refuses_an_absurd_number_of_samples() -> None:
         traj.times(1e-3)
     with pytest.raises(InputError, match=r"dt: expected at most 1e\+09 samples"):
         dlsik.Trajectory.line(np.eye(4), np.eye(4), duration=1.0).times(1e-320)
+
+
+def test_spatial_and_ik_kernels_keep_one_signature_across_layouts() -> None:
+    from dlsik import spatial as S
+    from dlsik.ik import _kernels as K
+
+    robot = dlsik.load_robot("ur5")
+    T = robot.fk(np.full(6, 0.3))
+    q = np.full(6, 0.1)
+    quat = np.array([0.9, 0.1, 0.2, 0.3])
+    w = np.ones(6)
+
+    def run(Tx: Any, qx: Any, quatx: Any, wx: Any) -> None:
+        S.matrix_from_quat(quatx)
+        S.exp_so3(qx[:3] if isinstance(qx, np.ndarray) else qx[:3])
+        S.pose_error(Tx, Tx)
+        dlsik.solve_ik(robot, Tx, qx, weights=wx, timeout=None, restarts=1)
+
+    run(T, q, quat, w)
+    kernels = [S._nb_rot_from_quat, S._nb_exp_so3, S._nb_pose_error, K.solve_attempts]
+    counts = [len(k.signatures) for k in kernels]
+    for args in zip(_layouts(T), _layouts(q), _layouts(quat), _layouts(w), strict=True):
+        run(*args)
+    assert [len(k.signatures) for k in kernels] == counts
