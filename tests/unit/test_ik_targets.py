@@ -100,8 +100,8 @@ def test_a_time_budget_stops_the_batch_and_reports_timeout(ur5: dlsik.Robot, bud
     assert res.reason.count("timeout") >= 2
     assert res.elapsed < 5.0
     assert res.target_elapsed is not None and np.all(res.target_elapsed > 0.0)
-    if budget == "target_timeout":
-        assert np.all(res.target_elapsed > 0.02)
+    if budget == "target_timeout":  # a target is dropped only once its own time passed the budget
+        assert all(t > 0.02 for t, r in zip(res.target_elapsed, res.reason, strict=True) if r == "timeout")
 
 
 def test_budgets_are_validated(ur5: dlsik.Robot) -> None:
@@ -110,3 +110,8 @@ def test_budgets_are_validated(ur5: dlsik.Robot) -> None:
         solve_ik_batch(ur5, T, target_timeout=-1.0)
     with pytest.raises(InputError, match=r"timeout: expected a finite number, got inf"):
         solve_ik_batch(ur5, T, timeout=float("inf"))
+
+
+def test_xyzw_must_be_a_bool(ur5: dlsik.Robot) -> None:
+    with pytest.raises(InputError, match=r"xyzw: expected True or False, got int 1"):
+        solve_ik(ur5, [0.3, 0.1, 0.4, 1, 0, 0, 0], xyzw=1)  # type: ignore[arg-type]

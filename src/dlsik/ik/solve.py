@@ -33,6 +33,7 @@ from dlsik.ik import _kernels as K
 from dlsik.ik._burst import solve_batch_burst
 from dlsik.ik._setup import Chain, chain_of, check_budgets, check_q0, check_target, check_targets, check_weights
 from dlsik.ik.result import BatchIKResult, IKResult, Reason
+from dlsik.errors import InputError
 from dlsik.model import Robot
 from dlsik.validation import check_scalar
 
@@ -107,6 +108,12 @@ def _clock() -> float:
     return time.perf_counter() - compile_seconds()
 
 
+def _check_flag(value: Any, name: str) -> bool:
+    if value is True or value is False:
+        return value
+    raise InputError(f"{name}: expected True or False, got {type(value).__name__} {value!r}")
+
+
 def _ready(dispatcher: Any, args: tuple[Any, ...]) -> None:
     """Compile or load ``dispatcher`` for these (validated) arguments before a clock runs."""
     ensure(dispatcher, tuple(nb.typeof(a) for a in args), exclusive=False)
@@ -164,7 +171,7 @@ def solve_ik(
     """
     t0 = _clock()
     chain = chain_of(robot)
-    T_des, position_only = check_target(target, xyzw=xyzw is True)
+    T_des, position_only = check_target(target, xyzw=_check_flag(xyzw, "xyzw"))
     q_start = check_q0(q0, chain)
     we = check_weights(weights, position_only=position_only)
     pos_tol, rot_tol, max_iterations, restarts, seed, attempt_iterations = check_budgets(
@@ -228,7 +235,7 @@ def solve_ik_batch(
     """
     t0 = _clock()
     chain = chain_of(robot)
-    T_des, position_only = check_targets(targets, xyzw=xyzw is True)
+    T_des, position_only = check_targets(targets, xyzw=_check_flag(xyzw, "xyzw"))
     B = T_des.shape[0]
     Q0 = check_q0(q0, chain, batch=B)
     we = check_weights(weights, position_only=position_only)
