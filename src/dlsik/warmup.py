@@ -51,10 +51,12 @@ def _models() -> None:
         q = robot.mid_configuration()
         robot.fk(q)
         robot.jacobian(q)
+        robot.fk_jacobian(q)
         robot.fk(np.stack([q, q]))
         for named in robot.configurations.values():  # read-only arrays: their own specialisation
             robot.fk(named)
             robot.jacobian(named)
+            robot.fk_jacobian(named)
 
 
 def _estimators() -> None:
