@@ -57,6 +57,8 @@ def _models() -> None:
             robot.fk(named)
             robot.jacobian(named)
             robot.fk_jacobian(named)
+            if robot.wrist_offset is not None:
+                robot.jacobian(named, point="wrist")
 
 
 def _estimators() -> None:
