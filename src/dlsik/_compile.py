@@ -5,7 +5,9 @@ compiled (or loaded from numba's on-disk cache) the first time a call needs it. 
 
 - listens to numba's compile events for dlsik's own kernels: the first real compilation in a
   process prints one line on stderr ("compiling the IK kernels, first use only") followed by
-  one dot per compiled kernel as progress, then the time it took;
+  one dot per compiled kernel as progress, then the time it took. Like other progress
+  output it is shown when stderr is a terminal; ``DLSIK_COMPILE_NOTICE=1`` shows it always,
+  ``=0`` never (so that programs reading a merged stdout + stderr are not disturbed);
 - accumulates the seconds spent compiling (and loading from the cache, see :func:`ensure`),
   so that wall-clock budgets (``solve_ik``'s ``timeout``) can leave them out
   (:func:`compile_seconds`);
@@ -19,6 +21,7 @@ compiled (or loaded from numba's on-disk cache) the first time a call needs it. 
 
 from __future__ import annotations
 
+import os
 import sys
 import threading
 import time
@@ -27,7 +30,7 @@ from typing import Any
 __all__ = ["compile_seconds", "compiled_count", "ensure", "install_listener", "quiet"]
 
 _LOCK = threading.Lock()
-_state = {"seconds": 0.0, "announced": False, "depth": 0, "t0": 0.0, "quiet": False, "count": 0}
+_state = {"seconds": 0.0, "announced": False, "depth": 0, "t0": 0.0, "quiet": False, "count": 0, "loud": False}
 
 
 def compile_seconds() -> float:
@@ -38,6 +41,16 @@ def compile_seconds() -> float:
 def compiled_count() -> int:
     """How many dlsik kernels this process has compiled (not counting loads from the cache)."""
     return int(_state["count"])
+
+
+def _notice_wanted() -> bool:
+    flag = os.environ.get("DLSIK_COMPILE_NOTICE", "")
+    if flag in ("0", "1"):
+        return flag == "1"
+    try:
+        return sys.stderr.isatty()
+    except (AttributeError, ValueError):  # replaced or closed stderr
+        return False
 
 
 def quiet(value: bool = True) -> None:
@@ -59,7 +72,8 @@ def _notify(event: Any) -> None:
         if event.is_start:
             if _state["depth"] == 0:
                 _state["t0"] = time.perf_counter()
-                if not _state["quiet"]:
+                _state["loud"] = not _state["quiet"] and _notice_wanted()
+                if _state["loud"]:
                     what = "more kernels" if _state["announced"] else "the IK kernels"
                     _state["announced"] = True
                     sys.stderr.write(f"dlsik: compiling {what}, first use only "
@@ -69,7 +83,7 @@ def _notify(event: Any) -> None:
             return
         _state["depth"] -= 1
         _state["count"] += 1
-        loud = not _state["quiet"]
+        loud = _state["loud"]
         if loud:
             sys.stderr.write(".")
             sys.stderr.flush()

@@ -98,10 +98,13 @@ def _ik() -> None:
 
     robot = dlsik.load_robot("ur5")
     T = robot.fk(np.full(robot.dof, 0.3))
+    q0 = np.zeros(robot.dof)
     dlsik.solve_ik(robot, T, timeout=None)
+    dlsik.solve_ik(robot, T, q0, timeout=None)
     dlsik.solve_ik(robot, T[:3, 3], timeout=None)
     targets = np.stack([T, T])
     dlsik.solve_ik_batch(robot, targets)
+    dlsik.solve_ik_batch(robot, targets, q0)
     dlsik.solve_ik_batch(robot, targets, timeout=10.0)
 
 

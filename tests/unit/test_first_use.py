@@ -25,8 +25,8 @@ print(len(funcs), ours)
 """
 
 
-def _fresh(code: str, cache: Path) -> subprocess.CompletedProcess[str]:
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache))
+def _fresh(code: str, cache: Path, notice: str = "") -> subprocess.CompletedProcess[str]:
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache), DLSIK_COMPILE_NOTICE=notice)
     return subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300,
                           check=True)
 
@@ -39,9 +39,14 @@ def test_import_compiles_nothing_with_an_empty_cache(tmp_path: Path) -> None:
 
 def test_first_compilation_is_announced_once_on_stderr(tmp_path: Path) -> None:
     extra = "dlsik.spatial.matrix_from_quat([1.0, 0, 0, 0]); dlsik.spatial.matrix_from_quat([0, 1.0, 0, 0])"
-    res = _fresh(COUNT_COMPILES.format(extra=extra), tmp_path)
+    res = _fresh(COUNT_COMPILES.format(extra=extra), tmp_path, notice="1")
     assert res.stdout.rstrip().endswith("['_nb_rot_from_quat']")  # (numba may add its own helpers)
     assert res.stderr.count("compiling the IK kernels, first use only") == 1
+
+
+def test_no_notice_when_stderr_is_not_a_terminal(tmp_path: Path) -> None:
+    res = _fresh(COUNT_COMPILES.format(extra="dlsik.spatial.matrix_from_quat([1.0, 0, 0, 0])"), tmp_path)
+    assert res.stdout.rstrip().endswith("['_nb_rot_from_quat']") and res.stderr == ""
 
 
 def test_ensure_counts_its_time_and_allows_one_signature_only() -> None:
