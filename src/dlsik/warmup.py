@@ -53,7 +53,8 @@ def _models() -> None:
         robot.jacobian(q)
         robot.fk_jacobian(q)
         robot.fk(np.stack([q, q]))
-        for named in robot.configurations.values():  # read-only arrays: their own specialisation
+        for key in robot.configurations:  # read-only arrays: their own specialisation
+            named = robot.configuration(key)
             robot.fk(named)
             robot.jacobian(named)
             robot.fk_jacobian(named)
@@ -102,6 +103,7 @@ def _ik() -> None:
     dlsik.solve_ik(robot, T, timeout=None)
     dlsik.solve_ik(robot, T, q0, timeout=None)
     dlsik.solve_ik(robot, T[:3, 3], timeout=None)
+    dlsik.solve_ik(robot, T, weights=np.array([1.0, 1.0, 1.0, 0.5, 0.5, 0.5]), timeout=None)
     targets = np.stack([T, T])
     dlsik.solve_ik_batch(robot, targets)
     dlsik.solve_ik_batch(robot, targets, q0)
@@ -118,6 +120,9 @@ def _clik() -> None:
     T1[:3, 3] += 0.01
     traj = dlsik.Trajectory.line(T0, T1, duration=0.01)
     dlsik.track(robot, traj, q0, dt=1e-3)
+    clik = dlsik.Clik(robot)
+    for key in robot.configurations:  # read-only q, as a servo loop reading named poses
+        clik.step(robot.configuration(key), T0, np.zeros(6))
 
 
 STEPS: tuple[tuple[str, Callable[[], None]], ...] = (

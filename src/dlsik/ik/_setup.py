@@ -157,10 +157,10 @@ def check_weights(weights: Any, *, position_only: bool = False) -> FloatArray:
     if weights is None:
         return POSITION_ONLY if position_only else DEFAULT_WEIGHTS
     if (type(weights) is np.ndarray and weights.dtype == _F64 and weights.shape == (6,)
-            and weights.flags.c_contiguous):
+            and weights.flags.c_contiguous and weights.flags.writeable):  # one compiled layout
         big = _weights_max(weights)
         if big == 1.0:
-            return weights if weights.flags.writeable else weights.copy()
+            return weights
         if big > 0.0:
             return weights / big
     w = check_array(weights, "weights", [(6,)])
