@@ -23,12 +23,10 @@ from __future__ import annotations
 
 import threading
 
-import numba as nb
 import numpy as np
 
-from dlsik._compile import ensure
 from dlsik._typing import ArrayLike, FloatArray
-from dlsik.errors import ConcurrentUseError, InputError, RangeError
+from dlsik.errors import InputError
 from dlsik.singular._kernels import (
     EXACT,
     H_CHECK,
@@ -42,21 +40,23 @@ from dlsik.singular._kernels import (
     H_READY,
     H_RESEEDS,
     H_SWEEPS,
-    INCREMENTAL,
     INVERSE_ITERATION,
+    INCREMENTAL,
     H,
-    est_scratch,
     est_size,
     est_views,
-    estimate,
 )
-from dlsik.singular._linalg import gram
-from dlsik.singular._views import all_finite
 from dlsik.singular._pool import RowPool
-
-# Outside this range of max |J_ij| an update falls back to the exact SVD (squares would
-# over/underflow); the damped solve uses the same range.
-SCALE_LOW, SCALE_HIGH = 1e-50, 1e50
+from dlsik.singular._standalone import (  # noqa: F401 - SCALE_* and _nb_update are used by callers
+    _ERR_RANGE,
+    _READY,
+    SCALE_HIGH,
+    SCALE_LOW,
+    _busy,
+    _nb_update,
+    _range_error,
+    _ready,
+)
 from dlsik.validation import check_array, check_int, check_scalar
 
 __all__ = ["Estimator", "ExactSVD", "IncrementalSVD", "InverseIteration"]
@@ -67,77 +67,6 @@ def _unallocated() -> FloatArray:
     est = np.zeros(H)
     est[H_M] = est[H_N] = -1.0
     return est
-
-
-_UPDATE_SIG = nb.float64(nb.float64[:, ::1], nb.float64[::1], nb.float64[::1])
-
-
-@nb.njit(cache=True, error_model="numpy")
-def _nb_update(J: FloatArray, est: FloatArray, out: FloatArray) -> float:
-    """Standalone update; out[:c] <- the estimate.
-
-    Returns c, or -1 (non-finite J), -2 (shape), -3 (an estimate not representable: J's
-    entries so large that even the SVD overflows).
-    """
-    m, n = J.shape
-    if m != int(est[H_M]) or n != int(est[H_N]) or out.shape[0] != int(est[H_OUT]):
-        return -2.0
-    if not all_finite(J):
-        return -1.0
-    p = min(m, n)
-    _, _, A, L, Kb, _ = est_scratch(est, p, n, m)
-    K = J
-    if m > n:
-        for i in range(m):
-            for j in range(n):
-                Kb[j, i] = J[i, j]
-        K = Kb
-    _, _, sigma = est_views(est, p, n)
-    amax = 0.0
-    for i in range(m):
-        for j in range(n):
-            amax = max(amax, abs(J[i, j]))
-    if amax > 0.0 and not (SCALE_LOW < amax < SCALE_HIGH):  # J J^T could over/underflow
-        s = np.linalg.svd(K, full_matrices=False)[1]
-        c = int(est[H_OUT])
-        for i in range(c):
-            out[i] = s[p - 1 - i]
-        est[H_READY] = 0.0  # re-seed on the next update
-        return _checked(out, c)
-    tr = gram(K, A)
-    c, _ = estimate(J, K, A, tr, L, 0.0, est)
-    for i in range(c):
-        out[i] = sigma[i]
-    return _checked(out, c)
-
-
-@nb.njit(cache=True, error_model="numpy", inline="always")
-def _checked(out: FloatArray, c: int) -> float:
-    """c, or -3 when an estimate is not a finite number >= 0."""
-    for i in range(c):
-        if not (0.0 <= out[i] <= 1.7976931348623157e308):
-            return -3.0
-    return float(c)
-
-
-_ERR_RANGE = -3.0
-_READY: list[bool] = []  # non-empty once _nb_update is compiled (lazily: a DampedInverse never needs it)
-
-
-def _ready() -> None:
-    ensure(_nb_update, _UPDATE_SIG)
-    _READY.append(True)
-
-
-def _range_error() -> RangeError:
-    return RangeError("J: expected entries whose singular values are representable in float64 "
-                      "(|J_ij| up to about 1e300), got a matrix whose estimate overflows")
-
-
-def _busy(obj: object) -> ConcurrentUseError:
-    return ConcurrentUseError(
-        f"{type(obj).__name__}: used by two threads at once; it carries state from one call to the "
-        f"next, so give each thread its own (Robot and schedules may be shared)")
 
 
 class Estimator:
