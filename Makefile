@@ -31,9 +31,11 @@ browser:
 	else echo "no $(CHROMIUM) and no apt-get as root: the viewer's browser tests will skip"; fi
 
 test: $(STAMP) browser
+	$(BIN)/dlsik warmup --quiet
 	$(BIN)/python -m pytest
 
 demo: $(STAMP)
+	$(BIN)/dlsik warmup
 	$(BIN)/dlsik reproduce --out $(RESULTS)
 	@echo "report: $(RESULTS)/report.md"
 

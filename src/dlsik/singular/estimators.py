@@ -12,11 +12,17 @@ J is any m x n matrix (m, n >= 1); there are p = min(m, n) singular values. The 
 never see a robot. When an estimator is given to :class:`dlsik.DampedInverse`, the inverse
 updates it inside its own compiled call (for inverse iteration the Cholesky factor of the
 damped matrix J J^T + lam^2 I is shared with the solve); use one estimator per inverse.
+
+Threads: an estimator carries memory from one update to the next, so it belongs to one
+thread at a time. Two threads inside ``update``/``reset`` of the same estimator (or of the
+inverse that owns it) at once raise :class:`~dlsik.errors.ConcurrentUseError`; give each
+thread its own estimator and inverse.
 """
 
 from __future__ import annotations
 
-import numba as nb
+import threading
+
 import numpy as np
 
 from dlsik._typing import ArrayLike, FloatArray
@@ -34,21 +40,23 @@ from dlsik.singular._kernels import (
     H_READY,
     H_RESEEDS,
     H_SWEEPS,
-    INCREMENTAL,
     INVERSE_ITERATION,
+    INCREMENTAL,
     H,
-    est_scratch,
     est_size,
     est_views,
-    estimate,
 )
-from dlsik.singular._linalg import gram
-from dlsik.singular._views import all_finite
 from dlsik.singular._pool import RowPool
-
-# Outside this range of max |J_ij| an update falls back to the exact SVD (squares would
-# over/underflow); the damped solve uses the same range.
-SCALE_LOW, SCALE_HIGH = 1e-50, 1e50
+from dlsik.singular._standalone import (  # noqa: F401 - SCALE_* and _nb_update are used by callers
+    _ERR_RANGE,
+    _READY,
+    SCALE_HIGH,
+    SCALE_LOW,
+    _busy,
+    _nb_update,
+    _range_error,
+    _ready,
+)
 from dlsik.validation import check_array, check_int, check_scalar
 
 __all__ = ["Estimator", "ExactSVD", "IncrementalSVD", "InverseIteration"]
@@ -59,44 +67,6 @@ def _unallocated() -> FloatArray:
     est = np.zeros(H)
     est[H_M] = est[H_N] = -1.0
     return est
-
-
-_UPDATE_SIG = nb.float64(nb.float64[:, ::1], nb.float64[::1], nb.float64[::1])
-
-
-@nb.njit(_UPDATE_SIG, cache=True, error_model="numpy")
-def _nb_update(J: FloatArray, est: FloatArray, out: FloatArray) -> float:
-    """Standalone update; out[:c] <- the estimate. Returns c, or -1 (non-finite J), -2 (shape)."""
-    m, n = J.shape
-    if m != int(est[H_M]) or n != int(est[H_N]) or out.shape[0] != int(est[H_OUT]):
-        return -2.0
-    if not all_finite(J):
-        return -1.0
-    p = min(m, n)
-    _, _, A, L, Kb, _ = est_scratch(est, p, n, m)
-    K = J
-    if m > n:
-        for i in range(m):
-            for j in range(n):
-                Kb[j, i] = J[i, j]
-        K = Kb
-    _, _, sigma = est_views(est, p, n)
-    amax = 0.0
-    for i in range(m):
-        for j in range(n):
-            amax = max(amax, abs(J[i, j]))
-    if amax > 0.0 and not (SCALE_LOW < amax < SCALE_HIGH):  # J J^T could over/underflow
-        s = np.linalg.svd(K, full_matrices=False)[1]
-        c = int(est[H_OUT])
-        for i in range(c):
-            out[i] = s[p - 1 - i]
-        est[H_READY] = 0.0  # re-seed on the next update
-        return float(c)
-    tr = gram(K, A)
-    c, _ = estimate(J, K, A, tr, L, 0.0, est)
-    for i in range(c):
-        out[i] = sigma[i]
-    return float(c)
 
 
 class Estimator:
@@ -116,6 +86,7 @@ class Estimator:
         self._pool = RowPool(1)
         self._buf: FloatArray = self._est
         self._prefix = 0
+        self._lock = threading.Lock()  # detects use by two threads at once (never waits)
 
     # -- state -------------------------------------------------------------------------------
     def _state_for(self, m: int, n: int, *, prefix: int = 0) -> FloatArray:
@@ -157,10 +128,21 @@ class Estimator:
 
     # -- public ------------------------------------------------------------------------------
     def reset(self, J: ArrayLike) -> FloatArray:
-        """Seed from one full SVD of J (m, n); returns the smallest singular values, ascending."""
-        Jc = self._coerce(J)
-        self._mark_fresh()
-        return self._run(Jc)
+        """Seed from one full SVD of J (m, n); returns the smallest singular values, ascending.
+
+        Raises:
+            ShapeError, NonFiniteError: as :meth:`update`.
+            RangeError: J's singular values are not representable (entries near 1e308).
+            ConcurrentUseError: another thread is inside this estimator.
+        """
+        if not self._lock.acquire(False):
+            raise _busy(self)
+        try:
+            Jc = self._coerce(J)
+            self._mark_fresh()
+            return self._run(Jc)
+        finally:
+            self._lock.release()
 
     def update(self, J: ArrayLike) -> FloatArray:
         """Advance to J (m, n); returns the estimated smallest singular values, ascending.
@@ -170,15 +152,26 @@ class Estimator:
         Raises:
             ShapeError: J is not a non-empty 2-D array.
             NonFiniteError: J holds NaN or infinity.
+            RangeError: J's singular values are not representable (entries near 1e308).
+            ConcurrentUseError: another thread is inside this estimator.
         """
-        out = self._pool.take()
+        if not self._lock.acquire(False):
+            raise _busy(self)
         try:
-            code = _nb_update(J, self._est, out)
-        except TypeError:
-            code = -2.0
-        if code > 0.0:
-            return out
-        return self._run(self._coerce(J))
+            if not _READY:  # first standalone update in this process: compile for one signature
+                _ready()
+            out = self._pool.take()
+            try:
+                code = _nb_update(J, self._est, out)
+            except TypeError:  # another layout or dtype: coerce at the boundary (one signature)
+                code = -2.0
+            if code > 0.0:
+                return out
+            if code == _ERR_RANGE:
+                raise _range_error()
+            return self._run(self._coerce(J))
+        finally:
+            self._lock.release()
 
     def _coerce(self, J: ArrayLike) -> FloatArray:
         Jc = check_array(J, "J", [(None, None)])
@@ -187,8 +180,11 @@ class Estimator:
         return Jc
 
     def _run(self, Jc: FloatArray) -> FloatArray:
+        if not _READY:
+            _ready()
         out = self._pool.take()
-        _nb_update(Jc, self._est, out)
+        if _nb_update(Jc, self._est, out) == _ERR_RANGE:
+            raise _range_error()
         return out
 
     @staticmethod

@@ -1,0 +1,79 @@
+"""First use: ``import dlsik`` compiles nothing; compiling is announced once; clocks leave it out."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numba as nb
+import numpy as np
+import pytest
+
+from dlsik import _compile
+
+COUNT_COMPILES = """
+from numba.core import event
+with event.install_recorder("numba:compile") as rec:
+    import dlsik, dlsik.cli, dlsik.warmup
+    {extra}
+funcs = [getattr(ev.data.get("dispatcher"), "py_func", None) for _, ev in rec.buffer if ev.is_start]
+ours = sorted({{f.__qualname__ for f in funcs if f is not None and f.__module__.startswith("dlsik")}})
+print(len(funcs), ours)
+"""
+
+
+def _fresh(code: str, cache: Path, notice: str = "") -> subprocess.CompletedProcess[str]:
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(cache), DLSIK_COMPILE_NOTICE=notice)
+    return subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=300,
+                          check=True)
+
+
+def test_import_compiles_nothing_with_an_empty_cache(tmp_path: Path) -> None:
+    out = _fresh(COUNT_COMPILES.format(extra=""), tmp_path).stdout
+    assert out.strip() == "0 []"
+    assert not any(tmp_path.rglob("*.nbi"))  # nothing written to the fresh cache either
+
+
+def test_first_compilation_is_announced_once_on_stderr(tmp_path: Path) -> None:
+    extra = "dlsik.spatial.matrix_from_quat([1.0, 0, 0, 0]); dlsik.spatial.matrix_from_quat([0, 1.0, 0, 0])"
+    res = _fresh(COUNT_COMPILES.format(extra=extra), tmp_path, notice="1")
+    assert res.stdout.rstrip().endswith("['_nb_rot_from_quat']")  # (numba may add its own helpers)
+    assert res.stderr.count("compiling the IK kernels, first use only") == 1
+
+
+def test_no_notice_when_stderr_is_not_a_terminal(tmp_path: Path) -> None:
+    res = _fresh(COUNT_COMPILES.format(extra="dlsik.spatial.matrix_from_quat([1.0, 0, 0, 0])"), tmp_path)
+    assert res.stdout.rstrip().endswith("['_nb_rot_from_quat']") and res.stderr == ""
+
+
+def test_ensure_counts_its_time_and_allows_one_signature_only() -> None:
+    f = nb.njit(lambda x: x[0] + 1.0)
+    before = _compile.compile_seconds()
+    t0 = time.perf_counter()
+    _compile.ensure(f, (nb.float64[::1],))
+    took = time.perf_counter() - t0
+    assert 0.0 < _compile.compile_seconds() - before <= took
+    assert f(np.zeros(3)) == 1.0
+    ro = np.zeros(3)
+    ro.setflags(write=False)
+    with pytest.raises(TypeError):
+        f(ro)  # another layout: refused, not compiled mid-loop
+    assert len(f.signatures) == 1
+
+
+def test_solve_ik_timeout_and_elapsed_leave_compile_time_out(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Time spent compiling does not run the clock: here all time is declared compile time."""
+    import dlsik
+    from dlsik.ik import solve as S
+
+    robot = dlsik.load_robot("ur5")
+    T = robot.fk(np.full(6, 0.3))
+    dlsik.solve_ik(robot, T)  # compile outside the patched clock
+    base = time.perf_counter()
+    monkeypatch.setattr(S, "compile_seconds", lambda: time.perf_counter() - base)
+    res = dlsik.solve_ik(robot, T, pos_tol=1e-300, restarts=20, timeout=1e-9)
+    assert res.reason in ("max_restarts", "converged")  # never "timeout": the clock did not move
+    assert res.elapsed == pytest.approx(0.0, abs=1e-6)
