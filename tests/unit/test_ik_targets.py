@@ -92,9 +92,11 @@ def test_generous_budgets_do_not_change_the_answers(ur5: dlsik.Robot) -> None:
 @pytest.mark.parametrize("budget", ["timeout", "target_timeout"])
 def test_a_time_budget_stops_the_batch_and_reports_timeout(ur5: dlsik.Robot, budget: str) -> None:
     T = _targets(ur5, 4, seed=10)
+    # off the FK of any configuration drawn (an iterate can land bit-exactly on such a target)
+    T[:, :3, 3] += np.random.default_rng(3).uniform(-1e-7, 1e-7, size=(4, 3))
     # a tolerance no float64 solve can meet: only a budget ends these solves
     res = solve_ik_batch(ur5, T, pos_tol=1e-300, restarts=10**6, max_iterations=10**9, **{budget: 0.02})
-    # (an iterate may land bit-exactly on a target made by FK: error 0 meets even 1e-300)
+    # (a solve whose error rounds to exactly 0 still meets even 1e-300)
     assert all(r == "timeout" or (r == "converged" and e <= 1e-300)
                for r, e in zip(res.reason, res.position_error, strict=True))
     assert res.reason.count("timeout") >= 2
