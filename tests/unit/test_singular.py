@@ -41,11 +41,12 @@ def _track(path: list[np.ndarray], est) -> tuple[float, int]:  # noqa: ANN001
     return worst, est.reseeds
 
 
-def _report(name: str, path: list[np.ndarray]) -> dict[str, float]:
+def _report(name: str, path: list[np.ndarray], certify: float = 0.0) -> dict[str, float]:
+    """Errors of the estimators along ``path``; uncertified by default (the algorithms themselves)."""
     s1 = max(np.linalg.norm(J, 2) for J in path)
     out = {}
-    for label, est in (("incremental", IncrementalSVD()), ("inverse-1", InverseIteration(1)),
-                       ("inverse-2", InverseIteration(2))):
+    for label, est in (("incremental", IncrementalSVD()), ("inverse-1", InverseIteration(1, certify=certify)),
+                       ("inverse-2", InverseIteration(2, certify=certify))):
         err, reseeds = _track(path, est)
         out[label] = err
         print(f"{name:>10} {label:>12}: max error {err:.3g} (relative to s_1 {err / s1:.3g}), re-seeds {reseeds}")
@@ -91,6 +92,15 @@ def test_two_value_estimate_survives_a_crossing_where_one_value_fails() -> None:
     assert err["inverse-1"] > 1e-3  # locked onto the wrong direction after the crossing
     assert err["inverse-2"] < 1e-8
     assert err["incremental"] < 1e-8
+
+
+def test_the_certificate_catches_the_one_value_lock_on_at_a_crossing() -> None:
+    path = _svd_path(lambda t: np.array([2.0, 1.5, 1.0, 0.7, 0.05 + 0.03 * t, 0.05 - 0.03 * t]), turn=0.05)
+    est = InverseIteration(1)  # certify=1e-6, the default
+    err, reseeds = _track(path, est)
+    s_min = min(float(np.linalg.svd(J, compute_uv=False)[-1]) for J in path)
+    assert err <= 1e-6 * 0.08 + 1e-12  # right to 1e-6 of the largest s_min on the path (0.08) ...
+    assert reseeds > 0 and s_min > 0.0  # ... because the certificate re-seeded where the vector locked on
 
 
 @pytest.fixture(scope="module")

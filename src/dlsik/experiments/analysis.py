@@ -76,7 +76,7 @@ def convergence_rates(
     traj = Trajectory.waypoints(np.stack([T, T]), [window[1] + 0.01], "quintic")
     inv = DampedInverse(
         schedule=damping.SigmaBand(eps=params.eps_band, lam_max=params.lam_max),
-        estimator=InverseIteration(count=2),
+        estimator=InverseIteration(count=2, certify=0.0),
     )
     rec = track(robot, traj, q, inverse=inv, gain=(params.k_p, params.k_o), dt=params.dt)
     sel = (rec.t >= window[0]) & (rec.t <= window[1])

@@ -153,13 +153,13 @@ METHODS: tuple[Method, ...] = (
         "band damping on the on-line two-value estimate (inverse iteration, our "
         "reconstruction of the paper's estimator)",
         False,
-        lambda p, sc: DampedInverse(schedule=_band(p), estimator=InverseIteration(count=2)),
+        lambda p, sc: DampedInverse(schedule=_band(p), estimator=InverseIteration(count=2, certify=0.0)),
     ),
     Method(
         "dls-band-online-1",
         "band damping on the on-line one-value estimate",
         False,
-        lambda p, sc: DampedInverse(schedule=_band(p), estimator=InverseIteration(count=1)),
+        lambda p, sc: DampedInverse(schedule=_band(p), estimator=InverseIteration(count=1, certify=0.0)),
     ),
     Method(
         "dls-band-isvd",
@@ -172,7 +172,7 @@ METHODS: tuple[Method, ...] = (
         "numerical filtering: the two estimated directions with s < eps damped, floor beta",
         False,
         lambda p, sc: DampedInverse(
-            schedule=_band(p), estimator=InverseIteration(count=2), mode="filtered", beta=p.beta
+            schedule=_band(p), estimator=InverseIteration(count=2, certify=0.0), mode="filtered", beta=p.beta
         ),
     ),
     Method(
@@ -180,7 +180,7 @@ METHODS: tuple[Method, ...] = (
         "numerical filtering on the one-value estimate (only u_m damped), floor beta",
         False,
         lambda p, sc: DampedInverse(
-            schedule=_band(p), estimator=InverseIteration(count=1), mode="filtered", beta=p.beta
+            schedule=_band(p), estimator=InverseIteration(count=1, certify=0.0), mode="filtered", beta=p.beta
         ),
     ),
     Method(
@@ -188,7 +188,7 @@ METHODS: tuple[Method, ...] = (
         "weighted DLS, band (eps and lam_max x weight_low) on the two-value estimate of W J",
         False,
         lambda p, sc: DampedInverse(
-            schedule=_band(p, p.weight_low), estimator=InverseIteration(count=2), task_weights=weights(p, sc)
+            schedule=_band(p, p.weight_low), estimator=InverseIteration(count=2, certify=0.0), task_weights=weights(p, sc)
         ),
     ),
     Method(

@@ -7,7 +7,7 @@ update it inside the same compiled call):
     est[H : H+p*p]    Q (p, p): estimated Gram-space singular directions, smallest first
     next n*n          V (n, n): right rotations of the incremental SVD
     next p            sigma (p,): the estimated singular values, smallest first
-    then scratch      y (p,), AQ (p, 2), A, L (p, p), K (p, r), B (m, n)
+    then scratch      y (p,), AQ (p, 2), A, L (p, p), K (p, r), B (m, n), S (p, p)
 
 Blocks are taken as reference-count-free views (``view1``/``view2``).
 
@@ -33,17 +33,20 @@ INCREMENTAL = 1
 INVERSE_ITERATION = 2
 
 H_KIND, H_COUNT, H_ITERS, H_CHECK_TOL, H_SWEEPS = 0, 1, 2, 3, 4
-H_RESEEDS, H_READY, H_CHECK, H_M, H_N, H_OUT = 5, 6, 7, 8, 9, 10
+H_RESEEDS, H_READY, H_CHECK, H_M, H_N, H_OUT, H_CERT_TOL = 5, 6, 7, 8, 9, 10, 11
 H = 12
 
 # Shift of the estimator's factorisation, relative to trace(A) / p, when J J^T itself is singular.
 DELTA_REL = 1e-12
+# Floor of the certificate's tolerance on sigma^2, relative to trace(A): below it the rounding
+# of a p x p Cholesky factorisation (about p eps trace(A)) decides, not the estimate.
+CERT_ABS = 1e-14
 
 
 def est_size(m: int, n: int) -> int:
     """Length of the state array of an estimator for an m x n matrix."""
     p, r = min(m, n), max(m, n)
-    return H + p * p + n * n + p + 3 * p + 2 * p * p + p * r + m * n
+    return H + p * p + n * n + p + 3 * p + 2 * p * p + p * r + m * n + p * p
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -68,6 +71,44 @@ def est_scratch(est: FloatArray, p: int, n: int, m: int):  # noqa: ANN201 - view
     K = view2(est, o, p, r)
     o += p * r
     return y, AQ, A, L, K, view2(est, o, m, n)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _cert_scratch(est: FloatArray, p: int, n: int, m: int) -> FloatArray:
+    """The (p, p) scratch of the certificate, after the other blocks."""
+    r = max(m, n)
+    return view2(est, H + p * p + n * n + p + 3 * p + 2 * p * p + p * r + m * n, p, p)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def certified(A: FloatArray, theta: float, trace: float, rel: float, S: FloatArray) -> bool:
+    """Whether no eigenvalue of the Gram matrix A (p, p) lies below theta - tol (Sylvester's inertia).
+
+    theta is a Ritz value (a Rayleigh quotient), so lambda_min <= theta always; A - (theta - tol) I
+    positive definite (its Cholesky factorisation succeeds, into S) proves lambda_min > theta - tol.
+    tol = max(rel theta, CERT_ABS trace): with rel = 2e-6 a certified estimate of sigma_min =
+    sqrt(theta) is within 1e-6 of the true value, relatively, wherever sigma_min^2 is above the
+    rounding floor CERT_ABS trace(A).
+    """
+    tol = max(rel * theta, CERT_ABS * trace)
+    cut = theta - tol
+    if cut <= 0.0:  # lambda_min >= 0 > cut: nothing to prove
+        return True
+    p = A.shape[0]
+    for j in range(p):
+        acc = A[j, j] - cut
+        for k in range(j):
+            acc -= S[j, k] * S[j, k]
+        if not acc > 0.0:
+            return False
+        d = math.sqrt(acc)
+        S[j, j] = d
+        for i in range(j + 1, p):
+            t = A[i, j]
+            for k in range(j):
+                t -= S[i, k] * S[j, k]
+            S[i, j] = t / d
+    return True
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -174,7 +215,9 @@ def estimate(Jt: FloatArray, K: FloatArray, A: FloatArray, trace: float, L: Floa
     y, AQ, _, _, _, _ = est_scratch(est, p, n, m)
     res = block_inverse_iteration(A, L, Q, c, int(est[H_ITERS]), sigma, y, AQ)
     est[H_CHECK] = res
-    if res < 0.0 or res > est[H_CHECK_TOL] * (trace + 1e-300):
+    cert = est[H_CERT_TOL]
+    if (res < 0.0 or res > est[H_CHECK_TOL] * (trace + 1e-300)
+            or (cert > 0.0 and not certified(A, sigma[0] * sigma[0], trace, cert, _cert_scratch(est, p, n, m)))):
         est[H_RESEEDS] += 1.0
         seed_from_svd(K, Q, c, sigma)
     return c, used

@@ -30,6 +30,7 @@ from dlsik.errors import InputError
 from dlsik.singular._kernels import (
     EXACT,
     H_CHECK,
+    H_CERT_TOL,
     H_CHECK_TOL,
     H_COUNT,
     H_ITERS,
@@ -75,8 +76,9 @@ class Estimator:
     _kind: int = EXACT
 
     def __init__(self, *, count: int = 0, iterations: int = 1, check_tol: float = 1e-3,
-                 max_sweeps: int = 1) -> None:
+                 max_sweeps: int = 1, certify: float = 0.0) -> None:
         self._count = count
+        self._certify = certify
         self._iterations = iterations
         self._check_tol = check_tol
         self._max_sweeps = max_sweeps
@@ -106,6 +108,7 @@ class Estimator:
             est[H_COUNT] = self._count
             est[H_ITERS] = self._iterations
             est[H_CHECK_TOL] = self._check_tol
+            est[H_CERT_TOL] = 2.0 * self._certify  # on sigma^2: (1 - 2 r) s^2 ~ ((1 - r) s)^2
             est[H_SWEEPS] = self._max_sweeps
             est[H_RESEEDS] = self._reseeds
             est[H_M], est[H_N] = m, n
@@ -262,16 +265,26 @@ class InverseIteration(Estimator):
         check_tol: self-check: the residual |J J^T q - s^2 q| of each Ritz pair must not exceed
             check_tol * |J|_F^2, else the estimate is re-seeded from a full SVD. A residual test
             cannot see a vector that has locked onto the wrong eigenvector (``count=1`` at a
-            crossing): that is what ``count=2`` is for.
+            crossing, or after a jump of J): the certificate can.
+        certify: relative accuracy r that every update proves (default 1e-6), or 0 to skip the
+            proof. The estimate s of sigma_min is a Rayleigh quotient, so s >= sigma_min always;
+            a Cholesky factorisation of J J^T - (1 - 2 r) s^2 I that succeeds proves there is no
+            singular value below about (1 - r) s (Sylvester's law of inertia), one extra p x p
+            factorisation per update. When it fails, the estimate is re-seeded from a full SVD.
+            Below sigma_min^2 of about 1e-14 |J|_F^2 rounding sets the bound instead of r.
+            ``certify=0`` is the uncertified scheme (the paper's era), whose one-value
+            estimate can lock onto the wrong singular value unseen.
     """
 
     _kind = INVERSE_ITERATION
 
-    def __init__(self, count: int = 1, *, iterations: int = 1, check_tol: float = 1e-3) -> None:
+    def __init__(self, count: int = 1, *, iterations: int = 1, check_tol: float = 1e-3,
+                 certify: float = 1e-6) -> None:
         cnt = check_int(count, "count", low=1, high=2)
         its = check_int(iterations, "iterations", low=1)
         tol = check_scalar(check_tol, "check_tol", low=0.0, low_open=True)
-        super().__init__(count=cnt, iterations=its, check_tol=tol)
+        cert = check_scalar(certify, "certify", low=0.0, high=0.1)
+        super().__init__(count=cnt, iterations=its, check_tol=tol, certify=cert)
 
     @property
     def count(self) -> int:
@@ -280,4 +293,4 @@ class InverseIteration(Estimator):
 
     def __repr__(self) -> str:
         return (f"InverseIteration(count={self._count}, iterations={self._iterations}, "
-                f"check_tol={self._check_tol})")
+                f"check_tol={self._check_tol}, certify={self._certify})")
