@@ -187,7 +187,9 @@ class Clik:
         """
         if not (q.__class__ is _ND and pose_des.__class__ is _ND and twist_des.__class__ is _ND
                 and q.shape == self._qshape and pose_des.shape == _S44 and twist_des.shape == _S6
-                and q.dtype is _F64 and pose_des.dtype is _F64 and twist_des.dtype is _F64):
+                and q.dtype is _F64 and pose_des.dtype is _F64 and twist_des.dtype is _F64
+                # one compiled signature per kernel: C-contiguous, writeable arrays only
+                and q.flags.carray and pose_des.flags.carray and twist_des.flags.carray):
             q, pose_des, twist_des = self._coerce(q, pose_des, twist_des)
         lock = self._lock
         if not lock.acquire(False):
@@ -234,9 +236,12 @@ class Clik:
         return step
 
     def _coerce(self, q: Any, pose_des: Any, twist_des: Any) -> tuple[FloatArray, FloatArray, FloatArray]:
-        return (check_array(q, "q", [self._qshape], finite=False),
-                check_array(pose_des, "pose_des", [_S44], finite=False),
-                check_array(twist_des, "twist_des", [_S6], finite=False))
+        """Checked float64 copies in the one layout the kernels are compiled for (C order, writeable)."""
+        return tuple(  # type: ignore[return-value]
+            a if a.flags.carray else np.array(a, order="C")
+            for a in (check_array(q, "q", [self._qshape], finite=False),
+                      check_array(pose_des, "pose_des", [_S44], finite=False),
+                      check_array(twist_des, "twist_des", [_S6], finite=False)))
 
     def _raise(self, status: int, q: FloatArray, T: FloatArray, v: FloatArray) -> None:
         if status == K.BAD_Q:
