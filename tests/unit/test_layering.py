@@ -23,6 +23,7 @@ RANKS = {
     "clik": 6,
     "ik": 7,
     "trajectory": 8, "experiments": 8,
+    "reach": 9,
     "bench": 9, "report": 9, "plotting": 9,
     "cli": 10,
 }

@@ -1,0 +1,192 @@
+"""``dlsik.reach.compute``: a reachability and singularity map of an arm's workspace."""
+
+from __future__ import annotations
+
+import hashlib
+import platform
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from dlsik._typing import ArrayLike
+from dlsik.ik._setup import chain_of
+from dlsik.model import Robot
+from dlsik.reach.block import BlockResult
+from dlsik.reach.engines import run_dask, run_local
+from dlsik.reach.grid import Grid, make_grid
+from dlsik.reach.orientations import planar_set, so3_set
+from dlsik.reach.result import ReachMap, RunStats
+from dlsik.reach.settings import DEFAULT_MEMORY_LIMIT, ReachSettings, make_settings
+from dlsik.reach.store import MemorySink, ZarrSink
+from dlsik.validation import check_int
+
+__all__ = ["compute", "robot_fingerprint", "FORMAT"]
+
+FORMAT = 1  # layout version of the stored map
+
+
+def robot_fingerprint(robot: Robot) -> str:
+    """SHA-256 of the robot's kinematic chain and limits (what decides its IK answers)."""
+    F, jtype = robot.chain
+    h = hashlib.sha256()
+    for a in (F, jtype, robot.lower, robot.upper):
+        h.update(np.ascontiguousarray(a).tobytes())
+    return h.hexdigest()
+
+
+def _versions() -> dict[str, str]:
+    import numba
+
+    import dlsik
+
+    return {"dlsik": dlsik.__version__, "numpy": np.__version__, "numba": numba.__version__,
+            "python": platform.python_version()}
+
+
+def _attrs(robot: Robot, settings: ReachSettings, grid: Grid, bounds: np.ndarray) -> dict[str, Any]:
+    import dlsik
+
+    key = {"format": FORMAT, "dlsik": dlsik.__version__, "robot": robot_fingerprint(robot),
+           "settings": settings.as_dict(), "grid": {"shape": list(grid.shape), "bounds": bounds.tolist()}}
+    return {
+        "key": key,
+        "robot": {"name": robot.name, "dof": robot.dof, "joint_names": list(robot.joint_names),
+                  "lower": robot.lower.tolist(), "upper": robot.upper.tolist(), "source": robot.source},
+        "grid": {"shape": list(grid.shape), "bounds": bounds.tolist(), "resolution": settings.resolution,
+                 "chunk": list(grid.block_shape), "centres": "(lo + hi)/2 + (i - (n - 1)/2) * resolution"},
+        "orientation_set": {"count": settings.orientations,
+                            "kind": "super-fibonacci on SO(3)" if settings.task == "pose" else
+                            ("rotations about z, 2 pi k / N" if settings.task == "planar" else "identity")},
+        "solver": {"function": "dlsik.solve_ik_batch", **settings.solver,
+                   "first_start": "splitmix64(seed, target index)"},
+        "versions": _versions(),
+        "complete": False,
+    }
+
+
+def _rotations(settings: ReachSettings) -> np.ndarray:
+    if settings.task == "pose":
+        return so3_set(settings.orientations)
+    if settings.task == "planar":
+        return planar_set(settings.orientations)
+    return np.eye(3)[None].copy()
+
+
+def compute(
+    robot: Robot,
+    *,
+    resolution: float = 0.05,
+    bounds: ArrayLike | None = None,
+    orientations: int | None = None,
+    task: str = "pose",
+    plane: float | None = None,
+    attempts: int = 8,
+    attempt_iterations: int = 30,
+    pos_tol: float = 1e-5,
+    rot_tol: float = 1e-4,
+    eps: float = 0.04,
+    seed: int = 0,
+    chunk: int = 16,
+    out: str | Path | None = None,
+    client: Any = None,
+    progress: bool = False,
+    memory_limit: int = DEFAULT_MEMORY_LIMIT,
+    max_blocks: int | None = None,
+) -> ReachMap:
+    """Reachability and singularity map of ``robot`` over a voxel grid.
+
+    Per voxel centre p and orientation R_o of a fixed set, the target T = [R_o p; 0 1] is
+    solved by :func:`dlsik.solve_ik_batch` (iteration budgets, no clock); per voxel the map
+    holds the fraction of orientations reached and the distribution of sigma_min,
+    manipulability and joint-limit margin over the solutions (:mod:`dlsik.reach.metrics`).
+
+    Args:
+        robot: the arm.
+        resolution: voxel edge [m].
+        bounds: (3, 2) [[x0, x1], [y0, y1], [z0, z1]] [m] in the base frame; None: the cube
+            around the ball that bounds the arm's reach (sum of its link lengths).
+        orientations: size O of the orientation set; None: 32 (1 for ``task="position"``).
+        task: ``"pose"`` (full pose, O orientations uniform on SO(3)); ``"position"`` (the
+            tip position only); ``"planar"`` (x, y and the rotation about z, O rotations
+            about z: for planar arms of 3 joints or more).
+        plane: z [m] of a single-layer grid (planar arms: use with ``task="position"`` or
+            ``"planar"``); None: a 3-D grid.
+        attempts: IK starts per target (a few seeds); attempt_iterations: LM iterations each.
+        pos_tol, rot_tol: success bounds [m], [rad]. eps: the damping band of sigma_min.
+        seed: integer keying every IK start. chunk: voxels per block edge.
+        out: a directory for a Zarr map (``out`` itself is the ``map.zarr`` group); a run
+            there resumes the blocks not yet written, and refuses other settings.
+        client: a ``distributed.Client``: run the blocks as tasks on its cluster.
+        progress: show a progress bar with the throughput [targets/s].
+        memory_limit: largest map [bytes] to build (the error gives the size needed).
+        max_blocks: stop after computing this many blocks (``complete`` False); None: all.
+
+    Returns:
+        A :class:`ReachMap`; same settings give bit-identical maps on every engine and chunk.
+
+    Raises:
+        InputError: bad settings, bounds that miss the reach, a grid over ``memory_limit``,
+            an unwritable ``out``; MapMismatchError: ``out`` holds a map of other settings.
+    """
+    t0 = time.perf_counter()
+    chain = chain_of(robot)
+    settings = make_settings(resolution=resolution, orientations=orientations, task=task, plane=plane,
+                             attempts=attempts, attempt_iterations=attempt_iterations, pos_tol=pos_tol,
+                             rot_tol=rot_tol, eps=eps, seed=seed, chunk=chunk)
+    memory_limit = check_int(memory_limit, "memory_limit", low=1)
+    grid = make_grid(bounds, settings.resolution, settings.chunk, plane=settings.plane,
+                     orientations=settings.orientations, origin=chain.origin, reach=chain.reach,
+                     memory_limit=memory_limit)
+    used_bounds = _bounds_of(bounds, chain.origin, chain.reach, settings.plane)
+    rotations = _rotations(settings)
+    attrs = _attrs(robot, settings, grid, used_bounds)
+    sink: MemorySink | ZarrSink = (MemorySink(grid, settings.orientations) if out is None
+                                   else ZarrSink(out, grid, rotations, attrs))
+    pending = [b for b in grid.blocks() if not sink.done[b.index]]
+    skipped = len(list(grid.blocks())) - len(pending)
+    if max_blocks is not None:
+        pending = pending[:check_int(max_blocks, "max_blocks", low=0)]
+    stats = _run(robot, settings, grid, rotations, pending, sink, client, progress, out)
+    complete = bool(sink.done.all())
+    if complete and isinstance(sink, ZarrSink):
+        sink.mark_complete()
+        attrs["complete"] = True
+    run = RunStats(stats[0], skipped, stats[1], time.perf_counter() - t0, stats[2])
+    return ReachMap(grid.x, grid.y, grid.z, rotations, sink.arrays, settings, attrs, complete, run)
+
+
+def _bounds_of(bounds: ArrayLike | None, origin: np.ndarray, reach: float, plane: float | None) -> np.ndarray:
+    from dlsik.reach.grid import default_bounds
+
+    b = default_bounds(origin, reach) if bounds is None else np.array(bounds, dtype=np.float64).reshape(3, 2)
+    if plane is not None:
+        b[2] = (plane, plane)
+    return b
+
+
+def _run(robot: Robot, settings: ReachSettings, grid: Grid, rotations: np.ndarray, pending: list[Any],
+         sink: MemorySink | ZarrSink, client: Any, progress: bool, out: str | Path | None) -> tuple[int, int, float]:
+    from tqdm.auto import tqdm
+
+    per_block = [int(np.prod(b.shape)) * rotations.shape[0] for b in pending]
+    counts = [0, 0, 0.0]
+    with tqdm(total=sum(per_block), unit="target", unit_scale=True, disable=not progress,
+              desc=f"reach {robot.name}") as bar:
+        def on_block(result: BlockResult) -> None:
+            if result.arrays:
+                sink.write(result)
+            else:
+                sink.done[result.block.index] = True
+            counts[0] += 1
+            counts[1] += result.targets
+            counts[2] += result.seconds
+            bar.update(result.targets)
+
+        if client is None:
+            run_local(robot, settings, grid, rotations, pending, on_block)
+        else:
+            run_dask(client, robot, settings, grid, rotations, pending, on_block,
+                     None if out is None else str(Path(out).resolve()))
+    return int(counts[0]), int(counts[1]), float(counts[2])

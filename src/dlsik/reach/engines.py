@@ -1,0 +1,77 @@
+"""Engines: where the blocks of a map run.
+
+- :func:`run_local` (the default): one block after another in this process, each solved by
+  :func:`dlsik.solve_ik_batch` on all local cores; nothing to set up.
+- :func:`run_dask`: one task per block on a Dask distributed cluster (``client``); the robot
+  travels pickled with each task; a task writes its block to the Zarr map when there is one
+  (the map's directory must then be visible to the workers), else returns it. A task lost
+  with a worker is rerun by Dask on another; its block is rewritten with the same bytes.
+
+Both call :func:`dlsik.reach.block.solve_block` and give the same bytes.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+from dlsik.model import Robot
+from dlsik.reach.block import BlockResult, solve_block
+from dlsik.reach.grid import Block, Grid
+from dlsik.reach.settings import ReachSettings
+from dlsik.reach.store import open_for_block, write_block
+
+__all__ = ["run_local", "run_dask", "dask_task"]
+
+OnBlock = Callable[[BlockResult], None]
+
+
+def run_local(robot: Robot, settings: ReachSettings, grid: Grid, rotations: np.ndarray,
+              blocks: Sequence[Block], on_block: OnBlock) -> None:
+    """Solve ``blocks`` in order, here; ``on_block`` stores each answer."""
+    for block in blocks:
+        on_block(solve_block(robot, settings, grid, block, rotations))
+
+
+def _limit_threads() -> None:
+    """Inside a Dask worker: give each of its task threads an equal share of the host's cores."""
+    try:
+        from distributed import get_worker
+
+        nthreads = get_worker().state.nthreads
+    except (ImportError, ValueError, AttributeError):
+        return
+    import numba
+
+    share = max(1, (os.cpu_count() or 1) // max(1, nthreads))
+    numba.set_num_threads(min(numba.config.NUMBA_NUM_THREADS, share))
+
+
+def dask_task(robot: Robot, settings: ReachSettings, grid: Grid, rotations: np.ndarray, block: Block,
+              path: str | None) -> BlockResult:
+    """One block on a worker; with ``path`` the block is written there and returned without arrays."""
+    _limit_threads()
+    result = solve_block(robot, settings, grid, block, rotations)
+    if path is None:
+        return result
+    write_block(open_for_block(path), result)
+    return BlockResult(result.block, {}, result.targets, result.solve_seconds, result.seconds)
+
+
+def run_dask(client: Any, robot: Robot, settings: ReachSettings, grid: Grid, rotations: np.ndarray,
+             blocks: Sequence[Block], on_block: OnBlock, path: str | None) -> None:
+    """Solve ``blocks`` as tasks on ``client``'s cluster; ``on_block`` sees each as it completes."""
+    from distributed import as_completed
+
+    futures = [client.submit(dask_task, robot, settings, grid, rotations, b, path, pure=False,
+                             key=f"dlsik-reach-{'-'.join(map(str, b.index))}-{os.getpid()}-{id(blocks)}")
+               for b in blocks]
+    try:
+        for future in as_completed(futures):
+            on_block(future.result())
+    finally:
+        for future in futures:
+            future.release()

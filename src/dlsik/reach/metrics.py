@@ -1,0 +1,75 @@
+"""Per-solution measures of a map and their distribution over a voxel's solutions.
+
+For a solution q of a target and the task's rows of the geometric Jacobian J(q) (m, n)
+(all six for ``"pose"``, [vx vy vz] for ``"position"``, [vx vy wz] for ``"planar"``), with
+singular values s_1 >= ... >= s_r, r = min(m, n):
+
+- ``sigma_min = s_r``, the distance to the nearest singularity in the sense of the damped
+  least-squares papers (docs/theory.md); it mixes metres and radians for ``"pose"``, as J
+  does, so compare it only between maps of the same task;
+- ``manipulability = s_1 s_2 ... s_r`` = sqrt(det(J J^T)) when m <= n (Yoshikawa's measure);
+- ``margin = min_j min(q_j - lo_j, hi_j - q_j) / (hi_j - lo_j)`` over the joints with finite
+  limits, in [0, 0.5] (0: at a limit, 0.5: every joint mid-range; 0.5 for an arm without
+  finite limits).
+
+Per voxel, over its O orientations, each measure is summarised over the reached ones by the
+quantiles :data:`QUANTILES` (linear interpolation between order statistics, as numpy's
+default); NaN where none was reached, which is what the map's arrays say, not an error.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from dlsik._typing import FloatArray
+from dlsik.model import Robot
+
+__all__ = ["QUANTILES", "solution_measures", "quantiles_by_row"]
+
+QUANTILES: tuple[float, ...] = (0.0, 0.25, 0.5, 0.75, 1.0)
+
+
+def solution_measures(robot: Robot, q: FloatArray, rows: tuple[int, ...]) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``(sigma_min, manipulability, margin)``, each (B,), of the configurations q (B, n)."""
+    B, n = q.shape
+    if B == 0:
+        empty = np.empty(0)
+        return empty, empty.copy(), empty.copy()
+    J = robot.jacobian(q)[:, list(rows), :]
+    s = np.linalg.svd(J, compute_uv=False)  # (B, r), descending
+    lo, hi = robot.lower, robot.upper
+    bounded = np.isfinite(lo) & np.isfinite(hi) & (hi > lo)
+    if np.any(bounded):
+        span = hi[bounded] - lo[bounded]
+        qb = q[:, bounded]
+        margin = np.minimum(qb - lo[bounded], hi[bounded] - qb) / span
+        margin = np.clip(margin.min(axis=1), 0.0, 0.5)
+    else:
+        margin = np.full(B, 0.5)
+    return s[:, -1].copy(), np.prod(s, axis=1), margin
+
+
+def quantiles_by_row(values: FloatArray) -> FloatArray:
+    """Quantiles (V, len(QUANTILES)) of each row of ``values`` (V, O), NaN entries left out.
+
+    A row without any finite entry gives NaN. Each row's answer depends on that row only.
+    """
+    V, O = values.shape
+    out = np.full((V, len(QUANTILES)), np.nan)
+    if V == 0 or O == 0:
+        return out
+    srt = np.sort(values, axis=1)  # NaN sort last
+    count = np.sum(~np.isnan(values), axis=1)
+    has = count > 0
+    rows = np.nonzero(has)[0]
+    if rows.size == 0:
+        return out
+    k = count[rows]
+    for j, p in enumerate(QUANTILES):
+        h = (k - 1) * p
+        below = np.floor(h).astype(np.int64)
+        above = np.minimum(below + 1, k - 1)
+        v0 = srt[rows, below]
+        v1 = srt[rows, above]
+        out[rows, j] = v0 + (h - below) * (v1 - v0)
+    return out
