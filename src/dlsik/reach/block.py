@@ -94,7 +94,7 @@ def solve_block(robot: Robot, settings: ReachSettings, grid: Grid, block: Block,
     ids = (grid.flat_indices(block)[:, None] * np.uint64(O) + np.arange(O, dtype=np.uint64)[None, :]).ravel()
     q0 = start_configurations(robot, ids, settings.seed)
     t1 = time.perf_counter()
-    res = solve_ik_batch(robot, T, q0, **settings.solver)
+    res = _solve_mixed(robot, T, q0, settings)
     t2 = time.perf_counter()
     V = T.shape[0] // O
     ok = res.success.reshape(V, O)
@@ -104,6 +104,33 @@ def solve_block(robot: Robot, settings: ReachSettings, grid: Grid, block: Block,
     arrays = _summaries(ok, sig.reshape(V, O), man.reshape(V, O), mar.reshape(V, O), settings.eps)
     shaped = {k: v.reshape(block.shape + v.shape[1:]) for k, v in arrays.items()}
     return BlockResult(block, shaped, V * O, t2 - t1, time.perf_counter() - t0)
+
+
+def _solve_mixed(robot: Robot, T: FloatArray, q0: FloatArray, settings: ReachSettings) -> _Solved:
+    """solve_ik_batch on the targets in a fixed shuffled order, answers put back in place.
+
+    The batch solver splits its range in equal contiguous parts between the cores; a block's
+    neighbouring voxels cost alike (all out of reach, or all hard), so in block order one core
+    idles while another works. Shuffling changes no answer (each element is solved alone).
+    """
+    order = _mixing_order(T.shape[0])
+    res = solve_ik_batch(robot, T[order], q0[order], **settings.solver)
+    q = np.empty_like(res.q)
+    ok = np.empty_like(res.success)
+    q[order] = res.q
+    ok[order] = res.success
+    return _Solved(q, ok)
+
+
+@dataclass(frozen=True)
+class _Solved:
+    q: FloatArray
+    success: np.ndarray
+
+
+def _mixing_order(count: int) -> np.ndarray:
+    """A fixed permutation of range(count) (not a seed of any answer: it only balances the cores)."""
+    return np.random.default_rng(count).permutation(count)
 
 
 def _summaries(ok: np.ndarray, sig: FloatArray, man: FloatArray, mar: FloatArray, eps: float) -> dict[str, np.ndarray]:

@@ -23,6 +23,7 @@ import numpy as np
 
 from dlsik._typing import FloatArray
 from dlsik.model import Robot
+from dlsik.reach._kernels import MAX_SWEEPS, ORTHOGONALITY_TOL, measure_batch
 
 __all__ = ["QUANTILES", "solution_measures", "quantiles_by_row"]
 
@@ -31,22 +32,18 @@ QUANTILES: tuple[float, ...] = (0.0, 0.25, 0.5, 0.75, 1.0)
 
 def solution_measures(robot: Robot, q: FloatArray, rows: tuple[int, ...]) -> tuple[FloatArray, FloatArray, FloatArray]:
     """``(sigma_min, manipulability, margin)``, each (B,), of the configurations q (B, n)."""
-    B, n = q.shape
+    q = np.ascontiguousarray(q, dtype=np.float64)
+    B = q.shape[0]
+    out = tuple(np.empty(B) for _ in range(3))
     if B == 0:
-        empty = np.empty(0)
-        return empty, empty.copy(), empty.copy()
-    J = robot.jacobian(q)[:, list(rows), :]
-    s = np.linalg.svd(J, compute_uv=False)  # (B, r), descending
+        return out  # type: ignore[return-value]
+    F, jtype = robot.chain
     lo, hi = robot.lower, robot.upper
     bounded = np.isfinite(lo) & np.isfinite(hi) & (hi > lo)
-    if np.any(bounded):
-        span = hi[bounded] - lo[bounded]
-        qb = q[:, bounded]
-        margin = np.minimum(qb - lo[bounded], hi[bounded] - qb) / span
-        margin = np.clip(margin.min(axis=1), 0.0, 0.5)
-    else:
-        margin = np.full(B, 0.5)
-    return s[:, -1].copy(), np.prod(s, axis=1), margin
+    span = np.where(bounded, hi - lo, 0.0)
+    measure_batch(F, jtype, q, np.array(rows, dtype=np.int64), np.where(bounded, lo, 0.0), span,
+                  ORTHOGONALITY_TOL, MAX_SWEEPS, *out)
+    return out  # type: ignore[return-value]
 
 
 def quantiles_by_row(values: FloatArray) -> FloatArray:

@@ -1,0 +1,123 @@
+"""Throughput of reachability maps: the embedded engine and a local Dask cluster against plain solve_ik_batch.
+
+    python benchmarks/reach.py [--robot ur5] [--resolution 0.1] [--orientations 16] [--chunk 8] [--repeats 3]
+
+Targets (issue 13): the embedded engine within 10 % of :func:`dlsik.solve_ik_batch` on the
+same targets (the map's targets and first starts, one call); a local Dask cluster of 2
+worker processes within 15 % of the embedded engine. Ratios are medians over back-to-back
+repeats in this process; the machine, load and versions are printed. The per-block cost
+and the Dask overhead per block feed the estimate in docs/reach.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import time
+
+import numpy as np
+
+import dlsik
+from dlsik import reach
+from dlsik.ik._setup import chain_of
+from dlsik.reach.block import block_targets, start_configurations
+from dlsik.reach.compute import _rotations
+from dlsik.reach.grid import make_grid
+from dlsik.reach.settings import make_settings
+
+
+def _plain_inputs(robot: dlsik.Robot, kw: dict) -> tuple[np.ndarray, np.ndarray, dict]:
+    s = make_settings(resolution=kw["resolution"], orientations=kw["orientations"], task="pose", plane=None,
+                      attempts=8, attempt_iterations=30, pos_tol=1e-5, rot_tol=1e-4, eps=0.04, seed=0,
+                      chunk=kw["chunk"])
+    chain = chain_of(robot)
+    grid = make_grid(None, s.resolution, s.chunk, plane=None, orientations=s.orientations, origin=chain.origin,
+                     reach=chain.reach, memory_limit=2**34)
+    R = _rotations(s)
+    Ts, Qs = [], []
+    for b in grid.blocks():
+        Ts.append(block_targets(grid, b, R))
+        ids = (grid.flat_indices(b)[:, None] * np.uint64(R.shape[0]) + np.arange(R.shape[0], dtype=np.uint64)).ravel()
+        Qs.append(start_configurations(robot, ids, s.seed))
+    return np.concatenate(Ts), np.concatenate(Qs), s.solver
+
+
+def _header() -> None:
+    import dask
+    import numba
+    import zarr
+
+    print(f"machine: {platform.machine()} {platform.processor() or ''} cores={os.cpu_count()} "
+          f"python={platform.python_version()} load={os.getloadavg()}")
+    print(f"versions: dlsik={dlsik.__version__} numpy={np.__version__} numba={numba.__version__} "
+          f"dask={dask.__version__} zarr={zarr.__version__}")
+
+
+def _cluster(workers: int):  # noqa: ANN202
+    from distributed import Client, LocalCluster
+
+    share = max(1, (os.cpu_count() or 1) // workers)
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                           dashboard_address=None, env={"NUMBA_NUM_THREADS": str(share)})
+    return cluster, Client(cluster)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--robot", default="ur5")
+    ap.add_argument("--resolution", type=float, default=0.1)
+    ap.add_argument("--orientations", type=int, default=16)
+    ap.add_argument("--chunk", type=int, default=8)
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--workers", type=int, default=2)
+    a = ap.parse_args()
+    _header()
+    robot = dlsik.load_robot(a.robot)
+    kw = {"resolution": a.resolution, "orientations": a.orientations, "chunk": a.chunk}
+    T, Q0, solver = _plain_inputs(robot, kw)
+    print(f"{robot.name}: {T.shape[0]} targets ({a.resolution} m, {a.orientations} orientations, chunk {a.chunk})")
+    dlsik.solve_ik_batch(robot, T[:64], Q0[:64], **solver)  # compile / load the kernels
+    reach.compute(robot, **{**kw, "resolution": 4 * a.resolution})
+    cluster, client = _cluster(a.workers)
+    try:
+        client.run(lambda: reach.compute(robot, **{**kw, "resolution": 4 * a.resolution}))  # warm the workers
+        _measure(robot, kw, T, Q0, solver, client, a.repeats)
+    finally:
+        client.close()
+        cluster.close()
+    print(f"load at the end: {os.getloadavg()}")
+
+
+def _measure(robot, kw, T, Q0, solver, client, repeats) -> None:  # noqa: ANN001
+    plain, local, dask_, r_local, r_dask, overhead = [], [], [], [], [], []
+    reference = None
+    for _ in range(repeats):
+        t = time.perf_counter()
+        res = dlsik.solve_ik_batch(robot, T, Q0, **solver)
+        plain.append(T.shape[0] / (time.perf_counter() - t))
+        m = reach.compute(robot, **kw)
+        local.append(m.stats.throughput)
+        md = reach.compute(robot, **kw, client=client)
+        dask_.append(md.stats.throughput)
+        reference = reference or m
+        assert md.equals(m) and m.equals(reference), "maps differ between engines"
+        r_local.append(local[-1] / plain[-1])
+        r_dask.append(dask_[-1] / local[-1])
+        blocks = md.stats.blocks
+        # wall time the 2 workers spent beyond the blocks' own compute, per block
+        overhead.append((md.stats.seconds * len(client.scheduler_info()["workers"]) - md.stats.block_seconds) / blocks)
+    print(f"success rate of the plain batch: {res.success_rate:.3f}")
+    print(f"plain solve_ik_batch  {statistics.median(plain):10.0f} targets/s")
+    print(f"embedded map          {statistics.median(local):10.0f} targets/s   ratio to plain {statistics.median(r_local):.3f}"
+          f"  (target >= 0.90)")
+    print(f"dask {len(client.scheduler_info()['workers'])} workers        {statistics.median(dask_):10.0f} targets/s   "
+          f"ratio to embedded {statistics.median(r_dask):.3f}  (target >= 0.85)")
+    print(f"per block: {m.stats.block_seconds / m.stats.blocks * 1e3:.1f} ms embedded "
+          f"({T.shape[0] // m.stats.blocks} targets); dask overhead {statistics.median(overhead) * 1e3:.1f} ms/block")
+    print("maps bit-identical across plain/embedded/dask: yes")
+
+
+if __name__ == "__main__":
+    main()
