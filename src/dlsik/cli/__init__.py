@@ -21,6 +21,7 @@ def _register() -> None:
     from dlsik.cli import ik  # noqa: F401
     from dlsik.cli import bench  # noqa: F401
     from dlsik.cli import reproduce  # noqa: F401
+    from dlsik.cli import reach  # noqa: F401
 
 
 _register()

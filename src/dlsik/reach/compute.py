@@ -45,7 +45,8 @@ def _versions() -> dict[str, str]:
             "python": platform.python_version()}
 
 
-def _attrs(robot: Robot, settings: ReachSettings, grid: Grid, bounds: np.ndarray) -> dict[str, Any]:
+def _attrs(robot: Robot, settings: ReachSettings, grid: Grid, bounds: np.ndarray, origin: np.ndarray,
+           reach: float) -> dict[str, Any]:
     import dlsik
 
     key = {"format": FORMAT, "dlsik": dlsik.__version__, "robot": robot_fingerprint(robot),
@@ -55,7 +56,8 @@ def _attrs(robot: Robot, settings: ReachSettings, grid: Grid, bounds: np.ndarray
         "robot": {"name": robot.name, "dof": robot.dof, "joint_names": list(robot.joint_names),
                   "lower": robot.lower.tolist(), "upper": robot.upper.tolist(), "source": robot.source},
         "grid": {"shape": list(grid.shape), "bounds": bounds.tolist(), "resolution": settings.resolution,
-                 "chunk": list(grid.block_shape), "centres": "(lo + hi)/2 + (i - (n - 1)/2) * resolution"},
+                 "chunk": list(grid.block_shape), "centres": "(lo + hi)/2 + (i - (n - 1)/2) * resolution",
+                 "origin": origin.tolist(), "reach": reach},
         "orientation_set": {"count": settings.orientations,
                             "kind": "super-fibonacci on SO(3)" if settings.task == "pose" else
                             ("rotations about z, 2 pi k / N" if settings.task == "planar" else "identity")},
@@ -141,7 +143,7 @@ def compute(
                      memory_limit=memory_limit)
     used_bounds = _bounds_of(bounds, chain.origin, chain.reach, settings.plane)
     rotations = _rotations(settings)
-    attrs = _attrs(robot, settings, grid, used_bounds)
+    attrs = _attrs(robot, settings, grid, used_bounds, chain.origin, chain.reach)
     sink: MemorySink | ZarrSink = (MemorySink(grid, settings.orientations) if out is None
                                    else ZarrSink(out, grid, rotations, attrs))
     pending = [b for b in grid.blocks() if not sink.done[b.index]]
@@ -168,12 +170,14 @@ def _bounds_of(bounds: ArrayLike | None, origin: np.ndarray, reach: float, plane
 
 def _run(robot: Robot, settings: ReachSettings, grid: Grid, rotations: np.ndarray, pending: list[Any],
          sink: MemorySink | ZarrSink, client: Any, progress: bool, out: str | Path | None) -> tuple[int, int, float]:
-    from tqdm.auto import tqdm
+    import sys
+
+    from tqdm import tqdm
 
     per_block = [int(np.prod(b.shape)) * rotations.shape[0] for b in pending]
     counts = [0, 0, 0.0]
-    with tqdm(total=sum(per_block), unit="target", unit_scale=True, disable=not progress,
-              desc=f"reach {robot.name}") as bar:
+    with tqdm(total=sum(per_block), unit="target", unit_scale=True, disable=not progress or not pending,
+              desc=f"reach {robot.name}", file=sys.stderr, dynamic_ncols=True) as bar:
         def on_block(result: BlockResult) -> None:
             if result.arrays:
                 sink.write(result)

@@ -1,0 +1,115 @@
+"""``dlsik reach ROBOT | --urdf ... --resolution R --orientations N [--workers N | --scheduler ADDR] --out DIR``.
+
+Writes DIR/map.zarr (resumed when it exists with the same settings), DIR/summary.json and the
+figures DIR/reachability.png, DIR/sigma_min.png. Exit status: 0 when the map is complete;
+2 for bad arguments (including an existing map of other settings).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import click
+import numpy as np
+
+from dlsik.cli import main
+from dlsik.cli._robot import resolve_robot, robot_options
+from dlsik.errors import DlsikError
+
+__all__ = ["reach_command"]
+
+
+@contextlib.contextmanager
+def _client(workers: int | None, scheduler: str | None) -> Iterator[Any]:
+    """No client (the embedded engine), a local cluster of ``workers`` processes, or ``scheduler``'s."""
+    if workers is None and scheduler is None:
+        yield None
+        return
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise click.UsageError("--workers and --scheduler need Dask: pip install 'dlsik[distributed]'") from None
+    if scheduler is not None:
+        with Client(scheduler, timeout=30) as client:
+            yield client
+        return
+    share = max(1, (os.cpu_count() or 1) // workers)  # type: ignore[operator]
+    with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None, env={"NUMBA_NUM_THREADS": str(share)}) as cluster, \
+            Client(cluster) as client:
+        yield client
+
+
+def _summary(m: Any) -> dict[str, Any]:
+    reached = m.solutions > 0
+    return {
+        "robot": m.attrs["robot"], "settings": m.settings.as_dict(), "grid": m.attrs["grid"],
+        "voxels": int(np.prod(m.shape)), "voxels_reached": int(reached.sum()),
+        "mean_reachability": float(np.mean(m.reachability)),
+        "solutions": int(m.solutions.sum()), "solutions_in_band": int(m.in_band.sum()),
+        "median_sigma_min": float(np.nanmedian(m.sigma_min)) if reached.any() else None,
+        "run": {"blocks": m.stats.blocks, "skipped": m.stats.skipped, "targets": m.stats.targets,
+                "seconds": m.stats.seconds, "targets_per_second": m.stats.throughput},
+        "versions": m.attrs["versions"],
+    }
+
+
+@main.command("reach")
+@robot_options
+@click.option("--resolution", type=float, default=0.05, show_default=True, help="Voxel edge [m].")
+@click.option("--orientations", type=int, default=None,
+              help="Orientations per voxel (uniform on SO(3); about z for --task planar). Default 32, 1 for position.")
+@click.option("--task", type=click.Choice(["pose", "position", "planar"]), default="pose", show_default=True,
+              help="What a target fixes: the full pose, the position, or x, y and the rotation about z.")
+@click.option("--plane", type=float, default=None, help="One-layer grid at this z [m] (planar arms).")
+@click.option("--bounds", type=float, nargs=6, default=None, metavar="X0 X1 Y0 Y1 Z0 Z1",
+              help="Grid bounds [m] in the base frame (default: the cube around the arm's reach).")
+@click.option("--attempts", type=int, default=8, show_default=True, help="IK starts per target.")
+@click.option("--eps", type=float, default=0.04, show_default=True, help="Damping band: sigma_min < eps.")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of every IK start.")
+@click.option("--chunk", type=int, default=16, show_default=True, help="Voxels per block edge (one task each).")
+@click.option("--workers", type=click.IntRange(min=1), default=None, help="Start a local Dask cluster of N processes.")
+@click.option("--scheduler", default=None, metavar="ADDR", help="Run on the Dask cluster at ADDR (tcp://host:port).")
+@click.option("--memory-limit", type=click.FloatRange(min=0, min_open=True), default=8.0, show_default=True,
+              help="Largest map [GiB].")
+@click.option("--out", "out", required=True, type=click.Path(file_okay=False), metavar="DIR",
+              help="Folder for map.zarr, summary.json and the figures (created if missing).")
+@click.option("--no-figures", is_flag=True, help="Skip the PNG figures.")
+@click.option("--no-progress", is_flag=True, help="No progress bar.")
+def reach_command(robot_name: str | None, urdf: str | None, base: str | None, tip: str | None, resolution: float,
+                  orientations: int | None, task: str, plane: float | None, bounds: tuple[float, ...] | None,
+                  attempts: int, eps: float, seed: int, chunk: int, workers: int | None, scheduler: str | None,
+                  memory_limit: float, out: str, no_figures: bool, no_progress: bool) -> None:
+    """Reachability and singularity map of an arm's workspace, stored in DIR/map.zarr."""
+    from dlsik.reach import compute
+    from dlsik.reach.figures import slice_figures
+
+    robot = resolve_robot(robot_name, urdf, base, tip)
+    if workers is not None and scheduler is not None:
+        raise click.UsageError("give --workers N (a local cluster) or --scheduler ADDR, not both")
+    out_dir = Path(out)
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise click.BadParameter(f"cannot create {out!r}: {exc.strerror or exc}", param_hint="--out") from exc
+    box = None if not bounds else np.array(bounds).reshape(3, 2)
+    with _client(workers, scheduler) as client:
+        try:
+            m = compute(robot, resolution=resolution, bounds=box, orientations=orientations, task=task, plane=plane,
+                        attempts=attempts, eps=eps, seed=seed, chunk=chunk, out=out_dir / "map.zarr", client=client,
+                        progress=not no_progress, memory_limit=int(memory_limit * 2**30))
+        except DlsikError as exc:
+            raise click.UsageError(str(exc)) from exc
+    summary = _summary(m)
+    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    figures = [] if no_figures else slice_figures(m, out_dir)
+    click.echo(f"{robot.name}: {summary['voxels']} voxels x {m.settings.orientations} orientations, "
+               f"{summary['voxels_reached']} voxels reached, mean reachability {summary['mean_reachability']:.3f}")
+    click.echo(f"{m.stats.blocks} blocks computed, {m.stats.skipped} already stored, "
+               f"{m.stats.throughput:,.0f} targets/s")
+    click.echo(f"map: {out_dir / 'map.zarr'}" + "".join(f"\nfigure: {p}" for p in figures))
