@@ -19,6 +19,7 @@ from dlsik import damping, singular
 from dlsik.inverse import DampedInverse, DlsStep, pinv
 from dlsik.clik import Clik, ClikStep, Recording, track
 from dlsik.trajectory import Trajectory
+from dlsik import reach
 
 __version__ = "0.1.0"
 
@@ -48,5 +49,6 @@ __all__ = [
     "Recording",
     "track",
     "Trajectory",
+    "reach",
     "__version__",
 ]

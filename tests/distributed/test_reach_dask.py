@@ -70,6 +70,18 @@ def test_dask_map_on_disk_is_bit_identical(client: Client, ur5: dlsik.Robot, ref
     assert m.complete and m.equals(reference) and reach.load(tmp_path / "map.zarr").equals(reference)
 
 
+def test_cli_on_a_running_scheduler(client: Client, reference: reach.ReachMap, tmp_path: Path) -> None:
+    from click.testing import CliRunner
+
+    from dlsik.cli import main
+
+    args = ["reach", "ur5", "--resolution", "0.3", "--orientations", "6", "--attempts", "3", "--chunk", "3",
+            "--scheduler", client.scheduler.address, "--out", str(tmp_path), "--no-progress", "--no-figures"]
+    res = CliRunner().invoke(main, args)
+    assert res.exit_code == 0, res.output
+    assert reach.load(tmp_path / "map.zarr").equals(reference)
+
+
 def test_a_worker_killed_mid_run_and_the_map_still_completes(client: Client, ur5: dlsik.Robot, tmp_path: Path) -> None:
     settings = {**SMALL, "resolution": 0.12, "orientations": 4, "chunk": 4}  # 125 blocks of ~0.03 s
     want = reach.compute(ur5, **settings)
@@ -89,8 +101,10 @@ def test_a_worker_killed_mid_run_and_the_map_still_completes(client: Client, ur5
     done = 0
     while time.monotonic() < deadline and done < 10:
         time.sleep(0.05)
-        if (out / "done").exists():
+        try:
             done = int(np.sum(zarr.open_group(str(out), mode="r")["done"][...]))
+        except Exception:  # noqa: BLE001 - not created yet, or a flag being written: poll again
+            continue
     os.kill(pids[0], signal.SIGKILL)
     thread.join(timeout=180.0)
     assert not thread.is_alive(), "the map did not finish after a worker was killed"

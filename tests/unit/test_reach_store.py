@@ -86,6 +86,16 @@ def test_a_directory_of_other_data_is_refused(ur5: dlsik.Robot, tmp_path: Path) 
     zarr.open_group(str(out), mode="w").attrs["something"] = 1
     with pytest.raises(reach.MapMismatchError, match="expected a dlsik map or a new directory"):
         reach.compute(ur5, **SMALL, out=out)
+    plain = tmp_path / "plain"
+    plain.mkdir()
+    (plain / "notes.txt").write_text("mine")
+    with pytest.raises(reach.MapMismatchError, match="expected a dlsik map or a new directory"):
+        reach.compute(ur5, **SMALL, out=plain)
+
+
+def test_an_empty_directory_is_a_new_map(ur5: dlsik.Robot, reference: reach.ReachMap, tmp_path: Path) -> None:
+    (tmp_path / "new").mkdir()
+    assert reach.compute(ur5, **SMALL, out=tmp_path / "new").equals(reference)
 
 
 def test_unwritable_output_is_an_input_error(ur5: dlsik.Robot, tmp_path: Path) -> None:

@@ -2,7 +2,8 @@
 
 Writes DIR/map.zarr (resumed when it exists with the same settings), DIR/summary.json and the
 figures DIR/reachability.png, DIR/sigma_min.png. Exit status: 0 when the map is complete;
-2 for bad arguments (including an existing map of other settings).
+2 for bad arguments (including an existing map of other settings); 130 when stopped by Ctrl-C
+(the blocks written are kept and the same command resumes).
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import sys
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -21,7 +23,9 @@ from dlsik.cli import main
 from dlsik.cli._robot import resolve_robot, robot_options
 from dlsik.errors import DlsikError
 
-__all__ = ["reach_command"]
+__all__ = ["reach_command", "EXIT_STOPPED"]
+
+EXIT_STOPPED = 130  # interrupted (Ctrl-C); the map resumes on the next run
 
 
 @contextlib.contextmanager
@@ -105,6 +109,10 @@ def reach_command(robot_name: str | None, urdf: str | None, base: str | None, ti
                         progress=not no_progress, memory_limit=int(memory_limit * 2**30))
         except DlsikError as exc:
             raise click.UsageError(str(exc)) from exc
+        except KeyboardInterrupt:
+            click.echo(f"stopped; the blocks written are kept in {out_dir / 'map.zarr'}: run the same command "
+                       "again to finish the map", err=True)
+            sys.exit(EXIT_STOPPED)
     summary = _summary(m)
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
     figures = [] if no_figures else slice_figures(m, out_dir)

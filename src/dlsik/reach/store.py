@@ -66,9 +66,9 @@ class ZarrSink:
         self.path = str(path)
         zarr = import_zarr()
         try:
-            exists = Path(self.path).exists()
-            if exists:
-                self.group = zarr.open_group(self.path, mode="r+")
+            where = Path(self.path)
+            if where.exists() and not (where.is_dir() and not any(where.iterdir())):  # an empty folder is new
+                self.group = _open_existing(zarr, self.path)
                 _check_key(self.path, dict(self.group.attrs), attrs["key"])
             else:
                 self.group = _create(zarr, self.path, grid, rotations, attrs)
@@ -91,6 +91,14 @@ class ZarrSink:
         return {name: np.asarray(self.group[name][...]) for name in ARRAYS}
 
 
+def _open_existing(zarr: Any, path: str) -> Any:
+    try:
+        return zarr.open_group(path, mode="r+")
+    except zarr.errors.GroupNotFoundError:
+        raise MapMismatchError(f"out: expected a dlsik map or a new directory, got {path!r}, which holds "
+                               "other data; choose another directory") from None
+
+
 def write_block(group: Any, result: BlockResult) -> None:
     """Write a block's arrays, then its done flag (so a flag always means whole data)."""
     for name, arr in result.arrays.items():
@@ -104,7 +112,7 @@ def open_for_block(path: str) -> Any:
 
 
 def _create(zarr: Any, path: str, grid: Grid, rotations: np.ndarray, attrs: dict[str, Any]) -> Any:
-    group = zarr.open_group(path, mode="w-")
+    group = zarr.open_group(path, mode="a")
     O = rotations.shape[0]
     for name, (dt, kind) in ARRAYS.items():
         trailing = _trailing(kind, O)
