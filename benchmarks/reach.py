@@ -72,6 +72,8 @@ def main() -> None:
     ap.add_argument("--chunk", type=int, default=8)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--estimate-robot", default="panda", help="7-joint arm of the 1 cm / 64 orientations estimate")
+    ap.add_argument("--estimate-resolution", type=float, default=0.15)
     a = ap.parse_args()
     _header()
     robot = dlsik.load_robot(a.robot)
@@ -84,6 +86,7 @@ def main() -> None:
     try:
         client.run(lambda: reach.compute(robot, **{**kw, "resolution": 4 * a.resolution}))  # warm the workers
         _measure(robot, kw, T, Q0, solver, client, a.repeats)
+        _estimate(dlsik.load_robot(a.estimate_robot), a.estimate_resolution, a.chunk, client)
     finally:
         client.close()
         cluster.close()
@@ -117,6 +120,32 @@ def _measure(robot, kw, T, Q0, solver, client, repeats) -> None:  # noqa: ANN001
     print(f"per block: {m.stats.block_seconds / m.stats.blocks * 1e3:.1f} ms embedded "
           f"({T.shape[0] // m.stats.blocks} targets); dask overhead {statistics.median(overhead) * 1e3:.1f} ms/block")
     print("maps bit-identical across plain/embedded/dask: yes")
+
+
+def _estimate(robot: dlsik.Robot, resolution: float, chunk: int, client) -> None:  # noqa: ANN001
+    """Measured cost of a 64-orientation map of a 7-joint arm, scaled to 1 cm on N machines like this one."""
+    kw = {"resolution": resolution, "orientations": 64, "chunk": chunk}
+    reach.compute(robot, **{**kw, "resolution": 4 * resolution})
+    client.run(lambda: reach.compute(robot, **{**kw, "resolution": 4 * resolution}))
+    m = reach.compute(robot, **kw)
+    md = reach.compute(robot, **kw, client=client)
+    assert md.equals(m)
+    workers = len(client.scheduler_info()["workers"])
+    per_target = md.stats.block_seconds / md.stats.targets  # compute seconds per target on one worker
+    overhead = (md.stats.seconds * workers - md.stats.block_seconds) / md.stats.blocks
+    reach_m = chain_of(robot).reach
+    voxels = int(np.ceil(2 * reach_m / 0.01)) ** 3
+    targets = voxels * 64
+    blocks = int(np.ceil(2 * reach_m / 0.01 / 16)) ** 3
+    print(f"\n{robot.name} ({robot.dof} joints), {resolution} m, 64 orientations, chunk {chunk}: "
+          f"embedded {m.stats.throughput:.0f} targets/s, dask {md.stats.throughput:.0f} targets/s, "
+          f"mean reachability {np.mean(m.reachability):.3f}, dask overhead {overhead * 1e3:.1f} ms/block")
+    print(f"estimate at 0.01 m: {voxels:.3g} voxels x 64 = {targets:.3g} targets in {blocks} blocks of 16^3")
+    print(f"model: t(N) = (targets x {per_target * 1e6:.2f} us + blocks x {overhead * 1e3:.1f} ms) / (N x {workers})"
+          f"; one 16^3 block ~ {16**3 * 64 * per_target:.1f} s on one worker")
+    for n in (1, 4, 16, 64):
+        t = (targets * per_target + blocks * overhead) / (n * workers)
+        print(f"  {n:3d} machines like this one ({workers} workers each): {t / 3600:8.2f} h")
 
 
 if __name__ == "__main__":

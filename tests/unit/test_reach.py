@@ -127,3 +127,9 @@ def test_unreachable_voxels_outside_the_reach_ball(ur5: dlsik.Robot) -> None:
 def test_block_shape_and_slices() -> None:
     b = Block((1, 0, 2), (4, 0, 8), (6, 4, 9))
     assert b.shape == (2, 4, 1) and b.slices == (slice(4, 6), slice(0, 4), slice(8, 9))
+
+
+def test_more_attempts_never_reach_less(ur5: dlsik.Robot) -> None:
+    few = reach.compute(ur5, **{**SMALL, "attempts": 1})
+    more = reach.compute(ur5, **{**SMALL, "attempts": 4})
+    assert np.all(more.reached >= few.reached) and more.solutions.sum() > few.solutions.sum()

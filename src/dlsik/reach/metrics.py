@@ -4,8 +4,8 @@ For a solution q of a target and the task's rows of the geometric Jacobian J(q) 
 (all six for ``"pose"``, [vx vy vz] for ``"position"``, [vx vy wz] for ``"planar"``), with
 singular values s_1 >= ... >= s_r, r = min(m, n):
 
-- ``sigma_min = s_r``, the distance to the nearest singularity in the sense of the damped
-  least-squares papers (docs/theory.md); it mixes metres and radians for ``"pose"``, as J
+- ``sigma_min = s_r``, the closeness to a singularity that schedules the damping of damped
+  least squares (docs/reach.md); it mixes metres and radians for ``"pose"``, as J
   does, so compare it only between maps of the same task;
 - ``manipulability = s_1 s_2 ... s_r`` = sqrt(det(J J^T)) when m <= n (Yoshikawa's measure);
 - ``margin = min_j min(q_j - lo_j, hi_j - q_j) / (hi_j - lo_j)`` over the joints with finite
