@@ -55,7 +55,7 @@ def _header() -> None:
           f"dask={dask.__version__} zarr={zarr.__version__}")
 
 
-def _cluster(workers: int):  # noqa: ANN202
+def _cluster(workers: int):
     from distributed import Client, LocalCluster
 
     share = max(1, (os.cpu_count() or 1) // workers)
@@ -93,7 +93,7 @@ def main() -> None:
     print(f"load at the end: {os.getloadavg()}")
 
 
-def _measure(robot, kw, T, Q0, solver, client, repeats) -> None:  # noqa: ANN001
+def _measure(robot, kw, T, Q0, solver, client, repeats) -> None:
     plain, local, dask_, r_local, r_dask, overhead = [], [], [], [], [], []
     reference = None
     for _ in range(repeats):
@@ -122,7 +122,7 @@ def _measure(robot, kw, T, Q0, solver, client, repeats) -> None:  # noqa: ANN001
     print("maps bit-identical across plain/embedded/dask: yes")
 
 
-def _estimate(robot: dlsik.Robot, resolution: float, chunk: int, client) -> None:  # noqa: ANN001
+def _estimate(robot: dlsik.Robot, resolution: float, chunk: int, client) -> None:
     """Measured cost of a 64-orientation map of a 7-joint arm, scaled to 1 cm on N machines like this one."""
     kw = {"resolution": resolution, "orientations": 64, "chunk": chunk}
     reach.compute(robot, **{**kw, "resolution": 4 * resolution})

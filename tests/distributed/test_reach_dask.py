@@ -92,7 +92,7 @@ def test_a_worker_killed_mid_run_and_the_map_still_completes(client: Client, ur5
     def run() -> None:
         try:
             result["map"] = reach.compute(ur5, **settings, client=client, out=out)
-        except BaseException as exc:  # reported below
+        except BaseException as exc:  # noqa: BLE001 - reported below
             result["error"] = exc
 
     thread = threading.Thread(target=run)
@@ -103,7 +103,7 @@ def test_a_worker_killed_mid_run_and_the_map_still_completes(client: Client, ur5
         time.sleep(0.05)
         try:
             done = int(np.sum(zarr.open_group(str(out), mode="r")["done"][...]))
-        except Exception:  # noqa: BLE001 - not created yet, or a flag being written: poll again
+        except Exception:  # noqa: BLE001, S112 - not created yet, or a flag being written: poll again
             continue
     os.kill(pids[0], signal.SIGKILL)
     thread.join(timeout=180.0)

@@ -78,8 +78,8 @@ def test_first_starts_depend_on_the_target_index_only(ur5: dlsik.Robot) -> None:
 def test_batch_solver_answer_does_not_depend_on_the_batch(ur5: dlsik.Robot) -> None:
     """What the maps rely on: a target's answer is the same alone, in a block, anywhere in it."""
     m = reach.compute(ur5, **SMALL, max_blocks=0)
-    from dlsik.reach.grid import make_grid  # the map's own grid and targets
     from dlsik.ik._setup import chain_of
+    from dlsik.reach.grid import make_grid  # the map's own grid and targets
 
     chain = chain_of(ur5)
     grid = make_grid(None, 0.3, 16, plane=None, orientations=6, origin=chain.origin, reach=chain.reach,

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from reach_arms import L1, L2, planar_2r, planar_2r_sigma_min
 
 from dlsik import reach
-from reach_arms import L1, L2, planar_2r, planar_2r_sigma_min
 
 R_IN, R_OUT = abs(L1 - L2), L1 + L2
 # wide band: at 0.04 the band is ~2 mm thick about each circle, thinner than a 4 cm voxel

@@ -23,7 +23,7 @@ from dlsik.cli import main
 from dlsik.cli._robot import resolve_robot, robot_options
 from dlsik.errors import DlsikError
 
-__all__ = ["reach_command", "EXIT_STOPPED"]
+__all__ = ["EXIT_STOPPED", "reach_command"]
 
 EXIT_STOPPED = 130  # interrupted (Ctrl-C); the map resumes on the next run
 

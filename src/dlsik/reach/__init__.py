@@ -11,5 +11,14 @@ from dlsik.reach.result import ReachMap, RunStats, load
 from dlsik.reach.settings import TASKS, ReachSettings
 from dlsik.reach.store import MapMismatchError
 
-__all__ = ["compute", "load", "ReachMap", "RunStats", "ReachSettings", "MapMismatchError", "TASKS",
-           "so3_set", "planar_set"]
+__all__ = [
+           "TASKS",
+           "MapMismatchError",
+           "ReachMap",
+           "ReachSettings",
+           "RunStats",
+           "compute",
+           "load",
+           "planar_set",
+           "so3_set",
+]

@@ -18,7 +18,7 @@ import numpy as np
 from dlsik._typing import FloatArray, IntArray
 from dlsik.model._kernels import fk_jac_tip
 
-__all__ = ["sigma_min_and_product", "measure_batch", "ORTHOGONALITY_TOL", "MAX_SWEEPS"]
+__all__ = ["MAX_SWEEPS", "ORTHOGONALITY_TOL", "measure_batch", "sigma_min_and_product"]
 
 ORTHOGONALITY_TOL = 1e-15  # |a_i . a_j| / (|a_i| |a_j|) below which a pair counts as orthogonal
 MAX_SWEEPS = 60  # far above the 6-10 sweeps a 6 x 7 matrix needs (quadratic convergence)

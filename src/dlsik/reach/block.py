@@ -22,7 +22,7 @@ from dlsik.reach.grid import Block, Grid
 from dlsik.reach.metrics import QUANTILES, quantiles_by_row, solution_measures
 from dlsik.reach.settings import TASK_ROWS, ReachSettings
 
-__all__ = ["BlockResult", "ARRAYS", "block_targets", "start_configurations", "solve_block"]
+__all__ = ["ARRAYS", "BlockResult", "block_targets", "solve_block", "start_configurations"]
 
 _MEDIAN = QUANTILES.index(0.5)
 # name -> (dtype, trailing axis: None, "orientation" or "quantile") of the per-voxel arrays

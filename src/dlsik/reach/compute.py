@@ -22,7 +22,7 @@ from dlsik.reach.settings import DEFAULT_MEMORY_LIMIT, ReachSettings, make_setti
 from dlsik.reach.store import MemorySink, ZarrSink
 from dlsik.validation import check_int
 
-__all__ = ["compute", "robot_fingerprint", "FORMAT"]
+__all__ = ["FORMAT", "compute", "robot_fingerprint"]
 
 FORMAT = 1  # layout version of the stored map
 

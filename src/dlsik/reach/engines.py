@@ -24,7 +24,7 @@ from dlsik.reach.grid import Block, Grid
 from dlsik.reach.settings import ReachSettings
 from dlsik.reach.store import open_for_block, write_block
 
-__all__ = ["run_local", "run_dask", "dask_task"]
+__all__ = ["dask_task", "run_dask", "run_local"]
 
 OnBlock = Callable[[BlockResult], None]
 

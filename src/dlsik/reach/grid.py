@@ -23,7 +23,7 @@ from dlsik._typing import FloatArray
 from dlsik.errors import InputError
 from dlsik.validation import check_array
 
-__all__ = ["Grid", "Block", "make_grid", "default_bounds", "bytes_per_voxel"]
+__all__ = ["Block", "Grid", "bytes_per_voxel", "default_bounds", "make_grid"]
 
 
 @dataclass(frozen=True)

@@ -25,7 +25,7 @@ from dlsik._typing import FloatArray
 from dlsik.model import Robot
 from dlsik.reach._kernels import MAX_SWEEPS, ORTHOGONALITY_TOL, measure_batch
 
-__all__ = ["QUANTILES", "solution_measures", "quantiles_by_row"]
+__all__ = ["QUANTILES", "quantiles_by_row", "solution_measures"]
 
 QUANTILES: tuple[float, ...] = (0.0, 0.25, 0.5, 0.75, 1.0)
 

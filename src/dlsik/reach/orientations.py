@@ -24,7 +24,7 @@ from dlsik._typing import FloatArray
 from dlsik.spatial import matrix_from_quat
 from dlsik.validation import check_int
 
-__all__ = ["so3_set", "planar_set"]
+__all__ = ["planar_set", "so3_set"]
 
 _PHI = math.sqrt(2.0)
 _PSI = 1.533751168755204288118041

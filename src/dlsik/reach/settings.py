@@ -14,7 +14,7 @@ from dlsik.errors import InputError
 from dlsik.ik import DEFAULTS
 from dlsik.validation import check_choice, check_int, check_scalar
 
-__all__ = ["Task", "TASKS", "TASK_ROWS", "ReachSettings", "make_settings", "DEFAULT_MEMORY_LIMIT"]
+__all__ = ["DEFAULT_MEMORY_LIMIT", "TASKS", "TASK_ROWS", "ReachSettings", "Task", "make_settings"]
 
 Task = Literal["pose", "position", "planar"]
 TASKS: tuple[str, ...] = ("pose", "position", "planar")

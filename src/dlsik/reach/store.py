@@ -20,10 +20,10 @@ import numpy as np
 
 from dlsik.errors import DlsikError, InputError
 from dlsik.reach.block import ARRAYS, BlockResult
-from dlsik.reach.grid import Block, Grid
+from dlsik.reach.grid import Grid
 from dlsik.reach.metrics import QUANTILES
 
-__all__ = ["MapMismatchError", "MemorySink", "ZarrSink", "import_zarr", "FILL"]
+__all__ = ["FILL", "MapMismatchError", "MemorySink", "ZarrSink", "import_zarr"]
 
 FILL = {"float64": np.nan, "int32": -1, "bool": False}  # values of a voxel whose block is not computed
 
