@@ -56,11 +56,19 @@ class ReachMap:
     complete: bool
     stats: RunStats | None = None
 
-    def __getattr__(self, name: str) -> np.ndarray:
-        arrays = self.__dict__.get("arrays", {})
-        if name in arrays:
-            return arrays[name]
-        raise AttributeError(f"ReachMap has no attribute {name!r}; arrays: {', '.join(ARRAYS)}")
+    def _array(self, name: str) -> np.ndarray:
+        return self.arrays[name]
+
+    reachability = property(lambda self: self._array("reachability"), doc="(nx, ny, nz) fraction reached [0, 1]")
+    solutions = property(lambda self: self._array("solutions"), doc="(nx, ny, nz) orientations reached (int32)")
+    in_band = property(lambda self: self._array("in_band"), doc="(nx, ny, nz) solutions with sigma_min < eps")
+    sigma_min = property(lambda self: self._array("sigma_min"), doc="(nx, ny, nz) median sigma_min, NaN if none")
+    manipulability = property(lambda self: self._array("manipulability"), doc="(nx, ny, nz) median manipulability")
+    margin = property(lambda self: self._array("margin"), doc="(nx, ny, nz) median joint-limit margin [0, 0.5]")
+    sigma_min_quantiles = property(lambda self: self._array("sigma_min_quantiles"), doc="(nx, ny, nz, 5)")
+    manipulability_quantiles = property(lambda self: self._array("manipulability_quantiles"), doc="(nx, ny, nz, 5)")
+    margin_quantiles = property(lambda self: self._array("margin_quantiles"), doc="(nx, ny, nz, 5)")
+    reached = property(lambda self: self._array("reached"), doc="(nx, ny, nz, O) bool per orientation")
 
     @property
     def shape(self) -> tuple[int, int, int]:
