@@ -70,3 +70,29 @@ def test_margin_is_normalised_by_the_joint_range(planar_map: reach.ReachMap) -> 
     m = planar_map.margin[:, :, 0]
     ok = ~np.isnan(m)
     assert np.all((m[ok] >= 0.0) & (m[ok] <= 0.5))
+
+
+def test_planar_task_of_a_3r_arm_matches_its_wrist_annulus() -> None:
+    """3R planar arm, task (x, y, yaw): yaw phi is reachable at p iff the wrist p - l3 (cos phi, sin phi)
+    lies in the annulus |l1 - l2| <= |w| <= l1 + l2 of the first two links."""
+    import math
+
+    import dlsik
+
+    l1, l2, l3 = 0.5, 0.4, 0.3
+    arm = dlsik.Robot.from_dh([[l1, 0, 0, 0], [l2, 0, 0, 0], [l3, 0, 0, 0]], lower=[-math.pi] * 3,
+                              upper=[math.pi] * 3, name="planar3r")
+    m = reach.compute(arm, resolution=0.1, task="planar", orientations=8, plane=0.0, attempts=32)
+    few = reach.compute(arm, resolution=0.1, task="planar", orientations=8, plane=0.0, attempts=8)
+    phi = 2 * np.pi * np.arange(8) / 8
+    X, Y = np.meshgrid(m.x, m.y, indexing="ij")
+    wx = X[..., None] - l3 * np.cos(phi)
+    wy = Y[..., None] - l3 * np.sin(phi)
+    w = np.hypot(wx, wy)
+    clear = (np.abs(w - abs(l1 - l2)) > 1e-3) & (np.abs(w - (l1 + l2)) > 1e-3)
+    want = (w > abs(l1 - l2)) & (w < l1 + l2)
+    got = m.reached[:, :, 0, :]
+    assert np.array_equal(got[clear], want[clear])
+    assert 0.0 < m.reachability.mean() < 1.0
+    # fewer starts: a lower bound (8 starts miss a few of the ~2000 reachable targets, never add one)
+    assert np.all(few.reached <= m.reached) and few.solutions.sum() >= 0.98 * m.solutions.sum()
