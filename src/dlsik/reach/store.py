@@ -76,9 +76,10 @@ class ZarrSink:
             raise InputError(f"out: expected a writable directory for {self.path!r}, got "
                              f"{type(exc).__name__}: {exc.strerror or exc}") from exc
         self.done = np.asarray(self.group["done"][...], dtype=bool)
+        self._handles = array_handles(self.group)  # opened once: each lookup reads metadata
 
     def write(self, result: BlockResult) -> None:
-        write_block(self.group, result)
+        write_block(self._handles, result)
         self.done[result.block.index] = True
 
     def mark_complete(self) -> None:
@@ -99,16 +100,21 @@ def _open_existing(zarr: Any, path: str) -> Any:
                                "other data; choose another directory") from None
 
 
-def write_block(group: Any, result: BlockResult) -> None:
+def array_handles(group: Any) -> dict[str, Any]:
+    """The group's data arrays and ``done``, by name."""
+    return {name: group[name] for name in (*ARRAYS, "done")}
+
+
+def write_block(handles: dict[str, Any], result: BlockResult) -> None:
     """Write a block's arrays, then its done flag (so a flag always means whole data)."""
     for name, arr in result.arrays.items():
-        group[name][result.block.slices] = arr
-    group["done"][result.block.index] = True
+        handles[name][result.block.slices] = arr
+    handles["done"][result.block.index] = True
 
 
-def open_for_block(path: str) -> Any:
-    """The group at ``path`` opened for writing blocks (on a worker)."""
-    return import_zarr().open_group(path, mode="r+")
+def open_for_block(path: str) -> dict[str, Any]:
+    """Handles of the map at ``path`` for writing blocks (on a worker)."""
+    return array_handles(import_zarr().open_group(path, mode="r+"))
 
 
 def _create(zarr: Any, path: str, grid: Grid, rotations: np.ndarray, attrs: dict[str, Any]) -> Any:
