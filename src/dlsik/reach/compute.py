@@ -45,10 +45,10 @@ def _versions() -> dict[str, str]:
             "python": platform.python_version()}
 
 
-def _attrs(robot: Robot, settings: ReachSettings, grid: Grid, bounds: np.ndarray, origin: np.ndarray,
-           reach: float) -> dict[str, Any]:
+def _attrs(robot: Robot, settings: ReachSettings, grid: Grid, origin: np.ndarray, reach: float) -> dict[str, Any]:
     import dlsik
 
+    bounds = grid.bounds
     key = {"format": FORMAT, "dlsik": dlsik.__version__, "robot": robot_fingerprint(robot),
            "settings": settings.as_dict(), "grid": {"shape": list(grid.shape), "bounds": bounds.tolist()}}
     return {
@@ -141,9 +141,8 @@ def compute(
     grid = make_grid(bounds, settings.resolution, settings.chunk, plane=settings.plane,
                      orientations=settings.orientations, origin=chain.origin, reach=chain.reach,
                      memory_limit=memory_limit)
-    used_bounds = _bounds_of(bounds, chain.origin, chain.reach, settings.plane)
     rotations = _rotations(settings)
-    attrs = _attrs(robot, settings, grid, used_bounds, chain.origin, chain.reach)
+    attrs = _attrs(robot, settings, grid, chain.origin, chain.reach)
     sink: MemorySink | ZarrSink = (MemorySink(grid, settings.orientations) if out is None
                                    else ZarrSink(out, grid, rotations, attrs))
     pending = [b for b in grid.blocks() if not sink.done[b.index]]
@@ -157,15 +156,6 @@ def compute(
         attrs["complete"] = True
     run = RunStats(stats[0], skipped, stats[1], time.perf_counter() - t0, stats[2])
     return ReachMap(grid.x, grid.y, grid.z, rotations, sink.arrays, settings, attrs, complete, run)
-
-
-def _bounds_of(bounds: ArrayLike | None, origin: np.ndarray, reach: float, plane: float | None) -> np.ndarray:
-    from dlsik.reach.grid import default_bounds
-
-    b = default_bounds(origin, reach) if bounds is None else np.array(bounds, dtype=np.float64).reshape(3, 2)
-    if plane is not None:
-        b[2] = (plane, plane)
-    return b
 
 
 def _run(robot: Robot, settings: ReachSettings, grid: Grid, rotations: np.ndarray, pending: list[Any],

@@ -45,12 +45,14 @@ class Block:
 
 @dataclass(frozen=True)
 class Grid:
-    """Voxel centres ``x`` (nx,), ``y`` (ny,), ``z`` (nz,) [m] in the base frame, cut in blocks of ``chunk``."""
+    """Voxel centres ``x`` (nx,), ``y`` (ny,), ``z`` (nz,) [m] in the base frame, cut in blocks of ``chunk``;
+    ``bounds`` (3, 2) [m] the box they were laid over."""
 
     x: FloatArray
     y: FloatArray
     z: FloatArray
     chunk: int
+    bounds: FloatArray
 
     @property
     def shape(self) -> tuple[int, int, int]:
@@ -133,7 +135,7 @@ def make_grid(bounds: Any, resolution: float, chunk: int, *, plane: float | None
                          f"about {np.round(origin, 4).tolist()}), got {b.tolist()} ({gap:.4g} m from it)")
     _check_size(b, resolution, orientations, memory_limit)
     x, y, z = (_axis(float(lo), float(hi), resolution) for lo, hi in b)
-    return Grid(x, y, z, chunk)
+    return Grid(x, y, z, chunk, b)
 
 
 def _check_size(b: FloatArray, h: float, orientations: int, memory_limit: int) -> None:
