@@ -2,8 +2,8 @@
 
 For each J_b (m, n) the columns of A = J_b (m >= n) or A = J_b^T (m < n) are rotated
 pairwise until orthogonal (Hestenes' one-sided Jacobi); the column norms are then the
-r = min(m, n) singular values, to high relative accuracy (Demmel & Veselic 1992), which is
-what a map near a singularity needs. :func:`measure_batch` fuses the Jacobian of the model
+r = min(m, n) singular values, within a few units of round-off of s_1 like LAPACK's SVD
+(the tests compare them), and without LAPACK's per-call overhead. :func:`measure_batch` fuses the Jacobian of the model
 with it, one configuration per core at a time. Each element is computed alone, so its answer
 does not depend on the stack it is in.
 """
@@ -18,7 +18,7 @@ import numpy as np
 from dlsik._typing import FloatArray, IntArray
 from dlsik.model._kernels import fk_jac_tip
 
-__all__ = ["MAX_SWEEPS", "ORTHOGONALITY_TOL", "measure_batch", "sigma_min_and_product"]
+__all__ = ["MAX_SWEEPS", "ORTHOGONALITY_TOL", "measure_batch"]
 
 ORTHOGONALITY_TOL = 1e-15  # |a_i . a_j| / (|a_i| |a_j|) below which a pair counts as orthogonal
 MAX_SWEEPS = 60  # far above the 6-10 sweeps a 6 x 7 matrix needs (quadratic convergence)
@@ -71,14 +71,6 @@ def _min_and_product(A: FloatArray, tol: float, max_sweeps: int) -> tuple[float,
 
 
 @nb.njit(cache=True, parallel=True, error_model="numpy")
-def _batch(J: FloatArray, tol: float, max_sweeps: int, sig_min: FloatArray, prod: FloatArray) -> None:
-    B, m, n = J.shape
-    for b in nb.prange(B):
-        A = J[b].copy() if m >= n else J[b].T.copy()
-        sig_min[b], prod[b] = _min_and_product(A, tol, max_sweeps)
-
-
-@nb.njit(cache=True, parallel=True, error_model="numpy")
 def measure_batch(F: FloatArray, jtype: IntArray, Q: FloatArray, rows: IntArray, lo: FloatArray, span: FloatArray,
                   tol: float, max_sweeps: int, sig_min: FloatArray, prod: FloatArray, margin: FloatArray) -> None:
     """Per configuration Q[b] (n,): sigma_min and product of the singular values of the rows
@@ -104,13 +96,3 @@ def measure_batch(F: FloatArray, jtype: IntArray, Q: FloatArray, rows: IntArray,
                 d = min(Q[b, j] - lo[j], lo[j] + span[j] - Q[b, j]) / span[j]
                 best = min(best, d)
         margin[b] = max(best, 0.0)
-
-
-def sigma_min_and_product(J: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Smallest singular value and product of the r = min(m, n) singular values, each (B,), of J (B, m, n)."""
-    J = np.ascontiguousarray(J, dtype=np.float64)
-    sig_min = np.empty(J.shape[0])
-    prod = np.empty(J.shape[0])
-    if J.shape[0]:
-        _batch(J, ORTHOGONALITY_TOL, MAX_SWEEPS, sig_min, prod)
-    return sig_min, prod
