@@ -93,33 +93,50 @@ def main() -> None:
     print(f"load at the end: {os.getloadavg()}")
 
 
+def _cpu(client) -> float:
+    """CPU seconds of this process and of every worker process (all their threads)."""
+    return time.process_time() + sum(client.run(time.process_time).values())
+
+
+def _timed(fn, client) -> tuple[object, float, float]:
+    c0, t0 = _cpu(client), time.perf_counter()
+    out = fn()
+    return out, time.perf_counter() - t0, _cpu(client) - c0
+
+
 def _measure(robot, kw, T, Q0, solver, client, repeats) -> None:
-    plain, local, dask_, r_local, r_dask, overhead = [], [], [], [], [], []
+    """Wall-clock ratios (what a user sees) and CPU-time ratios (the work done, robust to other load)."""
+    rows: dict[str, list[float]] = {k: [] for k in ("plain", "local", "dask", "wl", "wd", "cl", "cd", "over")}
     reference = None
+    workers = len(client.scheduler_info()["workers"])
     for _ in range(repeats):
-        t = time.perf_counter()
-        res = dlsik.solve_ik_batch(robot, T, Q0, **solver)
-        plain.append(T.shape[0] / (time.perf_counter() - t))
-        m = reach.compute(robot, **kw)
-        local.append(m.stats.throughput)
-        md = reach.compute(robot, **kw, client=client)
-        dask_.append(md.stats.throughput)
+        res, wp, cp = _timed(lambda: dlsik.solve_ik_batch(robot, T, Q0, **solver), client)
+        m, wl, cl = _timed(lambda: reach.compute(robot, **kw), client)
+        md, wd, cd = _timed(lambda: reach.compute(robot, **kw, client=client), client)
         reference = reference or m
         assert md.equals(m) and m.equals(reference), "maps differ between engines"
-        r_local.append(local[-1] / plain[-1])
-        r_dask.append(dask_[-1] / local[-1])
-        blocks = md.stats.blocks
-        # wall time the 2 workers spent beyond the blocks' own compute, per block
-        overhead.append((md.stats.seconds * len(client.scheduler_info()["workers"]) - md.stats.block_seconds) / blocks)
-    print(f"success rate of the plain batch: {res.success_rate:.3f}")
-    print(f"plain solve_ik_batch  {statistics.median(plain):10.0f} targets/s")
-    print(f"embedded map          {statistics.median(local):10.0f} targets/s   ratio to plain {statistics.median(r_local):.3f}"
-          f"  (target >= 0.90)")
-    print(f"dask {len(client.scheduler_info()['workers'])} workers        {statistics.median(dask_):10.0f} targets/s   "
-          f"ratio to embedded {statistics.median(r_dask):.3f}  (target >= 0.85)")
+        n = T.shape[0]
+        rows["plain"].append(n / wp)
+        rows["local"].append(n / wl)
+        rows["dask"].append(n / wd)
+        rows["wl"].append(wp / wl)
+        rows["wd"].append(wl / wd)
+        rows["cl"].append(cp / cl)
+        rows["cd"].append(cl / cd)
+        # wall time the workers spent beyond the blocks' own compute, per block
+        rows["over"].append((md.stats.seconds * workers - md.stats.block_seconds) / md.stats.blocks)
+    med = {k: statistics.median(v) for k, v in rows.items()}
+    print(f"success rate of the plain batch: {res.success_rate:.3f}; {repeats} repeats, medians")
+    print(f"plain solve_ik_batch  {med['plain']:10.0f} targets/s")
+    print(f"embedded map          {med['local']:10.0f} targets/s   ratio to plain: wall {med['wl']:.3f}, "
+          f"CPU {med['cl']:.3f}  (target >= 0.90)")
+    print(f"dask {workers} workers        {med['dask']:10.0f} targets/s   ratio to embedded: wall {med['wd']:.3f}, "
+          f"CPU {med['cd']:.3f}  (target >= 0.85)")
     print(f"per block: {m.stats.block_seconds / m.stats.blocks * 1e3:.1f} ms embedded "
-          f"({T.shape[0] // m.stats.blocks} targets); dask overhead {statistics.median(overhead) * 1e3:.1f} ms/block")
-    print("maps bit-identical across plain/embedded/dask: yes")
+          f"({T.shape[0] // m.stats.blocks} targets); dask overhead {med['over'] * 1e3:.1f} ms/block")
+    print("maps bit-identical, embedded vs dask: yes")
+    print("per repeat, wall ratios embedded/plain: " + " ".join(f"{v:.3f}" for v in rows["wl"])
+          + "; dask/embedded: " + " ".join(f"{v:.3f}" for v in rows["wd"]))
 
 
 def _estimate(robot: dlsik.Robot, resolution: float, chunk: int, client) -> None:
