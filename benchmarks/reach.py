@@ -1,6 +1,6 @@
 """Throughput of reachability maps: the embedded engine and a local Dask cluster against plain solve_ik_batch.
 
-    python benchmarks/reach.py [--robot ur5] [--resolution 0.1] [--orientations 16] [--chunk 8] [--repeats 3]
+    python benchmarks/reach.py [--robot ur5] [--resolution 0.1] [--orientations 16] [--chunk 16] [--repeats 5]
 
 Targets (issue 13): the embedded engine within 10 % of :func:`dlsik.solve_ik_batch` on the
 same targets (the map's targets and first starts, one call); a local Dask cluster of 2
@@ -69,11 +69,12 @@ def main() -> None:
     ap.add_argument("--robot", default="ur5")
     ap.add_argument("--resolution", type=float, default=0.1)
     ap.add_argument("--orientations", type=int, default=16)
-    ap.add_argument("--chunk", type=int, default=8)
-    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--chunk", type=int, default=16)
+    ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--estimate-robot", default="panda", help="7-joint arm of the 1 cm / 64 orientations estimate")
     ap.add_argument("--estimate-resolution", type=float, default=0.15)
+    ap.add_argument("--estimate-chunk", type=int, default=4, help="small blocks: many tasks to measure the overhead")
     a = ap.parse_args()
     _header()
     robot = dlsik.load_robot(a.robot)
@@ -86,7 +87,7 @@ def main() -> None:
     try:
         client.run(lambda: reach.compute(robot, **{**kw, "resolution": 4 * a.resolution}))  # warm the workers
         _measure(robot, kw, T, Q0, solver, client, a.repeats)
-        _estimate(dlsik.load_robot(a.estimate_robot), a.estimate_resolution, a.chunk, client)
+        _estimate(dlsik.load_robot(a.estimate_robot), a.estimate_resolution, a.estimate_chunk, client)
     finally:
         client.close()
         cluster.close()
@@ -154,7 +155,8 @@ def _estimate(robot: dlsik.Robot, resolution: float, chunk: int, client) -> None
     voxels = int(np.ceil(2 * reach_m / 0.01)) ** 3
     targets = voxels * 64
     blocks = int(np.ceil(2 * reach_m / 0.01 / 16)) ** 3
-    print(f"\n{robot.name} ({robot.dof} joints), {resolution} m, 64 orientations, chunk {chunk}: "
+    print(f"\n{robot.name} ({robot.dof} joints), {resolution} m, 64 orientations, "
+          f"chunk {chunk} ({md.stats.blocks} blocks): "
           f"embedded {m.stats.throughput:.0f} targets/s, dask {md.stats.throughput:.0f} targets/s, "
           f"mean reachability {np.mean(m.reachability):.3f}, dask overhead {overhead * 1e3:.1f} ms/block")
     print(f"estimate at 0.01 m: {voxels:.3g} voxels x 64 = {targets:.3g} targets in {blocks} blocks of 16^3")
