@@ -2,8 +2,8 @@
 
 matplotlib is imported inside :func:`slice_figures` only, so ``import dlsik.reach`` stays
 light. A 3-D map gets three orthogonal slices through the voxel nearest the arm's first joint
-(``origin``, by default the one stored with the map); a single-layer map (planar arms) its one layer. Voxels without a solution are
-left blank in the sigma_min figure.
+(``origin``, by default the one stored with the map); a single-layer map (planar arms) its
+one layer. Voxels without a solution are left blank in the sigma_min figure.
 """
 
 from __future__ import annotations
