@@ -60,7 +60,7 @@ def _cluster(workers: int):
 
     share = max(1, (os.cpu_count() or 1) // workers)
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                           dashboard_address=None, env={"NUMBA_NUM_THREADS": str(share)})
+                           dashboard_address=":0", env={"NUMBA_NUM_THREADS": str(share)})
     return cluster, Client(cluster)
 
 

@@ -29,7 +29,7 @@ SMALL = {"resolution": 0.3, "orientations": 6, "attempts": 3, "chunk": 3}
 def client() -> Iterator[Client]:
     t0 = time.monotonic()
     cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                           dashboard_address=None, env={"NUMBA_NUM_THREADS": "1"}, death_timeout=STARTUP_S)
+                           dashboard_address=":0", env={"NUMBA_NUM_THREADS": "1"}, death_timeout=STARTUP_S)
     c = Client(cluster, timeout=STARTUP_S)
     try:
         c.wait_for_workers(2, timeout=STARTUP_S)
@@ -80,6 +80,20 @@ def test_cli_on_a_running_scheduler(client: Client, reference: reach.ReachMap, t
     res = CliRunner().invoke(main, args)
     assert res.exit_code == 0, res.output
     assert reach.load(tmp_path / "map.zarr").equals(reference)
+
+
+def test_cli_starts_and_stops_its_own_local_cluster(reference: reach.ReachMap, tmp_path: Path) -> None:
+    from click.testing import CliRunner
+
+    from dlsik.cli import main
+
+    args = ["reach", "ur5", "--resolution", "0.3", "--orientations", "6", "--attempts", "3", "--chunk", "3",
+            "--workers", "2", "--out", str(tmp_path), "--no-progress", "--no-figures"]
+    t0 = time.monotonic()
+    res = CliRunner().invoke(main, args)
+    assert res.exit_code == 0, res.output
+    assert reach.load(tmp_path / "map.zarr").equals(reference)
+    assert time.monotonic() - t0 < STARTUP_S + CLOSE_S
 
 
 def test_a_worker_killed_mid_run_and_the_map_still_completes(client: Client, ur5: dlsik.Robot, tmp_path: Path) -> None:

@@ -44,7 +44,7 @@ def _client(workers: int | None, scheduler: str | None) -> Iterator[Any]:
         return
     share = max(1, (os.cpu_count() or 1) // workers)  # type: ignore[operator]
     with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-                      dashboard_address=None, env={"NUMBA_NUM_THREADS": str(share)}) as cluster, \
+                      dashboard_address=":0", env={"NUMBA_NUM_THREADS": str(share)}) as cluster, \
             Client(cluster) as client:
         yield client
 
