@@ -87,45 +87,38 @@ def start_configurations(robot: Robot, target_ids: np.ndarray, seed: int) -> Flo
 
 
 def solve_block(robot: Robot, settings: ReachSettings, grid: Grid, block: Block, rotations: FloatArray) -> BlockResult:
-    """Solve every (voxel, orientation) target of ``block`` and summarise each voxel."""
+    """Solve every (voxel, orientation) target of ``block`` and summarise each voxel.
+
+    The targets go to :func:`dlsik.solve_ik_batch` in a fixed shuffled order, built in that
+    order: the batch solver splits its range into equal contiguous parts between the cores, and
+    a block's neighbouring voxels cost alike (all out of reach, or all hard), so in block order
+    one core would idle while another works. The order changes no answer: each element is
+    solved alone, from its own start.
+    """
     t0 = time.perf_counter()
     O = rotations.shape[0]
-    T = block_targets(grid, block, rotations)
-    ids = (grid.flat_indices(block)[:, None] * np.uint64(O) + np.arange(O, dtype=np.uint64)[None, :]).ravel()
+    P = grid.centres(block)
+    V = P.shape[0]
+    order = _mixing_order(V * O)
+    v, o = np.divmod(order, O)
+    T = np.zeros((V * O, 4, 4))
+    T[:, :3, :3] = rotations[o]
+    T[:, :3, 3] = P[v]
+    T[:, 3, 3] = 1.0
+    ids = grid.flat_indices(block)[v] * np.uint64(O) + o.astype(np.uint64)
     q0 = start_configurations(robot, ids, settings.seed)
     t1 = time.perf_counter()
-    res = _solve_mixed(robot, T, q0, settings)
+    res = solve_ik_batch(robot, T, q0, **settings.solver)
     t2 = time.perf_counter()
-    V = T.shape[0] // O
-    ok = res.success.reshape(V, O)
-    sig, man, mar = (np.full(V * O, np.nan) for _ in range(3))
-    idx = np.nonzero(res.success)[0]
-    sig[idx], man[idx], mar[idx] = solution_measures(robot, res.q[idx], TASK_ROWS[settings.task])
-    arrays = _summaries(ok, sig.reshape(V, O), man.reshape(V, O), mar.reshape(V, O), settings.eps)
-    shaped = {k: v.reshape(block.shape + v.shape[1:]) for k, v in arrays.items()}
-    return BlockResult(block, shaped, V * O, t2 - t1, time.perf_counter() - t0)
-
-
-def _solve_mixed(robot: Robot, T: FloatArray, q0: FloatArray, settings: ReachSettings) -> _Solved:
-    """solve_ik_batch on the targets in a fixed shuffled order, answers put back in place.
-
-    The batch solver splits its range in equal contiguous parts between the cores; a block's
-    neighbouring voxels cost alike (all out of reach, or all hard), so in block order one core
-    idles while another works. Shuffling changes no answer (each element is solved alone).
-    """
-    order = _mixing_order(T.shape[0])
-    res = solve_ik_batch(robot, T[order], q0[order], **settings.solver)
-    q = np.empty_like(res.q)
-    ok = np.empty_like(res.success)
-    q[order] = res.q
+    ok = np.empty(V * O, dtype=bool)
     ok[order] = res.success
-    return _Solved(q, ok)
-
-
-@dataclass(frozen=True)
-class _Solved:
-    q: FloatArray
-    success: np.ndarray
+    sig, man, mar = (np.full(V * O, np.nan) for _ in range(3))
+    solved = np.nonzero(res.success)[0]
+    at = order[solved]
+    sig[at], man[at], mar[at] = solution_measures(robot, res.q[solved], TASK_ROWS[settings.task])
+    arrays = _summaries(ok.reshape(V, O), sig.reshape(V, O), man.reshape(V, O), mar.reshape(V, O), settings.eps)
+    shaped = {k: a.reshape(block.shape + a.shape[1:]) for k, a in arrays.items()}
+    return BlockResult(block, shaped, V * O, t2 - t1, time.perf_counter() - t0)
 
 
 def _mixing_order(count: int) -> np.ndarray:
