@@ -1,6 +1,6 @@
 """Throughput of reachability maps: the embedded engine and a local Dask cluster against plain solve_ik_batch.
 
-    python benchmarks/reach.py [--robot ur5] [--resolution 0.1] [--orientations 16] [--chunk 16] [--repeats 5]
+    python benchmarks/reach.py [--robot ur5] [--resolution 0.1] [--orientations 32] [--chunk 16] [--repeats 5]
 
 Targets (issue 13): the embedded engine within 10 % of :func:`dlsik.solve_ik_batch` on the
 same targets (the map's targets and first starts, one call); a local Dask cluster of 2
@@ -68,7 +68,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--robot", default="ur5")
     ap.add_argument("--resolution", type=float, default=0.1)
-    ap.add_argument("--orientations", type=int, default=16)
+    ap.add_argument("--orientations", type=int, default=32)  # the default of dlsik reach
     ap.add_argument("--chunk", type=int, default=16)
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--workers", type=int, default=2)
