@@ -23,6 +23,10 @@ nav:
   - Architecture: architecture.md
   - Benchmarks: benchmarks.md
   - Notation: notation.md
+  - Servo step: servo.md
+  - Reproduction: reproduction.md
+  - Viewer: viewer.md
+  - Workspace maps: reach.md
   - API reference:
       - Overview: api/index.md
       - Robot models: api/model.md

@@ -23,6 +23,7 @@ from dlsik.clik import Clik, ClikStep, Recording, track
 from dlsik.clik import JointLimits
 from dlsik import tasks
 from dlsik.trajectory import Trajectory
+from dlsik import reach
 
 __version__ = "0.1.0"
 
@@ -68,5 +69,6 @@ __all__ = [
     "tasks",
     "Trajectory",
     "view",
+    "reach",
     "__version__",
 ]

@@ -23,7 +23,7 @@ SKIPPED_DIRS = {"__pycache__", ".hypothesis", ".pytest_cache"}
 GENERATED = {"report.md"}
 # Pages that other parts of the project add (the servo, reproduction, viewer and reach work);
 # accepted while they are missing, checked like any other file once they exist.
-PENDING = {"docs/servo.md", "docs/reproduction.md", "docs/viewer.md", "docs/reach.md"}
+PENDING: set[str] = set()  # pages written on another branch, cited before they land (none now)
 
 # the old notes, spelt in pieces so that this file does not cite them itself
 OLD_NOTES = tuple(name + ".md" for name in ("meth" "ods", "ST" "YLE", "irb" "2000", "DE" "SIGN"))

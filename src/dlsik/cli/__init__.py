@@ -114,6 +114,7 @@ def _register() -> None:
     from dlsik.cli import reproduce  # noqa: F401
     from dlsik.cli import view  # noqa: F401
     from dlsik.cli import warmup  # noqa: F401
+    from dlsik.cli import reach  # noqa: F401
 
 
 _register()

@@ -1,0 +1,171 @@
+"""Throughput of reachability maps: the embedded engine and a local Dask cluster against plain solve_ik_batch.
+
+    python benchmarks/reach.py [--robot ur5] [--resolution 0.1] [--orientations 32] [--chunk 16] [--repeats 5]
+
+Targets (issue 13): the embedded engine within 10 % of :func:`dlsik.solve_ik_batch` on the
+same targets (the map's targets and first starts, one call); a local Dask cluster of 2
+worker processes within 15 % of the embedded engine. Ratios are medians over back-to-back
+repeats in this process; the machine, load and versions are printed. The per-block cost
+and the Dask overhead per block feed the estimate in docs/reach.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import time
+
+import numpy as np
+
+import dlsik
+from dlsik import reach
+from dlsik.ik._setup import chain_of
+from dlsik.reach.block import block_targets, start_configurations
+from dlsik.reach.compute import _rotations
+from dlsik.reach.grid import make_grid
+from dlsik.reach.settings import make_settings
+
+
+def _plain_inputs(robot: dlsik.Robot, kw: dict) -> tuple[np.ndarray, np.ndarray, dict]:
+    s = make_settings(resolution=kw["resolution"], orientations=kw["orientations"], task="pose", plane=None,
+                      attempts=8, attempt_iterations=30, pos_tol=1e-5, rot_tol=1e-4, eps=0.04, seed=0,
+                      chunk=kw["chunk"])
+    chain = chain_of(robot)
+    grid = make_grid(None, s.resolution, s.chunk, plane=None, orientations=s.orientations, origin=chain.origin,
+                     reach=chain.reach, memory_limit=2**34)
+    R = _rotations(s)
+    Ts, Qs = [], []
+    for b in grid.blocks():
+        Ts.append(block_targets(grid, b, R))
+        ids = (grid.flat_indices(b)[:, None] * np.uint64(R.shape[0]) + np.arange(R.shape[0], dtype=np.uint64)).ravel()
+        Qs.append(start_configurations(robot, ids, s.seed))
+    return np.concatenate(Ts), np.concatenate(Qs), s.solver
+
+
+def _header() -> None:
+    import dask
+    import numba
+    import zarr
+
+    print(f"machine: {platform.machine()} {platform.processor() or ''} cores={os.cpu_count()} "
+          f"python={platform.python_version()} load={os.getloadavg()}")
+    print(f"versions: dlsik={dlsik.__version__} numpy={np.__version__} numba={numba.__version__} "
+          f"dask={dask.__version__} zarr={zarr.__version__}")
+
+
+def _cluster(workers: int):
+    from distributed import Client, LocalCluster
+
+    share = max(1, (os.cpu_count() or 1) // workers)
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
+                           dashboard_address=":0", env={"NUMBA_NUM_THREADS": str(share)})
+    return cluster, Client(cluster)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--robot", default="ur5")
+    ap.add_argument("--resolution", type=float, default=0.1)
+    ap.add_argument("--orientations", type=int, default=32)  # the default of dlsik reach
+    ap.add_argument("--chunk", type=int, default=16)
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--estimate-robot", default="panda", help="7-joint arm of the 1 cm / 64 orientations estimate")
+    ap.add_argument("--estimate-resolution", type=float, default=0.15)
+    ap.add_argument("--estimate-chunk", type=int, default=4, help="small blocks: many tasks to measure the overhead")
+    a = ap.parse_args()
+    _header()
+    robot = dlsik.load_robot(a.robot)
+    kw = {"resolution": a.resolution, "orientations": a.orientations, "chunk": a.chunk}
+    T, Q0, solver = _plain_inputs(robot, kw)
+    print(f"{robot.name}: {T.shape[0]} targets ({a.resolution} m, {a.orientations} orientations, chunk {a.chunk})")
+    dlsik.solve_ik_batch(robot, T[:64], Q0[:64], **solver)  # compile / load the kernels
+    reach.compute(robot, **{**kw, "resolution": 4 * a.resolution})
+    cluster, client = _cluster(a.workers)
+    try:
+        client.run(lambda: reach.compute(robot, **{**kw, "resolution": 4 * a.resolution}))  # warm the workers
+        _measure(robot, kw, T, Q0, solver, client, a.repeats)
+        _estimate(dlsik.load_robot(a.estimate_robot), a.estimate_resolution, a.estimate_chunk, client)
+    finally:
+        client.close()
+        cluster.close()
+    print(f"load at the end: {os.getloadavg()}")
+
+
+def _cpu(client) -> float:
+    """CPU seconds of this process and of every worker process (all their threads)."""
+    return time.process_time() + sum(client.run(time.process_time).values())
+
+
+def _timed(fn, client) -> tuple[object, float, float]:
+    c0, t0 = _cpu(client), time.perf_counter()
+    out = fn()
+    return out, time.perf_counter() - t0, _cpu(client) - c0
+
+
+def _measure(robot, kw, T, Q0, solver, client, repeats) -> None:
+    """Wall-clock ratios (what a user sees) and CPU-time ratios (the work done, robust to other load)."""
+    rows: dict[str, list[float]] = {k: [] for k in ("plain", "local", "dask", "wl", "wd", "cl", "cd", "over")}
+    reference = None
+    workers = len(client.scheduler_info()["workers"])
+    for _ in range(repeats):
+        res, wp, cp = _timed(lambda: dlsik.solve_ik_batch(robot, T, Q0, **solver), client)
+        m, wl, cl = _timed(lambda: reach.compute(robot, **kw), client)
+        md, wd, cd = _timed(lambda: reach.compute(robot, **kw, client=client), client)
+        reference = reference or m
+        assert md.equals(m) and m.equals(reference), "maps differ between engines"
+        n = T.shape[0]
+        rows["plain"].append(n / wp)
+        rows["local"].append(n / wl)
+        rows["dask"].append(n / wd)
+        rows["wl"].append(wp / wl)
+        rows["wd"].append(wl / wd)
+        rows["cl"].append(cp / cl)
+        rows["cd"].append(cl / cd)
+        # wall time the workers spent beyond the blocks' own compute, per block
+        rows["over"].append((md.stats.seconds * workers - md.stats.block_seconds) / md.stats.blocks)
+    med = {k: statistics.median(v) for k, v in rows.items()}
+    print(f"success rate of the plain batch: {res.success_rate:.3f}; {repeats} repeats, medians")
+    print(f"plain solve_ik_batch  {med['plain']:10.0f} targets/s")
+    print(f"embedded map          {med['local']:10.0f} targets/s   ratio to plain: wall {med['wl']:.3f}, "
+          f"CPU {med['cl']:.3f}  (target >= 0.90)")
+    print(f"dask {workers} workers        {med['dask']:10.0f} targets/s   ratio to embedded: wall {med['wd']:.3f}, "
+          f"CPU {med['cd']:.3f}  (target >= 0.85)")
+    print(f"per block: {m.stats.block_seconds / m.stats.blocks * 1e3:.1f} ms embedded "
+          f"({T.shape[0] // m.stats.blocks} targets); dask overhead {med['over'] * 1e3:.1f} ms/block")
+    print("maps bit-identical, embedded vs dask: yes")
+    print("per repeat, wall ratios embedded/plain: " + " ".join(f"{v:.3f}" for v in rows["wl"])
+          + "; dask/embedded: " + " ".join(f"{v:.3f}" for v in rows["wd"]))
+
+
+def _estimate(robot: dlsik.Robot, resolution: float, chunk: int, client) -> None:
+    """Measured cost of a 64-orientation map of a 7-joint arm, scaled to 1 cm on N machines like this one."""
+    kw = {"resolution": resolution, "orientations": 64, "chunk": chunk}
+    reach.compute(robot, **{**kw, "resolution": 4 * resolution})
+    client.run(lambda: reach.compute(robot, **{**kw, "resolution": 4 * resolution}))
+    m = reach.compute(robot, **kw)
+    md = reach.compute(robot, **kw, client=client)
+    assert md.equals(m)
+    workers = len(client.scheduler_info()["workers"])
+    per_target = md.stats.block_seconds / md.stats.targets  # compute seconds per target on one worker
+    overhead = (md.stats.seconds * workers - md.stats.block_seconds) / md.stats.blocks
+    reach_m = chain_of(robot).reach
+    voxels = int(np.ceil(2 * reach_m / 0.01)) ** 3
+    targets = voxels * 64
+    blocks = int(np.ceil(2 * reach_m / 0.01 / 16)) ** 3
+    print(f"\n{robot.name} ({robot.dof} joints), {resolution} m, 64 orientations, "
+          f"chunk {chunk} ({md.stats.blocks} blocks): "
+          f"embedded {m.stats.throughput:.0f} targets/s, dask {md.stats.throughput:.0f} targets/s, "
+          f"mean reachability {np.mean(m.reachability):.3f}, dask overhead {overhead * 1e3:.1f} ms/block")
+    print(f"estimate at 0.01 m: {voxels:.3g} voxels x 64 = {targets:.3g} targets in {blocks} blocks of 16^3")
+    print(f"model: t(N) = (targets x {per_target * 1e6:.2f} us + blocks x {overhead * 1e3:.1f} ms) / (N x {workers})"
+          f"; one 16^3 block ~ {16**3 * 64 * per_target:.1f} s on one worker")
+    for n in (1, 4, 16, 64):
+        t = (targets * per_target + blocks * overhead) / (n * workers)
+        print(f"  {n:3d} machines like this one ({workers} workers each): {t / 3600:8.2f} h")
+
+
+if __name__ == "__main__":
+    main()
