@@ -78,8 +78,8 @@ def _robot(
             f"robot {robot.name!r} has no speed limit for joints {', '.join(missing)}: give "
             "them with --qd-max RAD_PER_S (one value for every joint, or one per joint)"
         )
-    if robot.dof != 6:
-        raise click.UsageError(f"the scenarios need a 6-joint arm; {robot.name!r} has {robot.dof} joints")
+    if robot.dof not in (6, 7):
+        raise click.UsageError(f"the scenarios need a 6- or 7-joint arm; {robot.name!r} has {robot.dof} joints")
     return robot
 
 
@@ -225,6 +225,9 @@ def _run(
     from dlsik.report import figure_count, figures_for, metrics_json, render_report
 
     params = Parameters()
+    if robot.dof == 7:
+        _run_redundant(robot, out, quick, skip, no_progress, t_start, command)
+        return
     built, missing, total = plan(robot, quick=quick, params=params, names=names)
     if not built:
         _fail(
@@ -295,6 +298,44 @@ def _run(
     )
 
 
+def _run_redundant(
+    robot: Any, out: Path, quick: bool, skip: tuple[bool, bool], no_progress: bool, t_start: float, command: str
+) -> None:
+    """The 7-joint scenario (dlsik.experiments.redundant) -> the same files as the 6R reproduction."""
+    from tqdm import tqdm
+
+    from dlsik.experiments.methods import Parameters
+    from dlsik.experiments.redundant import redundant_samples, run_redundant
+    from dlsik.experiments.reproduction import QUICK_TIME_SCALE
+    from dlsik.experiments.runner import versions
+    from dlsik.report.document import robot_json
+    from dlsik.report.redundant import redundant_figure, redundant_json, redundant_markdown
+
+    params, scale = Parameters(), QUICK_TIME_SCALE if quick else 1.0
+    if not no_progress:
+        click.echo("compiling (first run only; later runs load the cached kernels) ...", err=True)
+    bar = tqdm(total=redundant_samples(robot, params, scale), unit="step", unit_scale=True, desc="simulating",
+               disable=no_progress, file=sys.stderr, dynamic_ncols=True)
+    res = run_redundant(robot, params, time_scale=scale, progress=bar.update)
+    bar.close()
+    missing = {n: "a 6R scenario (the arm has 7 joints: see the redundant scenario)" for n in SCENARIO_NAMES}
+    figure = None if skip[0] else redundant_figure(res, params.eps_band, out / "redundant.png").name
+    if not skip[1]:
+        folder = out / "recordings"
+        folder.mkdir(exist_ok=True)
+        for method, rec in res.recordings.items():
+            rec.save(folder / f"{res.scenario.name}__{method}.npz")
+    doc = redundant_json(res, params, robot_json(robot), versions(), missing,
+                         {"command": time.perf_counter() - t_start})
+    (out / "metrics.json").write_text(json.dumps(doc, indent=2, allow_nan=False) + "\n", encoding="utf-8")
+    details = {res.scenario.name: {"description": res.scenario.description, "methods": res.details,
+                                   "seconds": res.seconds}}
+    (out / "details.json").write_text(json.dumps(details, indent=2) + "\n", encoding="utf-8")
+    (out / "report.md").write_text(redundant_markdown(doc, figure, command), encoding="utf-8")
+    click.echo(f"wrote {out / 'report.md'}, {out / 'metrics.json'}, {0 if figure is None else 1} figures and "
+               f"{0 if skip[1] else len(res.recordings)} recordings in {time.perf_counter() - t_start:.1f} s")
+
+
 def _write_recordings(res: Any, out: Path) -> None:
     folder = out / "recordings"
     folder.mkdir(exist_ok=True)
@@ -303,4 +344,4 @@ def _write_recordings(res: Any, out: Path) -> None:
             rec.save(folder / f"{name}__{method}.npz")
 
 
-__all__ = ["reproduce_command", "check_out_dir", "EXIT_BAD_OUT", "EXIT_NO_SCENARIO", "SCENARIO_NAMES"]
+__all__ = ["EXIT_BAD_OUT", "EXIT_NO_SCENARIO", "SCENARIO_NAMES", "check_out_dir", "reproduce_command"]

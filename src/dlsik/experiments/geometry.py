@@ -136,7 +136,7 @@ def check_six_joint_arm(robot: Any) -> None:
     if robot.dof != 6:
         raise ModelError(
             f"robot: the reproduction's scenarios need a 6-joint arm, got {robot.name!r} with "
-            f"{robot.dof} joints (the 7-joint scenario needs null-space tasks, not yet available)"
+            f"{robot.dof} joints (a 7-joint arm has its own scenario: dlsik.experiments.redundant)"
         )
     if not np.all(np.isfinite(robot.velocity_limits)):
         missing = [
