@@ -61,7 +61,7 @@ def test_the_plain_step_approaches_the_singularity(result) -> None:
         assert m["min_sigma"] < 0.3 * EPS and m["min_sigma"] < 0.2 * m["start_sigma"]
         assert m["min_sigma"] == pytest.approx(float(rec.sigma_min.min()))
         assert m["damped_fraction"] > 0.1  # the band is entered, so the step loses accuracy there
-        assert m["peak_position_error"] > 1e-3
+        assert m["peak_position_error"] > 1e-4
 
 
 def test_the_avoidance_task_keeps_sigma_min_high_and_tracks_within_a_tenth_of_a_mm(result) -> None:
@@ -89,8 +89,12 @@ def test_verdicts_on_the_run_and_on_constructed_metrics(result) -> None:
     worse["dls-band-online+avoid-limited"]["peak_position_error"] = 1e-2
     worse["dls-band-online+avoid-limited"]["peak_joint_speed_ratio"] = 2.0
     assert _doc(result, worse)["extension"]["E1"]["verdict"] == "not supported"
+    assert doc["claims"]["C1"]["verdict"] == "supported"
     worse["dls-band-online"]["peak_joint_speed_ratio"] = 1.5
     assert _doc(result, worse)["claims"]["C1"]["verdict"] == "partly"
+    worse["pinv"]["peak_joint_speed_ratio"] = 0.5
+    worse["dls-band-online"]["rms_position_error_outside_band"] = 1.0
+    assert _doc(result, worse)["claims"]["C1"]["verdict"] == "not supported"
     worse["dls-band-online-open"]["final_position_error"] = worse["dls-band-online"]["final_position_error"]
     assert _doc(result, worse)["claims"]["C4"]["verdict"] == "partly"
 

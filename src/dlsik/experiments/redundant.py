@@ -50,7 +50,7 @@ SCENARIO_NAME = "redundant"
 SINGULAR_TOL = 1e-10  # s_min [-] at which the descent stops: the configuration is singular
 # seed of the descent per built-in arm (any other 7-joint arm: its mid configuration)
 _SEEDS = {"panda": (-1.1, 0.0, -1.57, -1.75, -1.65, 1.01, 1.4)}
-_DEFAULTS = {"sweep": 0.35, "miss": 0.003, "duration": 4.0, "hold": 1.0}
+_DEFAULTS = {"sweep": 0.35, "miss": 0.0005, "duration": 4.0, "hold": 1.0}
 
 
 def _sigma(robot: Any, q: FloatArray) -> FloatArray:

@@ -31,6 +31,7 @@ def _claims(m: dict[str, dict[str, Any]], eps: float) -> dict[str, dict[str, Any
         "band_rms_position_error_outside_band": band["rms_position_error_outside_band"],
         "pinv_peak_joint_speed_ratio": pinv["peak_joint_speed_ratio"],
         "band_min_sigma": band["min_sigma"],
+        "constant_damping": "not run on the redundant arm: only the band law against the pseudoinverse",
     }
     c2 = {"max_estimator_error": band["max_estimator_error"], "eps_band": eps}
     c4 = {
@@ -38,11 +39,13 @@ def _claims(m: dict[str, dict[str, Any]], eps: float) -> dict[str, dict[str, Any
         "open_loop_final_position_error": open_["final_position_error"],
     }
     return {
+        # supported only if the damping bought something: the pseudoinverse is infeasible on the same path
         "C1": {
             "verdict": _verdict(
                 [
                     band["peak_joint_speed_ratio"] <= 1.0,
                     band["rms_position_error_outside_band"] < ACCURATE_RMS,
+                    pinv["peak_joint_speed_ratio"] > 1.0,
                 ]
             ),
             "evidence": c1,
