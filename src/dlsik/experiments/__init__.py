@@ -14,4 +14,5 @@ __all__ = [
     "sweeps",
     "analysis",
     "reproduction",
+    "redundant",
 ]

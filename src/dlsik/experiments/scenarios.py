@@ -15,8 +15,8 @@ passes *near* a singular configuration q_c, built in three steps (docs/reproduct
 
 Variants: ``wrist-end`` ends on the singular pose and holds there; ``wrist-stay`` ends at the
 singular pose turned by the miss about the lost direction (a goal only the flip reaches) and
-holds. A new scenario (the 7-joint one, once null-space tasks exist) is one more entry of
-:data:`BUILDERS`.
+holds. A new 6R scenario is one more entry of :data:`BUILDERS`; a 7-joint arm has its own
+scenario in :mod:`dlsik.experiments.redundant`.
 """
 
 from __future__ import annotations
