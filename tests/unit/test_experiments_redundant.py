@@ -118,3 +118,10 @@ def test_reproduce_panda_quick_writes_every_output(tmp_path: Path) -> None:
     assert (out / "redundant.png").stat().st_size > 0
     assert len(list((out / "recordings").glob("redundant__*.npz"))) == len(REDUNDANT_RUNS)
     assert (out / "details.json").is_file()
+
+
+def test_a_6r_scenario_on_the_panda_is_refused(tmp_path: Path) -> None:
+    args = ["reproduce", "--robot", "panda", "--scenario", "wrist", "--out", str(tmp_path / "r")]
+    run = CliRunner().invoke(main, args)
+    assert run.exit_code == 2 and "--scenario: 'panda' has 7 joints and runs its own scenario" in run.output
+    assert not (tmp_path / "r").exists()

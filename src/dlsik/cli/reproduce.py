@@ -189,6 +189,10 @@ def reproduce_command(
     if view_runs and no_recordings:
         raise click.UsageError("--view shows DIR/recordings: it cannot go with --no-recordings")
     robot = _robot(robot_name, urdf, base, tip, qd_max)
+    if robot.dof == 7 and scenarios:
+        raise click.UsageError(
+            f"--scenario: {robot.name!r} has 7 joints and runs its own scenario (redundant); leave --scenario out"
+        )
     folder = check_out_dir(out)
     _run(
         robot,
