@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import signal
 import socket
 import subprocess
 import sys
@@ -10,9 +9,12 @@ import threading
 import urllib.request
 from pathlib import Path
 
+from _process import interrupt  # tests/viewer/_process.py
+
 from click.testing import CliRunner
 
 from dlsik.cli import main
+
 
 
 def test_view_needs_the_recordings(tmp_path: Path) -> None:
@@ -47,10 +49,5 @@ def test_reproduce_view_serves_the_runs_and_stops_on_interrupt(tmp_path: Path) -
         assert b"window.DLSIK" in page and b"wrist__" in page
     finally:
         watchdog.cancel()
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait(timeout=10)
+        interrupt(proc)
     assert proc.returncode == 0

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-import signal
 import socket
 import subprocess
 import sys
 import threading
 import urllib.request
 from pathlib import Path
+
+from _process import interrupt  # tests/viewer/_process.py
 
 import click
 import numpy as np
@@ -17,6 +18,7 @@ from click.testing import CliRunner
 
 import dlsik
 from dlsik.cli import main
+
 from dlsik.cli.view import serve_runs
 
 
@@ -75,12 +77,7 @@ def test_the_server_prints_its_url_and_stops_on_interrupt(tmp_path: Path) -> Non
             assert b"window.DLSIK" in response.read()
     finally:
         watchdog.cancel()
-        proc.send_signal(signal.SIGINT)
-        try:
-            proc.wait(timeout=30)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait(timeout=10)
+        interrupt(proc)
     assert proc.returncode == 0
 
 
