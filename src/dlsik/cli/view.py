@@ -49,6 +49,9 @@ def _recorded_robot(path: Path) -> str | None:
               help="A saved Recording to play, or a folder of them (a run selector).")
 @click.option("--targets", type=click.Path(exists=True, dir_okay=False), default=None, metavar="FILE.npy",
               help="Target poses (4, 4) or (B, 4, 4) in a .npy file: solve IK for them and show the answers.")
+@click.option("--reach", "reach", type=click.Path(exists=True, file_okay=False), default=None, metavar="DIR/map.zarr",
+              help="A reach map of this robot (from `dlsik reach`): its reached voxels drawn beside the arm, "
+                   "coloured by reachability or by sigma_min (at most 20,000 points).")
 @click.option("--export", "export", type=click.Path(dir_okay=False), default=None, metavar="FILE.html",
               help="Write a self-contained page (opens without a server) and exit.")
 @click.option("--port", type=click.IntRange(0, 65535), default=_DEFAULT_PORT, show_default=True,
@@ -59,8 +62,8 @@ def _recorded_robot(path: Path) -> str | None:
               help="The damping band eps: the arm's colour and the gauge show sigma_min against it "
                    "(default: the recording's own, else 0.04).")
 def view_command(robot_name: str | None, urdf: str | None, base: str | None, tip: str | None,
-                 recording: str | None, targets: str | None, export: str | None, port: int, host: str,
-                 eps_band: float | None) -> None:
+                 recording: str | None, targets: str | None, reach: str | None, export: str | None, port: int,
+                 host: str, eps_band: float | None) -> None:
     """Show ROBOT (or --urdf PATH --tip LINK) and a recorded run or IK answers in a 3D web viewer.
 
     Starts a server on http://HOST:PORT/ and prints the URL; no display is needed: open the
@@ -74,9 +77,11 @@ def view_command(robot_name: str | None, urdf: str | None, base: str | None, tip
     if targets is not None and recording is not None:
         raise click.UsageError("give --recording or --targets, not both")
     folder = recording is not None and Path(recording).is_dir()
+    if reach is not None and folder:
+        raise click.UsageError("--reach shows one map beside one run: give a recording file, not a folder")
     try:
         ik, poses = _solve(robot, targets) if targets is not None else (None, None)
-        shown = {"eps_band": eps_band, "urdf": urdf, "base": base, "ik": ik, "targets": poses}
+        shown = {"eps_band": eps_band, "urdf": urdf, "base": base, "ik": ik, "targets": poses, "reach": reach}
         if export is not None:
             if folder:
                 path = viewer.export_folder(robot, recording, export, eps_band=eps_band, urdf=urdf, base=base)

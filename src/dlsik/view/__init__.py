@@ -26,10 +26,11 @@ from dlsik.model.registry import list_robots, load_robot
 from dlsik.view._check import check_eps_band
 from dlsik.view._content import default_robot, folder_runs, robot_part, single_run
 from dlsik.view._page import page_html
+from dlsik.view._reachmap import MAX_VOXELS, check_map_robot, load_map, reach_scene
 from dlsik.view._scene import DEFAULT_EPS_BAND
 from dlsik.view._server import ViewerHandle, serve
 
-__all__ = ["DEFAULT_EPS_BAND", "ViewerHandle", "export_folder", "export_html", "view", "view_folder"]
+__all__ = ["DEFAULT_EPS_BAND", "MAX_VOXELS", "ViewerHandle", "export_folder", "export_html", "view", "view_folder"]
 
 _HOST = "127.0.0.1"
 
@@ -38,17 +39,26 @@ def _no_run(index: int) -> dict[str, Any]:
     raise IndexError(index)  # every run of a single view is in the page
 
 
+def _reach_part(robot: Robot, reach: Any) -> dict[str, Any] | None:
+    """The page data of the reach map ``reach`` (a ReachMap or a map.zarr path), checked against ``robot``."""
+    if reach is None:
+        return None
+    m = load_map(reach)
+    check_map_robot(robot, m)
+    return reach_scene(m)
+
+
 def _single_page(robot: Robot, recording: Recording | str | Path | None, ik: Any, targets: Any, q: Any,
-                 eps_band: float | None, urdf: str | Path | None, base: str | None) -> str:
+                 eps_band: float | None, urdf: str | Path | None, base: str | None, reach: Any = None) -> str:
     eps = check_eps_band(eps_band)
     part = robot_part(robot, urdf, base)
     runs = single_run(robot, recording=recording, ik=ik, targets=targets, q=q, eps_band=eps)
-    return page_html(part, runs)
+    return page_html(part, runs, _reach_part(robot, reach))
 
 
 def view(robot: Robot, recording: Recording | str | Path | None = None, *, ik: Any = None, targets: Any = None,
          q: Any = None, eps_band: float | None = None, host: str = _HOST, port: int = 0,
-         urdf: str | Path | None = None, base: str | None = None) -> ViewerHandle:
+         urdf: str | Path | None = None, base: str | None = None, reach: Any = None) -> ViewerHandle:
     """Serve the viewer of ``robot`` and return its handle (``handle.url``; ``handle.close()``).
 
     Args:
@@ -65,22 +75,27 @@ def view(robot: Robot, recording: Recording | str | Path | None = None, *, ik: A
             ``eps_band`` when it records one, else ``DEFAULT_EPS_BAND`` (0.04, SigmaBand's default).
         host, port: where to listen; loopback by default; port 0 picks a free one.
         base: with a URDF: the chain's base link, as given to :meth:`dlsik.Robot.from_urdf`.
+        reach: a :class:`dlsik.reach.ReachMap` or the path of a stored ``map.zarr`` of this
+            robot: its reached voxels (reachability > 0) drawn as points at their centres [m],
+            coloured by reachability or by the median sigma_min (a toggle on the page); at most
+            ``MAX_VOXELS`` (20,000) of them, evenly thinned above that.
 
     Raises:
-        InputError: the recording is of another robot, the port is in use, bad arguments.
+        InputError: the recording or the map is of another robot, the port is in use, bad arguments.
     """
-    page = _single_page(robot, recording, ik, targets, q, eps_band, urdf, base)
+    page = _single_page(robot, recording, ik, targets, q, eps_band, urdf, base, reach)
     return serve(page, _no_run, host, port)
 
 
 def export_html(robot: Robot, path: str | Path, recording: Recording | str | Path | None = None, *, ik: Any = None,
                 targets: Any = None, q: Any = None, eps_band: float | None = None,
-                urdf: str | Path | None = None, base: str | None = None) -> Path:
+                urdf: str | Path | None = None, base: str | None = None, reach: Any = None) -> Path:
     """Write the viewer page of :func:`view` to ``path`` as one self-contained HTML file.
 
     The file opens from disk (``file://``) without a server or a network. Returns the path.
+    ``reach``: a reach map to draw beside the robot, as in :func:`view`.
     """
-    page = _single_page(robot, recording, ik, targets, q, eps_band, urdf, base)
+    page = _single_page(robot, recording, ik, targets, q, eps_band, urdf, base, reach)
     return _write(path, page)
 
 

@@ -47,14 +47,15 @@ def to_json(value: Any) -> str:
     return json.dumps(value, allow_nan=False, separators=(",", ":")).replace("</", "<\\/")
 
 
-def page_html(robot: dict[str, Any], runs: list[dict[str, Any]]) -> str:
-    """The page for ``robot`` (``_scene.robot_scene``) and ``runs`` (``[{"name", "scene" | "url"}]``)."""
+def page_html(robot: dict[str, Any], runs: list[dict[str, Any]], reach: dict[str, Any] | None = None) -> str:
+    """The page for ``robot`` (``_scene.robot_scene``) and ``runs`` (``[{"name", "scene" | "url"}]``),
+    with the reach map's voxels (``_reachmap.reach_scene``) when ``reach`` is given."""
     if not runs:
         raise DlsikError("the viewer page needs at least one run to show")
     parts = {
         "{title}": html.escape(robot["name"]),
         "{css}": _asset("viewer.css"),
-        "{data}": to_json({"robot": robot, "runs": runs}),
+        "{data}": to_json({"robot": robot, "runs": runs, "reach": reach}),
         "{panels_js}": _asset("panels.js"),
         "{viewer_js}": _asset("viewer.js"),
         "{meshcat_js}": meshcat_bundle(),

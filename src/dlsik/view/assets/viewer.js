@@ -215,7 +215,33 @@
   else if (robot.missing.length > 0) note = "; meshes missing for " + robot.missing.join(", ") + ", simple links drawn";
   $("dlsik-title").textContent = "dlsik: " + robot.name + " (" + robot.dof + " joints)" + note;
 
+  // the reach map: its reached voxels as points at their centres, coloured as computed in Python
+  const map = DATA.reach ? { points: null, colours: {} } : null;
+  if (map) {
+    const rm = DATA.reach;
+    const g = new THREE.BufferGeometry();
+    g.setAttribute("position", new THREE.Float32BufferAttribute(rm.positions, 3));
+    map.colours.reachability = new THREE.Float32BufferAttribute(rm.colour_reach, 3);
+    map.colours.sigma_min = new THREE.Float32BufferAttribute(rm.colour_sigma, 3);
+    g.setAttribute("color", map.colours.reachability);
+    map.points = new THREE.Points(g, new THREE.PointsMaterial({ size: 0.6 * rm.size, vertexColors: true,
+                                                                sizeAttenuation: true }));
+    viewer.set_object(["dlsik", "reach"], map.points);
+    $("dlsik-map-label").hidden = false;
+    $("dlsik-map-note").textContent = rm.shown + " of " + rm.reached + " reached voxels" +
+      (rm.shown < rm.reached ? " (cap " + rm.cap + ")" : "") + (rm.complete ? "" : ", partial map") +
+      "; sigma_min 0 to " + rm.sigma_max.toPrecision(3) + ", grey: none";
+  }
+  function colourMap(by) {
+    if (!map) return;
+    map.points.visible = by !== "off";
+    if (by !== "off") map.points.geometry.setAttribute("color", map.colours[by]);
+    viewer.set_dirty();
+  }
+  if (map) $("dlsik-map").addEventListener("change", function () { colourMap($("dlsik-map").value); });
+
   window.dlsikViewer = {
+    colourMap: colourMap,
     viewer: viewer, state: state, show: show, selectRun: selectRun, setPlaying: setPlaying,
     ready: selectRun(0).then(function () { requestAnimationFrame(tick); return true; }),
   };
