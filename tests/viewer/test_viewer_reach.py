@@ -90,13 +90,14 @@ def test_above_the_cap_the_points_are_an_even_deterministic_subset(pmap: reach.R
 
 
 def test_a_map_of_another_robot_is_refused(pmap: reach.ReachMap, arm: dlsik.Robot, tmp_path: Path) -> None:
-    with pytest.raises(dlsik.DlsikError, match="reach: the map was computed on robot 'planar2r', not on 'ur5'"):
+    refused = "reach: the map was computed on robot 'planar2r', not on 'ur5'"
+    with pytest.raises(dlsik.DlsikError, match=refused):
         export_html(dlsik.load_robot("ur5"), tmp_path / "x.html", reach=pmap)
     renamed = dlsik.Robot.from_dh([[L1, 0.0, 0.0, 0.0], [L2, 0.0, 0.0, 0.0]], name="planar2r",
                                   joint_names=["a", "b"])
-    with pytest.raises(ValueError, match=r"reach: the map of 'planar2r' has joints .*, but robot 'planar2r' has a, b"):
+    with pytest.raises(ValueError, match=r"reach: the map of 'planar2r' has joints .* robot .* has a, b"):
         check_map_robot(renamed, pmap)
-    with pytest.raises(dlsik.DlsikError, match="reach: expected a dlsik.reach.ReachMap or the path of a map.zarr, got int"):
+    with pytest.raises(dlsik.DlsikError, match="reach: expected a dlsik.reach.ReachMap .*, got int"):
         export_html(arm, tmp_path / "x.html", reach=3)
 
 
@@ -125,3 +126,9 @@ def test_cli_refuses_the_map_of_another_robot(ur5_store: Path, tmp_path: Path) -
     assert code == 1
     assert "Error: reach: the map was computed on robot 'ur5', not on 'irb2000'" in out
     assert not (tmp_path / "x.html").exists()
+
+
+def test_cli_refuses_a_map_beside_a_folder_of_recordings(ur5_store: Path, tmp_path: Path) -> None:
+    code, out = _cli("ur5", "--recording", str(tmp_path), "--reach", str(ur5_store))
+    assert code == 2
+    assert "--reach shows one map beside one run: give a recording file, not a folder" in out

@@ -49,7 +49,8 @@ def _recorded_robot(path: Path) -> str | None:
               help="A saved Recording to play, or a folder of them (a run selector).")
 @click.option("--targets", type=click.Path(exists=True, dir_okay=False), default=None, metavar="FILE.npy",
               help="Target poses (4, 4) or (B, 4, 4) in a .npy file: solve IK for them and show the answers.")
-@click.option("--reach", "reach", type=click.Path(exists=True, file_okay=False), default=None, metavar="DIR/map.zarr",
+@click.option("--reach", "reach", type=click.Path(exists=True, file_okay=False), default=None,
+              metavar="DIR/map.zarr",
               help="A reach map of this robot (from `dlsik reach`): its reached voxels drawn beside the arm, "
                    "coloured by reachability or by sigma_min (at most 20,000 points).")
 @click.option("--export", "export", type=click.Path(dir_okay=False), default=None, metavar="FILE.html",
@@ -81,7 +82,8 @@ def view_command(robot_name: str | None, urdf: str | None, base: str | None, tip
         raise click.UsageError("--reach shows one map beside one run: give a recording file, not a folder")
     try:
         ik, poses = _solve(robot, targets) if targets is not None else (None, None)
-        shown = {"eps_band": eps_band, "urdf": urdf, "base": base, "ik": ik, "targets": poses, "reach": reach}
+        shown = {"eps_band": eps_band, "urdf": urdf, "base": base, "ik": ik, "targets": poses,
+                 "reach": reach}
         if export is not None:
             if folder:
                 path = viewer.export_folder(robot, recording, export, eps_band=eps_band, urdf=urdf, base=base)

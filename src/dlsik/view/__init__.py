@@ -30,7 +30,8 @@ from dlsik.view._reachmap import MAX_VOXELS, check_map_robot, load_map, reach_sc
 from dlsik.view._scene import DEFAULT_EPS_BAND
 from dlsik.view._server import ViewerHandle, serve
 
-__all__ = ["DEFAULT_EPS_BAND", "MAX_VOXELS", "ViewerHandle", "export_folder", "export_html", "view", "view_folder"]
+__all__ = ["DEFAULT_EPS_BAND", "MAX_VOXELS", "ViewerHandle", "export_folder", "export_html", "view",
+           "view_folder"]
 
 _HOST = "127.0.0.1"
 
@@ -49,7 +50,8 @@ def _reach_part(robot: Robot, reach: Any) -> dict[str, Any] | None:
 
 
 def _single_page(robot: Robot, recording: Recording | str | Path | None, ik: Any, targets: Any, q: Any,
-                 eps_band: float | None, urdf: str | Path | None, base: str | None, reach: Any = None) -> str:
+                 eps_band: float | None, urdf: str | Path | None, base: str | None,
+                 reach: Any = None) -> str:
     eps = check_eps_band(eps_band)
     part = robot_part(robot, urdf, base)
     runs = single_run(robot, recording=recording, ik=ik, targets=targets, q=q, eps_band=eps)

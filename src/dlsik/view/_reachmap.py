@@ -2,7 +2,7 @@
 
 Each voxel with reachability > 0 is drawn as one point at its centre [m] (the map's base
 frame, the frame of ``robot.fk``), with two colours: by reachability in [0, 1] and by the
-median sigma_min, both through the same five-stop ramp (dark blue at 0 to yellow at 1);
+median sigma_min, both through the same five-stop ramp (dark purple at 0 to yellow at 1);
 sigma_min is scaled by the largest median sigma_min among the drawn voxels, and a voxel whose
 median is NaN (reached, yet no solution recorded it) is grey. At most ``MAX_VOXELS`` points
 are drawn: above that, evenly spaced ones of the reached voxels in their flat (C) order,
@@ -52,7 +52,8 @@ def load_map(reach: Any) -> Any:
         return reach
     if isinstance(reach, (str, Path)):
         return load(reach)
-    raise InputError(f"reach: expected a dlsik.reach.ReachMap or the path of a map.zarr, got {type(reach).__name__}")
+    raise InputError("reach: expected a dlsik.reach.ReachMap or the path of a map.zarr, "
+                     f"got {type(reach).__name__}")
 
 
 def check_map_robot(robot: Robot, m: Any) -> None:

@@ -230,7 +230,7 @@
     $("dlsik-map-label").hidden = false;
     $("dlsik-map-note").textContent = rm.shown + " of " + rm.reached + " reached voxels" +
       (rm.shown < rm.reached ? " (cap " + rm.cap + ")" : "") + (rm.complete ? "" : ", partial map") +
-      "; sigma_min 0 to " + rm.sigma_max.toPrecision(3) + ", grey: none";
+      "; sigma_min 0 to " + rm.sigma_max.toPrecision(3) + ", grey: no sigma_min";
   }
   function colourMap(by) {
     if (!map) return;
