@@ -1,7 +1,8 @@
 """Compiled measures of a map's solutions: Jacobian, its singular values, joint-limit margin.
 
 For each J_b (m, n) the columns of A = J_b (m >= n) or A = J_b^T (m < n) are rotated
-pairwise until orthogonal (Hestenes' one-sided Jacobi); the column norms are then the
+pairwise until orthogonal (Hestenes' one-sided Jacobi, the incremental SVD's own sweep
+:func:`dlsik.singular._jacobi.jacobi_sweep`); the column norms are then the
 r = min(m, n) singular values, within a few units of round-off of s_1 like LAPACK's SVD
 (the tests compare them), and without LAPACK's per-call overhead. :func:`measure_batch` fuses the Jacobian of the model
 with it, one configuration per core at a time. Each element is computed alone, so its answer
@@ -17,6 +18,7 @@ import numpy as np
 
 from dlsik._typing import FloatArray, IntArray
 from dlsik.model._kernels import fk_jac_tip
+from dlsik.singular._jacobi import jacobi_sweep
 
 __all__ = ["MAX_SWEEPS", "ORTHOGONALITY_TOL", "measure_batch"]
 
@@ -25,39 +27,11 @@ MAX_SWEEPS = 60  # far above the 6-10 sweeps a 6 x 7 matrix needs (quadratic con
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _orthogonalise(A: FloatArray, tol: float, max_sweeps: int) -> None:
-    p, r = A.shape
-    for _ in range(max_sweeps):
-        rotated = False
-        for i in range(r - 1):
-            for j in range(i + 1, r):
-                alpha = 0.0
-                beta = 0.0
-                gamma = 0.0
-                for k in range(p):
-                    alpha += A[k, i] * A[k, i]
-                    beta += A[k, j] * A[k, j]
-                    gamma += A[k, i] * A[k, j]
-                if not abs(gamma) > tol * math.sqrt(alpha * beta):  # orthogonal already (or a zero column)
-                    continue
-                rotated = True
-                zeta = (beta - alpha) / (2.0 * gamma)
-                root = math.sqrt(1.0 + zeta * zeta)
-                t = 1.0 / (zeta + root) if zeta >= 0.0 else -1.0 / (root - zeta)
-                c = 1.0 / math.sqrt(1.0 + t * t)
-                s = c * t
-                for k in range(p):
-                    ai = A[k, i]
-                    aj = A[k, j]
-                    A[k, i] = c * ai - s * aj
-                    A[k, j] = s * ai + c * aj
-        if not rotated:
-            return
-
-
-@nb.njit(cache=True, error_model="numpy")
 def _min_and_product(A: FloatArray, tol: float, max_sweeps: int) -> tuple[float, float]:
-    _orthogonalise(A, tol, max_sweeps)
+    no_rotations = np.empty((0, A.shape[1]))  # only the column norms are wanted, not V
+    for _ in range(max_sweeps):
+        if not jacobi_sweep(A, no_rotations, tol) > tol:  # no pair was rotated: orthogonal
+            break
     lo = math.inf
     pr = 1.0
     for j in range(A.shape[1]):

@@ -19,6 +19,17 @@ def _sweep_names(sweeps: dict[str, Any], key: str) -> list[str]:
     return [k for k, v in sweeps["scenarios"].items() if key in v]
 
 
+def _log_log_axes(axes: Any, ylabels: tuple[str, ...], xlabel: str) -> None:
+    """Log-log axes with their labels, a grid and a legend; the x label on the last one."""
+    for ax, label in zip(axes, ylabels, strict=True):
+        ax.set_ylabel(label)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7)
+    axes[-1].set_xlabel(xlabel)
+
+
 def tradeoff_figure(sweeps: dict[str, Any], path: Path, *, dpi: int = 110) -> Path:
     """Peak error against peak joint speed for every (eps, lam_max), and the velocity-bound front."""
     plt = _plt()
@@ -112,13 +123,7 @@ def gain_figure(sweeps: dict[str, Any], path: Path, *, dpi: int = 110) -> Path:
         axes[0].plot(k, [p["peak_joint_speed_ratio"] for p in pts], "o-", label=name)
         axes[1].plot(k, [max(1e3 * p["final_position_error"], 1e-12) for p in pts], "o-", label=name)
     axes[0].axhline(1.0, color="r", ls="--", lw=0.8)
-    for ax, label in zip(axes, ("peak joint speed / limit", "final |e_p| [mm]"), strict=True):
-        ax.set_ylabel(label)
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7)
-    axes[-1].set_xlabel("feedback gain K = k_p = k_o [1/s]")
+    _log_log_axes(axes, ("peak joint speed / limit", "final |e_p| [mm]"), "feedback gain K = k_p = k_o [1/s]")
     fig.suptitle("band law on the two-value estimate against the feedback gain", fontsize=9)
     return _save(fig, path, dpi)
 
@@ -138,13 +143,7 @@ def sample_time_figure(sweeps: dict[str, Any], path: Path, *, dpi: int = 110) ->
                 style,
                 label=f"{name}, {label}",
             )
-    for ax, label in zip(axes, ("peak joint speed / limit", "RMS |e_p| outside band [mm]"), strict=True):
-        ax.set_ylabel(label)
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7)
-    axes[-1].set_xlabel("sample time T [ms]")
+    _log_log_axes(axes, ("peak joint speed / limit", "RMS |e_p| outside band [mm]"), "sample time T [ms]")
     fig.suptitle("band law against the sample time: K = 100 1/s fixed, and K T fixed", fontsize=9)
     return _save(fig, path, dpi)
 

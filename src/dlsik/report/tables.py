@@ -62,6 +62,11 @@ def band_width_lines(widths: dict[str, dict[str, Any]], eps: float) -> list[str]
     return out
 
 
+def _values(points: list[dict[str, Any]], key: str, fmt: str, scale: float = 1.0) -> str:
+    """``points[i][key] * scale`` for every point, formatted with ``fmt`` and joined by commas."""
+    return ", ".join(format(scale * p[key], fmt) for p in points)
+
+
 def sweep_findings(sweeps: dict[str, Any]) -> list[str]:
     """Sentences computed from the sweeps (constant damping, gain, sample time, band grid)."""
     out = []
@@ -69,21 +74,21 @@ def sweep_findings(sweeps: dict[str, Any]) -> list[str]:
         cs = s["constant_sweep"]
         out.append(
             f"- **{name}**, constant lam = "
-            + ", ".join(f"{p['lam']:.3g}" for p in cs)
+            + _values(cs, "lam", ".3g")
             + ": peak speed "
-            + ", ".join(f"{p['peak_joint_speed_ratio']:.2f}" for p in cs)
+            + _values(cs, "peak_joint_speed_ratio", ".2f")
             + " x limit; off-band RMS |e_p| "
-            + ", ".join(f"{p['rms_position_error_outside_band']:.1e}" for p in cs)
+            + _values(cs, "rms_position_error_outside_band", ".1e")
             + " m."
         )
         g = s["gain"]
         out.append(
             f"- **{name}**, gain K = "
-            + ", ".join(f"{p['gain']:g}" for p in g)
+            + _values(g, "gain", "g")
             + " 1/s: peak speed "
-            + ", ".join(f"{p['peak_joint_speed_ratio']:.2f}" for p in g)
+            + _values(g, "peak_joint_speed_ratio", ".2f")
             + " x limit; final |e_p| "
-            + ", ".join(f"{p['final_position_error']:.1e}" for p in g)
+            + _values(g, "final_position_error", ".1e")
             + " m."
         )
         for key, label in (("dt_fixed_gain", "K fixed"), ("dt_fixed_kt", "K T fixed")):
@@ -92,13 +97,13 @@ def sweep_findings(sweeps: dict[str, Any]) -> list[str]:
                 over = [p for p in pts if p["kt"] > 1.0]
                 out.append(
                     f"- **{name}**, sample time with {label}: T = "
-                    + ", ".join(f"{1e3 * p['dt']:g}" for p in pts)
+                    + _values(pts, "dt", "g", 1e3)
                     + " ms (K T = "
-                    + ", ".join(f"{p['kt']:.2g}" for p in pts)
+                    + _values(pts, "kt", ".2g")
                     + "): peak speed "
-                    + ", ".join(f"{p['peak_joint_speed_ratio']:.2f}" for p in pts)
+                    + _values(pts, "peak_joint_speed_ratio", ".2f")
                     + " x limit; off-band RMS "
-                    + ", ".join(f"{p['rms_position_error_outside_band']:.1e}" for p in pts)
+                    + _values(pts, "rms_position_error_outside_band", ".1e")
                     + " m"
                     + (f" ({len(over)} points past the no-overshoot bound K T <= 1)." if over else ".")
                 )

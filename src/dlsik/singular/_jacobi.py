@@ -13,12 +13,13 @@ __all__ = ["jacobi_sweep"]
 
 @nb.njit(cache=True, error_model="numpy")
 def jacobi_sweep(B: FloatArray, V: FloatArray, skip_tol: float) -> float:
-    """One sweep of one-sided Jacobi rotations on the columns of B (m, n), applied to V (n, n).
+    """One sweep of one-sided Jacobi rotations on the columns of B (m, n), applied to V (k, n).
 
     Maciejewski & Klein 1989: a pair (i, j) is rotated so that b_i and b_j become orthogonal,
     unless their normalised inner product is below skip_tol or one column is (numerically)
     zero. Returns the largest normalised inner product seen before rotating (the self-check:
-    close to zero once B V is orthogonal).
+    close to zero once B V is orthogonal). V (n, n) accumulates the right rotations; a V of
+    shape (0, n) skips them (only the singular values, the column norms, are wanted).
     """
     m, n = B.shape
     scale = 0.0
@@ -53,7 +54,7 @@ def jacobi_sweep(B: FloatArray, V: FloatArray, skip_tol: float) -> float:
                 bj = B[k, j]
                 B[k, i] = cs * bi - sn * bj
                 B[k, j] = sn * bi + cs * bj
-            for k in range(n):
+            for k in range(V.shape[0]):
                 vi = V[k, i]
                 vj = V[k, j]
                 V[k, i] = cs * vi - sn * vj

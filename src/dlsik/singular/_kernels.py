@@ -85,30 +85,16 @@ def certified(A: FloatArray, theta: float, trace: float, rel: float, S: FloatArr
     """Whether no eigenvalue of the Gram matrix A (p, p) lies below theta - tol (Sylvester's inertia).
 
     theta is a Ritz value (a Rayleigh quotient), so lambda_min <= theta always; A - (theta - tol) I
-    positive definite (its Cholesky factorisation succeeds, into S) proves lambda_min > theta - tol.
+    positive definite (its Cholesky factorisation succeeds, into the scratch S) proves
+    lambda_min > theta - tol.
     tol = max(rel theta, CERT_ABS trace): with rel = 2e-6 a certified estimate of sigma_min =
     sqrt(theta) is within 1e-6 of the true value, relatively, wherever sigma_min^2 is above the
     rounding floor CERT_ABS trace(A).
     """
     tol = max(rel * theta, CERT_ABS * trace)
     cut = theta - tol
-    if cut <= 0.0:  # lambda_min >= 0 > cut: nothing to prove
-        return True
-    p = A.shape[0]
-    for j in range(p):
-        acc = A[j, j] - cut
-        for k in range(j):
-            acc -= S[j, k] * S[j, k]
-        if not acc > 0.0:
-            return False
-        d = math.sqrt(acc)
-        S[j, j] = d
-        for i in range(j + 1, p):
-            t = A[i, j]
-            for k in range(j):
-                t -= S[i, k] * S[j, k]
-            S[i, j] = t / d
-    return True
+    # lambda_min >= 0 > cut needs no proof; otherwise A - cut I must factor with positive pivots
+    return cut <= 0.0 or cholesky(A, -cut, S, 0.0)
 
 
 @nb.njit(cache=True, error_model="numpy")

@@ -53,13 +53,14 @@ def gram(K: FloatArray, A: FloatArray) -> float:
 
 
 @nb.njit(cache=True, error_model="numpy", fastmath=FAST)
-def cholesky(A: FloatArray, shift: float, L: FloatArray) -> bool:
+def cholesky(A: FloatArray, shift: float, L: FloatArray, pivot_tol: float = CHOL_PIVOT_TOL) -> bool:
     """Cholesky factor of A + shift I (p, p) into L, in the solve-ready form used here.
 
     L holds the strictly lower part of the factor and, on its diagonal, the *reciprocals* of
     the factor's diagonal (so the triangular solves multiply instead of divide); the upper
     triangle is not touched. Returns False when a pivot is not positive or falls below
-    CHOL_PIVOT_TOL times the largest diagonal entry (numerically singular).
+    ``pivot_tol`` (default CHOL_PIVOT_TOL) times the largest diagonal entry (numerically
+    singular); ``pivot_tol=0`` is the bare positive-definiteness test.
     """
     p = A.shape[0]
     dmax = 0.0
@@ -67,7 +68,7 @@ def cholesky(A: FloatArray, shift: float, L: FloatArray) -> bool:
         dmax = max(dmax, A[i, i] + shift)
     if not dmax > 0.0:
         return False
-    tiny = CHOL_PIVOT_TOL * dmax
+    tiny = pivot_tol * dmax
     for j in range(p):
         acc = A[j, j] + shift
         for k in range(j):
