@@ -41,6 +41,8 @@ DELTA_REL = 1e-12
 # Floor of the certificate's tolerance on sigma^2, relative to trace(A): below it the rounding
 # of a p x p Cholesky factorisation (about p eps trace(A)) decides, not the estimate.
 CERT_ABS = 1e-14
+# Inverse iterations tried after a failed certificate before the full SVD re-seed.
+CERT_EXTRA_ITERATIONS = 4
 
 
 def est_size(m: int, n: int) -> int:
@@ -82,17 +84,15 @@ def _cert_scratch(est: FloatArray, p: int, n: int, m: int) -> FloatArray:
 
 @nb.njit(cache=True, error_model="numpy")
 def certified(A: FloatArray, theta: float, trace: float, rel: float, S: FloatArray) -> bool:
-    """Whether no eigenvalue of the Gram matrix A (p, p) lies below theta - tol (Sylvester's inertia).
+    """Whether sqrt(theta) is within ``rel`` of sqrt(lambda_min(A)), relatively (Sylvester's inertia).
 
-    theta is a Ritz value (a Rayleigh quotient), so lambda_min <= theta always; A - (theta - tol) I
-    positive definite (its Cholesky factorisation succeeds, into the scratch S) proves
-    lambda_min > theta - tol.
-    tol = max(rel theta, CERT_ABS trace): with rel = 2e-6 a certified estimate of sigma_min =
-    sqrt(theta) is within 1e-6 of the true value, relatively, wherever sigma_min^2 is above the
-    rounding floor CERT_ABS trace(A).
+    theta is a Ritz value (a Rayleigh quotient) of the Gram matrix A (p, p), so lambda_min <=
+    theta always; A - cut I positive definite (its Cholesky factorisation succeeds, into the
+    scratch S) proves lambda_min > cut. With cut = theta / (1 + rel)^2 that is
+    sqrt(theta) - sigma_min < rel sigma_min. Below the rounding floor CERT_ABS trace(A) on
+    sigma_min^2 the cut is lowered to theta - CERT_ABS trace(A).
     """
-    tol = max(rel * theta, CERT_ABS * trace)
-    cut = theta - tol
+    cut = min(theta / ((1.0 + rel) * (1.0 + rel)), theta - CERT_ABS * trace)
     # lambda_min >= 0 > cut needs no proof; otherwise A - cut I must factor with positive pivots
     return cut <= 0.0 or cholesky(A, -cut, S, 0.0)
 
@@ -200,10 +200,22 @@ def estimate(Jt: FloatArray, K: FloatArray, A: FloatArray, trace: float, L: Floa
         return c, used
     y, AQ, _, _, _, _ = est_scratch(est, p, n, m)
     res = block_inverse_iteration(A, L, Q, c, int(est[H_ITERS]), sigma, y, AQ)
-    est[H_CHECK] = res
     cert = est[H_CERT_TOL]
-    if (res < 0.0 or res > est[H_CHECK_TOL] * (trace + 1e-300)
-            or (cert > 0.0 and not certified(A, sigma[0] * sigma[0], trace, cert, _cert_scratch(est, p, n, m)))):
+    if cert > 0.0 and res >= 0.0:
+        # a lagging estimate (smooth motion, close values) usually certifies after a few more
+        # iterations, each far cheaper than the full SVD of a re-seed
+        S = _cert_scratch(est, p, n, m)
+        extra = 0
+        while not certified(A, sigma[0] * sigma[0], trace, cert, S):
+            if extra == CERT_EXTRA_ITERATIONS:
+                res = -1.0
+                break
+            res = block_inverse_iteration(A, L, Q, c, 1, sigma, y, AQ)
+            extra += 1
+            if res < 0.0:
+                break
+    est[H_CHECK] = res
+    if res < 0.0 or res > est[H_CHECK_TOL] * (trace + 1e-300):
         est[H_RESEEDS] += 1.0
         seed_from_svd(K, Q, c, sigma)
     return c, used

@@ -108,7 +108,7 @@ class Estimator:
             est[H_COUNT] = self._count
             est[H_ITERS] = self._iterations
             est[H_CHECK_TOL] = self._check_tol
-            est[H_CERT_TOL] = 2.0 * self._certify  # on sigma^2: (1 - 2 r) s^2 ~ ((1 - r) s)^2
+            est[H_CERT_TOL] = self._certify
             est[H_SWEEPS] = self._max_sweeps
             est[H_RESEEDS] = self._reseeds
             est[H_M], est[H_N] = m, n
@@ -268,9 +268,14 @@ class InverseIteration(Estimator):
             crossing, or after a jump of J): the certificate can.
         certify: relative accuracy r that every update proves (default 1e-6), or 0 to skip the
             proof. The estimate s of sigma_min is a Rayleigh quotient, so s >= sigma_min always;
-            a Cholesky factorisation of J J^T - (1 - 2 r) s^2 I that succeeds proves there is no
-            singular value below about (1 - r) s (Sylvester's law of inertia), one extra p x p
-            factorisation per update. When it fails, the estimate is re-seeded from a full SVD.
+            a Cholesky factorisation of J J^T - s^2 / (1 + r)^2 I that succeeds proves
+            s - sigma_min < r sigma_min (Sylvester's law of inertia), one extra p x p
+            factorisation per update. When it fails, up to 4 more inverse iterations are tried
+            (a lagging estimate usually certifies after them), then a full SVD re-seeds it.
+            The proof has a price for ``count=1`` where s_{m-1} is near s_m: on an IRb2000 path
+            with s_5/s_6 = 1.2 and 0.004 rad per sample it re-seeds on 57 of 100 samples (the
+            one vector lags by up to 2.6e-4), where ``count=2`` needs none; a looser
+            ``certify=1e-4`` re-seeds on none there.
             Below sigma_min^2 of about 1e-14 |J|_F^2 rounding sets the bound instead of r.
             ``certify=0`` is the uncertified scheme (the paper's era), whose one-value
             estimate can lock onto the wrong singular value unseen.
