@@ -1,32 +1,68 @@
-"""What makes one Python call of ``Robot.fk``/``fk_jacobian`` cheap (see ``benchmarks/kinematics.py``).
+"""What makes one Python call of ``Robot.fk``/``jacobian``/``fk_jacobian`` cheap (``benchmarks/kinematics.py``).
 
-Numba's type dispatch costs about 0.1 us per array argument plus a fixed cost, as much as the
-kinematics itself (about 0.3 us for six joints). ``FK_JAC``/``FK_ONLY``/``FK_JAC_PACKED`` are
-the compiled overloads of :func:`dlsik.model._kernels.fk_jac_tip`, ``fk_only`` and
-``fk_jac_packed`` for q a 1-D float64 array of any layout (and, for ``FK_JAC_PACKED``, T and J
-2-D float64 arrays of any layout), called without dispatch. They are found on the first call
-(the module attribute swaps itself). Nothing checks the arguments' types, so callers must pass
-exactly those: the read-only ``Robot.chain`` arrays F (n+1, 4, 4) and jtype (n,) (or the packed
-chain), float64 arrays of the stated number of dimensions, writable outputs. (A wrong number
-of dimensions would corrupt memory; ``fk_jac_packed`` checks the sizes itself.)
+One call of ``robot.fk_jacobian(q)`` costs little arithmetic (about 0.2 us for seven joints)
+and, as first written, three times that around it: numba's type dispatch (about 0.1 us per
+array argument plus a fixed cost), the reference-counted handle numba wraps around every
+array it unboxes, and the Python checks. Here ``FK_JAC``, ``FK`` and ``JAC`` are the compiled
+overloads of :func:`dlsik.model._kernels.fk_jac_packed`, ``fk_packed`` and ``jac_packed``,
+compiled without reference counting (:func:`~dlsik.model._kernels.njit_uncounted`), for q a
+1-D float64 array of any layout and T, J C-contiguous float64 arrays, and called without
+dispatch. Each is found on its first call (the module attribute swaps itself).
+
+Nothing checks the arguments' types, so callers must pass exactly those: the read-only
+``Robot._Fp`` chain, q a float64 ndarray with ndim 1, T and J writable C-contiguous float64
+arrays with ndim 2 (a wrong number of dimensions or layout would read or write the wrong
+memory). The kernels check the sizes, finiteness and overlap of q with the outputs
+themselves and return a status: 0 done, 1 q not finite, 2 a wrong shape, 3 an output
+overlaps q; on anything but 0 the caller takes its fully-validating path, which raises.
+
+Two numba details are relied on, each with a fallback (pinned by tests/unit/test_fastpath.py):
+``dispatcher.overloads[signature].entry_point`` (without it the plain dispatcher is called)
+and the ``_nrt=False`` option (refused: the same function compiled with reference counting).
 
 Tried and dropped (measured in one process, interleaved): a pool of preallocated outputs
 (no gain over ``np.empty``); allocating T and J inside the kernel (boxing two arrays costs
-more than two ``np.empty``); numba's dispatcher with compilation disabled (its type checks in
-C cost more than the Python checks of the fast path).
+more than two ``np.empty``); one buffer for T and J with views (two views cost more than
+two ``np.empty``); numba's dispatcher with compilation disabled (its type checks in C cost
+more than the Python checks).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
+import numba as nb
 import numpy as np
 
-from dlsik._typing import FloatArray, IntArray
+from dlsik._typing import FloatArray
 from dlsik.errors import InputError
 from dlsik.model import _kernels as K
 
-__all__ = ["FK_JAC", "FK_ONLY", "FK_JAC_PACKED", "check_out"]
+__all__ = ["FK_JAC", "FK", "JAC", "entry_point", "resolve", "check_out"]
+
+
+def entry_point(dispatcher: Any, *args: Any) -> Callable[..., Any]:
+    """The compiled overload of ``dispatcher`` for the numba types of ``args``.
+
+    Calling it skips numba's type dispatch. The caller must then pass arguments of exactly
+    these types (dtype, ndim, layout); nothing checks them. Falls back to the dispatcher
+    itself when this numba keeps its overloads elsewhere.
+    """
+    dispatcher(*args)
+    signature = tuple(nb.typeof(a) for a in args)
+    overload = getattr(dispatcher, "overloads", {}).get(signature)
+    return getattr(overload, "entry_point", dispatcher)
+
+
+def resolve(dispatcher: Any, *args: Any) -> Callable[..., Any]:
+    """:func:`entry_point` of a :func:`~dlsik.model._kernels.njit_uncounted` kernel, or of the
+    same Python function compiled with reference counting when this numba refuses ``_nrt=False``
+    (an unknown option is reported only when the kernel first compiles)."""
+    try:
+        return entry_point(dispatcher, *args)
+    except (KeyError, TypeError, nb.core.errors.NumbaError):
+        return entry_point(nb.njit(dispatcher.py_func), *args)
 
 
 def _strided(q: FloatArray) -> FloatArray:
@@ -36,42 +72,43 @@ def _strided(q: FloatArray) -> FloatArray:
     return out
 
 
-def _bootstrap_fk_jac(F: FloatArray, jtype: IntArray, q: FloatArray, T: FloatArray, J: FloatArray) -> bool:
+def _bootstrap_fk_jac(Fp: FloatArray, q: FloatArray, T: FloatArray, J: FloatArray) -> int:
     global FK_JAC
-    FK_JAC = K.entry_point(K.fk_jac_tip, F, jtype, _strided(q), T, J)
-    return bool(FK_JAC(F, jtype, q, T, J))
+    FK_JAC = resolve(K.fk_jac_packed, Fp, _strided(q), T, J)
+    return int(FK_JAC(Fp, q, T, J))
 
 
-def _bootstrap_fk_only(F: FloatArray, jtype: IntArray, q: FloatArray, T: FloatArray) -> bool:
-    global FK_ONLY
-    FK_ONLY = K.entry_point(K.fk_only, F, jtype, _strided(q), T)
-    return bool(FK_ONLY(F, jtype, q, T))
+def _bootstrap_fk(Fp: FloatArray, q: FloatArray, T: FloatArray) -> int:
+    global FK
+    FK = resolve(K.fk_packed, Fp, _strided(q), T)
+    return int(FK(Fp, q, T))
 
 
-def _bootstrap_fk_jac_packed(Fp: FloatArray, q: FloatArray, T: FloatArray, J: FloatArray) -> int:
-    global FK_JAC_PACKED
-    FK_JAC_PACKED = K.entry_point(K.fk_jac_packed, Fp, _strided(q), _strided_2d(T), _strided_2d(J))
-    return int(FK_JAC_PACKED(Fp, q, T, J))
+def _bootstrap_jac(Fp: FloatArray, q: FloatArray, J: FloatArray) -> int:
+    global JAC
+    JAC = resolve(K.jac_packed, Fp, _strided(q), J)
+    return int(JAC(Fp, q, J))
 
 
-def _strided_2d(a: FloatArray) -> FloatArray:
-    """A non-contiguous (r, c) array: the overload compiled for it takes any 2-D layout."""
-    return np.empty((a.shape[0], 2 * a.shape[1]))[:, ::2]
-
-
-# (Fp, q, T, J) -> 0 done, 1 q not finite, 2 a wrong shape; any layout, float64, T and J writable
-FK_JAC_PACKED: Any = _bootstrap_fk_jac_packed
-# (F, jtype, q, T, J) -> bool and (F, jtype, q, T) -> bool; False when q is not finite
+# (Fp, q, T, J) -> status, (Fp, q, T) -> status, (Fp, q, J) -> status; see the module docstring
 FK_JAC: Any = _bootstrap_fk_jac
-FK_ONLY: Any = _bootstrap_fk_only
+FK: Any = _bootstrap_fk
+JAC: Any = _bootstrap_jac
 
 
-def check_out(out: Any, t_shape: tuple[int, ...], j_shape: tuple[int, ...]) -> tuple[FloatArray, FloatArray]:
-    """``out = (T, J)``: float64, C-contiguous, writable, of shapes t_shape and j_shape."""
+def check_out(out: Any, t_shape: tuple[int, ...], j_shape: tuple[int, ...],
+              q: FloatArray | None = None) -> tuple[FloatArray, FloatArray]:
+    """``out = (T, J)``: float64, C-contiguous, writable, of shapes t_shape and j_shape,
+    sharing no memory with each other or with the configuration q."""
     if type(out) is tuple and len(out) == 2:
         T, J = out
         if (type(T) is np.ndarray and type(J) is np.ndarray and T.dtype == np.float64 and J.dtype == np.float64
                 and T.shape == t_shape and J.shape == j_shape and T.flags.carray and J.flags.carray):
+            if np.may_share_memory(T, J):
+                raise InputError("out: expected T and J that share no memory, got overlapping arrays")
+            if q is not None and (np.may_share_memory(q, T) or np.may_share_memory(q, J)):
+                raise InputError("out: expected arrays that share no memory with q, got an overlap "
+                                 "(writing them would change q during the call)")
             return T, J
     got = [(type(a).__name__, getattr(a, "dtype", None), getattr(a, "shape", None)) for a in
            (out if isinstance(out, (tuple, list)) else (out,))]

@@ -25,24 +25,11 @@ import numpy as np
 from dlsik._typing import FloatArray, IntArray
 
 __all__ = [
-    "fk_jac", "fk_only", "fk_jac_batch", "fk_batch", "fk_frames", "entry_point",
-    "fk_jac_tip", "fk_jac_packed", "pack_chain",
+    "fk_jac", "fk_only", "fk_jac_batch", "fk_batch", "fk_frames", "fk_jac_tip",
+    "pack_chain", "njit_uncounted", "fk_jac_packed", "fk_packed", "jac_packed",
 ]
 
 PRISMATIC = 1
-
-
-def entry_point(dispatcher: Any, *args: Any) -> Callable[..., Any]:
-    """The compiled overload of ``dispatcher`` for the numba types of ``args``.
-
-    Calling it skips numba's type dispatch (about 0.1 us per array argument plus a fixed
-    cost). The caller must then pass arguments of exactly these types (dtype, ndim, C layout);
-    nothing checks them. Falls back to the dispatcher when the overload cannot be found.
-    """
-    dispatcher(*args)
-    signature = tuple(nb.typeof(a) for a in args)
-    overload = dispatcher.overloads.get(signature)
-    return dispatcher if overload is None else overload.entry_point
 
 
 @nb.njit(cache=True, inline="always")
@@ -82,9 +69,11 @@ def _apply_joint(R: FloatArray, p: FloatArray, jtype: int, qi: float) -> None:
 
 @nb.njit(cache=True, inline="always")
 def _fk_jac_core(
-    F: FloatArray, jtype: IntArray, q: FloatArray, offset: FloatArray, T: FloatArray, J: FloatArray, jac: bool
+    F: FloatArray, jtype: IntArray, q: FloatArray, offset: FloatArray, T: FloatArray, J: FloatArray, jac: bool,
+    pose: bool,
 ) -> bool:
-    """The one FK (+ Jacobian when ``jac``) formula; the pose is kept in scalars (no allocation)."""
+    """The one FK (+ Jacobian when ``jac``) formula; the pose is kept in scalars (no allocation)
+    and written to T when ``pose`` (a Jacobian-only caller may pass J as T)."""
     n = jtype.shape[0]
     for i in range(n):
         if not math.isfinite(q[i]):
@@ -135,10 +124,11 @@ def _fk_jac_core(
         r00, r01, r02 = a0, a1, a2
         r10, r11, r12 = b0, b1, b2
         r20, r21, r22 = c0, c1, c2
-    T[0, 0], T[0, 1], T[0, 2], T[0, 3] = r00, r01, r02, px
-    T[1, 0], T[1, 1], T[1, 2], T[1, 3] = r10, r11, r12, py
-    T[2, 0], T[2, 1], T[2, 2], T[2, 3] = r20, r21, r22, pz
-    T[3, 0], T[3, 1], T[3, 2], T[3, 3] = 0.0, 0.0, 0.0, 1.0
+    if pose:
+        T[0, 0], T[0, 1], T[0, 2], T[0, 3] = r00, r01, r02, px
+        T[1, 0], T[1, 1], T[1, 2], T[1, 3] = r10, r11, r12, py
+        T[2, 0], T[2, 1], T[2, 2], T[2, 3] = r20, r21, r22, pz
+        T[3, 0], T[3, 1], T[3, 2], T[3, 3] = 0.0, 0.0, 0.0, 1.0
     if not jac:
         return True
     # the point p_tip + R_tip offset; revolute column: z_i x (point - o_i), prismatic: (z_i; 0)
@@ -173,19 +163,19 @@ def fk_jac(
 
     Returns False (and leaves T, J unspecified) when q holds NaN or infinity.
     """
-    return _fk_jac_core(F, jtype, q, offset, T, J, True)
+    return _fk_jac_core(F, jtype, q, offset, T, J, True, True)
 
 
 @nb.njit(cache=True)
 def fk_only(F: FloatArray, jtype: IntArray, q: FloatArray, T: FloatArray) -> bool:
     """Tip pose T (4, 4), in place; False when q holds NaN or infinity."""
-    return _fk_jac_core(F, jtype, q, (0.0, 0.0, 0.0), T, T, False)
+    return _fk_jac_core(F, jtype, q, (0.0, 0.0, 0.0), T, T, False, True)
 
 
 @nb.njit(cache=True)
 def fk_jac_tip(F: FloatArray, jtype: IntArray, q: FloatArray, T: FloatArray, J: FloatArray) -> bool:
     """:func:`fk_jac` at the tip (offset zero): one array argument fewer to pass from Python."""
-    return _fk_jac_core(F, jtype, q, (0.0, 0.0, 0.0), T, J, True)
+    return _fk_jac_core(F, jtype, q, (0.0, 0.0, 0.0), T, J, True, True)
 
 
 def pack_chain(F: FloatArray, jtype: IntArray) -> FloatArray:
@@ -197,17 +187,82 @@ def pack_chain(F: FloatArray, jtype: IntArray) -> FloatArray:
     return Fp
 
 
-@nb.njit(cache=True)
-def fk_jac_packed(Fp: FloatArray, q: FloatArray, T: FloatArray, J: FloatArray) -> int:
-    """:func:`fk_jac_tip` on a :func:`pack_chain` array, checking the shapes itself.
+def njit_uncounted(py_func: Callable[..., Any]) -> Any:
+    """``njit(cache=True)`` without numba's reference counting (its ``_nrt=False`` option).
 
-    Returns 0 (done), 1 (q not finite) or 2 (q, T or J of the wrong shape: nothing written).
-    Compiled for arrays of any layout (see ``_fastpath``), so strides are honoured.
+    For the per-call kernels below, which allocate nothing: numba then unboxes an array
+    argument without wrapping it in a reference-counted handle, and the kernel body counts no
+    references, about 150 ns less per call with four arrays (``benchmarks/kinematics.py``).
+    The option is numba's own but undocumented: the option is checked only when the kernel
+    compiles, and ``_fastpath`` compiles the same function with reference counting when
+    this numba refuses it.
     """
+    return nb.njit(cache=True, _nrt=False)(py_func)
+
+
+@nb.njit(inline="always")
+def _span(a: FloatArray) -> tuple[int, int]:
+    """First and one-past-last byte address of a 1-D or C-contiguous array's elements."""
+    lo = np.intp(a.ctypes.data)  # signed, like the strides (uint64 + int64 would be a float)
+    if a.ndim == 1:
+        step = (a.shape[0] - 1) * a.strides[0]
+        return (lo + step, lo + 8) if step < 0 else (lo, lo + step + 8)
+    return lo, lo + 8 * a.size
+
+
+@nb.njit(inline="always")
+def _shares(q: FloatArray, a: FloatArray) -> bool:
+    """Whether the byte ranges of q and a overlap (a written output would change q)."""
+    q_lo, q_hi = _span(q)
+    a_lo, a_hi = _span(a)
+    return q_lo < a_hi and a_lo < q_hi
+
+
+@nb.njit(inline="always")
+def _packed_status(Fp: FloatArray, q: FloatArray, T: FloatArray, J: FloatArray, pose: bool, jac: bool) -> int:
+    """0 when q (n,), T (4, 4) and J (6, n) fit the chain and the outputs do not overlap q,
+    2 for a wrong shape, 3 for an overlap (only the flagged outputs are looked at)."""
     n = Fp.shape[0] - 1
-    if q.shape[0] != n or T.shape[0] != 4 or T.shape[1] != 4 or J.shape[0] != 6 or J.shape[1] != n:
+    if q.shape[0] != n or (pose and (T.shape[0] != 4 or T.shape[1] != 4)) or (jac and (J.shape[0] != 6 or J.shape[1] != n)):
         return 2
-    return 0 if _fk_jac_core(Fp, Fp[:n, 3, 0], q, (0.0, 0.0, 0.0), T, J, True) else 1
+    return 3 if (pose and _shares(q, T)) or (jac and _shares(q, J)) else 0
+
+
+def _fk_jac_packed(Fp: FloatArray, q: FloatArray, T: FloatArray, J: FloatArray) -> int:
+    """:func:`fk_jac_tip` on a :func:`pack_chain` array, checking the arguments itself.
+
+    Returns 0 (done), 1 (q not finite), 2 (q, T or J of the wrong shape) or 3 (T or J
+    overlaps q); nothing is written unless 0 or 1. q may have any stride (it is compiled for
+    any layout, see ``_fastpath``); T and J must be C-contiguous.
+    """
+    status = _packed_status(Fp, q, T, J, True, True)
+    if status != 0:
+        return status
+    n = Fp.shape[0] - 1
+    return 0 if _fk_jac_core(Fp, Fp[:n, 3, 0], q, (0.0, 0.0, 0.0), T, J, True, True) else 1
+
+
+def _fk_packed(Fp: FloatArray, q: FloatArray, T: FloatArray) -> int:
+    """The tip pose T (4, 4) only; status codes as :func:`fk_jac_packed`."""
+    status = _packed_status(Fp, q, T, T, True, False)
+    if status != 0:
+        return status
+    n = Fp.shape[0] - 1
+    return 0 if _fk_jac_core(Fp, Fp[:n, 3, 0], q, (0.0, 0.0, 0.0), T, T, False, True) else 1
+
+
+def _jac_packed(Fp: FloatArray, q: FloatArray, J: FloatArray) -> int:
+    """The tip Jacobian J (6, n) only (the pose is not stored); status codes as :func:`fk_jac_packed`."""
+    status = _packed_status(Fp, q, J, J, False, True)
+    if status != 0:
+        return status
+    n = Fp.shape[0] - 1
+    return 0 if _fk_jac_core(Fp, Fp[:n, 3, 0], q, (0.0, 0.0, 0.0), J, J, True, False) else 1
+
+
+fk_jac_packed = njit_uncounted(_fk_jac_packed)
+fk_packed = njit_uncounted(_fk_packed)
+jac_packed = njit_uncounted(_jac_packed)
 
 
 @nb.njit(cache=True, parallel=True)

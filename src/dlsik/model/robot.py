@@ -27,6 +27,8 @@ __all__ = ["Robot"]
 
 _F64 = np.dtype(np.float64)
 _NDARRAY = np.ndarray
+_POSE = (4, 4)
+_empty = np.empty
 
 
 Point = ArrayLike | Literal["tip", "wrist"]
@@ -164,31 +166,30 @@ class Robot(RobotConstructors, RobotAttributes):
             ``(T_base_frame, J)``: (4, 4) and (6, n), or (B, 4, 4) and (B, 6, n); fresh arrays
             unless ``out`` is given.
         """
-        # fast paths (see _fastpath): one float64 configuration (n,) at the tip, straight into
-        # the compiled overload, which checks the sizes; everything else is validated below
-        if out is not None:  # first: the loop that reuses its arrays is the one that counts
-            last = self._last_out  # (out, T view, J view): one slot, so threads never mix them
-            try:  # a float64 non-array with ndim 1 (a pandas Series) fails to unbox: TypeError
-                if (out is last[0] and point is None and frame is None and q.dtype is _F64 and q.ndim == 1
-                        and fast.FK_JAC_PACKED(self._Fp, q, last[1], last[2]) == 0):
-                    return out
-            except (AttributeError, TypeError):  # q is a list, a tuple, ...: validated below
-                pass
+        # fast paths (see _fastpath): one float64 configuration at the tip, straight into the
+        # compiled kernel, which checks sizes, finiteness and overlap; anything else, or any
+        # status but 0, takes the validating path below (and raises there)
+        if out is None:
             if point is None and frame is None and type(q) is _NDARRAY and q.dtype is _F64 and q.ndim == 1:
-                self._accept_out(out)
+                T = _empty(_POSE)
+                J = _empty(self._jshape)
+                if fast.FK_JAC(self._Fp, q, T, J) == 0:
+                    return T, J
+        elif point is None and frame is None:  # the loop that reuses its arrays is the one that counts
+            last = self._last_out  # (out, T view, J view): one slot, so threads never mix them
+            if out is last[0] and type(q) is _NDARRAY and q.dtype is _F64 and q.ndim == 1 \
+                    and fast.FK_JAC(self._Fp, q, last[1], last[2]) == 0:
+                return out
+            if type(q) is _NDARRAY and q.dtype is _F64 and q.ndim == 1:
+                self._accept_out(out, q)
                 last = self._last_out
-                if fast.FK_JAC_PACKED(self._Fp, q, last[1], last[2]) == 0:
+                if fast.FK_JAC(self._Fp, q, last[1], last[2]) == 0:
                     return out
-        elif point is None and frame is None and type(q) is _NDARRAY and q.dtype is _F64 and q.ndim == 1:
-            T = np.empty((4, 4))
-            J = np.empty(self._jshape)
-            if fast.FK_JAC_PACKED(self._Fp, q, T, J) == 0:
-                return T, J
         qa = self._check_q(q)
         offset = self._offset(point)
         batch = () if qa.ndim == 1 else (qa.shape[0],)
         T, J = (np.empty((*batch, 4, 4)), np.empty((*batch, *self._jshape))) if out is None else \
-            fast.check_out(out, (*batch, 4, 4), (*batch, *self._jshape))
+            fast.check_out(out, (*batch, 4, 4), (*batch, *self._jshape), qa)
         if frame is not None and frame != "tip":
             return self._frame_fk_jacobian(qa, frame, offset, T, J)
         if qa.ndim == 1:
@@ -199,24 +200,23 @@ class Robot(RobotConstructors, RobotAttributes):
         K.fk_jac_batch(self._F, self._jtype, qa, offset, T, J)
         return T, J
 
-    def _accept_out(self, out: Any) -> bool:
+    def _accept_out(self, out: Any, q: FloatArray) -> None:
         """Check ``out`` = (T (4, 4), J (6, n)) in full once and remember it with views of its
         arrays: the usual loop passes the same tuple every call, and the views keep the shape,
-        dtype and strides that were checked even if the caller reshapes T or J in place."""
-        T, J = fast.check_out(out, (4, 4), self._jshape)
+        dtype and strides that were checked even if the caller reshapes T or J in place (an
+        overlap with a later q is the kernel's to find)."""
+        T, J = fast.check_out(out, (4, 4), self._jshape, q)
         self._last_out = (out, T.view(), J.view())
-        return True
 
     def fk(self, q: ArrayLike, *, frame: str | None = None) -> FloatArray:
         """Pose T_base_tip (4, 4) for q (n,), or (B, 4, 4) for q (B, n).
 
         ``frame``: a name of :attr:`frame_names` instead of the tip (``None``/``"tip"``: the tip).
         """
-        if frame is None and type(q) is np.ndarray and q.dtype is _F64 and q.shape == self._qshape:
-            T = np.empty((4, 4))
-            if fast.FK_ONLY(self._F, self._jtype, q, T):
+        if frame is None and type(q) is _NDARRAY and q.dtype is _F64 and q.ndim == 1:  # see fk_jacobian
+            T = _empty(_POSE)
+            if fast.FK(self._Fp, q, T) == 0:
                 return T
-            check_finite(q, "q")
         qa = self._check_q(q)
         F, jtype, k = self._F, self._jtype, self._dof
         if frame is not None and frame != "tip":
@@ -238,6 +238,10 @@ class Robot(RobotConstructors, RobotAttributes):
         ``point`` and ``frame`` as in :meth:`fk_jacobian` (``point="wrist"`` gives the
         wrist-centre Jacobian; with a ``frame``, a point is an offset in that frame).
         """
+        if point is None and frame is None and type(q) is _NDARRAY and q.dtype is _F64 and q.ndim == 1:
+            J = _empty(self._jshape)  # see fk_jacobian
+            if fast.JAC(self._Fp, q, J) == 0:
+                return J
         return self.fk_jacobian(q, point=point, frame=frame)[1]
 
     @property
