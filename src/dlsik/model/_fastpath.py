@@ -4,8 +4,8 @@ One call of ``robot.fk_jacobian(q)`` costs little arithmetic (about 0.2 us for s
 and, as first written, three times that around it: numba's type dispatch (about 0.1 us per
 array argument plus a fixed cost), the reference-counted handle numba wraps around every
 array it unboxes, and the Python checks. Here ``FK_JAC``, ``FK`` and ``JAC`` are the compiled
-overloads of :func:`dlsik.model._kernels.fk_jac_packed`, ``fk_packed`` and ``jac_packed``,
-compiled without reference counting (:func:`~dlsik.model._kernels.njit_uncounted`), for q a
+overloads of :func:`fk_jac_packed`, :func:`fk_packed` and :func:`jac_packed`,
+compiled without reference counting (:func:`njit_uncounted`), for q a
 1-D float64 array of any layout and T, J C-contiguous float64 arrays, and called without
 dispatch. Each is found on its first call (the module attribute swaps itself).
 
@@ -39,7 +39,88 @@ from dlsik._typing import FloatArray
 from dlsik.errors import InputError
 from dlsik.model import _kernels as K
 
-__all__ = ["FK_JAC", "FK", "JAC", "entry_point", "resolve", "check_out"]
+__all__ = [
+    "FK_JAC", "FK", "JAC", "fk_jac_packed", "fk_packed", "jac_packed", "njit_uncounted", "entry_point", "resolve",
+    "check_out",
+]
+
+
+def njit_uncounted(py_func: Callable[..., Any]) -> Any:
+    """``njit(cache=True)`` without numba's reference counting (its ``_nrt=False`` option).
+
+    For the per-call kernels of this module, which allocate nothing: numba then unboxes an array
+    argument without wrapping it in a reference-counted handle, and the kernel body counts no
+    references, about 150 ns less per call with four arrays (``benchmarks/kinematics.py``).
+    The option is numba's own but undocumented: the option is checked only when the kernel
+    compiles, and :func:`resolve` compiles the same function with reference counting when
+    this numba refuses it.
+    """
+    return nb.njit(cache=True, _nrt=False)(py_func)
+
+
+@nb.njit(inline="always")
+def _span(a: FloatArray) -> tuple[int, int]:
+    """First and one-past-last byte address of a 1-D or C-contiguous array's elements."""
+    lo = np.intp(a.ctypes.data)  # signed, like the strides (uint64 + int64 would be a float)
+    if a.ndim == 1:
+        step = (a.shape[0] - 1) * a.strides[0]
+        return (lo + step, lo + 8) if step < 0 else (lo, lo + step + 8)
+    return lo, lo + 8 * a.size
+
+
+@nb.njit(inline="always")
+def _shares(q: FloatArray, a: FloatArray) -> bool:
+    """Whether the byte ranges of q and a overlap (a written output would change q)."""
+    q_lo, q_hi = _span(q)
+    a_lo, a_hi = _span(a)
+    return q_lo < a_hi and a_lo < q_hi
+
+
+@nb.njit(inline="always")
+def _packed_status(Fp: FloatArray, q: FloatArray, T: FloatArray, J: FloatArray, pose: bool, jac: bool) -> int:
+    """0 when q (n,), T (4, 4) and J (6, n) fit the chain and the outputs do not overlap q,
+    2 for a wrong shape, 3 for an overlap (only the flagged outputs are looked at)."""
+    n = Fp.shape[0] - 1
+    if q.shape[0] != n or (pose and (T.shape[0] != 4 or T.shape[1] != 4)) or (jac and (J.shape[0] != 6 or J.shape[1] != n)):
+        return 2
+    return 3 if (pose and _shares(q, T)) or (jac and _shares(q, J)) else 0
+
+
+def _fk_jac_packed(Fp: FloatArray, q: FloatArray, T: FloatArray, J: FloatArray) -> int:
+    """:func:`~dlsik.model._kernels.fk_jac_tip` on a :func:`~dlsik.model._kernels.pack_chain` array, checking the arguments itself.
+
+    Returns 0 (done), 1 (q not finite), 2 (q, T or J of the wrong shape) or 3 (T or J
+    overlaps q); nothing is written unless 0 or 1. q may have any stride (it is compiled for
+    any layout); T and J must be C-contiguous.
+    """
+    status = _packed_status(Fp, q, T, J, True, True)
+    if status != 0:
+        return status
+    n = Fp.shape[0] - 1
+    return 0 if K._fk_jac_core(Fp, Fp[:n, 3, 0], q, (0.0, 0.0, 0.0), T, J, True, True) else 1
+
+
+def _fk_packed(Fp: FloatArray, q: FloatArray, T: FloatArray) -> int:
+    """The tip pose T (4, 4) only; status codes as :func:`fk_jac_packed`."""
+    status = _packed_status(Fp, q, T, T, True, False)
+    if status != 0:
+        return status
+    n = Fp.shape[0] - 1
+    return 0 if K._fk_jac_core(Fp, Fp[:n, 3, 0], q, (0.0, 0.0, 0.0), T, T, False, True) else 1
+
+
+def _jac_packed(Fp: FloatArray, q: FloatArray, J: FloatArray) -> int:
+    """The tip Jacobian J (6, n) only (the pose is not stored); status codes as :func:`fk_jac_packed`."""
+    status = _packed_status(Fp, q, J, J, False, True)
+    if status != 0:
+        return status
+    n = Fp.shape[0] - 1
+    return 0 if K._fk_jac_core(Fp, Fp[:n, 3, 0], q, (0.0, 0.0, 0.0), J, J, True, False) else 1
+
+
+fk_jac_packed = njit_uncounted(_fk_jac_packed)
+fk_packed = njit_uncounted(_fk_packed)
+jac_packed = njit_uncounted(_jac_packed)
 
 
 def entry_point(dispatcher: Any, *args: Any) -> Callable[..., Any]:
@@ -56,9 +137,9 @@ def entry_point(dispatcher: Any, *args: Any) -> Callable[..., Any]:
 
 
 def resolve(dispatcher: Any, *args: Any) -> Callable[..., Any]:
-    """:func:`entry_point` of a :func:`~dlsik.model._kernels.njit_uncounted` kernel, or of the
+    """:func:`entry_point` of a :func:`njit_uncounted` kernel, or of the
     same Python function compiled with reference counting when this numba refuses ``_nrt=False``
-    (an unknown option is reported only when the kernel first compiles)."""
+    (numba reports an unknown option only when the kernel first compiles)."""
     try:
         return entry_point(dispatcher, *args)
     except (KeyError, TypeError, nb.core.errors.NumbaError):
@@ -74,19 +155,19 @@ def _strided(q: FloatArray) -> FloatArray:
 
 def _bootstrap_fk_jac(Fp: FloatArray, q: FloatArray, T: FloatArray, J: FloatArray) -> int:
     global FK_JAC
-    FK_JAC = resolve(K.fk_jac_packed, Fp, _strided(q), T, J)
+    FK_JAC = resolve(fk_jac_packed, Fp, _strided(q), T, J)
     return int(FK_JAC(Fp, q, T, J))
 
 
 def _bootstrap_fk(Fp: FloatArray, q: FloatArray, T: FloatArray) -> int:
     global FK
-    FK = resolve(K.fk_packed, Fp, _strided(q), T)
+    FK = resolve(fk_packed, Fp, _strided(q), T)
     return int(FK(Fp, q, T))
 
 
 def _bootstrap_jac(Fp: FloatArray, q: FloatArray, J: FloatArray) -> int:
     global JAC
-    JAC = resolve(K.jac_packed, Fp, _strided(q), J)
+    JAC = resolve(jac_packed, Fp, _strided(q), J)
     return int(JAC(Fp, q, J))
 
 

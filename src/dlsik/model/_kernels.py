@@ -16,17 +16,15 @@ The geometric Jacobian (6, n) is [linear; angular] in the base frame at the poin
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
-from typing import Any
-
 import numba as nb
 import numpy as np
 
 from dlsik._typing import FloatArray, IntArray
+from dlsik.model._trig import TRIG_MAX, sincos, sincos_any
 
 __all__ = [
     "fk_jac", "fk_only", "fk_jac_batch", "fk_batch", "fk_frames", "fk_jac_tip",
-    "pack_chain", "njit_uncounted", "fk_jac_packed", "fk_packed", "jac_packed",
+    "pack_chain",
 ]
 
 PRISMATIC = 1
@@ -58,8 +56,7 @@ def _apply_joint(R: FloatArray, p: FloatArray, jtype: int, qi: float) -> None:
         p[1] += R[1, 2] * qi
         p[2] += R[2, 2] * qi
     else:
-        c = math.cos(qi)
-        s = math.sin(qi)
+        s, c = sincos_any(qi)
         for r in range(3):
             x = R[r, 0]
             y = R[r, 1]
@@ -78,10 +75,18 @@ def _fk_jac_core(
     for i in range(n):
         if not math.isfinite(q[i]):
             return False
-    if jac:  # cos, sin first, parked in J: the libm calls then overlap instead of stalling the chain
+    if jac:  # cos, sin of all joints first, parked in J rows 0 and 1 (row 2: q, contiguous), in
+        # one branch-free loop that runs several angles per vector instruction
         for i in range(n):
-            J[0, i] = math.cos(q[i])
-            J[1, i] = math.sin(q[i])
+            J[2, i] = q[i]
+        for i in range(n):
+            s, c = sincos(J[2, i])
+            J[0, i] = c
+            J[1, i] = s
+        for i in range(n):
+            if abs(J[2, i]) > TRIG_MAX:  # beyond the reduction's range (a continuous joint): libm
+                J[0, i] = math.cos(J[2, i])
+                J[1, i] = math.sin(J[2, i])
     r00, r01, r02, px = F[0, 0, 0], F[0, 0, 1], F[0, 0, 2], F[0, 0, 3]
     r10, r11, r12, py = F[0, 1, 0], F[0, 1, 1], F[0, 1, 2], F[0, 1, 3]
     r20, r21, r22, pz = F[0, 2, 0], F[0, 2, 1], F[0, 2, 2], F[0, 2, 3]
@@ -90,8 +95,7 @@ def _fk_jac_core(
             c = J[0, i]
             s = J[1, i]
         else:
-            c = math.cos(q[i])
-            s = math.sin(q[i])
+            s, c = sincos_any(q[i])
         if jac:  # axis z_i and origin o_i of joint frame i; J is finished once the point is known
             J[0, i] = px
             J[1, i] = py
@@ -185,84 +189,6 @@ def pack_chain(F: FloatArray, jtype: IntArray) -> FloatArray:
     Fp[:-1, 3, 0] = jtype
     Fp.setflags(write=False)
     return Fp
-
-
-def njit_uncounted(py_func: Callable[..., Any]) -> Any:
-    """``njit(cache=True)`` without numba's reference counting (its ``_nrt=False`` option).
-
-    For the per-call kernels below, which allocate nothing: numba then unboxes an array
-    argument without wrapping it in a reference-counted handle, and the kernel body counts no
-    references, about 150 ns less per call with four arrays (``benchmarks/kinematics.py``).
-    The option is numba's own but undocumented: the option is checked only when the kernel
-    compiles, and ``_fastpath`` compiles the same function with reference counting when
-    this numba refuses it.
-    """
-    return nb.njit(cache=True, _nrt=False)(py_func)
-
-
-@nb.njit(inline="always")
-def _span(a: FloatArray) -> tuple[int, int]:
-    """First and one-past-last byte address of a 1-D or C-contiguous array's elements."""
-    lo = np.intp(a.ctypes.data)  # signed, like the strides (uint64 + int64 would be a float)
-    if a.ndim == 1:
-        step = (a.shape[0] - 1) * a.strides[0]
-        return (lo + step, lo + 8) if step < 0 else (lo, lo + step + 8)
-    return lo, lo + 8 * a.size
-
-
-@nb.njit(inline="always")
-def _shares(q: FloatArray, a: FloatArray) -> bool:
-    """Whether the byte ranges of q and a overlap (a written output would change q)."""
-    q_lo, q_hi = _span(q)
-    a_lo, a_hi = _span(a)
-    return q_lo < a_hi and a_lo < q_hi
-
-
-@nb.njit(inline="always")
-def _packed_status(Fp: FloatArray, q: FloatArray, T: FloatArray, J: FloatArray, pose: bool, jac: bool) -> int:
-    """0 when q (n,), T (4, 4) and J (6, n) fit the chain and the outputs do not overlap q,
-    2 for a wrong shape, 3 for an overlap (only the flagged outputs are looked at)."""
-    n = Fp.shape[0] - 1
-    if q.shape[0] != n or (pose and (T.shape[0] != 4 or T.shape[1] != 4)) or (jac and (J.shape[0] != 6 or J.shape[1] != n)):
-        return 2
-    return 3 if (pose and _shares(q, T)) or (jac and _shares(q, J)) else 0
-
-
-def _fk_jac_packed(Fp: FloatArray, q: FloatArray, T: FloatArray, J: FloatArray) -> int:
-    """:func:`fk_jac_tip` on a :func:`pack_chain` array, checking the arguments itself.
-
-    Returns 0 (done), 1 (q not finite), 2 (q, T or J of the wrong shape) or 3 (T or J
-    overlaps q); nothing is written unless 0 or 1. q may have any stride (it is compiled for
-    any layout, see ``_fastpath``); T and J must be C-contiguous.
-    """
-    status = _packed_status(Fp, q, T, J, True, True)
-    if status != 0:
-        return status
-    n = Fp.shape[0] - 1
-    return 0 if _fk_jac_core(Fp, Fp[:n, 3, 0], q, (0.0, 0.0, 0.0), T, J, True, True) else 1
-
-
-def _fk_packed(Fp: FloatArray, q: FloatArray, T: FloatArray) -> int:
-    """The tip pose T (4, 4) only; status codes as :func:`fk_jac_packed`."""
-    status = _packed_status(Fp, q, T, T, True, False)
-    if status != 0:
-        return status
-    n = Fp.shape[0] - 1
-    return 0 if _fk_jac_core(Fp, Fp[:n, 3, 0], q, (0.0, 0.0, 0.0), T, T, False, True) else 1
-
-
-def _jac_packed(Fp: FloatArray, q: FloatArray, J: FloatArray) -> int:
-    """The tip Jacobian J (6, n) only (the pose is not stored); status codes as :func:`fk_jac_packed`."""
-    status = _packed_status(Fp, q, J, J, False, True)
-    if status != 0:
-        return status
-    n = Fp.shape[0] - 1
-    return 0 if _fk_jac_core(Fp, Fp[:n, 3, 0], q, (0.0, 0.0, 0.0), J, J, True, False) else 1
-
-
-fk_jac_packed = njit_uncounted(_fk_jac_packed)
-fk_packed = njit_uncounted(_fk_packed)
-jac_packed = njit_uncounted(_jac_packed)
 
 
 @nb.njit(cache=True, parallel=True)
