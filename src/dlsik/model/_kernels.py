@@ -72,21 +72,25 @@ def _fk_jac_core(
     """The one FK (+ Jacobian when ``jac``) formula; the pose is kept in scalars (no allocation)
     and written to T when ``pose`` (a Jacobian-only caller may pass J as T)."""
     n = jtype.shape[0]
+    widest = 0.0
     for i in range(n):
-        if not math.isfinite(q[i]):
+        x = q[i]
+        if not math.isfinite(x):
             return False
-    if jac:  # cos, sin of all joints first, parked in J rows 0 and 1 (row 2: q, contiguous), in
-        # one branch-free loop that runs several angles per vector instruction
-        for i in range(n):
-            J[2, i] = q[i]
+        widest = max(widest, abs(x))
+        if jac:
+            J[2, i] = x  # q, contiguous, for the loop below
+    if jac:  # cos, sin of all joints first, parked in J rows 0 and 1, in one branch-free loop
+        # that runs several angles per vector instruction
         for i in range(n):
             s, c = sincos(J[2, i])
             J[0, i] = c
             J[1, i] = s
-        for i in range(n):
-            if abs(J[2, i]) > TRIG_MAX:  # beyond the reduction's range (a continuous joint): libm
-                J[0, i] = math.cos(J[2, i])
-                J[1, i] = math.sin(J[2, i])
+        if widest > TRIG_MAX:  # beyond the reduction's range (a continuous joint): libm
+            for i in range(n):
+                if abs(J[2, i]) > TRIG_MAX:
+                    J[0, i] = math.cos(J[2, i])
+                    J[1, i] = math.sin(J[2, i])
     r00, r01, r02, px = F[0, 0, 0], F[0, 0, 1], F[0, 0, 2], F[0, 0, 3]
     r10, r11, r12, py = F[0, 1, 0], F[0, 1, 1], F[0, 1, 2], F[0, 1, 3]
     r20, r21, r22, pz = F[0, 2, 0], F[0, 2, 1], F[0, 2, 2], F[0, 2, 3]
