@@ -9,8 +9,9 @@ them does) against Pinocchio's ``computeJointJacobians`` + ``updateFramePlacemen
 same URDF (example-robot-data Panda ``panda_link8``, UR5 ``tool0``) in this process. Each figure
 is the minimum over repeats of the mean over a loop of calls (the minimum filters out the other
 processes on shared vCPUs). Batched: ``robot.fk_jacobian(Q)`` for Q (B, n), all cores,
-configurations per second. Targets: per-call ratio dlsik / Pinocchio <= 0.6; batch >= 2e6 /s
-on 2 cores.
+configurations per second. Targets: per-call ratio dlsik / Pinocchio <= 0.6 for the plain call
+(out= well below); batch >= 2e6 /s on 2 cores. The machine's load average is printed at the
+start and the end: other processes on shared cores slow both sides, not their ratio alone.
 """
 
 from __future__ import annotations
@@ -72,6 +73,7 @@ def main() -> None:
     except ImportError:
         pin = None
     print("versions:", versions)
+    print("load average (1, 5, 15 min) at start: {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))
     erd = erd_robots()
     print()
     print("per call, min over repeats of the mean over a loop; 'raw kernel' = fk_jac through numba's dispatcher")
@@ -134,6 +136,9 @@ def main() -> None:
         print(f"batched fk_jacobian {name:6s} B={batch}: wall {batch / wall / 1e6:.2f} million configurations/s "
               f"({wall * 1e3:.1f} ms); cpu {batch / cpu / 1e6:.2f} million/s per core, "
               f"x2 cores = {2 * batch / cpu / 1e6:.2f} million/s")
+
+    print("load average (1, 5, 15 min) at end: {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))
+
 
 if __name__ == "__main__":
     main()
