@@ -42,7 +42,8 @@ def test_fast_and_validating_paths_are_bit_identical(name: str) -> None:
             assert np.array_equal(out[0], T_slow) and np.array_equal(out[1], J_slow)
         assert np.array_equal(TB[b], T_slow) and np.array_equal(JB[b], J_slow)
     zero_stride = np.broadcast_to(Q[0, :1], (robot.dof,))
-    np.testing.assert_array_equal(robot.jacobian(zero_stride), robot.jacobian(np.full(robot.dof, Q[0, 0]).tolist()))
+    same = np.full(robot.dof, Q[0, 0]).tolist()
+    np.testing.assert_array_equal(robot.jacobian(zero_stride), robot.jacobian(same))
 
 
 def test_no_specialisation_is_compiled_per_call() -> None:
@@ -120,14 +121,15 @@ def ur5() -> dlsik.Robot:
     ([np.empty((4, 4)), np.empty((6, 6))], "ndarray"),
 ])
 def test_bad_out_is_refused(ur5: dlsik.Robot, out: object, got: str) -> None:
-    with pytest.raises(InputError, match=r"out: expected a tuple \(T, J\) of writable C-contiguous float64 arrays "
-                                         r"of shapes \(4, 4\) and \(6, 6\), got .*" + got):
+    expected = (r"out: expected a tuple \(T, J\) of writable C-contiguous float64 arrays "
+                r"of shapes \(4, 4\) and \(6, 6\)")
+    with pytest.raises(InputError, match=expected + r", got .*" + got):
         ur5.fk_jacobian(np.zeros(6), out=out)  # type: ignore[arg-type]
 
 
 def test_overlapping_out_is_refused(ur5: dlsik.Robot) -> None:
     buf = np.empty(16 + 36)
-    with pytest.raises(InputError, match=r"out: expected T and J that share no memory, got overlapping arrays"):
+    with pytest.raises(InputError, match=r"out: expected T and J that share no memory, got overlapping"):
         ur5.fk_jacobian(np.zeros(6), out=(buf[:16].reshape(4, 4), buf[10:46].reshape(6, 6)))
 
 

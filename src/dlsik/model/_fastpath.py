@@ -1,13 +1,14 @@
-"""What makes one Python call of ``Robot.fk``/``jacobian``/``fk_jacobian`` cheap (``benchmarks/kinematics.py``).
+"""What makes one call of ``Robot.fk`` / ``jacobian`` / ``fk_jacobian`` cheap (benchmarks/kinematics.py).
 
-One call of ``robot.fk_jacobian(q)`` costs little arithmetic (about 0.2 us for seven joints)
-and, as first written, three times that around it: numba's type dispatch (about 0.1 us per
-array argument plus a fixed cost), the reference-counted handle numba wraps around every
-array it unboxes, and the Python checks. Here ``FK_JAC``, ``FK`` and ``JAC`` are the compiled
-overloads of :func:`fk_jac_packed`, :func:`fk_packed` and :func:`jac_packed`,
-compiled without reference counting (:func:`njit_uncounted`), for q a
-1-D float64 array of any layout and T, J C-contiguous float64 arrays, and called without
-dispatch. Each is found on its first call (the module attribute swaps itself).
+One call of ``robot.fk_jacobian(q)`` costs little arithmetic (about 0.1 us for seven joints)
+and, as first written, more than ten times that around it: numba's type dispatch (about
+0.1 us per array argument plus a fixed cost), the reference-counted handle numba wraps around
+every array it unboxes (about 40 ns each), two ``np.empty`` (about 0.1 us each, which stay)
+and the Python checks. Here ``FK_JAC``, ``FK`` and ``JAC`` are the compiled overloads of
+:func:`fk_jac_packed`, :func:`fk_packed` and :func:`jac_packed`, compiled without reference
+counting (:func:`njit_uncounted`), for q a 1-D float64 array of any layout and T, J
+C-contiguous float64 arrays, and called without dispatch. Each is found on its first call
+(the module attribute swaps itself).
 
 Nothing checks the arguments' types, so callers must pass exactly those: the read-only
 ``Robot._Fp`` chain, q a float64 ndarray with ndim 1, T and J writable C-contiguous float64
@@ -22,9 +23,12 @@ and the ``_nrt=False`` option (refused: the same function compiled with referenc
 
 Tried and dropped (measured in one process, interleaved): a pool of preallocated outputs
 (no gain over ``np.empty``); allocating T and J inside the kernel (boxing two arrays costs
-more than two ``np.empty``); one buffer for T and J with views (two views cost more than
-two ``np.empty``); numba's dispatcher with compilation disabled (its type checks in C cost
-more than the Python checks).
+more than two ``np.empty``); one buffer for T and J with views, by slicing or by the fields
+of a structured dtype (both cost more than two ``np.empty``); numba's dispatcher with
+compilation disabled (its type checks in C cost more than the Python checks); the chain
+passed as an address instead of an array (an int argument costs as much as an array once
+nothing is reference-counted). Not done: point, frame and out are keyword-only, and CPython
+3.11 does not specialise calls of such functions (about 45 ns per call; 3.13 does).
 """
 
 from __future__ import annotations
@@ -40,8 +44,8 @@ from dlsik.errors import InputError
 from dlsik.model import _kernels as K
 
 __all__ = [
-    "FK_JAC", "FK", "JAC", "fk_jac_packed", "fk_packed", "jac_packed", "njit_uncounted", "entry_point", "resolve",
-    "check_out",
+    "FK_JAC", "FK", "JAC", "fk_jac_packed", "fk_packed", "jac_packed", "njit_uncounted", "entry_point",
+    "resolve", "check_out",
 ]
 
 
@@ -50,10 +54,10 @@ def njit_uncounted(py_func: Callable[..., Any]) -> Any:
 
     For the per-call kernels of this module, which allocate nothing: numba then unboxes an array
     argument without wrapping it in a reference-counted handle, and the kernel body counts no
-    references, about 150 ns less per call with four arrays (``benchmarks/kinematics.py``).
-    The option is numba's own but undocumented: the option is checked only when the kernel
-    compiles, and :func:`resolve` compiles the same function with reference counting when
-    this numba refuses it.
+    references, about 150 ns less per call with four arrays (measured as in
+    ``benchmarks/kinematics.py``). The option is numba's own but undocumented; numba checks it
+    only when the kernel compiles, and :func:`resolve` compiles the same function with
+    reference counting when this numba refuses it.
     """
     return nb.njit(cache=True, _nrt=False)(py_func)
 
@@ -81,13 +85,16 @@ def _packed_status(Fp: FloatArray, q: FloatArray, T: FloatArray, J: FloatArray, 
     """0 when q (n,), T (4, 4) and J (6, n) fit the chain and the outputs do not overlap q,
     2 for a wrong shape, 3 for an overlap (only the flagged outputs are looked at)."""
     n = Fp.shape[0] - 1
-    if q.shape[0] != n or (pose and (T.shape[0] != 4 or T.shape[1] != 4)) or (jac and (J.shape[0] != 6 or J.shape[1] != n)):
+    if q.shape[0] != n or (pose and (T.shape[0] != 4 or T.shape[1] != 4)):
+        return 2
+    if jac and (J.shape[0] != 6 or J.shape[1] != n):
         return 2
     return 3 if (pose and _shares(q, T)) or (jac and _shares(q, J)) else 0
 
 
 def _fk_jac_packed(Fp: FloatArray, q: FloatArray, T: FloatArray, J: FloatArray) -> int:
-    """:func:`~dlsik.model._kernels.fk_jac_tip` on a :func:`~dlsik.model._kernels.pack_chain` array, checking the arguments itself.
+    """:func:`~dlsik.model._kernels.fk_jac_tip` on a :func:`~dlsik.model._kernels.pack_chain`
+    array, checking the arguments itself.
 
     Returns 0 (done), 1 (q not finite), 2 (q, T or J of the wrong shape) or 3 (T or J
     overlaps q); nothing is written unless 0 or 1. q may have any stride (it is compiled for
@@ -183,8 +190,9 @@ def check_out(out: Any, t_shape: tuple[int, ...], j_shape: tuple[int, ...],
     sharing no memory with each other or with the configuration q."""
     if type(out) is tuple and len(out) == 2:
         T, J = out
-        if (type(T) is np.ndarray and type(J) is np.ndarray and T.dtype == np.float64 and J.dtype == np.float64
-                and T.shape == t_shape and J.shape == j_shape and T.flags.carray and J.flags.carray):
+        if (type(T) is np.ndarray and type(J) is np.ndarray and T.dtype == np.float64
+                and J.dtype == np.float64 and T.shape == t_shape and J.shape == j_shape
+                and T.flags.carray and J.flags.carray):
             if np.may_share_memory(T, J):
                 raise InputError("out: expected T and J that share no memory, got overlapping arrays")
             if q is not None and (np.may_share_memory(q, T) or np.may_share_memory(q, J)):

@@ -66,8 +66,8 @@ def _apply_joint(R: FloatArray, p: FloatArray, jtype: int, qi: float) -> None:
 
 @nb.njit(cache=True, inline="always")
 def _fk_jac_core(
-    F: FloatArray, jtype: IntArray, q: FloatArray, offset: FloatArray, T: FloatArray, J: FloatArray, jac: bool,
-    pose: bool,
+    F: FloatArray, jtype: IntArray, q: FloatArray, offset: FloatArray, T: FloatArray, J: FloatArray,
+    jac: bool, pose: bool,
 ) -> bool:
     """The one FK (+ Jacobian when ``jac``) formula; the pose is kept in scalars (no allocation)
     and written to T when ``pose`` (a Jacobian-only caller may pass J as T)."""

@@ -57,7 +57,8 @@ def sincos(x: float) -> tuple[float, float]:
     sin_y = y if y == 0.0 else sin_y  # sin(-0) = -0
     hz = 0.5 * z
     one_hz = 1.0 - hz
-    cos_y = one_hz + (((1.0 - one_hz) - hz) + z * z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6))))))
+    tail = z * z * (_C1 + z * (_C2 + z * (_C3 + z * (_C4 + z * (_C5 + z * _C6)))))
+    cos_y = one_hz + (((1.0 - one_hz) - hz) + tail)
     quadrant = k - 4.0 * math.floor(0.25 * k)  # 0, 1, 2 or 3 (as a float: no conversion to vectorise)
     odd = quadrant == 1.0 or quadrant == 3.0
     s = cos_y if odd else sin_y
