@@ -69,6 +69,12 @@ def test_the_kernels_are_compiled_without_reference_counting() -> None:
     assert "NRT_" not in uncounted.inspect_llvm(uncounted.signatures[0])
 
 
+@pytest.mark.parametrize("n", [0, 1, 2, 6])
+def test_the_first_call_compiles_for_any_layout_whatever_its_length(n: int) -> None:
+    """The overload is shared by every robot: a 1-joint robot's first call must not fix it to contiguous q."""
+    assert nb.typeof(fast._strided(np.zeros(n))).layout == "A"
+
+
 def test_entry_point_falls_back_to_the_dispatcher() -> None:
     """Without ``overloads`` (or an overload without ``entry_point``) the callable itself is used."""
     kernel = nb.njit(fast._jac_packed)

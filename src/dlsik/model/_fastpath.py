@@ -154,10 +154,13 @@ def resolve(dispatcher: Any, *args: Any) -> Callable[..., Any]:
 
 
 def _strided(q: FloatArray) -> FloatArray:
-    """A non-contiguous copy of q (n,): the overload compiled for it takes any 1-D layout."""
-    out = np.empty(2 * q.shape[0])[::2]
-    out[:] = q
-    return out
+    """A non-contiguous 1-D float64 array: the overload compiled for it takes any 1-D layout.
+
+    At least two entries whatever q's length: numpy calls an array of 0 or 1 entries
+    contiguous, and an overload compiled for contiguous q (shared by robots of every size)
+    would read a strided q of another robot wrongly. The values do not matter.
+    """
+    return np.zeros(2 * max(q.shape[0], 2))[::2]
 
 
 def _bootstrap_fk_jac(Fp: FloatArray, q: FloatArray, T: FloatArray, J: FloatArray) -> int:
