@@ -15,9 +15,8 @@ or at saturation) that factor is reused, otherwise A + lam^2 I is factored again
 damped matrix is numerically singular (lam = 0 at rank loss) the truncated-SVD path is used:
 per direction gain s_i / (s_i^2 + lam_i^2), and 0 for s_i <= rcond s_1 without damping.
 
-State array ``ws`` (float64): header (W_* indices), for the active m x n problem the task
-weights (m), Wq^+ diagonal (n), row and column indices (m), (n), then scratch Jt (m, n),
-K (p, r), A (p, p), L (p, p), L2 (p, p), b (p,), vt (m,), lam2_dir (p,), dq_t (n,).
+State: an int64 array ``iw`` and a float64 array ``ws`` whose headers and named blocks are laid
+out in :mod:`dlsik.inverse._layout`, each followed by the estimator's state.
 """
 
 from __future__ import annotations
@@ -27,18 +26,18 @@ import math
 import numba as nb
 import numpy as np
 
-from dlsik._typing import FloatArray
+from dlsik._typing import FloatArray, IntArray
 from dlsik.damping import MANIPULABILITY, OPTIMAL, VELOCITY_BOUND, optimal_lam2, schedule_lam2
-from dlsik.singular._kernels import H, H_M, H_N, H_OUT, H_READY, est_views, estimate
+from dlsik.inverse._layout import (F_BETA2, F_LAM2, F_P0, F_P1, F_RCOND, I_FALLBACKS, I_FILTERED, I_KIND, I_M,
+                                   I_MA, I_N, I_NA, I_PATH, I_WEIGHTED, dls_blocks, dls_indices, iw_size,
+                                   ws_size)
+from dlsik.singular._kernels import estimate
+from dlsik.singular._layout import E_INTS, E_M, E_N, E_OUT, E_READY, est_blocks
 from dlsik.singular.estimators import SCALE_HIGH, SCALE_LOW
 from dlsik.singular._linalg import chol_solve, cholesky, gram
 from dlsik.singular._views import all_finite, view1, view2
 
-__all__ = ["dls_solve", "ws_size", "svd_step", "pinv_kernel", "ERR_RANGE"]
-
-W_M, W_N, W_KIND, W_P0, W_P1, W_FILTERED, W_BETA2, W_RCOND = 0, 1, 2, 3, 4, 5, 6, 7
-W_WEIGHTED, W_LAM2, W_FALLBACKS, W_PATH, W_MA, W_NA = 8, 9, 10, 11, 12, 13
-W_H = 16
+__all__ = ["dls_solve", "svd_step", "pinv_kernel", "ERR_RANGE"]
 
 PATH_SHARED, PATH_FACTOR, PATH_SVD = 0, 1, 2
 
@@ -46,46 +45,6 @@ PATH_SHARED, PATH_FACTOR, PATH_SVD = 0, 1, 2
 CHOL_RCOND = 1e-4
 # Outside [SCALE_LOW, SCALE_HIGH] of max |J_ij| the squares in J J^T could over/underflow:
 # the solve then takes the exact-SVD path (_extreme_solve).
-
-
-@nb.njit(cache=True, error_model="numpy")
-def ws_size(m: int, n: int) -> int:
-    """Length of the state array of a damped inverse whose active matrix is m x n."""
-    p, r = min(m, n), max(m, n)
-    return W_H + 3 * m + 3 * n + m * n + p * r + 3 * p * p + 2 * p
-
-
-@nb.njit(cache=True, error_model="numpy", inline="always")
-def _views(ws: FloatArray, m: int, n: int):  # noqa: ANN202 - a tuple of views
-    """Views for the active m x n problem: weights, row/column indices, scratch."""
-    p = min(m, n)
-    r = max(m, n)
-    o = W_H
-    tw = view1(ws, o, m)
-    o += m
-    jwi = view1(ws, o, n)
-    o += n
-    rows = view1(ws, o, m)
-    o += m
-    cols = view1(ws, o, n)
-    o += n
-    Jt = view2(ws, o, m, n)
-    o += m * n
-    K = view2(ws, o, p, r)
-    o += p * r
-    A = view2(ws, o, p, p)
-    o += p * p
-    L = view2(ws, o, p, p)
-    o += p * p
-    L2 = view2(ws, o, p, p)
-    o += p * p
-    b = view1(ws, o, p)
-    o += p
-    vt = view1(ws, o, m)
-    o += m
-    lam2_dir = view1(ws, o, p)
-    o += p
-    return tw, jwi, rows, cols, Jt, K, A, L, L2, b, vt, lam2_dir, view1(ws, o, n)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -158,8 +117,8 @@ def _manipulability(A: FloatArray, L2: FloatArray) -> float:
     return w
 
 
-_SOLVE_SIG = nb.float64(nb.float64[:, ::1], nb.float64[::1], nb.float64[::1], nb.float64[::1],
-                        nb.float64[::1])
+_SOLVE_SIG = nb.float64(nb.float64[:, ::1], nb.float64[::1], nb.int64[::1], nb.float64[::1],
+                        nb.float64[::1], nb.float64[::1])
 
 ERR_NONFINITE = -1.0
 ERR_SHAPE = -2.0
@@ -215,8 +174,8 @@ def _norm(x: FloatArray) -> float:
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _extreme_solve(K: FloatArray, tall: bool, vt: FloatArray, ws: FloatArray, est: FloatArray,
-                   dq: FloatArray, sig: FloatArray, jwi: FloatArray, cols: FloatArray,
+def _extreme_solve(K: FloatArray, tall: bool, vt: FloatArray, iw: IntArray, ws: FloatArray,
+                   ie: IntArray, dq: FloatArray, sig: FloatArray, jwi: FloatArray, cols: IntArray,
                    weighted: bool) -> float:
     """Entries of J beyond [SCALE_LOW, SCALE_HIGH]: exact SVD, scale-safe gains (rare path).
 
@@ -228,15 +187,15 @@ def _extreme_solve(K: FloatArray, tall: bool, vt: FloatArray, ws: FloatArray, es
     c = sig.shape[0]
     for j in range(c):
         sig[j] = s[p - 1 - j]
-    kind = int(ws[W_KIND])
-    p0 = ws[W_P0]
-    p1 = ws[W_P1]
+    kind = iw[I_KIND]
+    p0 = ws[F_P0]
+    p1 = ws[F_P1]
     v_norm = _norm(vt)
     lam2_dir = np.zeros(c)
     lam2 = 0.0
     lam2_iso = 0.0
-    if ws[W_FILTERED] != 0.0:
-        lam2_iso = ws[W_BETA2]
+    if iw[I_FILTERED] != 0:
+        lam2_iso = ws[F_BETA2]
         for j in range(c):
             lam2_dir[j] = schedule_lam2(kind, p0, p1, sig[j], v_norm, 0.0)
             lam2 = max(lam2, lam2_dir[j])
@@ -249,7 +208,7 @@ def _extreme_solve(K: FloatArray, tall: bool, vt: FloatArray, ws: FloatArray, es
             w *= s[i]
         lam2 = schedule_lam2(kind, p0, p1, sig[0], v_norm, w)
         lam2_iso = lam2
-    dqt, lam2_iso = svd_step(K, tall, vt, lam2_iso, lam2_dir, ws[W_RCOND], kind, p0)
+    dqt, lam2_iso = svd_step(K, tall, vt, lam2_iso, lam2_dir, ws[F_RCOND], kind, p0)
     if kind == OPTIMAL:
         lam2 = lam2_iso
     N = dq.shape[0]
@@ -257,31 +216,33 @@ def _extreme_solve(K: FloatArray, tall: bool, vt: FloatArray, ws: FloatArray, es
         for j in range(N):
             dq[j] = 0.0
         for j in range(dqt.shape[0]):
-            dq[int(cols[j])] = jwi[j] * dqt[j]
+            dq[cols[j]] = jwi[j] * dqt[j]
     else:
         for j in range(N):
             dq[j] = dqt[j]
-    est[H_READY] = 0.0
+    ie[E_READY] = 0
     if not _result_ok(dq, sig, lam2):
         return ERR_RANGE
     if kind == VELOCITY_BOUND or kind == OPTIMAL:  # exact s here: the bound must hold
         if _norm(dqt) > p0 * (1.0 + BOUND_RTOL):
             return ERR_RANGE  # lam^2 under- or overflowed: the bound is not representable
-    ws[W_LAM2] = lam2
-    ws[W_PATH] = PATH_SVD
-    ws[W_FALLBACKS] += 1.0
+    ws[F_LAM2] = lam2
+    iw[I_PATH] = PATH_SVD
+    iw[I_FALLBACKS] += 1
     return lam2
 
 
 @nb.njit(cache=True, error_model="numpy")  # compiled on first use for _SOLVE_SIG only
-def dls_solve(J: FloatArray, v: FloatArray, buf: FloatArray, dq: FloatArray, sig: FloatArray) -> float:
+def dls_solve(J: FloatArray, v: FloatArray, ibuf: IntArray, buf: FloatArray, dq: FloatArray,
+              sig: FloatArray) -> float:
     """One damped solve: dq (n,) and sig (c,) are written; returns lam2.
 
-    ``buf`` holds the inverse's state ``ws`` followed by the estimator's state ``est`` (one
-    array: one argument less to convert per call). Returns ERR_SHAPE when the shapes differ
-    from the ones the state was built for and ERR_NONFINITE when J or v holds NaN or infinity
-    (nothing is written then); ERR_RANGE when the input is finite but the result is not
-    representable (dq, lam2 or an estimate overflowed, or a velocity bound underflowed).
+    ``ibuf`` holds the inverse's ``iw`` followed by the estimator's ``ie``, ``buf`` the
+    inverse's ``ws`` followed by the estimator's ``est`` (one array of each type: fewer
+    arguments to convert per call). Returns ERR_SHAPE when the shapes differ from the ones the
+    state was built for and ERR_NONFINITE when J or v holds NaN or infinity (nothing is written
+    then); ERR_RANGE when the input is finite but the result is not representable (dq, lam2 or
+    an estimate overflowed, or a velocity bound underflowed).
     """
     M, N = J.shape
     ws = view1(buf, 0, buf.shape[0])  # reference-count-free aliases of the arguments
@@ -289,37 +250,49 @@ def dls_solve(J: FloatArray, v: FloatArray, buf: FloatArray, dq: FloatArray, sig
     v = view1(v, 0, v.shape[0])
     dq = view1(dq, 0, dq.shape[0])
     sig = view1(sig, 0, sig.shape[0])
-    m = int(ws[W_MA])
-    n = int(ws[W_NA])
-    o_est = ws_size(m, n) if m > 0 and n > 0 else buf.shape[0]
-    if o_est + H > buf.shape[0]:
+    iw = ibuf
+    m = iw[I_MA]
+    n = iw[I_NA]
+    if not (m > 0 and n > 0) or iw_size(m, n) + E_INTS > ibuf.shape[0]:
         return ERR_SHAPE
+    o_est = ws_size(m, n)
     est = view1(buf, o_est, buf.shape[0] - o_est)
-    if (M != int(ws[W_M]) or N != int(ws[W_N]) or v.shape[0] != M or dq.shape[0] != N
-            or m != int(est[H_M]) or n != int(est[H_N]) or sig.shape[0] != int(est[H_OUT])):
+    ie = ibuf[iw_size(m, n):]
+    if (M != iw[I_M] or N != iw[I_N] or v.shape[0] != M or dq.shape[0] != N
+            or m != ie[E_M] or n != ie[E_N] or sig.shape[0] != ie[E_OUT]):
         return ERR_SHAPE
     amax = _finite_max_abs(J)
     if amax < 0.0 or not all_finite(v):
         return ERR_NONFINITE
     p = min(m, n)
     tall = m > n
-    tw, jwi, rows, cols, Jw, Kb, A, L, L2, b, vw, lam2_dir, dqa = _views(ws, m, n)
-    weighted = ws[W_WEIGHTED] != 0.0
+    s = dls_blocks(ws, m, n)
+    rows, cols = dls_indices(iw, m, n)
+    jwi = s.jwi
+    b = s.b
+    lam2_dir = s.lam2_dir
+    L = s.L
+    L2 = s.L2
+    weighted = iw[I_WEIGHTED] != 0
     Jt = J
     vt = v
     out = dq
     if weighted:  # Jt = W J Wq^+ on the active rows and columns only
+        tw = s.tw
+        Jw = s.Jt
+        vw = s.vt
         for i in range(m):
-            ri = int(rows[i])
+            ri = rows[i]
             wi = tw[i]
             vw[i] = wi * v[ri]
             for j in range(n):
-                Jw[i, j] = wi * J[ri, int(cols[j])] * jwi[j]
+                Jw[i, j] = wi * J[ri, cols[j]] * jwi[j]
         Jt = Jw
         vt = vw
-        out = dqa
+        out = s.dq_t
     K = Jt
     if tall:
+        Kb = s.K
         for i in range(m):
             for j in range(n):
                 Kb[j, i] = Jt[i, j]
@@ -327,16 +300,19 @@ def dls_solve(J: FloatArray, v: FloatArray, buf: FloatArray, dq: FloatArray, sig
     if weighted:
         amax = _finite_max_abs(Jt)
     if amax > 0.0 and not (SCALE_LOW < amax < SCALE_HIGH):
-        return _extreme_solve(K, tall, vt, ws, est, dq, sig, jwi, cols, weighted)
+        return _extreme_solve(K, tall, vt, iw, ws, ie, dq, sig, jwi, cols, weighted)
+    A = s.A
     tr = gram(K, A)
-    filtered = ws[W_FILTERED] != 0.0
-    beta2 = ws[W_BETA2]
-    shift = beta2 if filtered else ws[W_LAM2]
-    c, used = estimate(Jt, K, A, tr, L, shift, est)
-    Q, _, sigma = est_views(est, p, n)
-    kind = int(ws[W_KIND])
-    p0 = ws[W_P0]
-    p1 = ws[W_P1]
+    filtered = iw[I_FILTERED] != 0
+    beta2 = ws[F_BETA2]
+    shift = beta2 if filtered else ws[F_LAM2]
+    c, used = estimate(Jt, K, A, tr, L, shift, ie, est)
+    e = est_blocks(est, m, n)
+    Q = e.Q
+    sigma = e.sigma
+    kind = iw[I_KIND]
+    p0 = ws[F_P0]
+    p1 = ws[F_P1]
     v_norm = _norm(vt)
     if tall:  # b = Jt^T vt
         for i in range(p):
@@ -377,11 +353,11 @@ def dls_solve(J: FloatArray, v: FloatArray, buf: FloatArray, dq: FloatArray, sig
             use_svd = True
     if use_svd:
         lam2_iso = beta2 if filtered else lam2
-        dqt, lam2_iso = svd_step(K, tall, vt, lam2_iso, view1(lam2_dir, 0, c), ws[W_RCOND], kind, p0)
+        dqt, lam2_iso = svd_step(K, tall, vt, lam2_iso, view1(lam2_dir, 0, c), ws[F_RCOND], kind, p0)
         if kind == OPTIMAL:
             lam2 = lam2_iso
         else:
-            ws[W_FALLBACKS] += 1.0
+            iw[I_FALLBACKS] += 1
         path = PATH_SVD
         for j in range(n):
             out[j] = dqt[j]
@@ -401,12 +377,12 @@ def dls_solve(J: FloatArray, v: FloatArray, buf: FloatArray, dq: FloatArray, sig
         for j in range(N):
             dq[j] = 0.0
         for j in range(n):
-            dq[int(cols[j])] = jwi[j] * dqa[j]
+            dq[cols[j]] = jwi[j] * out[j]
     for j in range(c):
         sig[j] = sigma[j]
     if not _result_ok(dq, sig, lam2):
-        est[H_READY] = 0.0  # the estimator state may hold overflowed values: re-seed next time
+        ie[E_READY] = 0  # the estimator state may hold overflowed values: re-seed next time
         return ERR_RANGE
-    ws[W_LAM2] = lam2
-    ws[W_PATH] = path
+    ws[F_LAM2] = lam2
+    iw[I_PATH] = path
     return lam2

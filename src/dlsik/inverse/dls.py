@@ -12,32 +12,29 @@ from typing import Literal
 
 import numpy as np
 
-from dlsik._typing import ArrayLike, FloatArray
+from dlsik._typing import ArrayLike, FloatArray, IntArray
 from dlsik.damping import Schedule, SigmaBand
 from dlsik._compile import ensure
 from dlsik.errors import InputError, RangeError, ShapeError
-from dlsik.inverse._kernels import (
-    PATH_SHARED,
-    PATH_SVD,
-    W_BETA2,
-    W_FALLBACKS,
-    W_FILTERED,
-    W_KIND,
-    W_LAM2,
-    W_M,
-    W_MA,
-    W_N,
-    W_NA,
-    W_P0,
-    W_P1,
-    W_PATH,
-    W_RCOND,
-    W_WEIGHTED,
-    W_H,
-    ERR_RANGE,
-    ERR_SHAPE,
-    _SOLVE_SIG,
-    dls_solve,
+from dlsik.inverse._kernels import ERR_RANGE, ERR_SHAPE, PATH_SHARED, PATH_SVD, _SOLVE_SIG, dls_solve
+from dlsik.inverse._layout import (
+    F_BETA2,
+    F_H,
+    F_LAM2,
+    F_P0,
+    F_P1,
+    F_RCOND,
+    I_FALLBACKS,
+    I_FILTERED,
+    I_H,
+    I_KIND,
+    I_M,
+    I_MA,
+    I_N,
+    I_NA,
+    I_PATH,
+    I_WEIGHTED,
+    iw_size,
     ws_size,
 )
 from dlsik.singular import Estimator, ExactSVD, InverseIteration
@@ -167,10 +164,12 @@ class DampedInverse:
         self._exact = isinstance(self.estimator, ExactSVD)
         self._shape: tuple[int, int] = (-1, -1)
         self._vshape: tuple[int] = (-1,)
-        self._ws: FloatArray = np.full(W_H, -1.0)
+        self._iw: IntArray = np.full(I_H, -1, dtype=np.int64)
+        self._ibuf: IntArray = self._iw
+        self._ws: FloatArray = np.zeros(0)
         self._buf: FloatArray = self._ws
         self._est: FloatArray = self.estimator._est
-        self._fallbacks = 0.0
+        self._fallbacks = 0
         self._dq_pool = RowPool(1)
         self._sig_pool = RowPool(1)
         self._dq_rows = self._dq_pool.rows
@@ -185,30 +184,31 @@ class DampedInverse:
         if self._jwi is not None and self._jwi.shape[0] != n:
             raise ShapeError(f"J: expected {self._jwi.shape[0]} columns to match joint_weights, got {n}")
         if self._shape[0] > 0:
-            self._fallbacks += self._ws[W_FALLBACKS]
+            self._fallbacks += int(self._iw[I_FALLBACKS])
         tw = np.ones(m) if self._tw is None else self._tw
         jwi = np.ones(n) if self._jwi is None else self._jwi
         rows = np.flatnonzero(tw > 0.0)
         cols = np.flatnonzero(jwi > 0.0)
         ma, na = rows.size, cols.size
-        size = ws_size(ma, na)
-        self.estimator._state_for(ma, na, prefix=size)
-        buf = self.estimator._buf
-        ws = buf[:size]
+        isize, size = iw_size(ma, na), ws_size(ma, na)
+        self.estimator._state_for(ma, na, prefix=(isize, size))
+        ibuf, buf = self.estimator._ibuf, self.estimator._buf
+        iw, ws = ibuf[:isize], buf[:size]
+        iw[:] = 0
         ws[:] = 0.0
-        ws[W_M], ws[W_N], ws[W_MA], ws[W_NA] = m, n, ma, na
-        ws[W_KIND] = self.schedule._kind
-        ws[W_P0], ws[W_P1] = self.schedule._params()
-        ws[W_FILTERED] = 1.0 if self.mode == "filtered" else 0.0
-        ws[W_BETA2] = self.beta**2
-        ws[W_RCOND] = self.rcond
-        ws[W_WEIGHTED] = 0.0 if self._tw is None and self._jwi is None else 1.0
-        o = W_H
-        for block in (tw[rows], jwi[cols], rows, cols):
-            ws[o : o + block.size] = block
-            o += block.size
-        self._ws = ws
-        self._buf = buf
+        iw[I_M], iw[I_N], iw[I_MA], iw[I_NA] = m, n, ma, na
+        iw[I_KIND] = self.schedule._kind
+        iw[I_FILTERED] = self.mode == "filtered"
+        iw[I_WEIGHTED] = not (self._tw is None and self._jwi is None)
+        iw[I_H : I_H + ma] = rows
+        iw[I_H + ma : I_H + ma + na] = cols
+        ws[F_P0], ws[F_P1] = self.schedule._params()
+        ws[F_BETA2] = self.beta**2
+        ws[F_RCOND] = self.rcond
+        ws[F_H : F_H + ma] = tw[rows]
+        ws[F_H + ma : F_H + ma + na] = jwi[cols]
+        self._iw, self._ws = iw, ws
+        self._ibuf, self._buf = ibuf, buf
         self._shape = (m, n)
         self._est = self.estimator._est
         self.estimator._mark_fresh()
@@ -224,7 +224,7 @@ class DampedInverse:
         try:
             self.estimator._mark_fresh()
             if self._shape[0] > 0:
-                self._ws[W_LAM2] = 0.0
+                self._ws[F_LAM2] = 0.0
         finally:
             self._lock.release()
 
@@ -253,7 +253,7 @@ class DampedInverse:
         rows = self._sig_rows
         sig = rows.pop() if rows else self._sig_pool.take()
         try:
-            lam2 = dls_solve(J, v, self._buf, dq, sig)
+            lam2 = dls_solve(J, v, self._ibuf, self._buf, dq, sig)
         except TypeError:  # not C-contiguous float64 arrays: coerce and retry
             lam2 = ERR_SHAPE
         if lam2 < 0.0:
@@ -278,7 +278,7 @@ class DampedInverse:
             self._allocate(*Jc.shape)
         dq = self._dq_pool.take()
         sig = self._sig_pool.take()
-        lam2 = dls_solve(Jc, vc, self._buf, dq, sig)
+        lam2 = dls_solve(Jc, vc, self._ibuf, self._buf, dq, sig)
         if lam2 == ERR_RANGE:
             raise _range_error()
         if lam2 < 0.0:  # cannot happen after validation and allocation
@@ -295,7 +295,7 @@ class DampedInverse:
     @property
     def fallbacks(self) -> int:
         """Solves that took the truncated-SVD path (damped matrix numerically singular)."""
-        cur = self._ws[W_FALLBACKS] if self._shape[0] > 0 else 0.0
+        cur = int(self._iw[I_FALLBACKS]) if self._shape[0] > 0 else 0
         return int(self._fallbacks + cur)
 
     @property
@@ -303,7 +303,7 @@ class DampedInverse:
         """How the last solve factored: 'shared' (the estimator's factor), 'factor' or 'svd'."""
         if self._shape[0] < 0:
             return "none"
-        path = int(self._ws[W_PATH])
+        path = int(self._iw[I_PATH])
         return "shared" if path == PATH_SHARED else "svd" if path == PATH_SVD else "factor"
 
     def __repr__(self) -> str:

@@ -12,9 +12,10 @@ import numba as nb
 import numpy as np
 
 from dlsik._compile import ensure
-from dlsik._typing import FloatArray
+from dlsik._typing import FloatArray, IntArray
 from dlsik.errors import ConcurrentUseError, RangeError
-from dlsik.singular._kernels import H_M, H_N, H_OUT, H_READY, est_scratch, est_views, estimate
+from dlsik.singular._kernels import estimate
+from dlsik.singular._layout import E_M, E_N, E_OUT, E_READY, est_blocks
 from dlsik.singular._linalg import gram
 from dlsik.singular._views import all_finite
 
@@ -24,43 +25,45 @@ __all__ = ["SCALE_LOW", "SCALE_HIGH"]
 # over/underflow); the damped solve uses the same range.
 SCALE_LOW, SCALE_HIGH = 1e-50, 1e50
 
-_UPDATE_SIG = nb.float64(nb.float64[:, ::1], nb.float64[::1], nb.float64[::1])
+_UPDATE_SIG = nb.float64(nb.float64[:, ::1], nb.int64[::1], nb.float64[::1], nb.float64[::1])
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _nb_update(J: FloatArray, est: FloatArray, out: FloatArray) -> float:
-    """Standalone update; out[:c] <- the estimate.
+def _nb_update(J: FloatArray, ie: IntArray, est: FloatArray, out: FloatArray) -> float:
+    """Standalone update of the state (``ie``, ``est``); out[:c] <- the estimate.
 
     Returns c, or -1 (non-finite J), -2 (shape), -3 (an estimate not representable: J's
     entries so large that even the SVD overflows).
     """
     m, n = J.shape
-    if m != int(est[H_M]) or n != int(est[H_N]) or out.shape[0] != int(est[H_OUT]):
+    if m != ie[E_M] or n != ie[E_N] or out.shape[0] != ie[E_OUT]:
         return -2.0
     if not all_finite(J):
         return -1.0
     p = min(m, n)
-    _, _, A, L, Kb, _ = est_scratch(est, p, n, m)
+    s = est_blocks(est, m, n)
+    A = s.A
+    Kb = s.K
     K = J
     if m > n:
         for i in range(m):
             for j in range(n):
                 Kb[j, i] = J[i, j]
         K = Kb
-    _, _, sigma = est_views(est, p, n)
+    sigma = s.sigma
     amax = 0.0
     for i in range(m):
         for j in range(n):
             amax = max(amax, abs(J[i, j]))
     if amax > 0.0 and not (SCALE_LOW < amax < SCALE_HIGH):  # J J^T could over/underflow
         s = np.linalg.svd(K, full_matrices=False)[1]
-        c = int(est[H_OUT])
+        c = ie[E_OUT]
         for i in range(c):
             out[i] = s[p - 1 - i]
-        est[H_READY] = 0.0  # re-seed on the next update
+        ie[E_READY] = 0  # re-seed on the next update
         return _checked(out, c)
     tr = gram(K, A)
-    c, _ = estimate(J, K, A, tr, L, 0.0, est)
+    c, _ = estimate(J, K, A, tr, s.L, 0.0, ie, est)
     for i in range(c):
         out[i] = sigma[i]
     return _checked(out, c)

@@ -25,27 +25,26 @@ import threading
 
 import numpy as np
 
-from dlsik._typing import ArrayLike, FloatArray
+from dlsik._typing import ArrayLike, FloatArray, IntArray
 from dlsik.errors import InputError
-from dlsik.singular._kernels import (
-    EXACT,
-    H_CHECK,
-    H_CERT_TOL,
-    H_CHECK_TOL,
-    H_COUNT,
-    H_ITERS,
-    H_KIND,
-    H_M,
-    H_N,
-    H_OUT,
-    H_READY,
-    H_RESEEDS,
-    H_SWEEPS,
-    INVERSE_ITERATION,
-    INCREMENTAL,
-    H,
+from dlsik.singular._kernels import EXACT, INCREMENTAL, INVERSE_ITERATION
+from dlsik.singular._layout import (
+    E_COUNT,
+    E_INTS,
+    E_ITERS,
+    E_KIND,
+    E_M,
+    E_N,
+    E_OUT,
+    E_READY,
+    E_RESEEDS,
+    E_SWEEPS,
+    F_CERT_TOL,
+    F_CHECK,
+    F_CHECK_TOL,
+    F_H,
     est_size,
-    est_views,
+    head_blocks,
 )
 from dlsik.singular._pool import RowPool
 from dlsik.singular._standalone import (  # noqa: F401 - SCALE_* and _nb_update are used by callers
@@ -63,11 +62,11 @@ from dlsik.validation import check_array, check_int, check_scalar
 __all__ = ["Estimator", "ExactSVD", "IncrementalSVD", "InverseIteration"]
 
 
-def _unallocated() -> FloatArray:
-    """A header-only state that matches no shape (so the compiled update reports -2)."""
-    est = np.zeros(H)
-    est[H_M] = est[H_N] = -1.0
-    return est
+def _unallocated() -> tuple[IntArray, FloatArray]:
+    """Header-only state arrays that match no shape (so the compiled update reports -2)."""
+    ie = np.zeros(E_INTS, dtype=np.int64)
+    ie[E_M] = ie[E_N] = -1
+    return ie, np.zeros(F_H)
 
 
 class Estimator:
@@ -82,43 +81,47 @@ class Estimator:
         self._iterations = iterations
         self._check_tol = check_tol
         self._max_sweeps = max_sweeps
-        self._est: FloatArray = _unallocated()
+        self._ie, self._est = _unallocated()
         self._shape: tuple[int, int] = (0, 0)
-        self._reseeds = 0.0
+        self._reseeds = 0
         self._pool = RowPool(1)
+        self._ibuf: IntArray = self._ie
         self._buf: FloatArray = self._est
-        self._prefix = 0
+        self._prefix = (0, 0)
         self._lock = threading.Lock()  # detects use by two threads at once (never waits)
 
     # -- state -------------------------------------------------------------------------------
-    def _state_for(self, m: int, n: int, *, prefix: int = 0) -> FloatArray:
-        """The state array for an m x n matrix (allocated, unseeded, on a shape change).
+    def _state_for(self, m: int, n: int, *, prefix: tuple[int, int] = (0, 0)) -> FloatArray:
+        """The state arrays for an m x n matrix (allocated, unseeded, on a shape change).
 
-        With ``prefix`` > 0 the state is (re)allocated as the tail of one buffer whose first
-        ``prefix`` entries belong to the caller (the damped inverse keeps its workspace there,
-        so its compiled solve takes one array for both); the buffer is ``self._buf``.
+        With ``prefix`` = (ints, floats) != (0, 0) the state is (re)allocated as the tails of
+        one int64 buffer ``self._ibuf`` and one float64 buffer ``self._buf`` whose first entries
+        belong to the caller (the damped inverse keeps its own state there, so its compiled
+        solve takes one array of each type for both).
         """
         if self._shape != (m, n) or prefix != self._prefix:
-            self._reseeds = self._est[H_RESEEDS]
-            buf = np.zeros(prefix + est_size(m, n))
-            est = buf[prefix:]
-            self._buf = buf
+            self._reseeds = int(self._ie[E_RESEEDS])
+            ibuf = np.zeros(prefix[0] + E_INTS, dtype=np.int64)
+            buf = np.zeros(prefix[1] + est_size(m, n))
+            ie = ibuf[prefix[0]:]
+            est = buf[prefix[1]:]
+            self._ibuf, self._buf = ibuf, buf
             self._prefix = prefix
-            est[H_KIND] = self._kind
-            est[H_COUNT] = self._count
-            est[H_ITERS] = self._iterations
-            est[H_CHECK_TOL] = self._check_tol
-            est[H_CERT_TOL] = self._certify
-            est[H_SWEEPS] = self._max_sweeps
-            est[H_RESEEDS] = self._reseeds
-            est[H_M], est[H_N] = m, n
+            ie[E_KIND] = self._kind
+            ie[E_COUNT] = self._count
+            ie[E_ITERS] = self._iterations
+            ie[E_SWEEPS] = self._max_sweeps
+            ie[E_RESEEDS] = self._reseeds
+            ie[E_M], ie[E_N] = m, n
             p = min(m, n)
-            est[H_OUT] = self._values(p)
+            ie[E_OUT] = self._values(p)
+            est[F_CHECK_TOL] = self._check_tol
+            est[F_CERT_TOL] = self._certify
             self._pool = RowPool(self._values(p))
-            Q, V, _ = est_views(est, p, n)
+            Q, V = head_blocks(est, m, n)[:2]
             Q[:] = np.eye(p)[:, ::-1]
             V[:] = np.eye(n)
-            self._est = est
+            self._ie, self._est = ie, est
             self._shape = (m, n)
         return self._est
 
@@ -127,7 +130,7 @@ class Estimator:
         return p if self._kind != INVERSE_ITERATION else min(self._count, p)
 
     def _mark_fresh(self) -> None:
-        self._est[H_READY] = 0.0
+        self._ie[E_READY] = 0
 
     # -- public ------------------------------------------------------------------------------
     def reset(self, J: ArrayLike) -> FloatArray:
@@ -165,7 +168,7 @@ class Estimator:
                 _ready()
             out = self._pool.take()
             try:
-                code = _nb_update(J, self._est, out)
+                code = _nb_update(J, self._ie, self._est, out)
             except TypeError:  # another layout or dtype: coerce at the boundary (one signature)
                 code = -2.0
             if code > 0.0:
@@ -186,7 +189,7 @@ class Estimator:
         if not _READY:
             _ready()
         out = self._pool.take()
-        if _nb_update(Jc, self._est, out) == _ERR_RANGE:
+        if _nb_update(Jc, self._ie, self._est, out) == _ERR_RANGE:
             raise _range_error()
         return out
 
@@ -198,21 +201,20 @@ class Estimator:
     @property
     def reseeds(self) -> int:
         """How many times the self-check failed and a full SVD re-seeded the estimate."""
-        return int(self._est[H_RESEEDS])
+        return int(self._ie[E_RESEEDS])
 
     @property
     def last_check(self) -> float:
         """The self-check quantity of the last update (residual or column cosine; 0 after a seed)."""
-        return float(self._est[H_CHECK])
+        return float(self._est[F_CHECK])
 
     @property
     def sigma_est(self) -> FloatArray:
         """The current estimate (ascending), empty before the first update."""
-        if self._shape[0] == 0 or self._est[H_READY] == 0.0:
+        if self._shape[0] == 0 or self._ie[E_READY] == 0:
             return np.zeros(0)
         m, n = self._shape
-        p = min(m, n)
-        return est_views(self._est, p, n)[2][: self._values(p)].copy()
+        return head_blocks(self._est, m, n)[2][: self._values(min(m, n))].copy()
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}()"
