@@ -1,46 +1,238 @@
-"""Layout of the servo step's arrays (``cfg``, ``st``, ``out``), shared by its compiled parts.
+"""Layout of the servo step's arrays (``ci``, ``cfg``, ``st``, ``out``), shared by its compiled parts.
 
-``cfg``: header (C_*), then lower, upper, velocity, acceleration, dq_prev (5 n), one row of
-C_ROW numbers per lower level (kind, m, gain, schedule kind, p0, p1, data offset, option),
-then the levels' data, then (for a weighted inverse, at offset cfg[C_WOFF] > 0) the task
-weights (6) and the inverse joint weights Wq^+ (n). ``st``: per-level blocks (Q, J, v, ev), scratch, then the lower levels'
-n x n blocks. ``out``: dq (n), e (6), info (O_INFO: task scale, sigma_min_est, infeasible,
-iterations), then lam2, scale and sigma of each level (L each).
+For n joints and L levels (the main task and L - 1 lower levels) of at most M rows:
+
+- ``ci`` (int64): the header (the ``S_*`` indices: L, M, the main schedule's kind, the
+  filtered, limits, acceleration, warm and weights flags), then one row of ``R_INTS`` per
+  lower level (the ``R_*`` indices: task kind, rows m, schedule kind, offset of its data in
+  ``cfg``, option), then the warm-start flags of the SNS iterations' eigenvectors (n + 2);
+- ``cfg`` (float64): the header (the ``C_*`` indices: dt, margin, the main schedule's p0, p1,
+  beta^2), then lower, upper, velocity, acceleration limits and the previous dq (n each),
+  one row of ``R_FLOATS`` per lower level (the ``G_*`` indices: gain, p0, p1), then the levels'
+  data (written by :mod:`dlsik.tasks`: joint indices there are stored as floats), then, for a
+  weighted inverse (``ci[S_WOFF]`` > 0: their offset), the task weights (6) and Wq^+ (n);
+- ``st`` (float64): per level the blocks of :class:`LevelBlocks`, then those of
+  :class:`StepBlocks` and :class:`LowerBlocks`, then the SNS iterations' warm-started 6 x 6
+  eigenvectors (n + 2 of them: iteration i meets a similar matrix each cycle);
+- ``out`` (float64): the blocks of :class:`OutBlocks`.
+
+Kernels read blocks by name (``s = step_blocks(st, n, L, M)``, ``s.lo``, ``s.free``).
 """
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numba as nb
 
-from dlsik._typing import FloatArray
+from dlsik._typing import FloatArray, IntArray
+from dlsik.singular._views import view1, view2
 
-__all__ = ["C_H", "C_ROW", "O_INFO", "BOUND_TOL", "st_size", "iter_q_offset", "masked", "masked_weighted"]  # and the C_* header indices
+__all__ = ["LevelBlocks", "StepBlocks", "LowerBlocks", "OutBlocks", "level_blocks", "step_blocks", "lower_blocks",
+           "out_blocks", "iteration_q", "warm_flags", "int_row", "float_row", "ci_size", "st_size", "out_size", "masked",
+           "masked_weighted", "BOUND_TOL", "O_INFO"]  # and the S_*, R_*, C_*, G_*, O_* indices
 
-# cfg header
-C_DT, C_MARGIN, C_L, C_M, C_KIND, C_P0, C_P1, C_FILT, C_BETA2, C_LIMITS, C_ACC, C_WARM, C_WOFF = range(13)
-C_H = 16
-C_ROW = 8  # per lower level: kind, m, gain, schedule kind, p0, p1, data offset, option
+# ci header; a lower level's int row (R_INTS entries, level lev >= 1 at S_H + (lev - 1) R_INTS)
+S_L, S_M, S_KIND, S_FILT, S_LIMITS, S_ACC, S_WARM, S_WOFF = range(8)
+S_H = 8
+R_KIND, R_M, R_DAMPING, R_DATA, R_OPTION = range(5)
+R_INTS = 5
+# cfg header; a lower level's float row (R_FLOATS entries, after the 5 n limit entries)
+C_DT, C_MARGIN, C_P0, C_P1, C_BETA2 = range(5)
+C_H = 8
+G_GAIN, G_P0, G_P1 = range(3)
+R_FLOATS = 3
 # out info block after dq (n) and e (6): task scale, sigma_min_est, infeasible, iterations
+O_SCALE, O_SIGMA, O_INFEASIBLE, O_ITERS = range(4)
 O_INFO = 4
 # tolerance of the bound checks (the final dq is clipped exactly; this is rounding only)
 BOUND_TOL = 1e-12
 
-
 _EXTRA = 5  # n x n blocks of the lower levels: Z, Z2, C, V, scratch
+
+
+class LevelBlocks(NamedTuple):
+    """One level's blocks: Q (M, M) the warm-started eigenvectors, J (M, n), v (M,), ev (M,)."""
+
+    Q: FloatArray
+    J: FloatArray
+    v: FloatArray
+    ev: FloatArray
+
+
+class StepBlocks(NamedTuple):
+    """Scratch of the main task (SNS): G, B (M, M), A (M, n), gains, y, srt, r (M,); per joint
+    (n,): the bounds lo, hi, the free masks free, freeb, the saturated speeds dqn, the SNS
+    terms a, b, c, the step dq, the lower levels' dz, dzb, the gradient grad and vmin, the bound
+    conflicts; and u (6,)."""
+
+    G: FloatArray
+    B: FloatArray
+    A: FloatArray
+    gains: FloatArray
+    y: FloatArray
+    srt: FloatArray
+    r: FloatArray
+    lo: FloatArray
+    hi: FloatArray
+    free: FloatArray
+    freeb: FloatArray
+    dqn: FloatArray
+    a: FloatArray
+    b: FloatArray
+    c: FloatArray
+    dq: FloatArray
+    dz: FloatArray
+    dzb: FloatArray
+    grad: FloatArray
+    vmin: FloatArray
+    conflict: FloatArray
+    u: FloatArray
+
+
+class LowerBlocks(NamedTuple):
+    """Scratch of the lower levels: null-space bases Z, Z2 and C, V, Bs (n, n), W (n, 6),
+    Bz (M, n), and evc, t, g, y, gains, srt, res (n,)."""
+
+    Z: FloatArray
+    Z2: FloatArray
+    C: FloatArray
+    V: FloatArray
+    Bs: FloatArray
+    W: FloatArray
+    Bz: FloatArray
+    evc: FloatArray
+    t: FloatArray
+    g: FloatArray
+    y: FloatArray
+    gains: FloatArray
+    srt: FloatArray
+    res: FloatArray
+
+
+class OutBlocks(NamedTuple):
+    """The step's results: dq (n,), e (6,), info (O_INFO,: the O_* indices), per level
+    lam2, scale and sigma (L,), and 1.0 / 0.0 per joint: saturated, limit conflict (n,)."""
+
+    dq: FloatArray
+    e: FloatArray
+    info: FloatArray
+    lam2: FloatArray
+    scale: FloatArray
+    sigma: FloatArray
+    saturated: FloatArray
+    conflict: FloatArray
+
+
+def ci_size(n: int, L: int) -> int:
+    """Length of ``ci`` for n joints and L levels."""
+    return S_H + R_INTS * (L - 1) + n + 2
+
+
+def out_size(n: int, L: int) -> int:
+    """Length of ``out`` for n joints and L levels."""
+    return n + 6 + O_INFO + 3 * L + 2 * n
+
+
+@nb.njit(cache=True, inline="always")
+def _level_size(n: int, M: int) -> int:
+    return M * M + M * n + 2 * M
+
+
+@nb.njit(cache=True, inline="always")
+def _step_offset(n: int, L: int, M: int) -> int:
+    return L * _level_size(n, M)
+
+
+@nb.njit(cache=True, inline="always")
+def _lower_offset(n: int, L: int, M: int) -> int:
+    return _step_offset(n, L, M) + 2 * M * M + M * n + 4 * M + 14 * n + 6
+
+
+@nb.njit(cache=True, inline="always")
+def _iter_offset(n: int, L: int, M: int) -> int:
+    return _lower_offset(n, L, M) + _EXTRA * n * n + 6 * n + M * n + 7 * n
 
 
 @nb.njit(cache=True)
 def st_size(n: int, L: int, M: int) -> int:
-    """Length of the scratch array for n joints, L levels of at most M rows."""
-    return iter_q_offset(n, L, M) + 37 * (n + 2)
+    """Length of ``st`` for n joints, L levels of at most M rows."""
+    return _iter_offset(n, L, M) + 36 * (n + 2)
 
 
-@nb.njit(cache=True)
-def iter_q_offset(n: int, L: int, M: int) -> int:
-    """Offset in ``st`` of the SNS iterations' own 6 x 6 eigenvectors (warm starts), n + 2 of
-    them, followed by their n + 2 warm flags: iteration i meets a similar matrix each cycle."""
-    base = L * (M * M + M * n + 2 * M) + 2 * M * M + M * n + 4 * M + 14 * n + 6
-    return base + 6 * n + M * n + _EXTRA * n * n + 8 * n
+@nb.njit(cache=True, inline="always")
+def int_row(lev: int) -> int:
+    """Offset in ``ci`` of lower level lev's int row (lev >= 1)."""
+    return S_H + (lev - 1) * R_INTS
+
+
+@nb.njit(cache=True, inline="always")
+def float_row(lev: int, n: int) -> int:
+    """Offset in ``cfg`` of lower level lev's float row (lev >= 1)."""
+    return C_H + 5 * n + (lev - 1) * R_FLOATS
+
+
+@nb.njit(cache=True, inline="always")
+def warm_flags(ci: IntArray, n: int, L: int) -> IntArray:
+    """The n + 2 warm-start flags of the SNS iterations' eigenvectors (1: warm)."""
+    o = S_H + R_INTS * (L - 1)
+    return ci[o : o + n + 2]
+
+
+@nb.njit(cache=True, inline="always")
+def level_blocks(st: FloatArray, lev: int, n: int, M: int) -> LevelBlocks:
+    """Level lev's blocks (0: the main task)."""
+    o = lev * _level_size(n, M)
+    return LevelBlocks(view2(st, o, M, M), view2(st, o + M * M, M, n), view1(st, o + M * M + M * n, M),
+                       view1(st, o + M * M + M * n + M, M))
+
+
+@nb.njit(cache=True, inline="always")
+def iteration_q(st: FloatArray, it: int, n: int, L: int, M: int) -> FloatArray:
+    """The warm-started eigenvectors (6, 6) of SNS iteration it (0 .. n + 1)."""
+    return view2(st, _iter_offset(n, L, M) + 36 * it, 6, 6)
+
+
+@nb.njit(cache=True, inline="always")
+def step_blocks(st: FloatArray, n: int, L: int, M: int) -> StepBlocks:
+    """The main task's scratch blocks."""
+    o = _step_offset(n, L, M)
+    G = view2(st, o, M, M)
+    B = view2(st, o + M * M, M, M)
+    o += 2 * M * M
+    A = view2(st, o, M, n)
+    o += M * n
+    m1 = (view1(st, o, M), view1(st, o + M, M), view1(st, o + 2 * M, M), view1(st, o + 3 * M, M))
+    o += 4 * M
+    return StepBlocks(G, B, A, m1[0], m1[1], m1[2], m1[3], view1(st, o, n), view1(st, o + n, n),
+                      view1(st, o + 2 * n, n), view1(st, o + 3 * n, n), view1(st, o + 4 * n, n),
+                      view1(st, o + 5 * n, n), view1(st, o + 6 * n, n), view1(st, o + 7 * n, n),
+                      view1(st, o + 8 * n, n), view1(st, o + 9 * n, n), view1(st, o + 10 * n, n),
+                      view1(st, o + 11 * n, n), view1(st, o + 12 * n, n), view1(st, o + 13 * n, n),
+                      view1(st, o + 14 * n, 6))
+
+
+@nb.njit(cache=True, inline="always")
+def lower_blocks(st: FloatArray, n: int, L: int, M: int) -> LowerBlocks:
+    """The lower levels' scratch blocks."""
+    o = _lower_offset(n, L, M)
+    W = view2(st, o + 5 * n * n, n, 6)
+    Bz = view2(st, o + 5 * n * n + 6 * n, M, n)
+    o2 = o + _EXTRA * n * n + 6 * n + M * n
+    return LowerBlocks(view2(st, o, n, n), view2(st, o + n * n, n, n), view2(st, o + 2 * n * n, n, n),
+                       view2(st, o + 3 * n * n, n, n), view2(st, o + 4 * n * n, n, n), W, Bz,
+                       view1(st, o2, n), view1(st, o2 + n, n), view1(st, o2 + 2 * n, n),
+                       view1(st, o2 + 3 * n, n), view1(st, o2 + 4 * n, n), view1(st, o2 + 5 * n, n),
+                       view1(st, o2 + 6 * n, n))
+
+
+@nb.njit(cache=True, inline="always")
+def out_blocks(out: FloatArray, n: int, L: int) -> OutBlocks:
+    """The result blocks of ``out``."""
+    o = n + 6 + O_INFO
+    return OutBlocks(view1(out, 0, n), view1(out, n, 6), view1(out, n + 6, O_INFO), view1(out, o, L),
+                     view1(out, o + L, L), view1(out, o + 2 * L, L), view1(out, o + 3 * L, n),
+                     view1(out, o + 3 * L + n, n))
 
 
 @nb.njit(cache=True, error_model="numpy")

@@ -13,10 +13,9 @@ import math
 import numba as nb
 import numpy as np
 
-from dlsik._typing import FloatArray
+from dlsik._typing import FloatArray, IntArray
 from dlsik.clik._gradient import singular_value_gradient
-from dlsik.clik._layout import C_H as _H
-from dlsik.clik._layout import C_ROW as _ROW
+from dlsik.clik._layout import G_GAIN, R_DATA, R_KIND, R_M, R_OPTION, int_row
 from dlsik.clik._sns import jacobi_eig, kth_largest
 
 __all__ = ["build_level", "main_sigma_grad", "measure_grad", "measure_gradient", "POSTURE", "JOINT_LIMITS", "SINGULARITY", "CUSTOM",
@@ -29,13 +28,14 @@ S_FLOOR = 1e-12
 
 
 @nb.njit(cache=True, error_model="numpy")
-def build_level(cfg: FloatArray, row: int, q: FloatArray, J0: FloatArray, grad: FloatArray, n: int,
-                Jl: FloatArray, vl: FloatArray) -> None:
-    """Fill the level's Jacobian Jl (m, n) and desired velocity vl (m,) for the measured q."""
-    kind = int(cfg[row])
-    m = int(cfg[row + 1])
-    k = cfg[row + 2]
-    d = int(cfg[row + 6])
+def build_level(ci: IntArray, irow: int, cfg: FloatArray, frow: int, q: FloatArray, J0: FloatArray,
+                grad: FloatArray, n: int, Jl: FloatArray, vl: FloatArray) -> None:
+    """Fill the level's Jacobian Jl (m, n) and desired velocity vl (m,) for the measured q (the
+    level's int row at ci[irow], its float row at cfg[frow], its data at cfg[ci[irow + R_DATA]])."""
+    kind = ci[irow + R_KIND]
+    m = ci[irow + R_M]
+    k = cfg[frow + G_GAIN]
+    d = ci[irow + R_DATA]
     if kind == CUSTOM:
         for i in range(m):
             for j in range(n):
@@ -82,14 +82,14 @@ def _kth_index(ev: FloatArray, m: int, k: int, srt: FloatArray) -> int:
 
 
 @nb.njit(cache=True, error_model="numpy")
-def main_sigma_grad(J: FloatArray, Q: FloatArray, ev: FloatArray, tr: float, cfg: FloatArray, L: int, M: int,
+def main_sigma_grad(J: FloatArray, Q: FloatArray, ev: FloatArray, tr: float, ci: IntArray, L: int, M: int,
                     n: int, srt: FloatArray, u: FloatArray, vmin: FloatArray, grad: FloatArray) -> None:
     """grad (n,) for the measure of the stack's SingularityAvoidance level (if any)."""
     measure = -1
     for lev in range(1, L):
-        row = _H + 5 * n + (lev - 1) * _ROW
-        if int(cfg[row]) == SINGULARITY:
-            measure = int(cfg[row + 7])
+        row = int_row(lev)
+        if ci[row + R_KIND] == SINGULARITY:
+            measure = ci[row + R_OPTION]
     if measure >= 0:
         measure_grad(J, Q, ev, measure, n, srt, u, vmin, grad)
 

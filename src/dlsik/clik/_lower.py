@@ -12,11 +12,12 @@ import math
 import numba as nb
 
 from dlsik._typing import FloatArray
-from dlsik.clik._layout import _EXTRA, BOUND_TOL, C_H, C_ROW, C_WOFF, iter_q_offset, masked, masked_weighted
+from dlsik._typing import IntArray
+from dlsik.clik._layout import (BOUND_TOL, G_P0, G_P1, R_DAMPING, R_M, S_WOFF, float_row, int_row, level_blocks,
+                                lower_blocks, masked, masked_weighted)
 from dlsik.clik._levels import build_level
 from dlsik.clik._null import complement, drop_joint, reduce_basis
 from dlsik.clik._sns import gram_rows, jacobi_eig, kth_largest, level_gains, scale_factor
-from dlsik.singular._views import view1, view2
 
 __all__ = ["lower_levels"]
 
@@ -46,12 +47,12 @@ def _level_eig(Jl: FloatArray, m: int, Z: FloatArray, r: int, n: int, Bz: FloatA
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _chain(lev: int, free: FloatArray, J0: FloatArray, cfg: FloatArray, st: FloatArray, M: int, n: int,
-           A: FloatArray, G: FloatArray, B: FloatArray, Q0: FloatArray, ev0: FloatArray, W: FloatArray,
+def _chain(lev: int, free: FloatArray, J0: FloatArray, ci: IntArray, cfg: FloatArray, st: FloatArray, M: int,
+           n: int, A: FloatArray, G: FloatArray, B: FloatArray, Q0: FloatArray, ev0: FloatArray, W: FloatArray,
            Z: FloatArray, Z2: FloatArray, t: FloatArray, Bz: FloatArray, C: FloatArray, V: FloatArray,
            evc: FloatArray, Bs: FloatArray) -> int:
     """Basis Z of the null space of the main task and of levels 1..lev-1 on the free joints."""
-    woff = int(cfg[C_WOFF])
+    woff = ci[S_WOFF]
     if woff > 0:  # the null space of the task rows that count (weights > 0), unweighted
         masked_weighted(J0, free, cfg, woff, n, False, A)
     else:
@@ -62,8 +63,8 @@ def _chain(lev: int, free: FloatArray, J0: FloatArray, cfg: FloatArray, st: Floa
     for h in range(1, lev):
         if r == 0:
             break
-        m = int(cfg[C_H + 5 * n + (h - 1) * C_ROW + 1])
-        Jh = view2(st, h * (M * M + M * n + 2 * M) + M * M, M, n)
+        m = ci[int_row(h) + R_M]
+        Jh = level_blocks(st, h, n, M).J
         ref = _level_eig(Jh, m, Z, r, n, Bz, C, V, evc, Bs)
         r = reduce_basis(Z, r, V, evc, ref, n, Z2)
     return r
@@ -71,39 +72,40 @@ def _chain(lev: int, free: FloatArray, J0: FloatArray, cfg: FloatArray, st: Floa
 
 @nb.njit(cache=True, error_model="numpy")
 def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray, lo: FloatArray, hi: FloatArray,
-                  cfg: FloatArray, st: FloatArray, L: int, M: int, n: int, A: FloatArray, G: FloatArray,
+                  ci: IntArray, cfg: FloatArray, st: FloatArray, L: int, M: int, n: int, A: FloatArray,
+                  G: FloatArray,
                   B: FloatArray, Q0: FloatArray, ev0: FloatArray, grad: FloatArray, dz: FloatArray,
                   dzb: FloatArray, lam2s: FloatArray, scales: FloatArray, sigmas: FloatArray, cur: float) -> None:
     """Levels 1..L-1, each in the null space of those above (Chiaverini 1997, damped). A joint a
     level would push past a bound is held (left out of that level's and the lower levels' free
     set) and the level's contribution is scaled to stay within the bounds."""
-    o = iter_q_offset(n, L, M) - (6 * n + M * n + _EXTRA * n * n + 8 * n)
-    Z = view2(st, o, n, n)
-    Z2 = view2(st, o + n * n, n, n)
-    C = view2(st, o + 2 * n * n, n, n)
-    V = view2(st, o + 3 * n * n, n, n)
-    Bs = view2(st, o + 4 * n * n, n, n)
-    W = view2(st, o + 5 * n * n, n, 6)
-    Bz = view2(st, o + 5 * n * n + 6 * n, M, n)
-    o2 = o + _EXTRA * n * n + 6 * n + M * n
-    evc = view1(st, o2, n)
-    t = view1(st, o2 + n, n)
-    g = view1(st, o2 + 2 * n, n)
-    y = view1(st, o2 + 3 * n, n)
-    gains = view1(st, o2 + 4 * n, n)
-    srt = view1(st, o2 + 5 * n, n)
-    res = view1(st, o2 + 6 * n, n)
+    w = lower_blocks(st, n, L, M)
+    Z = w.Z
+    Z2 = w.Z2
+    C = w.C
+    V = w.V
+    Bs = w.Bs
+    W = w.W
+    Bz = w.Bz
+    evc = w.evc
+    t = w.t
+    g = w.g
+    y = w.y
+    gains = w.gains
+    srt = w.srt
+    res = w.res
     if cur >= 0.0:
         r = complement(A, Q0, ev0, cur, 6, n, free, W, Z, t)
     else:
-        r = _chain(1, free, J0, cfg, st, M, n, A, G, B, Q0, ev0, W, Z, Z2, t, Bz, C, V, evc, Bs)
+        r = _chain(1, free, J0, ci, cfg, st, M, n, A, G, B, Q0, ev0, W, Z, Z2, t, Bz, C, V, evc, Bs)
     for lev in range(1, L):
-        row = C_H + 5 * n + (lev - 1) * C_ROW
-        m = int(cfg[row + 1])
-        blk = lev * (M * M + M * n + 2 * M)
-        Jl = view2(st, blk + M * M, M, n)
-        vl = view1(st, blk + M * M + M * n, M)
-        build_level(cfg, row, q, J0, grad, n, Jl, vl)
+        irow = int_row(lev)
+        frow = float_row(lev, n)
+        m = ci[irow + R_M]
+        lb = level_blocks(st, lev, n, M)
+        Jl = lb.J
+        vl = lb.v
+        build_level(ci, irow, cfg, frow, q, J0, grad, n, Jl, vl)
         best = 0.0
         lam2b = 0.0
         sigb = 0.0
@@ -126,8 +128,8 @@ def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray
                 for i in range(m):
                     acc += Bz[i, a] * res[i]
                 g[a] = acc
-            lam2 = level_gains(evc, r, ref, sigma, int(cfg[row + 3]), cfg[row + 4], cfg[row + 5], math.sqrt(rn),
-                               False, 0.0, gains)
+            lam2 = level_gains(evc, r, ref, sigma, ci[irow + R_DAMPING], cfg[frow + G_P0], cfg[frow + G_P1],
+                               math.sqrt(rn), False, 0.0, gains)
             for a in range(r):  # y = V diag(gains) V^T g
                 acc = 0.0
                 for b in range(r):

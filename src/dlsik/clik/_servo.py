@@ -1,8 +1,8 @@
 """The compiled servo step: bounds, SNS on the main task, prioritised lower levels (docs/servo.md).
 
-One call per cycle. ``cfg`` holds the configuration and the per-cycle inputs Python writes
-(custom tasks, the previous dq), ``st`` the scratch and the warm-start memory, ``out`` the
-results. Layouts: :mod:`dlsik.clik._layout`.
+One call per cycle. ``ci`` and ``cfg`` hold the configuration (integers and floats) and the
+per-cycle inputs Python writes (custom tasks, the previous dq), ``st`` the scratch and the
+warm-start memory, ``out`` the results. Layouts: :mod:`dlsik.clik._layout`.
 """
 
 from __future__ import annotations
@@ -13,9 +13,10 @@ import numba as nb
 
 from dlsik._typing import FloatArray, IntArray
 from dlsik.clik._kernel import OK, WS_J, clik_prepare
-from dlsik.clik._layout import (BOUND_TOL, C_ACC, C_BETA2, C_DT, C_FILT, C_H, C_KIND, C_L, C_LIMITS, C_M,
-                                C_MARGIN, C_P0, C_P1, C_WARM, C_WOFF, O_INFO, iter_q_offset, masked,
-                                masked_weighted)
+from dlsik.clik._layout import (BOUND_TOL, C_BETA2, C_DT, C_H, C_MARGIN, C_P0, C_P1, O_INFEASIBLE, O_ITERS,
+                                O_SCALE, O_SIGMA, S_ACC, S_FILT, S_KIND, S_L, S_LIMITS, S_M, S_WARM, S_WOFF,
+                                StepBlocks, iteration_q, level_blocks, masked, masked_weighted, out_blocks,
+                                step_blocks, warm_flags)
 from dlsik.clik._levels import main_sigma_grad
 from dlsik.clik._lower import lower_levels
 from dlsik.clik._sns import apply_inverse, gram_rows, jacobi_eig, kth_largest, level_gains, scale_factor
@@ -25,7 +26,8 @@ __all__ = ["servo_step"]
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _bounds(q: FloatArray, cfg: FloatArray, n: int, lo: FloatArray, hi: FloatArray, conflict: FloatArray) -> None:
+def _bounds(q: FloatArray, acc_on: bool, cfg: FloatArray, n: int, lo: FloatArray, hi: FloatArray,
+            conflict: FloatArray) -> None:
     """Speed bounds of the next sample from position, velocity and acceleration limits."""
     dt = cfg[C_DT]
     mg = cfg[C_MARGIN]
@@ -53,7 +55,7 @@ def _bounds(q: FloatArray, cfg: FloatArray, n: int, lo: FloatArray, hi: FloatArr
                 lw = vel
                 h = vel
             flag = 1.0
-        if cfg[C_ACC] != 0.0 and math.isfinite(acc):
+        if acc_on and math.isfinite(acc):
             ha = min(h, prev + acc * dt)
             la = max(lw, prev - acc * dt)
             if la > ha:  # the brake the acceleration limit allows is too weak: positions win
@@ -72,89 +74,74 @@ def _bounds(q: FloatArray, cfg: FloatArray, n: int, lo: FloatArray, hi: FloatArr
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _gradient(J: FloatArray, Q0: FloatArray, ev0: FloatArray, weighted: bool, cfg: FloatArray, st: FloatArray,
-              L: int, M: int, n: int, qo: int, flags_o: int, G: FloatArray, B: FloatArray, ev: FloatArray,
-              srt: FloatArray, u: FloatArray, vmin: FloatArray, grad: FloatArray) -> None:
+def _gradient(J: FloatArray, Q0: FloatArray, ev0: FloatArray, weighted: bool, ci: IntArray, st: FloatArray,
+              L: int, M: int, n: int, flags: IntArray, sb: StepBlocks) -> None:
     """The SingularityAvoidance gradient of the unweighted J: from the main decomposition, or
     (weighted inverse) from J J^T's own, warm-started in the spare iteration slot n + 1."""
     if not weighted:
-        main_sigma_grad(J, Q0, ev0, 0.0, cfg, L, M, n, srt, u, vmin, grad)
+        main_sigma_grad(J, Q0, ev0, 0.0, ci, L, M, n, sb.srt, sb.u, sb.vmin, sb.grad)
         return
-    gram_rows(J, 6, n, G)
-    Q = view2(st, qo + 36 * (n + 1), 6, 6)
-    jacobi_eig(G, Q, ev, B, 6, st[flags_o + n + 1] != 0.0)
-    st[flags_o + n + 1] = 1.0
-    kth_largest(ev, 6, 1, srt)
-    main_sigma_grad(J, Q, ev, 0.0, cfg, L, M, n, srt, u, vmin, grad)
+    gram_rows(J, 6, n, sb.G)
+    Q = iteration_q(st, n + 1, n, L, M)
+    jacobi_eig(sb.G, Q, sb.gains, sb.B, 6, flags[n + 1] != 0)
+    flags[n + 1] = 1
+    kth_largest(sb.gains, 6, 1, sb.srt)
+    main_sigma_grad(J, Q, sb.gains, 0.0, ci, L, M, n, sb.srt, sb.u, sb.vmin, sb.grad)
 
 
 @nb.njit(cache=True, error_model="numpy")
 def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray, twist_des: FloatArray,
-               ws: FloatArray, cfg: FloatArray, st: FloatArray, out: FloatArray) -> int:
+               ws: FloatArray, ci: IntArray, cfg: FloatArray, st: FloatArray, out: FloatArray) -> int:
     """One servo cycle: writes into ``out`` dq, e, the info block, per-level lam2, scale and
     sigma, and (1.0 / 0.0) the saturated joints and the bound conflicts."""
     n = jtype.shape[0]
-    e = view1(out, n, 6)
-    status = clik_prepare(F, jtype, q, T_des, twist_des, ws, e)
+    L = ci[S_L]
+    res = out_blocks(out, n, L)
+    status = clik_prepare(F, jtype, q, T_des, twist_des, ws, res.e)
     if status != OK:
         return status
-    L = int(cfg[C_L])
-    M = int(cfg[C_M])
+    M = ci[S_M]
     J = view2(ws, WS_J, 6, n)
     v = view1(ws, WS_J + 6 * n, 6)
-    o = L * (M * M + M * n + 2 * M)  # per-level blocks first: Q, J, v, ev
-    G = view2(st, o, M, M)
-    B = view2(st, o + M * M, M, M)
-    o += 2 * M * M
-    A = view2(st, o, M, n)
-    o += M * n
-    gains = view1(st, o, M)
-    y = view1(st, o + M, M)
-    srt = view1(st, o + 2 * M, M)
-    r = view1(st, o + 3 * M, M)
-    o += 4 * M
-    lo = view1(st, o + 0 * n, n)
-    hi = view1(st, o + 1 * n, n)
-    free = view1(st, o + 2 * n, n)
-    freeb = view1(st, o + 3 * n, n)
-    dqn = view1(st, o + 4 * n, n)
-    a = view1(st, o + 5 * n, n)
-    b = view1(st, o + 6 * n, n)
-    c = view1(st, o + 7 * n, n)
-    dq = view1(st, o + 8 * n, n)
-    dz = view1(st, o + 9 * n, n)
-    dzb = view1(st, o + 10 * n, n)
-    grad = view1(st, o + 11 * n, n)
-    vmin = view1(st, o + 12 * n, n)
-    conflict = view1(st, o + 13 * n, n)
-    u = view1(st, o + 14 * n, 6)
-    dqo = view1(out, 0, n)
-    info = view1(out, n + 6, O_INFO)
-    lam2s = view1(out, n + 6 + O_INFO, L)
-    scales = view1(out, n + 6 + O_INFO + L, L)
-    sigmas = view1(out, n + 6 + O_INFO + 2 * L, L)
-    warm = cfg[C_WARM] != 0.0
-    cfg[C_WARM] = 1.0
-    ev0 = view1(st, M * M + M * n + M, M)
-    qo = iter_q_offset(n, L, M)
-    flags_o = qo + 36 * (n + 2)
+    sb = step_blocks(st, n, L, M)
+    G = sb.G
+    B = sb.B
+    A = sb.A
+    gains = sb.gains
+    y = sb.y
+    srt = sb.srt
+    r = sb.r
+    lo = sb.lo
+    hi = sb.hi
+    free = sb.free
+    freeb = sb.freeb
+    dqn = sb.dqn
+    a = sb.a
+    b = sb.b
+    c = sb.c
+    dq = sb.dq
+    info = res.info
+    warm = ci[S_WARM] != 0
+    ci[S_WARM] = 1
+    ev0 = level_blocks(st, 0, n, M).ev
+    flags = warm_flags(ci, n, L)
     if not warm:
         for i in range(n + 2):
-            st[flags_o + i] = 0.0
-    if cfg[C_LIMITS] != 0.0:
-        _bounds(q, cfg, n, lo, hi, conflict)
+            flags[i] = 0
+    if ci[S_LIMITS] != 0:
+        _bounds(q, ci[S_ACC] != 0, cfg, n, lo, hi, sb.conflict)
     else:
         for j in range(n):
             lo[j] = -math.inf
             hi[j] = math.inf
-            conflict[j] = 0.0
+            sb.conflict[j] = 0.0
     # ---- main task: SNS (Flacco, De Luca & Khatib 2015) with the damped inverse in every solve
-    kind = int(cfg[C_KIND])
+    kind = ci[S_KIND]
     p0 = cfg[C_P0]
     p1 = cfg[C_P1]
-    filt = cfg[C_FILT] != 0.0
+    filt = ci[S_FILT] != 0
     beta2 = cfg[C_BETA2]
-    woff = int(cfg[C_WOFF])
+    woff = ci[S_WOFF]
     weighted = woff > 0
     m_act = 6  # task rows that count (a zero task weight ignores its coordinate)
     vn = 0.0
@@ -168,8 +155,8 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
         dqn[j] = 0.0
         dq[j] = 0.0
         freeb[j] = free[j]
-        grad[j] = 0.0
-    Q0 = view2(st, qo, 6, 6)
+        sb.grad[j] = 0.0
+    Q0 = iteration_q(st, 0, n, L, M)
     best = -1.0
     best_it = -1
     tr = 0.0
@@ -179,14 +166,14 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
         iters = it + 1
         nf = masked_weighted(J, free, cfg, woff, n, True, A) if weighted else masked(J, free, 6, n, A)
         tr = gram_rows(A, 6, n, G)
-        Q0 = view2(st, qo + 36 * it, 6, 6)
-        jacobi_eig(G, Q0, ev0, B, 6, st[flags_o + it] != 0.0)
-        st[flags_o + it] = 1.0
+        Q0 = iteration_q(st, it, n, L, M)
+        jacobi_eig(G, Q0, ev0, B, 6, flags[it] != 0)
+        flags[it] = 1
         sigma = kth_largest(ev0, 6, min(m_act, nf), srt)
         if it == 0:
-            info[1] = sigma
+            info[O_SIGMA] = sigma
             if L > 1:
-                _gradient(J, Q0, ev0, weighted, cfg, st, L, M, n, qo, flags_o, G, B, gains, srt, u, vmin, grad)
+                _gradient(J, Q0, ev0, weighted, ci, st, L, M, n, flags, sb)
         lam2 = level_gains(ev0, 6, tr, sigma, kind, p0, p1, vn, filt, beta2, gains)
         for i in range(6):  # the (weighted) twist W v
             r[i] = v[i] * cfg[woff + i] if weighted else v[i]
@@ -221,12 +208,12 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
         # saturate the most critical joint at the bound its unscaled speed passes
         free[crit] = 0.0
         dqn[crit] = hi[crit] if a[crit] + b[crit] > hi[crit] else lo[crit]
-    info[0] = max(best, 0.0)
-    info[2] = 1.0 if best < 0.0 else 0.0
-    info[3] = iters
-    lam2s[0] = lam2b
-    scales[0] = max(best, 0.0)
-    sigmas[0] = info[1]
+    info[O_SCALE] = max(best, 0.0)
+    info[O_INFEASIBLE] = 1.0 if best < 0.0 else 0.0
+    info[O_ITERS] = iters
+    res.lam2[0] = lam2b
+    res.scale[0] = max(best, 0.0)
+    res.sigma[0] = info[O_SIGMA]
     for j in range(n):  # only rounding is removed here, unless no scale was feasible
         dq[j] = min(max(dq[j], lo[j]), hi[j])
     # ---- lower levels, each in the null space of those above (Chiaverini 1997, damped)
@@ -234,13 +221,13 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
         # A, Q0, ev0 still hold the main level's decomposition when the best solve was the last one;
         # else the best iteration's own vectors are exact for its matrix (a warm start that is done)
         cur = tr if best_it == iters - 1 and not weighted else -1.0
-        Qb = view2(st, qo + 36 * max(best_it, 0), 6, 6)
-        lower_levels(q, J, dq, freeb, lo, hi, cfg, st, L, M, n, A, G, B, Qb, ev0, grad, dz, dzb, lam2s, scales,
-                     sigmas, cur)
+        Qb = iteration_q(st, max(best_it, 0), n, L, M)
+        lower_levels(q, J, dq, freeb, lo, hi, ci, cfg, st, L, M, n, A, G, B, Qb, ev0, sb.grad, sb.dz, sb.dzb,
+                     res.lam2, res.scale, res.sigma, cur)
     for j in range(n):
-        dqo[j] = dq[j]
+        res.dq[j] = dq[j]
         at_bound = (dq[j] >= hi[j] or dq[j] <= lo[j]) and math.isfinite(hi[j] - lo[j])
-        out[n + 6 + O_INFO + 3 * L + j] = 1.0 if at_bound else 0.0
-        out[n + 6 + O_INFO + 3 * L + n + j] = conflict[j]
+        res.saturated[j] = 1.0 if at_bound else 0.0
+        res.conflict[j] = sb.conflict[j]
         cfg[C_H + 4 * n + j] = dq[j]
     return OK

@@ -35,7 +35,7 @@ def check_tasks(tasks: Any, robot: Any) -> tuple[Any, ...]:
     return stack
 
 
-def _main_schedule(inverse: Any) -> tuple[float, float, float, float, float, FloatArray | None]:
+def _main_schedule(inverse: Any) -> tuple[int, float, float, bool, float, FloatArray | None]:
     """(kind, p0, p1, filtered, beta2, weights) of a DampedInverse, the main level's damping;
     weights = [task weights (6), inverse joint weights Wq^+ (n)] or None when unweighted."""
     from dlsik.inverse import DampedInverse
@@ -55,13 +55,13 @@ def _main_schedule(inverse: Any) -> tuple[float, float, float, float, float, Flo
         if tw.shape[0] != 6:
             raise ShapeError(f"inverse: expected 6 task weights for the frame task, got {tw.shape[0]}")
         weights = np.concatenate((tw, np.ones(0) if inverse._jwi is None else inverse._jwi))
-    return float(kind), p0, p1, 1.0 if inverse.mode == "filtered" else 0.0, inverse.beta ** 2, weights
+    return kind, p0, p1, inverse.mode == "filtered", inverse.beta ** 2, weights
 
 
 class Servo:
     """The arrays of one servo controller (one per :class:`dlsik.Clik`)."""
 
-    __slots__ = ("n", "L", "cfg", "st", "out", "customs", "_posture_rows")
+    __slots__ = ("n", "L", "ci", "cfg", "st", "out", "customs", "_posture_rows")
 
     def __init__(self, robot: Any, inverse: Any, limits: JointLimits | None, tasks: tuple[Any, ...],
                  dt: float) -> None:
@@ -75,26 +75,30 @@ class Servo:
         L = 1 + len(tasks)
         M = max([6] + [m for _, m, _, _ in encoded])
         rows_at = S.C_H + 5 * n
-        data_at = rows_at + S.C_ROW * len(tasks)
+        data_at = rows_at + S.R_FLOATS * len(tasks)
         w_at = data_at + sum(d.size for _, _, d, _ in encoded)
+        ci = np.zeros(S.ci_size(n, L), dtype=np.int64)
         cfg = np.zeros(w_at + (0 if weights is None else weights.size))
-        cfg[[0, 1, 2, 3, 4, 5, 6, 7, 8]] = [dt, 0.0, L, M, kind, p0, p1, filt, beta2]
+        ci[S.S_L], ci[S.S_M], ci[S.S_KIND], ci[S.S_FILT] = L, M, kind, filt
+        cfg[S.C_DT], cfg[S.C_P0], cfg[S.C_P1], cfg[S.C_BETA2] = dt, p0, p1, beta2
         if weights is not None:
             cfg[w_at:] = weights
-            cfg[S.C_WOFF] = w_at
+            ci[S.S_WOFF] = w_at
         if limits is not None:
             cfg[S.C_H : S.C_H + 4 * n] = limits.packed().ravel()
-            cfg[1] = limits.margin
-            cfg[9] = 1.0
-            cfg[10] = 0.0 if limits.acceleration is None else 1.0
+            cfg[S.C_MARGIN] = limits.margin
+            ci[S.S_LIMITS] = 1
+            ci[S.S_ACC] = limits.acceleration is not None
         self.customs: list[tuple[Any, int, int]] = []
         self._posture_rows: list[tuple[int, bool]] = []
         o = data_at
         for i, (task, (k, m, data, option)) in enumerate(zip(tasks, encoded, strict=True)):
-            row = rows_at + S.C_ROW * i
             sch = task.damping
             sp0, sp1 = sch._params()
-            cfg[row : row + S.C_ROW] = [k, m, task.gain, sch._kind, sp0, sp1, o, option]
+            irow, frow = S.S_H + S.R_INTS * i, rows_at + S.R_FLOATS * i
+            ci[irow + S.R_KIND], ci[irow + S.R_M], ci[irow + S.R_DAMPING] = k, m, sch._kind
+            ci[irow + S.R_DATA], ci[irow + S.R_OPTION] = o, option
+            cfg[frow + S.G_GAIN], cfg[frow + S.G_P0], cfg[frow + S.G_P1] = task.gain, sp0, sp1
             cfg[o : o + data.size] = data
             if hasattr(task, "rows"):
                 self.customs.append((task, o, m))
@@ -102,13 +106,13 @@ class Servo:
                 self._posture_rows.append((o, task.q_rest is None))
             o += data.size
         self.n, self.L = n, L
-        self.cfg = cfg
+        self.ci, self.cfg = ci, cfg
         self.st = np.zeros(S.st_size(n, L, M))
-        self.out = np.zeros(n + 6 + S.O_INFO + 3 * L + 2 * n)
+        self.out = np.zeros(S.out_size(n, L))
 
     def reset(self) -> None:
         """Cold start: eigenvectors from I, previous dq = 0, postures with q_rest=None re-captured."""
-        self.cfg[S.C_WARM] = 0.0
+        self.ci[S.S_WARM] = 0
         n = self.n
         self.cfg[S.C_H + 4 * n : S.C_H + 5 * n] = 0.0
         for o, capture in self._posture_rows:

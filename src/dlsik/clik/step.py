@@ -216,7 +216,7 @@ class Clik:
         sv = self._servo
         if sv.customs:
             sv.write_customs(q)
-        status = servo_step(self._F, self._jtype, q, pose_des, twist_des, self._ws, sv.cfg, sv.st, sv.out)
+        status = servo_step(self._F, self._jtype, q, pose_des, twist_des, self._ws, sv.ci, sv.cfg, sv.st, sv.out)
         if status:
             self._raise(status, q, pose_des, twist_des)
         raw = sv.out.copy()

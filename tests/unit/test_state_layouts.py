@@ -1,0 +1,87 @@
+"""The kernels' state layouts: named blocks tile their arrays, headers have distinct indices.
+
+Each layout function (estimator, damped inverse, servo step) returns a NamedTuple of views into
+one float64 array; adding 1 through every view must leave exactly 1 in every entry after the
+header (no block overlaps another, none is left out, none runs past the end).
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+import pytest
+from numba import literal_unroll
+
+from dlsik.clik import _layout as S
+from dlsik.inverse import _layout as I
+from dlsik.singular import _layout as E
+
+
+@nb.njit(cache=False)
+def _add_one(blocks) -> int:  # noqa: ANN001 - a NamedTuple of views
+    total = 0
+    for x in literal_unroll(blocks):
+        x += 1.0
+        total += x.size
+    return total
+
+
+@nb.njit(cache=False)
+def _estimator(est: np.ndarray, m: int, n: int) -> int:
+    return _add_one(E.est_blocks(est, m, n))
+
+
+@nb.njit(cache=False)
+def _inverse(ws: np.ndarray, m: int, n: int) -> int:
+    return _add_one(I.dls_blocks(ws, m, n))
+
+
+@nb.njit(cache=False)
+def _servo(st: np.ndarray, out: np.ndarray, n: int, L: int, M: int) -> int:
+    total = 0
+    for lev in range(L):
+        total += _add_one(S.level_blocks(st, lev, n, M))
+    total += _add_one(S.step_blocks(st, n, L, M)) + _add_one(S.lower_blocks(st, n, L, M))
+    for it in range(n + 2):
+        q = S.iteration_q(st, it, n, L, M)
+        q += 1.0
+        total += q.size
+    return total + _add_one(S.out_blocks(out, n, L))
+
+
+SHAPES = [(6, 6), (3, 7), (7, 2), (1, 1)]
+
+
+@pytest.mark.parametrize(("m", "n"), SHAPES)
+def test_estimator_blocks_tile_the_state(m: int, n: int) -> None:
+    est = np.zeros(E.est_size(m, n))
+    assert _estimator(est, m, n) == est.size - E.F_H
+    np.testing.assert_array_equal(est[E.F_H :], 1.0)
+
+
+@pytest.mark.parametrize(("m", "n"), SHAPES)
+def test_inverse_blocks_tile_the_state(m: int, n: int) -> None:
+    ws = np.zeros(I.ws_size(m, n))
+    assert _inverse(ws, m, n) == ws.size - I.F_H
+    np.testing.assert_array_equal(ws[I.F_H :], 1.0)
+
+
+@pytest.mark.parametrize(("n", "L", "M"), [(7, 1, 6), (7, 3, 7), (6, 2, 6)])
+def test_servo_blocks_tile_the_scratch_and_the_output(n: int, L: int, M: int) -> None:
+    st = np.zeros(S.st_size(n, L, M))
+    out = np.zeros(S.out_size(n, L))
+    assert _servo(st, out, n, L, M) == st.size + out.size
+    np.testing.assert_array_equal(st, 1.0)
+    np.testing.assert_array_equal(out, 1.0)
+
+
+@pytest.mark.parametrize(("module", "prefix", "size"), [
+    (E, "E_", E.E_INTS), (E, "F_", E.F_H), (I, "I_", I.I_H), (I, "F_", I.F_H),
+    (S, "S_", S.S_H), (S, "R_", S.R_INTS), (S, "C_", S.C_H), (S, "G_", S.R_FLOATS), (S, "O_", S.O_INFO),
+])
+def test_header_indices_are_distinct_and_inside_the_header(module: object, prefix: str, size: int) -> None:
+    sizes = {"E_INTS", "F_H", "I_H", "S_H", "R_INTS", "R_FLOATS", "C_H", "O_INFO"}
+    idx = [v for k, v in vars(module).items() if k.startswith(prefix) and k not in sizes
+           and isinstance(v, int) and k[len(prefix) :].replace("_", "").isalnum() and k.isupper()]
+    assert idx, prefix
+    assert len(set(idx)) == len(idx) and 0 <= min(idx) and max(idx) < size
