@@ -34,6 +34,19 @@ def test_views_alias_the_buffer_at_their_offsets() -> None:
     np.testing.assert_array_equal(buf, expected)
 
 
+@nb.njit(cache=False)
+def _int_view_sum(ibuf: np.ndarray) -> int:
+    a = view1(ibuf, 2, 3)
+    a[0] = -7  # writes through to ibuf[2]
+    return a[0] + a[1] + a[2]
+
+
+def test_int64_views_alias_the_buffer_at_their_offsets() -> None:
+    ibuf = np.arange(8, dtype=np.int64)
+    assert _int_view_sum(ibuf) == -7 + 3 + 4
+    np.testing.assert_array_equal(ibuf, [0, 1, -7, 3, 4, 5, 6, 7])
+
+
 def test_all_finite_sees_every_entry() -> None:
     x = np.ones((3, 5))
     assert all_finite(x)

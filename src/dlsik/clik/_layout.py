@@ -28,9 +28,10 @@ import numba as nb
 from dlsik._typing import FloatArray, IntArray
 from dlsik.singular._views import view1, view2
 
-__all__ = ["LevelBlocks", "StepBlocks", "LowerBlocks", "OutBlocks", "level_blocks", "step_blocks", "lower_blocks",
-           "out_blocks", "iteration_q", "warm_flags", "int_row", "float_row", "ci_size", "st_size", "out_size", "masked",
-           "masked_weighted", "BOUND_TOL", "O_INFO"]  # and the S_*, R_*, C_*, G_*, O_* indices
+# and the S_*, R_*, C_*, G_*, O_* indices
+__all__ = ["LevelBlocks", "StepBlocks", "LowerBlocks", "OutBlocks", "level_blocks", "step_blocks",
+           "lower_blocks", "out_blocks", "iteration_q", "warm_flags", "int_row", "float_row", "ci_size",
+           "st_size", "out_size", "masked", "masked_weighted", "BOUND_TOL", "O_INFO"]
 
 # ci header; a lower level's int row (R_INTS entries, level lev >= 1 at S_H + (lev - 1) R_INTS)
 S_L, S_M, S_KIND, S_FILT, S_LIMITS, S_ACC, S_WARM, S_WOFF = range(8)

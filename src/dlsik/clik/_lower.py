@@ -11,10 +11,9 @@ import math
 
 import numba as nb
 
-from dlsik._typing import FloatArray
-from dlsik._typing import IntArray
-from dlsik.clik._layout import (BOUND_TOL, G_P0, G_P1, R_DAMPING, R_M, S_WOFF, float_row, int_row, level_blocks,
-                                lower_blocks, masked, masked_weighted)
+from dlsik._typing import FloatArray, IntArray
+from dlsik.clik._layout import (BOUND_TOL, G_P0, G_P1, R_DAMPING, R_M, S_WOFF, float_row, int_row,
+                                level_blocks, lower_blocks, masked, masked_weighted)
 from dlsik.clik._levels import build_level
 from dlsik.clik._null import complement, drop_joint, reduce_basis
 from dlsik.clik._sns import gram_rows, jacobi_eig, kth_largest, level_gains, scale_factor
@@ -47,10 +46,10 @@ def _level_eig(Jl: FloatArray, m: int, Z: FloatArray, r: int, n: int, Bz: FloatA
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _chain(lev: int, free: FloatArray, J0: FloatArray, ci: IntArray, cfg: FloatArray, st: FloatArray, M: int,
-           n: int, A: FloatArray, G: FloatArray, B: FloatArray, Q0: FloatArray, ev0: FloatArray, W: FloatArray,
-           Z: FloatArray, Z2: FloatArray, t: FloatArray, Bz: FloatArray, C: FloatArray, V: FloatArray,
-           evc: FloatArray, Bs: FloatArray) -> int:
+def _chain(lev: int, free: FloatArray, J0: FloatArray, ci: IntArray, cfg: FloatArray, st: FloatArray,
+           M: int, n: int, A: FloatArray, G: FloatArray, B: FloatArray, Q0: FloatArray, ev0: FloatArray,
+           W: FloatArray, Z: FloatArray, Z2: FloatArray, t: FloatArray, Bz: FloatArray, C: FloatArray,
+           V: FloatArray, evc: FloatArray, Bs: FloatArray) -> int:
     """Basis Z of the null space of the main task and of levels 1..lev-1 on the free joints."""
     woff = ci[S_WOFF]
     if woff > 0:  # the null space of the task rows that count (weights > 0), unweighted
@@ -72,10 +71,9 @@ def _chain(lev: int, free: FloatArray, J0: FloatArray, ci: IntArray, cfg: FloatA
 
 @nb.njit(cache=True, error_model="numpy")
 def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray, lo: FloatArray, hi: FloatArray,
-                  ci: IntArray, cfg: FloatArray, st: FloatArray, L: int, M: int, n: int, A: FloatArray,
-                  G: FloatArray,
-                  B: FloatArray, Q0: FloatArray, ev0: FloatArray, grad: FloatArray, dz: FloatArray,
-                  dzb: FloatArray, lam2s: FloatArray, scales: FloatArray, sigmas: FloatArray, cur: float) -> None:
+                 ci: IntArray, cfg: FloatArray, st: FloatArray, L: int, M: int, n: int, A: FloatArray,
+                 G: FloatArray, B: FloatArray, Q0: FloatArray, ev0: FloatArray, grad: FloatArray, dz: FloatArray,
+                 dzb: FloatArray, lam2s: FloatArray, scales: FloatArray, sigmas: FloatArray, cur: float) -> None:
     """Levels 1..L-1, each in the null space of those above (Chiaverini 1997, damped). A joint a
     level would push past a bound is held (left out of that level's and the lower levels' free
     set) and the level's contribution is scaled to stay within the bounds."""

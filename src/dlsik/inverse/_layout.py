@@ -30,6 +30,8 @@ I_H = 9
 # float header (ws); then the blocks
 F_P0, F_P1, F_BETA2, F_RCOND, F_LAM2 = range(5)
 F_H = 8  # blocks start here (a multiple of 4 entries: 32-byte offsets, as the allocation's)
+# values of iw[I_PATH]: how the last solve factored
+PATH_SHARED, PATH_FACTOR, PATH_SVD = 0, 1, 2
 
 
 class DlsBlocks(NamedTuple):
@@ -70,7 +72,7 @@ def ws_size(m: int, n: int) -> int:
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def dls_indices(iw: IntArray, m: int, n: int) -> tuple[IntArray, IntArray]:
     """(rows (m,), cols (n,)): the active row and column indices in ``iw``."""
-    return iw[I_H : I_H + m], iw[I_H + m : I_H + m + n]
+    return view1(iw, I_H, m), view1(iw, I_H + m, n)
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")

@@ -6,7 +6,7 @@ from dlsik._typing import ArrayLike, FloatArray
 import numpy as np
 
 from dlsik.errors import RangeError, ShapeError
-from dlsik.inverse._kernels import pinv_kernel
+from dlsik.inverse._svd_path import pinv_kernel
 from dlsik.validation import check_array, check_scalar
 
 __all__ = ["pinv"]
