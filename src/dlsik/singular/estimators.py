@@ -70,7 +70,7 @@ def _unallocated() -> tuple[IntArray, FloatArray]:
 
 
 class Estimator:
-    """Common machinery: the state array, shape handling, reset/update, the re-seed count."""
+    """Common machinery: the state arrays, shape handling, reset/update, the re-seed count."""
 
     _kind: int = EXACT
 
@@ -166,7 +166,8 @@ class Estimator:
         try:
             if not _READY:  # first standalone update in this process: compile for one signature
                 _ready()
-            out = self._pool.take()
+            rows = self._pool.rows  # a fresh row without a method call (the hot path)
+            out = rows.pop() if rows else self._pool.take()
             try:
                 code = _nb_update(J, self._ie, self._est, out)
             except TypeError:  # another layout or dtype: coerce at the boundary (one signature)
