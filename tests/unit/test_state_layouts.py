@@ -85,3 +85,22 @@ def test_header_indices_are_distinct_and_inside_the_header(module: object, prefi
            and isinstance(v, int) and k[len(prefix) :].replace("_", "").isalnum() and k.isupper()]
     assert idx, prefix
     assert len(set(idx)) == len(idx) and 0 <= min(idx) and max(idx) < size
+
+
+@nb.njit(cache=False)
+def _mark_head(est: np.ndarray, m: int, n: int) -> None:
+    s = E.est_blocks(est, m, n)
+    s.Q[:] = 1.0
+    s.V[:] = 2.0
+    s.sigma[:] = 3.0
+
+
+@pytest.mark.parametrize(("m", "n"), SHAPES)
+def test_python_head_blocks_are_the_kernels_q_v_sigma(m: int, n: int) -> None:
+    est = np.zeros(E.est_size(m, n))
+    _mark_head(est, m, n)
+    Q, V, sigma = E.head_blocks(est, m, n)
+    p = min(m, n)
+    assert Q.shape == (p, p) and V.shape == (n, n) and sigma.shape == (p,)
+    assert np.all(Q == 1.0) and np.all(V == 2.0) and np.all(sigma == 3.0)
+    assert np.count_nonzero(est) == Q.size + V.size + sigma.size
