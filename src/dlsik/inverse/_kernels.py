@@ -15,9 +15,8 @@ or at saturation) that factor is reused, otherwise A + lam^2 I is factored again
 damped matrix is numerically singular (lam = 0 at rank loss) the truncated-SVD path is used:
 per direction gain s_i / (s_i^2 + lam_i^2), and 0 for s_i <= rcond s_1 without damping.
 
-State array ``ws`` (float64): header (W_* indices), for the active m x n problem the task
-weights (m), Wq^+ diagonal (n), row and column indices (m), (n), then scratch Jt (m, n),
-K (p, r), A (p, p), L (p, p), L2 (p, p), b (p,), vt (m,), lam2_dir (p,), dq_t (n,).
+State: an int64 array ``iw`` and a float64 array ``ws`` whose headers and named blocks are laid
+out in :mod:`dlsik.inverse._layout`, each followed by the estimator's state.
 """
 
 from __future__ import annotations
@@ -25,126 +24,26 @@ from __future__ import annotations
 import math
 
 import numba as nb
-import numpy as np
 
-from dlsik._typing import FloatArray
-from dlsik.damping import MANIPULABILITY, OPTIMAL, VELOCITY_BOUND, optimal_lam2, schedule_lam2
-from dlsik.singular._kernels import H, H_M, H_N, H_OUT, H_READY, est_views, estimate
+from dlsik._typing import FloatArray, IntArray
+from dlsik.damping import MANIPULABILITY, OPTIMAL, schedule_lam2
+from dlsik.inverse._layout import (F_BETA2, F_LAM2, F_P0, F_P1, F_RCOND, I_FALLBACKS, I_FILTERED, I_KIND, I_M,
+                                   I_MA, I_N, I_NA, I_PATH, I_WEIGHTED, PATH_FACTOR, PATH_SHARED, PATH_SVD,
+                                   dls_blocks, dls_indices, iw_size, ws_size)
+from dlsik.inverse._svd_path import (ERR_NONFINITE, ERR_RANGE, ERR_SHAPE, _extreme_solve, _finite_max_abs, _norm,
+                                     _result_ok, svd_step)
+from dlsik.singular._kernels import estimate
+from dlsik.singular._layout import E_INTS, E_M, E_N, E_OUT, E_READY, est_blocks
 from dlsik.singular.estimators import SCALE_HIGH, SCALE_LOW
 from dlsik.singular._linalg import chol_solve, cholesky, gram
 from dlsik.singular._views import all_finite, view1, view2
 
-__all__ = ["dls_solve", "ws_size", "svd_step", "pinv_kernel", "ERR_RANGE"]
-
-W_M, W_N, W_KIND, W_P0, W_P1, W_FILTERED, W_BETA2, W_RCOND = 0, 1, 2, 3, 4, 5, 6, 7
-W_WEIGHTED, W_LAM2, W_FALLBACKS, W_PATH, W_MA, W_NA = 8, 9, 10, 11, 12, 13
-W_H = 16
-
-PATH_SHARED, PATH_FACTOR, PATH_SVD = 0, 1, 2
+__all__ = ["dls_solve", "ERR_NONFINITE", "ERR_RANGE", "ERR_SHAPE", "PATH_SHARED", "PATH_FACTOR", "PATH_SVD"]
 
 # With lam = 0, the Cholesky path is used only when s_min > CHOL_RCOND |J|_F (else the SVD).
 CHOL_RCOND = 1e-4
 # Outside [SCALE_LOW, SCALE_HIGH] of max |J_ij| the squares in J J^T could over/underflow:
 # the solve then takes the exact-SVD path (_extreme_solve).
-
-
-@nb.njit(cache=True, error_model="numpy")
-def ws_size(m: int, n: int) -> int:
-    """Length of the state array of a damped inverse whose active matrix is m x n."""
-    p, r = min(m, n), max(m, n)
-    return W_H + 3 * m + 3 * n + m * n + p * r + 3 * p * p + 2 * p
-
-
-@nb.njit(cache=True, error_model="numpy", inline="always")
-def _views(ws: FloatArray, m: int, n: int):  # noqa: ANN202 - a tuple of views
-    """Views for the active m x n problem: weights, row/column indices, scratch."""
-    p = min(m, n)
-    r = max(m, n)
-    o = W_H
-    tw = view1(ws, o, m)
-    o += m
-    jwi = view1(ws, o, n)
-    o += n
-    rows = view1(ws, o, m)
-    o += m
-    cols = view1(ws, o, n)
-    o += n
-    Jt = view2(ws, o, m, n)
-    o += m * n
-    K = view2(ws, o, p, r)
-    o += p * r
-    A = view2(ws, o, p, p)
-    o += p * p
-    L = view2(ws, o, p, p)
-    o += p * p
-    L2 = view2(ws, o, p, p)
-    o += p * p
-    b = view1(ws, o, p)
-    o += p
-    vt = view1(ws, o, m)
-    o += m
-    lam2_dir = view1(ws, o, p)
-    o += p
-    return tw, jwi, rows, cols, Jt, K, A, L, L2, b, vt, lam2_dir, view1(ws, o, n)
-
-
-@nb.njit(cache=True, error_model="numpy")
-def svd_step(K: FloatArray, tall: bool, vt: FloatArray, lam2_iso: float, lam2_dir: FloatArray,
-             rcond: float, kind: int, qd_max: float) -> tuple[FloatArray, float]:
-    """The SVD path: dq_t = sum_i s_i / (s_i^2 + lam2_iso + lam2_dir[i]) (u_i^T vt) v_i.
-
-    lam2_dir[j] damps the (j+1)-th smallest value (filtered mode); for kind == OPTIMAL lam2_iso
-    is replaced by the least damping meeting |dq_t| <= qd_max. Undamped directions with
-    s_i <= rcond s_1 are dropped (truncated pseudoinverse). Returns (dq_t (n,), lam2_iso).
-    """
-    p, r = K.shape
-    U, s, Vt = np.linalg.svd(K, full_matrices=False)
-    g = np.empty(p)  # g = (left singular vectors of Jt)^T vt
-    for i in range(p):
-        acc = 0.0
-        if tall:  # Jt = Vt^T S U^T: left vectors are the rows of Vt
-            for k in range(r):
-                acc += Vt[i, k] * vt[k]
-        else:
-            for k in range(p):
-                acc += U[k, i] * vt[k]
-        g[i] = acc
-    if kind == OPTIMAL:
-        lam2_iso = optimal_lam2(s, g, qd_max, rcond)
-    cut = rcond * s[0] if p > 0 else 0.0
-    nq = p if tall else r
-    dq = np.zeros(nq)
-    for i in range(p):
-        extra = lam2_iso + (lam2_dir[p - 1 - i] if p - 1 - i < lam2_dir.shape[0] else 0.0)
-        if not s[i] > 0.0 or (extra == 0.0 and s[i] <= cut):
-            continue
-        gain = g[i] / (s[i] + extra / s[i])  # = s / (s^2 + lam^2), without squaring s
-        if tall:
-            for k in range(p):
-                dq[k] += gain * U[k, i]
-        else:
-            for k in range(r):
-                dq[k] += gain * Vt[i, k]
-    return dq, lam2_iso
-
-
-@nb.njit(cache=True, error_model="numpy")
-def pinv_kernel(J: FloatArray, rcond: float) -> FloatArray:
-    """Truncated pseudoinverse J^+ (n, m): singular values <= rcond s_1 are dropped."""
-    m, n = J.shape
-    U, s, Vt = np.linalg.svd(J, full_matrices=False)
-    k = s.shape[0]
-    out = np.zeros((n, m))
-    cut = rcond * s[0] if k > 0 else 0.0
-    for i in range(k):
-        if s[i] <= cut or s[i] == 0.0:
-            continue
-        inv = 1.0 / s[i]
-        for a in range(n):
-            va = Vt[i, a] * inv
-            for b in range(m):
-                out[a, b] += va * U[b, i]
-    return out
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -158,130 +57,21 @@ def _manipulability(A: FloatArray, L2: FloatArray) -> float:
     return w
 
 
-_SOLVE_SIG = nb.float64(nb.float64[:, ::1], nb.float64[::1], nb.float64[::1], nb.float64[::1],
-                        nb.float64[::1])
-
-ERR_NONFINITE = -1.0
-ERR_SHAPE = -2.0
-ERR_RANGE = -3.0  # finite input whose result is not representable (overflow / underflow)
-# Bound of the velocity-bound schedules checked on the exact-SVD path: |dq_t| <= qd_max (1 + this).
-BOUND_RTOL = 1e-9
-
-
-@nb.njit(cache=True, error_model="numpy")
-def _result_ok(dq: FloatArray, sig: FloatArray, lam2: float) -> bool:
-    """dq, the estimates and lam2 are all finite (so the solve returns them, else ERR_RANGE)."""
-    if not (0.0 <= lam2 <= 1.7976931348623157e308):
-        return False
-    for j in range(dq.shape[0]):
-        if not abs(dq[j]) <= 1.7976931348623157e308:
-            return False
-    for j in range(sig.shape[0]):
-        if not (0.0 <= sig[j] <= 1.7976931348623157e308):
-            return False
-    return True
-
-
-@nb.njit(cache=True, error_model="numpy")
-def _finite_max_abs(X: FloatArray) -> float:
-    """max |X_ij| of a 2-D array, or -1 when an entry is NaN or infinite (one pass)."""
-    big = 0.0
-    for i in range(X.shape[0]):
-        for j in range(X.shape[1]):
-            a = abs(X[i, j])
-            if not a <= 1.7976931348623157e308:
-                return -1.0
-            big = max(big, a)
-    return big
-
-
-@nb.njit(cache=True, error_model="numpy")
-def _norm(x: FloatArray) -> float:
-    """|x| without overflow or underflow of the squares."""
-    acc = 0.0
-    for i in range(x.shape[0]):
-        acc += x[i] * x[i]
-    if 1e-290 < acc < 1e290:
-        return math.sqrt(acc)
-    big = 0.0
-    for i in range(x.shape[0]):
-        big = max(big, abs(x[i]))
-    if not big > 0.0:
-        return 0.0
-    acc = 0.0
-    for i in range(x.shape[0]):
-        acc += (x[i] / big) ** 2
-    return big * math.sqrt(acc)
-
-
-@nb.njit(cache=True, error_model="numpy")
-def _extreme_solve(K: FloatArray, tall: bool, vt: FloatArray, ws: FloatArray, est: FloatArray,
-                   dq: FloatArray, sig: FloatArray, jwi: FloatArray, cols: FloatArray,
-                   weighted: bool) -> float:
-    """Entries of J beyond [SCALE_LOW, SCALE_HIGH]: exact SVD, scale-safe gains (rare path).
-
-    The estimator is told to re-seed on the next call; the result is the same damped least
-    squares (same schedule, same mode) computed without squaring J.
-    """
-    p = K.shape[0]
-    s = np.linalg.svd(K, full_matrices=False)[1]
-    c = sig.shape[0]
-    for j in range(c):
-        sig[j] = s[p - 1 - j]
-    kind = int(ws[W_KIND])
-    p0 = ws[W_P0]
-    p1 = ws[W_P1]
-    v_norm = _norm(vt)
-    lam2_dir = np.zeros(c)
-    lam2 = 0.0
-    lam2_iso = 0.0
-    if ws[W_FILTERED] != 0.0:
-        lam2_iso = ws[W_BETA2]
-        for j in range(c):
-            lam2_dir[j] = schedule_lam2(kind, p0, p1, sig[j], v_norm, 0.0)
-            lam2 = max(lam2, lam2_dir[j])
-    elif kind != OPTIMAL:
-        w = 1.0
-        for i in range(p):
-            if s[i] == 0.0:  # rank-deficient: w = 0 (not inf * 0 = NaN when the others are huge)
-                w = 0.0
-                break
-            w *= s[i]
-        lam2 = schedule_lam2(kind, p0, p1, sig[0], v_norm, w)
-        lam2_iso = lam2
-    dqt, lam2_iso = svd_step(K, tall, vt, lam2_iso, lam2_dir, ws[W_RCOND], kind, p0)
-    if kind == OPTIMAL:
-        lam2 = lam2_iso
-    N = dq.shape[0]
-    if weighted:
-        for j in range(N):
-            dq[j] = 0.0
-        for j in range(dqt.shape[0]):
-            dq[int(cols[j])] = jwi[j] * dqt[j]
-    else:
-        for j in range(N):
-            dq[j] = dqt[j]
-    est[H_READY] = 0.0
-    if not _result_ok(dq, sig, lam2):
-        return ERR_RANGE
-    if kind == VELOCITY_BOUND or kind == OPTIMAL:  # exact s here: the bound must hold
-        if _norm(dqt) > p0 * (1.0 + BOUND_RTOL):
-            return ERR_RANGE  # lam^2 under- or overflowed: the bound is not representable
-    ws[W_LAM2] = lam2
-    ws[W_PATH] = PATH_SVD
-    ws[W_FALLBACKS] += 1.0
-    return lam2
+_SOLVE_SIG = nb.float64(nb.float64[:, ::1], nb.float64[::1], nb.int64[::1], nb.float64[::1],
+                        nb.float64[::1], nb.float64[::1])
 
 
 @nb.njit(cache=True, error_model="numpy")  # compiled on first use for _SOLVE_SIG only
-def dls_solve(J: FloatArray, v: FloatArray, buf: FloatArray, dq: FloatArray, sig: FloatArray) -> float:
+def dls_solve(J: FloatArray, v: FloatArray, ibuf: IntArray, buf: FloatArray, dq: FloatArray,
+              sig: FloatArray) -> float:
     """One damped solve: dq (n,) and sig (c,) are written; returns lam2.
 
-    ``buf`` holds the inverse's state ``ws`` followed by the estimator's state ``est`` (one
-    array: one argument less to convert per call). Returns ERR_SHAPE when the shapes differ
-    from the ones the state was built for and ERR_NONFINITE when J or v holds NaN or infinity
-    (nothing is written then); ERR_RANGE when the input is finite but the result is not
-    representable (dq, lam2 or an estimate overflowed, or a velocity bound underflowed).
+    ``ibuf`` holds the inverse's ``iw`` followed by the estimator's ``ie``, ``buf`` the
+    inverse's ``ws`` followed by the estimator's ``est`` (one array of each type: fewer
+    arguments to convert per call). Returns ERR_SHAPE when the shapes differ from the ones the
+    state was built for and ERR_NONFINITE when J or v holds NaN or infinity (nothing is written
+    then); ERR_RANGE when the input is finite but the result is not representable (dq, lam2 or
+    an estimate overflowed, or a velocity bound underflowed).
     """
     M, N = J.shape
     ws = view1(buf, 0, buf.shape[0])  # reference-count-free aliases of the arguments
@@ -289,37 +79,49 @@ def dls_solve(J: FloatArray, v: FloatArray, buf: FloatArray, dq: FloatArray, sig
     v = view1(v, 0, v.shape[0])
     dq = view1(dq, 0, dq.shape[0])
     sig = view1(sig, 0, sig.shape[0])
-    m = int(ws[W_MA])
-    n = int(ws[W_NA])
-    o_est = ws_size(m, n) if m > 0 and n > 0 else buf.shape[0]
-    if o_est + H > buf.shape[0]:
+    iw = view1(ibuf, 0, ibuf.shape[0])
+    m = iw[I_MA]
+    n = iw[I_NA]
+    if not (m > 0 and n > 0) or iw_size(m, n) + E_INTS > ibuf.shape[0]:
         return ERR_SHAPE
+    o_est = ws_size(m, n)
     est = view1(buf, o_est, buf.shape[0] - o_est)
-    if (M != int(ws[W_M]) or N != int(ws[W_N]) or v.shape[0] != M or dq.shape[0] != N
-            or m != int(est[H_M]) or n != int(est[H_N]) or sig.shape[0] != int(est[H_OUT])):
+    ie = view1(ibuf, iw_size(m, n), ibuf.shape[0] - iw_size(m, n))
+    if (M != iw[I_M] or N != iw[I_N] or v.shape[0] != M or dq.shape[0] != N
+            or m != ie[E_M] or n != ie[E_N] or sig.shape[0] != ie[E_OUT]):
         return ERR_SHAPE
     amax = _finite_max_abs(J)
     if amax < 0.0 or not all_finite(v):
         return ERR_NONFINITE
     p = min(m, n)
     tall = m > n
-    tw, jwi, rows, cols, Jw, Kb, A, L, L2, b, vw, lam2_dir, dqa = _views(ws, m, n)
-    weighted = ws[W_WEIGHTED] != 0.0
+    s = dls_blocks(ws, m, n)
+    rows, cols = dls_indices(iw, m, n)
+    jwi = s.jwi
+    b = s.b
+    lam2_dir = s.lam2_dir
+    L = s.L
+    L2 = s.L2
+    weighted = iw[I_WEIGHTED] != 0
     Jt = J
     vt = v
     out = dq
     if weighted:  # Jt = W J Wq^+ on the active rows and columns only
+        tw = s.tw
+        Jw = s.Jt
+        vw = s.vt
         for i in range(m):
-            ri = int(rows[i])
+            ri = rows[i]
             wi = tw[i]
             vw[i] = wi * v[ri]
             for j in range(n):
-                Jw[i, j] = wi * J[ri, int(cols[j])] * jwi[j]
+                Jw[i, j] = wi * J[ri, cols[j]] * jwi[j]
         Jt = Jw
         vt = vw
-        out = dqa
+        out = s.dq_t
     K = Jt
     if tall:
+        Kb = s.K
         for i in range(m):
             for j in range(n):
                 Kb[j, i] = Jt[i, j]
@@ -327,16 +129,19 @@ def dls_solve(J: FloatArray, v: FloatArray, buf: FloatArray, dq: FloatArray, sig
     if weighted:
         amax = _finite_max_abs(Jt)
     if amax > 0.0 and not (SCALE_LOW < amax < SCALE_HIGH):
-        return _extreme_solve(K, tall, vt, ws, est, dq, sig, jwi, cols, weighted)
+        return _extreme_solve(K, tall, vt, iw, ws, ie, dq, sig, jwi, cols, weighted)
+    A = s.A
     tr = gram(K, A)
-    filtered = ws[W_FILTERED] != 0.0
-    beta2 = ws[W_BETA2]
-    shift = beta2 if filtered else ws[W_LAM2]
-    c, used = estimate(Jt, K, A, tr, L, shift, est)
-    Q, _, sigma = est_views(est, p, n)
-    kind = int(ws[W_KIND])
-    p0 = ws[W_P0]
-    p1 = ws[W_P1]
+    filtered = iw[I_FILTERED] != 0
+    beta2 = ws[F_BETA2]
+    shift = beta2 if filtered else ws[F_LAM2]
+    c, used = estimate(Jt, K, A, tr, L, shift, ie, est)
+    e = est_blocks(est, m, n)
+    Q = e.Q
+    sigma = e.sigma
+    kind = iw[I_KIND]
+    p0 = ws[F_P0]
+    p1 = ws[F_P1]
     v_norm = _norm(vt)
     if tall:  # b = Jt^T vt
         for i in range(p):
@@ -377,11 +182,11 @@ def dls_solve(J: FloatArray, v: FloatArray, buf: FloatArray, dq: FloatArray, sig
             use_svd = True
     if use_svd:
         lam2_iso = beta2 if filtered else lam2
-        dqt, lam2_iso = svd_step(K, tall, vt, lam2_iso, view1(lam2_dir, 0, c), ws[W_RCOND], kind, p0)
+        dqt, lam2_iso = svd_step(K, tall, vt, lam2_iso, view1(lam2_dir, 0, c), ws[F_RCOND], kind, p0)
         if kind == OPTIMAL:
             lam2 = lam2_iso
         else:
-            ws[W_FALLBACKS] += 1.0
+            iw[I_FALLBACKS] += 1
         path = PATH_SVD
         for j in range(n):
             out[j] = dqt[j]
@@ -401,12 +206,12 @@ def dls_solve(J: FloatArray, v: FloatArray, buf: FloatArray, dq: FloatArray, sig
         for j in range(N):
             dq[j] = 0.0
         for j in range(n):
-            dq[int(cols[j])] = jwi[j] * dqa[j]
+            dq[cols[j]] = jwi[j] * out[j]
     for j in range(c):
         sig[j] = sigma[j]
     if not _result_ok(dq, sig, lam2):
-        est[H_READY] = 0.0  # the estimator state may hold overflowed values: re-seed next time
+        ie[E_READY] = 0  # the estimator state may hold overflowed values: re-seed next time
         return ERR_RANGE
-    ws[W_LAM2] = lam2
-    ws[W_PATH] = path
+    ws[F_LAM2] = lam2
+    iw[I_PATH] = path
     return lam2
