@@ -3,9 +3,9 @@
 This is the whole computation of a map; the engines only decide where each block runs and
 the stores where its answer goes. A block's answer is a pure function of (robot, settings,
 grid, block index): the first IK start of target t is hashed from t's global index and the
-seed, the restarts are the solver's own seeded sequence, and :func:`dlsik.solve_ik_batch`
-gives every element the answer it would give alone, so no answer depends on the block
-size, on the other targets or on the order of the blocks.
+seed, the restarts are the solver's own seeded sequence, and every element is solved alone
+(the code of :func:`dlsik.solve_ik_batch`'s elements), so no answer depends on the block
+size, on the other targets, on the order of the blocks or on the thread that ran it.
 """
 
 from __future__ import annotations
@@ -13,18 +13,21 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
+import numba as nb
 import numpy as np
 
 from dlsik._typing import FloatArray
-from dlsik.ik import solve_ik_batch
+from dlsik.ik._compiled import batch_arguments
 from dlsik.model import Robot
+from dlsik.reach._kernels import solve_and_measure
 from dlsik.reach.grid import Block, Grid
-from dlsik.reach.metrics import QUANTILES, quantiles_by_row, solution_measures
+from dlsik.reach.metrics import QUANTILES, measure_arguments, quantiles_by_row
 from dlsik.reach.settings import TASK_ROWS, ReachSettings
 
 __all__ = ["ARRAYS", "BlockResult", "block_targets", "solve_block", "start_configurations"]
 
 _MEDIAN = QUANTILES.index(0.5)
+_GRAB = 16  # targets a core takes at a time from a block's shuffled list (~0.3 ms of work)
 # name -> (dtype, trailing axis: None, "orientation" or "quantile") of the per-voxel arrays
 ARRAYS: dict[str, tuple[str, str | None]] = {
     "reachability": ("float64", None),
@@ -45,8 +48,8 @@ class BlockResult:
     """The arrays of one block, each of shape ``block.shape`` (+ trailing axis), and its cost.
 
     ``arrays``: name -> array as listed in :data:`ARRAYS`; ``targets``: how many IK targets
-    were solved; ``solve_seconds``: time in :func:`dlsik.solve_ik_batch`; ``seconds``: the
-    whole block (targets, solve, measures).
+    were solved; ``solve_seconds``: time in the compiled solve and measures; ``seconds``: the
+    whole block (with the summaries).
     """
 
     block: Block
@@ -89,34 +92,32 @@ def start_configurations(robot: Robot, target_ids: np.ndarray, seed: int) -> Flo
 def solve_block(robot: Robot, settings: ReachSettings, grid: Grid, block: Block, rotations: FloatArray) -> BlockResult:
     """Solve every (voxel, orientation) target of ``block`` and summarise each voxel.
 
-    The targets go to :func:`dlsik.solve_ik_batch` in a fixed shuffled order, built in that
-    order: the batch solver splits its range into equal contiguous parts between the cores, and
-    a block's neighbouring voxels cost alike (all out of reach, or all hard), so in block order
-    one core would idle while another works. The order changes no answer: each element is
-    solved alone, from its own start.
+    One compiled call (:func:`dlsik.reach._kernels.solve_and_measure`) builds each target and
+    its first start, solves it with the batch solver's own element and measures the solution,
+    on all cores. The answers equal :func:`dlsik.solve_ik_batch` on :func:`block_targets`
+    from :func:`start_configurations` followed by
+    :func:`dlsik.reach.metrics.solution_measures` (tested bit for bit), without the
+    per-target arrays and Python bookkeeping of that route.
+
+    Balance between the cores: the targets run in a fixed shuffled order, handed out
+    dynamically in small groups (``_GRAB`` targets), since neighbouring voxels cost alike
+    (all out of reach, or all hard) and any core may be slowed by other work on the machine.
+    Neither changes an answer: each element is solved alone, from its own start.
     """
     t0 = time.perf_counter()
     O = rotations.shape[0]
     P = grid.centres(block)
     V = P.shape[0]
+    args = batch_arguments(robot, **settings.solver)
+    reached = np.empty(V * O, dtype=bool)
+    sig, man, mar = (np.empty(V * O) for _ in range(3))
     order = _mixing_order(V * O)
-    v, o = np.divmod(order, O)
-    T = np.zeros((V * O, 4, 4))
-    T[:, :3, :3] = rotations[o]
-    T[:, :3, 3] = P[v]
-    T[:, 3, 3] = 1.0
-    ids = grid.flat_indices(block)[v] * np.uint64(O) + o.astype(np.uint64)
-    q0 = start_configurations(robot, ids, settings.seed)
     t1 = time.perf_counter()
-    res = solve_ik_batch(robot, T, q0, **settings.solver)
+    with nb.parallel_chunksize(_GRAB):
+        solve_and_measure(*args.head(), P, grid.flat_indices(block), rotations, order,
+                          *measure_arguments(robot, TASK_ROWS[settings.task]), reached, sig, man, mar)
     t2 = time.perf_counter()
-    ok = np.empty(V * O, dtype=bool)
-    ok[order] = res.success
-    sig, man, mar = (np.full(V * O, np.nan) for _ in range(3))
-    solved = np.nonzero(res.success)[0]
-    at = order[solved]
-    sig[at], man[at], mar[at] = solution_measures(robot, res.q[solved], TASK_ROWS[settings.task])
-    arrays = _summaries(ok.reshape(V, O), sig.reshape(V, O), man.reshape(V, O), mar.reshape(V, O), settings.eps)
+    arrays = _summaries(reached.reshape(V, O), sig.reshape(V, O), man.reshape(V, O), mar.reshape(V, O), settings.eps)
     shaped = {k: a.reshape(block.shape + a.shape[1:]) for k, a in arrays.items()}
     return BlockResult(block, shaped, V * O, t2 - t1, time.perf_counter() - t0)
 

@@ -25,7 +25,7 @@ from dlsik._typing import FloatArray
 from dlsik.model import Robot
 from dlsik.reach._kernels import MAX_SWEEPS, ORTHOGONALITY_TOL, measure_batch
 
-__all__ = ["QUANTILES", "quantiles_by_row", "solution_measures"]
+__all__ = ["QUANTILES", "measure_arguments", "quantiles_by_row", "solution_measures"]
 
 QUANTILES: tuple[float, ...] = (0.0, 0.25, 0.5, 0.75, 1.0)
 
@@ -38,12 +38,19 @@ def solution_measures(robot: Robot, q: FloatArray, rows: tuple[int, ...]) -> tup
     if B == 0:
         return out  # type: ignore[return-value]
     F, jtype = robot.chain
+    measure_batch(F, jtype, q, *measure_arguments(robot, rows), *out)
+    return out  # type: ignore[return-value]
+
+
+def measure_arguments(robot: Robot, rows: tuple[int, ...]) -> tuple[np.ndarray, FloatArray, FloatArray, float, int]:
+    """The measure kernels' arguments after the chain: (rows (m,) int64, lo (n,), span (n,), tol, max_sweeps).
+
+    ``span_j = hi_j - lo_j`` for joints with finite limits and hi > lo, else 0 (left out of the margin).
+    """
     lo, hi = robot.lower, robot.upper
     bounded = np.isfinite(lo) & np.isfinite(hi) & (hi > lo)
     span = np.where(bounded, hi - lo, 0.0)
-    measure_batch(F, jtype, q, np.array(rows, dtype=np.int64), np.where(bounded, lo, 0.0), span,
-                  ORTHOGONALITY_TOL, MAX_SWEEPS, *out)
-    return out  # type: ignore[return-value]
+    return np.array(rows, dtype=np.int64), np.where(bounded, lo, 0.0), span, ORTHOGONALITY_TOL, MAX_SWEEPS
 
 
 def quantiles_by_row(values: FloatArray) -> FloatArray:
