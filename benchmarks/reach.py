@@ -2,11 +2,14 @@
 
     python benchmarks/reach.py [--robot ur5] [--resolution 0.1] [--orientations 32] [--chunk 16] [--repeats 5]
 
-Targets (issue 13): the embedded engine within 10 % of :func:`dlsik.solve_ik_batch` on the
-same targets (the map's targets and first starts, one call); a local Dask cluster of 2
-worker processes within 15 % of the embedded engine. Ratios are medians over back-to-back
-repeats in this process; the machine, load and versions are printed. The per-block cost
-and the Dask overhead per block feed the estimate in docs/reach.md.
+Targets (issue 13): the embedded engine (``reach.compute``, the map in memory) within 10 % of
+:func:`dlsik.solve_ik_batch` on the same targets (the map's targets and first starts, one
+call, same settings); a local Dask cluster of 2 worker processes within 15 % of the embedded
+engine. Also printed: the embedded engine writing a Zarr map (``out=``), and the compiled
+solve alone (the kernel ``solve_ik_batch`` calls, without its per-target Python bookkeeping:
+the floor of the work). Ratios are medians over back-to-back repeats in this process; the
+machine, load and versions are printed. The per-block cost and the Dask overhead per block
+feed the estimate in docs/reach.md.
 """
 
 from __future__ import annotations
@@ -15,12 +18,16 @@ import argparse
 import os
 import platform
 import statistics
+import tempfile
 import time
+from pathlib import Path
 
 import numpy as np
 
 import dlsik
 from dlsik import reach
+from dlsik.ik import _kernels as K
+from dlsik.ik._compiled import batch_arguments
 from dlsik.ik._setup import chain_of
 from dlsik.reach.block import block_targets, start_configurations
 from dlsik.reach.compute import _rotations
@@ -105,39 +112,66 @@ def _timed(fn, client) -> tuple[object, float, float]:
     return out, time.perf_counter() - t0, _cpu(client) - c0
 
 
+def _kernel_only(robot, T, Q0, solver) -> None:
+    """The compiled solve of solve_ik_batch alone, with its arguments built beforehand."""
+    a = batch_arguments(robot, **solver)
+    B = T.shape[0]
+    K.solve_batch(a.F, a.jtype, a.limits, a.wrap, T, Q0, a.we, a.params, a.seed, a.attempts, Q0.copy(),
+                  np.empty((B, K.N_STATE)), np.full(B, -1, dtype=np.int64))
+
+
 def _measure(robot, kw, T, Q0, solver, client, repeats) -> None:
     """Wall-clock ratios (what a user sees) and CPU-time ratios (the work done, robust to other load)."""
-    rows: dict[str, list[float]] = {k: [] for k in ("plain", "local", "dask", "wl", "wd", "cl", "cd", "over")}
+    names = ("plain", "kernel", "local", "zarr", "dask")
+    wall: dict[str, list[float]] = {k: [] for k in names}
+    cpu: dict[str, list[float]] = {k: [] for k in names}
+    over: list[float] = []
     reference = None
     workers = len(client.scheduler_info()["workers"])
-    for _ in range(repeats):
-        res, wp, cp = _timed(lambda: dlsik.solve_ik_batch(robot, T, Q0, **solver), client)
-        m, wl, cl = _timed(lambda: reach.compute(robot, **kw), client)
-        md, wd, cd = _timed(lambda: reach.compute(robot, **kw, client=client), client)
-        reference = reference or m
-        assert md.equals(m) and m.equals(reference), "maps differ between engines"
-        n = T.shape[0]
-        rows["plain"].append(n / wp)
-        rows["local"].append(n / wl)
-        rows["dask"].append(n / wd)
-        rows["wl"].append(wp / wl)
-        rows["wd"].append(wl / wd)
-        rows["cl"].append(cp / cl)
-        rows["cd"].append(cl / cd)
-        # wall time the workers spent beyond the blocks' own compute, per block
-        rows["over"].append((md.stats.seconds * workers - md.stats.block_seconds) / md.stats.blocks)
-    med = {k: statistics.median(v) for k, v in rows.items()}
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(repeats):
+            runs = {"plain": lambda: dlsik.solve_ik_batch(robot, T, Q0, **solver),
+                    "kernel": lambda: _kernel_only(robot, T, Q0, solver),
+                    "local": lambda: reach.compute(robot, **kw),
+                    "zarr": lambda: reach.compute(robot, **kw, out=Path(tmp) / f"map-{i}.zarr"),
+                    "dask": lambda: reach.compute(robot, **kw, client=client)}
+            out = {}
+            for name, fn in runs.items():
+                out[name], w, c = _timed(fn, client)
+                wall[name].append(w)
+                cpu[name].append(c)
+            m, mz, md = out["local"], out["zarr"], out["dask"]
+            reference = reference or m
+            assert md.equals(m) and mz.equals(m) and m.equals(reference), "maps differ between engines"
+            # wall time the workers spent beyond the blocks' own compute, per block
+            over.append((md.stats.seconds * workers - md.stats.block_seconds) / md.stats.blocks)
+    n = T.shape[0]
+
+    def ratio(rows: dict[str, list[float]], a: str, b: str) -> list[float]:
+        return [x / y for x, y in zip(rows[a], rows[b], strict=True)]  # time of a / time of b
+
+    med = {k: statistics.median(v) for k, v in wall.items()}
+    wl, wk, wz, wd = ratio(wall, "plain", "local"), ratio(wall, "kernel", "local"), ratio(wall, "plain", "zarr"), \
+        ratio(wall, "local", "dask")
+    cl, ck, cz, cd = ratio(cpu, "plain", "local"), ratio(cpu, "kernel", "local"), ratio(cpu, "plain", "zarr"), \
+        ratio(cpu, "local", "dask")
+    md_ = statistics.median
+    res = out["plain"]
     print(f"success rate of the plain batch: {res.success_rate:.3f}; {repeats} repeats, medians")
-    print(f"plain solve_ik_batch  {med['plain']:10.0f} targets/s")
-    print(f"embedded map          {med['local']:10.0f} targets/s   ratio to plain: wall {med['wl']:.3f}, "
-          f"CPU {med['cl']:.3f}  (target >= 0.90)")
-    print(f"dask {workers} workers        {med['dask']:10.0f} targets/s   ratio to embedded: wall {med['wd']:.3f}, "
-          f"CPU {med['cd']:.3f}  (target >= 0.85)")
+    print(f"plain solve_ik_batch  {n / med['plain']:10.0f} targets/s")
+    print(f"compiled solve alone  {n / med['kernel']:10.0f} targets/s   (solve_ik_batch's kernel, no bookkeeping)")
+    print(f"embedded map          {n / med['local']:10.0f} targets/s   ratio to plain: wall {md_(wl):.3f}, "
+          f"CPU {md_(cl):.3f}  (target >= 0.90); to the compiled solve alone: wall {md_(wk):.3f}, CPU {md_(ck):.3f}")
+    print(f"embedded map, Zarr    {n / med['zarr']:10.0f} targets/s   ratio to plain: wall {md_(wz):.3f}, "
+          f"CPU {md_(cz):.3f}")
+    print(f"dask {workers} workers        {n / med['dask']:10.0f} targets/s   ratio to embedded: wall {md_(wd):.3f}, "
+          f"CPU {md_(cd):.3f}  (target >= 0.85)")
     print(f"per block: {m.stats.block_seconds / m.stats.blocks * 1e3:.1f} ms embedded "
-          f"({T.shape[0] // m.stats.blocks} targets); dask overhead {med['over'] * 1e3:.1f} ms/block")
-    print("maps bit-identical, embedded vs dask: yes")
-    print("per repeat, wall ratios embedded/plain: " + " ".join(f"{v:.3f}" for v in rows["wl"])
-          + "; dask/embedded: " + " ".join(f"{v:.3f}" for v in rows["wd"]))
+          f"({n // m.stats.blocks} targets); dask overhead {md_(over) * 1e3:.1f} ms/block")
+    print("maps bit-identical, embedded (memory, Zarr) vs dask: yes")
+    for label, r in (("embedded/plain", wl), ("embedded/compiled solve", wk), ("Zarr/plain", wz),
+                     ("dask/embedded", wd)):
+        print(f"per repeat, wall {label}: " + " ".join(f"{v:.3f}" for v in r))
 
 
 def _estimate(robot: dlsik.Robot, resolution: float, chunk: int, client) -> None:
