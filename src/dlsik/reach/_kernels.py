@@ -114,13 +114,11 @@ def first_start(seed: int, target: np.uint64, lo: FloatArray, hi: FloatArray, q:
 @nb.njit(cache=True, parallel=True, nogil=True, error_model="numpy")
 def solve_and_measure(
     F: FloatArray, jtype: IntArray, limits: FloatArray, wrap: IntArray, we: FloatArray, params: FloatArray,
-    seed: int, attempts: int, P: FloatArray, voxel_ids: np.ndarray, R: FloatArray, order: IntArray,
-    rows: IntArray, lo: FloatArray, span: FloatArray, tol: float, max_sweeps: int,
+    seed: int, attempts: int, P: FloatArray, voxel_ids: np.ndarray, R: FloatArray, rows: IntArray, lo: FloatArray, span: FloatArray, tol: float, max_sweeps: int,
     reached: np.ndarray, sig_min: FloatArray, prod: FloatArray, margin: FloatArray,
 ) -> None:
     """Solve and measure the targets t = v O + o of a block (voxel v of P (V, 3) [m], global flat
-    index voxel_ids[v] (uint64), orientation o of R (O, 3, 3)), in the order ``order`` (a
-    permutation of range(V O): it only balances the cores).
+    index voxel_ids[v] (uint64), orientation o of R (O, 3, 3)).
 
     Target t is T = [R_o P_v; 0 1] from the first start of index voxel_ids[v] O + o
     (:func:`first_start`), solved by :func:`dlsik.ik._compiled.solve_element` with the
@@ -130,8 +128,7 @@ def solve_and_measure(
     """
     n = jtype.shape[0]
     O = R.shape[0]
-    for k in nb.prange(order.shape[0]):
-        t = order[k]
+    for t in nb.prange(P.shape[0] * O):
         v = t // O
         o = t - v * O
         T_des = np.zeros((4, 4))

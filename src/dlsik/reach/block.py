@@ -99,10 +99,12 @@ def solve_block(robot: Robot, settings: ReachSettings, grid: Grid, block: Block,
     :func:`dlsik.reach.metrics.solution_measures` (tested bit for bit), without the
     per-target arrays and Python bookkeeping of that route.
 
-    Balance between the cores: the targets run in a fixed shuffled order, handed out
-    dynamically in small groups (``_GRAB`` targets), since neighbouring voxels cost alike
-    (all out of reach, or all hard) and any core may be slowed by other work on the machine.
-    Neither changes an answer: each element is solved alone, from its own start.
+    Balance between the cores: the targets are handed out dynamically, ``_GRAB`` at a time
+    in block order, since neighbouring voxels cost alike (all out of reach, or all hard) and
+    any core may be slowed by other work on the machine; a core idles at most one grab at the
+    end of a block. (A shuffled order balanced a static split before; writing the answers at
+    scattered places cost 3 to 4 % more CPU than the solves' own order.) No answer depends on
+    it: each element is solved alone, from its own start.
     """
     t0 = time.perf_counter()
     O = rotations.shape[0]
@@ -111,20 +113,14 @@ def solve_block(robot: Robot, settings: ReachSettings, grid: Grid, block: Block,
     args = batch_arguments(robot, **settings.solver)
     reached = np.empty(V * O, dtype=bool)
     sig, man, mar = (np.empty(V * O) for _ in range(3))
-    order = _mixing_order(V * O)
     t1 = time.perf_counter()
     with nb.parallel_chunksize(_GRAB):
-        solve_and_measure(*args.head(), P, grid.flat_indices(block), rotations, order,
+        solve_and_measure(*args.head(), P, grid.flat_indices(block), rotations,
                           *measure_arguments(robot, TASK_ROWS[settings.task]), reached, sig, man, mar)
     t2 = time.perf_counter()
     arrays = _summaries(reached.reshape(V, O), sig.reshape(V, O), man.reshape(V, O), mar.reshape(V, O), settings.eps)
     shaped = {k: a.reshape(block.shape + a.shape[1:]) for k, a in arrays.items()}
     return BlockResult(block, shaped, V * O, t2 - t1, time.perf_counter() - t0)
-
-
-def _mixing_order(count: int) -> np.ndarray:
-    """A fixed permutation of range(count) (not a seed of any answer: it only balances the cores)."""
-    return np.random.default_rng(count).permutation(count)
 
 
 def _summaries(ok: np.ndarray, sig: FloatArray, man: FloatArray, mar: FloatArray, eps: float) -> dict[str, np.ndarray]:
