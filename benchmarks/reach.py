@@ -7,8 +7,8 @@ Targets (issue 13): the embedded engine (``reach.compute``, the map in memory) w
 call, same settings); a local Dask cluster of 2 worker processes within 15 % of the embedded
 engine. Also printed: the embedded engine writing a Zarr map (``out=``), and the compiled
 solve alone (the kernel ``solve_ik_batch`` calls, without its per-target Python bookkeeping:
-the floor of the work). Ratios are medians over back-to-back repeats in this process; the
-machine, load and versions are printed. The per-block cost and the Dask overhead per block
+the floor of the work). Ratios are medians over back-to-back repeats in this process, run in
+an order that rotates by one each repeat; the machine, load and versions are printed. The per-block cost and the Dask overhead per block
 feed the estimate in docs/reach.md.
 """
 
@@ -136,8 +136,10 @@ def _measure(robot, kw, T, Q0, solver, client, repeats) -> None:
                     "zarr": lambda: reach.compute(robot, **kw, out=Path(tmp) / f"map-{i}.zarr"),
                     "dask": lambda: reach.compute(robot, **kw, client=client)}
             out = {}
-            for name, fn in runs.items():
-                out[name], w, c = _timed(fn, client)
+            # the order rotates by one each repeat, so that no engine always runs right after
+            # another (e.g. after the Dask run, whose workers may still be winding down)
+            for name in names[i % len(names):] + names[:i % len(names)]:
+                out[name], w, c = _timed(runs[name], client)
                 wall[name].append(w)
                 cpu[name].append(c)
             m, mz, md = out["local"], out["zarr"], out["dask"]
