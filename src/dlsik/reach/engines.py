@@ -1,7 +1,8 @@
 """Engines: where the blocks of a map run.
 
-- :func:`run_local` (the default): one block after another in this process, each solved by
-  :func:`dlsik.solve_ik_batch` on all local cores; nothing to set up.
+- :func:`run_local` (the default): one block after another in this process, each one
+  compiled call on all local cores (the batch solver's element and the measures, see
+  :func:`dlsik.reach.block.solve_block`); nothing to set up.
 - :func:`run_dask`: one task per block on a Dask distributed cluster (``client``); the robot
   travels pickled with each task; a task writes its block to the Zarr map when there is one
   (the map's directory must then be visible to the workers), else returns it. A task lost
