@@ -72,7 +72,7 @@ def batch_arguments(
                           seed, restarts + 1)
 
 
-@nb.njit(cache=True, nogil=True)
+@nb.njit(cache=True)
 def solve_element(
     F: FloatArray, jtype: IntArray, limits: FloatArray, wrap: IntArray, T_des: FloatArray, q0: FloatArray,
     we: FloatArray, params: FloatArray, seed: int, attempts: int, q_best: FloatArray, state: FloatArray,

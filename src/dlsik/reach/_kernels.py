@@ -111,7 +111,7 @@ def first_start(seed: int, target: np.uint64, lo: FloatArray, hi: FloatArray, q:
         q[j] = lo[j] + u * (hi[j] - lo[j])
 
 
-@nb.njit(cache=True, parallel=True, nogil=True, error_model="numpy")
+@nb.njit(cache=True, parallel=True, error_model="numpy")
 def solve_and_measure(
     F: FloatArray, jtype: IntArray, limits: FloatArray, wrap: IntArray, we: FloatArray, params: FloatArray,
     seed: int, attempts: int, P: FloatArray, voxel_ids: np.ndarray, R: FloatArray, rows: IntArray, lo: FloatArray, span: FloatArray, tol: float, max_sweeps: int,
