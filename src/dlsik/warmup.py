@@ -125,6 +125,16 @@ def _clik() -> None:
         clik.step(robot.configuration(key), T0, np.zeros(6))
 
 
+def _reach() -> None:
+    import dlsik
+    from dlsik import reach
+
+    robot = dlsik.load_robot("ur5")
+    box = np.array([[0.2, 0.3], [0.0, 0.1], [0.2, 0.3]])
+    reach.compute(robot, resolution=0.1, bounds=box, orientations=2, attempts=1, attempt_iterations=2)
+    reach.compute(robot, resolution=0.1, bounds=box, task="position", attempts=1, attempt_iterations=2)
+
+
 STEPS: tuple[tuple[str, Callable[[], None]], ...] = (
     ("spatial", _spatial),
     ("models", _models),
@@ -132,6 +142,7 @@ STEPS: tuple[tuple[str, Callable[[], None]], ...] = (
     ("damped inverses", _inverses),
     ("position IK", _ik),
     ("tracking (CLIK)", _clik),
+    ("reach maps", _reach),
 )
 
 
