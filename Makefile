@@ -6,7 +6,7 @@ BIN := $(VENV)/bin
 STAMP := $(VENV)/.dlsik-installed
 RESULTS ?= results
 
-.PHONY: test demo bench docs install clean browser fuzz
+.PHONY: test demo bench docs install clean browser fuzz compat compat-oldest
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -54,3 +54,28 @@ clean:
 # the long fuzz runs (fresh seeds, thousands of cases per target); CI runs the short fixed-seed ones
 fuzz: $(STAMP)
 	DLSIK_FUZZ=long $(BIN)/python -m pytest tests/fuzz -q
+
+# The suite on every supported Python found (docs/compat.md): each in its own .venv<XY> with the
+# newest numba/numpy that pip resolves, one after another (they share the cores). Give other
+# interpreters by path: make compat COMPAT_PYTHONS="/opt/py313/bin/python3.13 python3.11"
+COMPAT_PYTHONS ?= python3.11 python3.12 python3.13
+compat:
+	@found=0; for py in $(COMPAT_PYTHONS); do \
+	  if ! command -v $$py >/dev/null 2>&1; then echo "compat: $$py not found, skipped"; continue; fi; \
+	  v=$$($$py -c 'import sys; print("%d%d" % sys.version_info[:2])') || exit 1; \
+	  echo "compat: $$($$py --version) ($$py) in .venv$$v"; \
+	  $(MAKE) --no-print-directory test PYTHON=$$py VENV=.venv$$v || exit 1; \
+	  found=$$((found + 1)); \
+	done; \
+	if [ $$found -eq 0 ]; then echo "compat: none of $(COMPAT_PYTHONS) found"; exit 1; fi; \
+	echo "compat: the suite passed on $$found Python(s)"
+
+# The suite with the oldest numpy and numba that the pins allow (pyproject.toml), on $(PYTHON),
+# in .venv-oldest (pip picks the other packages to fit them)
+OLDEST ?= numpy==1.26.4 numba==0.60.0
+OLDEST_VENV ?= .venv-oldest
+compat-oldest:
+	$(MAKE) --no-print-directory $(OLDEST_VENV)/bin/python VENV=$(OLDEST_VENV)
+	$(OLDEST_VENV)/bin/python -m pip install --quiet -e ".[test]" $(OLDEST)
+	touch $(OLDEST_VENV)/.dlsik-installed
+	$(MAKE) --no-print-directory test VENV=$(OLDEST_VENV)

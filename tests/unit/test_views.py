@@ -1,8 +1,8 @@
-"""The reference-count-free views of the kernels' state (a numba intrinsic), on the installed numba.
+"""The reference-count-free views of the kernels' state, on the installed numba and cffi.
 
-They are tied to numba's extension API (``numba.extending.intrinsic``, ``numba.carray``), so
-this checks what the kernels rely on: a view aliases the array's memory at the right offset,
-with the right shape, in C order; ``all_finite`` sees every entry.
+They are ``numba.carray`` over ``cffi.FFI().from_buffer`` (numba's cffi support), so this
+checks what the kernels rely on: a view aliases the array's memory at the right offset,
+with the right shape, in C order, for a 1-D or a 2-D array; ``all_finite`` sees every entry.
 """
 
 from __future__ import annotations
@@ -41,3 +41,17 @@ def test_all_finite_sees_every_entry() -> None:
         y = x.copy()
         y[idx] = bad
         assert not all_finite(y)
+
+
+@nb.njit(cache=False)
+def _views_of_a_matrix(M: np.ndarray) -> tuple[float, float]:
+    row = view1(M, 4, 3)  # entries 4, 5, 6 of M in C order: across the end of row 1
+    B = view2(M, 0, 3, 4)
+    row[0] = -1.0
+    return row[2], B[2, 3]
+
+
+def test_views_of_a_2d_array_count_entries_in_c_order() -> None:
+    M = np.arange(12.0).reshape(3, 4)
+    assert _views_of_a_matrix(M) == (6.0, 11.0)
+    assert M[1, 0] == -1.0 and M.sum() == np.arange(12.0).sum() - 5.0

@@ -1,43 +1,46 @@
-"""Reference-count-free views into state arrays, and the finiteness test of the kernels."""
+"""Reference-count-free views into state arrays, and the finiteness test of the kernels.
+
+A view is ``numba.carray`` over the ``double *`` that ``cffi.FFI().from_buffer`` gives for a
+contiguous array: both are documented nopython-mode features of numba (its cffi support and
+``numba.carray``), so nothing here depends on numba's internals. They replace an earlier
+``numba.extending.intrinsic`` at the same speed (``benchmarks/views.py``, docs/compat.md).
+"""
 
 from __future__ import annotations
 
+import cffi
 import numba as nb
-from numba.core import types
-from numba.extending import intrinsic
 
 from dlsik._typing import FloatArray
 
 __all__ = ["view1", "view2", "all_finite"]
 
+# An in-line FFI object: numba types its from_buffer() without any registration.
+_FFI = cffi.FFI()
 
-@intrinsic
-def _as_pointer(typingctx, address):  # type: ignore[no-untyped-def]  # noqa: ANN001, ANN202
-    """An integer address as a float64 pointer (for views that carry no reference count)."""
-    sig = types.CPointer(types.float64)(types.uintp)
 
-    def codegen(context, builder, signature, args):  # noqa: ANN001, ANN202
-        return builder.inttoptr(args[0], context.get_value_type(types.CPointer(types.float64)))
-
-    return sig, codegen
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _flat(a: FloatArray) -> FloatArray:
+    """A C-contiguous array (1-D or 2-D) as a 1-D view of all its entries, without a reference count."""
+    return nb.carray(_FFI.from_buffer(a), (a.size,))
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def view1(a: FloatArray, offset: int, k: int) -> FloatArray:
-    """a[offset : offset + k] as a C-contiguous view without a reference count.
+    """Entries offset .. offset + k - 1 of a C-contiguous ``a`` as a (k,) view without a reference count.
 
     State arrays are carved into blocks this way: slicing and reshaping create reference-
-    counted views (atomic operations, a helper call per reshape, non-contiguous layouts),
-    which cost more than the 6x6 arithmetic itself. The view is valid while ``a`` is alive
-    (always the case inside the kernel that received ``a`` as an argument).
+    counted views (atomic operations, a helper call per reshape), which cost more than the
+    6x6 arithmetic itself. The view is valid while ``a`` is alive (always the case inside the
+    kernel that received ``a`` as an argument). The caller keeps offset + k <= a.size.
     """
-    return nb.carray(_as_pointer(a.ctypes.data + 8 * offset), (k,))
+    return nb.carray(_FFI.from_buffer(_flat(a)[offset:]), (k,))
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
 def view2(a: FloatArray, offset: int, rows: int, cols: int) -> FloatArray:
-    """a[offset : offset + rows*cols] as a C-contiguous (rows, cols) view (see view1)."""
-    return nb.carray(_as_pointer(a.ctypes.data + 8 * offset), (rows, cols))
+    """Entries offset .. offset + rows*cols - 1 of ``a`` as a C-contiguous (rows, cols) view (see view1)."""
+    return nb.carray(_FFI.from_buffer(_flat(a)[offset:]), (rows, cols))
 
 
 @nb.njit(cache=True, error_model="numpy")

@@ -1,0 +1,205 @@
+"""The kernels' state views: the raw-pointer intrinsic against two supported ways to take them.
+
+Usage: ``python benchmarks/views.py [--quick]``
+
+The kernels carve their state arrays into blocks with ``view1`` / ``view2``
+(``src/dlsik/singular/_views.py``). Compared here, each as the body of those two functions:
+
+- "intrinsic": ``numba.carray`` over an address turned into a pointer by a small
+  ``numba.extending.intrinsic`` (numba's extension API, tied to its internals): what the
+  kernels used before, kept in this script as the reference;
+- "slices": ``a[o : o + k]``, and ``.reshape((rows, cols))`` for a matrix (a 2-D ``a``
+  reshaped to 1-D first): plain NumPy indexing, which numba compiles to reference-counted
+  views;
+- "cffi": ``numba.carray`` over the ``double *`` that ``cffi.FFI().from_buffer`` gives for a
+  contiguous array (both are documented nopython-mode features of numba): what the kernels
+  use now, the source as it is.
+
+The question (docs/compat.md): is a supported way within 10 % of the intrinsic's speed on
+the hot paths? (Yes: cffi.) One copy of the package per variant is made in a temporary folder, identical
+but for those two function bodies. Each copy runs the same timing child in its own process
+with its own numba cache (one process cannot hold two versions of the same compiled kernels).
+After one compiling run of each, the children run in turn, round after round, so that all
+see the same load from other processes; a ratio is variant / intrinsic within one round, and
+the median over rounds is printed.
+
+Timed (the thread's CPU time, the least mean over repeats of a loop of calls):
+
+- ``dls_solve``: the compiled damped solve on its own, called from a compiled loop along 100
+  IRb2000 Jacobians near the wrist singularity (InverseIteration(count=2), SigmaBand);
+- ``DampedInverse.solve``: the same solves through the public Python call;
+- ``Clik.step``: one CLIK cycle of the IRb2000 (no limits);
+- ``servo step``: one Panda cycle with the hard limits and two null-space tasks;
+- ``solve_ik``: 20 UR5 targets.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+# the bodies of view1 and view2 as shipped (cffi), and each variant's bodies and the code it
+# appends to the module ("intrinsic" is the implementation that cffi replaced, kept here as
+# the reference it had to match)
+VIEW1 = "return nb.carray(_FFI.from_buffer(_flat(a)[offset:]), (k,))"
+VIEW2 = "return nb.carray(_FFI.from_buffer(_flat(a)[offset:]), (rows, cols))"
+INTRINSIC = """
+from numba.core import types
+from numba.extending import intrinsic
+
+
+@intrinsic
+def _as_pointer(typingctx, address):
+    sig = types.CPointer(types.float64)(types.uintp)
+
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], context.get_value_type(types.CPointer(types.float64)))
+
+    return sig, codegen
+"""
+SLICES = """
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _flat(a):
+    if a.ndim == 1:
+        return a
+    return a.reshape(a.size)
+"""
+VARIANTS = {
+    "intrinsic": ("return nb.carray(_as_pointer(a.ctypes.data + 8 * offset), (k,))",
+                  "return nb.carray(_as_pointer(a.ctypes.data + 8 * offset), (rows, cols))", INTRINSIC),
+    "slices": ("return _flat(a)[offset : offset + k]",
+               "return _flat(a)[offset : offset + rows * cols].reshape((rows, cols))", SLICES),
+    "cffi": None,  # the source as it is
+}
+
+
+def _copy(dest: Path, variant: str) -> Path:
+    """A copy of src/dlsik under dest with the views of ``variant``; returns dest."""
+    shutil.copytree(ROOT / "src" / "dlsik", dest / "dlsik",
+                    ignore=shutil.ignore_patterns("__pycache__", "*.nbi", "*.nbc"))
+    change = VARIANTS[variant]
+    if change is not None:
+        path = dest / "dlsik" / "singular" / "_views.py"
+        text = path.read_text()
+        if VIEW1 not in text or VIEW2 not in text:
+            raise SystemExit(f"{path}: the view bodies changed; update VIEW1/VIEW2 in {__file__}")
+        path.write_text(text.replace(VIEW1, change[0]).replace(VIEW2, change[1]) + change[2])
+    return dest
+
+
+def _child(quick: bool) -> dict[str, float]:
+    """Run in a copy's process: {case: seconds per call}."""
+    import numba as nb
+    import numpy as np
+
+    import dlsik
+    from dlsik.inverse._kernels import dls_solve
+
+    if not Path(dlsik.__file__).resolve().is_relative_to(Path.cwd().resolve()):
+        raise SystemExit(f"the child imported {dlsik.__file__}, not the copy in {Path.cwd()}")
+    loops, repeats = (5, 3) if quick else (20, 7)
+    irb = dlsik.load_robot("irb2000")
+    qs = [np.array([0.2, 0.3, 0.1, 0.4, 0.02 * t, 0.1]) for t in np.linspace(1, -1, 50)]
+    Js = np.array([irb.jacobian(q) for q in qs + qs[::-1]])
+    v = np.array([0.1, -0.2, 0.05, 0.3, 0.1, -0.1])
+    inv = dlsik.DampedInverse(schedule=dlsik.damping.SigmaBand(eps=0.04, lam_max=0.04),
+                              estimator=dlsik.singular.InverseIteration(count=2))
+    sig = inv.solve(Js[0], v).sigma_est.copy()
+    dq = np.empty(6)
+
+    @nb.njit(cache=False)
+    def solve_loop(Js, v, buf, dq, sig, loops):  # noqa: ANN001, ANN202
+        acc = 0.0
+        for _ in range(loops):
+            for k in range(Js.shape[0]):
+                acc += dls_solve(Js[k], v, buf, dq, sig)
+        return acc
+
+    clik = dlsik.Clik(irb, inverse=inv, gain=(100.0, 100.0), dt=1e-3, limits=None)
+    poses = [irb.fk(q) for q in qs]
+    panda = dlsik.load_robot("panda")
+    qp = np.array([0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8])
+    servo = dlsik.Clik(panda, tasks=[dlsik.tasks.SingularityAvoidance(), dlsik.tasks.Posture()])
+    qps = [qp + 0.01 * np.sin(np.arange(7) + t) for t in range(50)]
+    pposes = [panda.fk(q + 0.002) for q in qps]
+    ur5 = dlsik.load_robot("ur5")
+    targets = ur5.fk(ur5.random_configurations(20, seed=3))
+    zero = np.zeros(6)
+    cases = {
+        "dls_solve (compiled loop)": (lambda: solve_loop(Js, v, inv._buf, dq, sig, loops), loops * len(Js)),
+        "DampedInverse.solve": (lambda: [inv.solve(J, v) for _ in range(loops) for J in Js], loops * len(Js)),
+        "Clik.step (IRb2000)": (lambda: [clik.step(q, T, zero) for _ in range(loops)
+                                         for q, T in zip(qs, poses, strict=True)], loops * len(qs)),
+        "servo step (Panda, limits + 2 tasks)": (lambda: [servo.step(q, T, zero) for _ in range(loops)
+                                                          for q, T in zip(qps, pposes, strict=True)],
+                                                 loops * len(qps)),
+        "solve_ik (UR5)": (lambda: [dlsik.solve_ik(ur5, T, seed=0) for T in targets], len(targets)),
+    }
+    best = {}
+    for name, (fn, calls) in cases.items():
+        fn()  # compile or load, first-call costs
+        t = float("inf")
+        for _ in range(repeats):
+            t0 = time.thread_time()
+            fn()
+            t = min(t, (time.thread_time() - t0) / calls)
+        best[name] = t
+    return best
+
+
+def _run(copy: Path, cache: Path, quick: bool) -> dict[str, float]:
+    env = dict(os.environ, PYTHONPATH=str(copy), NUMBA_CACHE_DIR=str(cache), DLSIK_COMPILE_NOTICE="0")
+    cmd = [sys.executable, __file__, "--child"] + (["--quick"] if quick else [])
+    out = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True, cwd=copy).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="fewer loops, repeats and rounds")
+    parser.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.child:
+        print(json.dumps(_child(args.quick)))
+        return
+    import numba
+    import numpy as np
+
+    rounds = 3 if args.quick else 7
+    with tempfile.TemporaryDirectory(prefix="dlsik-views-") as tmp:
+        sides = {name: (_copy(Path(tmp) / name, name), Path(tmp) / f"cache-{name}") for name in VARIANTS}
+        for copy, cache in sides.values():  # compile each copy into its own cache
+            _run(copy, cache, True)
+        runs: dict[str, list[dict[str, float]]] = {name: [] for name in sides}
+        for _ in range(rounds):
+            for name, (copy, cache) in sides.items():
+                runs[name].append(_run(copy, cache, args.quick))
+    load = os.getloadavg()[0]
+    print(f"machine: {platform.platform()}, {platform.machine()}, {os.cpu_count()} CPUs, load average {load:.1f}")
+    print(f"versions: python {platform.python_version()}, numba {numba.__version__}, numpy {np.__version__}")
+    others = [name for name in VARIANTS if name != "intrinsic"]
+    print(f"{'us per call':40s} {'intrinsic':>10s}" + "".join(f" {n:>9s} {'ratio':>6s}" for n in others))
+    for case in runs["intrinsic"][0]:
+        a = [r[case] for r in runs["intrinsic"]]
+        line = f"{case:40s} {min(a) * 1e6:10.2f}"
+        for name in others:
+            b = [r[case] for r in runs[name]]
+            ratio = float(np.median([y / x for x, y in zip(a, b, strict=True)]))
+            line += f" {min(b) * 1e6:9.2f} {ratio:6.3f}"
+        print(line)
+    print("ratio: variant / intrinsic, the median over rounds; a variant may replace the intrinsic "
+          "if every ratio is <= 1.10")
+
+
+if __name__ == "__main__":
+    main()
