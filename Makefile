@@ -70,9 +70,9 @@ compat:
 	if [ $$found -eq 0 ]; then echo "compat: none of $(COMPAT_PYTHONS) found"; exit 1; fi; \
 	echo "compat: the suite passed on $$found Python(s)"
 
-# The suite with the oldest numpy and numba that the pins allow (pyproject.toml), on $(PYTHON),
+# The suite with the oldest numpy, numba and cffi that the pins allow (pyproject.toml), on $(PYTHON),
 # in .venv-oldest (pip picks the other packages to fit them)
-OLDEST ?= numpy==1.26.4 numba==0.60.0
+OLDEST ?= numpy==2.0.2 numba==0.60.0 cffi==1.17.1
 OLDEST_VENV ?= .venv-oldest
 compat-oldest:
 	$(MAKE) --no-print-directory $(OLDEST_VENV)/bin/python VENV=$(OLDEST_VENV)
