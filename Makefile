@@ -61,8 +61,8 @@ fuzz: $(STAMP)
 COMPAT_PYTHONS ?= python3.11 python3.12 python3.13
 compat:
 	@found=0; for py in $(COMPAT_PYTHONS); do \
-	  if ! command -v $$py >/dev/null 2>&1; then echo "compat: $$py not found, skipped"; continue; fi; \
-	  v=$$($$py -c 'import sys; print("%d%d" % sys.version_info[:2])') || exit 1; \
+	  v=$$($$py -c 'import sys; print("%d%d" % sys.version_info[:2])' 2>/dev/null) \
+	    || { echo "compat: $$py not found (or does not run), skipped"; continue; }; \
 	  echo "compat: $$($$py --version) ($$py) in .venv$$v"; \
 	  $(MAKE) --no-print-directory test PYTHON=$$py VENV=.venv$$v || exit 1; \
 	  found=$$((found + 1)); \

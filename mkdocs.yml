@@ -27,6 +27,7 @@ nav:
   - Reproduction: reproduction.md
   - Viewer: viewer.md
   - Workspace maps: reach.md
+  - Supported versions: compat.md
   - API reference:
       - Overview: api/index.md
       - Robot models: api/model.md

@@ -67,12 +67,18 @@ def _as_pointer(typingctx, address):
     return sig, codegen
 """
 SLICES = """
+from numba.extending import overload
 
-@nb.njit(cache=True, error_model="numpy", inline="always")
+
 def _flat(a):
+    pass
+
+
+@overload(_flat, inline="always")
+def _flat_overload(a):  # a 1-D array as it is, a 2-D one reshaped (chosen at typing time)
     if a.ndim == 1:
-        return a
-    return a.reshape(a.size)
+        return lambda a: a
+    return lambda a: a.reshape(a.size)
 """
 VARIANTS = {
     "intrinsic": ("return nb.carray(_as_pointer(a.ctypes.data + 8 * offset), (k,))",
@@ -160,8 +166,10 @@ def _child(quick: bool) -> dict[str, float]:
 def _run(copy: Path, cache: Path, quick: bool) -> dict[str, float]:
     env = dict(os.environ, PYTHONPATH=str(copy), NUMBA_CACHE_DIR=str(cache), DLSIK_COMPILE_NOTICE="0")
     cmd = [sys.executable, __file__, "--child"] + (["--quick"] if quick else [])
-    out = subprocess.run(cmd, env=env, capture_output=True, text=True, check=True, cwd=copy).stdout
-    return json.loads(out.strip().splitlines()[-1])
+    done = subprocess.run(cmd, env=env, capture_output=True, text=True, cwd=copy)
+    if done.returncode != 0:
+        raise SystemExit(f"the {copy.name} child failed:\n{done.stderr}")
+    return json.loads(done.stdout.strip().splitlines()[-1])
 
 
 def main() -> None:
