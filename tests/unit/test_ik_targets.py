@@ -9,6 +9,7 @@ import pytest
 
 import dlsik
 from dlsik import InputError, solve_ik, solve_ik_batch
+from dlsik.ik._setup import chain_of
 from dlsik.spatial import quat_from_matrix
 
 
@@ -91,15 +92,20 @@ def test_generous_budgets_do_not_change_the_answers(ur5: dlsik.Robot) -> None:
 
 @pytest.mark.parametrize("budget", ["timeout", "target_timeout"])
 def test_a_time_budget_stops_the_batch_and_reports_timeout(ur5: dlsik.Robot, budget: str) -> None:
-    T = _targets(ur5, 4, seed=10)
-    # off the FK of any configuration drawn (an iterate can land bit-exactly on such a target)
-    T[:, :3, 3] += np.random.default_rng(3).uniform(-1e-7, 1e-7, size=(4, 3))
-    # a tolerance no float64 solve can meet: only a budget ends these solves
-    res = solve_ik_batch(ur5, T, pos_tol=1e-300, restarts=10**6, max_iterations=10**9, **{budget: 0.02})
-    # (a solve whose error rounds to exactly 0 still meets even 1e-300)
-    assert all(r == "timeout" or (r == "converged" and e <= 1e-300)
-               for r, e in zip(res.reason, res.position_error, strict=True))
-    assert res.reason.count("timeout") >= 2
+    # inside the reach ball (not refused at once as unreachable) yet out of reach: the tip far
+    # out with its z axis pointing back at the base puts the wrist beyond where it can go, so
+    # no iterate meets the tolerances and only a budget ends these solves
+    chain = chain_of(ur5)
+    T = np.tile(np.eye(4), (4, 1, 1))
+    for k, phi in enumerate(np.linspace(0.0, 1.5 * np.pi, 4)):
+        out = np.array([np.cos(phi), np.sin(phi), 0.0])
+        z = -out
+        x = np.array([0.0, 0.0, 1.0])
+        T[k, :3, :3] = np.column_stack([x, np.cross(z, x), z])
+        T[k, :3, 3] = chain.origin + 0.97 * chain.reach * out
+    res = solve_ik_batch(ur5, T, restarts=10**6, max_iterations=10**9, **{budget: 0.02})
+    assert res.reason == ("timeout",) * 4
+    assert np.all(res.position_error > 0.1)  # the premise: out of reach by far (0.37 m here)
     assert res.elapsed < 5.0
     assert res.target_elapsed is not None and np.all(res.target_elapsed > 0.0)
     if budget == "target_timeout":  # a target is dropped only once its own time passed the budget
