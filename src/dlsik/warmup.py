@@ -128,11 +128,23 @@ def _clik() -> None:
 def _reach() -> None:
     import dlsik
     from dlsik import reach
+    from dlsik.ik._setup import chain_of
+    from dlsik.reach.block import solve_block
+    from dlsik.reach.compute import _rotations
+    from dlsik.reach.grid import make_grid
+    from dlsik.reach.settings import make_settings
 
     robot = dlsik.load_robot("ur5")
     box = np.array([[0.2, 0.3], [0.0, 0.1], [0.2, 0.3]])
     reach.compute(robot, resolution=0.1, bounds=box, orientations=2, attempts=1, attempt_iterations=2)
     reach.compute(robot, resolution=0.1, bounds=box, task="position", attempts=1, attempt_iterations=2)
+    chain = chain_of(robot)
+    for task, orientations in (("pose", 2), ("position", None)):  # the serial kernel of the threaded engine
+        s = make_settings(resolution=0.1, orientations=orientations, task=task, plane=None, attempts=1,
+                          attempt_iterations=2, pos_tol=1e-5, rot_tol=1e-4, eps=0.04, seed=0, chunk=1)
+        grid = make_grid(box, s.resolution, s.chunk, plane=None, orientations=s.orientations, origin=chain.origin,
+                         reach=chain.reach, memory_limit=2**26)
+        solve_block(robot, s, grid, next(iter(grid.blocks())), _rotations(s), serial=True)
 
 
 STEPS: tuple[tuple[str, Callable[[], None]], ...] = (

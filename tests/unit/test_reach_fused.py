@@ -17,6 +17,7 @@ from dlsik.ik._setup import chain_of
 from dlsik.reach._kernels import first_start
 from dlsik.reach.block import _summaries, block_targets, solve_block, start_configurations
 from dlsik.reach.compute import _rotations
+from dlsik.reach.engines import run_local
 from dlsik.reach.grid import Block, Grid, make_grid
 from dlsik.reach.metrics import solution_measures
 from dlsik.reach.settings import TASK_ROWS, ReachSettings, make_settings
@@ -73,6 +74,7 @@ def test_fused_block_equals_solve_ik_batch_then_measures(robot_name: str, kw: di
         want = _reference(robot, s, grid, block, R)
         got = solve_block(robot, s, grid, block, R)
         assert _same(got.arrays, want), block
+        assert _same(solve_block(robot, s, grid, block, R, serial=True).arrays, want), block  # the serial kernel
         reached, targets = reached + int(want["solutions"].sum()), targets + want["reached"].size
     assert 0 < reached < targets  # some reached, some not: both branches ran
 
@@ -89,3 +91,18 @@ def test_fused_block_does_not_depend_on_the_thread_count() -> None:
         numba.set_num_threads(before)
     assert _same(solve_block(ur5, s, grid, block, R).arrays, one.arrays)
     assert np.any(one.arrays["reached"])
+
+
+def test_the_embedded_engine_gives_the_same_bytes_on_its_threads_and_block_by_block() -> None:
+    ur5 = dlsik.load_robot("ur5")
+    s, grid, R = _setup(ur5, chunk=2)
+    blocks = list(grid.blocks())[:9]
+    assert len(blocks) >= 4  # two per thread: the threaded path runs
+    runs: dict[int, list] = {}
+    for threads in (1, 2):  # block by block on all cores; one serial block per thread
+        got: list = []
+        run_local(ur5, s, grid, R, blocks, got.append, threads=threads)
+        runs[threads] = got
+    assert [r.block.index for r in runs[2]] == [b.index for b in blocks]  # handed on in order
+    assert all(_same(a.arrays, b.arrays) for a, b in zip(runs[1], runs[2], strict=True))
+    assert any(np.any(r.arrays["reached"]) for r in runs[2])

@@ -56,11 +56,11 @@ def test_crashed_run_keeps_what_it_wrote(ur5: dlsik.Robot, reference: reach.Reac
     real = engines.solve_block
     calls = []
 
-    def crash_on_the_fourth(*args: object) -> object:
+    def crash_on_the_fourth(*args: object, **kwargs: object) -> object:
         calls.append(1)
         if len(calls) == 4:
             raise KeyboardInterrupt  # stands for Ctrl-C or a killed process
-        return real(*args)
+        return real(*args, **kwargs)
 
     monkeypatch.setattr(engines, "solve_block", crash_on_the_fourth)
     with pytest.raises(KeyboardInterrupt):

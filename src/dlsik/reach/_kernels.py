@@ -26,7 +26,8 @@ from dlsik.ik._kernels import N_STATE
 from dlsik.model._kernels import fk_jac_tip
 from dlsik.singular._jacobi import jacobi_sweep
 
-__all__ = ["MAX_SWEEPS", "ORTHOGONALITY_TOL", "first_start", "measure_batch", "solve_and_measure"]
+__all__ = ["MAX_SWEEPS", "ORTHOGONALITY_TOL", "first_start", "measure_batch", "solve_and_measure",
+           "solve_and_measure_serial"]
 
 ORTHOGONALITY_TOL = 1e-15  # |a_i . a_j| / (|a_i| |a_j|) below which a pair counts as orthogonal
 MAX_SWEEPS = 60  # far above the 6-10 sweeps a 6 x 7 matrix needs (quadratic convergence)
@@ -149,3 +150,9 @@ def solve_and_measure(
             sig_min[t] = np.nan
             prod[t] = np.nan
             margin[t] = np.nan
+
+
+# The same function compiled serially (prange runs as range) and without the GIL: the embedded
+# engine runs one block per core in threads with it (dlsik.reach.engines.run_local); each
+# target's answer is the same code's, so the two give the same bytes (tests/unit/test_reach_fused.py).
+solve_and_measure_serial = nb.njit(cache=True, nogil=True, error_model="numpy")(solve_and_measure.py_func)

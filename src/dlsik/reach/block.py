@@ -19,7 +19,7 @@ import numpy as np
 from dlsik._typing import FloatArray
 from dlsik.ik._compiled import batch_arguments
 from dlsik.model import Robot
-from dlsik.reach._kernels import solve_and_measure
+from dlsik.reach._kernels import solve_and_measure, solve_and_measure_serial
 from dlsik.reach.grid import Block, Grid
 from dlsik.reach.metrics import QUANTILES, measure_arguments, quantiles_by_row
 from dlsik.reach.settings import TASK_ROWS, ReachSettings
@@ -89,7 +89,8 @@ def start_configurations(robot: Robot, target_ids: np.ndarray, seed: int) -> Flo
     return lo + u * (hi - lo)
 
 
-def solve_block(robot: Robot, settings: ReachSettings, grid: Grid, block: Block, rotations: FloatArray) -> BlockResult:
+def solve_block(robot: Robot, settings: ReachSettings, grid: Grid, block: Block, rotations: FloatArray, *,
+                serial: bool = False) -> BlockResult:
     """Solve every (voxel, orientation) target of ``block`` and summarise each voxel.
 
     One compiled call (:func:`dlsik.reach._kernels.solve_and_measure`) builds each target and
@@ -105,6 +106,10 @@ def solve_block(robot: Robot, settings: ReachSettings, grid: Grid, block: Block,
     end of a block. (A shuffled order balanced a static split before; writing the answers at
     scattered places cost 3 to 4 % more CPU than the solves' own order.) No answer depends on
     it: each element is solved alone, from its own start.
+
+    ``serial``: the same computation on the calling thread only, without holding the GIL
+    (:func:`dlsik.reach._kernels.solve_and_measure_serial`), for an engine that runs one block
+    per core in threads; the same bytes.
     """
     t0 = time.perf_counter()
     O = rotations.shape[0]
@@ -114,9 +119,13 @@ def solve_block(robot: Robot, settings: ReachSettings, grid: Grid, block: Block,
     reached = np.empty(V * O, dtype=bool)
     sig, man, mar = (np.empty(V * O) for _ in range(3))
     t1 = time.perf_counter()
-    with nb.parallel_chunksize(_GRAB):
-        solve_and_measure(*args.head(), P, grid.flat_indices(block), rotations,
-                          *measure_arguments(robot, TASK_ROWS[settings.task]), reached, sig, man, mar)
+    inputs = (*args.head(), P, grid.flat_indices(block), rotations, *measure_arguments(robot, TASK_ROWS[settings.task]),
+              reached, sig, man, mar)
+    if serial:
+        solve_and_measure_serial(*inputs)
+    else:
+        with nb.parallel_chunksize(_GRAB):
+            solve_and_measure(*inputs)
     t2 = time.perf_counter()
     arrays = _summaries(reached.reshape(V, O), sig.reshape(V, O), man.reshape(V, O), mar.reshape(V, O), settings.eps)
     shaped = {k: a.reshape(block.shape + a.shape[1:]) for k, a in arrays.items()}
