@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pickle
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -141,7 +142,12 @@ def test_out_reshaped_in_place_after_first_use_still_gets_the_values(arm: dlsik.
     out = (T, J)
     q = np.array([0.3, -0.2])
     arm.fk_jacobian(np.zeros(2), out=out)
-    T.shape = (16,)
+    try:  # numpy 2.5 deprecates setting .shape; a numpy without it cannot reshape in place at all
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", DeprecationWarning)
+            T.shape = (16,)
+    except AttributeError:
+        pytest.skip("this numpy cannot reshape an array in place, the case this test is about")
     arm.fk_jacobian(q, out=out)
     np.testing.assert_array_equal(T, arm.fk(q).ravel())
     np.testing.assert_array_equal(J, arm.jacobian(q))
