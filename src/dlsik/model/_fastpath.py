@@ -28,7 +28,7 @@ of a structured dtype (both cost more than two ``np.empty``); numba's dispatcher
 compilation disabled (its type checks in C cost more than the Python checks); the chain
 passed as an address instead of an array (an int argument costs as much as an array once
 nothing is reference-counted). Not done: point, frame and out are keyword-only, and CPython
-3.11 does not specialise calls of such functions (about 45 ns per call; 3.13 does).
+3.11 does not specialise calls of such functions (about 45 ns per call).
 """
 
 from __future__ import annotations
