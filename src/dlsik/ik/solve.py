@@ -114,9 +114,17 @@ def _check_flag(value: Any, name: str) -> bool:
     raise InputError(f"{name}: expected True or False, got {type(value).__name__} {value!r}")
 
 
+_LOADED: set[int] = set()  # ids of the kernels loaded in this process (module-level: never freed)
+
+
 def _ready(dispatcher: Any, args: tuple[Any, ...]) -> None:
-    """Compile or load ``dispatcher`` for these (validated) arguments before a clock runs."""
+    """Compile or load ``dispatcher`` for these (validated) arguments, once per process.
+
+    Called only when ``id(dispatcher)`` is not in ``_LOADED`` (the callers test that first), so
+    a warm call computes no numba types, builds no signature and takes no lock.
+    """
     ensure(dispatcher, tuple(nb.typeof(a) for a in args), exclusive=False)
+    _LOADED.add(id(dispatcher))
 
 
 def solve_ik(
@@ -184,8 +192,10 @@ def solve_ik(
     attempts = restarts + 1
     first = 0
     found = -1
-    _ready(K.solve_attempts, (chain.F, chain.jtype, chain.limits, chain.wrap, T_des, q_start, we,
-                              params, seed, first, first, q_best, state))
+    if id(K.solve_attempts) not in _LOADED:
+        _ready(K.solve_attempts, (chain.F, chain.jtype, chain.limits, chain.wrap, T_des, q_start, we,
+                                  params, seed, first, first, q_best, state))
+        t0 = _clock()  # the first call's one-off work (loading, first allocations) is not the solve's
     while first < attempts:
         last = min(first + _BURST, attempts)
         found = K.solve_attempts(chain.F, chain.jtype, chain.limits, chain.wrap, T_des, q_start, we,
@@ -251,10 +261,14 @@ def solve_ik_batch(
     spent = None
     args = (chain.F, chain.jtype, chain.limits, chain.wrap, T_des, Q0, we, params, seed)
     if B and timeout is None and target_timeout is None:
-        _ready(K.solve_batch, (*args, restarts + 1, Q, states, found))
+        if id(K.solve_batch) not in _LOADED:
+            _ready(K.solve_batch, (*args, restarts + 1, Q, states, found))
         t0 = _clock()
         K.solve_batch(*args, restarts + 1, Q, states, found)
     elif B:
+        if id(solve_batch_burst) not in _LOADED:
+            _ready(solve_batch_burst, (*args, 0, 0, np.arange(B, dtype=np.int64), Q, states, found))
+            t0 = _clock()
         spent = _bursts(args, restarts + 1, max_iterations, Q, states, found, timeout, target_timeout, t0)
     iterations = states[:, K.ST_ITER].astype(np.int64)
     started = states[:, K.ST_ATTEMPTS].astype(np.int64)
@@ -272,7 +286,6 @@ def _bursts(args: tuple[Any, ...], attempts: int, max_iterations: int, Q: FloatA
     spent = np.zeros(B)
     active = np.arange(B, dtype=np.int64)
     cores = max(nb.get_num_threads(), 1)
-    _ready(solve_batch_burst, (*args, 0, 0, active, Q, states, found))
     first = 0
     while first < attempts and active.size:
         last = min(first + _BURST, attempts)
