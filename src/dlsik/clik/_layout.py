@@ -93,7 +93,8 @@ class StepBlocks(NamedTuple):
 
 class LowerBlocks(NamedTuple):
     """Scratch of the lower levels: null-space bases Z, Z2 and C, V, Bs (n, n), W (n, 6),
-    Bz (M, n), and evc, t, g, y, gains, srt, res (n,)."""
+    Bz (M, n), evc, t, g, y, gains, srt (n,: indexed by the r <= n null-space coordinates) and
+    the level's residual res (M,: indexed by its m <= M rows)."""
 
     Z: FloatArray
     Z2: FloatArray
@@ -152,7 +153,7 @@ def _lower_offset(n: int, L: int, M: int) -> int:
 
 @nb.njit(cache=True, inline="always")
 def _iter_offset(n: int, L: int, M: int) -> int:
-    return _lower_offset(n, L, M) + _EXTRA * n * n + 6 * n + M * n + 7 * n
+    return _lower_offset(n, L, M) + _EXTRA * n * n + 6 * n + M * n + 6 * n + M
 
 
 @nb.njit(cache=True)
@@ -224,7 +225,7 @@ def lower_blocks(st: FloatArray, n: int, L: int, M: int) -> LowerBlocks:
                        view2(st, o + 3 * n * n, n, n), view2(st, o + 4 * n * n, n, n), W, Bz,
                        view1(st, o2, n), view1(st, o2 + n, n), view1(st, o2 + 2 * n, n),
                        view1(st, o2 + 3 * n, n), view1(st, o2 + 4 * n, n), view1(st, o2 + 5 * n, n),
-                       view1(st, o2 + 6 * n, n))
+                       view1(st, o2 + 6 * n, M))
 
 
 @nb.njit(cache=True, inline="always")

@@ -3,6 +3,11 @@
 Each level is solved in an orthonormal basis Z of the null space the levels above leave on
 the free joints (:mod:`dlsik.clik._null`), damped by its own schedule; joints it would push past
 a bound are held, and its contribution is scaled to stay within the bounds.
+
+Sizes: a level has m <= M rows (M = max(6, the largest m), any m >= 1: a level with more rows
+than joints is a least-squares level) and works in r <= n null-space coordinates, so its
+row-indexed scratch (the residual ``res``, ``Bz``) has M entries per column and its
+coordinate-indexed scratch (``g``, ``y``, ``gains``, ``srt``, ``evc``, ``t``) has n.
 """
 
 from __future__ import annotations

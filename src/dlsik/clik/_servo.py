@@ -2,7 +2,8 @@
 
 One call per cycle. ``ci`` and ``cfg`` hold the configuration (integers and floats) and the
 per-cycle inputs Python writes (custom tasks, the previous dq), ``st`` the scratch and the
-warm-start memory, ``out`` the results. Layouts: :mod:`dlsik.clik._layout`.
+warm-start memory, ``out`` the results. Layouts: :mod:`dlsik.clik._layout` (the blocks are
+inlined here: numba's cache watches this file only, so a layout change also edits this one).
 """
 
 from __future__ import annotations
