@@ -9,8 +9,11 @@ file gets a fresh one (numba's own cache index watches only the file of each com
 function, not the inlined helpers it uses from other files).
 
 What it runs (``-m boundscheck`` on RUN): the servo step with lower levels of every shape
-(tests/unit/test_servo_shapes.py), and the canary below, which proves that bounds checking is
-really on in that run.
+(tests/unit/test_servo_shapes.py), zero-width limits, overflowing input and two threads
+(tests/unit/test_servo_edges.py), the seeded short servo fuzz of random arms and task shapes
+(tests/fuzz/test_servo_fuzz.py), and the canary below, which proves that bounds checking is
+really on in that run. The servo step is one compiled kernel family (FK and Jacobian, bounds,
+SNS, lower levels, gradient), so these cover every kernel it calls.
 """
 
 from __future__ import annotations
@@ -30,7 +33,8 @@ import pytest
 import dlsik
 
 ROOT = Path(__file__).resolve().parents[2]
-RUN = ["tests/unit/test_boundscheck.py", "tests/unit/test_servo_shapes.py"]
+RUN = ["tests/unit/test_boundscheck.py", "tests/unit/test_servo_shapes.py", "tests/unit/test_servo_edges.py",
+       "tests/fuzz/test_servo_fuzz.py"]
 INSIDE = os.environ.get("NUMBA_BOUNDSCHECK", "") == "1"
 
 
@@ -60,7 +64,8 @@ def test_kernels_stay_in_bounds_with_bounds_checking_on() -> None:
     env = dict(os.environ, NUMBA_BOUNDSCHECK="1", NUMBA_CACHE_DIR=str(_cache_dir()),
                PYTHONPATH=os.pathsep.join([str(Path(dlsik.__file__).resolve().parents[1]),
                                            os.environ.get("PYTHONPATH", "")]))
-    cmd = [sys.executable, "-m", "pytest", "-o", "addopts=", "-q", "-m", "boundscheck", "-p", "no:cacheprovider", *RUN]
+    cmd = [sys.executable, "-m", "pytest", "-o", "addopts=", "-q", "-m", "boundscheck", "-p", "no:cacheprovider",
+           *RUN]
     proc = subprocess.run(cmd, cwd=ROOT, env=env, capture_output=True, text=True, timeout=3600)
     tail = (proc.stdout[-6000:] + proc.stderr[-3000:]).strip()
     assert proc.returncode == 0, f"the bounds-checked run failed (exit {proc.returncode}):\n{tail}"

@@ -17,9 +17,12 @@ from dlsik._typing import FloatArray, IntArray
 from dlsik.model._kernels import fk_jac
 from dlsik.spatial import _nb_pose_error
 
-__all__ = ["clik_prepare", "ws_size", "OK", "BAD_Q", "BAD_POSE", "NOT_RIGID", "BAD_TWIST"]
+__all__ = ["clik_prepare", "ws_size", "OK", "BAD_Q", "BAD_POSE", "NOT_RIGID", "BAD_TWIST", "BAD_RANGE",
+           "RANGE_LEVEL"]
 
 OK, BAD_Q, BAD_POSE, NOT_RIGID, BAD_TWIST = 0, 1, 2, 3, 4
+# statuses of the servo step: the main solve overflows; lower level i + 1 overflows (RANGE_LEVEL + i)
+BAD_RANGE, RANGE_LEVEL = 5, 16
 # orthonormality tolerance of the desired rotation, as dlsik.validation.check_pose
 RIGID_TOL = 1e-6
 

@@ -64,7 +64,8 @@ class LevelBlocks(NamedTuple):
 class StepBlocks(NamedTuple):
     """Scratch of the main task (SNS): G, B (M, M), A (M, n), gains, y, srt, r (M,); per joint
     (n,): the bounds lo, hi, the free masks free, freeb, the saturated speeds dqn, the SNS
-    terms a, b, c, the step dq, the lower levels' dz, dzb, the gradient grad and vmin, the bound
+    terms a, b, c (after the SNS loop, b and c hold the lower levels' bounds under acceleration
+    limits), the step dq, the lower levels' dz, dzb, the gradient grad and vmin, the bound
     conflicts; and u (6,)."""
 
     G: FloatArray

@@ -78,10 +78,11 @@ def _chain(lev: int, free: FloatArray, J0: FloatArray, ci: IntArray, cfg: FloatA
 def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray, lo: FloatArray, hi: FloatArray,
                  ci: IntArray, cfg: FloatArray, st: FloatArray, L: int, M: int, n: int, A: FloatArray,
                  G: FloatArray, B: FloatArray, Q0: FloatArray, ev0: FloatArray, grad: FloatArray, dz: FloatArray,
-                 dzb: FloatArray, lam2s: FloatArray, scales: FloatArray, sigmas: FloatArray, cur: float) -> None:
+                 dzb: FloatArray, lam2s: FloatArray, scales: FloatArray, sigmas: FloatArray, cur: float) -> int:
     """Levels 1..L-1, each in the null space of those above (Chiaverini 1997, damped). A joint a
     level would push past a bound is held (left out of that level's and the lower levels' free
-    set) and the level's contribution is scaled to stay within the bounds."""
+    set) and the level's contribution is scaled to stay within the bounds. Returns 0, or the
+    first level whose solve is not finite (finite input that overflows: |J_i|, v_i too large)."""
     w = lower_blocks(st, n, L, M)
     Z = w.Z
     Z2 = w.Z2
@@ -143,11 +144,15 @@ def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray
                 for b in range(r):
                     acc += V[a, b] * t[b]
                 y[a] = acc
+            chk = ref * 0.0 + lam2 * 0.0 + sigma * 0.0
             for j in range(n):  # dz = Z y
                 acc = 0.0
                 for a in range(r):
                     acc += Z[j, a] * y[a]
                 dz[j] = acc
+                chk += acc * 0.0
+            if chk != 0.0:  # NaN: an entry overflowed
+                return lev
             s, crit = scale_factor(dz, dq, lo, hi, n, BOUND_TOL)
             if s > best:
                 best = min(s, 1.0)
@@ -167,3 +172,4 @@ def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray
         if r > 0 and lev + 1 < L:  # the directions this level used are no longer free below it
             ref = _level_eig(Jl, m, Z, r, n, Bz, C, V, evc, Bs)
             r = reduce_basis(Z, r, V, evc, ref, n, Z2)
+    return 0

@@ -13,7 +13,7 @@ import math
 import numba as nb
 
 from dlsik._typing import FloatArray, IntArray
-from dlsik.clik._kernel import OK, WS_J, clik_prepare
+from dlsik.clik._kernel import BAD_RANGE, OK, RANGE_LEVEL, WS_J, clik_prepare
 from dlsik.clik._layout import (BOUND_TOL, C_BETA2, C_DT, C_H, C_MARGIN, C_P0, C_P1, O_INFEASIBLE, O_ITERS,
                                 O_SCALE, O_SIGMA, S_ACC, S_FILT, S_KIND, S_L, S_LIMITS, S_M, S_WARM, S_WOFF,
                                 StepBlocks, iteration_q, level_blocks, masked, masked_weighted, out_blocks,
@@ -23,13 +23,29 @@ from dlsik.clik._lower import lower_levels
 from dlsik.clik._sns import apply_inverse, gram_rows, jacobi_eig, kth_largest, level_gains, scale_factor
 from dlsik.singular._views import view1, view2
 
-__all__ = ["servo_step"]
+__all__ = ["servo_step", "ACC_SHARE"]
+
+# with acceleration limits, the share of a joint's change of speed per cycle (a T) that the lower
+# levels may use: they stay within ACC_SHARE a T of the main task's command (docs/servo.md)
+ACC_SHARE = 0.5
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _fixed(cfg: FloatArray, n: int, j: int, qj: float) -> bool:
+    """Joint j's position range (less the margin) is too narrow to move in: lower == upper (a
+    zero-width limit), or a width below the rounding that the bounds keep from each limit."""
+    low = cfg[C_H + j]
+    up = cfg[C_H + n + j]
+    mg = cfg[C_MARGIN]
+    return math.isfinite(up - low) and (up - mg) - (low + mg) <= 8e-16 * (abs(qj) + abs(up) + abs(low) + 1.0)
 
 
 @nb.njit(cache=True, error_model="numpy")
 def _bounds(q: FloatArray, acc_on: bool, cfg: FloatArray, n: int, lo: FloatArray, hi: FloatArray,
             conflict: FloatArray) -> None:
-    """Speed bounds of the next sample from position, velocity and acceleration limits."""
+    """Speed bounds of the next sample from position, velocity and acceleration limits. A joint
+    with no room between its limits (:func:`_fixed`) is held: lo = hi = 0 (a conflict when it
+    is not at that position)."""
     dt = cfg[C_DT]
     mg = cfg[C_MARGIN]
     base = C_H
@@ -40,6 +56,11 @@ def _bounds(q: FloatArray, acc_on: bool, cfg: FloatArray, n: int, lo: FloatArray
         acc = cfg[base + 3 * n + j]
         prev = cfg[base + 4 * n + j]
         qj = q[j]
+        if _fixed(cfg, n, j, qj):
+            lo[j] = 0.0
+            hi[j] = 0.0
+            conflict[j] = 1.0 if (qj > up or qj < low) else 0.0
+            continue
         h = vel
         lw = -vel
         # a few ulps inside, so that q + dt dq never rounds past the limit; infinite limits bound nothing
@@ -75,6 +96,44 @@ def _bounds(q: FloatArray, acc_on: bool, cfg: FloatArray, n: int, lo: FloatArray
 
 
 @nb.njit(cache=True, error_model="numpy")
+def _lower_box(dq: FloatArray, lo: FloatArray, hi: FloatArray, cfg: FloatArray, n: int, llo: FloatArray,
+               lhi: FloatArray) -> None:
+    """The lower levels' bounds with acceleration limits a: [lo, hi] and within ACC_SHARE a T of the
+    main task's command dq, so that the main task, whose next solve starts afresh (without the
+    lower levels' motion), keeps (1 - ACC_SHARE) a T of every joint's change of speed for itself
+    in the next cycle (docs/servo.md, section 3)."""
+    dt = cfg[C_DT]
+    for j in range(n):
+        acc = cfg[C_H + 3 * n + j]
+        w = ACC_SHARE * acc * dt  # inf (no bound) for a joint without an acceleration limit
+        llo[j] = max(lo[j], dq[j] - w)
+        lhi[j] = min(hi[j], dq[j] + w)
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _finite2(a: FloatArray, b: FloatArray, x: float, n: int) -> bool:
+    """a[:n], b[:n] and x are all finite."""
+    acc = x * 0.0
+    for j in range(n):
+        acc += a[j] * 0.0 + b[j] * 0.0  # NaN as soon as one entry is NaN or infinite
+    return acc == 0.0
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _scaled_norm(v: FloatArray, cfg: FloatArray, woff: int, weighted: bool) -> float:
+    """|W v| (6,) without overflow of the squares (the plain sum overflowed: |v_i| above ~1e154)."""
+    big = 0.0
+    for i in range(6):
+        big = max(big, abs(v[i] * (cfg[woff + i] if weighted else 1.0)))
+    if not big < math.inf:
+        return big
+    acc = 0.0
+    for i in range(6):
+        acc += (v[i] * (cfg[woff + i] if weighted else 1.0) / big) ** 2
+    return big * math.sqrt(acc)
+
+
+@nb.njit(cache=True, error_model="numpy")
 def _gradient(J: FloatArray, Q0: FloatArray, ev0: FloatArray, weighted: bool, ci: IntArray, st: FloatArray,
               L: int, M: int, n: int, flags: IntArray, sb: StepBlocks) -> None:
     """The SingularityAvoidance gradient of the unweighted J: from the main decomposition, or
@@ -94,7 +153,10 @@ def _gradient(J: FloatArray, Q0: FloatArray, ev0: FloatArray, weighted: bool, ci
 def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray, twist_des: FloatArray,
                ws: FloatArray, ci: IntArray, cfg: FloatArray, st: FloatArray, out: FloatArray) -> int:
     """One servo cycle: writes into ``out`` dq, e, the info block, per-level lam2, scale and
-    sigma, and (1.0 / 0.0) the saturated joints and the bound conflicts."""
+    sigma, and (1.0 / 0.0) the saturated joints and the bound conflicts. Returns OK, a bad-input
+    status of :func:`clik_prepare`, BAD_RANGE (the main solve overflows: v = v_d + K e too large)
+    or RANGE_LEVEL + i (lower level i + 1, ``tasks[i]``, overflows); then ``out`` and the
+    previous dq are not updated as a result (the warm-start memory stays valid)."""
     n = jtype.shape[0]
     L = ci[S_L]
     res = out_blocks(out, n, L)
@@ -150,9 +212,11 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
         wt = cfg[woff + i] if weighted else 1.0
         m_act -= 1 if wt == 0.0 else 0
         vn += (wt * v[i]) ** 2
-    vn = math.sqrt(vn)
-    for j in range(n):  # a joint with weight 0 is frozen: held at 0 like a saturated joint
-        free[j] = 0.0 if weighted and cfg[woff + 6 + j] == 0.0 else 1.0
+    vn = math.sqrt(vn) if vn < math.inf else _scaled_norm(v, cfg, woff, weighted)
+    limits_on = ci[S_LIMITS] != 0
+    for j in range(n):  # a joint with weight 0, or a fixed one, is frozen: held at 0 like a saturated joint
+        frozen = (weighted and cfg[woff + 6 + j] == 0.0) or (limits_on and _fixed(cfg, n, j, q[j]))
+        free[j] = 0.0 if frozen else 1.0
         dqn[j] = 0.0
         dq[j] = 0.0
         freeb[j] = free[j]
@@ -196,6 +260,8 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
         if it > 0:
             for j in range(n):
                 b[j] = dqn[j] - c[j]
+        if not _finite2(a, b, lam2, n):  # finite input whose solve overflows
+            return BAD_RANGE
         s, crit = scale_factor(a, b, lo, hi, n, BOUND_TOL)
         if s > best:
             best = s
@@ -223,8 +289,16 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
         # else the best iteration's own vectors are exact for its matrix (a warm start that is done)
         cur = tr if best_it == iters - 1 and not weighted else -1.0
         Qb = iteration_q(st, max(best_it, 0), n, L, M)
-        lower_levels(q, J, dq, freeb, lo, hi, ci, cfg, st, L, M, n, A, G, B, Qb, ev0, sb.grad, sb.dz, sb.dzb,
-                     res.lam2, res.scale, res.sigma, cur)
+        llo, lhi = lo, hi
+        if ci[S_ACC] != 0 and limits_on:  # b, c (free after the main loop) hold the lower levels' box
+            llo, lhi = b, c
+            _lower_box(dq, lo, hi, cfg, n, llo, lhi)
+        bad = lower_levels(q, J, dq, freeb, llo, lhi, ci, cfg, st, L, M, n, A, G, B, Qb, ev0, sb.grad, sb.dz,
+                           sb.dzb, res.lam2, res.scale, res.sigma, cur)
+        if bad > 0:
+            return RANGE_LEVEL + bad - 1
+    if not _finite2(dq, dq, 0.0, n):
+        return BAD_RANGE
     for j in range(n):
         res.dq[j] = dq[j]
         at_bound = (dq[j] >= hi[j] or dq[j] <= lo[j]) and math.isfinite(hi[j] - lo[j])

@@ -40,12 +40,13 @@ class JointLimits:
     """Position, velocity and acceleration limits of the n joints, enforced in every servo step.
 
     Args:
-        lower, upper: position limits (n,) [rad or m]; +-inf for an unbounded joint; lower <= upper.
+        lower, upper: position limits (n,) [rad or m]; +-inf for an unbounded joint; lower <= upper
+            (lower == upper: a fixed joint, held at speed 0 by the servo step).
         velocity: speed limits (n,) [rad/s or m/s], > 0 (inf allowed: no speed limit).
         acceleration: optional acceleration limits (n,) [rad/s^2 or m/s^2], > 0; they need
             finite velocity limits. None: no acceleration bound.
         margin: distance [rad or m] kept from each finite position limit, >= 0 and less than
-            half of every finite range.
+            half of every finite range wider than 0.
 
     Raises:
         ShapeError: the arrays differ in length.
@@ -81,7 +82,7 @@ class JointLimits:
                                  f"joint, got velocity {vel.tolist()}")
         margin = check_scalar(self.margin, "margin", low=0.0)
         span = upper - lower
-        finite = np.isfinite(span)
+        finite = np.isfinite(span) & (span > 0.0)  # a zero-width joint is held where it is: no margin needed
         if np.any(2.0 * margin >= span[finite]) and margin > 0.0:
             raise InputError(f"margin: expected less than half of every finite range "
                              f"({0.5 * float(span[finite].min()):g}), got {margin:g}")

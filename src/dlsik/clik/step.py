@@ -21,7 +21,7 @@ from dlsik.clik import _kernel as K
 from dlsik.clik._servo import servo_step
 from dlsik.clik.limits import resolve_limits
 from dlsik.clik.result import ClikStep
-from dlsik.errors import DlsikError, InputError, NonFiniteError
+from dlsik.errors import ConcurrentUseError, InputError, NonFiniteError, RangeError
 from dlsik.inverse import DlsStep
 from dlsik.spatial import ORIENTATION_ERRORS, OrientationError
 from dlsik.validation import check_array, check_choice, check_scalar
@@ -98,7 +98,7 @@ class Clik:
             the main frame task (docs/servo.md).
 
     A Clik holds per-run state (estimator memory, previous dq): use one per thread. Stepping
-    the same Clik from two threads at once raises :class:`dlsik.DlsikError`.
+    the same Clik from two threads at once raises :class:`dlsik.errors.ConcurrentUseError`.
     """
 
     __slots__ = ("_robot", "_inverse", "_kp", "_ko", "_dt", "_F", "_jtype", "_ws", "_J", "_v", "_qshape",
@@ -183,7 +183,9 @@ class Clik:
         """One cycle: measured ``q`` (n,), desired pose (4, 4) and twist (6,) [m/s; rad/s].
 
         dq = J#(q)(v_d + K e); the caller applies it (q_{k+1} = q_k + dt dq, or sends it to the
-        drives). Raises ShapeError / NonFiniteError / InputError for bad inputs.
+        drives). Raises ShapeError / NonFiniteError / InputError for bad inputs, RangeError for
+        finite ones whose step is not representable in float64 (e.g. a twist of 1e307), and
+        ConcurrentUseError when another thread is inside this Clik's step.
         """
         if not (q.__class__ is _ND and pose_des.__class__ is _ND and twist_des.__class__ is _ND
                 and q.shape == self._qshape and pose_des.shape == _S44 and twist_des.shape == _S6
@@ -193,8 +195,8 @@ class Clik:
             q, pose_des, twist_des = self._coerce(q, pose_des, twist_des)
         lock = self._lock
         if not lock.acquire(False):
-            raise DlsikError("Clik.step: called from two threads at once; a Clik holds one run's state, "
-                             "use one Clik per thread")
+            raise ConcurrentUseError("Clik.step: called from two threads at once; a Clik holds one run's state "
+                                     "(warm starts, the previous dq, the inverse's memory), use one Clik per thread")
         try:
             if self._servo is not None:
                 return self._servo_step(q, pose_des, twist_des)
@@ -253,4 +255,12 @@ class Clik:
                 "pose_des: expected a homogeneous transform with an orthonormal rotation (det +1) "
                 f"and last row (0, 0, 0, 1), got {np.round(T, 6).tolist()}"
             )
+        if status == K.BAD_RANGE:
+            raise RangeError("twist_des: expected a commanded twist v_d + K e whose servo step is representable "
+                             f"in float64, got one whose solve overflows (twist_des {v.tolist()}); rescale it")
+        if status >= K.RANGE_LEVEL:
+            i = status - K.RANGE_LEVEL
+            raise RangeError(f"tasks[{i}]: expected a task whose level solve is representable in float64, got a "
+                             f"{type(self._tasks[i]).__name__} whose Jacobian, velocity or gain overflows it; "
+                             "rescale them")
         raise NonFiniteError(f"twist_des: expected finite values, got {v.tolist()}")
