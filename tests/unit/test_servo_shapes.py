@@ -59,3 +59,13 @@ def test_levels_of_any_rows_on_a_three_joint_arm_leave_the_main_step_alone(m: in
     alone = dlsik.Clik(arm).step(q, arm.fk(q), twist)
     s = dlsik.Clik(arm, tasks=stack).step(q, arm.fk(q), twist)
     np.testing.assert_array_equal(s.dq, alone.dq)
+
+
+def test_the_scratch_grows_with_a_levels_rows_only_where_rows_are_held() -> None:
+    """Blocks are sized by what they hold: per level J (M, n) and v (M,), and the lower levels'
+    B = J_i Z (M, n) and residual (M,); the main task's blocks stay 6-row (they used to be M x M,
+    288 MB for a 3000-row level on a 7-joint arm)."""
+    from dlsik.clik import _layout as S
+
+    n, L, extra = 7, 2, 6000
+    assert S.st_size(n, L, 6 + extra) - S.st_size(n, L, 6) == (L + 1) * (n + 1) * extra

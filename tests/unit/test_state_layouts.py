@@ -66,7 +66,7 @@ def test_inverse_blocks_tile_the_state(m: int, n: int) -> None:
     np.testing.assert_array_equal(ws[I.F_H :], 1.0)
 
 
-@pytest.mark.parametrize(("n", "L", "M"), [(7, 1, 6), (7, 3, 7), (6, 2, 6)])
+@pytest.mark.parametrize(("n", "L", "M"), [(7, 1, 6), (7, 3, 7), (6, 2, 6), (7, 2, 21), (2, 3, 6), (3, 2, 9)])
 def test_servo_blocks_tile_the_scratch_and_the_output(n: int, L: int, M: int) -> None:
     st = np.zeros(S.st_size(n, L, M))
     out = np.zeros(S.out_size(n, L))

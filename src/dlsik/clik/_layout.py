@@ -53,16 +53,17 @@ _EXTRA = 5  # n x n blocks of the lower levels: Z, Z2, C, V, scratch
 
 
 class LevelBlocks(NamedTuple):
-    """One level's blocks: Q (M, M) the warm-started eigenvectors, J (M, n), v (M,), ev (M,)."""
+    """One level's blocks: its rows J (M, n) and desired velocity v (M,) (the first m rows used),
+    and ev (6,) (level 0: the eigenvalues of the main task's 6 x 6 Gram matrix)."""
 
-    Q: FloatArray
     J: FloatArray
     v: FloatArray
     ev: FloatArray
 
 
 class StepBlocks(NamedTuple):
-    """Scratch of the main task (SNS): G, B (M, M), A (M, n), gains, y, srt, r (M,); per joint
+    """Scratch of the main task (SNS), whose frame task has 6 rows: G, B (6, 6), A (6, n), gains,
+    y, srt, r (6,) (also used for the main level's null space by the lower levels); per joint
     (n,): the bounds lo, hi, the free masks free, freeb, the saturated speeds dqn, the SNS
     terms a, b, c (after the SNS loop, b and c hold the lower levels' bounds under acceleration
     limits), the step dq, the lower levels' dz, dzb, the gradient grad and vmin, the bound
@@ -139,7 +140,7 @@ def out_size(n: int, L: int) -> int:
 
 @nb.njit(cache=True, inline="always")
 def _level_size(n: int, M: int) -> int:
-    return M * M + M * n + 2 * M
+    return M * n + M + 6
 
 
 @nb.njit(cache=True, inline="always")
@@ -149,7 +150,7 @@ def _step_offset(n: int, L: int, M: int) -> int:
 
 @nb.njit(cache=True, inline="always")
 def _lower_offset(n: int, L: int, M: int) -> int:
-    return _step_offset(n, L, M) + 2 * M * M + M * n + 4 * M + 14 * n + 6
+    return _step_offset(n, L, M) + 2 * 36 + 6 * n + 4 * 6 + 14 * n + 6
 
 
 @nb.njit(cache=True, inline="always")
@@ -186,8 +187,7 @@ def warm_flags(ci: IntArray, n: int, L: int) -> IntArray:
 def level_blocks(st: FloatArray, lev: int, n: int, M: int) -> LevelBlocks:
     """Level lev's blocks (0: the main task)."""
     o = lev * _level_size(n, M)
-    return LevelBlocks(view2(st, o, M, M), view2(st, o + M * M, M, n), view1(st, o + M * M + M * n, M),
-                       view1(st, o + M * M + M * n + M, M))
+    return LevelBlocks(view2(st, o, M, n), view1(st, o + M * n, M), view1(st, o + M * n + M, 6))
 
 
 @nb.njit(cache=True, inline="always")
@@ -200,13 +200,13 @@ def iteration_q(st: FloatArray, it: int, n: int, L: int, M: int) -> FloatArray:
 def step_blocks(st: FloatArray, n: int, L: int, M: int) -> StepBlocks:
     """The main task's scratch blocks."""
     o = _step_offset(n, L, M)
-    G = view2(st, o, M, M)
-    B = view2(st, o + M * M, M, M)
-    o += 2 * M * M
-    A = view2(st, o, M, n)
-    o += M * n
-    m1 = (view1(st, o, M), view1(st, o + M, M), view1(st, o + 2 * M, M), view1(st, o + 3 * M, M))
-    o += 4 * M
+    G = view2(st, o, 6, 6)
+    B = view2(st, o + 36, 6, 6)
+    o += 2 * 36
+    A = view2(st, o, 6, n)
+    o += 6 * n
+    m1 = (view1(st, o, 6), view1(st, o + 6, 6), view1(st, o + 12, 6), view1(st, o + 18, 6))
+    o += 4 * 6
     return StepBlocks(G, B, A, m1[0], m1[1], m1[2], m1[3], view1(st, o, n), view1(st, o + n, n),
                       view1(st, o + 2 * n, n), view1(st, o + 3 * n, n), view1(st, o + 4 * n, n),
                       view1(st, o + 5 * n, n), view1(st, o + 6 * n, n), view1(st, o + 7 * n, n),

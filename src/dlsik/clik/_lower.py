@@ -7,7 +7,8 @@ a bound are held, and its contribution is scaled to stay within the bounds.
 Sizes: a level has m <= M rows (M = max(6, the largest m), any m >= 1: a level with more rows
 than joints is a least-squares level) and works in r <= n null-space coordinates, so its
 row-indexed scratch (the residual ``res``, ``Bz``) has M entries per column and its
-coordinate-indexed scratch (``g``, ``y``, ``gains``, ``srt``, ``evc``, ``t``) has n.
+coordinate-indexed scratch (``g``, ``y``, ``gains``, ``srt``, ``evc``, ``t``) has n; the main
+level's null space is formed in the main task's 6-row blocks (``A``, ``G``, ``B``).
 """
 
 from __future__ import annotations

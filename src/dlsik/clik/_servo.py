@@ -3,7 +3,8 @@
 One call per cycle. ``ci`` and ``cfg`` hold the configuration (integers and floats) and the
 per-cycle inputs Python writes (custom tasks, the previous dq), ``st`` the scratch and the
 warm-start memory, ``out`` the results. Layouts: :mod:`dlsik.clik._layout` (the blocks are
-inlined here: numba's cache watches this file only, so a layout change also edits this one).
+inlined here: numba's cache watches this file only, so a layout change also edits this one;
+the main task's blocks are 6-row, a lower level's M-row).
 """
 
 from __future__ import annotations
