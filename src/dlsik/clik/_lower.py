@@ -3,6 +3,12 @@
 Each level is solved in an orthonormal basis Z of the null space the levels above leave on
 the free joints (:mod:`dlsik.clik._null`), damped by its own schedule; joints it would push past
 a bound are held, and its contribution is scaled to stay within the bounds.
+
+Sizes: a level has m <= M rows (M = max(6, the largest m), any m >= 1: a level with more rows
+than joints is a least-squares level) and works in r <= n null-space coordinates, so its
+row-indexed scratch (the residual ``res``, ``Bz``) has M entries per column and its
+coordinate-indexed scratch (``g``, ``y``, ``gains``, ``srt``, ``evc``, ``t``) has n; the main
+level's null space is formed in the main task's 6-row blocks (``A``, ``G``, ``B``).
 """
 
 from __future__ import annotations
@@ -73,10 +79,11 @@ def _chain(lev: int, free: FloatArray, J0: FloatArray, ci: IntArray, cfg: FloatA
 def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray, lo: FloatArray, hi: FloatArray,
                  ci: IntArray, cfg: FloatArray, st: FloatArray, L: int, M: int, n: int, A: FloatArray,
                  G: FloatArray, B: FloatArray, Q0: FloatArray, ev0: FloatArray, grad: FloatArray, dz: FloatArray,
-                 dzb: FloatArray, lam2s: FloatArray, scales: FloatArray, sigmas: FloatArray, cur: float) -> None:
+                 dzb: FloatArray, lam2s: FloatArray, scales: FloatArray, sigmas: FloatArray, cur: float) -> int:
     """Levels 1..L-1, each in the null space of those above (Chiaverini 1997, damped). A joint a
     level would push past a bound is held (left out of that level's and the lower levels' free
-    set) and the level's contribution is scaled to stay within the bounds."""
+    set) and the level's contribution is scaled to stay within the bounds. Returns 0, or the
+    first level whose solve is not finite (finite input that overflows: |J_i|, v_i too large)."""
     w = lower_blocks(st, n, L, M)
     Z = w.Z
     Z2 = w.Z2
@@ -138,11 +145,15 @@ def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray
                 for b in range(r):
                     acc += V[a, b] * t[b]
                 y[a] = acc
+            chk = ref * 0.0 + lam2 * 0.0 + sigma * 0.0
             for j in range(n):  # dz = Z y
                 acc = 0.0
                 for a in range(r):
                     acc += Z[j, a] * y[a]
                 dz[j] = acc
+                chk += acc * 0.0
+            if chk != 0.0:  # NaN: an entry overflowed
+                return lev
             s, crit = scale_factor(dz, dq, lo, hi, n, BOUND_TOL)
             if s > best:
                 best = min(s, 1.0)
@@ -162,3 +173,4 @@ def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray
         if r > 0 and lev + 1 < L:  # the directions this level used are no longer free below it
             ref = _level_eig(Jl, m, Z, r, n, Bz, C, V, evc, Bs)
             r = reduce_basis(Z, r, V, evc, ref, n, Z2)
+    return 0
