@@ -1,0 +1,13 @@
+"""Geometry: world-placed primitive shapes and their exact distances (compiled kernels).
+
+This layer sits above :mod:`dlsik.spatial` and below the robot model; it never sees a robot.
+Shapes: :class:`Sphere`, :class:`Capsule`, :class:`Box`, :class:`Plane` (a solid half-space).
+:func:`distance` gives the signed distance, the closest points and the normal of any pair;
+:class:`Scene` holds named obstacles in one float array that the kernels read.
+"""
+
+from dlsik.geometry.distance import Distance, distance
+from dlsik.geometry.scene import Scene
+from dlsik.geometry.shapes import Box, Capsule, Plane, Shape, Sphere
+
+__all__ = ["Sphere", "Capsule", "Box", "Plane", "Shape", "Distance", "distance", "Scene"]
