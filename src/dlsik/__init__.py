@@ -35,6 +35,15 @@ def __getattr__(name: str) -> object:
         import dlsik.view as view_package
 
         return view_package
+    # the geometry layer and its Scene, on first use (their kernels compile only when called)
+    if name == "geometry":
+        import dlsik.geometry as geometry_package
+
+        return geometry_package
+    if name == "Scene":
+        from dlsik.geometry import Scene
+
+        return Scene
     raise AttributeError(f"module 'dlsik' has no attribute {name!r}")
 
 
@@ -69,6 +78,8 @@ __all__ = [
     "tasks",
     "Trajectory",
     "view",
+    "geometry",
+    "Scene",
     "reach",
     "__version__",
 ]

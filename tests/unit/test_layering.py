@@ -16,16 +16,17 @@ SRC = Path(__file__).resolve().parents[2] / "src" / "dlsik"
 RANKS = {
     "errors": 0, "validation": 0, "_typing": 0, "_compile": 0,
     "spatial": 1,
-    "model": 2, "robots": 2,
-    "singular": 3,
-    "damping": 4,
-    "inverse": 5,
-    "clik": 6, "tasks": 6,
-    "ik": 7,
-    "trajectory": 8, "experiments": 8,
-    "reach": 9,
-    "bench": 9, "report": 9, "plotting": 9, "view": 9, "warmup": 9,
-    "cli": 10,
+    "geometry": 2,
+    "model": 3, "robots": 3,
+    "singular": 4,
+    "damping": 5,
+    "inverse": 6,
+    "clik": 7, "tasks": 7,
+    "ik": 8,
+    "trajectory": 9, "experiments": 9,
+    "reach": 10,
+    "bench": 10, "report": 10, "plotting": 10, "view": 10, "warmup": 10,
+    "cli": 11,
 }
 
 

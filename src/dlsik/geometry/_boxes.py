@@ -22,7 +22,7 @@ import math
 import numba as nb
 
 from dlsik.geometry._segments import segment_distance
-from dlsik.geometry._vec import add, axpy, cross, dot, norm, scale, sub
+from dlsik.geometry._vec import add, axpy, cross, div, dot, norm, scale, sub
 
 __all__ = ["point_aabb", "segment_aabb", "box_box"]
 
@@ -38,11 +38,12 @@ def point_aabb(p, h):  # type: ignore[no-untyped-def]
     the nearest face point, n that face's normal, the distance minus the depth.
     """
     inside = abs(p[0]) <= h[0] and abs(p[1]) <= h[1] and abs(p[2]) <= h[2]
-    if not inside:
+    if not inside:  # (a gap too small to have a length counts as touching, below)
         q = (min(max(p[0], -h[0]), h[0]), min(max(p[1], -h[1]), h[1]), min(max(p[2], -h[2]), h[2]))
         w = sub(p, q)
         d = norm(w)
-        return d, q, scale(1.0 / d, w)
+        if d > 0.0:
+            return d, q, div(w, d)
     k = 0
     depth = h[0] - abs(p[0])
     for i in range(1, 3):
@@ -86,7 +87,7 @@ def _sat(center, h1, axes2, h2, cross_with):  # type: ignore[no-untyped-def]
             u = cross(_AXES[i], w)
             lu = norm(u)
             if lu > _DEGENERATE * norm(w):
-                g, m = _gap(scale(1.0 / lu, u), center, h1, axes2, h2)
+                g, m = _gap(div(u, lu), center, h1, axes2, h2)
                 if g > best:
                     best, n = g, m
     return best, n
@@ -125,14 +126,14 @@ def segment_aabb(a, b, h):  # type: ignore[no-untyped-def]
     mid = scale(0.5, add(a, b))
     zero = (0.0, 0.0, 0.0)
     ld = norm(d)  # the segment as a box of one axis: d / |d| with half length |d| / 2
-    seg_axes = (scale(1.0 / ld, d) if ld > 0.0 else _AXES[0], _AXES[1], _AXES[2])
+    seg_axes = (div(d, ld) if ld > 0.0 else _AXES[0], _AXES[1], _AXES[2])
     half = (0.5 * ld, 0.0, 0.0)
     gap, n = _sat(mid, h, seg_axes, half, (d, zero, zero))
     if gap > 0.0:
         dist, pa, pb = _segment_features(a, d, h)
         w = sub(pb, pa)
         lw = norm(w)
-        return dist, pa, pb, (scale(1.0 / lw, w) if lw > 0.0 else n)
+        return dist, pa, pb, (div(w, lw) if lw > 0.0 else n)
     shift = scale(-gap, n)  # move the segment out by the depth: they touch
     _, pa, pb = _segment_features(add(a, shift), d, h)
     return gap, pa, sub(pb, shift), n
@@ -187,7 +188,7 @@ def box_box(c, axes, h1, h2):  # type: ignore[no-untyped-def]
         dist, pa, pb = _box_features(c, axes, h1, h2)
         w = sub(pb, pa)
         lw = norm(w)
-        return dist, pa, pb, (scale(1.0 / lw, w) if lw > 0.0 else n)
+        return dist, pa, pb, (div(w, lw) if lw > 0.0 else n)
     shift = scale(-gap, n)
     _, pa, pb = _box_features(add(c, shift), axes, h1, h2)
     return gap, pa, sub(pb, shift), n

@@ -13,11 +13,9 @@ A segment shorter than :data:`POINT` [m] is its start point.
 
 from __future__ import annotations
 
-import math
-
 import numba as nb
 
-from dlsik.geometry._vec import axpy, clamp01, cross, dot, norm, perpendicular, scale, sub, unit_or
+from dlsik.geometry._vec import axpy, clamp01, cross, div, dot, norm, perpendicular, sub, unit_or
 
 __all__ = ["POINT", "PARALLEL", "segment_params", "swept_pair"]
 
@@ -70,7 +68,7 @@ def swept_pair(a1, b1, r1, a2, b2, r2, out):  # type: ignore[no-untyped-def]
     w = sub(c2, c1)
     dist = norm(w)
     if dist > 0.0:
-        n = scale(1.0 / dist, w)
+        n = div(w, dist)
     else:
         n = unit_or(cross(d1, d2), perpendicular(d1 if norm(d1) > 0.0 else d2))
     p1 = axpy(r1, n, c1)
@@ -85,5 +83,4 @@ def swept_pair(a1, b1, r1, a2, b2, r2, out):  # type: ignore[no-untyped-def]
 def segment_distance(p1, d1, p2, d2):  # type: ignore[no-untyped-def]
     """(distance, s, t) of the closest pair of two segments (for the box kernels)."""
     s, t = segment_params(p1, d1, p2, d2)
-    w = sub(axpy(t, d2, p2), axpy(s, d1, p1))
-    return math.sqrt(dot(w, w)), s, t
+    return norm(sub(axpy(t, d2, p2), axpy(s, d1, p1))), s, t

@@ -9,7 +9,7 @@ import math
 
 import numba as nb
 
-__all__ = ["add", "sub", "scale", "dot", "cross", "norm", "axpy", "clamp01", "unit_or", "perpendicular",
+__all__ = ["div", "add", "sub", "scale", "dot", "cross", "norm", "axpy", "clamp01", "unit_or", "perpendicular",
            "load3", "store3", "mat_vec", "mat_t_vec"]
 
 Vec = tuple[float, float, float]
@@ -46,9 +46,26 @@ def cross(u: Vec, v: Vec) -> Vec:
     return (u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0])
 
 
+_SMALL = 1e-290  # below this squared length the plain formula may have lost digits to underflow
+
+
 @nb.njit(cache=True, inline="always")
 def norm(u: Vec) -> float:
-    return math.sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2])
+    """|u|, without underflow for tiny u (rescaled by its largest entry then)."""
+    s = u[0] * u[0] + u[1] * u[1] + u[2] * u[2]
+    if s > _SMALL:
+        return math.sqrt(s)
+    m = max(abs(u[0]), abs(u[1]), abs(u[2]))
+    if m == 0.0:
+        return 0.0
+    x, y, z = u[0] / m, u[1] / m, u[2] / m
+    return m * math.sqrt(x * x + y * y + z * z)
+
+
+@nb.njit(cache=True, inline="always")
+def div(u: Vec, s: float) -> Vec:
+    """u / s entry by entry (finite for |u_i| <= s even when 1 / s would overflow)."""
+    return (u[0] / s, u[1] / s, u[2] / s)
 
 
 @nb.njit(cache=True, inline="always")
@@ -59,16 +76,18 @@ def clamp01(x: float) -> float:
 @nb.njit(cache=True)
 def perpendicular(u: Vec) -> Vec:
     """A unit vector perpendicular to u (any, if u is zero: +z)."""
-    ax, ay, az = abs(u[0]), abs(u[1]), abs(u[2])
-    if ax + ay + az == 0.0:
+    m = max(abs(u[0]), abs(u[1]), abs(u[2]))
+    if m == 0.0:
         return (0.0, 0.0, 1.0)
+    u = div(u, m)
+    ax, ay, az = abs(u[0]), abs(u[1]), abs(u[2])
     if ax <= ay and ax <= az:  # cross with the axis u is least aligned with
         w = (0.0, -u[2], u[1])
     elif ay <= az:
         w = (u[2], 0.0, -u[0])
     else:
         w = (-u[1], u[0], 0.0)
-    return scale(1.0 / norm(w), w)
+    return div(w, norm(w))
 
 
 @nb.njit(cache=True)
@@ -76,7 +95,7 @@ def unit_or(u: Vec, fallback: Vec) -> Vec:
     """u / |u|, or ``fallback`` when |u| is zero or not finite."""
     n = norm(u)
     if n > 0.0 and n < math.inf:
-        return scale(1.0 / n, u)
+        return div(u, n)
     return fallback
 
 

@@ -1,8 +1,8 @@
 """World-placed primitive shapes: sphere, capsule, box and half-space (all lengths in metres).
 
 Each shape is a frozen dataclass, validated when it is made (a negative radius or size, a
-zero normal, NaN or infinity raise from the :class:`dlsik.InputError` tree naming the
-argument), with read-only float64 arrays. ``shape.placed(T)`` is the same shape moved by a
+zero normal, NaN or infinity, a coordinate or length beyond ``MAX_ABS`` = 1e6 m raise from
+the :class:`dlsik.InputError` tree naming the argument), with read-only float64 arrays. ``shape.placed(T)`` is the same shape moved by a
 rigid transform T (4, 4); ``shape.encode()`` gives the compiled kernels' ``(kind, row)`` (see
 :mod:`dlsik.geometry._layout`).
 """
@@ -15,19 +15,26 @@ from typing import Any, Union
 import numpy as np
 
 from dlsik._typing import ArrayLike, FloatArray
-from dlsik.errors import InputError
+from dlsik.errors import InputError, RangeError
 from dlsik.geometry._layout import BOX, CAPSULE, PLANE, SPHERE, WIDTH
 from dlsik.validation import check_array, check_pose, check_scalar
 
-__all__ = ["Sphere", "Capsule", "Box", "Plane", "Shape", "MIN_NORMAL", "shape_from_row"]
+__all__ = ["Sphere", "Capsule", "Box", "Plane", "Shape", "MIN_NORMAL", "MAX_ABS", "check_shape", "shape_from_row"]
 
 MIN_NORMAL = 1e-9  # shortest plane normal accepted before it is made unit
+MAX_ABS = 1e6  # [m] largest |coordinate|, radius or side: far beyond any workcell, far below overflow
 
 
 def _vec(value: Any, name: str) -> FloatArray:
     a = np.array(check_array(value, name, [(3,)]))
+    if np.abs(a).max() > MAX_ABS:
+        raise RangeError(f"{name}: expected values within +-{MAX_ABS:g} m, got {a.tolist()}")
     a.setflags(write=False)
     return a
+
+
+def _length(value: Any, name: str) -> float:
+    return check_scalar(value, name, low=0.0, high=MAX_ABS)
 
 
 def _set(obj: Any, **values: Any) -> None:
@@ -43,7 +50,7 @@ class Sphere:
     radius: float
 
     def __post_init__(self) -> None:
-        _set(self, center=_vec(self.center, "center"), radius=check_scalar(self.radius, "radius", low=0.0))
+        _set(self, center=_vec(self.center, "center"), radius=_length(self.radius, "radius"))
 
     def encode(self) -> tuple[int, FloatArray]:
         row = np.zeros(WIDTH)
@@ -66,7 +73,7 @@ class Capsule:
     radius: float
 
     def __post_init__(self) -> None:
-        _set(self, a=_vec(self.a, "a"), b=_vec(self.b, "b"), radius=check_scalar(self.radius, "radius", low=0.0))
+        _set(self, a=_vec(self.a, "a"), b=_vec(self.b, "b"), radius=_length(self.radius, "radius"))
 
     def encode(self) -> tuple[int, FloatArray]:
         row = np.zeros(WIDTH)
@@ -90,6 +97,7 @@ class Box:
 
     def __post_init__(self) -> None:
         pose = np.array(check_pose(self.pose, "pose"))
+        _vec(pose[:3, 3], "pose")
         pose.setflags(write=False)
         size = _vec(self.size, "size")
         if (size < 0).any():
@@ -120,7 +128,7 @@ class Plane:
 
     def __post_init__(self) -> None:
         point = _vec(self.point, "point")
-        normal = np.array(check_array(self.normal, "normal", [(3,)]))
+        normal = np.array(_vec(self.normal, "normal"))
         length = float(np.linalg.norm(normal))
         if not length >= MIN_NORMAL:
             raise InputError(f"normal: expected a vector of length >= {MIN_NORMAL:g}, got {normal.tolist()}")
