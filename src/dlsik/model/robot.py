@@ -57,12 +57,15 @@ class Robot(RobotConstructors, RobotAttributes):
         frames: named frames of the chain, name -> ``(k, T)``: the frame moves with the first
             k joints and sits at T (4, 4) in joint k-1's child frame (in the base link for
             k = 0). Default: ``"base"`` and one frame per joint, named after it.
+        collision: the description :attr:`collision` is built from (a
+            ``dlsik.model._collision_urdf.CollisionSpec``; the URDF loaders and the built-ins
+            make it), or None: no collision geometry.
     """
 
     __slots__ = (
         "_joints", "_base", "_tool", "_name", "_configurations", "_wrist_offset", "_source",
         "_F", "_jtype", "_frame_fix", "_lower", "_upper", "_vel", "_names", "_dof", "_zero3",
-        "_continuous", "_qshape", "_jshape", "_frames", "_cache", "_Fp", "_last_out",
+        "_continuous", "_qshape", "_jshape", "_frames", "_cache", "_Fp", "_last_out", "_collision_spec",
     )
 
     def __init__(
@@ -76,6 +79,7 @@ class Robot(RobotConstructors, RobotAttributes):
         wrist_offset: ArrayLike | None = None,
         source: str = "",
         frames: Mapping[str, tuple[int, ArrayLike]] | None = None,
+        collision: Any = None,
     ) -> None:
         joints = tuple(joints)
         if not joints:
@@ -114,18 +118,40 @@ class Robot(RobotConstructors, RobotAttributes):
         for key, value in (configurations or {}).items():
             configs[str(key)] = _frozen(check_array(value, f"configurations[{key!r}]", [(self._dof,)]))
         self._configurations = MappingProxyType(configs)
+        self._collision_spec = collision
+
+    @property
+    def collision(self) -> Any:
+        """The collision model (:class:`dlsik.model.collision.CollisionModel`): per link its
+        shapes (URDF ``<collision>``; meshes and cylinders as enclosing capsules) and margins,
+        and the self-collision pairs. Built on first use (meshes are read then)."""
+        model = self._cache.get("collision")
+        if model is None:
+            from dlsik.model.collision import build_model
+
+            model = self._cache["collision"] = build_model(self, self._collision_spec)
+        return model
+
+    def distances(self, q: ArrayLike, scene: Any = None) -> Any:
+        """Signed distances [m] of the self-collision pairs, then of every link with shapes to
+        every obstacle of ``scene`` (a :class:`dlsik.Scene`): ``d.pairs`` [(name_a, name_b)],
+        ``d.distance`` (P,) for q (n,), (B, P) for q (B, n). Never above the true distance."""
+        from dlsik.model.collision import robot_distances
+
+        return robot_distances(self, q, scene)
 
     def with_tool(self, tool: ArrayLike) -> Robot:
         """A copy with the tool transform (4, 4) appended after the current tip."""
         return Robot(
             self._joints, base=self._base, tool=self._tool @ check_pose(tool, "tool"), name=self._name,
             configurations=self._configurations, wrist_offset=None, source=self._source, frames=self._frames,
+            collision=self._collision_spec,
         )
 
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
         """Pickle by the constructor's arguments (for multiprocessing and Dask workers)."""
         return _rebuild, (self._joints, self._base, self._tool, self._name, dict(self._configurations),
-                          self._wrist_offset, self._source, dict(self._frames))
+                          self._wrist_offset, self._source, dict(self._frames), self._collision_spec)
 
     def _check_q(self, q: Any) -> FloatArray:
         """q (n,) or (B, n) as a writable C-contiguous float64 array: the one type the kernels
@@ -282,7 +308,7 @@ class Robot(RobotConstructors, RobotAttributes):
 
 def _rebuild(joints: tuple[Joint, ...], base: FloatArray, tool: FloatArray, name: str,
              configurations: dict[str, FloatArray], wrist_offset: FloatArray | None, source: str,
-             frames: dict[str, tuple[int, FloatArray]] | None = None) -> Robot:
+             frames: dict[str, tuple[int, FloatArray]] | None = None, collision: Any = None) -> Robot:
     """The :class:`Robot` that ``Robot.__reduce__`` describes."""
     return Robot(joints, base=base, tool=tool, name=name, configurations=configurations,
-                 wrist_offset=wrist_offset, source=source, frames=frames)
+                 wrist_offset=wrist_offset, source=source, frames=frames, collision=collision)
