@@ -32,6 +32,9 @@ from dlsik.errors import InputError
 __all__ = ["load_vertices", "fit_capsule", "cylinder_capsule", "capsule_volume", "MeshReadError"]
 
 
+MAX_ITER = 300  # Nelder-Mead iterations per start (the volume changes < 1e-3 relative after that)
+
+
 class MeshReadError(InputError):
     """A collision mesh cannot be read (missing file, unknown format, no vertices)."""
 
@@ -116,7 +119,7 @@ def fit_capsule(V: FloatArray) -> tuple[FloatArray, FloatArray, float]:
             return capsule_volume(a, b, r)
 
         res = minimize(volume, np.zeros(4), method="Nelder-Mead",
-                       options={"xatol": 1e-5, "fatol": 1e-12 * span ** 3, "maxiter": 800, "initial_simplex":
+                       options={"xatol": 1e-5, "fatol": 1e-12 * span ** 3, "maxiter": MAX_ITER, "initial_simplex":
                                 np.vstack([np.zeros(4), 0.2 * np.eye(4) * [1, 1, 0.1 * span, 0.1 * span]])})
         origin, u = _params_line(res.x, centre, frame)
         a, b, r = _capsule_on_line(V, origin, u)
@@ -159,11 +162,12 @@ def margin(volume_shape: float, area_shape: float, volume_solid: float) -> float
     return max(volume_shape - volume_solid, 0.0) / area_shape if area_shape > 0 else 0.0
 
 
-def fitted_mesh(path: str, scale: tuple[float, ...], what: str) -> tuple[FloatArray, FloatArray, float, float]:
-    """(a, b, r, margin) of the capsule enclosing a mesh, in the mesh frame."""
+def fitted_mesh(path: str, scale: tuple[float, ...], what: str) -> list[tuple[FloatArray, FloatArray, float, float]]:
+    """[(a, b, r, margin)]: the capsule enclosing a mesh, in the mesh frame (a list: a mesh
+    may one day be covered by several)."""
     V, hull_volume = load_vertices(path, scale, what)
     a, b, r = fit_capsule(V)
-    return a, b, r, margin(capsule_volume(a, b, r), capsule_area(a, b, r), hull_volume)
+    return [(a, b, r, margin(capsule_volume(a, b, r), capsule_area(a, b, r), hull_volume))]
 
 
 def describe(shape: Any) -> str:  # pragma: no cover - a helper for messages

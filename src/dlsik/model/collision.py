@@ -106,29 +106,31 @@ class Distances:
     distance: FloatArray
 
 
-def _shape(raw: RawShape) -> tuple[Shape, str, float]:
-    """(shape in the link frame, source, margin) of one raw ``<collision>`` element."""
+def _shape(raw: RawShape) -> list[tuple[Shape, str, float]]:
+    """[(shape in the link frame, source, margin)] of one raw ``<collision>`` element."""
     from dlsik.model import _mesh_fit as fit
 
     T = raw.origin
     R, p = T[:3, :3], T[:3, 3]
     v = raw.values
     if raw.kind == "shape":
-        return raw.shape, "given", 0.0
+        return [(raw.shape, raw.where or "given", raw.values[0] if raw.values else 0.0)]
     if raw.kind == "box":
-        return Box(T, v), "box", 0.0
+        return [(Box(T, v), "box", 0.0)]
     if raw.kind == "sphere":
-        return Sphere(p, v[0]), "sphere", 0.0
+        return [(Sphere(p, v[0]), "sphere", 0.0)]
     if raw.kind == "capsule":
-        return Capsule(p - 0.5 * v[1] * R[:, 2], p + 0.5 * v[1] * R[:, 2], v[0]), "capsule", 0.0
+        return [(Capsule(p - 0.5 * v[1] * R[:, 2], p + 0.5 * v[1] * R[:, 2], v[0]), "capsule", 0.0)]
     if raw.kind == "cylinder":
         h, r, margin = fit.cylinder_capsule(v[0], v[1])
-        return Capsule(p - h * R[:, 2], p + h * R[:, 2], r), "cylinder -> capsule", margin
+        return [(Capsule(p - h * R[:, 2], p + h * R[:, 2], r), "cylinder -> capsule", margin)]
     if raw.path is None:
         raise UrdfError(f"urdf: {raw.where}: {raw.problem}")
-    a, b, r, margin = fit.fitted_mesh(raw.path, raw.values, raw.where)
+    pieces = fit.fitted_mesh(raw.path, raw.values, raw.where)
     name = raw.path.replace("\\", "/").rsplit("/", 1)[-1]
-    return Capsule(R @ a + p, R @ b + p, r), f"mesh {name} -> capsule", margin
+    count = len(pieces)
+    return [(Capsule(R @ a + p, R @ b + p, r), f"mesh {name} -> capsule" + (f" {k + 1}/{count}" if count > 1 else ""),
+             margin) for k, (a, b, r, margin) in enumerate(pieces)]
 
 
 def _links(spec: CollisionSpec | None) -> list[tuple[LinkCollision, tuple[int, FloatArray]]]:
@@ -137,7 +139,7 @@ def _links(spec: CollisionSpec | None) -> list[tuple[LinkCollision, tuple[int, F
         return []
     out = []
     for ls in spec.resolved():
-        made = [_shape(raw) for raw in ls.shapes]
+        made = [m for raw in ls.shapes for m in _shape(raw)]
         out.append((LinkCollision(ls.name, ls.frame[0], tuple(m[0] for m in made), tuple(m[1] for m in made),
                                   tuple(m[2] for m in made), "" if made else NO_SHAPE), ls.frame))
     return out
