@@ -33,6 +33,7 @@ __all__ = ["RobotShapes", "PairTable", "Work", "new_work", "body_frames", "dista
            "distance_gradient"]
 
 PRISMATIC = 1
+BLOCKS = 64  # row blocks of a batch (each with its own work arrays), shared out among the threads
 
 
 class RobotShapes(NamedTuple):
@@ -147,7 +148,7 @@ def distances_batch(F, jtype, Q, shapes, scene_kinds, scene_rows, table, D) -> N
     """Q (B, n) finite -> D (B, G): the smallest distance per group, over all cores (one
     work set per block of rows)."""
     B = Q.shape[0]
-    blocks = min(B, 8 * nb.get_num_threads())
+    blocks = min(B, BLOCKS)
     for blk in nb.prange(blocks):
         frames = np.zeros((F.shape[0], 4, 4))
         world = np.empty((shapes.kinds.shape[0], 16))

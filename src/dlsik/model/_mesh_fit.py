@@ -59,7 +59,7 @@ def load_vertices(path: str, scale: tuple[float, ...], what: str) -> tuple[Float
     except Exception as exc:  # trimesh raises many kinds for unreadable files
         raise MeshReadError(f"{what}: cannot read mesh {path!r}: {type(exc).__name__}: {exc}") from None
     if vertices.ndim != 2 or vertices.shape[0] == 0 or not np.isfinite(vertices).all():
-        raise MeshReadError(f"{what}: mesh {path!r} has no finite vertices")
+        raise MeshReadError(f"{what}: cannot read mesh {path!r}: no finite vertices in it")
     if vertices.shape[0] < 4:
         return vertices, 0.0
     try:

@@ -28,7 +28,7 @@ from dlsik.geometry.shapes import Shape
 from dlsik.model import _collision_kernels as CK
 from dlsik.model._collision_urdf import CollisionSpec, LinkSpec, RawShape
 
-__all__ = ["LinkCollision", "CollisionModel", "Distances", "build_model", "robot_distances"]
+__all__ = ["LinkCollision", "CollisionModel", "Distances", "build_model", "builtin_spec", "robot_distances"]
 
 NO_SHAPE = "no <collision> element: no shape (never treated as a point)"
 
@@ -143,6 +143,23 @@ def _links(spec: CollisionSpec | None) -> list[tuple[LinkCollision, tuple[int, F
         out.append((LinkCollision(ls.name, ls.frame[0], tuple(m[0] for m in made), tuple(m[1] for m in made),
                                   tuple(m[2] for m in made), "" if made else NO_SHAPE), ls.frame))
     return out
+
+
+def builtin_spec(joint_names: tuple[str, ...], rows: tuple[tuple[Any, ...], ...],
+                 disabled: tuple[tuple[str, str], ...], source: str) -> CollisionSpec:
+    """The collision description of a built-in robot: ``rows`` of ``(link, frame, a, b,
+    radius, margin, mesh)``, a capsule in the frame ``"base"`` or of a joint (its child frame),
+    fitted to ``mesh``; ``disabled``: pairs left out of self-collision (the arm's SRDF)."""
+    identity = np.eye(4)
+    links: dict[str, list[RawShape]] = {}
+    frames: dict[str, tuple[int, FloatArray]] = {}
+    for link, frame, a, b, radius, margin, mesh in rows:
+        k = 0 if frame == "base" else joint_names.index(frame) + 1
+        frames[link] = (k, identity)
+        where = f"mesh {mesh} -> capsule (fitted, built in)"
+        links.setdefault(link, []).append(RawShape("shape", identity, (margin,), shape=Capsule(a, b, radius), where=where))
+    specs = tuple(LinkSpec(link, frames[link], tuple(shapes)) for link, shapes in links.items())
+    return CollisionSpec(specs, disabled=frozenset(frozenset(p) for p in disabled), source=source)
 
 
 def _body_transform(robot: Any, frame: tuple[int, FloatArray]) -> FloatArray:

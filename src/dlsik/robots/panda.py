@@ -31,9 +31,10 @@ import math
 
 import numpy as np
 
+from dlsik.model.collision import builtin_spec
 from dlsik.model.robot import Robot
 
-__all__ = ["build", "MDH", "FLANGE", "HAND"]
+__all__ = ["build", "MDH", "FLANGE", "HAND", "COLLISION", "NO_SELF_COLLISION"]
 
 MDH = (
     (0.0, 0.0, 0.333, 0.0),
@@ -54,6 +55,29 @@ SPEED = (2.1750, 2.1750, 2.1750, 2.1750, 2.6100, 2.6100, 2.6100)
 _ALIGNED_Q6 = 3.3313685296442332  # root of det J[:, (1, 2, 4, 5, 6, 7)] at q2 = q5 = 0, q4 = -pi/2
 
 
+# Collision capsules (link, frame, a [m], b [m], radius [m], margin [m], mesh): fitted by
+# dlsik.model._mesh_fit to the collision meshes of example-robot-data's panda_description (the
+# URDF's link frames are these DH frames), radius rounded up by 2e-6 m; each encloses its
+# mesh's vertices (tests/unit/test_collision_builtin.py checks this against the meshes).
+COLLISION = (
+    ("panda_link0", "base", (-0.001118, -0.000360, 0.050751), (-0.058007, 0.000751, 0.023527), 0.105513, 0.0227, "link0.stl"),
+    ("panda_link1", "panda_joint1", (0.000006, -0.053383, 0.333803), (0.000008, -0.000161, 0.193262), 0.076151, 0.0111, "link1.stl"),
+    ("panda_link2", "panda_joint2", (-0.000088, -0.141758, 0.000013), (-0.000056, 0.001485, 0.053521), 0.076083, 0.0111, "link2.stl"),
+    ("panda_link3", "panda_joint3", (0.083138, 0.042698, 0.316676), (0.000431, 0.000285, 0.235894), 0.069174, 0.0080, "link3.stl"),
+    ("panda_link4", "panda_joint4", (0.000069, -0.000073, 0.042470), (-0.081631, 0.083172, 0.000386), 0.069365, 0.0078, "link4.stl"),
+    ("panda_link5", "panda_joint5", (-0.000009, 0.063851, 0.387029), (0.000176, 0.010353, 0.140205), 0.067278, 0.0088, "link5.stl"),
+    ("panda_link6", "panda_joint6", (0.023149, 0.006787, 0.005993), (0.086997, 0.008656, -0.000431), 0.075055, 0.0146, "link6.stl"),
+    ("panda_link7", "panda_joint7", (0.032800, 0.032951, 0.081161), (-0.005106, -0.005124, 0.073199), 0.049281, 0.0099, "link7.stl"),
+)
+# the arm's <disable_collisions> of example-robot-data's panda.srdf (links never in contact)
+NO_SELF_COLLISION = (
+    ("panda_link0", "panda_link2"), ("panda_link0", "panda_link3"), ("panda_link0", "panda_link4"),
+    ("panda_link1", "panda_link3"), ("panda_link1", "panda_link4"), ("panda_link2", "panda_link4"),
+    ("panda_link3", "panda_link5"), ("panda_link3", "panda_link6"), ("panda_link3", "panda_link7"),
+    ("panda_link4", "panda_link6"), ("panda_link4", "panda_link7"), ("panda_link5", "panda_link7"),
+)
+
+
 def build() -> Robot:
     """The Panda (tip at the flange) with Franka's limits and named configurations."""
     pi = math.pi
@@ -72,4 +96,6 @@ def build() -> Robot:
         name="panda",
         configurations=configurations,
         source="Franka Control Interface docs, Robot and interface specifications (modified DH)",
+        collision=builtin_spec(tuple(f"panda_joint{i + 1}" for i in range(7)), COLLISION, NO_SELF_COLLISION,
+                               "example-robot-data panda_description collision meshes (fitted capsules)"),
     )

@@ -1,0 +1,153 @@
+"""robot.collision and robot.distances on a small URDF with every geometry kind."""
+
+from __future__ import annotations
+
+import pickle
+
+import numpy as np
+import pytest
+
+import dlsik
+from dlsik import geometry as g
+from dlsik.errors import UrdfError
+from dlsik.model import _collision_kernels as CK
+from dlsik.model._mesh_fit import MeshReadError
+from collision_urdf import ARM, MESH_LINK
+
+
+@pytest.fixture(scope="module")
+def arm() -> dlsik.Robot:
+    return dlsik.Robot.from_urdf_string(ARM, tip="tool")
+
+
+def test_primitives_are_kept_and_a_bare_link_has_no_shape(arm: dlsik.Robot) -> None:
+    m = arm.collision
+    kinds = {lc.link: [type(s).__name__ for s in lc.shapes] for lc in m.links}
+    assert kinds == {"base": ["Box"], "l1": ["Capsule"], "l2": ["Capsule"], "l3": ["Sphere"], "bare": [],
+                     "tool": ["Box"]}
+    assert "no <collision> element" in m.link("bare").note
+    assert m.link("tool").body == 4  # fixed to the last joint's link
+    l2 = m.link("l2").shapes[0]
+    np.testing.assert_allclose(sorted([l2.a[0], l2.b[0]]), [0.0, 0.4], atol=1e-12)  # URDF capsule: exact
+    assert l2.radius == 0.04
+
+
+def test_cylinder_capsule_contains_the_cylinder(arm: dlsik.Robot) -> None:
+    cap = arm.collision.link("l1").shapes[0]
+    rim = [np.array([0.05 * np.cos(t), 0.05 * np.sin(t), z]) for t in np.linspace(0, 2 * np.pi, 13) for z in (0.0, 0.5)]
+    for p in rim:
+        assert g.distance(g.Sphere(p, 0.0), cap).distance <= 1e-12
+    assert cap.radius < 0.06  # and not much larger
+
+
+def test_exclusions_and_their_reasons(arm: dlsik.Robot) -> None:
+    m = arm.collision
+    assert m.excluded[("base", "l1")] == "adjacent (one joint apart)"
+    assert m.excluded[("l3", "tool")] == "adjacent (one joint apart)"
+    assert set(m.self_pairs) == {("base", "l2"), ("base", "l3"), ("base", "tool"), ("l1", "l3"), ("l1", "tool"),
+                                 ("l2", "tool")}
+
+
+def test_distances_equal_the_placed_shapes(arm: dlsik.Robot) -> None:
+    q = np.array([0.3, 0.7, -1.1, 0.4])
+    scene = dlsik.Scene({"ball": g.Sphere([0.3, 0.2, 0.6], 0.05)})
+    d = arm.distances(q, scene)
+    frames = {name: arm.fk(q, frame=name) for name in arm.frame_names}
+    placed = {lc.link: [s.placed(frames[lc.link]) for s in lc.shapes] for lc in arm.collision.links}
+    for (a, b), value in zip(d.pairs, d.distance):
+        other = [scene.shape(b)] if b in scene else placed[b]
+        ref = min(g.distance(x, y).distance for x in placed[a] for y in other)
+        assert value == pytest.approx(ref, abs=1e-12)
+    assert ("l3", "ball") in d.pairs
+
+
+def test_batch_equals_one_by_one(arm: dlsik.Robot) -> None:
+    scene = dlsik.Scene({"table": g.Plane([0, 0, 0.02], [0, 0, 1])})
+    Q = arm.random_configurations(50, seed=3)
+    D = arm.distances(Q, scene).distance
+    assert D.shape == (50, len(arm.distances(Q[0], scene).pairs))
+    for q, row in zip(Q, D):
+        np.testing.assert_array_equal(arm.distances(q, scene).distance, row)
+
+
+def test_moving_an_obstacle_changes_the_next_call(arm: dlsik.Robot) -> None:
+    scene = dlsik.Scene({"ball": g.Sphere([0.0, 0.0, 2.0], 0.1)})
+    q = np.zeros(4)
+    before = arm.distances(q, scene).distance
+    T = np.eye(4)
+    T[:3, 3] = [0.2, 0.0, -1.4]
+    scene.move("ball", T)
+    after = arm.distances(q, scene).distance
+    moved = arm.distances(q, dlsik.Scene({"ball": g.Sphere([0.2, 0.0, 0.6], 0.1)})).distance
+    np.testing.assert_allclose(after, moved, atol=1e-15)
+    assert not np.array_equal(after, before)
+
+
+def test_gradient_matches_finite_differences(arm: dlsik.Robot) -> None:
+    scene = dlsik.Scene({"ball": g.Sphere([0.5, 0.3, 0.4], 0.05)})
+    q = np.array([0.3, 0.7, -1.1, 0.4])
+    table, names, _, _ = arm._cache.get(("collision_table", scene.names)) or (None, None, None, None)
+    arm.distances(q, scene)
+    table, names, work, _ = arm._cache[("collision_table", scene.names)]
+    m = arm.collision
+    S = m.shapes.kinds.shape[0]
+    sk, sr = scene.arrays()
+    CK.distances(arm._F, arm._jtype, q, m.shapes, sk, sr, table, work)
+    for p in range(table.pairs.shape[0]):
+        i, j = table.pairs[p]
+        row = np.empty(4)
+        CK.distance_gradient(work.frames, arm._jtype, m.shapes.body[i], m.shapes.body[j] if j < S else -1,
+                             work.pair[p].copy(), row)
+        h = 1e-7
+        fd = np.empty(4)
+        for k in range(4):
+            dq = np.zeros(4)
+            dq[k] = h
+            fd[k] = (arm.distances(q + dq, scene).distance[table.group[p]]
+                     - arm.distances(q - dq, scene).distance[table.group[p]]) / (2 * h)
+        np.testing.assert_allclose(row, fd, atol=1e-6)
+
+
+def test_pickled_robot_keeps_its_collision_model(arm: dlsik.Robot) -> None:
+    again = pickle.loads(pickle.dumps(arm))
+    q = np.array([0.1, 0.2, 0.3, 0.4])
+    np.testing.assert_array_equal(again.distances(q).distance, arm.distances(q).distance)
+
+
+def test_an_unknown_srdf_link_raises(tmp_path) -> None:
+    srdf = tmp_path / "toy.srdf"
+    srdf.write_text('<robot name="toy"><disable_collisions link1="base" link2="l9" reason="x"/></robot>')
+    with pytest.raises(UrdfError, match=r"srdf: <disable_collisions> .*unknown link 'l9'; links of the URDF: base, l1"):
+        dlsik.Robot.from_urdf_string(ARM, tip="tool", srdf=srdf)
+
+
+def test_srdf_pairs_are_excluded(tmp_path) -> None:
+    srdf = tmp_path / "toy.srdf"
+    srdf.write_text('<robot name="toy"><disable_collisions link1="tool" link2="base" reason="Never"/></robot>')
+    robot = dlsik.Robot.from_urdf_string(ARM, tip="tool", srdf=srdf)
+    assert robot.collision.excluded[("base", "tool")] == "disabled in the SRDF"
+
+
+def test_an_unreadable_mesh_raises_naming_the_link(tmp_path) -> None:
+    bad = tmp_path / "broken.stl"
+    bad.write_bytes(b"not a mesh at all")
+    urdf = tmp_path / "m.urdf"
+    urdf.write_text(MESH_LINK.format(filename="broken.stl"))
+    robot = dlsik.Robot.from_urdf(urdf, tip="b")
+    with pytest.raises(MeshReadError, match=r"link 'b' <collision> .*cannot read mesh"):
+        robot.collision
+
+
+def test_an_unknown_package_raises_naming_it(tmp_path) -> None:
+    urdf = tmp_path / "m.urdf"
+    urdf.write_text(MESH_LINK.format(filename="package://nowhere_pkg/meshes/b.stl"))
+    robot = dlsik.Robot.from_urdf(urdf, tip="b")
+    with pytest.raises(UrdfError, match=r"cannot locate package 'nowhere_pkg'.*packages=\{'nowhere_pkg': PATH\}"):
+        robot.distances(np.zeros(1))
+
+
+def test_a_robot_without_geometry_has_no_pairs() -> None:
+    robot = dlsik.load_robot("irb2000")
+    assert robot.collision.links == ()
+    d = robot.distances(np.zeros(robot.dof), dlsik.Scene({"ball": g.Sphere([1, 0, 0], 0.1)}))
+    assert d.pairs == () and d.distance.shape == (0,)
