@@ -15,10 +15,10 @@ from typing import Any
 import numpy as np
 
 from dlsik._typing import ArrayLike, FloatArray, IntArray
-from dlsik.errors import InputError, UnknownNameError
+from dlsik.errors import InputError, RangeError, UnknownNameError
 from dlsik.geometry._layout import KIND_NAMES, WIDTH
 from dlsik.geometry._place import place_row
-from dlsik.geometry.shapes import Shape, check_shape, shape_from_row
+from dlsik.geometry.shapes import MAX_ABS, Shape, check_shape, shape_from_row
 from dlsik.validation import check_pose
 
 __all__ = ["Scene"]
@@ -72,6 +72,8 @@ class Scene:
         """Place obstacle ``name`` at ``pose`` (4, 4), relative to the shape as it was given."""
         i = self._find(name)
         T = check_pose(pose, "pose")
+        if np.abs(T[:3, 3]).max() > MAX_ABS:
+            raise RangeError(f"pose: translation expected within +-{MAX_ABS:g} m, got {T[:3, 3].tolist()}")
         self._poses[i] = T
         place_row(self._kinds[i], self._given[i], T, self._rows[i])
         self._version += 1
