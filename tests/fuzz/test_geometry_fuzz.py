@@ -98,7 +98,8 @@ def test_scene_move_takes_any_pose_or_raises(values) -> None:
     scene = dlsik.Scene({"ball": g.Sphere([0, 0, 0], 0.1)})
     pose = np.array(values).reshape(4, 4)
     try:
-        scene.move("ball", pose)
+        with np.errstate(all="ignore"):  # the pose check's determinant of huge entries overflows to inf
+            scene.move("ball", pose)
     except DlsikError:
         return
     assert np.isfinite(scene.rows).all()

@@ -12,6 +12,7 @@ from dlsik import geometry as g
 from dlsik.errors import UrdfError
 from dlsik.model import _collision_kernels as CK
 from dlsik.model._mesh_fit import MeshReadError
+from dlsik.model.collision import packed_pairs
 from collision_urdf import ARM, MESH_LINK
 
 
@@ -86,13 +87,13 @@ def test_moving_an_obstacle_changes_the_next_call(arm: dlsik.Robot) -> None:
 def test_gradient_matches_finite_differences(arm: dlsik.Robot) -> None:
     scene = dlsik.Scene({"ball": g.Sphere([0.5, 0.3, 0.4], 0.05)})
     q = np.array([0.3, 0.7, -1.1, 0.4])
-    table, names, _, _ = arm._cache.get(("collision_table", scene.names)) or (None, None, None, None)
-    arm.distances(q, scene)
-    table, names, work, _ = arm._cache[("collision_table", scene.names)]
+    packed = packed_pairs(arm, scene)
     m = arm.collision
     S = m.shapes.kinds.shape[0]
     sk, sr = scene.arrays()
-    CK.distances(arm._F, arm._jtype, q, m.shapes, sk, sr, table, work)
+    st = packed.new_work()
+    assert CK.distances(arm._F, arm._jtype, q, packed.ci, packed.cf, sk, sr, st)
+    work, table = packed.work(st), packed.table
     for p in range(table.pairs.shape[0]):
         i, j = table.pairs[p]
         row = np.empty(4)

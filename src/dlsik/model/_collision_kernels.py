@@ -11,7 +11,9 @@ State (built once per robot and scene size by :mod:`dlsik.model.collision`):
 - :class:`Work`: the arrays one call writes: body frames (n + 1, 4, 4), placed shapes (S, 16),
   per shape pair ``[d, p_a, p_b, n]`` (P, 10) in the base frame, per group the smallest d (G,).
 
-:func:`distances` is one call, no allocation; :func:`distance_gradient` turns a pair's answer
+From Python the state enters packed in three flat arrays (``ci`` int64, ``cf`` and ``st``
+float64: :func:`pack`, :func:`new_work`), which numba passes in a few hundred nanoseconds;
+compiled callers get the named views with :func:`unpack_state` and :func:`unpack_work`. :func:`distances` is one call, no allocation; :func:`distance_gradient` turns a pair's answer
 into the row ``dd/dq`` (n,) the servo step's velocity dampers need.
 """
 
@@ -29,8 +31,8 @@ from dlsik.geometry._layout import OUT_WIDTH
 from dlsik.geometry._place import place_row
 from dlsik.model._trig import sincos_any
 
-__all__ = ["RobotShapes", "PairTable", "Work", "new_work", "body_frames", "distances", "distances_batch",
-           "distance_gradient"]
+__all__ = ["RobotShapes", "PairTable", "Work", "pack", "unpack_state", "unpack_work", "new_work", "work_views", "body_frames",
+           "distances", "distances_batch", "distance_gradient"]
 
 PRISMATIC = 1
 BLOCKS = 64  # row blocks of a batch (each with its own work arrays), shared out among the threads
@@ -54,10 +56,27 @@ class Work(NamedTuple):
     group: FloatArray  # (G,)
 
 
-def new_work(dof: int, shapes: int, pairs: int, groups: int) -> Work:
-    frames = np.zeros((dof + 1, 4, 4))
-    frames[:, 3, 3] = 1.0
-    return Work(frames, np.zeros((shapes, 16)), np.zeros((pairs, OUT_WIDTH)), np.zeros(groups))
+def pack(shapes: RobotShapes, table: PairTable, groups: int) -> tuple[IntArray, FloatArray]:
+    """The packed state ``(ci, cf)`` of :func:`unpack_state`."""
+    S, P = shapes.kinds.shape[0], table.pairs.shape[0]
+    ci = np.concatenate([[S, P, groups, 0], shapes.kinds, shapes.body, table.pairs.reshape(-1), table.group])
+    return ci.astype(np.int64), np.ascontiguousarray(shapes.local, dtype=np.float64).reshape(-1).copy()
+
+
+def new_work(dof: int, shapes: int, pairs: int, groups: int) -> FloatArray:
+    """The work array ``st`` of :func:`unpack_work` (the frames' last rows set to 0 0 0 1)."""
+    st = np.zeros((dof + 1) * 16 + shapes * 16 + pairs * OUT_WIDTH + groups)
+    st[: (dof + 1) * 16].reshape(dof + 1, 4, 4)[:, 3, 3] = 1.0
+    return st
+
+
+def work_views(st: FloatArray, dof: int, shapes: int, pairs: int, groups: int) -> Work:
+    """:class:`Work` views of ``st`` (for Python readers of the answers)."""
+    f = (dof + 1) * 16
+    w = f + shapes * 16
+    p = w + pairs * OUT_WIDTH
+    return Work(st[:f].reshape(dof + 1, 4, 4), st[f:w].reshape(shapes, 16), st[w:p].reshape(pairs, OUT_WIDTH),
+                st[p:p + groups])
 
 
 @nb.njit(cache=True)
@@ -108,13 +127,37 @@ def body_frames(F, jtype, q, frames) -> bool:  # type: ignore[no-untyped-def]
     return True
 
 
-@nb.njit(cache=True)
-def distances(F, jtype, q, shapes, scene_kinds, scene_rows, table, work) -> bool:  # type: ignore[no-untyped-def]
-    """Every pair of ``table`` at configuration q (n,): work.pair (P, 10) and work.group (G,).
+@nb.njit(cache=True, inline="always")
+def unpack_state(ci, cf):  # type: ignore[no-untyped-def]
+    """(RobotShapes, PairTable) views (no copy) of the packed state: ``ci`` (int64) = [S, P, G, 0,
+    kinds (S), body (S), pairs (2P), group (P)], ``cf`` (float64) = local rows (S * 16)."""
+    S, P = ci[0], ci[1]
+    o = 4
+    kinds = ci[o:o + S]
+    body = ci[o + S:o + 2 * S]
+    pairs = ci[o + 2 * S:o + 2 * S + 2 * P].reshape((P, 2))
+    group = ci[o + 2 * S + 2 * P:o + 2 * S + 3 * P]
+    return RobotShapes(kinds, body, cf[:S * 16].reshape((S, 16))), PairTable(pairs, group)
 
-    ``shapes``: :class:`RobotShapes`; ``scene_kinds`` (M,), ``scene_rows`` (M, 16): the
-    obstacles; ``table``: :class:`PairTable`; ``work``: :class:`Work`. False when q is not finite.
-    """
+
+@nb.njit(cache=True, inline="always")
+def unpack_work(st, ci, dof: int):  # type: ignore[no-untyped-def]
+    """Work views of ``st`` (float64) = frames ((dof + 1) * 16), placed rows (S * 16), pair
+    answers (P * 10), group minima (G)."""
+    S, P, G = ci[0], ci[1], ci[2]
+    f = (dof + 1) * 16
+    w = f + S * 16
+    p = w + P * OUT_WIDTH
+    return Work(st[:f].reshape((dof + 1, 4, 4)), st[f:w].reshape((S, 16)), st[w:p].reshape((P, OUT_WIDTH)), st[p:p + G])
+
+
+@nb.njit(cache=True)
+def distances(F, jtype, q, ci, cf, scene_kinds, scene_rows, st) -> bool:  # type: ignore[no-untyped-def]
+    """Every pair of the packed state (see :func:`unpack_state`, :func:`unpack_work`) at configuration q (n,): the pair
+    answers ``[d, p_a, p_b, n]`` and the per-group minima land in ``st``. ``scene_kinds`` (M,),
+    ``scene_rows`` (M, 16): the obstacles. False when q is not finite. One call, no allocation."""
+    shapes, table = unpack_state(ci, cf)
+    work = unpack_work(st, ci, jtype.shape[0])
     return _distances(F, jtype, q, shapes, scene_kinds, scene_rows, table, work.frames, work.world, work.pair,
                       work.group)
 
@@ -143,21 +186,29 @@ def _distances(F, jtype, q, shapes, scene_kinds, scene_rows, table, frames, worl
     return True
 
 
+@nb.njit(cache=True)
+def _batch_rows(F, jtype, Q, ci, cf, scene_kinds, scene_rows, D, lo: int, hi: int) -> None:  # type: ignore[no-untyped-def]
+    """Rows lo..hi-1 of :func:`distances_batch`, with their own work array."""
+    shapes, table = unpack_state(ci, cf)
+    S, P, G = ci[0], ci[1], ci[2]
+    n = jtype.shape[0]
+    st = np.zeros((n + 1) * 16 + S * 16 + P * OUT_WIDTH + G)
+    work = unpack_work(st, ci, n)
+    for b in range(lo, hi):
+        _distances(F, jtype, Q[b], shapes, scene_kinds, scene_rows, table, work.frames, work.world, work.pair,
+                   work.group)
+        for g in range(G):
+            D[b, g] = work.group[g]
+
+
 @nb.njit(cache=True, parallel=True)
-def distances_batch(F, jtype, Q, shapes, scene_kinds, scene_rows, table, D) -> None:  # type: ignore[no-untyped-def]
+def distances_batch(F, jtype, Q, ci, cf, scene_kinds, scene_rows, D) -> None:  # type: ignore[no-untyped-def]
     """Q (B, n) finite -> D (B, G): the smallest distance per group, over all cores (one
-    work set per block of rows)."""
+    work array per block of rows)."""
     B = Q.shape[0]
     blocks = min(B, BLOCKS)
     for blk in nb.prange(blocks):
-        frames = np.zeros((F.shape[0], 4, 4))
-        world = np.empty((shapes.kinds.shape[0], 16))
-        pair = np.empty((table.pairs.shape[0], OUT_WIDTH))
-        group = np.empty(D.shape[1])
-        for b in range(blk * B // blocks, (blk + 1) * B // blocks):
-            _distances(F, jtype, Q[b], shapes, scene_kinds, scene_rows, table, frames, world, pair, group)
-            for g in range(group.shape[0]):
-                D[b, g] = group[g]
+        _batch_rows(F, jtype, Q, ci, cf, scene_kinds, scene_rows, D, blk * B // blocks, (blk + 1) * B // blocks)
 
 
 @nb.njit(cache=True)

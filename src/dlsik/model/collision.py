@@ -28,7 +28,8 @@ from dlsik.geometry.shapes import Shape
 from dlsik.model import _collision_kernels as CK
 from dlsik.model._collision_urdf import CollisionSpec, LinkSpec, RawShape
 
-__all__ = ["LinkCollision", "CollisionModel", "Distances", "build_model", "builtin_spec", "robot_distances"]
+__all__ = ["LinkCollision", "CollisionModel", "Distances", "PackedPairs", "build_model", "builtin_spec", "packed_pairs",
+           "robot_distances"]
 
 NO_SHAPE = "no <collision> element: no shape (never treated as a point)"
 
@@ -207,13 +208,15 @@ def build_model(robot: Any, spec: CollisionSpec | None) -> CollisionModel:
                 candidates.append((i, j))
     table = _pairs_of(candidates, shape_link_a)
     if candidates:
-        work = CK.new_work(robot.dof, len(kinds), table.pairs.shape[0], len(candidates))
+        ci, cf = CK.pack(shapes, table, len(candidates))
+        st = CK.new_work(robot.dof, len(kinds), table.pairs.shape[0], len(candidates))
         empty_k, empty_r = np.zeros(0, dtype=np.int64), np.zeros((0, 16))
-        CK.distances(robot._F, robot._jtype, np.ascontiguousarray(robot.mid_configuration(), dtype=np.float64), shapes,
-                     empty_k, empty_r, table, work)
+        CK.distances(robot._F, robot._jtype, np.ascontiguousarray(robot.mid_configuration(), dtype=np.float64), ci, cf,
+                     empty_k, empty_r, st)
+        group = CK.work_views(st, robot.dof, len(kinds), table.pairs.shape[0], len(candidates)).group
         kept = []
         for g, (i, j) in enumerate(candidates):
-            if work.group[g] <= 0.0:
+            if group[g] <= 0.0:
                 excluded[(links[i].link, links[j].link)] = "touching at the mid-range configuration"
             else:
                 kept.append((i, j))
@@ -231,6 +234,48 @@ def _pairs_of(link_pairs: list[tuple[int, int]], shape_link: IntArray) -> CK.Pai
                 pairs.append((int(s), int(t)))
                 groups.append(g)
     return _table(pairs, groups)
+
+
+@dataclass(frozen=True, eq=False)
+class PackedPairs:
+    """A robot's pair list against one scene layout, packed for the kernels (see
+    :func:`dlsik.model._collision_kernels.unpack_state`): ``ci``, ``cf``, a work array ``st``
+    (one caller at a time: ``lock``), the pair ``names`` per group, the ``table`` and the sizes."""
+
+    ci: IntArray
+    cf: FloatArray
+    st: FloatArray
+    names: tuple[tuple[str, str], ...]
+    table: CK.PairTable
+    dof: int
+    shapes: int
+    lock: Any = field(default_factory=threading.Lock, repr=False)
+
+    def work(self, st: FloatArray | None = None) -> CK.Work:
+        """Named views of the work array (``st``: another one of the same layout)."""
+        return CK.work_views(self.st if st is None else st, self.dof, self.shapes, self.table.pairs.shape[0],
+                             len(self.names))
+
+    def new_work(self) -> FloatArray:
+        return CK.new_work(self.dof, self.shapes, self.table.pairs.shape[0], len(self.names))
+
+
+def packed_pairs(robot: Any, scene: Scene | None) -> PackedPairs:
+    """The robot's packed pair list for ``scene``'s names (built once per layout, kept)."""
+    key = ("collision_table", None if scene is None else scene.names)
+    hit = robot._cache.get(key)
+    if hit is None:
+        model = robot.collision
+        table, names = _full_table(model, scene)
+        ci, cf = CK.pack(model.shapes, table, len(names))
+        S = model.shapes.kinds.shape[0]
+        hit = robot._cache[key] = PackedPairs(ci, cf, CK.new_work(robot.dof, S, table.pairs.shape[0], len(names)),
+                                              names, table, robot.dof, S)
+    return hit
+
+
+_NO_KINDS = np.zeros(0, dtype=np.int64)
+_NO_ROWS = np.zeros((0, 16))
 
 
 def _full_table(model: CollisionModel, scene: Scene | None) -> tuple[CK.PairTable, tuple[tuple[str, str], ...]]:
@@ -256,32 +301,25 @@ def robot_distances(robot: Any, q: Any, scene: Scene | None) -> Distances:
     """``robot.distances``: see :meth:`dlsik.Robot.distances`."""
     from dlsik.validation import check_finite
 
-    model = robot.collision
     if scene is not None and not isinstance(scene, Scene):
         from dlsik.errors import InputError
 
         raise InputError(f"scene: expected a dlsik.Scene or None, got {type(scene).__name__}")
-    key = ("collision_table", None if scene is None else scene.names)
-    hit = robot._cache.get(key)
-    if hit is None:
-        table, names = _full_table(model, scene)
-        hit = robot._cache[key] = (table, names, CK.new_work(robot.dof, model.shapes.kinds.shape[0],
-                                                             table.pairs.shape[0], len(names)), threading.Lock())
-    table, names, work, lock = hit
-    sk, sr = (np.zeros(0, dtype=np.int64), np.zeros((0, 16))) if scene is None else scene.arrays()
+    packed = packed_pairs(robot, scene)
+    sk, sr = (_NO_KINDS, _NO_ROWS) if scene is None else scene.arrays()
     qa = robot._check_q(q)
-    check_finite(qa, "q")
     if qa.ndim == 2:
-        D = np.empty((qa.shape[0], len(names)))
+        check_finite(qa, "q")
+        D = np.empty((qa.shape[0], len(packed.names)))
         if D.size:
-            CK.distances_batch(robot._F, robot._jtype, qa, model.shapes, sk, sr, table, D)
-        return Distances(names, D)
-    if not lock.acquire(blocking=False):  # another thread has the cached work: use a fresh one
-        work = CK.new_work(robot.dof, model.shapes.kinds.shape[0], table.pairs.shape[0], len(names))
-        CK.distances(robot._F, robot._jtype, qa, model.shapes, sk, sr, table, work)
-        return Distances(names, work.group.copy())
+            CK.distances_batch(robot._F, robot._jtype, qa, packed.ci, packed.cf, sk, sr, D)
+        return Distances(packed.names, D)
+    mine = packed.lock.acquire(blocking=False)  # else another thread has the kept work array
+    st = packed.st if mine else packed.new_work()
     try:
-        CK.distances(robot._F, robot._jtype, qa, model.shapes, sk, sr, table, work)
-        return Distances(names, work.group.copy())
+        if not CK.distances(robot._F, robot._jtype, qa, packed.ci, packed.cf, sk, sr, st):
+            check_finite(qa, "q")
+        return Distances(packed.names, st[st.shape[0] - len(packed.names):].copy())
     finally:
-        lock.release()
+        if mine:
+            packed.lock.release()
