@@ -24,6 +24,7 @@ nav:
   - Benchmarks: benchmarks.md
   - Notation: notation.md
   - Servo step: servo.md
+  - Collision geometry: collision.md
   - Reproduction: reproduction.md
   - Viewer: viewer.md
   - Workspace maps: reach.md
@@ -31,6 +32,7 @@ nav:
   - API reference:
       - Overview: api/index.md
       - Robot models: api/model.md
+      - Geometry: api/geometry.md
       - Position IK: api/ik.md
       - Singular values: api/singular.md
       - Damping: api/damping.md

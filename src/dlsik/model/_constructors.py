@@ -66,6 +66,10 @@ class RobotConstructors:
         a file that is not a tree, an unknown link (listing the links), a tip not below the
         base, a value out of range, or a floating, planar or mimic joint inside the chain
         (the rules: :mod:`dlsik.model.urdf`).
+
+        Collision (``robot.collision``, ``robot.distances``; docs/collision.md): ``srdf=PATH``
+        leaves its ``<disable_collisions>`` pairs out of self-collision (an unknown link
+        raises); ``packages={name: folder}`` locates ``package://name/...`` meshes.
         """
         from dlsik.model import loaders
 
