@@ -147,6 +147,24 @@ def _reach() -> None:
         solve_block(robot, s, grid, next(iter(grid.blocks())), _rotations(s), serial=True)
 
 
+def _collision() -> None:
+    import dlsik
+    from dlsik import geometry as g
+
+    box = g.Box(np.eye(4), [0.1, 0.2, 0.3])
+    shapes = (g.Sphere([0, 0, 1], 0.1), g.Capsule([0, 0, 0], [0, 1, 0], 0.1), box, g.Plane([0, 0, 0], [0, 0, 1]))
+    for a in shapes:
+        for b in shapes:
+            if not (isinstance(a, g.Plane) and isinstance(b, g.Plane)):
+                g.distance(a, b)
+    scene = dlsik.Scene({"ball": shapes[0], "table": shapes[3]})
+    scene.move("ball", np.eye(4))
+    robot = dlsik.load_robot("panda")
+    q = robot.mid_configuration()
+    robot.distances(q, scene)
+    robot.distances(q[None, :], scene)
+
+
 STEPS: tuple[tuple[str, Callable[[], None]], ...] = (
     ("spatial", _spatial),
     ("models", _models),
@@ -155,6 +173,7 @@ STEPS: tuple[tuple[str, Callable[[], None]], ...] = (
     ("position IK", _ik),
     ("tracking (CLIK)", _clik),
     ("reach maps", _reach),
+    ("collision", _collision),
 )
 
 
