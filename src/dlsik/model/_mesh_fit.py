@@ -4,9 +4,10 @@ The guarantee: the primitive contains the real shape, so a distance dlsik comput
 larger than the true one.
 
 - A mesh is read with trimesh (optional extra ``dlsik[collision]``), reduced to its convex
-  hull's vertices, and enclosed by the capsule of least volume found by a Nelder-Mead search
-  over its axis (two angles) and the axis line's position (two offsets), started from the
-  hull's principal axes. For a given axis line the enclosing capsule is exact: the radius is
+  hull's vertices, and enclosed by the capsule of least mean half-width ``r + L / 4`` (its
+  support function averaged over all directions: the mean gap to the hull, up to a constant)
+  found by a Nelder-Mead search over its axis (two angles) and the axis line's position (two
+  offsets), started from the hull's principal axes. For a given axis line the enclosing capsule is exact: the radius is
   the largest distance of a vertex from the line, and each end point is pulled in as far as
   the vertices beyond it allow (a vertex at axial position t and distance rho from the line
   needs an end at least at ``t - sqrt(r^2 - rho^2)``). Whatever the search finds, the final
@@ -101,7 +102,7 @@ def _params_line(x: FloatArray, centre: FloatArray, frame: FloatArray) -> tuple[
 
 
 def fit_capsule(V: FloatArray) -> tuple[FloatArray, FloatArray, float]:
-    """A capsule (a, b, r) containing every point of V (N, 3), of small volume."""
+    """A capsule (a, b, r) containing every point of V (N, 3), of small mean half-width (see _cost)."""
     from scipy.optimize import minimize
 
     centre = V.mean(axis=0)
@@ -116,19 +117,25 @@ def fit_capsule(V: FloatArray) -> tuple[FloatArray, FloatArray, float]:
         def volume(x: FloatArray, frame: FloatArray = frame) -> float:
             origin, u = _params_line(x, centre, frame)
             a, b, r = _capsule_on_line(V, origin, u)
-            return capsule_volume(a, b, r)
+            return _cost(a, b, r)
 
         res = minimize(volume, np.zeros(4), method="Nelder-Mead",
                        options={"xatol": 1e-5, "fatol": 1e-12 * span ** 3, "maxiter": MAX_ITER, "initial_simplex":
                                 np.vstack([np.zeros(4), 0.2 * np.eye(4) * [1, 1, 0.1 * span, 0.1 * span]])})
         origin, u = _params_line(res.x, centre, frame)
         a, b, r = _capsule_on_line(V, origin, u)
-        vol = capsule_volume(a, b, r)
+        vol = _cost(a, b, r)
         if best is None or vol < best[0]:
             best = (vol, a, b, r)
     assert best is not None
     _, a, b, _ = best
     return a, b, _enclosing_radius(V, a, b)
+
+
+def _cost(a: FloatArray, b: FloatArray, r: float) -> float:
+    """The fit's objective: the capsule's mean half-width r + |b - a| / 4 (its support
+    function averaged over directions), i.e. the mean gap to the enclosed hull up to a constant."""
+    return r + 0.25 * float(np.linalg.norm(b - a))
 
 
 def _enclosing_radius(V: FloatArray, a: FloatArray, b: FloatArray) -> float:

@@ -53,13 +53,13 @@ def shoulder_singular_q4(q2: float, q3: float) -> float:
 # turned half a turn about z), radius rounded up by 2e-6 m; each encloses its mesh's vertices
 # (tests/unit/test_collision_builtin.py checks this against the meshes).
 COLLISION = (
-    ("base_link", "base", (-0.001051, 0.036186, 0.006003), (0.000021, -0.000082, 0.005614), 0.074095, 0.0224, "base.stl"),
-    ("shoulder_link", "shoulder_pan_joint", (-0.005097, -0.008517, 0.069786), (0.000272, -0.012401, 0.089304), 0.082359, 0.0119, "shoulder.stl"),
-    ("upper_arm_link", "shoulder_lift_joint", (0.000356, 0.000220, 0.131048), (-0.424981, 0.000304, 0.130844), 0.084119, 0.0131, "upperarm.stl"),
-    ("forearm_link", "elbow_joint", (-0.387612, -0.000131, 0.015957), (0.000101, -0.000117, 0.044356), 0.064151, 0.0109, "forearm.stl"),
-    ("wrist_1_link", "wrist_1_joint", (-0.000131, 0.008659, 0.105532), (0.000318, -0.006778, 0.107118), 0.056780, 0.0081, "wrist1.stl"),
-    ("wrist_2_link", "wrist_2_joint", (0.000273, 0.005680, 0.093486), (-0.000263, -0.008080, 0.090765), 0.057139, 0.0082, "wrist2.stl"),
-    ("wrist_3_link", "wrist_3_joint", (0.000016, -0.003146, 0.061564), (0.000047, 0.000066, 0.061227), 0.040092, 0.0065, "wrist3.stl"),
+    ("base_link", "base", (-0.004277, 0.036507, 0.004738), (0.000021, -0.000082, 0.005614), 0.074095, 0.0224, "base.stl"),
+    ("shoulder_link", "shoulder_pan_joint", (-0.005266, -0.006426, 0.077933), (0.000234, -0.007724, 0.089101), 0.085745, 0.0130, "shoulder.stl"),
+    ("upper_arm_link", "shoulder_lift_joint", (-0.005619, 0.002578, 0.128918), (-0.416984, 0.000158, 0.126879), 0.087061, 0.0148, "upperarm.stl"),
+    ("forearm_link", "elbow_joint", (-0.387408, -0.000181, 0.015991), (-0.000264, -0.000219, 0.044448), 0.064264, 0.0109, "forearm.stl"),
+    ("wrist_1_link", "wrist_1_joint", (-0.000074, 0.007526, 0.106392), (0.000266, -0.005464, 0.107724), 0.057347, 0.0081, "wrist1.stl"),
+    ("wrist_2_link", "wrist_2_joint", (-0.000168, 0.006119, 0.093122), (0.000005, -0.007819, 0.091162), 0.057111, 0.0081, "wrist2.stl"),
+    ("wrist_3_link", "wrist_3_joint", (0.000026, -0.003148, 0.061544), (0.000046, 0.000066, 0.061225), 0.040092, 0.0065, "wrist3.stl"),
 )
 # the <disable_collisions> of example-robot-data's ur5.srdf
 NO_SELF_COLLISION = (
