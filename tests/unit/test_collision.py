@@ -152,3 +152,27 @@ def test_a_robot_without_geometry_has_no_pairs() -> None:
     assert robot.collision.links == ()
     d = robot.distances(np.zeros(robot.dof), dlsik.Scene({"ball": g.Sphere([1, 0, 0], 0.1)}))
     assert d.pairs == () and d.distance.shape == (0,)
+
+
+def test_a_relative_mesh_becomes_an_enclosing_capsule(tmp_path) -> None:
+    trimesh = pytest.importorskip("trimesh")
+    mesh = trimesh.creation.cylinder(radius=0.04, height=0.3, sections=24)
+    mesh.apply_translation([0.1, 0.0, 0.0])
+    (tmp_path / "meshes").mkdir()
+    mesh.export(tmp_path / "meshes" / "part.stl")
+    urdf = tmp_path / "m.urdf"
+    urdf.write_text(MESH_LINK.format(filename="meshes/part.stl").replace("<geometry>", '<origin xyz="0 0 0.5"/><geometry>'))
+    link = dlsik.Robot.from_urdf(urdf, tip="b").collision.link("b")
+    (cap,), (source,), (margin,) = link.shapes, link.sources, link.margins
+    assert source == "mesh part.stl -> capsule" and 0.0 < margin < 0.02
+    for v in mesh.vertices + [0.0, 0.0, 0.5]:
+        assert g.distance(g.Sphere(v, 0.0), cap).distance <= 0.0
+    assert cap.radius < 0.045
+
+
+def test_a_xacro_robot_reads_its_collision_elements(tmp_path) -> None:
+    pytest.importorskip("xacro")
+    path = tmp_path / "toy.urdf.xacro"
+    path.write_text(ARM.replace('<robot name="toy">', '<robot name="toy" xmlns:xacro="http://www.ros.org/wiki/xacro">'))
+    robot = dlsik.Robot.from_xacro(path, tip="tool")
+    assert [type(s).__name__ for s in robot.collision.link("base").shapes] == ["Box"]

@@ -121,7 +121,7 @@ def test_bad_shapes_raise_naming_the_argument(make, error, match) -> None:
 
 
 def test_distance_refuses_a_non_shape() -> None:
-    with pytest.raises(InputError, match="b: expected a dlsik.geometry shape"):
+    with pytest.raises(InputError, match="shape_b: expected a dlsik.geometry shape"):
         g.distance(g.Sphere([0, 0, 0], 1.0), (0, 0, 0))
 
 

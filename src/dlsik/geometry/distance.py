@@ -18,7 +18,7 @@ __all__ = ["Distance", "distance"]
 
 @dataclass(frozen=True, eq=False)
 class Distance:
-    """The answer for a pair of shapes (a, b), in their common frame.
+    """The answer for a pair of shapes (a, b) = (shape_a, shape_b), in their common frame.
 
     Attributes:
         distance: signed distance [m]: the gap when they are apart, minus the penetration
@@ -34,7 +34,7 @@ class Distance:
     normal: FloatArray
 
 
-def distance(a: Shape, b: Shape) -> Distance:
+def distance(shape_a: Shape, shape_b: Shape) -> Distance:
     """Signed distance of two shapes, with the closest points and the unit normal.
 
     Exact to rounding for sphere, capsule and plane pairs; exact up to the rounding of a few
@@ -42,15 +42,15 @@ def distance(a: Shape, b: Shape) -> Distance:
     docs/collision.md). Two half-spaces have a distance only when their normals are opposite.
 
     Raises:
-        InputError: a or b is not a shape, or a and b are half-spaces whose normals are not
-            opposite (they overlap without bound).
+        InputError: shape_a or shape_b is not a shape, or both are half-spaces whose normals
+            are not opposite (they overlap without bound).
     """
-    ka, ga = check_shape(a, "a").encode()
-    kb, gb = check_shape(b, "b").encode()
+    ka, ga = check_shape(shape_a, "shape_a").encode()
+    kb, gb = check_shape(shape_b, "shape_b").encode()
     out = np.empty(OUT_WIDTH)
     pair_distance(ka, ga, kb, gb, out)
     if ka == PLANE and kb == PLANE and out[0] == -math.inf:
-        raise InputError("a, b: two half-spaces overlap without bound unless their normals are opposite; "
+        raise InputError("shape_a, shape_b: two half-spaces overlap without bound unless their normals are opposite; "
                          f"got normals {ga[3:6].tolist()} and {gb[3:6].tolist()}")
     point_a, point_b, normal = out[1:4].copy(), out[4:7].copy(), out[7:10].copy()
     for v in (point_a, point_b, normal):

@@ -72,13 +72,15 @@ class CollisionSpec:
     packages: tuple[tuple[str, str], ...] = ()
     disabled: frozenset[frozenset[str]] = frozenset()
     source: str = ""
+    folder: str | None = None  # where relative mesh paths start for URDF text (a xacro file's folder)
 
     def resolved(self) -> tuple[LinkSpec, ...]:
         """The link specs, reading the URDF's ``<collision>`` elements if needed."""
         if self.urdf is None:
             return self.links
         data: bytes | Path = Path(self.urdf) if isinstance(self.urdf, str) else self.urdf
-        return read_links(data, dict(self.frames), self.source, dict(self.packages))
+        folder = Path(self.folder) if self.folder is not None else None
+        return read_links(data, dict(self.frames), self.source, dict(self.packages), folder)
 
 
 def _fixed_descendants(tree: UrdfTree, chain: UrdfChain) -> dict[str, tuple[int, FloatArray]]:
@@ -171,7 +173,7 @@ def _raw_shape(elem: Any, what: str, base_dir: Path | None, packages: Mapping[st
 
 
 def collision_spec(data: bytes | Path, tree: UrdfTree, chain: UrdfChain, *, srdf: str | Path | None = None,
-                   packages: Mapping[str, str] | None = None) -> CollisionSpec:
+                   packages: Mapping[str, Any] | None = None, folder: Path | None = None) -> CollisionSpec:
     """The collision description of ``chain`` in the URDF ``data`` (its checked ``tree``); the
     ``<collision>`` elements are read later (:meth:`CollisionSpec.resolved`), the SRDF now."""
     if packages is not None and not isinstance(packages, Mapping):
@@ -180,13 +182,14 @@ def collision_spec(data: bytes | Path, tree: UrdfTree, chain: UrdfChain, *, srdf
     disabled = read_srdf(srdf, tuple(tree.links)) if srdf is not None else frozenset()
     urdf = str(data.resolve()) if isinstance(data, Path) else bytes(data)
     return CollisionSpec((), tuple(frames.items()), urdf, tuple((str(k), str(v)) for k, v in (packages or {}).items()),
-                         disabled, tree.source)
+                         disabled, tree.source, None if folder is None else str(folder))
 
 
 def read_links(data: bytes | Path, frames: dict[str, tuple[int, FloatArray]], source: str,
-               packages: dict[str, str]) -> tuple[LinkSpec, ...]:
-    """The ``<collision>`` elements of the links ``frames`` names, in the URDF ``data``."""
-    base_dir = data.parent if isinstance(data, Path) else None
+               packages: dict[str, str], folder: Path | None = None) -> tuple[LinkSpec, ...]:
+    """The ``<collision>`` elements of the links ``frames`` names, in the URDF ``data``
+    (relative mesh paths start from the file's folder, or ``folder`` for text)."""
+    base_dir = data.parent if isinstance(data, Path) else folder
     shapes: dict[str, list[RawShape]] = {name: [] for name in frames}
     from lxml import etree
 

@@ -11,7 +11,8 @@ from dlsik.model.urdf import UrdfChain, chain_from_tree, check_urdf_path
 from dlsik.errors import UrdfError
 from dlsik.validation import check_pose
 
-__all__ = ["from_chain", "from_urdf", "from_urdf_string"]
+__all__ = ["from_chain", "from_data", "from_urdf", "from_urdf_string"]
+
 
 
 def from_chain(cls: Any, chain: UrdfChain, source: str, kwargs: dict[str, Any]) -> Any:
@@ -37,15 +38,19 @@ def from_urdf(cls: Any, path: str | Path, tip: str, base: str | None, kwargs: di
 
 
 def _from_data(cls: Any, data: bytes | Path, source: str, tip: str, base: str | None, name: str,
-               kwargs: dict[str, Any]) -> Any:
+               kwargs: dict[str, Any], *, packages: Any = None, folder: Path | None = None) -> Any:
     """The robot of a URDF file or text, with its collision description (``srdf=`` and
-    ``packages=`` keywords: see :mod:`dlsik.model._collision_urdf`)."""
+    ``packages=`` keywords: see :mod:`dlsik.model._collision_urdf`; ``folder``: where relative
+    mesh paths of text start)."""
     srdf = kwargs.pop("srdf", None)
-    packages = kwargs.pop("packages", None)
+    packages = kwargs.pop("packages", packages)
     tree = read_tree(data, source)
     chain = chain_from_tree(tree, tip, base)
-    kwargs.setdefault("collision", collision_spec(data, tree, chain, srdf=srdf, packages=packages))
+    kwargs.setdefault("collision", collision_spec(data, tree, chain, srdf=srdf, packages=packages, folder=folder))
     return from_chain(cls, chain, name, kwargs)
+
+
+from_data = _from_data
 
 
 def from_urdf_string(cls: Any, xml: str | bytes, tip: str, base: str | None, kwargs: dict[str, Any]) -> Any:

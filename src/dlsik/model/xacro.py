@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from dlsik.errors import UrdfError
-from dlsik.model.urdf import chain_from_urdf_string, check_urdf_path
+from dlsik.model.urdf import check_urdf_path
 
 __all__ = ["expand_xacro", "from_xacro"]
 
@@ -100,8 +100,9 @@ def expand_xacro(path: str | Path, *, mappings: Mapping[str, str] | None = None,
 def from_xacro(cls: Any, path: str | Path, tip: str, base: str | None, mappings: Mapping[str, str] | None,
                kwargs: dict[str, Any]) -> Any:
     """``Robot.from_xacro``: expand, then build as :meth:`dlsik.Robot.from_urdf_string`."""
-    from dlsik.model.loaders import from_chain
+    from dlsik.model.loaders import from_data
 
     packages = kwargs.pop("packages", None)
     text = expand_xacro(path, mappings=mappings, packages=packages)
-    return from_chain(cls, chain_from_urdf_string(text, tip=tip, base=base, source=str(path)), str(path), kwargs)
+    folder = Path(path).resolve().parent  # the expanded text's relative mesh paths start beside the xacro file
+    return from_data(cls, text.encode(), str(path), tip, base, str(path), kwargs, packages=packages, folder=folder)
