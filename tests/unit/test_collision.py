@@ -176,3 +176,21 @@ def test_a_xacro_robot_reads_its_collision_elements(tmp_path) -> None:
     path.write_text(ARM.replace('<robot name="toy">', '<robot name="toy" xmlns:xacro="http://www.ros.org/wiki/xacro">'))
     robot = dlsik.Robot.from_xacro(path, tip="tool")
     assert [type(s).__name__ for s in robot.collision.link("base").shapes] == ["Box"]
+
+
+def test_bad_q_and_scene_raise(arm: dlsik.Robot) -> None:
+    from dlsik.errors import InputError, NonFiniteError
+
+    with pytest.raises(NonFiniteError, match="q: expected finite values"):
+        arm.distances(np.array([0.0, np.nan, 0.0, 0.0]))
+    with pytest.raises(NonFiniteError, match="q: expected finite values"):
+        arm.distances(np.array([[0.0, 0.0, np.inf, 0.0]]))
+    with pytest.raises(InputError, match="scene: expected a dlsik.Scene or None, got dict"):
+        arm.distances(np.zeros(4), {"ball": g.Sphere([0, 0, 0], 0.1)})
+
+
+def test_pairs_touching_at_mid_range_are_excluded() -> None:
+    big = ARM.replace('<sphere radius="0.06"/>', '<sphere radius="0.6"/>')  # l3's ball reaches the base
+    m = dlsik.Robot.from_urdf_string(big, tip="tool").collision
+    assert m.excluded[("base", "l3")] == "touching at the mid-range configuration"
+    assert ("base", "l3") not in m.self_pairs
