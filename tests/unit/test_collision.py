@@ -190,7 +190,7 @@ def test_bad_q_and_scene_raise(arm: dlsik.Robot) -> None:
 
 
 def test_pairs_touching_at_mid_range_are_excluded() -> None:
-    big = ARM.replace('<sphere radius="0.06"/>', '<sphere radius="0.6"/>')  # l3's ball reaches the base
+    big = ARM.replace('<sphere radius="0.06"/>', '<sphere radius="0.7"/>')  # l3's ball reaches the base
     m = dlsik.Robot.from_urdf_string(big, tip="tool").collision
     assert m.excluded[("base", "l3")] == "touching at the mid-range configuration"
     assert ("base", "l3") not in m.self_pairs
