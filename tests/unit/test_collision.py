@@ -97,8 +97,8 @@ def test_gradient_matches_finite_differences(arm: dlsik.Robot) -> None:
     for p in range(table.pairs.shape[0]):
         i, j = table.pairs[p]
         row = np.empty(4)
-        CK.distance_gradient(work.frames, arm._jtype, m.shapes.body[i], m.shapes.body[j] if j < S else -1,
-                             work.pair[p].copy(), row)
+        assert tuple(packed.bodies[p]) == (m.shapes.body[i], m.shapes.body[j] if j < S else -1)
+        CK.distance_gradient(work.frames, arm._jtype, packed.bodies[p, 0], packed.bodies[p, 1], work.pair[p].copy(), row)
         h = 1e-7
         fd = np.empty(4)
         for k in range(4):

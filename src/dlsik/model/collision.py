@@ -249,6 +249,7 @@ class PackedPairs:
     table: CK.PairTable
     dof: int
     shapes: int
+    bodies: IntArray  # (P, 2): the bodies of each shape pair's two shapes, -1 for an obstacle
     lock: Any = field(default_factory=threading.Lock, repr=False)
 
     def work(self, st: FloatArray | None = None) -> CK.Work:
@@ -269,8 +270,10 @@ def packed_pairs(robot: Any, scene: Scene | None) -> PackedPairs:
         table, names = _full_table(model, scene)
         ci, cf = CK.pack(model.shapes, table, len(names))
         S = model.shapes.kinds.shape[0]
+        body = np.concatenate([model.shapes.body, [-1]]).astype(np.int64)
+        bodies = body[np.minimum(table.pairs, S)]  # an obstacle's index j >= S reads the -1
         hit = robot._cache[key] = PackedPairs(ci, cf, CK.new_work(robot.dof, S, table.pairs.shape[0], len(names)),
-                                              names, table, robot.dof, S)
+                                              names, table, robot.dof, S, bodies)
     return hit
 
 
