@@ -110,9 +110,15 @@ def test_gradient_matches_finite_differences(arm: dlsik.Robot) -> None:
 
 
 def test_pickled_robot_keeps_its_collision_model(arm: dlsik.Robot) -> None:
-    again = pickle.loads(pickle.dumps(arm))
     q = np.array([0.1, 0.2, 0.3, 0.4])
+    fresh = dlsik.Robot.from_urdf_string(ARM, tip="tool")
+    before = pickle.loads(pickle.dumps(fresh))  # not built yet: built from the URDF after unpickling
+    arm.collision
+    again = pickle.loads(pickle.dumps(arm))  # built: travels fitted
+    assert again._collision_spec.urdf is None and before._collision_spec.urdf is not None
     np.testing.assert_array_equal(again.distances(q).distance, arm.distances(q).distance)
+    np.testing.assert_array_equal(before.distances(q).distance, arm.distances(q).distance)
+    assert again.collision.excluded == arm.collision.excluded
 
 
 def test_an_unknown_srdf_link_raises(tmp_path) -> None:

@@ -28,7 +28,7 @@ from dlsik.geometry.shapes import Shape
 from dlsik.model import _collision_kernels as CK
 from dlsik.model._collision_urdf import CollisionSpec, LinkSpec, RawShape
 
-__all__ = ["LinkCollision", "CollisionModel", "Distances", "PackedPairs", "build_model", "builtin_spec", "packed_pairs",
+__all__ = ["LinkCollision", "CollisionModel", "Distances", "PackedPairs", "build_model", "builtin_spec", "fitted_spec", "packed_pairs",
            "robot_distances"]
 
 NO_SHAPE = "no <collision> element: no shape (never treated as a point)"
@@ -161,6 +161,20 @@ def builtin_spec(joint_names: tuple[str, ...], rows: tuple[tuple[Any, ...], ...]
         links.setdefault(link, []).append(RawShape("shape", identity, (margin,), shape=Capsule(a, b, radius), where=where))
     specs = tuple(LinkSpec(link, frames[link], tuple(shapes)) for link, shapes in links.items())
     return CollisionSpec(specs, disabled=frozenset(frozenset(p) for p in disabled), source=source)
+
+
+def fitted_spec(robot: Any) -> CollisionSpec | None:
+    """The robot's description with its fitted shapes ready (no mesh to read again): what a
+    pickled robot carries once its model was built, so that workers never refit."""
+    spec = robot._collision_spec
+    model = robot._cache.get("collision")
+    if model is None or spec is None or spec.urdf is None:
+        return spec
+    frames = dict(spec.frames)
+    links = tuple(LinkSpec(lc.link, frames[lc.link], tuple(
+        RawShape("shape", np.eye(4), (margin,), shape=shape, where=source)
+        for shape, source, margin in zip(lc.shapes, lc.sources, lc.margins))) for lc in model.links)
+    return CollisionSpec(links, disabled=spec.disabled, source=spec.source)
 
 
 def _body_transform(robot: Any, frame: tuple[int, FloatArray]) -> FloatArray:

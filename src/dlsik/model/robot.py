@@ -149,9 +149,15 @@ class Robot(RobotConstructors, RobotAttributes):
         )
 
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
-        """Pickle by the constructor's arguments (for multiprocessing and Dask workers)."""
+        """Pickle by the constructor's arguments (for multiprocessing and Dask workers); a
+        collision model already built travels fitted (its meshes are not read again)."""
+        spec = self._collision_spec
+        if "collision" in self._cache:
+            from dlsik.model.collision import fitted_spec
+
+            spec = fitted_spec(self)
         return _rebuild, (self._joints, self._base, self._tool, self._name, dict(self._configurations),
-                          self._wrist_offset, self._source, dict(self._frames), self._collision_spec)
+                          self._wrist_offset, self._source, dict(self._frames), spec)
 
     def _check_q(self, q: Any) -> FloatArray:
         """q (n,) or (B, n) as a writable C-contiguous float64 array: the one type the kernels
