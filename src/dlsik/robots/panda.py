@@ -31,9 +31,10 @@ import math
 
 import numpy as np
 
+from dlsik.model.collision import builtin_spec
 from dlsik.model.robot import Robot
 
-__all__ = ["build", "MDH", "FLANGE", "HAND"]
+__all__ = ["build", "MDH", "FLANGE", "HAND", "COLLISION", "NO_SELF_COLLISION"]
 
 MDH = (
     (0.0, 0.0, 0.333, 0.0),
@@ -54,6 +55,29 @@ SPEED = (2.1750, 2.1750, 2.1750, 2.1750, 2.6100, 2.6100, 2.6100)
 _ALIGNED_Q6 = 3.3313685296442332  # root of det J[:, (1, 2, 4, 5, 6, 7)] at q2 = q5 = 0, q4 = -pi/2
 
 
+# Collision capsules (link, frame, a [m], b [m], radius [m], margin [m], mesh): fitted by
+# dlsik.model._mesh_fit to the collision meshes of example-robot-data's panda_description (the
+# URDF's link frames are these DH frames), radius rounded up by 2e-6 m; each encloses its
+# mesh's vertices (tests/unit/test_collision_builtin.py checks this against the meshes).
+COLLISION = (
+    ("panda_link0", "base", (-0.004175, -0.000017, 0.051569), (-0.056880, -0.000133, 0.026064), 0.106434, 0.0228, "link0.stl"),
+    ("panda_link1", "panda_joint1", (0.000006, -0.053384, 0.333804), (0.000041, -0.000161, 0.193293), 0.076151, 0.0111, "link1.stl"),
+    ("panda_link2", "panda_joint2", (-0.000115, -0.141559, 0.000030), (0.000002, 0.000689, 0.053371), 0.076224, 0.0111, "link2.stl"),
+    ("panda_link3", "panda_joint3", (0.083102, 0.042679, 0.316636), (0.000144, 0.000205, 0.236195), 0.069179, 0.0080, "link3.stl"),
+    ("panda_link4", "panda_joint4", (-0.000049, 0.000180, 0.042259), (-0.081925, 0.082621, 0.000210), 0.069440, 0.0079, "link4.stl"),
+    ("panda_link5", "panda_joint5", (-0.000172, 0.062399, 0.374079), (0.000457, 0.005067, 0.168635), 0.074367, 0.0119, "link5.stl"),
+    ("panda_link6", "panda_joint6", (0.026031, 0.003534, 0.005481), (0.081038, 0.006384, 0.000155), 0.077045, 0.0149, "link6.stl"),
+    ("panda_link7", "panda_joint7", (0.032785, 0.032942, 0.081231), (-0.005109, -0.005129, 0.073184), 0.049280, 0.0099, "link7.stl"),
+)
+# the arm's <disable_collisions> of example-robot-data's panda.srdf (links never in contact)
+NO_SELF_COLLISION = (
+    ("panda_link0", "panda_link2"), ("panda_link0", "panda_link3"), ("panda_link0", "panda_link4"),
+    ("panda_link1", "panda_link3"), ("panda_link1", "panda_link4"), ("panda_link2", "panda_link4"),
+    ("panda_link3", "panda_link5"), ("panda_link3", "panda_link6"), ("panda_link3", "panda_link7"),
+    ("panda_link4", "panda_link6"), ("panda_link4", "panda_link7"), ("panda_link5", "panda_link7"),
+)
+
+
 def build() -> Robot:
     """The Panda (tip at the flange) with Franka's limits and named configurations."""
     pi = math.pi
@@ -72,4 +96,6 @@ def build() -> Robot:
         name="panda",
         configurations=configurations,
         source="Franka Control Interface docs, Robot and interface specifications (modified DH)",
+        collision=builtin_spec(tuple(f"panda_joint{i + 1}" for i in range(7)), COLLISION, NO_SELF_COLLISION,
+                               "example-robot-data panda_description collision meshes (fitted capsules)"),
     )
