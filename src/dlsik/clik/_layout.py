@@ -3,18 +3,23 @@
 For n joints and L levels (the main task and L - 1 lower levels) of at most M rows:
 
 - ``ci`` (int64): the header (the ``S_*`` indices: L, M, the main schedule's kind, the
-  filtered, limits, acceleration, warm and weights flags), then one row of ``R_INTS`` per
+  filtered, limits, acceleration, warm and weights flags, the constraint rows' capacity R,
+  the rows in use this cycle and their offset in ``cfg``), then one row of ``R_INTS`` per
   lower level (the ``R_*`` indices: task kind, rows m, schedule kind, offset of its data in
   ``cfg``, option), then the warm-start flags of the SNS iterations' eigenvectors (n + 2);
 - ``cfg`` (float64): the header (the ``C_*`` indices: dt, margin, the main schedule's p0, p1,
   beta^2), then lower, upper, velocity, acceleration limits and the previous dq (n each),
   one row of ``R_FLOATS`` per lower level (the ``G_*`` indices: gain, p0, p1), then the levels'
   data (written by :mod:`dlsik.tasks`: joint indices there are stored as floats), then, for a
-  weighted inverse (``ci[S_WOFF]`` > 0: their offset), the task weights (6) and Wq^+ (n);
+  weighted inverse (``ci[S_WOFF]`` > 0: their offset), the task weights (6) and Wq^+ (n),
+  then (``ci[S_ROFF]``) the constraint rows lo <= C dq <= hi beyond the joint bounds: C (R, n),
+  lo (R,), hi (R,), written each cycle (collision pairs, see :mod:`dlsik.clik._rows`);
 - ``st`` (float64): per level the blocks of :class:`LevelBlocks`, then those of
   :class:`StepBlocks` and :class:`LowerBlocks`, then the SNS iterations' warm-started 6 x 6
-  eigenvectors (n + 2 of them: iteration i meets a similar matrix each cycle);
-- ``out`` (float64): the blocks of :class:`OutBlocks`.
+  eigenvectors (n + 2 of them: iteration i meets a similar matrix each cycle), then the
+  constraint rows' scratch (:class:`RowBlocks`);
+- ``out`` (float64): the blocks of :class:`OutBlocks`, then one 1.0 / 0.0 per constraint row
+  (active: held at its bound by the main task's solve).
 
 Kernels read blocks by name (``s = step_blocks(st, n, L, M)``, ``s.lo``, ``s.free``).
 """
@@ -29,13 +34,13 @@ from dlsik._typing import FloatArray, IntArray
 from dlsik.singular._views import view1, view2
 
 # and the S_*, R_*, C_*, G_*, O_* indices
-__all__ = ["LevelBlocks", "StepBlocks", "LowerBlocks", "OutBlocks", "level_blocks", "step_blocks",
-           "lower_blocks", "out_blocks", "iteration_q", "warm_flags", "int_row", "float_row", "ci_size",
+__all__ = ["LevelBlocks", "StepBlocks", "LowerBlocks", "OutBlocks", "RowBlocks", "level_blocks", "step_blocks",
+           "lower_blocks", "out_blocks", "row_blocks", "row_flags", "cfg_rows_size", "st_rows_size", "iteration_q", "warm_flags", "int_row", "float_row", "ci_size",
            "st_size", "out_size", "masked", "masked_weighted", "BOUND_TOL", "O_INFO"]
 
 # ci header; a lower level's int row (R_INTS entries, level lev >= 1 at S_H + (lev - 1) R_INTS)
-S_L, S_M, S_KIND, S_FILT, S_LIMITS, S_ACC, S_WARM, S_WOFF = range(8)
-S_H = 8
+S_L, S_M, S_KIND, S_FILT, S_LIMITS, S_ACC, S_WARM, S_WOFF, S_NR, S_NRUSE, S_ROFF = range(11)
+S_H = 11
 R_KIND, R_M, R_DAMPING, R_DATA, R_OPTION = range(5)
 R_INTS = 5
 # cfg header; a lower level's float row (R_FLOATS entries, after the 5 n limit entries)
@@ -130,9 +135,20 @@ def ci_size(n: int, L: int) -> int:
     return S_H + R_INTS * (L - 1) + n + 2
 
 
-def out_size(n: int, L: int) -> int:
-    """Length of ``out`` for n joints and L levels."""
-    return n + 6 + O_INFO + 3 * L + 2 * n
+def out_size(n: int, L: int, R: int = 0) -> int:
+    """Length of ``out`` for n joints, L levels and R constraint rows."""
+    return n + 6 + O_INFO + 3 * L + 2 * n + R
+
+
+def cfg_rows_size(n: int, R: int) -> int:
+    """Length of the constraint rows' block of ``cfg``: C (R, n), lo, hi (R,)."""
+    return R * n + 2 * R
+
+
+def st_rows_size(n: int, R: int) -> int:
+    """Length of the constraint rows' scratch in ``st`` (see :class:`RowBlocks`)."""
+    a = min(R, n)
+    return a * n + 3 * a * a + 6 * a + a * n + 4 * a + R + n
 
 
 @nb.njit(cache=True, inline="always")
@@ -157,8 +173,65 @@ def _iter_offset(n: int, L: int, M: int) -> int:
 
 @nb.njit(cache=True)
 def st_size(n: int, L: int, M: int) -> int:
-    """Length of ``st`` for n joints, L levels of at most M rows."""
+    """Length of ``st`` for n joints, L levels of at most M rows (without the constraint rows'
+    scratch, which follows: :func:`st_rows_size`)."""
     return _iter_offset(n, L, M) + 36 * (n + 2)
+
+
+class RowBlocks(NamedTuple):
+    """The constraint rows beyond the joint bounds, lo <= C dq <= hi (inputs, in ``cfg``): C (R, n),
+    lo, hi (R,); and the main solve's scratch for the a <= min(R, n) rows held at a bound: Ch
+    (a, n) those rows on the free joints, H, Qh, Bh (a, a) their Gram matrix, its eigenvectors and
+    scratch, JC (6, a) = J Ch^T, K (a, n) = H^+ Ch, evh, t, dval (a,) the eigenvalues, scratch and
+    the values held; act (R,) the indices of the held rows in the order they were held (-1 after the
+    last); dqs (n,) the particular solution dq_S (and the main task's step before the lower levels)."""
+
+    C: FloatArray
+    lo: FloatArray
+    hi: FloatArray
+    Ch: FloatArray
+    H: FloatArray
+    Qh: FloatArray
+    Bh: FloatArray
+    JC: FloatArray
+    K: FloatArray
+    evh: FloatArray
+    t: FloatArray
+    t2: FloatArray
+    dval: FloatArray
+    act: FloatArray
+    dqs: FloatArray
+
+
+@nb.njit(cache=True, inline="always")
+def row_blocks(ci: IntArray, cfg: FloatArray, st: FloatArray, n: int, L: int, M: int) -> RowBlocks:
+    """The constraint rows' blocks (R = ci[S_NR] of them; ci[S_NRUSE] in use this cycle)."""
+    R = ci[S_NR]
+    a = min(R, n)
+    o = ci[S_ROFF]
+    C = view2(cfg, o, R, n)
+    lo = view1(cfg, o + R * n, R)
+    hi = view1(cfg, o + R * n + R, R)
+    p = _iter_offset(n, L, M) + 36 * (n + 2)
+    Ch = view2(st, p, a, n)
+    p += a * n
+    H = view2(st, p, a, a)
+    Qh = view2(st, p + a * a, a, a)
+    Bh = view2(st, p + 2 * a * a, a, a)
+    p += 3 * a * a
+    JC = view2(st, p, 6, a)
+    p += 6 * a
+    K = view2(st, p, a, n)
+    p += a * n
+    return RowBlocks(C, lo, hi, Ch, H, Qh, Bh, JC, K, view1(st, p, a), view1(st, p + a, a),
+                     view1(st, p + 2 * a, a), view1(st, p + 3 * a, a), view1(st, p + 4 * a, R),
+                     view1(st, p + 4 * a + R, n))
+
+
+@nb.njit(cache=True, inline="always")
+def row_flags(out: FloatArray, n: int, L: int, R: int) -> FloatArray:
+    """The per-row active flags (R,) after the blocks of :class:`OutBlocks`."""
+    return view1(out, n + 6 + O_INFO + 3 * L + 2 * n, R)
 
 
 @nb.njit(cache=True, inline="always")

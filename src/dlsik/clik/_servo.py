@@ -14,12 +14,13 @@ import numba as nb
 from dlsik._typing import FloatArray, IntArray
 from dlsik.clik._kernel import OK, WS_J, clik_prepare
 from dlsik.clik._layout import (BOUND_TOL, C_BETA2, C_DT, C_H, C_MARGIN, C_P0, C_P1, O_INFEASIBLE, O_ITERS,
-                                O_SCALE, O_SIGMA, S_ACC, S_FILT, S_KIND, S_L, S_LIMITS, S_M, S_WARM, S_WOFF,
-                                StepBlocks, iteration_q, level_blocks, masked, masked_weighted, out_blocks,
-                                step_blocks, warm_flags)
+                                O_SCALE, O_SIGMA, S_ACC, S_FILT, S_KIND, S_L, S_LIMITS, S_M, S_NR, S_NRUSE,
+                                S_WARM, S_WOFF, StepBlocks, iteration_q, level_blocks, masked, masked_weighted,
+                                out_blocks, row_blocks, row_flags, step_blocks, warm_flags)
 from dlsik.clik._levels import main_sigma_grad
 from dlsik.clik._lower import lower_levels
-from dlsik.clik._sns import apply_inverse, gram_rows, jacobi_eig, kth_largest, level_gains, scale_factor
+from dlsik.clik._rows import clear_rows, project_rows, row_scale, row_value, rows_dz_scale
+from dlsik.clik._sns import apply_inverse, gram_rows, jacobi_eig, kth_largest, level_gains
 from dlsik.singular._views import view1, view2
 
 __all__ = ["servo_step"]
@@ -156,6 +157,12 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
         dq[j] = 0.0
         freeb[j] = free[j]
         sb.grad[j] = 0.0
+    R = ci[S_NR]
+    nr = ci[S_NRUSE] if R > 0 else 0
+    rb = row_blocks(ci, cfg, st, n, L, M)
+    clear_rows(rb, R)
+    na = 0  # rows held at a bound
+    na_best = 0
     Q0 = iteration_q(st, 0, n, L, M)
     best = -1.0
     best_it = -1
@@ -165,6 +172,10 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
     for it in range(n + 1):
         iters = it + 1
         nf = masked_weighted(J, free, cfg, woff, n, True, A) if weighted else masked(J, free, 6, n, A)
+        base = dqn
+        if na > 0:  # A = J P and the held rows' particular solution (never with a weighted inverse)
+            nf -= project_rows(J, free, dqn, rb, na, n, A, rb.dqs)
+            base = rb.dqs
         tr = gram_rows(A, 6, n, G)
         Q0 = iteration_q(st, it, n, L, M)
         jacobi_eig(G, Q0, ev0, B, 6, flags[it] != 0)
@@ -181,11 +192,11 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
         if it == 0:
             for j in range(n):
                 b[j] = 0.0
-        else:  # b = dq_N - (J W)# J dq_N: the saturated joints' share, compensated by the free ones
+        else:  # b = dq_S - (J W)# J dq_S: the saturated joints' and held rows' share, compensated
             for i in range(6):
                 acc = 0.0
                 for j in range(n):
-                    acc += J[i, j] * dqn[j]
+                    acc += J[i, j] * base[j]
                 r[i] = acc * cfg[woff + i] if weighted else acc
             apply_inverse(A, Q0, gains, r, 6, n, y, c)
         if weighted:  # dq = Wq^+ dq_t
@@ -194,20 +205,27 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
                 c[j] *= cfg[woff + 6 + j]
         if it > 0:
             for j in range(n):
-                b[j] = dqn[j] - c[j]
-        s, crit = scale_factor(a, b, lo, hi, n, BOUND_TOL)
+                b[j] = base[j] - c[j]
+        s, crit = row_scale(a, b, lo, hi, rb, nr, n, BOUND_TOL)
         if s > best:
             best = s
             best_it = it
             lam2b = lam2
+            na_best = na
             for j in range(n):
                 dq[j] = s * a[j] + b[j]
                 freeb[j] = free[j]
         if s >= 1.0 or crit < 0 or nf - 1 < m_act:
             break
-        # saturate the most critical joint at the bound its unscaled speed passes
-        free[crit] = 0.0
-        dqn[crit] = hi[crit] if a[crit] + b[crit] > hi[crit] else lo[crit]
+        if crit < n:  # saturate the most critical joint at the bound its unscaled speed passes
+            free[crit] = 0.0
+            dqn[crit] = hi[crit] if a[crit] + b[crit] > hi[crit] else lo[crit]
+        else:  # hold the most critical row at the bound it passes
+            if na >= min(R, n):
+                break
+            rb.act[na] = crit - n
+            rb.dval[na] = row_value(a, b, rb, crit - n, n)
+            na += 1
     info[O_SCALE] = max(best, 0.0)
     info[O_INFEASIBLE] = 1.0 if best < 0.0 else 0.0
     info[O_ITERS] = iters
@@ -222,12 +240,30 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
         # else the best iteration's own vectors are exact for its matrix (a warm start that is done)
         cur = tr if best_it == iters - 1 and not weighted else -1.0
         Qb = iteration_q(st, max(best_it, 0), n, L, M)
+        if na_best > 0:
+            cur = -1.0
+        for j in range(n):
+            rb.dqs[j] = dq[j]
         lower_levels(q, J, dq, freeb, lo, hi, ci, cfg, st, L, M, n, A, G, B, Qb, ev0, sb.grad, sb.dz, sb.dzb,
                      res.lam2, res.scale, res.sigma, cur)
+        if nr > 0:  # the lower levels' share, scaled so that no row is passed (the main task keeps)
+            for j in range(n):
+                sb.dz[j] = dq[j] - rb.dqs[j]
+            sl = rows_dz_scale(sb.dz, rb.dqs, rb, nr, n)
+            if sl < 1.0:
+                for j in range(n):
+                    dq[j] = rb.dqs[j] + sl * sb.dz[j]
+                for lev in range(1, L):
+                    res.scale[lev] *= sl
     for j in range(n):
         res.dq[j] = dq[j]
         at_bound = (dq[j] >= hi[j] or dq[j] <= lo[j]) and math.isfinite(hi[j] - lo[j])
         res.saturated[j] = 1.0 if at_bound else 0.0
         res.conflict[j] = sb.conflict[j]
         cfg[C_H + 4 * n + j] = dq[j]
+    rf = row_flags(out, n, L, R)
+    for k in range(R):
+        rf[k] = 0.0
+    for i in range(na_best):
+        rf[int(rb.act[i])] = 1.0
     return OK

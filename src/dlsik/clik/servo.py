@@ -61,10 +61,10 @@ def _main_schedule(inverse: Any) -> tuple[int, float, float, bool, float, FloatA
 class Servo:
     """The arrays of one servo controller (one per :class:`dlsik.Clik`)."""
 
-    __slots__ = ("n", "L", "ci", "cfg", "st", "out", "customs", "_posture_rows")
+    __slots__ = ("n", "L", "R", "rows_at", "ci", "cfg", "st", "out", "customs", "_posture_rows")
 
     def __init__(self, robot: Any, inverse: Any, limits: JointLimits | None, tasks: tuple[Any, ...],
-                 dt: float) -> None:
+                 dt: float, *, rows: int = 0) -> None:
         n = robot.dof
         kind, p0, p1, filt, beta2, weights = _main_schedule(inverse)
         if weights is not None and weights.shape[0] == 6:
@@ -77,8 +77,12 @@ class Servo:
         rows_at = S.C_H + 5 * n
         data_at = rows_at + S.R_FLOATS * len(tasks)
         w_at = data_at + sum(d.size for _, _, d, _ in encoded)
+        if rows and weights is not None:
+            raise InputError("inverse: constraint rows (collision avoidance) need an unweighted DampedInverse")
+        r_at = w_at + (0 if weights is None else weights.size)
         ci = np.zeros(S.ci_size(n, L), dtype=np.int64)
-        cfg = np.zeros(w_at + (0 if weights is None else weights.size))
+        cfg = np.zeros(r_at + S.cfg_rows_size(n, rows))
+        ci[S.S_NR], ci[S.S_ROFF] = rows, r_at
         ci[S.S_L], ci[S.S_M], ci[S.S_KIND], ci[S.S_FILT] = L, M, kind, filt
         cfg[S.C_DT], cfg[S.C_P0], cfg[S.C_P1], cfg[S.C_BETA2] = dt, p0, p1, beta2
         if weights is not None:
@@ -107,8 +111,10 @@ class Servo:
             o += data.size
         self.n, self.L = n, L
         self.ci, self.cfg = ci, cfg
-        self.st = np.zeros(S.st_size(n, L, M))
-        self.out = np.zeros(S.out_size(n, L))
+        self.st = np.zeros(S.st_size(n, L, M) + S.st_rows_size(n, rows))
+        self.out = np.zeros(S.out_size(n, L, rows))
+        self.R = rows
+        self.rows_at = r_at
 
     def reset(self) -> None:
         """Cold start: eigenvectors from I, previous dq = 0, postures with q_rest=None re-captured."""
@@ -118,6 +124,23 @@ class Servo:
         for o, capture in self._posture_rows:
             if capture:
                 self.cfg[o] = 0.0
+
+    def set_rows(self, C: FloatArray, lo: FloatArray, hi: FloatArray) -> None:
+        """The constraint rows lo <= C dq <= hi (k <= R of them) of the next cycles; float64
+        arrays (k, n), (k,), (k,), checked by the caller."""
+        k, n, R, o = C.shape[0], self.n, self.R, self.rows_at
+        if k > R:
+            raise ShapeError(f"rows: expected at most {R} constraint rows, got {k}")
+        self.cfg[o : o + k * n] = C.ravel()
+        self.cfg[o + R * n : o + R * n + k] = lo
+        self.cfg[o + R * n + R : o + R * n + R + k] = hi
+        self.ci[S.S_NRUSE] = k
+
+    def row_flags(self) -> FloatArray:
+        """1.0 / 0.0 per constraint row in use: held at its bound by the last cycle's main solve."""
+        n, L = self.n, self.L
+        o = S.out_size(n, L)
+        return self.out[o : o + int(self.ci[S.S_NRUSE])]
 
     def write_customs(self, q: FloatArray) -> None:
         """Evaluate the Custom tasks at q into their data slots."""

@@ -1,0 +1,199 @@
+"""Constraint rows beyond the joint bounds in the servo step's SNS: lo <= C dq <= hi (docs/servo.md).
+
+The joint bounds are the rows C = I and are handled by masking (a saturated joint leaves the
+free set). A general row c^T dq (a collision pair's velocity damper, docs/collision.md) is
+held at its bound the same way when it becomes critical: the main task is then solved in the
+null space of the held rows on the free joints, and the held rows get their values from the
+least-norm particular solution. With D = diag(free), dq_N the saturated joints' speeds,
+Ch = C_S D the held rows on the free joints and d their values:
+
+    P = D - Ch^T (Ch Ch^T)^+ Ch,      dq_S = dq_N + Ch^T (Ch Ch^T)^+ (d - C_S dq_N)
+
+and the task is solved as before with A = J P in place of J D and dq_S in place of dq_N
+(Flacco, De Luca & Khatib 2015 with the joints generalised to rows). With no row held both
+reduce exactly to the joint-only step.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+
+from dlsik._typing import FloatArray
+from dlsik.clik._layout import RowBlocks
+from dlsik.clik._sns import RANK_RTOL, jacobi_eig
+
+__all__ = ["project_rows", "row_scale", "clear_rows"]
+
+
+@nb.njit(cache=True, error_model="numpy")
+def clear_rows(rb: RowBlocks, R: int) -> None:
+    """No row held."""
+    for k in range(R):
+        rb.act[k] = -1.0
+
+
+@nb.njit(cache=True, error_model="numpy")
+def project_rows(J: FloatArray, free: FloatArray, dqn: FloatArray, rb: RowBlocks, na: int, n: int,
+                 A: FloatArray, dqs: FloatArray) -> int:
+    """A (6, n) <- J P and dqs (n,) <- dq_S for the na held rows (A holds J D on entry); returns
+    the rank of the held rows on the free joints."""
+    Ch = rb.Ch
+    for i in range(na):
+        k = int(rb.act[i])
+        for j in range(n):
+            Ch[i, j] = rb.C[k, j] * free[j]
+    tr = 0.0
+    for i in range(na):
+        for l in range(i, na):
+            acc = 0.0
+            for j in range(n):
+                acc += Ch[i, j] * Ch[l, j]
+            rb.H[i, l] = acc
+            rb.H[l, i] = acc
+        tr += rb.H[i, i]
+    jacobi_eig(rb.H, rb.Qh, rb.evh, rb.Bh, na, False)
+    tiny = RANK_RTOL * tr + 1e-300
+    rank = 0
+    for i in range(na):
+        if rb.evh[i] > tiny:
+            rank += 1
+    for i in range(na):  # the residual of the held rows at dq_N
+        k = int(rb.act[i])
+        acc = 0.0
+        for j in range(n):
+            acc += rb.C[k, j] * dqn[j]
+        rb.t[i] = rb.dval[i] - acc
+    _pinv_apply(rb, na, tiny, rb.t, rb.t2)  # t2 = H^+ t
+    for j in range(n):
+        acc = 0.0
+        for i in range(na):
+            acc += Ch[i, j] * rb.t2[i]
+        dqs[j] = dqn[j] + acc
+    for j in range(n):  # K = H^+ Ch, column by column
+        for i in range(na):
+            rb.t[i] = Ch[i, j]
+        _pinv_apply(rb, na, tiny, rb.t, rb.t2)
+        for i in range(na):
+            rb.K[i, j] = rb.t2[i]
+    for r in range(6):  # JC = (J D) Ch^T, then A -= JC K
+        for i in range(na):
+            acc = 0.0
+            for j in range(n):
+                acc += A[r, j] * Ch[i, j]
+            rb.JC[r, i] = acc
+    for r in range(6):
+        for j in range(n):
+            acc = 0.0
+            for i in range(na):
+                acc += rb.JC[r, i] * rb.K[i, j]
+            A[r, j] -= acc
+    return rank
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _pinv_apply(rb: RowBlocks, na: int, tiny: float, x: FloatArray, y: FloatArray) -> None:
+    """y = H^+ x with H = Qh diag(evh) Qh^T (eigenvalues below tiny dropped)."""
+    for i in range(na):
+        acc = 0.0
+        for l in range(na):
+            acc += rb.Qh[l, i] * x[l]
+        rb.Bh[0, i] = acc / rb.evh[i] if rb.evh[i] > tiny else 0.0
+    for l in range(na):
+        acc = 0.0
+        for i in range(na):
+            acc += rb.Qh[l, i] * rb.Bh[0, i]
+        y[l] = acc
+
+
+@nb.njit(cache=True, error_model="numpy")
+def row_scale(a: FloatArray, b: FloatArray, lo: FloatArray, hi: FloatArray, rb: RowBlocks, nr: int, n: int,
+              tol: float) -> tuple[float, int]:
+    """The largest s in [0, 1] with lo <= s a + b <= hi on the joints and lo_k <= c_k^T (s a + b)
+    <= hi_k on the rows not held (the task scaling factor of ``scale_factor`` over both). Returns
+    (s, crit): crit < n a joint, crit >= n row crit - n, -1 nothing limits s; s = -1 when no s in
+    [0, 1] is feasible."""
+    s_max = math.inf
+    s_min = -math.inf
+    crit = -1
+    crit_min = -1
+    for j in range(n + nr):
+        if j < n:
+            aj = a[j]
+            low = lo[j] - b[j]
+            high = hi[j] - b[j]
+        else:
+            k = j - n
+            if _held(rb, k, n):
+                continue
+            aj = 0.0
+            be = 0.0
+            for i in range(n):
+                aj += rb.C[k, i] * a[i]
+                be += rb.C[k, i] * b[i]
+            low = rb.lo[k] - be
+            high = rb.hi[k] - be
+        if aj > 0.0:
+            smn = low / aj
+            smx = high / aj
+        elif aj < 0.0:
+            smn = high / aj
+            smx = low / aj
+        else:
+            if low > tol or high < -tol:
+                return -1.0, j
+            continue
+        if smx < s_max:
+            s_max = smx
+            crit = j
+        if smn > s_min:
+            s_min = smn
+            crit_min = j
+    # a row that needs more than the task gives (a push-out) is the one to hold next; joints as before
+    if s_max >= 1.0:
+        if s_min <= 1.0:
+            return 1.0, -1
+        return -1.0, (crit_min if crit_min >= n else crit)
+    if s_min > s_max or s_max < 0.0:
+        return -1.0, (crit_min if crit_min >= n and s_min > s_max else crit)
+    return s_max, crit
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _held(rb: RowBlocks, k: int, n: int) -> bool:
+    for i in range(min(rb.act.shape[0], n)):
+        if rb.act[i] < 0.0:
+            return False
+        if int(rb.act[i]) == k:
+            return True
+    return False
+
+
+@nb.njit(cache=True, error_model="numpy")
+def row_value(a: FloatArray, b: FloatArray, rb: RowBlocks, k: int, n: int) -> float:
+    """The bound row k passes at s = 1 (the value it is held at)."""
+    v = 0.0
+    for j in range(n):
+        v += rb.C[k, j] * (a[j] + b[j])
+    return rb.lo[k] if v < rb.lo[k] else rb.hi[k]
+
+
+@nb.njit(cache=True, error_model="numpy")
+def rows_dz_scale(dz: FloatArray, dq: FloatArray, rb: RowBlocks, nr: int, n: int) -> float:
+    """The largest s in [0, 1] with lo_k <= c_k^T (dq + s dz) <= hi_k for every row (the lower
+    levels' share; dq, the main task's step, meets the rows)."""
+    s = 1.0
+    for k in range(nr):
+        al = 0.0
+        be = 0.0
+        for j in range(n):
+            al += rb.C[k, j] * dz[j]
+            be += rb.C[k, j] * dq[j]
+        if al > 0.0:
+            s = min(s, max((rb.hi[k] - be) / al, 0.0))
+        elif al < 0.0:
+            s = min(s, max((rb.lo[k] - be) / al, 0.0))
+    if not math.isfinite(s):
+        return 0.0
+    return s
