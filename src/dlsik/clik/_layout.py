@@ -4,7 +4,9 @@ For n joints and L levels (the main task and L - 1 lower levels) of at most M ro
 
 - ``ci`` (int64): the header (the ``S_*`` indices: L, M, the main schedule's kind, the
   filtered, limits, acceleration, warm and weights flags, the constraint rows' capacity R,
-  the rows in use this cycle and their offset in ``cfg``), then one row of ``R_INTS`` per
+  the rows in use this cycle and their offset in ``cfg``, and the offsets of the collision
+  blocks in ``ci``, ``cfg`` and ``st``: 0 without collision avoidance, see
+  :mod:`dlsik.clik._collide`), then one row of ``R_INTS`` per
   lower level (the ``R_*`` indices: task kind, rows m, schedule kind, offset of its data in
   ``cfg``, option), then the warm-start flags of the SNS iterations' eigenvectors (n + 2);
 - ``cfg`` (float64): the header (the ``C_*`` indices: dt, margin, the main schedule's p0, p1,
@@ -19,7 +21,8 @@ For n joints and L levels (the main task and L - 1 lower levels) of at most M ro
   eigenvectors (n + 2 of them: iteration i meets a similar matrix each cycle), then the
   constraint rows' scratch (:class:`RowBlocks`);
 - ``out`` (float64): the blocks of :class:`OutBlocks`, then one 1.0 / 0.0 per constraint row
-  (active: held at its bound by the main task's solve).
+  (active: held at its bound by the main task's solve), then the smallest collision distance
+  of the cycle [m] (inf without collision avoidance).
 
 Kernels read blocks by name (``s = step_blocks(st, n, L, M)``, ``s.lo``, ``s.free``).
 """
@@ -39,8 +42,8 @@ __all__ = ["LevelBlocks", "StepBlocks", "LowerBlocks", "OutBlocks", "RowBlocks",
            "st_size", "out_size", "masked", "masked_weighted", "BOUND_TOL", "O_INFO"]
 
 # ci header; a lower level's int row (R_INTS entries, level lev >= 1 at S_H + (lev - 1) R_INTS)
-S_L, S_M, S_KIND, S_FILT, S_LIMITS, S_ACC, S_WARM, S_WOFF, S_NR, S_NRUSE, S_ROFF = range(11)
-S_H = 11
+S_L, S_M, S_KIND, S_FILT, S_LIMITS, S_ACC, S_WARM, S_WOFF, S_NR, S_NRUSE, S_ROFF, S_CI, S_CF, S_CS = range(14)
+S_H = 14
 R_KIND, R_M, R_DAMPING, R_DATA, R_OPTION = range(5)
 R_INTS = 5
 # cfg header; a lower level's float row (R_FLOATS entries, after the 5 n limit entries)
@@ -136,8 +139,9 @@ def ci_size(n: int, L: int) -> int:
 
 
 def out_size(n: int, L: int, R: int = 0) -> int:
-    """Length of ``out`` for n joints, L levels and R constraint rows."""
-    return n + 6 + O_INFO + 3 * L + 2 * n + R
+    """Length of ``out`` for n joints, L levels and R constraint rows (with the smallest collision
+    distance last: inf without collision avoidance)."""
+    return n + 6 + O_INFO + 3 * L + 2 * n + R + 1
 
 
 def cfg_rows_size(n: int, R: int) -> int:

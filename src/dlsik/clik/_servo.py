@@ -14,11 +14,12 @@ import numba as nb
 from dlsik._typing import FloatArray, IntArray
 from dlsik.clik._kernel import OK, WS_J, clik_prepare
 from dlsik.clik._layout import (BOUND_TOL, C_BETA2, C_DT, C_H, C_MARGIN, C_P0, C_P1, O_INFEASIBLE, O_ITERS,
-                                O_SCALE, O_SIGMA, S_ACC, S_FILT, S_KIND, S_L, S_LIMITS, S_M, S_NR, S_NRUSE,
+                                O_SCALE, O_SIGMA, S_ACC, S_CI, S_FILT, S_KIND, S_L, S_LIMITS, S_M, S_NR, S_NRUSE,
                                 S_WARM, S_WOFF, StepBlocks, iteration_q, level_blocks, masked, masked_weighted,
                                 out_blocks, row_blocks, row_flags, step_blocks, warm_flags)
 from dlsik.clik._levels import main_sigma_grad
 from dlsik.clik._lower import lower_levels
+from dlsik.clik._collide import collision_rows
 from dlsik.clik._rows import clear_rows, project_rows, row_scale, row_value, rows_dz_scale
 from dlsik.clik._sns import apply_inverse, gram_rows, jacobi_eig, kth_largest, level_gains
 from dlsik.singular._views import view1, view2
@@ -161,6 +162,10 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
     nr = ci[S_NRUSE] if R > 0 else 0
     rb = row_blocks(ci, cfg, st, n, L, M)
     clear_rows(rb, R)
+    dmin = math.inf
+    if ci[S_CI] > 0:  # the collision pairs within the influence distance become rows
+        dmin = collision_rows(F, jtype, q, ci, cfg, st, rb, n)
+        nr = ci[S_NRUSE]
     na = 0  # rows held at a bound
     na_best = 0
     Q0 = iteration_q(st, 0, n, L, M)
@@ -261,9 +266,10 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
         res.saturated[j] = 1.0 if at_bound else 0.0
         res.conflict[j] = sb.conflict[j]
         cfg[C_H + 4 * n + j] = dq[j]
-    rf = row_flags(out, n, L, R)
+    rf = row_flags(out, n, L, R + 1)
     for k in range(R):
         rf[k] = 0.0
     for i in range(na_best):
         rf[int(rb.act[i])] = 1.0
+    rf[R] = dmin
     return OK

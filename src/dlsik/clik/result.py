@@ -38,12 +38,18 @@ class ClikStep:
         raw: the servo step's output row (None for the plain step), read by the properties
             ``task_scale``, ``saturated``, ``lam2_levels``, ``level_scale``, ``sigma_levels``
             and ``limit_conflict``.
+        min_distance: with collision avoidance (``collision=``), the smallest signed distance
+            [m] of the checked pairs at q (inf without).
+        active_pairs: the named pairs (link, link or link, obstacle) whose damper constraint
+            was held at its bound this cycle.
     """
 
     dq: FloatArray
     error: FloatArray
     solve: Any
     raw: FloatArray | None = None
+    min_distance: float = float("inf")
+    active_pairs: tuple[tuple[str, str], ...] = ()
 
     def _field(self, name: str) -> Any:
         return None if self.raw is None else decode_raw(self.raw, self.dq.shape[0])[name]

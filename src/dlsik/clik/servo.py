@@ -61,10 +61,10 @@ def _main_schedule(inverse: Any) -> tuple[int, float, float, bool, float, FloatA
 class Servo:
     """The arrays of one servo controller (one per :class:`dlsik.Clik`)."""
 
-    __slots__ = ("n", "L", "R", "rows_at", "ci", "cfg", "st", "out", "customs", "_posture_rows")
+    __slots__ = ("n", "L", "R", "rows_at", "ci", "cfg", "st", "out", "customs", "_posture_rows", "collision")
 
     def __init__(self, robot: Any, inverse: Any, limits: JointLimits | None, tasks: tuple[Any, ...],
-                 dt: float, *, rows: int = 0) -> None:
+                 dt: float, *, rows: int = 0, collision: Any = None) -> None:
         n = robot.dof
         kind, p0, p1, filt, beta2, weights = _main_schedule(inverse)
         if weights is not None and weights.shape[0] == 6:
@@ -77,12 +77,20 @@ class Servo:
         rows_at = S.C_H + 5 * n
         data_at = rows_at + S.R_FLOATS * len(tasks)
         w_at = data_at + sum(d.size for _, _, d, _ in encoded)
+        if collision is not None:
+            rows = collision.P
         if rows and weights is not None:
             raise InputError("inverse: constraint rows (collision avoidance) need an unweighted DampedInverse")
         r_at = w_at + (0 if weights is None else weights.size)
-        ci = np.zeros(S.ci_size(n, L), dtype=np.int64)
-        cfg = np.zeros(r_at + S.cfg_rows_size(n, rows))
+        ci_n, cfg_n = S.ci_size(n, L), r_at + S.cfg_rows_size(n, rows)
+        ci = np.zeros(ci_n + (0 if collision is None else collision.ci.size), dtype=np.int64)
+        cfg = np.zeros(cfg_n + (0 if collision is None else collision.cfg.size))
         ci[S.S_NR], ci[S.S_ROFF] = rows, r_at
+        st_n = S.st_size(n, L, M) + S.st_rows_size(n, rows)
+        if collision is not None:
+            ci[ci_n:] = collision.ci
+            cfg[cfg_n:] = collision.cfg
+            ci[S.S_CI], ci[S.S_CF], ci[S.S_CS] = ci_n, cfg_n, st_n
         ci[S.S_L], ci[S.S_M], ci[S.S_KIND], ci[S.S_FILT] = L, M, kind, filt
         cfg[S.C_DT], cfg[S.C_P0], cfg[S.C_P1], cfg[S.C_BETA2] = dt, p0, p1, beta2
         if weights is not None:
@@ -111,10 +119,16 @@ class Servo:
             o += data.size
         self.n, self.L = n, L
         self.ci, self.cfg = ci, cfg
-        self.st = np.zeros(S.st_size(n, L, M) + S.st_rows_size(n, rows))
+        self.st = np.zeros(st_n + (0 if collision is None else collision.st_size))
         self.out = np.zeros(S.out_size(n, L, rows))
         self.R = rows
         self.rows_at = r_at
+        self.collision = collision
+        if collision is not None:
+            from dlsik.clik.collision import frames_init
+
+            frames_init(self.st, st_n, n)
+            self.sync_scene()
 
     def reset(self) -> None:
         """Cold start: eigenvectors from I, previous dq = 0, postures with q_rest=None re-captured."""
@@ -135,6 +149,36 @@ class Servo:
         self.cfg[o + R * n : o + R * n + k] = lo
         self.cfg[o + R * n + R : o + R * n + R + k] = hi
         self.ci[S.S_NRUSE] = k
+
+    def sync_scene(self) -> None:
+        """Copy the scene's obstacles into the state when the scene changed (a move or update)."""
+        pc = self.collision
+        scene = pc.scene
+        if scene is None or scene.version == pc.scene_version:
+            return
+        kinds, rows = scene.arrays()
+        o = int(self.ci[S.S_CI])
+        S_, M = int(self.ci[o]), int(self.ci[o + 1])
+        self.ci[o + 4 + 2 * S_ : o + 4 + 2 * S_ + M] = kinds
+        f = int(self.ci[S.S_CF]) + pc.scene_at
+        self.cfg[f : f + 16 * M] = rows.ravel()
+        pc.scene_version = scene.version
+
+    def min_distance(self) -> float:
+        """The smallest collision distance of the last cycle [m] (inf without collision avoidance)."""
+        return float(self.out[S.out_size(self.n, self.L, self.R) - 1])
+
+    def active_pairs(self) -> tuple[tuple[str, str], ...]:
+        """The named pairs whose damper rows the last cycle held at their bound."""
+        from dlsik.clik.collision import active_pairs
+
+        pc = self.collision
+        if pc is None:
+            return ()
+        o = int(self.ci[S.S_CI])
+        S_, M, P = int(self.ci[o]), int(self.ci[o + 1]), int(self.ci[o + 2])
+        row_pair = self.ci[o + 4 + 2 * S_ + M + 3 * P : o + 4 + 2 * S_ + M + 4 * P]
+        return active_pairs(pc, self.row_flags(), row_pair)
 
     def row_flags(self) -> FloatArray:
         """1.0 / 0.0 per constraint row in use: held at its bound by the last cycle's main solve."""

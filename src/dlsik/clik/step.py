@@ -102,11 +102,12 @@ class Clik:
     """
 
     __slots__ = ("_robot", "_inverse", "_kp", "_ko", "_dt", "_F", "_jtype", "_ws", "_J", "_v", "_qshape",
-                 "_solve", "_orientation_error", "_servo", "_lock", "_limits", "_tasks")
+                 "_solve", "_orientation_error", "_servo", "_lock", "_limits", "_tasks", "_collision")
 
     def __init__(
         self, robot: Any, inverse: Inverse | None = None, gain: Any = (100.0, 100.0), dt: float = 1e-3,
         *, orientation_error: OrientationError = "quaternion", limits: Any = "robot", tasks: Any = (),
+        collision: Any = None,
     ) -> None:
         from dlsik.model import Robot
 
@@ -134,9 +135,13 @@ class Clik:
 
         self._limits = resolve_limits(limits, robot)
         self._tasks = check_tasks(tasks, robot)
+        from dlsik.clik.collision import check_collision, pack_collision
+
+        self._collision = check_collision(collision)
         self._servo = None
-        if self._limits is not None or self._tasks:
-            self._servo = Servo(robot, self._inverse, self._limits, self._tasks, self._dt)
+        if self._limits is not None or self._tasks or self._collision is not None:
+            self._servo = Servo(robot, self._inverse, self._limits, self._tasks, self._dt,
+                                collision=pack_collision(robot, self._collision))
         self._lock = _thread.allocate_lock()
 
     @property
@@ -164,6 +169,11 @@ class Clik:
     def limits(self) -> Any:
         """The :class:`dlsik.JointLimits` enforced, or None."""
         return self._limits
+
+    @property
+    def collision(self) -> Any:
+        """The :class:`dlsik.Collision` enforced, or None."""
+        return self._collision
 
     @property
     def tasks(self) -> tuple[Any, ...]:
@@ -216,11 +226,13 @@ class Clik:
         sv = self._servo
         if sv.customs:
             sv.write_customs(q)
+        if sv.collision is not None:
+            sv.sync_scene()
         status = servo_step(self._F, self._jtype, q, pose_des, twist_des, self._ws, sv.ci, sv.cfg, sv.st, sv.out)
         if status:
             self._raise(status, q, pose_des, twist_des)
-        raw = sv.out.copy()
         n = sv.n
+        raw = sv.out[: 3 * n + 10 + 3 * sv.L].copy()
         dq = raw[:n]
         res = _new(DlsStep)
         rd = res.__dict__
@@ -233,6 +245,9 @@ class Clik:
         d["error"] = raw[n : n + 6]
         d["solve"] = res
         d["raw"] = raw
+        if sv.collision is not None:
+            d["min_distance"] = sv.min_distance()
+            d["active_pairs"] = sv.active_pairs() if sv.row_flags().any() else ()
         return step
 
     def _coerce(self, q: Any, pose_des: Any, twist_des: Any) -> tuple[FloatArray, FloatArray, FloatArray]:

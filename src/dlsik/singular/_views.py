@@ -13,7 +13,7 @@ import numba as nb
 
 from dlsik._typing import FloatArray
 
-__all__ = ["view1", "view2", "all_finite"]  # views of float64 and int64 arrays
+__all__ = ["view1", "view2", "view3", "all_finite"]  # views of float64 and int64 arrays
 
 # An in-line FFI object: numba types its from_buffer() without any registration.
 _FFI = cffi.FFI()
@@ -41,6 +41,12 @@ def view1(a: FloatArray, offset: int, k: int) -> FloatArray:
 def view2(a: FloatArray, offset: int, rows: int, cols: int) -> FloatArray:
     """Entries offset .. offset + rows*cols - 1 of ``a`` as a C-contiguous (rows, cols) view (see view1)."""
     return nb.carray(_FFI.from_buffer(_flat(a)[offset:]), (rows, cols))
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def view3(a: FloatArray, offset: int, d0: int, d1: int, d2: int) -> FloatArray:
+    """Entries offset .. offset + d0*d1*d2 - 1 of ``a`` as a C-contiguous (d0, d1, d2) view (see view1)."""
+    return nb.carray(_FFI.from_buffer(_flat(a)[offset:]), (d0, d1, d2))
 
 
 @nb.njit(cache=True, error_model="numpy")
