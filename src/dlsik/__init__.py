@@ -21,6 +21,7 @@ from dlsik import damping, singular
 from dlsik.inverse import DampedInverse, DlsStep, pinv
 from dlsik.clik import Clik, ClikStep, Recording, track
 from dlsik.clik import JointLimits
+from dlsik.clik.collision import Collision
 from dlsik import tasks
 from dlsik.trajectory import Trajectory
 from dlsik import reach
@@ -75,6 +76,7 @@ __all__ = [
     "Recording",
     "track",
     "JointLimits",
+    "Collision",
     "tasks",
     "Trajectory",
     "view",

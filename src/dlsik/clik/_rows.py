@@ -197,3 +197,39 @@ def rows_dz_scale(dz: FloatArray, dq: FloatArray, rb: RowBlocks, nr: int, n: int
     if not math.isfinite(s):
         return 0.0
     return s
+
+
+@nb.njit(cache=True, error_model="numpy")
+def escape_step(rb: RowBlocks, nr: int, n: int, lo: FloatArray, hi: FloatArray, ones: FloatArray,
+                zeros: FloatArray, A: FloatArray, dq: FloatArray) -> bool:
+    """When no task scale is feasible because rows ask for motion (a pair closer than its
+    minimum distance, lo_k > 0): dq = the least-norm speed meeting those rows at their bounds,
+    scaled into the joint bounds; the main task gets nothing this cycle. Returns False when no
+    row asks for motion (dq untouched). ``ones``/``zeros`` (n,) scratch; A (6, n) scratch."""
+    na = 0
+    cap = min(rb.act.shape[0], n)
+    for k in range(nr):
+        if rb.lo[k] > 0.0 and na < cap:
+            rb.act[na] = k
+            rb.dval[na] = rb.lo[k]
+            na += 1
+    if na == 0:
+        return False
+    for j in range(n):
+        ones[j] = 1.0
+        zeros[j] = 0.0
+    for r in range(6):
+        for j in range(n):
+            A[r, j] = 0.0
+    project_rows(A, ones, zeros, rb, na, n, A, dq)
+    s = 1.0
+    for j in range(n):  # the largest s <= 1 with lo <= s dq <= hi (0 lies inside the bounds)
+        if dq[j] > hi[j] and dq[j] > 0.0:
+            s = min(s, max(hi[j], 0.0) / dq[j])
+        elif dq[j] < lo[j] and dq[j] < 0.0:
+            s = min(s, min(lo[j], 0.0) / dq[j])
+    for j in range(n):
+        dq[j] = min(max(s * dq[j], lo[j]), hi[j])
+    for i in range(na, rb.act.shape[0]):
+        rb.act[i] = -1.0
+    return True

@@ -20,7 +20,7 @@ from dlsik.clik._layout import (BOUND_TOL, C_BETA2, C_DT, C_H, C_MARGIN, C_P0, C
 from dlsik.clik._levels import main_sigma_grad
 from dlsik.clik._lower import lower_levels
 from dlsik.clik._collide import collision_rows
-from dlsik.clik._rows import clear_rows, project_rows, row_scale, row_value, rows_dz_scale
+from dlsik.clik._rows import clear_rows, escape_step, project_rows, row_scale, row_value, rows_dz_scale
 from dlsik.clik._sns import apply_inverse, gram_rows, jacobi_eig, kth_largest, level_gains
 from dlsik.singular._views import view1, view2
 
@@ -239,8 +239,15 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
     res.sigma[0] = info[O_SIGMA]
     for j in range(n):  # only rounding is removed here, unless no scale was feasible
         dq[j] = min(max(dq[j], lo[j]), hi[j])
+    escaped = False
+    if best < 0.0 and nr > 0:  # rows that ask for motion (a pair too close) come first
+        escaped = escape_step(rb, nr, n, lo, hi, sb.a, sb.b, A, dq)
+        if escaped:
+            na_best = 0
+            while na_best < min(R, n) and rb.act[na_best] >= 0.0:
+                na_best += 1
     # ---- lower levels, each in the null space of those above (Chiaverini 1997, damped)
-    if L > 1:
+    if L > 1 and not escaped:
         # A, Q0, ev0 still hold the main level's decomposition when the best solve was the last one;
         # else the best iteration's own vectors are exact for its matrix (a warm start that is done)
         cur = tr if best_it == iters - 1 and not weighted else -1.0

@@ -89,6 +89,10 @@ class Recording:
         level_scale: (N, L) the scale applied to each level (1.0: met in full).
         limit_conflict: (N, n) bool, joints whose bounds conflicted (start outside the limits,
             driven back at the speed limit; or a brake beyond the acceleration limit).
+        min_distance: with collision avoidance, the smallest signed distance (N,) [m] of the
+            checked pairs at q_k; None without.
+        collision_pairs: the checked pairs' names (G,) ``(link, link)`` or ``(link, obstacle)``;
+        collision_active: (N, G) bool, the pairs whose damper constraint was held at sample k.
 
     ``save(path)`` writes every field to one ``.npz`` file; ``Recording.load(path)`` reads it back.
     """
@@ -118,6 +122,9 @@ class Recording:
     lam2_levels: FloatArray | None = None
     level_scale: FloatArray | None = None
     limit_conflict: Any = None
+    min_distance: FloatArray | None = None
+    collision_pairs: tuple[tuple[str, str], ...] = ()
+    collision_active: Any = None
 
     @property
     def sigma_min(self) -> FloatArray:
@@ -196,6 +203,8 @@ class Recording:
                                              int(meta[f.name]["total"]))
             elif f.name in meta:
                 value = meta[f.name]
+                if f.name == "collision_pairs" and isinstance(value, list):
+                    value = [tuple(v) if isinstance(v, list) else v for v in value]
                 values[f.name] = tuple(value) if isinstance(value, list) else value
         try:
             return cls(**values)

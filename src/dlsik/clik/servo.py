@@ -168,6 +168,19 @@ class Servo:
         """The smallest collision distance of the last cycle [m] (inf without collision avoidance)."""
         return float(self.out[S.out_size(self.n, self.L, self.R) - 1])
 
+    def _row_pair(self) -> Any:
+        o = int(self.ci[S.S_CI])
+        S_, M, P = int(self.ci[o]), int(self.ci[o + 1]), int(self.ci[o + 2])
+        return self.ci[o + 4 + 2 * S_ + M + 3 * P : o + 4 + 2 * S_ + M + 4 * P]
+
+    def active_groups(self) -> Any:
+        """(G,) bool: the named pairs whose rows the last cycle held."""
+        pc = self.collision
+        out = np.zeros(pc.G, dtype=bool)
+        rows = np.flatnonzero(self.row_flags())
+        out[pc.group[self._row_pair()[rows]]] = True
+        return out
+
     def active_pairs(self) -> tuple[tuple[str, str], ...]:
         """The named pairs whose damper rows the last cycle held at their bound."""
         from dlsik.clik.collision import active_pairs
@@ -175,10 +188,7 @@ class Servo:
         pc = self.collision
         if pc is None:
             return ()
-        o = int(self.ci[S.S_CI])
-        S_, M, P = int(self.ci[o]), int(self.ci[o + 1]), int(self.ci[o + 2])
-        row_pair = self.ci[o + 4 + 2 * S_ + M + 3 * P : o + 4 + 2 * S_ + M + 4 * P]
-        return active_pairs(pc, self.row_flags(), row_pair)
+        return active_pairs(pc, self.row_flags(), self._row_pair())
 
     def row_flags(self) -> FloatArray:
         """1.0 / 0.0 per constraint row in use: held at its bound by the last cycle's main solve."""

@@ -79,6 +79,7 @@ def track(
     progress: Callable[[int], None] | None = None,
     limits: Any = "robot",
     tasks: Any = (),
+    collision: Any = None,
 ) -> Recording:
     """Track ``trajectory`` from ``q0`` with CLIK, dq = J#(q)(v_d + K e), q_{k+1} = q_k + dt dq_k.
 
@@ -99,11 +100,14 @@ def track(
         limits: ``"robot"`` (default: the robot's position and velocity limits, enforced in every
             step by SNS), a :class:`dlsik.JointLimits`, or None (the plain step of the paper).
         tasks: lower-priority tasks (:mod:`dlsik.tasks`), highest first (docs/servo.md).
+        collision: a :class:`dlsik.Collision` (self-collision and obstacles as hard constraints,
+            docs/collision.md), or None. The recording then carries the smallest distance per
+            sample and the pairs whose constraints were held.
     Returns:
         A :class:`Recording` of the N samples of ``trajectory.times(dt)``.
     """
     clik = Clik(robot, inverse=inverse, gain=gain, dt=dt, orientation_error=orientation_error, limits=limits,
-                tasks=tasks)
+                tasks=tasks, collision=collision)
     if not isinstance(enforce_limits, bool):
         raise InputError(f"enforce_limits: expected True or False, got {enforce_limits!r}")
     if progress is not None and not callable(progress):
@@ -124,7 +128,11 @@ def track(
     lam2 = np.empty(N)
     scale = np.ones(N)
     servo = clik._servo is not None
-    raw = np.zeros((N, clik._servo.out.shape[0])) if servo else None
+    raw = np.zeros((N, 3 * n + 10 + 3 * clik._servo.L)) if servo else None
+    sv = clik._servo
+    packed = sv.collision if servo else None
+    dmin = np.full(N, np.inf) if packed is not None else None
+    active = np.zeros((N, packed.G), dtype=bool) if packed is not None else None
     est_vals: list[Any] = []
     vmax, lower, upper = robot.velocity_limits, robot.lower, robot.upper
     clik.reset()
@@ -136,6 +144,10 @@ def track(
         res = s.solve
         if servo:
             raw[k] = s.raw
+            if packed is not None:
+                dmin[k] = s.min_distance
+                if s.active_pairs:
+                    active[k] = sv.active_groups()
         if enforce_limits:
             dq, scale[k] = _scale_to_limits(dq, q, dt, vmax, lower, upper)
         Q[k] = q
@@ -158,7 +170,7 @@ def track(
         saturated, conflict = np.zeros((N, n), dtype=bool), np.zeros((N, n), dtype=bool)
         lam2_levels = lam2[:, None].copy()
     T, J = robot.fk_jacobian(Q)
-    sv = np.linalg.svd(J, compute_uv=False)
+    svals = np.linalg.svd(J, compute_uv=False)
     sigma_est = est[:, None] if est_vals[0] is None else np.asarray(est_vals, dtype=np.float64).reshape(N, -1)
     lim = clik.limits
     if lim is not None:  # the limits enforced are the ones reported
@@ -166,11 +178,12 @@ def track(
     pos_excess = np.maximum(lower - Q, Q - upper)
     return Recording(
         t=times, q=Q, dq=DQ, position_error=E[:, :3].copy(), orientation_error=E[:, 3:].copy(),
-        rotation_error=rotation_angles(T, poses), singular_values=sv, sigma_min_est=est,
+        rotation_error=rotation_angles(T, poses), singular_values=svals, sigma_min_est=est,
         sigma_est=sigma_est, lam2=lam2, speed_scale=scale,
         position_limits=limit_report(pos_excess), speed_limits=limit_report(np.abs(DQ) - vmax),
         dt=clik.dt, gain=clik.gain, velocity_limits=np.asarray(vmax, dtype=np.float64),
         orientation_mode=orientation_error, robot_name=robot.name, joint_names=tuple(robot.joint_names),
         pose_des=poses, task_scale=task_scale, saturated=saturated, lam2_levels=lam2_levels,
-        level_scale=level_scale, limit_conflict=conflict,
+        level_scale=level_scale, limit_conflict=conflict, min_distance=dmin,
+        collision_pairs=() if packed is None else packed.names, collision_active=active,
     )
