@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 import dlsik
@@ -114,7 +114,7 @@ def test_moving_the_scene_between_steps_moves_the_constraint(panda: dlsik.Robot)
 
 
 @settings(max_examples=6, derandomize=True, deadline=None, database=None,
-          suppress_health_check=[HealthCheck.too_slow])
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 @given(direction=st.tuples(*[st.floats(-1.0, 1.0)] * 3).filter(lambda v: np.linalg.norm(v) > 0.3),
        offset=st.floats(0.08, 0.2), radius=st.floats(0.02, 0.08), d_s=st.floats(0.0, 0.03))
 def test_no_sample_comes_closer_than_min_distance(panda: dlsik.Robot, direction: tuple[float, float, float],
@@ -124,6 +124,7 @@ def test_no_sample_comes_closer_than_min_distance(panda: dlsik.Robot, direction:
     scene = dlsik.Scene({"ball": Sphere(p + (offset + radius + 0.04) * u, radius),
                          "table": Plane([0.0, 0.0, 0.05], [0.0, 0.0, 1.0])})
     col = dlsik.Collision(scene, min_distance=d_s, influence=d_s + 0.08)
+    assume(_min_model_distance(panda, PANDA_Q0[None, :], scene, col) >= d_s)  # the guarantee's premise
     rec = dlsik.track(panda, _line(panda, 0.4 * u, 1.0), PANDA_Q0, collision=col,
                       tasks=(dlsik.tasks.Posture(),))
     assert rec.min_distance.min() >= d_s - TOL
