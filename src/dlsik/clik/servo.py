@@ -193,7 +193,7 @@ class Servo:
     def row_flags(self) -> FloatArray:
         """1.0 / 0.0 per constraint row in use: held at its bound by the last cycle's main solve."""
         n, L = self.n, self.L
-        o = S.out_size(n, L)
+        o = S.out_size(n, L) - 1  # the row flags follow the step's own outputs
         return self.out[o : o + int(self.ci[S.S_NRUSE])]
 
     def write_customs(self, q: FloatArray) -> None:
