@@ -112,6 +112,9 @@ class Clik:
 
         if not isinstance(robot, Robot):
             raise InputError(f"robot: expected a dlsik.Robot, got {type(robot).__name__}")
+        from dlsik.model.tree import require_chain
+
+        require_chain(robot, "Clik")  # the servo step's several frame tasks come later (docs/trees.md)
         self._dt = check_scalar(dt, "dt", low=0.0, low_open=True)
         self._kp, self._ko = check_gain(gain, self._dt)
         check_choice(orientation_error, "orientation_error", ORIENTATION_ERRORS)

@@ -14,6 +14,7 @@ from dlsik.errors import InputError
 from dlsik.ik._kernels import project_rows
 from dlsik.ik._targets import POSITION_MAX, POSITION_ONLY, as_poses, check_position_range
 from dlsik.model import Robot
+from dlsik.model.tree import require_chain
 from dlsik.validation import check_array, check_int, check_pose, check_scalar
 
 __all__ = [
@@ -53,6 +54,7 @@ def chain_of(robot: Any) -> Chain:
     hit = robot._cache.get("ik.chain")
     if hit is not None:
         return hit
+    require_chain(robot, "a single target (give solve_ik and solve_ik_batch a dict {tip: target})")
     F, jtype = robot.chain
     lower, upper = robot.lower, robot.upper
     wrap = (jtype == 0) & ~np.isfinite(lower) & ~np.isfinite(upper)

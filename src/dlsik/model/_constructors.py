@@ -56,8 +56,12 @@ class RobotConstructors:
         return cls(joints, tool=tool, **kwargs)
 
     @classmethod
-    def from_urdf(cls, path: str | Path, tip: str, base: str | None = None, **kwargs: Any) -> Any:
+    def from_urdf(cls, path: str | Path, tip: str | Sequence[str], base: str | None = None, **kwargs: Any) -> Any:
         """Build the chain from link ``base`` (default: the URDF root) to link ``tip``.
+
+        Several tips (a tuple of link names) give the tree of the paths from ``base`` to each
+        (a :class:`dlsik.model.TreeRobot`; joint order and rules: docs/trees.md); a 1-tuple
+        is the chain to its one tip.
 
         A path ending in ``.xacro`` is expanded first (see :meth:`from_xacro`). Fixed joints are
         folded into the transforms; branches off the chain (grippers, fingers, mimic joints)
@@ -72,14 +76,14 @@ class RobotConstructors:
         return loaders.from_urdf(cls, path, tip, base, kwargs)
 
     @classmethod
-    def from_urdf_string(cls, xml: str | bytes, tip: str, base: str | None = None, **kwargs: Any) -> Any:
+    def from_urdf_string(cls, xml: str | bytes, tip: str | Sequence[str], base: str | None = None, **kwargs: Any) -> Any:
         """:meth:`from_urdf` for URDF text, e.g. the ROS ``robot_description`` parameter."""
         from dlsik.model import loaders
 
         return loaders.from_urdf_string(cls, xml, tip, base, kwargs)
 
     @classmethod
-    def from_xacro(cls, path: str | Path, tip: str, base: str | None = None, *,
+    def from_xacro(cls, path: str | Path, tip: str | Sequence[str], base: str | None = None, *,
                    mappings: Mapping[str, str] | None = None, **kwargs: Any) -> Any:
         """:meth:`from_urdf` for a ``.xacro`` file, expanded by the ``xacro`` package.
 
@@ -92,7 +96,7 @@ class RobotConstructors:
         return xacro.from_xacro(cls, path, tip, base, mappings, kwargs)
 
     @classmethod
-    def from_mjcf(cls, path: str | Path, tip: str, base: str | None = None, **kwargs: Any) -> Any:
+    def from_mjcf(cls, path: str | Path, tip: str | Sequence[str], base: str | None = None, **kwargs: Any) -> Any:
         """The chain from body ``base`` (default: the world body) to body ``tip`` of an MJCF
         file, compiled by MuJoCo (optional extra ``dlsik[mjcf]``); see :mod:`dlsik.model.mjcf`."""
         from dlsik.model import mjcf
@@ -100,7 +104,7 @@ class RobotConstructors:
         return mjcf.from_mjcf(cls, path, tip, base, kwargs)
 
     @classmethod
-    def from_description(cls, name: str, tip: str, base: str | None = None, **kwargs: Any) -> Any:
+    def from_description(cls, name: str, tip: str | Sequence[str], base: str | None = None, **kwargs: Any) -> Any:
         """A URDF of the ``robot_descriptions`` package by module name (``"ur5_description"``);
         optional extra ``dlsik[descriptions]``; see :mod:`dlsik.model.descriptions`."""
         from dlsik.model import descriptions

@@ -50,7 +50,7 @@ def _module(name: Any) -> Any:
                          f"and the clone failed (no network?): {type(exc).__name__}: {first}") from exc
 
 
-def from_description(cls: Any, name: str, tip: str, base: str | None, kwargs: dict[str, Any]) -> Any:
+def from_description(cls: Any, name: str, tip: Any, base: str | None, kwargs: dict[str, Any]) -> Any:
     """``Robot.from_description``: the description's URDF, xacro or MJCF, chain base to tip."""
     module = _module(name)
     kwargs.setdefault("name", name.removesuffix("_description"))

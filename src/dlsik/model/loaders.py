@@ -1,21 +1,31 @@
-"""Robot constructors from URDF files and text (the bodies of ``Robot.from_urdf*``)."""
+"""Robot constructors from URDF files and text (the bodies of ``Robot.from_urdf*``).
+
+One tip gives the serial chain :class:`dlsik.Robot`; several tips (a tuple of link names)
+the :class:`dlsik.model.tree.TreeRobot` of the chains to them (:mod:`dlsik.model._tree`).
+"""
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from dlsik.model.urdf import UrdfChain, chain_from_urdf, chain_from_urdf_string
+from dlsik.errors import InputError
+from dlsik.model._tree import ChainPart, check_tip_names, merge_chains
+from dlsik.model.urdf import UrdfChain, chain_from_tree, check_urdf_path
+from dlsik.model._urdf_xml import read_tree
 from dlsik.validation import check_pose
 
-__all__ = ["from_chain", "from_urdf", "from_urdf_string"]
+__all__ = ["from_chain", "from_parts", "from_urdf", "from_urdf_string", "from_urdf_tree"]
 
 
-def from_chain(cls: Any, chain: UrdfChain, source: str, kwargs: dict[str, Any]) -> Any:
+def from_chain(cls: Any, chain: UrdfChain, source: str, kwargs: dict[str, Any], tip: str | None = None) -> Any:
     """The robot of a URDF chain; keywords as :class:`dlsik.Robot` (a ``tool`` is appended)."""
     kwargs.setdefault("name", chain.name)
     kwargs.setdefault("source", source)
     kwargs.setdefault("frames", chain.frames)
+    if tip is not None:
+        kwargs.setdefault("tip_name", tip)
     tool = chain.tool
     user_tool = kwargs.pop("tool", None)
     if user_tool is not None:
@@ -23,16 +33,52 @@ def from_chain(cls: Any, chain: UrdfChain, source: str, kwargs: dict[str, Any]) 
     return cls(chain.joints, base=chain.base, tool=tool, **kwargs)
 
 
-def from_urdf(cls: Any, path: str | Path, tip: str, base: str | None, kwargs: dict[str, Any]) -> Any:
+def from_parts(parts: Sequence[ChainPart], name: str, source: str, kwargs: dict[str, Any]) -> Any:
+    """The :class:`~dlsik.model.tree.TreeRobot` of one chain per tip (``tool`` and
+    ``wrist_offset`` are refused: a tree has a frame per tip instead)."""
+    from dlsik.model.tree import TreeRobot
+
+    for key in ("tool", "wrist_offset", "frames", "tip_name"):
+        if kwargs.get(key) is not None:
+            raise InputError(f"{key}: not taken with several tips (tips: {', '.join(p[0] for p in parts)}); "
+                             f"a tree has a frame per tip")
+        kwargs.pop(key, None)
+    joints, parents, frames = merge_chains(parts)
+    kwargs.setdefault("name", name)
+    kwargs.setdefault("source", source)
+    return TreeRobot(joints, parents=parents, frames=frames, tips=tuple(p[0] for p in parts), **kwargs)
+
+
+def from_urdf_tree(cls: Any, read: Callable[[], Any], tip: Any, base: str | None, source: str,
+                   kwargs: dict[str, Any]) -> Any:
+    """The chain (one tip) or the tree (several) of the URDF tree ``read()`` returns."""
+    tips = check_tip_names(tip) if isinstance(tip, (tuple, list)) else (tip,)  # a bad single tip: the chain's error
+    tree = read()
+    if len(tips) == 1:
+        return from_chain(cls, chain_from_tree(tree, tips[0], base), source, kwargs, tips[0])
+    parts = []
+    for t in tips:
+        chain = chain_from_tree(tree, t, base)
+        parts.append((t, chain.joints, chain.frames))
+    return from_parts(parts, tree.name, source, kwargs)
+
+
+def from_urdf(cls: Any, path: str | Path, tip: Any, base: str | None, kwargs: dict[str, Any]) -> Any:
     """``Robot.from_urdf``: a ``.xacro`` path goes through :mod:`dlsik.model.xacro`."""
     if isinstance(path, (str, Path)) and str(path).endswith(".xacro"):
         from dlsik.model import xacro
 
         return xacro.from_xacro(cls, path, tip, base, None, kwargs)
-    return from_chain(cls, chain_from_urdf(path, tip=tip, base=base), str(path), kwargs)
+    p = check_urdf_path(path)
+    return from_urdf_tree(cls, lambda: read_tree(p, str(p)), tip, base, str(path), kwargs)
 
 
-def from_urdf_string(cls: Any, xml: str | bytes, tip: str, base: str | None, kwargs: dict[str, Any]) -> Any:
+def from_urdf_string(cls: Any, xml: str | bytes, tip: Any, base: str | None, kwargs: dict[str, Any]) -> Any:
     """``Robot.from_urdf_string``; ``source=`` names the text in messages (default ``<string>``)."""
+    from dlsik.errors import UrdfError
+
     source = str(kwargs.get("source") or "<string>")
-    return from_chain(cls, chain_from_urdf_string(xml, tip=tip, base=base, source=source), source, kwargs)
+    if not isinstance(xml, (str, bytes, bytearray)):
+        raise UrdfError(f"xml: expected URDF text (str or bytes), got {type(xml).__name__}")
+    data = xml.encode() if isinstance(xml, str) else bytes(xml)
+    return from_urdf_tree(cls, lambda: read_tree(data, source), tip, base, source, kwargs)

@@ -132,7 +132,17 @@ def from_mjcf(cls: Any, path: str | Path, tip: str, base: str | None, kwargs: di
     """``Robot.from_mjcf``; keywords as :class:`dlsik.Robot` (a ``tool`` is appended)."""
     from dlsik.validation import check_pose
 
+    if isinstance(tip, (tuple, list)):
+        from dlsik.model._tree import check_tip_names
+        from dlsik.model.loaders import from_parts
+
+        tips = check_tip_names(tip)
+        if len(tips) > 1:
+            chains = [mjcf_chain(path, t, base) for t in tips]
+            return from_parts([(t, c[1], c[3]) for t, c in zip(tips, chains)], chains[0][0], str(path), kwargs)
+        tip = tips[0]
     name, joints, tool, frames = mjcf_chain(path, tip, base)
+    kwargs.setdefault("tip_name", tip)
     kwargs.setdefault("name", name)
     kwargs.setdefault("source", str(path))
     kwargs.setdefault("frames", frames)

@@ -57,12 +57,14 @@ class Robot(RobotConstructors, RobotAttributes):
         frames: named frames of the chain, name -> ``(k, T)``: the frame moves with the first
             k joints and sits at T (4, 4) in joint k-1's child frame (in the base link for
             k = 0). Default: ``"base"`` and one frame per joint, named after it.
+        tip_name: the tip's name in :attr:`tips` (a URDF chain: the tip link), also accepted
+            as a key of a ``solve_ik`` target dict.
     """
 
     __slots__ = (
         "_joints", "_base", "_tool", "_name", "_configurations", "_wrist_offset", "_source",
         "_F", "_jtype", "_frame_fix", "_lower", "_upper", "_vel", "_names", "_dof", "_zero3",
-        "_continuous", "_qshape", "_jshape", "_frames", "_cache", "_Fp", "_last_out",
+        "_continuous", "_qshape", "_jshape", "_frames", "_cache", "_Fp", "_last_out", "_tips",
     )
 
     def __init__(
@@ -76,6 +78,7 @@ class Robot(RobotConstructors, RobotAttributes):
         wrist_offset: ArrayLike | None = None,
         source: str = "",
         frames: Mapping[str, tuple[int, ArrayLike]] | None = None,
+        tip_name: str = "tip",
     ) -> None:
         joints = tuple(joints)
         if not joints:
@@ -95,6 +98,9 @@ class Robot(RobotConstructors, RobotAttributes):
             if np.abs(pose[:3, 3]).max() > MAX_ABS:
                 raise ModelInputError(f"{what}: translation expected within +-{MAX_ABS:g} m, got {pose[:3, 3].tolist()}")
         self._name = str(name)
+        if not isinstance(tip_name, str):
+            raise InputError(f"tip_name: expected a str, got {type(tip_name).__name__} {tip_name!r}")
+        self._tips = (tip_name,)
         self._source = str(source)
         self._lower = _frozen([j.lower for j in joints])
         self._upper = _frozen([j.upper for j in joints])
@@ -125,7 +131,7 @@ class Robot(RobotConstructors, RobotAttributes):
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
         """Pickle by the constructor's arguments (for multiprocessing and Dask workers)."""
         return _rebuild, (self._joints, self._base, self._tool, self._name, dict(self._configurations),
-                          self._wrist_offset, self._source, dict(self._frames))
+                          self._wrist_offset, self._source, dict(self._frames), self._tips[0])
 
     def _check_q(self, q: Any) -> FloatArray:
         """q (n,) or (B, n) as a writable C-contiguous float64 array: the one type the kernels
@@ -245,6 +251,11 @@ class Robot(RobotConstructors, RobotAttributes):
         return self.fk_jacobian(q, point=point, frame=frame)[1]
 
     @property
+    def tips(self) -> tuple[str, ...]:
+        """The tips' names: a 1-tuple for a chain (a URDF chain's tip link, else ``"tip"``)."""
+        return self._tips
+
+    @property
     def frame_names(self) -> tuple[str, ...]:
         """Names ``fk``/``jacobian`` take as ``frame``, base to tip (a URDF's chain links);
         ``"tip"`` always means the tip."""
@@ -282,7 +293,7 @@ class Robot(RobotConstructors, RobotAttributes):
 
 def _rebuild(joints: tuple[Joint, ...], base: FloatArray, tool: FloatArray, name: str,
              configurations: dict[str, FloatArray], wrist_offset: FloatArray | None, source: str,
-             frames: dict[str, tuple[int, FloatArray]] | None = None) -> Robot:
+             frames: dict[str, tuple[int, FloatArray]] | None = None, tip_name: str = "tip") -> Robot:
     """The :class:`Robot` that ``Robot.__reduce__`` describes."""
     return Robot(joints, base=base, tool=tool, name=name, configurations=configurations,
-                 wrist_offset=wrist_offset, source=source, frames=frames)
+                 wrist_offset=wrist_offset, source=source, frames=frames, tip_name=tip_name)

@@ -192,12 +192,28 @@ def _path(tree: UrdfTree, base: str, tip: str) -> list[RawJoint]:
     link = tip
     while link != base:
         if link not in tree.parent_of:
-            raise UrdfError(f"tip: link {tip!r} is not below base {base!r} in {tree.source}")
+            raise UrdfError(f"tip: link {tip!r} is not below base {base!r} in {tree.source}; "
+                            f"links below {base!r}: {_below(tree, base)}")
         joint = tree.joint(tree.parent_of[link])
         joints.append(joint)
         link = joint.parent
     joints.reverse()
     return joints
+
+
+def _below(tree: UrdfTree, base: str) -> str:
+    """The links below ``base`` (its descendants), listed as in an "unknown link" message."""
+    children: dict[str, list[str]] = {}
+    for parent, child in zip(tree.joints.parents, tree.joints.children):
+        children.setdefault(parent, []).append(child)
+    names, stack = [], list(reversed(children.get(base, [])))
+    while stack:
+        link = stack.pop()
+        names.append(link)
+        stack.extend(reversed(children.get(link, [])))
+    if not names:
+        return "(none)"
+    return ", ".join(names[:_MAX_LISTED]) + (f", ... ({len(names)} in all)" if len(names) > _MAX_LISTED else "")
 
 
 def _actuated(j: RawJoint, origin: FloatArray, base: str, tip: str, source: str) -> Joint:

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from dlsik.errors import UrdfError
-from dlsik.model.urdf import chain_from_urdf_string, check_urdf_path
+from dlsik.model.urdf import check_urdf_path
 
 __all__ = ["expand_xacro", "from_xacro"]
 
@@ -97,11 +97,12 @@ def expand_xacro(path: str | Path, *, mappings: Mapping[str, str] | None = None,
         raise UrdfError(f"xacro: cannot expand {p}: {type(exc).__name__}: {exc}") from exc
 
 
-def from_xacro(cls: Any, path: str | Path, tip: str, base: str | None, mappings: Mapping[str, str] | None,
+def from_xacro(cls: Any, path: str | Path, tip: Any, base: str | None, mappings: Mapping[str, str] | None,
                kwargs: dict[str, Any]) -> Any:
     """``Robot.from_xacro``: expand, then build as :meth:`dlsik.Robot.from_urdf_string`."""
-    from dlsik.model.loaders import from_chain
+    from dlsik.model._urdf_xml import read_tree
+    from dlsik.model.loaders import from_urdf_tree
 
     packages = kwargs.pop("packages", None)
     text = expand_xacro(path, mappings=mappings, packages=packages)
-    return from_chain(cls, chain_from_urdf_string(text, tip=tip, base=base, source=str(path)), str(path), kwargs)
+    return from_urdf_tree(cls, lambda: read_tree(text.encode(), str(path)), tip, base, str(path), kwargs)

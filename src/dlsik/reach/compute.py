@@ -132,6 +132,9 @@ def compute(
         InputError: bad settings, bounds that miss the reach, a grid over ``memory_limit``,
             an unwritable ``out``; MapMismatchError: ``out`` holds a map of other settings.
     """
+    from dlsik.model.tree import require_chain
+
+    require_chain(robot, "dlsik.reach")
     t0 = time.perf_counter()
     chain = chain_of(robot)
     settings = make_settings(resolution=resolution, orientations=orientations, task=task, plane=plane,

@@ -52,6 +52,9 @@ def _reach_part(robot: Robot, reach: Any) -> dict[str, Any] | None:
 def _single_page(robot: Robot, recording: Recording | str | Path | None, ik: Any, targets: Any, q: Any,
                  eps_band: float | None, urdf: str | Path | None, base: str | None,
                  reach: Any = None) -> str:
+    from dlsik.model.tree import require_chain
+
+    require_chain(robot, "dlsik.view")
     eps = check_eps_band(eps_band)
     part = robot_part(robot, urdf, base)
     runs = single_run(robot, recording=recording, ik=ik, targets=targets, q=q, eps_band=eps)
