@@ -165,7 +165,7 @@ class TreeRobot(Robot):
             TK.bodies_fk_jac(self._tree, qa, bodies, offset, Tk, J)
         else:
             TK.bodies_fk_jac_batch(self._tree, qa, bodies, offset, Tk, J)
-        return T, J
+        return (T, J) if out is None else out
 
     def fk(self, q: ArrayLike, *, frame: str | None = None) -> FloatArray:
         """Poses of the tips (k, 4, 4) (or (B, k, 4, 4)), or of ``frame``: (4, 4) (or (B, 4, 4))."""
