@@ -10,7 +10,7 @@ import numpy as np
 
 from dlsik._typing import FloatArray
 
-__all__ = ["IKResult", "BatchIKResult", "Reason", "REASONS"]
+__all__ = ["IKResult", "BatchIKResult", "MultiIKResult", "MultiBatchIKResult", "Reason", "REASONS"]
 
 
 def _num(x: float) -> float | None:
@@ -126,3 +126,51 @@ class BatchIKResult:
             reason=self.reason[index],
             elapsed=self.elapsed,
         )
+
+
+@dataclass(frozen=True)
+class MultiIKResult(IKResult):
+    """The answer of :func:`dlsik.solve_ik` for several tips (a dict of targets, docs/trees.md).
+
+    As :class:`IKResult`, with ``success`` meaning every targeted tip within pos_tol and
+    rot_tol and ``position_error`` / ``rotation_error`` the largest over the tips; and
+    ``tips``: the targeted tips, in the robot's tip order; ``tip_position_error`` (k,) [m] and
+    ``tip_rotation_error`` (k,) [rad]: each tip's masked errors at ``q``.
+    """
+
+    tips: tuple[str, ...]
+    tip_position_error: FloatArray
+    tip_rotation_error: FloatArray
+
+    def to_dict(self) -> dict[str, Any]:
+        """As :meth:`IKResult.to_dict`, with ``tips`` and the per-tip errors."""
+        out = super().to_dict()
+        out["tips"] = list(self.tips)
+        out["tip_position_error"] = [_num(v) for v in self.tip_position_error]
+        out["tip_rotation_error"] = [_num(v) for v in self.tip_rotation_error]
+        return out
+
+
+@dataclass(frozen=True)
+class MultiBatchIKResult(BatchIKResult):
+    """The answers of :func:`dlsik.solve_ik_batch` for several tips: as :class:`BatchIKResult`
+    (errors: the largest over the tips), with ``tips`` and ``tip_position_error`` /
+    ``tip_rotation_error`` (B, k)."""
+
+    tips: tuple[str, ...] = ()
+    tip_position_error: FloatArray = field(default_factory=lambda: np.zeros((0, 0)))
+    tip_rotation_error: FloatArray = field(default_factory=lambda: np.zeros((0, 0)))
+
+    def to_dict(self) -> dict[str, Any]:
+        out = super().to_dict()
+        out["tips"] = list(self.tips)
+        out["tip_position_error"] = [[_num(v) for v in row] for row in self.tip_position_error]
+        out["tip_rotation_error"] = [[_num(v) for v in row] for row in self.tip_rotation_error]
+        return out
+
+    def __getitem__(self, index: int) -> MultiIKResult:  # type: ignore[override]
+        """The b-th answer as a :class:`MultiIKResult` (``elapsed`` is that of the whole batch)."""
+        one = BatchIKResult.__getitem__(self, index)
+        return MultiIKResult(one.q, one.success, one.position_error, one.rotation_error, one.iterations,
+                             one.restarts, one.reason, one.elapsed, self.tips,
+                             self.tip_position_error[index].copy(), self.tip_rotation_error[index].copy())

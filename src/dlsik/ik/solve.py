@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Mapping
 from types import MappingProxyType
 from typing import Any
 
@@ -34,7 +35,7 @@ from dlsik.ik._burst import solve_batch_burst
 from dlsik.ik._setup import Chain, chain_of, check_budgets, check_q0, check_target, check_targets, check_weights
 from dlsik.ik.result import BatchIKResult, IKResult, Reason
 from dlsik.errors import InputError
-from dlsik.model import Robot
+from dlsik.model import Robot, TreeRobot
 from dlsik.validation import check_scalar
 
 __all__ = ["solve_ik", "solve_ik_batch", "DEFAULTS"]
@@ -54,6 +55,7 @@ DEFAULTS = MappingProxyType({
     "polish": 1e-8,             # below this E an attempt is never restarted for slow progress
 })
 _BURST = 4  # attempts per compiled call between two checks of the clock
+_NDARRAY = np.ndarray
 
 
 _PARAMS: dict[tuple[Any, ...], tuple[Chain, FloatArray]] = {}
@@ -168,7 +170,17 @@ def solve_ik(
     Raises:
         InputError (ShapeError, NonFiniteError): a malformed robot, target, q0, weight,
             tolerance or budget.
+
+    Several tips (a tree, docs/trees.md): ``target`` a dict ``{tip: target, ...}``, each in
+    any of the forms above, ``weights`` None, one (6,) or a dict ``{tip: (6,)}``; success
+    needs every targeted tip within the tolerances; a tip left out is free. The answer is a
+    :class:`dlsik.ik.result.MultiIKResult` (the per-tip errors besides the largest). A name
+    that is not a tip raises UnknownNameError listing the tips.
     """
+    if type(target) is not _NDARRAY and isinstance(target, Mapping):  # several tips: beside the path below
+        return _solve_dict(robot, target, q0, pos_tol=pos_tol, rot_tol=rot_tol, timeout=timeout,
+                           max_iterations=max_iterations, restarts=restarts, seed=seed, weights=weights,
+                           attempt_iterations=attempt_iterations, xyzw=xyzw)
     t0 = _clock()
     chain = chain_of(robot)
     T_des, position_only = check_target(target, xyzw=_check_flag(xyzw, "xyzw"))
@@ -232,7 +244,14 @@ def solve_ik_batch(
     run in bursts of 4 with the clock checked in between (so a budget may be exceeded by one
     burst); targets stopped by a budget report ``"timeout"``. Without one the batch is a
     single compiled call and the iteration budgets bound the work.
+
+    Several tips: ``targets`` a dict ``{tip: targets (B, ...)}`` (the same B for each), as
+    for :func:`solve_ik`; the answer is a :class:`dlsik.ik.result.MultiBatchIKResult`.
     """
+    if type(targets) is not _NDARRAY and isinstance(targets, Mapping):  # several tips
+        return _solve_batch_dict(robot, targets, q0, pos_tol=pos_tol, rot_tol=rot_tol, max_iterations=max_iterations,
+                                 restarts=restarts, seed=seed, weights=weights, attempt_iterations=attempt_iterations,
+                                 timeout=timeout, target_timeout=target_timeout, xyzw=xyzw)
     t0 = _clock()
     chain = chain_of(robot)
     T_des, position_only = check_targets(targets, xyzw=_check_flag(xyzw, "xyzw"))
@@ -263,6 +282,30 @@ def solve_ik_batch(
     used = np.array([_restarts(int(found[b]), int(started[b])) for b in range(B)], dtype=np.int64)
     return BatchIKResult(Q, found >= 0, states[:, K.ST_POS].copy(), states[:, K.ST_ROT].copy(), iterations,
                          used, reasons, _clock() - t0, spent)
+
+
+def _solve_dict(robot: Any, target: Mapping[Any, Any], q0: Any, **options: Any) -> IKResult:
+    """:func:`solve_ik` for a dict of targets: a chain's one tip is the single-target solve."""
+    from dlsik.ik import _multi
+
+    _check_flag(options["xyzw"], "xyzw")
+    if not isinstance(robot, TreeRobot):
+        chain_of(robot)  # a non-robot raises as for one target
+        one, weights = _multi.chain_target(robot, target, options.pop("weights"), "target")
+        return solve_ik(robot, one, q0, weights=weights, **options)
+    return _multi.solve_ik_multi(robot, target, q0, **options)
+
+
+def _solve_batch_dict(robot: Any, targets: Mapping[Any, Any], q0: Any, **options: Any) -> BatchIKResult:
+    """:func:`solve_ik_batch` for a dict of targets (as :func:`_solve_dict`)."""
+    from dlsik.ik import _multi
+
+    _check_flag(options["xyzw"], "xyzw")
+    if not isinstance(robot, TreeRobot):
+        chain_of(robot)
+        many, weights = _multi.chain_target(robot, targets, options.pop("weights"), "targets")
+        return solve_ik_batch(robot, many, q0, weights=weights, **options)
+    return _multi.solve_ik_batch_multi(robot, targets, q0, **options)
 
 
 def _bursts(args: tuple[Any, ...], attempts: int, max_iterations: int, Q: FloatArray, states: FloatArray,

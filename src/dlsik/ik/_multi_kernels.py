@@ -1,0 +1,211 @@
+"""Compiled Levenberg-Marquardt position IK towards several tips of a tree at once (docs/trees.md).
+
+The single-target iteration of :mod:`dlsik.ik._kernels` on the stacked task: for the k
+targeted tips (bodies b_1 .. b_k of the tree)
+
+    e  = [e_1; ...; e_k],  e_t = [p_d,t - p_t(q); log(R_d,t R_t(q)^T)]      (6k,)  [m; rad]
+    J  = [J_1; ...; J_k]   (6k, n): each tip's geometric Jacobian over all the tree's joints
+    E  = 1/2 e^T We e,     dq = (J^T We J + Wn)^-1 J^T We e,  Wn = (e_gain E + mu) I
+
+with the same adaptive mu, clamping, stall test and counter-based restarts. An attempt
+succeeds when every tip's masked errors are within pos_tol and rot_tol (checked on the FK of
+the q returned). A tip without a target is not in the task: its joints move only as the other
+tips need. There is no reach-ball test (a tree's tips share joints: a ball per tip would not
+prove a pair unreachable), so a hopeless target runs its budgets.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numba as nb
+import numpy as np
+
+from dlsik._typing import FloatArray, IntArray
+from dlsik.ik._kernels import (
+    N_STATE, P_ATTEMPT_ITERS, P_E_GAIN, P_MAX_ITERS, P_MU_DOWN, P_MU_UP, P_POLISH, P_POS_TOL, P_ROT_TOL,
+    P_STALL_RATIO, P_STALL_WINDOW, P_WBAR, MU_MAX, MU_MIN, ST_ATTEMPTS, ST_BEST, ST_ITER, ST_POS, ST_ROT,
+    _copy, _copy2, _masked_errors, _project, new_state, start_configuration,
+)
+from dlsik.model._tree_kernels import TreeArrays, body_jacobian, body_pose, joint_frames
+from dlsik.spatial import _nb_pose_error
+
+__all__ = ["MultiTask", "solve_attempts_multi", "solve_batch_multi", "solve_batch_burst_multi", "N_STATE"]
+
+
+class MultiTask(NamedTuple):
+    """The stacked task: ``bodies`` (k,) int64, the targeted tips' body indices in the tree;
+    ``we`` (6k,) the weights, tip t's at 6t .. 6t + 5, divided by the largest; ``limits``
+    (4, n) and ``wrap`` (n,) as for a chain (:class:`dlsik.ik._setup.Chain`); ``params``
+    (N_PARAMS,) as :func:`dlsik.ik._kernels.solve_attempts` (reach unused)."""
+
+    bodies: IntArray
+    we: FloatArray
+    limits: FloatArray
+    wrap: IntArray
+    params: FloatArray
+
+
+@nb.njit(cache=True, inline="always")
+def _lm_step_rows(J: FloatArray, e: FloatArray, we: FloatArray, lam: float, A: FloatArray, g: FloatArray) -> None:
+    """g <- (J^T We J + lam I)^-1 J^T We e for J (m, n), by Cholesky of A (n, n) in place."""
+    m, n = J.shape
+    for i in range(n):
+        s = 0.0
+        for k in range(m):
+            s += J[k, i] * we[k] * e[k]
+        g[i] = s
+        for j in range(i + 1):
+            s = 0.0
+            for k in range(m):
+                s += J[k, i] * we[k] * J[k, j]
+            A[i, j] = s
+        A[i, i] += lam
+    for j in range(n):
+        s = A[j, j]
+        for k in range(j):
+            s -= A[j, k] * A[j, k]
+        d = math.sqrt(s)
+        A[j, j] = d
+        for i in range(j + 1, n):
+            s = A[i, j]
+            for k in range(j):
+                s -= A[i, k] * A[j, k]
+            A[i, j] = s / d
+    for i in range(n):
+        s = g[i]
+        for k in range(i):
+            s -= A[i, k] * g[k]
+        g[i] = s / A[i, i]
+    for i in range(n - 1, -1, -1):
+        s = g[i]
+        for k in range(i + 1, n):
+            s -= A[k, i] * g[k]
+        g[i] = s / A[i, i]
+
+
+@nb.njit(cache=True)
+def _evaluate(tree: TreeArrays, task: MultiTask, q: FloatArray, T_des: FloatArray, W: FloatArray, T: FloatArray,
+              J: FloatArray, e: FloatArray, tip_err: FloatArray, zero3: FloatArray) -> tuple[float, float, float, bool]:
+    """Stacked J (6k, n) and e (6k,) at q; per-tip errors into tip_err (k, 2); returns
+    (largest position error [m], largest rotation error [rad], cost E, every tip within tolerance)."""
+    joint_frames(tree, q, W)
+    pe_max = 0.0
+    re_max = 0.0
+    cost = 0.0
+    ok = True
+    pos_tol = task.params[P_POS_TOL]
+    rot_tol = task.params[P_ROT_TOL]
+    for t in range(task.bodies.shape[0]):
+        b = task.bodies[t]
+        body_pose(tree, W, b, T)
+        body_jacobian(tree, W, b, T, zero3, J, 6 * t)
+        e_t = e[6 * t:6 * t + 6]
+        _nb_pose_error(T, T_des[t], 2, e_t)
+        pe, re, c = _masked_errors(e_t, task.we[6 * t:6 * t + 6])
+        tip_err[t, 0] = pe
+        tip_err[t, 1] = re
+        pe_max = max(pe_max, pe)
+        re_max = max(re_max, re)
+        cost += c
+        ok = ok and pe <= pos_tol and re <= rot_tol
+    return pe_max, re_max, cost, ok
+
+
+@nb.njit(cache=True)
+def solve_attempts_multi(tree: TreeArrays, task: MultiTask, T_des: FloatArray, q0: FloatArray, seed: int,
+                         first: int, last: int, q_best: FloatArray, state: FloatArray, tip_err: FloatArray) -> int:
+    """Attempts ``first .. last - 1`` towards the poses T_des (k, 4, 4) of the task's tips; the
+    attempt that converged or -1. ``q0`` (n,) within limits; ``q_best`` (n,), ``state``
+    (N_STATE,) as :func:`dlsik.ik._kernels.solve_attempts` (errors: the largest over the
+    tips) and ``tip_err`` (k, 2): each tip's position and rotation error at q_best."""
+    n = tree.jtype.shape[0]
+    m = 6 * task.bodies.shape[0]
+    p = task.params
+    lower = task.limits[0]
+    upper = task.limits[1]
+    W = np.empty((n, 3, 4))
+    T = np.empty((4, 4))
+    J = np.empty((m, n))
+    J_acc = np.empty((m, n))
+    A = np.empty((n, n))
+    e = np.empty(m)
+    e_acc = np.empty(m)
+    g = np.empty(n)
+    q = np.empty(n)
+    q_acc = np.empty(n)
+    err = np.empty_like(tip_err)
+    zero3 = np.zeros(3)
+    per_attempt = int(p[P_ATTEMPT_ITERS])
+    budget = int(p[P_MAX_ITERS])
+    window = int(p[P_STALL_WINDOW])
+    if first == 0:
+        new_state(state)
+    for attempt in range(first, last):
+        if state[ST_ITER] >= budget:
+            return -1
+        state[ST_ATTEMPTS] += 1.0
+        if attempt == 0:
+            _copy(q0, q)
+        else:
+            start_configuration(seed, attempt, task.limits[2], task.limits[3], q)
+        mu = p[P_WBAR]
+        cost_acc = np.inf
+        cost_ref = np.inf
+        for it in range(per_attempt):
+            if state[ST_ITER] >= budget:
+                break
+            pe, re, cost, ok = _evaluate(tree, task, q, T_des, W, T, J, e, err, zero3)
+            state[ST_ITER] += 1.0
+            if cost < state[ST_BEST] or ok:
+                state[ST_BEST] = cost
+                state[ST_POS] = pe
+                state[ST_ROT] = re
+                _copy(q, q_best)
+                _copy2(err, tip_err)
+            if ok:
+                return attempt
+            if cost < cost_acc:
+                cost_acc = cost
+                _copy(q, q_acc)
+                _copy2(J, J_acc)
+                _copy(e, e_acc)
+                mu = max(mu * p[P_MU_DOWN], MU_MIN)
+            else:
+                mu *= p[P_MU_UP]
+                if mu > MU_MAX:
+                    break
+            if it >= window and it % window == 0:
+                if cost_acc > p[P_STALL_RATIO] * cost_ref and cost_acc > p[P_POLISH]:
+                    break
+                cost_ref = cost_acc
+            elif it == 0:
+                cost_ref = cost_acc
+            _lm_step_rows(J_acc, e_acc, task.we, p[P_E_GAIN] * cost_acc + mu, A, g)
+            for i in range(n):
+                q[i] = q_acc[i] + g[i]
+            _project(q, lower, upper, task.wrap)
+    return -1
+
+
+@nb.njit(cache=True, parallel=True)
+def solve_batch_multi(tree: TreeArrays, task: MultiTask, T_des: FloatArray, Q0: FloatArray, seed: int,
+                      attempts: int, Q_best: FloatArray, states: FloatArray, tip_err: FloatArray,
+                      found: IntArray) -> None:
+    """:func:`solve_attempts_multi` for T_des (B, k, 4, 4) on all cores; element b equals a single solve."""
+    for b in nb.prange(T_des.shape[0]):
+        found[b] = solve_attempts_multi(tree, task, T_des[b], Q0[b], seed, 0, attempts, Q_best[b], states[b],
+                                        tip_err[b])
+
+
+@nb.njit(cache=True, parallel=True)
+def solve_batch_burst_multi(tree: TreeArrays, task: MultiTask, T_des: FloatArray, Q0: FloatArray, seed: int,
+                            first: int, last: int, active: IntArray, Q_best: FloatArray, states: FloatArray,
+                            tip_err: FloatArray, found: IntArray) -> None:
+    """Attempts ``first .. last - 1`` of the targets ``active``, for time budgets (as
+    :func:`dlsik.ik._burst.solve_batch_burst`)."""
+    for k in nb.prange(active.shape[0]):
+        b = active[k]
+        found[b] = solve_attempts_multi(tree, task, T_des[b], Q0[b], seed, first, last, Q_best[b], states[b],
+                                        tip_err[b])
