@@ -1,0 +1,131 @@
+"""Position IK with several targets on a tree: solve_ik / solve_ik_batch with a dict {tip: target}
+(docs/trees.md)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import dlsik
+from dlsik.errors import InputError, ModelInputError, UnknownNameError
+from dlsik.ik.result import MultiBatchIKResult, MultiIKResult
+from dlsik.spatial import log_so3
+from tree_cases import DUAL, DUAL_TIPS
+
+LEFT, RIGHT = DUAL_TIPS
+
+
+@pytest.fixture(scope="module")
+def tree():
+    return dlsik.Robot.from_urdf(DUAL, tip=DUAL_TIPS)
+
+
+@pytest.fixture(scope="module")
+def poses(tree):
+    """Reachable hand poses (8, 2, 4, 4): the FK of random configurations."""
+    return tree.fk(tree.random_configurations(8, seed=21))
+
+
+def _errors(T, T_des):
+    return np.linalg.norm(T[:3, 3] - T_des[:3, 3]), np.linalg.norm(log_so3(T_des[:3, :3] @ T[:3, :3].T))
+
+
+def test_two_hand_poses_are_reached_together(tree, poses) -> None:
+    for b in range(4):
+        r = dlsik.solve_ik(tree, {LEFT: poses[b, 0], RIGHT: poses[b, 1]}, timeout=None, seed=b)
+        assert isinstance(r, MultiIKResult) and r.success and r.reason == "converged" and r.tips == DUAL_TIPS
+        T = tree.fk(r.q)
+        for t in range(2):
+            pe, re = _errors(T[t], poses[b, t])
+            assert pe <= 1e-5 and re <= 1e-4
+            assert abs(pe - r.tip_position_error[t]) < 1e-12
+        assert r.position_error == max(r.tip_position_error) and tree.within_limits(r.q)
+
+
+def test_targets_take_every_single_target_form(tree, poses) -> None:
+    T_l, T_r = poses[0]
+    quat = dlsik.spatial.quat_from_matrix(T_r[:3, :3])  # scalar first
+    r = dlsik.solve_ik(tree, {LEFT: T_l[:3, 3], RIGHT: np.concatenate([T_r[:3, 3], quat])}, timeout=None)
+    assert r.success
+    T = tree.fk(r.q)
+    assert np.linalg.norm(T[0, :3, 3] - T_l[:3, 3]) <= 1e-5  # a position: orientation free
+    assert max(_errors(T[1], T_r)) <= 1e-4
+
+
+def test_a_tip_left_out_is_free(tree, poses) -> None:
+    r = dlsik.solve_ik(tree, {RIGHT: poses[1, 1]}, timeout=None)
+    assert r.success and r.tips == (RIGHT,) and r.tip_position_error.shape == (1,)
+    assert _errors(tree.fk(r.q, frame=RIGHT), poses[1, 1])[0] <= 1e-5
+    start = tree.mid_configuration()
+    left_only = [i for i, n in enumerate(tree.joint_names) if n.startswith("left_")]
+    assert np.array_equal(r.q[left_only], start[left_only])  # no task moves the free arm
+
+
+def test_per_tip_weights_drop_a_tips_orientation(tree, poses) -> None:
+    T_l = poses[2, 0].copy()
+    T_l[:3, :3] = np.eye(3)  # an orientation the position-only weights ignore
+    r = dlsik.solve_ik(tree, {LEFT: T_l, RIGHT: poses[2, 1]}, timeout=None,
+                       weights={LEFT: [1, 1, 1, 0, 0, 0]})
+    assert r.success
+    assert _errors(tree.fk(r.q)[0], T_l)[0] <= 1e-5
+
+
+def test_the_batch_equals_the_single_solves(tree, poses) -> None:
+    batch = dlsik.solve_ik_batch(tree, {LEFT: poses[:, 0], RIGHT: poses[:, 1]})
+    assert isinstance(batch, MultiBatchIKResult) and batch.tip_position_error.shape == (8, 2)
+    for b in range(3):
+        one = dlsik.solve_ik(tree, {LEFT: poses[b, 0], RIGHT: poses[b, 1]}, timeout=None)
+        assert np.array_equal(batch.q[b], one.q) and batch.success[b] == one.success
+        assert isinstance(batch[b], MultiIKResult) and np.array_equal(batch[b].tip_position_error, one.tip_position_error)
+    assert batch.success_rate == 1.0
+
+
+def test_a_budgeted_batch_runs_in_bursts_to_the_same_answers(tree, poses) -> None:
+    plain = dlsik.solve_ik_batch(tree, {LEFT: poses[:4, 0], RIGHT: poses[:4, 1]})
+    timed = dlsik.solve_ik_batch(tree, {LEFT: poses[:4, 0], RIGHT: poses[:4, 1]}, timeout=60.0)
+    assert np.array_equal(plain.q, timed.q) and timed.target_elapsed is not None
+
+
+def test_a_chain_takes_a_dict_of_its_one_tip_as_the_single_solve() -> None:
+    chain = dlsik.Robot.from_urdf(DUAL, tip=LEFT)
+    T = chain.fk(chain.random_configurations(1, seed=3)[0])
+    one = dlsik.solve_ik(chain, T, timeout=None)
+    for key in (LEFT, "tip"):
+        r = dlsik.solve_ik(chain, {key: T}, timeout=None)
+        assert type(r) is dlsik.IKResult and np.array_equal(r.q, one.q)
+    rb = dlsik.solve_ik_batch(chain, {LEFT: T[None]})
+    assert np.array_equal(rb.q[0], one.q)
+    with pytest.raises(UnknownNameError, match=r"target: 'right_panda_hand_tcp' is not a tip of dual_panda; "
+                                               r"tips: left_panda_hand_tcp"):
+        dlsik.solve_ik(chain, {RIGHT: T})
+
+
+def test_a_name_that_is_not_a_tip_lists_the_tips(tree, poses) -> None:
+    with pytest.raises(UnknownNameError, match=r"target: 'left_panda_link4' is not a tip of dual_panda; "
+                                               r"tips: left_panda_hand_tcp, right_panda_hand_tcp"):
+        dlsik.solve_ik(tree, {"left_panda_link4": poses[0, 0]})
+    with pytest.raises(UnknownNameError, match=r"targets: 'nope' is not a tip of dual_panda; tips: "):
+        dlsik.solve_ik_batch(tree, {"nope": poses[:, 0]})
+
+
+def test_bad_dicts_are_refused(tree, poses) -> None:
+    with pytest.raises(InputError, match=r"target: expected at least one tip target, got an empty mapping; tips: "):
+        dlsik.solve_ik(tree, {})
+    with pytest.raises(UnknownNameError, match=r"weights: 'right_panda_hand_tcp' is not a targeted tip; targeted: "
+                                               r"left_panda_hand_tcp"):
+        dlsik.solve_ik(tree, {LEFT: poses[0, 0]}, weights={RIGHT: np.ones(6)})
+    with pytest.raises(InputError, match=r"weights\['left_panda_hand_tcp'\]: expected at least one positive weight"):
+        dlsik.solve_ik(tree, {LEFT: poses[0, 0]}, weights={LEFT: np.zeros(6)})
+    with pytest.raises(InputError, match=r"targets: expected the same number of targets for every tip, got "):
+        dlsik.solve_ik_batch(tree, {LEFT: poses[:3, 0], RIGHT: poses[:2, 1]})
+    with pytest.raises(dlsik.errors.ShapeError, match=r"target\['right_panda_hand_tcp'\]"):
+        dlsik.solve_ik(tree, {RIGHT: np.zeros(5)})
+    bad = poses[0, 0].copy()
+    bad[0, 0] = np.nan
+    with pytest.raises(InputError, match=r"target\['left_panda_hand_tcp'\]"):
+        dlsik.solve_ik(tree, {LEFT: bad})
+
+
+def test_a_single_target_on_a_tree_is_refused(tree, poses) -> None:
+    with pytest.raises(ModelInputError, match=r"several tips: not yet supported by a single target"):
+        dlsik.solve_ik_batch(tree, poses[:, 0])
