@@ -110,6 +110,33 @@ def _ik() -> None:
     dlsik.solve_ik_batch(robot, targets, timeout=10.0)
 
 
+_TREE = """<robot name="warmup_tree"><link name="base"/><link name="a"/><link name="l"/><link name="r"/>
+<joint name="j0" type="revolute"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/>
+<limit lower="-2" upper="2" velocity="1"/></joint>
+<joint name="jl" type="revolute"><parent link="a"/><child link="l"/><origin xyz="0 0.2 0.3"/><axis xyz="0 1 0"/>
+<limit lower="-2" upper="2" velocity="1"/></joint>
+<joint name="jr" type="prismatic"><parent link="a"/><child link="r"/><origin xyz="0 -0.2 0.3"/><axis xyz="1 0 0"/>
+<limit lower="-0.2" upper="0.2" velocity="1"/></joint></robot>"""
+
+
+def _trees() -> None:
+    import dlsik
+
+    robot = dlsik.Robot.from_urdf_string(_TREE, tip=("l", "r"))
+    q = robot.mid_configuration()
+    Q = np.stack([q, q])
+    robot.fk(q)
+    robot.fk(Q)
+    robot.fk_jacobian(q)
+    robot.fk_jacobian(Q)
+    robot.fk_jacobian(q, frame="a")
+    robot.frames(q)
+    T = robot.fk(np.full(robot.dof, 0.1))
+    dlsik.solve_ik(robot, {"l": T[0, :3, 3], "r": T[1, :3, 3]}, timeout=None)
+    dlsik.solve_ik_batch(robot, {"l": T[None, 0, :3, 3], "r": T[None, 1, :3, 3]})
+    dlsik.solve_ik_batch(robot, {"l": T[None, 0, :3, 3]}, timeout=10.0)
+
+
 def _clik() -> None:
     import dlsik
 
@@ -153,6 +180,7 @@ STEPS: tuple[tuple[str, Callable[[], None]], ...] = (
     ("estimators", _estimators),
     ("damped inverses", _inverses),
     ("position IK", _ik),
+    ("trees", _trees),
     ("tracking (CLIK)", _clik),
     ("reach maps", _reach),
 )
