@@ -24,6 +24,7 @@ nav:
   - Benchmarks: benchmarks.md
   - Notation: notation.md
   - Servo step: servo.md
+  - Kinematic trees: trees.md
   - Reproduction: reproduction.md
   - Viewer: viewer.md
   - Workspace maps: reach.md

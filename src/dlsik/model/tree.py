@@ -51,7 +51,9 @@ class TreeRobot(Robot):
             k = 0) at the fixed transform T (4, 4).
         tips: names of ``frames`` that are the tips, in the order of the stacked results.
         base: fixed transform (4, 4) from the base (world) frame to the tree's root.
-        name, configurations, source: as for :class:`dlsik.Robot`.
+        name: a short name.
+        configurations: named joint configurations, in the tree's joint order.
+        source: where the parameters come from.
     """
 
     __slots__ = ("_tree", "_parents", "_bodies", "_tip_bodies", "_tshape")
