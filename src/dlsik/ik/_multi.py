@@ -41,8 +41,8 @@ _READY: set[int] = set()  # kernels compiled or loaded in this process
 
 def _ready_once(dispatcher: Any, args: tuple[Any, ...]) -> None:
     """Compile or load ``dispatcher`` before a clock runs, typing the arguments only on the
-    first call (numba's typeof of the tree and task tuples costs more than a short solve);
-    a later compilation for other types is left out of the clocks by :mod:`dlsik._compile`."""
+    first call (numba's typeof of 14 arguments costs a good part of a short solve); a later
+    compilation for other types is left out of the clocks by :mod:`dlsik._compile`."""
     if id(dispatcher) not in _READY:
         from dlsik.ik.solve import _ready
 
@@ -67,7 +67,7 @@ def tree_setup(robot: TreeRobot) -> TreeSetup:
     """The kernel arrays of a tree robot, kept on the robot (robots are immutable)."""
     hit = robot._cache.get("ik.tree")
     if hit is None:
-        lower, upper, jtype = robot.lower, robot.upper, robot.tree.jtype
+        lower, upper, jtype = robot.lower, robot.upper, robot._jtype
         wrap = (jtype == 0) & ~np.isfinite(lower) & ~np.isfinite(upper)
         lo = np.where(np.isfinite(lower), lower, -math.pi)
         hi = np.where(np.isfinite(upper), upper, math.pi)
@@ -166,7 +166,7 @@ def _task(robot: TreeRobot, targets: Mapping[Any, Any], weights: Any, batch: boo
         if len(set(sizes.values())) != 1:
             raise InputError(f"{what}: expected the same number of targets for every tip, got {sizes}")
     T_des = np.ascontiguousarray(np.stack(poses, axis=-3))
-    bodies = np.array([robot.tree.tips[robot.tips.index(n)] for n in names], dtype=np.int64)
+    bodies = np.array([robot.tip_bodies[robot.tips.index(n)] for n in names], dtype=np.int64)
     return names, T_des, np.ascontiguousarray(_weights(weights, names, flags)), bodies
 
 
@@ -184,13 +184,12 @@ def solve_ik_multi(robot: Any, targets: Mapping[Any, Any], q0: Any, *, pos_tol: 
         pos_tol, rot_tol, max_iterations, restarts, seed, attempt_iterations)
     if timeout is not None:
         timeout = check_scalar(timeout, "timeout", low=0.0, low_open=True)
-    task = MK.MultiTask(bodies, we, setup.limits, setup.wrap,
-                        _params(setup, pos_tol, rot_tol, max_iterations, attempt_iterations))  # type: ignore[arg-type]
+    params = _params(setup, pos_tol, rot_tol, max_iterations, attempt_iterations)  # type: ignore[arg-type]
     q_best = q_start.copy()
     state = np.empty(N_STATE)
     tip_err = np.full((len(names), 2), np.inf)
     attempts, first, found = restarts + 1, 0, -1
-    args = (robot.tree, task, T_des, q_start, seed)
+    args = (robot.tree, bodies, we, setup.limits, setup.wrap, params, T_des, q_start, seed)
     _ready_once(MK.solve_attempts_multi, (*args, first, first, q_best, state, tip_err))
     while first < attempts:
         last = min(first + _BURST, attempts)
@@ -222,14 +221,13 @@ def solve_ik_batch_multi(robot: Any, targets: Mapping[Any, Any], q0: Any, *, pos
     timeout = None if timeout is None else check_scalar(timeout, "timeout", low=0.0, low_open=True)
     if target_timeout is not None:
         target_timeout = check_scalar(target_timeout, "target_timeout", low=0.0, low_open=True)
-    task = MK.MultiTask(bodies, we, setup.limits, setup.wrap,
-                        _params(setup, pos_tol, rot_tol, max_iterations, attempt_iterations))  # type: ignore[arg-type]
+    params = _params(setup, pos_tol, rot_tol, max_iterations, attempt_iterations)  # type: ignore[arg-type]
     Q = Q0.copy()
     states = np.empty((B, N_STATE))
     tip_err = np.full((B, k, 2), np.inf)
     found = np.full(B, -1, dtype=np.int64)
     spent = None
-    args = (robot.tree, task, T_des, Q0, seed)
+    args = (robot.tree, bodies, we, setup.limits, setup.wrap, params, T_des, Q0, seed)
     if B and timeout is None and target_timeout is None:
         _ready_once(MK.solve_batch_multi, (*args, restarts + 1, Q, states, tip_err, found))
         t0 = _clock()

@@ -28,17 +28,18 @@ from dlsik.ik._kernels import (
     P_STALL_RATIO, P_STALL_WINDOW, P_WBAR, MU_MAX, MU_MIN, ST_ATTEMPTS, ST_BEST, ST_ITER, ST_POS, ST_ROT,
     _copy, _copy2, _masked_errors, _project, new_state, start_configuration,
 )
-from dlsik.model._tree_kernels import TreeArrays, body_jacobian, body_pose, joint_frames
+from dlsik.model._tree_kernels import TreeArrays, body_jacobian, body_pose, joint_frames, tree_view
 from dlsik.spatial import _nb_pose_error
 
 __all__ = ["MultiTask", "solve_attempts_multi", "solve_batch_multi", "solve_batch_burst_multi", "N_STATE"]
 
 
 class MultiTask(NamedTuple):
-    """The stacked task: ``bodies`` (k,) int64, the targeted tips' body indices in the tree;
-    ``we`` (6k,) the weights, tip t's at 6t .. 6t + 5, divided by the largest; ``limits``
-    (4, n) and ``wrap`` (n,) as for a chain (:class:`dlsik.ik._setup.Chain`); ``params``
-    (N_PARAMS,) as :func:`dlsik.ik._kernels.solve_attempts` (reach unused)."""
+    """The stacked task, named once inside the kernel: ``bodies`` (k,) int64, the targeted
+    tips' body indices in the tree; ``we`` (6k,) the weights, tip t's at 6t .. 6t + 5, divided
+    by the largest; ``limits`` (4, n) and ``wrap`` (n,) as for a chain
+    (:class:`dlsik.ik._setup.Chain`); ``params`` (N_PARAMS,) as
+    :func:`dlsik.ik._kernels.solve_attempts` (reach unused)."""
 
     bodies: IntArray
     we: FloatArray
@@ -114,12 +115,22 @@ def _evaluate(tree: TreeArrays, task: MultiTask, q: FloatArray, T_des: FloatArra
 
 
 @nb.njit(cache=True)
-def solve_attempts_multi(tree: TreeArrays, task: MultiTask, T_des: FloatArray, q0: FloatArray, seed: int,
-                         first: int, last: int, q_best: FloatArray, state: FloatArray, tip_err: FloatArray) -> int:
-    """Attempts ``first .. last - 1`` towards the poses T_des (k, 4, 4) of the task's tips; the
-    attempt that converged or -1. ``q0`` (n,) within limits; ``q_best`` (n,), ``state``
-    (N_STATE,) as :func:`dlsik.ik._kernels.solve_attempts` (errors: the largest over the
-    tips) and ``tip_err`` (k, 2): each tip's position and rotation error at q_best."""
+def solve_attempts_multi(P: FloatArray, bodies: IntArray, we: FloatArray, limits: FloatArray, wrap: IntArray,
+                         params: FloatArray, T_des: FloatArray, q0: FloatArray, seed: int, first: int, last: int,
+                         q_best: FloatArray, state: FloatArray, tip_err: FloatArray) -> int:
+    """Attempts ``first .. last - 1`` towards the poses T_des (k, 4, 4) of the tips ``bodies``
+    of the packed tree P (:mod:`dlsik.model._tree_kernels`); the attempt that converged or -1.
+    ``we``, ``limits``, ``wrap``, ``params``: see :class:`MultiTask`. ``q0`` (n,) within
+    limits; ``q_best`` (n,), ``state`` (N_STATE,) as :func:`dlsik.ik._kernels.solve_attempts`
+    (errors: the largest over the tips) and ``tip_err`` (k, 2): each tip's position and
+    rotation error at q_best."""
+    return _attempts(tree_view(P), MultiTask(bodies, we, limits, wrap, params), T_des, q0, seed, first, last,
+                     q_best, state, tip_err)
+
+
+@nb.njit(cache=True)
+def _attempts(tree: TreeArrays, task: MultiTask, T_des: FloatArray, q0: FloatArray, seed: int,
+              first: int, last: int, q_best: FloatArray, state: FloatArray, tip_err: FloatArray) -> int:
     n = tree.jtype.shape[0]
     m = 6 * task.bodies.shape[0]
     p = task.params
@@ -190,22 +201,25 @@ def solve_attempts_multi(tree: TreeArrays, task: MultiTask, T_des: FloatArray, q
 
 
 @nb.njit(cache=True, parallel=True)
-def solve_batch_multi(tree: TreeArrays, task: MultiTask, T_des: FloatArray, Q0: FloatArray, seed: int,
-                      attempts: int, Q_best: FloatArray, states: FloatArray, tip_err: FloatArray,
-                      found: IntArray) -> None:
+def solve_batch_multi(P: FloatArray, bodies: IntArray, we: FloatArray, limits: FloatArray, wrap: IntArray,
+                      params: FloatArray, T_des: FloatArray, Q0: FloatArray, seed: int, attempts: int,
+                      Q_best: FloatArray, states: FloatArray, tip_err: FloatArray, found: IntArray) -> None:
     """:func:`solve_attempts_multi` for T_des (B, k, 4, 4) on all cores; element b equals a single solve."""
+    tree = tree_view(P)
+    task = MultiTask(bodies, we, limits, wrap, params)
     for b in nb.prange(T_des.shape[0]):
-        found[b] = solve_attempts_multi(tree, task, T_des[b], Q0[b], seed, 0, attempts, Q_best[b], states[b],
-                                        tip_err[b])
+        found[b] = _attempts(tree, task, T_des[b], Q0[b], seed, 0, attempts, Q_best[b], states[b], tip_err[b])
 
 
 @nb.njit(cache=True, parallel=True)
-def solve_batch_burst_multi(tree: TreeArrays, task: MultiTask, T_des: FloatArray, Q0: FloatArray, seed: int,
-                            first: int, last: int, active: IntArray, Q_best: FloatArray, states: FloatArray,
-                            tip_err: FloatArray, found: IntArray) -> None:
+def solve_batch_burst_multi(P: FloatArray, bodies: IntArray, we: FloatArray, limits: FloatArray, wrap: IntArray,
+                            params: FloatArray, T_des: FloatArray, Q0: FloatArray, seed: int, first: int, last: int,
+                            active: IntArray, Q_best: FloatArray, states: FloatArray, tip_err: FloatArray,
+                            found: IntArray) -> None:
     """Attempts ``first .. last - 1`` of the targets ``active``, for time budgets (as
     :func:`dlsik.ik._burst.solve_batch_burst`)."""
+    tree = tree_view(P)
+    task = MultiTask(bodies, we, limits, wrap, params)
     for k in nb.prange(active.shape[0]):
         b = active[k]
-        found[b] = solve_attempts_multi(tree, task, T_des[b], Q0[b], seed, first, last, Q_best[b], states[b],
-                                        tip_err[b])
+        found[b] = _attempts(tree, task, T_des[b], Q0[b], seed, first, last, Q_best[b], states[b], tip_err[b])

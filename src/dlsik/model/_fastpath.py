@@ -42,10 +42,11 @@ import numpy as np
 from dlsik._typing import FloatArray
 from dlsik.errors import InputError
 from dlsik.model import _kernels as K
+from dlsik.model import _tree_kernels as TK
 
 __all__ = [
     "FK_JAC", "FK", "JAC", "fk_jac_packed", "fk_packed", "jac_packed", "njit_uncounted", "entry_point",
-    "resolve", "check_out",
+    "resolve", "check_out", "TREE_FK_JAC", "TREE_FK", "tree_fk_jac_packed", "tree_fk_packed",
 ]
 
 
@@ -125,9 +126,45 @@ def _jac_packed(Fp: FloatArray, q: FloatArray, J: FloatArray) -> int:
     return 0 if K._fk_jac_core(Fp, Fp[:n, 3, 0], q, (0.0, 0.0, 0.0), J, J, True, False) else 1
 
 
+@nb.njit(inline="always")
+def _tree_status(P: FloatArray, bodies: FloatArray, q: FloatArray, W: FloatArray, T: FloatArray, J: FloatArray,
+                 jac: bool) -> int:
+    """0 when q (n,), W (n, 3, 4), T (k, 4, 4) and J (6k, n) fit the packed tree P and the k
+    bodies, 2 for a wrong shape, 3 when T or J overlaps q."""
+    n = int(P[0, 3, 2])
+    k = bodies.shape[0]
+    if q.shape[0] != n or W.shape[0] != n or W.shape[1] != 3 or W.shape[2] != 4:
+        return 2
+    if T.shape[0] != k or T.shape[1] != 4 or T.shape[2] != 4:
+        return 2
+    if jac and (J.shape[0] != 6 * k or J.shape[1] != n):
+        return 2
+    return 3 if _shares(q, T) or (jac and _shares(q, J)) or _shares(q, W) else 0
+
+
+def _tree_fk_jac_packed(P: FloatArray, bodies: FloatArray, q: FloatArray, W: FloatArray, T: FloatArray,
+                        J: FloatArray) -> int:
+    """:func:`dlsik.model._tree_kernels.bodies_fk_jac` at the bodies' origins, checking the
+    arguments itself (status codes as :func:`fk_jac_packed`); W (n, 3, 4) is scratch."""
+    status = _tree_status(P, bodies, q, W, T, J, True)
+    if status != 0:
+        return status
+    return 0 if TK._bodies(TK.tree_view(P), q, bodies, (0.0, 0.0, 0.0), W, T, J) else 1
+
+
+def _tree_fk_packed(P: FloatArray, bodies: FloatArray, q: FloatArray, W: FloatArray, T: FloatArray) -> int:
+    """The bodies' poses T (k, 4, 4) only; status codes as :func:`fk_jac_packed`."""
+    status = _tree_status(P, bodies, q, W, T, T, False)
+    if status != 0:
+        return status
+    return 0 if TK._poses(TK.tree_view(P), q, bodies, W, T) else 1
+
+
 fk_jac_packed = njit_uncounted(_fk_jac_packed)
 fk_packed = njit_uncounted(_fk_packed)
 jac_packed = njit_uncounted(_jac_packed)
+tree_fk_jac_packed = njit_uncounted(_tree_fk_jac_packed)
+tree_fk_packed = njit_uncounted(_tree_fk_packed)
 
 
 def entry_point(dispatcher: Any, *args: Any) -> Callable[..., Any]:
@@ -181,10 +218,27 @@ def _bootstrap_jac(Fp: FloatArray, q: FloatArray, J: FloatArray) -> int:
     return int(JAC(Fp, q, J))
 
 
+def _bootstrap_tree_fk_jac(P: FloatArray, bodies: FloatArray, q: FloatArray, W: FloatArray, T: FloatArray,
+                           J: FloatArray) -> int:
+    global TREE_FK_JAC
+    TREE_FK_JAC = resolve(tree_fk_jac_packed, P, bodies, _strided(q), W, T, J)
+    return int(TREE_FK_JAC(P, bodies, q, W, T, J))
+
+
+def _bootstrap_tree_fk(P: FloatArray, bodies: FloatArray, q: FloatArray, W: FloatArray, T: FloatArray) -> int:
+    global TREE_FK
+    TREE_FK = resolve(tree_fk_packed, P, bodies, _strided(q), W, T)
+    return int(TREE_FK(P, bodies, q, W, T))
+
+
 # (Fp, q, T, J) -> status, (Fp, q, T) -> status, (Fp, q, J) -> status; see the module docstring
 FK_JAC: Any = _bootstrap_fk_jac
 FK: Any = _bootstrap_fk
 JAC: Any = _bootstrap_jac
+# trees (dlsik.model.tree): (P, bodies, q, W, T, J) -> status, (P, bodies, q, W, T) -> status, with the
+# read-only packed tree P and bodies of a TreeRobot, W (n, 3, 4), T (k, 4, 4), J (6k, n) C-contiguous
+TREE_FK_JAC: Any = _bootstrap_tree_fk_jac
+TREE_FK: Any = _bootstrap_tree_fk
 
 
 def check_out(out: Any, t_shape: tuple[int, ...], j_shape: tuple[int, ...],

@@ -21,10 +21,10 @@ from typing import Any
 
 import numpy as np
 
-from dlsik._typing import FloatArray
+from dlsik._typing import FloatArray, IntArray
 from dlsik.errors import InputError, ModelInputError
 from dlsik.model._chain import _motion, _z_to_axis
-from dlsik.model._tree_kernels import TreeArrays
+from dlsik.model._tree_kernels import pack_tree
 from dlsik.model.joint import Joint
 
 __all__ = ["ChainPart", "check_tip_names", "merge_chains", "normalise_tree", "check_parents"]
@@ -107,9 +107,11 @@ def check_parents(parents: Any, n: int) -> tuple[int, ...]:
 
 
 def normalise_tree(joints: Sequence[Joint], parents: Sequence[int], base: FloatArray,
-                   frames: Mapping[str, Frame], tips: Sequence[str]) -> tuple[TreeArrays, FloatArray]:
-    """The kernels' tree (bodies in the order of ``frames``) and ``fix`` (n, 4, 4): ``fix[i]``
-    turns joint i's normalised frame back into its child frame (read-only arrays)."""
+                   frames: Mapping[str, Frame], tips: Sequence[str]) -> tuple[FloatArray, IntArray, IntArray, FloatArray]:
+    """``(P, tip_bodies, jtype, fix)``: the packed tree P (n + m, 4, 4) of
+    :func:`dlsik.model._tree_kernels.pack_tree` (bodies in the order of ``frames``), the tips'
+    body indices (k,), jtype (n,), and ``fix`` (n, 4, 4): ``fix[i]`` turns joint i's
+    normalised frame back into its child frame (read-only arrays)."""
     n, names = len(joints), list(frames)
     F = np.empty((n + len(names), 4, 4))
     fix = np.empty((n, 4, 4))
@@ -126,6 +128,6 @@ def normalise_tree(joints: Sequence[Joint], parents: Sequence[int], base: FloatA
         parent[n + b] = k - 1
     jtype = np.array([1 if j.type == "prismatic" else 0 for j in joints], dtype=np.int64)
     tip_rows = np.array([names.index(t) for t in tips], dtype=np.int64)
-    for a in (F, fix, parent, jtype, tip_rows):
+    for a in (fix, jtype, tip_rows):
         a.setflags(write=False)
-    return TreeArrays(F, parent, jtype, tip_rows), fix
+    return pack_tree(F, parent, jtype), tip_rows, jtype, fix

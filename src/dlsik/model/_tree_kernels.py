@@ -20,6 +20,11 @@ for operation, so the results are bit-identical (tests/unit/test_tree_model.py).
 
 Several bodies at once (the tips of a tree) are stacked: poses T (k, 4, 4) and the Jacobian
 (6k, n) with rows 6t .. 6t + 5 for body t.
+
+At the boundary (what Python passes) a tree is one packed array ``P`` (n + m, 4, 4): ``F``,
+with each row's last line (never read: it is always 0 0 0 1) holding ``P[r, 3, 0]`` = jtype
+(joints), ``P[r, 3, 1]`` = parent and ``P[r, 3, 2]`` = n; :func:`tree_view` names its parts
+once inside a kernel (a :class:`TreeArrays` of views), and the helpers take that.
 """
 
 from __future__ import annotations
@@ -34,26 +39,42 @@ from dlsik._typing import FloatArray, IntArray
 from dlsik.model._trig import sincos_any
 
 __all__ = [
-    "TreeArrays", "joint_frames", "body_pose", "body_jacobian", "bodies_fk_jac", "bodies_fk",
-    "bodies_fk_jac_batch", "bodies_fk_batch",
+    "TreeArrays", "pack_tree", "tree_view", "joint_frames", "body_pose", "body_jacobian", "bodies_fk_jac",
+    "bodies_fk", "bodies_fk_jac_batch", "bodies_fk_batch",
 ]
 
 PRISMATIC = 1
 
 
 class TreeArrays(NamedTuple):
-    """A tree in the kernels' form (read-only arrays; see the module docstring).
+    """A tree's parts inside a kernel (views of the packed array; see the module docstring).
 
     ``F`` (n + m, 4, 4): fixed transforms of the joints, then of the bodies; ``parent``
-    (n + m,) int64: the joint each joint or body hangs from (-1: the base), always an earlier
-    joint; ``jtype`` (n,) int64: 1 prismatic, 0 revolute or continuous; ``tips`` (k,) int64:
-    the tips' body indices (0 .. m - 1).
+    (n + m,): the joint each joint or body hangs from (-1: the base), always an earlier joint;
+    ``jtype`` (n,): 1 prismatic, 0 revolute or continuous (both float, read as integers).
     """
 
     F: FloatArray
-    parent: IntArray
-    jtype: IntArray
-    tips: IntArray
+    parent: FloatArray
+    jtype: FloatArray
+
+
+def pack_tree(F: FloatArray, parent: IntArray, jtype: IntArray) -> FloatArray:
+    """The packed array P (n + m, 4, 4) of a tree (read-only copy; see the module docstring)."""
+    n = jtype.shape[0]
+    P = np.array(F, dtype=np.float64)
+    P[:n, 3, 0] = jtype
+    P[:, 3, 1] = parent
+    P[:, 3, 2] = n
+    P.setflags(write=False)
+    return P
+
+
+@nb.njit(cache=True, inline="always")
+def tree_view(P: FloatArray) -> TreeArrays:
+    """The named parts of a packed tree P (views, no copy)."""
+    n = int(P[0, 3, 2])
+    return TreeArrays(P, P[:, 3, 1], P[:n, 3, 0])
 
 
 @nb.njit(cache=True, inline="always")
@@ -87,7 +108,7 @@ def joint_frames(tree: TreeArrays, q: FloatArray, W: FloatArray) -> bool:
     F = tree.F
     for i in range(n):
         Wi = W[i]
-        _compose(W, tree.parent[i], F, i, Wi)
+        _compose(W, int(tree.parent[i]), F, i, Wi)
         qi = q[i]
         if tree.jtype[i] == PRISMATIC:  # (R, p) <- (R, p) Tz(qi)
             Wi[0, 3] += Wi[0, 2] * qi
@@ -107,7 +128,7 @@ def joint_frames(tree: TreeArrays, q: FloatArray, W: FloatArray) -> bool:
 def body_pose(tree: TreeArrays, W: FloatArray, b: int, T: FloatArray) -> None:
     """T (4, 4) <- the pose of body b from the joint frames W (n, 3, 4) of :func:`joint_frames`."""
     n = tree.jtype.shape[0]
-    _compose(W, tree.parent[n + b], tree.F, n + b, T)
+    _compose(W, int(tree.parent[n + b]), tree.F, n + b, T)
     T[3, 0] = 0.0
     T[3, 1] = 0.0
     T[3, 2] = 0.0
@@ -127,7 +148,7 @@ def body_jacobian(tree: TreeArrays, W: FloatArray, b: int, T: FloatArray, offset
     qx = T[0, 3] + T[0, 0] * ox + T[0, 1] * oy + T[0, 2] * oz
     qy = T[1, 3] + T[1, 0] * ox + T[1, 1] * oy + T[1, 2] * oz
     qz = T[2, 3] + T[2, 0] * ox + T[2, 1] * oy + T[2, 2] * oz
-    j = tree.parent[n + b]
+    j = int(tree.parent[n + b])
     while j >= 0:
         zx, zy, zz = W[j, 0, 2], W[j, 1, 2], W[j, 2, 2]
         if tree.jtype[j] == PRISMATIC:
@@ -144,15 +165,12 @@ def body_jacobian(tree: TreeArrays, W: FloatArray, b: int, T: FloatArray, offset
             J[row + 3, j] = zx
             J[row + 4, j] = zy
             J[row + 5, j] = zz
-        j = tree.parent[j]
+        j = int(tree.parent[j])
 
 
-@nb.njit(cache=True)
-def bodies_fk_jac(tree: TreeArrays, q: FloatArray, bodies: IntArray, offset: FloatArray,
-                  T: FloatArray, J: FloatArray) -> bool:
-    """Poses T (k, 4, 4) and the stacked Jacobian J (6k, n) of ``bodies`` (k,), each at its
-    origin + R offset; False when q (n,) is not finite."""
-    W = np.empty((tree.jtype.shape[0], 3, 4))
+@nb.njit(cache=True, inline="always")
+def _bodies(tree: TreeArrays, q: FloatArray, bodies: IntArray, offset: FloatArray, W: FloatArray, T: FloatArray,
+            J: FloatArray) -> bool:
     if not joint_frames(tree, q, W):
         return False
     for t in range(bodies.shape[0]):
@@ -161,10 +179,8 @@ def bodies_fk_jac(tree: TreeArrays, q: FloatArray, bodies: IntArray, offset: Flo
     return True
 
 
-@nb.njit(cache=True)
-def bodies_fk(tree: TreeArrays, q: FloatArray, bodies: IntArray, T: FloatArray) -> bool:
-    """Poses T (k, 4, 4) of ``bodies`` (k,); False when q (n,) is not finite."""
-    W = np.empty((tree.jtype.shape[0], 3, 4))
+@nb.njit(cache=True, inline="always")
+def _poses(tree: TreeArrays, q: FloatArray, bodies: IntArray, W: FloatArray, T: FloatArray) -> bool:
     if not joint_frames(tree, q, W):
         return False
     for t in range(bodies.shape[0]):
@@ -172,16 +188,34 @@ def bodies_fk(tree: TreeArrays, q: FloatArray, bodies: IntArray, T: FloatArray) 
     return True
 
 
+@nb.njit(cache=True)
+def bodies_fk_jac(P: FloatArray, bodies: IntArray, q: FloatArray, offset: FloatArray, W: FloatArray,
+                  T: FloatArray, J: FloatArray) -> bool:
+    """Poses T (k, 4, 4) and the stacked Jacobian J (6k, n) of ``bodies`` (k,) of the packed
+    tree P, each at its origin + R offset; W (n, 3, 4) scratch; False when q (n,) is not finite."""
+    return _bodies(tree_view(P), q, bodies, offset, W, T, J)
+
+
+@nb.njit(cache=True)
+def bodies_fk(P: FloatArray, bodies: IntArray, q: FloatArray, W: FloatArray, T: FloatArray) -> bool:
+    """Poses T (k, 4, 4) of ``bodies`` (k,); W (n, 3, 4) scratch; False when q (n,) is not finite."""
+    return _poses(tree_view(P), q, bodies, W, T)
+
+
 @nb.njit(cache=True, parallel=True)
-def bodies_fk_jac_batch(tree: TreeArrays, Q: FloatArray, bodies: IntArray, offset: FloatArray,
+def bodies_fk_jac_batch(P: FloatArray, bodies: IntArray, Q: FloatArray, offset: FloatArray,
                         T: FloatArray, J: FloatArray) -> None:
     """Batched :func:`bodies_fk_jac`: Q (B, n) -> T (B, k, 4, 4), J (B, 6k, n), Q finite."""
+    n = int(P[0, 3, 2])
     for b in nb.prange(Q.shape[0]):
-        bodies_fk_jac(tree, Q[b], bodies, offset, T[b], J[b])
+        W = np.empty((n, 3, 4))
+        _bodies(tree_view(P), Q[b], bodies, offset, W, T[b], J[b])
 
 
 @nb.njit(cache=True, parallel=True)
-def bodies_fk_batch(tree: TreeArrays, Q: FloatArray, bodies: IntArray, T: FloatArray) -> None:
+def bodies_fk_batch(P: FloatArray, bodies: IntArray, Q: FloatArray, T: FloatArray) -> None:
     """Batched :func:`bodies_fk`: Q (B, n) -> T (B, k, 4, 4), Q finite."""
+    n = int(P[0, 3, 2])
     for b in nb.prange(Q.shape[0]):
-        bodies_fk(tree, Q[b], bodies, T[b])
+        W = np.empty((n, 3, 4))
+        _poses(tree_view(P), Q[b], bodies, W, T[b])

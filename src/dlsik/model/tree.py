@@ -18,16 +18,20 @@ import numpy as np
 
 from dlsik._typing import ArrayLike, FloatArray, IntArray
 from dlsik.errors import InputError, ModelInputError
+from dlsik.model import _fastpath as fast
 from dlsik.model import _tree_kernels as TK
 from dlsik.model._fastpath import check_out
 from dlsik.model._frames import unknown_frame
 from dlsik.model._tree import check_parents, normalise_tree
-from dlsik.model._tree_kernels import TreeArrays
 from dlsik.model.joint import Joint
 from dlsik.model.robot import Point, Robot, _frozen
 from dlsik.validation import check_array, check_finite
 
 __all__ = ["TreeRobot", "require_chain"]
+
+_F64 = np.dtype(np.float64)
+_NDARRAY = np.ndarray
+_empty = np.empty
 
 
 def require_chain(robot: Any, what: str) -> None:
@@ -56,7 +60,7 @@ class TreeRobot(Robot):
         source: where the parameters come from.
     """
 
-    __slots__ = ("_tree", "_parents", "_bodies", "_tip_bodies", "_tshape")
+    __slots__ = ("_tree", "_parents", "_bodies", "_tip_bodies", "_tshape", "_wshape")
 
     def __init__(
         self,
@@ -82,15 +86,15 @@ class TreeRobot(Robot):
         if len(set(tips)) != len(tips):
             raise InputError(f"tips: expected distinct names, got {list(tips)}")
         self._tips = tips
-        self._tree, self._frame_fix = normalise_tree(joints, self._parents, self._base, self._frames, tips)
-        self._bodies = {name: np.array([b], dtype=np.int64) for b, name in enumerate(self._frames)}
-        self._tip_bodies = self._tree.tips
-        self._jtype = self._tree.jtype
+        self._tree, self._tip_bodies, self._jtype, self._frame_fix = normalise_tree(
+            joints, self._parents, self._base, self._frames, tips)
+        self._bodies = {name: _frozen_index(b) for b, name in enumerate(self._frames)}
         self._F = None  # type: ignore[assignment]  # no chain: robot.chain refuses (see chain)
         self._Fp = np.zeros((0, 4, 4))  # the chain fast path's guard: a status 2 if ever called
         self._tool = _frozen(np.eye(4))
         self._jshape = (6 * len(tips), self._dof)
         self._tshape = (len(tips), 4, 4)
+        self._wshape = (self._dof, 3, 4)
 
     @property
     def tips(self) -> tuple[str, ...]:
@@ -103,9 +107,14 @@ class TreeRobot(Robot):
         return self._parents
 
     @property
-    def tree(self) -> TreeArrays:
-        """The kernels' form of the tree (:class:`dlsik.model._tree_kernels.TreeArrays`)."""
+    def tree(self) -> FloatArray:
+        """The packed tree P (n + m, 4, 4) the kernels take (:mod:`dlsik.model._tree_kernels`)."""
         return self._tree
+
+    @property
+    def tip_bodies(self) -> IntArray:
+        """The tips' body indices (k,) in :attr:`tree`, in :attr:`tips` order."""
+        return self._tip_bodies
 
     def body_index(self, frame: str) -> int:
         """The kernels' body index of a frame (for ``body_pose`` / ``body_jacobian``)."""
@@ -154,6 +163,15 @@ class TreeRobot(Robot):
             (B, k, 4, 4) and (B, 6k, n). With ``frame``: (4, 4) and (6, n), or (B, 4, 4) and
             (B, 6, n). A joint off a body's path has a zero column.
         """
+        if out is None and point is None and type(q) is _NDARRAY and q.dtype is _F64 and q.ndim == 1:
+            # the fast path (model/_fastpath.py): straight into the compiled kernel, which checks
+            # sizes, finiteness and overlap; any status but 0 takes the validating path below
+            bodies = self._tip_bodies if frame is None else self._bodies.get(frame)
+            if bodies is not None:
+                T = _empty(self._tshape if frame is None else (1, 4, 4))
+                J = _empty(self._jshape if frame is None else (6, self._dof))
+                if fast.TREE_FK_JAC(self._tree, bodies, q, _empty(self._wshape), T, J) == 0:
+                    return (T, J) if frame is None else (T[0], J)
         qa = self._check_q(q)
         offset = self._offset_of(point)
         bodies = self._tip_bodies if frame is None else self._body(frame)
@@ -164,13 +182,19 @@ class TreeRobot(Robot):
         Tk = T.reshape((*batch, -1, 4, 4))
         check_finite(qa, "q")
         if qa.ndim == 1:
-            TK.bodies_fk_jac(self._tree, qa, bodies, offset, Tk, J)
+            TK.bodies_fk_jac(self._tree, bodies, qa, offset, np.empty(self._wshape), Tk, J)
         else:
-            TK.bodies_fk_jac_batch(self._tree, qa, bodies, offset, Tk, J)
+            TK.bodies_fk_jac_batch(self._tree, bodies, qa, offset, Tk, J)
         return (T, J) if out is None else out
 
     def fk(self, q: ArrayLike, *, frame: str | None = None) -> FloatArray:
         """Poses of the tips (k, 4, 4) (or (B, k, 4, 4)), or of ``frame``: (4, 4) (or (B, 4, 4))."""
+        if type(q) is _NDARRAY and q.dtype is _F64 and q.ndim == 1:  # see fk_jacobian
+            bodies = self._tip_bodies if frame is None else self._bodies.get(frame)
+            if bodies is not None:
+                T = _empty(self._tshape if frame is None else (1, 4, 4))
+                if fast.TREE_FK(self._tree, bodies, q, _empty(self._wshape), T) == 0:
+                    return T if frame is None else T[0]
         qa = self._check_q(q)
         bodies = self._tip_bodies if frame is None else self._body(frame)
         batch = () if qa.ndim == 1 else (qa.shape[0],)
@@ -178,9 +202,9 @@ class TreeRobot(Robot):
         Tk = T.reshape((*batch, -1, 4, 4))
         check_finite(qa, "q")
         if qa.ndim == 1:
-            TK.bodies_fk(self._tree, qa, bodies, Tk)
+            TK.bodies_fk(self._tree, bodies, qa, np.empty(self._wshape), Tk)
         else:
-            TK.bodies_fk_batch(self._tree, qa, bodies, Tk)
+            TK.bodies_fk_batch(self._tree, bodies, qa, Tk)
         return T
 
     def jacobian(self, q: ArrayLike, *, point: Point | None = None, frame: str | None = None) -> FloatArray:
@@ -193,8 +217,8 @@ class TreeRobot(Robot):
         if qa.ndim != 1:
             raise InputError(f"q: frames takes one configuration of shape ({self._dof},), got {qa.shape}")
         check_finite(qa, "q")
-        W = np.empty((self._dof, 3, 4))
-        TK.joint_frames(self._tree, qa, W)
+        W = np.empty(self._wshape)
+        TK.bodies_fk(self._tree, self._tip_bodies, qa, W, np.empty(self._tshape))
         out = np.zeros((self._dof + len(self._tips), 4, 4))
         out[:self._dof, :3] = W
         out[:self._dof, 3, 3] = 1.0
@@ -204,6 +228,12 @@ class TreeRobot(Robot):
 
     def __repr__(self) -> str:
         return f"TreeRobot(name={self._name!r}, dof={self._dof}, tips={list(self._tips)}, joints={list(self._names)})"
+
+
+def _frozen_index(b: int) -> IntArray:
+    a = np.array([b], dtype=np.int64)
+    a.setflags(write=False)  # read-only like the tips' array: one compiled signature
+    return a
 
 
 def _rebuild_tree(joints: tuple[Joint, ...], parents: tuple[int, ...], frames: dict[str, Any], tips: tuple[str, ...],

@@ -1,0 +1,120 @@
+"""Kinematic trees: the stacked FK + Jacobian of a 2-tip tree, and position IK with two hand targets.
+
+Usage: ``python benchmarks/trees.py [--quick]``
+
+Trees: the dual-arm test URDF (tests/data/dual_panda.urdf: two Panda arms on a 2-joint
+torso, 16 joints) and, with example-robot-data, TALOS's upper body (torso + both arms to the
+wrist tool links, 16 joints) and Baxter's two arms (14 joints).
+
+1. ``tree.fk_jacobian(q)`` (both tips, (2, 4, 4) and (12, n)) against the sum of the two
+   single chains' ``fk_jacobian`` calls on the same URDF, per call, min over repeats of the
+   mean over a loop, the two sides taking turns. Target: ratio <= 1.3.
+2. ``solve_ik(tree, {left: T_l, right: T_r}, timeout=0.02)`` for reachable pose pairs (the FK
+   of configurations drawn uniformly in the limits, seeded). Reported: the fraction solved
+   within 20 ms (success and elapsed <= 0.02 s), the median and 99th percentile of the time.
+   Target: >= 99.5 % within 20 ms on a 16-joint tree.
+
+The load average is printed at the start and the end: on shared cores, other processes slow
+the solves (the 20 ms budget is wall clock).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+
+import dlsik
+from dlsik.bench.data import erd_robots
+
+DUAL = Path(__file__).resolve().parents[1] / "tests" / "data" / "dual_panda.urdf"
+
+
+def _cases() -> list[tuple[str, Path, str | None, tuple[str, str]]]:
+    cases = [("dual_panda", DUAL, None, ("left_panda_hand_tcp", "right_panda_hand_tcp"))]
+    erd = erd_robots()
+    if erd is not None:
+        for name, rel, base, tips in (
+            ("talos_upper", "talos_data/robots/talos_reduced.urdf", "base_link",
+             ("wrist_left_ft_tool_link", "wrist_right_ft_tool_link")),
+            ("baxter", "baxter_description/urdf/baxter.urdf", None, ("left_gripper", "right_gripper")),
+        ):
+            if (erd / rel).is_file():
+                cases.append((name, erd / rel, base, tips))
+    return cases
+
+
+def _per_call(fns: dict, qs: list, repeats: int) -> dict:
+    best = {k: float("inf") for k in fns}
+    for _ in range(repeats):
+        for key, fn in fns.items():
+            t0 = time.perf_counter()
+            for q in qs:
+                fn(q)
+            best[key] = min(best[key], (time.perf_counter() - t0) / len(qs))
+    return best
+
+
+def _kinematics(tree, chains, repeats: int, loop: int) -> tuple[float, float]:
+    qs = [np.ascontiguousarray(q) for q in tree.random_configurations(loop, seed=0)]
+    cols = [np.array([tree.joint_names.index(n) for n in c.joint_names]) for c in chains]
+    parts = [[np.ascontiguousarray(q[c]) for q in qs] for c in cols]
+    a, b = chains
+    pairs = list(zip(parts[0], parts[1]))
+
+    def both(pair, fa=a.fk_jacobian, fb=b.fk_jacobian):
+        fa(pair[0])
+        fb(pair[1])
+
+    tree.fk_jacobian(qs[0])
+    both(pairs[0])
+    t_tree = _per_call({"tree": tree.fk_jacobian}, qs, repeats)["tree"]
+    t_two = _per_call({"two": both}, pairs, repeats)["two"]
+    return t_tree, t_two
+
+
+def _ik(tree, count: int, budget: float) -> tuple[float, float, float]:
+    Q = tree.random_configurations(count, seed=7)
+    T = tree.fk(Q)
+    left, right = tree.tips
+    dlsik.solve_ik(tree, {left: T[0, 0], right: T[0, 1]}, timeout=budget)  # compile or load first
+    ok, elapsed = [], []
+    for b in range(count):
+        r = dlsik.solve_ik(tree, {left: T[b, 0], right: T[b, 1]}, timeout=budget, seed=b)
+        ok.append(r.success and r.elapsed <= budget)
+        elapsed.append(r.elapsed)
+    e = np.array(elapsed)
+    return float(np.mean(ok)), float(np.median(e)), float(np.percentile(e, 99))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="fewer repeats and targets")
+    args = parser.parse_args()
+    repeats, loop, count = (10, 300, 200) if args.quick else (40, 1000, 2000)
+    import numba
+
+    print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
+          f"{os.cpu_count()} CPUs, numba threads {numba.get_num_threads()}")
+    print(f"versions: python {platform.python_version()}, numpy {np.__version__}, numba {numba.__version__}, "
+          f"dlsik {dlsik.__version__}")
+    print("load average (1, 5, 15 min) at start: {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))
+    print()
+    print(f"{'tree':12s} {'n':>3s} {'fk_jacobian 2 tips [us]':>24s} {'2 chains [us]':>14s} {'ratio':>6s} "
+          f"{'IK within 20 ms':>16s} {'median [ms]':>12s} {'p99 [ms]':>9s}")
+    for name, path, base, tips in _cases():
+        tree = dlsik.Robot.from_urdf(path, tip=tips, base=base)
+        chains = [dlsik.Robot.from_urdf(path, tip=t, base=base) for t in tips]
+        t_tree, t_two = _kinematics(tree, chains, repeats, loop)
+        rate, median, p99 = _ik(tree, count, 0.02)
+        print(f"{name:12s} {tree.dof:3d} {t_tree * 1e6:24.3f} {t_two * 1e6:14.3f} {t_tree / t_two:6.2f} "
+              f"{100 * rate:15.2f}% {median * 1e3:12.3f} {p99 * 1e3:9.3f}")
+    print("load average (1, 5, 15 min) at end: {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))
+
+
+if __name__ == "__main__":
+    main()
