@@ -17,6 +17,11 @@ memory). The kernels check the sizes, finiteness and overlap of q with the outpu
 themselves and return a status: 0 done, 1 q not finite, 2 a wrong shape, 3 an output
 overlaps q; on anything but 0 the caller takes its fully-validating path, which raises.
 
+Trees (:mod:`dlsik.model.tree`) have the same: ``TREE_FK_JAC`` and ``TREE_FK``, the compiled
+overloads of :func:`tree_fk_jac_packed` and :func:`tree_fk_packed`, for the read-only packed tree
+``TreeRobot._tree``, the bodies' int64 indices, q as above, and the scratch W (n, 3, 4) and T
+(k, 4, 4), J (6k, n), all C-contiguous float64 (same status codes).
+
 Two numba details are relied on, each with a fallback (pinned by tests/unit/test_fastpath.py):
 ``dispatcher.overloads[signature].entry_point`` (without it the plain dispatcher is called)
 and the ``_nrt=False`` option (refused: the same function compiled with reference counting).

@@ -147,6 +147,7 @@ class TreeRobot(Robot):
         if isinstance(point, str):
             raise InputError(f"point: a tree takes 'tip' or a (3,) offset in the frame, got {point!r}")
         offset = np.array(check_array(point, "point", [(3,)]))
+        offset.setflags(write=False)  # read-only like the origin's: one compiled signature
         return offset
 
     def fk_jacobian(self, q: ArrayLike, *, point: Point | None = None, frame: str | None = None,
