@@ -180,6 +180,11 @@ def test_chain_code_paths_refuse_a_tree(tree: TreeRobot) -> None:
         dlsik.reach.compute(tree)
     with pytest.raises(DlsikError, match=r"several tips: not yet supported by dlsik.view"):
         dlsik.view.export_html(tree, "unused.html")
+    from dlsik.experiments.geometry import check_six_joint_arm, with_speed_limits
+
+    for call in (lambda: with_speed_limits(tree, 1.0), lambda: check_six_joint_arm(tree)):
+        with pytest.raises(ModelInputError, match=r"several tips: not yet supported by the experiments"):
+            call()
 
 
 def test_a_tree_from_parents_checks_them(left: dlsik.Robot) -> None:

@@ -113,6 +113,9 @@ def find_root(
 def with_speed_limits(robot: Any, qd_max: float | FloatArray) -> Any:
     """A copy of ``robot`` whose joints' speed limits [rad/s] are ``qd_max`` (one value, or (n,))."""
     from dlsik.model import Robot
+    from dlsik.model.tree import require_chain
+
+    require_chain(robot, "the experiments")  # a copy of a tree's joints as a chain would be wrong
 
     limits = np.broadcast_to(np.asarray(qd_max, dtype=np.float64), (robot.dof,))
     if not np.all(np.isfinite(limits) & (limits > 0)):
@@ -133,6 +136,9 @@ def with_speed_limits(robot: Any, qd_max: float | FloatArray) -> Any:
 
 def check_six_joint_arm(robot: Any) -> None:
     """Raise unless the scenarios can be built: 6 revolute joints with finite speed limits."""
+    from dlsik.model.tree import require_chain
+
+    require_chain(robot, "the experiments")
     if robot.dof != 6:
         raise ModelError(
             f"robot: the reproduction's scenarios need a 6-joint arm, got {robot.name!r} with "
