@@ -129,3 +129,21 @@ def test_bad_dicts_are_refused(tree, poses) -> None:
 def test_a_single_target_on_a_tree_is_refused(tree, poses) -> None:
     with pytest.raises(ModelInputError, match=r"several tips: not yet supported by a single target"):
         dlsik.solve_ik_batch(tree, poses[:, 0])
+
+
+def test_a_partial_restart_keeps_the_joints_of_the_solved_tip(tree) -> None:
+    from dlsik.ik import _multi, _multi_kernels as MK
+    from dlsik.model._tree_kernels import tree_view
+
+    setup = _multi.tree_setup(tree)
+    params = np.zeros(16)
+    params[0], params[1] = 1e-5, 1e-4
+    task = MK.MultiTask(tree.tip_bodies.copy(), np.ones(12), setup.limits, setup.wrap, params)
+    q_best, fresh = np.full(16, 0.5), np.full(16, -0.5)
+    q = fresh.copy()
+    MK._keep_solved(tree_view(tree.tree), task, q_best, np.array([[0.0, 0.0], [1.0, 1.0]]), q)  # left solved
+    for i, name in enumerate(tree.joint_names):
+        assert q[i] == (-0.5 if name.startswith("right_") else 0.5), name  # torso and left arm kept
+    q = fresh.copy()
+    MK._keep_solved(tree_view(tree.tree), task, q_best, np.ones((2, 2)), q)  # nothing solved: all fresh
+    assert np.array_equal(q, fresh)

@@ -7,7 +7,11 @@ are named form the stacked task (:mod:`dlsik.ik._multi_kernels`); a tip left out
 ``weights``: None (each tip's default: ``(1, 1, 1, 0.1, 0.1, 0.1)``, or position-only for a
 (3,) target), one (6,) for every tip, or a dict tip -> (6,) (the tips it leaves out take
 their default). The stacked weights are divided by their largest entry, so the tips' relative
-weights are kept. A chain robot takes a dict too, of its one tip (``robot.tips[0]`` or
+weights are kept. An attempt runs up to ``attempt_iterations`` iterations per targeted tip (k
+tips converge together more slowly than one: on the two-arm trees of ``benchmarks/trees.py``
+twice the single-tip length cut the 99th percentile of the iterations by about a third, and
+longer attempts gave nothing more), and every other restart is partial (see
+:mod:`dlsik.ik._multi_kernels`). A chain robot takes a dict too, of its one tip (``robot.tips[0]`` or
 ``"tip"``): that is the single-target solve itself.
 """
 
@@ -184,7 +188,7 @@ def solve_ik_multi(robot: Any, targets: Mapping[Any, Any], q0: Any, *, pos_tol: 
         pos_tol, rot_tol, max_iterations, restarts, seed, attempt_iterations)
     if timeout is not None:
         timeout = check_scalar(timeout, "timeout", low=0.0, low_open=True)
-    params = _params(setup, pos_tol, rot_tol, max_iterations, attempt_iterations)  # type: ignore[arg-type]
+    params = _params(setup, pos_tol, rot_tol, max_iterations, attempt_iterations * len(names))  # type: ignore[arg-type]
     q_best = q_start.copy()
     state = np.empty(N_STATE)
     tip_err = np.full((len(names), 2), np.inf)
@@ -221,7 +225,7 @@ def solve_ik_batch_multi(robot: Any, targets: Mapping[Any, Any], q0: Any, *, pos
     timeout = None if timeout is None else check_scalar(timeout, "timeout", low=0.0, low_open=True)
     if target_timeout is not None:
         target_timeout = check_scalar(target_timeout, "target_timeout", low=0.0, low_open=True)
-    params = _params(setup, pos_tol, rot_tol, max_iterations, attempt_iterations)  # type: ignore[arg-type]
+    params = _params(setup, pos_tol, rot_tol, max_iterations, attempt_iterations * len(names))  # type: ignore[arg-type]
     Q = Q0.copy()
     states = np.empty((B, N_STATE))
     tip_err = np.full((B, k, 2), np.inf)
