@@ -11,8 +11,10 @@ wrist tool links, 16 joints) and Baxter's two arms (14 joints).
    mean over a loop, the two sides taking turns. Target: ratio <= 1.3.
 2. ``solve_ik(tree, {left: T_l, right: T_r}, timeout=0.02)`` for reachable pose pairs (the FK
    of configurations drawn uniformly in the limits, seeded). Reported: the fraction solved
-   within 20 ms (success and elapsed <= 0.02 s), the median and 99th percentile of the time.
-   Target: >= 99.5 % within 20 ms on a 16-joint tree.
+   within 20 ms (success and elapsed <= 0.02 s), the median and 99th percentile of the time;
+   and, without a clock (``timeout=None``), the fraction solved within 20 ms of the calling
+   thread's CPU time (the solve runs in that thread), which other processes on shared cores
+   do not inflate. Target: >= 99.5 % within 20 ms on a 16-joint tree.
 
 The load average is printed at the start and the end: on shared cores, other processes slow
 the solves (the 20 ms budget is wall clock).
@@ -77,18 +79,26 @@ def _kinematics(tree, chains, repeats: int, loop: int) -> tuple[float, float]:
     return t_tree, t_two
 
 
-def _ik(tree, count: int, budget: float) -> tuple[float, float, float]:
+def _ik(tree, count: int, budget: float) -> tuple[float, float, float, float, float]:
+    """(fraction solved within the budget, median and p99 wall time [s]; the same without the
+    clock: solved with timeout=None in at most ``budget`` of this thread's CPU time, p99 CPU)."""
     Q = tree.random_configurations(count, seed=7)
     T = tree.fk(Q)
     left, right = tree.tips
     dlsik.solve_ik(tree, {left: T[0, 0], right: T[0, 1]}, timeout=budget)  # compile or load first
-    ok, elapsed = [], []
+    ok, elapsed, ok_cpu, cpu = [], [], [], []
     for b in range(count):
-        r = dlsik.solve_ik(tree, {left: T[b, 0], right: T[b, 1]}, timeout=budget, seed=b)
+        targets = {left: T[b, 0], right: T[b, 1]}
+        r = dlsik.solve_ik(tree, targets, timeout=budget, seed=b)
         ok.append(r.success and r.elapsed <= budget)
         elapsed.append(r.elapsed)
+        c0 = time.thread_time()  # the solve runs in this thread: its CPU time, not the other processes'
+        r = dlsik.solve_ik(tree, targets, timeout=None, seed=b)
+        cpu.append(time.thread_time() - c0)
+        ok_cpu.append(r.success and cpu[-1] <= budget)
     e = np.array(elapsed)
-    return float(np.mean(ok)), float(np.median(e)), float(np.percentile(e, 99))
+    return (float(np.mean(ok)), float(np.median(e)), float(np.percentile(e, 99)), float(np.mean(ok_cpu)),
+            float(np.percentile(cpu, 99)))
 
 
 def main() -> None:
@@ -104,15 +114,17 @@ def main() -> None:
           f"dlsik {dlsik.__version__}")
     print("load average (1, 5, 15 min) at start: {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))
     print()
+    print("IK: wall = timeout=0.02, solved within 20 ms of wall clock; cpu = timeout=None, solved within")
+    print("20 ms of this thread's CPU time (what an unloaded core gives; other processes do not count)")
     print(f"{'tree':12s} {'n':>3s} {'fk_jacobian 2 tips [us]':>24s} {'2 chains [us]':>14s} {'ratio':>6s} "
-          f"{'IK within 20 ms':>16s} {'median [ms]':>12s} {'p99 [ms]':>9s}")
+          f"{'IK wall 20 ms':>14s} {'median [ms]':>12s} {'p99 [ms]':>9s} {'IK cpu 20 ms':>13s} {'p99 cpu [ms]':>13s}")
     for name, path, base, tips in _cases():
         tree = dlsik.Robot.from_urdf(path, tip=tips, base=base)
         chains = [dlsik.Robot.from_urdf(path, tip=t, base=base) for t in tips]
         t_tree, t_two = _kinematics(tree, chains, repeats, loop)
-        rate, median, p99 = _ik(tree, count, 0.02)
+        rate, median, p99, rate_cpu, p99_cpu = _ik(tree, count, 0.02)
         print(f"{name:12s} {tree.dof:3d} {t_tree * 1e6:24.3f} {t_two * 1e6:14.3f} {t_tree / t_two:6.2f} "
-              f"{100 * rate:15.2f}% {median * 1e3:12.3f} {p99 * 1e3:9.3f}")
+              f"{100 * rate:13.2f}% {median * 1e3:12.3f} {p99 * 1e3:9.3f} {100 * rate_cpu:12.2f}% {p99_cpu * 1e3:13.3f}")
     print("load average (1, 5, 15 min) at end: {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))
 
 

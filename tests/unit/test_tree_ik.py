@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
@@ -40,6 +42,7 @@ def test_two_hand_poses_are_reached_together(tree, poses) -> None:
             assert pe <= 1e-5 and re <= 1e-4
             assert abs(pe - r.tip_position_error[t]) < 1e-12
         assert r.position_error == max(r.tip_position_error) and tree.within_limits(r.q)
+    assert json.loads(json.dumps(r.to_dict(), allow_nan=False))["tips"] == list(DUAL_TIPS)
 
 
 def test_targets_take_every_single_target_form(tree, poses) -> None:
@@ -78,6 +81,7 @@ def test_the_batch_equals_the_single_solves(tree, poses) -> None:
         assert np.array_equal(batch.q[b], one.q) and batch.success[b] == one.success
         assert isinstance(batch[b], MultiIKResult) and np.array_equal(batch[b].tip_position_error, one.tip_position_error)
     assert batch.success_rate == 1.0
+    assert len(json.loads(json.dumps(batch.to_dict(), allow_nan=False))["tip_position_error"]) == 8
 
 
 def test_a_budgeted_batch_runs_in_bursts_to_the_same_answers(tree, poses) -> None:
