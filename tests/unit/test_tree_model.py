@@ -170,6 +170,8 @@ def test_chain_code_paths_refuse_a_tree(tree: TreeRobot) -> None:
     with pytest.raises(ModelInputError, match=r"several tips: not yet supported by Clik \(dual_panda has the tips "
                                               r"left_panda_hand_tcp, right_panda_hand_tcp"):
         dlsik.Clik(tree)
+    with pytest.raises(ModelInputError, match=r"several tips: not yet supported by Clik"):
+        dlsik.track(tree, None, tree.mid_configuration())  # the Clik it builds refuses first
     with pytest.raises(ModelInputError, match=r"several tips: not yet supported by robot.chain"):
         tree.chain
     with pytest.raises(ModelInputError, match=r"several tips: not yet supported by with_tool"):
