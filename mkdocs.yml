@@ -25,6 +25,7 @@ nav:
   - Notation: notation.md
   - Servo step: servo.md
   - Collision geometry: collision.md
+  - Kinematic trees: trees.md
   - Reproduction: reproduction.md
   - Viewer: viewer.md
   - Workspace maps: reach.md

@@ -60,12 +60,14 @@ class Robot(RobotConstructors, RobotAttributes):
         collision: the description :attr:`collision` is built from (a
             ``dlsik.model._collision_urdf.CollisionSpec``; the URDF loaders and the built-ins
             make it), or None: no collision geometry.
+        tip_name: the tip's name in :attr:`tips` (a URDF chain: the tip link), also accepted
+            as a key of a ``solve_ik`` target dict.
     """
 
     __slots__ = (
         "_joints", "_base", "_tool", "_name", "_configurations", "_wrist_offset", "_source",
         "_F", "_jtype", "_frame_fix", "_lower", "_upper", "_vel", "_names", "_dof", "_zero3",
-        "_continuous", "_qshape", "_jshape", "_frames", "_cache", "_Fp", "_last_out", "_collision_spec",
+        "_continuous", "_qshape", "_jshape", "_frames", "_cache", "_Fp", "_last_out", "_collision_spec", "_tips",
     )
 
     def __init__(
@@ -80,6 +82,7 @@ class Robot(RobotConstructors, RobotAttributes):
         source: str = "",
         frames: Mapping[str, tuple[int, ArrayLike]] | None = None,
         collision: Any = None,
+        tip_name: str = "tip",
     ) -> None:
         joints = tuple(joints)
         if not joints:
@@ -99,6 +102,9 @@ class Robot(RobotConstructors, RobotAttributes):
             if np.abs(pose[:3, 3]).max() > MAX_ABS:
                 raise ModelInputError(f"{what}: translation expected within +-{MAX_ABS:g} m, got {pose[:3, 3].tolist()}")
         self._name = str(name)
+        if not isinstance(tip_name, str):
+            raise InputError(f"tip_name: expected a str, got {type(tip_name).__name__} {tip_name!r}")
+        self._tips = (tip_name,)
         self._source = str(source)
         self._lower = _frozen([j.lower for j in joints])
         self._upper = _frozen([j.upper for j in joints])
@@ -157,7 +163,7 @@ class Robot(RobotConstructors, RobotAttributes):
 
             spec = fitted_spec(self)
         return _rebuild, (self._joints, self._base, self._tool, self._name, dict(self._configurations),
-                          self._wrist_offset, self._source, dict(self._frames), spec)
+                          self._wrist_offset, self._source, dict(self._frames), spec, self._tips[0])
 
     def _check_q(self, q: Any) -> FloatArray:
         """q (n,) or (B, n) as a writable C-contiguous float64 array: the one type the kernels
@@ -277,6 +283,11 @@ class Robot(RobotConstructors, RobotAttributes):
         return self.fk_jacobian(q, point=point, frame=frame)[1]
 
     @property
+    def tips(self) -> tuple[str, ...]:
+        """The tips' names: a 1-tuple for a chain (a URDF chain's tip link, else ``"tip"``)."""
+        return self._tips
+
+    @property
     def frame_names(self) -> tuple[str, ...]:
         """Names ``fk``/``jacobian`` take as ``frame``, base to tip (a URDF's chain links);
         ``"tip"`` always means the tip."""
@@ -314,7 +325,9 @@ class Robot(RobotConstructors, RobotAttributes):
 
 def _rebuild(joints: tuple[Joint, ...], base: FloatArray, tool: FloatArray, name: str,
              configurations: dict[str, FloatArray], wrist_offset: FloatArray | None, source: str,
-             frames: dict[str, tuple[int, FloatArray]] | None = None, collision: Any = None) -> Robot:
+             frames: dict[str, tuple[int, FloatArray]] | None = None, collision: Any = None,
+             tip_name: str = "tip") -> Robot:
     """The :class:`Robot` that ``Robot.__reduce__`` describes."""
     return Robot(joints, base=base, tool=tool, name=name, configurations=configurations,
-                 wrist_offset=wrist_offset, source=source, frames=frames, collision=collision)
+                 wrist_offset=wrist_offset, source=source, frames=frames, collision=collision,
+                 tip_name=tip_name)
