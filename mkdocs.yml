@@ -23,6 +23,7 @@ nav:
   - Architecture: architecture.md
   - Benchmarks: benchmarks.md
   - Notation: notation.md
+  - Robot files (URDF, xacro): robot_files.md
   - Servo step: servo.md
   - Reproduction: reproduction.md
   - Viewer: viewer.md

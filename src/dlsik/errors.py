@@ -17,6 +17,7 @@ __all__ = [
     "ModelError",
     "ModelInputError",
     "UrdfError",
+    "UnsafeXacroError",
     "RangeError",
     "ConcurrentUseError",
 ]
@@ -52,6 +53,18 @@ class ModelInputError(ModelError, InputError):
 
 class UrdfError(ModelError, InputError):
     """A URDF file is missing, malformed, or describes a chain dlsik cannot use."""
+
+
+class UnsafeXacroError(UrdfError):
+    """An untrusted xacro file asks for something untrusted mode refuses.
+
+    A xacro file is a program (xacro evaluates ``${...}`` as Python). Loaded untrusted (the
+    default), it may use arithmetic and comparisons on numbers, strings and its properties,
+    math functions, ``$(arg)`` and ``$(find)``, and read files only in its own folder and its
+    packages; any other Python, ``$(env)``, ``$(optenv)``, ``$(cwd)`` or a file elsewhere
+    raises this error before anything runs. ``trusted=True`` (CLI: ``--trust-xacro``) gives
+    full xacro.
+    """
 
 
 class RangeError(InputError):

@@ -59,7 +59,8 @@ class RobotConstructors:
     def from_urdf(cls, path: str | Path, tip: str, base: str | None = None, **kwargs: Any) -> Any:
         """Build the chain from link ``base`` (default: the URDF root) to link ``tip``.
 
-        A path ending in ``.xacro`` is expanded first (see :meth:`from_xacro`). Fixed joints are
+        A path ending in ``.xacro`` is expanded first, untrusted unless ``trusted=True``, with
+        ``mappings=`` and ``packages=`` (see :meth:`from_xacro`). Fixed joints are
         folded into the transforms; branches off the chain (grippers, fingers, mimic joints)
         are ignored; the chain's links become :attr:`frame_names`. Raises
         :class:`dlsik.UrdfError` for a missing or malformed file, URDF text given as a path,
@@ -83,9 +84,14 @@ class RobotConstructors:
                    mappings: Mapping[str, str] | None = None, **kwargs: Any) -> Any:
         """:meth:`from_urdf` for a ``.xacro`` file, expanded by the ``xacro`` package.
 
-        ``mappings``: xacro arguments (``name:=value``). ``$(find pkg)`` resolves through the
-        ROS package index when there is one, else to the nearest folder named ``pkg`` above
-        the file.
+        ``mappings``: xacro arguments (``name:=value``); ``packages``: ROS package name ->
+        folder, for ``$(find pkg)`` (which else resolves through the ROS package index, or a
+        package found above the file). A xacro file is code: with ``trusted=False`` (the
+        default) its ``${...}`` may hold only plain arithmetic, comparisons and conditions on
+        numbers, strings and its properties, ``$(env)``/``$(optenv)``/``$(cwd)`` are refused
+        and files are read only in its own folder and its packages (anything else raises
+        :class:`dlsik.errors.UnsafeXacroError`); ``trusted=True`` runs full xacro. The rules:
+        :mod:`dlsik.model.xacro`.
         """
         from dlsik.model import xacro
 

@@ -28,7 +28,7 @@ def from_urdf(cls: Any, path: str | Path, tip: str, base: str | None, kwargs: di
     if isinstance(path, (str, Path)) and str(path).endswith(".xacro"):
         from dlsik.model import xacro
 
-        return xacro.from_xacro(cls, path, tip, base, None, kwargs)
+        return xacro.from_xacro(cls, path, tip, base, kwargs.pop("mappings", None), kwargs)
     return from_chain(cls, chain_from_urdf(path, tip=tip, base=base), str(path), kwargs)
 
 
