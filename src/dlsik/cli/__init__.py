@@ -7,6 +7,7 @@ line on stderr and one of the exit codes below (they are listed in ``dlsik --hel
 from __future__ import annotations
 
 import errno
+import warnings
 from typing import Any
 
 import click
@@ -31,6 +32,12 @@ a missing or malformed URDF); {EXIT_OS} the system refused to read or write a fi
 
 def _one_line(text: str) -> str:
     return " ".join(str(text).split())
+
+
+def _show_warning(message: Warning | str, category: type[Warning], filename: str, lineno: int,
+                  file: Any = None, line: str | None = None) -> None:
+    """A warning on the command line: ``warning: <one line>`` on stderr."""
+    click.echo(f"warning: {_one_line(str(message))}", err=True)
 
 
 class CommandFailure(click.ClickException):
@@ -88,7 +95,9 @@ class DlsikGroup(click.Group):
 
     def invoke(self, ctx: click.Context) -> Any:
         try:
-            return super().invoke(ctx)
+            with warnings.catch_warnings():
+                warnings.showwarning = _show_warning  # one line each, without Python's source line
+                return super().invoke(ctx)
         except Exception as exc:  # noqa: BLE001 - the one place that turns any failure into one line
             failure = _as_failure(exc)
             if failure is exc:

@@ -6,9 +6,24 @@ from __future__ import annotations
 import click
 
 from dlsik.cli import main
-from dlsik.cli._robot import resolve_robot
+from dlsik.cli._robot import resolve_robot, xacro_options, xacro_settings
 
 __all__ = ["bench_command"]
+
+
+def _expanded(path: str) -> str:
+    """The URDF file of the xacro ``path`` (expanded with the command's xacro options) in a temporary folder."""
+    import tempfile
+    from pathlib import Path
+
+    from dlsik.model.xacro import expand_xacro
+
+    settings = xacro_settings()
+    text = expand_xacro(path, mappings=settings["mappings"], packages=settings["packages"], trusted=settings["trusted"])
+    out = Path(tempfile.mkdtemp(prefix="dlsik-bench-")) / (Path(path).name.removesuffix(".xacro").removesuffix(".urdf")
+                                                           + ".urdf")
+    out.write_text(text, encoding="utf-8")
+    return str(out)
 
 
 @main.command("bench")
@@ -23,6 +38,7 @@ __all__ = ["bench_command"]
 @click.option("--base", default=None, metavar="LINK", help="With --urdf: the base link (default: the URDF's root).")
 @click.option("--tip", default=None, metavar="LINK", help="With --urdf: the tip link of the chain.")
 @click.option("--position-only", is_flag=True, help="With --urdf: position-only goals (for arms with < 6 joints).")
+@xacro_options
 def bench_command(quick: bool, configs: int | None, batch: int | None, seed: int, urdf: str | None,
                   base: str | None, tip: str | None, position_only: bool) -> None:
     """Success and time against roboticstoolbox ik_LM, TRAC-IK and a Pinocchio loop, as ratios."""
@@ -31,8 +47,11 @@ def bench_command(quick: bool, configs: int | None, batch: int | None, seed: int
 
     arms = ARMS
     if urdf is not None:
-        resolve_robot(None, urdf, base, tip)  # the shared checks and messages (tip, links, file)
-        arms = (user_arm(urdf, tip, base, position_only=position_only),)  # type: ignore[arg-type]
+        robot = resolve_robot(None, urdf, base, tip)  # the shared checks and messages (tip, links, file)
+        if urdf.endswith(".xacro"):  # the peers read URDF: give them the expanded text
+            urdf = _expanded(urdf)
+        tip = robot.frame_names[-1]  # a prefixed tip (robot_name/...) as the model found it
+        arms = (user_arm(urdf, tip, base, position_only=position_only),)
     elif base is not None or tip is not None or position_only:
         raise click.UsageError("--base, --tip and --position-only go with --urdf PATH")
     run(configs=configs or (100 if quick else 500),

@@ -15,6 +15,7 @@ from typing import Any
 import click
 
 from dlsik.cli import main
+from dlsik.cli._robot import xacro_options
 
 SCENARIO_NAMES = ("wrist", "shoulder", "wrist-shoulder", "elbow", "wrist-end", "wrist-stay")
 EXIT_BAD_OUT = 2
@@ -140,6 +141,7 @@ def _warm_up(robot: Any, scenarios: dict[str, Any], params: Any) -> float:
     "--base", default=None, metavar="LINK", help="with --urdf: the chain's base link (default the root)"
 )
 @click.option("--tip", default=None, metavar="LINK", help="with --urdf: the chain's tip link")
+@xacro_options
 @click.option(
     "--qd-max",
     "qd_max",

@@ -15,7 +15,7 @@ import click
 import numpy as np
 
 from dlsik.cli import main
-from dlsik.cli._robot import resolve_robot
+from dlsik.cli._robot import resolve_robot, xacro_options
 from dlsik.cli._units import deg_option, joint_unit, scalar
 from dlsik.model import Robot
 
@@ -94,6 +94,7 @@ def _text(info: dict[str, Any], deg: bool) -> list[str]:
               help="Describe the chain of a URDF file instead of built-in robots (needs --tip).")
 @click.option("--base", default=None, metavar="LINK", help="With --urdf: the base link (default: the URDF's root).")
 @click.option("--tip", default=None, metavar="LINK", help="With --urdf: the tip link of the chain.")
+@xacro_options
 @deg_option("Print revolute limits, speed limits and configurations in degrees (default radians).")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON (radians and metres).")
 def robots_command(names: tuple[str, ...], urdf: str | None, base: str | None, tip: str | None, deg: bool,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import difflib
 import functools
 import importlib
 
@@ -36,5 +37,7 @@ def load_robot(name: str) -> Robot:
         raise InputError(f"name: expected a robot name (str), got {type(name).__name__} {name!r}")
     names = list_robots()
     if name not in names:
-        raise UnknownNameError(f"unknown robot {name!r}; robots: {', '.join(names)}")
+        close = difflib.get_close_matches(name, names, n=3, cutoff=0.7)
+        hint = f"; did you mean {', '.join(repr(c) for c in close)}?" if close else ""
+        raise UnknownNameError(f"unknown robot {name!r}{hint}; robots: {', '.join(names)}")
     return _load(name)

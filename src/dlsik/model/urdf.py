@@ -23,6 +23,7 @@ revolute one then behaves as ``continuous`` (unbounded, wrapped to (-pi, pi] by 
 
 from __future__ import annotations
 
+import difflib
 import math
 import warnings
 from dataclasses import dataclass, field
@@ -168,13 +169,23 @@ def _velocity(j: RawJoint, source: str) -> float:
     return v
 
 
-def _check_link(tree: UrdfTree, link: Any, what: str) -> None:
+def _check_link(tree: UrdfTree, link: Any, what: str) -> str:
+    """``link``, or the one link whose name is ``link`` after a prefix ending in ``/`` (a xacro's
+    ``$(arg robot_name)/``), with a warning; else an error with the closest names."""
     if not isinstance(link, str):
         raise UrdfError(f"{what}: expected a link name (str), got {type(link).__name__}")
-    if link not in tree.links:
-        names = list(tree.links)
-        listed = ", ".join(names[:_MAX_LISTED]) + (f", ... ({len(names)} in all)" if len(names) > _MAX_LISTED else "")
-        raise UrdfError(f"{what}: unknown link {link!r} in {tree.source}; links: {listed}")
+    if link in tree.links:
+        return link
+    names = list(tree.links)
+    prefixed = [n for n in names if n.endswith("/" + link.lstrip("/"))] if link else []
+    if len(prefixed) == 1:
+        warnings.warn(f"{what}: link {link!r} is not in {tree.source}; taking {prefixed[0]!r} (the same name "
+                      "after a prefix, e.g. a xacro's robot_name)", UrdfWarning, stacklevel=4)
+        return prefixed[0]
+    close = prefixed[:3] or difflib.get_close_matches(link, names, n=3, cutoff=0.7)
+    hint = f"; did you mean {', '.join(repr(c) for c in close)}?" if close else ""
+    listed = ", ".join(names[:_MAX_LISTED]) + (f", ... ({len(names)} in all)" if len(names) > _MAX_LISTED else "")
+    raise UrdfError(f"{what}: unknown link {link!r} in {tree.source}{hint}; links: {listed}")
 
 
 def _root(tree: UrdfTree) -> str:
@@ -218,11 +229,11 @@ def _actuated(j: RawJoint, origin: FloatArray, base: str, tip: str, source: str)
 
 def chain_from_tree(tree: UrdfTree, tip: str, base: str | None = None) -> UrdfChain:
     """The chain from ``base`` (default: the root link) to ``tip`` of a checked tree."""
-    _check_link(tree, tip, "tip")
+    tip = _check_link(tree, tip, "tip")
     if base is None:
         base = _root(tree)
     else:
-        _check_link(tree, base, "base")
+        base = _check_link(tree, base, "base")
     urdf_joints = _path(tree, base, tip)
     joints: list[Joint] = []
     pending = np.eye(4)
