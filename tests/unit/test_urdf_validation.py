@@ -176,3 +176,17 @@ def test_a_large_file_loads_the_same_chain(tmp_path: Path) -> None:
     assert robot.frame_names == ("b", "l1", "l2")
     with pytest.raises(UrdfError, match=r"tip: unknown link 'nope' in .*big\.urdf; links: b, l1, l2, x0, .*\(20003 in all\)"):
         dlsik.Robot.from_urdf(big, tip="nope")
+
+
+@pytest.mark.parametrize("where", ['<origin xyz="&x; 0 0"/>', '<axis xyz="0 0 &x;"/>', '<limit lower="&x;" upper="1"/>'])
+def test_an_internal_entity_in_a_chain_joint_is_a_urdf_error_naming_file_and_line(where: str, tmp_path: Path) -> None:
+    text = ('<?xml version="1.0"?>\n<!DOCTYPE robot [<!ENTITY x "0.5">]>\n<robot name="e"><link name="b"/>'
+            '<link name="l1"/>\n' + _j("j", "b", "l1", extra=where + LIMIT) + "</robot>")
+    path = tmp_path / "ent.urdf"
+    path.write_text(text)
+    message = (r"urdf: joint 'j' \(line 4\) in {}: cannot read its attributes: Entity 'x' not defined; entity "
+               r"references \(&name;\) are not expanded")
+    with pytest.raises(UrdfError, match=message.format(r"<string>")):
+        chain_from_urdf_string(text, tip="l1")
+    with pytest.raises(UrdfError, match=message.format(r".*ent\.urdf")):
+        dlsik.Robot.from_urdf(path, tip="l1")

@@ -117,7 +117,14 @@ class UrdfTree:
 
         js = self.joints
         name, line = js.names[i], js.lines[i]
-        sub = _sub_elements(etree.fromstring(js.xml[i]), f"joint {name!r} (line {line})", self.source) if js.xml[i] else {}
+        what = f"joint {name!r} (line {line})"
+        try:
+            elem = etree.fromstring(js.xml[i], etree.XMLParser(resolve_entities=False, no_network=True,
+                                                               load_dtd=False)) if js.xml[i] else None
+        except etree.XMLSyntaxError as exc:  # e.g. an entity reference, which is not expanded
+            raise UrdfError(f"urdf: {what} in {self.source}: cannot read its attributes: {str(exc.msg).split(', line ')[0]}; entity "
+                            "references (&name;) are not expanded: write the values themselves") from None
+        sub = _sub_elements(elem, what, self.source) if elem is not None else {}
         origin, axis, limit, mimic = (sub.get(t) for t in ("origin", "axis", "limit", "mimic"))
         get = lambda x, key: None if x is None else x.get(key)
         return RawJoint(
