@@ -151,11 +151,12 @@ def test_a_urdf_without_speed_limits_asks_for_them(tmp_path: Path) -> None:
     assert not (tmp_path / "r").exists()  # nothing written before the arguments are right
 
 
-def _bad_out(value: str) -> object:
+def _bad_out(value: str, code: int = 3) -> object:
+    """The one error line of an --out the system refuses (exit 3) or that is a bad name (exit 2)."""
     result = CliRunner().invoke(
         main, ["reproduce", "--quick", "--no-progress", "--out", value, "--no-figures"]
     )
-    assert result.exit_code == 2, result.output
+    assert result.exit_code == code, result.output
     assert (
         "Traceback" not in result.output
         and result.exception is None
@@ -168,7 +169,7 @@ def _bad_out(value: str) -> object:
 
 def test_out_with_a_file_in_the_path(tmp_path: Path) -> None:
     (tmp_path / "a.txt").write_text("x")
-    assert "exists and is not a folder" in _bad_out(str(tmp_path / "a.txt"))
+    assert "exists and is not a folder" in _bad_out(str(tmp_path / "a.txt"), 2)
     assert "cannot be written: Not a directory" in _bad_out(str(tmp_path / "a.txt" / "sub"))
 
 
@@ -194,7 +195,7 @@ def test_out_with_a_name_too_long(tmp_path: Path) -> None:
 
 def test_out_with_an_invalid_utf8_byte(tmp_path: Path) -> None:
     name = str(tmp_path) + "/r\udcff"  # how Python hands over the byte 0xff of a command-line argument
-    assert "the name is not valid UTF-8" in _bad_out(name)
+    assert "the name is not valid UTF-8" in _bad_out(name, 2)
 
 
 def test_cli_rejects_bad_arguments(tmp_path: Path) -> None:

@@ -11,7 +11,6 @@ from pathlib import Path
 
 from _process import interrupt  # tests/viewer/_process.py
 
-import click
 import numpy as np
 import pytest
 from click.testing import CliRunner
@@ -35,15 +34,15 @@ def test_export_writes_the_page_and_exits(wrist_run: dlsik.Recording, tmp_path: 
     assert "window.DLSIK" in (tmp_path / "run.html").read_text(encoding="utf-8")
 
 
-def test_a_recording_of_another_robot_exits_1(wrist_run: dlsik.Recording, tmp_path: Path) -> None:
+def test_a_recording_of_another_robot_exits_2(wrist_run: dlsik.Recording, tmp_path: Path) -> None:
     wrist_run.save(tmp_path / "run.npz")
     code, out = _run("ur5", "--recording", str(tmp_path / "run.npz"), "--export", str(tmp_path / "x.html"))
-    assert code == 1
-    assert "Error: recording: the recording was made on robot 'irb2000', not on 'ur5'" in out
+    assert code == 2  # bad input
+    assert "Error: --recording: the recording was made on robot 'irb2000', not on 'ur5'" in out
     assert not (tmp_path / "x.html").exists()
 
 
-def test_a_port_in_use_exits_1() -> None:
+def test_a_port_in_use_exits_2() -> None:
     busy = socket.socket()
     try:
         busy.bind(("127.0.0.1", 0))
@@ -52,8 +51,8 @@ def test_a_port_in_use_exits_1() -> None:
         code, out = _run("irb2000", "--port", str(port))
     finally:
         busy.close()
-    assert code == 1
-    assert f"Error: port: {port} on 127.0.0.1 is in use" in out
+    assert code == 2
+    assert f"Error: --port: {port} on 127.0.0.1 is in use" in out
 
 
 def test_no_robot_is_a_usage_error() -> None:
@@ -81,10 +80,11 @@ def test_the_server_prints_its_url_and_stops_on_interrupt(tmp_path: Path) -> Non
     assert proc.returncode == 0
 
 
-def test_serve_runs_of_an_empty_folder_is_a_click_error(tmp_path: Path) -> None:
-    with pytest.raises(click.ClickException, match=r"robot: the recordings in .* do not name a built-in robot"):
+def test_serve_runs_of_an_empty_folder_is_a_dlsik_error(tmp_path: Path) -> None:
+    """A DlsikError, which the CLI shows in one line with exit status 2 (bad input)."""
+    with pytest.raises(dlsik.DlsikError, match=r"robot: the recordings in .* do not name a built-in robot"):
         serve_runs(None, tmp_path, port=0)
-    with pytest.raises(click.ClickException, match=r"folder: no recordings \(\*\.npz\) in"):
+    with pytest.raises(dlsik.DlsikError, match=r"folder: no recordings \(\*\.npz\) in"):
         serve_runs(dlsik.load_robot("irb2000"), tmp_path, port=0)
 
 

@@ -19,7 +19,8 @@ __all__ = ["main", "DlsikGroup", "EXIT_OK", "EXIT_FAILED", "EXIT_USAGE", "EXIT_O
 
 EXIT_OK = 0  # the command did what was asked
 EXIT_FAILED = 1  # it ran but did not succeed (``dlsik ik``: no solution found); also click's "Aborted!"
-EXIT_USAGE = 2  # bad arguments or bad input: click's usage errors and every dlsik.DlsikError
+EXIT_USAGE = 2  # bad arguments or bad input: click's usage errors, every dlsik.DlsikError, and a missing
+# optional extra (an ImportError: the message says which ``pip install 'dlsik[...]'``)
 EXIT_OS = 3  # the operating system refused to read or write a file or folder (an input file that
 # is missing or malformed is bad input, EXIT_USAGE)
 EXIT_INTERNAL = 4  # anything else is a bug in dlsik: one line, "internal error: ...; please report"
@@ -27,7 +28,8 @@ EXIT_INTERNAL = 4  # anything else is a bug in dlsik: one line, "internal error:
 EXIT_CODES_HELP = f"""Exit status: {EXIT_OK} success; {EXIT_FAILED} the command ran but did not succeed
 (dlsik ik: no solution) or was interrupted; {EXIT_USAGE} bad arguments or bad input (including
 a missing or malformed URDF); {EXIT_OS} the system refused to read or write a file or folder;
-{EXIT_INTERNAL} an internal error (a bug: please report it). Every failure is one line on stderr."""
+{EXIT_INTERNAL} an internal error (a bug: please report it). A missing optional extra is {EXIT_USAGE},
+with the pip command. Every failure is one line on stderr, naming the option it is about."""
 
 
 def _one_line(text: str) -> str:
@@ -59,7 +61,31 @@ def _usage_line(exc: click.UsageError) -> str:
     return exc.format_message().rstrip(".") + hint
 
 
-def _as_failure(exc: Exception) -> Exception:
+# the optional extra that installs a module (``pip install 'dlsik[EXTRA]'``)
+_EXTRAS = {"meshcat": "viewer", "dask": "distributed", "distributed": "distributed", "zarr": "distributed",
+           "mujoco": "mjcf", "robot_descriptions": "descriptions", "pinocchio": "peers", "roboticstoolbox": "peers",
+           "pytracik": "peers", "xacro": None}
+
+
+def _missing_module(exc: ImportError) -> str:
+    name = (exc.name or str(exc)).split(".")[0]
+    extra = _EXTRAS.get(name, None)
+    how = f"pip install 'dlsik[{extra}]'" if extra else f"pip install {name}"
+    return f"this needs the optional package {name!r}, which is not installed: {how}"
+
+
+def _with_option(message: str, command: click.Command | None) -> str:
+    """``"eps_band: ..."`` -> ``"--eps-band: ..."`` when ``eps_band`` is an option of ``command``."""
+    field, sep, rest = message.partition(": ")
+    if command is None or not sep or not field.isidentifier():
+        return message
+    for param in command.params:
+        if isinstance(param, click.Option) and param.name == field:
+            return f"{max(param.opts, key=len)}: {rest}"
+    return message
+
+
+def _as_failure(exc: Exception, command: click.Command | None = None) -> Exception:
     """The one-line failure that stands for ``exc``, or ``exc`` itself when click shows it well."""
     if isinstance(exc, getattr(click.exceptions, "NoArgsIsHelpError", ())):
         return exc  # ``dlsik ik`` alone prints its help
@@ -68,7 +94,10 @@ def _as_failure(exc: Exception) -> Exception:
     if isinstance(exc, (click.exceptions.ClickException, click.exceptions.Exit, click.exceptions.Abort)):
         return exc
     if isinstance(exc, DlsikError):
-        return CommandFailure(str(exc), EXIT_USAGE)
+        return CommandFailure(_with_option(str(exc), command), EXIT_USAGE)
+    if isinstance(exc, ModuleNotFoundError) and not (exc.name or "dlsik").startswith("dlsik"):
+        # an optional extra that is not installed: the same code for every command
+        return CommandFailure(_missing_module(exc), EXIT_USAGE)
     if isinstance(exc, OSError):
         return exc if exc.errno == errno.EPIPE else CommandFailure(_os_message(exc), EXIT_OS)
     return CommandFailure(f"internal error: {type(exc).__name__}: {exc}; please report", EXIT_INTERNAL)
@@ -99,7 +128,8 @@ class DlsikGroup(click.Group):
                 warnings.showwarning = _show_warning  # one line each, without Python's source line
                 return super().invoke(ctx)
         except Exception as exc:  # noqa: BLE001 - the one place that turns any failure into one line
-            failure = _as_failure(exc)
+            name = ctx.invoked_subcommand
+            failure = _as_failure(exc, self.get_command(ctx, name) if name else None)
             if failure is exc:
                 raise
             raise failure from exc

@@ -117,6 +117,14 @@ def resolve_robot(robot_name: str | None, urdf: str | None, base: str | None, ti
         raise click.UsageError(f"give either ROBOT ({robot_name!r}) or --urdf PATH, not both")
     if tip is None:
         raise click.UsageError("--urdf needs --tip LINK (the tip link of the chain)")
+    try:  # a file the system refuses to read is exit status 3, not bad input
+        open(urdf, "rb").close()  # noqa: SIM115
+    except (PermissionError, IsADirectoryError) as exc:
+        from dlsik.cli import EXIT_OS, CommandFailure
+
+        raise CommandFailure(f"--urdf {urdf!r} cannot be read: {exc.strerror or type(exc).__name__}", EXIT_OS) from None
+    except OSError:
+        pass  # missing, a bad name, ...: the loader says which (exit status 2)
     settings = xacro_settings()
     is_xacro = str(urdf).endswith(".xacro")
     if not is_xacro and (settings["mappings"] or settings["packages"] or settings["trusted"]):

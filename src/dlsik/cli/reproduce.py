@@ -1,7 +1,7 @@
 """``dlsik reproduce``: the reference experiments on any 6R arm -> DIR/report.md, DIR/metrics.json, figures.
 
-Exit status: 0 done; 2 bad arguments, including an ``--out`` that cannot be written (checked
-before anything runs, one line on stderr); 1 the arm has none of the scenarios.
+Exit status: 0 done; 2 bad arguments; 3 an ``--out`` the system refuses to create or write
+(checked before anything runs, one line on stderr); 1 the arm has none of the scenarios.
 """
 
 from __future__ import annotations
@@ -18,9 +18,8 @@ from dlsik.cli import main
 from dlsik.cli._robot import xacro_options
 
 SCENARIO_NAMES = ("wrist", "shoulder", "wrist-shoulder", "elbow", "wrist-end", "wrist-stay")
-EXIT_BAD_OUT = 2
+EXIT_BAD_OUT = 3  # an --out the system refuses (dlsik.cli.EXIT_OS)
 EXIT_NO_SCENARIO = 1
-_PROBE = ".dlsik-write-probe"
 
 
 def _fail(message: str, status: int) -> None:
@@ -29,31 +28,12 @@ def _fail(message: str, status: int) -> None:
 
 
 def check_out_dir(value: str) -> Path:
-    """The --out folder, created and proven writable; else one line on stderr and exit status 2.
+    """The --out folder, created and proven writable, before the run (:func:`dlsik.cli._paths.writable_folder`):
+    a name that is not valid UTF-8 or an existing file exits with 2; a folder the system refuses
+    to create or write (a permission, /proc, a file in the path, a name too long) with 3."""
+    from dlsik.cli._paths import writable_folder
 
-    Checked before the run: a name that is not valid UTF-8, a file in the path, a name too long,
-    a read-only place (/proc) or a permission error.
-    """
-    try:
-        value.encode("utf-8")
-    except UnicodeEncodeError:
-        _fail(
-            f"--out {value.encode('utf-8', 'surrogateescape')!r}: the name is not valid UTF-8; give a "
-            "folder name in UTF-8",
-            EXIT_BAD_OUT,
-        )
-    path = Path(value)
-    try:
-        if path.exists() and not path.is_dir():
-            _fail(f"--out {value!r} exists and is not a folder; give a folder for the results", EXIT_BAD_OUT)
-        path.mkdir(parents=True, exist_ok=True)
-        probe = path / _PROBE
-        probe.write_text("", encoding="utf-8")
-        probe.unlink()
-    except OSError as exc:
-        reason = exc.strerror or type(exc).__name__
-        _fail(f"--out {value!r} cannot be written: {reason}; give a folder you can write", EXIT_BAD_OUT)
-    return path
+    return writable_folder(value, "--out")
 
 
 def _robot(

@@ -70,33 +70,35 @@ def view_command(robot_name: str | None, urdf: str | None, base: str | None, tip
     Starts a server on http://HOST:PORT/ and prints the URL; no display is needed: open the
     URL in a browser on this machine (or forward the port, e.g. ssh -L PORT:127.0.0.1:PORT).
     Ctrl-C stops it. With --export FILE.html, writes the page as one file and exits.
-    Exit status: 0 ok, 1 a recording or port that cannot be used, 2 bad arguments.
+    Exit status: 0 ok; 2 bad arguments or input (a recording, an --eps-band, a port in use, a
+    missing viewer extra); 3 an --export the system refuses to write.
     """
     from dlsik import view as viewer
 
+    if export is not None:
+        from dlsik.cli._paths import writable_file
+
+        writable_file(export, "--export")  # before the scene is built
     robot = _robot(robot_name, urdf, base, tip, recording)
     if targets is not None and recording is not None:
         raise click.UsageError("give --recording or --targets, not both")
     folder = recording is not None and Path(recording).is_dir()
     if reach is not None and folder:
         raise click.UsageError("--reach shows one map beside one run: give a recording file, not a folder")
-    try:
-        ik, poses = _solve(robot, targets) if targets is not None else (None, None)
-        shown = {"eps_band": eps_band, "urdf": urdf, "base": base, "ik": ik, "targets": poses,
-                 "reach": reach}
-        if export is not None:
-            if folder:
-                path = viewer.export_folder(robot, recording, export, eps_band=eps_band, urdf=urdf, base=base)
-            else:
-                path = viewer.export_html(robot, export, recording, **shown)
-            click.echo(f"wrote {path} ({path.stat().st_size / 2**20:.1f} MiB); open it in a browser, no server needed")
-            return
+    # a DlsikError is bad input (exit 2; dlsik.cli names the option: "eps_band: ..." -> "--eps-band: ...")
+    ik, poses = _solve(robot, targets) if targets is not None else (None, None)
+    shown = {"eps_band": eps_band, "urdf": urdf, "base": base, "ik": ik, "targets": poses, "reach": reach}
+    if export is not None:
         if folder:
-            handle = viewer.view_folder(robot, recording, eps_band=eps_band, host=host, port=port, urdf=urdf, base=base)
+            path = viewer.export_folder(robot, recording, export, eps_band=eps_band, urdf=urdf, base=base)
         else:
-            handle = viewer.view(robot, recording, host=host, port=port, **shown)
-    except DlsikError as exc:
-        raise click.ClickException(str(exc)) from exc
+            path = viewer.export_html(robot, export, recording, **shown)
+        click.echo(f"wrote {path} ({path.stat().st_size / 2**20:.1f} MiB); open it in a browser, no server needed")
+        return
+    if folder:
+        handle = viewer.view_folder(robot, recording, eps_band=eps_band, host=host, port=port, urdf=urdf, base=base)
+    else:
+        handle = viewer.view(robot, recording, host=host, port=port, **shown)
     _serve_until_interrupted(handle, robot.name)
 
 
@@ -129,12 +131,9 @@ def serve_runs(robot: Robot | None, folder: str | Path, *, port: int = _DEFAULT_
     """Serve a folder of recordings with a run selector until Ctrl-C (for ``dlsik reproduce --view``).
 
     ``robot=None``: the built-in robot the recordings name. Errors (no recordings, a recording
-    of another robot, a port in use) become click errors with one line (exit status 1).
+    of another robot, a port in use) are :class:`dlsik.DlsikError`: one line, exit status 2.
     """
     from dlsik.view import view_folder
 
-    try:
-        handle = view_folder(robot, folder, eps_band=eps_band, host=host, port=port, base=base)
-    except DlsikError as exc:
-        raise click.ClickException(str(exc)) from exc
+    handle = view_folder(robot, folder, eps_band=eps_band, host=host, port=port, base=base)
     _serve_until_interrupted(handle, f"the runs in {folder}")
