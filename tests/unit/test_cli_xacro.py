@@ -140,3 +140,13 @@ def test_python_takes_mappings_and_packages_through_from_urdf(arm: Path, tmp_pat
     robot = dlsik.Robot.from_urdf(arm, tip="wx/ee_arm_link", mappings={"robot_name": "wx"},
                                   packages={"toy_parts": tmp_path / "parts"})
     assert robot.dof == 2 and robot.frame_names[-1] == "wx/ee_arm_link"
+
+
+def test_view_exports_a_xacro_arm(arm: Path, tmp_path: Path) -> None:
+    """The viewer reads URDF (for meshes): it is given the expanded file, not the xacro text."""
+    pytest.importorskip("meshcat", reason="the viewer extra is not installed")
+    out = tmp_path / "arm.html"
+    result = run("view", "--urdf", str(arm), "--tip", "wx/ee_arm_link", "--xacro-arg", "robot_name:=wx",
+                 "--package", f"toy_parts={tmp_path / 'parts'}", "--export", str(out))
+    assert result.exit_code == 0, result.output
+    assert out.is_file() and '"j2"' in out.read_text(encoding="utf-8")

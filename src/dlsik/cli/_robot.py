@@ -26,7 +26,7 @@ from dlsik.errors import DlsikError
 from dlsik.model import Robot
 from dlsik.model.registry import list_robots, load_robot
 
-__all__ = ["robot_options", "xacro_options", "resolve_robot", "xacro_settings", "did_you_mean"]
+__all__ = ["robot_options", "xacro_options", "resolve_robot", "xacro_settings", "expanded_urdf", "did_you_mean"]
 
 _META = "dlsik.xacro"  # ctx.meta key of the xacro options
 
@@ -78,6 +78,24 @@ def xacro_options(command: Callable[..., Any]) -> Callable[..., Any]:
     return click.option("--xacro-arg", "xacro_arg", multiple=True, metavar="NAME:=VALUE", expose_value=False,
                         callback=_store("mappings", _xacro_arg),
                         help="With a .xacro --urdf: a xacro argument, e.g. robot_name:=wx250s (repeatable).")(command)
+
+
+def expanded_urdf(path: str) -> str:
+    """``path``, or for a ``.xacro`` the URDF file it expands to (with the command's xacro options)
+    in a new temporary folder: for readers of URDF files (the viewer's meshes, the benchmark's peers)."""
+    if not str(path).endswith(".xacro"):
+        return path
+    import tempfile
+    from pathlib import Path
+
+    from dlsik.model.xacro import expand_xacro
+
+    settings = xacro_settings()
+    text = expand_xacro(path, mappings=settings["mappings"], packages=settings["packages"], trusted=settings["trusted"])
+    name = Path(path).name.removesuffix(".xacro").removesuffix(".urdf") + ".urdf"
+    out = Path(tempfile.mkdtemp(prefix="dlsik-xacro-")) / name
+    out.write_text(text, encoding="utf-8")
+    return str(out)
 
 
 def xacro_settings() -> dict[str, Any]:

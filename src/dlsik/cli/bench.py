@@ -6,24 +6,9 @@ from __future__ import annotations
 import click
 
 from dlsik.cli import main
-from dlsik.cli._robot import resolve_robot, xacro_options, xacro_settings
+from dlsik.cli._robot import expanded_urdf, resolve_robot, xacro_options
 
 __all__ = ["bench_command"]
-
-
-def _expanded(path: str) -> str:
-    """The URDF file of the xacro ``path`` (expanded with the command's xacro options) in a temporary folder."""
-    import tempfile
-    from pathlib import Path
-
-    from dlsik.model.xacro import expand_xacro
-
-    settings = xacro_settings()
-    text = expand_xacro(path, mappings=settings["mappings"], packages=settings["packages"], trusted=settings["trusted"])
-    out = Path(tempfile.mkdtemp(prefix="dlsik-bench-")) / (Path(path).name.removesuffix(".xacro").removesuffix(".urdf")
-                                                           + ".urdf")
-    out.write_text(text, encoding="utf-8")
-    return str(out)
 
 
 @main.command("bench")
@@ -49,7 +34,7 @@ def bench_command(quick: bool, configs: int | None, batch: int | None, seed: int
     if urdf is not None:
         robot = resolve_robot(None, urdf, base, tip)  # the shared checks and messages (tip, links, file)
         if urdf.endswith(".xacro"):  # the peers read URDF: give them the expanded text
-            urdf = _expanded(urdf)
+            urdf = expanded_urdf(urdf)
         tip = robot.frame_names[-1]  # a prefixed tip (robot_name/...) as the model found it
         arms = (user_arm(urdf, tip, base, position_only=position_only),)
     elif base is not None or tip is not None or position_only:

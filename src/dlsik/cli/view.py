@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Any
 import click
 
 from dlsik.cli import main
-from dlsik.cli._robot import resolve_robot, robot_options
+from dlsik.cli._robot import expanded_urdf, resolve_robot, robot_options
 from dlsik.errors import DlsikError
 from dlsik.model import Robot
 
@@ -80,6 +80,8 @@ def view_command(robot_name: str | None, urdf: str | None, base: str | None, tip
 
         writable_file(export, "--export")  # before the scene is built
     robot = _robot(robot_name, urdf, base, tip, recording)
+    if urdf is not None:
+        urdf = expanded_urdf(urdf)  # the viewer reads URDF (its meshes), not xacro
     if targets is not None and recording is not None:
         raise click.UsageError("give --recording or --targets, not both")
     folder = recording is not None and Path(recording).is_dir()
