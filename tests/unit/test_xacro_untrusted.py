@@ -70,6 +70,8 @@ def test_the_cli_refuses_the_exploit_with_exit_2_and_runs_nothing(tmp_path: Path
     ("$(optenv HOME none)", r"\$\(optenv HOME none\) \(environment variables\)"),
     ("$(cwd)", r"\$\(cwd\) \(the working directory\)"),
     ("${xacro.arg('a')}$(env HOME)", r"\$\(env HOME\)"),
+    ("$(eval __import__)", r"the name '__import__'"),
+    ("$(eval env)", r"the name 'env'"),
 ])
 def test_environment_substitutions_are_refused(tmp_path: Path, text: str, what: str) -> None:
     path = write(tmp_path, '<xacro:arg name="a" default="1"/>', probe=text)
