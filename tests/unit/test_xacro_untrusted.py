@@ -206,3 +206,14 @@ def test_hostile_expressions_are_refused_cleanly(tmp_path: Path, expr: str, what
                  probe=f"${{{expr}}}")
     with pytest.raises(UrdfError, match=what):
         expand_xacro(path)
+
+
+def test_xacro_is_left_as_it_was_after_a_refusal(tmp_path: Path) -> None:
+    import xacro
+    import xacro.substitution_args as sa
+
+    before = (xacro.safe_eval, xacro.eval_extension, xacro.get_include_files, xacro.parse, sa._eval, sa._eval_find)
+    with pytest.raises(UnsafeXacroError):
+        expand_xacro(write(tmp_path, probe="${python.len('a')}"))
+    assert (xacro.safe_eval, xacro.eval_extension, xacro.get_include_files, xacro.parse, sa._eval,
+            sa._eval_find) == before

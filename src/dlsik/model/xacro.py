@@ -268,10 +268,21 @@ def _untrusted(sandbox: _Sandbox, find: Callable[[str], str]) -> ExitStack:
             sandbox.check(os.path.join(xacro.root_dir, str(filename)), "reading")
         return original_parse(inp, filename)
 
+    needed = [(xacro, n) for n in ("safe_eval", "eval_extension", "get_include_files", "parse", "Table",
+                                   "YamlDictWrapper", "abs_filename_spec", "eval_text")]
+    needed += [(sa, n) for n in ("_eval", "_collect_args", "convert_value")]
+    missing = [n for module, n in needed if not hasattr(module, n)]
+    if missing:  # another xacro than the one this was written for: refuse rather than run it unguarded
+        raise UrdfError(f"xacro: untrusted mode does not know this xacro package (no {', '.join(missing)}); "
+                        f"{TRUSTED_HINT}")
     stack = ExitStack()
-    stack.enter_context(_patched(xacro, safe_eval=safe_eval, eval_extension=eval_extension,
-                                 get_include_files=include_files, parse=parse))
-    stack.enter_context(_patched(sa, _eval=eval_substitution))
+    try:
+        stack.enter_context(_patched(xacro, safe_eval=safe_eval, eval_extension=eval_extension,
+                                     get_include_files=include_files, parse=parse))
+        stack.enter_context(_patched(sa, _eval=eval_substitution))
+    except BaseException:
+        stack.close()  # never leave xacro half patched
+        raise
     return stack
 
 
