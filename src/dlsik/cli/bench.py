@@ -6,7 +6,7 @@ from __future__ import annotations
 import click
 
 from dlsik.cli import main
-from dlsik.cli._robot import resolve_robot
+from dlsik.cli._robot import expanded_urdf, resolve_robot, xacro_options
 
 __all__ = ["bench_command"]
 
@@ -23,6 +23,7 @@ __all__ = ["bench_command"]
 @click.option("--base", default=None, metavar="LINK", help="With --urdf: the base link (default: the URDF's root).")
 @click.option("--tip", default=None, metavar="LINK", help="With --urdf: the tip link of the chain.")
 @click.option("--position-only", is_flag=True, help="With --urdf: position-only goals (for arms with < 6 joints).")
+@xacro_options
 def bench_command(quick: bool, configs: int | None, batch: int | None, seed: int, urdf: str | None,
                   base: str | None, tip: str | None, position_only: bool) -> None:
     """Success and time against roboticstoolbox ik_LM, TRAC-IK and a Pinocchio loop, as ratios."""
@@ -31,8 +32,11 @@ def bench_command(quick: bool, configs: int | None, batch: int | None, seed: int
 
     arms = ARMS
     if urdf is not None:
-        resolve_robot(None, urdf, base, tip)  # the shared checks and messages (tip, links, file)
-        arms = (user_arm(urdf, tip, base, position_only=position_only),)  # type: ignore[arg-type]
+        robot = resolve_robot(None, urdf, base, tip)  # the shared checks and messages (tip, links, file)
+        if urdf.endswith(".xacro"):  # the peers read URDF: give them the expanded text
+            urdf = expanded_urdf(urdf)
+        tip = robot.frame_names[-1]  # a prefixed tip (robot_name/...) as the model found it
+        arms = (user_arm(urdf, tip, base, position_only=position_only),)
     elif base is not None or tip is not None or position_only:
         raise click.UsageError("--base, --tip and --position-only go with --urdf PATH")
     run(configs=configs or (100 if quick else 500),

@@ -92,7 +92,7 @@ def from_urdf(cls: Any, path: str | Path, tip: Any, base: str | None, kwargs: di
     if isinstance(path, (str, Path)) and str(path).endswith(".xacro"):
         from dlsik.model import xacro
 
-        return xacro.from_xacro(cls, path, tip, base, None, kwargs)
+        return xacro.from_xacro(cls, path, tip, base, kwargs.pop("mappings", None), kwargs)
     p = check_urdf_path(path)
     return from_data(cls, p, str(p), tip, base, str(path), kwargs)
 
