@@ -206,7 +206,8 @@ def solve_ik_multi(robot: Any, targets: Mapping[Any, Any], q0: Any, *, pos_tol: 
     iterations, started = int(state[ST_ITER]), int(state[ST_ATTEMPTS])
     return MultiIKResult(q_best, found >= 0, float(state[ST_POS]), float(state[ST_ROT]), iterations,
                          _restarts(found, started), _reason(found, iterations, max_iterations, started, restarts),
-                         _clock() - t0, tuple(names), tip_err[:, 0].copy(), tip_err[:, 1].copy())
+                         _clock() - t0, tips=tuple(names), tip_position_error=tip_err[:, 0].copy(),
+                         tip_rotation_error=tip_err[:, 1].copy())
 
 
 def solve_ik_batch_multi(robot: Any, targets: Mapping[Any, Any], q0: Any, *, pos_tol: Any, rot_tol: Any,
@@ -244,8 +245,8 @@ def solve_ik_batch_multi(robot: Any, targets: Mapping[Any, Any], q0: Any, *, pos
                     for b in range(B))
     used = np.array([_restarts(int(found[b]), int(started[b])) for b in range(B)], dtype=np.int64)
     return MultiBatchIKResult(Q, found >= 0, states[:, ST_POS].copy(), states[:, ST_ROT].copy(), iterations, used,
-                              reasons, _clock() - t0, spent, tuple(names), tip_err[:, :, 0].copy(),
-                              tip_err[:, :, 1].copy())
+                              reasons, _clock() - t0, spent, tips=tuple(names),
+                              tip_position_error=tip_err[:, :, 0].copy(), tip_rotation_error=tip_err[:, :, 1].copy())
 
 
 def _bursts(args: tuple[Any, ...], attempts: int, max_iterations: int, Q: FloatArray, states: FloatArray,

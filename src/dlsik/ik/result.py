@@ -41,6 +41,8 @@ class IKResult:
             ``"max_iterations"``, ``"max_restarts"``.
         elapsed: wall-clock time of the solve [s], not counting the one-off compilation (or
             loading from numba's cache) of the kernels on first use in a process.
+        min_distance: with ``collision=``, the smallest distance [m] of the checked pairs at
+            ``q`` (success needs it >= min_distance); None without.
     """
 
     q: FloatArray
@@ -51,6 +53,7 @@ class IKResult:
     restarts: int
     reason: Reason
     elapsed: float
+    min_distance: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """Plain Python types for JSON (``json.dumps(r.to_dict(), allow_nan=False)`` works).
@@ -63,7 +66,7 @@ class IKResult:
             "position_error": _num(self.position_error), "rotation_error": _num(self.rotation_error),
             "iterations": int(self.iterations), "restarts": int(self.restarts), "reason": str(self.reason),
             "elapsed": float(self.elapsed),
-        }
+        } | ({} if self.min_distance is None else {"min_distance": _num(self.min_distance)})
 
 
 @dataclass(frozen=True)
@@ -82,6 +85,8 @@ class BatchIKResult:
             of the bursts it took part in (all of a burst when no more targets than cores
             were active, else cores / active of it); None when no time budget was given
             (the batch then runs in one compiled call).
+        min_distance: with ``collision=``, (B,) the smallest distance [m] of the checked pairs
+            at each answer; None without.
     """
 
     q: FloatArray
@@ -93,6 +98,7 @@ class BatchIKResult:
     reason: tuple[Reason, ...]
     elapsed: float
     target_elapsed: FloatArray | None = field(default=None)
+    min_distance: FloatArray | None = field(default=None)
 
     def to_dict(self) -> dict[str, Any]:
         """Plain Python types for JSON (lists per field; non-finite errors become None)."""
@@ -104,7 +110,7 @@ class BatchIKResult:
             "reason": list(self.reason), "elapsed": float(self.elapsed),
             "target_elapsed": None if self.target_elapsed is None else [float(v) for v in self.target_elapsed],
             "success_rate": self.success_rate,
-        }
+        } | ({} if self.min_distance is None else {"min_distance": [_num(v) for v in self.min_distance]})
 
     def __len__(self) -> int:
         return int(self.q.shape[0])
@@ -125,6 +131,7 @@ class BatchIKResult:
             restarts=int(self.restarts[index]),
             reason=self.reason[index],
             elapsed=self.elapsed,
+            min_distance=None if self.min_distance is None else float(self.min_distance[index]),
         )
 
 
@@ -138,9 +145,9 @@ class MultiIKResult(IKResult):
     ``tip_rotation_error`` (k,) [rad]: each tip's masked errors at ``q``.
     """
 
-    tips: tuple[str, ...]
-    tip_position_error: FloatArray
-    tip_rotation_error: FloatArray
+    tips: tuple[str, ...] = ()
+    tip_position_error: FloatArray = field(default_factory=lambda: np.zeros(0))
+    tip_rotation_error: FloatArray = field(default_factory=lambda: np.zeros(0))
 
     def to_dict(self) -> dict[str, Any]:
         """As :meth:`IKResult.to_dict`, with ``tips`` and the per-tip errors."""
@@ -172,5 +179,6 @@ class MultiBatchIKResult(BatchIKResult):
         """The b-th answer as a :class:`MultiIKResult` (``elapsed`` is that of the whole batch)."""
         one = BatchIKResult.__getitem__(self, index)
         return MultiIKResult(one.q, one.success, one.position_error, one.rotation_error, one.iterations,
-                             one.restarts, one.reason, one.elapsed, self.tips,
-                             self.tip_position_error[index].copy(), self.tip_rotation_error[index].copy())
+                             one.restarts, one.reason, one.elapsed, tips=self.tips,
+                             tip_position_error=self.tip_position_error[index].copy(),
+                             tip_rotation_error=self.tip_rotation_error[index].copy())

@@ -32,6 +32,7 @@ from dlsik._compile import compile_seconds, ensure
 from dlsik._typing import ArrayLike, FloatArray
 from dlsik.ik import _kernels as K
 from dlsik.ik._burst import solve_batch_burst
+from dlsik.ik._collision import free_check
 from dlsik.ik._setup import Chain, chain_of, check_budgets, check_q0, check_target, check_targets, check_weights
 from dlsik.ik.result import BatchIKResult, IKResult, Reason
 from dlsik.errors import InputError
@@ -143,6 +144,7 @@ def solve_ik(
     weights: ArrayLike | None = None,
     attempt_iterations: int = DEFAULTS["attempt_iterations"],
     xyzw: bool = False,
+    collision: Any = None,
 ) -> IKResult:
     """Joint positions that put the tip of ``robot`` at the pose ``target``.
 
@@ -171,6 +173,10 @@ def solve_ik(
         attempt_iterations: LM iterations per attempt before a restart.
         xyzw: keyword-only; read a (7,) target's quaternion scalar last,
             ``[px, py, pz, qx, qy, qz, qw]`` (ROS ``geometry_msgs/Pose`` order).
+        collision: a :class:`dlsik.Collision`: success also needs every checked pair of the
+            robot's collision model and the scene at least ``min_distance`` apart; a converged
+            attempt in collision is dropped and the restarts go on. ``IKResult.min_distance``
+            gives the smallest distance of the answer [m]. None: no collision check.
 
     Returns:
         An :class:`IKResult`; failure to converge is reported there, never raised.
@@ -186,6 +192,8 @@ def solve_ik(
     that is not a tip raises UnknownNameError listing the tips.
     """
     if type(target) is not _NDARRAY and isinstance(target, Mapping):  # several tips: beside the path below
+        if collision is not None:
+            raise InputError("collision: not yet supported with several tips (a target dict)")
         return _solve_dict(robot, target, q0, pos_tol=pos_tol, rot_tol=rot_tol, timeout=timeout,
                            max_iterations=max_iterations, restarts=restarts, seed=seed, weights=weights,
                            attempt_iterations=attempt_iterations, xyzw=xyzw)
@@ -198,6 +206,7 @@ def solve_ik(
         pos_tol, rot_tol, max_iterations, restarts, seed, attempt_iterations)
     if timeout is not None and not (type(timeout) is float and 0.0 < timeout < math.inf):
         timeout = check_scalar(timeout, "timeout", low=0.0, low_open=True)
+    check = None if collision is None else free_check(robot, collision)
     params = _params(chain, pos_tol, rot_tol, max_iterations, attempt_iterations)
     q_best = q_start.copy()
     state = np.empty(K.N_STATE)
@@ -213,15 +222,20 @@ def solve_ik(
         found = K.solve_attempts(chain.F, chain.jtype, chain.limits, chain.wrap, T_des, q_start, we,
                                  params, seed, first, last, q_best, state)
         first = last
+        if found >= 0 and check is not None and not check(q_best)[0]:
+            first = found + 1  # a solution in collision: forget it, go on with the next restart
+            state[K.ST_BEST] = math.inf
+            found = -1
         if found != -1 or state[K.ST_ITER] >= max_iterations:
             break
         if timeout is not None and _clock() - t0 > timeout:
             break
     iterations = int(state[K.ST_ITER])
     started = int(state[K.ST_ATTEMPTS])
+    dmin = None if check is None else check(q_best)[1]
     return IKResult(q_best, found >= 0, float(state[K.ST_POS]), float(state[K.ST_ROT]), iterations,
                     _restarts(found, started), _reason(found, iterations, max_iterations, started, restarts),
-                    _clock() - t0)
+                    _clock() - t0, dmin)
 
 
 def solve_ik_batch(
@@ -239,6 +253,7 @@ def solve_ik_batch(
     timeout: float | None = None,
     target_timeout: float | None = None,
     xyzw: bool = False,
+    collision: Any = None,
 ) -> BatchIKResult:
     """:func:`solve_ik` for each of the targets, on all cores.
 
@@ -257,8 +272,14 @@ def solve_ik_batch(
 
     Several tips: ``targets`` a dict ``{tip: targets (B, ...)}`` (the same B for each), as
     for :func:`solve_ik`; the answer is a :class:`dlsik.ik.result.MultiBatchIKResult`.
+
+    ``collision``: a :class:`dlsik.Collision`, as in :func:`solve_ik`: an element whose answer
+    is in collision is solved again by :func:`solve_ik` (same seed and budgets, no clock),
+    which goes on past that solution; ``min_distance`` (B,) gives each answer's distance.
     """
     if type(targets) is not _NDARRAY and isinstance(targets, Mapping):  # several tips
+        if collision is not None:
+            raise InputError("collision: not yet supported with several tips (a target dict)")
         return _solve_batch_dict(robot, targets, q0, pos_tol=pos_tol, rot_tol=rot_tol, max_iterations=max_iterations,
                                  restarts=restarts, seed=seed, weights=weights, attempt_iterations=attempt_iterations,
                                  timeout=timeout, target_timeout=target_timeout, xyzw=xyzw)
@@ -273,6 +294,7 @@ def solve_ik_batch(
     timeout = None if timeout is None else check_scalar(timeout, "timeout", low=0.0, low_open=True)
     if target_timeout is not None:
         target_timeout = check_scalar(target_timeout, "target_timeout", low=0.0, low_open=True)
+    check = None if collision is None else free_check(robot, collision)
     params = _params(chain, pos_tol, rot_tol, max_iterations, attempt_iterations)
     Q = Q0.copy()
     states = np.empty((B, K.N_STATE))
@@ -289,13 +311,34 @@ def solve_ik_batch(
             _ready(solve_batch_burst, (*args, 0, 0, np.arange(B, dtype=np.int64), Q, states, found))
             t0 = _clock()
         spent = _bursts(args, restarts + 1, max_iterations, Q, states, found, timeout, target_timeout, t0)
+    dmin = None
+    if check is not None and B:
+        dmin = _resolve_in_collision(robot, check, collision, T_des, Q0, we, Q, states, found, pos_tol=pos_tol,
+                                     rot_tol=rot_tol, max_iterations=max_iterations, restarts=restarts, seed=seed,
+                                     attempt_iterations=attempt_iterations)
     iterations = states[:, K.ST_ITER].astype(np.int64)
     started = states[:, K.ST_ATTEMPTS].astype(np.int64)
     reasons = tuple(_reason(int(found[b]), int(iterations[b]), max_iterations, int(started[b]), restarts)
                     for b in range(B))
     used = np.array([_restarts(int(found[b]), int(started[b])) for b in range(B)], dtype=np.int64)
     return BatchIKResult(Q, found >= 0, states[:, K.ST_POS].copy(), states[:, K.ST_ROT].copy(), iterations,
-                         used, reasons, _clock() - t0, spent)
+                         used, reasons, _clock() - t0, spent, dmin)
+
+
+def _resolve_in_collision(robot: Any, check: Any, collision: Any, T_des: FloatArray, Q0: FloatArray, we: FloatArray,
+                          Q: FloatArray, states: FloatArray, found: np.ndarray, **budgets: Any) -> FloatArray:
+    """Solve again, by :func:`solve_ik` with no clock, each converged answer that is in collision
+    (the single solve goes on past it); returns the answers' smallest distances (B,) [m]."""
+    d = check.distances(Q)
+    dmin = d.min(axis=1) if d.shape[1] else np.full(Q.shape[0], np.inf)
+    for b in np.flatnonzero((found >= 0) & (dmin < check.min_distance)):
+        r = solve_ik(robot, T_des[b], Q0[b], timeout=None, weights=we, collision=collision, **budgets)
+        Q[b] = r.q
+        states[b, K.ST_POS], states[b, K.ST_ROT], states[b, K.ST_ITER] = r.position_error, r.rotation_error, r.iterations
+        states[b, K.ST_ATTEMPTS] = r.restarts + 1
+        found[b] = r.restarts if r.success else -1
+        dmin[b] = r.min_distance
+    return dmin
 
 
 def _solve_dict(robot: Any, target: Mapping[Any, Any], q0: Any, **options: Any) -> IKResult:
