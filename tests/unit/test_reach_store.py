@@ -98,11 +98,12 @@ def test_an_empty_directory_is_a_new_map(ur5: dlsik.Robot, reference: reach.Reac
     assert reach.compute(ur5, **SMALL, out=tmp_path / "new").equals(reference)
 
 
-def test_unwritable_output_is_an_input_error(ur5: dlsik.Robot, tmp_path: Path) -> None:
+def test_unwritable_output_is_a_refusal_of_the_system(ur5: dlsik.Robot, tmp_path: Path) -> None:
     blocker = tmp_path / "a_file"
     blocker.write_text("not a directory")
-    with pytest.raises(dlsik.InputError, match="out: expected a writable directory for .*a_file/map.zarr"):
+    with pytest.raises(reach.MapAccessError, match="out: expected a writable directory for .*a_file/map.zarr") as info:
         reach.compute(ur5, **SMALL, out=blocker / "map.zarr")
+    assert isinstance(info.value, OSError) and isinstance(info.value, dlsik.DlsikError)
 
 
 @pytest.mark.parametrize("resolution", [0.0, -0.1])

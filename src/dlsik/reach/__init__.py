@@ -9,10 +9,13 @@ from dlsik.reach.compute import compute
 from dlsik.reach.orientations import planar_set, so3_set
 from dlsik.reach.result import ReachMap, RunStats, load
 from dlsik.reach.settings import TASKS, ReachSettings
-from dlsik.reach.store import MapMismatchError
+from dlsik.reach.errors import MapAccessError, MapBusyError, MapDamagedError, MapMismatchError
 
 __all__ = [
            "TASKS",
+           "MapAccessError",
+           "MapBusyError",
+           "MapDamagedError",
            "MapMismatchError",
            "ReachMap",
            "ReachSettings",

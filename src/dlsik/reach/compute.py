@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+import numba
 import numpy as np
 
 from dlsik._typing import ArrayLike
@@ -16,6 +17,7 @@ from dlsik.model import Robot
 from dlsik.reach.block import BlockResult
 from dlsik.reach.engines import run_dask, run_local
 from dlsik.reach.grid import Grid, make_grid
+from dlsik.reach.layout import json_safe
 from dlsik.reach.orientations import planar_set, so3_set
 from dlsik.reach.result import ReachMap, RunStats
 from dlsik.reach.settings import DEFAULT_MEMORY_LIMIT, ReachSettings, make_settings
@@ -24,7 +26,7 @@ from dlsik.validation import check_int
 
 __all__ = ["FORMAT", "compute", "robot_fingerprint"]
 
-FORMAT = 1  # layout version of the stored map
+FORMAT = 2  # layout version of the stored map (2: per-block checksums)
 
 
 def robot_fingerprint(robot: Robot) -> str:
@@ -51,7 +53,7 @@ def _attrs(robot: Robot, settings: ReachSettings, grid: Grid, origin: np.ndarray
     bounds = grid.bounds
     key = {"format": FORMAT, "dlsik": dlsik.__version__, "robot": robot_fingerprint(robot),
            "settings": settings.as_dict(), "grid": {"shape": list(grid.shape), "bounds": bounds.tolist()}}
-    return {
+    return json_safe({
         "key": key,
         "robot": {"name": robot.name, "dof": robot.dof, "joint_names": list(robot.joint_names),
                   "lower": robot.lower.tolist(), "upper": robot.upper.tolist(), "source": robot.source},
@@ -65,7 +67,7 @@ def _attrs(robot: Robot, settings: ReachSettings, grid: Grid, origin: np.ndarray
                    "first_start": "splitmix64(seed, target index)"},
         "versions": _versions(),
         "complete": False,
-    }
+    })
 
 
 def _rotations(settings: ReachSettings) -> np.ndarray:
@@ -122,15 +124,23 @@ def compute(
             there resumes the blocks not yet written, and refuses other settings.
         client: a ``distributed.Client``: run the blocks as tasks on its cluster.
         progress: show a progress bar with the throughput [targets/s].
-        memory_limit: largest map [bytes] to build (the error gives the size needed).
+        memory_limit: the most memory [bytes] a map may take at its peak: its arrays, the
+            orientation set while it is built, the blocks in flight (the error gives each part).
         max_blocks: stop after computing this many blocks (``complete`` False); None: all.
 
     Returns:
         A :class:`ReachMap`; same settings give bit-identical maps on every engine and chunk.
 
+    A stored map is crash-safe (see docs/reach.md): created whole or not at all, written by one
+    process at a time, and on resume every block is checked against its checksums; damaged
+    blocks are recomputed and listed in ``stats.repaired``.
+
     Raises:
-        InputError: bad settings, bounds that miss the reach, a grid over ``memory_limit``,
-            an unwritable ``out``; MapMismatchError: ``out`` holds a map of other settings.
+        InputError: bad settings, bounds that miss the reach, a grid over ``memory_limit``;
+            MapMismatchError: ``out`` holds a map of other settings or other data;
+            MapDamagedError: ``out`` holds a map whose layout is damaged; MapBusyError:
+            another live process writes ``out``; MapAccessError (an OSError): the system
+            refused to write ``out``.
     """
     t0 = time.perf_counter()
     chain = chain_of(robot)
@@ -140,22 +150,26 @@ def compute(
     memory_limit = check_int(memory_limit, "memory_limit", low=1)
     grid = make_grid(bounds, settings.resolution, settings.chunk, plane=settings.plane,
                      orientations=settings.orientations, origin=chain.origin, reach=chain.reach,
-                     memory_limit=memory_limit)
+                     memory_limit=memory_limit, blocks_in_flight=2 * numba.get_num_threads() + 1)
     rotations = _rotations(settings)
     attrs = _attrs(robot, settings, grid, chain.origin, chain.reach)
     sink: MemorySink | ZarrSink = (MemorySink(grid, settings.orientations) if out is None
                                    else ZarrSink(out, grid, rotations, attrs))
-    pending = [b for b in grid.blocks() if not sink.done[b.index]]
-    skipped = len(list(grid.blocks())) - len(pending)
-    if max_blocks is not None:
-        pending = pending[:check_int(max_blocks, "max_blocks", low=0)]
-    stats = _run(robot, settings, grid, rotations, pending, sink, client, progress, out)
-    complete = bool(sink.done.all())
-    if complete and isinstance(sink, ZarrSink):
-        sink.mark_complete()
-        attrs["complete"] = True
-    run = RunStats(stats[0], skipped, stats[1], time.perf_counter() - t0, stats[2])
-    return ReachMap(grid.x, grid.y, grid.z, rotations, sink.arrays, settings, attrs, complete, run)
+    try:
+        pending = [b for b in grid.blocks() if not sink.done[b.index]]
+        skipped = len(list(grid.blocks())) - len(pending)
+        if max_blocks is not None:
+            pending = pending[:check_int(max_blocks, "max_blocks", low=0)]
+        stats = _run(robot, settings, grid, rotations, pending, sink, client, progress, out)
+        complete = bool(sink.done.all())
+        if complete and isinstance(sink, ZarrSink):
+            sink.mark_complete()
+            attrs["complete"] = True
+        arrays = sink.arrays
+    finally:
+        sink.close()
+    run = RunStats(stats[0], skipped, stats[1], time.perf_counter() - t0, stats[2], tuple(sink.repaired))
+    return ReachMap(grid.x, grid.y, grid.z, rotations, arrays, settings, attrs, complete, run)
 
 
 def _run(robot: Robot, settings: ReachSettings, grid: Grid, rotations: np.ndarray, pending: list[Any],

@@ -23,7 +23,12 @@ from dlsik._typing import FloatArray
 from dlsik.errors import InputError
 from dlsik.validation import check_array
 
-__all__ = ["Block", "Grid", "bytes_per_voxel", "default_bounds", "make_grid"]
+__all__ = ["BYTES_PER_ORIENTATION", "BYTES_PER_TARGET", "Block", "Grid", "bytes_per_voxel", "default_bounds",
+           "make_grid", "memory_needed"]
+
+BYTES_PER_TARGET = 48  # [bytes] a block's working memory per target: the solve's 3 measures (float64) and
+# flag, a sorted copy of one measure, the band test's float copy and masks (measured: 39)
+BYTES_PER_ORIENTATION = 600  # [bytes] building the orientation set (measured peak: 530; 72 kept)
 
 
 @dataclass(frozen=True)
@@ -110,13 +115,29 @@ def _axis(lo: float, hi: float, h: float) -> FloatArray:
     return 0.5 * (lo + hi) + (np.arange(n) - 0.5 * (n - 1)) * h
 
 
+def memory_needed(counts: Sequence[float], chunk: int, orientations: int, blocks_in_flight: int) -> dict[str, float]:
+    """Bytes a map of ``counts`` voxels per axis takes at its peak, by part (each a float: no overflow).
+
+    ``map``: every array (:func:`bytes_per_voxel`); ``orientation set``: building the
+    (O, 3, 3) rotations; ``blocks``: the working memory of ``blocks_in_flight`` blocks of
+    ``chunk``^3 voxels (fewer along a short axis), :data:`BYTES_PER_TARGET` per target.
+    """
+    voxels = float(counts[0]) * float(counts[1]) * float(counts[2])
+    block = math.prod(min(float(chunk), float(n)) for n in counts)
+    return {"map": voxels * bytes_per_voxel(orientations),
+            "orientation set": float(orientations) * BYTES_PER_ORIENTATION,
+            "blocks": min(float(blocks_in_flight), voxels / block) * block * orientations * BYTES_PER_TARGET}
+
+
 def make_grid(bounds: Any, resolution: float, chunk: int, *, plane: float | None, orientations: int,
-              origin: FloatArray, reach: float, memory_limit: int) -> Grid:
+              origin: FloatArray, reach: float, memory_limit: int, blocks_in_flight: int = 1) -> Grid:
     """The grid over ``bounds`` ((3, 2) [[x0, x1], [y0, y1], [z0, z1]] [m], or None: the arm's reach).
 
     Raises:
         InputError: bounds malformed or not meeting the reach ball; a grid whose map would
-            exceed ``memory_limit`` bytes (the message gives the size it would need).
+            need more than ``memory_limit`` bytes at its peak (the map, the orientation set and
+            ``blocks_in_flight`` blocks' working memory: :func:`memory_needed`; the message gives
+            each part).
     """
     if bounds is None:
         b = default_bounds(origin, reach) if math.isfinite(reach) else None
@@ -133,17 +154,20 @@ def make_grid(bounds: Any, resolution: float, chunk: int, *, plane: float | None
     if gap > reach:
         raise InputError(f"bounds: expected a box that meets the arm's reach (a ball of radius {reach:.4g} m "
                          f"about {np.round(origin, 4).tolist()}), got {b.tolist()} ({gap:.4g} m from it)")
-    _check_size(b, resolution, orientations, memory_limit)
+    _check_size(b, resolution, chunk, orientations, memory_limit, blocks_in_flight)
     x, y, z = (_axis(float(lo), float(hi), resolution) for lo, hi in b)
     return Grid(x, y, z, chunk, b)
 
 
-def _check_size(b: FloatArray, h: float, orientations: int, memory_limit: int) -> None:
+def _check_size(b: FloatArray, h: float, chunk: int, orientations: int, memory_limit: int,
+                blocks_in_flight: int) -> None:
     counts: Sequence[float] = [max(1.0, float(np.ceil((hi - lo) / h - 1e-9))) for lo, hi in b]
-    voxels = counts[0] * counts[1] * counts[2]
-    need = voxels * bytes_per_voxel(orientations)
+    parts = memory_needed(counts, chunk, orientations, blocks_in_flight)
+    need = sum(parts.values())
     if need > memory_limit:
+        detail = ", ".join(f"{k} {v / 2**30:.3g}" for k, v in parts.items())
         raise InputError(
             f"resolution: expected a grid within the memory limit of {memory_limit / 2**30:.3g} GiB, got "
             f"resolution={h} m: {counts[0]:.4g} x {counts[1]:.4g} x {counts[2]:.4g} voxels x {orientations} "
-            f"orientations would need {need / 2**30:.3g} GiB (raise memory_limit or coarsen the resolution)")
+            f"orientations would need {need / 2**30:.3g} GiB ({detail} GiB; raise memory_limit, coarsen the "
+            "resolution or take fewer orientations)")
