@@ -2,8 +2,11 @@
 
 Writes DIR/map.zarr (resumed when it exists with the same settings), DIR/summary.json and the
 figures DIR/reachability.png, DIR/sigma_min.png. Exit status: 0 when the map is complete;
-2 for bad arguments (including an existing map of other settings); 1 when stopped by Ctrl-C
-(the blocks written are kept and the same command resumes).
+2 for bad arguments (including an existing map of other settings or damaged layout, a map
+another process is writing, a malformed --scheduler address); 3 when the system refuses to
+write DIR or the scheduler cannot be reached; 1 when stopped by Ctrl-C (the blocks written
+are kept and the same command resumes). summary.json is strict JSON: ``null`` stands for a
+value that is not finite (an unbounded joint limit or reach).
 """
 
 from __future__ import annotations
@@ -19,13 +22,33 @@ from typing import Any
 import click
 import numpy as np
 
-from dlsik.cli import main
+from dlsik.cli import EXIT_OS, CommandFailure, main
 from dlsik.cli._robot import resolve_robot, robot_options
 from dlsik.errors import DlsikError
 
-__all__ = ["EXIT_STOPPED", "reach_command"]
+__all__ = ["EXIT_STOPPED", "SCHEDULER_TIMEOUT_S", "reach_command"]
 
 EXIT_STOPPED = 1  # as every dlsik command: interrupted (Ctrl-C); the map resumes on the next run
+SCHEDULER_TIMEOUT_S = 30.0  # [s] to reach a --scheduler
+
+
+def _connect(client_class: Any, scheduler: str) -> Any:
+    """A client of the scheduler at ``scheduler``: exit 2 for a malformed address, 3 when it cannot be reached."""
+    try:
+        return client_class(scheduler, timeout=SCHEDULER_TIMEOUT_S)
+    except (ValueError, TypeError) as exc:
+        raise click.BadParameter(f"expected a Dask scheduler address such as tcp://HOST:PORT, got {scheduler!r} "
+                                 f"({exc})", param_hint="--scheduler") from None
+    except OSError as exc:
+        raise CommandFailure(f"--scheduler: cannot reach the Dask scheduler at {scheduler!r} within "
+                             f"{SCHEDULER_TIMEOUT_S:g} s ({exc}); is it running, and is the address right?",
+                             EXIT_OS) from None
+
+
+def _memory_limit(ctx: click.Context, param: click.Parameter, value: float) -> float:
+    if not np.isfinite(value):
+        raise click.BadParameter(f"expected a finite number of GiB > 0, got {value}")
+    return value
 
 
 @contextlib.contextmanager
@@ -39,7 +62,7 @@ def _client(workers: int | None, scheduler: str | None) -> Iterator[Any]:
     except ImportError:
         raise click.UsageError("--workers and --scheduler need Dask: pip install 'dlsik[distributed]'") from None
     if scheduler is not None:
-        with Client(scheduler, timeout=30) as client:
+        with _connect(Client, scheduler) as client:
             yield client
         return
     share = max(1, (os.cpu_count() or 1) // workers)  # type: ignore[operator]
@@ -49,9 +72,27 @@ def _client(workers: int | None, scheduler: str | None) -> Iterator[Any]:
         yield client
 
 
+@contextlib.contextmanager
+def _reports() -> Iterator[None]:
+    """Show the map's warnings (the damaged parts a resume recomputes) as one line each on stderr."""
+    import logging
+
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("warning: %(message)s"))
+    logger = logging.getLogger("dlsik.reach")
+    logger.addHandler(handler)
+    try:
+        yield
+    finally:
+        logger.removeHandler(handler)
+
+
 def _summary(m: Any) -> dict[str, Any]:
+    """What summary.json holds (strict JSON: a non-finite value is written as null)."""
+    from dlsik.reach.layout import json_safe
+
     reached = m.solutions > 0
-    return {
+    return json_safe({
         "robot": m.attrs["robot"], "settings": m.settings.as_dict(), "grid": m.attrs["grid"],
         "voxels": int(np.prod(m.shape)), "voxels_reached": int(reached.sum()),
         "mean_reachability": float(np.mean(m.reachability)),
@@ -60,7 +101,8 @@ def _summary(m: Any) -> dict[str, Any]:
         "run": {"blocks": m.stats.blocks, "skipped": m.stats.skipped, "targets": m.stats.targets,
                 "seconds": m.stats.seconds, "targets_per_second": m.stats.throughput},
         "versions": m.attrs["versions"],
-    }
+        "repaired": list(m.stats.repaired),
+    })
 
 
 @main.command("reach")
@@ -80,7 +122,7 @@ def _summary(m: Any) -> dict[str, Any]:
 @click.option("--workers", type=click.IntRange(min=1), default=None, help="Start a local Dask cluster of N processes.")
 @click.option("--scheduler", default=None, metavar="ADDR", help="Run on the Dask cluster at ADDR (tcp://host:port).")
 @click.option("--memory-limit", type=click.FloatRange(min=0, min_open=True), default=8.0, show_default=True,
-              help="Largest map [GiB].")
+              callback=_memory_limit, help="Most memory the map may take at its peak [GiB].")
 @click.option("--out", "out", required=True, type=click.Path(file_okay=False), metavar="DIR",
               help="Folder for map.zarr, summary.json and the figures (created if missing).")
 @click.option("--no-figures", is_flag=True, help="Skip the PNG figures.")
@@ -90,7 +132,7 @@ def reach_command(robot_name: str | None, urdf: str | None, base: str | None, ti
                   attempts: int, eps: float, seed: int, chunk: int, workers: int | None, scheduler: str | None,
                   memory_limit: float, out: str, no_figures: bool, no_progress: bool) -> None:
     """Reachability and singularity map of an arm's workspace, stored in DIR/map.zarr."""
-    from dlsik.reach import compute
+    from dlsik.reach import MapAccessError, compute
     from dlsik.reach.figures import slice_figures
 
     robot = resolve_robot(robot_name, urdf, base, tip)
@@ -100,13 +142,15 @@ def reach_command(robot_name: str | None, urdf: str | None, base: str | None, ti
     try:
         out_dir.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise click.BadParameter(f"cannot create {out!r}: {exc.strerror or exc}", param_hint="--out") from exc
+        raise CommandFailure(f"--out: cannot create {out!r}: {exc.strerror or exc}", EXIT_OS) from exc
     box = None if not bounds else np.array(bounds).reshape(3, 2)
-    with _client(workers, scheduler) as client:
+    with _client(workers, scheduler) as client, _reports():
         try:
             m = compute(robot, resolution=resolution, bounds=box, orientations=orientations, task=task, plane=plane,
                         attempts=attempts, eps=eps, seed=seed, chunk=chunk, out=out_dir / "map.zarr", client=client,
                         progress=not no_progress, memory_limit=int(memory_limit * 2**30))
+        except MapAccessError as exc:
+            raise CommandFailure(str(exc), EXIT_OS) from exc
         except DlsikError as exc:
             raise click.UsageError(str(exc)) from exc
         except KeyboardInterrupt:
@@ -114,7 +158,12 @@ def reach_command(robot_name: str | None, urdf: str | None, base: str | None, ti
                        "again to finish the map", err=True)
             sys.exit(EXIT_STOPPED)
     summary = _summary(m)
-    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    try:
+        (out_dir / "summary.json").write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n",
+                                              encoding="utf-8")
+    except OSError as exc:
+        raise CommandFailure(f"--out: cannot write {str(out_dir / 'summary.json')!r}: {exc.strerror or exc}",
+                             EXIT_OS) from exc
     figures = [] if no_figures else slice_figures(m, out_dir)
     click.echo(f"{robot.name}: {summary['voxels']} voxels x {m.settings.orientations} orientations, "
                f"{summary['voxels_reached']} voxels reached, mean reachability {summary['mean_reachability']:.3f}")
