@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 import numpy as np
+import pytest
 from click.testing import CliRunner
 
 from dlsik import reach
@@ -64,7 +65,58 @@ def test_bad_arguments_exit_2(tmp_path: Path) -> None:
     assert fine.exit_code == 2 and "would need" in fine.output and "GiB" in fine.output
     far = runner.invoke(main, [*ARGS, "--bounds", "5", "6", "5", "6", "5", "6", "--out", str(tmp_path)])
     assert far.exit_code == 2 and "meets the arm's reach" in far.output
+
+
+def test_the_system_refusing_out_exits_3(tmp_path: Path) -> None:
+    runner = CliRunner()
     blocker = tmp_path / "file"
     blocker.write_text("x")
     unwritable = runner.invoke(main, [*ARGS, "--out", str(blocker / "sub")])
-    assert unwritable.exit_code == 2 and "cannot create" in unwritable.output
+    assert unwritable.exit_code == 3 and "Error: --out: cannot create" in unwritable.output
+    if Path("/sys/kernel").is_dir():  # sysfs: the kernel refuses a new folder there, even to root
+        sysfs = runner.invoke(main, [*ARGS, "--out", "/sys/dlsik_reach_test"])
+        assert sysfs.exit_code == 3 and "cannot create '/sys/dlsik_reach_test'" in sysfs.output
+
+
+@pytest.mark.parametrize("value", ["nan", "inf"])
+def test_a_memory_limit_that_is_not_finite_exits_2(tmp_path: Path, value: str) -> None:
+    res = CliRunner().invoke(main, [*ARGS, "--memory-limit", value, "--out", str(tmp_path)])
+    assert res.exit_code == 2 and "--memory-limit" in res.output and "expected a finite number of GiB" in res.output
+
+
+def test_a_malformed_scheduler_address_exits_2(tmp_path: Path) -> None:
+    res = CliRunner().invoke(main, [*ARGS, "--scheduler", "not a url", "--out", str(tmp_path)])
+    assert res.exit_code == 2, res.output
+    assert "--scheduler" in res.output and "expected a Dask scheduler address such as tcp://HOST:PORT, got " \
+        "'not a url'" in res.output
+
+
+def test_an_unreachable_scheduler_says_what_and_where(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from dlsik.cli import reach as reach_cli
+
+    monkeypatch.setattr(reach_cli, "SCHEDULER_TIMEOUT_S", 1.0)
+    res = CliRunner().invoke(main, [*ARGS, "--scheduler", "tcp://127.0.0.1:1", "--out", str(tmp_path)])
+    assert res.exit_code == 3, res.output
+    assert "cannot reach the Dask scheduler at 'tcp://127.0.0.1:1' within 1 s" in res.output
+
+
+def test_summary_is_strict_json_for_unbounded_joints(tmp_path: Path) -> None:
+    urdf = tmp_path / "free.urdf"
+    urdf.write_text("""<robot name="free">
+  <link name="base"/><link name="l1"/><link name="l2"/><link name="tip"/>
+  <joint name="j1" type="continuous"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/></joint>
+  <joint name="j2" type="continuous"><parent link="l1"/><child link="l2"/><origin xyz="1 0 0"/><axis xyz="0 0 1"/>
+  </joint>
+  <joint name="tool" type="fixed"><parent link="l2"/><child link="tip"/><origin xyz="0.6 0 0"/></joint>
+</robot>""")
+    res = CliRunner().invoke(main, ["reach", "--urdf", str(urdf), "--tip", "tip", "--task", "position", "--plane", "0",
+                                    "--resolution", "0.4", "--attempts", "2", "--out", str(tmp_path / "o"),
+                                    "--no-progress", "--no-figures"])
+    assert res.exit_code == 0, res.output
+
+    def refuse(name: str) -> object:
+        raise ValueError(f"{name} in JSON")
+
+    summary = json.loads((tmp_path / "o" / "summary.json").read_text(), parse_constant=refuse)
+    assert summary["robot"]["lower"] == [None, None] and summary["robot"]["upper"] == [None, None]
+    json.loads((tmp_path / "o" / "map.zarr" / "zarr.json").read_text(), parse_constant=refuse)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -136,3 +137,46 @@ def test_other_bad_settings(ur5: dlsik.Robot) -> None:
         reach.compute(ur5, attempts=0)
     with pytest.raises(dlsik.InputError, match="eps: expected a number > 0.0"):
         reach.compute(ur5, eps=-1.0)
+
+
+ONE_VOXEL = [[0.3, 0.3], [0.0, 0.0], [0.3, 0.3]]
+
+
+def test_the_memory_check_counts_the_orientation_set_and_the_blocks(ur5: dlsik.Robot) -> None:
+    from dlsik.ik._setup import chain_of
+    from dlsik.reach.grid import make_grid
+
+    chain = chain_of(ur5)
+    with pytest.raises(dlsik.InputError, match=r"1 x 1 x 1 voxels x 1000000000 orientations would need 604 GiB "
+                                               r"\(map 0.931, orientation set 559, blocks 44.7 GiB; .*fewer orientations"):
+        make_grid(ONE_VOXEL, 0.1, 16, plane=None, orientations=10**9, origin=chain.origin, reach=chain.reach,
+                  memory_limit=8 * 2**30, blocks_in_flight=5)
+
+
+def test_a_billion_orientations_are_refused_before_anything_is_allocated(ur5: dlsik.Robot) -> None:
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        with pytest.raises(dlsik.InputError, match=r"memory limit of 8 GiB.* x 1000000000 orientations would need"):
+            reach.compute(ur5, bounds=ONE_VOXEL, resolution=0.1, orientations=10**9)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 2**26
+
+
+def _strict(text: str) -> object:
+    def refuse(name: str) -> object:
+        raise ValueError(f"{name} in JSON")
+
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_unbounded_joints_give_strict_json(tmp_path: Path) -> None:
+    free = dlsik.Robot.from_dh([[1.0, 0.0, 0.0, 0.0], [0.6, 0.0, 0.0, 0.0]], name="free2r")  # no joint limits
+    out = tmp_path / "map.zarr"
+    m = reach.compute(free, task="position", plane=0.0, resolution=0.4, attempts=2, out=out)
+    meta = _strict((out / "zarr.json").read_text())["attributes"]["dlsik_reach"]  # type: ignore[index]
+    assert meta["robot"]["lower"] == [None, None] and meta["robot"]["upper"] == [None, None]
+    assert m.attrs["robot"]["upper"] == [None, None] and reach.load(out).attrs["robot"]["lower"] == [None, None]

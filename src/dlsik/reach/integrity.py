@@ -93,7 +93,8 @@ def verify(folder: Path, handles: dict[str, Any], specs: dict[str, ArraySpec], b
            *, keep: bool = False) -> tuple[np.ndarray, dict[tuple[int, int, int], str], dict[str, np.ndarray]]:
     """Which blocks are done and sound: (done flags, damaged blocks -> why, the arrays if ``keep``).
 
-    Reads one array at a time (at most one whole array in memory, unless ``keep``).
+    Reads one array at a time (at most one whole array in memory, unless ``keep``); the kept
+    arrays hold the fill values (NaN, -1, False) in every block not done.
     """
     done, bad_done = read_checked(folder, handles["done"], "done", specs["done"], blocks, False)
     done = done.astype(bool)
@@ -112,6 +113,10 @@ def verify(folder: Path, handles: dict[str, Any], specs: dict[str, ArraySpec], b
             kept[name] = values
     for i in damaged:
         done[i] = False
+    for name, values in kept.items():  # a block not done holds nothing trustworthy: it reads as not computed
+        for b in blocks:
+            if not done[b.index]:
+                values[b.slices] = _fill(name)
     return done, damaged, kept
 
 
