@@ -126,7 +126,8 @@ def damage(draw: st.DrawFn, files: list[str]) -> list[tuple[str, str, Any]]:
         if kind == "json":
             arg: Any = (draw(st.lists(st.one_of(st.integers(0, 20), st.sampled_from(
                 ["attributes", "dlsik_reach", "key", "settings", "grid", "shape", "codecs", "fill_value",
-                 "data_type", "chunk_grid", "orientations", "chunk", "format"])), max_size=5)), draw(JSON))
+                 "data_type", "chunk_grid", "orientations", "chunk", "format", "zarr_format", "node_type",
+                 "chunk_key_encoding"])), max_size=5)), draw(JSON))
         elif kind == "bytes":
             arg = draw(st.binary(max_size=300))
         else:

@@ -147,8 +147,9 @@ def test_the_memory_check_counts_the_orientation_set_and_the_blocks(ur5: dlsik.R
     from dlsik.reach.grid import make_grid
 
     chain = chain_of(ur5)
-    with pytest.raises(dlsik.InputError, match=r"1 x 1 x 1 voxels x 1000000000 orientations would need 604 GiB "
-                                               r"\(map 0.931, orientation set 559, blocks 44.7 GiB; .*fewer orientations"):
+    want = (r"1 x 1 x 1 voxels x 1000000000 orientations would need 604 GiB "
+            r"\(map 0.931, orientation set 559, blocks 44.7 GiB; .*fewer orientations")
+    with pytest.raises(dlsik.InputError, match=want):
         make_grid(ONE_VOXEL, 0.1, 16, plane=None, orientations=10**9, origin=chain.origin, reach=chain.reach,
                   memory_limit=8 * 2**30, blocks_in_flight=5)
 

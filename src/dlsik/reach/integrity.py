@@ -13,6 +13,7 @@ recomputes it after :func:`clear_blocks` removed its chunk files.
 from __future__ import annotations
 
 import hashlib
+import shutil
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
@@ -128,4 +129,8 @@ def clear_blocks(folder: Path, specs: dict[str, ArraySpec], blocks: Iterable[Blo
     """Remove every chunk file of ``blocks`` (flag and checksum first), so that each reads as not computed."""
     for b in blocks:
         for name in ("done", "checksums", *NAMES):
-            chunk_file(folder, name, _chunk_index(b, specs[name])).unlink(missing_ok=True)
+            path = chunk_file(folder, name, _chunk_index(b, specs[name]))
+            if path.is_dir() and not path.is_symlink():
+                shutil.rmtree(path)
+            else:
+                path.unlink(missing_ok=True)

@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from dlsik.reach.block import ARRAYS
-from dlsik.reach.errors import MapDamagedError
+from dlsik.reach.errors import MapAccessError, MapDamagedError
 from dlsik.reach.metrics import QUANTILES
 
 __all__ = ["DIGEST_BYTES", "FILL", "ArraySpec", "array_specs", "check_array_meta", "check_chunk_file",
@@ -86,6 +86,10 @@ def read_json(path: Path, what: str) -> Any:
         return json.loads(path.read_bytes().decode("utf-8"), parse_constant=_refuse_constant)
     except FileNotFoundError:
         raise MapDamagedError(f"{what}: expected the file {str(path)!r}, which is missing") from None
+    except IsADirectoryError:
+        raise MapDamagedError(f"{what}: expected a file at {str(path)!r}, got a directory") from None
+    except OSError as exc:
+        raise MapAccessError(f"{what}: cannot read {str(path)!r}: {exc.strerror or exc}") from exc
     except (UnicodeDecodeError, ValueError, RecursionError) as exc:
         raise MapDamagedError(f"{what}: expected JSON in {str(path)!r}, got {type(exc).__name__}: "
                               f"{str(exc)[:200]}") from None

@@ -101,14 +101,18 @@ def load(path: str | Path, *, memory_limit: int = DEFAULT_MEMORY_LIMIT) -> Reach
     from dlsik.reach.compute import FORMAT
     from dlsik.reach.integrity import read_single, verify
     from dlsik.reach.layout import array_specs, check_array_meta, read_json
-    from dlsik.reach.store import import_zarr
+    from dlsik.reach.store import import_zarr, open_handles
 
     zarr = import_zarr()
     memory_limit = check_int(memory_limit, "memory_limit", low=1)
     folder = Path(path)
     if not (folder / "zarr.json").is_file():
         raise InputError(f"path: expected a map.zarr directory, got {str(path)!r}, which has no zarr.json")
-    meta = _dlsik_attrs(read_json(folder / "zarr.json", "map"), str(path))
+    group_meta = read_json(folder / "zarr.json", "map")
+    meta = _dlsik_attrs(group_meta, str(path))
+    if group_meta.get("zarr_format") != 3 or group_meta.get("node_type") != "group":
+        raise MapDamagedError(f"path: expected a zarr (v3) group in {str(path)!r}, got zarr_format "
+                              f"{group_meta.get('zarr_format')!r}, node_type {group_meta.get('node_type')!r}")
     key = meta["key"]
     if key.get("format") != FORMAT:
         raise MapDamagedError(f"path: expected a map of format {FORMAT}, got format {key.get('format')!r} in "
@@ -117,8 +121,7 @@ def load(path: str | Path, *, memory_limit: int = DEFAULT_MEMORY_LIMIT) -> Reach
     specs = array_specs(grid.shape, grid.block_shape, grid.blocks_shape, settings.orientations)
     for name, spec in specs.items():
         check_array_meta(folder, name, spec)
-    group = zarr.open_group(str(folder), mode="r")
-    handles = {name: group[name] for name in specs}
+    handles = open_handles(zarr, folder, "r", tuple(specs))
     coords = {}
     for name in ("x", "y", "z", "rotations"):
         values, why = read_single(folder, handles[name], name, specs[name])

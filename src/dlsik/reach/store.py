@@ -31,11 +31,12 @@ from dlsik.errors import DlsikError
 from dlsik.reach import integrity
 from dlsik.reach._lock import WriterLock
 from dlsik.reach.block import ARRAYS, BlockResult
-from dlsik.reach.errors import MapAccessError, MapMismatchError
+from dlsik.reach.errors import MapAccessError, MapDamagedError, MapMismatchError
 from dlsik.reach.grid import Grid
 from dlsik.reach.layout import FILL, ArraySpec, array_specs, check_array_meta, read_json, trailing
 
-__all__ = ["FILL", "MapMismatchError", "MemorySink", "ZarrSink", "import_zarr", "open_for_block", "write_block"]
+__all__ = ["FILL", "MapMismatchError", "MemorySink", "ZarrSink", "import_zarr", "open_for_block", "open_handles",
+           "write_block"]
 
 log = logging.getLogger("dlsik.reach")
 _COORDS = ("x", "y", "z", "rotations")
@@ -97,19 +98,20 @@ class ZarrSink:
             fresh = _is_new(self.folder) and _create(zarr, self.folder, grid, rotations, attrs, self.specs)
             if not fresh:
                 _check_existing(self.folder, attrs["key"], self.specs)
-            self.group = zarr.open_group(str(self.folder), mode="r+")
-            self._handles = {**array_handles(self.group), **{name: self.group[name] for name in _COORDS}}
+            self._handles = open_handles(zarr, self.folder, "r+", (*ARRAYS, *_COORDS, "checksums", "done"))
             if fresh:
                 self.done = np.zeros(grid.blocks_shape, dtype=bool)
                 return
+            for debris in self.folder.glob(".zarr.json.*"):  # a replacement cut off by a kill (we hold the lock)
+                debris.unlink()
             self.repaired = _repair_coordinates(self.folder, self._handles, self.specs, grid, rotations)
             done, damaged, _ = integrity.verify(self.folder, self._handles, self.specs, blocks)
+            self.repaired += [f"block {i}: {why}" for i, why in sorted(damaged.items())]
+            integrity.clear_blocks(self.folder, self.specs, [b for b in blocks if not done[b.index]])
         except DlsikError:
             raise
         except OSError as exc:
             raise _access(self.folder, exc) from exc
-        self.repaired += [f"block {i}: {why}" for i, why in sorted(damaged.items())]
-        integrity.clear_blocks(self.folder, self.specs, [b for b in blocks if not done[b.index]])
         self.done = done
         if self.repaired:
             log.warning("%s: recomputing what is damaged: %s", self.path, "; ".join(self.repaired))
@@ -150,6 +152,18 @@ def _is_new(folder: Path) -> bool:
                                "file; choose another directory") from None
 
 
+def open_handles(zarr: Any, folder: Path, mode: str, names: tuple[str, ...]) -> dict[str, Any]:
+    """The arrays ``names`` of the map at ``folder`` (its layout already checked), or MapDamagedError."""
+    try:
+        group = zarr.open_group(str(folder), mode=mode)
+        return {name: group[name] for name in names}
+    except OSError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - whatever zarr makes of a layout it cannot open
+        raise MapDamagedError(f"map: zarr cannot open the map at {str(folder)!r} ({type(exc).__name__}: "
+                              f"{str(exc)[:200]})") from None
+
+
 def array_handles(group: Any) -> dict[str, Any]:
     """The group's data arrays, ``checksums`` and ``done``, by name (what a block writes)."""
     return {name: group[name] for name in (*ARRAYS, "checksums", "done")}
@@ -185,8 +199,9 @@ def _create(zarr: Any, folder: Path, grid: Grid, rotations: np.ndarray, attrs: d
     try:
         group = zarr.open_group(str(tmp), mode="w-")
         for name, spec in specs.items():
-            group.create_array(name, shape=spec.shape, chunks=spec.chunks, dtype=spec.dtype, fill_value=FILL[spec.dtype],
-                               compressors=ZstdCodec(level=0, checksum=False), dimension_names=spec.dims)
+            group.create_array(name, shape=spec.shape, chunks=spec.chunks, dtype=spec.dtype,
+                               fill_value=FILL[spec.dtype], compressors=ZstdCodec(level=0, checksum=False),
+                               dimension_names=spec.dims)
         values = {"x": grid.x, "y": grid.y, "z": grid.z, "rotations": rotations}
         for name in _COORDS:
             group[name][...] = values[name]
@@ -212,6 +227,9 @@ def _check_existing(folder: Path, key: dict[str, Any], specs: dict[str, ArraySpe
     info = found.get("dlsik_reach") if isinstance(found, dict) else None
     if not isinstance(info, dict) or not isinstance(info.get("key"), dict) or meta.get("node_type") != "group":
         raise _other_data(folder)
+    if meta.get("zarr_format") != 3:
+        raise MapDamagedError(f"map: expected zarr_format 3 in {str(folder / 'zarr.json')!r}, got "
+                              f"{_short(meta.get('zarr_format'))}")
     _check_key(str(folder), info["key"], key)
     for name, spec in specs.items():
         check_array_meta(folder, name, spec)
