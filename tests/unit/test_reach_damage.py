@@ -171,3 +171,25 @@ def test_cli_reports_a_damaged_block_in_one_line(copy: Path) -> None:
     assert "Traceback" not in res.output and "1 blocks computed, 26 already stored" in res.stdout
     repaired = json.loads((copy.parent / "out" / "summary.json").read_text())["repaired"]
     assert len(repaired) == 1 and lines[0].endswith(repaired[0])
+
+
+def test_a_crafted_chunk_of_a_block_not_done_is_never_decoded(ur5: dlsik.Robot, stored: tuple[Path, reach.ReachMap],
+                                                               copy: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from zarr.codecs import zstd
+
+    (copy / "done/c/1/1/1").unlink()  # the block reads as not done
+    _huge_frame(copy / CHUNK)
+    crafted = (copy / CHUNK).read_bytes()
+    seen: list[bytes] = []
+    real = zstd.ZstdCodec._decode_sync
+
+    def spy(self: object, chunk_bytes: object, chunk_spec: object) -> object:
+        seen.append(bytes(chunk_bytes.as_numpy_array()))  # type: ignore[attr-defined]
+        return real(self, chunk_bytes, chunk_spec)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(zstd.ZstdCodec, "_decode_sync", spy)
+    m = reach.load(copy)
+    assert not m.complete and np.all(np.isnan(m.reachability[3:6, 3:6, 3:6])) and seen
+    again = reach.compute(ur5, **SMALL, out=copy)
+    assert again.stats is not None and again.stats.blocks == 1 and again.equals(stored[1])
+    assert crafted not in seen

@@ -48,11 +48,12 @@ def _chunk_index(block: Block, spec: ArraySpec) -> tuple[int, ...]:
 
 
 def read_checked(folder: Path, handle: Any, name: str, spec: ArraySpec, blocks: Sequence[Block],
-                 fill: Any) -> tuple[np.ndarray, dict[tuple[int, int, int], str]]:
-    """The whole array ``name`` and the blocks whose chunk could not be read (why), filled with ``fill``.
+                 wanted: Sequence[Block], fill: Any) -> tuple[np.ndarray, dict[tuple[int, int, int], str]]:
+    """The array ``name`` in the ``wanted`` blocks (``fill`` elsewhere) and those whose chunk cannot be read (why).
 
-    Each chunk file is checked before zarr decodes it; the array is read at once when every
-    chunk passed, else (or when that read fails) block by block, skipping the bad chunks.
+    Every chunk file (of all ``blocks``) is checked before zarr decodes any: the array is read
+    at once only when all passed, else (or when that read fails) block by block, ``wanted``
+    only, skipping the bad chunks.
     """
     bad = {b.index: why for b in blocks
            if (why := check_chunk_file(chunk_file(folder, name, _chunk_index(b, spec)), spec.chunk_bytes))}
@@ -61,8 +62,10 @@ def read_checked(folder: Path, handle: Any, name: str, spec: ArraySpec, blocks: 
             return np.asarray(handle[...]), {}
         except Exception:  # noqa: BLE001 - a chunk that decodes to garbage: find it below
             pass
+    keep = {b.index for b in wanted}
+    bad = {i: why for i, why in bad.items() if i in keep}
     out = np.full(spec.shape, fill, dtype=spec.dtype)
-    for b in blocks:
+    for b in wanted:
         if b.index in bad:
             continue
         where = _where(b, name)
@@ -97,15 +100,15 @@ def verify(folder: Path, handles: dict[str, Any], specs: dict[str, ArraySpec], b
     Reads one array at a time (at most one whole array in memory, unless ``keep``); the kept
     arrays hold the fill values (NaN, -1, False) in every block not done.
     """
-    done, bad_done = read_checked(folder, handles["done"], "done", specs["done"], blocks, False)
+    done, bad_done = read_checked(folder, handles["done"], "done", specs["done"], blocks, blocks, False)
     done = done.astype(bool)
     damaged = {i: f"done flag {why}" for i, why in bad_done.items()}
-    sums, bad_sums = read_checked(folder, handles["checksums"], "checksums", specs["checksums"], blocks, 0)
+    sums, bad_sums = read_checked(folder, handles["checksums"], "checksums", specs["checksums"], blocks, blocks, 0)
     damaged.update({i: f"checksum {why}" for i, why in bad_sums.items() if done[i]})
     kept: dict[str, np.ndarray] = {}
     for k, name in enumerate(NAMES):
         live = [b for b in blocks if done[b.index] and b.index not in damaged]
-        values, bad = read_checked(folder, handles[name], name, specs[name], live, _fill(name))
+        values, bad = read_checked(folder, handles[name], name, specs[name], blocks, live, _fill(name))
         damaged.update({i: f"{name} chunk {why}" for i, why in bad.items()})
         for b in live:
             if b.index not in damaged and digest(name, b.index, values[b.slices]) != bytes(sums[b.index][k]):
