@@ -42,9 +42,13 @@ def band_width(sc: Any, rec: Any, eps: float) -> dict[str, Any]:
     return {"values": vals, "unit": _measure(sc, rec.q[0])[1]}
 
 
-def theory_rates(k_p: float, k_o: float, dt: float) -> dict[str, float]:
-    """Decay rates [1/s] of |e_p| and of the quaternion error's vector part, from the discrete law."""
-    return {"position": -math.log(1.0 - dt * k_p) / dt, "orientation": -math.log(1.0 - 0.5 * dt * k_o) / dt}
+def theory_rates(k_p: float, k_o: float, dt: float, orientation_error: str = "quaternion") -> dict[str, float]:
+    """Decay rates [1/s] of |e_p| and of the orientation error, from the discrete law.
+
+    The quaternion error's vector part converges at about k_o / 2, the angle-axis error at k_o.
+    """
+    c = 0.5 if orientation_error == "quaternion" else 1.0
+    return {"position": -math.log(1.0 - dt * k_p) / dt, "orientation": -math.log(1.0 - c * dt * k_o) / dt}
 
 
 def convergence_rates(

@@ -53,6 +53,7 @@ class Parameters:
     weight_low: float = 0.1
     settle_time: float = 0.15
     orientation_error: str = "quaternion"
+    weighted_band_scale: float | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -77,7 +78,11 @@ REASONS: dict[str, str] = {
     "settle_time": "after leaving the band the feedback removes the recovered error; samples within this "
     "time of an exit count as neither inside nor outside (the residual ratio it leaves is "
     "measured in the report)",
-    "orientation_error": "the quaternion error (vector part of Q_d Q^-1)",
+    "orientation_error": "the quaternion error (vector part of Q_d Q^-1); a departure from the paper's time, "
+    "whose CLIK used the angle-axis error (both are judged for C1)",
+    "weighted_band_scale": "the weighted method's eps and lam_max are the band's x this factor; None: x "
+    "weight_low (the weights shrink the de-weighted singular values by that factor); C3 is judged at "
+    "weight_low, sqrt(weight_low) and 1",
 }
 
 Builder = Callable[[Parameters, Any], DampedInverse]
@@ -185,10 +190,12 @@ METHODS: tuple[Method, ...] = (
     ),
     Method(
         "weighted",
-        "weighted DLS, band (eps and lam_max x weight_low) on the two-value estimate of W J",
+        "weighted DLS, band (eps and lam_max x weighted_band_scale, default weight_low) on the "
+        "two-value estimate of W J",
         False,
         lambda p, sc: DampedInverse(
-            schedule=_band(p, p.weight_low), estimator=InverseIteration(count=2, certify=0.0), task_weights=weights(p, sc)
+            schedule=_band(p, p.weight_low if p.weighted_band_scale is None else p.weighted_band_scale),
+            estimator=InverseIteration(count=2, certify=0.0), task_weights=weights(p, sc)
         ),
     ),
     Method(

@@ -1,5 +1,12 @@
 """The whole reproduction on one arm: every method on every scenario the arm has, the sweeps,
-and the derived numbers (convergence rates, band widths, gain-bound advice)."""
+the runs behind the claims' conditions, and the derived numbers (convergence rates, band
+widths, gain-bound advice).
+
+``quick`` keeps the experiment: the same paths, speeds, gains and band as the full run, only
+fewer methods (:data:`QUICK_METHODS`, every run a verdict reads), fewer sweep points and no
+rerun of C1 at other gains and orientation error forms (those rows: "not judged in the quick
+run").
+"""
 
 from __future__ import annotations
 
@@ -10,31 +17,75 @@ from typing import Any
 import numpy as np
 
 from dlsik.experiments.analysis import band_width, convergence_rates, gain_advice, theory_rates
+from dlsik.experiments.conditions import condition_samples, run_conditions
 from dlsik.experiments.methods import METHOD_NAMES, Parameters
 from dlsik.experiments.runner import Progress, Results, run_scenario, samples_per_run, versions
-from dlsik.experiments.scenarios import ALL_SCENARIOS, available_scenarios
+from dlsik.experiments.scenarios import ALL_SCENARIOS, available_scenarios, band_scale
 from dlsik.experiments.sweeps import run_sweeps, sweep_samples
 
-__all__ = ["QUICK_TIME_SCALE", "plan", "reproduce"]
+__all__ = ["QUICK_TIME_SCALE", "QUICK_METHODS", "BAND_RULE", "arm_parameters", "methods_for", "plan", "reproduce"]
 
-QUICK_TIME_SCALE = 0.25  # --quick: every path 4x shorter and faster (a test of the pipeline, not the report)
+BAND_RULE = (
+    "eps and lam_max are the IRb2000's 0.04 times the arm's size against the IRb2000's (the ratio of "
+    "the largest singular values of J at the two arms' mid configurations), since s_min scales with "
+    "the reach; 1 on the IRb2000"
+)
+
+QUICK_TIME_SCALE = 1.0  # --quick keeps every path's duration (the 7-joint scenario reads it too)
+# the runs the premise and the claims read (and the two constants of the paper-style table)
+QUICK_METHODS: tuple[str, ...] = (
+    "pinv",
+    "pinv-limited",
+    "dls-constant-small",
+    "dls-constant-large",
+    "dls-band-exact",
+    "dls-band-online",
+    "dls-band-online-open",
+    "dls-band-online-limited",
+    "dls-band-online-1",
+    "dls-band-isvd",
+    "filtered",
+    "filtered-1",
+    "weighted",
+    "weighted-limited",
+    "velocity-bound",
+)
+
+
+def arm_parameters(robot: Any, params: Parameters | None = None) -> Parameters:
+    """``params`` (default :class:`Parameters`) with the band scaled to the arm (:data:`BAND_RULE`)."""
+    from dataclasses import replace
+
+    p = params or Parameters()
+    k = band_scale(robot)
+    return replace(p, eps_band=p.eps_band * k, lam_max=p.lam_max * k)
+
+
+def methods_for(quick: bool) -> tuple[str, ...]:
+    """The runs of every scenario: all of :data:`METHOD_NAMES`, or :data:`QUICK_METHODS` when quick."""
+    return QUICK_METHODS if quick else METHOD_NAMES
 
 
 def plan(
     robot: Any, *, quick: bool, params: Parameters, names: Sequence[str] = ALL_SCENARIOS, sweeps: bool = True
 ) -> tuple[dict[str, Any], dict[str, str], int]:
-    """The scenarios the arm has, why the others are missing, and the samples to simulate."""
-    built, missing = available_scenarios(robot, tuple(names), time_scale=QUICK_TIME_SCALE if quick else 1.0)
-    total = samples_per_run(params, list(built.values()), METHOD_NAMES)
+    """The scenarios the arm has, why the others are not applicable, and the samples to simulate."""
+    built, missing = available_scenarios(robot, tuple(names), eps_band=params.eps_band)
+    total = samples_per_run(params, list(built.values()), methods_for(quick))
     if sweeps:
-        total += sweep_samples(built, quick, params)
+        total += sweep_samples(built, quick, params) + condition_samples(built, params, quick)
     return built, missing, total
 
 
-def _rate_pose(robot: Any) -> np.ndarray:
-    """A well-conditioned configuration for the rate measurement (undamped there)."""
-    q = np.clip(np.array([0.2, 0.3, 0.1, 0.4, 0.8, 0.1]), robot.lower + 0.05, robot.upper - 0.05)
-    return q
+def _rate_pose(robot: Any, built: dict[str, Any], eps: float) -> np.ndarray:
+    """The best-conditioned of a few configurations (largest s_min), so that the hold is undamped.
+
+    Candidates: a fixed well-conditioned pose of the IRb2000 clipped to the arm's limits, and
+    every scenario's start. A pose inside the band would measure the damped rate, not the law's.
+    """
+    cands = [np.clip(np.array([0.2, 0.3, 0.1, 0.4, 0.8, 0.1]), robot.lower + 0.05, robot.upper - 0.05)]
+    cands += [sc.q0 for sc in built.values()]
+    return max(cands, key=lambda q: float(np.linalg.svd(robot.jacobian(q), compute_uv=False)[-1]))
 
 
 def reproduce(
@@ -46,19 +97,28 @@ def reproduce(
     progress: Progress | None = None,
     sweeps: bool = True,
 ) -> Results:
-    """All methods on all the arm's scenarios in ``names``, then the sweeps (coarser with ``quick``)."""
-    p = params or Parameters()
+    """The arm's applicable scenarios in ``names``: their runs, the sweeps and the conditions' runs.
+
+    Unstable sweep points are skipped and listed (``res.sweeps["scenarios"][NAME]["skipped"]``),
+    never raised; a scenario that cannot be built is in ``res.missing`` with its reason.
+    Without ``params``, the band is scaled to the arm (:func:`arm_parameters`).
+    """
+    p = params or arm_parameters(robot)
     built, missing, _ = plan(robot, quick=quick, params=p, names=names, sweeps=False)
     t0 = time.perf_counter()
-    results = {name: run_scenario(sc, p, progress=progress) for name, sc in built.items()}
+    methods = methods_for(quick)
+    results = {name: run_scenario(sc, p, methods, progress=progress) for name, sc in built.items()}
     sw = run_sweeps(built, p, quick=quick, progress=progress) if sweeps else {}
+    conditions = run_conditions(built, p, quick=quick, progress=progress) if sweeps else {}
     extra: dict[str, Any] = {
         "rates": {
-            "measured": convergence_rates(robot, _rate_pose(robot), p),
-            "theory": theory_rates(p.k_p, p.k_o, p.dt),
+            "measured": convergence_rates(robot, _rate_pose(robot, built, p.eps_band), p),
+            "theory": theory_rates(p.k_p, p.k_o, p.dt, p.orientation_error),
         },
         "band_width": {},
         "gain_advice": {},
+        "conditions": conditions,
+        "band_rule": {"scale": p.eps_band / Parameters().eps_band, "rule": BAND_RULE},
     }
     for name, r in results.items():
         rec = r.recordings["dls-band-online"]

@@ -17,6 +17,14 @@ Variants: ``wrist-end`` ends on the singular pose and holds there; ``wrist-stay`
 singular pose turned by the miss about the lost direction (a goal only the flip reaches) and
 holds. A new 6R scenario is one more entry of :data:`BUILDERS`; a 7-joint arm has its own
 scenario in :mod:`dlsik.experiments.redundant`.
+
+Before anything is simulated, :func:`check_scenario` proves the experiment is what it says on
+this arm: start, singular and end configurations inside the joint limits; the path starts
+outside the band (s_min >= eps) and, for the crossing scenarios, ends outside it; its closest
+approach (the exact solution at the path's midpoint, found from q_c) lies inside the band; and
+the singularity the scenario names is the one approached there (its measure at the midpoint is
+below a quarter of the measure at the start). A scenario that fails is *not applicable* on the
+arm, with the reason (:func:`available_scenarios`), never a failed run.
 """
 
 from __future__ import annotations
@@ -29,7 +37,7 @@ from typing import Any
 import numpy as np
 
 from dlsik._typing import FloatArray
-from dlsik.errors import ModelError
+from dlsik.errors import DlsikError, ModelError
 from dlsik.experiments import geometry as G
 from dlsik.experiments.paths import crossing_line, line, solve_pose, unit
 from dlsik.spatial import _nb_exp_so3
@@ -45,6 +53,8 @@ __all__ = [
     "solve_pose",
     "shoulder_radius",
     "available_scenarios",
+    "check_scenario",
+    "band_scale",
 ]
 
 SCENARIOS: tuple[str, ...] = ("wrist", "shoulder", "wrist-shoulder", "elbow")
@@ -340,20 +350,107 @@ def build_scenario(name: str, robot: Any = None, **overrides: float) -> Scenario
     return Scenario(name, text, robot, traj, q0, q_c, DEWEIGHTED[name], p)
 
 
-def available_scenarios(
-    robot: Any, names: tuple[str, ...] = ALL_SCENARIOS, *, time_scale: float = 1.0
-) -> tuple[dict[str, Scenario], dict[str, str]]:
-    """The scenarios of ``names`` that the arm has ({name: Scenario}) and why the others are missing.
+def band_scale(robot: Any) -> float:
+    """The arm's size against the IRb2000's: s_max(J) at the mid configurations, their ratio.
 
-    ``time_scale`` multiplies every duration and hold (the quick run's shorter, faster paths).
+    The band (eps, lam_max) is scaled by this factor on other arms (1 on the IRb2000), since
+    the singular values of J grow with the reach (docs/reproduction.md, "The band on other arms").
+    """
+    from dlsik.model.registry import load_robot
+
+    def s_max(r: Any) -> float:
+        return float(np.linalg.svd(r.jacobian(r.mid_configuration()), compute_uv=False)[0])
+
+    ref = load_robot("irb2000")
+    return 1.0 if robot.name == ref.name and robot.dof == ref.dof else s_max(robot) / s_max(ref)
+
+
+_MEASURES: dict[str, Callable[[Any, FloatArray], float]] = {
+    "wrist": G.wrist_measure,
+    "shoulder": G.shoulder_measure,
+    "wrist-shoulder": G.shoulder_measure,
+    "elbow": G.elbow_measure,
+    "wrist-end": G.wrist_measure,
+    "wrist-stay": G.wrist_measure,
+}
+
+
+def _s_min(robot: Any, q: FloatArray) -> float:
+    return float(np.linalg.svd(robot.jacobian(q), compute_uv=False)[-1])
+
+
+def _outside(robot: Any, q: FloatArray) -> str:
+    return ", ".join(
+        f"{j} = {math.degrees(v):.0f} deg"
+        for j, v, lo, hi in zip(robot.joint_names, q, robot.lower, robot.upper, strict=True)
+        if not lo <= v <= hi
+    )
+
+
+def check_scenario(sc: Scenario, eps_band: float) -> str | None:
+    """Why ``sc`` is not the experiment it claims to be on its arm (a sentence), or None if it is.
+
+    Cheap: a few Newton solves and SVDs, no simulation (see the module's docstring). The variants (``wrist-end``, ``wrist-stay``) end at their closest approach,
+    inside the band by design.
+    """
+    robot, traj, d = sc.robot, sc.trajectory, sc.parameters["duration"]
+    crossing = sc.name in SCENARIOS
+    try:
+        if crossing:
+            q_mid = solve_pose(robot, traj.pose(0.5 * d), sc.q_crossing)
+            q_end = solve_pose(robot, traj.pose(d), 2.0 * sc.q_crossing - sc.q0)
+        else:  # the variants end at their closest approach
+            q_mid = q_end = solve_pose(robot, traj.pose(d), sc.q_crossing)
+    except DlsikError as exc:
+        return f"the path cannot be solved exactly ({exc})"
+    for label, q in (("start", sc.q0), ("singular", sc.q_crossing), ("closest", q_mid), ("end", q_end)):
+        if not robot.within_limits(q):
+            return f"its {label} configuration is outside the joint limits ({_outside(robot, q)})"
+    s0, s_mid, s_end = _s_min(robot, sc.q0), _s_min(robot, q_mid), _s_min(robot, q_end)
+    if s0 < eps_band:
+        return f"the path starts inside the band (s_min = {s0:.3g} < eps = {eps_band:.3g})"
+    if crossing and s_end < eps_band:
+        return f"the path ends inside the band and never leaves it (s_min = {s_end:.3g} < eps = {eps_band:.3g})"
+    if s_mid >= eps_band:
+        return (
+            f"the path never enters the band: its closest approach has s_min = {s_mid:.3g} >= eps = "
+            f"{eps_band:.3g}"
+        )
+    measure = _MEASURES[sc.name]
+    m0, m_mid = abs(measure(robot, sc.q0)), abs(measure(robot, q_mid))
+    if m_mid > 0.25 * m0:
+        return (
+            f"the band is entered away from the {sc.name} singularity: its measure is {m_mid:.3g} at the "
+            f"closest approach against {m0:.3g} at the start"
+        )
+    return None
+
+
+def available_scenarios(
+    robot: Any,
+    names: tuple[str, ...] = ALL_SCENARIOS,
+    *,
+    time_scale: float = 1.0,
+    eps_band: float | None = None,
+) -> tuple[dict[str, Scenario], dict[str, str]]:
+    """The scenarios of ``names`` valid on the arm ({name: Scenario}) and why the others are not.
+
+    ``time_scale`` multiplies every duration and hold. With ``eps_band``, every scenario is also
+    checked by :func:`check_scenario` (before any simulation); a failed build or check makes it
+    not applicable, with its reason.
     """
     built, missing = {}, {}
     for name in names:
         d = _DEFAULTS[name]
         try:
-            built[name] = build_scenario(
-                name, robot, duration=d["duration"] * time_scale, hold=d["hold"] * time_scale
-            )
-        except ModelError as exc:
-            missing[name] = str(exc)
+            sc = build_scenario(name, robot, duration=d["duration"] * time_scale, hold=d["hold"] * time_scale)
+        except DlsikError as exc:
+            text = str(exc)
+            missing[name] = text if (repr(name) in text or "robot" in text[:6]) else f"scenario {name!r} on {robot.name!r}: {text}"
+            continue
+        why = None if eps_band is None else check_scenario(sc, eps_band)
+        if why is None:
+            built[name] = sc
+        else:
+            missing[name] = f"scenario {name!r} on {robot.name!r}: {why}"
     return built, missing

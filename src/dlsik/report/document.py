@@ -1,5 +1,10 @@
-"""metrics.json: the robot, the premise and the claims with their evidence, every run's metrics,
-the constant-damping sweep per scenario, the parameters, rates, versions and timings."""
+"""metrics.json: the robot, the premise and the claims with their conditions and evidence, every
+run's metrics, the constant-damping sweep and the conditions' runs per scenario, the parameters,
+rates, versions and timings.
+
+Undefined numbers (a metric over an empty set, NaN in memory; an infinite bound) are written as
+``null`` (:func:`json_ready`): metrics.json stays valid JSON (``allow_nan=False``).
+"""
 
 from __future__ import annotations
 
@@ -11,7 +16,7 @@ import numpy as np
 from dlsik.experiments.scenarios import SCENARIOS
 from dlsik.report.claims import evaluate_claims, evaluate_premise
 
-__all__ = ["robot_json", "metrics_json"]
+__all__ = ["robot_json", "metrics_json", "json_ready"]
 
 
 def robot_json(robot: Any) -> dict[str, Any]:
@@ -42,6 +47,17 @@ def _finite(x: Any) -> Any:
     return x
 
 
+def json_ready(x: Any) -> Any:
+    """``x`` with every non-finite float (NaN, inf) replaced by None, recursively (dicts, lists, tuples)."""
+    if isinstance(x, dict):
+        return {k: json_ready(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [json_ready(v) for v in x]
+    if isinstance(x, (float, np.floating)):
+        return None if not np.isfinite(x) else float(x)
+    return x
+
+
 def metrics_json(res: Any, seconds: dict[str, float] | None = None) -> dict[str, Any]:
     """The metrics.json document of a :class:`dlsik.experiments.runner.Results`, claims judged on it."""
     params = res.parameters.to_dict()
@@ -64,21 +80,27 @@ def metrics_json(res: Any, seconds: dict[str, float] | None = None) -> dict[str,
                 }
                 for p in sweeps[name]["constant_sweep"]
             ]
+            entry["skipped_sweep_points"] = sweeps[name].get("skipped", [])
+        if name in res.extra.get("conditions", {}):
+            entry["conditions"] = res.extra["conditions"][name]
         scenarios[name] = entry
     gain = {k: {kk: _finite(vv) for kk, vv in v.items()} for k, v in res.extra.get("gain_advice", {}).items()}
     doc: dict[str, Any] = {
         "robot": robot_json(res.robot),
         "premise": {},
         "claims": {},
-        "scenarios": scenarios,
+        "scenarios": json_ready(scenarios),
         "missing_scenarios": res.missing,
+        "not_applicable": res.missing,
         "rates": res.extra.get("rates", {}),
         "band_width": res.extra.get("band_width", {}),
         "gain_advice": gain,
-        "parameters": params,
+        "parameters": json_ready(params),
         "versions": res.versions,
         "seconds": {"simulation": res.seconds, **(seconds or {})},
     }
     doc["premise"] = {"P0": evaluate_premise(doc).to_json()}
-    doc["claims"] = {c.key: c.to_json() for c in evaluate_claims(doc)}
+    doc["claims"] = {c.key: json_ready(c.to_json()) for c in evaluate_claims(doc)}
+    doc["premise"] = json_ready(doc["premise"])
+    doc["rates"] = json_ready(doc["rates"])
     return doc
