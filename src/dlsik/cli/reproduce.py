@@ -149,7 +149,18 @@ def _warm_up(robot: Any, scenarios: dict[str, Any], params: Any) -> float:
     help="joint speed limits [rad/s] for an arm without them (repeat once per joint, or give one for all)",
 )
 @click.option(
-    "--quick", is_flag=True, help="4x shorter, faster paths and coarse sweeps: a test of the pipeline"
+    "--quick",
+    is_flag=True,
+    help="the same paths, speeds and gains; fewer methods and sweep points (rows it cannot decide: not judged)",
+)
+@click.option(
+    "--start",
+    "start",
+    type=float,
+    nargs=7,
+    default=None,
+    metavar="Q1 .. Q7",
+    help="7-joint arms: the seed configuration [rad] of the search for the singular configuration",
 )
 @click.option(
     "--scenario",
@@ -160,7 +171,7 @@ def _warm_up(robot: Any, scenarios: dict[str, Any], params: Any) -> float:
 )
 @click.option("--no-figures", is_flag=True, help="skip the PNG figures")
 @click.option("--no-recordings", is_flag=True, help="skip DIR/recordings/*.npz (one file per run)")
-@click.option("--no-progress", is_flag=True, help="no progress bar")
+@click.option("--no-progress", is_flag=True, help="no progress (a bar on a terminal, else one line per scenario)")
 @click.option("--view", "view_runs", is_flag=True,
               help="then serve DIR/recordings in the 3D web viewer on 127.0.0.1 until Ctrl-C (dlsik[viewer])")
 @click.option("--port", type=click.IntRange(0, 65535), default=8765, show_default=True,
@@ -173,6 +184,7 @@ def reproduce_command(
     tip: str | None,
     qd_max: tuple[float, ...],
     quick: bool,
+    start: tuple[float, ...] | None,
     scenarios: tuple[str, ...],
     no_figures: bool,
     no_recordings: bool,
@@ -189,6 +201,8 @@ def reproduce_command(
     if view_runs and no_recordings:
         raise click.UsageError("--view shows DIR/recordings: it cannot go with --no-recordings")
     robot = _robot(robot_name, urdf, base, tip, qd_max)
+    if start and robot.dof != 7:
+        raise click.UsageError(f"--start is for 7-joint arms; {robot.name!r} has {robot.dof} joints")
     if robot.dof == 7 and scenarios:
         raise click.UsageError(
             f"--scenario: {robot.name!r} has 7 joints and runs its own scenario (redundant); leave --scenario out"
@@ -203,6 +217,7 @@ def reproduce_command(
         no_progress,
         t_start,
         _command(click.get_current_context().params),
+        start,
     )
     if view_runs:
         from dlsik.cli.view import serve_runs
@@ -219,19 +234,18 @@ def _run(
     no_progress: bool,
     t_start: float,
     command: str,
+    start: tuple[float, ...] | None = None,
 ) -> None:
     from dataclasses import replace
 
-    from tqdm import tqdm
-
-    from dlsik.experiments.methods import Parameters
-    from dlsik.experiments.reproduction import plan, reproduce
+    from dlsik.experiments.reproduction import arm_parameters, plan, reproduce
     from dlsik.report import figure_count, figures_for, metrics_json, render_report
+    from dlsik.report.document import json_ready
 
-    params = Parameters()
     if robot.dof == 7:
-        _run_redundant(robot, out, quick, skip, no_progress, t_start, command)
+        _run_redundant(robot, out, quick, skip, no_progress, t_start, command, start)
         return
+    params = arm_parameters(robot)
     built, missing, total = plan(robot, quick=quick, params=params, names=names)
     if not built:
         _fail(
@@ -240,16 +254,11 @@ def _run(
         )
     if not no_progress:
         click.echo("compiling (first run only; later runs load the cached kernels) ...", err=True)
+    for name, why in missing.items():
+        if not no_progress:
+            click.echo(f"not applicable: {name}: {why}", err=True)
     t_compile = _warm_up(robot, built, params)
-    bar = tqdm(
-        total=total,
-        unit="step",
-        unit_scale=True,
-        desc="simulating",
-        disable=no_progress,
-        file=sys.stderr,
-        dynamic_ncols=True,
-    )
+    bar = _progress(total, "simulating", "step", no_progress)
     res = replace(
         reproduce(robot, quick=quick, params=params, names=tuple(built), progress=bar.update), missing=missing
     )
@@ -259,13 +268,7 @@ def _run(
     figures: dict[str, list[str]] = {}
     no_figures, no_recordings = skip
     if not no_figures:
-        fig_bar = tqdm(
-            total=figure_count(res, detail=not quick),
-            unit="fig",
-            desc="figures",
-            disable=no_progress,
-            file=sys.stderr,
-        )
+        fig_bar = _progress(figure_count(res, detail=not quick), "figures", "fig", no_progress)
         figures = figures_for(
             res,
             doc,
@@ -292,7 +295,9 @@ def _run(
         for name, r in res.scenarios.items()
     }
     details["sweeps"] = res.sweeps
-    (out / "details.json").write_text(json.dumps(details, indent=2) + "\n", encoding="utf-8")
+    (out / "details.json").write_text(
+        json.dumps(json_ready(details), indent=2, allow_nan=False) + "\n", encoding="utf-8"
+    )
     (out / "report.md").write_text(render_report(res, doc, figures, command), encoding="utf-8")
     n_fig = len({f for files in figures.values() for f in files})
     click.echo(
@@ -303,10 +308,23 @@ def _run(
 
 
 def _run_redundant(
-    robot: Any, out: Path, quick: bool, skip: tuple[bool, bool], no_progress: bool, t_start: float, command: str
+    robot: Any,
+    out: Path,
+    quick: bool,
+    skip: tuple[bool, bool],
+    no_progress: bool,
+    t_start: float,
+    command: str,
+    start: tuple[float, ...] | None = None,
 ) -> None:
-    """The 7-joint scenario (dlsik.experiments.redundant) -> the same files as the 6R reproduction."""
-    from tqdm import tqdm
+    """The 7-joint scenario (dlsik.experiments.redundant) -> the same files as the 6R reproduction.
+
+    ``start``: the seed of the search for the singular configuration (default the arm's own seed
+    or its mid configuration); a scenario that cannot be built is reported, exit status 1.
+    """
+    import numpy as np
+
+    from dlsik.errors import DlsikError
 
     from dlsik.experiments.methods import Parameters
     from dlsik.experiments.redundant import redundant_samples, run_redundant
@@ -318,9 +336,17 @@ def _run_redundant(
     params, scale = Parameters(), QUICK_TIME_SCALE if quick else 1.0
     if not no_progress:
         click.echo("compiling (first run only; later runs load the cached kernels) ...", err=True)
-    bar = tqdm(total=redundant_samples(robot, params, scale), unit="step", unit_scale=True, desc="simulating",
-               disable=no_progress, file=sys.stderr, dynamic_ncols=True)
-    res = run_redundant(robot, params, time_scale=scale, progress=bar.update)
+    bar = _progress(redundant_samples(robot, params, scale), "simulating", "step", no_progress)
+    seed = None if start is None else np.array(start, dtype=np.float64)
+    try:
+        res = run_redundant(robot, params, time_scale=scale, progress=bar.update, seed=seed)
+    except DlsikError as exc:
+        bar.close()
+        _fail(
+            f"the 7-joint scenario is not applicable on {robot.name!r}: {exc}; give another seed with "
+            "--start Q1 .. Q7 [rad]",
+            EXIT_NO_SCENARIO,
+        )
     bar.close()
     missing = {n: "a 6R scenario (the arm has 7 joints: see the redundant scenario)" for n in SCENARIO_NAMES}
     figure = None if skip[0] else redundant_figure(res, params.eps_band, out / "redundant.png").name
@@ -338,6 +364,32 @@ def _run_redundant(
     (out / "report.md").write_text(redundant_markdown(doc, figure, command), encoding="utf-8")
     click.echo(f"wrote {out / 'report.md'}, {out / 'metrics.json'}, {0 if figure is None else 1} figures and "
                f"{0 if skip[1] else len(res.recordings)} recordings in {time.perf_counter() - t_start:.1f} s")
+
+
+class _Lines:
+    """Progress without a terminal: one line per finished share (a scenario's worth), no carriage returns."""
+
+    def __init__(self, total: int, desc: str, steps: int = 10) -> None:
+        self.total, self.desc, self.done, self.next = max(total, 1), desc, 0, max(total, 1) / steps
+        self.step = self.next
+
+    def update(self, n: int = 1) -> None:
+        self.done += n
+        while self.done >= self.next - 1e-9 and self.next <= self.total + 1e-9:
+            click.echo(f"{self.desc}: {min(self.done / self.total, 1.0):.0%}", err=True)
+            self.next += self.step
+
+    def close(self) -> None:
+        pass
+
+
+def _progress(total: int, desc: str, unit: str, off: bool) -> Any:
+    """A tqdm bar on a terminal; else a few plain lines (none with ``off``)."""
+    if not off and not sys.stderr.isatty():
+        return _Lines(total, desc)
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit=unit, unit_scale=True, desc=desc, disable=off, file=sys.stderr, dynamic_ncols=True)
 
 
 def _write_recordings(res: Any, out: Path) -> None:

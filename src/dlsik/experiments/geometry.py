@@ -56,7 +56,10 @@ def wrist_centre(robot: Any, q: FloatArray) -> FloatArray:
         return T[:3, :3] @ robot.wrist_offset + T[:3, 3]
     z, o = axes(robot, q)[3:6], axis_points(robot, q)[3:6]
     P = np.stack([np.eye(3) - np.outer(zi, zi) for zi in z])
-    return np.linalg.solve(P.sum(axis=0), np.einsum("kij,kj->i", P, o))
+    A = P.sum(axis=0)
+    if np.linalg.cond(A) > 1e12:
+        raise ModelError(f"robot {robot.name!r}: axes 4, 5 and 6 are parallel: the arm has no wrist centre")
+    return np.linalg.solve(A, np.einsum("kij,kj->i", P, o))
 
 
 def wrist_measure(robot: Any, q: FloatArray) -> float:
@@ -69,7 +72,10 @@ def shoulder_measure(robot: Any, q: FloatArray) -> float:
     """r = (p_w - o_1) . unit(z2 x z1) [m]: the wrist centre's distance from the plane of axis 1 and z2."""
     z, o = axes(robot, q), axis_points(robot, q)
     along = np.cross(z[1], z[0])
-    return float((wrist_centre(robot, q) - o[0]) @ (along / np.linalg.norm(along)))
+    n = float(np.linalg.norm(along))
+    if not n > 1e-12:
+        raise ModelError(f"robot {robot.name!r}: axes 1 and 2 are parallel: the shoulder measure is undefined")
+    return float((wrist_centre(robot, q) - o[0]) @ (along / n))
 
 
 def elbow_measure(robot: Any, q: FloatArray) -> float:

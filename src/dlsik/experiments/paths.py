@@ -45,7 +45,11 @@ def line(T0: FloatArray, T1: FloatArray, duration: float, hold: float) -> Trajec
 
 
 def unit(x: FloatArray) -> FloatArray:
-    return x / np.linalg.norm(x)
+    """x / |x|; a zero vector (a degenerate geometry: parallel axes) raises :class:`dlsik.ModelError`."""
+    n = float(np.linalg.norm(x))
+    if not n > 1e-12:
+        raise ModelError(f"a direction of the scenario is undefined (|x| = {n:.3g}): the arm's axes are degenerate here")
+    return x / n
 
 
 def crossing_line(

@@ -96,21 +96,50 @@ def singularity_report(robot: Any, q_c: FloatArray) -> dict[str, Any]:
     }
 
 
-def build_redundant_scenario(robot: Any, **overrides: float) -> Scenario:
-    """The 7-joint scenario on ``robot`` (path numbers ``sweep`` [rad], ``miss`` [-], ``duration``,
-    ``hold`` [s] overridable); raises :class:`dlsik.ModelError` if the arm is not redundant."""
-    from dlsik.tasks import sigma_min_gradient
-    from dlsik.validation import check_choice
+SEARCH_SEEDS = 8  # seeds tried after the arm's own when no start is given (deterministic, within limits)
 
+
+def _seeds(robot: Any, seed: FloatArray | None) -> list[FloatArray | None]:
+    """The seeds of the search: the given one only; else the arm's own, then SEARCH_SEEDS spread in its limits."""
+    if seed is not None:
+        return [np.asarray(seed, dtype=np.float64)]
+    lo = np.where(np.isfinite(robot.lower), robot.lower, -np.pi)
+    hi = np.where(np.isfinite(robot.upper), robot.upper, np.pi)
+    rng = np.random.default_rng(0)
+    return [None, *(lo + (hi - lo) * (0.15 + 0.7 * rng.random(robot.dof)) for _ in range(SEARCH_SEEDS))]
+
+
+def build_redundant_scenario(robot: Any, *, seed: FloatArray | None = None, **overrides: float) -> Scenario:
+    """The 7-joint scenario on ``robot`` (path numbers ``sweep`` [rad], ``miss`` [-], ``duration``,
+    ``hold`` [s] overridable); raises :class:`dlsik.ModelError` if the arm is not redundant.
+
+    ``seed`` (7,) [rad]: where the search for the singular configuration starts (``--start``);
+    without it the arm's own seed is tried, then :data:`SEARCH_SEEDS` seeds spread within the
+    limits, until one gives a path whose start is solved inside the limits.
+    """
     if robot.dof != 7:
         raise ModelError(
             f"robot: the redundant scenario needs a 7-joint arm, got {robot.name!r} with {robot.dof}"
         )
+    why = ""
+    for s in _seeds(robot, seed):
+        try:
+            return _build_redundant(robot, s, **overrides)
+        except ModelError as exc:
+            why = str(exc)
+    tried = "the seed given" if seed is not None else f"the arm's seed and {SEARCH_SEEDS} more"
+    raise ModelError(f"robot {robot.name!r}: no 7-joint scenario from {tried}: {why}")
+
+
+def _build_redundant(robot: Any, seed: FloatArray | None, **overrides: float) -> Scenario:
+    from dlsik.tasks import sigma_min_gradient
+    from dlsik.validation import check_choice
+
     p = dict(_DEFAULTS)
     for key, value in overrides.items():
         check_choice(key, "redundant parameter", tuple(p))
         p[key] = float(value)
-    q_c = find_singular(robot)
+    q_c = find_singular(robot, seed)
     J = robot.jacobian(q_c)
     U, _, Vt = np.linalg.svd(J)
     rows = Vt[:5]
@@ -208,13 +237,15 @@ def run_redundant(
     *,
     time_scale: float = 1.0,
     progress: Callable[[int], None] | None = None,
+    seed: FloatArray | None = None,
 ) -> RedundantResult:
-    """Every run of :data:`REDUNDANT_RUNS` on the 7-joint scenario (paths ``time_scale`` x as long)."""
+    """Every run of :data:`REDUNDANT_RUNS` on the 7-joint scenario (paths ``time_scale`` x as long;
+    ``seed``: see :func:`build_redundant_scenario`)."""
     from dlsik.clik import track
 
     p = params or Parameters()
     sc = build_redundant_scenario(
-        robot, duration=_DEFAULTS["duration"] * time_scale, hold=_DEFAULTS["hold"] * time_scale
+        robot, seed=seed, duration=_DEFAULTS["duration"] * time_scale, hold=_DEFAULTS["hold"] * time_scale
     )
     recs, mets, dets, secs = {}, {}, {}, {}
     for run in REDUNDANT_RUNS:

@@ -444,11 +444,17 @@ def available_scenarios(
         d = _DEFAULTS[name]
         try:
             sc = build_scenario(name, robot, duration=d["duration"] * time_scale, hold=d["hold"] * time_scale)
+        except np.linalg.LinAlgError as exc:  # a degenerate geometry the builders did not foresee
+            missing[name] = f"scenario {name!r} on {robot.name!r}: the arm's geometry is degenerate for it ({exc})"
+            continue
         except DlsikError as exc:
             text = str(exc)
             missing[name] = text if (repr(name) in text or "robot" in text[:6]) else f"scenario {name!r} on {robot.name!r}: {text}"
             continue
-        why = None if eps_band is None else check_scenario(sc, eps_band)
+        try:
+            why = None if eps_band is None else check_scenario(sc, eps_band)
+        except np.linalg.LinAlgError as exc:
+            why = f"the check failed numerically ({exc})"
         if why is None:
             built[name] = sc
         else:

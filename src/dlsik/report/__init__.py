@@ -27,7 +27,8 @@ def figure_count(res: Any, *, detail: bool) -> int:
     from dlsik.experiments.scenarios import SCENARIOS
 
     crossing = sum(1 for n in res.scenarios if n in SCENARIOS)
-    return (4 if detail else 1) * crossing + (len(res.scenarios) - crossing) + (5 if res.sweeps else 0)
+    claims = 2 if crossing else 0
+    return (4 if detail else 1) * crossing + (len(res.scenarios) - crossing) + (5 if res.sweeps else 0) + claims
 
 
 def figures_for(
@@ -43,10 +44,11 @@ def figures_for(
     """Write every figure of ``res`` into the folder ``out``; {group: [file names]}.
 
     Groups: each scenario's name, ``"sweeps"`` and the claims' figures ``"constant"``,
-    ``"estimator"``, ``"overview"``, ``"joints"``, ``"gain"``. ``detail``: also the estimator and
+    ``"estimator"``, ``"overview"``, ``"joints"``, ``"gain"``, ``"split"`` (C3) and ``"decay"`` (C4). ``detail``: also the estimator and
     joint-speed figures; ``strip``: the image strip of the arm (both for the crossing scenarios
     only); ``progress`` is called per figure.
     """
+    from dlsik.report import claim_figures as CF
     from dlsik.report import figures as F
     from dlsik.report import sweep_figures as S
 
@@ -74,6 +76,11 @@ def figures_for(
     names["overview"] = [f"{n}.png" for n in crossing]
     names["estimator"] = [f"{n}_estimator.png" for n in crossing if detail]
     names["joints"] = [f"{n}_joints.png" for n in crossing if detail]
+    if crossing:
+        names["split"] = [CF.split_figure(res, crossing, eps, out / "weighted_split.png", dpi=dpi).name]
+        names["decay"] = [CF.decay_figure(res, crossing, doc, eps, out / "decay.png", dpi=dpi).name]
+        tick()
+        tick()
     if res.sweeps:
         band = {n: doc["scenarios"][n]["methods"]["dls-band-online"] for n in res.sweeps["scenarios"]}
         names["constant"] = [S.constant_figure(res.sweeps, band, out / "constant_damping.png", dpi=dpi).name]

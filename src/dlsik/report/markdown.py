@@ -1,8 +1,10 @@
-"""report.md: what was run, the parameters and why, the paper-style tables, one section per claim
-with its figure and verdict, the recommendations, the measured band widths and the timings.
+"""report.md: page one (what was run, the verdicts with their conditions, the three figures that
+carry the claims, a recommendation for the arm, the departures from the paper), then the detail:
+the conditions tables, scenarios, methods and parameters, one section per claim, the sweeps and
+the paper-style tables (a ``-limited`` row only where it differs), timings and versions.
 
 Every number in the text is read from the run's own metrics document (no measured value is
-written into a template).
+written into a template); no Python structure is printed as such.
 """
 
 from __future__ import annotations
@@ -12,53 +14,106 @@ from typing import Any
 
 from dlsik.experiments.methods import METHODS, REASONS
 from dlsik.report.claims import THRESHOLDS
-from dlsik.report.tables import band_width_lines, paper_table, recommendations, sweep_findings
+from dlsik.report.tables import (
+    arm_recommendation,
+    band_width_lines,
+    conditions_table,
+    grid_table,
+    paper_table,
+    recommendations,
+    skipped_lines,
+    sweep_findings,
+)
 
 __all__ = ["render_report"]
 
-_FIGURE_OF = {"P0": "joints", "C1": "constant", "C2": "estimator", "C3": "overview", "C4": "gain"}
+_FIGURE_OF = {"P0": "joints", "C1": "constant", "C2": "estimator", "C3": "split", "C4": "decay"}
+_PAGE_ONE = (("C1", "constant"), ("C3", "split"), ("C4", "decay"))
+DEPARTURES = (
+    "Orientation error: the project's default is the quaternion error (vector part of Q_d Q^-1); CLIK of the "
+    "paper's time fed back the angle-axis error. C1 is judged under both.",
+    "Estimator: the on-line estimate of the two smallest singular values is the project's inverse iteration "
+    "(a reconstruction of the paper's estimator, whose details are not reproduced here), with a self-check "
+    "that re-seeds it from a full SVD.",
+    "Paths: the scenarios are the project's own straight-line paths built on the arm's geometry to pass each "
+    "singularity at a small miss; the paper's trajectories are not reproduced.",
+    "Parameters: band width, damping, gains, sample time and the thresholds of the verdicts are the project's "
+    "choices (each swept or judged over a grid below); the robot is simulated with exact kinematics.",
+)
 
 
-def _header(res: Any, doc: dict[str, Any], command: str) -> list[str]:
-    sec = doc["seconds"]
+def _page_one(res: Any, doc: dict[str, Any], figures: dict[str, list[str]], command: str) -> list[str]:
     robot = doc["robot"]
-    lines = [f"# dlsik reproduction of Chiaverini, Siciliano & Egeland (1994) on the {robot['name']}", ""]
+    p = doc["parameters"]
     kind = (
-        "quick: every path 4x shorter and faster, coarse sweeps -- a test of the pipeline, not the report"
+        "quick run: the same paths, speeds, gains and band as the full run, fewer methods and sweep points; "
+        "conditions it does not simulate are marked \"not judged in the quick run\""
         if res.quick
         else "full run"
     )
-    lines += [f"Command: `{command}` ({kind})."]
-    lines += [
-        "Timings: " + ", ".join(f"{k} {v:.1f} s" for k, v in sec.items()) + ".",
-        "Versions: " + ", ".join(f"{k} {v}" for k, v in res.versions.items()) + ".",
+    ran = [n for n, e in doc["scenarios"].items()]
+    na = doc.get("not_applicable", doc.get("missing_scenarios", {}))
+    methods = sorted({m for e in doc["scenarios"].values() for m in e["methods"]})
+    rule = doc.get("band_rule", {})
+    lines = [
+        f"# Reconstruction of the experiments of Chiaverini, Siciliano & Egeland (1994) on the {robot['name']}",
         "",
-    ]
-    lines += [
-        f"Robot: {robot['name']} ({robot['dof']} joints; source: {robot['source']}; "
+        "This is a reconstruction, not a rerun: the paths, the estimator's details and every parameter are the "
+        "project's own (the departures from the paper are listed at the end of this page). Simulation with exact "
+        "kinematics; nothing here is measured on a robot.",
+        "",
+        "## What was run",
+        "",
+        f"- Command: `{command}` ({kind}).",
+        f"- Arm: {robot['name']}, {robot['dof']} joints ("
         + ("DH table in metrics.json" if "dh" in robot else f"URDF {robot.get('urdf', '')}")
-        + "). "
-        "Simulation with exact kinematics; nothing here is measured on a robot. Every method runs the same "
-        "trajectory at the same sample time, integrating q_{k+1} = q_k + T dq_k with dq = J#(q)(v_d + K e) "
-        "(K = 0 open loop). The paper's own band width, damping, gains and sample time are unknown: the "
-        "values below are ours, and the sweeps show how the results move with them.",
+        + ").",
+        f"- Scenarios: {', '.join(ran) or 'none'}; not applicable on this arm: "
+        + (", ".join(na) or "none")
+        + " (reasons under Scenarios).",
+        f"- {len(methods)} runs per scenario, closed-loop IK dq = J#(q)(v_d + K e) integrated at T = "
+        f"{p['dt'] * 1e3:g} ms, K = {p['k_p']:g} 1/s, band eps = {p['eps_band']:.3g}, lam_max = "
+        f"{p['lam_max']:.3g}"
+        + (f" ({rule['rule']}; factor {rule['scale']:.3g} here)" if rule else "")
+        + ".",
+        "",
+        "## Verdicts",
+        "",
+        "| | claim | verdict | where it holds and where it flips |",
+        "|---|---|---|---|",
+    ]
+    for key, c in [("P0", doc["premise"]["P0"]), *doc["claims"].items()]:
+        lines.append(f"| {key} | {c['text']} | **{c['verdict']}** | {c.get('headline') or 'one condition'} |")
+    lines += [
+        "",
+        "A condition's verdict is *supported* when every crossing scenario supports it, *not supported* when "
+        "none does even in part, *partly* otherwise; a claim is *supported* only under every condition that "
+        "could be judged. A scenario whose number is undefined (a metric over no samples) is *not evaluable* "
+        "and counts neither way. The conditions tables follow the figures.",
+        "",
+        "## The figures that carry the claims",
         "",
     ]
+    captions = {
+        "C1": "C1: constant damping against the band law (peak speed / limit against the error off the band)",
+        "C3": "C3: the weighted method's position/orientation split, compared at matched feasibility",
+        "C4": "C4: the error decay after the band on the scenario runs, against the predicted rate",
+    }
+    for key, group in _PAGE_ONE:
+        for f in figures.get(group, []):
+            lines += [f"![{captions[key]}]({f})", "", f"*{captions[key]}.*", ""]
+    lines += ["## Recommendation", "", arm_recommendation(doc), "", "## Departures from the paper", ""]
+    lines += [f"- {d}" for d in DEPARTURES] + [""]
     return lines
 
 
-def _summary(doc: dict[str, Any]) -> list[str]:
-    lines = ["## Verdicts", "", "| | claim | verdict |", "|---|---|---|"]
-    for key, c in [("P0", doc["premise"]["P0"]), *doc["claims"].items()]:
-        lines.append(f"| {key} | {c['text']} | **{c['verdict']}** |")
-    lines += [
-        "",
-        "A claim is *supported* when every crossing scenario supports it, *not supported* when none does "
-        "even in part, *partly* otherwise. Thresholds: "
-        + ", ".join(f"{k} = {v:g}" for k, v in THRESHOLDS.items())
-        + " (metres, radians, fractions).",
-        "",
-    ]
+def _conditions(doc: dict[str, Any]) -> list[str]:
+    lines = ["## Verdicts under their conditions", ""]
+    for key, c in doc["claims"].items():
+        table = conditions_table(c)
+        if not table:
+            continue
+        lines += [f"### {key}: {c['verdict']}", "", c.get("headline", ""), ""] + table + [""]
     return lines
 
 
@@ -71,7 +126,7 @@ def _scenarios(res: Any, doc: dict[str, Any]) -> list[str]:
             f"de-weighted for `weighted`: {r.scenario.deweighted})."
         )
     for name, why in doc["missing_scenarios"].items():
-        lines.append(f"- **{name}**: not run on this arm: {why}.")
+        lines.append(f"- **{name}**: not applicable on this arm: {why}.")
     lines += [
         "",
         "Each crossing path passes its singular configuration at a small miss: following it exactly needs "
@@ -81,6 +136,14 @@ def _scenarios(res: Any, doc: dict[str, Any]) -> list[str]:
     ]
     lines += band_width_lines(doc["band_width"], doc["parameters"]["eps_band"]) + [""]
     return lines
+
+
+def _value(v: Any) -> str:
+    if v is None:
+        return "default"
+    if isinstance(v, float):
+        return format(v, ".4g")
+    return str(v)
 
 
 def _parameters(res: Any, doc: dict[str, Any]) -> list[str]:
@@ -97,17 +160,18 @@ def _parameters(res: Any, doc: dict[str, Any]) -> list[str]:
         "",
     ]
     lines += ["## Parameters and why", "", "| parameter | value | why |", "|---|---|---|"]
-    lines += [f"| {k} | {v} | {REASONS.get(k, '')} |" for k, v in p.to_dict().items()]
+    lines += [f"| {k} | {_value(v)} | {REASONS.get(k, '')} |" for k, v in p.to_dict().items()]
     rates = doc["rates"]
     m, t = rates["measured"], rates["theory"]
     left = math.exp(-m["orientation"] * p.settle_time)
     lines += [
         "",
-        f"Convergence rates outside the band (measured on a hold with a small initial error): position "
+        f"Convergence rates on a hold at the arm's best-conditioned start pose (undamped there; C4 itself is "
+        f"judged on the scenario runs): position "
         f"{m['position']:.4g} 1/s (theory -ln(1 - T k_p)/T = {t['position']:.4g}), orientation "
         f"{m['orientation']:.4g}"
-        f" 1/s (theory -ln(1 - T k_o/2)/T = {t['orientation']:.4g}: the quaternion error converges at "
-        f"about k_o/2). "
+        f" 1/s (theory {t['orientation']:.4g}: the quaternion error converges at about k_o/2, the "
+        f"angle-axis error at k_o). "
         f"After the settle time {p.settle_time:g} s the orientation error is still {left:.2g} of its "
         f"size at the "
         f"exit (position: {math.exp(-m['position'] * p.settle_time):.2g}); choosing k_o = 2 k_p would "
@@ -127,30 +191,54 @@ def _parameters(res: Any, doc: dict[str, Any]) -> list[str]:
 
 def _claim_section(key: str, c: dict[str, Any], figures: dict[str, list[str]], claims_obj: Any) -> list[str]:
     lines = [f"## {key}: {c['verdict']}", "", f"> {c['text']}", ""]
+    if c.get("headline"):
+        lines += [f"Under its conditions: {c['headline']}. At the reference:", ""]
     for check in claims_obj.checks:
         lines.append(f"- {check.scenario}: **{check.verdict}** -- {check.text}")
     lines += [f"- {note}" for note in claims_obj.notes]
     for ch in claims_obj.checks:
-        if ch.verdict != "supported":
+        if ch.verdict == "not evaluable":
+            lines.append(f"- Not evaluable on {ch.scenario}: " + "; ".join(ch.numbers.get("undefined", [])) + ".")
+        elif ch.verdict != "supported":
             lines.append(f"- Why not on {ch.scenario}: failed " + "; ".join(ch.numbers["failed"]) + ".")
     figs = figures.get(_FIGURE_OF[key], [])
     lines += [""] + [f"![{key}]({f})" for f in figs] + [""]
     return lines
 
 
+def _timings(res: Any, doc: dict[str, Any]) -> list[str]:
+    sec = doc["seconds"]
+    return [
+        "## Timings and versions",
+        "",
+        "Timings: " + ", ".join(f"{k} {v:.1f} s" for k, v in sec.items()) + ".",
+        "Versions: " + ", ".join(f"{k} {v}" for k, v in res.versions.items()) + ".",
+        "",
+    ]
+
+
 def render_report(res: Any, doc: dict[str, Any], figures: dict[str, list[str]], command: str) -> str:
     """The whole report.md text from the Results ``res`` and its metrics document ``doc``."""
     from dlsik.report.claims import evaluate_claims, evaluate_premise
 
-    lines = _header(res, doc, command) + _summary(doc) + _scenarios(res, doc) + _parameters(res, doc)
+    lines = _page_one(res, doc, figures, command) + _conditions(doc) + _scenarios(res, doc) + _parameters(res, doc)
     judged = {"P0": evaluate_premise(doc), **{c.key: c for c in evaluate_claims(doc)}}
     for key, c in [("P0", doc["premise"]["P0"]), *doc["claims"].items()]:
         lines += _claim_section(key, c, figures, judged[key])
-    lines += ["## Recommendations", ""] + recommendations(doc, res.sweeps) + [""]
+    lines += ["## Recommendations in detail", ""] + recommendations(doc, res.sweeps) + [""]
     if res.sweeps:
-        lines += ["## Sweeps", "", f"Grid: {res.sweeps['grid']}.", ""] + sweep_findings(res.sweeps) + [""]
+        lines += ["## Sweeps", ""] + grid_table(res.sweeps["grid"]) + [""] + sweep_findings(res.sweeps) + [""]
+        skipped = skipped_lines(res.sweeps)
+        if skipped:
+            lines += ["Points not simulated or dropped:", ""] + skipped + [""]
         lines += [f"![sweep]({f})" for f in figures.get("sweeps", [])] + [""]
-    lines += ["## Results per scenario (the paper's quantities)", ""]
+    lines += [
+        "## Results per scenario (the paper's quantities)",
+        "",
+        "A run with the limits enforced (`limits on`) is listed only where it differs from the same run "
+        "without them; accelerations and jerks are finite differences of dq_i / limit_i.",
+        "",
+    ]
     for name, r in res.scenarios.items():
         lines += [f"### Scenario `{name}`", ""] + paper_table(doc["scenarios"][name]["methods"]) + [""]
         reseeds = {k: v.get("estimator_reseeds") for k, v in r.details.items() if v.get("estimator_reseeds")}
@@ -162,4 +250,5 @@ def render_report(res: Any, doc: dict[str, Any], figures: dict[str, list[str]], 
                 "",
             ]
         lines += [f"![{name} {i}]({f})" for i, f in enumerate(figures.get(name, []))] + [""]
+    lines += _timings(res, doc)
     return "\n".join(lines) + "\n"

@@ -15,6 +15,11 @@ from dlsik.report.figures import COLORS, _plt, _save
 __all__ = ["tradeoff_figure", "constant_figure", "gain_figure", "sample_time_figure", "miss_figure"]
 
 
+def _val(x: Any) -> float:
+    """A metric for plotting: None (undefined, null in metrics.json) as NaN (not drawn)."""
+    return math.nan if x is None else float(x)
+
+
 def _sweep_names(sweeps: dict[str, Any], key: str) -> list[str]:
     return [k for k, v in sweeps["scenarios"].items() if key in v]
 
@@ -92,7 +97,7 @@ def constant_figure(
             ax.annotate(f"{p['lam']:.3g}", (xi, yi), fontsize=6, xytext=(3, 3), textcoords="offset points")
         b = band[name]
         ax.plot(
-            [max(1e3 * b["rms_position_error_outside_band"], 1e-9)],
+            [max(1e3 * _val(b["rms_position_error_outside_band"]), 1e-9)],
             [b["peak_joint_speed_ratio"]],
             "*",
             ms=14,
