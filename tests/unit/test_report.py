@@ -158,7 +158,7 @@ def test_c1_flips_with_the_threshold() -> None:
     assert _row(c1, threshold=1e-4, **ref) == {"partly"}
     assert c1.verdict == "partly"
     assert c1.headline.startswith("supported at the reference (closed loop, threshold 1e-06 m, K = 100 1/s")
-    assert "partly with threshold 0.0001 m" in c1.headline
+    assert "partly with threshold 1e-04 m" in c1.headline
 
 
 def test_c1_flips_at_a_gain_where_the_band_law_exceeds_the_limits() -> None:

@@ -92,6 +92,8 @@ def _command(params: dict[str, Any]) -> str:
         flag = "--" + key.replace("_", "-").replace("robot-name", "robot").replace("view-runs", "view")
         if value is True:
             words.append(flag)
+        elif key == "start" and value:
+            words.append("--start " + " ".join(format(v, "g") for v in value))
         elif isinstance(value, tuple):
             words += [f"{'--scenario' if key == 'scenarios' else flag} {v}" for v in value]
         elif value not in (None, False):
@@ -154,6 +156,11 @@ def _warm_up(robot: Any, scenarios: dict[str, Any], params: Any) -> float:
     help="the same paths, speeds and gains; fewer methods and sweep points (rows it cannot decide: not judged)",
 )
 @click.option(
+    "--hardware",
+    is_flag=True,
+    help="also the hardware effects: 4-16 ms, a command delay, encoder quantisation, noise, saturation",
+)
+@click.option(
     "--start",
     "start",
     type=float,
@@ -184,6 +191,7 @@ def reproduce_command(
     tip: str | None,
     qd_max: tuple[float, ...],
     quick: bool,
+    hardware: bool,
     start: tuple[float, ...] | None,
     scenarios: tuple[str, ...],
     no_figures: bool,
@@ -218,6 +226,7 @@ def reproduce_command(
         t_start,
         _command(click.get_current_context().params),
         start,
+        hardware,
     )
     if view_runs:
         from dlsik.cli.view import serve_runs
@@ -235,6 +244,7 @@ def _run(
     t_start: float,
     command: str,
     start: tuple[float, ...] | None = None,
+    hardware: bool = False,
 ) -> None:
     from dataclasses import replace
 
@@ -246,7 +256,7 @@ def _run(
         _run_redundant(robot, out, quick, skip, no_progress, t_start, command, start)
         return
     params = arm_parameters(robot)
-    built, missing, total = plan(robot, quick=quick, params=params, names=names)
+    built, missing, total = plan(robot, quick=quick, params=params, names=names, hardware=hardware)
     if not built:
         _fail(
             f"robot {robot.name!r} has none of the scenarios: " + "; ".join(missing.values()),
@@ -260,7 +270,8 @@ def _run(
     t_compile = _warm_up(robot, built, params)
     bar = _progress(total, "simulating", "step", no_progress)
     res = replace(
-        reproduce(robot, quick=quick, params=params, names=tuple(built), progress=bar.update), missing=missing
+        reproduce(robot, quick=quick, params=params, names=tuple(built), progress=bar.update, hardware=hardware),
+        missing=missing,
     )
     bar.close()
     t_fig = time.perf_counter()

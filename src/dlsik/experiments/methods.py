@@ -54,6 +54,11 @@ class Parameters:
     settle_time: float = 0.15
     orientation_error: str = "quaternion"
     weighted_band_scale: float | None = None
+    delay_samples: int = 0
+    encoder_resolution: float = 0.0
+    q_noise: float = 0.0
+    acceleration_limit: float = 0.0
+    hardware_seed: int = 0
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -80,6 +85,12 @@ REASONS: dict[str, str] = {
     "measured in the report)",
     "orientation_error": "the quaternion error (vector part of Q_d Q^-1); a departure from the paper's time, "
     "whose CLIK used the angle-axis error (both are judged for C1)",
+    "delay_samples": "--hardware only: samples of command delay (0: the hardware set's default, 1)",
+    "encoder_resolution": "--hardware only: encoder quantum of q [rad] (0: the default 2 pi / 2^17)",
+    "q_noise": "--hardware only: standard deviation of the noise on the measured q [rad] (0: the default 2e-5)",
+    "acceleration_limit": "--hardware only: joint acceleration limit, x the speed limit per second [1/s] (0: the "
+    "default 10)",
+    "hardware_seed": "--hardware only: seed of the noise",
     "weighted_band_scale": "the weighted method's eps and lam_max are the band's x this factor; None: x "
     "weight_low (the weights shrink the de-weighted singular values by that factor); C3 is judged at "
     "weight_low, sqrt(weight_low) and 1",

@@ -67,13 +67,23 @@ def methods_for(quick: bool) -> tuple[str, ...]:
 
 
 def plan(
-    robot: Any, *, quick: bool, params: Parameters, names: Sequence[str] = ALL_SCENARIOS, sweeps: bool = True
+    robot: Any,
+    *,
+    quick: bool,
+    params: Parameters,
+    names: Sequence[str] = ALL_SCENARIOS,
+    sweeps: bool = True,
+    hardware: bool = False,
 ) -> tuple[dict[str, Any], dict[str, str], int]:
     """The scenarios the arm has, why the others are not applicable, and the samples to simulate."""
+    from dlsik.experiments.hardware import hardware_samples
+
     built, missing = available_scenarios(robot, tuple(names), eps_band=params.eps_band)
     total = samples_per_run(params, list(built.values()), methods_for(quick))
     if sweeps:
         total += sweep_samples(built, quick, params) + condition_samples(built, params, quick)
+    if hardware:
+        total += hardware_samples(built, params)
     return built, missing, total
 
 
@@ -96,12 +106,14 @@ def reproduce(
     names: Sequence[str] = ALL_SCENARIOS,
     progress: Progress | None = None,
     sweeps: bool = True,
+    hardware: bool = False,
 ) -> Results:
     """The arm's applicable scenarios in ``names``: their runs, the sweeps and the conditions' runs.
 
     Unstable sweep points are skipped and listed (``res.sweeps["scenarios"][NAME]["skipped"]``),
     never raised; a scenario that cannot be built is in ``res.missing`` with its reason.
-    Without ``params``, the band is scaled to the arm (:func:`arm_parameters`).
+    Without ``params``, the band is scaled to the arm (:func:`arm_parameters`). ``hardware``:
+    also the hardware-effects runs (:mod:`dlsik.experiments.hardware`) in ``res.extra["hardware"]``.
     """
     p = params or arm_parameters(robot)
     built, missing, _ = plan(robot, quick=quick, params=p, names=names, sweeps=False)
@@ -120,6 +132,10 @@ def reproduce(
         "conditions": conditions,
         "band_rule": {"scale": p.eps_band / Parameters().eps_band, "rule": BAND_RULE},
     }
+    if hardware:
+        from dlsik.experiments.hardware import run_hardware
+
+        extra["hardware"] = run_hardware(built, p, progress=progress)
     for name, r in results.items():
         rec = r.recordings["dls-band-online"]
         extra["band_width"][name] = band_width(r.scenario, rec, p.eps_band)

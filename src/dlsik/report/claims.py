@@ -158,7 +158,7 @@ def combine(verdicts: list[str]) -> str:
 
 def _fmt_key(key: str, value: Any) -> str:
     if key == "threshold":
-        return f"threshold {value:g} m"
+        return f"threshold {value:.0e} m"
     if key == "gain":
         return f"K = {value:g} 1/s"
     if key == "band_scale":

@@ -206,6 +206,57 @@ def _claim_section(key: str, c: dict[str, Any], figures: dict[str, list[str]], c
     return lines
 
 
+def _hardware(doc: dict[str, Any]) -> list[str]:
+    """The hardware-effects section (``--hardware``): the cases, the verdicts, the numbers per scenario."""
+    hw = doc.get("hardware")
+    if not hw:
+        return []
+    th = hw["thresholds"]
+    lines = [
+        "## Hardware effects",
+        "",
+        "The band law on the crossing scenarios with what a controller adds: sample time, a command delay, "
+        "encoder quantisation and noise on the measured q, speed and acceleration saturation (one at a time at "
+        "4 ms, then all together); K = min(k_p, 0.25 / T), since a one-sample delay is stable only for T K < 1. "
+        f"Verdicts: *feasible* the command within the speed limits before saturation; *estimator* its error "
+        f"below {th['estimate_rel']:.0%} of eps against the exact s_min of the J the controller saw; *accurate* "
+        f"the RMS position error off the band below {th['accurate_outside']:g} m; *converges* the final error "
+        f"below {th['final_position']:g} m / {th['final_orientation']:g} rad.",
+        "",
+        "| case | T [ms] | delay | quantum [rad] | noise [rad] | acc. limit [x limit / s] | feasible | estimator "
+        "| accurate | converges |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for case, v in zip(hw["cases"], hw["verdicts"], strict=True):
+        lines.append(
+            f"| {case['label']} | {case['dt'] * 1e3:g} | {case['delay_samples']} | {case['encoder_resolution']:.2g} | "
+            f"{case['q_noise']:.2g} | {case['acceleration_limit']:g} | {v['feasible']} | {v['estimator']} | "
+            f"{v['accurate']} | {v['converges']} |"
+        )
+    lines += [
+        "",
+        "| scenario | case | K [1/s] | commanded peak dq / limit | peak ddq / limit [1/s] | peak e_p [mm] | "
+        "off-band RMS e_p [mm] | final e_p [mm] | final e_o [deg] | max est. error |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for name, runs in hw["scenarios"].items():
+        for label, r in runs.items():
+            if r.get("diverged"):
+                lines.append(f"| {name} | {label} | diverged: {r.get('reason', '')} |||||||||")
+                continue
+            lines.append(
+                f"| {name} | {label} | {r['gain']:.3g} | {r['commanded_peak_speed_ratio']:.2f} | "
+                f"{_num(r['peak_joint_acceleration'], '.3g')} | {1e3 * r['peak_position_error']:.3g} | "
+                f"{_num(r['rms_position_error_outside_band'], '.2e', 1e3)} | {1e3 * r['final_position_error']:.2e} | "
+                f"{math.degrees(r['final_orientation_error']):.2e} | {r['max_estimator_error']:.1e} |"
+            )
+    return lines + [""]
+
+
+def _num(x: Any, spec: str, scale: float = 1.0) -> str:
+    return "not evaluable" if x is None or (isinstance(x, float) and math.isnan(x)) else format(scale * x, spec)
+
+
 def _timings(res: Any, doc: dict[str, Any]) -> list[str]:
     sec = doc["seconds"]
     return [
@@ -225,6 +276,7 @@ def render_report(res: Any, doc: dict[str, Any], figures: dict[str, list[str]], 
     judged = {"P0": evaluate_premise(doc), **{c.key: c for c in evaluate_claims(doc)}}
     for key, c in [("P0", doc["premise"]["P0"]), *doc["claims"].items()]:
         lines += _claim_section(key, c, figures, judged[key])
+    lines += _hardware(doc)
     lines += ["## Recommendations in detail", ""] + recommendations(doc, res.sweeps) + [""]
     if res.sweeps:
         lines += ["## Sweeps", ""] + grid_table(res.sweeps["grid"]) + [""] + sweep_findings(res.sweeps) + [""]

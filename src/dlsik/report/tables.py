@@ -85,7 +85,7 @@ def conditions_table(claim: dict[str, Any]) -> list[str]:
 
 def _cell(v: Any) -> str:
     if isinstance(v, float):
-        return format(v, "g") if abs(v) >= 1e-3 or v == 0 else format(v, ".0e")
+        return format(v, ".3g") if abs(v) >= 1e-3 or v == 0 else format(v, ".0e")
     return str(v)
 
 
