@@ -12,11 +12,12 @@ from click.testing import CliRunner
 
 import dlsik
 from dlsik.cli import main
-from dlsik.experiments.methods import METHOD_NAMES
 from dlsik.experiments.metrics import METRIC_KEYS
+from dlsik.experiments.reproduction import QUICK_METHODS
 
 SCENARIOS = ("wrist", "shoulder", "wrist-shoulder", "wrist-end", "wrist-stay")
 VERDICTS = {"supported", "partly", "not supported"}
+CONDITION_VERDICTS = VERDICTS | {"not evaluable", "not judged in the quick run"}
 
 
 def _run(*args: str) -> object:
@@ -52,7 +53,7 @@ def test_metrics_json_follows_the_schema(metrics: dict) -> None:
     assert tuple(metrics["scenarios"]) == SCENARIOS
     assert "elbow" in metrics["missing_scenarios"]  # outside the IRb2000's q3 range
     for name, entry in metrics["scenarios"].items():
-        assert tuple(entry["methods"]) == METHOD_NAMES
+        assert tuple(entry["methods"]) == QUICK_METHODS  # the quick run: every run a verdict reads
         for m in entry["methods"].values():
             assert set(METRIC_KEYS) <= set(m)
             assert all(v is None or math.isfinite(v) for v in m.values())
@@ -64,6 +65,52 @@ def test_metrics_json_follows_the_schema(metrics: dict) -> None:
                 and sweep[-1]["lam"] == pytest.approx(0.3)
             )
             assert set(sweep[0]) == {"lam", "peak_joint_speed_ratio", "rms_position_error_outside_band"}
+
+
+def test_claims_carry_their_conditions(metrics: dict) -> None:
+    c1 = metrics["claims"]["C1"]
+    rows = c1["conditions"]
+    assert len(rows) == 3 + 18 and [r["loop"] for r in rows[:3]] == ["open"] * 3  # led by open loop
+    closed = [r for r in rows if r["loop"] == "closed"]
+    assert {(r["threshold"], r["gain"], r["orientation_error"]) for r in closed} == {
+        (t, k, o) for t in (1e-6, 1e-5, 1e-4) for k in (50.0, 100.0, 200.0) for o in ("quaternion", "angle-axis")
+    }
+    for r in closed:  # the quick run does not rerun other gains and error forms
+        judged = r["gain"] == 100.0 and r["orientation_error"] == "quaternion"
+        assert (r["verdict"] == "not judged in the quick run") != judged, r
+    ref = next(r for r in closed if (r["threshold"], r["gain"], r["orientation_error"]) == (1e-6, 100.0, "quaternion"))
+    assert c1["headline"].startswith(f"{ref['verdict']} at the reference (closed loop, threshold 1e-06 m")
+    for claim in metrics["claims"].values():
+        assert all(r["verdict"] in CONDITION_VERDICTS for r in claim["conditions"])
+    assert {r["band_scale"] for r in metrics["claims"]["C3"]["conditions"]} == pytest.approx({0.1, 0.1**0.5, 1.0})
+
+
+def test_quick_keeps_the_paths_of_the_full_run(metrics: dict) -> None:
+    from dlsik.experiments.scenarios import _DEFAULTS
+
+    for name, par in metrics["parameters"]["scenarios"].items():
+        assert par["duration"] == _DEFAULTS[name]["duration"] and par["hold"] == _DEFAULTS[name]["hold"], name
+    assert metrics["parameters"]["k_p"] == 100.0 and metrics["parameters"]["dt"] == 1e-3
+
+
+def test_report_has_no_python_reprs_and_no_duplicated_rows(out: Path) -> None:
+    text = (out / "report.md").read_text()
+    for bad in (r"\{'[^']*': ", r"\[-?\d+\.\d+, -?\d+\.\d+", r"np\.float", r"\bNone\b", r"\bnan\b", r"array\("):
+        assert not re.search(bad, text), (bad, re.search(bad, text))
+    for slip in ("1 crossings", "grows yes", "grows NO"):
+        assert slip not in text
+    table: list[str] = []
+    for line in [*text.splitlines(), ""]:
+        if line.startswith("|"):
+            table.append(line)
+            continue
+        rows = [r for r in table[2:]]
+        assert len(rows) == len(set(rows)), table[:2]
+        table = []
+    page_one = text.split("## Verdicts under their conditions")[0]
+    for must in ("reconstruction", "## What was run", "## Verdicts", "## Recommendation", "constant_damping.png",
+                 "weighted_split.png", "decay.png", "Departures from the paper", "angle-axis"):
+        assert must in page_one, must
 
 
 def test_limited_runs_keep_every_joint_within_its_limits(metrics: dict) -> None:
@@ -94,11 +141,11 @@ def test_report_numbers_come_from_the_run(out: Path, metrics: dict) -> None:
 def test_figures_recordings_and_details_are_written(out: Path, metrics: dict) -> None:
     text = (out / "report.md").read_text()
     figures = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", text)
-    assert {"constant_damping.png", "gain.png", "sample_time.png"} <= set(figures)
+    assert {"constant_damping.png", "gain.png", "sample_time.png", "weighted_split.png", "decay.png"} <= set(figures)
     for f in figures:
         assert (out / f).stat().st_size > 10_000, f
     recordings = sorted((out / "recordings").glob("*.npz"))
-    assert len(recordings) == len(SCENARIOS) * len(METHOD_NAMES)
+    assert len(recordings) == len(SCENARIOS) * len(QUICK_METHODS)
     rec = dlsik.Recording.load(out / "recordings" / "wrist__pinv-limited.npz")
     assert rec.robot_name == "irb2000" and rec.joint_speed_ratio.max() <= 1.0 + 1e-9
     details = json.loads((out / "details.json").read_text())
@@ -232,3 +279,4 @@ def test_progress_says_compiling_before_the_bar_starts(tmp_path: Path) -> None:
     assert result.exit_code == 0, result.output
     err = result.stderr
     assert "compiling (first run only" in err and err.index("compiling") < err.index("simulating")
+    assert "\r" not in err and len(err.splitlines()) < 40  # not a terminal: a few plain lines, no bar updates

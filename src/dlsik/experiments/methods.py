@@ -91,7 +91,7 @@ REASONS: dict[str, str] = {
     "acceleration_limit": "--hardware only: joint acceleration limit, x the speed limit per second [1/s] (0: the "
     "default 10)",
     "hardware_seed": "--hardware only: seed of the noise",
-    "weighted_band_scale": "the weighted method's eps and lam_max are the band's x this factor; None: x "
+    "weighted_band_scale": "the weighted method's eps and lam_max are the band's x this factor; unset (default): x "
     "weight_low (the weights shrink the de-weighted singular values by that factor); C3 is judged at "
     "weight_low, sqrt(weight_low) and 1",
 }

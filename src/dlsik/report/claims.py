@@ -524,13 +524,18 @@ def _c4(name: str, s: dict[str, Any], tol: float) -> Check:
         "open_final_orientation_error": off["final_orientation_error"],
         "limited_final_position_error": None if lim is None else lim["final_position_error"],
     }
+    def rate(key: str) -> str:
+        meas = on.get(f"exit_rate_{key}")
+        pred = _num(on.get(f"exit_rate_{key}_predicted"), ".4g")
+        if _undefined(meas):
+            return f"the {key} error has no transient above its floor to measure (predicted {pred} 1/s)"
+        return f"the {key} error decays at {meas:.4g} 1/s (predicted {pred})"
+
     text = (
-        f"on {judged}: after the band (from t = {_num(on.get('exit_time'), '.3g')} s) the position error "
-        f"decays at {_num(on.get('exit_rate_position'), '.4g')} 1/s (predicted "
-        f"{_num(on.get('exit_rate_position_predicted'), '.4g')}), the orientation error at "
-        f"{_num(on.get('exit_rate_orientation'), '.4g')} (predicted {_num(on.get('exit_rate_orientation_predicted'), '.4g')}); "
-        f"final error closed loop {on['final_position_error']:.1e} m / {on['final_orientation_error']:.1e} rad, "
-        f"open loop {off['final_position_error']:.1e} m / {off['final_orientation_error']:.1e} rad"
+        f"on {judged}: after the band (from t = {_num(on.get('exit_time'), '.3g')} s) {rate('position')}, "
+        f"{rate('orientation')}; final error closed loop {on['final_position_error']:.1e} m / "
+        f"{on['final_orientation_error']:.1e} rad, open loop {off['final_position_error']:.1e} m / "
+        f"{off['final_orientation_error']:.1e} rad"
     )
     return _check(name, conds, text, nums)
 
