@@ -157,7 +157,7 @@ def test_c1_flips_with_the_threshold() -> None:
     assert _row(c1, threshold=1e-6, **ref) == {"supported"} and _row(c1, threshold=1e-5, **ref) == {"supported"}
     assert _row(c1, threshold=1e-4, **ref) == {"partly"}
     assert c1.verdict == "partly"
-    assert c1.headline.startswith("supported at the reference (closed loop, threshold 1e-06 m, K = 100 1/s")
+    assert c1.headline.startswith("open loop: supported at threshold 1e-06 m; supported at the reference (closed loop, threshold 1e-06 m, K = 100 1/s")
     assert "partly with threshold 1e-04 m" in c1.headline
 
 

@@ -79,7 +79,8 @@ def test_claims_carry_their_conditions(metrics: dict) -> None:
         judged = r["gain"] == 100.0 and r["orientation_error"] == "quaternion"
         assert (r["verdict"] == "not judged in the quick run") != judged, r
     ref = next(r for r in closed if (r["threshold"], r["gain"], r["orientation_error"]) == (1e-6, 100.0, "quaternion"))
-    assert c1["headline"].startswith(f"{ref['verdict']} at the reference (closed loop, threshold 1e-06 m")
+    assert c1["headline"].startswith(f"open loop: {rows[0]['verdict']} at threshold 1e-06 m; {ref['verdict']} at the "
+                                     "reference (closed loop, threshold 1e-06 m")
     for claim in metrics["claims"].values():
         assert all(r["verdict"] in CONDITION_VERDICTS for r in claim["conditions"])
     assert {r["band_scale"] for r in metrics["claims"]["C3"]["conditions"]} == pytest.approx({0.1, 0.1**0.5, 1.0})

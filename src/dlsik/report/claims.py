@@ -190,11 +190,11 @@ def headline(conditions: tuple[Condition, ...], reference: dict[str, Any]) -> st
     judged = [c for c in conditions if c.verdict in _JUDGED]
     held = [c for c in judged if c.verdict == "supported"]
     parts = []
+    open_ref = next((c for c in conditions if c.keys.get("loop") == "open" and ref_of(c) is c), None)
+    if open_ref is not None and open_ref is not ref:  # C1 leads with the open loop
+        parts.append(f"open loop: {open_ref.verdict} at {describe({'threshold': open_ref.keys['threshold']})}")
     if ref is not None:
         parts.append(f"{ref.verdict} at the reference ({describe(ref.keys)})")
-    open_ref = next((c for c in conditions if c.keys.get("loop") == "open" and ref_of(c) is c), None)
-    if open_ref is not None and open_ref is not ref:
-        parts.append(f"{open_ref.verdict} in open loop at {describe({'threshold': open_ref.keys['threshold']})}")
     flips = []
     for c in conditions:
         base = ref_of(c)
