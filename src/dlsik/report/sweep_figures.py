@@ -20,6 +20,16 @@ def _val(x: Any) -> float:
     return math.nan if x is None else float(x)
 
 
+def _plain_log(ax: Any) -> None:
+    """Log axes labelled with plain numbers at the major ticks only (no overlapping minor labels)."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
+    for axis in (ax.xaxis, ax.yaxis):
+        axis.set_major_locator(LogLocator(base=10.0, subs=(1.0, 2.0, 5.0), numticks=8))
+        axis.set_major_formatter(FuncFormatter(lambda v, _: format(v, "g")))
+        axis.set_minor_formatter(NullFormatter())
+
+
 def _sweep_names(sweeps: dict[str, Any], key: str) -> list[str]:
     return [k for k, v in sweeps["scenarios"].items() if key in v]
 
@@ -75,9 +85,11 @@ def tradeoff_figure(sweeps: dict[str, Any], path: Path, *, dpi: int = 110) -> Pa
             ax.set_ylabel("peak joint speed / limit")
             ax.set_title(name, fontsize=9)
             ax.grid(True, which="both", alpha=0.3)
+            _plain_log(ax)
             if row == 0 and col == 0:
                 ax.legend(fontsize=6)
     fig.suptitle("band (eps, lam_max) and velocity bound: each point one closed-loop run", fontsize=9)
+    fig.tight_layout()
     return _save(fig, path, dpi)
 
 
@@ -111,10 +123,12 @@ def constant_figure(
         ax.set_ylabel("peak joint speed / limit")
         ax.set_title(name, fontsize=9)
         ax.grid(True, which="both", alpha=0.3)
+        _plain_log(ax)
         ax.legend(fontsize=7)
     fig.suptitle(
         "C1: constant damping (lam labelled) against the band law, closed loop, no limits", fontsize=9
     )
+    fig.tight_layout()
     return _save(fig, path, dpi)
 
 
