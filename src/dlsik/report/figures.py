@@ -199,17 +199,22 @@ def strip_figure(result: Any, eps: float, path: Path, *, frames: int = 6, dpi: i
     ks = np.linspace(max(lo - span // 2, 0), min(hi + span // 2, len(ref) - 1), frames).astype(int)
     fig = plt.figure(figsize=(2.2 * frames, 5.2))
     robot = result.scenario.robot
-    reach = 1.1 * float(np.linalg.norm(robot.frames(ref.q[0])[:, :3, 3], axis=1).max())
+    # the view fits the arm's own points over every frame drawn (equal scale on the three axes)
+    every = np.vstack(
+        [np.zeros((1, 3))] + [robot.frames(result.recordings[n].q[k])[:, :3, 3] for n in names for k in ks]
+    )
+    centre = 0.5 * (every.min(axis=0) + every.max(axis=0))
+    half = 0.55 * float(np.max(every.max(axis=0) - every.min(axis=0)))
     for row, name in enumerate(names):
         rec = result.recordings[name]
         for col, k in enumerate(ks):
             ax = fig.add_subplot(len(names), frames, row * frames + col + 1, projection="3d")
             pts = np.vstack([np.zeros(3), robot.frames(rec.q[k])[:, :3, 3]])
             ax.plot(pts[:, 0], pts[:, 1], pts[:, 2], "-o", color=COLORS[name], ms=2, lw=2)
-            ax.plot([0, 0], [0, 0], [0, 2 * reach], color="k", lw=0.5, ls=":")
-            ax.set_xlim(-reach, reach)
-            ax.set_ylim(-reach, reach)
-            ax.set_zlim(0, 2 * reach)
+            ax.plot([0, 0], [0, 0], [centre[2] - half, centre[2] + half], color="k", lw=0.5, ls=":")
+            ax.set_xlim(centre[0] - half, centre[0] + half)
+            ax.set_ylim(centre[1] - half, centre[1] + half)
+            ax.set_zlim(centre[2] - half, centre[2] + half)
             ax.set_xticks([])
             ax.set_yticks([])
             ax.set_zticks([])
