@@ -53,7 +53,7 @@ def split_figure(res: Any, names: list[str], eps: float, path: Path, *, dpi: int
             ax.set_ylabel(label)
             ax.set_title(f"{name}: {r.scenario.deweighted} de-weighted", fontsize=9)
             ax.grid(True, alpha=0.3)
-            if row == 0:
+            if col == 0:  # each row says which runs it compares (plain or -limited)
                 ax.legend(fontsize=7, loc="upper left")
         if row == rows - 1:
             for ax in axes[row]:
