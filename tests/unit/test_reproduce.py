@@ -84,7 +84,7 @@ def test_claims_carry_their_conditions(metrics: dict) -> None:
                                      "reference (closed loop, threshold 1e-06 m")
     for claim in metrics["claims"].values():
         assert all(r["verdict"] in CONDITION_VERDICTS for r in claim["conditions"])
-    assert {r["band_scale"] for r in metrics["claims"]["C3"]["conditions"]} == pytest.approx({0.1, 0.1**0.5, 1.0})
+    assert sorted(r["band_scale"] for r in metrics["claims"]["C3"]["conditions"]) == pytest.approx([0.1, 0.1**0.5, 1.0])
 
 
 def test_quick_keeps_the_paths_of_the_full_run(metrics: dict) -> None:

@@ -147,7 +147,7 @@ def _decay(e: FloatArray, t: FloatArray, start: int, rate: float) -> float:
     below = np.flatnonzero(d[start:] < stop_at)
     stop = max(start + (int(below[0]) if below.size else 10 * tau), start + 3)
     sel = slice(start, stop)
-    return float(-np.polyfit(t[sel], np.log(d[sel]), 1)[0])
+    return float(-np.polyfit(t[sel], np.log(np.maximum(d[sel], 1e-300)), 1)[0])
 
 
 def exit_decay(

@@ -83,7 +83,7 @@ def _page_one(res: Any, doc: dict[str, Any], figures: dict[str, list[str]], comm
         "|---|---|---|---|",
     ]
     for key, c in [("P0", doc["premise"]["P0"]), *doc["claims"].items()]:
-        lines.append(f"| {key} | {c['text']} | **{c['verdict']}** | {c.get('headline') or 'one condition'} |")
+        lines.append(f"| {key} | {c['text']} | **{c['verdict']}** | {c.get('headline') or 'judged at the reference only'} |")
     lines += [
         "",
         "A condition's verdict is *supported* when every crossing scenario supports it, *not supported* when "
@@ -283,7 +283,7 @@ def render_report(res: Any, doc: dict[str, Any], figures: dict[str, list[str]], 
         skipped = skipped_lines(res.sweeps)
         if skipped:
             lines += ["Points not simulated or dropped:", ""] + skipped + [""]
-        lines += [f"![sweep]({f})" for f in figures.get("sweeps", [])] + [""]
+        lines += [f"![sweep]({f})" for f in figures.get("gain", []) + figures.get("sweeps", [])] + [""]
     lines += [
         "## Results per scenario (the paper's quantities)",
         "",
