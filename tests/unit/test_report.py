@@ -332,3 +332,26 @@ def test_evidence_is_json_ready_and_carries_the_numbers() -> None:
     out = evaluate_claims(_paper_like())[0].to_json()
     assert out["verdict"] == "supported"
     assert out["evidence"]["wrist"]["band_rms_position_error_outside_band"] == pytest.approx(1e-9)
+
+
+def test_the_hardware_section_renders_as_tables() -> None:
+    from dlsik.experiments.hardware import HARDWARE_THRESHOLDS
+    from dlsik.report.markdown import _hardware
+
+    run = {"gain": 62.5, "commanded_peak_speed_ratio": 0.65, "peak_joint_acceleration": 10.0,
+           "peak_position_error": 5.5e-3, "rms_position_error_outside_band": None, "final_position_error": 2.8e-5,
+           "final_orientation_error": 2.2e-5, "max_estimator_error": 1e-7}
+    doc = {"hardware": {
+        "cases": [{"label": "all, 4 ms", "dt": 4e-3, "delay_samples": 1, "encoder_resolution": 4.8e-5,
+                   "q_noise": 2e-5, "acceleration_limit": 10.0}],
+        "verdicts": [{"case": "all, 4 ms", "feasible": "supported", "estimator": "supported",
+                      "accurate": "not evaluable", "converges": "supported"}],
+        "thresholds": HARDWARE_THRESHOLDS,
+        "scenarios": {"wrist": {"all, 4 ms": run}, "shoulder": {"all, 4 ms": {"diverged": True, "reason": "x"}}},
+    }}
+    text = "\n".join(_hardware(doc))
+    assert "| all, 4 ms | 4 | 1 | 4.8e-05 | 2e-05 | 10 | supported | supported | not evaluable | supported |" in text
+    assert "| wrist | all, 4 ms | 62.5 | 0.65 | 10 | 5.5 | not evaluable |" in text
+    assert "| shoulder | all, 4 ms | diverged: x |" in text
+    assert "None" not in text and "{" not in text
+    assert _hardware({}) == []

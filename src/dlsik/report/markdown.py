@@ -107,8 +107,23 @@ def _page_one(res: Any, doc: dict[str, Any], figures: dict[str, list[str]], comm
     return lines
 
 
+_THRESHOLD_TEXT = {
+    "accurate_outside": "accurate off the band (C1 reference, C3) [m]",
+    "far_above": "far above the limit (P0) [x limit]",
+    "final_position": "converged at the end (C4) [m]",
+    "final_orientation": "converged at the end (C4) [rad]",
+    "estimate_rel": "small estimator error (C2) [x eps]",
+    "match_rel": "on-line run matches the exact one (C2) [relative]",
+    "reseed_fraction": "most samples re-seeded (C2) [share]",
+    "keep_rel": "kept error against the unweighted one (C3) [x]",
+    "rate_rel": "decay rate against the prediction (C4 reference) [relative]",
+}
+
+
 def _conditions(doc: dict[str, Any]) -> list[str]:
     lines = ["## Verdicts under their conditions", ""]
+    lines += ["| threshold | value |", "|---|---|"]
+    lines += [f"| {_THRESHOLD_TEXT.get(k, k)} | {v:g} |" for k, v in THRESHOLDS.items()] + [""]
     for key, c in doc["claims"].items():
         table = conditions_table(c)
         if not table:
