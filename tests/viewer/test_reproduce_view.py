@@ -32,7 +32,7 @@ def test_reproduce_view_serves_the_runs_and_stops_on_interrupt(tmp_path: Path) -
         [sys.executable, "-m", "dlsik.cli", "reproduce", "--quick", "--scenario", "wrist", "--no-figures",
          "--no-progress", "--out", str(out), "--view", "--port", str(port)],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    watchdog = threading.Timer(240.0, proc.kill)  # bounds the blocking reads below
+    watchdog = threading.Timer(600.0, proc.kill)  # bounds the blocking reads below (the quick run keeps full-length paths)
     watchdog.start()
     try:
         lines = []
