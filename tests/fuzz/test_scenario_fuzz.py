@@ -20,7 +20,13 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import dlsik
-from dlsik.experiments.scenarios import ALL_SCENARIOS, SCENARIOS, available_scenarios, band_scale, check_scenario
+from dlsik.experiments.scenarios import (
+    ALL_SCENARIOS,
+    SCENARIOS,
+    available_scenarios,
+    band_scale,
+    check_scenario,
+)
 
 LONG = os.environ.get("DLSIK_FUZZ", "") == "long"
 FUZZ = settings(
@@ -46,7 +52,9 @@ def arms(draw: st.DrawFn) -> dlsik.Robot:
     centre = np.array([draw(st.floats(-1.0, 1.0)) for _ in range(6)])
     half = np.array([draw(st.floats(0.5, math.pi)) for _ in range(6)])
     speed = np.array([draw(st.floats(1.0, 6.0)) for _ in range(6)])
-    return dlsik.Robot.from_dh(rows, lower=centre - half, upper=centre + half, velocity_limits=speed, name="random6r")
+    return dlsik.Robot.from_dh(
+        rows, lower=centre - half, upper=centre + half, velocity_limits=speed, name="random6r"
+    )
 
 
 def _trap(*args: object, **kwargs: object) -> None:
@@ -55,7 +63,9 @@ def _trap(*args: object, **kwargs: object) -> None:
 
 @FUZZ
 @given(robot=arms())
-def test_scenarios_on_random_arms_are_valid_or_not_applicable(robot: dlsik.Robot, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_scenarios_on_random_arms_are_valid_or_not_applicable(
+    robot: dlsik.Robot, monkeypatch: pytest.MonkeyPatch
+) -> None:
     import dlsik.clik
     import dlsik.experiments.runner
 

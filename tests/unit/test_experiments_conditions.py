@@ -32,11 +32,17 @@ def short(robot: dlsik.Robot):
 def test_metrics_over_an_empty_set_are_undefined_not_zero(short) -> None:
     rec = run_method(short, "dls-band-online", P)
     met = run_metrics(rec, 1e3, P.settle_time)  # every sample inside the band: nothing outside it
-    for key in ("rms_position_error_outside_band", "peak_position_error_outside_band", "open_drift_outside_band"):
+    for key in (
+        "rms_position_error_outside_band",
+        "peak_position_error_outside_band",
+        "open_drift_outside_band",
+    ):
         assert math.isnan(met[key]), key
     assert json.loads(json.dumps(json_ready(met), allow_nan=False))["rms_position_error_outside_band"] is None
     det = run_details(rec, 1e-12, P.settle_time)  # never inside
-    assert math.isnan(det["peak_position_error_inside_band"]) and math.isnan(det["rms_position_error_inside_band"])
+    assert math.isnan(det["peak_position_error_inside_band"]) and math.isnan(
+        det["rms_position_error_inside_band"]
+    )
     assert all(math.isfinite(v) for k, v in met.items() if k not in SET_KEYS and v is not None)
 
 
@@ -62,7 +68,9 @@ def test_c4_decay_after_the_band_matches_the_prediction_on_the_wrist(robot: dlsi
     assert met["exit_rate_orientation_predicted"] == pytest.approx(-math.log(1 - 0.05) / 1e-3)
     for key in ("position", "orientation"):
         assert abs(met[f"exit_rate_{key}"] / met[f"exit_rate_{key}_predicted"] - 1.0) < 0.1, key
-    slow = run_metrics(run_method(sc, "dls-band-online", replace(P, k_p=20.0, k_o=20.0)), P.eps_band, P.settle_time)
+    slow = run_metrics(
+        run_method(sc, "dls-band-online", replace(P, k_p=20.0, k_o=20.0)), P.eps_band, P.settle_time
+    )
     assert slow["exit_rate_position"] < 0.5 * met["exit_rate_position"]  # the measurement follows the gain
 
 

@@ -1,4 +1,4 @@
-"""Hardware effects (--hardware): each effect changes the run the way it should, and the verdicts read them."""
+"""Hardware effects (--hardware): each effect changes the run as it should; the verdicts read them."""
 
 from __future__ import annotations
 
@@ -9,7 +9,13 @@ import numpy as np
 import pytest
 
 import dlsik
-from dlsik.experiments.hardware import HardwareCase, _simulate, hardware_cases, hardware_verdicts, run_hardware
+from dlsik.experiments.hardware import (
+    HardwareCase,
+    _simulate,
+    hardware_cases,
+    hardware_verdicts,
+    run_hardware,
+)
 from dlsik.experiments.methods import Parameters
 from dlsik.experiments.scenarios import build_scenario
 
@@ -50,7 +56,10 @@ def test_the_gain_rule_keeps_the_delayed_loop_stable_at_16_ms_and_an_infeasible_
     # K = 100 at T = 16 ms with one sample of delay: e_{k+1} = e_k - 1.6 e_{k-1} grows; the rule uses 0.25 / T
     run = _simulate(sc, P, HardwareCase("all", 16e-3, delay_samples=1), 0)
     assert run["gain"] == pytest.approx(0.25 / 16e-3) and run["final_position_error"] < 1e-4
-    hw = {"cases": [{"label": "x"}], "scenarios": {"wrist": {"x": {**run, "commanded_peak_speed_ratio": 1.5}}}}
+    hw = {
+        "cases": [{"label": "x"}],
+        "scenarios": {"wrist": {"x": {**run, "commanded_peak_speed_ratio": 1.5}}},
+    }
     assert hardware_verdicts(hw, P.eps_band)[0]["feasible"] == "not supported"
 
 

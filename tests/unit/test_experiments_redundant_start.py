@@ -17,7 +17,9 @@ def panda() -> dlsik.Robot:
     return dlsik.load_robot("panda")
 
 
-def test_a_given_seed_is_used_and_a_hopeless_one_says_so(panda: dlsik.Robot, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_a_given_seed_is_used_and_a_hopeless_one_says_so(
+    panda: dlsik.Robot, monkeypatch: pytest.MonkeyPatch
+) -> None:
     seen = []
     real = R.find_singular
 

@@ -25,8 +25,12 @@ def _method(**values: float) -> dict:
 def _sweep(rms: float = 1e-2, key: str = "rms_position_error_outside_band") -> list:
     """Constants: the small ones too fast (0.02 / lam x limit), every one inaccurate (lam x rms)."""
     return [
-        {"lam": lam, "peak_joint_speed_ratio": 0.02 / lam, "rms_position_error_outside_band": lam * rms,
-         "open_drift_outside_band": lam * rms}
+        {
+            "lam": lam,
+            "peak_joint_speed_ratio": 0.02 / lam,
+            "rms_position_error_outside_band": lam * rms,
+            "open_drift_outside_band": lam * rms,
+        }
         for lam in LAMS
     ]
 
@@ -71,7 +75,11 @@ def _paper_like() -> dict:
             if (k, oe) != (100.0, "quaternion")
         ]
         scales = [
-            {"scale": x, "weighted": copy.deepcopy(m["weighted"]), "weighted-limited": copy.deepcopy(m["weighted"])}
+            {
+                "scale": x,
+                "weighted": copy.deepcopy(m["weighted"]),
+                "weighted-limited": copy.deepcopy(m["weighted"]),
+            }
             for x in (0.1**0.5, 1.0)
         ]
         scenarios[name] = {
@@ -82,8 +90,14 @@ def _paper_like() -> dict:
             "conditions": {"c1_closed": closed, "c1_open_sweep": _sweep(), "c3_scales": scales},
         }
     return {
-        "parameters": {"eps_band": 0.04, "k_p": 100.0, "k_o": 100.0, "orientation_error": "quaternion",
-                       "weight_low": 0.1, "weighted_band_scale": None},
+        "parameters": {
+            "eps_band": 0.04,
+            "k_p": 100.0,
+            "k_o": 100.0,
+            "orientation_error": "quaternion",
+            "weight_low": 0.1,
+            "weighted_band_scale": None,
+        },
         "scenarios": scenarios,
     }
 
@@ -154,10 +168,14 @@ def test_c1_flips_with_the_threshold() -> None:
         entry["constant_sweep"][3]["rms_position_error_outside_band"] = 1.6e-5
     c1 = _claim(doc, "C1")
     ref = dict(gain=100.0, orientation_error="quaternion", loop="closed")
-    assert _row(c1, threshold=1e-6, **ref) == {"supported"} and _row(c1, threshold=1e-5, **ref) == {"supported"}
+    assert _row(c1, threshold=1e-6, **ref) == {"supported"} and _row(c1, threshold=1e-5, **ref) == {
+        "supported"
+    }
     assert _row(c1, threshold=1e-4, **ref) == {"partly"}
     assert c1.verdict == "partly"
-    assert c1.headline.startswith("open loop: supported at threshold 1e-06 m; supported at the reference (closed loop, threshold 1e-06 m, K = 100 1/s")
+    assert c1.headline.startswith(
+        "open loop: supported at threshold 1e-06 m; supported at the reference (closed loop, threshold 1e-06 m, K = 100 1/s"
+    )
     assert "partly with threshold 1e-04 m" in c1.headline
 
 
@@ -199,8 +217,13 @@ def test_c1_leads_with_the_open_loop_comparison() -> None:
 def test_c1_conditions_in_metrics_json_carry_their_keys() -> None:
     rows = _claim(_paper_like(), "C1").to_json()["conditions"]
     assert rows[0] == {"loop": "open", "threshold": 1e-6, "verdict": "supported"}
-    assert {"loop": "closed", "threshold": 1e-4, "gain": 200.0, "orientation_error": "angle-axis",
-            "verdict": "supported"} in rows
+    assert {
+        "loop": "closed",
+        "threshold": 1e-4,
+        "gain": 200.0,
+        "orientation_error": "angle-axis",
+        "verdict": "supported",
+    } in rows
 
 
 def test_quick_run_rows_are_not_judged() -> None:
@@ -225,8 +248,9 @@ def test_empty_sets_are_not_evaluable_and_do_not_count() -> None:
     assert _claim(doc, "C1").checks[0].verdict == "not evaluable"
     for entry in doc["scenarios"].values():
         entry["methods"]["dls-band-online"]["rms_position_error_outside_band"] = None
-    assert _row(_claim(doc, "C1"), loop="closed", threshold=1e-6, gain=100.0,
-                orientation_error="quaternion") == {"not evaluable"}
+    assert _row(
+        _claim(doc, "C1"), loop="closed", threshold=1e-6, gain=100.0, orientation_error="quaternion"
+    ) == {"not evaluable"}
 
 
 def test_combine_leaves_out_what_was_not_judged() -> None:
@@ -286,8 +310,10 @@ def test_c4_fails_when_the_error_decays_slower_than_predicted() -> None:
     doc["scenarios"]["shoulder"]["methods"]["dls-band-online"]["exit_rate_position"] = 22.0  # against 95.3
     c4 = _claim(doc, "C4")
     check = next(c for c in c4.checks if c.scenario == "shoulder")
-    assert check.verdict == "partly" and "position error decays at the predicted rate (within 10%)" in check.numbers[
-        "failed"]
+    assert (
+        check.verdict == "partly"
+        and "position error decays at the predicted rate (within 10%)" in check.numbers["failed"]
+    )
     assert c4.verdict == "partly"
     _all(doc, "dls-band-online", final_position_error=1e-3, exit_rate_position=1.0, exit_rate_orientation=1.0)
     _all(doc, "dls-band-online-open", final_position_error=0.0, final_orientation_error=0.0)
@@ -338,19 +364,49 @@ def test_the_hardware_section_renders_as_tables() -> None:
     from dlsik.experiments.hardware import HARDWARE_THRESHOLDS
     from dlsik.report.markdown import _hardware
 
-    run = {"gain": 62.5, "commanded_peak_speed_ratio": 0.65, "peak_joint_acceleration": 10.0,
-           "peak_position_error": 5.5e-3, "rms_position_error_outside_band": None, "final_position_error": 2.8e-5,
-           "final_orientation_error": 2.2e-5, "max_estimator_error": 1e-7}
-    doc = {"hardware": {
-        "cases": [{"label": "all, 4 ms", "dt": 4e-3, "delay_samples": 1, "encoder_resolution": 4.8e-5,
-                   "q_noise": 2e-5, "acceleration_limit": 10.0}],
-        "verdicts": [{"case": "all, 4 ms", "feasible": "supported", "estimator": "supported",
-                      "accurate": "not evaluable", "converges": "supported"}],
-        "thresholds": HARDWARE_THRESHOLDS,
-        "scenarios": {"wrist": {"all, 4 ms": run}, "shoulder": {"all, 4 ms": {"diverged": True, "reason": "x"}}},
-    }}
+    run = {
+        "gain": 62.5,
+        "commanded_peak_speed_ratio": 0.65,
+        "peak_joint_acceleration": 10.0,
+        "peak_position_error": 5.5e-3,
+        "rms_position_error_outside_band": None,
+        "final_position_error": 2.8e-5,
+        "final_orientation_error": 2.2e-5,
+        "max_estimator_error": 1e-7,
+    }
+    doc = {
+        "hardware": {
+            "cases": [
+                {
+                    "label": "all, 4 ms",
+                    "dt": 4e-3,
+                    "delay_samples": 1,
+                    "encoder_resolution": 4.8e-5,
+                    "q_noise": 2e-5,
+                    "acceleration_limit": 10.0,
+                }
+            ],
+            "verdicts": [
+                {
+                    "case": "all, 4 ms",
+                    "feasible": "supported",
+                    "estimator": "supported",
+                    "accurate": "not evaluable",
+                    "converges": "supported",
+                }
+            ],
+            "thresholds": HARDWARE_THRESHOLDS,
+            "scenarios": {
+                "wrist": {"all, 4 ms": run},
+                "shoulder": {"all, 4 ms": {"diverged": True, "reason": "x"}},
+            },
+        }
+    }
     text = "\n".join(_hardware(doc))
-    assert "| all, 4 ms | 4 | 1 | 4.8e-05 | 2e-05 | 10 | supported | supported | not evaluable | supported |" in text
+    assert (
+        "| all, 4 ms | 4 | 1 | 4.8e-05 | 2e-05 | 10 | supported | supported | not evaluable | supported |"
+        in text
+    )
     assert "| wrist | all, 4 ms | 62.5 | 0.65 | 10 | 5.5 | not evaluable |" in text
     assert "| shoulder | all, 4 ms | diverged: x |" in text
     assert "None" not in text and "{" not in text

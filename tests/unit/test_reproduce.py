@@ -74,17 +74,28 @@ def test_claims_carry_their_conditions(metrics: dict) -> None:
     assert len(rows) == 3 + 18 and [r["loop"] for r in rows[:3]] == ["open"] * 3  # led by open loop
     closed = [r for r in rows if r["loop"] == "closed"]
     assert {(r["threshold"], r["gain"], r["orientation_error"]) for r in closed} == {
-        (t, k, o) for t in (1e-6, 1e-5, 1e-4) for k in (50.0, 100.0, 200.0) for o in ("quaternion", "angle-axis")
+        (t, k, o)
+        for t in (1e-6, 1e-5, 1e-4)
+        for k in (50.0, 100.0, 200.0)
+        for o in ("quaternion", "angle-axis")
     }
     for r in closed:  # the quick run does not rerun other gains and error forms
         judged = r["gain"] == 100.0 and r["orientation_error"] == "quaternion"
         assert (r["verdict"] == "not judged in the quick run") != judged, r
-    ref = next(r for r in closed if (r["threshold"], r["gain"], r["orientation_error"]) == (1e-6, 100.0, "quaternion"))
-    assert c1["headline"].startswith(f"open loop: {rows[0]['verdict']} at threshold 1e-06 m; {ref['verdict']} at the "
-                                     "reference (closed loop, threshold 1e-06 m")
+    ref = next(
+        r
+        for r in closed
+        if (r["threshold"], r["gain"], r["orientation_error"]) == (1e-6, 100.0, "quaternion")
+    )
+    assert c1["headline"].startswith(
+        f"open loop: {rows[0]['verdict']} at threshold 1e-06 m; {ref['verdict']} at the "
+        "reference (closed loop, threshold 1e-06 m"
+    )
     for claim in metrics["claims"].values():
         assert all(r["verdict"] in CONDITION_VERDICTS for r in claim["conditions"])
-    assert sorted(r["band_scale"] for r in metrics["claims"]["C3"]["conditions"]) == pytest.approx([0.1, 0.1**0.5, 1.0])
+    assert sorted(r["band_scale"] for r in metrics["claims"]["C3"]["conditions"]) == pytest.approx(
+        [0.1, 0.1**0.5, 1.0]
+    )
 
 
 def test_quick_keeps_the_paths_of_the_full_run(metrics: dict) -> None:
@@ -97,7 +108,14 @@ def test_quick_keeps_the_paths_of_the_full_run(metrics: dict) -> None:
 
 def test_report_has_no_python_reprs_and_no_duplicated_rows(out: Path) -> None:
     text = (out / "report.md").read_text()
-    for bad in (r"\{'[^']*': ", r"\[-?\d+\.\d+, -?\d+\.\d+", r"np\.float", r"\bNone\b", r"\bnan\b", r"array\("):
+    for bad in (
+        r"\{'[^']*': ",
+        r"\[-?\d+\.\d+, -?\d+\.\d+",
+        r"np\.float",
+        r"\bNone\b",
+        r"\bnan\b",
+        r"array\(",
+    ):
         assert not re.search(bad, text), (bad, re.search(bad, text))
     for slip in ("1 crossings", "grows yes", "grows NO"):
         assert slip not in text
@@ -110,8 +128,17 @@ def test_report_has_no_python_reprs_and_no_duplicated_rows(out: Path) -> None:
         assert len(rows) == len(set(rows)), table[:2]
         table = []
     page_one = text.split("## Verdicts under their conditions")[0]
-    for must in ("reconstruction", "## What was run", "## Verdicts", "## Recommendation", "constant_damping.png",
-                 "weighted_split.png", "decay.png", "Departures from the paper", "angle-axis"):
+    for must in (
+        "reconstruction",
+        "## What was run",
+        "## Verdicts",
+        "## Recommendation",
+        "constant_damping.png",
+        "weighted_split.png",
+        "decay.png",
+        "Departures from the paper",
+        "angle-axis",
+    ):
         assert must in page_one, must
 
 
@@ -143,7 +170,9 @@ def test_report_numbers_come_from_the_run(out: Path, metrics: dict) -> None:
 def test_figures_recordings_and_details_are_written(out: Path, metrics: dict) -> None:
     text = (out / "report.md").read_text()
     figures = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", text)
-    assert {"constant_damping.png", "gain.png", "sample_time.png", "weighted_split.png", "decay.png"} <= set(figures)
+    assert {"constant_damping.png", "gain.png", "sample_time.png", "weighted_split.png", "decay.png"} <= set(
+        figures
+    )
     for f in figures:
         assert (out / f).stat().st_size > 10_000, f
     recordings = sorted((out / "recordings").glob("*.npz"))
@@ -284,7 +313,9 @@ def test_progress_says_compiling_before_the_bar_starts(tmp_path: Path) -> None:
     assert "\r" not in err and len(err.splitlines()) < 40  # not a terminal: a few plain lines, no bar updates
 
 
-@pytest.mark.skipif(os.environ.get("DLSIK_SLOW") != "1", reason="the full run takes many minutes: DLSIK_SLOW=1")
+@pytest.mark.skipif(
+    os.environ.get("DLSIK_SLOW") != "1", reason="the full run takes many minutes: DLSIK_SLOW=1"
+)
 def test_quick_and_full_runs_give_the_same_verdicts(metrics: dict, tmp_path: Path) -> None:
     result = CliRunner().invoke(
         main, ["reproduce", "--no-progress", "--no-figures", "--no-recordings", "--out", str(tmp_path)]
@@ -293,8 +324,10 @@ def test_quick_and_full_runs_give_the_same_verdicts(metrics: dict, tmp_path: Pat
     full = json.loads((tmp_path / "metrics.json").read_text())
     assert full["premise"]["P0"]["verdict"] == metrics["premise"]["P0"]["verdict"]
     for key, claim in metrics["claims"].items():
-        rows = {json.dumps({k: v for k, v in r.items() if k not in ("verdict", "reason")}): r["verdict"]
-                for r in full["claims"][key]["conditions"]}
+        rows = {
+            json.dumps({k: v for k, v in r.items() if k not in ("verdict", "reason")}): r["verdict"]
+            for r in full["claims"][key]["conditions"]
+        }
         for r in claim["conditions"]:
             if r["verdict"] == "not judged in the quick run":
                 continue

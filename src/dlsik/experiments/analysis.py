@@ -42,7 +42,9 @@ def band_width(sc: Any, rec: Any, eps: float) -> dict[str, Any]:
     return {"values": vals, "unit": _measure(sc, rec.q[0])[1]}
 
 
-def theory_rates(k_p: float, k_o: float, dt: float, orientation_error: str = "quaternion") -> dict[str, float]:
+def theory_rates(
+    k_p: float, k_o: float, dt: float, orientation_error: str = "quaternion"
+) -> dict[str, float]:
     """Decay rates [1/s] of |e_p| and of the orientation error, from the discrete law.
 
     The quaternion error's vector part converges at about k_o / 2, the angle-axis error at k_o.

@@ -67,8 +67,9 @@ def condition_samples(scenarios: Mapping[str, Scenario], p: Parameters, quick: b
     return sum(len(sc.trajectory.times(p.dt)) * per for n, sc in scenarios.items() if n in SCENARIOS)
 
 
-def _metrics(sc: Scenario, inverse: Any, p: Parameters, feedback: bool, limited: bool, progress: Any,
-             exact: bool) -> dict[str, Any] | str:
+def _metrics(
+    sc: Scenario, inverse: Any, p: Parameters, feedback: bool, limited: bool, progress: Any, exact: bool
+) -> dict[str, Any] | str:
     from dlsik.errors import DlsikError
     from dlsik.experiments.runner import _ticker, run_track
 

@@ -74,7 +74,9 @@ def shoulder_measure(robot: Any, q: FloatArray) -> float:
     along = np.cross(z[1], z[0])
     n = float(np.linalg.norm(along))
     if not n > 1e-12:
-        raise ModelError(f"robot {robot.name!r}: axes 1 and 2 are parallel: the shoulder measure is undefined")
+        raise ModelError(
+            f"robot {robot.name!r}: axes 1 and 2 are parallel: the shoulder measure is undefined"
+        )
     return float((wrist_centre(robot, q) - o[0]) @ (along / n))
 
 

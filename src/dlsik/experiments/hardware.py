@@ -40,7 +40,12 @@ HARDWARE_THRESHOLDS = {
     "estimate_rel": 0.05,  # estimator error below this fraction of eps
     "accurate_outside": 1e-4,  # [m] RMS position error off the band
 }
-_DEFAULTS = {"delay_samples": 1, "encoder_resolution": 2 * math.pi / 2**17, "q_noise": 2e-5, "acceleration_limit": 10.0}
+_DEFAULTS = {
+    "delay_samples": 1,
+    "encoder_resolution": 2 * math.pi / 2**17,
+    "q_noise": 2e-5,
+    "acceleration_limit": 10.0,
+}
 
 
 @dataclass(frozen=True)
@@ -106,7 +111,9 @@ def _simulate(sc: Scenario, p: Parameters, case: HardwareCase, seed: int) -> dic
     robot, k = sc.robot, _gain(p, case.dt)
     q_params = replace(p, dt=case.dt, k_p=k, k_o=k)
     inverse = get_run("dls-band-online").method.build(q_params, sc)
-    clik = Clik(robot, inverse=inverse, gain=(k, k), dt=case.dt, orientation_error=p.orientation_error, limits=None)
+    clik = Clik(
+        robot, inverse=inverse, gain=(k, k), dt=case.dt, orientation_error=p.orientation_error, limits=None
+    )
     times = sc.trajectory.times(case.dt)
     poses, twists = sc.trajectory.sample(times)
     n, N = robot.dof, len(times)
@@ -139,8 +146,12 @@ def _simulate(sc: Scenario, p: Parameters, case: HardwareCase, seed: int) -> dic
         q = q + case.dt * out
     T = robot.fk(Q)
     ep = np.linalg.norm(poses[:, :3, 3] - T[:, :3, 3], axis=1)
-    eo = np.array([_nb_rotation_angle(np.ascontiguousarray(T[j, :3, :3]), np.ascontiguousarray(poses[j, :3, :3]))
-                   for j in range(N)])
+    eo = np.array(
+        [
+            _nb_rotation_angle(np.ascontiguousarray(T[j, :3, :3]), np.ascontiguousarray(poses[j, :3, :3]))
+            for j in range(N)
+        ]
+    )
     s_true = np.linalg.svd(robot.jacobian(Q), compute_uv=False)[:, -1]
     s_seen = np.linalg.svd(robot.jacobian(Qm), compute_uv=False)[:, -1]
     outside = s_true >= p.eps_band
@@ -154,7 +165,9 @@ def _simulate(sc: Scenario, p: Parameters, case: HardwareCase, seed: int) -> dic
         "peak_joint_acceleration": float(acc.max()) if len(acc) else math.nan,
         "peak_position_error": float(ep.max()),
         "peak_orientation_error": float(eo.max()),
-        "rms_position_error_outside_band": float(np.sqrt(np.mean(ep[outside] ** 2))) if outside.any() else math.nan,
+        "rms_position_error_outside_band": float(np.sqrt(np.mean(ep[outside] ** 2)))
+        if outside.any()
+        else math.nan,
         "final_position_error": float(ep[-1]),
         "final_orientation_error": float(eo[-1]),
         "max_estimator_error": float(np.max(np.abs(est - s_seen))),
@@ -163,9 +176,7 @@ def _simulate(sc: Scenario, p: Parameters, case: HardwareCase, seed: int) -> dic
     }
 
 
-def run_hardware(
-    scenarios: Mapping[str, Scenario], p: Parameters, *, progress: Any = None
-) -> dict[str, Any]:
+def run_hardware(scenarios: Mapping[str, Scenario], p: Parameters, *, progress: Any = None) -> dict[str, Any]:
     """{"cases": [{label, effects}], "scenarios": {NAME: {label: numbers}}} over the crossing scenarios."""
     cases = hardware_cases(p)
     out: dict[str, Any] = {"cases": [{"label": c.label, **c.effects()} for c in cases], "scenarios": {}}
@@ -204,15 +215,22 @@ def hardware_verdicts(hw: dict[str, Any], eps: float) -> list[dict[str, Any]]:
                 for v in checks.values():
                     v.append("not supported")
                 continue
-            checks["feasible"].append("supported" if r["commanded_peak_speed_ratio"] <= 1.0 else "not supported")
+            checks["feasible"].append(
+                "supported" if r["commanded_peak_speed_ratio"] <= 1.0 else "not supported"
+            )
             checks["estimator"].append(
                 "supported" if r["max_estimator_error"] < th["estimate_rel"] * eps else "not supported"
             )
             rms = r["rms_position_error_outside_band"]
             checks["accurate"].append(
-                "not evaluable" if not math.isfinite(rms) else ("supported" if rms < th["accurate_outside"] else "not supported")
+                "not evaluable"
+                if not math.isfinite(rms)
+                else ("supported" if rms < th["accurate_outside"] else "not supported")
             )
-            ok = r["final_position_error"] < th["final_position"] and r["final_orientation_error"] < th["final_orientation"]
+            ok = (
+                r["final_position_error"] < th["final_position"]
+                and r["final_orientation_error"] < th["final_orientation"]
+            )
             checks["converges"].append("supported" if ok else "not supported")
         rows.append({"case": label, **{k: combine(v) for k, v in checks.items()}})
     return rows
@@ -221,5 +239,8 @@ def hardware_verdicts(hw: dict[str, Any], eps: float) -> list[dict[str, Any]]:
 def hardware_samples(scenarios: Mapping[str, Scenario], p: Parameters) -> int:
     """Samples of :func:`run_hardware` (for a progress total)."""
     return sum(
-        len(sc.trajectory.times(c.dt)) for n, sc in scenarios.items() if n in SCENARIOS for c in hardware_cases(p)
+        len(sc.trajectory.times(c.dt))
+        for n, sc in scenarios.items()
+        if n in SCENARIOS
+        for c in hardware_cases(p)
     )

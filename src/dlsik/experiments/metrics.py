@@ -156,7 +156,8 @@ def exit_decay(
     """The error decay after the run's last exit from the band, measured and predicted [1/s].
 
     From the first sample after the last exit with lam = 0 (the damping released), the
-    transients of e_p and of e_o (as fed back) are fitted by exp(-r t) (:func:`_decay`). The prediction is the discrete
+    transients of e_p and of e_o (as fed back) are fitted by exp(-r t) (:func:`_decay`). The
+    prediction is the discrete
     closed-loop rate -ln|1 - T k_eff| / T with k_eff = k c sigma^2 / (sigma^2 + lam^2) averaged
     over the window (c = 1/2 for the quaternion error's vector part, 1 for position and the
     angle-axis error). All NaN without feedback, or when the run never leaves the band.

@@ -48,7 +48,9 @@ def unit(x: FloatArray) -> FloatArray:
     """x / |x|; a zero vector (a degenerate geometry: parallel axes) raises :class:`dlsik.ModelError`."""
     n = float(np.linalg.norm(x))
     if not n > 1e-12:
-        raise ModelError(f"a direction of the scenario is undefined (|x| = {n:.3g}): the arm's axes are degenerate here")
+        raise ModelError(
+            f"a direction of the scenario is undefined (|x| = {n:.3g}): the arm's axes are degenerate here"
+        )
     return x / n
 
 

@@ -100,7 +100,7 @@ SEARCH_SEEDS = 8  # seeds tried after the arm's own when no start is given (dete
 
 
 def _seeds(robot: Any, seed: FloatArray | None) -> list[FloatArray | None]:
-    """The seeds of the search: the given one only; else the arm's own, then SEARCH_SEEDS spread in its limits."""
+    """The seeds to try: the given one only; else the arm's own, then SEARCH_SEEDS spread in its limits."""
     if seed is not None:
         return [np.asarray(seed, dtype=np.float64)]
     lo = np.where(np.isfinite(robot.lower), robot.lower, -np.pi)

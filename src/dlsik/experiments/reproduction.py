@@ -23,7 +23,15 @@ from dlsik.experiments.runner import Progress, Results, run_scenario, samples_pe
 from dlsik.experiments.scenarios import ALL_SCENARIOS, available_scenarios, band_scale
 from dlsik.experiments.sweeps import run_sweeps, sweep_samples
 
-__all__ = ["QUICK_TIME_SCALE", "QUICK_METHODS", "BAND_RULE", "arm_parameters", "methods_for", "plan", "reproduce"]
+__all__ = [
+    "QUICK_TIME_SCALE",
+    "QUICK_METHODS",
+    "BAND_RULE",
+    "arm_parameters",
+    "methods_for",
+    "plan",
+    "reproduce",
+]
 
 BAND_RULE = (
     "eps and lam_max are the IRb2000's 0.04 times the arm's size against the IRb2000's (the ratio of "

@@ -390,7 +390,8 @@ def _outside(robot: Any, q: FloatArray) -> str:
 def check_scenario(sc: Scenario, eps_band: float) -> str | None:
     """Why ``sc`` is not the experiment it claims to be on its arm (a sentence), or None if it is.
 
-    Cheap: a few Newton solves and SVDs, no simulation (see the module's docstring). The variants (``wrist-end``, ``wrist-stay``) end at their closest approach,
+    Cheap: a few Newton solves and SVDs, no simulation (see the module's docstring). The
+    variants (``wrist-end``, ``wrist-stay``) end at their closest approach,
     inside the band by design.
     """
     robot, traj, d = sc.robot, sc.trajectory, sc.parameters["duration"]
@@ -410,7 +411,9 @@ def check_scenario(sc: Scenario, eps_band: float) -> str | None:
     if s0 < eps_band:
         return f"the path starts inside the band (s_min = {s0:.3g} < eps = {eps_band:.3g})"
     if crossing and s_end < eps_band:
-        return f"the path ends inside the band and never leaves it (s_min = {s_end:.3g} < eps = {eps_band:.3g})"
+        return (
+            f"the path ends inside the band and never leaves it (s_min = {s_end:.3g} < eps = {eps_band:.3g})"
+        )
     if s_mid >= eps_band:
         return (
             f"the path never enters the band: its closest approach has s_min = {s_mid:.3g} >= eps = "
@@ -445,11 +448,17 @@ def available_scenarios(
         try:
             sc = build_scenario(name, robot, duration=d["duration"] * time_scale, hold=d["hold"] * time_scale)
         except np.linalg.LinAlgError as exc:  # a degenerate geometry the builders did not foresee
-            missing[name] = f"scenario {name!r} on {robot.name!r}: the arm's geometry is degenerate for it ({exc})"
+            missing[name] = (
+                f"scenario {name!r} on {robot.name!r}: the arm's geometry is degenerate for it ({exc})"
+            )
             continue
         except DlsikError as exc:
             text = str(exc)
-            missing[name] = text if (repr(name) in text or "robot" in text[:6]) else f"scenario {name!r} on {robot.name!r}: {text}"
+            missing[name] = (
+                text
+                if (repr(name) in text or "robot" in text[:6])
+                else f"scenario {name!r} on {robot.name!r}: {text}"
+            )
             continue
         try:
             why = None if eps_band is None else check_scenario(sc, eps_band)

@@ -43,12 +43,16 @@ KEYS = (
 def unstable(p: Parameters) -> str | None:
     """Why the discrete CLIK loop of ``p`` is unstable (its error factor |1 - T k| >= 1), else None."""
     factor = 0.5 if p.orientation_error == "quaternion" else 1.0
-    for label, kt in (("T k_p", p.dt * p.k_p), ("T k_o" + (" / 2" if factor < 1 else ""), p.dt * p.k_o * factor)):
+    for label, kt in (
+        ("T k_p", p.dt * p.k_p),
+        ("T k_o" + (" / 2" if factor < 1 else ""), p.dt * p.k_o * factor),
+    ):
         if kt >= 2.0:
-            return f"{label} = {kt:.3g} >= 2: the discrete loop is unstable (T = {p.dt:g} s, K = {p.k_p:g}/{p.k_o:g} 1/s)"
+            return (
+                f"{label} = {kt:.3g} >= 2: the discrete loop is unstable "
+                f"(T = {p.dt:g} s, K = {p.k_p:g}/{p.k_o:g} 1/s)"
+            )
     return None
-
-
 
 
 def sweep_grid(quick: bool) -> dict[str, tuple[float, ...]]:
@@ -107,7 +111,9 @@ def _point(
     return {key: met[key] for key in KEYS}
 
 
-def _collect(points: list[tuple[dict[str, Any], dict[str, float] | str]], sweep: str, skipped: list[Any]) -> list[Any]:
+def _collect(
+    points: list[tuple[dict[str, Any], dict[str, float] | str]], sweep: str, skipped: list[Any]
+) -> list[Any]:
     """The simulated points {**key, **metrics}; the others go to ``skipped`` with their reason."""
     out = []
     for key, met in points:
@@ -188,7 +194,10 @@ def _tradeoff(
     )
     fixed_gain = _collect(
         [
-            ({"dt": dt, "gain": p.k_p, "kt": dt * p.k_p}, _point(sc, "dls-band-online", replace(p, dt=dt), progress))
+            (
+                {"dt": dt, "gain": p.k_p, "kt": dt * p.k_p},
+                _point(sc, "dls-band-online", replace(p, dt=dt), progress),
+            )
             for dt in g["dt"]
         ],
         "dt_fixed_gain",

@@ -28,7 +28,9 @@ def figure_count(res: Any, *, detail: bool) -> int:
 
     crossing = sum(1 for n in res.scenarios if n in SCENARIOS)
     claims = 2 if crossing else 0
-    return (4 if detail else 1) * crossing + (len(res.scenarios) - crossing) + (5 if res.sweeps else 0) + claims
+    return (
+        (4 if detail else 1) * crossing + (len(res.scenarios) - crossing) + (5 if res.sweeps else 0) + claims
+    )
 
 
 def figures_for(
@@ -44,7 +46,8 @@ def figures_for(
     """Write every figure of ``res`` into the folder ``out``; {group: [file names]}.
 
     Groups: each scenario's name, ``"sweeps"`` and the claims' figures ``"constant"``,
-    ``"estimator"``, ``"overview"``, ``"joints"``, ``"gain"``, ``"split"`` (C3) and ``"decay"`` (C4). ``detail``: also the estimator and
+    ``"estimator"``, ``"overview"``, ``"joints"``, ``"gain"``, ``"split"`` (C3) and ``"decay"``
+    (C4). ``detail``: also the estimator and
     joint-speed figures; ``strip``: the image strip of the arm (both for the crossing scenarios
     only); ``progress`` is called per figure.
     """

@@ -29,7 +29,10 @@ _DEG = 180.0 / math.pi
 def _matched(r: Any) -> tuple[str, str]:
     """The (unweighted, weighted) run names compared at matched feasibility."""
     m = r.metrics
-    free = m["weighted"]["peak_joint_speed_ratio"] <= 1.0 and m["dls-band-online"]["peak_joint_speed_ratio"] <= 1.0
+    free = (
+        m["weighted"]["peak_joint_speed_ratio"] <= 1.0
+        and m["dls-band-online"]["peak_joint_speed_ratio"] <= 1.0
+    )
     if free or "weighted-limited" not in m:
         return "dls-band-online", "weighted"
     return "dls-band-online-limited", "weighted-limited"
@@ -63,7 +66,9 @@ def split_figure(res: Any, names: list[str], eps: float, path: Path, *, dpi: int
     return _save(fig, path, dpi)
 
 
-def decay_figure(res: Any, names: list[str], doc: dict[str, Any], eps: float, path: Path, *, dpi: int = 110) -> Path:
+def decay_figure(
+    res: Any, names: list[str], doc: dict[str, Any], eps: float, path: Path, *, dpi: int = 110
+) -> Path:
     """C4: the band law's errors closed and open loop (log), with the predicted decay after the band."""
     plt = _plt()
     rows = max(len(names), 1)
@@ -86,8 +91,13 @@ def decay_figure(res: Any, names: list[str], doc: dict[str, Any], eps: float, pa
                 k = int(np.searchsorted(rec.t, t0))
                 y = rec.position_error_norm if key == "position" else rec.rotation_error
                 tt = rec.t[k : k + int(5.0 / (rate * rec.dt))]
-                ax.plot(tt, np.maximum(y[k] * np.exp(-rate * (tt - t0)), 1e-12), "k--", lw=1.0,
-                        label=f"predicted {rate:.3g} 1/s")
+                ax.plot(
+                    tt,
+                    np.maximum(y[k] * np.exp(-rate * (tt - t0)), 1e-12),
+                    "k--",
+                    lw=1.0,
+                    label=f"predicted {rate:.3g} 1/s",
+                )
             ax.set_yscale("log")
             ax.set_ylabel(label)
             ax.set_title(name, fontsize=9)
@@ -95,7 +105,8 @@ def decay_figure(res: Any, names: list[str], doc: dict[str, Any], eps: float, pa
             ax.legend(fontsize=7, loc="lower left")
             if row == rows - 1:
                 ax.set_xlabel("t [s]")
-    fig.suptitle("C4: error decay after the band, measured on the scenario runs (grey: inside the band)",
-                 fontsize=10)
+    fig.suptitle(
+        "C4: error decay after the band, measured on the scenario runs (grey: inside the band)", fontsize=10
+    )
     fig.tight_layout()
     return _save(fig, path, dpi)

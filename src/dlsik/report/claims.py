@@ -180,6 +180,7 @@ def headline(conditions: tuple[Condition, ...], reference: dict[str, Any]) -> st
 
     For C1 the open-loop rows are compared with the open-loop reference (same threshold).
     """
+
     def ref_of(c: Condition) -> Condition | None:
         want = dict(reference)
         if c.keys.get("loop") == "open":
@@ -192,7 +193,9 @@ def headline(conditions: tuple[Condition, ...], reference: dict[str, Any]) -> st
     parts = []
     open_ref = next((c for c in conditions if c.keys.get("loop") == "open" and ref_of(c) is c), None)
     if open_ref is not None and open_ref is not ref:  # C1 leads with the open loop
-        parts.append(f"open loop: {open_ref.verdict} at {describe({'threshold': open_ref.keys['threshold']})}")
+        parts.append(
+            f"open loop: {open_ref.verdict} at {describe({'threshold': open_ref.keys['threshold']})}"
+        )
     if ref is not None:
         parts.append(f"{ref.verdict} at the reference ({describe(ref.keys)})")
     flips = []
@@ -276,7 +279,9 @@ def _c1_data(s: dict[str, Any], gain: float, oe: str, ref: tuple[float, str]) ->
     return None, None, NOT_JUDGED
 
 
-def _c1_check(name: str, band: dict[str, Any], sweep: list[dict[str, Any]], acc: float, key: str, what: str) -> Check:
+def _c1_check(
+    name: str, band: dict[str, Any], sweep: list[dict[str, Any]], acc: float, key: str, what: str
+) -> Check:
     """The band law feasible and within ``acc`` on ``key``; no feasible constant within it."""
     feasible = [p for p in sweep if p["peak_joint_speed_ratio"] <= 1.0]
     judged = [p for p in feasible if not _undefined(p.get(key))]
@@ -308,7 +313,9 @@ def _c1_check(name: str, band: dict[str, Any], sweep: list[dict[str, Any]], acc:
     return _check(name, conds, text, nums)
 
 
-def _c1_closed(name: str, s: dict[str, Any], acc: float, gain: float, oe: str, ref: tuple[float, str]) -> Check | str:
+def _c1_closed(
+    name: str, s: dict[str, Any], acc: float, gain: float, oe: str, ref: tuple[float, str]
+) -> Check | str:
     band, sweep, why = _c1_data(s, gain, oe, ref)
     if why:
         return why
@@ -327,7 +334,9 @@ def _c1_open(name: str, s: dict[str, Any], acc: float) -> Check | str:
 
 
 def _grid(
-    crossing: dict[str, dict[str, Any]], keys: dict[str, Any], fn: Callable[[str, dict[str, Any]], Check | str]
+    crossing: dict[str, dict[str, Any]],
+    keys: dict[str, Any],
+    fn: Callable[[str, dict[str, Any]], Check | str],
 ) -> Condition:
     """One condition: ``fn`` on every crossing scenario (a string from fn: the reason it is not judged)."""
     out = [fn(n, s) for n, s in crossing.items()]
@@ -343,17 +352,37 @@ def _c1(doc: dict[str, Any], crossing: dict[str, dict[str, Any]]) -> Claim:
     ref = (float(p.get("k_p", 100.0)), p.get("orientation_error", "quaternion"))
     conds: list[Condition] = []
     for acc in C1_THRESHOLDS:
-        conds.append(_grid(crossing, {"loop": "open", "threshold": acc}, lambda n, s, a=acc: _c1_open(n, s, a)))
+        conds.append(
+            _grid(crossing, {"loop": "open", "threshold": acc}, lambda n, s, a=acc: _c1_open(n, s, a))
+        )
     for acc in C1_THRESHOLDS:
         for k in C1_GAINS:
             for oe in C1_ERRORS:
                 keys = {"loop": "closed", "threshold": acc, "gain": k, "orientation_error": oe}
-                conds.append(_grid(crossing, keys, lambda n, s, a=acc, kk=k, o=oe: _c1_closed(n, s, a, kk, o, ref)))
-    reference = {"loop": "closed", "threshold": THRESHOLDS["accurate_outside"], "gain": ref[0], "orientation_error": ref[1]}
+                conds.append(
+                    _grid(crossing, keys, lambda n, s, a=acc, kk=k, o=oe: _c1_closed(n, s, a, kk, o, ref))
+                )
+    reference = {
+        "loop": "closed",
+        "threshold": THRESHOLDS["accurate_outside"],
+        "gain": ref[0],
+        "orientation_error": ref[1],
+    }
     ref_cond = next((c for c in conds if c.keys == reference), None)
-    checks = ref_cond.checks if ref_cond is not None else tuple(
-        _c1_check(n, s["methods"]["dls-band-online"], s.get("constant_sweep", []), THRESHOLDS["accurate_outside"],
-                  "rms_position_error_outside_band", "off-band RMS") for n, s in crossing.items()
+    checks = (
+        ref_cond.checks
+        if ref_cond is not None
+        else tuple(
+            _c1_check(
+                n,
+                s["methods"]["dls-band-online"],
+                s.get("constant_sweep", []),
+                THRESHOLDS["accurate_outside"],
+                "rms_position_error_outside_band",
+                "off-band RMS",
+            )
+            for n, s in crossing.items()
+        )
     )
     return Claim("C1", CLAIMS["C1"], checks, tuple(_c1_notes(checks)), tuple(conds), reference)
 
@@ -495,9 +524,13 @@ def _rate_ok(meas: Any, pred: Any, tol: float) -> bool | None:
 def _c4(name: str, s: dict[str, Any], tol: float) -> Check:
     m = s["methods"]
     free, lim, off = m["dls-band-online"], m.get("dls-band-online-limited"), m["dls-band-online-open"]
-    on, judged = (free, "dls-band-online") if free["peak_joint_speed_ratio"] <= 1.0 or lim is None else (
-        lim,
-        "dls-band-online-limited",
+    on, judged = (
+        (free, "dls-band-online")
+        if free["peak_joint_speed_ratio"] <= 1.0 or lim is None
+        else (
+            lim,
+            "dls-band-online-limited",
+        )
     )
     fp, fo = THRESHOLDS["final_position"], THRESHOLDS["final_orientation"]
     leaves = not _undefined(on.get("exit_time"))
@@ -516,14 +549,22 @@ def _c4(name: str, s: dict[str, Any], tol: float) -> Check:
     nums = {
         "judged_on": judged,
         "exit_time": on.get("exit_time"),
-        **{k: on.get(k) for k in ("exit_rate_position", "exit_rate_position_predicted",
-                                   "exit_rate_orientation", "exit_rate_orientation_predicted")},
+        **{
+            k: on.get(k)
+            for k in (
+                "exit_rate_position",
+                "exit_rate_position_predicted",
+                "exit_rate_orientation",
+                "exit_rate_orientation_predicted",
+            )
+        },
         "final_position_error": on["final_position_error"],
         "final_orientation_error": on["final_orientation_error"],
         "open_final_position_error": off["final_position_error"],
         "open_final_orientation_error": off["final_orientation_error"],
         "limited_final_position_error": None if lim is None else lim["final_position_error"],
     }
+
     def rate(key: str) -> str:
         meas = on.get(f"exit_rate_{key}")
         pred = _num(on.get(f"exit_rate_{key}_predicted"), ".4g")
@@ -562,7 +603,10 @@ def _c1_notes(checks: tuple[Check, ...]) -> list[str]:
     notes = []
     for c in checks:
         n = c.numbers
-        best, band = n.get("best_feasible_constant_rms_outside"), n.get("band_rms_position_error_outside_band")
+        best, band = (
+            n.get("best_feasible_constant_rms_outside"),
+            n.get("band_rms_position_error_outside_band"),
+        )
         if n.get("best_feasible_constant") is None or _undefined(best) or _undefined(band):
             continue
         ratio = best / max(band, 1e-300)

@@ -105,7 +105,11 @@ def metrics_json(res: Any, seconds: dict[str, float] | None = None) -> dict[str,
         from dlsik.experiments.hardware import HARDWARE_THRESHOLDS, hardware_verdicts
 
         doc["hardware"] = json_ready(
-            {**hw, "verdicts": hardware_verdicts(hw, res.parameters.eps_band), "thresholds": HARDWARE_THRESHOLDS}
+            {
+                **hw,
+                "verdicts": hardware_verdicts(hw, res.parameters.eps_band),
+                "thresholds": HARDWARE_THRESHOLDS,
+            }
         )
     doc["premise"] = {"P0": evaluate_premise(doc).to_json()}
     doc["claims"] = {c.key: json_ready(c.to_json()) for c in evaluate_claims(doc)}

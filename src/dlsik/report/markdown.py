@@ -47,7 +47,7 @@ def _page_one(res: Any, doc: dict[str, Any], figures: dict[str, list[str]], comm
     p = doc["parameters"]
     kind = (
         "quick run: the same paths, speeds, gains and band as the full run, fewer methods and sweep points; "
-        "conditions it does not simulate are marked \"not judged in the quick run\""
+        'conditions it does not simulate are marked "not judged in the quick run"'
         if res.quick
         else "full run"
     )
@@ -73,9 +73,7 @@ def _page_one(res: Any, doc: dict[str, Any], figures: dict[str, list[str]], comm
         + " (reasons under Scenarios).",
         f"- {len(methods)} runs per scenario, closed-loop IK dq = J#(q)(v_d + K e) integrated at T = "
         f"{p['dt'] * 1e3:g} ms, K = {p['k_p']:g} 1/s, band eps = {p['eps_band']:.3g}, lam_max = "
-        f"{p['lam_max']:.3g}"
-        + (f" ({rule['rule']}; factor {rule['scale']:.3g} here)" if rule else "")
-        + ".",
+        f"{p['lam_max']:.3g}" + (f" ({rule['rule']}; factor {rule['scale']:.3g} here)" if rule else "") + ".",
         "",
         "## Verdicts",
         "",
@@ -83,7 +81,9 @@ def _page_one(res: Any, doc: dict[str, Any], figures: dict[str, list[str]], comm
         "|---|---|---|---|",
     ]
     for key, c in [("P0", doc["premise"]["P0"]), *doc["claims"].items()]:
-        lines.append(f"| {key} | {c['text']} | **{c['verdict']}** | {c.get('headline') or 'judged at the reference only'} |")
+        lines.append(
+            f"| {key} | {c['text']} | **{c['verdict']}** | {c.get('headline') or 'judged at the reference only'} |"
+        )
     lines += [
         "",
         "A condition's verdict is *supported* when every crossing scenario supports it, *not supported* when "
@@ -213,7 +213,9 @@ def _claim_section(key: str, c: dict[str, Any], figures: dict[str, list[str]], c
     lines += [f"- {note}" for note in claims_obj.notes]
     for ch in claims_obj.checks:
         if ch.verdict == "not evaluable":
-            lines.append(f"- Not evaluable on {ch.scenario}: " + "; ".join(ch.numbers.get("undefined", [])) + ".")
+            lines.append(
+                f"- Not evaluable on {ch.scenario}: " + "; ".join(ch.numbers.get("undefined", [])) + "."
+            )
         elif ch.verdict != "supported":
             lines.append(f"- Why not on {ch.scenario}: failed " + "; ".join(ch.numbers["failed"]) + ".")
     figs = figures.get(_FIGURE_OF[key], [])
@@ -269,7 +271,9 @@ def _hardware(doc: dict[str, Any]) -> list[str]:
 
 
 def _num(x: Any, spec: str, scale: float = 1.0) -> str:
-    return "not evaluable" if x is None or (isinstance(x, float) and math.isnan(x)) else format(scale * x, spec)
+    return (
+        "not evaluable" if x is None or (isinstance(x, float) and math.isnan(x)) else format(scale * x, spec)
+    )
 
 
 def _timings(res: Any, doc: dict[str, Any]) -> list[str]:
@@ -287,7 +291,12 @@ def render_report(res: Any, doc: dict[str, Any], figures: dict[str, list[str]], 
     """The whole report.md text from the Results ``res`` and its metrics document ``doc``."""
     from dlsik.report.claims import evaluate_claims, evaluate_premise
 
-    lines = _page_one(res, doc, figures, command) + _conditions(doc) + _scenarios(res, doc) + _parameters(res, doc)
+    lines = (
+        _page_one(res, doc, figures, command)
+        + _conditions(doc)
+        + _scenarios(res, doc)
+        + _parameters(res, doc)
+    )
     judged = {"P0": evaluate_premise(doc), **{c.key: c for c in evaluate_claims(doc)}}
     for key, c in [("P0", doc["premise"]["P0"]), *doc["claims"].items()]:
         lines += _claim_section(key, c, figures, judged[key])

@@ -36,7 +36,7 @@ _COLS = (
 
 
 def _fmt(value: Any, scale: float, spec: str, key: str = "") -> str:
-    """A table cell: "exact SVD" for an estimator error not measured, "not evaluable" for an undefined metric."""
+    """A table cell: "exact SVD" for an unmeasured estimator error, "not evaluable" for an undefined metric."""
     if value is None or (isinstance(value, float) and math.isnan(value)):
         return "exact SVD" if key == "max_estimator_error" else "not evaluable"
     return format(value * scale, spec)
@@ -102,7 +102,9 @@ def grid_table(grid: dict[str, list[float]]) -> list[str]:
         "kt": "K T (fixed)",
     }
     lines = ["| swept | values |", "|---|---|"]
-    lines += [f"| {labels.get(k, k)} | " + ", ".join(format(x, ".3g") for x in v) + " |" for k, v in grid.items()]
+    lines += [
+        f"| {labels.get(k, k)} | " + ", ".join(format(x, ".3g") for x in v) + " |" for k, v in grid.items()
+    ]
     return lines
 
 
@@ -117,9 +119,13 @@ def skipped_lines(sweeps: dict[str, Any]) -> list[str]:
 
 
 def arm_recommendation(doc: dict[str, Any]) -> str:
-    """One sentence: (eps, lam_max, K) for this arm from the worst-case gain bound over the crossing scenarios."""
+    """One sentence: (eps, lam_max, K) for the arm from the worst-case gain bound over the crossing scenarios."""
     p = doc["parameters"]
-    adv = [a for n, a in doc.get("gain_advice", {}).items() if doc["scenarios"].get(n, {}).get("kind") == "crossing"]
+    adv = [
+        a
+        for n, a in doc.get("gain_advice", {}).items()
+        if doc["scenarios"].get(n, {}).get("kind") == "crossing"
+    ]
     if not adv:
         return "No recommendation: no crossing scenario ran on this arm."
     need = [a["eps_needed"] for a in adv]
@@ -136,7 +142,10 @@ def arm_recommendation(doc: dict[str, Any]) -> str:
     )
     if min(k_ok) > 0:
         text += f", and K <= {min(k_ok):.3g} 1/s at the band used"
-    return text + ". The bound is sufficient, not necessary (the detail below compares it with the measured sweeps)."
+    return (
+        text
+        + ". The bound is sufficient, not necessary (the detail below compares it with the measured sweeps)."
+    )
 
 
 def band_width_lines(widths: dict[str, dict[str, Any]], eps: float) -> list[str]:
