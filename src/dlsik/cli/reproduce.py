@@ -341,7 +341,7 @@ def _run_redundant(
     from dlsik.experiments.redundant import redundant_samples, run_redundant
     from dlsik.experiments.reproduction import QUICK_TIME_SCALE
     from dlsik.experiments.runner import versions
-    from dlsik.report.document import robot_json
+    from dlsik.report.document import json_ready, robot_json
     from dlsik.report.redundant import redundant_figure, redundant_json, redundant_markdown
 
     params, scale = Parameters(), QUICK_TIME_SCALE if quick else 1.0
@@ -371,7 +371,9 @@ def _run_redundant(
     (out / "metrics.json").write_text(json.dumps(doc, indent=2, allow_nan=False) + "\n", encoding="utf-8")
     details = {res.scenario.name: {"description": res.scenario.description, "methods": res.details,
                                    "seconds": res.seconds}}
-    (out / "details.json").write_text(json.dumps(details, indent=2) + "\n", encoding="utf-8")
+    (out / "details.json").write_text(
+        json.dumps(json_ready(details), indent=2, allow_nan=False) + "\n", encoding="utf-8"
+    )
     (out / "report.md").write_text(redundant_markdown(doc, figure, command), encoding="utf-8")
     click.echo(f"wrote {out / 'report.md'}, {out / 'metrics.json'}, {0 if figure is None else 1} figures and "
                f"{0 if skip[1] else len(res.recordings)} recordings in {time.perf_counter() - t_start:.1f} s")

@@ -20,8 +20,20 @@ PLAIN, LIMITED = "dls-band-online", "dls-band-online-limited"
 AVOID, AVOID_LIMITED = "dls-band-online+avoid", "dls-band-online+avoid-limited"
 
 
-def _verdict(checks: list[bool]) -> str:
+def _verdict(checks: list[bool | None]) -> str:
+    """All met: supported; none: not supported; else partly. A check that is None (an undefined
+    metric, a set of no samples) makes the verdict "not evaluable"."""
+    if any(c is None for c in checks):
+        return "not evaluable"
     return "supported" if all(checks) else ("partly" if any(checks) else "not supported")
+
+
+def _below(x: Any, bound: float) -> bool | None:
+    return None if x is None or (isinstance(x, float) and math.isnan(x)) else bool(x < bound)
+
+
+def _mm(x: Any, spec: str) -> str:
+    return "not evaluable" if x is None or (isinstance(x, float) and math.isnan(x)) else format(1e3 * x, spec)
 
 
 def _claims(m: dict[str, dict[str, Any]], eps: float) -> dict[str, dict[str, Any]]:
@@ -44,7 +56,7 @@ def _claims(m: dict[str, dict[str, Any]], eps: float) -> dict[str, dict[str, Any
             "verdict": _verdict(
                 [
                     band["peak_joint_speed_ratio"] <= 1.0,
-                    band["rms_position_error_outside_band"] < ACCURATE_RMS,
+                    _below(band["rms_position_error_outside_band"], ACCURATE_RMS),
                     pinv["peak_joint_speed_ratio"] > 1.0,
                 ]
             ),
@@ -104,39 +116,46 @@ def redundant_json(
     seconds: dict[str, float],
 ) -> dict[str, Any]:
     """The metrics.json document of a 7-joint run (:class:`dlsik.experiments.redundant.RedundantResult`)."""
+    from dlsik.report.document import json_ready
+
     m, eps = res.metrics, params.eps_band
     pinv = m["pinv"]["peak_joint_speed_ratio"]
-    return {
-        "robot": robot_doc,
-        "premise": {
-            "P0": {
-                "verdict": "supported" if pinv > 1.0 else "not supported",
-                "evidence": {"pinv_peak_joint_speed_ratio": pinv, "pinv_min_sigma": m["pinv"]["min_sigma"]},
-            }
-        },
-        "claims": _claims(m, eps),
-        "extension": _extension(m, eps),
-        "scenarios": {
-            res.scenario.name: {
-                "kind": "redundant",
-                "description": res.scenario.description,
-                "singularity": res.singularity,
-                "methods": m,
-                "path": dict(res.scenario.parameters),
-            }
-        },
-        "missing_scenarios": missing,
-        "parameters": params.to_dict(),
-        "versions": versions,
-        "seconds": {"simulation": float(sum(res.seconds.values())), **seconds},
-    }
+    return json_ready(
+        {
+            "robot": robot_doc,
+            "premise": {
+                "P0": {
+                    "verdict": "supported" if pinv > 1.0 else "not supported",
+                    "evidence": {
+                        "pinv_peak_joint_speed_ratio": pinv,
+                        "pinv_min_sigma": m["pinv"]["min_sigma"],
+                    },
+                }
+            },
+            "claims": _claims(m, eps),
+            "extension": _extension(m, eps),
+            "scenarios": {
+                res.scenario.name: {
+                    "kind": "redundant",
+                    "description": res.scenario.description,
+                    "singularity": res.singularity,
+                    "methods": m,
+                    "path": dict(res.scenario.parameters),
+                }
+            },
+            "missing_scenarios": missing,
+            "parameters": params.to_dict(),
+            "versions": versions,
+            "seconds": {"simulation": float(sum(res.seconds.values())), **seconds},
+        }
+    )
 
 
 def _row(name: str, x: dict[str, Any]) -> str:
     return (
         f"| {name} | {x['min_sigma']:.4f} | {x['damped_fraction']:.3f} | {x['peak_joint_speed_ratio']:.2f} | "
         f"{1e3 * x['peak_position_error']:.4f} | {math.degrees(x['peak_orientation_error']):.4f} | "
-        f"{1e3 * x['rms_position_error_outside_band']:.2e} | {x['final_position_error']:.1e} | "
+        f"{_mm(x['rms_position_error_outside_band'], '.2e')} | {x['final_position_error']:.1e} | "
         f"{'yes' if x['within_position_limits'] else 'no'} |"
     )
 
@@ -204,7 +223,8 @@ def redundant_markdown(doc: dict[str, Any], figure: str | None, command: str) ->
     )
     for key, c in doc["claims"].items():
         ev = ", ".join(
-            f"{k} = {v:.3g}" if isinstance(v, float) else f"{k}: {v}" for k, v in c["evidence"].items()
+            f"{k} = {v:.3g}" if isinstance(v, float) else f"{k}: {'not evaluable' if v is None else v}"
+            for k, v in c["evidence"].items()
         )
         lines.append(f"- {key}: **{c['verdict']}** ({ev}).")
     e1 = doc["extension"]["E1"]
