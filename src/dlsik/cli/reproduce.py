@@ -73,6 +73,8 @@ def _command(params: dict[str, Any]) -> str:
         flag = "--" + key.replace("_", "-").replace("robot-name", "robot").replace("view-runs", "view")
         if value is True:
             words.append(flag)
+        elif key == "start" and value:
+            words.append("--start " + " ".join(format(v, "g") for v in value))
         elif isinstance(value, tuple):
             words += [f"{'--scenario' if key == 'scenarios' else flag} {v}" for v in value]
         elif value not in (None, False):
@@ -131,7 +133,23 @@ def _warm_up(robot: Any, scenarios: dict[str, Any], params: Any) -> float:
     help="joint speed limits [rad/s] for an arm without them (repeat once per joint, or give one for all)",
 )
 @click.option(
-    "--quick", is_flag=True, help="4x shorter, faster paths and coarse sweeps: a test of the pipeline"
+    "--quick",
+    is_flag=True,
+    help="the same paths, speeds and gains; fewer methods and sweep points (rows it cannot decide: not judged)",
+)
+@click.option(
+    "--hardware",
+    is_flag=True,
+    help="also the hardware effects: 4-16 ms, a command delay, encoder quantisation, noise, saturation",
+)
+@click.option(
+    "--start",
+    "start",
+    type=float,
+    nargs=7,
+    default=None,
+    metavar="Q1 .. Q7",
+    help="7-joint arms: the seed configuration [rad] of the search for the singular configuration",
 )
 @click.option(
     "--scenario",
@@ -142,7 +160,7 @@ def _warm_up(robot: Any, scenarios: dict[str, Any], params: Any) -> float:
 )
 @click.option("--no-figures", is_flag=True, help="skip the PNG figures")
 @click.option("--no-recordings", is_flag=True, help="skip DIR/recordings/*.npz (one file per run)")
-@click.option("--no-progress", is_flag=True, help="no progress bar")
+@click.option("--no-progress", is_flag=True, help="no progress (a bar on a terminal, else one line per scenario)")
 @click.option("--view", "view_runs", is_flag=True,
               help="then serve DIR/recordings in the 3D web viewer on 127.0.0.1 until Ctrl-C (dlsik[viewer])")
 @click.option("--port", type=click.IntRange(0, 65535), default=8765, show_default=True,
@@ -155,6 +173,8 @@ def reproduce_command(
     tip: str | None,
     qd_max: tuple[float, ...],
     quick: bool,
+    hardware: bool,
+    start: tuple[float, ...] | None,
     scenarios: tuple[str, ...],
     no_figures: bool,
     no_recordings: bool,
@@ -171,6 +191,8 @@ def reproduce_command(
     if view_runs and no_recordings:
         raise click.UsageError("--view shows DIR/recordings: it cannot go with --no-recordings")
     robot = _robot(robot_name, urdf, base, tip, qd_max)
+    if start and robot.dof != 7:
+        raise click.UsageError(f"--start is for 7-joint arms; {robot.name!r} has {robot.dof} joints")
     if robot.dof == 7 and scenarios:
         raise click.UsageError(
             f"--scenario: {robot.name!r} has 7 joints and runs its own scenario (redundant); leave --scenario out"
@@ -185,6 +207,8 @@ def reproduce_command(
         no_progress,
         t_start,
         _command(click.get_current_context().params),
+        start,
+        hardware,
     )
     if view_runs:
         from dlsik.cli.view import serve_runs
@@ -201,20 +225,20 @@ def _run(
     no_progress: bool,
     t_start: float,
     command: str,
+    start: tuple[float, ...] | None = None,
+    hardware: bool = False,
 ) -> None:
     from dataclasses import replace
 
-    from tqdm import tqdm
-
-    from dlsik.experiments.methods import Parameters
-    from dlsik.experiments.reproduction import plan, reproduce
+    from dlsik.experiments.reproduction import arm_parameters, plan, reproduce
     from dlsik.report import figure_count, figures_for, metrics_json, render_report
+    from dlsik.report.document import json_ready
 
-    params = Parameters()
     if robot.dof == 7:
-        _run_redundant(robot, out, quick, skip, no_progress, t_start, command)
+        _run_redundant(robot, out, quick, skip, no_progress, t_start, command, start)
         return
-    built, missing, total = plan(robot, quick=quick, params=params, names=names)
+    params = arm_parameters(robot)
+    built, missing, total = plan(robot, quick=quick, params=params, names=names, hardware=hardware)
     if not built:
         _fail(
             f"robot {robot.name!r} has none of the scenarios: " + "; ".join(missing.values()),
@@ -222,18 +246,14 @@ def _run(
         )
     if not no_progress:
         click.echo("compiling (first run only; later runs load the cached kernels) ...", err=True)
+    for name, why in missing.items():
+        if not no_progress:
+            click.echo(f"not applicable: {name}: {why}", err=True)
     t_compile = _warm_up(robot, built, params)
-    bar = tqdm(
-        total=total,
-        unit="step",
-        unit_scale=True,
-        desc="simulating",
-        disable=no_progress,
-        file=sys.stderr,
-        dynamic_ncols=True,
-    )
+    bar = _progress(total, "simulating", "step", no_progress)
     res = replace(
-        reproduce(robot, quick=quick, params=params, names=tuple(built), progress=bar.update), missing=missing
+        reproduce(robot, quick=quick, params=params, names=tuple(built), progress=bar.update, hardware=hardware),
+        missing=missing,
     )
     bar.close()
     t_fig = time.perf_counter()
@@ -241,13 +261,7 @@ def _run(
     figures: dict[str, list[str]] = {}
     no_figures, no_recordings = skip
     if not no_figures:
-        fig_bar = tqdm(
-            total=figure_count(res, detail=not quick),
-            unit="fig",
-            desc="figures",
-            disable=no_progress,
-            file=sys.stderr,
-        )
+        fig_bar = _progress(figure_count(res, detail=not quick), "figures", "fig", no_progress)
         figures = figures_for(
             res,
             doc,
@@ -274,7 +288,9 @@ def _run(
         for name, r in res.scenarios.items()
     }
     details["sweeps"] = res.sweeps
-    (out / "details.json").write_text(json.dumps(details, indent=2) + "\n", encoding="utf-8")
+    (out / "details.json").write_text(
+        json.dumps(json_ready(details), indent=2, allow_nan=False) + "\n", encoding="utf-8"
+    )
     (out / "report.md").write_text(render_report(res, doc, figures, command), encoding="utf-8")
     n_fig = len({f for files in figures.values() for f in files})
     click.echo(
@@ -285,24 +301,45 @@ def _run(
 
 
 def _run_redundant(
-    robot: Any, out: Path, quick: bool, skip: tuple[bool, bool], no_progress: bool, t_start: float, command: str
+    robot: Any,
+    out: Path,
+    quick: bool,
+    skip: tuple[bool, bool],
+    no_progress: bool,
+    t_start: float,
+    command: str,
+    start: tuple[float, ...] | None = None,
 ) -> None:
-    """The 7-joint scenario (dlsik.experiments.redundant) -> the same files as the 6R reproduction."""
-    from tqdm import tqdm
+    """The 7-joint scenario (dlsik.experiments.redundant) -> the same files as the 6R reproduction.
+
+    ``start``: the seed of the search for the singular configuration (default the arm's own seed
+    or its mid configuration); a scenario that cannot be built is reported, exit status 1.
+    """
+    import numpy as np
+
+    from dlsik.errors import DlsikError
 
     from dlsik.experiments.methods import Parameters
     from dlsik.experiments.redundant import redundant_samples, run_redundant
     from dlsik.experiments.reproduction import QUICK_TIME_SCALE
     from dlsik.experiments.runner import versions
-    from dlsik.report.document import robot_json
+    from dlsik.report.document import json_ready, robot_json
     from dlsik.report.redundant import redundant_figure, redundant_json, redundant_markdown
 
     params, scale = Parameters(), QUICK_TIME_SCALE if quick else 1.0
     if not no_progress:
         click.echo("compiling (first run only; later runs load the cached kernels) ...", err=True)
-    bar = tqdm(total=redundant_samples(robot, params, scale), unit="step", unit_scale=True, desc="simulating",
-               disable=no_progress, file=sys.stderr, dynamic_ncols=True)
-    res = run_redundant(robot, params, time_scale=scale, progress=bar.update)
+    bar = _progress(redundant_samples(robot, params, scale), "simulating", "step", no_progress)
+    seed = None if start is None else np.array(start, dtype=np.float64)
+    try:
+        res = run_redundant(robot, params, time_scale=scale, progress=bar.update, seed=seed)
+    except DlsikError as exc:
+        bar.close()
+        _fail(
+            f"the 7-joint scenario is not applicable on {robot.name!r}: {exc}; give another seed with "
+            "--start Q1 .. Q7 [rad]",
+            EXIT_NO_SCENARIO,
+        )
     bar.close()
     missing = {n: "a 6R scenario (the arm has 7 joints: see the redundant scenario)" for n in SCENARIO_NAMES}
     figure = None if skip[0] else redundant_figure(res, params.eps_band, out / "redundant.png").name
@@ -316,10 +353,38 @@ def _run_redundant(
     (out / "metrics.json").write_text(json.dumps(doc, indent=2, allow_nan=False) + "\n", encoding="utf-8")
     details = {res.scenario.name: {"description": res.scenario.description, "methods": res.details,
                                    "seconds": res.seconds}}
-    (out / "details.json").write_text(json.dumps(details, indent=2) + "\n", encoding="utf-8")
+    (out / "details.json").write_text(
+        json.dumps(json_ready(details), indent=2, allow_nan=False) + "\n", encoding="utf-8"
+    )
     (out / "report.md").write_text(redundant_markdown(doc, figure, command), encoding="utf-8")
     click.echo(f"wrote {out / 'report.md'}, {out / 'metrics.json'}, {0 if figure is None else 1} figures and "
                f"{0 if skip[1] else len(res.recordings)} recordings in {time.perf_counter() - t_start:.1f} s")
+
+
+class _Lines:
+    """Progress without a terminal: one line per finished share (a scenario's worth), no carriage returns."""
+
+    def __init__(self, total: int, desc: str, steps: int = 10) -> None:
+        self.total, self.desc, self.done, self.next = max(total, 1), desc, 0, max(total, 1) / steps
+        self.step = self.next
+
+    def update(self, n: int = 1) -> None:
+        self.done += n
+        while self.done >= self.next - 1e-9 and self.next <= self.total + 1e-9:
+            click.echo(f"{self.desc}: {min(self.done / self.total, 1.0):.0%}", err=True)
+            self.next += self.step
+
+    def close(self) -> None:
+        pass
+
+
+def _progress(total: int, desc: str, unit: str, off: bool) -> Any:
+    """A tqdm bar on a terminal; else a few plain lines (none with ``off``)."""
+    if not off and not sys.stderr.isatty():
+        return _Lines(total, desc)
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit=unit, unit_scale=True, desc=desc, disable=off, file=sys.stderr, dynamic_ncols=True)
 
 
 def _write_recordings(res: Any, out: Path) -> None:

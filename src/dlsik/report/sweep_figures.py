@@ -15,6 +15,21 @@ from dlsik.report.figures import COLORS, _plt, _save
 __all__ = ["tradeoff_figure", "constant_figure", "gain_figure", "sample_time_figure", "miss_figure"]
 
 
+def _val(x: Any) -> float:
+    """A metric for plotting: None (undefined, null in metrics.json) as NaN (not drawn)."""
+    return math.nan if x is None else float(x)
+
+
+def _plain_log(ax: Any) -> None:
+    """Log axes labelled with plain numbers at the major ticks only (no overlapping minor labels)."""
+    from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
+
+    for axis in (ax.xaxis, ax.yaxis):
+        axis.set_major_locator(LogLocator(base=10.0, subs=(1.0, 2.0, 5.0), numticks=8))
+        axis.set_major_formatter(FuncFormatter(lambda v, _: format(v, "g")))
+        axis.set_minor_formatter(NullFormatter())
+
+
 def _sweep_names(sweeps: dict[str, Any], key: str) -> list[str]:
     return [k for k, v in sweeps["scenarios"].items() if key in v]
 
@@ -70,9 +85,11 @@ def tradeoff_figure(sweeps: dict[str, Any], path: Path, *, dpi: int = 110) -> Pa
             ax.set_ylabel("peak joint speed / limit")
             ax.set_title(name, fontsize=9)
             ax.grid(True, which="both", alpha=0.3)
+            _plain_log(ax)
             if row == 0 and col == 0:
                 ax.legend(fontsize=6)
     fig.suptitle("band (eps, lam_max) and velocity bound: each point one closed-loop run", fontsize=9)
+    fig.tight_layout()
     return _save(fig, path, dpi)
 
 
@@ -92,7 +109,7 @@ def constant_figure(
             ax.annotate(f"{p['lam']:.3g}", (xi, yi), fontsize=6, xytext=(3, 3), textcoords="offset points")
         b = band[name]
         ax.plot(
-            [max(1e3 * b["rms_position_error_outside_band"], 1e-9)],
+            [max(1e3 * _val(b["rms_position_error_outside_band"]), 1e-9)],
             [b["peak_joint_speed_ratio"]],
             "*",
             ms=14,
@@ -106,10 +123,12 @@ def constant_figure(
         ax.set_ylabel("peak joint speed / limit")
         ax.set_title(name, fontsize=9)
         ax.grid(True, which="both", alpha=0.3)
+        _plain_log(ax)
         ax.legend(fontsize=7)
     fig.suptitle(
         "C1: constant damping (lam labelled) against the band law, closed loop, no limits", fontsize=9
     )
+    fig.tight_layout()
     return _save(fig, path, dpi)
 
 
