@@ -11,9 +11,12 @@ import numba as nb
 import numpy as np
 
 from dlsik._typing import FloatArray, IntArray
+from dlsik.clik._recording_check import LAYOUT, OPTIONAL, check_layout, check_scalars, check_values
+from dlsik.clik._recording_file import FORMAT, MAX_RECORDING_BYTES, read_recording
+from dlsik.errors import InputError
 from dlsik.spatial import _nb_rotation_angle
 
-__all__ = ["Recording", "LimitReport", "limit_report"]
+__all__ = ["MAX_RECORDING_BYTES", "Recording", "LimitReport", "limit_report", "npz_path"]
 
 
 @dataclass(frozen=True)
@@ -90,7 +93,9 @@ class Recording:
         limit_conflict: (N, n) bool, joints whose bounds conflicted (start outside the limits,
             driven back at the speed limit; or a brake beyond the acceleration limit).
 
-    ``save(path)`` writes every field to one ``.npz`` file; ``Recording.load(path)`` reads it back.
+    ``save(path)`` writes every field to one ``.npz`` file; ``Recording.load(path)`` reads it back
+    (both add ``.npz`` to a path without it). Both check the fields (shapes that agree, real
+    numbers, a positive ``dt``, ...); a loaded file is checked before its arrays are read.
     """
 
     t: FloatArray
@@ -146,61 +151,91 @@ class Recording:
         """Write the recording to ``path`` (``.npz``, compressed; the suffix is added if missing).
 
         Arrays are stored as they are; the scalars, names and gains go into a JSON header
-        (``__meta__``) with the format version.
+        (``__meta__``) with the format version. The recording is checked first, as
+        :meth:`load` checks it: every array a numpy array of real numbers (booleans for the
+        masks) whose shapes agree (N samples, n joints), ``dt`` > 0 and finite, ``gain`` two
+        finite numbers >= 0, finite times, n joint names or none. Returns the path written.
+
+        Raises:
+            InputError: a field that does not fit (its name in the message; ShapeError for shapes).
         """
-        path = Path(path)
-        if path.suffix != ".npz":
-            path = path.with_name(path.name + ".npz")
-        arrays: dict[str, np.ndarray] = {}
-        meta: dict[str, Any] = {"format": _FORMAT}
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, LimitReport):
-                arrays[f"{f.name}.samples"] = value.samples
-                arrays[f"{f.name}.max_excess"] = value.max_excess
-                meta[f.name] = {"total": value.total}
-            elif isinstance(value, np.ndarray):
-                arrays[f.name] = value
-            else:
-                meta[f.name] = list(value) if isinstance(value, tuple) else value
+        path = npz_path(path)
+        arrays, meta = self._parts()
+        sizes = check_layout({k: (a.shape, a.dtype) for k, a in arrays.items()}, "recording")
+        check_scalars(meta, sizes, "recording")
+        check_values(arrays, sizes, "recording")
+        meta = {"format": FORMAT, **meta, "dt": float(meta["dt"]), "gain": [float(g) for g in meta["gain"]],
+                **{r: {"total": int(meta[r]["total"])} for r in ("position_limits", "speed_limits")}}
         np.savez_compressed(path, __meta__=np.array(json.dumps(meta, allow_nan=False)), **arrays)
         return path
 
+    def _parts(self) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+        """The arrays to store (limit reports split in two) and the JSON header's values."""
+        arrays: dict[str, np.ndarray] = {}
+        meta: dict[str, Any] = {}
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, LimitReport):
+                arrays[f"{f.name}.samples"] = _as_array(value.samples, f"{f.name}.samples")
+                arrays[f"{f.name}.max_excess"] = _as_array(value.max_excess, f"{f.name}.max_excess")
+                meta[f.name] = {"total": value.total}
+            elif f.name in LAYOUT:
+                if value is None and f.name in OPTIONAL:
+                    meta[f.name] = None
+                else:
+                    arrays[f.name] = _as_array(value, f.name)
+            elif f.name in ("position_limits", "speed_limits"):
+                raise InputError(f"recording: {f.name}: expected a LimitReport, got {type(value).__name__}")
+            else:
+                meta[f.name] = list(value) if isinstance(value, tuple) else value
+        return arrays, meta
+
     @classmethod
-    def load(cls, path: str | Path) -> Recording:
-        """Read a recording written by :meth:`save`.
+    def load(cls, path: str | Path, *, max_bytes: int = MAX_RECORDING_BYTES) -> Recording:
+        """Read a recording written by :meth:`save`; ``path`` as given to it (``x`` reads ``x.npz``).
 
+        The file is untrusted: the archive's members, their ``.npy`` headers (read without the
+        data, never unpickled), their names, dtypes and shapes and the JSON header are checked
+        against each other and against the file's size before any array is read; the arrays
+        are then read and checked as :meth:`save` checks them.
+
+        Args:
+            path: the file; when ``path`` does not end in ``.npz``, ``path.npz`` (what
+                ``save(path)`` wrote) if it exists, else ``path`` itself.
+            max_bytes: the largest recording read [bytes in memory, as float64]; 4 GiB by default.
         Raises:
-            InputError: the file is not a recording (or one of an unknown format version).
+            InputError: the file is missing or is not a recording (or one of an unknown format
+                version), a field does not fit, or it is larger than ``max_bytes``.
         """
-        from dlsik.errors import InputError
-
-        path = Path(path)
-        try:
-            with np.load(path, allow_pickle=False) as data:
-                arrays = {key: data[key] for key in data.files}
-        except (OSError, ValueError) as exc:
-            raise InputError(f"path: cannot read a recording from {str(path)!r}: {exc}") from None
-        try:
-            meta = json.loads(str(arrays.pop("__meta__")))
-        except (KeyError, ValueError):
-            raise InputError(f"path: {str(path)!r} is not a dlsik recording (no __meta__ header)") from None
-        if meta.get("format") != _FORMAT:
-            raise InputError(f"path: {str(path)!r} has recording format {meta.get('format')!r}, expected {_FORMAT}")
+        given = Path(path)
+        path = npz_path(given)
+        if not path.is_file() and given.is_file():
+            path = given
+        if not path.is_file():
+            tried = f"{str(given)!r}" + (f" or {str(path)!r}" if path != given else "")
+            raise InputError(f"path: cannot read a recording from {tried}: no such file")
+        arrays, meta = read_recording(path, max_bytes)
         values: dict[str, Any] = {}
         for f in fields(cls):
-            if f.name in arrays:
-                values[f.name] = arrays[f.name]
-            elif f"{f.name}.samples" in arrays:
+            if f.name in ("position_limits", "speed_limits"):
                 values[f.name] = LimitReport(arrays[f"{f.name}.samples"], arrays[f"{f.name}.max_excess"],
                                              int(meta[f.name]["total"]))
+            elif f.name in arrays:
+                values[f.name] = arrays[f.name]
             elif f.name in meta:
                 value = meta[f.name]
                 values[f.name] = tuple(value) if isinstance(value, list) else value
-        try:
-            return cls(**values)
-        except TypeError as exc:
-            raise InputError(f"path: {str(path)!r} lacks fields of a recording: {exc}") from None
+        return cls(**values)
 
 
-_FORMAT = 1
+def npz_path(path: str | Path) -> Path:
+    """``path`` with ``.npz`` added unless it ends in ``.npz``: where :meth:`Recording.save` writes."""
+    path = Path(path)
+    return path if path.suffix == ".npz" else path.with_name(path.name + ".npz")
+
+
+def _as_array(value: Any, name: str) -> np.ndarray:
+    if not isinstance(value, np.ndarray):
+        raise InputError(f"recording: {name}: expected a numpy array, got {type(value).__name__}")
+    return value
+

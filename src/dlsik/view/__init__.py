@@ -60,7 +60,8 @@ def _single_page(robot: Robot, recording: Recording | str | Path | None, ik: Any
 
 def view(robot: Robot, recording: Recording | str | Path | None = None, *, ik: Any = None, targets: Any = None,
          q: Any = None, eps_band: float | None = None, host: str = _HOST, port: int = 0,
-         urdf: str | Path | None = None, base: str | None = None, reach: Any = None) -> ViewerHandle:
+         urdf: str | Path | None = None, base: str | None = None, reach: Any = None,
+         verbose: bool = False) -> ViewerHandle:
     """Serve the viewer of ``robot`` and return its handle (``handle.url``; ``handle.close()``).
 
     Args:
@@ -81,12 +82,14 @@ def view(robot: Robot, recording: Recording | str | Path | None = None, *, ik: A
             robot: its reached voxels (reachability > 0) drawn as points at their centres [m],
             coloured by reachability or by the median sigma_min (a toggle on the page); at most
             ``MAX_VOXELS`` (20,000) of them, evenly thinned above that.
+        verbose: log each request the server refuses or fails, and each connection error, as
+            one line on stderr (never a traceback); quiet by default.
 
     Raises:
         InputError: the recording or the map is of another robot, the port is in use, bad arguments.
     """
     page = _single_page(robot, recording, ik, targets, q, eps_band, urdf, base, reach)
-    return serve(page, _no_run, host, port)
+    return serve(page, _no_run, host, port, count=0, verbose=verbose)
 
 
 def export_html(robot: Robot, path: str | Path, recording: Recording | str | Path | None = None, *, ik: Any = None,
@@ -114,18 +117,20 @@ def _folder_robot(robot: Robot | None, folder: str | Path) -> Robot:
 
 def view_folder(robot: Robot | None, folder: str | Path, *, eps_band: float | None = None,
                 host: str = _HOST, port: int = 0, urdf: str | Path | None = None,
-                base: str | None = None) -> ViewerHandle:
+                base: str | None = None, verbose: bool = False) -> ViewerHandle:
     """Serve the recordings (``*.npz``) of ``folder`` with a run selector; each must be of ``robot``.
 
     ``robot=None``: the built-in robot named by the first recording. This is what
-    ``dlsik reproduce --view`` opens (DIR/recordings/<scenario>__<method>.npz).
+    ``dlsik reproduce --view`` opens (DIR/recordings/<scenario>__<method>.npz). A run whose
+    scene cannot be built when the page asks for it is answered with status 500 and a
+    one-line reason; ``verbose`` logs it (and every other refused request) on stderr.
     """
     eps = check_eps_band(eps_band)
     robot = _folder_robot(robot, folder)
     part = robot_part(robot, urdf, base)
     runs, run = folder_runs(robot, folder, eps_band=eps, inline=False)
     runs[0]["scene"] = run(0)  # the first run opens with the page
-    return serve(page_html(part, runs), run, host, port)
+    return serve(page_html(part, runs), run, host, port, count=len(runs), verbose=verbose)
 
 
 def export_folder(robot: Robot | None, folder: str | Path, path: str | Path, *,

@@ -16,6 +16,7 @@ the simple link geometry for the whole arm.
 from __future__ import annotations
 
 import base64
+import math
 from pathlib import Path
 from typing import Any
 
@@ -23,7 +24,7 @@ import numpy as np
 
 from dlsik._typing import FloatArray
 from dlsik.errors import UrdfError
-from dlsik.model.urdf import transform_from_xyz_rpy
+from dlsik.model.urdf import MAX_ABS, transform_from_xyz_rpy
 
 __all__ = ["chain_links", "resolve_mesh", "urdf_visuals"]
 
@@ -83,15 +84,44 @@ class _Model:
             self.child_map.setdefault(j.parent, []).append((j.name, j.child))
 
 
-def _floats(text: str | None, default: list[float] | None = None) -> list[float] | None:
-    return default if text is None else [float(v) for v in text.split()]
+def _where(element: Any) -> str:
+    """Where ``element`` is, for messages: its tag, its link or joint, and its line."""
+    owner = element
+    while owner is not None and owner.tag not in ("link", "joint"):
+        owner = owner.getparent()
+    inside = "" if owner is None else f" of {owner.tag} {str(owner.get('name'))!r}"
+    return f"urdf: <{element.tag}>{inside} (line {element.sourceline})"
+
+
+def _floats(element: Any, attr: str, count: int, default: list[float] | None = None, *,
+            low: float = -MAX_ABS) -> list[float] | None:
+    """``count`` finite numbers in [low, MAX_ABS] from ``element``'s attribute ``attr``, or ``default``."""
+    text = element.get(attr)
+    if text is None:
+        return default
+    parts = str(text).split()
+    try:
+        values = [float(v) for v in parts]
+    except ValueError:
+        values = []
+    if len(values) != count or not all(math.isfinite(v) and low <= v <= MAX_ABS for v in values):
+        what = "one number" if count == 1 else f"{count} numbers"
+        raise UrdfError(f"{_where(element)}: {attr}: expected {what}, finite and within [{low:g}, {MAX_ABS:g}], "
+                        f"got {str(text)[:100]!r}")
+    return values
+
+
+def _length(element: Any, attr: str) -> float:
+    """A size [m] (radius, length): one finite number >= 0; 0 when absent."""
+    value = _floats(element, attr, 1, [0.0], low=0.0)
+    return value[0] if value else 0.0
 
 
 def _origin(element: Any) -> FloatArray:
     o = element.origin if isinstance(element, _Joint) else element.find("origin")
     if o is None:
         return transform_from_xyz_rpy(None, None)
-    return transform_from_xyz_rpy(_floats(o.get("xyz")), _floats(o.get("rpy")))
+    return transform_from_xyz_rpy(_floats(o, "xyz", 3), _floats(o, "rpy", 3))
 
 
 def _anchors(model: Any, links: tuple[str, ...], actuated: tuple[str, ...]) -> dict[str, tuple[int, FloatArray]]:
@@ -121,24 +151,23 @@ def _shape(geometry: Any, urdf_dir: Path, budget: list[int]) -> dict[str, Any] |
     """The page's description of one URDF geometry; None for a mesh that is not found."""
     kind = geometry.tag
     if kind == "box":
-        return {"shape": "box", "size": _floats(geometry.get("size"), [0.0, 0.0, 0.0])}
+        return {"shape": "box", "size": _floats(geometry, "size", 3, [0.0, 0.0, 0.0], low=0.0)}
     if kind == "cylinder":
-        return {"shape": "cylinder", "radius": float(geometry.get("radius", 0.0)),
-                "length": float(geometry.get("length", 0.0))}
+        return {"shape": "cylinder", "radius": _length(geometry, "radius"), "length": _length(geometry, "length")}
     if kind == "sphere":
-        return {"shape": "sphere", "radius": float(geometry.get("radius", 0.0))}
+        return {"shape": "sphere", "radius": _length(geometry, "radius")}
     if kind != "mesh" or not geometry.get("filename"):
         return None
     path = resolve_mesh(str(geometry.get("filename")), urdf_dir)
     if path is None or path.suffix.lower() not in _FORMATS:
         return None
-    raw = path.read_bytes()
-    budget[0] += len(raw)
+    budget[0] += path.stat().st_size  # counted before reading: an over-large file is never read
     if budget[0] > MAX_MESH_BYTES:
         return None
+    raw = path.read_bytes()
     fmt = _FORMATS[path.suffix.lower()]
     data = base64.b64encode(raw).decode("ascii") if fmt == "stl" else raw.decode("utf-8", errors="replace")
-    scale = _floats(geometry.get("scale"), [1.0, 1.0, 1.0])
+    scale = _floats(geometry, "scale", 3, [1.0, 1.0, 1.0])
     return {"shape": "mesh", "format": fmt, "data": data, "scale": scale}
 
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 import html
 import importlib.util
 import json
+import re
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
@@ -19,7 +20,7 @@ from typing import Any
 
 from dlsik.errors import DlsikError
 
-__all__ = ["meshcat_bundle", "page_html", "to_json"]
+__all__ = ["fill", "meshcat_bundle", "page_html", "to_json"]
 
 
 @lru_cache(maxsize=1)
@@ -42,26 +43,49 @@ def _asset(name: str) -> str:
     return resources.files("dlsik.view").joinpath("assets", name).read_text(encoding="utf-8")
 
 
+_SCRIPT_SAFE = str.maketrans({"<": "\\u003c", ">": "\\u003e", "&": "\\u0026",
+                               "\u2028": "\\u2028", "\u2029": "\\u2029"})
+"""Characters that JSON may hold as they are but an inline ``<script>`` may not, as JSON escapes."""
+
+_MARKER = re.compile(r"\{(title|css|data|panels_js|viewer_js|meshcat_js)\}")
+"""The template's slots: each is filled once, and filled text is never searched again."""
+
+
 def to_json(value: Any) -> str:
-    """``value`` as JSON safe to inline in a ``<script>`` (no NaN, no ``</``)."""
-    return json.dumps(value, allow_nan=False, separators=(",", ":")).replace("</", "<\\/")
+    """``value`` as strict JSON (no NaN) that is safe to inline in an HTML ``<script>``.
+
+    ``<``, ``>`` and ``&`` are written as ``\\u003c``, ``\\u003e`` and ``\\u0026``, so no name
+    can close the script (``</script>``) or open an HTML comment (``<!--``) that swallows the
+    rest of the page; U+2028 and U+2029 are escaped too, as older JavaScript parsers end a
+    line at them. The escapes are JSON: ``json.loads`` reads the same value back.
+    """
+    return json.dumps(value, allow_nan=False, separators=(",", ":")).translate(_SCRIPT_SAFE)
+
+
+def fill(template: str, parts: dict[str, str]) -> str:
+    """``template`` with each ``{name}`` slot of ``parts`` replaced, in one pass.
+
+    A slot's text is inserted as it is and never searched for other slots, so a name that
+    reads ``{css}`` or a script that holds ``{data}`` stays what it is.
+    """
+    return _MARKER.sub(lambda m: parts[m.group(1)], template)
 
 
 def page_html(robot: dict[str, Any], runs: list[dict[str, Any]], reach: dict[str, Any] | None = None) -> str:
     """The page for ``robot`` (``_scene.robot_scene``) and ``runs`` (``[{"name", "scene" | "url"}]``),
-    with the reach map's voxels (``_reachmap.reach_scene``) when ``reach`` is given."""
+    with the reach map's voxels (``_reachmap.reach_scene``) when ``reach`` is given.
+
+    The title is HTML-escaped text, the data escaped JSON (:func:`to_json`); the template is
+    filled in one pass (:func:`fill`), whatever the names hold.
+    """
     if not runs:
         raise DlsikError("the viewer page needs at least one run to show")
     parts = {
-        "{title}": html.escape(robot["name"]),
-        "{css}": _asset("viewer.css"),
-        "{data}": to_json({"robot": robot, "runs": runs, "reach": reach}),
-        "{panels_js}": _asset("panels.js"),
-        "{viewer_js}": _asset("viewer.js"),
-        "{meshcat_js}": meshcat_bundle(),
+        "title": html.escape(str(robot["name"])),
+        "css": _asset("viewer.css"),
+        "data": to_json({"robot": robot, "runs": runs, "reach": reach}),
+        "panels_js": _asset("panels.js"),
+        "viewer_js": _asset("viewer.js"),
+        "meshcat_js": meshcat_bundle(),
     }
-    text = _asset("page.html")
-    for key in ("{title}", "{css}", "{data}", "{panels_js}", "{viewer_js}"):
-        text = text.replace(key, parts[key])
-    # last: the bundle is large and must not be searched for the other markers
-    return text.replace("{meshcat_js}", parts["{meshcat_js}"])
+    return fill(_asset("page.html"), parts)

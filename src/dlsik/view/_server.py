@@ -1,27 +1,56 @@
 """A small local HTTP server for the viewer page, on loopback by default, that can be closed.
 
-Routes: ``/`` the page; ``/run/<i>.json`` the scene of run i when the page left it out (a
-folder of recordings: each is computed when first asked for). Everything else is 404. The
-server runs in a daemon thread; :meth:`ViewerHandle.close` stops it and frees the port.
+Routes (GET and HEAD): ``/`` (or ``/index.html``) the page; ``/run/<i>.json`` the scene of
+run i when the page left it out (a folder of recordings: each is computed when first asked
+for). Every request gets a status line and a one-line text body when it is not a success:
+
+- 400: a request the server cannot read (a malformed request line or version, an HTTP/0.9
+  request, a target that is not a path);
+- 404: no such page, or no such run (``i`` outside ``0 .. count - 1``);
+- 500: the scene of a run could not be built (the body names the error in one line);
+- 501 for methods other than GET and HEAD, 414 and 431 for an over-long line or headers.
+
+Nothing the server does prints a traceback: errors (including a client that goes away in the
+middle of a reply) are logged as one line on stderr when ``verbose`` is set, and not at all
+otherwise. An idle connection is dropped after ``REQUEST_TIMEOUT`` seconds. The server runs in
+a daemon thread; :meth:`ViewerHandle.close` stops it and frees the port.
 """
 
 from __future__ import annotations
 
+import re
+import sys
 import threading
 from collections.abc import Callable
+from http import HTTPStatus
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from typing import Any, Self
 
 from dlsik.view._check import check_port
 from dlsik.view._page import to_json
 
-__all__ = ["ViewerHandle", "serve"]
+__all__ = ["REQUEST_TIMEOUT", "ViewerHandle", "serve"]
+
+REQUEST_TIMEOUT = 20.0
+"""Seconds a connection may stay silent (or a reply unread) before the server drops it."""
+
+_RUN = re.compile(r"/run/([0-9]{1,9})\.json")
+"""A run's address: ASCII digits only (``str.isdigit`` also takes "²"), at most nine of them."""
+
+_CONTROL = {c: f"\\x{c:02x}" for c in (*range(0x20), *range(0x7F, 0xA0))}
+
+
+def one_line(text: str, limit: int = 300) -> str:
+    """``text`` on one line: control characters escaped, runs of spaces joined, at most ``limit`` long."""
+    line = " ".join(str(text).translate(_CONTROL).split())
+    return line if len(line) <= limit else line[: limit - 3] + "..."
 
 
 class _Server(ThreadingHTTPServer):
     daemon_threads = True
 
-    def __init__(self, page: bytes, run: Callable[[int], dict[str, Any]], host: str, port: int) -> None:
+    def __init__(self, page: bytes, run: Callable[[int], dict[str, Any]], count: int, host: str, port: int,
+                 verbose: bool) -> None:
         sock = check_port(host, port)  # raises before anything else is set up
         super().__init__(sock.getsockname()[:2], _Handler, bind_and_activate=False)
         self.socket.close()
@@ -29,45 +58,127 @@ class _Server(ThreadingHTTPServer):
         self.server_address = sock.getsockname()[:2]
         self.page = page
         self.run = run
+        self.count = count
+        self.verbose = verbose
         self._runs: dict[int, bytes] = {}
         self._lock = threading.Lock()
         self.server_activate()
 
     def run_json(self, index: int) -> bytes:
+        """The JSON of run ``index`` (0 <= index < count), built on first use; raises what building raises."""
         with self._lock:
             if index not in self._runs:
                 self._runs[index] = to_json(self.run(index)).encode()
             return self._runs[index]
 
+    def log(self, text: str) -> None:
+        """One line on stderr, when verbose."""
+        if self.verbose:
+            try:
+                sys.stderr.write(f"dlsik viewer: {one_line(text)}\n")
+                sys.stderr.flush()
+            except (OSError, ValueError):
+                pass  # stderr closed: nothing to tell it
+
+    def handle_error(self, request: Any, client_address: Any) -> None:
+        """A failure outside a reply (a client gone mid-reply, a socket error): one line, no traceback."""
+        exc = sys.exc_info()[1]
+        self.log(f"{client_address[0]}: connection ended: {type(exc).__name__}: {exc}")
+
 
 class _Handler(BaseHTTPRequestHandler):
     server: _Server
+    timeout = REQUEST_TIMEOUT
+    default_request_version = "HTTP/1.0"  # so that even an unreadable request line gets a status line
+
+    def parse_request(self) -> bool:
+        if not super().parse_request():
+            return False
+        words = self.requestline.split()
+        if len(words) == 2 or not words[2].startswith("HTTP/1."):  # HTTP/0.9 has no status line: refused
+            self.send_error(HTTPStatus.BAD_REQUEST, "only HTTP/1.0 and 1.1 requests are served")
+            return False
+        if not self.path.startswith("/"):
+            self.send_error(HTTPStatus.BAD_REQUEST, "the request target must be a path starting with '/'")
+            return False
+        return True
 
     def do_GET(self) -> None:
-        path = self.path.split("?", 1)[0]
-        if path in ("/", "/index.html"):
-            self._send(200, "text/html; charset=utf-8", self.server.page)
-            return
-        if path.startswith("/run/") and path.endswith(".json") and path[5:-5].isdigit():
-            try:
-                body = self.server.run_json(int(path[5:-5]))
-            except IndexError:
-                self._send(404, "text/plain", b"no such run")
-                return
-            self._send(200, "application/json", body)
-            return
-        self._send(404, "text/plain", b"not found")
+        self._answer(body=True)
 
-    def _send(self, status: int, kind: str, body: bytes) -> None:
+    def do_HEAD(self) -> None:
+        self._answer(body=False)
+
+    def _answer(self, body: bool) -> None:
+        path = self.path.split("?", 1)[0].split("#", 1)[0]
+        if path in ("/", "/index.html"):
+            self._send(HTTPStatus.OK, "text/html; charset=utf-8", self.server.page, body)
+            return
+        match = _RUN.fullmatch(path)
+        if match is None:
+            self.send_error(HTTPStatus.NOT_FOUND, "not found")
+            return
+        index = int(match.group(1))
+        if not 0 <= index < self.server.count:
+            self.send_error(HTTPStatus.NOT_FOUND, f"no such run: {index} (runs 0 to {self.server.count - 1})"
+                            if self.server.count else "no such run: this page has all its runs")
+            return
+        try:
+            data = self.server.run_json(index)
+        except Exception as exc:  # noqa: BLE001 - any failure to build a scene is this request's 500
+            self.send_error(HTTPStatus.INTERNAL_SERVER_ERROR,
+                            f"internal error: run {index} cannot be shown: {type(exc).__name__}: {exc}")
+            return
+        self._send(HTTPStatus.OK, "application/json", data, body)
+
+    def _status_line(self) -> None:
+        """Every reply starts with a status line (the base class leaves it out for HTTP/0.9)."""
+        if self.request_version == "HTTP/0.9":
+            self.request_version = "HTTP/1.0"
+
+    def _send(self, status: int, kind: str, data: bytes, body: bool = True) -> None:
+        self._status_line()
         self.send_response(status)
         self.send_header("Content-Type", kind)
-        self.send_header("Content-Length", str(len(body)))
+        self.send_header("Content-Length", str(len(data)))
         self.send_header("Cache-Control", "no-store")
+        self.send_header("X-Content-Type-Options", "nosniff")
         self.end_headers()
-        self.wfile.write(body)
+        if body:
+            self.wfile.write(data)
+
+    def send_error(self, code: int, message: str | None = None, explain: str | None = None) -> None:
+        """A reply with status ``code`` (its standard reason phrase) and ``message`` as a one-line text body."""
+        try:
+            reason = self.responses[code][0]
+        except KeyError:
+            reason = "Error"
+        text = one_line(message or reason)
+        self.log_error("%d %s", int(code), text)
+        data = f"{int(code)} {text}\n".encode("utf-8", "replace")
+        self._status_line()
+        self.send_response_only(code, reason)
+        self.send_header("Server", self.version_string())
+        self.send_header("Date", self.date_time_string())
+        self.send_header("Connection", "close")
+        if code >= 200 and code not in (HTTPStatus.NO_CONTENT, HTTPStatus.RESET_CONTENT, HTTPStatus.NOT_MODIFIED):
+            self.send_header("Content-Type", "text/plain; charset=utf-8")
+            self.send_header("Content-Length", str(len(data)))
+            self.send_header("Cache-Control", "no-store")
+            self.end_headers()
+            if self.command != "HEAD":
+                self.wfile.write(data)
+        else:
+            self.end_headers()
+
+    def log_request(self, code: int | str = "-", size: int | str = "-") -> None:
+        pass  # a viewer is not a web server's access log; errors go through log_error
+
+    def log_error(self, format: str, *args: Any) -> None:
+        self.server.log(f'{self.client_address[0]} "{getattr(self, "requestline", "")}": {format % args}')
 
     def log_message(self, format: str, *args: Any) -> None:
-        pass  # a viewer is not a web server's access log
+        self.server.log(format % args)
 
 
 class ViewerHandle:
@@ -121,6 +232,11 @@ class ViewerHandle:
         return f"ViewerHandle(url={self.url!r}, closed={self._closed})"
 
 
-def serve(page: str, run: Callable[[int], dict[str, Any]], host: str, port: int) -> ViewerHandle:
-    """Serve ``page`` (and ``run(i)`` at ``/run/<i>.json``) on ``host:port``; the handle of the server."""
-    return ViewerHandle(_Server(page.encode("utf-8"), run, host, port))
+def serve(page: str, run: Callable[[int], dict[str, Any]], host: str, port: int, *, count: int = 0,
+          verbose: bool = False) -> ViewerHandle:
+    """Serve ``page`` (and ``run(i)`` at ``/run/<i>.json`` for 0 <= i < ``count``) on ``host:port``.
+
+    ``verbose``: log each failed request and each connection error as one line on stderr.
+    Returns the handle of the running server.
+    """
+    return ViewerHandle(_Server(page.encode("utf-8"), run, int(count), host, port, bool(verbose)))
