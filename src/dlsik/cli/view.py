@@ -18,6 +18,7 @@ if TYPE_CHECKING:
 __all__ = ["serve_runs", "view_command"]
 
 _DEFAULT_PORT = 8765
+_MAX_TARGET_BYTES = 2**30  # 8 million poses: far more than a page can show
 
 
 def _robot(robot_name: str | None, urdf: str | None, base: str | None, tip: str | None,
@@ -62,17 +63,21 @@ def _recorded_robot(path: Path) -> str | None:
 @click.option("--eps-band", type=float, default=None,
               help="The damping band eps: the arm's colour and the gauge show sigma_min against it "
                    "(default: the recording's own, else 0.04).")
+@click.option("--verbose", is_flag=True, default=False,
+              help="Log each request the server refuses or fails (and each dropped connection) as one line on stderr.")
 def view_command(robot_name: str | None, urdf: str | None, base: str | None, tip: str | None,
                  recording: str | None, targets: str | None, reach: str | None, export: str | None, port: int,
-                 host: str, eps_band: float | None) -> None:
+                 host: str, eps_band: float | None, verbose: bool) -> None:
     """Show ROBOT (or --urdf PATH --tip LINK) and a recorded run or IK answers in a 3D web viewer.
 
     Starts a server on http://HOST:PORT/ and prints the URL; no display is needed: open the
     URL in a browser on this machine (or forward the port, e.g. ssh -L PORT:127.0.0.1:PORT).
     Ctrl-C stops it. With --export FILE.html, writes the page as one file and exits.
-    Exit status: 0 ok, 1 a recording or port that cannot be used, 2 bad arguments.
+    Exit status: 0 ok, 1 the port cannot be used, 2 bad arguments or bad input (a recording,
+    a map or targets that cannot be read or are of another robot).
     """
     from dlsik import view as viewer
+    from dlsik.view._check import PortError
 
     robot = _robot(robot_name, urdf, base, tip, recording)
     if targets is not None and recording is not None:
@@ -92,26 +97,23 @@ def view_command(robot_name: str | None, urdf: str | None, base: str | None, tip
             click.echo(f"wrote {path} ({path.stat().st_size / 2**20:.1f} MiB); open it in a browser, no server needed")
             return
         if folder:
-            handle = viewer.view_folder(robot, recording, eps_band=eps_band, host=host, port=port, urdf=urdf, base=base)
+            handle = viewer.view_folder(robot, recording, eps_band=eps_band, host=host, port=port, urdf=urdf,
+                                        base=base, verbose=verbose)
         else:
-            handle = viewer.view(robot, recording, host=host, port=port, **shown)
-    except DlsikError as exc:
+            handle = viewer.view(robot, recording, host=host, port=port, verbose=verbose, **shown)
+    except PortError as exc:  # the input was fine; the server could not start
         raise click.ClickException(str(exc)) from exc
     _serve_until_interrupted(handle, robot.name)
 
 
 def _solve(robot: Robot, targets: str) -> tuple[Any, Any]:
     """The IK answers for the target poses saved at ``targets`` (.npy), and the poses."""
-    import numpy as np
-
+    from dlsik.clik._arrayfile import read_npy
     from dlsik.ik import solve_ik_batch
     from dlsik.validation import check_array
 
     try:
-        poses = np.load(targets, allow_pickle=False)
-    except (OSError, ValueError) as exc:
-        raise click.BadParameter(f"cannot read an array from {targets!r}: {exc}", param_hint="--targets") from exc
-    try:
+        poses = read_npy(targets, "targets", max_bytes=_MAX_TARGET_BYTES)
         poses = check_array(poses, "targets", [(4, 4), (None, 4, 4)]).reshape(-1, 4, 4)
     except DlsikError as exc:
         raise click.BadParameter(str(exc), param_hint="--targets") from exc

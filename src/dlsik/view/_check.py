@@ -13,7 +13,11 @@ from dlsik.clik import Recording
 from dlsik.errors import InputError
 from dlsik.model import Robot
 
-__all__ = ["check_eps_band", "check_port", "check_recording", "load_recording"]
+__all__ = ["PortError", "check_eps_band", "check_port", "check_recording", "load_recording"]
+
+
+class PortError(InputError):
+    """The viewer cannot listen on the port asked for (in use, or refused by the system)."""
 
 
 def load_recording(recording: Recording | str | Path, name: str = "recording") -> Recording:
@@ -68,7 +72,8 @@ def check_port(host: str, port: Any) -> socket.socket:
     """A socket bound to ``(host, port)`` (port 0: a free one), ready for ``listen``.
 
     Raises:
-        InputError: the port is not an integer in 0..65535, or is in use on ``host``.
+        InputError: the port is not an integer in 0..65535.
+        PortError: it is in use on ``host``, or the system refuses to listen there.
     """
     if isinstance(port, bool) or not isinstance(port, (int, np.integer)) or not 0 <= int(port) <= 65535:
         raise InputError(f"port: expected an integer in 0..65535 (0: any free port), got {port!r}")
@@ -79,6 +84,6 @@ def check_port(host: str, port: Any) -> socket.socket:
     except OSError as exc:
         sock.close()
         if exc.errno == errno.EADDRINUSE:
-            raise InputError(f"port: {port} on {host} is in use; choose another port, or 0 for any free one") from None
-        raise InputError(f"port: cannot listen on {host}:{port}: {exc.strerror or exc}") from None
+            raise PortError(f"port: {port} on {host} is in use; choose another port, or 0 for any free one") from None
+        raise PortError(f"port: cannot listen on {host}:{port}: {exc.strerror or exc}") from None
     return sock

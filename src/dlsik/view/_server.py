@@ -4,8 +4,8 @@ Routes (GET and HEAD): ``/`` (or ``/index.html``) the page; ``/run/<i>.json`` th
 run i when the page left it out (a folder of recordings: each is computed when first asked
 for). Every request gets a status line and a one-line text body when it is not a success:
 
-- 400: a request the server cannot read (a malformed request line or version, an HTTP/0.9
-  request, a target that is not a path);
+- 400: a request the server cannot read (a malformed request line, method or version, an
+  HTTP/0.9 request, a target that is not a path);
 - 404: no such page, or no such run (``i`` outside ``0 .. count - 1``);
 - 500: the scene of a run could not be built (the body names the error in one line);
 - 501 for methods other than GET and HEAD, 414 and 431 for an over-long line or headers.
@@ -36,6 +36,9 @@ REQUEST_TIMEOUT = 20.0
 
 _RUN = re.compile(r"/run/([0-9]{1,9})\.json")
 """A run's address: ASCII digits only (``str.isdigit`` also takes "²"), at most nine of them."""
+
+_TOKEN = re.compile(r"[!#$%&'*+.^_`|~0-9A-Za-z-]+")
+"""A request method: an HTTP token."""
 
 _CONTROL = {c: f"\\x{c:02x}" for c in (*range(0x20), *range(0x7F, 0xA0))}
 
@@ -97,6 +100,9 @@ class _Handler(BaseHTTPRequestHandler):
         words = self.requestline.split()
         if len(words) == 2 or not words[2].startswith("HTTP/1."):  # HTTP/0.9 has no status line: refused
             self.send_error(HTTPStatus.BAD_REQUEST, "only HTTP/1.0 and 1.1 requests are served")
+            return False
+        if not _TOKEN.fullmatch(self.command or ""):
+            self.send_error(HTTPStatus.BAD_REQUEST, "the method is not a token")
             return False
         if not self.path.startswith("/"):
             self.send_error(HTTPStatus.BAD_REQUEST, "the request target must be a path starting with '/'")
