@@ -35,10 +35,10 @@ def test_export_writes_the_page_and_exits(wrist_run: dlsik.Recording, tmp_path: 
     assert "window.DLSIK" in (tmp_path / "run.html").read_text(encoding="utf-8")
 
 
-def test_a_recording_of_another_robot_exits_1(wrist_run: dlsik.Recording, tmp_path: Path) -> None:
+def test_a_recording_of_another_robot_exits_2(wrist_run: dlsik.Recording, tmp_path: Path) -> None:
     wrist_run.save(tmp_path / "run.npz")
     code, out = _run("ur5", "--recording", str(tmp_path / "run.npz"), "--export", str(tmp_path / "x.html"))
-    assert code == 1
+    assert code == 2  # bad input, as everywhere else
     assert "Error: recording: the recording was made on robot 'irb2000', not on 'ur5'" in out
     assert not (tmp_path / "x.html").exists()
 
@@ -103,3 +103,50 @@ def test_targets_of_a_bad_shape_are_refused(tmp_path: Path) -> None:
     code, out = _run("irb2000", "--targets", str(tmp_path / "targets.npy"), "--export", str(tmp_path / "ik.html"))
     assert code == 2
     assert "targets: expected shape" in out
+
+
+def _crafted(tmp_path: Path, wrist_run: dlsik.Recording) -> dict[str, Path]:
+    """Files that are not recordings, or recordings that do not add up."""
+    good = wrist_run.save(tmp_path / "good.npz")
+    np.save(tmp_path / "array.npy", np.zeros(3))
+    (tmp_path / "empty.npz").write_bytes(b"")
+    (tmp_path / "text.npz").write_text("t q1 q2\n0 0.1 0.2\n", encoding="utf-8")
+    with np.load(good) as z:
+        arrays = {k: z[k] for k in z.files}
+    np.savez(tmp_path / "short_t.npz", **{**arrays, "t": arrays["t"][:-1]})
+    np.savez(tmp_path / "complex_q.npz", **{**arrays, "q": arrays["q"].astype(complex)})
+    meta = str(arrays["__meta__"])
+    np.savez(tmp_path / "text_gain.npz", **{**arrays, "__meta__": np.array(meta.replace('"gain": [100.0, 100.0]',
+                                                                                          '"gain": ["fast", 1]'))})
+    return {"array.npy": tmp_path / "array.npy", "empty": tmp_path / "empty.npz", "text": tmp_path / "text.npz",
+            "short t": tmp_path / "short_t.npz", "complex q": tmp_path / "complex_q.npz",
+            "text gain": tmp_path / "text_gain.npz"}
+
+
+EXPECTED = {"array.npy": "is a single .npy array", "empty": "is empty, not a .npz archive",
+            "text": "is not a .npz archive (a zip of .npy arrays)", "short t": "q: expected shape (N, n) with N = 300",
+            "complex q": "member 'q.npy': expected an array of real numbers, booleans or text, got dtype complex128",
+            "text gain": "gain: expected two finite numbers >= 0 (k_p, k_o) [1/s], got ['fast', 1]"}
+
+
+@pytest.mark.parametrize("robot", [[], ["irb2000"]], ids=["named-by-the-file", "given"])
+def test_a_crafted_recording_exits_2_with_one_line(wrist_run: dlsik.Recording, tmp_path: Path, robot: list) -> None:
+    for what, path in _crafted(tmp_path, wrist_run).items():
+        code, out = _run(*robot, "--recording", str(path), "--export", str(tmp_path / "x.html"))
+        assert code == 2, (what, out)
+        assert EXPECTED[what] in out, (what, out)
+        assert "pickle" not in out and "Traceback" not in out and out.count("\n") == 1, (what, out)
+    assert not (tmp_path / "x.html").exists()
+
+
+def test_targets_that_are_text_exit_2_without_numpy_s_pickle_message(tmp_path: Path) -> None:
+    (tmp_path / "targets.npy").write_text("1 0 0 0\n", encoding="utf-8")
+    code, out = _run("irb2000", "--targets", str(tmp_path / "targets.npy"), "--export", str(tmp_path / "ik.html"))
+    assert code == 2
+    assert "targets: " in out and "not a .npy array" in out and "pickle" not in out
+
+
+def test_a_bad_eps_band_exits_2() -> None:
+    code, out = _run("irb2000", "--eps-band", "nan", "--export", "unused.html")
+    assert code == 2
+    assert "eps_band: expected a positive finite number, got nan" in out

@@ -49,10 +49,19 @@ def test_a_recording_of_another_robot_is_refused(wrist_run: dlsik.Recording) -> 
         view(dlsik.load_robot("puma560"), wrist_run, port=0)
 
 
+def _first_joints(rec: dlsik.Recording, k: int) -> dlsik.Recording:
+    """``rec`` as if it had been made on an arm of its first ``k`` joints (every per-joint field cut)."""
+    cut = lambda r: dataclasses.replace(r, samples=r.samples[:k], max_excess=r.max_excess[:k])  # noqa: E731
+    return dataclasses.replace(rec, q=rec.q[:, :k], dq=rec.dq[:, :k], velocity_limits=rec.velocity_limits[:k],
+                               singular_values=rec.singular_values[:, :k], joint_names=rec.joint_names[:k],
+                               position_limits=cut(rec.position_limits), speed_limits=cut(rec.speed_limits),
+                               saturated=rec.saturated[:, :k], limit_conflict=rec.limit_conflict[:, :k])
+
+
 def test_a_folder_with_a_foreign_recording_names_it(irb2000: dlsik.Robot, wrist_run: dlsik.Recording,
                                                     tmp_path: Path) -> None:
     wrist_run.save(tmp_path / "ok.npz")
-    dataclasses.replace(wrist_run, q=wrist_run.q[:, :5]).save(tmp_path / "short.npz")
+    _first_joints(wrist_run, 5).save(tmp_path / "short.npz")
     with pytest.raises(InputError, match=r"recording short.npz: the recording \('irb2000'\) has 5 joints"):
         view_folder(irb2000, tmp_path, port=0)
 
@@ -133,3 +142,40 @@ def test_a_missing_meshcat_bundle_says_how_to_install(monkeypatch: pytest.Monkey
     finally:
         monkeypatch.undo()
         _page.meshcat_bundle.cache_clear()
+
+
+_VISUAL_ARM = """<robot name="r"><link name="base"><visual>{visual}</visual></link><link name="l1"/>
+<joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+<limit lower="-1" upper="1" velocity="1" effort="1"/></joint></robot>"""
+
+
+@pytest.mark.parametrize(("visual", "message"), [
+    ('<geometry><cylinder radius="abc" length="1"/></geometry>',
+     r"urdf: <cylinder> of link 'base' \(line 1\): radius: expected one number, finite and within \[0, 1e\+06\], got 'abc'"),
+    ('<origin xyz="nan 0 0"/><geometry><sphere radius="0.1"/></geometry>',
+     r"urdf: <origin> of link 'base' \(line 1\): xyz: expected 3 numbers, finite and within \[-1e\+06, 1e\+06\], got 'nan 0 0'"),
+    ('<origin rpy="0 0 inf"/><geometry><box size="1 1 1"/></geometry>', r"<origin> of link 'base' .*: rpy: expected 3 numbers"),
+    ('<geometry><box size="1 2"/></geometry>', r"<box> of link 'base' .*: size: expected 3 numbers"),
+    ('<geometry><sphere radius="-1"/></geometry>', r"<sphere> of link 'base' .*: radius: expected one number"),
+    ('<geometry><mesh filename="m.stl" scale="1 x 1"/></geometry>', r"<mesh> of link 'base' .*: scale: expected 3 numbers"),
+])
+def test_bad_urdf_visual_values_are_a_urdf_error(tmp_path: Path, visual: str, message: str) -> None:
+    path = tmp_path / "arm.urdf"
+    path.write_text(_VISUAL_ARM.format(visual=visual), encoding="utf-8")
+    (tmp_path / "m.stl").write_bytes(b"m".ljust(80) + bytes(4))
+    robot = dlsik.Robot.from_urdf(path, tip="l1")
+    with pytest.raises(dlsik.errors.UrdfError, match=message):
+        export_html(robot, tmp_path / "page.html")
+
+
+def test_bad_urdf_visual_values_exit_2_on_the_command_line(tmp_path: Path) -> None:
+    from click.testing import CliRunner
+
+    from dlsik.cli import main
+
+    path = tmp_path / "arm.urdf"
+    path.write_text(_VISUAL_ARM.format(visual='<geometry><cylinder radius="abc" length="1"/></geometry>'),
+                    encoding="utf-8")
+    result = CliRunner().invoke(main, ["view", "--urdf", str(path), "--tip", "l1", "--export", str(tmp_path / "p.html")])
+    assert result.exit_code == 2, result.output
+    assert "radius: expected one number" in result.output and "internal error" not in result.output

@@ -55,9 +55,11 @@ _AT_LEAST_ONE = ("n", "s", "k", "L")
 _ORIENTATION_MODES = ("quaternion", "angle-axis")
 
 
-def _shape_text(dims: tuple[str | int, ...], sizes: Mapping[str, int]) -> str:
-    shown = [f"{d}={sizes[d]}" if isinstance(d, str) and d in sizes else str(d) for d in dims]
-    return "(" + ", ".join(shown) + ("," if len(shown) == 1 else "") + ")"
+def _expected(dims: tuple[str | int, ...], sizes: Mapping[str, int], first: Mapping[str, str]) -> str:
+    """``(N, n)``, followed by the sizes already fixed by other fields: ``with N = 7 as in t``."""
+    text = "(" + ", ".join(map(str, dims)) + ("," if len(dims) == 1 else "") + ")"
+    known = [f"{d} = {sizes[d]} as in {first[d]}" for d in dict.fromkeys(dims) if isinstance(d, str) and d in sizes]
+    return text + (" with " + ", ".join(known) if known else "")
 
 
 def check_layout(arrays: Mapping[str, tuple[tuple[int, ...], np.dtype]], where: str) -> dict[str, int]:
@@ -89,16 +91,13 @@ def check_layout(arrays: Mapping[str, tuple[tuple[int, ...], np.dtype]], where: 
         shape, dtype = arrays[name]
         if dtype.kind not in _ACCEPTED[kind]:
             raise InputError(f"{where}: {name}: expected {_KIND_NAMES[kind]}, got dtype {dtype}")
-        if len(shape) != len(dims) or any(isinstance(d, int) and d != s for d, s in zip(dims, shape)):
-            raise ShapeError(f"{where}: {name}: expected shape {_shape_text(dims, sizes)}, got {tuple(shape)}")
+        fits = len(shape) == len(dims) and all(
+            s == (d if isinstance(d, int) else sizes.get(d, s)) for d, s in zip(dims, shape))
+        if not fits:
+            raise ShapeError(f"{where}: {name}: expected shape {_expected(dims, sizes, first)}, got {tuple(shape)}")
         for d, s in zip(dims, shape):
-            if not isinstance(d, str):
-                continue
-            if d in sizes and sizes[d] != s:
-                raise ShapeError(f"{where}: {name}: expected shape {_shape_text(dims, sizes)} "
-                                 f"({d} as in {first[d]}), got {tuple(shape)}")
-            sizes.setdefault(d, int(s))
-            first.setdefault(d, name)
+            if isinstance(d, str) and d not in sizes:
+                sizes[d], first[d] = int(s), name
     for d in _AT_LEAST_ONE:
         if sizes.get(d, 1) < 1:
             raise ShapeError(f"{where}: {first[d]}: expected at least one column ({d} >= 1), got {arrays[first[d]][0]}")
