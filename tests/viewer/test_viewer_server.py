@@ -57,7 +57,7 @@ def test_a_path_that_is_no_page_is_404_with_one_line(server, capfd: pytest.Captu
     assert _quiet(capfd) == ""
 
 
-@pytest.mark.parametrize("request_bytes", [b"GARBAGE\r\n\r\n", b"GET /\r\n\r\n", b"GET / HTTP/0.9\r\n\r\n",
+@pytest.mark.parametrize("request_bytes", [b"GARBAGE\r\n\r\n", b"\r\n", b" \t\r\n", b"GET /\r\n\r\n", b"GET / HTTP/0.9\r\n\r\n",
                                            b"GET http://elsewhere/ HTTP/1.1\r\n\r\n", b"GET / HTTP/x.y\r\n\r\n",
                                            b"GET / HTTP/1.1 extra\r\n\r\n", b"\xff\xfe / HTTP/1.1\r\n\r\n"])
 def test_a_request_that_cannot_be_read_is_400(server, capfd: pytest.CaptureFixture[str], request_bytes: bytes) -> None:

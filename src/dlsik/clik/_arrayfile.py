@@ -20,6 +20,7 @@ Every failure is an :class:`~dlsik.errors.InputError` naming the file and the me
 from __future__ import annotations
 
 import math
+import tokenize
 import zipfile
 import zlib
 from dataclasses import dataclass
@@ -45,7 +46,8 @@ MAX_MEMBERS = 1000
 _NPY_MAGIC = b"\x93NUMPY"
 _KINDS = "biufU"  # booleans, integers, floating point and text: what dlsik's files hold
 _READ_ERRORS = (ValueError, OSError, EOFError, zipfile.BadZipFile, zlib.error, NotImplementedError)
-_HEADER_ERRORS = (ValueError, TypeError, SyntaxError, KeyError, OverflowError, RecursionError, MemoryError)
+_HEADER_ERRORS = (ValueError, TypeError, SyntaxError, KeyError, OverflowError, RecursionError, MemoryError,
+                  tokenize.TokenError)  # what numpy's parser of the header text may raise on any text
 
 
 @dataclass(frozen=True)

@@ -4,8 +4,8 @@ Routes (GET and HEAD): ``/`` (or ``/index.html``) the page; ``/run/<i>.json`` th
 run i when the page left it out (a folder of recordings: each is computed when first asked
 for). Every request gets a status line and a one-line text body when it is not a success:
 
-- 400: a request the server cannot read (a malformed request line, method or version, an
-  HTTP/0.9 request, a target that is not a path);
+- 400: a request the server cannot read (a blank or malformed request line, method or
+  version, an HTTP/0.9 request, a target that is not a path);
 - 404: no such page, or no such run (``i`` outside ``0 .. count - 1``);
 - 500: the scene of a run could not be built (the body names the error in one line);
 - 501 for methods other than GET and HEAD, 414 and 431 for an over-long line or headers.
@@ -19,8 +19,10 @@ a daemon thread; :meth:`ViewerHandle.close` stops it and frees the port.
 from __future__ import annotations
 
 import re
+import socket
 import sys
 import threading
+import time
 from collections.abc import Callable
 from http import HTTPStatus
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
@@ -36,6 +38,9 @@ REQUEST_TIMEOUT = 20.0
 
 _RUN = re.compile(r"/run/([0-9]{1,9})\.json")
 """A run's address: ASCII digits only (``str.isdigit`` also takes "²"), at most nine of them."""
+
+_DRAIN_BYTES = 2**20
+_DRAIN_SECONDS = 1.0
 
 _TOKEN = re.compile(r"[!#$%&'*+.^_`|~0-9A-Za-z-]+")
 """A request method: an HTTP token."""
@@ -96,6 +101,8 @@ class _Handler(BaseHTTPRequestHandler):
 
     def parse_request(self) -> bool:
         if not super().parse_request():
+            if not self.requestline.split():  # a blank request line: the base class closes without a word
+                self.send_error(HTTPStatus.BAD_REQUEST, "empty request line")
             return False
         words = self.requestline.split()
         if len(words) == 2 or not words[2].startswith("HTTP/1."):  # HTTP/0.9 has no status line: refused
@@ -176,6 +183,27 @@ class _Handler(BaseHTTPRequestHandler):
                 self.wfile.write(data)
         else:
             self.end_headers()
+
+    def finish(self) -> None:
+        """After the reply: read (and drop) what the client still sends, briefly, before closing.
+
+        Closing a socket with unread input makes the system reset the connection, and a reset
+        can destroy a reply the client has not read yet (an error answered before the whole
+        request arrived). At most ``_DRAIN_BYTES`` are read, for at most ``_DRAIN_SECONDS``.
+        """
+        super().finish()
+        try:
+            self.connection.shutdown(socket.SHUT_WR)
+            deadline = time.monotonic() + _DRAIN_SECONDS
+            drained = 0
+            while drained < _DRAIN_BYTES and (left := deadline - time.monotonic()) > 0:
+                self.connection.settimeout(left)
+                chunk = self.connection.recv(65536)
+                if not chunk:
+                    break
+                drained += len(chunk)
+        except OSError:
+            pass  # the client is gone or silent: nothing more to protect
 
     def log_request(self, code: int | str = "-", size: int | str = "-") -> None:
         pass  # a viewer is not a web server's access log; errors go through log_error
