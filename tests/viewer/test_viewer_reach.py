@@ -123,7 +123,7 @@ def test_cli_reach_flag_exports_the_map(ur5_store: Path, tmp_path: Path) -> None
 
 def test_cli_refuses_the_map_of_another_robot(ur5_store: Path, tmp_path: Path) -> None:
     code, out = _cli("irb2000", "--reach", str(ur5_store), "--export", str(tmp_path / "x.html"))
-    assert code == 1
+    assert code == 2  # bad input
     assert "Error: reach: the map was computed on robot 'ur5', not on 'irb2000'" in out
     assert not (tmp_path / "x.html").exists()
 
