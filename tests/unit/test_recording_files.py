@@ -221,3 +221,15 @@ def test_a_nan_in_the_json_header_is_refused(good: Path, tmp_path: Path) -> None
         meta["dt"] = float("nan")  # json.dumps writes NaN, which is not JSON
 
     _refused(edited(good, tmp_path / "nan.npz", nan_dt), r"__meta__: not a JSON header \(NaN is not JSON\)")
+
+
+def test_a_npy_header_length_of_2_gib_is_refused_before_reading_it(good: Path, tmp_path: Path) -> None:
+    liar = b"\x93NUMPY\x02\x00" + (2**31 - 1).to_bytes(4, "little") + b"{"
+    path = write_members(tmp_path / "long_header.npz", {**members(good), "q.npy": liar})
+    tracemalloc.start()
+    try:
+        _refused(path, r"member 'q\.npy': the \.npy header claims 2147483647 bytes, more than the 10000 read")
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 2**20

@@ -19,6 +19,7 @@ Every failure is an :class:`~dlsik.errors.InputError` naming the file and the me
 
 from __future__ import annotations
 
+import io
 import math
 import tokenize
 import zipfile
@@ -81,8 +82,14 @@ def read_header(fp: IO[bytes], where: str) -> ArrayHeader:
     readers = {(1, 0): npy_format.read_array_header_1_0, (2, 0): npy_format.read_array_header_2_0}
     if version not in readers:
         raise InputError(f"{where}: .npy format version {version[0]}.{version[1]} is not read (1.0 and 2.0 are)")
+    # the header's length is checked here, before numpy reads (and allocates) that many bytes
+    prefix = _read_exactly(fp, 2 if version == (1, 0) else 4, where, "the .npy header length")
+    length = int.from_bytes(prefix, "little")
+    if length > MAX_HEADER_BYTES:
+        raise InputError(f"{where}: the .npy header claims {length} bytes, more than the {MAX_HEADER_BYTES} read")
+    text = _read_exactly(fp, length, where, "the .npy header")
     try:
-        shape, fortran, dtype = readers[version](fp, max_header_size=MAX_HEADER_BYTES)
+        shape, fortran, dtype = readers[version](io.BytesIO(prefix + text), max_header_size=MAX_HEADER_BYTES)
     except _HEADER_ERRORS + _READ_ERRORS as exc:
         raise InputError(f"{where}: the .npy header cannot be read ({_reason(exc)})") from None
     if any(d < 0 for d in shape):
@@ -91,6 +98,17 @@ def read_header(fp: IO[bytes], where: str) -> ArrayHeader:
         raise InputError(f"{where}: expected an array of real numbers, booleans or text, got dtype {dtype}")
     return ArrayHeader(tuple(int(d) for d in shape), dtype, bool(fortran), math.prod(shape) * dtype.itemsize,
                        int(fp.tell()))
+
+
+def _read_exactly(fp: IO[bytes], count: int, where: str, what: str) -> bytes:
+    """``count`` bytes (a small, checked count) from ``fp``; an InputError when the file ends first."""
+    try:
+        data = fp.read(count)
+    except _READ_ERRORS as exc:
+        raise InputError(f"{where}: {what} cannot be read ({_reason(exc)})") from None
+    if len(data) != count:
+        raise InputError(f"{where}: the file ends inside {what} ({len(data)} of {count} bytes)")
+    return data
 
 
 def _reason(exc: BaseException) -> str:
