@@ -233,3 +233,10 @@ def test_a_npy_header_length_of_2_gib_is_refused_before_reading_it(good: Path, t
     finally:
         tracemalloc.stop()
     assert peak < 2**20
+
+
+def test_an_empty_array_of_an_impossible_shape_is_refused(good: Path, tmp_path: Path) -> None:
+    parts = members(good)
+    parts["q.npy"] = parts["q.npy"].replace(b"(7, 3)", f"(0, {2**61})".encode())  # no bytes, yet no array
+    path = write_members(tmp_path / "impossible.npz", parts)
+    _refused(path, r"member 'q\.npy': the \.npy header gives shape \(0, 2305843009213693952\), too large for any array")

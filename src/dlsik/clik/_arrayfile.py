@@ -94,6 +94,8 @@ def read_header(fp: IO[bytes], where: str) -> ArrayHeader:
         raise InputError(f"{where}: the .npy header cannot be read ({_reason(exc)})") from None
     if any(d < 0 for d in shape):
         raise InputError(f"{where}: the .npy header gives a negative dimension, shape {shape}")
+    if math.prod(max(int(d), 1) for d in shape) * max(dtype.itemsize, 1) >= 2**63:  # even with a zero in it
+        raise InputError(f"{where}: the .npy header gives shape {shape}, too large for any array")
     if dtype.hasobject or dtype.fields is not None or dtype.subdtype is not None or dtype.kind not in _KINDS:
         raise InputError(f"{where}: expected an array of real numbers, booleans or text, got dtype {dtype}")
     return ArrayHeader(tuple(int(d) for d in shape), dtype, bool(fortran), math.prod(shape) * dtype.itemsize,
