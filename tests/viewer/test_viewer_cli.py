@@ -149,4 +149,4 @@ def test_targets_that_are_text_exit_2_without_numpy_s_pickle_message(tmp_path: P
 def test_a_bad_eps_band_exits_2() -> None:
     code, out = _run("irb2000", "--eps-band", "nan", "--export", "unused.html")
     assert code == 2
-    assert "eps_band: expected a positive finite number, got nan" in out
+    assert "--eps-band: expected a positive finite number, got nan" in out

@@ -172,11 +172,20 @@ def _held(rb: RowBlocks, k: int, n: int) -> bool:
 
 @nb.njit(cache=True, error_model="numpy")
 def row_value(a: FloatArray, b: FloatArray, rb: RowBlocks, k: int, n: int) -> float:
-    """The bound row k passes at s = 1 (the value it is held at)."""
+    """The bound row k passes at s = 1 (the value it is held at); when rounding puts the row on
+    its bound, the bound on the side the task moves it to (never an infinite one)."""
     v = 0.0
+    al = 0.0
     for j in range(n):
         v += rb.C[k, j] * (a[j] + b[j])
-    return rb.lo[k] if v < rb.lo[k] else rb.hi[k]
+        al += rb.C[k, j] * a[j]
+    lo = rb.lo[k]
+    hi = rb.hi[k]
+    if v < lo:
+        return lo
+    if v > hi:
+        return hi
+    return lo if (al < 0.0 and math.isfinite(lo)) or not math.isfinite(hi) else hi
 
 
 @nb.njit(cache=True, error_model="numpy")
