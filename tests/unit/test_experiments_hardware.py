@@ -13,10 +13,10 @@ from dlsik.experiments.hardware import (
     HardwareCase,
     _simulate,
     hardware_cases,
-    hardware_verdicts,
     run_hardware,
 )
 from dlsik.experiments.methods import Parameters
+from dlsik.report.hardware import hardware_verdicts
 from dlsik.experiments.scenarios import build_scenario
 
 P = Parameters()

@@ -16,7 +16,7 @@ step, ``limits=None``: the method under test is the plain band law):
 Every run reports the commanded (pre-saturation) and applied peak speeds against the limits,
 the applied peak acceleration, the true pose errors (position [m], rotation angle [rad]), their
 RMS off the band, the final errors and the estimator's largest error against the exact s_min of
-the Jacobian the controller saw. The verdicts of :func:`hardware_verdicts` read those numbers.
+the Jacobian the controller saw. The verdicts of :func:`dlsik.report.hardware.hardware_verdicts` read those numbers.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ import numpy as np
 from dlsik.experiments.methods import Parameters, get_run
 from dlsik.experiments.scenarios import SCENARIOS, Scenario
 
-__all__ = ["HardwareCase", "hardware_cases", "run_hardware", "hardware_verdicts", "HARDWARE_THRESHOLDS"]
+__all__ = ["HardwareCase", "hardware_cases", "run_hardware", "HARDWARE_THRESHOLDS"]
 
 HARDWARE_THRESHOLDS = {
     "final_position": 1e-4,  # [m]: a few encoder counts at the tool
@@ -196,44 +196,6 @@ def run_hardware(scenarios: Mapping[str, Scenario], p: Parameters, *, progress: 
             if progress is not None:
                 progress(len(sc.trajectory.times(case.dt)))
     return out
-
-
-def hardware_verdicts(hw: dict[str, Any], eps: float) -> list[dict[str, Any]]:
-    """One row per hardware case: the band law within the limits as commanded, its estimator,
-    its accuracy off the band and the convergence at the end (:data:`HARDWARE_THRESHOLDS`), each
-    "supported" / "partly" / "not supported" over the scenarios."""
-    from dlsik.report.claims import combine
-
-    th = HARDWARE_THRESHOLDS
-    rows = []
-    for case in hw["cases"]:
-        label = case["label"]
-        checks: dict[str, list[str]] = {"feasible": [], "estimator": [], "accurate": [], "converges": []}
-        for runs in hw["scenarios"].values():
-            r = runs.get(label, {})
-            if r.get("diverged"):
-                for v in checks.values():
-                    v.append("not supported")
-                continue
-            checks["feasible"].append(
-                "supported" if r["commanded_peak_speed_ratio"] <= 1.0 else "not supported"
-            )
-            checks["estimator"].append(
-                "supported" if r["max_estimator_error"] < th["estimate_rel"] * eps else "not supported"
-            )
-            rms = r["rms_position_error_outside_band"]
-            checks["accurate"].append(
-                "not evaluable"
-                if not math.isfinite(rms)
-                else ("supported" if rms < th["accurate_outside"] else "not supported")
-            )
-            ok = (
-                r["final_position_error"] < th["final_position"]
-                and r["final_orientation_error"] < th["final_orientation"]
-            )
-            checks["converges"].append("supported" if ok else "not supported")
-        rows.append({"case": label, **{k: combine(v) for k, v in checks.items()}})
-    return rows
 
 
 def hardware_samples(scenarios: Mapping[str, Scenario], p: Parameters) -> int:

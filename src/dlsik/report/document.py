@@ -102,7 +102,8 @@ def metrics_json(res: Any, seconds: dict[str, float] | None = None) -> dict[str,
     }
     hw = res.extra.get("hardware")
     if hw:
-        from dlsik.experiments.hardware import HARDWARE_THRESHOLDS, hardware_verdicts
+        from dlsik.experiments.hardware import HARDWARE_THRESHOLDS
+        from dlsik.report.hardware import hardware_verdicts
 
         doc["hardware"] = json_ready(
             {
