@@ -1,12 +1,18 @@
 # Quick start: `make demo` (the reproduction report) and `make test` (the suite).
-# Both create .venv on first use and install the package into it.
+# Both create .venv on first use: `demo` installs the package alone (its dependencies are all
+# the reproduction and its figures need), `test` adds the test extra to the same .venv.
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.dlsik-installed
+CORE_STAMP := $(VENV)/.dlsik-core-installed
 RESULTS ?= results
+# the placo and EmbodiK servo peers pin Pinocchio 3.8: an environment of their own (make peers-venv)
+PEERS_VENV := .venv-peers-cpp
+PEERS_CPP ?= "placo>=0.10,<1" "embodik>=0.23,<1"
 
-.PHONY: test demo bench docs install clean browser fuzz compat compat-oldest
+.PHONY: test demo bench bench-check bench-docs bench-results bench-peers peers-venv docs install clean browser \
+	fuzz compat compat-oldest
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -14,7 +20,12 @@ $(BIN)/python:
 
 $(STAMP): pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet -e ".[test]"
-	touch $(STAMP)
+	touch $(STAMP) $(CORE_STAMP)
+
+# the package and its dependencies only (no extra): what `make demo` needs
+$(CORE_STAMP): pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install --quiet -e .
+	touch $(CORE_STAMP)
 
 install: $(STAMP)
 
@@ -34,14 +45,41 @@ test: $(STAMP) browser
 	$(BIN)/dlsik warmup --quiet
 	$(BIN)/python -m pytest
 
-demo: $(STAMP)
+demo: $(CORE_STAMP)
 	$(BIN)/dlsik warmup
 	$(BIN)/dlsik reproduce --out $(RESULTS)
 	@echo "report: $(RESULTS)/report.md"
 
-bench: $(STAMP)
+# the peers of the benchmarks (roboticstoolbox, TRAC-IK, pink, mink, daqp) into .venv
+bench-peers: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e ".[peers]"
+
+bench: bench-peers
 	$(BIN)/dlsik bench
+
+# every benchmark in its quick mode against benchmarks/floors.toml (exit 1 when a check is worse
+# than its floor by more than its band); peers that are not installed are skipped and said so
+bench-check: $(STAMP)
+	$(BIN)/dlsik warmup --quiet
+	$(BIN)/python benchmarks/check.py
+
+# the full benchmarks, each writing benchmarks/results/NAME.json; then `make bench-docs`
+BENCHMARKS ?= kinematics inverse clik servo ik kernel_args urdf_load reach coldstart views
+bench-results: bench-peers
+	$(BIN)/dlsik warmup --quiet
+	for b in $(BENCHMARKS); do $(BIN)/python benchmarks/$$b.py || exit 1; done
+
+# the tables of README.md and docs/benchmarks.md from benchmarks/results/*.json
+bench-docs: $(CORE_STAMP)
+	$(BIN)/python -m dlsik.bench.render README.md docs/benchmarks.md
+
+$(PEERS_VENV)/bin/python:
+	$(PYTHON) -m venv $(PEERS_VENV)
+	$(PEERS_VENV)/bin/python -m pip install --quiet --upgrade pip
+
+peers-venv: | $(PEERS_VENV)/bin/python
+	$(PEERS_VENV)/bin/python -m pip install --quiet $(PEERS_CPP)
+	@$(PEERS_VENV)/bin/python -c "import importlib.metadata as m; print('$(PEERS_VENV):', ', '.join(d + ' ' + m.version(d) for d in ('placo', 'embodik', 'pin')))"
 
 docs: $(STAMP)
 	$(BIN)/python -m pip install --quiet -e ".[docs]"
@@ -49,7 +87,7 @@ docs: $(STAMP)
 	@echo "documentation: site/index.html"
 
 clean:
-	rm -rf $(VENV) $(RESULTS) .pytest_cache site
+	rm -rf $(VENV) $(PEERS_VENV) $(RESULTS) .pytest_cache site
 
 # the long fuzz runs (fresh seeds, thousands of cases per target); CI runs the short fixed-seed ones
 fuzz: $(STAMP)

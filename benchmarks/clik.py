@@ -23,6 +23,7 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import sys
 import time
 
 # one BLAS thread: faster for the 6x6 NumPy calls of the peer (the default threads only add overhead)
@@ -35,7 +36,10 @@ import dlsik  # noqa: E402
 from dlsik import damping  # noqa: E402
 from dlsik.clik import Clik  # noqa: E402
 from dlsik.inverse import DampedInverse  # noqa: E402
+from dlsik.bench.results import Results  # noqa: E402
 from dlsik.singular import ExactSVD, InverseIteration  # noqa: E402
+
+from _common import add_output_args, output_path  # noqa: E402
 
 
 def _pin_model(robot: dlsik.Robot):  # type: ignore[no-untyped-def]
@@ -105,8 +109,15 @@ def _best(fns: dict, args: list, repeats: int) -> dict:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer repeats")
+    add_output_args(parser)
     args = parser.parse_args()
-    import pinocchio as pin
+    res = Results("clik", args.quick, dists=("dlsik", "numpy", "numba", "pin"))
+    try:
+        import pinocchio as pin
+    except ImportError:
+        res.skip("pinocchio+numpy: pin not installed (the peers extra)")
+        res.write(output_path(args, "clik"))
+        sys.exit(0)
 
     from dlsik.experiments.scenarios import build_scenario
 
@@ -145,6 +156,12 @@ def main() -> None:
     for key, t in best.items():
         print(f"{key:32s} {t * 1e6:8.2f} {t / ref:13.3f}")
     print(f"target: dlsik online / pinocchio+numpy <= 0.5 -> {'met' if best['dlsik online'] / ref <= 0.5 else 'NOT met'}")
+    res.figures = {"robot": "irb2000", "fk_agreement_m": float(agree), "dq_agreement": float(diff),
+                   "rows": [{"case": key, "us": t * 1e6, "ratio": t / ref} for key, t in best.items()]}
+    for key, name in (("dlsik online", "online_over_pin"), ("dlsik exact", "exact_over_pin")):
+        res.check(name, best[key] / ref, better="lower", unit="time ratio", peer="pinocchio+numpy",
+                  what=f"one CLIK step, IRb2000: {key} / Pinocchio + NumPy")
+    res.write(output_path(args, "clik"))
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 """First use in seconds: each step in a fresh process, with an empty numba cache and a warm one.
 
-Usage: ``python benchmarks/coldstart.py``
+Usage: ``python benchmarks/coldstart.py [--quick]``
 
 Every figure is the wall-clock time of a fresh Python process (``subprocess``), started with
 ``NUMBA_CACHE_DIR`` pointing at a temporary folder: an empty one ("cold": every kernel the
@@ -9,10 +9,15 @@ cache). Inside each process numba's compile events are recorded, so the table al
 many kernels the step compiled (a command compiles only what it uses). Targets (issue 11):
 ``import dlsik`` <= 1 s cold and compiles nothing; the first ``solve_ik`` of a cold process
 <= 10 s; a warm process's whole ``dlsik ik`` <= 1.5 s.
+
+``--quick`` (``make bench-check``) runs the import and the first ``solve_ik`` cold, and the
+warm rows on this environment's own cache (``dlsik warmup`` run beforehand) instead of a
+fresh cache filled by a whole warmup.
 """
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import platform
@@ -24,6 +29,9 @@ import time
 
 import numba
 import numpy as np
+
+from _common import add_output_args, output_path
+from dlsik.bench.results import Results
 
 RUN = """
 import json, sys, time
@@ -60,8 +68,12 @@ STEPS = {
 }
 
 
-def _run(step: str, cache: str) -> dict[str, float]:
-    env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+QUICK_COLD = ("import dlsik", "first solve_ik (UR5)")
+
+
+def _run(step: str, cache: str | None) -> dict[str, float]:
+    """One fresh process running ``step`` with NUMBA_CACHE_DIR=cache (None: this environment's)."""
+    env = dict(os.environ) if cache is None else dict(os.environ, NUMBA_CACHE_DIR=cache)
     t0 = time.perf_counter()
     r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     out = subprocess.run([sys.executable, "-c", RUN.format(step=step)], env=env, capture_output=True,
@@ -85,18 +97,31 @@ def _machine() -> str:
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true",
+                        help="cold: import and first solve_ik only; warm: this environment's cache")
+    add_output_args(parser)
+    args = parser.parse_args()
+    res = Results("coldstart", args.quick)
     print(f"machine: {_machine()}")
     rows = []
     for name, step in STEPS.items():
+        if args.quick and name not in QUICK_COLD:
+            continue
         with tempfile.TemporaryDirectory(prefix="dlsik-cold-") as cold:
             rows.append((name, "cold", _run(step, cold)))
-    with tempfile.TemporaryDirectory(prefix="dlsik-warm-") as warm:
-        t0 = time.perf_counter()
-        subprocess.run([sys.executable, "-m", "dlsik.cli", "warmup", "--quiet"], check=True, timeout=3600,
-                       env=dict(os.environ, NUMBA_CACHE_DIR=warm), capture_output=True)
-        print(f"dlsik warmup into an empty cache: {time.perf_counter() - t0:.1f} s")
+    if args.quick:
         for name, step in STEPS.items():
-            rows.append((name, "warm", _run(step, warm)))
+            rows.append((name, "warm", _run(step, None)))
+    else:
+        with tempfile.TemporaryDirectory(prefix="dlsik-warm-") as warm:
+            t0 = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "dlsik.cli", "warmup", "--quiet"], check=True, timeout=3600,
+                           env=dict(os.environ, NUMBA_CACHE_DIR=warm), capture_output=True)
+            res.figures["warmup_s"] = time.perf_counter() - t0
+            print(f"dlsik warmup into an empty cache: {res.figures['warmup_s']:.1f} s")
+            for name, step in STEPS.items():
+                rows.append((name, "warm", _run(step, warm)))
     print("(process: wall clock of the whole process; cpu: its user + system CPU time, which the load of")
     print(" other processes on the machine inflates less; import, step: wall clock inside the process;")
     print(" compiled: numba compile events, numba's own helper specialisations included)")
@@ -106,6 +131,17 @@ def main() -> None:
         print(f"{name:32s} {cache:5s} {r['process']:11.2f} {r['cpu']:8.2f} {r['import']:10.2f} {r['step']:9.2f} "
               f"{r['compiled']:8d}")
     print(f"machine at the end: {_machine()}")
+    res.figures["rows"] = [{"step": name, "cache": cache, **r} for name, cache, r in rows]
+    got = {(name, cache): r for name, cache, r in rows}
+    res.check("cold_import_s", got["import dlsik", "cold"]["import"], better="lower", unit="s",
+              what="import dlsik in a fresh process, empty cache (target <= 1 s)")
+    res.check("cold_import_compiled", got["import dlsik", "cold"]["compiled"], better="lower", unit="kernels",
+              what="kernels compiled by import dlsik (target 0)")
+    res.check("cold_first_solve_ik_s", got["first solve_ik (UR5)", "cold"]["step"], better="lower", unit="s",
+              what="first solve_ik in a fresh process, empty cache (target <= 10 s)")
+    res.check("warm_dlsik_ik_process_s", got["dlsik ik ur5 (whole command)", "warm"]["process"], better="lower",
+              unit="s", what="whole dlsik ik process, warm cache (target <= 1.5 s)")
+    res.write(output_path(args, "coldstart"))
 
 
 if __name__ == "__main__":

@@ -28,6 +28,8 @@ import numba
 import numpy as np
 
 import dlsik
+from _common import add_output_args, output_path
+from dlsik.bench.results import Results
 from dlsik.damping import Constant, SigmaBand
 from dlsik.singular import ExactSVD, IncrementalSVD, InverseIteration
 
@@ -71,13 +73,14 @@ def _path(q_of_t: Callable[[float], list[float]], steps: int, *, back: bool = Fa
     return mats + mats[::-1] if back else mats
 
 
-def _speed(quick: bool) -> None:
+def _speed(quick: bool) -> dict[str, list[dict]]:
     loops, repeats = (20, 5) if quick else (100, 9)
     v = np.array([0.1, -0.2, 0.05, 0.3, 0.1, -0.1])
     paths = {
         "outside the band": _path(lambda t: [0.2, 0.3, 0.1, 0.4, 0.8 + 0.1 * t, 0.1], 50, back=True),
         "inside the band": _path(lambda t: [0.2, 0.3, 0.1, 0.4, 0.02 * t, 0.1], 50, back=True),
     }
+    out: dict[str, list[dict]] = {"solve": [], "update": []}
     print("\n## One damped solve on a 6x6 against np.linalg.solve on the same matrix [us per call]\n")
     print(f"{'path':<18} {'variant':<34} {'dlsik':>8} {'numpy':>8} {'ratio':>7}  (ratio: median)")
     for label, mats in paths.items():
@@ -95,6 +98,8 @@ def _speed(quick: bool) -> None:
         ref = res.pop("np.linalg.solve")[0]
         for name, (t, ratio) in res.items():
             print(f"{label:<18} {name:<34} {t * 1e6:8.2f} {ref * 1e6:8.2f} {ratio:7.2f}")
+            out["solve"].append({"path": label, "variant": name, "us": t * 1e6, "numpy_us": ref * 1e6,
+                                 "ratio": ratio})
         paths_used = {name: inv.last_path for name, inv in variants.items()}
         print(f"{'':<18} (last factorisation path: {paths_used['DampedInverse() [InverseIteration(2)]']})")
     print("\n## One estimator update against np.linalg.svd(J, compute_uv=False) [us per call]\n")
@@ -110,6 +115,9 @@ def _speed(quick: bool) -> None:
         ref = res.pop("svd")[0]
         for name, (t, ratio) in res.items():
             print(f"{label:<18} {name:<34} {t * 1e6:8.2f} {ref * 1e6:8.2f} {ratio:7.2f}")
+            out["update"].append({"path": label, "estimator": name, "us": t * 1e6, "numpy_us": ref * 1e6,
+                                  "ratio": ratio})
+    return out
 
 
 def _crossing(steps: int) -> list[np.ndarray]:
@@ -132,7 +140,7 @@ def _crossing(steps: int) -> list[np.ndarray]:
     return mats
 
 
-def _accuracy(quick: bool) -> None:
+def _accuracy(quick: bool) -> list[dict]:
     steps = 601 if quick else 2001
     paths = {
         "wrist (q5 through 0)": lambda t: [0.2, 0.3, 0.1, 0.4, 0.3 * t, 0.1],
@@ -144,6 +152,7 @@ def _accuracy(quick: bool) -> None:
     print(f"{'path':<24} {'estimator':<22} {'max |err|':>10} {'max |err|/s_1':>14} {'re-seeds':>9}")
     named = {label: _path(q_of_t, steps) for label, q_of_t in paths.items()}
     named["s_5, s_6 crossing"] = _crossing(steps)
+    out = []
     for label, mats in named.items():
         exact = [np.sort(np.linalg.svd(J, compute_uv=False)) for J in mats]
         s1 = max(e[-1] for e in exact)
@@ -154,20 +163,43 @@ def _accuracy(quick: bool) -> None:
                       if name.startswith("Inverse") else float(np.max(np.abs(est.update(J) - e)))
                       for J, e in zip(mats[1:], exact[1:], strict=True))
             print(f"{label:<24} {name:<22} {err:10.2e} {err / s1:14.2e} {est.reseeds:9d}")
+            out.append({"path": label, "estimator": name, "max_err": err, "max_rel_err": err / s1,
+                        "reseeds": est.reseeds})
+    return out
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer loops and repeats")
+    add_output_args(parser)
     args = parser.parse_args()
+    res = Results("inverse", args.quick)
     print("# dlsik inverse-layer benchmark\n")
     print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
           f"{os.cpu_count()} CPUs; python {platform.python_version()}, numpy {np.__version__}, "
           f"numba {numba.__version__}, dlsik {dlsik.__version__}")
-    _speed(args.quick)
-    _accuracy(args.quick)
+    speed = _speed(args.quick)
+    res.figures = {**speed, "accuracy": _accuracy(args.quick)}
     band = SigmaBand(0.04, 0.04)
     print(f"\nschedule: {band} (worst-case gain {band.max_gain:.2f})")
+    short = {"outside the band": "outside", "inside the band": "inside"}
+    for row in speed["solve"]:
+        if row["variant"] in ("DampedInverse() [InverseIteration(2)]", "filtered, InverseIteration(2)"):
+            kind = "default" if row["variant"].startswith("DampedInverse") else "filtered"
+            res.check(f"solve_{kind}_{short[row['path']]}_over_numpy", row["ratio"], better="lower",
+                      unit="time ratio", peer="np.linalg.solve",
+                      what=f"DampedInverse.solve ({row['variant']}), {row['path']} / np.linalg.solve (target <= 0.5)")
+    for row in speed["update"]:
+        if row["estimator"] in ("InverseIteration(2)", "IncrementalSVD"):
+            kind = "ii2" if row["estimator"].startswith("Inverse") else "incremental"
+            res.check(f"update_{kind}_{short[row['path']]}_over_svd", row["ratio"], better="lower",
+                      unit="time ratio", peer="np.linalg.svd",
+                      what=f"{row['estimator']}.update, {row['path']} / np.linalg.svd values only")
+    for row in res.figures["accuracy"]:
+        if row["path"] == "s_5, s_6 crossing" and row["estimator"] == "InverseIteration(2)":
+            res.check("ii2_crossing_max_err", row["max_err"], better="lower", unit="abs error",
+                      what="InverseIteration(2) largest error against the SVD where s_5, s_6 cross")
+    res.write(output_path(args, "inverse"))
 
 
 if __name__ == "__main__":

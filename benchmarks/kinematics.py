@@ -24,7 +24,9 @@ import time
 import numpy as np
 
 import dlsik
+from _common import add_output_args, output_path
 from dlsik.bench.data import erd_robots
+from dlsik.bench.results import Results
 from dlsik.model import _kernels as K
 
 CASES = [("panda", "panda_description/urdf/panda.urdf", "panda_link8"), ("ur5", "ur_description/urdf/ur5_robot.urdf", "tool0")]
@@ -58,7 +60,10 @@ def _pin_call(pin, model, data, fid):
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer repeats")
+    add_output_args(parser)
     args = parser.parse_args()
+    res = Results("kinematics", args.quick, dists=("dlsik", "numpy", "numba", "pin", "example-robot-data"))
+    res.figures = {"per_call": [], "batch": []}
     repeats, loop, batch = (10, 500, 20_000) if args.quick else (60, 1000, 200_000)
 
     import numba
@@ -72,6 +77,7 @@ def main() -> None:
         versions += f", pinocchio {pin.__version__}"
     except ImportError:
         pin = None
+        res.skip("Pinocchio: pin not installed (the peers extra); no per-call ratios")
     print("versions:", versions)
     print("load average (1, 5, 15 min) at start: {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))
     erd = erd_robots()
@@ -117,6 +123,15 @@ def main() -> None:
         for label, clock in (("wall", time.perf_counter), ("cpu", time.thread_time)):
             t = _best(fns, qs, repeats, clock)
             t_raw, t_dl, t_pin = t["raw"], t["dlsik"], t.get("pin", float("nan"))
+            res.figures["per_call"].append({
+                "robot": name, "clock": label, "dlsik_us": t_dl * 1e6, "out_us": t["out"] * 1e6,
+                "pin_us": t_pin * 1e6, "ratio": t_dl / t_pin, "out_ratio": t["out"] / t_pin,
+                "raw_us": t_raw * 1e6, "first_version_us": t["before"] * 1e6})
+            if label == "wall" and "pin" in t:
+                res.check(f"{name}.fk_jacobian_over_pin", t_dl / t_pin, better="lower", unit="time ratio",
+                          peer="pinocchio", what=f"{name}: robot.fk_jacobian(q) / Pinocchio's three calls (wall)")
+                res.check(f"{name}.out_over_pin", t["out"] / t_pin, better="lower", unit="time ratio",
+                          peer="pinocchio", what=f"{name}: robot.fk_jacobian(q, out=) / Pinocchio's three calls")
             print(f"{name + ' ' + label:12s} {t_dl * 1e6:20.3f} {t['out'] * 1e6:10.3f} {t_pin * 1e6:16.3f} "
                   f"{t_dl / t_pin:7.3f} {t['out'] / t_pin:10.3f} {t_raw * 1e6:16.3f} {t['before'] * 1e6:18.3f} "
                   f"{t['before'] / t_pin:7.3f}")
@@ -136,8 +151,13 @@ def main() -> None:
         print(f"batched fk_jacobian {name:6s} B={batch}: wall {batch / wall / 1e6:.2f} million configurations/s "
               f"({wall * 1e3:.1f} ms); cpu {batch / cpu / 1e6:.2f} million/s per core, "
               f"x2 cores = {2 * batch / cpu / 1e6:.2f} million/s")
+        res.figures["batch"].append({"robot": name, "B": batch, "wall_per_s": batch / wall,
+                                     "cpu_per_s": batch / cpu, "wall_ms": wall * 1e3})
+        res.check(f"{name}.batch_per_s", batch / wall, better="higher", unit="configurations/s",
+                  what=f"{name}: batched fk_jacobian(Q), B={batch}, all cores, wall clock")
 
     print("load average (1, 5, 15 min) at end: {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))
+    res.write(output_path(args, "kinematics"))
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 """Throughput of reachability maps: the embedded engine and a local Dask cluster against plain solve_ik_batch.
 
-    python benchmarks/reach.py [--robot ur5] [--resolution 0.1] [--orientations 32] [--chunk 16] [--repeats 5]
+    python benchmarks/reach.py [--quick] [--robot ur5] [--resolution 0.1] [--orientations 32] [--chunk 16] [--repeats 5]
 
 Targets (issue 13): the embedded engine (``reach.compute``, the map in memory) within 10 % of
 :func:`dlsik.solve_ik_batch` on the same targets (the map's targets and first starts, one
@@ -9,7 +9,9 @@ engine. Also printed: the embedded engine writing a Zarr map (``out=``), and the
 solve alone (the kernel ``solve_ik_batch`` calls, without its per-target Python bookkeeping:
 the floor of the work). Ratios are medians over back-to-back repeats in this process, run in
 an order that rotates by one each repeat; the machine, load and versions are printed. The per-block cost and the Dask overhead per block
-feed the estimate in docs/reach.md.
+feed the estimate in docs/reach.md. ``--quick`` (``make bench-check``): 0.2 m, 3 repeats, no
+estimate. The checks are time ratios (lower is better): embedded / plain (target <= 1/0.90)
+and Dask / embedded (target <= 1/0.85).
 """
 
 from __future__ import annotations
@@ -25,7 +27,9 @@ from pathlib import Path
 import numpy as np
 
 import dlsik
+from _common import add_output_args, output_path
 from dlsik import reach
+from dlsik.bench.results import Results
 from dlsik.ik import _kernels as K
 from dlsik.ik._compiled import batch_arguments
 from dlsik.ik._setup import chain_of
@@ -82,7 +86,20 @@ def main() -> None:
     ap.add_argument("--estimate-robot", default="panda", help="7-joint arm of the 1 cm / 64 orientations estimate")
     ap.add_argument("--estimate-resolution", type=float, default=0.15)
     ap.add_argument("--estimate-chunk", type=int, default=4, help="small blocks: many tasks to measure the overhead")
+    ap.add_argument("--quick", action="store_true", help="0.2 m, 3 repeats, no 7-joint estimate")
+    add_output_args(ap)
     a = ap.parse_args()
+    if a.quick:
+        a.resolution, a.repeats = max(a.resolution, 0.2), min(a.repeats, 3)
+    res = Results("reach", a.quick, dists=("dlsik", "numpy", "numba", "dask", "distributed", "zarr"))
+    try:
+        import dask  # noqa: F401
+        import distributed  # noqa: F401
+        import zarr  # noqa: F401
+    except ImportError as e:
+        res.skip(f"the whole reach benchmark: {e.name} not installed (the distributed extra)")
+        res.write(output_path(a, "reach"))
+        return
     _header()
     robot = dlsik.load_robot(a.robot)
     kw = {"resolution": a.resolution, "orientations": a.orientations, "chunk": a.chunk}
@@ -93,12 +110,19 @@ def main() -> None:
     cluster, client = _cluster(a.workers)
     try:
         client.run(lambda: reach.compute(robot, **{**kw, "resolution": 4 * a.resolution}))  # warm the workers
-        _measure(robot, kw, T, Q0, solver, client, a.repeats)
-        _estimate(dlsik.load_robot(a.estimate_robot), a.estimate_resolution, a.estimate_chunk, client)
+        res.figures = _measure(robot, kw, T, Q0, solver, client, a.repeats)
+        if not a.quick:
+            _estimate(dlsik.load_robot(a.estimate_robot), a.estimate_resolution, a.estimate_chunk, client)
     finally:
         client.close()
         cluster.close()
     print(f"load at the end: {os.getloadavg()}")
+    f = res.figures
+    res.check("embedded_time_over_plain", f["time_ratio"]["embedded/plain"], better="lower", unit="time ratio",
+              peer="solve_ik_batch", what="reach.compute (embedded) wall time / plain solve_ik_batch, medians")
+    res.check("dask_time_over_embedded", f["time_ratio"]["dask/embedded"], better="lower", unit="time ratio",
+              peer="embedded engine", what=f"reach.compute on {a.workers} Dask workers / embedded, wall, medians")
+    res.write(output_path(a, "reach"))
 
 
 def _cpu(client) -> float:
@@ -120,7 +144,7 @@ def _kernel_only(robot, T, Q0, solver) -> None:
                   np.empty((B, K.N_STATE)), np.full(B, -1, dtype=np.int64))
 
 
-def _measure(robot, kw, T, Q0, solver, client, repeats) -> None:
+def _measure(robot, kw, T, Q0, solver, client, repeats) -> dict:
     """Wall-clock ratios (what a user sees) and CPU-time ratios (the work done, robust to other load)."""
     names = ("plain", "kernel", "local", "zarr", "dask")
     wall: dict[str, list[float]] = {k: [] for k in names}
@@ -174,6 +198,14 @@ def _measure(robot, kw, T, Q0, solver, client, repeats) -> None:
     for label, r in (("embedded/plain", wl), ("embedded/compiled solve", wk), ("Zarr/plain", wz),
                      ("dask/embedded", wd)):
         print(f"per repeat, wall {label}: " + " ".join(f"{v:.3f}" for v in r))
+    return {"robot": robot.name, "targets": n, "repeats": repeats, "success_rate": float(res.success_rate),
+            "targets_per_s": {k: n / v for k, v in med.items()},
+            "throughput_ratio_wall": {"embedded/plain": md_(wl), "embedded/compiled": md_(wk),
+                                      "zarr/plain": md_(wz), "dask/embedded": md_(wd)},
+            "throughput_ratio_cpu": {"embedded/plain": md_(cl), "embedded/compiled": md_(ck),
+                                     "zarr/plain": md_(cz), "dask/embedded": md_(cd)},
+            "time_ratio": {"embedded/plain": md_([1 / x for x in wl]), "dask/embedded": md_([1 / x for x in wd])},
+            "dask_overhead_ms_per_block": md_(over) * 1e3}
 
 
 def _estimate(robot: dlsik.Robot, resolution: float, chunk: int, client) -> None:

@@ -1,6 +1,6 @@
-"""The servo step with limits and a posture task: dlsik against mink (MuJoCo) and pink (Pinocchio).
+"""The servo step with limits and a posture task: dlsik against mink, pink, placo and EmbodiK.
 
-Usage: ``python benchmarks/servo.py [--quick]``
+Usage: ``python benchmarks/servo.py [--quick] [--json PATH | --no-json]``
 
 Same robot (one kinematics-only URDF read by all three: the iiwa14 of rtb-data and the Panda of
 example-robot-data), same tasks (the tip frame, position and orientation, plus a posture task
@@ -12,13 +12,21 @@ dt = 1 ms:
   gain (FrameTask gain 1);
 - pink: ``FrameTask(cost 1, 1)`` + ``PostureTask(cost 1e-3)``, ``ConfigurationLimit`` +
   ``VelocityLimit``, ``solve_ik(..., solver="daqp")``, ``integrate_inplace``;
-- mink: the same names on ``mink.Configuration`` of the MuJoCo model compiled from the URDF.
+- mink: the same names on ``mink.Configuration`` of the MuJoCo model compiled from the URDF;
+- placo (C++ QP on Pinocchio) and EmbodiK (C++ SNS with task priority): they pin Pinocchio 3.8,
+  so they run in ``.venv-peers-cpp`` (``make peers-venv``) as subprocesses of the same run
+  (``benchmarks/_servo_cpp.py`` says how each is set up), on the same URDF copy, targets and
+  q0; their q come back and are checked here like the others'.
+
+A peer that is not installed (or, for placo and EmbodiK, no ``.venv-peers-cpp``) is skipped
+and said so.
 
 Each step is timed (target update, solve, integration); printed are the median over all steps
 of all repeats and the least mean of a run. Errors and limit violations are computed for all three the same way,
 with dlsik's FK of the q each produced, against the desired pose at the same sample time.
-Target (issue 8): dlsik / peer <= 0.1 with limits + posture; no worse tracking on the feasible
-line; 0 violations for dlsik.
+Targets: dlsik / pink and / mink <= 0.1 (issue 8; 0.05 next), / placo <= 0.5 and / EmbodiK
+<= 0.1; no worse tracking on the feasible line; 0 violations for dlsik. The checks are the
+median ratios (time ratios, lower is better).
 """
 
 from __future__ import annotations
@@ -35,9 +43,14 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
+import _subpeer  # noqa: E402
 import dlsik  # noqa: E402
+from _common import add_output_args, output_path  # noqa: E402
 from dlsik.bench.arms import clean_urdf  # noqa: E402
-from dlsik.bench.peers import version_of  # noqa: E402
+from dlsik.bench.results import Results  # noqa: E402
+
+CPP_PEERS = ("placo", "embodik")
+CPP_SCRIPT = Path(__file__).resolve().parent / "_servo_cpp.py"
 
 DT = 1e-3
 # the task gain of all three: the peers' FrameTask gain 1 reaches the next target in one step,
@@ -179,23 +192,86 @@ def _cpu() -> str:
     return platform.processor() or "unknown cpu"
 
 
+def _cpp_runner(peer: str, urdf: Path, tip: str, robot: dlsik.Robot):  # type: ignore[no-untyped-def]
+    """A runner of ``peer`` in .venv-peers-cpp: one subprocess per (line, repeats) call."""
+
+    def run(q0: np.ndarray, poses: np.ndarray, repeats: int) -> tuple[np.ndarray, list[np.ndarray], str]:
+        out = _subpeer.run_script(CPP_SCRIPT, {"peer": peer, "urdf": str(urdf), "tip": tip,
+                                               "joints": list(robot.joint_names), "q0": q0.tolist(),
+                                               "poses": poses.tolist(), "dt": DT, "repeats": repeats})
+        return np.array(out["q"]), [np.array(t) for t in out["times"]], f"{out['version']} (pin {out['pin']})"
+
+    return run
+
+
+def _runners(urdf: Path, tip: str, robot: dlsik.Robot, res: Results) -> dict:
+    """{peer: runner or None (dlsik)} of the installed peers; the others are skipped, said so."""
+    runners: dict = {"dlsik": None}
+    for peer, make in (("pink", lambda: _pink_runner(urdf, tip)), ("mink", lambda: _mink_runner(urdf, tip, robot))):
+        try:
+            runners[peer] = make()
+        except ImportError as e:
+            if peer not in {s.split(":")[0] for s in res.skipped}:
+                res.skip(f"{peer}: {e.name} not installed (the peers extra)")
+    if _subpeer.venv_python() is None:
+        for peer in CPP_PEERS:
+            if peer not in {s.split(":")[0] for s in res.skipped}:
+                res.skip(f"{peer}: no .venv-peers-cpp (make peers-venv)")
+    else:
+        for peer in CPP_PEERS:
+            runners[peer] = _cpp_runner(peer, urdf, tip, robot)
+    return runners
+
+
+def _line(robot: dlsik.Robot, runners: dict, q0: np.ndarray, poses: np.ndarray, twists: np.ndarray,
+          repeats: int, res: Results) -> dict:
+    """{peer: {median_us, mean_us, errors, violations}} on one line."""
+    out = {}
+    for peer, run in runners.items():
+        if peer in CPP_PEERS:
+            try:
+                Q, runs, version = run(q0, poses, repeats)
+            except _subpeer.SubpeerError as e:
+                res.skip(f"{peer}: {e}")
+                continue
+            res.figures.setdefault("cpp_versions", {})[peer] = version
+            med, mean = float(np.median(np.concatenate(runs))) * 1e6, float(min(r.mean() for r in runs)) * 1e6
+        else:
+            fn = (lambda: _dlsik_run(robot, q0, poses, twists)) if run is None else (lambda r=run: r(q0, poses))
+            fn()  # warm-up (compilation, caches)
+            med, mean, Q = _timed(fn, repeats)
+        pos, rot, qv, vv = _report(robot, Q, poses)
+        out[peer] = {"median_us": med, "mean_us": mean, "max_pos_err_mm": pos * 1e3, "max_rot_err_rad": rot,
+                     "position_violations": qv, "speed_violations": vv}
+        print(f"  {peer:7s} median {med:7.2f} us/step, mean {mean:7.2f}  max error "
+              f"{pos * 1e3:8.4f} mm {rot:9.2e} rad  violations: position {qv}, speed {vv}")
+    for peer in out:
+        if peer != "dlsik" and "dlsik" in out:
+            print(f"  ratio dlsik/{peer}: median {out['dlsik']['median_us'] / out[peer]['median_us']:.3f}, "
+                  f"mean {out['dlsik']['mean_us'] / out[peer]['mean_us']:.3f}")
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="one repeat, one arm")
+    add_output_args(ap)
     args = ap.parse_args()
     repeats = 1 if args.quick else 5
+    res = Results("servo", args.quick, dists=("dlsik", "numba", "numpy", "pin", "pin-pink", "mink", "mujoco", "daqp",
+                                              "rtb-data", "example-robot-data"))
+    res.figures = {"dt": DT, "repeats": repeats, "rows": []}
     print(f"machine: {_cpu()}, {platform.machine()}, {os.cpu_count()} cpus, python {platform.python_version()}, "
           f"load {tuple(round(x, 2) for x in os.getloadavg())}")
-    print("versions: " + ", ".join(f"{d} {version_of(d)}" for d in
-                                   ("dlsik", "numba", "numpy", "pin", "pin-pink", "mink", "mujoco", "daqp")))
+    print("versions: " + ", ".join(f"{d} {v}" for d, v in Results("", False, dists=res.dists).as_dict()["versions"].items()))
     for name, (rel, base, tip, q0) in list(ARMS.items())[: 1 if args.quick else None]:
         urdf = _urdf(rel, base, tip)
         if urdf is None:
-            print(f"{name}: URDF not installed, skipped")
+            res.skip(f"{name}: URDF not installed")
             continue
         robot = dlsik.Robot.from_urdf(urdf, tip=tip, base=base)
         q0 = np.asarray(q0, dtype=np.float64)
-        runners = {"dlsik": None, "pink": _pink_runner(urdf, tip), "mink": _mink_runner(urdf, tip, robot)}
+        runners = _runners(urdf, tip, robot, res)
         for line, (dp, duration) in LINES.items():
             T0 = robot.fk(q0)
             T1 = T0.copy()
@@ -203,18 +279,21 @@ def main() -> None:
             traj = dlsik.Trajectory.line(T0, T1, duration=duration)
             poses, twists = traj.sample(traj.times(DT))
             N = poses.shape[0]
-            print(f"\n{name}, {line} line ({np.linalg.norm(dp) * 100:.0f} cm in {duration:g} s, {N} steps)")
-            med, mean = {}, {}
-            for peer, run in runners.items():
-                fn = (lambda: _dlsik_run(robot, q0, poses, twists)) if run is None else (lambda r=run: r(q0, poses))
-                fn()  # warm-up (compilation, caches)
-                med[peer], mean[peer], Q = _timed(fn, repeats)
-                pos, rot, qv, vv = _report(robot, Q, poses)
-                print(f"  {peer:6s} median {med[peer]:7.2f} us/step, mean {mean[peer]:7.2f}  max error "
-                      f"{pos * 1e3:8.4f} mm {rot:9.2e} rad  violations: position {qv}, speed {vv}")
-            for peer in ("pink", "mink"):
-                print(f"  ratio dlsik/{peer}: median {med['dlsik'] / med[peer]:.3f}, mean {mean['dlsik'] / mean[peer]:.3f}")
+            label = f"{np.linalg.norm(dp) * 100:.0f} cm in {duration:g} s"
+            print(f"\n{name}, {line} line ({label}, {N} steps)")
+            peers = _line(robot, runners, q0, poses, twists, repeats, res)
+            res.figures["rows"].append({"arm": name, "line": line, "what": label, "steps": N, "peers": peers})
+            for peer, row in peers.items():
+                if peer != "dlsik" and "dlsik" in peers:
+                    res.check(f"{name}.{line}.over_{peer}", peers["dlsik"]["median_us"] / row["median_us"],
+                              better="lower", unit="time ratio", peer=peer,
+                              what=f"{name}, {line} line: Clik.step with limits + Posture / {peer}'s step, medians")
+            if "dlsik" in peers:
+                d = peers["dlsik"]
+                res.check(f"{name}.{line}.dlsik_violations", d["position_violations"] + d["speed_violations"],
+                          better="lower", unit="steps", what=f"{name}, {line} line: dlsik's limit violations (0)")
     print(f"\nload after: {tuple(round(x, 2) for x in os.getloadavg())}")
+    res.write(output_path(args, "servo"))
 
 
 if __name__ == "__main__":

@@ -1,12 +1,12 @@
 """Loading a large URDF: a 6-joint arm plus N links outside the chain (issue 10, item 13).
 
-Usage: ``python benchmarks/urdf_load.py [--links 250000] [--quick]``
+Usage: ``python benchmarks/urdf_load.py [--links 250000] [--repeats 3] [--quick]``
 
 Writes a valid URDF (the UR5 chain of the built-in model, then N links each hung off the base
 by a fixed joint, about 28 MB for N = 250,000) and loads it in a fresh process with
 ``Robot.from_urdf(path, tip="tool0")``, reporting the wall time of the call and the process's
 peak resident memory (``ru_maxrss``) before and after (the CPU time is less sensitive to
-other processes on shared cores). Targets: < 5 s and < 300 MB.
+other processes on shared cores). Targets: < 5 s and < 300 MB. ``--quick``: one load of 100,000 links.
 """
 
 from __future__ import annotations
@@ -18,6 +18,9 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
+
+from _common import add_output_args, output_path
+from dlsik.bench.results import Results
 
 CHILD = r"""
 import resource, sys, time
@@ -57,9 +60,16 @@ def write_urdf(path: Path, links: int) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--links", type=int, default=250_000)
+    parser.add_argument("--links", type=int, default=None, help="links outside the chain (250,000; 100,000 quick)")
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--quick", action="store_true", help="one load of a 100,000-link file")
+    add_output_args(parser)
     args = parser.parse_args()
+    repeats = 1 if args.quick else args.repeats
+    if args.links is None:
+        args.links = 100_000 if args.quick else 250_000
+    res = Results("urdf_load", args.quick, dists=("dlsik", "lxml"))
+    loads = []
     import lxml.etree
 
     import dlsik
@@ -71,11 +81,22 @@ def main() -> None:
         path = Path(tmp) / "big.urdf"
         write_urdf(path, args.links)
         print(f"file: {args.links} links outside the chain, {path.stat().st_size / 1e6:.1f} MB")
-        for _ in range(args.repeats):
+        res.figures["file_mb"] = path.stat().st_size / 1e6
+        for _ in range(repeats):
             out = subprocess.run([sys.executable, "-c", CHILD, str(path)], capture_output=True, text=True, check=True)
             wall, cpu, before, after, dof = out.stdout.split()
             print(f"from_urdf: {float(wall):.2f} s wall, {float(cpu):.2f} s CPU; peak RSS {float(before):.0f} MB after import dlsik, "
                   f"{float(after):.0f} MB after loading (dof {dof}); targets < 5 s, < 300 MB")
+            loads.append({"wall_s": float(wall), "cpu_s": float(cpu), "rss_import_mb": float(before),
+                          "rss_after_mb": float(after)})
+    res.figures.update(links=args.links, loads=loads)
+    res.check("from_urdf_s", min(x["wall_s"] for x in loads), better="lower", unit="s",
+              what=f"Robot.from_urdf of a UR5 + {args.links} links, wall clock, least of {repeats} (target < 5 s)")
+    res.check("from_urdf_cpu_s", min(x["cpu_s"] for x in loads), better="lower", unit="s",
+              what="the same, CPU time of the process (less sensitive to other processes)")
+    res.check("peak_rss_mb", max(x["rss_after_mb"] for x in loads), better="lower", unit="MB",
+              what="peak resident memory after loading (target < 300 MB)")
+    res.write(output_path(args, "urdf_load"))
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 """The kernels' state views: the raw-pointer intrinsic against two supported ways to take them.
 
-Usage: ``python benchmarks/views.py [--quick]``
+Usage: ``python benchmarks/views.py [--quick] [--json PATH | --no-json]``
 
 The kernels carve their state arrays into blocks with ``view1`` / ``view2``
 (``src/dlsik/singular/_views.py``). Compared here, each as the body of those two functions:
@@ -31,11 +31,18 @@ Timed (the thread's CPU time, the least mean over repeats of a loop of calls):
 - ``Clik.step``: one CLIK cycle of the IRb2000 (no limits);
 - ``servo step``: one Panda cycle with the hard limits and two null-space tasks;
 - ``solve_ik``: 20 UR5 targets.
+
+``--quick`` (``make bench-check``) times the first two only (the inverse layer's kernels, the
+fewest to compile) in 3 rounds, and keeps the three copies and their caches in
+``~/.cache/dlsik-bench/views/`` keyed by a hash of ``src/dlsik``, so that only the first
+quick run after a change of the sources compiles. The checks are the median ratios
+variant / intrinsic (time ratios, lower is better).
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import os
 import platform
@@ -47,6 +54,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+QUICK_CASES = ("dls_solve (compiled loop)", "DampedInverse.solve")
 # the bodies of view1 and view2 as shipped (cffi), and each variant's bodies and the code it
 # appends to the module ("intrinsic" is the implementation that cffi replaced, kept here as
 # the reference it had to match)
@@ -133,6 +142,13 @@ def _child(quick: bool) -> dict[str, float]:
                 acc += dls_solve(Js[k], v, ibuf, buf, dq, sig)
         return acc
 
+    if quick:  # build only what the quick cases use: nothing else is compiled
+        cases = {
+            "dls_solve (compiled loop)": (lambda: solve_loop(Js, v, inv._ibuf, inv._buf, dq, sig, loops),
+                                          loops * len(Js)),
+            "DampedInverse.solve": (lambda: [inv.solve(J, v) for _ in range(loops) for J in Js], loops * len(Js)),
+        }
+        return _best(cases, repeats)
     clik = dlsik.Clik(irb, inverse=inv, gain=(100.0, 100.0), dt=1e-3, limits=None)
     poses = [irb.fk(q) for q in qs]
     panda = dlsik.load_robot("panda")
@@ -153,6 +169,10 @@ def _child(quick: bool) -> dict[str, float]:
                                                  loops * len(qps)),
         "solve_ik (UR5)": (lambda: [dlsik.solve_ik(ur5, T, seed=0) for T in targets], len(targets)),
     }
+    return _best(cases, repeats)
+
+
+def _best(cases: dict, repeats: int) -> dict[str, float]:
     best = {}
     for name, (fn, calls) in cases.items():
         fn()  # compile or load, first-call costs
@@ -163,6 +183,29 @@ def _child(quick: bool) -> dict[str, float]:
             t = min(t, (time.thread_time() - t0) / calls)
         best[name] = t
     return best
+
+
+def _source_hash() -> str:
+    """A hash of every file under src/dlsik that a copy takes (the cache of the copies' key)."""
+    h = hashlib.sha256(Path(__file__).read_bytes())
+    for p in sorted((ROOT / "src" / "dlsik").rglob("*")):
+        if p.is_file() and "__pycache__" not in p.parts:
+            h.update(str(p.relative_to(ROOT)).encode())
+            h.update(p.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def _kept_copies() -> Path:
+    """~/.cache/dlsik-bench/views/HASH with the three copies (made when missing; older hashes removed)."""
+    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "dlsik-bench" / "views"
+    folder = base / _source_hash()
+    if not (folder / "done").is_file():
+        if base.is_dir():
+            shutil.rmtree(base)
+        for name in VARIANTS:
+            _copy(folder / name, name)
+        (folder / "done").write_text("")
+    return folder
 
 
 def _run(copy: Path, cache: Path, quick: bool) -> dict[str, float]:
@@ -178,6 +221,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer loops, repeats and rounds")
     parser.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--json", metavar="PATH", default=None, help="write the results here")
+    parser.add_argument("--no-json", action="store_true", help="write no results file")
     args = parser.parse_args()
     if args.child:
         print(json.dumps(_child(args.quick)))
@@ -185,9 +230,17 @@ def main() -> None:
     import numba
     import numpy as np
 
+    from _common import output_path  # the child needs neither
+    from dlsik.bench.results import Results
+
     rounds = 3 if args.quick else 7
+    res = Results("views", args.quick, dists=("dlsik", "numpy", "numba", "cffi"))
     with tempfile.TemporaryDirectory(prefix="dlsik-views-") as tmp:
-        sides = {name: (_copy(Path(tmp) / name, name), Path(tmp) / f"cache-{name}") for name in VARIANTS}
+        if args.quick:
+            kept = _kept_copies()
+            sides = {name: (kept / name, kept / f"cache-{name}") for name in VARIANTS}
+        else:
+            sides = {name: (_copy(Path(tmp) / name, name), Path(tmp) / f"cache-{name}") for name in VARIANTS}
         for copy, cache in sides.values():  # compile each copy into its own cache
             _run(copy, cache, True)
         runs: dict[str, list[dict[str, float]]] = {name: [] for name in sides}
@@ -199,16 +252,24 @@ def main() -> None:
     print(f"versions: python {platform.python_version()}, numba {numba.__version__}, numpy {np.__version__}")
     others = [name for name in VARIANTS if name != "intrinsic"]
     print(f"{'us per call':40s} {'intrinsic':>10s}" + "".join(f" {n:>9s} {'ratio':>6s}" for n in others))
+    res.figures = {"rounds": rounds, "rows": []}
     for case in runs["intrinsic"][0]:
         a = [r[case] for r in runs["intrinsic"]]
         line = f"{case:40s} {min(a) * 1e6:10.2f}"
+        row = {"case": case, "intrinsic_us": min(a) * 1e6}
         for name in others:
             b = [r[case] for r in runs[name]]
             ratio = float(np.median([y / x for x, y in zip(a, b, strict=True)]))
             line += f" {min(b) * 1e6:9.2f} {ratio:6.3f}"
+            row.update({f"{name}_us": min(b) * 1e6, f"{name}_ratio": ratio})
+            key = case.split(" (")[0].replace(".", "_").replace(" ", "_").lower()
+            res.check(f"{key}.{name}_over_intrinsic", ratio, better="lower", unit="time ratio", peer="intrinsic",
+                      what=f"{case}: views by {name} / by the raw-pointer intrinsic (<= 1.10)")
+        res.figures["rows"].append(row)
         print(line)
     print("ratio: variant / intrinsic, the median over rounds; a variant may replace the intrinsic "
           "if every ratio is <= 1.10")
+    res.write(output_path(args, "views"))
 
 
 if __name__ == "__main__":

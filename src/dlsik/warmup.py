@@ -6,10 +6,16 @@ pays it up front by running each public entry point once on small inputs, so tha
 processes load the compiled code from the cache (``NUMBA_CACHE_DIR``, default: the
 ``__pycache__`` folders of the package) and no timing or timeout includes compile time.
 ``make test`` and ``make demo`` run it first.
+
+With ``workers`` > 1 the steps (the models' one per built-in robot) are shared out among that
+many worker processes, the longest first, each taking the next step when it is done; numba's
+cache is safe for several processes (a kernel two of them compile at once is written twice,
+the same bytes). On 2 cores, 2 workers take about half the time of one.
 """
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -18,7 +24,7 @@ import numpy as np
 
 from dlsik import _compile
 
-__all__ = ["warmup", "WarmupReport", "STEPS"]
+__all__ = ["warmup", "WarmupReport", "STEPS", "default_workers"]
 
 
 @dataclass(frozen=True)
@@ -43,10 +49,10 @@ def _spatial() -> None:
         S.pose_error(T, np.eye(4), orientation_error=mode)
 
 
-def _models() -> None:
+def _models(names: tuple[str, ...] | None = None) -> None:
     import dlsik
 
-    for name in dlsik.list_robots():
+    for name in dlsik.list_robots() if names is None else names:
         robot = dlsik.load_robot(name)
         q = robot.mid_configuration()
         robot.fk(q)
@@ -158,12 +164,80 @@ STEPS: tuple[tuple[str, Callable[[], None]], ...] = (
 )
 
 
-def warmup(*, progress: bool = True) -> WarmupReport:
+def default_workers() -> int:
+    """Worker processes of ``dlsik warmup``: DLSIK_WARMUP_WORKERS if set, else the cores (at most 4)."""
+    flag = os.environ.get("DLSIK_WARMUP_WORKERS", "")
+    if flag.isdigit() and int(flag) > 0:
+        return int(flag)
+    return max(1, min(os.cpu_count() or 1, 4))
+
+
+# the order of the parallel run: the longest steps first (measured, empty cache), so that no
+# worker is left with a long step at the end
+_ORDER = ("models", "reach maps", "position IK", "tracking (CLIK)", "damped inverses", "estimators", "spatial")
+
+
+def _tasks() -> list[tuple[str, tuple[str, ...] | None]]:
+    """(step name, robots for the models step or None) in the order the workers take them."""
+    import dlsik
+
+    named = dict(STEPS)
+    out: list[tuple[str, tuple[str, ...] | None]] = []
+    for name in _ORDER + tuple(n for n in named if n not in _ORDER):
+        if name == "models":
+            out += [("models", (robot,)) for robot in dlsik.list_robots()]
+        elif name in named:
+            out.append((name, None))
+    return out
+
+
+def _run_task(name: str, robots: tuple[str, ...] | None) -> tuple[str, float, int]:
+    """In a worker process: run one step; (label, seconds, kernels compiled)."""
+    _compile.quiet(True)
+    before = _compile.compiled_count()
+    t = time.perf_counter()
+    if name == "models":
+        _models(robots)
+    else:
+        dict(STEPS)[name]()
+    label = name if robots is None else f"{name} ({', '.join(robots)})"
+    return label, time.perf_counter() - t, _compile.compiled_count() - before
+
+
+def _parallel(workers: int, progress: bool) -> WarmupReport:
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    from tqdm import tqdm
+
+    t0 = time.perf_counter()
+    tasks = _tasks()
+    times: list[tuple[str, float]] = []
+    compiled = 0
+    with ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=mp.get_context("spawn")) as pool:
+        futures = [pool.submit(_run_task, name, robots) for name, robots in tasks]
+        for fut in tqdm(as_completed(futures), total=len(futures), desc=f"dlsik warmup ({workers} processes)",
+                        unit="step", disable=not progress, leave=True):
+            label, seconds, count = fut.result()
+            times.append((label, seconds))
+            compiled += count
+    return WarmupReport(tuple(times), compiled, time.perf_counter() - t0)
+
+
+def warmup(*, progress: bool = True, workers: int = 1) -> WarmupReport:
     """Compile (or load) every kernel by running each layer once; a tqdm bar when ``progress``.
 
-    Returns a :class:`WarmupReport`. Idempotent: a second run finds everything cached.
+    ``workers`` > 1 shares the steps out among that many worker processes (see the module's
+    docstring); ``compiled`` then adds up the workers' counts. Returns a :class:`WarmupReport`.
+    Idempotent: a second run finds everything cached.
     """
     from tqdm import tqdm
+
+    from dlsik.validation import check_int
+
+    workers = check_int(workers, "workers", low=1)
+    if workers > 1:
+        return _parallel(workers, progress)
 
     _compile.quiet(True)
     before = _compile.compiled_count()
