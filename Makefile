@@ -11,7 +11,7 @@ RESULTS ?= results
 PEERS_VENV := .venv-peers-cpp
 PEERS_CPP ?= "placo>=0.10,<1" "embodik>=0.23,<1"
 
-.PHONY: test demo bench bench-check bench-docs bench-results bench-peers peers-venv docs install clean browser \
+.PHONY: test test-all demo bench bench-check bench-docs bench-results bench-peers peers-venv docs install clean browser \
 	fuzz compat compat-oldest
 
 $(BIN)/python:
@@ -41,7 +41,14 @@ browser:
 	  || echo "chromium could not be installed (see /tmp/dlsik-apt-chromium.log): the browser tests will skip"; \
 	else echo "no $(CHROMIUM) and no apt-get as root: the viewer's browser tests will skip"; fi
 
+# the warmup compiles in one worker process per core; `make test` skips the tests marked slow
+# (pytest -m "not slow") unless CI is set: CI, and `make test-all`, run every test
+PYTEST_MARKS := $(if $(CI),,-m "not slow")
 test: $(STAMP) browser
+	$(BIN)/dlsik warmup --quiet
+	$(BIN)/python -m pytest $(PYTEST_MARKS)
+
+test-all: $(STAMP) browser
 	$(BIN)/dlsik warmup --quiet
 	$(BIN)/python -m pytest
 

@@ -37,21 +37,23 @@ from typing import Any
 
 HERE = Path(__file__).resolve().parent
 FLOORS = HERE / "floors.toml"
-# name: (script and its quick options, seconds it may take before it is stopped)
+# name: (script and its quick options, seconds it may take before it is stopped: a safety net
+# far above a quick run's time, for a machine loaded by other jobs)
 BENCHMARKS: dict[str, tuple[list[str], float]] = {
-    "clik": (["clik.py", "--quick"], 240),
-    "coldstart": (["coldstart.py", "--quick"], 300),
-    "ik": (["ik.py", "--quick"], 300),
-    "inverse": (["inverse.py", "--quick"], 240),
-    "kernel_args": (["kernel_args.py", "--quick"], 120),
-    "kinematics": (["kinematics.py", "--quick"], 240),
-    "reach": (["reach.py", "--quick"], 300),
-    "servo": (["servo.py", "--quick"], 300),
-    "urdf_load": (["urdf_load.py", "--quick"], 120),
-    "views": (["views.py", "--quick"], 600),
+    "clik": (["clik.py", "--quick"], 900),
+    "coldstart": (["coldstart.py", "--quick"], 1800),
+    "ik": (["ik.py", "--quick"], 1800),
+    "inverse": (["inverse.py", "--quick"], 900),
+    "kernel_args": (["kernel_args.py", "--quick"], 600),
+    "kinematics": (["kinematics.py", "--quick"], 900),
+    "reach": (["reach.py", "--quick"], 1800),
+    "servo": (["servo.py", "--quick"], 900),
+    "urdf_load": (["urdf_load.py", "--quick"], 600),
+    "views": (["views.py", "--quick"], 3600),
 }
-# default bands of new floors, by unit: generous, the machine is shared
-DEFAULT_BAND = {"time ratio": 0.5, "s": 1.0, "%": 0.01, "solves/s": 0.5, "configurations/s": 0.5, "MB": 0.3,
+# default bands of new floors, by unit: generous, the machine is shared (a time ratio may double,
+# an absolute time triple, a rate halve before a check fails)
+DEFAULT_BAND = {"time ratio": 1.0, "s": 2.0, "%": 0.05, "solves/s": 0.5, "configurations/s": 0.5, "MB": 0.3,
                 "kernels": 0.0, "steps": 0.0, "abs error": 10.0}
 
 

@@ -95,14 +95,14 @@ def _pin_step_factory(model, eps: float, lam_max: float, k: float, estimate: boo
     return step
 
 
-def _best(fns: dict, args: list, repeats: int) -> dict:
+def _best(fns: dict, args: list, repeats: int, clock=time.perf_counter) -> dict:  # noqa: ANN001
     best = {key: float("inf") for key in fns}
     for _ in range(repeats):
         for key, fn in fns.items():
-            t0 = time.perf_counter()
+            t0 = clock()
             for a in args:
                 fn(*a)
-            best[key] = min(best[key], (time.perf_counter() - t0) / len(args))
+            best[key] = min(best[key], (clock() - t0) / len(args))
     return best
 
 
@@ -144,7 +144,10 @@ def main() -> None:
     diff = np.abs(exact.step(q, T, v).dq - pin_step(q, T, v)).max()
     fns = {"pinocchio+numpy": pin_step, "pinocchio+numpy, no estimate": pin_floor, "dlsik online": online.step,
            "dlsik exact": exact.step}
+    # wall clock, and this thread's CPU time: on a loaded machine a loop of slow calls is
+    # preempted in every repeat and its wall time inflates, its CPU time much less
     best = _best(fns, cases, 5 if args.quick else 25)
+    cpu = _best(fns, cases, 5 if args.quick else 25, clock=time.thread_time)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, "
           f"load average {load:.1f}")
@@ -152,15 +155,17 @@ def main() -> None:
           f"pinocchio {pin.__version__}")
     print(f"check: FK agreement {agree:.1e} m, dq agreement (exact SVD) {diff:.1e} rad/s")
     ref = best["pinocchio+numpy"]
-    print(f"{'one CLIK step, IRb2000':32s} {'us':>8s} {'ratio to pin':>13s}")
+    cref = cpu["pinocchio+numpy"]
+    print(f"{'one CLIK step, IRb2000':32s} {'us':>8s} {'ratio to pin':>13s} {'CPU us':>8s} {'CPU ratio':>10s}")
     for key, t in best.items():
-        print(f"{key:32s} {t * 1e6:8.2f} {t / ref:13.3f}")
+        print(f"{key:32s} {t * 1e6:8.2f} {t / ref:13.3f} {cpu[key] * 1e6:8.2f} {cpu[key] / cref:10.3f}")
     print(f"target: dlsik online / pinocchio+numpy <= 0.5 -> {'met' if best['dlsik online'] / ref <= 0.5 else 'NOT met'}")
     res.figures = {"robot": "irb2000", "fk_agreement_m": float(agree), "dq_agreement": float(diff),
-                   "rows": [{"case": key, "us": t * 1e6, "ratio": t / ref} for key, t in best.items()]}
+                   "rows": [{"case": key, "us": t * 1e6, "ratio": t / ref, "cpu_us": cpu[key] * 1e6,
+                             "cpu_ratio": cpu[key] / cref} for key, t in best.items()]}
     for key, name in (("dlsik online", "online_over_pin"), ("dlsik exact", "exact_over_pin")):
-        res.check(name, best[key] / ref, better="lower", unit="time ratio", peer="pinocchio+numpy",
-                  what=f"one CLIK step, IRb2000: {key} / Pinocchio + NumPy")
+        res.check(name, cpu[key] / cref, better="lower", unit="time ratio", peer="pinocchio+numpy",
+                  what=f"one CLIK step, IRb2000: {key} / Pinocchio + NumPy (thread CPU time)")
     res.write(output_path(args, "clik"))
 
 

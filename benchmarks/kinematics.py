@@ -127,9 +127,9 @@ def main() -> None:
                 "robot": name, "clock": label, "dlsik_us": t_dl * 1e6, "out_us": t["out"] * 1e6,
                 "pin_us": t_pin * 1e6, "ratio": t_dl / t_pin, "out_ratio": t["out"] / t_pin,
                 "raw_us": t_raw * 1e6, "first_version_us": t["before"] * 1e6})
-            if label == "wall" and "pin" in t:
+            if label == "cpu" and "pin" in t:  # CPU time: less inflated by other processes than wall
                 res.check(f"{name}.fk_jacobian_over_pin", t_dl / t_pin, better="lower", unit="time ratio",
-                          peer="pinocchio", what=f"{name}: robot.fk_jacobian(q) / Pinocchio's three calls (wall)")
+                          peer="pinocchio", what=f"{name}: robot.fk_jacobian(q) / Pinocchio's three calls (CPU)")
                 res.check(f"{name}.out_over_pin", t["out"] / t_pin, better="lower", unit="time ratio",
                           peer="pinocchio", what=f"{name}: robot.fk_jacobian(q, out=) / Pinocchio's three calls")
             print(f"{name + ' ' + label:12s} {t_dl * 1e6:20.3f} {t['out'] * 1e6:10.3f} {t_pin * 1e6:16.3f} "

@@ -34,15 +34,14 @@ Timed (the thread's CPU time, the least mean over repeats of a loop of calls):
 
 ``--quick`` (``make bench-check``) times the first two only (the inverse layer's kernels, the
 fewest to compile) in 3 rounds, and keeps the three copies and their caches in
-``~/.cache/dlsik-bench/views/`` keyed by a hash of ``src/dlsik``, so that only the first
-quick run after a change of the sources compiles. The checks are the median ratios
+``~/.cache/dlsik-bench/views/``, synced with ``src/dlsik`` file by file (an unchanged file keeps
+its modification time), so that a quick run compiles only what changed since the last one. The checks are the median ratios
 variant / intrinsic (time ratios, lower is better).
 """
 
 from __future__ import annotations
 
 import argparse
-import hashlib
 import json
 import os
 import platform
@@ -185,26 +184,42 @@ def _best(cases: dict, repeats: int) -> dict[str, float]:
     return best
 
 
-def _source_hash() -> str:
-    """A hash of every file under src/dlsik that a copy takes (the cache of the copies' key)."""
-    h = hashlib.sha256(Path(__file__).read_bytes())
-    for p in sorted((ROOT / "src" / "dlsik").rglob("*")):
-        if p.is_file() and "__pycache__" not in p.parts:
-            h.update(str(p.relative_to(ROOT)).encode())
-            h.update(p.read_bytes())
-    return h.hexdigest()[:16]
+def _sync(dest: Path, variant: str) -> Path:
+    """Bring the kept copy ``dest`` of ``variant`` up to date with src/dlsik, touching only what changed.
+
+    Unchanged files keep their modification time (copied with it), so numba's cache of the
+    copy stays valid for them; the variant's ``_views.py`` is rewritten only when its text
+    changes, with the source's modification time."""
+    src = ROOT / "src" / "dlsik"
+    keep = set()
+    for p in src.rglob("*"):
+        if not p.is_file() or "__pycache__" in p.parts or p.suffix in (".nbi", ".nbc"):
+            continue
+        rel = p.relative_to(src)
+        keep.add(rel)
+        target = dest / "dlsik" / rel
+        text = p.read_bytes()
+        change = VARIANTS[variant]
+        if change is not None and rel == Path("singular") / "_views.py":
+            body = text.decode()
+            if VIEW1 not in body or VIEW2 not in body:
+                raise SystemExit(f"{p}: the view bodies changed; update VIEW1/VIEW2 in {__file__}")
+            text = (body.replace(VIEW1, change[0]).replace(VIEW2, change[1]) + change[2]).encode()
+        if not target.is_file() or target.read_bytes() != text:
+            target.parent.mkdir(parents=True, exist_ok=True)
+            target.write_bytes(text)
+            shutil.copystat(p, target)
+    for p in (dest / "dlsik").rglob("*"):
+        if p.is_file() and "__pycache__" not in p.parts and p.relative_to(dest / "dlsik") not in keep:
+            p.unlink()
+    return dest
 
 
 def _kept_copies() -> Path:
-    """~/.cache/dlsik-bench/views/HASH with the three copies (made when missing; older hashes removed)."""
-    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "dlsik-bench" / "views"
-    folder = base / _source_hash()
-    if not (folder / "done").is_file():
-        if base.is_dir():
-            shutil.rmtree(base)
-        for name in VARIANTS:
-            _copy(folder / name, name)
-        (folder / "done").write_text("")
+    """~/.cache/dlsik-bench/views with the three copies, synced with src/dlsik (see :func:`_sync`)."""
+    folder = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "dlsik-bench" / "views"
+    for name in VARIANTS:
+        _sync(folder / name, name)
     return folder
 
 

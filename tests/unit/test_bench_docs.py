@@ -29,9 +29,8 @@ def test_a_stale_region_is_rewritten_from_the_json() -> None:
     data = json.loads((RESULTS / "clik.json").read_text())
     stale = "before\n<!-- bench:clik -->\n| old | table |\n<!-- /bench:clik -->\nafter\n"
     new = render_text(stale, {"clik": data})
-    online = next(r for r in data["figures"]["rows"] if r["case"] == "dlsik online")
     assert "| old | table |" not in new and new.startswith("before\n") and new.endswith("after\n")
-    assert f"| dlsik, on-line two-value estimate | {online['us']:.3g} |" in new
+    assert render("clik", data) in new and "| dlsik, on-line two-value estimate | " in new
     assert render_text(new, {"clik": data}) == new  # rendering twice changes nothing
 
 

@@ -37,10 +37,10 @@ def _num(x: float, digits: int = 3) -> str:
         return "-"
     if x == 0:
         return "0"
-    s = f"{x:.{digits}g}"
+    s = f"{x:#.{digits}g}"  # '#': keep trailing zeros (14.0, not 14)
     if "e" in s:
-        s = f"{x:.{max(digits - 1, 0)}f}" if abs(x) >= 1 else f"{x:.{digits + 3}f}".rstrip("0")
-    return s
+        s = f"{x:.0f}" if abs(x) >= 1 else f"{x:.{digits + 3}f}".rstrip("0")
+    return s.rstrip(".")
 
 
 def _ratio(x: float | None) -> str:
@@ -121,8 +121,10 @@ _CLIK_LABELS = {"dlsik online": "dlsik, on-line two-value estimate", "dlsik exac
 def _clik(data: dict[str, Any]) -> list[str]:
     order = ("dlsik online", "dlsik exact", "pinocchio+numpy", "pinocchio+numpy, no estimate")
     by = {r["case"]: r for r in data["figures"].get("rows", [])}
-    rows = [[_CLIK_LABELS[k], _num(by[k]["us"]), _ratio(by[k]["ratio"])] for k in order if k in by]
-    return _table(["step", "µs", "ratio to Pinocchio + NumPy (target <= 0.5)"], rows)
+    rows = [[_CLIK_LABELS[k], _num(by[k]["us"]), _ratio(by[k]["ratio"]), _num(by[k]["cpu_us"]),
+             _ratio(by[k]["cpu_ratio"])] for k in order if k in by]
+    return _table(["step", "µs (wall)", "ratio to Pinocchio + NumPy (target <= 0.5)", "µs (CPU)", "ratio (CPU)"],
+                  rows)
 
 
 _SERVO_PEERS = ("pink", "mink", "placo", "embodik")
