@@ -9,9 +9,10 @@ engine. Also printed: the embedded engine writing a Zarr map (``out=``), and the
 solve alone (the kernel ``solve_ik_batch`` calls, without its per-target Python bookkeeping:
 the floor of the work). Ratios are medians over back-to-back repeats in this process, run in
 an order that rotates by one each repeat; the machine, load and versions are printed. The per-block cost and the Dask overhead per block
-feed the estimate in docs/reach.md. ``--quick`` (``make bench-check``): 0.2 m, 3 repeats, no
-estimate. The checks are time ratios (lower is better): embedded / plain (target <= 1/0.90)
-and Dask / embedded (target <= 1/0.85).
+feed the estimate in docs/reach.md. ``--quick`` (``make bench-check``): 0.25 m, blocks of 4^3
+voxels, 3 repeats, no estimate. The checks are CPU-time ratios (lower is better; the CPU time
+of this process and of the workers): embedded / plain (target <= 1/0.90) and Dask / embedded
+(target <= 1/0.85).
 """
 
 from __future__ import annotations
@@ -89,8 +90,8 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="0.2 m, 3 repeats, no 7-joint estimate")
     add_output_args(ap)
     a = ap.parse_args()
-    if a.quick:
-        a.resolution, a.repeats = max(a.resolution, 0.2), min(a.repeats, 3)
+    if a.quick:  # a coarse grid in blocks of 4^3 voxels: several blocks for the Dask workers to share
+        a.resolution, a.repeats, a.chunk = max(a.resolution, 0.25), min(a.repeats, 3), min(a.chunk, 4)
     res = Results("reach", a.quick, dists=("dlsik", "numpy", "numba", "dask", "distributed", "zarr"))
     try:
         import dask  # noqa: F401
@@ -119,9 +120,9 @@ def main() -> None:
     print(f"load at the end: {os.getloadavg()}")
     f = res.figures
     res.check("embedded_time_over_plain", f["time_ratio"]["embedded/plain"], better="lower", unit="time ratio",
-              peer="solve_ik_batch", what="reach.compute (embedded) wall time / plain solve_ik_batch, medians")
+              peer="solve_ik_batch", what="reach.compute (embedded) CPU time / plain solve_ik_batch, medians")
     res.check("dask_time_over_embedded", f["time_ratio"]["dask/embedded"], better="lower", unit="time ratio",
-              peer="embedded engine", what=f"reach.compute on {a.workers} Dask workers / embedded, wall, medians")
+              peer="embedded engine", what=f"reach.compute on {a.workers} Dask workers / embedded, CPU time of all processes, medians")
     res.write(output_path(a, "reach"))
 
 
@@ -204,7 +205,9 @@ def _measure(robot, kw, T, Q0, solver, client, repeats) -> dict:
                                       "zarr/plain": md_(wz), "dask/embedded": md_(wd)},
             "throughput_ratio_cpu": {"embedded/plain": md_(cl), "embedded/compiled": md_(ck),
                                      "zarr/plain": md_(cz), "dask/embedded": md_(cd)},
-            "time_ratio": {"embedded/plain": md_([1 / x for x in wl]), "dask/embedded": md_([1 / x for x in wd])},
+            # time ratios (lower is better) from the CPU time of all the processes (this one and the
+            # workers): the wall clock of a loaded machine says more about the other jobs
+            "time_ratio": {"embedded/plain": md_([1 / x for x in cl]), "dask/embedded": md_([1 / x for x in cd])},
             "dask_overhead_ms_per_block": md_(over) * 1e3}
 
 

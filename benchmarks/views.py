@@ -256,8 +256,9 @@ def main() -> None:
             sides = {name: (kept / name, kept / f"cache-{name}") for name in VARIANTS}
         else:
             sides = {name: (_copy(Path(tmp) / name, name), Path(tmp) / f"cache-{name}") for name in VARIANTS}
-        for copy, cache in sides.values():  # compile each copy into its own cache
-            _run(copy, cache, True)
+        if not args.quick:  # compile each copy into its own cache (quick: the kept caches, and
+            for copy, cache in sides.values():  # each child's timing leaves its first calls out)
+                _run(copy, cache, True)
         runs: dict[str, list[dict[str, float]]] = {name: [] for name in sides}
         for _ in range(rounds):
             for name, (copy, cache) in sides.items():

@@ -82,6 +82,7 @@ def test_cli_on_a_running_scheduler(client: Client, reference: reach.ReachMap, t
     assert reach.load(tmp_path / "map.zarr").equals(reference)
 
 
+@pytest.mark.slow  # starts and stops a cluster of its own: CI runs it
 def test_cli_starts_and_stops_its_own_local_cluster(reference: reach.ReachMap, tmp_path: Path) -> None:
     from click.testing import CliRunner
 
@@ -96,6 +97,7 @@ def test_cli_starts_and_stops_its_own_local_cluster(reference: reach.ReachMap, t
     assert time.monotonic() - t0 < STARTUP_S + CLOSE_S
 
 
+@pytest.mark.slow  # waits for a killed worker's blocks to be redone: CI runs it
 def test_a_worker_killed_mid_run_and_the_map_still_completes(client: Client, ur5: dlsik.Robot, tmp_path: Path) -> None:
     settings = {**SMALL, "resolution": 0.12, "orientations": 4, "chunk": 4}  # 125 blocks of ~0.03 s
     want = reach.compute(ur5, **settings)

@@ -108,7 +108,9 @@ def test_figures_recordings_and_details_are_written(out: Path, metrics: dict) ->
 
 @pytest.mark.parametrize(
     ("args", "robot"),
-    [(("--robot", "irb140"), "irb140"), (("--robot", "puma560", "--qd-max", "3"), "puma560")],
+    [(("--robot", "irb140"), "irb140"),
+     # the second arm adds --qd-max; slow (a whole reproduction): CI runs it
+     pytest.param(("--robot", "puma560", "--qd-max", "3"), "puma560", marks=pytest.mark.slow)],
 )
 def test_other_arms_write_all_outputs(tmp_path: Path, args: tuple[str, ...], robot: str) -> None:
     result = _run("--out", str(tmp_path), "--scenario", "wrist", *args)
@@ -131,6 +133,7 @@ def _irb140_urdf() -> Path:
     return path
 
 
+@pytest.mark.slow  # a whole reproduction of a URDF arm: CI runs it
 def test_a_urdf_arm_writes_all_outputs(tmp_path: Path) -> None:
     result = _run(
         "--out", str(tmp_path / "r"), "--urdf", str(_irb140_urdf()), "--tip", "tool0", "--scenario", "wrist"
