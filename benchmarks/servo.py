@@ -47,7 +47,7 @@ import _subpeer  # noqa: E402
 import dlsik  # noqa: E402
 from _common import add_output_args, output_path  # noqa: E402
 from dlsik.bench.arms import clean_urdf  # noqa: E402
-from dlsik.bench.results import Results  # noqa: E402
+from dlsik.bench.results import Results, versions  # noqa: E402
 
 CPP_PEERS = ("placo", "embodik")
 CPP_SCRIPT = Path(__file__).resolve().parent / "_servo_cpp.py"
@@ -263,7 +263,7 @@ def main() -> None:
     res.figures = {"dt": DT, "repeats": repeats, "rows": []}
     print(f"machine: {_cpu()}, {platform.machine()}, {os.cpu_count()} cpus, python {platform.python_version()}, "
           f"load {tuple(round(x, 2) for x in os.getloadavg())}")
-    print("versions: " + ", ".join(f"{d} {v}" for d, v in Results("", False, dists=res.dists).as_dict()["versions"].items()))
+    print("versions: " + ", ".join(f"{d} {v}" for d, v in versions(*res.dists).items()))
     for name, (rel, base, tip, q0) in list(ARMS.items())[: 1 if args.quick else None]:
         urdf = _urdf(rel, base, tip)
         if urdf is None:

@@ -78,28 +78,29 @@ def _kinematics(data: dict[str, Any]) -> list[str]:
     return out
 
 
-_INVERSE_ROWS = (  # (kind, path, variant, label, target)
+_INVERSE_ROWS = (  # (kind, path, variant, label, target, name the reference)
     ("solve", "outside the band", "DampedInverse() [InverseIteration(2)]",
-     "`DampedInverse().solve` (two-value estimate, schedule, factorisation, solve), outside the band", "<= 0.5"),
-    ("solve", "inside the band", "DampedInverse() [InverseIteration(2)]", "the same, inside the band", "<= 0.5"),
-    ("solve", "inside the band", "filtered, InverseIteration(2)", "filtered mode, inside the band", None),
-    ("update", "inside the band", "InverseIteration(2)", "`InverseIteration(2).update`", "<= 0.33"),
-    ("update", "inside the band", "IncrementalSVD", "`IncrementalSVD().update`", None),
+     "`DampedInverse().solve` (two-value estimate, schedule, factorisation, solve), outside the band", "<= 0.5",
+     True),
+    ("solve", "inside the band", "DampedInverse() [InverseIteration(2)]", "the same, inside the band", "<= 0.5",
+     False),
+    ("solve", "inside the band", "filtered, InverseIteration(2)", "filtered mode, inside the band", None, False),
+    ("update", "inside the band", "InverseIteration(2)", "`InverseIteration(2).update`", "<= 0.33", True),
+    ("update", "inside the band", "IncrementalSVD", "`IncrementalSVD().update`", None, False),
 )
 
 
 def _inverse(data: dict[str, Any]) -> list[str]:
     f = data["figures"]
     rows = []
-    for kind, path, variant, label, target in _INVERSE_ROWS:
+    for kind, path, variant, label, target, first in _INVERSE_ROWS:
         key = "variant" if kind == "solve" else "estimator"
         hit = [r for r in f[kind] if r["path"] == path and r[key] == variant]
         if not hit:
             continue
         r = hit[0]
-        ref = "np.linalg.solve" if kind == "solve" else "np.linalg.svd, values only"
-        first = label.startswith("`")
-        rows.append([label, _num(r["us"]), _num(r["numpy_us"]) + (f" (`{ref}`)" if first else ""),
+        ref = "`np.linalg.solve`" if kind == "solve" else "`np.linalg.svd`, values only"
+        rows.append([label, _num(r["us"]), _num(r["numpy_us"]) + (f" ({ref})" if first else ""),
                      _ratio(r["ratio"]) + (f" ({target})" if target else "")])
     out = _table(["measurement (IRb2000 Jacobians, 6x6)", "dlsik [µs]", "NumPy [µs]", "ratio (target)"], rows)
     acc = {(r["path"], r["estimator"]): r["max_err"] for r in f.get("accuracy", [])}
