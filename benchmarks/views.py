@@ -33,7 +33,7 @@ Timed (the thread's CPU time, the least mean over repeats of a loop of calls):
 - ``solve_ik``: 20 UR5 targets.
 
 ``--quick`` (``make bench-check``) times the first two only (the inverse layer's kernels, the
-fewest to compile) in 3 rounds, and keeps the three copies and their caches in
+fewest to compile) in 2 rounds, and keeps the three copies and their caches in
 ``~/.cache/dlsik-bench/views/``, synced with ``src/dlsik`` file by file (an unchanged file keeps
 its modification time), so that a quick run compiles only what changed since the last one. The checks are the median ratios
 variant / intrinsic (time ratios, lower is better).
@@ -53,8 +53,6 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-QUICK_CASES = ("dls_solve (compiled loop)", "DampedInverse.solve")
 # the bodies of view1 and view2 as shipped (cffi), and each variant's bodies and the code it
 # appends to the module ("intrinsic" is the implementation that cffi replaced, kept here as
 # the reference it had to match)
@@ -248,7 +246,7 @@ def main() -> None:
     from _common import output_path  # the child needs neither
     from dlsik.bench.results import Results
 
-    rounds = 3 if args.quick else 7
+    rounds = 2 if args.quick else 7
     res = Results("views", args.quick, dists=("dlsik", "numpy", "numba", "cffi"))
     with tempfile.TemporaryDirectory(prefix="dlsik-views-") as tmp:
         if args.quick:

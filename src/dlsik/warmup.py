@@ -7,10 +7,10 @@ processes load the compiled code from the cache (``NUMBA_CACHE_DIR``, default: t
 ``__pycache__`` folders of the package) and no timing or timeout includes compile time.
 ``make test`` and ``make demo`` run it first.
 
-With ``workers`` > 1 the steps (the models' one per built-in robot) are shared out among that
-many worker processes, the longest first, each taking the next step when it is done; numba's
-cache is safe for several processes (a kernel two of them compile at once is written twice,
-the same bytes). On 2 cores, 2 workers take about half the time of one.
+With ``workers`` > 1 the steps are shared out among that many worker processes, each taking
+the next group of steps when it is done (``_TASKS``: the models first, beside the layers that
+call none of their kernels); numba's cache is safe for several processes (a kernel two of them
+compile at once is compiled twice and written twice, the same bytes).
 """
 
 from __future__ import annotations
@@ -49,10 +49,10 @@ def _spatial() -> None:
         S.pose_error(T, np.eye(4), orientation_error=mode)
 
 
-def _models(names: tuple[str, ...] | None = None) -> None:
+def _models() -> None:
     import dlsik
 
-    for name in dlsik.list_robots() if names is None else names:
+    for name in dlsik.list_robots():
         robot = dlsik.load_robot(name)
         q = robot.mid_configuration()
         robot.fk(q)
@@ -172,36 +172,33 @@ def default_workers() -> int:
     return max(1, min(os.cpu_count() or 1, 4))
 
 
-# the order of the parallel run: the longest steps first (measured, empty cache), so that no
-# worker is left with a long step at the end
-_ORDER = ("models", "reach maps", "position IK", "tracking (CLIK)", "damped inverses", "estimators", "spatial")
+# the tasks of the parallel run, in the order the workers take them: the models' kernels (which
+# the later layers call) alone first, beside the layers that need none of them; the position IK
+# and the maps together, in one worker, since the maps run the IK's kernels (two processes
+# compiling the same kernel at once both pay for it)
+_TASKS: tuple[tuple[str, ...], ...] = (
+    ("models",), ("damped inverses",), ("estimators",), ("spatial",), ("tracking (CLIK)",),
+    ("position IK", "reach maps"),
+)
 
 
-def _tasks() -> list[tuple[str, tuple[str, ...] | None]]:
-    """(step name, robots for the models step or None) in the order the workers take them."""
-    import dlsik
-
-    named = dict(STEPS)
-    out: list[tuple[str, tuple[str, ...] | None]] = []
-    for name in _ORDER + tuple(n for n in named if n not in _ORDER):
-        if name == "models":
-            out += [("models", (robot,)) for robot in dlsik.list_robots()]
-        elif name in named:
-            out.append((name, None))
-    return out
+def _tasks() -> list[tuple[str, ...]]:
+    """Groups of step names, each run in order by one worker; every step once."""
+    named = [name for name, _ in STEPS]
+    listed = [n for group in _TASKS for n in group]
+    return [tuple(n for n in group if n in named) for group in _TASKS] + [(n,) for n in named if n not in listed]
 
 
-def _run_task(name: str, robots: tuple[str, ...] | None) -> tuple[str, float, int]:
-    """In a worker process: run one step; (label, seconds, kernels compiled)."""
+def _run_task(names: tuple[str, ...]) -> list[tuple[str, float, int]]:
+    """In a worker process: run the steps ``names`` in order; [(name, seconds, kernels compiled)]."""
     _compile.quiet(True)
-    before = _compile.compiled_count()
-    t = time.perf_counter()
-    if name == "models":
-        _models(robots)
-    else:
+    out = []
+    for name in names:
+        before = _compile.compiled_count()
+        t = time.perf_counter()
         dict(STEPS)[name]()
-    label = name if robots is None else f"{name} ({', '.join(robots)})"
-    return label, time.perf_counter() - t, _compile.compiled_count() - before
+        out.append((name, time.perf_counter() - t, _compile.compiled_count() - before))
+    return out
 
 
 def _parallel(workers: int, progress: bool) -> WarmupReport:
@@ -215,12 +212,12 @@ def _parallel(workers: int, progress: bool) -> WarmupReport:
     times: list[tuple[str, float]] = []
     compiled = 0
     with ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=mp.get_context("spawn")) as pool:
-        futures = [pool.submit(_run_task, name, robots) for name, robots in tasks]
+        futures = [pool.submit(_run_task, group) for group in tasks]
         for fut in tqdm(as_completed(futures), total=len(futures), desc=f"dlsik warmup ({workers} processes)",
-                        unit="step", disable=not progress, leave=True):
-            label, seconds, count = fut.result()
-            times.append((label, seconds))
-            compiled += count
+                        unit="task", disable=not progress, leave=True):
+            for name, seconds, count in fut.result():
+                times.append((name, seconds))
+                compiled += count
     return WarmupReport(tuple(times), compiled, time.perf_counter() - t0)
 
 

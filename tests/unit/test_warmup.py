@@ -4,18 +4,14 @@ from __future__ import annotations
 
 import pytest
 
-import dlsik
 from dlsik import warmup as W
 from dlsik.errors import InputError
 
 
-def test_the_parallel_tasks_cover_every_step_and_every_robot_once() -> None:
-    tasks = W._tasks()
-    assert {name for name, _ in tasks} == {name for name, _ in W.STEPS}
-    robots = [r[0] for name, r in tasks if name == "models"]
-    assert sorted(robots) == sorted(dlsik.list_robots())
-    assert all(r is None for name, r in tasks if name != "models")
-    assert tasks[0][0] == "models" and len(tasks) == len(set(tasks))
+def test_the_parallel_tasks_cover_every_step_once_models_first() -> None:
+    steps = [name for group in W._tasks() for name in group]
+    assert sorted(steps) == sorted(name for name, _ in W.STEPS)
+    assert W._tasks()[0] == ("models",)
 
 
 @pytest.mark.parametrize("bad", [0, -1, 1.5, True])
@@ -34,6 +30,5 @@ def test_default_workers_reads_the_environment(monkeypatch: pytest.MonkeyPatch) 
 @pytest.mark.slow
 def test_two_worker_processes_run_every_task() -> None:
     report = W.warmup(progress=False, workers=2)
-    assert len(report.steps) == len(W._tasks())
-    assert {label.split(" (")[0] for label, _ in report.steps} == {name for name, _ in W.STEPS}
+    assert sorted(name for name, _ in report.steps) == sorted(name for name, _ in W.STEPS)
     assert report.seconds > 0 and report.compiled >= 0
