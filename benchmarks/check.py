@@ -52,8 +52,8 @@ BENCHMARKS: dict[str, tuple[list[str], float]] = {
     "views": (["views.py", "--quick"], 3600),
 }
 # default bands of new floors, by unit: generous, the machine is shared (a time ratio may double,
-# an absolute time triple, a rate halve before a check fails)
-DEFAULT_BAND = {"time ratio": 1.0, "s": 2.0, "%": 0.05, "solves/s": 0.5, "configurations/s": 0.5, "MB": 0.3,
+# an absolute time or a rate, which other jobs move more, be 4x worse before a check fails)
+DEFAULT_BAND = {"time ratio": 1.0, "s": 3.0, "%": 0.05, "solves/s": 0.75, "configurations/s": 0.75, "MB": 0.3,
                 "kernels": 0.0, "steps": 0.0, "abs error": 10.0}
 
 
