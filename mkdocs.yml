@@ -30,6 +30,7 @@ nav:
   - Reproduction: reproduction.md
   - Viewer: viewer.md
   - Workspace maps: reach.md
+  - Fuzzing: fuzzing.md
   - Supported versions: compat.md
   - API reference:
       - Overview: api/index.md

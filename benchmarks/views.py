@@ -1,6 +1,6 @@
 """The kernels' state views: the raw-pointer intrinsic against two supported ways to take them.
 
-Usage: ``python benchmarks/views.py [--quick]``
+Usage: ``python benchmarks/views.py [--quick] [--json PATH | --no-json]``
 
 The kernels carve their state arrays into blocks with ``view1`` / ``view2``
 (``src/dlsik/singular/_views.py``). Compared here, each as the body of those two functions:
@@ -31,6 +31,12 @@ Timed (the thread's CPU time, the least mean over repeats of a loop of calls):
 - ``Clik.step``: one CLIK cycle of the IRb2000 (no limits);
 - ``servo step``: one Panda cycle with the hard limits and two null-space tasks;
 - ``solve_ik``: 20 UR5 targets.
+
+``--quick`` (``make bench-check``) times the first two only (the inverse layer's kernels, the
+fewest to compile) in 2 rounds, and keeps the three copies and their caches in
+``~/.cache/dlsik-bench/views/``, synced with ``src/dlsik`` file by file (an unchanged file keeps
+its modification time), so that a quick run compiles only what changed since the last one. The checks are the median ratios
+variant / intrinsic (time ratios, lower is better).
 """
 
 from __future__ import annotations
@@ -133,6 +139,13 @@ def _child(quick: bool) -> dict[str, float]:
                 acc += dls_solve(Js[k], v, ibuf, buf, dq, sig)
         return acc
 
+    if quick:  # build only what the quick cases use: nothing else is compiled
+        cases = {
+            "dls_solve (compiled loop)": (lambda: solve_loop(Js, v, inv._ibuf, inv._buf, dq, sig, loops),
+                                          loops * len(Js)),
+            "DampedInverse.solve": (lambda: [inv.solve(J, v) for _ in range(loops) for J in Js], loops * len(Js)),
+        }
+        return _best(cases, repeats)
     clik = dlsik.Clik(irb, inverse=inv, gain=(100.0, 100.0), dt=1e-3, limits=None)
     poses = [irb.fk(q) for q in qs]
     panda = dlsik.load_robot("panda")
@@ -153,6 +166,10 @@ def _child(quick: bool) -> dict[str, float]:
                                                  loops * len(qps)),
         "solve_ik (UR5)": (lambda: [dlsik.solve_ik(ur5, T, seed=0) for T in targets], len(targets)),
     }
+    return _best(cases, repeats)
+
+
+def _best(cases: dict, repeats: int) -> dict[str, float]:
     best = {}
     for name, (fn, calls) in cases.items():
         fn()  # compile or load, first-call costs
@@ -163,6 +180,45 @@ def _child(quick: bool) -> dict[str, float]:
             t = min(t, (time.thread_time() - t0) / calls)
         best[name] = t
     return best
+
+
+def _sync(dest: Path, variant: str) -> Path:
+    """Bring the kept copy ``dest`` of ``variant`` up to date with src/dlsik, touching only what changed.
+
+    Unchanged files keep their modification time (copied with it), so numba's cache of the
+    copy stays valid for them; the variant's ``_views.py`` is rewritten only when its text
+    changes, with the source's modification time."""
+    src = ROOT / "src" / "dlsik"
+    keep = set()
+    for p in src.rglob("*"):
+        if not p.is_file() or "__pycache__" in p.parts or p.suffix in (".nbi", ".nbc"):
+            continue
+        rel = p.relative_to(src)
+        keep.add(rel)
+        target = dest / "dlsik" / rel
+        text = p.read_bytes()
+        change = VARIANTS[variant]
+        if change is not None and rel == Path("singular") / "_views.py":
+            body = text.decode()
+            if VIEW1 not in body or VIEW2 not in body:
+                raise SystemExit(f"{p}: the view bodies changed; update VIEW1/VIEW2 in {__file__}")
+            text = (body.replace(VIEW1, change[0]).replace(VIEW2, change[1]) + change[2]).encode()
+        if not target.is_file() or target.read_bytes() != text:
+            target.parent.mkdir(parents=True, exist_ok=True)
+            target.write_bytes(text)
+            shutil.copystat(p, target)
+    for p in (dest / "dlsik").rglob("*"):
+        if p.is_file() and "__pycache__" not in p.parts and p.relative_to(dest / "dlsik") not in keep:
+            p.unlink()
+    return dest
+
+
+def _kept_copies() -> Path:
+    """~/.cache/dlsik-bench/views with the three copies, synced with src/dlsik (see :func:`_sync`)."""
+    folder = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "dlsik-bench" / "views"
+    for name in VARIANTS:
+        _sync(folder / name, name)
+    return folder
 
 
 def _run(copy: Path, cache: Path, quick: bool) -> dict[str, float]:
@@ -178,6 +234,8 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer loops, repeats and rounds")
     parser.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
+    parser.add_argument("--json", metavar="PATH", default=None, help="write the results here")
+    parser.add_argument("--no-json", action="store_true", help="write no results file")
     args = parser.parse_args()
     if args.child:
         print(json.dumps(_child(args.quick)))
@@ -185,11 +243,20 @@ def main() -> None:
     import numba
     import numpy as np
 
-    rounds = 3 if args.quick else 7
+    from _common import output_path  # the child needs neither
+    from dlsik.bench.results import Results
+
+    rounds = 2 if args.quick else 7
+    res = Results("views", args.quick, dists=("dlsik", "numpy", "numba", "cffi"))
     with tempfile.TemporaryDirectory(prefix="dlsik-views-") as tmp:
-        sides = {name: (_copy(Path(tmp) / name, name), Path(tmp) / f"cache-{name}") for name in VARIANTS}
-        for copy, cache in sides.values():  # compile each copy into its own cache
-            _run(copy, cache, True)
+        if args.quick:
+            kept = _kept_copies()
+            sides = {name: (kept / name, kept / f"cache-{name}") for name in VARIANTS}
+        else:
+            sides = {name: (_copy(Path(tmp) / name, name), Path(tmp) / f"cache-{name}") for name in VARIANTS}
+        if not args.quick:  # compile each copy into its own cache (quick: the kept caches, and
+            for copy, cache in sides.values():  # each child's timing leaves its first calls out)
+                _run(copy, cache, True)
         runs: dict[str, list[dict[str, float]]] = {name: [] for name in sides}
         for _ in range(rounds):
             for name, (copy, cache) in sides.items():
@@ -199,16 +266,24 @@ def main() -> None:
     print(f"versions: python {platform.python_version()}, numba {numba.__version__}, numpy {np.__version__}")
     others = [name for name in VARIANTS if name != "intrinsic"]
     print(f"{'us per call':40s} {'intrinsic':>10s}" + "".join(f" {n:>9s} {'ratio':>6s}" for n in others))
+    res.figures = {"rounds": rounds, "rows": []}
     for case in runs["intrinsic"][0]:
         a = [r[case] for r in runs["intrinsic"]]
         line = f"{case:40s} {min(a) * 1e6:10.2f}"
+        row = {"case": case, "intrinsic_us": min(a) * 1e6}
         for name in others:
             b = [r[case] for r in runs[name]]
             ratio = float(np.median([y / x for x, y in zip(a, b, strict=True)]))
             line += f" {min(b) * 1e6:9.2f} {ratio:6.3f}"
+            row.update({f"{name}_us": min(b) * 1e6, f"{name}_ratio": ratio})
+            key = case.split(" (")[0].replace(".", "_").replace(" ", "_").lower()
+            res.check(f"{key}.{name}_over_intrinsic", ratio, better="lower", unit="time ratio", peer="intrinsic",
+                      what=f"{case}: views by {name} / by the raw-pointer intrinsic (<= 1.10)")
+        res.figures["rows"].append(row)
         print(line)
     print("ratio: variant / intrinsic, the median over rounds; a variant may replace the intrinsic "
           "if every ratio is <= 1.10")
+    res.write(output_path(args, "views"))
 
 
 if __name__ == "__main__":

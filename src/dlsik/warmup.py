@@ -6,10 +6,16 @@ pays it up front by running each public entry point once on small inputs, so tha
 processes load the compiled code from the cache (``NUMBA_CACHE_DIR``, default: the
 ``__pycache__`` folders of the package) and no timing or timeout includes compile time.
 ``make test`` and ``make demo`` run it first.
+
+With ``workers`` > 1 the steps are shared out among that many worker processes, each taking
+the next group of steps when it is done (``_TASKS``: the models first, beside the layers that
+call none of their kernels); numba's cache is safe for several processes (a kernel two of them
+compile at once is compiled twice and written twice, the same bytes).
 """
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -18,7 +24,7 @@ import numpy as np
 
 from dlsik import _compile
 
-__all__ = ["warmup", "WarmupReport", "STEPS"]
+__all__ = ["warmup", "WarmupReport", "STEPS", "default_workers"]
 
 
 @dataclass(frozen=True)
@@ -205,12 +211,77 @@ STEPS: tuple[tuple[str, Callable[[], None]], ...] = (
 )
 
 
-def warmup(*, progress: bool = True) -> WarmupReport:
+def default_workers() -> int:
+    """Worker processes of ``dlsik warmup``: DLSIK_WARMUP_WORKERS if set, else the cores (at most 4)."""
+    flag = os.environ.get("DLSIK_WARMUP_WORKERS", "")
+    if flag.isdigit() and int(flag) > 0:
+        return int(flag)
+    return max(1, min(os.cpu_count() or 1, 4))
+
+
+# the tasks of the parallel run, in the order the workers take them: the models' kernels (which
+# the later layers call) alone first, beside the layers that need none of them; the position IK
+# and the maps together, in one worker, since the maps run the IK's kernels (two processes
+# compiling the same kernel at once both pay for it)
+_TASKS: tuple[tuple[str, ...], ...] = (
+    ("models",), ("damped inverses",), ("estimators",), ("spatial",), ("tracking (CLIK)",),
+    ("position IK", "reach maps"),
+)
+
+
+def _tasks() -> list[tuple[str, ...]]:
+    """Groups of step names, each run in order by one worker; every step once."""
+    named = [name for name, _ in STEPS]
+    listed = [n for group in _TASKS for n in group]
+    return [tuple(n for n in group if n in named) for group in _TASKS] + [(n,) for n in named if n not in listed]
+
+
+def _run_task(names: tuple[str, ...]) -> list[tuple[str, float, int]]:
+    """In a worker process: run the steps ``names`` in order; [(name, seconds, kernels compiled)]."""
+    _compile.quiet(True)
+    out = []
+    for name in names:
+        before = _compile.compiled_count()
+        t = time.perf_counter()
+        dict(STEPS)[name]()
+        out.append((name, time.perf_counter() - t, _compile.compiled_count() - before))
+    return out
+
+
+def _parallel(workers: int, progress: bool) -> WarmupReport:
+    import multiprocessing as mp
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    from tqdm import tqdm
+
+    t0 = time.perf_counter()
+    tasks = _tasks()
+    times: list[tuple[str, float]] = []
+    compiled = 0
+    with ProcessPoolExecutor(max_workers=min(workers, len(tasks)), mp_context=mp.get_context("spawn")) as pool:
+        futures = [pool.submit(_run_task, group) for group in tasks]
+        for fut in tqdm(as_completed(futures), total=len(futures), desc=f"dlsik warmup ({workers} processes)",
+                        unit="task", disable=not progress, leave=True):
+            for name, seconds, count in fut.result():
+                times.append((name, seconds))
+                compiled += count
+    return WarmupReport(tuple(times), compiled, time.perf_counter() - t0)
+
+
+def warmup(*, progress: bool = True, workers: int = 1) -> WarmupReport:
     """Compile (or load) every kernel by running each layer once; a tqdm bar when ``progress``.
 
-    Returns a :class:`WarmupReport`. Idempotent: a second run finds everything cached.
+    ``workers`` > 1 shares the steps out among that many worker processes (see the module's
+    docstring); ``compiled`` then adds up the workers' counts. Returns a :class:`WarmupReport`.
+    Idempotent: a second run finds everything cached.
     """
     from tqdm import tqdm
+
+    from dlsik.validation import check_int
+
+    workers = check_int(workers, "workers", low=1)
+    if workers > 1:
+        return _parallel(workers, progress)
 
     _compile.quiet(True)
     before = _compile.compiled_count()
