@@ -37,7 +37,8 @@ def _inverse(ws: np.ndarray, m: int, n: int) -> int:
 
 
 @nb.njit(cache=False)
-def _servo(st: np.ndarray, out: np.ndarray, n: int, L: int, M: int) -> int:
+def _servo(ci: np.ndarray, cfg: np.ndarray, st: np.ndarray, out: np.ndarray, n: int, L: int, M: int,
+           R: int) -> int:
     total = 0
     for lev in range(L):
         total += _add_one(S.level_blocks(st, lev, n, M))
@@ -46,7 +47,10 @@ def _servo(st: np.ndarray, out: np.ndarray, n: int, L: int, M: int) -> int:
         q = S.iteration_q(st, it, n, L, M)
         q += 1.0
         total += q.size
-    return total + _add_one(S.out_blocks(out, n, L))
+    total += _add_one(S.row_blocks(ci, cfg, st, n, L, M))  # the constraint rows: cfg's block and st's scratch
+    flags = S.row_flags(out, n, L, R + 1)  # one flag per row, then the smallest collision distance
+    flags += 1.0
+    return total + _add_one(S.out_blocks(out, n, L)) + flags.size
 
 
 SHAPES = [(6, 6), (3, 7), (7, 2), (1, 1)]
@@ -67,10 +71,15 @@ def test_inverse_blocks_tile_the_state(m: int, n: int) -> None:
 
 
 @pytest.mark.parametrize(("n", "L", "M"), [(7, 1, 6), (7, 3, 7), (6, 2, 6), (7, 2, 21), (2, 3, 6), (3, 2, 9)])
-def test_servo_blocks_tile_the_scratch_and_the_output(n: int, L: int, M: int) -> None:
-    st = np.zeros(S.st_size(n, L, M))
-    out = np.zeros(S.out_size(n, L))
-    assert _servo(st, out, n, L, M) == st.size + out.size
+@pytest.mark.parametrize("R", [0, 3, 12])
+def test_servo_blocks_tile_the_scratch_and_the_output(n: int, L: int, M: int, R: int) -> None:
+    ci = np.zeros(S.ci_size(n, L), dtype=np.int64)
+    ci[S.S_NR], ci[S.S_ROFF] = R, 0
+    cfg = np.zeros(S.cfg_rows_size(n, R))
+    st = np.zeros(S.st_size(n, L, M) + S.st_rows_size(n, R))
+    out = np.zeros(S.out_size(n, L, R))
+    assert _servo(ci, cfg, st, out, n, L, M, R) == cfg.size + st.size + out.size
+    np.testing.assert_array_equal(cfg, 1.0)
     np.testing.assert_array_equal(st, 1.0)
     np.testing.assert_array_equal(out, 1.0)
 
