@@ -48,7 +48,7 @@ def _servo(ci: np.ndarray, cfg: np.ndarray, st: np.ndarray, out: np.ndarray, n: 
         q += 1.0
         total += q.size
     total += _add_one(S.row_blocks(ci, cfg, st, n, L, M))  # the constraint rows: cfg's block and st's scratch
-    flags = S.row_flags(out, n, L, R + 1)  # one flag per row, then the smallest collision distance
+    flags = S.row_flags(out, n, L, R + 2)  # one flag per row, the smallest collision distance, rows held
     flags += 1.0
     return total + _add_one(S.out_blocks(out, n, L)) + flags.size
 

@@ -22,7 +22,7 @@ For n joints and L levels (the main task and L - 1 lower levels) of at most M ro
   constraint rows' scratch (:class:`RowBlocks`);
 - ``out`` (float64): the blocks of :class:`OutBlocks`, then one 1.0 / 0.0 per constraint row
   (active: held at its bound by the main task's solve), then the smallest collision distance
-  of the cycle [m] (inf without collision avoidance).
+  of the cycle [m] (inf without collision avoidance) and the number of rows held.
 
 Kernels read blocks by name (``s = step_blocks(st, n, L, M)``, ``s.lo``, ``s.free``).
 """
@@ -142,9 +142,9 @@ def ci_size(n: int, L: int) -> int:
 
 
 def out_size(n: int, L: int, R: int = 0) -> int:
-    """Length of ``out`` for n joints, L levels and R constraint rows (with the smallest collision
-    distance last: inf without collision avoidance)."""
-    return n + 6 + O_INFO + 3 * L + 2 * n + R + 1
+    """Length of ``out`` for n joints, L levels and R constraint rows (then the smallest collision
+    distance, inf without collision avoidance, and the number of rows held)."""
+    return n + 6 + O_INFO + 3 * L + 2 * n + R + 2
 
 
 def cfg_rows_size(n: int, R: int) -> int:

@@ -349,10 +349,11 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
         res.saturated[j] = 1.0 if at_bound else 0.0
         res.conflict[j] = sb.conflict[j]
         cfg[C_H + 4 * n + j] = dq[j]
-    rf = row_flags(out, n, L, R + 1)
+    rf = row_flags(out, n, L, R + 2)
     for k in range(R):
         rf[k] = 0.0
     for i in range(na_best):
         rf[int(rb.act[i])] = 1.0
     rf[R] = dmin
+    rf[R + 1] = na_best
     return OK

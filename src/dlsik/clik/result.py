@@ -40,8 +40,8 @@ class ClikStep:
             and ``limit_conflict``.
         min_distance: with collision avoidance (``collision=``), the smallest signed distance
             [m] of the checked pairs at q (inf without).
-        active_pairs: the named pairs (link, link or link, obstacle) whose damper constraint
-            was held at its bound this cycle.
+        held: with collision avoidance, what :attr:`active_pairs` names (the packed pairs, the
+            rows' held flags and their pairs), None when no row was held.
     """
 
     dq: FloatArray
@@ -49,7 +49,17 @@ class ClikStep:
     solve: Any
     raw: FloatArray | None = None
     min_distance: float = float("inf")
-    active_pairs: tuple[tuple[str, str], ...] = ()
+    held: Any = None
+
+    @property
+    def active_pairs(self) -> tuple[tuple[str, str], ...]:
+        """The named pairs (link, link or link, obstacle) whose damper constraint was held at its
+        bound this cycle (named on first read)."""
+        if self.held is None:
+            return ()
+        from dlsik.clik.collision import active_pairs
+
+        return active_pairs(*self.held)
 
     def _field(self, name: str) -> Any:
         return None if self.raw is None else decode_raw(self.raw, self.dq.shape[0])[name]

@@ -61,7 +61,8 @@ def _main_schedule(inverse: Any) -> tuple[int, float, float, bool, float, FloatA
 class Servo:
     """The arrays of one servo controller (one per :class:`dlsik.Clik`)."""
 
-    __slots__ = ("n", "L", "R", "rows_at", "ci", "cfg", "st", "out", "customs", "_posture_rows", "collision")
+    __slots__ = ("n", "L", "R", "rows_at", "ci", "cfg", "st", "out", "customs", "_posture_rows", "collision",
+                 "dmin_at", "held_at")
 
     def __init__(self, robot: Any, inverse: Any, limits: JointLimits | None, tasks: tuple[Any, ...],
                  dt: float, *, rows: int = 0, collision: Any = None) -> None:
@@ -123,6 +124,8 @@ class Servo:
         self.out = np.zeros(S.out_size(n, L, rows))
         self.R = rows
         self.rows_at = r_at
+        self.dmin_at = S.out_size(n, L, rows) - 2  # the smallest collision distance, then the rows held
+        self.held_at = self.dmin_at + 1
         self.collision = collision
         if collision is not None:
             from dlsik.clik.collision import frames_init
@@ -166,7 +169,7 @@ class Servo:
 
     def min_distance(self) -> float:
         """The smallest collision distance of the last cycle [m] (inf without collision avoidance)."""
-        return float(self.out[S.out_size(self.n, self.L, self.R) - 1])
+        return float(self.out[self.dmin_at])
 
     def _row_pair(self) -> Any:
         o = int(self.ci[S.S_CI])
@@ -193,7 +196,7 @@ class Servo:
     def row_flags(self) -> FloatArray:
         """1.0 / 0.0 per constraint row in use: held at its bound by the last cycle's main solve."""
         n, L = self.n, self.L
-        o = S.out_size(n, L) - 1  # the row flags follow the step's own outputs
+        o = S.out_size(n, L) - 2  # the row flags follow the step's own outputs
         return self.out[o : o + int(self.ci[S.S_NRUSE])]
 
     def write_customs(self, q: FloatArray) -> None:

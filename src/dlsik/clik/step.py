@@ -251,8 +251,10 @@ class Clik:
         d["solve"] = res
         d["raw"] = raw
         if sv.collision is not None:
-            d["min_distance"] = sv.min_distance()
-            d["active_pairs"] = sv.active_pairs() if sv.row_flags().any() else ()
+            out = sv.out
+            d["min_distance"] = float(out[sv.dmin_at])
+            if out[sv.held_at]:  # named when read (ClikStep.active_pairs)
+                d["held"] = (sv.collision, sv.row_flags().copy(), sv._row_pair().copy())
         return step
 
     def _coerce(self, q: Any, pose_des: Any, twist_des: Any) -> tuple[FloatArray, FloatArray, FloatArray]:

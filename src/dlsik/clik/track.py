@@ -146,7 +146,7 @@ def track(
             raw[k] = s.raw
             if packed is not None:
                 dmin[k] = s.min_distance
-                if s.active_pairs:
+                if s.held is not None:
                     active[k] = sv.active_groups()
         if enforce_limits:
             dq, scale[k] = _scale_to_limits(dq, q, dt, vmax, lower, upper)
