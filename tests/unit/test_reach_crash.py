@@ -103,8 +103,9 @@ def test_two_processes_racing_for_one_map(reference: reach.ReachMap, tmp_path: P
     codes = sorted(code for code, _, _ in results)
     assert codes in ([0, 0], [0, EXIT_BUSY]), results
     for code, stdout, _ in results:
-        if code == EXIT_BUSY:
-            assert "being written by another live process (pid" in stdout
+        if code == EXIT_BUSY:  # the winner may not have written its name into the lock yet
+            assert ("being written by another live process (pid" in stdout
+                    or "being written by another live process (a process that has not yet written its name" in stdout)
     again = reach.compute(dlsik.load_robot("ur5"), **SMALL, out=out)
     assert again.stats is not None and again.stats.blocks == 0 and again.equals(reference)
 
