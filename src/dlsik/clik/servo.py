@@ -167,10 +167,6 @@ class Servo:
         self.cfg[f : f + 16 * M] = rows.ravel()
         pc.scene_version = scene.version
 
-    def min_distance(self) -> float:
-        """The smallest collision distance of the last cycle [m] (inf without collision avoidance)."""
-        return float(self.out[self.dmin_at])
-
     def _row_pair(self) -> Any:
         o = int(self.ci[S.S_CI])
         S_, M, P = int(self.ci[o]), int(self.ci[o + 1]), int(self.ci[o + 2])
@@ -183,15 +179,6 @@ class Servo:
         rows = np.flatnonzero(self.row_flags())
         out[pc.group[self._row_pair()[rows]]] = True
         return out
-
-    def active_pairs(self) -> tuple[tuple[str, str], ...]:
-        """The named pairs whose damper rows the last cycle held at their bound."""
-        from dlsik.clik.collision import active_pairs
-
-        pc = self.collision
-        if pc is None:
-            return ()
-        return active_pairs(pc, self.row_flags(), self._row_pair())
 
     def row_flags(self) -> FloatArray:
         """1.0 / 0.0 per constraint row in use: held at its bound by the last cycle's main solve."""

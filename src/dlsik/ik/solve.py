@@ -213,6 +213,7 @@ def solve_ik(
     attempts = restarts + 1
     first = 0
     found = -1
+    dmin = None  # with collision=: the smallest distance of the answer [m]
     if id(K.solve_attempts) not in _LOADED:
         _ready(K.solve_attempts, (chain.F, chain.jtype, chain.limits, chain.wrap, T_des, q_start, we,
                                   params, seed, first, first, q_best, state))
@@ -222,17 +223,20 @@ def solve_ik(
         found = K.solve_attempts(chain.F, chain.jtype, chain.limits, chain.wrap, T_des, q_start, we,
                                  params, seed, first, last, q_best, state)
         first = last
-        if found >= 0 and check is not None and not check(q_best)[0]:
-            first = found + 1  # a solution in collision: forget it, go on with the next restart
-            state[K.ST_BEST] = math.inf
-            found = -1
+        if found >= 0 and check is not None:
+            free, dmin = check(q_best)
+            if not free:
+                first = found + 1  # a solution in collision: forget it, go on with the next restart
+                state[K.ST_BEST] = math.inf
+                found = -1
         if found != -1 or state[K.ST_ITER] >= max_iterations:
             break
         if timeout is not None and _clock() - t0 > timeout:
             break
     iterations = int(state[K.ST_ITER])
     started = int(state[K.ST_ATTEMPTS])
-    dmin = None if check is None else check(q_best)[1]
+    if check is not None and found < 0:  # the answer is the best unconverged configuration
+        dmin = check(q_best)[1]
     return IKResult(q_best, found >= 0, float(state[K.ST_POS]), float(state[K.ST_ROT]), iterations,
                     _restarts(found, started), _reason(found, iterations, max_iterations, started, restarts),
                     _clock() - t0, dmin)
