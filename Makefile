@@ -44,13 +44,17 @@ browser:
 # the warmup compiles in one worker process per core; `make test` skips the tests marked slow
 # (pytest -m "not slow") unless CI is set: CI, and `make test-all`, run every test
 PYTEST_MARKS := $(if $(CI),,-m "not slow")
+# the suite runs in one pytest-xdist worker process per core, a test file to a worker (module
+# fixtures such as the quick reproduction run once); PYTEST_WORKERS=0 runs it in this process
+PYTEST_WORKERS ?= auto
+PYTEST_PAR := $(if $(filter 0,$(PYTEST_WORKERS)),,-n $(PYTEST_WORKERS) --dist loadfile)
 test: $(STAMP) browser
 	$(BIN)/dlsik warmup --quiet
-	$(BIN)/python -m pytest $(PYTEST_MARKS)
+	$(BIN)/python -m pytest $(PYTEST_PAR) $(PYTEST_MARKS)
 
 test-all: $(STAMP) browser
 	$(BIN)/dlsik warmup --quiet
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest $(PYTEST_PAR)
 
 demo: $(CORE_STAMP)
 	$(BIN)/dlsik warmup
