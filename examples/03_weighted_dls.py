@@ -24,7 +24,7 @@ def main() -> None:
     sc = build_scenario("wrist", robot, duration=2.0 if args.quick else 4.0, hold=0.2)
     band = dlsik.damping.SigmaBand(eps=0.04, lam_max=0.04)
     for label, weights in (("unweighted", None), ("orientation weight 0.1", [1, 1, 1, 0.1, 0.1, 0.1])):
-        inverse = dlsik.DampedInverse(band, dlsik.singular.InverseIteration(count=2), task_weights=weights)
+        inverse = dlsik.DampedInverse(band, dlsik.singular.InverseIteration(count=2), weights=weights)
         rec = dlsik.track(robot, sc.trajectory, sc.q0, inverse=inverse, gain=(100.0, 100.0), dt=1e-3, limits=None)
         print(f"{label:24s} peak |e_p| {1e3 * rec.position_error_norm.max():7.3f} mm, "
               f"peak orientation error {math.degrees(rec.rotation_error.max()):6.3f} deg")

@@ -20,6 +20,8 @@ __all__ = [
     "UnsafeXacroError",
     "RangeError",
     "ConcurrentUseError",
+    "DlsikWarning",
+    "ReducedTaskWarning",
 ]
 
 
@@ -80,3 +82,13 @@ class ConcurrentUseError(DlsikError, RuntimeError):
     Such objects carry memory from one call to the next (the estimate, the last damping);
     give each thread its own. Immutable objects (``Robot``, schedules) may be shared.
     """
+
+
+class DlsikWarning(UserWarning):
+    """Base class of every warning dlsik issues (the command line prints each as one line)."""
+
+
+class ReducedTaskWarning(DlsikWarning):
+    """The task was reduced to what the arm can do: an arm of fewer than six joints cannot meet
+    a full 6-D pose, so by default it is given position-only targets (task weights
+    ``(1, 1, 1, 0, 0, 0)``). Pass ``weights=`` (CLI: ``--weights``) to ask for more."""

@@ -7,13 +7,14 @@ the argument, what was expected and what came. Inner kernels trust their input.
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Iterable, Sequence
 from typing import Any, TypeVar
 
 import numpy as np
 
 from dlsik._typing import FloatArray
-from dlsik.errors import InputError, NonFiniteError, ShapeError, UnknownNameError
+from dlsik.errors import InputError, NonFiniteError, ReducedTaskWarning, ShapeError, UnknownNameError
 
 __all__ = [
     "check_array",
@@ -23,7 +24,16 @@ __all__ = [
     "check_pose",
     "check_int",
     "format_shape",
+    "FULL_POSE_JOINTS",
+    "POSITION_ONLY_WEIGHTS",
+    "position_only_by_default",
 ]
+
+# an arm needs at least this many joints to reach a full 6-D pose (3 for the position, 3 for
+# the orientation); with fewer, a pose target is over-determined and the default task is the
+# position alone
+FULL_POSE_JOINTS = 6
+POSITION_ONLY_WEIGHTS = (1.0, 1.0, 1.0, 0.0, 0.0, 0.0)  # task weights [x y z | rx ry rz]
 
 T = TypeVar("T")
 
@@ -166,3 +176,18 @@ def check_pose(value: Any, name: str, *, batch: bool = False, rot_tol: float = 1
             f"last row {np.atleast_2d(T[..., 3, :].reshape(-1, 4))[k].tolist()}"
         )
     return T
+
+
+def position_only_by_default(dof: int, robot_name: str, what: str, ask: str, *, stacklevel: int = 2) -> bool:
+    """True, after one :class:`~dlsik.errors.ReducedTaskWarning`, when an arm of ``dof`` joints
+    (fewer than :data:`FULL_POSE_JOINTS`) gets a pose task without the caller saying which
+    task coordinates count: the default task is then what the arm can do, the position alone
+    (:data:`POSITION_ONLY_WEIGHTS`). ``what`` names the call in the notice, ``ask`` says how to
+    ask for more (``"pass weights=(1, 1, 1, w, w, w) to weight the orientation too"``). ``stacklevel``: as
+    ``warnings.warn``'s, counted from the function that calls this one (2: its caller)."""
+    if dof >= FULL_POSE_JOINTS:
+        return False
+    warnings.warn(f"{what}: {robot_name} has {dof} joints (fewer than {FULL_POSE_JOINTS}, so it cannot reach "
+                  f"every orientation): the target is position-only by default (task weights 1 1 1 0 0 0); "
+                  f"{ask}", ReducedTaskWarning, stacklevel=stacklevel + 1)
+    return True

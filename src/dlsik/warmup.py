@@ -92,7 +92,7 @@ def _inverses() -> None:
             inv.solve(J, v)
             inv.solve(J * 1e-60, v)  # the exact-SVD path of badly scaled matrices
     DampedInverse(mode="filtered").solve(J, v)
-    DampedInverse(task_weights=np.ones(6), joint_weights=np.ones(6)).solve(J, v)
+    DampedInverse(weights=np.ones(6), joint_weights=np.ones(6)).solve(J, v)
     D.OptimalVelocityBound(1.0).lam2([0.1, 1.0], g=[1.0, 1.0])
     D.SigmaBand().lam2([0.01])
     pinv(J)

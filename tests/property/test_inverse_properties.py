@@ -114,7 +114,7 @@ def test_weighted_bound_and_residual(case: tuple[np.ndarray, np.ndarray], seed: 
     rng = np.random.default_rng(seed)
     w = rng.uniform(0.1, 2.0, m)
     wq = rng.uniform(0.5, 2.0, n)
-    step = dlsik.DampedInverse(Constant(lam), InverseIteration(2), task_weights=w, joint_weights=wq).solve(J, v)
+    step = dlsik.DampedInverse(Constant(lam), InverseIteration(2), weights=w, joint_weights=wq).solve(J, v)
     assert np.linalg.norm(wq * step.dq) <= np.linalg.norm(w * v) / (2 * lam) * (1 + 1e-9) + 1e-300
     # W (v - J dq) = sum_i lam^2 / (s_i^2 + lam^2) (u_i^T W v) u_i over the SVD of Jt = W J Wq^-1
     Jt = (w[:, None] * J) / wq[None, :]

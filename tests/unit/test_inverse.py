@@ -93,7 +93,7 @@ def test_weighted_residual_lies_along_w_inverse_u_m() -> None:
     J, _, _ = _matrix([2.0, 1.5, 1.0, 0.7, 0.3, 0.005], seed=2)
     w = np.array([1.0, 1.0, 1.0, 0.2, 0.2, 0.2])
     v = np.random.default_rng(6).standard_normal(6)
-    step = dlsik.DampedInverse(SigmaBand(0.04, 0.04), ExactSVD(), task_weights=w).solve(J, v)
+    step = dlsik.DampedInverse(SigmaBand(0.04, 0.04), ExactSVD(), weights=w).solve(J, v)
     Jt = w[:, None] * J
     Ut, st, _ = np.linalg.svd(Jt)
     assert step.sigma_min_exact == pytest.approx(st[-1])  # the schedule ran on Jt
@@ -109,7 +109,7 @@ def test_zero_task_weight_ignores_the_coordinate_and_zero_joint_weight_freezes()
     rng = np.random.default_rng(7)
     J = rng.standard_normal((6, 7))
     v = rng.standard_normal(6)
-    inv = dlsik.DampedInverse(task_weights=[1, 1, 1, 1, 1, 0], joint_weights=[1, 1, 0, 1, 1, 1, 2])
+    inv = dlsik.DampedInverse(weights=[1, 1, 1, 1, 1, 0], joint_weights=[1, 1, 0, 1, 1, 1, 2])
     a = inv.solve(J, v)
     v2 = v.copy()
     v2[5] += 100.0
@@ -200,12 +200,12 @@ def test_error_messages() -> None:
         inv.solve(np.ones(2), np.ones(2))
     with pytest.raises(ShapeError, match=r"J: expected at least one row and one column, got shape \(0, 2\)"):
         inv.solve(np.zeros((0, 2)), np.zeros(0))
-    with pytest.raises(ShapeError, match=r"J: expected 6 rows to match task_weights, got 3"):
-        dlsik.DampedInverse(task_weights=np.ones(6)).solve(np.eye(3), np.ones(3))
+    with pytest.raises(ShapeError, match=r"J: expected 6 rows to match weights, got 3"):
+        dlsik.DampedInverse(weights=np.ones(6)).solve(np.eye(3), np.ones(3))
     with pytest.raises(ShapeError, match=r"J: expected 3 columns to match joint_weights, got 2"):
         dlsik.DampedInverse(joint_weights=np.ones(3)).solve(np.eye(2), np.ones(2))
-    with pytest.raises(InputError, match=r"task_weights: expected a non-empty 1-D array of weights >= 0, got \[1.0, -1.0\]"):
-        dlsik.DampedInverse(task_weights=[1.0, -1.0])
+    with pytest.raises(InputError, match=r"weights: expected a non-empty 1-D array of weights >= 0, got \[1.0, -1.0\]"):
+        dlsik.DampedInverse(weights=[1.0, -1.0])
     with pytest.raises(InputError, match=r"joint_weights: expected at least one positive weight, got \[0.0, 0.0\]"):
         dlsik.DampedInverse(joint_weights=[0.0, 0.0])
     with pytest.raises(UnknownNameError, match=r"unknown mode 'fast'; expected one of: isotropic, filtered"):
@@ -228,8 +228,8 @@ def test_error_messages() -> None:
         dlsik.inverse.DecoupledInverse().solve(np.eye(3), np.ones((3, 2)), np.eye(3), np.ones(6))
     with pytest.raises(InputError, match=r"rcond: expected a number >= 0.0, got -1.0"):
         dlsik.DampedInverse(rcond=-1.0)
-    with pytest.raises(ShapeError, match=r"task_weights: expected shape \(\*,\), got \(2, 3\)"):
-        dlsik.DampedInverse(task_weights=np.ones((2, 3)))
+    with pytest.raises(ShapeError, match=r"weights: expected shape \(\*,\), got \(2, 3\)"):
+        dlsik.DampedInverse(weights=np.ones((2, 3)))
     with pytest.raises(ShapeError, match=r"J: expected at least one row and one column, got shape \(2, 0\)"):
         dlsik.pinv(np.zeros((2, 0)))
     with pytest.raises(ShapeError, match=r"J: expected at least one row and one column, got shape \(0, 0\)"):

@@ -96,6 +96,6 @@ def test_more_rows_than_the_capacity_are_refused() -> None:
 
 def test_rows_with_a_weighted_inverse_are_refused() -> None:
     robot = dlsik.load_robot("panda")
-    inv = dlsik.DampedInverse(task_weights=[1, 1, 1, 0.5, 0.5, 0.5])
+    inv = dlsik.DampedInverse(weights=[1, 1, 1, 0.5, 0.5, 0.5])
     with pytest.raises(InputError, match="unweighted DampedInverse"):
         Servo(robot, inv, dlsik.JointLimits.from_robot(robot), (), 1e-3, rows=2)

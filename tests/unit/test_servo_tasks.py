@@ -140,7 +140,7 @@ def test_the_servo_steps_own_gradients_match_finite_differences(name: str) -> No
 def test_weighted_inverse_in_the_servo_step(panda: dlsik.Robot) -> None:
     """Task and joint weights work as in the plain step where no limit is active; a frozen joint stays."""
     def inv() -> DampedInverse:
-        return DampedInverse(SigmaBand(0.04, 0.04), ExactSVD(), task_weights=[1, 1, 1, 0.5, 0.5, 0.5],
+        return DampedInverse(SigmaBand(0.04, 0.04), ExactSVD(), weights=[1, 1, 1, 0.5, 0.5, 0.5],
                              joint_weights=[1, 2, 1, 1, 0, 1, 1])
 
     T = shifted(panda.fk(PANDA_Q0), np.array([1e-4, -2e-4, 1e-4]))
@@ -156,7 +156,7 @@ def test_position_only_weights_leave_the_orientation_to_lower_levels(panda: dlsi
     traj = dlsik.Trajectory.line(T, T, duration=0.5)
     pull = [tasks.Posture(q_rest=rest, gain=5.0)]
     pose = dlsik.track(panda, traj, PANDA_Q0, tasks=pull)
-    position = dlsik.track(panda, traj, PANDA_Q0, inverse=DampedInverse(task_weights=[1, 1, 1, 0, 0, 0]), tasks=pull)
+    position = dlsik.track(panda, traj, PANDA_Q0, inverse=DampedInverse(weights=[1, 1, 1, 0, 0, 0]), tasks=pull)
     assert position.position_error_norm.max() < 1e-5  # the position holds
     assert position.rotation_error.max() > 1e-3  # the orientation is free ...
     # ... and the posture uses the 4-dimensional null space instead of the 1-dimensional one

@@ -17,6 +17,7 @@ import numpy as np
 from dlsik.cli import EXIT_FAILED, main
 from dlsik.cli._robot import resolve_robot, robot_options
 from dlsik.cli._units import deg_option, from_display, joint_unit, to_display
+from dlsik.cli._weights import is_position_only, task_weights, weights_option
 from dlsik.ik import IKResult, solve_ik
 from dlsik.model import Robot
 from dlsik.spatial import matrix_from_quat
@@ -24,7 +25,6 @@ from dlsik.spatial import matrix_from_quat
 __all__ = ["ik_command", "EXIT_NO_SOLUTION", "MAX_COORDINATE", "unit_quaternion"]
 
 EXIT_NO_SOLUTION = EXIT_FAILED
-POSITION_ONLY = (1.0, 1.0, 1.0, 0.0, 0.0, 0.0)
 # [m] no arm reaches a kilometre: beyond this a target is a typing error, and squares of
 # coordinates near 1e154 and above overflow to inf inside any solver
 MAX_COORDINATE = 1e3
@@ -81,20 +81,28 @@ def _target(p: np.ndarray, quat: np.ndarray) -> np.ndarray:
     return T
 
 
-def _as_dict(robot: Robot, res: IKResult, p: np.ndarray, quat: np.ndarray) -> dict[str, object]:
-    """The result in radians and metres (whatever --deg says), JSON-able and finite."""
-    return {
+def _as_dict(robot: Robot, res: IKResult, p: np.ndarray, quat: np.ndarray, position_only: bool = False
+             ) -> dict[str, object]:
+    """The result in radians and metres (whatever --deg says), JSON-able and finite; a
+    position-only solve leaves out the rotation error and the target quaternion (not asked for)."""
+    out: dict[str, object] = {
         "robot": robot.name, "success": res.success, "reason": res.reason,
         "q": [float(v) for v in res.q], "joint_names": list(robot.joint_names),
+        "task": "position" if position_only else "pose",
         "position_error": res.position_error, "rotation_error": res.rotation_error,
         "iterations": res.iterations, "restarts": res.restarts, "elapsed": res.elapsed,
         "target": {"xyz": [float(v) for v in p], "quat": [float(v) for v in quat]},
         "units": {"q": "rad (m for prismatic joints)", "position_error": "m", "rotation_error": "rad",
                   "elapsed": "s"},
     }
+    if position_only:
+        for part in (out, out["target"], out["units"]):
+            part.pop("rotation_error", None)  # type: ignore[attr-defined]
+        del out["target"]["quat"]  # type: ignore[attr-defined]
+    return out
 
 
-def _human(robot: Robot, res: IKResult, deg: bool) -> str:
+def _human(robot: Robot, res: IKResult, deg: bool, position_only: bool = False) -> str:
     head = (f"{robot.name}: solved" if res.success else f"{robot.name}: no solution ({res.reason})")
     q = " ".join(f"{v:.6f}" for v in to_display(res.q, robot, deg))
     label = "q" if res.success else "best q"
@@ -102,6 +110,7 @@ def _human(robot: Robot, res: IKResult, deg: bool) -> str:
         f"{head} in {res.iterations} iterations, {res.restarts} restarts, {res.elapsed * 1e3:.3f} ms",
         f"{label} [{joint_unit(True, deg)}/m]: {q}",
         f"position error: {res.position_error:.3e} m",
+        "orientation: free (position-only target)" if position_only else
         f"rotation error: {res.rotation_error:.3e} rad",
     ])
 
@@ -114,7 +123,9 @@ def _human(robot: Robot, res: IKResult, deg: bool) -> str:
               help="Target orientation, quaternion W X Y Z (normalised; any non-zero scale).")
 @click.option("--q0", "q0_text", default=None, help="Start configuration, one value per joint (commas or spaces) "
               "[rad or m; deg with --deg]; default: the middle of the joint range.")
-@click.option("--position-only", is_flag=True, help="Ignore the orientation (weights 1 1 1 0 0 0).")
+@click.option("--position-only", is_flag=True, help="Ignore the orientation (weights 1 1 1 0 0 0; the default "
+              "for an arm of fewer than 6 joints).")
+@weights_option
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Seed of the restarts.")
 @click.option("--timeout", type=click.FloatRange(min=0.0, min_open=True), default=0.05, show_default=True,
               help="Wall-clock budget [s].")
@@ -122,7 +133,7 @@ def _human(robot: Robot, res: IKResult, deg: bool) -> str:
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON (radians and metres).")
 def ik_command(robot_name: str | None, urdf: str | None, base: str | None, tip: str | None,
                xyz: tuple[float, float, float], quat: tuple[float, float, float, float], q0_text: str | None,
-               position_only: bool, seed: int, timeout: float, deg: bool, as_json: bool) -> None:
+               position_only: bool, weights: tuple[float, ...] | None, seed: int, timeout: float, deg: bool, as_json: bool) -> None:
     """Joint positions that put the tip of ROBOT (or of a URDF chain) at a pose.
 
     Exit status: 0 solved; 1 no solution found (the failure, its reason and the best q are
@@ -131,11 +142,11 @@ def ik_command(robot_name: str | None, urdf: str | None, base: str | None, tip: 
     robot = resolve_robot(robot_name, urdf, base, tip)
     q0 = _q0(q0_text, robot, deg)
     p, unit_quat = _position(xyz), unit_quaternion(quat)
-    res = solve_ik(robot, _target(p, unit_quat), q0, seed=seed, timeout=timeout,
-                   weights=POSITION_ONLY if position_only else None)
+    we = task_weights(weights, position_only, robot)
+    res = solve_ik(robot, _target(p, unit_quat), q0, seed=seed, timeout=timeout, weights=we)
     if as_json:
-        click.echo(json.dumps(_as_dict(robot, res, p, unit_quat), indent=2, allow_nan=False))
+        click.echo(json.dumps(_as_dict(robot, res, p, unit_quat, is_position_only(we)), indent=2, allow_nan=False))
     else:
-        click.echo(_human(robot, res, deg))
+        click.echo(_human(robot, res, deg, is_position_only(we)))
     if not res.success:
         sys.exit(EXIT_NO_SOLUTION)

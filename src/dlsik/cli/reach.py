@@ -110,8 +110,9 @@ def _summary(m: Any) -> dict[str, Any]:
 @click.option("--resolution", type=float, default=0.05, show_default=True, help="Voxel edge [m].")
 @click.option("--orientations", type=int, default=None,
               help="Orientations per voxel (uniform on SO(3); about z for --task planar). Default 32, 1 for position.")
-@click.option("--task", type=click.Choice(["pose", "position", "planar"]), default="pose", show_default=True,
-              help="What a target fixes: the full pose, the position, or x, y and the rotation about z.")
+@click.option("--task", type=click.Choice(["pose", "position", "planar"]), default=None,
+              help="What a target fixes: the full pose, the position, or x, y and the rotation about z. "
+              "Default: pose; position for an arm of fewer than 6 joints (with a notice), unless --orientations > 1.")
 @click.option("--plane", type=float, default=None, help="One-layer grid at this z [m] (planar arms).")
 @click.option("--bounds", type=float, nargs=6, default=None, metavar="X0 X1 Y0 Y1 Z0 Z1",
               help="Grid bounds [m] in the base frame (default: the cube around the arm's reach).")
@@ -128,7 +129,7 @@ def _summary(m: Any) -> dict[str, Any]:
 @click.option("--no-figures", is_flag=True, help="Skip the PNG figures.")
 @click.option("--no-progress", is_flag=True, help="No progress bar.")
 def reach_command(robot_name: str | None, urdf: str | None, base: str | None, tip: str | None, resolution: float,
-                  orientations: int | None, task: str, plane: float | None, bounds: tuple[float, ...] | None,
+                  orientations: int | None, task: str | None, plane: float | None, bounds: tuple[float, ...] | None,
                   attempts: int, eps: float, seed: int, chunk: int, workers: int | None, scheduler: str | None,
                   memory_limit: float, out: str, no_figures: bool, no_progress: bool) -> None:
     """Reachability and singularity map of an arm's workspace, stored in DIR/map.zarr."""

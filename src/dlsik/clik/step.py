@@ -42,14 +42,15 @@ class Inverse(Protocol):
     def reset(self) -> None: ...
 
 
-def default_inverse() -> Inverse:
-    """The paper's scheme: band damping (eps = lam_max = 0.04) on a two-value on-line estimate."""
+def default_inverse(weights: ArrayLike | None = None) -> Inverse:
+    """The paper's scheme: band damping (eps = lam_max = 0.04) on a two-value on-line estimate
+    (with the task ``weights`` (6,), or unweighted)."""
     import dlsik.damping as damping
     import dlsik.singular as singular
     from dlsik.inverse import DampedInverse
 
     return DampedInverse(schedule=damping.SigmaBand(eps=0.04, lam_max=0.04),
-                         estimator=singular.InverseIteration(count=2))
+                         estimator=singular.InverseIteration(count=2), weights=weights)
 
 
 def check_gain(gain: Any, dt: float) -> tuple[float, float]:
@@ -96,6 +97,10 @@ class Clik:
             step of the paper).
         tasks: lower-priority tasks (:mod:`dlsik.tasks`), highest first, in the null space of
             the main frame task (docs/servo.md).
+        weights: task weights (6,) >= 0 [x y z | rx ry rz] of the frame task, given to the
+            default inverse (``DampedInverse(weights=)``; with ``inverse=`` put them there).
+            None: the full 6-D task, or position-only ``(1, 1, 1, 0, 0, 0)`` on an arm of fewer
+            than 6 joints (a :class:`dlsik.errors.ReducedTaskWarning` says so).
 
     A Clik holds per-run state (estimator memory, previous dq): use one per thread. Stepping
     the same Clik from two threads at once raises :class:`dlsik.errors.ConcurrentUseError`.
@@ -107,8 +112,9 @@ class Clik:
     def __init__(
         self, robot: Any, inverse: Inverse | None = None, gain: Any = (100.0, 100.0), dt: float = 1e-3,
         *, orientation_error: OrientationError = "quaternion", limits: Any = "robot", tasks: Any = (),
-        collision: Any = None,
+        collision: Any = None, weights: ArrayLike | None = None,
     ) -> None:
+        from dlsik.clik._frame_weights import frame_inverse
         from dlsik.model import Robot
 
         if not isinstance(robot, Robot):
@@ -120,7 +126,7 @@ class Clik:
         self._kp, self._ko = check_gain(gain, self._dt)
         check_choice(orientation_error, "orientation_error", ORIENTATION_ERRORS)
         self._orientation_error = orientation_error
-        self._inverse = default_inverse() if inverse is None else inverse
+        self._inverse = frame_inverse(inverse, weights, robot, collision, "Clik")
         if not callable(getattr(self._inverse, "solve", None)):
             raise InputError(f"inverse: expected an object with solve(J, v), got {type(self._inverse).__name__}")
         self._solve = self._inverse.solve

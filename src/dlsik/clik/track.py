@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from dlsik._typing import ArrayLike, FloatArray
+from dlsik.clik._frame_weights import frame_inverse
 from dlsik.clik.recording import Recording, limit_report, rotation_angles
 from dlsik.clik.result import decode_raw
 from dlsik.clik.step import Clik, Inverse
@@ -80,6 +81,7 @@ def track(
     limits: Any = "robot",
     tasks: Any = (),
     collision: Any = None,
+    weights: ArrayLike | None = None,
 ) -> Recording:
     """Track ``trajectory`` from ``q0`` with CLIK, dq = J#(q)(v_d + K e), q_{k+1} = q_k + dt dq_k.
 
@@ -103,9 +105,12 @@ def track(
         collision: a :class:`dlsik.Collision` (self-collision and obstacles as hard constraints,
             docs/collision.md), or None. The recording then carries the smallest distance per
             sample and the pairs whose constraints were held.
+        weights: task weights (6,) of the frame task, as in :class:`dlsik.Clik`; None: the full
+            pose, or the position alone on an arm of fewer than 6 joints (with a notice).
     Returns:
         A :class:`Recording` of the N samples of ``trajectory.times(dt)``.
     """
+    inverse = frame_inverse(inverse, weights, robot, collision, "track")
     clik = Clik(robot, inverse=inverse, gain=gain, dt=dt, orientation_error=orientation_error, limits=limits,
                 tasks=tasks, collision=collision)
     if not isinstance(enforce_limits, bool):

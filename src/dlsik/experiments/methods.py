@@ -206,7 +206,7 @@ METHODS: tuple[Method, ...] = (
         False,
         lambda p, sc: DampedInverse(
             schedule=_band(p, p.weight_low if p.weighted_band_scale is None else p.weighted_band_scale),
-            estimator=InverseIteration(count=2, certify=0.0), task_weights=weights(p, sc)
+            estimator=InverseIteration(count=2, certify=0.0), weights=weights(p, sc)
         ),
     ),
     Method(

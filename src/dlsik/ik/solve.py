@@ -37,7 +37,7 @@ from dlsik.ik._setup import Chain, chain_of, check_budgets, check_q0, check_targ
 from dlsik.ik.result import BatchIKResult, IKResult, Reason
 from dlsik.errors import InputError
 from dlsik.model import Robot, TreeRobot
-from dlsik.validation import check_scalar
+from dlsik.validation import FULL_POSE_JOINTS, check_scalar, position_only_by_default
 
 __all__ = ["solve_ik", "solve_ik_batch", "DEFAULTS"]
 
@@ -120,6 +120,13 @@ def _check_flag(value: Any, name: str) -> bool:
 _LOADED: set[int] = set()  # ids of the kernels loaded in this process (module-level: never freed)
 
 
+_ASK = "pass weights=(1, 1, 1, w, w, w) to weight the orientation too"
+
+
+def _label(robot: Any) -> str:
+    return f"robot {getattr(robot, 'name', '?')!r}"
+
+
 def _ready(dispatcher: Any, args: tuple[Any, ...]) -> None:
     """Compile or load ``dispatcher`` for these (validated) arguments, once per process.
 
@@ -169,7 +176,10 @@ def solve_ik(
             (``(1, 1, 1, 0, 0, 0)``: position only, e.g. for arms with fewer than 6 joints).
             Non-zero values shape the path only; their overall scale does not matter (they
             are divided by the largest). Default ``(1, 1, 1, 0.1, 0.1, 0.1)``, or
-            ``(1, 1, 1, 0, 0, 0)`` for a (3,) position target.
+            ``(1, 1, 1, 0, 0, 0)`` for a (3,) position target and for an arm of fewer than
+            6 joints (which cannot reach every orientation; a
+            :class:`dlsik.errors.ReducedTaskWarning` says so once): give ``weights`` with
+            non-zero rotation entries to ask for the orientation too.
         attempt_iterations: LM iterations per attempt before a restart.
         xyzw: keyword-only; read a (7,) target's quaternion scalar last,
             ``[px, py, pz, qx, qy, qz, qw]`` (ROS ``geometry_msgs/Pose`` order).
@@ -200,6 +210,8 @@ def solve_ik(
     t0 = _clock()
     chain = chain_of(robot)
     T_des, position_only = check_target(target, xyzw=_check_flag(xyzw, "xyzw"))
+    if weights is None and not position_only and chain.F.shape[0] <= FULL_POSE_JOINTS:  # n < 6 joints
+        position_only = position_only_by_default(chain.F.shape[0] - 1, _label(robot), "solve_ik", _ASK)
     q_start = check_q0(q0, chain)
     we = check_weights(weights, position_only=position_only)
     pos_tol, rot_tol, max_iterations, restarts, seed, attempt_iterations = check_budgets(
@@ -262,7 +274,7 @@ def solve_ik_batch(
     """:func:`solve_ik` for each of the targets, on all cores.
 
     ``targets``: poses (B, 4, 4), positions (B, 3) (position-only weights unless ``weights``
-    are given) or positions + quaternions (B, 7) ``[p, qw, qx, qy, qz]`` (``xyzw=True``:
+    are given; so are poses for an arm of fewer than 6 joints, as in :func:`solve_ik`) or positions + quaternions (B, 7) ``[p, qw, qx, qy, qz]`` (``xyzw=True``:
     scalar last). ``q0``: ``None`` (the mid configuration), one (n,) start for all, or one
     per target (B, n). Every element uses the same ``seed`` and budgets, so ``result[b]``
     equals ``solve_ik(robot, targets[b], q0[b], timeout=None, ...)``.
@@ -290,6 +302,8 @@ def solve_ik_batch(
     t0 = _clock()
     chain = chain_of(robot)
     T_des, position_only = check_targets(targets, xyzw=_check_flag(xyzw, "xyzw"))
+    if weights is None and not position_only and chain.F.shape[0] <= FULL_POSE_JOINTS:  # n < 6 joints
+        position_only = position_only_by_default(chain.F.shape[0] - 1, _label(robot), "solve_ik_batch", _ASK)
     B = T_des.shape[0]
     Q0 = check_q0(q0, chain, batch=B)
     we = check_weights(weights, position_only=position_only)

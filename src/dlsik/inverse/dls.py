@@ -7,6 +7,7 @@ joint velocity out: J is any m x n matrix (m task rows, n joints, m, n >= 1).
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from typing import Literal
 
@@ -77,6 +78,18 @@ class DlsStep:
         return float(np.sqrt(self.lam2))
 
 
+def _task_weights(weights: ArrayLike | None, task_weights: ArrayLike | None) -> ArrayLike | None:
+    """``weights``, or the deprecated ``task_weights`` (with a DeprecationWarning); not both."""
+    if task_weights is None:
+        return weights
+    if weights is not None:
+        raise InputError("task_weights: the deprecated name of weights; got both weights= and task_weights=, "
+                         "give weights= only")
+    warnings.warn("DampedInverse(task_weights=) is deprecated: use weights= (the same keyword as solve_ik, "
+                  "Clik and track)", DeprecationWarning, stacklevel=3)
+    return task_weights
+
+
 def _weights(value: ArrayLike | None, name: str) -> FloatArray | None:
     if value is None:
         return None
@@ -115,8 +128,11 @@ class DampedInverse:
         estimator: the sigma estimator (default ``InverseIteration(count=2)``); it holds the
             estimator's state, so give each inverse its own (and do not update it elsewhere
             while the inverse uses it).
-        task_weights: diag(W) (m,), >= 0; a zero weight ignores that task coordinate (its row
-            is left out, so it is not mistaken for a singularity).
+        weights: the task weights diag(W) (m,), >= 0; a zero weight ignores that task
+            coordinate (its row is left out, so it is not mistaken for a singularity):
+            ``(1, 1, 1, 0, 0, 0)`` is position-only tracking, e.g. for an arm of fewer than 6
+            joints. The same keyword as ``solve_ik(weights=)``, ``Clik(weights=)`` and
+            ``track(weights=)``.
         joint_weights: diag(Wq) (n,), >= 0; Wq^+ is used (1/w_j: a larger weight moves the
             joint less), and w_j = 0 freezes joint j (its column is left out, dq_j = 0).
             Singular values, and the VelocityBound schedules, refer to Jt and Wq dq.
@@ -125,6 +141,8 @@ class DampedInverse:
         beta: isotropic floor of the filtered mode (beta^2 << lam_max^2).
         rcond: truncation, relative to s_1, of the pseudoinverse used when the damped matrix is
             singular (lam = 0 at rank loss).
+        task_weights: the former name of ``weights``, deprecated (a DeprecationWarning; the same
+            behaviour); giving both raises InputError.
 
     Range: every result is finite (and within the velocity bound on the exact-SVD path), or
     ``solve`` raises :class:`~dlsik.errors.RangeError` (finite input whose result would
@@ -137,12 +155,13 @@ class DampedInverse:
         self,
         schedule: Schedule | None = None,
         estimator: Estimator | None = None,
-        task_weights: ArrayLike | None = None,
+        weights: ArrayLike | None = None,
         joint_weights: ArrayLike | None = None,
         mode: Mode = "isotropic",
         *,
         beta: float = 1e-3,
         rcond: float = 1e-10,
+        task_weights: ArrayLike | None = None,
     ) -> None:
         self.schedule: Schedule = SigmaBand(eps=0.04, lam_max=0.04) if schedule is None else schedule
         self.estimator: Estimator = InverseIteration(count=2) if estimator is None else estimator
@@ -158,7 +177,7 @@ class DampedInverse:
             )
         self.beta = check_scalar(beta, "beta", low=0.0, high=1e100)
         self.rcond = check_scalar(rcond, "rcond", low=0.0, high=1.0)
-        self._tw = _weights(task_weights, "task_weights")
+        self._tw = _weights(_task_weights(weights, task_weights), "weights")
         jw = _weights(joint_weights, "joint_weights")
         self._jwi = None if jw is None else np.where(jw > 0.0, 1.0 / np.where(jw > 0.0, jw, 1.0), 0.0)
         self._exact = isinstance(self.estimator, ExactSVD)
@@ -180,7 +199,7 @@ class DampedInverse:
     # -- state -------------------------------------------------------------------------------
     def _allocate(self, m: int, n: int) -> None:
         if self._tw is not None and self._tw.shape[0] != m:
-            raise ShapeError(f"J: expected {self._tw.shape[0]} rows to match task_weights, got {m}")
+            raise ShapeError(f"J: expected {self._tw.shape[0]} rows to match weights, got {m}")
         if self._jwi is not None and self._jwi.shape[0] != n:
             raise ShapeError(f"J: expected {self._jwi.shape[0]} columns to match joint_weights, got {n}")
         if self._shape[0] > 0:
@@ -285,6 +304,15 @@ class DampedInverse:
             raise AssertionError(f"dls_solve failed with code {lam2}")
         return DlsStep(dq=dq, lam2=lam2, sigma_est=sig,
                        sigma_min_exact=float(sig[0]) if self._exact else None)
+
+    @property
+    def weights(self) -> FloatArray | None:
+        """The task weights diag(W) (m,) (a read-only copy), or None when unweighted."""
+        if self._tw is None:
+            return None
+        w = self._tw.copy()
+        w.setflags(write=False)
+        return w
 
     # -- diagnostics -------------------------------------------------------------------------
     @property

@@ -33,7 +33,7 @@ from typing import Any
 import numpy as np
 
 from dlsik._typing import FloatArray
-from dlsik.errors import UrdfError
+from dlsik.errors import DlsikWarning, UrdfError
 from dlsik.model._urdf_xml import RawJoint, UrdfTree, read_tree
 from dlsik.model.joint import MAX_ABS, Joint  # MAX_ABS: largest |number| of an origin, axis or limit
 
@@ -47,7 +47,7 @@ _ACTUATED = ("revolute", "continuous", "prismatic")
 _MAX_LISTED = 40  # links listed in an "unknown link" message
 
 
-class UrdfWarning(UserWarning):
+class UrdfWarning(DlsikWarning):
     """A URDF value dlsik reads in a documented but possibly unintended way."""
 
 

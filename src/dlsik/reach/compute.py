@@ -22,7 +22,7 @@ from dlsik.reach.orientations import planar_set, so3_set
 from dlsik.reach.result import ReachMap, RunStats
 from dlsik.reach.settings import DEFAULT_MEMORY_LIMIT, ReachSettings, make_settings
 from dlsik.reach.store import MemorySink, ZarrSink
-from dlsik.validation import check_int
+from dlsik.validation import check_int, position_only_by_default
 
 __all__ = ["FORMAT", "compute", "robot_fingerprint"]
 
@@ -78,13 +78,26 @@ def _rotations(settings: ReachSettings) -> np.ndarray:
     return np.eye(3)[None].copy()
 
 
+def _default_task(robot: Robot, task: str | None, orientations: Any) -> str:
+    """``task``, or the default: ``"pose"``, ``"position"`` for an arm of fewer than 6 joints
+    (with a notice) unless more than one orientation is asked for."""
+    if task is not None:
+        return task
+    if orientations is not None and not (isinstance(orientations, int) and orientations == 1):
+        return "pose"
+    reduced = position_only_by_default(robot.dof, f"robot {robot.name!r}", "dlsik.reach.compute",
+                                       "pass task='pose' (CLI: --task pose) to map the orientations too",
+                                       stacklevel=3)
+    return "position" if reduced else "pose"
+
+
 def compute(
     robot: Robot,
     *,
     resolution: float = 0.05,
     bounds: ArrayLike | None = None,
     orientations: int | None = None,
-    task: str = "pose",
+    task: str | None = None,
     plane: float | None = None,
     attempts: int = 8,
     attempt_iterations: int = 30,
@@ -114,7 +127,10 @@ def compute(
         orientations: size O of the orientation set; None: 32 (1 for ``task="position"``).
         task: ``"pose"`` (full pose, O orientations uniform on SO(3)); ``"position"`` (the
             tip position only); ``"planar"`` (x, y and the rotation about z, O rotations
-            about z: for planar arms of 3 joints or more).
+            about z: for planar arms of 3 joints or more). None: ``"pose"``, or, for an arm
+            of fewer than 6 joints (which cannot reach every orientation), ``"position"``
+            with a :class:`dlsik.errors.ReducedTaskWarning` unless ``orientations`` > 1 is
+            given; ask for ``"pose"`` to map the orientations of such an arm.
         plane: z [m] of a single-layer grid (planar arms: use with ``task="position"`` or
             ``"planar"``); None: a 3-D grid.
         attempts: IK starts per target (a few seeds); attempt_iterations: LM iterations each.
@@ -147,6 +163,7 @@ def compute(
     require_chain(robot, "dlsik.reach")
     t0 = time.perf_counter()
     chain = chain_of(robot)
+    task = _default_task(robot, task, orientations)
     settings = make_settings(resolution=resolution, orientations=orientations, task=task, plane=plane,
                              attempts=attempts, attempt_iterations=attempt_iterations, pos_tol=pos_tol,
                              rot_tol=rot_tol, eps=eps, seed=seed, chunk=chunk)
