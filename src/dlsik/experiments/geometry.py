@@ -3,7 +3,8 @@
 Nothing here knows a robot's dimensions: the joint axes come from the angular rows of the
 geometric Jacobian (column i is the unit axis z_i of joint i in the base frame), a point on each
 axis from its linear rows (J_v,i = z_i x (p - o_i), so p + z_i x J_v,i lies on the axis), and
-the wrist centre from ``robot.fk_jacobian(q, point="wrist")``. The three singularities of an
+the wrist centre from ``robot.wrist_offset`` (the model layer's detector, :mod:`dlsik.model.wrist`,
+which these helpers share). The three singularities of an
 arm with a spherical wrist (docs/reproduction.md, "Scenarios on any arm"):
 
 - wrist: axes 4 and 6 aligned; the signed measure (z4 x z6) . z5 changes sign through q5*;
@@ -24,6 +25,8 @@ import numpy as np
 
 from dlsik._typing import FloatArray
 from dlsik.errors import InputError, ModelError
+from dlsik.model.wrist import axis_points, meeting_point
+from dlsik.model.wrist import joint_axes as axes
 
 __all__ = [
     "axes",
@@ -38,28 +41,17 @@ __all__ = [
 ]
 
 
-def axes(robot: Any, q: FloatArray) -> FloatArray:
-    """Unit joint axes (n, 3) in the base frame at q."""
-    return robot.jacobian(q)[3:].T.copy()
-
-
-def axis_points(robot: Any, q: FloatArray) -> FloatArray:
-    """A point (n, 3) [m] on each joint axis at q (base frame)."""
-    T, J = robot.fk_jacobian(q)
-    return T[:3, 3] + np.cross(J[3:].T, J[:3].T)
-
-
 def wrist_centre(robot: Any, q: FloatArray) -> FloatArray:
-    """The wrist centre (3,) [m]: the robot's declared one, else the meeting point of axes 4-6."""
+    """The wrist centre (3,) [m]: the robot's (declared, or found from its geometry by the model's
+    detector, :mod:`dlsik.model.wrist`), else the point nearest to axes 4-6 (least squares: an
+    arm without a spherical wrist, such as the UR5, still has a point its wrist turns about)."""
     if robot.wrist_offset is not None:
         T = robot.fk(q)
         return T[:3, :3] @ robot.wrist_offset + T[:3, 3]
-    z, o = axes(robot, q)[3:6], axis_points(robot, q)[3:6]
-    P = np.stack([np.eye(3) - np.outer(zi, zi) for zi in z])
-    A = P.sum(axis=0)
-    if np.linalg.cond(A) > 1e12:
-        raise ModelError(f"robot {robot.name!r}: axes 4, 5 and 6 are parallel: the arm has no wrist centre")
-    return np.linalg.solve(A, np.einsum("kij,kj->i", P, o))
+    try:
+        return meeting_point(axes(robot, q)[3:6], axis_points(robot, q)[3:6])[0]
+    except ModelError:
+        raise ModelError(f"robot {robot.name!r}: axes 4, 5 and 6 are parallel: the arm has no wrist centre") from None
 
 
 def wrist_measure(robot: Any, q: FloatArray) -> float:

@@ -21,6 +21,7 @@ from dlsik.model._chain import normalise
 from dlsik.model._constructors import RobotConstructors
 from dlsik.model._frames import check_frames, default_frames, frame_fk_jacobian, sub_chain, unknown_frame
 from dlsik.model.joint import MAX_ABS, Joint
+from dlsik.model.wrist import spherical_wrist_offset
 from dlsik.validation import check_array, check_finite, check_pose
 
 __all__ = ["Robot"]
@@ -52,7 +53,11 @@ class Robot(RobotConstructors, RobotAttributes):
         tool: fixed transform (4, 4) from the last joint's moving frame to the tip.
         name: a short name (``"irb2000"``).
         configurations: named joint configurations (``"home"``, ``"wrist_singular"``, ...).
-        wrist_offset: the wrist centre (3,) [m] in the tip frame, for spherical-wrist arms.
+        wrist_offset: the wrist centre (3,) [m] in the tip frame, for spherical-wrist arms
+            (``robot.jacobian(q, point="wrist")``); ``"auto"`` (default): found from the
+            geometry, the point where the axes of the last three revolute joints meet
+            (:func:`dlsik.model.wrist.spherical_wrist_offset`), or None when they do not meet;
+            None: no wrist centre.
         source: where the parameters come from.
         frames: named frames of the chain, name -> ``(k, T)``: the frame moves with the first
             k joints and sits at T (4, 4) in joint k-1's child frame (in the base link for
@@ -78,7 +83,7 @@ class Robot(RobotConstructors, RobotAttributes):
         tool: ArrayLike | None = None,
         name: str = "robot",
         configurations: Mapping[str, ArrayLike] | None = None,
-        wrist_offset: ArrayLike | None = None,
+        wrist_offset: ArrayLike | Literal["auto"] | None = "auto",
         source: str = "",
         frames: Mapping[str, tuple[int, ArrayLike]] | None = None,
         collision: Any = None,
@@ -114,6 +119,8 @@ class Robot(RobotConstructors, RobotAttributes):
         self._zero3 = _frozen(np.zeros(3))
         self._qshape = (self._dof,)
         self._jshape = (6, self._dof)
+        if isinstance(wrist_offset, str) and wrist_offset == "auto":
+            wrist_offset = spherical_wrist_offset(joints, self._base, self._tool)
         self._wrist_offset = None if wrist_offset is None else _frozen(check_array(wrist_offset, "wrist_offset", [(3,)]))
         self._F, self._jtype, self._frame_fix = normalise(joints, self._base, self._tool)
         self._Fp = K.pack_chain(self._F, self._jtype)  # the per-call fast path's one chain argument
@@ -148,9 +155,13 @@ class Robot(RobotConstructors, RobotAttributes):
 
     def with_tool(self, tool: ArrayLike) -> Robot:
         """A copy with the tool transform (4, 4) appended after the current tip."""
+        tool = check_pose(tool, "tool")
+        wrist = None  # the same wrist centre, in the new tip frame: R_tool^T (p - p_tool)
+        if self._wrist_offset is not None:
+            wrist = tool[:3, :3].T @ (self._wrist_offset - tool[:3, 3])
         return Robot(
-            self._joints, base=self._base, tool=self._tool @ check_pose(tool, "tool"), name=self._name,
-            configurations=self._configurations, wrist_offset=None, source=self._source, frames=self._frames,
+            self._joints, base=self._base, tool=self._tool @ tool, name=self._name,
+            configurations=self._configurations, wrist_offset=wrist, source=self._source, frames=self._frames,
             collision=self._collision_spec,
         )
 

@@ -75,7 +75,7 @@ class TreeRobot(Robot):
         source: str = "",
     ) -> None:
         super().__init__(joints, base=base, name=name, configurations=configurations, source=source,
-                         frames=frames, tip_name="tip")
+                         frames=frames, tip_name="tip", wrist_offset=None)
         self._parents = check_parents(parents, self._dof)
         if isinstance(tips, str) or not isinstance(tips, Sequence) or not tips:
             raise InputError(f"tips: expected a non-empty sequence of frame names, got {tips!r}")
