@@ -59,7 +59,9 @@ def test_start_configuration_and_position_only() -> None:
     code, out = _invoke("irb2000", *args, "--q0", ",".join(str(v) for v in q), "--json")
     assert code == 0 and json.loads(out)["iterations"] == 1
     code, out = _invoke("irb2000", args[0], args[1], args[2], args[3], "--position-only", "--json")
-    assert code == 0 and json.loads(out)["rotation_error"] == 0.0
+    data = json.loads(out)
+    assert code == 0 and data["task"] == "position"
+    assert "rotation_error" not in data and "quat" not in data["target"]  # not asked for: left out
 
 
 def test_unreachable_target_prints_the_failure_and_exits_1() -> None:
