@@ -103,8 +103,7 @@ def test_huge_coordinates_are_rejected_not_printed_as_infinity() -> None:
 
 @pytest.mark.parametrize("scale", ["1e155", "1e-200"])
 def test_extreme_quaternion_is_normalised_without_overflow_or_underflow(scale: str) -> None:
-    code, out = _invoke("irb2000", "--xyz", "1.0", "0", "1.615", "--quat", scale, scale, "0", "0",
-                        "--position-only", "--json")
+    code, out = _invoke("irb2000", "--xyz", "1.0", "0", "1.615", "--quat", scale, scale, "0", "0", "--json")
     assert code == 0, out
     quat = json.loads(out)["target"]["quat"]
     np.testing.assert_allclose(quat, [2**-0.5, 2**-0.5, 0.0, 0.0], rtol=0, atol=1e-15)  # 90 deg about x

@@ -26,6 +26,9 @@ __all__ = ["Arm", "ARMS", "find_urdf", "clean_urdf", "user_arm", "urdf_root"]
 _DROPPED = ("visual", "collision", "inertial", "transmission", "gazebo", "safety_controller")
 
 
+_POSE_WEIGHTS = (1.0, 1.0, 1.0, 0.1, 0.1, 0.1)  # dlsik's default weights of a pose target
+
+
 @dataclass(frozen=True)
 class Arm:
     """One benchmark case: a chain ``base`` -> ``tip`` of a URDF and the goal's weights."""
@@ -40,6 +43,14 @@ class Arm:
     @property
     def weights(self) -> tuple[float, ...]:
         return (1.0, 1.0, 1.0, 0.0, 0.0, 0.0) if self.position_only else (1.0,) * 6
+
+    def dlsik_weights(self, dof: int) -> np.ndarray | None:
+        """The ``weights=`` dlsik solves this goal with: position-only ones, dlsik's pose
+        weights given explicitly for an arm of fewer than 6 joints (whose default is the position
+        alone), or None (the default, a pose)."""
+        if self.position_only:
+            return np.array(self.weights)
+        return np.array(_POSE_WEIGHTS) if dof < 6 else None
 
 
 ARMS: tuple[Arm, ...] = (

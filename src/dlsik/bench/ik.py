@@ -162,7 +162,7 @@ def _batch_row(arm: Arm, robot: Robot, urdf: Path, count: int, seed: int, repeat
     check = _Checker(urdf, arm, robot.joint_names)
     Q = robot.random_configurations(count, seed=seed + 1)
     targets = np.array([check.fk(q) for q in Q])
-    weights = None if not arm.position_only else np.array(arm.weights)
+    weights = arm.dlsik_weights(robot.dof)
     solve_ik_batch(robot, targets[:8], weights=weights)  # compile outside the clock
     best = (math.inf, math.inf)
     for _ in range(repeats):

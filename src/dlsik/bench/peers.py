@@ -65,7 +65,7 @@ def version_of(dist: str) -> str:
 
 
 def _dlsik(robot: Robot, arm: Arm) -> Solver:
-    weights = np.array(arm.weights) if arm.position_only else None  # None: dlsik's default weights
+    weights = arm.dlsik_weights(robot.dof)  # None: dlsik's default weights
 
     def solve(T: np.ndarray, q0: np.ndarray) -> np.ndarray | None:
         res = solve_ik(robot, T, q0, timeout=TIMEOUT, weights=weights)

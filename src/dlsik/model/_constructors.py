@@ -1,5 +1,11 @@
 """The constructors of :class:`dlsik.Robot` from DH tables and robot description files.
 
+Every constructor takes the keywords of :class:`dlsik.Robot`, among them ``wrist_offset=``: the
+wrist centre (3,) [m] in the tip frame (``robot.jacobian(q, point="wrist")``). Default
+``"auto"``: found from the geometry, the point where the axes of the last three revolute joints
+meet (:func:`dlsik.model.wrist.spherical_wrist_offset`; None when they do not meet); ``None``:
+no wrist centre; a (3,) value declares it. A tree (several tips) has none.
+
 A mixin, so that ``robot.py`` keeps the model and its kinematics; each constructor imports its
 loader lazily (``import dlsik`` stays light; xacro, MuJoCo and robot_descriptions are
 optional).
@@ -42,7 +48,8 @@ class RobotConstructors:
         T_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(theta_i) Tz(d_i), the row holding a_{i-1} and
         alpha_{i-1}. For a revolute joint theta_i = q_i + offset_i; for a prismatic one
         d_i = q_i + d and theta_i = offset_i (fixed). Other keywords go to
-        :class:`Robot` (``base``, ``tool``, ``name``, ...).
+        :class:`Robot` (``base``, ``tool``, ``name``, ``wrist_offset`` (default: found from
+        the geometry, see this module), ...).
         """
         from dlsik.model.dh import joints_from_dh
 
@@ -75,6 +82,11 @@ class RobotConstructors:
         Collision (``robot.collision``, ``robot.distances``; docs/collision.md): ``srdf=PATH``
         leaves its ``<disable_collisions>`` pairs out of self-collision (an unknown link
         raises); ``packages={name: folder}`` locates ``package://name/...`` meshes.
+
+        ``wrist_offset=``: the wrist centre (3,) [m] in the tip frame; default ``"auto"``, found
+        where the axes of the chain's last three revolute joints meet (None when they do not:
+        e.g. the UR5), so ``robot.jacobian(q, point="wrist")`` works on a KUKA or ABB URDF;
+        ``None``: no wrist centre. Other keywords go to :class:`Robot` (``name``, ``tool``, ...).
         """
         from dlsik.model import loaders
 
@@ -99,7 +111,7 @@ class RobotConstructors:
         numbers, strings and its properties, ``$(env)``/``$(optenv)``/``$(cwd)`` are refused
         and files are read only in its own folder and its packages (anything else raises
         :class:`dlsik.errors.UnsafeXacroError`); ``trusted=True`` runs full xacro. The rules:
-        :mod:`dlsik.model.xacro`.
+        :mod:`dlsik.model.xacro`. ``wrist_offset=`` and the other keywords as :meth:`from_urdf`.
         """
         from dlsik.model import xacro
 
@@ -108,7 +120,8 @@ class RobotConstructors:
     @classmethod
     def from_mjcf(cls, path: str | Path, tip: str | Sequence[str], base: str | None = None, **kwargs: Any) -> Any:
         """The chain from body ``base`` (default: the world body) to body ``tip`` of an MJCF
-        file, compiled by MuJoCo (optional extra ``dlsik[mjcf]``); see :mod:`dlsik.model.mjcf`."""
+        file, compiled by MuJoCo (optional extra ``dlsik[mjcf]``); see :mod:`dlsik.model.mjcf`.
+        ``wrist_offset=`` and the other keywords as :meth:`from_urdf`."""
         from dlsik.model import mjcf
 
         return mjcf.from_mjcf(cls, path, tip, base, kwargs)
@@ -116,7 +129,8 @@ class RobotConstructors:
     @classmethod
     def from_description(cls, name: str, tip: str | Sequence[str], base: str | None = None, **kwargs: Any) -> Any:
         """A URDF of the ``robot_descriptions`` package by module name (``"ur5_description"``);
-        optional extra ``dlsik[descriptions]``; see :mod:`dlsik.model.descriptions`."""
+        optional extra ``dlsik[descriptions]``; see :mod:`dlsik.model.descriptions`.
+        ``wrist_offset=`` and the other keywords as :meth:`from_urdf`."""
         from dlsik.model import descriptions
 
         return descriptions.from_description(cls, name, tip, base, kwargs)
