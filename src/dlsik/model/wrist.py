@@ -88,7 +88,10 @@ def spherical_wrist_offset(joints: Sequence[Joint], base: FloatArray, tool: Floa
     o = np.stack([F[:3, 3] for F in frames[-3:]])
     if min(np.linalg.norm(np.cross(z[0], z[1])), np.linalg.norm(np.cross(z[1], z[2]))) < _PARALLEL:
         return None
-    p, residual = meeting_point(z, o)
+    try:
+        p, residual = meeting_point(z, o)
+    except ModelError:  # nearly parallel axes: no point is well defined
+        return None
     if residual > tol:
         return None
     offset = T_tip[:3, :3].T @ (p - T_tip[:3, 3])
