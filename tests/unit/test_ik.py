@@ -88,8 +88,9 @@ def test_position_only_goals_on_a_five_joint_arm() -> None:
 
 def test_full_pose_goals_reachable_by_a_five_joint_arm() -> None:
     robot = five_dof()
+    full = np.array([1.0, 1.0, 1.0, 0.1, 0.1, 0.1])  # asked for: the default on 5 joints is the position
     for target in robot.fk(robot.random_configurations(10, seed=5)):
-        res = solve_ik(robot, target, timeout=None)
+        res = solve_ik(robot, target, timeout=None, weights=full)
         assert res.success
         assert_answer_is_honest(robot, res, target)
 

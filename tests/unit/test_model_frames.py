@@ -106,7 +106,7 @@ def test_read_only_out_is_refused(arm: dlsik.Robot) -> None:
 def test_pickle_keeps_frames_and_drops_caches(arm: dlsik.Robot) -> None:
     q = np.array([0.1, 0.2])
     arm.fk(q, frame="b")  # fills the per-robot cache
-    dlsik.solve_ik(arm, arm.fk(q), seed=0)
+    dlsik.solve_ik(arm, arm.fk(q)[:3, 3], seed=0)
     copy = pickle.loads(pickle.dumps(arm))
     assert copy.frame_names == arm.frame_names and copy._cache == {}
     np.testing.assert_array_equal(copy.fk(q, frame="b"), arm.fk(q, frame="b"))
