@@ -115,6 +115,7 @@ def _make(fn: Any) -> Any:
 
 
 @FUZZ
+@pytest.mark.filterwarnings("ignore::dlsik.errors.ReducedTaskWarning")  # arms of n < 6: position-only frame task
 @given(n=st.integers(1, 9), kinds=st.data(), picks=st.lists(st.integers(0, 3), max_size=3),
        seed=st.integers(0, 2**32 - 1))
 def test_servo_step_is_finite_and_within_limits_or_raises(n: int, kinds: st.DataObject, picks: list[int],

@@ -56,8 +56,9 @@ def test_levels_of_any_rows_on_a_three_joint_arm_leave_the_main_step_alone(m: in
     stack = [tasks.Custom(rng.standard_normal((m, 3)), rng.standard_normal(m)), tasks.Posture(),
              tasks.SingularityAvoidance()]
     twist = np.array([0.01, 0.0, -0.01, 0.0, 0.0, 0.0])
-    alone = dlsik.Clik(arm).step(q, arm.fk(q), twist)
-    s = dlsik.Clik(arm, tasks=stack).step(q, arm.fk(q), twist)
+    full = np.ones(6)  # the 6-D frame task, asked for (the default on 3 joints is the position alone)
+    alone = dlsik.Clik(arm, weights=full).step(q, arm.fk(q), twist)
+    s = dlsik.Clik(arm, tasks=stack, weights=full).step(q, arm.fk(q), twist)
     np.testing.assert_array_equal(s.dq, alone.dq)
 
 
