@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -135,6 +136,7 @@ def test_a_start_outside_comes_back_at_the_speed_limit(seed: int, n: int) -> Non
 
 
 @SETTINGS
+@pytest.mark.filterwarnings("ignore::dlsik.errors.ReducedTaskWarning")  # n = 5: a position-only frame task
 @given(seed=st.integers(0, 2**31), n=st.sampled_from([5, 6, 7, 8]), picks=st.lists(st.integers(0, 3), max_size=3))
 def test_any_task_stack_stays_finite_and_within_limits(seed: int, n: int, picks: list[int]) -> None:
     robot, q0, lim, dp = _case(seed, n)
