@@ -11,9 +11,9 @@ import sys
 from pathlib import Path
 
 import numpy as np
+from few_joint_arms import SO100_Q, al5d_urdf, so100, so100_urdf
 
 from dlsik.cli import EXIT_FAILED, EXIT_OK, EXIT_USAGE
-from few_joint_arms import SO100_Q, al5d_urdf, so100, so100_urdf
 
 SRC = Path(__file__).resolve().parents[2] / "src"
 AL5D = ["--urdf", al5d_urdf(), "--tip", "link4"]

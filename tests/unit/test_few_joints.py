@@ -7,10 +7,10 @@ import warnings
 
 import numpy as np
 import pytest
+from few_joint_arms import AL5D_Q, SO100_Q, al5d, five_joint_dh, so100
 
 import dlsik
 from dlsik.errors import InputError, ReducedTaskWarning
-from few_joint_arms import AL5D_Q, SO100_Q, al5d, five_joint_dh, so100
 
 ARMS = {"al5d": (al5d, AL5D_Q), "so100": (so100, SO100_Q), "youbot5": (five_joint_dh, np.array([0.3, 0.5, -0.8, 0.6, 0.2]))}
 NOTICE = r"has {n} joints \(fewer than 6, so it cannot reach every orientation\): the target is position-only by default"
@@ -152,7 +152,7 @@ class TestDampedInverseWeights:
 
     J = np.array([[1.0, 0.2, 0.0], [0.0, 1.0, 0.3], [0.1, 0.0, 1.0], [0.2, 0.3, 0.4]])
     v = np.array([0.1, -0.2, 0.3, 0.05])
-    w = [1.0, 1.0, 0.5, 0.0]
+    w = (1.0, 1.0, 0.5, 0.0)
 
     def test_the_old_name_warns_and_does_the_same(self) -> None:
         new = dlsik.DampedInverse(weights=self.w).solve(self.J, self.v).dq
@@ -166,5 +166,14 @@ class TestDampedInverseWeights:
 
     def test_weights_are_read_only(self) -> None:
         inv = dlsik.DampedInverse(weights=self.w)
-        assert inv.weights.tolist() == self.w and not inv.weights.flags.writeable
+        assert inv.weights.tolist() == list(self.w) and not inv.weights.flags.writeable
         assert dlsik.DampedInverse().weights is None
+
+
+def test_the_benchmark_keeps_pose_goals_on_the_five_joint_arm() -> None:
+    from dlsik.bench.arms import ARMS
+
+    arms = {a.label: a for a in ARMS}
+    assert arms["so100 pose"].dlsik_weights(5).tolist() == [1.0, 1.0, 1.0, 0.1, 0.1, 0.1]  # not the n < 6 default
+    assert arms["so100 position"].dlsik_weights(5).tolist() == [1.0, 1.0, 1.0, 0.0, 0.0, 0.0]
+    assert arms["ur5"].dlsik_weights(6) is None

@@ -75,7 +75,7 @@ def test_a_spherical_wrist_is_found_in_a_urdf(path: Path, tip: str, kwargs: dict
     assert np.allclose(robot.wrist_offset, expected, atol=1e-8)
     _check_on_the_last_three_axes(robot)
     q = robot.mid_configuration() + 0.1
-    T, J = robot.fk_jacobian(q, point="wrist")
+    _, J = robot.fk_jacobian(q, point="wrist")
     assert np.array_equal(robot.jacobian(q, point="wrist"), J)
     assert np.allclose(J, robot.jacobian(q, point=robot.wrist_offset))
 

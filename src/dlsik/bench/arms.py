@@ -19,6 +19,8 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from dlsik.bench.data import erd_robots, rtbdata_xacro
 
 __all__ = ["Arm", "ARMS", "find_urdf", "clean_urdf", "user_arm", "urdf_root"]

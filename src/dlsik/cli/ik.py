@@ -133,7 +133,8 @@ def _human(robot: Robot, res: IKResult, deg: bool, position_only: bool = False) 
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON (radians and metres).")
 def ik_command(robot_name: str | None, urdf: str | None, base: str | None, tip: str | None,
                xyz: tuple[float, float, float], quat: tuple[float, float, float, float], q0_text: str | None,
-               position_only: bool, weights: tuple[float, ...] | None, seed: int, timeout: float, deg: bool, as_json: bool) -> None:
+               position_only: bool, weights: tuple[float, ...] | None, seed: int, timeout: float, deg: bool,
+               as_json: bool) -> None:
     """Joint positions that put the tip of ROBOT (or of a URDF chain) at a pose.
 
     Exit status: 0 solved; 1 no solution found (the failure, its reason and the best q are
