@@ -59,7 +59,9 @@ def test_start_configuration_and_position_only() -> None:
     code, out = _invoke("irb2000", *args, "--q0", ",".join(str(v) for v in q), "--json")
     assert code == 0 and json.loads(out)["iterations"] == 1
     code, out = _invoke("irb2000", args[0], args[1], args[2], args[3], "--position-only", "--json")
-    assert code == 0 and json.loads(out)["rotation_error"] == 0.0
+    data = json.loads(out)
+    assert code == 0 and data["task"] == "position"
+    assert "rotation_error" not in data and "quat" not in data["target"]  # not asked for: left out
 
 
 def test_unreachable_target_prints_the_failure_and_exits_1() -> None:
@@ -101,8 +103,7 @@ def test_huge_coordinates_are_rejected_not_printed_as_infinity() -> None:
 
 @pytest.mark.parametrize("scale", ["1e155", "1e-200"])
 def test_extreme_quaternion_is_normalised_without_overflow_or_underflow(scale: str) -> None:
-    code, out = _invoke("irb2000", "--xyz", "1.0", "0", "1.615", "--quat", scale, scale, "0", "0",
-                        "--position-only", "--json")
+    code, out = _invoke("irb2000", "--xyz", "1.0", "0", "1.615", "--quat", scale, scale, "0", "0", "--json")
     assert code == 0, out
     quat = json.loads(out)["target"]["quat"]
     np.testing.assert_allclose(quat, [2**-0.5, 2**-0.5, 0.0, 0.0], rtol=0, atol=1e-15)  # 90 deg about x
