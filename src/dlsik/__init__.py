@@ -45,6 +45,11 @@ def __getattr__(name: str) -> object:
         from dlsik.geometry import Scene
 
         return Scene
+    # every solution of one target (dlsik.ik.all), on first use
+    if name == "solve_ik_all":
+        from dlsik.ik.all import solve_ik_all
+
+        return solve_ik_all
     raise AttributeError(f"module 'dlsik' has no attribute {name!r}")
 
 
@@ -64,6 +69,7 @@ __all__ = [
     "load_robot",
     "solve_ik",
     "solve_ik_batch",
+    "solve_ik_all",
     "IKResult",
     "BatchIKResult",
     "DampedInverse",

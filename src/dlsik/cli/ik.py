@@ -1,4 +1,4 @@
-"""``dlsik ik ROBOT | --urdf PATH --tip LINK --xyz X Y Z [--quat W X Y Z] [--q0 ...] [--deg] [--json]``.
+"""``dlsik ik ROBOT | --urdf PATH --tip LINK --xyz X Y Z [--quat W X Y Z] [--q0 ...] [--deg] [--json] [--all]``.
 
 One position-IK solve. Exit status: 0 when solved; 1 when no solution was found (the failure,
 its reason and the best q are printed); 2 for bad arguments (unknown robot, wrong counts,
@@ -120,17 +120,27 @@ def _human(robot: Robot, res: IKResult, deg: bool) -> str:
               help="Wall-clock budget [s].")
 @deg_option("--q0 and the printed q in degrees (revolute joints); --json stays in radians.")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON (radians and metres).")
+@click.option("--all", "all_solutions", is_flag=True, help="Print every distinct solution, nearest to --q0 first "
+              "(--json: a list); the search is not timed (--timeout does not apply).")
 def ik_command(robot_name: str | None, urdf: str | None, base: str | None, tip: str | None,
                xyz: tuple[float, float, float], quat: tuple[float, float, float, float], q0_text: str | None,
-               position_only: bool, seed: int, timeout: float, deg: bool, as_json: bool) -> None:
+               position_only: bool, seed: int, timeout: float, deg: bool, as_json: bool,
+               all_solutions: bool = False) -> None:
     """Joint positions that put the tip of ROBOT (or of a URDF chain) at a pose.
 
     Exit status: 0 solved; 1 no solution found (the failure, its reason and the best q are
-    printed); 2 bad arguments.
+    printed); 2 bad arguments. With --all, every distinct solution (elbow, shoulder, wrist
+    branches), nearest to --q0 first; exit 1 when there is none.
     """
     robot = resolve_robot(robot_name, urdf, base, tip)
     q0 = _q0(q0_text, robot, deg)
     p, unit_quat = _position(xyz), unit_quaternion(quat)
+    if all_solutions:
+        from dlsik.cli._ik_all import print_all
+
+        return print_all(robot, _target(p, unit_quat), q0, seed=seed, weights=POSITION_ONLY if position_only else None,
+                         deg=deg, as_json=as_json, as_dict=lambda r: _as_dict(robot, r, p, unit_quat),
+                         exit_none=EXIT_NO_SOLUTION)
     res = solve_ik(robot, _target(p, unit_quat), q0, seed=seed, timeout=timeout,
                    weights=POSITION_ONLY if position_only else None)
     if as_json:
