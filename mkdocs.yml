@@ -27,6 +27,7 @@ nav:
   - Servo step: servo.md
   - Collision geometry: collision.md
   - Kinematic trees: trees.md
+  - Every IK solution: ik_all.md
   - Reproduction: reproduction.md
   - Viewer: viewer.md
   - Workspace maps: reach.md

@@ -53,6 +53,9 @@ def test_servo_step_on_the_path_respects_the_speed_limits(tour: dict[str, Any]) 
 
 def test_position_ik(tour: dict[str, Any]) -> None:
     assert tour["res"].success and tour["batch"].success.all()
+    every = tour["every"]  # every solution, the one solve_ik found first (nearest to it)
+    assert len(every) >= 2 and all(s.success for s in every)
+    assert np.linalg.norm(every[0].q - tour["res"].q) < 1e-3
 
 
 def test_servo_tour_holds_a_redundant_arm_within_its_limits(tour: dict[str, Any]) -> None:
