@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-__all__ = ["ur5_solutions", "puma_solutions", "dense_solutions", "inside_count", "wrapped_distance", "generic_targets"]
+__all__ = ["dense_solutions", "generic_targets", "inside_count", "puma_solutions", "ur5_solutions", "wrapped_distance"]
 
 
 def _dh(theta: float, d: float, a: float, alpha: float) -> np.ndarray:
@@ -33,7 +33,7 @@ def ur5_solutions(robot, T: np.ndarray) -> np.ndarray:
     """The UR5's real solutions (K, 6) of the flange pose T, K <= 8 (Hawkins 2013)."""
     from dlsik.robots.ur5 import DH
 
-    (_, _, d1, _), (a2, _, _, _), (a3, _, _, _), (_, _, d4, _), (_, _, d5, _), (_, _, d6, _) = DH
+    a2, a3, d4, d6 = DH[1][0], DH[2][0], DH[3][2], DH[5][2]
     alphas = [row[1] for row in DH]
     ds = [row[2] for row in DH]
     As = [row[0] for row in DH]

@@ -78,8 +78,8 @@ def test_all_exit_codes_in_a_subprocess() -> None:
     env = dict(os.environ, PYTHONPATH=str(Path(dlsik.__file__).resolve().parents[1]))
     robot = dlsik.load_robot("irb2000")
     run = [sys.executable, "-m", "dlsik.cli", "ik", "irb2000", "--all", "--json"]
-    done = subprocess.run([*run, *_pose_args(robot, np.full(6, 0.3))], capture_output=True, text=True, env=env)
+    done = subprocess.run([*run, *_pose_args(robot, np.full(6, 0.3))], capture_output=True, text=True, env=env, check=False)
     assert done.returncode == 0, done.stderr
     assert len(json.loads(done.stdout)) >= 2
-    done = subprocess.run([*run, "--xyz", "9", "0", "0"], capture_output=True, text=True, env=env)
+    done = subprocess.run([*run, "--xyz", "9", "0", "0"], capture_output=True, text=True, env=env, check=False)
     assert done.returncode == 1 and json.loads(done.stdout) == []

@@ -12,13 +12,19 @@ import math
 
 import numpy as np
 import pytest
+from analytic_ik import (
+    dense_solutions,
+    generic_targets,
+    inside_count,
+    puma_solutions,
+    ur5_solutions,
+    wrapped_distance,
+)
 
 import dlsik
 from dlsik.errors import InputError
 from dlsik.ik._pieper import pieper_seeds, wrist_geometry
 from dlsik.ik.all import solve_ik_all
-
-from analytic_ik import dense_solutions, generic_targets, inside_count, puma_solutions, ur5_solutions, wrapped_distance
 
 
 def _check_verified(robot: dlsik.Robot, T: np.ndarray, sols: list, pos_tol: float = 1e-5,
@@ -226,3 +232,23 @@ def test_exported_lazily_from_dlsik() -> None:
             "assert 'solve_ik_all' in dlsik.__all__; from dlsik import solve_ik_all; "
             "assert solve_ik_all is dlsik.ik.all.solve_ik_all")
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_collision_keeps_only_the_free_solutions() -> None:
+    """A ball on the elbow of q: q's own solution goes, the others stay, each checked apart."""
+    from dlsik.geometry import Sphere
+
+    robot = dlsik.load_robot("ur5")
+    q = np.array([0.4, -1.2, 1.5, -0.8, 1.1, 0.3])
+    T = robot.fk(q)
+    elbow = robot.frames(q)[2, :3, 3]
+    col = dlsik.Collision(dlsik.Scene({"ball": Sphere(elbow, 0.05)}), min_distance=0.01)
+    plain = solve_ik_all(robot, T, q0=q)
+    free = solve_ik_all(robot, T, q0=q, collision=col)
+    assert wrapped_distance(plain[0].q, q) < 1e-6  # the premise: q's solution without the check
+    assert 1 <= len(free) < len(plain)
+    assert all(wrapped_distance(s.q, q) > 1e-3 for s in free)
+    for s in free:
+        assert s.min_distance is not None and s.min_distance >= 0.01
+        d = robot.distances(s.q, col.scene)
+        assert min(v for v, (a, b) in zip(d.distance, d.pairs) if b == "ball") >= 0.01

@@ -49,13 +49,14 @@ positioning structure). Angles come out in (-pi, pi]; the caller maps them into 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from dlsik._typing import FloatArray
 
-__all__ = ["WristGeometry", "wrist_geometry", "pieper_seeds", "trig_roots"]
+__all__ = ["WristGeometry", "pieper_seeds", "trig_roots", "wrist_geometry"]
 
 _SCAN = 1440  # q3 samples over a full turn (0.25 deg apart)
 _CHECKS = 4  # random configurations at which the wrist centre is checked
@@ -209,7 +210,7 @@ def _rows(g: WristGeometry, p: FloatArray, q3: FloatArray) -> tuple[FloatArray, 
     return M, r
 
 
-def _scan_roots(f: callable, n: int = _SCAN) -> list[float]:  # type: ignore[valid-type]
+def _scan_roots(f: Callable[[FloatArray], FloatArray], n: int = _SCAN) -> list[float]:
     """Roots of the 2 pi-periodic vectorised f on a full turn: sign changes (bisected) and
     near-zero local minima of |f| (kept as they are, for the polish)."""
     x = np.linspace(-math.pi, math.pi, n, endpoint=False)

@@ -35,7 +35,6 @@ most ``max_solutions`` of them.
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Mapping
 from typing import Any, NamedTuple
 
@@ -43,16 +42,15 @@ import numpy as np
 
 from dlsik._typing import ArrayLike, FloatArray
 from dlsik.errors import InputError
+from dlsik.ik._collision import FreeCheck, free_check
 from dlsik.ik._pieper import WristGeometry, pieper_seeds, wrist_geometry
 from dlsik.ik._setup import Chain, chain_of, check_budgets, check_q0, check_target, check_weights
-from dlsik.ik._targets import POSITION_ONLY
-from dlsik.ik._setup import DEFAULT_WEIGHTS
-from dlsik.spatial import _nb_pose_error
 from dlsik.ik.result import IKResult
-from dlsik.ik.solve import DEFAULTS, solve_ik_batch
+from dlsik.ik.solve import DEFAULTS, _clock, solve_ik_batch
+from dlsik.spatial import _nb_pose_error
 from dlsik.validation import check_choice, check_int, check_scalar
 
-__all__ = ["solve_ik_all", "METHODS", "RANDOM_STARTS"]
+__all__ = ["METHODS", "RANDOM_STARTS", "solve_ik_all"]
 
 METHODS = ("auto", "pieper", "restarts")
 RANDOM_STARTS = 256  # random seeds when the closed form does not apply (the UR5: all 8 found)
@@ -173,7 +171,7 @@ def solve_ik_all(
         InputError (ShapeError, NonFiniteError, RangeError): a malformed robot, target, q0,
             weight, tolerance, count or method; a dict of targets (several tips).
     """
-    t0 = time.perf_counter()
+    t0 = _clock()
     if type(target) is not np.ndarray and isinstance(target, Mapping):
         raise InputError("target: solve_ik_all takes one target (4, 4), (3,) or (7,), got a dict of tips")
     chain = chain_of(robot)
@@ -185,7 +183,6 @@ def solve_ik_all(
     we = check_weights(weights, position_only=position_only)
     pos_tol, rot_tol, _, _, seed, attempt_iterations = check_budgets(pos_tol, rot_tol, 1, 0, seed, attempt_iterations)
     ref = chain.q_mid if q0 is None else check_q0(q0, chain)
-    solve_weights = POSITION_ONLY if (weights is None and position_only) else weights
     geometry = _wrist(chain) if method != "restarts" and bool(np.all(we > 0.0)) else None
     if method == "pieper" and geometry is None:
         why = "a target with free axes (a zero weight)" if np.any(we <= 0.0) else \
@@ -201,29 +198,36 @@ def solve_ik_all(
         seeds.append(ref[None])
         seeds.append(robot.random_configurations(count, seed=seed))
     Q0 = np.ascontiguousarray(np.concatenate(seeds))
-    options = dict(pos_tol=pos_tol, rot_tol=rot_tol, max_iterations=attempt_iterations, restarts=0, seed=seed,
-                   weights=solve_weights, attempt_iterations=attempt_iterations, collision=collision)
-    found = _polish(robot, T_des, Q0, timeout, options)
-    return _distinct(found, chain, ref, distinct_tol, max_solutions, time.perf_counter() - t0)
+    options = {"pos_tol": pos_tol, "rot_tol": rot_tol, "max_iterations": attempt_iterations, "restarts": 0,
+               "seed": seed, "weights": we, "attempt_iterations": attempt_iterations, "collision": collision}
+    found = _polish(robot, T_des, Q0, timeout, options, free_check(robot, collision))
+    return _distinct(found, chain, ref, distinct_tol, max_solutions, _clock() - t0)
 
 
-def _polish(robot: Any, T_des: FloatArray, Q0: FloatArray, timeout: float | None,
-            options: dict[str, Any]) -> list[_Found]:
-    """One attempt of the numeric solver from each seed; the converged answers inside the limits."""
+def _polish(robot: Any, T_des: FloatArray, Q0: FloatArray, timeout: float | None, options: dict[str, Any],
+            check: FreeCheck | None) -> list[_Found]:
+    """One attempt of the numeric solver from each seed; the converged answers inside the limits
+    (refined; with a collision check, the refined q only when it is free as well)."""
     if not Q0.shape[0]:
         return []
     batch = solve_ik_batch(robot, np.repeat(T_des[None], Q0.shape[0], axis=0), Q0, timeout=timeout, **options)
     keep = np.flatnonzero(batch.success & np.all(np.isfinite(batch.q), axis=1))
     inside = robot.within_limits(batch.q[keep]) if keep.size else np.zeros(0, dtype=bool)
     dmin = batch.min_distance
-    mask = np.asarray(options["weights"] if options["weights"] is not None else DEFAULT_WEIGHTS) > 0.0
+    mask = options["weights"] > 0.0
     out = []
     for b, ok in zip(keep, np.atleast_1d(inside)):
         if not ok:
             continue
-        q, pos, rot = _refine(robot, T_des, batch.q[b], mask, float(batch.position_error[b]),
-                              float(batch.rotation_error[b]))
-        out.append(_Found(q, pos, rot, int(batch.iterations[b]), None if dmin is None else float(dmin[b])))
+        pos, rot = float(batch.position_error[b]), float(batch.rotation_error[b])
+        q, pos_r, rot_r = _refine(robot, T_des, batch.q[b], mask, pos, rot)
+        d = None if dmin is None else float(dmin[b])
+        if check is not None and q is not batch.q[b]:
+            free, d_r = check(q)
+            q, pos, rot, d = (q, pos_r, rot_r, d_r) if free else (batch.q[b].copy(), pos, rot, d)
+        else:
+            pos, rot = pos_r, rot_r
+        out.append(_Found(q, pos, rot, int(batch.iterations[b]), d))
     return out
 
 
@@ -251,7 +255,7 @@ def _refine(robot: Any, T_des: FloatArray, q: FloatArray, mask: np.ndarray, pos:
     pos_new, rot_new = float(np.linalg.norm(e[:3])), float(np.linalg.norm(e[3:]))
     if np.all(np.isfinite(x)) and robot.within_limits(x) and pos_new <= pos and rot_new <= rot:
         return x, pos_new, rot_new
-    return q.copy(), pos, rot
+    return q, pos, rot
 
 
 def _distinct(found: list[_Found], chain: Chain, ref: FloatArray, tol: float,
