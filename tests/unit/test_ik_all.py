@@ -252,3 +252,38 @@ def test_collision_keeps_only_the_free_solutions() -> None:
         assert s.min_distance is not None and s.min_distance >= 0.01
         d = robot.distances(s.q, col.scene)
         assert min(v for v, (a, b) in zip(d.distance, d.pairs) if b == "ball") >= 0.01
+
+
+# spherical-wrist arms of the two other shoulder cases of the closed form (docs/ik_all.md):
+# axes 1 and 2 skew (a shoulder offset a1 and d2), and axes 1 and 2 parallel
+_PI = math.pi
+_SHOULDERS = {
+    "general": ((0.15, _PI / 2, 0.5, 0), (0.45, 0, 0.1, 0), (0.05, -_PI / 2, 0.12, 0), (0, _PI / 2, 0.4, 0),
+                (0, -_PI / 2, 0, 0), (0, 0, 0.1, 0)),
+    "parallel": ((0.4, 0, 0.5, 0), (0.35, _PI / 2, 0.0, 0), (0.05, -_PI / 2, 0.1, 0), (0, _PI / 2, 0.3, 0),
+                 (0, -_PI / 2, 0, 0), (0, 0, 0.1, 0)),
+}
+
+
+@pytest.mark.parametrize("case", sorted(_SHOULDERS))
+def test_other_shoulder_geometries_match_a_dense_search(case: str) -> None:
+    robot = dlsik.Robot.from_dh(_SHOULDERS[case], "standard", lower=[-_PI] * 6, upper=[_PI] * 6, name=case)
+    F, jtype = robot.chain
+    g = wrist_geometry(F, jtype, robot.lower, robot.upper)
+    assert g is not None and g.case == case
+    for q, T, S in generic_targets(robot, dense_solutions, 3, seed=10):
+        seeds = pieper_seeds(g, T)
+        exact = [s for s in seeds if np.abs(robot.fk(s) - T).max() < 1e-12]
+        assert len(exact) == len(S)  # one exact seed per solution (the closed form alone finds them all)
+        sols = solve_ik_all(robot, T, q0=q)
+        assert len(sols) == inside_count(robot, S)
+        _check_verified(robot, T, sols)
+        _covers(sols, S, robot)
+
+
+def test_a_tiny_timeout_still_gives_only_verified_solutions() -> None:
+    robot = dlsik.load_robot("ur5")
+    T = robot.fk(np.array([0.4, -1.2, 1.5, -0.8, 1.1, 0.3]))
+    sols = solve_ik_all(robot, T, timeout=1e-9)
+    assert len(sols) < 8  # the clock stopped the random starts after their first burst
+    _check_verified(robot, T, sols)
