@@ -56,6 +56,7 @@ METHODS = ("auto", "pieper", "restarts")
 RANDOM_STARTS = 256  # random seeds when the closed form does not apply (the UR5: all 8 found)
 _TWO_PI = 2.0 * math.pi
 _REFINE_STEPS = 8
+_CHUNK = 32  # seeds per call of the numeric solver between two looks at the clock
 
 
 class _Found(NamedTuple):
@@ -149,8 +150,9 @@ def solve_ik_all(
         pos_tol, rot_tol: each solution's position [m] and rotation [rad] error bounds.
         weights: task weights (6,) as in :func:`dlsik.solve_ik`; a zero weight frees an axis,
             and the solutions then form continuous families of which the answer is a sample.
-        timeout: wall-clock budget of the whole search [s] (the polish of the seeds, then the
-            random starts; checked between bursts of attempts), None: none (deterministic).
+        timeout: wall-clock budget of the whole search [s], checked between chunks of 32 seeds
+            (the closed-form seeds come first, and the first chunk always runs); None: no
+            clock (the answer is then a pure function of the arguments).
         starts: random seeds besides the closed-form ones; None: 0 when the closed form applies
             (a 6R arm with a spherical wrist and a full-pose target), else 256.
         seed: integer >= 0 keying the random seeds.
@@ -200,35 +202,50 @@ def solve_ik_all(
     Q0 = np.ascontiguousarray(np.concatenate(seeds))
     options = {"pos_tol": pos_tol, "rot_tol": rot_tol, "max_iterations": attempt_iterations, "restarts": 0,
                "seed": seed, "weights": we, "attempt_iterations": attempt_iterations, "collision": collision}
-    found = _polish(robot, T_des, Q0, timeout, options, free_check(robot, collision))
+    deadline = None if timeout is None else t0 + timeout
+    found = _polish(robot, T_des, Q0, deadline, options, free_check(robot, collision), distinct_tol)
     return _distinct(found, chain, ref, distinct_tol, max_solutions, _clock() - t0)
 
 
-def _polish(robot: Any, T_des: FloatArray, Q0: FloatArray, timeout: float | None, options: dict[str, Any],
-            check: FreeCheck | None) -> list[_Found]:
-    """One attempt of the numeric solver from each seed; the converged answers inside the limits
-    (refined; with a collision check, the refined q only when it is free as well)."""
-    if not Q0.shape[0]:
-        return []
-    batch = solve_ik_batch(robot, np.repeat(T_des[None], Q0.shape[0], axis=0), Q0, timeout=timeout, **options)
-    keep = np.flatnonzero(batch.success & np.all(np.isfinite(batch.q), axis=1))
-    inside = robot.within_limits(batch.q[keep]) if keep.size else np.zeros(0, dtype=bool)
-    dmin = batch.min_distance
-    mask = options["weights"] > 0.0
-    out = []
-    for b, ok in zip(keep, np.atleast_1d(inside)):
-        if not ok:
-            continue
-        pos, rot = float(batch.position_error[b]), float(batch.rotation_error[b])
-        q, pos_r, rot_r = _refine(robot, T_des, batch.q[b], mask, pos, rot)
-        d = None if dmin is None else float(dmin[b])
-        if check is not None and q is not batch.q[b]:
-            free, d_r = check(q)
-            q, pos, rot, d = (q, pos_r, rot_r, d_r) if free else (batch.q[b].copy(), pos, rot, d)
-        else:
-            pos, rot = pos_r, rot_r
-        out.append(_Found(q, pos, rot, int(batch.iterations[b]), d))
-    return out
+def _polish(robot: Any, T_des: FloatArray, Q0: FloatArray, deadline: float | None, options: dict[str, Any],
+            check: FreeCheck | None, tol: float) -> list[_Found]:
+    """One attempt of the numeric solver from each seed, in chunks of ``_CHUNK`` seeds (the
+    closed-form ones first) with the clock checked in between; one verified answer per
+    solution (closer than ``tol`` to a kept one: the same solution)."""
+    kept: list[_Found] = []
+    revolute = robot.chain[1] == 0
+    for first in range(0, Q0.shape[0], _CHUNK):
+        if deadline is not None and first and _clock() > deadline:
+            break
+        chunk = Q0[first:first + _CHUNK]
+        batch = solve_ik_batch(robot, np.repeat(T_des[None], chunk.shape[0], axis=0), chunk, **options)
+        ok = batch.success & np.all(np.isfinite(batch.q), axis=1)
+        for b in np.flatnonzero(ok):
+            if kept and _distance(np.stack([k.q for k in kept]), batch.q[b], revolute).min() < tol:
+                continue  # an answer of a solution already kept (most are, with random starts)
+            found = _verified(robot, T_des, batch, int(b), options["weights"] > 0.0, check)
+            if found is not None and (not kept or _distance(np.stack([k.q for k in kept]), found.q,
+                                                            revolute).min() >= tol):
+                kept.append(found)
+    return kept
+
+
+def _verified(robot: Any, T_des: FloatArray, batch: Any, b: int, mask: np.ndarray,
+              check: FreeCheck | None) -> _Found | None:
+    """Answer b of a batch refined (see :func:`_refine`), or None when it lies outside the limits;
+    with a collision check, the refined q only when it is collision-free as well."""
+    q0 = batch.q[b]
+    if not robot.within_limits(q0):
+        return None
+    pos, rot = float(batch.position_error[b]), float(batch.rotation_error[b])
+    d = None if batch.min_distance is None else float(batch.min_distance[b])
+    q, pos_r, rot_r = _refine(robot, T_des, q0, mask, pos, rot)
+    if q is not q0 and check is not None:
+        free, d_r = check(q)
+        if not free:
+            return _Found(q0.copy(), pos, rot, int(batch.iterations[b]), d)
+        d = d_r
+    return _Found(q.copy(), pos_r, rot_r, int(batch.iterations[b]), d)
 
 
 def _masked_errors(robot: Any, T_des: FloatArray, q: FloatArray, mask: np.ndarray) -> tuple[FloatArray, FloatArray]:
