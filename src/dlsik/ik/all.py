@@ -1,6 +1,6 @@
 """Every solution of one target: :func:`solve_ik_all` (docs/ik_all.md).
 
-A 6R arm has up to 8 (generically up to 16) joint configurations for a tip pose: shoulder
+A 6R arm has up to 16 joint configurations for a tip pose, 8 with a spherical wrist: shoulder
 front/back, elbow up/down, wrist flipped or not. :func:`solve_ik_all` finds them in two
 stages:
 
@@ -12,9 +12,11 @@ stages:
    target with free axes (a zero weight), the seeds are random configurations inside the
    limits, seeded by ``seed``.
 2. **Polish and verify.** Every seed inside the limits starts one attempt of the numeric
-   solver (:func:`dlsik.solve_ik_batch` with no restarts); only converged answers (within
-   ``pos_tol`` and ``rot_tol`` on the FK of q itself, inside the joint limits, and collision-
-   free with ``collision=``) are kept.
+   solver (:func:`dlsik.solve_ik_batch` with no restarts); a converged answer is refined by
+   Gauss-Newton steps ``q += J_m^+ e_m`` over the weighted rows m of the pose error
+   ``e = [p_d - p; log(R_d R^T)]`` (so that answers of one branch agree to far below
+   ``distinct_tol``), and kept when it is within ``pos_tol`` and ``rot_tol`` on the FK of q
+   itself, inside the joint limits and, with ``collision=``, collision-free.
 
 **Distinct.** Two answers are the same solution when their configuration distance
 
