@@ -149,7 +149,8 @@ def solve_ik_all(
         max_solutions: at most this many solutions (>= 1), the nearest to the reference.
         q0: the reference configuration (n,) of the order (projected into the limits); None:
             the middle of the joint range. Also the first seed of the random starts.
-        pos_tol, rot_tol: each solution's position [m] and rotation [rad] error bounds.
+        pos_tol: each solution's bound on the position error [m].
+        rot_tol: each solution's bound on the rotation angle [rad].
         weights: task weights (6,) as in :func:`dlsik.solve_ik`; a zero weight frees an axis,
             and the solutions then form continuous families of which the answer is a sample.
         timeout: wall-clock budget of the whole search [s], checked between chunks of 32 seeds
