@@ -287,3 +287,16 @@ def test_a_tiny_timeout_still_gives_only_verified_solutions() -> None:
     sols = solve_ik_all(robot, T, timeout=1e-9)
     assert len(sols) < 8  # the clock stopped the random starts after their first burst
     _check_verified(robot, T, sols)
+
+
+@pytest.mark.parametrize("name", ["puma560", "irb2000"])
+def test_singular_targets_give_q0_first(name: str) -> None:
+    """On a singularity a joint is free (q4 with axes 4 and 6 aligned, q1 with the wrist centre
+    on axis 1): the closed form takes it from q0, so q0's own configuration comes first."""
+    robot = dlsik.load_robot(name)
+    for config in robot.configurations:
+        q = robot.configuration(config)
+        sols = solve_ik_all(robot, robot.fk(q), q0=q)
+        assert sols, config
+        _check_verified(robot, robot.fk(q), sols)
+        assert np.linalg.norm(sols[0].q - q) < 1e-4, config

@@ -60,6 +60,7 @@ __all__ = ["WristGeometry", "pieper_seeds", "trig_roots", "wrist_geometry"]
 
 _SCAN = 1440  # q3 samples over a full turn (0.25 deg apart)
 _CHECKS = 4  # random configurations at which the wrist centre is checked
+_ALIGNED = 1e-7  # below this |sin| of the angle of axes 4 and 6, q4 is taken as free (wrist singular)
 
 
 @dataclass(frozen=True)
@@ -267,8 +268,10 @@ def _arm_solutions(g: WristGeometry, p: FloatArray) -> list[tuple[float, float]]
     return out
 
 
-def _wrist_solutions(g: WristGeometry, T03: FloatArray, R_d: FloatArray) -> list[tuple[float, float, float]]:
-    """The (q4, q5, q6) for the rotation R_d of the tip, given the frame T_03 after Rz(q3)."""
+def _wrist_solutions(g: WristGeometry, T03: FloatArray, R_d: FloatArray,
+                     q4_free: float) -> list[tuple[float, float, float]]:
+    """The (q4, q5, q6) for the rotation R_d of the tip, given the frame T_03 after Rz(q3)
+    (``q4_free``: q4 where it is free, axes 4 and 6 aligned)."""
     R3 = (T03 @ g.F[3])[:3, :3]
     R4, R5, R6 = g.F[4][:3, :3], g.F[5][:3, :3], g.F[6][:3, :3]
     W = R3.T @ R_d @ R6.T
@@ -277,9 +280,10 @@ def _wrist_solutions(g: WristGeometry, T03: FloatArray, R_d: FloatArray) -> list
     alpha = d[0] * m[0] + d[1] * m[1]
     beta = d[1] * m[0] - d[0] * m[1]
     gamma = float(m @ v4) - d[2] * m[2]
-    q4s = trig_roots(alpha, beta, gamma, tol=1e-6)
-    if not q4s and math.hypot(alpha, beta) < 1e-9:
-        q4s = [0.0]  # axes 4 and 6 aligned (wrist singular): q4 is free, q6 takes up the rest
+    # alpha, beta are |d x m|-sized (unit vectors): near 0, axes 4 and 6 are (nearly) aligned
+    q4s = trig_roots(alpha, beta, gamma, tol=1e-6) if math.hypot(alpha, beta) > _ALIGNED else []
+    if not q4s and math.hypot(alpha, beta) <= _ALIGNED:
+        q4s = [q4_free]  # axes 4 and 6 aligned (wrist singular): q4 is free, q6 takes up the rest
     out = []
     for q4 in q4s:
         x = _rz(-q4)[:3, :3] @ d
@@ -290,11 +294,14 @@ def _wrist_solutions(g: WristGeometry, T03: FloatArray, R_d: FloatArray) -> list
     return out
 
 
-def pieper_seeds(g: WristGeometry, T_d: FloatArray) -> FloatArray:
+def pieper_seeds(g: WristGeometry, T_d: FloatArray, ref: FloatArray | None = None) -> FloatArray:
     """Closed-form configurations (K, 6) for the tip pose T_d (4, 4); K = 0 when out of reach.
 
-    Angles in (-pi, pi]; not yet mapped into the joint limits nor polished.
+    Angles in (-pi, pi]; not yet mapped into the joint limits nor polished. On a singularity
+    where a joint is free (q1 with the wrist centre on axis 1, q4 with axes 4 and 6 aligned)
+    it takes its value in ``ref`` (6,) (default zeros), so the seed nearest ``ref`` is given.
     """
+    ref = np.zeros(6) if ref is None else ref
     c = T_d[:3, :3] @ g.w_tip + T_d[:3, 3]
     F0 = g.F[0]
     p = F0[:3, :3].T @ (c - F0[:3, 3])
@@ -302,10 +309,10 @@ def pieper_seeds(g: WristGeometry, T_d: FloatArray) -> FloatArray:
     for q2, q3 in _arm_solutions(g, p):
         P = g.F[1] @ _rz(q2) @ g.F[2] @ _rz(q3) @ np.append(g.w3, 1.0)
         if math.hypot(p[0], p[1]) < 1e-12 or math.hypot(P[0], P[1]) < 1e-12:
-            q1 = 0.0  # the wrist centre on axis 1 (shoulder singular): q1 is free
+            q1 = float(ref[0])  # the wrist centre on axis 1 (shoulder singular): q1 is free
         else:
             q1 = _wrap(math.atan2(p[1], p[0]) - math.atan2(P[1], P[0]))
         T03 = _partial(g.F, np.array([q1, q2, q3]), 3)
-        for q4, q5, q6 in _wrist_solutions(g, T03, T_d[:3, :3]):
+        for q4, q5, q6 in _wrist_solutions(g, T03, T_d[:3, :3], float(ref[3])):
             seeds.append((q1, q2, q3, q4, q5, q6))
     return np.array(seeds, dtype=float).reshape(-1, 6)

@@ -196,7 +196,7 @@ def solve_ik_all(
                          f"valid choices: {', '.join(METHODS)}")
     seeds = [np.empty((0, chain.q_mid.shape[0]))]
     if geometry is not None:
-        mapped, inside = _into_limits(pieper_seeds(geometry, T_des), chain, ref)
+        mapped, inside = _into_limits(pieper_seeds(geometry, T_des, ref), chain, ref)
         seeds.append(mapped[inside])
     count = starts if starts is not None else (0 if geometry is not None else RANDOM_STARTS)
     if count:
