@@ -300,3 +300,26 @@ def test_singular_targets_give_q0_first(name: str) -> None:
         assert sols, config
         _check_verified(robot, robot.fk(q), sols)
         assert np.linalg.norm(sols[0].q - q) < 1e-4, config
+
+
+def test_a_urdf_arm_gets_the_closed_form_from_its_geometry() -> None:
+    """rtb-data's KUKA KR 210 URDF: the wrist is found from the axes (whatever the model's
+    wrist_offset says), and the closed form's count matches a dense restart search."""
+    import warnings
+
+    from dlsik.bench.data import rtbdata_xacro
+
+    root = rtbdata_xacro()
+    path = None if root is None else root / "kuka_description" / "kuka_kr210" / "urdf" / "kr210l150.urdf"
+    if path is None or not path.is_file():
+        pytest.skip("rtb-data's KR 210 URDF is not installed")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the URDF's own warnings are not this test's subject
+        robot = dlsik.Robot.from_urdf(path, tip="tool0")
+    F, jtype = robot.chain
+    assert wrist_geometry(F, jtype, robot.lower, robot.upper) is not None
+    for q, T, S in generic_targets(robot, dense_solutions, 2, seed=20):
+        sols = solve_ik_all(robot, T, q0=q, method="pieper")
+        assert len(sols) == inside_count(robot, S)
+        _check_verified(robot, T, sols)
+        _covers(sols, S, robot)
