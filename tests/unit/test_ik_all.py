@@ -216,6 +216,11 @@ def test_bad_target_and_robot_raise() -> None:
         solve_ik_all(robot, {"tip": np.eye(4)})
     with pytest.raises(InputError, match="robot"):
         solve_ik_all("puma560", np.eye(4))
+    from tree_cases import DUAL, DUAL_TIPS
+
+    tree = dlsik.Robot.from_urdf(DUAL, tip=DUAL_TIPS)
+    with pytest.raises(InputError, match="robot: several tips: not yet supported by solve_ik_all"):
+        solve_ik_all(tree, np.eye(4))
 
 
 def test_pieper_on_an_arm_without_a_spherical_wrist_raises() -> None:

@@ -49,6 +49,7 @@ from dlsik.ik._pieper import WristGeometry, pieper_seeds, wrist_geometry
 from dlsik.ik._setup import Chain, chain_of, check_budgets, check_q0, check_target, check_weights
 from dlsik.ik.result import IKResult
 from dlsik.ik.solve import DEFAULTS, _clock, solve_ik_batch
+from dlsik.model.tree import require_chain
 from dlsik.spatial import _nb_pose_error
 from dlsik.validation import check_choice, check_int, check_scalar
 
@@ -179,6 +180,7 @@ def solve_ik_all(
     t0 = _clock()
     if type(target) is not np.ndarray and isinstance(target, Mapping):
         raise InputError("target: solve_ik_all takes one target (4, 4), (3,) or (7,), got a dict of tips")
+    require_chain(robot, "solve_ik_all")
     chain = chain_of(robot)
     max_solutions, starts, distinct_tol, timeout, method = _check_options(
         max_solutions, starts, distinct_tol, timeout, method)
