@@ -54,7 +54,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dlsik._typing import FloatArray
+from dlsik._typing import FloatArray, IntArray
 
 __all__ = ["WristGeometry", "pieper_seeds", "trig_roots", "wrist_geometry"]
 
@@ -105,13 +105,14 @@ def _meeting_point(z: FloatArray, o: FloatArray) -> tuple[FloatArray, float]:
     return c, max(float(np.linalg.norm(Pk @ (c - ok))) for Pk, ok in zip(P, o))
 
 
-def wrist_geometry(F: FloatArray, jtype: FloatArray, lower: FloatArray, upper: FloatArray,
-                   tol: float = 1e-9) -> WristGeometry | None:
+def wrist_geometry(F: FloatArray, jtype: IntArray, lower: FloatArray, upper: FloatArray,
+                   tol: float = 1e-6) -> WristGeometry | None:
     """The wrist geometry of a 6R chain whose axes 4, 5, 6 meet in one point, else None.
 
     The point is found at q = 0 and checked at a few random configurations (seeded): the
     point ``T_03(q) w_3`` must stay on every wrist axis and at ``T(q) w_tip``, within ``tol``
-    times the arm's size.
+    times the arm's size (1 um on a 1 m arm: the rounding of a URDF's numbers passes, a real
+    wrist offset such as the UR5's 0.095 m does not; the polish absorbs what is left).
     """
     if F.shape[0] != 7 or np.any(jtype != 0):
         return None
@@ -124,8 +125,8 @@ def wrist_geometry(F: FloatArray, jtype: FloatArray, lower: FloatArray, upper: F
         q = np.zeros(6) if trial == 0 else rng.uniform(lo, hi)
         frames = [_partial(F, q, k) for k in range(7)]  # frames[k]: after Rz(q_k); joint k+1 turns about its z
         tip = frames[6] @ F[6]
-        z = np.stack([(frames[k] @ F[k])[:3, 2] if k else F[0][:3, 2] for k in (3, 4, 5)])
-        o = np.stack([(frames[k] @ F[k])[:3, 3] if k else F[0][:3, 3] for k in (3, 4, 5)])
+        z = np.stack([(frames[k] @ F[k])[:3, 2] for k in (3, 4, 5)])  # axes 4, 5, 6
+        o = np.stack([(frames[k] @ F[k])[:3, 3] for k in (3, 4, 5)])
         if w3 is None:
             c, dist = _meeting_point(z, o)
             if dist > tol * scale:
