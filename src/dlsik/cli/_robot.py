@@ -1,5 +1,9 @@
 """The robot arguments every command shares: ``ROBOT`` (a built-in name) or ``--urdf PATH --base LINK --tip LINK``.
 
+``--tip`` may repeat: ``--tip left_tcp --tip right_tcp`` builds the kinematic tree of the
+joints on the paths to both tips (a :class:`dlsik.model.TreeRobot`, docs/trees.md), with the
+tips in the order given. A command that takes one chain only says so with :func:`single_tip`.
+
 Use :func:`robot_options` on a command whose first argument is the robot, then
 :func:`resolve_robot` inside it::
 
@@ -17,7 +21,7 @@ the click context, so :func:`resolve_robot` finds them without more parameters.
 from __future__ import annotations
 
 import difflib
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import click
@@ -26,7 +30,8 @@ from dlsik.errors import DlsikError
 from dlsik.model import Robot
 from dlsik.model.registry import list_robots, load_robot
 
-__all__ = ["robot_options", "xacro_options", "resolve_robot", "xacro_settings", "expanded_urdf", "did_you_mean"]
+__all__ = ["robot_options", "xacro_options", "resolve_robot", "xacro_settings", "expanded_urdf", "did_you_mean",
+           "tip_option", "tips_of", "single_tip"]
 
 _META = "dlsik.xacro"  # ctx.meta key of the xacro options
 
@@ -105,11 +110,39 @@ def xacro_settings() -> dict[str, Any]:
     return found or {"mappings": {}, "packages": {}, "trusted": False}
 
 
+TIP_HELP = ("With --urdf: the tip link of the chain; repeat it for a kinematic tree with several tips "
+            "(e.g. --tip left_tcp --tip right_tcp).")
+
+
+def tip_option(help: str = TIP_HELP) -> Callable[[Callable[..., Any]], Callable[..., Any]]:
+    """The ``--tip LINK`` option, repeatable: the command gets a tuple of names (empty when not given)."""
+    return click.option("--tip", "tip", multiple=True, metavar="LINK", help=help)
+
+
+def tips_of(tip: str | Sequence[str] | None) -> str | tuple[str, ...] | None:
+    """``--tip`` as the loaders take it: None (not given), one name, or a tuple of several."""
+    if tip is None or isinstance(tip, str):
+        return tip
+    tips = tuple(tip)
+    if not tips:
+        return None
+    return tips[0] if len(tips) == 1 else tips
+
+
+def single_tip(tip: str | Sequence[str] | None, what: str) -> str | None:
+    """``--tip`` for a command that takes one chain: a usage error (exit 2) for several tips."""
+    tips = tips_of(tip)
+    if isinstance(tips, tuple):
+        raise click.BadParameter(f"{what} takes one chain, one --tip; got {len(tips)}: {', '.join(tips)} "
+                                 "(several tips build a tree: dlsik ik, view, reach and robots take it)",
+                                 param_hint="--tip")
+    return tips
+
+
 def robot_options(command: Callable[..., Any]) -> Callable[..., Any]:
-    """Add ``[ROBOT]``, ``--urdf PATH``, ``--base LINK``, ``--tip LINK`` and :func:`xacro_options`."""
+    """Add ``[ROBOT]``, ``--urdf PATH``, ``--base LINK``, ``--tip LINK`` (repeatable) and :func:`xacro_options`."""
     command = xacro_options(command)
-    command = click.option("--tip", default=None, metavar="LINK",
-                           help="With --urdf: the tip link of the chain.")(command)
+    command = tip_option()(command)
     command = click.option("--base", default=None, metavar="LINK",
                            help="With --urdf: the base link of the chain (default: the URDF's root).")(command)
     command = click.option("--urdf", type=click.Path(dir_okay=False), default=None, metavar="PATH",
@@ -117,11 +150,14 @@ def robot_options(command: Callable[..., Any]) -> Callable[..., Any]:
     return click.argument("robot_name", metavar="[ROBOT]", required=False)(command)
 
 
-def resolve_robot(robot_name: str | None, urdf: str | None, base: str | None, tip: str | None) -> Robot:
+def resolve_robot(robot_name: str | None, urdf: str | None, base: str | None,
+                  tip: str | Sequence[str] | None) -> Robot:
     """The robot a command names: a built-in ``robot_name`` or ``urdf`` with ``tip`` (and ``base``).
 
+    ``tip``: one link name, or several (a tuple, ``--tip`` repeated) for a kinematic tree.
     Raises click's usage errors (exit status 2) with one line saying what is wrong.
     """
+    tip = tips_of(tip)
     if urdf is None:
         if base is not None or tip is not None:
             raise click.UsageError("--base and --tip go with --urdf PATH")

@@ -6,7 +6,7 @@ from __future__ import annotations
 import click
 
 from dlsik.cli import main
-from dlsik.cli._robot import expanded_urdf, resolve_robot, xacro_options
+from dlsik.cli._robot import expanded_urdf, resolve_robot, single_tip, tip_option, xacro_options
 
 __all__ = ["bench_command"]
 
@@ -21,16 +21,17 @@ __all__ = ["bench_command"]
 @click.option("--urdf", type=click.Path(exists=True, dir_okay=False), default=None, metavar="PATH",
               help="Benchmark the chain of this URDF file instead of the standard arms (needs --tip).")
 @click.option("--base", default=None, metavar="LINK", help="With --urdf: the base link (default: the URDF's root).")
-@click.option("--tip", default=None, metavar="LINK", help="With --urdf: the tip link of the chain.")
+@tip_option("With --urdf: the tip link of the chain (one: the peers take a chain).")
 @click.option("--position-only", is_flag=True, help="With --urdf: position-only goals (for arms with < 6 joints).")
 @xacro_options
 def bench_command(quick: bool, configs: int | None, batch: int | None, seed: int, urdf: str | None,
-                  base: str | None, tip: str | None, position_only: bool) -> None:
+                  base: str | None, tip: tuple[str, ...], position_only: bool) -> None:
     """Success and time against roboticstoolbox ik_LM, TRAC-IK and a Pinocchio loop, as ratios."""
     from dlsik.bench.arms import ARMS, user_arm
     from dlsik.bench.ik import run  # heavy peers are imported only when benchmarking
 
     arms = ARMS
+    tip = single_tip(tip, "dlsik bench")
     if urdf is not None:
         robot = resolve_robot(None, urdf, base, tip)  # the shared checks and messages (tip, links, file)
         if urdf.endswith(".xacro"):  # the peers read URDF: give them the expanded text

@@ -1,6 +1,9 @@
 """``dlsik ik ROBOT | --urdf PATH --tip LINK --xyz X Y Z [--quat W X Y Z] [--q0 ...] [--deg] [--json]``.
 
-One position-IK solve. Exit status: 0 when solved; 1 when no solution was found (the failure,
+One position-IK solve. With several ``--tip`` (a kinematic tree) there is a target per tip:
+``--xyz`` (and ``--quat``) repeated in the order of the tips, or ``--target
+TIP:X,Y,Z[,W,X,Y,Z]`` naming each targeted tip (the others are free); see
+:mod:`dlsik.cli._targets`. Every tip's errors are printed. Exit status: 0 when solved; 1 when no solution was found (the failure,
 its reason and the best q are printed); 2 for bad arguments (unknown robot, wrong counts,
 non-numbers, a target out of range, a malformed URDF); see ``dlsik --help`` for the rest.
 """
@@ -10,12 +13,14 @@ from __future__ import annotations
 import json
 import math
 import sys
+from typing import Any
 
 import click
 import numpy as np
 
 from dlsik.cli import EXIT_FAILED, main
 from dlsik.cli._robot import resolve_robot, robot_options
+from dlsik.cli._targets import TARGET_SYNTAX, Goal, goals
 from dlsik.cli._units import deg_option, from_display, joint_unit, to_display
 from dlsik.ik import IKResult, solve_ik
 from dlsik.model import Robot
@@ -46,7 +51,7 @@ def _q0(text: str | None, robot: Robot, deg: bool) -> np.ndarray | None:
     return from_display(np.array(values), robot, deg)
 
 
-def unit_quaternion(quat: tuple[float, float, float, float]) -> np.ndarray:
+def unit_quaternion(quat: tuple[float, float, float, float], hint: str = "--quat") -> np.ndarray:
     """``quat`` (w, x, y, z) scaled to unit norm without overflow or underflow.
 
     Dividing by the largest magnitude first keeps the squares in range, so (1e155, 1e155, 0, 0)
@@ -55,22 +60,22 @@ def unit_quaternion(quat: tuple[float, float, float, float]) -> np.ndarray:
     q = np.array(quat, dtype=float)
     if not np.all(np.isfinite(q)):
         raise click.BadParameter(f"expected 4 finite numbers w x y z, got {' '.join(map(repr, quat))}",
-                                 param_hint="--quat")
+                                 param_hint=hint)
     scale = float(np.max(np.abs(q)))
     if scale == 0.0:
-        raise click.BadParameter("expected a non-zero quaternion w x y z, got 0 0 0 0", param_hint="--quat")
+        raise click.BadParameter("expected a non-zero quaternion w x y z, got 0 0 0 0", param_hint=hint)
     q = q / scale
     return q / float(np.linalg.norm(q))
 
 
-def _position(xyz: tuple[float, float, float]) -> np.ndarray:
+def _position(xyz: tuple[float, float, float], hint: str = "--xyz") -> np.ndarray:
     p = np.array(xyz, dtype=float)
     if not np.all(np.isfinite(p)):
         raise click.BadParameter(f"expected finite numbers X Y Z [m], got {' '.join(map(repr, xyz))}",
-                                 param_hint="--xyz")
+                                 param_hint=hint)
     if float(np.max(np.abs(p))) > MAX_COORDINATE:
         raise click.BadParameter(f"expected coordinates within +-{MAX_COORDINATE:g} m, got "
-                                 f"{' '.join(f'{v:g}' for v in xyz)}", param_hint="--xyz")
+                                 f"{' '.join(f'{v:g}' for v in xyz)}", param_hint=hint)
     return p
 
 
@@ -106,36 +111,83 @@ def _human(robot: Robot, res: IKResult, deg: bool) -> str:
     ])
 
 
+def _tree_dict(robot: Robot, res: Any, checked: list[tuple[str, np.ndarray, np.ndarray]]) -> dict[str, object]:
+    """A tree's result (several tips) in radians and metres: the largest errors, then each tip's."""
+    out = _as_dict(robot, res, checked[0][1], checked[0][2])
+    del out["target"]
+    errors = dict(zip(res.tips, zip(res.tip_position_error, res.tip_rotation_error)))
+    out["tips"] = {name: {"target": {"xyz": [float(v) for v in p], "quat": [float(v) for v in quat]},
+                          "position_error": float(errors[name][0]), "rotation_error": float(errors[name][1])}
+                   for name, p, quat in checked}
+    out["free_tips"] = [t for t in robot.tips if t not in out["tips"]]
+    return out
+
+
+def _tree_human(robot: Robot, res: Any, deg: bool) -> str:
+    lines = _human(robot, res, deg).splitlines()
+    lines[2] = f"largest position error: {res.position_error:.3e} m"
+    lines[3] = f"largest rotation error: {res.rotation_error:.3e} rad"
+    for name, pe, re in zip(res.tips, res.tip_position_error, res.tip_rotation_error):
+        lines.append(f"tip {name}: position error {pe:.3e} m, rotation error {re:.3e} rad")
+    free = [t for t in robot.tips if t not in res.tips]
+    if free:
+        lines.append(f"free tips (no target): {', '.join(free)}")
+    return "\n".join(lines)
+
+
+def _checked(goal: list[Goal], option: str) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """Each goal's position (finite, in range) and unit quaternion, errors naming ``option``."""
+    return [(name, _position(xyz, option), unit_quaternion(quat, "--quat" if option == "--xyz" else option))
+            for name, xyz, quat in goal]
+
+
 @main.command("ik")
 @robot_options
-@click.option("--xyz", nargs=3, type=float, required=True,
-              help=f"Target position X Y Z [m] in the base frame, each within +-{MAX_COORDINATE:g} m.")
-@click.option("--quat", nargs=4, type=float, default=(1.0, 0.0, 0.0, 0.0), show_default=True,
-              help="Target orientation, quaternion W X Y Z (normalised; any non-zero scale).")
+@click.option("--xyz", nargs=3, type=float, multiple=True,
+              help=f"Target position X Y Z [m] in the base frame, each within +-{MAX_COORDINATE:g} m; with several "
+                   "--tip, one --xyz per tip in the order of the tips.")
+@click.option("--quat", nargs=4, type=float, multiple=True,
+              help="Target orientation, quaternion W X Y Z (normalised; any non-zero scale); default 1 0 0 0. "
+                   "With several --xyz: none, or one per --xyz.")
+@click.option("--target", "target", multiple=True, metavar=TARGET_SYNTAX,
+              help="A tip's target by name instead of --xyz/--quat: position X,Y,Z [m] and optionally the "
+                   "quaternion W,X,Y,Z (default identity); repeat per tip; the tips not named are free.")
 @click.option("--q0", "q0_text", default=None, help="Start configuration, one value per joint (commas or spaces) "
               "[rad or m; deg with --deg]; default: the middle of the joint range.")
-@click.option("--position-only", is_flag=True, help="Ignore the orientation (weights 1 1 1 0 0 0).")
+@click.option("--position-only", is_flag=True, help="Ignore the orientation (weights 1 1 1 0 0 0), of every tip.")
 @click.option("--seed", type=click.IntRange(min=0), default=0, show_default=True, help="Seed of the restarts.")
 @click.option("--timeout", type=click.FloatRange(min=0.0, min_open=True), default=0.05, show_default=True,
               help="Wall-clock budget [s].")
 @deg_option("--q0 and the printed q in degrees (revolute joints); --json stays in radians.")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON (radians and metres).")
-def ik_command(robot_name: str | None, urdf: str | None, base: str | None, tip: str | None,
-               xyz: tuple[float, float, float], quat: tuple[float, float, float, float], q0_text: str | None,
-               position_only: bool, seed: int, timeout: float, deg: bool, as_json: bool) -> None:
+def ik_command(robot_name: str | None, urdf: str | None, base: str | None, tip: tuple[str, ...],
+               xyz: tuple[tuple[float, float, float], ...], quat: tuple[tuple[float, float, float, float], ...],
+               target: tuple[str, ...], q0_text: str | None, position_only: bool, seed: int, timeout: float,
+               deg: bool, as_json: bool) -> None:
     """Joint positions that put the tip of ROBOT (or of a URDF chain) at a pose.
+
+    With several --tip (a kinematic tree), one target per tip: --xyz (and --quat) repeated
+    in the order of the tips, or --target TIP:X,Y,Z[,W,X,Y,Z] per targeted tip (the others
+    are free); success needs every targeted tip at its target.
 
     Exit status: 0 solved; 1 no solution found (the failure, its reason and the best q are
     printed); 2 bad arguments.
     """
     robot = resolve_robot(robot_name, urdf, base, tip)
+    goal = goals(robot, xyz, quat, target)
+    checked = _checked(goal, "--target" if target else "--xyz")
     q0 = _q0(q0_text, robot, deg)
-    p, unit_quat = _position(xyz), unit_quaternion(quat)
-    res = solve_ik(robot, _target(p, unit_quat), q0, seed=seed, timeout=timeout,
-                   weights=POSITION_ONLY if position_only else None)
-    if as_json:
-        click.echo(json.dumps(_as_dict(robot, res, p, unit_quat), indent=2, allow_nan=False))
+    weights = POSITION_ONLY if position_only else None
+    if len(robot.tips) == 1:
+        _, p, unit_quat = checked[0]
+        res = solve_ik(robot, _target(p, unit_quat), q0, seed=seed, timeout=timeout, weights=weights)
+        text = (json.dumps(_as_dict(robot, res, p, unit_quat), indent=2, allow_nan=False) if as_json
+                else _human(robot, res, deg))
     else:
-        click.echo(_human(robot, res, deg))
+        res = solve_ik(robot, {name: _target(p, uq) for name, p, uq in checked}, q0, seed=seed, timeout=timeout,
+                       weights=weights)
+        text = (json.dumps(_tree_dict(robot, res, checked), indent=2, allow_nan=False) if as_json
+                else _tree_human(robot, res, deg))
+    click.echo(text)
     if not res.success:
         sys.exit(EXIT_NO_SOLUTION)

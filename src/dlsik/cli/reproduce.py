@@ -37,13 +37,14 @@ def check_out_dir(value: str) -> Path:
 
 
 def _robot(
-    robot_name: str | None, urdf: str | None, base: str | None, tip: str | None, qd_max: tuple[float, ...]
+    robot_name: str | None, urdf: str | None, base: str | None, tip: str | tuple[str, ...] | None, qd_max: tuple[float, ...]
 ) -> Any:
     import numpy as np
 
-    from dlsik.cli._robot import resolve_robot
+    from dlsik.cli._robot import resolve_robot, single_tip
     from dlsik.experiments.geometry import with_speed_limits
 
+    tip = single_tip(tip, "dlsik reproduce")
     robot = resolve_robot(robot_name if robot_name or urdf else "irb2000", urdf, base, tip)
     if qd_max:
         if len(qd_max) not in (1, robot.dof):
@@ -122,7 +123,7 @@ def _warm_up(robot: Any, scenarios: dict[str, Any], params: Any) -> float:
 @click.option(
     "--base", default=None, metavar="LINK", help="with --urdf: the chain's base link (default the root)"
 )
-@click.option("--tip", default=None, metavar="LINK", help="with --urdf: the chain's tip link")
+@click.option("--tip", "tip", multiple=True, metavar="LINK", help="with --urdf: the chain's tip link (one)")
 @xacro_options
 @click.option(
     "--qd-max",
@@ -170,7 +171,7 @@ def reproduce_command(
     robot_name: str | None,
     urdf: str | None,
     base: str | None,
-    tip: str | None,
+    tip: tuple[str, ...],
     qd_max: tuple[float, ...],
     quick: bool,
     hardware: bool,
