@@ -30,28 +30,30 @@ IDENTITY = (1.0, 0.0, 0.0, 0.0)
 Goal = tuple[str, tuple[float, float, float], tuple[float, float, float, float]]
 
 
-def parse_target(text: str) -> tuple[str, tuple[float, ...]]:
+def parse_target(text: str, option: str = "--target") -> tuple[str, tuple[float, ...]]:
     """``"TIP:X,Y,Z[,W,X,Y,Z]"`` -> (TIP, the 3 or 7 numbers); the numbers are checked later."""
     name, sep, numbers = str(text).rpartition(":")
     if not sep or not name.strip():
         raise click.BadParameter(f"expected {TARGET_SYNTAX} (a tip name, a colon, then 3 or 7 numbers), "
-                                 f"got {text!r}", param_hint="--target")
+                                 f"got {text!r}", param_hint=option)
     parts = numbers.replace(",", " ").split()
     try:
         values = tuple(float(p) for p in parts)
     except ValueError:
         raise click.BadParameter(f"expected {TARGET_SYNTAX}: numbers after the colon, got {text!r}",
-                                 param_hint="--target") from None
+                                 param_hint=option) from None
     if len(values) not in (3, 7):
         raise click.BadParameter(f"expected {TARGET_SYNTAX}: 3 numbers (X Y Z [m]) or 7 (and W X Y Z), "
-                                 f"got {len(values)} in {text!r}", param_hint="--target")
+                                 f"got {len(values)} in {text!r}", param_hint=option)
     if not all(math.isfinite(v) for v in values):
-        raise click.BadParameter(f"expected finite numbers in {text!r}", param_hint="--target")
+        raise click.BadParameter(f"expected finite numbers in {text!r}", param_hint=option)
     return name.strip(), values
 
 
 def _from_xyz(robot: Robot, xyz: Sequence[tuple[float, ...]], quat: Sequence[tuple[float, ...]]) -> list[Goal]:
     tips = robot.tips
+    if len(tips) == 1 and len(xyz) != 1:
+        raise click.BadParameter(f"expected one --xyz ({robot.name} has one tip), got {len(xyz)}", param_hint="--xyz")
     if len(xyz) != len(tips):
         raise click.BadParameter(
             f"expected one --xyz per tip, in the order of the tips ({', '.join(tips)}): {len(tips)}, got {len(xyz)}; "

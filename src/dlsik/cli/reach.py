@@ -23,6 +23,7 @@ import click
 import numpy as np
 
 from dlsik.cli import EXIT_OS, CommandFailure, main
+from dlsik.cli._reach_tree import tree_map_options
 from dlsik.cli._robot import resolve_robot, robot_options
 from dlsik.errors import DlsikError
 
@@ -102,6 +103,7 @@ def _summary(m: Any) -> dict[str, Any]:
                 "seconds": m.stats.seconds, "targets_per_second": m.stats.throughput},
         "versions": m.attrs["versions"],
         "repaired": list(m.stats.repaired),
+        **({"tree": m.attrs["tree"]} if "tree" in m.attrs else {}),
     })
 
 
@@ -126,16 +128,24 @@ def _summary(m: Any) -> dict[str, Any]:
 @click.option("--out", "out", required=True, type=click.Path(file_okay=False), metavar="DIR",
               help="Folder for map.zarr, summary.json and the figures (created if missing).")
 @click.option("--no-figures", is_flag=True, help="Skip the PNG figures.")
+@click.option("--map-tip", "map_tip", default=None, metavar="TIP",
+              help="With several --tip (a tree): the tip mapped (default the first --tip); the others are free "
+                   "unless held.")
+@click.option("--hold", "hold", multiple=True, metavar="TIP[:X,Y,Z[,W,X,Y,Z]]",
+              help="With several --tip: keep TIP at its pose in the start configuration (home, else mid-range), "
+                   "or at the pose given, in every solve (repeatable).")
 @click.option("--no-progress", is_flag=True, help="No progress bar.")
-def reach_command(robot_name: str | None, urdf: str | None, base: str | None, tip: str | None, resolution: float,
+def reach_command(robot_name: str | None, urdf: str | None, base: str | None, tip: tuple[str, ...], resolution: float,
                   orientations: int | None, task: str, plane: float | None, bounds: tuple[float, ...] | None,
                   attempts: int, eps: float, seed: int, chunk: int, workers: int | None, scheduler: str | None,
-                  memory_limit: float, out: str, no_figures: bool, no_progress: bool) -> None:
+                  memory_limit: float, out: str, no_figures: bool, no_progress: bool, map_tip: str | None = None,
+                  hold: tuple[str, ...] = ()) -> None:
     """Reachability and singularity map of an arm's workspace, stored in DIR/map.zarr."""
     from dlsik.reach import MapAccessError, compute
     from dlsik.reach.figures import slice_figures
 
     robot = resolve_robot(robot_name, urdf, base, tip)
+    tree_options = tree_map_options(robot, map_tip, hold)
     if workers is not None and scheduler is not None:
         raise click.UsageError("give --workers N (a local cluster) or --scheduler ADDR, not both")
     out_dir = Path(out)
@@ -148,7 +158,7 @@ def reach_command(robot_name: str | None, urdf: str | None, base: str | None, ti
         try:
             m = compute(robot, resolution=resolution, bounds=box, orientations=orientations, task=task, plane=plane,
                         attempts=attempts, eps=eps, seed=seed, chunk=chunk, out=out_dir / "map.zarr", client=client,
-                        progress=not no_progress, memory_limit=int(memory_limit * 2**30))
+                        progress=not no_progress, memory_limit=int(memory_limit * 2**30), **tree_options)
         except MapAccessError as exc:
             raise CommandFailure(str(exc), EXIT_OS) from exc
         except DlsikError as exc:
@@ -165,6 +175,10 @@ def reach_command(robot_name: str | None, urdf: str | None, base: str | None, ti
         raise CommandFailure(f"--out: cannot write {str(out_dir / 'summary.json')!r}: {exc.strerror or exc}",
                              EXIT_OS) from exc
     figures = [] if no_figures else slice_figures(m, out_dir)
+    if "tree" in summary:
+        held = summary["tree"]["held"]
+        click.echo(f"{robot.name}: map of tip {summary['tree']['map_tip']}; held: {', '.join(held) or 'none'}; "
+                   f"free: {', '.join(summary['tree']['free']) or 'none'}")
     click.echo(f"{robot.name}: {summary['voxels']} voxels x {m.settings.orientations} orientations, "
                f"{summary['voxels_reached']} voxels reached, mean reachability {summary['mean_reachability']:.3f}")
     click.echo(f"{m.stats.blocks} blocks computed, {m.stats.skipped} already stored, "

@@ -107,10 +107,17 @@ def solve_block(robot: Robot, settings: ReachSettings, grid: Grid, block: Block,
     scattered places cost 3 to 4 % more CPU than the solves' own order.) No answer depends on
     it: each element is solved alone, from its own start.
 
+    A :class:`dlsik.reach.tree.TreeTask` in place of ``robot`` (a map of one tip of a tree)
+    is solved by :func:`dlsik.reach.tree.solve_tree_block`.
+
     ``serial``: the same computation on the calling thread only, without holding the GIL
     (:func:`dlsik.reach._kernels.solve_and_measure_serial`), for an engine that runs one block
     per core in threads; the same bytes.
     """
+    if not isinstance(robot, Robot):  # a map of one tip of a tree (dlsik.reach.tree.TreeTask)
+        from dlsik.reach.tree import solve_tree_block
+
+        return solve_tree_block(robot, settings, grid, block, rotations, serial=serial)
     t0 = time.perf_counter()
     O = rotations.shape[0]
     P = grid.centres(block)

@@ -12,6 +12,7 @@ import numba
 import numpy as np
 
 from dlsik._typing import ArrayLike
+from dlsik.errors import InputError
 from dlsik.ik._setup import chain_of
 from dlsik.model import Robot
 from dlsik.reach.block import BlockResult
@@ -30,10 +31,13 @@ FORMAT = 2  # layout version of the stored map (2: per-block checksums)
 
 
 def robot_fingerprint(robot: Robot) -> str:
-    """SHA-256 of the robot's kinematic chain and limits (what decides its IK answers)."""
-    F, jtype = robot.chain
+    """SHA-256 of the robot's kinematic chain (a tree's packed tree) and limits (what decides its IK answers)."""
+    from dlsik.model.tree import TreeRobot
+
+    parts = (robot.tree, robot.lower, robot.upper) if isinstance(robot, TreeRobot) else (
+        *robot.chain, robot.lower, robot.upper)
     h = hashlib.sha256()
-    for a in (F, jtype, robot.lower, robot.upper):
+    for a in parts:
         h.update(np.ascontiguousarray(a).tobytes())
     return h.hexdigest()
 
@@ -98,6 +102,9 @@ def compute(
     progress: bool = False,
     memory_limit: int = DEFAULT_MEMORY_LIMIT,
     max_blocks: int | None = None,
+    map_tip: str | None = None,
+    hold: Any = None,
+    hold_q: ArrayLike | None = None,
 ) -> ReachMap:
     """Reachability and singularity map of ``robot`` over a voxel grid.
 
@@ -127,6 +134,12 @@ def compute(
         memory_limit: the most memory [bytes] a map may take at its peak: its arrays, the
             orientation set while it is built, the blocks in flight (the error gives each part).
         max_blocks: stop after computing this many blocks (``complete`` False); None: all.
+        map_tip: with a tree (several tips): the tip mapped (default ``robot.tips[0]``); the
+            other tips are free unless held (:mod:`dlsik.reach.tree`).
+        hold: with a tree: tips held at a pose in every solve: a tip name, a sequence of
+            names (each at its pose at ``hold_q``) or a mapping tip -> pose (4, 4) or None.
+        hold_q: the configuration (n,) of the held poses not given and of the held tips'
+            own joints' first starts; default the tree's ``"home"``, else its mid-range.
 
     Returns:
         A :class:`ReachMap`; same settings give bit-identical maps on every engine and chunk.
@@ -142,20 +155,20 @@ def compute(
             another live process writes ``out``; MapAccessError (an OSError): the system
             refused to write ``out``.
     """
-    from dlsik.model.tree import require_chain
-
-    require_chain(robot, "dlsik.reach")
     t0 = time.perf_counter()
-    chain = chain_of(robot)
+    mapped = _tree_task(robot, map_tip, hold, hold_q)
+    origin, reach = mapped.ball() if mapped is not None else _ball(robot)
     settings = make_settings(resolution=resolution, orientations=orientations, task=task, plane=plane,
                              attempts=attempts, attempt_iterations=attempt_iterations, pos_tol=pos_tol,
                              rot_tol=rot_tol, eps=eps, seed=seed, chunk=chunk)
     memory_limit = check_int(memory_limit, "memory_limit", low=1)
     grid = make_grid(bounds, settings.resolution, settings.chunk, plane=settings.plane,
-                     orientations=settings.orientations, origin=chain.origin, reach=chain.reach,
+                     orientations=settings.orientations, origin=origin, reach=reach,
                      memory_limit=memory_limit, blocks_in_flight=2 * numba.get_num_threads() + 1)
     rotations = _rotations(settings)
-    attrs = _attrs(robot, settings, grid, chain.origin, chain.reach)
+    attrs = _attrs(robot, settings, grid, origin, reach)
+    if mapped is not None:  # what is mapped is part of the map's identity: a resume of another is refused
+        attrs["key"]["tree"] = attrs["tree"] = json_safe(mapped.as_dict())
     sink: MemorySink | ZarrSink = (MemorySink(grid, settings.orientations) if out is None
                                    else ZarrSink(out, grid, rotations, attrs))
     try:
@@ -163,7 +176,7 @@ def compute(
         skipped = len(list(grid.blocks())) - len(pending)
         if max_blocks is not None:
             pending = pending[:check_int(max_blocks, "max_blocks", low=0)]
-        stats = _run(robot, settings, grid, rotations, pending, sink, client, progress, out)
+        stats = _run(robot if mapped is None else mapped, settings, grid, rotations, pending, sink, client, progress, out)
         complete = bool(sink.done.all())
         if complete and isinstance(sink, ZarrSink):
             sink.mark_complete()
@@ -175,7 +188,27 @@ def compute(
     return ReachMap(grid.x, grid.y, grid.z, rotations, arrays, settings, attrs, complete, run)
 
 
-def _run(robot: Robot, settings: ReachSettings, grid: Grid, rotations: np.ndarray, pending: list[Any],
+def _ball(robot: Robot) -> tuple[np.ndarray, float]:
+    chain = chain_of(robot)
+    return chain.origin, chain.reach
+
+
+def _tree_task(robot: Robot, map_tip: Any, hold: Any, hold_q: Any) -> Any:
+    """The TreeTask of a tree (dlsik.reach.tree), None for a chain (which takes none of the options)."""
+    from dlsik.model.tree import TreeRobot
+
+    if isinstance(robot, TreeRobot):
+        from dlsik.reach.tree import tree_task
+
+        return tree_task(robot, map_tip, hold, hold_q)
+    given = [name for name, v in (("map_tip", map_tip), ("hold", hold), ("hold_q", hold_q)) if v is not None]
+    if given:
+        raise InputError(f"{given[0]}: {robot.name} is a chain with one tip; {', '.join(given)} "
+                         "go with a tree (a robot built with several tips)")
+    return None
+
+
+def _run(robot: Any, settings: ReachSettings, grid: Grid, rotations: np.ndarray, pending: list[Any],
          sink: MemorySink | ZarrSink, client: Any, progress: bool, out: str | Path | None) -> tuple[int, int, float]:
     import sys
 
