@@ -21,7 +21,7 @@ _DEFAULT_PORT = 8765
 _MAX_TARGET_BYTES = 2**30  # 8 million poses: far more than a page can show
 
 
-def _robot(robot_name: str | None, urdf: str | None, base: str | None, tip: str | None,
+def _robot(robot_name: str | None, urdf: str | None, base: str | None, tip: str | tuple[str, ...] | None,
            recording: str | None) -> Robot:
     """The robot named on the command line; with only --recording, the built-in one it was made on."""
     if robot_name is None and urdf is None and recording is not None:
@@ -49,7 +49,8 @@ def _recorded_robot(path: Path) -> str | None:
 @click.option("--recording", type=click.Path(exists=True), default=None, metavar="FILE.npz|DIR",
               help="A saved Recording to play, or a folder of them (a run selector).")
 @click.option("--targets", type=click.Path(exists=True, dir_okay=False), default=None, metavar="FILE.npy",
-              help="Target poses (4, 4) or (B, 4, 4) in a .npy file: solve IK for them and show the answers.")
+              help="Target poses (4, 4) or (B, 4, 4) in a .npy file: solve IK for them and show the answers; "
+                   "with several --tip, (k, 4, 4) or (B, k, 4, 4): a pose per tip, in the order of the tips.")
 @click.option("--reach", "reach", type=click.Path(exists=True, file_okay=False), default=None,
               metavar="DIR/map.zarr",
               help="A reach map of this robot (from `dlsik reach`): its reached voxels drawn beside the arm, "
@@ -65,10 +66,13 @@ def _recorded_robot(path: Path) -> str | None:
                    "(default: the recording's own, else 0.04).")
 @click.option("--verbose", is_flag=True, default=False,
               help="Log each request the server refuses or fails (and each dropped connection) as one line on stderr.")
-def view_command(robot_name: str | None, urdf: str | None, base: str | None, tip: str | None,
+def view_command(robot_name: str | None, urdf: str | None, base: str | None, tip: tuple[str, ...],
                  recording: str | None, targets: str | None, reach: str | None, export: str | None, port: int,
                  host: str, eps_band: float | None, verbose: bool) -> None:
     """Show ROBOT (or --urdf PATH --tip LINK) and a recorded run or IK answers in a 3D web viewer.
+
+    With several --tip the whole kinematic tree is drawn (every branch, axes on every tip),
+    and --targets holds a pose per tip.
 
     Starts a server on http://HOST:PORT/ and prints the URL; no display is needed: open the
     URL in a browser on this machine (or forward the port, e.g. ssh -L PORT:127.0.0.1:PORT).
@@ -110,13 +114,20 @@ def view_command(robot_name: str | None, urdf: str | None, base: str | None, tip
 
 
 def _solve(robot: Robot, targets: str) -> tuple[Any, Any]:
-    """The IK answers for the target poses saved at ``targets`` (.npy), and the poses."""
+    """The IK answers for the target poses saved at ``targets`` (.npy), and the poses.
+
+    A tree (several tips) takes (k, 4, 4) or (B, k, 4, 4): every tip's target, in the order of the tips.
+    """
     from dlsik.clik._arrayfile import read_npy
     from dlsik.ik import solve_ik_batch
     from dlsik.validation import check_array
 
+    k = len(robot.tips)
     try:
         poses = read_npy(targets, "targets", max_bytes=_MAX_TARGET_BYTES)
+        if k > 1:
+            poses = check_array(poses, "targets", [(k, 4, 4), (None, k, 4, 4)]).reshape(-1, k, 4, 4)
+            return solve_ik_batch(robot, {t: poses[:, i] for i, t in enumerate(robot.tips)}), poses
         poses = check_array(poses, "targets", [(4, 4), (None, 4, 4)]).reshape(-1, 4, 4)
     except DlsikError as exc:
         raise click.BadParameter(str(exc), param_hint="--targets") from exc

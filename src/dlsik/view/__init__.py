@@ -52,9 +52,6 @@ def _reach_part(robot: Robot, reach: Any) -> dict[str, Any] | None:
 def _single_page(robot: Robot, recording: Recording | str | Path | None, ik: Any, targets: Any, q: Any,
                  eps_band: float | None, urdf: str | Path | None, base: str | None,
                  reach: Any = None) -> str:
-    from dlsik.model.tree import require_chain
-
-    require_chain(robot, "dlsik.view")
     eps = check_eps_band(eps_band)
     part = robot_part(robot, urdf, base)
     runs = single_run(robot, recording=recording, ik=ik, targets=targets, q=q, eps_band=eps)
@@ -74,6 +71,9 @@ def view(robot: Robot, recording: Recording | str | Path | None = None, *, ik: A
             slider; it must have been made on this robot (same joint count and names).
         ik: a :class:`dlsik.IKResult` or :class:`dlsik.BatchIKResult`; ``targets`` (4, 4) or
             (B, 4, 4) are its target poses, coloured by success; the slider steps through the answers.
+            A tree (several tips): the whole tree is drawn, every branch, with axes on every tip;
+            ``targets`` is a dict tip -> (4, 4) or (B, 4, 4), or (k', 4, 4) / (B, k', 4, 4) in the
+            order of the targeted tips (``ik.tips``; every tip without ``ik``).
         q: configurations (n,) or (K, n) to show when there is neither (default: "home" or the
             middle of the joint ranges).
         eps_band: the damping band eps of the inverse's schedule [same unit as sigma_min]; the

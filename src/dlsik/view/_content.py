@@ -2,21 +2,21 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from dlsik.clik import Recording
-from dlsik.errors import InputError
+from dlsik.errors import InputError, UnknownNameError
 from dlsik.model import Robot
 from dlsik.validation import check_array
 from dlsik.view._check import check_eps_band, check_recording, load_recording
-from dlsik.view._meshes import urdf_visuals
+from dlsik.view._meshes import tree_visuals, urdf_visuals
 from dlsik.view._scene import DEFAULT_EPS_BAND, ik_scene, pose_scene, recording_scene, robot_scene
 
-__all__ = ["default_robot", "folder_runs", "robot_part", "single_run"]
+__all__ = ["default_robot", "folder_runs", "robot_part", "single_run", "tree_targets"]
 
 def robot_part(robot: Robot, urdf: str | Path | None, base: str | None) -> dict[str, Any]:
     """The robot's page data; meshes from ``urdf`` (default: ``robot.source`` when it is a URDF file)."""
@@ -29,7 +29,8 @@ def robot_part(robot: Robot, urdf: str | Path | None, base: str | None) -> dict[
     if urdf is not None:
         if not Path(urdf).is_file():
             raise InputError(f"urdf: URDF file not found: {str(urdf)!r}")
-        visuals, missing = urdf_visuals(urdf, robot.joint_names, base)
+        visuals, missing = (urdf_visuals(urdf, robot.joint_names, base) if len(robot.tips) == 1 else
+                            tree_visuals(urdf, robot.joint_names, robot.tips, base))
     part = robot_scene(robot, visuals)
     part["missing"] = missing
     return part
@@ -50,7 +51,8 @@ def single_run(robot: Robot, *, recording: Recording | str | Path | None, ik: An
     if len(given) > 1:
         raise InputError(f"give one of recording or ik, got both ({', '.join(given)})")
     if targets is not None:
-        targets = check_array(targets, "targets", [(4, 4), (None, 4, 4)]).reshape(-1, 4, 4)
+        targets = (tree_targets(robot, ik, targets) if len(robot.tips) > 1 else
+                   check_array(targets, "targets", [(4, 4), (None, 4, 4)]).reshape(-1, 4, 4))
     if recording is not None:
         rec = load_recording(recording)
         check_recording(robot, rec)
@@ -68,6 +70,29 @@ def single_run(robot: Robot, *, recording: Recording | str | Path | None, ik: An
         q = robot.configurations.get("home", robot.mid_configuration())
     qa = check_array(q, "q", [(robot.dof,), (None, robot.dof)]).reshape(-1, robot.dof)
     return [{"name": "pose", "scene": pose_scene(robot, qa, name="pose", eps_band=band(eps_band), targets=targets)}]
+
+
+def tree_targets(robot: Robot, ik: Any, targets: Any) -> np.ndarray:
+    """A tree's IK targets as (B, k', 4, 4), in the order of the targeted tips ``ik.tips``
+    (all of ``robot.tips`` without ``ik``): from a dict tip -> (4, 4) or (B, 4, 4), or an array
+    (k', 4, 4) or (B, k', 4, 4) already in that order."""
+    tips = tuple(getattr(ik, "tips", None) or robot.tips)
+    if isinstance(targets, Mapping):
+        unknown = [t for t in targets if t not in tips]
+        missing = [t for t in tips if t not in targets]
+        if unknown or missing:
+            bad = unknown[0] if unknown else missing[0]
+            raise UnknownNameError(f"targets: expected one entry per targeted tip ({', '.join(tips)}), "
+                                   f"{'got' if unknown else 'missing'} {bad!r}; tips of {robot.name}: "
+                                   f"{', '.join(robot.tips)}")
+        poses = [check_array(targets[t], f"targets[{t!r}]", [(4, 4), (None, 4, 4)]).reshape(-1, 4, 4)
+                 for t in tips]
+        if len({p.shape[0] for p in poses}) != 1:
+            raise InputError(f"targets: expected the same number of poses for every tip, got "
+                             f"{ {t: p.shape[0] for t, p in zip(tips, poses)} }")
+        return np.stack(poses, axis=1)
+    k = len(tips)
+    return check_array(targets, "targets", [(k, 4, 4), (None, k, 4, 4)]).reshape(-1, k, 4, 4)
 
 
 def folder_runs(robot: Robot, folder: str | Path, *, eps_band: float | None,

@@ -26,7 +26,7 @@ from dlsik._typing import FloatArray
 from dlsik.errors import UrdfError
 from dlsik.model.urdf import MAX_ABS, transform_from_xyz_rpy
 
-__all__ = ["chain_links", "resolve_mesh", "urdf_visuals"]
+__all__ = ["chain_links", "resolve_mesh", "tree_visuals", "urdf_visuals"]
 
 _FORMATS = {".stl": "stl", ".dae": "dae", ".obj": "obj"}
 MAX_MESH_BYTES = 64 * 2**20
@@ -171,11 +171,13 @@ def _shape(geometry: Any, urdf_dir: Path, budget: list[int]) -> dict[str, Any] |
     return {"shape": "mesh", "format": fmt, "data": data, "scale": scale}
 
 
-def chain_links(model: Any, joint_names: tuple[str, ...], base: str | None) -> tuple[str, ...] | None:
+def chain_links(model: Any, joint_names: tuple[str, ...], base: str | None, *,
+                actuated_in: tuple[str, ...] | None = None) -> tuple[str, ...] | None:
     """Links from ``base`` (default: the root) to the child of the last of ``joint_names``.
 
     None when the URDF's chain there does not have exactly these actuated joints (the robot
-    was not built from this file, or from another part of it).
+    was not built from this file, or from another part of it). With ``actuated_in`` (a tree's
+    joints), the path's actuated joints must instead be among those, in their order.
     """
     if not joint_names or joint_names[-1] not in model.joint_map:
         return None
@@ -191,6 +193,9 @@ def chain_links(model: Any, joint_names: tuple[str, ...], base: str | None) -> t
     links.reverse()
     actuated = tuple(model.parent_map[k][0] for k in links[1:]
                      if model.joint_map[model.parent_map[k][0]].type != "fixed")
+    if actuated_in is not None:
+        index = [actuated_in.index(j) if j in actuated_in else -1 for j in actuated]
+        return tuple(links) if -1 not in index and index == sorted(index) else None
     return tuple(links) if actuated == tuple(joint_names) else None
 
 
@@ -208,10 +213,37 @@ def urdf_visuals(path: str | Path, joint_names: tuple[str, ...],
     links = chain_links(model, tuple(joint_names), base)
     if links is None:
         return [], ["*"]
+    return _collect(model, _anchors(model, links, tuple(joint_names)), path)
+
+
+def tree_visuals(path: str | Path, joint_names: tuple[str, ...], tips: tuple[str, ...],
+                 base: str | None = None) -> tuple[list[dict[str, Any]], list[str]]:
+    """``(visuals, missing)`` of a kinematic tree: the links on the path from ``base`` to every
+    one of ``tips`` (link names) in the URDF at ``path``, each on its joint's frame (joint i of
+    ``joint_names``, the tree's order, is frame i + 1). ``["*"]`` when a path's actuated joints
+    are not the tree's (the robot was not built from this file, or from another part of it)."""
+    path = Path(path)
+    model = _Model(path.read_bytes(), str(path))
+    anchors: dict[str, tuple[int, FloatArray]] = {}
+    joint_names = tuple(joint_names)
+    for tip in tips:
+        if tip not in model.parent_map:
+            return [], ["*"]
+        links = chain_links(model, (model.parent_map[tip][0],), base, actuated_in=joint_names)
+        if links is None:
+            return [], ["*"]
+        for link, anchor in _anchors(model, links, joint_names).items():
+            anchors.setdefault(link, anchor)
+    return _collect(model, anchors, path)
+
+
+def _collect(model: Any, anchors: dict[str, tuple[int, FloatArray]],
+             path: Path) -> tuple[list[dict[str, Any]], list[str]]:
+    """The visuals of the anchored links and the links whose mesh is missing."""
     visuals: list[dict[str, Any]] = []
     missing: list[str] = []
     budget = [0]
-    for link, (frame, offset) in _anchors(model, links, tuple(joint_names)).items():
+    for link, (frame, offset) in anchors.items():
         for visual in model.link_map[link]:
             geometry = visual.find("geometry")
             shapes = [] if geometry is None else [c for c in geometry if isinstance(c.tag, str)]

@@ -6,7 +6,7 @@ kinematic: what it shows is what dlsik computed.
 
 Per sample k (the shown samples are the recording's, thinned to at most ``max_frames``):
 
-- ``frames[k]``: the joint frames ``robot.frames(q_k)`` (n + 1, 4, 4), flattened column-major
+- ``frames[k]``: the frames ``robot.frames(q_k)`` (n + k, 4, 4: the joints, then the k tips), flattened column-major
   (three.js ``Matrix4.fromArray`` order), preceded by the base pose;
 - ``ellipsoid[k]``: the translational velocity ellipsoid ``{J_v dq : |dq| <= 1}`` with
   J_v = U S V^T the linear rows (3, n) of the geometric Jacobian: axes U[:, i] * s_i [m/s per
@@ -54,9 +54,24 @@ def _column_major(T: FloatArray) -> FloatArray:
     return np.swapaxes(T, -1, -2).reshape(*T.shape[:-2], 16)
 
 
+def frame_layout(robot: Robot) -> dict[str, list[int]]:
+    """How the drawn frames connect: frame 0 is the base, 1 .. n the joints' child frames, then
+    the k tips (:meth:`dlsik.Robot.frames`). ``parents[f - 1]`` is the frame that frame f hangs
+    from (a link is drawn between them) and ``tip_frames`` the tips' frame indices. A chain:
+    f - 1, and the last frame; a tree: each joint's parent joint (the base for -1), and each
+    tip's joint."""
+    n, k = robot.dof, len(robot.tips)
+    if k == 1 or not hasattr(robot, "parents"):
+        return {"parents": list(range(n + 1)), "tip_frames": [n + 1]}
+    P = robot.tree  # type: ignore[attr-defined]
+    parents = [p + 1 for p in robot.parents]  # type: ignore[attr-defined]
+    parents += [int(P[n + robot.body_index(t), 3, 1]) + 1 for t in robot.tips]  # type: ignore[attr-defined]
+    return {"parents": parents, "tip_frames": list(range(n + 1, n + 1 + k))}
+
+
 def _frames(robot: Robot, q: FloatArray) -> FloatArray:
-    """Base pose and joint frames (K, n + 2, 16) for configurations q (K, n)."""
-    out = np.empty((q.shape[0], robot.dof + 2, 16))
+    """Base pose and joint frames (K, n + k + 1, 16) for configurations q (K, n), k tips."""
+    out = np.empty((q.shape[0], robot.dof + len(robot.tips) + 1, 16))
     base = _column_major(robot.base)
     for k in range(q.shape[0]):
         out[k, 0] = base
@@ -75,11 +90,23 @@ def _ellipsoids(robot: Robot, q: FloatArray) -> FloatArray:
 
 
 def _reach(robot: Robot) -> float:
-    """A length [m] for the size of drawn things: the sum of the joint frames' spacings at home."""
+    """A length [m] for the size of drawn things: the sum of the joint frames' spacings at home,
+    along the longest path from the base to a tip (the chain, or a tree's longest branch)."""
     q = robot.configurations.get("home", robot.mid_configuration())
     F = robot.frames(np.asarray(q, dtype=np.float64))
     p = np.vstack([robot.base[:3, 3], F[:, :3, 3]])
-    return max(float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()), 0.1)
+    if len(robot.tips) == 1:
+        return max(float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum()), 0.1)
+    layout = frame_layout(robot)
+    parents = [-1, *layout["parents"]]
+    longest = 0.0
+    for f in layout["tip_frames"]:
+        length = 0.0
+        while parents[f] >= 0:
+            length += float(np.linalg.norm(p[f] - p[parents[f]]))
+            f = parents[f]
+        longest = max(longest, length)
+    return max(longest, 0.1)
 
 
 def robot_scene(robot: Robot, visuals: list[dict[str, Any]] | None = None) -> dict[str, Any]:
@@ -90,6 +117,8 @@ def robot_scene(robot: Robot, visuals: list[dict[str, Any]] | None = None) -> di
         "joint_names": list(robot.joint_names),
         "reach": _reach(robot),
         "visuals": visuals or [],
+        "tips": list(robot.tips),
+        **frame_layout(robot),
     }
 
 
@@ -122,7 +151,7 @@ def recording_scene(robot: Robot, rec: Any, *, name: str, eps_band: float,
     idx = thinned(len(rec), max_frames)
     q = np.ascontiguousarray(rec.q[idx], dtype=np.float64)
     frames = _frames(robot, q)
-    tip = frames[:, -1, 12:15]
+    tip = frames[:, robot.dof + 1, 12:15]
     return {
         "name": name,
         "kind": "recording",
@@ -135,11 +164,14 @@ def recording_scene(robot: Robot, rec: Any, *, name: str, eps_band: float,
 
 
 def pose_scene(robot: Robot, q: FloatArray, *, name: str, eps_band: float,
-               targets: FloatArray | None = None, success: np.ndarray | None = None) -> dict[str, Any]:
+               targets: FloatArray | None = None, success: np.ndarray | None = None,
+               target_tips: tuple[str, ...] | None = None) -> dict[str, Any]:
     """One or more configurations q (K, n), stepped through with the slider, and target poses.
 
     ``targets`` (B, 4, 4) are drawn as frames, green where ``success`` (B,) is True and red
-    where it is False (grey when it is None).
+    where it is False (grey when it is None). For a tree, ``targets`` may be (B, k', 4, 4):
+    each solution's targets of the ``target_tips`` (k' names), every one coloured by that
+    solution's success and named by its tip.
     """
     q = np.ascontiguousarray(q, dtype=np.float64)
     sv = np.linalg.svd(robot.jacobian(q), compute_uv=False)
@@ -148,21 +180,34 @@ def pose_scene(robot: Robot, q: FloatArray, *, name: str, eps_band: float,
     if targets is not None:
         for b in range(targets.shape[0]):
             ok = None if success is None else bool(success[b])
-            drawn.append({"pose": _rounded_list(_column_major(targets[b])), "success": ok})
+            if targets.ndim == 4:  # a tree: each solution's target of every targeted tip
+                drawn.extend({"pose": _rounded_list(_column_major(targets[b, t])), "success": ok, "tip": tip}
+                             for t, tip in enumerate(target_tips or ()))
+            else:
+                drawn.append({"pose": _rounded_list(_column_major(targets[b])), "success": ok})
     return {
         "name": name,
         "kind": "poses",
         "eps_band": float(eps_band),
         "frames": _rounded_list(frames, 5),
         "ellipsoid": _finite_list(_ellipsoids(robot, q), 5),
-        "signals": {"t": list(range(q.shape[0])), "tip": _rounded_list(frames[:, -1, 12:15]), "target": None,
-                    "sigma_min": _finite_list(sv[:, -1])},
+        "signals": {"t": list(range(q.shape[0])), "tip": _rounded_list(frames[:, robot.dof + 1, 12:15]),
+                    "target": None, "sigma_min": _finite_list(sv[:, -1]),
+                    **_tip_paths(robot, frames)},
         "targets": drawn,
     }
+
+
+def _tip_paths(robot: Robot, frames: FloatArray) -> dict[str, Any]:
+    """A tree's tip paths ``{"tips": [path of each tip (K, 3)]}``; nothing for a chain."""
+    if len(robot.tips) == 1:
+        return {}
+    return {"tips": [_rounded_list(frames[:, robot.dof + 1 + t, 12:15]) for t in range(len(robot.tips))]}
 
 
 def ik_scene(robot: Robot, ik: Any, targets: FloatArray | None, *, name: str, eps_band: float) -> dict[str, Any]:
     """An :class:`dlsik.IKResult` or :class:`dlsik.BatchIKResult` with its target pose(s)."""
     q = np.atleast_2d(np.asarray(ik.q, dtype=np.float64))
     success = np.atleast_1d(np.asarray(ik.success, dtype=bool))
-    return pose_scene(robot, q, name=name, eps_band=eps_band, targets=targets, success=success)
+    tips = getattr(ik, "tips", None) if len(robot.tips) > 1 else None
+    return pose_scene(robot, q, name=name, eps_band=eps_band, targets=targets, success=success, target_tips=tips)

@@ -23,7 +23,10 @@
   const jointMaterial = lambert([0.2, 0.2, 0.2]);
   const arm = new THREE.Group();
   const links = [], joints = [];
-  const nFrames = robot.dof + 2;
+  // frame f (1 ..) hangs from frame parents[f - 1]: f - 1 along a chain, a branch point in a tree
+  const parents = robot.parents || Array.from({ length: robot.dof + 1 }, function (_, i) { return i; });
+  const tipFrames = robot.tip_frames || [robot.dof + 1];
+  const nFrames = parents.length + 1;
   for (let i = 0; i < nFrames - 1; i++) {
     const link = new THREE.Mesh(new THREE.CylinderGeometry(0.035 * R, 0.035 * R, 1, 24), armMaterial);
     links.push(link);
@@ -32,8 +35,7 @@
     joints.push(joint);
     arm.add(joint);
   }
-  const tipAxes = new THREE.AxesHelper(0.15 * R);
-  arm.add(tipAxes);
+  const tipAxes = tipFrames.map(function () { const a = new THREE.AxesHelper(0.15 * R); arm.add(a); return a; });
 
   // the robot's own meshes (URDF visuals), each hung on its frame
   const visualPaths = [];
@@ -115,18 +117,20 @@
     k = Math.max(0, Math.min(sc.frames.length - 1, k | 0));
     state.k = k;
     for (let i = 0; i < nFrames - 1; i++) {
-      placeLink(links[i], frameAt(k, i), frameAt(k, i + 1));
+      placeLink(links[i], frameAt(k, parents[i]), frameAt(k, i + 1));
       const f = frameAt(k, i + 1);
       joints[i].position.set(f[12], f[13], f[14]);
     }
-    tipAxes.matrix.fromArray(frameAt(k, nFrames - 1));
-    tipAxes.matrix.decompose(tipAxes.position, tipAxes.quaternion, tipAxes.scale);
+    tipAxes.forEach(function (axes, t) {
+      axes.matrix.fromArray(frameAt(k, tipFrames[t]));
+      axes.matrix.decompose(axes.position, axes.quaternion, axes.scale);
+    });
     visualPaths.forEach(function (v) { viewer.set_transform(v.path, frameAt(k, v.frame)); });
     const s = sc.signals, sigma = s.sigma_min[k];
     const rgb = DlsikPanels.bandColor(sigma, sc.eps_band);
     armMaterial.color.setRGB(rgb[0], rgb[1], rgb[2]);
     if (useMeshes) viewer.set_property(["dlsik", "robot"], "color", [rgb[0], rgb[1], rgb[2], 1.0]);
-    const e = sc.ellipsoid[k], tip = frameAt(k, nFrames - 1), c = state.ellipsoidScale;
+    const e = sc.ellipsoid[k], tip = frameAt(k, tipFrames[0]), c = state.ellipsoidScale;
     ellipsoid.matrix.set(c * e[0], c * e[3], c * e[6], tip[12], c * e[1], c * e[4], c * e[7], tip[13],
                          c * e[2], c * e[5], c * e[8], tip[14], 0, 0, 0, 1);
     ellipsoid.visible = $("dlsik-ellipsoid").checked;
@@ -141,7 +145,7 @@
   function useScene(sc) {
     state.scene = sc;
     const paths = new THREE.Group();
-    paths.add(line(sc.signals.tip, 0x1f77b4, false));
+    (sc.signals.tips || [sc.signals.tip]).forEach(function (p) { paths.add(line(p, 0x1f77b4, false)); });
     if (sc.signals.target) paths.add(line(sc.signals.target, 0xff7f0e, true));
     state.targets = targetFrames(sc.targets);
     paths.add(state.targets);
@@ -213,7 +217,8 @@
   let note = "";
   if (robot.missing.indexOf("*") >= 0) note = "; the URDF's chain has other joints, simple links drawn";
   else if (robot.missing.length > 0) note = "; meshes missing for " + robot.missing.join(", ") + ", simple links drawn";
-  $("dlsik-title").textContent = "dlsik: " + robot.name + " (" + robot.dof + " joints)" + note;
+  const tree = tipFrames.length > 1 ? ", tips " + robot.tips.join(", ") : "";
+  $("dlsik-title").textContent = "dlsik: " + robot.name + " (" + robot.dof + " joints" + tree + ")" + note;
 
   // the reach map: its reached voxels as points at their centres, coloured as computed in Python
   const map = DATA.reach ? { points: null, colours: {} } : null;
@@ -242,7 +247,7 @@
 
   window.dlsikViewer = {
     colourMap: colourMap,
-    viewer: viewer, state: state, show: show, selectRun: selectRun, setPlaying: setPlaying,
+    viewer: viewer, state: state, show: show, arm: arm, links: links, parents: parents, tipFrames: tipFrames, selectRun: selectRun, setPlaying: setPlaying,
     ready: selectRun(0).then(function () { requestAnimationFrame(tick); return true; }),
   };
 })();
