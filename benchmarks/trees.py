@@ -1,6 +1,6 @@
 """Kinematic trees: the stacked FK + Jacobian of a 2-tip tree, and position IK with two hand targets.
 
-Usage: ``python benchmarks/trees.py [--quick]``
+Usage: ``python benchmarks/trees.py [--quick] [--peer-targets N] [--no-tables]``
 
 Trees: the dual-arm test URDF (tests/data/dual_panda.urdf: two Panda arms on a 2-joint
 torso, 16 joints) and, with example-robot-data, TALOS's upper body (torso + both arms to the
@@ -15,6 +15,13 @@ wrist tool links, 16 joints) and Baxter's two arms (14 joints).
    and, without a clock (``timeout=None``), the fraction solved within 20 ms of the calling
    thread's CPU time (the solve runs in that thread), which other processes on shared cores
    do not inflate. Target: >= 99.5 % within 20 ms on a 16-joint tree.
+3. The same targets with the peers that take several frame targets, pink and mink (their
+   differential IK with two FrameTasks iterated to convergence under the same 20 ms budget,
+   ``benchmarks/_tree_peers.py``), each from the mid configuration as dlsik: the fraction
+   solved within 20 ms and the median time. Ratio: dlsik's median over the best peer's (the
+   lower median), measured in the same run, the solvers taking turns target by target. A
+   peer's median is capped near the 20 ms budget where it fails half of the targets, so the
+   ratio then flatters the peer. Target: ratio <= 0.3.
 
 The load average is printed at the start and the end: on shared cores, other processes slow
 the solves (the 20 ms budget is wall clock).
@@ -101,9 +108,57 @@ def _ik(tree, count: int, budget: float) -> tuple[float, float, float, float, fl
             float(np.percentile(cpu, 99)))
 
 
+def _peers(path: Path, tree) -> dict:  # type: ignore[no-untyped-def]
+    """The peer solvers that could be set up for ``tree`` (name -> solve), their FK checked against dlsik's."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from _tree_peers import mink_solver, pink_solver
+
+    found = {}
+    Q = tree.random_configurations(3, seed=11)
+    for name, make in (("pink", pink_solver), ("mink", mink_solver)):
+        try:
+            solve, fk = make(path, tree.joint_names, tree.tips, tree.lower, tree.upper)
+            gap = max(float(np.abs(np.array(fk(q)) - tree.fk(q)).max()) for q in Q)
+        except Exception as exc:  # noqa: BLE001 - a peer that cannot load this robot is reported, not fatal
+            print(f"  {name}: not run on {tree.name}: {type(exc).__name__}: {str(exc)[:120]}")
+            continue
+        if gap > 1e-9:
+            print(f"  {name}: not run on {tree.name}: its FK differs from dlsik's by {gap:.2e}")
+            continue
+        found[name] = solve
+    return found
+
+
+def _ik_peers(tree, peers: dict, count: int, budget: float) -> dict:  # type: ignore[no-untyped-def]
+    """name -> (fraction solved within the budget, median time [s]) for dlsik and each peer,
+    taking turns target by target on the same targets from the same start."""
+    Q = tree.random_configurations(count, seed=7)
+    T = tree.fk(Q)
+    tips = tree.tips
+    q_mid = tree.mid_configuration()
+    runs: dict = {"dlsik": ([], [])}
+    runs.update({name: ([], []) for name in peers})
+    for name, solve in peers.items():
+        solve([T[0, 0], T[0, 1]], q_mid, budget, 0)  # warm up
+    for b in range(count):
+        r = dlsik.solve_ik(tree, {tips[0]: T[b, 0], tips[1]: T[b, 1]}, timeout=budget, seed=b)
+        runs["dlsik"][0].append(r.success and r.elapsed <= budget)
+        runs["dlsik"][1].append(r.elapsed)
+        for name, solve in peers.items():
+            ok, elapsed = solve([T[b, 0], T[b, 1]], q_mid, budget, b)
+            runs[name][0].append(ok and elapsed <= budget)
+            runs[name][1].append(elapsed)
+    return {name: (float(np.mean(ok)), float(np.median(t))) for name, (ok, t) in runs.items()}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer repeats and targets")
+    parser.add_argument("--peer-targets", type=int, default=None,
+                        help="targets of the run with the peers (default 500; 100 with --quick)")
+    parser.add_argument("--no-tables", action="store_true", help="only the run with the peers")
     args = parser.parse_args()
     repeats, loop, count = (10, 300, 200) if args.quick else (40, 1000, 2000)
     import numba
@@ -118,13 +173,25 @@ def main() -> None:
     print("20 ms of this thread's CPU time (what an unloaded core gives; other processes do not count)")
     print(f"{'tree':12s} {'n':>3s} {'fk_jacobian 2 tips [us]':>24s} {'2 chains [us]':>14s} {'ratio':>6s} "
           f"{'IK wall 20 ms':>14s} {'median [ms]':>12s} {'p99 [ms]':>9s} {'IK cpu 20 ms':>13s} {'p99 cpu [ms]':>13s}")
-    for name, path, base, tips in _cases():
+    for name, path, base, tips in [] if args.no_tables else _cases():
         tree = dlsik.Robot.from_urdf(path, tip=tips, base=base)
         chains = [dlsik.Robot.from_urdf(path, tip=t, base=base) for t in tips]
         t_tree, t_two = _kinematics(tree, chains, repeats, loop)
         rate, median, p99, rate_cpu, p99_cpu = _ik(tree, count, 0.02)
         print(f"{name:12s} {tree.dof:3d} {t_tree * 1e6:24.3f} {t_two * 1e6:14.3f} {t_tree / t_two:6.2f} "
               f"{100 * rate:13.2f}% {median * 1e3:12.3f} {p99 * 1e3:9.3f} {100 * rate_cpu:12.2f}% {p99_cpu * 1e3:13.3f}")
+    print()
+    print("IK with the peers that take several targets (20 ms budget each, same targets, turns):")
+    print(f"{'tree':12s} {'n':>3s} {'solver':8s} {'within 20 ms':>13s} {'median [ms]':>12s} {'dlsik / best peer':>18s}")
+    for name, path, base, tips in _cases():
+        tree = dlsik.Robot.from_urdf(path, tip=tips, base=base)
+        peers = _peers(path, tree)
+        print("  load average (1 min) before {}: {:.2f}".format(name, os.getloadavg()[0]))
+        stats = _ik_peers(tree, peers, args.peer_targets or (100 if args.quick else 500), 0.02)
+        best = min((stats[p][1] for p in peers), default=float("nan"))
+        for solver, (rate, median) in stats.items():
+            ratio = f"{stats['dlsik'][1] / best:18.3f}" if solver == "dlsik" and peers else ""
+            print(f"{name:12s} {tree.dof:3d} {solver:8s} {100 * rate:12.2f}% {median * 1e3:12.3f} {ratio}")
     print("load average (1, 5, 15 min) at end: {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))
 
 
