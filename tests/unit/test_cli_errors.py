@@ -69,7 +69,7 @@ def test_a_bug_is_one_line_asking_for_a_report_with_exit_4() -> None:
     [
         (["--bad"], "Error: No such option '--bad'; try 'dlsik --help'"),
         (["nosuchcommand"], "Error: No such command 'nosuchcommand'; try 'dlsik --help'"),
-        (["ik", "ur5"], "Error: Missing option '--xyz'; try 'dlsik ik --help'"),
+        (["ik", "ur5"], "Error: Missing option '--xyz' (or --target TIP:X,Y,Z[,W,X,Y,Z]); try 'dlsik ik --help'"),
         (["robots", "--tip", "tool0"], "Error: --base and --tip go with --urdf PATH; try 'dlsik robots --help'"),
     ],
 )
