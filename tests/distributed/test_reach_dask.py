@@ -129,3 +129,16 @@ def test_a_worker_killed_mid_run_and_the_map_still_completes(client: Client, ur5
     assert isinstance(m, reach.ReachMap) and m.complete and m.equals(want)
     blocks = int(np.prod([-(-n // 4) for n in want.shape]))
     assert 10 <= done < blocks, f"the kill did not land mid-run ({done} of {blocks} blocks done)"
+
+
+def test_a_tree_map_on_the_cluster_has_the_local_bytes(client: Client) -> None:
+    """A map of one tip of a tree (the other held) travels to the workers and gives the same bytes."""
+    path = Path(__file__).resolve().parents[1] / "data" / "dual_panda.urdf"
+    tree = dlsik.Robot.from_urdf(path, tip=("left_panda_hand_tcp", "right_panda_hand_tcp"))
+    small = {"resolution": 0.25, "bounds": np.array([[0.25, 1.75], [0.25, 1.0], [0.5, 1.0]]), "task": "position",
+             "attempts": 2, "chunk": 2, "hold": "right_panda_hand_tcp"}
+    local = reach.compute(tree, **small)
+    remote = reach.compute(tree, **small, client=client)
+    for name in ("reached", "sigma_min", "manipulability", "margin"):
+        np.testing.assert_array_equal(getattr(remote, name), getattr(local, name))
+    assert remote.attrs["tree"] == local.attrs["tree"]

@@ -122,3 +122,14 @@ def test_cli_view_exports_a_tree_with_a_target_per_tip(tree: dlsik.Robot, tmp_pa
     args[args.index("--targets") + 1] = str(tmp_path / "bad.npy")
     result = CliRunner().invoke(main, args)
     assert result.exit_code == 2 and "--targets" in result.output and "(2, 4, 4)" in result.output
+
+
+def test_a_reach_map_of_a_tree_is_shown_beside_it(tree: dlsik.Robot, tmp_path: Path) -> None:
+    from dlsik.reach import compute
+    from dlsik.view._reachmap import reach_scene
+
+    m = compute(tree, resolution=0.3, bounds=np.array([[0.3, 1.2], [0.3, 1.2], [0.4, 1.0]]), task="position",
+                attempts=1, hold=TIPS[1])
+    page = export_html(tree, tmp_path / "map.html", reach=m).read_text(encoding="utf-8")
+    shown = reach_scene(m)
+    assert m.solutions.sum() > 0 and f'"reached":{shown["reached"]},' in page and f'"shown":{shown["shown"]}' in page
