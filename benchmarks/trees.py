@@ -186,7 +186,7 @@ def main() -> None:
     for name, path, base, tips in _cases():
         tree = dlsik.Robot.from_urdf(path, tip=tips, base=base)
         peers = _peers(path, tree)
-        print("  load average (1 min) before {}: {:.2f}".format(name, os.getloadavg()[0]))
+        print(f"  load average (1 min) before {name}: {os.getloadavg()[0]:.2f}")
         stats = _ik_peers(tree, peers, args.peer_targets or (100 if args.quick else 500), 0.02)
         best = min((stats[p][1] for p in peers), default=float("nan"))
         for solver, (rate, median) in stats.items():

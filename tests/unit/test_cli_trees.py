@@ -84,8 +84,8 @@ def test_ik_prints_every_tip_s_errors(poses: np.ndarray) -> None:
     ("extra", "message"),
     [
         (["--xyz", "0.5", "0.5", "0.8"],
-         "--xyz: expected one --xyz per tip, in the order of the tips (left_panda_hand_tcp, right_panda_hand_tcp): "
-         "2, got 1"),
+         ("--xyz: expected one --xyz per tip, in the order of the tips (left_panda_hand_tcp, right_panda_hand_tcp): "
+          "2, got 1")),
         (["--xyz", "0.5", "0.5", "0.8", "--xyz", "0.5", "-0.5", "0.8", "--quat", "1", "0", "0", "0"],
          "--quat: expected no --quat (identity orientations) or one per --xyz (2), got 1"),
         (["--target", "elbow:0.5,0.5,0.8"],
