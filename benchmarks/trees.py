@@ -153,6 +153,15 @@ def _ik_peers(tree, peers: dict, count: int, budget: float) -> dict:  # type: ig
     return {name: (float(np.mean(ok)), float(np.median(t))) for name, (ok, t) in runs.items()}
 
 
+def _version(dist: str) -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version(dist)
+    except PackageNotFoundError:
+        return "not installed"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer repeats and targets")
@@ -167,6 +176,7 @@ def main() -> None:
           f"{os.cpu_count()} CPUs, numba threads {numba.get_num_threads()}")
     print(f"versions: python {platform.python_version()}, numpy {np.__version__}, numba {numba.__version__}, "
           f"dlsik {dlsik.__version__}")
+    print("peers: " + ", ".join(f"{d} {_version(d)}" for d in ("pin", "pin-pink", "mink", "mujoco", "daqp")))
     print("load average (1, 5, 15 min) at start: {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))
     print()
     print("IK: wall = timeout=0.02, solved within 20 ms of wall clock; cpu = timeout=None, solved within")
