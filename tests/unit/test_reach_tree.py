@@ -136,4 +136,30 @@ def test_cli_maps_one_tip_holding_the_other(tmp_path) -> None:  # type: ignore[n
         assert result.exit_code == 2, result.output
         assert message in " ".join(result.output.split())
     result = CliRunner().invoke(main, ["reach", "ur5", "--hold", "tip", "--out", str(tmp_path / "c")])
-    assert result.exit_code == 2 and "--hold: ur5 has one tip; --map-tip and --hold go with several --tip" in result.output
+    assert result.exit_code == 2
+    assert "--hold: ur5 has one tip; --map-tip, --hold and --hold-q go with several --tip" in result.output
+
+
+def test_cli_hold_q_is_the_start_of_the_held_pose(tree: dlsik.Robot, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    import json
+
+    from dlsik.cli import main
+
+    q = tree.mid_configuration().copy()
+    q[-7:] = tree.random_configurations(1, seed=9)[0][-7:]
+    base = ["reach", "--urdf", str(DUAL), "--tip", LEFT, "--tip", RIGHT, "--task", "position", "--resolution", "0.5",
+            "--bounds", "0.25", "1.25", "0.25", "0.75", "0.5", "1.0", "--attempts", "1", "--no-figures",
+            "--no-progress", "--hold", RIGHT]
+    result = CliRunner().invoke(main, [*base, "--hold-q", ",".join(repr(float(v)) for v in q),
+                                       "--out", str(tmp_path / "a")])
+    assert result.exit_code == 0, result.output
+    held = json.loads((tmp_path / "a" / "summary.json").read_text())["tree"]["held"][RIGHT]
+    np.testing.assert_allclose(held, tree.fk(q, frame=RIGHT), atol=1e-15)
+    for extra, message in (
+        (["--hold-q", "1 2"], "--hold-q: expected 16 finite joint values for dual_panda, got 2"),
+        (["--hold-q", " ".join(["9"] * 16)], "--hold-q: expected a configuration within the joint limits"),
+    ):
+        result = CliRunner().invoke(main, [*base, *extra, "--out", str(tmp_path / "b")])
+        assert result.exit_code == 2 and message in result.output, result.output
+    result = CliRunner().invoke(main, [*base[:-2], "--hold-q", "0", "--out", str(tmp_path / "c")])
+    assert result.exit_code == 2 and "--hold-q: the start configuration of the held tips goes with --hold TIP" in result.output

@@ -4,7 +4,8 @@ With several ``--tip`` the map is of one tip (``--map-tip``, default the first `
 the other tips are free, or held (``--hold``, repeatable): ``--hold TIP`` keeps the tip at its
 pose in the tree's start configuration (``"home"``, else the middle of the joint ranges),
 ``--hold TIP:X,Y,Z[,W,X,Y,Z]`` at that position [m] (and quaternion W X Y Z, default the
-identity) in the base frame. See :mod:`dlsik.reach.tree`.
+identity) in the base frame. ``--hold-q Q`` replaces the start configuration (one value per
+joint, radians or metres). See :mod:`dlsik.reach.tree`.
 """
 
 from __future__ import annotations
@@ -42,14 +43,35 @@ def _pose(values: tuple[float, ...], text: str) -> np.ndarray:
     return _target(p, quat)
 
 
-def tree_map_options(robot: Robot, map_tip: str | None, hold: Sequence[str]) -> dict[str, Any]:
-    """``compute``'s ``map_tip`` and ``hold`` from the options; usage errors (exit 2) name the option."""
-    if not map_tip and not hold:
+def _hold_q(text: str, robot: Robot) -> np.ndarray:
+    """``--hold-q``: one value per joint [rad or m], commas or spaces, within the joint limits."""
+    parts = text.replace(",", " ").split()
+    try:
+        q = np.array([float(v) for v in parts])
+    except ValueError:
+        raise click.BadParameter(f"expected {robot.dof} numbers separated by commas or spaces, got {text!r}",
+                                 param_hint="--hold-q") from None
+    if q.shape != (robot.dof,) or not np.all(np.isfinite(q)):
+        raise click.BadParameter(f"expected {robot.dof} finite joint values for {robot.name}, got {len(parts)}: "
+                                 f"{text!r}", param_hint="--hold-q")
+    if not robot.within_limits(q):
+        raise click.BadParameter(f"expected a configuration within the joint limits of {robot.name}, got {text!r}",
+                                 param_hint="--hold-q")
+    return q
+
+
+def tree_map_options(robot: Robot, map_tip: str | None, hold: Sequence[str],
+                     hold_q: str | None = None) -> dict[str, Any]:
+    """``compute``'s ``map_tip``, ``hold`` and ``hold_q`` from the options; usage errors (exit 2) name the option."""
+    if not map_tip and not hold and hold_q is None:
         return {}
     if len(robot.tips) < 2:
-        used = "--map-tip" if map_tip else "--hold"
-        raise click.BadParameter(f"{robot.name} has one tip; --map-tip and --hold go with several --tip "
+        used = "--map-tip" if map_tip else "--hold" if hold else "--hold-q"
+        raise click.BadParameter(f"{robot.name} has one tip; --map-tip, --hold and --hold-q go with several --tip "
                                  "(a kinematic tree)", param_hint=used)
+    if hold_q is not None and not hold:
+        raise click.BadParameter("the start configuration of the held tips goes with --hold TIP",
+                                 param_hint="--hold-q")
     tip = _tip(map_tip, robot, "--map-tip") if map_tip else robot.tips[0]
     held: dict[str, Any] = {}
     for text in hold:
@@ -64,4 +86,4 @@ def tree_map_options(robot: Robot, map_tip: str | None, hold: Sequence[str]) -> 
         if name in held:
             raise click.BadParameter(f"tip {name!r} is given more than once", param_hint="--hold")
         held[name] = _pose(values, text) if values else None
-    return {"map_tip": tip, "hold": held or None}
+    return {"map_tip": tip, "hold": held or None, "hold_q": None if hold_q is None else _hold_q(hold_q, robot)}

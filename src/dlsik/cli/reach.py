@@ -134,18 +134,21 @@ def _summary(m: Any) -> dict[str, Any]:
 @click.option("--hold", "hold", multiple=True, metavar="TIP[:X,Y,Z[,W,X,Y,Z]]",
               help="With several --tip: keep TIP at its pose in the start configuration (home, else mid-range), "
                    "or at the pose given, in every solve (repeatable).")
+@click.option("--hold-q", "hold_q", default=None, metavar="Q",
+              help="With --hold: the start configuration whose poses the held tips keep, one value per joint "
+                   "(commas or spaces) [rad or m]; default home, else mid-range.")
 @click.option("--no-progress", is_flag=True, help="No progress bar.")
 def reach_command(robot_name: str | None, urdf: str | None, base: str | None, tip: tuple[str, ...], resolution: float,
                   orientations: int | None, task: str, plane: float | None, bounds: tuple[float, ...] | None,
                   attempts: int, eps: float, seed: int, chunk: int, workers: int | None, scheduler: str | None,
                   memory_limit: float, out: str, no_figures: bool, no_progress: bool, map_tip: str | None = None,
-                  hold: tuple[str, ...] = ()) -> None:
+                  hold: tuple[str, ...] = (), hold_q: str | None = None) -> None:
     """Reachability and singularity map of an arm's workspace, stored in DIR/map.zarr."""
     from dlsik.reach import MapAccessError, compute
     from dlsik.reach.figures import slice_figures
 
     robot = resolve_robot(robot_name, urdf, base, tip)
-    tree_options = tree_map_options(robot, map_tip, hold)
+    tree_options = tree_map_options(robot, map_tip, hold, hold_q)
     if workers is not None and scheduler is not None:
         raise click.UsageError("give --workers N (a local cluster) or --scheduler ADDR, not both")
     out_dir = Path(out)
