@@ -110,10 +110,7 @@ def _ik(tree, count: int, budget: float) -> tuple[float, float, float, float, fl
 
 def _peers(path: Path, tree) -> dict:  # type: ignore[no-untyped-def]
     """The peer solvers that could be set up for ``tree`` (name -> solve), their FK checked against dlsik's."""
-    import sys
-
-    sys.path.insert(0, str(Path(__file__).resolve().parent))
-    from _tree_peers import mink_solver, pink_solver
+    from _tree_peers import mink_solver, pink_solver  # beside this script (run as python benchmarks/trees.py)
 
     found = {}
     Q = tree.random_configurations(3, seed=11)
