@@ -39,17 +39,29 @@ from dlsik.ik import _multi_kernels as MK
 from dlsik.ik._kernels import N_STATE
 from dlsik.ik._multi import _q0, _task, tree_setup
 from dlsik.ik._setup import DEFAULT_WEIGHTS, check_budgets
+from dlsik.model._tree_kernels import tree_view
 from dlsik.model.tree import TreeRobot
 from dlsik.reach.block import BlockResult, _summaries, block_targets, start_configurations
 from dlsik.reach.grid import Block, Grid
 from dlsik.reach.settings import TASK_ROWS, ReachSettings
 from dlsik.validation import check_array, check_pose
 
-__all__ = ["TreeTask", "tree_task", "solve_tree_block", "tree_fingerprint_parts"]
+__all__ = ["TreeTask", "tree_task", "solve_tree_block"]
 
-# the parallel batch kernel compiled serially and without the GIL: for the embedded engine's
-# threads (one block per core); each element is the same code's, so the same bytes
-_solve_batch_serial = nb.njit(cache=True, nogil=True)(MK.solve_batch_multi.py_func)
+
+@nb.njit(cache=True, nogil=True)
+def _solve_batch_serial(P: FloatArray, bodies: np.ndarray, we: FloatArray, limits: FloatArray, wrap: np.ndarray,
+                        params: FloatArray, T_des: FloatArray, Q0: FloatArray, seed: int, attempts: int,
+                        Q_best: FloatArray, states: FloatArray, tip_err: FloatArray, found: np.ndarray) -> None:
+    """:func:`dlsik.ik._multi_kernels.solve_batch_multi` on the calling thread, without the GIL: for
+    the embedded engine's threads (one block per core). Each element is the same code's
+    (``_attempts``), so the same bytes. (A function of its own, not ``njit`` of the parallel
+    kernel's ``py_func``: numba's cache keys a compiled function by its source, not by its
+    flags, so the two would share one cache entry.)"""
+    tree = tree_view(P)
+    task = MK.MultiTask(bodies, we, limits, wrap, params)
+    for b in range(T_des.shape[0]):
+        found[b] = MK._attempts(tree, task, T_des[b], Q0[b], seed, 0, attempts, Q_best[b], states[b], tip_err[b])
 
 
 @dataclass(frozen=True)
@@ -167,13 +179,6 @@ def tree_task(robot: TreeRobot, map_tip: str | None, hold: Any, hold_q: ArrayLik
         held[name] = T
     ordered = tuple((t, held[t]) for t in robot.tips if t in held)
     return TreeTask(robot, tip, ordered, q)
-
-
-def tree_fingerprint_parts(task: TreeTask) -> tuple[np.ndarray, ...]:
-    """The arrays that decide a tree map's IK answers besides its settings: the packed tree and
-    limits (the held poses and hold_q are in the map's key, :meth:`TreeTask.as_dict`)."""
-    r = task.robot
-    return (r.tree, r.lower, r.upper)
 
 
 def _starts(task: TreeTask, ids: np.ndarray, seed: int) -> FloatArray:
