@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import dlsik
-from dlsik.errors import DlsikError, InputError, ModelInputError, UrdfError
+from dlsik.errors import InputError, ModelInputError, UrdfError
 from dlsik.model import TreeRobot
 from tree_cases import DUAL, DUAL_TIPS
 
@@ -178,10 +178,8 @@ def test_chain_code_paths_refuse_a_tree(tree: TreeRobot) -> None:
         tree.with_tool(np.eye(4))
     with pytest.raises(ModelInputError, match=r"several tips: not yet supported by a single target \(give solve_ik"):
         dlsik.solve_ik(tree, np.eye(4))
-    with pytest.raises(ModelInputError, match=r"several tips: not yet supported by dlsik.reach"):
-        dlsik.reach.compute(tree)
-    with pytest.raises(DlsikError, match=r"several tips: not yet supported by dlsik.view"):
-        dlsik.view.export_html(tree, "unused.html")
+    # dlsik.reach.compute maps one tip of a tree and dlsik.view draws a tree: tests/unit/test_reach_tree.py,
+    # tests/viewer/test_viewer_tree.py
     from dlsik.experiments.geometry import check_six_joint_arm, with_speed_limits
 
     for call in (lambda: with_speed_limits(tree, 1.0), lambda: check_six_joint_arm(tree)):
