@@ -3,11 +3,14 @@
 This layer sits above :mod:`dlsik.spatial` and below the robot model; it never sees a robot.
 Shapes: :class:`Sphere`, :class:`Capsule`, :class:`Box`, :class:`Plane` (a solid half-space).
 :func:`distance` gives the signed distance, the closest points and the normal of any pair;
-:class:`Scene` holds named obstacles in one float array that the kernels read.
+:class:`Scene` holds named obstacles in one float array that the kernels read;
+:func:`load_scene` reads one from a small JSON or YAML obstacle file (:mod:`dlsik.geometry.files`).
 """
 
 from dlsik.geometry.distance import Distance, distance
+from dlsik.geometry.files import load_scene, scene_from_dict, scene_to_dict
 from dlsik.geometry.scene import Scene
 from dlsik.geometry.shapes import Box, Capsule, Plane, Shape, Sphere
 
-__all__ = ["Sphere", "Capsule", "Box", "Plane", "Shape", "Distance", "distance", "Scene"]
+__all__ = ["Sphere", "Capsule", "Box", "Plane", "Shape", "Distance", "distance", "Scene", "load_scene", "scene_from_dict",
+           "scene_to_dict"]

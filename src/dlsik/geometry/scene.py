@@ -53,6 +53,13 @@ class Scene:
         for name, shape in shapes.items():
             self._set(self._index[name], check_shape(shape, f"shapes[{name!r}]"))
 
+    @classmethod
+    def from_file(cls, path: Any) -> Scene:
+        """The scene of an obstacle file (JSON or YAML): see :func:`dlsik.geometry.load_scene`."""
+        from dlsik.geometry.files import load_scene
+
+        return load_scene(path)
+
     def _set(self, i: int, shape: Shape) -> None:
         kind, row = shape.encode()
         self._kinds[i] = kind

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import Any
 
 import numba as nb
 import numpy as np
@@ -107,6 +108,9 @@ def solve_block(robot: Robot, settings: ReachSettings, grid: Grid, block: Block,
     scattered places cost 3 to 4 % more CPU than the solves' own order.) No answer depends on
     it: each element is solved alone, from its own start.
 
+    With ``settings.collision``, a target counts only with a solution clear of collision, the
+    restarts going on past each solution in collision (:mod:`dlsik.reach._collide`).
+
     ``serial``: the same computation on the calling thread only, without holding the GIL
     (:func:`dlsik.reach._kernels.solve_and_measure_serial`), for an engine that runs one block
     per core in threads; the same bytes.
@@ -121,7 +125,9 @@ def solve_block(robot: Robot, settings: ReachSettings, grid: Grid, block: Block,
     t1 = time.perf_counter()
     inputs = (*args.head(), P, grid.flat_indices(block), rotations, *measure_arguments(robot, TASK_ROWS[settings.task]),
               reached, sig, man, mar)
-    if serial:
+    if settings.collision is not None:
+        _solve_free_block(robot, settings, inputs, serial)
+    elif serial:
         solve_and_measure_serial(*inputs)
     else:
         with nb.parallel_chunksize(_GRAB):
@@ -130,6 +136,21 @@ def solve_block(robot: Robot, settings: ReachSettings, grid: Grid, block: Block,
     arrays = _summaries(reached.reshape(V, O), sig.reshape(V, O), man.reshape(V, O), mar.reshape(V, O), settings.eps)
     shaped = {k: a.reshape(block.shape + a.shape[1:]) for k, a in arrays.items()}
     return BlockResult(block, shaped, V * O, t2 - t1, time.perf_counter() - t0)
+
+
+def _solve_free_block(robot: Robot, settings: ReachSettings, inputs: tuple[Any, ...], serial: bool) -> None:
+    """:func:`solve_block`'s compiled work when only collision-free solutions count
+    (:mod:`dlsik.reach._collide`): the same outputs ``reached``, ``sig``, ``man``, ``mar``."""
+    from dlsik.reach import _collide
+
+    head, (P, ids, R), measure, (reached, sig, man, mar) = inputs[:8], inputs[8:11], inputs[11:16], inputs[16:]
+    check = _collide.free_check_of(robot, settings.collision)
+    Q, found = _collide.solve_free(robot, check, head, P, ids, R, serial)
+    reached[:] = found >= 0
+    sig[:], man[:], mar[:] = np.nan, np.nan, np.nan
+    ok = np.flatnonzero(reached)
+    F, jtype = head[0], head[1]
+    (_collide.measure_list_serial if serial else _collide.measure_list)(F, jtype, Q, ok, *measure, sig, man, mar)
 
 
 def _summaries(ok: np.ndarray, sig: FloatArray, man: FloatArray, mar: FloatArray, eps: float) -> dict[str, np.ndarray]:

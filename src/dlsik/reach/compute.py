@@ -66,8 +66,20 @@ def _attrs(robot: Robot, settings: ReachSettings, grid: Grid, origin: np.ndarray
         "solver": {"function": "dlsik.solve_ik_batch", **settings.solver,
                    "first_start": "splitmix64(seed, target index)"},
         "versions": _versions(),
+        "collision": _collision_attrs(settings),
         "complete": False,
     })
+
+
+def _collision_attrs(settings: ReachSettings) -> dict[str, Any]:
+    """What the map's collision check was: ``{"enabled": False}``, or enabled with its
+    min_distance [m], self_collision and scene (the obstacle file schema, as placed)."""
+    import json
+
+    if settings.collision is None:
+        return {"enabled": False}
+    return {"enabled": True, **json.loads(settings.collision),
+            "rule": "a target counts only with a solution whose checked pairs are >= min_distance apart"}
 
 
 def _rotations(settings: ReachSettings) -> np.ndarray:
@@ -98,6 +110,7 @@ def compute(
     progress: bool = False,
     memory_limit: int = DEFAULT_MEMORY_LIMIT,
     max_blocks: int | None = None,
+    collision: Any = None,
 ) -> ReachMap:
     """Reachability and singularity map of ``robot`` over a voxel grid.
 
@@ -127,6 +140,13 @@ def compute(
         memory_limit: the most memory [bytes] a map may take at its peak: its arrays, the
             orientation set while it is built, the blocks in flight (the error gives each part).
         max_blocks: stop after computing this many blocks (``complete`` False); None: all.
+        collision: a :class:`dlsik.Collision`: a target counts as reached only with a solution
+            whose checked pairs (self-collision when ``self_collision``, each link against each
+            obstacle of its scene, as placed now) are all at least ``min_distance`` apart, the
+            check of :func:`dlsik.solve_ik` with ``collision=``; a solution in collision is
+            dropped and the target's restarts go on. Its min_distance, self_collision and scene
+            are part of the settings (a stored map records them, ``attrs["collision"]``, and
+            refuses to resume with others). None: no collision check.
 
     Returns:
         A :class:`ReachMap`; same settings give bit-identical maps on every engine and chunk.
@@ -149,7 +169,7 @@ def compute(
     chain = chain_of(robot)
     settings = make_settings(resolution=resolution, orientations=orientations, task=task, plane=plane,
                              attempts=attempts, attempt_iterations=attempt_iterations, pos_tol=pos_tol,
-                             rot_tol=rot_tol, eps=eps, seed=seed, chunk=chunk)
+                             rot_tol=rot_tol, eps=eps, seed=seed, chunk=chunk, collision=collision)
     memory_limit = check_int(memory_limit, "memory_limit", low=1)
     grid = make_grid(bounds, settings.resolution, settings.chunk, plane=settings.plane,
                      orientations=settings.orientations, origin=chain.origin, reach=chain.reach,

@@ -152,8 +152,10 @@ def _grid_of(key: dict[str, Any], path: str, memory_limit: int) -> tuple[ReachSe
 
     stored, grid = key.get("settings"), key.get("grid")
     try:
-        if not isinstance(stored, dict) or set(stored) != set(ReachSettings.__dataclass_fields__):
-            raise InputError(f"expected the fields {sorted(ReachSettings.__dataclass_fields__)}")
+        fields = set(ReachSettings.__dataclass_fields__)
+        if not isinstance(stored, dict) or set(stored) not in (fields, fields - {"collision"}):
+            raise InputError(f"expected the fields {sorted(fields - {'collision'})} (and 'collision' for a map "
+                             "with collision)")
         settings = make_settings(**stored)
         shape = grid["shape"] if isinstance(grid, dict) else None
         if not (isinstance(shape, list) and len(shape) == 3 and all(type(n) is int and n >= 1 for n in shape)):

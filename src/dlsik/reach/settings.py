@@ -7,12 +7,19 @@ resumed or overwritten with different ones.
 
 from __future__ import annotations
 
+import json
 from dataclasses import asdict, dataclass
 from typing import Any, Literal
 
 from dlsik.errors import InputError
 from dlsik.ik import DEFAULTS
 from dlsik.validation import check_choice, check_int, check_scalar
+
+
+def collision_description(collision: Any) -> str | None:
+    from dlsik.reach._collide import collision_description as describe
+
+    return describe(collision)
 
 __all__ = ["DEFAULT_MEMORY_LIMIT", "TASKS", "TASK_ROWS", "ReachSettings", "Task", "make_settings"]
 
@@ -38,6 +45,8 @@ class ReachSettings:
     iterations each. ``pos_tol`` [m] / ``rot_tol`` [rad]: success bounds. ``eps``: the
     damping band, a solution is "in the band" when sigma_min < eps. ``seed``: integer keying
     every start. ``chunk``: voxels per block edge (the unit of work and of storage).
+    ``collision``: None, or the canonical JSON text of the collision check a solution must pass
+    (:func:`dlsik.reach._collide.collision_description`: min_distance, self_collision, scene).
     """
 
     resolution: float
@@ -51,6 +60,7 @@ class ReachSettings:
     eps: float
     seed: int
     chunk: int
+    collision: str | None = None
 
     @property
     def weights(self) -> tuple[float, ...]:
@@ -66,8 +76,14 @@ class ReachSettings:
                 "attempt_iterations": self.attempt_iterations, "seed": self.seed, "weights": self.weights}
 
     def as_dict(self) -> dict[str, Any]:
-        """Plain JSON-able values (stored in the map's attributes)."""
-        return asdict(self)
+        """Plain JSON-able values (stored in the map's attributes); ``collision`` only when set
+        (a map without it keeps the key it had before the field existed)."""
+        out = asdict(self)
+        if self.collision is None:
+            del out["collision"]
+        else:
+            out["collision"] = json.loads(self.collision)
+        return out
 
 
 def _positive(value: Any, name: str) -> float:
@@ -76,7 +92,7 @@ def _positive(value: Any, name: str) -> float:
 
 def make_settings(
     *, resolution: Any, orientations: Any, task: Any, plane: Any, attempts: Any, attempt_iterations: Any,
-    pos_tol: Any, rot_tol: Any, eps: Any, seed: Any, chunk: Any,
+    pos_tol: Any, rot_tol: Any, eps: Any, seed: Any, chunk: Any, collision: Any = None,
 ) -> ReachSettings:
     """Validated :class:`ReachSettings` (raises InputError naming the argument, expected, got)."""
     task = check_choice(task, "task", TASKS)
@@ -94,4 +110,5 @@ def make_settings(
         attempt_iterations=check_int(attempt_iterations, "attempt_iterations", low=1),
         pos_tol=_positive(pos_tol, "pos_tol"), rot_tol=_positive(rot_tol, "rot_tol"),
         eps=_positive(eps, "eps"), seed=check_int(seed, "seed", low=0), chunk=check_int(chunk, "chunk", low=1),
+        collision=collision_description(collision),
     )
