@@ -15,6 +15,7 @@ import click
 import numpy as np
 
 from dlsik.cli import EXIT_FAILED, main
+from dlsik.cli._obstacles import collision_of, obstacle_options
 from dlsik.cli._robot import resolve_robot, robot_options
 from dlsik.cli._units import deg_option, from_display, joint_unit, to_display
 from dlsik.ik import IKResult, solve_ik
@@ -90,7 +91,9 @@ def _as_dict(robot: Robot, res: IKResult, p: np.ndarray, quat: np.ndarray) -> di
         "iterations": res.iterations, "restarts": res.restarts, "elapsed": res.elapsed,
         "target": {"xyz": [float(v) for v in p], "quat": [float(v) for v in quat]},
         "units": {"q": "rad (m for prismatic joints)", "position_error": "m", "rotation_error": "rad",
-                  "elapsed": "s"},
+                  "elapsed": "s", "min_distance": "m"},
+        **({} if res.min_distance is None or not math.isfinite(res.min_distance)
+           else {"min_distance": float(res.min_distance)}),
     }
 
 
@@ -103,7 +106,7 @@ def _human(robot: Robot, res: IKResult, deg: bool) -> str:
         f"{label} [{joint_unit(True, deg)}/m]: {q}",
         f"position error: {res.position_error:.3e} m",
         f"rotation error: {res.rotation_error:.3e} rad",
-    ])
+    ] + ([] if res.min_distance is None else [f"min distance: {res.min_distance * 1e3:.3f} mm"]))
 
 
 @main.command("ik")
@@ -120,19 +123,23 @@ def _human(robot: Robot, res: IKResult, deg: bool) -> str:
               help="Wall-clock budget [s].")
 @deg_option("--q0 and the printed q in degrees (revolute joints); --json stays in radians.")
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON (radians and metres).")
+@obstacle_options
 def ik_command(robot_name: str | None, urdf: str | None, base: str | None, tip: str | None,
                xyz: tuple[float, float, float], quat: tuple[float, float, float, float], q0_text: str | None,
-               position_only: bool, seed: int, timeout: float, deg: bool, as_json: bool) -> None:
+               position_only: bool, seed: int, timeout: float, deg: bool, as_json: bool,
+               obstacles: str | None = None, min_distance: float = 0.01) -> None:
     """Joint positions that put the tip of ROBOT (or of a URDF chain) at a pose.
 
     Exit status: 0 solved; 1 no solution found (the failure, its reason and the best q are
-    printed); 2 bad arguments.
+    printed); 2 bad arguments. With --obstacles FILE a solution must also be collision-free
+    (every pair at least --min-distance apart, self-collision included).
     """
     robot = resolve_robot(robot_name, urdf, base, tip)
+    collision = collision_of(obstacles, min_distance)
     q0 = _q0(q0_text, robot, deg)
     p, unit_quat = _position(xyz), unit_quaternion(quat)
     res = solve_ik(robot, _target(p, unit_quat), q0, seed=seed, timeout=timeout,
-                   weights=POSITION_ONLY if position_only else None)
+                   weights=POSITION_ONLY if position_only else None, collision=collision)
     if as_json:
         click.echo(json.dumps(_as_dict(robot, res, p, unit_quat), indent=2, allow_nan=False))
     else:

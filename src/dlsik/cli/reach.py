@@ -23,6 +23,7 @@ import click
 import numpy as np
 
 from dlsik.cli import EXIT_OS, CommandFailure, main
+from dlsik.cli._obstacles import collision_of, obstacle_options
 from dlsik.cli._robot import resolve_robot, robot_options
 from dlsik.errors import DlsikError
 
@@ -101,6 +102,7 @@ def _summary(m: Any) -> dict[str, Any]:
         "run": {"blocks": m.stats.blocks, "skipped": m.stats.skipped, "targets": m.stats.targets,
                 "seconds": m.stats.seconds, "targets_per_second": m.stats.throughput},
         "versions": m.attrs["versions"],
+        "collision": m.attrs.get("collision", {"enabled": False}),
         "repaired": list(m.stats.repaired),
     })
 
@@ -127,15 +129,21 @@ def _summary(m: Any) -> dict[str, Any]:
               help="Folder for map.zarr, summary.json and the figures (created if missing).")
 @click.option("--no-figures", is_flag=True, help="Skip the PNG figures.")
 @click.option("--no-progress", is_flag=True, help="No progress bar.")
+@obstacle_options
 def reach_command(robot_name: str | None, urdf: str | None, base: str | None, tip: str | None, resolution: float,
                   orientations: int | None, task: str, plane: float | None, bounds: tuple[float, ...] | None,
                   attempts: int, eps: float, seed: int, chunk: int, workers: int | None, scheduler: str | None,
-                  memory_limit: float, out: str, no_figures: bool, no_progress: bool) -> None:
-    """Reachability and singularity map of an arm's workspace, stored in DIR/map.zarr."""
+                  memory_limit: float, out: str, no_figures: bool, no_progress: bool, obstacles: str | None = None,
+                  min_distance: float = 0.01) -> None:
+    """Reachability and singularity map of an arm's workspace, stored in DIR/map.zarr.
+
+    With --obstacles FILE only collision-free solutions count (self-collision included).
+    """
     from dlsik.reach import MapAccessError, compute
     from dlsik.reach.figures import slice_figures
 
     robot = resolve_robot(robot_name, urdf, base, tip)
+    collision = collision_of(obstacles, min_distance)
     if workers is not None and scheduler is not None:
         raise click.UsageError("give --workers N (a local cluster) or --scheduler ADDR, not both")
     out_dir = Path(out)
@@ -148,7 +156,7 @@ def reach_command(robot_name: str | None, urdf: str | None, base: str | None, ti
         try:
             m = compute(robot, resolution=resolution, bounds=box, orientations=orientations, task=task, plane=plane,
                         attempts=attempts, eps=eps, seed=seed, chunk=chunk, out=out_dir / "map.zarr", client=client,
-                        progress=not no_progress, memory_limit=int(memory_limit * 2**30))
+                        progress=not no_progress, memory_limit=int(memory_limit * 2**30), collision=collision)
         except MapAccessError as exc:
             raise CommandFailure(str(exc), EXIT_OS) from exc
         except DlsikError as exc:

@@ -287,14 +287,16 @@ def _yaml(text: str, shown: str, lines: Lines) -> Any:
     return _plain(node, (), lines, shown, set())
 
 
-def _plain(node: Any, path: tuple[Any, ...], lines: Lines, shown: str, seen: set[int]) -> Any:
+def _plain(node: Any, path: tuple[Any, ...], lines: Lines, shown: str, seen: set[int], at: int = 0) -> Any:
+    """Plain values of a YAML node; ``at``: the line of the key the node is the value of."""
     import yaml
 
     line = node.start_mark.line + 1
     lines[path] = line
     where = f"obstacles: {shown}:{line}: {_dotted(path)}"
-    if id(node) in seen:
-        raise InputError(f"{where}: YAML aliases (*name) are not supported; write the value out")
+    if id(node) in seen:  # an alias: its node is the anchor's, met before
+        raise InputError(f"obstacles: {shown}:{at or line}: {_dotted(path)}: YAML aliases (*name) are not "
+                         "supported; write the value out")
     seen.add(id(node))
     if len(path) > _MAX_DEPTH:
         raise InputError(f"{where}: nested too deeply")
@@ -308,13 +310,13 @@ def _plain(node: Any, path: tuple[Any, ...], lines: Lines, shown: str, seen: set
             key = k.value  # a key is its text as written (an obstacle named 1 is "1")
             if key in out:
                 raise InputError(f"obstacles: {shown}:{k.start_mark.line + 1}: {_dotted(path)}: duplicate key {key!r}")
-            out[key] = _plain(v, path + (key,), lines, shown, seen)
+            out[key] = _plain(v, path + (key,), lines, shown, seen, k.start_mark.line + 1)
             lines.setdefault(path + (key,), k.start_mark.line + 1)
         return out
     if isinstance(node, yaml.SequenceNode):
         if node.tag != "tag:yaml.org,2002:seq":
             raise InputError(f"{where}: YAML tags ({node.tag}) are not supported")
-        return [_plain(v, path + (i,), lines, shown, seen) for i, v in enumerate(node.value)]
+        return [_plain(v, path + (i,), lines, shown, seen, line) for i, v in enumerate(node.value)]
     if node.tag not in _SCALAR_TAGS:
         raise InputError(f"{where}: YAML tags ({node.tag}) are not supported")
     if node.tag == "tag:yaml.org,2002:str":
