@@ -126,7 +126,7 @@ def _shape(spec: Any, path: tuple[Any, ...]) -> Shape:
     if not isinstance(spec, dict):
         raise _Refused(path, f"expected a mapping with a 'type' ({', '.join(_FIELDS)}), got {_show(spec)}")
     kind = spec.get("type")
-    if kind not in _FIELDS:
+    if not isinstance(kind, str) or kind not in _FIELDS:
         raise _Refused(path + ("type",), f"expected one of {', '.join(_FIELDS)}, got {_show(kind)}")
     required, optional = _FIELDS[kind]
     for key in spec:
