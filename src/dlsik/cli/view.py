@@ -63,11 +63,14 @@ def _recorded_robot(path: Path) -> str | None:
 @click.option("--eps-band", type=float, default=None,
               help="The damping band eps: the arm's colour and the gauge show sigma_min against it "
                    "(default: the recording's own, else 0.04).")
+@click.option("--obstacles", "obstacles", type=click.Path(dir_okay=False), default=None, metavar="FILE",
+              help="Obstacles in the base frame (a JSON or YAML file of named shapes): drawn with the robot's "
+                   "collision shapes, and the closest-point segments of their pairs.")
 @click.option("--verbose", is_flag=True, default=False,
               help="Log each request the server refuses or fails (and each dropped connection) as one line on stderr.")
 def view_command(robot_name: str | None, urdf: str | None, base: str | None, tip: str | None,
                  recording: str | None, targets: str | None, reach: str | None, export: str | None, port: int,
-                 host: str, eps_band: float | None, verbose: bool) -> None:
+                 host: str, eps_band: float | None, verbose: bool, obstacles: str | None = None) -> None:
     """Show ROBOT (or --urdf PATH --tip LINK) and a recorded run or IK answers in a 3D web viewer.
 
     Starts a server on http://HOST:PORT/ and prints the URL; no display is needed: open the
@@ -84,6 +87,9 @@ def view_command(robot_name: str | None, urdf: str | None, base: str | None, tip
 
         writable_file(export, "--export")  # before the scene is built
     robot = _robot(robot_name, urdf, base, tip, recording)
+    from dlsik.cli._obstacles import load_obstacles
+
+    scene = load_obstacles(obstacles)
     if urdf is not None:
         urdf = expanded_urdf(urdf)  # the viewer reads URDF (its meshes), not xacro
     if targets is not None and recording is not None:
@@ -93,17 +99,19 @@ def view_command(robot_name: str | None, urdf: str | None, base: str | None, tip
         raise click.UsageError("--reach shows one map beside one run: give a recording file, not a folder")
     # a DlsikError is bad input (exit 2; dlsik.cli names the option: "eps_band: ..." -> "--eps-band: ...")
     ik, poses = _solve(robot, targets) if targets is not None else (None, None)
-    shown = {"eps_band": eps_band, "urdf": urdf, "base": base, "ik": ik, "targets": poses, "reach": reach}
+    shown = {"eps_band": eps_band, "urdf": urdf, "base": base, "ik": ik, "targets": poses, "reach": reach,
+             "obstacles": scene}
     if export is not None:
         if folder:
-            path = viewer.export_folder(robot, recording, export, eps_band=eps_band, urdf=urdf, base=base)
+            path = viewer.export_folder(robot, recording, export, eps_band=eps_band, urdf=urdf, base=base,
+                                        obstacles=scene)
         else:
             path = viewer.export_html(robot, export, recording, **shown)
         click.echo(f"wrote {path} ({path.stat().st_size / 2**20:.1f} MiB); open it in a browser, no server needed")
         return
     if folder:
         handle = viewer.view_folder(robot, recording, eps_band=eps_band, host=host, port=port, urdf=urdf, base=base,
-                                    verbose=verbose)
+                                    verbose=verbose, obstacles=scene)
     else:
         handle = viewer.view(robot, recording, host=host, port=port, verbose=verbose, **shown)
     _serve_until_interrupted(handle, robot.name)

@@ -24,6 +24,7 @@ from dlsik.errors import InputError
 from dlsik.model import Robot
 from dlsik.model.registry import list_robots, load_robot
 from dlsik.view._check import check_eps_band
+from dlsik.view._collision import check_obstacles
 from dlsik.view._content import default_robot, folder_runs, robot_part, single_run
 from dlsik.view._page import page_html
 from dlsik.view._reachmap import MAX_VOXELS, check_map_robot, load_map, reach_scene
@@ -51,20 +52,21 @@ def _reach_part(robot: Robot, reach: Any) -> dict[str, Any] | None:
 
 def _single_page(robot: Robot, recording: Recording | str | Path | None, ik: Any, targets: Any, q: Any,
                  eps_band: float | None, urdf: str | Path | None, base: str | None,
-                 reach: Any = None) -> str:
+                 reach: Any = None, obstacles: Any = None) -> str:
     from dlsik.model.tree import require_chain
 
     require_chain(robot, "dlsik.view")
     eps = check_eps_band(eps_band)
-    part = robot_part(robot, urdf, base)
-    runs = single_run(robot, recording=recording, ik=ik, targets=targets, q=q, eps_band=eps)
+    scene = check_obstacles(obstacles)
+    part = robot_part(robot, urdf, base, scene)
+    runs = single_run(robot, recording=recording, ik=ik, targets=targets, q=q, eps_band=eps, obstacles=scene)
     return page_html(part, runs, _reach_part(robot, reach))
 
 
 def view(robot: Robot, recording: Recording | str | Path | None = None, *, ik: Any = None, targets: Any = None,
          q: Any = None, eps_band: float | None = None, host: str = _HOST, port: int = 0,
          urdf: str | Path | None = None, base: str | None = None, reach: Any = None,
-         verbose: bool = False) -> ViewerHandle:
+         verbose: bool = False, obstacles: Any = None) -> ViewerHandle:
     """Serve the viewer of ``robot`` and return its handle (``handle.url``; ``handle.close()``).
 
     Args:
@@ -87,23 +89,30 @@ def view(robot: Robot, recording: Recording | str | Path | None = None, *, ik: A
             ``MAX_VOXELS`` (20,000) of them, evenly thinned above that.
         verbose: log each request the server refuses or fails, and each connection error, as
             one line on stderr (never a traceback); quiet by default.
+        obstacles: a :class:`dlsik.Scene` or the path of an obstacle file (JSON or YAML,
+            :func:`dlsik.geometry.load_scene`): its obstacles are drawn, and the pairs with
+            them get closest-point segments. The robot's collision shapes (``robot.collision``)
+            are always drawn (a toggle on the page); a recording made with collision
+            avoidance shows per sample its smallest distance and the closest-point segment of
+            each pair whose constraint was held, in red (of the closest pair otherwise, in green).
 
     Raises:
         InputError: the recording or the map is of another robot, the port is in use, bad arguments.
     """
-    page = _single_page(robot, recording, ik, targets, q, eps_band, urdf, base, reach)
+    page = _single_page(robot, recording, ik, targets, q, eps_band, urdf, base, reach, obstacles)
     return serve(page, _no_run, host, port, count=0, verbose=verbose)
 
 
 def export_html(robot: Robot, path: str | Path, recording: Recording | str | Path | None = None, *, ik: Any = None,
                 targets: Any = None, q: Any = None, eps_band: float | None = None,
-                urdf: str | Path | None = None, base: str | None = None, reach: Any = None) -> Path:
+                urdf: str | Path | None = None, base: str | None = None, reach: Any = None,
+                obstacles: Any = None) -> Path:
     """Write the viewer page of :func:`view` to ``path`` as one self-contained HTML file.
 
     The file opens from disk (``file://``) without a server or a network. Returns the path.
-    ``reach``: a reach map to draw beside the robot, as in :func:`view`.
+    ``reach``: a reach map to draw beside the robot; ``obstacles``: a scene; as in :func:`view`.
     """
-    page = _single_page(robot, recording, ik, targets, q, eps_band, urdf, base, reach)
+    page = _single_page(robot, recording, ik, targets, q, eps_band, urdf, base, reach, obstacles)
     return _write(path, page)
 
 
@@ -120,7 +129,7 @@ def _folder_robot(robot: Robot | None, folder: str | Path) -> Robot:
 
 def view_folder(robot: Robot | None, folder: str | Path, *, eps_band: float | None = None,
                 host: str = _HOST, port: int = 0, urdf: str | Path | None = None,
-                base: str | None = None, verbose: bool = False) -> ViewerHandle:
+                base: str | None = None, verbose: bool = False, obstacles: Any = None) -> ViewerHandle:
     """Serve the recordings (``*.npz``) of ``folder`` with a run selector; each must be of ``robot``.
 
     ``robot=None``: the built-in robot named by the first recording. This is what
@@ -130,20 +139,22 @@ def view_folder(robot: Robot | None, folder: str | Path, *, eps_band: float | No
     """
     eps = check_eps_band(eps_band)
     robot = _folder_robot(robot, folder)
-    part = robot_part(robot, urdf, base)
-    runs, run = folder_runs(robot, folder, eps_band=eps, inline=False)
+    scene = check_obstacles(obstacles)
+    part = robot_part(robot, urdf, base, scene)
+    runs, run = folder_runs(robot, folder, eps_band=eps, inline=False, obstacles=scene)
     runs[0]["scene"] = run(0)  # the first run opens with the page
     return serve(page_html(part, runs), run, host, port, count=len(runs), verbose=verbose)
 
 
 def export_folder(robot: Robot | None, folder: str | Path, path: str | Path, *,
                   eps_band: float | None = None, urdf: str | Path | None = None,
-                  base: str | None = None) -> Path:
+                  base: str | None = None, obstacles: Any = None) -> Path:
     """Write the recordings of ``folder`` with a run selector to one self-contained HTML file."""
     eps = check_eps_band(eps_band)
     robot = _folder_robot(robot, folder)
-    part = robot_part(robot, urdf, base)
-    runs, _ = folder_runs(robot, folder, eps_band=eps, inline=True)
+    scene = check_obstacles(obstacles)
+    part = robot_part(robot, urdf, base, scene)
+    runs, _ = folder_runs(robot, folder, eps_band=eps, inline=True, obstacles=scene)
     return _write(path, page_html(part, runs))
 
 

@@ -9,17 +9,19 @@ from typing import Any
 import numpy as np
 
 from dlsik.clik import Recording
-from dlsik.errors import InputError
+from dlsik.errors import DlsikError, InputError
 from dlsik.model import Robot
 from dlsik.validation import check_array
 from dlsik.view._check import check_eps_band, check_recording, load_recording
+from dlsik.view._collision import obstacle_part, robot_shapes
 from dlsik.view._meshes import urdf_visuals
 from dlsik.view._scene import DEFAULT_EPS_BAND, ik_scene, pose_scene, recording_scene, robot_scene
 
 __all__ = ["default_robot", "folder_runs", "robot_part", "single_run"]
 
-def robot_part(robot: Robot, urdf: str | Path | None, base: str | None) -> dict[str, Any]:
-    """The robot's page data; meshes from ``urdf`` (default: ``robot.source`` when it is a URDF file)."""
+def robot_part(robot: Robot, urdf: str | Path | None, base: str | None, obstacles: Any = None) -> dict[str, Any]:
+    """The robot's page data; meshes from ``urdf`` (default: ``robot.source`` when it is a URDF file);
+    its collision shapes, and the obstacles of ``obstacles`` (a Scene), as placed now."""
     if not isinstance(robot, Robot):
         raise InputError(f"robot: expected a dlsik.Robot, got {type(robot).__name__}")
     if urdf is None and robot.source.lower().endswith(".urdf") and Path(robot.source).is_file():
@@ -32,6 +34,11 @@ def robot_part(robot: Robot, urdf: str | Path | None, base: str | None) -> dict[
         visuals, missing = urdf_visuals(urdf, robot.joint_names, base)
     part = robot_scene(robot, visuals)
     part["missing"] = missing
+    try:
+        part["collision"] = robot_shapes(robot)
+    except DlsikError:  # no collision model (a robot built without one): nothing to draw
+        part["collision"] = []
+    part["obstacles"] = obstacle_part(obstacles)
     return part
 
 
@@ -44,7 +51,7 @@ def band(eps_band: float | None, rec: Recording | None = None) -> float:
 
 
 def single_run(robot: Robot, *, recording: Recording | str | Path | None, ik: Any, targets: Any, q: Any,
-               eps_band: float | None) -> list[dict[str, Any]]:
+               eps_band: float | None, obstacles: Any = None) -> list[dict[str, Any]]:
     """The one run shown: a recording, an IK result (with its targets), or configurations q."""
     given = [name for name, value in (("recording", recording), ("ik", ik)) if value is not None]
     if len(given) > 1:
@@ -56,22 +63,25 @@ def single_run(robot: Robot, *, recording: Recording | str | Path | None, ik: An
         check_recording(robot, rec)
         label = str(recording) if not isinstance(recording, Recording) else (rec.robot_name or "recording")
         return [{"name": Path(label).stem, "scene": recording_scene(robot, rec, name=label,
-                                                                     eps_band=band(eps_band, rec))}]
+                                                                     eps_band=band(eps_band, rec),
+                                                                     obstacles=obstacles)}]
     if ik is not None:
         if not hasattr(ik, "q") or not hasattr(ik, "success"):
             raise InputError(f"ik: expected a dlsik.IKResult or BatchIKResult, got {type(ik).__name__}")
         count = np.atleast_2d(ik.q).shape[0]
         if targets is not None and targets.shape[0] != count:
             raise InputError(f"targets: expected {count} poses (one per IK answer), got {targets.shape[0]}")
-        return [{"name": "ik", "scene": ik_scene(robot, ik, targets, name="ik", eps_band=band(eps_band))}]
+        return [{"name": "ik", "scene": ik_scene(robot, ik, targets, name="ik", eps_band=band(eps_band),
+                                                 obstacles=obstacles)}]
     if q is None:
         q = robot.configurations.get("home", robot.mid_configuration())
     qa = check_array(q, "q", [(robot.dof,), (None, robot.dof)]).reshape(-1, robot.dof)
-    return [{"name": "pose", "scene": pose_scene(robot, qa, name="pose", eps_band=band(eps_band), targets=targets)}]
+    return [{"name": "pose", "scene": pose_scene(robot, qa, name="pose", eps_band=band(eps_band), targets=targets,
+                                                 obstacles=obstacles)}]
 
 
 def folder_runs(robot: Robot, folder: str | Path, *, eps_band: float | None,
-                inline: bool) -> tuple[list[dict[str, Any]], Callable[[int], dict[str, Any]]]:
+                inline: bool, obstacles: Any = None) -> tuple[list[dict[str, Any]], Callable[[int], dict[str, Any]]]:
     """The runs of a folder of recordings (``*.npz``, sorted by name), each checked against ``robot``.
 
     With ``inline`` every scene is in the page (for an export); otherwise the page fetches
@@ -93,7 +103,7 @@ def folder_runs(robot: Robot, folder: str | Path, *, eps_band: float | None,
         if not 0 <= index < len(paths):
             raise IndexError(index)
         rec = recordings[index]
-        return recording_scene(robot, rec, name=paths[index].stem, eps_band=band(eps_band, rec))
+        return recording_scene(robot, rec, name=paths[index].stem, eps_band=band(eps_band, rec), obstacles=obstacles)
 
     runs = [{"name": p.stem, **({"scene": run(i)} if inline else {"url": f"run/{i}.json"})}
             for i, p in enumerate(paths)]

@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from dlsik._typing import FloatArray
+from dlsik.errors import DlsikError
 from dlsik.model import Robot
 
 __all__ = ["DEFAULT_EPS_BAND", "MAX_FRAMES", "ik_scene", "pose_scene", "recording_scene", "robot_scene"]
@@ -116,14 +117,44 @@ def thinned(count: int, max_frames: int = MAX_FRAMES) -> np.ndarray:
     return np.unique(np.linspace(0, count - 1, max_frames).round().astype(np.int64))
 
 
+def _collision(robot: Robot, q: FloatArray, pairs: Any, active: Any, obstacles: Any,
+               min_distance: Any = None) -> dict[str, Any] | None:
+    """The closest-point segments per sample (:mod:`dlsik.view._collision`), or None."""
+    from dlsik.view._collision import collision_segments
+
+    if not pairs:
+        return None
+    out = collision_segments(robot, q, tuple(tuple(p) for p in pairs), active, obstacles)
+    out["min_distance"] = None if min_distance is None else _finite_list(min_distance)
+    return out
+
+
+def _pose_pairs(robot: Robot, obstacles: Any) -> tuple[tuple[str, str], ...]:
+    """The robot's pairs (self-collision, and each link against each obstacle), or () without a model."""
+    try:
+        return tuple(robot.distances(robot.mid_configuration(), obstacles).pairs)
+    except DlsikError:
+        return ()
+
+
 def recording_scene(robot: Robot, rec: Any, *, name: str, eps_band: float,
-                    max_frames: int = MAX_FRAMES) -> dict[str, Any]:
-    """A run: the recording ``rec`` (already checked against ``robot``) as scene data."""
+                    max_frames: int = MAX_FRAMES, obstacles: Any = None) -> dict[str, Any]:
+    """A run: the recording ``rec`` (already checked against ``robot``) as scene data.
+
+    A recording made with collision avoidance (``rec.collision_pairs``) also gives, per shown
+    sample, its smallest distance and the closest-point segments of its held pairs
+    (``rec.collision_active``); ``obstacles`` (a Scene) places the pairs with obstacles.
+    """
     idx = thinned(len(rec), max_frames)
     q = np.ascontiguousarray(rec.q[idx], dtype=np.float64)
     frames = _frames(robot, q)
     tip = frames[:, -1, 12:15]
+    pairs = getattr(rec, "collision_pairs", ())
+    active = getattr(rec, "collision_active", None)
+    dmin = getattr(rec, "min_distance", None)
     return {
+        "collision": _collision(robot, q, pairs, None if active is None else np.asarray(active)[idx], obstacles,
+                                None if dmin is None else np.asarray(dmin)[idx]),
         "name": name,
         "kind": "recording",
         "eps_band": float(eps_band),
@@ -135,7 +166,8 @@ def recording_scene(robot: Robot, rec: Any, *, name: str, eps_band: float,
 
 
 def pose_scene(robot: Robot, q: FloatArray, *, name: str, eps_band: float,
-               targets: FloatArray | None = None, success: np.ndarray | None = None) -> dict[str, Any]:
+               targets: FloatArray | None = None, success: np.ndarray | None = None,
+               obstacles: Any = None) -> dict[str, Any]:
     """One or more configurations q (K, n), stepped through with the slider, and target poses.
 
     ``targets`` (B, 4, 4) are drawn as frames, green where ``success`` (B,) is True and red
@@ -150,6 +182,7 @@ def pose_scene(robot: Robot, q: FloatArray, *, name: str, eps_band: float,
             ok = None if success is None else bool(success[b])
             drawn.append({"pose": _rounded_list(_column_major(targets[b])), "success": ok})
     return {
+        "collision": _collision(robot, q, _pose_pairs(robot, obstacles), None, obstacles),
         "name": name,
         "kind": "poses",
         "eps_band": float(eps_band),
@@ -161,8 +194,9 @@ def pose_scene(robot: Robot, q: FloatArray, *, name: str, eps_band: float,
     }
 
 
-def ik_scene(robot: Robot, ik: Any, targets: FloatArray | None, *, name: str, eps_band: float) -> dict[str, Any]:
+def ik_scene(robot: Robot, ik: Any, targets: FloatArray | None, *, name: str, eps_band: float,
+             obstacles: Any = None) -> dict[str, Any]:
     """An :class:`dlsik.IKResult` or :class:`dlsik.BatchIKResult` with its target pose(s)."""
     q = np.atleast_2d(np.asarray(ik.q, dtype=np.float64))
     success = np.atleast_1d(np.asarray(ik.success, dtype=bool))
-    return pose_scene(robot, q, name=name, eps_band=eps_band, targets=targets, success=success)
+    return pose_scene(robot, q, name=name, eps_band=eps_band, targets=targets, success=success, obstacles=obstacles)

@@ -135,7 +135,103 @@
     $("dlsik-time").value = String(k);
     $("dlsik-clock").textContent = sc.kind === "recording" ? "t = " + s.t[k].toFixed(3) + " s"
                                                          : "solution " + (k + 1) + " / " + sc.frames.length;
+    showCollision(k);
     viewer.set_dirty();
+  }
+
+  // collision: the robot's shapes (moved with their frames), the obstacles, and per sample the
+  // closest-point segments of the pairs (red: the pair's constraint was held; green: the closest pair)
+  const shapeMaterial = lambert([0.95, 0.6, 0.1], 0.3);
+  const obstacleMaterial = lambert([0.6, 0.15, 0.15], 0.45);
+  function canonical(s, material) {
+    const group = new THREE.Group();
+    if (s.shape === "sphere") {
+      group.add(new THREE.Mesh(new THREE.SphereGeometry(s.radius, 20, 12), material));
+    } else if (s.shape === "capsule") {
+      const body = new THREE.Mesh(new THREE.CylinderGeometry(s.radius, s.radius, s.length, 20, 1, true), material);
+      group.add(body);
+      [-0.5, 0.5].forEach(function (end) {
+        const cap = new THREE.Mesh(new THREE.SphereGeometry(s.radius, 20, 12), material);
+        cap.position.set(0, end * s.length, 0);
+        group.add(cap);
+      });
+    } else if (s.shape === "box") {
+      group.add(new THREE.Mesh(new THREE.BoxGeometry(s.size[0], s.size[1], s.size[2]), material));
+    } else {  // a plane: a square of the half-space's face, 3 reaches wide
+      group.add(new THREE.Mesh(new THREE.PlaneGeometry(3 * R, 3 * R), material));
+      const edge = new THREE.Mesh(new THREE.PlaneGeometry(3 * R, 3 * R), material);
+      edge.rotation.x = Math.PI;  // seen from below too
+      group.add(edge);
+    }
+    return group;
+  }
+  const collision = { shapes: [], obstacles: [], segments: null, drawn: 0, held: 0 };
+  const shapeGroup = new THREE.Group();
+  (robot.collision || []).forEach(function (s) {
+    const o = canonical(s, shapeMaterial);
+    o.matrixAutoUpdate = false;
+    o.userData = { frame: s.frame, offset: new THREE.Matrix4().fromArray(s.offset), link: s.link };
+    collision.shapes.push(o);
+    shapeGroup.add(o);
+  });
+  viewer.set_object(["dlsik", "collision", "shapes"], shapeGroup);
+  const obstacleGroup = new THREE.Group();
+  (robot.obstacles || []).forEach(function (s) {
+    const o = canonical(s, obstacleMaterial);
+    o.matrixAutoUpdate = false;
+    o.matrix.fromArray(s.offset);
+    o.userData = { name: s.name };
+    collision.obstacles.push(o);
+    obstacleGroup.add(o);
+  });
+  viewer.set_object(["dlsik", "collision", "obstacles"], obstacleGroup);
+  const MAX_SEGMENTS = 64;
+  const segGeometry = new THREE.BufferGeometry();
+  segGeometry.setAttribute("position", new THREE.Float32BufferAttribute(new Float32Array(6 * MAX_SEGMENTS), 3));
+  segGeometry.setAttribute("color", new THREE.Float32BufferAttribute(new Float32Array(6 * MAX_SEGMENTS), 3));
+  segGeometry.setDrawRange(0, 0);
+  collision.segments = new THREE.LineSegments(segGeometry, new THREE.LineBasicMaterial({ vertexColors: true }));
+  collision.segments.frustumCulled = false;
+  viewer.set_object(["dlsik", "collision", "segments"], collision.segments);
+  if (collision.shapes.length || collision.obstacles.length) $("dlsik-collision-label").hidden = false;
+  const HELD = [0.9, 0.05, 0.05], CLOSEST = [0.1, 0.65, 0.2];
+
+  function showCollision(k) {
+    const sc = state.scene, on = $("dlsik-collision").checked;
+    const m = new THREE.Matrix4();
+    collision.shapes.forEach(function (o) {
+      m.fromArray(frameAt(k, o.userData.frame));
+      o.matrix.multiplyMatrices(m, o.userData.offset);
+      o.matrixWorldNeedsUpdate = true;
+      o.visible = on;
+    });
+    collision.obstacles.forEach(function (o) { o.visible = on; });
+    const c = sc.collision, rows = c ? c.segments[k] : [];
+    const pos = segGeometry.attributes.position, col = segGeometry.attributes.color;
+    const count = Math.min(rows.length, MAX_SEGMENTS);
+    let held = 0;
+    for (let i = 0; i < count; i++) {
+      const r = rows[i], rgb = r[6] ? HELD : CLOSEST;
+      if (r[6]) held++;
+      pos.setXYZ(2 * i, r[0], r[1], r[2]);
+      pos.setXYZ(2 * i + 1, r[3], r[4], r[5]);
+      col.setXYZ(2 * i, rgb[0], rgb[1], rgb[2]);
+      col.setXYZ(2 * i + 1, rgb[0], rgb[1], rgb[2]);
+    }
+    pos.needsUpdate = true;
+    col.needsUpdate = true;
+    segGeometry.setDrawRange(0, 2 * count);
+    collision.segments.visible = on;
+    collision.drawn = count;
+    collision.held = held;
+    let note = "";
+    if (c) {
+      const d = c.min_distance ? c.min_distance[k] : c.closest[k];
+      if (d !== null && d !== undefined) note = "min distance " + (1000 * d).toFixed(1) + " mm";
+      if (held) note += "; " + held + " pair" + (held > 1 ? "s" : "") + " held";
+      if (c.missing.length) note += "; obstacles not given: " + c.missing.join(", ");
+    }
+    $("dlsik-collision-note").textContent = note;
   }
 
   function useScene(sc) {
@@ -210,6 +306,7 @@
     show(k);
   });
   $("dlsik-ellipsoid").addEventListener("change", function () { show(state.k); });
+  $("dlsik-collision").addEventListener("change", function () { show(state.k); });
   let note = "";
   if (robot.missing.indexOf("*") >= 0) note = "; the URDF's chain has other joints, simple links drawn";
   else if (robot.missing.length > 0) note = "; meshes missing for " + robot.missing.join(", ") + ", simple links drawn";
@@ -241,7 +338,7 @@
   if (map) $("dlsik-map").addEventListener("change", function () { colourMap($("dlsik-map").value); });
 
   window.dlsikViewer = {
-    colourMap: colourMap,
+    colourMap: colourMap, collision: collision,
     viewer: viewer, state: state, show: show, selectRun: selectRun, setPlaying: setPlaying,
     ready: selectRun(0).then(function () { requestAnimationFrame(tick); return true; }),
   };

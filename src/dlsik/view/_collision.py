@@ -1,0 +1,189 @@
+"""What the viewer draws of collision: the robot's collision shapes, the scene's obstacles, and
+per sample the closest-point segments of the checked pairs (coloured when their constraint holds).
+
+Shapes are read from ``robot.collision`` (its :class:`dlsik.model.collision.CollisionModel`:
+each shape with the body it moves with); each is drawn as a canonical three.js geometry placed
+by ``frames[k][frame] @ offset``, ``frames`` being the page's per-sample frames (the base pose,
+then ``robot.frames(q)``), so the page moves them with the arm without computing anything.
+Canonical geometries: a capsule of radius r and length L lies along y from -L/2 to L/2 (a
+cylinder and two balls), a box is centred with its sides along the axes, a sphere is centred.
+
+Segments: per shown sample, the closest points of each pair whose damper constraint was held
+(``Recording.collision_active``) and of the closest pair, from :func:`dlsik.geometry.distance`
+on the placed shapes (the kernels' own closest points): ``[ax, ay, az, bx, by, bz, active]``
+[m]. A pair with an obstacle that the page was not given is left out (and named in
+``missing``).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from dlsik._typing import FloatArray
+from dlsik.errors import InputError
+from dlsik.geometry import Box, Capsule, Plane, Scene, Sphere, distance
+from dlsik.geometry.shapes import Shape, shape_from_row
+from dlsik.model import Robot
+
+__all__ = ["MAX_PAIR_CHECKS", "collision_segments", "obstacle_part", "robot_shapes", "shape_offsets"]
+
+MAX_PAIR_CHECKS = 200_000  # (samples x pairs) above which only the held pairs' segments are computed
+
+
+def _column_major(T: FloatArray) -> list[float]:
+    return np.round(np.asarray(T, dtype=np.float64).T.reshape(16), 7).tolist()
+
+
+def _canonical(shape: Shape) -> tuple[FloatArray, dict[str, Any]]:
+    """The pose (4, 4) of a shape's canonical geometry and its sizes [m]."""
+    T = np.eye(4)
+    if isinstance(shape, Sphere):
+        T[:3, 3] = shape.center
+        return T, {"shape": "sphere", "radius": float(shape.radius)}
+    if isinstance(shape, Capsule):
+        d = shape.b - shape.a
+        length = float(np.linalg.norm(d))
+        T[:3, 3] = 0.5 * (shape.a + shape.b)
+        if length > 1e-12:  # rotate y onto the segment's direction
+            y = d / length
+            x = np.cross(y, [0.0, 0.0, 1.0]) if abs(y[2]) < 0.9 else np.cross(y, [1.0, 0.0, 0.0])
+            x /= np.linalg.norm(x)
+            T[:3, 0], T[:3, 1], T[:3, 2] = x, y, np.cross(x, y)
+        return T, {"shape": "capsule", "radius": float(shape.radius), "length": length}
+    if isinstance(shape, Box):
+        return np.array(shape.pose), {"shape": "box", "size": shape.size.tolist()}
+    raise InputError(f"shape: a robot's collision shape is a sphere, capsule or box, got {type(shape).__name__}")
+
+
+def shape_offsets(robot: Robot) -> list[tuple[int, int, Shape, FloatArray]]:
+    """Per collision shape: (link index, page frame index, the shape in its body's frame, the
+    transform from the page frame to that body frame).
+
+    Body k >= 1 moves with joint k - 1's child frame ``robot.frames(q)[k - 1]`` (page frame k);
+    the model keeps its shapes in the kernels' body frame, ``robot.frames`` applies the chain's
+    fixed frame corrections, so the offset undoes that correction. Body 0 is the base: its
+    shapes are in base coordinates and page frame 0 is the base pose.
+    """
+    model = robot.collision
+    out = []
+    fix = robot._frame_fix  # the chain's fixed child-frame corrections (robot.frames' last step)
+    for s in range(model.shapes.kinds.shape[0]):
+        body = int(model.shapes.body[s])
+        shape = shape_from_row(int(model.shapes.kinds[s]), model.shapes.local[s])
+        offset = np.linalg.inv(robot.base) if body == 0 else np.linalg.inv(fix[body - 1])
+        out.append((int(model.shape_link[s]), body, shape, offset))
+    return out
+
+
+def robot_shapes(robot: Robot) -> list[dict[str, Any]]:
+    """The robot's collision shapes as page data: link name, page frame, offset (column-major) and sizes."""
+    model = robot.collision
+    drawn = []
+    for link, frame, shape, offset in shape_offsets(robot):
+        T, sizes = _canonical(shape)
+        drawn.append({"link": model.links[link].link, "frame": frame, "offset": _column_major(offset @ T), **sizes})
+    return drawn
+
+
+def obstacle_part(scene: Scene | None) -> list[dict[str, Any]]:
+    """The scene's obstacles as page data, placed as they are now (base frame)."""
+    if scene is None:
+        return []
+    drawn = []
+    for name in scene.names:
+        shape = scene.shape(name)
+        if isinstance(shape, Plane):
+            T = np.eye(4)
+            T[:3, 3] = shape.point
+            z = shape.normal
+            x = np.cross(z, [0.0, 1.0, 0.0]) if abs(z[1]) < 0.9 else np.cross(z, [1.0, 0.0, 0.0])
+            x /= np.linalg.norm(x)
+            T[:3, 0], T[:3, 1], T[:3, 2] = x, np.cross(z, x), z  # the plane is z = 0 of this frame
+            drawn.append({"name": name, "shape": "plane", "offset": _column_major(T)})
+            continue
+        T, sizes = _canonical(shape)
+        drawn.append({"name": name, "offset": _column_major(T), **sizes})
+    return drawn
+
+
+def check_obstacles(obstacles: Any) -> Scene | None:
+    """``obstacles``: None, a :class:`dlsik.Scene`, or the path of an obstacle file."""
+    if obstacles is None or isinstance(obstacles, Scene):
+        return obstacles
+    from pathlib import Path
+
+    if isinstance(obstacles, (str, Path)):
+        from dlsik.geometry import load_scene
+
+        return load_scene(obstacles)
+    raise InputError(f"obstacles: expected a dlsik.Scene, an obstacle file's path or None, got {type(obstacles).__name__}")
+
+
+class _Placer:
+    """The placed shapes of each link at one configuration, and pair closest points."""
+
+    def __init__(self, robot: Robot, scene: Scene | None) -> None:
+        self.robot = robot
+        self.scene = scene
+        self.parts = shape_offsets(robot)
+        self.names = [lc.link for lc in robot.collision.links]
+
+    def place(self, q: FloatArray) -> dict[str, list[Shape]]:
+        frames = self.robot.frames(q)
+        placed: dict[str, list[Shape]] = {}
+        for link, body, shape, offset in self.parts:
+            T = self.robot.base if body == 0 else frames[body - 1]
+            placed.setdefault(self.names[link], []).append(shape.placed(T @ offset))
+        return placed
+
+    def closest(self, placed: dict[str, list[Shape]], a: str, b: str) -> tuple[float, FloatArray, FloatArray] | None:
+        sa = placed.get(a)
+        if self.scene is not None and b in self.scene:
+            sb = [self.scene.shape(b)]
+        else:
+            sb = placed.get(b)
+        if not sa or not sb:
+            return None
+        best = None
+        for x in sa:
+            for y in sb:
+                r = distance(x, y)
+                if best is None or r.distance < best[0]:
+                    best = (float(r.distance), r.point_a, r.point_b)
+        return best
+
+
+def collision_segments(robot: Robot, q: FloatArray, pairs: tuple[tuple[str, str], ...], active: Any,
+                       scene: Scene | None) -> dict[str, Any]:
+    """Per sample k of q (K, n): the segments of the held pairs (``active`` (K, G) bool or None)
+    and of the closest pair of ``pairs`` (all of them when K x G <= MAX_PAIR_CHECKS), with that
+    closest distance [m] (None when no pair could be placed)."""
+    placer = _Placer(robot, scene)
+    missing = sorted({b for a, b in pairs if b not in placer.names and (scene is None or b not in scene)})
+    K, G = q.shape[0], len(pairs)
+    every = K * G <= MAX_PAIR_CHECKS
+    segments: list[list[list[float]]] = []
+    closest: list[float | None] = []
+    for k in range(K):
+        placed = placer.place(q[k])
+        held = set() if active is None else set(np.flatnonzero(active[k]).tolist())
+        look = range(G) if every else sorted(held)
+        best = None
+        rows = []
+        for g in look:
+            got = placer.closest(placed, *pairs[g])
+            if got is None:
+                continue
+            if g in held:
+                rows.append([*np.round(got[1], 5).tolist(), *np.round(got[2], 5).tolist(), 1])
+            if best is None or got[0] < best[0]:
+                best = (got[0], g, got)
+        if best is not None and best[1] not in held:
+            got = best[2]
+            rows.append([*np.round(got[1], 5).tolist(), *np.round(got[2], 5).tolist(), 0])
+        segments.append(rows)
+        closest.append(None if best is None or not math.isfinite(best[0]) else round(best[0], 6))
+    return {"pairs": [list(p) for p in pairs], "segments": segments, "closest": closest, "missing": missing}

@@ -1,0 +1,122 @@
+"""The viewer's collision drawing: the robot's collision shapes and the obstacles where dlsik has
+them, a recording's held pairs as red closest-point segments, played back in a real browser."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import OpenPage, changed_fraction
+
+import dlsik
+from dlsik.geometry import Plane, Scene, Sphere, distance
+from dlsik.geometry.shapes import Box, Capsule
+from dlsik.view import export_html
+from dlsik.view._content import robot_part
+from dlsik.view._scene import recording_scene
+
+Q0 = np.array([0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8])  # a Panda above its table, clear of the ball
+LINE = np.array([0.3, 0.0, 0.0])
+
+
+@pytest.fixture(scope="module")
+def panda() -> dlsik.Robot:
+    return dlsik.load_robot("panda")
+
+
+@pytest.fixture(scope="module")
+def scene(panda: dlsik.Robot) -> Scene:
+    p = panda.fk(Q0)[:3, 3]
+    return Scene({"ball": Sphere(p + 0.5 * LINE + np.array([0.0, 0.0, 0.02]), 0.05),
+                  "table": Plane([0.0, 0.0, 0.0], [0.0, 0.0, 1.0])})
+
+
+@pytest.fixture(scope="module")
+def guarded_run(panda: dlsik.Robot, scene: Scene) -> dlsik.Recording:
+    """0.6 s along a line through a ball: the collision constraints hold the hand off it."""
+    T1 = panda.fk(Q0)
+    T1[:3, 3] += LINE
+    traj = dlsik.Trajectory.line(panda.fk(Q0), T1, 0.6)
+    return dlsik.track(panda, traj, Q0, dt=1e-3, collision=dlsik.Collision(scene, min_distance=0.01))
+
+
+def _matrix(flat: list[float]) -> np.ndarray:
+    return np.array(flat, dtype=float).reshape(4, 4).T
+
+
+def _placed(part_shape: dict, frames: np.ndarray):  # type: ignore[no-untyped-def]
+    """The shape the page draws: its canonical geometry placed by frames[frame] @ offset."""
+    T = frames[part_shape["frame"]] @ _matrix(part_shape["offset"])
+    if part_shape["shape"] == "sphere":
+        return Sphere(T[:3, 3], part_shape["radius"])
+    if part_shape["shape"] == "box":
+        return Box(T, part_shape["size"])
+    half = 0.5 * part_shape["length"] * T[:3, 1]
+    return Capsule(T[:3, 3] - half, T[:3, 3] + half, part_shape["radius"])
+
+
+@pytest.mark.parametrize("name", ["panda", "ur5"])
+def test_the_drawn_shapes_are_the_robot_s_own(name: str) -> None:
+    robot = dlsik.load_robot(name)
+    part = robot_part(robot, None, None)
+    assert len(part["collision"]) == robot.collision.shapes.kinds.shape[0] > 0
+    ball = Sphere([0.3, 0.2, 0.4], 0.05)
+    for q in (robot.mid_configuration(), robot.mid_configuration() + 0.4):
+        frames = np.concatenate([robot.base[None], robot.frames(q)])  # the page's frames: base, then robot.frames
+        d = robot.distances(q, Scene({"ball": ball}))
+        for link in {s["link"] for s in part["collision"]}:
+            drawn = min(distance(_placed(s, frames), ball).distance for s in part["collision"] if s["link"] == link)
+            assert drawn == pytest.approx(d.distance[d.pairs.index((link, "ball"))], abs=1e-6)
+
+
+def test_obstacles_are_drawn_where_the_scene_has_them(panda: dlsik.Robot, scene: Scene) -> None:
+    part = robot_part(panda, None, None, scene)
+    ball, table = part["obstacles"]
+    assert ball["name"] == "ball" and ball["shape"] == "sphere" and ball["radius"] == 0.05
+    np.testing.assert_allclose(_matrix(ball["offset"])[:3, 3], scene.shape("ball").center, atol=1e-7)
+    assert table["shape"] == "plane" and np.allclose(_matrix(table["offset"])[:3, 2], [0, 0, 1])
+
+
+def test_a_recording_s_held_pairs_have_red_segments(panda: dlsik.Robot, scene: Scene,
+                                                    guarded_run: dlsik.Recording) -> None:
+    rec = guarded_run
+    assert rec.collision_active is not None and rec.collision_active.any()
+    data = recording_scene(panda, rec, name="run", eps_band=0.04, obstacles=scene)["collision"]
+    assert [tuple(p) for p in data["pairs"]] == list(rec.collision_pairs) and data["missing"] == []
+    np.testing.assert_allclose(np.array(data["min_distance"], dtype=float), rec.min_distance, rtol=1e-5)
+    for k in np.flatnonzero(rec.collision_active.any(axis=1))[::25]:
+        rows = data["segments"][k]
+        held = [r for r in rows if r[6] == 1]
+        assert len(held) == int(rec.collision_active[k].sum())
+        for r in held:  # each segment joins two closest points: its length is the pair's distance
+            assert np.linalg.norm(np.subtract(r[3:6], r[0:3])) < 0.1 + 1e-4  # within the influence distance
+    without = recording_scene(panda, rec, name="run", eps_band=0.04)["collision"]
+    assert without["missing"] == ["ball", "table"]  # the pairs with obstacles cannot be placed without the scene
+
+
+def test_the_page_plays_the_collision_fields_back(open_page: OpenPage, panda: dlsik.Robot, scene: Scene,
+                                                  guarded_run: dlsik.Recording, tmp_path: Path) -> None:
+    path = export_html(panda, tmp_path / "guarded.html", guarded_run, obstacles=scene)
+    page = open_page.open(path.resolve().as_uri())
+    counts = page.page.evaluate("[dlsikViewer.collision.shapes.length, dlsikViewer.collision.obstacles.length]")
+    assert counts == [len(robot_part(panda, None, None)["collision"]), 2]
+    k = int(np.flatnonzero(guarded_run.collision_active.any(axis=1))[0])
+    page.move_slider(k)
+    page.settle()
+    held = page.page.evaluate("dlsikViewer.collision.held")
+    assert held == int(guarded_run.collision_active[k].sum()) > 0
+    red = page.page.evaluate("Array.from(dlsikViewer.collision.segments.geometry.attributes.color.array.slice(0, 3))")
+    assert red == pytest.approx([0.9, 0.05, 0.05], abs=1e-6)
+    note = page.page.locator("#dlsik-collision-note").text_content()
+    assert note.startswith(f"min distance {guarded_run.min_distance[k] * 1e3:.1f} mm") and "held" in note
+    shown = page.scene_pixels()
+    page.page.locator("#dlsik-collision").uncheck()
+    hidden = page.scene_pixels()
+    assert changed_fraction(shown, hidden) > 0.002, "the shapes and obstacles are not drawn"
+    free = int(np.flatnonzero(~guarded_run.collision_active.any(axis=1))[0])
+    page.page.locator("#dlsik-collision").check()
+    page.move_slider(free)
+    page.settle()
+    assert page.page.evaluate("dlsikViewer.collision.held") == 0
+    assert page.errors == []
