@@ -120,3 +120,25 @@ def test_the_page_plays_the_collision_fields_back(open_page: OpenPage, panda: dl
     page.settle()
     assert page.page.evaluate("dlsikViewer.collision.held") == 0
     assert page.errors == []
+
+
+def test_dlsik_view_draws_an_obstacle_file(tmp_path: Path) -> None:
+    import json
+
+    from click.testing import CliRunner
+
+    from dlsik.cli import main
+
+    cell = tmp_path / "cell.yaml"
+    cell.write_text("obstacles:\n  ball: {type: sphere, center: [0.4, 0.0, 0.4], radius: 0.05}\n"
+                    "  table: {type: plane, point: [0, 0, 0], normal: [0, 0, 1]}\n")
+    out = tmp_path / "cell.html"
+    res = CliRunner().invoke(main, ["view", "panda", "--obstacles", str(cell), "--export", str(out)])
+    assert res.exit_code == 0, res.output
+    page = out.read_text(encoding="utf-8")
+    data = json.loads(page.split("window.DLSIK = ", 1)[1].split(";</script>", 1)[0])
+    assert [o["name"] for o in data["robot"]["obstacles"]] == ["ball", "table"]
+    assert data["runs"][0]["scene"]["collision"]["closest"][0] is not None  # the closest pair's segment
+    cell.write_text("obstacles:\n  ball: {type: sphere, center: [0.4, 0.0], radius: 0.05}\n")
+    bad = CliRunner().invoke(main, ["view", "panda", "--obstacles", str(cell), "--export", str(out)])
+    assert bad.exit_code == 2 and "cell.yaml:2: obstacles.ball.center: expected a list of 3 numbers" in bad.output
