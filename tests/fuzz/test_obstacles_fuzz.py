@@ -28,7 +28,7 @@ from dlsik.geometry import Scene, load_scene, scene_from_dict, scene_to_dict
 from dlsik.geometry.files import MAX_EXTENT
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from test_files_fuzz import _mutate, mutations  # noqa: E402
+from test_files_fuzz import _mutate, mutations
 
 LONG = os.environ.get("DLSIK_FUZZ", "") == "long"
 FUZZ = settings(

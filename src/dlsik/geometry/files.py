@@ -83,7 +83,7 @@ def _number(value: Any, path: tuple[Any, ...], low: float = -MAX_EXTENT, high: f
         raise _Refused(path, f"expected {what} [m], got {_show(value)}")
     x = float(value)
     if not math.isfinite(x):
-        raise _Refused(path, f"expected a finite {what[2:] if what.startswith('a ') else what}, got {x}")
+        raise _Refused(path, f"expected a finite {what.removeprefix('a ')}, got {x}")
     if not low <= x <= high:
         raise _Refused(path, f"expected {what} in [{low:g}, {high:g}] m, got {x:g}")
     return x
@@ -136,7 +136,7 @@ def _shape(spec: Any, path: tuple[Any, ...]) -> Shape:
     for key in required:
         if key not in spec:
             raise _Refused(path, f"missing field {key!r} of a {kind} (fields: {', '.join(required + optional)})")
-    length = lambda key: _number(spec[key], path + (key,), 0.0, MAX_EXTENT, "a length")  # noqa: E731
+    length = lambda key: _number(spec[key], path + (key,), 0.0, MAX_EXTENT, "a length")
     if kind == "sphere":
         return Sphere(_vector(spec["center"], path + ("center",)), length("radius"))
     if kind == "capsule":
