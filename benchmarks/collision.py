@@ -543,9 +543,7 @@ def main() -> None:
         res.figures["arms"][name] = rows
     print(f"\nload after: {tuple(round(x, 2) for x in os.getloadavg())}")
     res.figures["mjcf_and_urdf_folder"] = str(folder)
-    path = res.write(output_path(args, "collision"))
-    if path is not None:
-        print(f"results: {path}")
+    res.write(output_path(args, "collision"))
 
 
 if __name__ == "__main__":
