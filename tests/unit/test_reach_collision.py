@@ -151,3 +151,21 @@ def test_a_moved_obstacle_is_recorded_where_it_is(ur5: dlsik.Robot) -> None:
 def test_collision_must_be_a_collision(ur5: dlsik.Robot, bad: object) -> None:
     with pytest.raises(dlsik.InputError, match="collision: expected"):
         reach.compute(ur5, collision=bad, **SMALL)
+
+
+@pytest.mark.parametrize(("value", "match"), [
+    ({"min_distance": 0.01, "self_collision": True}, r"collision: expected the fields"),
+    ({"min_distance": -1.0, "self_collision": True, "scene": None}, r"min_distance"),
+    ({"min_distance": 0.01, "self_collision": True,
+      "scene": {"obstacles": {"t": {"type": "plane", "point": [0, 0, 0], "normal": [0, 0, 0]}}}},
+     r"collision\.scene: obstacles\.t\.normal: expected a non-zero normal"),
+])
+def test_a_crafted_collision_key_is_a_damaged_map(ur5: dlsik.Robot, table: dlsik.Collision, tmp_path: Path,
+                                                 value: object, match: str) -> None:
+    out = tmp_path / "map.zarr"
+    reach.compute(ur5, collision=table, out=out, max_blocks=0, **SMALL)
+    meta = json.loads((out / "zarr.json").read_text())
+    meta["attributes"]["dlsik_reach"]["key"]["settings"]["collision"] = value
+    (out / "zarr.json").write_text(json.dumps(meta))
+    with pytest.raises(reach.MapDamagedError, match=match):
+        reach.load(out)
