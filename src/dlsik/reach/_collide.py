@@ -22,6 +22,7 @@ depend on the block, the engine or the thread.
 from __future__ import annotations
 
 import json
+import threading
 from typing import Any
 
 import numba as nb
@@ -34,6 +35,10 @@ from dlsik.ik._kernels import N_STATE, ST_BEST, _project, solve_attempts
 from dlsik.reach._kernels import _measure, first_start
 
 __all__ = ["collision_description", "free_check_of", "measure_list", "resume", "solve_free", "solve_keep"]
+
+# the batched distances run on all cores: blocks solved in threads take turns (numba's workqueue
+# threading layer, used where OpenMP and TBB are missing, must not be entered by two threads at once)
+_DISTANCES = threading.Lock()
 
 
 @nb.njit(cache=True, inline="always")
@@ -176,11 +181,9 @@ def solve_free(robot: Any, check: Any, head: tuple[Any, ...], P: FloatArray, vox
     keep, again = (solve_keep_serial, resume_serial) if serial else (solve_keep, resume)
     keep(*head, P, voxel_ids, R, Q, states, found)
     todo = np.flatnonzero(found >= 0)
-    attempts = head[-1]
-    for _ in range(attempts):
-        if todo.size == 0:
-            break
-        d = check.distances(Q[todo])
+    while todo.size:  # each round moves every target in collision to a later attempt, or to none
+        with _DISTANCES:
+            d = check.distances(Q[todo])
         clear = d.min(axis=1) >= check.min_distance if d.shape[1] else np.ones(todo.size, dtype=bool)
         hit = todo[~clear]
         if hit.size == 0:
