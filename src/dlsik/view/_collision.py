@@ -28,10 +28,7 @@ from dlsik.geometry import Box, Capsule, Plane, Scene, Sphere, distance
 from dlsik.geometry.shapes import Shape, shape_from_row
 from dlsik.model import Robot
 
-__all__ = ["MAX_PAIR_CHECKS", "collision_segments", "obstacle_part", "robot_shapes", "shape_offsets"]
-
-MAX_PAIR_CHECKS = 200_000  # (samples x pairs) above which only the held pairs' segments are computed
-
+__all__ = ["collision_segments", "obstacle_part", "robot_shapes", "shape_offsets"]
 
 def _column_major(T: FloatArray) -> list[float]:
     return np.round(np.asarray(T, dtype=np.float64).T.reshape(16), 7).tolist()
@@ -159,31 +156,36 @@ class _Placer:
 def collision_segments(robot: Robot, q: FloatArray, pairs: tuple[tuple[str, str], ...], active: Any,
                        scene: Scene | None) -> dict[str, Any]:
     """Per sample k of q (K, n): the segments of the held pairs (``active`` (K, G) bool or None)
-    and of the closest pair of ``pairs`` (all of them when K x G <= MAX_PAIR_CHECKS), with that
-    closest distance [m] (None when no pair could be placed)."""
+    and of the closest pair of ``pairs`` that can be placed, with that closest distance [m]
+    (None when none can be). The closest pair is found with ``robot.distances`` on all samples
+    at once; only the drawn pairs' closest points are computed."""
     placer = _Placer(robot, scene)
     missing = sorted({b for a, b in pairs if b not in placer.names and (scene is None or b not in scene)})
-    K, G = q.shape[0], len(pairs)
-    every = K * G <= MAX_PAIR_CHECKS
+    K = q.shape[0]
+    d = robot.distances(q, scene)
+    column = {p: i for i, p in enumerate(d.pairs)}
+    cols = np.array([column.get(tuple(p), -1) for p in pairs], dtype=np.int64)
+    placed_cols = np.flatnonzero(cols >= 0)
+    D = d.distance.reshape(K, -1)[:, cols[placed_cols]] if placed_cols.size else np.zeros((K, 0))
     segments: list[list[list[float]]] = []
     closest: list[float | None] = []
     for k in range(K):
         placed = placer.place(q[k])
-        held = set() if active is None else set(np.flatnonzero(active[k]).tolist())
-        look = range(G) if every else sorted(held)
-        best = None
+        held = [] if active is None else np.flatnonzero(active[k]).tolist()
         rows = []
-        for g in look:
+        for g in held:
             got = placer.closest(placed, *pairs[g])
-            if got is None:
-                continue
-            if g in held:
+            if got is not None:
                 rows.append([*np.round(got[1], 5).tolist(), *np.round(got[2], 5).tolist(), 1])
-            if best is None or got[0] < best[0]:
-                best = (got[0], g, got)
-        if best is not None and best[1] not in held:
-            got = best[2]
-            rows.append([*np.round(got[1], 5).tolist(), *np.round(got[2], 5).tolist(), 0])
+        best = None
+        if placed_cols.size:
+            j = int(np.argmin(D[k]))
+            g = int(placed_cols[j])
+            best = float(D[k, j])
+            if g not in held:
+                got = placer.closest(placed, *pairs[g])
+                if got is not None:
+                    rows.append([*np.round(got[1], 5).tolist(), *np.round(got[2], 5).tolist(), 0])
         segments.append(rows)
-        closest.append(None if best is None or not math.isfinite(best[0]) else round(best[0], 6))
+        closest.append(None if best is None or not math.isfinite(best) else round(best, 6))
     return {"pairs": [list(p) for p in pairs], "segments": segments, "closest": closest, "missing": missing}

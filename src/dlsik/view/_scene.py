@@ -130,11 +130,14 @@ def _collision(robot: Robot, q: FloatArray, pairs: Any, active: Any, obstacles: 
 
 
 def _pose_pairs(robot: Robot, obstacles: Any) -> tuple[tuple[str, str], ...]:
-    """The robot's pairs (self-collision, and each link against each obstacle), or () without a model."""
+    """The robot's checked pairs (self-collision, and each moving link against each obstacle: the
+    base's own shapes against obstacles are left out, as in the collision check), or () without a model."""
     try:
-        return tuple(robot.distances(robot.mid_configuration(), obstacles).pairs)
+        pairs = robot.distances(robot.mid_configuration(), obstacles).pairs
+        model = robot.collision
     except DlsikError:
         return ()
+    return tuple(p for p in pairs if obstacles is None or p[1] not in obstacles or model.link(p[0]).body > 0)
 
 
 def recording_scene(robot: Robot, rec: Any, *, name: str, eps_band: float,
