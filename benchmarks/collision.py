@@ -17,7 +17,7 @@ frame (position and orientation) and a posture task towards the start:
   ``solve_ik(..., solver="daqp")``;
 - pink: the same shapes as a Pinocchio ``GeometryModel`` (coal capsules, spheres, boxes, the table
   a coal ``Halfspace``), dlsik's shape pairs, ``SelfCollisionBarrier`` over all of them
-  (d_min 1 cm) with ``ConfigurationLimit`` + ``VelocityLimit``, daqp;
+  (d_min 1 cm, gain 1/dt: its continuous-time dh/dt >= -gain h is dlsik's damper with xi = 1) with ``ConfigurationLimit`` + ``VelocityLimit``, daqp;
 - placo and EmbodiK, in ``.venv-peers-cpp`` (they pin Pinocchio 3.8; ``make peers-venv``) as
   subprocesses of this run (``benchmarks/_collision_cpp.py``): a URDF written here with the same
   shapes as ``<collision>`` elements and the obstacles as links fixed to the base (URDF has no
@@ -214,6 +214,8 @@ def write_mjcf(arm: Arm, folder: Path) -> Path:
                             pos=arm.ball.center)
     spec.worldbody.add_geom(name="table", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[2.0, 2.0, 0.01],
                             pos=[0.0, 0.0, arm.table])
+    for geom in spec.geoms:  # every geom may collide (mink filters pairs by contype/conaffinity)
+        geom.contype, geom.conaffinity = 1, 1
     path = folder / f"{arm.name}_collision.xml"
     spec.compile()
     path.write_text(spec.to_xml(), encoding="utf-8")
@@ -225,8 +227,6 @@ def _mink_runner(arm: Arm, folder: Path):  # type: ignore[no-untyped-def]
     import mujoco
 
     model = mujoco.MjModel.from_xml_path(str(write_mjcf(arm, folder)))
-    for i in range(model.ngeom):  # every geom may collide (mink checks contype/conaffinity)
-        model.geom_contype[i] = model.geom_conaffinity[i] = 1
     groups: dict[str, list[str]] = {}
     for g, link, _, _ in arm.shapes:
         groups.setdefault(link, []).append(g)
@@ -302,7 +302,8 @@ def _pink_runner(arm: Arm):  # type: ignore[no-untyped-def]
         frame = pink.FrameTask(arm.tip, position_cost=1.0, orientation_cost=1.0)
         posture = pink.PostureTask(cost=1e-3)
         posture.set_target(q0.copy())
-        barrier = SelfCollisionBarrier(n_collision_pairs=len(arm.shape_pairs), gain=1.0,
+        # pink's barrier is continuous-time (dh/dt >= -gain h): gain 1/dt is dlsik's xi = 1 per sample
+        barrier = SelfCollisionBarrier(n_collision_pairs=len(arm.shape_pairs), gain=GAIN,
                                        safe_displacement_gain=1.0, d_min=MIN_DISTANCE)
         Q = np.empty((poses.shape[0], q0.size))
         dt = np.empty(poses.shape[0])
