@@ -23,9 +23,11 @@ __all__ = ["print_all"]
 
 
 def print_all(robot: Robot, T: np.ndarray, q0: np.ndarray | None, *, seed: int, weights: Any, deg: bool,
-              as_json: bool, as_dict: Callable[[Any], dict[str, object]], exit_none: int) -> None:
-    """Solve for every solution, print them (or their JSON list) and exit 1 when there is none."""
-    found = solve_ik_all(robot, T, q0=q0, seed=seed, weights=weights)
+              as_json: bool, as_dict: Callable[[Any], dict[str, object]], exit_none: int,
+              collision: Any = None) -> None:
+    """Solve for every solution (collision-free ones with ``collision``), print them (or their
+    JSON list) and exit 1 when there is none."""
+    found = solve_ik_all(robot, T, q0=q0, seed=seed, weights=weights, collision=collision)
     if as_json:
         click.echo(json.dumps([as_dict(res) for res in found], indent=2, allow_nan=False))
     elif not found:

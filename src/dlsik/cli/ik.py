@@ -19,6 +19,7 @@ import click
 import numpy as np
 
 from dlsik.cli import EXIT_FAILED, main
+from dlsik.cli._obstacles import collision_of, obstacle_options
 from dlsik.cli._robot import resolve_robot, robot_options
 from dlsik.cli._targets import TARGET_SYNTAX, Goal, goals
 from dlsik.cli._units import deg_option, from_display, joint_unit, to_display
@@ -98,7 +99,9 @@ def _as_dict(robot: Robot, res: IKResult, p: np.ndarray, quat: np.ndarray, posit
         "iterations": res.iterations, "restarts": res.restarts, "elapsed": res.elapsed,
         "target": {"xyz": [float(v) for v in p], "quat": [float(v) for v in quat]},
         "units": {"q": "rad (m for prismatic joints)", "position_error": "m", "rotation_error": "rad",
-                  "elapsed": "s"},
+                  "elapsed": "s", "min_distance": "m"},
+        **({} if res.min_distance is None or not math.isfinite(res.min_distance)
+           else {"min_distance": float(res.min_distance)}),
     }
     if position_only:
         for part in (out, out["target"], out["units"]):
@@ -117,7 +120,7 @@ def _human(robot: Robot, res: IKResult, deg: bool, position_only: bool = False) 
         f"position error: {res.position_error:.3e} m",
         "orientation: free (position-only target)" if position_only else
         f"rotation error: {res.rotation_error:.3e} rad",
-    ])
+    ] + ([] if res.min_distance is None else [f"min distance: {res.min_distance * 1e3:.3f} mm"]))
 
 
 def _tree_dict(robot: Robot, res: Any, checked: list[tuple[str, np.ndarray, np.ndarray]]) -> dict[str, object]:
@@ -173,10 +176,12 @@ def _checked(goal: list[Goal], option: str) -> list[tuple[str, np.ndarray, np.nd
 @click.option("--json", "as_json", is_flag=True, help="Print the result as JSON (radians and metres).")
 @click.option("--all", "all_solutions", is_flag=True, help="Print every distinct solution, nearest to --q0 first "
               "(--json: a list); the search is not timed (--timeout does not apply).")
+@obstacle_options
 def ik_command(robot_name: str | None, urdf: str | None, base: str | None, tip: tuple[str, ...],
                xyz: tuple[tuple[float, float, float], ...], quat: tuple[tuple[float, float, float, float], ...],
                target: tuple[str, ...], q0_text: str | None, position_only: bool, weights: tuple[float, ...] | None,
-               seed: int, timeout: float, deg: bool, as_json: bool, all_solutions: bool = False) -> None:
+               seed: int, timeout: float, deg: bool, as_json: bool, all_solutions: bool = False,
+               obstacles: str | None = None, min_distance: float = 0.01) -> None:
     """Joint positions that put the tip of ROBOT (or of a URDF chain) at a pose.
 
     With several --tip (a kinematic tree), one target per tip: --xyz (and --quat) repeated
@@ -185,9 +190,12 @@ def ik_command(robot_name: str | None, urdf: str | None, base: str | None, tip: 
 
     Exit status: 0 solved; 1 no solution found (the failure, its reason and the best q are
     printed); 2 bad arguments. With --all, every distinct solution (elbow, shoulder, wrist
-    branches), nearest to --q0 first; exit 1 when there is none.
+    branches), nearest to --q0 first; exit 1 when there is none. With --obstacles FILE a
+    solution must also be collision-free (every pair at least --min-distance apart,
+    self-collision included).
     """
     robot = resolve_robot(robot_name, urdf, base, tip)
+    collision = collision_of(obstacles, min_distance)
     goal = goals(robot, xyz, quat, target)
     checked = _checked(goal, "--target" if target else "--xyz")
     q0 = _q0(q0_text, robot, deg)
@@ -199,15 +207,17 @@ def ik_command(robot_name: str | None, urdf: str | None, base: str | None, tip: 
         if all_solutions:
             from dlsik.cli._ik_all import print_all
 
-            return print_all(robot, _target(p, unit_quat), q0, seed=seed, weights=we, deg=deg, as_json=as_json,
+            return print_all(robot, _target(p, unit_quat), q0, seed=seed, weights=we, collision=collision,
+                             deg=deg, as_json=as_json,
                              as_dict=lambda r: _as_dict(robot, r, p, unit_quat, is_position_only(we)),
                              exit_none=EXIT_NO_SOLUTION)
-        res = solve_ik(robot, _target(p, unit_quat), q0, seed=seed, timeout=timeout, weights=we)
+        res = solve_ik(robot, _target(p, unit_quat), q0, seed=seed, timeout=timeout, weights=we,
+                       collision=collision)
         text = (json.dumps(_as_dict(robot, res, p, unit_quat, is_position_only(we)), indent=2, allow_nan=False)
                 if as_json else _human(robot, res, deg, is_position_only(we)))
     else:
         res = solve_ik(robot, {name: _target(p, uq) for name, p, uq in checked}, q0, seed=seed, timeout=timeout,
-                       weights=we)
+                       weights=we, collision=collision)
         text = (json.dumps(_tree_dict(robot, res, checked), indent=2, allow_nan=False) if as_json
                 else _tree_human(robot, res, deg))
     click.echo(text)

@@ -24,6 +24,7 @@ import numpy as np
 
 from dlsik.cli import EXIT_OS, CommandFailure, main
 from dlsik.cli._reach_tree import tree_map_options
+from dlsik.cli._obstacles import collision_of, obstacle_options
 from dlsik.cli._robot import resolve_robot, robot_options
 from dlsik.errors import DlsikError
 
@@ -102,6 +103,7 @@ def _summary(m: Any) -> dict[str, Any]:
         "run": {"blocks": m.stats.blocks, "skipped": m.stats.skipped, "targets": m.stats.targets,
                 "seconds": m.stats.seconds, "targets_per_second": m.stats.throughput},
         "versions": m.attrs["versions"],
+        "collision": m.attrs.get("collision", {"enabled": False}),
         "repaired": list(m.stats.repaired),
         **({"tree": m.attrs["tree"]} if "tree" in m.attrs else {}),
     })
@@ -139,17 +141,23 @@ def _summary(m: Any) -> dict[str, Any]:
               help="With --hold: the start configuration whose poses the held tips keep, one value per joint "
                    "(commas or spaces) [rad or m]; default home, else mid-range.")
 @click.option("--no-progress", is_flag=True, help="No progress bar.")
+@obstacle_options
 def reach_command(robot_name: str | None, urdf: str | None, base: str | None, tip: tuple[str, ...], resolution: float,
                   orientations: int | None, task: str | None, plane: float | None, bounds: tuple[float, ...] | None,
                   attempts: int, eps: float, seed: int, chunk: int, workers: int | None, scheduler: str | None,
                   memory_limit: float, out: str, no_figures: bool, no_progress: bool, map_tip: str | None = None,
-                  hold: tuple[str, ...] = (), hold_q: str | None = None) -> None:
-    """Reachability and singularity map of an arm's workspace, stored in DIR/map.zarr."""
+                  hold: tuple[str, ...] = (), hold_q: str | None = None, obstacles: str | None = None,
+                  min_distance: float = 0.01) -> None:
+    """Reachability and singularity map of an arm's workspace, stored in DIR/map.zarr.
+
+    With --obstacles FILE only collision-free solutions count (self-collision included).
+    """
     from dlsik.reach import MapAccessError, compute
     from dlsik.reach.figures import slice_figures
 
     robot = resolve_robot(robot_name, urdf, base, tip)
     tree_options = tree_map_options(robot, map_tip, hold, hold_q)
+    collision = collision_of(obstacles, min_distance)
     if workers is not None and scheduler is not None:
         raise click.UsageError("give --workers N (a local cluster) or --scheduler ADDR, not both")
     out_dir = Path(out)
@@ -162,7 +170,8 @@ def reach_command(robot_name: str | None, urdf: str | None, base: str | None, ti
         try:
             m = compute(robot, resolution=resolution, bounds=box, orientations=orientations, task=task, plane=plane,
                         attempts=attempts, eps=eps, seed=seed, chunk=chunk, out=out_dir / "map.zarr", client=client,
-                        progress=not no_progress, memory_limit=int(memory_limit * 2**30), **tree_options)
+                        progress=not no_progress, memory_limit=int(memory_limit * 2**30), collision=collision,
+                        **tree_options)
         except MapAccessError as exc:
             raise CommandFailure(str(exc), EXIT_OS) from exc
         except DlsikError as exc:

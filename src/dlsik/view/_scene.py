@@ -26,6 +26,7 @@ from typing import Any
 import numpy as np
 
 from dlsik._typing import FloatArray
+from dlsik.errors import DlsikError
 from dlsik.model import Robot
 
 __all__ = ["DEFAULT_EPS_BAND", "MAX_FRAMES", "ik_scene", "pose_scene", "recording_scene", "robot_scene"]
@@ -145,14 +146,47 @@ def thinned(count: int, max_frames: int = MAX_FRAMES) -> np.ndarray:
     return np.unique(np.linspace(0, count - 1, max_frames).round().astype(np.int64))
 
 
+def _collision(robot: Robot, q: FloatArray, pairs: Any, active: Any, obstacles: Any,
+               min_distance: Any = None) -> dict[str, Any] | None:
+    """The closest-point segments per sample (:mod:`dlsik.view._collision`), or None."""
+    from dlsik.view._collision import collision_segments
+
+    if not pairs:
+        return None
+    out = collision_segments(robot, q, tuple(tuple(p) for p in pairs), active, obstacles)
+    out["min_distance"] = None if min_distance is None else _finite_list(min_distance)
+    return out
+
+
+def _pose_pairs(robot: Robot, obstacles: Any) -> tuple[tuple[str, str], ...]:
+    """The robot's checked pairs (self-collision, and each moving link against each obstacle: the
+    base's own shapes against obstacles are left out, as in the collision check), or () without a model."""
+    try:
+        pairs = robot.distances(robot.mid_configuration(), obstacles).pairs
+        model = robot.collision
+    except DlsikError:
+        return ()
+    return tuple(p for p in pairs if obstacles is None or p[1] not in obstacles or model.link(p[0]).body > 0)
+
+
 def recording_scene(robot: Robot, rec: Any, *, name: str, eps_band: float,
-                    max_frames: int = MAX_FRAMES) -> dict[str, Any]:
-    """A run: the recording ``rec`` (already checked against ``robot``) as scene data."""
+                    max_frames: int = MAX_FRAMES, obstacles: Any = None) -> dict[str, Any]:
+    """A run: the recording ``rec`` (already checked against ``robot``) as scene data.
+
+    A recording made with collision avoidance (``rec.collision_pairs``) also gives, per shown
+    sample, its smallest distance and the closest-point segments of its held pairs
+    (``rec.collision_active``); ``obstacles`` (a Scene) places the pairs with obstacles.
+    """
     idx = thinned(len(rec), max_frames)
     q = np.ascontiguousarray(rec.q[idx], dtype=np.float64)
     frames = _frames(robot, q)
     tip = frames[:, robot.dof + 1, 12:15]
+    pairs = getattr(rec, "collision_pairs", ())
+    active = getattr(rec, "collision_active", None)
+    dmin = getattr(rec, "min_distance", None)
     return {
+        "collision": _collision(robot, q, pairs, None if active is None else np.asarray(active)[idx], obstacles,
+                                None if dmin is None else np.asarray(dmin)[idx]),
         "name": name,
         "kind": "recording",
         "eps_band": float(eps_band),
@@ -165,7 +199,7 @@ def recording_scene(robot: Robot, rec: Any, *, name: str, eps_band: float,
 
 def pose_scene(robot: Robot, q: FloatArray, *, name: str, eps_band: float,
                targets: FloatArray | None = None, success: np.ndarray | None = None,
-               target_tips: tuple[str, ...] | None = None) -> dict[str, Any]:
+               target_tips: tuple[str, ...] | None = None, obstacles: Any = None) -> dict[str, Any]:
     """One or more configurations q (K, n), stepped through with the slider, and target poses.
 
     ``targets`` (B, 4, 4) are drawn as frames, green where ``success`` (B,) is True and red
@@ -186,6 +220,7 @@ def pose_scene(robot: Robot, q: FloatArray, *, name: str, eps_band: float,
             else:
                 drawn.append({"pose": _rounded_list(_column_major(targets[b])), "success": ok})
     return {
+        "collision": _collision(robot, q, _pose_pairs(robot, obstacles), None, obstacles),
         "name": name,
         "kind": "poses",
         "eps_band": float(eps_band),
@@ -205,9 +240,11 @@ def _tip_paths(robot: Robot, frames: FloatArray) -> dict[str, Any]:
     return {"tips": [_rounded_list(frames[:, robot.dof + 1 + t, 12:15]) for t in range(len(robot.tips))]}
 
 
-def ik_scene(robot: Robot, ik: Any, targets: FloatArray | None, *, name: str, eps_band: float) -> dict[str, Any]:
+def ik_scene(robot: Robot, ik: Any, targets: FloatArray | None, *, name: str, eps_band: float,
+             obstacles: Any = None) -> dict[str, Any]:
     """An :class:`dlsik.IKResult` or :class:`dlsik.BatchIKResult` with its target pose(s)."""
     q = np.atleast_2d(np.asarray(ik.q, dtype=np.float64))
     success = np.atleast_1d(np.asarray(ik.success, dtype=bool))
     tips = getattr(ik, "tips", None) if len(robot.tips) > 1 else None
-    return pose_scene(robot, q, name=name, eps_band=eps_band, targets=targets, success=success, target_tips=tips)
+    return pose_scene(robot, q, name=name, eps_band=eps_band, targets=targets, success=success, target_tips=tips,
+                      obstacles=obstacles)
