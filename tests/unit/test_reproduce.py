@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import re
 from pathlib import Path
 
@@ -317,9 +316,7 @@ def test_progress_says_compiling_before_the_bar_starts(tmp_path: Path) -> None:
     assert "\r" not in err and len(err.splitlines()) < 40  # not a terminal: a few plain lines, no bar updates
 
 
-@pytest.mark.skipif(
-    os.environ.get("DLSIK_SLOW") != "1", reason="the full run takes many minutes: DLSIK_SLOW=1"
-)
+@pytest.mark.slow  # the full run takes 5-15 minutes: CI and `make test-all` run it
 def test_quick_and_full_runs_give_the_same_verdicts(metrics: dict, tmp_path: Path) -> None:
     result = CliRunner().invoke(
         main, ["reproduce", "--no-progress", "--no-figures", "--no-recordings", "--out", str(tmp_path)]

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -28,7 +28,7 @@ from dlsik._typing import FloatArray
 from dlsik.errors import ModelError
 from dlsik.experiments.methods import Parameters
 from dlsik.experiments.metrics import run_details, run_metrics
-from dlsik.experiments.paths import crossing_line, line
+from dlsik.experiments.paths import crossing_line
 from dlsik.experiments.scenarios import Scenario
 from dlsik.inverse import DampedInverse
 from dlsik.singular import ExactSVD, InverseIteration
@@ -109,37 +109,62 @@ def _seeds(robot: Any, seed: FloatArray | None) -> list[FloatArray | None]:
     return [None, *(lo + (hi - lo) * (0.15 + 0.7 * rng.random(robot.dof)) for _ in range(SEARCH_SEEDS))]
 
 
-def build_redundant_scenario(robot: Any, *, seed: FloatArray | None = None, **overrides: float) -> Scenario:
+def build_redundant_scenario(
+    robot: Any, *, seed: FloatArray | None = None, eps_band: float | None = None, **overrides: float
+) -> Scenario:
     """The 7-joint scenario on ``robot`` (path numbers ``sweep`` [rad], ``miss`` [-], ``duration``,
-    ``hold`` [s] overridable); raises :class:`dlsik.ModelError` if the arm is not redundant.
+    ``hold`` [s] overridable); raises :class:`dlsik.ModelError` if the arm is not redundant or no
+    candidate is valid.
 
-    ``seed`` (7,) [rad]: where the search for the singular configuration starts (``--start``);
-    without it the arm's own seed is tried, then :data:`SEARCH_SEEDS` seeds spread within the
-    limits, until one gives a path whose start is solved inside the limits.
+    The start is found by the search every scenario uses (:func:`dlsik.experiments.scenarios.search_scenario`):
+    each candidate singular configuration (:func:`find_singular` from a seed) gives a path and its
+    start; the first whose start lies within the limits (and, with ``eps_band``, passes
+    :func:`dlsik.experiments.scenarios.check_scenario`: it enters and leaves the band) is taken.
+    ``seed`` (7,) [rad] (``--start``, ``reproduce(start=...)``): the only seed; without it the
+    arm's own seed, then :data:`SEARCH_SEEDS` seeds spread within the limits.
     """
+    from dlsik.experiments.scenarios import search_scenario
+    from dlsik.validation import check_choice
+
     if robot.dof != 7:
         raise ModelError(
             f"robot: the redundant scenario needs a 7-joint arm, got {robot.name!r} with {robot.dof}"
         )
-    why = ""
-    for s in _seeds(robot, seed):
-        try:
-            return _build_redundant(robot, s, **overrides)
-        except ModelError as exc:
-            why = str(exc)
-    tried = "the seed given" if seed is not None else f"the arm's seed and {SEARCH_SEEDS} more"
-    raise ModelError(f"robot {robot.name!r}: no 7-joint scenario from {tried}: {why}")
-
-
-def _build_redundant(robot: Any, seed: FloatArray | None, **overrides: float) -> Scenario:
-    from dlsik.tasks import sigma_min_gradient
-    from dlsik.validation import check_choice
-
     p = dict(_DEFAULTS)
     for key, value in overrides.items():
         check_choice(key, "redundant parameter", tuple(p))
         p[key] = float(value)
-    q_c = find_singular(robot, seed)
+    text = (
+        f"the tip moves along a line past a rank-5 configuration of the 7-joint arm (joint speeds "
+        f"2 x {p['sweep']} rad along the row space at the crossing), {p['miss']:g} off it along the lost "
+        f"direction"
+    )
+
+    def make(q_c: FloatArray, q0: FloatArray, traj: Any) -> Scenario:
+        return Scenario(SCENARIO_NAME, text, robot, traj, q0, q_c, "orientation", p)
+
+    try:
+        return search_scenario(SCENARIO_NAME, robot, _candidates(robot, seed, p), make, p, eps_band)
+    except ModelError as exc:
+        tried = "the seed given" if seed is not None else f"the arm's seed and {SEARCH_SEEDS} more"
+        raise ModelError(f"robot {robot.name!r}: no 7-joint scenario from {tried}: {exc}") from None
+
+
+def _candidates(robot: Any, seed: FloatArray | None, p: dict[str, float]) -> Iterator[Any]:
+    """One candidate (q_c, q0, T0, T1) per seed of :func:`_seeds`, or why that seed gave none."""
+    for s in _seeds(robot, seed):
+        try:
+            yield _redundant_line(robot, find_singular(robot, s), p)
+        except ModelError as exc:
+            yield exc
+
+
+def _redundant_line(
+    robot: Any, q_c: FloatArray, p: dict[str, float]
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """(q_c, q0, T0, T1): the line through the pose of q_c along the direction where s_min grows."""
+    from dlsik.tasks import sigma_min_gradient
+
     J = robot.jacobian(q_c)
     U, _, Vt = np.linalg.svd(J)
     rows = Vt[:5]
@@ -149,18 +174,7 @@ def _build_redundant(robot: Any, seed: FloatArray | None, **overrides: float) ->
     d /= np.linalg.norm(d)
     u = U[:, -1]
     T0, T1, q0 = crossing_line(robot, q_c, J @ (2.0 * p["sweep"] * d), p["miss"] * u[:3], p["miss"] * u[3:])
-    if not robot.within_limits(q0):
-        raise ModelError(
-            f"robot {robot.name!r}: the redundant scenario's start lies outside the joint limits"
-        )
-    text = (
-        f"the tip moves along a line past a rank-5 configuration of the 7-joint arm (joint speeds "
-        f"2 x {p['sweep']} rad along the row space at the crossing), {p['miss']:g} off it along the lost "
-        f"direction"
-    )
-    return Scenario(
-        SCENARIO_NAME, text, robot, line(T0, T1, p["duration"], p["hold"]), q0, q_c, "orientation", p
-    )
+    return q_c, q0, T0, T1
 
 
 @dataclass(frozen=True)
@@ -245,7 +259,11 @@ def run_redundant(
 
     p = params or Parameters()
     sc = build_redundant_scenario(
-        robot, seed=seed, duration=_DEFAULTS["duration"] * time_scale, hold=_DEFAULTS["hold"] * time_scale
+        robot,
+        seed=seed,
+        eps_band=p.eps_band,
+        duration=_DEFAULTS["duration"] * time_scale,
+        hold=_DEFAULTS["hold"] * time_scale,
     )
     recs, mets, dets, secs = {}, {}, {}, {}
     for run in REDUNDANT_RUNS:

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from dlsik.errors import InputError
 from dlsik.experiments.analysis import band_width, convergence_rates, gain_advice, theory_rates
 from dlsik.experiments.conditions import condition_samples, run_conditions
 from dlsik.experiments.methods import METHOD_NAMES, Parameters
@@ -28,6 +29,7 @@ __all__ = [
     "QUICK_METHODS",
     "BAND_RULE",
     "arm_parameters",
+    "check_start",
     "methods_for",
     "plan",
     "reproduce",
@@ -106,6 +108,14 @@ def _rate_pose(robot: Any, built: dict[str, Any], eps: float) -> np.ndarray:
     return max(cands, key=lambda q: float(np.linalg.svd(robot.jacobian(q), compute_uv=False)[-1]))
 
 
+def check_start(start: Any) -> np.ndarray:
+    """``start`` as a finite (7,) float array [rad] (the 7-joint search's seed)."""
+    q = np.asarray(start, dtype=np.float64)
+    if q.shape != (7,) or not np.all(np.isfinite(q)):
+        raise InputError(f"start: expected 7 finite joint positions [rad], got {np.asarray(start).tolist()!r}")
+    return q
+
+
 def reproduce(
     robot: Any,
     *,
@@ -115,14 +125,31 @@ def reproduce(
     progress: Progress | None = None,
     sweeps: bool = True,
     hardware: bool = False,
-) -> Results:
+    start: Any = None,
+) -> Any:
     """The arm's applicable scenarios in ``names``: their runs, the sweeps and the conditions' runs.
+
+    A 7-joint arm runs its own scenario instead (:func:`dlsik.experiments.redundant.run_redundant`,
+    a :class:`~dlsik.experiments.redundant.RedundantResult`; ``names``, ``sweeps`` and
+    ``hardware`` do not apply): ``start`` (7,) [rad] is the seed of its search for the singular
+    configuration (``dlsik reproduce --start``); on a 6-joint arm ``start`` raises
+    :class:`dlsik.InputError`.
 
     Unstable sweep points are skipped and listed (``res.sweeps["scenarios"][NAME]["skipped"]``),
     never raised; a scenario that cannot be built is in ``res.missing`` with its reason.
     Without ``params``, the band is scaled to the arm (:func:`arm_parameters`). ``hardware``:
     also the hardware-effects runs (:mod:`dlsik.experiments.hardware`) in ``res.extra["hardware"]``.
     """
+    if robot.dof == 7:
+        from dlsik.experiments.redundant import run_redundant
+
+        seed = None if start is None else check_start(start)
+        return run_redundant(robot, params or Parameters(), progress=progress, seed=seed)
+    if start is not None:
+        raise InputError(
+            f"start: a seed for the 7-joint scenario's search; {robot.name!r} has {robot.dof} joints "
+            "(its scenarios are built from its geometry)"
+        )
     p = params or arm_parameters(robot)
     built, missing, _ = plan(robot, quick=quick, params=p, names=names, sweeps=False)
     t0 = time.perf_counter()

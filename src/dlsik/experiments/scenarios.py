@@ -54,6 +54,7 @@ __all__ = [
     "shoulder_radius",
     "available_scenarios",
     "check_scenario",
+    "search_scenario",
     "band_scale",
 ]
 
@@ -172,30 +173,30 @@ def _wrist(robot: Any, p: dict[str, float]) -> tuple[FloatArray, FloatArray, Flo
     return q_c, q0, T0, T1
 
 
-def _shoulder(
-    robot: Any, p: dict[str, float], both: bool
-) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """The wrist centre moves ``travel`` along the arm's plane over axis 1, ``miss`` [m] to its side.
+def _shoulder(robot: Any, p: dict[str, float], both: bool) -> Iterator[Candidate]:
+    """Candidates of the shoulder line: one per shoulder-singular q_c of :func:`_shoulder_poses`.
 
+    The wrist centre moves ``travel`` along the arm's plane over axis 1, ``miss`` [m] to its side.
     ``both``: the wrist turns by 2 ``sweep`` about axis 5 at the same time, ``wrist_miss`` [rad]
     about m, the midpoint at q4 = 90 deg + ``q4_shift``, q5 = q5* + ``q5_mid`` (both shifts 0: a
     rank-4 configuration, two singular values 0 at once). The shifts make the damped path meet
     a genuine crossing of s5 and s6 while both are small (on the IRb2000: s5 = s6 = 0.009 < eps);
     a generic path meets only an avoided crossing (two conditions must hold at once).
     """
-    why = "no shoulder singularity (wrist centre on the plane of axis 1) with one singular value lost"
+    found = False
     for q_c in _shoulder_poses(robot, p["q5_mid"] if both else 0.5):
+        found = True
         if both:
             q_c[3], q_c[5] = math.pi / 2 + p["q4_shift"], -(math.pi / 2 + p["q4_shift"])
         try:
-            parts = _shoulder_line(robot, q_c, p, both)
+            yield _shoulder_line(robot, q_c, p, both)
         except ModelError as exc:
-            why = str(exc)
-            continue
-        if robot.within_limits(parts[1]):
-            return parts
-        why = "the start configuration of every candidate is outside the joint limits"
-    raise ModelError(f"robot {robot.name!r}: {why}")
+            yield exc
+    if not found:
+        yield ModelError(
+            f"robot {robot.name!r}: no shoulder singularity (wrist centre on the plane of axis 1) with one "
+            "singular value lost"
+        )
 
 
 def _shoulder_line(
@@ -292,38 +293,78 @@ DEWEIGHTED = {
 }
 
 
-def _build_wrist_end(robot: Any, p: dict[str, float]) -> tuple[FloatArray, FloatArray, Any]:
+def _build_wrist_end(robot: Any, p: dict[str, float]) -> Iterator[Candidate]:
     q_c, q0, T0, _ = _wrist(robot, p)
     z = G.axes(robot, q_c)
     T_goal = robot.fk(q_c)
     R = np.empty((3, 3))
     _nb_exp_so3(p["miss"] * unit(np.cross(z[3], z[4])), R)
     T_goal[:3, :3] = R @ T_goal[:3, :3]
-    return q_c, q0, line(T0, T_goal, p["duration"], p["hold"])
+    yield q_c, q0, T0, T_goal
 
 
-BUILDERS: dict[str, Callable[[Any, dict[str, float]], tuple[FloatArray, FloatArray, Any]]] = {
-    "wrist": lambda r, p: _with_line(_wrist(r, p), p),
-    "shoulder": lambda r, p: _with_line(_shoulder(r, p, False), p),
-    "wrist-shoulder": lambda r, p: _with_line(_shoulder(r, p, True), p),
-    "elbow": lambda r, p: _with_line(_elbow(r, p), p),
+Candidate = tuple[FloatArray, FloatArray, FloatArray, FloatArray] | DlsikError
+"""One candidate of a scenario's search: (q_c, q0, T0, T1), or why the candidate could not be built."""
+
+# every builder yields the candidates of its search (most have one; the shoulder has a grid)
+BUILDERS: dict[str, Callable[[Any, dict[str, float]], Iterator[Candidate]]] = {
+    "wrist": lambda r, p: iter([_wrist(r, p)]),
+    "shoulder": lambda r, p: _shoulder(r, p, False),
+    "wrist-shoulder": lambda r, p: _shoulder(r, p, True),
+    "elbow": lambda r, p: iter([_elbow(r, p)]),
     "wrist-end": _build_wrist_end,
     "wrist-stay": _build_wrist_end,
 }
 
 
-def _with_line(
-    parts: tuple[FloatArray, FloatArray, FloatArray, FloatArray], p: dict[str, float]
-) -> tuple[FloatArray, FloatArray, Any]:
-    q_c, q0, T0, T1 = parts
-    return q_c, q0, line(T0, T1, p["duration"], p["hold"])
+def search_scenario(
+    name: str,
+    robot: Any,
+    candidates: Iterator[Candidate],
+    make: Callable[[FloatArray, FloatArray, Any], Scenario],
+    p: dict[str, float],
+    eps_band: float | None,
+) -> Scenario:
+    """The first candidate that makes a valid scenario: the search of every scenario, 6- or 7-joint.
+
+    Each candidate (q_c, q0, T0, T1) becomes ``make(q_c, q0, line(T0, T1, duration, hold))``; it is
+    taken if its start q0 lies within the joint limits and, with ``eps_band``, if
+    :func:`check_scenario` finds nothing wrong. A candidate that could not be built (a
+    :class:`dlsik.DlsikError` yielded) or fails is passed over. Raises :class:`dlsik.ModelError`
+    with the last candidate's reason if none is valid.
+    """
+    why = "no candidate"
+    try:
+        for c in candidates:
+            if isinstance(c, DlsikError):
+                why = str(c)
+                continue
+            q_c, q0, T0, T1 = c
+            sc = make(q_c, q0, line(T0, T1, p["duration"], p["hold"]))
+            if not robot.within_limits(q0):
+                why = (
+                    f"scenario {name!r} on {robot.name!r}: its start configuration is outside the joint "
+                    f"limits ({_outside(robot, q0)})"
+                )
+                continue
+            problem = None if eps_band is None else check_scenario(sc, eps_band)
+            if problem is None:
+                return sc
+            why = f"scenario {name!r} on {robot.name!r}: {problem}"
+    except DlsikError as exc:  # a builder that cannot even propose a candidate
+        why = str(exc)
+    raise ModelError(why)
 
 
-def build_scenario(name: str, robot: Any = None, **overrides: float) -> Scenario:
+def build_scenario(
+    name: str, robot: Any = None, *, eps_band: float | None = None, **overrides: float
+) -> Scenario:
     """The scenario ``name`` (one of :data:`ALL_SCENARIOS`) on ``robot`` (default the IRb2000).
 
-    Path numbers are overridable by keyword. Raises :class:`dlsik.ModelError` when the arm has
-    no such singular configuration within its limits (the message says why).
+    Path numbers are overridable by keyword. The candidates of the scenario's builder are
+    searched by :func:`search_scenario` (with ``eps_band``, each is also checked by
+    :func:`check_scenario`). Raises :class:`dlsik.ModelError` when the arm has no such singular
+    configuration within its limits, or no valid candidate (the message says why).
     """
     check_choice(name, "scenario", ALL_SCENARIOS)
     if robot is None:
@@ -335,19 +376,12 @@ def build_scenario(name: str, robot: Any = None, **overrides: float) -> Scenario
     for key, value in overrides.items():
         check_choice(key, f"{name} parameter", tuple(p))
         p[key] = float(value)
-    q_c, q0, traj = BUILDERS[name](robot, p)
-    if not robot.within_limits(q0):
-        out = [
-            f"{j} = {math.degrees(v):.0f} deg"
-            for j, v, lo, hi in zip(robot.joint_names, q0, robot.lower, robot.upper, strict=True)
-            if not lo <= v <= hi
-        ]
-        raise ModelError(
-            f"scenario {name!r} on {robot.name!r}: its start configuration is outside the joint "
-            f"limits ({', '.join(out)})"
-        )
     text = _TEXT[name].format(**p, miss_mm=1000 * p.get("miss", 0.0))
-    return Scenario(name, text, robot, traj, q0, q_c, DEWEIGHTED[name], p)
+
+    def make(q_c: FloatArray, q0: FloatArray, traj: Any) -> Scenario:
+        return Scenario(name, text, robot, traj, q0, q_c, DEWEIGHTED[name], p)
+
+    return search_scenario(name, robot, BUILDERS[name](robot, p), make, p, eps_band)
 
 
 def band_scale(robot: Any) -> float:
@@ -395,7 +429,7 @@ def check_scenario(sc: Scenario, eps_band: float) -> str | None:
     inside the band by design.
     """
     robot, traj, d = sc.robot, sc.trajectory, sc.parameters["duration"]
-    crossing = sc.name in SCENARIOS
+    crossing = sc.name not in VARIANTS  # the 6R crossings and the 7-joint scenario
     try:
         if crossing:
             q_mid = solve_pose(robot, traj.pose(0.5 * d), sc.q_crossing)
@@ -419,7 +453,7 @@ def check_scenario(sc: Scenario, eps_band: float) -> str | None:
             f"the path never enters the band: its closest approach has s_min = {s_mid:.3g} >= eps = "
             f"{eps_band:.3g}"
         )
-    measure = _MEASURES[sc.name]
+    measure = _MEASURES.get(sc.name, _s_min)  # the 7-joint scenario's singularity: s_min itself
     m0, m_mid = abs(measure(robot, sc.q0)), abs(measure(robot, q_mid))
     if m_mid > 0.25 * m0:
         return (
@@ -446,12 +480,13 @@ def available_scenarios(
     for name in names:
         d = _DEFAULTS[name]
         try:
-            sc = build_scenario(name, robot, duration=d["duration"] * time_scale, hold=d["hold"] * time_scale)
+            built[name] = build_scenario(
+                name, robot, eps_band=eps_band, duration=d["duration"] * time_scale, hold=d["hold"] * time_scale
+            )
         except np.linalg.LinAlgError as exc:  # a degenerate geometry the builders did not foresee
             missing[name] = (
                 f"scenario {name!r} on {robot.name!r}: the arm's geometry is degenerate for it ({exc})"
             )
-            continue
         except DlsikError as exc:
             text = str(exc)
             missing[name] = (
@@ -459,13 +494,4 @@ def available_scenarios(
                 if (repr(name) in text or "robot" in text[:6])
                 else f"scenario {name!r} on {robot.name!r}: {text}"
             )
-            continue
-        try:
-            why = None if eps_band is None else check_scenario(sc, eps_band)
-        except np.linalg.LinAlgError as exc:
-            why = f"the check failed numerically ({exc})"
-        if why is None:
-            built[name] = sc
-        else:
-            missing[name] = f"scenario {name!r} on {robot.name!r}: {why}"
     return built, missing
