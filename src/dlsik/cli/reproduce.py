@@ -250,9 +250,17 @@ def _run(
         if not no_progress:
             click.echo(f"not applicable: {name}: {why}", err=True)
     t_compile = _warm_up(robot, built, params)
-    bar = _progress(total, "simulating", "step", no_progress)
+    bar = _progress(total, "simulating", "step", no_progress, count=len(built))
     res = replace(
-        reproduce(robot, quick=quick, params=params, names=tuple(built), progress=bar.update, hardware=hardware),
+        reproduce(
+            robot,
+            quick=quick,
+            params=params,
+            names=tuple(built),
+            progress=bar.update,
+            hardware=hardware,
+            on_scenario=bar.scenario,
+        ),
         missing=missing,
     )
     bar.close()
@@ -271,7 +279,7 @@ def _run(
             dpi=80 if quick else 110,
             progress=lambda: fig_bar.update(1),
         )
-        fig_bar.close()
+        fig_bar.close(f"{len({f for files in figures.values() for f in files})} written")
     t_rec = time.perf_counter()
     if not no_recordings:
         _write_recordings(res, out)
@@ -329,10 +337,12 @@ def _run_redundant(
     params, scale = Parameters(), QUICK_TIME_SCALE if quick else 1.0
     if not no_progress:
         click.echo("compiling (first run only; later runs load the cached kernels) ...", err=True)
-    bar = _progress(redundant_samples(robot, params, scale), "simulating", "step", no_progress)
+    bar = _progress(redundant_samples(robot, params, scale), "simulating", "step", no_progress, count=1)
     seed = None if start is None else np.array(start, dtype=np.float64)
     try:
+        t_sim = time.perf_counter()
         res = run_redundant(robot, params, time_scale=scale, progress=bar.update, seed=seed)
+        bar.scenario(res.scenario.name, time.perf_counter() - t_sim)
     except DlsikError as exc:
         bar.close()
         _fail(
@@ -362,29 +372,49 @@ def _run_redundant(
 
 
 class _Lines:
-    """Progress without a terminal: one line per finished share (a scenario's worth), no carriage returns."""
+    """Progress without a terminal: no bar and no carriage returns, one line per scenario when
+    it is done (:meth:`scenario`), one line per other phase (:meth:`close` with ``summary``)."""
 
-    def __init__(self, total: int, desc: str, steps: int = 10) -> None:
-        self.total, self.desc, self.done, self.next = max(total, 1), desc, 0, max(total, 1) / steps
-        self.step = self.next
+    def __init__(self, total: int, desc: str, count: int = 0) -> None:
+        self.desc, self.count, self.done = desc, count, 0
 
     def update(self, n: int = 1) -> None:
-        self.done += n
-        while self.done >= self.next - 1e-9 and self.next <= self.total + 1e-9:
-            click.echo(f"{self.desc}: {min(self.done / self.total, 1.0):.0%}", err=True)
-            self.next += self.step
-
-    def close(self) -> None:
         pass
 
+    def scenario(self, name: str, seconds: float) -> None:
+        self.done += 1
+        of = f" of {self.count}" if self.count else ""
+        click.echo(f"{self.desc}: {name} done ({self.done}{of}, {seconds:.0f} s)", err=True)
 
-def _progress(total: int, desc: str, unit: str, off: bool) -> Any:
-    """A tqdm bar on a terminal; else a few plain lines (none with ``off``)."""
+    def close(self, summary: str | None = None) -> None:
+        if summary is not None:
+            click.echo(f"{self.desc}: {summary}", err=True)
+
+
+class _Bar:
+    """A tqdm bar on a terminal (updated per sample); a scenario done is shown in its postfix."""
+
+    def __init__(self, total: int, desc: str, unit: str, off: bool) -> None:
+        from tqdm import tqdm
+
+        self.bar = tqdm(
+            total=total, unit=unit, unit_scale=True, desc=desc, disable=off, file=sys.stderr, dynamic_ncols=True
+        )
+        self.update = self.bar.update
+
+    def scenario(self, name: str, seconds: float) -> None:
+        self.bar.set_postfix_str(f"{name} done", refresh=False)
+
+    def close(self, summary: str | None = None) -> None:
+        self.bar.close()
+
+
+def _progress(total: int, desc: str, unit: str, off: bool, count: int = 0) -> Any:
+    """A tqdm bar on a terminal; else one line per scenario (``count`` of them) and none per sample;
+    nothing with ``off``."""
     if not off and not sys.stderr.isatty():
-        return _Lines(total, desc)
-    from tqdm import tqdm
-
-    return tqdm(total=total, unit=unit, unit_scale=True, desc=desc, disable=off, file=sys.stderr, dynamic_ncols=True)
+        return _Lines(total, desc, count)
+    return _Bar(total, desc, unit, off)
 
 
 def _write_recordings(res: Any, out: Path) -> None:

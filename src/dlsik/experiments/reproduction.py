@@ -11,7 +11,7 @@ run").
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -126,6 +126,7 @@ def reproduce(
     sweeps: bool = True,
     hardware: bool = False,
     start: Any = None,
+    on_scenario: Callable[[str, float], None] | None = None,
 ) -> Any:
     """The arm's applicable scenarios in ``names``: their runs, the sweeps and the conditions' runs.
 
@@ -134,6 +135,10 @@ def reproduce(
     ``hardware`` do not apply): ``start`` (7,) [rad] is the seed of its search for the singular
     configuration (``dlsik reproduce --start``); on a 6-joint arm ``start`` raises
     :class:`dlsik.InputError`.
+
+    Each scenario's runs, sweeps, conditions and hardware runs are done before the next
+    scenario's; ``on_scenario(name, seconds)`` is called when one is done (the CLI's one line per
+    scenario when stderr is not a terminal); ``progress(samples)`` as the samples are simulated.
 
     Unstable sweep points are skipped and listed (``res.sweeps["scenarios"][NAME]["skipped"]``),
     never raised; a scenario that cannot be built is in ``res.missing`` with its reason.
@@ -144,7 +149,11 @@ def reproduce(
         from dlsik.experiments.redundant import run_redundant
 
         seed = None if start is None else check_start(start)
-        return run_redundant(robot, params or Parameters(), progress=progress, seed=seed)
+        t1 = time.perf_counter()
+        res = run_redundant(robot, params or Parameters(), progress=progress, seed=seed)
+        if on_scenario is not None:
+            on_scenario(res.scenario.name, time.perf_counter() - t1)
+        return res
     if start is not None:
         raise InputError(
             f"start: a seed for the 7-joint scenario's search; {robot.name!r} has {robot.dof} joints "
@@ -154,9 +163,24 @@ def reproduce(
     built, missing, _ = plan(robot, quick=quick, params=p, names=names, sweeps=False)
     t0 = time.perf_counter()
     methods = methods_for(quick)
-    results = {name: run_scenario(sc, p, methods, progress=progress) for name, sc in built.items()}
-    sw = run_sweeps(built, p, quick=quick, progress=progress) if sweeps else {}
-    conditions = run_conditions(built, p, quick=quick, progress=progress) if sweeps else {}
+    results: dict[str, Any] = {}
+    sw = run_sweeps({}, p, quick=quick) if sweeps else {}  # the grid; the scenarios' entries below
+    conditions: dict[str, Any] = {}
+    hw: dict[str, Any] = {}
+    if hardware:
+        from dlsik.experiments.hardware import run_hardware
+
+        hw = run_hardware({}, p)  # the cases; the scenarios' entries below
+    for name, sc in built.items():  # everything of one scenario, then the next
+        t1, one = time.perf_counter(), {name: sc}
+        results[name] = run_scenario(sc, p, methods, progress=progress)
+        if sweeps:
+            sw["scenarios"].update(run_sweeps(one, p, quick=quick, progress=progress)["scenarios"])
+            conditions.update(run_conditions(one, p, quick=quick, progress=progress))
+        if hardware:
+            hw["scenarios"].update(run_hardware(one, p, progress=progress)["scenarios"])
+        if on_scenario is not None:
+            on_scenario(name, time.perf_counter() - t1)
     extra: dict[str, Any] = {
         "rates": {
             "measured": convergence_rates(robot, _rate_pose(robot, built, p.eps_band), p),
@@ -168,9 +192,7 @@ def reproduce(
         "band_rule": {"scale": p.eps_band / Parameters().eps_band, "rule": BAND_RULE},
     }
     if hardware:
-        from dlsik.experiments.hardware import run_hardware
-
-        extra["hardware"] = run_hardware(built, p, progress=progress)
+        extra["hardware"] = hw
     for name, r in results.items():
         rec = r.recordings["dls-band-online"]
         extra["band_width"][name] = band_width(r.scenario, rec, p.eps_band)
