@@ -14,6 +14,7 @@ import dlsik
 from dlsik.cli import main
 from dlsik.experiments.metrics import METRIC_KEYS
 from dlsik.experiments.reproduction import QUICK_METHODS
+from report_checks import report_problems
 
 SCENARIOS = ("wrist", "shoulder", "wrist-shoulder", "wrist-end", "wrist-stay")
 VERDICTS = {"supported", "partly", "not supported"}
@@ -107,25 +108,8 @@ def test_quick_keeps_the_paths_of_the_full_run(metrics: dict) -> None:
 
 def test_report_has_no_python_reprs_and_no_duplicated_rows(out: Path) -> None:
     text = (out / "report.md").read_text()
-    for bad in (
-        r"\{'[^']*': ",
-        r"\[-?\d+\.\d+, -?\d+\.\d+",
-        r"np\.float",
-        r"\bNone\b",
-        r"\bnan\b",
-        r"array\(",
-    ):
-        assert not re.search(bad, text), (bad, re.search(bad, text))
-    for slip in ("1 crossings", "grows yes", "grows NO"):
-        assert slip not in text
-    table: list[str] = []
-    for line in [*text.splitlines(), ""]:
-        if line.startswith("|"):
-            table.append(line)
-            continue
-        rows = [r for r in table[2:]]
-        assert len(rows) == len(set(rows)), table[:2]
-        table = []
+    assert report_problems(text) == []
+    assert "| velocity-bound | least damping with \\|W_q dq\\| <= qd_max" in text  # a norm inside a cell
     page_one = text.split("## Verdicts under their conditions")[0]
     for must in (
         "reconstruction",

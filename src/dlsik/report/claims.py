@@ -205,10 +205,10 @@ def headline(conditions: tuple[Condition, ...], reference: dict[str, Any]) -> st
             continue
         diff = {k: v for k, v in c.keys.items() if base.keys.get(k) != v}
         if len(diff) == 1 and c.verdict != base.verdict:
-            where = " (open loop)" if c.keys.get("loop") == "open" else ""
-            flips.append(f"{c.verdict} with {describe(diff)}{where}")
+            where = f" ({c.keys['loop']} loop)" if open_ref is not None and "loop" in c.keys else ""
+            flips.append(f"to {c.verdict} with {describe(diff)}{where}")
     if flips:
-        parts.append("flips to " + "; ".join(flips))
+        parts.append("flips " + ", ".join(flips))
     parts.append(f"holds under {len(held)} of {len(judged)} judged conditions")
     left = len(conditions) - len(judged)
     if left:

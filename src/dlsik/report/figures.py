@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["scenario_figure", "estimator_figure", "joints_figure", "strip_figure", "COLORS"]
+__all__ = ["scenario_figure", "estimator_figure", "joints_figure", "strip_figure", "text_overlaps", "COLORS"]
 
 COLORS = {
     "pinv-open": "#bbbbbb",
@@ -48,6 +48,40 @@ def _plt() -> Any:
     import matplotlib.pyplot as plt
 
     return plt
+
+
+def _texts(fig: Any) -> list[Any]:
+    """The text artists drawn on ``fig``: every axes' drawn tick labels, axis labels, titles,
+    texts and annotations, legend entries; the figure's texts, title and legends."""
+    out: list[Any] = [*fig.texts, *(t for leg in fig.legends for t in leg.get_texts())]
+    if fig._suptitle is not None:
+        out.append(fig._suptitle)
+    for ax in fig.axes:
+        if not ax.get_visible():
+            continue
+        axes = [ax.xaxis, ax.yaxis, *([ax.zaxis] if hasattr(ax, "zaxis") else [])]
+        for axis in axes:
+            out += [*axis.get_ticklabels(which="both"), axis.label]
+        out += [ax.title, ax._left_title, ax._right_title, *ax.texts]
+        if ax.get_legend() is not None:
+            out += ax.get_legend().get_texts()
+    return [t for t in out if t.get_visible() and t.get_text().strip()]
+
+
+def text_overlaps(fig: Any, *, tolerance: float = 1.0) -> list[tuple[str, str]]:
+    """Pairs of text artists of ``fig`` (:func:`_texts`) whose boxes on the drawn canvas overlap
+    by more than ``tolerance`` [px] in both directions, as (text, text). Draws the figure."""
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    boxes = [(t.get_text(), t.get_window_extent(renderer)) for t in _texts(fig)]
+    out = []
+    for i, (a, ba) in enumerate(boxes):
+        for b, bb in boxes[i + 1 :]:
+            dx = min(ba.x1, bb.x1) - max(ba.x0, bb.x0)
+            dy = min(ba.y1, bb.y1) - max(ba.y0, bb.y0)
+            if dx > tolerance and dy > tolerance:
+                out.append((a, b))
+    return out
 
 
 def _save(fig: Any, path: Path, dpi: int) -> Path:

@@ -153,6 +153,11 @@ def _scenarios(res: Any, doc: dict[str, Any]) -> list[str]:
     return lines
 
 
+def _esc(text: str) -> str:
+    """Text for a table cell: its own '|' (a norm |x|) escaped, so that it does not end the cell."""
+    return str(text).replace("|", "\\|")
+
+
 def _value(v: Any) -> str:
     if v is None:
         return "default"
@@ -165,7 +170,8 @@ def _parameters(res: Any, doc: dict[str, Any]) -> list[str]:
     p = res.parameters
     lines = ["## Methods", "", "| method | what | estimator |", "|---|---|---|"]
     lines += [
-        f"| {m.name} | {m.description} | {'exact SVD' if m.exact_estimator else 'on-line'} |" for m in METHODS
+        f"| {m.name} | {_esc(m.description)} | {'exact SVD' if m.exact_estimator else 'on-line'} |"
+        for m in METHODS
     ]
     lines += [
         "",
@@ -175,7 +181,7 @@ def _parameters(res: Any, doc: dict[str, Any]) -> list[str]:
         "",
     ]
     lines += ["## Parameters and why", "", "| parameter | value | why |", "|---|---|---|"]
-    lines += [f"| {k} | {_value(v)} | {REASONS.get(k, '')} |" for k, v in p.to_dict().items()]
+    lines += [f"| {k} | {_value(v)} | {_esc(REASONS.get(k, ''))} |" for k, v in p.to_dict().items()]
     rates = doc["rates"]
     m, t = rates["measured"], rates["theory"]
     left = math.exp(-m["orientation"] * p.settle_time)
@@ -287,6 +293,12 @@ def _timings(res: Any, doc: dict[str, Any]) -> list[str]:
     ]
 
 
+def _figure_what(file: str) -> str:
+    """What a scenario's figure shows, from its file name (for the image's alt text)."""
+    kinds = {"estimator": "the on-line estimate", "joints": "joint speeds", "strip": "the arm passing"}
+    return next((v for k, v in kinds.items() if file.endswith(f"_{k}.png")), "overview")
+
+
 def render_report(res: Any, doc: dict[str, Any], figures: dict[str, list[str]], command: str) -> str:
     """The whole report.md text from the Results ``res`` and its metrics document ``doc``."""
     from dlsik.report.claims import evaluate_claims, evaluate_premise
@@ -307,7 +319,10 @@ def render_report(res: Any, doc: dict[str, Any], figures: dict[str, list[str]], 
         skipped = skipped_lines(res.sweeps)
         if skipped:
             lines += ["Points not simulated or dropped:", ""] + skipped + [""]
-        lines += [f"![sweep]({f})" for f in figures.get("gain", []) + figures.get("sweeps", [])] + [""]
+        lines += [
+            f"![sweep: {f.removesuffix('.png').replace('_', ' ')}]({f})"
+            for f in figures.get("gain", []) + figures.get("sweeps", [])
+        ] + [""]
     lines += [
         "## Results per scenario (the paper's quantities)",
         "",
@@ -325,6 +340,6 @@ def render_report(res: Any, doc: dict[str, Any], figures: dict[str, list[str]], 
                 + ".",
                 "",
             ]
-        lines += [f"![{name} {i}]({f})" for i, f in enumerate(figures.get(name, []))] + [""]
+        lines += [f"![{name}: {_figure_what(f)}]({f})" for f in figures.get(name, [])] + [""]
     lines += _timings(res, doc)
     return "\n".join(lines) + "\n"

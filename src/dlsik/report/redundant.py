@@ -255,7 +255,7 @@ def redundant_markdown(doc: dict[str, Any], figure: str | None, command: str) ->
 
 def redundant_figure(res: Any, eps: float, path: Path, *, dpi: int = 110) -> Path:
     """s_min, |e_p| [mm] and the peak joint speed / limit against time for the band runs."""
-    from dlsik.report.figures import _plt
+    from dlsik.report.figures import _plt, _save
 
     plt = _plt()
     fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
@@ -271,6 +271,4 @@ def redundant_figure(res: Any, eps: float, path: Path, *, dpi: int = 110) -> Pat
     axes[2].set_xlabel("t [s]")
     axes[0].legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(path, dpi=dpi)
-    plt.close(fig)
-    return path
+    return _save(fig, path, dpi)

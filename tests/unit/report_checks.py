@@ -1,0 +1,53 @@
+"""What every report.md must not contain (tests read the report of a run through this)."""
+
+from __future__ import annotations
+
+import re
+
+__all__ = ["report_problems"]
+
+_REPRS = (
+    r"\{'[^']*': ",  # a dict
+    r"\['[^']*'(, |\])",  # a list of strings
+    r"\[-?\d+\.\d+(e-?\d+)?, -?\d+\.\d+",  # a list of floats (an interval [a, b] of integers is text)
+    r"\[-?\d+, -?\d+, -?\d+",  # a list of integers
+    r"np\.(float|int|bool)",
+    r"\bNone\b",
+    r"\bnan\b",
+    r"\bNaN\b",
+    r"\binf\b",
+    r"array\(",
+    r"\bTrue\b",
+    r"\bFalse\b",
+    r"<[a-zA-Z_.]+ object at 0x",
+)
+_PLURAL = re.compile(
+    r"(?<![\d.e+-])1 (crossings|samples|runs|scenarios|settings|points|joints|conditions|constants|seeds|"
+    r"exits|values|figures|recordings|steps|times)\b"
+)
+_SLIPS = ("grows yes", "grows no", "grows NO", "0 x the band law's", "0.0e+00 m RMS")
+
+
+def _cells(row: str) -> int:
+    """The cells of a table row: its '|' not escaped as '\\|', less one."""
+    return len(re.findall(r"(?<!\\)\|", row)) - 1
+
+
+def report_problems(text: str) -> list[str]:
+    """Python reprs, slips ("1 crossings", "grows yes", an RMS over nothing printed as 0), duplicated
+    table rows and rows whose cell count differs from their header's, each as a sentence."""
+    out = [f"a Python repr ({m.group(0)!r})" for bad in _REPRS for m in [re.search(bad, text)] if m]
+    out += [f"a plural after 1 ({m.group(0)!r})" for m in _PLURAL.finditer(text)]
+    out += [f"a slip ({s!r})" for s in _SLIPS if s in text]
+    table: list[str] = []
+    for line in [*text.splitlines(), ""]:
+        if line.startswith("|"):
+            table.append(line)
+            continue
+        if table:
+            rows = table[2:]
+            out += [f"a duplicated row ({r!r})" for i, r in enumerate(rows) if r in rows[:i]]
+            out += [f"a row of {_cells(r)} cells under {_cells(table[0])} ({r!r})" for r in table[1:]
+                    if _cells(r) != _cells(table[0])]
+        table = []
+    return out
