@@ -78,3 +78,19 @@ def test_measured_convergence_rates_match_the_discrete_theory() -> None:
 def test_worst_gain_of_the_band_law() -> None:
     assert worst_gain(0.04, 0.04) == pytest.approx(25.0)
     assert worst_gain(0.04, 0.02) == pytest.approx(28.8675, rel=1e-5)
+
+
+def test_the_ur5_rate_is_the_theory_at_the_rate_pose_and_the_damped_law_inside_the_band() -> None:
+    from dlsik.experiments.reproduction import _rate_pose, arm_parameters, plan
+
+    robot = dlsik.load_robot("ur5")
+    p = arm_parameters(robot)
+    built, _, _ = plan(robot, quick=True, params=p, names=("wrist", "shoulder"), sweeps=False)
+    theory = theory_rates(p.k_p, p.k_o, p.dt)
+    rates = convergence_rates(robot, _rate_pose(robot, built, p.eps_band), p)
+    assert rates["damped"] == 0.0
+    assert rates["position"] == pytest.approx(theory["position"], rel=1e-3)  # was 22 and 51 1/s on UR arms
+    assert rates["orientation"] == pytest.approx(theory["orientation"], rel=1e-3)
+    # the explanation of the old figure: a hold inside the band measures the damped law, slower
+    inside = convergence_rates(robot, built["wrist"].q_crossing + 0.005, p)
+    assert inside["damped"] > 0.0 and inside["position"] < 0.8 * theory["position"]

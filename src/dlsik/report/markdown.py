@@ -166,6 +166,18 @@ def _value(v: Any) -> str:
     return str(v)
 
 
+def _rate_pose_note(measured: dict[str, Any]) -> str:
+    """Whether the hold that measured the rates was damped (then its rates are the damped law's,
+    k s^2 / (s^2 + lam^2) along the small directions, not the theory's)."""
+    lam2 = measured.get("damped") or 0.0
+    if lam2 <= 0.0:
+        return "undamped there, so the rates are the law's own"
+    return (
+        f"damped there (lam^2 up to {lam2:.2g}: the pose is inside the band), so the rates are the damped "
+        "law's, k s^2 / (s^2 + lam^2) along the small directions, below the theory's"
+    )
+
+
 def _parameters(res: Any, doc: dict[str, Any]) -> list[str]:
     p = res.parameters
     lines = ["## Methods", "", "| method | what | estimator |", "|---|---|---|"]
@@ -187,8 +199,8 @@ def _parameters(res: Any, doc: dict[str, Any]) -> list[str]:
     left = math.exp(-m["orientation"] * p.settle_time)
     lines += [
         "",
-        f"Convergence rates on a hold at the arm's best-conditioned start pose (undamped there; C4 itself is "
-        f"judged on the scenario runs): position "
+        f"Convergence rates on a hold at the arm's best-conditioned start pose ({_rate_pose_note(m)}; C4 "
+        f"itself is judged on the scenario runs): position "
         f"{m['position']:.4g} 1/s (theory -ln(1 - T k_p)/T = {t['position']:.4g}), orientation "
         f"{m['orientation']:.4g}"
         f" 1/s (theory {t['orientation']:.4g}: the quaternion error converges at about k_o/2, the "
