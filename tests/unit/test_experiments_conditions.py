@@ -77,3 +77,18 @@ def test_c4_decay_after_the_band_matches_the_prediction_on_the_wrist(robot: dlsi
 def test_open_loop_runs_have_no_decay_to_measure(short) -> None:
     met = run_metrics(run_method(short, "dls-band-online-open", P), P.eps_band, P.settle_time)
     assert math.isnan(met["exit_rate_position"]) and math.isnan(met["exit_time"])
+
+
+def test_reproduce_at_k_200_skips_the_unstable_sample_times_instead_of_raising(
+    robot: dlsik.Robot, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from dlsik.experiments import scenarios as S
+    from dlsik.experiments.reproduction import reproduce
+
+    # the full grid (T up to 16 ms) on a shortened wrist path: the same code path, a tenth of the samples
+    monkeypatch.setitem(S._DEFAULTS, "wrist", {**S._DEFAULTS["wrist"], "duration": 0.4, "hold": 0.1})
+    res = reproduce(robot, params=Parameters(k_p=200, k_o=200), names=("wrist",), hardware=True)
+    skipped = res.sweeps["scenarios"]["wrist"]["skipped"]
+    fixed_gain = [s for s in skipped if s["sweep"] == "dt_fixed_gain"]
+    assert [s["dt"] for s in fixed_gain] == [0.016] and "unstable" in fixed_gain[0]["reason"]
+    assert set(res.extra["hardware"]["scenarios"]["wrist"]) == {c["label"] for c in res.extra["hardware"]["cases"]}
