@@ -27,6 +27,8 @@ from dlsik.experiments.redundant import (
 from dlsik.experiments.reproduction import QUICK_TIME_SCALE
 from dlsik.report.redundant import redundant_json
 
+from report_checks import report_problems
+
 EPS = Parameters().eps_band
 
 
@@ -110,7 +112,8 @@ def test_reproduce_panda_quick_writes_every_output(tmp_path: Path) -> None:
     methods = doc["scenarios"]["redundant"]["methods"]
     assert set(methods) == {r.name for r in REDUNDANT_RUNS}
     report = (out / "report.md").read_text()
-    assert "## The 7-joint (Panda) scenario" in report and "Extension E1 (beyond the paper)" in report
+    assert "## The 7-joint scenario" in report and "Extension E1 (beyond the paper)" in report
+    assert report_problems(report) == [] and "A reconstruction" in report
     plain, avoid = methods["dls-band-online"], methods["dls-band-online+avoid-limited"]
     assert f"| dls-band-online | {plain['min_sigma']:.4f} | {plain['damped_fraction']:.3f} |" in report
     assert f"{1e3 * avoid['peak_position_error']:.4f} mm" in report

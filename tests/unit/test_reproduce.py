@@ -14,6 +14,7 @@ import dlsik
 from dlsik.cli import main
 from dlsik.experiments.metrics import METRIC_KEYS
 from dlsik.experiments.reproduction import QUICK_METHODS
+
 from report_checks import report_problems
 
 SCENARIOS = ("wrist", "shoulder", "wrist-shoulder", "wrist-end", "wrist-stay")

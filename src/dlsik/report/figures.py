@@ -61,11 +61,14 @@ def _texts(fig: Any) -> list[Any]:
             continue
         axes = [ax.xaxis, ax.yaxis, *([ax.zaxis] if hasattr(ax, "zaxis") else [])]
         for axis in axes:
-            out += [*axis.get_ticklabels(which="both"), axis.label]
+            # the ticks drawn (inside the view), not every tick object the axis keeps
+            out += [lab for tick in axis._update_ticks() for lab in (tick.label1, tick.label2)]
+            out.append(axis.label)
         out += [ax.title, ax._left_title, ax._right_title, *ax.texts]
         if ax.get_legend() is not None:
             out += ax.get_legend().get_texts()
-    return [t for t in out if t.get_visible() and t.get_text().strip()]
+    seen: set[int] = set()  # the suptitle is also among the figure's texts
+    return [t for t in out if t.get_visible() and t.get_text().strip() and not (id(t) in seen or seen.add(id(t)))]
 
 
 def text_overlaps(fig: Any, *, tolerance: float = 1.0) -> list[tuple[str, str]]:
@@ -238,7 +241,7 @@ def strip_figure(result: Any, eps: float, path: Path, *, frames: int = 6, dpi: i
         [np.zeros((1, 3))] + [robot.frames(result.recordings[n].q[k])[:, :3, 3] for n in names for k in ks]
     )
     centre = 0.5 * (every.min(axis=0) + every.max(axis=0))
-    half = 0.55 * float(np.max(every.max(axis=0) - every.min(axis=0)))
+    half = 0.5 * float(np.max(every.max(axis=0) - every.min(axis=0)))
     for row, name in enumerate(names):
         rec = result.recordings[name]
         for col, k in enumerate(ks):
@@ -253,6 +256,7 @@ def strip_figure(result: Any, eps: float, path: Path, *, frames: int = 6, dpi: i
             ax.set_yticks([])
             ax.set_zticks([])
             ax.view_init(elev=25, azim=-60)
+            ax.set_box_aspect(None, zoom=1.35)  # the arm, not the empty box around it, fills the panel
             ax.set_title(
                 f"{name}\nt = {rec.t[k]:.2f} s, q1 {math.degrees(rec.q[k, 0]):.0f} q4 "
                 f"{math.degrees(rec.q[k, 3]):.0f} q5 {math.degrees(rec.q[k, 4]):.0f} deg",

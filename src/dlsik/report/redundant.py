@@ -179,6 +179,15 @@ def _posture_text(m: dict[str, dict[str, Any]]) -> str:
     )
 
 
+def _evidence(key: str, value: Any) -> str:
+    """One piece of a claim's evidence as words: a number, yes/no, or 'not evaluable'."""
+    if isinstance(value, bool):
+        return f"{key}: {'yes' if value else 'no'}"
+    if isinstance(value, float):
+        return f"{key} = {value:.3g}"
+    return f"{key}: {'not evaluable' if value is None else value}"
+
+
 def redundant_markdown(doc: dict[str, Any], figure: str | None, command: str) -> str:
     """The report.md section of the 7-joint scenario, every number from ``doc`` (metrics.json)."""
     ((_, sc),) = doc["scenarios"].items()
@@ -188,7 +197,10 @@ def redundant_markdown(doc: dict[str, Any], figure: str | None, command: str) ->
         "",
         f"Command: `{command}`",
         "",
-        "## The 7-joint (Panda) scenario",
+        "## The 7-joint scenario",
+        "",
+        "A reconstruction beyond the paper's experiments (which used a 6-joint arm): the path, the "
+        "search for the singular configuration and every parameter are the project's own.",
         "",
         f"Path: {sc['description']}.",
         "",
@@ -222,10 +234,7 @@ def redundant_markdown(doc: dict[str, Any], figure: str | None, command: str) ->
         f"**{p0['verdict']}**, peak {p0['evidence']['pinv_peak_joint_speed_ratio']:.2f}x the limit."
     )
     for key, c in doc["claims"].items():
-        ev = ", ".join(
-            f"{k} = {v:.3g}" if isinstance(v, float) else f"{k}: {'not evaluable' if v is None else v}"
-            for k, v in c["evidence"].items()
-        )
+        ev = ", ".join(_evidence(k, v) for k, v in c["evidence"].items())
         lines.append(f"- {key}: **{c['verdict']}** ({ev}).")
     e1 = doc["extension"]["E1"]
     ev = e1["evidence"]
@@ -244,10 +253,10 @@ def redundant_markdown(doc: dict[str, Any], figure: str | None, command: str) ->
     ]
     if figure:
         lines += [f"![the redundant scenario]({figure})", ""]
-    if doc.get("missing_scenarios"):
-        lines += ["The 6R scenarios are not run on this arm:", ""]
-        lines += [f"- {k}: {v}" for k, v in doc["missing_scenarios"].items()]
-        lines.append("")
+    missing = doc.get("missing_scenarios") or {}
+    for why in dict.fromkeys(missing.values()):  # one line per reason, not one per scenario
+        names = ", ".join(k for k, v in missing.items() if v == why)
+        lines += [f"Not run on this arm: {names} ({why}).", ""]
     secs = doc["seconds"]
     lines += ["Timings [s]: " + ", ".join(f"{k} {v:.1f}" for k, v in secs.items()), ""]
     return "\n".join(lines)

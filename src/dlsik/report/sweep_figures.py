@@ -21,11 +21,15 @@ def _val(x: Any) -> float:
 
 
 def _plain_log(ax: Any) -> None:
-    """Log axes labelled with plain numbers at the major ticks only (no overlapping minor labels)."""
+    """Log axes labelled with plain numbers at the major ticks only (no overlapping minor labels):
+    at every digit within one decade, at 1, 2 and 5 over two, at the decades over a longer range."""
     from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
-    for axis in (ax.xaxis, ax.yaxis):
-        axis.set_major_locator(LogLocator(base=10.0, subs=(1.0, 2.0, 5.0), numticks=8))
+    for axis, lim in ((ax.xaxis, ax.get_xlim()), (ax.yaxis, ax.get_ylim())):
+        lo, hi = sorted(abs(v) for v in lim)
+        decades = math.log10(hi / lo) if lo > 0 else math.inf
+        subs = tuple(range(1, 10)) if decades <= 1.0 else (1.0, 2.0, 5.0) if decades <= 2.0 else (1.0,)
+        axis.set_major_locator(LogLocator(base=10.0, subs=subs, numticks=10))
         axis.set_major_formatter(FuncFormatter(lambda v, _: format(v, "g")))
         axis.set_minor_formatter(NullFormatter())
 
@@ -100,13 +104,17 @@ def constant_figure(
     plt = _plt()
     names = _sweep_names(sweeps, "constant_sweep")
     fig, axes = plt.subplots(1, max(len(names), 1), figsize=(5 * max(len(names), 1), 4.5), squeeze=False)
+    label_sets: list[list[Any]] = []
     for ax, name in zip(axes[0], names, strict=False):
         pts = sweeps["scenarios"][name]["constant_sweep"]
         x = [max(1e3 * p["rms_position_error_outside_band"], 1e-9) for p in pts]
         y = [p["peak_joint_speed_ratio"] for p in pts]
         ax.plot(x, y, "o-", color="#ff7f0e", label="constant lam")
-        for xi, yi, p in zip(x, y, pts, strict=True):
+        labels = [
             ax.annotate(f"{p['lam']:.3g}", (xi, yi), fontsize=6, xytext=(3, 3), textcoords="offset points")
+            for xi, yi, p in zip(x, y, pts, strict=True)
+        ]
+        label_sets.append(labels)
         b = band[name]
         ax.plot(
             [max(1e3 * _val(b["rms_position_error_outside_band"]), 1e-9)],
@@ -126,10 +134,27 @@ def constant_figure(
         _plain_log(ax)
         ax.legend(fontsize=7)
     fig.suptitle(
-        "C1: constant damping (lam labelled) against the band law, closed loop, no limits", fontsize=9
+        "C1: constant damping (lam labelled where the labels do not overlap) against the band law, closed "
+        "loop, no limits",
+        fontsize=9,
     )
     fig.tight_layout()
+    _drop_overlapping(fig, label_sets)
     return _save(fig, path, dpi)
+
+
+def _drop_overlapping(fig: Any, label_sets: list[list[Any]]) -> None:
+    """Remove each label that would overlap one kept before it (bunched points keep one label)."""
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    for labels in label_sets:
+        kept: list[Any] = []
+        for t in labels:
+            box = t.get_window_extent(renderer)
+            if any(box.overlaps(k) for k in kept):
+                t.remove()
+            else:
+                kept.append(box)
 
 
 def gain_figure(sweeps: dict[str, Any], path: Path, *, dpi: int = 110) -> Path:
