@@ -11,6 +11,8 @@ from dlsik.cli import main
 from dlsik.errors import ModelError
 from dlsik.experiments import redundant as R
 
+from report_checks import report_problems
+
 
 @pytest.fixture(scope="module")
 def panda() -> dlsik.Robot:
@@ -131,13 +133,16 @@ def test_baxter_and_another_panda_urdf_run_from_the_cli(tmp_path) -> None:
 
     _other_seven_joint_arms()
     erd = erd_robots()
-    for urdf, base, tip in (
-        ("baxter_description/urdf/baxter.urdf", "left_arm_mount", "left_gripper"),
-        ("panda_description/urdf/panda.urdf", "panda_link0", "panda_hand"),
+    start = ["--start", *(format(v, "g") for v in R._SEEDS["panda"])]
+    for urdf, base, tip, more in (
+        ("baxter_description/urdf/baxter.urdf", "left_arm_mount", "left_gripper", []),
+        ("panda_description/urdf/panda.urdf", "panda_link0", "panda_hand", start),  # a start given
     ):
         out = tmp_path / tip
         args = ["reproduce", "--quick", "--no-progress", "--no-figures", "--no-recordings", "--out", str(out),
-                "--urdf", str(erd / urdf), "--base", base, "--tip", tip]
+                "--urdf", str(erd / urdf), "--base", base, "--tip", tip, *more]
         run = CliRunner().invoke(main, args)
         assert run.exit_code == 0, run.output + repr(run.exception)
         assert "start pose not solved" not in run.output and (out / "report.md").is_file()
+        report = (out / "report.md").read_text()
+        assert report_problems(report) == [] and ("--start -1.1 0 -1.57" in report) == bool(more)

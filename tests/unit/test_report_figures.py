@@ -64,7 +64,7 @@ def test_no_figure_has_overlapping_text_and_the_arm_fills_the_strip(
     written = {f for files in names.values() for f in files} | {"redundant.png"}
     assert {k: v for k, v in overlaps.items() if v} == {}
     assert set(arm) == {"wrist_strip.png", "shoulder_strip.png"}
-    assert all(min(v) > 0.4 for v in arm.values()), arm
+    assert all(min(v) > 0.5 for v in arm.values()), arm  # 0.40 before the zoom
     assert set(overlaps) == written and len(written) == 17  # 4 per crossing scenario, 1 variant, 8 more
 
 

@@ -327,14 +327,13 @@ def _run_redundant(
 
     from dlsik.errors import DlsikError
 
-    from dlsik.experiments.methods import Parameters
     from dlsik.experiments.redundant import redundant_samples, run_redundant
-    from dlsik.experiments.reproduction import QUICK_TIME_SCALE
+    from dlsik.experiments.reproduction import QUICK_TIME_SCALE, arm_parameters
     from dlsik.experiments.runner import versions
     from dlsik.report.document import json_ready, robot_json
     from dlsik.report.redundant import redundant_figure, redundant_json, redundant_markdown
 
-    params, scale = Parameters(), QUICK_TIME_SCALE if quick else 1.0
+    params, scale = arm_parameters(robot), QUICK_TIME_SCALE if quick else 1.0
     if not no_progress:
         click.echo("compiling (first run only; later runs load the cached kernels) ...", err=True)
     bar = _progress(redundant_samples(robot, params, scale), "simulating", "step", no_progress, count=1)

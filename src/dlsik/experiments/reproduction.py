@@ -150,7 +150,7 @@ def reproduce(
 
         seed = None if start is None else check_start(start)
         t1 = time.perf_counter()
-        res = run_redundant(robot, params or Parameters(), progress=progress, seed=seed)
+        res = run_redundant(robot, params or arm_parameters(robot), progress=progress, seed=seed)
         if on_scenario is not None:
             on_scenario(res.scenario.name, time.perf_counter() - t1)
         return res

@@ -179,6 +179,18 @@ def _posture_text(m: dict[str, dict[str, Any]]) -> str:
     )
 
 
+def _band_text(par: dict[str, Any]) -> str:
+    """The band used and its rule (scaled to the arm's size as on the 6-joint arms)."""
+    from dlsik.experiments.methods import Parameters
+
+    k = par["eps_band"] / Parameters().eps_band
+    return (
+        f"Band: eps = {par['eps_band']:.3g}, lam_max = {par['lam_max']:.3g}, the IRb2000's 0.04 x {k:.3g} "
+        "(the ratio of the largest singular values of J at the two arms' mid configurations, as on the "
+        "6-joint arms)."
+    )
+
+
 def _evidence(key: str, value: Any) -> str:
     """One piece of a claim's evidence as words: a number, yes/no, or 'not evaluable'."""
     if isinstance(value, bool):
@@ -214,6 +226,8 @@ def redundant_markdown(doc: dict[str, Any], figure: str | None, command: str) ->
                 else "."
             )
         ),
+        "",
+        _band_text(doc["parameters"]),
         "",
         (
             f"The plain step starts at s_min = {m[PLAIN]['start_sigma']:.4f} and reaches "
