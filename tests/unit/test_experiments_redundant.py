@@ -107,6 +107,7 @@ def test_reproduce_panda_quick_writes_every_output(tmp_path: Path) -> None:
         main, ["reproduce", "--quick", "--no-progress", "--robot", "panda", "--out", str(out)]
     )
     assert run.exit_code == 0, run.output + repr(run.exception)
+    assert f"1 figure and {len(REDUNDANT_RUNS)} recordings in" in run.output and report_problems(run.output) == []
     doc = json.loads((out / "metrics.json").read_text())
     assert doc["robot"]["name"] == "panda" and set(doc["claims"]) == {"C1", "C2", "C3", "C4"}
     methods = doc["scenarios"]["redundant"]["methods"]

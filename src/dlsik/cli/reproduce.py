@@ -301,10 +301,10 @@ def _run(
     )
     (out / "report.md").write_text(render_report(res, doc, figures, command), encoding="utf-8")
     n_fig = len({f for files in figures.values() for f in files})
+    n_rec = 0 if no_recordings else sum(len(r.recordings) for r in res.scenarios.values())
     click.echo(
-        f"wrote {out / 'report.md'}, {out / 'metrics.json'}, {n_fig} figures and "
-        f"{0 if no_recordings else sum(len(r.recordings) for r in res.scenarios.values())} recordings in "
-        f"{time.perf_counter() - t_start:.1f} s"
+        f"wrote {out / 'report.md'}, {out / 'metrics.json'}, {_count(n_fig, 'figure')} and "
+        f"{_count(n_rec, 'recording')} in {time.perf_counter() - t_start:.1f} s"
     )
 
 
@@ -350,7 +350,8 @@ def _run_redundant(
             EXIT_NO_SCENARIO,
         )
     bar.close()
-    missing = {n: "a 6R scenario (the arm has 7 joints: see the redundant scenario)" for n in SCENARIO_NAMES}
+    missing = {n: "the 6R scenarios need a 6-joint arm; this one has 7 and runs the redundant scenario"
+               for n in SCENARIO_NAMES}
     figure = None if skip[0] else redundant_figure(res, params.eps_band, out / "redundant.png").name
     if not skip[1]:
         folder = out / "recordings"
@@ -366,8 +367,9 @@ def _run_redundant(
         json.dumps(json_ready(details), indent=2, allow_nan=False) + "\n", encoding="utf-8"
     )
     (out / "report.md").write_text(redundant_markdown(doc, figure, command), encoding="utf-8")
-    click.echo(f"wrote {out / 'report.md'}, {out / 'metrics.json'}, {0 if figure is None else 1} figures and "
-               f"{0 if skip[1] else len(res.recordings)} recordings in {time.perf_counter() - t_start:.1f} s")
+    n_rec = 0 if skip[1] else len(res.recordings)
+    click.echo(f"wrote {out / 'report.md'}, {out / 'metrics.json'}, {_count(0 if figure is None else 1, 'figure')} "
+               f"and {_count(n_rec, 'recording')} in {time.perf_counter() - t_start:.1f} s")
 
 
 class _Lines:
@@ -414,6 +416,11 @@ def _progress(total: int, desc: str, unit: str, off: bool, count: int = 0) -> An
     if not off and not sys.stderr.isatty():
         return _Lines(total, desc, count)
     return _Bar(total, desc, unit, off)
+
+
+def _count(n: int, noun: str) -> str:
+    """'1 figure', '2 figures'."""
+    return f"{n} {noun}{'' if n == 1 else 's'}"
 
 
 def _write_recordings(res: Any, out: Path) -> None:

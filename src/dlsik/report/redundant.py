@@ -231,7 +231,7 @@ def redundant_markdown(doc: dict[str, Any], figure: str | None, command: str) ->
         "",
         (
             f"The plain step starts at s_min = {m[PLAIN]['start_sigma']:.4f} and reaches "
-            f"{m[PLAIN]['min_sigma']:.4f} (eps = {doc['parameters']['eps_band']:g})."
+            f"{m[PLAIN]['min_sigma']:.4f} (eps = {doc['parameters']['eps_band']:.3g})."
         ),
         "",
         (
@@ -270,7 +270,7 @@ def redundant_markdown(doc: dict[str, Any], figure: str | None, command: str) ->
     missing = doc.get("missing_scenarios") or {}
     for why in dict.fromkeys(missing.values()):  # one line per reason, not one per scenario
         names = ", ".join(k for k, v in missing.items() if v == why)
-        lines += [f"Not run on this arm: {names} ({why}).", ""]
+        lines += [f"Not run on this arm: {names}: {why}.", ""]
     secs = doc["seconds"]
     lines += ["Timings [s]: " + ", ".join(f"{k} {v:.1f}" for k, v in secs.items()), ""]
     return "\n".join(lines)
