@@ -18,8 +18,7 @@ def test_piped_progress_is_one_line_per_scenario(tmp_path: Path) -> None:
         args += ["--scenario", name]
     run = subprocess.run(
         [sys.executable, "-m", "dlsik.cli", *args],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
+        capture_output=True,  # stderr a pipe, not a terminal
         env=env,
         text=True,
         timeout=1800,

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from report_checks import report_problems
 
 import dlsik
 from dlsik.cli import main
@@ -26,8 +27,6 @@ from dlsik.experiments.redundant import (
 )
 from dlsik.experiments.reproduction import QUICK_TIME_SCALE
 from dlsik.report.redundant import redundant_json
-
-from report_checks import report_problems
 
 EPS = Parameters().eps_band
 

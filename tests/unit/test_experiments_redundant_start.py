@@ -5,13 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from report_checks import report_problems
 
 import dlsik
 from dlsik.cli import main
 from dlsik.errors import ModelError
 from dlsik.experiments import redundant as R
-
-from report_checks import report_problems
 
 
 @pytest.fixture(scope="module")

@@ -9,13 +9,12 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from report_checks import report_problems
 
 import dlsik
 from dlsik.cli import main
 from dlsik.experiments.metrics import METRIC_KEYS
 from dlsik.experiments.reproduction import QUICK_METHODS
-
-from report_checks import report_problems
 
 SCENARIOS = ("wrist", "shoulder", "wrist-shoulder", "wrist-end", "wrist-stay")
 VERDICTS = {"supported", "partly", "not supported"}

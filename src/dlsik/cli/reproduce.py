@@ -326,7 +326,6 @@ def _run_redundant(
     import numpy as np
 
     from dlsik.errors import DlsikError
-
     from dlsik.experiments.redundant import redundant_samples, run_redundant
     from dlsik.experiments.reproduction import QUICK_TIME_SCALE, arm_parameters
     from dlsik.experiments.runner import versions
