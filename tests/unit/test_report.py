@@ -411,3 +411,23 @@ def test_the_hardware_section_renders_as_tables() -> None:
     assert "| shoulder | all, 4 ms | diverged: x |" in text
     assert "None" not in text and "{" not in text
     assert _hardware({}) == []
+
+
+def test_sweep_findings_say_one_point_not_one_points() -> None:
+    from report_checks import report_problems
+
+    from dlsik.report.tables import sweep_findings
+
+    def pt(**kw: float) -> dict:
+        return {"peak_joint_speed_ratio": 0.8, "rms_position_error_outside_band": 1e-7,
+                "final_position_error": 1e-12, **kw}
+
+    sweeps = {"scenarios": {"wrist": {
+        "constant_sweep": [pt(lam=0.01)],
+        "gain": [pt(gain=100.0)],
+        "dt_fixed_gain": [pt(dt=0.008, kt=0.8), pt(dt=0.016, kt=1.6)],
+        "dt_fixed_kt": [pt(dt=0.004, kt=1.2), pt(dt=0.008, kt=1.6)],
+    }}}
+    text = "\n".join(sweep_findings(sweeps))
+    assert "(1 point past the no-overshoot bound" in text and "(2 points past" in text
+    assert report_problems(text) == []

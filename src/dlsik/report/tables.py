@@ -206,7 +206,8 @@ def sweep_findings(sweeps: dict[str, Any]) -> list[str]:
                     + " x limit; off-band RMS "
                     + _values(pts, "rms_position_error_outside_band", ".1e")
                     + " m"
-                    + (f" ({len(over)} points past the no-overshoot bound K T <= 1)." if over else ".")
+                    + (f" ({len(over)} point{'' if len(over) == 1 else 's'} past the no-overshoot bound K T <= 1)."
+                       if over else ".")
                 )
         if "band" in s:
             feasible = [p for p in s["band"] if p["peak_joint_speed_ratio"] <= 1.0]
