@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from report_checks import report_problems
 
 import dlsik
 from dlsik.cli import main
@@ -105,12 +106,14 @@ def test_reproduce_panda_quick_writes_every_output(tmp_path: Path) -> None:
         main, ["reproduce", "--quick", "--no-progress", "--robot", "panda", "--out", str(out)]
     )
     assert run.exit_code == 0, run.output + repr(run.exception)
+    assert f"1 figure and {len(REDUNDANT_RUNS)} recordings in" in run.output and report_problems(run.output) == []
     doc = json.loads((out / "metrics.json").read_text())
     assert doc["robot"]["name"] == "panda" and set(doc["claims"]) == {"C1", "C2", "C3", "C4"}
     methods = doc["scenarios"]["redundant"]["methods"]
     assert set(methods) == {r.name for r in REDUNDANT_RUNS}
     report = (out / "report.md").read_text()
-    assert "## The 7-joint (Panda) scenario" in report and "Extension E1 (beyond the paper)" in report
+    assert "## The 7-joint scenario" in report and "Extension E1 (beyond the paper)" in report
+    assert report_problems(report) == [] and "A reconstruction" in report
     plain, avoid = methods["dls-band-online"], methods["dls-band-online+avoid-limited"]
     assert f"| dls-band-online | {plain['min_sigma']:.4f} | {plain['damped_fraction']:.3f} |" in report
     assert f"{1e3 * avoid['peak_position_error']:.4f} mm" in report

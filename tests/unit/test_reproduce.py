@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import re
 from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from report_checks import report_problems
 
 import dlsik
 from dlsik.cli import main
@@ -108,25 +108,8 @@ def test_quick_keeps_the_paths_of_the_full_run(metrics: dict) -> None:
 
 def test_report_has_no_python_reprs_and_no_duplicated_rows(out: Path) -> None:
     text = (out / "report.md").read_text()
-    for bad in (
-        r"\{'[^']*': ",
-        r"\[-?\d+\.\d+, -?\d+\.\d+",
-        r"np\.float",
-        r"\bNone\b",
-        r"\bnan\b",
-        r"array\(",
-    ):
-        assert not re.search(bad, text), (bad, re.search(bad, text))
-    for slip in ("1 crossings", "grows yes", "grows NO"):
-        assert slip not in text
-    table: list[str] = []
-    for line in [*text.splitlines(), ""]:
-        if line.startswith("|"):
-            table.append(line)
-            continue
-        rows = [r for r in table[2:]]
-        assert len(rows) == len(set(rows)), table[:2]
-        table = []
+    assert report_problems(text) == []
+    assert "| velocity-bound | least damping with \\|W_q dq\\| <= qd_max" in text  # a norm inside a cell
     page_one = text.split("## Verdicts under their conditions")[0]
     for must in (
         "reconstruction",
@@ -317,14 +300,13 @@ def test_progress_says_compiling_before_the_bar_starts(tmp_path: Path) -> None:
     assert "\r" not in err and len(err.splitlines()) < 40  # not a terminal: a few plain lines, no bar updates
 
 
-@pytest.mark.skipif(
-    os.environ.get("DLSIK_SLOW") != "1", reason="the full run takes many minutes: DLSIK_SLOW=1"
-)
+@pytest.mark.slow  # the full run takes 5-15 minutes: CI and `make test-all` run it
 def test_quick_and_full_runs_give_the_same_verdicts(metrics: dict, tmp_path: Path) -> None:
     result = CliRunner().invoke(
         main, ["reproduce", "--no-progress", "--no-figures", "--no-recordings", "--out", str(tmp_path)]
     )
     assert result.exit_code == 0, result.output
+    assert report_problems((tmp_path / "report.md").read_text()) == []  # the full report too ('1 points')
     full = json.loads((tmp_path / "metrics.json").read_text())
     assert full["premise"]["P0"]["verdict"] == metrics["premise"]["P0"]["verdict"]
     for key, claim in metrics["claims"].items():

@@ -11,11 +11,12 @@ run").
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 
+from dlsik.errors import InputError
 from dlsik.experiments.analysis import band_width, convergence_rates, gain_advice, theory_rates
 from dlsik.experiments.conditions import condition_samples, run_conditions
 from dlsik.experiments.methods import METHOD_NAMES, Parameters
@@ -28,6 +29,7 @@ __all__ = [
     "QUICK_METHODS",
     "BAND_RULE",
     "arm_parameters",
+    "check_start",
     "methods_for",
     "plan",
     "reproduce",
@@ -106,6 +108,14 @@ def _rate_pose(robot: Any, built: dict[str, Any], eps: float) -> np.ndarray:
     return max(cands, key=lambda q: float(np.linalg.svd(robot.jacobian(q), compute_uv=False)[-1]))
 
 
+def check_start(start: Any) -> np.ndarray:
+    """``start`` as a finite (7,) float array [rad] (the 7-joint search's seed)."""
+    q = np.asarray(start, dtype=np.float64)
+    if q.shape != (7,) or not np.all(np.isfinite(q)):
+        raise InputError(f"start: expected 7 finite joint positions [rad], got {np.asarray(start).tolist()!r}")
+    return q
+
+
 def reproduce(
     robot: Any,
     *,
@@ -115,21 +125,62 @@ def reproduce(
     progress: Progress | None = None,
     sweeps: bool = True,
     hardware: bool = False,
-) -> Results:
+    start: Any = None,
+    on_scenario: Callable[[str, float], None] | None = None,
+) -> Any:
     """The arm's applicable scenarios in ``names``: their runs, the sweeps and the conditions' runs.
+
+    A 7-joint arm runs its own scenario instead (:func:`dlsik.experiments.redundant.run_redundant`,
+    a :class:`~dlsik.experiments.redundant.RedundantResult`; ``names``, ``sweeps`` and
+    ``hardware`` do not apply): ``start`` (7,) [rad] is the seed of its search for the singular
+    configuration (``dlsik reproduce --start``); on a 6-joint arm ``start`` raises
+    :class:`dlsik.InputError`.
+
+    Each scenario's runs, sweeps, conditions and hardware runs are done before the next
+    scenario's; ``on_scenario(name, seconds)`` is called when one is done (the CLI's one line per
+    scenario when stderr is not a terminal); ``progress(samples)`` as the samples are simulated.
 
     Unstable sweep points are skipped and listed (``res.sweeps["scenarios"][NAME]["skipped"]``),
     never raised; a scenario that cannot be built is in ``res.missing`` with its reason.
     Without ``params``, the band is scaled to the arm (:func:`arm_parameters`). ``hardware``:
     also the hardware-effects runs (:mod:`dlsik.experiments.hardware`) in ``res.extra["hardware"]``.
     """
+    if robot.dof == 7:
+        from dlsik.experiments.redundant import run_redundant
+
+        seed = None if start is None else check_start(start)
+        t1 = time.perf_counter()
+        res = run_redundant(robot, params or arm_parameters(robot), progress=progress, seed=seed)
+        if on_scenario is not None:
+            on_scenario(res.scenario.name, time.perf_counter() - t1)
+        return res
+    if start is not None:
+        raise InputError(
+            f"start: a seed for the 7-joint scenario's search; {robot.name!r} has {robot.dof} joints "
+            "(its scenarios are built from its geometry)"
+        )
     p = params or arm_parameters(robot)
     built, missing, _ = plan(robot, quick=quick, params=p, names=names, sweeps=False)
     t0 = time.perf_counter()
     methods = methods_for(quick)
-    results = {name: run_scenario(sc, p, methods, progress=progress) for name, sc in built.items()}
-    sw = run_sweeps(built, p, quick=quick, progress=progress) if sweeps else {}
-    conditions = run_conditions(built, p, quick=quick, progress=progress) if sweeps else {}
+    results: dict[str, Any] = {}
+    sw = run_sweeps({}, p, quick=quick) if sweeps else {}  # the grid; the scenarios' entries below
+    conditions: dict[str, Any] = {}
+    hw: dict[str, Any] = {}
+    if hardware:
+        from dlsik.experiments.hardware import run_hardware
+
+        hw = run_hardware({}, p)  # the cases; the scenarios' entries below
+    for name, sc in built.items():  # everything of one scenario, then the next
+        t1, one = time.perf_counter(), {name: sc}
+        results[name] = run_scenario(sc, p, methods, progress=progress)
+        if sweeps:
+            sw["scenarios"].update(run_sweeps(one, p, quick=quick, progress=progress)["scenarios"])
+            conditions.update(run_conditions(one, p, quick=quick, progress=progress))
+        if hardware:
+            hw["scenarios"].update(run_hardware(one, p, progress=progress)["scenarios"])
+        if on_scenario is not None:
+            on_scenario(name, time.perf_counter() - t1)
     extra: dict[str, Any] = {
         "rates": {
             "measured": convergence_rates(robot, _rate_pose(robot, built, p.eps_band), p),
@@ -141,9 +192,7 @@ def reproduce(
         "band_rule": {"scale": p.eps_band / Parameters().eps_band, "rule": BAND_RULE},
     }
     if hardware:
-        from dlsik.experiments.hardware import run_hardware
-
-        extra["hardware"] = run_hardware(built, p, progress=progress)
+        extra["hardware"] = hw
     for name, r in results.items():
         rec = r.recordings["dls-band-online"]
         extra["band_width"][name] = band_width(r.scenario, rec, p.eps_band)

@@ -153,6 +153,11 @@ def _scenarios(res: Any, doc: dict[str, Any]) -> list[str]:
     return lines
 
 
+def _esc(text: str) -> str:
+    """Text for a table cell: its own '|' (a norm |x|) escaped, so that it does not end the cell."""
+    return str(text).replace("|", "\\|")
+
+
 def _value(v: Any) -> str:
     if v is None:
         return "default"
@@ -161,11 +166,24 @@ def _value(v: Any) -> str:
     return str(v)
 
 
+def _rate_pose_note(measured: dict[str, Any]) -> str:
+    """Whether the hold that measured the rates was damped (then its rates are the damped law's,
+    k s^2 / (s^2 + lam^2) along the small directions, not the theory's)."""
+    lam2 = measured.get("damped") or 0.0
+    if lam2 <= 0.0:
+        return "undamped there, so the rates are the law's own"
+    return (
+        f"damped there (lam^2 up to {lam2:.2g}: the pose is inside the band), so the rates are the damped "
+        "law's, k s^2 / (s^2 + lam^2) along the small directions, below the theory's"
+    )
+
+
 def _parameters(res: Any, doc: dict[str, Any]) -> list[str]:
     p = res.parameters
     lines = ["## Methods", "", "| method | what | estimator |", "|---|---|---|"]
     lines += [
-        f"| {m.name} | {m.description} | {'exact SVD' if m.exact_estimator else 'on-line'} |" for m in METHODS
+        f"| {m.name} | {_esc(m.description)} | {'exact SVD' if m.exact_estimator else 'on-line'} |"
+        for m in METHODS
     ]
     lines += [
         "",
@@ -175,14 +193,14 @@ def _parameters(res: Any, doc: dict[str, Any]) -> list[str]:
         "",
     ]
     lines += ["## Parameters and why", "", "| parameter | value | why |", "|---|---|---|"]
-    lines += [f"| {k} | {_value(v)} | {REASONS.get(k, '')} |" for k, v in p.to_dict().items()]
+    lines += [f"| {k} | {_value(v)} | {_esc(REASONS.get(k, ''))} |" for k, v in p.to_dict().items()]
     rates = doc["rates"]
     m, t = rates["measured"], rates["theory"]
     left = math.exp(-m["orientation"] * p.settle_time)
     lines += [
         "",
-        f"Convergence rates on a hold at the arm's best-conditioned start pose (undamped there; C4 itself is "
-        f"judged on the scenario runs): position "
+        f"Convergence rates on a hold at the arm's best-conditioned start pose ({_rate_pose_note(m)}; C4 "
+        f"itself is judged on the scenario runs): position "
         f"{m['position']:.4g} 1/s (theory -ln(1 - T k_p)/T = {t['position']:.4g}), orientation "
         f"{m['orientation']:.4g}"
         f" 1/s (theory {t['orientation']:.4g}: the quaternion error converges at about k_o/2, the "
@@ -287,6 +305,12 @@ def _timings(res: Any, doc: dict[str, Any]) -> list[str]:
     ]
 
 
+def _figure_what(file: str) -> str:
+    """What a scenario's figure shows, from its file name (for the image's alt text)."""
+    kinds = {"estimator": "the on-line estimate", "joints": "joint speeds", "strip": "the arm passing"}
+    return next((v for k, v in kinds.items() if file.endswith(f"_{k}.png")), "overview")
+
+
 def render_report(res: Any, doc: dict[str, Any], figures: dict[str, list[str]], command: str) -> str:
     """The whole report.md text from the Results ``res`` and its metrics document ``doc``."""
     from dlsik.report.claims import evaluate_claims, evaluate_premise
@@ -307,7 +331,10 @@ def render_report(res: Any, doc: dict[str, Any], figures: dict[str, list[str]], 
         skipped = skipped_lines(res.sweeps)
         if skipped:
             lines += ["Points not simulated or dropped:", ""] + skipped + [""]
-        lines += [f"![sweep]({f})" for f in figures.get("gain", []) + figures.get("sweeps", [])] + [""]
+        lines += [
+            f"![sweep: {f.removesuffix('.png').replace('_', ' ')}]({f})"
+            for f in figures.get("gain", []) + figures.get("sweeps", [])
+        ] + [""]
     lines += [
         "## Results per scenario (the paper's quantities)",
         "",
@@ -325,6 +352,6 @@ def render_report(res: Any, doc: dict[str, Any], figures: dict[str, list[str]], 
                 + ".",
                 "",
             ]
-        lines += [f"![{name} {i}]({f})" for i, f in enumerate(figures.get(name, []))] + [""]
+        lines += [f"![{name}: {_figure_what(f)}]({f})" for f in figures.get(name, [])] + [""]
     lines += _timings(res, doc)
     return "\n".join(lines) + "\n"

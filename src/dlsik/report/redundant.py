@@ -179,6 +179,27 @@ def _posture_text(m: dict[str, dict[str, Any]]) -> str:
     )
 
 
+def _band_text(par: dict[str, Any]) -> str:
+    """The band used and its rule (scaled to the arm's size as on the 6-joint arms)."""
+    from dlsik.experiments.methods import Parameters
+
+    k = par["eps_band"] / Parameters().eps_band
+    return (
+        f"Band: eps = {par['eps_band']:.3g}, lam_max = {par['lam_max']:.3g}, the IRb2000's 0.04 x {k:.3g} "
+        "(the ratio of the largest singular values of J at the two arms' mid configurations, as on the "
+        "6-joint arms)."
+    )
+
+
+def _evidence(key: str, value: Any) -> str:
+    """One piece of a claim's evidence as words: a number, yes/no, or 'not evaluable'."""
+    if isinstance(value, bool):
+        return f"{key}: {'yes' if value else 'no'}"
+    if isinstance(value, float):
+        return f"{key} = {value:.3g}"
+    return f"{key}: {'not evaluable' if value is None else value}"
+
+
 def redundant_markdown(doc: dict[str, Any], figure: str | None, command: str) -> str:
     """The report.md section of the 7-joint scenario, every number from ``doc`` (metrics.json)."""
     ((_, sc),) = doc["scenarios"].items()
@@ -188,7 +209,10 @@ def redundant_markdown(doc: dict[str, Any], figure: str | None, command: str) ->
         "",
         f"Command: `{command}`",
         "",
-        "## The 7-joint (Panda) scenario",
+        "## The 7-joint scenario",
+        "",
+        "A reconstruction beyond the paper's experiments (which used a 6-joint arm): the path, the "
+        "search for the singular configuration and every parameter are the project's own.",
         "",
         f"Path: {sc['description']}.",
         "",
@@ -203,9 +227,11 @@ def redundant_markdown(doc: dict[str, Any], figure: str | None, command: str) ->
             )
         ),
         "",
+        _band_text(doc["parameters"]),
+        "",
         (
             f"The plain step starts at s_min = {m[PLAIN]['start_sigma']:.4f} and reaches "
-            f"{m[PLAIN]['min_sigma']:.4f} (eps = {doc['parameters']['eps_band']:g})."
+            f"{m[PLAIN]['min_sigma']:.4f} (eps = {doc['parameters']['eps_band']:.3g})."
         ),
         "",
         (
@@ -222,10 +248,7 @@ def redundant_markdown(doc: dict[str, Any], figure: str | None, command: str) ->
         f"**{p0['verdict']}**, peak {p0['evidence']['pinv_peak_joint_speed_ratio']:.2f}x the limit."
     )
     for key, c in doc["claims"].items():
-        ev = ", ".join(
-            f"{k} = {v:.3g}" if isinstance(v, float) else f"{k}: {'not evaluable' if v is None else v}"
-            for k, v in c["evidence"].items()
-        )
+        ev = ", ".join(_evidence(k, v) for k, v in c["evidence"].items())
         lines.append(f"- {key}: **{c['verdict']}** ({ev}).")
     e1 = doc["extension"]["E1"]
     ev = e1["evidence"]
@@ -244,10 +267,10 @@ def redundant_markdown(doc: dict[str, Any], figure: str | None, command: str) ->
     ]
     if figure:
         lines += [f"![the redundant scenario]({figure})", ""]
-    if doc.get("missing_scenarios"):
-        lines += ["The 6R scenarios are not run on this arm:", ""]
-        lines += [f"- {k}: {v}" for k, v in doc["missing_scenarios"].items()]
-        lines.append("")
+    missing = doc.get("missing_scenarios") or {}
+    for why in dict.fromkeys(missing.values()):  # one line per reason, not one per scenario
+        names = ", ".join(k for k, v in missing.items() if v == why)
+        lines += [f"Not run on this arm: {names}: {why}.", ""]
     secs = doc["seconds"]
     lines += ["Timings [s]: " + ", ".join(f"{k} {v:.1f}" for k, v in secs.items()), ""]
     return "\n".join(lines)
@@ -255,7 +278,7 @@ def redundant_markdown(doc: dict[str, Any], figure: str | None, command: str) ->
 
 def redundant_figure(res: Any, eps: float, path: Path, *, dpi: int = 110) -> Path:
     """s_min, |e_p| [mm] and the peak joint speed / limit against time for the band runs."""
-    from dlsik.report.figures import _plt
+    from dlsik.report.figures import _plt, _save
 
     plt = _plt()
     fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
@@ -271,6 +294,4 @@ def redundant_figure(res: Any, eps: float, path: Path, *, dpi: int = 110) -> Pat
     axes[2].set_xlabel("t [s]")
     axes[0].legend(fontsize=7)
     fig.tight_layout()
-    fig.savefig(path, dpi=dpi)
-    plt.close(fig)
-    return path
+    return _save(fig, path, dpi)
