@@ -48,6 +48,14 @@ def __getattr__(name: str) -> object:
     raise AttributeError(f"module 'dlsik' has no attribute {name!r}")
 
 
+def __dir__() -> list[str]:
+    # the public names (with the lazy ones above), the dunders and the loaded layers; not the
+    # helpers imported to build them (dlsik._namespace)
+    from dlsik._namespace import public_dir
+
+    return public_dir(__name__)()
+
+
 __all__ = [
     "DlsikError",
     "InputError",

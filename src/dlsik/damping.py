@@ -306,3 +306,7 @@ class OptimalVelocityBound(Schedule):
         gg = check_array(g, "g", [(s.shape[0],)])
         return _finite(float(optimal_lam2(s, gg, self.qd_max, self.rcond)))
 
+
+from dlsik._namespace import public_dir as _public_dir  # noqa: E402 (dir() lists __all__, not the helpers)
+
+__dir__ = _public_dir(__name__)

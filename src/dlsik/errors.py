@@ -80,3 +80,7 @@ class ConcurrentUseError(DlsikError, RuntimeError):
     Such objects carry memory from one call to the next (the estimate, the last damping);
     give each thread its own. Immutable objects (``Robot``, schedules) may be shared.
     """
+
+from dlsik._namespace import public_dir as _public_dir  # noqa: E402 (dir() lists __all__, not the helpers)
+
+__dir__ = _public_dir(__name__)

@@ -214,3 +214,7 @@ def measure_gradient(robot: Any, q: ArrayLike, measure: Literal["sigma_min", "ma
     g = np.empty(robot.dof)
     _grad(np.ascontiguousarray(robot.jacobian(qc)), SIGMA_MIN if measure == "sigma_min" else MANIPULABILITY, g)
     return g
+
+from dlsik._namespace import public_dir as _public_dir  # noqa: E402 (dir() lists __all__, not the helpers)
+
+__dir__ = _public_dir(__name__)

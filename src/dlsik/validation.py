@@ -166,3 +166,7 @@ def check_pose(value: Any, name: str, *, batch: bool = False, rot_tol: float = 1
             f"last row {np.atleast_2d(T[..., 3, :].reshape(-1, 4))[k].tolist()}"
         )
     return T
+
+from dlsik._namespace import public_dir as _public_dir  # noqa: E402 (dir() lists __all__, not the helpers)
+
+__dir__ = _public_dir(__name__)

@@ -14,7 +14,7 @@ SRC = Path(__file__).resolve().parents[2] / "src" / "dlsik"
 
 # rank of each top-level module or package of dlsik (docs/architecture.md, "Layers")
 RANKS = {
-    "errors": 0, "validation": 0, "_typing": 0, "_compile": 0,
+    "errors": 0, "validation": 0, "_typing": 0, "_compile": 0, "_namespace": 0,
     "spatial": 1,
     "geometry": 2,
     "model": 3, "robots": 3,

@@ -72,7 +72,9 @@ class Recording:
     Attributes:
         t: times (N,) [s].
         q: joint positions (N, n); dq: the joint speeds applied (N, n) [rad/s].
-        position_error: e_p = p_d - p (N, 3) [m]; orientation_error: e_o (N, 3) as fed back
+        position_error_vector: e_p = p_d - p (N, 3) [m], a series of vectors (stored as
+            ``position_error``, its first name, kept); ``position_error_norm``: |e_p| (N,) [m];
+            orientation_error: e_o (N, 3) as fed back
             (quaternion: |e_o| = sin(theta/2)); rotation_error: the angle theta (N,) [rad] of
             R_d R^T.
         singular_values: exact singular values of J(q_k) (N, min(6, n)), largest first (for the
@@ -137,8 +139,13 @@ class Recording:
         return self.singular_values[:, -1]
 
     @property
+    def position_error_vector(self) -> FloatArray:
+        """e_p = p_d - p (N, 3) [m] at each sample: the same array as ``position_error``."""
+        return self.position_error
+
+    @property
     def position_error_norm(self) -> FloatArray:
-        """|e_p| (N,) [m]."""
+        """|e_p| (N,) [m] at each sample (an :class:`~dlsik.IKResult`'s is one number)."""
         return np.linalg.norm(self.position_error, axis=1)
 
     @property

@@ -100,7 +100,12 @@ class ClikStep:
 
     @property
     def position_error(self) -> FloatArray:
-        """e_p = p_d - p(q) (3,) [m]."""
+        """e_p = p_d - p(q) (3,) [m] (also ``position_error_vector``)."""
+        return self.error[:3]
+
+    @property
+    def position_error_vector(self) -> FloatArray:
+        """e_p = p_d - p(q) (3,) [m]: the same vector as ``position_error``."""
         return self.error[:3]
 
     @property

@@ -31,7 +31,10 @@ class IKResult:
             joints in (-pi, pi]. On failure, the best configuration found (lowest cost).
         success: position_error <= pos_tol and rotation_error <= rot_tol, checked on the FK
             of ``q`` itself.
-        position_error: |p_d - p(q)| [m] over the position axes with non-zero weight.
+        position_error_norm: the position residual |p_d - p(q)| [m] (a number) over the
+            position axes with non-zero weight; ``position_error`` is the same number under
+            its first name (kept). A tracking :class:`~dlsik.Recording` has the series: its
+            ``position_error_norm`` (N,) and the vectors ``position_error_vector`` (N, 3).
         rotation_error: |log(R_d R(q)^T)| [rad] over the rotation axes with non-zero weight
             (the rotation angle when every rotation weight is non-zero).
         iterations: Levenberg-Marquardt iterations over all attempts.
@@ -55,6 +58,11 @@ class IKResult:
     elapsed: float
     min_distance: float | None = None
 
+    @property
+    def position_error_norm(self) -> float:
+        """|p_d - p(q)| [m], a number: the same as ``position_error``."""
+        return float(self.position_error)
+
     def to_dict(self) -> dict[str, Any]:
         """Plain Python types for JSON (``json.dumps(r.to_dict(), allow_nan=False)`` works).
 
@@ -76,7 +84,8 @@ class BatchIKResult:
     Attributes:
         q: (B, n) joint positions, each as in :class:`IKResult`.
         success: (B,) bool.
-        position_error: (B,) [m]; rotation_error: (B,) [rad] (masked as in IKResult).
+        position_error_norm: (B,) the position residuals [m] (``position_error``: the same
+            array, its first name); rotation_error: (B,) [rad] (masked as in IKResult).
         iterations: (B,) int; restarts: (B,) int.
         reason: (B,) reason per target, as in :class:`IKResult`; ``"timeout"`` when the
             batch's ``timeout`` or the target's ``target_timeout`` stopped it.
@@ -114,6 +123,11 @@ class BatchIKResult:
 
     def __len__(self) -> int:
         return int(self.q.shape[0])
+
+    @property
+    def position_error_norm(self) -> FloatArray:
+        """(B,) |p_d - p(q)| [m] per target: the same array as ``position_error``."""
+        return self.position_error
 
     @property
     def success_rate(self) -> float:

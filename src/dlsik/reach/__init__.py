@@ -25,3 +25,7 @@ __all__ = [
            "planar_set",
            "so3_set",
 ]
+
+from dlsik._namespace import public_dir as _public_dir  # noqa: E402 (dir() lists __all__, not the helpers)
+
+__dir__ = _public_dir(__name__)

@@ -97,3 +97,7 @@ def figures_for(
         for _ in range(5):
             tick()
     return names
+
+from dlsik._namespace import public_dir as _public_dir  # noqa: E402 (dir() lists __all__, not the helpers)
+
+__dir__ = _public_dir(__name__)

@@ -15,3 +15,7 @@ BUILDERS: dict[str, str] = {
     "ur5": "dlsik.robots.ur5",
     "panda": "dlsik.robots.panda",
 }
+
+from dlsik._namespace import public_dir as _public_dir  # noqa: E402 (dir() lists __all__, not the helpers)
+
+__dir__ = _public_dir(__name__)

@@ -14,3 +14,7 @@ first) and ``reseeds`` (how often its self-check forced a full SVD).
 from dlsik.singular.estimators import Estimator, ExactSVD, IncrementalSVD, InverseIteration
 
 __all__ = ["Estimator", "ExactSVD", "IncrementalSVD", "InverseIteration"]
+
+from dlsik._namespace import public_dir as _public_dir  # noqa: E402 (dir() lists __all__, not the helpers)
+
+__dir__ = _public_dir(__name__)
