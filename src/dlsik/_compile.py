@@ -4,9 +4,12 @@ Nothing is compiled when ``dlsik`` is imported: every kernel is a lazy numba dis
 compiled (or loaded from numba's on-disk cache) the first time a call needs it. This module
 
 - listens to numba's compile events for dlsik's own kernels: the first real compilation in a
-  process prints one line on stderr ("compiling the IK kernels, first use only") followed by
-  one dot per compiled kernel as progress, then the time it took. Like other progress
-  output it is shown when stderr is a terminal; ``DLSIK_COMPILE_NOTICE=1`` shows it always,
+  process prints one line on stderr ("dlsik: compiling kernels (first use only; ...)")
+  followed by one dot per compiled kernel as progress, then the time it took. In a library
+  call, like other progress output, it is shown when stderr is a terminal; the ``dlsik``
+  command shows it whatever stderr is (:func:`announce`; ``--quiet`` silences it), so that a
+  cold first command is never silent for long: on a terminal with its dots and times, else
+  as one whole line, once per process (a log or a pipe reads it as it is). ``DLSIK_COMPILE_NOTICE=1`` shows it always,
   ``=0`` never (so that programs reading a merged stdout + stderr are not disturbed);
 - accumulates the seconds spent compiling (and loading from the cache, see :func:`ensure`),
   so that wall-clock budgets (``solve_ik``'s ``timeout``) can leave them out
@@ -25,12 +28,15 @@ import os
 import sys
 import threading
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Any
 
-__all__ = ["compile_seconds", "compiled_count", "ensure", "install_listener", "quiet"]
+__all__ = ["announce", "compile_seconds", "compiled_count", "ensure", "install_listener", "quiet"]
 
 _LOCK = threading.Lock()
-_state = {"seconds": 0.0, "announced": False, "depth": 0, "t0": 0.0, "quiet": False, "count": 0, "loud": False}
+_state = {"seconds": 0.0, "announced": False, "depth": 0, "t0": 0.0, "quiet": False, "count": 0, "loud": False,
+          "always": False}
 
 
 def compile_seconds() -> float:
@@ -43,19 +49,33 @@ def compiled_count() -> int:
     return int(_state["count"])
 
 
-def _notice_wanted() -> bool:
+def _notice_mode() -> str:
+    """``"progress"`` (the line with dots and times), ``"line"`` (the first line only) or ``""``."""
     flag = os.environ.get("DLSIK_COMPILE_NOTICE", "")
     if flag in ("0", "1"):
-        return flag == "1"
+        return "progress" if flag == "1" else ""
     try:
-        return sys.stderr.isatty()
+        terminal = sys.stderr.isatty()
     except (AttributeError, ValueError):  # replaced or closed stderr
-        return False
+        terminal = False
+    return "progress" if terminal else "line" if _state["always"] else ""
 
 
 def quiet(value: bool = True) -> None:
     """Silence (or restore) the stderr notice; ``dlsik warmup`` shows its own progress bar."""
     _state["quiet"] = value
+
+
+@contextmanager
+def announce(always: bool = True) -> Iterator[None]:
+    """Within the block, show the notice whatever stderr is (the command line's rule), unless
+    :func:`quiet` or ``DLSIK_COMPILE_NOTICE=0``; the previous rule and quietness come back after."""
+    saved = _state["always"], _state["quiet"]
+    _state["always"] = always
+    try:
+        yield
+    finally:
+        _state["always"], _state["quiet"] = saved
 
 
 def _is_ours(data: Any) -> bool:
@@ -72,12 +92,17 @@ def _notify(event: Any) -> None:
         if event.is_start:
             if _state["depth"] == 0:
                 _state["t0"] = time.perf_counter()
-                _state["loud"] = not _state["quiet"] and _notice_wanted()
-                if _state["loud"]:
-                    what = "more kernels" if _state["announced"] else "the IK kernels"
+                mode = "" if _state["quiet"] else _notice_mode()
+                _state["loud"] = mode == "progress"
+                first = "kernels (first use only; `dlsik warmup` caches them all)"
+                if mode == "progress":
+                    what = "more kernels (first use only)" if _state["announced"] else first
+                    sys.stderr.write(f"dlsik: compiling {what} ")
+                elif mode == "line" and not _state["announced"]:
+                    # not a terminal (a log, a pipe): one whole line, once, that nothing interleaves
+                    sys.stderr.write(f"dlsik: compiling {first} ...\n")
+                if mode:
                     _state["announced"] = True
-                    sys.stderr.write(f"dlsik: compiling {what}, first use only "
-                                     "(`dlsik warmup` caches them all) ")
                     sys.stderr.flush()
             _state["depth"] += 1
             return

@@ -41,12 +41,65 @@ def test_first_compilation_is_announced_once_on_stderr(tmp_path: Path) -> None:
     extra = "dlsik.spatial.matrix_from_quat([1.0, 0, 0, 0]); dlsik.spatial.matrix_from_quat([0, 1.0, 0, 0])"
     res = _fresh(COUNT_COMPILES.format(extra=extra), tmp_path, notice="1")
     assert res.stdout.rstrip().endswith("['_nb_rot_from_quat']")  # (numba may add its own helpers)
-    assert res.stderr.count("compiling the IK kernels, first use only") == 1
+    assert res.stderr.count("compiling kernels (first use only") == 1
 
 
 def test_no_notice_when_stderr_is_not_a_terminal(tmp_path: Path) -> None:
     res = _fresh(COUNT_COMPILES.format(extra="dlsik.spatial.matrix_from_quat([1.0, 0, 0, 0])"), tmp_path)
     assert res.stdout.rstrip().endswith("['_nb_rot_from_quat']") and res.stderr == ""
+
+
+# a command of the real `dlsik` group that compiles two small kernels (a real command compiles
+# dozens: tens of seconds into an empty cache)
+CLI_TINY = """
+import sys, click, dlsik.spatial
+from dlsik.cli import main
+@main.command("tiny")
+def tiny():
+    dlsik.spatial.quat_from_matrix(dlsik.spatial.matrix_from_quat([0, 1.0, 0, 0]))
+    click.echo("done")
+main(sys.argv[1:], prog_name="dlsik")
+"""
+CLI_NOTICE = "dlsik: compiling kernels (first use only; `dlsik warmup` caches them all) ..."
+
+
+def _cli(cache: Path, *args: str) -> subprocess.CompletedProcess[str]:
+    env = {k: v for k, v in os.environ.items() if k != "DLSIK_COMPILE_NOTICE"}
+    return subprocess.run([sys.executable, "-c", CLI_TINY, *args], env=env | {"NUMBA_CACHE_DIR": str(cache)},
+                          capture_output=True, text=True, timeout=300, check=True)
+
+
+def test_the_command_line_announces_compiling_when_stderr_is_not_a_terminal(tmp_path: Path) -> None:
+    res = _cli(tmp_path, "tiny")  # stderr is a pipe here
+    assert res.stdout == "done\n"
+    assert res.stderr.splitlines() == [CLI_NOTICE]  # one whole line, once, for both kernels
+
+
+def test_quiet_silences_the_notice_of_the_command_line(tmp_path: Path) -> None:
+    res = _cli(tmp_path, "tiny", "--quiet")
+    assert res.stdout == "done\n" and res.stderr == ""
+    assert any(tmp_path.rglob("*.nbi"))  # it did compile
+
+
+def test_no_notice_from_the_command_line_when_nothing_compiles(tmp_path: Path) -> None:
+    _cli(tmp_path, "tiny", "--quiet")
+    assert _cli(tmp_path, "tiny").stderr == ""  # loaded from the cache: nothing to say
+
+
+def test_every_command_takes_quiet() -> None:
+    from dlsik.cli import main
+
+    for name, command in main.commands.items():
+        assert "--quiet" in [o for p in command.params for o in getattr(p, "opts", ())], name
+
+
+def test_the_notice_rule_is_restored_after_a_command() -> None:
+    from click.testing import CliRunner
+
+    from dlsik.cli import main
+
+    assert CliRunner().invoke(main, ["robots", "--quiet", "--help"]).exit_code == 0
+    assert _compile._state["always"] is False and _compile._state["quiet"] is False
 
 
 def test_ensure_counts_its_time_and_allows_one_signature_only() -> None:

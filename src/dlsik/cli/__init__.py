@@ -12,7 +12,7 @@ from typing import Any
 
 import click
 
-from dlsik import __version__
+from dlsik import __version__, _compile
 from dlsik.errors import DlsikError
 
 __all__ = ["main", "DlsikGroup", "EXIT_OK", "EXIT_FAILED", "EXIT_USAGE", "EXIT_OS", "EXIT_INTERNAL"]
@@ -103,6 +103,17 @@ def _as_failure(exc: Exception, command: click.Command | None = None) -> Excepti
     return CommandFailure(f"internal error: {type(exc).__name__}: {exc}; please report", EXIT_INTERNAL)
 
 
+def _set_quiet(ctx: click.Context, param: click.Parameter, value: bool) -> None:
+    if value:
+        _compile.quiet(True)  # restored when the command ends (DlsikGroup.invoke)
+
+
+def _quiet_option() -> click.Option:
+    """``--quiet`` of every command: no "compiling kernels (first use)" line on stderr."""
+    return click.Option(["--quiet"], is_flag=True, expose_value=False, is_eager=True, callback=_set_quiet,
+                        help="No \"dlsik: compiling kernels (first use only) ...\" line on stderr.")
+
+
 class DlsikGroup(click.Group):
     """A click group whose commands never end in a traceback, and fail in one line.
 
@@ -111,6 +122,12 @@ class DlsikGroup(click.Group):
     ``EXIT_OS``, any other exception with ``EXIT_INTERNAL``; ``sys.exit`` keeps its code. A
     closed pipe (``dlsik robots | head``) is left to click, which exits quietly.
     """
+
+    def add_command(self, cmd: click.Command, name: str | None = None) -> None:
+        """Add ``cmd`` with a ``--quiet`` option unless it has its own (``dlsik warmup``)."""
+        if not any(p.name == "quiet" for p in cmd.params):
+            cmd.params.append(_quiet_option())
+        super().add_command(cmd, name)
 
     def make_context(self, info_name: str | None, args: list[str], parent: click.Context | None = None,
                      **extra: Any) -> click.Context:
@@ -124,7 +141,8 @@ class DlsikGroup(click.Group):
 
     def invoke(self, ctx: click.Context) -> Any:
         try:
-            with warnings.catch_warnings():
+            # the first-use compile notice is shown whatever stderr is (--quiet: not at all)
+            with warnings.catch_warnings(), _compile.announce():
                 warnings.showwarning = _show_warning  # one line each, without Python's source line
                 return super().invoke(ctx)
         except Exception as exc:  # noqa: BLE001 - the one place that turns any failure into one line
