@@ -58,7 +58,8 @@ def _os_message(exc: OSError) -> str:
 
 def _usage_line(exc: click.UsageError) -> str:
     hint = f"; try '{exc.ctx.command_path} --help'" if exc.ctx is not None else ""
-    return exc.format_message().rstrip(".") + hint
+    message = _with_option(exc.format_message(), exc.ctx.command if exc.ctx is not None else None)
+    return message.rstrip(".") + hint
 
 
 # the optional extra that installs a module (``pip install 'dlsik[EXTRA]'``)

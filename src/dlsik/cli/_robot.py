@@ -165,6 +165,8 @@ class OptionError(click.BadParameter):
 
 def option_message(message: str) -> str:
     """A model error as the option it is about: ``tip: ...`` -> ``--tip: ...``, else ``--urdf: ...``."""
+    for own in ("path: ", "urdf: "):  # the loader's argument is --urdf itself
+        message = message.removeprefix(own)
     for field in ("tip", "base"):
         if message.startswith(field + ": "):
             return f"--{field}: {message[len(field) + 2:]}"

@@ -37,11 +37,19 @@ def _recorded_robot(path: Path) -> str | None:
     first = path if path.is_file() else next(iter(sorted(path.glob("*.npz"))), None)
     if first is None:
         return None
-    try:
-        name = Recording.load(first).robot_name
-    except DlsikError as exc:
-        raise click.BadParameter(str(exc), param_hint="--recording") from exc
+    name = _checked_recording(first).robot_name
     return name if name in list_robots() else None
+
+
+def _checked_recording(path: Path) -> Any:
+    """The Recording saved at ``path``; a file that is not one is an error about --recording."""
+    from dlsik.cli._robot import OptionError
+    from dlsik.clik import Recording
+
+    try:
+        return Recording.load(path)
+    except DlsikError as exc:
+        raise OptionError(f"--recording: {str(exc).removeprefix('path: ')}") from exc
 
 
 @main.command("view")
@@ -89,6 +97,8 @@ def view_command(robot_name: str | None, urdf: str | None, base: str | None, tip
     if targets is not None and recording is not None:
         raise click.UsageError("give --recording or --targets, not both")
     folder = recording is not None and Path(recording).is_dir()
+    if recording is not None and not folder:
+        _checked_recording(Path(recording))  # before the page is built: the error names --recording
     if reach is not None and folder:
         raise click.UsageError("--reach shows one map beside one run: give a recording file, not a folder")
     # a DlsikError is bad input (exit 2; dlsik.cli names the option: "eps_band: ..." -> "--eps-band: ...")
