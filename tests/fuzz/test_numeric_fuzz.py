@@ -8,6 +8,8 @@ Deterministic in CI (``derandomize=True``, a fixed number of examples). ``DLSIK_
 
 from __future__ import annotations
 
+import math
+
 import os
 from collections.abc import Callable
 from typing import Any
@@ -111,9 +113,10 @@ def test_damped_solve_is_finite_and_bounded_or_raises(kind: int, a: float, b: fl
         assert _finite(step.dq) and _finite(step.sigma_est) and _finite(step.lam2)
         assert step.lam2 >= 0.0 and np.all(step.sigma_est >= 0.0)
         if mode == "isotropic" and step.lam2 > 0.0:
-            # every gain s / (s^2 + lam^2) <= 1 / (2 lam): |dq| <= |v| / (2 lam)
-            bound = _norm(v) / (2.0 * np.sqrt(step.lam2))
-            assert _norm(step.dq) <= bound * (1.0 + 1e-6) + 1e-300
+            # every gain s / (s^2 + lam^2) <= 1 / (2 lam): |dq| <= |v| / (2 lam), multiplied out so that
+            # a tiny lam with |v| near 1e308 does not overflow the bound (Python floats: no warning)
+            two_lam = 2.0 * math.sqrt(float(step.lam2))
+            assert _norm(step.dq) * two_lam <= _norm(v) * (1.0 + 1e-6) + 1e-300
 
 
 @FUZZ

@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from dlsik._typing import FloatArray
 from dlsik.clik import Recording
 from dlsik.errors import InputError
 from dlsik.model import Robot
@@ -16,7 +17,10 @@ from dlsik.view._check import check_eps_band, check_recording, load_recording
 from dlsik.view._meshes import urdf_visuals
 from dlsik.view._scene import DEFAULT_EPS_BAND, ik_scene, pose_scene, recording_scene, robot_scene
 
-__all__ = ["default_robot", "folder_runs", "robot_part", "single_run"]
+__all__ = ["default_pose", "default_robot", "folder_runs", "robot_part", "single_run"]
+
+CLEAR_OF_SINGULAR = 1e-3
+"""A pose shown by default has sigma_min(J) >= this share of sigma_max(J) (clear of a singularity)."""
 
 def robot_part(robot: Robot, urdf: str | Path | None, base: str | None) -> dict[str, Any]:
     """The robot's page data; meshes from ``urdf`` (default: ``robot.source`` when it is a URDF file)."""
@@ -33,6 +37,32 @@ def robot_part(robot: Robot, urdf: str | Path | None, base: str | None) -> dict[
     part = robot_scene(robot, visuals)
     part["missing"] = missing
     return part
+
+
+def _clear(robot: Robot, q: FloatArray) -> bool:
+    s = np.linalg.svd(robot.jacobian(np.asarray(q, dtype=np.float64)), compute_uv=False)
+    return bool(s[-1] >= CLEAR_OF_SINGULAR * s[0] > 0.0)
+
+
+def _nudged(robot: Robot, mid: FloatArray) -> list[FloatArray]:
+    """The middle of the ranges turned by t * (+w, -w, +w, ...), w_i = min(range_i / 4, 0.5 rad), t = 1/2, 1."""
+    lo = np.where(np.isfinite(robot.lower), robot.lower, -np.pi)
+    hi = np.where(np.isfinite(robot.upper), robot.upper, np.pi)
+    w = np.minimum(0.25 * (hi - lo), 0.5) * np.where(np.arange(robot.dof) % 2 == 0, 1.0, -1.0)
+    return [np.clip(mid + t * w, lo, hi) for t in (0.5, 1.0)]
+
+
+def default_pose(robot: Robot, tries: int = 64) -> FloatArray:
+    """The configuration shown when none is given: the first named configuration that is clear
+    of a singularity (sigma_min >= ``CLEAR_OF_SINGULAR`` sigma_max), else the middle of the
+    joint ranges if it is, else that middle turned a little joint by joint, else the first
+    such of ``tries`` seeded random configurations within the limits (the middle when none is)."""
+    mid = robot.mid_configuration()
+    for q in [*robot.configurations.values(), mid, *_nudged(robot, mid),
+              *robot.random_configurations(tries, seed=0)]:
+        if _clear(robot, q):
+            return np.asarray(q, dtype=np.float64)
+    return mid
 
 
 def band(eps_band: float | None, rec: Recording | None = None) -> float:
@@ -65,7 +95,7 @@ def single_run(robot: Robot, *, recording: Recording | str | Path | None, ik: An
             raise InputError(f"targets: expected {count} poses (one per IK answer), got {targets.shape[0]}")
         return [{"name": "ik", "scene": ik_scene(robot, ik, targets, name="ik", eps_band=band(eps_band))}]
     if q is None:
-        q = robot.configurations.get("home", robot.mid_configuration())
+        q = default_pose(robot)
     qa = check_array(q, "q", [(robot.dof,), (None, robot.dof)]).reshape(-1, robot.dof)
     return [{"name": "pose", "scene": pose_scene(robot, qa, name="pose", eps_band=band(eps_band), targets=targets)}]
 

@@ -77,9 +77,24 @@
     if (this.options.log) { lo = Math.log10(Math.max(lo, 1e-12)); hi = Math.log10(hi); }
     if (!isFinite(lo) || !isFinite(hi)) { lo = 0; hi = 1; }
     if (this.options.zero && !this.options.log) lo = Math.min(lo, 0);
-    if (hi - lo < 1e-12) { hi = lo + 1; }
+    // padded so that the two ends never read the same value (one sample, a constant signal)
+    if (this.options.log) {
+      lo = Math.floor(lo); hi = Math.ceil(hi);  // whole decades, labelled 1eN
+      if (hi <= lo) hi = lo + 1;
+    } else if (hi - lo <= 1e-9 * Math.max(Math.abs(lo), Math.abs(hi), 1e-300)) {
+      const m = lo === 0 ? 1 : 0.1 * Math.abs(lo);
+      if (this.options.zero && lo >= 0) { hi = lo + 2 * m; lo = Math.max(0, lo - m); } else { lo -= m; hi += m; }
+    }
     this.lo = lo;
     this.hi = hi;
+  };
+
+  // the labels of the top and bottom of the y axis, with as many digits as make them differ
+  Plot.prototype.labels = function () {
+    if (this.options.log) return ["1e" + this.hi.toFixed(0), "1e" + this.lo.toFixed(0)];
+    let digits = 2;
+    while (digits < 12 && this.hi.toPrecision(digits) === this.lo.toPrecision(digits)) digits++;
+    return [this.hi.toPrecision(digits), this.lo.toPrecision(digits)];
   };
 
   Plot.prototype.y = function (v) {
@@ -99,9 +114,9 @@
     ctx.strokeRect(40, 4, w - 48, h - 8);
     ctx.fillStyle = "#444444";
     ctx.font = "10px sans-serif";
-    const fmt = this.options.log ? function (u) { return "1e" + u.toFixed(0); } : function (u) { return u.toPrecision(2); };
-    ctx.fillText(fmt(this.hi), 2, 12);
-    ctx.fillText(fmt(this.lo), 2, h - 6);
+    const ends = this.labels();
+    ctx.fillText(ends[0], 2, 12);
+    ctx.fillText(ends[1], 2, h - 6);
     const self = this;
     this.lines.forEach(function (l) {
       ctx.strokeStyle = l.color;
@@ -177,7 +192,7 @@
       plots.push(err);
     }
     plots.forEach(function (p) { p.onSeek(seek); });
-    return { draw: function (k) { plots.forEach(function (p) { p.draw(k); }); } };
+    return { plots: plots, draw: function (k) { plots.forEach(function (p) { p.draw(k); }); } };
   }
 
   // the gauge: sigma_min against the band, in the arm's colour

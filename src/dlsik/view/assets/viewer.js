@@ -10,7 +10,33 @@
   const state = { scene: null, k: 0, playing: false, time: 0, last: null, panels: null, ellipsoidScale: 1 };
   const $ = function (id) { return document.getElementById(id); };
 
+  // the camera looks at the robot from the front right, above (three.js y-up: robot (x, y, z) is (x, z, -y))
+  const VIEW_DIRECTION = new THREE.Vector3(1.2, 0.7, -0.8).normalize();
   viewer.set_property(["Cameras", "default", "rotated", "<object>"], "position", [1.2 * R, 0.7 * R, -0.8 * R]);
+
+  // frame the robot (not a reach map or the targets): the sphere around its joint origins over
+  // the run, seen whole; returns the centre and radius (robot frame)
+  function frameRobot(sc) {
+    const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+    sc.frames.forEach(function (fk) {
+      fk.forEach(function (f) {
+        for (let j = 0; j < 3; j++) { lo[j] = Math.min(lo[j], f[12 + j]); hi[j] = Math.max(hi[j], f[12 + j]); }
+      });
+    });
+    const c = [0, 1, 2].map(function (j) { return 0.5 * (lo[j] + hi[j]); });
+    let r = 0;
+    sc.frames.forEach(function (fk) {
+      fk.forEach(function (f) { r = Math.max(r, Math.hypot(f[12] - c[0], f[13] - c[1], f[14] - c[2])); });
+    });
+    r = Math.max(r + 0.05 * R, 0.1 * R);  // the joint balls and links around the origins
+    const cam = viewer.camera, half = Math.PI / 360 * cam.fov;
+    const narrow = Math.min(half, Math.atan(Math.tan(half) * (cam.aspect || 1)));
+    const target = new THREE.Vector3(c[0], c[2], -c[1]);
+    cam.position.copy(target).addScaledVector(VIEW_DIRECTION, 1.35 * r / Math.sin(narrow));  // a margin: the pane clips the canvas a little
+    if (viewer.controls) { viewer.controls.target.copy(target); viewer.controls.update(); }
+    viewer.set_dirty();
+    return { centre: c, radius: r };
+  }
 
   function lambert(rgb, opacity) {
     const m = new THREE.MeshLambertMaterial({ color: new THREE.Color(rgb[0], rgb[1], rgb[2]) });
@@ -157,6 +183,7 @@
     });
     $("dlsik-time").max = String(sc.frames.length - 1);
     state.time = sc.signals.t[0];
+    if (!state.framed) state.framed = frameRobot(sc);  // the first run only: a chosen view is kept
     show(0);
   }
 
@@ -224,8 +251,10 @@
     map.colours.reachability = new THREE.Float32BufferAttribute(rm.colour_reach, 3);
     map.colours.sigma_min = new THREE.Float32BufferAttribute(rm.colour_sigma, 3);
     g.setAttribute("color", map.colours.reachability);
+    // translucent, so that the arm inside the cloud stays in sight
     map.points = new THREE.Points(g, new THREE.PointsMaterial({ size: 0.6 * rm.size, vertexColors: true,
-                                                                sizeAttenuation: true }));
+                                                                sizeAttenuation: true, transparent: true,
+                                                                opacity: 0.35, depthWrite: false }));
     viewer.set_object(["dlsik", "reach"], map.points);
     $("dlsik-map-label").hidden = false;
     $("dlsik-map-note").textContent = rm.shown + " of " + rm.reached + " reached voxels" +
