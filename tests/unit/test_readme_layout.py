@@ -92,5 +92,5 @@ def test_every_name_in_the_module_table_exists() -> None:
 
 def test_the_documentation_table_lists_every_page() -> None:
     listed = {re.search(r"\(docs/([\w]+\.md)\)", r[0]).group(1) for r in _rows("Documentation")}  # type: ignore[union-attr]
-    pages = {p.name for p in (ROOT / "docs").glob("*.md")} - {"index.md"}
+    pages = {p.name for p in (ROOT / "docs").glob("*.md") if p.stem != "index"}  # the home page is the site itself
     assert listed == pages
