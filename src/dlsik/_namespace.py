@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import sys
 import types
-from typing import Callable
+from collections.abc import Callable
 
 __all__ = ["public_dir"]
 

@@ -307,6 +307,6 @@ class OptimalVelocityBound(Schedule):
         return _finite(float(optimal_lam2(s, gg, self.qd_max, self.rcond)))
 
 
-from dlsik._namespace import public_dir as _public_dir  # noqa: E402 (dir() lists __all__, not the helpers)
+from dlsik._namespace import public_dir as _public_dir  # last: dir() lists __all__, not the helpers
 
 __dir__ = _public_dir(__name__)

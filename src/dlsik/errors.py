@@ -81,6 +81,6 @@ class ConcurrentUseError(DlsikError, RuntimeError):
     give each thread its own. Immutable objects (``Robot``, schedules) may be shared.
     """
 
-from dlsik._namespace import public_dir as _public_dir  # noqa: E402 (dir() lists __all__, not the helpers)
+from dlsik._namespace import public_dir as _public_dir  # last: dir() lists __all__, not the helpers
 
 __dir__ = _public_dir(__name__)

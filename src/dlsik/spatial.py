@@ -384,6 +384,6 @@ def rotation_angle(R: ArrayLike, R_des: ArrayLike) -> float:
     B = check_array(R_des, "R_des", [(3, 3), (4, 4)])
     return float(_nb_rotation_angle(np.ascontiguousarray(A[:3, :3]), np.ascontiguousarray(B[:3, :3])))
 
-from dlsik._namespace import public_dir as _public_dir  # noqa: E402 (dir() lists __all__, not the helpers)
+from dlsik._namespace import public_dir as _public_dir  # last: dir() lists __all__, not the helpers
 
 __dir__ = _public_dir(__name__)

@@ -215,6 +215,6 @@ def measure_gradient(robot: Any, q: ArrayLike, measure: Literal["sigma_min", "ma
     _grad(np.ascontiguousarray(robot.jacobian(qc)), SIGMA_MIN if measure == "sigma_min" else MANIPULABILITY, g)
     return g
 
-from dlsik._namespace import public_dir as _public_dir  # noqa: E402 (dir() lists __all__, not the helpers)
+from dlsik._namespace import public_dir as _public_dir  # last: dir() lists __all__, not the helpers
 
 __dir__ = _public_dir(__name__)

@@ -261,6 +261,6 @@ class Trajectory:
     def __repr__(self) -> str:
         return f"Trajectory(kind={self._kind!r}, duration={self._duration:g})"
 
-from dlsik._namespace import public_dir as _public_dir  # noqa: E402 (dir() lists __all__, not the helpers)
+from dlsik._namespace import public_dir as _public_dir  # last: dir() lists __all__, not the helpers
 
 __dir__ = _public_dir(__name__)

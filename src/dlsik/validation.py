@@ -167,6 +167,6 @@ def check_pose(value: Any, name: str, *, batch: bool = False, rot_tol: float = 1
         )
     return T
 
-from dlsik._namespace import public_dir as _public_dir  # noqa: E402 (dir() lists __all__, not the helpers)
+from dlsik._namespace import public_dir as _public_dir  # last: dir() lists __all__, not the helpers
 
 __dir__ = _public_dir(__name__)

@@ -298,6 +298,6 @@ def warmup(*, progress: bool = True, workers: int = 1) -> WarmupReport:
         _compile.quiet(False)
     return WarmupReport(tuple(times), _compile.compiled_count() - before, time.perf_counter() - t0)
 
-from dlsik._namespace import public_dir as _public_dir  # noqa: E402 (dir() lists __all__, not the helpers)
+from dlsik._namespace import public_dir as _public_dir  # last: dir() lists __all__, not the helpers
 
 __dir__ = _public_dir(__name__)

@@ -41,7 +41,7 @@ def dlsik(*args: str, cwd: Path, hide: str = "", broken: str = "", stdout: int |
           ) -> subprocess.CompletedProcess[str]:
     env = dict(os.environ, DLSIK_COMPILE_NOTICE="0")
     return subprocess.run([sys.executable, "-c", RUNNER, hide, broken, *args], cwd=cwd, env=env, stdout=stdout,
-                          stderr=subprocess.PIPE, text=True, timeout=600)
+                          stderr=subprocess.PIPE, text=True, timeout=600, check=False)
 
 
 def error_line(done: subprocess.CompletedProcess[str]) -> str:

@@ -13,7 +13,7 @@ SRC = ROOT / "src" / "dlsik"
 
 
 def _section(title: str) -> str:
-    match = re.search(rf"^## {re.escape(title)}\n(.*?)(?=^## |\Z)", README, flags=re.S | re.M)
+    match = re.search(rf"^## {re.escape(title)}\n(.*?)(?=^## |\Z)", README, flags=re.DOTALL | re.MULTILINE)
     assert match, f"README.md has no section {title!r}"
     return match.group(1)
 
@@ -29,7 +29,7 @@ def _layers() -> set[str]:
 
 
 def _layout_paths() -> list[str]:
-    block = re.search(r"```\n(.*?)```", _section("Layout"), flags=re.S)
+    block = re.search(r"```\n(.*?)```", _section("Layout"), flags=re.DOTALL)
     assert block, "the Layout section has no code block"
     return [line.split()[0] for line in block.group(1).splitlines() if line and not line[0].isspace()]
 
@@ -54,8 +54,8 @@ def test_layout_lists_every_folder_of_the_package_and_the_tests() -> None:
 
 
 def test_layout_names_every_top_level_module() -> None:
-    block = re.search(r"```\n(.*?)```", _section("Layout"), flags=re.S).group(1)  # type: ignore[union-attr]
-    entry = re.search(r"^src/dlsik/ .*?(?=^\S)", block, flags=re.S | re.M)  # with its continuation lines
+    block = re.search(r"```\n(.*?)```", _section("Layout"), flags=re.DOTALL).group(1)  # type: ignore[union-attr]
+    entry = re.search(r"^src/dlsik/ .*?(?=^\S)", block, flags=re.DOTALL | re.MULTILINE)  # with its continuation lines
     assert entry, "README Layout has no src/dlsik/ entry"
     package = entry.group(0)
     modules = sorted(p.stem for p in SRC.glob("*.py") if not p.stem.startswith("_"))

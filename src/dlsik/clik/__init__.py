@@ -7,6 +7,6 @@ from dlsik.clik.track import track
 
 __all__ = ["Clik", "ClikStep", "Inverse", "JointLimits", "LimitReport", "Recording", "default_inverse", "track"]
 
-from dlsik._namespace import public_dir as _public_dir  # noqa: E402 (dir() lists __all__, not the helpers)
+from dlsik._namespace import public_dir as _public_dir  # last: dir() lists __all__, not the helpers
 
 __dir__ = _public_dir(__name__)

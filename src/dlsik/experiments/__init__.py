@@ -27,6 +27,6 @@ def __getattr__(name: str) -> object:
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-from dlsik._namespace import public_dir as _public_dir  # noqa: E402 (dir() lists __all__, not the helpers)
+from dlsik._namespace import public_dir as _public_dir  # last: dir() lists __all__, not the helpers
 
 __dir__ = _public_dir(__name__)

@@ -12,6 +12,6 @@ from dlsik.geometry.shapes import Box, Capsule, Plane, Shape, Sphere
 
 __all__ = ["Sphere", "Capsule", "Box", "Plane", "Shape", "Distance", "distance", "Scene"]
 
-from dlsik._namespace import public_dir as _public_dir  # noqa: E402 (dir() lists __all__, not the helpers)
+from dlsik._namespace import public_dir as _public_dir  # last: dir() lists __all__, not the helpers
 
 __dir__ = _public_dir(__name__)

@@ -5,6 +5,6 @@ from dlsik.ik.solve import DEFAULTS, solve_ik, solve_ik_batch
 
 __all__ = ["solve_ik", "solve_ik_batch", "IKResult", "BatchIKResult", "DEFAULTS"]
 
-from dlsik._namespace import public_dir as _public_dir  # noqa: E402 (dir() lists __all__, not the helpers)
+from dlsik._namespace import public_dir as _public_dir  # last: dir() lists __all__, not the helpers
 
 __dir__ = _public_dir(__name__)

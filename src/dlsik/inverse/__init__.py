@@ -14,6 +14,6 @@ from dlsik.inverse.sdls import sdls_step
 
 __all__ = ["DampedInverse", "DlsStep", "DecoupledInverse", "DecoupledStep", "pinv", "sdls_step"]
 
-from dlsik._namespace import public_dir as _public_dir  # noqa: E402 (dir() lists __all__, not the helpers)
+from dlsik._namespace import public_dir as _public_dir  # last: dir() lists __all__, not the helpers
 
 __dir__ = _public_dir(__name__)

@@ -7,6 +7,6 @@ from dlsik.model.urdf import UrdfWarning
 
 __all__ = ["Joint", "Robot", "TreeRobot", "UrdfWarning"]
 
-from dlsik._namespace import public_dir as _public_dir  # noqa: E402 (dir() lists __all__, not the helpers)
+from dlsik._namespace import public_dir as _public_dir  # last: dir() lists __all__, not the helpers
 
 __dir__ = _public_dir(__name__)

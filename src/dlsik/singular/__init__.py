@@ -15,6 +15,6 @@ from dlsik.singular.estimators import Estimator, ExactSVD, IncrementalSVD, Inver
 
 __all__ = ["Estimator", "ExactSVD", "IncrementalSVD", "InverseIteration"]
 
-from dlsik._namespace import public_dir as _public_dir  # noqa: E402 (dir() lists __all__, not the helpers)
+from dlsik._namespace import public_dir as _public_dir  # last: dir() lists __all__, not the helpers
 
 __dir__ = _public_dir(__name__)
