@@ -72,6 +72,7 @@ CASES = [
     (["reproduce", "--robot", "nosuch", "--out", "o"], 2, "nosuch"),
     (["reproduce", "--out", "/sys/dlsik_exit_table", "--quick"], 3, "--out '/sys/dlsik_exit_table' cannot be written"),
     (["reproduce", "--out", "afile/sub", "--quick"], 3, "--out 'afile/sub' cannot be written: Not a directory"),
+    (["reproduce", "--out", "afile", "--quick"], 2, "exists and is not a folder"),
     (["view", "ur5", "--recording", "notes.txt", "--export", "x.html"], 2, "--recording: 'notes.txt' is not a .npz"),
     (["view", "ur5", "--eps-band", "0", "--export", "x.html"], 2, "--eps-band"),
     (["view", "ur5", "--export", "/sys/dlsik_exit_table.html"], 3, "--export '/sys/dlsik_exit_table.html' cannot be"),
@@ -80,6 +81,7 @@ CASES = [
     ([*REACH[:3], "-1", "--out", "r"], 2, "--resolution: expected a number > 0.0"),
     ([*REACH, "--out", "/sys/dlsik_exit_table"], 3, "--out: cannot create '/sys/dlsik_exit_table'"),
     ([*REACH, "--out", "afile/sub"], 3, "--out: cannot create 'afile/sub': Not a directory"),
+    ([*REACH, "--scheduler", "nowhere", "--out", "r"], 2, "--scheduler"),
     (["nosuch"], 2, "No such command 'nosuch'"),
 ]
 
