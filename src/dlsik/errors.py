@@ -92,3 +92,8 @@ class ReducedTaskWarning(DlsikWarning):
     """The task was reduced to what the arm can do: an arm of fewer than six joints cannot meet
     a full 6-D pose, so by default it is given position-only targets (task weights
     ``(1, 1, 1, 0, 0, 0)``). Pass ``weights=`` (CLI: ``--weights``) to ask for more."""
+
+
+from dlsik._namespace import public_dir as _public_dir  # last: dir() lists __all__, not the helpers
+
+__dir__ = _public_dir(__name__)

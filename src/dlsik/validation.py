@@ -191,3 +191,8 @@ def position_only_by_default(dof: int, robot_name: str, what: str, ask: str, *, 
                   f"every orientation): the target is position-only by default (task weights 1 1 1 0 0 0); "
                   f"{ask}", ReducedTaskWarning, stacklevel=stacklevel + 1)
     return True
+
+
+from dlsik._namespace import public_dir as _public_dir  # last: dir() lists __all__, not the helpers
+
+__dir__ = _public_dir(__name__)

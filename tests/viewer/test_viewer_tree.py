@@ -103,7 +103,9 @@ def test_the_page_draws_every_branch_and_both_targets(open_page: OpenPage, tree:
     page.evaluate(f"{right}.forEach(function (i) {{ dlsikViewer.links[i].visible = false; }}); "
                   "dlsikViewer.viewer.set_dirty()")
     without_right = open_page.scene_pixels()
-    assert np.mean(np.abs(drawn - without_right).max(axis=2) > 24) > 0.002, "the right arm is not drawn"
+    # the arm's links are thin sticks (about 0.2 % of the page once the camera frames the whole
+    # robot); rendering is deterministic, so an arm that is not drawn changes no pixel at all
+    assert np.mean(np.abs(drawn - without_right).max(axis=2) > 24) > 0.0005, "the right arm is not drawn"
     assert "tips left_panda_hand_tcp, right_panda_hand_tcp" in page.locator("#dlsik-title").inner_text()
     assert open_page.errors == []
 

@@ -14,3 +14,7 @@ from dlsik.geometry.shapes import Box, Capsule, Plane, Shape, Sphere
 
 __all__ = ["Sphere", "Capsule", "Box", "Plane", "Shape", "Distance", "distance", "Scene", "load_scene", "scene_from_dict",
            "scene_to_dict"]
+
+from dlsik._namespace import public_dir as _public_dir  # last: dir() lists __all__, not the helpers
+
+__dir__ = _public_dir(__name__)

@@ -13,3 +13,8 @@ def __getattr__(name: str) -> object:
 
         return solve_ik_all
     raise AttributeError(f"module 'dlsik.ik' has no attribute {name!r}")
+
+
+from dlsik._namespace import public_dir as _public_dir  # last: dir() lists __all__, not the helpers
+
+__dir__ = _public_dir(__name__)
