@@ -11,7 +11,12 @@ on that matrix's smallest relevant singular value, so that a conflict with the l
   H = 1/2 sum_j ((q_j - mid_j) / half_j)^2 (the distance to the joint limits);
 - :class:`SingularityAvoidance`: one row g^T with g = d sigma_min / dq of the main Jacobian
   (or d w / dq, w the manipulability), v = k |g|^2 (the rate of a gradient ascent);
+- :class:`Frame`: the pose (or position) of a named link that is not a tip (an elbow, a camera),
+  J = the link's geometric Jacobian, v = v_d + K e (its own closed loop), on a chain or a tree;
 - :class:`Custom`: any Jacobian with a desired velocity (a second frame, an elbow point, ...).
+
+Tips of a kinematic tree at lower priority (``Clik(tree, priority=[[...], [...]])``) are frame
+levels of the same kind, placed above these tasks (docs/trees.md).
 """
 
 from __future__ import annotations
@@ -25,10 +30,10 @@ import numpy as np
 from dlsik._typing import ArrayLike, FloatArray
 from dlsik.damping import Constant, Schedule, SigmaBand, VelocityBound
 from dlsik.errors import InputError, ShapeError
-from dlsik.validation import check_array, check_choice, check_scalar
+from dlsik.validation import check_array, check_choice, check_pose, check_scalar
 
-__all__ = ["Task", "Posture", "JointLimitDistance", "SingularityAvoidance", "Custom", "sigma_min_gradient",
-           "measure_gradient"]
+__all__ = ["Task", "Posture", "JointLimitDistance", "SingularityAvoidance", "Frame", "Custom",
+           "sigma_min_gradient", "measure_gradient"]
 
 _LEVEL_SCHEDULES = (Constant, SigmaBand, VelocityBound)
 
@@ -146,6 +151,92 @@ class SingularityAvoidance(Task):
         from dlsik.clik._levels import MANIPULABILITY, SIGMA_MIN, SINGULARITY
 
         return SINGULARITY, 1, np.zeros(0), SIGMA_MIN if self.measure == "sigma_min" else MANIPULABILITY
+
+
+def _frame_gain(gain: Any) -> tuple[float, float]:
+    """``(k_p, k_o)`` [1/s] of a frame task from a pair or one number (both >= 0)."""
+    if isinstance(gain, (int, float, np.integer, np.floating)) and not isinstance(gain, bool):
+        pair: tuple[Any, ...] = (gain, gain)
+    else:
+        try:
+            pair = tuple(gain)
+        except TypeError:
+            raise InputError(f"gain: expected (k_p, k_o) or one number, got {type(gain).__name__}") from None
+        if len(pair) != 2:
+            raise InputError(f"gain: expected (k_p, k_o) or one number, got {len(pair)} values")
+    return check_scalar(pair[0], "gain k_p", low=0.0), check_scalar(pair[1], "gain k_o", low=0.0)
+
+
+def _frame_data(kp: float, ko: float, rows: int, count: int) -> FloatArray:
+    """A frame level's data: k_p, k_o, rows per body, the body count, then one slot per body
+    (filled by the servo step's packing, :class:`dlsik.clik.servo.Servo`)."""
+    return np.concatenate(([kp, ko, float(rows), float(count)], np.full(count, -1.0)))
+
+
+@dataclass(frozen=True)
+class Frame(Task):
+    """Hold or reach a pose of a named link (a frame that is not a tip: an elbow, a camera).
+
+    J = the link's geometric Jacobian (6, n) over all joints (zero for joints off its path),
+    v = twist + K e with e = [p_d - p; e_o] (as the main task, with this task's gain); with
+    ``position_only`` the first three rows (3, n) and v = twist[:3] + k_p e_p. Solved as a
+    lower level in the null space of the levels above, damped by its own schedule on its
+    projected Jacobian's smallest singular value (docs/servo.md).
+
+    Args:
+        link: a name of ``robot.frame_names`` (a link of the chain or of the tree).
+        target: the desired pose (4, 4) in the base frame; None: the link's pose at the first
+            cycle after ``reset()`` (hold it).
+        twist: the desired twist (6,) [m/s; rad/s] (feed-forward); None: zero.
+        gain: ``(k_p, k_o)`` [1/s] or one number for both, >= 0.
+        position_only: only the link's position (3 rows).
+        damping: the level's damping schedule.
+    """
+
+    link: str
+    target: ArrayLike | None = None
+    twist: ArrayLike | None = None
+    gain: Any = (10.0, 10.0)
+    position_only: bool = False
+    damping: Schedule = field(default_factory=_default_damping)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.link, str):
+            raise InputError(f"link: expected a frame name (str), got {type(self.link).__name__} {self.link!r}")
+        _frame_gain(self.gain)
+        if not isinstance(self.damping, _LEVEL_SCHEDULES):
+            raise InputError(f"damping: expected a Constant, SigmaBand or VelocityBound schedule, got "
+                             f"{type(self.damping).__name__}")
+        if not isinstance(self.position_only, bool):
+            raise InputError(f"position_only: expected True or False, got {self.position_only!r}")
+        if self.target is not None:
+            check_pose(self.target, "target")
+        if self.twist is not None:
+            check_array(self.twist, "twist", [(6,)])
+
+    @property
+    def links(self) -> tuple[str, ...]:
+        """The frames this level tracks (one)."""
+        return (self.link,)
+
+    def pose_target(self) -> FloatArray | None:
+        """The target (4, 4) as float64, or None (hold the first cycle's pose)."""
+        return None if self.target is None else check_pose(self.target, "target")
+
+    def twist_target(self) -> FloatArray:
+        """The feed-forward twist (6,)."""
+        return np.zeros(6) if self.twist is None else check_array(self.twist, "twist", [(6,)])
+
+    def _encode(self, robot: Any, limits: Any = None) -> tuple[int, int, FloatArray, int]:
+        from dlsik.clik._levels import FRAME
+
+        if self.link not in robot.frame_names:
+            from dlsik.model._frames import unknown_frame
+
+            raise unknown_frame(self.link, robot.name, tuple(robot.frame_names))
+        kp, ko = _frame_gain(self.gain)
+        rows = 3 if self.position_only else 6
+        return FRAME, rows, _frame_data(kp, ko, rows, 1), 0
 
 
 def _value_at(fn: Any, q: FloatArray) -> Any:

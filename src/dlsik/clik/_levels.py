@@ -3,7 +3,9 @@
 Kinds: POSTURE (rows of diag(w), v = k w (q_rest - q)), JOINT_LIMITS (rows of I on the bounded
 joints, v = -k dH/dq with H = 1/2 sum ((q - mid) / half)^2), SINGULARITY (one row g^T, the
 gradient of sigma_min or of the manipulability, v = k |g|^2: the rate gradient ascent would
-give) and CUSTOM (J and v written by Python before the call; v scaled by k).
+give), CUSTOM (J and v written by Python before the call; v scaled by k) and FRAME (a frame
+task of a kinematic tree: J and v = v_d + K e written by :mod:`dlsik.clik._tree_prepare` in the
+same compiled call, before the levels).
 """
 
 from __future__ import annotations
@@ -19,9 +21,10 @@ from dlsik.clik._layout import G_GAIN, R_DATA, R_KIND, R_M, R_OPTION, int_row
 from dlsik.clik._sns import jacobi_eig, kth_largest
 
 __all__ = ["build_level", "main_sigma_grad", "measure_grad", "measure_gradient", "POSTURE", "JOINT_LIMITS", "SINGULARITY", "CUSTOM",
+           "FRAME",
            "SIGMA_MIN", "MANIPULABILITY"]
 
-POSTURE, JOINT_LIMITS, SINGULARITY, CUSTOM = 1, 2, 3, 4
+POSTURE, JOINT_LIMITS, SINGULARITY, CUSTOM, FRAME = 1, 2, 3, 4, 5
 SIGMA_MIN, MANIPULABILITY = 0, 1
 # a singular value below this is treated as zero when its gradient is formed (v = J^T u / s)
 S_FLOOR = 1e-12
@@ -36,6 +39,8 @@ def build_level(ci: IntArray, irow: int, cfg: FloatArray, frow: int, q: FloatArr
     m = ci[irow + R_M]
     k = cfg[frow + G_GAIN]
     d = ci[irow + R_DATA]
+    if kind == FRAME:  # filled by the tree step's prepare
+        return
     if kind == CUSTOM:
         for i in range(m):
             for j in range(n):
@@ -83,69 +88,76 @@ def _kth_index(ev: FloatArray, m: int, k: int, srt: FloatArray) -> int:
 
 @nb.njit(cache=True, error_model="numpy")
 def main_sigma_grad(J: FloatArray, Q: FloatArray, ev: FloatArray, tr: float, ci: IntArray, L: int, M: int,
-                    n: int, srt: FloatArray, u: FloatArray, vmin: FloatArray, grad: FloatArray) -> None:
-    """grad (n,) for the measure of the stack's SingularityAvoidance level (if any)."""
+                    n: int, srt: FloatArray, u: FloatArray, vmin: FloatArray, grad: FloatArray, m0: int) -> None:
+    """grad (n,) for the measure of the stack's SingularityAvoidance level (if any); J (m0, n)."""
     measure = -1
     for lev in range(1, L):
         row = int_row(lev)
         if ci[row + R_KIND] == SINGULARITY:
             measure = ci[row + R_OPTION]
     if measure >= 0:
-        measure_grad(J, Q, ev, measure, n, srt, u, vmin, grad)
+        measure_grad(J, Q, ev, measure, n, srt, u, vmin, grad, m0)
 
 
 @nb.njit(cache=True, error_model="numpy")
 def measure_grad(J: FloatArray, Q: FloatArray, ev: FloatArray, measure: int, n: int, srt: FloatArray,
-                 u: FloatArray, vmin: FloatArray, grad: FloatArray) -> None:
-    """grad (n,) += d sigma_min / dq (or d w / dq) of J (6, n), from its eigen-decomposition
+                 u: FloatArray, vmin: FloatArray, grad: FloatArray, m0: int = 6) -> None:
+    """grad (n,) += d sigma_min / dq (or d w / dq) of J (m0, n), from its eigen-decomposition
     J J^T = Q diag(ev) Q^T (srt: ev sorted descending, as kth_largest leaves it).
 
-    sigma_min: u = the eigenvector of the p-th largest eigenvalue (p = min(6, n)),
+    sigma_min: u = the eigenvector of the p-th largest eigenvalue (p = min(m0, n)),
     v = J^T u / sigma_min. Manipulability w = prod of the p largest s_i:
     dw/dq = w sum_i (ds_i/dq) / s_i over those p directions.
     """
-    p = min(6, n)
+    p = min(m0, n)
     if measure == SIGMA_MIN:
-        _add_grad(J, Q, _kth_index(ev, 6, p, srt), ev, n, u, vmin, 1.0, grad)
+        _add_grad(J, Q, _kth_index(ev, m0, p, srt), ev, n, u, vmin, 1.0, grad, m0)
         return
     w = 1.0
     for a in range(p):
         w *= math.sqrt(max(srt[a], 0.0))
     cut = srt[p - 1]
-    for i in range(6):
+    for i in range(m0):
         if ev[i] >= cut:
             s = math.sqrt(max(ev[i], 0.0))
-            _add_grad(J, Q, i, ev, n, u, vmin, w / max(s, S_FLOOR), grad)
+            _add_grad(J, Q, i, ev, n, u, vmin, w / max(s, S_FLOOR), grad, m0)
 
 
 @nb.njit(cache=True, error_model="numpy")
 def measure_gradient(J: FloatArray, measure: int, grad: FloatArray) -> None:
-    """grad (n,) = the measure's gradient at J (6, n), by the same code as the servo step (cold
-    eigen-decomposition; allocates: for checks and callers outside the loop)."""
-    n = J.shape[1]
+    """grad (n,) = the measure's gradient at J (m, n) (6 rows per tip), by the same code as the
+    servo step (cold eigen-decomposition; allocates: for checks and callers outside the loop)."""
+    m, n = J.shape
     G = J @ J.T
-    Q = np.eye(6)
-    ev = np.zeros(6)
-    B = np.zeros((6, 6))
-    srt = np.zeros(6)
-    jacobi_eig(G, Q, ev, B, 6, False)
-    kth_largest(ev, 6, 1, srt)
+    Q = np.eye(m)
+    ev = np.zeros(m)
+    B = np.zeros((m, m))
+    srt = np.zeros(m)
+    jacobi_eig(G, Q, ev, B, m, False)
+    kth_largest(ev, m, 1, srt)
     for j in range(n):
         grad[j] = 0.0
-    measure_grad(J, Q, ev, measure, n, srt, np.zeros(6), np.zeros(n), grad)
+    measure_grad(J, Q, ev, measure, n, srt, np.zeros(m), np.zeros(n), grad, m)
 
 
 @nb.njit(cache=True, error_model="numpy")
 def _add_grad(J: FloatArray, Q: FloatArray, i: int, ev: FloatArray, n: int, u: FloatArray, vmin: FloatArray,
-              weight: float, grad: FloatArray) -> None:
+              weight: float, grad: FloatArray, m0: int) -> None:
     s = math.sqrt(max(ev[i], 0.0))
     if s < S_FLOOR:
         return
-    for a in range(6):
+    for a in range(m0):
         u[a] = Q[a, i]
     for j in range(n):
         acc = 0.0
-        for a in range(6):
+        for a in range(m0):
             acc += J[a, j] * u[a]
         vmin[j] = acc / s
-    singular_value_gradient(J, u, vmin, weight, grad)
+    if m0 == 6:
+        singular_value_gradient(J, u, vmin, weight, grad)
+        return
+    # a tree's stacked Jacobian: each tip's 6 rows are a chain's Jacobian over the joints on its
+    # path (zero columns elsewhere; depth-first order puts ancestors first), so d s / dq is the
+    # sum of the blocks' chain formulas u_t^T (dJ_t/dq) v (docs/trees.md)
+    for t in range(m0 // 6):
+        singular_value_gradient(J[6 * t : 6 * t + 6], u[6 * t : 6 * t + 6], vmin, weight, grad)

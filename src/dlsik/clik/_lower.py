@@ -8,7 +8,7 @@ Sizes: a level has m <= M rows (M = max(6, the largest m), any m >= 1: a level w
 than joints is a least-squares level) and works in r <= n null-space coordinates, so its
 row-indexed scratch (the residual ``res``, ``Bz``) has M entries per column and its
 coordinate-indexed scratch (``g``, ``y``, ``gains``, ``srt``, ``evc``, ``t``) has n; the main
-level's null space is formed in the main task's 6-row blocks (``A``, ``G``, ``B``).
+level's null space is formed in the main task's m0-row blocks (``A``, ``G``, ``B``).
 """
 
 from __future__ import annotations
@@ -55,21 +55,22 @@ def _level_eig(Jl: FloatArray, m: int, Z: FloatArray, r: int, n: int, Bz: FloatA
 def _chain(lev: int, free: FloatArray, J0: FloatArray, ci: IntArray, cfg: FloatArray, st: FloatArray,
            M: int, n: int, A: FloatArray, G: FloatArray, B: FloatArray, Q0: FloatArray, ev0: FloatArray,
            W: FloatArray, Z: FloatArray, Z2: FloatArray, t: FloatArray, Bz: FloatArray, C: FloatArray,
-           V: FloatArray, evc: FloatArray, Bs: FloatArray) -> int:
-    """Basis Z of the null space of the main task and of levels 1..lev-1 on the free joints."""
+           V: FloatArray, evc: FloatArray, Bs: FloatArray, m0: int) -> int:
+    """Basis Z of the null space of the main task (J0: m0 rows) and of levels 1..lev-1 on the
+    free joints."""
     woff = ci[S_WOFF]
     if woff > 0:  # the null space of the task rows that count (weights > 0), unweighted
-        masked_weighted(J0, free, cfg, woff, n, False, A)
+        masked_weighted(J0, free, cfg, woff, n, False, A, m0)
     else:
-        masked(J0, free, 6, n, A)
-    tr = gram_rows(A, 6, n, G)
-    jacobi_eig(G, Q0, ev0, B, 6, True)
-    r = complement(A, Q0, ev0, tr, 6, n, free, W, Z, t)
+        masked(J0, free, m0, n, A)
+    tr = gram_rows(A, m0, n, G)
+    jacobi_eig(G, Q0, ev0, B, m0, True)
+    r = complement(A, Q0, ev0, tr, m0, n, free, W, Z, t)
     for h in range(1, lev):
         if r == 0:
             break
         m = ci[int_row(h) + R_M]
-        Jh = level_blocks(st, h, n, M).J
+        Jh = level_blocks(st, h, n, M, m0).J
         ref = _level_eig(Jh, m, Z, r, n, Bz, C, V, evc, Bs)
         r = reduce_basis(Z, r, V, evc, ref, n, Z2)
     return r
@@ -79,12 +80,13 @@ def _chain(lev: int, free: FloatArray, J0: FloatArray, ci: IntArray, cfg: FloatA
 def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray, lo: FloatArray, hi: FloatArray,
                  ci: IntArray, cfg: FloatArray, st: FloatArray, L: int, M: int, n: int, A: FloatArray,
                  G: FloatArray, B: FloatArray, Q0: FloatArray, ev0: FloatArray, grad: FloatArray, dz: FloatArray,
-                 dzb: FloatArray, lam2s: FloatArray, scales: FloatArray, sigmas: FloatArray, cur: float) -> int:
+                 dzb: FloatArray, lam2s: FloatArray, scales: FloatArray, sigmas: FloatArray, cur: float,
+                 m0: int) -> int:
     """Levels 1..L-1, each in the null space of those above (Chiaverini 1997, damped). A joint a
     level would push past a bound is held (left out of that level's and the lower levels' free
     set) and the level's contribution is scaled to stay within the bounds. Returns 0, or the
     first level whose solve is not finite (finite input that overflows: |J_i|, v_i too large)."""
-    w = lower_blocks(st, n, L, M)
+    w = lower_blocks(st, n, L, M, m0)
     Z = w.Z
     Z2 = w.Z2
     C = w.C
@@ -100,14 +102,14 @@ def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray
     srt = w.srt
     res = w.res
     if cur >= 0.0:
-        r = complement(A, Q0, ev0, cur, 6, n, free, W, Z, t)
+        r = complement(A, Q0, ev0, cur, m0, n, free, W, Z, t)
     else:
-        r = _chain(1, free, J0, ci, cfg, st, M, n, A, G, B, Q0, ev0, W, Z, Z2, t, Bz, C, V, evc, Bs)
+        r = _chain(1, free, J0, ci, cfg, st, M, n, A, G, B, Q0, ev0, W, Z, Z2, t, Bz, C, V, evc, Bs, m0)
     for lev in range(1, L):
         irow = int_row(lev)
         frow = float_row(lev, n)
         m = ci[irow + R_M]
-        lb = level_blocks(st, lev, n, M)
+        lb = level_blocks(st, lev, n, M, m0)
         Jl = lb.J
         vl = lb.v
         build_level(ci, irow, cfg, frow, q, J0, grad, n, Jl, vl)

@@ -37,8 +37,9 @@ def clear_rows(rb: RowBlocks, R: int) -> None:
 @nb.njit(cache=True, error_model="numpy")
 def project_rows(J: FloatArray, free: FloatArray, dqn: FloatArray, rb: RowBlocks, na: int, n: int,
                  A: FloatArray, dqs: FloatArray) -> int:
-    """A (6, n) <- J P and dqs (n,) <- dq_S for the na held rows (A holds J D on entry); returns
+    """A (m0, n) <- J P and dqs (n,) <- dq_S for the na held rows (A holds J D on entry); returns
     the rank of the held rows on the free joints."""
+    m0 = A.shape[0]
     Ch = rb.Ch
     for i in range(na):
         k = int(rb.act[i])
@@ -77,13 +78,13 @@ def project_rows(J: FloatArray, free: FloatArray, dqn: FloatArray, rb: RowBlocks
         _pinv_apply(rb, na, tiny, rb.t, rb.t2)
         for i in range(na):
             rb.K[i, j] = rb.t2[i]
-    for r in range(6):  # JC = (J D) Ch^T, then A -= JC K
+    for r in range(m0):  # JC = (J D) Ch^T, then A -= JC K
         for i in range(na):
             acc = 0.0
             for j in range(n):
                 acc += A[r, j] * Ch[i, j]
             rb.JC[r, i] = acc
-    for r in range(6):
+    for r in range(m0):
         for j in range(n):
             acc = 0.0
             for i in range(na):
@@ -214,7 +215,7 @@ def escape_step(rb: RowBlocks, nr: int, n: int, lo: FloatArray, hi: FloatArray, 
     """When no task scale is feasible because rows ask for motion (a pair closer than its
     minimum distance, lo_k > 0): dq = the least-norm speed meeting those rows at their bounds,
     scaled into the joint bounds; the main task gets nothing this cycle. Returns False when no
-    row asks for motion (dq untouched). ``ones``/``zeros`` (n,) scratch; A (6, n) scratch."""
+    row asks for motion (dq untouched). ``ones``/``zeros`` (n,) scratch; A (m0, n) scratch."""
     na = 0
     cap = min(rb.act.shape[0], n)
     for k in range(nr):
@@ -227,7 +228,7 @@ def escape_step(rb: RowBlocks, nr: int, n: int, lo: FloatArray, hi: FloatArray, 
     for j in range(n):
         ones[j] = 1.0
         zeros[j] = 0.0
-    for r in range(6):
+    for r in range(A.shape[0]):
         for j in range(n):
             A[r, j] = 0.0
     project_rows(A, ones, zeros, rb, na, n, A, dq)

@@ -4,7 +4,11 @@ One call per cycle. ``ci`` and ``cfg`` hold the configuration (integers and floa
 per-cycle inputs Python writes (custom tasks, the previous dq), ``st`` the scratch and the
 warm-start memory, ``out`` the results. Layouts: :mod:`dlsik.clik._layout` (the blocks are
 inlined here: numba's cache watches this file only, so a layout change also edits this one;
-the main task's blocks are 6-row, a lower level's M-row).
+the main task's blocks have m0 rows, a lower level's M).
+
+Two entries share one step (:func:`_step`): :func:`servo_step` for a serial chain, whose main
+task is the tip's frame task (m0 = 6, passed as a constant), and :func:`tree_servo_step` for a
+kinematic tree, whose main task stacks the frame tasks of k tips (m0 = 6 k; docs/trees.md).
 """
 
 from __future__ import annotations
@@ -15,8 +19,10 @@ import numba as nb
 
 from dlsik._typing import FloatArray, IntArray
 from dlsik.clik._kernel import BAD_RANGE, OK, RANGE_LEVEL, WS_J, clik_prepare
+from dlsik.clik._tree_prepare import TW_J, tree_prepare
 from dlsik.clik._layout import (BOUND_TOL, C_BETA2, C_DT, C_H, C_MARGIN, C_P0, C_P1, O_INFEASIBLE, O_ITERS,
-                                O_SCALE, O_SIGMA, S_ACC, S_CI, S_FILT, S_KIND, S_L, S_LIMITS, S_M, S_NR, S_NRUSE,
+                                O_SCALE, O_SIGMA, S_ACC, S_CI, S_FILT, S_KIND, S_L, S_LIMITS, S_M, S_M0, S_NE, S_NR,
+                                S_NRUSE,
                                 S_WARM, S_WOFF, StepBlocks, iteration_q, level_blocks, masked, masked_weighted,
                                 out_blocks, row_blocks, row_flags, step_blocks, warm_flags)
 from dlsik.clik._levels import main_sigma_grad
@@ -26,7 +32,7 @@ from dlsik.clik._rows import clear_rows, escape_step, project_rows, row_scale, r
 from dlsik.clik._sns import apply_inverse, gram_rows, jacobi_eig, kth_largest, level_gains
 from dlsik.singular._views import view1, view2
 
-__all__ = ["servo_step", "ACC_SHARE"]
+__all__ = ["servo_step", "tree_servo_step", "ACC_SHARE"]
 
 # with acceleration limits, the share of a joint's change of speed per cycle (a T) that the lower
 # levels may use: they stay within ACC_SHARE a T of the main task's command (docs/servo.md)
@@ -123,33 +129,33 @@ def _finite2(a: FloatArray, b: FloatArray, x: float, n: int) -> bool:
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _scaled_norm(v: FloatArray, cfg: FloatArray, woff: int, weighted: bool) -> float:
-    """|W v| (6,) without overflow of the squares (the plain sum overflowed: |v_i| above ~1e154)."""
+def _scaled_norm(v: FloatArray, cfg: FloatArray, woff: int, weighted: bool, m0: int) -> float:
+    """|W v| (m0,) without overflow of the squares (the plain sum overflowed: |v_i| above ~1e154)."""
     big = 0.0
-    for i in range(6):
+    for i in range(m0):
         big = max(big, abs(v[i] * (cfg[woff + i] if weighted else 1.0)))
     if not big < math.inf:
         return big
     acc = 0.0
-    for i in range(6):
+    for i in range(m0):
         acc += (v[i] * (cfg[woff + i] if weighted else 1.0) / big) ** 2
     return big * math.sqrt(acc)
 
 
 @nb.njit(cache=True, error_model="numpy")
 def _gradient(J: FloatArray, Q0: FloatArray, ev0: FloatArray, weighted: bool, ci: IntArray, st: FloatArray,
-              L: int, M: int, n: int, flags: IntArray, sb: StepBlocks) -> None:
-    """The SingularityAvoidance gradient of the unweighted J: from the main decomposition, or
-    (weighted inverse) from J J^T's own, warm-started in the spare iteration slot n + 1."""
+              L: int, M: int, n: int, flags: IntArray, sb: StepBlocks, m0: int) -> None:
+    """The SingularityAvoidance gradient of the unweighted J (m0, n): from the main decomposition,
+    or (weighted inverse) from J J^T's own, warm-started in the spare iteration slot n + 1."""
     if not weighted:
-        main_sigma_grad(J, Q0, ev0, 0.0, ci, L, M, n, sb.srt, sb.u, sb.vmin, sb.grad)
+        main_sigma_grad(J, Q0, ev0, 0.0, ci, L, M, n, sb.srt, sb.u, sb.vmin, sb.grad, m0)
         return
-    gram_rows(J, 6, n, sb.G)
-    Q = iteration_q(st, n + 1, n, L, M)
-    jacobi_eig(sb.G, Q, sb.gains, sb.B, 6, flags[n + 1] != 0)
+    gram_rows(J, m0, n, sb.G)
+    Q = iteration_q(st, n + 1, n, L, M, m0)
+    jacobi_eig(sb.G, Q, sb.gains, sb.B, m0, flags[n + 1] != 0)
     flags[n + 1] = 1
-    kth_largest(sb.gains, 6, 1, sb.srt)
-    main_sigma_grad(J, Q, sb.gains, 0.0, ci, L, M, n, sb.srt, sb.u, sb.vmin, sb.grad)
+    kth_largest(sb.gains, m0, 1, sb.srt)
+    main_sigma_grad(J, Q, sb.gains, 0.0, ci, L, M, n, sb.srt, sb.u, sb.vmin, sb.grad, m0)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -161,15 +167,41 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
     or RANGE_LEVEL + i (lower level i + 1, ``tasks[i]``, overflows); then ``out`` and the
     previous dq are not updated as a result (the warm-start memory stays valid)."""
     n = jtype.shape[0]
-    L = ci[S_L]
-    res = out_blocks(out, n, L)
+    res = out_blocks(out, n, ci[S_L])
     status = clik_prepare(F, jtype, q, T_des, twist_des, ws, res.e)
     if status != OK:
         return status
+    return _step(F, jtype, q, view2(ws, WS_J, 6, n), view1(ws, WS_J + 6 * n, 6), ci, cfg, st, out, 6, 6)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def tree_servo_step(P: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray, twist_des: FloatArray,
+                    ws: FloatArray, ci: IntArray, cfg: FloatArray, st: FloatArray, out: FloatArray) -> int:
+    """One servo cycle of a kinematic tree (the packed tree P, :mod:`dlsik.model._tree_kernels`):
+    the main task stacks the frame tasks of the k0 bodies listed in ``ws`` (m0 = 6 k0 rows;
+    T_des (K, 4, 4), twist_des (K, 6) for all K frame bodies, the main task's first, then those
+    of the lower frame levels, :mod:`dlsik.clik._tree_prepare`). Outputs and statuses as
+    :func:`servo_step` (e holds the k0 tips' errors, 6 each)."""
+    n = jtype.shape[0]
+    m0 = ci[S_M0]
+    ne = ci[S_NE]
+    res = out_blocks(out, n, ci[S_L], ne)
+    status = tree_prepare(P, q, T_des, twist_des, ws, ci, cfg, st, res.e, n, m0)
+    if status != OK:
+        return status
+    return _step(P, jtype, q, view2(ws, TW_J, m0, n), view1(ws, TW_J + m0 * n, m0), ci, cfg, st, out, m0, ne)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: FloatArray, ci: IntArray,
+          cfg: FloatArray, st: FloatArray, out: FloatArray, m0: int, ne: int) -> int:
+    """The step after the main task's rows J (m0, n) and commanded twist v (m0,) are formed (F,
+    jtype: the chain, for collision rows; ne: the error rows in ``out``)."""
+    n = jtype.shape[0]
+    L = ci[S_L]
+    res = out_blocks(out, n, L, ne)
     M = ci[S_M]
-    J = view2(ws, WS_J, 6, n)
-    v = view1(ws, WS_J + 6 * n, 6)
-    sb = step_blocks(st, n, L, M)
+    sb = step_blocks(st, n, L, M, m0)
     G = sb.G
     B = sb.B
     A = sb.A
@@ -189,7 +221,7 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
     info = res.info
     warm = ci[S_WARM] != 0
     ci[S_WARM] = 1
-    ev0 = level_blocks(st, 0, n, M).ev
+    ev0 = level_blocks(st, 0, n, M, m0).ev
     flags = warm_flags(ci, n, L)
     if not warm:
         for i in range(n + 2):
@@ -209,16 +241,16 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
     beta2 = cfg[C_BETA2]
     woff = ci[S_WOFF]
     weighted = woff > 0
-    m_act = 6  # task rows that count (a zero task weight ignores its coordinate)
+    m_act = m0  # task rows that count (a zero task weight ignores its coordinate)
     vn = 0.0
-    for i in range(6):
+    for i in range(m0):
         wt = cfg[woff + i] if weighted else 1.0
         m_act -= 1 if wt == 0.0 else 0
         vn += (wt * v[i]) ** 2
-    vn = math.sqrt(vn) if vn < math.inf else _scaled_norm(v, cfg, woff, weighted)
+    vn = math.sqrt(vn) if vn < math.inf else _scaled_norm(v, cfg, woff, weighted, m0)
     limits_on = ci[S_LIMITS] != 0
     for j in range(n):  # a joint with weight 0, or a fixed one, is frozen: held at 0 like a saturated joint
-        frozen = (weighted and cfg[woff + 6 + j] == 0.0) or (limits_on and _fixed(cfg, n, j, q[j]))
+        frozen = (weighted and cfg[woff + m0 + j] == 0.0) or (limits_on and _fixed(cfg, n, j, q[j]))
         free[j] = 0.0 if frozen else 1.0
         dqn[j] = 0.0
         dq[j] = 0.0
@@ -226,7 +258,7 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
         sb.grad[j] = 0.0
     R = ci[S_NR]
     nr = ci[S_NRUSE] if R > 0 else 0
-    rb = row_blocks(ci, cfg, st, n, L, M)
+    rb = row_blocks(ci, cfg, st, n, L, M, m0)
     clear_rows(rb, R)
     dmin = math.inf
     if ci[S_CI] > 0:  # the collision pairs within the influence distance become rows
@@ -234,7 +266,7 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
         nr = ci[S_NRUSE]
     na = 0  # rows held at a bound
     na_best = 0
-    Q0 = iteration_q(st, 0, n, L, M)
+    Q0 = iteration_q(st, 0, n, L, M, m0)
     best = -1.0
     best_it = -1
     tr = 0.0
@@ -242,38 +274,38 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
     iters = 0
     for it in range(n + 1):
         iters = it + 1
-        nf = masked_weighted(J, free, cfg, woff, n, True, A) if weighted else masked(J, free, 6, n, A)
+        nf = masked_weighted(J, free, cfg, woff, n, True, A, m0) if weighted else masked(J, free, m0, n, A)
         base = dqn
         if na > 0:  # A = J P and the held rows' particular solution (never with a weighted inverse)
             nf -= project_rows(J, free, dqn, rb, na, n, A, rb.dqs)
             base = rb.dqs
-        tr = gram_rows(A, 6, n, G)
-        Q0 = iteration_q(st, it, n, L, M)
-        jacobi_eig(G, Q0, ev0, B, 6, flags[it] != 0)
+        tr = gram_rows(A, m0, n, G)
+        Q0 = iteration_q(st, it, n, L, M, m0)
+        jacobi_eig(G, Q0, ev0, B, m0, flags[it] != 0)
         flags[it] = 1
-        sigma = kth_largest(ev0, 6, min(m_act, nf), srt)
+        sigma = kth_largest(ev0, m0, min(m_act, nf), srt)
         if it == 0:
             info[O_SIGMA] = sigma
             if L > 1:
-                _gradient(J, Q0, ev0, weighted, ci, st, L, M, n, flags, sb)
-        lam2 = level_gains(ev0, 6, tr, sigma, kind, p0, p1, vn, filt, beta2, gains)
-        for i in range(6):  # the (weighted) twist W v
+                _gradient(J, Q0, ev0, weighted, ci, st, L, M, n, flags, sb, m0)
+        lam2 = level_gains(ev0, m0, tr, sigma, kind, p0, p1, vn, filt, beta2, gains)
+        for i in range(m0):  # the (weighted) twist W v
             r[i] = v[i] * cfg[woff + i] if weighted else v[i]
-        apply_inverse(A, Q0, gains, r, 6, n, y, a)
+        apply_inverse(A, Q0, gains, r, m0, n, y, a)
         if it == 0:
             for j in range(n):
                 b[j] = 0.0
         else:  # b = dq_S - (J W)# J dq_S: the saturated joints' and held rows' share, compensated
-            for i in range(6):
+            for i in range(m0):
                 acc = 0.0
                 for j in range(n):
                     acc += J[i, j] * base[j]
                 r[i] = acc * cfg[woff + i] if weighted else acc
-            apply_inverse(A, Q0, gains, r, 6, n, y, c)
+            apply_inverse(A, Q0, gains, r, m0, n, y, c)
         if weighted:  # dq = Wq^+ dq_t
             for j in range(n):
-                a[j] *= cfg[woff + 6 + j]
-                c[j] *= cfg[woff + 6 + j]
+                a[j] *= cfg[woff + m0 + j]
+                c[j] *= cfg[woff + m0 + j]
         if it > 0:
             for j in range(n):
                 b[j] = base[j] - c[j]
@@ -319,7 +351,7 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
         # A, Q0, ev0 still hold the main level's decomposition when the best solve was the last one;
         # else the best iteration's own vectors are exact for its matrix (a warm start that is done)
         cur = tr if best_it == iters - 1 and not weighted else -1.0
-        Qb = iteration_q(st, max(best_it, 0), n, L, M)
+        Qb = iteration_q(st, max(best_it, 0), n, L, M, m0)
         if na_best > 0:
             cur = -1.0
         for j in range(n):
@@ -329,7 +361,7 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
             llo, lhi = b, c
             _lower_box(dq, lo, hi, cfg, n, llo, lhi)
         bad = lower_levels(q, J, dq, freeb, llo, lhi, ci, cfg, st, L, M, n, A, G, B, Qb, ev0, sb.grad, sb.dz,
-                           sb.dzb, res.lam2, res.scale, res.sigma, cur)
+                           sb.dzb, res.lam2, res.scale, res.sigma, cur, m0)
         if bad > 0:
             return RANGE_LEVEL + bad - 1
         if nr > 0:  # the lower levels' share, scaled so that no row is passed (the main task keeps)
@@ -349,7 +381,7 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
         res.saturated[j] = 1.0 if at_bound else 0.0
         res.conflict[j] = sb.conflict[j]
         cfg[C_H + 4 * n + j] = dq[j]
-    rf = row_flags(out, n, L, R + 2)
+    rf = row_flags(out, n, L, R + 2, ne)
     for k in range(R):
         rf[k] = 0.0
     for i in range(na_best):

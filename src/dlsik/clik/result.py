@@ -12,16 +12,17 @@ from dlsik._typing import FloatArray
 __all__ = ["ClikStep", "decode_raw"]
 
 
-def decode_raw(raw: FloatArray, n: int) -> dict[str, Any]:
-    """The servo step's per-cycle outputs from its raw rows (..., n + 10 + 3 L + 2 n).
+def decode_raw(raw: FloatArray, n: int, ne: int = 6) -> dict[str, Any]:
+    """The servo step's per-cycle outputs from its raw rows (..., n + ne + 4 + 3 L + 2 n).
 
-    Layout (see dlsik.clik._layout): dq (n), e (6), task scale, sigma_min_est, infeasible,
-    iterations, lam2 (L), level scale (L), level sigma (L), saturated (n), conflict (n).
+    Layout (see dlsik.clik._layout): dq (n), e (ne: 6 per frame, 6 for a chain), task scale,
+    sigma_min_est, infeasible, iterations, lam2 (L), level scale (L), level sigma (L),
+    saturated (n), conflict (n).
     """
-    L = (raw.shape[-1] - 3 * n - 10) // 3
-    o = n + 10
+    L = (raw.shape[-1] - 3 * n - ne - 4) // 3
+    o = n + ne + 4
     m = o + 3 * L
-    return {"task_scale": raw[..., n + 6], "lam2_levels": raw[..., o : o + L],
+    return {"task_scale": raw[..., n + ne], "lam2_levels": raw[..., o : o + L],
             "level_scale": raw[..., o + L : o + 2 * L], "sigma_levels": raw[..., o + 2 * L : m],
             "saturated": raw[..., m : m + n] != 0.0, "limit_conflict": raw[..., m + n : m + 2 * n] != 0.0}
 
@@ -32,7 +33,9 @@ class ClikStep:
 
     Attributes:
         dq: joint speed command (n,) [rad/s] (or m/s for prismatic joints).
-        error: pose error e = [e_p; e_o] (6,) at q, before the step.
+        error: pose error e = [e_p; e_o] (6,) at q, before the step; on a tree (or with
+            :class:`dlsik.tasks.Frame` tasks) the errors of every frame task, 6 each, in the
+            order of ``frames`` (6 K,).
         solve: the inverse's own result (a ``DlsStep`` for ``DampedInverse``; in the servo step
             a ``DlsStep`` of the main level: its dq, lam2 and sigma_min).
         raw: the servo step's output row (None for the plain step), read by the properties
@@ -42,6 +45,8 @@ class ClikStep:
             [m] of the checked pairs at q (inf without).
         held: with collision avoidance, what :attr:`active_pairs` names (the packed pairs, the
             rows' held flags and their pairs), None when no row was held.
+        frames: the frame tasks' names in the order of ``error`` (the main task's tips, the
+            lower levels' tips, the Frame tasks' links); () for a chain's one tip.
     """
 
     dq: FloatArray
@@ -50,6 +55,13 @@ class ClikStep:
     raw: FloatArray | None = None
     min_distance: float = float("inf")
     held: Any = None
+    frames: tuple[str, ...] = ()
+
+    @property
+    def frame_errors(self) -> dict[str, FloatArray]:
+        """Each frame task's error e = [e_p; e_o] (6,) by name (a chain: its tip as ``"tip"``)."""
+        names = self.frames or ("tip",)
+        return {name: self.error[6 * i : 6 * i + 6] for i, name in enumerate(names)}
 
     @property
     def active_pairs(self) -> tuple[tuple[str, str], ...]:
@@ -62,13 +74,13 @@ class ClikStep:
         return active_pairs(*self.held)
 
     def _field(self, name: str) -> Any:
-        return None if self.raw is None else decode_raw(self.raw, self.dq.shape[0])[name]
+        return None if self.raw is None else decode_raw(self.raw, self.dq.shape[0], self.error.shape[0])[name]
 
     @property
     def task_scale(self) -> float:
         """s in [0, 1]: the share of the main task's commanded twist met within the bounds (1.0:
         met; docs/servo.md). Always 1.0 in the plain step."""
-        return 1.0 if self.raw is None else float(self.raw[self.dq.shape[0] + 6])
+        return 1.0 if self.raw is None else float(self.raw[self.dq.shape[0] + self.error.shape[0]])
 
     @property
     def saturated(self) -> np.ndarray | None:
@@ -100,7 +112,7 @@ class ClikStep:
 
     @property
     def position_error(self) -> FloatArray:
-        """e_p = p_d - p(q) (3,) [m]."""
+        """e_p = p_d - p(q) (3,) [m] (of the first frame task on a tree: see :attr:`frame_errors`)."""
         return self.error[:3]
 
     @property

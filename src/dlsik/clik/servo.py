@@ -9,6 +9,7 @@ import numpy as np
 
 from dlsik._typing import FloatArray
 from dlsik.clik import _layout as S
+from dlsik.clik._levels import FRAME
 from dlsik.clik.limits import JointLimits
 from dlsik.damping import OPTIMAL
 from dlsik.errors import InputError, ShapeError
@@ -35,9 +36,10 @@ def check_tasks(tasks: Any, robot: Any) -> tuple[Any, ...]:
     return stack
 
 
-def _main_schedule(inverse: Any) -> tuple[int, float, float, bool, float, FloatArray | None]:
+def _main_schedule(inverse: Any, m0: int = 6) -> tuple[int, float, float, bool, float, FloatArray | None]:
     """(kind, p0, p1, filtered, beta2, weights) of a DampedInverse, the main level's damping;
-    weights = [task weights (6), inverse joint weights Wq^+ (n)] or None when unweighted."""
+    weights = [task weights (m0: 6 per tip, 6 given are used for every tip), inverse joint
+    weights Wq^+ (n)] or None when unweighted."""
     from dlsik.inverse import DampedInverse
 
     if not isinstance(inverse, DampedInverse):
@@ -51,9 +53,12 @@ def _main_schedule(inverse: Any) -> tuple[int, float, float, bool, float, FloatA
     p0, p1 = inverse.schedule._params()
     weights = None
     if inverse._tw is not None or inverse._jwi is not None:
-        tw = np.ones(6) if inverse._tw is None else inverse._tw
-        if tw.shape[0] != 6:
-            raise ShapeError(f"inverse: expected 6 task weights for the frame task, got {tw.shape[0]}")
+        tw = np.ones(m0) if inverse._tw is None else inverse._tw
+        if tw.shape[0] == 6 and m0 > 6:
+            tw = np.tile(tw, m0 // 6)
+        if tw.shape[0] != m0:
+            raise ShapeError(f"inverse: expected {m0} task weights for the frame task{'s' if m0 > 6 else ''} "
+                             f"(6 per tip, or 6 for every tip), got {tw.shape[0]}")
         weights = np.concatenate((tw, np.ones(0) if inverse._jwi is None else inverse._jwi))
     return kind, p0, p1, inverse.mode == "filtered", inverse.beta ** 2, weights
 
@@ -62,17 +67,29 @@ class Servo:
     """The arrays of one servo controller (one per :class:`dlsik.Clik`)."""
 
     __slots__ = ("n", "L", "R", "rows_at", "ci", "cfg", "st", "out", "customs", "_posture_rows", "collision",
-                 "dmin_at", "held_at")
+                 "dmin_at", "held_at", "m0", "ne")
 
     def __init__(self, robot: Any, inverse: Any, limits: JointLimits | None, tasks: tuple[Any, ...],
-                 dt: float, *, rows: int = 0, collision: Any = None) -> None:
+                 dt: float, *, rows: int = 0, collision: Any = None, plan: Any = None) -> None:
+        """``plan``: a tree's frame slots (:func:`dlsik.clik._frame_plan.plan_frames`): the main
+        task stacks its main tips (m0 = 6 per tip), its lower tip levels come before ``tasks``."""
         n = robot.dof
-        kind, p0, p1, filt, beta2, weights = _main_schedule(inverse)
-        if weights is not None and weights.shape[0] == 6:
+        m0 = 6 if plan is None else 6 * len(plan.main)
+        ne = 6 if plan is None else 6 * len(plan.slots)
+        if plan is not None:
+            tasks = (*plan.lower, *tasks)
+        kind, p0, p1, filt, beta2, weights = _main_schedule(inverse, m0)
+        if weights is not None and weights.shape[0] == m0:
             weights = np.concatenate((weights, np.ones(n)))
-        if weights is not None and weights.shape[0] != 6 + n:
-            raise ShapeError(f"inverse: expected {n} joint weights, got {weights.shape[0] - 6}")
+        if weights is not None and weights.shape[0] != m0 + n:
+            raise ShapeError(f"inverse: expected {n} joint weights, got {weights.shape[0] - m0}")
         encoded = [t._encode(robot, limits) for t in tasks]
+        slot = 0 if plan is None else len(plan.main)
+        for k, m, data, _ in encoded:  # the frame levels' slots, in the plan's order
+            if k == FRAME:
+                c = int(data[3])
+                data[4 : 4 + c] = np.arange(slot, slot + c)
+                slot += c
         L = 1 + len(tasks)
         M = max([6] + [m for _, m, _, _ in encoded])
         rows_at = S.C_H + 5 * n
@@ -87,12 +104,13 @@ class Servo:
         ci = np.zeros(ci_n + (0 if collision is None else collision.ci.size), dtype=np.int64)
         cfg = np.zeros(cfg_n + (0 if collision is None else collision.cfg.size))
         ci[S.S_NR], ci[S.S_ROFF] = rows, r_at
-        st_n = S.st_size(n, L, M) + S.st_rows_size(n, rows)
+        st_n = S.st_size(n, L, M, m0) + S.st_rows_size(n, rows, m0)
         if collision is not None:
             ci[ci_n:] = collision.ci
             cfg[cfg_n:] = collision.cfg
             ci[S.S_CI], ci[S.S_CF], ci[S.S_CS] = ci_n, cfg_n, st_n
         ci[S.S_L], ci[S.S_M], ci[S.S_KIND], ci[S.S_FILT] = L, M, kind, filt
+        ci[S.S_M0], ci[S.S_NE] = m0, ne
         cfg[S.C_DT], cfg[S.C_P0], cfg[S.C_P1], cfg[S.C_BETA2] = dt, p0, p1, beta2
         if weights is not None:
             cfg[w_at:] = weights
@@ -111,20 +129,21 @@ class Servo:
             irow, frow = S.S_H + S.R_INTS * i, rows_at + S.R_FLOATS * i
             ci[irow + S.R_KIND], ci[irow + S.R_M], ci[irow + S.R_DAMPING] = k, m, sch._kind
             ci[irow + S.R_DATA], ci[irow + S.R_OPTION] = o, option
-            cfg[frow + S.G_GAIN], cfg[frow + S.G_P0], cfg[frow + S.G_P1] = task.gain, sp0, sp1
+            cfg[frow + S.G_GAIN] = 1.0 if k == FRAME else task.gain  # a frame level's gains are in its data
+            cfg[frow + S.G_P0], cfg[frow + S.G_P1] = sp0, sp1
             cfg[o : o + data.size] = data
             if hasattr(task, "rows"):
                 self.customs.append((task, o, m))
             if hasattr(task, "q_rest"):
                 self._posture_rows.append((o, task.q_rest is None))
             o += data.size
-        self.n, self.L = n, L
+        self.n, self.L, self.m0, self.ne = n, L, m0, ne
         self.ci, self.cfg = ci, cfg
         self.st = np.zeros(st_n + (0 if collision is None else collision.st_size))
-        self.out = np.zeros(S.out_size(n, L, rows))
+        self.out = np.zeros(S.out_size(n, L, rows, ne))
         self.R = rows
         self.rows_at = r_at
-        self.dmin_at = S.out_size(n, L, rows) - 2  # the smallest collision distance, then the rows held
+        self.dmin_at = S.out_size(n, L, rows, ne) - 2  # the smallest collision distance, then the rows held
         self.held_at = self.dmin_at + 1
         self.collision = collision
         if collision is not None:
@@ -183,7 +202,7 @@ class Servo:
     def row_flags(self) -> FloatArray:
         """1.0 / 0.0 per constraint row in use: held at its bound by the last cycle's main solve."""
         n, L = self.n, self.L
-        o = S.out_size(n, L) - 2  # the row flags follow the step's own outputs
+        o = S.out_size(n, L, 0, self.ne) - 2  # the row flags follow the step's own outputs
         return self.out[o : o + int(self.ci[S.S_NRUSE])]
 
     def write_customs(self, q: FloatArray) -> None:

@@ -18,10 +18,11 @@ import numpy as np
 
 from dlsik._typing import ArrayLike, FloatArray
 from dlsik.clik import _kernel as K
-from dlsik.clik._servo import servo_step
+from dlsik.clik._servo import servo_step, tree_servo_step
 from dlsik.clik.limits import resolve_limits
 from dlsik.clik.result import ClikStep
-from dlsik.errors import ConcurrentUseError, InputError, NonFiniteError, RangeError
+from dlsik.clik._tree_step import TreeFrames, is_tree_step
+from dlsik.errors import ConcurrentUseError, InputError, NonFiniteError, RangeError, UnknownNameError
 from dlsik.inverse import DlsStep
 from dlsik.spatial import ORIENTATION_ERRORS, OrientationError
 from dlsik.validation import check_array, check_choice, check_scalar
@@ -96,26 +97,27 @@ class Clik:
             step of the paper).
         tasks: lower-priority tasks (:mod:`dlsik.tasks`), highest first, in the null space of
             the main frame task (docs/servo.md).
+        priority: for a kinematic tree, the tips' levels: ``[[tip_a, tip_b], [tip_c]]`` puts
+            tip_a and tip_b in the main task (stacked, 6 rows each) and tip_c in a lower level
+            above ``tasks``; a tip in no level is free. None: every tip in the main task
+            (docs/trees.md).
 
     A Clik holds per-run state (estimator memory, previous dq): use one per thread. Stepping
     the same Clik from two threads at once raises :class:`dlsik.errors.ConcurrentUseError`.
     """
 
     __slots__ = ("_robot", "_inverse", "_kp", "_ko", "_dt", "_F", "_jtype", "_ws", "_J", "_v", "_qshape",
-                 "_solve", "_orientation_error", "_servo", "_lock", "_limits", "_tasks", "_collision")
+                 "_solve", "_orientation_error", "_servo", "_lock", "_limits", "_tasks", "_collision", "_frames")
 
     def __init__(
         self, robot: Any, inverse: Inverse | None = None, gain: Any = (100.0, 100.0), dt: float = 1e-3,
         *, orientation_error: OrientationError = "quaternion", limits: Any = "robot", tasks: Any = (),
-        collision: Any = None,
+        collision: Any = None, priority: Any = None,
     ) -> None:
         from dlsik.model import Robot
 
         if not isinstance(robot, Robot):
             raise InputError(f"robot: expected a dlsik.Robot, got {type(robot).__name__}")
-        from dlsik.model.tree import require_chain
-
-        require_chain(robot, "Clik")  # the servo step's several frame tasks come later (docs/trees.md)
         self._dt = check_scalar(dt, "dt", low=0.0, low_open=True)
         self._kp, self._ko = check_gain(gain, self._dt)
         check_choice(orientation_error, "orientation_error", ORIENTATION_ERRORS)
@@ -125,6 +127,15 @@ class Clik:
             raise InputError(f"inverse: expected an object with solve(J, v), got {type(self._inverse).__name__}")
         self._solve = self._inverse.solve
         self._robot = robot
+        from dlsik.clik.servo import Servo, check_tasks
+
+        self._limits = resolve_limits(limits, robot)
+        self._tasks = check_tasks(tasks, robot)
+        self._frames = None
+        if is_tree_step(robot, self._tasks, priority):
+            self._frames = TreeFrames(self, priority, collision)
+            self._lock = _thread.allocate_lock()
+            return
         self._F, self._jtype = robot.chain
         n = robot.dof
         self._qshape = (n,)
@@ -134,10 +145,6 @@ class Clik:
         # views into ws that the kernel fills: the Jacobian (6, n) and the commanded twist (6,)
         self._J = ws[K.WS_J : K.WS_J + 6 * n].reshape(6, n)
         self._v = ws[K.WS_J + 6 * n :]
-        from dlsik.clik.servo import Servo, check_tasks
-
-        self._limits = resolve_limits(limits, robot)
-        self._tasks = check_tasks(tasks, robot)
         from dlsik.clik.collision import check_collision, pack_collision
 
         self._collision = check_collision(collision)
@@ -191,15 +198,36 @@ class Clik:
             reset()
         if self._servo is not None:
             self._servo.reset()
+        if self._frames is not None:
+            self._frames.reset()
+
+    @property
+    def frames(self) -> tuple[str, ...]:
+        """The frame tasks in the order of ``ClikStep.error`` (the main task's tips, the lower
+        levels' tips, the Frame tasks' links); ``()`` for a chain without Frame tasks."""
+        return () if self._frames is None else self._frames.plan.slots
+
+    @property
+    def priority(self) -> tuple[tuple[str, ...], ...]:
+        """The tips of each frame level, main task first (a chain: its one tip)."""
+        if self._frames is None:
+            return ((self._robot.tips[0],),)
+        plan = self._frames.plan
+        return (plan.main, *(lv.links for lv in plan.lower))
 
     def step(self, q: ArrayLike, pose_des: ArrayLike, twist_des: ArrayLike) -> ClikStep:
         """One cycle: measured ``q`` (n,), desired pose (4, 4) and twist (6,) [m/s; rad/s].
 
         dq = J#(q)(v_d + K e); the caller applies it (q_{k+1} = q_k + dt dq, or sends it to the
-        drives). Raises ShapeError / NonFiniteError / InputError for bad inputs, RangeError for
+        drives). On a tree: ``{tip: pose}`` and ``{tip: twist}`` for every tip of
+        :attr:`priority` (the same keys), or arrays (k, 4, 4) and (k, 6) in that order. Raises ShapeError / NonFiniteError / InputError for bad inputs, RangeError for
         finite ones whose step is not representable in float64 (e.g. a twist of 1e307), and
         ConcurrentUseError when another thread is inside this Clik's step.
         """
+        if self._frames is not None:
+            return self._frames.step(q, pose_des, twist_des)
+        if pose_des.__class__ is dict or twist_des.__class__ is dict:
+            pose_des, twist_des = self._chain_targets(pose_des, twist_des)
         if not (q.__class__ is _ND and pose_des.__class__ is _ND and twist_des.__class__ is _ND
                 and q.shape == self._qshape and pose_des.shape == _S44 and twist_des.shape == _S6
                 and q.dtype is _F64 and pose_des.dtype is _F64 and twist_des.dtype is _F64
@@ -256,6 +284,19 @@ class Clik:
             if out[sv.held_at]:  # named when read (ClikStep.active_pairs)
                 d["held"] = (sv.collision, sv.row_flags().copy(), sv._row_pair().copy())
         return step
+
+    def _chain_targets(self, pose_des: Any, twist_des: Any) -> tuple[Any, Any]:
+        """A chain's ``{tip: pose}``, ``{tip: twist}`` as the pose and the twist."""
+        tip = self._robot.tips[0]
+        out = []
+        for what, value in (("pose_des", pose_des), ("twist_des", twist_des)):
+            if not isinstance(value, dict):
+                raise InputError(f"{what}: expected a dict {{{tip!r}: ...}} as pose_des is, got {type(value).__name__}")
+            if set(value) != {tip}:
+                raise UnknownNameError(f"{what}: expected the one tip {tip!r} of {self._robot.name} as the key, got "
+                                       f"{', '.join(map(repr, value))}")
+            out.append(value[tip])
+        return out[0], out[1]
 
     def _coerce(self, q: Any, pose_des: Any, twist_des: Any) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Checked float64 copies in the one layout the kernels are compiled for (C order, writeable)."""

@@ -1,0 +1,203 @@
+"""Python side of the servo step of a kinematic tree (several frame tasks): targets in, one
+compiled call, the step out (docs/trees.md, "In the servo step").
+
+The targets of the K frame slots (:mod:`dlsik.clik._frame_plan`) live in two buffers, poses
+(K, 4, 4) and twists (K, 6), that every call passes to :func:`dlsik.clik._servo.tree_servo_step`;
+a step copies the tips' targets into them (the Frame tasks' own targets stay), checking names
+and shapes; the kernel checks finiteness and rigidity.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from dlsik._typing import FloatArray
+from dlsik.clik import _tree_prepare as TP
+from dlsik.clik._frame_plan import frame_targets, plan_frames
+from dlsik.clik._kernel import BAD_POSE, BAD_Q, BAD_RANGE, BAD_TWIST, NOT_RIGID, RANGE_LEVEL, RIGID_TOL
+from dlsik.clik._servo import tree_servo_step
+from dlsik.clik.result import ClikStep
+from dlsik.errors import ConcurrentUseError, InputError, ModelInputError, NonFiniteError, RangeError, ShapeError
+from dlsik.inverse import DlsStep
+from dlsik.validation import check_array
+
+__all__ = ["TreeFrames", "is_tree_step"]
+
+_F64 = np.dtype(np.float64)
+_ND = np.ndarray
+_S44 = (4, 4)
+_S6 = (6,)
+_new = object.__new__
+_MODE = {"quaternion": 0, "angle-axis": 1}
+
+
+def is_tree_step(robot: Any, tasks: tuple[Any, ...], priority: Any) -> bool:
+    """Whether a Clik runs the tree step: a robot with several tips, a Frame task or ``priority``."""
+    from dlsik.model.tree import TreeRobot
+    from dlsik.tasks import Frame
+
+    return isinstance(robot, TreeRobot) or priority is not None or any(isinstance(t, Frame) for t in tasks)
+
+
+class TreeFrames:
+    """The frame slots, target buffers and kernel state of one tree Clik."""
+
+    __slots__ = ("clik", "plan", "P", "jtype", "ws", "T", "V", "index", "k", "capture", "_pending", "qshape", "tips_shape",
+                 "twists_shape")
+
+    def __init__(self, clik: Any, priority: Any, collision: Any) -> None:
+        from dlsik.clik.servo import Servo
+
+        robot = clik._robot
+        if collision is not None:
+            raise ModelInputError(
+                f"collision: collision avoidance in the servo step takes a serial chain; {robot.name} runs the "
+                f"tree step (tips {', '.join(robot.tips)}{', or Frame tasks' if len(robot.tips) == 1 else ''}): "
+                "pass collision=None")
+        plan = plan_frames(robot, priority, clik._tasks, (clik._kp, clik._ko), clik._inverse)
+        self.clik, self.plan = clik, plan
+        tree = plan.robot
+        self.P, self.jtype = tree.tree, tree._jtype
+        n, K, m0 = robot.dof, len(plan.slots), 6 * len(plan.main)
+        ws = np.zeros(TP.tree_ws_size(n, m0, K))
+        ws[TP.TW_KP], ws[TP.TW_KO], ws[TP.TW_MODE] = clik._kp, clik._ko, _MODE[clik._orientation_error]
+        ws[TP.TW_K], ws[TP.TW_K0] = K, len(plan.main)
+        o = TP.tw_bodies(n, m0)
+        ws[o : o + K] = plan.bodies()
+        self.ws = ws
+        self.T = np.tile(np.eye(4), (K, 1, 1))
+        self.V = np.zeros((K, 6))
+        self.k = len(plan.tipped)
+        self.index = {name: i for i, name in enumerate(plan.tipped)}
+        self.capture: list[tuple[int, str]] = []  # Frame tasks holding the pose of the first cycle
+        s = self.k
+        for t in clik._tasks:
+            for link in getattr(t, "links", ()):
+                target = t.pose_target()
+                if target is None:
+                    self.capture.append((s, link))
+                else:
+                    self.T[s] = target
+                self.V[s] = t.twist_target()
+                s += 1
+        self.qshape = (n,)
+        self.tips_shape = (self.k, 4, 4)
+        self.twists_shape = (self.k, 6)
+        clik._servo = Servo(tree, clik._inverse, clik._limits, clik._tasks, clik._dt, plan=plan)
+        clik._collision = None
+        clik._F, clik._jtype = self.P, self.jtype
+        clik._qshape = self.qshape
+        self.reset()
+
+    def reset(self) -> None:
+        """Frame tasks with target=None re-capture their pose at the next cycle."""
+        self._pending = bool(self.capture)
+
+    def _targets(self, pose_des: Any, twist_des: Any) -> None:
+        """Copy the tips' targets into the buffers (names and shapes checked)."""
+        k = self.k
+        if pose_des.__class__ is dict or twist_des.__class__ is dict or not isinstance(pose_des, _ND):
+            plan = self.plan
+            poses = frame_targets(pose_des, "pose_des", plan, _S44)
+            twists = frame_targets(twist_des, "twist_des", plan, _S6)
+            if set(poses) != set(twists):  # pragma: no cover - frame_targets asks both for every tip
+                raise InputError("twist_des: expected the keys of pose_des")
+            index, T, V = self.index, self.T, self.V
+            for name, pose in poses.items():
+                i = index[name]
+                if not (pose.__class__ is _ND and pose.shape == _S44):
+                    pose = check_array(pose, f"pose_des[{name!r}]", [_S44], finite=False)
+                T[i] = pose
+                tw = twists[name]
+                if not (tw.__class__ is _ND and tw.shape == _S6):
+                    tw = check_array(tw, f"twist_des[{name!r}]", [_S6], finite=False)
+                V[i] = tw
+            return
+        shapes = [self.tips_shape] + ([_S44] if k == 1 else [])
+        pose = check_array(pose_des, "pose_des", shapes, finite=False)
+        tw = check_array(twist_des, "twist_des", [self.twists_shape] + ([_S6] if k == 1 else []), finite=False)
+        self.T[:k] = pose.reshape(self.tips_shape)
+        self.V[:k] = tw.reshape(self.twists_shape)
+
+    def step(self, q: Any, pose_des: Any, twist_des: Any) -> ClikStep:
+        if not (q.__class__ is _ND and q.shape == self.qshape and q.dtype is _F64 and q.flags.carray):
+            q = np.array(check_array(q, "q", [self.qshape], finite=False), order="C")
+        clik = self.clik
+        lock = clik._lock
+        if not lock.acquire(False):
+            raise ConcurrentUseError("Clik.step: called from two threads at once; a Clik holds one run's state "
+                                     "(warm starts, the previous dq, the inverse's memory), use one Clik per thread")
+        try:
+            self._targets(pose_des, twist_des)
+            if self._pending:
+                self._capture(q)
+            sv = clik._servo
+            if sv.customs:
+                sv.write_customs(q)
+            status = tree_servo_step(self.P, self.jtype, q, self.T, self.V, self.ws, sv.ci, sv.cfg, sv.st, sv.out)
+            if status:
+                self._raise(status, q)
+        finally:
+            lock.release()
+        n, ne = sv.n, sv.ne
+        raw = sv.out[: 3 * n + ne + 4 + 3 * sv.L].copy()
+        dq = raw[:n]
+        res = _new(DlsStep)
+        rd = res.__dict__
+        rd["dq"] = dq
+        rd["lam2"] = raw[n + ne + 4]
+        rd["sigma_est"] = raw[n + ne + 1 : n + ne + 2]
+        step = _new(ClikStep)
+        d = step.__dict__
+        d["dq"] = dq
+        d["error"] = raw[n : n + ne]
+        d["solve"] = res
+        d["raw"] = raw
+        d["frames"] = self.plan.slots
+        return step
+
+    def _capture(self, q: FloatArray) -> None:
+        """Frame tasks with target=None: the pose at this cycle's q."""
+        check_array(q, "q", [self.qshape])
+        robot = self.plan.robot
+        for s, link in self.capture:
+            self.T[s] = robot.fk(q, frame=link)
+        self._pending = False
+
+    def _raise(self, status: int, q: FloatArray) -> None:
+        names = self.plan.slots
+        if status == BAD_Q:
+            raise NonFiniteError(f"q: expected finite joint positions, got {q.tolist()}")
+        for s, name in enumerate(names):
+            what = f"pose_des[{name!r}]" if s < self.k else f"tasks: Frame({name!r}) target"
+            T = self.T[s]
+            if status == BAD_POSE and not np.all(np.isfinite(T)):
+                raise NonFiniteError(f"{what}: expected a finite (4, 4) transform, got NaN or infinity")
+            if status == NOT_RIGID and _not_rigid(T):
+                raise InputError(f"{what}: expected a homogeneous transform with an orthonormal rotation (det +1) "
+                                 f"and last row (0, 0, 0, 1), got {np.round(T, 6).tolist()}")
+            if status == BAD_TWIST and not np.all(np.isfinite(self.V[s])):
+                tw = f"twist_des[{name!r}]" if s < self.k else f"tasks: Frame({name!r}) twist"
+                raise NonFiniteError(f"{tw}: expected finite values, got {self.V[s].tolist()}")
+        if status == BAD_RANGE:
+            raise RangeError("twist_des: expected commanded twists v_d + K e whose servo step is representable "
+                             "in float64, got ones whose solve overflows; rescale them")
+        if status >= RANGE_LEVEL:
+            lev = status - RANGE_LEVEL
+            nt = len(self.plan.lower)
+            if lev < nt:
+                raise RangeError(f"priority[{lev + 1}]: expected a level whose solve is representable in float64, "
+                                 "got one whose targets overflow it; rescale them")
+            i = lev - nt
+            raise RangeError(f"tasks[{i}]: expected a task whose level solve is representable in float64, got a "
+                             f"{type(self.clik._tasks[i]).__name__} whose Jacobian, velocity or gain overflows it; "
+                             "rescale them")
+        raise ShapeError(f"pose_des: the tree step refused its input (status {status})")  # pragma: no cover
+
+
+def _not_rigid(T: FloatArray) -> bool:
+    R = T[:3, :3]
+    return bool(np.abs(R.T @ R - np.eye(3)).max() > RIGID_TOL or abs(np.linalg.det(R) - 1.0) > RIGID_TOL
+                or np.abs(T[3] - (0.0, 0.0, 0.0, 1.0)).max() > RIGID_TOL)
