@@ -2,7 +2,8 @@
 
 A recording is N samples of an n-joint run. Its arrays' shapes are written with the symbols
 of :data:`LAYOUT`: ``N`` (samples), ``n`` (joints), ``s`` (singular values), ``k`` (estimated
-singular values), ``L`` (priority levels); each symbol takes one value across the fields, so
+singular values), ``L`` (priority levels), ``G`` (collision pairs), ``F`` (the frame tasks of a
+tree's run); each symbol takes one value across the fields, so
 ``q`` (N, n) and ``t`` (N,) agree on N. The same table checks the headers of a file before
 its arrays are read (:func:`check_layout`) and a recording about to be saved; the scalars are
 checked by :func:`check_scalars`. Messages name the field, what was expected and what came.
@@ -45,11 +46,13 @@ LAYOUT: dict[str, tuple[tuple[str | int, ...], str]] = {
     "limit_conflict": (("N", "n"), "b"),
     "min_distance": (("N",), "f"),
     "collision_active": (("N", "G"), "b"),
+    "frame_error": (("N", "F", 6), "f"),
+    "frame_rotation_error": (("N", "F"), "f"),
 }
 """Each array of a recording: its shape (symbols and fixed sizes) and kind (f: real, i: integer, b: bool)."""
 
 OPTIONAL = frozenset({"pose_des", "task_scale", "saturated", "lam2_levels", "level_scale", "limit_conflict",
-                      "min_distance", "collision_active"})
+                      "min_distance", "collision_active", "frame_error", "frame_rotation_error"})
 """Arrays a recording may leave out (recordings written before they were recorded)."""
 
 _KIND_NAMES = {"f": "real numbers", "i": "integers", "b": "booleans"}
@@ -147,6 +150,12 @@ def check_scalars(values: Mapping[str, Any], sizes: Mapping[str, int], where: st
     if "G" in sizes and len(pairs) != sizes["G"]:
         raise ShapeError(f"{where}: collision_pairs: expected {sizes['G']} pairs (one per column of collision_active), "
                          f"got {len(pairs)}")
+    frames = values.get("frames", ())
+    if not isinstance(frames, (list, tuple)) or not all(isinstance(f, str) for f in frames):
+        raise InputError(f"{where}: frames: expected a list of frame names, got {frames!r:.200}")
+    if len(frames) != sizes.get("F", 0):
+        raise ShapeError(f"{where}: frames: expected {sizes.get('F', 0)} names (one per frame of frame_error), "
+                         f"got {len(frames)}")
     for report in ("position_limits", "speed_limits"):
         total = values.get(report)
         total = total.get("total") if isinstance(total, dict) else total

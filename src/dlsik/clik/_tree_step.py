@@ -98,6 +98,11 @@ class TreeFrames:
     def _targets(self, pose_des: Any, twist_des: Any) -> None:
         """Copy the tips' targets into the buffers (names and shapes checked)."""
         k = self.k
+        if (pose_des.__class__ is _ND and twist_des.__class__ is _ND and pose_des.shape == self.tips_shape
+                and twist_des.shape == self.twists_shape and pose_des.dtype is _F64 and twist_des.dtype is _F64):
+            self.T[:k] = pose_des
+            self.V[:k] = twist_des
+            return
         if pose_des.__class__ is dict or twist_des.__class__ is dict or not isinstance(pose_des, _ND):
             plan = self.plan
             poses = frame_targets(pose_des, "pose_des", plan, _S44)

@@ -96,6 +96,11 @@ class Recording:
             checked pairs at q_k; None without.
         collision_pairs: the checked pairs' names (G,) ``(link, link)`` or ``(link, obstacle)``;
         collision_active: (N, G) bool, the pairs whose damper constraint was held at sample k.
+        frames: a tree's run (or one with Frame tasks): the frame tasks' names (F,), the main
+            task's tips first (docs/trees.md); () for a chain's one tip. ``position_error``,
+            ``orientation_error``, ``rotation_error`` and ``pose_des`` are then the first's.
+        frame_error: (N, F, 6) each frame task's error [e_p; e_o] as fed back; None without.
+        frame_rotation_error: (N, F) each frame task's rotation angle [rad]; None without.
 
     ``save(path)`` writes every field to one ``.npz`` file; ``Recording.load(path)`` reads it back
     (both add ``.npz`` to a path without it). Both check the fields (shapes that agree, real
@@ -130,6 +135,9 @@ class Recording:
     min_distance: FloatArray | None = None
     collision_pairs: tuple[tuple[str, str], ...] = ()
     collision_active: Any = None
+    frames: tuple[str, ...] = ()
+    frame_error: FloatArray | None = None
+    frame_rotation_error: FloatArray | None = None
 
     @property
     def sigma_min(self) -> FloatArray:
@@ -182,6 +190,8 @@ class Recording:
         meta: dict[str, Any] = {}
         for f in fields(self):
             value = getattr(self, f.name)
+            if f.name in _TREE_FIELDS and (value is None or (isinstance(value, tuple) and not value)):
+                continue  # a chain's recording is written as before trees had fields
             if isinstance(value, LimitReport):
                 arrays[f"{f.name}.samples"] = _as_array(value.samples, f"{f.name}.samples")
                 arrays[f"{f.name}.max_excess"] = _as_array(value.max_excess, f"{f.name}.max_excess")
@@ -235,6 +245,9 @@ class Recording:
                     value = [tuple(v) if isinstance(v, list) else v for v in value]
                 values[f.name] = tuple(value) if isinstance(value, list) else value
         return cls(**values)
+
+
+_TREE_FIELDS = ("frames", "frame_error", "frame_rotation_error")
 
 
 def npz_path(path: str | Path) -> Path:

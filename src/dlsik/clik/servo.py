@@ -29,7 +29,7 @@ def check_tasks(tasks: Any, robot: Any) -> tuple[Any, ...]:
         raise InputError(f"tasks: expected a list of dlsik.tasks objects, got {type(tasks).__name__}") from None
     for i, t in enumerate(stack):
         if not isinstance(t, Task):
-            raise InputError(f"tasks[{i}]: expected a dlsik.tasks object (Posture, JointLimitDistance, "
+            raise InputError(f"tasks[{i}]: expected a dlsik.tasks object (Posture, JointLimitDistance, Frame, "
                              f"SingularityAvoidance, Custom), got {type(t).__name__}")
     if sum(isinstance(t, SingularityAvoidance) for t in stack) > 1:
         raise InputError("tasks: expected at most one SingularityAvoidance, got several")

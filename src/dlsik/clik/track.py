@@ -13,7 +13,7 @@ from dlsik._typing import ArrayLike, FloatArray
 from dlsik.clik.recording import Recording, limit_report, rotation_angles
 from dlsik.clik.result import decode_raw
 from dlsik.clik.step import Clik, Inverse
-from dlsik.errors import InputError
+from dlsik.errors import InputError, UnknownNameError
 from dlsik.spatial import OrientationError
 from dlsik.validation import check_array
 
@@ -80,12 +80,15 @@ def track(
     limits: Any = "robot",
     tasks: Any = (),
     collision: Any = None,
+    priority: Any = None,
 ) -> Recording:
     """Track ``trajectory`` from ``q0`` with CLIK, dq = J#(q)(v_d + K e), q_{k+1} = q_k + dt dq_k.
 
     Args:
         robot: the :class:`dlsik.Robot`.
-        trajectory: a :class:`dlsik.Trajectory` (anything with ``times(dt)`` and ``sample(t)``).
+        trajectory: a :class:`dlsik.Trajectory` (anything with ``times(dt)`` and ``sample(t)``);
+            on a tree, ``{tip: trajectory}`` for the tips to track (the run lasts as long as the
+            longest; a shorter one holds its end pose), the others free (docs/trees.md).
         q0: initial joint positions (n,).
         inverse: the inverse J# (``solve(J, v)``); default band damping on the two-value
             on-line estimate. It is reset before the run.
@@ -103,32 +106,46 @@ def track(
         collision: a :class:`dlsik.Collision` (self-collision and obstacles as hard constraints,
             docs/collision.md), or None. The recording then carries the smallest distance per
             sample and the pairs whose constraints were held.
+        priority: the tips' levels on a tree (see :class:`dlsik.Clik`); None: every tip of
+            ``trajectory`` in the main task.
     Returns:
         A :class:`Recording` of the N samples of ``trajectory.times(dt)``.
     """
+    if isinstance(trajectory, dict) and priority is None:
+        tips = getattr(robot, "tips", ())
+        unknown = [k for k in trajectory if k not in tips]
+        if unknown or not trajectory:
+            raise UnknownNameError(f"trajectory: {unknown[0]!r} is not a tip of {robot.name}; tips: {', '.join(tips)}"
+                                   if unknown else f"trajectory: expected {{tip: trajectory}} for some of the tips "
+                                   f"{', '.join(tips)}, got an empty dict")
+        priority = [[t for t in tips if t in trajectory]]
     clik = Clik(robot, inverse=inverse, gain=gain, dt=dt, orientation_error=orientation_error, limits=limits,
-                tasks=tasks, collision=collision)
+                tasks=tasks, collision=collision, priority=priority)
     if not isinstance(enforce_limits, bool):
         raise InputError(f"enforce_limits: expected True or False, got {enforce_limits!r}")
     if progress is not None and not callable(progress):
         raise InputError(f"progress: expected a callable taking the number of samples done, or None, "
                          f"got {type(progress).__name__}")
-    if not (callable(getattr(trajectory, "times", None)) and callable(getattr(trajectory, "sample", None))):
-        raise InputError(f"trajectory: expected a dlsik.Trajectory, got {type(trajectory).__name__}")
     n = robot.dof
     q = check_array(q0, "q0", [(n,)]).copy()
-    check_run_size(getattr(trajectory, "duration", None), clik.dt, n)
-    times = trajectory.times(clik.dt)
-    poses, twists = trajectory.sample(times)
+    if clik._frames is not None:
+        times, poses, twists, targets = _tree_samples(clik, trajectory)
+    else:
+        _check_trajectory(trajectory, "trajectory")
+        check_run_size(getattr(trajectory, "duration", None), clik.dt, n)
+        times = trajectory.times(clik.dt)
+        poses, twists = trajectory.sample(times)
+        targets = None
     N = times.shape[0]
+    ne = 6 if clik._servo is None else clik._servo.ne
     Q = np.empty((N, n))
     DQ = np.empty((N, n))
-    E = np.empty((N, 6))
+    E = np.empty((N, ne))
     est = np.empty(N)
     lam2 = np.empty(N)
     scale = np.ones(N)
     servo = clik._servo is not None
-    raw = np.zeros((N, 3 * n + 10 + 3 * clik._servo.L)) if servo else None
+    raw = np.zeros((N, 3 * n + ne + 4 + 3 * clik._servo.L)) if servo else None
     sv = clik._servo
     packed = sv.collision if servo else None
     dmin = np.full(N, np.inf) if packed is not None else None
@@ -138,8 +155,9 @@ def track(
     clik.reset()
     step = clik.step
     dt = clik.dt
+    tp, tv = (poses, twists) if targets is None else targets
     for k in range(N):
-        s = step(q, poses[k], twists[k])
+        s = step(q, tp[k], tv[k])
         dq = s.dq
         res = s.solve
         if servo:
@@ -162,14 +180,26 @@ def track(
     if progress is not None:
         progress(N)
     if servo:
-        per = decode_raw(raw, n)
+        per = decode_raw(raw, n, ne)
         task_scale, saturated, conflict = per["task_scale"].copy(), per["saturated"], per["limit_conflict"]
         lam2_levels, level_scale = per["lam2_levels"].copy(), per["level_scale"].copy()
     else:
         task_scale, level_scale = np.ones(N), np.ones((N, 1))
         saturated, conflict = np.zeros((N, n), dtype=bool), np.zeros((N, n), dtype=bool)
         lam2_levels = lam2[:, None].copy()
-    T, J = robot.fk_jacobian(Q)
+    frames, frame_error, frame_rot = (), None, None
+    if clik._frames is not None:
+        frames, tree = clik.frames, clik._frames.plan.robot
+        T_all = np.stack([tree.fk(Q, frame=f) for f in frames], axis=1)
+        frame_error = E.reshape(N, -1, 6).copy()
+        k = targets[0].shape[1]
+        des = [targets[0][:, i] if i < k else np.broadcast_to(clik._frames.T[i], (N, 4, 4))
+               for i in range(len(frames))]  # a Frame task's own target (captured at the start, if None)
+        frame_rot = np.stack([rotation_angles(T_all[:, i], des[i]) for i in range(len(frames))], axis=1)
+        J = np.concatenate([tree.jacobian(Q, frame=f) for f in clik._frames.plan.main], axis=1)
+        T = T_all[:, 0]
+    else:
+        T, J = robot.fk_jacobian(Q)
     svals = np.linalg.svd(J, compute_uv=False)
     sigma_est = est[:, None] if est_vals[0] is None else np.asarray(est_vals, dtype=np.float64).reshape(N, -1)
     lim = clik.limits
@@ -177,7 +207,7 @@ def track(
         vmax, lower, upper = lim.velocity, lim.lower, lim.upper
     pos_excess = np.maximum(lower - Q, Q - upper)
     return Recording(
-        t=times, q=Q, dq=DQ, position_error=E[:, :3].copy(), orientation_error=E[:, 3:].copy(),
+        t=times, q=Q, dq=DQ, position_error=E[:, :3].copy(), orientation_error=E[:, 3:6].copy(),
         rotation_error=rotation_angles(T, poses), singular_values=svals, sigma_min_est=est,
         sigma_est=sigma_est, lam2=lam2, speed_scale=scale,
         position_limits=limit_report(pos_excess), speed_limits=limit_report(np.abs(DQ) - vmax),
@@ -186,4 +216,36 @@ def track(
         pose_des=poses, task_scale=task_scale, saturated=saturated, lam2_levels=lam2_levels,
         level_scale=level_scale, limit_conflict=conflict, min_distance=dmin,
         collision_pairs=() if packed is None else packed.names, collision_active=active,
+        frames=frames, frame_error=frame_error, frame_rotation_error=frame_rot,
     )
+
+
+def _check_trajectory(trajectory: Any, what: str) -> None:
+    if not (callable(getattr(trajectory, "times", None)) and callable(getattr(trajectory, "sample", None))):
+        raise InputError(f"{what}: expected a dlsik.Trajectory, got {type(trajectory).__name__}")
+
+
+def _tree_samples(clik: Clik, trajectory: Any) -> tuple[FloatArray, FloatArray, FloatArray, Any]:
+    """A tree run's times (N,), the first frame's desired poses (N, 4, 4) and twists (N, 6), and
+    every tasked tip's stacked targets ((N, k, 4, 4), (N, k, 6)) in the step's order."""
+    frames = clik._frames
+    tips = frames.plan.tipped
+    if not isinstance(trajectory, dict):
+        if len(tips) != 1:
+            raise InputError(f"trajectory: expected {{tip: trajectory}} for the tips {', '.join(tips)}, got "
+                             f"{type(trajectory).__name__}")
+        trajectory = {tips[0]: trajectory}
+    unknown = [k for k in trajectory if k not in tips]
+    missing = [t for t in tips if t not in trajectory]
+    if unknown or missing:
+        raise UnknownNameError(f"trajectory: expected trajectories for the tasked tips {', '.join(tips)}, got "
+                               f"{', '.join(map(repr, trajectory))}")
+    for t in tips:
+        _check_trajectory(trajectory[t], f"trajectory[{t!r}]")
+        check_run_size(getattr(trajectory[t], "duration", None), clik.dt, clik._robot.dof)
+    longest = max(tips, key=lambda t: trajectory[t].times(clik.dt).shape[0])
+    times = trajectory[longest].times(clik.dt)
+    samples = [trajectory[t].sample(times) for t in tips]
+    P = np.ascontiguousarray(np.stack([p for p, _ in samples], axis=1))
+    V = np.ascontiguousarray(np.stack([v for _, v in samples], axis=1))
+    return times, P[:, 0].copy(), V[:, 0].copy(), (P, V)
