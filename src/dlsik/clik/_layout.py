@@ -103,7 +103,7 @@ class StepBlocks(NamedTuple):
 
 
 class LowerBlocks(NamedTuple):
-    """Scratch of the lower levels: null-space bases Z, Z2 and C, V, Bs (n, n), W (n, m0),
+    """Scratch of the lower levels: null-space bases Z, Z2 and C, V, Bs (n, n), W (m0, n),
     Bz (M, n), evc, t, g, y, gains, srt (n,: indexed by the r <= n null-space coordinates) and
     the level's residual res (M,: indexed by its m <= M rows)."""
 
@@ -297,7 +297,7 @@ def step_blocks(st: FloatArray, n: int, L: int, M: int, m0: int = 6) -> StepBloc
 def lower_blocks(st: FloatArray, n: int, L: int, M: int, m0: int = 6) -> LowerBlocks:
     """The lower levels' scratch blocks."""
     o = _lower_offset(n, L, M, m0)
-    W = view2(st, o + 5 * n * n, n, m0)
+    W = view2(st, o + 5 * n * n, m0, n)
     Bz = view2(st, o + 5 * n * n + m0 * n, M, n)
     o2 = o + _EXTRA * n * n + m0 * n + M * n
     return LowerBlocks(view2(st, o, n, n), view2(st, o + n * n, n, n), view2(st, o + 2 * n * n, n, n),

@@ -65,7 +65,7 @@ def _chain(lev: int, free: FloatArray, J0: FloatArray, ci: IntArray, cfg: FloatA
         masked(J0, free, m0, n, A)
     tr = gram_rows(A, m0, n, G)
     jacobi_eig(G, Q0, ev0, B, m0, True)
-    r = complement(A, Q0, ev0, tr, m0, n, free, W, Z, t)
+    r = complement(A, Q0, ev0, tr, m0, n, free, W, Z, t, Z2)
     for h in range(1, lev):
         if r == 0:
             break
@@ -102,7 +102,7 @@ def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray
     srt = w.srt
     res = w.res
     if cur >= 0.0:
-        r = complement(A, Q0, ev0, cur, m0, n, free, W, Z, t)
+        r = complement(A, Q0, ev0, cur, m0, n, free, W, Z, t, Z2)
     else:
         r = _chain(1, free, J0, ci, cfg, st, M, n, A, G, B, Q0, ev0, W, Z, Z2, t, Bz, C, V, evc, Bs, m0)
     for lev in range(1, L):

@@ -26,12 +26,15 @@ PICK_MIN = 1e-6
 
 @nb.njit(cache=True, error_model="numpy")
 def complement(A: FloatArray, Q: FloatArray, ev: FloatArray, tr: float, m: int, n: int, free: FloatArray,
-               W: FloatArray, Z: FloatArray, t: FloatArray) -> int:
+               W: FloatArray, Z: FloatArray, t: FloatArray, Tc: FloatArray) -> int:
     """Orthonormal basis Z (n, r) of {x : A x = 0, x_j = 0 for joints not free}; returns r.
 
     A (m, n) has its non-free columns zeroed and A A^T = Q diag(ev) Q^T. The row space is
-    w_i = A^T q_i / s_i (s_i^2 > RANK_RTOL tr), stored in W (n, m); the free unit vectors are
-    then orthogonalised against W and the chosen columns, the largest residual first.
+    w_i = A^T q_i / s_i (s_i^2 > RANK_RTOL tr), stored in the rows of W (m, n); the free unit vectors are
+    then orthogonalised against W and the chosen columns, the largest residual first. Each
+    candidate's residual is kept in Tc (n, n: row c for e_c) and only orthogonalised against the
+    newest column at each pick: the same operations, in the same order, as orthogonalising it
+    afresh against W and every chosen column, at O(n^2) per pick instead of O(n^2 (m + r)).
     """
     tiny = RANK_RTOL * tr + 1e-300
     k = 0
@@ -43,26 +46,51 @@ def complement(A: FloatArray, Q: FloatArray, ev: FloatArray, tr: float, m: int, 
             acc = 0.0
             for a in range(m):
                 acc += A[a, j] * Q[a, i]
-            W[j, k] = acc * inv
+            W[k, j] = acc * inv
         k += 1
     nfree = 0
     for j in range(n):
         nfree += int(free[j] != 0.0)
     want = nfree - k
+    if want > 0:
+        for c in range(n):  # e_c less its components along W
+            if free[c] == 0.0:
+                continue
+            for j in range(n):
+                Tc[c, j] = 1.0 if j == c else 0.0
+            for i in range(k):
+                d = 0.0
+                for j in range(n):
+                    d += W[i, j] * Tc[c, j]
+                for j in range(n):
+                    Tc[c, j] -= d * W[i, j]
     r = 0
     while r < want:
         best = -1
         best_norm = PICK_MIN
+        if r > 0:  # the column chosen last, contiguous
+            for j in range(n):
+                t[j] = Z[j, r - 1]
         for c in range(n):
             if free[c] == 0.0:
                 continue
-            nrm = _residual(c, W, k, Z, r, n, t)
+            if r > 0:  # less its component along the column chosen last
+                d = 0.0
+                for j in range(n):
+                    d += t[j] * Tc[c, j]
+                for j in range(n):
+                    Tc[c, j] -= d * t[j]
+            nrm = 0.0
+            for j in range(n):
+                nrm += Tc[c, j] * Tc[c, j]
+            nrm = math.sqrt(nrm)
             if nrm > best_norm:
                 best_norm = nrm
                 best = c
         if best < 0:
             break
-        _residual(best, W, k, Z, r, n, t)
+        for j in range(n):
+            t[j] = Tc[best, j]
         _residual_vec(t, W, k, Z, r, n)  # a second pass: orthogonal to rounding
         nrm = 0.0
         for j in range(n):
@@ -75,25 +103,19 @@ def complement(A: FloatArray, Q: FloatArray, ev: FloatArray, tr: float, m: int, 
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _residual(c: int, W: FloatArray, k: int, Z: FloatArray, r: int, n: int, t: FloatArray) -> float:
-    """t = e_c minus its components along W[:, :k] and Z[:, :r]; returns |t|."""
-    for j in range(n):
-        t[j] = 1.0 if j == c else 0.0
-    _residual_vec(t, W, k, Z, r, n)
-    nrm = 0.0
-    for j in range(n):
-        nrm += t[j] * t[j]
-    return math.sqrt(nrm)
+def _project_out(t: FloatArray, W: FloatArray, k: int, n: int) -> None:
+    """t <- t less its components along the rows W[:k], one after the other."""
+    for i in range(k):
+        d = 0.0
+        for j in range(n):
+            d += W[i, j] * t[j]
+        for j in range(n):
+            t[j] -= d * W[i, j]
 
 
 @nb.njit(cache=True, error_model="numpy")
 def _residual_vec(t: FloatArray, W: FloatArray, k: int, Z: FloatArray, r: int, n: int) -> None:
-    for i in range(k):
-        d = 0.0
-        for j in range(n):
-            d += W[j, i] * t[j]
-        for j in range(n):
-            t[j] -= d * W[j, i]
+    _project_out(t, W, k, n)
     for i in range(r):
         d = 0.0
         for j in range(n):

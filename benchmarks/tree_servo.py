@@ -1,0 +1,251 @@
+"""The servo step of a kinematic tree, both hands at once: dlsik against pink and mink.
+
+Usage: ``python benchmarks/tree_servo.py [--quick] [--json PATH | --no-json]``
+
+Robot: the dual-arm test URDF (tests/data/dual_panda.urdf: two Panda arms on a 2-joint torso,
+16 joints; its head joint, on neither hand's path, is made fixed in the copy all three read).
+Task: both hands (``left_panda_hand_tcp``, ``right_panda_hand_tcp``) track straight lines at
+once, position and orientation, with a posture task towards the start configuration, the
+URDF's position and velocity limits, dt = 1 ms:
+
+- dlsik: ``Clik(tree, gain=1/dt, tasks=[Posture()])``: the two hands' stacked frame tasks
+  (12 rows) as the main task, damped on their smallest singular value, limits by SNS, the
+  posture in the null space (docs/trees.md); then q += dt dq. Gain 1/dt is the peers'
+  one-step gain (FrameTask gain 1).
+- pink: two ``FrameTask(cost 1, 1)`` + ``PostureTask(cost 1e-3)``, ``ConfigurationLimit`` +
+  ``VelocityLimit``, ``solve_ik(..., solver="daqp")``, ``integrate_inplace``;
+- mink: the same on ``mink.Configuration`` of the MuJoCo model compiled from the URDF.
+
+Each step is timed (target update, solve, integration); printed are the median over all steps
+of all repeats and the least mean of a run, and the ratios dlsik / peer. Tracking errors
+(both hands, max over the run, from dlsik's FK of the q each produced) and limit violations
+are computed the same way for all. The lines: "feasible" (6 cm in 1 s per hand) and "fast"
+(25 cm in 0.25 s: the speed limits bind). Target (issue 18): dlsik / pink and / mink <= 0.1
+(0.05 next). The machine's load average is printed at the start and the end.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import tempfile
+import time
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+
+import dlsik  # noqa: E402
+from _common import add_output_args, output_path  # noqa: E402
+from dlsik.bench.results import Results  # noqa: E402
+
+DUAL = Path(__file__).resolve().parents[1] / "tests" / "data" / "dual_panda.urdf"
+TIPS = ("left_panda_hand_tcp", "right_panda_hand_tcp")
+DT = 1e-3
+GAIN = 1.0 / DT
+ARM0 = [0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8]
+LINES = {  # per hand: offset [m] (the right hand mirrored in y), duration [s]
+    "feasible": (np.array([0.06, 0.05, -0.05]), 1.0),
+    "fast": (np.array([0.25, 0.2, -0.15]), 0.25),
+}
+
+
+def _peer_urdf() -> Path:
+    """The test URDF with the joints on neither hand's path made fixed (what dlsik's tree holds)."""
+    tree = ET.parse(DUAL)
+    for j in tree.getroot().iter("joint"):
+        if j.get("name") == "head_pan":
+            j.set("type", "fixed")
+    out = Path(tempfile.mkdtemp(prefix="dlsik-tree-servo-")) / "dual_panda.urdf"
+    tree.write(out)
+    return out
+
+
+def _targets(robot: dlsik.Robot, q0: np.ndarray, line: str) -> tuple[np.ndarray, np.ndarray]:
+    """Desired poses (N, 2, 4, 4) and twists (N, 2, 6) of both hands."""
+    offset, duration = LINES[line]
+    T0 = robot.fk(q0)
+    poses, twists = [], []
+    for i, sign in enumerate((1.0, -1.0)):
+        goal = T0[i].copy()
+        goal[:3, 3] += offset * np.array([1.0, sign, 1.0])
+        traj = dlsik.Trajectory.line(T0[i], goal, duration)
+        P, V = traj.sample(traj.times(DT))
+        poses.append(P)
+        twists.append(V)
+    return np.ascontiguousarray(np.stack(poses, 1)), np.ascontiguousarray(np.stack(twists, 1))
+
+
+def _dlsik_run(robot: dlsik.Robot, q0: np.ndarray, poses: np.ndarray, twists: np.ndarray):  # type: ignore[no-untyped-def]
+    clik = dlsik.Clik(robot, gain=GAIN, tasks=[dlsik.tasks.Posture()])
+    q = q0.copy()
+    Q = np.empty((poses.shape[0], q0.size))
+    dt = np.empty(poses.shape[0])
+    step = clik.step
+    clock = time.perf_counter
+    for k in range(poses.shape[0]):
+        Q[k] = q
+        t = clock()
+        q = q + DT * step(q, poses[k], twists[k]).dq
+        dt[k] = clock() - t
+    return Q, dt
+
+
+def _pink_runner(urdf: Path, robot: dlsik.Robot):  # type: ignore[no-untyped-def]
+    import pinocchio as pin
+    import pink
+    from pink.limits import ConfigurationLimit, VelocityLimit
+
+    model = pin.buildModelFromUrdf(str(urdf))
+    data = model.createData()
+    limits = [ConfigurationLimit(model), VelocityLimit(model)]
+    names = list(model.names)[1:]
+    perm = np.array([names.index(j) for j in robot.joint_names])  # pink q[perm] = dlsik q
+
+    def run(q0: np.ndarray, poses: np.ndarray):  # type: ignore[no-untyped-def]
+        qp = np.empty(model.nq)
+        qp[perm] = q0
+        conf = pink.Configuration(model, data, qp)
+        frames = [pink.FrameTask(t, position_cost=1.0, orientation_cost=1.0) for t in TIPS]
+        posture = pink.PostureTask(cost=1e-3)
+        posture.set_target(qp.copy())
+        Q = np.empty((poses.shape[0], q0.size))
+        dt = np.empty(poses.shape[0])
+        clock = time.perf_counter
+        for k in range(poses.shape[0]):
+            Q[k] = conf.q[perm]
+            t = clock()
+            nxt = poses[min(k + 1, poses.shape[0] - 1)]
+            for i, f in enumerate(frames):
+                f.set_target(pin.SE3(nxt[i, :3, :3], nxt[i, :3, 3]))
+            v = pink.solve_ik(conf, [*frames, posture], DT, solver="daqp", limits=limits, safety_break=False)
+            conf.integrate_inplace(v, DT)
+            dt[k] = clock() - t
+        return Q, dt
+
+    return run
+
+
+def _mink_runner(urdf: Path, robot: dlsik.Robot):  # type: ignore[no-untyped-def]
+    import mink
+    import mujoco
+
+    tree = ET.parse(urdf)
+    root = tree.getroot()
+    ext = ET.SubElement(root, "mujoco")
+    ET.SubElement(ext, "compiler", boundmass="0.01", boundinertia="0.0001", fusestatic="false",
+                  discardvisual="true", autolimits="true")
+    model = mujoco.MjModel.from_xml_string(ET.tostring(root, encoding="unicode"))
+    names = [model.joint(i).name for i in range(model.njnt)]
+    perm = np.array([model.jnt_qposadr[names.index(j)] for j in robot.joint_names])
+    limits = [mink.ConfigurationLimit(model),
+              mink.VelocityLimit(model, {nm: v for nm, v in zip(robot.joint_names, robot.velocity_limits, strict=True)})]
+
+    def run(q0: np.ndarray, poses: np.ndarray):  # type: ignore[no-untyped-def]
+        qm = np.zeros(model.nq)
+        qm[perm] = q0
+        conf = mink.Configuration(model, qm)
+        frames = [mink.FrameTask(t, "body", position_cost=1.0, orientation_cost=1.0) for t in TIPS]
+        posture = mink.PostureTask(model, cost=1e-3)
+        posture.set_target(qm.copy())
+        Q = np.empty((poses.shape[0], q0.size))
+        dt = np.empty(poses.shape[0])
+        clock = time.perf_counter
+        for k in range(poses.shape[0]):
+            Q[k] = conf.q[perm]
+            t = clock()
+            nxt = poses[min(k + 1, poses.shape[0] - 1)]
+            for i, f in enumerate(frames):
+                f.set_target(mink.SE3.from_matrix(nxt[i]))
+            v = mink.solve_ik(conf, [*frames, posture], DT, solver="daqp", limits=limits)
+            conf.integrate_inplace(v, DT)
+            dt[k] = clock() - t
+        return Q, dt
+
+    return run
+
+
+def _timed(fn, repeats: int):  # type: ignore[no-untyped-def]
+    """(median step, least mean step) [us] over ``repeats`` runs, and the q of the last run."""
+    steps, means, Q = [], [], None
+    for _ in range(repeats):
+        Q, dt = fn()
+        steps.append(dt)
+        means.append(dt.mean())
+    return float(np.median(np.concatenate(steps))) * 1e6, float(min(means)) * 1e6, Q
+
+
+def _report(robot: dlsik.Robot, Q: np.ndarray, poses: np.ndarray) -> tuple[float, float, int, int]:
+    """Max position error [m] and rotation error [rad] over both hands, position and speed
+    violations (samples x joints)."""
+    T = robot.fk(Q)  # (N, 2, 4, 4)
+    pos = float(np.linalg.norm(T[..., :3, 3] - poses[..., :3, 3], axis=-1).max())
+    rot = max(float(dlsik.clik.recording.rotation_angles(np.ascontiguousarray(T[:, i]),
+                                                          np.ascontiguousarray(poses[:, i])).max()) for i in range(2))
+    qv = int(np.sum((Q < robot.lower - 1e-9) | (Q > robot.upper + 1e-9)))
+    dq = np.diff(Q, axis=0) / DT
+    vv = int(np.sum(np.abs(dq) > robot.velocity_limits * (1 + 1e-9) + 1e-9))
+    return pos, rot, qv, vv
+
+
+def _cpu() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown cpu"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="one repeat, the feasible line only")
+    add_output_args(ap)
+    args = ap.parse_args()
+    repeats = 1 if args.quick else 5
+    res = Results("tree_servo", quick=args.quick, dists=("dlsik", "numpy", "numba", "pin-pink", "mink", "daqp"))
+    print(f"dlsik {dlsik.__version__}, {_cpu()}, load average {os.getloadavg()[0]:.2f} at the start")
+    robot = dlsik.Robot.from_urdf(DUAL, tip=TIPS)
+    q0 = np.clip(np.array([0.0, 0.0, *ARM0, *ARM0]), robot.lower, robot.upper)
+    urdf = _peer_urdf()
+    runners: dict = {"dlsik": None}
+    for peer, make in (("pink", lambda: _pink_runner(urdf, robot)), ("mink", lambda: _mink_runner(urdf, robot))):
+        try:
+            runners[peer] = make()
+        except ImportError as e:
+            res.skip(f"{peer}: {e.name} not installed (the peers extra)")
+            print(f"  {peer}: skipped ({e.name} not installed)")
+    lines = ["feasible"] if args.quick else list(LINES)
+    for line in lines:
+        poses, twists = _targets(robot, q0, line)
+        print(f"\n{robot.name} ({robot.dof} joints, tips {', '.join(TIPS)}), line {line!r} ({poses.shape[0]} steps)")
+        out = {}
+        for peer, run in runners.items():
+            fn = (lambda: _dlsik_run(robot, q0, poses, twists)) if run is None else (lambda r=run: r(q0, poses))
+            fn()  # warm-up (compilation, caches)
+            med, mean, Q = _timed(fn, repeats)
+            pos, rot, qv, vv = _report(robot, Q, poses)
+            out[peer] = {"median_us": med, "mean_us": mean, "max_pos_err_mm": pos * 1e3, "max_rot_err_rad": rot,
+                         "position_violations": qv, "speed_violations": vv}
+            print(f"  {peer:6s} median {med:8.2f} us/step, mean {mean:8.2f}  max error {pos * 1e3:8.4f} mm "
+                  f"{rot:9.2e} rad  violations: position {qv}, speed {vv}")
+        for peer in out:
+            if peer != "dlsik":
+                r_med = out["dlsik"]["median_us"] / out[peer]["median_us"]
+                r_mean = out["dlsik"]["mean_us"] / out[peer]["mean_us"]
+                out[peer]["ratio_median"], out[peer]["ratio_mean"] = r_med, r_mean
+                print(f"  ratio dlsik/{peer}: median {r_med:.3f}, mean {r_mean:.3f} (target <= 0.1)")
+                res.check(f"{line}.{peer}.ratio_median", r_med, better="lower", unit="x",
+                          what=f"dlsik / {peer} median step, two hands + posture + limits, line {line}", peer=peer)
+        res.figures[line] = out
+    print(f"\nload average {os.getloadavg()[0]:.2f} at the end")
+    res.write(output_path(args, "tree_servo"))
+
+
+if __name__ == "__main__":
+    main()
