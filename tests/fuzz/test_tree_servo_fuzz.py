@@ -54,7 +54,7 @@ def _xml(rng: np.random.Generator, m: int) -> tuple[str, list[str], list[str]]:
 def _split(tips: tuple[str, ...], rng: np.random.Generator) -> list[list[str]]:
     """The tips in levels of random sizes (a valid priority=), some left out."""
     keep = list(tips[: int(rng.integers(1, len(tips) + 1))])
-    cuts = sorted(set(int(c) for c in rng.integers(1, len(keep) + 1, size=2)))
+    cuts = sorted({int(c) for c in rng.integers(1, len(keep) + 1, size=2)})
     out, start = [], 0
     for c in [*cuts, len(keep)]:
         if c > start:
@@ -86,7 +86,7 @@ def _pose(rng: np.random.Generator, T: np.ndarray, bad: int) -> Any:
 @given(m=st.integers(3, 12), seed=st.integers(0, 2**32 - 1), data=st.data())
 def test_tree_servo_step_is_finite_and_within_limits_or_raises(m: int, seed: int, data: st.DataObject) -> None:
     rng = np.random.default_rng(seed)
-    xml, names, leaves = _xml(rng, m)
+    xml, _, leaves = _xml(rng, m)
     tips = tuple(data.draw(st.lists(st.sampled_from(leaves), min_size=1, max_size=3, unique=True)))
     robot = _make(lambda: dlsik.Robot.from_urdf_string(xml, tip=tips if len(tips) > 1 else tips[0]))
     if robot is None:

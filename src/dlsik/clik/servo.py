@@ -85,7 +85,7 @@ class Servo:
             raise ShapeError(f"inverse: expected {n} joint weights, got {weights.shape[0] - m0}")
         encoded = [t._encode(robot, limits) for t in tasks]
         slot = 0 if plan is None else len(plan.main)
-        for k, m, data, _ in encoded:  # the frame levels' slots, in the plan's order
+        for k, _, data, _ in encoded:  # the frame levels' slots, in the plan's order
             if k == FRAME:
                 c = int(data[3])
                 data[4 : 4 + c] = np.arange(slot, slot + c)

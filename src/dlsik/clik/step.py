@@ -18,7 +18,7 @@ import numpy as np
 
 from dlsik._typing import ArrayLike, FloatArray
 from dlsik.clik import _kernel as K
-from dlsik.clik._servo import servo_step, tree_servo_step
+from dlsik.clik._servo import servo_step
 from dlsik.clik.limits import resolve_limits
 from dlsik.clik.result import ClikStep
 from dlsik.clik._tree_step import TreeFrames, is_tree_step
@@ -226,13 +226,13 @@ class Clik:
         """
         if self._frames is not None:
             return self._frames.step(q, pose_des, twist_des)
-        if pose_des.__class__ is dict or twist_des.__class__ is dict:
-            pose_des, twist_des = self._chain_targets(pose_des, twist_des)
         if not (q.__class__ is _ND and pose_des.__class__ is _ND and twist_des.__class__ is _ND
                 and q.shape == self._qshape and pose_des.shape == _S44 and twist_des.shape == _S6
                 and q.dtype is _F64 and pose_des.dtype is _F64 and twist_des.dtype is _F64
                 # one compiled signature per kernel: C-contiguous, writeable arrays only
                 and q.flags.carray and pose_des.flags.carray and twist_des.flags.carray):
+            if isinstance(pose_des, dict) or isinstance(twist_des, dict):
+                pose_des, twist_des = self._chain_targets(pose_des, twist_des)
             q, pose_des, twist_des = self._coerce(q, pose_des, twist_des)
         lock = self._lock
         if not lock.acquire(False):
