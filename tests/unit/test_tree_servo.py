@@ -225,3 +225,22 @@ def test_track_refuses_a_trajectory_for_a_name_that_is_not_a_tip(dual: dlsik.Rob
     T = dual.fk(_q0(dual))
     with pytest.raises(UnknownNameError, match=rf"trajectory: 'hand' is not a tip of dual_panda; tips: {LEFT}, {RIGHT}"):
         dlsik.track(dual, {"hand": dlsik.Trajectory.line(T[0], T[0], 0.01)}, _q0(dual))
+
+
+def test_a_pose_that_is_not_rigid_names_its_tip(dual: dlsik.Robot) -> None:
+    poses, twists = _targets(dual)
+    poses[LEFT] = poses[LEFT].copy()
+    poses[LEFT][:3, :3] *= 1.01
+    with pytest.raises(InputError, match=rf"pose_des\['{LEFT}'\]: expected a homogeneous transform with an "
+                                         r"orthonormal rotation"):
+        dlsik.Clik(dual).step(_q0(dual), poses, twists)
+
+
+def test_stacked_arrays_in_frame_order_step_as_the_dicts(dual: dlsik.Robot) -> None:
+    poses, twists = _targets(dual)
+    poses[RIGHT] = _shift(poses[RIGHT], (0.01, 0.0, 0.0))
+    a = dlsik.Clik(dual).step(_q0(dual), poses, twists)
+    b = dlsik.Clik(dual).step(_q0(dual), np.stack([poses[LEFT], poses[RIGHT]]), np.zeros((2, 6)))
+    np.testing.assert_array_equal(a.dq, b.dq)
+    with pytest.raises(ShapeError, match=r"pose_des: expected shape \(2, 4, 4\)"):
+        dlsik.Clik(dual).step(_q0(dual), poses[LEFT], np.zeros((2, 6)))

@@ -9,6 +9,7 @@ and shapes; the kernel checks finiteness and rigidity.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -19,7 +20,7 @@ from dlsik.clik._frame_plan import frame_targets, plan_frames
 from dlsik.clik._kernel import BAD_POSE, BAD_Q, BAD_RANGE, BAD_TWIST, NOT_RIGID, RANGE_LEVEL, RIGID_TOL
 from dlsik.clik._servo import tree_servo_step
 from dlsik.clik.result import ClikStep
-from dlsik.errors import ConcurrentUseError, InputError, ModelInputError, NonFiniteError, RangeError, ShapeError
+from dlsik.errors import ConcurrentUseError, InputError, ModelInputError, NonFiniteError, RangeError
 from dlsik.inverse import DlsStep
 from dlsik.validation import check_array
 
@@ -103,7 +104,7 @@ class TreeFrames:
             self.T[:k] = pose_des
             self.V[:k] = twist_des
             return
-        if pose_des.__class__ is dict or twist_des.__class__ is dict or not isinstance(pose_des, _ND):
+        if isinstance(pose_des, Mapping) or isinstance(twist_des, Mapping):
             plan = self.plan
             poses = frame_targets(pose_des, "pose_des", plan, _S44)
             twists = frame_targets(twist_des, "twist_des", plan, _S6)
@@ -199,10 +200,12 @@ class TreeFrames:
             raise RangeError(f"tasks[{i}]: expected a task whose level solve is representable in float64, got a "
                              f"{type(self.clik._tasks[i]).__name__} whose Jacobian, velocity or gain overflows it; "
                              "rescale them")
-        raise ShapeError(f"pose_des: the tree step refused its input (status {status})")  # pragma: no cover
+        raise InputError(f"pose_des: expected homogeneous transforms with orthonormal rotations (det +1) for the "
+                         f"frames {', '.join(names)}, got one that is not")  # pragma: no cover - found above
 
 
 def _not_rigid(T: FloatArray) -> bool:
+    """The kernel's test (dlsik.clik._kernel._pose_status): last row, orthonormality, det +1."""
     R = T[:3, :3]
-    return bool(np.abs(R.T @ R - np.eye(3)).max() > RIGID_TOL or abs(np.linalg.det(R) - 1.0) > RIGID_TOL
-                or np.abs(T[3] - (0.0, 0.0, 0.0, 1.0)).max() > RIGID_TOL)
+    worst = max(float(np.abs(T[3, :3]).sum() + abs(T[3, 3] - 1.0)), float(np.abs(R.T @ R - np.eye(3)).max()))
+    return bool(worst > RIGID_TOL or abs(np.linalg.det(R) - 1.0) > RIGID_TOL)
