@@ -244,3 +244,26 @@ def test_stacked_arrays_in_frame_order_step_as_the_dicts(dual: dlsik.Robot) -> N
     np.testing.assert_array_equal(a.dq, b.dq)
     with pytest.raises(ShapeError, match=r"pose_des: expected shape \(2, 4, 4\)"):
         dlsik.Clik(dual).step(_q0(dual), poses[LEFT], np.zeros((2, 6)))
+
+
+def test_a_non_finite_twist_in_stacked_arrays_names_its_tip(dual: dlsik.Robot) -> None:
+    poses, _ = _targets(dual)
+    twists = np.zeros((2, 6))
+    twists[1, 4] = np.inf
+    with pytest.raises(dlsik.errors.NonFiniteError, match=rf"twist_des\['{RIGHT}'\]: expected finite values"):
+        dlsik.Clik(dual).step(_q0(dual), np.stack([poses[LEFT], poses[RIGHT]]), twists)
+
+
+def test_the_tree_step_needs_a_damped_inverse(dual: dlsik.Robot) -> None:
+    with pytest.raises(InputError, match=r"inverse: the tree step \(several frame tasks\) needs a dlsik.DampedInverse"):
+        dlsik.Clik(dual, inverse=_Plain())
+
+
+class _Plain:
+    """An inverse with solve(J, v) that is not a DampedInverse."""
+
+    def solve(self, J: np.ndarray, v: np.ndarray) -> np.ndarray:
+        return np.linalg.lstsq(J, v, rcond=None)[0]
+
+    def reset(self) -> None:
+        pass

@@ -45,7 +45,7 @@ def is_tree_step(robot: Any, tasks: tuple[Any, ...], priority: Any) -> bool:
 class TreeFrames:
     """The frame slots, target buffers and kernel state of one tree Clik."""
 
-    __slots__ = ("clik", "plan", "P", "jtype", "ws", "T", "V", "index", "k", "capture", "_pending", "qshape", "tips_shape",
+    __slots__ = ("clik", "plan", "P", "jtype", "ws", "T", "V", "index", "k", "capture", "_pending", "direct", "qshape", "tips_shape",
                  "twists_shape")
 
     def __init__(self, clik: Any, priority: Any, collision: Any) -> None:
@@ -57,6 +57,11 @@ class TreeFrames:
                 f"collision: collision avoidance in the servo step takes a serial chain; {robot.name} runs the "
                 f"tree step (tips {', '.join(robot.tips)}{', or Frame tasks' if len(robot.tips) == 1 else ''}): "
                 "pass collision=None")
+        from dlsik.inverse import DampedInverse
+
+        if not isinstance(clik._inverse, DampedInverse):
+            raise InputError(f"inverse: the tree step (several frame tasks) needs a dlsik.DampedInverse, got "
+                             f"{clik._inverse!r}")
         plan = plan_frames(robot, priority, clik._tasks, (clik._kp, clik._ko), clik._inverse)
         self.clik, self.plan = clik, plan
         tree = plan.robot
@@ -86,6 +91,7 @@ class TreeFrames:
         self.qshape = (n,)
         self.tips_shape = (self.k, 4, 4)
         self.twists_shape = (self.k, 6)
+        self.direct = self.k == K  # no Frame task: a step's stacked arrays are passed as they are
         clik._servo = Servo(tree, clik._inverse, clik._limits, clik._tasks, clik._dt, plan=plan)
         clik._collision = None
         clik._F, clik._jtype = self.P, self.jtype
@@ -136,15 +142,22 @@ class TreeFrames:
             raise ConcurrentUseError("Clik.step: called from two threads at once; a Clik holds one run's state "
                                      "(warm starts, the previous dq, the inverse's memory), use one Clik per thread")
         try:
-            self._targets(pose_des, twist_des)
+            if (self.direct and pose_des.__class__ is _ND and twist_des.__class__ is _ND
+                    and pose_des.shape == self.tips_shape and twist_des.shape == self.twists_shape
+                    and pose_des.dtype is _F64 and twist_des.dtype is _F64
+                    and pose_des.flags.carray and twist_des.flags.carray):
+                T, V = pose_des, twist_des  # every slot a tip, in order: the caller's arrays are the buffers
+            else:
+                self._targets(pose_des, twist_des)
+                T, V = self.T, self.V
             if self._pending:
                 self._capture(q)
             sv = clik._servo
             if sv.customs:
                 sv.write_customs(q)
-            status = tree_servo_step(self.P, self.jtype, q, self.T, self.V, self.ws, sv.ci, sv.cfg, sv.st, sv.out)
+            status = tree_servo_step(self.P, self.jtype, q, T, V, self.ws, sv.ci, sv.cfg, sv.st, sv.out)
             if status:
-                self._raise(status, q)
+                self._raise(status, q, T, V)
         finally:
             lock.release()
         n, ne = sv.n, sv.ne
@@ -172,21 +185,21 @@ class TreeFrames:
             self.T[s] = robot.fk(q, frame=link)
         self._pending = False
 
-    def _raise(self, status: int, q: FloatArray) -> None:
+    def _raise(self, status: int, q: FloatArray, poses: FloatArray, twists: FloatArray) -> None:
         names = self.plan.slots
         if status == BAD_Q:
             raise NonFiniteError(f"q: expected finite joint positions, got {q.tolist()}")
         for s, name in enumerate(names):
             what = f"pose_des[{name!r}]" if s < self.k else f"tasks: Frame({name!r}) target"
-            T = self.T[s]
+            T = poses[s]
             if status == BAD_POSE and not np.all(np.isfinite(T)):
                 raise NonFiniteError(f"{what}: expected a finite (4, 4) transform, got NaN or infinity")
             if status == NOT_RIGID and _not_rigid(T):
                 raise InputError(f"{what}: expected a homogeneous transform with an orthonormal rotation (det +1) "
                                  f"and last row (0, 0, 0, 1), got {np.round(T, 6).tolist()}")
-            if status == BAD_TWIST and not np.all(np.isfinite(self.V[s])):
+            if status == BAD_TWIST and not np.all(np.isfinite(twists[s])):
                 tw = f"twist_des[{name!r}]" if s < self.k else f"tasks: Frame({name!r}) twist"
-                raise NonFiniteError(f"{tw}: expected finite values, got {self.V[s].tolist()}")
+                raise NonFiniteError(f"{tw}: expected finite values, got {twists[s].tolist()}")
         if status == BAD_RANGE:
             raise RangeError("twist_des: expected commanded twists v_d + K e whose servo step is representable "
                              "in float64, got ones whose solve overflows; rescale them")
