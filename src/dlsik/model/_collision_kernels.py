@@ -27,8 +27,9 @@ import numpy as np
 
 from dlsik._typing import FloatArray, IntArray
 from dlsik.geometry._kernels import pair_distance
-from dlsik.geometry._layout import OUT_WIDTH
+from dlsik.geometry._layout import CAPSULE, OUT_WIDTH
 from dlsik.geometry._place import place_row
+from dlsik.model._collision_bounds import CLIPPED, clip_bounds, sphere_bound
 from dlsik.model._trig import sincos_any
 
 __all__ = ["RobotShapes", "PairTable", "Work", "pack", "unpack_state", "unpack_work", "new_work", "work_views", "body_frames",
@@ -158,32 +159,104 @@ def distances(F, jtype, q, ci, cf, scene_kinds, scene_rows, st) -> bool:  # type
     ``scene_rows`` (M, 16): the obstacles. False when q is not finite. One call, no allocation."""
     shapes, table = unpack_state(ci, cf)
     work = unpack_work(st, ci, jtype.shape[0])
-    return _distances(F, jtype, q, shapes, scene_kinds, scene_rows, table, work.frames, work.world, work.pair,
-                      work.group)
+    return _distances_cut(F, jtype, q, shapes, scene_kinds, scene_rows, table, work.frames, work.world, work.pair,
+                          work.group, -math.inf)
 
 
 @nb.njit(cache=True)
 def _distances(F, jtype, q, shapes, scene_kinds, scene_rows, table, frames, world, pair, group) -> bool:  # type: ignore[no-untyped-def]
-    """:func:`distances` with the work arrays one by one (the batch kernel makes its own)."""
+    """:func:`distances` with the work arrays one by one, every shape pair computed (the servo
+    step's form: every pair's answer is read)."""
+    return _distances_cut(F, jtype, q, shapes, scene_kinds, scene_rows, table, frames, world, pair, group, math.inf)
+
+
+@nb.njit(cache=True)
+def _distances_cut(F, jtype, q, shapes, scene_kinds, scene_rows, table, frames, world, pair, group,  # type: ignore[no-untyped-def]
+                   cutoff: float) -> bool:
+    """:func:`_distances` where a shape pair whose bound (:func:`_shape_pairs`) is at least
+    ``max(cutoff, its group's smallest distance)`` is left out."""
     if not body_frames(F, jtype, q, frames):
         return False
-    S = shapes.kinds.shape[0]
-    for s in range(S):
+    place_shapes(shapes, frames, world)
+    _shape_pairs(shapes, scene_kinds, scene_rows, table, world, pair, group, cutoff)
+    return True
+
+
+@nb.njit(cache=True, inline="always")
+def place_shapes(shapes, frames, world) -> None:  # type: ignore[no-untyped-def]
+    """world[s] <- shape s placed by its body's frame."""
+    for s in range(shapes.kinds.shape[0]):
         place_row(shapes.kinds[s], shapes.local[s], frames[shapes.body[s]], world[s])
+
+
+@nb.njit(cache=True, inline="always")
+def _exact(shapes, scene_kinds, scene_rows, world, i: int, j: int, out) -> None:  # type: ignore[no-untyped-def]
+    """out <- the answer of shapes i and j (j >= S: obstacle j - S), flat ends included."""
+    S = shapes.kinds.shape[0]
+    ki = shapes.kinds[i]
+    gi = world[i]
+    if j < S:
+        kj = shapes.kinds[j]
+        gj = world[j]
+    else:
+        kj = scene_kinds[j - S]
+        gj = scene_rows[j - S]
+    pair_distance(ki, gi, kj, gj, out)
+    if ki == CAPSULE and gi[CLIPPED] == 1.0:
+        clip_bounds(gi, kj, gj, out, False)
+    if j < S and kj == CAPSULE and gj[CLIPPED] == 1.0:
+        clip_bounds(gj, ki, gi, out, True)
+
+
+@nb.njit(cache=True, inline="always")
+def _bound(shapes, scene_kinds, scene_rows, world, i: int, j: int) -> float:  # type: ignore[no-untyped-def]
+    S = shapes.kinds.shape[0]
+    if j < S:
+        return sphere_bound(shapes.kinds[i], world[i], shapes.kinds[j], world[j])
+    return sphere_bound(shapes.kinds[i], world[i], scene_kinds[j - S], scene_rows[j - S])
+
+
+@nb.njit(cache=True)
+def _shape_pairs(shapes, scene_kinds, scene_rows, table, world, pair, group, cutoff: float) -> None:  # type: ignore[no-untyped-def]
+    """The pair answers and the group minima from the placed shapes ``world``.
+
+    A group's shape pairs sit in one run of the table. In a run of several, each pair's
+    bounding-sphere bound (:func:`dlsik.model._collision_bounds.sphere_bound`) goes into its
+    slot first; the pair of the least bound is computed, then every other pair whose bound is
+    below ``max(cutoff, the group's smallest distance so far)``. A pair left out keeps its bound
+    in ``pair[p, 0]`` (a lower bound of its distance, at least that maximum; its points are
+    stale), so the group minima are exact whatever the cutoff, and with ``cutoff`` the servo's
+    influence distance, every pair closer than it is computed.
+    """
     for g in range(group.shape[0]):
         group[g] = math.inf
-    for p in range(table.pairs.shape[0]):
-        i = table.pairs[p, 0]
-        j = table.pairs[p, 1]
-        out = pair[p]
-        if j < S:
-            pair_distance(shapes.kinds[i], world[i], shapes.kinds[j], world[j], out)
-        else:
-            pair_distance(shapes.kinds[i], world[i], scene_kinds[j - S], scene_rows[j - S], out)
+    P = table.pairs.shape[0]
+    p = 0
+    while p < P:
         g = table.group[p]
-        if out[0] < group[g]:
-            group[g] = out[0]
-    return True
+        q = p + 1
+        while q < P and table.group[q] == g:
+            q += 1
+        if q - p == 1:
+            _exact(shapes, scene_kinds, scene_rows, world, table.pairs[p, 0], table.pairs[p, 1], pair[p])
+            group[g] = min(group[g], pair[p, 0])
+        else:
+            best = p
+            low = math.inf
+            for k in range(p, q):
+                lb = _bound(shapes, scene_kinds, scene_rows, world, table.pairs[k, 0], table.pairs[k, 1])
+                pair[k, 0] = lb
+                if lb < low:
+                    low = lb
+                    best = k
+            _exact(shapes, scene_kinds, scene_rows, world, table.pairs[best, 0], table.pairs[best, 1], pair[best])
+            group[g] = min(group[g], pair[best, 0])
+            for k in range(p, q):
+                if k == best or pair[k, 0] >= max(cutoff, group[g]):
+                    continue
+                _exact(shapes, scene_kinds, scene_rows, world, table.pairs[k, 0], table.pairs[k, 1], pair[k])
+                group[g] = min(group[g], pair[k, 0])
+        p = q
 
 
 @nb.njit(cache=True)
@@ -195,8 +268,8 @@ def _batch_rows(F, jtype, Q, ci, cf, scene_kinds, scene_rows, D, lo: int, hi: in
     st = np.zeros((n + 1) * 16 + S * 16 + P * OUT_WIDTH + G)
     work = unpack_work(st, ci, n)
     for b in range(lo, hi):
-        _distances(F, jtype, Q[b], shapes, scene_kinds, scene_rows, table, work.frames, work.world, work.pair,
-                   work.group)
+        _distances_cut(F, jtype, Q[b], shapes, scene_kinds, scene_rows, table, work.frames, work.world, work.pair,
+                       work.group, -math.inf)
         for g in range(G):
             D[b, g] = work.group[g]
 

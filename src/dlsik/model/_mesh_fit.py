@@ -27,10 +27,10 @@ from typing import Any
 
 import numpy as np
 
-from dlsik._typing import FloatArray
+from dlsik._typing import FloatArray, IntArray
 from dlsik.errors import InputError
 
-__all__ = ["load_vertices", "fit_capsule", "cylinder_capsule", "capsule_volume", "MeshReadError"]
+__all__ = ["load_vertices", "load_mesh", "fitted_mesh", "fit_capsule", "cylinder_capsule", "capsule_volume", "MeshReadError"]
 
 
 MAX_ITER = 300  # Nelder-Mead iterations per start (the volume changes < 1e-3 relative after that)
@@ -169,12 +169,42 @@ def margin(volume_shape: float, area_shape: float, volume_solid: float) -> float
     return max(volume_shape - volume_solid, 0.0) / area_shape if area_shape > 0 else 0.0
 
 
-def fitted_mesh(path: str, scale: tuple[float, ...], what: str) -> list[tuple[FloatArray, FloatArray, float, float]]:
-    """[(a, b, r, margin)]: the capsule enclosing a mesh, in the mesh frame (a list: a mesh
-    may one day be covered by several)."""
+def load_mesh(path: str, scale: tuple[float, ...], what: str) -> tuple[FloatArray, IntArray, float]:
+    """(vertices (N, 3) [m], scaled; faces (F, 3), possibly none; the convex hull's volume [m^3])."""
     V, hull_volume = load_vertices(path, scale, what)
-    a, b, r = fit_capsule(V)
-    return [(a, b, r, margin(capsule_volume(a, b, r), capsule_area(a, b, r), hull_volume))]
+    import trimesh
+
+    mesh = trimesh.load(path, force="mesh", process=True)  # readable: load_vertices read it
+    faces = np.asarray(getattr(mesh, "faces", np.zeros((0, 3))), dtype=np.int64).reshape(-1, 3)
+    vertices = np.asarray(mesh.vertices, dtype=np.float64) * np.asarray(scale)
+    if faces.shape[0] == 0 or not np.isfinite(vertices).all():
+        return V, np.zeros((0, 3), dtype=np.int64), hull_volume
+    return vertices, faces, hull_volume
+
+
+def fitted_mesh(path: str, scale: tuple[float, ...], what: str
+                ) -> list[tuple[FloatArray, FloatArray, float, tuple[float, float], float]]:
+    """[(a, b, r, (e_a, e_b), margin)]: the capsules whose union encloses a mesh, in the mesh
+    frame, with their flat ends (:mod:`dlsik.model._mesh_pieces`); ``margin`` of each: the mean
+    gap between the capsule and its part's convex hull (the flat ends not counted)."""
+    from dlsik.model._mesh_pieces import fit_pieces, flat_ends
+
+    V, F, _ = load_mesh(path, scale, what)
+    caps, parts = fit_pieces(V, F)
+    out = []
+    for (a, b, r), points in zip(caps, parts):
+        volume = _hull_volume(points)
+        out.append((a, b, r, flat_ends(points, (a, b, r)), margin(capsule_volume(a, b, r), capsule_area(a, b, r), volume)))
+    return out
+
+
+def _hull_volume(points: FloatArray) -> float:
+    from scipy.spatial import ConvexHull
+
+    try:
+        return float(ConvexHull(points).volume) if points.shape[0] >= 4 else 0.0
+    except Exception:  # flat parts
+        return 0.0
 
 
 def describe(shape: Any) -> str:  # pragma: no cover - a helper for messages

@@ -26,6 +26,7 @@ from dlsik.errors import UnknownNameError, UrdfError
 from dlsik.geometry import Box, Capsule, Scene, Sphere
 from dlsik.geometry.shapes import Shape
 from dlsik.model import _collision_kernels as CK
+from dlsik.model._collision_bounds import CLIPPED
 from dlsik.model._collision_urdf import CollisionSpec, LinkSpec, RawShape
 
 __all__ = ["LinkCollision", "CollisionModel", "Distances", "PackedPairs", "build_model", "builtin_spec", "fitted_spec", "packed_pairs",
@@ -45,6 +46,10 @@ class LinkCollision:
         sources: per shape, what it stands for (``"box"``, ``"mesh link3.stl -> capsule"``, ...).
         margins: per shape, the mean gap [m] between the shape and what it encloses (0 exact).
         note: empty, or why the link has no shape.
+        flat_ends: per shape, None or ``(e_a, e_b)`` [m]: a capsule fitted to part of a mesh is
+            also cut flat by the planes normal to its axis at e_a before a and e_b beyond b (the
+            part's extremes); distances use that bound too (:mod:`dlsik.model._collision_bounds`).
+            Empty: none for every shape.
     """
 
     link: str
@@ -53,6 +58,11 @@ class LinkCollision:
     sources: tuple[str, ...]
     margins: tuple[float, ...]
     note: str = ""
+    flat_ends: tuple[tuple[float, float] | None, ...] = ()
+
+    def ends(self, k: int) -> tuple[float, float] | None:
+        """Shape k's flat ends (None: a plain shape)."""
+        return self.flat_ends[k] if self.flat_ends else None
 
 
 @dataclass(frozen=True, eq=False)
@@ -87,8 +97,11 @@ class CollisionModel:
         for lc in self.links:
             if not lc.shapes:
                 lines.append(f"{lc.link} (body {lc.body}): {lc.note}")
-            for shape, source, margin in zip(lc.shapes, lc.sources, lc.margins):
-                lines.append(f"{lc.link} (body {lc.body}): {type(shape).__name__} from {source}, margin {margin * 1e3:.1f} mm")
+            for k, (shape, source, margin) in enumerate(zip(lc.shapes, lc.sources, lc.margins)):
+                ends = lc.ends(k)
+                flat = "" if ends is None else f", flat ends {ends[0] * 1e3:.1f} / {ends[1] * 1e3:.1f} mm past a / b"
+                lines.append(f"{lc.link} (body {lc.body}): {type(shape).__name__} from {source}, margin "
+                             f"{margin * 1e3:.1f} mm{flat}")
         lines.append(f"self-collision pairs: {len(self.self_pairs)}; excluded: {len(self.excluded)}")
         return "\n".join(lines)
 
@@ -107,31 +120,41 @@ class Distances:
     distance: FloatArray
 
 
-def _shape(raw: RawShape) -> list[tuple[Shape, str, float]]:
-    """[(shape in the link frame, source, margin)] of one raw ``<collision>`` element."""
+def _shape(raw: RawShape) -> list[tuple[Shape, str, float, tuple[float, float] | None]]:
+    """[(shape in the link frame, source, margin, flat ends)] of one raw ``<collision>`` element
+    (a ready ``"shape"`` carries ``values = (margin,)`` or ``(margin, e_a, e_b)``)."""
     from dlsik.model import _mesh_fit as fit
 
     T = raw.origin
     R, p = T[:3, :3], T[:3, 3]
     v = raw.values
     if raw.kind == "shape":
-        return [(raw.shape, raw.where or "given", raw.values[0] if raw.values else 0.0)]
+        ends = (float(v[1]), float(v[2])) if len(v) == 3 else None
+        return [(raw.shape, raw.where or "given", v[0] if v else 0.0, ends)]
     if raw.kind == "box":
-        return [(Box(T, v), "box", 0.0)]
+        return [(Box(T, v), "box", 0.0, None)]
     if raw.kind == "sphere":
-        return [(Sphere(p, v[0]), "sphere", 0.0)]
+        return [(Sphere(p, v[0]), "sphere", 0.0, None)]
     if raw.kind == "capsule":
-        return [(Capsule(p - 0.5 * v[1] * R[:, 2], p + 0.5 * v[1] * R[:, 2], v[0]), "capsule", 0.0)]
+        return [(Capsule(p - 0.5 * v[1] * R[:, 2], p + 0.5 * v[1] * R[:, 2], v[0]), "capsule", 0.0, None)]
     if raw.kind == "cylinder":
         h, r, margin = fit.cylinder_capsule(v[0], v[1])
-        return [(Capsule(p - h * R[:, 2], p + h * R[:, 2], r), "cylinder -> capsule", margin)]
+        return [(Capsule(p - h * R[:, 2], p + h * R[:, 2], r), "cylinder -> capsule", margin, _cylinder_ends(h, r, v[1]))]
     if raw.path is None:
         raise UrdfError(f"urdf: {raw.where}: {raw.problem}")
     pieces = fit.fitted_mesh(raw.path, raw.values, raw.where)
     name = raw.path.replace("\\", "/").rsplit("/", 1)[-1]
     count = len(pieces)
     return [(Capsule(R @ a + p, R @ b + p, r), f"mesh {name} -> capsule" + (f" {k + 1}/{count}" if count > 1 else ""),
-             margin) for k, (a, b, r, margin) in enumerate(pieces)]
+             margin, ends) for k, (a, b, r, ends, margin) in enumerate(pieces)]
+
+
+def _cylinder_ends(h: float, r: float, length: float) -> tuple[float, float] | None:
+    """A cylinder's capsule (half segment h, radius r) is cut flat at the cylinder's end faces."""
+    if h <= 0.0:
+        return None
+    e = min(max(0.5 * length - h, 0.0) + 1e-9, r)
+    return e, e
 
 
 def _links(spec: CollisionSpec | None) -> list[tuple[LinkCollision, tuple[int, FloatArray]]]:
@@ -141,8 +164,10 @@ def _links(spec: CollisionSpec | None) -> list[tuple[LinkCollision, tuple[int, F
     out = []
     for ls in spec.resolved():
         made = [m for raw in ls.shapes for m in _shape(raw)]
+        ends = tuple(m[3] for m in made)
         out.append((LinkCollision(ls.name, ls.frame[0], tuple(m[0] for m in made), tuple(m[1] for m in made),
-                                  tuple(m[2] for m in made), "" if made else NO_SHAPE), ls.frame))
+                                  tuple(m[2] for m in made), "" if made else NO_SHAPE,
+                                  ends if any(e is not None for e in ends) else ()), ls.frame))
     return out
 
 
@@ -172,8 +197,8 @@ def fitted_spec(robot: Any) -> CollisionSpec | None:
         return spec
     frames = dict(spec.frames)
     links = tuple(LinkSpec(lc.link, frames[lc.link], tuple(
-        RawShape("shape", np.eye(4), (margin,), shape=shape, where=source)
-        for shape, source, margin in zip(lc.shapes, lc.sources, lc.margins))) for lc in model.links)
+        RawShape("shape", np.eye(4), (margin,) if lc.ends(k) is None else (margin, *lc.ends(k)), shape=shape, where=source)
+        for k, (shape, source, margin) in enumerate(zip(lc.shapes, lc.sources, lc.margins)))) for lc in model.links)
     return CollisionSpec(links, disabled=spec.disabled, source=spec.source)
 
 
@@ -195,8 +220,12 @@ def build_model(robot: Any, spec: CollisionSpec | None) -> CollisionModel:
     kinds, body, local, shape_link = [], [], [], []
     for li, (lc, frame) in enumerate(made):
         L = _body_transform(robot, frame)
-        for shape in lc.shapes:
+        for k, shape in enumerate(lc.shapes):
             kind, row = shape.placed(L).encode()
+            ends = lc.ends(k)
+            if ends is not None:
+                row = np.array(row, dtype=np.float64)
+                row[CLIPPED], row[CLIPPED + 1], row[CLIPPED + 2] = 1.0, ends[0], ends[1]
             kinds.append(kind)
             body.append(lc.body)
             local.append(row)

@@ -1,0 +1,280 @@
+"""A mesh enclosed by a few capsules: split along principal axes, one capsule per part.
+
+One capsule around a whole link mesh is loose where the link is not a capsule (an elbow, a
+motor housing across the link's axis). Here the mesh's surface is cut by planes into parts,
+each part enclosed by its own capsule, and a cut is kept only when it closes enough of the gap.
+
+- **Parts.** A cut is a plane through a part's points, normal to one of its two main
+  principal axes, at 1/4 .. 3/4 of its extent along that axis. Both sides are cut exactly
+  (triangles that cross the plane are clipped, :func:`trimesh.intersections.slice_faces_plane`),
+  so the union of the parts is the whole surface. Each part's capsule contains every point of
+  its part (vertices and clipped corners), hence its convex hull; the union of the capsules
+  contains the surface and, for a closed mesh, the solid (the solid on one side of a plane lies
+  in the convex hull of the surface on that side). So the guarantee of one capsule holds for
+  the union: a distance dlsik computes is never larger than the mesh's.
+- **The capsule of a part.** For each of the part's principal axes u, the capsule on a line
+  along u through the centre of the smallest circle enclosing the points projected on the
+  plane normal to u (the least radius for that direction); then a short Nelder-Mead search
+  over the direction (two angles) around the best axis, with the line through the projected
+  smallest circle again; the ends are pulled in as far as the points allow
+  (:func:`dlsik.model._mesh_fit._capsule_on_line`). The objective is the capsule's mean
+  half-width ``r + L / 4``; the radius is recomputed at the end from the final segment.
+- **The gap, and the count.** Probe points sit outside the surface, at 5 mm to 6 cm from
+  points sampled on it along the faces' normals (seeded); the gap of a set of capsules is the
+  mean over the probes of (distance to the surface - distance to the nearest capsule), the
+  quantity a user's obstacle sees. Cuts are added greedily (the one that lowers the gap most),
+  up to :data:`MAX_PIECES` parts, while each lowers it by at least :data:`MIN_GAIN`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+import numpy as np
+
+from dlsik._typing import FloatArray, IntArray
+from dlsik.model._mesh_fit import _capsule_on_line, _cost, _enclosing_radius, _frame
+
+__all__ = ["fit_pieces", "MAX_PIECES", "MIN_GAIN"]
+
+MAX_PIECES = 6  # capsules per mesh at most
+MIN_GAIN = 0.8e-3  # [m] a cut must lower the mean gap at the probes by this much
+CUTS = (0.2, 0.35, 0.5, 0.65, 0.8)  # where a cut may lie along a part's extent
+PROBES = 1500
+SEARCH_ITER = 40  # Nelder-Mead iterations of the final direction search per part
+TRIAL_ITER = 15  # the same, for the parts of a cut on trial
+
+Capsule3 = tuple[FloatArray, FloatArray, float]
+Part = tuple[FloatArray, IntArray]  # vertices (N, 3), faces (F, 3)
+
+
+def _hull_points(V: FloatArray) -> FloatArray:
+    """The convex hull's vertices of V (all of V when it is flat or tiny)."""
+    from scipy.spatial import ConvexHull
+
+    order = np.random.default_rng(0).permutation(V.shape[0])  # Welzl's expected linear time
+    if V.shape[0] < 5:
+        return np.ascontiguousarray(V[order])
+    try:
+        H = V[ConvexHull(V).vertices]
+    except Exception:  # flat point sets
+        H = V
+    return np.ascontiguousarray(H[np.random.default_rng(0).permutation(H.shape[0])], dtype=np.float64)
+
+
+@nb.njit(cache=True)
+def _axis_capsule(V: FloatArray, ux: float, uy: float, uz: float) -> tuple[float, float, float, float, float, float, float]:
+    """(a, b, r) flattened: the enclosing capsule of V (N, 3) along the unit direction u, its
+    line through the centre of the smallest circle enclosing V projected on the plane normal
+    to u (Welzl's incremental form, in V's order), the ends pulled in as far as V allows."""
+    if abs(ux) < 0.9:
+        hx, hy, hz = 1.0, 0.0, 0.0
+    else:
+        hx, hy, hz = 0.0, 1.0, 0.0
+    e1x, e1y, e1z = uy * hz - uz * hy, uz * hx - ux * hz, ux * hy - uy * hx
+    s = math.sqrt(e1x * e1x + e1y * e1y + e1z * e1z)
+    e1x, e1y, e1z = e1x / s, e1y / s, e1z / s
+    e2x, e2y, e2z = uy * e1z - uz * e1y, uz * e1x - ux * e1z, ux * e1y - uy * e1x
+    N = V.shape[0]
+    X = np.empty(N)
+    Y = np.empty(N)
+    for i in range(N):
+        X[i] = V[i, 0] * e1x + V[i, 1] * e1y + V[i, 2] * e1z
+        Y[i] = V[i, 0] * e2x + V[i, 1] * e2y + V[i, 2] * e2z
+    cx, cy, r2 = X[0], Y[0], 0.0
+    tol = 1e-14
+    for i in range(1, N):
+        if (X[i] - cx) ** 2 + (Y[i] - cy) ** 2 <= r2 + tol:
+            continue
+        cx, cy, r2 = X[i], Y[i], 0.0
+        for j in range(i):
+            if (X[j] - cx) ** 2 + (Y[j] - cy) ** 2 <= r2 + tol:
+                continue
+            cx, cy = 0.5 * (X[i] + X[j]), 0.5 * (Y[i] + Y[j])
+            r2 = (X[i] - cx) ** 2 + (Y[i] - cy) ** 2
+            for k in range(j):
+                if (X[k] - cx) ** 2 + (Y[k] - cy) ** 2 <= r2 + tol:
+                    continue
+                bx, by = X[j] - X[i], Y[j] - Y[i]
+                qx, qy = X[k] - X[i], Y[k] - Y[i]
+                d = 2.0 * (bx * qy - by * qx)
+                if abs(d) < 1e-300:  # collinear: keep the circle on the pair
+                    continue
+                b2, q2 = bx * bx + by * by, qx * qx + qy * qy
+                cx, cy = X[i] + (qy * b2 - by * q2) / d, Y[i] + (bx * q2 - qx * b2) / d
+                r2 = max((X[i] - cx) ** 2 + (Y[i] - cy) ** 2, (X[j] - cx) ** 2 + (Y[j] - cy) ** 2,
+                         (X[k] - cx) ** 2 + (Y[k] - cy) ** 2)
+    ox, oy, oz = cx * e1x + cy * e2x, cx * e1y + cy * e2y, cx * e1z + cy * e2z
+    rmax2 = 0.0
+    T = np.empty(N)
+    R2 = np.empty(N)
+    for i in range(N):
+        t = (V[i, 0] - ox) * ux + (V[i, 1] - oy) * uy + (V[i, 2] - oz) * uz
+        dx, dy, dz = V[i, 0] - ox - t * ux, V[i, 1] - oy - t * uy, V[i, 2] - oz - t * uz
+        T[i] = t
+        R2[i] = dx * dx + dy * dy + dz * dz
+        rmax2 = max(rmax2, R2[i])
+    t1, t0 = -math.inf, math.inf
+    for i in range(N):
+        reach = math.sqrt(max(rmax2 - R2[i], 0.0))
+        t1 = max(t1, T[i] - reach)
+        t0 = min(t0, T[i] + reach)
+    if t0 > t1:  # a sphere suffices
+        t0 = t1 = 0.5 * (t0 + t1)
+    return (ox + t0 * ux, oy + t0 * uy, oz + t0 * uz, ox + t1 * ux, oy + t1 * uy, oz + t1 * uz, math.sqrt(rmax2))
+
+
+def _on_axis(V: FloatArray, u: FloatArray) -> Capsule3:
+    """The enclosing capsule of V along the direction u (unit), see :func:`_axis_capsule`."""
+    c = _axis_capsule(V, float(u[0]), float(u[1]), float(u[2]))
+    return np.array(c[:3]), np.array(c[3:6]), c[6]
+
+
+def _axes(V: FloatArray) -> FloatArray:
+    _, _, axes = np.linalg.svd(V - V.mean(axis=0), full_matrices=False)
+    return axes
+
+
+def quick_capsule(V: FloatArray) -> Capsule3:
+    """The best of :func:`_on_axis` over V's principal axes."""
+    if V.shape[0] == 1 or np.ptp(V, axis=0).max() == 0.0:
+        return V[0].copy(), V[0].copy(), 0.0
+    best = min((_on_axis(V, u) for u in _axes(V)), key=lambda c: _cost(*c))
+    return best
+
+
+def part_capsule(points: FloatArray, iterations: int = SEARCH_ITER) -> Capsule3:
+    """:func:`quick_capsule` refined by a short search over the direction; encloses every point."""
+    from scipy.optimize import minimize
+
+    V = _hull_points(points)
+    a, b, r = quick_capsule(V)
+    length = float(np.linalg.norm(b - a))
+    if length > 0.0:
+        u0 = (b - a) / length
+        e1, e2 = _frame(u0)
+
+        def cost(x: FloatArray) -> float:
+            u = u0 + x[0] * e1 + x[1] * e2
+            return _cost(*_on_axis(V, u / np.linalg.norm(u)))
+
+        res = minimize(cost, np.zeros(2), method="Nelder-Mead",
+                       options={"maxiter": iterations, "xatol": 1e-4, "fatol": 1e-7,
+                                "initial_simplex": [[0.0, 0.0], [0.1, 0.0], [0.0, 0.1]]})
+        if res.fun < _cost(a, b, r):
+            u = u0 + res.x[0] * e1 + res.x[1] * e2
+            a, b, r = _on_axis(V, u / np.linalg.norm(u))
+    return a, b, _enclosing_radius(V, a, b)
+
+
+def flat_ends(points: FloatArray, cap: Capsule3) -> tuple[float, float]:
+    """(e_a, e_b) in [0, r]: the distances from a and b to the planes normal to the axis through
+    the points' extremes (rounded out by 1e-9 m; r when the capsule is a sphere)."""
+    a, b, r = cap
+    L = float(np.linalg.norm(b - a))
+    if L == 0.0:
+        return r, r
+    u = (b - a) / L
+    t = (points - a) @ u
+    e_a = min(max(-float(t.min()), 0.0) + 1e-9, r)
+    e_b = min(max(float(t.max()) - L, 0.0) + 1e-9, r)
+    return e_a, e_b
+
+
+def _segment_distance(X: FloatArray, cap: Capsule3, ends: tuple[float, float] | None = None) -> FloatArray:
+    """Distance of the points X to the capsule, or the lower bound dlsik uses with flat ends."""
+    a, b, r = cap
+    d = b - a
+    dd = float(d @ d)
+    t = np.clip(((X - a) @ d) / dd, 0.0, 1.0) if dd > 0 else np.zeros(X.shape[0])
+    g = X - (a + t[:, None] * d)
+    out = np.sqrt(np.einsum("ij,ij->i", g, g)) - r
+    if ends is not None and dd > 0:
+        u = d / math.sqrt(dd)
+        out = np.maximum(out, np.maximum(-ends[0] - (X - a) @ u, (X - b) @ u - ends[1]))
+    return out
+
+
+def probes(V: FloatArray, F: IntArray) -> tuple[FloatArray, FloatArray]:
+    """Probe points X (K, 3) outside the surface and their distances to it (K,) (approximated
+    by the nearest of a dense sample of the surface)."""
+    import trimesh
+    from scipy.spatial import cKDTree
+
+    mesh = trimesh.Trimesh(V, F, process=False)
+    rng = np.random.default_rng(0)
+    pts, face = trimesh.sample.sample_surface(mesh, 6 * PROBES, seed=1)
+    tree = cKDTree(np.vstack([pts, V]))
+    k = rng.choice(len(pts), PROBES)
+    delta = rng.uniform(0.005, 0.06, PROBES)
+    X = pts[k] + delta[:, None] * mesh.face_normals[face[k]]
+    dm, _ = tree.query(X)
+    keep = dm >= 0.7 * delta  # in the open, not folded back into the surface
+    return X[keep], dm[keep]
+
+
+def gap(caps: list[Capsule3], X: FloatArray, dm: FloatArray, parts: list[FloatArray] | None = None) -> float:
+    """Mean over the probes of (surface distance - distance to the nearest capsule) [m]; with
+    the parts' points, the capsules' flat ends count."""
+    if X.shape[0] == 0:
+        return 0.0
+    du = np.min([_segment_distance(X, c, None if parts is None else flat_ends(p, c))
+                 for c, p in zip(caps, parts or [None] * len(caps))], axis=0)
+    return float(np.mean(np.maximum(dm - du, 0.0)))
+
+
+def _split(part: Part, u: FloatArray, point: FloatArray) -> list[Part] | None:
+    """The two sides of a part cut by the plane through ``point`` normal to u (None if a side is empty)."""
+    from trimesh.intersections import slice_faces_plane
+
+    V, F = part
+    out = []
+    for sign in (1.0, -1.0):
+        nv, nf = slice_faces_plane(V, F, sign * u, point)[:2]
+        if len(nf) == 0:
+            return None
+        used = np.unique(nf)
+        remap = np.full(len(nv), -1, dtype=np.int64)
+        remap[used] = np.arange(len(used))
+        out.append((np.asarray(nv)[used], remap[nf]))
+    return out
+
+
+def _best_cut(parts: list[Part], caps: list[Capsule3], X: FloatArray, dm: FloatArray
+              ) -> tuple[float, int, list[Part], list[Capsule3]] | None:
+    best = None
+    for i, (V, _) in enumerate(parts):
+        if V.shape[0] < 4:
+            continue
+        centre = V.mean(axis=0)
+        for u in _axes(V):
+            t = (V - centre) @ u
+            for f in CUTS:
+                two = _split(parts[i], u, centre + (t.min() + f * (t.max() - t.min())) * u)
+                if two is None:
+                    continue
+                new = [part_capsule(p[0], TRIAL_ITER) for p in two]
+                points = [p[0] for p in parts[:i] + parts[i + 1:] + two]
+                g = gap(caps[:i] + caps[i + 1:] + new, X, dm, points)
+                if best is None or g < best[0]:
+                    best = (g, i, two, new)
+    return best
+
+
+def fit_pieces(V: FloatArray, F: IntArray) -> tuple[list[Capsule3], list[FloatArray]]:
+    """Capsules (a, b, r) whose union encloses the surface (V, F), and each one's points
+    (:func:`flat_ends` gives each capsule's flat ends from them)."""
+    parts: list[Part] = [(V, F)]
+    caps = [part_capsule(V, TRIAL_ITER)]
+    if F.shape[0] > 0:
+        X, dm = probes(V, F)
+        current = gap(caps, X, dm, [V])
+        while len(parts) < MAX_PIECES:
+            best = _best_cut(parts, caps, X, dm)
+            if best is None or current - best[0] < MIN_GAIN:
+                break
+            current, i, two, new = best
+            parts = parts[:i] + parts[i + 1:] + two
+            caps = caps[:i] + caps[i + 1:] + new
+    return [part_capsule(p[0]) for p in parts], [p[0] for p in parts]
