@@ -15,7 +15,9 @@ plane) and normal (the plane's, pointing at X), so the servo's damper row
 
 **Pre-test.** Each placed shape has a bounding sphere (a capsule: centre (a + b) / 2, radius
 r + |b - a| / 2; a box: its centre, the half diagonal; a plane: none), and a shape pair's
-distance is at least ``|c_i - c_j| - R_i - R_j``.
+distance is at least ``|c_i - c_j| - R_i - R_j``. The radius does not change when the shape
+moves: the robot's rows keep it in ``[15]`` (:data:`BOUND`, unused by every kind; 0 in the rows
+of plain shapes, whose radius is then computed).
 """
 
 from __future__ import annotations
@@ -25,22 +27,37 @@ import math
 import numba as nb
 
 from dlsik.geometry._layout import BOX, PLANE
+from dlsik.geometry._segments import PARALLEL, POINT
 
-__all__ = ["CLIPPED", "bound_sphere", "sphere_bound", "clip_bounds"]
+__all__ = ["CLIPPED", "BOUND", "bound_radius", "bound_sphere", "sphere_bound", "clip_bounds", "clip_value", "capsule_value"]
 
 CLIPPED = 7  # the row entry flagging flat ends
+BOUND = 15  # the row entry holding the bounding sphere's radius (0: not stored)
+
+
+def bound_radius(kind: int, row) -> float:  # type: ignore[no-untyped-def]
+    """The bounding sphere's radius of a row (inf for a plane), for :data:`BOUND`."""
+    if kind == BOX:
+        return math.sqrt(row[12] ** 2 + row[13] ** 2 + row[14] ** 2)
+    if kind == PLANE:
+        return math.inf
+    return row[6] + 0.5 * math.sqrt((row[3] - row[0]) ** 2 + (row[4] - row[1]) ** 2 + (row[5] - row[2]) ** 2)
 
 
 @nb.njit(cache=True, inline="always")
 def bound_sphere(kind: int, g):  # type: ignore[no-untyped-def]
     """(cx, cy, cz, R) of a placed row; R = inf for a plane."""
-    if kind == BOX:
-        return g[9], g[10], g[11], math.sqrt(g[12] * g[12] + g[13] * g[13] + g[14] * g[14])
     if kind == PLANE:
         return 0.0, 0.0, 0.0, math.inf
-    dx, dy, dz = g[3] - g[0], g[4] - g[1], g[5] - g[2]
-    return (0.5 * (g[0] + g[3]), 0.5 * (g[1] + g[4]), 0.5 * (g[2] + g[5]),
-            g[6] + 0.5 * math.sqrt(dx * dx + dy * dy + dz * dz))
+    R = g[BOUND]
+    if kind == BOX:
+        if R == 0.0:
+            R = math.sqrt(g[12] * g[12] + g[13] * g[13] + g[14] * g[14])
+        return g[9], g[10], g[11], R
+    if R == 0.0:
+        dx, dy, dz = g[3] - g[0], g[4] - g[1], g[5] - g[2]
+        R = g[6] + 0.5 * math.sqrt(dx * dx + dy * dy + dz * dz)
+    return 0.5 * (g[0] + g[3]), 0.5 * (g[1] + g[4]), 0.5 * (g[2] + g[5]), R
 
 
 @nb.njit(cache=True, inline="always")
@@ -111,3 +128,59 @@ def clip_bounds(gi, kj: int, gj, out, flip: bool) -> None:  # type: ignore[no-un
             out[1], out[2], out[3] = qx, qy, qz
             out[4], out[5], out[6] = px, py, pz
             out[7], out[8], out[9] = -nx, -ny, -nz
+
+
+@nb.njit(cache=True, inline="always")
+def clip_value(gi, kj: int, gj) -> float:  # type: ignore[no-untyped-def]
+    """The flat-end bound of :func:`clip_bounds`, its value only (-inf when it has none)."""
+    ux, uy, uz = gi[3] - gi[0], gi[4] - gi[1], gi[5] - gi[2]
+    L = math.sqrt(ux * ux + uy * uy + uz * uz)
+    if L == 0.0 or kj == PLANE:
+        return -math.inf
+    ux, uy, uz = ux / L, uy / L, uz / L
+    best = -math.inf
+    for end in range(2):
+        sign = 1.0 if end == 0 else -1.0
+        o = 0 if end == 0 else 3
+        nx, ny, nz = sign * ux, sign * uy, sign * uz
+        s = nx * gi[o] + ny * gi[o + 1] + nz * gi[o + 2] - gi[8 + end]
+        h = _support(kj, gj, nx, ny, nz)[0]
+        best = max(best, s - h)
+    return best
+
+
+@nb.njit(cache=True, inline="always")
+def capsule_value(g1, g2) -> float:  # type: ignore[no-untyped-def]
+    """Signed distance of two capsule or sphere rows (the value of swept_pair, nothing else)."""
+    d1x, d1y, d1z = g1[3] - g1[0], g1[4] - g1[1], g1[5] - g1[2]
+    d2x, d2y, d2z = g2[3] - g2[0], g2[4] - g2[1], g2[5] - g2[2]
+    rx, ry, rz = g1[0] - g2[0], g1[1] - g2[1], g1[2] - g2[2]
+    a = d1x * d1x + d1y * d1y + d1z * d1z
+    e = d2x * d2x + d2y * d2y + d2z * d2z
+    f = d2x * rx + d2y * ry + d2z * rz
+    tiny = POINT * POINT
+    s = 0.0
+    t = 0.0
+    if a <= tiny and e <= tiny:
+        pass
+    elif a <= tiny:
+        t = min(max(f / e, 0.0), 1.0)
+    else:
+        c = d1x * rx + d1y * ry + d1z * rz
+        if e <= tiny:
+            s = min(max(-c / a, 0.0), 1.0)
+        else:
+            b = d1x * d2x + d1y * d2y + d1z * d2z
+            denom = a * e - b * b
+            s = min(max((b * f - c * e) / denom, 0.0), 1.0) if denom > PARALLEL * a * e else 0.0
+            t = (b * s + f) / e
+            if t < 0.0:
+                t = 0.0
+                s = min(max(-c / a, 0.0), 1.0)
+            elif t > 1.0:
+                t = 1.0
+                s = min(max((b - c) / a, 0.0), 1.0)
+    wx = rx + s * d1x - t * d2x
+    wy = ry + s * d1y - t * d2y
+    wz = rz + s * d1z - t * d2z
+    return math.sqrt(wx * wx + wy * wy + wz * wz) - g1[6] - g2[6]

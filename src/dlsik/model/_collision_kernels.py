@@ -27,13 +27,15 @@ import numpy as np
 
 from dlsik._typing import FloatArray, IntArray
 from dlsik.geometry._kernels import pair_distance
-from dlsik.geometry._layout import CAPSULE, OUT_WIDTH
+from dlsik.geometry._layout import BOX, CAPSULE, OUT_WIDTH
 from dlsik.geometry._place import place_row
-from dlsik.model._collision_bounds import CLIPPED, clip_bounds, sphere_bound
+from dlsik.model._collision_bounds import CLIPPED, capsule_value, clip_bounds, clip_value, sphere_bound
+from dlsik.model._tree_kernels import joint_frames, tree_view
 from dlsik.model._trig import sincos_any
 
 __all__ = ["RobotShapes", "PairTable", "Work", "pack", "unpack_state", "unpack_work", "new_work", "work_views", "body_frames",
-           "distances", "distances_batch", "distance_gradient"]
+           "distances", "distances_batch", "distance_gradient", "tree_body_frames", "tree_distances",
+           "tree_distances_batch", "place_shapes"]
 
 PRISMATIC = 1
 BLOCKS = 64  # row blocks of a batch (each with its own work arrays), shared out among the threads
@@ -209,6 +211,30 @@ def _exact(shapes, scene_kinds, scene_rows, world, i: int, j: int, out) -> None:
 
 
 @nb.njit(cache=True, inline="always")
+def _value(shapes, scene_kinds, scene_rows, world, i: int, j: int, out) -> None:  # type: ignore[no-untyped-def]
+    """out[0] <- the distance of shapes i and j as :func:`_exact` gives it; the points and the
+    normal only for pairs other than two capsules or spheres."""
+    S = shapes.kinds.shape[0]
+    ki = shapes.kinds[i]
+    if j < S:
+        kj = shapes.kinds[j]
+        gj = world[j]
+    else:
+        kj = scene_kinds[j - S]
+        gj = scene_rows[j - S]
+    gi = world[i]
+    if ki < BOX and kj < BOX:
+        d = capsule_value(gi, gj)
+        if ki == CAPSULE and gi[CLIPPED] == 1.0:
+            d = max(d, clip_value(gi, kj, gj))
+        if j < S and kj == CAPSULE and gj[CLIPPED] == 1.0:
+            d = max(d, clip_value(gj, ki, gi))
+        out[0] = d
+    else:
+        _exact(shapes, scene_kinds, scene_rows, world, i, j, out)
+
+
+@nb.njit(cache=True, inline="always")
 def _bound(shapes, scene_kinds, scene_rows, world, i: int, j: int) -> float:  # type: ignore[no-untyped-def]
     S = shapes.kinds.shape[0]
     if j < S:
@@ -230,6 +256,9 @@ def _shape_pairs(shapes, scene_kinds, scene_rows, table, world, pair, group, cut
     """
     for g in range(group.shape[0]):
         group[g] = math.inf
+    if cutoff == -math.inf:
+        _group_minima(shapes, scene_kinds, scene_rows, table, world, pair, group)
+        return
     P = table.pairs.shape[0]
     p = 0
     while p < P:
@@ -257,6 +286,83 @@ def _shape_pairs(shapes, scene_kinds, scene_rows, table, world, pair, group, cut
                 _exact(shapes, scene_kinds, scene_rows, world, table.pairs[k, 0], table.pairs[k, 1], pair[k])
                 group[g] = min(group[g], pair[k, 0])
         p = q
+
+
+@nb.njit(cache=True)
+def _group_minima(shapes, scene_kinds, scene_rows, table, world, pair, group) -> None:  # type: ignore[no-untyped-def]
+    """:func:`_shape_pairs` without a cutoff, for the group minima alone: in a run, the pairs
+    in the order of their bounds, until the next bound is at least the smallest distance; the
+    distances by :func:`_value` (the pair slots are scratch: their contents are not answers)."""
+    P = table.pairs.shape[0]
+    p = 0
+    while p < P:
+        g = table.group[p]
+        q = p + 1
+        while q < P and table.group[q] == g:
+            q += 1
+        if q - p == 1:
+            _value(shapes, scene_kinds, scene_rows, world, table.pairs[p, 0], table.pairs[p, 1], pair[p])
+            group[g] = min(group[g], pair[p, 0])
+        else:
+            for k in range(p, q):
+                pair[k, 0] = _bound(shapes, scene_kinds, scene_rows, world, table.pairs[k, 0], table.pairs[k, 1])
+            gmin = math.inf
+            while True:  # the pair of least bound next, until no bound is below the smallest distance
+                best = p
+                for k in range(p + 1, q):
+                    if pair[k, 0] < pair[best, 0]:
+                        best = k
+                if pair[best, 0] >= gmin:
+                    break
+                _value(shapes, scene_kinds, scene_rows, world, table.pairs[best, 0], table.pairs[best, 1], pair[best])
+                gmin = min(gmin, pair[best, 0])
+                pair[best, 0] = math.inf
+            group[g] = min(group[g], gmin)
+        p = q
+
+
+@nb.njit(cache=True)
+def tree_body_frames(P, q, frames) -> bool:  # type: ignore[no-untyped-def]
+    """frames[k] (4, 4) <- body k's frame of the packed tree P (:mod:`dlsik.model._tree_kernels`):
+    joint k-1's frame after its motion (frames[0] = I; rows 3 left as they are). False when q
+    is not finite."""
+    for r in range(3):
+        for c in range(4):
+            frames[0, r, c] = 1.0 if r == c else 0.0
+    return joint_frames(tree_view(P), q, frames[1:, :3, :])
+
+
+@nb.njit(cache=True)
+def tree_distances(P, q, ci, cf, scene_kinds, scene_rows, st) -> bool:  # type: ignore[no-untyped-def]
+    """:func:`distances` for a kinematic tree given as its packed array P."""
+    shapes, table = unpack_state(ci, cf)
+    work = unpack_work(st, ci, int(P[0, 3, 2]))
+    if not tree_body_frames(P, q, work.frames):
+        return False
+    place_shapes(shapes, work.frames, work.world)
+    _shape_pairs(shapes, scene_kinds, scene_rows, table, work.world, work.pair, work.group, -math.inf)
+    return True
+
+
+@nb.njit(cache=True)
+def _tree_batch_rows(P, Q, ci, cf, scene_kinds, scene_rows, D, lo: int, hi: int) -> None:  # type: ignore[no-untyped-def]
+    S, Pn, G = ci[0], ci[1], ci[2]
+    n = int(P[0, 3, 2])
+    st = np.zeros((n + 1) * 16 + S * 16 + Pn * OUT_WIDTH + G)
+    st[: (n + 1) * 16].reshape((n + 1, 4, 4))[:, 3, 3] = 1.0
+    for b in range(lo, hi):
+        tree_distances(P, Q[b], ci, cf, scene_kinds, scene_rows, st)
+        for g in range(G):
+            D[b, g] = st[st.shape[0] - G + g]
+
+
+@nb.njit(cache=True, parallel=True)
+def tree_distances_batch(P, Q, ci, cf, scene_kinds, scene_rows, D) -> None:  # type: ignore[no-untyped-def]
+    """:func:`distances_batch` for a kinematic tree."""
+    B = Q.shape[0]
+    blocks = min(B, BLOCKS)
+    for blk in nb.prange(blocks):
+        _tree_batch_rows(P, Q, ci, cf, scene_kinds, scene_rows, D, blk * B // blocks, (blk + 1) * B // blocks)
 
 
 @nb.njit(cache=True)

@@ -83,11 +83,12 @@ class CollisionSpec:
         return read_links(data, dict(self.frames), self.source, dict(self.packages), folder)
 
 
-def _fixed_descendants(tree: UrdfTree, chain: UrdfChain) -> dict[str, tuple[int, FloatArray]]:
-    """The chain's frames plus every link reached from them through fixed joints only."""
+def _fixed_descendants(tree: UrdfTree, chain: UrdfChain | Mapping[str, tuple[int, FloatArray]]
+                       ) -> dict[str, tuple[int, FloatArray]]:
+    """The chain's (or a tree's) frames plus every link reached from them through fixed joints only."""
     from dlsik.model.urdf import _origin
 
-    frames = dict(chain.frames)
+    frames = dict(chain) if isinstance(chain, Mapping) else dict(chain.frames)
     children: dict[str, list[int]] = {}
     js = tree.joints
     for i in range(len(js)):
@@ -172,10 +173,11 @@ def _raw_shape(elem: Any, what: str, base_dir: Path | None, packages: Mapping[st
     return RawShape(kind, origin, values, None, "", None, what)
 
 
-def collision_spec(data: bytes | Path, tree: UrdfTree, chain: UrdfChain, *, srdf: str | Path | None = None,
+def collision_spec(data: bytes | Path, tree: UrdfTree, chain: UrdfChain | Mapping[str, tuple[int, FloatArray]], *, srdf: str | Path | None = None,
                    packages: Mapping[str, Any] | None = None, folder: Path | None = None) -> CollisionSpec:
-    """The collision description of ``chain`` in the URDF ``data`` (its checked ``tree``); the
-    ``<collision>`` elements are read later (:meth:`CollisionSpec.resolved`), the SRDF now."""
+    """The collision description of ``chain`` (or of a kinematic tree's frames ``{link: (k, T)}``)
+    in the URDF ``data`` (its checked ``tree``); the ``<collision>`` elements are read later
+    (:meth:`CollisionSpec.resolved`), the SRDF now."""
     if packages is not None and not isinstance(packages, Mapping):
         raise UrdfError(f"packages: expected a mapping name -> folder, got {type(packages).__name__}")
     frames = _fixed_descendants(tree, chain)

@@ -26,7 +26,7 @@ from dlsik.errors import UnknownNameError, UrdfError
 from dlsik.geometry import Box, Capsule, Scene, Sphere
 from dlsik.geometry.shapes import Shape
 from dlsik.model import _collision_kernels as CK
-from dlsik.model._collision_bounds import CLIPPED
+from dlsik.model._collision_bounds import BOUND, CLIPPED, bound_radius
 from dlsik.model._collision_urdf import CollisionSpec, LinkSpec, RawShape
 
 __all__ = ["LinkCollision", "CollisionModel", "Distances", "PackedPairs", "build_model", "builtin_spec", "fitted_spec", "packed_pairs",
@@ -222,10 +222,11 @@ def build_model(robot: Any, spec: CollisionSpec | None) -> CollisionModel:
         L = _body_transform(robot, frame)
         for k, shape in enumerate(lc.shapes):
             kind, row = shape.placed(L).encode()
+            row = np.array(row, dtype=np.float64)
             ends = lc.ends(k)
             if ends is not None:
-                row = np.array(row, dtype=np.float64)
                 row[CLIPPED], row[CLIPPED + 1], row[CLIPPED + 2] = 1.0, ends[0], ends[1]
+            row[BOUND] = bound_radius(kind, row)
             kinds.append(kind)
             body.append(lc.body)
             local.append(row)
@@ -243,7 +244,7 @@ def build_model(robot: Any, spec: CollisionSpec | None) -> CollisionModel:
             key = (a.link, b.link)
             if a.body == b.body:
                 excluded[key] = "same body (fixed together)"
-            elif abs(a.body - b.body) == 1:
+            elif _adjacent(robot, a.body, b.body):
                 excluded[key] = "adjacent (one joint apart)"
             elif frozenset(key) in disabled:
                 excluded[key] = "disabled in the SRDF"
@@ -254,8 +255,8 @@ def build_model(robot: Any, spec: CollisionSpec | None) -> CollisionModel:
         ci, cf = CK.pack(shapes, table, len(candidates))
         st = CK.new_work(robot.dof, len(kinds), table.pairs.shape[0], len(candidates))
         empty_k, empty_r = np.zeros(0, dtype=np.int64), np.zeros((0, 16))
-        CK.distances(robot._F, robot._jtype, np.ascontiguousarray(robot.mid_configuration(), dtype=np.float64), ci, cf,
-                     empty_k, empty_r, st)
+        kernel_single(robot, np.ascontiguousarray(robot.mid_configuration(), dtype=np.float64), ci, cf, empty_k,
+                      empty_r, st)
         group = CK.work_views(st, robot.dof, len(kinds), table.pairs.shape[0], len(candidates)).group
         kept = []
         for g, (i, j) in enumerate(candidates):
@@ -267,6 +268,34 @@ def build_model(robot: Any, spec: CollisionSpec | None) -> CollisionModel:
         table = _pairs_of(candidates, shape_link_a)
     self_pairs = tuple((links[i].link, links[j].link) for i, j in candidates)
     return CollisionModel(links, self_pairs, MappingProxyType(excluded), shapes, shape_link_a, table)
+
+
+def _adjacent(robot: Any, a: int, b: int) -> bool:
+    """Bodies a and b are one joint apart: joint b-1 hangs from body a, or joint a-1 from b
+    (a chain: |a - b| = 1; a tree: by its parent array)."""
+    parents = getattr(robot, "parents", None)
+    if parents is None:
+        return abs(a - b) == 1
+    return (b >= 1 and parents[b - 1] == a - 1) or (a >= 1 and parents[a - 1] == b - 1)
+
+
+def kernel_single(robot: Any, q: FloatArray, ci: IntArray, cf: FloatArray, sk: IntArray, sr: FloatArray,
+                  st: FloatArray) -> bool:
+    """The compiled distances of one configuration, for a chain or a tree."""
+    tree = getattr(robot, "tree", None)
+    if tree is None:
+        return bool(CK.distances(robot._F, robot._jtype, q, ci, cf, sk, sr, st))
+    return bool(CK.tree_distances(tree, q, ci, cf, sk, sr, st))
+
+
+def kernel_batch(robot: Any, Q: FloatArray, ci: IntArray, cf: FloatArray, sk: IntArray, sr: FloatArray,
+                 D: FloatArray) -> None:
+    """The compiled distances of a batch (every core), for a chain or a tree."""
+    tree = getattr(robot, "tree", None)
+    if tree is None:
+        CK.distances_batch(robot._F, robot._jtype, Q, ci, cf, sk, sr, D)
+    else:
+        CK.tree_distances_batch(tree, Q, ci, cf, sk, sr, D)
 
 
 def _pairs_of(link_pairs: list[tuple[int, int]], shape_link: IntArray) -> CK.PairTable:
@@ -358,12 +387,12 @@ def robot_distances(robot: Any, q: Any, scene: Scene | None) -> Distances:
         check_finite(qa, "q")
         D = np.empty((qa.shape[0], len(packed.names)))
         if D.size:
-            CK.distances_batch(robot._F, robot._jtype, qa, packed.ci, packed.cf, sk, sr, D)
+            kernel_batch(robot, qa, packed.ci, packed.cf, sk, sr, D)
         return Distances(packed.names, D)
     mine = packed.lock.acquire(blocking=False)  # else another thread has the kept work array
     st = packed.st if mine else packed.new_work()
     try:
-        if not CK.distances(robot._F, robot._jtype, qa, packed.ci, packed.cf, sk, sr, st):
+        if not kernel_single(robot, qa, packed.ci, packed.cf, sk, sr, st):
             check_finite(qa, "q")
         return Distances(packed.names, st[st.shape[0] - len(packed.names):].copy())
     finally:

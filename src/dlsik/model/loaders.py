@@ -71,9 +71,9 @@ def _tree_robot(tree: Any, tips: tuple[str, ...], base: str | None, source: str,
 
 def from_data(cls: Any, data: bytes | Path, source: str, tip: Any, base: str | None, name: str,
               kwargs: dict[str, Any], *, packages: Any = None, folder: Path | None = None) -> Any:
-    """The robot of a URDF file or text, with its collision description for a chain (``srdf=``
-    and ``packages=`` keywords: see :mod:`dlsik.model._collision_urdf`; ``folder``: where
-    relative mesh paths of text start). Several tips give the tree, without collision shapes."""
+    """The robot of a URDF file or text, with its collision description (``srdf=`` and
+    ``packages=`` keywords: see :mod:`dlsik.model._collision_urdf`; ``folder``: where relative
+    mesh paths of text start). Several tips give the tree, its description over all its links."""
     srdf = kwargs.pop("srdf", None)
     packages = kwargs.pop("packages", packages)
     tips = check_tip_names(tip) if isinstance(tip, (tuple, list)) else (tip,)
@@ -82,9 +82,10 @@ def from_data(cls: Any, data: bytes | Path, source: str, tip: Any, base: str | N
         chain = chain_from_tree(tree, tips[0], base)
         kwargs.setdefault("collision", collision_spec(data, tree, chain, srdf=srdf, packages=packages, folder=folder))
         return from_chain(cls, chain, name, kwargs, tips[0])
-    if srdf is not None:
-        raise InputError(f"srdf: collision models of trees (several tips: {', '.join(tips)}) are not supported yet")
-    return _tree_robot(tree, tips, base, name, kwargs)
+    parts = [(t, c.joints, c.frames) for t, c in ((t, chain_from_tree(tree, t, base)) for t in tips)]
+    frames = merge_chains(parts)[2]  # the tree's frames (k in its joint order), as TreeRobot gets them
+    kwargs.setdefault("collision", collision_spec(data, tree, frames, srdf=srdf, packages=packages, folder=folder))
+    return from_parts(parts, tree.name, name, kwargs)
 
 
 def from_urdf(cls: Any, path: str | Path, tip: Any, base: str | None, kwargs: dict[str, Any]) -> Any:

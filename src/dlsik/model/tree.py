@@ -58,6 +58,8 @@ class TreeRobot(Robot):
         name: a short name.
         configurations: named joint configurations, in the tree's joint order.
         source: where the parameters come from.
+        collision: the collision description (as for :class:`dlsik.Robot`; the URDF loaders
+            make it): ``collision`` and ``distances`` cover every link of the tree.
     """
 
     __slots__ = ("_tree", "_parents", "_bodies", "_tip_bodies", "_tshape", "_wshape")
@@ -73,9 +75,10 @@ class TreeRobot(Robot):
         name: str = "robot",
         configurations: Mapping[str, ArrayLike] | None = None,
         source: str = "",
+        collision: Any = None,
     ) -> None:
         super().__init__(joints, base=base, name=name, configurations=configurations, source=source,
-                         frames=frames, tip_name="tip")
+                         frames=frames, tip_name="tip", collision=collision)
         self._parents = check_parents(parents, self._dof)
         if isinstance(tips, str) or not isinstance(tips, Sequence) or not tips:
             raise InputError(f"tips: expected a non-empty sequence of frame names, got {tips!r}")
@@ -125,22 +128,18 @@ class TreeRobot(Robot):
         require_chain(self, "robot.chain (the serial-chain kernels)")
         raise AssertionError("unreachable")  # pragma: no cover
 
-    @property
-    def collision(self) -> Any:
-        require_chain(self, "robot.collision (collision models of trees)")
-        raise AssertionError("unreachable")  # pragma: no cover
-
-    def distances(self, q: ArrayLike, scene: Any = None) -> Any:
-        require_chain(self, "robot.distances (collision models of trees)")
-        raise AssertionError("unreachable")  # pragma: no cover
-
     def with_tool(self, tool: ArrayLike) -> Robot:
         require_chain(self, "with_tool (add a frame with Robot.from_urdf or TreeRobot(frames=...))")
         raise AssertionError("unreachable")  # pragma: no cover
 
     def __reduce__(self) -> tuple[Any, tuple[Any, ...]]:
+        spec = self._collision_spec
+        if "collision" in self._cache:
+            from dlsik.model.collision import fitted_spec
+
+            spec = fitted_spec(self)
         return _rebuild_tree, (self._joints, self._parents, dict(self._frames), self._tips, self._base,
-                               self._name, dict(self._configurations), self._source)
+                               self._name, dict(self._configurations), self._source, spec)
 
     def _body(self, frame: Any) -> IntArray:
         hit = self._bodies.get(frame) if isinstance(frame, str) else None
@@ -247,8 +246,9 @@ def _frozen_index(b: int) -> IntArray:
 
 
 def _rebuild_tree(joints: tuple[Joint, ...], parents: tuple[int, ...], frames: dict[str, Any], tips: tuple[str, ...],
-                  base: FloatArray, name: str, configurations: dict[str, FloatArray], source: str) -> TreeRobot:
+                  base: FloatArray, name: str, configurations: dict[str, FloatArray], source: str,
+                  collision: Any = None) -> TreeRobot:
     """The :class:`TreeRobot` that ``TreeRobot.__reduce__`` describes."""
     return TreeRobot(joints, parents=parents, frames=frames, tips=tips, base=base, name=name,
-                     configurations=configurations, source=source)
+                     configurations=configurations, source=source, collision=collision)
 
