@@ -35,7 +35,7 @@ from dlsik.model._trig import sincos_any
 
 __all__ = ["RobotShapes", "PairTable", "Work", "pack", "unpack_state", "unpack_work", "new_work", "work_views", "body_frames",
            "distances", "distances_batch", "distance_gradient", "tree_body_frames", "tree_distances",
-           "tree_distances_batch", "place_shapes"]
+           "tree_distances_batch", "place_shapes", "group_minima", "tree_group_minima", "tree_distances_cut"]
 
 PRISMATIC = 1
 BLOCKS = 64  # row blocks of a batch (each with its own work arrays), shared out among the threads
@@ -159,6 +159,16 @@ def distances(F, jtype, q, ci, cf, scene_kinds, scene_rows, st) -> bool:  # type
     """Every pair of the packed state (see :func:`unpack_state`, :func:`unpack_work`) at configuration q (n,): the pair
     answers ``[d, p_a, p_b, n]`` and the per-group minima land in ``st``. ``scene_kinds`` (M,),
     ``scene_rows`` (M, 16): the obstacles. False when q is not finite. One call, no allocation."""
+    shapes, table = unpack_state(ci, cf)
+    work = unpack_work(st, ci, jtype.shape[0])
+    return _distances_cut(F, jtype, q, shapes, scene_kinds, scene_rows, table, work.frames, work.world, work.pair,
+                          work.group, math.inf)
+
+
+@nb.njit(cache=True)
+def group_minima(F, jtype, q, ci, cf, scene_kinds, scene_rows, st) -> bool:  # type: ignore[no-untyped-def]
+    """:func:`distances` for the per-group minima alone (``robot.distances``): exact, but the
+    pair slots are scratch (see :func:`_group_minima`)."""
     shapes, table = unpack_state(ci, cf)
     work = unpack_work(st, ci, jtype.shape[0])
     return _distances_cut(F, jtype, q, shapes, scene_kinds, scene_rows, table, work.frames, work.world, work.pair,
@@ -333,15 +343,32 @@ def tree_body_frames(P, q, frames) -> bool:  # type: ignore[no-untyped-def]
 
 
 @nb.njit(cache=True)
+def tree_distances_cut(P, q, shapes, scene_kinds, scene_rows, table, frames, world, pair, group,  # type: ignore[no-untyped-def]
+                       cutoff: float) -> bool:
+    """:func:`_distances_cut` for a kinematic tree given as its packed array P."""
+    if not tree_body_frames(P, q, frames):
+        return False
+    place_shapes(shapes, frames, world)
+    _shape_pairs(shapes, scene_kinds, scene_rows, table, world, pair, group, cutoff)
+    return True
+
+
+@nb.njit(cache=True)
 def tree_distances(P, q, ci, cf, scene_kinds, scene_rows, st) -> bool:  # type: ignore[no-untyped-def]
     """:func:`distances` for a kinematic tree given as its packed array P."""
     shapes, table = unpack_state(ci, cf)
     work = unpack_work(st, ci, int(P[0, 3, 2]))
-    if not tree_body_frames(P, q, work.frames):
-        return False
-    place_shapes(shapes, work.frames, work.world)
-    _shape_pairs(shapes, scene_kinds, scene_rows, table, work.world, work.pair, work.group, -math.inf)
-    return True
+    return tree_distances_cut(P, q, shapes, scene_kinds, scene_rows, table, work.frames, work.world, work.pair,
+                              work.group, math.inf)
+
+
+@nb.njit(cache=True)
+def tree_group_minima(P, q, ci, cf, scene_kinds, scene_rows, st) -> bool:  # type: ignore[no-untyped-def]
+    """:func:`group_minima` for a kinematic tree."""
+    shapes, table = unpack_state(ci, cf)
+    work = unpack_work(st, ci, int(P[0, 3, 2]))
+    return tree_distances_cut(P, q, shapes, scene_kinds, scene_rows, table, work.frames, work.world, work.pair,
+                              work.group, -math.inf)
 
 
 @nb.njit(cache=True)
@@ -351,7 +378,7 @@ def _tree_batch_rows(P, Q, ci, cf, scene_kinds, scene_rows, D, lo: int, hi: int)
     st = np.zeros((n + 1) * 16 + S * 16 + Pn * OUT_WIDTH + G)
     st[: (n + 1) * 16].reshape((n + 1, 4, 4))[:, 3, 3] = 1.0
     for b in range(lo, hi):
-        tree_distances(P, Q[b], ci, cf, scene_kinds, scene_rows, st)
+        tree_group_minima(P, Q[b], ci, cf, scene_kinds, scene_rows, st)
         for g in range(G):
             D[b, g] = st[st.shape[0] - G + g]
 

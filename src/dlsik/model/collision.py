@@ -281,11 +281,11 @@ def _adjacent(robot: Any, a: int, b: int) -> bool:
 
 def kernel_single(robot: Any, q: FloatArray, ci: IntArray, cf: FloatArray, sk: IntArray, sr: FloatArray,
                   st: FloatArray) -> bool:
-    """The compiled distances of one configuration, for a chain or a tree."""
+    """The compiled group minima of one configuration, for a chain or a tree."""
     tree = getattr(robot, "tree", None)
     if tree is None:
-        return bool(CK.distances(robot._F, robot._jtype, q, ci, cf, sk, sr, st))
-    return bool(CK.tree_distances(tree, q, ci, cf, sk, sr, st))
+        return bool(CK.group_minima(robot._F, robot._jtype, q, ci, cf, sk, sr, st))
+    return bool(CK.tree_group_minima(tree, q, ci, cf, sk, sr, st))
 
 
 def kernel_batch(robot: Any, Q: FloatArray, ci: IntArray, cf: FloatArray, sk: IntArray, sr: FloatArray,

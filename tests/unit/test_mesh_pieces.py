@@ -1,0 +1,87 @@
+"""The capsules fitted to a mesh (several parts, flat ends) enclose it: every point of the
+surface lies inside their union, as robot.distances sees it; a flat end raises a distance
+only to a value the clipped capsule justifies."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import dlsik
+from dlsik import geometry as g
+from dlsik.model import _collision_bounds as B
+from collision_urdf import MESH_LINK
+
+trimesh = pytest.importorskip("trimesh")
+
+
+def _l_shape() -> "trimesh.Trimesh":
+    """An L of two boxes (30 x 6 x 6 cm and 6 x 6 x 20 cm): one capsule around it is loose."""
+    a = trimesh.creation.box((0.3, 0.06, 0.06))
+    b = trimesh.creation.box((0.06, 0.06, 0.2))
+    b.apply_translation((0.12, 0.0, 0.13))
+    return trimesh.util.concatenate([a, b])
+
+
+def _robot(tmp_path, mesh: "trimesh.Trimesh") -> dlsik.Robot:
+    path = tmp_path / "part.stl"
+    mesh.export(path)
+    urdf = tmp_path / "m.urdf"
+    urdf.write_text(MESH_LINK.format(filename="part.stl"))
+    return dlsik.Robot.from_urdf(urdf, tip="b")
+
+
+@pytest.mark.parametrize("make", [_l_shape, lambda: trimesh.creation.annulus(0.05, 0.09, 0.04),
+                                  lambda: trimesh.creation.icosphere(2, 0.07)])
+def test_every_surface_point_is_inside_the_union(tmp_path, make) -> None:
+    robot = _robot(tmp_path, make())
+    mesh = trimesh.load(tmp_path / "part.stl", force="mesh")  # as stored: STL keeps float32 vertices
+    lc = robot.collision.link("b")
+    assert lc.shapes
+    points, _ = trimesh.sample.sample_surface(mesh, 400, seed=3)
+    points = np.vstack([points, mesh.vertices])
+    scene = dlsik.Scene({"p": g.Sphere([0.0, 0.0, 0.0], 0.0)})
+    q = np.zeros(1)
+    worst = -np.inf
+    for p in points:
+        T = np.eye(4)
+        T[:3, 3] = p
+        scene.move("p", T)
+        worst = max(worst, float(robot.distances(q, scene).distance[0]))
+    assert worst <= 1e-9
+
+
+def test_the_l_shape_gets_several_capsules_and_a_tighter_fit(tmp_path) -> None:
+    robot = _robot(tmp_path, _l_shape())
+    lc = robot.collision.link("b")
+    assert len(lc.shapes) >= 2
+    # a point 5 cm off the inner corner of the L: one capsule around the L would swallow it
+    scene = dlsik.Scene({"p": g.Sphere([0.05, 0.0, 0.1], 0.0)})
+    assert robot.distances(np.zeros(1), scene).distance[0] > 0.0
+
+
+def test_a_flat_end_bound_is_a_distance_to_the_clipped_capsule() -> None:
+    rng = np.random.default_rng(0)
+    a, b, r, e_a, e_b = np.zeros(3), np.array([0.0, 0.0, 0.2]), 0.05, 0.01, 0.02
+    row = np.zeros(16)
+    row[0:3], row[3:6], row[6] = a, b, r
+    row[B.CLIPPED], row[B.CLIPPED + 1], row[B.CLIPPED + 2] = 1.0, e_a, e_b
+    # the clipped capsule, densely sampled: points of the capsule between the two planes
+    X = rng.uniform([-r, -r, -r], [r, r, 0.2 + r], size=(200000, 3))
+    t = np.clip(X[:, 2] / 0.2, 0.0, 1.0)
+    inside = (np.linalg.norm(X - t[:, None] * b, axis=1) <= r) & (X[:, 2] >= -e_a) & (X[:, 2] <= 0.2 + e_b)
+    solid = X[inside]
+    for _ in range(30):
+        c = rng.uniform(-0.3, 0.5, 3)
+        rad = rng.uniform(0.0, 0.05)
+        other = np.zeros(16)
+        other[0:3] = other[3:6] = c
+        other[6] = rad
+        out = np.zeros(10)
+        g_out = g.distance(g.Capsule(a, b, r), g.Sphere(c, rad))
+        out[0] = g_out.distance
+        B.clip_bounds(row, 0, other, out, False)
+        true = np.linalg.norm(solid - c, axis=1).min() - rad
+        assert out[0] >= g_out.distance
+        assert out[0] <= true + 2e-3  # never above the clipped solid's distance (sampling: 2 mm)
+        np.testing.assert_allclose(out[4:7] - out[1:4], out[0] * out[7:10], atol=1e-12)
