@@ -10,6 +10,10 @@ position and velocity limits) and a posture task, dt = 1 ms:
 - ``Clik(robot, tasks=[Posture()], collision=Collision(scene))``: the same step with every pair
   within 10 cm as a damper row (min_distance 1 cm).
 
+With ``--urdf`` the same arms come from their URDFs with meshes (example-robot-data), whose collision
+model is fitted to the meshes (several capsules per mesh, flat ends: docs/collision.md), so the
+step carries more shape pairs than with the built-ins' one capsule per link.
+
 Printed per arm: the median time per step of each, their ratio (issue target: <= 3x), the
 smallest distance the robot's own model gives over the run's samples, the samples below
 min_distance - 1e-5 m (target: 0), the tracking error on the part of the line before the
@@ -70,15 +74,28 @@ def _run(clik: dlsik.Clik, q0: np.ndarray, line: np.ndarray, duration: float) ->
     return Q, poses, float(np.median(ts[50:]))
 
 
+def _robot(name: str, urdf: bool) -> dlsik.Robot | None:
+    if not urdf:
+        return dlsik.load_robot(name)
+    from dlsik.bench.mesh_arms import mesh_arm
+
+    found = mesh_arm(name)
+    return None if found is None else found[0]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="one repeat of a 1 s line")
+    ap.add_argument("--urdf", action="store_true", help="the arms' URDFs with meshes (the fitted model)")
     args = ap.parse_args()
     duration, repeats = (1.0, 1) if args.quick else (2.0, 5)
-    print(f"machine: {platform.machine()} {os.cpu_count()} cpus, load {os.getloadavg()[0]:.1f}; "
+    print(f"machine: {platform.machine()} {os.cpu_count()} cpus, load {os.getloadavg()}; "
           f"python {platform.python_version()}, numpy {np.__version__}, dlsik {dlsik.__version__}")
     for name, (q0, line, table) in ARMS.items():
-        robot = dlsik.load_robot(name)
+        robot = _robot(name, args.urdf)
+        if robot is None:
+            print(f"{name}: URDF or meshes not installed, skipped")
+            continue
         scene = _scene(robot, q0, line, table)
         col = dlsik.Collision(scene, min_distance=MIN_DISTANCE, influence=0.1)
         plain_t, guarded_t = [], []
@@ -95,10 +112,12 @@ def main() -> None:
         err = np.linalg.norm(T[free, :3, 3] - poses[free, :3, 3], axis=1).max()
         outside = np.maximum(robot.lower - Q, Q - robot.upper).max()
         tp, tg = float(np.median(plain_t)) * 1e6, float(np.median(guarded_t)) * 1e6
-        print(f"{name}: step {tp:.2f} us, with collision {tg:.2f} us ({len(d.pairs)} pairs): ratio {tg / tp:.2f}; "
+        S = robot.collision.shapes.kinds.shape[0]
+        print(f"{name}{' (URDF)' if args.urdf else ''}, {S} shapes: step {tp:.2f} us, with collision {tg:.2f} us ({len(d.pairs)} pairs): ratio {tg / tp:.2f}; "
               f"min distance {dist.min() * 1e3:.3f} mm, samples below {MIN_DISTANCE - TOL:g} m: "
               f"{int((dist < MIN_DISTANCE - TOL).sum())}; largest excess over the joint limits "
               f"{max(outside, 0.0):.1e} rad; largest tracking error on the free part {err * 1e3:.3f} mm")
+    print(f"load at the end {os.getloadavg()}")
 
 
 if __name__ == "__main__":

@@ -7,8 +7,8 @@ For each arm (the Panda, UR5 and iiwa14 URDFs with their meshes, and the built-i
 UR5), with its full self-collision pair list and a scene of one ball and a table plane:
 
 - ``call``: one Python call ``robot.distances(q, scene)`` [us];
-- ``kernel``: the compiled distances kernel alone, called in a compiled loop [us] (what a
-  servo step pays);
+- ``kernel``: the compiled kernel behind the call (``group_minima``: the per-pair minima, with
+  the bounding-sphere pre-test) alone, called in a compiled loop [us];
 - ``batch``: ``robot.distances(Q, scene)`` for Q (B, n), per configuration [us] and pairs/s;
 - ``pinocchio``: one ``pinocchio.computeDistances`` over the same pairs on the URDF's collision
   meshes and the ball (coal BVH models) [us], and the ratio kernel / pinocchio;
@@ -46,7 +46,7 @@ def _kernel_loop(F, jtype, Q, ci, cf, sk, sr, st, repeats):  # type: ignore[no-u
     acc = 0.0
     for _ in range(repeats):
         for b in range(Q.shape[0]):
-            CK.distances(F, jtype, Q[b], ci, cf, sk, sr, st)
+            CK.group_minima(F, jtype, Q[b], ci, cf, sk, sr, st)
             acc += st[-1]
     return acc
 
@@ -109,7 +109,7 @@ def _gaps(robot: dlsik.Robot, meshes: MeshDistances, count: int, base: np.ndarra
     return float(np.median(gaps)), float(np.percentile(gaps, 90)), above, gaps.size
 
 
-def run(name: str, builtin: bool, quick: bool) -> None:
+def run(name: str, builtin: bool, quick: bool, no_gaps: bool = False) -> None:
     found = mesh_arm(name)
     if found is None:
         print(f"{name}: URDF or meshes not installed, skipped")
@@ -140,10 +140,10 @@ def run(name: str, builtin: bool, quick: bool) -> None:
     pin_call, pin_pairs = _pinocchio(meshes, list(d.pairs))
     pin_time = _best(lambda: (sum(1 for x in Q[:50] if pin_call(x) is None)), repeats)
     base = np.diag([-1.0, -1.0, 1.0, 1.0]) if (builtin and name == "ur5") else np.eye(4)
-    med, p90, above, n = _gaps(robot, meshes, 20 if quick else 200, base)
+    med, p90, above, n = (np.nan, np.nan, -1, 0) if no_gaps else _gaps(robot, meshes, 20 if quick else 200, base)
     print(f"{label}: {len(d.pairs)} pairs ({len(model.self_pairs)} self), {P} shape pairs; fit {fit:.1f} s")
     print(f"  call {call * 1e6:.2f} us | kernel {kernel * 1e6:.2f} us | batch {batch * 1e6:.3f} us/config "
-          f"= {P / batch / 1e6:.1f} M pairs/s | pinocchio {pin_time * 1e6:.0f} us ({pin_pairs} mesh pairs): "
+          f"= {P / batch / 1e6:.1f} M shape pairs/s, {len(d.pairs) / batch / 1e6:.1f} M named pairs/s | pinocchio {pin_time * 1e6:.0f} us ({pin_pairs} mesh pairs): "
           f"kernel/pinocchio {kernel / pin_time:.4f}")
     print(f"  gap below the meshes: median {med * 1e3:.1f} mm, 90th percentile {p90 * 1e3:.1f} mm over {n} pairs; "
           f"above the mesh distance: {above}")
@@ -152,11 +152,14 @@ def run(name: str, builtin: bool, quick: bool) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer configurations and repeats")
+    parser.add_argument("--arm", choices=["panda", "iiwa14", "ur5"], help="one arm only")
+    parser.add_argument("--no-gaps", action="store_true", help="times only (the gaps: benchmarks/collision_tightness.py)")
     args = parser.parse_args()
     print(f"dlsik {dlsik.__version__}, numba {nb.__version__}, numpy {np.__version__}, {platform.machine()}, "
           f"{os.cpu_count()} cpus, {nb.get_num_threads()} threads; load average {os.getloadavg()}")
-    for name, builtin in (("panda", False), ("iiwa14", False), ("ur5", False), ("panda", True), ("ur5", True)):
-        run(name, builtin, args.quick)
+    arms = (("panda", False), ("iiwa14", False), ("ur5", False), ("panda", True), ("ur5", True))
+    for name, builtin in arms if args.arm is None else [a for a in arms if a[0] == args.arm]:
+        run(name, builtin, args.quick, args.no_gaps)
     print(f"load average at the end {os.getloadavg()}")
 
 

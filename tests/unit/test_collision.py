@@ -200,3 +200,20 @@ def test_pairs_touching_at_mid_range_are_excluded() -> None:
     m = dlsik.Robot.from_urdf_string(big, tip="tool").collision
     assert m.excluded[("base", "l3")] == "touching at the mid-range configuration"
     assert ("base", "l3") not in m.self_pairs
+
+
+def test_the_fast_single_call_equals_the_validated_one(arm: dlsik.Robot) -> None:
+    from dlsik.errors import NonFiniteError, ShapeError
+
+    scene = dlsik.Scene({"ball": g.Sphere([0.5, 0.3, 0.4], 0.05)})
+    q = np.array([0.3, 0.7, -1.1, 0.4])
+    arm.distances(q, scene)  # the pair list is kept: the next call takes the compiled fast path
+    fast = arm.distances(q, scene).distance
+    assert np.array_equal(fast, arm.distances(q.tolist(), scene).distance)  # a list: the validating path
+    strided = np.zeros(8)[::2]
+    strided[:] = q
+    assert np.array_equal(fast, arm.distances(strided, scene).distance)
+    with pytest.raises(ShapeError, match=r"q: expected shape \(4,\) or \(\*, 4\), got \(5,\)"):
+        arm.distances(np.zeros(5), scene)
+    with pytest.raises(NonFiniteError, match="q: expected finite values"):
+        arm.distances(np.array([0.0, 0.0, np.nan, 0.0]), scene)

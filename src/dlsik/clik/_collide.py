@@ -34,7 +34,7 @@ import numba as nb
 
 from dlsik._typing import FloatArray, IntArray
 from dlsik.clik._layout import C_DT, S_CF, S_CI, S_CS, S_NRUSE, RowBlocks
-from dlsik.model._collision_kernels import PairTable, RobotShapes, _distances, distance_gradient
+from dlsik.model._collision_kernels import PairTable, RobotShapes, _distances_cut, distance_gradient
 from dlsik.singular._views import view1, view2, view3
 
 __all__ = ["CollisionBlocks", "collision_blocks", "collision_rows", "ci_block_size", "cfg_block_size",
@@ -104,11 +104,13 @@ def collision_rows(F: FloatArray, jtype: IntArray, q: FloatArray, ci: IntArray, 
     into ``rb`` (their count into ci[S_NRUSE], their pairs into row_pair); returns the smallest
     distance [m] (inf with no pair)."""
     cb = collision_blocks(ci, cfg, st, n)
-    _distances(F, jtype, q, cb.shapes, cb.scene_kinds, cb.scene_rows, cb.table, cb.frames, cb.world, cb.pair,
-               cb.group)
+    infl = cb.prm[P_INFL]
+    # a shape pair whose bounding spheres are at least the influence distance apart is left out
+    # (its slot keeps that bound, so it makes no row); every pair closer is computed
+    _distances_cut(F, jtype, q, cb.shapes, cb.scene_kinds, cb.scene_rows, cb.table, cb.frames, cb.world, cb.pair,
+                   cb.group, infl)
     dt = cfg[C_DT]
     d_s = cb.prm[P_MIN] + cb.prm[P_BUFFER]
-    infl = cb.prm[P_INFL]
     xi = cb.prm[P_XI]
     escape = cb.prm[P_ESCAPE]
     S = cb.shapes.kinds.shape[0]

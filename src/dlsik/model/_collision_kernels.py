@@ -252,6 +252,18 @@ def _bound(shapes, scene_kinds, scene_rows, world, i: int, j: int) -> float:  # 
     return sphere_bound(shapes.kinds[i], world[i], scene_kinds[j - S], scene_rows[j - S])
 
 
+@nb.njit(cache=True, inline="always")
+def _answer(shapes, scene_kinds, scene_rows, world, i: int, j: int, out, cutoff: float) -> None:  # type: ignore[no-untyped-def]
+    """out <- the distance of shapes i and j, and their points and normal when it is below
+    ``cutoff`` (inf: always)."""
+    if cutoff == math.inf:
+        _exact(shapes, scene_kinds, scene_rows, world, i, j, out)
+        return
+    _value(shapes, scene_kinds, scene_rows, world, i, j, out)
+    if out[0] < cutoff:
+        _exact(shapes, scene_kinds, scene_rows, world, i, j, out)
+
+
 @nb.njit(cache=True)
 def _shape_pairs(shapes, scene_kinds, scene_rows, table, world, pair, group, cutoff: float) -> None:  # type: ignore[no-untyped-def]
     """The pair answers and the group minima from the placed shapes ``world``.
@@ -262,7 +274,8 @@ def _shape_pairs(shapes, scene_kinds, scene_rows, table, world, pair, group, cut
     below ``max(cutoff, the group's smallest distance so far)``. A pair left out keeps its bound
     in ``pair[p, 0]`` (a lower bound of its distance, at least that maximum; its points are
     stale), so the group minima are exact whatever the cutoff, and with ``cutoff`` the servo's
-    influence distance, every pair closer than it is computed.
+    influence distance, every pair closer than it is computed. A computed pair at ``cutoff`` or
+    beyond gets its distance only (:func:`_answer`).
     """
     for g in range(group.shape[0]):
         group[g] = math.inf
@@ -277,7 +290,7 @@ def _shape_pairs(shapes, scene_kinds, scene_rows, table, world, pair, group, cut
         while q < P and table.group[q] == g:
             q += 1
         if q - p == 1:
-            _exact(shapes, scene_kinds, scene_rows, world, table.pairs[p, 0], table.pairs[p, 1], pair[p])
+            _answer(shapes, scene_kinds, scene_rows, world, table.pairs[p, 0], table.pairs[p, 1], pair[p], cutoff)
             group[g] = min(group[g], pair[p, 0])
         else:
             best = p
@@ -288,12 +301,12 @@ def _shape_pairs(shapes, scene_kinds, scene_rows, table, world, pair, group, cut
                 if lb < low:
                     low = lb
                     best = k
-            _exact(shapes, scene_kinds, scene_rows, world, table.pairs[best, 0], table.pairs[best, 1], pair[best])
+            _answer(shapes, scene_kinds, scene_rows, world, table.pairs[best, 0], table.pairs[best, 1], pair[best], cutoff)
             group[g] = min(group[g], pair[best, 0])
             for k in range(p, q):
                 if k == best or pair[k, 0] >= max(cutoff, group[g]):
                     continue
-                _exact(shapes, scene_kinds, scene_rows, world, table.pairs[k, 0], table.pairs[k, 1], pair[k])
+                _answer(shapes, scene_kinds, scene_rows, world, table.pairs[k, 0], table.pairs[k, 1], pair[k], cutoff)
                 group[g] = min(group[g], pair[k, 0])
         p = q
 

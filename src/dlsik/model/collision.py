@@ -26,6 +26,7 @@ from dlsik.errors import UnknownNameError, UrdfError
 from dlsik.geometry import Box, Capsule, Scene, Sphere
 from dlsik.geometry.shapes import Shape
 from dlsik.model import _collision_kernels as CK
+from dlsik.model import _distance_fastpath as fast
 from dlsik.model._collision_bounds import BOUND, CLIPPED, bound_radius
 from dlsik.model._collision_urdf import CollisionSpec, LinkSpec, RawShape
 
@@ -323,6 +324,7 @@ class PackedPairs:
     shapes: int
     bodies: IntArray  # (P, 2): the bodies of each shape pair's two shapes, -1 for an obstacle
     lock: Any = field(default_factory=threading.Lock, repr=False)
+    groups: int = 0  # len(names)
 
     def work(self, st: FloatArray | None = None) -> CK.Work:
         """Named views of the work array (``st``: another one of the same layout)."""
@@ -345,7 +347,7 @@ def packed_pairs(robot: Any, scene: Scene | None) -> PackedPairs:
         body = np.concatenate([model.shapes.body, [-1]]).astype(np.int64)
         bodies = body[np.minimum(table.pairs, S)]  # an obstacle's index j >= S reads the -1
         hit = robot._cache[key] = PackedPairs(ci, cf, CK.new_work(robot.dof, S, table.pairs.shape[0], len(names)),
-                                              names, table, robot.dof, S, bodies)
+                                              names, table, robot.dof, S, bodies, groups=len(names))
     return hit
 
 
@@ -372,8 +374,33 @@ def _full_table(model: CollisionModel, scene: Scene | None) -> tuple[CK.PairTabl
     return _table(pairs, groups), tuple(names)
 
 
+_F64 = np.dtype(np.float64)
+
+
 def robot_distances(robot: Any, q: Any, scene: Scene | None) -> Distances:
     """``robot.distances``: see :meth:`dlsik.Robot.distances`."""
+    if type(q) is np.ndarray and q.dtype is _F64 and q.ndim == 1:
+        # the fast path (model/_distance_fastpath.py): a kept pair list, straight into the
+        # compiled kernel, which checks q; any status but 0 takes the validating path below
+        packed = robot._cache.get(("collision_table", None if scene is None else scene.names)) \
+            if scene is None or type(scene) is Scene else None
+        if packed is not None and packed.lock.acquire(blocking=False):
+            try:
+                sk, sr = (_NO_KINDS, _NO_ROWS) if scene is None else scene.arrays()
+                st = packed.st
+                tree = getattr(robot, "_tree", None)
+                if tree is None:
+                    status = fast.CHAIN(robot._F, robot._jtype, q, packed.ci, packed.cf, sk, sr, st)
+                else:
+                    status = fast.TREE(tree, q, packed.ci, packed.cf, sk, sr, st)
+                if status == 0:
+                    return Distances(packed.names, st[st.shape[0] - packed.groups:].copy())
+            finally:
+                packed.lock.release()
+    return _checked_distances(robot, q, scene)
+
+
+def _checked_distances(robot: Any, q: Any, scene: Scene | None) -> Distances:
     from dlsik.validation import check_finite
 
     if scene is not None and not isinstance(scene, Scene):
