@@ -325,6 +325,7 @@ class PackedPairs:
     bodies: IntArray  # (P, 2): the bodies of each shape pair's two shapes, -1 for an obstacle
     lock: Any = field(default_factory=threading.Lock, repr=False)
     groups: int = 0  # len(names)
+    tree: Any = None  # a TreeRobot's packed tree (its kernels), None for a chain
 
     def work(self, st: FloatArray | None = None) -> CK.Work:
         """Named views of the work array (``st``: another one of the same layout)."""
@@ -347,7 +348,8 @@ def packed_pairs(robot: Any, scene: Scene | None) -> PackedPairs:
         body = np.concatenate([model.shapes.body, [-1]]).astype(np.int64)
         bodies = body[np.minimum(table.pairs, S)]  # an obstacle's index j >= S reads the -1
         hit = robot._cache[key] = PackedPairs(ci, cf, CK.new_work(robot.dof, S, table.pairs.shape[0], len(names)),
-                                              names, table, robot.dof, S, bodies, groups=len(names))
+                                              names, table, robot.dof, S, bodies, groups=len(names),
+                                              tree=getattr(robot, "tree", None))
     return hit
 
 
@@ -388,11 +390,10 @@ def robot_distances(robot: Any, q: Any, scene: Scene | None) -> Distances:
             try:
                 sk, sr = (_NO_KINDS, _NO_ROWS) if scene is None else scene.arrays()
                 st = packed.st
-                tree = getattr(robot, "_tree", None)
-                if tree is None:
+                if packed.tree is None:
                     status = fast.CHAIN(robot._F, robot._jtype, q, packed.ci, packed.cf, sk, sr, st)
                 else:
-                    status = fast.TREE(tree, q, packed.ci, packed.cf, sk, sr, st)
+                    status = fast.TREE(packed.tree, q, packed.ci, packed.cf, sk, sr, st)
                 if status == 0:
                     return Distances(packed.names, st[st.shape[0] - packed.groups:].copy())
             finally:
