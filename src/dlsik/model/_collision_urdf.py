@@ -1,6 +1,6 @@
-"""The raw collision description of a URDF chain: ``<collision>`` elements, mesh paths, SRDF.
+"""The raw collision description of a URDF chain or tree: ``<collision>`` elements, mesh paths, SRDF.
 
-Which links: the chain's links (base to tip) and every link hanging off one of them through
+Which links: the chain's links (base to tip; for a tree, the links of every tip's path) and every link hanging off one of them through
 fixed joints only (a flange, a tool, a hand), each with its body k (it moves with the first k
 actuated joints) and its fixed transform T in the frame convention of ``Robot.frames``. For
 each, its ``<collision>`` elements are read as written (``<origin>`` and one ``<geometry>``:

@@ -3,8 +3,10 @@
 The guarantee: the primitive contains the real shape, so a distance dlsik computes is never
 larger than the true one.
 
-- A mesh is read with trimesh (optional extra ``dlsik[collision]``), reduced to its convex
-  hull's vertices, and enclosed by the capsule of least mean half-width ``r + L / 4`` (its
+- A mesh is read with trimesh (optional extra ``dlsik[collision]``); :func:`fitted_mesh` covers
+  it with several capsules (:mod:`dlsik.model._mesh_pieces`). :func:`fit_capsule`, the single
+  capsule the built-in robots' models were fitted with, reduces it to its convex hull's
+  vertices and encloses them by the capsule of least mean half-width ``r + L / 4`` (its
   support function averaged over all directions: the mean gap to the hull, up to a constant)
   found by a Nelder-Mead search over its axis (two angles) and the axis line's position (two
   offsets), started from the hull's principal axes. For a given axis line the enclosing capsule is exact: the radius is

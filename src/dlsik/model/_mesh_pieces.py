@@ -4,8 +4,8 @@ One capsule around a whole link mesh is loose where the link is not a capsule (a
 motor housing across the link's axis). Here the mesh's surface is cut by planes into parts,
 each part enclosed by its own capsule, and a cut is kept only when it closes enough of the gap.
 
-- **Parts.** A cut is a plane through a part's points, normal to one of its two main
-  principal axes, at 1/4 .. 3/4 of its extent along that axis. Both sides are cut exactly
+- **Parts.** A cut is a plane through a part's points, normal to one of its three
+  principal axes, at 20 % .. 80 % of its extent along that axis (:data:`CUTS`). Both sides are cut exactly
   (triangles that cross the plane are clipped, :func:`trimesh.intersections.slice_faces_plane`),
   so the union of the parts is the whole surface. Each part's capsule contains every point of
   its part (vertices and clipped corners), hence its convex hull; the union of the capsules
@@ -22,8 +22,10 @@ each part enclosed by its own capsule, and a cut is kept only when it closes eno
 - **The gap, and the count.** Probe points sit outside the surface, at 5 mm to 6 cm from
   points sampled on it along the faces' normals (seeded); the gap of a set of capsules is the
   mean over the probes of (distance to the surface - distance to the nearest capsule), the
-  quantity a user's obstacle sees. Cuts are added greedily (the one that lowers the gap most),
-  up to :data:`MAX_PIECES` parts, while each lowers it by at least :data:`MIN_GAIN`.
+  quantity a user's obstacle sees; a capsule's flat ends (:func:`flat_ends`) count. Cuts are
+  added greedily (the one that lowers the gap most), up to :data:`MAX_PIECES` parts, while each
+  lowers it by at least :data:`MIN_GAIN`. A cut on trial is judged with a shorter direction
+  search (:data:`TRIAL_ITER`) than the final capsules (:data:`SEARCH_ITER`).
 """
 
 from __future__ import annotations

@@ -1,13 +1,14 @@
 """The robot's collision model (``robot.collision``) and its distances (``robot.distances``).
 
-Each link of the chain, and each link fixed to it (flange, tool, hand), carries the shapes of
-its URDF ``<collision>`` elements: boxes, spheres and capsules exactly, cylinders and meshes
-as enclosing capsules (:mod:`dlsik.model._mesh_fit`), so every distance dlsik computes is at
-most the true one. A link without ``<collision>`` has no shape (and says so); it is never
+Each link of the chain (or of every branch of a tree), and each link fixed to one (flange,
+tool, hand), carries the shapes of its URDF ``<collision>`` elements: boxes, spheres and
+capsules exactly, cylinders and meshes as enclosing capsules with flat ends
+(:mod:`dlsik.model._mesh_fit`, :mod:`dlsik.model._mesh_pieces`), so every distance dlsik
+computes is at most the true one. A link without ``<collision>`` has no shape (and says so); it is never
 taken as a point.
 
 Self-collision pairs: every two links with shapes, except links on the same body (fixed
-together), adjacent links (one joint apart), the pairs an SRDF's ``<disable_collisions>``
+together), adjacent links (one joint apart, by the parent array for a tree), the pairs an SRDF's ``<disable_collisions>``
 lists, and pairs already touching (distance <= 0) at the middle of the joint ranges.
 """
 
