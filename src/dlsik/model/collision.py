@@ -1,13 +1,14 @@
 """The robot's collision model (``robot.collision``) and its distances (``robot.distances``).
 
-Each link of the chain, and each link fixed to it (flange, tool, hand), carries the shapes of
-its URDF ``<collision>`` elements: boxes, spheres and capsules exactly, cylinders and meshes
-as enclosing capsules (:mod:`dlsik.model._mesh_fit`), so every distance dlsik computes is at
-most the true one. A link without ``<collision>`` has no shape (and says so); it is never
+Each link of the chain (or of every branch of a tree), and each link fixed to one (flange,
+tool, hand), carries the shapes of its URDF ``<collision>`` elements: boxes, spheres and
+capsules exactly, cylinders and meshes as enclosing capsules with flat ends
+(:mod:`dlsik.model._mesh_fit`, :mod:`dlsik.model._mesh_pieces`), so every distance dlsik
+computes is at most the true one. A link without ``<collision>`` has no shape (and says so); it is never
 taken as a point.
 
 Self-collision pairs: every two links with shapes, except links on the same body (fixed
-together), adjacent links (one joint apart), the pairs an SRDF's ``<disable_collisions>``
+together), adjacent links (one joint apart, by the parent array for a tree), the pairs an SRDF's ``<disable_collisions>``
 lists, and pairs already touching (distance <= 0) at the middle of the joint ranges.
 """
 
@@ -26,6 +27,8 @@ from dlsik.errors import UnknownNameError, UrdfError
 from dlsik.geometry import Box, Capsule, Scene, Sphere
 from dlsik.geometry.shapes import Shape
 from dlsik.model import _collision_kernels as CK
+from dlsik.model import _distance_fastpath as fast
+from dlsik.model._collision_bounds import BOUND, CLIPPED, bound_radius
 from dlsik.model._collision_urdf import CollisionSpec, LinkSpec, RawShape
 
 __all__ = ["LinkCollision", "CollisionModel", "Distances", "PackedPairs", "build_model", "builtin_spec", "fitted_spec", "packed_pairs",
@@ -45,6 +48,10 @@ class LinkCollision:
         sources: per shape, what it stands for (``"box"``, ``"mesh link3.stl -> capsule"``, ...).
         margins: per shape, the mean gap [m] between the shape and what it encloses (0 exact).
         note: empty, or why the link has no shape.
+        flat_ends: per shape, None or ``(e_a, e_b)`` [m]: a capsule fitted to part of a mesh is
+            also cut flat by the planes normal to its axis at e_a before a and e_b beyond b (the
+            part's extremes); distances use that bound too (:mod:`dlsik.model._collision_bounds`).
+            Empty: none for every shape.
     """
 
     link: str
@@ -53,6 +60,11 @@ class LinkCollision:
     sources: tuple[str, ...]
     margins: tuple[float, ...]
     note: str = ""
+    flat_ends: tuple[tuple[float, float] | None, ...] = ()
+
+    def ends(self, k: int) -> tuple[float, float] | None:
+        """Shape k's flat ends (None: a plain shape)."""
+        return self.flat_ends[k] if self.flat_ends else None
 
 
 @dataclass(frozen=True, eq=False)
@@ -87,8 +99,11 @@ class CollisionModel:
         for lc in self.links:
             if not lc.shapes:
                 lines.append(f"{lc.link} (body {lc.body}): {lc.note}")
-            for shape, source, margin in zip(lc.shapes, lc.sources, lc.margins):
-                lines.append(f"{lc.link} (body {lc.body}): {type(shape).__name__} from {source}, margin {margin * 1e3:.1f} mm")
+            for k, (shape, source, margin) in enumerate(zip(lc.shapes, lc.sources, lc.margins)):
+                ends = lc.ends(k)
+                flat = "" if ends is None else f", flat ends {ends[0] * 1e3:.1f} / {ends[1] * 1e3:.1f} mm past a / b"
+                lines.append(f"{lc.link} (body {lc.body}): {type(shape).__name__} from {source}, margin "
+                             f"{margin * 1e3:.1f} mm{flat}")
         lines.append(f"self-collision pairs: {len(self.self_pairs)}; excluded: {len(self.excluded)}")
         return "\n".join(lines)
 
@@ -107,31 +122,41 @@ class Distances:
     distance: FloatArray
 
 
-def _shape(raw: RawShape) -> list[tuple[Shape, str, float]]:
-    """[(shape in the link frame, source, margin)] of one raw ``<collision>`` element."""
+def _shape(raw: RawShape) -> list[tuple[Shape, str, float, tuple[float, float] | None]]:
+    """[(shape in the link frame, source, margin, flat ends)] of one raw ``<collision>`` element
+    (a ready ``"shape"`` carries ``values = (margin,)`` or ``(margin, e_a, e_b)``)."""
     from dlsik.model import _mesh_fit as fit
 
     T = raw.origin
     R, p = T[:3, :3], T[:3, 3]
     v = raw.values
     if raw.kind == "shape":
-        return [(raw.shape, raw.where or "given", raw.values[0] if raw.values else 0.0)]
+        ends = (float(v[1]), float(v[2])) if len(v) == 3 else None
+        return [(raw.shape, raw.where or "given", v[0] if v else 0.0, ends)]
     if raw.kind == "box":
-        return [(Box(T, v), "box", 0.0)]
+        return [(Box(T, v), "box", 0.0, None)]
     if raw.kind == "sphere":
-        return [(Sphere(p, v[0]), "sphere", 0.0)]
+        return [(Sphere(p, v[0]), "sphere", 0.0, None)]
     if raw.kind == "capsule":
-        return [(Capsule(p - 0.5 * v[1] * R[:, 2], p + 0.5 * v[1] * R[:, 2], v[0]), "capsule", 0.0)]
+        return [(Capsule(p - 0.5 * v[1] * R[:, 2], p + 0.5 * v[1] * R[:, 2], v[0]), "capsule", 0.0, None)]
     if raw.kind == "cylinder":
         h, r, margin = fit.cylinder_capsule(v[0], v[1])
-        return [(Capsule(p - h * R[:, 2], p + h * R[:, 2], r), "cylinder -> capsule", margin)]
+        return [(Capsule(p - h * R[:, 2], p + h * R[:, 2], r), "cylinder -> capsule", margin, _cylinder_ends(h, r, v[1]))]
     if raw.path is None:
         raise UrdfError(f"urdf: {raw.where}: {raw.problem}")
     pieces = fit.fitted_mesh(raw.path, raw.values, raw.where)
     name = raw.path.replace("\\", "/").rsplit("/", 1)[-1]
     count = len(pieces)
     return [(Capsule(R @ a + p, R @ b + p, r), f"mesh {name} -> capsule" + (f" {k + 1}/{count}" if count > 1 else ""),
-             margin) for k, (a, b, r, margin) in enumerate(pieces)]
+             margin, ends) for k, (a, b, r, ends, margin) in enumerate(pieces)]
+
+
+def _cylinder_ends(h: float, r: float, length: float) -> tuple[float, float] | None:
+    """A cylinder's capsule (half segment h, radius r) is cut flat at the cylinder's end faces."""
+    if h <= 0.0:
+        return None
+    e = min(max(0.5 * length - h, 0.0) + 1e-9, r)
+    return e, e
 
 
 def _links(spec: CollisionSpec | None) -> list[tuple[LinkCollision, tuple[int, FloatArray]]]:
@@ -141,8 +166,10 @@ def _links(spec: CollisionSpec | None) -> list[tuple[LinkCollision, tuple[int, F
     out = []
     for ls in spec.resolved():
         made = [m for raw in ls.shapes for m in _shape(raw)]
+        ends = tuple(m[3] for m in made)
         out.append((LinkCollision(ls.name, ls.frame[0], tuple(m[0] for m in made), tuple(m[1] for m in made),
-                                  tuple(m[2] for m in made), "" if made else NO_SHAPE), ls.frame))
+                                  tuple(m[2] for m in made), "" if made else NO_SHAPE,
+                                  ends if any(e is not None for e in ends) else ()), ls.frame))
     return out
 
 
@@ -172,8 +199,8 @@ def fitted_spec(robot: Any) -> CollisionSpec | None:
         return spec
     frames = dict(spec.frames)
     links = tuple(LinkSpec(lc.link, frames[lc.link], tuple(
-        RawShape("shape", np.eye(4), (margin,), shape=shape, where=source)
-        for shape, source, margin in zip(lc.shapes, lc.sources, lc.margins))) for lc in model.links)
+        RawShape("shape", np.eye(4), (margin,) if lc.ends(k) is None else (margin, *lc.ends(k)), shape=shape, where=source)
+        for k, (shape, source, margin) in enumerate(zip(lc.shapes, lc.sources, lc.margins)))) for lc in model.links)
     return CollisionSpec(links, disabled=spec.disabled, source=spec.source)
 
 
@@ -195,8 +222,13 @@ def build_model(robot: Any, spec: CollisionSpec | None) -> CollisionModel:
     kinds, body, local, shape_link = [], [], [], []
     for li, (lc, frame) in enumerate(made):
         L = _body_transform(robot, frame)
-        for shape in lc.shapes:
+        for k, shape in enumerate(lc.shapes):
             kind, row = shape.placed(L).encode()
+            row = np.array(row, dtype=np.float64)
+            ends = lc.ends(k)
+            if ends is not None:
+                row[CLIPPED], row[CLIPPED + 1], row[CLIPPED + 2] = 1.0, ends[0], ends[1]
+            row[BOUND] = bound_radius(kind, row)
             kinds.append(kind)
             body.append(lc.body)
             local.append(row)
@@ -214,7 +246,7 @@ def build_model(robot: Any, spec: CollisionSpec | None) -> CollisionModel:
             key = (a.link, b.link)
             if a.body == b.body:
                 excluded[key] = "same body (fixed together)"
-            elif abs(a.body - b.body) == 1:
+            elif _adjacent(robot, a.body, b.body):
                 excluded[key] = "adjacent (one joint apart)"
             elif frozenset(key) in disabled:
                 excluded[key] = "disabled in the SRDF"
@@ -225,8 +257,8 @@ def build_model(robot: Any, spec: CollisionSpec | None) -> CollisionModel:
         ci, cf = CK.pack(shapes, table, len(candidates))
         st = CK.new_work(robot.dof, len(kinds), table.pairs.shape[0], len(candidates))
         empty_k, empty_r = np.zeros(0, dtype=np.int64), np.zeros((0, 16))
-        CK.distances(robot._F, robot._jtype, np.ascontiguousarray(robot.mid_configuration(), dtype=np.float64), ci, cf,
-                     empty_k, empty_r, st)
+        kernel_single(robot, np.ascontiguousarray(robot.mid_configuration(), dtype=np.float64), ci, cf, empty_k,
+                      empty_r, st)
         group = CK.work_views(st, robot.dof, len(kinds), table.pairs.shape[0], len(candidates)).group
         kept = []
         for g, (i, j) in enumerate(candidates):
@@ -238,6 +270,34 @@ def build_model(robot: Any, spec: CollisionSpec | None) -> CollisionModel:
         table = _pairs_of(candidates, shape_link_a)
     self_pairs = tuple((links[i].link, links[j].link) for i, j in candidates)
     return CollisionModel(links, self_pairs, MappingProxyType(excluded), shapes, shape_link_a, table)
+
+
+def _adjacent(robot: Any, a: int, b: int) -> bool:
+    """Bodies a and b are one joint apart: joint b-1 hangs from body a, or joint a-1 from b
+    (a chain: |a - b| = 1; a tree: by its parent array)."""
+    parents = getattr(robot, "parents", None)
+    if parents is None:
+        return abs(a - b) == 1
+    return (b >= 1 and parents[b - 1] == a - 1) or (a >= 1 and parents[a - 1] == b - 1)
+
+
+def kernel_single(robot: Any, q: FloatArray, ci: IntArray, cf: FloatArray, sk: IntArray, sr: FloatArray,
+                  st: FloatArray) -> bool:
+    """The compiled group minima of one configuration, for a chain or a tree."""
+    tree = getattr(robot, "tree", None)
+    if tree is None:
+        return bool(CK.group_minima(robot._F, robot._jtype, q, ci, cf, sk, sr, st))
+    return bool(CK.tree_group_minima(tree, q, ci, cf, sk, sr, st))
+
+
+def kernel_batch(robot: Any, Q: FloatArray, ci: IntArray, cf: FloatArray, sk: IntArray, sr: FloatArray,
+                 D: FloatArray) -> None:
+    """The compiled distances of a batch (every core), for a chain or a tree."""
+    tree = getattr(robot, "tree", None)
+    if tree is None:
+        CK.distances_batch(robot._F, robot._jtype, Q, ci, cf, sk, sr, D)
+    else:
+        CK.tree_distances_batch(tree, Q, ci, cf, sk, sr, D)
 
 
 def _pairs_of(link_pairs: list[tuple[int, int]], shape_link: IntArray) -> CK.PairTable:
@@ -265,6 +325,8 @@ class PackedPairs:
     shapes: int
     bodies: IntArray  # (P, 2): the bodies of each shape pair's two shapes, -1 for an obstacle
     lock: Any = field(default_factory=threading.Lock, repr=False)
+    groups: int = 0  # len(names)
+    tree: Any = None  # a TreeRobot's packed tree (its kernels), None for a chain
 
     def work(self, st: FloatArray | None = None) -> CK.Work:
         """Named views of the work array (``st``: another one of the same layout)."""
@@ -287,7 +349,8 @@ def packed_pairs(robot: Any, scene: Scene | None) -> PackedPairs:
         body = np.concatenate([model.shapes.body, [-1]]).astype(np.int64)
         bodies = body[np.minimum(table.pairs, S)]  # an obstacle's index j >= S reads the -1
         hit = robot._cache[key] = PackedPairs(ci, cf, CK.new_work(robot.dof, S, table.pairs.shape[0], len(names)),
-                                              names, table, robot.dof, S, bodies)
+                                              names, table, robot.dof, S, bodies, groups=len(names),
+                                              tree=getattr(robot, "tree", None))
     return hit
 
 
@@ -314,8 +377,32 @@ def _full_table(model: CollisionModel, scene: Scene | None) -> tuple[CK.PairTabl
     return _table(pairs, groups), tuple(names)
 
 
+_F64 = np.dtype(np.float64)
+
+
 def robot_distances(robot: Any, q: Any, scene: Scene | None) -> Distances:
     """``robot.distances``: see :meth:`dlsik.Robot.distances`."""
+    if type(q) is np.ndarray and q.dtype is _F64 and q.ndim == 1:
+        # the fast path (model/_distance_fastpath.py): a kept pair list, straight into the
+        # compiled kernel, which checks q; any status but 0 takes the validating path below
+        packed = robot._cache.get(("collision_table", None if scene is None else scene.names)) \
+            if scene is None or type(scene) is Scene else None
+        if packed is not None and packed.lock.acquire(blocking=False):
+            try:
+                sk, sr = (_NO_KINDS, _NO_ROWS) if scene is None else scene.arrays()
+                st = packed.st
+                if packed.tree is None:
+                    status = fast.CHAIN(robot._F, robot._jtype, q, packed.ci, packed.cf, sk, sr, st)
+                else:
+                    status = fast.TREE(packed.tree, q, packed.ci, packed.cf, sk, sr, st)
+                if status == 0:
+                    return Distances(packed.names, st[st.shape[0] - packed.groups:].copy())
+            finally:
+                packed.lock.release()
+    return _checked_distances(robot, q, scene)
+
+
+def _checked_distances(robot: Any, q: Any, scene: Scene | None) -> Distances:
     from dlsik.validation import check_finite
 
     if scene is not None and not isinstance(scene, Scene):
@@ -329,12 +416,12 @@ def robot_distances(robot: Any, q: Any, scene: Scene | None) -> Distances:
         check_finite(qa, "q")
         D = np.empty((qa.shape[0], len(packed.names)))
         if D.size:
-            CK.distances_batch(robot._F, robot._jtype, qa, packed.ci, packed.cf, sk, sr, D)
+            kernel_batch(robot, qa, packed.ci, packed.cf, sk, sr, D)
         return Distances(packed.names, D)
     mine = packed.lock.acquire(blocking=False)  # else another thread has the kept work array
     st = packed.st if mine else packed.new_work()
     try:
-        if not CK.distances(robot._F, robot._jtype, qa, packed.ci, packed.cf, sk, sr, st):
+        if not kernel_single(robot, qa, packed.ci, packed.cf, sk, sr, st):
             check_finite(qa, "q")
         return Distances(packed.names, st[st.shape[0] - len(packed.names):].copy())
     finally:
