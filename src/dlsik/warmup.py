@@ -141,7 +141,8 @@ def _trees() -> None:
     dlsik.solve_ik(robot, {"l": T[0, :3, 3], "r": T[1, :3, 3]}, timeout=None)
     dlsik.solve_ik_batch(robot, {"l": T[None, 0, :3, 3], "r": T[None, 1, :3, 3]})
     dlsik.solve_ik_batch(robot, {"l": T[None, 0, :3, 3]}, timeout=10.0)
-    clik = dlsik.Clik(robot, tasks=[dlsik.tasks.Frame("a"), dlsik.tasks.Posture()])  # the tree servo step
+    # the tree servo step (3 joints: its position task asked for, no default notice)
+    clik = dlsik.Clik(robot, tasks=[dlsik.tasks.Frame("a"), dlsik.tasks.Posture()], weights=(1, 1, 1, 0, 0, 0))
     clik.step(q, {"l": T[0], "r": T[1]}, {"l": np.zeros(6), "r": np.zeros(6)})
 
 

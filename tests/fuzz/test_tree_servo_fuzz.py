@@ -84,6 +84,8 @@ def _pose(rng: np.random.Generator, T: np.ndarray, bad: int) -> Any:
 
 @FUZZ
 @given(m=st.integers(3, 12), seed=st.integers(0, 2**32 - 1), data=st.data())
+# random trees of fewer than 6 joints get the position-only default with its notice, by design
+@pytest.mark.filterwarnings("ignore::dlsik.errors.ReducedTaskWarning")
 def test_tree_servo_step_is_finite_and_within_limits_or_raises(m: int, seed: int, data: st.DataObject) -> None:
     rng = np.random.default_rng(seed)
     xml, _, leaves = _xml(rng, m)

@@ -80,7 +80,8 @@ def named_folder(tmp_path: Path) -> tuple[dlsik.Robot, Path]:
     robot = _arm(tmp_path)
     q0 = np.array([0.3, 0.5, -0.4])
     T = robot.fk(q0)
-    rec = dlsik.track(robot, dlsik.Trajectory.line(T, T, 0.02), q0, dt=1e-3)  # holding its start pose
+    # holding its start pose; a 3-joint arm: the position task, asked for (no default notice)
+    rec = dlsik.track(robot, dlsik.Trajectory.line(T, T, 0.02), q0, dt=1e-3, weights=(1, 1, 1, 0, 0, 0))
     folder = tmp_path / "runs"
     folder.mkdir()
     rec.save(folder / f"{FILE_STEM}.npz")
