@@ -53,7 +53,7 @@ HUGE_ANGLE = 1e150
 # ---------------------------------------------------------------------------- kernels
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True)
 def _quat_of(R: FloatArray) -> tuple[float, float, float, float]:
     """Unit quaternion (w, x, y, z) with w >= 0 of a rotation matrix (Shepperd's method)."""
     tr = R[0, 0] + R[1, 1] + R[2, 2]
@@ -87,7 +87,7 @@ def _quat_of(R: FloatArray) -> tuple[float, float, float, float]:
     return w / n, x / n, y / n, z / n
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True)
 def _log_of_quat(w: float, x: float, y: float, z: float, out: FloatArray) -> None:
     """Rotation vector theta * r (3,) of a unit quaternion, theta = 2 atan2(|v|, |w|) in [0, pi]."""
     if w < 0.0:
@@ -187,13 +187,41 @@ def _rodrigues(x: float, y: float, z: float, a: float, b: float, R: FloatArray) 
 
 
 @nb.njit(cache=True)
+def _quat_error(T: FloatArray, T_des: FloatArray) -> tuple[float, float, float, float]:
+    """Q_d * Q^-1 (w, x, y, z) of the rotations of T_des and T (4, 4), taken the short way
+    (w = eta_d eta + eps_d . eps, the vector eta eps_d - eta_d eps - eps_d x eps)."""
+    eta, ex, ey, ez = _quat_of(T)
+    etad, dx, dy, dz = _quat_of(T_des)
+    if eta * etad + ex * dx + ey * dy + ez * dz < 0.0:
+        etad, dx, dy, dz = -etad, -dx, -dy, -dz
+    cx = dy * ez - dz * ey
+    cy = dz * ex - dx * ez
+    cz = dx * ey - dy * ex
+    vx = eta * dx - etad * ex - cx
+    vy = eta * dy - etad * ey - cy
+    vz = eta * dz - etad * ez - cz
+    return etad * eta + dx * ex + dy * ey + dz * ez, vx, vy, vz
+
+
+@nb.njit(cache=True)
+def _nb_log_pose_error(T: FloatArray, T_des: FloatArray, out: FloatArray) -> None:
+    """:func:`_nb_pose_error` in its ``mode`` 2 (log) only, e = [p_d - p; theta r] (6,): what
+    position-level IK compiles, without the code of the other modes."""
+    for i in range(3):
+        out[i] = T_des[i, 3] - T[i, 3]
+    w, vx, vy, vz = _quat_error(T, T_des)
+    _log_of_quat(w, vx, vy, vz, out[3:])
+
+
+@nb.njit(cache=True)
 def _nb_pose_error(T: FloatArray, T_des: FloatArray, mode: int, out: FloatArray) -> None:
     """Pose error e = [e_p; e_o] (6,) of T against the desired T_des, both in the base frame.
 
     e_p = p_d - p [m]. ``mode`` 0 (quaternion, docs/theory.md section 5): e_o = eta eps_d -
     eta_d eps - S(eps_d) eps, the vector part of Q_d * Q^-1 taken the short way; |e_o| =
     sin(theta/2). ``mode`` 1 (angle-axis): e_o = r sin(theta) from R_d R^T. ``mode`` 2
-    (log): e_o = theta r, the rotation vector of R_d R^T (used by position-level IK).
+    (log): e_o = theta r, the rotation vector of R_d R^T (used by position-level IK, which
+    calls :func:`_nb_log_pose_error`, the same arithmetic).
     Allocation-free: it runs in every CLIK step and IK iteration.
     """
     for i in range(3):
@@ -210,19 +238,9 @@ def _nb_pose_error(T: FloatArray, T_des: FloatArray, mode: int, out: FloatArray)
         out[4] = 0.5 * (a02 - a20)
         out[5] = 0.5 * (a10 - a01)
         return
-    eta, ex, ey, ez = _quat_of(T)
-    etad, dx, dy, dz = _quat_of(T_des)
-    if eta * etad + ex * dx + ey * dy + ez * dz < 0.0:
-        etad, dx, dy, dz = -etad, -dx, -dy, -dz
-    # Q_d * Q^-1: scalar eta_d eta + eps_d . eps, vector eta eps_d - eta_d eps - eps_d x eps
-    cx = dy * ez - dz * ey
-    cy = dz * ex - dx * ez
-    cz = dx * ey - dy * ex
-    vx = eta * dx - etad * ex - cx
-    vy = eta * dy - etad * ey - cy
-    vz = eta * dz - etad * ez - cz
+    w, vx, vy, vz = _quat_error(T, T_des)
     if mode == 2:
-        _log_of_quat(etad * eta + dx * ex + dy * ey + dz * ez, vx, vy, vz, out[3:])
+        _log_of_quat(w, vx, vy, vz, out[3:])
         return
     out[3] = vx
     out[4] = vy

@@ -36,7 +36,7 @@ import numpy as np
 
 from dlsik._typing import FloatArray, IntArray
 from dlsik.model._kernels import fk_jac_tip
-from dlsik.spatial import _nb_pose_error
+from dlsik.spatial import _nb_log_pose_error
 
 __all__ = ["solve_attempts", "solve_batch", "start_configuration", "new_state", "project_rows", "UNREACHABLE"]
 
@@ -251,7 +251,7 @@ def solve_attempts(
         new_state(state)
     if first == 0 and _beyond_reach(T_des, we, params):
         fk_jac_tip(F, jtype, q0, T, J)
-        _nb_pose_error(T, T_des, 2, e)
+        _nb_log_pose_error(T, T_des, e)
         pe, re, cost = _masked_errors(e, we)
         state[ST_BEST] = cost
         state[ST_POS] = pe
@@ -273,7 +273,7 @@ def solve_attempts(
             if state[ST_ITER] >= budget:
                 break
             fk_jac_tip(F, jtype, q, T, J)
-            _nb_pose_error(T, T_des, 2, e)
+            _nb_log_pose_error(T, T_des, e)
             pe, re, cost = _masked_errors(e, we)
             state[ST_ITER] += 1.0
             if cost < state[ST_BEST]:

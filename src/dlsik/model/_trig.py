@@ -42,7 +42,7 @@ _C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015
 _C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True)
 def sincos(x: float) -> tuple[float, float]:
     """(sin x, cos x) for finite |x| <= TRIG_MAX, branch-free (see the module docstring)."""
     k = (x * _INVPIO2 + _TOINT) - _TOINT
@@ -66,7 +66,7 @@ def sincos(x: float) -> tuple[float, float]:
     return (-s if quadrant >= 2.0 else s), (-c if quadrant == 1.0 or quadrant == 2.0 else c)
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True)
 def sincos_any(x: float) -> tuple[float, float]:
     """:func:`sincos` within its range, the C library's sin and cos beyond it."""
     if abs(x) <= TRIG_MAX:
