@@ -11,7 +11,7 @@ import argparse
 from dataclasses import asdict
 
 from _common import add_output_args, output_path
-from dlsik.bench.ik import REFERENCE, Report, run
+from dlsik.bench.ik import FIRST, REFERENCE, Report, run
 from dlsik.bench.results import Results
 
 DISTS = ("dlsik", "numpy", "numba", "pin", "roboticstoolbox-python", "pytracik", "example-robot-data", "rtb-data")
@@ -40,6 +40,10 @@ def results(report: Report, quick: bool, configs: int, res: Results) -> Results:
         arm = key.get(b.arm, b.arm.replace(" ", "_"))
         res.check(f"{arm}.batch_solves_per_s", b.solves_per_second, better="higher", unit="solves/s",
                   what=f"{b.arm}: solve_ik_batch of {b.count} targets, {b.threads} threads, wall clock")
+        if b.first_per_second is not None:
+            res.check(f"{arm}.batch_first_over_steady", b.first_per_second / b.solves_per_second, better="higher",
+                      unit="rate ratio", what=f"{b.arm}: rate of the first batch of {FIRST:,} after loading / the "
+                      f"steady rate (target >= 0.5)")
     return res
 
 

@@ -67,6 +67,11 @@ class BatchRow:
     solves_per_cpu_second: float
     success: float
     threads: int
+    # the first FIRST solves of the process's first batch after its kernel is loaded [solves/s]
+    first_per_second: float | None = None
+
+
+FIRST = 1_000  # the solves timed as the start of a batch (target: within 2x the steady rate)
 
 
 @dataclass
@@ -164,6 +169,10 @@ def _batch_row(arm: Arm, robot: Robot, urdf: Path, count: int, seed: int, repeat
     targets = np.array([check.fk(q) for q in Q])
     weights = arm.dlsik_weights(robot.dof)
     solve_ik_batch(robot, targets[:8], weights=weights)  # compile outside the clock
+    first = min(FIRST, count)  # the first batch after loading: allocation, threads waking
+    t = time.perf_counter()
+    solve_ik_batch(robot, targets[:first], weights=weights)
+    first_rate = first / (time.perf_counter() - t)
     best = (math.inf, math.inf)
     for _ in range(repeats):
         t, c = time.perf_counter(), time.process_time()
@@ -173,7 +182,7 @@ def _batch_row(arm: Arm, robot: Robot, urdf: Path, count: int, seed: int, repeat
     verified = np.array([bool(s) and check.ok(q, T)
                          for s, q, T in zip(res.success, res.q, targets, strict=True)])
     return BatchRow(arm.label, robot.dof, count, seconds, count / seconds, count / cpu,
-                    100.0 * float(np.mean(verified)), numba.get_num_threads())
+                    100.0 * float(np.mean(verified)), numba.get_num_threads(), first_rate)
 
 
 def machine() -> str:
@@ -235,10 +244,11 @@ def format_report(report: Report, configs: int) -> str:
                      f"{r.median_ms:.4f} | {r.p95_ms:.4f} | {ratio} |")
     if report.batch:
         lines += ["", "| batch (solve_ik_batch, best of 3) | dof | targets | seconds | solves/s | solves per CPU-s "
-                  "| success % | threads |", "|---|---|---|---|---|---|---|---|"]
+                  f"| success % | threads | first {FIRST:,} solves/s |", "|---|---|---|---|---|---|---|---|---|"]
         for b in report.batch:
+            head = "-" if b.first_per_second is None else f"{b.first_per_second:,.0f}"
             lines.append(f"| {b.arm} | {b.dof} | {b.count} | {b.seconds:.3f} | {b.solves_per_second:,.0f} | "
-                         f"{b.solves_per_cpu_second:,.0f} | {b.success:.2f} | {b.threads} |")
+                         f"{b.solves_per_cpu_second:,.0f} | {b.success:.2f} | {b.threads} | {head} |")
     lines += ["", *verdict(report), "", *report.notes, f"machine: {machine()}"]
     return "\n".join(lines)
 
