@@ -53,7 +53,7 @@ HUGE_ANGLE = 1e150
 # ---------------------------------------------------------------------------- kernels
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _quat_of(R: FloatArray) -> tuple[float, float, float, float]:
     """Unit quaternion (w, x, y, z) with w >= 0 of a rotation matrix (Shepperd's method)."""
     tr = R[0, 0] + R[1, 1] + R[2, 2]
@@ -87,7 +87,7 @@ def _quat_of(R: FloatArray) -> tuple[float, float, float, float]:
     return w / n, x / n, y / n, z / n
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _log_of_quat(w: float, x: float, y: float, z: float, out: FloatArray) -> None:
     """Rotation vector theta * r (3,) of a unit quaternion, theta = 2 atan2(|v|, |w|) in [0, pi]."""
     if w < 0.0:
@@ -186,7 +186,7 @@ def _rodrigues(x: float, y: float, z: float, a: float, b: float, R: FloatArray) 
     R[2, 2] = 1.0 - b * (x * x + y * y)
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def _quat_error(T: FloatArray, T_des: FloatArray) -> tuple[float, float, float, float]:
     """Q_d * Q^-1 (w, x, y, z) of the rotations of T_des and T (4, 4), taken the short way
     (w = eta_d eta + eps_d . eps, the vector eta eps_d - eta_d eps - eps_d x eps)."""

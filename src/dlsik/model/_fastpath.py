@@ -110,7 +110,7 @@ def _fk_jac_packed(Fp: FloatArray, q: FloatArray, T: FloatArray, J: FloatArray) 
     if status != 0:
         return status
     n = Fp.shape[0] - 1
-    return 0 if K._fk_jac_core_inline(Fp, Fp[:n, 3, 0], q, (0.0, 0.0, 0.0), T, J, True, True) else 1
+    return 0 if K._fk_jac_core(Fp, Fp[:n, 3, 0], q, (0.0, 0.0, 0.0), T, J, True, True) else 1
 
 
 def _fk_packed(Fp: FloatArray, q: FloatArray, T: FloatArray) -> int:
@@ -119,7 +119,7 @@ def _fk_packed(Fp: FloatArray, q: FloatArray, T: FloatArray) -> int:
     if status != 0:
         return status
     n = Fp.shape[0] - 1
-    return 0 if K._fk_jac_core_inline(Fp, Fp[:n, 3, 0], q, (0.0, 0.0, 0.0), T, T, False, True) else 1
+    return 0 if K._fk_jac_core(Fp, Fp[:n, 3, 0], q, (0.0, 0.0, 0.0), T, T, False, True) else 1
 
 
 def _jac_packed(Fp: FloatArray, q: FloatArray, J: FloatArray) -> int:
@@ -128,7 +128,7 @@ def _jac_packed(Fp: FloatArray, q: FloatArray, J: FloatArray) -> int:
     if status != 0:
         return status
     n = Fp.shape[0] - 1
-    return 0 if K._fk_jac_core_inline(Fp, Fp[:n, 3, 0], q, (0.0, 0.0, 0.0), J, J, True, False) else 1
+    return 0 if K._fk_jac_core(Fp, Fp[:n, 3, 0], q, (0.0, 0.0, 0.0), J, J, True, False) else 1
 
 
 @nb.njit(inline="always")

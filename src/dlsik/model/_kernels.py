@@ -64,7 +64,8 @@ def _apply_joint(R: FloatArray, p: FloatArray, jtype: int, qi: float) -> None:
             R[r, 1] = -s * x + c * y
 
 
-def _fk_jac_formula(
+@nb.njit(cache=True, inline="always")
+def _fk_jac_core(
     F: FloatArray, jtype: IntArray, q: FloatArray, offset: FloatArray, T: FloatArray, J: FloatArray,
     jac: bool, pose: bool,
 ) -> bool:
@@ -160,14 +161,6 @@ def _fk_jac_formula(
             J[1, i] = zz * dx - zx * dz
             J[2, i] = zx * dy - zy * dx
     return True
-
-
-# The formula compiled on its own, once per signature, and called by the kernels below (the
-# optimiser inlines it into each): inlining it in numba's IR instead would compile it again, type
-# inference and all, inside every caller. The fast path (_fastpath.py, compiled without reference
-# counting) inlines it in the IR: a separately compiled callee would bring reference counting back.
-_fk_jac_core = nb.njit(cache=True)(_fk_jac_formula)
-_fk_jac_core_inline = nb.njit(inline="always")(_fk_jac_formula)
 
 
 @nb.njit(cache=True)

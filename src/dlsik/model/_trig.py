@@ -42,6 +42,9 @@ _C1, _C2, _C3 = 4.16666666666666019037e-02, -1.38888888888741095749e-03, 2.48015
 _C4, _C5, _C6 = -2.75573143513906633035e-07, 2.08757232129817482790e-09, -1.13596475577881948265e-11
 
 
+# Compiled once and inlined by LLVM into each caller (the same vectorised loop in fk_jac_tip);
+# numba's own IR inlining (inline="always") would type and lower it again at every call site,
+# about 0.5 s of each FK kernel's first compile.
 @nb.njit(cache=True)
 def sincos(x: float) -> tuple[float, float]:
     """(sin x, cos x) for finite |x| <= TRIG_MAX, branch-free (see the module docstring)."""
