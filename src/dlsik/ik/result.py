@@ -10,7 +10,7 @@ import numpy as np
 
 from dlsik._typing import FloatArray
 
-__all__ = ["IKResult", "BatchIKResult", "MultiIKResult", "MultiBatchIKResult", "Reason", "REASONS"]
+__all__ = ["IKResult", "ik_result", "BatchIKResult", "MultiIKResult", "MultiBatchIKResult", "Reason", "REASONS"]
 
 
 def _num(x: float) -> float | None:
@@ -67,6 +67,25 @@ class IKResult:
             "iterations": int(self.iterations), "restarts": int(self.restarts), "reason": str(self.reason),
             "elapsed": float(self.elapsed),
         } | ({} if self.min_distance is None else {"min_distance": _num(self.min_distance)})
+
+
+def ik_result(q: FloatArray, success: bool, position_error: float, rotation_error: float, iterations: int,
+              restarts: int, reason: Reason, elapsed: float, min_distance: float | None) -> IKResult:
+    """``IKResult(...)`` of these fields, built without the frozen dataclass's ``__init__``,
+    which sets each field through ``object.__setattr__`` (about 1 us of a 10 us solve_ik): the
+    same object (fields, equality, repr, pickling), for the solver's per-call path."""
+    r = object.__new__(IKResult)
+    d = r.__dict__
+    d["q"] = q
+    d["success"] = success
+    d["position_error"] = position_error
+    d["rotation_error"] = rotation_error
+    d["iterations"] = iterations
+    d["restarts"] = restarts
+    d["reason"] = reason
+    d["elapsed"] = elapsed
+    d["min_distance"] = min_distance
+    return r
 
 
 @dataclass(frozen=True)

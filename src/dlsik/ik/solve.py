@@ -34,7 +34,7 @@ from dlsik.ik import _kernels as K
 from dlsik.ik._burst import solve_batch_burst
 from dlsik.ik._collision import free_check
 from dlsik.ik._setup import Chain, chain_of, check_budgets, check_q0, check_target, check_targets, check_weights
-from dlsik.ik.result import BatchIKResult, IKResult, Reason
+from dlsik.ik.result import BatchIKResult, IKResult, Reason, ik_result
 from dlsik.errors import InputError
 from dlsik.model import Robot, TreeRobot
 from dlsik.validation import FULL_POSE_JOINTS, check_scalar, position_only_by_default
@@ -249,9 +249,9 @@ def solve_ik(
     started = int(state[K.ST_ATTEMPTS])
     if check is not None and found < 0:  # the answer is the best unconverged configuration
         dmin = check(q_best)[1]
-    return IKResult(q_best, found >= 0, float(state[K.ST_POS]), float(state[K.ST_ROT]), iterations,
-                    _restarts(found, started), _reason(found, iterations, max_iterations, started, restarts),
-                    _clock() - t0, dmin)
+    return ik_result(q_best, found >= 0, float(state[K.ST_POS]), float(state[K.ST_ROT]), iterations,
+                     _restarts(found, started), _reason(found, iterations, max_iterations, started, restarts),
+                     _clock() - t0, dmin)
 
 
 def solve_ik_batch(

@@ -32,8 +32,11 @@ more than two ``np.empty``); one buffer for T and J with views, by slicing or by
 of a structured dtype (both cost more than two ``np.empty``); numba's dispatcher with
 compilation disabled (its type checks in C cost more than the Python checks); the chain
 passed as an address instead of an array (an int argument costs as much as an array once
-nothing is reference-counted). Not done: point, frame and out are keyword-only, and CPython
-3.11 does not specialise calls of such functions (about 45 ns per call).
+nothing is reference-counted). The keyword-only options (point, frame, out) cost nothing
+measurable: CPython 3.11 does not specialise the call of a function with keyword-only
+parameters, yet the same method body with them positional took the same time per call
+(Panda, thread CPU time, a loop of 2,000 calls, best of 40: 912 against 911 ns, called as a
+method and as a bound method alike); the two ``np.empty`` and the compiled call are the cost.
 """
 
 from __future__ import annotations
