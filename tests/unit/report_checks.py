@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import re
 
-__all__ = ["report_problems"]
+__all__ = ["report_problems", "overstatements"]
 
 _REPRS = (
     r"\{'[^']*': ",  # a dict
@@ -26,6 +26,21 @@ _PLURAL = re.compile(
     r"exits|values|figures|recordings|steps|times)\b"
 )
 _SLIPS = ("grows yes", "grows no", "grows NO", "0 x the band law's", "0.0e+00 m RMS")
+# a number printed at full precision (0.0336025 where the rest of the report says 0.0336): six or
+# more significant digits after the point; commands in `...` and the versions line are left out
+_FULL = re.compile(r"(?<![\w.])(\d+)\.(\d{6,})(?![\w.])")
+_OVERSTATED = re.compile(r"\b(reruns?|re-runs?|reproduces)\b", re.IGNORECASE)
+
+
+def _full_precision(text: str) -> list[str]:
+    prose = "\n".join(line for line in text.splitlines() if not line.startswith("Versions:"))
+    prose = re.sub(r"`[^`]*`", "", prose)
+    out = []
+    for m in _FULL.finditer(prose):
+        frac = m.group(2).lstrip("0") if int(m.group(1)) == 0 else m.group(2)
+        if len(frac) >= 6:
+            out.append(f"a number at full precision ({m.group(0)!r})")
+    return out
 
 
 def _cells(row: str) -> int:
@@ -34,11 +49,13 @@ def _cells(row: str) -> int:
 
 
 def report_problems(text: str) -> list[str]:
-    """Python reprs, slips ("1 crossings", "grows yes", an RMS over nothing printed as 0), duplicated
-    table rows and rows whose cell count differs from their header's, each as a sentence."""
+    """Python reprs, slips ("1 crossings", "grows yes", an RMS over nothing printed as 0), numbers at
+    full precision, duplicated table rows and rows whose cell count differs from their header's,
+    each as a sentence."""
     out = [f"a Python repr ({m.group(0)!r})" for bad in _REPRS for m in [re.search(bad, text)] if m]
     out += [f"a plural after 1 ({m.group(0)!r})" for m in _PLURAL.finditer(text)]
     out += [f"a slip ({s!r})" for s in _SLIPS if s in text]
+    out += _full_precision(text)
     table: list[str] = []
     for line in [*text.splitlines(), ""]:
         if line.startswith("|"):
@@ -51,3 +68,11 @@ def report_problems(text: str) -> list[str]:
                     if _cells(r) != _cells(table[0])]
         table = []
     return out
+
+
+def overstatements(text: str) -> list[str]:
+    """Words that present the reconstruction as a rerun of the paper ("reruns", "reproduces"), each
+    as a sentence; "not a rerun" (the disclaimer itself) and commands in `...` are left out."""
+    prose = re.sub(r"`[^`]*`", "", text).replace("not a rerun", "")
+    return [f"an overstatement ({m.group(0)!r} in {prose[max(0, m.start() - 40):m.end() + 40]!r})"
+            for m in _OVERSTATED.finditer(prose)]

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from click.testing import CliRunner
-from report_checks import report_problems
+from report_checks import overstatements, report_problems
 
 import dlsik
 from dlsik.cli import main
@@ -114,6 +114,10 @@ def test_reproduce_panda_quick_writes_every_output(tmp_path: Path) -> None:
     report = (out / "report.md").read_text()
     assert "## The 7-joint scenario" in report and "Extension E1 (beyond the paper)" in report
     assert report_problems(report) == [] and "A reconstruction" in report
+    assert overstatements(report) == [] and report.startswith("# Reconstruction on a redundant arm")
+    flags = [line for line in report.splitlines() if line.startswith("- Departure from the paper:")]
+    assert any("quaternion error" in x and "angle-axis" in x for x in flags), flags  # the form it runs
+    assert any("inverse iteration" in x for x in flags), flags  # the estimator
     plain, avoid = methods["dls-band-online"], methods["dls-band-online+avoid-limited"]
     assert f"| dls-band-online | {plain['min_sigma']:.4f} | {plain['damped_fraction']:.3f} |" in report
     assert f"{1e3 * avoid['peak_position_error']:.4f} mm" in report

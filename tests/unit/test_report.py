@@ -410,7 +410,35 @@ def test_the_hardware_section_renders_as_tables() -> None:
     assert "| wrist | all, 4 ms | 62.5 | 0.65 | 10 | 5.5 | not evaluable |" in text
     assert "| shoulder | all, 4 ms | diverged: x |" in text
     assert "None" not in text and "{" not in text
+    assert "- Departure from the paper: the sample times, the command delay" in text  # flagged in place
     assert _hardware({}) == []
+
+
+def test_departures_follow_the_run_s_orientation_error() -> None:
+    from dlsik.report.departures import departures_for, page_one_departures
+
+    quat = {"parameters": {"orientation_error": "quaternion", "quick": True}}
+    axis = {"parameters": {"orientation_error": "angle-axis", "quick": False}}
+    c1q, c1a = (" ".join(departures_for("C1", d)) for d in (quat, axis))
+    assert "quaternion error (vector part of Q_d Q^-1), the project's default; CLIK at the paper's time fed " \
+        "back the angle-axis error" in c1q
+    assert "the rows with orientation error angle-axis are not judged in the quick run" in c1q
+    assert "this run feeds back the angle-axis error, the form CLIK used at the paper's time" in c1a
+    assert "the rows with orientation error quaternion are judged beside them" in c1a
+    for key in ("P0", "C1", "C1-conditions", "C2", "C3", "C4", "rates", "hardware", "redundant"):
+        flags = departures_for(key, quat)
+        assert flags and all(d.startswith("Departure from the paper: ") and d.endswith(".") for d in flags), key
+    assert "(the quick run judges the run's own form only)" in page_one_departures(quat)[1]
+    assert "quick run" not in page_one_departures(axis)[1]
+
+
+def test_report_checks_find_full_precision_and_overstatements() -> None:
+    from report_checks import overstatements, report_problems
+
+    assert report_problems("the band s_min < 0.0336025 is entered") == ["a number at full precision ('0.0336025')"]
+    assert report_problems("0.000594 mm, 1028.97 x limit, `--qd-max 0.1234567`\nVersions: numpy 2.4.6") == []
+    assert overstatements("`dlsik reproduce` reruns its experiments") != []
+    assert overstatements("a reconstruction, not a rerun, of `dlsik reproduce`; not reproduced") == []
 
 
 def test_sweep_findings_say_one_point_not_one_points() -> None:

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
-from report_checks import report_problems
+from report_checks import overstatements, report_problems
 
 import dlsik
 from dlsik.cli import main
@@ -125,6 +125,39 @@ def test_report_has_no_python_reprs_and_no_duplicated_rows(out: Path) -> None:
         assert must in page_one, must
 
 
+def _section(text: str, heading: str) -> str:
+    """The report's text from ``heading`` (a whole line) to the next heading of the same level."""
+    level = heading.split(" ")[0] + " "
+    rest = text.split("\n" + heading + "\n", 1)[1]
+    return re.split(rf"^{level}(?!#)", rest, maxsplit=1, flags=re.MULTILINE)[0]
+
+
+def _flags(section: str) -> list[str]:
+    return [line for line in section.splitlines() if line.startswith("- Departure from the paper:")]
+
+
+def test_each_section_flags_the_departures_that_concern_it(out: Path, metrics: dict) -> None:
+    """Reconstruction wording: every claim's section, the C1 conditions table, the rates and the
+    orientation error parameter flag their departures in place; nothing says "reruns"."""
+    text = (out / "report.md").read_text()
+    assert overstatements(text) == [], overstatements(text)
+    verdict = {"P0": metrics["premise"]["P0"]["verdict"], **{k: c["verdict"] for k, c in metrics["claims"].items()}}
+    sections = {key: _section(text, f"## {key}: {v}") for key, v in verdict.items()}
+    for key, sec in sections.items():
+        assert _flags(sec), key
+    c1 = _flags(sections["C1"])
+    assert any("quaternion error" in x and "angle-axis" in x and "not judged in the quick run" in x for x in c1), c1
+    assert any("inverse iteration" in x for x in _flags(sections["C2"]))
+    assert any("band scale" in x for x in _flags(sections["C3"]))
+    assert any("k_o / 2" in x and "angle-axis" in x for x in _flags(sections["C4"]))
+    assert all(any("paths" in x for x in _flags(sections[k])) for k in ("P0", "C1", "C3"))
+    table = _section(text, f"### C1: {verdict['C1']}")
+    assert any("angle-axis the form CLIK fed back" in x for x in _flags(table)), table
+    params = _section(text, "## Parameters and why")
+    assert "| orientation_error | quaternion | the quaternion error (vector part of Q_d Q^-1); a departure" in params
+    assert any("quaternion error" in x for x in _flags(params))  # beside the measured rates
+
+
 def test_limited_runs_keep_every_joint_within_its_limits(metrics: dict) -> None:
     for entry in metrics["scenarios"].values():
         for name, m in entry["methods"].items():
@@ -181,6 +214,9 @@ def test_other_arms_write_all_outputs(tmp_path: Path, args: tuple[str, ...], rob
     assert doc["claims"]["C1"]["verdict"] in VERDICTS
     assert (tmp_path / "report.md").is_file() and (tmp_path / "wrist.png").is_file()
     assert (tmp_path / "recordings" / "wrist__dls-band-online.npz").is_file()
+    report = (tmp_path / "report.md").read_text()  # the band is scaled to the arm: eps at 3 digits
+    assert report_problems(report) == [] and overstatements(report) == []
+    assert f"band eps = {doc['parameters']['eps_band']:.3g}," in report
 
 
 def _irb140_urdf() -> Path:
@@ -202,7 +238,24 @@ def test_a_urdf_arm_writes_all_outputs(tmp_path: Path) -> None:
     assert result.exit_code == 0, result.output + repr(result.exception)
     doc = json.loads((tmp_path / "r" / "metrics.json").read_text())
     assert doc["robot"]["urdf"].endswith("irb140.urdf")
-    assert (tmp_path / "r" / "report.md").is_file()
+    assert report_problems((tmp_path / "r" / "report.md").read_text()) == []
+
+
+@pytest.mark.slow  # a reproduction of a URDF arm nobody here wrote (about 30-60 s): CI runs it
+def test_the_ur5_urdf_report_passes_the_report_checks(tmp_path: Path) -> None:
+    from dlsik.bench.data import erd_robots
+
+    root = erd_robots()
+    assert root is not None, "example-robot-data is a test dependency"
+    urdf = root / "ur_description" / "urdf" / "ur5_robot.urdf"
+    result = _run("--out", str(tmp_path), "--urdf", str(urdf), "--tip", "tool0", "--scenario", "wrist")
+    assert result.exit_code == 0, result.output + repr(result.exception)
+    report = (tmp_path / "report.md").read_text()
+    assert report_problems(report) == [] and overstatements(report) == []
+    doc = json.loads((tmp_path / "metrics.json").read_text())
+    eps = doc["parameters"]["eps_band"]
+    assert abs(eps - 0.04) > 1e-3 and f"the band s_min < {eps:.3g} is entered/left" in report  # scaled band
+    assert doc["band_rule"]["scale"] == pytest.approx(eps / 0.04)
 
 
 def test_a_urdf_without_speed_limits_asks_for_them(tmp_path: Path) -> None:

@@ -183,10 +183,14 @@ def reproduce_command(
     view_runs: bool,
     port: int,
 ) -> None:
-    """Reproduce the experiments of Chiaverini, Siciliano & Egeland (1994) in simulation.
+    """Reconstruct the experiments of Chiaverini, Siciliano & Egeland (1994) in simulation.
+
+    A reconstruction, not a rerun: the paths, the estimator's details and every parameter are
+    the project's own; the report flags each departure from the paper where it applies.
 
     Exit status: 0 done; 1 the arm has none of the scenarios; 2 bad arguments, an arm without
-    speed limits (give --qd-max), or an --out that cannot be written (checked before the run).
+    speed limits (give --qd-max) or an --out that is an existing file; 3 an --out the system
+    refuses to create or write (both checked before the run).
     """
     t_start = time.perf_counter()
     if view_runs and no_recordings:

@@ -56,7 +56,10 @@ def unstable(p: Parameters) -> str | None:
 
 
 def sweep_grid(quick: bool) -> dict[str, tuple[float, ...]]:
-    """The swept values: lam (constant), eps_band, lam_max, gain [1/s], dt [s], qd_max [-], miss scale."""
+    """The swept values: lam (constant), eps_band, lam_max, gain [1/s], dt [s], qd_max [-], miss scale.
+
+    eps_band and lam_max are the IRb2000's; :func:`run_sweeps` scales them by the run's band
+    against the IRb2000's (eps_band / 0.04), as the band itself is scaled to the arm."""
     lams = tuple(float(x) for x in np.geomspace(1e-3, 0.3, 9))
     if quick:
         return {
@@ -225,6 +228,8 @@ def run_sweeps(
     "dt_fixed_gain", "dt_fixed_kt"], "skipped": [{"sweep", point keys..., "reason"}]}}} over the
     crossing scenarios of ``scenarios``; unstable or diverged points are in "skipped", not raised."""
     g = sweep_grid(quick)
+    scale = p.eps_band / Parameters().eps_band  # the band grid follows the band (scaled to the arm)
+    g = {**g, **{k: tuple(scale * x for x in g[k]) for k in ("eps_band", "lam_max")}}
     out: dict[str, Any] = {"grid": {k: list(v) for k, v in g.items()}, "scenarios": {}}
     for name, sc in scenarios.items():
         if name not in SCENARIOS:

@@ -423,7 +423,7 @@ def _c2(name: str, s: dict[str, Any], eps: float) -> Check:
     }
     text = (
         f"max |estimate - s_min|: two-value {_num(e2, '.1e')}, one-value {_num(one['max_estimator_error'], '.1e')}, "
-        f"incremental SVD {_num(isvd['max_estimator_error'], '.1e')} (eps {eps:g}); re-seeded on "
+        f"incremental SVD {_num(isvd['max_estimator_error'], '.1e')} (eps {eps:.3g}); re-seeded on "
         f"{100 * reseed:.2f} % of the samples; "
         f"the on-line run {'matches' if same else 'differs from'} the exact-SVD run (within {rel:.0%}); "
         f"filtered peak speed {m['filtered']['peak_joint_speed_ratio']:.2f} (two values) vs "

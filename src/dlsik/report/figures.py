@@ -136,7 +136,7 @@ def scenario_figure(result: Any, eps: float, path: Path, *, dpi: int = 110) -> P
         label="dls-band-online: on-line estimate",
     )
     axes[0].axhline(eps, color="k", ls="--", lw=0.8)
-    axes[0].text(ref.t[0], eps * 1.15, f"band eps = {eps:g}", fontsize=8)
+    axes[0].text(ref.t[0], eps * 1.15, f"band eps = {eps:.3g}", fontsize=8)
     axes[2].axhline(1.0, color="r", ls="--", lw=0.8)
     axes[2].text(ref.t[0], 1.15, "speed limit", fontsize=8, color="r")
     labels = [

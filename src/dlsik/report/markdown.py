@@ -14,6 +14,7 @@ from typing import Any
 
 from dlsik.experiments.methods import METHODS, REASONS
 from dlsik.report.claims import THRESHOLDS
+from dlsik.report.departures import departures_for, page_one_departures
 from dlsik.report.tables import (
     arm_recommendation,
     band_width_lines,
@@ -29,17 +30,7 @@ __all__ = ["render_report"]
 
 _FIGURE_OF = {"P0": "joints", "C1": "constant", "C2": "estimator", "C3": "split", "C4": "decay"}
 _PAGE_ONE = (("C1", "constant"), ("C3", "split"), ("C4", "decay"))
-DEPARTURES = (
-    "Orientation error: the project's default is the quaternion error (vector part of Q_d Q^-1); CLIK of the "
-    "paper's time fed back the angle-axis error. C1 is judged under both.",
-    "Estimator: the on-line estimate of the two smallest singular values is the project's inverse iteration "
-    "(a reconstruction of the paper's estimator, whose details are not reproduced here), with a self-check "
-    "that re-seeds it from a full SVD.",
-    "Paths: the scenarios are the project's own straight-line paths built on the arm's geometry to pass each "
-    "singularity at a small miss; the paper's trajectories are not reproduced.",
-    "Parameters: band width, damping, gains, sample time and the thresholds of the verdicts are the project's "
-    "choices (each swept or judged over a grid below); the robot is simulated with exact kinematics.",
-)
+
 
 
 def _page_one(res: Any, doc: dict[str, Any], figures: dict[str, list[str]], command: str) -> list[str]:
@@ -69,8 +60,7 @@ def _page_one(res: Any, doc: dict[str, Any], figures: dict[str, list[str]], comm
         + ("DH table in metrics.json" if "dh" in robot else f"URDF {robot.get('urdf', '')}")
         + ").",
         f"- Scenarios: {', '.join(ran) or 'none'}; not applicable on this arm: "
-        + (", ".join(na) or "none")
-        + " (reasons under Scenarios).",
+        + (", ".join(na) + " (reasons under Scenarios)." if na else "none."),
         f"- {len(methods)} runs per scenario, closed-loop IK dq = J#(q)(v_d + K e) integrated at T = "
         f"{p['dt'] * 1e3:g} ms, K = {p['k_p']:g} 1/s, band eps = {p['eps_band']:.3g}, lam_max = "
         f"{p['lam_max']:.3g}" + (f" ({rule['rule']}; factor {rule['scale']:.3g} here)" if rule else "") + ".",
@@ -89,7 +79,9 @@ def _page_one(res: Any, doc: dict[str, Any], figures: dict[str, list[str]], comm
         "A condition's verdict is *supported* when every crossing scenario supports it, *not supported* when "
         "none does even in part, *partly* otherwise; a claim is *supported* only under every condition that "
         "could be judged. A scenario whose number is undefined (a metric over no samples) is *not evaluable* "
-        "and counts neither way. The conditions tables follow the figures.",
+        "and counts neither way. The claims are worded as the paper's abstract and later work attribute them to "
+        "it (departure from the paper: its full text was not available to the project). The conditions "
+        "tables follow the figures.",
         "",
         "## The figures that carry the claims",
         "",
@@ -103,7 +95,8 @@ def _page_one(res: Any, doc: dict[str, Any], figures: dict[str, list[str]], comm
         for f in figures.get(group, []):
             lines += [f"![{captions[key]}]({f})", "", f"*{captions[key]}.*", ""]
     lines += ["## Recommendation", "", arm_recommendation(doc), "", "## Departures from the paper", ""]
-    lines += [f"- {d}" for d in DEPARTURES] + [""]
+    lines += [f"- {d}" for d in page_one_departures(doc)]
+    lines += ["", "Each section below repeats, in place, the departures that concern it.", ""]
     return lines
 
 
@@ -129,6 +122,8 @@ def _conditions(doc: dict[str, Any]) -> list[str]:
         if not table:
             continue
         lines += [f"### {key}: {c['verdict']}", "", c.get("headline", ""), ""] + table + [""]
+        if key == "C1":
+            lines += [f"- {d}" for d in departures_for("C1-conditions", doc)] + [""]
     return lines
 
 
@@ -212,9 +207,10 @@ def _parameters(res: Any, doc: dict[str, Any]) -> list[str]:
         "the same rate.",
         "",
     ]
+    lines += [f"- {d}" for d in departures_for("rates", doc)] + [""]
     lines += [
         f"'Inside the band' means the exact s_min of J along the run's own path is below eps = "
-        f"{p.eps_band:g}; "
+        f"{p.eps_band:.3g}; "
         f"'off-band' excludes the first {p.settle_time:g} s after each exit. Orientation errors are rotation "
         "angles; speeds are compared with each joint's own limit.",
         "",
@@ -222,8 +218,11 @@ def _parameters(res: Any, doc: dict[str, Any]) -> list[str]:
     return lines
 
 
-def _claim_section(key: str, c: dict[str, Any], figures: dict[str, list[str]], claims_obj: Any) -> list[str]:
+def _claim_section(
+    key: str, c: dict[str, Any], figures: dict[str, list[str]], claims_obj: Any, doc: dict[str, Any]
+) -> list[str]:
     lines = [f"## {key}: {c['verdict']}", "", f"> {c['text']}", ""]
+    lines += [f"- {d}" for d in departures_for(key, doc)] + [""]
     if c.get("headline"):
         lines += [f"Under its conditions: {c['headline']}. At the reference:", ""]
     for check in claims_obj.checks:
@@ -257,6 +256,8 @@ def _hardware(doc: dict[str, Any]) -> list[str]:
         f"below {th['estimate_rel']:.0%} of eps against the exact s_min of the J the controller saw; *accurate* "
         f"the RMS position error off the band below {th['accurate_outside']:g} m; *converges* the final error "
         f"below {th['final_position']:g} m / {th['final_orientation']:g} rad.",
+        "",
+        *[f"- {d}" for d in departures_for("hardware", doc)],
         "",
         "| case | T [ms] | delay | quantum [rad] | noise [rad] | acc. limit [x limit / s] | feasible | estimator "
         "| accurate | converges |",
@@ -323,7 +324,7 @@ def render_report(res: Any, doc: dict[str, Any], figures: dict[str, list[str]], 
     )
     judged = {"P0": evaluate_premise(doc), **{c.key: c for c in evaluate_claims(doc)}}
     for key, c in [("P0", doc["premise"]["P0"]), *doc["claims"].items()]:
-        lines += _claim_section(key, c, figures, judged[key])
+        lines += _claim_section(key, c, figures, judged[key], doc)
     lines += _hardware(doc)
     lines += ["## Recommendations in detail", ""] + recommendations(doc, res.sweeps) + [""]
     if res.sweeps:

@@ -12,6 +12,8 @@ from typing import Any
 
 import numpy as np
 
+from dlsik.report.departures import departures_for
+
 __all__ = ["ACCURATE_RMS", "SMALL_FINAL", "redundant_figure", "redundant_json", "redundant_markdown"]
 
 ACCURATE_RMS = 1e-4  # [m] off-band RMS position error below which a run counts as accurate
@@ -205,7 +207,7 @@ def redundant_markdown(doc: dict[str, Any], figure: str | None, command: str) ->
     ((_, sc),) = doc["scenarios"].items()
     s, m = sc["singularity"], sc["methods"]
     lines = [
-        f"# Reproduction on a redundant arm: {doc['robot']['name']} ({doc['robot']['dof']} joints)",
+        f"# Reconstruction on a redundant arm: {doc['robot']['name']} ({doc['robot']['dof']} joints)",
         "",
         f"Command: `{command}`",
         "",
@@ -213,6 +215,8 @@ def redundant_markdown(doc: dict[str, Any], figure: str | None, command: str) ->
         "",
         "A reconstruction beyond the paper's experiments (which used a 6-joint arm): the path, the "
         "search for the singular configuration and every parameter are the project's own.",
+        "",
+        *[f"- {d}" for d in departures_for("redundant", doc)],
         "",
         f"Path: {sc['description']}.",
         "",

@@ -71,7 +71,7 @@ def tradeoff_figure(sweeps: dict[str, Any], path: Path, *, dpi: int = 110) -> Pa
                     ms=4,
                     lw=0.6,
                     color=cmap(i / max(len(lams) - 1, 1)),
-                    label=f"band, lam_max {lam:g} (eps increasing)",
+                    label=f"band, lam_max {lam:.3g} (eps increasing)",
                 )
             ax.plot(
                 [p[key] * scale for p in vb],

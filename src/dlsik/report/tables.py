@@ -154,12 +154,13 @@ def band_width_lines(widths: dict[str, dict[str, Any]], eps: float) -> list[str]
     for name, w in widths.items():
         vals = w["values"]
         if vals:
+            lo, hi = format(min(vals), ".3g"), format(max(vals), ".3g")
             out.append(
-                f"- {name}: the band s_min < {eps:g} is entered/left at {min(vals):.3g}..{max(vals):.3g} "
+                f"- {name}: the band s_min < {eps:.3g} is entered/left at {lo if lo == hi else lo + '..' + hi} "
                 f"{w['unit']} ({len(vals)} crossing{'s' if len(vals) != 1 else ''} of its edge)"
             )
         else:
-            out.append(f"- {name}: the band law's run never crosses the band's edge s_min = {eps:g}")
+            out.append(f"- {name}: the band law's run never crosses the band's edge s_min = {eps:.3g}")
     return out
 
 
@@ -216,8 +217,8 @@ def sweep_findings(sweeps: dict[str, Any]) -> list[str]:
                 out.append(
                     f"- **{name}**, band grid: {len(feasible)} of {len(s['band'])} (eps, lam_max) "
                     f"settings stay "
-                    f"within the limits; the most accurate of them (eps = {best['eps_band']:g}, lam_max = "
-                    f"{best['lam_max']:g}) peaks at {1e3 * best['peak_position_error']:.3g} mm."
+                    f"within the limits; the most accurate of them (eps = {best['eps_band']:.3g}, lam_max = "
+                    f"{best['lam_max']:.3g}) peaks at {1e3 * best['peak_position_error']:.3g} mm."
                 )
             else:
                 out.append(f"- **{name}**, band grid: no (eps, lam_max) setting stays within the limits.")
@@ -235,7 +236,7 @@ def recommendations(doc: dict[str, Any], sweeps: dict[str, Any]) -> list[str]:
         line = (
             f"- **{name}**: the bound keeps every joint within its limit for eps = lam_max >= "
             + (f"{eps:.3g}" if eps is not None else "(none: the undamped part alone exceeds a limit)")
-            + f" at K = {p['k_p']:g} 1/s (now {p['eps_band']:g}, worst-case gain {a['worst_gain']:.3g}, "
+            + f" at K = {p['k_p']:g} 1/s (now {p['eps_band']:.3g}, worst-case gain {a['worst_gain']:.3g}, "
             + (f"largest gain allowed {a['max_gain']:.3g}" if a["max_gain"] else "no gain allowed")
             + "); at the current band for K <= "
             + (f"{a['k_max']:.3g} 1/s" if a["k_max"] else "(none)")
