@@ -11,6 +11,7 @@ _REPRS = (
     r"\['[^']*'(, |\])",  # a list of strings
     r"\[-?\d+\.\d+(e-?\d+)?, -?\d+\.\d+",  # a list of floats (an interval [a, b] of integers is text)
     r"\[-?\d+, -?\d+, -?\d+",  # a list of integers
+    r"\{-?\d[\d.e+-]*(, -?\d[\d.e+-]*)*\}",  # a set of numbers
     r"np\.(float|int|bool)",
     r"\bNone\b",
     r"\bnan\b",

@@ -437,6 +437,7 @@ def test_report_checks_find_full_precision_and_overstatements() -> None:
 
     assert report_problems("the band s_min < 0.0336025 is entered") == ["a number at full precision ('0.0336025')"]
     assert report_problems("0.000594 mm, 1028.97 x limit, `--qd-max 0.1234567`\nVersions: numpy 2.4.6") == []
+    assert report_problems("for K in {25} of {25, 400}") == ["a Python repr ('{25}')"]
     assert overstatements("`dlsik reproduce` reruns its experiments") != []
     assert overstatements("a reconstruction, not a rerun, of `dlsik reproduce`; not reproduced") == []
 

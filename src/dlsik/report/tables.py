@@ -245,11 +245,11 @@ def recommendations(doc: dict[str, Any], sweeps: dict[str, Any]) -> list[str]:
         ok = [q["gain"] for q in g if q["peak_joint_speed_ratio"] <= 1.0]
         if g:
             line += (
-                "; measured, the band law stays within the limits for K in {"
-                + ", ".join(format(k, "g") for k in ok)
-                + "} of {"
+                "; measured, the band law stays within the limits for "
+                + (f"K = {', '.join(format(k, 'g') for k in ok)}" if ok else "no K")
+                + " of the swept K = "
                 + ", ".join(format(q["gain"], "g") for q in g)
-                + "}"
+                + " 1/s"
             )
         out.append(line + ".")
     out.append(
