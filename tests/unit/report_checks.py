@@ -49,10 +49,22 @@ def _cells(row: str) -> int:
     return len(re.findall(r"(?<!\\)\|", row)) - 1
 
 
+def _repeated_limited_rows(table: list[str]) -> list[str]:
+    """Rows of a paper-style table (method | loop | limits | ...) whose 'limits on' run has the same
+    numbers as its 'limits off' twin: such a row carries nothing and is left out of a report."""
+    head = [c.strip() for c in table[0].strip("|").split("|")]
+    if head[:3] != ["method", "loop", "limits"]:
+        return []
+    rows = [[c.strip() for c in r.strip("|").split("|")] for r in table[2:]]
+    off = {(r[0], r[1]): r[3:] for r in rows if r[2] == "off"}
+    return [f"a limits-on row that repeats its limits-off twin ({' | '.join(r[:3])})" for r in rows
+            if r[2] == "on" and off.get((r[0], r[1])) == r[3:]]
+
+
 def report_problems(text: str) -> list[str]:
     """Python reprs, slips ("1 crossings", "grows yes", an RMS over nothing printed as 0), numbers at
-    full precision, duplicated table rows and rows whose cell count differs from their header's,
-    each as a sentence."""
+    full precision, duplicated table rows, 'limits on' rows that repeat their 'limits off' twin and
+    rows whose cell count differs from their header's, each as a sentence."""
     out = [f"a Python repr ({m.group(0)!r})" for bad in _REPRS for m in [re.search(bad, text)] if m]
     out += [f"a plural after 1 ({m.group(0)!r})" for m in _PLURAL.finditer(text)]
     out += [f"a slip ({s!r})" for s in _SLIPS if s in text]
@@ -65,6 +77,7 @@ def report_problems(text: str) -> list[str]:
         if table:
             rows = table[2:]
             out += [f"a duplicated row ({r!r})" for i, r in enumerate(rows) if r in rows[:i]]
+            out += _repeated_limited_rows(table)
             out += [f"a row of {_cells(r)} cells under {_cells(table[0])} ({r!r})" for r in table[1:]
                     if _cells(r) != _cells(table[0])]
         table = []

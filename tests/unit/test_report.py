@@ -460,3 +460,19 @@ def test_sweep_findings_say_one_point_not_one_points() -> None:
     text = "\n".join(sweep_findings(sweeps))
     assert "(1 point past the no-overshoot bound" in text and "(2 points past" in text
     assert report_problems(text) == []
+
+
+def test_a_limited_row_appears_only_where_it_differs() -> None:
+    from report_checks import report_problems
+
+    from dlsik.report.tables import paper_table
+
+    run = _method(peak_joint_speed_ratio=0.8, peak_position_error=5e-3)
+    saturated = _method(peak_joint_speed_ratio=1.0, peak_position_error=9e-2)
+    rows = paper_table({"pinv": run, "pinv-limited": dict(run), "weighted": run, "weighted-limited": saturated})
+    assert [r.split(" | ")[:3] for r in rows[2:]] == [
+        ["| pinv", "closed", "off"], ["| weighted", "closed", "off"], ["| weighted", "closed", "on"]
+    ]
+    assert report_problems("\n".join(rows)) == []
+    repeated = rows[:3] + [rows[2].replace("| off |", "| on |")]
+    assert report_problems("\n".join(repeated)) == ["a limits-on row that repeats its limits-off twin (pinv | closed | on)"]
