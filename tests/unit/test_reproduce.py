@@ -241,8 +241,8 @@ def test_a_urdf_arm_writes_all_outputs(tmp_path: Path) -> None:
     assert report_problems((tmp_path / "r" / "report.md").read_text()) == []
 
 
-@pytest.mark.slow  # a reproduction of a URDF arm nobody here wrote (about 30-60 s): CI runs it
 def test_the_ur5_urdf_report_passes_the_report_checks(tmp_path: Path) -> None:
+    """A URDF arm nobody here wrote (one scenario, about 20 s): the report checks and the scaled band."""
     from dlsik.bench.data import erd_robots
 
     root = erd_robots()
