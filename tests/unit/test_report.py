@@ -409,7 +409,9 @@ def test_the_hardware_section_renders_as_tables() -> None:
     )
     assert "| wrist | all, 4 ms | 62.5 | 0.65 | 10 | 5.5 | not evaluable |" in text
     assert "| shoulder | all, 4 ms | diverged: x |" in text
-    assert "None" not in text and "{" not in text
+    from report_checks import report_problems
+
+    assert "None" not in text and "{" not in text and report_problems(text) == []
     assert "- Departure from the paper: the sample times, the command delay" in text  # flagged in place
     assert _hardware({}) == []
 

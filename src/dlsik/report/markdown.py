@@ -278,7 +278,7 @@ def _hardware(doc: dict[str, Any]) -> list[str]:
     for name, runs in hw["scenarios"].items():
         for label, r in runs.items():
             if r.get("diverged"):
-                lines.append(f"| {name} | {label} | diverged: {r.get('reason', '')} |||||||||")
+                lines.append(f"| {name} | {label} | diverged: {r.get('reason', '')} ||||||||")
                 continue
             lines.append(
                 f"| {name} | {label} | {r['gain']:.3g} | {r['commanded_peak_speed_ratio']:.2f} | "
