@@ -258,6 +258,21 @@ def test_the_ur5_urdf_report_passes_the_report_checks(tmp_path: Path) -> None:
     assert doc["band_rule"]["scale"] == pytest.approx(eps / 0.04)
 
 
+@pytest.mark.slow  # the hardware set on one scenario (about a minute): CI runs it
+def test_the_hardware_report_passes_the_report_checks(tmp_path: Path) -> None:
+    result = _run("--out", str(tmp_path), "--hardware", "--scenario", "wrist", "--no-recordings")
+    assert result.exit_code == 0, result.output + repr(result.exception)
+    report = (tmp_path / "report.md").read_text()
+    assert report_problems(report) == [] and overstatements(report) == []
+    hardware = _section(report, "## Hardware effects")
+    assert any("not the paper's hardware" in x for x in _flags(hardware))
+    doc = json.loads((tmp_path / "metrics.json").read_text())
+    assert [c["label"] for c in doc["hardware"]["cases"]][-1] == "all, 16 ms"
+    assert f"| {doc['hardware']['cases'][-1]['label']} | 16 | 1 |" in hardware
+    n = len(doc["hardware"]["cases"])
+    assert f"- Hardware effects (`--hardware`): {n} cases of the band law at T = 4 to 16 ms" in report
+
+
 def test_a_urdf_without_speed_limits_asks_for_them(tmp_path: Path) -> None:
     source = _irb140_urdf().read_text()
     bare = tmp_path / "bare.urdf"

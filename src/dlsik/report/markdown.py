@@ -64,6 +64,15 @@ def _page_one(res: Any, doc: dict[str, Any], figures: dict[str, list[str]], comm
         f"- {len(methods)} runs per scenario, closed-loop IK dq = J#(q)(v_d + K e) integrated at T = "
         f"{p['dt'] * 1e3:g} ms, K = {p['k_p']:g} 1/s, band eps = {p['eps_band']:.3g}, lam_max = "
         f"{p['lam_max']:.3g}" + (f" ({rule['rule']}; factor {rule['scale']:.3g} here)" if rule else "") + ".",
+    ]
+    hw = doc.get("hardware")
+    if hw:
+        dts = [c["dt"] * 1e3 for c in hw["cases"]]
+        lines.append(
+            f"- Hardware effects (`--hardware`): {len(hw['cases'])} cases of the band law at T = {min(dts):g} to "
+            f"{max(dts):g} ms (delay, quantisation, noise, saturation); their verdicts under Hardware effects."
+        )
+    lines += [
         "",
         "## Verdicts",
         "",
