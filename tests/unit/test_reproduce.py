@@ -258,8 +258,8 @@ def test_the_ur5_urdf_report_passes_the_report_checks(tmp_path: Path) -> None:
     assert doc["band_rule"]["scale"] == pytest.approx(eps / 0.04)
 
 
-@pytest.mark.slow  # the hardware set on one scenario (about a minute): CI runs it
 def test_the_hardware_report_passes_the_report_checks(tmp_path: Path) -> None:
+    """The hardware set on one scenario (about 25 s): its section and page one, through the report checks."""
     result = _run("--out", str(tmp_path), "--hardware", "--scenario", "wrist", "--no-recordings")
     assert result.exit_code == 0, result.output + repr(result.exception)
     report = (tmp_path / "report.md").read_text()
