@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import re
 
-__all__ = ["report_problems", "overstatements"]
+__all__ = ["overstatements", "report_problems"]
 
 _REPRS = (
     r"\{'[^']*': ",  # a dict

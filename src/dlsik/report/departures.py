@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from typing import Any
 
-__all__ = ["DEPARTURE", "page_one_departures", "departures_for", "orientation_departure"]
+__all__ = ["DEPARTURE", "departures_for", "orientation_departure", "page_one_departures"]
 
 DEPARTURE = "Departure from the paper:"
 
@@ -92,8 +92,10 @@ def departures_for(key: str, doc: dict[str, Any]) -> list[str]:
     texts: dict[str, list[str]] = {
         "P0": [
             _PATHS,
-            "the 'far above' factor is the project's (thresholds table); the speed limits are the arm's own "
-            "(its model or --qd-max), not the paper's",
+            (
+                "the 'far above' factor is the project's (thresholds table); the speed limits are the arm's own "
+                "(its model or --qd-max), not the paper's"
+            ),
         ],
         "C1": [
             oe + f"; the rows with orientation error {other} are "
