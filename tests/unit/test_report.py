@@ -424,9 +424,9 @@ def test_departures_follow_the_run_s_orientation_error() -> None:
     c1q, c1a = (" ".join(departures_for("C1", d)) for d in (quat, axis))
     assert "quaternion error (vector part of Q_d Q^-1), the project's default; CLIK at the paper's time fed " \
         "back the angle-axis error" in c1q
-    assert "the rows with orientation error angle-axis are not judged in the quick run" in c1q
+    assert "the conditions table's angle-axis rows are not judged in the quick run" in c1q
     assert "this run feeds back the angle-axis error, the form CLIK used at the paper's time" in c1a
-    assert "the rows with orientation error quaternion are judged beside them" in c1a
+    assert "the conditions table judges the quaternion rows as well" in c1a
     for key in ("P0", "C1", "C1-conditions", "C2", "C3", "C4", "rates", "hardware", "redundant"):
         flags = departures_for(key, quat)
         assert flags and all(d.startswith("Departure from the paper: ") and d.endswith(".") for d in flags), key

@@ -376,7 +376,7 @@ def test_quick_and_full_runs_give_the_same_verdicts(metrics: dict, tmp_path: Pat
     assert result.exit_code == 0, result.output
     text = (tmp_path / "report.md").read_text()
     assert report_problems(text) == [] and overstatements(text) == []  # the full report too ('1 points')
-    assert "angle-axis are judged beside them" in text  # C1's departure: the full run judges both forms
+    assert "judges the angle-axis rows as well" in text  # C1's departure: the full run judges both forms
     full = json.loads((tmp_path / "metrics.json").read_text())
     assert full["premise"]["P0"]["verdict"] == metrics["premise"]["P0"]["verdict"]
     for key, claim in metrics["claims"].items():

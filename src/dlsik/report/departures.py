@@ -98,8 +98,12 @@ def departures_for(key: str, doc: dict[str, Any]) -> list[str]:
             ),
         ],
         "C1": [
-            oe + f"; the rows with orientation error {other} are "
-            + ("not judged in the quick run (the full run judges them)" if quick else "judged beside them"),
+            oe
+            + (
+                f"; the conditions table's {other} rows are not judged in the quick run (the full run judges them)"
+                if quick
+                else f"; the conditions table judges the {other} rows as well"
+            ),
             _THRESHOLDS_C1,
             _PATHS,
         ],
