@@ -409,8 +409,39 @@ def test_the_hardware_section_renders_as_tables() -> None:
     )
     assert "| wrist | all, 4 ms | 62.5 | 0.65 | 10 | 5.5 | not evaluable |" in text
     assert "| shoulder | all, 4 ms | diverged: x |" in text
-    assert "None" not in text and "{" not in text
+    from report_checks import report_problems
+
+    assert "None" not in text and "{" not in text and report_problems(text) == []
+    assert "- Departure from the paper: the sample times, the command delay" in text  # flagged in place
     assert _hardware({}) == []
+
+
+def test_departures_follow_the_run_s_orientation_error() -> None:
+    from dlsik.report.departures import departures_for, page_one_departures
+
+    quat = {"parameters": {"orientation_error": "quaternion", "quick": True}}
+    axis = {"parameters": {"orientation_error": "angle-axis", "quick": False}}
+    c1q, c1a = (" ".join(departures_for("C1", d)) for d in (quat, axis))
+    assert "quaternion error (vector part of Q_d Q^-1), the project's default; CLIK at the paper's time fed " \
+        "back the angle-axis error" in c1q
+    assert "the conditions table's angle-axis rows are not judged in the quick run" in c1q
+    assert "this run feeds back the angle-axis error, the form CLIK used at the paper's time" in c1a
+    assert "the conditions table judges the quaternion rows as well" in c1a
+    for key in ("P0", "C1", "C1-conditions", "C2", "C3", "C4", "rates", "hardware", "redundant"):
+        flags = departures_for(key, quat)
+        assert flags and all(d.startswith("Departure from the paper: ") and d.endswith(".") for d in flags), key
+    assert "(the quick run judges the run's own form only)" in page_one_departures(quat)[1]
+    assert "quick run" not in page_one_departures(axis)[1]
+
+
+def test_report_checks_find_full_precision_and_overstatements() -> None:
+    from report_checks import overstatements, report_problems
+
+    assert report_problems("the band s_min < 0.0336025 is entered") == ["a number at full precision ('0.0336025')"]
+    assert report_problems("0.000594 mm, 1028.97 x limit, `--qd-max 0.1234567`\nVersions: numpy 2.4.6") == []
+    assert report_problems("for K in {25} of {25, 400}") == ["a Python repr ('{25}')"]
+    assert overstatements("`dlsik reproduce` reruns its experiments") != []
+    assert overstatements("a reconstruction, not a rerun, of `dlsik reproduce`; not reproduced") == []
 
 
 def test_sweep_findings_say_one_point_not_one_points() -> None:
@@ -431,3 +462,19 @@ def test_sweep_findings_say_one_point_not_one_points() -> None:
     text = "\n".join(sweep_findings(sweeps))
     assert "(1 point past the no-overshoot bound" in text and "(2 points past" in text
     assert report_problems(text) == []
+
+
+def test_a_limited_row_appears_only_where_it_differs() -> None:
+    from report_checks import report_problems
+
+    from dlsik.report.tables import paper_table
+
+    run = _method(peak_joint_speed_ratio=0.8, peak_position_error=5e-3)
+    saturated = _method(peak_joint_speed_ratio=1.0, peak_position_error=9e-2)
+    rows = paper_table({"pinv": run, "pinv-limited": dict(run), "weighted": run, "weighted-limited": saturated})
+    assert [r.split(" | ")[:3] for r in rows[2:]] == [
+        ["| pinv", "closed", "off"], ["| weighted", "closed", "off"], ["| weighted", "closed", "on"]
+    ]
+    assert report_problems("\n".join(rows)) == []
+    repeated = rows[:3] + [rows[2].replace("| off |", "| on |")]
+    assert report_problems("\n".join(repeated)) == ["a limits-on row that repeats its limits-off twin (pinv | closed | on)"]
