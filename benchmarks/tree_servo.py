@@ -2,10 +2,12 @@
 
 Usage: ``python benchmarks/tree_servo.py [--quick] [--json PATH | --no-json]``
 
-Robot: the dual-arm test URDF (tests/data/dual_panda.urdf: two Panda arms on a 2-joint torso,
-16 joints; its head joint, on neither hand's path, is made fixed in the copy all three read).
-Task: both hands (``left_panda_hand_tcp``, ``right_panda_hand_tcp``) track straight lines at
-once, position and orientation, with a posture task towards the start configuration, the
+Robots: the dual-arm test URDF (tests/data/dual_panda.urdf: two Panda arms on a 2-joint torso,
+16 joints; hands ``left_panda_hand_tcp``, ``right_panda_hand_tcp``) and, with
+example-robot-data, Baxter (baxter_description: both arms, 14 joints; hands ``left_gripper``,
+``right_gripper``, from the middle of the joint ranges). The joints on neither hand's path (a
+head, grippers' fingers) are made fixed, and visual and collision elements removed, in the copy
+of the URDF the peers read. Task: both hands track straight lines at once, position and orientation, with a posture task towards the start configuration, the
 URDF's position and velocity limits, dt = 1 ms:
 
 - dlsik: ``Clik(tree, gain=1/dt, tasks=[Posture()])``: the two hands' stacked frame tasks
@@ -45,6 +47,7 @@ from dlsik.bench.results import Results  # noqa: E402
 
 DUAL = Path(__file__).resolve().parents[1] / "tests" / "data" / "dual_panda.urdf"
 TIPS = ("left_panda_hand_tcp", "right_panda_hand_tcp")
+BAXTER = ("baxter_description/urdf/baxter.urdf", ("left_gripper", "right_gripper"))
 DT = 1e-3
 GAIN = 1.0 / DT
 ARM0 = [0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8]
@@ -54,15 +57,36 @@ LINES = {  # per hand: offset [m] (the right hand mirrored in y), duration [s]
 }
 
 
-def _peer_urdf() -> Path:
-    """The test URDF with the joints on neither hand's path made fixed (what dlsik's tree holds)."""
-    tree = ET.parse(DUAL)
-    for j in tree.getroot().iter("joint"):
-        if j.get("name") == "head_pan":
+def _peer_urdf(path: Path, robot: dlsik.Robot) -> Path:
+    """The URDF with the joints on neither hand's path made fixed (what dlsik's tree holds) and
+    no visual or collision elements (no meshes to find)."""
+    tree = ET.parse(path)
+    root = tree.getroot()
+    for j in root.iter("joint"):
+        if j.get("type") != "fixed" and j.get("name") not in robot.joint_names:
             j.set("type", "fixed")
-    out = Path(tempfile.mkdtemp(prefix="dlsik-tree-servo-")) / "dual_panda.urdf"
+    for link in root.iter("link"):
+        for tag in ("visual", "collision"):
+            for el in link.findall(tag):
+                link.remove(el)
+    out = Path(tempfile.mkdtemp(prefix="dlsik-tree-servo-")) / path.name
     tree.write(out)
     return out
+
+
+def _cases() -> list[tuple[str, dlsik.Robot, np.ndarray, Path]]:
+    """(name, tree, q0, URDF) of the robots measured: the dual Panda, Baxter where it installs."""
+    robot = dlsik.Robot.from_urdf(DUAL, tip=TIPS)
+    cases = [("dual_panda", robot, np.clip(np.array([0.0, 0.0, *ARM0, *ARM0]), robot.lower, robot.upper), DUAL)]
+    from dlsik.bench.data import erd_robots
+
+    erd = erd_robots()
+    if erd is not None and (erd / BAXTER[0]).is_file():
+        baxter = dlsik.Robot.from_urdf(erd / BAXTER[0], tip=BAXTER[1])
+        cases.append(("baxter", baxter, baxter.mid_configuration(), erd / BAXTER[0]))
+    else:
+        print("  baxter: skipped (example-robot-data not installed)")
+    return cases
 
 
 def _targets(robot: dlsik.Robot, q0: np.ndarray, line: str) -> tuple[np.ndarray, np.ndarray]:
@@ -110,7 +134,7 @@ def _pink_runner(urdf: Path, robot: dlsik.Robot):  # type: ignore[no-untyped-def
         qp = np.empty(model.nq)
         qp[perm] = q0
         conf = pink.Configuration(model, data, qp)
-        frames = [pink.FrameTask(t, position_cost=1.0, orientation_cost=1.0) for t in TIPS]
+        frames = [pink.FrameTask(t, position_cost=1.0, orientation_cost=1.0) for t in robot.tips]
         posture = pink.PostureTask(cost=1e-3)
         posture.set_target(qp.copy())
         Q = np.empty((poses.shape[0], q0.size))
@@ -149,7 +173,7 @@ def _mink_runner(urdf: Path, robot: dlsik.Robot):  # type: ignore[no-untyped-def
         qm = np.zeros(model.nq)
         qm[perm] = q0
         conf = mink.Configuration(model, qm)
-        frames = [mink.FrameTask(t, "body", position_cost=1.0, orientation_cost=1.0) for t in TIPS]
+        frames = [mink.FrameTask(t, "body", position_cost=1.0, orientation_cost=1.0) for t in robot.tips]
         posture = mink.PostureTask(model, cost=1e-3)
         posture.set_target(qm.copy())
         Q = np.empty((poses.shape[0], q0.size))
@@ -210,9 +234,17 @@ def main() -> None:
     repeats = 1 if args.quick else 5
     res = Results("tree_servo", quick=args.quick, dists=("dlsik", "numpy", "numba", "pin-pink", "mink", "daqp"))
     print(f"dlsik {dlsik.__version__}, {_cpu()}, load average {os.getloadavg()[0]:.2f} at the start")
-    robot = dlsik.Robot.from_urdf(DUAL, tip=TIPS)
-    q0 = np.clip(np.array([0.0, 0.0, *ARM0, *ARM0]), robot.lower, robot.upper)
-    urdf = _peer_urdf()
+    for case, robot, q0, path in _cases():
+        _run_case(case, robot, q0, path, args, repeats, res)
+    print(f"\nload average {os.getloadavg()[0]:.2f} at the end")
+    res.write(output_path(args, "tree_servo"))
+
+
+def _run_case(case: str, robot: dlsik.Robot, q0: np.ndarray, path: Path, args, repeats: int,  # type: ignore[no-untyped-def]
+              res: Results) -> None:
+    """Both lines on one robot, dlsik and the peers in the same run; the dual Panda's figures keep
+    their names (``feasible``, ``fast``), the others' are prefixed with the robot's."""
+    urdf = _peer_urdf(path, robot)
     runners: dict = {"dlsik": None}
     for peer, make in (("pink", lambda: _pink_runner(urdf, robot)), ("mink", lambda: _mink_runner(urdf, robot))):
         try:
@@ -221,9 +253,11 @@ def main() -> None:
             res.skip(f"{peer}: {e.name} not installed (the peers extra)")
             print(f"  {peer}: skipped ({e.name} not installed)")
     lines = ["feasible"] if args.quick else list(LINES)
+    prefix = "" if case == "dual_panda" else f"{case}."
     for line in lines:
         poses, twists = _targets(robot, q0, line)
-        print(f"\n{robot.name} ({robot.dof} joints, tips {', '.join(TIPS)}), line {line!r} ({poses.shape[0]} steps)")
+        print(f"\n{robot.name} ({robot.dof} joints, tips {', '.join(robot.tips)}), line {line!r} ({poses.shape[0]} "
+              f"steps), load average {os.getloadavg()[0]:.2f}")
         out = {}
         for peer, run in runners.items():
             fn = (lambda: _dlsik_run(robot, q0, poses, twists)) if run is None else (lambda r=run: r(q0, poses))
@@ -240,11 +274,10 @@ def main() -> None:
                 r_mean = out["dlsik"]["mean_us"] / out[peer]["mean_us"]
                 out[peer]["ratio_median"], out[peer]["ratio_mean"] = r_med, r_mean
                 print(f"  ratio dlsik/{peer}: median {r_med:.3f}, mean {r_mean:.3f} (target <= 0.1)")
-                res.check(f"{line}.{peer}.ratio_median", r_med, better="lower", unit="x",
-                          what=f"dlsik / {peer} median step, two hands + posture + limits, line {line}", peer=peer)
-        res.figures[line] = out
-    print(f"\nload average {os.getloadavg()[0]:.2f} at the end")
-    res.write(output_path(args, "tree_servo"))
+                res.check(f"{prefix}{line}.{peer}.ratio_median", r_med, better="lower", unit="x",
+                          what=f"dlsik / {peer} median step on {robot.name}, two hands + posture + limits, "
+                               f"line {line}", peer=peer)
+        res.figures[prefix + line] = out
 
 
 if __name__ == "__main__":

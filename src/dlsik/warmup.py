@@ -116,7 +116,9 @@ def _ik() -> None:
     dlsik.solve_ik_batch(robot, targets, timeout=10.0)
 
 
-_TREE = """<robot name="warmup_tree"><link name="base"/><link name="a"/><link name="l"/><link name="r"/>
+_TREE = """<robot name="warmup_tree"><link name="base"><collision><geometry><sphere radius="0.05"/></geometry></collision>
+</link><link name="a"/><link name="l"><collision><geometry><capsule radius="0.03" length="0.1"/></geometry></collision>
+</link><link name="r"><collision><geometry><box size="0.05 0.05 0.1"/></geometry></collision></link>
 <joint name="j0" type="revolute"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/>
 <limit lower="-2" upper="2" velocity="1"/></joint>
 <joint name="jl" type="revolute"><parent link="a"/><child link="l"/><origin xyz="0 0.2 0.3"/><axis xyz="0 1 0"/>
@@ -143,6 +145,12 @@ def _trees() -> None:
     dlsik.solve_ik_batch(robot, {"l": T[None, 0, :3, 3]}, timeout=10.0)
     clik = dlsik.Clik(robot, tasks=[dlsik.tasks.Frame("a"), dlsik.tasks.Posture()])  # the tree servo step
     clik.step(q, {"l": T[0], "r": T[1]}, {"l": np.zeros(6), "r": np.zeros(6)})
+    from dlsik import geometry as g  # the tree's collision kernels (its pairs, the scene, batches)
+
+    scene = dlsik.Scene({"ball": g.Sphere([0, 0, 1], 0.1), "table": g.Plane([0, 0, -0.1], [0, 0, 1])})
+    robot.distances(q)
+    robot.distances(q, scene)
+    robot.distances(Q, scene)
 
 
 def _clik() -> None:

@@ -267,3 +267,26 @@ class _Plain:
 
     def reset(self) -> None:
         pass
+
+
+def test_the_stacked_tasks_shortcut_steps_as_the_eigen_path(dual: dlsik.Robot) -> None:
+    """The shortcut of a main task of 12 rows (Cholesky solves, loose eigenvalues, the null space
+    by QR) gives the commands of the eigen-decomposition path (taken with unit task weights) to
+    rounding, with joints saturating (SNS iterations) and a posture in the null space."""
+    q0 = _q0(dual)
+    T = dual.fk(q0)
+    goal = [{LEFT: _shift(T[0], (0.3, 0.2, -0.2)), RIGHT: _shift(T[1], (0.3, -0.2, -0.2))},
+            {LEFT: np.zeros(6), RIGHT: np.zeros(6)}]
+    stack = [tasks.Posture(q_rest=np.zeros(dual.dof), gain=5.0)]
+    short = dlsik.Clik(dual, gain=100.0, tasks=stack)
+    eigen = dlsik.Clik(dual, gain=100.0, tasks=stack, weights=np.ones(6))
+    q = q0.copy()
+    saturated = 0
+    for _ in range(40):
+        a, b = short.step(q, *goal), eigen.step(q, *goal)
+        np.testing.assert_allclose(a.dq, b.dq, rtol=0, atol=1e-9 * np.abs(b.dq).max())
+        np.testing.assert_allclose(a.lam2_levels, b.lam2_levels, rtol=1e-9, atol=1e-12)
+        assert a.solve.sigma_est[0] == pytest.approx(b.solve.sigma_est[0], rel=1e-12)
+        saturated += int(a.saturated.any())
+        q = q + DT * b.dq
+    assert saturated > 10  # the SNS iterations after the first were exercised

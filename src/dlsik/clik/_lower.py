@@ -23,6 +23,7 @@ from dlsik.clik._layout import (BOUND_TOL, G_P0, G_P1, R_DAMPING, R_M, S_WOFF, f
 from dlsik.clik._levels import build_level
 from dlsik.clik._null import complement, drop_joint, reduce_basis
 from dlsik.clik._sns import gram_rows, jacobi_eig, kth_largest, level_gains, scale_factor
+from dlsik.clik._tree_fast import qr_null
 
 __all__ = ["lower_levels"]
 
@@ -55,17 +56,20 @@ def _level_eig(Jl: FloatArray, m: int, Z: FloatArray, r: int, n: int, Bz: FloatA
 def _chain(lev: int, free: FloatArray, J0: FloatArray, ci: IntArray, cfg: FloatArray, st: FloatArray,
            M: int, n: int, A: FloatArray, G: FloatArray, B: FloatArray, Q0: FloatArray, ev0: FloatArray,
            W: FloatArray, Z: FloatArray, Z2: FloatArray, t: FloatArray, Bz: FloatArray, C: FloatArray,
-           V: FloatArray, evc: FloatArray, Bs: FloatArray, m0: int) -> int:
+           V: FloatArray, evc: FloatArray, Bs: FloatArray, m0: int, short: bool, g: FloatArray,
+           y: FloatArray, srt: FloatArray) -> int:
     """Basis Z of the null space of the main task (J0: m0 rows) and of levels 1..lev-1 on the
-    free joints."""
+    free joints (``short``: by the QR of :func:`dlsik.clik._tree_fast.qr_null` when it can)."""
     woff = ci[S_WOFF]
     if woff > 0:  # the null space of the task rows that count (weights > 0), unweighted
         masked_weighted(J0, free, cfg, woff, n, False, A, m0)
     else:
         masked(J0, free, m0, n, A)
-    tr = gram_rows(A, m0, n, G)
-    jacobi_eig(G, Q0, ev0, B, m0, True)
-    r = complement(A, Q0, ev0, tr, m0, n, free, W, Z, t, Z2)
+    r = qr_null(A, free, m0, n, W, Z, t, srt, g, y) if short else -1
+    if r < 0:
+        tr = gram_rows(A, m0, n, G)
+        jacobi_eig(G, Q0, ev0, B, m0, True)
+        r = complement(A, Q0, ev0, tr, m0, n, free, W, Z, t, Z2)
     for h in range(1, lev):
         if r == 0:
             break
@@ -81,11 +85,13 @@ def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray
                  ci: IntArray, cfg: FloatArray, st: FloatArray, L: int, M: int, n: int, A: FloatArray,
                  G: FloatArray, B: FloatArray, Q0: FloatArray, ev0: FloatArray, grad: FloatArray, dz: FloatArray,
                  dzb: FloatArray, lam2s: FloatArray, scales: FloatArray, sigmas: FloatArray, cur: float,
-                 m0: int) -> int:
+                 m0: int, short: bool = False) -> int:
     """Levels 1..L-1, each in the null space of those above (Chiaverini 1997, damped). A joint a
     level would push past a bound is held (left out of that level's and the lower levels' free
     set) and the level's contribution is scaled to stay within the bounds. Returns 0, or the
-    first level whose solve is not finite (finite input that overflows: |J_i|, v_i too large)."""
+    first level whose solve is not finite (finite input that overflows: |J_i|, v_i too large).
+    ``short`` (a main task of more than 6 rows, :mod:`dlsik.clik._tree_fast`): the main task's
+    null space by QR where its full rank is proved (Q0 may then hold loose eigenvectors)."""
     w = lower_blocks(st, n, L, M, m0)
     Z = w.Z
     Z2 = w.Z2
@@ -102,9 +108,14 @@ def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray
     srt = w.srt
     res = w.res
     if cur >= 0.0:
-        r = complement(A, Q0, ev0, cur, m0, n, free, W, Z, t, Z2)
+        r = qr_null(A, free, m0, n, W, Z, t, srt, g, y) if short else -1
+        if r < 0:
+            if short:  # Q0 may hold the loose vectors of the shortcut: exact ones
+                jacobi_eig(G, Q0, ev0, B, m0, True)
+            r = complement(A, Q0, ev0, cur, m0, n, free, W, Z, t, Z2)
     else:
-        r = _chain(1, free, J0, ci, cfg, st, M, n, A, G, B, Q0, ev0, W, Z, Z2, t, Bz, C, V, evc, Bs, m0)
+        r = _chain(1, free, J0, ci, cfg, st, M, n, A, G, B, Q0, ev0, W, Z, Z2, t, Bz, C, V, evc, Bs, m0, short,
+                   g, y, srt)
     for lev in range(1, L):
         irow = int_row(lev)
         frow = float_row(lev, n)

@@ -28,8 +28,13 @@ from dlsik.clik._layout import (BOUND_TOL, C_BETA2, C_DT, C_H, C_MARGIN, C_P0, C
 from dlsik.clik._levels import main_sigma_grad
 from dlsik.clik._lower import lower_levels
 from dlsik.clik._collide import collision_rows
+from dlsik.clik._sns import RANK_RTOL
 from dlsik.clik._rows import clear_rows, escape_step, project_rows, row_scale, row_value, rows_dz_scale
-from dlsik.clik._sns import apply_inverse, gram_rows, jacobi_eig, kth_largest, level_gains
+from dlsik.clik._sns import apply_inverse, gram_rows, jacobi_eig, jacobi_eig_tol, kth_largest, level_gains
+from dlsik.clik._tree_fast import EIG_LOOSE, chol_apply, chol_factor, chol_inv_frob2
+from dlsik.clik._levels import SINGULARITY
+from dlsik.clik._layout import R_KIND, int_row
+from dlsik.damping import MANIPULABILITY, SIGMA_BAND, VELOCITY_BOUND, schedule_lam2
 from dlsik.singular._views import view1, view2
 
 __all__ = ["servo_step", "tree_servo_step", "ACC_SHARE"]
@@ -266,12 +271,22 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
         nr = ci[S_NRUSE]
     na = 0  # rows held at a bound
     na_best = 0
+    # a main task of more than 6 rows (a tree's stacked tips), isotropic damping, no weights and no
+    # constraint rows: loose eigenvalues for the schedule, the solve by Cholesky (_tree_fast)
+    short = m0 > 6 and not weighted and not filt and kind != MANIPULABILITY and R == 0
+    if short and L > 1:  # the SingularityAvoidance gradient reads the eigenvectors: exact ones
+        for lev in range(1, L):
+            short = short and ci[int_row(lev) + R_KIND] != SINGULARITY
+    chol = False
     Q0 = iteration_q(st, 0, n, L, M, m0)
     best = -1.0
     best_it = -1
     tr = 0.0
     lam2b = 0.0
     iters = 0
+    # the smallest singular value from which the schedule's lam^2 no longer depends on it
+    s_free = p0 if kind == SIGMA_BAND else (vn / p0 if kind == VELOCITY_BOUND else 0.0)
+    lam2_free = schedule_lam2(kind, p0, p1, math.inf, vn, 0.0)
     for it in range(n + 1):
         iters = it + 1
         nf = masked_weighted(J, free, cfg, woff, n, True, A, m0) if weighted else masked(J, free, m0, n, A)
@@ -281,17 +296,44 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
             base = rb.dqs
         tr = gram_rows(A, m0, n, G)
         Q0 = iteration_q(st, it, n, L, M, m0)
-        jacobi_eig(G, Q0, ev0, B, m0, flags[it] != 0)
-        flags[it] = 1
-        sigma = kth_largest(ev0, m0, min(m_act, nf), srt)
-        if it == 0:
-            info[O_SIGMA] = sigma
-            if L > 1:
-                _gradient(J, Q0, ev0, weighted, ci, st, L, M, n, flags, sb, m0)
-        lam2 = level_gains(ev0, m0, tr, sigma, kind, p0, p1, vn, filt, beta2, gains)
+        chol = False
+        skip = False
+        if short and it > 0 and nf >= m0 and m_act == m0 and chol_factor(G, 0.0, m0, B):
+            lb = 1.0 / chol_inv_frob2(B, m0, y)  # lambda_min >= lb
+            skip = lb > 1e3 * (RANK_RTOL * tr + 1e-300) and math.sqrt(lb) >= s_free
+        if skip:  # full rank, sigma >= s_free: lam^2 is the schedule's far value; no eigenvalues
+            lam2 = lam2_free
+            chol = lam2 == 0.0 or chol_factor(G, lam2, m0, B)
+            skip = chol
+        if not skip and short:
+            jacobi_eig_tol(G, Q0, ev0, B, m0, flags[it] != 0, EIG_LOOSE)
+            chol = nf >= m0 and m_act == m0
+            for i in range(m0):  # full rank, with a margin over complement's rank test
+                chol = chol and ev0[i] > 1e3 * (RANK_RTOL * tr + 1e-300)
+            if not chol:  # the eigenvectors decide: exact ones
+                jacobi_eig(G, Q0, ev0, B, m0, True)
+        elif not skip:
+            jacobi_eig(G, Q0, ev0, B, m0, flags[it] != 0)
+        if not skip:
+            flags[it] = 1
+            sigma = kth_largest(ev0, m0, min(m_act, nf), srt)
+            if it == 0:
+                info[O_SIGMA] = sigma
+                if L > 1:
+                    _gradient(J, Q0, ev0, weighted, ci, st, L, M, n, flags, sb, m0)
+            lam2 = level_gains(ev0, m0, tr, sigma, kind, p0, p1, vn, filt, beta2, gains)
+        if chol and not skip:  # B (Jacobi's scratch) holds the factor of A A^T + lam^2 I
+            chol = chol_factor(G, lam2, m0, B)
+            if not chol:  # pragma: no cover - a positive definite G + lam^2 I factors
+                jacobi_eig(G, Q0, ev0, B, m0, True)
+                sigma = kth_largest(ev0, m0, min(m_act, nf), srt)
+                lam2 = level_gains(ev0, m0, tr, sigma, kind, p0, p1, vn, filt, beta2, gains)
         for i in range(m0):  # the (weighted) twist W v
             r[i] = v[i] * cfg[woff + i] if weighted else v[i]
-        apply_inverse(A, Q0, gains, r, m0, n, y, a)
+        if chol:
+            chol_apply(A, B, r, m0, n, y, a)
+        else:
+            apply_inverse(A, Q0, gains, r, m0, n, y, a)
         if it == 0:
             for j in range(n):
                 b[j] = 0.0
@@ -301,7 +343,10 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
                 for j in range(n):
                     acc += J[i, j] * base[j]
                 r[i] = acc * cfg[woff + i] if weighted else acc
-            apply_inverse(A, Q0, gains, r, m0, n, y, c)
+            if chol:
+                chol_apply(A, B, r, m0, n, y, c)
+            else:
+                apply_inverse(A, Q0, gains, r, m0, n, y, c)
         if weighted:  # dq = Wq^+ dq_t
             for j in range(n):
                 a[j] *= cfg[woff + m0 + j]
@@ -361,7 +406,7 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
             llo, lhi = b, c
             _lower_box(dq, lo, hi, cfg, n, llo, lhi)
         bad = lower_levels(q, J, dq, freeb, llo, lhi, ci, cfg, st, L, M, n, A, G, B, Qb, ev0, sb.grad, sb.dz,
-                           sb.dzb, res.lam2, res.scale, res.sigma, cur, m0)
+                           sb.dzb, res.lam2, res.scale, res.sigma, cur, m0, short)
         if bad > 0:
             return RANGE_LEVEL + bad - 1
         if nr > 0:  # the lower levels' share, scaled so that no row is passed (the main task keeps)

@@ -14,7 +14,7 @@ import numba as nb
 from dlsik._typing import FloatArray
 from dlsik.damping import MANIPULABILITY, schedule_lam2
 
-__all__ = ["jacobi_eig", "gram_rows", "kth_largest", "level_gains", "apply_inverse", "scale_factor"]
+__all__ = ["jacobi_eig", "jacobi_eig_tol", "gram_rows", "kth_largest", "level_gains", "apply_inverse", "scale_factor"]
 
 # off-diagonal mass, relative to the Frobenius norm, at which the Jacobi sweeps stop
 EIG_RTOL = 1e-13
@@ -30,6 +30,13 @@ def jacobi_eig(G: FloatArray, Q: FloatArray, ev: FloatArray, B: FloatArray, m: i
     ``warm``: start from the Q given (the last cycle's vectors: one or two sweeps suffice),
     else from I. ev is not sorted; Q's columns follow it. B (m, m) is scratch.
     """
+    jacobi_eig_tol(G, Q, ev, B, m, warm, EIG_RTOL)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def jacobi_eig_tol(G: FloatArray, Q: FloatArray, ev: FloatArray, B: FloatArray, m: int, warm: bool,
+                   rtol: float) -> None:
+    """:func:`jacobi_eig`, the sweeps stopping at the off-diagonal mass ``rtol`` (relative)."""
     if not warm:
         for i in range(m):
             for j in range(m):
@@ -55,7 +62,7 @@ def jacobi_eig(G: FloatArray, Q: FloatArray, ev: FloatArray, B: FloatArray, m: i
             tot += B[i, i] * B[i, i]
             for j in range(i + 1, m):
                 off += B[i, j] * B[i, j]
-        if off <= EIG_RTOL * EIG_RTOL * (tot + 2.0 * off) or not off > 0.0:
+        if off <= rtol * rtol * (tot + 2.0 * off) or not off > 0.0:
             break
         for p in range(m - 1):
             for r in range(p + 1, m):

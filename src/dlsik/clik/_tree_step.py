@@ -46,7 +46,7 @@ class TreeFrames:
     """The frame slots, target buffers and kernel state of one tree Clik."""
 
     __slots__ = ("clik", "plan", "P", "jtype", "ws", "T", "V", "index", "k", "capture", "_pending", "direct", "qshape", "tips_shape",
-                 "twists_shape")
+                 "twists_shape", "_args", "_cut", "_sv")
 
     def __init__(self, clik: Any, priority: Any, collision: Any) -> None:
         from dlsik.clik.servo import Servo
@@ -92,7 +92,11 @@ class TreeFrames:
         self.tips_shape = (self.k, 4, 4)
         self.twists_shape = (self.k, 6)
         self.direct = self.k == K  # no Frame task: a step's stacked arrays are passed as they are
-        clik._servo = Servo(tree, clik._inverse, clik._limits, clik._tasks, clik._dt, plan=plan)
+        clik._servo = sv = Servo(tree, clik._inverse, clik._limits, clik._tasks, clik._dt, plan=plan)
+        self._sv = sv
+        self._args = (sv.ci, sv.cfg, sv.st, sv.out)
+        # the raw result's length and where its parts are: dq (n), e (ne), info, per-level blocks
+        self._cut = (3 * n + sv.ne + 4 + 3 * sv.L, n, n + sv.ne, n + sv.ne + 1, n + sv.ne + 4)
         clik._collision = None
         clik._F, clik._jtype = self.P, self.jtype
         clik._qshape = self.qshape
@@ -136,8 +140,7 @@ class TreeFrames:
     def step(self, q: Any, pose_des: Any, twist_des: Any) -> ClikStep:
         if not (q.__class__ is _ND and q.shape == self.qshape and q.dtype is _F64 and q.flags.carray):
             q = np.array(check_array(q, "q", [self.qshape], finite=False), order="C")
-        clik = self.clik
-        lock = clik._lock
+        lock = self.clik._lock
         if not lock.acquire(False):
             raise ConcurrentUseError("Clik.step: called from two threads at once; a Clik holds one run's state "
                                      "(warm starts, the previous dq, the inverse's memory), use one Clik per thread")
@@ -152,29 +155,22 @@ class TreeFrames:
                 T, V = self.T, self.V
             if self._pending:
                 self._capture(q)
-            sv = clik._servo
+            sv = self._sv
             if sv.customs:
                 sv.write_customs(q)
-            status = tree_servo_step(self.P, self.jtype, q, T, V, self.ws, sv.ci, sv.cfg, sv.st, sv.out)
+            ci, cfg, st, out = self._args
+            status = tree_servo_step(self.P, self.jtype, q, T, V, self.ws, ci, cfg, st, out)
             if status:
                 self._raise(status, q, T, V)
         finally:
             lock.release()
-        n, ne = sv.n, sv.ne
-        raw = sv.out[: 3 * n + ne + 4 + 3 * sv.L].copy()
+        size, n, e_end, sig, lam = self._cut
+        raw = out[:size].copy()
         dq = raw[:n]
         res = _new(DlsStep)
-        rd = res.__dict__
-        rd["dq"] = dq
-        rd["lam2"] = raw[n + ne + 4]
-        rd["sigma_est"] = raw[n + ne + 1 : n + ne + 2]
+        res.__dict__.update(dq=dq, lam2=raw[lam], sigma_est=raw[sig : sig + 1])
         step = _new(ClikStep)
-        d = step.__dict__
-        d["dq"] = dq
-        d["error"] = raw[n : n + ne]
-        d["solve"] = res
-        d["raw"] = raw
-        d["frames"] = self.plan.slots
+        step.__dict__.update(dq=dq, error=raw[n:e_end], solve=res, raw=raw, frames=self.plan.slots)
         return step
 
     def _capture(self, q: FloatArray) -> None:
