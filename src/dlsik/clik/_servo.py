@@ -30,8 +30,8 @@ from dlsik.clik._lower import lower_levels
 from dlsik.clik._collide import collision_rows
 from dlsik.clik._sns import RANK_RTOL
 from dlsik.clik._rows import clear_rows, escape_step, project_rows, row_scale, row_value, rows_dz_scale
-from dlsik.clik._sns import apply_inverse, gram_rows, jacobi_eig, jacobi_eig_tol, kth_largest, level_gains
-from dlsik.clik._tree_fast import EIG_LOOSE, chol_apply, chol_factor, chol_inv_frob2
+from dlsik.clik._sns import apply_inverse, gram_rows, jacobi_eig, kth_largest, level_gains
+from dlsik.clik._tree_fast import chol_apply, chol_factor, chol_inv_frob2, jacobi_loose
 from dlsik.clik._levels import SINGULARITY
 from dlsik.clik._layout import R_KIND, int_row
 from dlsik.damping import MANIPULABILITY, SIGMA_BAND, VELOCITY_BOUND, schedule_lam2
@@ -306,7 +306,7 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
             chol = lam2 == 0.0 or chol_factor(G, lam2, m0, B)
             skip = chol
         if not skip and short:
-            jacobi_eig_tol(G, Q0, ev0, B, m0, flags[it] != 0, EIG_LOOSE)
+            jacobi_loose(G, Q0, ev0, B, m0, flags[it] != 0)
             chol = nf >= m0 and m_act == m0
             for i in range(m0):  # full rank, with a margin over complement's rank test
                 chol = chol and ev0[i] > 1e3 * (RANK_RTOL * tr + 1e-300)

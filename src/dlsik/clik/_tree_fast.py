@@ -7,7 +7,8 @@ an isotropic damping (every direction damped by the same lam^2) and a Gram matri
 the solve does not need the eigenvectors, only the smallest eigenvalue (for the schedule):
 
 - the Jacobi sweeps stop at a looser off-diagonal mass (:data:`EIG_LOOSE`): the eigenvalues
-  are then exact to the square of it (second order), which is all the schedule reads;
+  are then exact to the square of it (second order), which is all the schedule reads; and
+  they skip the rotations of entries too small to matter (:func:`jacobi_loose`);
 - the damped solve ``x = A^T (A A^T + lam^2 I)^-1 r`` takes the Cholesky factor of
   ``A A^T + lam^2 I`` (:func:`chol_factor`, :func:`chol_apply`), exact to rounding whatever the
   accuracy of the eigenvectors;
@@ -32,9 +33,9 @@ import math
 import numba as nb
 
 from dlsik._typing import FloatArray
-from dlsik.clik._sns import RANK_RTOL
+from dlsik.clik._sns import EIG_MAX_SWEEPS, RANK_RTOL, _orthonormalise, _qt_times, _rotate
 
-__all__ = ["EIG_LOOSE", "chol_factor", "chol_apply", "chol_inv_frob2", "qr_null"]
+__all__ = ["EIG_LOOSE", "jacobi_loose", "chol_factor", "chol_apply", "chol_inv_frob2", "qr_null"]
 
 # off-diagonal mass, relative to the Frobenius norm, at which the Jacobi sweeps of the shortcut stop
 EIG_LOOSE = 1e-7
@@ -167,3 +168,46 @@ def chol_inv_frob2(Lf: FloatArray, m: int, x: FloatArray) -> float:
             x[i] = acc / Lf[i, i]
             tot += x[i] * x[i]
     return tot
+
+
+@nb.njit(cache=True, error_model="numpy")
+def jacobi_loose(G: FloatArray, Q: FloatArray, ev: FloatArray, B: FloatArray, m: int, warm: bool) -> None:
+    """:func:`dlsik.clik._sns.jacobi_eig` stopping at the off-diagonal mass EIG_LOOSE, as a
+    threshold Jacobi: a rotation whose entry b_pr has b_pr^2 <= EIG_LOOSE^2 |diag B|^2 / m^2 is
+    skipped (all of them together stay below the stopping mass), so that a warm start whose
+    off-diagonal mass sits in a few pairs (near-equal eigenvalues) rotates only those."""
+    if not warm:
+        for i in range(m):
+            for j in range(m):
+                Q[i, j] = 1.0 if i == j else 0.0
+    else:
+        _orthonormalise(Q, m)
+    for i in range(m):  # B = Q^T (G Q)
+        for j in range(m):
+            acc = 0.0
+            for k in range(m):
+                acc += G[i, k] * Q[k, j]
+            B[i, j] = acc
+    _qt_times(Q, B, ev, m)
+    for i in range(m):  # symmetric to rounding
+        for j in range(i + 1, m):
+            x = 0.5 * (B[i, j] + B[j, i])
+            B[i, j] = x
+            B[j, i] = x
+    rtol2 = EIG_LOOSE * EIG_LOOSE
+    for _ in range(EIG_MAX_SWEEPS):
+        off = 0.0
+        tot = 0.0
+        for i in range(m):
+            tot += B[i, i] * B[i, i]
+            for j in range(i + 1, m):
+                off += B[i, j] * B[i, j]
+        if off <= rtol2 * (tot + 2.0 * off) or not off > 0.0:
+            break
+        thr = rtol2 * tot / (m * m)
+        for p in range(m - 1):
+            for r in range(p + 1, m):
+                if B[p, r] * B[p, r] > thr:
+                    _rotate(B, Q, p, r, m)
+    for i in range(m):
+        ev[i] = B[i, i]
