@@ -35,7 +35,7 @@ import numba as nb
 from dlsik._typing import FloatArray
 from dlsik.clik._sns import EIG_MAX_SWEEPS, RANK_RTOL, _orthonormalise, _qt_times, _rotate
 
-__all__ = ["EIG_LOOSE", "jacobi_loose", "chol_factor", "chol_apply", "chol_inv_frob2", "qr_null"]
+__all__ = ["EIG_LOOSE", "chol_apply", "chol_factor", "chol_inv_frob2", "jacobi_loose", "qr_null"]
 
 # off-diagonal mass, relative to the Frobenius norm, at which the Jacobi sweeps of the shortcut stop
 EIG_LOOSE = 1e-7
