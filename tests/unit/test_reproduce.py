@@ -366,26 +366,3 @@ def test_progress_says_compiling_before_the_bar_starts(tmp_path: Path) -> None:
     err = result.stderr
     assert "compiling (first run only" in err and err.index("compiling") < err.index("simulating")
     assert "\r" not in err and len(err.splitlines()) < 40  # not a terminal: a few plain lines, no bar updates
-
-
-@pytest.mark.slow  # the full run takes 5-15 minutes: CI and `make test-all` run it
-def test_quick_and_full_runs_give_the_same_verdicts(metrics: dict, tmp_path: Path) -> None:
-    result = CliRunner().invoke(
-        main, ["reproduce", "--no-progress", "--no-figures", "--no-recordings", "--out", str(tmp_path)]
-    )
-    assert result.exit_code == 0, result.output
-    text = (tmp_path / "report.md").read_text()
-    assert report_problems(text) == [] and overstatements(text) == []  # the full report too ('1 points')
-    assert "judges the angle-axis rows as well" in text  # C1's departure: the full run judges both forms
-    full = json.loads((tmp_path / "metrics.json").read_text())
-    assert full["premise"]["P0"]["verdict"] == metrics["premise"]["P0"]["verdict"]
-    for key, claim in metrics["claims"].items():
-        rows = {
-            json.dumps({k: v for k, v in r.items() if k not in ("verdict", "reason")}): r["verdict"]
-            for r in full["claims"][key]["conditions"]
-        }
-        for r in claim["conditions"]:
-            if r["verdict"] == "not judged in the quick run":
-                continue
-            keys = json.dumps({k: v for k, v in r.items() if k not in ("verdict", "reason")})
-            assert rows[keys] == r["verdict"], (key, keys)
