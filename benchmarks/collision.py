@@ -66,6 +66,11 @@ TOL = 1e-5
 CPP_PEERS = ("placo", "embodik")
 CPP_SCRIPT = Path(__file__).resolve().parent / "_collision_cpp.py"
 SHARE = "cmeel.prefix/share"
+# each URDF's SRDF (beside it, as MoveIt users load them) removes the pairs it disables: with the
+# fitted mesh model, the Panda's link 5 and link 7 stay 4 to 5 mm apart whatever q (its SRDF
+# disables them), so without it every start would lie inside min_distance
+SRDF = {"panda": "example-robot-data/robots/panda_description/srdf/panda.srdf",
+        "ur5": "example-robot-data/robots/ur_description/srdf/ur5.srdf"}
 ARMS = {  # URDF under SHARE, base, tip, start, line [m], duration [s], table height [m]
     "panda": ("example-robot-data/robots/panda_description/urdf/panda.urdf", "panda_link0", "panda_hand",
               [0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8], [0.3, 0.0, 0.0], 1.0, 0.0),
@@ -83,7 +88,7 @@ class Arm:
                  table: float) -> None:
         self.name, self.base, self.tip = name, base, tip
         self.source, self.share = _find(rel)
-        self.robot = dlsik.Robot.from_urdf(self.source, base=base, tip=tip)
+        self.robot = dlsik.Robot.from_urdf(self.source, base=base, tip=tip, srdf=self.share / SRDF[name])
         self.urdf = clean_urdf(self.source, base=base, tip=tip)
         self.q0 = np.asarray(q0, dtype=np.float64)
         self.line = np.asarray(line, dtype=np.float64)
