@@ -31,7 +31,20 @@ def small_recording(samples: int = N, joints: int = n) -> Recording:
         task_scale=np.ones(samples), saturated=np.zeros((samples, joints), dtype=bool),
         lam2_levels=rng.random((samples, 2)), level_scale=np.ones((samples, 2)),
         limit_conflict=np.zeros((samples, joints), dtype=bool),
+        obstacle_names=("ball", "table"), obstacle_kinds=np.tile([0, 3], (samples, 1)),
+        obstacle_rows=_obstacle_rows(samples),
     )
+
+
+def _obstacle_rows(samples: int) -> np.ndarray:
+    """A ball moving along x and a table plane z >= 0, per sample, in the kernels' layout."""
+    from dlsik.geometry import Plane, Sphere
+
+    rows = np.zeros((samples, 2, 16))
+    rows[:, 0] = Sphere([0.4, 0.0, 0.3], 0.05).encode()[1]
+    rows[:, 0, [0, 3]] += 0.01 * np.arange(samples)[:, None]  # the centre is stored as both ends a and b
+    rows[:, 1] = Plane([0.0, 0.0, 0.0], [0.0, 0.0, 1.0]).encode()[1]
+    return rows
 
 
 def members(path: Path) -> dict[str, bytes]:

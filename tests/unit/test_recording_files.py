@@ -75,6 +75,28 @@ def test_a_recording_without_the_optional_fields_round_trips(tmp_path: Path) -> 
     assert back.pose_des is None and back.saturated is None and back.lam2_levels is None
 
 
+def test_the_obstacles_as_they_stood_round_trip_and_rebuild_a_scene(tmp_path: Path) -> None:
+    rec = small_recording()
+    back = Recording.load(rec.save(tmp_path / "scene"))
+    assert back.obstacle_names == ("ball", "table") and back.obstacle_kinds.dtype == np.int64
+    np.testing.assert_array_equal(back.obstacle_rows, rec.obstacle_rows)
+    assert back.scenes_change()
+    at = back.scene_at(3)
+    assert at.names == ("ball", "table")
+    np.testing.assert_allclose(at.shape("ball").center, [0.43, 0.0, 0.3])
+    np.testing.assert_allclose(back.scene_at(-1).shape("ball").center, [0.46, 0.0, 0.3])
+    with pytest.raises(InputError, match=r"k: expected a sample index in 0\.\.6 \(or -7\.\.-1\), got 7"):
+        back.scene_at(7)
+
+
+def test_a_run_without_obstacles_is_written_without_their_fields(tmp_path: Path) -> None:
+    rec = dataclasses.replace(small_recording(), obstacle_names=(), obstacle_kinds=None, obstacle_rows=None)
+    path = rec.save(tmp_path / "plain")
+    assert not any(name.startswith("obstacle") for name in members(path))
+    back = Recording.load(path)
+    assert back.scene_at(0) is None and not back.scenes_change()
+
+
 # ---- save refuses what load would refuse (issue 22, item 12) ------------------------------------
 
 @pytest.mark.parametrize(("change", "error", "message"), [
@@ -92,6 +114,15 @@ def test_a_recording_without_the_optional_fields_round_trips(tmp_path: Path) -> 
     ({"t": np.full(N, np.nan)}, NonFiniteError, r"recording: t: expected finite times \[s\], got NaN or inf at sample 0"),
     ({"velocity_limits": np.zeros(3)}, InputError, r"recording: velocity_limits: expected speeds > 0"),
     ({"orientation_mode": "euler"}, InputError, r"recording: orientation_mode: expected one of quaternion, angle-axis"),
+    ({"obstacle_names": ("ball",)}, ShapeError,
+     r"recording: obstacle_names: expected 2 names \(one per column of obstacle_kinds\), got 1"),
+    ({"obstacle_kinds": np.tile([0, 7], (N, 1))}, InputError,
+     r"recording: obstacle_kinds: expected shape codes 0\.\.3 \(sphere, capsule, box, plane\), got \[0, 7\]"),
+    ({"obstacle_rows": np.full((N, 2, 16), np.inf)}, NonFiniteError,
+     r"recording: obstacle_rows: expected finite shapes \[m\], got NaN or inf"),
+    ({"obstacle_rows": None}, InputError, r"recording: obstacle_kinds and obstacle_rows: expected both or neither"),
+    ({"obstacle_rows": np.zeros((N, 3, 16))}, ShapeError,
+     r"recording: obstacle_rows: expected shape \(N, M, 16\) with N = 7 as in t, M = 2 as in obstacle_kinds"),
 ])
 def test_save_refuses_an_inconsistent_recording(tmp_path: Path, change: dict, error: type, message: str) -> None:
     with pytest.raises(error, match=message):
@@ -161,9 +192,9 @@ def test_a_header_that_asks_for_22_gib_is_refused_before_allocating(good: Path, 
 
 
 def test_a_recording_larger_than_max_bytes_is_refused_before_reading(tmp_path: Path) -> None:
-    big = small_recording(samples=40_000)  # 40,000 samples x 3 joints: about 10 MB as float64
+    big = small_recording(samples=40_000)  # 40,000 samples x 3 joints and 2 obstacles: about 20 MB as float64
     path = big.save(tmp_path / "big")
-    with pytest.raises(InputError, match=r"big\.npz': the recording would take 0\.01 GiB in memory, more than "
+    with pytest.raises(InputError, match=r"big\.npz': the recording would take 0\.02 GiB in memory, more than "
                                          r"max_bytes = 0\.00 GiB; pass a larger max_bytes"):
         Recording.load(path, max_bytes=2**20)
     assert len(Recording.load(path)) == 40_000

@@ -149,3 +149,54 @@ def test_bad_settings_raise_naming_the_argument(kwargs: dict, match: str) -> Non
 def test_a_collision_that_is_not_a_collision_object_is_refused(panda: dlsik.Robot) -> None:
     with pytest.raises(InputError, match="collision: expected a dlsik.Collision or None, got float"):
         dlsik.Clik(panda, collision=0.01)
+
+
+def test_a_run_keeps_its_obstacles_as_they_stood_at_each_sample(panda: dlsik.Robot) -> None:
+    """scene_motion moves the ball before each step; the recording holds the ball where it stood, and
+    the step saw it there (the distance recorded is the model's distance to that ball)."""
+    p = panda.fk(PANDA_Q0)[:3, 3]
+    start = p + (0.2, 0.0, 0.0)
+    scene = dlsik.Scene({"ball": Sphere(start, 0.05), "table": Plane([0.0, 0.0, 0.0], [0.0, 0.0, 1.0])})
+    col = dlsik.Collision(scene, min_distance=0.01, influence=0.1)
+    seen: list[float] = []
+
+    def roll(t: float, s: dlsik.Scene) -> None:
+        seen.append(t)
+        pose = np.eye(4)
+        pose[1, 3] = 0.05 * t
+        s.move("ball", pose)
+
+    rec = dlsik.track(panda, _line(panda, np.array([0.1, 0.0, 0.0]), duration=0.3), PANDA_Q0, collision=col,
+                      scene_motion=roll)
+    np.testing.assert_array_equal(np.array(seen), rec.t)
+    assert rec.obstacle_names == ("ball", "table") and rec.scenes_change()
+    for k in (0, len(rec) // 2, len(rec) - 1):
+        at = rec.scene_at(k)
+        np.testing.assert_allclose(at.shape("ball").center, start + (0.0, 0.05 * rec.t[k], 0.0), atol=1e-12)
+        d = panda.distances(rec.q[k], at)
+        checked = [i for i, (a, b) in enumerate(d.pairs) if not (a == "panda_link0" and b in at)]
+        assert rec.min_distance[k] == pytest.approx(float(d.distance[checked].min()), abs=1e-9)
+
+
+def test_a_run_on_a_scene_at_rest_keeps_it_unchanged(panda: dlsik.Robot) -> None:
+    scene = dlsik.Scene({"ball": Sphere([0.6, 0.3, 0.5], 0.05)})
+    rec = dlsik.track(panda, _line(panda, np.array([0.05, 0.0, 0.0]), duration=0.05), PANDA_Q0,
+                      collision=dlsik.Collision(scene))
+    assert rec.obstacle_rows.shape == (len(rec), 1, 16) and not rec.scenes_change()
+    plain = dlsik.track(panda, _line(panda, np.array([0.05, 0.0, 0.0]), duration=0.05), PANDA_Q0,
+                        collision=dlsik.Collision())
+    assert plain.obstacle_rows is None and plain.scene_at(0) is None
+
+
+@pytest.mark.parametrize(("collision", "motion", "match"), [
+    (None, lambda t, s: None, r"scene_motion: expected a callable \(t, scene\) and a collision= with a scene, "
+                              r"got no scene to move"),
+    ("self", lambda t, s: None, r"got no scene to move"),
+    ("scene", 3.0, r"scene_motion: expected a callable \(t, scene\) and a collision= with a scene, got float"),
+])
+def test_scene_motion_needs_a_scene_to_move(panda: dlsik.Robot, collision: str | None, motion: object,
+                                            match: str) -> None:
+    col = {None: None, "self": dlsik.Collision(), "scene": dlsik.Collision(dlsik.Scene({}))}[collision]
+    with pytest.raises(InputError, match=match):
+        dlsik.track(panda, _line(panda, np.array([0.05, 0.0, 0.0]), duration=0.05), PANDA_Q0, collision=col,
+                    scene_motion=motion)

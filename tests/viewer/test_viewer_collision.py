@@ -3,6 +3,7 @@ them, a recording's held pairs as red closest-point segments, played back in a r
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -91,8 +92,45 @@ def test_a_recording_s_held_pairs_have_red_segments(panda: dlsik.Robot, scene: S
         assert len(held) == int(rec.collision_active[k].sum())
         for r in held:  # each segment joins two closest points: its length is the pair's distance
             assert np.linalg.norm(np.subtract(r[3:6], r[0:3])) < 0.1 + 1e-4  # within the influence distance
-    without = recording_scene(panda, rec, name="run", eps_band=0.04)["collision"]
+    own = recording_scene(panda, rec, name="run", eps_band=0.04)["collision"]
+    assert own["missing"] == [] and own["segments"] == data["segments"]  # the recording carries its scene
+    assert [o["name"] for o in own["obstacles"][0]] == ["ball", "table"] and len(own["obstacles"]) == 1
+    bare = dataclasses.replace(rec, obstacle_names=(), obstacle_kinds=None, obstacle_rows=None)
+    without = recording_scene(panda, bare, name="run", eps_band=0.04)["collision"]
     assert without["missing"] == ["ball", "table"]  # the pairs with obstacles cannot be placed without the scene
+    assert "obstacles" not in without
+
+
+@pytest.fixture(scope="module")
+def rolling_run(panda: dlsik.Robot) -> dlsik.Recording:
+    """0.4 s along a line while a ball rolls past the hand at 0.25 m/s."""
+    p = panda.fk(Q0)[:3, 3]
+    scene = Scene({"ball": Sphere(p + (0.15, -0.05, 0.0), 0.04)})
+
+    def roll(t: float, s: Scene) -> None:
+        pose = np.eye(4)
+        pose[1, 3] = 0.25 * t
+        s.move("ball", pose)
+
+    T1 = panda.fk(Q0)
+    T1[:3, 3] += (0.1, 0.0, 0.0)
+    traj = dlsik.Trajectory.line(panda.fk(Q0), T1, 0.4)
+    return dlsik.track(panda, traj, Q0, collision=dlsik.Collision(scene, min_distance=0.01), scene_motion=roll)
+
+
+def test_a_recording_s_moving_obstacles_are_drawn_where_they_stood(panda: dlsik.Robot,
+                                                                    rolling_run: dlsik.Recording) -> None:
+    rec = rolling_run
+    data = recording_scene(panda, rec, name="run", eps_band=0.04, max_frames=50)["collision"]
+    shown = np.unique(np.linspace(0, len(rec) - 1, 50).round().astype(np.int64))
+    assert len(data["obstacles"]) == len(shown) == len(data["segments"])
+    for j in (0, len(shown) // 2, len(shown) - 1):
+        (ball,) = data["obstacles"][j]
+        centre = rec.scene_at(int(shown[j])).shape("ball").center
+        np.testing.assert_allclose(_matrix(ball["offset"])[:3, 3], centre, atol=1e-7)
+        closest = data["closest"][j]
+        d = panda.distances(rec.q[shown[j]], rec.scene_at(int(shown[j])))
+        assert closest == pytest.approx(float(d.distance.min()), abs=2e-6)
 
 
 def test_the_page_plays_the_collision_fields_back(open_page: OpenPage, panda: dlsik.Robot, scene: Scene,
@@ -119,6 +157,24 @@ def test_the_page_plays_the_collision_fields_back(open_page: OpenPage, panda: dl
     page.move_slider(free)
     page.settle()
     assert page.page.evaluate("dlsikViewer.collision.held") == 0
+    assert page.errors == []
+
+
+def test_the_page_moves_a_recording_s_obstacles(open_page: OpenPage, panda: dlsik.Robot,
+                                                rolling_run: dlsik.Recording, tmp_path: Path) -> None:
+    path = export_html(panda, tmp_path / "rolling.html", rolling_run)
+    page = open_page.open(path.resolve().as_uri())
+    where = "Array.from(dlsikViewer.collision.run[0].matrix.elements.slice(12, 15))"
+    frames = page.page.evaluate("dlsikViewer.state.scene.frames.length")
+    centres = []
+    for j in (0, frames - 1):
+        page.move_slider(j)
+        page.settle()
+        assert page.page.evaluate("[dlsikViewer.collision.run.length, dlsikViewer.collision.obstacles.length]") == [1, 0]
+        centres.append(page.page.evaluate(where))
+    np.testing.assert_allclose(centres[0], rolling_run.scene_at(0).shape("ball").center, atol=1e-6)
+    np.testing.assert_allclose(centres[1], rolling_run.scene_at(-1).shape("ball").center, atol=1e-6)
+    assert centres[1][1] - centres[0][1] > 0.09  # 0.25 m/s for 0.4 s
     assert page.errors == []
 
 

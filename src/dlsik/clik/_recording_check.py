@@ -3,7 +3,7 @@
 A recording is N samples of an n-joint run. Its arrays' shapes are written with the symbols
 of :data:`LAYOUT`: ``N`` (samples), ``n`` (joints), ``s`` (singular values), ``k`` (estimated
 singular values), ``L`` (priority levels), ``G`` (collision pairs), ``F`` (the frame tasks of a
-tree's run); each symbol takes one value across the fields, so
+tree's run), ``M`` (the obstacles of a collision run's scene); each symbol takes one value across the fields, so
 ``q`` (N, n) and ``t`` (N,) agree on N. The same table checks the headers of a file before
 its arrays are read (:func:`check_layout`) and a recording about to be saved; the scalars are
 checked by :func:`check_scalars`. Messages name the field, what was expected and what came.
@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from dlsik.errors import InputError, NonFiniteError, ShapeError
+from dlsik.geometry._layout import KIND_NAMES
 
 __all__ = ["LAYOUT", "OPTIONAL", "check_layout", "check_scalars", "check_values"]
 
@@ -48,11 +49,14 @@ LAYOUT: dict[str, tuple[tuple[str | int, ...], str]] = {
     "collision_active": (("N", "G"), "b"),
     "frame_error": (("N", "F", 6), "f"),
     "frame_rotation_error": (("N", "F"), "f"),
+    "obstacle_kinds": (("N", "M"), "i"),
+    "obstacle_rows": (("N", "M", 16), "f"),
 }
 """Each array of a recording: its shape (symbols and fixed sizes) and kind (f: real, i: integer, b: bool)."""
 
 OPTIONAL = frozenset({"pose_des", "task_scale", "saturated", "lam2_levels", "level_scale", "limit_conflict",
-                      "min_distance", "collision_active", "frame_error", "frame_rotation_error"})
+                      "min_distance", "collision_active", "frame_error", "frame_rotation_error",
+                      "obstacle_kinds", "obstacle_rows"})
 """Arrays a recording may leave out (recordings written before they were recorded)."""
 
 _KIND_NAMES = {"f": "real numbers", "i": "integers", "b": "booleans"}
@@ -156,6 +160,12 @@ def check_scalars(values: Mapping[str, Any], sizes: Mapping[str, int], where: st
     if len(frames) != sizes.get("F", 0):
         raise ShapeError(f"{where}: frames: expected {sizes.get('F', 0)} names (one per frame of frame_error), "
                          f"got {len(frames)}")
+    obstacles = values.get("obstacle_names", ())
+    if not isinstance(obstacles, (list, tuple)) or not all(isinstance(o, str) and o for o in obstacles):
+        raise InputError(f"{where}: obstacle_names: expected a list of obstacle names, got {obstacles!r:.200}")
+    if len(obstacles) != sizes.get("M", 0):
+        raise ShapeError(f"{where}: obstacle_names: expected {sizes.get('M', 0)} names (one per column of "
+                         f"obstacle_kinds), got {len(obstacles)}")
     for report in ("position_limits", "speed_limits"):
         total = values.get(report)
         total = total.get("total") if isinstance(total, dict) else total
@@ -175,6 +185,15 @@ def check_values(arrays: Mapping[str, np.ndarray], sizes: Mapping[str, int], whe
         samples = arrays[f"{report}.samples"]
         if np.any(samples < 0) or np.any(samples > sizes["N"]):
             raise InputError(f"{where}: {report}.samples: expected counts in 0..{sizes['N']}, got {samples.tolist()}")
+    if ("obstacle_kinds" in arrays) != ("obstacle_rows" in arrays):
+        raise InputError(f"{where}: obstacle_kinds and obstacle_rows: expected both or neither")
+    if "obstacle_kinds" in arrays:
+        kinds, rows = arrays["obstacle_kinds"], arrays["obstacle_rows"]
+        if kinds.size and (kinds.min() < 0 or kinds.max() >= len(KIND_NAMES)):
+            raise InputError(f"{where}: obstacle_kinds: expected shape codes 0..{len(KIND_NAMES) - 1} "
+                             f"({', '.join(KIND_NAMES)}), got {sorted(set(kinds.ravel().tolist()))[:8]}")
+        if not np.all(np.isfinite(rows)):
+            raise NonFiniteError(f"{where}: obstacle_rows: expected finite shapes [m], got NaN or inf")
     vmax = arrays["velocity_limits"]
     if not np.all(vmax > 0.0):  # also refuses NaN
         raise InputError(f"{where}: velocity_limits: expected speeds > 0 [rad/s] (inf: no limit), got {vmax.tolist()}")

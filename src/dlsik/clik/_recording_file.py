@@ -39,7 +39,7 @@ MAX_META_BYTES = 2**20
 """The largest JSON header read [bytes of text]."""
 
 _SCALARS = ("dt", "gain", "orientation_mode", "robot_name", "joint_names", "position_limits", "speed_limits",
-            "collision_pairs", "frames")
+            "collision_pairs", "frames", "obstacle_names")
 _DTYPES = {"f": np.float64, "i": np.int64, "b": np.bool_}
 
 

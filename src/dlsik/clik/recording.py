@@ -14,6 +14,8 @@ from dlsik._typing import FloatArray, IntArray
 from dlsik.clik._recording_check import LAYOUT, OPTIONAL, check_layout, check_scalars, check_values
 from dlsik.clik._recording_file import FORMAT, MAX_RECORDING_BYTES, read_recording
 from dlsik.errors import InputError
+from dlsik.geometry.scene import Scene
+from dlsik.geometry.shapes import shape_from_row
 from dlsik.spatial import _nb_rotation_angle
 
 __all__ = ["MAX_RECORDING_BYTES", "Recording", "LimitReport", "limit_report", "npz_path"]
@@ -103,6 +105,10 @@ class Recording:
             ``orientation_error``, ``rotation_error`` and ``pose_des`` are then the first's.
         frame_error: (N, F, 6) each frame task's error [e_p; e_o] as fed back; None without.
         frame_rotation_error: (N, F) each frame task's rotation angle [rad]; None without.
+        obstacle_names: with collision avoidance on a scene, its obstacles' names (M,); ().
+        obstacle_kinds, obstacle_rows: the scene as it was at each sample, (N, M) shape codes and
+            (N, M, 16) placed shapes in the base frame (the kernels' layout; obstacles moved
+            between samples move here); None without a scene. :meth:`scene_at` rebuilds one.
 
     ``save(path)`` writes every field to one ``.npz`` file; ``Recording.load(path)`` reads it back
     (both add ``.npz`` to a path without it). Both check the fields (shapes that agree, real
@@ -140,6 +146,9 @@ class Recording:
     frames: tuple[str, ...] = ()
     frame_error: FloatArray | None = None
     frame_rotation_error: FloatArray | None = None
+    obstacle_names: tuple[str, ...] = ()
+    obstacle_kinds: Any = None
+    obstacle_rows: FloatArray | None = None
 
     @property
     def sigma_min(self) -> FloatArray:
@@ -169,6 +178,24 @@ class Recording:
     def __len__(self) -> int:
         return int(self.t.shape[0])
 
+    def scene_at(self, k: int) -> Scene | None:
+        """The obstacles as they stood at sample ``k`` (a new :class:`dlsik.Scene`), or None for
+        a run without a scene."""
+        if self.obstacle_rows is None or self.obstacle_kinds is None:
+            return None
+        N = len(self)
+        if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or not -N <= int(k) < N:
+            raise InputError(f"k: expected a sample index in 0..{N - 1} (or -{N}..-1), got {k!r}")
+        kinds, rows = self.obstacle_kinds[int(k)], self.obstacle_rows[int(k)]
+        return Scene({name: shape_from_row(int(kinds[i]), rows[i]) for i, name in enumerate(self.obstacle_names)})
+
+    def scenes_change(self) -> bool:
+        """Whether the obstacles moved or changed during the run (False without a scene)."""
+        if self.obstacle_rows is None or self.obstacle_kinds is None or len(self) < 2:
+            return False
+        return bool(np.any(self.obstacle_rows != self.obstacle_rows[:1])
+                    or np.any(self.obstacle_kinds != self.obstacle_kinds[:1]))
+
     def save(self, path: str | Path) -> Path:
         """Write the recording to ``path`` (``.npz``, compressed; the suffix is added if missing).
 
@@ -197,8 +224,8 @@ class Recording:
         meta: dict[str, Any] = {}
         for f in fields(self):
             value = getattr(self, f.name)
-            if f.name in _TREE_FIELDS and (value is None or (isinstance(value, tuple) and not value)):
-                continue  # a chain's recording is written as before trees had fields
+            if f.name in _LATER_FIELDS and (value is None or (isinstance(value, tuple) and not value)):
+                continue  # a run without trees or obstacles is written as before they had fields
             if isinstance(value, LimitReport):
                 arrays[f"{f.name}.samples"] = _as_array(value.samples, f"{f.name}.samples")
                 arrays[f"{f.name}.max_excess"] = _as_array(value.max_excess, f"{f.name}.max_excess")
@@ -254,7 +281,7 @@ class Recording:
         return cls(**values)
 
 
-_TREE_FIELDS = ("frames", "frame_error", "frame_rotation_error")
+_LATER_FIELDS = ("frames", "frame_error", "frame_rotation_error", "obstacle_names", "obstacle_kinds", "obstacle_rows")
 
 
 def npz_path(path: str | Path) -> Path:

@@ -83,6 +83,7 @@ def track(
     collision: Any = None,
     weights: ArrayLike | None = None,
     priority: Any = None,
+    scene_motion: Callable[[float, Any], None] | None = None,
 ) -> Recording:
     """Track ``trajectory`` from ``q0`` with CLIK, dq = J#(q)(v_d + K e), q_{k+1} = q_k + dt dq_k.
 
@@ -112,6 +113,10 @@ def track(
             pose, or the position alone on an arm of fewer than 6 joints (with a notice).
         priority: the tips' levels on a tree (see :class:`dlsik.Clik`); None: every tip of
             ``trajectory`` in the main task.
+        scene_motion: obstacles that move during the run: called as ``scene_motion(t_k, scene)``
+            before the step of each sample k, with ``collision.scene``, which it may move or
+            update (``scene.move``, ``scene.update``). Needs ``collision`` with a scene. The
+            recording keeps the obstacles as they stood at each sample (``obstacle_rows``).
     Returns:
         A :class:`Recording` of the N samples of ``trajectory.times(dt)``.
     """
@@ -128,6 +133,10 @@ def track(
                 tasks=tasks, collision=collision, priority=priority)
     if not isinstance(enforce_limits, bool):
         raise InputError(f"enforce_limits: expected True or False, got {enforce_limits!r}")
+    scene = getattr(collision, "scene", None)
+    if scene_motion is not None and (not callable(scene_motion) or scene is None):
+        raise InputError("scene_motion: expected a callable (t, scene) and a collision= with a scene, got "
+                         + (f"{type(scene_motion).__name__}" if not callable(scene_motion) else "no scene to move"))
     if progress is not None and not callable(progress):
         raise InputError(f"progress: expected a callable taking the number of samples done, or None, "
                          f"got {type(progress).__name__}")
@@ -155,6 +164,9 @@ def track(
     packed = sv.collision if servo else None
     dmin = np.full(N, np.inf) if packed is not None else None
     active = np.zeros((N, packed.G), dtype=bool) if packed is not None else None
+    M = 0 if scene is None else len(scene)
+    ob_kinds = np.zeros((N, M), dtype=np.int64) if scene is not None else None
+    ob_rows = np.zeros((N, M, 16)) if scene is not None else None
     est_vals: list[Any] = []
     vmax, lower, upper = robot.velocity_limits, robot.lower, robot.upper
     clik.reset()
@@ -162,6 +174,10 @@ def track(
     dt = clik.dt
     tp, tv = (poses, twists) if targets is None else targets
     for k in range(N):
+        if scene is not None:
+            if scene_motion is not None:
+                scene_motion(float(times[k]), scene)
+            ob_kinds[k], ob_rows[k] = scene.kinds, scene.rows
         s = step(q, tp[k], tv[k])
         dq = s.dq
         res = s.solve
@@ -222,6 +238,7 @@ def track(
         level_scale=level_scale, limit_conflict=conflict, min_distance=dmin,
         collision_pairs=() if packed is None else packed.names, collision_active=active,
         frames=frames, frame_error=frame_error, frame_rotation_error=frame_rot,
+        obstacle_names=() if scene is None else scene.names, obstacle_kinds=ob_kinds, obstacle_rows=ob_rows,
     )
 
 

@@ -12,17 +12,19 @@ Segments: per shown sample, the closest points of each pair whose damper constra
 (``Recording.collision_active``) and of the closest pair, from :func:`dlsik.geometry.distance`
 on the placed shapes (the kernels' own closest points): ``[ax, ay, az, bx, by, bz, active]``
 [m]. A pair with an obstacle that the page was not given is left out (and named in
-``missing``).
+``missing``). A recording made on a scene carries its obstacles as they stood at each sample
+(``Recording.obstacle_rows``): the run then draws those, moving, and places its pairs on them.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
-from dlsik._typing import FloatArray
+from dlsik._typing import FloatArray, IntArray
 from dlsik.errors import InputError
 from dlsik.geometry import Box, Capsule, Plane, Scene, Sphere, distance
 from dlsik.geometry.shapes import Shape, shape_from_row
@@ -122,9 +124,8 @@ def check_obstacles(obstacles: Any) -> Scene | None:
 class _Placer:
     """The placed shapes of each link at one configuration, and pair closest points."""
 
-    def __init__(self, robot: Robot, scene: Scene | None) -> None:
+    def __init__(self, robot: Robot) -> None:
         self.robot = robot
-        self.scene = scene
         self.parts = shape_offsets(robot)
         self.names = [lc.link for lc in robot.collision.links]
 
@@ -136,10 +137,11 @@ class _Placer:
             placed.setdefault(self.names[link], []).append(shape.placed(T @ offset))
         return placed
 
-    def closest(self, placed: dict[str, list[Shape]], a: str, b: str) -> tuple[float, FloatArray, FloatArray] | None:
+    def closest(self, placed: dict[str, list[Shape]], a: str, b: str,
+                scene: Scene | None) -> tuple[float, FloatArray, FloatArray] | None:
         sa = placed.get(a)
-        if self.scene is not None and b in self.scene:
-            sb = [self.scene.shape(b)]
+        if scene is not None and b in scene:
+            sb = [scene.shape(b)]
         else:
             sb = placed.get(b)
         if not sa or not sb:
@@ -153,28 +155,47 @@ class _Placer:
         return best
 
 
+def _pair_distances(robot: Robot, q: FloatArray, pairs: tuple[tuple[str, str], ...],
+                    scenes: list[Scene | None]) -> tuple[FloatArray, IntArray]:
+    """The distances (K, P') of the pairs that can be placed, and their indices P' in ``pairs``:
+    one batched ``robot.distances`` for one scene, a call per sample for scenes that change."""
+    K = q.shape[0]
+    if len(scenes) == 1:
+        d = robot.distances(q, scenes[0])
+        D, names = d.distance.reshape(K, -1), d.pairs
+    else:
+        rows = [robot.distances(q[k], scenes[k]) for k in range(K)]
+        D, names = np.stack([r.distance.reshape(-1) for r in rows]), rows[0].pairs
+    column = {p: i for i, p in enumerate(names)}
+    cols = np.array([column.get(tuple(p), -1) for p in pairs], dtype=np.int64)
+    placed = np.flatnonzero(cols >= 0)
+    return (D[:, cols[placed]] if placed.size else np.zeros((K, 0))), placed
+
+
 def collision_segments(robot: Robot, q: FloatArray, pairs: tuple[tuple[str, str], ...], active: Any,
-                       scene: Scene | None) -> dict[str, Any]:
+                       scene: Scene | Sequence[Scene] | None) -> dict[str, Any]:
     """Per sample k of q (K, n): the segments of the held pairs (``active`` (K, G) bool or None)
     and of the closest pair of ``pairs`` that can be placed, with that closest distance [m]
-    (None when none can be). The closest pair is found with ``robot.distances`` on all samples
-    at once; only the drawn pairs' closest points are computed."""
-    placer = _Placer(robot, scene)
-    missing = sorted({b for a, b in pairs if b not in placer.names and (scene is None or b not in scene)})
+    (None when none can be). ``scene``: the obstacles, one Scene for every sample or a sequence
+    of K (as they stood at each sample). The closest pair is found with ``robot.distances``;
+    only the drawn pairs' closest points are computed."""
+    placer = _Placer(robot)
     K = q.shape[0]
-    d = robot.distances(q, scene)
-    column = {p: i for i, p in enumerate(d.pairs)}
-    cols = np.array([column.get(tuple(p), -1) for p in pairs], dtype=np.int64)
-    placed_cols = np.flatnonzero(cols >= 0)
-    D = d.distance.reshape(K, -1)[:, cols[placed_cols]] if placed_cols.size else np.zeros((K, 0))
+    scenes: list[Scene | None] = list(scene) if isinstance(scene, Sequence) else [scene]
+    if len(scenes) not in (1, K):
+        raise InputError(f"scene: expected one Scene or {K} (one per sample), got {len(scenes)}")
+    names = {b for s in scenes if s is not None for b in s.names}
+    missing = sorted({b for a, b in pairs if b not in placer.names and b not in names})
+    D, placed_cols = _pair_distances(robot, q, pairs, scenes)
     segments: list[list[list[float]]] = []
     closest: list[float | None] = []
     for k in range(K):
+        at = scenes[k if len(scenes) == K else 0]
         placed = placer.place(q[k])
         held = [] if active is None else np.flatnonzero(active[k]).tolist()
         rows = []
         for g in held:
-            got = placer.closest(placed, *pairs[g])
+            got = placer.closest(placed, *pairs[g], at)
             if got is not None:
                 rows.append([*np.round(got[1], 5).tolist(), *np.round(got[2], 5).tolist(), 1])
         best = None
@@ -183,7 +204,7 @@ def collision_segments(robot: Robot, q: FloatArray, pairs: tuple[tuple[str, str]
             g = int(placed_cols[j])
             best = float(D[k, j])
             if g not in held:
-                got = placer.closest(placed, *pairs[g])
+                got = placer.closest(placed, *pairs[g], at)
                 if got is not None:
                     rows.append([*np.round(got[1], 5).tolist(), *np.round(got[2], 5).tolist(), 0])
         segments.append(rows)

@@ -169,13 +169,25 @@ def _pose_pairs(robot: Robot, obstacles: Any) -> tuple[tuple[str, str], ...]:
     return tuple(p for p in pairs if obstacles is None or p[1] not in obstacles or model.link(p[0]).body > 0)
 
 
+def _recorded_obstacles(rec: Any, idx: np.ndarray) -> list[Any] | None:
+    """The scenes a recording carries for its shown samples ``idx``: one when the obstacles
+    never moved, one per shown sample otherwise; None for a recording without obstacles."""
+    if getattr(rec, "obstacle_rows", None) is None:
+        return None
+    if not rec.scenes_change():
+        return [rec.scene_at(int(idx[0]))]
+    return [rec.scene_at(int(i)) for i in idx]
+
+
 def recording_scene(robot: Robot, rec: Any, *, name: str, eps_band: float,
                     max_frames: int = MAX_FRAMES, obstacles: Any = None) -> dict[str, Any]:
     """A run: the recording ``rec`` (already checked against ``robot``) as scene data.
 
     A recording made with collision avoidance (``rec.collision_pairs``) also gives, per shown
     sample, its smallest distance and the closest-point segments of its held pairs
-    (``rec.collision_active``); ``obstacles`` (a Scene) places the pairs with obstacles.
+    (``rec.collision_active``); ``obstacles`` (a Scene) places the pairs with obstacles. A
+    recording that carries its scene (``rec.obstacle_rows``) uses that instead, and the run
+    gives its obstacles (``collision.obstacles``: per shown sample, or one list when they never moved).
     """
     idx = thinned(len(rec), max_frames)
     q = np.ascontiguousarray(rec.q[idx], dtype=np.float64)
@@ -184,9 +196,15 @@ def recording_scene(robot: Robot, rec: Any, *, name: str, eps_band: float,
     pairs = getattr(rec, "collision_pairs", ())
     active = getattr(rec, "collision_active", None)
     dmin = getattr(rec, "min_distance", None)
+    own = _recorded_obstacles(rec, idx)
+    collision = _collision(robot, q, pairs, None if active is None else np.asarray(active)[idx],
+                           obstacles if own is None else own, None if dmin is None else np.asarray(dmin)[idx])
+    if collision is not None and own is not None:
+        from dlsik.view._collision import obstacle_part
+
+        collision["obstacles"] = [obstacle_part(scene) for scene in own]  # one entry: the same at every sample
     return {
-        "collision": _collision(robot, q, pairs, None if active is None else np.asarray(active)[idx], obstacles,
-                                None if dmin is None else np.asarray(dmin)[idx]),
+        "collision": collision,
         "name": name,
         "kind": "recording",
         "eps_band": float(eps_band),

@@ -195,7 +195,7 @@
     }
     return group;
   }
-  const collision = { shapes: [], obstacles: [], segments: null, drawn: 0, held: 0 };
+  const collision = { shapes: [], obstacles: [], run: [], segments: null, drawn: 0, held: 0 };
   const shapeGroup = new THREE.Group();
   (robot.collision || []).forEach(function (s) {
     const o = canonical(s, shapeMaterial);
@@ -215,6 +215,30 @@
     obstacleGroup.add(o);
   });
   viewer.set_object(["dlsik", "collision", "obstacles"], obstacleGroup);
+  // a recording's own obstacles, as they stood at each sample (they may move): rebuilt when a
+  // shape's kind or size changes, moved otherwise; they replace the page's obstacles for that run
+  let runObstacleGroup = new THREE.Group();
+  viewer.set_object(["dlsik", "collision", "run_obstacles"], runObstacleGroup);
+  function sizes(s) { return JSON.stringify([s.shape, s.radius, s.length, s.size]); }
+  function placeRunObstacles(c, k) {
+    const all = c && c.obstacles ? c.obstacles : null;
+    const drawn = all ? (all.length === 1 ? all[0] : all[k]) : [];
+    drawn.forEach(function (s, i) {
+      let o = collision.run[i];
+      if (!o || o.userData.sizes !== sizes(s)) {
+        if (o) runObstacleGroup.remove(o);
+        o = canonical(s, obstacleMaterial);
+        o.matrixAutoUpdate = false;
+        o.userData = { name: s.name, sizes: sizes(s) };
+        collision.run[i] = o;
+        runObstacleGroup.add(o);
+      }
+      o.matrix.fromArray(s.offset);
+      o.matrixWorldNeedsUpdate = true;
+    });
+    while (collision.run.length > drawn.length) runObstacleGroup.remove(collision.run.pop());
+    if (drawn.length) $("dlsik-collision-label").hidden = false;
+  }
   const MAX_SEGMENTS = 64;
   const segGeometry = new THREE.BufferGeometry();
   segGeometry.setAttribute("position", new THREE.Float32BufferAttribute(new Float32Array(6 * MAX_SEGMENTS), 3));
@@ -235,8 +259,11 @@
       o.matrixWorldNeedsUpdate = true;
       o.visible = on;
     });
-    collision.obstacles.forEach(function (o) { o.visible = on; });
     const c = sc.collision, rows = c ? c.segments[k] : [];
+    placeRunObstacles(c, k);
+    const own = collision.run.length > 0;
+    collision.obstacles.forEach(function (o) { o.visible = on && !own; });
+    collision.run.forEach(function (o) { o.visible = on; });
     const pos = segGeometry.attributes.position, col = segGeometry.attributes.color;
     const count = Math.min(rows.length, MAX_SEGMENTS);
     let held = 0;
