@@ -13,8 +13,8 @@ import pytest
 from recording_files import N, edited, members, npy_bytes, small_recording, write_members
 
 import dlsik
-from dlsik.errors import InputError, NonFiniteError, ShapeError
 from dlsik.clik.recording import Recording
+from dlsik.errors import InputError, NonFiniteError, ShapeError
 
 
 @pytest.fixture()

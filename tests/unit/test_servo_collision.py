@@ -189,8 +189,8 @@ def test_a_run_on_a_scene_at_rest_keeps_it_unchanged(panda: dlsik.Robot) -> None
 
 
 @pytest.mark.parametrize(("collision", "motion", "match"), [
-    (None, lambda t, s: None, r"scene_motion: expected a callable \(t, scene\) and a collision= with a scene, "
-                              r"got no scene to move"),
+    (None, lambda t, s: None, (r"scene_motion: expected a callable \(t, scene\) and a collision= with a scene, "
+                               r"got no scene to move")),
     ("self", lambda t, s: None, r"got no scene to move"),
     ("scene", 3.0, r"scene_motion: expected a callable \(t, scene\) and a collision= with a scene, got float"),
 ])

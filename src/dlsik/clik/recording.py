@@ -18,7 +18,7 @@ from dlsik.geometry.scene import Scene
 from dlsik.geometry.shapes import shape_from_row
 from dlsik.spatial import _nb_rotation_angle
 
-__all__ = ["MAX_RECORDING_BYTES", "Recording", "LimitReport", "limit_report", "npz_path"]
+__all__ = ["MAX_RECORDING_BYTES", "LimitReport", "Recording", "limit_report", "npz_path"]
 
 
 @dataclass(frozen=True)

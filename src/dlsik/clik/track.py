@@ -18,7 +18,7 @@ from dlsik.errors import InputError, UnknownNameError
 from dlsik.spatial import OrientationError
 from dlsik.validation import check_array
 
-__all__ = ["track", "check_run_size"]
+__all__ = ["check_run_size", "track"]
 
 
 def _scale_to_limits(dq: FloatArray, q: FloatArray, dt: float, vmax: FloatArray,
