@@ -5,7 +5,8 @@ Usage: ``python benchmarks/tree_servo.py [--quick] [--json PATH | --no-json]``
 Robots: the dual-arm test URDF (tests/data/dual_panda.urdf: two Panda arms on a 2-joint torso,
 16 joints; hands ``left_panda_hand_tcp``, ``right_panda_hand_tcp``) and, with
 example-robot-data, Baxter (baxter_description: both arms, 14 joints; hands ``left_gripper``,
-``right_gripper``, from the middle of the joint ranges). The joints on neither hand's path (a
+``right_gripper``, from the middle of the joint ranges); with rtb-data, the Frankie mobile
+manipulator (a Panda on a base that turns and drives: 9 joints with the base's, one hand). The joints on neither hand's path (a
 head, grippers' fingers) are made fixed, and visual and collision elements removed, in the copy
 of the URDF the peers read. Task: both hands track straight lines at once, position and orientation, with a posture task towards the start configuration, the
 URDF's position and velocity limits, dt = 1 ms:
@@ -48,6 +49,7 @@ from dlsik.bench.results import Results  # noqa: E402
 DUAL = Path(__file__).resolve().parents[1] / "tests" / "data" / "dual_panda.urdf"
 TIPS = ("left_panda_hand_tcp", "right_panda_hand_tcp")
 BAXTER = ("baxter_description/urdf/baxter.urdf", ("left_gripper", "right_gripper"))
+FRANKIE = ("qut_frankie_description/robots/frankie_arm.urdf.xacro", "panda_link8")
 DT = 1e-3
 GAIN = 1.0 / DT
 ARM0 = [0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8]
@@ -86,17 +88,39 @@ def _cases() -> list[tuple[str, dlsik.Robot, np.ndarray, Path]]:
         cases.append(("baxter", baxter, baxter.mid_configuration(), erd / BAXTER[0]))
     else:
         print("  baxter: skipped (example-robot-data not installed)")
+    frankie = _frankie()
+    if frankie is not None:
+        cases.append(frankie)
+    else:
+        print("  frankie: skipped (rtb-data not installed)")
     return cases
 
 
+def _frankie() -> tuple[str, dlsik.Robot, np.ndarray, Path] | None:
+    """The Frankie mobile manipulator of rtb-data (a Panda on a base that turns and drives: 9 joints,
+    one hand), from its xacro; the peers read the expanded URDF."""
+    from dlsik.bench.data import rtbdata_xacro
+    from dlsik.model.xacro import expand_xacro
+
+    root = rtbdata_xacro()
+    xacro = None if root is None else root / FRANKIE[0]
+    if xacro is None or not xacro.is_file():
+        return None
+    robot = dlsik.Robot.from_xacro(xacro, tip=FRANKIE[1])
+    urdf = Path(tempfile.mkdtemp(prefix="dlsik-frankie-")) / "frankie.urdf"
+    urdf.write_text(expand_xacro(xacro), encoding="utf-8")
+    q0 = np.clip(np.array([0.0, 0.0, *ARM0]), robot.lower, robot.upper)
+    return "frankie", robot, q0, urdf
+
+
 def _targets(robot: dlsik.Robot, q0: np.ndarray, line: str) -> tuple[np.ndarray, np.ndarray]:
-    """Desired poses (N, 2, 4, 4) and twists (N, 2, 6) of both hands."""
+    """Desired poses (N, k, 4, 4) and twists (N, k, 6) of the k hands (the second mirrored in y)."""
     offset, duration = LINES[line]
-    T0 = robot.fk(q0)
+    T0 = robot.fk(q0).reshape(-1, 4, 4)
     poses, twists = [], []
-    for i, sign in enumerate((1.0, -1.0)):
+    for i in range(T0.shape[0]):
         goal = T0[i].copy()
-        goal[:3, 3] += offset * np.array([1.0, sign, 1.0])
+        goal[:3, 3] += offset * np.array([1.0, 1.0 if i % 2 == 0 else -1.0, 1.0])
         traj = dlsik.Trajectory.line(T0[i], goal, duration)
         P, V = traj.sample(traj.times(DT))
         poses.append(P)
@@ -106,6 +130,8 @@ def _targets(robot: dlsik.Robot, q0: np.ndarray, line: str) -> tuple[np.ndarray,
 
 def _dlsik_run(robot: dlsik.Robot, q0: np.ndarray, poses: np.ndarray, twists: np.ndarray):  # type: ignore[no-untyped-def]
     clik = dlsik.Clik(robot, gain=GAIN, tasks=[dlsik.tasks.Posture()])
+    if len(robot.tips) == 1:  # a chain's step takes one pose and one twist
+        poses, twists = poses[:, 0], twists[:, 0]
     q = q0.copy()
     Q = np.empty((poses.shape[0], q0.size))
     dt = np.empty(poses.shape[0])
@@ -206,10 +232,11 @@ def _timed(fn, repeats: int):  # type: ignore[no-untyped-def]
 def _report(robot: dlsik.Robot, Q: np.ndarray, poses: np.ndarray) -> tuple[float, float, int, int]:
     """Max position error [m] and rotation error [rad] over both hands, position and speed
     violations (samples x joints)."""
-    T = robot.fk(Q)  # (N, 2, 4, 4)
+    T = robot.fk(Q).reshape(poses.shape)  # (N, k, 4, 4)
     pos = float(np.linalg.norm(T[..., :3, 3] - poses[..., :3, 3], axis=-1).max())
     rot = max(float(dlsik.clik.recording.rotation_angles(np.ascontiguousarray(T[:, i]),
-                                                          np.ascontiguousarray(poses[:, i])).max()) for i in range(2))
+                                                          np.ascontiguousarray(poses[:, i])).max())
+              for i in range(poses.shape[1]))
     qv = int(np.sum((Q < robot.lower - 1e-9) | (Q > robot.upper + 1e-9)))
     dq = np.diff(Q, axis=0) / DT
     vv = int(np.sum(np.abs(dq) > robot.velocity_limits * (1 + 1e-9) + 1e-9))
