@@ -61,7 +61,9 @@ class FramePlan:
 
 def as_tree(robot: Any) -> Any:
     """A chain as a one-tip :class:`dlsik.model.tree.TreeRobot` (same joints, frames, limits; the
-    tree kernels give the chain's FK and Jacobian to the bit)."""
+    tree kernels give the chain's FK and Jacobian to the bit), with the chain's collision
+    description (its fitted shapes when its model is built: no mesh is read twice)."""
+    from dlsik.model.collision import fitted_spec
     from dlsik.model.tree import TreeRobot
 
     if isinstance(robot, TreeRobot):
@@ -71,7 +73,7 @@ def as_tree(robot: Any) -> Any:
     if tip not in frames:
         frames[tip] = (robot.dof, robot._tool)
     return TreeRobot(robot.joints, parents=tuple(range(-1, robot.dof - 1)), frames=frames, tips=(tip,),
-                     base=robot._base, name=robot.name, source=robot._source)
+                     base=robot._base, name=robot.name, source=robot._source, collision=fitted_spec(robot))
 
 
 def _level_schedule(inverse: Any) -> Any:

@@ -28,6 +28,7 @@ from dlsik.clik._layout import (BOUND_TOL, C_BETA2, C_DT, C_H, C_MARGIN, C_P0, C
 from dlsik.clik._levels import main_sigma_grad
 from dlsik.clik._lower import lower_levels
 from dlsik.clik._collide import collision_rows
+from dlsik.clik._tree_collide import tree_collision_rows
 from dlsik.clik._sns import RANK_RTOL
 from dlsik.clik._rows import clear_rows, escape_step, project_rows, row_scale, row_value, rows_dz_scale
 from dlsik.clik._sns import apply_inverse, gram_rows, jacobi_eig, kth_largest, level_gains
@@ -176,7 +177,7 @@ def servo_step(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray,
     status = clik_prepare(F, jtype, q, T_des, twist_des, ws, res.e)
     if status != OK:
         return status
-    return _step(F, jtype, q, view2(ws, WS_J, 6, n), view1(ws, WS_J + 6 * n, 6), ci, cfg, st, out, 6, 6)
+    return _step(F, jtype, q, view2(ws, WS_J, 6, n), view1(ws, WS_J + 6 * n, 6), ci, cfg, st, out, 6, 6, None)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -194,14 +195,15 @@ def tree_servo_step(P: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatA
     status = tree_prepare(P, q, T_des, twist_des, ws, ci, cfg, st, res.e, n, m0)
     if status != OK:
         return status
-    return _step(P, jtype, q, view2(ws, TW_J, m0, n), view1(ws, TW_J + m0 * n, m0), ci, cfg, st, out, m0, ne)
+    return _step(P, jtype, q, view2(ws, TW_J, m0, n), view1(ws, TW_J + m0 * n, m0), ci, cfg, st, out, m0, ne, P)
 
 
 @nb.njit(cache=True, error_model="numpy")
 def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: FloatArray, ci: IntArray,
-          cfg: FloatArray, st: FloatArray, out: FloatArray, m0: int, ne: int) -> int:
+          cfg: FloatArray, st: FloatArray, out: FloatArray, m0: int, ne: int, tree: object) -> int:
     """The step after the main task's rows J (m0, n) and commanded twist v (m0,) are formed (F,
-    jtype: the chain, for collision rows; ne: the error rows in ``out``)."""
+    jtype: the chain, for collision rows; ne: the error rows in ``out``; ``tree``: None for a
+    chain, else the packed tree P, whose collision rows follow its paths, :mod:`dlsik.clik._tree_collide`)."""
     n = jtype.shape[0]
     L = ci[S_L]
     res = out_blocks(out, n, L, ne)
@@ -267,7 +269,10 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
     clear_rows(rb, R)
     dmin = math.inf
     if ci[S_CI] > 0:  # the collision pairs within the influence distance become rows
-        dmin = collision_rows(F, jtype, q, ci, cfg, st, rb, n)
+        if tree is None:
+            dmin = collision_rows(F, jtype, q, ci, cfg, st, rb, n)
+        else:
+            dmin = tree_collision_rows(tree, q, ci, cfg, st, rb, n)
         nr = ci[S_NRUSE]
     na = 0  # rows held at a bound
     na_best = 0

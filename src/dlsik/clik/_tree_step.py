@@ -20,7 +20,7 @@ from dlsik.clik._frame_plan import frame_targets, plan_frames
 from dlsik.clik._kernel import BAD_POSE, BAD_Q, BAD_RANGE, BAD_TWIST, NOT_RIGID, RANGE_LEVEL, RIGID_TOL
 from dlsik.clik._servo import tree_servo_step
 from dlsik.clik.result import ClikStep
-from dlsik.errors import ConcurrentUseError, InputError, ModelInputError, NonFiniteError, RangeError
+from dlsik.errors import ConcurrentUseError, InputError, NonFiniteError, RangeError
 from dlsik.inverse import DlsStep
 from dlsik.validation import check_array
 
@@ -52,11 +52,9 @@ class TreeFrames:
         from dlsik.clik.servo import Servo
 
         robot = clik._robot
-        if collision is not None:
-            raise ModelInputError(
-                f"collision: collision avoidance in the servo step takes a serial chain; {robot.name} runs the "
-                f"tree step (tips {', '.join(robot.tips)}{', or Frame tasks' if len(robot.tips) == 1 else ''}): "
-                "pass collision=None")
+        from dlsik.clik.collision import check_collision, pack_collision
+
+        collision = check_collision(collision)
         from dlsik.inverse import DampedInverse
 
         if not isinstance(clik._inverse, DampedInverse):
@@ -92,12 +90,13 @@ class TreeFrames:
         self.tips_shape = (self.k, 4, 4)
         self.twists_shape = (self.k, 6)
         self.direct = self.k == K  # no Frame task: a step's stacked arrays are passed as they are
-        clik._servo = sv = Servo(tree, clik._inverse, clik._limits, clik._tasks, clik._dt, plan=plan)
+        clik._servo = sv = Servo(tree, clik._inverse, clik._limits, clik._tasks, clik._dt, plan=plan,
+                                 collision=pack_collision(tree, collision))
         self._sv = sv
         self._args = (sv.ci, sv.cfg, sv.st, sv.out)
         # the raw result's length and where its parts are: dq (n), e (ne), info, per-level blocks
         self._cut = (3 * n + sv.ne + 4 + 3 * sv.L, n, n + sv.ne, n + sv.ne + 1, n + sv.ne + 4)
-        clik._collision = None
+        clik._collision = collision
         clik._F, clik._jtype = self.P, self.jtype
         clik._qshape = self.qshape
         self.reset()
@@ -158,6 +157,8 @@ class TreeFrames:
             sv = self._sv
             if sv.customs:
                 sv.write_customs(q)
+            if sv.collision is not None:
+                sv.sync_scene()
             ci, cfg, st, out = self._args
             status = tree_servo_step(self.P, self.jtype, q, T, V, self.ws, ci, cfg, st, out)
             if status:
@@ -171,6 +172,8 @@ class TreeFrames:
         res.__dict__.update(dq=dq, lam2=raw[lam], sigma_est=raw[sig : sig + 1])
         step = _new(ClikStep)
         step.__dict__.update(dq=dq, error=raw[n:e_end], solve=res, raw=raw, frames=self.plan.slots)
+        if sv.collision is not None:
+            _collision_fields(sv, step.__dict__)
         return step
 
     def _capture(self, q: FloatArray) -> None:
@@ -211,6 +214,14 @@ class TreeFrames:
                              "rescale them")
         raise InputError(f"pose_des: expected homogeneous transforms with orthonormal rotations (det +1) for the "
                          f"frames {', '.join(names)}, got one that is not")  # pragma: no cover - found above
+
+
+def _collision_fields(sv: Any, d: dict[str, Any]) -> None:
+    """A step's min_distance and held rows (named when read: ClikStep.active_pairs), as a chain's."""
+    out = sv.out
+    d["min_distance"] = float(out[sv.dmin_at])
+    if out[sv.held_at]:
+        d["held"] = (sv.collision, sv.row_flags().copy(), sv._row_pair().copy())
 
 
 def _not_rigid(T: FloatArray) -> bool:

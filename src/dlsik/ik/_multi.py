@@ -28,7 +28,8 @@ import numpy as np
 from dlsik._typing import FloatArray, IntArray
 from dlsik.errors import InputError, UnknownNameError
 from dlsik.ik import _multi_kernels as MK
-from dlsik.ik._kernels import N_STATE, ST_ATTEMPTS, ST_ITER, ST_POS, ST_ROT, project_rows
+from dlsik.ik._collision import free_check
+from dlsik.ik._kernels import N_STATE, ST_ATTEMPTS, ST_BEST, ST_ITER, ST_POS, ST_ROT, project_rows
 from dlsik.ik._setup import DEFAULT_WEIGHTS, POSE_TOL, _is_pose, check_budgets
 from dlsik.ik._targets import POSITION_ONLY, as_poses, check_position_range
 from dlsik.ik.result import MultiBatchIKResult, MultiIKResult
@@ -176,8 +177,12 @@ def _task(robot: TreeRobot, targets: Mapping[Any, Any], weights: Any, batch: boo
 
 def solve_ik_multi(robot: Any, targets: Mapping[Any, Any], q0: Any, *, pos_tol: Any, rot_tol: Any, timeout: Any,
                    max_iterations: Any, restarts: Any, seed: Any, weights: Any, attempt_iterations: Any,
-                   xyzw: bool) -> MultiIKResult:
-    """``solve_ik(robot, {tip: target, ...})`` on a tree (arguments as :func:`dlsik.solve_ik`)."""
+                   xyzw: bool, collision: Any = None) -> MultiIKResult:
+    """``solve_ik(robot, {tip: target, ...})`` on a tree (arguments as :func:`dlsik.solve_ik`).
+
+    ``collision``: a :class:`dlsik.Collision`: a converged attempt counts only with every
+    checked pair (self pairs, arm to arm included, and links against obstacles) at least
+    ``min_distance`` apart; else it is forgotten and the restarts go on (docs/collision.md)."""
     from dlsik.ik.solve import _clock, _params, _reason, _restarts
 
     t0 = _clock()
@@ -188,8 +193,10 @@ def solve_ik_multi(robot: Any, targets: Mapping[Any, Any], q0: Any, *, pos_tol: 
         pos_tol, rot_tol, max_iterations, restarts, seed, attempt_iterations)
     if timeout is not None:
         timeout = check_scalar(timeout, "timeout", low=0.0, low_open=True)
+    check = free_check(robot, collision)
     params = _params(setup, pos_tol, rot_tol, max_iterations, attempt_iterations * len(names))  # type: ignore[arg-type]
     q_best = q_start.copy()
+    dmin = None
     state = np.empty(N_STATE)
     tip_err = np.full((len(names), 2), np.inf)
     attempts, first, found = restarts + 1, 0, -1
@@ -199,21 +206,32 @@ def solve_ik_multi(robot: Any, targets: Mapping[Any, Any], q0: Any, *, pos_tol: 
         last = min(first + _BURST, attempts)
         found = MK.solve_attempts_multi(*args, first, last, q_best, state, tip_err)
         first = last
+        if found >= 0 and check is not None:
+            free, dmin = check(q_best)
+            if not free:  # a solution in collision: forget it, go on with the next restart
+                first = found + 1
+                state[ST_BEST] = math.inf
+                found = -1
         if found != -1 or state[ST_ITER] >= max_iterations:
             break
         if timeout is not None and _clock() - t0 > timeout:
             break
     iterations, started = int(state[ST_ITER]), int(state[ST_ATTEMPTS])
+    if check is not None and found < 0:  # the answer is the best unconverged configuration
+        dmin = check(q_best)[1]
     return MultiIKResult(q_best, found >= 0, float(state[ST_POS]), float(state[ST_ROT]), iterations,
                          _restarts(found, started), _reason(found, iterations, max_iterations, started, restarts),
-                         _clock() - t0, tips=tuple(names), tip_position_error=tip_err[:, 0].copy(),
+                         _clock() - t0, dmin, tips=tuple(names), tip_position_error=tip_err[:, 0].copy(),
                          tip_rotation_error=tip_err[:, 1].copy())
 
 
 def solve_ik_batch_multi(robot: Any, targets: Mapping[Any, Any], q0: Any, *, pos_tol: Any, rot_tol: Any,
                          max_iterations: Any, restarts: Any, seed: Any, weights: Any, attempt_iterations: Any,
-                         timeout: Any, target_timeout: Any, xyzw: bool) -> MultiBatchIKResult:
-    """``solve_ik_batch(robot, {tip: targets, ...})`` on a tree (as :func:`dlsik.solve_ik_batch`)."""
+                         timeout: Any, target_timeout: Any, xyzw: bool, collision: Any = None) -> MultiBatchIKResult:
+    """``solve_ik_batch(robot, {tip: targets, ...})`` on a tree (as :func:`dlsik.solve_ik_batch`).
+
+    ``collision``: as for :func:`solve_ik_multi`; an element whose answer is in collision runs
+    on from the attempt after it (no clock), so it ends as the single solve of its target."""
     from dlsik.ik.solve import _clock, _params, _reason, _restarts
 
     t0 = _clock()
@@ -226,6 +244,7 @@ def solve_ik_batch_multi(robot: Any, targets: Mapping[Any, Any], q0: Any, *, pos
     timeout = None if timeout is None else check_scalar(timeout, "timeout", low=0.0, low_open=True)
     if target_timeout is not None:
         target_timeout = check_scalar(target_timeout, "target_timeout", low=0.0, low_open=True)
+    check = free_check(robot, collision)
     params = _params(setup, pos_tol, rot_tol, max_iterations, attempt_iterations * len(names))  # type: ignore[arg-type]
     Q = Q0.copy()
     states = np.empty((B, N_STATE))
@@ -239,13 +258,20 @@ def solve_ik_batch_multi(robot: Any, targets: Mapping[Any, Any], q0: Any, *, pos
         MK.solve_batch_multi(*args, restarts + 1, Q, states, tip_err, found)
     elif B:
         spent = _bursts(args, restarts + 1, max_iterations, Q, states, tip_err, found, timeout, target_timeout, t0)
+    dmin = None
+    if check is not None:
+        from dlsik.ik._multi_collide import resolve_in_collision, resume_multi
+
+        if B:
+            _ready_once(resume_multi, (*args, restarts + 1, np.zeros(0, dtype=np.int64), Q, states, tip_err, found))
+        dmin = resolve_in_collision(check, args, restarts + 1, Q, states, tip_err, found)
     iterations = states[:, ST_ITER].astype(np.int64)
     started = states[:, ST_ATTEMPTS].astype(np.int64)
     reasons = tuple(_reason(int(found[b]), int(iterations[b]), max_iterations, int(started[b]), restarts)
                     for b in range(B))
     used = np.array([_restarts(int(found[b]), int(started[b])) for b in range(B)], dtype=np.int64)
     return MultiBatchIKResult(Q, found >= 0, states[:, ST_POS].copy(), states[:, ST_ROT].copy(), iterations, used,
-                              reasons, _clock() - t0, spent, tips=tuple(names),
+                              reasons, _clock() - t0, spent, dmin, tips=tuple(names),
                               tip_position_error=tip_err[:, :, 0].copy(), tip_rotation_error=tip_err[:, :, 1].copy())
 
 

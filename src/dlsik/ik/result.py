@@ -212,6 +212,6 @@ class MultiBatchIKResult(BatchIKResult):
         """The b-th answer as a :class:`MultiIKResult` (``elapsed`` is that of the whole batch)."""
         one = BatchIKResult.__getitem__(self, index)
         return MultiIKResult(one.q, one.success, one.position_error, one.rotation_error, one.iterations,
-                             one.restarts, one.reason, one.elapsed, tips=self.tips,
+                             one.restarts, one.reason, one.elapsed, one.min_distance, tips=self.tips,
                              tip_position_error=self.tip_position_error[index].copy(),
                              tip_rotation_error=self.tip_rotation_error[index].copy())

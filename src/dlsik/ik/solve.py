@@ -202,11 +202,9 @@ def solve_ik(
     that is not a tip raises UnknownNameError listing the tips.
     """
     if type(target) is not _NDARRAY and isinstance(target, Mapping):  # several tips: beside the path below
-        if collision is not None:
-            raise InputError("collision: not yet supported with several tips (a target dict)")
         return _solve_dict(robot, target, q0, pos_tol=pos_tol, rot_tol=rot_tol, timeout=timeout,
                            max_iterations=max_iterations, restarts=restarts, seed=seed, weights=weights,
-                           attempt_iterations=attempt_iterations, xyzw=xyzw)
+                           attempt_iterations=attempt_iterations, xyzw=xyzw, collision=collision)
     t0 = _clock()
     chain = chain_of(robot)
     T_des, position_only = check_target(target, xyzw=_check_flag(xyzw, "xyzw"))
@@ -294,11 +292,9 @@ def solve_ik_batch(
     which goes on past that solution; ``min_distance`` (B,) gives each answer's distance.
     """
     if type(targets) is not _NDARRAY and isinstance(targets, Mapping):  # several tips
-        if collision is not None:
-            raise InputError("collision: not yet supported with several tips (a target dict)")
         return _solve_batch_dict(robot, targets, q0, pos_tol=pos_tol, rot_tol=rot_tol, max_iterations=max_iterations,
                                  restarts=restarts, seed=seed, weights=weights, attempt_iterations=attempt_iterations,
-                                 timeout=timeout, target_timeout=target_timeout, xyzw=xyzw)
+                                 timeout=timeout, target_timeout=target_timeout, xyzw=xyzw, collision=collision)
     t0 = _clock()
     chain = chain_of(robot)
     T_des, position_only = check_targets(targets, xyzw=_check_flag(xyzw, "xyzw"))

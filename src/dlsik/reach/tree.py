@@ -17,6 +17,10 @@ chain: :func:`dlsik.reach.block.start_configurations`), except that the joints t
 only held tips start at ``hold_q``, where those tips are at their poses. Each element is
 solved alone, so a map is bit-identical on every engine and chunk, as a chain's.
 
+With a collision check (``compute(..., collision=...)``), a target counts only with a solution
+clear of collision: a converged solution in collision runs on from the attempt after it, as
+``solve_ik_batch(tree, ..., collision=...)`` does (:func:`_free_solutions`).
+
 The measures (:mod:`dlsik.reach.metrics`) are those of the mapped tip's Jacobian, on the
 columns of the joints on its path (the task's rows): sigma_min, the product of the singular
 values, and the joint-limit margin over the joints of the targeted tips' paths.
@@ -217,6 +221,19 @@ def _measures(task: TreeTask, Q: FloatArray, ok: np.ndarray, rows: tuple[int, ..
     return sig, man, mar
 
 
+def _free_solutions(robot: TreeRobot, description: str, args: tuple[Any, ...], attempts: int, Q: FloatArray,
+                    states: FloatArray, tip_err: FloatArray, found: np.ndarray, serial: bool) -> None:
+    """Every converged solution in collision runs on from the attempt after it, as
+    ``solve_ik_batch(tree, ..., collision=...)`` does, until each target has a free solution or
+    none (:mod:`dlsik.ik._multi_collide`; the check is the chain maps' own, :mod:`dlsik.reach._collide`)."""
+    from dlsik.ik._multi_collide import resolve_in_collision
+    from dlsik.reach._collide import _DISTANCES, free_check_of
+
+    check = free_check_of(robot, description)
+    resolve_in_collision(check, args, attempts, Q, states, tip_err, found, serial=serial, lock=_DISTANCES,
+                         report=False)
+
+
 def solve_tree_block(task: TreeTask, settings: ReachSettings, grid: Grid, block: Block, rotations: FloatArray, *,
                      serial: bool = False) -> BlockResult:
     """Solve every (voxel, orientation) target of ``block`` for the mapped tip (and the held
@@ -253,6 +270,9 @@ def solve_tree_block(task: TreeTask, settings: ReachSettings, grid: Grid, block:
         kernel = _solve_batch_serial if serial else MK.solve_batch_multi
         kernel(robot.tree, bodies, we, setup.limits, setup.wrap, params, T_des, Q0, seed, restarts + 1, Q, states,
                tip_err, found)
+        if settings.collision is not None:  # only solutions clear of collision count
+            _free_solutions(robot, settings.collision, (robot.tree, bodies, we, setup.limits, setup.wrap, params,
+                            T_des, Q0, seed), restarts + 1, Q, states, tip_err, found, serial)
     ok = found >= 0
     sig, man, mar = _measures(task, Q, ok, TASK_ROWS[settings.task])
     t2 = time.perf_counter()
