@@ -14,7 +14,7 @@ import numba as nb
 import numpy as np
 
 from dlsik._typing import FloatArray, IntArray
-from dlsik.ik import _multi_kernels as MK
+from dlsik.ik._multi_kernels import MultiTask, _attempts
 from dlsik.ik._kernels import ST_BEST
 from dlsik.model._tree_kernels import tree_view
 
@@ -28,13 +28,13 @@ def resume_multi(P: FloatArray, bodies: IntArray, we: FloatArray, limits: FloatA
     """For each element b = idx[k] whose solution (attempt found[b] >= 0) is in collision: forget
     it and run attempts found[b] + 1 .. attempts - 1 (found[b] <- the next converged attempt, or -1)."""
     tree = tree_view(P)
-    task = MK.MultiTask(bodies, we, limits, wrap, params)
+    task = MultiTask(bodies, we, limits, wrap, params)
     for k in nb.prange(idx.shape[0]):
         b = idx[k]
         states[b, ST_BEST] = np.inf
         first = found[b] + 1
-        found[b] = -1 if first >= attempts else MK._attempts(tree, task, T_des[b], Q0[b], seed, first, attempts,
-                                                             Q_best[b], states[b], tip_err[b])
+        found[b] = -1 if first >= attempts else _attempts(tree, task, T_des[b], Q0[b], seed, first, attempts,
+                                                          Q_best[b], states[b], tip_err[b])
 
 
 # on the calling thread without the GIL, for the reach map's threaded engine (one block per core)
