@@ -215,10 +215,15 @@ def test_a_frame_task_for_an_unknown_link_is_refused(dual: dlsik.Robot) -> None:
         dlsik.Clik(dual, tasks=[tasks.Frame("elbow")])
 
 
-def test_collision_avoidance_on_a_tree_is_refused_clearly(dual: dlsik.Robot) -> None:
+def test_a_tree_without_collision_shapes_steps_with_collision_and_no_pair(dual: dlsik.Robot) -> None:
+    # collision avoidance on trees: tests/unit/test_tree_servo_collision.py; this URDF has no <collision>
     col = dlsik.Collision(None, self_collision=True)
-    with pytest.raises(ModelInputError, match="collision: collision avoidance in the servo step takes a serial chain"):
-        dlsik.Clik(dual, collision=col)
+    q = _q0(dual)
+    T = dual.fk(q)
+    s = dlsik.Clik(dual, collision=col).step(q, T, np.zeros((2, 6)))
+    plain = dlsik.Clik(dual).step(q, T, np.zeros((2, 6)))
+    assert s.min_distance == np.inf and s.active_pairs == ()
+    np.testing.assert_array_equal(s.dq, plain.dq)
 
 
 def test_track_refuses_a_trajectory_for_a_name_that_is_not_a_tip(dual: dlsik.Robot) -> None:
