@@ -91,8 +91,9 @@ def _scene(rng: np.random.Generator, points: np.ndarray) -> Any:
         elif kind == 1:
             shapes[f"s{k}"] = lambda c=c, r=r: g.Capsule(c, c + rng.normal(size=3) * 0.2, r)
         elif kind == 2:
-            shapes[f"s{k}"] = lambda c=c, r=r: g.Box(np.block([[np.eye(3), c[:, None]], [np.zeros((1, 3)), 1.0]]),
-                                                     [abs(r) * 2, 0.1, 0.2] if r == r else [r, r, r])
+            pose = np.eye(4)
+            pose[:3, 3] = c
+            shapes[f"s{k}"] = lambda pose=pose, r=r: g.Box(pose, [2.0 * r, 0.1, 0.2])
         else:
             shapes[f"s{k}"] = lambda c=c: g.Plane(c - (0.0, 0.0, 0.3), rng.normal(size=3) * (rng.uniform() > 0.05))
     built = {}
@@ -137,7 +138,7 @@ def test_tree_collision_step_and_ik_answer_or_raise(m: int, seed: int, data: st.
     twists = {t: rng.normal(size=6) * 10.0 ** rng.uniform(-3, 0) for t in robot.tips}
     q = q0.copy()
     for _ in range(CYCLES):
-        s = _make(lambda: clik.step(q, poses, twists))
+        s = _make(lambda q=q: clik.step(q, poses, twists))
         if s is None:
             return
         assert np.all(np.isfinite(s.dq)) and np.all(np.abs(s.dq) <= robot.velocity_limits + LIM)

@@ -19,7 +19,7 @@ from dlsik import geometry as g
 from dlsik.ik._collision import FreeCheck
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "unit"))
-from collision_tree_urdf import TIPS, dual_panda  # noqa: E402
+from collision_tree_urdf import TIPS, dual_panda
 
 TOL = 1e-5
 LIM = 1e-9

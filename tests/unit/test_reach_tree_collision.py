@@ -10,12 +10,12 @@ import json
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from collision_tree_urdf import TIPS, dual_panda
 
 import dlsik
 from dlsik import geometry as g
 from dlsik.reach import compute
 from dlsik.reach.block import start_configurations
-from collision_tree_urdf import TIPS, dual_panda
 
 LEFT, RIGHT = TIPS
 BOUNDS = np.array([[0.25, 1.25], [0.25, 1.0], [0.5, 1.0]])

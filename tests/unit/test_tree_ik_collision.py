@@ -6,12 +6,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from collision_tree_urdf import TIPS, dual_panda
 
 import dlsik
 from dlsik import geometry as g
 from dlsik.errors import InputError
 from dlsik.ik._collision import FreeCheck
-from collision_tree_urdf import TIPS, dual_panda
 
 LEFT, RIGHT = TIPS
 

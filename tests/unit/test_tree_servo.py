@@ -5,12 +5,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from tree_cases import DUAL, DUAL_TIPS
 
 import dlsik
 from dlsik import tasks
 from dlsik.clik._frame_plan import as_tree
-from dlsik.errors import InputError, ModelInputError, ShapeError, UnknownNameError
-from tree_cases import DUAL, DUAL_TIPS
+from dlsik.errors import InputError, ShapeError, UnknownNameError
 
 LEFT, RIGHT = DUAL_TIPS
 DT = 1e-3

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from collision_tree_urdf import TIPS, dual_panda
 
 import dlsik
 from dlsik import geometry as g
@@ -14,7 +15,6 @@ from dlsik.errors import DlsikError, InputError
 from dlsik.ik._collision import FreeCheck
 from dlsik.model import _collision_kernels as CK
 from dlsik.model.collision import _full_table
-from collision_tree_urdf import TIPS, dual_panda
 
 TOL = 1e-5  # the guarantee: no sample closer than min_distance - TOL
 LEFT, RIGHT = TIPS

@@ -28,7 +28,7 @@ from dlsik.clik._collide import P_BUFFER, P_ESCAPE, P_INFL, P_MIN, P_XI, collisi
 from dlsik.clik._layout import C_DT, S_NRUSE, RowBlocks
 from dlsik.model._collision_kernels import tree_distances_cut
 
-__all__ = ["tree_distance_gradient", "tree_collision_rows"]
+__all__ = ["tree_collision_rows", "tree_distance_gradient"]
 
 PRISMATIC = 1
 

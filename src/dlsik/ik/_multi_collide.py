@@ -14,11 +14,11 @@ import numba as nb
 import numpy as np
 
 from dlsik._typing import FloatArray, IntArray
-from dlsik.ik._multi_kernels import MultiTask, _attempts
 from dlsik.ik._kernels import ST_BEST
+from dlsik.ik._multi_kernels import MultiTask, _attempts
 from dlsik.model._tree_kernels import tree_view
 
-__all__ = ["resume_multi", "resume_multi_serial", "resolve_in_collision"]
+__all__ = ["resolve_in_collision", "resume_multi", "resume_multi_serial"]
 
 
 @nb.njit(cache=True, parallel=True)
