@@ -25,6 +25,7 @@ TOL = 1e-5
 LIM = 1e-9
 DT = 1e-3
 D_S = 0.01
+CYCLES = 250
 SETTINGS = settings(max_examples=20, deadline=None, derandomize=True)
 
 
@@ -34,7 +35,7 @@ def dual() -> dlsik.Robot:
 
 
 @SETTINGS
-@given(seed=st.integers(0, 2**32 - 1), balls=st.integers(0, 3), table=st.booleans(), reach=st.floats(0.05, 0.6),
+@given(seed=st.integers(0, 2**32 - 1), balls=st.integers(0, 3), table=st.booleans(), reach=st.floats(0.2, 0.6),
        towards=st.booleans())
 def test_no_sample_comes_closer_than_min_distance(dual: dlsik.Robot, seed: int, balls: int, table: bool,
                                                   reach: float, towards: bool) -> None:
@@ -42,27 +43,29 @@ def test_no_sample_comes_closer_than_min_distance(dual: dlsik.Robot, seed: int, 
     lower, upper = dual.lower, dual.upper
     q0 = np.clip(dual.mid_configuration() + rng.normal(size=dual.dof) * 0.3, lower, upper)
     T = dual.fk(q0)
-    shapes: dict[str, object] = {}
-    for k in range(balls):  # near a hand's path, often in the way
-        hand = T[int(rng.integers(0, 2))][:3, 3]
-        shapes[f"ball{k}"] = g.Sphere(hand + rng.normal(size=3) * 0.15, float(rng.uniform(0.03, 0.1)))
-    if table:
-        shapes["table"] = g.Plane([0.0, 0.0, float(min(T[0][2, 3], T[1][2, 3]) - rng.uniform(0.05, 0.3))], [0, 0, 1])
-    scene = dlsik.Scene(shapes) if shapes else None
-    col = dlsik.Collision(scene, min_distance=D_S, influence=0.1)
-    check = FreeCheck(dual, col)
-    assume(check(q0)[0])  # the guarantee is for a start at least min_distance away
     goal = {}
     for i, tip in enumerate(TIPS):
         goal[tip] = T[i].copy()
         if towards:  # each hand at the other's start: the arms meet
             goal[tip][:3, 3] = T[1 - i][:3, 3]
         goal[tip][:3, 3] += rng.normal(size=3) * reach
+    shapes: dict[str, object] = {}
+    for k in range(balls):  # on a hand's way to its goal, often in it
+        i = int(rng.integers(0, 2))
+        p0, p1 = T[i][:3, 3], goal[TIPS[i]][:3, 3]
+        centre = p0 + rng.uniform(0.3, 1.0) * (p1 - p0) + rng.normal(size=3) * 0.03
+        shapes[f"ball{k}"] = g.Sphere(centre, float(rng.uniform(0.02, 0.08)))
+    if table:
+        shapes["table"] = g.Plane([0.0, 0.0, float(min(T[0][2, 3], T[1][2, 3]) - rng.uniform(0.05, 0.3))], [0, 0, 1])
+    scene = dlsik.Scene(shapes) if shapes else None
+    col = dlsik.Collision(scene, min_distance=D_S, influence=0.1)
+    check = FreeCheck(dual, col)
+    assume(check(q0)[0])  # the guarantee is for a start at least min_distance away
     twist = {tip: np.zeros(6) for tip in TIPS}
     clik = dlsik.Clik(dual, gain=50.0, collision=col, tasks=[dlsik.tasks.Posture(gain=2.0)])
     q = q0.copy()
-    Q = np.empty((150, dual.dof))
-    for k in range(150):
+    Q = np.empty((CYCLES, dual.dof))
+    for k in range(CYCLES):
         s = clik.step(q, goal, twist)
         assert np.all(np.isfinite(s.dq))
         assert s.min_distance >= D_S - TOL

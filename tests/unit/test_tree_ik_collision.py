@@ -83,3 +83,28 @@ def test_a_collision_that_is_not_a_collision_object_is_refused(tree: dlsik.Robot
         dlsik.solve_ik(tree, targets, q_a, collision="ball")
     with pytest.raises(InputError, match="collision: expected a dlsik.Collision or None, got int"):
         dlsik.solve_ik_batch(tree, {tip: T[None] for tip, T in targets.items()}, collision=3)
+
+
+def test_cli_ik_with_obstacles_on_a_tree_gives_a_free_answer(tree: dlsik.Robot, setup, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    import json
+
+    from click.testing import CliRunner
+
+    from dlsik.cli import main
+
+    q_a, targets, scene = setup
+    urdf = tmp_path / "dual.urdf"
+    urdf.write_text(dual_panda())
+    elbow = tree.fk(q_a, frame="left_panda_link4")[:3, 3]  # the fixture's ball
+    obstacles = tmp_path / "ball.json"
+    obstacles.write_text(json.dumps({"obstacles": {"ball": {"type": "sphere", "center": elbow.tolist(),
+                                                            "radius": 0.06}}}))
+    xyz = {tip: ",".join(repr(float(v)) for v in T[:3, 3]) for tip, T in targets.items()}
+    args = ["ik", "--urdf", str(urdf), "--tip", LEFT, "--tip", RIGHT, "--target", f"{LEFT}:{xyz[LEFT]}",
+            "--target", f"{RIGHT}:{xyz[RIGHT]}", "--q0", " ".join(repr(float(v)) for v in q_a), "--json",
+            "--obstacles", str(obstacles)]
+    result = CliRunner().invoke(main, args)
+    assert result.exit_code == 0, result.output
+    out = json.loads(result.output)
+    assert out["success"] and out["min_distance"] >= 0.01
+    assert _checked(tree, np.array(out["q"]), scene, 0.01) >= 0.01
