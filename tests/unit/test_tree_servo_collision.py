@@ -190,3 +190,13 @@ def test_bad_collision_input_on_a_tree_raises_naming_the_argument(tree: dlsik.Ro
     q0 = tree.mid_configuration()
     with pytest.raises(InputError, match="collision: expected a dlsik.Collision or None, got str"):
         dlsik.track(tree, _hands_to_each_other(tree, q0), q0, collision="table")
+
+
+def test_a_tree_recording_keeps_the_collision_fields(tree: dlsik.Robot, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    q0 = tree.mid_configuration()
+    rec = dlsik.track(tree, _hands_to_each_other(tree, q0), q0, collision=dlsik.Collision(None))
+    assert rec.collision_active.any()
+    back = dlsik.Recording.load(rec.save(tmp_path / "run.npz"))
+    np.testing.assert_array_equal(back.min_distance, rec.min_distance)
+    np.testing.assert_array_equal(back.collision_active, rec.collision_active)
+    assert back.collision_pairs == rec.collision_pairs and ("left_panda_hand", "right_panda_hand") in back.collision_pairs

@@ -199,7 +199,8 @@ def solve_ik(
     any of the forms above, ``weights`` None, one (6,) or a dict ``{tip: (6,)}``; success
     needs every targeted tip within the tolerances; a tip left out is free. The answer is a
     :class:`dlsik.ik.result.MultiIKResult` (the per-tip errors besides the largest). A name
-    that is not a tip raises UnknownNameError listing the tips.
+    that is not a tip raises UnknownNameError listing the tips. ``collision`` works the same
+    over the tree's pairs (arm to arm included).
     """
     if type(target) is not _NDARRAY and isinstance(target, Mapping):  # several tips: beside the path below
         return _solve_dict(robot, target, q0, pos_tol=pos_tol, rot_tol=rot_tol, timeout=timeout,
@@ -285,7 +286,9 @@ def solve_ik_batch(
     single compiled call and the iteration budgets bound the work.
 
     Several tips: ``targets`` a dict ``{tip: targets (B, ...)}`` (the same B for each), as
-    for :func:`solve_ik`; the answer is a :class:`dlsik.ik.result.MultiBatchIKResult`.
+    for :func:`solve_ik`; the answer is a :class:`dlsik.ik.result.MultiBatchIKResult`. With
+    ``collision``, an element whose answer is in collision resumes from the attempt after it
+    (no clock; :mod:`dlsik.ik._multi_collide`), so it equals the single solve.
 
     ``collision``: a :class:`dlsik.Collision`, as in :func:`solve_ik`: an element whose answer
     is in collision is solved again by :func:`solve_ik` (same seed and budgets, no clock),
