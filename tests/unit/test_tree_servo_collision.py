@@ -200,3 +200,66 @@ def test_a_tree_recording_keeps_the_collision_fields(tree: dlsik.Robot, tmp_path
     np.testing.assert_array_equal(back.min_distance, rec.min_distance)
     np.testing.assert_array_equal(back.collision_active, rec.collision_active)
     assert back.collision_pairs == rec.collision_pairs and ("left_panda_hand", "right_panda_hand") in back.collision_pairs
+
+
+# a small tree with a prismatic lift under two two-link arms, a capsule per link: the damper rows
+# of prismatic and revolute joints, on shared and own joints
+LIFT_TREE = """<robot name="lift">
+  <link name="base"/><link name="lift"><collision><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <link name="la"><collision><origin xyz="0.15 0 0"/><geometry><capsule radius="0.03" length="0.2"/></geometry></collision></link>
+  <link name="lb"><collision><origin xyz="0.1 0 0"/><geometry><capsule radius="0.025" length="0.15"/></geometry></collision></link>
+  <link name="ra"><collision><origin xyz="0.15 0 0"/><geometry><capsule radius="0.03" length="0.2"/></geometry></collision></link>
+  <link name="rb"><collision><origin xyz="0.1 0 0"/><geometry><sphere radius="0.04"/></geometry></collision></link>
+  <link name="ltip"/><link name="rtip"/>
+  <joint name="z" type="prismatic"><parent link="base"/><child link="lift"/><origin xyz="0 0 0.3"/>
+    <axis xyz="0.1 0 1"/><limit lower="-0.2" upper="0.2" velocity="1"/></joint>
+  <joint name="l1" type="revolute"><parent link="lift"/><child link="la"/><origin xyz="0 0.15 0.1" rpy="0.3 0 0"/>
+    <axis xyz="0 0 1"/><limit lower="-2" upper="2" velocity="2"/></joint>
+  <joint name="l2" type="prismatic"><parent link="la"/><child link="lb"/><origin xyz="0.3 0 0"/>
+    <axis xyz="1 0.2 0"/><limit lower="-0.1" upper="0.1" velocity="1"/></joint>
+  <joint name="r1" type="revolute"><parent link="lift"/><child link="ra"/><origin xyz="0 -0.15 0.1" rpy="-0.3 0 0"/>
+    <axis xyz="0 0.3 1"/><limit lower="-2" upper="2" velocity="2"/></joint>
+  <joint name="r2" type="revolute"><parent link="ra"/><child link="rb"/><origin xyz="0.3 0 0"/>
+    <axis xyz="0 1 0"/><limit lower="-2" upper="2" velocity="2"/></joint>
+  <joint name="lt" type="fixed"><parent link="lb"/><child link="ltip"/><origin xyz="0.2 0 0"/></joint>
+  <joint name="rt" type="fixed"><parent link="rb"/><child link="rtip"/><origin xyz="0.2 0 0"/></joint>
+</robot>"""
+
+
+def test_rows_of_prismatic_and_shared_joints_match_finite_differences() -> None:
+    lift = dlsik.Robot.from_urdf_string(LIFT_TREE, tip=("ltip", "rtip"))
+    scene = dlsik.Scene({"ball": g.Sphere([0.4, 0.0, 0.5], 0.08), "floor": g.Plane([0.0, 0.0, 0.05], [0.0, 0.2, 1.0])})
+    for seed in range(4):
+        q = lift.random_configurations(1, seed=seed)[0]
+        names, d, rows = _pair_rows(lift, q, scene)
+        order = {name: k for k, name in enumerate(lift.distances(q, scene).pairs)}
+        h = 1e-6
+        fd = np.empty_like(rows)
+        for j in range(lift.dof):
+            e = np.zeros(lift.dof)
+            e[j] = h
+            dp, dm = lift.distances(q + e, scene).distance, lift.distances(q - e, scene).distance
+            fd[:, j] = [(dp[order[nm]] - dm[order[nm]]) / (2 * h) for nm in names]
+        ok = d > 1e-3
+        np.testing.assert_allclose(rows[ok], fd[ok], rtol=0, atol=2e-6)
+    names, _, rows = _pair_rows(lift, lift.random_configurations(1, seed=9)[0], scene)
+    k = names.index(("lb", "rb"))  # arm to arm: both arms' own joints move the distance ...
+    assert all(rows[k, lift.joint_names.index(j)] != 0.0 for j in ("l1", "l2", "r1", "r2"))
+    # ... the shared lift translates both closest points alike: its column is the difference, 0
+    assert abs(rows[k, lift.joint_names.index("z")]) < 1e-12
+
+
+def test_a_moved_obstacle_is_seen_by_the_next_tree_step(tree: dlsik.Robot) -> None:
+    q0 = tree.mid_configuration()
+    T = tree.fk(q0)
+    scene = dlsik.Scene({"ball": g.Sphere(T[0][:3, 3] + (0.0, -0.3, 0.0), 0.04)})
+    col = dlsik.Collision(scene, self_collision=False)
+    clik = dlsik.Clik(tree, collision=col)
+    poses = {LEFT: T[0], RIGHT: T[1]}
+    far = clik.step(q0, poses, _zero_twists()).min_distance
+    move = np.eye(4)
+    move[:3, 3] = (0.0, 0.2, 0.0)
+    scene.move("ball", move)
+    near = clik.step(q0, poses, _zero_twists()).min_distance
+    assert near == pytest.approx(float(FreeCheck(tree, col).distances(q0).min()), abs=1e-12)
+    assert near < far - 0.15
