@@ -71,6 +71,26 @@ def test_the_drawn_shapes_are_the_robot_s_own(name: str) -> None:
             assert drawn == pytest.approx(d.distance[d.pairs.index((link, "ball"))], abs=1e-6)
 
 
+def test_a_tree_s_drawn_shapes_are_its_own() -> None:
+    """Both arms of the dual-Panda test tree: each drawn link's distance to a ball is the model's."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "unit"))
+    from collision_tree_urdf import TIPS, dual_panda
+
+    robot = dlsik.Robot.from_urdf_string(dual_panda(), tip=TIPS)
+    part = robot_part(robot, None, None)
+    links = {s["link"] for s in part["collision"]}
+    assert any(link.startswith("left_") for link in links) and any(link.startswith("right_") for link in links)
+    ball = Sphere([0.3, 0.2, 0.9], 0.05)
+    for q in (robot.mid_configuration(), robot.mid_configuration() + 0.3):
+        frames = np.concatenate([robot.base[None], robot.frames(q)])
+        d = robot.distances(q, Scene({"ball": ball}))
+        for link in links:
+            drawn = min(distance(_placed(s, frames), ball).distance for s in part["collision"] if s["link"] == link)
+            assert drawn == pytest.approx(d.distance[d.pairs.index((link, "ball"))], abs=1e-9)
+
+
 def test_obstacles_are_drawn_where_the_scene_has_them(panda: dlsik.Robot, scene: Scene) -> None:
     part = robot_part(panda, None, None, scene)
     ball, table = part["obstacles"]
