@@ -30,3 +30,20 @@ MESH_LINK = """<?xml version="1.0"?>
     <limit lower="-1" upper="1" velocity="1"/></joint>
 </robot>
 """
+
+# base's ball and l2's ball both lie on the z axis of j1 and j2, 5 mm apart whatever q; l3's
+# ball swings about y, well clear of the base at some configurations
+NEAR = """<?xml version="1.0"?>
+<robot name="near">
+  <link name="base"><collision><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <link name="l1"/>
+  <link name="l2"><collision><geometry><sphere radius="0.05"/></geometry></collision></link>
+  <link name="l3"><collision><origin xyz="0.3 0 0"/><geometry><sphere radius="0.03"/></geometry></collision></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/><origin xyz="0 0 0.055"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0 0 0.05"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" velocity="1"/></joint>
+  <joint name="j3" type="revolute"><parent link="l2"/><child link="l3"/><origin xyz="0 0 0.05"/>
+    <axis xyz="0 1 0"/><limit lower="-3" upper="3" velocity="1"/></joint>
+</robot>
+"""

@@ -13,7 +13,7 @@ from dlsik.errors import UrdfError
 from dlsik.model import _collision_kernels as CK
 from dlsik.model._mesh_fit import MeshReadError
 from dlsik.model.collision import packed_pairs
-from collision_urdf import ARM, MESH_LINK
+from collision_urdf import ARM, MESH_LINK, NEAR
 
 
 @pytest.fixture(scope="module")
@@ -69,6 +69,20 @@ def test_batch_equals_one_by_one(arm: dlsik.Robot) -> None:
     assert D.shape == (50, len(arm.distances(Q[0], scene).pairs))
     for q, row in zip(Q, D):
         np.testing.assert_array_equal(arm.distances(q, scene).distance, row)
+
+
+def test_group_minima_equal_the_full_kernel(arm: dlsik.Robot) -> None:
+    # robot.distances takes shortcuts (plain capsule values first, flat ends only when they
+    # can matter; a plane's value without its points): the minima must equal the full answers
+    scene = dlsik.Scene({"ball": g.Sphere([0.3, 0.2, 0.5], 0.08), "table": g.Plane([0, 0, 0.03], [0.1, 0, 1])})
+    packed = packed_pairs(arm, scene)
+    sk, sr = scene.arrays()
+    st = packed.new_work()
+    for q in arm.random_configurations(200, seed=5):
+        assert CK.distances(arm._F, arm._jtype, q, packed.ci, packed.cf, sk, sr, st)
+        pair = packed.work(st).pair[:, 0]
+        full = [pair[packed.table.group == k].min() for k in range(len(packed.names))]
+        np.testing.assert_allclose(arm.distances(q, scene).distance, full, rtol=0, atol=1e-12)
 
 
 def test_moving_an_obstacle_changes_the_next_call(arm: dlsik.Robot) -> None:
@@ -200,6 +214,15 @@ def test_pairs_touching_at_mid_range_are_excluded() -> None:
     m = dlsik.Robot.from_urdf_string(big, tip="tool").collision
     assert m.excluded[("base", "l3")] == "touching at the mid-range configuration"
     assert ("base", "l3") not in m.self_pairs
+
+
+def test_pairs_always_near_are_excluded_and_shown() -> None:
+    m = dlsik.Robot.from_urdf_string(NEAR, tip="l3").collision
+    why = m.excluded[("base", "l2")]  # 5 mm apart at every q: could never be held 1 cm apart
+    assert why == "always near: closer than 10 mm at every one of 1000 sampled configurations (at most 5.0 mm)"
+    assert ("base", "l2") not in m.self_pairs
+    assert ("base", "l3") in m.self_pairs  # apart at some samples: kept
+    assert f"excluded base - l2: {why}" in str(m)
 
 
 def test_the_fast_single_call_equals_the_validated_one(arm: dlsik.Robot) -> None:

@@ -27,9 +27,10 @@ import numpy as np
 
 from dlsik._typing import FloatArray, IntArray
 from dlsik.geometry._kernels import pair_distance
-from dlsik.geometry._layout import BOX, CAPSULE, OUT_WIDTH
+from dlsik.geometry._layout import BOX, CAPSULE, OUT_WIDTH, PLANE
 from dlsik.geometry._place import place_row
 from dlsik.model._collision_bounds import CLIPPED, capsule_value, clip_bounds, clip_value, sphere_bound
+from dlsik.model._kernels import apply_joint, compose_fixed
 from dlsik.model._tree_kernels import joint_frames, tree_view
 from dlsik.model._trig import sincos_any
 
@@ -38,6 +39,11 @@ __all__ = ["RobotShapes", "PairTable", "Work", "pack", "unpack_state", "unpack_w
            "tree_distances_batch", "place_shapes", "group_minima", "tree_group_minima", "tree_distances_cut"]
 
 PRISMATIC = 1
+# the per-configuration kernels allocate nothing, so they are compiled without numba's reference
+# counting (its ``_nrt=False`` option, as dlsik.model._fastpath does): every row view they take
+# (``world[s]``, ``pair[p]``) would otherwise count a reference twice, which cost more than the
+# distance arithmetic itself (benchmarks/distances.py)
+_uncounted = nb.njit(cache=True, _nrt=False)
 BLOCKS = 64  # row blocks of a batch (each with its own work arrays), shared out among the threads
 
 
@@ -82,10 +88,12 @@ def work_views(st: FloatArray, dof: int, shapes: int, pairs: int, groups: int) -
                 st[p:p + groups])
 
 
-@nb.njit(cache=True)
+@_uncounted
 def body_frames(F, jtype, q, frames) -> bool:  # type: ignore[no-untyped-def]
     """frames[k] (4, 4) <- body k's frame, k = 0..n (frames[0] = I; the rows 3 are left as
-    they are, 0 0 0 1). False when q holds NaN or infinity."""
+    they are, 0 0 0 1): the chain's FK (:func:`dlsik.model._kernels.apply_joint` and
+    :func:`~dlsik.model._kernels.compose_fixed`, the steps of every FK kernel) stopped after each
+    joint. False when q holds NaN or infinity."""
     n = jtype.shape[0]
     for r in range(3):
         for c in range(4):
@@ -97,36 +105,16 @@ def body_frames(F, jtype, q, frames) -> bool:  # type: ignore[no-untyped-def]
         qi = q[i]
         if not math.isfinite(qi):
             return False
-        if jtype[i] == PRISMATIC:
-            px += r02 * qi
-            py += r12 * qi
-            pz += r22 * qi
-        else:
-            s, c = sincos_any(qi)
-            r00, r01 = c * r00 + s * r01, c * r01 - s * r00
-            r10, r11 = c * r10 + s * r11, c * r11 - s * r10
-            r20, r21 = c * r20 + s * r21, c * r21 - s * r20
+        s, c = sincos_any(qi)
+        r00, r01, px, r10, r11, py, r20, r21, pz = apply_joint(
+            jtype[i], qi, s, c, r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz)
         f = frames[i + 1]
         f[0, 0], f[0, 1], f[0, 2], f[0, 3] = r00, r01, r02, px
         f[1, 0], f[1, 1], f[1, 2], f[1, 3] = r10, r11, r12, py
         f[2, 0], f[2, 1], f[2, 2], f[2, 3] = r20, r21, r22, pz
         if i + 1 < n:
-            k = i + 1
-            px += r00 * F[k, 0, 3] + r01 * F[k, 1, 3] + r02 * F[k, 2, 3]
-            py += r10 * F[k, 0, 3] + r11 * F[k, 1, 3] + r12 * F[k, 2, 3]
-            pz += r20 * F[k, 0, 3] + r21 * F[k, 1, 3] + r22 * F[k, 2, 3]
-            a0 = r00 * F[k, 0, 0] + r01 * F[k, 1, 0] + r02 * F[k, 2, 0]
-            a1 = r00 * F[k, 0, 1] + r01 * F[k, 1, 1] + r02 * F[k, 2, 1]
-            a2 = r00 * F[k, 0, 2] + r01 * F[k, 1, 2] + r02 * F[k, 2, 2]
-            b0 = r10 * F[k, 0, 0] + r11 * F[k, 1, 0] + r12 * F[k, 2, 0]
-            b1 = r10 * F[k, 0, 1] + r11 * F[k, 1, 1] + r12 * F[k, 2, 1]
-            b2 = r10 * F[k, 0, 2] + r11 * F[k, 1, 2] + r12 * F[k, 2, 2]
-            c0 = r20 * F[k, 0, 0] + r21 * F[k, 1, 0] + r22 * F[k, 2, 0]
-            c1 = r20 * F[k, 0, 1] + r21 * F[k, 1, 1] + r22 * F[k, 2, 1]
-            c2 = r20 * F[k, 0, 2] + r21 * F[k, 1, 2] + r22 * F[k, 2, 2]
-            r00, r01, r02 = a0, a1, a2
-            r10, r11, r12 = b0, b1, b2
-            r20, r21, r22 = c0, c1, c2
+            r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz = compose_fixed(
+                F, i + 1, r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz)
     return True
 
 
@@ -154,7 +142,7 @@ def unpack_work(st, ci, dof: int):  # type: ignore[no-untyped-def]
     return Work(st[:f].reshape((dof + 1, 4, 4)), st[f:w].reshape((S, 16)), st[w:p].reshape((P, OUT_WIDTH)), st[p:p + G])
 
 
-@nb.njit(cache=True)
+@_uncounted
 def distances(F, jtype, q, ci, cf, scene_kinds, scene_rows, st) -> bool:  # type: ignore[no-untyped-def]
     """Every pair of the packed state (see :func:`unpack_state`, :func:`unpack_work`) at configuration q (n,): the pair
     answers ``[d, p_a, p_b, n]`` and the per-group minima land in ``st``. ``scene_kinds`` (M,),
@@ -165,7 +153,7 @@ def distances(F, jtype, q, ci, cf, scene_kinds, scene_rows, st) -> bool:  # type
                           work.group, math.inf)
 
 
-@nb.njit(cache=True)
+@_uncounted
 def group_minima(F, jtype, q, ci, cf, scene_kinds, scene_rows, st) -> bool:  # type: ignore[no-untyped-def]
     """:func:`distances` for the per-group minima alone (``robot.distances``): exact, but the
     pair slots are scratch (see :func:`_group_minima`)."""
@@ -175,14 +163,14 @@ def group_minima(F, jtype, q, ci, cf, scene_kinds, scene_rows, st) -> bool:  # t
                           work.group, -math.inf)
 
 
-@nb.njit(cache=True)
+@_uncounted
 def _distances(F, jtype, q, shapes, scene_kinds, scene_rows, table, frames, world, pair, group) -> bool:  # type: ignore[no-untyped-def]
     """:func:`distances` with the work arrays one by one, every shape pair computed (the servo
     step's form: every pair's answer is read)."""
     return _distances_cut(F, jtype, q, shapes, scene_kinds, scene_rows, table, frames, world, pair, group, math.inf)
 
 
-@nb.njit(cache=True)
+@_uncounted
 def _distances_cut(F, jtype, q, shapes, scene_kinds, scene_rows, table, frames, world, pair, group,  # type: ignore[no-untyped-def]
                    cutoff: float) -> bool:
     """:func:`_distances` where a shape pair whose bound (:func:`_shape_pairs`) is at least
@@ -224,6 +212,14 @@ def _exact(shapes, scene_kinds, scene_rows, world, i: int, j: int, out) -> None:
 def _value(shapes, scene_kinds, scene_rows, world, i: int, j: int, out) -> None:  # type: ignore[no-untyped-def]
     """out[0] <- the distance of shapes i and j as :func:`_exact` gives it; the points and the
     normal only for pairs other than two capsules or spheres."""
+    _value_below(shapes, scene_kinds, scene_rows, world, i, j, out, math.inf)
+
+
+@nb.njit(cache=True, inline="always")
+def _value_below(shapes, scene_kinds, scene_rows, world, i: int, j: int, out, limit: float) -> None:  # type: ignore[no-untyped-def]
+    """:func:`_value`, except that for two capsules or spheres whose plain distance is already
+    at least ``limit`` the flat-end bounds (which only raise it) are not computed: out[0] is
+    then a lower bound of the distance, at least ``limit``."""
     S = shapes.kinds.shape[0]
     ki = shapes.kinds[i]
     if j < S:
@@ -235,11 +231,19 @@ def _value(shapes, scene_kinds, scene_rows, world, i: int, j: int, out) -> None:
     gi = world[i]
     if ki < BOX and kj < BOX:
         d = capsule_value(gi, gj)
+        if d >= limit:
+            out[0] = d
+            return
         if ki == CAPSULE and gi[CLIPPED] == 1.0:
             d = max(d, clip_value(gi, kj, gj))
         if j < S and kj == CAPSULE and gj[CLIPPED] == 1.0:
             d = max(d, clip_value(gj, ki, gi))
         out[0] = d
+    elif ki < BOX and kj == PLANE:  # a plane has no flat-end bound: the lower end point's height - r
+        px, py, pz, nx, ny, nz = gj[0], gj[1], gj[2], gj[3], gj[4], gj[5]
+        sa = nx * (gi[0] - px) + ny * (gi[1] - py) + nz * (gi[2] - pz)
+        sb = nx * (gi[3] - px) + ny * (gi[4] - py) + nz * (gi[5] - pz)
+        out[0] = min(sa, sb) - gi[6]
     else:
         _exact(shapes, scene_kinds, scene_rows, world, i, j, out)
 
@@ -264,7 +268,7 @@ def _answer(shapes, scene_kinds, scene_rows, world, i: int, j: int, out, cutoff:
         _exact(shapes, scene_kinds, scene_rows, world, i, j, out)
 
 
-@nb.njit(cache=True)
+@_uncounted
 def _shape_pairs(shapes, scene_kinds, scene_rows, table, world, pair, group, cutoff: float) -> None:  # type: ignore[no-untyped-def]
     """The pair answers and the group minima from the placed shapes ``world``.
 
@@ -311,11 +315,12 @@ def _shape_pairs(shapes, scene_kinds, scene_rows, table, world, pair, group, cut
         p = q
 
 
-@nb.njit(cache=True)
+@_uncounted
 def _group_minima(shapes, scene_kinds, scene_rows, table, world, pair, group) -> None:  # type: ignore[no-untyped-def]
     """:func:`_shape_pairs` without a cutoff, for the group minima alone: in a run, the pairs
     in the order of their bounds, until the next bound is at least the smallest distance; the
-    distances by :func:`_value` (the pair slots are scratch: their contents are not answers)."""
+    distances by :func:`_value_below` with that smallest distance as the limit (a pair's flat
+    ends only when they can matter; the pair slots are scratch: their contents are not answers)."""
     P = table.pairs.shape[0]
     p = 0
     while p < P:
@@ -337,14 +342,15 @@ def _group_minima(shapes, scene_kinds, scene_rows, table, world, pair, group) ->
                         best = k
                 if pair[best, 0] >= gmin:
                     break
-                _value(shapes, scene_kinds, scene_rows, world, table.pairs[best, 0], table.pairs[best, 1], pair[best])
+                _value_below(shapes, scene_kinds, scene_rows, world, table.pairs[best, 0], table.pairs[best, 1],
+                             pair[best], gmin)
                 gmin = min(gmin, pair[best, 0])
                 pair[best, 0] = math.inf
             group[g] = min(group[g], gmin)
         p = q
 
 
-@nb.njit(cache=True)
+@_uncounted
 def tree_body_frames(P, q, frames) -> bool:  # type: ignore[no-untyped-def]
     """frames[k] (4, 4) <- body k's frame of the packed tree P (:mod:`dlsik.model._tree_kernels`):
     joint k-1's frame after its motion (frames[0] = I; rows 3 left as they are). False when q
@@ -355,7 +361,7 @@ def tree_body_frames(P, q, frames) -> bool:  # type: ignore[no-untyped-def]
     return joint_frames(tree_view(P), q, frames[1:, :3, :])
 
 
-@nb.njit(cache=True)
+@_uncounted
 def tree_distances_cut(P, q, shapes, scene_kinds, scene_rows, table, frames, world, pair, group,  # type: ignore[no-untyped-def]
                        cutoff: float) -> bool:
     """:func:`_distances_cut` for a kinematic tree given as its packed array P."""
@@ -366,7 +372,7 @@ def tree_distances_cut(P, q, shapes, scene_kinds, scene_rows, table, frames, wor
     return True
 
 
-@nb.njit(cache=True)
+@_uncounted
 def tree_distances(P, q, ci, cf, scene_kinds, scene_rows, st) -> bool:  # type: ignore[no-untyped-def]
     """:func:`distances` for a kinematic tree given as its packed array P."""
     shapes, table = unpack_state(ci, cf)
@@ -375,7 +381,7 @@ def tree_distances(P, q, ci, cf, scene_kinds, scene_rows, st) -> bool:  # type: 
                               work.group, math.inf)
 
 
-@nb.njit(cache=True)
+@_uncounted
 def tree_group_minima(P, q, ci, cf, scene_kinds, scene_rows, st) -> bool:  # type: ignore[no-untyped-def]
     """:func:`group_minima` for a kinematic tree."""
     shapes, table = unpack_state(ci, cf)
@@ -430,7 +436,7 @@ def distances_batch(F, jtype, Q, ci, cf, scene_kinds, scene_rows, D) -> None:  #
         _batch_rows(F, jtype, Q, ci, cf, scene_kinds, scene_rows, D, blk * B // blocks, (blk + 1) * B // blocks)
 
 
-@nb.njit(cache=True)
+@_uncounted
 def distance_gradient(frames, jtype, body_a: int, body_b: int, answer, row) -> None:  # type: ignore[no-untyped-def]
     """row (n,) <- dd/dq of one pair's signed distance, from its answer ``[d, p_a, p_b, n]``.
 

@@ -24,7 +24,7 @@ from dlsik.model._trig import TRIG_MAX, sincos, sincos_any
 
 __all__ = [
     "fk_jac", "fk_only", "fk_jac_batch", "fk_batch", "fk_frames", "fk_jac_tip",
-    "pack_chain",
+    "pack_chain", "apply_joint", "compose_fixed",
 ]
 
 PRISMATIC = 1
@@ -62,6 +62,37 @@ def _apply_joint(R: FloatArray, p: FloatArray, jtype: int, qi: float) -> None:
             y = R[r, 1]
             R[r, 0] = c * x + s * y
             R[r, 1] = -s * x + c * y
+
+
+@nb.njit(cache=True, inline="always")
+def apply_joint(jt: int, qi: float, s: float, c: float, r00: float, r01: float, r02: float, px: float,  # type: ignore[no-untyped-def]
+                r10: float, r11: float, r12: float, py: float, r20: float, r21: float, r22: float, pz: float):
+    """(R, p) <- (R, p) M(qi) on scalars: a z translation by qi (prismatic) or a z rotation with
+    (s, c) = (sin qi, cos qi), two column rotations. Returns (r00, r01, px, r10, r11, py, r20,
+    r21, pz): the third column never changes. The one joint step of every chain kernel
+    (:func:`_fk_jac_core`, the collision kernels' body frames)."""
+    if jt == PRISMATIC:
+        return r00, r01, px + r02 * qi, r10, r11, py + r12 * qi, r20, r21, pz + r22 * qi
+    return (c * r00 + s * r01, c * r01 - s * r00, px, c * r10 + s * r11, c * r11 - s * r10, py,
+            c * r20 + s * r21, c * r21 - s * r20, pz)
+
+
+@nb.njit(cache=True, inline="always")
+def compose_fixed(F: FloatArray, k: int, r00: float, r01: float, r02: float, px: float,  # type: ignore[no-untyped-def]
+                  r10: float, r11: float, r12: float, py: float, r20: float, r21: float, r22: float, pz: float):
+    """(R, p) <- (R, p) F[k] on scalars (the rows of R and p, returned in the same order)."""
+    px += r00 * F[k, 0, 3] + r01 * F[k, 1, 3] + r02 * F[k, 2, 3]
+    py += r10 * F[k, 0, 3] + r11 * F[k, 1, 3] + r12 * F[k, 2, 3]
+    pz += r20 * F[k, 0, 3] + r21 * F[k, 1, 3] + r22 * F[k, 2, 3]
+    return (r00 * F[k, 0, 0] + r01 * F[k, 1, 0] + r02 * F[k, 2, 0],
+            r00 * F[k, 0, 1] + r01 * F[k, 1, 1] + r02 * F[k, 2, 1],
+            r00 * F[k, 0, 2] + r01 * F[k, 1, 2] + r02 * F[k, 2, 2], px,
+            r10 * F[k, 0, 0] + r11 * F[k, 1, 0] + r12 * F[k, 2, 0],
+            r10 * F[k, 0, 1] + r11 * F[k, 1, 1] + r12 * F[k, 2, 1],
+            r10 * F[k, 0, 2] + r11 * F[k, 1, 2] + r12 * F[k, 2, 2], py,
+            r20 * F[k, 0, 0] + r21 * F[k, 1, 0] + r22 * F[k, 2, 0],
+            r20 * F[k, 0, 1] + r21 * F[k, 1, 1] + r22 * F[k, 2, 1],
+            r20 * F[k, 0, 2] + r21 * F[k, 1, 2] + r22 * F[k, 2, 2], pz)
 
 
 @nb.njit(cache=True, inline="always")
@@ -107,31 +138,11 @@ def _fk_jac_core(
             J[3, i] = r02
             J[4, i] = r12
             J[5, i] = r22
-        qi = q[i]
-        if jtype[i] == PRISMATIC:  # (R, p) <- (R, p) Tz(qi)
-            px += r02 * qi
-            py += r12 * qi
-            pz += r22 * qi
-        else:  # (R, p) <- (R, p) Rz(qi): two column rotations
-            r00, r01 = c * r00 + s * r01, c * r01 - s * r00
-            r10, r11 = c * r10 + s * r11, c * r11 - s * r10
-            r20, r21 = c * r20 + s * r21, c * r21 - s * r20
-        k = i + 1  # (R, p) <- (R, p) F[k]
-        px += r00 * F[k, 0, 3] + r01 * F[k, 1, 3] + r02 * F[k, 2, 3]
-        py += r10 * F[k, 0, 3] + r11 * F[k, 1, 3] + r12 * F[k, 2, 3]
-        pz += r20 * F[k, 0, 3] + r21 * F[k, 1, 3] + r22 * F[k, 2, 3]
-        a0 = r00 * F[k, 0, 0] + r01 * F[k, 1, 0] + r02 * F[k, 2, 0]
-        a1 = r00 * F[k, 0, 1] + r01 * F[k, 1, 1] + r02 * F[k, 2, 1]
-        a2 = r00 * F[k, 0, 2] + r01 * F[k, 1, 2] + r02 * F[k, 2, 2]
-        b0 = r10 * F[k, 0, 0] + r11 * F[k, 1, 0] + r12 * F[k, 2, 0]
-        b1 = r10 * F[k, 0, 1] + r11 * F[k, 1, 1] + r12 * F[k, 2, 1]
-        b2 = r10 * F[k, 0, 2] + r11 * F[k, 1, 2] + r12 * F[k, 2, 2]
-        c0 = r20 * F[k, 0, 0] + r21 * F[k, 1, 0] + r22 * F[k, 2, 0]
-        c1 = r20 * F[k, 0, 1] + r21 * F[k, 1, 1] + r22 * F[k, 2, 1]
-        c2 = r20 * F[k, 0, 2] + r21 * F[k, 1, 2] + r22 * F[k, 2, 2]
-        r00, r01, r02 = a0, a1, a2
-        r10, r11, r12 = b0, b1, b2
-        r20, r21, r22 = c0, c1, c2
+        r00, r01, px, r10, r11, py, r20, r21, pz = apply_joint(
+            jtype[i], q[i], s, c, r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz)
+        # (R, p) <- (R, p) F[i + 1]
+        r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz = compose_fixed(
+            F, i + 1, r00, r01, r02, px, r10, r11, r12, py, r20, r21, r22, pz)
     if pose:
         T[0, 0], T[0, 1], T[0, 2], T[0, 3] = r00, r01, r02, px
         T[1, 0], T[1, 1], T[1, 2], T[1, 3] = r10, r11, r12, py

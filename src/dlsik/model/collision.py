@@ -9,7 +9,11 @@ taken as a point.
 
 Self-collision pairs: every two links with shapes, except links on the same body (fixed
 together), adjacent links (one joint apart, by the parent array for a tree), the pairs an SRDF's ``<disable_collisions>``
-lists, and pairs already touching (distance <= 0) at the middle of the joint ranges.
+lists, pairs already touching (distance <= 0) at the middle of the joint ranges, and pairs
+closer than :data:`ALWAYS_NEAR` (1 cm, the default ``min_distance``) at every one of
+:data:`NEAR_SAMPLES` seeded random configurations ("always near": they could never be held
+apart; MoveIt's setup assistant drops pairs always in contact the same way).
+``robot.collision.excluded`` gives every left-out pair with its reason.
 """
 
 from __future__ import annotations
@@ -33,6 +37,9 @@ from dlsik.model._collision_urdf import CollisionSpec, LinkSpec, RawShape
 
 __all__ = ["LinkCollision", "CollisionModel", "Distances", "PackedPairs", "build_model", "builtin_spec", "fitted_spec", "packed_pairs",
            "robot_distances"]
+
+ALWAYS_NEAR = 0.01  # [m] a self pair closer than this at every sampled configuration is left out
+NEAR_SAMPLES = 1000  # the seeded random configurations of that test
 
 NO_SHAPE = "no <collision> element: no shape (never treated as a point)"
 
@@ -105,6 +112,9 @@ class CollisionModel:
                 lines.append(f"{lc.link} (body {lc.body}): {type(shape).__name__} from {source}, margin "
                              f"{margin * 1e3:.1f} mm{flat}")
         lines.append(f"self-collision pairs: {len(self.self_pairs)}; excluded: {len(self.excluded)}")
+        for (a, b), why in self.excluded.items():
+            if why.startswith("always near"):
+                lines.append(f"excluded {a} - {b}: {why}")
         return "\n".join(lines)
 
 
@@ -266,10 +276,36 @@ def build_model(robot: Any, spec: CollisionSpec | None) -> CollisionModel:
                 excluded[(links[i].link, links[j].link)] = "touching at the mid-range configuration"
             else:
                 kept.append((i, j))
-        candidates = kept
+        candidates = _drop_always_near(robot, kept, shapes, shape_link_a, links, excluded)
         table = _pairs_of(candidates, shape_link_a)
     self_pairs = tuple((links[i].link, links[j].link) for i, j in candidates)
     return CollisionModel(links, self_pairs, MappingProxyType(excluded), shapes, shape_link_a, table)
+
+
+def _drop_always_near(robot: Any, candidates: list[tuple[int, int]], shapes: CK.RobotShapes, shape_link: IntArray,
+                      links: tuple[LinkCollision, ...], excluded: dict[tuple[str, str], str]) -> list[tuple[int, int]]:
+    """The candidate pairs without those closer than :data:`ALWAYS_NEAR` at every one of
+    :data:`NEAR_SAMPLES` seeded random configurations (as MoveIt's setup assistant leaves out
+    pairs it finds in contact at every sample): such a pair can never be held ``min_distance``
+    apart, so it would put every start inside the constraint. Each one dropped is listed in
+    ``excluded`` with its largest sampled distance."""
+    if not candidates or robot.dof == 0:
+        return candidates
+    table = _pairs_of(candidates, shape_link)
+    ci, cf = CK.pack(shapes, table, len(candidates))
+    Q = np.ascontiguousarray(robot.random_configurations(NEAR_SAMPLES, seed=0), dtype=np.float64)
+    D = np.empty((NEAR_SAMPLES, len(candidates)))
+    kernel_batch(robot, Q, ci, cf, np.zeros(0, dtype=np.int64), np.zeros((0, 16)), D)
+    largest = D.max(axis=0)
+    kept = []
+    for g, (i, j) in enumerate(candidates):
+        if largest[g] < ALWAYS_NEAR:
+            excluded[(links[i].link, links[j].link)] = (
+                f"always near: closer than {ALWAYS_NEAR * 1e3:.0f} mm at every one of {NEAR_SAMPLES} sampled "
+                f"configurations (at most {largest[g] * 1e3:.1f} mm)")
+        else:
+            kept.append((i, j))
+    return kept
 
 
 def _adjacent(robot: Any, a: int, b: int) -> bool:
