@@ -1,6 +1,6 @@
 """How tight the conservative collision model is: dlsik's distances against coal's mesh distances.
 
-Usage: ``python benchmarks/collision_tightness.py [--quick] [--configs N]``
+Usage: ``python benchmarks/collision_tightness.py [--quick] [--configs N] [--arm NAME]``
 
 For each arm with collision meshes (the Panda and UR5 URDFs of example-robot-data, the iiwa14 of
 rtb-data; :mod:`dlsik.bench.mesh_arms`) at random configurations (seeded), with a ball of
@@ -13,8 +13,11 @@ pair has no gap to measure), and the count of pairs where dlsik lies ABOVE the m
 (the guarantee says 0). Also the shapes per arm and the time the fit took.
 
 Targets (issue 17): median <= 10 mm and 90th percentile <= 30 mm per arm (obstacle and self
-pairs together). Nothing here is timed against a peer: the load average is printed only
-because the fit time depends on it.
+pairs together). Like with like: each arm's self pairs are those its SRDF leaves, an SRDF by
+MoveIt's setup assistant's rules (the Panda's and the UR5's own; for the iiwa14, which ships
+none, ``benchmarks/data/iiwa14.srdf`` from ``benchmarks/moveit_srdf.py``); the iiwa14 is also
+measured on all its pairs, without an SRDF. Nothing here is timed against a peer: the load
+average is printed only because the fit time depends on it.
 """
 
 from __future__ import annotations
@@ -22,12 +25,18 @@ from __future__ import annotations
 import argparse
 import os
 import time
+from pathlib import Path
 
 import numpy as np
 
 import dlsik
 from dlsik import geometry as g
 from dlsik.bench.mesh_arms import MeshDistances, mesh_arm
+
+# The Panda and the UR5 ship the SRDFs of their MoveIt configurations; the iiwa14 of rtb-data
+# ships none, so it is measured twice: on all its pairs, and with the SRDF that MoveIt's setup
+# assistant's rules give on its meshes (benchmarks/moveit_srdf.py wrote it), like the other two.
+IIWA_SRDF = Path(__file__).resolve().parent / "data" / "iiwa14.srdf"
 
 
 def _balls(count: int, seed: int) -> list[tuple[np.ndarray, float]]:
@@ -69,11 +78,13 @@ def _line(label: str, x: np.ndarray) -> str:
             f"max {x.max() * 1e3:6.1f} mm | {x.size} pairs")
 
 
-def run(name: str, count: int) -> dict[str, float] | None:
-    found = mesh_arm(name)
+def run(name: str, count: int, srdf: Path | None = None) -> dict[str, float] | None:
+    found = mesh_arm(name, srdf=srdf)
     if found is None:
         print(f"{name}: URDF or meshes not installed, skipped")
         return None
+    if srdf is not None:
+        name = f"{name} with {srdf.name}"
     robot, urdf, packages = found
     t0 = time.perf_counter()
     model = robot.collision
@@ -94,17 +105,28 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="40 configurations per arm")
     parser.add_argument("--configs", type=int, default=300, help="configurations per arm")
+    parser.add_argument("--arm", choices=["panda", "ur5", "iiwa14"], help="one arm only")
     args = parser.parse_args()
     count = 40 if args.quick else args.configs
     print(f"dlsik {dlsik.__version__}; load average {os.getloadavg()}")
     worst = {}
-    for name in ("panda", "ur5", "iiwa14"):
-        r = run(name, count)
+    for name, srdf in (("panda", None), ("ur5", None), ("iiwa14", None), ("iiwa14", IIWA_SRDF)):
+        if args.arm not in (None, name):
+            continue
+        if srdf is not None and not srdf.is_file():
+            print(f"{name}: {srdf} missing (benchmarks/moveit_srdf.py writes it), skipped")
+            continue
+        r = run(name, count, srdf)
         if r is not None:
-            worst[name] = r
-    ok = all(r["median"] <= 0.010 and r["p90"] <= 0.030 for r in worst.values())
-    print(f"targets (median <= 10 mm, p90 <= 30 mm on every arm): {'met' if ok else 'NOT met'}; "
-          f"load average at the end {os.getloadavg()}")
+            worst[name if srdf is None else f"{name}+srdf"] = r
+
+    def met(names: list[str]) -> str:
+        ok = all(worst[n]["median"] <= 0.010 and worst[n]["p90"] <= 0.030 for n in names if n in worst)
+        return "met" if ok else "NOT met"
+
+    print(f"targets (median <= 10 mm, p90 <= 30 mm on every arm), each arm with an SRDF of MoveIt's rules "
+          f"(panda, ur5, iiwa14+srdf): {met(['panda', 'ur5', 'iiwa14+srdf'])}; the iiwa14 on all its pairs "
+          f"(no SRDF): {met(['iiwa14'])}; load average at the end {os.getloadavg()}")
 
 
 if __name__ == "__main__":

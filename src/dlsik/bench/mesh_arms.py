@@ -28,16 +28,19 @@ ARMS: dict[str, tuple[str, str, str | None, dict[str, str]]] = {
 }
 
 
-def mesh_arm(name: str) -> tuple[Any, Path, dict[str, str]] | None:
-    """(dlsik robot, URDF path, packages) of an arm of :data:`ARMS`, or None when its data is missing."""
+def mesh_arm(name: str, *, srdf: Path | None = None) -> tuple[Any, Path, dict[str, str]] | None:
+    """(dlsik robot, URDF path, packages) of an arm of :data:`ARMS`, or None when its data is
+    missing; ``srdf``: an SRDF file to load it with instead of the one :data:`ARMS` names."""
     import dlsik
 
-    rel, tip, srdf, packages = ARMS[name]
+    rel, tip, own, packages = ARMS[name]
     root = rtbdata_xacro() if name == "iiwa14" else erd_robots()
     if root is None or not (root / rel).is_file():
         return None
     pk = {k: str(root / v) for k, v in packages.items()}
-    robot = dlsik.Robot.from_urdf(root / rel, tip=tip, srdf=None if srdf is None else root / srdf, packages=pk)
+    if srdf is None and own is not None:
+        srdf = root / own
+    robot = dlsik.Robot.from_urdf(root / rel, tip=tip, srdf=srdf, packages=pk)
     return robot, root / rel, pk
 
 
