@@ -295,7 +295,12 @@ def _drop_always_near(robot: Any, candidates: list[tuple[int, int]], shapes: CK.
     ci, cf = CK.pack(shapes, table, len(candidates))
     Q = np.ascontiguousarray(robot.random_configurations(NEAR_SAMPLES, seed=0), dtype=np.float64)
     D = np.empty((NEAR_SAMPLES, len(candidates)))
-    kernel_batch(robot, Q, ci, cf, np.zeros(0, dtype=np.int64), np.zeros((0, 16)), D)
+    sk, sr = np.zeros(0, dtype=np.int64), np.zeros((0, 16))
+    tree = getattr(robot, "tree", None)  # one thread: no threading layer to start for this
+    if tree is None:
+        CK._batch_rows(robot._F, robot._jtype, Q, ci, cf, sk, sr, D, 0, NEAR_SAMPLES)
+    else:
+        CK._tree_batch_rows(tree, Q, ci, cf, sk, sr, D, 0, NEAR_SAMPLES)
     largest = D.max(axis=0)
     kept = []
     for g, (i, j) in enumerate(candidates):
