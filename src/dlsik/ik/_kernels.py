@@ -136,6 +136,15 @@ def _lm_step(J: FloatArray, e: FloatArray, we: FloatArray, lam: float, A: FloatA
                 s += J[k, i] * we[k] * J[k, j]
             A[i, j] = s
         A[i, i] += lam
+    _chol_solve(A, g)
+
+
+@nb.njit(cache=True, inline="always")
+def _chol_solve(A: FloatArray, g: FloatArray) -> None:
+    """g <- A^-1 g for A (n, n) symmetric positive definite, given by its lower triangle, by
+    Cholesky in place (A's lower triangle becomes L, A = L L^T); shared by the stacked task of
+    :mod:`dlsik.ik._multi_kernels`."""
+    n = g.shape[0]
     for j in range(n):  # A = L L^T, L in the lower triangle
         s = A[j, j]
         for k in range(j):

@@ -20,7 +20,6 @@ prove a pair unreachable), so a hopeless target runs its budgets.
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numba as nb
@@ -30,7 +29,7 @@ from dlsik._typing import FloatArray, IntArray
 from dlsik.ik._kernels import (
     N_STATE, P_ATTEMPT_ITERS, P_E_GAIN, P_MAX_ITERS, P_MU_DOWN, P_MU_UP, P_POLISH, P_POS_TOL, P_ROT_TOL,
     P_STALL_RATIO, P_STALL_WINDOW, P_WBAR, MU_MAX, MU_MIN, ST_ATTEMPTS, ST_BEST, ST_ITER, ST_POS, ST_ROT,
-    _copy, _copy2, _masked_errors, _project, new_state, start_configuration,
+    _chol_solve, _copy, _copy2, _masked_errors, _project, new_state, start_configuration,
 )
 from dlsik.model._tree_kernels import TreeArrays, body_jacobian, body_pose, joint_frames, tree_view
 from dlsik.spatial import _nb_pose_error
@@ -54,7 +53,8 @@ class MultiTask(NamedTuple):
 
 @nb.njit(cache=True, inline="always")
 def _lm_step_rows(J: FloatArray, e: FloatArray, we: FloatArray, lam: float, A: FloatArray, g: FloatArray) -> None:
-    """g <- (J^T We J + lam I)^-1 J^T We e for J (m, n), by Cholesky of A (n, n) in place."""
+    """g <- (J^T We J + lam I)^-1 J^T We e for J (m, n), by Cholesky of A (n, n) in place (as
+    :func:`dlsik.ik._kernels._lm_step` for m = 6)."""
     m, n = J.shape
     for i in range(n):
         s = 0.0
@@ -67,27 +67,7 @@ def _lm_step_rows(J: FloatArray, e: FloatArray, we: FloatArray, lam: float, A: F
                 s += J[k, i] * we[k] * J[k, j]
             A[i, j] = s
         A[i, i] += lam
-    for j in range(n):
-        s = A[j, j]
-        for k in range(j):
-            s -= A[j, k] * A[j, k]
-        d = math.sqrt(s)
-        A[j, j] = d
-        for i in range(j + 1, n):
-            s = A[i, j]
-            for k in range(j):
-                s -= A[i, k] * A[j, k]
-            A[i, j] = s / d
-    for i in range(n):
-        s = g[i]
-        for k in range(i):
-            s -= A[i, k] * g[k]
-        g[i] = s / A[i, i]
-    for i in range(n - 1, -1, -1):
-        s = g[i]
-        for k in range(i + 1, n):
-            s -= A[k, i] * g[k]
-        g[i] = s / A[i, i]
+    _chol_solve(A, g)
 
 
 @nb.njit(cache=True)
