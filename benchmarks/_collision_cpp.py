@@ -20,7 +20,6 @@ check), ``min_distance``, ``influence``. Output: that of ``_cpp_common.serve`` p
 from __future__ import annotations
 
 import numpy as np
-
 from _cpp_common import embodik_run, embodik_tasks, placo_run, placo_tasks, serve
 
 

@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["tips", "placo_tasks", "placo_run", "embodik_tasks", "embodik_run", "serve"]
+__all__ = ["embodik_run", "embodik_tasks", "placo_run", "placo_tasks", "serve", "tips"]
 
 Run = Callable[[], tuple[np.ndarray, np.ndarray]]
 

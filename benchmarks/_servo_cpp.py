@@ -9,7 +9,6 @@ models. No dlsik and no timing of anything but the step; the errors are computed
 from __future__ import annotations
 
 import numpy as np
-
 from _cpp_common import embodik_run, embodik_tasks, placo_run, placo_tasks, serve
 
 

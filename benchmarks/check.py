@@ -48,6 +48,7 @@ BENCHMARKS: dict[str, tuple[list[str], float]] = {
     "kinematics": (["kinematics.py", "--quick"], 900),
     "reach": (["reach.py", "--quick"], 1800),
     "servo": (["servo.py", "--quick"], 900),
+    "tree_servo": (["tree_servo.py", "--quick"], 900),
     "urdf_load": (["urdf_load.py", "--quick"], 600),
     "views": (["views.py", "--quick"], 3600),
 }

@@ -1,4 +1,4 @@
-"""The servo step of a kinematic tree, both hands at once: dlsik against pink and mink.
+"""The servo step of a kinematic tree, both hands at once: dlsik against pink, mink, placo and EmbodiK.
 
 Usage: ``python benchmarks/tree_servo.py [--quick] [--json PATH | --no-json]``
 
@@ -16,7 +16,13 @@ URDF's position and velocity limits, dt = 1 ms:
   one-step gain (FrameTask gain 1).
 - pink: two ``FrameTask(cost 1, 1)`` + ``PostureTask(cost 1e-3)``, ``ConfigurationLimit`` +
   ``VelocityLimit``, ``solve_ik(..., solver="daqp")``, ``integrate_inplace``;
-- mink: the same on ``mink.Configuration`` of the MuJoCo model compiled from the URDF.
+- mink: the same on ``mink.Configuration`` of the MuJoCo model compiled from the URDF;
+- placo and EmbodiK (they pin Pinocchio 3.8: run in ``.venv-peers-cpp`` or ``DLSIK_PEERS_VENV``
+  as subprocesses of this run, ``benchmarks/_servo_cpp.py`` and ``_cpp_common.py``, on the
+  same URDF copy, start, lines and limits): placo's ``KinematicsSolver`` with two soft
+  ``FrameTask``s (weights 1, 1) + a soft ``JointsTask`` (1e-3), joint and velocity limits;
+  EmbodiK's ``KinematicsSolver`` with both frame tasks at priority 0 (weight 1/dt) and the
+  posture at priority 1, position and velocity limits, then q += dt dq.
 
 Each step is timed (target update, solve, integration); printed are the median over all steps
 of all repeats and the least mean of a run, and the ratios dlsik / peer. Tracking errors
@@ -41,6 +47,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
+import _subpeer  # noqa: E402
 import dlsik  # noqa: E402
 from _common import add_output_args, output_path  # noqa: E402
 from dlsik.bench.results import Results  # noqa: E402
@@ -48,6 +55,8 @@ from dlsik.bench.results import Results  # noqa: E402
 DUAL = Path(__file__).resolve().parents[1] / "tests" / "data" / "dual_panda.urdf"
 TIPS = ("left_panda_hand_tcp", "right_panda_hand_tcp")
 BAXTER = ("baxter_description/urdf/baxter.urdf", ("left_gripper", "right_gripper"))
+CPP_PEERS = ("placo", "embodik")
+CPP_SCRIPT = Path(__file__).resolve().parent / "_servo_cpp.py"
 DT = 1e-3
 GAIN = 1.0 / DT
 ARM0 = [0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8]
@@ -193,6 +202,19 @@ def _mink_runner(urdf: Path, robot: dlsik.Robot):  # type: ignore[no-untyped-def
     return run
 
 
+def _cpp_runner(peer: str, urdf: Path, robot: dlsik.Robot):  # type: ignore[no-untyped-def]
+    """A runner of ``peer`` in .venv-peers-cpp (one subprocess per line, all its repeats):
+    ``run(q0, poses (N, 2, 4, 4), repeats) -> (Q of the last repeat, [step times of each repeat], version)``."""
+
+    def run(q0: np.ndarray, poses: np.ndarray, repeats: int) -> tuple[np.ndarray, list[np.ndarray], str]:
+        out = _subpeer.run_script(CPP_SCRIPT, {"peer": peer, "urdf": str(urdf), "tips": list(robot.tips),
+                                               "joints": list(robot.joint_names), "q0": q0.tolist(),
+                                               "poses": poses.tolist(), "dt": DT, "repeats": repeats})
+        return np.array(out["q"]), [np.array(t) for t in out["times"]], f"{out['version']} (pin {out['pin']})"
+
+    return run
+
+
 def _timed(fn, repeats: int):  # type: ignore[no-untyped-def]
     """(median step, least mean step) [us] over ``repeats`` runs, and the q of the last run."""
     steps, means, Q = [], [], None
@@ -232,7 +254,8 @@ def main() -> None:
     add_output_args(ap)
     args = ap.parse_args()
     repeats = 1 if args.quick else 5
-    res = Results("tree_servo", quick=args.quick, dists=("dlsik", "numpy", "numba", "pin-pink", "mink", "daqp"))
+    res = Results("tree_servo", quick=args.quick, dists=("dlsik", "numpy", "numba", "pin", "pin-pink", "mink", "mujoco",
+                                                         "daqp", "example-robot-data"))
     print(f"dlsik {dlsik.__version__}, {_cpu()}, load average {os.getloadavg()[0]:.2f} at the start")
     for case, robot, q0, path in _cases():
         _run_case(case, robot, q0, path, args, repeats, res)
@@ -252,6 +275,13 @@ def _run_case(case: str, robot: dlsik.Robot, q0: np.ndarray, path: Path, args, r
         except ImportError as e:
             res.skip(f"{peer}: {e.name} not installed (the peers extra)")
             print(f"  {peer}: skipped ({e.name} not installed)")
+    if _subpeer.venv_python() is None:
+        for peer in CPP_PEERS:
+            if peer not in {s.split(":")[0] for s in res.skipped}:
+                res.skip(f"{peer}: no .venv-peers-cpp (make peers-venv) and no DLSIK_PEERS_VENV")
+    else:
+        for peer in CPP_PEERS:
+            runners[peer] = _cpp_runner(peer, urdf, robot)
     lines = ["feasible"] if args.quick else list(LINES)
     prefix = "" if case == "dual_panda" else f"{case}."
     for line in lines:
@@ -260,23 +290,39 @@ def _run_case(case: str, robot: dlsik.Robot, q0: np.ndarray, path: Path, args, r
               f"steps), load average {os.getloadavg()[0]:.2f}")
         out = {}
         for peer, run in runners.items():
-            fn = (lambda: _dlsik_run(robot, q0, poses, twists)) if run is None else (lambda r=run: r(q0, poses))
-            fn()  # warm-up (compilation, caches)
-            med, mean, Q = _timed(fn, repeats)
+            if peer in CPP_PEERS:
+                try:
+                    Q, runs, version = run(q0, poses, repeats)
+                except _subpeer.SubpeerError as e:
+                    res.skip(f"{peer} ({robot.name}): {e}")
+                    print(f"  {peer}: skipped ({str(e)[:300]})")
+                    continue
+                res.figures.setdefault("cpp_versions", {})[peer] = version
+                med = float(np.median(np.concatenate(runs))) * 1e6
+                mean = float(min(r.mean() for r in runs)) * 1e6
+            else:
+                fn = (lambda: _dlsik_run(robot, q0, poses, twists)) if run is None else (lambda r=run: r(q0, poses))
+                fn()  # warm-up (compilation, caches)
+                med, mean, Q = _timed(fn, repeats)
             pos, rot, qv, vv = _report(robot, Q, poses)
             out[peer] = {"median_us": med, "mean_us": mean, "max_pos_err_mm": pos * 1e3, "max_rot_err_rad": rot,
                          "position_violations": qv, "speed_violations": vv}
-            print(f"  {peer:6s} median {med:8.2f} us/step, mean {mean:8.2f}  max error {pos * 1e3:8.4f} mm "
+            print(f"  {peer:7s} median {med:8.2f} us/step, mean {mean:8.2f}  max error {pos * 1e3:8.4f} mm "
                   f"{rot:9.2e} rad  violations: position {qv}, speed {vv}")
         for peer in out:
             if peer != "dlsik":
                 r_med = out["dlsik"]["median_us"] / out[peer]["median_us"]
                 r_mean = out["dlsik"]["mean_us"] / out[peer]["mean_us"]
                 out[peer]["ratio_median"], out[peer]["ratio_mean"] = r_med, r_mean
-                print(f"  ratio dlsik/{peer}: median {r_med:.3f}, mean {r_mean:.3f} (target <= 0.1)")
+                target = " (target <= 0.1)" if peer in ("pink", "mink") else ""
+                print(f"  ratio dlsik/{peer}: median {r_med:.3f}, mean {r_mean:.3f}{target}")
                 res.check(f"{prefix}{line}.{peer}.ratio_median", r_med, better="lower", unit="x",
                           what=f"dlsik / {peer} median step on {robot.name}, two hands + posture + limits, "
                                f"line {line}", peer=peer)
+        if "dlsik" in out:
+            d = out["dlsik"]
+            res.check(f"{prefix}{line}.dlsik_violations", d["position_violations"] + d["speed_violations"],
+                      better="lower", unit="steps", what=f"{robot.name}, line {line}: dlsik's limit violations (0)")
         res.figures[prefix + line] = out
 
 
