@@ -151,3 +151,29 @@ def test_a_partial_restart_keeps_the_joints_of_the_solved_tip(tree) -> None:
     q = fresh.copy()
     MK._keep_solved(tree_view(tree.tree), task, q_best, np.ones((2, 2)), q)  # nothing solved: all fresh
     assert np.array_equal(q, fresh)
+
+
+def test_the_per_call_result_is_the_dataclass() -> None:
+    import dataclasses
+
+    from dlsik.ik.result import multi_ik_result
+
+    args = (np.arange(3.0), True, 1e-6, 2e-5, 7, 1, "converged", 1e-4, ("a", "b"), np.array([1e-6, 0.0]),
+            np.array([2e-5, 0.0]))
+    fast, slow = multi_ik_result(*args), MultiIKResult(*args[:8], None, tips=args[8], tip_position_error=args[9],
+                                                       tip_rotation_error=args[10])
+    assert type(fast) is MultiIKResult and repr(fast) == repr(slow)
+    assert [f.name for f in dataclasses.fields(fast)] == list(vars(fast))
+
+
+def test_the_kept_default_weights_follow_each_tips_target_form(tree, poses) -> None:
+    """The default weights kept on the robot are per targeted tips and position-only flags: a
+    position target for a tip in between does not change the answers of full poses."""
+    full = {LEFT: poses[0, 0], RIGHT: poses[0, 1]}
+    fresh = dlsik.Robot.from_urdf(DUAL, tip=DUAL_TIPS)
+    a = dlsik.solve_ik(fresh, full, timeout=None, seed=3)
+    r = dlsik.solve_ik(tree, {LEFT: poses[1, 0], RIGHT: poses[1, 1][:3, 3]}, timeout=None, seed=3)
+    assert r.success and r.tip_rotation_error[1] == 0.0  # masked: the right hand's orientation was free
+    assert _errors(tree.fk(r.q)[1], poses[1, 1])[1] > 1e-4
+    b = dlsik.solve_ik(tree, full, timeout=None, seed=3)
+    assert np.array_equal(a.q, b.q) and b.tip_rotation_error[1] <= 1e-4

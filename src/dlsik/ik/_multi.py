@@ -31,7 +31,7 @@ from dlsik.ik import _multi_kernels as MK
 from dlsik.ik._kernels import N_STATE, ST_ATTEMPTS, ST_ITER, ST_POS, ST_ROT, project_rows
 from dlsik.ik._setup import DEFAULT_WEIGHTS, POSE_TOL, _is_pose, check_budgets
 from dlsik.ik._targets import POSITION_ONLY, as_poses, check_position_range
-from dlsik.ik.result import MultiBatchIKResult, MultiIKResult
+from dlsik.ik.result import MultiBatchIKResult, MultiIKResult, multi_ik_result
 from dlsik.model import Robot
 from dlsik.model.tree import TreeRobot
 from dlsik.validation import check_array, check_pose, check_scalar
@@ -158,7 +158,10 @@ def _q0(q0: Any, setup: TreeSetup, batch: int | None) -> FloatArray:
 
 def _task(robot: TreeRobot, targets: Mapping[Any, Any], weights: Any, batch: bool, xyzw: bool,
           what: str) -> tuple[list[str], FloatArray, FloatArray, IntArray]:
-    """(targeted tips, T_des (k, 4, 4) or (B, k, 4, 4), stacked weights (6k,), bodies (k,))."""
+    """(targeted tips, T_des (k, 4, 4) or (B, k, 4, 4), stacked weights (6k,), bodies (k,)).
+
+    With the default weights, (weights, bodies) are kept on the robot per (tips, position-only
+    flags): a solve in a loop builds them once (the kernels never write them)."""
     names = _names(targets, robot, what)
     poses, flags = [], []
     for name in names:
@@ -169,9 +172,19 @@ def _task(robot: TreeRobot, targets: Mapping[Any, Any], weights: Any, batch: boo
         sizes = {name: T.shape[0] for name, T in zip(names, poses)}
         if len(set(sizes.values())) != 1:
             raise InputError(f"{what}: expected the same number of targets for every tip, got {sizes}")
-    T_des = np.ascontiguousarray(np.stack(poses, axis=-3))
-    bodies = np.array([robot.tip_bodies[robot.tips.index(n)] for n in names], dtype=np.int64)
-    return names, T_des, np.ascontiguousarray(_weights(weights, names, flags)), bodies
+        T_des = np.ascontiguousarray(np.stack(poses, axis=-3))
+    else:
+        T_des = np.empty((len(names), 4, 4))
+        for t, T in enumerate(poses):
+            T_des[t] = T
+    key = ("ik.task", tuple(names), tuple(flags))
+    hit = robot._cache.get(key) if weights is None else None
+    if hit is None:
+        bodies = np.array([robot.tip_bodies[robot.tips.index(n)] for n in names], dtype=np.int64)
+        hit = (np.ascontiguousarray(_weights(weights, names, flags)), bodies)
+        if weights is None:
+            robot._cache[key] = hit
+    return names, T_des, hit[0], hit[1]
 
 
 def solve_ik_multi(robot: Any, targets: Mapping[Any, Any], q0: Any, *, pos_tol: Any, rot_tol: Any, timeout: Any,
@@ -186,7 +199,7 @@ def solve_ik_multi(robot: Any, targets: Mapping[Any, Any], q0: Any, *, pos_tol: 
     q_start = _q0(q0, setup, None)
     pos_tol, rot_tol, max_iterations, restarts, seed, attempt_iterations = check_budgets(
         pos_tol, rot_tol, max_iterations, restarts, seed, attempt_iterations)
-    if timeout is not None:
+    if timeout is not None and not (type(timeout) is float and 0.0 < timeout < math.inf):
         timeout = check_scalar(timeout, "timeout", low=0.0, low_open=True)
     params = _params(setup, pos_tol, rot_tol, max_iterations, attempt_iterations * len(names))  # type: ignore[arg-type]
     q_best = q_start.copy()
@@ -204,10 +217,9 @@ def solve_ik_multi(robot: Any, targets: Mapping[Any, Any], q0: Any, *, pos_tol: 
         if timeout is not None and _clock() - t0 > timeout:
             break
     iterations, started = int(state[ST_ITER]), int(state[ST_ATTEMPTS])
-    return MultiIKResult(q_best, found >= 0, float(state[ST_POS]), float(state[ST_ROT]), iterations,
-                         _restarts(found, started), _reason(found, iterations, max_iterations, started, restarts),
-                         _clock() - t0, tips=tuple(names), tip_position_error=tip_err[:, 0].copy(),
-                         tip_rotation_error=tip_err[:, 1].copy())
+    return multi_ik_result(q_best, found >= 0, float(state[ST_POS]), float(state[ST_ROT]), iterations,
+                           _restarts(found, started), _reason(found, iterations, max_iterations, started, restarts),
+                           _clock() - t0, tuple(names), tip_err[:, 0].copy(), tip_err[:, 1].copy())
 
 
 def solve_ik_batch_multi(robot: Any, targets: Mapping[Any, Any], q0: Any, *, pos_tol: Any, rot_tol: Any,

@@ -191,6 +191,28 @@ class MultiIKResult(IKResult):
         return out
 
 
+def multi_ik_result(q: FloatArray, success: bool, position_error: float, rotation_error: float, iterations: int,
+                    restarts: int, reason: Reason, elapsed: float, tips: tuple[str, ...],
+                    tip_position_error: FloatArray, tip_rotation_error: FloatArray) -> MultiIKResult:
+    """``MultiIKResult(...)`` of these fields (``min_distance`` None), built without the frozen
+    dataclass's ``__init__``, as :func:`ik_result`: the same object, for the per-call path."""
+    r = object.__new__(MultiIKResult)
+    d = r.__dict__
+    d["q"] = q
+    d["success"] = success
+    d["position_error"] = position_error
+    d["rotation_error"] = rotation_error
+    d["iterations"] = iterations
+    d["restarts"] = restarts
+    d["reason"] = reason
+    d["elapsed"] = elapsed
+    d["min_distance"] = None
+    d["tips"] = tips
+    d["tip_position_error"] = tip_position_error
+    d["tip_rotation_error"] = tip_rotation_error
+    return r
+
+
 @dataclass(frozen=True)
 class MultiBatchIKResult(BatchIKResult):
     """The answers of :func:`dlsik.solve_ik_batch` for several tips: as :class:`BatchIKResult`
