@@ -177,3 +177,27 @@ def test_the_kept_default_weights_follow_each_tips_target_form(tree, poses) -> N
     assert _errors(tree.fk(r.q)[1], poses[1, 1])[1] > 1e-4
     b = dlsik.solve_ik(tree, full, timeout=None, seed=3)
     assert np.array_equal(a.q, b.q) and b.tip_rotation_error[1] <= 1e-4
+
+
+def test_a_step_past_a_limit_is_redone_with_that_joint_held() -> None:
+    """_limit_step: the joint the LM step carries past its limit is held there, the others take
+    the LM step towards the error that remains (numpy's solve of the reduced normal equations)."""
+    from dlsik.ik._multi_kernels import _lm_step_rows, _limit_step
+
+    rng = np.random.default_rng(4)
+    J = rng.normal(size=(6, 3))
+    we, lam = np.ones(6), 1e-3
+    e = J @ np.array([0.5, 0.02, -0.03])  # the free step moves joint 0 by about 0.5
+    lower, upper, wrap = np.full(3, -0.1), np.full(3, 0.1), np.zeros(3, dtype=np.int64)
+    q_acc, A, g = np.zeros(3), np.empty((3, 3)), np.empty(3)
+    _lm_step_rows(J, e, we, lam, A, g)
+    q = q_acc + g
+    assert q[0] > 0.1 and np.all(np.abs(q[1:]) < 0.1)
+    assert _limit_step(J, e, we, lam, A, g, q_acc, lower, upper, wrap, np.empty((6, 3)), np.empty(6), q)
+    rest = e - J[:, 0] * 0.1
+    Jf = J[:, 1:]
+    expect = np.linalg.solve(Jf.T @ Jf + lam * np.eye(2), Jf.T @ rest)
+    assert q[0] == 0.1 and np.allclose(q[1:], expect, rtol=1e-10, atol=1e-14)
+    q2 = np.array([0.05, 0.0, 0.0])  # within the limits: untouched
+    assert not _limit_step(J, e, we, lam, A, g, q_acc, lower, upper, wrap, np.empty((6, 3)), np.empty(6), q2)
+    assert np.array_equal(q2, [0.05, 0.0, 0.0])

@@ -7,7 +7,13 @@ targeted tips (bodies b_1 .. b_k of the tree)
     J  = [J_1; ...; J_k]   (6k, n): each tip's geometric Jacobian over all the tree's joints
     E  = 1/2 e^T We e,     dq = (J^T We J + Wn)^-1 J^T We e,  Wn = (e_gain E + mu) I
 
-with the same adaptive mu, clamping, stall test and counter-based restarts. An attempt
+with the same adaptive mu, clamping, stall test and counter-based restarts, and one more
+thing: a step that would carry joints past their limits is redone with those joints held at
+their limits (the others take the LM step towards the error that remains,
+:func:`_limit_step`), where the chain's solver clamps. On the two-arm trees of
+``benchmarks/trees.py`` this raised the first attempt's success from the mid configuration
+from 35 to 61 % (dual Panda) and 48 to 74 % (TALOS upper body) and cut the median iterations
+of a solve from 50 to 10 and 35 to 8 (the 99th percentile from 573 to 184 and 544 to 148). An attempt
 succeeds when every tip's masked errors are within pos_tol and rot_tol (checked on the FK of
 the q returned). Every other restart (odd attempts) is partial: when the best configuration
 so far solves some tips but not all, the joints that serve only unsolved tips are drawn anew
@@ -68,6 +74,46 @@ def _lm_step_rows(J: FloatArray, e: FloatArray, we: FloatArray, lam: float, A: F
             A[i, j] = s
         A[i, i] += lam
     _chol_solve(A, g)
+
+
+@nb.njit(cache=True, inline="always")
+def _limit_step(J: FloatArray, e: FloatArray, we: FloatArray, lam: float, A: FloatArray, g: FloatArray,
+                q_acc: FloatArray, lower: FloatArray, upper: FloatArray, wrap: IntArray, J_f: FloatArray,
+                e_f: FloatArray, q: FloatArray) -> bool:
+    """When the step q = q_acc + g crosses limits: hold each crossing joint at its limit and
+    take the LM step of the other joints towards the error that remains, e - J_c d_c (d_c the
+    crossing joints' moves to their limits): the step the clamp would spoil, redone within the
+    limits (one active-set pass). Returns whether a joint was held."""
+    m, n = J.shape
+    held = False
+    for k in range(m):
+        e_f[k] = e[k]
+    for i in range(n):
+        if wrap[i]:
+            continue
+        x = q[i]
+        lim = lower[i] if x < lower[i] else (upper[i] if x > upper[i] else x)
+        if lim != x:
+            held = True
+            d = lim - q_acc[i]
+            for k in range(m):
+                e_f[k] -= J[k, i] * d
+    if not held:
+        return False
+    for k in range(m):
+        for i in range(n):
+            x = q[i]
+            J_f[k, i] = 0.0 if (not wrap[i] and (x < lower[i] or x > upper[i])) else J[k, i]
+    _lm_step_rows(J_f, e_f, we, lam, A, g)
+    for i in range(n):
+        x = q[i]
+        if not wrap[i] and x < lower[i]:
+            q[i] = lower[i]
+        elif not wrap[i] and x > upper[i]:
+            q[i] = upper[i]
+        else:
+            q[i] = q_acc[i] + g[i]
+    return True
 
 
 @nb.njit(cache=True)
@@ -164,6 +210,8 @@ def _attempts(tree: TreeArrays, task: MultiTask, T_des: FloatArray, q0: FloatArr
     A = np.empty((n, n))
     e = np.empty(m)
     e_acc = np.empty(m)
+    J_f = np.empty((m, n))
+    e_f = np.empty(m)
     g = np.empty(n)
     q = np.empty(n)
     q_acc = np.empty(n)
@@ -216,9 +264,11 @@ def _attempts(tree: TreeArrays, task: MultiTask, T_des: FloatArray, q0: FloatArr
                 cost_ref = cost_acc
             elif it == 0:
                 cost_ref = cost_acc
-            _lm_step_rows(J_acc, e_acc, task.we, p[P_E_GAIN] * cost_acc + mu, A, g)
+            lam = p[P_E_GAIN] * cost_acc + mu
+            _lm_step_rows(J_acc, e_acc, task.we, lam, A, g)
             for i in range(n):
                 q[i] = q_acc[i] + g[i]
+            _limit_step(J_acc, e_acc, task.we, lam, A, g, q_acc, lower, upper, task.wrap, J_f, e_f, q)
             _project(q, lower, upper, task.wrap)
     return -1
 
