@@ -316,7 +316,7 @@ def _run_case(case: str, robot: dlsik.Robot, q0: np.ndarray, path: Path, args, r
                 out[peer]["ratio_median"], out[peer]["ratio_mean"] = r_med, r_mean
                 target = " (target <= 0.1)" if peer in ("pink", "mink") else ""
                 print(f"  ratio dlsik/{peer}: median {r_med:.3f}, mean {r_mean:.3f}{target}")
-                res.check(f"{prefix}{line}.{peer}.ratio_median", r_med, better="lower", unit="x",
+                res.check(f"{prefix}{line}.{peer}.ratio_median", r_med, better="lower", unit="time ratio",
                           what=f"dlsik / {peer} median step on {robot.name}, two hands + posture + limits, "
                                f"line {line}", peer=peer)
         if "dlsik" in out:
