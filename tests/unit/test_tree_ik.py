@@ -164,6 +164,8 @@ def test_the_per_call_result_is_the_dataclass() -> None:
                                                        tip_rotation_error=args[10])
     assert type(fast) is MultiIKResult and repr(fast) == repr(slow)
     assert [f.name for f in dataclasses.fields(fast)] == list(vars(fast))
+    near = multi_ik_result(*args, min_distance=0.01)
+    assert repr(near) == repr(dataclasses.replace(slow, min_distance=0.01))
 
 
 def test_the_kept_default_weights_follow_each_tips_target_form(tree, poses) -> None:

@@ -193,9 +193,10 @@ class MultiIKResult(IKResult):
 
 def multi_ik_result(q: FloatArray, success: bool, position_error: float, rotation_error: float, iterations: int,
                     restarts: int, reason: Reason, elapsed: float, tips: tuple[str, ...],
-                    tip_position_error: FloatArray, tip_rotation_error: FloatArray) -> MultiIKResult:
-    """``MultiIKResult(...)`` of these fields (``min_distance`` None), built without the frozen
-    dataclass's ``__init__``, as :func:`ik_result`: the same object, for the per-call path."""
+                    tip_position_error: FloatArray, tip_rotation_error: FloatArray,
+                    min_distance: float | None = None) -> MultiIKResult:
+    """``MultiIKResult(...)`` of these fields, built without the frozen dataclass's ``__init__``,
+    as :func:`ik_result`: the same object, for the per-call path."""
     r = object.__new__(MultiIKResult)
     d = r.__dict__
     d["q"] = q
@@ -206,7 +207,7 @@ def multi_ik_result(q: FloatArray, success: bool, position_error: float, rotatio
     d["restarts"] = restarts
     d["reason"] = reason
     d["elapsed"] = elapsed
-    d["min_distance"] = None
+    d["min_distance"] = min_distance
     d["tips"] = tips
     d["tip_position_error"] = tip_position_error
     d["tip_rotation_error"] = tip_rotation_error
