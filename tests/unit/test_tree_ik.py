@@ -151,3 +151,55 @@ def test_a_partial_restart_keeps_the_joints_of_the_solved_tip(tree) -> None:
     q = fresh.copy()
     MK._keep_solved(tree_view(tree.tree), task, q_best, np.ones((2, 2)), q)  # nothing solved: all fresh
     assert np.array_equal(q, fresh)
+
+
+def test_the_per_call_result_is_the_dataclass() -> None:
+    import dataclasses
+
+    from dlsik.ik.result import multi_ik_result
+
+    args = (np.arange(3.0), True, 1e-6, 2e-5, 7, 1, "converged", 1e-4, ("a", "b"), np.array([1e-6, 0.0]),
+            np.array([2e-5, 0.0]))
+    fast, slow = multi_ik_result(*args), MultiIKResult(*args[:8], None, tips=args[8], tip_position_error=args[9],
+                                                       tip_rotation_error=args[10])
+    assert type(fast) is MultiIKResult and repr(fast) == repr(slow)
+    assert [f.name for f in dataclasses.fields(fast)] == list(vars(fast))
+    near = multi_ik_result(*args, min_distance=0.01)
+    assert repr(near) == repr(dataclasses.replace(slow, min_distance=0.01))
+
+
+def test_the_kept_default_weights_follow_each_tips_target_form(tree, poses) -> None:
+    """The default weights kept on the robot are per targeted tips and position-only flags: a
+    position target for a tip in between does not change the answers of full poses."""
+    full = {LEFT: poses[0, 0], RIGHT: poses[0, 1]}
+    fresh = dlsik.Robot.from_urdf(DUAL, tip=DUAL_TIPS)
+    a = dlsik.solve_ik(fresh, full, timeout=None, seed=3)
+    r = dlsik.solve_ik(tree, {LEFT: poses[1, 0], RIGHT: poses[1, 1][:3, 3]}, timeout=None, seed=3)
+    assert r.success and r.tip_rotation_error[1] == 0.0  # masked: the right hand's orientation was free
+    assert _errors(tree.fk(r.q)[1], poses[1, 1])[1] > 1e-4
+    b = dlsik.solve_ik(tree, full, timeout=None, seed=3)
+    assert np.array_equal(a.q, b.q) and b.tip_rotation_error[1] <= 1e-4
+
+
+def test_a_step_past_a_limit_is_redone_with_that_joint_held() -> None:
+    """_limit_step: the joint the LM step carries past its limit is held there, the others take
+    the LM step towards the error that remains (numpy's solve of the reduced normal equations)."""
+    from dlsik.ik._multi_kernels import _lm_step_rows, _limit_step
+
+    rng = np.random.default_rng(4)
+    J = rng.normal(size=(6, 3))
+    we, lam = np.ones(6), 1e-3
+    e = J @ np.array([0.5, 0.02, -0.03])  # the free step moves joint 0 by about 0.5
+    lower, upper, wrap = np.full(3, -0.1), np.full(3, 0.1), np.zeros(3, dtype=np.int64)
+    q_acc, A, g = np.zeros(3), np.empty((3, 3)), np.empty(3)
+    _lm_step_rows(J, e, we, lam, A, g)
+    q = q_acc + g
+    assert q[0] > 0.1 and np.all(np.abs(q[1:]) < 0.1)
+    assert _limit_step(J, e, we, lam, A, g, q_acc, lower, upper, wrap, np.empty((6, 3)), np.empty(6), q)
+    rest = e - J[:, 0] * 0.1
+    Jf = J[:, 1:]
+    expect = np.linalg.solve(Jf.T @ Jf + lam * np.eye(2), Jf.T @ rest)
+    assert q[0] == 0.1 and np.allclose(q[1:], expect, rtol=1e-10, atol=1e-14)
+    q2 = np.array([0.05, 0.0, 0.0])  # within the limits: untouched
+    assert not _limit_step(J, e, we, lam, A, g, q_acc, lower, upper, wrap, np.empty((6, 3)), np.empty(6), q2)
+    assert np.array_equal(q2, [0.05, 0.0, 0.0])

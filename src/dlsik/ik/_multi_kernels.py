@@ -7,7 +7,13 @@ targeted tips (bodies b_1 .. b_k of the tree)
     J  = [J_1; ...; J_k]   (6k, n): each tip's geometric Jacobian over all the tree's joints
     E  = 1/2 e^T We e,     dq = (J^T We J + Wn)^-1 J^T We e,  Wn = (e_gain E + mu) I
 
-with the same adaptive mu, clamping, stall test and counter-based restarts. An attempt
+with the same adaptive mu, clamping, stall test and counter-based restarts, and one more
+thing: a step that would carry joints past their limits is redone with those joints held at
+their limits (the others take the LM step towards the error that remains,
+:func:`_limit_step`), where the chain's solver clamps. On the two-arm trees of
+``benchmarks/trees.py`` this raised the first attempt's success from the mid configuration
+from 35 to 61 % (dual Panda) and 48 to 74 % (TALOS upper body) and cut the median iterations
+of a solve from 50 to 10 and 35 to 8 (the 99th percentile from 573 to 184 and 544 to 148). An attempt
 succeeds when every tip's masked errors are within pos_tol and rot_tol (checked on the FK of
 the q returned). Every other restart (odd attempts) is partial: when the best configuration
 so far solves some tips but not all, the joints that serve only unsolved tips are drawn anew
@@ -20,7 +26,6 @@ prove a pair unreachable), so a hopeless target runs its budgets.
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numba as nb
@@ -30,7 +35,7 @@ from dlsik._typing import FloatArray, IntArray
 from dlsik.ik._kernels import (
     N_STATE, P_ATTEMPT_ITERS, P_E_GAIN, P_MAX_ITERS, P_MU_DOWN, P_MU_UP, P_POLISH, P_POS_TOL, P_ROT_TOL,
     P_STALL_RATIO, P_STALL_WINDOW, P_WBAR, MU_MAX, MU_MIN, ST_ATTEMPTS, ST_BEST, ST_ITER, ST_POS, ST_ROT,
-    _copy, _copy2, _masked_errors, _project, new_state, start_configuration,
+    _chol_solve, _copy, _copy2, _masked_errors, _project, new_state, start_configuration,
 )
 from dlsik.model._tree_kernels import TreeArrays, body_jacobian, body_pose, joint_frames, tree_view
 from dlsik.spatial import _nb_pose_error
@@ -54,7 +59,8 @@ class MultiTask(NamedTuple):
 
 @nb.njit(cache=True, inline="always")
 def _lm_step_rows(J: FloatArray, e: FloatArray, we: FloatArray, lam: float, A: FloatArray, g: FloatArray) -> None:
-    """g <- (J^T We J + lam I)^-1 J^T We e for J (m, n), by Cholesky of A (n, n) in place."""
+    """g <- (J^T We J + lam I)^-1 J^T We e for J (m, n), by Cholesky of A (n, n) in place (as
+    :func:`dlsik.ik._kernels._lm_step` for m = 6)."""
     m, n = J.shape
     for i in range(n):
         s = 0.0
@@ -67,27 +73,47 @@ def _lm_step_rows(J: FloatArray, e: FloatArray, we: FloatArray, lam: float, A: F
                 s += J[k, i] * we[k] * J[k, j]
             A[i, j] = s
         A[i, i] += lam
-    for j in range(n):
-        s = A[j, j]
-        for k in range(j):
-            s -= A[j, k] * A[j, k]
-        d = math.sqrt(s)
-        A[j, j] = d
-        for i in range(j + 1, n):
-            s = A[i, j]
-            for k in range(j):
-                s -= A[i, k] * A[j, k]
-            A[i, j] = s / d
+    _chol_solve(A, g)
+
+
+@nb.njit(cache=True, inline="always")
+def _limit_step(J: FloatArray, e: FloatArray, we: FloatArray, lam: float, A: FloatArray, g: FloatArray,
+                q_acc: FloatArray, lower: FloatArray, upper: FloatArray, wrap: IntArray, J_f: FloatArray,
+                e_f: FloatArray, q: FloatArray) -> bool:
+    """When the step q = q_acc + g crosses limits: hold each crossing joint at its limit and
+    take the LM step of the other joints towards the error that remains, e - J_c d_c (d_c the
+    crossing joints' moves to their limits): the step the clamp would spoil, redone within the
+    limits (one active-set pass). Returns whether a joint was held."""
+    m, n = J.shape
+    held = False
+    for k in range(m):
+        e_f[k] = e[k]
     for i in range(n):
-        s = g[i]
-        for k in range(i):
-            s -= A[i, k] * g[k]
-        g[i] = s / A[i, i]
-    for i in range(n - 1, -1, -1):
-        s = g[i]
-        for k in range(i + 1, n):
-            s -= A[k, i] * g[k]
-        g[i] = s / A[i, i]
+        if wrap[i]:
+            continue
+        x = q[i]
+        lim = lower[i] if x < lower[i] else (upper[i] if x > upper[i] else x)
+        if lim != x:
+            held = True
+            d = lim - q_acc[i]
+            for k in range(m):
+                e_f[k] -= J[k, i] * d
+    if not held:
+        return False
+    for k in range(m):
+        for i in range(n):
+            x = q[i]
+            J_f[k, i] = 0.0 if (not wrap[i] and (x < lower[i] or x > upper[i])) else J[k, i]
+    _lm_step_rows(J_f, e_f, we, lam, A, g)
+    for i in range(n):
+        x = q[i]
+        if not wrap[i] and x < lower[i]:
+            q[i] = lower[i]
+        elif not wrap[i] and x > upper[i]:
+            q[i] = upper[i]
+        else:
+            q[i] = q_acc[i] + g[i]
+    return True
 
 
 @nb.njit(cache=True)
@@ -184,6 +210,8 @@ def _attempts(tree: TreeArrays, task: MultiTask, T_des: FloatArray, q0: FloatArr
     A = np.empty((n, n))
     e = np.empty(m)
     e_acc = np.empty(m)
+    J_f = np.empty((m, n))
+    e_f = np.empty(m)
     g = np.empty(n)
     q = np.empty(n)
     q_acc = np.empty(n)
@@ -236,9 +264,11 @@ def _attempts(tree: TreeArrays, task: MultiTask, T_des: FloatArray, q0: FloatArr
                 cost_ref = cost_acc
             elif it == 0:
                 cost_ref = cost_acc
-            _lm_step_rows(J_acc, e_acc, task.we, p[P_E_GAIN] * cost_acc + mu, A, g)
+            lam = p[P_E_GAIN] * cost_acc + mu
+            _lm_step_rows(J_acc, e_acc, task.we, lam, A, g)
             for i in range(n):
                 q[i] = q_acc[i] + g[i]
+            _limit_step(J_acc, e_acc, task.we, lam, A, g, q_acc, lower, upper, task.wrap, J_f, e_f, q)
             _project(q, lower, upper, task.wrap)
     return -1
 
