@@ -8,7 +8,9 @@ One attempt iterates, from a start configuration q,
     q <- clamp(q + dq) into [lower, upper]; continuous joints wrapped to (-pi, pi]
 
 with J the (6, n) geometric Jacobian of the tip in the base frame, solved by a Cholesky
-factorisation (symmetric positive definite since mu > 0). Sugihara's constant w_bar is made
+factorisation (symmetric positive definite since mu > 0) over the m rows of non-zero weight
+only: in joint space (n x n) when m >= n, else in task space (m x m, see ``_lm_step``); without
+a rotation weight the rotation error is not computed. Sugihara's constant w_bar is made
 adaptive as in classic Levenberg-Marquardt: mu starts at w_bar, is multiplied by mu_down
 after a step that lowers E and by mu_up after one that does not (the step is then retried
 from the last accepted q), so near a solution the iteration becomes Gauss-Newton and
@@ -122,41 +124,95 @@ def _masked_errors(e: FloatArray, we: FloatArray) -> tuple[float, float, float]:
 
 
 @nb.njit(cache=True, inline="always")
-def _lm_step(J: FloatArray, e: FloatArray, we: FloatArray, lam: float, A: FloatArray, g: FloatArray) -> None:
-    """g <- (J^T We J + lam I)^-1 J^T We e, by Cholesky of A (n, n) in place."""
-    n = J.shape[1]
-    for i in range(n):
-        s = 0.0
-        for k in range(6):
-            s += J[k, i] * we[k] * e[k]
-        g[i] = s
-        for j in range(i + 1):
-            s = 0.0
-            for k in range(6):
-                s += J[k, i] * we[k] * J[k, j]
-            A[i, j] = s
-        A[i, i] += lam
-    for j in range(n):  # A = L L^T, L in the lower triangle
-        s = A[j, j]
+def _active_rows(we: FloatArray, rows: IntArray, wr: FloatArray) -> int:
+    """The task rows of non-zero weight: their indices in rows[:m] and weights in wr[:m]; m."""
+    m = 0
+    for k in range(6):
+        if we[k] > 0.0:
+            rows[m] = k
+            wr[m] = we[k]
+            m += 1
+    return m
+
+
+@nb.njit(cache=True, inline="always")
+def _keep_rows(J: FloatArray, e: FloatArray, rows: IntArray, m: int, Jr: FloatArray, er: FloatArray) -> None:
+    """Jr[:m], er[:m] <- the active rows of J (6, n) and e (6,)."""
+    for r in range(m):
+        k = rows[r]
+        er[r] = e[k]
+        for i in range(J.shape[1]):
+            Jr[r, i] = J[k, i]
+
+
+@nb.njit(cache=True, inline="always")
+def _cholesky_solve(A: FloatArray, s: int, b: FloatArray) -> None:
+    """b[:s] <- A^-1 b for the symmetric positive definite A[:s, :s] given in its lower triangle,
+    by A = L L^T in place (the diagonal of L kept as its reciprocals: s divisions in all)."""
+    for j in range(s):
+        d = A[j, j]
         for k in range(j):
-            s -= A[j, k] * A[j, k]
-        d = math.sqrt(s)
-        A[j, j] = d
-        for i in range(j + 1, n):
-            s = A[i, j]
+            d -= A[j, k] * A[j, k]
+        inv = 1.0 / math.sqrt(d)
+        A[j, j] = inv
+        for i in range(j + 1, s):
+            t = A[i, j]
             for k in range(j):
-                s -= A[i, k] * A[j, k]
-            A[i, j] = s / d
-    for i in range(n):  # L y = g
-        s = g[i]
+                t -= A[i, k] * A[j, k]
+            A[i, j] = t * inv
+    for i in range(s):  # L y = b
+        t = b[i]
         for k in range(i):
-            s -= A[i, k] * g[k]
-        g[i] = s / A[i, i]
-    for i in range(n - 1, -1, -1):  # L^T x = y
-        s = g[i]
-        for k in range(i + 1, n):
-            s -= A[k, i] * g[k]
-        g[i] = s / A[i, i]
+            t -= A[i, k] * b[k]
+        b[i] = t * A[i, i]
+    for i in range(s - 1, -1, -1):  # L^T x = y
+        t = b[i]
+        for k in range(i + 1, s):
+            t -= A[k, i] * b[k]
+        b[i] = t * A[i, i]
+
+
+@nb.njit(cache=True, inline="always")
+def _lm_step(J: FloatArray, e: FloatArray, w: FloatArray, m: int, lam: float, A: FloatArray, g: FloatArray,
+             y: FloatArray) -> None:
+    """g <- (J^T W J + lam I)^-1 J^T W e over the m active rows (J (m, n), e, w (m,) of them).
+
+    With fewer rows than joints (m < n: a position-only task, a redundant arm) the same step
+    in task space, g = J^T (J J^T + lam W^-1)^-1 e (m x m), from the identity
+    (J^T W J + lam I)^-1 J^T W = J^T (W J J^T + lam I)^-1 W; else in joint space (n x n). Both
+    by Cholesky (positive definite since lam > 0); A (>= max(m, n) square) and y (>= m) scratch.
+    """
+    n = J.shape[1]
+    if m < n:
+        for a in range(m):
+            y[a] = e[a]
+            for b in range(a + 1):
+                t = 0.0
+                for i in range(n):
+                    t += J[a, i] * J[b, i]
+                A[a, b] = t
+            A[a, a] += lam / w[a]
+        _cholesky_solve(A, m, y)
+        for i in range(n):
+            t = 0.0
+            for a in range(m):
+                t += J[a, i] * y[a]
+            g[i] = t
+        return
+    for r in range(m):
+        y[r] = w[r] * e[r]
+    for i in range(n):
+        t = 0.0
+        for r in range(m):
+            t += J[r, i] * y[r]
+        g[i] = t
+        for j in range(i + 1):
+            t = 0.0
+            for r in range(m):
+                t += J[r, i] * w[r] * J[r, j]
+            A[i, j] = t
+        A[i, i] += lam
+    _cholesky_solve(A, n, g)
 
 
 @nb.njit(cache=True, inline="always")
@@ -229,13 +285,18 @@ def solve_attempts(
     upper = limits[1]
     T = np.empty((4, 4))
     J = np.empty((6, n))
-    A = np.empty((n, n))
+    A = np.empty((max(n, 6), max(n, 6)))
+    y = np.empty(6)
+    rows = np.empty(6, dtype=np.int64)
+    wr = np.empty(6)
     e = np.empty(6)
     g = np.empty(n)
     q = np.empty(n)
     q_acc = np.empty(n)
-    J_acc = np.empty((6, n))
+    J_acc = np.empty((6, n))  # the active rows (m) of J and e at q_acc
     e_acc = np.empty(6)
+    m = _active_rows(we, rows, wr)
+    rotation = m > 0 and rows[m - 1] >= 3  # a rotation row has a non-zero weight
     pos_tol = params[P_POS_TOL]
     rot_tol = params[P_ROT_TOL]
     wbar = params[P_WBAR]
@@ -273,7 +334,12 @@ def solve_attempts(
             if state[ST_ITER] >= budget:
                 break
             fk_jac_tip(F, jtype, q, T, J)
-            _nb_log_pose_error(T, T_des, e)
+            if rotation:
+                _nb_log_pose_error(T, T_des, e)
+            else:  # no rotation weight: the position error alone (the rotation rows are masked out)
+                for i in range(3):
+                    e[i] = T_des[i, 3] - T[i, 3]
+                    e[i + 3] = 0.0
             pe, re, cost = _masked_errors(e, we)
             state[ST_ITER] += 1.0
             if cost < state[ST_BEST]:
@@ -290,8 +356,7 @@ def solve_attempts(
             if cost < cost_acc:  # accept: relax the damping towards Gauss-Newton
                 cost_acc = cost
                 _copy(q, q_acc)
-                _copy2(J, J_acc)
-                _copy(e, e_acc)
+                _keep_rows(J, e, rows, m, J_acc, e_acc)
                 mu = max(mu * mu_down, MU_MIN)
             else:  # reject: back to q_acc with more damping
                 mu *= mu_up
@@ -303,7 +368,7 @@ def solve_attempts(
                 cost_ref = cost_acc
             elif it == 0:
                 cost_ref = cost_acc
-            _lm_step(J_acc, e_acc, we, e_gain * cost_acc + mu, A, g)
+            _lm_step(J_acc, e_acc, wr, m, e_gain * cost_acc + mu, A, g, y)
             for i in range(n):
                 q[i] = q_acc[i] + g[i]
             _project(q, lower, upper, wrap)

@@ -4,7 +4,9 @@ Levenberg-Marquardt on the pose error e = [p_d - p; log(R_d R^T)] with the error
 damping of Sugihara (2011), Wn = (E + mu) I with E = 1/2 e^T We e and mu adapted on
 accepted/rejected steps, joint limits by clamping, and random restarts inside the limits
 when an attempt stalls. The iterations run in :mod:`dlsik.ik._kernels`; this module
-validates the input once and checks the wall-clock timeout between bursts of attempts.
+validates the input once and checks the wall-clock timeout between bursts of attempts. A
+float64 (4, 4) target takes the fast path of :mod:`dlsik.ik._first` (its checks and each burst
+in one compiled call); anything that path refuses takes the validating path here.
 
 Determinism: attempt k starts from q0 (k = 0) or from a configuration that is a pure function
 of (seed, k), so with the same budgets the answer is the same whatever the timing; a solve
@@ -30,10 +32,13 @@ import numba as nb
 
 from dlsik._compile import compile_seconds, ensure
 from dlsik._typing import ArrayLike, FloatArray
+from dlsik.ik import _first
 from dlsik.ik import _kernels as K
 from dlsik.ik._burst import solve_batch_burst
 from dlsik.ik._collision import free_check
-from dlsik.ik._setup import Chain, chain_of, check_budgets, check_q0, check_target, check_targets, check_weights
+from dlsik.ik._setup import (DEFAULT_WEIGHTS, Chain, chain_of, check_budgets, check_q0, check_target, check_targets,
+                             check_weights)
+from dlsik.ik._targets import POSITION_ONLY
 from dlsik.ik.result import BatchIKResult, IKResult, Reason, ik_result
 from dlsik.errors import InputError
 from dlsik.model import Robot, TreeRobot
@@ -57,6 +62,7 @@ DEFAULTS = MappingProxyType({
 })
 _BURST = 4  # attempts per compiled call between two checks of the clock
 _NDARRAY = np.ndarray
+_F64 = np.dtype(np.float64)
 
 
 _PARAMS: dict[tuple[Any, ...], tuple[Chain, FloatArray]] = {}
@@ -209,6 +215,11 @@ def solve_ik(
                            attempt_iterations=attempt_iterations, xyzw=xyzw)
     t0 = _clock()
     chain = chain_of(robot)
+    if collision is None and type(target) is _NDARRAY and target.ndim == 2 and target.dtype == _F64:
+        fast = _solve_fast(robot, chain, target, q0, weights, pos_tol, rot_tol, timeout, max_iterations, restarts,
+                           seed, attempt_iterations, xyzw, t0)
+        if fast is not None:
+            return fast
     T_des, position_only = check_target(target, xyzw=_check_flag(xyzw, "xyzw"))
     if weights is None and not position_only and chain.F.shape[0] <= FULL_POSE_JOINTS:  # n < 6 joints
         position_only = position_only_by_default(chain.F.shape[0] - 1, _label(robot), "solve_ik", _ASK)
@@ -222,14 +233,22 @@ def solve_ik(
     params = _params(chain, pos_tol, rot_tol, max_iterations, attempt_iterations)
     q_best = q_start.copy()
     state = np.empty(K.N_STATE)
-    attempts = restarts + 1
-    first = 0
-    found = -1
-    dmin = None  # with collision=: the smallest distance of the answer [m]
     if id(K.solve_attempts) not in _LOADED:
         _ready(K.solve_attempts, (chain.F, chain.jtype, chain.limits, chain.wrap, T_des, q_start, we,
-                                  params, seed, first, first, q_best, state))
+                                  params, seed, 0, 0, q_best, state))
         t0 = _clock()  # the first call's one-off work (loading, first allocations) is not the solve's
+    found, dmin = _run(chain, T_des, q_start, we, params, seed, 0, restarts + 1, q_best, state, check,
+                       max_iterations, timeout, t0)
+    return _result(q_best, state, found, max_iterations, restarts, t0, dmin)
+
+
+def _run(chain: Chain, T_des: FloatArray, q_start: FloatArray, we: FloatArray, params: FloatArray, seed: int,
+         first: int, attempts: int, q_best: FloatArray, state: FloatArray, check: Any, max_iterations: int,
+         timeout: float | None, t0: float) -> tuple[int, float | None]:
+    """Attempts ``first ..`` of one solve in bursts of _BURST, the clock and the collision check
+    between bursts; returns (the converged attempt or -1 or UNREACHABLE, the answer's distance)."""
+    found = -1
+    dmin = None  # with collision=: the smallest distance of the answer [m]
     while first < attempts:
         last = min(first + _BURST, attempts)
         found = K.solve_attempts(chain.F, chain.jtype, chain.limits, chain.wrap, T_des, q_start, we,
@@ -245,13 +264,79 @@ def solve_ik(
             break
         if timeout is not None and _clock() - t0 > timeout:
             break
-    iterations = int(state[K.ST_ITER])
-    started = int(state[K.ST_ATTEMPTS])
     if check is not None and found < 0:  # the answer is the best unconverged configuration
         dmin = check(q_best)[1]
-    return ik_result(q_best, found >= 0, float(state[K.ST_POS]), float(state[K.ST_ROT]), iterations,
-                     _restarts(found, started), _reason(found, iterations, max_iterations, started, restarts),
-                     _clock() - t0, dmin)
+    return found, dmin
+
+
+def _result(q_best: FloatArray, state: FloatArray, found: int, max_iterations: int, restarts: int, t0: float,
+            dmin: float | None) -> IKResult:
+    """The IKResult of a solve from its kernel state (one ``tolist``: cheaper than five indexings)."""
+    _, pe, re, iterations, started = state.tolist()  # the slots ST_BEST, ST_POS, ST_ROT, ST_ITER, ST_ATTEMPTS
+    iterations = int(iterations)
+    started = int(started)
+    if found >= 0:
+        return ik_result(q_best, True, pe, re, iterations, found, "converged", _clock() - t0, dmin)
+    return ik_result(q_best, False, pe, re, iterations, _restarts(found, started),
+                     _reason(found, iterations, max_iterations, started, restarts), _clock() - t0, dmin)
+
+
+_FITS: dict[int, Chain] = {}  # chains whose arrays have the types _first.SOLVE_START takes (by id)
+
+
+def _solve_fast(robot: Robot, chain: Chain, target: FloatArray, q0: Any, weights: Any, pos_tol: Any, rot_tol: Any,
+                timeout: Any, max_iterations: Any, restarts: Any, seed: Any, attempt_iterations: Any, xyzw: Any,
+                t0: float) -> IKResult | None:
+    """:func:`solve_ik` of a float64 (4, 4) target without a collision check, its checks and first
+    burst in one compiled call (:mod:`dlsik.ik._first`); None when that call does not take these
+    arguments (the caller's validating path then raises or coerces)."""
+    if xyzw is not False and xyzw is not True:
+        return None
+    if weights is None:
+        n = chain.F.shape[0] - 1
+        position_only = n < FULL_POSE_JOINTS and position_only_by_default(n, _label(robot), "solve_ik", _ASK,
+                                                                            stacklevel=3)
+        we_in = POSITION_ONLY if position_only else DEFAULT_WEIGHTS
+    elif type(weights) is _NDARRAY and weights.ndim == 1 and weights.dtype == _F64:
+        we_in = weights
+    else:
+        return None
+    if q0 is None:
+        q0 = chain.q_mid
+    elif not (type(q0) is _NDARRAY and q0.ndim == 1 and q0.dtype == _F64):
+        return None
+    pos_tol, rot_tol, max_iterations, restarts, seed, attempt_iterations = check_budgets(
+        pos_tol, rot_tol, max_iterations, restarts, seed, attempt_iterations)
+    if timeout is not None and not (type(timeout) is float and 0.0 < timeout < math.inf):
+        timeout = check_scalar(timeout, "timeout", low=0.0, low_open=True)
+    if _FITS.get(id(chain)) is not chain:
+        if not _first.chain_fits(chain):
+            return None
+        if len(_FITS) > 256:
+            _FITS.clear()
+        _FITS[id(chain)] = chain
+    params = _params(chain, pos_tol, rot_tol, max_iterations, attempt_iterations)
+    q_best = np.empty(q0.shape[0])
+    state = np.empty(K.N_STATE)
+    attempts = restarts + 1
+    start = _first.SOLVE_START
+    if start is None:
+        start = _first.SOLVE_START = _first.resolve(chain)
+        t0 = _clock()  # the first call's one-off work (loading, first allocations) is not the solve's
+    first = 0
+    found = -1
+    while first < attempts:
+        last = min(first + _BURST, attempts)
+        found = start(chain.F, chain.jtype, chain.limits, chain.wrap, target, q0, we_in, params, seed, first, last,
+                      q_best, state)
+        if found == _first.REFUSED:  # only ever on the first burst: the same arguments each time
+            return None
+        first = last
+        if found != -1 or state[K.ST_ITER] >= max_iterations:
+            break
+        if timeout is not None and _clock() - t0 > timeout:
+            break
+    return _result(q_best, state, found, max_iterations, restarts, t0, None)
 
 
 def solve_ik_batch(
