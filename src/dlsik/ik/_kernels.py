@@ -173,32 +173,29 @@ def _cholesky_solve(A: FloatArray, s: int, b: FloatArray) -> None:
 
 
 @nb.njit(cache=True, inline="always")
-def _lm_step(J: FloatArray, e: FloatArray, w: FloatArray, m: int, lam: float, A: FloatArray, g: FloatArray,
-             y: FloatArray) -> None:
-    """g <- (J^T W J + lam I)^-1 J^T W e over the m active rows (J (m, n), e, w (m,) of them).
-
-    With fewer rows than joints (m < n: a position-only task, a redundant arm) the same step
-    in task space, g = J^T (J J^T + lam W^-1)^-1 e (m x m), from the identity
-    (J^T W J + lam I)^-1 J^T W = J^T (W J J^T + lam I)^-1 W; else in joint space (n x n). Both
-    by Cholesky (positive definite since lam > 0); A (>= max(m, n) square) and y (>= m) scratch.
-    """
-    n = J.shape[1]
-    if m < n:
-        for a in range(m):
-            y[a] = e[a]
-            for b in range(a + 1):
-                t = 0.0
-                for i in range(n):
-                    t += J[a, i] * J[b, i]
-                A[a, b] = t
-            A[a, a] += lam / w[a]
-        _cholesky_solve(A, m, y)
-        for i in range(n):
+def _task_step(J: FloatArray, e: FloatArray, w: FloatArray, m: int, n: int, lam: float, A: FloatArray,
+               g: FloatArray, y: FloatArray) -> None:
+    """g <- J^T (J J^T + lam W^-1)^-1 e over m rows (see _lm_step)."""
+    for a in range(m):
+        y[a] = e[a]
+        for b in range(a + 1):
             t = 0.0
-            for a in range(m):
-                t += J[a, i] * y[a]
-            g[i] = t
-        return
+            for i in range(n):
+                t += J[a, i] * J[b, i]
+            A[a, b] = t
+        A[a, a] += lam / w[a]
+    _cholesky_solve(A, m, y)
+    for i in range(n):
+        t = 0.0
+        for a in range(m):
+            t += J[a, i] * y[a]
+        g[i] = t
+
+
+@nb.njit(cache=True, inline="always")
+def _joint_step(J: FloatArray, e: FloatArray, w: FloatArray, m: int, n: int, lam: float, A: FloatArray,
+                g: FloatArray, y: FloatArray) -> None:
+    """g <- (J^T W J + lam I)^-1 J^T W e over m rows (see _lm_step)."""
     for r in range(m):
         y[r] = w[r] * e[r]
     for i in range(n):
@@ -213,6 +210,34 @@ def _lm_step(J: FloatArray, e: FloatArray, w: FloatArray, m: int, lam: float, A:
             A[i, j] = t
         A[i, i] += lam
     _cholesky_solve(A, n, g)
+
+
+@nb.njit(cache=True, inline="always")
+def _lm_step(J: FloatArray, e: FloatArray, w: FloatArray, m: int, lam: float, A: FloatArray, g: FloatArray,
+             y: FloatArray) -> None:
+    """g <- (J^T W J + lam I)^-1 J^T W e over the m active rows (J (m, n), e, w (m,) of them).
+
+    With fewer rows than joints (m < n: a position-only task, a redundant arm) the same step
+    in task space, g = J^T (J J^T + lam W^-1)^-1 e (m x m), from the identity
+    (J^T W J + lam I)^-1 J^T W = J^T (W J J^T + lam I)^-1 W; else in joint space (n x n). Both
+    by Cholesky (positive definite since lam > 0); A (>= max(m, n) square) and y (>= m) scratch.
+    The common sizes (a position task, m = 3; a pose, m = 6; a pose on six joints) get loops of constant
+    length, which the compiler unrolls.
+    """
+    n = J.shape[1]
+    if m < n:
+        if m == 3:
+            _task_step(J, e, w, 3, n, lam, A, g, y)
+        elif m == 6:
+            _task_step(J, e, w, 6, n, lam, A, g, y)
+        else:
+            _task_step(J, e, w, m, n, lam, A, g, y)
+    elif m == 6 and n == 6:
+        _joint_step(J, e, w, 6, 6, lam, A, g, y)
+    elif m == 6:
+        _joint_step(J, e, w, 6, n, lam, A, g, y)
+    else:
+        _joint_step(J, e, w, m, n, lam, A, g, y)
 
 
 @nb.njit(cache=True, inline="always")
