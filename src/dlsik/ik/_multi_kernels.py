@@ -35,7 +35,7 @@ from dlsik._typing import FloatArray, IntArray
 from dlsik.ik._kernels import (
     N_STATE, P_ATTEMPT_ITERS, P_E_GAIN, P_MAX_ITERS, P_MU_DOWN, P_MU_UP, P_POLISH, P_POS_TOL, P_ROT_TOL,
     P_STALL_RATIO, P_STALL_WINDOW, P_WBAR, MU_MAX, MU_MIN, ST_ATTEMPTS, ST_BEST, ST_ITER, ST_POS, ST_ROT,
-    _chol_solve, _copy, _copy2, _masked_errors, _project, new_state, start_configuration,
+    _cholesky_solve, _copy, _copy2, _masked_errors, _project, new_state, start_configuration,
 )
 from dlsik.model._tree_kernels import TreeArrays, body_jacobian, body_pose, joint_frames, tree_view
 from dlsik.spatial import _nb_pose_error
@@ -73,7 +73,7 @@ def _lm_step_rows(J: FloatArray, e: FloatArray, we: FloatArray, lam: float, A: F
                 s += J[k, i] * we[k] * J[k, j]
             A[i, j] = s
         A[i, i] += lam
-    _chol_solve(A, g)
+    _cholesky_solve(A, g.shape[0], g)
 
 
 @nb.njit(cache=True, inline="always")
