@@ -51,6 +51,24 @@ def _target(P: FloatArray, R: FloatArray, v: int, o: int, T_des: FloatArray) -> 
     T_des[3, 3] = 1.0
 
 
+@nb.njit(cache=True, error_model="numpy")
+def _keep_one(
+    t: int, F: FloatArray, jtype: IntArray, limits: FloatArray, wrap: IntArray, we: FloatArray, params: FloatArray,
+    seed: int, attempts: int, P: FloatArray, voxel_ids: np.ndarray, R: FloatArray,
+    Q: FloatArray, states: FloatArray, found: IntArray,
+) -> None:
+    """Target t of :func:`solve_keep` (the arguments after ``t`` are that kernel's)."""
+    n = jtype.shape[0]
+    O = R.shape[0]
+    v = t // O
+    o = t - v * O
+    T_des = np.empty((4, 4))
+    _target(P, R, v, o, T_des)
+    q0 = np.empty(n)
+    first_start(seed, voxel_ids[v] * np.uint64(O) + np.uint64(o), limits[2], limits[3], q0)
+    found[t] = solve_element(F, jtype, limits, wrap, T_des, q0, we, params, seed, attempts, Q[t], states[t])
+
+
 @nb.njit(cache=True, parallel=True, error_model="numpy")
 def solve_keep(
     F: FloatArray, jtype: IntArray, limits: FloatArray, wrap: IntArray, we: FloatArray, params: FloatArray,
@@ -60,16 +78,30 @@ def solve_keep(
     """Solve the targets t = v O + o of a block as :func:`dlsik.reach._kernels.solve_and_measure`
     does, keeping the answer Q[t] (n,), the solver state states[t] (N_STATE,) and the converged
     attempt found[t] (-1 none, UNREACHABLE beyond reach) instead of measuring it."""
+    for t in nb.prange(P.shape[0] * R.shape[0]):
+        _keep_one(t, F, jtype, limits, wrap, we, params, seed, attempts, P, voxel_ids, R, Q, states, found)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _resume_one(
+    t: int, F: FloatArray, jtype: IntArray, limits: FloatArray, wrap: IntArray, we: FloatArray, params: FloatArray,
+    seed: int, attempts: int, P: FloatArray, voxel_ids: np.ndarray, R: FloatArray,
+    Q: FloatArray, states: FloatArray, found: IntArray,
+) -> None:
+    """Target t of :func:`resume` (the arguments after ``t`` are that kernel's, without idx)."""
     n = jtype.shape[0]
     O = R.shape[0]
-    for t in nb.prange(P.shape[0] * O):
-        v = t // O
-        o = t - v * O
-        T_des = np.empty((4, 4))
-        _target(P, R, v, o, T_des)
-        q0 = np.empty(n)
-        first_start(seed, voxel_ids[v] * np.uint64(O) + np.uint64(o), limits[2], limits[3], q0)
-        found[t] = solve_element(F, jtype, limits, wrap, T_des, q0, we, params, seed, attempts, Q[t], states[t])
+    v = t // O
+    o = t - v * O
+    T_des = np.empty((4, 4))
+    _target(P, R, v, o, T_des)
+    q0 = np.empty(n)
+    first_start(seed, voxel_ids[v] * np.uint64(O) + np.uint64(o), limits[2], limits[3], q0)
+    _project(q0, limits[0], limits[1], wrap)
+    states[t, ST_BEST] = np.inf
+    first = found[t] + 1
+    found[t] = -1 if first >= attempts else solve_attempts(F, jtype, limits, wrap, T_des, q0, we, params, seed,
+                                                           first, attempts, Q[t], states[t])
 
 
 @nb.njit(cache=True, parallel=True, error_model="numpy")
@@ -81,21 +113,8 @@ def resume(
     """For each target t = idx[k] whose solution (attempt found[t] >= 0) is in collision: forget
     it and run attempts found[t] + 1 .. attempts - 1 on (the budget already spent counts), as
     :func:`dlsik.solve_ik` with ``collision=`` goes on past a solution in collision."""
-    n = jtype.shape[0]
-    O = R.shape[0]
     for k in nb.prange(idx.shape[0]):
-        t = idx[k]
-        v = t // O
-        o = t - v * O
-        T_des = np.empty((4, 4))
-        _target(P, R, v, o, T_des)
-        q0 = np.empty(n)
-        first_start(seed, voxel_ids[v] * np.uint64(O) + np.uint64(o), limits[2], limits[3], q0)
-        _project(q0, limits[0], limits[1], wrap)
-        states[t, ST_BEST] = np.inf
-        first = found[t] + 1
-        found[t] = -1 if first >= attempts else solve_attempts(F, jtype, limits, wrap, T_des, q0, we, params, seed,
-                                                               first, attempts, Q[t], states[t])
+        _resume_one(idx[k], F, jtype, limits, wrap, we, params, seed, attempts, P, voxel_ids, R, Q, states, found)
 
 
 @nb.njit(cache=True, parallel=True, error_model="numpy")
@@ -108,10 +127,40 @@ def measure_list(F: FloatArray, jtype: IntArray, Q: FloatArray, idx: IntArray, r
         sig_min[t], prod[t], margin[t] = _measure(F, jtype, Q[t], rows, lo, span, tol, max_sweeps)
 
 
-# serial versions without the GIL, for the engine that runs one block per core in threads
-solve_keep_serial = nb.njit(cache=True, nogil=True, error_model="numpy")(solve_keep.py_func)
-resume_serial = nb.njit(cache=True, nogil=True, error_model="numpy")(resume.py_func)
-measure_list_serial = nb.njit(cache=True, nogil=True, error_model="numpy")(measure_list.py_func)
+# Serial versions without the GIL, for the engine that runs one block per core in threads: the
+# same per-target functions, so the same bytes. Functions of their own, not njit of the parallel
+# kernels' py_func: numba's cache names an entry by the function's module, name and line, not by
+# its flags, so a serial and a parallel copy of one function would load each other's code.
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def solve_keep_serial(
+    F: FloatArray, jtype: IntArray, limits: FloatArray, wrap: IntArray, we: FloatArray, params: FloatArray,
+    seed: int, attempts: int, P: FloatArray, voxel_ids: np.ndarray, R: FloatArray,
+    Q: FloatArray, states: FloatArray, found: IntArray,
+) -> None:
+    """:func:`solve_keep` on the calling thread."""
+    for t in range(P.shape[0] * R.shape[0]):
+        _keep_one(t, F, jtype, limits, wrap, we, params, seed, attempts, P, voxel_ids, R, Q, states, found)
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def resume_serial(
+    F: FloatArray, jtype: IntArray, limits: FloatArray, wrap: IntArray, we: FloatArray, params: FloatArray,
+    seed: int, attempts: int, P: FloatArray, voxel_ids: np.ndarray, R: FloatArray, idx: IntArray,
+    Q: FloatArray, states: FloatArray, found: IntArray,
+) -> None:
+    """:func:`resume` on the calling thread."""
+    for k in range(idx.shape[0]):
+        _resume_one(idx[k], F, jtype, limits, wrap, we, params, seed, attempts, P, voxel_ids, R, Q, states, found)
+
+
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def measure_list_serial(F: FloatArray, jtype: IntArray, Q: FloatArray, idx: IntArray, rows: IntArray, lo: FloatArray,
+                        span: FloatArray, tol: float, max_sweeps: int, sig_min: FloatArray, prod: FloatArray,
+                        margin: FloatArray) -> None:
+    """:func:`measure_list` on the calling thread."""
+    for k in range(idx.shape[0]):
+        t = idx[k]
+        sig_min[t], prod[t], margin[t] = _measure(F, jtype, Q[t], rows, lo, span, tol, max_sweeps)
 
 
 def collision_description(collision: Any) -> str | None:

@@ -112,6 +112,38 @@ def first_start(seed: int, target: np.uint64, lo: FloatArray, hi: FloatArray, q:
         q[j] = lo[j] + u * (hi[j] - lo[j])
 
 
+@nb.njit(cache=True, error_model="numpy")
+def _solve_and_measure_one(
+    t: int, F: FloatArray, jtype: IntArray, limits: FloatArray, wrap: IntArray, we: FloatArray, params: FloatArray,
+    seed: int, attempts: int, P: FloatArray, voxel_ids: np.ndarray, R: FloatArray, rows: IntArray, lo: FloatArray,
+    span: FloatArray, tol: float, max_sweeps: int, reached: np.ndarray, sig_min: FloatArray, prod: FloatArray,
+    margin: FloatArray,
+) -> None:
+    """Target t of :func:`solve_and_measure` (the arguments after ``t`` are that kernel's)."""
+    n = jtype.shape[0]
+    O = R.shape[0]
+    v = t // O
+    o = t - v * O
+    T_des = np.zeros((4, 4))
+    for i in range(3):
+        for j in range(3):
+            T_des[i, j] = R[o, i, j]
+        T_des[i, 3] = P[v, i]
+    T_des[3, 3] = 1.0
+    q0 = np.empty(n)
+    first_start(seed, voxel_ids[v] * np.uint64(O) + np.uint64(o), limits[2], limits[3], q0)
+    q = np.empty(n)
+    state = np.empty(N_STATE)
+    found = solve_element(F, jtype, limits, wrap, T_des, q0, we, params, seed, attempts, q, state)
+    reached[t] = found >= 0
+    if found >= 0:
+        sig_min[t], prod[t], margin[t] = _measure(F, jtype, q, rows, lo, span, tol, max_sweeps)
+    else:
+        sig_min[t] = np.nan
+        prod[t] = np.nan
+        margin[t] = np.nan
+
+
 @nb.njit(cache=True, parallel=True, error_model="numpy")
 def solve_and_measure(
     F: FloatArray, jtype: IntArray, limits: FloatArray, wrap: IntArray, we: FloatArray, params: FloatArray,
@@ -127,32 +159,24 @@ def solve_and_measure(
     whether it converged, and for a solution ``sig_min[t]``, ``prod[t]``, ``margin[t]`` are
     its measures (as :func:`measure_batch`), NaN otherwise.
     """
-    n = jtype.shape[0]
-    O = R.shape[0]
-    for t in nb.prange(P.shape[0] * O):
-        v = t // O
-        o = t - v * O
-        T_des = np.zeros((4, 4))
-        for i in range(3):
-            for j in range(3):
-                T_des[i, j] = R[o, i, j]
-            T_des[i, 3] = P[v, i]
-        T_des[3, 3] = 1.0
-        q0 = np.empty(n)
-        first_start(seed, voxel_ids[v] * np.uint64(O) + np.uint64(o), limits[2], limits[3], q0)
-        q = np.empty(n)
-        state = np.empty(N_STATE)
-        found = solve_element(F, jtype, limits, wrap, T_des, q0, we, params, seed, attempts, q, state)
-        reached[t] = found >= 0
-        if found >= 0:
-            sig_min[t], prod[t], margin[t] = _measure(F, jtype, q, rows, lo, span, tol, max_sweeps)
-        else:
-            sig_min[t] = np.nan
-            prod[t] = np.nan
-            margin[t] = np.nan
+    for t in nb.prange(P.shape[0] * R.shape[0]):
+        _solve_and_measure_one(t, F, jtype, limits, wrap, we, params, seed, attempts, P, voxel_ids, R, rows, lo, span,
+                               tol, max_sweeps, reached, sig_min, prod, margin)
 
 
-# The same function compiled serially (prange runs as range) and without the GIL: the embedded
-# engine runs one block per core in threads with it (dlsik.reach.engines.run_local); each
-# target's answer is the same code's, so the two give the same bytes (tests/unit/test_reach_fused.py).
-solve_and_measure_serial = nb.njit(cache=True, nogil=True, error_model="numpy")(solve_and_measure.py_func)
+# The same targets on the calling thread, without the GIL: the embedded engine runs one block per
+# core in threads with it (dlsik.reach.engines.run_local); each target is the same code's
+# (_solve_and_measure_one), so the two give the same bytes (tests/unit/test_reach_fused.py). A
+# function of its own, not njit of the parallel kernel's py_func: numba's cache names an entry by
+# the function's module, name and line, not by its flags, so the two would load each other's code.
+@nb.njit(cache=True, nogil=True, error_model="numpy")
+def solve_and_measure_serial(
+    F: FloatArray, jtype: IntArray, limits: FloatArray, wrap: IntArray, we: FloatArray, params: FloatArray,
+    seed: int, attempts: int, P: FloatArray, voxel_ids: np.ndarray, R: FloatArray, rows: IntArray, lo: FloatArray,
+    span: FloatArray, tol: float, max_sweeps: int, reached: np.ndarray, sig_min: FloatArray, prod: FloatArray,
+    margin: FloatArray,
+) -> None:
+    """:func:`solve_and_measure` on the calling thread (same arguments, same answers)."""
+    for t in range(P.shape[0] * R.shape[0]):
+        _solve_and_measure_one(t, F, jtype, limits, wrap, we, params, seed, attempts, P, voxel_ids, R, rows, lo, span,
+                               tol, max_sweeps, reached, sig_min, prod, margin)
