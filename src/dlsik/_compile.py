@@ -19,6 +19,10 @@ compiled (or loaded from numba's on-disk cache) the first time a call needs it. 
   so the kernel never needs another, and any other layout raises ``TypeError`` at once
   (caught by the caller, which coerces) instead of compiling in the middle of a loop.
 
+- :func:`uncompiled` gives a kernel's own Python function, calling the Python functions of the
+  kernels it calls: for one-off work on a few numbers (loading a robot) that should not pay
+  a compilation.
+
 ``dlsik warmup`` (:mod:`dlsik.warmup`) runs every kernel once so that they are all cached.
 """
 
@@ -28,11 +32,12 @@ import os
 import sys
 import threading
 import time
-from collections.abc import Iterator
+import types
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any
 
-__all__ = ["announce", "compile_seconds", "compiled_count", "ensure", "install_listener", "quiet"]
+__all__ = ["announce", "compile_seconds", "compiled_count", "ensure", "install_listener", "quiet", "uncompiled"]
 
 _LOCK = threading.Lock()
 _state = {"seconds": 0.0, "announced": False, "depth": 0, "t0": 0.0, "quiet": False, "count": 0, "loud": False,
@@ -118,6 +123,33 @@ def _notify(event: Any) -> None:
             if loud:
                 sys.stderr.write(f" {dt:.1f} s\n")
                 sys.stderr.flush()
+
+
+_UNCOMPILED: dict[int, Callable[..., Any]] = {}
+
+
+def uncompiled(dispatcher: Any) -> Callable[..., Any]:
+    """The Python function of the numba kernel ``dispatcher``, run by the interpreter.
+
+    The kernels it calls through its module's globals are replaced, recursively, by their own
+    uncompiled functions, so that a call compiles nothing: the same operations in the same
+    order on float64 (the same bits, numba applying no fast-math), at interpreter speed. For
+    one-off work on a few numbers, such as the rotations of a robot being loaded.
+    """
+    hit = _UNCOMPILED.get(id(dispatcher))
+    if hit is not None:
+        return hit
+    from numba.core.registry import CPUDispatcher
+
+    func = dispatcher.py_func
+    scope = dict(func.__globals__)
+    fresh = types.FunctionType(func.__code__, scope, func.__name__, func.__defaults__, func.__closure__)
+    _UNCOMPILED[id(dispatcher)] = fresh  # before the callees: a recursive kernel finds itself
+    for name in func.__code__.co_names:
+        value = scope.get(name)
+        if isinstance(value, CPUDispatcher):
+            scope[name] = uncompiled(value)
+    return fresh
 
 
 _installed: list[Any] = []

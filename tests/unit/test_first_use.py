@@ -37,6 +37,27 @@ def test_import_compiles_nothing_with_an_empty_cache(tmp_path: Path) -> None:
     assert not any(tmp_path.rglob("*.nbi"))  # nothing written to the fresh cache either
 
 
+def test_loading_every_robot_compiles_nothing_with_an_empty_cache(tmp_path: Path) -> None:
+    """A first solve_ik pays only for its own kernels: the loads before it compile none."""
+    out = _fresh(COUNT_COMPILES.format(extra="[dlsik.load_robot(name) for name in dlsik.list_robots()]"), tmp_path)
+    assert out.stdout.strip() == "0 []"
+
+
+def test_an_uncompiled_kernel_gives_the_compiled_bits() -> None:
+    from dlsik.spatial import _nb_exp_so3
+
+    python = _compile.uncompiled(_nb_exp_so3)
+    assert _compile.uncompiled(_nb_exp_so3) is python and not hasattr(python, "py_func")
+    rng = np.random.default_rng(0)
+    for scale in (1e-9, 1e-3, 1.0, 1e6, 1e160, 1e300):  # the small-angle, general and huge-angle forms
+        for _ in range(50):
+            w = rng.standard_normal(3) * scale
+            got, want = np.empty((3, 3)), np.empty((3, 3))
+            python(w, got)
+            _nb_exp_so3(w, want)
+            assert np.array_equal(got, want), w
+
+
 def test_first_compilation_is_announced_once_on_stderr(tmp_path: Path) -> None:
     extra = "dlsik.spatial.matrix_from_quat([1.0, 0, 0, 0]); dlsik.spatial.matrix_from_quat([0, 1.0, 0, 0])"
     res = _fresh(COUNT_COMPILES.format(extra=extra), tmp_path, notice="1")

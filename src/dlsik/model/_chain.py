@@ -14,9 +14,14 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from dlsik._compile import uncompiled
 from dlsik._typing import FloatArray, IntArray
 from dlsik.model.joint import Joint
 from dlsik.spatial import _nb_exp_so3
+
+# the kernel's own operations, run by the interpreter: loading a robot compiles nothing (a first
+# solve_ik in a fresh process pays only its own kernels)
+_exp_so3 = uncompiled(_nb_exp_so3)
 
 __all__ = ["normalise"]
 
@@ -32,7 +37,7 @@ def _z_to_axis(axis: FloatArray) -> FloatArray:
     w = np.cross(z, axis)
     w *= math.atan2(float(np.linalg.norm(w)), c) / float(np.linalg.norm(w))
     R = np.empty((3, 3))
-    _nb_exp_so3(w, R)
+    _exp_so3(w, R)
     return R
 
 
@@ -42,7 +47,7 @@ def _motion(joint: Joint, value: float) -> FloatArray:
     if joint.type == "prismatic":
         T[:3, 3] = joint.axis * value
     else:
-        _nb_exp_so3(joint.axis * value, T[:3, :3])
+        _exp_so3(joint.axis * value, T[:3, :3])
     return T
 
 
