@@ -59,6 +59,10 @@ def test_bounds_checking_is_on_in_this_run() -> None:
         past_the_end(np.zeros(3))
 
 
+# the servo kernel family compiled again with bounds checks into a fresh cache (about 2 minutes
+# of one core on a quiet machine, the longest test of the suite): coverage no other test gives,
+# so CI runs it (make test skips it)
+@pytest.mark.slow
 @pytest.mark.skipif(INSIDE, reason="this is the bounds-checked run")
 def test_kernels_stay_in_bounds_with_bounds_checking_on() -> None:
     env = dict(os.environ, NUMBA_BOUNDSCHECK="1", NUMBA_CACHE_DIR=str(_cache_dir()),

@@ -77,7 +77,9 @@ def test_the_first_call_compiles_for_any_layout_whatever_its_length(n: int) -> N
 
 def test_entry_point_falls_back_to_the_dispatcher() -> None:
     """Without ``overloads`` (or an overload without ``entry_point``) the callable itself is used."""
-    kernel = nb.njit(fast._jac_packed)
+    # a kernel of the same arguments that compiles in a fraction of the FK kernel's time (the
+    # lookup is what is tested, not the FK)
+    kernel = nb.njit(lambda Fp, q, J: np.int64(Fp.shape[0] + q.shape[0] + J.shape[0]))
 
     class NoOverloads:
         def __call__(self, *args: object) -> int:

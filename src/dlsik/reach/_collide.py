@@ -78,8 +78,8 @@ def solve_keep(
     """Solve the targets t = v O + o of a block as :func:`dlsik.reach._kernels.solve_and_measure`
     does, keeping the answer Q[t] (n,), the solver state states[t] (N_STATE,) and the converged
     attempt found[t] (-1 none, UNREACHABLE beyond reach) instead of measuring it."""
-    for t in nb.prange(P.shape[0] * R.shape[0]):
-        _keep_one(t, F, jtype, limits, wrap, we, params, seed, attempts, P, voxel_ids, R, Q, states, found)
+    for t in nb.prange(P.shape[0] * R.shape[0]):  # t as int64, as in the serial kernel: one compiled target function
+        _keep_one(np.int64(t), F, jtype, limits, wrap, we, params, seed, attempts, P, voxel_ids, R, Q, states, found)
 
 
 @nb.njit(cache=True, error_model="numpy")

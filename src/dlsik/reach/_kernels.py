@@ -159,8 +159,8 @@ def solve_and_measure(
     whether it converged, and for a solution ``sig_min[t]``, ``prod[t]``, ``margin[t]`` are
     its measures (as :func:`measure_batch`), NaN otherwise.
     """
-    for t in nb.prange(P.shape[0] * R.shape[0]):
-        _solve_and_measure_one(t, F, jtype, limits, wrap, we, params, seed, attempts, P, voxel_ids, R, rows, lo, span,
+    for t in nb.prange(P.shape[0] * R.shape[0]):  # t as int64, as in the serial kernel: one compiled target function
+        _solve_and_measure_one(np.int64(t), F, jtype, limits, wrap, we, params, seed, attempts, P, voxel_ids, R, rows, lo, span,
                                tol, max_sweeps, reached, sig_min, prod, margin)
 
 
