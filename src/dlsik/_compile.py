@@ -139,15 +139,13 @@ def uncompiled(dispatcher: Any) -> Callable[..., Any]:
     hit = _UNCOMPILED.get(id(dispatcher))
     if hit is not None:
         return hit
-    from numba.core.registry import CPUDispatcher
-
     func = dispatcher.py_func
     scope = dict(func.__globals__)
     fresh = types.FunctionType(func.__code__, scope, func.__name__, func.__defaults__, func.__closure__)
     _UNCOMPILED[id(dispatcher)] = fresh  # before the callees: a recursive kernel finds itself
     for name in func.__code__.co_names:
         value = scope.get(name)
-        if isinstance(value, CPUDispatcher):
+        if hasattr(value, "py_func") and hasattr(value, "targetoptions"):  # a numba dispatcher
             scope[name] = uncompiled(value)
     return fresh
 
