@@ -18,9 +18,9 @@ import math
 import numba as nb
 
 from dlsik._typing import FloatArray, IntArray
-from dlsik.clik._layout import (BOUND_TOL, G_P0, G_P1, R_DAMPING, R_M, S_WOFF, float_row, int_row,
-                                level_blocks, lower_blocks, masked, masked_weighted)
-from dlsik.clik._levels import build_level
+from dlsik.clik._layout import (BOUND_TOL, G_P0, G_P1, R_DAMPING, R_DATA, R_KIND, R_M, S_WOFF, float_row,
+                                int_row, level_blocks, lower_blocks, masked, masked_weighted)
+from dlsik.clik._levels import JOINT_LIMITS, POSTURE, build_level
 from dlsik.clik._null import complement, drop_joint, reduce_basis
 from dlsik.clik._sns import gram_rows, jacobi_eig, kth_largest, level_gains, scale_factor
 from dlsik.clik._tree_fast import qr_null
@@ -52,6 +52,63 @@ def _level_eig(Jl: FloatArray, m: int, Z: FloatArray, r: int, n: int, Bz: FloatA
     return ref
 
 
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _unit_row(kind: int, d: int, cfg: FloatArray, n: int, m: int, i: int) -> tuple[int, float]:
+    """(joint, coefficient) of row i of a POSTURE level (rows w_i e_j) or a JOINT_LIMITS level
+    (rows e_j): their one non-zero entry (:func:`dlsik.clik._levels.build_level`'s data)."""
+    if kind == POSTURE:
+        return int(cfg[d + 1 + n + i]), cfg[d + 1 + n + m + i]
+    return int(cfg[d + i]), 1.0
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _rows_eig(ci: IntArray, irow: int, cfg: FloatArray, Jl: FloatArray, m: int, Z: FloatArray, r: int, n: int,
+              Bz: FloatArray, C: FloatArray, V: FloatArray, evc: FloatArray, Bs: FloatArray) -> float:
+    """:func:`_level_eig` of the level at ci[irow]; a POSTURE or JOINT_LIMITS level's rows have one
+    non-zero entry each, so B = Jl Z and |Jl|_F^2 take O(m r) (the same values: the dense sums
+    only add zeros)."""
+    kind = ci[irow + R_KIND]
+    if kind != POSTURE and kind != JOINT_LIMITS:
+        return _level_eig(Jl, m, Z, r, n, Bz, C, V, evc, Bs)
+    d = ci[irow + R_DATA]
+    ref = 0.0
+    for i in range(m):
+        j, w = _unit_row(kind, d, cfg, n, m, i)
+        for a in range(r):
+            Bz[i, a] = w * Z[j, a]
+        ref += w * w
+    for a in range(r):
+        for b in range(a, r):
+            acc = 0.0
+            for i in range(m):
+                acc += Bz[i, a] * Bz[i, b]
+            C[a, b] = acc
+            C[b, a] = acc
+    jacobi_eig(C, V, evc, Bs, r, False)
+    return ref
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _residual(ci: IntArray, irow: int, cfg: FloatArray, Jl: FloatArray, vl: FloatArray, m: int, n: int,
+              dq: FloatArray, res: FloatArray) -> float:
+    """res = vl - Jl dq (m,) (sparse for POSTURE and JOINT_LIMITS, as :func:`_rows_eig`); returns |res|^2."""
+    kind = ci[irow + R_KIND]
+    d = ci[irow + R_DATA]
+    sparse = kind == POSTURE or kind == JOINT_LIMITS
+    rn = 0.0
+    for i in range(m):
+        if sparse:
+            j, w = _unit_row(kind, d, cfg, n, m, i)
+            acc = w * dq[j]
+        else:
+            acc = 0.0
+            for j in range(n):
+                acc += Jl[i, j] * dq[j]
+        res[i] = vl[i] - acc
+        rn += res[i] * res[i]
+    return rn
+
+
 @nb.njit(cache=True, error_model="numpy")
 def _chain(lev: int, free: FloatArray, J0: FloatArray, ci: IntArray, cfg: FloatArray, st: FloatArray,
            M: int, n: int, A: FloatArray, G: FloatArray, B: FloatArray, Q0: FloatArray, ev0: FloatArray,
@@ -75,7 +132,7 @@ def _chain(lev: int, free: FloatArray, J0: FloatArray, ci: IntArray, cfg: FloatA
             break
         m = ci[int_row(h) + R_M]
         Jh = level_blocks(st, h, n, M, m0).J
-        ref = _level_eig(Jh, m, Z, r, n, Bz, C, V, evc, Bs)
+        ref = _rows_eig(ci, int_row(h), cfg, Jh, m, Z, r, n, Bz, C, V, evc, Bs)
         r = reduce_basis(Z, r, V, evc, ref, n, Z2)
     return r
 
@@ -132,15 +189,9 @@ def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray
         for _ in range(n + 1):
             if r == 0:
                 break
-            ref = _level_eig(Jl, m, Z, r, n, Bz, C, V, evc, Bs)
+            ref = _rows_eig(ci, irow, cfg, Jl, m, Z, r, n, Bz, C, V, evc, Bs)
             sigma = kth_largest(evc, r, min(m, r), srt)
-            rn = 0.0
-            for i in range(m):
-                acc = 0.0
-                for j in range(n):
-                    acc += Jl[i, j] * dq[j]
-                res[i] = vl[i] - acc
-                rn += res[i] * res[i]
+            rn = _residual(ci, irow, cfg, Jl, vl, m, n, dq, res)
             for a in range(r):  # g = B^T res
                 acc = 0.0
                 for i in range(m):
@@ -184,6 +235,6 @@ def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray
         scales[lev] = best
         sigmas[lev] = sigb
         if r > 0 and lev + 1 < L:  # the directions this level used are no longer free below it
-            ref = _level_eig(Jl, m, Z, r, n, Bz, C, V, evc, Bs)
+            ref = _rows_eig(ci, irow, cfg, Jl, m, Z, r, n, Bz, C, V, evc, Bs)
             r = reduce_basis(Z, r, V, evc, ref, n, Z2)
     return 0

@@ -9,7 +9,7 @@ import numpy as np
 
 from dlsik._typing import FloatArray
 
-__all__ = ["ClikStep", "decode_raw"]
+__all__ = ["ClikStep", "chain_servo_fields", "decode_raw"]
 
 
 def decode_raw(raw: FloatArray, n: int, ne: int = 6) -> dict[str, Any]:
@@ -25,6 +25,20 @@ def decode_raw(raw: FloatArray, n: int, ne: int = 6) -> dict[str, Any]:
     return {"task_scale": raw[..., n + ne], "lam2_levels": raw[..., o : o + L],
             "level_scale": raw[..., o + L : o + 2 * L], "sigma_levels": raw[..., o + 2 * L : m],
             "saturated": raw[..., m : m + n] != 0.0, "limit_conflict": raw[..., m + n : m + 2 * n] != 0.0}
+
+
+_LAZY = frozenset(("error", "solve"))
+
+
+def chain_servo_fields(raw: FloatArray, dq: FloatArray) -> dict[str, Any]:
+    """``error`` (6,) and ``solve`` (a ``DlsStep`` of the main level: dq, lam2, sigma_min_est)
+    of a chain's servo step, as views of its raw row (layout: :func:`decode_raw`, ne = 6)."""
+    from dlsik.inverse import DlsStep
+
+    n = dq.shape[0]
+    res = object.__new__(DlsStep)
+    res.__dict__.update(dq=dq, lam2=raw[n + 10], sigma_est=raw[n + 7 : n + 8])
+    return {"error": raw[n : n + 6], "solve": res}
 
 
 @dataclass(frozen=True)
@@ -56,6 +70,15 @@ class ClikStep:
     min_distance: float = float("inf")
     held: Any = None
     frames: tuple[str, ...] = ()
+
+    def __getattr__(self, name: str) -> Any:
+        """``error`` and ``solve`` of a chain's servo step, made from ``raw`` on first read (the
+        per-cycle path stores ``dq`` and ``raw`` only: :func:`chain_servo_fields`)."""
+        d = self.__dict__
+        if name in _LAZY and d.get("raw") is not None and "dq" in d:
+            d.update(chain_servo_fields(d["raw"], d["dq"]))
+            return d[name]
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     @property
     def frame_errors(self) -> dict[str, FloatArray]:

@@ -19,6 +19,7 @@ import numpy as np
 from dlsik._typing import ArrayLike, FloatArray
 from dlsik.clik import _kernel as K
 from dlsik.clik._servo import servo_step
+from dlsik.clik._servo_fast import LAYOUT, FastServo
 from dlsik.clik.limits import resolve_limits
 from dlsik.clik.result import ClikStep
 from dlsik.clik._tree_step import TreeFrames, is_tree_step
@@ -77,6 +78,8 @@ def check_gain(gain: Any, dt: float) -> tuple[float, float]:
     return k_p, k_o
 
 
+_CONCURRENT = ("Clik.step: called from two threads at once; a Clik holds one run's state (warm starts, the "
+               "previous dq, the inverse's memory), use one Clik per thread")
 _new = object.__new__
 _ND = np.ndarray
 _S44 = (4, 4)
@@ -112,7 +115,8 @@ class Clik:
     """
 
     __slots__ = ("_robot", "_inverse", "_kp", "_ko", "_dt", "_F", "_jtype", "_ws", "_J", "_v", "_qshape",
-                 "_solve", "_orientation_error", "_servo", "_lock", "_limits", "_tasks", "_collision", "_frames")
+                 "_solve", "_orientation_error", "_servo", "_lock", "_limits", "_tasks", "_collision", "_frames",
+                 "_fast", "_raw_view")
 
     def __init__(
         self, robot: Any, inverse: Inverse | None = None, gain: Any = (100.0, 100.0), dt: float = 1e-3,
@@ -138,6 +142,7 @@ class Clik:
         self._limits = resolve_limits(limits, robot)
         self._tasks = check_tasks(tasks, robot)
         self._frames = None
+        self._fast = None
         if is_tree_step(robot, self._tasks, priority):
             self._frames = TreeFrames(self, priority, collision)
             self._lock = _thread.allocate_lock()
@@ -158,6 +163,10 @@ class Clik:
         if self._limits is not None or self._tasks or self._collision is not None:
             self._servo = Servo(robot, self._inverse, self._limits, self._tasks, self._dt,
                                 collision=pack_collision(robot, self._collision))
+            sv = self._servo
+            if not sv.customs and sv.collision is None:  # the per-cycle path (_servo_fast)
+                self._fast = FastServo(self._F, self._jtype, ws, sv.ci, sv.cfg, sv.st, sv.out)
+                self._raw_view = sv.out[: 3 * n + 10 + 3 * sv.L]
         self._lock = _thread.allocate_lock()
 
     @property
@@ -230,6 +239,27 @@ class Clik:
         finite ones whose step is not representable in float64 (e.g. a twist of 1e307), and
         ConcurrentUseError when another thread is inside this Clik's step.
         """
+        fast = self._fast
+        if (fast is not None and q.__class__ is _ND and pose_des.__class__ is _ND and twist_des.__class__ is _ND
+                and q.dtype is _F64 and pose_des.dtype is _F64 and twist_des.dtype is _F64
+                and q.ndim == 1 and pose_des.ndim == 2 and twist_des.ndim == 1):
+            # the per-cycle path: the shim checks shapes and contiguity (_servo_fast)
+            lock = self._lock
+            if not lock.acquire(False):
+                raise ConcurrentUseError(_CONCURRENT)
+            try:
+                status = fast.call(q, pose_des, twist_des)
+            finally:
+                lock.release()
+            if status == 0:
+                raw = self._raw_view.copy()
+                step = _new(ClikStep)
+                d = step.__dict__
+                d["dq"] = raw[: self._qshape[0]]
+                d["raw"] = raw
+                return step
+            if status != LAYOUT:
+                self._raise(status, q, pose_des, twist_des)
         if self._frames is not None:
             return self._frames.step(q, pose_des, twist_des)
         if not (q.__class__ is _ND and pose_des.__class__ is _ND and twist_des.__class__ is _ND
@@ -242,8 +272,7 @@ class Clik:
             q, pose_des, twist_des = self._coerce(q, pose_des, twist_des)
         lock = self._lock
         if not lock.acquire(False):
-            raise ConcurrentUseError("Clik.step: called from two threads at once; a Clik holds one run's state "
-                                     "(warm starts, the previous dq, the inverse's memory), use one Clik per thread")
+            raise ConcurrentUseError(_CONCURRENT)
         try:
             if self._servo is not None:
                 return self._servo_step(q, pose_des, twist_des)
