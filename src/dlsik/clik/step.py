@@ -115,7 +115,7 @@ class Clik:
     """
 
     __slots__ = ("_robot", "_inverse", "_kp", "_ko", "_dt", "_F", "_jtype", "_ws", "_J", "_v", "_qshape",
-                 "_solve", "_orientation_error", "_servo", "_lock", "_limits", "_tasks", "_collision", "_frames",
+                 "_solve", "_orientation_error", "_sv", "_lock", "_limits", "_tasks", "_collision", "_frames",
                  "_fast", "_raw_view")
 
     def __init__(
@@ -159,15 +159,25 @@ class Clik:
         from dlsik.clik.collision import check_collision, pack_collision
 
         self._collision = check_collision(collision)
-        self._servo = None
+        self._sv = None
         if self._limits is not None or self._tasks or self._collision is not None:
             self._servo = Servo(robot, self._inverse, self._limits, self._tasks, self._dt,
                                 collision=pack_collision(robot, self._collision))
-            sv = self._servo
+            sv = self._sv
             if not sv.customs and sv.collision is None:  # the per-cycle path (_servo_fast)
                 self._fast = FastServo(self._F, self._jtype, ws, sv.ci, sv.cfg, sv.st, sv.out)
                 self._raw_view = sv.out[: 3 * n + 10 + 3 * sv.L]
         self._lock = _thread.allocate_lock()
+
+    @property
+    def _servo(self) -> Any:
+        """The servo step's arrays (:class:`dlsik.clik.servo.Servo`), or None for the plain step."""
+        return self._sv
+
+    @_servo.setter
+    def _servo(self, sv: Any) -> None:  # new arrays: the per-cycle path, made for the old ones, is dropped
+        self._sv = sv
+        self._fast = None
 
     @property
     def robot(self) -> Any:
