@@ -14,6 +14,7 @@ kinematic tree, whose main task stacks the frame tasks of k tips (m0 = 6 k; docs
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numba as nb
 
@@ -31,13 +32,13 @@ from dlsik.clik._collide import collision_rows
 from dlsik.clik._sns import RANK_RTOL
 from dlsik.clik._rows import clear_rows, escape_step, project_rows, row_scale, row_value, rows_dz_scale
 from dlsik.clik._sns import apply_inverse, gram_rows, jacobi_eig, kth_largest, level_gains
-from dlsik.clik._tree_fast import chol_apply, chol_factor, chol_inv_frob2, jacobi_loose
+from dlsik.clik._tree_fast import chol_apply, chol_factor, chol_inv_frob2, gram_fast, min_eig
 from dlsik.clik._levels import SINGULARITY
 from dlsik.clik._layout import R_KIND, int_row
 from dlsik.damping import MANIPULABILITY, SIGMA_BAND, VELOCITY_BOUND, schedule_lam2
 from dlsik.singular._views import view1, view2
 
-__all__ = ["servo_step", "tree_servo_step", "ACC_SHARE"]
+__all__ = ["servo_step", "tree_servo_step", "tree_entry", "ACC_SHARE"]
 
 # with acceleration limits, the share of a joint's change of speed per cycle (a T) that the lower
 # levels may use: they stay within ACC_SHARE a T of the main task's command (docs/servo.md)
@@ -294,7 +295,7 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
         if na > 0:  # A = J P and the held rows' particular solution (never with a weighted inverse)
             nf -= project_rows(J, free, dqn, rb, na, n, A, rb.dqs)
             base = rb.dqs
-        tr = gram_rows(A, m0, n, G)
+        tr = gram_fast(A, m0, n, G) if short else gram_rows(A, m0, n, G)
         Q0 = iteration_q(st, it, n, L, M, m0)
         chol = False
         skip = False
@@ -305,16 +306,17 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
             lam2 = lam2_free
             chol = lam2 == 0.0 or chol_factor(G, lam2, m0, B)
             skip = chol
-        if not skip and short:
-            jacobi_loose(G, Q0, ev0, B, m0, flags[it] != 0)
-            chol = nf >= m0 and m_act == m0
-            for i in range(m0):  # full rank, with a margin over complement's rank test
-                chol = chol and ev0[i] > 1e3 * (RANK_RTOL * tr + 1e-300)
-            if not chol:  # the eigenvectors decide: exact ones
-                jacobi_eig(G, Q0, ev0, B, m0, True)
-        elif not skip:
+        emin = -1.0
+        if not skip and short and nf >= m0 and m_act == m0:  # the smallest eigenvalue alone
+            emin = min_eig(G, m0, B, ev0, gains, srt, y)
+        if not skip and emin > 1e3 * (RANK_RTOL * tr + 1e-300):  # full rank, with a margin over complement's rank test
+            chol = True
+            sigma = math.sqrt(emin)
+            if it == 0:  # (no SingularityAvoidance gradient with the shortcut)
+                info[O_SIGMA] = sigma
+            lam2 = schedule_lam2(kind, p0, p1, sigma, vn, 0.0)
+        elif not skip:  # the eigenvectors decide: exact ones
             jacobi_eig(G, Q0, ev0, B, m0, flags[it] != 0)
-        if not skip:
             flags[it] = 1
             sigma = kth_largest(ev0, m0, min(m_act, nf), srt)
             if it == 0:
@@ -434,3 +436,20 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
     rf[R] = dmin
     rf[R + 1] = na_best
     return OK
+
+
+def tree_entry(P: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArray, twist_des: FloatArray,
+               ws: FloatArray, ci: IntArray, cfg: FloatArray, st: FloatArray, out: FloatArray) -> Any:
+    """The compiled overload of :func:`tree_servo_step` for the numba types of these arguments
+    (compiled, not called: a call would run a cycle), called without numba's type dispatch (about
+    1 us of ten array arguments; the recipe of :mod:`dlsik.model._fastpath`, whose ``_nrt=False``
+    does not apply here: the kernel's views are arrays returned by its helpers). The caller then
+    passes arguments of exactly these types (the same P, jtype, ws, ci, cfg, st, out; q, T_des
+    and twist_des C-contiguous writable float64 arrays of the same ndim); nothing checks them.
+    Falls back to the dispatcher when this numba keeps its overloads elsewhere."""
+    sig = tuple(nb.typeof(a) for a in (P, jtype, q, T_des, twist_des, ws, ci, cfg, st, out))
+    try:
+        tree_servo_step.compile(sig)
+        return tree_servo_step.overloads[sig].entry_point
+    except (AttributeError, KeyError, TypeError):
+        return tree_servo_step

@@ -6,9 +6,10 @@ m0 > 6 the m0 x m0 eigen-decomposition of each SNS iteration is the step's large
 an isotropic damping (every direction damped by the same lam^2) and a Gram matrix of full rank
 the solve does not need the eigenvectors, only the smallest eigenvalue (for the schedule):
 
-- the Jacobi sweeps stop at a looser off-diagonal mass (:data:`EIG_LOOSE`): the eigenvalues
-  are then exact to the square of it (second order), which is all the schedule reads; and
-  they skip the rotations of entries too small to matter (:func:`jacobi_loose`);
+- the smallest eigenvalue alone (:func:`min_eig`: a Householder reduction to tridiagonal form,
+  then Laguerre's iteration on its characteristic polynomial from below, each iterate proved
+  below the smallest eigenvalue by Sturm's pivots), exact to about eps |G| as the Jacobi
+  eigenvalues are, at a fraction of the cost of the Jacobi sweeps with their eigenvectors;
 - the damped solve ``x = A^T (A A^T + lam^2 I)^-1 r`` takes the Cholesky factor of
   ``A A^T + lam^2 I`` (:func:`chol_factor`, :func:`chol_apply`), exact to rounding whatever the
   accuracy of the eigenvectors;
@@ -23,7 +24,9 @@ the solve does not need the eigenvectors, only the smallest eigenvalue (for the 
   does not, the caller falls back to the eigen-decomposition (:func:`dlsik.clik._null.complement`).
 
 Both give, to rounding, what the eigen-decomposition gives: the same damped solve, and a basis
-of the same null space (the lower levels' solution does not depend on the basis chosen).
+of the same null space (the lower levels' solution does not depend on the basis chosen). The
+shortcut's Gram matrix has its dot products reassociated (:func:`gram_fast`, :data:`FAST`, to
+rounding: they vectorise).
 """
 
 from __future__ import annotations
@@ -33,12 +36,30 @@ import math
 import numba as nb
 
 from dlsik._typing import FloatArray
-from dlsik.clik._sns import EIG_MAX_SWEEPS, RANK_RTOL, _orthonormalise, _qt_times, _rotate
+from dlsik.clik._sns import RANK_RTOL
 
-__all__ = ["EIG_LOOSE", "chol_apply", "chol_factor", "chol_inv_frob2", "jacobi_loose", "qr_null"]
+__all__ = ["FAST", "MIN_EIG_STEPS", "chol_apply", "chol_factor", "chol_inv_frob2", "gram_fast", "min_eig", "qr_null",
+           "tridiagonal"]
 
-# off-diagonal mass, relative to the Frobenius norm, at which the Jacobi sweeps of the shortcut stop
-EIG_LOOSE = 1e-7
+# reassociation and contraction only (the dot products vectorise); NaN and infinity keep their
+# meaning (the step tests finiteness)
+FAST = {"reassoc", "contract", "nsz"}
+
+
+@nb.njit(cache=True, error_model="numpy", fastmath=FAST)
+def gram_fast(A: FloatArray, m: int, n: int, G: FloatArray) -> float:
+    """:func:`dlsik.clik._sns.gram_rows` (G = A A^T, m x m, of the m x n block of A; returns
+    trace(G)) with its dot products reassociated (to rounding)."""
+    tr = 0.0
+    for i in range(m):
+        for j in range(i, m):
+            acc = 0.0
+            for k in range(n):
+                acc += A[i, k] * A[j, k]
+            G[i, j] = acc
+            G[j, i] = acc
+        tr += G[i, i]
+    return tr
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -171,43 +192,108 @@ def chol_inv_frob2(Lf: FloatArray, m: int, x: FloatArray) -> float:
 
 
 @nb.njit(cache=True, error_model="numpy")
-def jacobi_loose(G: FloatArray, Q: FloatArray, ev: FloatArray, B: FloatArray, m: int, warm: bool) -> None:
-    """:func:`dlsik.clik._sns.jacobi_eig` stopping at the off-diagonal mass EIG_LOOSE, as a
-    threshold Jacobi: a rotation whose entry b_pr has b_pr^2 <= EIG_LOOSE^2 |diag B|^2 / m^2 is
-    skipped (all of them together stay below the stopping mass), so that a warm start whose
-    off-diagonal mass sits in a few pairs (near-equal eigenvalues) rotates only those."""
-    if not warm:
-        for i in range(m):
-            for j in range(m):
-                Q[i, j] = 1.0 if i == j else 0.0
-    else:
-        _orthonormalise(Q, m)
-    for i in range(m):  # B = Q^T (G Q)
-        for j in range(m):
-            acc = 0.0
-            for k in range(m):
-                acc += G[i, k] * Q[k, j]
-            B[i, j] = acc
-    _qt_times(Q, B, ev, m)
-    for i in range(m):  # symmetric to rounding
-        for j in range(i + 1, m):
-            x = 0.5 * (B[i, j] + B[j, i])
-            B[i, j] = x
-            B[j, i] = x
-    rtol2 = EIG_LOOSE * EIG_LOOSE
-    for _ in range(EIG_MAX_SWEEPS):
-        off = 0.0
-        tot = 0.0
-        for i in range(m):
-            tot += B[i, i] * B[i, i]
-            for j in range(i + 1, m):
-                off += B[i, j] * B[i, j]
-        if off <= rtol2 * (tot + 2.0 * off) or not off > 0.0:
-            break
-        thr = rtol2 * tot / (m * m)
-        for p in range(m - 1):
-            for r in range(p + 1, m):
-                if B[p, r] * B[p, r] > thr:
-                    _rotate(B, Q, p, r, m)
+def tridiagonal(G: FloatArray, m: int, B: FloatArray, d: FloatArray, e: FloatArray, v: FloatArray,
+                w: FloatArray) -> None:
+    """The symmetric m x m block of G reduced to tridiagonal form T = H^T G H by Householder
+    reflections (eigenvalues kept, to rounding): d (m,) its diagonal, e[:m - 1] its off-diagonal.
+    B (m, m) is overwritten (G's copy, reduced in place); v, w (m,) are scratch. The products
+    run as row updates (no dot-product chains): p = B v by rows of the symmetric B, then
+    B -= v w^T + w v^T with w = beta p - (beta^2 / 2) (p^T v) v."""
     for i in range(m):
-        ev[i] = B[i, i]
+        for j in range(m):
+            B[i, j] = G[i, j]
+    for k in range(m - 2):
+        nrm = 0.0
+        for i in range(k + 1, m):
+            nrm += B[i, k] * B[i, k]
+        nrm = math.sqrt(nrm)
+        d[k] = B[k, k]
+        x0 = B[k + 1, k]
+        if not nrm > 0.0:
+            e[k] = 0.0
+            continue
+        alpha = -nrm if x0 >= 0.0 else nrm
+        for i in range(k + 1, m):
+            v[i] = B[i, k]
+        v[k + 1] = x0 - alpha  # v = x - alpha e_1, |v|^2 = 2 nrm (nrm + |x_0|)
+        beta = 1.0 / (nrm * (nrm + abs(x0)))
+        e[k] = alpha
+        for i in range(k + 1, m):
+            w[i] = 0.0
+        for j in range(k + 1, m):  # w = B v (B symmetric: row j times v_j)
+            vj = v[j]
+            for i in range(k + 1, m):
+                w[i] += B[j, i] * vj
+        pv = 0.0
+        for i in range(k + 1, m):
+            w[i] *= beta
+            pv += w[i] * v[i]
+        h = 0.5 * beta * pv
+        for i in range(k + 1, m):
+            w[i] -= h * v[i]
+        for i in range(k + 1, m):
+            vi = v[i]
+            wi = w[i]
+            for j in range(k + 1, m):
+                B[i, j] -= vi * w[j] + wi * v[j]
+    if m >= 2:
+        d[m - 2] = B[m - 2, m - 2]
+        e[m - 2] = B[m - 1, m - 2]
+    d[m - 1] = B[m - 1, m - 1]
+
+
+# Laguerre steps of min_eig before it gives up (it converges cubically to a simple smallest
+# eigenvalue; a cluster of k nearly equal ones costs a few more steps, each cutting the distance
+# to it by a constant factor, until the iterate is within the cluster's width)
+MIN_EIG_STEPS = 60
+
+
+@nb.njit(cache=True, error_model="numpy")
+def min_eig(G: FloatArray, m: int, B: FloatArray, d: FloatArray, e: FloatArray, v: FloatArray,
+            w: FloatArray) -> float:
+    """The smallest eigenvalue of the symmetric positive definite m x m block of G, without
+    eigenvectors; -1.0 when it is not found (G not positive definite to rounding, or no
+    convergence in MIN_EIG_STEPS steps): the caller then takes the eigen-decomposition.
+
+    G is reduced to the tridiagonal T (:func:`tridiagonal`); then Laguerre's iteration on
+    p(x) = det(T - x I) from x = 0: with s = sum_i 1 / (r_i - x) and h = sum_i 1 / (r_i - x)^2
+    over the eigenvalues r_i, the step m / (s + sqrt((m - 1)(m h - s^2))) from an x below all
+    of them stays below the smallest r_1 (p has real roots only), so the iterates climb
+    monotonically to it. s, h and the proof that x lies below r_1 come from the pivots of
+    T - x I = L D L^T (all positive, Sturm): D_i = (d_i - x) - e_(i-1)^2 / D_(i-1),
+    s = -sum_i D_i' / D_i, h = sum_i ((D_i' / D_i)^2 - D_i'' / D_i). The result is exact to
+    about the rounding of the reduction, eps |G|, as the Jacobi eigenvalues are.
+    """
+    tridiagonal(G, m, B, d, e, v, w)
+    gn = 0.0  # |T| (Gershgorin): the pivots' rounding is about eps |T|; steps below it stop
+    for i in range(m):
+        gn = max(gn, abs(d[i]) + (abs(e[i - 1]) if i > 0 else 0.0) + (abs(e[i]) if i < m - 1 else 0.0))
+    # Laguerre's exact step never passes r_1, and the computed one errs by about eps |T|: a pivot
+    # lost at x > 0 (T - x I no longer positive definite to rounding) means x = r_1 to rounding
+    x = 0.0
+    for _ in range(MIN_EIG_STEPS):
+        piv = d[0] - x
+        if not piv > 0.0:
+            return x if x > 0.0 else -1.0
+        dp = -1.0
+        dpp = 0.0
+        qi = 1.0 / piv
+        s = qi
+        h = qi * qi
+        for i in range(1, m):
+            t = e[i - 1] * e[i - 1]
+            tq2 = t * qi * qi
+            dpp = tq2 * (dpp - 2.0 * dp * dp * qi)
+            dp = -1.0 + tq2 * dp
+            piv = (d[i] - x) - t * qi
+            if not piv > 0.0:
+                return x if x > 0.0 else -1.0
+            qi = 1.0 / piv
+            r = dp * qi
+            s -= r
+            h += r * r - dpp * qi
+        step = m / (s + math.sqrt(max((m - 1) * (m * h - s * s), 0.0)))
+        if not (step > 2.2e-16 * x and step > 1e-16 * gn):
+            return x + step if step > 0.0 else x
+        x += step
+    return -1.0

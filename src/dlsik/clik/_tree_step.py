@@ -18,7 +18,7 @@ from dlsik._typing import FloatArray
 from dlsik.clik import _tree_prepare as TP
 from dlsik.clik._frame_plan import frame_targets, plan_frames
 from dlsik.clik._kernel import BAD_POSE, BAD_Q, BAD_RANGE, BAD_TWIST, NOT_RIGID, RANGE_LEVEL, RIGID_TOL
-from dlsik.clik._servo import tree_servo_step
+from dlsik.clik._servo import tree_entry
 from dlsik.clik.result import ClikStep
 from dlsik.errors import ConcurrentUseError, InputError, ModelInputError, NonFiniteError, RangeError
 from dlsik.inverse import DlsStep
@@ -46,7 +46,7 @@ class TreeFrames:
     """The frame slots, target buffers and kernel state of one tree Clik."""
 
     __slots__ = ("clik", "plan", "P", "jtype", "ws", "T", "V", "index", "k", "capture", "_pending", "direct", "qshape", "tips_shape",
-                 "twists_shape", "_args", "_cut", "_sv")
+                 "twists_shape", "_args", "_cut", "_sv", "_call", "_raw")
 
     def __init__(self, clik: Any, priority: Any, collision: Any) -> None:
         from dlsik.clik.servo import Servo
@@ -96,7 +96,9 @@ class TreeFrames:
         self._sv = sv
         self._args = (sv.ci, sv.cfg, sv.st, sv.out)
         # the raw result's length and where its parts are: dq (n), e (ne), info, per-level blocks
-        self._cut = (3 * n + sv.ne + 4 + 3 * sv.L, n, n + sv.ne, n + sv.ne + 1, n + sv.ne + 4)
+        self._cut = (n, n + sv.ne, n + sv.ne + 1, n + sv.ne + 4)
+        self._raw = sv.out[: 3 * n + sv.ne + 4 + 3 * sv.L]  # a view: each step copies it
+        self._call: Any = None  # the compiled step without numba's dispatch, found at the first step
         clik._collision = None
         clik._F, clik._jtype = self.P, self.jtype
         clik._qshape = self.qshape
@@ -159,13 +161,16 @@ class TreeFrames:
             if sv.customs:
                 sv.write_customs(q)
             ci, cfg, st, out = self._args
-            status = tree_servo_step(self.P, self.jtype, q, T, V, self.ws, ci, cfg, st, out)
+            call = self._call
+            if call is None:  # the types of every later call: q, T, V are C-contiguous writable float64
+                call = self._call = tree_entry(self.P, self.jtype, q, T, V, self.ws, ci, cfg, st, out)
+            status = call(self.P, self.jtype, q, T, V, self.ws, ci, cfg, st, out)
             if status:
                 self._raise(status, q, T, V)
         finally:
             lock.release()
-        size, n, e_end, sig, lam = self._cut
-        raw = out[:size].copy()
+        n, e_end, sig, lam = self._cut
+        raw = self._raw.copy()
         dq = raw[:n]
         res = _new(DlsStep)
         res.__dict__.update(dq=dq, lam2=raw[lam], sigma_est=raw[sig : sig + 1])
