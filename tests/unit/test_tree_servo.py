@@ -270,7 +270,7 @@ class _Plain:
 
 
 def test_the_stacked_tasks_shortcut_steps_as_the_eigen_path(dual: dlsik.Robot) -> None:
-    """The shortcut of a main task of 12 rows (Cholesky solves, loose eigenvalues, the null space
+    """The shortcut of a main task of 12 rows (Cholesky solves, the smallest eigenvalue alone, the null space
     by QR) gives the commands of the eigen-decomposition path (taken with unit task weights) to
     rounding, with joints saturating (SNS iterations) and a posture in the null space."""
     q0 = _q0(dual)
@@ -286,7 +286,7 @@ def test_the_stacked_tasks_shortcut_steps_as_the_eigen_path(dual: dlsik.Robot) -
         a, b = short.step(q, *goal), eigen.step(q, *goal)
         np.testing.assert_allclose(a.dq, b.dq, rtol=0, atol=1e-9 * np.abs(b.dq).max())
         np.testing.assert_allclose(a.lam2_levels, b.lam2_levels, rtol=1e-9, atol=1e-12)
-        assert a.solve.sigma_est[0] == pytest.approx(b.solve.sigma_est[0], rel=1e-9)  # loose eigenvalues
+        assert a.solve.sigma_est[0] == pytest.approx(b.solve.sigma_est[0], rel=1e-9)  # the smallest eigenvalue alone
         saturated += int(a.saturated.any())
         q = q + DT * b.dq
     assert saturated > 10  # the SNS iterations after the first were exercised

@@ -91,7 +91,8 @@ def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray
     set) and the level's contribution is scaled to stay within the bounds. Returns 0, or the
     first level whose solve is not finite (finite input that overflows: |J_i|, v_i too large).
     ``short`` (a main task of more than 6 rows, :mod:`dlsik.clik._tree_fast`): the main task's
-    null space by QR where its full rank is proved (Q0 may then hold loose eigenvectors)."""
+    null space by QR where its full rank is proved (Q0 may then hold an earlier cycle's vectors: the
+    shortcut computes none)."""
     w = lower_blocks(st, n, L, M, m0)
     Z = w.Z
     Z2 = w.Z2
@@ -110,7 +111,7 @@ def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray
     if cur >= 0.0:
         r = qr_null(A, free, m0, n, W, Z, t, srt, g, y) if short else -1
         if r < 0:
-            if short:  # Q0 may hold the loose vectors of the shortcut: exact ones
+            if short:  # Q0 may hold an earlier cycle's vectors (the shortcut computes none): exact ones
                 jacobi_eig(G, Q0, ev0, B, m0, True)
             r = complement(A, Q0, ev0, cur, m0, n, free, W, Z, t, Z2)
     else:

@@ -273,7 +273,7 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
     na = 0  # rows held at a bound
     na_best = 0
     # a main task of more than 6 rows (a tree's stacked tips), isotropic damping, no weights and no
-    # constraint rows: loose eigenvalues for the schedule, the solve by Cholesky (_tree_fast)
+    # constraint rows: the smallest eigenvalue alone for the schedule, the solve by Cholesky (_tree_fast)
     short = m0 > 6 and not weighted and not filt and kind != MANIPULABILITY and R == 0
     if short and L > 1:  # the SingularityAvoidance gradient reads the eigenvectors: exact ones
         for lev in range(1, L):
