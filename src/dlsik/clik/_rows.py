@@ -29,9 +29,10 @@ __all__ = ["project_rows", "row_scale", "clear_rows"]
 
 @nb.njit(cache=True, error_model="numpy")
 def clear_rows(rb: RowBlocks, R: int) -> None:
-    """No row held."""
-    for k in range(R):
-        rb.act[k] = -1.0
+    """No row held (the first min(R, n) entries: no more rows are ever held)."""
+    act = rb.act
+    for k in range(min(R, rb.Ch.shape[0])):
+        act[k] = -1.0
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -40,71 +41,74 @@ def project_rows(J: FloatArray, free: FloatArray, dqn: FloatArray, rb: RowBlocks
     """A (m0, n) <- J P and dqs (n,) <- dq_S for the na held rows (A holds J D on entry); returns
     the rank of the held rows on the free joints."""
     m0 = A.shape[0]
-    Ch = rb.Ch
+    # the blocks are taken out once: a block read inside a loop costs a reference count
+    Ch, C, act, H, evh, t, t2, K, JC = rb.Ch, rb.C, rb.act, rb.H, rb.evh, rb.t, rb.t2, rb.K, rb.JC
+    Qh, Bh, dval = rb.Qh, rb.Bh, rb.dval
     for i in range(na):
-        k = int(rb.act[i])
+        k = int(act[i])
         for j in range(n):
-            Ch[i, j] = rb.C[k, j] * free[j]
+            Ch[i, j] = C[k, j] * free[j]
     tr = 0.0
     for i in range(na):
         for l in range(i, na):
             acc = 0.0
             for j in range(n):
                 acc += Ch[i, j] * Ch[l, j]
-            rb.H[i, l] = acc
-            rb.H[l, i] = acc
-        tr += rb.H[i, i]
-    jacobi_eig(rb.H, rb.Qh, rb.evh, rb.Bh, na, False)
+            H[i, l] = acc
+            H[l, i] = acc
+        tr += H[i, i]
+    jacobi_eig(H, Qh, evh, Bh, na, False)
     tiny = RANK_RTOL * tr + 1e-300
     rank = 0
     for i in range(na):
-        if rb.evh[i] > tiny:
+        if evh[i] > tiny:
             rank += 1
     for i in range(na):  # the residual of the held rows at dq_N
-        k = int(rb.act[i])
+        k = int(act[i])
         acc = 0.0
         for j in range(n):
-            acc += rb.C[k, j] * dqn[j]
-        rb.t[i] = rb.dval[i] - acc
-    _pinv_apply(rb, na, tiny, rb.t, rb.t2)  # t2 = H^+ t
+            acc += C[k, j] * dqn[j]
+        t[i] = dval[i] - acc
+    _pinv_apply(Qh, evh, Bh, na, tiny, t, t2)  # t2 = H^+ t
     for j in range(n):
         acc = 0.0
         for i in range(na):
-            acc += Ch[i, j] * rb.t2[i]
+            acc += Ch[i, j] * t2[i]
         dqs[j] = dqn[j] + acc
     for j in range(n):  # K = H^+ Ch, column by column
         for i in range(na):
-            rb.t[i] = Ch[i, j]
-        _pinv_apply(rb, na, tiny, rb.t, rb.t2)
+            t[i] = Ch[i, j]
+        _pinv_apply(Qh, evh, Bh, na, tiny, t, t2)
         for i in range(na):
-            rb.K[i, j] = rb.t2[i]
+            K[i, j] = t2[i]
     for r in range(m0):  # JC = (J D) Ch^T, then A -= JC K
         for i in range(na):
             acc = 0.0
             for j in range(n):
                 acc += A[r, j] * Ch[i, j]
-            rb.JC[r, i] = acc
+            JC[r, i] = acc
     for r in range(m0):
         for j in range(n):
             acc = 0.0
             for i in range(na):
-                acc += rb.JC[r, i] * rb.K[i, j]
+                acc += JC[r, i] * K[i, j]
             A[r, j] -= acc
     return rank
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def _pinv_apply(rb: RowBlocks, na: int, tiny: float, x: FloatArray, y: FloatArray) -> None:
-    """y = H^+ x with H = Qh diag(evh) Qh^T (eigenvalues below tiny dropped)."""
+def _pinv_apply(Qh: FloatArray, evh: FloatArray, Bh: FloatArray, na: int, tiny: float, x: FloatArray,
+                y: FloatArray) -> None:
+    """y = H^+ x with H = Qh diag(evh) Qh^T (eigenvalues below tiny dropped; Bh's first row scratch)."""
     for i in range(na):
         acc = 0.0
         for l in range(na):
-            acc += rb.Qh[l, i] * x[l]
-        rb.Bh[0, i] = acc / rb.evh[i] if rb.evh[i] > tiny else 0.0
+            acc += Qh[l, i] * x[l]
+        Bh[0, i] = acc / evh[i] if evh[i] > tiny else 0.0
     for l in range(na):
         acc = 0.0
         for i in range(na):
-            acc += rb.Qh[l, i] * rb.Bh[0, i]
+            acc += Qh[l, i] * Bh[0, i]
         y[l] = acc
 
 
@@ -119,6 +123,7 @@ def row_scale(a: FloatArray, b: FloatArray, lo: FloatArray, hi: FloatArray, rb: 
     s_min = -math.inf
     crit = -1
     crit_min = -1
+    C, rlo, rhi, act = rb.C, rb.lo, rb.hi, rb.act  # taken out once (see project_rows)
     for j in range(n + nr):
         if j < n:
             aj = a[j]
@@ -126,15 +131,15 @@ def row_scale(a: FloatArray, b: FloatArray, lo: FloatArray, hi: FloatArray, rb: 
             high = hi[j] - b[j]
         else:
             k = j - n
-            if _held(rb, k, n):
+            if _held(act, k, n):
                 continue
             aj = 0.0
             be = 0.0
             for i in range(n):
-                aj += rb.C[k, i] * a[i]
-                be += rb.C[k, i] * b[i]
-            low = rb.lo[k] - be
-            high = rb.hi[k] - be
+                aj += C[k, i] * a[i]
+                be += C[k, i] * b[i]
+            low = rlo[k] - be
+            high = rhi[k] - be
         if aj > 0.0:
             smn = low / aj
             smx = high / aj
@@ -162,11 +167,12 @@ def row_scale(a: FloatArray, b: FloatArray, lo: FloatArray, hi: FloatArray, rb: 
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
-def _held(rb: RowBlocks, k: int, n: int) -> bool:
-    for i in range(min(rb.act.shape[0], n)):
-        if rb.act[i] < 0.0:
+def _held(act: FloatArray, k: int, n: int) -> bool:
+    """Whether row k is among the held rows ``act`` (their indices, -1 after the last)."""
+    for i in range(min(act.shape[0], n)):
+        if act[i] < 0.0:
             return False
-        if int(rb.act[i]) == k:
+        if int(act[i]) == k:
             return True
     return False
 
@@ -177,9 +183,10 @@ def row_value(a: FloatArray, b: FloatArray, rb: RowBlocks, k: int, n: int) -> fl
     its bound, the bound on the side the task moves it to (never an infinite one)."""
     v = 0.0
     al = 0.0
+    C = rb.C
     for j in range(n):
-        v += rb.C[k, j] * (a[j] + b[j])
-        al += rb.C[k, j] * a[j]
+        v += C[k, j] * (a[j] + b[j])
+        al += C[k, j] * a[j]
     lo = rb.lo[k]
     hi = rb.hi[k]
     if v < lo:
@@ -194,16 +201,17 @@ def rows_dz_scale(dz: FloatArray, dq: FloatArray, rb: RowBlocks, nr: int, n: int
     """The largest s in [0, 1] with lo_k <= c_k^T (dq + s dz) <= hi_k for every row (the lower
     levels' share; dq, the main task's step, meets the rows)."""
     s = 1.0
+    C, rlo, rhi = rb.C, rb.lo, rb.hi
     for k in range(nr):
         al = 0.0
         be = 0.0
         for j in range(n):
-            al += rb.C[k, j] * dz[j]
-            be += rb.C[k, j] * dq[j]
+            al += C[k, j] * dz[j]
+            be += C[k, j] * dq[j]
         if al > 0.0:
-            s = min(s, max((rb.hi[k] - be) / al, 0.0))
+            s = min(s, max((rhi[k] - be) / al, 0.0))
         elif al < 0.0:
-            s = min(s, max((rb.lo[k] - be) / al, 0.0))
+            s = min(s, max((rlo[k] - be) / al, 0.0))
     if not math.isfinite(s):
         return 0.0
     return s
@@ -217,11 +225,12 @@ def escape_step(rb: RowBlocks, nr: int, n: int, lo: FloatArray, hi: FloatArray, 
     scaled into the joint bounds; the main task gets nothing this cycle. Returns False when no
     row asks for motion (dq untouched). ``ones``/``zeros`` (n,) scratch; A (m0, n) scratch."""
     na = 0
-    cap = min(rb.act.shape[0], n)
+    act, rlo, dval = rb.act, rb.lo, rb.dval
+    cap = min(act.shape[0], n)
     for k in range(nr):
-        if rb.lo[k] > 0.0 and na < cap:
-            rb.act[na] = k
-            rb.dval[na] = rb.lo[k]
+        if rlo[k] > 0.0 and na < cap:
+            act[na] = k
+            dval[na] = rlo[k]
             na += 1
     if na == 0:
         return False
@@ -240,6 +249,6 @@ def escape_step(rb: RowBlocks, nr: int, n: int, lo: FloatArray, hi: FloatArray, 
             s = min(s, min(lo[j], 0.0) / dq[j])
     for j in range(n):
         dq[j] = min(max(s * dq[j], lo[j]), hi[j])
-    for i in range(na, rb.act.shape[0]):
-        rb.act[i] = -1.0
+    for i in range(na, cap):
+        act[i] = -1.0
     return True

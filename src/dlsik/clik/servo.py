@@ -67,7 +67,7 @@ class Servo:
     """The arrays of one servo controller (one per :class:`dlsik.Clik`)."""
 
     __slots__ = ("n", "L", "R", "rows_at", "ci", "cfg", "st", "out", "customs", "_posture_rows", "collision",
-                 "dmin_at", "held_at", "m0", "ne")
+                 "dmin_at", "held_at", "m0", "ne", "_flags_at", "_pairs_at")
 
     def __init__(self, robot: Any, inverse: Any, limits: JointLimits | None, tasks: tuple[Any, ...],
                  dt: float, *, rows: int = 0, collision: Any = None, plan: Any = None) -> None:
@@ -145,11 +145,15 @@ class Servo:
         self.rows_at = r_at
         self.dmin_at = S.out_size(n, L, rows, ne) - 2  # the smallest collision distance, then the rows held
         self.held_at = self.dmin_at + 1
+        self._flags_at = S.out_size(n, L, 0, ne) - 2  # the row flags follow the step's own outputs
+        self._pairs_at = 0  # the rows' pairs in ci (row_pair of dlsik.clik._collide)
         self.collision = collision
         if collision is not None:
             from dlsik.clik.collision import frames_init
 
             frames_init(self.st, st_n, n)
+            S_, M_, P_ = (int(v) for v in collision.ci[:3])
+            self._pairs_at = ci_n + 4 + 2 * S_ + M_ + 3 * P_
             self.sync_scene()
 
     def reset(self) -> None:
@@ -187,9 +191,15 @@ class Servo:
         pc.scene_version = scene.version
 
     def _row_pair(self) -> Any:
-        o = int(self.ci[S.S_CI])
-        S_, M, P = int(self.ci[o]), int(self.ci[o + 1]), int(self.ci[o + 2])
-        return self.ci[o + 4 + 2 * S_ + M + 3 * P : o + 4 + 2 * S_ + M + 4 * P]
+        """The pair of each constraint row in use (indices into the packed pair list)."""
+        return self.ci[self._pairs_at : self._pairs_at + int(self.ci[S.S_NRUSE])]
+
+    def held(self) -> tuple[Any, FloatArray, Any]:
+        """What ``ClikStep.held`` keeps of the last cycle: the packed pairs, and copies of the
+        rows' held flags and of their pairs."""
+        k = int(self.ci[S.S_NRUSE])
+        f, p = self._flags_at, self._pairs_at
+        return self.collision, self.out[f : f + k].copy(), self.ci[p : p + k].copy()
 
     def active_groups(self) -> Any:
         """(G,) bool: the named pairs whose rows the last cycle held."""
@@ -201,8 +211,7 @@ class Servo:
 
     def row_flags(self) -> FloatArray:
         """1.0 / 0.0 per constraint row in use: held at its bound by the last cycle's main solve."""
-        n, L = self.n, self.L
-        o = S.out_size(n, L, 0, self.ne) - 2  # the row flags follow the step's own outputs
+        o = self._flags_at
         return self.out[o : o + int(self.ci[S.S_NRUSE])]
 
     def write_customs(self, q: FloatArray) -> None:

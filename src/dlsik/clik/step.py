@@ -288,7 +288,7 @@ class Clik:
             out = sv.out
             d["min_distance"] = float(out[sv.dmin_at])
             if out[sv.held_at]:  # named when read (ClikStep.active_pairs)
-                d["held"] = (sv.collision, sv.row_flags().copy(), sv._row_pair().copy())
+                d["held"] = sv.held()
         return step
 
     def _chain_targets(self, pose_des: Any, twist_des: Any) -> tuple[Any, Any]:
