@@ -167,11 +167,7 @@ def test_bad_q_is_refused(tree: TreeRobot) -> None:
 
 
 def test_chain_code_paths_refuse_a_tree(tree: TreeRobot) -> None:
-    # the servo step takes trees (tests/unit/test_tree_servo.py), but not yet their collision rows
-    with pytest.raises(ModelInputError, match=r"collision: collision avoidance in the servo step takes a serial "
-                                              r"chain; dual_panda runs the tree step \(tips left_panda_hand_tcp, "
-                                              r"right_panda_hand_tcp"):
-        dlsik.Clik(tree, collision=dlsik.Collision(None, self_collision=True))
+    # the servo step takes trees and their collision rows (tests/unit/test_tree_servo_collision.py)
     with pytest.raises(ModelInputError, match=r"several tips: not yet supported by robot.chain"):
         tree.chain
     with pytest.raises(ModelInputError, match=r"several tips: not yet supported by with_tool"):

@@ -21,6 +21,16 @@ from dlsik.model._tree_kernels import tree_view
 __all__ = ["resolve_in_collision", "resume_multi", "resume_multi_serial"]
 
 
+@nb.njit(cache=True)
+def _resume_element(tree: tuple, task: MultiTask, b: int, T_des: FloatArray, Q0: FloatArray, seed: int,
+                    attempts: int, Q_best: FloatArray, states: FloatArray, tip_err: FloatArray, found: IntArray) -> None:
+    """Element b of :func:`resume_multi`: forget its solution, run the attempts after it."""
+    states[b, ST_BEST] = np.inf
+    first = found[b] + 1
+    found[b] = -1 if first >= attempts else _attempts(tree, task, T_des[b], Q0[b], seed, first, attempts,
+                                                      Q_best[b], states[b], tip_err[b])
+
+
 @nb.njit(cache=True, parallel=True)
 def resume_multi(P: FloatArray, bodies: IntArray, we: FloatArray, limits: FloatArray, wrap: IntArray,
                  params: FloatArray, T_des: FloatArray, Q0: FloatArray, seed: int, attempts: int, idx: IntArray,
@@ -30,15 +40,21 @@ def resume_multi(P: FloatArray, bodies: IntArray, we: FloatArray, limits: FloatA
     tree = tree_view(P)
     task = MultiTask(bodies, we, limits, wrap, params)
     for k in nb.prange(idx.shape[0]):
-        b = idx[k]
-        states[b, ST_BEST] = np.inf
-        first = found[b] + 1
-        found[b] = -1 if first >= attempts else _attempts(tree, task, T_des[b], Q0[b], seed, first, attempts,
-                                                          Q_best[b], states[b], tip_err[b])
+        _resume_element(tree, task, np.int64(idx[k]), T_des, Q0, seed, attempts, Q_best, states, tip_err, found)
 
 
-# on the calling thread without the GIL, for the reach map's threaded engine (one block per core)
-resume_multi_serial = nb.njit(cache=True, nogil=True)(resume_multi.py_func)
+@nb.njit(cache=True, nogil=True)
+def resume_multi_serial(P: FloatArray, bodies: IntArray, we: FloatArray, limits: FloatArray, wrap: IntArray,
+                        params: FloatArray, T_des: FloatArray, Q0: FloatArray, seed: int, attempts: int,
+                        idx: IntArray, Q_best: FloatArray, states: FloatArray, tip_err: FloatArray,
+                        found: IntArray) -> None:
+    """:func:`resume_multi` on the calling thread without the GIL, for the reach map's threaded
+    engine (one block per core): a kernel of its own (numba names a cache entry by module, name
+    and line, so a copy of the parallel kernel's ``py_func`` would share that kernel's entry)."""
+    tree = tree_view(P)
+    task = MultiTask(bodies, we, limits, wrap, params)
+    for k in range(idx.shape[0]):
+        _resume_element(tree, task, np.int64(idx[k]), T_des, Q0, seed, attempts, Q_best, states, tip_err, found)
 
 
 def resolve_in_collision(check: object, args: tuple[object, ...], attempts: int, Q: FloatArray, states: FloatArray,
