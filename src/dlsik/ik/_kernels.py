@@ -221,21 +221,12 @@ def _lm_step(J: FloatArray, e: FloatArray, w: FloatArray, m: int, lam: float, A:
     in task space, g = J^T (J J^T + lam W^-1)^-1 e (m x m), from the identity
     (J^T W J + lam I)^-1 J^T W = J^T (W J J^T + lam I)^-1 W; else in joint space (n x n). Both
     by Cholesky (positive definite since lam > 0); A (>= max(m, n) square) and y (>= m) scratch.
-    The common sizes (a position task, m = 3; a pose, m = 6; a pose on six joints) get loops of constant
-    length, which the compiler unrolls.
+    One loop of each kind, of variable length: copies specialised to the common sizes (m = 3, 6)
+    made the first solve in a fresh process compile about three times longer (cold start).
     """
     n = J.shape[1]
     if m < n:
-        if m == 3:
-            _task_step(J, e, w, 3, n, lam, A, g, y)
-        elif m == 6:
-            _task_step(J, e, w, 6, n, lam, A, g, y)
-        else:
-            _task_step(J, e, w, m, n, lam, A, g, y)
-    elif m == 6 and n == 6:
-        _joint_step(J, e, w, 6, 6, lam, A, g, y)
-    elif m == 6:
-        _joint_step(J, e, w, 6, n, lam, A, g, y)
+        _task_step(J, e, w, m, n, lam, A, g, y)
     else:
         _joint_step(J, e, w, m, n, lam, A, g, y)
 
