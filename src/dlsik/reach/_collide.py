@@ -41,14 +41,21 @@ __all__ = ["collision_description", "free_check_of", "measure_list", "resume", "
 _DISTANCES = threading.Lock()
 
 
-@nb.njit(cache=True, inline="always")
-def _target(P: FloatArray, R: FloatArray, v: int, o: int, T_des: FloatArray) -> None:
+@nb.njit(cache=True)
+def _target_and_start(t: int, seed: int, limits: FloatArray, P: FloatArray, voxel_ids: np.ndarray, R: FloatArray,
+                      T_des: FloatArray, q0: FloatArray) -> None:
+    """Target t = v O + o of a block: T_des (4, 4) <- (R[o], P[v]), and q0 (n,) <- its first start
+    (:func:`dlsik.reach._kernels.first_start`, before projection), as the fused kernel sets them up."""
+    O = R.shape[0]
+    v = t // O
+    o = t - v * O
     T_des[:] = 0.0
     for i in range(3):
         for j in range(3):
             T_des[i, j] = R[o, i, j]
         T_des[i, 3] = P[v, i]
     T_des[3, 3] = 1.0
+    first_start(seed, voxel_ids[v] * np.uint64(O) + np.uint64(o), limits[2], limits[3], q0)
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -58,14 +65,9 @@ def _keep_one(
     Q: FloatArray, states: FloatArray, found: IntArray,
 ) -> None:
     """Target t of :func:`solve_keep` (the arguments after ``t`` are that kernel's)."""
-    n = jtype.shape[0]
-    O = R.shape[0]
-    v = t // O
-    o = t - v * O
     T_des = np.empty((4, 4))
-    _target(P, R, v, o, T_des)
-    q0 = np.empty(n)
-    first_start(seed, voxel_ids[v] * np.uint64(O) + np.uint64(o), limits[2], limits[3], q0)
+    q0 = np.empty(jtype.shape[0])
+    _target_and_start(t, seed, limits, P, voxel_ids, R, T_des, q0)
     found[t] = solve_element(F, jtype, limits, wrap, T_des, q0, we, params, seed, attempts, Q[t], states[t])
 
 
@@ -89,14 +91,9 @@ def _resume_one(
     Q: FloatArray, states: FloatArray, found: IntArray,
 ) -> None:
     """Target t of :func:`resume` (the arguments after ``t`` are that kernel's, without idx)."""
-    n = jtype.shape[0]
-    O = R.shape[0]
-    v = t // O
-    o = t - v * O
     T_des = np.empty((4, 4))
-    _target(P, R, v, o, T_des)
-    q0 = np.empty(n)
-    first_start(seed, voxel_ids[v] * np.uint64(O) + np.uint64(o), limits[2], limits[3], q0)
+    q0 = np.empty(jtype.shape[0])
+    _target_and_start(t, seed, limits, P, voxel_ids, R, T_des, q0)
     _project(q0, limits[0], limits[1], wrap)
     states[t, ST_BEST] = np.inf
     first = found[t] + 1
