@@ -10,6 +10,12 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 # state of numba's cache, not on the code under test: off unless a test asks for it
 # (tests/unit/test_first_use.py sets it per subprocess)
 os.environ.setdefault("DLSIK_COMPILE_NOTICE", "0")
+# the mesh fits a test makes are kept in a folder of the test session, not in the user's cache
+# (dlsik.model._mesh_cache): each session fits its meshes afresh
+if "DLSIK_CACHE_DIR" not in os.environ:
+    import tempfile
+
+    os.environ["DLSIK_CACHE_DIR"] = tempfile.mkdtemp(prefix="dlsik-tests-")
 
 
 # the longest test files (whole reproductions), started first so that the suite's workers

@@ -188,11 +188,20 @@ def fitted_mesh(path: str, scale: tuple[float, ...], what: str
                 ) -> list[tuple[FloatArray, FloatArray, float, tuple[float, float], float]]:
     """[(a, b, r, (e_a, e_b), margin)]: the capsules whose union encloses a mesh, in the mesh
     frame, with their flat ends (:mod:`dlsik.model._mesh_pieces`); ``margin`` of each: the mean
-    gap between the capsule and its part's convex hull (the flat ends not counted)."""
+    gap between the capsule and its part's convex hull (the flat ends not counted). A fit is
+    kept on disk and read back checked (:mod:`dlsik.model._mesh_cache`)."""
+    from dlsik.model import _mesh_cache
     from dlsik.model._mesh_pieces import fit_pieces, flat_ends
 
     V, F, _ = load_mesh(path, scale, what)
-    caps, parts = fit_pieces(V, F)
+    key = _mesh_cache.fit_key(path, scale)
+    hit = None if key is None else _mesh_cache.load(key, V, F)
+    if hit is not None:
+        caps, parts = hit
+    else:
+        caps, parts, cuts = fit_pieces(V, F)
+        if key is not None:
+            _mesh_cache.store(key, cuts, caps)
     out = []
     for (a, b, r), points in zip(caps, parts):
         volume = _hull_volume(points)

@@ -38,7 +38,7 @@ import numpy as np
 from dlsik._typing import FloatArray, IntArray
 from dlsik.model._mesh_fit import _capsule_on_line, _cost, _enclosing_radius, _frame
 
-__all__ = ["fit_pieces", "MAX_PIECES", "MIN_GAIN"]
+__all__ = ["fit_pieces", "cut_parts", "MAX_PIECES", "MIN_GAIN", "fit_parameters"]
 
 MAX_PIECES = 6  # capsules per mesh at most
 MIN_GAIN = 0.8e-3  # [m] a cut must lower the mean gap at the probes by this much
@@ -47,8 +47,15 @@ PROBES = 1500
 SEARCH_ITER = 40  # Nelder-Mead iterations of the final direction search per part
 TRIAL_ITER = 15  # the same, for the parts of a cut on trial
 
+
+def fit_parameters() -> dict[str, object]:
+    """The parameters a fit depends on (part of the fit cache's key, :mod:`dlsik.model._mesh_cache`)."""
+    return {"max_pieces": MAX_PIECES, "min_gain": MIN_GAIN, "cuts": list(CUTS), "probes": PROBES,
+            "search_iter": SEARCH_ITER, "trial_iter": TRIAL_ITER}
+
 Capsule3 = tuple[FloatArray, FloatArray, float]
 Part = tuple[FloatArray, IntArray]  # vertices (N, 3), faces (F, 3)
+Cut = tuple[int, FloatArray, FloatArray]  # (the part cut, the plane's unit normal u, a point of it)
 
 
 def _hull_points(V: FloatArray) -> FloatArray:
@@ -244,7 +251,7 @@ def _split(part: Part, u: FloatArray, point: FloatArray) -> list[Part] | None:
 
 
 def _best_cut(parts: list[Part], caps: list[Capsule3], X: FloatArray, dm: FloatArray
-              ) -> tuple[float, int, list[Part], list[Capsule3]] | None:
+              ) -> tuple[float, int, list[Part], list[Capsule3], Cut] | None:
     best = None
     for i, (V, _) in enumerate(parts):
         if V.shape[0] < 4:
@@ -253,21 +260,38 @@ def _best_cut(parts: list[Part], caps: list[Capsule3], X: FloatArray, dm: FloatA
         for u in _axes(V):
             t = (V - centre) @ u
             for f in CUTS:
-                two = _split(parts[i], u, centre + (t.min() + f * (t.max() - t.min())) * u)
+                point = centre + (t.min() + f * (t.max() - t.min())) * u
+                two = _split(parts[i], u, point)
                 if two is None:
                     continue
                 new = [part_capsule(p[0], TRIAL_ITER) for p in two]
                 points = [p[0] for p in parts[:i] + parts[i + 1:] + two]
                 g = gap(caps[:i] + caps[i + 1:] + new, X, dm, points)
                 if best is None or g < best[0]:
-                    best = (g, i, two, new)
+                    best = (g, i, two, new, (i, u, point))
     return best
 
 
-def fit_pieces(V: FloatArray, F: IntArray) -> tuple[list[Capsule3], list[FloatArray]]:
-    """Capsules (a, b, r) whose union encloses the surface (V, F), and each one's points
-    (:func:`flat_ends` gives each capsule's flat ends from them)."""
+def cut_parts(V: FloatArray, F: IntArray, cuts: list[Cut]) -> list[Part] | None:
+    """The parts of the surface (V, F) after the cuts, in the order :func:`fit_pieces` keeps
+    them (None when a cut leaves a side empty)."""
     parts: list[Part] = [(V, F)]
+    for i, u, point in cuts:
+        if not 0 <= i < len(parts):
+            return None
+        two = _split(parts[i], u, point)
+        if two is None:
+            return None
+        parts = parts[:i] + parts[i + 1:] + two
+    return parts
+
+
+def fit_pieces(V: FloatArray, F: IntArray) -> tuple[list[Capsule3], list[FloatArray], list[Cut]]:
+    """Capsules (a, b, r) whose union encloses the surface (V, F), each one's points
+    (:func:`flat_ends` gives each capsule's flat ends from them), and the cuts that made the
+    parts (:func:`cut_parts` makes them again)."""
+    parts: list[Part] = [(V, F)]
+    cuts: list[Cut] = []
     caps = [part_capsule(V, TRIAL_ITER)]
     if F.shape[0] > 0:
         X, dm = probes(V, F)
@@ -276,7 +300,8 @@ def fit_pieces(V: FloatArray, F: IntArray) -> tuple[list[Capsule3], list[FloatAr
             best = _best_cut(parts, caps, X, dm)
             if best is None or current - best[0] < MIN_GAIN:
                 break
-            current, i, two, new = best
+            current, i, two, new, cut = best
             parts = parts[:i] + parts[i + 1:] + two
             caps = caps[:i] + caps[i + 1:] + new
-    return [part_capsule(p[0]) for p in parts], [p[0] for p in parts]
+            cuts.append(cut)
+    return [part_capsule(p[0]) for p in parts], [p[0] for p in parts], cuts
