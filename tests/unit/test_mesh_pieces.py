@@ -85,3 +85,23 @@ def test_a_flat_end_bound_is_a_distance_to_the_clipped_capsule() -> None:
         assert out[0] >= g_out.distance
         assert out[0] <= true + 2e-3  # never above the clipped solid's distance (sampling: 2 mm)
         np.testing.assert_allclose(out[4:7] - out[1:4], out[0] * out[7:10], atol=1e-12)
+
+
+def test_the_compiled_direction_search_is_scipys_nelder_mead() -> None:
+    """_direction_search steps as scipy's Nelder-Mead does with the same simplex and tolerances."""
+    from scipy.optimize import minimize
+
+    from dlsik.model import _mesh_pieces as MP
+    from dlsik.model._mesh_fit import _frame
+
+    rng = np.random.default_rng(4)
+    for _ in range(4):
+        rot = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+        V = MP._hull_points(rng.normal(size=(200, 3)) * [0.1, 0.03, 0.02] @ rot)
+        u0 = rot[0] / np.linalg.norm(rot[0])
+        e1, e2 = _frame(u0)
+        x0, x1, f = MP._direction_search(V, u0, e1, e2, 40)
+        ref = minimize(lambda x: MP._direction_cost(V, u0, e1, e2, x[0], x[1]), np.zeros(2), method="Nelder-Mead",
+                       options={"maxiter": 40, "xatol": 1e-4, "fatol": 1e-7,
+                                "initial_simplex": [[0.0, 0.0], [0.1, 0.0], [0.0, 0.1]]})
+        assert np.allclose([x0, x1], ref.x, rtol=0, atol=1e-12) and abs(f - ref.fun) <= 1e-15

@@ -36,7 +36,7 @@ import numba as nb
 import numpy as np
 
 from dlsik._typing import FloatArray, IntArray
-from dlsik.model._mesh_fit import _capsule_on_line, _cost, _enclosing_radius, _frame
+from dlsik.model._mesh_fit import _cost, _enclosing_radius, _frame
 
 __all__ = ["fit_pieces", "cut_parts", "MAX_PIECES", "MIN_GAIN", "fit_parameters"]
 
@@ -44,13 +44,14 @@ MAX_PIECES = 6  # capsules per mesh at most
 MIN_GAIN = 0.8e-3  # [m] a cut must lower the mean gap at the probes by this much
 CUTS = (0.2, 0.35, 0.5, 0.65, 0.8)  # where a cut may lie along a part's extent
 PROBES = 1500
+PROBE_NEAR, PROBE_FAR = 0.005, 0.06  # [m] how far off the surface the probes sit
 SEARCH_ITER = 40  # Nelder-Mead iterations of the final direction search per part
 TRIAL_ITER = 15  # the same, for the parts of a cut on trial
 
 
 def fit_parameters() -> dict[str, object]:
     """The parameters a fit depends on (part of the fit cache's key, :mod:`dlsik.model._mesh_cache`)."""
-    return {"max_pieces": MAX_PIECES, "min_gain": MIN_GAIN, "cuts": list(CUTS), "probes": PROBES,
+    return {"max_pieces": MAX_PIECES, "min_gain": MIN_GAIN, "cuts": list(CUTS), "probes": PROBES, "probe_range": [PROBE_NEAR, PROBE_FAR],
             "search_iter": SEARCH_ITER, "trial_iter": TRIAL_ITER}
 
 Capsule3 = tuple[FloatArray, FloatArray, float]
@@ -59,17 +60,17 @@ Cut = tuple[int, FloatArray, FloatArray]  # (the part cut, the plane's unit norm
 
 
 def _hull_points(V: FloatArray) -> FloatArray:
-    """The convex hull's vertices of V (all of V when it is flat or tiny)."""
-    from scipy.spatial import ConvexHull
+    """The convex hull's vertices of V (all of V when it is flat or tiny), in a seeded random
+    order (Welzl's expected linear time)."""
+    if V.shape[0] >= 5:
+        from scipy.spatial import ConvexHull
 
-    order = np.random.default_rng(0).permutation(V.shape[0])  # Welzl's expected linear time
-    if V.shape[0] < 5:
-        return np.ascontiguousarray(V[order])
-    try:
-        H = V[ConvexHull(V).vertices]
-    except Exception:  # flat point sets
-        H = V
-    return np.ascontiguousarray(H[np.random.default_rng(0).permutation(H.shape[0])], dtype=np.float64)
+        try:
+            V = V[ConvexHull(V).vertices]
+        except Exception:  # flat point sets
+            pass
+    order = np.random.default_rng(0).permutation(V.shape[0])
+    return np.ascontiguousarray(V[order], dtype=np.float64)
 
 
 @nb.njit(cache=True)
@@ -153,26 +154,96 @@ def quick_capsule(V: FloatArray) -> Capsule3:
     return best
 
 
-def part_capsule(points: FloatArray, iterations: int = SEARCH_ITER) -> Capsule3:
-    """:func:`quick_capsule` refined by a short search over the direction; encloses every point."""
-    from scipy.optimize import minimize
+@nb.njit(cache=True)
+def _direction_cost(V: FloatArray, u0: FloatArray, e1: FloatArray, e2: FloatArray, x0: float, x1: float) -> float:
+    """The objective r + L / 4 (:func:`dlsik.model._mesh_fit._cost`) of :func:`_axis_capsule`
+    along the direction u0 + x0 e1 + x1 e2."""
+    ux, uy, uz = u0[0] + x0 * e1[0] + x1 * e2[0], u0[1] + x0 * e1[1] + x1 * e2[1], u0[2] + x0 * e1[2] + x1 * e2[2]
+    s = math.sqrt(ux * ux + uy * uy + uz * uz)
+    ax, ay, az, bx, by, bz, r = _axis_capsule(V, ux / s, uy / s, uz / s)
+    return r + 0.25 * math.sqrt((bx - ax) ** 2 + (by - ay) ** 2 + (bz - az) ** 2)
 
+
+@nb.njit(cache=True)
+def _direction_search(V: FloatArray, u0: FloatArray, e1: FloatArray, e2: FloatArray, iterations: int
+                      ) -> tuple[float, float, float]:
+    """(x0, x1, cost): Nelder-Mead over the two offsets of the direction u0 + x0 e1 + x1 e2
+    (:func:`_direction_cost`), from the simplex (0, 0), (0.1, 0), (0, 0.1), with the standard
+    coefficients (reflection 1, expansion 2, contraction 1/2, shrink 1/2), until the simplex
+    is within 1e-4 in x and 1e-7 in cost of its best vertex or after ``iterations`` steps."""
+    sim = np.array([[0.0, 0.0], [0.1, 0.0], [0.0, 0.1]])
+    fs = np.empty(3)
+    for k in range(3):
+        fs[k] = _direction_cost(V, u0, e1, e2, sim[k, 0], sim[k, 1])
+    _sort3(sim, fs)
+    it = 1
+    while it < iterations:
+        spread_x = max(abs(sim[1, 0] - sim[0, 0]), abs(sim[1, 1] - sim[0, 1]), abs(sim[2, 0] - sim[0, 0]),
+                       abs(sim[2, 1] - sim[0, 1]))
+        if spread_x <= 1e-4 and max(abs(fs[0] - fs[1]), abs(fs[0] - fs[2])) <= 1e-7:
+            break
+        mx, my = 0.5 * (sim[0, 0] + sim[1, 0]), 0.5 * (sim[0, 1] + sim[1, 1])
+        wx, wy = sim[2, 0], sim[2, 1]
+        rx, ry = 2.0 * mx - wx, 2.0 * my - wy
+        fr = _direction_cost(V, u0, e1, e2, rx, ry)
+        shrink = False
+        if fr < fs[0]:
+            ex, ey = 3.0 * mx - 2.0 * wx, 3.0 * my - 2.0 * wy
+            fe = _direction_cost(V, u0, e1, e2, ex, ey)
+            if fe < fr:
+                sim[2, 0], sim[2, 1], fs[2] = ex, ey, fe
+            else:
+                sim[2, 0], sim[2, 1], fs[2] = rx, ry, fr
+        elif fr < fs[1]:
+            sim[2, 0], sim[2, 1], fs[2] = rx, ry, fr
+        elif fr < fs[2]:  # contraction outside
+            cx, cy = 1.5 * mx - 0.5 * wx, 1.5 * my - 0.5 * wy
+            fc = _direction_cost(V, u0, e1, e2, cx, cy)
+            if fc <= fr:
+                sim[2, 0], sim[2, 1], fs[2] = cx, cy, fc
+            else:
+                shrink = True
+        else:  # contraction inside
+            cx, cy = 0.5 * mx + 0.5 * wx, 0.5 * my + 0.5 * wy
+            fc = _direction_cost(V, u0, e1, e2, cx, cy)
+            if fc < fs[2]:
+                sim[2, 0], sim[2, 1], fs[2] = cx, cy, fc
+            else:
+                shrink = True
+        if shrink:
+            for k in range(1, 3):
+                sim[k, 0] = sim[0, 0] + 0.5 * (sim[k, 0] - sim[0, 0])
+                sim[k, 1] = sim[0, 1] + 0.5 * (sim[k, 1] - sim[0, 1])
+                fs[k] = _direction_cost(V, u0, e1, e2, sim[k, 0], sim[k, 1])
+        it += 1
+        _sort3(sim, fs)
+    return sim[0, 0], sim[0, 1], fs[0]
+
+
+@nb.njit(cache=True)
+def _sort3(sim: FloatArray, fs: FloatArray) -> None:
+    """Order the simplex's three vertices by cost, ties kept in place (insertion sort)."""
+    for i in range(1, 3):
+        j = i
+        while j > 0 and fs[j] < fs[j - 1]:
+            fs[j], fs[j - 1] = fs[j - 1], fs[j]
+            for c in range(2):
+                sim[j, c], sim[j - 1, c] = sim[j - 1, c], sim[j, c]
+            j -= 1
+
+
+def part_capsule(points: FloatArray, iterations: int = SEARCH_ITER) -> Capsule3:
+    """:func:`quick_capsule` refined by a short search over the direction
+    (:func:`_direction_search`); encloses every point."""
     V = _hull_points(points)
     a, b, r = quick_capsule(V)
     length = float(np.linalg.norm(b - a))
     if length > 0.0:
         u0 = (b - a) / length
         e1, e2 = _frame(u0)
-
-        def cost(x: FloatArray) -> float:
-            u = u0 + x[0] * e1 + x[1] * e2
-            return _cost(*_on_axis(V, u / np.linalg.norm(u)))
-
-        res = minimize(cost, np.zeros(2), method="Nelder-Mead",
-                       options={"maxiter": iterations, "xatol": 1e-4, "fatol": 1e-7,
-                                "initial_simplex": [[0.0, 0.0], [0.1, 0.0], [0.0, 0.1]]})
-        if res.fun < _cost(a, b, r):
-            u = u0 + res.x[0] * e1 + res.x[1] * e2
+        x0, x1, best = _direction_search(V, u0, e1, e2, iterations)
+        if best < _cost(a, b, r):
+            u = u0 + x0 * e1 + x1 * e2
             a, b, r = _on_axis(V, u / np.linalg.norm(u))
     return a, b, _enclosing_radius(V, a, b)
 
@@ -216,7 +287,7 @@ def probes(V: FloatArray, F: IntArray) -> tuple[FloatArray, FloatArray]:
     pts, face = trimesh.sample.sample_surface(mesh, 6 * PROBES, seed=1)
     tree = cKDTree(np.vstack([pts, V]))
     k = rng.choice(len(pts), PROBES)
-    delta = rng.uniform(0.005, 0.06, PROBES)
+    delta = rng.uniform(PROBE_NEAR, PROBE_FAR, PROBES)
     X = pts[k] + delta[:, None] * mesh.face_normals[face[k]]
     dm, _ = tree.query(X)
     keep = dm >= 0.7 * delta  # in the open, not folded back into the surface
