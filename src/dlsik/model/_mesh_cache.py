@@ -76,16 +76,25 @@ def _record_path(key: str) -> Path | None:
 def _floats(values: object, count: int) -> list[float] | None:
     if not isinstance(values, list) or len(values) != count:
         return None
-    if not all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in values):
-        return None
-    return [float(v) for v in values]
+    out = []
+    for v in values:
+        if not isinstance(v, (int, float)) or isinstance(v, bool):
+            return None
+        try:
+            f = float(v)
+        except OverflowError:  # an integer beyond float64
+            return None
+        if not math.isfinite(f):
+            return None
+        out.append(f)
+    return out
 
 
 def _parse(text: str, key: str) -> tuple[list[tuple[int, FloatArray, FloatArray]], list[Capsule3]] | None:
     """(cuts, capsules) of a record's text, or None when it is not a well-formed record of ``key``."""
     try:
         rec = json.loads(text)
-    except ValueError:
+    except (ValueError, RecursionError):  # not JSON, or nested beyond the parser's depth
         return None
     if not isinstance(rec, dict) or rec.get("format") != FORMAT or rec.get("version") != FIT_VERSION \
             or rec.get("key") != key or not isinstance(rec.get("cuts"), list) or not isinstance(rec.get("capsules"), list):

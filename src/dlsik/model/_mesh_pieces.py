@@ -15,9 +15,9 @@ each part enclosed by its own capsule, and a cut is kept only when it closes eno
 - **The capsule of a part.** For each of the part's principal axes u, the capsule on a line
   along u through the centre of the smallest circle enclosing the points projected on the
   plane normal to u (the least radius for that direction); then a short Nelder-Mead search
-  over the direction (two angles) around the best axis, with the line through the projected
+  (compiled whole, :func:`_direction_search`) over the direction (two angles) around the best axis, with the line through the projected
   smallest circle again; the ends are pulled in as far as the points allow
-  (:func:`dlsik.model._mesh_fit._capsule_on_line`). The objective is the capsule's mean
+  (:func:`_axis_capsule`). The objective is the capsule's mean
   half-width ``r + L / 4``; the radius is recomputed at the end from the final segment.
 - **The gap, and the count.** Probe points sit outside the surface, at 5 mm to 6 cm from
   points sampled on it along the faces' normals (seeded); the gap of a set of capsules is the
@@ -26,6 +26,9 @@ each part enclosed by its own capsule, and a cut is kept only when it closes eno
   added greedily (the one that lowers the gap most), up to :data:`MAX_PIECES` parts, while each
   lowers it by at least :data:`MIN_GAIN`. A cut on trial is judged with a shorter direction
   search (:data:`TRIAL_ITER`) than the final capsules (:data:`SEARCH_ITER`).
+- **Kept.** :func:`fit_pieces` also returns its cuts, from which :func:`cut_parts` makes the
+  parts again: the fit cache (:mod:`dlsik.model._mesh_cache`) keeps the cuts and capsules and
+  checks them against the parts on every read.
 """
 
 from __future__ import annotations
