@@ -70,9 +70,11 @@ def test_a_bad_record_is_fitted_again(mesh_path, damage) -> None:
 def test_the_key_follows_the_mesh_the_scale_and_the_fit_parameters(mesh_path, monkeypatch, tmp_path) -> None:
     key = _mesh_cache.fit_key(mesh_path, (1.0, 1.0, 1.0))
     assert _mesh_cache.fit_key(mesh_path, (1.0, 1.0, 2.0)) != key
-    monkeypatch.setattr(_mesh_pieces, "MIN_GAIN", _mesh_pieces.MIN_GAIN * 2)
+    gain = _mesh_pieces.MIN_GAIN
+    monkeypatch.setattr(_mesh_pieces, "MIN_GAIN", gain * 2)
     assert _mesh_cache.fit_key(mesh_path, (1.0, 1.0, 1.0)) != key
-    monkeypatch.undo()
+    monkeypatch.setattr(_mesh_pieces, "MIN_GAIN", gain)
+    assert _mesh_cache.fit_key(mesh_path, (1.0, 1.0, 1.0)) == key
     other = tmp_path / "other.stl"
     trimesh.creation.box((0.3, 0.06, 0.07)).export(other)
     assert _mesh_cache.fit_key(str(other), (1.0, 1.0, 1.0)) != key
