@@ -316,13 +316,15 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
         emin = -1.0
         if not skip and short and nf >= m0 and m_act == m0:  # the smallest eigenvalue alone
             emin = min_eig(G, m0, B, ev0, gains, srt, y)
-        if not skip and emin > 1e3 * (RANK_RTOL * tr + 1e-300):  # full rank, with a margin over complement's rank test
-            chol = True
+        if not skip and emin >= 0.0:  # full rank, with a margin over complement's rank test, or damped
+            # so that no direction's gain is cut (every s_i^2 + lam^2 above it): the eigen path's solve
             sigma = math.sqrt(emin)
-            if it == 0:  # (no SingularityAvoidance gradient with the shortcut)
-                info[O_SIGMA] = sigma
             lam2 = schedule_lam2(kind, p0, p1, sigma, vn, 0.0)
-        elif not skip:  # the eigenvectors decide: exact ones
+            cut = 1e3 * (RANK_RTOL * tr + 1e-300)
+            chol = emin > cut or lam2 > cut
+            if chol and it == 0:  # (no SingularityAvoidance gradient with the shortcut)
+                info[O_SIGMA] = sigma
+        if not skip and not chol:  # the eigenvectors decide: exact ones
             jacobi_eig(G, Q0, ev0, B, m0, flags[it] != 0)
             flags[it] = 1
             sigma = kth_largest(ev0, m0, min(m_act, nf), srt)
