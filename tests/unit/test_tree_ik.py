@@ -192,14 +192,40 @@ def test_a_step_past_a_limit_is_redone_with_that_joint_held() -> None:
     e = J @ np.array([0.5, 0.02, -0.03])  # the free step moves joint 0 by about 0.5
     lower, upper, wrap = np.full(3, -0.1), np.full(3, 0.1), np.zeros(3, dtype=np.int64)
     q_acc, A, g = np.zeros(3), np.empty((3, 3)), np.empty(3)
-    _lm_step_rows(J, e, we, lam, A, g)
+    _lm_step_rows(J, e, we, lam, A, g, np.empty((6, 3)))
     q = q_acc + g
     assert q[0] > 0.1 and np.all(np.abs(q[1:]) < 0.1)
-    assert _limit_step(J, e, we, lam, A, g, q_acc, lower, upper, wrap, np.empty((6, 3)), np.empty(6), q)
+    assert _limit_step(J, e, we, lam, A, g, q_acc, lower, upper, wrap, np.empty((6, 3)), np.empty(6), q, np.empty((6, 3)))
     rest = e - J[:, 0] * 0.1
     Jf = J[:, 1:]
     expect = np.linalg.solve(Jf.T @ Jf + lam * np.eye(2), Jf.T @ rest)
     assert q[0] == 0.1 and np.allclose(q[1:], expect, rtol=1e-10, atol=1e-14)
     q2 = np.array([0.05, 0.0, 0.0])  # within the limits: untouched
-    assert not _limit_step(J, e, we, lam, A, g, q_acc, lower, upper, wrap, np.empty((6, 3)), np.empty(6), q2)
+    assert not _limit_step(J, e, we, lam, A, g, q_acc, lower, upper, wrap, np.empty((6, 3)), np.empty(6), q2, np.empty((6, 3)))
     assert np.array_equal(q2, [0.05, 0.0, 0.0])
+
+
+def test_the_per_call_path_gives_the_validating_paths_answers(tree, poses) -> None:
+    """Pose targets with the default start take the per-call path (checks in the compiled call);
+    the same solve with q0 given (the validating path) gives the same answer to the bit."""
+    q_mid = tree.mid_configuration()
+    for b in range(4):
+        targets = {RIGHT: poses[b, 1], LEFT: poses[b, 0]}  # any key order
+        fast = dlsik.solve_ik(tree, targets, timeout=None, seed=b, restarts=3)
+        slow = dlsik.solve_ik(tree, targets, q_mid, timeout=None, seed=b, restarts=3)
+        assert fast.tips == slow.tips == DUAL_TIPS
+        for name in ("q", "tip_position_error", "tip_rotation_error"):
+            assert np.array_equal(getattr(fast, name), getattr(slow, name))
+        assert (fast.success, fast.iterations, fast.restarts, fast.reason) == (
+            slow.success, slow.iterations, slow.restarts, slow.reason)
+
+
+def test_the_per_call_path_leaves_bad_targets_to_the_validating_path(tree, poses) -> None:
+    bent = poses[0, 0].copy()
+    bent[0, 0] += 0.1  # not a rotation
+    with pytest.raises(InputError, match=r"target\[.*left_panda_hand_tcp.*\]"):
+        dlsik.solve_ik(tree, {LEFT: bent, RIGHT: poses[0, 1]})
+    with pytest.raises(UnknownNameError, match="is not a tip"):
+        dlsik.solve_ik(tree, {"nope": poses[0, 0]})
+    r = dlsik.solve_ik(tree, {LEFT: poses[0, 0].T.copy().T, RIGHT: poses[0, 1]}, timeout=None)  # F-ordered: copied
+    assert r.success

@@ -196,9 +196,15 @@ def solve_ik_multi(robot: Any, targets: Mapping[Any, Any], q0: Any, *, pos_tol: 
     ``collision``: a :class:`dlsik.Collision`: a converged attempt counts only with every
     checked pair (self pairs, arm to arm included, and links against obstacles) at least
     ``min_distance`` apart; else it is forgotten and the restarts go on (docs/collision.md)."""
-    from dlsik.ik.solve import _clock, _params, _reason, _restarts
+    from dlsik.ik import solve
 
-    t0 = _clock()
+    t0 = solve._clock()
+    if collision is None and weights is None and q0 is None and (xyzw is False or xyzw is True):
+        fast = _solve_fast(robot, targets, pos_tol, rot_tol, timeout, max_iterations, restarts, seed,
+                           attempt_iterations, t0, solve)
+        if fast is not None:
+            return fast
+    _clock, _params, _reason, _restarts = solve._clock, solve._params, solve._reason, solve._restarts
     setup = tree_setup(robot)
     names, T_des, we, bodies = _task(robot, targets, weights, False, xyzw, "target")
     q_start = _q0(q0, setup, None)
@@ -235,6 +241,79 @@ def solve_ik_multi(robot: Any, targets: Mapping[Any, Any], q0: Any, *, pos_tol: 
     return multi_ik_result(q_best, found >= 0, float(state[ST_POS]), float(state[ST_ROT]), iterations,
                            _restarts(found, started), _reason(found, iterations, max_iterations, started, restarts),
                            _clock() - t0, tuple(names), tip_err[:, 0].copy(), tip_err[:, 1].copy(), dmin)
+
+
+def _fast_task(robot: TreeRobot, targets: Mapping[Any, Any]) -> tuple[tuple[str, ...], FloatArray, IntArray] | None:
+    """(targeted tips in the robot's tip order, default weights (6k,), bodies (k,)) of a dict of
+    pose targets, kept on the robot per key order (the weights and bodies are :func:`_task`'s own
+    cached arrays); None when a key is not a tip (the validating path raises)."""
+    keys = tuple(targets)
+    hit = robot._cache.get(("ik.fast", keys))
+    if hit is None:
+        tips = robot.tips
+        if not keys or any(not isinstance(k, str) or k not in tips for k in keys):
+            return None
+        names = [t for t in tips if t in targets]
+        key = ("ik.task", tuple(names), (False,) * len(names))
+        arrays = robot._cache.get(key)
+        if arrays is None:
+            bodies = np.array([robot.tip_bodies[tips.index(n)] for n in names], dtype=np.int64)
+            arrays = robot._cache[key] = (np.ascontiguousarray(_weights(None, names, [False] * len(names))), bodies)
+        hit = robot._cache[("ik.fast", keys)] = (tuple(names), arrays[0], arrays[1])
+    return hit
+
+
+def _solve_fast(robot: TreeRobot, targets: Mapping[Any, Any], pos_tol: Any, rot_tol: Any, timeout: Any,
+                max_iterations: Any, restarts: Any, seed: Any, attempt_iterations: Any, t0: float,
+                solve: Any) -> MultiIKResult | None:
+    """:func:`solve_ik_multi` of float64 (4, 4) pose targets with the default weights, start and
+    no collision check, its pose checks in the compiled call (:func:`MK.solve_start_multi`);
+    None when these arguments are not of that form (the caller's validating path then raises or
+    coerces). The same answers as that path: the same kernel on the same arrays. ``solve``:
+    the module :mod:`dlsik.ik.solve` (imported by the caller: it imports this one)."""
+    _clock, _params = solve._clock, solve._params
+    task = _fast_task(robot, targets)
+    if task is None:
+        return None
+    names, we, bodies = task
+    k = len(names)
+    T_des = np.empty((k, 4, 4))
+    for t in range(k):
+        T = targets[names[t]]
+        if not (type(T) is np.ndarray and T.dtype == _F64 and T.shape == (4, 4)):
+            return None
+        T_des[t] = T
+    setup = robot._cache.get("ik.tree") or tree_setup(robot)
+    pos_tol, rot_tol, max_iterations, restarts, seed, attempt_iterations = check_budgets(
+        pos_tol, rot_tol, max_iterations, restarts, seed, attempt_iterations)
+    if timeout is not None and not (type(timeout) is float and 0.0 < timeout < math.inf):
+        timeout = check_scalar(timeout, "timeout", low=0.0, low_open=True)
+    params = _params(setup, pos_tol, rot_tol, max_iterations, attempt_iterations * k)  # type: ignore[arg-type]
+    q_best = np.empty(setup.q_mid.shape[0])
+    state = np.empty(N_STATE)
+    tip_err = np.empty((k, 2))
+    args = (robot.tree, bodies, we, setup.limits, setup.wrap, params, T_des, setup.q_mid, seed)
+    if id(MK.solve_start_multi) not in _READY:
+        _ready_once(MK.solve_start_multi, (*args, 0, 0, q_best, state, tip_err))
+        t0 = _clock()  # the first call's one-off work (loading) is not the solve's
+    attempts, first, found = restarts + 1, 0, -1
+    start = MK.solve_start_multi
+    while first < attempts:
+        last = min(first + _BURST, attempts)
+        found = start(*args, first, last, q_best, state, tip_err)
+        if found == MK.REFUSED:  # only ever on the first burst
+            return None
+        first = last
+        if found != -1 or state[ST_ITER] >= max_iterations:
+            break
+        if timeout is not None and _clock() - t0 > timeout:
+            break
+    iterations, started = int(state[ST_ITER]), int(state[ST_ATTEMPTS])
+    errs = tip_err.T.copy()  # (2, k): its rows are the result's two arrays
+    return multi_ik_result(q_best, found >= 0, float(state[ST_POS]), float(state[ST_ROT]), iterations,
+                           solve._restarts(found, started),
+                           solve._reason(found, iterations, max_iterations, started, restarts), _clock() - t0, names,
+                           errs[0], errs[1], None)
 
 
 def solve_ik_batch_multi(robot: Any, targets: Mapping[Any, Any], q0: Any, *, pos_tol: Any, rot_tol: Any,

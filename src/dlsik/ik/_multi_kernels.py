@@ -37,10 +37,12 @@ from dlsik.ik._kernels import (
     P_STALL_RATIO, P_STALL_WINDOW, P_WBAR, MU_MAX, MU_MIN, ST_ATTEMPTS, ST_BEST, ST_ITER, ST_POS, ST_ROT,
     _cholesky_solve, _copy, _copy2, _masked_errors, _project, new_state, start_configuration,
 )
+from dlsik.ik._setup import POSE_TOL, _is_pose
 from dlsik.model._tree_kernels import TreeArrays, body_jacobian, body_pose, joint_frames, tree_view
 from dlsik.spatial import _nb_pose_error
 
-__all__ = ["MultiTask", "solve_attempts_multi", "solve_batch_multi", "solve_batch_burst_multi", "N_STATE"]
+__all__ = ["MultiTask", "REFUSED", "solve_attempts_multi", "solve_start_multi", "solve_batch_multi",
+           "solve_batch_burst_multi", "N_STATE"]
 
 
 class MultiTask(NamedTuple):
@@ -58,20 +60,29 @@ class MultiTask(NamedTuple):
 
 
 @nb.njit(cache=True, inline="always")
-def _lm_step_rows(J: FloatArray, e: FloatArray, we: FloatArray, lam: float, A: FloatArray, g: FloatArray) -> None:
+def _lm_step_rows(J: FloatArray, e: FloatArray, we: FloatArray, lam: float, A: FloatArray, g: FloatArray,
+                  Jw: FloatArray) -> None:
     """g <- (J^T We J + lam I)^-1 J^T We e for J (m, n), by Cholesky of A (n, n) in place (as
-    :func:`dlsik.ik._kernels._lm_step` for m = 6)."""
+    :func:`dlsik.ik._kernels._lm_step` for m = 6). The sums run row by row of J (Jw (m, n)
+    scratch: the rows J[k] we[k]), each entry's terms added in the order k = 0 .. m - 1 as the
+    dot products over k gave (the same values to the bit), the inner loops over contiguous
+    columns."""
     m, n = J.shape
     for i in range(n):
-        s = 0.0
-        for k in range(m):
-            s += J[k, i] * we[k] * e[k]
-        g[i] = s
+        g[i] = 0.0
         for j in range(i + 1):
-            s = 0.0
-            for k in range(m):
-                s += J[k, i] * we[k] * J[k, j]
-            A[i, j] = s
+            A[i, j] = 0.0
+    for k in range(m):
+        wk = we[k]
+        ek = e[k]
+        for i in range(n):
+            Jw[k, i] = J[k, i] * wk
+        for i in range(n):
+            a = Jw[k, i]
+            g[i] += a * ek
+            for j in range(i + 1):
+                A[i, j] += a * J[k, j]
+    for i in range(n):
         A[i, i] += lam
     _cholesky_solve(A, g.shape[0], g)
 
@@ -79,7 +90,7 @@ def _lm_step_rows(J: FloatArray, e: FloatArray, we: FloatArray, lam: float, A: F
 @nb.njit(cache=True, inline="always")
 def _limit_step(J: FloatArray, e: FloatArray, we: FloatArray, lam: float, A: FloatArray, g: FloatArray,
                 q_acc: FloatArray, lower: FloatArray, upper: FloatArray, wrap: IntArray, J_f: FloatArray,
-                e_f: FloatArray, q: FloatArray) -> bool:
+                e_f: FloatArray, q: FloatArray, Jw: FloatArray) -> bool:
     """When the step q = q_acc + g crosses limits: hold each crossing joint at its limit and
     take the LM step of the other joints towards the error that remains, e - J_c d_c (d_c the
     crossing joints' moves to their limits): the step the clamp would spoil, redone within the
@@ -104,7 +115,7 @@ def _limit_step(J: FloatArray, e: FloatArray, we: FloatArray, lam: float, A: Flo
         for i in range(n):
             x = q[i]
             J_f[k, i] = 0.0 if (not wrap[i] and (x < lower[i] or x > upper[i])) else J[k, i]
-    _lm_step_rows(J_f, e_f, we, lam, A, g)
+    _lm_step_rows(J_f, e_f, we, lam, A, g, Jw)
     for i in range(n):
         x = q[i]
         if not wrap[i] and x < lower[i]:
@@ -211,6 +222,7 @@ def _attempts(tree: TreeArrays, task: MultiTask, T_des: FloatArray, q0: FloatArr
     e = np.empty(m)
     e_acc = np.empty(m)
     J_f = np.empty((m, n))
+    Jw = np.empty((m, n))
     e_f = np.empty(m)
     g = np.empty(n)
     q = np.empty(n)
@@ -265,10 +277,10 @@ def _attempts(tree: TreeArrays, task: MultiTask, T_des: FloatArray, q0: FloatArr
             elif it == 0:
                 cost_ref = cost_acc
             lam = p[P_E_GAIN] * cost_acc + mu
-            _lm_step_rows(J_acc, e_acc, task.we, lam, A, g)
+            _lm_step_rows(J_acc, e_acc, task.we, lam, A, g, Jw)
             for i in range(n):
                 q[i] = q_acc[i] + g[i]
-            _limit_step(J_acc, e_acc, task.we, lam, A, g, q_acc, lower, upper, task.wrap, J_f, e_f, q)
+            _limit_step(J_acc, e_acc, task.we, lam, A, g, q_acc, lower, upper, task.wrap, J_f, e_f, q, Jw)
             _project(q, lower, upper, task.wrap)
     return -1
 
@@ -296,3 +308,27 @@ def solve_batch_burst_multi(P: FloatArray, bodies: IntArray, we: FloatArray, lim
     for k in nb.prange(active.shape[0]):
         b = active[k]
         found[b] = _attempts(tree, task, T_des[b], Q0[b], seed, first, last, Q_best[b], states[b], tip_err[b])
+
+
+REFUSED = -3  # solve_start_multi's answer for targets it does not take (nothing run)
+
+
+@nb.njit(cache=True)
+def solve_start_multi(P: FloatArray, bodies: IntArray, we: FloatArray, limits: FloatArray, wrap: IntArray,
+                      params: FloatArray, T_des: FloatArray, q0: FloatArray, seed: int, first: int, last: int,
+                      q_best: FloatArray, state: FloatArray, tip_err: FloatArray) -> int:
+    """:func:`solve_attempts_multi` after the checks of the per-call path
+    (:func:`dlsik.ik._multi.solve_ik_multi`): with ``first`` 0, every T_des[t] must be a rigid
+    transform (the fast accept :func:`dlsik.ik._setup._is_pose` of the validating path), else
+    :data:`REFUSED` and nothing runs (the caller then takes the validating path, which raises
+    the precise error); q_best starts as q0 (within the limits), tip_err as infinity."""
+    if first == 0:
+        for t in range(T_des.shape[0]):
+            if not _is_pose(T_des[t], POSE_TOL):
+                return REFUSED
+        _copy(q0, q_best)
+        for t in range(tip_err.shape[0]):
+            tip_err[t, 0] = np.inf
+            tip_err[t, 1] = np.inf
+    return _attempts(tree_view(P), MultiTask(bodies, we, limits, wrap, params), T_des, q0, seed, first, last,
+                     q_best, state, tip_err)
