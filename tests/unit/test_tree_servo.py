@@ -295,3 +295,27 @@ def test_the_stacked_tasks_shortcut_steps_as_the_eigen_path(dual: dlsik.Robot) -
         saturated += int(a.saturated.any())
         q = q + DT * b.dq
     assert saturated > 10  # the SNS iterations after the first were exercised
+
+
+def test_a_damped_near_rank_loss_in_the_shortcut_steps_as_the_eigen_path(dual: dlsik.Robot) -> None:
+    """Both hands driven fast (gain 1/dt) towards far targets from the arms' bent start: the SNS
+    iterations saturate three joints, leaving 13 free joints for 12 rows with a smallest
+    eigenvalue near 1e-9, below the shortcut's rank margin but damped by the schedule; the
+    shortcut's Cholesky solve there gives the eigen path's commands to rounding."""
+    arm = [0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8]
+    q0 = np.clip(np.array([0.0, 0.0, *arm, *arm]), dual.lower, dual.upper)
+    T = dual.fk(q0)
+    goal = [{LEFT: _shift(T[0], (0.25, 0.2, -0.15)), RIGHT: _shift(T[1], (0.25, -0.2, -0.15))},
+            {LEFT: np.zeros(6), RIGHT: np.zeros(6)}]
+    stack = [tasks.Posture()]
+    short = dlsik.Clik(dual, gain=1.0 / DT, tasks=stack)
+    eigen = dlsik.Clik(dual, gain=1.0 / DT, tasks=stack, weights=np.ones(6))
+    q = q0.copy()
+    low = 0
+    for _ in range(60):
+        a, b = short.step(q, *goal), eigen.step(q, *goal)
+        np.testing.assert_allclose(a.dq, b.dq, rtol=0, atol=1e-9 * np.abs(b.dq).max())
+        np.testing.assert_allclose(a.lam2_levels, b.lam2_levels, rtol=1e-9, atol=1e-12)
+        low += int(a.saturated.sum() >= 3)
+        q = q + DT * b.dq
+    assert low > 10  # the iterations with 13 free joints were exercised
