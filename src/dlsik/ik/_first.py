@@ -9,6 +9,14 @@ be read-only), checks them as the Python boundary does, and runs the first burst
 It is called through the entry point of its one compiled overload (:data:`SOLVE_START`, found
 on first use), without numba's type dispatch.
 
+The first solve of a process does not wait for that compilation (about 10 s with an empty
+numba cache): :func:`interpret` runs the same Python function, and the kernels it calls, in
+the interpreter (:func:`dlsik._compile.uncompiled`: the same float64 operations in the same
+order, so the same bits), one attempt per call, for at most :data:`INTERPRET_SECONDS`. A solve
+done within it returns from there (a one-off ``dlsik ik`` compiles no IK kernel); else the
+caller compiles and continues with the next attempt, with the same answer, since attempts
+are pure functions of (seed, attempt). Later solves compile.
+
 Nothing checks the types of the arguments, so the caller passes exactly: the :class:`Chain`
 arrays (C-contiguous, F float64 (n+1, 4, 4), jtype and wrap int64 (n,), limits float64
 (4, n)), T, q0 and we float64 ndarrays of ndim 2, 1 and 1 (any layout), params, q_best and
@@ -21,18 +29,24 @@ and the caller takes the validating path, which raises the precise error or coer
 from __future__ import annotations
 
 import math
+import time
 from typing import Any
 
 import numba as nb
 import numpy as np
 
 from dlsik._typing import FloatArray, IntArray
+from dlsik._compile import uncompiled
 from dlsik.ik import _kernels as K
+from dlsik.ik._kernels import N_STATE, _project, solve_attempts
 from dlsik.ik._setup import POSE_TOL, Chain, _is_pose, _weights_max
 
-__all__ = ["REFUSED", "SOLVE_START", "chain_fits", "resolve", "solve_start"]
+__all__ = ["INTERPRET_SECONDS", "REFUSED", "SOLVE_START", "chain_fits", "interpret", "resolve", "solve_start"]
 
 REFUSED = -3  # solve_start's answer for arguments it does not take (nothing run)
+# wall-clock seconds the first solve of a process may run interpreted before it compiles (about
+# 0.3 ms per iteration for six joints: some 300 iterations, ten attempts of the default 30)
+INTERPRET_SECONDS = 0.1
 
 
 @nb.njit(cache=True)
@@ -51,7 +65,7 @@ def solve_start(
     n = jtype.shape[0]
     if T_in.shape[0] != 4 or T_in.shape[1] != 4 or q0_in.shape[0] != n or we_in.shape[0] != 6:
         return REFUSED
-    if q_best.shape[0] != n or state.shape[0] < K.N_STATE:
+    if q_best.shape[0] != n or state.shape[0] < N_STATE:
         return REFUSED
     T = np.empty((4, 4))
     for i in range(4):
@@ -71,11 +85,50 @@ def solve_start(
         if not math.isfinite(x):
             return REFUSED
         q0[i] = x
-    K._project(q0, limits[0], limits[1], wrap)
+    _project(q0, limits[0], limits[1], wrap)
     if first == 0:
         for i in range(n):
             q_best[i] = q0[i]
-    return K.solve_attempts(F, jtype, limits, wrap, T, q0, we, params, seed, first, last, q_best, state)
+    return solve_attempts(F, jtype, limits, wrap, T, q0, we, params, seed, first, last, q_best, state)
+
+
+_INTERPRETED: list[bool] = []  # [True] once a solve of this process has run interpreted
+
+
+def interpret(
+    F: FloatArray, jtype: IntArray, limits: FloatArray, wrap: IntArray, T_in: FloatArray, q0_in: FloatArray,
+    we_in: FloatArray, params: FloatArray, seed: int, attempts: int, max_iterations: int, q_best: FloatArray,
+    state: FloatArray,
+) -> tuple[int, int]:
+    """The first solve of a process, interpreted: :func:`solve_start`'s attempts 0, 1, ... one
+    call each, until one converges, the target is out of reach, the iteration budget or the
+    attempts are spent, or :data:`INTERPRET_SECONDS` have passed (checked between attempts).
+
+    Returns (found, next): what the last call returned (:data:`REFUSED`, UNREACHABLE, an
+    attempt, or -1) and the first attempt not yet run, from which the compiled kernel goes on.
+    Any later call, or any error in the interpreter (an input the compiled kernel would take
+    differently), returns (-1, 0): nothing usable, the caller solves compiled from the start.
+    No ``timeout`` applies here: like the compilation it stands for, this is first-use work.
+    """
+    if _INTERPRETED:
+        return -1, 0
+    _INTERPRETED.append(True)
+    run = uncompiled(solve_start)
+    end = time.perf_counter() + INTERPRET_SECONDS
+    found = -1
+    first = 0
+    try:
+        with np.errstate(all="ignore"):  # uint64 wrap-around in the restarts' hash, as compiled
+            while first < attempts:
+                found = run(F, jtype, limits, wrap, T_in, q0_in, we_in, params, seed, first, first + 1, q_best, state)
+                if found == REFUSED:
+                    return REFUSED, 0
+                first += 1
+                if found != -1 or state[K.ST_ITER] >= max_iterations or time.perf_counter() > end:
+                    break
+    except Exception:  # noqa: BLE001 - the compiled kernel then answers from attempt 0
+        return -1, 0
+    return found, first
 
 
 def chain_fits(chain: Chain) -> bool:

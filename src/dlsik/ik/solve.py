@@ -15,7 +15,11 @@ element with the same seed and budgets as :func:`solve_ik` with ``timeout=None``
 answers equal those single solves.
 
 Clocks: the kernels compile (or load from numba's cache) on first use in a process; that
-time never counts against a ``timeout`` nor in ``elapsed`` (see :mod:`dlsik._compile`).
+time never counts against a ``timeout`` nor in ``elapsed`` (see :mod:`dlsik._compile`). The
+first solve of a process runs interpreted for up to ``_first.INTERPRET_SECONDS`` instead of
+waiting for its kernel to compile (:func:`dlsik.ik._first.interpret`, same answers): a solve
+finished there reports that time as ``elapsed`` (and no ``timeout`` stops it, it is first-use
+work); one it does not finish compiles and goes on, its clock started after the compilation.
 """
 
 from __future__ import annotations
@@ -319,11 +323,19 @@ def _solve_fast(robot: Robot, chain: Chain, target: FloatArray, q0: Any, weights
     state = np.empty(K.N_STATE)
     attempts = restarts + 1
     start = _first.SOLVE_START
-    if start is None:
-        start = _first.SOLVE_START = _first.resolve(chain)
-        t0 = _clock()  # the first call's one-off work (loading, first allocations) is not the solve's
     first = 0
     found = -1
+    if start is None:
+        # the first solve of the process runs interpreted while that is quick (_first.interpret),
+        # the same answer as compiled; a solve it does not finish goes on compiled
+        found, first = _first.interpret(chain.F, chain.jtype, chain.limits, chain.wrap, target, q0, we_in, params,
+                                        seed, attempts, max_iterations, q_best, state)
+        if found == _first.REFUSED:
+            return None
+        if found != -1 or first >= attempts or (first > 0 and state[K.ST_ITER] >= max_iterations):
+            return _result(q_best, state, found, max_iterations, restarts, t0, None)
+        start = _first.SOLVE_START = _first.resolve(chain)
+        t0 = _clock()  # the first call's one-off work (interpreting, loading, first allocations) is not the solve's
     while first < attempts:
         last = min(first + _BURST, attempts)
         found = start(chain.F, chain.jtype, chain.limits, chain.wrap, target, q0, we_in, params, seed, first, last,
