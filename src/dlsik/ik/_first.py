@@ -35,8 +35,8 @@ from typing import Any
 import numba as nb
 import numpy as np
 
-from dlsik._typing import FloatArray, IntArray
 from dlsik._compile import uncompiled
+from dlsik._typing import FloatArray, IntArray
 from dlsik.ik import _kernels as K
 from dlsik.ik._kernels import N_STATE, _project, solve_attempts
 from dlsik.ik._setup import POSE_TOL, Chain, _is_pose, _weights_max
