@@ -8,7 +8,8 @@ step uses is compiled) or one filled by ``dlsik warmup`` ("warm": kernels load f
 cache). Inside each process numba's compile events are recorded, so the table also says how
 many kernels the step compiled (a command compiles only what it uses). Targets (issue 11):
 ``import dlsik`` <= 1 s cold and compiles nothing; the first ``solve_ik`` of a cold process
-<= 10 s; a warm process's whole ``dlsik ik`` <= 1.5 s.
+<= 10 s (issue 20: import + first solve_ik <= 5 s; the row of two solves shows the compilation
+the first one, run interpreted, leaves to the second); a warm process's whole ``dlsik ik`` <= 1.5 s.
 
 ``--quick`` (``make bench-check``) runs the import and the first ``solve_ik`` cold, and the
 warm rows on this environment's own cache (``dlsik warmup`` run beforehand) instead of a
@@ -55,6 +56,14 @@ STEPS = {
         "    import numpy as np\n"
         "    res = dlsik.solve_ik(robot, robot.fk(np.full(6, 0.3)))\n"
         "    assert res.success, res"),
+    # the first solve of a process runs interpreted when the cache lacks its kernel: the second
+    # one compiles it, so this row shows where the compilation went
+    "two solve_ik (UR5)": (
+        "    robot = dlsik.load_robot('ur5')\n"
+        "    import numpy as np\n"
+        "    for x in (0.3, -0.4):\n"
+        "        res = dlsik.solve_ik(robot, robot.fk(np.full(6, x)))\n"
+        "        assert res.success, res"),
     "dlsik ik ur5 (whole command)": (
         "    from dlsik.cli import main\n"
         "    import io, contextlib\n"
@@ -68,7 +77,7 @@ STEPS = {
 }
 
 
-QUICK_COLD = ("import dlsik", "first solve_ik (UR5)")
+QUICK_COLD = ("import dlsik", "first solve_ik (UR5)", "two solve_ik (UR5)")
 
 
 def _run(step: str, cache: str | None) -> dict[str, float]:
@@ -139,6 +148,8 @@ def main() -> None:
               what="kernels compiled by import dlsik (target 0)")
     res.check("cold_first_solve_ik_s", got["first solve_ik (UR5)", "cold"]["step"], better="lower", unit="s",
               what="first solve_ik in a fresh process, empty cache (target <= 10 s)")
+    res.check("cold_two_solve_ik_s", got["two solve_ik (UR5)", "cold"]["step"], better="lower", unit="s",
+              what="two solve_ik in a fresh process, empty cache: the second compiles what the first interpreted")
     res.check("warm_dlsik_ik_process_s", got["dlsik ik ur5 (whole command)", "warm"]["process"], better="lower",
               unit="s", what="whole dlsik ik process, warm cache (target <= 1.5 s)")
     res.write(output_path(args, "coldstart"))

@@ -37,7 +37,8 @@ from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Any
 
-__all__ = ["announce", "compile_seconds", "compiled_count", "ensure", "install_listener", "quiet", "uncompiled"]
+__all__ = [
+    "announce", "compile_seconds", "compiled_count", "ensure", "in_cache", "install_listener", "quiet", "uncompiled"]
 
 _LOCK = threading.Lock()
 _state = {"seconds": 0.0, "announced": False, "depth": 0, "t0": 0.0, "quiet": False, "count": 0, "loud": False,
@@ -151,6 +152,18 @@ def uncompiled(dispatcher: Any) -> Callable[..., Any]:
 
 
 _installed: list[Any] = []
+
+
+def in_cache(dispatcher: Any, signature: tuple[Any, ...]) -> bool:
+    """Whether numba's cache on disk holds ``dispatcher``'s overload for ``signature`` (a tuple of
+    numba types), by a look at the cache's index: nothing is loaded or compiled. Any failure to
+    read the index (another numba's internals, an unreadable folder) counts as not cached."""
+    try:
+        cache = dispatcher._cache
+        key = cache._index_key(signature, dispatcher.targetctx.codegen())
+        return key in cache._cache_file._load_index()
+    except Exception:  # noqa: BLE001 - "not cached" is the safe answer: the caller interprets
+        return False
 
 
 def install_listener() -> None:

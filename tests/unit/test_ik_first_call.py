@@ -15,7 +15,6 @@ import pytest
 
 import dlsik
 from dlsik._compile import ensure as _ensure
-from dlsik.ik._first import INTERPRET_SECONDS
 
 sys.path.insert(0, str(Path(__file__).parent))
 from servo_arms import iiwa14  # noqa: E402
@@ -84,6 +83,5 @@ def test_a_first_solve_ik_in_a_fresh_process_meets_its_default_timeout() -> None
     assert got["success"], got
     assert got["reason"] == "converged"
     assert got["same"]  # the answer of a solve without a timeout
-    # no compilation in it: run interpreted (INTERPRET_SECONDS at most, then one attempt) or, beyond
-    # that, compiled after the compilation (well within the 5 ms)
-    assert got["elapsed"] < INTERPRET_SECONDS + 0.2
+    # the kernel is in numba's cache (the warmup put it there): loaded off the clock, then solved compiled
+    assert got["elapsed"] < 5e-3

@@ -107,6 +107,7 @@ def test_a_first_solve_it_does_not_finish_goes_on_compiled_to_the_same_answer(
     monkeypatch.setattr(_first, "_INTERPRETED", [])
     monkeypatch.setattr(_first, "SOLVE_START", None)
     monkeypatch.setattr(_first, "INTERPRET_SECONDS", 0.0)  # one attempt interpreted, then compiled
+    monkeypatch.setattr(_first, "cached", lambda chain: False)  # as in a process whose cache lacks the kernel
     ran: list[tuple[int, int]] = []
     interpret = _first.interpret
 
@@ -152,6 +153,8 @@ FRESH = textwrap.dedent("""
     import numpy as np
     from numba.core import event
     import dlsik
+    from dlsik.ik import _first
+    _first.cached = lambda chain: False  # as if numba's cache lacked the kernel (later calls load it)
     robot = dlsik.load_robot("ur5")
     T = robot.fk(np.full(6, 0.3))
     with event.install_recorder("numba:compile") as rec:
@@ -173,3 +176,52 @@ def test_the_first_solve_of_a_fresh_process_compiles_nothing_and_answers_as_comp
     assert got["success"]
     assert all(got["same"]), got
     assert 0.0 < got["elapsed"] < 1.0
+
+
+def test_a_first_solve_runs_compiled_when_the_cache_holds_its_kernel(monkeypatch: pytest.MonkeyPatch) -> None:
+    robot = dlsik.load_robot("ur5")
+    chain = chain_of(robot)
+    _first.resolve(chain)  # compiled or loaded, and so in numba's cache on disk
+    assert _first.cached(chain)
+    monkeypatch.setattr(_first, "_INTERPRETED", [])
+    monkeypatch.setattr(_first, "SOLVE_START", None)
+    ran: list[Any] = []
+    monkeypatch.setattr(_first, "interpret", lambda *args: ran.append(args) or (-1, 0))
+    res = dlsik.solve_ik(robot, robot.fk(np.full(6, 0.3)))
+    assert res.success and ran == []  # loaded from the cache, not interpreted
+    assert _first.SOLVE_START is not None
+
+
+def test_an_unreadable_cache_index_counts_as_not_cached(monkeypatch: pytest.MonkeyPatch) -> None:
+    chain = chain_of(dlsik.load_robot("ur5"))
+
+    def broken() -> dict[Any, Any]:
+        raise OSError("index unreadable")
+
+    monkeypatch.setattr(_first.solve_start._cache._cache_file, "_load_index", broken)
+    assert _first.cached(chain) is False
+
+
+FRESH_FK = textwrap.dedent("""
+    import json
+    import numpy as np
+    from numba.core import event
+    import dlsik
+    from dlsik.model import _fastpath
+    _fastpath.in_cache = lambda dispatcher, signature: False  # as if numba's cache lacked robot.fk's kernel
+    out = {}
+    for name in ("ur5", "panda", "irb140"):
+        robot = dlsik.load_robot(name)
+        q = np.random.default_rng(0).uniform(robot.lower, robot.upper)
+        with event.install_recorder("numba:compile") as rec:
+            first = robot.fk(q)  # the first of the process: interpreted (later ones compiled)
+        out[name] = [len([1 for _, ev in rec.buffer if ev.is_start]), first.tobytes() == robot.fk(q).tobytes()]
+    print(json.dumps(out))
+""")
+
+
+def test_the_first_fk_of_a_fresh_process_compiles_nothing_and_answers_as_compiled() -> None:
+    out = subprocess.run([sys.executable, "-c", FRESH_FK], capture_output=True, text=True, timeout=600, check=True)
+    got = json.loads(out.stdout.strip().splitlines()[-1])
+    assert got["ur5"] == [0, True]  # the first fk of the process: interpreted, nothing compiled, the same bits
+    assert got["panda"][1] and got["irb140"][1]  # later first calls: compiled (or loaded), the same bits

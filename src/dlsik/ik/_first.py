@@ -35,13 +35,13 @@ from typing import Any
 import numba as nb
 import numpy as np
 
-from dlsik._compile import uncompiled
+from dlsik._compile import in_cache, uncompiled
 from dlsik._typing import FloatArray, IntArray
 from dlsik.ik import _kernels as K
 from dlsik.ik._kernels import N_STATE, _project, solve_attempts
 from dlsik.ik._setup import POSE_TOL, Chain, _is_pose, _weights_max
 
-__all__ = ["INTERPRET_SECONDS", "REFUSED", "SOLVE_START", "chain_fits", "interpret", "resolve", "solve_start"]
+__all__ = ["INTERPRET_SECONDS", "REFUSED", "SOLVE_START", "cached", "chain_fits", "interpret", "resolve", "solve_start"]
 
 REFUSED = -3  # solve_start's answer for arguments it does not take (nothing run)
 # wall-clock seconds the first solve of a process may run interpreted before it compiles (about
@@ -147,6 +147,14 @@ def _signature(chain: Chain) -> tuple[Any, ...]:
     return tuple(nb.typeof(a) for a in (
         chain.F, chain.jtype, chain.limits, chain.wrap, np.zeros((4, 8))[:, ::2], anyf, anyf,
         np.zeros(K.N_PARAMS), 0, 0, 0, np.zeros(2), np.zeros(K.N_STATE)))
+
+
+def cached(chain: Chain) -> bool:
+    """Whether numba's cache on disk holds :func:`solve_start`'s overload for this chain
+    (:func:`dlsik._compile.in_cache`: nothing loaded or compiled). A first solve runs compiled
+    when it does (loading takes milliseconds, off the clock), interpreted (:func:`interpret`)
+    when it does not."""
+    return in_cache(solve_start, _signature(chain))
 
 
 def resolve(chain: Chain) -> Any:

@@ -325,9 +325,12 @@ def _solve_fast(robot: Robot, chain: Chain, target: FloatArray, q0: Any, weights
     start = _first.SOLVE_START
     first = 0
     found = -1
+    if start is None and _first.cached(chain):  # the kernel loads from numba's cache, off the clock
+        start = _first.SOLVE_START = _first.resolve(chain)
+        t0 = _clock()
     if start is None:
-        # the first solve of the process runs interpreted while that is quick (_first.interpret),
-        # the same answer as compiled; a solve it does not finish goes on compiled
+        # with no compiled kernel in the cache the first solve of the process runs interpreted while
+        # that is quick (_first.interpret), the same answer as compiled; one it does not finish goes on compiled
         found, first = _first.interpret(chain.F, chain.jtype, chain.limits, chain.wrap, target, q0, we_in, params,
                                         seed, attempts, max_iterations, q_best, state)
         if found == _first.REFUSED:

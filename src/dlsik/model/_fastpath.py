@@ -47,6 +47,7 @@ from typing import Any
 import numba as nb
 import numpy as np
 
+from dlsik._compile import in_cache, uncompiled
 from dlsik._typing import FloatArray
 from dlsik.errors import InputError
 from dlsik.model import _kernels as K
@@ -214,8 +215,24 @@ def _bootstrap_fk_jac(Fp: FloatArray, q: FloatArray, T: FloatArray, J: FloatArra
     return int(FK_JAC(Fp, q, T, J))
 
 
+_INTERPRETED_FK: list[bool] = []  # [True] once a robot.fk of this process has run interpreted
+
+
 def _bootstrap_fk(Fp: FloatArray, q: FloatArray, T: FloatArray) -> int:
+    """The first single-configuration ``robot.fk`` of a process: compiled when numba's cache
+    holds :func:`fk_packed`'s overload (it loads in milliseconds), else run once by the
+    interpreter (:func:`dlsik._compile.uncompiled`: the same operations, the same bits) instead
+    of waiting seconds for the compilation, which the next call then does."""
     global FK
+    if not _INTERPRETED_FK:
+        _INTERPRETED_FK.append(True)
+        signature = tuple(nb.typeof(a) for a in (Fp, _strided(q), T))
+        if not in_cache(fk_packed, signature):
+            try:
+                with np.errstate(all="ignore"):  # non-finite q: status 1, as compiled
+                    return int(uncompiled(fk_packed)(Fp, q, T))
+            except Exception:  # noqa: BLE001 - an input the interpreter takes differently: compiled decides
+                pass
     FK = resolve(fk_packed, Fp, _strided(q), T)
     return int(FK(Fp, q, T))
 
