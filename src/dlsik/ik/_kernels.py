@@ -38,6 +38,7 @@ import numpy as np
 
 from dlsik._typing import FloatArray, IntArray
 from dlsik.model._kernels import fk_jac_tip
+from dlsik.ik._log_error import log_error_to, target_quaternion
 from dlsik.spatial import _nb_log_pose_error
 
 __all__ = ["solve_attempts", "solve_batch", "start_configuration", "new_state", "project_rows", "UNREACHABLE"]
@@ -335,6 +336,7 @@ def solve_attempts(
         state[ST_ROT] = re
         _copy(q0, q_best)
         return UNREACHABLE
+    etad, dx, dy, dz = target_quaternion(T_des)  # the target's rotation, converted once
     for attempt in range(first, last):
         if state[ST_ITER] >= budget:
             return -1
@@ -351,7 +353,7 @@ def solve_attempts(
                 break
             fk_jac_tip(F, jtype, q, T, J)
             if rotation:
-                _nb_log_pose_error(T, T_des, e)
+                log_error_to(T, T_des, etad, dx, dy, dz, e)
             else:  # no rotation weight: the position error alone (the rotation rows are masked out)
                 for i in range(3):
                     e[i] = T_des[i, 3] - T[i, 3]

@@ -112,6 +112,21 @@ def _restarts(found: int, attempts: int) -> int:
     return found if found >= 0 else max(attempts - 1, 0)
 
 
+# the reasons in the order of _reason's tests, for _batch_reasons' indices
+_REASON_NAMES = np.array(["converged", "unreachable", "max_iterations", "max_restarts", "timeout"], dtype=object)
+
+
+def _batch_reasons(found: np.ndarray, iterations: np.ndarray, started: np.ndarray, max_iterations: int,
+                   restarts: int) -> tuple[tuple[Reason, ...], np.ndarray]:
+    """:func:`_reason` and :func:`_restarts` of each element of a batch (B,), as whole-array
+    operations: a Python loop over the elements cost about 2 us each, 10-25 % of a batch's
+    wall clock for a 6-joint arm."""
+    pick = np.select([found >= 0, found == K.UNREACHABLE, iterations >= max_iterations, started >= restarts + 1],
+                     [0, 1, 2, 3], default=4)
+    used = np.where(found >= 0, found, np.maximum(started - 1, 0)).astype(np.int64)
+    return tuple(_REASON_NAMES[pick].tolist()), used
+
+
 def _clock() -> float:
     """Wall-clock seconds without the time spent compiling kernels (monotonic)."""
     return time.perf_counter() - compile_seconds()
@@ -420,9 +435,7 @@ def solve_ik_batch(
                                      attempt_iterations=attempt_iterations)
     iterations = states[:, K.ST_ITER].astype(np.int64)
     started = states[:, K.ST_ATTEMPTS].astype(np.int64)
-    reasons = tuple(_reason(int(found[b]), int(iterations[b]), max_iterations, int(started[b]), restarts)
-                    for b in range(B))
-    used = np.array([_restarts(int(found[b]), int(started[b])) for b in range(B)], dtype=np.int64)
+    reasons, used = _batch_reasons(found, iterations, started, max_iterations, restarts)
     return BatchIKResult(Q, found >= 0, states[:, K.ST_POS].copy(), states[:, K.ST_ROT].copy(), iterations,
                          used, reasons, _clock() - t0, spent, dmin)
 
