@@ -39,6 +39,7 @@ import numpy as np
 from dlsik._typing import FloatArray, IntArray
 from dlsik.model._kernels import fk_jac_tip
 from dlsik.ik._log_error import log_error_to, target_quaternion
+from dlsik.ik._step6 import joint_step6
 from dlsik.spatial import _nb_log_pose_error
 
 __all__ = ["solve_attempts", "solve_batch", "start_configuration", "new_state", "project_rows", "UNREACHABLE"]
@@ -223,11 +224,15 @@ def _lm_step(J: FloatArray, e: FloatArray, w: FloatArray, m: int, lam: float, A:
     (J^T W J + lam I)^-1 J^T W = J^T (W J J^T + lam I)^-1 W; else in joint space (n x n). Both
     by Cholesky (positive definite since lam > 0); A (>= max(m, n) square) and y (>= m) scratch.
     One loop of each kind, of variable length: copies specialised to the common sizes (m = 3, 6)
-    made the first solve in a fresh process compile about three times longer (cold start).
+    made the first solve in a fresh process compile about three times longer (cold start). The
+    one exception, m = n = 6 (a 6-joint arm's full pose, the batch's common case), calls the
+    straight-line :func:`dlsik.ik._step6.joint_step6`, a function of its own (compiled once).
     """
     n = J.shape[1]
     if m < n:
         _task_step(J, e, w, m, n, lam, A, g, y)
+    elif m == 6 and n == 6:  # a 6-joint arm's full pose: the same step on scalars (ik/_step6.py)
+        joint_step6(J, e, w, lam, g)
     else:
         _joint_step(J, e, w, m, n, lam, A, g, y)
 
