@@ -165,3 +165,30 @@ def test_non_finite_q_with_reused_out_raises(ur5: dlsik.Robot) -> None:
     q[4] = np.inf
     with pytest.raises(NonFiniteError, match=r"q: expected finite values, got inf at index 4"):
         ur5.fk_jacobian(q, out=out)
+
+
+def test_fk_jacobian_keeps_its_keyword_only_interface(ur5: dlsik.Robot) -> None:
+    import inspect
+
+    params = inspect.signature(ur5.fk_jacobian).parameters
+    assert list(params) == ["q", "point", "frame", "out"]
+    assert [p.kind for p in params.values()][1:] == [inspect.Parameter.KEYWORD_ONLY] * 3
+    q = ur5.mid_configuration()
+    with pytest.raises(TypeError, match="point, frame and out are keyword-only"):
+        ur5.fk_jacobian(q, "tip")
+    with pytest.raises(TypeError, match="keyword-only"):
+        ur5.fk_jacobian(q, None, None, None)
+    T, J = ur5.fk_jacobian(q)
+    np.testing.assert_array_equal(ur5.fk_jacobian(q, point="tip")[1], J)
+    np.testing.assert_array_equal(ur5.fk_jacobian(q=q)[0], T)
+    out = (np.empty((4, 4)), np.empty((6, ur5.dof)))
+    assert ur5.fk_jacobian(q, out=out) is out and ur5.fk_jacobian(q, out=out) is out
+    np.testing.assert_array_equal(out[1], J)
+    assert "Pose (4, 4) and geometric Jacobian" in type(ur5).fk_jacobian.__doc__
+
+
+def test_fk_jacobian_is_a_call_cpython_can_specialise() -> None:
+    code = dlsik.Robot.fk_jacobian.__code__  # what runs; the declared method stays as __wrapped__
+    var_args, var_keywords = 0x04, 0x08  # CO_VARARGS, CO_VARKEYWORDS: either would block it too
+    assert code.co_kwonlyargcount == 0 and not code.co_flags & (var_args | var_keywords)
+    assert dlsik.Robot.fk_jacobian.__wrapped__.__code__.co_kwonlyargcount == 3

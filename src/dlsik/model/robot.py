@@ -6,6 +6,7 @@ that evolves over time lives in explicit objects elsewhere (docs/architecture.md
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping, Sequence
 from types import MappingProxyType
 from typing import Any, Literal
@@ -342,3 +343,41 @@ def _rebuild(joints: tuple[Joint, ...], base: FloatArray, tool: FloatArray, name
     return Robot(joints, base=base, tool=tool, name=name, configurations=configurations,
                  wrist_offset=wrist_offset, source=source, frames=frames, collision=collision,
                  tip_name=tip_name)
+
+
+# ---------------------------------------------------------------------------- the per-call form of fk_jacobian
+
+_POSITIONAL_END: Any = object()  # fills _fk_jacobian_call's guard parameter when the call gives no third argument
+_FK_JACOBIAN = Robot.fk_jacobian  # the declared method: the validating path and what the docs show
+
+
+def _fk_jacobian_call(self: Robot, q: Any, _more: Any = _POSITIONAL_END, point: Any = None, frame: Any = None,
+                      out: Any = None) -> tuple[FloatArray, FloatArray]:
+    """What ``Robot.fk_jacobian`` runs: its two fast paths, then the declared method.
+
+    The same calls as the declared method's keyword-only signature (which ``inspect.signature``
+    and the docs show, through ``__wrapped__``): a third positional argument fills the guard
+    ``_more`` and raises TypeError. Declared without keyword-only parameters because CPython
+    3.11 specialises only the call of such a function (its keyword-only options kept a warm
+    ``robot.fk_jacobian(q)`` off the specialised call: 50-60 ns of about 0.95 us, Panda,
+    thread CPU time, best of 40 loops of 4,000 calls).
+    """
+    if out is None:
+        if point is None and frame is None and _more is _POSITIONAL_END and type(q) is _NDARRAY \
+                and q.dtype is _F64 and q.ndim == 1:
+            T = _empty(_POSE)
+            J = _empty(self._jshape)
+            if fast.FK_JAC(self._Fp, q, T, J) == 0:
+                return T, J
+    elif point is None and frame is None and _more is _POSITIONAL_END:
+        last = self._last_out
+        if out is last[0] and type(q) is _NDARRAY and q.dtype is _F64 and q.ndim == 1 \
+                and fast.FK_JAC(self._Fp, q, last[1], last[2]) == 0:
+            return out
+    if _more is not _POSITIONAL_END:
+        raise TypeError("Robot.fk_jacobian() takes 2 positional arguments (self, q) but more were given; "
+                        "point, frame and out are keyword-only")
+    return _FK_JACOBIAN(self, q, point=point, frame=frame, out=out)
+
+
+Robot.fk_jacobian = functools.update_wrapper(_fk_jacobian_call, _FK_JACOBIAN)  # type: ignore[method-assign]
