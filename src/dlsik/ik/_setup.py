@@ -110,8 +110,24 @@ def check_target(target: Any, *, xyzw: bool = False) -> tuple[FloatArray, bool]:
     return T, False
 
 
+@nb.njit(cache=True)
+def _are_poses(T: FloatArray, tol: float) -> bool:
+    """:func:`_is_pose` of every T[b] of a batch (B, 4, 4)."""
+    for b in range(T.shape[0]):
+        if not _is_pose(T[b], tol):
+            return False
+    return True
+
+
 def check_targets(targets: Any, *, xyzw: bool = False) -> tuple[FloatArray, bool]:
-    """A batch of target poses (B, 4, 4) from (B, 4, 4), (B, 3) or (B, 7); position-only flag."""
+    """A batch of target poses (B, 4, 4) from (B, 4, 4), (B, 3) or (B, 7); position-only flag.
+
+    A fast path for a C-contiguous writable float64 (B, 4, 4) (compiled: the checks of
+    :func:`dlsik.validation.check_pose` on whole arrays cost about 1 us per pose, as much as
+    a fifth of a batch's wall clock for a 6-joint arm on two cores)."""
+    if (type(targets) is np.ndarray and targets.dtype == _F64 and targets.ndim == 3 and targets.shape[1:] == (4, 4)
+            and targets.flags.c_contiguous and targets.flags.writeable and _are_poses(targets, POSE_TOL)):
+        return targets, False
     built = as_poses(targets, "targets", batch=True, xyzw=xyzw)
     if built is not None:
         return built
