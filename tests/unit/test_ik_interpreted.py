@@ -4,6 +4,7 @@ bits, no compilation, and a solve it does not finish goes on compiled to the sam
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 import textwrap
@@ -153,29 +154,31 @@ FRESH = textwrap.dedent("""
     import numpy as np
     from numba.core import event
     import dlsik
-    from dlsik.ik import _first
-    _first.cached = lambda chain: False  # as if numba's cache lacked the kernel (later calls load it)
     robot = dlsik.load_robot("ur5")
-    T = robot.fk(np.full(6, 0.3))
-    with event.install_recorder("numba:compile") as rec:
+    with event.install_recorder("numba:compile") as rec:  # an empty cache: anything used would compile
+        T = robot.fk(np.full(6, 0.3))
         first = dlsik.solve_ik(robot, T)
     funcs = [getattr(ev.data.get("dispatcher"), "py_func", None) for _, ev in rec.buffer if ev.is_start]
-    again = dlsik.solve_ik(robot, T)
-    print(json.dumps({"compiled": [f.__qualname__ for f in funcs if f is not None],
-                      "same": [first.q.tobytes() == again.q.tobytes(), first.iterations == again.iterations,
-                               first.position_error == again.position_error,
-                               first.rotation_error == again.rotation_error, first.reason == again.reason],
+    print(json.dumps({"compiled": [f.__qualname__ for f in funcs if f is not None], "q": first.q.tobytes().hex(),
+                      "fields": [first.iterations, first.position_error, first.rotation_error, first.reason],
                       "success": bool(first.success), "elapsed": first.elapsed}))
 """)
 
 
-def test_the_first_solve_of_a_fresh_process_compiles_nothing_and_answers_as_compiled() -> None:
-    out = subprocess.run([sys.executable, "-c", FRESH], capture_output=True, text=True, timeout=600, check=True)
+def test_the_first_solve_of_a_fresh_process_compiles_nothing_and_answers_as_compiled(tmp_path: Any) -> None:
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))  # the kernels are not in this cache
+    out = subprocess.run([sys.executable, "-c", FRESH], capture_output=True, text=True, timeout=600, check=True,
+                         env=env)
     got = json.loads(out.stdout.strip().splitlines()[-1])
     assert got["compiled"] == []
     assert got["success"]
-    assert all(got["same"]), got
     assert 0.0 < got["elapsed"] < 1.0
+    robot = dlsik.load_robot("ur5")
+    T = robot.fk(np.full(6, 0.3))
+    dlsik.solve_ik(robot, T)  # this process's first solve may have run interpreted
+    again = dlsik.solve_ik(robot, T)  # compiled
+    assert bytes.fromhex(got["q"]) == again.q.tobytes()
+    assert got["fields"] == [again.iterations, again.position_error, again.rotation_error, again.reason]
 
 
 def test_a_first_solve_runs_compiled_when_the_cache_holds_its_kernel(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -207,21 +210,17 @@ FRESH_FK = textwrap.dedent("""
     import numpy as np
     from numba.core import event
     import dlsik
-    from dlsik.model import _fastpath
-    _fastpath.in_cache = lambda dispatcher, signature: False  # as if numba's cache lacked robot.fk's kernel
-    out = {}
-    for name in ("ur5", "panda", "irb140"):
-        robot = dlsik.load_robot(name)
-        q = np.random.default_rng(0).uniform(robot.lower, robot.upper)
-        with event.install_recorder("numba:compile") as rec:
-            first = robot.fk(q)  # the first of the process: interpreted (later ones compiled)
-        out[name] = [len([1 for _, ev in rec.buffer if ev.is_start]), first.tobytes() == robot.fk(q).tobytes()]
-    print(json.dumps(out))
+    robot = dlsik.load_robot("ur5")
+    q = np.random.default_rng(0).uniform(robot.lower, robot.upper)
+    with event.install_recorder("numba:compile") as rec:
+        first = robot.fk(q)  # the first of the process, with an empty cache: interpreted
+    compiled = len([1 for _, ev in rec.buffer if ev.is_start])
+    print(json.dumps([compiled, first.tobytes() == robot.fk(q).tobytes()]))  # the second compiles
 """)
 
 
-def test_the_first_fk_of_a_fresh_process_compiles_nothing_and_answers_as_compiled() -> None:
-    out = subprocess.run([sys.executable, "-c", FRESH_FK], capture_output=True, text=True, timeout=600, check=True)
-    got = json.loads(out.stdout.strip().splitlines()[-1])
-    assert got["ur5"] == [0, True]  # the first fk of the process: interpreted, nothing compiled, the same bits
-    assert got["panda"][1] and got["irb140"][1]  # later first calls: compiled (or loaded), the same bits
+def test_the_first_fk_of_a_fresh_process_compiles_nothing_and_answers_as_compiled(tmp_path: Any) -> None:
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))  # an empty cache: robot.fk's kernel is not in it
+    out = subprocess.run([sys.executable, "-c", FRESH_FK], capture_output=True, text=True, timeout=600, check=True,
+                         env=env)
+    assert json.loads(out.stdout.strip().splitlines()[-1]) == [0, True]

@@ -51,6 +51,7 @@ from dlsik._compile import in_cache, uncompiled
 from dlsik._typing import FloatArray
 from dlsik.errors import InputError
 from dlsik.model import _kernels as K
+from dlsik.model._kernels import _fk_jac_core  # by name: dlsik._compile.uncompiled swaps it for its Python
 from dlsik.model import _tree_kernels as TK
 
 __all__ = [
@@ -114,7 +115,7 @@ def _fk_jac_packed(Fp: FloatArray, q: FloatArray, T: FloatArray, J: FloatArray) 
     if status != 0:
         return status
     n = Fp.shape[0] - 1
-    return 0 if K._fk_jac_core(Fp, Fp[:n, 3, 0], q, (0.0, 0.0, 0.0), T, J, True, True) else 1
+    return 0 if _fk_jac_core(Fp, Fp[:n, 3, 0], q, (0.0, 0.0, 0.0), T, J, True, True) else 1
 
 
 def _fk_packed(Fp: FloatArray, q: FloatArray, T: FloatArray) -> int:
@@ -123,7 +124,7 @@ def _fk_packed(Fp: FloatArray, q: FloatArray, T: FloatArray) -> int:
     if status != 0:
         return status
     n = Fp.shape[0] - 1
-    return 0 if K._fk_jac_core(Fp, Fp[:n, 3, 0], q, (0.0, 0.0, 0.0), T, T, False, True) else 1
+    return 0 if _fk_jac_core(Fp, Fp[:n, 3, 0], q, (0.0, 0.0, 0.0), T, T, False, True) else 1
 
 
 def _jac_packed(Fp: FloatArray, q: FloatArray, J: FloatArray) -> int:
@@ -132,7 +133,7 @@ def _jac_packed(Fp: FloatArray, q: FloatArray, J: FloatArray) -> int:
     if status != 0:
         return status
     n = Fp.shape[0] - 1
-    return 0 if K._fk_jac_core(Fp, Fp[:n, 3, 0], q, (0.0, 0.0, 0.0), J, J, True, False) else 1
+    return 0 if _fk_jac_core(Fp, Fp[:n, 3, 0], q, (0.0, 0.0, 0.0), J, J, True, False) else 1
 
 
 @nb.njit(inline="always")
