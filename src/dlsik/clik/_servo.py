@@ -277,11 +277,12 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
         nr = ci[S_NRUSE]
     na = 0  # rows held at a bound
     na_best = 0
-    # a main task of more than 6 rows (a tree's stacked tips), isotropic damping, no weights and no
-    # constraint row in use this cycle (collision rows only for the pairs within the influence
-    # distance: with none, the step is the one without collision): the smallest eigenvalue alone
-    # for the schedule, the solve by Cholesky (_tree_fast)
-    short = m0 > 6 and not weighted and not filt and kind != MANIPULABILITY and nr == 0
+    # a main task of 6 rows (a chain's tip, or a tree's one tip), or of more (a tree's stacked tips)
+    # with no constraint row in use this cycle (collision rows only for the pairs within the
+    # influence distance: with none, the step is the one without collision); isotropic damping and
+    # no weights: the smallest eigenvalue alone for the schedule, the solve by Cholesky
+    # (_tree_fast), in the iterations that hold no row (held rows make A = J P: the eigen path)
+    short = (m0 == 6 or nr == 0) and not weighted and not filt and kind != MANIPULABILITY
     if short and L > 1:  # the SingularityAvoidance gradient reads the eigenvectors: exact ones
         for lev in range(1, L):
             short = short and ci[int_row(lev) + R_KIND] != SINGULARITY
@@ -302,11 +303,14 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
         if na > 0:  # A = J P and the held rows' particular solution (never with a weighted inverse)
             nf -= project_rows(J, free, dqn, rb, na, n, A, rb.dqs)
             base = rb.dqs
-        tr = gram_fast(A, m0, n, G) if short else gram_rows(A, m0, n, G)
+        sh = short and na == 0
+        # (6 rows: the sums in order, the same in every compiled caller; reassociated ones round by
+        # how the caller's compilation vectorised them)
+        tr = gram_fast(A, m0, n, G) if sh and m0 > 6 else gram_rows(A, m0, n, G)
         Q0 = iteration_q(st, it, n, L, M, m0)
         chol = False
         skip = False
-        if short and it > 0 and nf >= m0 and m_act == m0 and chol_factor(G, 0.0, m0, B):
+        if sh and it > 0 and nf >= m0 and m_act == m0 and chol_factor(G, 0.0, m0, B):
             lb = 1.0 / chol_inv_frob2(B, m0, y)  # lambda_min >= lb
             skip = lb > 1e3 * (RANK_RTOL * tr + 1e-300) and math.sqrt(lb) >= s_free
         if skip:  # full rank, sigma >= s_free: lam^2 is the schedule's far value; no eigenvalues
@@ -314,7 +318,7 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
             chol = lam2 == 0.0 or chol_factor(G, lam2, m0, B)
             skip = chol
         emin = -1.0
-        if not skip and short and nf >= m0 and m_act == m0:  # the smallest eigenvalue alone
+        if not skip and sh and nf >= m0 and m_act == m0:  # the smallest eigenvalue alone
             emin = min_eig(G, m0, B, ev0, gains, srt, y)
         if not skip and emin > 1e3 * (RANK_RTOL * tr + 1e-300):  # full rank, with a margin over complement's rank test
             chol = True
