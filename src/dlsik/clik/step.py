@@ -165,7 +165,12 @@ class Clik:
                                 collision=pack_collision(robot, self._collision))
             sv = self._sv
             if not sv.customs and sv.collision is None:  # the per-cycle path (_servo_fast)
-                self._fast = FastServo(self._F, self._jtype, ws, sv.ci, sv.cfg, sv.st, sv.out)
+                fast = FastServo(self._F, self._jtype, ws, sv.ci, sv.cfg, sv.st, sv.out)
+                # the controller's arrays become views of the packed state the compiled call reads
+                self._F, self._jtype, self._ws, sv.ci, sv.cfg, sv.st, sv.out = fast.views
+                self._J = self._ws[K.WS_J : K.WS_J + 6 * n].reshape(6, n)
+                self._v = self._ws[K.WS_J + 6 * n :]
+                self._fast = fast
                 self._raw_view = sv.out[: 3 * n + 10 + 3 * sv.L]
         self._lock = _thread.allocate_lock()
 
@@ -306,7 +311,10 @@ class Clik:
             sv.write_customs(q)
         if sv.collision is not None:
             sv.sync_scene()
-        status = servo_step(self._F, self._jtype, q, pose_des, twist_des, self._ws, sv.ci, sv.cfg, sv.st, sv.out)
+        if self._fast is not None:  # the per-cycle path's compiled step (the arguments are C-contiguous float64)
+            status = self._fast.call(q, pose_des, twist_des)
+        else:
+            status = servo_step(self._F, self._jtype, q, pose_des, twist_des, self._ws, sv.ci, sv.cfg, sv.st, sv.out)
         if status:
             self._raise(status, q, pose_des, twist_des)
         n = sv.n
