@@ -147,7 +147,7 @@ def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray
     level would push past a bound is held (left out of that level's and the lower levels' free
     set) and the level's contribution is scaled to stay within the bounds. Returns 0, or the
     first level whose solve is not finite (finite input that overflows: |J_i|, v_i too large).
-    ``short`` (a main task of more than 6 rows, :mod:`dlsik.clik._tree_fast`): the main task's
+    ``short`` (the shortcut of :mod:`dlsik.clik._tree_fast`): the main task's
     null space by QR where its full rank is proved (Q0 may then hold an earlier cycle's vectors: the
     shortcut computes none)."""
     w = lower_blocks(st, n, L, M, m0)

@@ -1,8 +1,9 @@
 """Compiled shortcuts of the servo step for a main task of more than 6 rows (a tree's stacked
 frame tasks, m0 = 6 k; docs/trees.md, "One compiled call per cycle").
 
-A chain's step (m0 = 6) never takes them: its results stay as they were, bit for bit. For
-m0 > 6 the m0 x m0 eigen-decomposition of each SNS iteration is the step's largest cost; with
+A chain's step (m0 = 6) takes them too (its Gram matrix by the ordered sums of
+:func:`dlsik.clik._sns.gram_rows`). The m0 x m0 eigen-decomposition of each SNS iteration is the
+step's largest cost; with
 an isotropic damping (every direction damped by the same lam^2) and a Gram matrix of full rank
 the solve does not need the eigenvectors, only the smallest eigenvalue (for the schedule):
 
