@@ -310,15 +310,22 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
         Q0 = iteration_q(st, it, n, L, M, m0)
         chol = False
         skip = False
-        if sh and it > 0 and nf >= m0 and m_act == m0 and chol_factor(G, 0.0, m0, B):
-            lb = 1.0 / chol_inv_frob2(B, m0, y)  # lambda_min >= lb
-            skip = lb > 1e3 * (RANK_RTOL * tr + 1e-300) and math.sqrt(lb) >= s_free
+        # no smallest eigenvalue either when it is proved below the full-rank margin: G not positive
+        # definite to rounding, or lambda_min <= m0 lb (trace(G^-1) <= m0 / lambda_min)
+        hopeless = False
+        if sh and it > 0 and nf >= m0 and m_act == m0:
+            if chol_factor(G, 0.0, m0, B):
+                lb = 1.0 / chol_inv_frob2(B, m0, y)  # lambda_min >= lb
+                skip = lb > 1e3 * (RANK_RTOL * tr + 1e-300) and math.sqrt(lb) >= s_free
+                hopeless = m0 * lb <= 1e3 * (RANK_RTOL * tr + 1e-300)
+            else:
+                hopeless = True
         if skip:  # full rank, sigma >= s_free: lam^2 is the schedule's far value; no eigenvalues
             lam2 = lam2_free
             chol = lam2 == 0.0 or chol_factor(G, lam2, m0, B)
             skip = chol
         emin = -1.0
-        if not skip and sh and nf >= m0 and m_act == m0:  # the smallest eigenvalue alone
+        if not skip and sh and not hopeless and nf >= m0 and m_act == m0:  # the smallest eigenvalue alone
             emin = min_eig(G, m0, B, ev0, gains, srt, y)
         if not skip and emin > 1e3 * (RANK_RTOL * tr + 1e-300):  # full rank, with a margin over complement's rank test
             chol = True
