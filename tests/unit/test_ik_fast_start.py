@@ -122,14 +122,21 @@ def test_the_damped_step_is_the_levenberg_marquardt_step_in_either_space(n: int,
     np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-12)
 
 
+_RUN: list[Any] = []
+
+
 def _step(J: Any, e: Any, we: Any, lam: float, *scratch: Any) -> Any:
-    import numba as nb
+    """The kernels' row selection and damped step, in one compiled function made once for every
+    case of the test (the cases share its argument types: one compilation, not one per case)."""
+    if not _RUN:
+        import numba as nb
 
-    @nb.njit
-    def run(J, e, we, lam, rows, wr, Jr, er, A, g, y):  # type: ignore[no-untyped-def]
-        m = K._active_rows(we, rows, wr)
-        K._keep_rows(J, e, rows, m, Jr, er)
-        K._lm_step(Jr, er, wr, m, lam, A, g, y)
-        return g
+        @nb.njit
+        def run(J, e, we, lam, rows, wr, Jr, er, A, g, y):  # type: ignore[no-untyped-def]
+            m = K._active_rows(we, rows, wr)
+            K._keep_rows(J, e, rows, m, Jr, er)
+            K._lm_step(Jr, er, wr, m, lam, A, g, y)
+            return g
 
-    return run(J, e, we, lam, *scratch)
+        _RUN.append(run)
+    return _RUN[0](J, e, we, lam, *scratch)
