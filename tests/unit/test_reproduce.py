@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from quick_reproduction import quick_reproduction
 from report_checks import overstatements, report_problems
 
 import dlsik
@@ -27,11 +28,8 @@ def _run(*args: str) -> object:
 
 @pytest.fixture(scope="module")
 def out(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    folder = tmp_path_factory.mktemp("reproduce") / "results"
-    result = _run("--out", str(folder))
-    assert result.exit_code == 0, result.output + repr(result.exception)
-    assert "wrote" in result.output
-    return folder
+    """The session's quick run (shared with tests/unit/test_reproduce_full.py)."""
+    return quick_reproduction(tmp_path_factory)
 
 
 @pytest.fixture(scope="module")
