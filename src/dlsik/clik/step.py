@@ -116,7 +116,7 @@ class Clik:
 
     __slots__ = ("_robot", "_inverse", "_kp", "_ko", "_dt", "_F", "_jtype", "_ws", "_J", "_v", "_qshape",
                  "_solve", "_orientation_error", "_sv", "_lock", "_limits", "_tasks", "_collision", "_frames",
-                 "_fast", "_raw_view")
+                 "_fast", "_raw_view", "_cfast")
 
     def __init__(
         self, robot: Any, inverse: Inverse | None = None, gain: Any = (100.0, 100.0), dt: float = 1e-3,
@@ -143,6 +143,7 @@ class Clik:
         self._tasks = check_tasks(tasks, robot)
         self._frames = None
         self._fast = None
+        self._cfast = None
         if is_tree_step(robot, self._tasks, priority):
             self._frames = TreeFrames(self, priority, collision)
             self._lock = _thread.allocate_lock()
@@ -164,8 +165,12 @@ class Clik:
             self._servo = Servo(robot, self._inverse, self._limits, self._tasks, self._dt,
                                 collision=pack_collision(robot, self._collision))
             sv = self._sv
-            if not sv.customs and sv.collision is None:  # the per-cycle path (_servo_fast)
-                self._fast = FastServo(self._F, self._jtype, ws, sv.ci, sv.cfg, sv.st, sv.out)
+            if not sv.customs:  # the per-cycle path (_servo_fast; with collision, after the checks: _servo_step)
+                fast = FastServo(self._F, self._jtype, ws, sv.ci, sv.cfg, sv.st, sv.out)
+                if sv.collision is None:
+                    self._fast = fast
+                else:
+                    self._cfast = fast
                 self._raw_view = sv.out[: 3 * n + 10 + 3 * sv.L]
         self._lock = _thread.allocate_lock()
 
@@ -178,6 +183,7 @@ class Clik:
     def _servo(self, sv: Any) -> None:  # new arrays: the per-cycle path, made for the old ones, is dropped
         self._sv = sv
         self._fast = None
+        self._cfast = None
 
     @property
     def robot(self) -> Any:
@@ -301,7 +307,26 @@ class Clik:
         return step
 
     def _servo_step(self, q: FloatArray, pose_des: FloatArray, twist_des: FloatArray) -> ClikStep:
-        sv = self._servo
+        sv = self._sv
+        fast = self._cfast
+        if fast is not None:  # collision, no Custom task: the compiled step without dispatch, the fields from raw
+            sv.sync_scene()
+            status = fast.call(q, pose_des, twist_des)
+            if status == LAYOUT:  # (checked arrays: only before the first call resolved the entry point)
+                status = servo_step(self._F, self._jtype, q, pose_des, twist_des, self._ws, sv.ci, sv.cfg, sv.st,
+                                    sv.out)
+            if status:
+                self._raise(status, q, pose_des, twist_des)
+            raw = self._raw_view.copy()
+            step = _new(ClikStep)
+            d = step.__dict__
+            d["dq"] = raw[: sv.n]
+            d["raw"] = raw
+            out = sv.out
+            d["min_distance"] = float(out[sv.dmin_at])
+            if out[sv.held_at]:  # named when read (ClikStep.active_pairs)
+                d["held"] = sv.held()
+            return step
         if sv.customs:
             sv.write_customs(q)
         if sv.collision is not None:
