@@ -406,8 +406,9 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
         # else the best iteration's own vectors are exact for its matrix (a warm start that is done)
         cur = tr if best_it == iters - 1 and not weighted else -1.0
         Qb = iteration_q(st, max(best_it, 0), n, L, M, m0)
-        if na_best > 0:
-            cur = -1.0
+        if na_best > 0:  # A = J P, not J D: the lower levels' null space is recomputed (_chain), warm-started
+            cur = -1.0  # from iteration 0's vectors (J D when no joint saturated), leaving the held solve's own
+            Qb = iteration_q(st, 0, n, L, M, m0)  # for the next cycle's warm start
         for j in range(n):
             rb.dqs[j] = dq[j]
         llo, lhi = lo, hi
