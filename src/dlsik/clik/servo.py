@@ -67,7 +67,7 @@ class Servo:
     """The arrays of one servo controller (one per :class:`dlsik.Clik`)."""
 
     __slots__ = ("n", "L", "R", "rows_at", "ci", "cfg", "st", "out", "customs", "_posture_rows", "collision",
-                 "dmin_at", "held_at", "m0", "ne", "_flags_at", "_pairs_at")
+                 "dmin_at", "held_at", "m0", "ne", "_flags_at", "_pairs_at", "tail", "_held_views")
 
     def __init__(self, robot: Any, inverse: Any, limits: JointLimits | None, tasks: tuple[Any, ...],
                  dt: float, *, rows: int = 0, collision: Any = None, plan: Any = None) -> None:
@@ -155,6 +155,11 @@ class Servo:
             S_, M_, P_ = (int(v) for v in collision.ci[:3])
             self._pairs_at = ci_n + 4 + 2 * S_ + M_ + 3 * P_
             self.sync_scene()
+        # the smallest distance and the count of rows held, read as one (tail.tolist()); every row's
+        # held flag (0 beyond the rows in use: the step clears all R) and its pair, copied by held()
+        self.tail = self.out[self.dmin_at : self.dmin_at + 2]
+        self._held_views = (self.out[self._flags_at : self._flags_at + rows],
+                            self.ci[self._pairs_at : self._pairs_at + rows])
 
     def reset(self) -> None:
         """Cold start: eigenvectors from I, previous dq = 0, postures with q_rest=None re-captured."""
@@ -196,10 +201,9 @@ class Servo:
 
     def held(self) -> tuple[Any, FloatArray, Any]:
         """What ``ClikStep.held`` keeps of the last cycle: the packed pairs, and copies of the
-        rows' held flags and of their pairs."""
-        k = int(self.ci[S.S_NRUSE])
-        f, p = self._flags_at, self._pairs_at
-        return self.collision, self.out[f : f + k].copy(), self.ci[p : p + k].copy()
+        held flags and the pairs of all R rows (a row not in use this cycle has flag 0)."""
+        flags, pairs = self._held_views  # all R rows: those not in use have flag 0
+        return self.collision, flags.copy(), pairs.copy()
 
     def active_groups(self) -> Any:
         """(G,) bool: the named pairs whose rows the last cycle held."""

@@ -322,9 +322,9 @@ class Clik:
             d = step.__dict__
             d["dq"] = raw[: sv.n]
             d["raw"] = raw
-            out = sv.out
-            d["min_distance"] = float(out[sv.dmin_at])
-            if out[sv.held_at]:  # named when read (ClikStep.active_pairs)
+            dmin, held = sv.tail.tolist()
+            d["min_distance"] = dmin
+            if held:  # named when read (ClikStep.active_pairs)
                 d["held"] = sv.held()
             return step
         if sv.customs:
