@@ -166,11 +166,10 @@ class Clik:
                                 collision=pack_collision(robot, self._collision))
             sv = self._sv
             if not sv.customs:  # the per-cycle path (_servo_fast; with collision, after the checks: _servo_step)
-                fast = FastServo(self._F, self._jtype, ws, sv.ci, sv.cfg, sv.st, sv.out)
                 if sv.collision is None:
-                    self._fast = fast
+                    self._fast = FastServo(self._F, self._jtype, ws, sv.ci, sv.cfg, sv.st, sv.out)
                 else:
-                    self._cfast = fast
+                    self._cfast = self._collision_first
                 self._raw_view = sv.out[: 3 * n + 10 + 3 * sv.L]
         self._lock = _thread.allocate_lock()
 
@@ -311,10 +310,7 @@ class Clik:
         fast = self._cfast
         if fast is not None:  # collision, no Custom task: the compiled step without dispatch, the fields from raw
             sv.sync_scene()
-            status = fast.call(q, pose_des, twist_des)
-            if status == LAYOUT:  # (checked arrays: only before the first call resolved the entry point)
-                status = servo_step(self._F, self._jtype, q, pose_des, twist_des, self._ws, sv.ci, sv.cfg, sv.st,
-                                    sv.out)
+            status = fast(q, pose_des, twist_des)
             if status:
                 self._raise(status, q, pose_des, twist_des)
             raw = self._raw_view.copy()
@@ -354,6 +350,21 @@ class Clik:
             if out[sv.held_at]:  # named when read (ClikStep.active_pairs)
                 d["held"] = sv.held()
         return step
+
+    def _collision_first(self, q: FloatArray, pose_des: FloatArray, twist_des: FloatArray) -> int:
+        """The first cycle with collision: through numba's dispatcher, then the compiled step's own
+        entry point for the arrays the checks pass (C-contiguous, writeable float64). Not the shim
+        of _servo_fast: the step compiled inside it ran the collision cycle ~3 us slower (Panda)."""
+        from dlsik.clik._servo_fast import _overload
+
+        sv = self._sv
+        state = (self._ws, sv.ci, sv.cfg, sv.st, sv.out)
+        F, jtype = self._F, self._jtype
+        status = int(servo_step(F, jtype, q, pose_des, twist_des, *state))
+        entry = _overload(servo_step, (F, jtype, q, pose_des, twist_des, *state))
+        ws, ci, cfg, st, out = state
+        self._cfast = lambda q, T, v: entry(F, jtype, q, T, v, ws, ci, cfg, st, out)
+        return status
 
     def _chain_targets(self, pose_des: Any, twist_des: Any) -> tuple[Any, Any]:
         """A chain's ``{tip: pose}``, ``{tip: twist}`` as the pose and the twist."""
