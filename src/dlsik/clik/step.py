@@ -116,7 +116,7 @@ class Clik:
 
     __slots__ = ("_robot", "_inverse", "_kp", "_ko", "_dt", "_F", "_jtype", "_ws", "_J", "_v", "_qshape",
                  "_solve", "_orientation_error", "_sv", "_lock", "_limits", "_tasks", "_collision", "_frames",
-                 "_fast", "_raw_view")
+                 "_fast", "_raw_view", "_cfast")
 
     def __init__(
         self, robot: Any, inverse: Inverse | None = None, gain: Any = (100.0, 100.0), dt: float = 1e-3,
@@ -143,6 +143,7 @@ class Clik:
         self._tasks = check_tasks(tasks, robot)
         self._frames = None
         self._fast = None
+        self._cfast = None
         if is_tree_step(robot, self._tasks, priority):
             self._frames = TreeFrames(self, priority, collision)
             self._lock = _thread.allocate_lock()
@@ -164,13 +165,16 @@ class Clik:
             self._servo = Servo(robot, self._inverse, self._limits, self._tasks, self._dt,
                                 collision=pack_collision(robot, self._collision))
             sv = self._sv
-            if not sv.customs and sv.collision is None:  # the per-cycle path (_servo_fast)
-                fast = FastServo(self._F, self._jtype, ws, sv.ci, sv.cfg, sv.st, sv.out)
-                # the controller's arrays become views of the packed state the compiled call reads
-                self._F, self._jtype, self._ws, sv.ci, sv.cfg, sv.st, sv.out = fast.views
-                self._J = self._ws[K.WS_J : K.WS_J + 6 * n].reshape(6, n)
-                self._v = self._ws[K.WS_J + 6 * n :]
-                self._fast = fast
+            if not sv.customs:  # the per-cycle path (_servo_fast; with collision, after the checks: _servo_step)
+                if sv.collision is None:
+                    fast = FastServo(self._F, self._jtype, ws, sv.ci, sv.cfg, sv.st, sv.out)
+                    # the controller's arrays become views of the packed state the compiled call reads
+                    self._F, self._jtype, self._ws, sv.ci, sv.cfg, sv.st, sv.out = fast.views
+                    self._J = self._ws[K.WS_J : K.WS_J + 6 * n].reshape(6, n)
+                    self._v = self._ws[K.WS_J + 6 * n :]
+                    self._fast = fast
+                else:
+                    self._cfast = self._collision_first
                 self._raw_view = sv.out[: 3 * n + 10 + 3 * sv.L]
         self._lock = _thread.allocate_lock()
 
@@ -183,6 +187,7 @@ class Clik:
     def _servo(self, sv: Any) -> None:  # new arrays: the per-cycle path, made for the old ones, is dropped
         self._sv = sv
         self._fast = None
+        self._cfast = None
 
     @property
     def robot(self) -> Any:
@@ -306,7 +311,23 @@ class Clik:
         return step
 
     def _servo_step(self, q: FloatArray, pose_des: FloatArray, twist_des: FloatArray) -> ClikStep:
-        sv = self._servo
+        sv = self._sv
+        fast = self._cfast
+        if fast is not None:  # collision, no Custom task: the compiled step without dispatch, the fields from raw
+            sv.sync_scene()
+            status = fast(q, pose_des, twist_des)
+            if status:
+                self._raise(status, q, pose_des, twist_des)
+            raw = self._raw_view.copy()
+            step = _new(ClikStep)
+            d = step.__dict__
+            d["dq"] = raw[: sv.n]
+            d["raw"] = raw
+            dmin, held = sv.tail.tolist()
+            d["min_distance"] = dmin
+            if held:  # named when read (ClikStep.active_pairs)
+                d["held"] = sv.held()
+            return step
         if sv.customs:
             sv.write_customs(q)
         if sv.collision is not None:
@@ -337,6 +358,21 @@ class Clik:
             if out[sv.held_at]:  # named when read (ClikStep.active_pairs)
                 d["held"] = sv.held()
         return step
+
+    def _collision_first(self, q: FloatArray, pose_des: FloatArray, twist_des: FloatArray) -> int:
+        """The first cycle with collision: through numba's dispatcher, then the compiled step's own
+        entry point for the arrays the checks pass (C-contiguous, writeable float64). Not the shim
+        of _servo_fast: the step compiled inside it ran the collision cycle ~3 us slower (Panda)."""
+        from dlsik.clik._servo_fast import _overload
+
+        sv = self._sv
+        state = (self._ws, sv.ci, sv.cfg, sv.st, sv.out)
+        F, jtype = self._F, self._jtype
+        status = int(servo_step(F, jtype, q, pose_des, twist_des, *state))
+        entry = _overload(servo_step, (F, jtype, q, pose_des, twist_des, *state))
+        ws, ci, cfg, st, out = state
+        self._cfast = lambda q, T, v: entry(F, jtype, q, T, v, ws, ci, cfg, st, out)
+        return status
 
     def _chain_targets(self, pose_des: Any, twist_des: Any) -> tuple[Any, Any]:
         """A chain's ``{tip: pose}``, ``{tip: twist}`` as the pose and the twist."""
