@@ -142,14 +142,15 @@ def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray
                  ci: IntArray, cfg: FloatArray, st: FloatArray, L: int, M: int, n: int, A: FloatArray,
                  G: FloatArray, B: FloatArray, Q0: FloatArray, ev0: FloatArray, grad: FloatArray, dz: FloatArray,
                  dzb: FloatArray, lam2s: FloatArray, scales: FloatArray, sigmas: FloatArray, cur: float,
-                 m0: int, short: bool = False) -> int:
+                 m0: int, short: bool = False, proved: bool = False) -> int:
     """Levels 1..L-1, each in the null space of those above (Chiaverini 1997, damped). A joint a
     level would push past a bound is held (left out of that level's and the lower levels' free
     set) and the level's contribution is scaled to stay within the bounds. Returns 0, or the
     first level whose solve is not finite (finite input that overflows: |J_i|, v_i too large).
     ``short`` (a main task of more than 6 rows, :mod:`dlsik.clik._tree_fast`): the main task's
     null space by QR where its full rank is proved (Q0 may then hold an earlier cycle's vectors: the
-    shortcut computes none)."""
+    shortcut computes none). ``proved``: the main level's last SNS iteration (A's) proved its full
+    rank (:func:`dlsik.clik._tree_fast.qr_null` does not prove it again)."""
     w = lower_blocks(st, n, L, M, m0)
     Z = w.Z
     Z2 = w.Z2
@@ -166,7 +167,7 @@ def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray
     srt = w.srt
     res = w.res
     if cur >= 0.0:
-        r = qr_null(A, free, m0, n, W, Z, t, srt, g, y) if short else -1
+        r = qr_null(A, free, m0, n, W, Z, t, srt, g, y, proved) if short else -1
         if r < 0:
             if short:  # Q0 may hold an earlier cycle's vectors (the shortcut computes none): exact ones
                 jacobi_eig(G, Q0, ev0, B, m0, True)

@@ -295,6 +295,7 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
     # the smallest singular value from which the schedule's lam^2 no longer depends on it
     s_free = p0 if kind == SIGMA_BAND else (vn / p0 if kind == VELOCITY_BOUND else 0.0)
     lam2_free = schedule_lam2(kind, p0, p1, math.inf, vn, 0.0)
+    proved = False  # the last iteration proved A A^T of full rank (a margin of 1e3 over the rank test)
     for it in range(n + 1):
         iters = it + 1
         nf = masked_weighted(J, free, cfg, woff, n, True, A, m0) if weighted else masked(J, free, m0, n, A)
@@ -324,6 +325,7 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
             chol = emin > cut or lam2 > cut
             if chol and it == 0:  # (no SingularityAvoidance gradient with the shortcut)
                 info[O_SIGMA] = sigma
+        proved = skip or emin > 1e3 * (RANK_RTOL * tr + 1e-300)
         if not skip and not chol:  # the eigenvectors decide: exact ones
             jacobi_eig(G, Q0, ev0, B, m0, flags[it] != 0)
             flags[it] = 1
@@ -417,7 +419,7 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
             llo, lhi = b, c
             _lower_box(dq, lo, hi, cfg, n, llo, lhi)
         bad = lower_levels(q, J, dq, freeb, llo, lhi, ci, cfg, st, L, M, n, A, G, B, Qb, ev0, sb.grad, sb.dz,
-                           sb.dzb, res.lam2, res.scale, res.sigma, cur, m0, short)
+                           sb.dzb, res.lam2, res.scale, res.sigma, cur, m0, short, short and proved)
         if bad > 0:
             return RANGE_LEVEL + bad - 1
         if nr > 0:  # the lower levels' share, scaled so that no row is passed (the main task keeps)

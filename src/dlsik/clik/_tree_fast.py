@@ -38,8 +38,8 @@ import numba as nb
 from dlsik._typing import FloatArray
 from dlsik.clik._sns import RANK_RTOL
 
-__all__ = ["FAST", "MIN_EIG_STEPS", "chol_apply", "chol_factor", "chol_inv_frob2", "gram_fast", "min_eig", "qr_null",
-           "tridiagonal"]
+__all__ = ["FAST", "MIN_EIG_STEPS", "chol_apply", "chol_factor", "chol_inv_frob2", "gram_fast",
+           "min_eig", "qr_null", "tridiagonal"]
 
 # reassociation and contraction only (the dot products vectorise); NaN and infinity keep their
 # meaning (the step tests finiteness)
@@ -106,13 +106,15 @@ def chol_apply(A: FloatArray, Lf: FloatArray, r: FloatArray, m: int, n: int, y: 
 
 @nb.njit(cache=True, error_model="numpy")
 def qr_null(A: FloatArray, free: FloatArray, m: int, n: int, X: FloatArray, Z: FloatArray, beta: FloatArray,
-            idx: FloatArray, d: FloatArray, x: FloatArray) -> int:
+            idx: FloatArray, d: FloatArray, x: FloatArray, proved: bool = False) -> int:
     """Orthonormal basis Z (n, r) of {x : A x = 0, x_j = 0 for joints not free}, r = nf - m, from
     the Householder QR of the free columns of A^T (nf, m): A^T = Q R, Z = Q[:, m:] on the free
     joints. Returns r, or -1 when A A^T (m x m, A's non-free columns zero) is not proved of full
     rank: lambda_min >= 1 / trace((A A^T)^-1) = 1 / |R^-1|_F^2 must exceed RANK_RTOL trace(A A^T)
     (the rank test of :func:`dlsik.clik._null.complement`). Scratch: X (m, n) the columns of A^T
-    as rows (then the reflectors), beta, idx, d, x (n,).
+    as rows (then the reflectors), beta, idx, d, x (n,). ``proved``: the caller has proved that
+    full rank already (the servo step's SNS iteration of this A, with a margin of 1e3 over the
+    test: :func:`chol_inv_frob2`'s bound or :func:`min_eig`): the bound is not formed again.
     """
     nf = 0
     tr = 0.0
@@ -149,7 +151,7 @@ def qr_null(A: FloatArray, free: FloatArray, m: int, n: int, X: FloatArray, Z: F
     # |R^-1|_F^2 column by column (R[i, j] = X[j, i] above the diagonal, d[i] on it)
     tiny = RANK_RTOL * tr + 1e-300
     inv2 = 0.0
-    for j in range(m):
+    for j in range(0 if proved else m):
         for i in range(j, -1, -1):  # R x = e_j
             acc = 1.0 if i == j else 0.0
             for k in range(i + 1, j + 1):
@@ -179,15 +181,25 @@ def qr_null(A: FloatArray, free: FloatArray, m: int, n: int, X: FloatArray, Z: F
 @nb.njit(cache=True, error_model="numpy")
 def chol_inv_frob2(Lf: FloatArray, m: int, x: FloatArray) -> float:
     """|Lf^-1|_F^2 = trace((Lf Lf^T)^-1): 1 / it bounds the smallest eigenvalue of Lf Lf^T from
-    below (lambda_min >= 1 / sum_i 1 / lambda_i). x (m,) is scratch."""
+    below (lambda_min >= 1 / sum_i 1 / lambda_i). x (m,) is scratch (the reciprocals of the
+    diagonal); the strictly upper triangle of Lf (which a lower factor leaves unused) receives
+    X = Lf^-1 below its diagonal, transposed (X[i, j] at Lf[j, i]).
+
+    X row by row, X[i, j] = -(sum_{j <= k < i} Lf[i, k] X[k, j]) / Lf[i, i] for j < i and
+    X[i, i] = 1 / Lf[i, i]: one division per row, and the sums of one row independent of each
+    other (they run side by side), each reading rows of Lf."""
     tot = 0.0
-    for j in range(m):  # Lf x = e_j
-        for i in range(j, m):
-            acc = 1.0 if i == j else 0.0
-            for k in range(j, i):
-                acc -= Lf[i, k] * x[k]
-            x[i] = acc / Lf[i, i]
-            tot += x[i] * x[i]
+    for i in range(m):
+        inv = 1.0 / Lf[i, i]
+        x[i] = inv
+        tot += inv * inv
+        for j in range(i):
+            acc = Lf[i, j] * x[j]
+            for k in range(j + 1, i):
+                acc += Lf[i, k] * Lf[j, k]
+            v = -acc * inv
+            Lf[j, i] = v
+            tot += v * v
     return tot
 
 

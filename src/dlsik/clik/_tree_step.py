@@ -21,7 +21,6 @@ from dlsik.clik._kernel import BAD_POSE, BAD_Q, BAD_RANGE, BAD_TWIST, NOT_RIGID,
 from dlsik.clik._servo import tree_entry
 from dlsik.clik.result import ClikStep
 from dlsik.errors import ConcurrentUseError, InputError, NonFiniteError, RangeError
-from dlsik.inverse import DlsStep
 from dlsik.validation import check_array
 
 __all__ = ["TreeFrames", "is_tree_step"]
@@ -46,7 +45,7 @@ class TreeFrames:
     """The frame slots, target buffers and kernel state of one tree Clik."""
 
     __slots__ = ("clik", "plan", "P", "jtype", "ws", "T", "V", "index", "k", "capture", "_pending", "direct", "qshape", "tips_shape",
-                 "twists_shape", "_args", "_cut", "_sv", "_call", "_raw")
+                 "twists_shape", "_args", "_n", "_slots", "_sv", "_call", "_raw")
 
     def __init__(self, clik: Any, priority: Any, collision: Any) -> None:
         from dlsik.clik.servo import Servo
@@ -94,8 +93,8 @@ class TreeFrames:
                                  collision=pack_collision(tree, collision))
         self._sv = sv
         self._args = (sv.ci, sv.cfg, sv.st, sv.out)
-        # the raw result's length and where its parts are: dq (n), e (ne), info, per-level blocks
-        self._cut = (n, n + sv.ne, n + sv.ne + 1, n + sv.ne + 4)
+        # the raw result (dq (n), e (ne = 6 K), info, per-level blocks: ClikStep reads its parts)
+        self._n, self._slots = n, plan.slots
         self._raw = sv.out[: 3 * n + sv.ne + 4 + 3 * sv.L]  # a view: each step copies it
         self._call: Any = None  # the compiled step without numba's dispatch, found at the first step
         clik._collision = collision
@@ -170,13 +169,12 @@ class TreeFrames:
                 self._raise(status, q, T, V)
         finally:
             lock.release()
-        n, e_end, sig, lam = self._cut
         raw = self._raw.copy()
-        dq = raw[:n]
-        res = _new(DlsStep)
-        res.__dict__.update(dq=dq, lam2=raw[lam], sigma_est=raw[sig : sig + 1])
         step = _new(ClikStep)
-        step.__dict__.update(dq=dq, error=raw[n:e_end], solve=res, raw=raw, frames=self.plan.slots)
+        d = step.__dict__  # error and solve: views of raw made on first read (ClikStep.__getattr__)
+        d["dq"] = raw[: self._n]
+        d["raw"] = raw
+        d["frames"] = self._slots
         if sv.collision is not None:
             _collision_fields(sv, step.__dict__)
         return step

@@ -30,15 +30,16 @@ def decode_raw(raw: FloatArray, n: int, ne: int = 6) -> dict[str, Any]:
 _LAZY = frozenset(("error", "solve"))
 
 
-def chain_servo_fields(raw: FloatArray, dq: FloatArray) -> dict[str, Any]:
-    """``error`` (6,) and ``solve`` (a ``DlsStep`` of the main level: dq, lam2, sigma_min_est)
-    of a chain's servo step, as views of its raw row (layout: :func:`decode_raw`, ne = 6)."""
+def chain_servo_fields(raw: FloatArray, dq: FloatArray, ne: int = 6) -> dict[str, Any]:
+    """``error`` (ne,) and ``solve`` (a ``DlsStep`` of the main level: dq, lam2, sigma_min_est)
+    of a servo step, as views of its raw row (layout: :func:`decode_raw`; ne = 6 for a chain,
+    6 K for a tree's K frame tasks)."""
     from dlsik.inverse import DlsStep
 
     n = dq.shape[0]
     res = object.__new__(DlsStep)
-    res.__dict__.update(dq=dq, lam2=raw[n + 10], sigma_est=raw[n + 7 : n + 8])
-    return {"error": raw[n : n + 6], "solve": res}
+    res.__dict__.update(dq=dq, lam2=raw[n + ne + 4], sigma_est=raw[n + ne + 1 : n + ne + 2])
+    return {"error": raw[n : n + ne], "solve": res}
 
 
 @dataclass(frozen=True)
@@ -72,11 +73,11 @@ class ClikStep:
     frames: tuple[str, ...] = ()
 
     def __getattr__(self, name: str) -> Any:
-        """``error`` and ``solve`` of a chain's servo step, made from ``raw`` on first read (the
-        per-cycle path stores ``dq`` and ``raw`` only: :func:`chain_servo_fields`)."""
+        """``error`` and ``solve`` of a servo step, made from ``raw`` on first read (the per-cycle
+        paths store ``dq``, ``raw`` and a tree's ``frames`` only: :func:`chain_servo_fields`)."""
         d = self.__dict__
         if name in _LAZY and d.get("raw") is not None and "dq" in d:
-            d.update(chain_servo_fields(d["raw"], d["dq"]))
+            d.update(chain_servo_fields(d["raw"], d["dq"], 6 * len(d.get("frames", ())) or 6))
             return d[name]
         raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
