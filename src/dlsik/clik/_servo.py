@@ -33,7 +33,7 @@ from dlsik.clik._tree_collide import tree_collision_rows
 from dlsik.clik._sns import RANK_RTOL
 from dlsik.clik._rows import clear_rows, escape_step, project_rows, row_scale, row_value, rows_dz_scale
 from dlsik.clik._sns import apply_inverse, gram_rows, jacobi_eig, kth_largest, level_gains
-from dlsik.clik._tree_fast import chol_apply, chol_factor, chol_inv_frob2, gram_fast, min_eig
+from dlsik.clik._tree_fast import chol_apply, chol_apply2, chol_factor, chol_inv_frob2, gram_fast, min_eig
 from dlsik.clik._levels import SINGULARITY
 from dlsik.clik._layout import R_KIND, int_row
 from dlsik.damping import MANIPULABILITY, SIGMA_BAND, VELOCITY_BOUND, schedule_lam2
@@ -343,23 +343,28 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
                 lam2 = level_gains(ev0, m0, tr, sigma, kind, p0, p1, vn, filt, beta2, gains)
         for i in range(m0):  # the (weighted) twist W v
             r[i] = v[i] * cfg[woff + i] if weighted else v[i]
-        if chol:
+        both = chol and it > 0  # (never weighted) both solves with the one factor, side by side
+        if both:
+            for i in range(m0):
+                acc = 0.0
+                for j in range(n):
+                    acc += J[i, j] * base[j]
+                sb.u[i] = acc
+            chol_apply2(A, B, r, sb.u, m0, n, y, srt, a, c)
+        elif chol:
             chol_apply(A, B, r, m0, n, y, a)
         else:
             apply_inverse(A, Q0, gains, r, m0, n, y, a)
         if it == 0:
             for j in range(n):
                 b[j] = 0.0
-        else:  # b = dq_S - (J W)# J dq_S: the saturated joints' and held rows' share, compensated
+        elif not both:  # b = dq_S - (J W)# J dq_S: the saturated joints' and held rows' share, compensated
             for i in range(m0):
                 acc = 0.0
                 for j in range(n):
                     acc += J[i, j] * base[j]
                 r[i] = acc * cfg[woff + i] if weighted else acc
-            if chol:
-                chol_apply(A, B, r, m0, n, y, c)
-            else:
-                apply_inverse(A, Q0, gains, r, m0, n, y, c)
+            apply_inverse(A, Q0, gains, r, m0, n, y, c)
         if weighted:  # dq = Wq^+ dq_t
             for j in range(n):
                 a[j] *= cfg[woff + m0 + j]

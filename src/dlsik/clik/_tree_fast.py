@@ -38,7 +38,7 @@ import numba as nb
 from dlsik._typing import FloatArray
 from dlsik.clik._sns import RANK_RTOL
 
-__all__ = ["FAST", "MIN_EIG_STEPS", "chol_apply", "chol_factor", "chol_inv_frob2", "gram_fast",
+__all__ = ["FAST", "MIN_EIG_STEPS", "chol_apply", "chol_apply2", "chol_factor", "chol_inv_frob2", "gram_fast",
            "min_eig", "qr_null", "tridiagonal"]
 
 # reassociation and contraction only (the dot products vectorise); NaN and infinity keep their
@@ -102,6 +102,45 @@ def chol_apply(A: FloatArray, Lf: FloatArray, r: FloatArray, m: int, n: int, y: 
         yi = y[i]
         for j in range(n):
             out[j] += A[i, j] * yi
+
+
+@nb.njit(cache=True, error_model="numpy")
+def chol_apply2(A: FloatArray, Lf: FloatArray, r: FloatArray, s: FloatArray, m: int, n: int, y: FloatArray,
+                z: FloatArray, out: FloatArray, out2: FloatArray) -> None:
+    """:func:`chol_apply` of two right-hand sides with one factor: out (n,) = A^T (Lf Lf^T)^-1 r
+    and out2 (n,) = A^T (Lf Lf^T)^-1 s, each bit for bit as :func:`chol_apply` alone (the same
+    operations in the same order), the two triangular solves' chains side by side. y, z (m,)
+    are scratch."""
+    for i in range(m):  # Lf y = r, Lf z = s
+        acc = r[i]
+        acc2 = s[i]
+        for k in range(i):
+            lik = Lf[i, k]
+            acc -= lik * y[k]
+            acc2 -= lik * z[k]
+        d = Lf[i, i]
+        y[i] = acc / d
+        z[i] = acc2 / d
+    for i in range(m - 1, -1, -1):  # Lf^T y = y, Lf^T z = z
+        acc = y[i]
+        acc2 = z[i]
+        for k in range(i + 1, m):
+            lki = Lf[k, i]
+            acc -= lki * y[k]
+            acc2 -= lki * z[k]
+        d = Lf[i, i]
+        y[i] = acc / d
+        z[i] = acc2 / d
+    for j in range(n):
+        out[j] = 0.0
+        out2[j] = 0.0
+    for i in range(m):
+        yi = y[i]
+        zi = z[i]
+        for j in range(n):
+            aij = A[i, j]
+            out[j] += aij * yi
+            out2[j] += aij * zi
 
 
 @nb.njit(cache=True, error_model="numpy")
