@@ -33,7 +33,7 @@ from dlsik.clik._tree_collide import tree_collision_rows
 from dlsik.clik._sns import RANK_RTOL
 from dlsik.clik._rows import clear_rows, escape_step, project_rows, row_scale, row_value, rows_dz_scale
 from dlsik.clik._sns import apply_inverse, gram_rows, jacobi_eig, kth_largest, level_gains
-from dlsik.clik._tree_fast import chol_apply, chol_factor, chol_inv_frob2, gram_fast, min_eig
+from dlsik.clik._tree_fast import chol_apply, chol_apply2, chol_factor, chol_inv_frob2, gram_fast, min_eig
 from dlsik.clik._levels import SINGULARITY
 from dlsik.clik._layout import R_KIND, int_row
 from dlsik.damping import MANIPULABILITY, SIGMA_BAND, VELOCITY_BOUND, schedule_lam2
@@ -296,6 +296,7 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
     # the smallest singular value from which the schedule's lam^2 no longer depends on it
     s_free = p0 if kind == SIGMA_BAND else (vn / p0 if kind == VELOCITY_BOUND else 0.0)
     lam2_free = schedule_lam2(kind, p0, p1, math.inf, vn, 0.0)
+    proved = False  # the last iteration proved A A^T of full rank (a margin of 1e3 over the rank test)
     for it in range(n + 1):
         iters = it + 1
         nf = masked_weighted(J, free, cfg, woff, n, True, A, m0) if weighted else masked(J, free, m0, n, A)
@@ -335,6 +336,7 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
             chol = emin > cut or lam2 > cut
             if chol and it == 0:  # (no SingularityAvoidance gradient with the shortcut)
                 info[O_SIGMA] = sigma
+        proved = skip or emin > 1e3 * (RANK_RTOL * tr + 1e-300)
         if not skip and not chol:  # the eigenvectors decide: exact ones
             jacobi_eig(G, Q0, ev0, B, m0, flags[it] != 0)
             flags[it] = 1
@@ -352,23 +354,28 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
                 lam2 = level_gains(ev0, m0, tr, sigma, kind, p0, p1, vn, filt, beta2, gains)
         for i in range(m0):  # the (weighted) twist W v
             r[i] = v[i] * cfg[woff + i] if weighted else v[i]
-        if chol:
+        both = chol and it > 0  # (never weighted) both solves with the one factor, side by side
+        if both:
+            for i in range(m0):
+                acc = 0.0
+                for j in range(n):
+                    acc += J[i, j] * base[j]
+                sb.u[i] = acc
+            chol_apply2(A, B, r, sb.u, m0, n, y, srt, a, c)
+        elif chol:
             chol_apply(A, B, r, m0, n, y, a)
         else:
             apply_inverse(A, Q0, gains, r, m0, n, y, a)
         if it == 0:
             for j in range(n):
                 b[j] = 0.0
-        else:  # b = dq_S - (J W)# J dq_S: the saturated joints' and held rows' share, compensated
+        elif not both:  # b = dq_S - (J W)# J dq_S: the saturated joints' and held rows' share, compensated
             for i in range(m0):
                 acc = 0.0
                 for j in range(n):
                     acc += J[i, j] * base[j]
                 r[i] = acc * cfg[woff + i] if weighted else acc
-            if chol:
-                chol_apply(A, B, r, m0, n, y, c)
-            else:
-                apply_inverse(A, Q0, gains, r, m0, n, y, c)
+            apply_inverse(A, Q0, gains, r, m0, n, y, c)
         if weighted:  # dq = Wq^+ dq_t
             for j in range(n):
                 a[j] *= cfg[woff + m0 + j]
@@ -429,7 +436,7 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
             llo, lhi = b, c
             _lower_box(dq, lo, hi, cfg, n, llo, lhi)
         bad = lower_levels(q, J, dq, freeb, llo, lhi, ci, cfg, st, L, M, n, A, G, B, Qb, ev0, sb.grad, sb.dz,
-                           sb.dzb, res.lam2, res.scale, res.sigma, cur, m0, short)
+                           sb.dzb, res.lam2, res.scale, res.sigma, cur, m0, short, short and proved)
         if bad > 0:
             return RANGE_LEVEL + bad - 1
         if nr > 0:  # the lower levels' share, scaled so that no row is passed (the main task keeps)
