@@ -311,16 +311,20 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
         Q0 = iteration_q(st, it, n, L, M, m0)
         chol = False
         skip = False
-        # no smallest eigenvalue either when it is proved below the full-rank margin: G not positive
-        # definite to rounding, or lambda_min <= m0 lb (trace(G^-1) <= m0 / lambda_min)
+        # no smallest eigenvalue either when it is proved below the full-rank margin (G not positive
+        # definite to rounding, or lambda_min <= m0 lb as trace(G^-1) <= m0 / lambda_min) and no damping
+        # of the schedule can exceed that margin (its largest, at sigma = 0): the eigen path decides then.
+        # With a larger damping the smallest eigenvalue may still take the Cholesky solve below.
         hopeless = False
         if sh and it > 0 and nf >= m0 and m_act == m0:
+            margin = 1e3 * (RANK_RTOL * tr + 1e-300)
+            undamped = schedule_lam2(kind, p0, p1, 0.0, vn, 0.0) <= margin
             if chol_factor(G, 0.0, m0, B):
                 lb = 1.0 / chol_inv_frob2(B, m0, y)  # lambda_min >= lb
-                skip = lb > 1e3 * (RANK_RTOL * tr + 1e-300) and math.sqrt(lb) >= s_free
-                hopeless = m0 * lb <= 1e3 * (RANK_RTOL * tr + 1e-300)
+                skip = lb > margin and math.sqrt(lb) >= s_free
+                hopeless = m0 * lb <= margin and undamped
             else:
-                hopeless = True
+                hopeless = undamped
         if skip:  # full rank, sigma >= s_free: lam^2 is the schedule's far value; no eigenvalues
             lam2 = lam2_free
             chol = lam2 == 0.0 or chol_factor(G, lam2, m0, B)
