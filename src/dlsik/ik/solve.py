@@ -16,8 +16,8 @@ answers equal those single solves.
 
 Clocks: the kernels compile (or load from numba's cache) on first use in a process; that
 time never counts against a ``timeout`` nor in ``elapsed`` (see :mod:`dlsik._compile`). The
-first solve of a process runs interpreted for up to ``_first.INTERPRET_SECONDS`` instead of
-waiting for its kernel to compile (:func:`dlsik.ik._first.interpret`, same answers): a solve
+first solve of a process, when numba's cache lacks its kernel, runs interpreted for up to
+``_first.INTERPRET_SECONDS`` instead of waiting for the kernel to compile (:func:`dlsik.ik._first.interpret`, same answers): a solve
 finished there reports that time as ``elapsed`` (and no ``timeout`` stops it, it is first-use
 work); one it does not finish compiles and goes on, its clock started after the compilation.
 """
