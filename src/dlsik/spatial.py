@@ -192,6 +192,14 @@ def _quat_error(T: FloatArray, T_des: FloatArray) -> tuple[float, float, float, 
     (w = eta_d eta + eps_d . eps, the vector eta eps_d - eta_d eps - eps_d x eps)."""
     eta, ex, ey, ez = _quat_of(T)
     etad, dx, dy, dz = _quat_of(T_des)
+    return _quat_error_of(eta, ex, ey, ez, etad, dx, dy, dz)
+
+
+@nb.njit(cache=True, inline="always")
+def _quat_error_of(eta: float, ex: float, ey: float, ez: float, etad: float, dx: float, dy: float,
+                   dz: float) -> tuple[float, float, float, float]:
+    """Q_d * Q^-1 (w, x, y, z) of the unit quaternions Q = (eta, ex, ey, ez) and Q_d = (etad, dx,
+    dy, dz), taken the short way (Q_d negated when Q . Q_d < 0)."""
     if eta * etad + ex * dx + ey * dy + ez * dz < 0.0:
         etad, dx, dy, dz = -etad, -dx, -dy, -dz
     cx = dy * ez - dz * ey

@@ -9,13 +9,14 @@ be read-only), checks them as the Python boundary does, and runs the first burst
 It is called through the entry point of its one compiled overload (:data:`SOLVE_START`, found
 on first use), without numba's type dispatch.
 
-The first solve of a process does not wait for that compilation (about 10 s with an empty
-numba cache): :func:`interpret` runs the same Python function, and the kernels it calls, in
+When numba's cache lacks that overload (:func:`dlsik._compile.in_cache`), the first solve of
+a process does not wait for its compilation (about 10 s): :func:`interpret` runs the same Python function, and the kernels it calls, in
 the interpreter (:func:`dlsik._compile.uncompiled`: the same float64 operations in the same
 order, so the same bits), one attempt per call, for at most :data:`INTERPRET_SECONDS`. A solve
 done within it returns from there (a one-off ``dlsik ik`` compiles no IK kernel); else the
 caller compiles and continues with the next attempt, with the same answer, since attempts
-are pure functions of (seed, attempt). Later solves compile.
+are pure functions of (seed, attempt). Later solves compile. With the overload in the cache,
+the first solve loads it (off the clock) and runs compiled.
 
 Nothing checks the types of the arguments, so the caller passes exactly: the :class:`Chain`
 arrays (C-contiguous, F float64 (n+1, 4, 4), jtype and wrap int64 (n,), limits float64

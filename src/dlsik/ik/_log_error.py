@@ -12,7 +12,7 @@ from __future__ import annotations
 import numba as nb
 
 from dlsik._typing import FloatArray
-from dlsik.spatial import _log_of_quat, _quat_of
+from dlsik.spatial import _log_of_quat, _quat_error_of, _quat_of
 
 __all__ = ["target_quaternion", "log_error_to"]
 
@@ -31,12 +31,5 @@ def log_error_to(T: FloatArray, T_des: FloatArray, etad: float, dx: float, dy: f
     for i in range(3):
         out[i] = T_des[i, 3] - T[i, 3]
     eta, ex, ey, ez = _quat_of(T)
-    if eta * etad + ex * dx + ey * dy + ez * dz < 0.0:  # the short way (as spatial._quat_error)
-        etad, dx, dy, dz = -etad, -dx, -dy, -dz
-    cx = dy * ez - dz * ey
-    cy = dz * ex - dx * ez
-    cz = dx * ey - dy * ex
-    vx = eta * dx - etad * ex - cx
-    vy = eta * dy - etad * ey - cy
-    vz = eta * dz - etad * ez - cz
-    _log_of_quat(etad * eta + dx * ex + dy * ey + dz * ez, vx, vy, vz, out[3:])
+    w, vx, vy, vz = _quat_error_of(eta, ex, ey, ez, etad, dx, dy, dz)
+    _log_of_quat(w, vx, vy, vz, out[3:])
