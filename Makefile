@@ -75,7 +75,7 @@ bench-check: $(STAMP)
 	$(BIN)/python benchmarks/check.py
 
 # the full benchmarks, each writing benchmarks/results/NAME.json; then `make bench-docs`
-BENCHMARKS ?= kinematics inverse clik servo ik kernel_args urdf_load reach coldstart views
+BENCHMARKS ?= kinematics inverse clik servo tree_servo trees collision ik kernel_args urdf_load reach coldstart views
 bench-results: bench-peers
 	$(BIN)/dlsik warmup --quiet
 	for b in $(BENCHMARKS); do $(BIN)/python benchmarks/$$b.py || exit 1; done

@@ -41,6 +41,7 @@ FLOORS = HERE / "floors.toml"
 # far above a quick run's time, for a machine loaded by other jobs)
 BENCHMARKS: dict[str, tuple[list[str], float]] = {
     "clik": (["clik.py", "--quick"], 900),
+    "collision": (["collision.py", "--quick"], 900),
     "coldstart": (["coldstart.py", "--quick"], 1800),
     "ik": (["ik.py", "--quick"], 1800),
     "inverse": (["inverse.py", "--quick"], 900),
@@ -49,6 +50,7 @@ BENCHMARKS: dict[str, tuple[list[str], float]] = {
     "reach": (["reach.py", "--quick"], 1800),
     "servo": (["servo.py", "--quick"], 900),
     "tree_servo": (["tree_servo.py", "--quick"], 900),
+    "trees": (["trees.py", "--quick"], 900),
     "urdf_load": (["urdf_load.py", "--quick"], 600),
     "views": (["views.py", "--quick"], 3600),
 }

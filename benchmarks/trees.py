@@ -1,6 +1,6 @@
 """Kinematic trees: the stacked FK + Jacobian of a 2-tip tree, and position IK with two hand targets.
 
-Usage: ``python benchmarks/trees.py [--quick] [--peer-targets N] [--no-tables] [--no-placo]``
+Usage: ``python benchmarks/trees.py [--quick] [--peer-targets N] [--no-tables] [--no-placo] [--json PATH | --no-json]``
 
 Trees: the dual-arm test URDF (tests/data/dual_panda.urdf: two Panda arms on a 2-joint
 torso, 16 joints) and, with example-robot-data, TALOS's upper body (torso + both arms to the
@@ -29,7 +29,8 @@ wrist tool links, 16 joints) and Baxter's two arms (14 joints).
    so the ratio then flatters the peer. Target: ratio <= 0.3.
 
 The load average is printed at the start and the end: on shared cores, other processes slow
-the solves (the 20 ms budget is wall clock).
+the solves (the 20 ms budget is wall clock). A full run writes ``benchmarks/results/trees.json``
+(the tables of README.md and docs/benchmarks.md are rendered from it: ``make bench-docs``).
 """
 
 from __future__ import annotations
@@ -45,9 +46,11 @@ from pathlib import Path
 
 import _subpeer
 import numpy as np
+from _common import add_output_args, output_path
 
 import dlsik
 from dlsik.bench.data import erd_robots
+from dlsik.bench.results import Results
 
 DUAL = Path(__file__).resolve().parents[1] / "tests" / "data" / "dual_panda.urdf"
 PLACO_SCRIPT = Path(__file__).resolve().parent / "_tree_ik_cpp.py"
@@ -162,7 +165,7 @@ def _placo(path: Path, tree) -> str | None:  # type: ignore[no-untyped-def]
     return f"{out['version']} (pin {out['pin']})"
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _bare_urdf(path: Path) -> Path:
     """A copy of the URDF without visual and collision elements (no meshes for placo to find)."""
     root = ET.parse(path).getroot()
@@ -234,8 +237,12 @@ def main() -> None:
                         help="targets of the run with the peers (default 500; 100 with --quick)")
     parser.add_argument("--no-tables", action="store_true", help="only the run with the peers")
     parser.add_argument("--no-placo", action="store_true", help="without the placo peer (.venv-peers-cpp)")
+    add_output_args(parser)
     args = parser.parse_args()
+    res = Results("trees", args.quick, dists=("dlsik", "numpy", "numba", "pin", "pin-pink", "mink", "mujoco", "daqp",
+                                              "example-robot-data"))
     repeats, loop, count = (10, 300, 200) if args.quick else (40, 1000, 2000)
+    res.figures = {"targets": count, "budget_s": 0.02, "rows": [], "peers": []}
     import numba
 
     print(f"machine: {platform.platform()}, {platform.processor() or platform.machine()}, "
@@ -260,6 +267,12 @@ def main() -> None:
         print(f"{name:12s} {tree.dof:3d} {t_tree * 1e6:24.3f} {t_two * 1e6:14.3f} {t_tree / t_two:6.2f} "
               f"{100 * k['rate']:13.2f}% {k['median'] * 1e3:12.3f} {k['p99'] * 1e3:9.3f} {k['first'] * 1e3:11.2f} "
               f"{100 * k['rate_own']:9.2f}% {100 * k['rate_cpu']:12.2f}% {k['p99_cpu'] * 1e3:13.3f}")
+        res.figures["rows"].append({"tree": name, "dof": tree.dof, "fk_jacobian_us": t_tree * 1e6,
+                                    "two_chains_us": t_two * 1e6, **k})
+        res.check(f"{name}.fk_jacobian_over_chains", t_tree / t_two, better="lower", unit="time ratio",
+                  what=f"{name}: the 2-tip tree's fk_jacobian / the sum of the two chains' calls (<= 1.3)")
+        res.check(f"{name}.ik_within_20ms", 100 * k["rate"], better="higher", unit="%",
+                  what=f"{name}: solve_ik with two hand targets solved within 20 ms of wall clock (>= 99.5 %)")
     print()
     print("IK with the peers that take several targets (20 ms budget each, same targets; dlsik, pink and mink")
     print(f"take turns target by target, placo (a subprocess) runs each chunk of {CHUNK} targets after them):")
@@ -270,15 +283,24 @@ def main() -> None:
         placo = None if args.no_placo else _placo(path, tree)
         if placo:
             print(f"  placo {placo}")
+            res.figures.setdefault("cpp_versions", {})["placo"] = placo
+        elif not args.no_placo:
+            res.skip(f"placo ({name}): not run (the reason is printed above)")
         print(f"  load average (1 min) before {name}: {os.getloadavg()[0]:.2f}")
-        stats = _ik_peers(tree, peers, args.peer_targets or (100 if args.quick else 500), 0.02,
-                          path if placo else None)
+        n_peer = args.peer_targets or (100 if args.quick else 500)
+        stats = _ik_peers(tree, peers, n_peer, 0.02, path if placo else None)
         others = [p for p in stats if p != "dlsik"]
         best = min((stats[p][1] for p in others), default=float("nan"))
         for solver, (rate, median) in stats.items():
             ratio = f"{stats['dlsik'][1] / best:18.3f}" if solver == "dlsik" and others else ""
             print(f"{name:12s} {tree.dof:3d} {solver:8s} {100 * rate:12.2f}% {median * 1e3:12.3f} {ratio}")
+        res.figures["peers"].append({"tree": name, "dof": tree.dof, "targets": n_peer,
+                                     "solvers": {k: {"rate": r, "median_s": m} for k, (r, m) in stats.items()}})
+        if others:
+            res.check(f"{name}.ik_over_best_peer", stats["dlsik"][1] / best, better="lower", unit="time ratio",
+                      what=f"{name}: dlsik's median solve_ik time with two hand targets / the best peer's (<= 0.3)")
     print("load average (1, 5, 15 min) at end: {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))
+    res.write(output_path(args, "trees"))
 
 
 if __name__ == "__main__":
