@@ -17,6 +17,7 @@ from dlsik._typing import ArrayLike, FloatArray, IntArray
 from dlsik.errors import InputError, ModelInputError
 from dlsik.model import _fastpath as fast
 from dlsik.model import _kernels as K
+from dlsik.model import _native as native
 from dlsik.model._attributes import RobotAttributes
 from dlsik.model._chain import normalise
 from dlsik.model._constructors import RobotConstructors
@@ -34,6 +35,11 @@ _empty = np.empty
 
 
 Point = ArrayLike | Literal["tip", "wrist"]
+
+
+def _no_native(q: Any) -> None:
+    """Where :mod:`dlsik.model._native` cannot run: no result, the other paths take every call."""
+    return None
 
 
 def _frozen(a: FloatArray) -> FloatArray:
@@ -74,6 +80,7 @@ class Robot(RobotConstructors, RobotAttributes):
         "_joints", "_base", "_tool", "_name", "_configurations", "_wrist_offset", "_source",
         "_F", "_jtype", "_frame_fix", "_lower", "_upper", "_vel", "_names", "_dof", "_zero3",
         "_continuous", "_qshape", "_jshape", "_frames", "_cache", "_Fp", "_last_out", "_collision_spec", "_tips",
+        "_native",
     )
 
     def __init__(
@@ -126,6 +133,7 @@ class Robot(RobotConstructors, RobotAttributes):
         self._F, self._jtype, self._frame_fix = normalise(joints, self._base, self._tool)
         self._Fp = K.pack_chain(self._F, self._jtype)  # the per-call fast path's one chain argument
         self._last_out: Any = (None, None, None)  # the last out=(T, J) of fk_jacobian that passed every check
+        self._native: Any = self._bootstrap_native  # fk_jacobian(q) as one built-in: q -> (T, J) or None
         self._frames = MappingProxyType(default_frames(names) if frames is None else check_frames(frames, self._dof))
         self._cache: dict[Any, Any] = {}  # per-robot kernel arrays of other layers; never pickled
         configs: dict[str, FloatArray] = {}
@@ -250,6 +258,12 @@ class Robot(RobotConstructors, RobotAttributes):
         K.fk_jac_batch(self._F, self._jtype, qa, offset, T, J)
         return T, J
 
+    def _bootstrap_native(self, q: Any) -> Any:
+        """The first ``fk_jacobian(q)`` of this robot: make its built-in (:mod:`dlsik.model._native`;
+        compiled or loaded from numba's cache once per process), keep it, call it."""
+        self._native = native.fk_jacobian_function(self._Fp) or _no_native
+        return self._native(q)
+
     def _accept_out(self, out: Any, q: FloatArray) -> None:
         """Check ``out`` = (T (4, 4), J (6, n)) in full once and remember it with views of its
         arrays: the usual loop passes the same tuple every call, and the views keep the shape,
@@ -363,6 +377,10 @@ def _fk_jacobian_call(self: Robot, q: Any, _more: Any = _POSITIONAL_END, point: 
     thread CPU time, best of 40 loops of 4,000 calls).
     """
     if out is None:
+        if point is None and frame is None and _more is _POSITIONAL_END:
+            TJ = self._native(q)  # one C-contiguous float64 (n,) of finite values: the new (T, J), else None
+            if TJ is not None:
+                return TJ  # type: ignore[no-any-return]
         if point is None and frame is None and _more is _POSITIONAL_END and type(q) is _NDARRAY \
                 and q.dtype is _F64 and q.ndim == 1:
             T = _empty(_POSE)
