@@ -46,7 +46,7 @@ from numba.extending import intrinsic
 from dlsik._typing import FloatArray
 from dlsik.model._kernels import _fk_jac_core  # by name: dlsik._compile.uncompiled swaps it for its Python
 
-__all__ = ["fk_jacobian_function"]
+__all__ = ["native_function"]
 
 _I8P = ir.IntType(8).as_pointer()
 _I32 = ir.IntType(32)
@@ -124,39 +124,109 @@ def _new_array(typingctx: Any, fn: Any, subtype: Any, nd: Any, dims: Any, typenu
     return types.intp(types.intp, types.intp, types.intp, types.intp, types.intp), codegen
 
 
+@nb.njit(inline="always")
+def _fitting_q(ctx: int, args: int, nargs: int) -> int:
+    """The address of the one argument when it is an aligned C-contiguous float64 ndarray (n,)
+    (the chain's n), else 0."""
+    if nargs != 1:
+        return 0
+    q = _word(args)
+    if (_word(q + _OB_TYPE) == _word(ctx + _C_NDARRAY) and _int32(q + _NDIM) == 1
+            and _word(q + _DESCR) == _word(ctx + _C_F64) and (_int32(q + _FLAGS) & _C_ALIGNED) == _C_ALIGNED
+            and _word(_word(q + _DIMS)) == _word(ctx + _C_N)):
+        return q
+    return 0
+
+
+@nb.njit(inline="always")
+def _new_none(ctx: int) -> int:
+    """A new reference to None."""
+    none = _word(ctx + _C_NONE)
+    _call1(_word(ctx + _C_INCREF), none)
+    return none
+
+
+@nb.njit(inline="always")
+def _new_float64(ctx: int, shape: int) -> int:
+    """A new uninitialised C-contiguous float64 array of the 2-D shape at ctx + shape (0 on failure)."""
+    return _new_array(_word(ctx + _C_NEW), _word(ctx + _C_NDARRAY), 2, ctx + shape, _word(ctx + _C_TYPENUM))
+
+
+@nb.njit(inline="always")
+def _as_array(obj: int, shape: Any) -> Any:
+    """The float64 data of the ndarray at address obj as a C-contiguous array of that shape."""
+    return nb.carray(_ptr(_word(obj + _DATA)), shape, np.float64)
+
+
 def _fk_jacobian_native(bound: int, args: int, nargs: int) -> int:
     """``PyObject *f(PyObject *self, PyObject *const *args, Py_ssize_t nargs)`` (METH_FASTCALL),
     every pointer as an int; ``self`` is the tuple (context array, Fp). Returns a new reference:
     the tuple (T, J), None when q does not fit (see the module docstring), or 0 (NULL) when numpy
     cannot allocate (its exception is set)."""
     ctx = _word(_word(bound + _TUPLE_ITEM0) + _DATA)
-    if nargs == 1:
-        q = _word(args)
-        ndarray = _word(ctx + _C_NDARRAY)
-        n = _word(ctx + _C_N)
-        if (_word(q + _OB_TYPE) == ndarray and _int32(q + _NDIM) == 1 and _word(q + _DESCR) == _word(ctx + _C_F64)
-                and (_int32(q + _FLAGS) & _C_ALIGNED) == _C_ALIGNED and _word(_word(q + _DIMS)) == n):
-            new, typenum, decref = _word(ctx + _C_NEW), _word(ctx + _C_TYPENUM), _word(ctx + _C_DECREF)
-            T = _new_array(new, ndarray, 2, ctx + _C_TSHAPE, typenum)
-            if T == 0:
-                return 0
-            J = _new_array(new, ndarray, 2, ctx + _C_JSHAPE, typenum)
-            if J == 0:
-                _call1(decref, T)
-                return 0
-            Fp = nb.carray(_ptr(_word(ctx + _C_FP)), (n + 1, 4, 4), np.float64)
-            Ta = nb.carray(_ptr(_word(T + _DATA)), (4, 4), np.float64)
-            Ja = nb.carray(_ptr(_word(J + _DATA)), (6, n), np.float64)
-            qa = nb.carray(_ptr(_word(q + _DATA)), n, np.float64)
-            done = _fk_jac_core(Fp, Fp[:n, 3, 0], qa, (0.0, 0.0, 0.0), Ta, Ja, True, True)
-            result = _pack2(_word(ctx + _C_PACK), T, J) if done else 0
-            _call1(decref, T)  # the tuple holds them now (or nobody: q was not finite)
-            _call1(decref, J)
-            if done:
-                return result  # 0 if the tuple could not be made: its exception is set
-    none = _word(ctx + _C_NONE)
-    _call1(_word(ctx + _C_INCREF), none)
-    return none
+    q = _fitting_q(ctx, args, nargs)
+    if q == 0:
+        return _new_none(ctx)
+    decref = _word(ctx + _C_DECREF)
+    T = _new_float64(ctx, _C_TSHAPE)
+    if T == 0:
+        return 0
+    J = _new_float64(ctx, _C_JSHAPE)
+    if J == 0:
+        _call1(decref, T)
+        return 0
+    n = _word(ctx + _C_N)
+    Fp = nb.carray(_ptr(_word(ctx + _C_FP)), (n + 1, 4, 4), np.float64)
+    done = _fk_jac_core(Fp, Fp[:n, 3, 0], _as_array(q, n), (0.0, 0.0, 0.0), _as_array(T, (4, 4)),
+                        _as_array(J, (6, n)), True, True)
+    result = _pack2(_word(ctx + _C_PACK), T, J) if done else 0
+    _call1(decref, T)  # the tuple holds them now (or nobody: q was not finite)
+    _call1(decref, J)
+    if done:
+        return result  # 0 if the tuple could not be made: its exception is set
+    return _new_none(ctx)
+
+
+@nb.njit(inline="always")
+def _one_output(ctx: int, out: int, done: bool) -> int:
+    """The new array at ``out`` when the kinematics ran (``done``), else None (and ``out`` released)."""
+    if done:
+        return out
+    _call1(_word(ctx + _C_DECREF), out)
+    return _new_none(ctx)
+
+
+def _fk_native(bound: int, args: int, nargs: int) -> int:
+    """``robot.fk(q)``: a new T (4, 4), None or 0 (as :func:`_fk_jacobian_native`)."""
+    ctx = _word(_word(bound + _TUPLE_ITEM0) + _DATA)
+    q = _fitting_q(ctx, args, nargs)
+    if q == 0:
+        return _new_none(ctx)
+    out = _new_float64(ctx, _C_TSHAPE)
+    if out == 0:
+        return 0
+    n = _word(ctx + _C_N)
+    Fp = nb.carray(_ptr(_word(ctx + _C_FP)), (n + 1, 4, 4), np.float64)
+    T = _as_array(out, (4, 4))
+    return _one_output(ctx, out, _fk_jac_core(Fp, Fp[:n, 3, 0], _as_array(q, n), (0.0, 0.0, 0.0), T, T, False, True))
+
+
+def _jacobian_native(bound: int, args: int, nargs: int) -> int:
+    """``robot.jacobian(q)``: a new J (6, n), None or 0 (as :func:`_fk_jacobian_native`)."""
+    ctx = _word(_word(bound + _TUPLE_ITEM0) + _DATA)
+    q = _fitting_q(ctx, args, nargs)
+    if q == 0:
+        return _new_none(ctx)
+    out = _new_float64(ctx, _C_JSHAPE)
+    if out == 0:
+        return 0
+    n = _word(ctx + _C_N)
+    Fp = nb.carray(_ptr(_word(ctx + _C_FP)), (n + 1, 4, 4), np.float64)
+    J = _as_array(out, (6, n))
+    return _one_output(ctx, out, _fk_jac_core(Fp, Fp[:n, 3, 0], _as_array(q, n), (0.0, 0.0, 0.0), J, J, True, False))
+
+
+_FUNCTIONS = {"fk_jacobian": _fk_jacobian_native, "fk": _fk_native, "jacobian": _jacobian_native}
 
 
 class _MethodDef(ctypes.Structure):
@@ -193,7 +263,7 @@ def _abi_ok() -> bool:
 
 
 def _setup() -> dict[str, Any] | None:
-    """Compile (or load) the built-in's code and find the addresses it needs; None if unusable."""
+    """Find the addresses the built-ins need, once per process; None if unusable."""
     if not _abi_ok():
         return None
     api = ctypes.pythonapi
@@ -205,32 +275,48 @@ def _setup() -> dict[str, Any] | None:
     new_function = api.PyCFunction_NewEx
     new_function.restype = ctypes.py_object
     new_function.argtypes = [ctypes.c_void_p, ctypes.py_object, ctypes.py_object]
-    compiled = nb.cfunc(types.intp(types.intp, types.intp, types.intp), cache=True)(_fk_jacobian_native)
-    method = _MethodDef(b"fk_jacobian", compiled.address, _METH_FASTCALL, None)
     addresses = [id(np.ndarray), id(np.dtype(np.float64)), np.dtype(np.float64).num,
                  ctypes.c_void_p.from_address(table + 8 * _PYARRAY_NEW).value, _address(api.PyTuple_Pack),
                  _address(api.Py_DecRef), _address(api.Py_IncRef), id(None)]
-    if not all(addresses[:2] + addresses[3:]):
+    if not all(addresses):
         return None
-    return {"compiled": compiled, "method": method, "new": new_function, "addresses": addresses}
+    return {"new": new_function, "addresses": addresses}
 
 
-def fk_jacobian_function(Fp: FloatArray) -> Callable[[Any], Any] | None:
-    """The built-in ``f(q) -> (T, J) | None`` of the packed chain Fp (n + 1, 4, 4)
-    (:func:`dlsik.model._kernels.pack_chain`, read-only: the built-in keeps a reference and reads
-    it at every call), or None where this module's assumptions do not hold (then or ever in this
-    process)."""
+def _method(ready: dict[str, Any], kind: str) -> Any:
+    """The ``PyMethodDef`` of one kind of built-in, its code compiled (or loaded from numba's
+    cache) on first use."""
+    method = ready.get(kind)
+    if method is None:
+        compiled = nb.cfunc(types.intp(types.intp, types.intp, types.intp), cache=True)(_FUNCTIONS[kind])
+        method = ready[kind] = (_MethodDef(kind.encode(), compiled.address, _METH_FASTCALL, None), compiled)
+    return method[0]
+
+
+def native_function(Fp: FloatArray, kind: str) -> Callable[[Any], Any] | None:
+    """The built-in ``f(q)`` of the packed chain Fp (n + 1, 4, 4) (:func:`dlsik.model._kernels.pack_chain`,
+    read-only: the built-in keeps a reference and reads it at every call) for ``kind``:
+    ``"fk_jacobian"`` (q -> (T, J)), ``"fk"`` (q -> T) or ``"jacobian"`` (q -> J), each None
+    when q does not fit; or None where this module's assumptions do not hold (then, and for
+    every later call in this process)."""
     if "ready" not in _state:
         try:
             _state["ready"] = _setup()
-        except Exception:  # noqa: BLE001 - no native path (another numba, numpy or interpreter): the caller's
+        except Exception:  # noqa: BLE001 - no native path (another numpy or interpreter): the caller's paths
             _state["ready"] = None
     ready = _state["ready"]
     if ready is None or Fp.dtype != np.float64 or Fp.ndim != 3 or Fp.shape[1:] != (4, 4) \
             or not Fp.flags.c_contiguous or Fp.shape[0] < 2:
         return None
+    try:
+        method = _method(ready, kind)
+    except Exception:  # noqa: BLE001 - a numba that cannot compile it: the caller's paths, for this kind
+        ready[kind] = (None, None)
+        return None
+    if method is None:
+        return None
     n = Fp.shape[0] - 1
     ctx = np.array([Fp.ctypes.data, n, 4, 4, 6, n, *ready["addresses"]], dtype=np.int64)
     assert ctx.shape == (_CTX_WORDS,)
     ctx.setflags(write=False)
-    return ready["new"](ctypes.addressof(ready["method"]), (ctx, Fp), None)  # type: ignore[no-any-return]
+    return ready["new"](ctypes.addressof(method), (ctx, Fp), None)  # type: ignore[no-any-return]

@@ -80,7 +80,7 @@ class Robot(RobotConstructors, RobotAttributes):
         "_joints", "_base", "_tool", "_name", "_configurations", "_wrist_offset", "_source",
         "_F", "_jtype", "_frame_fix", "_lower", "_upper", "_vel", "_names", "_dof", "_zero3",
         "_continuous", "_qshape", "_jshape", "_frames", "_cache", "_Fp", "_last_out", "_collision_spec", "_tips",
-        "_native",
+        "_native", "_native_fk", "_native_jac",
     )
 
     def __init__(
@@ -134,6 +134,8 @@ class Robot(RobotConstructors, RobotAttributes):
         self._Fp = K.pack_chain(self._F, self._jtype)  # the per-call fast path's one chain argument
         self._last_out: Any = (None, None, None)  # the last out=(T, J) of fk_jacobian that passed every check
         self._native: Any = self._bootstrap_native  # fk_jacobian(q) as one built-in: q -> (T, J) or None
+        self._native_fk: Any = self._bootstrap_native_fk  # fk(q): q -> T or None
+        self._native_jac: Any = self._bootstrap_native_jac  # jacobian(q): q -> J or None
         self._frames = MappingProxyType(default_frames(names) if frames is None else check_frames(frames, self._dof))
         self._cache: dict[Any, Any] = {}  # per-robot kernel arrays of other layers; never pickled
         configs: dict[str, FloatArray] = {}
@@ -261,8 +263,22 @@ class Robot(RobotConstructors, RobotAttributes):
     def _bootstrap_native(self, q: Any) -> Any:
         """The first ``fk_jacobian(q)`` of this robot: make its built-in (:mod:`dlsik.model._native`;
         compiled or loaded from numba's cache once per process), keep it, call it."""
-        self._native = native.fk_jacobian_function(self._Fp) or _no_native
+        self._native = native.native_function(self._Fp, "fk_jacobian") or _no_native
         return self._native(q)
+
+    def _bootstrap_native_fk(self, q: Any) -> Any:
+        """As :meth:`_bootstrap_native` for ``fk(q)``, once the process's first ``fk`` of one
+        array has run (it may run interpreted rather than wait for a compilation, see
+        ``_fastpath._bootstrap_fk``; until then the other paths take the call)."""
+        if not fast._INTERPRETED_FK:
+            return None
+        self._native_fk = native.native_function(self._Fp, "fk") or _no_native
+        return self._native_fk(q)
+
+    def _bootstrap_native_jac(self, q: Any) -> Any:
+        """As :meth:`_bootstrap_native` for ``jacobian(q)``."""
+        self._native_jac = native.native_function(self._Fp, "jacobian") or _no_native
+        return self._native_jac(q)
 
     def _accept_out(self, out: Any, q: FloatArray) -> None:
         """Check ``out`` = (T (4, 4), J (6, n)) in full once and remember it with views of its
@@ -277,7 +293,11 @@ class Robot(RobotConstructors, RobotAttributes):
 
         ``frame``: a name of :attr:`frame_names` instead of the tip (``None``/``"tip"``: the tip).
         """
-        if frame is None and type(q) is _NDARRAY and q.dtype is _F64 and q.ndim == 1:  # see fk_jacobian
+        if frame is None:  # see fk_jacobian
+            T = self._native_fk(q)
+            if T is not None:
+                return T  # type: ignore[no-any-return]
+        if frame is None and type(q) is _NDARRAY and q.dtype is _F64 and q.ndim == 1:
             T = _empty(_POSE)
             if fast.FK(self._Fp, q, T) == 0:
                 return T
@@ -302,8 +322,12 @@ class Robot(RobotConstructors, RobotAttributes):
         ``point`` and ``frame`` as in :meth:`fk_jacobian` (``point="wrist"`` gives the
         wrist-centre Jacobian; with a ``frame``, a point is an offset in that frame).
         """
+        if point is None and frame is None:  # see fk_jacobian
+            J = self._native_jac(q)
+            if J is not None:
+                return J  # type: ignore[no-any-return]
         if point is None and frame is None and type(q) is _NDARRAY and q.dtype is _F64 and q.ndim == 1:
-            J = _empty(self._jshape)  # see fk_jacobian
+            J = _empty(self._jshape)
             if fast.JAC(self._Fp, q, J) == 0:
                 return J
         return self.fk_jacobian(q, point=point, frame=frame)[1]
