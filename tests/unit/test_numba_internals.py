@@ -1,10 +1,11 @@
 """Where dlsik leans on numba beyond its documented API, checked on the installed numba.
 
-docs/compat.md lists the two places: the compile events (``numba.core.event``, used by
+docs/compat.md lists the places: the compile events (``numba.core.event``, used by
 ``dlsik._compile`` to announce and time first use) and the overload lookup of
 ``dlsik.model._fastpath.entry_point`` (``dispatcher.overloads[...].entry_point``, used by the
-single-configuration FK fast path), and that path's ``_nrt=False`` option. The first is
-exercised by tests/unit/test_first_use.py, the option by tests/unit/test_fastpath.py;
+single-configuration FK fast path), that path's ``_nrt=False`` option, and the intrinsics of
+``dlsik.model._native``. The first is exercised by tests/unit/test_first_use.py, the option by
+tests/unit/test_fastpath.py, the intrinsics by tests/unit/test_native.py;
 this file checks the overload lookup, and that no new import of numba's submodules appears unseen.
 """
 
@@ -20,7 +21,7 @@ from dlsik.model._fastpath import entry_point
 
 SRC = Path(__file__).resolve().parents[2] / "src" / "dlsik"
 # (file under src/dlsik, numba submodule imported): each is covered by a test on the installed numba
-KNOWN = {("_compile.py", "numba.core")}
+KNOWN = {("_compile.py", "numba.core"), ("model/_native.py", "numba.extending")}  # the second: test_native.py
 
 
 def _numba_submodule_imports() -> set[tuple[str, str]]:

@@ -1,5 +1,9 @@
 """What makes one call of ``Robot.fk`` / ``jacobian`` / ``fk_jacobian`` cheap (benchmarks/kinematics.py).
 
+(An aligned C-contiguous float64 q without options first tries the native built-ins of
+:mod:`dlsik.model._native`, which do the whole call in one C function; this path takes every
+other single configuration, and ``out=``.)
+
 One call of ``robot.fk_jacobian(q)`` costs little arithmetic (about 0.1 us for seven joints)
 and, as first written, more than ten times that around it: numba's type dispatch (about
 0.1 us per array argument plus a fixed cost), the reference-counted handle numba wraps around

@@ -1,39 +1,44 @@
-"""``robot.fk_jacobian(q)`` for one configuration as one compiled built-in function.
+"""``robot.fk_jacobian(q)``, ``fk(q)`` and ``jacobian(q)`` of one configuration as compiled built-ins.
 
 The per-call path of :mod:`dlsik.model._fastpath` pays, around about 0.17 us of arithmetic
 (Panda), the Python checks of q (about 0.12 us), two ``np.empty`` (about 0.29 us) and numba's
-entry point (about 0.13 us: argument tuple, unboxing four arrays, boxing the status). Here the
-whole call is one C function, compiled by numba (:func:`numba.cfunc`) with the CPython
-signature of a ``METH_FASTCALL`` built-in and made a Python callable by
-``PyCFunction_NewEx`` (one per robot, bound to the robot's packed chain): it checks q by
-reading the array's header, creates T (4, 4) and J (6, n) with numpy's own ``PyArray_New``,
-runs :func:`dlsik.model._kernels._fk_jac_core` (the same code as every other FK path: the same
-bits) and returns the new tuple ``(T, J)``; ``None`` when q is anything but one aligned
-C-contiguous float64 ndarray (n,) of finite values, and the caller takes its other paths
-(which raise for bad input). Measured in one process (Panda, thread CPU time, best of 40 loops
-of 4,000 calls, load ~3): 371 ns against 933 ns for the same call through ``_fastpath``.
+entry point (about 0.13 us: the argument tuple, unboxing four arrays, boxing the status). Here
+each call is one C function, compiled by numba (:func:`numba.cfunc`) with the CPython signature
+of a ``METH_FASTCALL`` built-in and made a Python callable by ``PyCFunction_NewEx`` (one per
+robot and kind, bound to the robot's packed chain): it checks q by reading the array's header,
+creates the outputs with numpy's own ``PyArray_New``, runs
+:func:`dlsik.model._kernels._fk_jac_core` (the code of every other FK path: the same bits) and
+returns them, new: ``(T, J)``, ``T`` or ``J``. It returns None when q is anything but one
+aligned C-contiguous float64 ndarray (n,) of finite values; the caller then takes its other
+paths (which compute, coerce or raise as before). Measured in one process (Panda, thread CPU
+time, best of 40 loops of 4,000 calls, load about 3): the built-in alone 371 ns, against
+933 ns for ``robot.fk_jacobian(q)`` through ``_fastpath``; ``robot.fk_jacobian(q)`` 535 ns,
+``fk(q)`` 768 -> 480 ns, ``jacobian(q)`` 724 -> 436 ns (the rest is the Python method around it).
 
 What it relies on, checked once per process by :func:`_abi_ok` against live objects (any
-mismatch, or any failure to compile or to find a symbol, and :func:`fk_jacobian_function`
-returns None: the caller keeps the ``_fastpath`` path):
+mismatch, or any failure to compile or to find a symbol, and :func:`native_function` returns
+None: the caller keeps the ``_fastpath`` path):
 
 * 64-bit pointers and CPython's object header (``ob_refcnt``, ``ob_type``) of a default build;
 * numpy's ``PyArrayObject_fields``: data at byte 16, nd (int) at 24, dimensions at 32, descr
   at 56, flags (int) at 64; a tuple's first item at byte 24;
 * ``PyArray_New`` at index 93 of numpy's C-API table (``_ARRAY_API``), as in numpy's
-  ``__multiarray_api.h`` since numpy 1.x;
+  ``__multiarray_api.h``;
 * ``Py_IncRef``, ``Py_DecRef``, ``PyTuple_Pack`` and ``PyCFunction_NewEx`` of the running
-  interpreter (found through :mod:`ctypes`; only the built-in's creation goes through ctypes,
-  never a call).
+  interpreter, found through :mod:`ctypes` (which makes the built-ins, and never calls them);
+* :func:`numba.extending.intrinsic` and llvmlite's IR builder for the few operations numba has
+  no word for: an int as a pointer, a load from an address, a call through an address.
 
 The addresses of these functions and objects are read at run time from the context array the
-built-in is bound to (nothing process-specific is compiled in), so numba caches the function
-on disk like every kernel (``dlsik warmup``).
+built-in is bound to (nothing of one process is compiled in), so numba caches the code on disk
+like every kernel (``dlsik warmup``). numba's cache tracks this file only: after editing
+``model/_kernels.py`` or ``model/_trig.py``, delete the caches (docs/architecture.md).
 """
 
 from __future__ import annotations
 
 import ctypes
+import threading
 from collections.abc import Callable
 from typing import Any
 
@@ -160,7 +165,7 @@ def _as_array(obj: int, shape: Any) -> Any:
 
 def _fk_jacobian_native(bound: int, args: int, nargs: int) -> int:
     """``PyObject *f(PyObject *self, PyObject *const *args, Py_ssize_t nargs)`` (METH_FASTCALL),
-    every pointer as an int; ``self`` is the tuple (context array, Fp). Returns a new reference:
+    every pointer as an int; ``self`` is the tuple (context array, Fp, ...). Returns a new reference:
     the tuple (T, J), None when q does not fit (see the module docstring), or 0 (NULL) when numpy
     cannot allocate (its exception is set)."""
     ctx = _word(_word(bound + _TUPLE_ITEM0) + _DATA)
@@ -237,6 +242,7 @@ class _MethodDef(ctypes.Structure):
 
 
 _METH_FASTCALL = 0x0080
+_LOCK = threading.Lock()
 _state: dict[str, Any] = {}  # "ready": the method definition and addresses, or None once found unusable
 
 
@@ -283,14 +289,16 @@ def _setup() -> dict[str, Any] | None:
     return {"new": new_function, "addresses": addresses}
 
 
-def _method(ready: dict[str, Any], kind: str) -> Any:
-    """The ``PyMethodDef`` of one kind of built-in, its code compiled (or loaded from numba's
-    cache) on first use."""
-    method = ready.get(kind)
-    if method is None:
-        compiled = nb.cfunc(types.intp(types.intp, types.intp, types.intp), cache=True)(_FUNCTIONS[kind])
-        method = ready[kind] = (_MethodDef(kind.encode(), compiled.address, _METH_FASTCALL, None), compiled)
-    return method[0]
+def _method(ready: dict[str, Any], kind: str) -> tuple[Any, Any]:
+    """``(PyMethodDef, compiled cfunc)`` of one kind of built-in, compiled (or loaded from
+    numba's cache) on first use; one per process and kind (under a lock: every built-in made
+    from them keeps both alive, see :func:`native_function`)."""
+    with _LOCK:
+        method = ready.get(kind)
+        if method is None:
+            compiled = nb.cfunc(types.intp(types.intp, types.intp, types.intp), cache=True)(_FUNCTIONS[kind])
+            method = ready[kind] = (_MethodDef(kind.encode(), compiled.address, _METH_FASTCALL, None), compiled)
+        return method  # type: ignore[no-any-return]
 
 
 def native_function(Fp: FloatArray, kind: str) -> Callable[[Any], Any] | None:
@@ -309,7 +317,7 @@ def native_function(Fp: FloatArray, kind: str) -> Callable[[Any], Any] | None:
             or not Fp.flags.c_contiguous or Fp.shape[0] < 2:
         return None
     try:
-        method = _method(ready, kind)
+        method, compiled = _method(ready, kind)
     except Exception:  # noqa: BLE001 - a numba that cannot compile it: the caller's paths, for this kind
         ready[kind] = (None, None)
         return None
@@ -319,4 +327,5 @@ def native_function(Fp: FloatArray, kind: str) -> Callable[[Any], Any] | None:
     ctx = np.array([Fp.ctypes.data, n, 4, 4, 6, n, *ready["addresses"]], dtype=np.int64)
     assert ctx.shape == (_CTX_WORDS,)
     ctx.setflags(write=False)
-    return ready["new"](ctypes.addressof(method), (ctx, Fp), None)  # type: ignore[no-any-return]
+    # bound to (ctx, Fp, the method definition, the compiled code): what it reads lives as long as it does
+    return ready["new"](ctypes.addressof(method), (ctx, Fp, method, compiled), None)  # type: ignore[no-any-return]

@@ -38,8 +38,7 @@ Point = ArrayLike | Literal["tip", "wrist"]
 
 
 def _no_native(q: Any) -> None:
-    """Where :mod:`dlsik.model._native` cannot run: no result, the other paths take every call."""
-    return None
+    """Where :mod:`dlsik.model._native` cannot run: no result (None), the other paths take every call."""
 
 
 def _frozen(a: FloatArray) -> FloatArray:

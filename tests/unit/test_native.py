@@ -1,0 +1,147 @@
+"""The native built-ins of fk_jacobian / fk / jacobian (dlsik.model._native): the same bits as the
+other paths, fresh arrays the caller owns, None (and nothing kept) for what they do not take,
+and the fallback where their assumptions do not hold."""
+
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+import pytest
+
+import dlsik
+from dlsik.model import _fastpath as fast
+from dlsik.model import _native as native
+from dlsik.model import robot as robot_module
+
+ROBOTS = ["ur5", "panda", "irb2000"]
+
+
+def _mixed_robot() -> dlsik.Robot:
+    """Prismatic and continuous joints, axes not along z, a base and a tool."""
+    rng = np.random.default_rng(4)
+    joints = []
+    for i, kind in enumerate(["revolute", "prismatic", "continuous", "revolute", "prismatic"]):
+        origin = np.eye(4)
+        origin[:3, :3] = dlsik.spatial.exp_so3(rng.normal(size=3))
+        origin[:3, 3] = rng.normal(scale=0.2, size=3)
+        joints.append(dlsik.Joint(f"j{i}", kind, origin=origin, axis=rng.normal(size=3), offset=0.1 * i))
+    base = dlsik.spatial.transform(dlsik.spatial.rot_x(0.3), (0.1, 0.2, 0.3))
+    return dlsik.Robot(joints, base=base, tool=dlsik.spatial.transform(dlsik.spatial.rot_z(-0.7), (0.0, 0.05, 0.1)))
+
+
+def _functions(robot: dlsik.Robot) -> dict[str, object]:
+    functions = {kind: native.native_function(robot._Fp, kind) for kind in ("fk_jacobian", "fk", "jacobian")}
+    assert all(type(f).__name__ == "builtin_function_or_method" for f in functions.values())
+    return functions
+
+
+@pytest.mark.parametrize("name", ROBOTS + ["mixed"])
+def test_native_results_are_bit_identical_to_the_other_paths(name: str) -> None:
+    robot = _mixed_robot() if name == "mixed" else dlsik.load_robot(name)
+    f = _functions(robot)
+    Q = robot.random_configurations(20, seed=3)
+    Q[0, -1] = 3.0e6  # beyond the fast sine's range: the C library's, as everywhere
+    T_ref, J_ref = np.empty((4, 4)), np.empty((6, robot.dof))
+    for q in Q:
+        assert fast.FK_JAC(robot._Fp, np.repeat(q, 2)[::2], T_ref, J_ref) == 0  # the strided overload
+        T, J = f["fk_jacobian"](q)
+        assert np.array_equal(T, T_ref) and np.array_equal(J, J_ref)
+        assert np.array_equal(f["fk"](q), T_ref) and np.array_equal(f["jacobian"](q), J_ref)
+        T_slow, J_slow = robot.fk_jacobian(q.tolist())
+        assert np.array_equal(T, T_slow) and np.array_equal(J, J_slow)
+
+
+def test_the_robot_methods_run_the_native_functions() -> None:
+    robot = dlsik.load_robot("ur5")
+    q = robot.mid_configuration()
+    robot.fk(q), robot.fk(q), robot.jacobian(q), robot.fk_jacobian(q)  # the first fk of a process may not
+    for slot in ("_native", "_native_fk", "_native_jac"):
+        assert type(getattr(robot, slot)).__name__ == "builtin_function_or_method", slot
+
+
+def test_outputs_are_fresh_arrays_the_caller_owns() -> None:
+    robot = dlsik.load_robot("panda")
+    q = robot.mid_configuration()
+    f = _functions(robot)
+    outputs = [*f["fk_jacobian"](q), *f["fk_jacobian"](q), f["fk"](q), f["fk"](q), f["jacobian"](q),
+               f["jacobian"](q)]
+    for a in outputs:
+        assert type(a) is np.ndarray and a.dtype == np.float64 and a.base is None
+        assert a.flags.owndata and a.flags.writeable and a.flags.c_contiguous and a.flags.aligned
+        assert sys.getrefcount(a) == 3  # the list, the name a and getrefcount's argument
+    for i, a in enumerate(outputs):
+        assert not any(np.shares_memory(a, b) for b in outputs[i + 1:])
+    pair = f["fk_jacobian"](q)
+    assert type(pair) is tuple and sys.getrefcount(pair) == 2
+    outputs[0][:] = 0.0  # writing one result changes no other
+    assert np.array_equal(outputs[2], f["fk"](q))
+
+
+def _declined(robot: dlsik.Robot) -> list[tuple[object, ...]]:
+    """Argument tuples the built-ins must decline (with None)."""
+    n = robot.dof
+    q = robot.mid_configuration()
+    nan, inf = q.copy(), q.copy()
+    nan[1], inf[-1] = np.nan, -np.inf
+    raw = np.frombuffer(bytearray(8 * n + 1), dtype=np.float64, offset=1, count=n)
+
+    class Sub(np.ndarray):
+        pass
+
+    return [(nan,), (inf,), (np.repeat(q, 2)[::2],), (q[::-1],), (raw,), (q.astype(">f8"),),
+            (q.astype(np.float32),), (np.zeros(n, dtype=np.int64),), (q[None, :],), (q[:-1],),
+            (np.zeros(n + 1),), (q.view(Sub),), (q.tolist(),), (), (q, q), (None,), (np.float64(1.0),)]
+
+
+def test_what_does_not_fit_is_declined_and_nothing_is_kept() -> None:
+    robot = dlsik.load_robot("ur5")
+    f = _functions(robot)
+    cases = _declined(robot)
+    for args in cases:
+        for kind, fn in f.items():
+            assert fn(*args) is None, (kind, args)
+    for fn in f.values():  # warm, then count: no reference to None nor any array is left behind
+        for args in cases:
+            fn(*args)
+    none_refs, blocks = sys.getrefcount(None), sys.getallocatedblocks()
+    for _ in range(200):
+        for fn in f.values():
+            for args in cases:
+                fn(*args)
+    # 200 x 3 x 17 = 10,200 calls: one reference or object kept per call would be thousands
+    assert abs(sys.getrefcount(None) - none_refs) < 100 and sys.getallocatedblocks() - blocks < 100
+
+
+def test_declined_input_keeps_every_behaviour_of_the_methods() -> None:
+    robot = dlsik.load_robot("ur5")
+    q = robot.mid_configuration()
+    q[2] = np.nan
+    with pytest.raises(dlsik.errors.NonFiniteError, match=r"q: expected finite values, got nan at index 2"):
+        robot.fk_jacobian(q)
+    with pytest.raises(dlsik.errors.NonFiniteError, match=r"q: expected finite values"):
+        robot.jacobian(q)
+    with pytest.raises(dlsik.errors.ShapeError, match=r"q"):
+        robot.fk(np.zeros(robot.dof + 1))
+    Q = robot.random_configurations(3, seed=1)
+    assert robot.fk_jacobian(Q)[1].shape == (3, 6, 6) and robot.fk(Q).shape == (3, 4, 4)
+
+
+def test_without_the_layouts_it_reads_there_is_no_native_function(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Where _abi_ok fails (another interpreter or numpy), native_function gives None and the
+    methods keep their other paths (same results)."""
+    monkeypatch.setattr(native, "_state", {})
+    monkeypatch.setattr(native, "_abi_ok", lambda: False)
+    robot = _mixed_robot()  # a new robot: its built-ins are made on its first calls
+    assert native.native_function(robot._Fp, "fk_jacobian") is None
+    q = robot.mid_configuration()
+    T, J = robot.fk_jacobian(q)
+    robot.fk(q), robot.fk(q), robot.jacobian(q)
+    assert robot._native is robot._native_fk is robot._native_jac is robot_module._no_native
+    T_slow, J_slow = robot.fk_jacobian(q.tolist())
+    assert np.array_equal(T, T_slow) and np.array_equal(J, J_slow)
+    assert np.array_equal(robot.jacobian(q), J_slow) and np.array_equal(robot.fk(q), T_slow)
+
+
+def test_the_layouts_it_reads_are_those_of_this_interpreter_and_numpy() -> None:
+    assert native._abi_ok()
