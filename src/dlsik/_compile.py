@@ -38,7 +38,8 @@ from contextlib import contextmanager
 from typing import Any
 
 __all__ = [
-    "announce", "compile_seconds", "compiled_count", "ensure", "in_cache", "install_listener", "quiet", "uncompiled"]
+    "announce", "compile_seconds", "compiled_count", "compiling", "ensure", "in_cache", "install_listener", "quiet",
+    "uncompiled"]
 
 _LOCK = threading.Lock()
 _state = {"seconds": 0.0, "announced": False, "depth": 0, "t0": 0.0, "quiet": False, "count": 0, "loud": False,
@@ -124,6 +125,18 @@ def _notify(event: Any) -> None:
             if loud:
                 sys.stderr.write(f" {dt:.1f} s\n")
                 sys.stderr.flush()
+
+
+@contextmanager
+def compiling(py_func: Callable[..., Any]) -> Iterator[None]:
+    """Announce and time the block as the compilation of a kernel of ``py_func`` (for what
+    numba reports no compile event for: a :func:`numba.cfunc`, see ``dlsik.model._native``)."""
+    data = {"dispatcher": types.SimpleNamespace(py_func=py_func)}
+    _notify(types.SimpleNamespace(data=data, is_start=True))
+    try:
+        yield
+    finally:
+        _notify(types.SimpleNamespace(data=data, is_start=False))
 
 
 _UNCOMPILED: dict[int, Callable[..., Any]] = {}

@@ -4,7 +4,10 @@ and the fallback where their assumptions do not hold."""
 
 from __future__ import annotations
 
+import os
+import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -145,3 +148,27 @@ def test_without_the_layouts_it_reads_there_is_no_native_function(monkeypatch: p
 
 def test_the_layouts_it_reads_are_those_of_this_interpreter_and_numpy() -> None:
     assert native._abi_ok()
+
+
+FIRST_CALL = """
+import time, numpy as np, dlsik
+from dlsik import _compile
+robot = dlsik.load_robot("ur5")
+q = robot.mid_configuration()
+t0 = time.perf_counter()
+T, J = robot.fk_jacobian(q)
+took = time.perf_counter() - t0
+print(type(robot._native).__name__, _compile.compiled_count(), _compile.compile_seconds() / took)
+"""
+
+
+def test_compiling_a_built_in_is_announced_and_timed_like_a_kernel(tmp_path: Path) -> None:
+    """numba reports no compile event for a cfunc: dlsik._compile.compiling stands in for it, so
+    that the notice shows and a first call's time counts as compile time (as solve_ik's clock needs)."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path), DLSIK_COMPILE_NOTICE="1")
+    res = subprocess.run([sys.executable, "-c", FIRST_CALL], env=env, capture_output=True, text=True, timeout=600,
+                         check=True)
+    kind, count, share = res.stdout.split()
+    assert kind == "builtin_function_or_method" and int(count) >= 1
+    assert float(share) > 0.9  # the compilation is nearly all of the call, and counted whole
+    assert res.stderr.count("compiling kernels (first use only") == 1

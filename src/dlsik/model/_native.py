@@ -37,6 +37,7 @@ like every kernel (``dlsik warmup``). numba's cache tracks this file only: after
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import threading
 from collections.abc import Callable
@@ -48,6 +49,7 @@ from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
+from dlsik._compile import compiling, in_cache
 from dlsik._typing import FloatArray
 from dlsik.model._kernels import _fk_jac_core  # by name: dlsik._compile.uncompiled swaps it for its Python
 
@@ -289,6 +291,15 @@ def _setup() -> dict[str, Any] | None:
     return {"new": new_function, "addresses": addresses}
 
 
+def _compile_cfunc(py_func: Callable[..., Any]) -> Any:
+    """``py_func`` compiled as a cfunc of the built-in's signature, or loaded from numba's cache;
+    a compilation is announced and timed as a kernel's (numba reports none for a cfunc)."""
+    signature = types.intp(types.intp, types.intp, types.intp)
+    cached = in_cache(nb.njit(cache=True)(py_func), signature)  # the same cache index as the cfunc's
+    with contextlib.nullcontext() if cached else compiling(py_func):
+        return nb.cfunc(signature, cache=True)(py_func)
+
+
 def _method(ready: dict[str, Any], kind: str) -> tuple[Any, Any]:
     """``(PyMethodDef, compiled cfunc)`` of one kind of built-in, compiled (or loaded from
     numba's cache) on first use; one per process and kind (under a lock: every built-in made
@@ -296,7 +307,7 @@ def _method(ready: dict[str, Any], kind: str) -> tuple[Any, Any]:
     with _LOCK:
         method = ready.get(kind)
         if method is None:
-            compiled = nb.cfunc(types.intp(types.intp, types.intp, types.intp), cache=True)(_FUNCTIONS[kind])
+            compiled = _compile_cfunc(_FUNCTIONS[kind])
             method = ready[kind] = (_MethodDef(kind.encode(), compiled.address, _METH_FASTCALL, None), compiled)
         return method  # type: ignore[no-any-return]
 
