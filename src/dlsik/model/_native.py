@@ -51,7 +51,7 @@ from numba.extending import intrinsic
 
 from dlsik._compile import compiling, in_cache
 from dlsik._typing import FloatArray
-from dlsik.model._kernels import _fk_jac_core  # by name: dlsik._compile.uncompiled swaps it for its Python
+from dlsik.model._kernels import _fk_jac_core  # the one FK formula, inlined into each built-in
 
 __all__ = ["native_function"]
 
