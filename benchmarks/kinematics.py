@@ -9,8 +9,8 @@ them does) against Pinocchio's ``computeJointJacobians`` + ``updateFramePlacemen
 same URDF (example-robot-data Panda ``panda_link8``, UR5 ``tool0``) in this process. Each figure
 is the minimum over repeats of the mean over a loop of calls (the minimum filters out the other
 processes on shared vCPUs). Batched: ``robot.fk_jacobian(Q)`` for Q (B, n), all cores,
-configurations per second. Targets: per-call ratio dlsik / Pinocchio <= 0.6 for the plain call
-(out= well below); batch >= 2e6 /s on 2 cores. The machine's load average is printed at the
+configurations per second. Targets: per-call ratio dlsik / Pinocchio <= 0.5 for the plain call;
+batch >= 2e6 /s on 2 cores. The machine's load average is printed at the
 start and the end: other processes on shared cores slow both sides, not their ratio alone.
 """
 
