@@ -1,0 +1,100 @@
+"""Fuzz the per-call kinematics (``robot.fk``, ``robot.jacobian``, ``robot.fk_jacobian`` of one
+configuration), whose first path is a compiled built-in that reads the argument's array header
+itself (dlsik.model._native): any array or object gives the validated answer, bit for bit the
+batched kernels' of a clean copy, or raises from the DlsikError tree; nothing crashes, nothing
+returns garbage.
+
+Deterministic in CI (``derandomize=True``); ``DLSIK_FUZZ=long`` runs many more examples with
+fresh seeds.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
+
+import dlsik
+from dlsik import DlsikError
+
+LONG = os.environ.get("DLSIK_FUZZ", "") == "long"
+FUZZ = settings(max_examples=2000 if LONG else 80, derandomize=not LONG, deadline=None, database=None,
+                suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+
+ROBOT = dlsik.load_robot("panda")
+N = ROBOT.dof
+DTYPES = st.sampled_from([np.float64, np.float32, np.int64, np.int32, np.complex128, np.bool_, ">f8", "<f8",
+                          np.float16, np.uint8])
+ELEMENTS = st.floats(allow_nan=True, allow_infinity=True, width=64)
+
+
+@st.composite
+def arrays(draw: Any) -> Any:
+    """Arrays of n or other lengths, any dtype and order, sliced, read-only, 0-d or 2-d, subclassed."""
+    shape = draw(st.sampled_from([(N,), (N,), (N,), (N - 1,), (N + 1,), (), (1, N), (2, N), (N, 1), (0,)]))
+    dtype = draw(DTYPES)
+    base = draw(hnp.arrays(np.float64, shape, elements=ELEMENTS | st.floats(-4.0, 4.0)))
+    with np.errstate(all="ignore"):
+        a = base.astype(dtype)
+    how = draw(st.sampled_from(["plain", "strided", "fortran", "readonly", "subclass", "unaligned", "list"]))
+    if how == "strided" and a.ndim == 1:
+        wide = np.zeros(2 * a.shape[0], dtype=a.dtype)
+        wide[::2] = a
+        a = wide[::2]
+    elif how == "fortran":
+        a = np.asfortranarray(a)
+    elif how == "readonly":
+        a = a.copy()
+        a.setflags(write=False)
+    elif how == "subclass":
+        a = a.view(np.ma.MaskedArray) if draw(st.booleans()) else np.asarray(a).view(type("Sub", (np.ndarray,), {}))
+    elif how == "unaligned" and a.dtype.itemsize > 1:
+        raw = np.zeros(a.size * a.dtype.itemsize + 1, dtype=np.uint8)
+        u = raw[1:].view(a.dtype).reshape(a.shape)
+        u[...] = a
+        a = u
+    elif how == "list":
+        return a.tolist()
+    return a
+
+
+def _reference(q: Any) -> tuple[np.ndarray, np.ndarray] | None:
+    """(T, J) of the batched kernel on a clean float64 copy, or None when q is no finite (n,) vector."""
+    if np.iscomplexobj(np.asarray(q)):
+        return None
+    a = np.array(q, dtype=np.float64)
+    if a.shape != (N,) or not np.isfinite(a).all():
+        return None
+    T, J = ROBOT.fk_jacobian(np.stack([a, a]))
+    return T[0], J[0]
+
+
+@FUZZ
+@given(q=arrays())
+def test_one_configuration_gives_the_validated_answer_or_a_dlsik_error(q: Any) -> None:
+    ref = _reference(q)
+    for kind in ("fk_jacobian", "fk", "jacobian"):
+        try:
+            out = getattr(ROBOT, kind)(q)
+        except DlsikError:
+            continue
+        if np.ndim(q) == 2 and np.shape(q)[1] == N:  # a batch of rows: the batched path's answer
+            continue
+        assert ref is not None, f"{kind} accepted {q!r}"
+        want = {"fk_jacobian": ref, "fk": ref[0], "jacobian": ref[1]}[kind]
+        got = out if kind == "fk_jacobian" else (out,)
+        for g, w in zip(got, want if kind == "fk_jacobian" else (want,)):
+            assert isinstance(g, np.ndarray) and g.dtype == np.float64 and g.flags.c_contiguous and g.flags.owndata
+            assert g.tobytes() == w.tobytes()
+
+
+@pytest.mark.parametrize("bad", [None, "q", object(), 3.0, [[1.0] * 6], {"q": 1}])
+def test_objects_that_are_not_arrays_raise_a_dlsik_error(bad: Any) -> None:
+    for kind in ("fk_jacobian", "fk", "jacobian"):
+        with pytest.raises(DlsikError):
+            getattr(ROBOT, kind)(bad)
