@@ -48,9 +48,10 @@ PYTEST_MARKS := $(if $(CI),,-m "not slow")
 # fixtures such as the quick reproduction run once); PYTEST_WORKERS=0 runs it in this process
 PYTEST_WORKERS ?= auto
 PYTEST_PAR := $(if $(filter 0,$(PYTEST_WORKERS)),,-n $(PYTEST_WORKERS) --dist loadfile)
+# --durations: the slowest tests of every run are printed (what to cut next for the suite's time)
 test: $(STAMP) browser
 	$(BIN)/dlsik warmup --quiet
-	$(BIN)/python -m pytest $(PYTEST_PAR) $(PYTEST_MARKS)
+	$(BIN)/python -m pytest $(PYTEST_PAR) $(PYTEST_MARKS) --durations=15
 
 test-all: $(STAMP) browser
 	$(BIN)/dlsik warmup --quiet
