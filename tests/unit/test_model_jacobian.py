@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from kinematics_paths import fd_jacobian, skewed_robot
 
 import dlsik
-from kinematics_paths import fd_jacobian
 
 ROBOTS = dlsik.list_robots()
 TOL = 1e-7  # central differences with h = 1e-6: truncation ~1e-12, round-off ~1e-10
@@ -92,26 +92,8 @@ def test_results_do_not_alias_between_calls() -> None:
     np.testing.assert_array_equal(J1, J1c)
 
 
-def _skewed_robot() -> dlsik.Robot:
-    """Prismatic and continuous joints, axes not along z, a base and a tool."""
-    rng = np.random.default_rng(4)
-    joints = []
-    for i, kind in enumerate(["revolute", "prismatic", "continuous", "revolute", "prismatic"]):
-        origin = np.eye(4)
-        origin[:3, :3] = dlsik.spatial.exp_so3(rng.normal(size=3))
-        origin[:3, 3] = rng.normal(scale=0.2, size=3)
-        joints.append(dlsik.Joint(f"j{i}", kind, origin=origin, axis=rng.normal(size=3), offset=0.1 * i))
-    base = np.eye(4)
-    base[:3, :3] = dlsik.spatial.rot_x(0.3)
-    base[:3, 3] = (0.1, 0.2, 0.3)
-    tool = np.eye(4)
-    tool[:3, :3] = dlsik.spatial.rot_z(-0.7)
-    tool[:3, 3] = (0.0, 0.05, 0.12)
-    return dlsik.Robot(joints, base=base, tool=tool, wrist_offset=(0.0, 0.0, -0.1))
-
-
 def test_prismatic_continuous_and_skewed_axes_match_finite_differences() -> None:
-    robot = _skewed_robot()
+    robot = skewed_robot()
     for q in robot.random_configurations(5, seed=8):
         assert np.abs(robot.jacobian(q) - fd_jacobian(robot, q, np.zeros(3))).max() < TOL
         assert np.abs(robot.jacobian(q, point="wrist") - fd_jacobian(robot, q, robot.wrist_offset)).max() < TOL

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from kinematics_paths import skewed_robot
 
 import dlsik
 from dlsik.model import _fastpath as fast
@@ -18,19 +19,6 @@ from dlsik.model import _native as native
 from dlsik.model import robot as robot_module
 
 ROBOTS = ["ur5", "panda", "irb2000"]
-
-
-def _mixed_robot() -> dlsik.Robot:
-    """Prismatic and continuous joints, axes not along z, a base and a tool."""
-    rng = np.random.default_rng(4)
-    joints = []
-    for i, kind in enumerate(["revolute", "prismatic", "continuous", "revolute", "prismatic"]):
-        origin = np.eye(4)
-        origin[:3, :3] = dlsik.spatial.exp_so3(rng.normal(size=3))
-        origin[:3, 3] = rng.normal(scale=0.2, size=3)
-        joints.append(dlsik.Joint(f"j{i}", kind, origin=origin, axis=rng.normal(size=3), offset=0.1 * i))
-    base = dlsik.spatial.transform(dlsik.spatial.rot_x(0.3), (0.1, 0.2, 0.3))
-    return dlsik.Robot(joints, base=base, tool=dlsik.spatial.transform(dlsik.spatial.rot_z(-0.7), (0.0, 0.05, 0.1)))
 
 
 def _functions(robot: dlsik.Robot) -> dict[str, object]:
@@ -41,7 +29,7 @@ def _functions(robot: dlsik.Robot) -> dict[str, object]:
 
 @pytest.mark.parametrize("name", ROBOTS + ["mixed"])
 def test_native_results_are_bit_identical_to_the_other_paths(name: str) -> None:
-    robot = _mixed_robot() if name == "mixed" else dlsik.load_robot(name)
+    robot = skewed_robot() if name == "mixed" else dlsik.load_robot(name)
     f = _functions(robot)
     Q = robot.random_configurations(20, seed=3)
     Q[0, -1] = 3.0e6  # beyond the fast sine's range: the C library's, as everywhere
@@ -135,7 +123,7 @@ def test_without_the_layouts_it_reads_there_is_no_native_function(monkeypatch: p
     methods keep their other paths (same results)."""
     monkeypatch.setattr(native, "_state", {})
     monkeypatch.setattr(native, "_abi_ok", lambda: False)
-    robot = _mixed_robot()  # a new robot: its built-ins are made on its first calls
+    robot = skewed_robot()  # a new robot: its built-ins are made on its first calls
     assert native.native_function(robot._Fp, "fk_jacobian") is None
     q = robot.mid_configuration()
     T, J = robot.fk_jacobian(q)

@@ -203,34 +203,32 @@ def _one_output(ctx: int, out: int, done: bool) -> int:
     return _new_none(ctx)
 
 
-def _fk_native(bound: int, args: int, nargs: int) -> int:
-    """``robot.fk(q)``: a new T (4, 4), None or 0 (as :func:`_fk_jacobian_native`)."""
+@nb.njit(inline="always")
+def _one_native(bound: int, args: int, nargs: int, jacobian: bool) -> int:
+    """``robot.jacobian(q)`` (``jacobian``) or ``robot.fk(q)``: a new J (6, n) or T (4, 4), None or
+    0 (as :func:`_fk_jacobian_native`); ``jacobian`` is a constant of each caller."""
     ctx = _word(_word(bound + _TUPLE_ITEM0) + _DATA)
     q = _fitting_q(ctx, args, nargs)
     if q == 0:
         return _new_none(ctx)
-    out = _new_float64(ctx, _C_TSHAPE)
+    out = _new_float64(ctx, _C_JSHAPE if jacobian else _C_TSHAPE)
     if out == 0:
         return 0
     n = _word(ctx + _C_N)
     Fp = nb.carray(_ptr(_word(ctx + _C_FP)), (n + 1, 4, 4), np.float64)
-    T = _as_array(out, (4, 4))
-    return _one_output(ctx, out, _fk_jac_core(Fp, Fp[:n, 3, 0], _as_array(q, n), (0.0, 0.0, 0.0), T, T, False, True))
+    A = _as_array(out, (6, n) if jacobian else (4, 4))
+    return _one_output(ctx, out, _fk_jac_core(Fp, Fp[:n, 3, 0], _as_array(q, n), (0.0, 0.0, 0.0), A, A, jacobian,
+                                              not jacobian))
+
+
+def _fk_native(bound: int, args: int, nargs: int) -> int:
+    """``robot.fk(q)``: a new T (4, 4), None or 0 (as :func:`_fk_jacobian_native`)."""
+    return _one_native(bound, args, nargs, False)
 
 
 def _jacobian_native(bound: int, args: int, nargs: int) -> int:
     """``robot.jacobian(q)``: a new J (6, n), None or 0 (as :func:`_fk_jacobian_native`)."""
-    ctx = _word(_word(bound + _TUPLE_ITEM0) + _DATA)
-    q = _fitting_q(ctx, args, nargs)
-    if q == 0:
-        return _new_none(ctx)
-    out = _new_float64(ctx, _C_JSHAPE)
-    if out == 0:
-        return 0
-    n = _word(ctx + _C_N)
-    Fp = nb.carray(_ptr(_word(ctx + _C_FP)), (n + 1, 4, 4), np.float64)
-    J = _as_array(out, (6, n))
-    return _one_output(ctx, out, _fk_jac_core(Fp, Fp[:n, 3, 0], _as_array(q, n), (0.0, 0.0, 0.0), J, J, True, False))
+    return _one_native(bound, args, nargs, True)
 
 
 _FUNCTIONS = {"fk_jacobian": _fk_jacobian_native, "fk": _fk_native, "jacobian": _jacobian_native}
