@@ -15,6 +15,7 @@ import numba as nb
 
 from dlsik._typing import FloatArray, IntArray
 from dlsik.model._kernels import fk_jac
+from dlsik.singular._views import view1, view2
 from dlsik.spatial import _nb_pose_error
 
 __all__ = ["clik_prepare", "ws_size", "OK", "BAD_Q", "BAD_POSE", "NOT_RIGID", "BAD_TWIST", "BAD_RANGE",
@@ -66,10 +67,11 @@ def clik_prepare(F: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatArra
     ws = [k_p, k_o, mode, offset (3), T (4x4), J (6xn), v (6)], row-major blocks.
     """
     n = jtype.shape[0]
-    T = ws[WS_T : WS_T + 16].reshape((4, 4))
-    J = ws[WS_J : WS_J + 6 * n].reshape((6, n))
-    v = ws[WS_J + 6 * n : WS_J + 6 * n + 6]
-    if not fk_jac(F, jtype, q, ws[WS_OFFSET : WS_OFFSET + 3], T, J):
+    # reference-count-free views (a slice and a reshape cost atomic counts and a helper call each)
+    T = view2(ws, WS_T, 4, 4)
+    J = view2(ws, WS_J, 6, n)
+    v = view1(ws, WS_J + 6 * n, 6)
+    if not fk_jac(F, jtype, q, view1(ws, WS_OFFSET, 3), T, J):
         return BAD_Q
     status = _pose_status(T_des)
     if status != OK:

@@ -258,7 +258,7 @@ def float_row(lev: int, n: int) -> int:
 def warm_flags(ci: IntArray, n: int, L: int) -> IntArray:
     """The n + 2 warm-start flags of the SNS iterations' eigenvectors (1: warm)."""
     o = S_H + R_INTS * (L - 1)
-    return ci[o : o + n + 2]
+    return view1(ci, o, n + 2)  # (a slice would count references)
 
 
 @nb.njit(cache=True, inline="always")

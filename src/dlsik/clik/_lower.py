@@ -23,6 +23,7 @@ from dlsik.clik._layout import (BOUND_TOL, G_P0, G_P1, R_DAMPING, R_DATA, R_KIND
 from dlsik.clik._levels import JOINT_LIMITS, POSTURE, build_level
 from dlsik.clik._null import complement, drop_joint, reduce_basis
 from dlsik.clik._sns import gram_rows, jacobi_eig, kth_largest, level_gains, scale_factor
+from dlsik.clik._rank_null import rank_null
 from dlsik.clik._tree_fast import qr_null
 
 __all__ = ["lower_levels"]
@@ -125,8 +126,11 @@ def _chain(lev: int, free: FloatArray, J0: FloatArray, ci: IntArray, cfg: FloatA
     r = qr_null(A, free, m0, n, W, Z, t, srt, g, y) if short else -1
     if r < 0:
         tr = gram_rows(A, m0, n, G)
-        jacobi_eig(G, Q0, ev0, B, m0, True)
-        r = complement(A, Q0, ev0, tr, m0, n, free, W, Z, t, Z2)
+        if short:  # a rank lost to rounding: the QR's shortcut of :mod:`dlsik.clik._rank_null` when it applies
+            r = rank_null(A, G, tr, free, m0, n, W, Z, t, srt, g, y, Bs, C, False)
+        if r < 0:
+            jacobi_eig(G, Q0, ev0, B, m0, True)
+            r = complement(A, Q0, ev0, tr, m0, n, free, W, Z, t, Z2)
     for h in range(1, lev):
         if r == 0:
             break
@@ -167,7 +171,8 @@ def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray
     srt = w.srt
     res = w.res
     if cur >= 0.0:
-        r = qr_null(A, free, m0, n, W, Z, t, srt, g, y, proved) if short else -1
+        # (the QR of qr_null, and where G lost a rank to rounding, :mod:`dlsik.clik._rank_null`)
+        r = rank_null(A, G, cur, free, m0, n, W, Z, t, srt, g, y, Bs, C, proved) if short else -1
         if r < 0:
             if short:  # Q0 may hold an earlier cycle's vectors (the shortcut computes none): exact ones
                 jacobi_eig(G, Q0, ev0, B, m0, True)

@@ -40,7 +40,7 @@ from dlsik._typing import FloatArray
 from dlsik.clik._sns import RANK_RTOL
 
 __all__ = ["FAST", "MIN_EIG_STEPS", "chol_apply", "chol_apply2", "chol_factor", "chol_inv_frob2", "gram_fast",
-           "min_eig", "qr_null", "tridiagonal"]
+           "min_eig", "q_column", "qr_free", "qr_null", "r_inv_frob2", "tridiagonal"]
 
 # reassociation and contraction only (the dot products vectorise); NaN and infinity keep their
 # meaning (the step tests finiteness)
@@ -145,17 +145,13 @@ def chol_apply2(A: FloatArray, Lf: FloatArray, r: FloatArray, s: FloatArray, m: 
 
 
 @nb.njit(cache=True, error_model="numpy")
-def qr_null(A: FloatArray, free: FloatArray, m: int, n: int, X: FloatArray, Z: FloatArray, beta: FloatArray,
-            idx: FloatArray, d: FloatArray, x: FloatArray, proved: bool = False) -> int:
-    """Orthonormal basis Z (n, r) of {x : A x = 0, x_j = 0 for joints not free}, r = nf - m, from
-    the Householder QR of the free columns of A^T (nf, m): A^T = Q R, Z = Q[:, m:] on the free
-    joints. Returns r, or -1 when A A^T (m x m, A's non-free columns zero) is not proved of full
-    rank: lambda_min >= 1 / trace((A A^T)^-1) = 1 / |R^-1|_F^2 must exceed RANK_RTOL trace(A A^T)
-    (the rank test of :func:`dlsik.clik._null.complement`). Scratch: X (m, n) the columns of A^T
-    as rows (then the reflectors), beta, idx, d, x (n,). ``proved``: the caller has proved that
-    full rank already (the servo step's SNS iteration of this A, with a margin of 1e3 over the
-    test: :func:`chol_inv_frob2`'s bound or :func:`min_eig`): the bound is not formed again.
-    """
+def qr_free(A: FloatArray, free: FloatArray, m: int, n: int, X: FloatArray, beta: FloatArray, idx: FloatArray,
+            d: FloatArray) -> tuple[int, float]:
+    """The Householder QR of the free columns of A^T (nf, m) = Q R: returns (nf, tr), tr the sum of
+    the squares of A's free entries; nf = -1 when nf < m or a column of A^T vanishes below its
+    diagonal (no R). X (m, n) receives the reflectors (row k: H_k's vector on entries k .. nf - 1)
+    and R above the diagonal (R[i, j] = X[j, i], i < j), d (m,) R's diagonal, beta (m,) the
+    reflectors' 2 / |v|^2, idx (n,) the free joints' indices."""
     nf = 0
     tr = 0.0
     for j in range(n):
@@ -163,7 +159,7 @@ def qr_null(A: FloatArray, free: FloatArray, m: int, n: int, X: FloatArray, Z: F
             idx[nf] = j
             nf += 1
     if nf < m:
-        return -1
+        return -1, tr
     for k in range(m):
         for c in range(nf):
             v = A[k, int(idx[c])]
@@ -175,7 +171,7 @@ def qr_null(A: FloatArray, free: FloatArray, m: int, n: int, X: FloatArray, Z: F
             nrm += X[k, i] * X[k, i]
         nrm = math.sqrt(nrm)
         if not nrm > 0.0:
-            return -1
+            return -1, tr
         alpha = -nrm if X[k, k] >= 0.0 else nrm
         X[k, k] -= alpha  # v = x - alpha e_1, |v|^2 = 2 nrm (nrm + |x_0|)
         vv = 2.0 * nrm * (nrm + abs(X[k, k] + alpha))
@@ -188,34 +184,66 @@ def qr_null(A: FloatArray, free: FloatArray, m: int, n: int, X: FloatArray, Z: F
             f = beta[k] * acc
             for i in range(k, nf):
                 X[j, i] -= f * X[k, i]
-    # |R^-1|_F^2 column by column (R[i, j] = X[j, i] above the diagonal, d[i] on it)
-    tiny = RANK_RTOL * tr + 1e-300
+    return nf, tr
+
+
+@nb.njit(cache=True, error_model="numpy")
+def q_column(X: FloatArray, beta: FloatArray, idx: FloatArray, m: int, nf: int, n: int, x: FloatArray,
+             Z: FloatArray, c: int) -> None:
+    """Z[:, c] = Q x on the free joints (0 on the others): x (nf,) in the coordinates of
+    :func:`qr_free`'s Q = H_0 H_1 ... H_(m-1), overwritten."""
+    for k in range(m - 1, -1, -1):
+        acc = 0.0
+        for i in range(k, nf):
+            acc += X[k, i] * x[i]
+        f = beta[k] * acc
+        for i in range(k, nf):
+            x[i] -= f * X[k, i]
+    for j in range(n):
+        Z[j, c] = 0.0
+    for i in range(nf):
+        Z[int(idx[i]), c] = x[i]
+
+
+@nb.njit(cache=True, error_model="numpy")
+def qr_null(A: FloatArray, free: FloatArray, m: int, n: int, X: FloatArray, Z: FloatArray, beta: FloatArray,
+            idx: FloatArray, d: FloatArray, x: FloatArray, proved: bool = False) -> int:
+    """Orthonormal basis Z (n, r) of {x : A x = 0, x_j = 0 for joints not free}, r = nf - m, from
+    the Householder QR of the free columns of A^T (nf, m): A^T = Q R, Z = Q[:, m:] on the free
+    joints (:func:`qr_free`). Returns r, or -1 when A A^T (m x m, A's non-free columns zero) is
+    not proved of full rank: lambda_min >= 1 / trace((A A^T)^-1) = 1 / |R^-1|_F^2 must exceed
+    RANK_RTOL trace(A A^T) (the rank test of :func:`dlsik.clik._null.complement`). Scratch: X
+    (m, n) the columns of A^T as rows (then the reflectors), beta, idx, d, x (n,). ``proved``:
+    the caller has proved that full rank already (the servo step's SNS iteration of this A, with
+    a margin of 1e3 over the test: :func:`chol_inv_frob2`'s bound or :func:`min_eig`): the bound
+    is not formed again.
+    """
+    nf, tr = qr_free(A, free, m, n, X, beta, idx, d)
+    if nf < 0:
+        return -1
+    if not proved and not r_inv_frob2(X, d, m, x) * (RANK_RTOL * tr + 1e-300) < 1.0:
+        return -1
+    r = nf - m
+    for c in range(r):  # Q e_(m + c)
+        for i in range(nf):
+            x[i] = 1.0 if i == m + c else 0.0
+        q_column(X, beta, idx, m, nf, n, x, Z, c)
+    return r
+
+
+@nb.njit(cache=True, error_model="numpy")
+def r_inv_frob2(X: FloatArray, d: FloatArray, m: int, x: FloatArray) -> float:
+    """|R^-1|_F^2 of :func:`qr_free`'s R, column by column (R[i, j] = X[j, i] above the
+    diagonal, d[i] on it); x (m,) is scratch."""
     inv2 = 0.0
-    for j in range(0 if proved else m):
+    for j in range(m):
         for i in range(j, -1, -1):  # R x = e_j
             acc = 1.0 if i == j else 0.0
             for k in range(i + 1, j + 1):
                 acc -= X[k, i] * x[k]
             x[i] = acc / d[i]
             inv2 += x[i] * x[i]
-    if not inv2 * tiny < 1.0:
-        return -1
-    r = nf - m
-    for c in range(r):  # Q e_(m + c) = H_0 H_1 ... H_(m-1) e_(m + c)
-        for i in range(nf):
-            x[i] = 1.0 if i == m + c else 0.0
-        for k in range(m - 1, -1, -1):
-            acc = 0.0
-            for i in range(k, nf):
-                acc += X[k, i] * x[i]
-            f = beta[k] * acc
-            for i in range(k, nf):
-                x[i] -= f * X[k, i]
-        for j in range(n):
-            Z[j, c] = 0.0
-        for i in range(nf):
-            Z[int(idx[i]), c] = x[i]
-    return r
+    return inv2
 
 
 @nb.njit(cache=True, error_model="numpy")
