@@ -40,7 +40,7 @@ def _rank_null(A: np.ndarray, free: np.ndarray) -> tuple[int, np.ndarray]:
     tr = gram_rows(A, M, N, G)
     Z = np.zeros((N, N))
     r = rank_null(A, G, tr, free, M, N, np.empty((M, N)), Z, *(np.empty(N) for _ in range(4)),
-                  np.empty((N, N)), np.empty((N, N)), False)
+                  np.empty((N, N)), np.empty((N, N)), False, np.empty(M), np.empty(M), False)
     return r, Z[:, :r].copy()
 
 

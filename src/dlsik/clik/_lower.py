@@ -127,7 +127,7 @@ def _chain(lev: int, free: FloatArray, J0: FloatArray, ci: IntArray, cfg: FloatA
     if r < 0:
         tr = gram_rows(A, m0, n, G)
         if short:  # a rank lost to rounding: the QR's shortcut of :mod:`dlsik.clik._rank_null` when it applies
-            r = rank_null(A, G, tr, free, m0, n, W, Z, t, srt, g, y, Bs, C, False)
+            r = rank_null(A, G, tr, free, m0, n, W, Z, t, srt, g, y, Bs, C, False, ev0, ev0, False)
         if r < 0:
             jacobi_eig(G, Q0, ev0, B, m0, True)
             r = complement(A, Q0, ev0, tr, m0, n, free, W, Z, t, Z2)
@@ -146,7 +146,8 @@ def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray
                  ci: IntArray, cfg: FloatArray, st: FloatArray, L: int, M: int, n: int, A: FloatArray,
                  G: FloatArray, B: FloatArray, Q0: FloatArray, ev0: FloatArray, grad: FloatArray, dz: FloatArray,
                  dzb: FloatArray, lam2s: FloatArray, scales: FloatArray, sigmas: FloatArray, cur: float,
-                 m0: int, short: bool = False, proved: bool = False) -> int:
+                 m0: int, short: bool = False, proved: bool = False, tri_e: FloatArray | None = None,
+                 tri: bool = False) -> int:
     """Levels 1..L-1, each in the null space of those above (Chiaverini 1997, damped). A joint a
     level would push past a bound is held (left out of that level's and the lower levels' free
     set) and the level's contribution is scaled to stay within the bounds. Returns 0, or the
@@ -154,7 +155,9 @@ def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray
     ``short`` (the shortcut of :mod:`dlsik.clik._tree_fast`): the main task's
     null space by QR where its full rank is proved (Q0 may then hold an earlier cycle's vectors: the
     shortcut computes none). ``proved``: the main level's last SNS iteration (A's) proved its full
-    rank (:func:`dlsik.clik._tree_fast.qr_null` does not prove it again)."""
+    rank (:func:`dlsik.clik._tree_fast.qr_null` does not prove it again). ``tri``: ev0 and tri_e
+    hold the tridiagonal form of G (that iteration's :func:`dlsik.clik._tree_fast.min_eig`), which
+    :func:`dlsik.clik._rank_null.rank_null` counts the small eigenvalues of."""
     w = lower_blocks(st, n, L, M, m0)
     Z = w.Z
     Z2 = w.Z2
@@ -172,7 +175,7 @@ def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray
     res = w.res
     if cur >= 0.0:
         # (the QR of qr_null, and where G lost a rank to rounding, :mod:`dlsik.clik._rank_null`)
-        r = rank_null(A, G, cur, free, m0, n, W, Z, t, srt, g, y, Bs, C, proved) if short else -1
+        r = rank_null(A, G, cur, free, m0, n, W, Z, t, srt, g, y, Bs, C, proved, ev0, tri_e, tri) if short else -1
         if r < 0:
             if short:  # Q0 may hold an earlier cycle's vectors (the shortcut computes none): exact ones
                 jacobi_eig(G, Q0, ev0, B, m0, True)

@@ -104,25 +104,30 @@ def _residual(X: FloatArray, d: FloatArray, m: int, u: FloatArray, w: FloatArray
 @nb.njit(cache=True, error_model="numpy")
 def rank_null(A: FloatArray, G: FloatArray, tr: float, free: FloatArray, m: int, n: int, X: FloatArray,
               Z: FloatArray, beta: FloatArray, idx: FloatArray, d: FloatArray, x: FloatArray, Bs: FloatArray,
-              S: FloatArray, proved: bool) -> int:
+              S: FloatArray, proved: bool, tri_d: FloatArray, tri_e: FloatArray, tri: bool) -> int:
     """Orthonormal basis Z (n, r) of the null space that :func:`dlsik.clik._null.complement`
     gives for A (m, n; its non-free columns zero) and G = A A^T (m, m) of trace ``tr`` (the
     rank test's scale): r = nf - m + c, c in {0, 1} the eigenvalues of G at most RANK_RTOL tr
     (module docstring). Returns r, or -1 when this shortcut does not apply (the caller takes the
-    eigen-decomposition). ``proved``: G's full rank is proved already (c = 0). Scratch: X
+    eigen-decomposition). ``proved``: G's full rank is proved already (c = 0). ``tri``: tri_d,
+    tri_e (m,) hold G's tridiagonal form already (:func:`tridiagonal`): the count of the small
+    eigenvalues comes from it, without the QR's bound. Scratch: X
     (m, n), beta, idx, d, x (n,) as :func:`dlsik.clik._tree_fast.qr_null`; Bs (m, m) and the
     rows of S (>= 6, n) (n >= m)."""
     nf, trq = qr_free(A, free, m, n, X, beta, idx, d)
     if nf < 0:
         return -1
     c = 0
-    if not proved and not r_inv_frob2(X, d, m, x) * (RANK_RTOL * trq + 1e-300) < 1.0:
+    if not proved and (tri or not r_inv_frob2(X, d, m, x) * (RANK_RTOL * trq + 1e-300) < 1.0):
         tiny = RANK_RTOL * tr + 1e-300
-        dt = S[0]
-        et = S[1]
-        tridiagonal(G, m, Bs, dt, et, S[2], S[3])
+        dt = tri_d
+        et = tri_e
+        if not tri:
+            dt = S[0]
+            et = S[1]
+            tridiagonal(G, m, Bs, dt, et, S[2], S[3])
         c = sturm_count(dt, et, m, tiny)
-        if c > 1 or sturm_count(dt, et, m, GAP * tiny) != c:
+        if c > 1 or (c == 1 and sturm_count(dt, et, m, GAP * tiny) != 1):
             return -1
     r = nf - m
     for k in range(r):  # Q e_(m + k): A's null space on the free joints

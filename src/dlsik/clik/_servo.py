@@ -296,6 +296,7 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
     # the smallest singular value from which the schedule's lam^2 no longer depends on it
     s_free = p0 if kind == SIGMA_BAND else (vn / p0 if kind == VELOCITY_BOUND else 0.0)
     lam2_free = schedule_lam2(kind, p0, p1, math.inf, vn, 0.0)
+    tri = False
     proved = False  # the last iteration proved A A^T of full rank (a margin of 1e3 over the rank test)
     for it in range(n + 1):
         iters = it + 1
@@ -311,6 +312,7 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
         Q0 = iteration_q(st, it, n, L, M, m0)
         chol = False
         skip = False
+        tri = False  # ev0, gains hold the tridiagonal form of this G (min_eig's d, e)
         # no smallest eigenvalue either when it is proved below the full-rank margin (G not positive
         # definite to rounding, or lambda_min <= m0 lb as trace(G^-1) <= m0 / lambda_min) and no damping
         # of the schedule can exceed that margin (its largest, at sigma = 0): the eigen path decides then.
@@ -332,6 +334,7 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
         emin = -1.0
         if not skip and sh and not hopeless and nf >= m0 and m_act == m0:  # the smallest eigenvalue alone
             emin = min_eig(G, m0, B, ev0, gains, srt, y)
+            tri = True
         if not skip and emin >= 0.0:  # full rank, with a margin over complement's rank test, or damped
             # so that no direction's gain is cut (every s_i^2 + lam^2 above it): the eigen path's solve
             sigma = math.sqrt(emin)
@@ -342,6 +345,7 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
                 info[O_SIGMA] = sigma
         proved = skip or emin > 1e3 * (RANK_RTOL * tr + 1e-300)
         if not skip and not chol:  # the eigenvectors decide: exact ones
+            tri = False
             jacobi_eig(G, Q0, ev0, B, m0, flags[it] != 0)
             flags[it] = 1
             sigma = kth_largest(ev0, m0, min(m_act, nf), srt)
@@ -353,6 +357,7 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
         if chol and not skip:  # B (Jacobi's scratch) holds the factor of A A^T + lam^2 I
             chol = chol_factor(G, lam2, m0, B)
             if not chol:  # pragma: no cover - a positive definite G + lam^2 I factors
+                tri = False
                 jacobi_eig(G, Q0, ev0, B, m0, True)
                 sigma = kth_largest(ev0, m0, min(m_act, nf), srt)
                 lam2 = level_gains(ev0, m0, tr, sigma, kind, p0, p1, vn, filt, beta2, gains)
@@ -440,7 +445,8 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
             llo, lhi = b, c
             _lower_box(dq, lo, hi, cfg, n, llo, lhi)
         bad = lower_levels(q, J, dq, freeb, llo, lhi, ci, cfg, st, L, M, n, A, G, B, Qb, ev0, sb.grad, sb.dz,
-                           sb.dzb, res.lam2, res.scale, res.sigma, cur, m0, short, short and proved)
+                           sb.dzb, res.lam2, res.scale, res.sigma, cur, m0, short, short and proved, gains,
+                           short and tri)
         if bad > 0:
             return RANGE_LEVEL + bad - 1
         if nr > 0:  # the lower levels' share, scaled so that no row is passed (the main task keeps)
