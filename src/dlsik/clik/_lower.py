@@ -23,6 +23,7 @@ from dlsik.clik._layout import (BOUND_TOL, G_P0, G_P1, R_DAMPING, R_DATA, R_KIND
 from dlsik.clik._levels import JOINT_LIMITS, POSTURE, build_level
 from dlsik.clik._null import complement, drop_joint, reduce_basis
 from dlsik.clik._sns import gram_rows, jacobi_eig, kth_largest, level_gains, scale_factor
+from dlsik.clik._rank_null import rank_null
 from dlsik.clik._tree_fast import qr_null
 
 __all__ = ["lower_levels"]
@@ -125,8 +126,11 @@ def _chain(lev: int, free: FloatArray, J0: FloatArray, ci: IntArray, cfg: FloatA
     r = qr_null(A, free, m0, n, W, Z, t, srt, g, y) if short else -1
     if r < 0:
         tr = gram_rows(A, m0, n, G)
-        jacobi_eig(G, Q0, ev0, B, m0, True)
-        r = complement(A, Q0, ev0, tr, m0, n, free, W, Z, t, Z2)
+        if short:  # a rank lost to rounding: the QR's shortcut of :mod:`dlsik.clik._rank_null` when it applies
+            r = rank_null(A, G, tr, free, m0, n, W, Z, t, srt, g, y, Bs, C, False, ev0, ev0, False)
+        if r < 0:
+            jacobi_eig(G, Q0, ev0, B, m0, True)
+            r = complement(A, Q0, ev0, tr, m0, n, free, W, Z, t, Z2)
     for h in range(1, lev):
         if r == 0:
             break
@@ -142,7 +146,8 @@ def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray
                  ci: IntArray, cfg: FloatArray, st: FloatArray, L: int, M: int, n: int, A: FloatArray,
                  G: FloatArray, B: FloatArray, Q0: FloatArray, ev0: FloatArray, grad: FloatArray, dz: FloatArray,
                  dzb: FloatArray, lam2s: FloatArray, scales: FloatArray, sigmas: FloatArray, cur: float,
-                 m0: int, short: bool = False, proved: bool = False) -> int:
+                 m0: int, short: bool = False, proved: bool = False, tri_e: FloatArray | None = None,
+                 tri: bool = False) -> int:
     """Levels 1..L-1, each in the null space of those above (Chiaverini 1997, damped). A joint a
     level would push past a bound is held (left out of that level's and the lower levels' free
     set) and the level's contribution is scaled to stay within the bounds. Returns 0, or the
@@ -150,7 +155,9 @@ def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray
     ``short`` (the shortcut of :mod:`dlsik.clik._tree_fast`): the main task's
     null space by QR where its full rank is proved (Q0 may then hold an earlier cycle's vectors: the
     shortcut computes none). ``proved``: the main level's last SNS iteration (A's) proved its full
-    rank (:func:`dlsik.clik._tree_fast.qr_null` does not prove it again)."""
+    rank (:func:`dlsik.clik._tree_fast.qr_null` does not prove it again). ``tri``: ev0 and tri_e
+    hold the tridiagonal form of G (that iteration's :func:`dlsik.clik._tree_fast.min_eig`), which
+    :func:`dlsik.clik._rank_null.rank_null` counts the small eigenvalues of."""
     w = lower_blocks(st, n, L, M, m0)
     Z = w.Z
     Z2 = w.Z2
@@ -167,7 +174,8 @@ def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray
     srt = w.srt
     res = w.res
     if cur >= 0.0:
-        r = qr_null(A, free, m0, n, W, Z, t, srt, g, y, proved) if short else -1
+        # (the QR of qr_null, and where G lost a rank to rounding, :mod:`dlsik.clik._rank_null`)
+        r = rank_null(A, G, cur, free, m0, n, W, Z, t, srt, g, y, Bs, C, proved, ev0, tri_e, tri) if short else -1
         if r < 0:
             if short:  # Q0 may hold an earlier cycle's vectors (the shortcut computes none): exact ones
                 jacobi_eig(G, Q0, ev0, B, m0, True)
