@@ -11,6 +11,7 @@ fresh seeds.
 from __future__ import annotations
 
 import os
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -34,9 +35,9 @@ ELEMENTS = st.floats(allow_nan=True, allow_infinity=True, width=64)
 
 
 @st.composite
-def arrays(draw: Any) -> Any:
+def arrays(draw: Any, n: int = N) -> Any:
     """Arrays of n or other lengths, any dtype and order, sliced, read-only, 0-d or 2-d, subclassed."""
-    shape = draw(st.sampled_from([(N,), (N,), (N,), (N - 1,), (N + 1,), (), (1, N), (2, N), (N, 1), (0,)]))
+    shape = draw(st.sampled_from([(n,), (n,), (n,), (n - 1,), (n + 1,), (), (1, n), (2, n), (n, 1), (0,)]))
     dtype = draw(DTYPES)
     base = draw(hnp.arrays(np.float64, shape, elements=ELEMENTS | st.floats(-4.0, 4.0)))
     with np.errstate(all="ignore"):
@@ -98,3 +99,23 @@ def test_objects_that_are_not_arrays_raise_a_dlsik_error(bad: Any) -> None:
     for kind in ("fk_jacobian", "fk", "jacobian"):
         with pytest.raises(DlsikError):
             getattr(ROBOT, kind)(bad)
+
+
+TREE = dlsik.Robot.from_urdf(Path(__file__).resolve().parents[1] / "data" / "dual_panda.urdf",
+                             tip=("left_panda_hand_tcp", "right_panda_hand_tcp"))
+
+
+@FUZZ
+@given(q=arrays(TREE.dof))
+def test_a_tree_s_stacked_kinematics_give_the_validated_answer_or_a_dlsik_error(q: Any) -> None:
+    try:
+        T, J = TREE.fk_jacobian(q)
+    except DlsikError:
+        return
+    if np.ndim(q) == 2:
+        return
+    assert not np.iscomplexobj(np.asarray(q))
+    a = np.array(q, dtype=np.float64)
+    assert a.shape == (TREE.dof,) and np.isfinite(a).all(), f"accepted {q!r}"
+    T_ref, J_ref = TREE.fk_jacobian(np.stack([a, a]))
+    assert T.tobytes() == T_ref[0].tobytes() and J.tobytes() == J_ref[0].tobytes()

@@ -160,3 +160,42 @@ def test_compiling_a_built_in_is_announced_and_timed_like_a_kernel(tmp_path: Pat
     assert kind == "builtin_function_or_method" and int(count) >= 1
     assert float(share) > 0.9  # the compilation is nearly all of the call, and counted whole
     assert res.stderr.count("compiling kernels (first use only") == 1
+
+
+DUAL = Path(__file__).resolve().parents[1] / "data" / "dual_panda.urdf"
+
+
+def _dual() -> dlsik.Robot:
+    return dlsik.Robot.from_urdf(DUAL, tip=("left_panda_hand_tcp", "right_panda_hand_tcp"))
+
+
+def test_a_tree_s_native_stacked_kinematics_equal_the_batched_kernel_bit_for_bit() -> None:
+    tree = _dual()
+    Q = tree.random_configurations(20, seed=5)
+    Q[0, 3] = 3.0e6
+    T_ref, J_ref = tree.fk_jacobian(Q)  # the batched kernel
+    for b, q in enumerate(Q):
+        T, J = tree.fk_jacobian(q)
+        assert T.tobytes() == T_ref[b].tobytes() and J.tobytes() == J_ref[b].tobytes()
+        assert T.shape == (2, 4, 4) and J.shape == (12, tree.dof) and T.flags.owndata and J.flags.owndata
+    assert type(tree._native_tree).__name__ == "builtin_function_or_method"
+    first, second = tree.fk_jacobian(Q[1]), tree.fk_jacobian(Q[1])
+    assert not np.shares_memory(first[0], second[0]) and not np.shares_memory(first[1], second[1])
+
+
+def test_a_tree_s_native_function_declines_what_does_not_fit_and_nothing_is_kept() -> None:
+    tree = _dual()
+    f = native.native_tree_function(tree._tree, tree._tip_bodies, tree.dof)
+    assert f is not None
+    cases = _declined(tree)
+    for args in cases:
+        assert f(*args) is None, args
+    none_refs, blocks = sys.getrefcount(None), sys.getallocatedblocks()
+    for _ in range(300):
+        for args in cases:
+            f(*args)
+    assert abs(sys.getrefcount(None) - none_refs) < 100 and sys.getallocatedblocks() - blocks < 100
+    q = tree.mid_configuration()
+    q[4] = np.nan
+    with pytest.raises(dlsik.errors.NonFiniteError, match=r"q: expected finite values, got nan at index 4"):
+        tree.fk_jacobian(q)

@@ -52,8 +52,9 @@ from numba.extending import intrinsic
 from dlsik._compile import compiling, in_cache
 from dlsik._typing import FloatArray
 from dlsik.model._kernels import _fk_jac_core  # the one FK formula, inlined into each built-in
+from dlsik.model._tree_kernels import _bodies, tree_view  # a tree's, compiled into its built-in
 
-__all__ = ["native_function"]
+__all__ = ["native_function", "native_tree_function"]
 
 _I8P = ir.IntType(8).as_pointer()
 _I32 = ir.IntType(32)
@@ -69,6 +70,10 @@ _PYARRAY_NEW = 93  # index in numpy's C-API table
 _C_FP, _C_N, _C_TSHAPE, _C_JSHAPE, _C_NDARRAY, _C_F64, _C_TYPENUM = 0, 8, 16, 32, 48, 56, 64
 _C_NEW, _C_PACK, _C_DECREF, _C_INCREF, _C_NONE = 72, 80, 88, 96, 104
 _CTX_WORDS = 14
+# a tree's context: the chain's words (_C_FP: the packed tree P, _C_N: n), then k, the shape of T
+# (k, 4, 4), that of J (6k, n), P's rows, the bodies' indices (k,) and the scratch W (n, 3, 4)
+_T_K, _T_TSHAPE, _T_JSHAPE, _T_ROWS, _T_BODIES, _T_W = 112, 120, 144, 160, 168, 176
+_TREE_WORDS = 23
 
 
 @intrinsic
@@ -231,7 +236,46 @@ def _jacobian_native(bound: int, args: int, nargs: int) -> int:
     return _one_native(bound, args, nargs, True)
 
 
-_FUNCTIONS = {"fk_jacobian": _fk_jacobian_native, "fk": _fk_native, "jacobian": _jacobian_native}
+@nb.njit(cache=True, _nrt=False)
+def _tree_kinematics(P: FloatArray, q: FloatArray, bodies: Any, W: FloatArray, T: FloatArray, J: FloatArray) -> bool:
+    """:func:`dlsik.model._tree_kernels._bodies` at the bodies' origins, compiled without reference
+    counting (the tree's views would each count one: about 0.8 us per call on a 16-joint tree),
+    as the tree's per-call kernel of :mod:`dlsik.model._fastpath` is."""
+    return _bodies(tree_view(P), q, bodies, (0.0, 0.0, 0.0), W, T, J)
+
+
+def _tree_fk_jacobian_native(bound: int, args: int, nargs: int) -> int:
+    """A tree's ``fk_jacobian(q)``: the tips' poses T (k, 4, 4) and stacked J (6k, n), new, in a
+    tuple; None or 0 as :func:`_fk_jacobian_native`. The scratch W is the built-in's own: it
+    runs holding the GIL, start to end, so no other call can be inside it."""
+    ctx = _word(_word(bound + _TUPLE_ITEM0) + _DATA)
+    q = _fitting_q(ctx, args, nargs)
+    if q == 0:
+        return _new_none(ctx)
+    decref = _word(ctx + _C_DECREF)
+    T = _new_array(_word(ctx + _C_NEW), _word(ctx + _C_NDARRAY), 3, ctx + _T_TSHAPE, _word(ctx + _C_TYPENUM))
+    if T == 0:
+        return 0
+    J = _new_array(_word(ctx + _C_NEW), _word(ctx + _C_NDARRAY), 2, ctx + _T_JSHAPE, _word(ctx + _C_TYPENUM))
+    if J == 0:
+        _call1(decref, T)
+        return 0
+    n = _word(ctx + _C_N)
+    k = _word(ctx + _T_K)
+    P = nb.carray(_ptr(_word(ctx + _C_FP)), (_word(ctx + _T_ROWS), 4, 4), np.float64)
+    bodies = nb.carray(_ptr(_word(ctx + _T_BODIES)), k, np.int64)
+    W = nb.carray(_ptr(_word(ctx + _T_W)), (n, 3, 4), np.float64)
+    done = _tree_kinematics(P, _as_array(q, n), bodies, W, _as_array(T, (k, 4, 4)), _as_array(J, (6 * k, n)))
+    result = _pack2(_word(ctx + _C_PACK), T, J) if done else 0
+    _call1(decref, T)
+    _call1(decref, J)
+    if done:
+        return result
+    return _new_none(ctx)
+
+
+_FUNCTIONS = {"fk_jacobian": _fk_jacobian_native, "fk": _fk_native, "jacobian": _jacobian_native,
+              "tree_fk_jacobian": _tree_fk_jacobian_native}
 
 
 class _MethodDef(ctypes.Structure):
@@ -310,21 +354,18 @@ def _method(ready: dict[str, Any], kind: str) -> tuple[Any, Any]:
         return method  # type: ignore[no-any-return]
 
 
-def native_function(Fp: FloatArray, kind: str) -> Callable[[Any], Any] | None:
-    """The built-in ``f(q)`` of the packed chain Fp (n + 1, 4, 4) (:func:`dlsik.model._kernels.pack_chain`,
-    read-only: the built-in keeps a reference and reads it at every call) for ``kind``:
-    ``"fk_jacobian"`` (q -> (T, J)), ``"fk"`` (q -> T) or ``"jacobian"`` (q -> J), each None
-    when q does not fit; or None where this module's assumptions do not hold (then, and for
-    every later call in this process)."""
+def _ready() -> dict[str, Any] | None:
+    """The addresses of :func:`_setup`, found once per process; None where they do not hold."""
     if "ready" not in _state:
         try:
             _state["ready"] = _setup()
         except Exception:  # noqa: BLE001 - no native path (another numpy or interpreter): the caller's paths
             _state["ready"] = None
-    ready = _state["ready"]
-    if ready is None or Fp.dtype != np.float64 or Fp.ndim != 3 or Fp.shape[1:] != (4, 4) \
-            or not Fp.flags.c_contiguous or Fp.shape[0] < 2:
-        return None
+    return _state["ready"]  # type: ignore[no-any-return]
+
+
+def _made(ready: dict[str, Any], kind: str, ctx: Any, keep: tuple[Any, ...]) -> Callable[[Any], Any] | None:
+    """The built-in of ``kind`` bound to (ctx, *keep, its method definition, its code), or None."""
     try:
         method, compiled = _method(ready, kind)
     except Exception:  # noqa: BLE001 - a numba that cannot compile it: the caller's paths, for this kind
@@ -332,9 +373,39 @@ def native_function(Fp: FloatArray, kind: str) -> Callable[[Any], Any] | None:
         return None
     if method is None:
         return None
+    ctx.setflags(write=False)
+    return ready["new"](ctypes.addressof(method), (ctx, *keep, method, compiled), None)  # type: ignore[no-any-return]
+
+
+def native_tree_function(P: FloatArray, bodies: Any, n: int) -> Callable[[Any], Any] | None:
+    """A tree's built-in ``f(q) -> (T (k, 4, 4), J (6k, n))`` of the tips ``bodies`` (k,) (int64)
+    of the packed tree P (read-only; kept and read at every call), None when q does not fit;
+    None where this module's assumptions do not hold."""
+    ready = _ready()
+    if (ready is None or P.dtype != np.float64 or P.ndim != 3 or P.shape[1:] != (4, 4) or not P.flags.c_contiguous
+            or bodies.dtype != np.int64 or bodies.ndim != 1 or not bodies.flags.c_contiguous or n < 1
+            or bodies.shape[0] < 1):
+        return None
+    k = bodies.shape[0]
+    W = np.zeros((n, 3, 4))
+    ctx = np.array([P.ctypes.data, n, 0, 0, 0, 0, *ready["addresses"], k, k, 4, 4, 6 * k, n, P.shape[0],
+                    bodies.ctypes.data, W.ctypes.data], dtype=np.int64)
+    assert ctx.shape == (_TREE_WORDS,) and ctx[_T_K // 8] == k and ctx[_T_W // 8] == W.ctypes.data
+    return _made(ready, "tree_fk_jacobian", ctx, (P, bodies, W))
+
+
+def native_function(Fp: FloatArray, kind: str) -> Callable[[Any], Any] | None:
+    """The built-in ``f(q)`` of the packed chain Fp (n + 1, 4, 4) (:func:`dlsik.model._kernels.pack_chain`,
+    read-only: the built-in keeps a reference and reads it at every call) for ``kind``:
+    ``"fk_jacobian"`` (q -> (T, J)), ``"fk"`` (q -> T) or ``"jacobian"`` (q -> J), each None
+    when q does not fit; or None where this module's assumptions do not hold (then, and for
+    every later call in this process)."""
+    ready = _ready()
+    if ready is None or Fp.dtype != np.float64 or Fp.ndim != 3 or Fp.shape[1:] != (4, 4) \
+            or not Fp.flags.c_contiguous or Fp.shape[0] < 2:
+        return None
     n = Fp.shape[0] - 1
     ctx = np.array([Fp.ctypes.data, n, 4, 4, 6, n, *ready["addresses"]], dtype=np.int64)
     assert ctx.shape == (_CTX_WORDS,)
-    ctx.setflags(write=False)
     # bound to (ctx, Fp, the method definition, the compiled code): what it reads lives as long as it does
-    return ready["new"](ctypes.addressof(method), (ctx, Fp, method, compiled), None)  # type: ignore[no-any-return]
+    return _made(ready, kind, ctx, (Fp,))

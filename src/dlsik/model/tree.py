@@ -24,7 +24,7 @@ from dlsik.model._fastpath import check_out
 from dlsik.model._frames import unknown_frame
 from dlsik.model._tree import check_parents, normalise_tree
 from dlsik.model.joint import Joint
-from dlsik.model.robot import Point, Robot, _frozen
+from dlsik.model.robot import Point, Robot, _frozen, _no_native
 from dlsik.validation import check_array, check_finite
 
 __all__ = ["TreeRobot", "require_chain"]
@@ -62,7 +62,7 @@ class TreeRobot(Robot):
             make it): ``collision`` and ``distances`` cover every link of the tree.
     """
 
-    __slots__ = ("_tree", "_parents", "_bodies", "_tip_bodies", "_tshape", "_wshape")
+    __slots__ = ("_tree", "_parents", "_bodies", "_tip_bodies", "_tshape", "_wshape", "_native_tree")
 
     def __init__(
         self,
@@ -98,6 +98,16 @@ class TreeRobot(Robot):
         self._jshape = (6 * len(tips), self._dof)
         self._tshape = (len(tips), 4, 4)
         self._wshape = (self._dof, 3, 4)
+        self._native_tree: Any = self._bootstrap_native_tree  # fk_jacobian(q) as one built-in: (T, J) or None
+
+    def _bootstrap_native_tree(self, q: Any) -> Any:
+        """The first ``fk_jacobian(q)`` of the tips: make this tree's built-in
+        (:func:`dlsik.model._native.native_tree_function`; compiled or loaded once per process),
+        keep it, call it."""
+        from dlsik.model._native import native_tree_function
+
+        self._native_tree = native_tree_function(self._tree, self._tip_bodies, self._dof) or _no_native
+        return self._native_tree(q)
 
     @property
     def tips(self) -> tuple[str, ...]:
@@ -172,6 +182,10 @@ class TreeRobot(Robot):
             (B, k, 4, 4) and (B, 6k, n). With ``frame``: (4, 4) and (6, n), or (B, 4, 4) and
             (B, 6, n). A joint off a body's path has a zero column.
         """
+        if out is None and point is None and frame is None:
+            TJ = self._native_tree(q)  # one C-contiguous float64 (n,) of finite values: the new (T, J), else None
+            if TJ is not None:
+                return TJ  # type: ignore[no-any-return]
         if out is None and point is None and type(q) is _NDARRAY and q.dtype is _F64 and q.ndim == 1:
             # the fast path (model/_fastpath.py): straight into the compiled kernel, which checks
             # sizes, finiteness and overlap; any status but 0 takes the validating path below
