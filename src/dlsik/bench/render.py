@@ -26,7 +26,7 @@ from typing import Any
 
 from dlsik.errors import InputError
 
-__all__ = ["RENDERERS", "render", "render_text", "load_results", "main"]
+__all__ = ["RENDERERS", "load_results", "main", "render", "render_text"]
 
 _REGION = re.compile(r"(<!-- bench:([a-z_]+) -->\n)(.*?)(<!-- /bench:\2 -->)", re.DOTALL)
 
@@ -107,10 +107,10 @@ def _inverse(data: dict[str, Any]) -> list[str]:
     cross = "s_5, s_6 crossing"
     if (cross, "InverseIteration(1)") in acc and (cross, "InverseIteration(2)") in acc:
         worst = max((e for (p, _), e in acc.items() if p != cross), default=float("nan"))
-        out += ["", f"Estimator error against the exact SVD: where s5 and s6 cross (at 0.05, on a synthetic path) "
+        out += ["", (f"Estimator error against the exact SVD: where s5 and s6 cross (at 0.05, on a synthetic path) "
                 f"the one-value estimate is off by {acc[cross, 'InverseIteration(1)']:.1e} and the two-value "
                 f"estimate by {acc[cross, 'InverseIteration(2)']:.1e}; along the IRb2000 wrist and shoulder paths "
-                f"every estimator stays within {worst:.1e}."]
+                f"every estimator stays within {worst:.1e}.")]
     return out
 
 
@@ -135,29 +135,9 @@ _PEER_NAMES = {"pink": "pink", "mink": "mink", "placo": "placo", "embodik": "Emb
 def _servo(data: dict[str, Any]) -> list[str]:
     rows_in = data["figures"].get("rows", [])
     peers = [p for p in _SERVO_PEERS if any(p in r["peers"] for r in rows_in)]
-    head = ["arm, line", "dlsik", *(_PEER_NAMES[p] for p in peers), *(f"dlsik / {_PEER_NAMES[p]}" for p in peers),
-            "max error dlsik / best peer", "violations dlsik / peers"]
-    rows = []
-    for r in rows_in:
-        P = r["peers"]
-        d = P.get("dlsik")
-        if d is None:
-            continue
-        others = [P[p] for p in peers if p in P]
-        best = min((o["max_pos_err_mm"] for o in others), default=float("nan"))
-        viol = sum(o["position_violations"] + o["speed_violations"] for o in others)
-        arm = {"iiwa14": "iiwa14", "panda": "Panda"}.get(r["arm"], r["arm"])
-        rows.append([f"{arm}, {r['line']} {r['what']}", f"{_num(d['median_us'])} µs",
-                     *(f"{_num(P[p]['median_us'])} µs" if p in P else "-" for p in peers),
-                     *(f"{d['median_us'] / P[p]['median_us']:.3f}" if p in P else "-" for p in peers),
-                     f"{_num(d['max_pos_err_mm'], 2)} / {_num(best, 2)} mm",
-                     f"{d['position_violations'] + d['speed_violations']} / {viol}"])
-    out = _table(head, rows)
-    cpp = data["figures"].get("cpp_versions")
-    if cpp:
-        out += ["", "placo and EmbodiK ran in their own environment (Pinocchio 3.8): " +
-                ", ".join(f"{_PEER_NAMES[k]} {v}" for k, v in cpp.items()) + "."]
-    return out
+    arms = {"iiwa14": "iiwa14", "panda": "Panda"}
+    rows = [(f"{arms.get(r['arm'], r['arm'])}, {r['line']} {r['what']}", r["peers"]) for r in rows_in]
+    return [*_line_table(rows, peers, "arm, line"), *_cpp_note(data)]
 
 
 _ARMS = {"panda": "Panda", "ur5": "UR5", "irb140": "IRB 140", "so100 pose": "SO-100 (5 joints, pose)",
@@ -184,13 +164,121 @@ def _ik(data: dict[str, Any]) -> list[str]:
     return out
 
 
+_TREES = {"dual_panda": "dual Panda (test URDF)", "talos_upper": "TALOS upper body", "baxter": "Baxter",
+          "frankie": "Frankie (mobile base)"}
+
+
+def _tree_name(key: str) -> str:
+    return _TREES.get(key, key)
+
+
+def _trees(data: dict[str, Any]) -> list[str]:
+    f = data["figures"]
+    rows = [[_tree_name(r["tree"]), str(r["dof"]), f"{_num(r['fk_jacobian_us'])} µs", f"{_num(r['two_chains_us'])} µs",
+             _ratio(r["fk_jacobian_us"] / r["two_chains_us"]), f"{100 * r['rate']:.2f}", _ms(r["median"] * 1e3),
+             _ms(r["p99"] * 1e3), _num(r["first"] * 1e3), f"{100 * r['rate_cpu']:.2f}"] for r in f["rows"]]
+    out = []
+    if rows:
+        out += [(f"`solve_ik` with two hand targets, {f['targets']:,} reachable pose pairs per tree, 20 ms budget; "
+                "wall clock around each call, every call counted (the process's first solve, which loads the "
+                "compiled kernels, included: \"first\"); \"CPU\": solved within 20 ms of the solving thread's "
+                "CPU time."), "",
+                *_table(["tree", "joints", "fk_jacobian, 2 tips", "2 chains' calls", "ratio", "% in 20 ms (wall)",
+                         "median ms", "p99 ms", "first ms", "% in 20 ms (CPU)"], rows)]
+    peer_rows = []
+    for r in f.get("peers", []):
+        S = r["solvers"]
+        best = min((v["median_s"] for k, v in S.items() if k != "dlsik"), default=float("nan"))
+        for k, v in S.items():
+            ratio = _ratio(v["median_s"] / best) if k == "dlsik" else ""
+            peer_rows.append([_tree_name(r["tree"]), "**dlsik**" if k == "dlsik" else k, f"{100 * v['rate']:.1f}",
+                              _ms(v["median_s"] * 1e3), ratio])
+    if peer_rows:
+        n = f["peers"][0]["targets"]
+        out += (["", (f"Against the peers that take several frame targets ({n} targets per tree, the same 20 ms "
+                 "budget, taking turns):"), ""] if out else [])
+        out += _table(["tree", "solver", "% in 20 ms", "median ms", "dlsik / best peer"], peer_rows)
+    return out
+
+
+def _line_table(rows_in: list[tuple[str, dict[str, Any]]], peers: list[str], first: str) -> list[str]:
+    """The servo steps' table: a row per (label, {solver: figures}), dlsik against ``peers``."""
+    head = [first, "dlsik", *(_PEER_NAMES[p] for p in peers), *(f"dlsik / {_PEER_NAMES[p]}" for p in peers),
+            "max error dlsik / best peer", "violations dlsik / peers"]
+    rows = []
+    for label, P in rows_in:
+        d = P.get("dlsik")
+        if d is None:
+            continue
+        others = [P[p] for p in peers if p in P]
+        best = min((o["max_pos_err_mm"] for o in others), default=float("nan"))
+        viol = sum(o["position_violations"] + o["speed_violations"] for o in others)
+        rows.append([label, f"{_num(d['median_us'])} µs",
+                     *(f"{_num(P[p]['median_us'])} µs" if p in P else "-" for p in peers),
+                     *(f"{d['median_us'] / P[p]['median_us']:.3f}" if p in P else "-" for p in peers),
+                     f"{_num(d['max_pos_err_mm'], 2)} / {_num(best, 2)} mm",
+                     f"{d['position_violations'] + d['speed_violations']} / {viol}"])
+    return _table(head, rows)
+
+
+def _cpp_note(data: dict[str, Any]) -> list[str]:
+    cpp = data["figures"].get("cpp_versions")
+    if not cpp:
+        return []
+    return ["", "placo and EmbodiK ran in their own environment (Pinocchio 3.8): " +
+            ", ".join(f"{_PEER_NAMES[k]} {v}" for k, v in cpp.items()) + "."]
+
+
+def _tree_servo(data: dict[str, Any]) -> list[str]:
+    f = data["figures"]
+    keys = [k for k, v in f.items() if isinstance(v, dict) and "dlsik" in v]
+    peers = [p for p in _SERVO_PEERS if any(p in f[k] for k in keys)]
+
+    def label(key: str) -> str:
+        case, _, line = key.rpartition(".")
+        return f"{_tree_name(case or 'dual_panda')}, {line}"
+
+    return [*_line_table([(label(k), f[k]) for k in keys], peers, "robot, line"), *_cpp_note(data)]
+
+
+def _collision(data: dict[str, Any]) -> list[str]:
+    f = data["figures"]
+    names = {"dlsik": "**dlsik**", "dlsik_free": "dlsik without collision", **_PEER_NAMES}
+    rows = []
+    for arm, A in f["arms"].items():
+        d = A.get("dlsik")
+        for k in ("dlsik", "dlsik_free", *_SERVO_PEERS):
+            if k not in A:
+                continue
+            r = A[k]
+            ratio = "" if k == "dlsik" or d is None else f"{d['median_us'] / r['median_us']:.3f}"
+            rows.append([{"panda": "Panda", "ur5": "UR5"}.get(arm, arm), names[k], f"{_num(r['median_us'])} µs", ratio,
+                         _num(r["min_distance_mm"]), str(r["penetrations"]), _num(r["free_error_mm"], 2),
+                         _num(r["max_error_mm"]), str(r["position_violations"] + r["speed_violations"])])
+    head = ["arm", "solver", "per step", "dlsik / it", "min distance mm", "samples below", "error, free part mm",
+            "error, whole line mm", "limit violations"]
+    out = [(f"min_distance {f['min_distance'] * 1e3:g} mm, influence {f['influence'] * 1e3:g} mm; \"samples below\": "
+           "below min_distance - 1e-5 m by dlsik's model (the same shapes for every solver); \"free part\": the "
+           "first quarter of the line, away from the ball."), "", *_table(head, rows)]
+    mesh = [(arm, A["pinocchio_mesh_distances"]) for arm, A in f["arms"].items() if "pinocchio_mesh_distances" in A]
+    if mesh:
+        out += ["", "One `pinocchio.computeDistances` on the URDF's own meshes, per configuration: " + ", ".join(
+            f"{ {'panda': 'Panda', 'ur5': 'UR5'}.get(a, a)} {_num(m['all']['median_us'])} µs ({m['all']['pairs']} "
+            "pairs)" for a, m in mesh) + "."]
+    return [*out, *_cpp_note(data)]
+
+
 _DISTS = {
     "kinematics": ("numpy", "numba", "pin"), "inverse": ("numpy", "numba"), "clik": ("numpy", "numba", "pin"),
     "servo": ("numpy", "numba", "pin", "pin-pink", "mink", "mujoco", "daqp"),
     "ik": ("numpy", "numba", "pin", "roboticstoolbox-python", "pytracik"),
+    "trees": ("numpy", "numba", "pin", "pin-pink", "mink", "daqp"),
+    "tree_servo": ("numpy", "numba", "pin", "pin-pink", "mink", "mujoco", "daqp"),
+    "collision": ("numpy", "numba", "pin", "coal", "pin-pink", "mink", "mujoco", "daqp"),
 }
 RENDERERS: dict[str, Callable[[dict[str, Any]], list[str]]] = {
     "kinematics": _kinematics, "inverse": _inverse, "clik": _clik, "servo": _servo, "ik": _ik,
+    "trees": _trees, "tree_servo": _tree_servo, "collision": _collision,
 }
 
 
