@@ -516,7 +516,7 @@ def _arm(arm: Arm, runners: dict[str, Any], duration: float, repeats: int, res: 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="one repeat of a 0.5 s line per arm")
+    ap.add_argument("--quick", action="store_true", help="one arm (the Panda), one repeat of a 0.5 s line")
     add_output_args(ap)
     args = ap.parse_args()
     duration_scale, repeats = (0.5, 1) if args.quick else (1.0, 3)
@@ -527,7 +527,7 @@ def main() -> None:
           f"load {tuple(round(x, 2) for x in os.getloadavg())}")
     print("versions: " + ", ".join(f"{d} {v}" for d, v in versions(*res.dists).items()))
     folder = Path(tempfile.mkdtemp(prefix="dlsik-collision-bench-"))
-    for name, (rel, base, tip, q0, line, duration, table) in ARMS.items():
+    for name, (rel, base, tip, q0, line, duration, table) in list(ARMS.items())[: 1 if args.quick else None]:
         try:
             arm = Arm(name, rel, base, tip, q0, line, table)
         except (FileNotFoundError, ImportError) as e:
