@@ -252,7 +252,7 @@ def _collision(data: dict[str, Any]) -> list[str]:
                 continue
             r = A[k]
             ratio = "" if k == "dlsik" or d is None else f"{d['median_us'] / r['median_us']:.3f}"
-            rows.append([{"panda": "Panda", "ur5": "UR5"}.get(arm, arm), names[k], f"{_num(r['median_us'])} µs", ratio,
+            rows.append([_ARMS.get(arm, arm), names[k], f"{_num(r['median_us'])} µs", ratio,
                          _num(r["min_distance_mm"]), str(r["penetrations"]), _num(r["free_error_mm"], 2),
                          _num(r["max_error_mm"]), str(r["position_violations"] + r["speed_violations"])])
     head = ["arm", "solver", "per step", "dlsik / it", "min distance mm", "samples below", "error, free part mm",
@@ -263,7 +263,7 @@ def _collision(data: dict[str, Any]) -> list[str]:
     mesh = [(arm, A["pinocchio_mesh_distances"]) for arm, A in f["arms"].items() if "pinocchio_mesh_distances" in A]
     if mesh:
         out += ["", "One `pinocchio.computeDistances` on the URDF's own meshes, per configuration: " + ", ".join(
-            f"{ {'panda': 'Panda', 'ur5': 'UR5'}.get(a, a)} {_num(m['all']['median_us'])} µs ({m['all']['pairs']} "
+            f"{_ARMS.get(a, a)} {_num(m['all']['median_us'])} µs ({m['all']['pairs']} "
             "pairs)" for a, m in mesh) + "."]
     return [*out, *_cpp_note(data)]
 
