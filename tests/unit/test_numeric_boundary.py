@@ -157,9 +157,14 @@ def test_spatial_and_ik_kernels_keep_one_signature_across_layouts() -> None:
         S.pose_error(Tx, Tx)
         dlsik.solve_ik(robot, Tx, qx, weights=wx, timeout=None, restarts=1)
 
+    layouts = list(zip(_layouts(T), _layouts(q), _layouts(quat), _layouts(w), strict=True))
     run(T, q, quat, w)
+    # solve_ik's fast path does not call solve_attempts: its first compile (or load) for the
+    # validating path comes with the lists (a worker's earlier tests may have made it)
+    run(*layouts[-1])
     kernels = [S._nb_rot_from_quat, S._nb_exp_so3, S._nb_pose_error, K.solve_attempts]
     counts = [len(k.signatures) for k in kernels]
-    for args in zip(_layouts(T), _layouts(q), _layouts(quat), _layouts(w), strict=True):
+    assert counts == [1, 1, 1, 1]
+    for args in layouts[:-1]:
         run(*args)
     assert [len(k.signatures) for k in kernels] == counts

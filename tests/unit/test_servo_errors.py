@@ -10,7 +10,7 @@ import pytest
 import dlsik
 from dlsik import tasks
 from dlsik.damping import Manipulability
-from dlsik.errors import DlsikError, InputError, NonFiniteError, ShapeError
+from dlsik.errors import ConcurrentUseError, DlsikError, InputError, NonFiniteError, ShapeError
 from servo_arms import PANDA_Q0
 
 
@@ -140,19 +140,29 @@ def test_track_progress_not_callable(panda: dlsik.Robot) -> None:
         dlsik.track(panda, traj, PANDA_Q0, progress=3)  # type: ignore[arg-type]
 
 
+def _strided_copy(a: np.ndarray) -> np.ndarray:
+    out = np.zeros((*a.shape[:-1], 2 * a.shape[-1]))
+    out[..., ::2] = a
+    return out[..., ::2]
+
+
 def test_one_clik_stepped_from_two_threads_at_once_raises(panda: dlsik.Robot) -> None:
+    """Two threads inside one Clik's Python path (where the native built-in is not made: it
+    holds the GIL from start to end, so two of its calls run one after the other)."""
     import sys
 
     clik = dlsik.Clik(panda, tasks=[tasks.Posture()])
+    clik._native = None  # the Python path, as where the built-in cannot be made
     T = panda.fk(PANDA_Q0)
     zero = np.zeros(6)
+    python_args = (_strided_copy(PANDA_Q0), _strided_copy(T), _strided_copy(zero))
     errors: list[BaseException] = []
     stop = threading.Event()
 
-    def hammer() -> None:
+    def hammer(args: tuple[np.ndarray, ...]) -> None:
         while not stop.is_set():
             try:
-                clik.step(PANDA_Q0, T, zero)
+                clik.step(*args)
             except DlsikError as exc:
                 errors.append(exc)
                 stop.set()
@@ -160,7 +170,7 @@ def test_one_clik_stepped_from_two_threads_at_once_raises(panda: dlsik.Robot) ->
     old = sys.getswitchinterval()
     sys.setswitchinterval(1e-6)
     try:
-        workers = [threading.Thread(target=hammer) for _ in range(2)]
+        workers = [threading.Thread(target=hammer, args=(a,)) for a in (python_args, (PANDA_Q0, T, zero))]
         for w in workers:
             w.start()
         stop.wait(timeout=20.0)
@@ -170,6 +180,27 @@ def test_one_clik_stepped_from_two_threads_at_once_raises(panda: dlsik.Robot) ->
     finally:
         sys.setswitchinterval(old)
     assert errors and "called from two threads at once" in str(errors[0])
+
+
+def test_the_native_step_refuses_while_the_python_path_is_inside(panda: dlsik.Robot) -> None:
+    """The busy word the Python path sets under its lock: the built-in raises, writes nothing,
+    and steps as before once the word is clear."""
+    from dlsik.clik._native_step import F_BUSY
+
+    T = panda.fk(PANDA_Q0)
+    zero = np.zeros(6)
+    clik = dlsik.Clik(panda, tasks=[tasks.Posture()])
+    ref = dlsik.Clik(panda, tasks=[tasks.Posture()])
+    clik.step(PANDA_Q0, T, zero)
+    ref.step(PANDA_Q0, T, zero)
+    assert callable(clik._native)  # the built-in took the cycle
+    state = clik._sv.st.copy()
+    clik._flags[F_BUSY] = 1
+    with pytest.raises(ConcurrentUseError, match="called from two threads at once"):
+        clik.step(PANDA_Q0, T, zero)
+    np.testing.assert_array_equal(clik._sv.st, state)
+    clik._flags[F_BUSY] = 0
+    np.testing.assert_array_equal(clik.step(PANDA_Q0, T, zero).raw, ref.step(PANDA_Q0, T, zero).raw)
 
 
 def test_one_clik_per_thread_works(panda: dlsik.Robot) -> None:

@@ -1,7 +1,7 @@
-"""The chain servo step's per-cycle path (``dlsik.clik._servo_fast``: the kernel called by its
-entry point, the result's error and solve made on first read) against the validating path
-(taken for arguments of another layout), and the Posture level's sparse rows against the same
-rows as a dense Custom level."""
+"""The chain servo step's per-cycle path (the native built-in of ``dlsik.clik._native_step``,
+the result's error and solve made on first read) against the Python path (the validating
+branch, taken for arguments of another layout, and the step's entry point), and the Posture
+level's sparse rows against the same rows as a dense Custom level."""
 
 from __future__ import annotations
 
@@ -40,12 +40,13 @@ def test_the_per_cycle_path_equals_the_validating_path(panda: dlsik.Robot, stack
     T, twist = _goal(panda, PANDA_Q0)
     fast = dlsik.Clik(panda, gain=100.0, tasks=stack)
     slow = dlsik.Clik(panda, gain=100.0, tasks=stack)
+    slow._native = None  # the Python path: its validating branch (strided arguments) and the packed shim
     q = PANDA_Q0.copy()
     saturated = 0
     for _ in range(60):
         a = fast.step(q, T, twist)
         b = slow.step(_strided(q), _strided(T), _strided(twist))
-        assert "error" not in a.__dict__ and "error" in b.__dict__  # the two paths were taken
+        assert callable(fast._native) and slow._native is None  # the two paths were taken
         np.testing.assert_allclose(a.raw, b.raw, rtol=1e-12, atol=1e-12)
         np.testing.assert_allclose(a.dq, b.dq, rtol=1e-12, atol=1e-12)
         np.testing.assert_allclose(a.error, b.error, rtol=1e-12, atol=1e-12)

@@ -19,7 +19,7 @@ import numpy as np
 from dlsik._typing import ArrayLike, FloatArray
 from dlsik.clik import _kernel as K
 from dlsik.clik._servo import servo_step
-from dlsik.clik._servo_fast import LAYOUT, FastServo
+from dlsik.clik._native_step import BUSY, F_BUSY, F_STATUS, LAYOUT, native_step
 from dlsik.clik.limits import resolve_limits
 from dlsik.clik.result import ClikStep
 from dlsik.clik._tree_step import TreeFrames, is_tree_step
@@ -116,7 +116,7 @@ class Clik:
 
     __slots__ = ("_robot", "_inverse", "_kp", "_ko", "_dt", "_F", "_jtype", "_ws", "_J", "_v", "_qshape",
                  "_solve", "_orientation_error", "_sv", "_lock", "_limits", "_tasks", "_collision", "_frames",
-                 "_fast", "_raw_view", "_cfast")
+                 "_raw_view", "_cfast", "_native", "_flags", "_sync")
 
     def __init__(
         self, robot: Any, inverse: Inverse | None = None, gain: Any = (100.0, 100.0), dt: float = 1e-3,
@@ -142,8 +142,11 @@ class Clik:
         self._limits = resolve_limits(limits, robot)
         self._tasks = check_tasks(tasks, robot)
         self._frames = None
-        self._fast = None
         self._cfast = None
+        self._native = None
+        self._sync = None
+        # the native step's status word and the busy word of this Python path (_native_step)
+        self._flags = np.zeros(2, dtype=np.int64)
         if is_tree_step(robot, self._tasks, priority):
             self._frames = TreeFrames(self, priority, collision)
             self._lock = _thread.allocate_lock()
@@ -165,17 +168,12 @@ class Clik:
             self._servo = Servo(robot, self._inverse, self._limits, self._tasks, self._dt,
                                 collision=pack_collision(robot, self._collision))
             sv = self._sv
-            if not sv.customs:  # the per-cycle path (_servo_fast; with collision, after the checks: _servo_step)
-                if sv.collision is None:
-                    fast = FastServo(self._F, self._jtype, ws, sv.ci, sv.cfg, sv.st, sv.out)
-                    # the controller's arrays become views of the packed state the compiled call reads
-                    self._F, self._jtype, self._ws, sv.ci, sv.cfg, sv.st, sv.out = fast.views
-                    self._J = self._ws[K.WS_J : K.WS_J + 6 * n].reshape(6, n)
-                    self._v = self._ws[K.WS_J + 6 * n :]
-                    self._fast = fast
-                else:
-                    self._cfast = self._collision_first
+            if not sv.customs:  # the per-cycle path: the native built-in, else the step's entry point
+                self._cfast = self._entry_first
+                if sv.collision is not None:
+                    self._sync = sv.sync_scene
                 self._raw_view = sv.out[: 3 * n + 10 + 3 * sv.L]
+                self._native = self._bootstrap_native
         self._lock = _thread.allocate_lock()
 
     @property
@@ -186,8 +184,9 @@ class Clik:
     @_servo.setter
     def _servo(self, sv: Any) -> None:  # new arrays: the per-cycle path, made for the old ones, is dropped
         self._sv = sv
-        self._fast = None
         self._cfast = None
+        self._native = None
+        self._sync = None
 
     @property
     def robot(self) -> Any:
@@ -259,25 +258,23 @@ class Clik:
         finite ones whose step is not representable in float64 (e.g. a twist of 1e307), and
         ConcurrentUseError when another thread is inside this Clik's step.
         """
-        fast = self._fast
-        if (fast is not None and q.__class__ is _ND and pose_des.__class__ is _ND and twist_des.__class__ is _ND
-                and q.dtype is _F64 and pose_des.dtype is _F64 and twist_des.dtype is _F64
-                and q.ndim == 1 and pose_des.ndim == 2 and twist_des.ndim == 1):
-            # the per-cycle path: the shim checks shapes and contiguity (_servo_fast)
-            lock = self._lock
-            if not lock.acquire(False):
-                raise ConcurrentUseError(_CONCURRENT)
-            try:
-                status = fast.call(q, pose_des, twist_des)
-            finally:
-                lock.release()
-            if status == 0:
-                raw = self._raw_view.copy()
+        native = self._native
+        if native is not None:  # the per-cycle path: one built-in call (_native_step)
+            sync = self._sync
+            if sync is not None:
+                sync()
+            raw = native(q, pose_des, twist_des)
+            if raw is not None:
                 step = _new(ClikStep)
                 d = step.__dict__
                 d["dq"] = raw[: self._qshape[0]]
                 d["raw"] = raw
+                if sync is not None:
+                    self._collision_tail(d)
                 return step
+            status = int(self._flags[F_STATUS])
+            if status == BUSY:
+                raise ConcurrentUseError(_CONCURRENT)
             if status != LAYOUT:
                 self._raise(status, q, pose_des, twist_des)
         if self._frames is not None:
@@ -290,9 +287,13 @@ class Clik:
             if isinstance(pose_des, dict) or isinstance(twist_des, dict):
                 pose_des, twist_des = self._chain_targets(pose_des, twist_des)
             q, pose_des, twist_des = self._coerce(q, pose_des, twist_des)
+            if self._native is not None:  # checked copies in the layout the native step takes
+                return self.step(q, pose_des, twist_des)
         lock = self._lock
         if not lock.acquire(False):
             raise ConcurrentUseError(_CONCURRENT)
+        flags = self._flags
+        flags[F_BUSY] = 1  # the native step refuses to run while this path is inside
         try:
             if self._servo is not None:
                 return self._servo_step(q, pose_des, twist_des)
@@ -302,6 +303,7 @@ class Clik:
                 self._raise(status, q, pose_des, twist_des)
             res = self._solve(self._J, self._v)
         finally:
+            flags[F_BUSY] = 0
             lock.release()
         step = _new(ClikStep)
         d = step.__dict__
@@ -310,11 +312,35 @@ class Clik:
         d["solve"] = res
         return step
 
+    def _bootstrap_native(self, q: Any, pose_des: Any, twist_des: Any) -> Any:
+        """The first cycle's attempt at the native step: make the built-in of this controller's
+        arrays (:mod:`dlsik.clik._native_step`; compiled or loaded from numba's cache once per
+        process), keep it and call it; where it cannot be made, None with the LAYOUT status
+        (this and every later cycle take the other paths)."""
+        sv = self._sv
+        made = native_step(self._F, self._jtype, self._ws, sv.ci, sv.cfg, sv.st, sv.out, self._raw_view.size,
+                           self._flags)
+        self._native = made
+        if made is None:
+            self._flags[F_STATUS] = LAYOUT
+            return None
+        return made(q, pose_des, twist_des)
+
+    def _collision_tail(self, d: dict[str, Any]) -> None:
+        """A collision cycle's fields of ClikStep: the smallest distance, and the held rows (named when read)."""
+        sv = self._sv
+        dmin, held = sv.tail.tolist()
+        d["min_distance"] = dmin
+        if held:  # named when read (ClikStep.active_pairs)
+            d["held"] = sv.held()
+
     def _servo_step(self, q: FloatArray, pose_des: FloatArray, twist_des: FloatArray) -> ClikStep:
         sv = self._sv
         fast = self._cfast
-        if fast is not None:  # collision, no Custom task: the compiled step without dispatch, the fields from raw
-            sv.sync_scene()
+        if fast is not None:  # no Custom task, no built-in: the compiled step without dispatch, the fields from raw
+            sync = self._sync
+            if sync is not None:
+                sync()
             status = fast(q, pose_des, twist_des)
             if status:
                 self._raise(status, q, pose_des, twist_des)
@@ -323,19 +349,14 @@ class Clik:
             d = step.__dict__
             d["dq"] = raw[: sv.n]
             d["raw"] = raw
-            dmin, held = sv.tail.tolist()
-            d["min_distance"] = dmin
-            if held:  # named when read (ClikStep.active_pairs)
-                d["held"] = sv.held()
+            if sync is not None:
+                self._collision_tail(d)
             return step
         if sv.customs:
             sv.write_customs(q)
         if sv.collision is not None:
             sv.sync_scene()
-        if self._fast is not None:  # the per-cycle path's compiled step (the arguments are C-contiguous float64)
-            status = self._fast.call(q, pose_des, twist_des)
-        else:
-            status = servo_step(self._F, self._jtype, q, pose_des, twist_des, self._ws, sv.ci, sv.cfg, sv.st, sv.out)
+        status = servo_step(self._F, self._jtype, q, pose_des, twist_des, self._ws, sv.ci, sv.cfg, sv.st, sv.out)
         if status:
             self._raise(status, q, pose_des, twist_des)
         n = sv.n
@@ -359,12 +380,10 @@ class Clik:
                 d["held"] = sv.held()
         return step
 
-    def _collision_first(self, q: FloatArray, pose_des: FloatArray, twist_des: FloatArray) -> int:
-        """The first cycle with collision: through numba's dispatcher, then the compiled step's own
-        entry point for the arrays the checks pass (C-contiguous, writeable float64). Not the shim
-        of _servo_fast: the step compiled inside it ran the collision cycle ~3 us slower (Panda)."""
-        from dlsik.clik._servo_fast import _overload
-
+    def _entry_first(self, q: FloatArray, pose_des: FloatArray, twist_des: FloatArray) -> int:
+        """The first cycle on the Python path without Custom tasks (where the native built-in
+        cannot be made): through numba's dispatcher, then the compiled step's own entry point for
+        the arrays the checks pass (C-contiguous, writeable float64)."""
         sv = self._sv
         state = (self._ws, sv.ci, sv.cfg, sv.st, sv.out)
         F, jtype = self._F, self._jtype
@@ -414,3 +433,12 @@ class Clik:
                              f"{type(self._tasks[i]).__name__} whose Jacobian, velocity or gain overflows it; "
                              "rescale them")
         raise NonFiniteError(f"twist_des: expected finite values, got {v.tolist()}")
+
+
+def _overload(dispatcher: Any, args: tuple[Any, ...]) -> Any:
+    """The compiled overload of ``dispatcher`` for ``args`` (after a call), or the dispatcher."""
+    import numba as nb
+
+    signature = tuple(nb.typeof(a) for a in args)
+    overload = getattr(dispatcher, "overloads", {}).get(signature)
+    return getattr(overload, "entry_point", dispatcher)

@@ -54,7 +54,7 @@ from dlsik._typing import FloatArray
 from dlsik.model._kernels import _fk_jac_core  # the one FK formula, inlined into each built-in
 from dlsik.model._tree_kernels import _bodies, tree_view  # a tree's, compiled into its built-in
 
-__all__ = ["native_function", "native_tree_function"]
+__all__ = ["native_function", "native_tree_function", "bound_function"]
 
 _I8P = ir.IntType(8).as_pointer()
 _I32 = ir.IntType(32)
@@ -375,6 +375,22 @@ def _made(ready: dict[str, Any], kind: str, ctx: Any, keep: tuple[Any, ...]) -> 
         return None
     ctx.setflags(write=False)
     return ready["new"](ctypes.addressof(method), (ctx, *keep, method, compiled), None)  # type: ignore[no-any-return]
+
+
+def bound_function(kind: str, py_func: Callable[[int, int, int], int],
+                   context: Callable[[list[int]], Any], keep: tuple[Any, ...]) -> Callable[..., Any] | None:
+    """A built-in of another module: ``py_func`` (the signature of :func:`_fk_jacobian_native`,
+    compiled once per process and ``kind``) bound to ``context(addresses)`` (an int64 array: the
+    caller's words, then the interpreter's addresses of :func:`_setup` in their order) and to
+    the objects ``keep`` it reads; None where this module's assumptions do not hold."""
+    ready = _ready()
+    if ready is None:
+        return None
+    with _LOCK:
+        known = _FUNCTIONS.setdefault(kind, py_func)
+    if known is not py_func:
+        raise ValueError(f"a built-in kind {kind!r} is already made from another function")
+    return _made(ready, kind, context(list(ready["addresses"])), keep)
 
 
 def native_tree_function(P: FloatArray, bodies: Any, n: int) -> Callable[[Any], Any] | None:

@@ -1,0 +1,146 @@
+"""``Clik.step``'s per-cycle path for a chain as one compiled built-in: ``f(q, T_des, twist_des) -> raw``.
+
+The compiled step (:func:`dlsik.clik._servo.servo_step`) costs a few microseconds of arithmetic;
+around it, the Python path paid numba's entry point (the argument tuple, unboxing each array:
+five through the packed shim of :mod:`dlsik.clik._servo_fast`, ten with collision rows), the
+lock of the controller and ``out[:k].copy()``. Here the whole call is one C function, made as
+:mod:`dlsik.model._native` makes ``robot.fk_jacobian``'s (a :func:`numba.cfunc` with the
+CPython ``METH_FASTCALL`` signature, bound by ``PyCFunction_NewEx`` to a context array): it
+checks the three arguments by reading their headers, runs the step on the controller's own
+arrays (their addresses and lengths are in the context, the arrays are kept by the built-in)
+and returns a new float64 array, a copy of the step's results ``out[:k]`` (what
+``ClikStep.raw`` holds).
+
+It returns None, and writes why into the controller's word array ``flags`` (``flags[F_STATUS]``),
+when:
+
+* an argument is not an aligned C-contiguous float64 ndarray of the shape the step takes
+  (q (n,), T_des (4, 4), twist_des (6,)): status :data:`LAYOUT`, nothing written; the caller
+  takes its validating path, which coerces or raises;
+* another thread is inside the controller's Python path (``flags[F_BUSY]`` set, under its
+  lock): status :data:`BUSY`; the caller raises ConcurrentUseError. The built-in itself holds
+  the GIL from start to end, so no two of its calls can overlap;
+* the step returns a status (a non-finite q, a pose that is not rigid, an overflow): that
+  status; the caller raises as before.
+
+Nothing else runs in the call: no lock, no numba typing. ``flags`` is the only array the
+built-in writes besides the step's own state. Where :mod:`dlsik.model._native`'s assumptions
+do not hold, and under numba's bounds checking (``NUMBA_BOUNDSCHECK=1``, where an index
+error must raise through numba's dispatcher), :func:`native_step` returns None and the
+controller keeps its other paths.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numba as nb
+import numpy as np
+
+from dlsik._typing import FloatArray, IntArray
+from dlsik.clik._servo import servo_step
+from dlsik.model._native import (_C_ALIGNED, _DATA, _DESCR, _DIMS, _FLAGS, _NDIM, _OB_TYPE, _TUPLE_ITEM0, _call1,
+                                 _int32,                                  _new_array, _ptr, _word, bound_function)
+
+__all__ = ["native_step", "LAYOUT", "BUSY", "F_STATUS", "F_BUSY"]
+
+LAYOUT = -1  # an argument of another type, shape or layout (the caller validates and copies)
+BUSY = -2  # another thread is inside the controller's Python path
+F_STATUS, F_BUSY = 0, 1  # the words of the controller's flags array (int64 (2,))
+
+# the context array (int64), by byte offset of its words: the state arrays' addresses and
+# lengths, the flags' address, the raw length k (also the new array's one dimension), then
+# the interpreter's addresses (dlsik.model._native._setup) in their order
+_S_F, _S_N, _S_JT, _S_WS, _S_WSN, _S_CI, _S_CIN, _S_CFG, _S_CFGN, _S_ST, _S_STN, _S_OUT, _S_OUTN = range(0, 104, 8)
+_S_FLAGS, _S_K = 104, 112
+_S_NDARRAY, _S_F64, _S_TYPENUM, _S_NEW, _S_PACK, _S_DECREF, _S_INCREF, _S_NONE = range(120, 184, 8)
+_STEP_WORDS = 23
+
+
+@nb.njit(inline="always")
+def _fits(ctx: int, a: int, ndim: int, d0: int, d1: int) -> bool:
+    """Whether the object at ``a`` is an aligned C-contiguous float64 ndarray of shape (d0,) or (d0, d1)."""
+    if (_word(a + _OB_TYPE) != _word(ctx + _S_NDARRAY) or _int32(a + _NDIM) != ndim
+            or _word(a + _DESCR) != _word(ctx + _S_F64) or (_int32(a + _FLAGS) & _C_ALIGNED) != _C_ALIGNED):
+        return False
+    dims = _word(a + _DIMS)
+    return _word(dims) == d0 and (ndim == 1 or _word(dims + 8) == d1)
+
+
+@nb.njit(inline="always")
+def _none(ctx: int, flags: IntArray, status: int) -> int:
+    """A new reference to None, with ``status`` written to the flags."""
+    flags[F_STATUS] = status
+    none = _word(ctx + _S_NONE)
+    _call1(_word(ctx + _S_INCREF), none)
+    return none
+
+
+def _servo_native(bound: int, args: int, nargs: int) -> int:
+    """``PyObject *f(PyObject *self, PyObject *const *args, Py_ssize_t nargs)`` (METH_FASTCALL),
+    every pointer as an int; ``self`` is the tuple (context array, the arrays it points at, ...).
+    Returns a new reference: the raw results (k,), None (status in the flags; see the module
+    docstring), or 0 (NULL) when numpy cannot allocate (its exception is set; the step ran)."""
+    ctx = _word(_word(bound + _TUPLE_ITEM0) + _DATA)
+    flags = nb.carray(_ptr(_word(ctx + _S_FLAGS)), 2, np.int64)
+    n = _word(ctx + _S_N)
+    if nargs != 3:
+        return _none(ctx, flags, LAYOUT)
+    qo, To, vo = _word(args), _word(args + 8), _word(args + 16)
+    if not (_fits(ctx, qo, 1, n, 0) and _fits(ctx, To, 2, 4, 4) and _fits(ctx, vo, 1, 6, 0)):
+        return _none(ctx, flags, LAYOUT)
+    if flags[F_BUSY] != 0:
+        return _none(ctx, flags, BUSY)
+    F = nb.carray(_ptr(_word(ctx + _S_F)), (n + 1, 4, 4), np.float64)
+    jtype = nb.carray(_ptr(_word(ctx + _S_JT)), n, np.int64)
+    ws = nb.carray(_ptr(_word(ctx + _S_WS)), _word(ctx + _S_WSN), np.float64)
+    ci = nb.carray(_ptr(_word(ctx + _S_CI)), _word(ctx + _S_CIN), np.int64)
+    cfg = nb.carray(_ptr(_word(ctx + _S_CFG)), _word(ctx + _S_CFGN), np.float64)
+    st = nb.carray(_ptr(_word(ctx + _S_ST)), _word(ctx + _S_STN), np.float64)
+    out = nb.carray(_ptr(_word(ctx + _S_OUT)), _word(ctx + _S_OUTN), np.float64)
+    q = nb.carray(_ptr(_word(qo + _DATA)), n, np.float64)
+    T = nb.carray(_ptr(_word(To + _DATA)), (4, 4), np.float64)
+    v = nb.carray(_ptr(_word(vo + _DATA)), 6, np.float64)
+    status = servo_step(F, jtype, q, T, v, ws, ci, cfg, st, out)
+    if status != 0:
+        return _none(ctx, flags, status)
+    flags[F_STATUS] = 0
+    raw = _new_array(_word(ctx + _S_NEW), _word(ctx + _S_NDARRAY), 1, ctx + _S_K, _word(ctx + _S_TYPENUM))
+    if raw == 0:
+        return 0
+    k = _word(ctx + _S_K)
+    dst = nb.carray(_ptr(_word(raw + _DATA)), k, np.float64)
+    for i in range(k):
+        dst[i] = out[i]
+    return raw
+
+
+def native_step(F: FloatArray, jtype: IntArray, ws: FloatArray, ci: IntArray, cfg: FloatArray, st: FloatArray,
+                out: FloatArray, k: int, flags: IntArray) -> Any:
+    """The built-in ``f(q, T_des, twist_des) -> raw (k,) | None`` of one chain controller's
+    state (F (n + 1, 4, 4), jtype (n,), ws, ci, cfg, st, out: C-contiguous, float64 or int64 as
+    the step takes them, kept by the built-in and read and written at every call; ``flags``
+    int64 (2,): the status word it writes and the busy word it reads), or None where
+    :mod:`dlsik.model._native`'s assumptions do not hold (the caller keeps its other paths)."""
+    if nb.config.BOUNDSCHECK:  # checked runs: an index error must raise, which a C function cannot
+        return None
+    arrays = (F, jtype, ws, ci, cfg, st, out, flags)
+    if not all(isinstance(a, np.ndarray) and a.flags.c_contiguous for a in arrays) or not all(
+            a.flags.writeable for a in arrays[2:]):  # the chain (F, jtype) is only read
+        return None
+    if (F.dtype != np.float64 or F.ndim != 3 or F.shape[1:] != (4, 4) or jtype.dtype != np.int64
+            or ci.dtype != np.int64 or flags.dtype != np.int64 or flags.shape != (2,)
+            or not all(a.dtype == np.float64 for a in (ws, cfg, st, out)) or not 0 < k <= out.size
+            or F.shape[0] != jtype.size + 1):
+        return None
+    words = [F.ctypes.data, jtype.size, jtype.ctypes.data]
+    for a in (ws, ci, cfg, st, out):
+        words += [a.ctypes.data, a.size]
+    words += [flags.ctypes.data, k]
+
+    def context(addresses: list[int]) -> Any:
+        ctx = np.array(words + addresses, dtype=np.int64)
+        assert ctx.shape == (_STEP_WORDS,) and ctx[_S_K // 8] == k and ctx[_S_NONE // 8] == addresses[-1]
+        return ctx
+
+    return bound_function("servo_step", _servo_native, context, arrays)

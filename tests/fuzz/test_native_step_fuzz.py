@@ -1,0 +1,119 @@
+"""Fuzz Clik.step's native per-cycle built-in (dlsik.clik._native_step), which reads its three
+arguments' array headers itself: any arrays or objects give, bit for bit, what the Python path
+of a twin controller gives (``Clik._native = None``), or the same DlsikError; nothing crashes,
+and a refused cycle leaves the controller stepping as its twin does.
+
+Deterministic in CI (``derandomize=True``); ``DLSIK_FUZZ=long`` runs many more examples with
+fresh seeds.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import numpy as np
+from hypothesis import HealthCheck, example, given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
+
+import dlsik
+from dlsik import DlsikError, tasks
+
+LONG = os.environ.get("DLSIK_FUZZ", "") == "long"
+FUZZ = settings(max_examples=1000 if LONG else 60, derandomize=not LONG, deadline=None, database=None,
+                suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+
+ROBOT = dlsik.load_robot("panda")
+Q0 = np.array([0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8])
+T0 = ROBOT.fk(Q0)
+DTYPES = st.sampled_from([np.float64, np.float64, np.float32, np.int64, np.complex128, np.bool_, ">f8", np.float16])
+
+
+@st.composite
+def arguments(draw: Any, good: np.ndarray) -> Any:
+    """``good`` or a value near it, in ``good``'s layout or in another shape, dtype, order or layout, non-finite entries,
+    read-only, unaligned, a subclass, a list, or not an array at all."""
+    if draw(st.integers(0, 3)) > 0:  # the layout the built-in takes (often all three at once)
+        a = good.copy()
+        moved = a[:3, 3] if a.ndim == 2 else a  # a pose stays rigid: its translation moves
+        moved += draw(hnp.arrays(np.float64, moved.shape, elements=st.floats(-0.05, 0.05)))
+        if draw(st.integers(0, 3)) == 0:
+            a.flat[draw(st.integers(0, a.size - 1))] = draw(st.sampled_from([np.nan, np.inf, -np.inf, 1e308]))
+        return a
+    shape = draw(st.sampled_from([good.shape] * 4 + [(good.shape[0] - 1, *good.shape[1:]), (1, *good.shape), (),
+                                                      good.shape[::-1] + (1,)]))
+    if shape == good.shape:
+        a = good + draw(hnp.arrays(np.float64, shape, elements=st.floats(-0.05, 0.05)))
+        if draw(st.booleans()):
+            a.flat[draw(st.integers(0, a.size - 1))] = draw(st.sampled_from([np.nan, np.inf, -np.inf, 1e308]))
+    else:
+        a = draw(hnp.arrays(np.float64, shape, elements=st.floats(-2.0, 2.0)))
+    with np.errstate(all="ignore"):
+        a = a.astype(draw(DTYPES))
+    how = draw(st.sampled_from(["plain"] * 4 + ["strided", "fortran", "readonly", "subclass", "unaligned", "list",
+                                                 "object"]))
+    if how == "strided" and a.ndim >= 1:
+        wide = np.zeros((*a.shape[:-1], 2 * a.shape[-1]), dtype=a.dtype)
+        wide[..., ::2] = a
+        a = wide[..., ::2]
+    elif how == "fortran":
+        a = np.asfortranarray(a)
+    elif how == "readonly":
+        a = a.copy()
+        a.setflags(write=False)
+    elif how == "subclass":
+        a = a.view(type("Sub", (np.ndarray,), {}))
+    elif how == "unaligned" and a.dtype.itemsize > 1:
+        raw = np.zeros(a.size * a.dtype.itemsize + 1, dtype=np.uint8)
+        u = raw[1:].view(a.dtype).reshape(a.shape)
+        u[...] = a
+        a = u
+    elif how == "list":
+        return a.tolist()
+    elif how == "object":
+        return draw(st.sampled_from([None, 3.0, "q", {"panda_link8": a}, object()]))
+    return a
+
+
+def _outcome(clik: dlsik.Clik, args: tuple[Any, ...]) -> Any:
+    try:
+        return clik.step(*args).raw
+    except DlsikError as e:
+        return type(e)
+    except (TypeError, ValueError) as e:  # numpy's own refusals on both paths alike
+        return type(e)
+
+
+taken: list[bool] = []
+
+
+@FUZZ
+@given(q=arguments(Q0), T=arguments(T0), v=arguments(np.zeros(6)), collide=st.booleans())
+@example(q=Q0 + 0.01, T=T0, v=np.full(6, 0.01), collide=False)
+@example(q=Q0 - 0.01, T=T0, v=np.full(6, -0.01), collide=True)
+def test_any_arguments_give_the_python_paths_answer(q: Any, T: Any, v: Any, collide: bool) -> None:
+    def make() -> dlsik.Clik:
+        scene = dlsik.Scene({"ball": dlsik.geometry.Sphere(T0[:3, 3] + (0.1, 0.0, 0.0), 0.04)})
+        return dlsik.Clik(ROBOT, tasks=[tasks.Posture()], collision=dlsik.Collision(scene) if collide else None)
+
+    native, python = make(), make()
+    python._native = None
+    warm = (Q0, T0, np.zeros(6))
+    np.testing.assert_array_equal(native.step(*warm).raw, python.step(*warm).raw)
+    a, b = _outcome(native, (q, T, v)), _outcome(python, (q, T, v))
+    if isinstance(b, np.ndarray):
+        assert isinstance(a, np.ndarray)
+        np.testing.assert_array_equal(a, b)
+    else:
+        assert a is b
+    taken.append(isinstance(a, np.ndarray))
+    np.testing.assert_array_equal(native.step(*warm).raw, python.step(*warm).raw)  # the state agrees after
+
+
+def test_the_fuzz_reached_the_built_in() -> None:
+    """The examples above stepped through the built-in, not only around it (the cycles that
+    fit, of the run before; a run of this test alone steps them first)."""
+    if not taken:
+        test_any_arguments_give_the_python_paths_answer()
+    assert sum(taken) >= 3  # the two explicit examples and at least one drawn
