@@ -12,6 +12,7 @@ import dlsik
 from dlsik import geometry as g
 from dlsik import tasks
 from dlsik.clik._native_step import F_STATUS, LAYOUT, native_step
+from dlsik.clik.result import ClikStep
 from dlsik.errors import NonFiniteError
 from servo_arms import PANDA_Q0
 
@@ -103,10 +104,35 @@ def test_state_arrays_it_cannot_take_give_no_built_in() -> None:
     for key, bad in (("ws", np.zeros(8, np.float32)), ("ci", np.zeros(8)), ("out", np.zeros(16)[::2]),
                      ("cfg", np.zeros(8)[:0:-1])):
         kw = {**ok, key: bad}
-        assert native_step(F, jt, kw["ws"], kw["ci"], kw["cfg"], kw["st"], kw["out"], 4, flags) is None
+        assert native_step(F, jt, kw["ws"], kw["ci"], kw["cfg"], kw["st"], kw["out"], 4, flags, ClikStep) is None
     frozen = np.zeros(8)
     frozen.setflags(write=False)
-    assert native_step(F, jt, ok["ws"], ok["ci"], ok["cfg"], frozen, ok["out"], 4, flags) is None
-    assert native_step(F, jt, ok["ws"], ok["ci"], ok["cfg"], ok["st"], ok["out"], 9, flags) is None
-    assert native_step(F, jt, ok["ws"], ok["ci"], ok["cfg"], ok["st"], ok["out"], 4, np.zeros(3, np.int64)) is None
-    assert native_step(np.zeros((4, 4, 4)), jt, ok["ws"], ok["ci"], ok["cfg"], ok["st"], ok["out"], 4, flags) is None
+    assert native_step(F, jt, ok["ws"], ok["ci"], ok["cfg"], frozen, ok["out"], 4, flags, ClikStep) is None
+    assert native_step(F, jt, ok["ws"], ok["ci"], ok["cfg"], ok["st"], ok["out"], 9, flags, ClikStep) is None
+    assert native_step(F, jt, ok["ws"], ok["ci"], ok["cfg"], ok["st"], ok["out"], 4, np.zeros(3, np.int64),
+                       ClikStep) is None
+    assert native_step(np.zeros((4, 4, 4)), jt, ok["ws"], ok["ci"], ok["cfg"], ok["st"], ok["out"], 4, flags,
+                       ClikStep) is None
+
+
+def test_the_result_is_a_clik_step_of_new_arrays(panda: dlsik.Robot) -> None:
+    """dq and raw are new arrays of their own (the next cycle leaves them), the other fields are
+    made from raw on first read, and the result pickles and compares as the Python path's."""
+    import pickle
+    import sys
+
+    T = panda.fk(PANDA_Q0)
+    T[:3, 3] += 0.01
+    a_clik, b_clik = _pair(lambda: dlsik.Clik(panda, tasks=[tasks.Posture()]))
+    a, b = a_clik.step(PANDA_Q0, T, np.zeros(6)), b_clik.step(PANDA_Q0, T, np.zeros(6))
+    counts = sys.getrefcount(a.dq), sys.getrefcount(a.raw)  # before the asserts keep views of them
+    assert counts == (2, 2)  # held by the step alone (and the call)
+    assert type(a) is ClikStep and set(a.__dict__) == {"dq", "raw"}
+    assert a.dq.flags.owndata and a.raw.flags.owndata and a.dq.shape == (7,)
+    np.testing.assert_array_equal(a.dq, a.raw[:7])
+    dq = a.dq.copy()
+    a_clik.step(PANDA_Q0 + 0.01, T, np.zeros(6))
+    np.testing.assert_array_equal(a.dq, dq)
+    np.testing.assert_array_equal(a.error, b.error)
+    assert a.lam2 == b.lam2 and a.task_scale == b.task_scale
+    np.testing.assert_array_equal(pickle.loads(pickle.dumps(a)).raw, b.raw)

@@ -8,8 +8,9 @@ lock of the controller and ``out[:k].copy()``. Here the whole call is one C func
 CPython ``METH_FASTCALL`` signature, bound by ``PyCFunction_NewEx`` to a context array): it
 checks the three arguments by reading their headers, runs the step on the controller's own
 arrays (their addresses and lengths are in the context, the arrays are kept by the built-in)
-and returns a new float64 array, a copy of the step's results ``out[:k]`` (what
-``ClikStep.raw`` holds).
+and returns the new ``ClikStep``: made as ``object.__new__`` makes it, with ``dq`` and ``raw``
+in its ``__dict__`` (new copies of the step's results ``out[:n]`` and ``out[:k]``; the other
+fields are made from ``raw`` on first read, as on the Python path).
 
 It returns None, and writes why into the controller's word array ``flags`` (``flags[F_STATUS]``),
 when:
@@ -32,10 +33,14 @@ controller keeps its other paths.
 
 from __future__ import annotations
 
+import ctypes
 from typing import Any
 
 import numba as nb
 import numpy as np
+from llvmlite import ir
+from numba import types
+from numba.extending import intrinsic
 
 from dlsik._typing import FloatArray, IntArray
 from dlsik.clik._servo import servo_step
@@ -54,7 +59,32 @@ F_STATUS, F_BUSY = 0, 1  # the words of the controller's flags array (int64 (2,)
 _S_F, _S_N, _S_JT, _S_WS, _S_WSN, _S_CI, _S_CIN, _S_CFG, _S_CFGN, _S_ST, _S_STN, _S_OUT, _S_OUTN = range(0, 104, 8)
 _S_FLAGS, _S_K = 104, 112
 _S_NDARRAY, _S_F64, _S_TYPENUM, _S_NEW, _S_PACK, _S_DECREF, _S_INCREF, _S_NONE = range(120, 184, 8)
-_STEP_WORDS = 23
+# the result's class and its two keys, and CPython's functions that make it (found by ctypes)
+_S_CLASS, _S_KEY_DQ, _S_KEY_RAW, _S_ALLOC, _S_GETDICT, _S_SETITEM = range(184, 232, 8)
+_STEP_WORDS = 29
+
+_I8P = ir.IntType(8).as_pointer()
+
+
+@intrinsic
+def _call2(typingctx: Any, fn: Any, a: Any, b: Any) -> Any:
+    """``fn(a, b)`` for ``PyObject *fn(PyObject *, <pointer-sized>)`` at the address fn, as an int
+    (``PyType_GenericAlloc(type, 0)``, ``PyObject_GenericGetDict(obj, NULL)``)."""
+    def codegen(context: Any, builder: Any, sig: Any, args: Any) -> Any:
+        f = builder.inttoptr(args[0], ir.FunctionType(_I8P, [_I8P, _I8P]).as_pointer())
+        r = builder.call(f, [builder.inttoptr(args[1], _I8P), builder.inttoptr(args[2], _I8P)])
+        return builder.ptrtoint(r, ir.IntType(64))
+    return types.intp(types.intp, types.intp, types.intp), codegen
+
+
+@intrinsic
+def _set_item(typingctx: Any, fn: Any, d: Any, key: Any, value: Any) -> Any:
+    """``PyDict_SetItem(d, key, value)`` (0, or -1 with the exception set) through its address fn."""
+    def codegen(context: Any, builder: Any, sig: Any, args: Any) -> Any:
+        f = builder.inttoptr(args[0], ir.FunctionType(ir.IntType(32), [_I8P, _I8P, _I8P]).as_pointer())
+        r = builder.call(f, [builder.inttoptr(a, _I8P) for a in args[1:]])
+        return builder.sext(r, ir.IntType(64))
+    return types.intp(types.intp, types.intp, types.intp, types.intp), codegen
 
 
 @nb.njit(inline="always")
@@ -105,22 +135,55 @@ def _servo_native(bound: int, args: int, nargs: int) -> int:
     if status != 0:
         return _none(ctx, flags, status)
     flags[F_STATUS] = 0
-    raw = _new_array(_word(ctx + _S_NEW), _word(ctx + _S_NDARRAY), 1, ctx + _S_K, _word(ctx + _S_TYPENUM))
+    return _result(ctx, out, n)
+
+
+@nb.njit(inline="always")
+def _result(ctx: int, out: FloatArray, n: int) -> int:
+    """A new result: an instance of the class at ``_S_CLASS`` (made as ``object.__new__`` makes
+    it) whose ``__dict__`` holds ``dq`` (n,) and ``raw`` (k,), new copies of ``out``'s first
+    entries; 0 with the exception set if CPython or numpy cannot allocate."""
+    decref = _word(ctx + _S_DECREF)
+    new, ndarray, typenum = _word(ctx + _S_NEW), _word(ctx + _S_NDARRAY), _word(ctx + _S_TYPENUM)
+    raw = _new_array(new, ndarray, 1, ctx + _S_K, typenum)
     if raw == 0:
+        return 0
+    dq = _new_array(new, ndarray, 1, ctx + _S_N, typenum)
+    if dq == 0:
+        _call1(decref, raw)
         return 0
     k = _word(ctx + _S_K)
     dst = nb.carray(_ptr(_word(raw + _DATA)), k, np.float64)
     for i in range(k):
         dst[i] = out[i]
-    return raw
+    dst = nb.carray(_ptr(_word(dq + _DATA)), n, np.float64)
+    for i in range(n):
+        dst[i] = out[i]
+    step = _call2(_word(ctx + _S_ALLOC), _word(ctx + _S_CLASS), 0)
+    d = 0 if step == 0 else _call2(_word(ctx + _S_GETDICT), step, 0)
+    ok = d != 0
+    if ok:
+        setitem = _word(ctx + _S_SETITEM)
+        ok = _set_item(setitem, d, _word(ctx + _S_KEY_DQ), dq) == 0 and _set_item(
+            setitem, d, _word(ctx + _S_KEY_RAW), raw) == 0
+        _call1(decref, d)
+    _call1(decref, raw)  # the dict holds them now (or nobody: a failure)
+    _call1(decref, dq)
+    if ok:
+        return step
+    if step != 0:
+        _call1(decref, step)
+    return 0
 
 
 def native_step(F: FloatArray, jtype: IntArray, ws: FloatArray, ci: IntArray, cfg: FloatArray, st: FloatArray,
-                out: FloatArray, k: int, flags: IntArray) -> Any:
-    """The built-in ``f(q, T_des, twist_des) -> raw (k,) | None`` of one chain controller's
+                out: FloatArray, k: int, flags: IntArray, result: type) -> Any:
+    """The built-in ``f(q, T_des, twist_des) -> result | None`` of one chain controller's
     state (F (n + 1, 4, 4), jtype (n,), ws, ci, cfg, st, out: C-contiguous, float64 or int64 as
     the step takes them, kept by the built-in and read and written at every call; ``flags``
-    int64 (2,): the status word it writes and the busy word it reads), or None where
+    int64 (2,): the status word it writes and the busy word it reads). ``result`` is the class
+    of what it returns (``ClikStep``, made without its ``__init__``, with ``dq`` and ``raw``
+    (k,), new copies of ``out[:n]`` and ``out[:k]``, in its ``__dict__``), or None where
     :mod:`dlsik.model._native`'s assumptions do not hold (the caller keeps its other paths)."""
     if nb.config.BOUNDSCHECK:  # checked runs: an index error must raise, which a C function cannot
         return None
@@ -137,10 +200,16 @@ def native_step(F: FloatArray, jtype: IntArray, ws: FloatArray, ci: IntArray, cf
     for a in (ws, ci, cfg, st, out):
         words += [a.ctypes.data, a.size]
     words += [flags.ctypes.data, k]
+    keys = (result, "dq", "raw")
+    api = ctypes.pythonapi
+    functions = [ctypes.cast(f, ctypes.c_void_p).value or 0 for f in (
+        api.PyType_GenericAlloc, api.PyObject_GenericGetDict, api.PyDict_SetItem)]
+    if not (isinstance(result, type) and result.__dictoffset__ != 0 and all(functions)):
+        return None
 
     def context(addresses: list[int]) -> Any:
-        ctx = np.array(words + addresses, dtype=np.int64)
+        ctx = np.array(words + addresses + [id(x) for x in keys] + functions, dtype=np.int64)
         assert ctx.shape == (_STEP_WORDS,) and ctx[_S_K // 8] == k and ctx[_S_NONE // 8] == addresses[-1]
         return ctx
 
-    return bound_function("servo_step", _servo_native, context, arrays)
+    return bound_function("servo_step", _servo_native, context, (*arrays, *keys))

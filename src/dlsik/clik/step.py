@@ -263,14 +263,10 @@ class Clik:
             sync = self._sync
             if sync is not None:
                 sync()
-            raw = native(q, pose_des, twist_des)
-            if raw is not None:
-                step = _new(ClikStep)
-                d = step.__dict__
-                d["dq"] = raw[: self._qshape[0]]
-                d["raw"] = raw
+            step = native(q, pose_des, twist_des)  # a ClikStep of dq and raw
+            if step is not None:
                 if sync is not None:
-                    self._collision_tail(d)
+                    self._collision_tail(step.__dict__)
                 return step
             status = int(self._flags[F_STATUS])
             if status == BUSY:
@@ -319,7 +315,7 @@ class Clik:
         (this and every later cycle take the other paths)."""
         sv = self._sv
         made = native_step(self._F, self._jtype, self._ws, sv.ci, sv.cfg, sv.st, sv.out, self._raw_view.size,
-                           self._flags)
+                           self._flags, ClikStep)
         self._native = made
         if made is None:
             self._flags[F_STATUS] = LAYOUT
