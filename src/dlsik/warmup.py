@@ -207,7 +207,7 @@ def _collision() -> None:
     q = robot.mid_configuration()
     robot.distances(q, scene)
     robot.distances(q[None, :], scene)
-    # the servo step with collision rows (its own compiled entry, not the plain step's shim)
+    # the servo step with collision rows (the native step's built-in is the same as without)
     clik = dlsik.Clik(robot, tasks=[dlsik.tasks.Posture()], collision=dlsik.Collision(scene, min_distance=0.01))
     T = robot.fk(q)
     for _ in range(2):

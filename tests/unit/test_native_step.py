@@ -1,5 +1,5 @@
 """Clik.step's native per-cycle built-in (dlsik.clik._native_step) against the Python path of the
-same controller (the packed shim or the collision step's entry point, ``Clik._native = None``):
+same controller (the compiled step's entry point, ``Clik._native = None``):
 the same bits in every field, with limits saturating, lower levels and collision rows held;
 what it refuses, and the state it leaves."""
 

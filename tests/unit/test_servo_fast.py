@@ -40,7 +40,7 @@ def test_the_per_cycle_path_equals_the_validating_path(panda: dlsik.Robot, stack
     T, twist = _goal(panda, PANDA_Q0)
     fast = dlsik.Clik(panda, gain=100.0, tasks=stack)
     slow = dlsik.Clik(panda, gain=100.0, tasks=stack)
-    slow._native = None  # the Python path: its validating branch (strided arguments) and the packed shim
+    slow._native = None  # the Python path: its validating branch (strided arguments), the step's entry point
     q = PANDA_Q0.copy()
     saturated = 0
     for _ in range(60):

@@ -1,9 +1,9 @@
 """``Clik.step``'s per-cycle path for a chain as one compiled built-in: ``f(q, T_des, twist_des) -> raw``.
 
 The compiled step (:func:`dlsik.clik._servo.servo_step`) costs a few microseconds of arithmetic;
-around it, the Python path paid numba's entry point (the argument tuple, unboxing each array:
-five through the packed shim of :mod:`dlsik.clik._servo_fast`, ten with collision rows), the
-lock of the controller and ``out[:k].copy()``. Here the whole call is one C function, made as
+around it, the Python path pays numba's entry point (the argument tuple, unboxing each of ten
+arrays), the lock of the controller, ``out[:k].copy()`` and the making of the ``ClikStep``
+(an earlier shim took the state packed in two arrays: five to unbox). Here the whole call is one C function, made as
 :mod:`dlsik.model._native` makes ``robot.fk_jacobian``'s (a :func:`numba.cfunc` with the
 CPython ``METH_FASTCALL`` signature, bound by ``PyCFunction_NewEx`` to a context array): it
 checks the three arguments by reading their headers, runs the step on the controller's own
