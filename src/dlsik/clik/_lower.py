@@ -42,6 +42,15 @@ def _level_eig(Jl: FloatArray, m: int, Z: FloatArray, r: int, n: int, Bz: FloatA
             Bz[i, a] = acc
         for j in range(n):
             ref += Jl[i, j] * Jl[i, j]
+    _gram_eig(Bz, m, r, C, V, evc, Bs)
+    return ref
+
+
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _gram_eig(Bz: FloatArray, m: int, r: int, C: FloatArray, V: FloatArray, evc: FloatArray, Bs: FloatArray) -> None:
+    """C = B^T B (r, r) of Bz's (m, r) block and its eigen-decomposition V diag(evc) V^T. With
+    one null-space direction (r = 1: a 7-joint arm under a 6-D task) it is the number itself, as
+    the Jacobi sweeps started from I give it (the same bits, without their set-up)."""
     for a in range(r):
         for b in range(a, r):
             acc = 0.0
@@ -49,8 +58,11 @@ def _level_eig(Jl: FloatArray, m: int, Z: FloatArray, r: int, n: int, Bz: FloatA
                 acc += Bz[i, a] * Bz[i, b]
             C[a, b] = acc
             C[b, a] = acc
-    jacobi_eig(C, V, evc, Bs, r, False)
-    return ref
+    if r == 1:
+        V[0, 0] = 1.0
+        evc[0] = C[0, 0]
+    else:
+        jacobi_eig(C, V, evc, Bs, r, False)
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")
@@ -78,14 +90,7 @@ def _rows_eig(ci: IntArray, irow: int, cfg: FloatArray, Jl: FloatArray, m: int, 
         for a in range(r):
             Bz[i, a] = w * Z[j, a]
         ref += w * w
-    for a in range(r):
-        for b in range(a, r):
-            acc = 0.0
-            for i in range(m):
-                acc += Bz[i, a] * Bz[i, b]
-            C[a, b] = acc
-            C[b, a] = acc
-    jacobi_eig(C, V, evc, Bs, r, False)
+    _gram_eig(Bz, m, r, C, V, evc, Bs)
     return ref
 
 

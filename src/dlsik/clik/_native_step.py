@@ -29,6 +29,11 @@ built-in writes besides the step's own state. Where :mod:`dlsik.model._native`'s
 do not hold, and under numba's bounds checking (``NUMBA_BOUNDSCHECK=1``, where an index
 error must raise through numba's dispatcher), :func:`native_step` returns None and the
 controller keeps its other paths.
+
+numba caches the built-in's code on disk with the servo step compiled into it, under this
+file's content hash only: after editing any of the step's kernel files (``clik/_servo.py``,
+``_lower.py``, ``_sns.py``, ...), delete the caches (docs/architecture.md), or the built-in
+runs the step as it was.
 """
 
 from __future__ import annotations

@@ -101,6 +101,15 @@ def _residual(X: FloatArray, d: FloatArray, m: int, u: FloatArray, w: FloatArray
     return mu, math.sqrt(res)
 
 
+@nb.njit(cache=True, error_model="numpy", inline="always")
+def _free_count(free: FloatArray, n: int) -> int:
+    k = 0
+    for j in range(n):
+        if free[j] != 0.0:
+            k += 1
+    return k
+
+
 @nb.njit(cache=True, error_model="numpy")
 def rank_null(A: FloatArray, G: FloatArray, tr: float, free: FloatArray, m: int, n: int, X: FloatArray,
               Z: FloatArray, beta: FloatArray, idx: FloatArray, d: FloatArray, x: FloatArray, Bs: FloatArray,
@@ -114,6 +123,8 @@ def rank_null(A: FloatArray, G: FloatArray, tr: float, free: FloatArray, m: int,
     eigenvalues comes from it, without the QR's bound. Scratch: X
     (m, n), beta, idx, d, x (n,) as :func:`dlsik.clik._tree_fast.qr_null`; Bs (m, m) and the
     rows of S (>= 6, n) (n >= m)."""
+    if proved and _free_count(free, n) == m:  # full rank on as many free joints as rows: no null space
+        return 0
     nf, trq = qr_free(A, free, m, n, X, beta, idx, d)
     if nf < 0:
         return -1
