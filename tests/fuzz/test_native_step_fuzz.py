@@ -36,7 +36,7 @@ def arguments(draw: Any, good: np.ndarray) -> Any:
     read-only, unaligned, a subclass, a list, or not an array at all."""
     if draw(st.integers(0, 3)) > 0:  # the layout the built-in takes (often all three at once)
         a = good.copy()
-        moved = a[:3, 3] if a.ndim == 2 else a  # a pose stays rigid: its translation moves
+        moved = a[..., :3, 3] if good.shape[-2:] == (4, 4) else a  # a pose stays rigid: its translation moves
         moved += draw(hnp.arrays(np.float64, moved.shape, elements=st.floats(-0.05, 0.05)))
         if draw(st.integers(0, 3)) == 0:
             a.flat[draw(st.integers(0, a.size - 1))] = draw(st.sampled_from([np.nan, np.inf, -np.inf, 1e308]))
@@ -117,3 +117,46 @@ def test_the_fuzz_reached_the_built_in() -> None:
     if not taken:
         test_any_arguments_give_the_python_paths_answer()
     assert sum(taken) >= 3  # the two explicit examples and at least one drawn
+
+
+# a Y-shaped tree: a trunk joint and two branches of two joints, a tip on each
+_Y = """<robot name="y"><link name="base"/><link name="trunk"/><link name="a1"/><link name="a2"/><link name="b1"/>
+<link name="b2"/>
+<joint name="j0" type="revolute"><parent link="base"/><child link="trunk"/><origin xyz="0 0 0.3"/><axis xyz="0 0 1"/>
+<limit lower="-3" upper="3" velocity="2"/></joint>
+<joint name="ja1" type="revolute"><parent link="trunk"/><child link="a1"/><origin xyz="0 0.2 0.2"/><axis xyz="1 0 0"/>
+<limit lower="-2" upper="2" velocity="2"/></joint>
+<joint name="ja2" type="revolute"><parent link="a1"/><child link="a2"/><origin xyz="0 0.3 0"/><axis xyz="0 1 0"/>
+<limit lower="-2" upper="2" velocity="2"/></joint>
+<joint name="jb1" type="revolute"><parent link="trunk"/><child link="b1"/><origin xyz="0 -0.2 0.2"/><axis xyz="1 0 0"/>
+<limit lower="-2" upper="2" velocity="2"/></joint>
+<joint name="jb2" type="revolute"><parent link="b1"/><child link="b2"/><origin xyz="0 -0.3 0"/><axis xyz="0 0 1"/>
+<limit lower="-2" upper="2" velocity="2"/></joint></robot>"""
+TREE = dlsik.Robot.from_urdf_string(_Y, tip=("a2", "b2"))
+TQ0 = np.full(TREE.dof, 0.2)
+TT0 = TREE.fk(TQ0)
+tree_taken: list[bool] = []
+
+
+@FUZZ
+@given(q=arguments(TQ0), T=arguments(TT0), v=arguments(np.zeros((2, 6))))
+@example(q=TQ0 + 0.01, T=TT0, v=np.full((2, 6), 0.01))
+def test_a_trees_built_in_gives_the_python_paths_answer(q: Any, T: Any, v: Any) -> None:
+    native, python = (dlsik.Clik(TREE, tasks=[tasks.Posture()], weights=(1, 1, 1, 0, 0, 0)) for _ in range(2))
+    python._frames._native = None
+    warm = (TQ0, TT0, np.zeros((2, 6)))
+    np.testing.assert_array_equal(native.step(*warm).raw, python.step(*warm).raw)
+    a, b = _outcome(native, (q, T, v)), _outcome(python, (q, T, v))
+    if isinstance(b, np.ndarray):
+        assert isinstance(a, np.ndarray)
+        np.testing.assert_array_equal(a, b)
+    else:
+        assert a is b
+    tree_taken.append(isinstance(a, np.ndarray))
+    np.testing.assert_array_equal(native.step(*warm).raw, python.step(*warm).raw)
+
+
+def test_the_tree_fuzz_reached_the_built_in() -> None:
+    if not tree_taken:
+        test_a_trees_built_in_gives_the_python_paths_answer()
+    assert sum(tree_taken) >= 2  # the explicit example and at least one drawn

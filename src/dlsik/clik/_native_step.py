@@ -48,7 +48,7 @@ from numba import types
 from numba.extending import intrinsic
 
 from dlsik._typing import FloatArray, IntArray
-from dlsik.clik._servo import servo_step
+from dlsik.clik._servo import servo_step, tree_servo_step
 from dlsik.model._native import (_C_ALIGNED, _DATA, _DESCR, _DIMS, _FLAGS, _NDIM, _OB_TYPE, _TUPLE_ITEM0, _call1,
                                  _int32,                                  _new_array, _ptr, _word, bound_function)
 
@@ -66,7 +66,10 @@ _S_FLAGS, _S_K = 104, 112
 _S_NDARRAY, _S_F64, _S_TYPENUM, _S_NEW, _S_PACK, _S_DECREF, _S_INCREF, _S_NONE = range(120, 184, 8)
 # the result's class and its two keys, and CPython's functions that make it (found by ctypes)
 _S_CLASS, _S_KEY_DQ, _S_KEY_RAW, _S_ALLOC, _S_GETDICT, _S_SETITEM = range(184, 232, 8)
-_STEP_WORDS = 29
+# a tree's: its K frame slots (T_des (K, 4, 4), twist_des (K, 6)), the packed tree's rows, and
+# the result's third field, ``frames`` (the slots' names), with its key
+_S_SLOTS, _S_ROWS, _S_KEY_FRAMES, _S_FRAMES = range(232, 264, 8)
+_STEP_WORDS = 33
 
 _I8P = ir.IntType(8).as_pointer()
 
@@ -93,13 +96,15 @@ def _set_item(typingctx: Any, fn: Any, d: Any, key: Any, value: Any) -> Any:
 
 
 @nb.njit(inline="always")
-def _fits(ctx: int, a: int, ndim: int, d0: int, d1: int) -> bool:
-    """Whether the object at ``a`` is an aligned C-contiguous float64 ndarray of shape (d0,) or (d0, d1)."""
+def _fits(ctx: int, a: int, ndim: int, d0: int, d1: int, d2: int) -> bool:
+    """Whether the object at ``a`` is an aligned C-contiguous float64 ndarray of shape (d0,),
+    (d0, d1) or (d0, d1, d2) (``ndim``)."""
     if (_word(a + _OB_TYPE) != _word(ctx + _S_NDARRAY) or _int32(a + _NDIM) != ndim
             or _word(a + _DESCR) != _word(ctx + _S_F64) or (_int32(a + _FLAGS) & _C_ALIGNED) != _C_ALIGNED):
         return False
     dims = _word(a + _DIMS)
-    return _word(dims) == d0 and (ndim == 1 or _word(dims + 8) == d1)
+    return (_word(dims) == d0 and (ndim < 2 or _word(dims + 8) == d1)
+            and (ndim < 3 or _word(dims + 16) == d2))
 
 
 @nb.njit(inline="always")
@@ -114,19 +119,37 @@ def _none(ctx: int, flags: IntArray, status: int) -> int:
 def _servo_native(bound: int, args: int, nargs: int) -> int:
     """``PyObject *f(PyObject *self, PyObject *const *args, Py_ssize_t nargs)`` (METH_FASTCALL),
     every pointer as an int; ``self`` is the tuple (context array, the arrays it points at, ...).
-    Returns a new reference: the raw results (k,), None (status in the flags; see the module
-    docstring), or 0 (NULL) when numpy cannot allocate (its exception is set; the step ran)."""
+    Returns a new reference: the ClikStep, None (status in the flags; see the module
+    docstring), or 0 (NULL) when CPython or numpy cannot allocate (the exception is set; the
+    step ran)."""
+    return _run(bound, args, nargs, False)
+
+
+def _tree_servo_native(bound: int, args: int, nargs: int) -> int:
+    """:func:`_servo_native` for a kinematic tree: T_des (K, 4, 4) and twist_des (K, 6) of its
+    K frame slots, :func:`dlsik.clik._servo.tree_servo_step` on the packed tree."""
+    return _run(bound, args, nargs, True)
+
+
+@nb.njit(inline="always")
+def _run(bound: int, args: int, nargs: int, tree: bool) -> int:
+    """The built-ins' body; ``tree`` is a constant of each caller."""
     ctx = _word(_word(bound + _TUPLE_ITEM0) + _DATA)
     flags = nb.carray(_ptr(_word(ctx + _S_FLAGS)), 2, np.int64)
     n = _word(ctx + _S_N)
     if nargs != 3:
         return _none(ctx, flags, LAYOUT)
     qo, To, vo = _word(args), _word(args + 8), _word(args + 16)
-    if not (_fits(ctx, qo, 1, n, 0) and _fits(ctx, To, 2, 4, 4) and _fits(ctx, vo, 1, 6, 0)):
+    K = _word(ctx + _S_SLOTS)
+    if tree:
+        fit = _fits(ctx, To, 3, K, 4, 4) and _fits(ctx, vo, 2, K, 6, 0)
+    else:
+        fit = _fits(ctx, To, 2, 4, 4, 0) and _fits(ctx, vo, 1, 6, 0, 0)
+    if not (fit and _fits(ctx, qo, 1, n, 0, 0)):
         return _none(ctx, flags, LAYOUT)
     if flags[F_BUSY] != 0:
         return _none(ctx, flags, BUSY)
-    F = nb.carray(_ptr(_word(ctx + _S_F)), (n + 1, 4, 4), np.float64)
+    F = nb.carray(_ptr(_word(ctx + _S_F)), (_word(ctx + _S_ROWS), 4, 4), np.float64)
     jtype = nb.carray(_ptr(_word(ctx + _S_JT)), n, np.int64)
     ws = nb.carray(_ptr(_word(ctx + _S_WS)), _word(ctx + _S_WSN), np.float64)
     ci = nb.carray(_ptr(_word(ctx + _S_CI)), _word(ctx + _S_CIN), np.int64)
@@ -134,20 +157,24 @@ def _servo_native(bound: int, args: int, nargs: int) -> int:
     st = nb.carray(_ptr(_word(ctx + _S_ST)), _word(ctx + _S_STN), np.float64)
     out = nb.carray(_ptr(_word(ctx + _S_OUT)), _word(ctx + _S_OUTN), np.float64)
     q = nb.carray(_ptr(_word(qo + _DATA)), n, np.float64)
-    T = nb.carray(_ptr(_word(To + _DATA)), (4, 4), np.float64)
-    v = nb.carray(_ptr(_word(vo + _DATA)), 6, np.float64)
-    status = servo_step(F, jtype, q, T, v, ws, ci, cfg, st, out)
+    if tree:
+        status = tree_servo_step(F, jtype, q, nb.carray(_ptr(_word(To + _DATA)), (K, 4, 4), np.float64),
+                                 nb.carray(_ptr(_word(vo + _DATA)), (K, 6), np.float64), ws, ci, cfg, st, out)
+    else:
+        status = servo_step(F, jtype, q, nb.carray(_ptr(_word(To + _DATA)), (4, 4), np.float64),
+                            nb.carray(_ptr(_word(vo + _DATA)), 6, np.float64), ws, ci, cfg, st, out)
     if status != 0:
         return _none(ctx, flags, status)
     flags[F_STATUS] = 0
-    return _result(ctx, out, n)
+    return _result(ctx, out, n, tree)
 
 
 @nb.njit(inline="always")
-def _result(ctx: int, out: FloatArray, n: int) -> int:
+def _result(ctx: int, out: FloatArray, n: int, tree: bool) -> int:
     """A new result: an instance of the class at ``_S_CLASS`` (made as ``object.__new__`` makes
     it) whose ``__dict__`` holds ``dq`` (n,) and ``raw`` (k,), new copies of ``out``'s first
-    entries; 0 with the exception set if CPython or numpy cannot allocate."""
+    entries, and for a tree ``frames``; 0 with the exception set if CPython or numpy cannot
+    allocate."""
     decref = _word(ctx + _S_DECREF)
     new, ndarray, typenum = _word(ctx + _S_NEW), _word(ctx + _S_NDARRAY), _word(ctx + _S_TYPENUM)
     raw = _new_array(new, ndarray, 1, ctx + _S_K, typenum)
@@ -171,6 +198,8 @@ def _result(ctx: int, out: FloatArray, n: int) -> int:
         setitem = _word(ctx + _S_SETITEM)
         ok = _set_item(setitem, d, _word(ctx + _S_KEY_DQ), dq) == 0 and _set_item(
             setitem, d, _word(ctx + _S_KEY_RAW), raw) == 0
+        if tree and ok:
+            ok = _set_item(setitem, d, _word(ctx + _S_KEY_FRAMES), _word(ctx + _S_FRAMES)) == 0
         _call1(decref, d)
     _call1(decref, raw)  # the dict holds them now (or nobody: a failure)
     _call1(decref, dq)
@@ -182,9 +211,12 @@ def _result(ctx: int, out: FloatArray, n: int) -> int:
 
 
 def native_step(F: FloatArray, jtype: IntArray, ws: FloatArray, ci: IntArray, cfg: FloatArray, st: FloatArray,
-                out: FloatArray, k: int, flags: IntArray, result: type) -> Any:
-    """The built-in ``f(q, T_des, twist_des) -> result | None`` of one chain controller's
-    state (F (n + 1, 4, 4), jtype (n,), ws, ci, cfg, st, out: C-contiguous, float64 or int64 as
+                out: FloatArray, k: int, flags: IntArray, result: type, *,
+                frames: tuple[str, ...] | None = None) -> Any:
+    """The built-in ``f(q, T_des, twist_des) -> result | None`` of one controller's state
+    (F (n + 1, 4, 4) of a chain, or with ``frames`` (the K slots' names) the packed tree P
+    (rows, 4, 4) and T_des (K, 4, 4), twist_des (K, 6); jtype (n,), ws, ci, cfg, st, out:
+    C-contiguous, float64 or int64 as
     the step takes them, kept by the built-in and read and written at every call; ``flags``
     int64 (2,): the status word it writes and the busy word it reads). ``result`` is the class
     of what it returns (``ClikStep``, made without its ``__init__``, with ``dq`` and ``raw``
@@ -199,13 +231,15 @@ def native_step(F: FloatArray, jtype: IntArray, ws: FloatArray, ci: IntArray, cf
     if (F.dtype != np.float64 or F.ndim != 3 or F.shape[1:] != (4, 4) or jtype.dtype != np.int64
             or ci.dtype != np.int64 or flags.dtype != np.int64 or flags.shape != (2,)
             or not all(a.dtype == np.float64 for a in (ws, cfg, st, out)) or not 0 < k <= out.size
-            or F.shape[0] != jtype.size + 1):
+            or (frames is None and F.shape[0] != jtype.size + 1)
+            or (frames is not None and not (isinstance(frames, tuple) and len(frames) > 0))):
         return None
     words = [F.ctypes.data, jtype.size, jtype.ctypes.data]
     for a in (ws, ci, cfg, st, out):
         words += [a.ctypes.data, a.size]
     words += [flags.ctypes.data, k]
     keys = (result, "dq", "raw")
+    tail = [len(frames) if frames else 1, F.shape[0], id("frames"), id(frames)]
     api = ctypes.pythonapi
     functions = [ctypes.cast(f, ctypes.c_void_p).value or 0 for f in (
         api.PyType_GenericAlloc, api.PyObject_GenericGetDict, api.PyDict_SetItem)]
@@ -213,8 +247,10 @@ def native_step(F: FloatArray, jtype: IntArray, ws: FloatArray, ci: IntArray, cf
         return None
 
     def context(addresses: list[int]) -> Any:
-        ctx = np.array(words + addresses + [id(x) for x in keys] + functions, dtype=np.int64)
+        ctx = np.array(words + addresses + [id(x) for x in keys] + functions + tail, dtype=np.int64)
         assert ctx.shape == (_STEP_WORDS,) and ctx[_S_K // 8] == k and ctx[_S_NONE // 8] == addresses[-1]
         return ctx
 
-    return bound_function("servo_step", _servo_native, context, (*arrays, *keys))
+    if frames is None:
+        return bound_function("servo_step", _servo_native, context, (*arrays, *keys))
+    return bound_function("tree_servo_step", _tree_servo_native, context, (*arrays, *keys, "frames", frames))

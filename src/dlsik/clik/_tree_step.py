@@ -17,6 +17,7 @@ import numpy as np
 from dlsik._typing import FloatArray
 from dlsik.clik import _tree_prepare as TP
 from dlsik.clik._frame_plan import frame_targets, plan_frames
+from dlsik.clik._native_step import BUSY, F_BUSY, F_STATUS, LAYOUT, native_step
 from dlsik.clik._kernel import BAD_POSE, BAD_Q, BAD_RANGE, BAD_TWIST, NOT_RIGID, RANGE_LEVEL, RIGID_TOL
 from dlsik.clik._servo import tree_entry
 from dlsik.clik.result import ClikStep
@@ -45,7 +46,7 @@ class TreeFrames:
     """The frame slots, target buffers and kernel state of one tree Clik."""
 
     __slots__ = ("clik", "plan", "P", "jtype", "ws", "T", "V", "index", "k", "capture", "_pending", "direct", "qshape", "tips_shape",
-                 "twists_shape", "_args", "_n", "_slots", "_sv", "_call", "_raw")
+                 "twists_shape", "_args", "_n", "_slots", "_sv", "_call", "_raw", "_native")
 
     def __init__(self, clik: Any, priority: Any, collision: Any) -> None:
         from dlsik.clik.servo import Servo
@@ -97,6 +98,8 @@ class TreeFrames:
         self._n, self._slots = n, plan.slots
         self._raw = sv.out[: 3 * n + sv.ne + 4 + 3 * sv.L]  # a view: each step copies it
         self._call: Any = None  # the compiled step without numba's dispatch, found at the first step
+        # the per-cycle path (dlsik.clik._native_step), made at the first step; none with Custom tasks
+        self._native: Any = None if sv.customs else self._bootstrap_native
         clik._collision = collision
         clik._F, clik._jtype = self.P, self.jtype
         clik._qshape = self.qshape
@@ -137,13 +140,48 @@ class TreeFrames:
         self.T[:k] = pose.reshape(self.tips_shape)
         self.V[:k] = tw.reshape(self.twists_shape)
 
+    def _bootstrap_native(self, q: Any, T: Any, V: Any) -> Any:
+        """The first cycle's attempt at the native step (as ``Clik._bootstrap_native``)."""
+        sv = self._sv
+        made = native_step(self.P, self.jtype, self.ws, sv.ci, sv.cfg, sv.st, sv.out, self._raw.size,
+                           self.clik._flags, ClikStep, frames=self._slots)
+        self._native = made
+        if made is None:
+            self.clik._flags[F_STATUS] = LAYOUT
+            return None
+        return made(q, T, V)
+
     def step(self, q: Any, pose_des: Any, twist_des: Any) -> ClikStep:
+        native = self._native
+        if native is not None and not self._pending:  # one built-in call (_native_step)
+            if self.direct:
+                T, V = pose_des, twist_des  # the caller's arrays, as the buffers below
+            else:
+                self._targets(pose_des, twist_des)
+                T, V = self.T, self.V
+            sv = self._sv
+            if sv.collision is not None:
+                sv.sync_scene()
+            step = native(q, T, V)
+            if step is not None:
+                if sv.collision is not None:
+                    _collision_fields(sv, step.__dict__)
+                return step
+            flags = self.clik._flags
+            if flags[F_STATUS] == BUSY:
+                raise ConcurrentUseError("Clik.step: called from two threads at once; a Clik holds one run's "
+                                         "state (warm starts, the previous dq, the inverse's memory), use one "
+                                         "Clik per thread")
+            if flags[F_STATUS] != LAYOUT:
+                self._raise(int(flags[F_STATUS]), q, T, V)
         if not (q.__class__ is _ND and q.shape == self.qshape and q.dtype is _F64 and q.flags.carray):
             q = np.array(check_array(q, "q", [self.qshape], finite=False), order="C")
         lock = self.clik._lock
         if not lock.acquire(False):
             raise ConcurrentUseError("Clik.step: called from two threads at once; a Clik holds one run's state "
                                      "(warm starts, the previous dq, the inverse's memory), use one Clik per thread")
+        flags = self.clik._flags
+        flags[F_BUSY] = 1  # the native step refuses to run while this path is inside
         try:
             if (self.direct and pose_des.__class__ is _ND and twist_des.__class__ is _ND
                     and pose_des.shape == self.tips_shape and twist_des.shape == self.twists_shape
@@ -168,6 +206,7 @@ class TreeFrames:
             if status:
                 self._raise(status, q, T, V)
         finally:
+            flags[F_BUSY] = 0
             lock.release()
         raw = self._raw.copy()
         step = _new(ClikStep)
