@@ -3,7 +3,8 @@
 Separated pairs: the closest points of two disjoint convex polytopes can be taken on a
 vertex of one and a face of the other, or on an edge of each (when the closest features are
 parallel, sliding along them reaches such a pair). So a segment against a box is exact from
-its two end points against the box and the twelve box edges against the segment; a box
+its two end points against the box and the box edges against the segment (only the edges
+whose two slabs the segment reaches: the others cannot hold the closest box point); a box
 against a box from the sixteen vertices against the other box and the 144 edge pairs.
 
 Overlapping pairs: the penetration depth (the shortest translation that separates them) is
@@ -95,7 +96,12 @@ def _sat(center, h1, axes2, h2, cross_with):  # type: ignore[no-untyped-def]
 
 @nb.njit(cache=True)
 def _segment_features(a, d, h):  # type: ignore[no-untyped-def]
-    """Closest pair (distance, box point, segment point) of a segment a + s d outside |x| <= h."""
+    """Closest pair (distance, box point, segment point) of a segment a + s d outside |x| <= h.
+
+    An edge along axis i at the corner (s_j h_j, s_k h_k) can hold the closest box point only
+    if the segment reaches both slabs beyond it (s_j x_j >= h_j and s_k x_k >= h_k somewhere:
+    the box point nearest a point p is p clamped to the box, on that edge only then); the
+    other edges are not visited (mostly 1 to 4 of the 12 remain)."""
     best, q, _ = point_aabb(a, h)
     pa, pb = q, a
     b = add(a, d)
@@ -107,7 +113,11 @@ def _segment_features(a, d, h):  # type: ignore[no-untyped-def]
         j = (i + 1) % 3
         k = (i + 2) % 3
         for sj in (-1.0, 1.0):
+            if max(sj * a[j], sj * b[j]) < h[j]:
+                continue
             for sk in (-1.0, 1.0):
+                if max(sk * a[k], sk * b[k]) < h[k]:
+                    continue
                 start = axpy(-h[i], _AXES[i], axpy(sj * h[j], _AXES[j], scale(sk * h[k], _AXES[k])))
                 edge = scale(2.0 * h[i], _AXES[i])
                 dist, s, t = segment_distance(start, edge, a, d)
