@@ -145,7 +145,8 @@ def _trees() -> None:
     dlsik.solve_ik_batch(robot, {"l": T[None, 0, :3, 3]}, timeout=10.0)
     # the tree servo step (3 joints: its position task asked for, no default notice)
     clik = dlsik.Clik(robot, tasks=[dlsik.tasks.Frame("a"), dlsik.tasks.Posture()], weights=(1, 1, 1, 0, 0, 0))
-    clik.step(q, {"l": T[0], "r": T[1]}, {"l": np.zeros(6), "r": np.zeros(6)})
+    for _ in range(2):  # the first cycle captures Frame("a")'s pose (Python path), the second is the native step's
+        clik.step(q, {"l": T[0], "r": T[1]}, {"l": np.zeros(6), "r": np.zeros(6)})
     from dlsik import geometry as g  # the tree's collision kernels (its pairs, the scene, batches)
 
     scene = dlsik.Scene({"ball": g.Sphere([0, 0, 1], 0.1), "table": g.Plane([0, 0, -0.1], [0, 0, 1])})
