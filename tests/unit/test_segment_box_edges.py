@@ -1,6 +1,8 @@
 """The segment-box distance visits only the box edges that can hold the closest point
-(dlsik.geometry._boxes._segment_features): the same bits as visiting all twelve, on random
-segments around random boxes (separated, touching, crossing, parallel to a face, degenerate)."""
+(dlsik.geometry._boxes._segment_features), and a segment that misses the box skips the
+separating-axis test: the same bits as the separating-axis test with all twelve edges, on
+random segments around random boxes (separated, touching, crossing, parallel to a face,
+degenerate)."""
 
 from __future__ import annotations
 
@@ -35,7 +37,7 @@ def _all_edges(a, d, h):  # type: ignore[no-untyped-def]
 
 @nb.njit
 def _reference(a, b, h):  # type: ignore[no-untyped-def]
-    """segment_aabb with every edge visited."""
+    """segment_aabb with the separating-axis test always and every edge visited."""
     d = sub(b, a)
     zero = (0.0, 0.0, 0.0)
     ld = norm(d)

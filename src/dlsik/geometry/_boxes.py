@@ -126,13 +126,42 @@ def _segment_features(a, d, h):  # type: ignore[no-untyped-def]
     return best, pa, pb
 
 
+@nb.njit(cache=True, inline="always")
+def _misses(a, d, h) -> bool:  # type: ignore[no-untyped-def]
+    """Whether the segment a + t d (0 <= t <= 1) misses the closed box |x_i| <= h_i (the
+    parameter interval of each slab, intersected: empty, or a segment outside a slab it runs along)."""
+    t0, t1 = 0.0, 1.0
+    for i in range(3):
+        if d[i] == 0.0:
+            if abs(a[i]) > h[i]:
+                return True
+            continue
+        u = (-h[i] - a[i]) / d[i]
+        v = (h[i] - a[i]) / d[i]
+        if u > v:
+            u, v = v, u
+        t0 = max(t0, u)
+        t1 = min(t1, v)
+        if t0 > t1:
+            return True
+    return False
+
+
 @nb.njit(cache=True)
 def segment_aabb(a, b, h):  # type: ignore[no-untyped-def]
     """Segment a-b against the box |x_i| <= h_i, in the box frame.
 
     Returns (signed distance, point on the box, point on the segment, unit normal box -> segment).
+    A segment that misses the box (:func:`_misses`) is measured by its features alone; the
+    separating-axis test is for those that reach it (their depth and axis).
     """
     d = sub(b, a)
+    if _misses(a, d, h):
+        dist, pa, pb = _segment_features(a, d, h)
+        w = sub(pb, pa)
+        lw = norm(w)
+        if lw > 0.0:
+            return dist, pa, pb, div(w, lw)
     mid = scale(0.5, add(a, b))
     zero = (0.0, 0.0, 0.0)
     ld = norm(d)  # the segment as a box of one axis: d / |d| with half length |d| / 2
