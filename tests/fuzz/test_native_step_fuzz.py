@@ -85,6 +85,20 @@ def _outcome(clik: dlsik.Clik, args: tuple[Any, ...]) -> Any:
         return type(e)
 
 
+def _twins_agree(native: dlsik.Clik, python: dlsik.Clik, warm: tuple[Any, ...], args: tuple[Any, ...]) -> bool:
+    """A cycle on ``warm``, then ``args``, then ``warm`` again, on the twins: the same raw rows or
+    the same error; whether the drawn cycle stepped (through the built-in, for ``native``)."""
+    np.testing.assert_array_equal(native.step(*warm).raw, python.step(*warm).raw)
+    a, b = _outcome(native, args), _outcome(python, args)
+    if isinstance(b, np.ndarray):
+        assert isinstance(a, np.ndarray)
+        np.testing.assert_array_equal(a, b)
+    else:
+        assert a is b
+    np.testing.assert_array_equal(native.step(*warm).raw, python.step(*warm).raw)  # the state agrees after
+    return isinstance(a, np.ndarray)
+
+
 taken: list[bool] = []
 
 
@@ -99,16 +113,7 @@ def test_any_arguments_give_the_python_paths_answer(q: Any, T: Any, v: Any, coll
 
     native, python = make(), make()
     python._native = None
-    warm = (Q0, T0, np.zeros(6))
-    np.testing.assert_array_equal(native.step(*warm).raw, python.step(*warm).raw)
-    a, b = _outcome(native, (q, T, v)), _outcome(python, (q, T, v))
-    if isinstance(b, np.ndarray):
-        assert isinstance(a, np.ndarray)
-        np.testing.assert_array_equal(a, b)
-    else:
-        assert a is b
-    taken.append(isinstance(a, np.ndarray))
-    np.testing.assert_array_equal(native.step(*warm).raw, python.step(*warm).raw)  # the state agrees after
+    taken.append(_twins_agree(native, python, (Q0, T0, np.zeros(6)), (q, T, v)))
 
 
 def test_the_fuzz_reached_the_built_in() -> None:
@@ -144,16 +149,7 @@ tree_taken: list[bool] = []
 def test_a_trees_built_in_gives_the_python_paths_answer(q: Any, T: Any, v: Any) -> None:
     native, python = (dlsik.Clik(TREE, tasks=[tasks.Posture()], weights=(1, 1, 1, 0, 0, 0)) for _ in range(2))
     python._frames._native = None
-    warm = (TQ0, TT0, np.zeros((2, 6)))
-    np.testing.assert_array_equal(native.step(*warm).raw, python.step(*warm).raw)
-    a, b = _outcome(native, (q, T, v)), _outcome(python, (q, T, v))
-    if isinstance(b, np.ndarray):
-        assert isinstance(a, np.ndarray)
-        np.testing.assert_array_equal(a, b)
-    else:
-        assert a is b
-    tree_taken.append(isinstance(a, np.ndarray))
-    np.testing.assert_array_equal(native.step(*warm).raw, python.step(*warm).raw)
+    tree_taken.append(_twins_agree(native, python, (TQ0, TT0, np.zeros((2, 6))), (q, T, v)))
 
 
 def test_the_tree_fuzz_reached_the_built_in() -> None:
