@@ -132,6 +132,19 @@ class Distances:
     distance: FloatArray
 
 
+def _distances_of(pairs: tuple[tuple[str, str], ...], distance: FloatArray) -> Distances:
+    """``Distances(pairs, distance)`` without the frozen dataclass's ``__init__`` (which sets each
+    field through ``object.__setattr__``: 0.5 us of a 5 us ``robot.distances`` call)."""
+    out = _NEW(Distances)
+    fields = out.__dict__
+    fields["pairs"] = pairs
+    fields["distance"] = distance
+    return out
+
+
+_NEW = object.__new__
+
+
 def _shape(raw: RawShape) -> list[tuple[Shape, str, float, tuple[float, float] | None]]:
     """[(shape in the link frame, source, margin, flat ends)] of one raw ``<collision>`` element
     (a ready ``"shape"`` carries ``values = (margin,)`` or ``(margin, e_a, e_b)``)."""
@@ -368,6 +381,7 @@ class PackedPairs:
     lock: Any = field(default_factory=threading.Lock, repr=False)
     groups: int = 0  # len(names)
     tree: Any = None  # a TreeRobot's packed tree (its kernels), None for a chain
+    minima: Any = None  # the view of st's group minima (G,), which robot.distances copies out
 
     def work(self, st: FloatArray | None = None) -> CK.Work:
         """Named views of the work array (``st``: another one of the same layout)."""
@@ -389,9 +403,9 @@ def packed_pairs(robot: Any, scene: Scene | None) -> PackedPairs:
         S = model.shapes.kinds.shape[0]
         body = np.concatenate([model.shapes.body, [-1]]).astype(np.int64)
         bodies = body[np.minimum(table.pairs, S)]  # an obstacle's index j >= S reads the -1
-        hit = robot._cache[key] = PackedPairs(ci, cf, CK.new_work(robot.dof, S, table.pairs.shape[0], len(names)),
-                                              names, table, robot.dof, S, bodies, groups=len(names),
-                                              tree=getattr(robot, "tree", None))
+        st = CK.new_work(robot.dof, S, table.pairs.shape[0], len(names))
+        hit = robot._cache[key] = PackedPairs(ci, cf, st, names, table, robot.dof, S, bodies, groups=len(names),
+                                              tree=getattr(robot, "tree", None), minima=st[st.shape[0] - len(names):])
     return hit
 
 
@@ -431,13 +445,12 @@ def robot_distances(robot: Any, q: Any, scene: Scene | None) -> Distances:
         if packed is not None and packed.lock.acquire(blocking=False):
             try:
                 sk, sr = (_NO_KINDS, _NO_ROWS) if scene is None else scene.arrays()
-                st = packed.st
                 if packed.tree is None:
-                    status = fast.CHAIN(robot._F, robot._jtype, q, packed.ci, packed.cf, sk, sr, st)
+                    status = fast.CHAIN(robot._F, robot._jtype, q, packed.ci, packed.cf, sk, sr, packed.st)
                 else:
-                    status = fast.TREE(packed.tree, q, packed.ci, packed.cf, sk, sr, st)
+                    status = fast.TREE(packed.tree, q, packed.ci, packed.cf, sk, sr, packed.st)
                 if status == 0:
-                    return Distances(packed.names, st[st.shape[0] - packed.groups:].copy())
+                    return _distances_of(packed.names, packed.minima.copy())
             finally:
                 packed.lock.release()
     return _checked_distances(robot, q, scene)

@@ -159,9 +159,10 @@ class Robot(RobotConstructors, RobotAttributes):
         """Signed distances [m] of the self-collision pairs, then of every link with shapes to
         every obstacle of ``scene`` (a :class:`dlsik.Scene`): ``d.pairs`` [(name_a, name_b)],
         ``d.distance`` (P,) for q (n,), (B, P) for q (B, n). Never above the true distance."""
-        from dlsik.model.collision import robot_distances
-
-        return robot_distances(self, q, scene)
+        fn = _ROBOT_DISTANCES
+        if fn is None:
+            fn = _robot_distances()
+        return fn(self, q, scene)
 
     def with_tool(self, tool: ArrayLike) -> Robot:
         """A copy with the tool transform (4, 4) appended after the current tip."""
@@ -370,6 +371,20 @@ class Robot(RobotConstructors, RobotAttributes):
 
     def __repr__(self) -> str:
         return f"Robot(name={self._name!r}, dof={self._dof}, joints={list(self._names)})"
+
+
+# dlsik.model.collision.robot_distances, imported on the first call of Robot.distances (so that
+# `import dlsik` does not import the geometry), then read from here: an import statement in the
+# method cost about 1 us per call, a sixth of a call (benchmarks/distances.py)
+_ROBOT_DISTANCES: Any = None
+
+
+def _robot_distances() -> Any:
+    global _ROBOT_DISTANCES
+    from dlsik.model.collision import robot_distances
+
+    _ROBOT_DISTANCES = robot_distances
+    return robot_distances
 
 
 def _rebuild(joints: tuple[Joint, ...], base: FloatArray, tool: FloatArray, name: str,
