@@ -105,3 +105,107 @@ def test_the_compiled_direction_search_is_scipys_nelder_mead() -> None:
                        options={"maxiter": 40, "xatol": 1e-4, "fatol": 1e-7,
                                 "initial_simplex": [[0.0, 0.0], [0.1, 0.0], [0.0, 0.1]]})
         assert np.allclose([x0, x1], ref.x, rtol=0, atol=1e-12) and abs(f - ref.fun) <= 1e-15
+
+
+def _outline_distance(t: float, rho: float, L: float, r: float, e_a: float, e_b: float) -> float:
+    """Distance from (t, rho) to the outline of a clipped capsule in its half-plane through the
+    axis, as a dense polyline (independent of the kernel's case analysis)."""
+    h_a, h_b = np.sqrt(r * r - e_a * e_a), np.sqrt(r * r - e_b * e_b)
+    arc_a = np.linspace(np.pi / 2, np.pi - np.arcsin(h_a / r), 4000)
+    arc_b = np.linspace(np.arcsin(h_b / r), np.pi / 2, 4000)[::-1]
+    pts = np.vstack([
+        np.c_[np.full(2000, -e_a), np.linspace(0.0, h_a, 2000)],
+        np.c_[r * np.cos(arc_a), r * np.sin(arc_a)][::-1],
+        np.c_[np.linspace(0.0, L, 4000), np.full(4000, r)],
+        np.c_[L + r * np.cos(arc_b), r * np.sin(arc_b)][::-1],
+        np.c_[np.full(2000, L + e_b), np.linspace(h_b, 0.0, 2000)],
+    ])
+    return float(np.hypot(pts[:, 0] - t, pts[:, 1] - rho).min())
+
+
+def test_a_sphere_gets_its_exact_distance_to_the_clipped_capsule() -> None:
+    """Against a sphere the flat ends give the distance from its centre to the clipped capsule
+    (capsule and slab) minus its radius, on both compiled paths (the answer with points and the
+    value alone), never less than the capsule's or a plane's own bound."""
+    from dlsik.model import _collision_kernels  # noqa: F401  (compiles the bounds' callers)
+
+    rng = np.random.default_rng(11)
+    checked = 0
+    for _ in range(300):
+        L, r = rng.uniform(0.0, 0.2), rng.uniform(0.02, 0.08)
+        e_a, e_b = rng.uniform(0.0, r), rng.uniform(0.0, r)
+        rot = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+        a = rng.uniform(-0.1, 0.1, 3)
+        u = rot[:, 0]
+        b = a + L * u
+        row = np.zeros(16)
+        row[0:3], row[3:6], row[6] = a, b, r
+        row[B.CLIPPED], row[B.CLIPPED + 1], row[B.CLIPPED + 2] = 1.0, e_a, e_b
+        c = a + rng.uniform(-0.25, 0.25, 3)
+        rad = rng.uniform(0.0, 0.05)
+        other = np.zeros(16)
+        other[0:3] = other[3:6] = c
+        other[6] = rad
+        t = float((c - a) @ u)
+        rho = float(np.linalg.norm(c - a - t * u))
+        inside = (-e_a <= t <= L + e_b) and np.linalg.norm(c - (a + np.clip(t, 0, L) * u)) <= r
+        for flip in (False, True):
+            shapes = (g.Sphere(c, rad), g.Capsule(a, b, r)) if flip else (g.Capsule(a, b, r), g.Sphere(c, rad))
+            plain = g.distance(*shapes)
+            out = np.r_[plain.distance, plain.point_a, plain.point_b, plain.normal]
+            B.clip_bounds(row, 0, other, out, flip)  # flip: the pair (sphere, part)
+            value = max(plain.distance, B.clip_value(row, 0, other))
+            assert out[0] == pytest.approx(value, abs=1e-15)
+            assert out[0] >= plain.distance
+            np.testing.assert_allclose(out[4:7] - out[1:4], out[0] * out[7:10], atol=1e-12)
+            if inside:
+                continue
+            ref = _outline_distance(t, rho, L, r, e_a, e_b) - rad
+            assert out[0] == pytest.approx(ref, abs=1e-6)
+            part = out[4:7] if flip else out[1:4]
+            tp = float((part - a) @ u)
+            # on the outline, to within the polyline's spacing (at most 50 um)
+            assert _outline_distance(tp, float(np.linalg.norm(part - a - tp * u)), L, r, e_a, e_b) <= 5e-5
+            checked += 1
+    assert checked > 200
+
+
+def test_a_capsule_against_flat_ends_never_exceeds_the_clipped_capsules_distance() -> None:
+    """The tangent bound of a capsule against a clipped capsule lies between the plain capsules'
+    distance and the distance of the capsule to the clipped solid (its segment sampled), and it
+    is the tighter bound in the cases where a cap bulges off the rim."""
+    rng = np.random.default_rng(12)
+    raised = 0
+    for _ in range(200):
+        L, r = rng.uniform(0.0, 0.2), rng.uniform(0.02, 0.08)
+        e_a, e_b = rng.uniform(0.0, r), rng.uniform(0.0, r)
+        u = np.linalg.qr(rng.normal(size=(3, 3)))[0][:, 0]
+        a = rng.uniform(-0.1, 0.1, 3)
+        b = a + L * u
+        row = np.zeros(16)
+        row[0:3], row[3:6], row[6] = a, b, r
+        row[B.CLIPPED], row[B.CLIPPED + 1], row[B.CLIPPED + 2] = 1.0, e_a, e_b
+        p0, p1 = a + rng.uniform(-0.3, 0.3, 3), a + rng.uniform(-0.3, 0.3, 3)
+        rad = rng.uniform(0.0, 0.04)
+        other = np.zeros(16)
+        other[0:3], other[3:6], other[6] = p0, p1, rad
+        plain = g.distance(g.Capsule(a, b, r), g.Capsule(p0, p1, rad)).distance
+        value = max(plain, B.clip_value(row, 1, other))
+        out = np.r_[plain, np.zeros(9)]
+        B.clip_bounds(row, 1, other, out, False)
+        assert out[0] == pytest.approx(value, abs=1e-15)
+        samples = []
+        for s in np.linspace(0.0, 1.0, 801):
+            x = p0 + s * (p1 - p0)
+            t = float((x - a) @ u)
+            rho = float(np.linalg.norm(x - a - t * u))
+            inside = (-e_a <= t <= L + e_b) and np.linalg.norm(x - (a + np.clip(t, 0, L) * u)) <= r
+            samples.append(-np.inf if inside else _outline_distance(t, rho, L, r, e_a, e_b))
+        if max(samples) == -np.inf or min(samples) == -np.inf:
+            continue  # the segment enters the clipped solid: only the plain bound holds there
+        true = min(samples) - rad
+        assert plain - 1e-12 <= value <= true + 1e-6
+        # the two plane bounds alone: {u . x >= u . a - e_a} and {-u . x >= -(u . b + e_b)}
+        planes = max(u @ a - e_a - (min(u @ p0, u @ p1) - rad), -(u @ b + e_b) - (max(-u @ p0, -u @ p1) + rad))
+        raised += value > max(plain, planes) + 1e-4
+    assert raised >= 5

@@ -13,6 +13,16 @@ that wins gives the answer's closest points (X's support point and its projectio
 plane) and normal (the plane's, pointing at X), so the servo's damper row
 (:func:`dlsik.model._collision_kernels.distance_gradient`) constrains exactly that bound.
 
+**A sphere or a capsule against flat ends** gets a third bound, from the distance of a point
+to the clipped capsule ``C = capsule ∩ slab`` itself (:func:`clipped_point`; the part lies in
+C). C is a solid of revolution about the axis, so a point's closest point of C lies in the
+point's half-plane through the axis, on C's outline there: the side line, a cap's arc or a flat
+end's chord. For a sphere the bound is that distance from its centre minus its radius, exact;
+for a capsule, the tangent of the convex distance along its segment at the closest point of
+the two plain segments (:func:`clipped_capsule`), exact when that point is where the distance is
+least. Where the first two bounds leave the caps' bulge beyond the rim of a flat end (a ball or
+a link diagonally off the rim of a motor housing), this one follows the rim.
+
 **Pre-test.** Each placed shape has a bounding sphere (a capsule: centre (a + b) / 2, radius
 r + |b - a| / 2; a box: its centre, the half diagonal; a plane: none), and a shape pair's
 distance is at least ``|c_i - c_j| - R_i - R_j``. The radius does not change when the shape
@@ -26,10 +36,11 @@ import math
 
 import numba as nb
 
-from dlsik.geometry._layout import BOX, PLANE
+from dlsik.geometry._layout import BOX, CAPSULE, PLANE, SPHERE
 from dlsik.geometry._segments import PARALLEL, POINT
 
-__all__ = ["CLIPPED", "BOUND", "bound_radius", "bound_sphere", "sphere_bound", "clip_bounds", "clip_value", "capsule_value"]
+__all__ = ["CLIPPED", "BOUND", "bound_radius", "bound_sphere", "sphere_bound", "clip_bounds", "clip_value", "capsule_value",
+           "clipped_point", "clipped_capsule", "segment_params"]
 
 CLIPPED = 7  # the row entry flagging flat ends
 BOUND = 15  # the row entry holding the bounding sphere's radius (0: not stored)
@@ -128,6 +139,96 @@ def clip_bounds(gi, kj: int, gj, out, flip: bool) -> None:  # type: ignore[no-un
             out[1], out[2], out[3] = qx, qy, qz
             out[4], out[5], out[6] = px, py, pz
             out[7], out[8], out[9] = -nx, -ny, -nz
+    if kj == SPHERE or kj == CAPSULE:
+        d, nx, ny, nz, sx, sy, sz = clipped_capsule(gi, gj)
+        if d <= out[0]:
+            return
+        # X's point s (its support towards the part), the part's side s - d n; normal n: part -> X
+        qx, qy, qz = sx - d * nx, sy - d * ny, sz - d * nz
+        out[0] = d
+        if flip:  # a = X, b = the part
+            out[1], out[2], out[3] = sx, sy, sz
+            out[4], out[5], out[6] = qx, qy, qz
+            out[7], out[8], out[9] = -nx, -ny, -nz
+        else:
+            out[1], out[2], out[3] = qx, qy, qz
+            out[4], out[5], out[6] = sx, sy, sz
+            out[7], out[8], out[9] = nx, ny, nz
+
+
+@nb.njit(cache=True, inline="always")
+def clipped_capsule(gi, gj):  # type: ignore[no-untyped-def]
+    """(d, nx, ny, nz, sx, sy, sz): a lower bound d of the signed distance from the clipped
+    capsule ``gi`` (C, see :func:`clipped_point`) to the sphere or capsule ``gj`` (segment
+    x(t) = a_j + t (b_j - a_j), radius r_j), the unit normal n from C towards it and the point
+    s of ``gj`` facing C; d = -inf (no bound) when x(t) lies in C.
+
+    f(t) = dist(x(t), C) is convex, so with t* from the closest points of the two plain
+    segments (:func:`segment_params`), f(t*), the closest point p of C and the slope
+    f'(t*) = n . (b_j - a_j), n = (x(t*) - p) / f(t*), the tangent bounds f below on [0, 1]:
+    ``d = f(t*) + min(-t* f', (1 - t*) f') - r_j`` is at most the distance from C to the capsule,
+    hence to the part inside C, and equals it when t* is where f is least (a sphere: always)."""
+    t = segment_params(gi, gj)[1]
+    dx, dy, dz = gj[3] - gj[0], gj[4] - gj[1], gj[5] - gj[2]
+    x, y, z = gj[0] + t * dx, gj[1] + t * dy, gj[2] + t * dz
+    f, px, py, pz = clipped_point(gi, x, y, z)
+    if f == -math.inf or f <= 0.0:
+        return -math.inf, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    nx, ny, nz = (x - px) / f, (y - py) / f, (z - pz) / f
+    slope = nx * dx + ny * dy + nz * dz
+    rj = gj[6]
+    d = f + min(-t * slope, (1.0 - t) * slope) - rj
+    return d, nx, ny, nz, x - rj * nx, y - rj * ny, z - rj * nz
+
+
+@nb.njit(cache=True, inline="always")
+def clipped_point(gi, x: float, y: float, z: float):  # type: ignore[no-untyped-def]
+    """(d, px, py, pz): the distance d from the point (x, y, z) to the clipped capsule ``gi``
+    (its capsule a, b, r between the planes e_a before a and e_b beyond b) and the closest point
+    p of it, when the point lies outside; d = -inf (no answer) when it lies inside or the
+    capsule has no axis.
+
+    In the point's half-plane through the axis, with t = u . (x - a) along the axis and rho the
+    distance from it, the outline of C is: the side rho = r for t in [0, L]; the arc of radius r
+    about a from (0, r) down to (-e_a, h_a), h_a = sqrt(r^2 - e_a^2), then the chord t = -e_a,
+    rho in [0, h_a]; the same beyond b. Beside the side, the closest point is (t, r); before a, it
+    is the capsule's own closest point (the radial projection on the arc) when that lies within
+    the arc (t there >= -e_a), else the point of the flat end nearest to it, (-e_a, min(rho, h_a)):
+    C is convex, and its part before a lies in the disc of radius r about a and behind the plane
+    t = -e_a."""
+    ax, ay, az = gi[0], gi[1], gi[2]
+    ux, uy, uz = gi[3] - ax, gi[4] - ay, gi[5] - az
+    L = math.sqrt(ux * ux + uy * uy + uz * uz)
+    if L == 0.0:
+        return -math.inf, 0.0, 0.0, 0.0
+    ux, uy, uz = ux / L, uy / L, uz / L
+    r = gi[6]
+    dx, dy, dz = x - ax, y - ay, z - az
+    t = dx * ux + dy * uy + dz * uz
+    wx, wy, wz = dx - t * ux, dy - t * uy, dz - t * uz
+    rho = math.sqrt(wx * wx + wy * wy + wz * wz)
+    if rho > 0.0:
+        wx, wy, wz = wx / rho, wy / rho, wz / rho
+    if 0.0 <= t <= L:
+        if rho <= r:
+            return -math.inf, 0.0, 0.0, 0.0
+        tc, rc = t, r
+    else:
+        if t < 0.0:  # before a: relative to the cap's centre, towards -u
+            s, e, base = -t, gi[8], 0.0
+        else:
+            s, e, base = t - L, gi[9], L
+        m = math.sqrt(s * s + rho * rho)
+        if m <= r and s <= e:
+            return -math.inf, 0.0, 0.0, 0.0
+        sp = r * s / m  # the radial projection on the cap's sphere: (sp, r rho / m)
+        if sp <= e:
+            sc, rc = sp, r * rho / m
+        else:
+            sc, rc = e, min(rho, math.sqrt(max(r * r - e * e, 0.0)))
+        tc = base - sc if t < 0.0 else base + sc
+    px, py, pz = ax + tc * ux + rc * wx, ay + tc * uy + rc * wy, az + tc * uz + rc * wz
+    return math.sqrt((x - px) ** 2 + (y - py) ** 2 + (z - pz) ** 2), px, py, pz
 
 
 @nb.njit(cache=True, inline="always")
@@ -146,12 +247,15 @@ def clip_value(gi, kj: int, gj) -> float:  # type: ignore[no-untyped-def]
         s = nx * gi[o] + ny * gi[o + 1] + nz * gi[o + 2] - gi[8 + end]
         h = _support(kj, gj, nx, ny, nz)[0]
         best = max(best, s - h)
+    if kj == SPHERE or kj == CAPSULE:
+        best = max(best, clipped_capsule(gi, gj)[0])
     return best
 
 
 @nb.njit(cache=True, inline="always")
-def capsule_value(g1, g2) -> float:  # type: ignore[no-untyped-def]
-    """Signed distance of two capsule or sphere rows (the value of swept_pair, nothing else)."""
+def segment_params(g1, g2):  # type: ignore[no-untyped-def]
+    """(s, t) in [0, 1]^2: the closest points ``a1 + s (b1 - a1)`` and ``a2 + t (b2 - a2)`` of
+    the two rows' segments (the clamps of :func:`dlsik.geometry._segments`)."""
     d1x, d1y, d1z = g1[3] - g1[0], g1[4] - g1[1], g1[5] - g1[2]
     d2x, d2y, d2z = g2[3] - g2[0], g2[4] - g2[1], g2[5] - g2[2]
     rx, ry, rz = g1[0] - g2[0], g1[1] - g2[1], g1[2] - g2[2]
@@ -180,7 +284,14 @@ def capsule_value(g1, g2) -> float:  # type: ignore[no-untyped-def]
             elif t > 1.0:
                 t = 1.0
                 s = min(max((b - c) / a, 0.0), 1.0)
-    wx = rx + s * d1x - t * d2x
-    wy = ry + s * d1y - t * d2y
-    wz = rz + s * d1z - t * d2z
+    return s, t
+
+
+@nb.njit(cache=True, inline="always")
+def capsule_value(g1, g2) -> float:  # type: ignore[no-untyped-def]
+    """Signed distance of two capsule or sphere rows (the value of swept_pair, nothing else)."""
+    s, t = segment_params(g1, g2)
+    wx = g1[0] - g2[0] + s * (g1[3] - g1[0]) - t * (g2[3] - g2[0])
+    wy = g1[1] - g2[1] + s * (g1[4] - g1[1]) - t * (g2[4] - g2[1])
+    wz = g1[2] - g2[2] + s * (g1[5] - g1[2]) - t * (g2[5] - g2[2])
     return math.sqrt(wx * wx + wy * wy + wz * wz) - g1[6] - g2[6]

@@ -33,7 +33,7 @@ from dlsik._typing import FloatArray, IntArray
 
 __all__ = ["FIT_VERSION", "cache_folder", "fit_key", "load", "store"]
 
-FIT_VERSION = 1  # raise when the fitting method changes what it returns
+FIT_VERSION = 2  # raise when the fitting method changes what it returns (2: probes to 30 cm, the far-field gap)
 FORMAT = "dlsik-mesh-fit"
 MAX_RECORD = 1 << 20  # [bytes] a record is a few kB; anything larger is not one
 

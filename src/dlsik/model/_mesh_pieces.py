@@ -19,10 +19,15 @@ each part enclosed by its own capsule, and a cut is kept only when it closes eno
   smallest circle again; the ends are pulled in as far as the points allow
   (:func:`_axis_capsule`). The objective is the capsule's mean
   half-width ``r + L / 4``; the radius is recomputed at the end from the final segment.
-- **The gap, and the count.** Probe points sit outside the surface, at 5 mm to 6 cm from
-  points sampled on it along the faces' normals (seeded); the gap of a set of capsules is the
-  mean over the probes of (distance to the surface - distance to the nearest capsule), the
-  quantity a user's obstacle sees; a capsule's flat ends (:func:`flat_ends`) count. Cuts are
+- **The gap, and the count.** Probe points sit outside the surface, at 5 mm to 30 cm from
+  points sampled on it along the faces' normals (seeded), the distances at which an obstacle
+  or another link of the arm sees the link; the gap of a set of capsules is the mean over the
+  probes of (distance to the surface - distance to the nearest capsule), the quantity a user's
+  obstacle sees (a capsule's flat ends, :func:`flat_ends`, count), plus the **far-field gap**:
+  the mean over directions n of how far the capsules' union reaches beyond the part's points
+  along n, ``max_i h_i(n) - max_x n . x`` (h_i the support function of capsule i), which is
+  what a shape far off in direction n loses (:func:`far_gap`). Without it a cut could trade a
+  gain near the surface for a cap that bulges where the probes do not look. Cuts are
   added greedily (the one that lowers the gap most), up to :data:`MAX_PIECES` parts, while each
   lowers it by at least :data:`MIN_GAIN`. A cut on trial is judged with a shorter direction
   search (:data:`TRIAL_ITER`) than the final capsules (:data:`SEARCH_ITER`).
@@ -47,7 +52,8 @@ MAX_PIECES = 6  # capsules per mesh at most
 MIN_GAIN = 0.8e-3  # [m] a cut must lower the mean gap at the probes by this much
 CUTS = (0.2, 0.35, 0.5, 0.65, 0.8)  # where a cut may lie along a part's extent
 PROBES = 1500
-PROBE_NEAR, PROBE_FAR = 0.005, 0.06  # [m] how far off the surface the probes sit
+PROBE_NEAR, PROBE_FAR = 0.005, 0.30  # [m] how far off the surface the probes sit
+FAR_DIRECTIONS = 600  # directions of the far-field gap (seeded, uniform on the sphere)
 SEARCH_ITER = 40  # Nelder-Mead iterations of the final direction search per part
 TRIAL_ITER = 15  # the same, for the parts of a cut on trial
 
@@ -55,7 +61,7 @@ TRIAL_ITER = 15  # the same, for the parts of a cut on trial
 def fit_parameters() -> dict[str, object]:
     """The parameters a fit depends on (part of the fit cache's key, :mod:`dlsik.model._mesh_cache`)."""
     return {"max_pieces": MAX_PIECES, "min_gain": MIN_GAIN, "cuts": list(CUTS), "probes": PROBES, "probe_range": [PROBE_NEAR, PROBE_FAR],
-            "search_iter": SEARCH_ITER, "trial_iter": TRIAL_ITER}
+            "far_directions": FAR_DIRECTIONS, "search_iter": SEARCH_ITER, "trial_iter": TRIAL_ITER}
 
 Capsule3 = tuple[FloatArray, FloatArray, float]
 Part = tuple[FloatArray, IntArray]  # vertices (N, 3), faces (F, 3)
@@ -297,14 +303,32 @@ def probes(V: FloatArray, F: IntArray) -> tuple[FloatArray, FloatArray]:
     return X[keep], dm[keep]
 
 
+def _directions() -> FloatArray:
+    """:data:`FAR_DIRECTIONS` unit vectors, seeded, uniform on the sphere."""
+    n = np.random.default_rng(5).normal(size=(FAR_DIRECTIONS, 3))
+    return n / np.linalg.norm(n, axis=1)[:, None]
+
+
+def far_gap(caps: list[Capsule3], parts: list[FloatArray]) -> float:
+    """The far-field gap [m]: the mean over directions n of ``max_i h_i(n) - max_x n . x``, the
+    capsules' union's support function beyond the parts' points' (a shape far off along n
+    sees the union that much nearer than the mesh; flat ends do not count there)."""
+    N = _directions()
+    reach = np.max([np.maximum(N @ a, N @ b) + r for a, b, r in caps], axis=0)
+    mesh = np.max(np.vstack(parts) @ N.T, axis=0)
+    return float(np.mean(reach - mesh))
+
+
 def gap(caps: list[Capsule3], X: FloatArray, dm: FloatArray, parts: list[FloatArray] | None = None) -> float:
     """Mean over the probes of (surface distance - distance to the nearest capsule) [m]; with
-    the parts' points, the capsules' flat ends count."""
-    if X.shape[0] == 0:
-        return 0.0
-    du = np.min([_segment_distance(X, c, None if parts is None else flat_ends(p, c))
-                 for c, p in zip(caps, parts or [None] * len(caps))], axis=0)
-    return float(np.mean(np.maximum(dm - du, 0.0)))
+    the parts' points, the capsules' flat ends count and the far-field gap (:func:`far_gap`)
+    is added."""
+    near = 0.0
+    if X.shape[0] > 0:
+        du = np.min([_segment_distance(X, c, None if parts is None else flat_ends(p, c))
+                     for c, p in zip(caps, parts or [None] * len(caps))], axis=0)
+        near = float(np.mean(np.maximum(dm - du, 0.0)))
+    return near if parts is None else near + far_gap(caps, parts)
 
 
 def _split(part: Part, u: FloatArray, point: FloatArray) -> list[Part] | None:
