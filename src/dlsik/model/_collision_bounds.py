@@ -16,8 +16,10 @@ plane) and normal (the plane's, pointing at X), so the servo's damper row
 **A sphere or a capsule against flat ends** gets a third bound, from the distance of a point
 to the clipped capsule ``C = capsule ∩ slab`` itself (:func:`clipped_point`; the part lies in
 C). C is a solid of revolution about the axis, so a point's closest point of C lies in the
-point's half-plane through the axis, on C's outline there: the side line, a cap's arc or a flat
-end's chord. For a sphere the bound is that distance from its centre minus its radius, exact;
+point's half-plane through the axis, on C's outline there: the side line, a cap's arc, a flat
+end's chord, or the rim where the arc meets the chord; only the rim is new (on the others the
+capsule's or the plane's bound is the distance already), so only a point off the rim gets this
+bound. For a sphere, the largest of the three bounds is then its distance to C, exact;
 for a capsule, the tangent of the convex distance along its segment at the closest point of
 the two plain segments (:func:`clipped_capsule`), exact when that point is where the distance is
 least. Where the first two bounds leave the caps' bulge beyond the rim of a flat end (a ball or
@@ -168,6 +170,12 @@ def clipped_capsule(gi, gj):  # type: ignore[no-untyped-def]
     f'(t*) = n . (b_j - a_j), n = (x(t*) - p) / f(t*), the tangent bounds f below on [0, 1]:
     ``d = f(t*) + min(-t* f', (1 - t*) f') - r_j`` is at most the distance from C to the capsule,
     hence to the part inside C, and equals it when t* is where f is least (a sphere: always)."""
+    ux, uy, uz = gi[3] - gi[0], gi[4] - gi[1], gi[5] - gi[2]
+    L2 = ux * ux + uy * uy + uz * uz
+    t0 = ux * (gj[0] - gi[0]) + uy * (gj[1] - gi[1]) + uz * (gj[2] - gi[2])
+    t1 = ux * (gj[3] - gi[0]) + uy * (gj[4] - gi[1]) + uz * (gj[5] - gi[2])
+    if 0.0 <= t0 <= L2 and 0.0 <= t1 <= L2:  # the whole segment beside the side: no rim is nearest
+        return -math.inf, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     t = segment_params(gi, gj)[1]
     dx, dy, dz = gj[3] - gj[0], gj[4] - gj[1], gj[5] - gj[2]
     x, y, z = gj[0] + t * dx, gj[1] + t * dy, gj[2] + t * dz
@@ -185,49 +193,44 @@ def clipped_capsule(gi, gj):  # type: ignore[no-untyped-def]
 def clipped_point(gi, x: float, y: float, z: float):  # type: ignore[no-untyped-def]
     """(d, px, py, pz): the distance d from the point (x, y, z) to the clipped capsule ``gi``
     (its capsule a, b, r between the planes e_a before a and e_b beyond b) and the closest point
-    p of it, when the point lies outside; d = -inf (no answer) when it lies inside or the
-    capsule has no axis.
+    p of it, when p is on the rim of a flat end; d = -inf otherwise (or when the capsule has no
+    axis), since then the capsule's own distance or a flat end's plane gives d exactly.
 
     In the point's half-plane through the axis, with t = u . (x - a) along the axis and rho the
     distance from it, the outline of C is: the side rho = r for t in [0, L]; the arc of radius r
     about a from (0, r) down to (-e_a, h_a), h_a = sqrt(r^2 - e_a^2), then the chord t = -e_a,
-    rho in [0, h_a]; the same beyond b. Beside the side, the closest point is (t, r); before a, it
-    is the capsule's own closest point (the radial projection on the arc) when that lies within
-    the arc (t there >= -e_a), else the point of the flat end nearest to it, (-e_a, min(rho, h_a)):
-    C is convex, and its part before a lies in the disc of radius r about a and behind the plane
-    t = -e_a."""
+    rho in [0, h_a]; the same beyond b. Beside the side, the closest point is the capsule's,
+    (t, r); before a, it is the capsule's own closest point (the radial projection on the arc)
+    when that lies within the arc (t there >= -e_a), else the point of the flat end nearest to
+    it, (-e_a, min(rho, h_a)): C is convex, and its part before a lies in the disc of radius r
+    about a and behind the plane t = -e_a. Only the last case with rho > h_a, the rim
+    (-e_a, h_a), is not the capsule's or the plane's own closest point."""
     ax, ay, az = gi[0], gi[1], gi[2]
     ux, uy, uz = gi[3] - ax, gi[4] - ay, gi[5] - az
-    L = math.sqrt(ux * ux + uy * uy + uz * uz)
-    if L == 0.0:
+    L2 = ux * ux + uy * uy + uz * uz
+    if L2 == 0.0:
         return -math.inf, 0.0, 0.0, 0.0
-    ux, uy, uz = ux / L, uy / L, uz / L
-    r = gi[6]
     dx, dy, dz = x - ax, y - ay, z - az
-    t = dx * ux + dy * uy + dz * uz
-    wx, wy, wz = dx - t * ux, dy - t * uy, dz - t * uz
-    rho = math.sqrt(wx * wx + wy * wy + wz * wz)
-    if rho > 0.0:
-        wx, wy, wz = wx / rho, wy / rho, wz / rho
-    if 0.0 <= t <= L:
-        if rho <= r:
-            return -math.inf, 0.0, 0.0, 0.0
-        tc, rc = t, r
+    tl = dx * ux + dy * uy + dz * uz  # t L
+    if 0.0 <= tl <= L2:  # beside the side
+        return -math.inf, 0.0, 0.0, 0.0
+    inv = 1.0 / math.sqrt(L2)
+    ux, uy, uz = ux * inv, uy * inv, uz * inv
+    t = tl * inv
+    r = gi[6]
+    if t < 0.0:  # before a: s along -u from a
+        s, e, tc = -t, gi[8], -gi[8]
     else:
-        if t < 0.0:  # before a: relative to the cap's centre, towards -u
-            s, e, base = -t, gi[8], 0.0
-        else:
-            s, e, base = t - L, gi[9], L
-        m = math.sqrt(s * s + rho * rho)
-        if m <= r and s <= e:
-            return -math.inf, 0.0, 0.0, 0.0
-        sp = r * s / m  # the radial projection on the cap's sphere: (sp, r rho / m)
-        if sp <= e:
-            sc, rc = sp, r * rho / m
-        else:
-            sc, rc = e, min(rho, math.sqrt(max(r * r - e * e, 0.0)))
-        tc = base - sc if t < 0.0 else base + sc
-    px, py, pz = ax + tc * ux + rc * wx, ay + tc * uy + rc * wy, az + tc * uz + rc * wz
+        s, e, tc = t - L2 * inv, gi[9], L2 * inv + gi[9]
+    wx, wy, wz = dx - t * ux, dy - t * uy, dz - t * uz
+    rho2 = wx * wx + wy * wy + wz * wz
+    h2 = max(r * r - e * e, 0.0)
+    # the radial projection on the cap's sphere lies beyond the plane (r s / m > e) and the
+    # point lies outside the rim's radius: the rim is the closest point
+    if rho2 <= h2 or r * s <= e * math.sqrt(s * s + rho2):
+        return -math.inf, 0.0, 0.0, 0.0
+    k = math.sqrt(h2 / rho2)  # the rim's radius over rho
+    px, py, pz = ax + tc * ux + k * wx, ay + tc * uy + k * wy, az + tc * uz + k * wz
     return math.sqrt((x - px) ** 2 + (y - py) ** 2 + (z - pz) ** 2), px, py, pz
 
 
