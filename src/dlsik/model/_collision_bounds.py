@@ -14,7 +14,7 @@ plane) and normal (the plane's, pointing at X), so the servo's damper row
 (:func:`dlsik.model._collision_kernels.distance_gradient`) constrains exactly that bound.
 
 **A sphere or a capsule against flat ends** gets a third bound, from the distance of a point
-to the clipped capsule ``C = capsule ∩ slab`` itself (:func:`clipped_point`; the part lies in
+to the clipped capsule C itself (the capsule between its two planes) (:func:`clipped_point`; the part lies in
 C). C is a solid of revolution about the axis, so a point's closest point of C lies in the
 point's half-plane through the axis, on C's outline there: the side line, a cap's arc, a flat
 end's chord, or the rim where the arc meets the chord; only the rim is new (on the others the
@@ -163,7 +163,8 @@ def clipped_capsule(gi, gj):  # type: ignore[no-untyped-def]
     """(d, nx, ny, nz, sx, sy, sz): a lower bound d of the signed distance from the clipped
     capsule ``gi`` (C, see :func:`clipped_point`) to the sphere or capsule ``gj`` (segment
     x(t) = a_j + t (b_j - a_j), radius r_j), the unit normal n from C towards it and the point
-    s of ``gj`` facing C; d = -inf (no bound) when x(t) lies in C.
+    s of ``gj`` facing C; d = -inf (no new bound) when C's closest point to x(t*) is not a rim
+    (:func:`clipped_point`) or x(t*) lies in C.
 
     f(t) = dist(x(t), C) is convex, so with t* from the closest points of the two plain
     segments (:func:`segment_params`), f(t*), the closest point p of C and the slope
