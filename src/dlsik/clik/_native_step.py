@@ -43,14 +43,11 @@ from typing import Any
 
 import numba as nb
 import numpy as np
-from llvmlite import ir
-from numba import types
-from numba.extending import intrinsic
 
 from dlsik._typing import FloatArray, IntArray
 from dlsik.clik._servo import servo_step, tree_servo_step
 from dlsik.model._native import (_C_ALIGNED, _DATA, _DESCR, _DIMS, _FLAGS, _NDIM, _OB_TYPE, _TUPLE_ITEM0, _call1,
-                                 _int32,                                  _new_array, _ptr, _word, bound_function)
+                                 _call2, _int32, _new_array, _ptr, _set_item, _word, bound_function)
 
 __all__ = ["native_step", "LAYOUT", "BUSY", "F_STATUS", "F_BUSY"]
 
@@ -70,30 +67,6 @@ _S_CLASS, _S_KEY_DQ, _S_KEY_RAW, _S_ALLOC, _S_GETDICT, _S_SETITEM = range(184, 2
 # the result's third field, ``frames`` (the slots' names), with its key
 _S_SLOTS, _S_ROWS, _S_KEY_FRAMES, _S_FRAMES = range(232, 264, 8)
 _STEP_WORDS = 33
-
-_I8P = ir.IntType(8).as_pointer()
-
-
-@intrinsic
-def _call2(typingctx: Any, fn: Any, a: Any, b: Any) -> Any:
-    """``fn(a, b)`` for ``PyObject *fn(PyObject *, <pointer-sized>)`` at the address fn, as an int
-    (``PyType_GenericAlloc(type, 0)``, ``PyObject_GenericGetDict(obj, NULL)``)."""
-    def codegen(context: Any, builder: Any, sig: Any, args: Any) -> Any:
-        f = builder.inttoptr(args[0], ir.FunctionType(_I8P, [_I8P, _I8P]).as_pointer())
-        r = builder.call(f, [builder.inttoptr(args[1], _I8P), builder.inttoptr(args[2], _I8P)])
-        return builder.ptrtoint(r, ir.IntType(64))
-    return types.intp(types.intp, types.intp, types.intp), codegen
-
-
-@intrinsic
-def _set_item(typingctx: Any, fn: Any, d: Any, key: Any, value: Any) -> Any:
-    """``PyDict_SetItem(d, key, value)`` (0, or -1 with the exception set) through its address fn."""
-    def codegen(context: Any, builder: Any, sig: Any, args: Any) -> Any:
-        f = builder.inttoptr(args[0], ir.FunctionType(ir.IntType(32), [_I8P, _I8P, _I8P]).as_pointer())
-        r = builder.call(f, [builder.inttoptr(a, _I8P) for a in args[1:]])
-        return builder.sext(r, ir.IntType(64))
-    return types.intp(types.intp, types.intp, types.intp, types.intp), codegen
-
 
 @nb.njit(inline="always")
 def _fits(ctx: int, a: int, ndim: int, d0: int, d1: int, d2: int) -> bool:

@@ -136,6 +136,27 @@ def _new_array(typingctx: Any, fn: Any, subtype: Any, nd: Any, dims: Any, typenu
     return types.intp(types.intp, types.intp, types.intp, types.intp, types.intp), codegen
 
 
+@intrinsic
+def _call2(typingctx: Any, fn: Any, a: Any, b: Any) -> Any:
+    """``fn(a, b)`` for ``PyObject *fn(PyObject *, <pointer-sized>)`` at the address fn, as an int
+    (``PyType_GenericAlloc(type, 0)``, ``PyObject_GenericGetDict(obj, NULL)``)."""
+    def codegen(context: Any, builder: Any, sig: Any, args: Any) -> Any:
+        f = builder.inttoptr(args[0], ir.FunctionType(_I8P, [_I8P, _I8P]).as_pointer())
+        r = builder.call(f, [builder.inttoptr(args[1], _I8P), builder.inttoptr(args[2], _I8P)])
+        return builder.ptrtoint(r, ir.IntType(64))
+    return types.intp(types.intp, types.intp, types.intp), codegen
+
+
+@intrinsic
+def _set_item(typingctx: Any, fn: Any, d: Any, key: Any, value: Any) -> Any:
+    """``PyDict_SetItem(d, key, value)`` (0, or -1 with the exception set) through its address fn."""
+    def codegen(context: Any, builder: Any, sig: Any, args: Any) -> Any:
+        f = builder.inttoptr(args[0], ir.FunctionType(ir.IntType(32), [_I8P, _I8P, _I8P]).as_pointer())
+        r = builder.call(f, [builder.inttoptr(a, _I8P) for a in args[1:]])
+        return builder.sext(r, ir.IntType(64))
+    return types.intp(types.intp, types.intp, types.intp, types.intp), codegen
+
+
 @nb.njit(inline="always")
 def _fitting_q(ctx: int, args: int, nargs: int) -> int:
     """The address of the one argument when it is an aligned C-contiguous float64 ndarray (n,)
