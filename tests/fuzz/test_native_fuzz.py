@@ -22,6 +22,7 @@ from hypothesis.extra import numpy as hnp
 
 import dlsik
 from dlsik import DlsikError
+from layouts import LAYOUTS, relayout
 
 LONG = os.environ.get("DLSIK_FUZZ", "") == "long"
 FUZZ = settings(max_examples=2000 if LONG else 80, derandomize=not LONG, deadline=None, database=None,
@@ -42,26 +43,9 @@ def arrays(draw: Any, n: int = N) -> Any:
     base = draw(hnp.arrays(np.float64, shape, elements=ELEMENTS | st.floats(-4.0, 4.0)))
     with np.errstate(all="ignore"):
         a = base.astype(dtype)
-    how = draw(st.sampled_from(["plain", "strided", "fortran", "readonly", "subclass", "unaligned", "list"]))
-    if how == "strided" and a.ndim == 1:
-        wide = np.zeros(2 * a.shape[0], dtype=a.dtype)
-        wide[::2] = a
-        a = wide[::2]
-    elif how == "fortran":
-        a = np.asfortranarray(a)
-    elif how == "readonly":
-        a = a.copy()
-        a.setflags(write=False)
-    elif how == "subclass":
-        a = a.view(np.ma.MaskedArray) if draw(st.booleans()) else np.asarray(a).view(type("Sub", (np.ndarray,), {}))
-    elif how == "unaligned" and a.dtype.itemsize > 1:
-        raw = np.zeros(a.size * a.dtype.itemsize + 1, dtype=np.uint8)
-        u = raw[1:].view(a.dtype).reshape(a.shape)
-        u[...] = a
-        a = u
-    elif how == "list":
-        return a.tolist()
-    return a
+    how = draw(st.sampled_from(LAYOUTS))
+    masked = how == "subclass" and draw(st.booleans())
+    return relayout(a, how, np.ma.MaskedArray if masked else None)
 
 
 def _reference(q: Any) -> tuple[np.ndarray, np.ndarray] | None:

@@ -19,6 +19,7 @@ from hypothesis.extra import numpy as hnp
 
 import dlsik
 from dlsik import DlsikError, tasks
+from layouts import LAYOUTS, relayout
 
 LONG = os.environ.get("DLSIK_FUZZ", "") == "long"
 FUZZ = settings(max_examples=1000 if LONG else 60, derandomize=not LONG, deadline=None, database=None,
@@ -51,29 +52,10 @@ def arguments(draw: Any, good: np.ndarray) -> Any:
         a = draw(hnp.arrays(np.float64, shape, elements=st.floats(-2.0, 2.0)))
     with np.errstate(all="ignore"):
         a = a.astype(draw(DTYPES))
-    how = draw(st.sampled_from(["plain"] * 4 + ["strided", "fortran", "readonly", "subclass", "unaligned", "list",
-                                                 "object"]))
-    if how == "strided" and a.ndim >= 1:
-        wide = np.zeros((*a.shape[:-1], 2 * a.shape[-1]), dtype=a.dtype)
-        wide[..., ::2] = a
-        a = wide[..., ::2]
-    elif how == "fortran":
-        a = np.asfortranarray(a)
-    elif how == "readonly":
-        a = a.copy()
-        a.setflags(write=False)
-    elif how == "subclass":
-        a = a.view(type("Sub", (np.ndarray,), {}))
-    elif how == "unaligned" and a.dtype.itemsize > 1:
-        raw = np.zeros(a.size * a.dtype.itemsize + 1, dtype=np.uint8)
-        u = raw[1:].view(a.dtype).reshape(a.shape)
-        u[...] = a
-        a = u
-    elif how == "list":
-        return a.tolist()
-    elif how == "object":
+    how = draw(st.sampled_from(["plain"] * 3 + LAYOUTS + ["object"]))
+    if how == "object":
         return draw(st.sampled_from([None, 3.0, "q", {"panda_link8": a}, object()]))
-    return a
+    return relayout(a, how)
 
 
 def _outcome(clik: dlsik.Clik, args: tuple[Any, ...]) -> Any:

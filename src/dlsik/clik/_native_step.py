@@ -49,11 +49,14 @@ from dlsik.clik._servo import servo_step, tree_servo_step
 from dlsik.model._native import (_C_ALIGNED, _DATA, _DESCR, _DIMS, _FLAGS, _NDIM, _OB_TYPE, _TUPLE_ITEM0, _call1,
                                  _call2, _int32, _new_array, _ptr, _set_item, _word, bound_function)
 
-__all__ = ["native_step", "LAYOUT", "BUSY", "F_STATUS", "F_BUSY"]
+__all__ = ["native_step", "LAYOUT", "BUSY", "F_STATUS", "F_BUSY", "CONCURRENT"]
 
 LAYOUT = -1  # an argument of another type, shape or layout (the caller validates and copies)
 BUSY = -2  # another thread is inside the controller's Python path
 F_STATUS, F_BUSY = 0, 1  # the words of the controller's flags array (int64 (2,))
+# the ConcurrentUseError of a chain's and a tree's step, on either path
+CONCURRENT = ("Clik.step: called from two threads at once; a Clik holds one run's state (warm starts, the "
+              "previous dq, the inverse's memory), use one Clik per thread")
 
 # the context array (int64), by byte offset of its words: the state arrays' addresses and
 # lengths, the flags' address, the raw length k (also the new array's one dimension), then

@@ -17,7 +17,7 @@ import numpy as np
 from dlsik._typing import FloatArray
 from dlsik.clik import _tree_prepare as TP
 from dlsik.clik._frame_plan import frame_targets, plan_frames
-from dlsik.clik._native_step import BUSY, F_BUSY, F_STATUS, LAYOUT, native_step
+from dlsik.clik._native_step import BUSY, CONCURRENT, F_BUSY, F_STATUS, LAYOUT, native_step
 from dlsik.clik._kernel import BAD_POSE, BAD_Q, BAD_RANGE, BAD_TWIST, NOT_RIGID, RANGE_LEVEL, RIGID_TOL
 from dlsik.clik._servo import tree_entry
 from dlsik.clik.result import ClikStep
@@ -165,21 +165,18 @@ class TreeFrames:
             step = native(q, T, V)
             if step is not None:
                 if sv.collision is not None:
-                    _collision_fields(sv, step.__dict__)
+                    sv.collision_fields(step.__dict__)
                 return step
             flags = self.clik._flags
             if flags[F_STATUS] == BUSY:
-                raise ConcurrentUseError("Clik.step: called from two threads at once; a Clik holds one run's "
-                                         "state (warm starts, the previous dq, the inverse's memory), use one "
-                                         "Clik per thread")
+                raise ConcurrentUseError(CONCURRENT)
             if flags[F_STATUS] != LAYOUT:
                 self._raise(int(flags[F_STATUS]), q, T, V)
         if not (q.__class__ is _ND and q.shape == self.qshape and q.dtype is _F64 and q.flags.carray):
             q = np.array(check_array(q, "q", [self.qshape], finite=False), order="C")
         lock = self.clik._lock
         if not lock.acquire(False):
-            raise ConcurrentUseError("Clik.step: called from two threads at once; a Clik holds one run's state "
-                                     "(warm starts, the previous dq, the inverse's memory), use one Clik per thread")
+            raise ConcurrentUseError(CONCURRENT)
         flags = self.clik._flags
         flags[F_BUSY] = 1  # the native step refuses to run while this path is inside
         try:
@@ -215,7 +212,7 @@ class TreeFrames:
         d["raw"] = raw
         d["frames"] = self._slots
         if sv.collision is not None:
-            _collision_fields(sv, step.__dict__)
+            sv.collision_fields(step.__dict__)
         return step
 
     def _capture(self, q: FloatArray) -> None:
@@ -256,14 +253,6 @@ class TreeFrames:
                              "rescale them")
         raise InputError(f"pose_des: expected homogeneous transforms with orthonormal rotations (det +1) for the "
                          f"frames {', '.join(names)}, got one that is not")  # pragma: no cover - found above
-
-
-def _collision_fields(sv: Any, d: dict[str, Any]) -> None:
-    """A step's min_distance and held rows (named when read: ClikStep.active_pairs), as a chain's."""
-    out = sv.out
-    d["min_distance"] = float(out[sv.dmin_at])
-    if out[sv.held_at]:
-        d["held"] = (sv.collision, sv.row_flags().copy(), sv._row_pair().copy())
 
 
 def _not_rigid(T: FloatArray) -> bool:

@@ -199,6 +199,14 @@ class Servo:
         """The pair of each constraint row in use (indices into the packed pair list)."""
         return self.ci[self._pairs_at : self._pairs_at + int(self.ci[S.S_NRUSE])]
 
+    def collision_fields(self, d: dict[str, Any]) -> None:
+        """A collision cycle's fields of ClikStep into its ``__dict__`` d: the smallest distance,
+        and what :meth:`held` keeps when a row was held (named when read: ClikStep.active_pairs)."""
+        dmin, held = self.tail.tolist()
+        d["min_distance"] = dmin
+        if held:
+            d["held"] = self.held()
+
     def held(self) -> tuple[Any, FloatArray, Any]:
         """What ``ClikStep.held`` keeps of the last cycle: the packed pairs, and copies of the
         held flags and the pairs of all R rows (a row not in use this cycle has flag 0)."""

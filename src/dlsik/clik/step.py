@@ -19,9 +19,10 @@ import numpy as np
 from dlsik._typing import ArrayLike, FloatArray
 from dlsik.clik import _kernel as K
 from dlsik.clik._servo import servo_step
-from dlsik.clik._native_step import BUSY, F_BUSY, F_STATUS, LAYOUT, native_step
+from dlsik.clik._native_step import BUSY, CONCURRENT, F_BUSY, F_STATUS, LAYOUT, native_step
 from dlsik.clik.limits import resolve_limits
 from dlsik.clik.result import ClikStep
+from dlsik.model._fastpath import overload_entry
 from dlsik.clik._tree_step import TreeFrames, is_tree_step
 from dlsik.errors import ConcurrentUseError, InputError, NonFiniteError, RangeError, UnknownNameError
 from dlsik.inverse import DlsStep
@@ -78,8 +79,6 @@ def check_gain(gain: Any, dt: float) -> tuple[float, float]:
     return k_p, k_o
 
 
-_CONCURRENT = ("Clik.step: called from two threads at once; a Clik holds one run's state (warm starts, the "
-               "previous dq, the inverse's memory), use one Clik per thread")
 _new = object.__new__
 _ND = np.ndarray
 _S44 = (4, 4)
@@ -266,11 +265,11 @@ class Clik:
             step = native(q, pose_des, twist_des)  # a ClikStep of dq and raw
             if step is not None:
                 if sync is not None:
-                    self._collision_tail(step.__dict__)
+                    self._sv.collision_fields(step.__dict__)
                 return step
             status = int(self._flags[F_STATUS])
             if status == BUSY:
-                raise ConcurrentUseError(_CONCURRENT)
+                raise ConcurrentUseError(CONCURRENT)
             if status != LAYOUT:
                 self._raise(status, q, pose_des, twist_des)
         if self._frames is not None:
@@ -287,7 +286,7 @@ class Clik:
                 return self.step(q, pose_des, twist_des)
         lock = self._lock
         if not lock.acquire(False):
-            raise ConcurrentUseError(_CONCURRENT)
+            raise ConcurrentUseError(CONCURRENT)
         flags = self._flags
         flags[F_BUSY] = 1  # the native step refuses to run while this path is inside
         try:
@@ -322,14 +321,6 @@ class Clik:
             return None
         return made(q, pose_des, twist_des)
 
-    def _collision_tail(self, d: dict[str, Any]) -> None:
-        """A collision cycle's fields of ClikStep: the smallest distance, and the held rows (named when read)."""
-        sv = self._sv
-        dmin, held = sv.tail.tolist()
-        d["min_distance"] = dmin
-        if held:  # named when read (ClikStep.active_pairs)
-            d["held"] = sv.held()
-
     def _servo_step(self, q: FloatArray, pose_des: FloatArray, twist_des: FloatArray) -> ClikStep:
         sv = self._sv
         fast = self._cfast
@@ -346,7 +337,7 @@ class Clik:
             d["dq"] = raw[: sv.n]
             d["raw"] = raw
             if sync is not None:
-                self._collision_tail(d)
+                sv.collision_fields(d)
             return step
         if sv.customs:
             sv.write_customs(q)
@@ -370,10 +361,7 @@ class Clik:
         d["solve"] = res
         d["raw"] = raw
         if sv.collision is not None:
-            out = sv.out
-            d["min_distance"] = float(out[sv.dmin_at])
-            if out[sv.held_at]:  # named when read (ClikStep.active_pairs)
-                d["held"] = sv.held()
+            sv.collision_fields(d)
         return step
 
     def _entry_first(self, q: FloatArray, pose_des: FloatArray, twist_des: FloatArray) -> int:
@@ -384,7 +372,7 @@ class Clik:
         state = (self._ws, sv.ci, sv.cfg, sv.st, sv.out)
         F, jtype = self._F, self._jtype
         status = int(servo_step(F, jtype, q, pose_des, twist_des, *state))
-        entry = _overload(servo_step, (F, jtype, q, pose_des, twist_des, *state))
+        entry = overload_entry(servo_step, F, jtype, q, pose_des, twist_des, *state)
         ws, ci, cfg, st, out = state
         self._cfast = lambda q, T, v: entry(F, jtype, q, T, v, ws, ci, cfg, st, out)
         return status
@@ -429,12 +417,3 @@ class Clik:
                              f"{type(self._tasks[i]).__name__} whose Jacobian, velocity or gain overflows it; "
                              "rescale them")
         raise NonFiniteError(f"twist_des: expected finite values, got {v.tolist()}")
-
-
-def _overload(dispatcher: Any, args: tuple[Any, ...]) -> Any:
-    """The compiled overload of ``dispatcher`` for ``args`` (after a call), or the dispatcher."""
-    import numba as nb
-
-    signature = tuple(nb.typeof(a) for a in args)
-    overload = getattr(dispatcher, "overloads", {}).get(signature)
-    return getattr(overload, "entry_point", dispatcher)

@@ -59,7 +59,7 @@ from dlsik.model._kernels import _fk_jac_core  # by name: dlsik._compile.uncompi
 from dlsik.model import _tree_kernels as TK
 
 __all__ = [
-    "FK_JAC", "FK", "JAC", "fk_jac_packed", "fk_packed", "jac_packed", "njit_uncounted", "entry_point",
+    "FK_JAC", "FK", "JAC", "fk_jac_packed", "fk_packed", "jac_packed", "njit_uncounted", "entry_point", "overload_entry",
     "resolve", "check_out", "TREE_FK_JAC", "TREE_FK", "tree_fk_jac_packed", "tree_fk_packed",
 ]
 
@@ -189,6 +189,12 @@ def entry_point(dispatcher: Any, *args: Any) -> Callable[..., Any]:
     itself when this numba keeps its overloads elsewhere.
     """
     dispatcher(*args)
+    return overload_entry(dispatcher, *args)
+
+
+def overload_entry(dispatcher: Any, *args: Any) -> Callable[..., Any]:
+    """:func:`entry_point` after the caller's own call of ``dispatcher`` with ``args`` (its
+    overload for their types is compiled or loaded then): the entry point, or the dispatcher."""
     signature = tuple(nb.typeof(a) for a in args)
     overload = getattr(dispatcher, "overloads", {}).get(signature)
     return getattr(overload, "entry_point", dispatcher)
