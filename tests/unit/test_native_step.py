@@ -136,3 +136,45 @@ def test_the_result_is_a_clik_step_of_new_arrays(panda: dlsik.Robot) -> None:
     np.testing.assert_array_equal(a.error, b.error)
     assert a.lam2 == b.lam2 and a.task_scale == b.task_scale
     np.testing.assert_array_equal(pickle.loads(pickle.dumps(a)).raw, b.raw)
+
+
+def test_the_collision_fields_are_written_by_the_built_in_and_are_the_results_own(panda: dlsik.Robot) -> None:
+    """min_distance and held come from the built-in (no Python after it): held's arrays are new
+    copies that later cycles leave alone, and no reference to the packed collision or to the
+    arrays leaks over many cycles; a scene moved between cycles is synced before the step."""
+    import sys
+
+    T = panda.fk(PANDA_Q0)
+    T[:3, 3] += (0.25, -0.2, -0.15)
+    scene = _scene(panda)
+    clik = dlsik.Clik(panda, tasks=[tasks.Posture()], collision=dlsik.Collision(scene))
+    pc = clik._sv.collision
+    q = PANDA_Q0.copy()
+    kept = []
+    for _ in range(300):
+        s = clik.step(q, T, np.zeros(6))
+        assert set(s.__dict__) >= {"dq", "raw", "min_distance"}
+        if s.held is not None:
+            kept.append((s, s.active_pairs, s.held[1].copy(), s.held[2].copy()))
+        q = q + DT * s.dq
+    assert callable(clik._native) and len(kept) > 100
+    for s, names, flags, pairs in kept:  # the held rows of their own cycle, not the last one's
+        assert s.held[0] is pc and s.held[1].flags.owndata and s.held[2].dtype == np.int64
+        np.testing.assert_array_equal(s.held[1], flags)
+        np.testing.assert_array_equal(s.held[2], pairs)
+        assert s.active_pairs == names and names
+    s = kept[-1][0]
+    kept.clear()
+    counts = sys.getrefcount(pc), sys.getrefcount(s.held), sys.getrefcount(s.held[1])
+    for _ in range(200):
+        clik.step(q, T, np.zeros(6))
+    assert (sys.getrefcount(pc), sys.getrefcount(s.held), sys.getrefcount(s.held[1])) == counts
+    before = clik.step(q, T, np.zeros(6)).min_distance
+    up = np.eye(4)
+    up[2, 3] = 0.5
+    scene.move("ball", up)  # the next cycle sees the moved ball, on the native path still
+    moved = clik.step(q, T, np.zeros(6))
+    ref = dlsik.Clik(panda, tasks=[tasks.Posture()], collision=dlsik.Collision(scene))
+    ref._native = None
+    assert moved.min_distance != before and callable(clik._native)
+    assert moved.min_distance == ref.step(q, T, np.zeros(6)).min_distance

@@ -99,3 +99,42 @@ def test_rows_with_a_weighted_inverse_are_refused() -> None:
     inv = dlsik.DampedInverse(weights=[1, 1, 1, 0.5, 0.5, 0.5])
     with pytest.raises(InputError, match="unweighted DampedInverse"):
         Servo(robot, inv, dlsik.JointLimits.from_robot(robot), (), 1e-3, rows=2)
+
+
+def test_one_held_row_projection_has_the_bits_of_the_general_one() -> None:
+    """project_rows' shortcut for one held row (_project_one) against the eigen-decomposition path
+    (_project_many) on random rows, masks and particular solutions: the same A, dq_S and rank."""
+    from dlsik.clik import _rows
+    from dlsik.clik._layout import RowBlocks
+
+    rng = np.random.default_rng(7)
+    n, m0, R = 7, 6, 4
+    for trial in range(200):
+        def blocks() -> RowBlocks:
+            a = max(R, n)
+            return RowBlocks(C, np.zeros(R), np.zeros(R), np.zeros((a, n)), np.zeros((a, a)), np.zeros((a, a)),
+                             np.zeros((a, a)), np.zeros((m0, a)), np.zeros((a, n)), np.zeros(a), np.zeros(a),
+                             np.zeros(a), dval.copy(), act.copy(), np.zeros(n))
+        C = rng.normal(size=(R, n)) * 10.0 ** rng.uniform(-3, 3)
+        if trial % 5 == 0:
+            C[:, rng.integers(n)] = 0.0
+        if trial % 17 == 0:
+            C[:] = 0.0  # a row of rank 0 on the free joints
+        free = (rng.random(n) > 0.2).astype(float)
+        act = np.full(R, -1.0)
+        act[0] = rng.integers(R)
+        dval = rng.normal(size=max(R, n))
+        J = rng.normal(size=(m0, n))
+        dqn = rng.normal(size=n) * (1.0 - free)
+        out = []
+        for one in (True, False):
+            rb = blocks()
+            A = J * free
+            dqs = np.zeros(n)
+            if one:
+                rank = _rows._project_one(J, free, dqn, rb, n, A, dqs)
+            else:
+                rank = _rows._project_many(J, free, dqn, rb, 1, n, A, dqs)
+            out.append((rank, A, dqs))
+        assert out[0][0] == out[1][0]
+        assert np.array_equal(out[0][1], out[1][1]) and np.array_equal(out[0][2], out[1][2]), trial

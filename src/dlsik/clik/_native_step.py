@@ -47,12 +47,14 @@ import numpy as np
 from dlsik._typing import FloatArray, IntArray
 from dlsik.clik._servo import servo_step, tree_servo_step
 from dlsik.model._native import (_C_ALIGNED, _DATA, _DESCR, _DIMS, _FLAGS, _NDIM, _OB_TYPE, _TUPLE_ITEM0, _call1,
-                                 _call2, _int32, _new_array, _ptr, _set_item, _word, bound_function)
+                                 _call2, _call_double, _int32, _new_array, _pack3, _ptr, _set_item, _word,
+                                 bound_function)
 
-__all__ = ["native_step", "LAYOUT", "BUSY", "F_STATUS", "F_BUSY", "CONCURRENT"]
+__all__ = ["native_step", "NativeCollision", "LAYOUT", "BUSY", "SYNC", "F_STATUS", "F_BUSY", "CONCURRENT"]
 
 LAYOUT = -1  # an argument of another type, shape or layout (the caller validates and copies)
 BUSY = -2  # another thread is inside the controller's Python path
+SYNC = -3  # the scene changed since its obstacles were copied into the state (the caller syncs, calls again)
 F_STATUS, F_BUSY = 0, 1  # the words of the controller's flags array (int64 (2,))
 # the ConcurrentUseError of a chain's and a tree's step, on either path
 CONCURRENT = ("Clik.step: called from two threads at once; a Clik holds one run's state (warm starts, the "
@@ -69,7 +71,12 @@ _S_CLASS, _S_KEY_DQ, _S_KEY_RAW, _S_ALLOC, _S_GETDICT, _S_SETITEM = range(184, 2
 # a tree's: its K frame slots (T_des (K, 4, 4), twist_des (K, 6)), the packed tree's rows, and
 # the result's third field, ``frames`` (the slots' names), with its key
 _S_SLOTS, _S_ROWS, _S_KEY_FRAMES, _S_FRAMES = range(232, 264, 8)
-_STEP_WORDS = 33
+# with collision avoidance (1 in _S_COL): the scene's version word and the one last copied (0: no
+# scene), the smallest distance's and the R row flags' indices in ``out``, the address of the rows'
+# pairs (int64, in ci), R, the packed collision, the keys, PyFloat_FromDouble, int64's type number
+(_S_COL, _S_SCENE_V, _S_SYNCED, _S_DMIN, _S_RFLAGS, _S_PAIRS, _S_R, _S_PC, _S_KEY_MIN, _S_KEY_HELD, _S_FLOAT,
+ _S_I64) = range(264, 360, 8)
+_STEP_WORDS = 45
 
 @nb.njit(inline="always")
 def _fits(ctx: int, a: int, ndim: int, d0: int, d1: int, d2: int) -> bool:
@@ -125,6 +132,9 @@ def _run(bound: int, args: int, nargs: int, tree: bool) -> int:
         return _none(ctx, flags, LAYOUT)
     if flags[F_BUSY] != 0:
         return _none(ctx, flags, BUSY)
+    sv_ = _word(ctx + _S_SCENE_V)
+    if sv_ != 0 and _word(sv_) != _word(_word(ctx + _S_SYNCED)):
+        return _none(ctx, flags, SYNC)
     F = nb.carray(_ptr(_word(ctx + _S_F)), (_word(ctx + _S_ROWS), 4, 4), np.float64)
     jtype = nb.carray(_ptr(_word(ctx + _S_JT)), n, np.int64)
     ws = nb.carray(_ptr(_word(ctx + _S_WS)), _word(ctx + _S_WSN), np.float64)
@@ -176,6 +186,8 @@ def _result(ctx: int, out: FloatArray, n: int, tree: bool) -> int:
             setitem, d, _word(ctx + _S_KEY_RAW), raw) == 0
         if tree and ok:
             ok = _set_item(setitem, d, _word(ctx + _S_KEY_FRAMES), _word(ctx + _S_FRAMES)) == 0
+        if ok and _word(ctx + _S_COL) != 0:
+            ok = _collision_fields(ctx, out, d)
         _call1(decref, d)
     _call1(decref, raw)  # the dict holds them now (or nobody: a failure)
     _call1(decref, dq)
@@ -186,9 +198,77 @@ def _result(ctx: int, out: FloatArray, n: int, tree: bool) -> int:
     return 0
 
 
+@nb.njit(inline="always")
+def _collision_fields(ctx: int, out: FloatArray, d: int) -> bool:
+    """``min_distance`` and, when a row was held, ``held`` into the result's ``__dict__`` d, as
+    :meth:`dlsik.clik.servo.Servo.collision_fields` writes them (held: the packed collision and
+    new copies of the R row flags and the rows' pairs); False with the exception set if CPython
+    or numpy cannot allocate."""
+    decref, setitem = _word(ctx + _S_DECREF), _word(ctx + _S_SETITEM)
+    o = _word(ctx + _S_DMIN)
+    dmin = _call_double(_word(ctx + _S_FLOAT), out[o])
+    if dmin == 0:
+        return False
+    ok = _set_item(setitem, d, _word(ctx + _S_KEY_MIN), dmin) == 0
+    _call1(decref, dmin)
+    if not ok or out[o + 1] == 0.0:
+        return ok
+    new, ndarray, R = _word(ctx + _S_NEW), _word(ctx + _S_NDARRAY), _word(ctx + _S_R)
+    flags = _new_array(new, ndarray, 1, ctx + _S_R, _word(ctx + _S_TYPENUM))
+    pairs = 0 if flags == 0 else _new_array(new, ndarray, 1, ctx + _S_R, _word(ctx + _S_I64))
+    held = 0
+    if pairs != 0:
+        dst = nb.carray(_ptr(_word(flags + _DATA)), R, np.float64)
+        f0 = _word(ctx + _S_RFLAGS)
+        for i in range(R):
+            dst[i] = out[f0 + i]
+        src = nb.carray(_ptr(_word(ctx + _S_PAIRS)), R, np.int64)
+        dsti = nb.carray(_ptr(_word(pairs + _DATA)), R, np.int64)
+        for i in range(R):
+            dsti[i] = src[i]
+        held = _pack3(_word(ctx + _S_PACK), _word(ctx + _S_PC), flags, pairs)
+    ok = held != 0 and _set_item(setitem, d, _word(ctx + _S_KEY_HELD), held) == 0
+    for obj in (held, flags, pairs):  # the tuple and the dict hold them now (or nobody: a failure)
+        if obj != 0:
+            _call1(decref, obj)
+    return ok
+
+
+class NativeCollision:
+    """What the built-in needs of a controller with collision avoidance: the scene's version word
+    and the one last synced (None: no scene), the indices in ``out`` of the smallest distance
+    (then the count of held rows) and of the R row flags, the rows' pairs (int64 (R,), a view of
+    ci) and the packed collision that ``ClikStep.held`` names them by."""
+
+    __slots__ = ("scene_version", "synced", "dmin_at", "flags_at", "pairs", "packed")
+
+    def __init__(self, scene_version: IntArray | None, synced: IntArray, dmin_at: int, flags_at: int,
+                 pairs: IntArray, packed: Any) -> None:
+        self.scene_version, self.synced = scene_version, synced
+        self.dmin_at, self.flags_at, self.pairs, self.packed = dmin_at, flags_at, pairs, packed
+
+    def words(self) -> list[int]:
+        v = self.scene_version
+        return [1, 0 if v is None else v.ctypes.data, self.synced.ctypes.data, self.dmin_at, self.flags_at,
+                self.pairs.ctypes.data, self.pairs.size, id(self.packed), id("min_distance"), id("held"),
+                ctypes.cast(ctypes.pythonapi.PyFloat_FromDouble, ctypes.c_void_p).value or 0,
+                np.dtype(np.int64).num]
+
+    def keep(self) -> tuple[Any, ...]:
+        return (self.scene_version, self.synced, self.pairs, self.packed, "min_distance", "held")
+
+    def fits(self, out: FloatArray) -> bool:
+        v = self.scene_version
+        arrays = (self.synced, self.pairs) + (() if v is None else (v,))
+        return (all(isinstance(a, np.ndarray) and a.dtype == np.int64 and a.flags.c_contiguous for a in arrays)
+                and self.synced.size == 1 and (v is None or v.size == 1) and self.pairs.size >= 1
+                and 0 <= self.flags_at and self.flags_at + self.pairs.size <= out.size
+                and 0 <= self.dmin_at and self.dmin_at + 2 <= out.size)
+
+
 def native_step(F: FloatArray, jtype: IntArray, ws: FloatArray, ci: IntArray, cfg: FloatArray, st: FloatArray,
                 out: FloatArray, k: int, flags: IntArray, result: type, *,
-                frames: tuple[str, ...] | None = None) -> Any:
+                frames: tuple[str, ...] | None = None, collision: NativeCollision | None = None) -> Any:
     """The built-in ``f(q, T_des, twist_des) -> result | None`` of one controller's state
     (F (n + 1, 4, 4) of a chain, or with ``frames`` (the K slots' names) the packed tree P
     (rows, 4, 4) and T_des (K, 4, 4), twist_des (K, 6); jtype (n,), ws, ci, cfg, st, out:
@@ -197,7 +277,9 @@ def native_step(F: FloatArray, jtype: IntArray, ws: FloatArray, ci: IntArray, cf
     int64 (2,): the status word it writes and the busy word it reads). ``result`` is the class
     of what it returns (``ClikStep``, made without its ``__init__``, with ``dq`` and ``raw``
     (k,), new copies of ``out[:n]`` and ``out[:k]``, in its ``__dict__``), or None where
-    :mod:`dlsik.model._native`'s assumptions do not hold (the caller keeps its other paths)."""
+    :mod:`dlsik.model._native`'s assumptions do not hold (the caller keeps its other paths).
+    ``collision`` (a controller with collision avoidance): the result also gets ``min_distance``
+    and ``held``, and a changed scene makes the built-in return None with status :data:`SYNC`."""
     if nb.config.BOUNDSCHECK:  # checked runs: an index error must raise, which a C function cannot
         return None
     arrays = (F, jtype, ws, ci, cfg, st, out, flags)
@@ -221,12 +303,19 @@ def native_step(F: FloatArray, jtype: IntArray, ws: FloatArray, ci: IntArray, cf
         api.PyType_GenericAlloc, api.PyObject_GenericGetDict, api.PyDict_SetItem)]
     if not (isinstance(result, type) and result.__dictoffset__ != 0 and all(functions)):
         return None
+    if collision is not None and not collision.fits(out):
+        return None
+    extra = [0] * 12 if collision is None else collision.words()
+    kept = () if collision is None else collision.keep()
+    if not all(extra[2:]) and collision is not None:  # (extra[1]: 0 without a scene)
+        return None
 
     def context(addresses: list[int]) -> Any:
-        ctx = np.array(words + addresses + [id(x) for x in keys] + functions + tail, dtype=np.int64)
+        ctx = np.array(words + addresses + [id(x) for x in keys] + functions + tail + extra, dtype=np.int64)
         assert ctx.shape == (_STEP_WORDS,) and ctx[_S_K // 8] == k and ctx[_S_NONE // 8] == addresses[-1]
         return ctx
 
     if frames is None:
-        return bound_function("servo_step", _servo_native, context, (*arrays, *keys))
-    return bound_function("tree_servo_step", _tree_servo_native, context, (*arrays, *keys, "frames", frames))
+        return bound_function("servo_step", _servo_native, context, (*arrays, *keys, *kept))
+    return bound_function("tree_servo_step", _tree_servo_native, context,
+                          (*arrays, *keys, "frames", frames, *kept))

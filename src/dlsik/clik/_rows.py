@@ -40,6 +40,15 @@ def project_rows(J: FloatArray, free: FloatArray, dqn: FloatArray, rb: RowBlocks
                  A: FloatArray, dqs: FloatArray) -> int:
     """A (m0, n) <- J P and dqs (n,) <- dq_S for the na held rows (A holds J D on entry); returns
     the rank of the held rows on the free joints."""
+    if na == 1:
+        return _project_one(J, free, dqn, rb, n, A, dqs)
+    return _project_many(J, free, dqn, rb, na, n, A, dqs)
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _project_many(J: FloatArray, free: FloatArray, dqn: FloatArray, rb: RowBlocks, na: int, n: int,
+                  A: FloatArray, dqs: FloatArray) -> int:
+    """:func:`project_rows` for any na >= 1: the eigen-decomposition of the held rows' Gram matrix."""
     m0 = A.shape[0]
     # the blocks are taken out once: a block read inside a loop costs a reference count
     Ch, C, act, H, evh, t, t2, K, JC = rb.Ch, rb.C, rb.act, rb.H, rb.evh, rb.t, rb.t2, rb.K, rb.JC
@@ -94,6 +103,37 @@ def project_rows(J: FloatArray, free: FloatArray, dqn: FloatArray, rb: RowBlocks
                 acc += JC[r, i] * K[i, j]
             A[r, j] -= acc
     return rank
+
+
+@nb.njit(cache=True, error_model="numpy")
+def _project_one(J: FloatArray, free: FloatArray, dqn: FloatArray, rb: RowBlocks, n: int, A: FloatArray,
+                 dqs: FloatArray) -> int:
+    """:func:`project_rows` for one held row c (a 1 x 1 Gram matrix h = |c_D|^2): the same
+    operations in the same order, without the eigen-decomposition and the pseudo-inverse's
+    loops (the general path's sums of one term are written ``0.0 + x``, as it rounds them)."""
+    m0 = A.shape[0]
+    Ch, C, act, dval, K = rb.Ch, rb.C, rb.act, rb.dval, rb.K
+    k = int(act[0])
+    h = 0.0
+    for j in range(n):
+        v = C[k, j] * free[j]
+        Ch[0, j] = v
+        h += v * v
+    keep = h > RANK_RTOL * h + 1e-300
+    acc = 0.0
+    for j in range(n):  # the held row's residual at dq_N
+        acc += C[k, j] * dqn[j]
+    t2 = 0.0 + ((0.0 + (dval[0] - acc)) / h if keep else 0.0)
+    for j in range(n):
+        dqs[j] = dqn[j] + (0.0 + Ch[0, j] * t2)
+        K[0, j] = 0.0 + ((0.0 + Ch[0, j]) / h if keep else 0.0)
+    for r in range(m0):  # A -= (A c_D) K
+        acc = 0.0
+        for j in range(n):
+            acc += A[r, j] * Ch[0, j]
+        for j in range(n):
+            A[r, j] -= 0.0 + acc * K[0, j]
+    return 1 if keep else 0
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")

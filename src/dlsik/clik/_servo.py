@@ -281,7 +281,7 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
     # with no constraint row in use this cycle (collision rows only for the pairs within the
     # influence distance: with none, the step is the one without collision); isotropic damping and
     # no weights: the smallest eigenvalue alone for the schedule, the solve by Cholesky
-    # (_tree_fast), in the iterations that hold no row (held rows make A = J P: the eigen path)
+    # (_tree_fast), in every SNS iteration (one that holds rows solves A = J P the same way)
     short = (m0 == 6 or nr == 0) and not weighted and not filt and kind != MANIPULABILITY
     if short and L > 1:  # the SingularityAvoidance gradient reads the eigenvectors: exact ones
         for lev in range(1, L):
@@ -305,7 +305,7 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
         if na > 0:  # A = J P and the held rows' particular solution (never with a weighted inverse)
             nf -= project_rows(J, free, dqn, rb, na, n, A, rb.dqs)
             base = rb.dqs
-        sh = short and na == 0
+        sh = short
         # (6 rows: the sums in order, the same in every compiled caller; reassociated ones round by
         # how the caller's compilation vectorised them)
         tr = gram_fast(A, m0, n, G) if sh and m0 > 6 else gram_rows(A, m0, n, G)

@@ -17,7 +17,7 @@ import numpy as np
 from dlsik._typing import FloatArray
 from dlsik.clik import _tree_prepare as TP
 from dlsik.clik._frame_plan import frame_targets, plan_frames
-from dlsik.clik._native_step import BUSY, CONCURRENT, F_BUSY, F_STATUS, LAYOUT, native_step
+from dlsik.clik._native_step import BUSY, CONCURRENT, F_BUSY, F_STATUS, LAYOUT, SYNC, native_step
 from dlsik.clik._kernel import BAD_POSE, BAD_Q, BAD_RANGE, BAD_TWIST, NOT_RIGID, RANGE_LEVEL, RIGID_TOL
 from dlsik.clik._servo import tree_entry
 from dlsik.clik.result import ClikStep
@@ -144,7 +144,7 @@ class TreeFrames:
         """The first cycle's attempt at the native step (as ``Clik._bootstrap_native``)."""
         sv = self._sv
         made = native_step(self.P, self.jtype, self.ws, sv.ci, sv.cfg, sv.st, sv.out, self._raw.size,
-                           self.clik._flags, ClikStep, frames=self._slots)
+                           self.clik._flags, ClikStep, frames=self._slots, collision=sv.native_collision())
         self._native = made
         if made is None:
             self.clik._flags[F_STATUS] = LAYOUT
@@ -159,15 +159,13 @@ class TreeFrames:
             else:
                 self._targets(pose_des, twist_des)
                 T, V = self.T, self.V
-            sv = self._sv
-            if sv.collision is not None:
-                sv.sync_scene()
-            step = native(q, T, V)
+            step = native(q, T, V)  # with collision avoidance, its fields too
             if step is not None:
-                if sv.collision is not None:
-                    sv.collision_fields(step.__dict__)
                 return step
             flags = self.clik._flags
+            if flags[F_STATUS] == SYNC:  # the scene moved: its obstacles into the state, then the step
+                self._sv.sync_scene()
+                return self.step(q, pose_des, twist_des)
             if flags[F_STATUS] == BUSY:
                 raise ConcurrentUseError(CONCURRENT)
             if flags[F_STATUS] != LAYOUT:

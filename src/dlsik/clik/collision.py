@@ -112,7 +112,8 @@ class PackedCollision:
         self.names: tuple[tuple[str, str], ...] = tuple(names)
         self.group = group
         self.scene = scene
-        self.scene_version = -1 if scene is None else scene.version
+        # the scene version last copied into the state (sync_scene), a word the native step reads
+        self.scene_version = np.full(1, -1, dtype=np.int64)
         self.scene_at = 5 + 16 * S  # offset of the obstacles' rows in the cfg block
 
 

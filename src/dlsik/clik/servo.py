@@ -185,7 +185,7 @@ class Servo:
         """Copy the scene's obstacles into the state when the scene changed (a move or update)."""
         pc = self.collision
         scene = pc.scene
-        if scene is None or scene.version == pc.scene_version:
+        if scene is None or scene.version == pc.scene_version[0]:
             return
         kinds, rows = scene.arrays()
         o = int(self.ci[S.S_CI])
@@ -193,7 +193,7 @@ class Servo:
         self.ci[o + 4 + 2 * S_ : o + 4 + 2 * S_ + M] = kinds
         f = int(self.ci[S.S_CF]) + pc.scene_at
         self.cfg[f : f + 16 * M] = rows.ravel()
-        pc.scene_version = scene.version
+        pc.scene_version[0] = scene.version
 
     def _row_pair(self) -> Any:
         """The pair of each constraint row in use (indices into the packed pair list)."""
@@ -206,6 +206,18 @@ class Servo:
         d["min_distance"] = dmin
         if held:
             d["held"] = self.held()
+
+    def native_collision(self) -> Any:
+        """What the native step needs to write :meth:`collision_fields` and to see a changed scene
+        (a :class:`dlsik.clik._native_step.NativeCollision`), or None without collision avoidance."""
+        pc = self.collision
+        if pc is None:
+            return None
+        from dlsik.clik._native_step import NativeCollision
+
+        scene = pc.scene
+        return NativeCollision(None if scene is None else scene.version_word(), pc.scene_version, self.dmin_at,
+                               self._flags_at, self._held_views[1], pc)
 
     def held(self) -> tuple[Any, FloatArray, Any]:
         """What ``ClikStep.held`` keeps of the last cycle: the packed pairs, and copies of the

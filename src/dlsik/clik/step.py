@@ -19,7 +19,7 @@ import numpy as np
 from dlsik._typing import ArrayLike, FloatArray
 from dlsik.clik import _kernel as K
 from dlsik.clik._servo import servo_step
-from dlsik.clik._native_step import BUSY, CONCURRENT, F_BUSY, F_STATUS, LAYOUT, native_step
+from dlsik.clik._native_step import BUSY, CONCURRENT, F_BUSY, F_STATUS, LAYOUT, SYNC, native_step
 from dlsik.clik.limits import resolve_limits
 from dlsik.clik.result import ClikStep
 from dlsik.model._fastpath import overload_entry
@@ -259,15 +259,13 @@ class Clik:
         """
         native = self._native
         if native is not None:  # the per-cycle path: one built-in call (_native_step)
-            sync = self._sync
-            if sync is not None:
-                sync()
-            step = native(q, pose_des, twist_des)  # a ClikStep of dq and raw
+            step = native(q, pose_des, twist_des)  # a ClikStep of dq and raw (and the collision fields)
             if step is not None:
-                if sync is not None:
-                    self._sv.collision_fields(step.__dict__)
                 return step
             status = int(self._flags[F_STATUS])
+            if status == SYNC:  # the scene moved: its obstacles into the state, then the step
+                self._sv.sync_scene()
+                return self.step(q, pose_des, twist_des)
             if status == BUSY:
                 raise ConcurrentUseError(CONCURRENT)
             if status != LAYOUT:
@@ -314,7 +312,7 @@ class Clik:
         (this and every later cycle take the other paths)."""
         sv = self._sv
         made = native_step(self._F, self._jtype, self._ws, sv.ci, sv.cfg, sv.st, sv.out, self._raw_view.size,
-                           self._flags, ClikStep)
+                           self._flags, ClikStep, collision=sv.native_collision())
         self._native = made
         if made is None:
             self._flags[F_STATUS] = LAYOUT

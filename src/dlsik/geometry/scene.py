@@ -49,7 +49,7 @@ class Scene:
         self._given = np.zeros((m, WIDTH))
         self._rows = np.zeros((m, WIDTH))
         self._poses = np.tile(np.eye(4), (m, 1, 1))
-        self._version = 0
+        self._version = np.zeros(1, dtype=np.int64)  # one word: the servo step's built-in reads it
         for name, shape in shapes.items():
             self._set(self._index[name], check_shape(shape, f"shapes[{name!r}]"))
 
@@ -66,7 +66,7 @@ class Scene:
         self._given[i] = row
         self._rows[i] = row
         self._poses[i] = np.eye(4)
-        self._version += 1
+        self._version[0] += 1
 
     def _find(self, name: Any) -> int:
         i = self._index.get(name) if isinstance(name, str) else None
@@ -83,7 +83,7 @@ class Scene:
             raise RangeError(f"pose: translation expected within +-{MAX_ABS:g} m, got {T[:3, 3].tolist()}")
         self._poses[i] = T
         place_row(self._kinds[i], self._given[i], T, self._rows[i])
-        self._version += 1
+        self._version[0] += 1
 
     def update(self, name: str, shape: Shape) -> None:
         """Replace obstacle ``name`` by ``shape`` (any kind), given in the base frame."""
@@ -118,6 +118,10 @@ class Scene:
     @property
     def version(self) -> int:
         """Counts the changes made (each move or update adds one)."""
+        return int(self._version[0])
+
+    def version_word(self) -> IntArray:
+        """The live (1,) int64 array holding :attr:`version`, for compiled code only."""
         return self._version
 
     def arrays(self) -> tuple[IntArray, FloatArray]:

@@ -121,6 +121,25 @@ def _pack2(typingctx: Any, fn: Any, a: Any, b: Any) -> Any:
 
 
 @intrinsic
+def _pack3(typingctx: Any, fn: Any, a: Any, b: Any, c: Any) -> Any:
+    """``PyTuple_Pack(3, a, b, c)`` (a new reference, 0 on failure) through its address fn."""
+    def codegen(context: Any, builder: Any, sig: Any, args: Any) -> Any:
+        f = builder.inttoptr(args[0], ir.FunctionType(_I8P, [_I64], var_arg=True).as_pointer())
+        r = builder.call(f, [ir.Constant(_I64, 3)] + [builder.inttoptr(x, _I8P) for x in args[1:]])
+        return builder.ptrtoint(r, _I64)
+    return types.intp(types.intp, types.intp, types.intp, types.intp), codegen
+
+
+@intrinsic
+def _call_double(typingctx: Any, fn: Any, x: Any) -> Any:
+    """``fn(x)`` for ``PyObject *fn(double)`` at the address fn, as an int (``PyFloat_FromDouble``)."""
+    def codegen(context: Any, builder: Any, sig: Any, args: Any) -> Any:
+        f = builder.inttoptr(args[0], ir.FunctionType(_I8P, [ir.DoubleType()]).as_pointer())
+        return builder.ptrtoint(builder.call(f, [args[1]]), _I64)
+    return types.intp(types.intp, types.float64), codegen
+
+
+@intrinsic
 def _new_array(typingctx: Any, fn: Any, subtype: Any, nd: Any, dims: Any, typenum: Any) -> Any:
     """``PyArray_New(subtype, nd, dims, typenum, NULL, NULL, 0, 0, NULL)``: a new C-contiguous
     uninitialised array (0 on failure, with the exception set) through its address fn."""
