@@ -24,7 +24,7 @@ from dlsik.clik._levels import JOINT_LIMITS, POSTURE, build_level
 from dlsik.clik._null import complement, drop_joint, reduce_basis
 from dlsik.clik._sns import gram_rows, jacobi_eig, kth_largest, level_gains, scale_factor
 from dlsik.clik._rank_null import rank_null
-from dlsik.clik._tree_fast import qr_null
+from dlsik.clik._tree_fast import chol_null, qr_null
 
 __all__ = ["lower_levels"]
 
@@ -128,7 +128,15 @@ def _chain(lev: int, free: FloatArray, J0: FloatArray, ci: IntArray, cfg: FloatA
         masked_weighted(J0, free, cfg, woff, n, False, A, m0)
     else:
         masked(J0, free, m0, n, A)
-    r = qr_null(A, free, m0, n, W, Z, t, srt, g, y) if short else -1
+    r = -1
+    if short:  # one null direction: by the Cholesky factor of A A^T where it is well conditioned, else by QR
+        nf = 0
+        for j in range(n):
+            nf += 1 if free[j] != 0.0 else 0
+        if nf == m0 + 1:
+            r = chol_null(A, G, gram_rows(A, m0, n, G), free, m0, n, Bs, W, Z, t, g)
+        if r < 0:
+            r = qr_null(A, free, m0, n, W, Z, t, srt, g, y)
     if r < 0:
         tr = gram_rows(A, m0, n, G)
         if short:  # a rank lost to rounding: the QR's shortcut of :mod:`dlsik.clik._rank_null` when it applies
@@ -180,7 +188,11 @@ def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray
     res = w.res
     if cur >= 0.0:
         # (the QR of qr_null, and where G lost a rank to rounding, :mod:`dlsik.clik._rank_null`)
-        r = rank_null(A, G, cur, free, m0, n, W, Z, t, srt, g, y, Bs, C, proved, ev0, tri_e, tri) if short else -1
+        r = -1
+        if short:  # (one null direction, well conditioned: chol_null; else the QR)
+            r = chol_null(A, G, cur, free, m0, n, Bs, W, Z, t, g)
+            if r < 0:
+                r = rank_null(A, G, cur, free, m0, n, W, Z, t, srt, g, y, Bs, C, proved, ev0, tri_e, tri)
         if r < 0:
             if short:  # Q0 may hold an earlier cycle's vectors (the shortcut computes none): exact ones
                 jacobi_eig(G, Q0, ev0, B, m0, True)

@@ -39,8 +39,8 @@ import numba as nb
 from dlsik._typing import FloatArray
 from dlsik.clik._sns import RANK_RTOL
 
-__all__ = ["FAST", "MIN_EIG_STEPS", "chol_apply", "chol_apply2", "chol_factor", "chol_inv_frob2", "gram_fast",
-           "min_eig", "q_column", "qr_free", "qr_null", "r_inv_frob2", "tridiagonal"]
+__all__ = ["FAST", "MIN_EIG_STEPS", "NULL_COND", "chol_apply", "chol_apply2", "chol_factor", "chol_inv_frob2",
+           "chol_null", "gram_fast", "min_eig", "q_column", "qr_free", "qr_null", "r_inv_frob2", "tridiagonal"]
 
 # reassociation and contraction only (the dot products vectorise); NaN and infinity keep their
 # meaning (the step tests finiteness)
@@ -229,6 +229,80 @@ def qr_null(A: FloatArray, free: FloatArray, m: int, n: int, X: FloatArray, Z: F
             x[i] = 1.0 if i == m + c else 0.0
         q_column(X, beta, idx, m, nf, n, x, Z, c)
     return r
+
+
+# chol_null applies where trace(G) trace(G^-1) <= NULL_COND (so cond(G) <= NULL_COND): the
+# projection's rounding stays far below the QR's rank test
+NULL_COND = 1e6
+
+
+@nb.njit(cache=True, error_model="numpy")
+def chol_null(A: FloatArray, G: FloatArray, tr: float, free: FloatArray, m: int, n: int, Lf: FloatArray,
+              Y: FloatArray, Z: FloatArray, x: FloatArray, s: FloatArray) -> int:
+    """Z[:, 0]: the unit vector spanning {x : A x = 0, x_j = 0 for joints not free} when the free
+    joints are m + 1 (one direction: a 7-joint arm under a 6-D task) and G = A A^T (m, m; trace
+    ``tr``) is well conditioned (trace(G) trace(G^-1) <= NULL_COND). Returns 1, or -1 where it does
+    not apply (the caller takes :func:`qr_null`).
+
+    With G = L L^T and Y = L^-1 A, the projector on A's row space is A^T G^-1 A = Y^T Y, so
+    z = e_k - Y^T Y e_k is A's null direction, from the free unit vector e_k that the row space
+    leaves most of (the largest 1 - |Y e_k|^2, at least 1 / (m + 1): they add up to 1); it is
+    projected once more (z -= Y^T (Y z)) and normalised. About a third of the QR's operations, in
+    sums that do not wait on each other. Scratch: Lf (m, m) (the factor, then L^-1 in its upper
+    triangle: :func:`chol_inv_frob2`), Y (m, n), x, s (m,)."""
+    nf = 0
+    for j in range(n):
+        if free[j] != 0.0:
+            nf += 1
+    if nf != m + 1 or not chol_factor(G, 0.0, m, Lf):
+        return -1
+    if not chol_inv_frob2(Lf, m, x) * tr <= NULL_COND:
+        return -1
+    for i in range(m):  # Y = L^-1 A (L^-1[i, i] = x[i], L^-1[i, j] = Lf[j, i] for j < i)
+        for k in range(n):
+            acc = x[i] * A[i, k]
+            for j in range(i):
+                acc += Lf[j, i] * A[j, k]
+            Y[i, k] = acc
+    best = -1
+    top = -math.inf
+    for k in range(n):
+        if free[k] == 0.0:
+            continue
+        acc = 0.0
+        for i in range(m):
+            acc += Y[i, k] * Y[i, k]
+        if 1.0 - acc > top:
+            top = 1.0 - acc
+            best = k
+    if not top >= 0.5 / nf:  # (rounding beyond the bound: the QR decides)
+        return -1
+    for j in range(n):  # z = e_best - Y^T Y e_best
+        acc = 0.0
+        for i in range(m):
+            acc += Y[i, j] * Y[i, best]
+        Z[j, 0] = ((1.0 if j == best else 0.0) - acc) if free[j] != 0.0 else 0.0
+    for i in range(m):  # s = Y z
+        acc = 0.0
+        for j in range(n):
+            acc += Y[i, j] * Z[j, 0]
+        s[i] = acc
+    nrm = 0.0
+    for j in range(n):  # z -= Y^T s
+        if free[j] == 0.0:
+            continue
+        acc = 0.0
+        for i in range(m):
+            acc += Y[i, j] * s[i]
+        v = Z[j, 0] - acc
+        Z[j, 0] = v
+        nrm += v * v
+    if not nrm > 0.25 / nf:
+        return -1
+    inv = 1.0 / math.sqrt(nrm)
+    for j in range(n):
+        Z[j, 0] *= inv
+    return 1
 
 
 @nb.njit(cache=True, error_model="numpy")
