@@ -235,9 +235,13 @@ def clipped_point(gi, x: float, y: float, z: float):  # type: ignore[no-untyped-
     return math.sqrt((x - px) ** 2 + (y - py) ** 2 + (z - pz) ** 2), px, py, pz
 
 
-@nb.njit(cache=True, inline="always")
+@nb.njit(cache=True)
 def clip_value(gi, kj: int, gj) -> float:  # type: ignore[no-untyped-def]
-    """The flat-end bound of :func:`clip_bounds`, its value only (-inf when it has none)."""
+    """The flat-end bound of :func:`clip_bounds`, its value only (-inf when it has none).
+
+    A call, not inlined (as :func:`clip_bounds`): it runs for clipped capsules only, and each
+    inlined copy of it (with :func:`clipped_capsule`, :func:`clipped_point`,
+    :func:`segment_params`) cost its caller's compilation several seconds."""
     ux, uy, uz = gi[3] - gi[0], gi[4] - gi[1], gi[5] - gi[2]
     L = math.sqrt(ux * ux + uy * uy + uz * uz)
     if L == 0.0 or kj == PLANE:

@@ -211,15 +211,19 @@ def _exact(shapes, scene_kinds, scene_rows, world, i: int, j: int, out) -> None:
 @nb.njit(cache=True, inline="always")
 def _value(shapes, scene_kinds, scene_rows, world, i: int, j: int, out) -> None:  # type: ignore[no-untyped-def]
     """out[0] <- the distance of shapes i and j as :func:`_exact` gives it; the points and the
-    normal only for pairs other than two capsules or spheres."""
-    _value_below(shapes, scene_kinds, scene_rows, world, i, j, out, math.inf)
+    normal only for pairs other than two capsules or spheres (or one and a plane)."""
+    if not _value_below(shapes, scene_kinds, scene_rows, world, i, j, out, math.inf):
+        _exact(shapes, scene_kinds, scene_rows, world, i, j, out)
 
 
 @nb.njit(cache=True, inline="always")
-def _value_below(shapes, scene_kinds, scene_rows, world, i: int, j: int, out, limit: float) -> None:  # type: ignore[no-untyped-def]
-    """:func:`_value`, except that for two capsules or spheres whose plain distance is already
-    at least ``limit`` the flat-end bounds (which only raise it) are not computed: out[0] is
-    then a lower bound of the distance, at least ``limit``."""
+def _value_below(shapes, scene_kinds, scene_rows, world, i: int, j: int, out, limit: float) -> bool:  # type: ignore[no-untyped-def]
+    """out[0] <- the distance of two capsules or spheres, or of one and a plane, as :func:`_exact`
+    gives it, except that for two capsules or spheres whose plain distance is already at least
+    ``limit`` the flat-end bounds (which only raise it) are not computed: out[0] is then a lower
+    bound of the distance, at least ``limit``. False, with nothing written, for the other pairs:
+    the caller computes their answer (:func:`_exact`; it is not inlined here, so that each
+    caller holds one copy of it)."""
     S = shapes.kinds.shape[0]
     ki = shapes.kinds[i]
     if j < S:
@@ -233,19 +237,20 @@ def _value_below(shapes, scene_kinds, scene_rows, world, i: int, j: int, out, li
         d = capsule_value(gi, gj)
         if d >= limit:
             out[0] = d
-            return
+            return True
         if ki == CAPSULE and gi[CLIPPED] == 1.0:
             d = max(d, clip_value(gi, kj, gj))
         if j < S and kj == CAPSULE and gj[CLIPPED] == 1.0:
             d = max(d, clip_value(gj, ki, gi))
         out[0] = d
-    elif ki < BOX and kj == PLANE:  # a plane has no flat-end bound: the lower end point's height - r
+        return True
+    if ki < BOX and kj == PLANE:  # a plane has no flat-end bound: the lower end point's height - r
         px, py, pz, nx, ny, nz = gj[0], gj[1], gj[2], gj[3], gj[4], gj[5]
         sa = nx * (gi[0] - px) + ny * (gi[1] - py) + nz * (gi[2] - pz)
         sb = nx * (gi[3] - px) + ny * (gi[4] - py) + nz * (gi[5] - pz)
         out[0] = min(sa, sb) - gi[6]
-    else:
-        _exact(shapes, scene_kinds, scene_rows, world, i, j, out)
+        return True
+    return False
 
 
 @nb.njit(cache=True, inline="always")
@@ -259,13 +264,11 @@ def _bound(shapes, scene_kinds, scene_rows, world, i: int, j: int) -> float:  # 
 @nb.njit(cache=True, inline="always")
 def _answer(shapes, scene_kinds, scene_rows, world, i: int, j: int, out, cutoff: float) -> None:  # type: ignore[no-untyped-def]
     """out <- the distance of shapes i and j, and their points and normal when it is below
-    ``cutoff`` (inf: always)."""
-    if cutoff == math.inf:
-        _exact(shapes, scene_kinds, scene_rows, world, i, j, out)
+    ``cutoff`` (inf: always; a pair that :func:`_value_below` does not take gets them always)."""
+    if cutoff < math.inf and _value_below(shapes, scene_kinds, scene_rows, world, i, j, out, math.inf) \
+            and out[0] >= cutoff:
         return
-    _value(shapes, scene_kinds, scene_rows, world, i, j, out)
-    if out[0] < cutoff:
-        _exact(shapes, scene_kinds, scene_rows, world, i, j, out)
+    _exact(shapes, scene_kinds, scene_rows, world, i, j, out)
 
 
 @_uncounted
@@ -293,11 +296,8 @@ def _shape_pairs(shapes, scene_kinds, scene_rows, table, world, pair, group, cut
         q = p + 1
         while q < P and table.group[q] == g:
             q += 1
-        if q - p == 1:
-            _answer(shapes, scene_kinds, scene_rows, world, table.pairs[p, 0], table.pairs[p, 1], pair[p], cutoff)
-            group[g] = min(group[g], pair[p, 0])
-        else:
-            best = p
+        best = p  # a run of one: its pair, no bound computed
+        if q - p > 1:
             low = math.inf
             for k in range(p, q):
                 lb = _bound(shapes, scene_kinds, scene_rows, world, table.pairs[k, 0], table.pairs[k, 1])
@@ -305,13 +305,14 @@ def _shape_pairs(shapes, scene_kinds, scene_rows, table, world, pair, group, cut
                 if lb < low:
                     low = lb
                     best = k
-            _answer(shapes, scene_kinds, scene_rows, world, table.pairs[best, 0], table.pairs[best, 1], pair[best], cutoff)
-            group[g] = min(group[g], pair[best, 0])
-            for k in range(p, q):
-                if k == best or pair[k, 0] >= max(cutoff, group[g]):
-                    continue
-                _answer(shapes, scene_kinds, scene_rows, world, table.pairs[k, 0], table.pairs[k, 1], pair[k], cutoff)
-                group[g] = min(group[g], pair[k, 0])
+        # the pair of least bound first (t = -1), then the others below max(cutoff, group minimum):
+        # one call site of _answer, whose body is inlined (each copy costs compile time)
+        for t in range(-1, q - p):
+            k = best if t < 0 else p + t
+            if t >= 0 and (k == best or pair[k, 0] >= max(cutoff, group[g])):
+                continue
+            _answer(shapes, scene_kinds, scene_rows, world, table.pairs[k, 0], table.pairs[k, 1], pair[k], cutoff)
+            group[g] = min(group[g], pair[k, 0])
         p = q
 
 
@@ -328,25 +329,24 @@ def _group_minima(shapes, scene_kinds, scene_rows, table, world, pair, group) ->
         q = p + 1
         while q < P and table.group[q] == g:
             q += 1
-        if q - p == 1:
-            _value(shapes, scene_kinds, scene_rows, world, table.pairs[p, 0], table.pairs[p, 1], pair[p])
-            group[g] = min(group[g], pair[p, 0])
-        else:
-            for k in range(p, q):
-                pair[k, 0] = _bound(shapes, scene_kinds, scene_rows, world, table.pairs[k, 0], table.pairs[k, 1])
-            gmin = math.inf
-            while True:  # the pair of least bound next, until no bound is below the smallest distance
-                best = p
-                for k in range(p + 1, q):
-                    if pair[k, 0] < pair[best, 0]:
-                        best = k
-                if pair[best, 0] >= gmin:
-                    break
-                _value_below(shapes, scene_kinds, scene_rows, world, table.pairs[best, 0], table.pairs[best, 1],
-                             pair[best], gmin)
-                gmin = min(gmin, pair[best, 0])
-                pair[best, 0] = math.inf
-            group[g] = min(group[g], gmin)
+        # a run of one is a run whose one pair has the bound -inf: computed, with no limit
+        for k in range(p, q):
+            pair[k, 0] = (_bound(shapes, scene_kinds, scene_rows, world, table.pairs[k, 0], table.pairs[k, 1])
+                          if q - p > 1 else -math.inf)
+        gmin = math.inf
+        while True:  # the pair of least bound next, until no bound is below the smallest distance
+            best = p
+            for k in range(p + 1, q):
+                if pair[k, 0] < pair[best, 0]:
+                    best = k
+            if pair[best, 0] >= gmin:
+                break
+            i, j = table.pairs[best, 0], table.pairs[best, 1]
+            if not _value_below(shapes, scene_kinds, scene_rows, world, i, j, pair[best], gmin):
+                _exact(shapes, scene_kinds, scene_rows, world, i, j, pair[best])
+            gmin = min(gmin, pair[best, 0])
+            pair[best, 0] = math.inf
+        group[g] = min(group[g], gmin)
         p = q
 
 
