@@ -93,3 +93,16 @@ def test_arguments_of_another_layout_take_the_python_path(tree: dlsik.Robot) -> 
     for args in ((q0, T, np.zeros((2, 6))), (list(q0), T, np.zeros((2, 6))), (q0, np.asfortranarray(T), wide[:, ::2]),
                  (q0, T.astype(np.float32).astype(np.float64), np.zeros((2, 6), np.int64))):
         np.testing.assert_array_equal(a.step(*args).raw, b.step(*args).raw)
+
+
+def test_both_paths_run_one_compiled_step(tree: dlsik.Robot) -> None:
+    """The built-in's arrays and the Python path's are of one numba type (writable C arrays: the
+    controller's own copies of the robot's read-only packed tree), so one tree_servo_step is
+    compiled for both, not one per path (each costs minutes of compilation on a fresh cache)."""
+    from dlsik.clik._servo import tree_servo_step
+
+    q0 = tree.mid_configuration()
+    a, b = _twins(lambda: dlsik.Clik(tree, tasks=[tasks.Posture()],
+                                     collision=dlsik.Collision(None, min_distance=0.01, influence=0.1)))
+    _same_run(a, b, q0, _targets(tree, q0), np.zeros((2, 6)), 2)
+    assert len(tree_servo_step.signatures) == 1, tree_servo_step.signatures

@@ -196,15 +196,20 @@ def tree_servo_step(P: FloatArray, jtype: IntArray, q: FloatArray, T_des: FloatA
     status = tree_prepare(P, q, T_des, twist_des, ws, ci, cfg, st, res.e, n, m0)
     if status != OK:
         return status
-    return _step(P, jtype, q, view2(ws, TW_J, m0, n), view1(ws, TW_J + m0 * n, m0), ci, cfg, st, out, m0, ne, P)
+    return _step(None, jtype, q, view2(ws, TW_J, m0, n), view1(ws, TW_J + m0 * n, m0), ci, cfg, st, out, m0, ne, P)
 
 
 @nb.njit(cache=True, error_model="numpy")
-def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: FloatArray, ci: IntArray,
+def _step(F: object, jtype: IntArray, q: FloatArray, J: FloatArray, v: FloatArray, ci: IntArray,
           cfg: FloatArray, st: FloatArray, out: FloatArray, m0: int, ne: int, tree: object) -> int:
     """The step after the main task's rows J (m0, n) and commanded twist v (m0,) are formed (F,
-    jtype: the chain, for collision rows; ne: the error rows in ``out``; ``tree``: None for a
-    chain, else the packed tree P, whose collision rows follow its paths, :mod:`dlsik.clik._tree_collide`)."""
+    jtype: the chain, for collision rows, F None for a tree; ne: the error rows in ``out``;
+    ``tree``: None for a chain, else the packed tree P, whose collision rows follow its paths,
+    :mod:`dlsik.clik._tree_collide`).
+
+    Exactly one of F and tree is None: numba prunes a branch on ``x is None`` before typing only
+    when x is an argument of type None (it cannot decide ``array is None``), so each variant
+    tests the argument that is None in the other and compiles its own collision rows alone."""
     n = jtype.shape[0]
     L = ci[S_L]
     res = out_blocks(out, n, L, ne)
@@ -270,9 +275,9 @@ def _step(F: FloatArray, jtype: IntArray, q: FloatArray, J: FloatArray, v: Float
     clear_rows(rb, R)
     dmin = math.inf
     if ci[S_CI] > 0:  # the collision pairs within the influence distance become rows
-        if tree is None:
+        if F is not None:  # (pruned in the tree's variant)
             dmin = collision_rows(F, jtype, q, ci, cfg, st, rb, n)
-        else:
+        if tree is not None:  # (pruned in the chain's)
             dmin = tree_collision_rows(tree, q, ci, cfg, st, rb, n)
         nr = ci[S_NRUSE]
     na = 0  # rows held at a bound

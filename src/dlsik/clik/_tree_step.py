@@ -63,7 +63,10 @@ class TreeFrames:
         plan = plan_frames(robot, priority, clik._tasks, (clik._kp, clik._ko), clik._inverse)
         self.clik, self.plan = clik, plan
         tree = plan.robot
-        self.P, self.jtype = tree.tree, tree._jtype
+        # writable copies, made once: the native built-in's arrays are writable, and the Python path
+        # passing the robot's read-only ones compiled a second tree_servo_step (a readonly array is
+        # another numba type) and every tree kernel under it
+        self.P, self.jtype = np.array(tree.tree, order="C"), np.array(tree._jtype, order="C")
         n, K, m0 = robot.dof, len(plan.slots), 6 * len(plan.main)
         ws = np.zeros(TP.tree_ws_size(n, m0, K))
         ws[TP.TW_KP], ws[TP.TW_KO], ws[TP.TW_MODE] = clik._kp, clik._ko, _MODE[clik._orientation_error]
