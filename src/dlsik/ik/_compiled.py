@@ -81,4 +81,5 @@ def solve_element(
     limits (in place), then run attempts 0 .. attempts - 1 towards T_des (4, 4). Returns the
     converged attempt, -1 or UNREACHABLE; q_best (n,) and state (N_STATE,) as ``solve_attempts``."""
     _project(q0, limits[0], limits[1], wrap)
-    return solve_attempts(F, jtype, limits, wrap, T_des, q0, we, params, seed, 0, attempts, q_best, state)
+    # (np.int64(0): a literal 0 would compile a variant of solve_attempts of its own)
+    return solve_attempts(F, jtype, limits, wrap, T_des, q0, we, params, seed, np.int64(0), attempts, q_best, state)

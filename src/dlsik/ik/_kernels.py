@@ -410,7 +410,7 @@ def solve_batch(
     single solve of T_des[b]; ``found[b]`` is the converged attempt, -1 or UNREACHABLE.
     """
     for b in nb.prange(T_des.shape[0]):
-        found[b] = solve_attempts(
-            F, jtype, limits, wrap, T_des[b], Q0[b], we, params, seed, 0, attempts, Q_best[b], states[b]
+        found[b] = solve_attempts(  # (np.int64(0): a literal 0 compiles a variant of its own, ~4 s)
+            F, jtype, limits, wrap, T_des[b], Q0[b], we, params, seed, np.int64(0), attempts, Q_best[b], states[b]
         )
 

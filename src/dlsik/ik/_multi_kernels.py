@@ -292,8 +292,9 @@ def solve_batch_multi(P: FloatArray, bodies: IntArray, we: FloatArray, limits: F
     """:func:`solve_attempts_multi` for T_des (B, k, 4, 4) on all cores; element b equals a single solve."""
     tree = tree_view(P)
     task = MultiTask(bodies, we, limits, wrap, params)
-    for b in nb.prange(T_des.shape[0]):
-        found[b] = _attempts(tree, task, T_des[b], Q0[b], seed, 0, attempts, Q_best[b], states[b], tip_err[b])
+    for b in nb.prange(T_des.shape[0]):  # (np.int64(0): a literal 0 compiles a variant of _attempts, ~5 s)
+        found[b] = _attempts(tree, task, T_des[b], Q0[b], seed, np.int64(0), attempts, Q_best[b], states[b],
+                             tip_err[b])
 
 
 @nb.njit(cache=True, parallel=True)

@@ -65,7 +65,9 @@ def _solve_batch_serial(P: FloatArray, bodies: np.ndarray, we: FloatArray, limit
     tree = tree_view(P)
     task = MK.MultiTask(bodies, we, limits, wrap, params)
     for b in range(T_des.shape[0]):
-        found[b] = MK._attempts(tree, task, T_des[b], Q0[b], seed, 0, attempts, Q_best[b], states[b], tip_err[b])
+        # (np.int64(0): a literal 0 would compile a variant of _attempts of its own)
+        found[b] = MK._attempts(tree, task, T_des[b], Q0[b], seed, np.int64(0), attempts, Q_best[b], states[b],
+                                tip_err[b])
 
 
 @dataclass(frozen=True)
