@@ -235,13 +235,14 @@ def clipped_point(gi, x: float, y: float, z: float):  # type: ignore[no-untyped-
     return math.sqrt((x - px) ** 2 + (y - py) ** 2 + (z - pz) ** 2), px, py, pz
 
 
-@nb.njit(cache=True)
+@nb.njit(cache=True, inline="always")
 def clip_value(gi, kj: int, gj) -> float:  # type: ignore[no-untyped-def]
     """The flat-end bound of :func:`clip_bounds`, its value only (-inf when it has none).
 
-    A call, not inlined (as :func:`clip_bounds`): it runs for clipped capsules only, and each
-    inlined copy of it (with :func:`clipped_capsule`, :func:`clipped_point`,
-    :func:`segment_params`) cost its caller's compilation several seconds."""
+    Inlined, unlike :func:`clip_bounds`: as a call it made ``robot.distances``' kernel 3 to 5 %
+    slower on the Panda (benchmarks/distances.py's loop, the two forms in one process), even
+    where no capsule is clipped; its copies cost compile time instead (one per side in each
+    inlined copy of :func:`dlsik.model._collision_kernels._value_below`)."""
     ux, uy, uz = gi[3] - gi[0], gi[4] - gi[1], gi[5] - gi[2]
     L = math.sqrt(ux * ux + uy * uy + uz * uz)
     if L == 0.0 or kj == PLANE:

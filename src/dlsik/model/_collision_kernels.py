@@ -202,10 +202,11 @@ def _exact(shapes, scene_kinds, scene_rows, world, i: int, j: int, out) -> None:
         kj = scene_kinds[j - S]
         gj = scene_rows[j - S]
     pair_distance(ki, gi, kj, gj, out)
+    # (flip as np.bool_: the literals False and True compiled two clip_bounds, 2 to 4 s each)
     if ki == CAPSULE and gi[CLIPPED] == 1.0:
-        clip_bounds(gi, kj, gj, out, False)
+        clip_bounds(gi, kj, gj, out, np.bool_(False))
     if j < S and kj == CAPSULE and gj[CLIPPED] == 1.0:
-        clip_bounds(gj, ki, gi, out, True)
+        clip_bounds(gj, ki, gi, out, np.bool_(True))
 
 
 @nb.njit(cache=True, inline="always")
