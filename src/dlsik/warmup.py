@@ -236,12 +236,13 @@ def default_workers() -> int:
     return max(1, min(os.cpu_count() or 1, 4))
 
 
-# the tasks of the parallel run, in the order the workers take them: the models' kernels (which
-# the later layers call) alone first, beside the layers that need none of them; the position IK
-# and the maps together, in one worker, since the maps run the IK's kernels (two processes
-# compiling the same kernel at once both pay for it)
+# the tasks of the parallel run, in the order the workers take them: the trees first, the longest
+# step (about half of the serial compile time: the tree's servo step and IK kernels), so that it
+# runs beside all the others rather than after them; then the models' kernels (which the later
+# chain layers call) before those layers; the position IK and the maps together, in one worker,
+# since the maps run the IK's kernels (two processes compiling the same kernel at once both pay)
 _TASKS: tuple[tuple[str, ...], ...] = (
-    ("models",), ("damped inverses",), ("estimators",), ("spatial",), ("tracking (CLIK)",),
+    ("trees",), ("models",), ("damped inverses",), ("estimators",), ("spatial",), ("tracking (CLIK)",),
     ("position IK", "reach maps"),
 )
 
