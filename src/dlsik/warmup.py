@@ -8,9 +8,10 @@ processes load the compiled code from the cache (``NUMBA_CACHE_DIR``, default: t
 ``make test`` and ``make demo`` run it first.
 
 With ``workers`` > 1 the steps are shared out among that many worker processes, each taking
-the next group of steps when it is done (``_TASKS``: the models first, beside the layers that
-call none of their kernels); numba's cache is safe for several processes (a kernel two of them
-compile at once is compiled twice and written twice, the same bytes).
+the next group of steps when it is done (``_TASKS``: the trees, the longest step, first; then
+the models, beside the layers that call none of their kernels); numba's cache is safe for
+several processes (a kernel two of them compile at once is compiled twice and written twice,
+the same bytes).
 """
 
 from __future__ import annotations
