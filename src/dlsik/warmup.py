@@ -8,10 +8,9 @@ processes load the compiled code from the cache (``NUMBA_CACHE_DIR``, default: t
 ``make test`` and ``make demo`` run it first.
 
 With ``workers`` > 1 the steps are shared out among that many worker processes, each taking
-the next group of steps when it is done (``_TASKS``: the trees, the longest step, first; then
-the models, beside the layers that call none of their kernels); numba's cache is safe for
-several processes (a kernel two of them compile at once is compiled twice and written twice,
-the same bytes).
+the next group of steps when it is done (``_TASKS``: the models first, beside the layers that
+call none of their kernels); numba's cache is safe for several processes (a kernel two of them
+compile at once is compiled twice and written twice, the same bytes).
 """
 
 from __future__ import annotations
@@ -237,13 +236,12 @@ def default_workers() -> int:
     return max(1, min(os.cpu_count() or 1, 4))
 
 
-# the tasks of the parallel run, in the order the workers take them: the trees first, the longest
-# step (about half of the serial compile time: the tree's servo step and IK kernels), so that it
-# runs beside all the others rather than after them; then the models' kernels (which the later
-# chain layers call) before those layers; the position IK and the maps together, in one worker,
-# since the maps run the IK's kernels (two processes compiling the same kernel at once both pay)
+# the tasks of the parallel run, in the order the workers take them: the models' kernels (which
+# the later layers call) alone first, beside the layers that need none of them; the position IK
+# and the maps together, in one worker, since the maps run the IK's kernels (two processes
+# compiling the same kernel at once both pay for it)
 _TASKS: tuple[tuple[str, ...], ...] = (
-    ("trees",), ("models",), ("damped inverses",), ("estimators",), ("spatial",), ("tracking (CLIK)",),
+    ("models",), ("damped inverses",), ("estimators",), ("spatial",), ("tracking (CLIK)",),
     ("position IK", "reach maps"),
 )
 

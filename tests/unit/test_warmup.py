@@ -8,10 +8,10 @@ from dlsik import warmup as W
 from dlsik.errors import InputError
 
 
-def test_the_parallel_tasks_cover_every_step_once_trees_then_models_first() -> None:
+def test_the_parallel_tasks_cover_every_step_once_models_first() -> None:
     steps = [name for group in W._tasks() for name in group]
     assert sorted(steps) == sorted(name for name, _ in W.STEPS)
-    assert W._tasks()[:2] == [("trees",), ("models",)]
+    assert W._tasks()[0] == ("models",)
 
 
 @pytest.mark.parametrize("bad", [0, -1, 1.5, True])
