@@ -237,7 +237,12 @@ def clipped_point(gi, x: float, y: float, z: float):  # type: ignore[no-untyped-
 
 @nb.njit(cache=True, inline="always")
 def clip_value(gi, kj: int, gj) -> float:  # type: ignore[no-untyped-def]
-    """The flat-end bound of :func:`clip_bounds`, its value only (-inf when it has none)."""
+    """The flat-end bound of :func:`clip_bounds`, its value only (-inf when it has none).
+
+    Inlined, unlike :func:`clip_bounds`: as a call it made ``robot.distances``' kernel 3 to 5 %
+    slower on the Panda (benchmarks/distances.py's loop, the two forms in one process), even
+    where no capsule is clipped; its copies cost compile time instead (one per side in each
+    inlined copy of :func:`dlsik.model._collision_kernels._value_below`)."""
     ux, uy, uz = gi[3] - gi[0], gi[4] - gi[1], gi[5] - gi[2]
     L = math.sqrt(ux * ux + uy * uy + uz * uz)
     if L == 0.0 or kj == PLANE:
