@@ -129,11 +129,11 @@ def _chain(lev: int, free: FloatArray, J0: FloatArray, ci: IntArray, cfg: FloatA
     else:
         masked(J0, free, m0, n, A)
     r = -1
-    if short:  # one null direction: by the Cholesky factor of A A^T where it is well conditioned, else by QR
-        nf = 0
+    if short:  # one null direction of a chain's task: by the Cholesky factor of A A^T where it is well
+        nf = 0  # conditioned; else (and for a tree's stacked tips, whose QR costs about as much) by QR
         for j in range(n):
             nf += 1 if free[j] != 0.0 else 0
-        if nf == m0 + 1:
+        if nf == m0 + 1 and m0 == 6:
             r = chol_null(A, G, gram_rows(A, m0, n, G), free, m0, n, Bs, W, Z, t, g)
         if r < 0:
             r = qr_null(A, free, m0, n, W, Z, t, srt, g, y)
@@ -189,8 +189,9 @@ def lower_levels(q: FloatArray, J0: FloatArray, dq: FloatArray, free: FloatArray
     if cur >= 0.0:
         # (the QR of qr_null, and where G lost a rank to rounding, :mod:`dlsik.clik._rank_null`)
         r = -1
-        if short:  # (one null direction, well conditioned: chol_null; else the QR)
-            r = chol_null(A, G, cur, free, m0, n, Bs, W, Z, t, g)
+        if short:  # (one null direction of a proved full rank: chol_null, where it applies; else the QR)
+            if proved:
+                r = chol_null(A, G, cur, free, m0, n, Bs, W, Z, t, g)
             if r < 0:
                 r = rank_null(A, G, cur, free, m0, n, W, Z, t, srt, g, y, Bs, C, proved, ev0, tri_e, tri)
         if r < 0:
