@@ -9,7 +9,7 @@ import threading
 import urllib.request
 from pathlib import Path
 
-from _process import interrupt  # tests/viewer/_process.py
+from _process import default_sigint, interrupt  # tests/viewer/_process.py
 
 from click.testing import CliRunner
 
@@ -31,7 +31,7 @@ def test_reproduce_view_serves_the_runs_and_stops_on_interrupt(tmp_path: Path) -
     proc = subprocess.Popen(
         [sys.executable, "-m", "dlsik.cli", "reproduce", "--quick", "--scenario", "wrist", "--no-figures",
          "--no-progress", "--out", str(out), "--view", "--port", str(port)],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=default_sigint)
     watchdog = threading.Timer(600.0, proc.kill)  # bounds the blocking reads below (the quick run keeps full-length paths)
     watchdog.start()
     try:

@@ -9,7 +9,7 @@ import threading
 import urllib.request
 from pathlib import Path
 
-from _process import interrupt  # tests/viewer/_process.py
+from _process import default_sigint, interrupt  # tests/viewer/_process.py
 
 import numpy as np
 import pytest
@@ -66,7 +66,7 @@ def test_the_server_prints_its_url_and_stops_on_interrupt(tmp_path: Path) -> Non
         probe.bind(("127.0.0.1", 0))
         port = probe.getsockname()[1]
     proc = subprocess.Popen([sys.executable, "-m", "dlsik.cli", "view", "puma560", "--port", str(port)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, preexec_fn=default_sigint)
     watchdog = threading.Timer(120.0, proc.kill)  # bounds the blocking read below
     watchdog.start()
     try:

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from _process import interrupt  # tests/viewer/_process.py
+from _process import default_sigint, interrupt  # tests/viewer/_process.py
 from server_client import exchange, hang_up, status, wait_handlers_done
 
 import dlsik
@@ -132,7 +132,8 @@ def test_the_cli_logs_one_line_per_refused_request_only_when_verbose(big_arm: Pa
     port = _free_port()
     args = [sys.executable, "-m", "dlsik.cli", "view", "--urdf", str(big_arm), "--tip", "l1", "--port", str(port)]
     args += ["--verbose"] if verbose else []
-    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, encoding="utf-8")
+    proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, encoding="utf-8",
+                            preexec_fn=default_sigint)
     watchdog = threading.Timer(180.0, proc.kill)  # bounds the blocking reads below
     watchdog.start()
     try:
