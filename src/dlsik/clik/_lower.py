@@ -23,7 +23,7 @@ from dlsik.clik._layout import (BOUND_TOL, G_P0, G_P1, R_DAMPING, R_DATA, R_KIND
 from dlsik.clik._levels import JOINT_LIMITS, POSTURE, build_level
 from dlsik.clik._null import complement, drop_joint, reduce_basis
 from dlsik.clik._sns import gram_rows, jacobi_eig, kth_largest, level_gains, scale_factor
-from dlsik.clik._rank_null import rank_null
+from dlsik.clik._rank_null import _free_count, rank_null
 from dlsik.clik._tree_fast import chol_null, qr_null
 
 __all__ = ["lower_levels"]
@@ -130,10 +130,8 @@ def _chain(lev: int, free: FloatArray, J0: FloatArray, ci: IntArray, cfg: FloatA
         masked(J0, free, m0, n, A)
     r = -1
     if short:  # one null direction of a chain's task: by the Cholesky factor of A A^T where it is well
-        nf = 0  # conditioned; else (and for a tree's stacked tips, whose QR costs about as much) by QR
-        for j in range(n):
-            nf += 1 if free[j] != 0.0 else 0
-        if nf == m0 + 1 and m0 == 6:
+        # conditioned; else (and for a tree's stacked tips, whose QR costs about as much) by QR
+        if m0 == 6 and _free_count(free, n) == m0 + 1:
             r = chol_null(A, G, gram_rows(A, m0, n, G), free, m0, n, Bs, W, Z, t, g)
         if r < 0:
             r = qr_null(A, free, m0, n, W, Z, t, srt, g, y)
