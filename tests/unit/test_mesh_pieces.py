@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.spatial import cKDTree
 
 import dlsik
 from dlsik import geometry as g
@@ -107,9 +108,10 @@ def test_the_compiled_direction_search_is_scipys_nelder_mead() -> None:
         assert np.allclose([x0, x1], ref.x, rtol=0, atol=1e-12) and abs(f - ref.fun) <= 1e-15
 
 
-def _outline_distance(t: float, rho: float, L: float, r: float, e_a: float, e_b: float) -> float:
-    """Distance from (t, rho) to the outline of a clipped capsule in its half-plane through the
-    axis, as a dense polyline (independent of the kernel's case analysis)."""
+def _outline(L: float, r: float, e_a: float, e_b: float) -> "cKDTree":
+    """The outline of a clipped capsule in its half-plane through the axis, as a dense polyline
+    (16,000 points, independent of the kernel's case analysis), in a KD-tree for its nearest
+    point (the same point as a brute-force search over them)."""
     h_a, h_b = np.sqrt(r * r - e_a * e_a), np.sqrt(r * r - e_b * e_b)
     arc_a = np.linspace(np.pi / 2, np.pi - np.arcsin(h_a / r), 4000)
     arc_b = np.linspace(np.arcsin(h_b / r), np.pi / 2, 4000)[::-1]
@@ -120,7 +122,12 @@ def _outline_distance(t: float, rho: float, L: float, r: float, e_a: float, e_b:
         np.c_[L + r * np.cos(arc_b), r * np.sin(arc_b)][::-1],
         np.c_[np.full(2000, L + e_b), np.linspace(h_b, 0.0, 2000)],
     ])
-    return float(np.hypot(pts[:, 0] - t, pts[:, 1] - rho).min())
+    return cKDTree(pts)
+
+
+def _outline_distance(outline: "cKDTree", t, rho):  # type: ignore[no-untyped-def]
+    """Distance from (t, rho) (scalars or arrays of points) to the polyline ``outline``."""
+    return outline.query(np.stack([np.asarray(t, float), np.asarray(rho, float)], axis=-1))[0]
 
 
 def test_a_sphere_gets_its_exact_distance_to_the_clipped_capsule() -> None:
@@ -149,6 +156,7 @@ def test_a_sphere_gets_its_exact_distance_to_the_clipped_capsule() -> None:
         t = float((c - a) @ u)
         rho = float(np.linalg.norm(c - a - t * u))
         inside = (-e_a <= t <= L + e_b) and np.linalg.norm(c - (a + np.clip(t, 0, L) * u)) <= r
+        outline = None if inside else _outline(L, r, e_a, e_b)
         for flip in (False, True):
             shapes = (g.Sphere(c, rad), g.Capsule(a, b, r)) if flip else (g.Capsule(a, b, r), g.Sphere(c, rad))
             plain = g.distance(*shapes)
@@ -160,12 +168,12 @@ def test_a_sphere_gets_its_exact_distance_to_the_clipped_capsule() -> None:
             np.testing.assert_allclose(out[4:7] - out[1:4], out[0] * out[7:10], atol=1e-12)
             if inside:
                 continue
-            ref = _outline_distance(t, rho, L, r, e_a, e_b) - rad
+            ref = float(_outline_distance(outline, t, rho)) - rad
             assert out[0] == pytest.approx(ref, abs=1e-6)
             part = out[4:7] if flip else out[1:4]
             tp = float((part - a) @ u)
             # on the outline, to within the polyline's spacing (at most 50 um)
-            assert _outline_distance(tp, float(np.linalg.norm(part - a - tp * u)), L, r, e_a, e_b) <= 5e-5
+            assert _outline_distance(outline, tp, float(np.linalg.norm(part - a - tp * u))) <= 5e-5
             checked += 1
     assert checked > 200
 
@@ -194,15 +202,14 @@ def test_a_capsule_against_flat_ends_never_exceeds_the_clipped_capsules_distance
         out = np.r_[plain, np.zeros(9)]
         B.clip_bounds(row, 1, other, out, False)
         assert out[0] == pytest.approx(value, abs=1e-15)
-        samples = []
-        for s in np.linspace(0.0, 1.0, 801):
-            x = p0 + s * (p1 - p0)
-            t = float((x - a) @ u)
-            rho = float(np.linalg.norm(x - a - t * u))
-            inside = (-e_a <= t <= L + e_b) and np.linalg.norm(x - (a + np.clip(t, 0, L) * u)) <= r
-            samples.append(-np.inf if inside else _outline_distance(t, rho, L, r, e_a, e_b))
-        if max(samples) == -np.inf or min(samples) == -np.inf:
+        x = p0 + np.linspace(0.0, 1.0, 801)[:, None] * (p1 - p0)  # the segment, sampled
+        t = (x - a) @ u
+        rho = np.linalg.norm(x - a - t[:, None] * u, axis=1)
+        near = np.linalg.norm(x - (a + np.clip(t, 0, L)[:, None] * u), axis=1) <= r
+        inside = (-e_a <= t) & (t <= L + e_b) & near
+        if inside.any():
             continue  # the segment enters the clipped solid: only the plain bound holds there
+        samples = _outline_distance(_outline(L, r, e_a, e_b), t, rho)
         true = min(samples) - rad
         assert plain - 1e-12 <= value <= true + 1e-6
         # the two plane bounds alone: {u . x >= u . a - e_a} and {-u . x >= -(u . b + e_b)}
