@@ -15,6 +15,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -104,22 +105,29 @@ def worst_gain(eps: float, lam_max: float) -> float:
     return 1.0 / (2.0 * lam_max * math.sqrt(1.0 - (lam_max / eps) ** 2))
 
 
-def _split(robot: Any, rec: Any, traj: Any, k: float, eps: float) -> tuple[FloatArray, FloatArray]:
-    """Per sample and joint (N, n): the bound on |dq_i| from the directions outside the band, and
-    the factor that multiplies the worst-case gain g for those inside it.
+def _split(robot: Any, rec: Any, traj: Any, eps: float) -> Callable[[float], tuple[FloatArray, FloatArray]]:
+    """For a gain k, per sample and joint (N, n): the bound on |dq_i| from the directions outside
+    the band, and the factor that multiplies the worst-case gain g for those inside it.
 
     With J = U S V^T and the command u = v_d + k e, c = U^T u. A direction with s_j >= eps has
     gain s_j / (s_j^2 + lam^2) <= 1 / s_j; one with s_j < eps at most g. By the triangle
     inequality |dq_i| <= sum_{s_j >= eps} |c_j| |V_ij| / s_j + g sum_{s_j < eps} |c_j| |V_ij|.
+    The decompositions along the recording do not depend on k: they are computed once, here.
     """
     _, twists = traj.sample(rec.t)
-    u = twists + k * np.hstack([rec.position_error, rec.orientation_error])
+    err = np.hstack([rec.position_error, rec.orientation_error])
     U, S, Vt = np.linalg.svd(robot.jacobian(rec.q))
-    c = np.abs(np.einsum("kij,ki->kj", U, u))
     outside = S >= eps
-    a = np.einsum("kj,kjn->kn", np.where(outside, c / np.where(outside, S, 1.0), 0.0), np.abs(Vt))
-    b = np.einsum("kj,kjn->kn", np.where(outside, 0.0, c), np.abs(Vt))
-    return a, b
+    S_out = np.where(outside, S, 1.0)
+    absV = np.abs(Vt)
+
+    def at(k: float) -> tuple[FloatArray, FloatArray]:
+        c = np.abs(np.einsum("kij,ki->kj", U, twists + k * err))
+        a = np.einsum("kj,kjn->kn", np.where(outside, c / S_out, 0.0), absV)
+        b = np.einsum("kj,kjn->kn", np.where(outside, 0.0, c), absV)
+        return a, b
+
+    return at
 
 
 def gain_advice(robot: Any, rec: Any, traj: Any, params: Any) -> dict[str, float]:
@@ -133,9 +141,10 @@ def gain_advice(robot: Any, rec: Any, traj: Any, params: Any) -> dict[str, float
     A sufficient condition, not a necessary one.
     """
     lim = robot.velocity_limits
+    split = _split(robot, rec, traj, params.eps_band)
 
     def g_max(k: float) -> float:
-        a, need = _split(robot, rec, traj, k, params.eps_band)
+        a, need = split(k)
         room = lim[None, :] - a
         if np.any(room <= 0):
             return 0.0
