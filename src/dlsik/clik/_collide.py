@@ -12,7 +12,9 @@ lets the distance fall by at most the fraction xi of its excess over d_s per sam
 pair that starts at or beyond d_s stays there to first order; the buffer absorbs the second
 order (the curvature of the surfaces over one sample). A pair already closer than d_s is
 pushed apart at no more than ``escape`` [m/s]. The rows enter the SNS of the main task
-(:mod:`dlsik.clik._rows`) like the joint bounds.
+(:mod:`dlsik.clik._rows`) like the joint bounds, except a row that every speed in the cycle's
+joint box meets with room (:func:`dlsik.clik._rows.row_slack`): it can never limit the step, and
+is left out.
 
 State (offsets in the ``ci``, ``cfg``, ``st`` headers S_CI, S_CF, S_CS; see :func:`collision_blocks`):
 
@@ -46,6 +48,7 @@ import numba as nb
 
 from dlsik._typing import FloatArray, IntArray
 from dlsik.clik._layout import C_DT, S_CF, S_CI, S_CS, S_NRUSE, RowBlocks
+from dlsik.clik._rows import row_slack
 from dlsik.geometry._layout import BOX, PLANE
 from dlsik.model._collision_bounds import BOUND
 from dlsik.model._collision_kernels import (PairTable, RobotShapes, _exact, _value, body_frames, distance_gradient,
@@ -119,18 +122,19 @@ def collision_blocks(ci: IntArray, cfg: FloatArray, st: FloatArray, n: int) -> C
 
 @nb.njit(cache=True, error_model="numpy")
 def collision_rows(F: FloatArray, jtype: IntArray, q: FloatArray, ci: IntArray, cfg: FloatArray, st: FloatArray,
-                   rb: RowBlocks, n: int) -> float:
+                   rb: RowBlocks, n: int, jlo: FloatArray, jhi: FloatArray) -> float:
     """Distances of the pairs at q, and one damper row per pair within the influence distance
     into ``rb`` (their count into ci[S_NRUSE], their pairs into row_pair); returns the smallest
     distance [m] (inf with no pair)."""
     cb = collision_blocks(ci, cfg, st, n)
     body_frames(F, jtype, q, cb.frames)  # q is finite: the step's prepare checked it
     place_shapes(cb.shapes, cb.frames, cb.world)
-    return pair_rows(cb, jtype, ci, cfg, rb)
+    return pair_rows(cb, jtype, ci, cfg, rb, jlo, jhi)
 
 
 @nb.njit(cache=True, error_model="numpy")
-def pair_rows(cb: CollisionBlocks, jtype: IntArray, ci: IntArray, cfg: FloatArray, rb: RowBlocks) -> float:
+def pair_rows(cb: CollisionBlocks, jtype: IntArray, ci: IntArray, cfg: FloatArray, rb: RowBlocks, jlo: FloatArray,
+              jhi: FloatArray) -> float:
     """:func:`collision_rows` after the body frames and the placed shapes (``cb.frames``,
     ``cb.world``) are written: the broad phase, the exact answers and the rows (module
     docstring); returns the smallest distance [m].
@@ -159,6 +163,7 @@ def pair_rows(cb: CollisionBlocks, jtype: IntArray, ci: IntArray, cfg: FloatArra
     lo = rb.lo
     hi = rb.hi
     S = kinds.shape[0]
+    n_j = jtype.shape[0]
     for s in range(S):
         x, y, z, R = _ball(kinds[s], world, s)
         sph[s, 0], sph[s, 1], sph[s, 2], sph[s, 3] = x, y, z, R
@@ -197,6 +202,8 @@ def pair_rows(cb: CollisionBlocks, jtype: IntArray, ci: IntArray, cfg: FloatArra
         distance_gradient(frames, jtype, body[i], body[j] if j < S else -1, ans, C[k])
         lo[k] = min(-xi * (d - d_s) / dt, escape)
         hi[k] = math.inf
+        if row_slack(C, k, lo[k], jlo, jhi, n_j):  # met everywhere in the joint box: no row
+            continue
         row_pair[k] = p
         k += 1
     ci[S_NRUSE] = k

@@ -30,13 +30,15 @@ RIGID_TOL = 1e-6
 
 @nb.njit(cache=True)
 def _pose_status(T: FloatArray) -> int:
-    for i in range(4):
+    acc = 0.0
+    for i in range(4):  # NaN as soon as one entry is NaN or infinite (no branch per entry)
         for j in range(4):
-            if not math.isfinite(T[i, j]):
-                return BAD_POSE
+            acc += T[i, j] * 0.0
+    if acc != 0.0:
+        return BAD_POSE
     worst = abs(T[3, 0]) + abs(T[3, 1]) + abs(T[3, 2]) + abs(T[3, 3] - 1.0)
-    for i in range(3):
-        for j in range(3):
+    for i in range(3):  # R^T R - I, its upper triangle (entry (j, i) is entry (i, j), bit for bit)
+        for j in range(i, 3):
             d = T[0, i] * T[0, j] + T[1, i] * T[1, j] + T[2, i] * T[2, j]
             if i == j:
                 d -= 1.0

@@ -24,7 +24,7 @@ from dlsik._typing import FloatArray
 from dlsik.clik._layout import RowBlocks
 from dlsik.clik._sns import RANK_RTOL, jacobi_eig
 
-__all__ = ["project_rows", "row_scale", "clear_rows"]
+__all__ = ["project_rows", "row_scale", "clear_rows", "row_slack"]
 
 
 @nb.njit(cache=True, error_model="numpy")
@@ -204,6 +204,27 @@ def row_scale(a: FloatArray, b: FloatArray, lo: FloatArray, hi: FloatArray, rb: 
     if s_min > s_max or s_max < 0.0:
         return -1.0, (crit_min if crit_min >= n and s_min > s_max else crit)
     return s_max, crit
+
+
+@nb.njit(cache=True, error_model="numpy")
+def row_slack(C: FloatArray, k: int, lo_k: float, jlo: FloatArray, jhi: FloatArray, n: int) -> bool:
+    """Whether the row lo_k <= c_k^T dq (no upper bound) holds with room to spare for every dq in
+    the joint box [jlo, jhi]: its least value over the box, sum_j min(c_kj jlo_j, c_kj jhi_j),
+    exceeds lo_k by more than 1e-9 of the magnitudes involved (rounding). Such a row can never
+    limit the step: the step's dq always ends inside the box, and within it the row is met, so
+    leaving it out changes no scale the SNS finds (only, where no scale is feasible at all, which
+    constraint it holds next). An unbounded box entry (a joint without limits) never gives room."""
+    low = 0.0
+    mag = abs(lo_k)
+    for j in range(n):
+        c = C[k, j]
+        if c > 0.0:
+            low += c * jlo[j]
+            mag += c * max(abs(jlo[j]), abs(jhi[j]))
+        elif c < 0.0:
+            low += c * jhi[j]
+            mag -= c * max(abs(jlo[j]), abs(jhi[j]))
+    return low - 1e-9 * mag > lo_k
 
 
 @nb.njit(cache=True, error_model="numpy", inline="always")

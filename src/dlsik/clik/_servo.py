@@ -276,9 +276,9 @@ def _step(F: object, jtype: IntArray, q: FloatArray, J: FloatArray, v: FloatArra
     dmin = math.inf
     if ci[S_CI] > 0:  # the collision pairs within the influence distance become rows
         if F is not None:  # (pruned in the tree's variant)
-            dmin = collision_rows(F, jtype, q, ci, cfg, st, rb, n)
+            dmin = collision_rows(F, jtype, q, ci, cfg, st, rb, n, lo, hi)
         if tree is not None:  # (pruned in the chain's)
-            dmin = tree_collision_rows(tree, q, ci, cfg, st, rb, n)
+            dmin = tree_collision_rows(tree, q, ci, cfg, st, rb, n, lo, hi)
         nr = ci[S_NRUSE]
     na = 0  # rows held at a bound
     na_best = 0

@@ -26,6 +26,7 @@ import numba as nb
 from dlsik._typing import FloatArray, IntArray
 from dlsik.clik._collide import P_BUFFER, P_ESCAPE, P_INFL, P_MIN, P_XI, collision_blocks
 from dlsik.clik._layout import C_DT, S_NRUSE, RowBlocks
+from dlsik.clik._rows import row_slack
 from dlsik.model._collision_kernels import tree_distances_cut
 
 __all__ = ["tree_collision_rows", "tree_distance_gradient"]
@@ -68,7 +69,7 @@ def tree_distance_gradient(P: FloatArray, frames: FloatArray, body_a: int, body_
 
 @nb.njit(cache=True, error_model="numpy")
 def tree_collision_rows(P: FloatArray, q: FloatArray, ci: IntArray, cfg: FloatArray, st: FloatArray,
-                        rb: RowBlocks, n: int) -> float:
+                        rb: RowBlocks, n: int, jlo: FloatArray, jhi: FloatArray) -> float:
     """:func:`dlsik.clik._collide.collision_rows` for the packed tree P: the distances of every
     pair at q (n,), one damper row per pair within the influence distance into ``rb`` (their
     count into ci[S_NRUSE], their pairs into row_pair); returns the smallest distance [m] (inf
@@ -96,6 +97,8 @@ def tree_collision_rows(P: FloatArray, q: FloatArray, ci: IntArray, cfg: FloatAr
         tree_distance_gradient(P, cb.frames, cb.shapes.body[i], body_b, ans, rb.C[k])
         rb.lo[k] = min(-xi * (d - d_s) / dt, escape)
         rb.hi[k] = math.inf
+        if row_slack(rb.C, k, rb.lo[k], jlo, jhi, n):  # met everywhere in the joint box: no row
+            continue
         cb.row_pair[k] = p
         k += 1
     ci[S_NRUSE] = k
