@@ -27,7 +27,8 @@ frame (position and orientation) and a posture task towards the start:
 - ``pinocchio.computeDistances`` once per configuration on the URDF's own meshes and the ball.
 
 Printed per arm and peer: the median time per step, dlsik's ratio to it (issue target <= 0.1x,
-aim 0.05x), the smallest distance over the run by dlsik's model (the same shapes for every
+aim 0.05x; the median over the rounds of a run of dlsik's and the peer's run right after it, with
+the rounds' range: see ``_arm``), the smallest distance over the run by dlsik's model (the same shapes for every
 peer), the samples below min_distance - 1e-5 m, the largest tracking error on the first quarter
 of the line (free of the ball) and over the whole line, and the samples outside the position
 and velocity limits. A peer not installed is skipped and said so.
@@ -473,26 +474,54 @@ def _runners(arm: Arm, folder: Path, res: Results) -> dict[str, Any]:
 
 
 def _arm(arm: Arm, runners: dict[str, Any], duration: float, repeats: int, res: Results) -> dict[str, Any]:
+    """Every solver on the arm's line, ``repeats`` rounds. In each round every peer runs once, each
+    right after a run of dlsik's, so that each ratio compares two runs a few seconds apart (the
+    host's slow phases, tens of seconds long on shared vCPUs, then slow both or neither): the
+    ratio reported is the median over the rounds of dlsik's median over the peer's, with its
+    range; ``median_us`` pools every run of a solver."""
     poses, twists = _poses(arm, duration)
     out: dict[str, Any] = {}
+    dlsik = runners.get("dlsik")
+    if dlsik is None:
+        return out
+    dlsik(arm.q0, poses, twists)  # warm-up (compilation, caches)
+    mine: list[np.ndarray] = []
+    Q_mine = None
+    runs: dict[str, list[np.ndarray]] = {}
+    paired: dict[str, list[float]] = {}
+    last: dict[str, Any] = {}
     for peer, run in runners.items():
-        pairs = None
-        if peer in CPP_PEERS:
-            try:
-                Q, runs, version, pairs = run(arm.q0, poses, repeats)
-            except _subpeer.SubpeerError as e:
-                res.skip(f"{peer} ({arm.name}): {e}")
-                print(f"  {peer:10s} skipped: {str(e)[:300]}")
+        if peer != "dlsik" and peer not in CPP_PEERS:
+            run(arm.q0, poses, twists)  # warm-up
+    for _ in range(repeats):
+        for peer, run in runners.items():
+            if peer == "dlsik":
                 continue
-            res.figures.setdefault("cpp_versions", {})[peer] = version
-        else:
-            run(arm.q0, poses, twists)  # warm-up (compilation, caches)
-            runs, Q = [], None
-            for _ in range(repeats):
-                Q, dt = run(arm.q0, poses, twists)
-                runs.append(dt)
-        med = float(np.median(np.concatenate(runs))) * 1e6
+            dlsik(arm.q0, poses, twists)  # back to back with the timed run: a run just after a wait (the
+            Q_mine, dt = dlsik(arm.q0, poses, twists)  # peer's subprocess) starts cold on a shared vCPU
+            mine.append(dt)
+            if peer in CPP_PEERS:
+                try:
+                    Q, got, version, pairs = run(arm.q0, poses, 1)
+                except _subpeer.SubpeerError as e:
+                    res.skip(f"{peer} ({arm.name}): {e}")
+                    print(f"  {peer:10s} skipped: {str(e)[:300]}")
+                    runners = {k: v for k, v in runners.items() if k != peer}
+                    continue
+                res.figures.setdefault("cpp_versions", {})[peer] = version
+                last[peer] = (Q, pairs)
+                dt_peer = np.concatenate(got)
+            else:
+                Q, dt_peer = run(arm.q0, poses, twists)
+                last[peer] = (Q, None)
+            runs.setdefault(peer, []).append(dt_peer)
+            paired.setdefault(peer, []).append(float(np.median(dt) / np.median(dt_peer)))
+    for peer, (Q, pairs) in [("dlsik", (Q_mine, None)), *last.items()]:
+        med = float(np.median(np.concatenate(mine if peer == "dlsik" else runs[peer]))) * 1e6
         row = {"median_us": med, **_report(arm, Q, poses)}
+        if peer != "dlsik":
+            row["paired_ratio"] = float(np.median(paired[peer]))
+            row["paired_ratio_range"] = [min(paired[peer]), max(paired[peer])]
         if pairs is not None:
             row["geometry_pairs"] = pairs
         out[peer] = row
@@ -500,17 +529,19 @@ def _arm(arm: Arm, runners: dict[str, Any], duration: float, repeats: int, res: 
               f"{MIN_DISTANCE - TOL:g} m: {row['penetrations']:4d} samples; error free part "
               f"{row['free_error_mm']:8.4f} mm, whole line {row['max_error_mm']:8.3f} mm; violations: position "
               f"{row['position_violations']}, speed {row['speed_violations']}")
-    if "dlsik" in out:
-        for peer, row in out.items():
-            if peer != "dlsik":
-                r = out["dlsik"]["median_us"] / row["median_us"]
-                print(f"  ratio dlsik (with collision) / {peer}: {r:.3f}")
-                res.check(f"{arm.name}.over_{peer}", r, better="lower", unit="time ratio",
-                          peer=None if peer == "dlsik_free" else peer,
-                          what=f"{arm.name}: Clik.step with limits, Posture, self-collision and 2 obstacles / "
-                               f"{'the same step without collision' if peer == 'dlsik_free' else peer + ' with its collision constraints'}, medians")
-        res.check(f"{arm.name}.dlsik_penetrations", out["dlsik"]["penetrations"], better="lower", unit="samples",
-                  what=f"{arm.name}: dlsik's samples below min_distance - 1e-5 m (0)")
+    for peer, row in out.items():
+        if peer != "dlsik":
+            r = row["paired_ratio"]
+            lo, hi = row["paired_ratio_range"]
+            print(f"  ratio dlsik (with collision) / {peer}: {r:.3f} (rounds {lo:.3f} to {hi:.3f}; "
+                  f"pooled medians {out['dlsik']['median_us'] / row['median_us']:.3f})")
+            res.check(f"{arm.name}.over_{peer}", r, better="lower", unit="time ratio",
+                      peer=None if peer == "dlsik_free" else peer,
+                      what=f"{arm.name}: Clik.step with limits, Posture, self-collision and 2 obstacles / "
+                           f"{'the same step without collision' if peer == 'dlsik_free' else peer + ' with its collision constraints'}, "
+                           "medians of runs side by side, median over the rounds")
+    res.check(f"{arm.name}.dlsik_penetrations", out["dlsik"]["penetrations"], better="lower", unit="samples",
+              what=f"{arm.name}: dlsik's samples below min_distance - 1e-5 m (0)")
     return out
 
 

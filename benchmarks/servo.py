@@ -22,11 +22,15 @@ A peer that is not installed (or, for placo and EmbodiK, no ``.venv-peers-cpp``)
 and said so.
 
 Each step is timed (target update, solve, integration); printed are the median over all steps
-of all repeats and the least mean of a run. Errors and limit violations are computed for all three the same way,
-with dlsik's FK of the q each produced, against the desired pose at the same sample time.
-Targets: dlsik / pink and / mink <= 0.1 (issue 8; 0.05 next), / placo <= 0.5 and / EmbodiK
-<= 0.1; no worse tracking on the feasible line; 0 violations for dlsik. The checks are the
-median ratios (time ratios, lower is better).
+of all runs and the least mean of a run. The runs go in rounds: in each, every peer runs once,
+each right after a run of dlsik's, and the ratio printed and checked is the median over the
+rounds of the two runs' median steps (with the rounds' range), so that the host's slow phases
+(tens of seconds on shared vCPUs) slow both runs of a pair or neither. Errors and limit
+violations are computed for all of them the same way, with dlsik's FK of the q each produced,
+against the desired pose at the same sample time.
+Targets: dlsik / pink and / mink <= 0.05, / placo <= 0.5 and / EmbodiK <= 0.1; no worse
+tracking on the feasible line; 0 violations for dlsik. The checks are those ratios (time
+ratios, lower is better).
 """
 
 from __future__ import annotations
@@ -159,19 +163,6 @@ def _mink_runner(urdf: Path, tip: str, robot: dlsik.Robot):  # type: ignore[no-u
     return run
 
 
-def _timed(fn, repeats: int):  # type: ignore[no-untyped-def]
-    """(median step, mean step) [us] over ``repeats`` runs, and the q of the last run.
-
-    The median over all timed steps is robust to the scheduler pausing the process (shared
-    vCPUs); the mean (the least over the runs) includes the slow, saturated steps."""
-    steps, means, Q = [], [], None
-    for _ in range(repeats):
-        Q, dt = fn()
-        steps.append(dt)
-        means.append(dt.mean())
-    return float(np.median(np.concatenate(steps))) * 1e6, float(min(means)) * 1e6, Q
-
-
 def _report(robot: dlsik.Robot, Q: np.ndarray, poses: np.ndarray) -> tuple[float, float, int, int]:
     T = robot.fk(Q)
     pos = float(np.linalg.norm(T[:, :3, 3] - poses[:, :3, 3], axis=1).max())
@@ -225,30 +216,60 @@ def _runners(urdf: Path, tip: str, robot: dlsik.Robot, res: Results) -> dict:
 
 def _line(robot: dlsik.Robot, runners: dict, q0: np.ndarray, poses: np.ndarray, twists: np.ndarray,
           repeats: int, res: Results) -> dict:
-    """{peer: {median_us, mean_us, errors, violations}} on one line."""
-    out = {}
+    """{peer: {median_us, mean_us, errors, violations, paired_ratio}} on one line, ``repeats``
+    rounds. In each round every peer runs once, each right after a run of dlsik's, so that a ratio
+    compares two runs a few seconds apart (the host's slow phases, tens of seconds long on shared
+    vCPUs, then slow both or neither): ``paired_ratio`` is the median over the rounds of dlsik's
+    median step over the peer's, with its range; ``median_us`` pools every run of a solver and
+    ``mean_us`` is the least mean of a run."""
+    mine_fn = lambda: _dlsik_run(robot, q0, poses, twists)  # noqa: E731
+    mine_fn()  # warm-up (compilation, caches)
+    mine: list[np.ndarray] = []
+    Q_mine = None
+    runs: dict[str, list[np.ndarray]] = {}
+    paired: dict[str, list[float]] = {}
+    last: dict[str, np.ndarray] = {}
     for peer, run in runners.items():
-        if peer in CPP_PEERS:
-            try:
-                Q, runs, version = run(q0, poses, repeats)
-            except _subpeer.SubpeerError as e:
-                res.skip(f"{peer}: {e}")
-                continue
-            res.figures.setdefault("cpp_versions", {})[peer] = version
-            med, mean = float(np.median(np.concatenate(runs))) * 1e6, float(min(r.mean() for r in runs)) * 1e6
-        else:
-            fn = (lambda: _dlsik_run(robot, q0, poses, twists)) if run is None else (lambda r=run: r(q0, poses))
-            fn()  # warm-up (compilation, caches)
-            med, mean, Q = _timed(fn, repeats)
+        if run is not None and peer not in CPP_PEERS:
+            run(q0, poses)  # warm-up
+    live = {peer: run for peer, run in runners.items() if run is not None}
+    for _ in range(repeats):
+        for peer, run in list(live.items()):
+            mine_fn()  # back to back with the timed run: a run just after a wait (the peer's subprocess)
+            Q_mine, dt = mine_fn()  # starts cold on a shared vCPU, at up to twice the time
+            mine.append(dt)
+            if peer in CPP_PEERS:
+                try:
+                    Q, got, version = run(q0, poses, 1)
+                except _subpeer.SubpeerError as e:
+                    res.skip(f"{peer}: {e}")
+                    del live[peer]
+                    continue
+                res.figures.setdefault("cpp_versions", {})[peer] = version
+                dt_peer = np.concatenate(got)
+            else:
+                Q, dt_peer = run(q0, poses)
+            last[peer] = Q
+            runs.setdefault(peer, []).append(dt_peer)
+            paired.setdefault(peer, []).append(float(np.median(dt) / np.median(dt_peer)))
+    out = {}
+    for peer, Q in [("dlsik", Q_mine), *last.items()]:
+        got = mine if peer == "dlsik" else runs[peer]
+        med, mean = float(np.median(np.concatenate(got))) * 1e6, float(min(r.mean() for r in got)) * 1e6
         pos, rot, qv, vv = _report(robot, Q, poses)
         out[peer] = {"median_us": med, "mean_us": mean, "max_pos_err_mm": pos * 1e3, "max_rot_err_rad": rot,
                      "position_violations": qv, "speed_violations": vv}
+        if peer != "dlsik":
+            out[peer]["paired_ratio"] = float(np.median(paired[peer]))
+            out[peer]["paired_ratio_range"] = [min(paired[peer]), max(paired[peer])]
         print(f"  {peer:7s} median {med:7.2f} us/step, mean {mean:7.2f}  max error "
               f"{pos * 1e3:8.4f} mm {rot:9.2e} rad  violations: position {qv}, speed {vv}")
     for peer in out:
-        if peer != "dlsik" and "dlsik" in out:
-            print(f"  ratio dlsik/{peer}: median {out['dlsik']['median_us'] / out[peer]['median_us']:.3f}, "
-                  f"mean {out['dlsik']['mean_us'] / out[peer]['mean_us']:.3f}")
+        if peer != "dlsik":
+            lo, hi = out[peer]["paired_ratio_range"]
+            print(f"  ratio dlsik/{peer}: {out[peer]['paired_ratio']:.3f} (rounds {lo:.3f} to {hi:.3f}; pooled "
+                  f"medians {out['dlsik']['median_us'] / out[peer]['median_us']:.3f}, means "
+                  f"{out['dlsik']['mean_us'] / out[peer]['mean_us']:.3f})")
     return out
 
 
@@ -285,9 +306,10 @@ def main() -> None:
             res.figures["rows"].append({"arm": name, "line": line, "what": label, "steps": N, "peers": peers})
             for peer, row in peers.items():
                 if peer != "dlsik" and "dlsik" in peers:
-                    res.check(f"{name}.{line}.over_{peer}", peers["dlsik"]["median_us"] / row["median_us"],
+                    res.check(f"{name}.{line}.over_{peer}", row["paired_ratio"],
                               better="lower", unit="time ratio", peer=peer,
-                              what=f"{name}, {line} line: Clik.step with limits + Posture / {peer}'s step, medians")
+                              what=f"{name}, {line} line: Clik.step with limits + Posture / {peer}'s step, medians "
+                                   "of runs side by side, median over the rounds")
             if "dlsik" in peers:
                 d = peers["dlsik"]
                 res.check(f"{name}.{line}.dlsik_violations", d["position_violations"] + d["speed_violations"],
