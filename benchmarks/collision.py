@@ -27,8 +27,7 @@ frame (position and orientation) and a posture task towards the start:
 - ``pinocchio.computeDistances`` once per configuration on the URDF's own meshes and the ball.
 
 Printed per arm and peer: the median time per step, dlsik's ratio to it (issue target <= 0.1x,
-aim 0.05x; the median over the rounds of a run of dlsik's and the peer's run right after it, with
-the rounds' range: see ``_arm``), the smallest distance over the run by dlsik's model (the same shapes for every
+aim 0.05x; the runs in rounds, each peer's right after one of dlsik's: see ``_arm``), the smallest distance over the run by dlsik's model (the same shapes for every
 peer), the samples below min_distance - 1e-5 m, the largest tracking error on the first quarter
 of the line (free of the ball) and over the whole line, and the samples outside the position
 and velocity limits. A peer not installed is skipped and said so.
@@ -53,7 +52,7 @@ import numpy as np  # noqa: E402
 
 import _subpeer  # noqa: E402
 import dlsik  # noqa: E402
-from _common import add_output_args, output_path  # noqa: E402
+from _common import add_output_args, output_path, spin  # noqa: E402
 from dlsik.bench.arms import clean_urdf  # noqa: E402
 from dlsik.bench.results import Results, versions  # noqa: E402
 from dlsik.geometry import Box, Capsule, Plane, Sphere  # noqa: E402
@@ -474,11 +473,13 @@ def _runners(arm: Arm, folder: Path, res: Results) -> dict[str, Any]:
 
 
 def _arm(arm: Arm, runners: dict[str, Any], duration: float, repeats: int, res: Results) -> dict[str, Any]:
-    """Every solver on the arm's line, ``repeats`` rounds. In each round every peer runs once, each
-    right after a run of dlsik's, so that each ratio compares two runs a few seconds apart (the
-    host's slow phases, tens of seconds long on shared vCPUs, then slow both or neither): the
-    ratio reported is the median over the rounds of dlsik's median over the peer's, with its
-    range; ``median_us`` pools every run of a solver."""
+    """Every solver on the arm's line, ``repeats`` rounds. In each round every peer runs once,
+    each right after a run of dlsik's (itself after an untimed one: a loop just after a wait starts
+    cold), so that every solver's runs are spread over the whole benchmark (a slow phase of the
+    host, a few seconds long on shared vCPUs, then decides no figure alone): ``median_us`` pools
+    all of a solver's runs and the ratios are those of the medians. ``paired_ratio`` (with its
+    range) is the median over the rounds of the ratio of the two runs side by side, printed as a
+    check of the noise."""
     poses, twists = _poses(arm, duration)
     out: dict[str, Any] = {}
     dlsik = runners.get("dlsik")
@@ -497,8 +498,8 @@ def _arm(arm: Arm, runners: dict[str, Any], duration: float, repeats: int, res: 
         for peer, run in runners.items():
             if peer == "dlsik":
                 continue
-            dlsik(arm.q0, poses, twists)  # back to back with the timed run: a run just after a wait (the
-            Q_mine, dt = dlsik(arm.q0, poses, twists)  # peer's subprocess) starts cold on a shared vCPU
+            spin(lambda: dlsik(arm.q0, poses, twists))  # untimed, back to back with the timed run
+            Q_mine, dt = dlsik(arm.q0, poses, twists)
             mine.append(dt)
             if peer in CPP_PEERS:
                 try:
@@ -531,15 +532,15 @@ def _arm(arm: Arm, runners: dict[str, Any], duration: float, repeats: int, res: 
               f"{row['position_violations']}, speed {row['speed_violations']}")
     for peer, row in out.items():
         if peer != "dlsik":
-            r = row["paired_ratio"]
+            r = out["dlsik"]["median_us"] / row["median_us"]
             lo, hi = row["paired_ratio_range"]
-            print(f"  ratio dlsik (with collision) / {peer}: {r:.3f} (rounds {lo:.3f} to {hi:.3f}; "
-                  f"pooled medians {out['dlsik']['median_us'] / row['median_us']:.3f})")
+            print(f"  ratio dlsik (with collision) / {peer}: {r:.3f} (per round {row['paired_ratio']:.3f}, "
+                  f"{lo:.3f} to {hi:.3f})")
             res.check(f"{arm.name}.over_{peer}", r, better="lower", unit="time ratio",
                       peer=None if peer == "dlsik_free" else peer,
                       what=f"{arm.name}: Clik.step with limits, Posture, self-collision and 2 obstacles / "
                            f"{'the same step without collision' if peer == 'dlsik_free' else peer + ' with its collision constraints'}, "
-                           "medians of runs side by side, median over the rounds")
+                           "medians over the rounds' runs")
     res.check(f"{arm.name}.dlsik_penetrations", out["dlsik"]["penetrations"], better="lower", unit="samples",
               what=f"{arm.name}: dlsik's samples below min_distance - 1e-5 m (0)")
     return out

@@ -23,9 +23,10 @@ and said so.
 
 Each step is timed (target update, solve, integration); printed are the median over all steps
 of all runs and the least mean of a run. The runs go in rounds: in each, every peer runs once,
-each right after a run of dlsik's, and the ratio printed and checked is the median over the
-rounds of the two runs' median steps (with the rounds' range), so that the host's slow phases
-(tens of seconds on shared vCPUs) slow both runs of a pair or neither. Errors and limit
+each right after a run of dlsik's (itself after an untimed one back to back with it), so that
+every solver's runs are spread over the whole benchmark; the ratios printed and checked are
+those of the medians, and the median of the per-round ratios is printed beside them, with its
+range, as a measure of the noise. Errors and limit
 violations are computed for all of them the same way, with dlsik's FK of the q each produced,
 against the desired pose at the same sample time.
 Targets: dlsik / pink and / mink <= 0.05, / placo <= 0.5 and / EmbodiK <= 0.1; no worse
@@ -49,7 +50,7 @@ import numpy as np  # noqa: E402
 
 import _subpeer  # noqa: E402
 import dlsik  # noqa: E402
-from _common import add_output_args, output_path  # noqa: E402
+from _common import add_output_args, output_path, spin  # noqa: E402
 from dlsik.bench.arms import clean_urdf  # noqa: E402
 from dlsik.bench.results import Results, versions  # noqa: E402
 
@@ -217,11 +218,12 @@ def _runners(urdf: Path, tip: str, robot: dlsik.Robot, res: Results) -> dict:
 def _line(robot: dlsik.Robot, runners: dict, q0: np.ndarray, poses: np.ndarray, twists: np.ndarray,
           repeats: int, res: Results) -> dict:
     """{peer: {median_us, mean_us, errors, violations, paired_ratio}} on one line, ``repeats``
-    rounds. In each round every peer runs once, each right after a run of dlsik's, so that a ratio
-    compares two runs a few seconds apart (the host's slow phases, tens of seconds long on shared
-    vCPUs, then slow both or neither): ``paired_ratio`` is the median over the rounds of dlsik's
-    median step over the peer's, with its range; ``median_us`` pools every run of a solver and
-    ``mean_us`` is the least mean of a run."""
+    rounds. In each round every peer runs once, each right after a run of dlsik's, so that dlsik's
+    runs are spread over the whole benchmark like the peers' (a burst of load or a slow phase of
+    the host, a few seconds long on shared vCPUs, then decides no solver's figure alone):
+    ``median_us`` is the median step over all of a solver's runs, ``mean_us`` the least mean of a
+    run, and the ratios are those of the medians. ``paired_ratio`` (with its range) is the median
+    over the rounds of the ratio of the two runs side by side, printed as a check of the noise."""
     mine_fn = lambda: _dlsik_run(robot, q0, poses, twists)  # noqa: E731
     mine_fn()  # warm-up (compilation, caches)
     mine: list[np.ndarray] = []
@@ -235,8 +237,8 @@ def _line(robot: dlsik.Robot, runners: dict, q0: np.ndarray, poses: np.ndarray, 
     live = {peer: run for peer, run in runners.items() if run is not None}
     for _ in range(repeats):
         for peer, run in list(live.items()):
-            mine_fn()  # back to back with the timed run: a run just after a wait (the peer's subprocess)
-            Q_mine, dt = mine_fn()  # starts cold on a shared vCPU, at up to twice the time
+            spin(mine_fn)  # back to back with the timed run (a run just after a wait starts cold)
+            Q_mine, dt = mine_fn()
             mine.append(dt)
             if peer in CPP_PEERS:
                 try:
@@ -267,9 +269,9 @@ def _line(robot: dlsik.Robot, runners: dict, q0: np.ndarray, poses: np.ndarray, 
     for peer in out:
         if peer != "dlsik":
             lo, hi = out[peer]["paired_ratio_range"]
-            print(f"  ratio dlsik/{peer}: {out[peer]['paired_ratio']:.3f} (rounds {lo:.3f} to {hi:.3f}; pooled "
-                  f"medians {out['dlsik']['median_us'] / out[peer]['median_us']:.3f}, means "
-                  f"{out['dlsik']['mean_us'] / out[peer]['mean_us']:.3f})")
+            print(f"  ratio dlsik/{peer}: median {out['dlsik']['median_us'] / out[peer]['median_us']:.3f}, mean "
+                  f"{out['dlsik']['mean_us'] / out[peer]['mean_us']:.3f} (per round {out[peer]['paired_ratio']:.3f}, "
+                  f"{lo:.3f} to {hi:.3f})")
     return out
 
 
@@ -306,10 +308,10 @@ def main() -> None:
             res.figures["rows"].append({"arm": name, "line": line, "what": label, "steps": N, "peers": peers})
             for peer, row in peers.items():
                 if peer != "dlsik" and "dlsik" in peers:
-                    res.check(f"{name}.{line}.over_{peer}", row["paired_ratio"],
+                    res.check(f"{name}.{line}.over_{peer}", peers["dlsik"]["median_us"] / row["median_us"],
                               better="lower", unit="time ratio", peer=peer,
                               what=f"{name}, {line} line: Clik.step with limits + Posture / {peer}'s step, medians "
-                                   "of runs side by side, median over the rounds")
+                                   "over the rounds' runs")
             if "dlsik" in peers:
                 d = peers["dlsik"]
                 res.check(f"{name}.{line}.dlsik_violations", d["position_violations"] + d["speed_violations"],

@@ -137,8 +137,7 @@ def _servo(data: dict[str, Any]) -> list[str]:
     peers = [p for p in _SERVO_PEERS if any(p in r["peers"] for r in rows_in)]
     arms = {"iiwa14": "iiwa14", "panda": "Panda"}
     rows = [(f"{arms.get(r['arm'], r['arm'])}, {r['line']} {r['what']}", r["peers"]) for r in rows_in]
-    return [*_line_table(rows, peers, "arm, line"), *_paired_note([v for r in rows_in for v in r["peers"].values()]),
-            *_cpp_note(data)]
+    return [*_line_table(rows, peers, "arm, line"), *_cpp_note(data)]
 
 
 _ARMS = {"panda": "Panda", "ur5": "UR5", "irb140": "IRB 140", "so100 pose": "SO-100 (5 joints, pose)",
@@ -202,22 +201,6 @@ def _trees(data: dict[str, Any]) -> list[str]:
     return out
 
 
-def _pair_ratio(mine: dict[str, Any], peer: dict[str, Any]) -> float:
-    """dlsik's time over a peer's: the benchmark's paired ratio (the median over rounds of runs side
-    by side) where the results have one, else the ratio of the pooled medians (older results)."""
-    return float(peer.get("paired_ratio", mine["median_us"] / peer["median_us"]))
-
-
-_PAIRED_NOTE = ("The ratios are medians over the rounds of a run of dlsik's and a run of the peer's side by side "
-                "(the benchmark's docstring), not quotients of the pooled medians of the columns; rounds' ranges: "
-                "the JSON file.")
-
-
-def _paired_note(peers: list[dict[str, Any]]) -> list[str]:
-    """The note on how the ratios were taken, when the results have paired ratios."""
-    return ["", _PAIRED_NOTE] if any("paired_ratio" in p for p in peers) else []
-
-
 def _line_table(rows_in: list[tuple[str, dict[str, Any]]], peers: list[str], first: str) -> list[str]:
     """The servo steps' table: a row per (label, {solver: figures}), dlsik against ``peers``."""
     head = [first, "dlsik", *(_PEER_NAMES[p] for p in peers), *(f"dlsik / {_PEER_NAMES[p]}" for p in peers),
@@ -232,7 +215,7 @@ def _line_table(rows_in: list[tuple[str, dict[str, Any]]], peers: list[str], fir
         viol = sum(o["position_violations"] + o["speed_violations"] for o in others)
         rows.append([label, f"{_num(d['median_us'])} µs",
                      *(f"{_num(P[p]['median_us'])} µs" if p in P else "-" for p in peers),
-                     *(f"{_pair_ratio(d, P[p]):.3f}" if p in P else "-" for p in peers),
+                     *(f"{d['median_us'] / P[p]['median_us']:.3f}" if p in P else "-" for p in peers),
                      f"{_num(d['max_pos_err_mm'], 2)} / {_num(best, 2)} mm",
                      f"{d['position_violations'] + d['speed_violations']} / {viol}"])
     return _table(head, rows)
@@ -268,7 +251,7 @@ def _collision(data: dict[str, Any]) -> list[str]:
             if k not in A:
                 continue
             r = A[k]
-            ratio = "" if k == "dlsik" or d is None else f"{_pair_ratio(d, r):.3f}"
+            ratio = "" if k == "dlsik" or d is None else f"{d['median_us'] / r['median_us']:.3f}"
             rows.append([_ARMS.get(arm, arm), names[k], f"{_num(r['median_us'])} µs", ratio,
                          _num(r["min_distance_mm"]), str(r["penetrations"]), _num(r["free_error_mm"], 2),
                          _num(r["max_error_mm"]), str(r["position_violations"] + r["speed_violations"])])
@@ -282,8 +265,7 @@ def _collision(data: dict[str, Any]) -> list[str]:
         out += ["", "One `pinocchio.computeDistances` on the URDF's own meshes, per configuration: " + ", ".join(
             f"{_ARMS.get(a, a)} {_num(m['all']['median_us'])} µs ({m['all']['pairs']} "
             "pairs)" for a, m in mesh) + "."]
-    return [*out, *_paired_note([v for A in f["arms"].values() for v in A.values() if isinstance(v, dict)]),
-            *_cpp_note(data)]
+    return [*out, *_cpp_note(data)]
 
 
 _DISTS = {
