@@ -50,7 +50,7 @@ import numpy as np  # noqa: E402
 
 import _subpeer  # noqa: E402
 import dlsik  # noqa: E402
-from _common import add_output_args, output_path  # noqa: E402
+from _common import add_output_args, output_path, spin  # noqa: E402
 from dlsik.bench.results import Results  # noqa: E402
 
 DUAL = Path(__file__).resolve().parents[1] / "tests" / "data" / "dual_panda.urdf"
@@ -330,7 +330,8 @@ def _run_case(case: str, robot: dlsik.Robot, q0: np.ndarray, path: Path, args, r
             else:
                 fn = (lambda: _dlsik_run(robot, q0, poses, twists)) if run is None else (lambda r=run: r(q0, poses))
                 fn()  # warm-up (compilation, caches)
-                med, mean, Q = _timed(fn, repeats)
+                spin(fn)  # untimed runs back to back with the timed ones: a loop just after a wait
+                med, mean, Q = _timed(fn, repeats)  # (the last peer's subprocess) starts cold
             pos, rot, qv, vv = _report(robot, Q, poses)
             out[peer] = {"median_us": med, "mean_us": mean, "max_pos_err_mm": pos * 1e3, "max_rot_err_rad": rot,
                          "position_violations": qv, "speed_violations": vv}
