@@ -52,7 +52,7 @@ import numpy as np  # noqa: E402
 
 import _subpeer  # noqa: E402
 import dlsik  # noqa: E402
-from _common import add_output_args, output_path, spin  # noqa: E402
+from _common import add_output_args, output_path, rounds  # noqa: E402
 from dlsik.bench.arms import clean_urdf  # noqa: E402
 from dlsik.bench.results import Results, versions  # noqa: E402
 from dlsik.geometry import Box, Capsule, Plane, Sphere  # noqa: E402
@@ -472,11 +472,19 @@ def _runners(arm: Arm, folder: Path, res: Results) -> dict[str, Any]:
     return runners
 
 
+def _cpp_once(peer: str, run, arm: Arm, poses: np.ndarray, res: Results):  # type: ignore[no-untyped-def]
+    """One timed run of a C++ peer's subprocess: (q, step times, its geometry pairs); its version recorded."""
+    Q, times, version, pairs = run(arm.q0, poses, 1)
+    res.figures.setdefault("cpp_versions", {})[peer] = version
+    return Q, np.concatenate(times), pairs
+
+
 def _arm(arm: Arm, runners: dict[str, Any], duration: float, repeats: int, res: Results) -> dict[str, Any]:
-    """Every solver on the arm's line, ``repeats`` rounds. In each round every peer runs once,
-    each right after a run of dlsik's (itself after an untimed one: a loop just after a wait starts
-    cold), so that every solver's runs are spread over the whole benchmark (a slow phase of the
-    host, a few seconds long on shared vCPUs, then decides no figure alone): ``median_us`` pools
+    """Every solver on the arm's line, ``repeats`` rounds (:func:`_common.rounds`). In each round
+    every peer runs once, each right after a run of dlsik's (itself after 0.3 s of untimed ones: a
+    loop just after a wait starts cold), so that every solver's runs are spread over the whole
+    benchmark (a slow phase of the host, a few seconds long on shared vCPUs, then decides no
+    figure alone): ``median_us`` pools
     all of a solver's runs and the ratios are those of the medians. ``paired_ratio`` (with its
     range) is the median over the rounds of the ratio of the two runs side by side, printed as a
     check of the noise."""
@@ -486,43 +494,27 @@ def _arm(arm: Arm, runners: dict[str, Any], duration: float, repeats: int, res: 
     if dlsik is None:
         return out
     dlsik(arm.q0, poses, twists)  # warm-up (compilation, caches)
-    mine: list[np.ndarray] = []
-    Q_mine = None
-    runs: dict[str, list[np.ndarray]] = {}
-    paired: dict[str, list[float]] = {}
-    last: dict[str, Any] = {}
+    peers = {}
     for peer, run in runners.items():
-        if peer != "dlsik" and peer not in CPP_PEERS:
+        if peer == "dlsik":
+            continue
+        if peer in CPP_PEERS:
+            peers[peer] = lambda p=peer, r=run: _cpp_once(p, r, arm, poses, res)
+        else:
             run(arm.q0, poses, twists)  # warm-up
-    for _ in range(repeats):
-        for peer, run in runners.items():
-            if peer == "dlsik":
-                continue
-            spin(lambda: dlsik(arm.q0, poses, twists))  # untimed, back to back with the timed run
-            Q_mine, dt = dlsik(arm.q0, poses, twists)
-            mine.append(dt)
-            if peer in CPP_PEERS:
-                try:
-                    Q, got, version, pairs = run(arm.q0, poses, 1)
-                except _subpeer.SubpeerError as e:
-                    res.skip(f"{peer} ({arm.name}): {e}")
-                    print(f"  {peer:10s} skipped: {str(e)[:300]}")
-                    runners = {k: v for k, v in runners.items() if k != peer}
-                    continue
-                res.figures.setdefault("cpp_versions", {})[peer] = version
-                last[peer] = (Q, pairs)
-                dt_peer = np.concatenate(got)
-            else:
-                Q, dt_peer = run(arm.q0, poses, twists)
-                last[peer] = (Q, None)
-            runs.setdefault(peer, []).append(dt_peer)
-            paired.setdefault(peer, []).append(float(np.median(dt) / np.median(dt_peer)))
-    for peer, (Q, pairs) in [("dlsik", (Q_mine, None)), *last.items()]:
-        med = float(np.median(np.concatenate(mine if peer == "dlsik" else runs[peer]))) * 1e6
+            peers[peer] = lambda r=run: (*r(arm.q0, poses, twists), None)
+
+    def failed(peer: str, e: Exception) -> None:
+        res.skip(f"{peer} ({arm.name}): {e}")
+        print(f"  {peer:10s} skipped: {str(e)[:300]}")
+
+    got = rounds(lambda: dlsik(arm.q0, poses, twists), peers, repeats, failed, (_subpeer.SubpeerError,))
+    for peer, (Q, pairs) in [("dlsik", (got.q_mine, None)), *got.last.items()]:
+        med = float(np.median(np.concatenate(got.mine if peer == "dlsik" else got.runs[peer]))) * 1e6
         row = {"median_us": med, **_report(arm, Q, poses)}
         if peer != "dlsik":
-            row["paired_ratio"] = float(np.median(paired[peer]))
-            row["paired_ratio_range"] = [min(paired[peer]), max(paired[peer])]
+            row["paired_ratio"] = float(np.median(got.paired[peer]))
+            row["paired_ratio_range"] = [min(got.paired[peer]), max(got.paired[peer])]
         if pairs is not None:
             row["geometry_pairs"] = pairs
         out[peer] = row

@@ -23,7 +23,7 @@ and said so.
 
 Each step is timed (target update, solve, integration); printed are the median over all steps
 of all runs and the least mean of a run. The runs go in rounds: in each, every peer runs once,
-each right after a run of dlsik's (itself after an untimed one back to back with it), so that
+each right after a run of dlsik's (itself after 0.3 s of untimed ones back to back with it), so that
 every solver's runs are spread over the whole benchmark; the ratios printed and checked are
 those of the medians, and the median of the per-round ratios is printed beside them, with its
 range, as a measure of the noise. Errors and limit
@@ -50,7 +50,7 @@ import numpy as np  # noqa: E402
 
 import _subpeer  # noqa: E402
 import dlsik  # noqa: E402
-from _common import add_output_args, output_path, spin  # noqa: E402
+from _common import add_output_args, output_path, rounds  # noqa: E402
 from dlsik.bench.arms import clean_urdf  # noqa: E402
 from dlsik.bench.results import Results, versions  # noqa: E402
 
@@ -215,6 +215,13 @@ def _runners(urdf: Path, tip: str, robot: dlsik.Robot, res: Results) -> dict:
     return runners
 
 
+def _cpp_once(peer: str, run, q0: np.ndarray, poses: np.ndarray, res: Results):  # type: ignore[no-untyped-def]
+    """One timed run of a C++ peer's subprocess: (q, step times, None); its version recorded."""
+    Q, times, version = run(q0, poses, 1)
+    res.figures.setdefault("cpp_versions", {})[peer] = version
+    return Q, np.concatenate(times), None
+
+
 def _line(robot: dlsik.Robot, runners: dict, q0: np.ndarray, poses: np.ndarray, twists: np.ndarray,
           repeats: int, res: Results) -> dict:
     """{peer: {median_us, mean_us, errors, violations, paired_ratio}} on one line, ``repeats``
@@ -226,44 +233,26 @@ def _line(robot: dlsik.Robot, runners: dict, q0: np.ndarray, poses: np.ndarray, 
     over the rounds of the ratio of the two runs side by side, printed as a check of the noise."""
     mine_fn = lambda: _dlsik_run(robot, q0, poses, twists)  # noqa: E731
     mine_fn()  # warm-up (compilation, caches)
-    mine: list[np.ndarray] = []
-    Q_mine = None
-    runs: dict[str, list[np.ndarray]] = {}
-    paired: dict[str, list[float]] = {}
-    last: dict[str, np.ndarray] = {}
+    peers = {}
     for peer, run in runners.items():
-        if run is not None and peer not in CPP_PEERS:
+        if run is None:
+            continue
+        if peer in CPP_PEERS:
+            peers[peer] = lambda p=peer, r=run: _cpp_once(p, r, q0, poses, res)
+        else:
             run(q0, poses)  # warm-up
-    live = {peer: run for peer, run in runners.items() if run is not None}
-    for _ in range(repeats):
-        for peer, run in list(live.items()):
-            spin(mine_fn)  # back to back with the timed run (a run just after a wait starts cold)
-            Q_mine, dt = mine_fn()
-            mine.append(dt)
-            if peer in CPP_PEERS:
-                try:
-                    Q, got, version = run(q0, poses, 1)
-                except _subpeer.SubpeerError as e:
-                    res.skip(f"{peer}: {e}")
-                    del live[peer]
-                    continue
-                res.figures.setdefault("cpp_versions", {})[peer] = version
-                dt_peer = np.concatenate(got)
-            else:
-                Q, dt_peer = run(q0, poses)
-            last[peer] = Q
-            runs.setdefault(peer, []).append(dt_peer)
-            paired.setdefault(peer, []).append(float(np.median(dt) / np.median(dt_peer)))
+            peers[peer] = lambda r=run: (*r(q0, poses), None)
+    got = rounds(mine_fn, peers, repeats, lambda peer, e: res.skip(f"{peer}: {e}"), (_subpeer.SubpeerError,))
     out = {}
-    for peer, Q in [("dlsik", Q_mine), *last.items()]:
-        got = mine if peer == "dlsik" else runs[peer]
-        med, mean = float(np.median(np.concatenate(got))) * 1e6, float(min(r.mean() for r in got)) * 1e6
+    for peer, (Q, _) in [("dlsik", (got.q_mine, None)), *got.last.items()]:
+        steps = got.mine if peer == "dlsik" else got.runs[peer]
+        med, mean = float(np.median(np.concatenate(steps))) * 1e6, float(min(r.mean() for r in steps)) * 1e6
         pos, rot, qv, vv = _report(robot, Q, poses)
         out[peer] = {"median_us": med, "mean_us": mean, "max_pos_err_mm": pos * 1e3, "max_rot_err_rad": rot,
                      "position_violations": qv, "speed_violations": vv}
         if peer != "dlsik":
-            out[peer]["paired_ratio"] = float(np.median(paired[peer]))
-            out[peer]["paired_ratio_range"] = [min(paired[peer]), max(paired[peer])]
+            out[peer]["paired_ratio"] = float(np.median(got.paired[peer]))
+            out[peer]["paired_ratio_range"] = [min(got.paired[peer]), max(got.paired[peer])]
         print(f"  {peer:7s} median {med:7.2f} us/step, mean {mean:7.2f}  max error "
               f"{pos * 1e3:8.4f} mm {rot:9.2e} rad  violations: position {qv}, speed {vv}")
     for peer in out:

@@ -124,6 +124,7 @@ def collision_blocks(ci: IntArray, cfg: FloatArray, st: FloatArray, n: int) -> C
 def collision_rows(F: FloatArray, jtype: IntArray, q: FloatArray, ci: IntArray, cfg: FloatArray, st: FloatArray,
                    rb: RowBlocks, n: int, jlo: FloatArray, jhi: FloatArray) -> float:
     """Distances of the pairs at q, and one damper row per pair within the influence distance
+    that the joint box [jlo, jhi] does not meet everywhere (:func:`dlsik.clik._rows.row_slack`)
     into ``rb`` (their count into ci[S_NRUSE], their pairs into row_pair); returns the smallest
     distance [m] (inf with no pair)."""
     cb = collision_blocks(ci, cfg, st, n)

@@ -71,7 +71,8 @@ def tree_distance_gradient(P: FloatArray, frames: FloatArray, body_a: int, body_
 def tree_collision_rows(P: FloatArray, q: FloatArray, ci: IntArray, cfg: FloatArray, st: FloatArray,
                         rb: RowBlocks, n: int, jlo: FloatArray, jhi: FloatArray) -> float:
     """:func:`dlsik.clik._collide.collision_rows` for the packed tree P: the distances of every
-    pair at q (n,), one damper row per pair within the influence distance into ``rb`` (their
+    pair at q (n,), one damper row per pair within the influence distance (less those
+    :func:`dlsik.clik._rows.row_slack` leaves out) into ``rb`` (their
     count into ci[S_NRUSE], their pairs into row_pair); returns the smallest distance [m] (inf
     with no pair)."""
     cb = collision_blocks(ci, cfg, st, n)
